@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Regenerates fixtures/osv-bare and fixtures/osv-tunnel from the thesis's tables:
+# the OSV at Fn 0.074 (U = 2 m/s, L = 74.4 m, rho = 1025) with the Tab. 6.2 / 6.3
+# derivatives, run through the virtual PMM at the Tab. 6.1 motions (omega' = 2).
+#   <fixture>/truth.coefficients.json   the derivatives the records were made from
+#   <fixture>/campaign.json + *.csv     noise-free: 128 samples per period, 2 periods
+#   <fixture>/realistic/...             1 % noise, 2 % ripple at 1.05 Hz, a start-up
+#                                       transient, kN, solver-frame moments, 3 periods
+# usage: scripts/make-fixtures.sh   (from the repository root, ../shared beside it)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ref=../shared/reference
+cargo build --release --quiet
+pmm=target/release/pmm
+for pair in "bare:bare_hull:osv-bare:OSV bare hull, Fn 0.074" "tunnel:tunnel_propeller:osv-tunnel:OSV with working tunnel propeller, Fn 0.074"; do
+  IFS=: read -r config column dir name <<<"$pair"
+  out=fixtures/$dir
+  rm -rf "$out"
+  mkdir -p "$out"
+  python3 scripts/truth_from_table.py "$ref/osv-derivatives.csv" "$column" "$name" "$out/truth.coefficients.json"
+  "$pmm" synth "$out/truth.coefficients.json" --plan "$ref/osv-pmm-motions.csv" --speed 2 \
+    --config "$config" --name "$name" --samples-per-period 128 --periods 2 --out "$out"
+  "$pmm" synth "$out/truth.coefficients.json" --plan "$ref/osv-pmm-motions.csv" --speed 2 \
+    --config "$config" --name "$name (realistic record)" --step 0.2 --periods 3 \
+    --noise 0.01 --seed 7 --ripple 1.05,0.02 --transient 0.2,30 --kn --solver-frame \
+    --columns "time [s],Fx,Fy,Mz" --digits 8 --out "$out/realistic"
+done
+du -sh fixtures/*

@@ -1,0 +1,249 @@
+//! The coefficient file (`shared/spec/interfaces.md` §3): what identification writes
+//! and the simulator reads, and the evaluation of a coefficient set along a motion.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use indexmap::IndexMap;
+use serde::{Deserialize, Serialize};
+
+use crate::terms::{Force, MotionState, Term};
+
+/// The format tag written and accepted.
+pub const FORMAT: &str = "pmm-coefficients/1";
+
+/// Ship data of a campaign or coefficient file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Ship {
+    /// Length between perpendiculars [m].
+    pub lpp: f64,
+    /// Water density [kg/m³].
+    pub rho: f64,
+    /// Mass [kg].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// Yaw moment of inertia [kg m²].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub izz: Option<f64>,
+    /// Longitudinal centre of gravity [m], from the ship-fixed origin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub xg: Option<f64>,
+    /// Beam [m].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beam: Option<f64>,
+    /// Draft [m].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub draft: Option<f64>,
+}
+
+/// One derivative's entry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Derivative {
+    /// Nondimensional value (prime system, not × 1e5).
+    pub nd: f64,
+    /// SI value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub si: Option<f64>,
+    /// Standard error of `nd`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub se: Option<f64>,
+    /// Run id(s) it came from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<String>,
+    /// `srm`, `mrm`, ...
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub method: Option<String>,
+}
+
+/// A coefficient file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CoefficientFile {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Human-readable name.
+    #[serde(default)]
+    pub name: String,
+    /// Ship data.
+    pub ship: Ship,
+    /// U0 [m/s] of the prime system and of Δu.
+    pub reference_speed: f64,
+    /// `fixed` or `instantaneous`.
+    #[serde(default = "default_scaling")]
+    pub speed_scaling: String,
+    /// `separate` or `in-derivatives`.
+    #[serde(default = "default_rigid_body")]
+    pub rigid_body: String,
+    /// Derivatives by name, in table order.
+    pub derivatives: IndexMap<String, Derivative>,
+}
+
+fn default_scaling() -> String {
+    "fixed".into()
+}
+
+fn default_rigid_body() -> String {
+    "separate".into()
+}
+
+/// A coefficient file that cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum CoefficientError {
+    /// I/O.
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// JSON syntax or shape.
+    #[error("{path}: not a coefficient file: {source}")]
+    Json {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: serde_json::Error,
+    },
+    /// Something wrong inside.
+    #[error("{path}: {what}; fix: {fix}")]
+    Invalid {
+        /// File.
+        path: PathBuf,
+        /// What is wrong.
+        what: String,
+        /// How to fix it.
+        fix: String,
+    },
+}
+
+impl CoefficientFile {
+    /// Reads and validates a file.
+    pub fn read(path: &Path) -> Result<Self, CoefficientError> {
+        let text = std::fs::read_to_string(path).map_err(|source| CoefficientError::Io {
+            path: path.into(),
+            source,
+        })?;
+        let file: CoefficientFile =
+            serde_json::from_str(&text).map_err(|source| CoefficientError::Json {
+                path: path.into(),
+                source,
+            })?;
+        let invalid = |what: String, fix: &str| CoefficientError::Invalid {
+            path: path.into(),
+            what,
+            fix: fix.into(),
+        };
+        if file.format != FORMAT {
+            return Err(invalid(
+                format!("format is `{}`", file.format),
+                "write \"format\": \"pmm-coefficients/1\"",
+            ));
+        }
+        if !(file.ship.lpp > 0.0 && file.ship.rho > 0.0 && file.reference_speed > 0.0) {
+            return Err(invalid(
+                "ship.lpp, ship.rho and reference_speed must be positive".into(),
+                "give them in m, kg/m³ and m/s",
+            ));
+        }
+        for (name, d) in &file.derivatives {
+            name.parse::<Term>()
+                .map_err(|e| invalid(e.to_string(), "use a name of spec §1"))?;
+            if !d.nd.is_finite() {
+                return Err(invalid(format!("{name}.nd is not finite"), "give a number"));
+            }
+        }
+        Ok(file)
+    }
+
+    /// Writes the file atomically (temporary file in the same folder, then rename).
+    pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(self).expect("coefficient files serialize");
+        write_atomic(path, text.as_bytes())
+    }
+
+    /// The derivatives as a model: terms with SI values at the reference speed.
+    pub fn model(&self) -> Model {
+        let mut model = Model::default();
+        for (name, d) in &self.derivatives {
+            let term: Term = name.parse().expect("validated on read");
+            let si = term.prime_scale(self.ship.rho, self.ship.lpp, self.reference_speed) * d.nd;
+            model.add(term, si);
+        }
+        model
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename, so that a reader
+/// never sees a half-written file and a failure leaves none behind.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// A set of terms with SI values: `F = Σ value · monomial`. Terms of the same name add.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Model {
+    terms: IndexMap<Term, f64>,
+}
+
+impl Model {
+    /// Adds `value` to a term (creating it at zero).
+    pub fn add(&mut self, term: Term, value: f64) {
+        *self.terms.entry(term).or_insert(0.0) += value;
+    }
+
+    /// The value of a term (0 when absent).
+    pub fn get(&self, term: &Term) -> f64 {
+        self.terms.get(term).copied().unwrap_or(0.0)
+    }
+
+    /// Iterates the terms.
+    pub fn iter(&self) -> impl Iterator<Item = (&Term, f64)> {
+        self.terms.iter().map(|(t, &v)| (t, v))
+    }
+
+    /// Number of terms.
+    pub fn len(&self) -> usize {
+        self.terms.len()
+    }
+
+    /// True when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.terms.is_empty()
+    }
+
+    /// Forces `[X, Y, N]` at a state.
+    pub fn forces(&self, s: &MotionState) -> [f64; 3] {
+        let mut f = [0.0; 3];
+        for (term, &v) in &self.terms {
+            f[term.force().index()] += v * term.monomial(s);
+        }
+        f
+    }
+
+    /// The force of one channel at a state.
+    pub fn force(&self, force: Force, s: &MotionState) -> f64 {
+        self.terms
+            .iter()
+            .filter(|(t, _)| t.force() == force)
+            .map(|(t, &v)| v * t.monomial(s))
+            .sum()
+    }
+}

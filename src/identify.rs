@@ -1,0 +1,975 @@
+//! Identification of hydrodynamic derivatives from fitted records (thesis Sec. 5.5.2,
+//! Tab. 5.5, Eq. 5.20–5.29 with the corrections of `shared/seed/ERRATA.md`).
+//!
+//! For a pure test of variable x ∈ {Δu, v, r} with amplitude x̂ (x = x̂ cos θ,
+//! ẋ = −x̂ω sin θ) the expansion `T0 + Tx x + Txx x² + Txxx x³ + Tẋ ẋ + Tẋx ẋx + Tẋxx ẋx²`
+//! has the harmonics (Eq. 5.21, 5.22)
+//!
+//! ```text
+//! A0 = T0 + ½x̂² Txx          A1 = x̂ Tx + ¾x̂³ Txxx       B1 = −x̂ω Tẋ − ¼x̂³ω Tẋxx
+//! A2 = ½x̂² Txx               B2 = −½x̂²ω Tẋx
+//! A3 = ¼x̂³ Txxx              B3 = −¼x̂³ω Tẋxx
+//! ```
+//!
+//! and one run gives the 7 unknowns exactly (Tab. 5.5). Several runs of one test at one
+//! speed (different amplitudes) stack their equations and are solved by least squares:
+//! the multiple-run method (Eq. 5.23–5.25) in matrix form.
+//!
+//! A combined sway-yaw run (v = v̂ cos θ, r = r̂ cos θ) has the pure-sway and pure-yaw
+//! model of the same speed and configuration (all v-only and r-only terms, without T0)
+//! subtracted along its motion; the remainder `T0 + Trv rv + Trrv r²v + Tvvr v²r` has
+//! `A0 = T0 + ½r̂v̂ Trv`, `A1 = ¾S`, `A2 = ½r̂v̂ Trv`, `A3 = ¼S` with
+//! `S = r̂²v̂ Trrv + v̂²r̂ Tvvr`. T0 and Trv come from the first run (Tab. 5.5), Trrv and
+//! Tvvr from the A3 equations of all runs (Eq. 5.29; exact for two runs, least squares
+//! for more). Equal v̂/r̂ make that system singular.
+//!
+//! Everything above is linear in the harmonics, so the standard error of every
+//! derivative follows from the least-squares covariance of the harmonics (white
+//! residuals) through the Jacobian of the solve.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use crate::coefficients::{CoefficientFile, Derivative, Model, FORMAT};
+use crate::fourier::{self, Convergence, FourierError, LsFit};
+use crate::ingest::{self, Campaign, IngestError, Record, RunSpec};
+use crate::motion::{Motion, TestKind};
+use crate::terms::{Force, Term, Var};
+
+/// Harmonics used by the method: `[A0, A1, B1, A2, B2, A3, B3]`.
+pub const NH: usize = 7;
+
+/// Thresholds of the physics warnings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Thresholds {
+    /// Largest change of a harmonic between the last two periods, relative to the RMS of
+    /// the channel over the last period, before the run is called unconverged.
+    pub convergence: f64,
+    /// Largest fit residual RMS relative to the channel's RMS.
+    pub residual: f64,
+    /// ITTC range of ω' = ωL/U outside which memory effects matter.
+    pub omega_prime: (f64, f64),
+    /// Condition number of the sway-yaw system above which a warning is given.
+    pub condition_warn: f64,
+    /// Condition number above which the sway-yaw system is an error.
+    pub condition_error: f64,
+}
+
+impl Default for Thresholds {
+    fn default() -> Self {
+        Thresholds {
+            convergence: 0.01,
+            residual: 0.05,
+            omega_prime: (0.25, 4.0),
+            condition_warn: 100.0,
+            condition_error: 1e6,
+        }
+    }
+}
+
+/// Options of an identification.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct IdentifyOptions {
+    /// Fourier order (3 to 8; the method uses harmonics 0–3).
+    pub order: usize,
+    /// Overrides every run's `periods` when set.
+    pub periods: Option<usize>,
+    /// Warning thresholds.
+    pub thresholds: Thresholds,
+}
+
+impl Default for IdentifyOptions {
+    fn default() -> Self {
+        IdentifyOptions {
+            order: 3,
+            periods: None,
+            thresholds: Thresholds::default(),
+        }
+    }
+}
+
+/// A physics or data warning returned with the results.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Warning {
+    /// Run concerned, if one.
+    pub run: Option<String>,
+    /// Short kind: `unconverged`, `too-few-periods`, `omega-prime`, `residual`,
+    /// `ill-conditioned`, `incomplete`, `record`.
+    pub kind: &'static str,
+    /// What it means and what to do.
+    pub message: String,
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.run {
+            Some(r) => write!(f, "warning [{}] run `{r}`: {}", self.kind, self.message),
+            None => write!(f, "warning [{}]: {}", self.kind, self.message),
+        }
+    }
+}
+
+/// Identification errors.
+#[derive(Debug, thiserror::Error)]
+pub enum IdentifyError {
+    /// Reading failed.
+    #[error(transparent)]
+    Ingest(#[from] IngestError),
+    /// A channel could not be fitted.
+    #[error("{file} (run `{run}`), channel {channel}: {source}")]
+    Fit {
+        /// Run.
+        run: String,
+        /// Its file.
+        file: PathBuf,
+        /// X, Y or N.
+        channel: char,
+        /// Cause.
+        source: FourierError,
+    },
+    /// Sway-yaw runs without the pure runs they need.
+    #[error("sway-yaw run `{run}` (config `{config}`, U = {speed} m/s) needs a pure {missing} run of the same configuration and speed, which the campaign lacks; fix: add the {missing} run, or remove the sway-yaw runs")]
+    MissingPureRuns {
+        /// The sway-yaw run.
+        run: String,
+        /// Config.
+        config: String,
+        /// Speed.
+        speed: f64,
+        /// `sway`, `yaw` or `sway and yaw`.
+        missing: String,
+    },
+    /// Sway-yaw system singular or ill-conditioned.
+    #[error("sway-yaw runs {} do not separate Trrv from Tvvr (condition number {condition:.3e}): their ratios v̂/r̂ are {}; fix: run the second combined test with a different ratio v̂/r̂ (Tab. 6.1 uses v' = −0.35 and −0.2 at r' = 0.3)", runs.iter().map(|(r, _)| format!("`{r}`")).collect::<Vec<_>>().join(" and "), runs.iter().map(|(r, q)| format!("{q:.6} m/rad ({r})")).collect::<Vec<_>>().join(", "))]
+    SingularSwayYaw {
+        /// (run, v̂/r̂) of each run.
+        runs: Vec<(String, f64)>,
+        /// Condition number (prime system).
+        condition: f64,
+    },
+    /// Bad option.
+    #[error("{0}")]
+    Options(String),
+}
+
+/// Per-run results of the Fourier stage.
+#[derive(Debug, Clone)]
+pub struct RunFit {
+    /// The run.
+    pub spec: RunSpec,
+    /// Fits of X, Y, N over the analysed window.
+    pub fits: [LsFit; 3],
+    /// Convergence checks of X, Y, N (None: fewer than two periods recorded).
+    pub convergence: [Option<Convergence>; 3],
+    /// Window sample times.
+    pub window_time: Vec<f64>,
+}
+
+impl RunFit {
+    /// `[A0, A1, B1, A2, B2, A3, B3]` of a channel.
+    pub fn harmonics(&self, f: Force) -> [f64; NH] {
+        let v = self.fits[f.index()].series.to_vector();
+        let mut h = [0.0; NH];
+        h.copy_from_slice(&v[..NH]);
+        h
+    }
+}
+
+/// Fits one record.
+pub fn fit_run(
+    spec: &RunSpec,
+    rec: &Record,
+    opts: &IdentifyOptions,
+) -> Result<RunFit, IdentifyError> {
+    let periods = opts.periods.unwrap_or(spec.periods);
+    let m = &spec.motion;
+    let fit_err = |channel: char, source: FourierError| IdentifyError::Fit {
+        run: spec.id.clone(),
+        file: spec.file.clone(),
+        channel,
+        source,
+    };
+    let w = fourier::window(&rec.time, m.omega, periods).map_err(|e| fit_err('t', e))?;
+    let t = &rec.time[w.clone()];
+    let mut fits = Vec::with_capacity(3);
+    let mut conv = Vec::with_capacity(3);
+    for f in Force::ALL {
+        let y = rec.channel(f);
+        fits.push(
+            fourier::fit_least_squares(t, &y[w.clone()], m.omega, m.phase_time, opts.order)
+                .map_err(|e| fit_err(f.letter(), e))?,
+        );
+        conv.push(fourier::convergence(
+            &rec.time,
+            y,
+            m.omega,
+            m.phase_time,
+            opts.order,
+        ));
+    }
+    let fits: [LsFit; 3] = fits.try_into().expect("three channels");
+    let convergence: [Option<Convergence>; 3] = conv.try_into().expect("three channels");
+    Ok(RunFit {
+        spec: spec.clone(),
+        fits,
+        convergence,
+        window_time: t.to_vec(),
+    })
+}
+
+/// One identified derivative.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Identified {
+    /// The term.
+    pub term: Term,
+    /// SI value.
+    pub si: f64,
+    /// Nondimensional value.
+    pub nd: f64,
+    /// Standard error of `nd` (white residuals).
+    pub se: f64,
+    /// Run ids it came from, `+`-joined.
+    pub from: String,
+    /// `srm` or `mrm`.
+    pub method: &'static str,
+}
+
+/// Results of one configuration at one speed.
+#[derive(Debug, Clone, Serialize)]
+pub struct GroupResult {
+    /// Configuration.
+    pub config: String,
+    /// Speed U [m/s].
+    pub speed: f64,
+    /// Derivatives in Tab. 6.2 row order.
+    pub derivatives: Vec<Identified>,
+    /// Which run's T0 is shown.
+    pub t0_source: String,
+    /// T0 (nondimensional X0', Y0', N0') of every run.
+    pub t0_by_run: Vec<(String, [f64; 3])>,
+    /// Trv (nondimensional X, Y, N) of every sway-yaw run.
+    pub trv_by_run: Vec<(String, [f64; 3])>,
+}
+
+/// Everything an identification returns.
+#[derive(Debug, Clone)]
+pub struct IdentifyReport {
+    /// Per config and speed, configs in order of appearance, speeds ascending.
+    pub groups: Vec<GroupResult>,
+    /// Fits of every run.
+    pub runs: Vec<RunFit>,
+    /// Warnings.
+    pub warnings: Vec<Warning>,
+}
+
+/// The pure-test unknowns for variable x: `[T0, Tx, Txdot, Txx, Txdotx, Txxx, Txdotxx]`.
+fn pure_terms(force: Force, x: Var, xdot: Var) -> [Term; 7] {
+    [
+        Term::constant(force),
+        Term::of(force, &[x]),
+        Term::of(force, &[xdot]),
+        Term::of(force, &[x, x]),
+        Term::of(force, &[xdot, x]),
+        Term::of(force, &[x, x, x]),
+        Term::of(force, &[xdot, x, x]),
+    ]
+}
+
+fn test_vars(kind: TestKind) -> (Var, Var) {
+    match kind {
+        TestKind::Surge => (Var::U, Var::Udot),
+        TestKind::Sway => (Var::V, Var::Vdot),
+        TestKind::Yaw => (Var::R, Var::Rdot),
+        TestKind::SwayYaw => unreachable!("combined runs have no single variable"),
+    }
+}
+
+fn amplitude(m: &Motion) -> f64 {
+    match m.kind {
+        TestKind::Surge => m.u_amp,
+        TestKind::Sway => m.v_amp,
+        TestKind::Yaw => m.r_amp,
+        TestKind::SwayYaw => f64::NAN,
+    }
+}
+
+/// The 7×7 matrix of Eq. 5.22 for amplitude `a` and frequency `w`.
+pub fn srm_matrix(a: f64, w: f64) -> DMatrix<f64> {
+    let mut m = DMatrix::zeros(NH, 7);
+    m[(0, 0)] = 1.0;
+    m[(0, 3)] = 0.5 * a * a;
+    m[(1, 1)] = a;
+    m[(1, 5)] = 0.75 * a.powi(3);
+    m[(2, 2)] = -a * w;
+    m[(2, 6)] = -0.25 * w * a.powi(3);
+    m[(3, 3)] = 0.5 * a * a;
+    m[(4, 4)] = -0.5 * w * a * a;
+    m[(5, 5)] = 0.25 * a.powi(3);
+    m[(6, 6)] = -0.25 * w * a.powi(3);
+    m
+}
+
+/// Least squares with column equilibration (the columns differ by orders of magnitude).
+fn lstsq(a: &DMatrix<f64>, b: &DVector<f64>) -> (DVector<f64>, f64) {
+    let norms: Vec<f64> = (0..a.ncols())
+        .map(|j| a.column(j).norm().max(f64::MIN_POSITIVE))
+        .collect();
+    let mut s = a.clone();
+    for (j, n) in norms.iter().enumerate() {
+        s.column_mut(j).scale_mut(1.0 / n);
+    }
+    let svd = s.svd(true, true);
+    let smax = svd.singular_values.max();
+    let smin = svd.singular_values.min();
+    let x = svd.solve(b, 1e-14 * smax).expect("u and v computed");
+    let x = DVector::from_iterator(x.len(), x.iter().zip(&norms).map(|(v, n)| v / n));
+    (
+        x,
+        if smin > 0.0 {
+            smax / smin
+        } else {
+            f64::INFINITY
+        },
+    )
+}
+
+/// The structure of one (config, speed) group: which runs feed which solve.
+struct Group<'a> {
+    config: String,
+    speed: f64,
+    pure: Vec<(TestKind, Vec<&'a RunFit>)>,
+    sway_yaw: Vec<&'a RunFit>,
+    /// Harmonics of the v-only and r-only monomials along each sway-yaw run.
+    tk_basis: Vec<Vec<(Term, [f64; NH])>>,
+}
+
+/// Flat harmonic inputs of a group: run-major, channel, harmonic.
+fn group_runs<'a>(g: &Group<'a>) -> Vec<&'a RunFit> {
+    let mut v: Vec<&RunFit> = g.pure.iter().flat_map(|(_, r)| r.iter().copied()).collect();
+    v.extend(g.sway_yaw.iter().copied());
+    v
+}
+
+struct Solved {
+    values: Vec<(Term, f64, String, &'static str)>,
+    t0_by_run: Vec<(String, [f64; 3])>,
+    trv_by_run: Vec<(String, [f64; 3])>,
+    t0_source: String,
+}
+
+/// Solves a group for harmonics `h[run][channel]` (runs in [`group_runs`] order).
+fn solve_group(g: &Group, h: &[[[f64; NH]; 3]]) -> Solved {
+    let runs = group_runs(g);
+    let index_of = |rf: &RunFit| {
+        runs.iter()
+            .position(|r| std::ptr::eq(*r, rf))
+            .expect("run in group")
+    };
+    let mut values: Vec<(Term, f64, String, &'static str)> = Vec::new();
+    let mut t0_by_run = Vec::new();
+    let mut pure_model = Model::default();
+    let mut first_pure_t0: Option<(String, [f64; 3])> = None;
+    for (kind, rs) in &g.pure {
+        let (x, xdot) = test_vars(*kind);
+        let from = rs
+            .iter()
+            .map(|r| r.spec.id.as_str())
+            .collect::<Vec<_>>()
+            .join("+");
+        let method = if rs.len() > 1 { "mrm" } else { "srm" };
+        for force in Force::ALL {
+            let mut a = DMatrix::zeros(NH * rs.len(), 7);
+            let mut b = DVector::zeros(NH * rs.len());
+            for (i, r) in rs.iter().enumerate() {
+                let m = srm_matrix(amplitude(&r.spec.motion), r.spec.motion.omega);
+                a.view_mut((NH * i, 0), (NH, 7)).copy_from(&m);
+                let hr = h[index_of(r)][force.index()];
+                for k in 0..NH {
+                    b[NH * i + k] = hr[k];
+                }
+                // Each run's own T0 = A0 − A2 (Tab. 5.5), kept for the diagnostics.
+                let t0 = hr[0] - hr[3];
+                match t0_by_run
+                    .iter_mut()
+                    .find(|(id, _): &&mut (String, [f64; 3])| *id == r.spec.id)
+                {
+                    Some((_, v)) => v[force.index()] = t0,
+                    None => {
+                        let mut v = [0.0; 3];
+                        v[force.index()] = t0;
+                        t0_by_run.push((r.spec.id.clone(), v));
+                    }
+                }
+            }
+            let (sol, _) = lstsq(&a, &b);
+            let terms = pure_terms(force, x, xdot);
+            for (j, term) in terms.iter().enumerate().skip(1) {
+                values.push((term.clone(), sol[j], from.clone(), method));
+                if *kind != TestKind::Surge {
+                    pure_model.add(term.clone(), sol[j]);
+                }
+            }
+        }
+        if first_pure_t0.is_none() {
+            let id = &rs[0].spec.id;
+            first_pure_t0 = t0_by_run.iter().find(|(i, _)| i == id).cloned();
+        }
+    }
+    let mut trv_by_run = Vec::new();
+    let mut t0 = first_pure_t0.clone();
+    if !g.sway_yaw.is_empty() {
+        let from_all = g
+            .sway_yaw
+            .iter()
+            .map(|r| r.spec.id.as_str())
+            .collect::<Vec<_>>()
+            .join("+");
+        let first = &g.sway_yaw[0];
+        let mut sy_t0 = [0.0; 3];
+        let mut trr_vals = Vec::new();
+        for force in Force::ALL {
+            let mut rem = Vec::new();
+            for (i, r) in g.sway_yaw.iter().enumerate() {
+                let hr = h[index_of(r)][force.index()];
+                let mut rr = hr;
+                for (term, basis) in &g.tk_basis[i] {
+                    let d = pure_model.get(&term.with_force(force));
+                    for k in 0..NH {
+                        rr[k] -= d * basis[k];
+                    }
+                }
+                rem.push(rr);
+            }
+            for (i, r) in g.sway_yaw.iter().enumerate() {
+                let m = &r.spec.motion;
+                let trv = 2.0 * rem[i][3] / (m.r_amp * m.v_amp);
+                let t0r = rem[i][0] - rem[i][3];
+                for (list, val) in [(&mut trv_by_run, trv), (&mut t0_by_run, t0r)] {
+                    match list
+                        .iter_mut()
+                        .find(|(id, _): &&mut (String, [f64; 3])| *id == r.spec.id)
+                    {
+                        Some((_, v)) => v[force.index()] = val,
+                        None => {
+                            let mut v = [0.0; 3];
+                            v[force.index()] = val;
+                            list.push((r.spec.id.clone(), v));
+                        }
+                    }
+                }
+            }
+            let m1 = &first.spec.motion;
+            sy_t0[force.index()] = rem[0][0] - rem[0][3];
+            values.push((
+                Term::of(force, &[Var::R, Var::V]),
+                2.0 * rem[0][3] / (m1.r_amp * m1.v_amp),
+                first.spec.id.clone(),
+                "srm",
+            ));
+            if g.sway_yaw.len() >= 2 {
+                let n = g.sway_yaw.len();
+                let mut a = DMatrix::zeros(n, 2);
+                let mut b = DVector::zeros(n);
+                for (i, r) in g.sway_yaw.iter().enumerate() {
+                    let m = &r.spec.motion;
+                    a[(i, 0)] = 0.25 * m.r_amp * m.r_amp * m.v_amp;
+                    a[(i, 1)] = 0.25 * m.v_amp * m.v_amp * m.r_amp;
+                    b[i] = rem[i][5];
+                }
+                let (sol, _) = lstsq(&a, &b);
+                let method = if n > 2 { "mrm" } else { "srm" };
+                trr_vals.push((
+                    Term::of(force, &[Var::R, Var::R, Var::V]),
+                    sol[0],
+                    from_all.clone(),
+                    method,
+                ));
+                trr_vals.push((
+                    Term::of(force, &[Var::V, Var::V, Var::R]),
+                    sol[1],
+                    from_all.clone(),
+                    method,
+                ));
+            }
+        }
+        values.extend(trr_vals);
+        t0 = Some((first.spec.id.clone(), sy_t0));
+    }
+    let (t0_source, t0v) = t0.unwrap_or_default();
+    for force in Force::ALL {
+        values.push((
+            Term::constant(force),
+            t0v[force.index()],
+            t0_source.clone(),
+            "srm",
+        ));
+    }
+    Solved {
+        values,
+        t0_by_run,
+        trv_by_run,
+        t0_source,
+    }
+}
+
+fn monomial_harmonics(term: &Term, motion: &Motion, times: &[f64], order: usize) -> [f64; NH] {
+    let y: Vec<f64> = times
+        .iter()
+        .map(|&t| term.monomial(&motion.state(t)))
+        .collect();
+    let fit = fourier::fit_least_squares(times, &y, motion.omega, motion.phase_time, order)
+        .expect("a window that fitted the record fits a monomial");
+    let v = fit.series.to_vector();
+    let mut h = [0.0; NH];
+    h.copy_from_slice(&v[..NH]);
+    h
+}
+
+fn same_speed(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+}
+
+/// Builds groups, checks that sway-yaw runs have their pure runs.
+fn build_groups<'a>(
+    fits: &'a [RunFit],
+    opts: &IdentifyOptions,
+    errors: &mut Vec<IdentifyError>,
+) -> Vec<Group<'a>> {
+    let mut keys: Vec<(String, f64)> = Vec::new();
+    for f in fits {
+        let k = (f.spec.config.clone(), f.spec.motion.speed);
+        if !keys.iter().any(|(c, s)| *c == k.0 && same_speed(*s, k.1)) {
+            keys.push(k);
+        }
+    }
+    // Configs in order of appearance, speeds ascending within each.
+    let order: Vec<String> = {
+        let mut o: Vec<String> = Vec::new();
+        for (c, _) in &keys {
+            if !o.contains(c) {
+                o.push(c.clone());
+            }
+        }
+        o
+    };
+    keys.sort_by(|a, b| {
+        let ia = order.iter().position(|c| *c == a.0);
+        let ib = order.iter().position(|c| *c == b.0);
+        ia.cmp(&ib).then(a.1.total_cmp(&b.1))
+    });
+    let mut groups = Vec::new();
+    for (config, speed) in keys {
+        let members: Vec<&RunFit> = fits
+            .iter()
+            .filter(|f| f.spec.config == config && same_speed(f.spec.motion.speed, speed))
+            .collect();
+        let mut pure = Vec::new();
+        for kind in [TestKind::Surge, TestKind::Sway, TestKind::Yaw] {
+            let rs: Vec<&RunFit> = members
+                .iter()
+                .copied()
+                .filter(|f| f.spec.motion.kind == kind)
+                .collect();
+            if !rs.is_empty() {
+                pure.push((kind, rs));
+            }
+        }
+        let sway_yaw: Vec<&RunFit> = members
+            .iter()
+            .copied()
+            .filter(|f| f.spec.motion.kind == TestKind::SwayYaw)
+            .collect();
+        if let Some(first) = sway_yaw.first() {
+            let has = |k: TestKind| pure.iter().any(|(kk, _)| *kk == k);
+            let missing = match (has(TestKind::Sway), has(TestKind::Yaw)) {
+                (true, true) => None,
+                (false, true) => Some("sway"),
+                (true, false) => Some("yaw"),
+                (false, false) => Some("sway and yaw"),
+            };
+            if let Some(missing) = missing {
+                errors.push(IdentifyError::MissingPureRuns {
+                    run: first.spec.id.clone(),
+                    config: config.clone(),
+                    speed,
+                    missing: missing.into(),
+                });
+                continue;
+            }
+        }
+        let mut tk_basis = Vec::new();
+        for r in &sway_yaw {
+            let mut basis = Vec::new();
+            for (x, xdot) in [(Var::V, Var::Vdot), (Var::R, Var::Rdot)] {
+                for term in pure_terms(Force::X, x, xdot).iter().skip(1) {
+                    basis.push((
+                        term.clone(),
+                        monomial_harmonics(term, &r.spec.motion, &r.window_time, opts.order),
+                    ));
+                }
+            }
+            tk_basis.push(basis);
+        }
+        groups.push(Group {
+            config,
+            speed,
+            pure,
+            sway_yaw,
+            tk_basis,
+        });
+    }
+    groups
+}
+
+fn row_order(term: &Term) -> (usize, usize) {
+    let monos = crate::terms::table_6_2_monomials();
+    let row = monos
+        .iter()
+        .position(|m| term.with_force(Force::X) == format!("X{m}").parse::<Term>().expect("parses"))
+        .unwrap_or(usize::MAX);
+    (row, term.force().index())
+}
+
+fn identify_group(
+    g: &Group,
+    lpp: f64,
+    rho: f64,
+    thresholds: &Thresholds,
+    warnings: &mut Vec<Warning>,
+) -> Result<GroupResult, IdentifyError> {
+    let runs = group_runs(g);
+    // Sway-yaw conditioning, in the prime system.
+    if g.sway_yaw.len() >= 2 {
+        let n = g.sway_yaw.len();
+        let mut a = DMatrix::zeros(n, 2);
+        for (i, r) in g.sway_yaw.iter().enumerate() {
+            let m = &r.spec.motion;
+            let (v, rr) = (m.v_amp / m.speed, m.r_amp * lpp / m.speed);
+            a[(i, 0)] = rr * rr * v;
+            a[(i, 1)] = v * v * rr;
+        }
+        let sv = a.singular_values();
+        let cond = if sv.min() > 0.0 {
+            sv.max() / sv.min()
+        } else {
+            f64::INFINITY
+        };
+        let ratios: Vec<(String, f64)> = g
+            .sway_yaw
+            .iter()
+            .map(|r| (r.spec.id.clone(), r.spec.motion.v_amp / r.spec.motion.r_amp))
+            .collect();
+        if !(cond <= thresholds.condition_error) {
+            return Err(IdentifyError::SingularSwayYaw {
+                runs: ratios,
+                condition: cond,
+            });
+        }
+        if cond > thresholds.condition_warn {
+            warnings.push(Warning {
+                run: Some(ratios.iter().map(|(r, _)| r.as_str()).collect::<Vec<_>>().join("+")),
+                kind: "ill-conditioned",
+                message: format!("the sway-yaw system has condition number {cond:.1}: Trrv and Tvvr are sensitive to noise; use v̂/r̂ ratios further apart"),
+            });
+        }
+    } else if g.sway_yaw.len() == 1 {
+        warnings.push(Warning {
+            run: Some(g.sway_yaw[0].spec.id.clone()),
+            kind: "incomplete",
+            message: "one sway-yaw run gives T0 and Trv only: Trrv and Tvvr need a second run with another ratio v̂/r̂ (Eq. 5.29)".into(),
+        });
+    }
+    let h: Vec<[[f64; NH]; 3]> = runs
+        .iter()
+        .map(|r| {
+            [
+                r.harmonics(Force::X),
+                r.harmonics(Force::Y),
+                r.harmonics(Force::N),
+            ]
+        })
+        .collect();
+    let base = solve_group(g, &h);
+    // Jacobian of the (affine) solve with respect to every harmonic.
+    let nd = base.values.len();
+    let mut var = vec![0.0; nd];
+    for (ri, r) in runs.iter().enumerate() {
+        for f in Force::ALL {
+            let fit = &r.fits[f.index()];
+            let step = fit.signal_rms.max(1.0);
+            let mut jac = vec![[0.0; NH]; nd];
+            for k in 0..NH {
+                let mut hp = h.clone();
+                hp[ri][f.index()][k] += step;
+                let p = solve_group(g, &hp);
+                for (d, row) in jac.iter_mut().enumerate() {
+                    row[k] = (p.values[d].1 - base.values[d].1) / step;
+                }
+            }
+            for (d, row) in jac.iter().enumerate() {
+                let mut s = 0.0;
+                for i in 0..NH {
+                    for j in 0..NH {
+                        s += row[i] * fit.unscaled_covariance[(i, j)] * row[j];
+                    }
+                }
+                var[d] += fit.sigma2 * s;
+            }
+        }
+    }
+    let mut derivatives: Vec<Identified> = base
+        .values
+        .iter()
+        .zip(&var)
+        .map(|((term, si, from, method), v)| {
+            let scale = term.prime_scale(rho, lpp, g.speed);
+            Identified {
+                term: term.clone(),
+                si: *si,
+                nd: si / scale,
+                se: v.max(0.0).sqrt() / scale,
+                from: from.clone(),
+                method,
+            }
+        })
+        .collect();
+    derivatives.sort_by_key(|d| row_order(&d.term));
+    let to_nd = |v: [f64; 3]| {
+        let mut o = [0.0; 3];
+        for f in Force::ALL {
+            o[f.index()] = v[f.index()] / Term::constant(f).prime_scale(rho, lpp, g.speed);
+        }
+        o
+    };
+    let trv_nd = |v: [f64; 3]| {
+        let mut o = [0.0; 3];
+        for f in Force::ALL {
+            o[f.index()] =
+                v[f.index()] / Term::of(f, &[Var::R, Var::V]).prime_scale(rho, lpp, g.speed);
+        }
+        o
+    };
+    Ok(GroupResult {
+        config: g.config.clone(),
+        speed: g.speed,
+        derivatives,
+        t0_source: base.t0_source,
+        t0_by_run: base
+            .t0_by_run
+            .into_iter()
+            .map(|(r, v)| (r, to_nd(v)))
+            .collect(),
+        trv_by_run: base
+            .trv_by_run
+            .into_iter()
+            .map(|(r, v)| (r, trv_nd(v)))
+            .collect(),
+    })
+}
+
+fn run_warnings(
+    fit: &RunFit,
+    rec: &Record,
+    lpp: f64,
+    opts: &IdentifyOptions,
+    out: &mut Vec<Warning>,
+) {
+    let th = &opts.thresholds;
+    let id = &fit.spec.id;
+    let m = &fit.spec.motion;
+    let wp = m.omega_prime(lpp);
+    if wp < th.omega_prime.0 || wp > th.omega_prime.1 {
+        out.push(Warning {
+            run: Some(id.clone()),
+            kind: "omega-prime",
+            message: format!(
+                "ω' = ωL/U = {wp:.3} is outside the ITTC range {}–{}: memory effects of the wake make the derivatives frequency dependent; choose ω so that ω' lies in the range",
+                th.omega_prime.0, th.omega_prime.1
+            ),
+        });
+    }
+    for w in &rec.warnings {
+        out.push(Warning {
+            run: Some(id.clone()),
+            kind: "record",
+            message: w.clone(),
+        });
+    }
+    let mut unconverged = Vec::new();
+    let mut no_check = false;
+    for f in Force::ALL {
+        match &fit.convergence[f.index()] {
+            Some(c) if c.max_relative_change > th.convergence => unconverged.push(format!(
+                "{} {:.2} %",
+                f.letter(),
+                100.0 * c.max_relative_change
+            )),
+            Some(_) => {}
+            None => no_check = true,
+        }
+        let lf = &fit.fits[f.index()];
+        let rel = lf.residual_rms / lf.signal_rms.max(f64::MIN_POSITIVE);
+        if rel > th.residual {
+            out.push(Warning {
+                run: Some(id.clone()),
+                kind: "residual",
+                message: format!(
+                    "channel {}: the order-{} Fourier fit leaves {:.1} % RMS residual (threshold {:.1} %): the record holds content the series does not (noise, blade-rate ripple, higher harmonics, a transient); check the record or raise the order",
+                    f.letter(),
+                    opts.order,
+                    100.0 * rel,
+                    100.0 * th.residual
+                ),
+            });
+        }
+    }
+    if no_check {
+        out.push(Warning {
+            run: Some(id.clone()),
+            kind: "too-few-periods",
+            message: "the record holds fewer than two whole periods: convergence of the last period cannot be checked (Fig. 6.4); run longer".into(),
+        });
+    }
+    if !unconverged.is_empty() {
+        out.push(Warning {
+            run: Some(id.clone()),
+            kind: "unconverged",
+            message: format!(
+                "harmonics change between the last two periods by more than {:.1} % of the channel RMS ({}): the run has not reached a periodic state; run more periods",
+                100.0 * th.convergence,
+                unconverged.join(", ")
+            ),
+        });
+    }
+}
+
+/// Reads, fits and identifies a whole campaign. Every bad run is reported; no results
+/// are returned when any run fails.
+pub fn identify_campaign(
+    campaign: &Campaign,
+    opts: &IdentifyOptions,
+) -> Result<IdentifyReport, Vec<IdentifyError>> {
+    if !(3..=8).contains(&opts.order) {
+        return Err(vec![IdentifyError::Options(format!(
+            "Fourier order {} is outside 3..=8 (the method needs harmonics up to 3)",
+            opts.order
+        ))]);
+    }
+    let mut errors = Vec::new();
+    let mut fits = Vec::new();
+    let mut warnings = Vec::new();
+    let results: Vec<Result<(RunFit, Record), IdentifyError>> = std::thread::scope(|s| {
+        let handles: Vec<_> = campaign
+            .runs
+            .chunks(campaign.runs.len().div_ceil(2).max(1))
+            .map(|chunk| {
+                s.spawn(move || {
+                    chunk
+                        .iter()
+                        .map(|spec| {
+                            let rec = ingest::read_record(spec)?;
+                            let fit = fit_run(spec, &rec, opts)?;
+                            Ok((fit, rec))
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("fit threads do not panic"))
+            .collect()
+    });
+    for r in results {
+        match r {
+            Ok((fit, rec)) => {
+                run_warnings(&fit, &rec, campaign.ship.lpp, opts, &mut warnings);
+                fits.push(fit);
+            }
+            Err(e) => errors.push(e),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let groups = build_groups(&fits, opts, &mut errors);
+    let mut results = Vec::new();
+    for g in &groups {
+        match identify_group(
+            g,
+            campaign.ship.lpp,
+            campaign.ship.rho,
+            &opts.thresholds,
+            &mut warnings,
+        ) {
+            Ok(r) => results.push(r),
+            Err(e) => errors.push(e),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    Ok(IdentifyReport {
+        groups: results,
+        runs: fits,
+        warnings,
+    })
+}
+
+impl IdentifyReport {
+    /// The group of a config at the reference speed (or its lowest speed).
+    pub fn reference_group(&self, config: &str, reference_speed: f64) -> Option<&GroupResult> {
+        let mine: Vec<&GroupResult> = self.groups.iter().filter(|g| g.config == config).collect();
+        mine.iter()
+            .find(|g| same_speed(g.speed, reference_speed))
+            .or_else(|| mine.first())
+            .copied()
+    }
+
+    /// Coefficient files, one per configuration, at the reference speed.
+    pub fn coefficient_files(&self, campaign: &Campaign) -> BTreeMap<String, CoefficientFile> {
+        let mut out = BTreeMap::new();
+        for config in campaign.configs() {
+            let Some(g) = self.reference_group(&config, campaign.reference_speed) else {
+                continue;
+            };
+            let derivatives = g
+                .derivatives
+                .iter()
+                .map(|d| {
+                    (
+                        d.term.name(),
+                        Derivative {
+                            nd: d.nd,
+                            si: Some(d.si),
+                            se: Some(d.se),
+                            from: Some(d.from.clone()),
+                            method: Some(d.method.into()),
+                        },
+                    )
+                })
+                .collect();
+            let name = if campaign.name.is_empty() {
+                config.clone()
+            } else {
+                format!("{} — {config}", campaign.name)
+            };
+            out.insert(
+                config.clone(),
+                CoefficientFile {
+                    format: FORMAT.into(),
+                    name,
+                    ship: campaign.ship.clone(),
+                    reference_speed: g.speed,
+                    speed_scaling: "fixed".into(),
+                    rigid_body: "separate".into(),
+                    derivatives,
+                },
+            );
+        }
+        out
+    }
+}

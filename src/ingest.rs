@@ -1,0 +1,1080 @@
+//! Ingest: the campaign manifest (`shared/spec/interfaces.md` §2) and the force records
+//! it names, read through polars and turned, at this edge, into plain typed records in
+//! ship axes and SI units.
+//!
+//! Every problem is an [`IngestError`] naming the file, and where it applies the run,
+//! row (1-based line of the file), column and value, with what to fix. A manifest with
+//! several bad runs reports all of them ([`read_campaign`] returns a list).
+
+use std::collections::HashSet;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+use serde_json::{Map, Value};
+
+use crate::coefficients::Ship;
+use crate::motion::{Motion, TestKind};
+
+/// File formats of force records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RecordFormat {
+    /// Delimited text with a header line.
+    Csv,
+    /// Apache Parquet.
+    Parquet,
+}
+
+/// The frame the record's forces are given in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Frame {
+    /// Ship axes, moment about the ship-fixed origin.
+    Ship,
+    /// Solver (earth, carriage-following) axes, moment about the solver origin.
+    Solver,
+}
+
+/// Column names of a record file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Columns {
+    /// Time column.
+    pub time: String,
+    /// Surge force column.
+    pub x: String,
+    /// Sway force column.
+    pub y: String,
+    /// Yaw moment column.
+    pub n: String,
+}
+
+/// Factors that turn file values into SI.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnitScale {
+    /// Seconds per time unit.
+    pub time: f64,
+    /// Newton per force unit.
+    pub force: f64,
+    /// N·m per moment unit.
+    pub moment: f64,
+}
+
+/// One run of a campaign, validated.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    /// Unique id.
+    pub id: String,
+    /// Configuration label.
+    pub config: String,
+    /// The prescribed motion (SI).
+    pub motion: Motion,
+    /// Record file (resolved against the manifest folder).
+    pub file: PathBuf,
+    /// Its format.
+    pub format: RecordFormat,
+    /// Its columns.
+    pub columns: Columns,
+    /// Its units.
+    pub units: UnitScale,
+    /// Its frame.
+    pub frame: Frame,
+    /// Whole periods analysed, ending at the record's end.
+    pub periods: usize,
+}
+
+/// A validated campaign.
+#[derive(Debug, Clone)]
+pub struct Campaign {
+    /// Manifest path.
+    pub path: PathBuf,
+    /// Name.
+    pub name: String,
+    /// Ship.
+    pub ship: Ship,
+    /// U0 [m/s].
+    pub reference_speed: f64,
+    /// Runs in manifest order.
+    pub runs: Vec<RunSpec>,
+}
+
+impl Campaign {
+    /// The configuration labels in order of first appearance.
+    pub fn configs(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for r in &self.runs {
+            if !out.contains(&r.config) {
+                out.push(r.config.clone());
+            }
+        }
+        out
+    }
+}
+
+/// A force record in ship axes, SI units, strictly increasing time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record {
+    /// Time [s].
+    pub time: Vec<f64>,
+    /// X [N].
+    pub x: Vec<f64>,
+    /// Y [N].
+    pub y: Vec<f64>,
+    /// N [N·m].
+    pub n: Vec<f64>,
+    /// Notes made while reading (e.g. repeated time stamps dropped).
+    pub warnings: Vec<String>,
+}
+
+impl Record {
+    /// The channel of a force.
+    pub fn channel(&self, f: crate::terms::Force) -> &[f64] {
+        match f {
+            crate::terms::Force::X => &self.x,
+            crate::terms::Force::Y => &self.y,
+            crate::terms::Force::N => &self.n,
+        }
+    }
+}
+
+/// Ingest errors.
+#[derive(Debug, thiserror::Error)]
+pub enum IngestError {
+    /// Manifest cannot be read.
+    #[error("{path}: cannot read the campaign manifest: {source}")]
+    ManifestIo {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// Manifest is not JSON.
+    #[error("{path}:{line}:{column}: the manifest is not valid JSON: {message}")]
+    ManifestJson {
+        /// File.
+        path: PathBuf,
+        /// Line.
+        line: usize,
+        /// Column.
+        column: usize,
+        /// Parser message.
+        message: String,
+    },
+    /// A manifest field is missing or wrong.
+    #[error("{path}: {}`{field}`{}: {problem}; fix: {fix}", run.as_ref().map(|r| format!("run `{r}`, ")).unwrap_or_default(), value.as_ref().map(|v| format!(" = {v}")).unwrap_or_default())]
+    Manifest {
+        /// File.
+        path: PathBuf,
+        /// Run id, when the field belongs to a run.
+        run: Option<String>,
+        /// Field path, e.g. `amplitude.v`.
+        field: String,
+        /// Offending value, if any.
+        value: Option<String>,
+        /// What is wrong.
+        problem: String,
+        /// What to do.
+        fix: String,
+    },
+    /// Record file cannot be opened.
+    #[error(
+        "{path} (run `{run}`): cannot read the record: {source}; fix: check `file` in the manifest"
+    )]
+    RecordIo {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The reader rejected the file.
+    #[error("{path} (run `{run}`): not a readable {format} file: {message}")]
+    RecordParse {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// Format name.
+        format: &'static str,
+        /// Reader message.
+        message: String,
+    },
+    /// A mapped column is absent.
+    #[error("{path} (run `{run}`): no column `{column}` (for {role}); the file has {available}; fix: set `columns.{role}` in the manifest to one of them")]
+    MissingColumn {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// Column name looked for.
+        column: String,
+        /// `time`, `X`, `Y` or `N`.
+        role: String,
+        /// Columns present.
+        available: String,
+    },
+    /// A cell is not a finite number.
+    #[error("{path}:{line} (run `{run}`), column `{column}`: `{value}` is not a finite number [{unit}]; fix: repair or remove that row")]
+    BadCell {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// 1-based line in the file (header is line 1).
+        line: usize,
+        /// Column.
+        column: String,
+        /// The cell as text.
+        value: String,
+        /// Expected unit.
+        unit: String,
+    },
+    /// Time goes backwards.
+    #[error("{path}:{line} (run `{run}`), column `{column}`: time {value} s follows {previous} s; time must increase; fix: sort the record or remove the out-of-order rows")]
+    TimeNotIncreasing {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// Line.
+        line: usize,
+        /// Column.
+        column: String,
+        /// This time [s].
+        value: f64,
+        /// Previous time [s].
+        previous: f64,
+    },
+}
+
+fn default_columns() -> Columns {
+    Columns {
+        time: "time".into(),
+        x: "X".into(),
+        y: "Y".into(),
+        n: "N".into(),
+    }
+}
+
+struct RunCtx<'a> {
+    path: &'a Path,
+    id: Option<String>,
+    errors: Vec<IngestError>,
+}
+
+impl RunCtx<'_> {
+    fn err(&mut self, field: &str, value: Option<&Value>, problem: &str, fix: &str) {
+        self.errors.push(IngestError::Manifest {
+            path: self.path.into(),
+            run: self.id.clone(),
+            field: field.into(),
+            value: value.map(|v| v.to_string()),
+            problem: problem.into(),
+            fix: fix.into(),
+        });
+    }
+
+    fn number(&mut self, obj: &Map<String, Value>, field: &str, prefix: &str) -> Option<f64> {
+        let v = obj.get(field)?;
+        match v.as_f64() {
+            Some(x) if x.is_finite() => Some(x),
+            _ => {
+                self.err(
+                    &format!("{prefix}{field}"),
+                    Some(v),
+                    "not a finite number",
+                    "write a number",
+                );
+                None
+            }
+        }
+    }
+
+    fn string(&mut self, obj: &Map<String, Value>, field: &str) -> Option<String> {
+        let v = obj.get(field)?;
+        match v.as_str() {
+            Some(s) => Some(s.to_string()),
+            None => {
+                self.err(field, Some(v), "not a string", "write a string in quotes");
+                None
+            }
+        }
+    }
+}
+
+fn unit_factor(kind: &str, s: &str) -> Option<f64> {
+    let s = s.trim().replace(['·', ' ', '.'], "*");
+    match kind {
+        "time" => match s.as_str() {
+            "s" => Some(1.0),
+            "ms" => Some(1e-3),
+            _ => None,
+        },
+        "force" => match s.as_str() {
+            "N" => Some(1.0),
+            "kN" => Some(1e3),
+            "MN" => Some(1e6),
+            _ => None,
+        },
+        "moment" => match s.as_str() {
+            "N*m" | "Nm" => Some(1.0),
+            "kN*m" | "kNm" => Some(1e3),
+            "MN*m" | "MNm" => Some(1e6),
+            _ => None,
+        },
+        "rate" => match s.as_str() {
+            "rad/s" => Some(1.0),
+            "deg/s" => Some(std::f64::consts::PI / 180.0),
+            _ => None,
+        },
+        "angle" => match s.as_str() {
+            "rad" => Some(1.0),
+            "deg" => Some(std::f64::consts::PI / 180.0),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+/// Reads and validates a manifest. All problems found are returned together.
+pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
+    let text = std::fs::read_to_string(path).map_err(|source| {
+        vec![IngestError::ManifestIo {
+            path: path.into(),
+            source,
+        }]
+    })?;
+    let root: Value = serde_json::from_str(&text).map_err(|e| {
+        vec![IngestError::ManifestJson {
+            path: path.into(),
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string(),
+        }]
+    })?;
+    let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    let mut top = RunCtx {
+        path,
+        id: None,
+        errors: Vec::new(),
+    };
+    let Some(root) = root.as_object() else {
+        top.err(
+            "(top level)",
+            None,
+            "the manifest must be a JSON object",
+            "see spec §2",
+        );
+        return Err(top.errors);
+    };
+    let name = top.string(root, "name").unwrap_or_default();
+    let ship = parse_ship(&mut top, root.get("ship"));
+    let reference_speed = top.number(root, "reference_speed", "");
+    let default_periods = root.get("periods").and_then(Value::as_u64);
+    let runs_v = root.get("runs").and_then(Value::as_array);
+    let mut runs = Vec::new();
+    match runs_v {
+        None => top.err(
+            "runs",
+            root.get("runs"),
+            "missing or not a list",
+            "add \"runs\": [ ... ]",
+        ),
+        Some(list) if list.is_empty() => {
+            top.err("runs", None, "the campaign has no runs", "add runs")
+        }
+        Some(list) => {
+            let mut ids = HashSet::new();
+            for (i, rv) in list.iter().enumerate() {
+                let mut ctx = RunCtx {
+                    path,
+                    id: None,
+                    errors: Vec::new(),
+                };
+                let run = parse_run(&mut ctx, rv, i, &dir, default_periods, ship.as_ref());
+                if let Some(run) = &run {
+                    if !ids.insert(run.id.clone()) {
+                        ctx.err(
+                            "id",
+                            Some(&Value::String(run.id.clone())),
+                            "duplicate run id",
+                            "give every run its own id",
+                        );
+                    }
+                }
+                if ctx.errors.is_empty() {
+                    runs.push(run.expect("no errors means a run"));
+                } else {
+                    top.errors.append(&mut ctx.errors);
+                }
+            }
+        }
+    }
+    if let Some(u0) = reference_speed {
+        if u0 <= 0.0 {
+            top.err(
+                "reference_speed",
+                root.get("reference_speed"),
+                "must be positive",
+                "give U0 in m/s",
+            );
+        }
+    }
+    if !top.errors.is_empty() {
+        return Err(top.errors);
+    }
+    let ship = ship.expect("no errors means a ship");
+    let reference_speed = reference_speed.unwrap_or_else(|| {
+        runs.iter()
+            .map(|r: &RunSpec| r.motion.speed)
+            .fold(f64::INFINITY, f64::min)
+    });
+    Ok(Campaign {
+        path: path.into(),
+        name,
+        ship,
+        reference_speed,
+        runs,
+    })
+}
+
+fn parse_ship(ctx: &mut RunCtx, v: Option<&Value>) -> Option<Ship> {
+    let Some(obj) = v.and_then(Value::as_object) else {
+        ctx.err(
+            "ship",
+            v,
+            "missing or not an object",
+            "add \"ship\": {\"lpp\": ..., \"rho\": ...}",
+        );
+        return None;
+    };
+    let positive = |ctx: &mut RunCtx, f: &str, required: bool| -> Option<f64> {
+        match ctx.number(obj, f, "ship.") {
+            Some(x) if x > 0.0 => Some(x),
+            Some(_) => {
+                ctx.err(
+                    &format!("ship.{f}"),
+                    obj.get(f),
+                    "must be positive",
+                    "give it in SI units",
+                );
+                None
+            }
+            None => {
+                if required && !obj.contains_key(f) {
+                    ctx.err(
+                        &format!("ship.{f}"),
+                        None,
+                        "missing",
+                        "give lpp [m] and rho [kg/m³]",
+                    );
+                }
+                None
+            }
+        }
+    };
+    let lpp = positive(ctx, "lpp", true);
+    let rho = positive(ctx, "rho", true);
+    let mass = positive(ctx, "mass", false);
+    let izz = positive(ctx, "izz", false);
+    let beam = positive(ctx, "beam", false);
+    let draft = positive(ctx, "draft", false);
+    let xg = ctx.number(obj, "xg", "ship.");
+    Some(Ship {
+        lpp: lpp?,
+        rho: rho?,
+        mass,
+        izz,
+        xg,
+        beam,
+        draft,
+    })
+}
+
+fn parse_run(
+    ctx: &mut RunCtx,
+    v: &Value,
+    index: usize,
+    dir: &Path,
+    default_periods: Option<u64>,
+    ship: Option<&Ship>,
+) -> Option<RunSpec> {
+    let Some(obj) = v.as_object() else {
+        ctx.err(
+            &format!("runs[{index}]"),
+            Some(v),
+            "a run must be an object",
+            "see spec §2",
+        );
+        return None;
+    };
+    let id = match obj.get("id").and_then(Value::as_str) {
+        Some(s) if !s.is_empty() => s.to_string(),
+        _ => {
+            ctx.id = Some(format!("#{}", index + 1));
+            ctx.err(
+                "id",
+                obj.get("id"),
+                "missing or empty",
+                "give each run a unique \"id\"",
+            );
+            return None;
+        }
+    };
+    ctx.id = Some(id.clone());
+    let config = ctx
+        .string(obj, "config")
+        .unwrap_or_else(|| "default".into());
+    let test = match obj.get("test").and_then(Value::as_str).map(TestKind::parse) {
+        Some(Some(t)) => Some(t),
+        _ => {
+            ctx.err(
+                "test",
+                obj.get("test"),
+                "missing or unknown test",
+                "write one of surge, sway, yaw, sway-yaw",
+            );
+            None
+        }
+    };
+    let speed = match ctx.number(obj, "speed", "") {
+        Some(u) if u > 0.0 => Some(u),
+        Some(_) => {
+            ctx.err(
+                "speed",
+                obj.get("speed"),
+                "the carriage speed must be positive",
+                "give U in m/s",
+            );
+            None
+        }
+        None => {
+            if !obj.contains_key("speed") {
+                ctx.err("speed", None, "missing", "give the carriage speed U in m/s");
+            }
+            None
+        }
+    };
+    let omega_given = ctx.number(obj, "omega", "");
+    let period_given = ctx.number(obj, "period", "");
+    let omega = match (omega_given, period_given) {
+        (Some(w), None) if w > 0.0 => Some(w),
+        (None, Some(t)) if t > 0.0 => Some(2.0 * std::f64::consts::PI / t),
+        (Some(w), Some(t)) if w > 0.0 && t > 0.0 => {
+            if ((w * t) / (2.0 * std::f64::consts::PI) - 1.0).abs() > 1e-6 {
+                ctx.err(
+                    "period",
+                    obj.get("period"),
+                    &format!("contradicts omega = {w} rad/s"),
+                    "give omega or period, not both",
+                );
+                None
+            } else {
+                Some(w)
+            }
+        }
+        (None, None) => {
+            if !obj.contains_key("omega") && !obj.contains_key("period") {
+                ctx.err(
+                    "omega",
+                    None,
+                    "missing",
+                    "give \"omega\" [rad/s] or \"period\" [s]",
+                );
+            }
+            None
+        }
+        (w, _) => {
+            let (field, val) = if w.is_some() {
+                ("omega", obj.get("omega"))
+            } else {
+                ("period", obj.get("period"))
+            };
+            ctx.err(
+                field,
+                val,
+                "must be positive (ω > 0)",
+                "give the oscillation frequency in rad/s (or the period in s)",
+            );
+            None
+        }
+    };
+    let units = obj
+        .get("units")
+        .and_then(Value::as_object)
+        .cloned()
+        .unwrap_or_default();
+    let scale_of = |ctx: &mut RunCtx, keys: &[&str], kind: &str, default: f64| -> f64 {
+        for k in keys {
+            if let Some(v) = units.get(*k) {
+                match v.as_str().and_then(|s| unit_factor(kind, s)) {
+                    Some(f) => return f,
+                    None => {
+                        let allowed = match kind {
+                            "time" => "s, ms",
+                            "force" => "N, kN, MN",
+                            "moment" => "N*m, kN*m, MN*m",
+                            "rate" => "rad/s, deg/s",
+                            _ => "rad, deg",
+                        };
+                        ctx.err(
+                            &format!("units.{k}"),
+                            Some(v),
+                            "unknown unit",
+                            &format!("write one of {allowed}"),
+                        );
+                        return default;
+                    }
+                }
+            }
+        }
+        default
+    };
+    let time_scale = scale_of(ctx, &["time"], "time", 1.0);
+    let force_scale = scale_of(ctx, &["force"], "force", 1.0);
+    let moment_scale = scale_of(ctx, &["moment"], "moment", 1.0);
+    let rate_scale = scale_of(ctx, &["r", "rate", "yaw_rate"], "rate", 1.0);
+    let angle_scale = scale_of(ctx, &["psi", "angle"], "angle", 1.0);
+    for k in units.keys() {
+        if ![
+            "time", "force", "moment", "r", "rate", "yaw_rate", "psi", "angle",
+        ]
+        .contains(&k.as_str())
+        {
+            ctx.err(
+                &format!("units.{k}"),
+                units.get(k),
+                "unknown unit key",
+                "use time, force, moment, r (yaw rate) or psi (angle)",
+            );
+        }
+    }
+    let phase_time = ctx.number(obj, "phase_time", "").unwrap_or(0.0);
+    let (u_amp, v_amp, r_amp) = match (test, omega) {
+        (Some(t), Some(w)) => {
+            parse_amplitudes(ctx, obj.get("amplitude"), t, w, rate_scale, angle_scale)?
+        }
+        _ => {
+            // Still report amplitude problems that do not need ω.
+            if let Some(t) = test {
+                let _ =
+                    parse_amplitudes(ctx, obj.get("amplitude"), t, 1.0, rate_scale, angle_scale);
+            }
+            (0.0, 0.0, 0.0)
+        }
+    };
+    let file = match obj.get("file").and_then(Value::as_str) {
+        Some(f) if !f.is_empty() => Some(dir.join(f)),
+        _ => {
+            ctx.err(
+                "file",
+                obj.get("file"),
+                "missing",
+                "give the record file, relative to the manifest's folder",
+            );
+            None
+        }
+    };
+    let format = match obj.get("format").and_then(Value::as_str) {
+        Some("csv") => Some(RecordFormat::Csv),
+        Some("parquet") => Some(RecordFormat::Parquet),
+        Some(other) => {
+            ctx.err(
+                "format",
+                obj.get("format"),
+                &format!("format `{other}` is not read by this version"),
+                "convert the record to csv or parquet, or write \"format\": \"csv\"",
+            );
+            None
+        }
+        None => match file
+            .as_ref()
+            .and_then(|f| f.extension())
+            .and_then(|e| e.to_str())
+        {
+            Some("parquet") | Some("pq") => Some(RecordFormat::Parquet),
+            _ => Some(RecordFormat::Csv),
+        },
+    };
+    let mut columns = default_columns();
+    if let Some(c) = obj.get("columns") {
+        match c.as_object() {
+            Some(c) => {
+                for (k, v) in c {
+                    let Some(s) = v.as_str() else {
+                        ctx.err(
+                            &format!("columns.{k}"),
+                            Some(v),
+                            "not a string",
+                            "write the column name in quotes",
+                        );
+                        continue;
+                    };
+                    match k.as_str() {
+                        "time" | "t" => columns.time = s.into(),
+                        "X" => columns.x = s.into(),
+                        "Y" => columns.y = s.into(),
+                        "N" => columns.n = s.into(),
+                        _ => ctx.err(
+                            &format!("columns.{k}"),
+                            Some(v),
+                            "unknown role",
+                            "map time, X, Y and N",
+                        ),
+                    }
+                }
+            }
+            None => ctx.err(
+                "columns",
+                Some(c),
+                "not an object",
+                "write {\"time\": ..., \"X\": ..., \"Y\": ..., \"N\": ...}",
+            ),
+        }
+    }
+    let frame = match obj.get("frame").and_then(Value::as_str) {
+        None => Frame::Ship,
+        Some("ship") => Frame::Ship,
+        Some("solver") => Frame::Solver,
+        Some(_) => {
+            ctx.err(
+                "frame",
+                obj.get("frame"),
+                "unknown frame",
+                "write ship or solver",
+            );
+            Frame::Ship
+        }
+    };
+    match obj.get("forces").and_then(Value::as_str) {
+        None | Some("hydrodynamic") => {}
+        Some("total") => {
+            let _ = ship;
+            ctx.err(
+                "forces",
+                obj.get("forces"),
+                "records with rigid-body inertia (`total`) are not read by this version",
+                "subtract m·a of the prescribed motion and declare \"forces\": \"hydrodynamic\"",
+            );
+        }
+        Some(_) => ctx.err(
+            "forces",
+            obj.get("forces"),
+            "unknown value",
+            "write hydrodynamic or total",
+        ),
+    }
+    let periods = match obj.get("periods") {
+        None => default_periods.unwrap_or(1) as usize,
+        Some(v) => match v.as_u64() {
+            Some(p) if p >= 1 => p as usize,
+            _ => {
+                ctx.err(
+                    "periods",
+                    Some(v),
+                    "must be a whole number ≥ 1",
+                    "give how many final periods to analyse",
+                );
+                1
+            }
+        },
+    };
+    if !ctx.errors.is_empty() {
+        return None;
+    }
+    Some(RunSpec {
+        id,
+        config,
+        motion: Motion::new(test?, speed?, omega?, phase_time, u_amp, v_amp, r_amp),
+        file: file?,
+        format: format?,
+        columns,
+        units: UnitScale {
+            time: time_scale,
+            force: force_scale,
+            moment: moment_scale,
+        },
+        frame,
+        periods,
+    })
+}
+
+/// Velocity amplitudes (û, v̂, r̂) from `amplitude`: velocities, or displacements
+/// (x̂ = û/ω, ŷ = v̂/ω, ψ̂ = r̂/ω) for the pure tests.
+fn parse_amplitudes(
+    ctx: &mut RunCtx,
+    v: Option<&Value>,
+    test: TestKind,
+    omega: f64,
+    rate_scale: f64,
+    angle_scale: f64,
+) -> Option<(f64, f64, f64)> {
+    let Some(obj) = v.and_then(Value::as_object) else {
+        ctx.err(
+            "amplitude",
+            v,
+            "missing or not an object",
+            "give e.g. \"amplitude\": {\"v\": 0.7} (m/s)",
+        );
+        return None;
+    };
+    let mut ok = true;
+    let mut get = |ctx: &mut RunCtx, key: &str| -> Option<f64> {
+        let x = ctx.number(obj, key, "amplitude.");
+        if x.is_none() && obj.contains_key(key) {
+            ok = false;
+        }
+        x
+    };
+    let u = get(ctx, "u");
+    let vv = get(ctx, "v");
+    let r = get(ctx, "r").map(|x| x * rate_scale);
+    let x = get(ctx, "x");
+    let y = get(ctx, "y");
+    let psi = get(ctx, "psi").map(|x| x * angle_scale);
+    for k in obj.keys() {
+        if !["u", "v", "r", "x", "y", "psi"].contains(&k.as_str()) {
+            ctx.err(
+                &format!("amplitude.{k}"),
+                obj.get(k),
+                "unknown amplitude",
+                "use u, v, r (velocities) or x, y, psi (displacements)",
+            );
+            ok = false;
+        }
+    }
+    let pick = |ctx: &mut RunCtx,
+                vel: Option<f64>,
+                disp: Option<f64>,
+                vname: &str,
+                dname: Option<&str>,
+                unit: &str|
+     -> Option<f64> {
+        let value = match (vel, disp) {
+            (Some(a), _) => a,
+            (None, Some(d)) => d * omega,
+            (None, None) => {
+                let alt = dname.map(|d| format!(" (or `{d}`)")).unwrap_or_default();
+                ctx.err(
+                    &format!("amplitude.{vname}"),
+                    None,
+                    &format!("missing for a {test} test"),
+                    &format!("give `{vname}` [{unit}]{alt}"),
+                );
+                return None;
+            }
+        };
+        if value == 0.0 {
+            ctx.err(
+                &format!("amplitude.{vname}"),
+                Some(&Value::from(value)),
+                "zero amplitude: the test identifies nothing",
+                "give the motion amplitude",
+            );
+            return None;
+        }
+        Some(value)
+    };
+    let unused = |ctx: &mut RunCtx, key: &str, val: Option<f64>| {
+        if let Some(a) = val {
+            if a != 0.0 {
+                ctx.err(
+                    &format!("amplitude.{key}"),
+                    Some(&Value::from(a)),
+                    &format!("a {test} test has no such motion"),
+                    "remove it or correct `test`",
+                );
+            }
+        }
+    };
+    let out = match test {
+        TestKind::Surge => {
+            unused(ctx, "v", vv);
+            unused(ctx, "r", r);
+            (pick(ctx, u, x, "u", Some("x"), "m/s")?, 0.0, 0.0)
+        }
+        TestKind::Sway => {
+            unused(ctx, "u", u);
+            unused(ctx, "r", r);
+            (0.0, pick(ctx, vv, y, "v", Some("y"), "m/s")?, 0.0)
+        }
+        TestKind::Yaw => {
+            unused(ctx, "u", u);
+            unused(ctx, "v", vv);
+            (0.0, 0.0, pick(ctx, r, psi, "r", Some("psi"), "rad/s")?)
+        }
+        TestKind::SwayYaw => {
+            unused(ctx, "u", u);
+            if vv.is_none() && y.is_some() {
+                ctx.err(
+                    "amplitude.y",
+                    obj.get("y"),
+                    "the lateral amplitude of a combined run is not v̂/ω",
+                    "give the sway velocity amplitude `v` [m/s]",
+                );
+                return None;
+            }
+            let v = pick(ctx, vv, None, "v", None, "m/s");
+            let r = pick(ctx, r, psi, "r", Some("psi"), "rad/s");
+            (0.0, v?, r?)
+        }
+    };
+    if !ok {
+        return None;
+    }
+    Some(out)
+}
+
+/// Reads one run's record and returns it in ship axes and SI units.
+pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
+    let df = match run.format {
+        RecordFormat::Csv => {
+            let parse = |e: PolarsError| IngestError::RecordParse {
+                path: run.file.clone(),
+                run: run.id.clone(),
+                format: "CSV",
+                message: e.to_string(),
+            };
+            if let Err(source) = File::open(&run.file) {
+                return Err(IngestError::RecordIo {
+                    path: run.file.clone(),
+                    run: run.id.clone(),
+                    source,
+                });
+            }
+            CsvReadOptions::default()
+                .with_has_header(true)
+                .with_infer_schema_length(None)
+                .try_into_reader_with_file_path(Some(run.file.clone()))
+                .map_err(parse)?
+                .finish()
+                .map_err(parse)?
+        }
+        RecordFormat::Parquet => {
+            let f = File::open(&run.file).map_err(|source| IngestError::RecordIo {
+                path: run.file.clone(),
+                run: run.id.clone(),
+                source,
+            })?;
+            ParquetReader::new(f)
+                .finish()
+                .map_err(|e| IngestError::RecordParse {
+                    path: run.file.clone(),
+                    run: run.id.clone(),
+                    format: "Parquet",
+                    message: e.to_string(),
+                })?
+        }
+    };
+    let line_offset = match run.format {
+        RecordFormat::Csv => 2,
+        RecordFormat::Parquet => 1,
+    };
+    let col = |name: &str, role: &str, unit: &str, scale: f64| -> Result<Vec<f64>, IngestError> {
+        let c = df.column(name).map_err(|_| IngestError::MissingColumn {
+            path: run.file.clone(),
+            run: run.id.clone(),
+            column: name.into(),
+            role: role.into(),
+            available: df
+                .get_column_names()
+                .iter()
+                .map(|n| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", "),
+        })?;
+        numeric(c, run, name, unit, line_offset).map(|v| v.into_iter().map(|x| x * scale).collect())
+    };
+    let time = col(&run.columns.time, "time", "s", run.units.time)?;
+    let x = col(&run.columns.x, "X", "N", run.units.force)?;
+    let y = col(&run.columns.y, "Y", "N", run.units.force)?;
+    let n = col(&run.columns.n, "N", "N·m", run.units.moment)?;
+    let mut rec = Record {
+        time: Vec::with_capacity(time.len()),
+        x: Vec::with_capacity(time.len()),
+        y: Vec::with_capacity(time.len()),
+        n: Vec::with_capacity(time.len()),
+        warnings: Vec::new(),
+    };
+    let mut repeated = 0usize;
+    for i in 0..time.len() {
+        if let Some(&prev) = rec.time.last() {
+            if time[i] < prev {
+                return Err(IngestError::TimeNotIncreasing {
+                    path: run.file.clone(),
+                    run: run.id.clone(),
+                    line: i + line_offset,
+                    column: run.columns.time.clone(),
+                    value: time[i],
+                    previous: prev,
+                });
+            }
+            if time[i] == prev {
+                // A restart repeats time stamps: the later sample wins.
+                rec.time.pop();
+                rec.x.pop();
+                rec.y.pop();
+                rec.n.pop();
+                repeated += 1;
+            }
+        }
+        let (xi, yi, ni) = match run.frame {
+            Frame::Ship => (x[i], y[i], n[i]),
+            Frame::Solver => run.motion.solver_to_ship(time[i], x[i], y[i], n[i]),
+        };
+        rec.time.push(time[i]);
+        rec.x.push(xi);
+        rec.y.push(yi);
+        rec.n.push(ni);
+    }
+    if repeated > 0 {
+        rec.warnings.push(format!(
+            "{}: {repeated} repeated time stamp(s) (a restart?): the later sample of each was kept",
+            run.file.display()
+        ));
+    }
+    Ok(rec)
+}
+
+fn numeric(
+    c: &Column,
+    run: &RunSpec,
+    name: &str,
+    unit: &str,
+    line_offset: usize,
+) -> Result<Vec<f64>, IngestError> {
+    let bad = |i: usize, value: String| IngestError::BadCell {
+        path: run.file.clone(),
+        run: run.id.clone(),
+        line: i + line_offset,
+        column: name.into(),
+        value,
+        unit: unit.into(),
+    };
+    if c.dtype().is_primitive_numeric() {
+        let c = c
+            .cast(&DataType::Float64)
+            .map_err(|e| bad(0, e.to_string()))?;
+        let ca = c.f64().map_err(|e| bad(0, e.to_string()))?;
+        let mut out = Vec::with_capacity(ca.len());
+        for (i, v) in ca.iter().enumerate() {
+            match v {
+                Some(x) if x.is_finite() => out.push(x),
+                Some(x) => return Err(bad(i, x.to_string())),
+                None => return Err(bad(i, String::new())),
+            }
+        }
+        Ok(out)
+    } else if let Ok(ca) = c.str() {
+        let mut out = Vec::with_capacity(ca.len());
+        for (i, v) in ca.iter().enumerate() {
+            let s = v.unwrap_or("");
+            match s.trim().parse::<f64>() {
+                Ok(x) if x.is_finite() => out.push(x),
+                _ => return Err(bad(i, s.to_string())),
+            }
+        }
+        Ok(out)
+    } else {
+        Err(bad(0, format!("(column of type {})", c.dtype())))
+    }
+}

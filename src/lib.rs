@@ -1,0 +1,49 @@
+//! # pmm — maneuvering models from captive PMM tests
+//!
+//! pmm turns force records of captive Planar Motion Mechanism tests (towing tank or
+//! CFD) into the hydrodynamic derivatives of an Abkowitz-type model, following the
+//! thesis "Performance of Azimuth and Bow Thrusters during Ship Maneuvers" (Ch. 5–6)
+//! with the corrections of `shared/seed/ERRATA.md`.
+//!
+//! ## Conventions (stated once, used everywhere)
+//! - **Axes**: body axes with x forward, y to starboard, z down; the yaw moment N is
+//!   about z, positive turning the bow to starboard. Earth axes x0, y0 likewise.
+//! - **Units**: SI inside (m, s, kg, N, N·m) and radians for angles and rates; files
+//!   may use kN, kN·m, ms, deg/s, deg, converted at ingest.
+//! - **Prime system**: forces over ½ρU²L², moments over ½ρU²L³, v' = v/U, r' = rL/U,
+//!   u̇' = u̇L/U², ṙ' = ṙL²/U², ω' = ωL/U; derivative scales by the one rule of
+//!   [`terms::Term::prime_scale`]. U is the run's carriage speed, L = Lpp.
+//! - **Fourier form**: `A0 + Σ_{k=1..n} (Ak cos kθ + Bk sin kθ)`, θ = ω (t − t_phase).
+//! - **Phase zero**: at θ = 0 every motion velocity is at its positive maximum
+//!   (u = û cos θ, v = v̂ cos θ, r = r̂ cos θ, Tab. 5.3); `phase_time` in the manifest
+//!   says when θ = 0 in record time.
+//!
+//! ## Stages
+//! - [`terms`]: derivative names, units, nondimensionalization;
+//! - [`ingest`]: campaign manifest and records (polars at the edge only);
+//! - [`motion`]: prescribed motions and the solver-to-ship frame conversion;
+//! - [`fourier`]: least-squares, FFT and naive Fourier fits, convergence check;
+//! - [`identify`]: the single- and multiple-run methods and sway-yaw subtraction;
+//! - [`coefficients`]: the coefficient file and model evaluation;
+//! - [`synth`]: the virtual PMM that writes campaigns from a coefficient set;
+//! - [`table`]: Tab. 6.2-style tables.
+//!
+//! ## Example
+//! ```
+//! use pmm::terms::{Force, Term, Var};
+//! let t: Term = "Yvdotvv".parse().unwrap();
+//! assert_eq!(t, Term::of(Force::Y, &[Var::V, Var::V, Var::Vdot]));
+//! // Y'_v̇vv = Y_v̇vv / (½ ρ U⁻² L³)
+//! let si = -2.0e-3 * t.prime_scale(1025.0, 74.4, 2.0);
+//! assert!((si / (-2.0e-3 * 0.5 * 1025.0 * 74.4f64.powi(3) / 4.0) - 1.0).abs() < 1e-12);
+//! ```
+#![warn(missing_docs)]
+
+pub mod coefficients;
+pub mod fourier;
+pub mod identify;
+pub mod ingest;
+pub mod motion;
+pub mod synth;
+pub mod table;
+pub mod terms;

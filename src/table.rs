@@ -1,0 +1,147 @@
+//! Tables for people: derivatives laid out as thesis Tab. 6.2 (rows of monomials,
+//! X | Y | N columns, nondimensional × 1e5), as aligned text, CSV or Markdown.
+
+use std::fmt::Write as _;
+
+use crate::identify::{GroupResult, Identified};
+use crate::terms::{table_6_2_monomials, Force, Term};
+
+/// Output formats of `pmm identify`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TableFormat {
+    /// Aligned text.
+    Table,
+    /// Comma separated.
+    Csv,
+    /// GitHub Markdown.
+    Markdown,
+}
+
+/// Rows of the table: each a monomial with the X, Y, N derivatives (None where absent).
+/// Tab. 6.2's 22 rows first, then any other monomial of the set.
+pub fn rows(g: &GroupResult) -> Vec<[Option<&Identified>; 3]> {
+    let find = |t: &Term| g.derivatives.iter().find(|d| d.term == *t);
+    let mut rows = Vec::new();
+    let mut used: Vec<Term> = Vec::new();
+    for m in table_6_2_monomials() {
+        let x: Term = format!("X{m}").parse().expect("table names parse");
+        let row = [
+            find(&x),
+            find(&x.with_force(Force::Y)),
+            find(&x.with_force(Force::N)),
+        ];
+        if row.iter().any(Option::is_some) {
+            rows.push(row);
+        }
+        used.push(x);
+    }
+    for d in &g.derivatives {
+        let x = d.term.with_force(Force::X);
+        if !used.contains(&x) {
+            rows.push([
+                find(&x),
+                find(&x.with_force(Force::Y)),
+                find(&x.with_force(Force::N)),
+            ]);
+            used.push(x);
+        }
+    }
+    rows
+}
+
+fn cell(d: Option<&Identified>, with_se: bool) -> (String, String) {
+    match d {
+        None => (String::new(), String::new()),
+        Some(d) => {
+            let v = format!("{:.3}", d.nd * 1e5);
+            let v = if with_se {
+                format!("{v} ± {:.3}", d.se * 1e5)
+            } else {
+                v
+            };
+            (d.term.name(), v)
+        }
+    }
+}
+
+/// Renders one group's table.
+pub fn render(g: &GroupResult, title: &str, format: TableFormat) -> String {
+    let rows = rows(g);
+    let with_se = g.derivatives.iter().any(|d| d.se * 1e5 >= 0.0005);
+    let mut out = String::new();
+    match format {
+        TableFormat::Table => {
+            let _ = writeln!(out, "{title}");
+            let _ = writeln!(
+                out,
+                "nondimensional derivatives × 1e5 (prime system, U = {} m/s){}",
+                g.speed,
+                if with_se {
+                    ", ± one standard error"
+                } else {
+                    ""
+                }
+            );
+            let _ = writeln!(out, "T0 (X0, Y0, N0) shown from run `{}`", g.t0_source);
+            let cells: Vec<Vec<(String, String)>> = rows
+                .iter()
+                .map(|r| r.iter().map(|d| cell(*d, with_se)).collect())
+                .collect();
+            let wn = cells
+                .iter()
+                .flatten()
+                .map(|c| c.0.chars().count())
+                .max()
+                .unwrap_or(0);
+            let wv = cells
+                .iter()
+                .flatten()
+                .map(|c| c.1.chars().count())
+                .max()
+                .unwrap_or(0);
+            for r in &cells {
+                let line: Vec<String> = r
+                    .iter()
+                    .map(|(n, v)| format!("{n:<wn$} {v:>wv$}"))
+                    .collect();
+                let _ = writeln!(out, "  {}", line.join("   |   ").trim_end());
+            }
+        }
+        TableFormat::Csv => {
+            let _ = writeln!(
+                out,
+                "X,X_x1e5,X_se_x1e5,Y,Y_x1e5,Y_se_x1e5,N,N_x1e5,N_se_x1e5"
+            );
+            for r in &rows {
+                let parts: Vec<String> = r
+                    .iter()
+                    .map(|d| match d {
+                        Some(d) => format!("{},{},{}", d.term.name(), d.nd * 1e5, d.se * 1e5),
+                        None => ",,".into(),
+                    })
+                    .collect();
+                let _ = writeln!(out, "{}", parts.join(","));
+            }
+        }
+        TableFormat::Markdown => {
+            let _ = writeln!(
+                out,
+                "**{title}** — nondimensional × 10⁵, U = {} m/s; T0 from run `{}`\n",
+                g.speed, g.t0_source
+            );
+            let _ = writeln!(out, "| X | × 10⁵ | Y | × 10⁵ | N | × 10⁵ |");
+            let _ = writeln!(out, "|---|---:|---|---:|---|---:|");
+            for r in &rows {
+                let parts: Vec<String> = r
+                    .iter()
+                    .map(|d| {
+                        let (n, v) = cell(*d, with_se);
+                        format!("{} | {v}", if n.is_empty() { n } else { format!("`{n}`") })
+                    })
+                    .collect();
+                let _ = writeln!(out, "| {} |", parts.join(" | "));
+            }
+        }
+    }
+    out
+}
