@@ -360,149 +360,185 @@ struct Solved {
     t0_source: String,
 }
 
+/// Solves the stacked Eq. 5.22 systems of one pure test: `runs` holds (amplitude x̂,
+/// ω, `[A0, A1, B1, A2, B2, A3, B3]`) of each run of one channel. Returns
+/// `[T0, Tx, Tẋ, Txx, Tẋx, Txxx, Tẋxx]`: exactly Tab. 5.5 for one run, the
+/// least-squares multiple-run solution for several.
+pub fn solve_pure(runs: &[(f64, f64, [f64; NH])]) -> [f64; 7] {
+    let mut a = DMatrix::zeros(NH * runs.len(), 7);
+    let mut b = DVector::zeros(NH * runs.len());
+    for (i, (amp, w, h)) in runs.iter().enumerate() {
+        a.view_mut((NH * i, 0), (NH, 7))
+            .copy_from(&srm_matrix(*amp, *w));
+        for k in 0..NH {
+            b[NH * i + k] = h[k];
+        }
+    }
+    let (sol, _) = lstsq(&a, &b);
+    let mut out = [0.0; 7];
+    out.copy_from_slice(sol.as_slice());
+    out
+}
+
+/// The combined sway-yaw solution of one channel (Eq. 5.27–5.29).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwayYawSolution {
+    /// T0 of the first run: A0(1) − A2(1).
+    pub t0: f64,
+    /// Trv of the first run: 2 A2(1)/(r̂1 v̂1).
+    pub trv: f64,
+    /// Trrv and Tvvr from the A3 equations of all runs (None with one run).
+    pub trrv_tvvr: Option<(f64, f64)>,
+}
+
+/// Solves Eq. 5.29 for one channel. `runs` holds (v̂, r̂, harmonics of the remainder
+/// T − T_k) of each combined run, the first being run (1) of Tab. 5.5.
+pub fn solve_sway_yaw(runs: &[(f64, f64, [f64; NH])]) -> SwayYawSolution {
+    let (v1, r1, h1) = runs[0];
+    let trrv_tvvr = (runs.len() >= 2).then(|| {
+        let mut a = DMatrix::zeros(runs.len(), 2);
+        let mut b = DVector::zeros(runs.len());
+        for (i, (v, r, h)) in runs.iter().enumerate() {
+            a[(i, 0)] = 0.25 * r * r * v;
+            a[(i, 1)] = 0.25 * v * v * r;
+            b[i] = h[5];
+        }
+        let (sol, _) = lstsq(&a, &b);
+        (sol[0], sol[1])
+    });
+    SwayYawSolution {
+        t0: h1[0] - h1[3],
+        trv: 2.0 * h1[3] / (r1 * v1),
+        trrv_tvvr,
+    }
+}
+
+/// Sets channel `f` of `id`'s entry in a by-run list.
+fn set_by_run(list: &mut Vec<(String, [f64; 3])>, id: &str, f: Force, value: f64) {
+    match list.iter_mut().find(|(i, _)| i == id) {
+        Some((_, v)) => v[f.index()] = value,
+        None => {
+            let mut v = [0.0; 3];
+            v[f.index()] = value;
+            list.push((id.to_string(), v));
+        }
+    }
+}
+
+fn joined_ids(rs: &[&RunFit]) -> String {
+    rs.iter()
+        .map(|r| r.spec.id.as_str())
+        .collect::<Vec<_>>()
+        .join("+")
+}
+
 /// Solves a group for harmonics `h[run][channel]` (runs in [`group_runs`] order).
 fn solve_group(g: &Group, h: &[[[f64; NH]; 3]]) -> Solved {
     let runs = group_runs(g);
-    let index_of = |rf: &RunFit| {
-        runs.iter()
+    let harm = |rf: &RunFit, f: Force| {
+        let i = runs
+            .iter()
             .position(|r| std::ptr::eq(*r, rf))
-            .expect("run in group")
+            .expect("run in group");
+        h[i][f.index()]
     };
     let mut values: Vec<(Term, f64, String, &'static str)> = Vec::new();
     let mut t0_by_run = Vec::new();
+    let mut trv_by_run = Vec::new();
+    // The pure-sway and pure-yaw model T_k that the combined runs subtract.
     let mut pure_model = Model::default();
-    let mut first_pure_t0: Option<(String, [f64; 3])> = None;
     for (kind, rs) in &g.pure {
         let (x, xdot) = test_vars(*kind);
-        let from = rs
-            .iter()
-            .map(|r| r.spec.id.as_str())
-            .collect::<Vec<_>>()
-            .join("+");
+        let from = joined_ids(rs);
         let method = if rs.len() > 1 { "mrm" } else { "srm" };
         for force in Force::ALL {
-            let mut a = DMatrix::zeros(NH * rs.len(), 7);
-            let mut b = DVector::zeros(NH * rs.len());
-            for (i, r) in rs.iter().enumerate() {
-                let m = srm_matrix(amplitude(&r.spec.motion), r.spec.motion.omega);
-                a.view_mut((NH * i, 0), (NH, 7)).copy_from(&m);
-                let hr = h[index_of(r)][force.index()];
-                for k in 0..NH {
-                    b[NH * i + k] = hr[k];
-                }
+            let input: Vec<(f64, f64, [f64; NH])> = rs
+                .iter()
+                .map(|r| {
+                    (
+                        amplitude(&r.spec.motion),
+                        r.spec.motion.omega,
+                        harm(r, force),
+                    )
+                })
+                .collect();
+            for (r, (_, _, hr)) in rs.iter().zip(&input) {
                 // Each run's own T0 = A0 − A2 (Tab. 5.5), kept for the diagnostics.
-                let t0 = hr[0] - hr[3];
-                match t0_by_run
-                    .iter_mut()
-                    .find(|(id, _): &&mut (String, [f64; 3])| *id == r.spec.id)
-                {
-                    Some((_, v)) => v[force.index()] = t0,
-                    None => {
-                        let mut v = [0.0; 3];
-                        v[force.index()] = t0;
-                        t0_by_run.push((r.spec.id.clone(), v));
-                    }
-                }
+                set_by_run(&mut t0_by_run, &r.spec.id, force, hr[0] - hr[3]);
             }
-            let (sol, _) = lstsq(&a, &b);
-            let terms = pure_terms(force, x, xdot);
-            for (j, term) in terms.iter().enumerate().skip(1) {
-                values.push((term.clone(), sol[j], from.clone(), method));
+            let sol = solve_pure(&input);
+            for (term, value) in pure_terms(force, x, xdot).into_iter().zip(sol).skip(1) {
                 if *kind != TestKind::Surge {
-                    pure_model.add(term.clone(), sol[j]);
+                    pure_model.add(term.clone(), value);
                 }
+                values.push((term, value, from.clone(), method));
             }
-        }
-        if first_pure_t0.is_none() {
-            let id = &rs[0].spec.id;
-            first_pure_t0 = t0_by_run.iter().find(|(i, _)| i == id).cloned();
         }
     }
-    let mut trv_by_run = Vec::new();
-    let mut t0 = first_pure_t0.clone();
-    if !g.sway_yaw.is_empty() {
-        let from_all = g
-            .sway_yaw
-            .iter()
-            .map(|r| r.spec.id.as_str())
-            .collect::<Vec<_>>()
-            .join("+");
-        let first = &g.sway_yaw[0];
-        let mut sy_t0 = [0.0; 3];
-        let mut trr_vals = Vec::new();
+    // T0 shown: the first sway-yaw run's (as Tab. 6.3), else the first pure run's.
+    let mut t0_source = g
+        .pure
+        .first()
+        .map(|(_, rs)| rs[0].spec.id.clone())
+        .unwrap_or_default();
+    let mut t0 = t0_by_run
+        .iter()
+        .find(|(i, _)| *i == t0_source)
+        .map(|(_, v)| *v)
+        .unwrap_or_default();
+    if let Some(first) = g.sway_yaw.first() {
+        let from_all = joined_ids(&g.sway_yaw);
+        let method = if g.sway_yaw.len() > 2 { "mrm" } else { "srm" };
         for force in Force::ALL {
-            let mut rem = Vec::new();
-            for (i, r) in g.sway_yaw.iter().enumerate() {
-                let hr = h[index_of(r)][force.index()];
-                let mut rr = hr;
-                for (term, basis) in &g.tk_basis[i] {
-                    let d = pure_model.get(&term.with_force(force));
-                    for k in 0..NH {
-                        rr[k] -= d * basis[k];
-                    }
-                }
-                rem.push(rr);
-            }
-            for (i, r) in g.sway_yaw.iter().enumerate() {
-                let m = &r.spec.motion;
-                let trv = 2.0 * rem[i][3] / (m.r_amp * m.v_amp);
-                let t0r = rem[i][0] - rem[i][3];
-                for (list, val) in [(&mut trv_by_run, trv), (&mut t0_by_run, t0r)] {
-                    match list
-                        .iter_mut()
-                        .find(|(id, _): &&mut (String, [f64; 3])| *id == r.spec.id)
-                    {
-                        Some((_, v)) => v[force.index()] = val,
-                        None => {
-                            let mut v = [0.0; 3];
-                            v[force.index()] = val;
-                            list.push((r.spec.id.clone(), v));
+            let remainders: Vec<(f64, f64, [f64; NH])> = g
+                .sway_yaw
+                .iter()
+                .zip(&g.tk_basis)
+                .map(|(r, basis)| {
+                    let mut rem = harm(r, force);
+                    for (term, bh) in basis {
+                        let d = pure_model.get(&term.with_force(force));
+                        for k in 0..NH {
+                            rem[k] -= d * bh[k];
                         }
                     }
-                }
+                    (r.spec.motion.v_amp, r.spec.motion.r_amp, rem)
+                })
+                .collect();
+            for (i, r) in g.sway_yaw.iter().enumerate() {
+                let own = solve_sway_yaw(&remainders[i..=i]);
+                set_by_run(&mut t0_by_run, &r.spec.id, force, own.t0);
+                set_by_run(&mut trv_by_run, &r.spec.id, force, own.trv);
             }
-            let m1 = &first.spec.motion;
-            sy_t0[force.index()] = rem[0][0] - rem[0][3];
+            let sol = solve_sway_yaw(&remainders);
+            t0[force.index()] = sol.t0;
             values.push((
                 Term::of(force, &[Var::R, Var::V]),
-                2.0 * rem[0][3] / (m1.r_amp * m1.v_amp),
+                sol.trv,
                 first.spec.id.clone(),
                 "srm",
             ));
-            if g.sway_yaw.len() >= 2 {
-                let n = g.sway_yaw.len();
-                let mut a = DMatrix::zeros(n, 2);
-                let mut b = DVector::zeros(n);
-                for (i, r) in g.sway_yaw.iter().enumerate() {
-                    let m = &r.spec.motion;
-                    a[(i, 0)] = 0.25 * m.r_amp * m.r_amp * m.v_amp;
-                    a[(i, 1)] = 0.25 * m.v_amp * m.v_amp * m.r_amp;
-                    b[i] = rem[i][5];
-                }
-                let (sol, _) = lstsq(&a, &b);
-                let method = if n > 2 { "mrm" } else { "srm" };
-                trr_vals.push((
+            if let Some((trrv, tvvr)) = sol.trrv_tvvr {
+                values.push((
                     Term::of(force, &[Var::R, Var::R, Var::V]),
-                    sol[0],
+                    trrv,
                     from_all.clone(),
                     method,
                 ));
-                trr_vals.push((
+                values.push((
                     Term::of(force, &[Var::V, Var::V, Var::R]),
-                    sol[1],
+                    tvvr,
                     from_all.clone(),
                     method,
                 ));
             }
         }
-        values.extend(trr_vals);
-        t0 = Some((first.spec.id.clone(), sy_t0));
+        t0_source = first.spec.id.clone();
     }
-    let (t0_source, t0v) = t0.unwrap_or_default();
     for force in Force::ALL {
         values.push((
             Term::constant(force),
-            t0v[force.index()],
+            t0[force.index()],
             t0_source.clone(),
             "srm",
         ));

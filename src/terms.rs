@@ -471,6 +471,16 @@ impl<'de> Deserialize<'de> for Term {
     }
 }
 
+/// Nondimensional mass m' = m / (½ ρ L³) (App. E).
+pub fn prime_mass(mass: f64, rho: f64, lpp: f64) -> f64 {
+    mass / (0.5 * rho * lpp.powi(3))
+}
+
+/// Nondimensional yaw inertia I'zz = Izz / (½ ρ L⁵) (App. E).
+pub fn prime_inertia(izz: f64, rho: f64, lpp: f64) -> f64 {
+    izz / (0.5 * rho * lpp.powi(5))
+}
+
 /// The 22 monomials per channel that the single-run method identifies from surge, sway,
 /// yaw and combined sway-yaw tests, in the row order of Tab. 6.2.
 pub fn table_6_2_monomials() -> Vec<&'static str> {

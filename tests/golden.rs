@@ -1,0 +1,251 @@
+//! The thesis's tables as golden files: the noise-free fixtures give back every one of
+//! the 66 derivatives of Tab. 6.2 (bare hull) and Tab. 6.3 (tunnel propeller); the
+//! realistic fixtures stay within a bound derived from their noise level.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use pmm::coefficients::CoefficientFile;
+use pmm::fourier::{fit_fft, window};
+use pmm::identify::{identify_campaign, IdentifyOptions, IdentifyReport};
+use pmm::ingest::{read_campaign, read_record, Campaign};
+use pmm::synth::{read_plan, synthesize, SynthOptions};
+use pmm::terms::{Force, Term};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Tab. 6.2 / 6.3 (× 1e5) by term.
+fn thesis_table(column: &str) -> HashMap<Term, f64> {
+    let text =
+        std::fs::read_to_string(root().join("../shared/reference/osv-derivatives.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == column).unwrap();
+    lines
+        .map(|l| {
+            let p: Vec<&str> = l.split(',').collect();
+            (p[0].parse().unwrap(), p[col].parse().unwrap())
+        })
+        .collect()
+}
+
+fn identify(path: &Path) -> (Campaign, IdentifyReport) {
+    let c = read_campaign(path).unwrap_or_else(|e| panic!("{e:?}"));
+    let r = identify_campaign(&c, &IdentifyOptions::default()).unwrap_or_else(|e| panic!("{e:?}"));
+    (c, r)
+}
+
+fn check_noise_free(fixture: &str, config: &str, column: &str) {
+    let (c, report) = identify(&root().join(format!("fixtures/{fixture}/campaign.json")));
+    assert!(report.warnings.is_empty(), "{:?}", report.warnings);
+    let table = thesis_table(column);
+    let g = report.reference_group(config, c.reference_speed).unwrap();
+    assert_eq!(g.derivatives.len(), 66);
+    assert_eq!(
+        g.t0_source,
+        format!("{config}-sway-yaw-1-U2"),
+        "T0 of the first sway-yaw run, as Tab. 6.3"
+    );
+    for force in Force::ALL {
+        let largest = table
+            .iter()
+            .filter(|(t, _)| t.force() == force)
+            .map(|(_, v)| v.abs())
+            .fold(0.0, f64::max);
+        for (term, &want) in table.iter().filter(|(t, _)| t.force() == force) {
+            let got = g
+                .derivatives
+                .iter()
+                .find(|d| d.term == *term)
+                .unwrap_or_else(|| panic!("{term} missing"))
+                .nd
+                * 1e5;
+            let err = (got - want).abs();
+            assert!(
+                err < 1e-6 * want.abs() || err < 1e-6 * largest,
+                "{fixture} {term}: identified {got}, Tab. {want}"
+            );
+        }
+    }
+    // Every run's own T0 is kept; with one model behind all runs they agree.
+    assert_eq!(g.t0_by_run.len(), 5);
+    for (run, t0) in &g.t0_by_run {
+        for f in Force::ALL {
+            let want = table[&Term::constant(f)] * 1e-5;
+            assert!((t0[f.index()] - want).abs() < 1e-9, "{run} {f:?}");
+        }
+    }
+    // The coefficient file carries the same values under the thesis's names.
+    let files = report.coefficient_files(&c);
+    let file = &files[config];
+    for (term, want) in &table {
+        let d = &file.derivatives[&term.name()];
+        assert!((d.nd * 1e5 - want).abs() <= 1e-6 * want.abs().max(1.0));
+        assert!(d.si.is_some() && d.se.is_some() && d.from.is_some() && d.method.is_some());
+    }
+}
+
+#[test]
+fn bare_hull_reproduces_tab_6_2() {
+    check_noise_free("osv-bare", "bare", "bare_hull");
+}
+
+#[test]
+fn tunnel_propeller_reproduces_tab_6_3() {
+    check_noise_free("osv-tunnel", "tunnel", "tunnel_propeller");
+}
+
+#[test]
+fn fft_route_equals_least_squares_on_the_fixture() {
+    let (c, report) = identify(&root().join("fixtures/osv-bare/campaign.json"));
+    for (spec, fit) in c.runs.iter().zip(&report.runs) {
+        let rec = read_record(spec).unwrap();
+        let w = window(&rec.time, spec.motion.omega, spec.periods).unwrap();
+        for f in Force::ALL {
+            let fft = fit_fft(
+                &rec.time[w.clone()],
+                &rec.channel(f)[w.clone()],
+                spec.motion.omega,
+                spec.motion.phase_time,
+                3,
+            )
+            .unwrap();
+            let ls = &fit.fits[f.index()].series;
+            let scale = ls.to_vector().iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for (a, b) in fft.to_vector().iter().zip(ls.to_vector()) {
+                assert!(
+                    (a - b).abs() <= 1e-9 * scale,
+                    "{} {f:?}: {a} vs {b}",
+                    spec.id
+                );
+            }
+        }
+    }
+}
+
+/// The realistic fixtures carry white noise of 1 % and a 1.05 Hz ripple of 2 % of each
+/// channel's RMS (scripts/make-fixtures.sh). The ripple is not periodic in the window,
+/// so for the fit it is noise too: σ = rms·√(0.01² + 0.02²/2). Its coherent leakage into
+/// a harmonic is at most 4a/(T_w (Ω − 3ω)) = 4·0.02/(116.9·(6.60 − 0.16)) ≈ 1.1e-4 rms,
+/// a tenth of the noise's standard error √(2/M)·σ ≈ 1.0e-3 rms (M = 584), and the
+/// start-up transient 0.2·e^(−233.7/30) ≈ 8e-5 rms is smaller still. So the errors are
+/// noise-dominated and the test asserts |error| ≤ 5 standard errors for each of the 66
+/// derivatives (P(|z| > 5) ≈ 6e-7 each), after checking that the σ each fit estimates
+/// is the σ put in.
+fn check_realistic(fixture: &str, config: &str, column: &str) {
+    let (clean_c, _) = identify(&root().join(format!("fixtures/{fixture}/campaign.json")));
+    let (c, report) = identify(&root().join(format!("fixtures/{fixture}/realistic/campaign.json")));
+    let table = thesis_table(column);
+    let g = report.reference_group(config, c.reference_speed).unwrap();
+    let sigma_rel = (0.01f64.powi(2) + 0.02f64.powi(2) / 2.0).sqrt();
+    for (spec, fit) in clean_c.runs.iter().zip(&report.runs) {
+        assert_eq!(spec.id, fit.spec.id);
+        let rec = read_record(spec).unwrap();
+        let n = rec.time.len() - 1; // whole periods: drop the repeated end point
+        for f in Force::ALL {
+            let y = rec.channel(f);
+            let rms = (y[..n].iter().map(|x| x * x).sum::<f64>() / n as f64).sqrt();
+            let est = fit.fits[f.index()].sigma2.sqrt() / (rms * sigma_rel);
+            assert!(
+                (0.85..1.15).contains(&est),
+                "{} {f:?}: σ estimated {est} × the σ put in",
+                spec.id
+            );
+        }
+    }
+    println!(
+        "{fixture} realistic: derivative, thesis ×1e5, identified ×1e5, relative error, error/se"
+    );
+    let mut worst: f64 = 0.0;
+    for (term, &want) in &table {
+        let d = g.derivatives.iter().find(|d| d.term == *term).unwrap();
+        let got = d.nd * 1e5;
+        let z = (got - want) / (d.se * 1e5);
+        worst = worst.max(z.abs());
+        println!(
+            "  {:<10} {:>12.3} {:>12.3} {:>10.2e} {:>6.2}",
+            term.name(),
+            want,
+            got,
+            (got - want) / want,
+            z
+        );
+        assert!(
+            z.abs() <= 5.0,
+            "{fixture} {term}: error {} is {z:.2} standard errors",
+            got - want
+        );
+    }
+    println!("  largest |error|/se: {worst:.2}");
+}
+
+#[test]
+fn realistic_bare_within_noise_bound() {
+    check_realistic("osv-bare", "bare", "bare_hull");
+}
+
+#[test]
+fn realistic_tunnel_within_noise_bound() {
+    check_realistic("osv-tunnel", "tunnel", "tunnel_propeller");
+}
+
+#[test]
+fn solver_frame_and_kn_records_identify_like_ship_frame_ones() {
+    let truth =
+        CoefficientFile::read(&root().join("fixtures/osv-tunnel/truth.coefficients.json")).unwrap();
+    let plan = read_plan(&root().join("../shared/reference/osv-pmm-motions.csv")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut results = Vec::new();
+    for (solver, kilo) in [(false, false), (true, true), (true, false)] {
+        let opts = SynthOptions {
+            solver_frame: solver,
+            kilo,
+            samples_per_period: Some(100),
+            periods: 1,
+            speed: Some(2.0),
+            config: "t".into(),
+            ..SynthOptions::default()
+        };
+        let out = dir.path().join(format!("{solver}-{kilo}"));
+        let m = synthesize(&truth, &plan, &opts, &out).unwrap();
+        let (c, r) = identify(&m);
+        if solver {
+            // The conversion matters: read as ship frame, the moments would be wrong.
+            let text = std::fs::read_to_string(&m)
+                .unwrap()
+                .replace("\"solver\"", "\"ship\"");
+            std::fs::write(&m, text).unwrap();
+            let (c2, r2) = identify(&m);
+            let a = r2.reference_group("t", c2.reference_speed).unwrap();
+            let nv = a
+                .derivatives
+                .iter()
+                .find(|d| d.term.name() == "Nrrr")
+                .unwrap();
+            assert!(
+                (nv.nd * 1e5 - (-362.711)).abs() > 1.0,
+                "ignoring the frame changes Nrrr"
+            );
+        }
+        results.push(
+            r.reference_group("t", c.reference_speed)
+                .unwrap()
+                .derivatives
+                .clone(),
+        );
+    }
+    for other in &results[1..] {
+        for (a, b) in results[0].iter().zip(other) {
+            assert_eq!(a.term, b.term);
+            assert!(
+                (a.nd - b.nd).abs() <= 1e-9 * a.nd.abs().max(1e-5),
+                "{}: {} vs {}",
+                a.term,
+                a.nd,
+                b.nd
+            );
+        }
+    }
+}
