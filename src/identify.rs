@@ -698,7 +698,7 @@ fn identify_group(
             .iter()
             .map(|r| (r.spec.id.clone(), r.spec.motion.v_amp / r.spec.motion.r_amp))
             .collect();
-        if !(cond <= thresholds.condition_error) {
+        if cond.is_nan() || cond > thresholds.condition_error {
             return Err(IdentifyError::SingularSwayYaw {
                 runs: ratios,
                 condition: cond,
@@ -932,6 +932,24 @@ pub fn identify_campaign(
         return Err(errors);
     }
     let groups = build_groups(&fits, opts, &mut errors);
+    for config in campaign.configs() {
+        let speeds: Vec<f64> = groups
+            .iter()
+            .filter(|g| g.config == config)
+            .map(|g| g.speed)
+            .collect();
+        if speeds.len() > 1 {
+            warnings.push(Warning {
+                run: None,
+                kind: "incomplete",
+                message: format!(
+                    "config `{config}` has runs at {} m/s: each speed is identified on its own (see the diagnostics); the coefficient file holds U0 = {} m/s, and this version does not yet fit the surge-coupled derivatives across speeds",
+                    speeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", "),
+                    campaign.reference_speed
+                ),
+            });
+        }
+    }
     let mut results = Vec::new();
     for g in &groups {
         match identify_group(

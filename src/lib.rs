@@ -38,6 +38,8 @@
 //! assert!((si / (-2.0e-3 * 0.5 * 1025.0 * 74.4f64.powi(3) / 4.0) - 1.0).abs() < 1e-12);
 //! ```
 #![warn(missing_docs)]
+// Errors carry file, run, row, column, value and fix by design; they travel the cold path.
+#![allow(clippy::result_large_err)]
 
 pub mod coefficients;
 pub mod fourier;

@@ -29,6 +29,7 @@ enum Format {
 }
 
 #[derive(Subcommand)]
+#[allow(clippy::large_enum_variant)] // parsed once; boxing would only obscure the fields
 enum Command {
     /// Identify derivatives from a campaign manifest; write one coefficient file per configuration.
     ///
@@ -264,7 +265,10 @@ fn identify(
                     } else {
                         format!("{} — configuration `{config}`", campaign.name)
                     };
-                    println!("{}", render(g, &title, f));
+                    print!("{}", render(g, &title, f));
+                    if f != TableFormat::Csv {
+                        println!();
+                    }
                 }
             }
         }

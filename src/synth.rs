@@ -282,12 +282,12 @@ pub fn synthesize(
             "periods must be ≥ 1 and cover the analysed periods".into(),
         ));
     }
-    if opts.samples_per_period.is_none() && !(opts.step > 0.0) {
+    if opts.samples_per_period.is_none() && (opts.step.is_nan() || opts.step <= 0.0) {
         return Err(SynthError::Options(
             "the sampling step must be positive".into(),
         ));
     }
-    if !(opts.noise >= 0.0) {
+    if opts.noise.is_nan() || opts.noise < 0.0 {
         return Err(SynthError::Options("the noise level must be ≥ 0".into()));
     }
     let io = |path: &Path| {

@@ -116,7 +116,7 @@ pub fn render(g: &GroupResult, title: &str, format: TableFormat) -> String {
                 let parts: Vec<String> = r
                     .iter()
                     .map(|d| match d {
-                        Some(d) => format!("{},{},{}", d.term.name(), d.nd * 1e5, d.se * 1e5),
+                        Some(d) => format!("{},{:.6},{:.6}", d.term.name(), d.nd * 1e5, d.se * 1e5),
                         None => ",,".into(),
                     })
                     .collect();

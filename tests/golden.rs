@@ -249,3 +249,79 @@ fn solver_frame_and_kn_records_identify_like_ship_frame_ones() {
         }
     }
 }
+
+/// The combined runs carry the full pure-sway and pure-yaw forces; only after T_k is
+/// subtracted along their motion (Eq. 5.27) do the coupled terms come out. A model with
+/// large pure terms and known coupled terms shows it: without the subtraction Trrv
+/// would absorb Tvvv and Trrr.
+#[test]
+fn sway_yaw_subtracts_the_pure_model() {
+    let mut truth =
+        CoefficientFile::read(&root().join("fixtures/osv-bare/truth.coefficients.json")).unwrap();
+    truth.derivatives.retain(|name, _| {
+        let t: Term = name.parse().unwrap();
+        t.power(pmm::terms::Var::U) == 0 && t.power(pmm::terms::Var::Udot) == 0
+    });
+    for (name, d) in truth.derivatives.iter_mut() {
+        let t: Term = name.parse().unwrap();
+        let coupled = t.power(pmm::terms::Var::V) > 0 && t.power(pmm::terms::Var::R) > 0;
+        d.nd = if coupled { d.nd * 0.5 } else { d.nd * 3.0 };
+    }
+    let plan: Vec<_> = read_plan(&root().join("../shared/reference/osv-pmm-motions.csv"))
+        .unwrap()
+        .into_iter()
+        .filter(|p| p.kind != pmm::motion::TestKind::Surge)
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let opts = SynthOptions {
+        samples_per_period: Some(90),
+        periods: 1,
+        speed: Some(2.0),
+        ..SynthOptions::default()
+    };
+    let m = synthesize(&truth, &plan, &opts, dir.path()).unwrap();
+    let (c, r) = identify(&m);
+    let g = r.reference_group("default", c.reference_speed).unwrap();
+    for (name, d) in &truth.derivatives {
+        let got = g
+            .derivatives
+            .iter()
+            .find(|x| x.term.name() == *name)
+            .unwrap()
+            .nd;
+        assert!(
+            (got - d.nd).abs() <= 1e-9 * d.nd.abs().max(1e-6),
+            "{name}: {got} vs {}",
+            d.nd
+        );
+    }
+    // Naively fitting the raw combined record instead leaves Trrv far off.
+    let raw = &r
+        .runs
+        .iter()
+        .find(|f| f.spec.id.contains("sway-yaw-1"))
+        .unwrap();
+    let raw2 = &r
+        .runs
+        .iter()
+        .find(|f| f.spec.id.contains("sway-yaw-2"))
+        .unwrap();
+    let sol = pmm::identify::solve_sway_yaw(&[
+        (
+            raw.spec.motion.v_amp,
+            raw.spec.motion.r_amp,
+            raw.harmonics(Force::Y),
+        ),
+        (
+            raw2.spec.motion.v_amp,
+            raw2.spec.motion.r_amp,
+            raw2.harmonics(Force::Y),
+        ),
+    ]);
+    let yrrv = truth.derivatives["Yrrv"].nd
+        * "Yrrv"
+            .parse::<Term>()
+            .unwrap()
+            .prime_scale(1025.0, 74.4, 2.0);
+    assert!((sol.trrv_tvvr.unwrap().0 - yrrv).abs() > 0.1 * yrrv.abs());
+}

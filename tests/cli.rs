@@ -1,0 +1,526 @@
+//! The `pmm` binary end to end: the fixtures, every output format, and every kind of
+//! bad input (exit status 2, a message naming file/row/column and the fix, no output).
+
+use std::path::PathBuf;
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn pmm() -> Command {
+    Command::cargo_bin("pmm").unwrap()
+}
+
+/// A copy of the noise-free bare-hull fixture in a temporary folder.
+struct Scratch {
+    dir: tempfile::TempDir,
+}
+
+impl Scratch {
+    fn new() -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        for e in std::fs::read_dir(root().join("fixtures/osv-bare")).unwrap() {
+            let e = e.unwrap();
+            if e.file_type().unwrap().is_file() {
+                std::fs::copy(e.path(), dir.path().join(e.file_name())).unwrap();
+            }
+        }
+        Scratch { dir }
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.dir.path().join(name)
+    }
+
+    fn manifest(&self) -> Value {
+        serde_json::from_str(&std::fs::read_to_string(self.path("campaign.json")).unwrap()).unwrap()
+    }
+
+    fn set_manifest(&self, v: &Value) {
+        std::fs::write(
+            self.path("campaign.json"),
+            serde_json::to_string_pretty(v).unwrap(),
+        )
+        .unwrap();
+    }
+
+    fn edit_run(&self, id: &str, f: impl FnOnce(&mut Value)) {
+        let mut m = self.manifest();
+        let run = m["runs"]
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .find(|r| r["id"] == id)
+            .unwrap();
+        f(run);
+        self.set_manifest(&m);
+    }
+
+    fn edit_csv(&self, file: &str, f: impl FnOnce(&mut Vec<String>)) {
+        let p = self.path(file);
+        let mut lines: Vec<String> = std::fs::read_to_string(&p)
+            .unwrap()
+            .lines()
+            .map(String::from)
+            .collect();
+        f(&mut lines);
+        std::fs::write(&p, lines.join("\n") + "\n").unwrap();
+    }
+
+    /// Runs identify, expects exit 2, no output files; returns stderr.
+    fn fails(&self) -> String {
+        let out = self.path("out");
+        let a = pmm()
+            .arg("identify")
+            .arg(self.path("campaign.json"))
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .code(2);
+        let stderr = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+        assert!(
+            !out.exists() || std::fs::read_dir(&out).unwrap().next().is_none(),
+            "nothing is written on error"
+        );
+        stderr
+    }
+}
+
+fn assert_has(s: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(s.contains(p), "missing `{p}` in:\n{s}");
+    }
+}
+
+#[test]
+fn identify_writes_coefficients_and_prints_tab_6_2() {
+    let out = tempfile::tempdir().unwrap();
+    let a = pmm()
+        .args(["identify", "fixtures/osv-bare/campaign.json", "--out"])
+        .arg(out.path())
+        .current_dir(root())
+        .assert()
+        .success();
+    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    assert_has(
+        &stdout,
+        &[
+            "X0",
+            "-137.175",
+            "Yv ",
+            "-1578.367",
+            "Nvvr",
+            "-1269.099",
+            "bare-sway-yaw-1-U2",
+        ],
+    );
+    // Tab. 6.2 layout: 22 rows, X | Y | N.
+    let rows: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.matches('|').count() == 2)
+        .collect();
+    assert_eq!(rows.len(), 22);
+    assert!(
+        rows[0].trim_start().starts_with("X0") && rows[0].contains("Y0") && rows[0].contains("N0")
+    );
+    let file: Value = serde_json::from_str(
+        &std::fs::read_to_string(out.path().join("bare.coefficients.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(file["format"], "pmm-coefficients/1");
+    assert_eq!(file["derivatives"].as_object().unwrap().len(), 66);
+    assert!((file["derivatives"]["Yv"]["nd"].as_f64().unwrap() + 0.01578367).abs() < 1e-9);
+    assert!(out.path().join("bare.diagnostics.json").exists());
+    // The coefficient file reads back through the library's validating reader.
+    pmm::coefficients::CoefficientFile::read(&out.path().join("bare.coefficients.json")).unwrap();
+}
+
+#[test]
+fn identify_formats() {
+    let run = |fmt: &str| {
+        let a = pmm()
+            .args([
+                "identify",
+                "fixtures/osv-tunnel/campaign.json",
+                "--format",
+                fmt,
+            ])
+            .current_dir(root())
+            .assert()
+            .success();
+        String::from_utf8(a.get_output().stdout.clone()).unwrap()
+    };
+    let csv = run("csv");
+    assert!(csv.starts_with("X,X_x1e5,X_se_x1e5,Y,"));
+    assert_eq!(csv.lines().count(), 23);
+    assert!(csv.lines().nth(1).unwrap().starts_with("X0,-224.408"));
+    let md = run("markdown");
+    assert_has(&md, &["| X | × 10⁵ |", "`Yrrv` | -11682.707"]);
+    let json: Value = serde_json::from_str(&run("json")).unwrap();
+    assert!(
+        (json["tunnel"]["derivatives"]["Y0"]["nd"].as_f64().unwrap() - 707.975e-5).abs() < 1e-10
+    );
+}
+
+#[test]
+fn realistic_fixture_prints_uncertainty() {
+    let a = pmm()
+        .args(["identify", "fixtures/osv-bare/realistic/campaign.json"])
+        .current_dir(root())
+        .assert()
+        .success();
+    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    assert_has(&stdout, &["±", "one standard error"]);
+}
+
+#[test]
+fn synth_then_identify_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    pmm()
+        .args([
+            "synth",
+            "fixtures/osv-bare/truth.coefficients.json",
+            "--plan",
+            "../shared/reference/osv-pmm-motions.csv",
+            "--speed",
+            "2",
+            "--config",
+            "x",
+            "--kn",
+            "--solver-frame",
+            "--samples-per-period",
+            "64",
+            "--periods",
+            "2",
+            "--columns",
+            "t [s],Fx,Fy,Mz",
+            "--out",
+        ])
+        .arg(dir.path())
+        .current_dir(root())
+        .assert()
+        .success();
+    let a = pmm()
+        .args(["identify", "--format", "json"])
+        .arg(dir.path().join("campaign.json"))
+        .assert()
+        .success();
+    let v: Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    assert!((v["x"]["derivatives"]["Nvvr"]["nd"].as_f64().unwrap() + 1269.099e-5).abs() < 1e-11);
+}
+
+#[test]
+fn warnings_are_printed() {
+    let s = Scratch::new();
+    // One recorded period only: the convergence check cannot be made.
+    s.edit_csv("bare-sway-U2.csv", |l| {
+        let keep = l.len() - 129;
+        l.drain(1..keep);
+    });
+    let a = pmm()
+        .arg("identify")
+        .arg(s.path("campaign.json"))
+        .assert()
+        .success();
+    let stderr = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert_has(&stderr, &["warning [too-few-periods]", "bare-sway-U2"]);
+}
+
+#[test]
+fn omega_prime_out_of_range_warns() {
+    let s = Scratch::new();
+    // Slower carriage: ω' = ωL/U = 2·(2/0.5) = 8 > 4.
+    let mut m = s.manifest();
+    for r in m["runs"].as_array_mut().unwrap() {
+        r["speed"] = Value::from(0.5);
+    }
+    s.set_manifest(&m);
+    let a = pmm()
+        .arg("identify")
+        .arg(s.path("campaign.json"))
+        .assert()
+        .success();
+    assert_has(
+        &String::from_utf8(a.get_output().stderr.clone()).unwrap(),
+        &["warning [omega-prime]", "ω' = ωL/U = 8.000", "ITTC"],
+    );
+}
+
+// ---- bad input: one test per case ----
+
+#[test]
+fn missing_manifest() {
+    let a = pmm()
+        .args(["identify", "no/such/campaign.json"])
+        .assert()
+        .code(2);
+    assert_has(
+        &String::from_utf8(a.get_output().stderr.clone()).unwrap(),
+        &["no/such/campaign.json", "cannot read the campaign manifest"],
+    );
+}
+
+#[test]
+fn manifest_not_json() {
+    let s = Scratch::new();
+    std::fs::write(s.path("campaign.json"), "{ \"runs\": [ }").unwrap();
+    assert_has(&s.fails(), &["campaign.json:1:", "not valid JSON"]);
+}
+
+#[test]
+fn missing_record_file() {
+    let s = Scratch::new();
+    std::fs::remove_file(s.path("bare-yaw-U2.csv")).unwrap();
+    assert_has(
+        &s.fails(),
+        &[
+            "bare-yaw-U2.csv",
+            "run `bare-yaw-U2`",
+            "cannot read the record",
+            "fix:",
+        ],
+    );
+}
+
+#[test]
+fn missing_column() {
+    let s = Scratch::new();
+    s.edit_run("bare-sway-U2", |r| r["columns"]["Y"] = Value::from("Fy"));
+    assert_has(
+        &s.fails(),
+        &[
+            "bare-sway-U2.csv",
+            "no column `Fy` (for Y)",
+            "`time`, `X`, `Y`, `N`",
+            "columns.Y",
+        ],
+    );
+}
+
+#[test]
+fn non_numeric_cell() {
+    let s = Scratch::new();
+    s.edit_csv("bare-surge-U2.csv", |l| {
+        let mut p: Vec<String> = l[10].split(',').map(String::from).collect();
+        p[2] = "abc".into();
+        l[10] = p.join(",");
+    });
+    assert_has(
+        &s.fails(),
+        &[
+            "bare-surge-U2.csv:11",
+            "column `Y`",
+            "`abc` is not a finite number [N]",
+        ],
+    );
+}
+
+#[test]
+fn nan_cell() {
+    let s = Scratch::new();
+    s.edit_csv("bare-sway-U2.csv", |l| {
+        let mut p: Vec<String> = l[5].split(',').map(String::from).collect();
+        p[3] = "NaN".into();
+        l[5] = p.join(",");
+    });
+    assert_has(
+        &s.fails(),
+        &["bare-sway-U2.csv:6", "column `N`", "NaN", "[N·m]"],
+    );
+}
+
+#[test]
+fn empty_cell() {
+    let s = Scratch::new();
+    s.edit_csv("bare-sway-U2.csv", |l| {
+        let mut p: Vec<String> = l[7].split(',').map(String::from).collect();
+        p[1] = String::new();
+        l[7] = p.join(",");
+    });
+    assert_has(&s.fails(), &["bare-sway-U2.csv:8", "column `X`"]);
+}
+
+#[test]
+fn time_not_increasing() {
+    let s = Scratch::new();
+    s.edit_csv("bare-yaw-U2.csv", |l| l.swap(20, 21));
+    assert_has(&s.fails(), &["bare-yaw-U2.csv:22", "time must increase"]);
+}
+
+#[test]
+fn record_shorter_than_analysed_periods() {
+    let s = Scratch::new();
+    s.edit_run("bare-surge-U2", |r| r["periods"] = Value::from(3));
+    assert_has(
+        &s.fails(),
+        &["bare-surge-U2", "3 period(s)", "set `periods` lower"],
+    );
+}
+
+#[test]
+fn unknown_test() {
+    let s = Scratch::new();
+    s.edit_run("bare-surge-U2", |r| r["test"] = Value::from("heave"));
+    assert_has(
+        &s.fails(),
+        &[
+            "run `bare-surge-U2`",
+            "`test` = \"heave\"",
+            "surge, sway, yaw, sway-yaw",
+        ],
+    );
+}
+
+#[test]
+fn missing_amplitude() {
+    let s = Scratch::new();
+    s.edit_run("bare-sway-U2", |r| r["amplitude"] = serde_json::json!({}));
+    assert_has(
+        &s.fails(),
+        &[
+            "run `bare-sway-U2`",
+            "`amplitude.v`",
+            "missing for a sway test",
+            "(or `y`)",
+        ],
+    );
+}
+
+#[test]
+fn zero_amplitude() {
+    let s = Scratch::new();
+    s.edit_run("bare-yaw-U2", |r| r["amplitude"]["r"] = Value::from(0.0));
+    assert_has(
+        &s.fails(),
+        &["run `bare-yaw-U2`", "`amplitude.r`", "zero amplitude"],
+    );
+}
+
+#[test]
+fn omega_not_positive() {
+    for w in [0.0, -0.05] {
+        let s = Scratch::new();
+        s.edit_run("bare-sway-U2", |r| r["omega"] = Value::from(w));
+        assert_has(&s.fails(), &["run `bare-sway-U2`", "`omega`", "ω > 0"]);
+    }
+}
+
+#[test]
+fn duplicate_run_id() {
+    let s = Scratch::new();
+    s.edit_run("bare-yaw-U2", |r| r["id"] = Value::from("bare-sway-U2"));
+    assert_has(&s.fails(), &["run `bare-sway-U2`", "duplicate run id"]);
+}
+
+#[test]
+fn sway_yaw_pair_without_pure_runs() {
+    let s = Scratch::new();
+    let mut m = s.manifest();
+    m["runs"]
+        .as_array_mut()
+        .unwrap()
+        .retain(|r| r["test"] != "yaw");
+    s.set_manifest(&m);
+    assert_has(
+        &s.fails(),
+        &[
+            "sway-yaw run `bare-sway-yaw-1-U2`",
+            "needs a pure yaw run",
+            "config `bare`",
+        ],
+    );
+}
+
+#[test]
+fn singular_sway_yaw_pair() {
+    let s = Scratch::new();
+    // Same v̂/r̂ in both combined runs: Trrv and Tvvr cannot be separated.
+    s.edit_run("bare-sway-yaw-2-U2", |r| {
+        r["amplitude"]["v"] = Value::from(-0.7);
+    });
+    assert_has(
+        &s.fails(),
+        &[
+            "`bare-sway-yaw-1-U2` and `bare-sway-yaw-2-U2`",
+            "v̂/r̂",
+            "different ratio",
+        ],
+    );
+}
+
+#[test]
+fn bad_runs_are_reported_together() {
+    let s = Scratch::new();
+    s.edit_run("bare-surge-U2", |r| r["test"] = Value::from("heave"));
+    s.edit_run("bare-sway-U2", |r| r["omega"] = Value::from(-1.0));
+    s.edit_run("bare-yaw-U2", |r| r["speed"] = Value::from("fast"));
+    let e = s.fails();
+    assert_has(
+        &e,
+        &[
+            "bare-surge-U2",
+            "bare-sway-U2",
+            "bare-yaw-U2",
+            "3 problem(s)",
+        ],
+    );
+}
+
+#[test]
+fn unknown_unit() {
+    let s = Scratch::new();
+    s.edit_run("bare-sway-U2", |r| {
+        r["units"] = serde_json::json!({"force": "lbf"})
+    });
+    assert_has(&s.fails(), &["`units.force` = \"lbf\"", "N, kN, MN"]);
+}
+
+#[test]
+fn bad_ship() {
+    let s = Scratch::new();
+    let mut m = s.manifest();
+    m["ship"]["lpp"] = Value::from(-1.0);
+    s.set_manifest(&m);
+    assert_has(&s.fails(), &["`ship.lpp`", "must be positive"]);
+}
+
+#[test]
+fn kn_and_period_and_displacement_amplitudes_are_read() {
+    let s = Scratch::new();
+    // Rewrite the sway record in kN/kN·m, give the period instead of ω and ŷ instead of v̂.
+    s.edit_csv("bare-sway-U2.csv", |l| {
+        for line in l.iter_mut().skip(1) {
+            let p: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+            *line = format!(
+                "{},{},{},{}",
+                p[0] * 1e3,
+                p[1] / 1e3,
+                p[2] / 1e3,
+                p[3] / 1e3
+            );
+        }
+    });
+    s.edit_run("bare-sway-U2", |r| {
+        let w = r["omega"].as_f64().unwrap();
+        let v = r["amplitude"]["v"].as_f64().unwrap();
+        r.as_object_mut().unwrap().remove("omega");
+        r["period"] = Value::from(2.0 * std::f64::consts::PI / w * 1e3);
+        r["amplitude"] = serde_json::json!({"y": v / w * 1e3 / 1e3});
+        r["units"] = serde_json::json!({"force": "kN", "moment": "kN*m", "time": "ms"});
+    });
+    // period is in s in the manifest: undo the ms scaling of the period we wrote.
+    s.edit_run("bare-sway-U2", |r| {
+        let t = r["period"].as_f64().unwrap();
+        r["period"] = Value::from(t / 1e3);
+    });
+    let a = pmm()
+        .args(["identify", "--format", "json"])
+        .arg(s.path("campaign.json"))
+        .assert()
+        .success();
+    let v: Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    assert!((v["bare"]["derivatives"]["Yv"]["nd"].as_f64().unwrap() + 1578.367e-5).abs() < 1e-10);
+}
