@@ -23,6 +23,8 @@ pub enum RecordFormat {
     Csv,
     /// Apache Parquet.
     Parquet,
+    /// OpenFOAM `forces` output (`force.dat` + `moment.dat`, or `forces.dat`).
+    OpenFoam,
 }
 
 /// The frame the record's forces are given in.
@@ -71,6 +73,8 @@ pub struct RunSpec {
     pub file: PathBuf,
     /// Its format.
     pub format: RecordFormat,
+    /// OpenFOAM.com `moment.dat` when not beside `force.dat`.
+    pub moment_file: Option<PathBuf>,
     /// Its columns.
     pub columns: Columns,
     /// Its units.
@@ -677,23 +681,44 @@ fn parse_run(
     let format = match obj.get("format").and_then(Value::as_str) {
         Some("csv") => Some(RecordFormat::Csv),
         Some("parquet") => Some(RecordFormat::Parquet),
+        Some("openfoam") => Some(RecordFormat::OpenFoam),
         Some(other) => {
             ctx.err(
                 "format",
                 obj.get("format"),
                 &format!("format `{other}` is not read by this version"),
-                "convert the record to csv or parquet, or write \"format\": \"csv\"",
+                "write csv, parquet or openfoam",
             );
             None
         }
-        None => match file
-            .as_ref()
-            .and_then(|f| f.extension())
-            .and_then(|e| e.to_str())
-        {
-            Some("parquet") | Some("pq") => Some(RecordFormat::Parquet),
-            _ => Some(RecordFormat::Csv),
-        },
+        None => {
+            let ext = file
+                .as_ref()
+                .and_then(|f| f.extension())
+                .and_then(|e| e.to_str());
+            let name = file
+                .as_ref()
+                .and_then(|f| f.file_name())
+                .and_then(|e| e.to_str());
+            match (ext, name) {
+                (Some("parquet") | Some("pq"), _) => Some(RecordFormat::Parquet),
+                (_, Some("force.dat") | Some("forces.dat")) => Some(RecordFormat::OpenFoam),
+                _ => Some(RecordFormat::Csv),
+            }
+        }
+    };
+    let moment_file = match obj.get("moment_file") {
+        None => None,
+        Some(Value::String(s)) => Some(dir.join(s)),
+        Some(v) => {
+            ctx.err(
+                "moment_file",
+                Some(v),
+                "not a string",
+                "give the path of moment.dat, relative to the manifest",
+            );
+            None
+        }
     };
     let mut columns = default_columns();
     if let Some(c) = obj.get("columns") {
@@ -787,6 +812,7 @@ fn parse_run(
         motion: Motion::new(test?, speed?, omega?, phase_time, u_amp, v_amp, r_amp),
         file: file?,
         format: format?,
+        moment_file,
         columns,
         units: UnitScale {
             time: time_scale,
@@ -924,8 +950,33 @@ fn parse_amplitudes(
     Some(out)
 }
 
-/// Reads one run's record and returns it in ship axes and SI units.
-pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
+type Columns4 = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<usize>);
+
+/// The four columns in SI, with each row's 1-based line in the file.
+fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
+    if run.format == RecordFormat::OpenFoam {
+        let raw = crate::openfoam::read(&run.file, run.moment_file.as_deref()).map_err(|e| {
+            IngestError::RecordParse {
+                path: e.path.clone(),
+                run: run.id.clone(),
+                format: "OpenFOAM forces",
+                message: if e.line > 0 {
+                    format!("line {}: {}", e.line, e.message)
+                } else {
+                    e.message
+                },
+            }
+        })?;
+        let t = raw.time.iter().map(|v| v * run.units.time).collect();
+        let f = |c: &[f64], k: f64| c.iter().map(|v| v * k).collect::<Vec<f64>>();
+        return Ok((
+            t,
+            f(&raw.x, run.units.force),
+            f(&raw.y, run.units.force),
+            f(&raw.n, run.units.moment),
+            raw.lines,
+        ));
+    }
     let df = match run.format {
         RecordFormat::Csv => {
             let parse = |e: PolarsError| IngestError::RecordParse {
@@ -949,6 +1000,7 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
                 .finish()
                 .map_err(parse)?
         }
+        RecordFormat::OpenFoam => unreachable!("handled above"),
         RecordFormat::Parquet => {
             let f = File::open(&run.file).map_err(|source| IngestError::RecordIo {
                 path: run.file.clone(),
@@ -965,9 +1017,10 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
                 })?
         }
     };
-    let line_offset = match run.format {
-        RecordFormat::Csv => 2,
-        RecordFormat::Parquet => 1,
+    let line_offset = if run.format == RecordFormat::Csv {
+        2
+    } else {
+        1
     };
     let col = |name: &str, role: &str, unit: &str, scale: f64| -> Result<Vec<f64>, IngestError> {
         let c = df.column(name).map_err(|_| IngestError::MissingColumn {
@@ -988,6 +1041,13 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
     let x = col(&run.columns.x, "X", "N", run.units.force)?;
     let y = col(&run.columns.y, "Y", "N", run.units.force)?;
     let n = col(&run.columns.n, "N", "N·m", run.units.moment)?;
+    let lines = (0..time.len()).map(|i| i + line_offset).collect();
+    Ok((time, x, y, n, lines))
+}
+
+/// Reads one run's record and returns it in ship axes and SI units.
+pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
+    let (time, x, y, n, lines) = read_columns(run)?;
     let mut rec = Record {
         time: Vec::with_capacity(time.len()),
         x: Vec::with_capacity(time.len()),
@@ -995,26 +1055,30 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
         n: Vec::with_capacity(time.len()),
         warnings: Vec::new(),
     };
+    // CFD restarts write again from an earlier time: in OpenFOAM output a time that
+    // goes back starts the restarted part, whose samples replace the earlier ones.
+    // Elsewhere time must not decrease; a repeated stamp keeps the later sample.
+    let restarts_allowed = run.format == RecordFormat::OpenFoam;
     let mut repeated = 0usize;
     for i in 0..time.len() {
         if let Some(&prev) = rec.time.last() {
-            if time[i] < prev {
+            if time[i] < prev && !restarts_allowed {
                 return Err(IngestError::TimeNotIncreasing {
                     path: run.file.clone(),
                     run: run.id.clone(),
-                    line: i + line_offset,
+                    line: lines[i],
                     column: run.columns.time.clone(),
                     value: time[i],
                     previous: prev,
                 });
             }
-            if time[i] == prev {
-                // A restart repeats time stamps: the later sample wins.
-                rec.time.pop();
-                rec.x.pop();
-                rec.y.pop();
-                rec.n.pop();
-                repeated += 1;
+            let keep = rec.time.partition_point(|&t| t < time[i]);
+            if keep < rec.time.len() {
+                repeated += rec.time.len() - keep;
+                rec.time.truncate(keep);
+                rec.x.truncate(keep);
+                rec.y.truncate(keep);
+                rec.n.truncate(keep);
             }
         }
         let (xi, yi, ni) = match run.frame {
@@ -1028,7 +1092,7 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
     }
     if repeated > 0 {
         rec.warnings.push(format!(
-            "{}: {repeated} repeated time stamp(s) (a restart?): the later sample of each was kept",
+            "{}: {repeated} sample(s) superseded by later ones with the same or a later-written earlier time (a restart): the later samples were kept",
             run.file.display()
         ));
     }

@@ -46,6 +46,7 @@ pub mod fourier;
 pub mod identify;
 pub mod ingest;
 pub mod motion;
+pub mod openfoam;
 pub mod synth;
 pub mod table;
 pub mod terms;

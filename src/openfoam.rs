@@ -1,0 +1,213 @@
+//! OpenFOAM `forces` function-object output, the two layouts CFD users have:
+//!
+//! - OpenFOAM.com (v1906 and later): `force.dat` and `moment.dat` side by side, each with
+//!   `#` header lines (one of them `# CofR : (x y z)`), then tab-separated rows
+//!   `time total_x total_y total_z pressure_x ... viscous_z`; pmm takes the totals.
+//! - OpenFOAM.org (and older .com): one `forces.dat` whose rows read
+//!   `time ((px py pz) (vx vy vz) [(ox oy oz)]) ((mpx mpy mpz) (mvx mvy mvz) [(...)])`;
+//!   pmm sums the pressure, viscous (and porous) parts of force and moment.
+//!
+//! Moments are about the centre of rotation `CofR` of the header. pmm moves them to the
+//! origin of the record's frame: `N_origin = N_CofR + x_c·Y − y_c·X`.
+
+use std::path::{Path, PathBuf};
+
+/// Forces and moment read from OpenFOAM files, before frame conversion (SI).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RawForces {
+    /// Time [s].
+    pub time: Vec<f64>,
+    /// Fx [N].
+    pub x: Vec<f64>,
+    /// Fy [N].
+    pub y: Vec<f64>,
+    /// Mz about the frame origin [N·m].
+    pub n: Vec<f64>,
+    /// The CofR of the header (x, y, z) [m].
+    pub cofr: [f64; 3],
+    /// 1-based line of each row in the (force) file.
+    pub lines: Vec<usize>,
+}
+
+/// A problem in an OpenFOAM file: file, 1-based line, what and how to fix it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OpenFoamError {
+    /// File.
+    pub path: PathBuf,
+    /// Line (0 when the whole file is concerned).
+    pub line: usize,
+    /// What is wrong, with the fix.
+    pub message: String,
+}
+
+fn err(path: &Path, line: usize, message: impl Into<String>) -> OpenFoamError {
+    OpenFoamError {
+        path: path.into(),
+        line,
+        message: message.into(),
+    }
+}
+
+fn parse_cofr(line: &str) -> Option<[f64; 3]> {
+    let (_, rest) = line.split_once("CofR")?;
+    let inner = rest.split_once('(')?.1.split_once(')')?.0;
+    let v: Vec<f64> = inner
+        .split_whitespace()
+        .filter_map(|s| s.parse().ok())
+        .collect();
+    (v.len() == 3).then(|| [v[0], v[1], v[2]])
+}
+
+fn read_text(path: &Path) -> Result<String, OpenFoamError> {
+    std::fs::read_to_string(path).map_err(|e| {
+        err(
+            path,
+            0,
+            format!("cannot read: {e}; fix: check `file` in the manifest"),
+        )
+    })
+}
+
+/// Numbers of a data row; `Err` names the first token that is not a finite number.
+fn numbers(s: &str) -> Result<Vec<f64>, String> {
+    s.replace(['(', ')'], " ")
+        .split_whitespace()
+        .map(|t| match t.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            _ => Err(t.to_string()),
+        })
+        .collect()
+}
+
+/// Reads `(time, vector triple)` rows of a .com `force.dat` or `moment.dat`: totals are
+/// columns 1–3.
+type Rows = (Vec<f64>, Vec<[f64; 3]>, Option<[f64; 3]>, Vec<usize>);
+
+fn read_com_file(path: &Path) -> Result<Rows, OpenFoamError> {
+    let text = read_text(path)?;
+    let mut cofr = None;
+    let (mut t, mut v, mut lines) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.is_empty() {
+            continue;
+        }
+        if l.starts_with('#') {
+            if cofr.is_none() {
+                cofr = parse_cofr(l);
+            }
+            continue;
+        }
+        let nums = numbers(l).map_err(|tok| {
+            err(
+                path,
+                i + 1,
+                format!("`{tok}` is not a finite number; fix: repair or remove that row"),
+            )
+        })?;
+        if nums.len() < 4 {
+            return Err(err(
+                path,
+                i + 1,
+                format!(
+                    "{} values, expected time and at least the three totals",
+                    nums.len()
+                ),
+            ));
+        }
+        t.push(nums[0]);
+        v.push([nums[1], nums[2], nums[3]]);
+        lines.push(i + 1);
+    }
+    Ok((t, v, cofr, lines))
+}
+
+/// Reads an OpenFOAM forces record. `file` is `force.dat` (.com; `moment.dat` is read
+/// from `moment_file` or beside it) or `forces.dat` (.org, with `((` groups).
+pub fn read(file: &Path, moment_file: Option<&Path>) -> Result<RawForces, OpenFoamError> {
+    let text = read_text(file)?;
+    let org = text
+        .lines()
+        .any(|l| !l.trim_start().starts_with('#') && l.contains("(("));
+    let (time, force, moment, cofr, lines) = if org {
+        let mut cofr = None;
+        let (mut t, mut f, mut m, mut lines) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for (i, line) in text.lines().enumerate() {
+            let l = line.trim();
+            if l.is_empty() {
+                continue;
+            }
+            if l.starts_with('#') {
+                if cofr.is_none() {
+                    cofr = parse_cofr(l);
+                }
+                continue;
+            }
+            let nums = numbers(l).map_err(|tok| {
+                err(
+                    file,
+                    i + 1,
+                    format!("`{tok}` is not a finite number; fix: repair or remove that row"),
+                )
+            })?;
+            let triples = nums.len().saturating_sub(1) / 3;
+            if nums.len() < 13 || (nums.len() - 1) % 3 != 0 || triples % 2 != 0 {
+                return Err(err(file, i + 1, format!("{} values: expected time then force and moment groups of (pressure viscous [porous]) triples", nums.len())));
+            }
+            let half = triples / 2;
+            let sum = |from: usize| {
+                let mut s = [0.0; 3];
+                for k in from..from + half {
+                    for c in 0..3 {
+                        s[c] += nums[1 + 3 * k + c];
+                    }
+                }
+                s
+            };
+            t.push(nums[0]);
+            f.push(sum(0));
+            m.push(sum(half));
+            lines.push(i + 1);
+        }
+        (t, f, m, cofr, lines)
+    } else {
+        let (t, f, cofr_f, lines) = read_com_file(file)?;
+        let mpath = match moment_file {
+            Some(p) => p.to_path_buf(),
+            None => file.with_file_name("moment.dat"),
+        };
+        let (tm, m, cofr_m, _) = read_com_file(&mpath)?;
+        if tm.len() != t.len()
+            || tm
+                .iter()
+                .zip(&t)
+                .any(|(a, b)| (a - b).abs() > 1e-9 * b.abs().max(1.0))
+        {
+            return Err(err(&mpath, 0, format!("its times do not match {}'s ({} vs {} rows); fix: use the moment.dat written with that force.dat", file.display(), tm.len(), t.len())));
+        }
+        (t, f, m, cofr_f.or(cofr_m), lines)
+    };
+    if time.is_empty() {
+        return Err(err(
+            file,
+            0,
+            "no data rows; fix: point `file` at the function object's output",
+        ));
+    }
+    let cofr = cofr.unwrap_or([0.0; 3]);
+    let x: Vec<f64> = force.iter().map(|f| f[0]).collect();
+    let y: Vec<f64> = force.iter().map(|f| f[1]).collect();
+    let n = moment
+        .iter()
+        .zip(&force)
+        .map(|(m, f)| m[2] + cofr[0] * f[1] - cofr[1] * f[0])
+        .collect();
+    Ok(RawForces {
+        time,
+        x,
+        y,
+        n,
+        cofr,
+        lines,
+    })
+}

@@ -1,0 +1,225 @@
+//! Parquet and both OpenFOAM layouts identify the same derivatives as the CSV of the
+//! same data (with adaptive, non-uniform steps and a restart that repeats time stamps).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use pmm::identify::{identify_campaign, IdentifyOptions};
+use pmm::ingest::read_campaign;
+use polars::prelude::*;
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn read_csv(p: &Path) -> Vec<[f64; 4]> {
+    std::fs::read_to_string(p)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            [v[0], v[1], v[2], v[3]]
+        })
+        .collect()
+}
+
+fn derivatives(manifest: &Path) -> Vec<(String, f64)> {
+    let c = read_campaign(manifest).unwrap_or_else(|e| panic!("{e:?}"));
+    let r = identify_campaign(&c, &IdentifyOptions::default()).unwrap_or_else(|e| panic!("{e:?}"));
+    r.groups[0]
+        .derivatives
+        .iter()
+        .map(|d| (d.term.name(), d.nd))
+        .collect()
+}
+
+/// Copies the bare fixture's manifest, rewriting each run with `f(run, rows, dir)`.
+fn convert(dir: &Path, f: impl Fn(&mut Value, &[[f64; 4]], &Path)) -> PathBuf {
+    let src = root().join("fixtures/osv-bare");
+    let mut m: Value =
+        serde_json::from_str(&std::fs::read_to_string(src.join("campaign.json")).unwrap()).unwrap();
+    for run in m["runs"].as_array_mut().unwrap() {
+        let rows = read_csv(&src.join(run["file"].as_str().unwrap()));
+        f(run, &rows, dir);
+    }
+    let p = dir.join("campaign.json");
+    std::fs::write(&p, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    p
+}
+
+fn assert_same(a: &[(String, f64)], b: &[(String, f64)], what: &str) {
+    assert_eq!(a.len(), b.len());
+    for ((na, va), (nb, vb)) in a.iter().zip(b) {
+        assert_eq!(na, nb);
+        assert!(
+            (va - vb).abs() <= 1e-9 * va.abs().max(1e-7),
+            "{what} {na}: {va} vs {vb}"
+        );
+    }
+}
+
+#[test]
+fn parquet_identifies_like_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = convert(dir.path(), |run, rows, dir| {
+        let col = |k: usize| rows.iter().map(|r| r[k]).collect::<Vec<f64>>();
+        let mut df = df!("t" => col(0), "fx" => col(1), "fy" => col(2), "mz" => col(3)).unwrap();
+        let name = format!("{}.parquet", run["id"].as_str().unwrap());
+        let f = std::fs::File::create(dir.join(&name)).unwrap();
+        ParquetWriter::new(f).finish(&mut df).unwrap();
+        run["file"] = Value::from(name);
+        run.as_object_mut().unwrap().remove("format"); // detected from the extension
+        run["columns"] = serde_json::json!({"time": "t", "X": "fx", "Y": "fy", "N": "mz"});
+    });
+    assert_same(
+        &derivatives(&root().join("fixtures/osv-bare/campaign.json")),
+        &derivatives(&manifest),
+        "parquet",
+    );
+}
+
+/// Adaptive steps: keep two samples of three; a restart: the last 10 rows before the
+/// restart are written twice, first with garbage (the run that was restarted), then
+/// right (kept, being later).
+fn cfd_rows(rows: &[[f64; 4]]) -> Vec<[f64; 4]> {
+    let kept: Vec<[f64; 4]> = rows
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % 3 != 1 || *i + 1 == rows.len())
+        .map(|(_, r)| *r)
+        .collect();
+    let cut = kept.len() / 2;
+    let mut out: Vec<[f64; 4]> = kept[..cut].to_vec();
+    out.extend(
+        kept[cut - 10..cut]
+            .iter()
+            .map(|r| [r[0], r[1] + 1e6, r[2] - 1e6, r[3] * 7.0]),
+    );
+    out.extend_from_slice(&kept[cut - 10..]);
+    out
+}
+
+#[test]
+fn openfoam_com_identifies_like_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let cofr = [1.5, -0.25, 0.0];
+    let manifest = convert(dir.path(), |run, rows, dir| {
+        let id = run["id"].as_str().unwrap().to_string();
+        let d = dir.join(format!("postProcessing/forces/{id}/0"));
+        std::fs::create_dir_all(&d).unwrap();
+        let (mut f, mut m) = (String::new(), String::new());
+        for (name, s) in [("Force", &mut f), ("Moment", &mut m)] {
+            let _ = writeln!(
+                s,
+                "# {name}\n# CofR                : ({} {} {})\n#",
+                cofr[0], cofr[1], cofr[2]
+            );
+            let _ = writeln!(s, "# Time          \ttotal_x\ttotal_y\ttotal_z\tpressure_x\tpressure_y\tpressure_z\tviscous_x\tviscous_y\tviscous_z");
+        }
+        for r in cfd_rows(rows) {
+            let (x, y, n) = (r[1], r[2], r[3]);
+            let nc = n - (cofr[0] * y - cofr[1] * x);
+            let _ = writeln!(
+                f,
+                "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+                r[0],
+                x,
+                y,
+                0.0,
+                0.8 * x,
+                0.7 * y,
+                0.0,
+                0.2 * x,
+                0.3 * y,
+                0.0
+            );
+            let _ = writeln!(
+                m,
+                "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+                r[0],
+                0.0,
+                0.0,
+                nc,
+                0.0,
+                0.0,
+                0.9 * nc,
+                0.0,
+                0.0,
+                0.1 * nc
+            );
+        }
+        std::fs::write(d.join("force.dat"), f).unwrap();
+        std::fs::write(d.join("moment.dat"), m).unwrap();
+        run["file"] = Value::from(format!("postProcessing/forces/{id}/0/force.dat"));
+        run.as_object_mut().unwrap().remove("format"); // detected from the file name
+        run.as_object_mut().unwrap().remove("columns");
+    });
+    assert_same(
+        &derivatives(&root().join("fixtures/osv-bare/campaign.json")),
+        &derivatives(&manifest),
+        "OpenFOAM.com",
+    );
+}
+
+#[test]
+fn openfoam_org_identifies_like_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = convert(dir.path(), |run, rows, dir| {
+        let id = run["id"].as_str().unwrap().to_string();
+        let mut s = String::from("# Forces\n# CofR                : (0.000000e+00 0.000000e+00 0.000000e+00)\n# Time                forces(pressure viscous porous) moment(pressure viscous porous)\n");
+        for (i, r) in cfd_rows(rows).iter().enumerate() {
+            let (x, y, n) = (r[1], r[2], r[3]);
+            if i % 2 == 0 {
+                // With the porous group ...
+                let _ = writeln!(
+                    s,
+                    "{}\t(({} {} 0) ({} {} 0) (0 0 0)) ((0 0 {}) (0 0 {}) (0 0 0))",
+                    r[0],
+                    0.6 * x,
+                    0.5 * y,
+                    0.4 * x,
+                    0.5 * y,
+                    0.75 * n,
+                    0.25 * n
+                );
+            } else {
+                // ... and without (older files).
+                let _ = writeln!(
+                    s,
+                    "{}\t(({} {} 0) ({} {} 0)) ((0 0 {}) (0 0 {}))",
+                    r[0],
+                    0.6 * x,
+                    0.5 * y,
+                    0.4 * x,
+                    0.5 * y,
+                    0.75 * n,
+                    0.25 * n
+                );
+            }
+        }
+        let name = format!("{id}-forces.dat");
+        std::fs::write(dir.join(&name), s).unwrap();
+        run["file"] = Value::from(name);
+        run["format"] = Value::from("openfoam");
+        run.as_object_mut().unwrap().remove("columns");
+    });
+    assert_same(
+        &derivatives(&root().join("fixtures/osv-bare/campaign.json")),
+        &derivatives(&manifest),
+        "OpenFOAM.org",
+    );
+}
+
+#[test]
+fn openfoam_bad_row_names_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("forces.dat"), "# Forces\n0.1 ((1 2 3) (4 5 6)) ((7 8 9) (1 2 3))\n0.2 ((1 2 x) (4 5 6)) ((7 8 9) (1 2 3))\n").unwrap();
+    let e = pmm::openfoam::read(&dir.path().join("forces.dat"), None).unwrap_err();
+    assert_eq!(e.line, 3);
+    assert!(e.message.contains("`x`"));
+    std::fs::write(dir.path().join("force.dat"), "# Force\n0.1 1 2 3\n").unwrap();
+    let e = pmm::openfoam::read(&dir.path().join("force.dat"), None).unwrap_err();
+    assert!(e.path.ends_with("moment.dat"), "{e:?}");
+}
