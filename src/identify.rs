@@ -131,7 +131,7 @@ pub enum IdentifyError {
         source: FourierError,
     },
     /// Sway-yaw runs without the pure runs they need.
-    #[error("sway-yaw run `{run}` (config `{config}`, U = {speed} m/s) needs a pure {missing} run of the same configuration and speed, which the campaign lacks; fix: add the {missing} run, or remove the sway-yaw runs")]
+    #[error("sway-yaw run `{run}` (config `{config}`, U = {speed} m/s) needs a pure {missing} run of the same configuration and speed, which the campaign lacks{note}; fix: add (or repair) the {missing} run, or remove the sway-yaw runs")]
     MissingPureRuns {
         /// The sway-yaw run.
         run: String,
@@ -141,6 +141,8 @@ pub enum IdentifyError {
         speed: f64,
         /// `sway`, `yaw` or `sway and yaw`.
         missing: String,
+        /// Runs of the campaign that failed, if any.
+        note: String,
     },
     /// Sway-yaw system singular or ill-conditioned.
     #[error("sway-yaw runs {} do not separate Trrv from Tvvr (condition number {condition:.3e}): their ratios v̂/r̂ are {}; fix: run the second combined test with a different ratio v̂/r̂ (Tab. 6.1 uses v' = −0.35 and −0.2 at r' = 0.3)", runs.iter().map(|(r, _)| format!("`{r}`")).collect::<Vec<_>>().join(" and "), runs.iter().map(|(r, q)| format!("{q:.6} m/rad ({r})")).collect::<Vec<_>>().join(", "))]
@@ -166,6 +168,8 @@ pub struct RunFit {
     pub convergence: [Option<Convergence>; 3],
     /// Window sample times.
     pub window_time: Vec<f64>,
+    /// The record's X, Y, N over the window (for the reconstruction check).
+    pub window_values: [Vec<f64>; 3],
 }
 
 impl RunFit {
@@ -217,6 +221,11 @@ pub fn fit_run(
         fits,
         convergence,
         window_time: t.to_vec(),
+        window_values: [
+            rec.x[w.clone()].to_vec(),
+            rec.y[w.clone()].to_vec(),
+            rec.n[w.clone()].to_vec(),
+        ],
     })
 }
 
@@ -252,6 +261,8 @@ pub struct GroupResult {
     pub t0_by_run: Vec<(String, [f64; 3])>,
     /// Trv (nondimensional X, Y, N) of every sway-yaw run.
     pub trv_by_run: Vec<(String, [f64; 3])>,
+    /// The runs of the group, in manifest order.
+    pub runs: Vec<String>,
 }
 
 /// Everything an identification returns.
@@ -263,6 +274,8 @@ pub struct IdentifyReport {
     pub runs: Vec<RunFit>,
     /// Warnings.
     pub warnings: Vec<Warning>,
+    /// Reconstruction check of every identified run.
+    pub reconstruction: Vec<Reconstruction>,
 }
 
 /// The pure-test unknowns for variable x: `[T0, Tx, Txdot, Txx, Txdotx, Txxx, Txdotxx]`.
@@ -572,6 +585,7 @@ fn same_speed(a: f64, b: f64) -> bool {
 fn build_groups<'a>(
     fits: &'a [RunFit],
     opts: &IdentifyOptions,
+    failed: &[String],
     errors: &mut Vec<IdentifyError>,
 ) -> Vec<Group<'a>> {
     let mut keys: Vec<(String, f64)> = Vec::new();
@@ -613,7 +627,7 @@ fn build_groups<'a>(
                 pure.push((kind, rs));
             }
         }
-        let sway_yaw: Vec<&RunFit> = members
+        let mut sway_yaw: Vec<&RunFit> = members
             .iter()
             .copied()
             .filter(|f| f.spec.motion.kind == TestKind::SwayYaw)
@@ -627,13 +641,27 @@ fn build_groups<'a>(
                 (false, false) => Some("sway and yaw"),
             };
             if let Some(missing) = missing {
+                let note = if failed.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        " (failed above: {})",
+                        failed
+                            .iter()
+                            .map(|f| format!("`{f}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                };
                 errors.push(IdentifyError::MissingPureRuns {
                     run: first.spec.id.clone(),
                     config: config.clone(),
                     speed,
                     missing: missing.into(),
+                    note,
                 });
-                continue;
+                // The pure tests are still identified; the combined ones cannot be.
+                sway_yaw.clear();
             }
         }
         let mut tk_basis = Vec::new();
@@ -798,6 +826,7 @@ fn identify_group(
             .into_iter()
             .map(|(r, v)| (r, to_nd(v)))
             .collect(),
+        runs: runs.iter().map(|r| r.spec.id.clone()).collect(),
         trv_by_run: base
             .trv_by_run
             .into_iter()
@@ -882,56 +911,113 @@ fn run_warnings(
     }
 }
 
-/// Reads, fits and identifies a whole campaign. Every bad run is reported; no results
-/// are returned when any run fails.
+/// The reconstruction check of Fig. 6.17: the identified model of the run's
+/// configuration and speed, evaluated along the run's motion over the analysed window.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Reconstruction {
+    /// Run id.
+    pub run: String,
+    /// RMS of record − model over the window, relative to the record's range there,
+    /// for X, Y, N.
+    pub nrms: [f64; 3],
+}
+
+/// Everything an identification returns, bad runs included: the groups that the good
+/// runs determine are identified, each failed run or group is an error.
+#[derive(Debug)]
+pub struct IdentifyOutcome {
+    /// What could be identified.
+    pub report: IdentifyReport,
+    /// What failed (run errors, then group errors).
+    pub errors: Vec<IdentifyError>,
+}
+
+/// Reads, fits and identifies a whole campaign; strict: any error fails the whole.
 pub fn identify_campaign(
     campaign: &Campaign,
     opts: &IdentifyOptions,
 ) -> Result<IdentifyReport, Vec<IdentifyError>> {
+    let out = identify_campaign_with(campaign, opts, &|_, _| {});
+    if out.errors.is_empty() {
+        Ok(out.report)
+    } else {
+        Err(out.errors)
+    }
+}
+
+/// Reads, fits and identifies a campaign, keeping going past bad runs. Runs are read
+/// and fitted in parallel (one record in memory per thread); `progress(done, total)` is
+/// called as each run finishes. Results are in manifest order whatever the threads.
+pub fn identify_campaign_with(
+    campaign: &Campaign,
+    opts: &IdentifyOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> IdentifyOutcome {
+    let mut errors = Vec::new();
+    let mut warnings = Vec::new();
     if !(3..=8).contains(&opts.order) {
-        return Err(vec![IdentifyError::Options(format!(
+        errors.push(IdentifyError::Options(format!(
             "Fourier order {} is outside 3..=8 (the method needs harmonics up to 3)",
             opts.order
-        ))]);
+        )));
+        return IdentifyOutcome {
+            report: IdentifyReport {
+                groups: Vec::new(),
+                runs: Vec::new(),
+                warnings,
+                reconstruction: Vec::new(),
+            },
+            errors,
+        };
     }
-    let mut errors = Vec::new();
-    let mut fits = Vec::new();
-    let mut warnings = Vec::new();
-    let results: Vec<Result<(RunFit, Record), IdentifyError>> = std::thread::scope(|s| {
-        let handles: Vec<_> = campaign
-            .runs
-            .chunks(campaign.runs.len().div_ceil(2).max(1))
-            .map(|chunk| {
-                s.spawn(move || {
-                    chunk
-                        .iter()
-                        .map(|spec| {
-                            let rec = ingest::read_record(spec)?;
-                            let fit = fit_run(spec, &rec, opts)?;
-                            Ok((fit, rec))
-                        })
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().expect("fit threads do not panic"))
-            .collect()
+    let total = campaign.runs.len();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let results = std::sync::Mutex::new(Vec::with_capacity(total));
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(total.max(1));
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(spec) = campaign.runs.get(i) else {
+                    break;
+                };
+                let r = ingest::read_record(spec)
+                    .map_err(IdentifyError::from)
+                    .and_then(|rec| {
+                        let fit = fit_run(spec, &rec, opts)?;
+                        let mut w = Vec::new();
+                        run_warnings(&fit, &rec, campaign.ship.lpp, opts, &mut w);
+                        Ok((fit, w))
+                    });
+                results
+                    .lock()
+                    .expect("no thread panics holding the lock")
+                    .push((i, r));
+                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                progress(d, total);
+            });
+        }
     });
-    for r in results {
+    let mut results = results.into_inner().expect("threads joined");
+    results.sort_by_key(|(i, _)| *i);
+    let mut fits = Vec::new();
+    let mut failed = Vec::new();
+    for (i, r) in results {
         match r {
-            Ok((fit, rec)) => {
-                run_warnings(&fit, &rec, campaign.ship.lpp, opts, &mut warnings);
+            Ok((fit, mut w)) => {
+                warnings.append(&mut w);
                 fits.push(fit);
             }
-            Err(e) => errors.push(e),
+            Err(e) => {
+                failed.push(campaign.runs[i].id.clone());
+                errors.push(e);
+            }
         }
     }
-    if !errors.is_empty() {
-        return Err(errors);
-    }
-    let groups = build_groups(&fits, opts, &mut errors);
+    let groups = build_groups(&fits, opts, &failed, &mut errors);
     for config in campaign.configs() {
         let speeds: Vec<f64> = groups
             .iter()
@@ -951,6 +1037,7 @@ pub fn identify_campaign(
         }
     }
     let mut results = Vec::new();
+    let mut reconstruction = Vec::new();
     for g in &groups {
         match identify_group(
             g,
@@ -959,18 +1046,56 @@ pub fn identify_campaign(
             &opts.thresholds,
             &mut warnings,
         ) {
-            Ok(r) => results.push(r),
+            Ok(r) => {
+                reconstruction.extend(reconstruct(g, &r));
+                results.push(r);
+            }
             Err(e) => errors.push(e),
         }
     }
-    if !errors.is_empty() {
-        return Err(errors);
+    IdentifyOutcome {
+        report: IdentifyReport {
+            groups: results,
+            runs: fits,
+            warnings,
+            reconstruction,
+        },
+        errors,
     }
-    Ok(IdentifyReport {
-        groups: results,
-        runs: fits,
-        warnings,
-    })
+}
+
+fn reconstruct(g: &Group, r: &GroupResult) -> Vec<Reconstruction> {
+    let mut model = Model::default();
+    for d in &r.derivatives {
+        model.add(d.term.clone(), d.si);
+    }
+    group_runs(g)
+        .iter()
+        .map(|run| {
+            let m = &run.spec.motion;
+            let mut nrms = [0.0; 3];
+            for f in Force::ALL {
+                let y = &run.window_values[f.index()];
+                let (lo, hi) = y
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                        (a.min(v), b.max(v))
+                    });
+                let ss: f64 = run
+                    .window_time
+                    .iter()
+                    .zip(y)
+                    .map(|(&t, &v)| (v - model.force(f, &m.state(t))).powi(2))
+                    .sum();
+                let rms = (ss / y.len() as f64).sqrt();
+                nrms[f.index()] = if hi > lo { rms / (hi - lo) } else { rms };
+            }
+            Reconstruction {
+                run: run.spec.id.clone(),
+                nrms,
+            }
+        })
+        .collect()
 }
 
 impl IdentifyReport {

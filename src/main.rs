@@ -7,7 +7,10 @@ use clap::{Parser, Subcommand, ValueEnum};
 use serde_json::json;
 
 use pmm::coefficients::{write_atomic, CoefficientFile};
-use pmm::identify::{identify_campaign, IdentifyOptions, IdentifyReport};
+use std::io::IsTerminal;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use pmm::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
 use pmm::ingest::{read_campaign, Campaign};
 use pmm::synth::{read_plan, synthesize, SynthOptions};
 use pmm::table::{render, TableFormat};
@@ -49,6 +52,9 @@ enum Command {
         /// Whole periods analysed, overriding every run's `periods`.
         #[arg(long)]
         periods: Option<usize>,
+        /// When runs fail, still write what the good runs determine (exit status 3).
+        #[arg(long)]
+        partial: bool,
     },
     /// Virtual PMM: evaluate a coefficient set along a test plan and write a campaign.
     ///
@@ -137,7 +143,8 @@ fn main() -> ExitCode {
             format,
             order,
             periods,
-        } => identify(&campaign, out.as_deref(), format, order, periods),
+            partial,
+        } => identify(&campaign, out.as_deref(), format, order, periods, partial),
         Command::Synth {
             coefficients,
             plan,
@@ -216,6 +223,7 @@ fn identify(
     format: Format,
     order: usize,
     periods: Option<usize>,
+    partial: bool,
 ) -> ExitCode {
     let campaign = match read_campaign(path) {
         Ok(c) => c,
@@ -236,16 +244,37 @@ fn identify(
         periods,
         ..IdentifyOptions::default()
     };
-    let report = match identify_campaign(&campaign, &opts) {
-        Ok(r) => r,
-        Err(errors) => {
-            for e in &errors {
-                eprintln!("error: {e}");
-            }
-            eprintln!("{} problem(s); nothing written", errors.len());
-            return ExitCode::from(2);
-        }
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(campaign.runs.len() as u64);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} reading and fitting runs {pos}/{len} {wide_bar} {elapsed}",
+            )
+            .expect("template"),
+        );
+        Some(b)
+    } else {
+        None
     };
+    let outcome = identify_campaign_with(&campaign, &opts, &|done, _| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let report = outcome.report;
+    for e in &outcome.errors {
+        eprintln!("error: {e}");
+    }
+    if !outcome.errors.is_empty() && !partial {
+        eprintln!(
+            "{} problem(s); nothing written (with --partial, what the good runs determine is written)",
+            outcome.errors.len()
+        );
+        return ExitCode::from(2);
+    }
     for w in &report.warnings {
         eprintln!("{w}");
     }
@@ -267,6 +296,13 @@ fn identify(
                     };
                     print!("{}", render(g, &title, f));
                     if f != TableFormat::Csv {
+                        println!();
+                    }
+                    if f == TableFormat::Table {
+                        print!(
+                            "{}",
+                            pmm::table::render_reconstruction(&report.reconstruction, g)
+                        );
                         println!();
                     }
                 }
@@ -298,7 +334,15 @@ fn identify(
             eprintln!("wrote {} and {}", p.display(), d.display());
         }
     }
-    ExitCode::SUCCESS
+    if outcome.errors.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        eprintln!(
+            "{} problem(s): partial results (exit status 3)",
+            outcome.errors.len()
+        );
+        ExitCode::from(3)
+    }
 }
 
 fn diagnostics(report: &IdentifyReport, campaign: &Campaign, config: &str) -> serde_json::Value {
@@ -347,6 +391,7 @@ fn diagnostics(report: &IdentifyReport, campaign: &Campaign, config: &str) -> se
         "reference_speed": campaign.reference_speed,
         "groups": groups,
         "runs": runs,
+        "reconstruction": report.reconstruction,
         "warnings": warnings,
     })
 }

@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use crate::identify::{GroupResult, Identified};
+use crate::identify::{GroupResult, Identified, Reconstruction};
 use crate::terms::{table_6_2_monomials, Force, Term};
 
 /// Output formats of `pmm identify`.
@@ -142,6 +142,34 @@ pub fn render(g: &GroupResult, title: &str, format: TableFormat) -> String {
                 let _ = writeln!(out, "| {} |", parts.join(" | "));
             }
         }
+    }
+    out
+}
+
+/// The reconstruction check (Fig. 6.17) of the runs of one group: RMS of record − model
+/// in % of the record's range, per channel.
+pub fn render_reconstruction(all: &[Reconstruction], g: &GroupResult) -> String {
+    let mut out = String::new();
+    let runs: Vec<&Reconstruction> = all.iter().filter(|r| g.runs.contains(&r.run)).collect();
+    if runs.is_empty() {
+        return out;
+    }
+    let w = runs
+        .iter()
+        .map(|r| r.run.chars().count())
+        .max()
+        .unwrap_or(0);
+    let _ = writeln!(out, "reconstruction: RMS(record − identified model) over the analysed window, % of the record's range");
+    let _ = writeln!(out, "  {:<w$}  {:>8} {:>8} {:>8}", "run", "X", "Y", "N");
+    for r in runs {
+        let _ = writeln!(
+            out,
+            "  {:<w$}  {:>8.3} {:>8.3} {:>8.3}",
+            r.run,
+            100.0 * r.nrms[0],
+            100.0 * r.nrms[1],
+            100.0 * r.nrms[2]
+        );
     }
     out
 }

@@ -524,3 +524,70 @@ fn kn_and_period_and_displacement_amplitudes_are_read() {
     let v: Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
     assert!((v["bare"]["derivatives"]["Yv"]["nd"].as_f64().unwrap() + 1578.367e-5).abs() < 1e-10);
 }
+
+#[test]
+fn partial_keeps_going_past_a_bad_run() {
+    let s = Scratch::new();
+    s.edit_csv("bare-surge-U2.csv", |l| l[30] = "oops,1,2,3".into());
+    // Strict (default): exit 2, nothing written, the bad run named with its cause.
+    assert_has(&s.fails(), &["run `bare-surge-U2`", "`oops`", "--partial"]);
+    // --partial: the other runs are identified and written, exit 3.
+    let out = s.path("out");
+    let a = pmm()
+        .arg("identify")
+        .arg(s.path("campaign.json"))
+        .arg("--out")
+        .arg(&out)
+        .arg("--partial")
+        .assert()
+        .code(3);
+    let stderr = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert_has(&stderr, &["bare-surge-U2", "partial results"]);
+    let file: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bare.coefficients.json")).unwrap())
+            .unwrap();
+    let d = file["derivatives"].as_object().unwrap();
+    assert!(d.get("Xu").is_none() && d.get("Yv").is_some() && d.get("Nvvr").is_some());
+    assert_eq!(d.len(), 66 - 18);
+}
+
+#[test]
+fn partial_without_a_needed_pure_run_still_identifies_the_pure_tests() {
+    let s = Scratch::new();
+    std::fs::remove_file(s.path("bare-yaw-U2.csv")).unwrap();
+    let out = s.path("out");
+    let a = pmm()
+        .arg("identify")
+        .arg(s.path("campaign.json"))
+        .arg("--out")
+        .arg(&out)
+        .arg("--partial")
+        .assert()
+        .code(3);
+    let stderr = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert_has(
+        &stderr,
+        &["needs a pure yaw run", "failed above: `bare-yaw-U2`"],
+    );
+    let file: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bare.coefficients.json")).unwrap())
+            .unwrap();
+    let d = file["derivatives"].as_object().unwrap();
+    assert!(
+        d.get("Yv").is_some()
+            && d.get("Xu").is_some()
+            && d.get("Nr").is_none()
+            && d.get("Yrrv").is_none()
+    );
+}
+
+#[test]
+fn table_prints_the_reconstruction_check() {
+    let a = pmm()
+        .args(["identify", "fixtures/osv-bare/campaign.json"])
+        .current_dir(root())
+        .assert()
+        .success();
+    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    assert_has(&stdout, &["reconstruction:", "bare-sway-yaw-2-U2"]);
+}

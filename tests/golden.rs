@@ -325,3 +325,29 @@ fn sway_yaw_subtracts_the_pure_model() {
             .prime_scale(1025.0, 74.4, 2.0);
     assert!((sol.trrv_tvvr.unwrap().0 - yrrv).abs() > 0.1 * yrrv.abs());
 }
+
+#[test]
+fn reconstruction_is_exact_on_noise_free_records_and_sized_by_noise_otherwise() {
+    let (_, clean) = identify(&root().join("fixtures/osv-tunnel/campaign.json"));
+    assert_eq!(clean.reconstruction.len(), 5);
+    for r in &clean.reconstruction {
+        assert!(r.nrms.iter().all(|&x| x < 1e-9), "{r:?}");
+    }
+    let (_, noisy) = identify(&root().join("fixtures/osv-tunnel/realistic/campaign.json"));
+    for (r, fit) in noisy.reconstruction.iter().zip(&noisy.runs) {
+        for f in Force::ALL {
+            // The model cannot follow the noise: its RMS difference is at least the fit
+            // residual's, and not much more where the identification is sound.
+            let y = &fit.window_values[f.index()];
+            let range = y.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+                - y.iter().cloned().fold(f64::INFINITY, f64::min);
+            let resid = fit.fits[f.index()].residual_rms / range;
+            assert!(
+                r.nrms[f.index()] >= 0.999 * resid && r.nrms[f.index()] < 1.2 * resid,
+                "{} {f:?}: {} vs residual {resid}",
+                r.run,
+                r.nrms[f.index()]
+            );
+        }
+    }
+}
