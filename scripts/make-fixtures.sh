@@ -25,4 +25,12 @@ for pair in "bare:bare_hull:osv-bare:OSV bare hull, Fn 0.074" "tunnel:tunnel_pro
     --noise 0.01 --seed 7 --ripple 1.05,0.02 --transient 0.2,30 --kn --solver-frame \
     --columns "time [s],Fx,Fy,Mz" --digits 8 --out "$out/realistic"
 done
+# Three speeds (Tab. 6.1, with "Coupled 2" at 4 m/s corrected to v = -0.80 m/s,
+# r = 0.92 deg/s) and three sway amplitudes at 2 m/s; the bare hull with surge couplings
+# whose per-speed nondimensional values change with speed by known amounts.
+out=fixtures/osv-speeds
+find "$out" -mindepth 1 ! -name plan.csv -delete
+python3 scripts/truth_from_table.py "$ref/osv-derivatives.csv" bare_hull "OSV bare hull, 2-4 m/s, with surge couplings" "$out/truth.coefficients.json" --coupling
+"$pmm" synth "$out/truth.coefficients.json" --plan "$out/plan.csv" --config bare \
+  --samples-per-period 96 --periods 2 --out "$out"
 du -sh fixtures/*

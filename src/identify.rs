@@ -242,8 +242,11 @@ pub struct Identified {
     pub se: f64,
     /// Run ids it came from, `+`-joined.
     pub from: String,
-    /// `srm` or `mrm`.
+    /// `srm`, `mrm` or `speeds`.
     pub method: &'static str,
+    /// Sample standard deviation of the single-run values where the multiple-run
+    /// method combined several runs (nondimensional).
+    pub spread: Option<f64>,
 }
 
 /// Results of one configuration at one speed.
@@ -263,6 +266,19 @@ pub struct GroupResult {
     pub trv_by_run: Vec<(String, [f64; 3])>,
     /// The runs of the group, in manifest order.
     pub runs: Vec<String>,
+    /// Single-run solutions of the runs that the multiple-run method combined.
+    pub srm_by_run: Vec<SrmRun>,
+}
+
+/// One run's own single-run solution inside a multiple-run group.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SrmRun {
+    /// Run id.
+    pub run: String,
+    /// Its amplitude (û, v̂ or r̂, SI).
+    pub amplitude: f64,
+    /// (name, nondimensional value) of each derivative.
+    pub values: Vec<(String, f64)>,
 }
 
 /// Everything an identification returns.
@@ -398,7 +414,8 @@ pub fn solve_pure(runs: &[(f64, f64, [f64; NH])]) -> [f64; 7] {
 pub struct SwayYawSolution {
     /// T0 of the first run: A0(1) − A2(1).
     pub t0: f64,
-    /// Trv of the first run: 2 A2(1)/(r̂1 v̂1).
+    /// Trv: 2 A2(1)/(r̂1 v̂1) of the first run for one or two runs (Tab. 5.5), the least
+    /// squares over every run's A2 for more.
     pub trv: f64,
     /// Trrv and Tvvr from the A3 equations of all runs (None with one run).
     pub trrv_tvvr: Option<(f64, f64)>,
@@ -408,20 +425,40 @@ pub struct SwayYawSolution {
 /// T − T_k) of each combined run, the first being run (1) of Tab. 5.5.
 pub fn solve_sway_yaw(runs: &[(f64, f64, [f64; NH])]) -> SwayYawSolution {
     let (v1, r1, h1) = runs[0];
-    let trrv_tvvr = (runs.len() >= 2).then(|| {
-        let mut a = DMatrix::zeros(runs.len(), 2);
-        let mut b = DVector::zeros(runs.len());
+    let n = runs.len();
+    // Two runs: Eq. 5.29 exactly (A3 rows). More: the multiple-run least squares over
+    // the A1 and A3 rows of every run, which both carry r̂²v̂ Trrv + v̂²r̂ Tvvr.
+    let trrv_tvvr = (n >= 2).then(|| {
+        let rows: Vec<(f64, usize)> = if n == 2 {
+            vec![(0.25, 5)]
+        } else {
+            vec![(0.75, 1), (0.25, 5)]
+        };
+        let mut a = DMatrix::zeros(n * rows.len(), 2);
+        let mut b = DVector::zeros(n * rows.len());
         for (i, (v, r, h)) in runs.iter().enumerate() {
-            a[(i, 0)] = 0.25 * r * r * v;
-            a[(i, 1)] = 0.25 * v * v * r;
-            b[i] = h[5];
+            for (j, &(c, k)) in rows.iter().enumerate() {
+                let row = i * rows.len() + j;
+                a[(row, 0)] = c * r * r * v;
+                a[(row, 1)] = c * v * v * r;
+                b[row] = h[k];
+            }
         }
         let (sol, _) = lstsq(&a, &b);
         (sol[0], sol[1])
     });
+    let trv = if n > 2 {
+        let (num, den) = runs.iter().fold((0.0, 0.0), |(p, q), (v, r, h)| {
+            let c = 0.5 * r * v;
+            (p + c * h[3], q + c * c)
+        });
+        num / den
+    } else {
+        2.0 * h1[3] / (r1 * v1)
+    };
     SwayYawSolution {
         t0: h1[0] - h1[3],
-        trv: 2.0 * h1[3] / (r1 * v1),
+        trv,
         trrv_tvvr,
     }
 }
@@ -525,11 +562,16 @@ fn solve_group(g: &Group, h: &[[[f64; NH]; 3]]) -> Solved {
             }
             let sol = solve_sway_yaw(&remainders);
             t0[force.index()] = sol.t0;
+            let trv_from = if g.sway_yaw.len() > 2 {
+                from_all.clone()
+            } else {
+                first.spec.id.clone()
+            };
             values.push((
                 Term::of(force, &[Var::R, Var::V]),
                 sol.trv,
-                first.spec.id.clone(),
-                "srm",
+                trv_from,
+                method,
             ));
             if let Some((trrv, tvvr)) = sol.trrv_tvvr {
                 values.push((
@@ -797,10 +839,53 @@ fn identify_group(
                 se: v.max(0.0).sqrt() / scale,
                 from: from.clone(),
                 method,
+                spread: None,
             }
         })
         .collect();
     derivatives.sort_by_key(|d| row_order(&d.term));
+    // Multiple-run groups: every run's own single-run solution, and their spread.
+    let mut srm_by_run = Vec::new();
+    for (kind, rs) in g.pure.iter().filter(|(_, rs)| rs.len() > 1) {
+        let (x, xdot) = test_vars(*kind);
+        let mut per_term: Vec<(Term, Vec<f64>)> = Vec::new();
+        for r in rs {
+            let mut values = Vec::new();
+            for force in Force::ALL {
+                let m = &r.spec.motion;
+                let sol = solve_pure(&[(amplitude(m), m.omega, r.harmonics(force))]);
+                for (term, si) in pure_terms(force, x, xdot).into_iter().zip(sol).skip(1) {
+                    let nd = si / term.prime_scale(rho, lpp, g.speed);
+                    match per_term.iter_mut().find(|(t, _)| *t == term) {
+                        Some((_, v)) => v.push(nd),
+                        None => per_term.push((term.clone(), vec![nd])),
+                    }
+                    values.push((term.name(), nd));
+                }
+            }
+            srm_by_run.push(SrmRun {
+                run: r.spec.id.clone(),
+                amplitude: amplitude(&r.spec.motion),
+                values,
+            });
+        }
+        let amps: Vec<f64> = rs.iter().map(|r| amplitude(&r.spec.motion)).collect();
+        let repeats = amps
+            .iter()
+            .all(|a| (a - amps[0]).abs() <= 1e-9 * amps[0].abs());
+        for (term, vals) in per_term {
+            let n = vals.len() as f64;
+            let mean = vals.iter().sum::<f64>() / n;
+            let sd = (vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+            if let Some(d) = derivatives.iter_mut().find(|d| d.term == term) {
+                d.spread = Some(sd);
+                if repeats {
+                    // Repeated runs: their scatter is a direct measure of the error.
+                    d.se = d.se.max(sd / n.sqrt());
+                }
+            }
+        }
+    }
     let to_nd = |v: [f64; 3]| {
         let mut o = [0.0; 3];
         for f in Force::ALL {
@@ -827,6 +912,7 @@ fn identify_group(
             .map(|(r, v)| (r, to_nd(v)))
             .collect(),
         runs: runs.iter().map(|r| r.spec.id.clone()).collect(),
+        srm_by_run,
         trv_by_run: base
             .trv_by_run
             .into_iter()
@@ -1018,24 +1104,6 @@ pub fn identify_campaign_with(
         }
     }
     let groups = build_groups(&fits, opts, &failed, &mut errors);
-    for config in campaign.configs() {
-        let speeds: Vec<f64> = groups
-            .iter()
-            .filter(|g| g.config == config)
-            .map(|g| g.speed)
-            .collect();
-        if speeds.len() > 1 {
-            warnings.push(Warning {
-                run: None,
-                kind: "incomplete",
-                message: format!(
-                    "config `{config}` has runs at {} m/s: each speed is identified on its own (see the diagnostics); the coefficient file holds U0 = {} m/s, and this version does not yet fit the surge-coupled derivatives across speeds",
-                    speeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", "),
-                    campaign.reference_speed
-                ),
-            });
-        }
-    }
     let mut results = Vec::new();
     let mut reconstruction = Vec::new();
     for g in &groups {
@@ -1053,6 +1121,7 @@ pub fn identify_campaign_with(
             Err(e) => errors.push(e),
         }
     }
+    couple_speeds(&mut results, campaign, &mut warnings);
     IdentifyOutcome {
         report: IdentifyReport {
             groups: results,
@@ -1061,6 +1130,92 @@ pub fn identify_campaign_with(
             reconstruction,
         },
         errors,
+    }
+}
+
+/// Surge-coupled derivatives from runs at several speeds (Sec. 5.5.2, last paragraph).
+///
+/// Each dimensional derivative T_m identified at carriage speed U (m without Δu or u̇
+/// factors) is the Taylor series of the fixed-speed model (Eq. 5.4) at Δu = U − U0:
+/// `T_m(U) = T_m + T_mu Δu + T_muu Δu²`. A polynomial in Δu through the speeds (linear
+/// with 2, quadratic with 3, least squares with more) gives T_mu and T_muu, written with
+/// the fixed U0 prime system like every other term of the set. A derivative whose
+/// per-speed nondimensional value T'_m(U) = T_m(U)/(½ρU^p L^q) is the same at every speed
+/// still has a coupling in this convention: T'_mu = p·T'_m, T'_muu = p(p−1)/2·T'_m to
+/// second order (e.g. Y'_vu = Y'_v, i.e. Y_vu = Y_v/U0).
+fn couple_speeds(results: &mut [GroupResult], campaign: &Campaign, warnings: &mut Vec<Warning>) {
+    let (lpp, rho, u0) = (
+        campaign.ship.lpp,
+        campaign.ship.rho,
+        campaign.reference_speed,
+    );
+    for config in campaign.configs() {
+        let idx: Vec<usize> = (0..results.len())
+            .filter(|&i| results[i].config == config)
+            .collect();
+        if idx.len() < 2 {
+            continue;
+        }
+        let Some(&ri) = idx.iter().find(|&&i| same_speed(results[i].speed, u0)) else {
+            warnings.push(Warning {
+                run: None,
+                kind: "incomplete",
+                message: format!("config `{config}`: no runs at the reference speed {u0} m/s, so the surge-coupled derivatives are not fitted; set `reference_speed` to a speed of the campaign"),
+            });
+            continue;
+        };
+        let speeds: Vec<f64> = idx.iter().map(|&i| results[i].speed).collect();
+        let deg = (speeds.len() - 1).min(2);
+        let p = DMatrix::from_fn(speeds.len(), deg + 1, |i, k| {
+            (speeds[i] - u0).powi(k as i32)
+        });
+        let pinv = (p.transpose() * &p).try_inverse().expect("distinct speeds") * p.transpose();
+        let from = format!(
+            "speeds {} m/s",
+            speeds
+                .iter()
+                .map(|s| s.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        let mut added = Vec::new();
+        for d in &results[ri].derivatives {
+            let t = &d.term;
+            if t.is_constant() || t.power(Var::U) > 0 || t.power(Var::Udot) > 0 {
+                continue;
+            }
+            let mut si = Vec::new();
+            let mut se = Vec::new();
+            for &j in &idx {
+                let g = &results[j];
+                let Some(dj) = g.derivatives.iter().find(|x| x.term == *t) else {
+                    break;
+                };
+                si.push(dj.si);
+                se.push(dj.se * t.prime_scale(rho, lpp, g.speed));
+            }
+            if si.len() != idx.len() {
+                continue;
+            }
+            for k in 1..=deg {
+                let c: f64 = (0..si.len()).map(|i| pinv[(k, i)] * si[i]).sum();
+                let var: f64 = (0..si.len()).map(|i| (pinv[(k, i)] * se[i]).powi(2)).sum();
+                let mut factors = t.factors().to_vec();
+                factors.extend(std::iter::repeat_n(crate::terms::Factor::plain(Var::U), k));
+                let term = Term::new(t.force(), factors);
+                let scale = term.prime_scale(rho, lpp, u0);
+                added.push(Identified {
+                    term,
+                    si: c,
+                    nd: c / scale,
+                    se: var.sqrt() / scale,
+                    from: from.clone(),
+                    method: "speeds",
+                    spread: None,
+                });
+            }
+        }
+        results[ri].derivatives.extend(added);
     }
 }
 

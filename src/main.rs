@@ -304,6 +304,10 @@ fn identify(
                             pmm::table::render_reconstruction(&report.reconstruction, g)
                         );
                         println!();
+                        let mrm = pmm::table::render_mrm(g);
+                        if !mrm.is_empty() {
+                            println!("{mrm}");
+                        }
                     }
                 }
             }

@@ -173,3 +173,51 @@ pub fn render_reconstruction(all: &[Reconstruction], g: &GroupResult) -> String 
     }
     out
 }
+
+/// The multiple-run method's inputs: each run's single-run value beside the combined
+/// (MRM) value and the spread, for the terms of multiple-run groups (nondimensional × 1e5).
+pub fn render_mrm(g: &GroupResult) -> String {
+    let mut out = String::new();
+    if g.srm_by_run.is_empty() {
+        return out;
+    }
+    let names: Vec<&String> = {
+        let mut v: Vec<&String> = Vec::new();
+        for s in &g.srm_by_run {
+            for (n, _) in &s.values {
+                if !v.contains(&n) {
+                    v.push(n);
+                }
+            }
+        }
+        v
+    };
+    let _ = writeln!(
+        out,
+        "multiple-run method: single-run values of each run, × 1e5"
+    );
+    let mut header = format!("  {:<10} {:>12}", "term", "MRM");
+    for s in &g.srm_by_run {
+        header.push_str(&format!(
+            " {:>14}",
+            format!("{} {:.3}", "SRM @", s.amplitude)
+        ));
+    }
+    header.push_str(&format!(" {:>10}", "spread"));
+    let _ = writeln!(out, "{header}");
+    for n in names {
+        let Some(d) = g.derivatives.iter().find(|d| d.term.name() == *n) else {
+            continue;
+        };
+        let mut line = format!("  {:<10} {:>12.3}", n, d.nd * 1e5);
+        for s in &g.srm_by_run {
+            match s.values.iter().find(|(m, _)| m == n) {
+                Some((_, v)) => line.push_str(&format!(" {:>14.3}", v * 1e5)),
+                None => line.push_str(&format!(" {:>14}", "")),
+            }
+        }
+        line.push_str(&format!(" {:>10.3}", d.spread.unwrap_or(0.0) * 1e5));
+        let _ = writeln!(out, "{line}");
+    }
+    out
+}

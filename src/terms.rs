@@ -231,7 +231,7 @@ const TOKENS: [(&str, Var, bool); 10] = [
 pub const THESIS_SPELLINGS: [&str; 38] = [
     "0", "u", "uu", "uuu", "udot", "udotu", "udotuu", "v", "vv", "vvv", "vdot", "vdotv", "vdotvv",
     "r", "rr", "rrr", "rdot", "rdotr", "rdotrr", "rv", "rrv", "vvr", "vu", "ru", "vvu", "rru",
-    "vru", "vuu", "ruu", "vdotu", "rdotu", "vdotvu", "rdotru", "vdotuu", "rdotuu", "d", "dd",
+    "rvu", "vuu", "ruu", "vdotu", "rdotu", "vdotvu", "rdotru", "vdotuu", "rdotuu", "d", "dd",
     "ddd",
 ];
 
@@ -354,10 +354,20 @@ impl Term {
     /// Name as printed in files and tables: the thesis's spelling where it has one
     /// (e.g. `Yvdotvv`, `Xrv`), the canonical spelling otherwise.
     pub fn name(&self) -> String {
-        match thesis_spelling(&self.factors) {
-            Some(s) => format!("{}{}", self.force.letter(), s),
-            None => self.canonical_name(),
+        if let Some(s) = thesis_spelling(&self.factors) {
+            return format!("{}{}", self.force.letter(), s);
         }
+        // A surge coupling of a named term: its spelling followed by the u's, as App. E
+        // writes them (`Yvdotvu`, `Nrdotru`, `Xrrvu`).
+        let u = Factor::plain(Var::U);
+        let k = self.factors.iter().filter(|f| **f == u).count();
+        let rest: Vec<Factor> = self.factors.iter().copied().filter(|f| *f != u).collect();
+        if k > 0 && !rest.is_empty() && !rest.iter().any(|f| matches!(f.var, Var::U | Var::Udot)) {
+            if let Some(s) = thesis_spelling(&rest) {
+                return format!("{}{}{}", self.force.letter(), s, "u".repeat(k));
+            }
+        }
+        self.canonical_name()
     }
 
     /// The exponents (a, b, c, d) of the prime rule: powers of (Δu or v), of r, of

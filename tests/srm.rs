@@ -188,3 +188,37 @@ fn sway_yaw_column() {
         }
     }
 }
+
+#[test]
+fn sway_yaw_multiple_runs_use_a1_and_a3_of_all() {
+    let (t0, trv, trrv, tvvr) = (3.0e3, -2.0e5, 4.0e7, -6.0e6);
+    let w = 0.05;
+    let runs = [(-0.7, 0.008), (-0.4, 0.008), (-0.55, 0.012)];
+    let input: Vec<(f64, f64, [f64; NH])> = runs
+        .iter()
+        .map(|&(v, r)| {
+            let h = harmonics(
+                |th| {
+                    let (vv, rr) = (v * th.cos(), r * th.cos());
+                    t0 + trv * rr * vv + trrv * rr * rr * vv + tvvr * vv * vv * rr
+                },
+                w,
+            );
+            (v, r, h)
+        })
+        .collect();
+    let sol = solve_sway_yaw(&input);
+    let (a, b) = sol.trrv_tvvr.unwrap();
+    for (got, want) in [(sol.t0, t0), (sol.trv, trv), (a, trrv), (b, tvvr)] {
+        assert!((got - want).abs() <= 1e-8 * want.abs(), "{got} vs {want}");
+    }
+    // A perturbed A1 of one run moves the three-run solution (A1 rows are used) ...
+    let mut p = input.clone();
+    p[2].2[1] += 1.0;
+    assert_ne!(solve_sway_yaw(&p).trrv_tvvr.unwrap().0, a);
+    // ... but not the two-run one, which is Eq. 5.29 on A3 alone.
+    let mut q = input[..2].to_vec();
+    let base = solve_sway_yaw(&q).trrv_tvvr.unwrap();
+    q[1].2[1] += 1.0;
+    assert_eq!(solve_sway_yaw(&q).trrv_tvvr.unwrap(), base);
+}

@@ -1,0 +1,224 @@
+//! Real-campaign identification: several speeds (surge-coupled derivatives), several
+//! amplitudes (multiple-run method), and the coverage of the standard errors.
+
+use std::path::PathBuf;
+
+use pmm::coefficients::CoefficientFile;
+use pmm::identify::{identify_campaign, IdentifyOptions, IdentifyReport};
+use pmm::ingest::{read_campaign, Campaign};
+use pmm::synth::{read_plan, synthesize, SynthOptions};
+use pmm::terms::{Force, Term, Var};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn identify(path: &std::path::Path) -> (Campaign, IdentifyReport) {
+    let c = read_campaign(path).unwrap_or_else(|e| panic!("{e:?}"));
+    let r = identify_campaign(&c, &IdentifyOptions::default()).unwrap_or_else(|e| panic!("{e:?}"));
+    (c, r)
+}
+
+fn truth() -> CoefficientFile {
+    CoefficientFile::read(&root().join("fixtures/osv-speeds/truth.coefficients.json")).unwrap()
+}
+
+/// Direction 1: from the per-speed identifications to the coupled derivatives of the
+/// fixed-U0 set: every one of the 66 + 90 terms of the truth comes back.
+#[test]
+fn surge_coupled_derivatives_from_three_speeds() {
+    let (c, r) = identify(&root().join("fixtures/osv-speeds/campaign.json"));
+    let g = r.reference_group("bare", c.reference_speed).unwrap();
+    let truth = truth();
+    assert_eq!(truth.derivatives.len(), 156);
+    assert_eq!(g.derivatives.len(), 156);
+    for force in Force::ALL {
+        let largest = truth
+            .derivatives
+            .iter()
+            .filter(|(n, _)| n.parse::<Term>().unwrap().force() == force)
+            .map(|(_, d)| d.nd.abs())
+            .fold(0.0, f64::max);
+        for (name, want) in truth
+            .derivatives
+            .iter()
+            .filter(|(n, _)| n.parse::<Term>().unwrap().force() == force)
+        {
+            let t: Term = name.parse().unwrap();
+            let got = g
+                .derivatives
+                .iter()
+                .find(|d| d.term == t)
+                .unwrap_or_else(|| panic!("{name} missing"));
+            let err = (got.nd - want.nd).abs();
+            assert!(
+                err < 1e-6 * want.nd.abs() || err < 1e-6 * largest,
+                "{name}: {} vs {}",
+                got.nd,
+                want.nd
+            );
+            if t.power(Var::U) > 0 && !(t.power(Var::V) == 0 && t.power(Var::R) == 0) {
+                assert_eq!(got.method, "speeds", "{name}");
+            }
+        }
+    }
+    // Names as App. E writes them.
+    for n in [
+        "Yvu", "Yvuu", "Nrrru", "Yvdotvu", "Nrdotru", "Xrvu", "Yrrvu", "Nvvruu",
+    ] {
+        assert!(g.derivatives.iter().any(|d| d.term.name() == n), "{n}");
+    }
+}
+
+/// Direction 2: from the coupled set to the per-speed nondimensional derivatives. At
+/// speed U the identification sees T'_m(U) = (T_m + T_mu Δu + T_muu Δu²)/(½ρU^p L^q),
+/// Δu = U − U0; the fixture's couplings make that change with speed by known amounts.
+#[test]
+fn per_speed_nondimensional_derivatives_change_as_the_couplings_say() {
+    let (c, r) = identify(&root().join("fixtures/osv-speeds/campaign.json"));
+    let truth = truth();
+    let model = truth.model(); // SI at U0
+    let (rho, l, u0) = (c.ship.rho, c.ship.lpp, c.reference_speed);
+    let mut checked = 0;
+    for g in r.groups.iter().filter(|g| g.speed != u0) {
+        let du = g.speed - u0;
+        for d in g.derivatives.iter().filter(|d| {
+            d.term.power(Var::U) == 0 && d.term.power(Var::Udot) == 0 && !d.term.is_constant()
+        }) {
+            let with_u = |k: usize| {
+                let mut f = d.term.factors().to_vec();
+                f.extend(std::iter::repeat_n(pmm::terms::Factor::plain(Var::U), k));
+                Term::new(d.term.force(), f)
+            };
+            let si =
+                model.get(&d.term) + model.get(&with_u(1)) * du + model.get(&with_u(2)) * du * du;
+            let want = si / d.term.prime_scale(rho, l, g.speed);
+            assert!(
+                (d.nd - want).abs() <= 1e-7 * want.abs().max(1e-6),
+                "U = {} {}: {} vs {want}",
+                g.speed,
+                d.term,
+                d.nd
+            );
+            // And it really changes with speed (not the trivial prime-system coupling).
+            let at_u0 = model.get(&d.term) / d.term.prime_scale(rho, l, u0);
+            if at_u0.abs() > 1e-4 {
+                assert!((want - at_u0).abs() > 1e-4 * at_u0.abs(), "{}", d.term);
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 2 * 45);
+}
+
+#[test]
+fn prime_system_coupling_of_a_speed_independent_derivative() {
+    // T'_m the same at every speed ⇒ in the fixed-U0 convention T'_mu = p T'_m, with p
+    // the power of U in the divisor: Y'_vu = Y'_v (Y_vu = Y_v/U0), N'_rrvu = −N'_rrv.
+    let (rho, l, u0) = (1025.0, 74.4, 2.0);
+    for (name, p) in [("Yv", 1.0), ("Nrrv", -1.0), ("Yvdot", 0.0), ("Xvvr", -1.0)] {
+        let t: Term = name.parse().unwrap();
+        let nd = 1e-3;
+        let si = |u: f64| nd * t.prime_scale(rho, l, u);
+        let h = 1e-4;
+        let slope = (si(u0 + h) - si(u0 - h)) / (2.0 * h);
+        let mut f = t.factors().to_vec();
+        f.push(pmm::terms::Factor::plain(Var::U));
+        let tu = Term::new(t.force(), f);
+        let nd_u = slope / tu.prime_scale(rho, l, u0);
+        assert!((nd_u - p * nd).abs() < 1e-9, "{name}: {nd_u} vs {}", p * nd);
+    }
+}
+
+#[test]
+fn multiple_run_method_reports_each_run_and_the_spread() {
+    let (c, r) = identify(&root().join("fixtures/osv-speeds/campaign.json"));
+    let g = r.reference_group("bare", c.reference_speed).unwrap();
+    let yv = g
+        .derivatives
+        .iter()
+        .find(|d| d.term.name() == "Yvvv")
+        .unwrap();
+    assert_eq!(yv.method, "mrm");
+    assert_eq!(yv.from, "bare-sway-v035-U2+bare-sway-U2+bare-sway-v105-U2");
+    assert!(yv.spread.unwrap() < 1e-12, "noise-free runs agree");
+    assert_eq!(g.srm_by_run.len(), 3);
+    for s in &g.srm_by_run {
+        let (_, v) = s.values.iter().find(|(n, _)| n == "Yvvv").unwrap();
+        assert!((v - (-4401.338e-5)).abs() < 1e-9, "{}: {v}", s.run);
+    }
+}
+
+/// With several amplitudes and noise, the MRM value has a smaller error than the
+/// single runs on average, and the spread of the SRM values is reported.
+#[test]
+fn multiple_run_method_on_noisy_runs() {
+    let truth =
+        CoefficientFile::read(&root().join("fixtures/osv-bare/truth.coefficients.json")).unwrap();
+    let plan: Vec<_> = read_plan(&root().join("fixtures/osv-speeds/plan.csv"))
+        .unwrap()
+        .into_iter()
+        .filter(|p| p.kind == pmm::motion::TestKind::Sway && p.speed == 2.0)
+        .collect();
+    assert_eq!(plan.len(), 3);
+    let dir = tempfile::tempdir().unwrap();
+    let opts = SynthOptions {
+        noise: 0.01,
+        seed: 3,
+        step: 0.5,
+        periods: 2,
+        speed: Some(2.0),
+        ..SynthOptions::default()
+    };
+    let m = synthesize(&truth, &plan, &opts, dir.path()).unwrap();
+    let (c, r) = identify(&m);
+    let g = r.reference_group("default", c.reference_speed).unwrap();
+    for d in g.derivatives.iter().filter(|d| !d.term.is_constant()) {
+        assert!(d.spread.unwrap() > 0.0);
+        let want = truth.derivatives[&d.term.name()].nd;
+        assert!(
+            (d.nd - want).abs() < 5.0 * d.se,
+            "{}: {} ± {} vs {want}",
+            d.term,
+            d.nd,
+            d.se
+        );
+    }
+}
+
+/// Coverage of the standard errors: over 60 seeds of white noise the truth lies within
+/// ±2σ for about 95 % of the derivatives. 60 seeds × 66 derivatives; the derivatives
+/// of one seed are correlated, so the band is wider than binomial: 92–98 %.
+#[test]
+fn uncertainty_coverage_over_many_seeds() {
+    let truth =
+        CoefficientFile::read(&root().join("fixtures/osv-tunnel/truth.coefficients.json")).unwrap();
+    let plan = read_plan(&root().join("../shared/reference/osv-pmm-motions.csv")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let (mut inside, mut total) = (0usize, 0usize);
+    for seed in 0..60u64 {
+        let opts = SynthOptions {
+            noise: 0.02,
+            seed,
+            samples_per_period: Some(200),
+            periods: 1,
+            speed: Some(2.0),
+            ..SynthOptions::default()
+        };
+        let out = dir.path().join(seed.to_string());
+        let m = synthesize(&truth, &plan, &opts, &out).unwrap();
+        let (c, r) = identify(&m);
+        let g = r.reference_group("default", c.reference_speed).unwrap();
+        for d in &g.derivatives {
+            let want = truth.derivatives[&d.term.name()].nd;
+            total += 1;
+            if (d.nd - want).abs() <= 2.0 * d.se {
+                inside += 1;
+            }
+        }
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+    let frac = inside as f64 / total as f64;
+    println!("coverage ±2σ: {inside}/{total} = {frac:.4}");
+    assert!((0.92..=0.98).contains(&frac), "coverage {frac}");
+}
