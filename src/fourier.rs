@@ -202,9 +202,148 @@ fn check_order(order: usize) -> Result<(), FourierError> {
     Ok(())
 }
 
-/// Least-squares fit of order `order` to samples `(t, y)` (any sampling), by the
-/// normal equations accumulated in one pass (the basis is near-orthogonal over whole
-/// periods, so they are well conditioned). `t` and `y` are the window's samples.
+/// The basis `[1, cos θ, sin θ, ..., cos nθ, sin nθ]` evaluated once at the samples of a
+/// record slice, so that several channels and sub-windows are fitted without evaluating
+/// the trigonometric functions again.
+#[derive(Debug, Clone)]
+pub struct Basis {
+    order: usize,
+    rows: Vec<f64>,
+}
+
+impl Basis {
+    /// The basis at times `t` for frequency ω, phase zero at `phase_time`.
+    pub fn new(t: &[f64], omega: f64, phase_time: f64, order: usize) -> Result<Self, FourierError> {
+        check_order(order)?;
+        let p = 2 * order + 1;
+        let mut rows = vec![0.0; t.len() * p];
+        for (row, &ti) in rows.chunks_exact_mut(p).zip(t) {
+            basis_row(omega * (ti - phase_time), order, row);
+        }
+        Ok(Basis { order, rows })
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.rows.len() / (2 * self.order + 1)
+    }
+
+    /// True without samples.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// Least-squares fit of `y` (the samples `range` of the basis) by the normal
+    /// equations (the basis is near-orthogonal over whole periods, so they are well
+    /// conditioned).
+    pub fn fit(
+        &self,
+        range: std::ops::Range<usize>,
+        y: &[f64],
+        omega: f64,
+        phase_time: f64,
+    ) -> Result<LsFit, FourierError> {
+        let mut v = self.fit_channels(range, &[y], omega, phase_time)?;
+        Ok(v.pop().expect("one channel"))
+    }
+
+    /// Least-squares fits of several channels sampled at the same times (the normal
+    /// matrix is formed once).
+    pub fn fit_channels(
+        &self,
+        range: std::ops::Range<usize>,
+        ys: &[&[f64]],
+        omega: f64,
+        phase_time: f64,
+    ) -> Result<Vec<LsFit>, FourierError> {
+        let order = self.order;
+        let p = 2 * order + 1;
+        let m = range.len();
+        for y in ys {
+            assert_eq!(m, y.len(), "one value per sample of the range");
+        }
+        if m < p + 1 {
+            return Err(FourierError::TooFewSamples {
+                samples: m,
+                order,
+                needed: p + 1,
+            });
+        }
+        let rows = &self.rows[range.start * p..range.end * p];
+        let mut ata = DMatrix::<f64>::zeros(p, p);
+        for row in rows.chunks_exact(p) {
+            for i in 0..p {
+                for j in 0..=i {
+                    ata[(i, j)] += row[i] * row[j];
+                }
+            }
+        }
+        for i in 0..p {
+            for j in 0..i {
+                ata[(j, i)] = ata[(i, j)];
+            }
+        }
+        let chol = ata.cholesky().ok_or(FourierError::Singular(order))?;
+        let inv = chol.inverse();
+        ys.iter()
+            .map(|y| {
+                let mut aty = DVector::<f64>::zeros(p);
+                let mut sum_y2 = 0.0;
+                for (row, &yi) in rows.chunks_exact(p).zip(y.iter()) {
+                    for i in 0..p {
+                        aty[i] += row[i] * yi;
+                    }
+                    sum_y2 += yi * yi;
+                }
+                let coef = chol.solve(&aty);
+                let rss: f64 = rows
+                    .chunks_exact(p)
+                    .zip(y.iter())
+                    .map(|(row, &yi)| {
+                        let f: f64 = row.iter().zip(coef.iter()).map(|(a, b)| a * b).sum();
+                        (yi - f) * (yi - f)
+                    })
+                    .sum();
+                Ok(LsFit {
+                    series: FourierSeries::from_vector(omega, phase_time, coef.as_slice()),
+                    samples: m,
+                    residual_rms: (rss / m as f64).sqrt(),
+                    signal_rms: (sum_y2 / m as f64).sqrt(),
+                    sigma2: rss / (m - p) as f64,
+                    unscaled_covariance: inv.clone(),
+                })
+            })
+            .collect()
+    }
+
+    /// The convergence check of Fig. 6.4 on two sub-ranges of the basis.
+    pub fn convergence(
+        &self,
+        last: std::ops::Range<usize>,
+        prev: std::ops::Range<usize>,
+        y_last: &[f64],
+        y_prev: &[f64],
+    ) -> Option<Convergence> {
+        let f_last = self.fit(last, y_last, 1.0, 0.0).ok()?;
+        let f_prev = self.fit(prev, y_prev, 1.0, 0.0).ok()?;
+        let scale = f_last.signal_rms.max(f64::MIN_POSITIVE);
+        let relative_change: Vec<f64> = f_last
+            .series
+            .to_vector()
+            .iter()
+            .zip(f_prev.series.to_vector())
+            .map(|(a, b)| (a - b).abs() / scale)
+            .collect();
+        let max_relative_change = relative_change.iter().cloned().fold(0.0, f64::max);
+        Some(Convergence {
+            relative_change,
+            max_relative_change,
+        })
+    }
+}
+
+/// Least-squares fit of order `order` to samples `(t, y)` (any sampling). `t` and `y`
+/// are the window's samples.
 pub fn fit_least_squares(
     t: &[f64],
     y: &[f64],
@@ -212,56 +351,7 @@ pub fn fit_least_squares(
     phase_time: f64,
     order: usize,
 ) -> Result<LsFit, FourierError> {
-    check_order(order)?;
-    let p = 2 * order + 1;
-    let m = t.len();
-    if m < p + 1 {
-        return Err(FourierError::TooFewSamples {
-            samples: m,
-            order,
-            needed: p + 1,
-        });
-    }
-    let mut ata = DMatrix::<f64>::zeros(p, p);
-    let mut aty = DVector::<f64>::zeros(p);
-    let mut row = vec![0.0; p];
-    let mut sum_y2 = 0.0;
-    for (&ti, &yi) in t.iter().zip(y) {
-        basis_row(omega * (ti - phase_time), order, &mut row);
-        for i in 0..p {
-            aty[i] += row[i] * yi;
-            for j in 0..=i {
-                ata[(i, j)] += row[i] * row[j];
-            }
-        }
-        sum_y2 += yi * yi;
-    }
-    for i in 0..p {
-        for j in 0..i {
-            ata[(j, i)] = ata[(i, j)];
-        }
-    }
-    let chol = ata
-        .clone()
-        .cholesky()
-        .ok_or(FourierError::Singular(order))?;
-    let coef = chol.solve(&aty);
-    let inv = chol.inverse();
-    let mut rss = 0.0;
-    for (&ti, &yi) in t.iter().zip(y) {
-        basis_row(omega * (ti - phase_time), order, &mut row);
-        let f: f64 = row.iter().zip(coef.iter()).map(|(a, b)| a * b).sum();
-        rss += (yi - f) * (yi - f);
-    }
-    let series = FourierSeries::from_vector(omega, phase_time, coef.as_slice());
-    Ok(LsFit {
-        series,
-        samples: m,
-        residual_rms: (rss / m as f64).sqrt(),
-        signal_rms: (sum_y2 / m as f64).sqrt(),
-        sigma2: rss / (m - p) as f64,
-        unscaled_covariance: inv,
-    })
+    Basis::new(t, omega, phase_time, order)?.fit(0..t.len(), y, omega, phase_time)
 }
 
 /// Samples per period when `t` is uniform with an integer number of samples per period.
@@ -384,22 +474,14 @@ pub fn convergence(
 ) -> Option<Convergence> {
     let last = window(t, omega, 1).ok()?;
     let two = window(t, omega, 2).ok()?;
-    let prev = two.start..last.start;
-    let f_last = fit_least_squares(&t[last.clone()], &y[last], omega, phase_time, order).ok()?;
-    let f_prev = fit_least_squares(&t[prev.clone()], &y[prev], omega, phase_time, order).ok()?;
-    let scale = f_last.signal_rms.max(f64::MIN_POSITIVE);
-    let relative_change: Vec<f64> = f_last
-        .series
-        .to_vector()
-        .iter()
-        .zip(f_prev.series.to_vector())
-        .map(|(a, b)| (a - b).abs() / scale)
-        .collect();
-    let max_relative_change = relative_change.iter().cloned().fold(0.0, f64::max);
-    Some(Convergence {
-        relative_change,
-        max_relative_change,
-    })
+    let basis = Basis::new(&t[two.clone()], omega, phase_time, order).ok()?;
+    let split = last.start - two.start;
+    basis.convergence(
+        split..two.len(),
+        0..split,
+        &y[last.clone()],
+        &y[two.start..last.start],
+    )
 }
 
 #[cfg(test)]

@@ -198,21 +198,36 @@ pub fn fit_run(
     };
     let w = fourier::window(&rec.time, m.omega, periods).map_err(|e| fit_err('t', e))?;
     let t = &rec.time[w.clone()];
-    let mut fits = Vec::with_capacity(3);
+    // One basis over the window and the two periods the convergence check compares.
+    let two = fourier::window(&rec.time, m.omega, 2).ok();
+    let span = match &two {
+        Some(two) if two.start < w.start => two.start..w.end,
+        _ => w.clone(),
+    };
+    let basis = fourier::Basis::new(&rec.time[span.clone()], m.omega, m.phase_time, opts.order)
+        .map_err(|e| fit_err('t', e))?;
+    let local = |r: &std::ops::Range<usize>| r.start - span.start..r.end - span.start;
+    let last = fourier::window(&rec.time, m.omega, 1).ok();
+    let fits = basis
+        .fit_channels(
+            local(&w),
+            &[&rec.x[w.clone()], &rec.y[w.clone()], &rec.n[w.clone()]],
+            m.omega,
+            m.phase_time,
+        )
+        .map_err(|e| fit_err('t', e))?;
     let mut conv = Vec::with_capacity(3);
     for f in Force::ALL {
         let y = rec.channel(f);
-        fits.push(
-            fourier::fit_least_squares(t, &y[w.clone()], m.omega, m.phase_time, opts.order)
-                .map_err(|e| fit_err(f.letter(), e))?,
-        );
-        conv.push(fourier::convergence(
-            &rec.time,
-            y,
-            m.omega,
-            m.phase_time,
-            opts.order,
-        ));
+        conv.push(match (&two, &last) {
+            (Some(two), Some(last)) => basis.convergence(
+                local(last),
+                local(&(two.start..last.start)),
+                &y[last.clone()],
+                &y[two.start..last.start],
+            ),
+            _ => None,
+        });
     }
     let fits: [LsFit; 3] = fits.try_into().expect("three channels");
     let convergence: [Option<Convergence>; 3] = conv.try_into().expect("three channels");
@@ -606,16 +621,25 @@ fn solve_group(g: &Group, h: &[[[f64; NH]; 3]]) -> Solved {
     }
 }
 
-fn monomial_harmonics(term: &Term, motion: &Motion, times: &[f64], order: usize) -> [f64; NH] {
-    let y: Vec<f64> = times
-        .iter()
-        .map(|&t| term.monomial(&motion.state(t)))
-        .collect();
-    let fit = fourier::fit_least_squares(times, &y, motion.omega, motion.phase_time, order)
-        .expect("a window that fitted the record fits a monomial");
-    let v = fit.series.to_vector();
+/// Harmonics of a pure-test monomial (degree ≤ 3 in v, r and their rates) along a
+/// combined motion. Such a monomial is a trigonometric polynomial of degree ≤ 3, which
+/// the least-squares fit of order ≥ 3 on the record's samples reproduces exactly, so a
+/// 64-point projection over one period gives the same harmonics as fitting the monomial
+/// on the record's samples.
+fn monomial_harmonics(term: &Term, motion: &Motion) -> [f64; NH] {
+    let n = 64;
     let mut h = [0.0; NH];
-    h.copy_from_slice(&v[..NH]);
+    for i in 0..n {
+        let th = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
+        let t = motion.phase_time + th / motion.omega;
+        let y = term.monomial(&motion.state(t));
+        h[0] += y / n as f64;
+        for k in 1..=3 {
+            let (s, c) = (k as f64 * th).sin_cos();
+            h[2 * k - 1] += 2.0 / n as f64 * y * c;
+            h[2 * k] += 2.0 / n as f64 * y * s;
+        }
+    }
     h
 }
 
@@ -626,7 +650,6 @@ fn same_speed(a: f64, b: f64) -> bool {
 /// Builds groups, checks that sway-yaw runs have their pure runs.
 fn build_groups<'a>(
     fits: &'a [RunFit],
-    opts: &IdentifyOptions,
     failed: &[String],
     errors: &mut Vec<IdentifyError>,
 ) -> Vec<Group<'a>> {
@@ -711,10 +734,7 @@ fn build_groups<'a>(
             let mut basis = Vec::new();
             for (x, xdot) in [(Var::V, Var::Vdot), (Var::R, Var::Rdot)] {
                 for term in pure_terms(Force::X, x, xdot).iter().skip(1) {
-                    basis.push((
-                        term.clone(),
-                        monomial_harmonics(term, &r.spec.motion, &r.window_time, opts.order),
-                    ));
+                    basis.push((term.clone(), monomial_harmonics(term, &r.spec.motion)));
                 }
             }
             tk_basis.push(basis);
@@ -1103,7 +1123,7 @@ pub fn identify_campaign_with(
             }
         }
     }
-    let groups = build_groups(&fits, opts, &failed, &mut errors);
+    let groups = build_groups(&fits, &failed, &mut errors);
     let mut results = Vec::new();
     let mut reconstruction = Vec::new();
     for g in &groups {
@@ -1228,22 +1248,23 @@ fn reconstruct(g: &Group, r: &GroupResult) -> Vec<Reconstruction> {
         .iter()
         .map(|run| {
             let m = &run.spec.motion;
+            let mut ss = [0.0; 3];
+            for (i, &t) in run.window_time.iter().enumerate() {
+                let f = model.forces(&m.state(t));
+                for c in 0..3 {
+                    ss[c] += (run.window_values[c][i] - f[c]).powi(2);
+                }
+            }
             let mut nrms = [0.0; 3];
-            for f in Force::ALL {
-                let y = &run.window_values[f.index()];
+            for c in 0..3 {
+                let y = &run.window_values[c];
                 let (lo, hi) = y
                     .iter()
                     .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
                         (a.min(v), b.max(v))
                     });
-                let ss: f64 = run
-                    .window_time
-                    .iter()
-                    .zip(y)
-                    .map(|(&t, &v)| (v - model.force(f, &m.state(t))).powi(2))
-                    .sum();
-                let rms = (ss / y.len() as f64).sqrt();
-                nrms[f.index()] = if hi > lo { rms / (hi - lo) } else { rms };
+                let rms = (ss[c] / y.len() as f64).sqrt();
+                nrms[c] = if hi > lo { rms / (hi - lo) } else { rms };
             }
             Reconstruction {
                 run: run.spec.id.clone(),

@@ -992,13 +992,31 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
                     source,
                 });
             }
-            CsvReadOptions::default()
-                .with_has_header(true)
-                .with_infer_schema_length(None)
-                .try_into_reader_with_file_path(Some(run.file.clone()))
-                .map_err(parse)?
-                .finish()
-                .map_err(parse)?
+            // The mapped columns are read as numbers straight away (no schema inference
+            // over the file). A cell that is not a number makes polars fail; the file is
+            // then read again with those columns as text, so that the bad cell can be
+            // named by line and column.
+            let read = |dtype: DataType| {
+                let cols = [
+                    &run.columns.time,
+                    &run.columns.x,
+                    &run.columns.y,
+                    &run.columns.n,
+                ];
+                let schema: Schema = cols
+                    .iter()
+                    .map(|c| Field::new(c.as_str().into(), dtype.clone()))
+                    .collect();
+                CsvReadOptions::default()
+                    .with_has_header(true)
+                    .with_schema_overwrite(Some(Arc::new(schema)))
+                    .try_into_reader_with_file_path(Some(run.file.clone()))
+                    .and_then(|r| r.finish())
+            };
+            match read(DataType::Float64) {
+                Ok(df) => df,
+                Err(_) => read(DataType::String).map_err(parse)?,
+            }
         }
         RecordFormat::OpenFoam => unreachable!("handled above"),
         RecordFormat::Parquet => {
@@ -1035,7 +1053,7 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
                 .collect::<Vec<_>>()
                 .join(", "),
         })?;
-        numeric(c, run, name, unit, line_offset).map(|v| v.into_iter().map(|x| x * scale).collect())
+        numeric(c, run, name, unit, line_offset, scale)
     };
     let time = col(&run.columns.time, "time", "s", run.units.time)?;
     let x = col(&run.columns.x, "X", "N", run.units.force)?;
@@ -1048,48 +1066,59 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
 /// Reads one run's record and returns it in ship axes and SI units.
 pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
     let (time, x, y, n, lines) = read_columns(run)?;
-    let mut rec = Record {
-        time: Vec::with_capacity(time.len()),
-        x: Vec::with_capacity(time.len()),
-        y: Vec::with_capacity(time.len()),
-        n: Vec::with_capacity(time.len()),
-        warnings: Vec::new(),
-    };
     // CFD restarts write again from an earlier time: in OpenFOAM output a time that
     // goes back starts the restarted part, whose samples replace the earlier ones.
     // Elsewhere time must not decrease; a repeated stamp keeps the later sample.
     let restarts_allowed = run.format == RecordFormat::OpenFoam;
+    let mut keep = vec![true; 0];
     let mut repeated = 0usize;
-    for i in 0..time.len() {
-        if let Some(&prev) = rec.time.last() {
-            if time[i] < prev && !restarts_allowed {
+    if let Some(i) = (1..time.len()).find(|&i| time[i] <= time[i - 1]) {
+        // Slow path, from the first sample that does not advance.
+        keep = vec![true; time.len()];
+        let mut kept: Vec<usize> = (0..i).collect();
+        for j in i..time.len() {
+            let prev = time[*kept.last().expect("sample 0 is kept")];
+            if time[j] < prev && !restarts_allowed {
                 return Err(IngestError::TimeNotIncreasing {
                     path: run.file.clone(),
                     run: run.id.clone(),
-                    line: lines[i],
+                    line: lines[j],
                     column: run.columns.time.clone(),
-                    value: time[i],
+                    value: time[j],
                     previous: prev,
                 });
             }
-            let keep = rec.time.partition_point(|&t| t < time[i]);
-            if keep < rec.time.len() {
-                repeated += rec.time.len() - keep;
-                rec.time.truncate(keep);
-                rec.x.truncate(keep);
-                rec.y.truncate(keep);
-                rec.n.truncate(keep);
+            while kept.last().is_some_and(|&k| time[k] >= time[j]) {
+                keep[kept.pop().expect("non-empty")] = false;
+                repeated += 1;
             }
+            kept.push(j);
         }
-        let (xi, yi, ni) = match run.frame {
-            Frame::Ship => (x[i], y[i], n[i]),
-            Frame::Solver => run.motion.solver_to_ship(time[i], x[i], y[i], n[i]),
-        };
-        rec.time.push(time[i]);
-        rec.x.push(xi);
-        rec.y.push(yi);
-        rec.n.push(ni);
     }
+    let select = |v: Vec<f64>| -> Vec<f64> {
+        if keep.is_empty() {
+            v
+        } else {
+            v.into_iter()
+                .zip(&keep)
+                .filter(|(_, k)| **k)
+                .map(|(x, _)| x)
+                .collect()
+        }
+    };
+    let (time, mut x, mut y, mut n) = (select(time), select(x), select(y), select(n));
+    if run.frame == Frame::Solver {
+        for i in 0..time.len() {
+            (x[i], y[i], n[i]) = run.motion.solver_to_ship(time[i], x[i], y[i], n[i]);
+        }
+    }
+    let mut rec = Record {
+        time,
+        x,
+        y,
+        n,
+        warnings: Vec::new(),
+    };
     if repeated > 0 {
         rec.warnings.push(format!(
             "{}: {repeated} sample(s) superseded by later ones with the same or a later-written earlier time (a restart): the later samples were kept",
@@ -1105,6 +1134,7 @@ fn numeric(
     name: &str,
     unit: &str,
     line_offset: usize,
+    scale: f64,
 ) -> Result<Vec<f64>, IngestError> {
     let bad = |i: usize, value: String| IngestError::BadCell {
         path: run.file.clone(),
@@ -1119,10 +1149,21 @@ fn numeric(
             .cast(&DataType::Float64)
             .map_err(|e| bad(0, e.to_string()))?;
         let ca = c.f64().map_err(|e| bad(0, e.to_string()))?;
+        if ca.null_count() == 0 {
+            // No nulls: scale chunk by chunk, then look for a non-finite value.
+            let mut out = Vec::with_capacity(ca.len());
+            for a in ca.downcast_iter() {
+                out.extend(a.values().iter().map(|x| x * scale));
+            }
+            return match out.iter().position(|x| !x.is_finite()) {
+                None => Ok(out),
+                Some(i) => Err(bad(i, (out[i] / scale).to_string())),
+            };
+        }
         let mut out = Vec::with_capacity(ca.len());
         for (i, v) in ca.iter().enumerate() {
             match v {
-                Some(x) if x.is_finite() => out.push(x),
+                Some(x) if x.is_finite() => out.push(x * scale),
                 Some(x) => return Err(bad(i, x.to_string())),
                 None => return Err(bad(i, String::new())),
             }
@@ -1133,7 +1174,7 @@ fn numeric(
         for (i, v) in ca.iter().enumerate() {
             let s = v.unwrap_or("");
             match s.trim().parse::<f64>() {
-                Ok(x) if x.is_finite() => out.push(x),
+                Ok(x) if x.is_finite() => out.push(x * scale),
                 _ => return Err(bad(i, s.to_string())),
             }
         }
