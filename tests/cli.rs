@@ -70,6 +70,26 @@ impl Scratch {
         std::fs::write(&p, lines.join("\n") + "\n").unwrap();
     }
 
+    /// Runs `identify --partial`, expects exit 3; returns stderr and the written
+    /// derivatives.
+    fn partial(&self) -> (String, serde_json::Map<String, Value>) {
+        let out = self.path("out");
+        let a = pmm()
+            .arg("identify")
+            .arg(self.path("campaign.json"))
+            .arg("--out")
+            .arg(&out)
+            .arg("--partial")
+            .assert()
+            .code(3);
+        let stderr = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+        let file: Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("bare.coefficients.json")).unwrap(),
+        )
+        .unwrap();
+        (stderr, file["derivatives"].as_object().unwrap().clone())
+    }
+
     /// Runs identify, expects exit 2, no output files; returns stderr.
     fn fails(&self) -> String {
         let out = self.path("out");
@@ -532,21 +552,8 @@ fn partial_keeps_going_past_a_bad_run() {
     // Strict (default): exit 2, nothing written, the bad run named with its cause.
     assert_has(&s.fails(), &["run `bare-surge-U2`", "`oops`", "--partial"]);
     // --partial: the other runs are identified and written, exit 3.
-    let out = s.path("out");
-    let a = pmm()
-        .arg("identify")
-        .arg(s.path("campaign.json"))
-        .arg("--out")
-        .arg(&out)
-        .arg("--partial")
-        .assert()
-        .code(3);
-    let stderr = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    let (stderr, d) = s.partial();
     assert_has(&stderr, &["bare-surge-U2", "partial results"]);
-    let file: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("bare.coefficients.json")).unwrap())
-            .unwrap();
-    let d = file["derivatives"].as_object().unwrap();
     assert!(d.get("Xu").is_none() && d.get("Yv").is_some() && d.get("Nvvr").is_some());
     assert_eq!(d.len(), 66 - 18);
 }
@@ -555,24 +562,11 @@ fn partial_keeps_going_past_a_bad_run() {
 fn partial_without_a_needed_pure_run_still_identifies_the_pure_tests() {
     let s = Scratch::new();
     std::fs::remove_file(s.path("bare-yaw-U2.csv")).unwrap();
-    let out = s.path("out");
-    let a = pmm()
-        .arg("identify")
-        .arg(s.path("campaign.json"))
-        .arg("--out")
-        .arg(&out)
-        .arg("--partial")
-        .assert()
-        .code(3);
-    let stderr = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    let (stderr, d) = s.partial();
     assert_has(
         &stderr,
         &["needs a pure yaw run", "failed above: `bare-yaw-U2`"],
     );
-    let file: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("bare.coefficients.json")).unwrap())
-            .unwrap();
-    let d = file["derivatives"].as_object().unwrap();
     assert!(
         d.get("Yv").is_some()
             && d.get("Xu").is_some()
