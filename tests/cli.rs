@@ -70,21 +70,25 @@ impl Scratch {
         std::fs::write(&p, lines.join("\n") + "\n").unwrap();
     }
 
-    /// Runs `identify --partial`, expects exit 3; returns stderr and the written
-    /// derivatives.
-    fn partial(&self) -> (String, serde_json::Map<String, Value>) {
-        let out = self.path("out");
+    /// Runs `identify CAMPAIGN --out DIR [extra]`, expects `code`; returns stderr.
+    fn identify(&self, extra: &[&str], code: i32) -> String {
         let a = pmm()
             .arg("identify")
             .arg(self.path("campaign.json"))
             .arg("--out")
-            .arg(&out)
-            .arg("--partial")
+            .arg(self.path("out"))
+            .args(extra)
             .assert()
-            .code(3);
-        let stderr = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+            .code(code);
+        String::from_utf8(a.get_output().stderr.clone()).unwrap()
+    }
+
+    /// Runs `identify --partial`, expects exit 3; returns stderr and the written
+    /// derivatives.
+    fn partial(&self) -> (String, serde_json::Map<String, Value>) {
+        let stderr = self.identify(&["--partial"], 3);
         let file: Value = serde_json::from_str(
-            &std::fs::read_to_string(out.join("bare.coefficients.json")).unwrap(),
+            &std::fs::read_to_string(self.path("out/bare.coefficients.json")).unwrap(),
         )
         .unwrap();
         (stderr, file["derivatives"].as_object().unwrap().clone())
@@ -93,14 +97,7 @@ impl Scratch {
     /// Runs identify, expects exit 2, no output files; returns stderr.
     fn fails(&self) -> String {
         let out = self.path("out");
-        let a = pmm()
-            .arg("identify")
-            .arg(self.path("campaign.json"))
-            .arg("--out")
-            .arg(&out)
-            .assert()
-            .code(2);
-        let stderr = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+        let stderr = self.identify(&[], 2);
         assert!(
             !out.exists() || std::fs::read_dir(&out).unwrap().next().is_none(),
             "nothing is written on error"
