@@ -73,8 +73,23 @@ pub struct CoefficientFile {
     /// `separate` or `in-derivatives`.
     #[serde(default = "default_rigid_body")]
     pub rigid_body: String,
+    /// Steering gear, where the set carries it (extension of spec §3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rudder: Option<RudderSpec>,
     /// Derivatives by name, in table order.
     pub derivatives: IndexMap<String, Derivative>,
+}
+
+/// Steering gear data of a coefficient file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RudderSpec {
+    /// Largest angle [deg].
+    pub max_deg: f64,
+    /// Largest rate [deg/s].
+    pub rate_max_degps: f64,
+    /// First-order lag [s].
+    #[serde(default)]
+    pub time_constant_s: f64,
 }
 
 fn default_scaling() -> String {

@@ -1321,6 +1321,7 @@ impl IdentifyReport {
                     reference_speed: g.speed,
                     speed_scaling: "fixed".into(),
                     rigid_body: "separate".into(),
+                    rudder: None,
                     derivatives,
                 },
             );

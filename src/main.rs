@@ -23,6 +23,25 @@ struct Cli {
     command: Command,
 }
 
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ManeuverKind {
+    Turning,
+    Zigzag,
+    Schedule,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Side {
+    Port,
+    Starboard,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum IntegratorArg {
+    Rk4,
+    Euler,
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum Format {
     Table,
@@ -55,6 +74,54 @@ enum Command {
         /// When runs fail, still write what the good runs determine (exit status 3).
         #[arg(long)]
         partial: bool,
+    },
+    /// Simulate a maneuver with the 3-DOF model of one or more coefficient files.
+    ///
+    /// Examples: pmm simulate fixtures/mariner/mariner.coefficients.json --maneuver turning --rudder 35 --out out/
+    ///           pmm simulate hull.json increment.json --maneuver zigzag --rudder 20 --heading 20
+    Simulate {
+        /// Coefficient files; terms of the same name add up.
+        #[arg(required = true)]
+        models: Vec<PathBuf>,
+        /// turning, zigzag or schedule.
+        #[arg(long, value_enum, default_value = "turning")]
+        maneuver: ManeuverKind,
+        /// Rudder angle [deg] of the turning circle or zig-zag.
+        #[arg(long, default_value_t = 35.0)]
+        rudder: f64,
+        /// Heading change [deg] that reverses the zig-zag rudder.
+        #[arg(long)]
+        heading: Option<f64>,
+        /// Side of the turn (of the first rudder of a zig-zag).
+        #[arg(long, value_enum, default_value = "starboard")]
+        side: Side,
+        /// Schedule CSV with columns t [s], delta [deg] (positive to port).
+        #[arg(long)]
+        commands: Option<PathBuf>,
+        /// Time step [s].
+        #[arg(long, default_value_t = 0.1)]
+        step: f64,
+        /// Duration after execute [s].
+        #[arg(long, default_value_t = 900.0)]
+        duration: f64,
+        /// Integrator.
+        #[arg(long, value_enum, default_value = "rk4")]
+        integrator: IntegratorArg,
+        /// Start at u = U0, v = 0, δ = 0 instead of the straight-course equilibrium.
+        #[arg(long)]
+        no_trim: bool,
+        /// Largest rudder angle [deg] (default: the model's, else 35).
+        #[arg(long)]
+        max_rudder: Option<f64>,
+        /// Largest rudder rate [deg/s] (default: the model's, else 2.32, i.e. 65° in 28 s).
+        #[arg(long)]
+        rudder_rate: Option<f64>,
+        /// Rudder lag time constant [s] (default: the model's, else none).
+        #[arg(long)]
+        rudder_lag: Option<f64>,
+        /// Folder for trajectory.csv and metrics.json.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Virtual PMM: evaluate a coefficient set along a test plan and write a campaign.
     ///
@@ -145,6 +212,44 @@ fn main() -> ExitCode {
             periods,
             partial,
         } => identify(&campaign, out.as_deref(), format, order, periods, partial),
+        Command::Simulate {
+            models,
+            maneuver,
+            rudder,
+            heading,
+            side,
+            commands,
+            step,
+            duration,
+            integrator,
+            no_trim,
+            max_rudder,
+            rudder_rate,
+            rudder_lag,
+            out,
+        } => {
+            let args = SimArgs {
+                maneuver,
+                rudder,
+                heading,
+                side,
+                commands,
+                step,
+                duration,
+                integrator,
+                no_trim,
+                max_rudder,
+                rudder_rate,
+                rudder_lag,
+            };
+            match simulate_cmd(&models, &args, out.as_deref()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
         Command::Synth {
             coefficients,
             plan,
@@ -398,4 +503,209 @@ fn diagnostics(report: &IdentifyReport, campaign: &Campaign, config: &str) -> se
         "reconstruction": report.reconstruction,
         "warnings": warnings,
     })
+}
+
+struct SimArgs {
+    maneuver: ManeuverKind,
+    rudder: f64,
+    heading: Option<f64>,
+    side: Side,
+    commands: Option<PathBuf>,
+    step: f64,
+    duration: f64,
+    integrator: IntegratorArg,
+    no_trim: bool,
+    max_rudder: Option<f64>,
+    rudder_rate: Option<f64>,
+    rudder_lag: Option<f64>,
+}
+
+fn read_schedule(path: &Path) -> Result<Vec<(f64, f64)>, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let p: Vec<&str> = line.split(',').collect();
+        let num = |k: usize| -> Result<f64, String> {
+            p.get(k)
+                .and_then(|s| s.trim().parse::<f64>().ok())
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    format!(
+                        "{}:{}: expected `t,delta_deg` numbers, found `{line}`",
+                        path.display(),
+                        i + 1
+                    )
+                })
+        };
+        let (t, d) = (num(0)?, num(1)?);
+        if out.last().is_some_and(|&(tp, _): &(f64, f64)| t < tp) {
+            return Err(format!(
+                "{}:{}: time {t} s goes back; sort the commands by time",
+                path.display(),
+                i + 1
+            ));
+        }
+        out.push((t, d.to_radians()));
+    }
+    if out.is_empty() {
+        return Err(format!(
+            "{}: no commands; write a header line, then rows t,delta_deg",
+            path.display()
+        ));
+    }
+    Ok(out)
+}
+
+fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<(), String> {
+    use pmm::simulate::*;
+    let files: Vec<CoefficientFile> = models
+        .iter()
+        .map(|p| CoefficientFile::read(p).map_err(|e| e.to_string()))
+        .collect::<Result<_, _>>()?;
+    let model = ShipModel::from_files(&files).map_err(|e| e.to_string())?;
+    let spec = files.iter().find_map(|f| f.rudder.clone());
+    let rudder = Rudder {
+        max_angle: a
+            .max_rudder
+            .or(spec.as_ref().map(|r| r.max_deg))
+            .unwrap_or(35.0)
+            .to_radians(),
+        max_rate: a
+            .rudder_rate
+            .or(spec.as_ref().map(|r| r.rate_max_degps))
+            .unwrap_or(65.0 / 28.0)
+            .to_radians(),
+        lag: a
+            .rudder_lag
+            .or(spec.as_ref().map(|r| r.time_constant_s))
+            .unwrap_or(0.0),
+    };
+    // Positive δ turns to port.
+    let sign = match a.side {
+        Side::Port => 1.0,
+        Side::Starboard => -1.0,
+    };
+    let angle = sign * a.rudder.to_radians();
+    let maneuver = match a.maneuver {
+        ManeuverKind::Turning => Maneuver::Turning { angle },
+        ManeuverKind::Zigzag => Maneuver::ZigZag {
+            angle,
+            heading: a.heading.unwrap_or(a.rudder).to_radians(),
+        },
+        ManeuverKind::Schedule => {
+            let p = a
+                .commands
+                .as_ref()
+                .ok_or("--maneuver schedule needs --commands FILE.csv")?;
+            Maneuver::Schedule(read_schedule(p)?)
+        }
+    };
+    let opts = RunOptions {
+        step: a.step,
+        duration: a.duration,
+        integrator: match a.integrator {
+            IntegratorArg::Rk4 => Integrator::Rk4,
+            IntegratorArg::Euler => Integrator::Euler,
+        },
+        trim: !a.no_trim,
+        rudder,
+    };
+    let run = simulate(&model, &maneuver, &opts).map_err(|e| e.to_string())?;
+    let l_over_v = model.lpp / model.u0;
+    let mut metrics = serde_json::Map::new();
+    metrics.insert(
+        "maneuver".into(),
+        json!(match a.maneuver {
+            ManeuverKind::Turning => "turning",
+            ManeuverKind::Zigzag => "zigzag",
+            ManeuverKind::Schedule => "schedule",
+        }),
+    );
+    metrics.insert("step_s".into(), json!(a.step));
+    metrics.insert("integrator".into(), json!(opts.integrator));
+    metrics.insert("trim".into(), json!(run.trim));
+    if let Some(t) = &run.trim {
+        println!("trimmed approach: u = {:.6} m/s, v = {:.6} m/s, δ = {:.4}° (residual {:.1e}, {} Newton steps)", t.u, t.v, t.delta.to_degrees(), t.residual, t.iterations);
+    }
+    let criteria = match a.maneuver {
+        ManeuverKind::Turning | ManeuverKind::Schedule => {
+            let m = turning_metrics(&run, model.lpp, model.u0);
+            for (k, v) in serde_json::to_value(&m)
+                .expect("json")
+                .as_object()
+                .expect("object")
+            {
+                metrics.insert(k.clone(), v.clone());
+            }
+            println!("advance {:?} m, transfer {:?} m, tactical diameter {:?} m, steady turning diameter {:.1} m, drift {:.2}°, U/U0 {:.3}", m.advance_m.map(|x| (x * 10.0).round() / 10.0), m.transfer_m.map(|x| (x * 10.0).round() / 10.0), m.tactical_diameter_m.map(|x| (x * 10.0).round() / 10.0), m.turning_diameter_m, m.drift_deg, m.speed_ratio);
+            if a.maneuver == ManeuverKind::Turning {
+                imo_turning(&m)
+            } else {
+                Vec::new()
+            }
+        }
+        ManeuverKind::Zigzag => {
+            let h = a.heading.unwrap_or(a.rudder);
+            let m = zigzag_metrics(&run, angle, h.to_radians(), model.lpp);
+            for (k, v) in serde_json::to_value(&m)
+                .expect("json")
+                .as_object()
+                .expect("object")
+            {
+                metrics.insert(k.clone(), v.clone());
+            }
+            println!(
+                "first overshoot {:?}°, second overshoot {:?}°, initial turning time {:?} s",
+                m.overshoot1_deg, m.overshoot2_deg, m.initial_turning_time_s
+            );
+            imo_zigzag(&m, a.rudder, h, l_over_v)
+        }
+    };
+    for c in &criteria {
+        println!(
+            "IMO MSC.137(76): {} — {:.3} vs {:.3}: {}",
+            c.name,
+            c.value,
+            c.limit,
+            if c.pass { "pass" } else { "FAIL" }
+        );
+    }
+    metrics.insert("imo".into(), json!(criteria));
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let mut csv = String::from("t,x0,y0,psi,u,v,r,delta,beta,U\n");
+        for s in &run.states {
+            use std::fmt::Write as _;
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{},{},{},{},{},{}",
+                s.t,
+                s.x0,
+                s.y0,
+                s.psi,
+                s.u,
+                s.v,
+                s.r,
+                s.delta,
+                s.drift(),
+                s.speed()
+            );
+        }
+        let p = dir.join("trajectory.csv");
+        write_atomic(&p, csv.as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
+        let m = dir.join("metrics.json");
+        write_atomic(
+            &m,
+            serde_json::to_string_pretty(&metrics)
+                .expect("json")
+                .as_bytes(),
+        )
+        .map_err(|e| format!("{}: {e}", m.display()))?;
+        eprintln!("wrote {} and {}", p.display(), m.display());
+    }
+    Ok(())
 }

@@ -1,0 +1,824 @@
+//! The bundled 3-DOF maneuvering simulator (thesis Sec. 5.4, 5.6, Eq. 5.3, 5.30–5.37).
+//!
+//! State: earth position (x0, y0), heading ψ, body velocities u (total surge velocity,
+//! Δu = u − U0 in the expansion), v, r, and the rudder (or thrust) angle δ.
+//! **Sign convention**: positive δ is rudder to port and turns the ship to port
+//! (negative r), as thesis Sec. 5.2 and the Mariner set define it.
+//!
+//! Equations of motion: the rigid-body equations (Eq. 5.3)
+//! `m(u̇ − vr − x_G r²) = X`, `m(v̇ + ur + x_G ṙ) = Y`, `I_zz ṙ + m x_G(v̇ + ur) = N`
+//! with X, Y, N the sum of every term of the coefficient files. Every acceleration term
+//! (`Xudot`, `Yvdotvv`, `Nrdotr`, ...) enters the mass matrix with its velocity factor
+//! evaluated at the current state (ERRATA: the generalization of Eq. 5.32), which is
+//! solved at every evaluation. `speed_scaling: fixed` evaluates the prime system with
+//! U0, `instantaneous` with U = √(u² + v²). `rigid_body: in-derivatives` means the set
+//! already holds the Coriolis terms (m v r, m u r, ...): only the rigid-body mass stays
+//! on the left; `separate` adds them.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::Serialize;
+
+use crate::coefficients::CoefficientFile;
+use crate::terms::{Factor, MotionState, Term, Var};
+
+/// Simulation errors.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// Coefficient files that do not belong together.
+    #[error("{0}")]
+    Model(String),
+    /// The mass matrix became singular.
+    #[error("the mass matrix is singular at t = {t:.3} s (added-mass terms cancel the rigid-body mass); check Xudot, Yvdot, Nrdot and the ship's mass and inertia")]
+    SingularMass {
+        /// Time [s].
+        t: f64,
+    },
+    /// The straight-course equilibrium was not found.
+    #[error("no straight-course equilibrium found: {0}; fix: give the set the thrust that balances its resistance (an X0 or thruster term), or run with --no-trim")]
+    NoTrim(String),
+    /// The motion blew up.
+    #[error("the simulation diverged at t = {t:.3} s ({what}); reduce the step or check the derivatives")]
+    Diverged {
+        /// Time [s].
+        t: f64,
+        /// Which quantity.
+        what: String,
+    },
+    /// Bad option.
+    #[error("{0}")]
+    Options(String),
+}
+
+/// How the prime system's speed is taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum SpeedScaling {
+    /// U0.
+    Fixed,
+    /// √(u² + v²).
+    Instantaneous,
+}
+
+/// A term with its nondimensional value, split for fast evaluation.
+#[derive(Debug, Clone)]
+struct SimTerm {
+    force: usize,
+    nd: f64,
+    /// Factors other than the acceleration.
+    rest: Vec<Factor>,
+    /// 0, 1, 2 for u̇, v̇, ṙ; None for a velocity term.
+    accel: Option<usize>,
+    /// Powers (a, b, c, d) of the prime rule.
+    prime: (i32, i32, i32, i32),
+}
+
+/// A ship model assembled from one or more coefficient files (terms of the same name add up).
+#[derive(Debug, Clone)]
+pub struct ShipModel {
+    /// Lpp [m].
+    pub lpp: f64,
+    /// ρ [kg/m³].
+    pub rho: f64,
+    /// U0 [m/s].
+    pub u0: f64,
+    /// Prime-system speed.
+    pub scaling: SpeedScaling,
+    /// Coriolis terms already in the derivatives.
+    pub rigid_in_derivatives: bool,
+    /// m [kg].
+    pub mass: f64,
+    /// I_zz [kg m²].
+    pub izz: f64,
+    /// x_G [m].
+    pub xg: f64,
+    terms: Vec<SimTerm>,
+}
+
+/// The simulated state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct State {
+    /// Time [s].
+    pub t: f64,
+    /// Earth x0 [m].
+    pub x0: f64,
+    /// Earth y0 [m].
+    pub y0: f64,
+    /// Heading ψ [rad].
+    pub psi: f64,
+    /// Total surge velocity u [m/s].
+    pub u: f64,
+    /// Sway velocity v [m/s].
+    pub v: f64,
+    /// Yaw rate r [rad/s].
+    pub r: f64,
+    /// Rudder angle δ [rad].
+    pub delta: f64,
+}
+
+impl State {
+    /// Speed U = √(u² + v²).
+    pub fn speed(&self) -> f64 {
+        self.u.hypot(self.v)
+    }
+
+    /// Drift angle β = atan(−v/u) (Eq. 5.2).
+    pub fn drift(&self) -> f64 {
+        (-self.v).atan2(self.u)
+    }
+}
+
+impl ShipModel {
+    /// Assembles a model from coefficient files; ship data from the first file that has
+    /// them. All files must share Lpp, ρ, U0, speed scaling and rigid-body convention.
+    pub fn from_files(files: &[CoefficientFile]) -> Result<Self, SimError> {
+        let first = files
+            .first()
+            .ok_or_else(|| SimError::Model("no coefficient file given".into()))?;
+        for f in &files[1..] {
+            let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+            if !same(f.ship.lpp, first.ship.lpp)
+                || !same(f.ship.rho, first.ship.rho)
+                || !same(f.reference_speed, first.reference_speed)
+                || f.speed_scaling != first.speed_scaling
+                || f.rigid_body != first.rigid_body
+            {
+                return Err(SimError::Model(format!(
+                    "`{}` and `{}` differ in lpp, rho, reference_speed, speed_scaling or rigid_body: sets that add up must share them",
+                    first.name, f.name
+                )));
+            }
+        }
+        let scaling = match first.speed_scaling.as_str() {
+            "fixed" => SpeedScaling::Fixed,
+            "instantaneous" => SpeedScaling::Instantaneous,
+            s => {
+                return Err(SimError::Model(format!(
+                    "speed_scaling `{s}`: write fixed or instantaneous"
+                )))
+            }
+        };
+        let rigid_in_derivatives = match first.rigid_body.as_str() {
+            "separate" => false,
+            "in-derivatives" => true,
+            s => {
+                return Err(SimError::Model(format!(
+                    "rigid_body `{s}`: write separate or in-derivatives"
+                )))
+            }
+        };
+        let ship = files.iter().map(|f| &f.ship).find(|s| s.mass.is_some() && s.izz.is_some()).ok_or_else(|| {
+            SimError::Model("no file gives ship.mass and ship.izz, which the simulator needs; fix: add them (kg, kg m²) to the hull's coefficient file".into())
+        })?;
+        let mut sum: indexmap::IndexMap<Term, f64> = indexmap::IndexMap::new();
+        for f in files {
+            for (name, d) in &f.derivatives {
+                let t: Term = name
+                    .parse()
+                    .map_err(|e| SimError::Model(format!("{}: {e}", f.name)))?;
+                *sum.entry(t).or_insert(0.0) += d.nd;
+            }
+        }
+        let mut terms = Vec::new();
+        for (t, nd) in sum {
+            let accels: Vec<&Factor> = t
+                .factors()
+                .iter()
+                .filter(|f| matches!(f.var, Var::Udot | Var::Vdot | Var::Rdot))
+                .collect();
+            if accels.len() > 1 || accels.iter().any(|f| !f.plain) {
+                return Err(SimError::Model(format!(
+                    "{t}: terms nonlinear in the accelerations are not simulated"
+                )));
+            }
+            let accel = accels.first().map(|f| match f.var {
+                Var::Udot => 0,
+                Var::Vdot => 1,
+                _ => 2,
+            });
+            let mut rest = t.factors().to_vec();
+            if let Some(pos) = rest
+                .iter()
+                .position(|f| matches!(f.var, Var::Udot | Var::Vdot | Var::Rdot))
+            {
+                rest.remove(pos);
+            }
+            terms.push(SimTerm {
+                force: t.force().index(),
+                nd,
+                rest,
+                accel,
+                prime: t.prime_exponents(),
+            });
+        }
+        Ok(ShipModel {
+            lpp: first.ship.lpp,
+            rho: first.ship.rho,
+            u0: first.reference_speed,
+            scaling,
+            rigid_in_derivatives,
+            mass: ship.mass.expect("checked"),
+            izz: ship.izz.expect("checked"),
+            xg: ship.xg.unwrap_or(0.0),
+            terms,
+        })
+    }
+
+    /// Number of terms.
+    pub fn len(&self) -> usize {
+        self.terms.len()
+    }
+
+    /// True without terms.
+    pub fn is_empty(&self) -> bool {
+        self.terms.is_empty()
+    }
+
+    /// Velocity forces F (with the Coriolis terms where they are separate) and the mass
+    /// matrix M at a state: M [u̇ v̇ ṙ]ᵀ = F.
+    pub fn system(&self, u: f64, v: f64, r: f64, delta: f64) -> (Matrix3<f64>, Vector3<f64>) {
+        let speed = match self.scaling {
+            SpeedScaling::Fixed => self.u0,
+            SpeedScaling::Instantaneous => u.hypot(v),
+        };
+        let s = MotionState {
+            du: u - self.u0,
+            v,
+            r,
+            udot: 0.0,
+            vdot: 0.0,
+            rdot: 0.0,
+            d: delta,
+        };
+        let (m, xg) = (self.mass, self.xg);
+        let mut mm = Matrix3::new(m, 0.0, 0.0, 0.0, m, m * xg, 0.0, m * xg, self.izz);
+        let mut f = Vector3::zeros();
+        let half_rho = 0.5 * self.rho;
+        for t in &self.terms {
+            let (a, b, c, d) = t.prime;
+            let mut scale =
+                half_rho * speed.powi(2 - a - b - 2 * c - 2 * d) * self.lpp.powi(2 + b + c + 2 * d);
+            if t.force == 2 {
+                scale *= self.lpp;
+            }
+            let mono: f64 = t.rest.iter().map(|fa| fa.value(&s)).product();
+            let value = t.nd * scale * mono;
+            match t.accel {
+                None => f[t.force] += value,
+                Some(k) => mm[(t.force, k)] -= value,
+            }
+        }
+        if !self.rigid_in_derivatives {
+            f[0] += m * (v * r + xg * r * r);
+            f[1] -= m * u * r;
+            f[2] -= m * xg * u * r;
+        }
+        (mm, f)
+    }
+
+    /// Accelerations (u̇, v̇, ṙ).
+    pub fn accelerations(
+        &self,
+        t: f64,
+        u: f64,
+        v: f64,
+        r: f64,
+        delta: f64,
+    ) -> Result<Vector3<f64>, SimError> {
+        let (m, f) = self.system(u, v, r, delta);
+        m.lu().solve(&f).ok_or(SimError::SingularMass { t })
+    }
+}
+
+/// The steering gear.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Rudder {
+    /// Largest angle [rad].
+    pub max_angle: f64,
+    /// Largest rate [rad/s].
+    pub max_rate: f64,
+    /// First-order lag time constant [s] (0: none, the angle moves at the rate limit).
+    pub lag: f64,
+}
+
+impl Rudder {
+    /// δ̇ towards the command.
+    fn rate(&self, delta: f64, command: f64, h: f64) -> f64 {
+        let target = command.clamp(-self.max_angle, self.max_angle);
+        let tau = if self.lag > 0.0 { self.lag } else { h };
+        ((target - delta) / tau).clamp(-self.max_rate, self.max_rate)
+    }
+}
+
+/// Time integrators.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Integrator {
+    /// Explicit Euler (thesis Eq. 5.33–5.37).
+    Euler,
+    /// Classical fourth-order Runge–Kutta.
+    Rk4,
+}
+
+type Vec7 = [f64; 7];
+
+fn derivative(
+    model: &ShipModel,
+    rudder: &Rudder,
+    t: f64,
+    y: &Vec7,
+    command: f64,
+    h: f64,
+) -> Result<Vec7, SimError> {
+    let [_, _, psi, u, v, r, delta] = *y;
+    let a = model.accelerations(t, u, v, r, delta)?;
+    let (s, c) = psi.sin_cos();
+    Ok([
+        u * c - v * s,
+        u * s + v * c,
+        r,
+        a[0],
+        a[1],
+        a[2],
+        rudder.rate(delta, command, h),
+    ])
+}
+
+fn axpy(y: &Vec7, k: &Vec7, h: f64) -> Vec7 {
+    std::array::from_fn(|i| y[i] + h * k[i])
+}
+
+/// One step of size h, the command held over the step.
+pub fn step(
+    model: &ShipModel,
+    rudder: &Rudder,
+    integrator: Integrator,
+    s: &State,
+    command: f64,
+    h: f64,
+) -> Result<State, SimError> {
+    let y: Vec7 = [s.x0, s.y0, s.psi, s.u, s.v, s.r, s.delta];
+    let t = s.t;
+    let next = match integrator {
+        Integrator::Euler => axpy(&y, &derivative(model, rudder, t, &y, command, h)?, h),
+        Integrator::Rk4 => {
+            let k1 = derivative(model, rudder, t, &y, command, h)?;
+            let k2 = derivative(
+                model,
+                rudder,
+                t + h / 2.0,
+                &axpy(&y, &k1, h / 2.0),
+                command,
+                h,
+            )?;
+            let k3 = derivative(
+                model,
+                rudder,
+                t + h / 2.0,
+                &axpy(&y, &k2, h / 2.0),
+                command,
+                h,
+            )?;
+            let k4 = derivative(model, rudder, t + h, &axpy(&y, &k3, h), command, h)?;
+            std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+        }
+    };
+    if let Some(i) = next.iter().position(|x| !x.is_finite()) {
+        return Err(SimError::Diverged {
+            t: t + h,
+            what: ["x0", "y0", "ψ", "u", "v", "r", "δ"][i].into(),
+        });
+    }
+    Ok(State {
+        t: t + h,
+        x0: next[0],
+        y0: next[1],
+        psi: next[2],
+        u: next[3],
+        v: next[4],
+        r: next[5],
+        delta: next[6],
+    })
+}
+
+/// The straight-course equilibrium: Δu, v, δ with r = 0 that zero X, Y, N.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Trim {
+    /// u [m/s].
+    pub u: f64,
+    /// v [m/s].
+    pub v: f64,
+    /// δ [rad].
+    pub delta: f64,
+    /// max |F_i| / (½ρU0²L²) (N: L³) at the solution.
+    pub residual: f64,
+    /// Newton iterations.
+    pub iterations: usize,
+}
+
+/// Newton on the 3×3 system F(u, v, δ) = 0 at r = 0 (IMO MSC.137(76): a steady approach
+/// with zero yaw rate), from u = U0, v = 0, δ = 0.
+pub fn trim(model: &ShipModel) -> Result<Trim, SimError> {
+    let q = 0.5 * model.rho * model.u0 * model.u0 * model.lpp * model.lpp;
+    let norm = [q, q, q * model.lpp];
+    let resid = |x: &Vector3<f64>| -> Vector3<f64> {
+        let (_, f) = model.system(x[0], x[1], 0.0, x[2]);
+        Vector3::new(f[0] / norm[0], f[1] / norm[1], f[2] / norm[2])
+    };
+    let mut x = Vector3::new(model.u0, 0.0, 0.0);
+    let scales = [model.u0, model.u0, 1.0];
+    for it in 0..50 {
+        let f0 = resid(&x);
+        let res = f0.amax();
+        if res < 1e-13 {
+            return Ok(Trim {
+                u: x[0],
+                v: x[1],
+                delta: x[2],
+                residual: res,
+                iterations: it,
+            });
+        }
+        let mut j = Matrix3::zeros();
+        for k in 0..3 {
+            let h = 1e-6 * scales[k];
+            let mut xp = x;
+            xp[k] += h;
+            let mut xm = x;
+            xm[k] -= h;
+            let col = (resid(&xp) - resid(&xm)) / (2.0 * h);
+            j.set_column(k, &col);
+        }
+        let dx = j.lu().solve(&(-f0)).ok_or_else(|| SimError::NoTrim(format!("the Jacobian of X, Y, N in (u, v, δ) is singular at u = {:.4} m/s, v = {:.4} m/s, δ = {:.3}°", x[0], x[1], x[2].to_degrees())))?;
+        x += dx;
+        if !x.iter().all(|v| v.is_finite()) || x[0] <= 0.0 || x[2].abs() > 1.0 {
+            return Err(SimError::NoTrim(format!("Newton left the physical range (u = {:.4} m/s, v = {:.4} m/s, δ = {:.2}°) from a residual of {res:.3e}", x[0], x[1], x[2].to_degrees())));
+        }
+    }
+    let res = resid(&x).amax();
+    if res < 1e-9 {
+        return Ok(Trim {
+            u: x[0],
+            v: x[1],
+            delta: x[2],
+            residual: res,
+            iterations: 50,
+        });
+    }
+    Err(SimError::NoTrim(format!(
+        "Newton did not converge in 50 iterations (residual {res:.3e})"
+    )))
+}
+
+/// A rudder command schedule.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Maneuver {
+    /// Step to `angle` [rad] at t = 0 and hold (sign as the convention: + to port).
+    Turning {
+        /// Rudder angle [rad].
+        angle: f64,
+    },
+    /// Zig-zag: `angle` [rad] first, reversed whenever the heading is `heading` [rad] off
+    /// the initial course on the side the rudder turns to.
+    ZigZag {
+        /// Rudder angle [rad] (sign gives the first side).
+        angle: f64,
+        /// Heading change that triggers each reversal [rad].
+        heading: f64,
+    },
+    /// Commands (t [s], δ [rad]), each held until the next.
+    Schedule(Vec<(f64, f64)>),
+}
+
+/// Options of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// Step [s].
+    pub step: f64,
+    /// Duration after execute [s].
+    pub duration: f64,
+    /// Integrator.
+    pub integrator: Integrator,
+    /// Start from the trimmed approach (else u = U0, v = 0, δ = 0).
+    pub trim: bool,
+    /// Steering gear.
+    pub rudder: Rudder,
+}
+
+/// A simulated maneuver.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The states, from execute (t = 0).
+    pub states: Vec<State>,
+    /// The commanded δ at each state.
+    pub commands: Vec<f64>,
+    /// The trim used (None with --no-trim).
+    pub trim: Option<Trim>,
+}
+
+/// Simulates a maneuver from a straight approach.
+pub fn simulate(
+    model: &ShipModel,
+    maneuver: &Maneuver,
+    opts: &RunOptions,
+) -> Result<Run, SimError> {
+    if !(opts.step > 0.0) || !(opts.duration > 0.0) {
+        return Err(SimError::Options(
+            "step and duration must be positive".into(),
+        ));
+    }
+    let trim_state = if opts.trim { Some(trim(model)?) } else { None };
+    let (u, v, d0) = trim_state.map_or((model.u0, 0.0, 0.0), |t| (t.u, t.v, t.delta));
+    let mut s = State {
+        t: 0.0,
+        x0: 0.0,
+        y0: 0.0,
+        psi: 0.0,
+        u,
+        v,
+        r: 0.0,
+        delta: d0,
+    };
+    let n = (opts.duration / opts.step).round() as usize;
+    let mut states = Vec::with_capacity(n + 1);
+    let mut commands = Vec::with_capacity(n + 1);
+    let mut zz_sign = 0.0;
+    for i in 0..=n {
+        let command = match maneuver {
+            Maneuver::Turning { angle } => d0 + angle,
+            Maneuver::ZigZag { angle, heading } => {
+                if zz_sign == 0.0 {
+                    zz_sign = angle.signum();
+                }
+                // Positive δ turns to port (ψ decreases): reverse when the heading has
+                // gone `heading` to the side the rudder turns to.
+                let turned = -zz_sign * s.psi;
+                if turned >= *heading {
+                    zz_sign = -zz_sign;
+                }
+                d0 + zz_sign * angle.abs()
+            }
+            Maneuver::Schedule(cmds) => {
+                let k = cmds.partition_point(|(t, _)| *t <= s.t);
+                if k == 0 {
+                    d0
+                } else {
+                    cmds[k - 1].1
+                }
+            }
+        };
+        states.push(s);
+        commands.push(command);
+        if i < n {
+            s = step(model, &opts.rudder, opts.integrator, &s, command, opts.step)?;
+        }
+    }
+    Ok(Run {
+        states,
+        commands,
+        trim: trim_state,
+    })
+}
+
+/// Interpolated time at which `f` (monotone near the crossing) reaches `level`.
+fn crossing(states: &[State], f: impl Fn(&State) -> f64, level: f64) -> Option<(usize, f64)> {
+    for i in 1..states.len() {
+        let (a, b) = (f(&states[i - 1]), f(&states[i]));
+        if (a - level) * (b - level) <= 0.0 && a != b {
+            return Some((i, (level - a) / (b - a)));
+        }
+    }
+    None
+}
+
+fn lerp(a: f64, b: f64, w: f64) -> f64 {
+    a + w * (b - a)
+}
+
+/// Turning-circle measures (SI), from the execute point in the original-heading frame.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct TurningMetrics {
+    /// Advance at 90° heading change [m].
+    pub advance_m: Option<f64>,
+    /// Transfer at 90° [m].
+    pub transfer_m: Option<f64>,
+    /// Tactical diameter (transfer at 180°) [m].
+    pub tactical_diameter_m: Option<f64>,
+    /// Steady turning diameter 2U/|r| at the end [m].
+    pub turning_diameter_m: f64,
+    /// Steady drift angle β [deg].
+    pub drift_deg: f64,
+    /// Speed loss U/U0 at the end.
+    pub speed_ratio: f64,
+    /// Steady yaw rate [rad/s].
+    pub r_steady_rad_s: f64,
+    /// Steady r' = rL/U.
+    pub r_prime: f64,
+    /// Time to 90° [s].
+    pub time_90_s: Option<f64>,
+    /// Time to 180° [s].
+    pub time_180_s: Option<f64>,
+    /// Advance / L.
+    pub advance_l: Option<f64>,
+    /// Tactical diameter / L.
+    pub tactical_diameter_l: Option<f64>,
+    /// Turning diameter / L.
+    pub turning_diameter_l: f64,
+}
+
+/// Measures of a turning circle.
+pub fn turning_metrics(run: &Run, lpp: f64, u0: f64) -> TurningMetrics {
+    let st = &run.states;
+    let last = st.last().expect("a run has states");
+    // Heading change towards the turn, positive.
+    let side = if last.psi < 0.0 { -1.0 } else { 1.0 };
+    let turned = |s: &State| side * s.psi;
+    let at = |deg: f64| {
+        crossing(st, turned, deg.to_radians()).map(|(i, w)| {
+            let (a, b) = (&st[i - 1], &st[i]);
+            (
+                lerp(a.t, b.t, w),
+                lerp(a.x0, b.x0, w),
+                side * lerp(a.y0, b.y0, w),
+            )
+        })
+    };
+    let p90 = at(90.0);
+    let p180 = at(180.0);
+    let u = last.speed();
+    let d = 2.0 * u / last.r.abs();
+    TurningMetrics {
+        advance_m: p90.map(|p| p.1),
+        transfer_m: p90.map(|p| p.2),
+        tactical_diameter_m: p180.map(|p| p.2),
+        turning_diameter_m: d,
+        drift_deg: last.drift().to_degrees(),
+        speed_ratio: u / u0,
+        r_steady_rad_s: last.r,
+        r_prime: last.r * lpp / u,
+        time_90_s: p90.map(|p| p.0),
+        time_180_s: p180.map(|p| p.0),
+        advance_l: p90.map(|p| p.1 / lpp),
+        tactical_diameter_l: p180.map(|p| p.2 / lpp),
+        turning_diameter_l: d / lpp,
+    }
+}
+
+/// Zig-zag measures.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct ZigZagMetrics {
+    /// First overshoot angle [deg].
+    pub overshoot1_deg: Option<f64>,
+    /// Second overshoot angle [deg].
+    pub overshoot2_deg: Option<f64>,
+    /// Initial turning time: time to the first heading check [s].
+    pub initial_turning_time_s: Option<f64>,
+    /// Track reached along the initial course at the first check [m].
+    pub track_at_first_check_m: Option<f64>,
+    /// Track / L.
+    pub track_at_first_check_l: Option<f64>,
+}
+
+/// Measures of a zig-zag with reversal heading `heading` [rad], first rudder `angle`.
+pub fn zigzag_metrics(run: &Run, angle: f64, heading: f64, lpp: f64) -> ZigZagMetrics {
+    let st = &run.states;
+    let first = -angle.signum();
+    let turned = |s: &State| first * s.psi; // positive towards the first turn
+    let first_check = crossing(st, turned, heading).map(|(i, w)| {
+        let (a, b) = (&st[i - 1], &st[i]);
+        (i, lerp(a.t, b.t, w), lerp(a.x0, b.x0, w))
+    });
+    // Overshoots: the heading's extreme beyond ±heading after each check, until the
+    // heading comes back through the check value on the other side.
+    let mut overshoots = Vec::new();
+    if let Some((i0, _, _)) = first_check {
+        let mut sign = 1.0;
+        let mut i = i0;
+        while overshoots.len() < 2 {
+            let mut peak = f64::NEG_INFINITY;
+            let mut j = i;
+            while j < st.len() && sign * turned(&st[j]) > -heading {
+                peak = peak.max(sign * turned(&st[j]));
+                j += 1;
+            }
+            if j >= st.len() {
+                break;
+            }
+            overshoots.push((peak - heading).to_degrees());
+            sign = -sign;
+            i = j;
+        }
+    }
+    ZigZagMetrics {
+        overshoot1_deg: overshoots.first().copied(),
+        overshoot2_deg: overshoots.get(1).copied(),
+        initial_turning_time_s: first_check.map(|c| c.1),
+        track_at_first_check_m: first_check.map(|c| c.2),
+        track_at_first_check_l: first_check.map(|c| c.2 / lpp),
+    }
+}
+
+/// IMO MSC.137(76) criteria that a run can be judged by.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Criterion {
+    /// What is judged.
+    pub name: String,
+    /// The measured value.
+    pub value: f64,
+    /// The limit.
+    pub limit: f64,
+    /// value ≤ limit.
+    pub pass: bool,
+}
+
+/// The first-overshoot limit of the 10°/10° zig-zag for L/V [s] (MSC.137(76) 5.4).
+pub fn imo_overshoot1_10(l_over_v: f64) -> f64 {
+    if l_over_v < 10.0 {
+        10.0
+    } else if l_over_v < 30.0 {
+        5.0 + 0.5 * l_over_v
+    } else {
+        20.0
+    }
+}
+
+/// The second-overshoot limit of the 10°/10° zig-zag for L/V [s].
+pub fn imo_overshoot2_10(l_over_v: f64) -> f64 {
+    if l_over_v < 10.0 {
+        25.0
+    } else if l_over_v < 30.0 {
+        17.5 + 0.75 * l_over_v
+    } else {
+        40.0
+    }
+}
+
+/// The criteria that apply to a turning circle (advance ≤ 4.5 L, tactical ≤ 5 L; the
+/// standard asks for the maximum rudder angle, 35° on most ships).
+pub fn imo_turning(m: &TurningMetrics) -> Vec<Criterion> {
+    let mut out = Vec::new();
+    if let Some(a) = m.advance_l {
+        out.push(Criterion {
+            name: "advance / L ≤ 4.5".into(),
+            value: a,
+            limit: 4.5,
+            pass: a <= 4.5,
+        });
+    }
+    if let Some(t) = m.tactical_diameter_l {
+        out.push(Criterion {
+            name: "tactical diameter / L ≤ 5".into(),
+            value: t,
+            limit: 5.0,
+            pass: t <= 5.0,
+        });
+    }
+    out
+}
+
+/// The criteria that apply to a zig-zag of `angle_deg`/`heading_deg`.
+pub fn imo_zigzag(
+    m: &ZigZagMetrics,
+    angle_deg: f64,
+    heading_deg: f64,
+    l_over_v: f64,
+) -> Vec<Criterion> {
+    let mut out = Vec::new();
+    let is = |a: f64, b: f64| (a.abs() - b).abs() < 1e-9;
+    if is(angle_deg, 10.0) && is(heading_deg, 10.0) {
+        if let Some(o) = m.overshoot1_deg {
+            let l = imo_overshoot1_10(l_over_v);
+            out.push(Criterion {
+                name: "10/10 first overshoot [deg]".into(),
+                value: o,
+                limit: l,
+                pass: o <= l,
+            });
+        }
+        if let Some(o) = m.overshoot2_deg {
+            let l = imo_overshoot2_10(l_over_v);
+            out.push(Criterion {
+                name: "10/10 second overshoot [deg]".into(),
+                value: o,
+                limit: l,
+                pass: o <= l,
+            });
+        }
+        if let Some(t) = m.track_at_first_check_l {
+            out.push(Criterion {
+                name: "initial turning: track to 10° / L ≤ 2.5".into(),
+                value: t,
+                limit: 2.5,
+                pass: t <= 2.5,
+            });
+        }
+    }
+    if is(angle_deg, 20.0) && is(heading_deg, 20.0) {
+        if let Some(o) = m.overshoot1_deg {
+            out.push(Criterion {
+                name: "20/20 first overshoot [deg]".into(),
+                value: o,
+                limit: 25.0,
+                pass: o <= 25.0,
+            });
+        }
+    }
+    out
+}
