@@ -519,7 +519,8 @@ pub fn simulate(
     maneuver: &Maneuver,
     opts: &RunOptions,
 ) -> Result<Run, SimError> {
-    if !(opts.step > 0.0) || !(opts.duration > 0.0) {
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if !positive(opts.step) || !positive(opts.duration) {
         return Err(SimError::Options(
             "step and duration must be positive".into(),
         ));
@@ -539,36 +540,59 @@ pub fn simulate(
     let n = (opts.duration / opts.step).round() as usize;
     let mut states = Vec::with_capacity(n + 1);
     let mut commands = Vec::with_capacity(n + 1);
-    let mut zz_sign = 0.0;
+    let mut zz_sign = match maneuver {
+        Maneuver::ZigZag { angle, .. } => angle.signum(),
+        _ => 0.0,
+    };
+    let schedule_command = |cmds: &[(f64, f64)], t: f64| {
+        let k = cmds.partition_point(|(tc, _)| *tc <= t);
+        if k == 0 {
+            d0
+        } else {
+            cmds[k - 1].1
+        }
+    };
+    let h = opts.step;
+    let adv = |s: &State, command: f64, dt: f64| {
+        step(model, &opts.rudder, opts.integrator, s, command, dt)
+    };
     for i in 0..=n {
         let command = match maneuver {
             Maneuver::Turning { angle } => d0 + angle,
-            Maneuver::ZigZag { angle, heading } => {
-                if zz_sign == 0.0 {
-                    zz_sign = angle.signum();
-                }
-                // Positive δ turns to port (ψ decreases): reverse when the heading has
-                // gone `heading` to the side the rudder turns to.
-                let turned = -zz_sign * s.psi;
-                if turned >= *heading {
-                    zz_sign = -zz_sign;
-                }
-                d0 + zz_sign * angle.abs()
-            }
-            Maneuver::Schedule(cmds) => {
-                let k = cmds.partition_point(|(t, _)| *t <= s.t);
-                if k == 0 {
-                    d0
-                } else {
-                    cmds[k - 1].1
-                }
-            }
+            Maneuver::ZigZag { angle, .. } => d0 + zz_sign * angle.abs(),
+            Maneuver::Schedule(cmds) => schedule_command(cmds, s.t),
         };
         states.push(s);
         commands.push(command);
-        if i < n {
-            s = step(model, &opts.rudder, opts.integrator, &s, command, opts.step)?;
+        if i == n {
+            break;
         }
+        let mut next = adv(&s, command, h)?;
+        // A command that changes inside the step changes there: the step is split, so
+        // that the maneuver does not depend on the step size.
+        match maneuver {
+            Maneuver::ZigZag { angle, heading } => {
+                // Positive δ turns to port (ψ decreases): the rudder is reversed when the
+                // heading has gone `heading` to the side the rudder turns to.
+                let turned = |st: &State| -zz_sign * st.psi;
+                let (a, b) = (turned(&s), turned(&next));
+                if a < *heading && b >= *heading {
+                    let w = (heading - a) / (b - a);
+                    let mid = adv(&s, command, w * h)?;
+                    zz_sign = -zz_sign;
+                    next = adv(&mid, d0 + zz_sign * angle.abs(), (1.0 - w) * h)?;
+                }
+            }
+            Maneuver::Schedule(cmds) => {
+                if let Some(&(tc, dc)) = cmds.iter().find(|(tc, _)| *tc > s.t && *tc < s.t + h) {
+                    let mid = adv(&s, command, tc - s.t)?;
+                    next = adv(&mid, dc, s.t + h - tc)?;
+                }
+            }
+            Maneuver::Turning { .. } => {}
+        }
+        next.t = (i + 1) as f64 * h;
+        s = next;
     }
     Ok(Run {
         states,

@@ -582,3 +582,162 @@ fn table_prints_the_reconstruction_check() {
     let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
     assert_has(&stdout, &["reconstruction:", "bare-sway-yaw-2-U2"]);
 }
+
+#[test]
+fn simulate_writes_trajectory_and_metrics() {
+    let out = tempfile::tempdir().unwrap();
+    let a = pmm()
+        .args([
+            "simulate",
+            "fixtures/mariner/mariner.coefficients.json",
+            "--maneuver",
+            "turning",
+            "--rudder",
+            "35",
+            "--side",
+            "port",
+            "--duration",
+            "600",
+            "--out",
+        ])
+        .arg(out.path())
+        .current_dir(root())
+        .assert()
+        .success();
+    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    assert_has(
+        &stdout,
+        &[
+            "trimmed approach",
+            "advance",
+            "IMO MSC.137(76): advance / L ≤ 4.5",
+        ],
+    );
+    let traj = std::fs::read_to_string(out.path().join("trajectory.csv")).unwrap();
+    assert!(traj.starts_with("t,x0,y0,psi,u,v,r,delta,beta,U\n"));
+    assert_eq!(traj.lines().count(), 6002);
+    let m: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("metrics.json")).unwrap())
+            .unwrap();
+    for k in [
+        "advance_m",
+        "transfer_m",
+        "tactical_diameter_m",
+        "turning_diameter_m",
+        "drift_deg",
+        "speed_ratio",
+        "time_90_s",
+        "time_180_s",
+        "r_prime",
+        "imo",
+        "trim",
+    ] {
+        assert!(!m[k].is_null(), "{k}");
+    }
+    assert!(
+        m["r_steady_rad_s"].as_f64().unwrap() < 0.0,
+        "a port turn has r < 0"
+    );
+}
+
+#[test]
+fn simulate_zigzag_and_schedule() {
+    let a = pmm()
+        .args([
+            "simulate",
+            "fixtures/mariner/mariner.coefficients.json",
+            "--maneuver",
+            "zigzag",
+            "--rudder",
+            "10",
+            "--heading",
+            "10",
+            "--duration",
+            "400",
+        ])
+        .current_dir(root())
+        .assert()
+        .success();
+    assert_has(
+        &String::from_utf8(a.get_output().stdout.clone()).unwrap(),
+        &["first overshoot", "10/10 second overshoot"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let cmds = dir.path().join("commands.csv");
+    std::fs::write(&cmds, "t,delta_deg\n0,0\n10,-20\n60,0\n").unwrap();
+    pmm()
+        .args([
+            "simulate",
+            "fixtures/mariner/mariner.coefficients.json",
+            "--maneuver",
+            "schedule",
+            "--duration",
+            "120",
+            "--commands",
+        ])
+        .arg(&cmds)
+        .current_dir(root())
+        .assert()
+        .success();
+    std::fs::write(&cmds, "t,delta_deg\n0,zero\n").unwrap();
+    let a = pmm()
+        .args([
+            "simulate",
+            "fixtures/mariner/mariner.coefficients.json",
+            "--maneuver",
+            "schedule",
+            "--commands",
+        ])
+        .arg(&cmds)
+        .current_dir(root())
+        .assert()
+        .code(2);
+    assert_has(
+        &String::from_utf8(a.get_output().stderr.clone()).unwrap(),
+        &["commands.csv:2", "t,delta_deg"],
+    );
+}
+
+#[test]
+fn simulate_needs_mass() {
+    let a = pmm()
+        .args(["simulate", "fixtures/osv-bare/truth.coefficients.json"])
+        .current_dir(root())
+        .assert()
+        .code(2);
+    assert_has(
+        &String::from_utf8(a.get_output().stderr.clone()).unwrap(),
+        &["ship.mass and ship.izz"],
+    );
+}
+
+#[test]
+fn simulate_osv_hull_plus_thrusters() {
+    let a = pmm()
+        .args([
+            "simulate",
+            "fixtures/osv-sim/hull.coefficients.json",
+            "fixtures/osv-sim/azimuth.coefficients.json",
+            "--rudder",
+            "35",
+            "--duration",
+            "1200",
+        ])
+        .current_dir(root())
+        .assert()
+        .success();
+    assert_has(
+        &String::from_utf8(a.get_output().stdout.clone()).unwrap(),
+        &["tactical diameter"],
+    );
+    // The hull alone has its resistance X0 and nothing to balance it.
+    let a = pmm()
+        .args(["simulate", "fixtures/osv-sim/hull.coefficients.json"])
+        .current_dir(root())
+        .assert()
+        .code(2);
+    assert_has(
+        &String::from_utf8(a.get_output().stderr.clone()).unwrap(),
+        &["no straight-course equilibrium", "--no-trim"],
+    );
+}

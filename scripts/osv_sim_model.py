@@ -1,0 +1,61 @@
+#!/usr/bin/env python3
+"""Writes the OSV simulation model: fixtures/osv-sim/{hull,azimuth}.coefficients.json.
+
+hull:    Tab. 6.3 (working tunnel propeller, x 1e-5) with a documented mass: the thesis
+         gives Izz = 1.66e9 kg m2 but no mass; m = Izz / (0.25 L)^2 = 4.80e6 kg, xG = 0
+         (radius of gyration 0.25 L).
+azimuth: two stern azimuth thrusters steered together, each with the Tab. 6.12 terms of
+         the port thruster with the tunnel propeller working (Y_d, Y_ddd, N_d, N_ddd), so
+         twice those values; X0 set so that X = 0 at U0 (the longitudinal balance of
+         Eq. 6.22: the thesis's X0P = 2 x 125.57e-5 would leave 26.7e-5 of surplus).
+         The steering gear: 35 deg, 18 deg/s (an azimuth speed of 3 rpm), no lag.
+usage: scripts/osv_sim_model.py TABLE.csv THRUSTER.csv OUTDIR
+"""
+import csv
+import json
+import os
+import sys
+
+
+def main():
+    table, thruster, out = sys.argv[1:4]
+    rows = list(csv.DictReader(open(table, newline="")))
+    lpp, izz = 74.4, 1.66e9
+    mass = izz / (0.25 * lpp) ** 2
+    ship = {"lpp": lpp, "rho": 1025.0, "mass": mass, "izz": izz, "xg": 0.0, "beam": 17.6, "draft": 5.0}
+    hull = {
+        "format": "pmm-coefficients/1",
+        "name": "OSV hull with working tunnel propeller (Tab. 6.3), Fn 0.074",
+        "ship": ship,
+        "reference_speed": 2.0,
+        "speed_scaling": "fixed",
+        "rigid_body": "separate",
+        "derivatives": {r["name"]: {"nd": float(r["tunnel_propeller"]) * 1e-5} for r in rows},
+    }
+    th = {r["name"]: float(r["with_tunnel_propeller"]) * 1e-5 for r in csv.DictReader(open(thruster, newline=""))}
+    x0 = -hull["derivatives"]["X0"]["nd"]
+    azimuth = {
+        "format": "pmm-coefficients/1",
+        "name": "two azimuth thrusters (Tab. 6.12, tunnel propeller working), balanced at U0",
+        "ship": ship,
+        "reference_speed": 2.0,
+        "speed_scaling": "fixed",
+        "rigid_body": "separate",
+        "rudder": {"max_deg": 35.0, "rate_max_degps": 18.0, "time_constant_s": 0.0},
+        "derivatives": {
+            "X0": {"nd": x0},
+            "Yd": {"nd": 2 * th["Ydelta"]},
+            "Yddd": {"nd": 2 * th["Ydeltadeltadelta"]},
+            "Nd": {"nd": 2 * th["Ndelta"]},
+            "Nddd": {"nd": 2 * th["Ndeltadeltadelta"]},
+        },
+    }
+    os.makedirs(out, exist_ok=True)
+    for name, doc in [("hull", hull), ("azimuth", azimuth)]:
+        with open(os.path.join(out, f"{name}.coefficients.json"), "w") as f:
+            json.dump(doc, f, indent=2)
+            f.write("\n")
+
+
+if __name__ == "__main__":
+    main()

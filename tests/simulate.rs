@@ -1,0 +1,388 @@
+//! The simulator against analytical cases, its integrators' order of convergence, the
+//! trim, and the Mariner's independence of the step.
+
+use std::path::PathBuf;
+
+use pmm::coefficients::CoefficientFile;
+use pmm::simulate::*;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A coefficient file from (name, nd) pairs; L = 100 m, ρ = 1025, U0 = 5 m/s,
+/// m' = 0.01, I'zz = 0.0005, x_G = 0.
+fn model(terms: &[(&str, f64)], rigid: &str) -> ShipModel {
+    let half = 0.5 * 1025.0;
+    let derivatives: serde_json::Map<String, serde_json::Value> = terms
+        .iter()
+        .map(|(n, v)| (n.to_string(), serde_json::json!({"nd": v})))
+        .collect();
+    let file: CoefficientFile = serde_json::from_value(serde_json::json!({
+        "format": "pmm-coefficients/1",
+        "name": "test ship",
+        "ship": {"lpp": 100.0, "rho": 1025.0, "mass": 0.01 * half * 1e6, "izz": 0.0005 * half * 1e10, "xg": 0.0},
+        "reference_speed": 5.0,
+        "speed_scaling": "fixed",
+        "rigid_body": rigid,
+        "derivatives": derivatives,
+    }))
+    .unwrap();
+    ShipModel::from_files(&[file]).unwrap()
+}
+
+/// A linear model with the rigid-body terms folded in (Yr and Nr include −m'u, −m'x_G u):
+/// with X = Xu Δu only, Δu stays 0 and sway-yaw is exactly linear.
+fn linear() -> ShipModel {
+    model(
+        &[
+            ("Xudot", -0.0004),
+            ("Xu", -0.002),
+            ("Yvdot", -0.007),
+            ("Yrdot", -0.0001),
+            ("Nvdot", -0.0001),
+            ("Nrdot", -0.0004),
+            ("Yv", -0.012),
+            ("Yr", -0.007),
+            ("Nv", -0.003),
+            ("Nr", -0.003),
+            ("Yd", 0.003),
+            ("Nd", -0.0015),
+        ],
+        "in-derivatives",
+    )
+}
+
+fn fast_rudder() -> Rudder {
+    Rudder {
+        max_angle: 0.7,
+        max_rate: 10.0,
+        lag: 0.0,
+    }
+}
+
+#[test]
+fn linear_steady_turn_solves_the_linear_steady_equations() {
+    let m = linear();
+    let delta = 10f64.to_radians();
+    // 0 = Yv v' + Yr r' + Yd δ,  0 = Nv v' + Nr r' + Nd δ  (prime system, U = U0).
+    let (yv, yr, nv, nr, yd, nd) = (-0.012, -0.007, -0.003, -0.003, 0.003, -0.0015);
+    let det = yv * nr - yr * nv;
+    let v_p = (-yd * delta * nr + nd * delta * yr) / det;
+    let r_p = (-nd * delta * yv + yd * delta * nv) / det;
+    let opts = RunOptions {
+        step: 0.1,
+        duration: 5000.0,
+        integrator: Integrator::Rk4,
+        trim: false,
+        rudder: fast_rudder(),
+    };
+    let run = simulate(&m, &Maneuver::Turning { angle: delta }, &opts).unwrap();
+    let last = run.states.last().unwrap();
+    assert!(
+        (last.v / 5.0 - v_p).abs() < 1e-9 * v_p.abs().max(1e-6),
+        "v' {} vs {v_p}",
+        last.v / 5.0
+    );
+    assert!(
+        (last.r * 100.0 / 5.0 - r_p).abs() < 1e-9 * r_p.abs(),
+        "r' {} vs {r_p}",
+        last.r * 20.0
+    );
+    assert!(r_p < 0.0, "positive δ turns to port");
+    assert!((last.u - 5.0).abs() < 1e-12);
+    let tm = turning_metrics(&run, 100.0, 5.0);
+    // The origin runs on a circle of radius U/|r|, U = √(u² + v²).
+    let diameter = 2.0 * 5.0 * (1.0 + v_p * v_p).sqrt() / (r_p * 5.0 / 100.0).abs();
+    assert!((tm.turning_diameter_m - diameter).abs() < 1e-6 * diameter);
+}
+
+#[test]
+fn constant_force_has_its_closed_form() {
+    // X0 and Y0 constant, nothing else: u = U0 + a t, x0 = U0 t + a t²/2, y0 = b t²/2.
+    let m = model(
+        &[
+            ("X0", 0.001),
+            ("Y0", -0.0005),
+            ("Xudot", -0.0004),
+            ("Yvdot", -0.007),
+        ],
+        "separate",
+    );
+    let half = 0.5 * 1025.0;
+    let q = half * 25.0 * 1e4;
+    let a = 0.001 * q / (0.01 * half * 1e6 + 0.0004 * half * 1e6);
+    let b = -0.0005 * q / (0.01 * half * 1e6 + 0.007 * half * 1e6);
+    let s0 = State {
+        t: 0.0,
+        x0: 0.0,
+        y0: 0.0,
+        psi: 0.0,
+        u: 5.0,
+        v: 0.0,
+        r: 0.0,
+        delta: 0.0,
+    };
+    for (integrator, exact) in [(Integrator::Rk4, true), (Integrator::Euler, false)] {
+        let h = 0.5;
+        let mut s = s0;
+        for _ in 0..200 {
+            s = step(&m, &fast_rudder(), integrator, &s, 0.0, h).unwrap();
+        }
+        let t = s.t;
+        assert!((s.u - (5.0 + a * t)).abs() < 1e-9);
+        assert!((s.v - b * t).abs() < 1e-9);
+        // Euler sums the velocity at the start of each step: x = U0 t + a t (t − h)/2.
+        let (x, y) = if exact {
+            (5.0 * t + 0.5 * a * t * t, 0.5 * b * t * t)
+        } else {
+            (5.0 * t + 0.5 * a * t * (t - h), 0.5 * b * t * (t - h))
+        };
+        assert!(
+            (s.x0 - x).abs() < 1e-7 && (s.y0 - y).abs() < 1e-7,
+            "{integrator:?}: ({}, {}) vs ({x}, {y})",
+            s.x0,
+            s.y0
+        );
+        assert!(s.psi.abs() < 1e-15 && s.r.abs() < 1e-15);
+    }
+}
+
+fn error_at(m: &ShipModel, integrator: Integrator, h: f64, reference: &State) -> f64 {
+    let d = 15f64.to_radians();
+    let mut s = State {
+        t: 0.0,
+        x0: 0.0,
+        y0: 0.0,
+        psi: 0.0,
+        u: 5.0,
+        v: 0.0,
+        r: 0.0,
+        delta: d,
+    };
+    let n = (60.0 / h).round() as usize;
+    for _ in 0..n {
+        s = step(m, &fast_rudder(), integrator, &s, d, h).unwrap();
+    }
+    [
+        (s.x0 - reference.x0) / 100.0,
+        (s.y0 - reference.y0) / 100.0,
+        s.psi - reference.psi,
+        (s.v - reference.v) / 5.0,
+        (s.r - reference.r) * 20.0,
+    ]
+    .iter()
+    .fold(0.0f64, |m, e| m.max(e.abs()))
+}
+
+#[test]
+fn integrators_converge_at_their_order() {
+    // A smooth nonlinear case: the linear model plus cubic terms, rudder held.
+    let m = model(
+        &[
+            ("Xudot", -0.0004),
+            ("Xu", -0.002),
+            ("Xvv", -0.009),
+            ("Yvdot", -0.007),
+            ("Nrdot", -0.0004),
+            ("Yv", -0.012),
+            ("Yr", 0.003),
+            ("Yvvv", -0.08),
+            ("Nv", -0.003),
+            ("Nr", -0.003),
+            ("Nvvr", -0.05),
+            ("Yd", 0.003),
+            ("Nd", -0.0015),
+        ],
+        "separate",
+    );
+    let d = 15f64.to_radians();
+    let mut reference = State {
+        t: 0.0,
+        x0: 0.0,
+        y0: 0.0,
+        psi: 0.0,
+        u: 5.0,
+        v: 0.0,
+        r: 0.0,
+        delta: d,
+    };
+    for _ in 0..(60.0f64 / 0.001).round() as usize {
+        reference = step(&m, &fast_rudder(), Integrator::Rk4, &reference, d, 0.001).unwrap();
+    }
+    for (integrator, order, hs) in [
+        (Integrator::Euler, 1.0, [0.2, 0.1, 0.05]),
+        (Integrator::Rk4, 4.0, [0.8, 0.4, 0.2]),
+    ] {
+        let e: Vec<f64> = hs
+            .iter()
+            .map(|&h| error_at(&m, integrator, h, &reference))
+            .collect();
+        for w in e.windows(2) {
+            let p = (w[0] / w[1]).log2();
+            println!("{integrator:?}: observed order {p:.3}");
+            assert!(
+                (p - order).abs() < 0.15,
+                "{integrator:?} order {p} (errors {e:?})"
+            );
+        }
+    }
+}
+
+fn mariner() -> (ShipModel, Rudder) {
+    let f =
+        CoefficientFile::read(&root().join("fixtures/mariner/mariner.coefficients.json")).unwrap();
+    let r = f.rudder.clone().unwrap();
+    (
+        ShipModel::from_files(&[f]).unwrap(),
+        Rudder {
+            max_angle: r.max_deg.to_radians(),
+            max_rate: r.rate_max_degps.to_radians(),
+            lag: r.time_constant_s,
+        },
+    )
+}
+
+#[test]
+fn mariner_trim_zeroes_the_forces() {
+    let (m, _) = mariner();
+    let t = trim(&m).unwrap();
+    assert!(t.residual < 1e-9, "{t:?}");
+    let (_, f) = m.system(t.u, t.v, 0.0, t.delta);
+    let q = 0.5 * m.rho * m.u0 * m.u0 * m.lpp * m.lpp;
+    assert!(f[0].abs() / q < 1e-9 && f[1].abs() / q < 1e-9 && f[2].abs() / (q * m.lpp) < 1e-9);
+    // Y0 and N0 bias the Mariner: the equilibrium needs some rudder.
+    assert!(t.delta.abs() > 1e-3);
+}
+
+#[test]
+fn trim_fails_clearly_without_thrust() {
+    // Resistance X0 < 0 and nothing that pushes: no straight-course equilibrium.
+    let m = model(
+        &[
+            ("X0", -0.001),
+            ("Xudot", -0.0004),
+            ("Yv", -0.012),
+            ("Nr", -0.003),
+            ("Yd", 0.003),
+            ("Nd", -0.0015),
+        ],
+        "separate",
+    );
+    let e = trim(&m).unwrap_err().to_string();
+    assert!(e.contains("no straight-course equilibrium"), "{e}");
+}
+
+#[test]
+fn mariner_measures_do_not_depend_on_the_step() {
+    let (m, rudder) = mariner();
+    let runs = |maneuver: Maneuver, duration: f64| {
+        [0.1, 0.01].map(|h| {
+            simulate(
+                &m,
+                &maneuver,
+                &RunOptions {
+                    step: h,
+                    duration,
+                    integrator: Integrator::Rk4,
+                    trim: true,
+                    rudder,
+                },
+            )
+            .unwrap()
+        })
+    };
+    let close = |a: f64, b: f64, what: &str| {
+        assert!(
+            (a - b).abs() <= 1e-3 * b.abs(),
+            "{what}: h = 0.1 gives {a}, h = 0.01 gives {b}"
+        )
+    };
+    let [a, b] = runs(
+        Maneuver::Turning {
+            angle: -35f64.to_radians(),
+        },
+        900.0,
+    );
+    let (ta, tb) = (
+        turning_metrics(&a, m.lpp, m.u0),
+        turning_metrics(&b, m.lpp, m.u0),
+    );
+    close(ta.advance_m.unwrap(), tb.advance_m.unwrap(), "advance");
+    close(ta.transfer_m.unwrap(), tb.transfer_m.unwrap(), "transfer");
+    close(
+        ta.tactical_diameter_m.unwrap(),
+        tb.tactical_diameter_m.unwrap(),
+        "tactical diameter",
+    );
+    close(
+        ta.turning_diameter_m,
+        tb.turning_diameter_m,
+        "turning diameter",
+    );
+    close(ta.drift_deg, tb.drift_deg, "drift");
+    close(ta.time_90_s.unwrap(), tb.time_90_s.unwrap(), "time to 90°");
+    assert!(tb.r_steady_rad_s > 0.0, "negative δ turns to starboard");
+    let [a, b] = runs(
+        Maneuver::ZigZag {
+            angle: -10f64.to_radians(),
+            heading: 10f64.to_radians(),
+        },
+        400.0,
+    );
+    let (za, zb) = (
+        zigzag_metrics(&a, -10f64.to_radians(), 10f64.to_radians(), m.lpp),
+        zigzag_metrics(&b, -10f64.to_radians(), 10f64.to_radians(), m.lpp),
+    );
+    close(
+        za.overshoot1_deg.unwrap(),
+        zb.overshoot1_deg.unwrap(),
+        "first overshoot",
+    );
+    close(
+        za.overshoot2_deg.unwrap(),
+        zb.overshoot2_deg.unwrap(),
+        "second overshoot",
+    );
+    close(
+        za.initial_turning_time_s.unwrap(),
+        zb.initial_turning_time_s.unwrap(),
+        "initial turning time",
+    );
+}
+
+#[test]
+fn turning_to_port_and_starboard_mirror_each_other_without_bias() {
+    // The linear model has no Y0/N0: the two sides are mirror images.
+    let m = linear();
+    let opts = RunOptions {
+        step: 0.1,
+        duration: 600.0,
+        integrator: Integrator::Rk4,
+        trim: true,
+        rudder: fast_rudder(),
+    };
+    let p = turning_metrics(
+        &simulate(&m, &Maneuver::Turning { angle: 0.3 }, &opts).unwrap(),
+        100.0,
+        5.0,
+    );
+    let s = turning_metrics(
+        &simulate(&m, &Maneuver::Turning { angle: -0.3 }, &opts).unwrap(),
+        100.0,
+        5.0,
+    );
+    assert!((p.tactical_diameter_m.unwrap() - s.tactical_diameter_m.unwrap()).abs() < 1e-6);
+    assert!((p.drift_deg + s.drift_deg).abs() < 1e-9);
+    assert!(p.r_steady_rad_s < 0.0 && s.r_steady_rad_s > 0.0);
+}
+
+#[test]
+fn imo_limits() {
+    assert_eq!(imo_overshoot1_10(5.0), 10.0);
+    assert_eq!(imo_overshoot1_10(20.0), 15.0);
+    assert_eq!(imo_overshoot1_10(40.0), 20.0);
+    assert_eq!(imo_overshoot2_10(5.0), 25.0);
+    assert_eq!(imo_overshoot2_10(20.0), 32.5);
+    assert_eq!(imo_overshoot2_10(40.0), 40.0);
+}
