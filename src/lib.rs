@@ -47,6 +47,7 @@ pub mod identify;
 pub mod ingest;
 pub mod motion;
 pub mod openfoam;
+pub mod plot;
 pub mod simulate;
 pub mod synth;
 pub mod table;

@@ -706,6 +706,36 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<(
         )
         .map_err(|e| format!("{}: {e}", m.display()))?;
         eprintln!("wrote {} and {}", p.display(), m.display());
+        let beam = files
+            .iter()
+            .find_map(|f| f.ship.beam)
+            .unwrap_or(model.lpp / 6.5);
+        let what = match a.maneuver {
+            ManeuverKind::Turning => format!(
+                "turning circle, δ = {}° to {}",
+                a.rudder,
+                if sign > 0.0 { "port" } else { "starboard" }
+            ),
+            ManeuverKind::Zigzag => {
+                format!("{}/{} zig-zag", a.rudder, a.heading.unwrap_or(a.rudder))
+            }
+            ManeuverKind::Schedule => "rudder schedule".to_string(),
+        };
+        let short: String = files[0]
+            .name
+            .split(['(', ','])
+            .next()
+            .unwrap_or("")
+            .trim()
+            .chars()
+            .take(40)
+            .collect();
+        let title = format!("{short} — {what}");
+        for p in pmm::plot::maneuver_plots(dir, &run, model.lpp, beam, &title)
+            .map_err(|e| e.to_string())?
+        {
+            eprintln!("wrote {}", p.display());
+        }
     }
     Ok(())
 }

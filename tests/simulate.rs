@@ -386,3 +386,79 @@ fn imo_limits() {
     assert_eq!(imo_overshoot2_10(20.0), 32.5);
     assert_eq!(imo_overshoot2_10(40.0), 40.0);
 }
+
+#[test]
+fn outline_has_the_ship_s_length_and_beam_at_its_heading() {
+    let s = State {
+        t: 0.0,
+        x0: 100.0,
+        y0: -50.0,
+        psi: 30f64.to_radians(),
+        u: 5.0,
+        v: 0.0,
+        r: 0.0,
+        delta: 0.0,
+    };
+    let o = pmm::plot::outline(&s, 160.0, 23.0);
+    assert_eq!(o.first(), o.last(), "closed");
+    // Bow point: 80 m ahead along the heading (north = x0, east = y0).
+    let (e, n) = o[0];
+    assert!((n - (100.0 + 80.0 * 30f64.to_radians().cos())).abs() < 1e-9);
+    assert!((e - (-50.0 + 80.0 * 30f64.to_radians().sin())).abs() < 1e-9);
+    // Transom corners are a beam apart.
+    let (a, b) = (o[2], o[3]);
+    assert!(((a.0 - b.0).hypot(a.1 - b.1) - 23.0).abs() < 1e-9);
+}
+
+#[test]
+fn maneuver_plots_are_valid_svg_and_png_of_the_expected_size() {
+    let (m, rudder) = mariner();
+    let run = simulate(
+        &m,
+        &Maneuver::Turning { angle: -0.6 },
+        &RunOptions {
+            step: 0.5,
+            duration: 600.0,
+            integrator: Integrator::Rk4,
+            trim: true,
+            rudder,
+        },
+    )
+    .unwrap();
+    let outlines = pmm::plot::track_outlines(&run, m.lpp, 23.0, 50.0);
+    assert_eq!(outlines.len(), 13, "one every 50 s from 0 to 600 s");
+    let h = pmm::plot::histories(&run);
+    assert_eq!(
+        h.iter().map(|x| x.0).collect::<Vec<_>>(),
+        ["u", "v", "r", "β", "δ"]
+    );
+    assert!(h.iter().all(|x| x.2.len() == run.states.len()));
+    let dir = tempfile::tempdir().unwrap();
+    let files = pmm::plot::maneuver_plots(dir.path(), &run, m.lpp, 23.0, "Mariner — test").unwrap();
+    assert_eq!(files.len(), 4);
+    for f in &files {
+        let bytes = std::fs::read(f).unwrap();
+        match f.extension().unwrap().to_str().unwrap() {
+            "svg" => {
+                let text = String::from_utf8(bytes).unwrap();
+                assert!(text.contains("<svg") && text.trim_end().ends_with("</svg>"));
+                assert!(
+                    text.contains("Mariner — test") && text.contains("x₀ (advance) [m]")
+                        || text.contains("t [s]")
+                );
+            }
+            "png" => {
+                assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+                let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+                let hgt = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+                let want = if f.file_name().unwrap() == "track.png" {
+                    (900, 900)
+                } else {
+                    (900, 1100)
+                };
+                assert_eq!((w, hgt), want);
+            }
+            other => panic!("unexpected {other}"),
+        }
+    }
+}
