@@ -150,8 +150,11 @@ where
     area.present().map_err(|e| e.to_string())
 }
 
-/// The time histories plotted: (label, unit, values).
-pub fn histories(run: &Run) -> Vec<(&'static str, &'static str, Vec<(f64, f64)>)> {
+/// One plotted time history: label, unit, (t, value) points.
+pub type History = (&'static str, &'static str, Vec<(f64, f64)>);
+
+/// The time histories plotted.
+pub fn histories(run: &Run) -> Vec<History> {
     let series =
         |f: &dyn Fn(&State) -> f64| run.states.iter().map(|s| (s.t, f(s))).collect::<Vec<_>>();
     vec![
