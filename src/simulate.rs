@@ -67,8 +67,10 @@ struct SimTerm {
     rest: Vec<Factor>,
     /// 0, 1, 2 for u̇, v̇, ṙ; None for a velocity term.
     accel: Option<usize>,
-    /// Powers (a, b, c, d) of the prime rule.
-    prime: (i32, i32, i32, i32),
+    /// ½ρ L^q of the prime divisor (q with N's extra L).
+    l_scale: f64,
+    /// The power p of U in the prime divisor.
+    u_power: i32,
 }
 
 /// A ship model assembled from one or more coefficient files (terms of the same name add up).
@@ -201,12 +203,18 @@ impl ShipModel {
             {
                 rest.remove(pos);
             }
+            let (pa, pb, pc, pd) = t.prime_exponents();
+            let mut q = 2 + pb + pc + 2 * pd;
+            if t.force() == crate::terms::Force::N {
+                q += 1;
+            }
             terms.push(SimTerm {
                 force: t.force().index(),
                 nd,
                 rest,
                 accel,
-                prime: t.prime_exponents(),
+                l_scale: 0.5 * first.ship.rho * first.ship.lpp.powi(q),
+                u_power: 2 - pa - pb - 2 * pc - 2 * pd,
             });
         }
         Ok(ShipModel {
@@ -251,14 +259,23 @@ impl ShipModel {
         let (m, xg) = (self.mass, self.xg);
         let mut mm = Matrix3::new(m, 0.0, 0.0, 0.0, m, m * xg, 0.0, m * xg, self.izz);
         let mut f = Vector3::zeros();
-        let half_rho = 0.5 * self.rho;
+        // U^p for the powers that occur (−8..=2), computed once per evaluation.
+        let mut upow = [0.0; 11];
+        let inv = 1.0 / speed;
+        upow[8] = 1.0;
+        for k in 1..=2 {
+            upow[8 + k] = upow[8 + k - 1] * speed;
+        }
+        for k in 1..=8 {
+            upow[8 - k] = upow[8 - k + 1] * inv;
+        }
         for t in &self.terms {
-            let (a, b, c, d) = t.prime;
-            let mut scale =
-                half_rho * speed.powi(2 - a - b - 2 * c - 2 * d) * self.lpp.powi(2 + b + c + 2 * d);
-            if t.force == 2 {
-                scale *= self.lpp;
-            }
+            let scale = t.l_scale
+                * if (-8..=2).contains(&t.u_power) {
+                    upow[(8 + t.u_power) as usize]
+                } else {
+                    speed.powi(t.u_power)
+                };
             let mono: f64 = t.rest.iter().map(|fa| fa.value(&s)).product();
             let value = t.nd * scale * mono;
             match t.accel {

@@ -1,0 +1,60 @@
+//! A 600 s turning circle at h = 0.05 s (RK4, 12 000 steps) for the Mariner (45 terms)
+//! and the OSV model (66 hull terms + 5 azimuth-thruster terms).
+//!
+//! `cargo bench --bench simulate`
+
+use std::path::PathBuf;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use pmm::coefficients::CoefficientFile;
+use pmm::simulate::{simulate, Integrator, Maneuver, Rudder, RunOptions, ShipModel};
+
+fn load(files: &[&str]) -> ShipModel {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let f: Vec<CoefficientFile> = files
+        .iter()
+        .map(|p| CoefficientFile::read(&root.join(p)).unwrap())
+        .collect();
+    ShipModel::from_files(&f).unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let rudder = Rudder {
+        max_angle: 35f64.to_radians(),
+        max_rate: 5f64.to_radians(),
+        lag: 1.0,
+    };
+    let opts = RunOptions {
+        step: 0.05,
+        duration: 600.0,
+        integrator: Integrator::Rk4,
+        trim: true,
+        rudder,
+    };
+    let maneuver = Maneuver::Turning {
+        angle: -35f64.to_radians(),
+    };
+    let mut g = c.benchmark_group("turning-600s-h0.05-rk4");
+    for (name, files) in [
+        (
+            "mariner",
+            vec!["fixtures/mariner/mariner.coefficients.json"],
+        ),
+        (
+            "osv-66-terms",
+            vec![
+                "fixtures/osv-sim/hull.coefficients.json",
+                "fixtures/osv-sim/azimuth.coefficients.json",
+            ],
+        ),
+    ] {
+        let model = load(&files);
+        g.bench_function(name, |b| {
+            b.iter(|| simulate(&model, &maneuver, &opts).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
