@@ -484,7 +484,8 @@ pub fn trim(model: &ShipModel) -> Result<Trim, SimError> {
     )))
 }
 
-/// A rudder command schedule.
+/// A rudder command schedule. Commands are absolute angles (from midships): the trim
+/// only sets the approach; at execute the rudder goes from the trim angle to the command.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Maneuver {
     /// Step to `angle` [rad] at t = 0 and hold (sign as the convention: + to port).
@@ -575,8 +576,8 @@ pub fn simulate(
     };
     for i in 0..=n {
         let command = match maneuver {
-            Maneuver::Turning { angle } => d0 + angle,
-            Maneuver::ZigZag { angle, .. } => d0 + zz_sign * angle.abs(),
+            Maneuver::Turning { angle } => *angle,
+            Maneuver::ZigZag { angle, .. } => zz_sign * angle.abs(),
             Maneuver::Schedule(cmds) => schedule_command(cmds, s.t),
         };
         states.push(s);
@@ -597,7 +598,7 @@ pub fn simulate(
                     let w = (heading - a) / (b - a);
                     let mid = adv(&s, command, w * h)?;
                     zz_sign = -zz_sign;
-                    next = adv(&mid, d0 + zz_sign * angle.abs(), (1.0 - w) * h)?;
+                    next = adv(&mid, zz_sign * angle.abs(), (1.0 - w) * h)?;
                 }
             }
             Maneuver::Schedule(cmds) => {
