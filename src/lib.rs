@@ -26,7 +26,11 @@
 //! - [`identify`]: the single- and multiple-run methods and sway-yaw subtraction;
 //! - [`coefficients`]: the coefficient file and model evaluation;
 //! - [`synth`]: the virtual PMM that writes campaigns from a coefficient set;
-//! - [`table`]: Tab. 6.2-style tables.
+//! - [`table`]: Tab. 6.2-style tables;
+//! - [`compare`]: difference analysis of two configurations and the increment set;
+//! - [`simulate`]: the 3-DOF maneuvering simulator and its measures;
+//! - [`plot`]: plots (SVG, PNG) with an embedded font;
+//! - [`openfoam`]: OpenFOAM forces output.
 //!
 //! ## Example
 //! ```
@@ -42,6 +46,7 @@
 #![allow(clippy::result_large_err)]
 
 pub mod coefficients;
+pub mod compare;
 pub mod fourier;
 pub mod identify;
 pub mod ingest;

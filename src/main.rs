@@ -123,6 +123,24 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Compare two coefficient sets (e.g. without and with a working tunnel propeller).
+    ///
+    /// Example: pmm compare out/bare.coefficients.json out/tunnel.coefficients.json --out cmp/
+    Compare {
+        /// Set A (the reference, e.g. the bare hull).
+        a: PathBuf,
+        /// Set B.
+        b: PathBuf,
+        /// Folder for comparison.csv and increment.coefficients.json.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Force change (fraction of the channel's amplitude) above which a difference is significant.
+        #[arg(long, default_value_t = 0.05)]
+        threshold: f64,
+        /// Rows printed.
+        #[arg(long, default_value_t = 25)]
+        top: usize,
+    },
     /// Virtual PMM: evaluate a coefficient set along a test plan and write a campaign.
     ///
     /// Example: pmm synth truth.coefficients.json --plan plan.csv --out campaign/ --noise 0.01
@@ -250,6 +268,19 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Command::Compare {
+            a,
+            b,
+            out,
+            threshold,
+            top,
+        } => match compare_cmd(&a, &b, out.as_deref(), threshold, top) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
         Command::Synth {
             coefficients,
             plan,
@@ -736,6 +767,37 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<(
         {
             eprintln!("wrote {}", p.display());
         }
+    }
+    Ok(())
+}
+
+fn compare_cmd(
+    a: &Path,
+    b: &Path,
+    out: Option<&Path>,
+    threshold: f64,
+    top: usize,
+) -> Result<(), String> {
+    use pmm::compare::{compare, increment, TestAmplitudes};
+    let fa = CoefficientFile::read(a).map_err(|e| e.to_string())?;
+    let fb = CoefficientFile::read(b).map_err(|e| e.to_string())?;
+    if fa.speed_scaling != fb.speed_scaling
+        || (fa.reference_speed - fb.reference_speed).abs() > 1e-9 * fa.reference_speed
+    {
+        return Err(format!("{} and {} differ in reference_speed or speed_scaling: compare sets of one prime system", a.display(), b.display()));
+    }
+    let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);
+    println!("A = {}\nB = {}", fa.name, fb.name);
+    print!("{}", c.to_table(top));
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let p = dir.join("comparison.csv");
+        write_atomic(&p, c.to_csv().as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
+        let q = dir.join("increment.coefficients.json");
+        increment(&fa, &fb)
+            .write(&q)
+            .map_err(|e| format!("{}: {e}", q.display()))?;
+        eprintln!("wrote {} and {}", p.display(), q.display());
     }
     Ok(())
 }
