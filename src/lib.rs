@@ -53,6 +53,7 @@ pub mod ingest;
 pub mod motion;
 pub mod openfoam;
 pub mod plot;
+pub mod polynomial;
 pub mod simulate;
 pub mod synth;
 pub mod table;

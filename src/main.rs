@@ -519,6 +519,14 @@ fn diagnostics(report: &IdentifyReport, campaign: &Campaign, config: &str) -> se
             })
         })
         .collect();
+    let polynomials: Vec<serde_json::Value> = report
+        .runs
+        .iter()
+        .filter(|r| r.spec.config == config)
+        .filter_map(|r| pmm::polynomial::polynomial_route(r, campaign.ship.lpp, campaign.ship.rho))
+        .flatten()
+        .map(|p| json!({"run": p.run, "test": p.test, "channel": p.force.letter().to_string(), "a_b_c_d": p.coef}))
+        .collect();
     let groups: Vec<&pmm::identify::GroupResult> = report
         .groups
         .iter()
@@ -532,6 +540,7 @@ fn diagnostics(report: &IdentifyReport, campaign: &Campaign, config: &str) -> se
         "groups": groups,
         "runs": runs,
         "reconstruction": report.reconstruction,
+        "polynomials": polynomials,
         "warnings": warnings,
     })
 }

@@ -351,3 +351,55 @@ fn reconstruction_is_exact_on_noise_free_records_and_sized_by_noise_otherwise() 
         }
     }
 }
+
+/// The polynomial route (Sec. 6.4.1) gives the Fourier route's velocity derivatives:
+/// a, b, c, d of the mirrored-pair cubic are T'_0, T'_x, T'_xx, T'_xxx.
+#[test]
+fn polynomial_route_equals_the_fourier_route_on_noise_free_records() {
+    for (fixture, config) in [("osv-bare", "bare"), ("osv-tunnel", "tunnel")] {
+        let (c, r) = identify(&root().join(format!("fixtures/{fixture}/campaign.json")));
+        let g = r.reference_group(config, c.reference_speed).unwrap();
+        let nd = |name: String| {
+            g.derivatives
+                .iter()
+                .find(|d| d.term.name() == name)
+                .unwrap()
+                .nd
+        };
+        let mut checked = 0;
+        for fit in &r.runs {
+            let Some(polys) = pmm::polynomial::polynomial_route(fit, c.ship.lpp, c.ship.rho) else {
+                continue;
+            };
+            let x = match fit.spec.motion.kind {
+                pmm::motion::TestKind::Surge => "u",
+                pmm::motion::TestKind::Sway => "v",
+                _ => "r",
+            };
+            for p in polys {
+                let f = p.force.letter();
+                let want = [
+                    nd(format!("{f}0")),
+                    nd(format!("{f}{x}")),
+                    nd(format!("{f}{x}{x}")),
+                    nd(format!("{f}{x}{x}{x}")),
+                ];
+                // T0 of a pure run is its own A0 − A2; the table's is the sway-yaw run's. Here one model made all.
+                let largest = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for k in 0..4 {
+                    assert!(
+                        (p.coef[k] - want[k]).abs() <= 1e-6 * want[k].abs().max(1e-3 * largest),
+                        "{} {f} coefficient {k}: {} vs {}",
+                        fit.spec.id,
+                        p.coef[k],
+                        want[k]
+                    );
+                }
+                assert_eq!(p.points.len(), p.acceleration.len());
+                assert!(p.points.len() >= 60);
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 9);
+    }
+}
