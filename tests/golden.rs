@@ -384,15 +384,13 @@ fn polynomial_route_equals_the_fourier_route_on_noise_free_records() {
                     nd(format!("{f}{x}{x}")),
                     nd(format!("{f}{x}{x}{x}")),
                 ];
-                // T0 of a pure run is its own A0 − A2; the table's is the sway-yaw run's. Here one model made all.
+                // Each pure run's a is its own T0; one model made every run here, so all agree.
                 let largest = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                for k in 0..4 {
+                for (k, (got, want)) in p.coef.iter().zip(want).enumerate() {
                     assert!(
-                        (p.coef[k] - want[k]).abs() <= 1e-6 * want[k].abs().max(1e-3 * largest),
-                        "{} {f} coefficient {k}: {} vs {}",
-                        fit.spec.id,
-                        p.coef[k],
-                        want[k]
+                        (got - want).abs() <= 1e-6 * want.abs().max(1e-3 * largest),
+                        "{} {f} coefficient {k}: {got} vs {want}",
+                        fit.spec.id
                     );
                 }
                 assert_eq!(p.points.len(), p.acceleration.len());
