@@ -123,6 +123,17 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Plot a campaign: per run the record, Fourier regression and identified model
+    /// (Fig. 6.17), and per pure run the force–velocity polynomial (Fig. 6.13–6.16).
+    ///
+    /// Example: pmm plot fixtures/osv-bare/campaign.json --out plots/
+    Plot {
+        /// The campaign manifest.
+        campaign: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Compare two coefficient sets (e.g. without and with a working tunnel propeller).
     ///
     /// Example: pmm compare out/bare.coefficients.json out/tunnel.coefficients.json --out cmp/
@@ -268,6 +279,13 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Command::Plot { campaign, out } => match plot_cmd(&campaign, &out) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
         Command::Compare {
             a,
             b,
@@ -807,6 +825,71 @@ fn compare_cmd(
             .write(&q)
             .map_err(|e| format!("{}: {e}", q.display()))?;
         eprintln!("wrote {} and {}", p.display(), q.display());
+    }
+    Ok(())
+}
+
+fn plot_cmd(path: &Path, out: &Path) -> Result<(), String> {
+    let campaign = read_campaign(path).map_err(|e| {
+        e.iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join("\n")
+    })?;
+    let report =
+        pmm::identify::identify_campaign(&campaign, &IdentifyOptions::default()).map_err(|e| {
+            e.iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join("\n")
+        })?;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let (lpp, rho) = (campaign.ship.lpp, campaign.ship.rho);
+    for fit in &report.runs {
+        let Some(g) = report.groups.iter().find(|g| g.runs.contains(&fit.spec.id)) else {
+            continue;
+        };
+        let mut model = pmm::coefficients::Model::default();
+        for d in &g.derivatives {
+            model.add(d.term.clone(), d.si);
+        }
+        let title = format!(
+            "run {} ({}, U = {} m/s): last period",
+            fit.spec.id, fit.spec.motion.kind, fit.spec.motion.speed
+        );
+        let panels = pmm::plot::fit_panels(fit, &model, lpp, rho);
+        let mut written = pmm::plot::panels_plot(
+            out,
+            &format!("{}-fit", fit.spec.id),
+            &title,
+            "t/T [−]",
+            &panels,
+        )
+        .map_err(|e| e.to_string())?;
+        if let Some(polys) = pmm::polynomial::polynomial_route(fit, lpp, rho) {
+            let x = match fit.spec.motion.kind {
+                pmm::motion::TestKind::Surge => "Δu′ [−]",
+                pmm::motion::TestKind::Sway => "v′ [−]",
+                _ => "r′ [−]",
+            };
+            let title = format!(
+                "run {}: force against velocity, mirrored pairs (Sec. 6.4.1)",
+                fit.spec.id
+            );
+            written.extend(
+                pmm::plot::panels_plot(
+                    out,
+                    &format!("{}-polynomial", fit.spec.id),
+                    &title,
+                    x,
+                    &pmm::plot::polynomial_panels(&polys),
+                )
+                .map_err(|e| e.to_string())?,
+            );
+        }
+        for w in written {
+            eprintln!("wrote {}", w.display());
+        }
     }
     Ok(())
 }

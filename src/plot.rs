@@ -256,3 +256,245 @@ pub fn maneuver_plots(
     written.push(h_png);
     Ok(written)
 }
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    /// Small dots (data).
+    Points,
+    /// Thin line.
+    Thin,
+    /// Thick line.
+    Thick,
+}
+
+/// One curve of a panel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// (x, y) points.
+    pub points: Vec<(f64, f64)>,
+    /// Drawing style.
+    pub style: Style,
+    /// Colour index (0 blue, 1 red, 2 black, 3 green).
+    pub color: usize,
+}
+
+/// A panel of stacked plots.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    /// y-axis label.
+    pub ylabel: String,
+    /// Curves.
+    pub series: Vec<Series>,
+}
+
+fn color(i: usize) -> RGBColor {
+    [BLUE, RED, BLACK, RGBColor(0, 140, 0)][i % 4]
+}
+
+fn draw_panels<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    xlabel: &str,
+    panels: &[Panel],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (top, rest) = area.split_vertically(40);
+    top.titled(title, (FONT, 20)).map_err(|e| e.to_string())?;
+    let areas = rest.split_evenly((panels.len(), 1));
+    for (i, (panel, a)) in panels.iter().zip(&areas).enumerate() {
+        let all = panel.series.iter().flat_map(|s| s.points.iter());
+        let (x0, x1, y0, y1) = all.fold(
+            (f64::MAX, f64::MIN, f64::MAX, f64::MIN),
+            |(a, b, c, d), &(x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
+        );
+        let span = (y1 - y0).max(1e-9 * y1.abs().max(1e-12));
+        let xs = (x1 - x0).max(1e-12);
+        let last = i + 1 == panels.len();
+        let mut chart = ChartBuilder::on(a)
+            .margin(8)
+            .margin_right(30)
+            .x_label_area_size(if last { 40 } else { 20 })
+            .y_label_area_size(95)
+            .build_cartesian_2d(
+                x0 - 0.02 * xs..x1 + 0.02 * xs,
+                (y0 - 0.1 * span)..(y1 + 0.1 * span),
+            )
+            .map_err(|e| e.to_string())?;
+        let mut mesh = chart.configure_mesh();
+        mesh.y_desc(panel.ylabel.as_str())
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 15))
+            .y_labels(5)
+            .y_label_formatter(&|v| format!("{v:.3e}"));
+        if last {
+            mesh.x_desc(xlabel);
+        }
+        mesh.draw().map_err(|e| e.to_string())?;
+        for s in &panel.series {
+            let c = color(s.color);
+            let drawn = match s.style {
+                Style::Points => chart
+                    .draw_series(s.points.iter().map(|&p| Circle::new(p, 2, c.filled())))
+                    .map_err(|e| e.to_string())?,
+                Style::Thin => chart
+                    .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(1)))
+                    .map_err(|e| e.to_string())?,
+                Style::Thick => chart
+                    .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(3)))
+                    .map_err(|e| e.to_string())?,
+            };
+            drawn.label(s.label.as_str()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+            });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FONT, 13))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    area.present().map_err(|e| e.to_string())
+}
+
+/// Writes `<stem>.svg` and `<stem>.png` of stacked panels.
+pub fn panels_plot(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    xlabel: &str,
+    panels: &[Panel],
+) -> Result<Vec<std::path::PathBuf>, PlotError> {
+    register();
+    let h = 120 + 300 * panels.len() as u32;
+    let svg = dir.join(format!("{stem}.svg"));
+    draw_panels(
+        &SVGBackend::new(&svg, (1000, h)).into_drawing_area(),
+        title,
+        xlabel,
+        panels,
+    )
+    .map_err(|e| perr(&svg, e))?;
+    let png = dir.join(format!("{stem}.png"));
+    draw_panels(
+        &BitMapBackend::new(&png, (1000, h)).into_drawing_area(),
+        title,
+        xlabel,
+        panels,
+    )
+    .map_err(|e| perr(&png, e))?;
+    Ok(vec![svg, png])
+}
+
+/// Fig. 6.17's data for one run: per channel, the record, the Fourier regression and
+/// the reconstruction from the identified model, nondimensional, against t/T over the
+/// last period.
+pub fn fit_panels(
+    fit: &crate::identify::RunFit,
+    model: &crate::coefficients::Model,
+    lpp: f64,
+    rho: f64,
+) -> Vec<Panel> {
+    let m = &fit.spec.motion;
+    let t = &fit.window_time;
+    let period = m.period();
+    let t_end = t.last().copied().unwrap_or(0.0);
+    let start = t.partition_point(|&x| x <= t_end - period + 1e-9 * period);
+    let q = 0.5 * rho * m.speed * m.speed * lpp * lpp;
+    crate::terms::Force::ALL
+        .iter()
+        .map(|&f| {
+            let scale = if f == crate::terms::Force::N {
+                q * lpp
+            } else {
+                q
+            };
+            let x = |ti: f64| (ti - (t_end - period)) / period;
+            let y = &fit.window_values[f.index()];
+            let series = &fit.fits[f.index()].series;
+            let record = (start..t.len()).map(|i| (x(t[i]), y[i] / scale)).collect();
+            let regression = (start..t.len())
+                .map(|i| (x(t[i]), series.eval(t[i]) / scale))
+                .collect();
+            let reconstruction = (start..t.len())
+                .map(|i| (x(t[i]), model.force(f, &m.state(t[i])) / scale))
+                .collect();
+            Panel {
+                ylabel: format!("{}′ [−]", f.letter()),
+                series: vec![
+                    Series {
+                        label: "record".into(),
+                        points: record,
+                        style: Style::Points,
+                        color: 2,
+                    },
+                    Series {
+                        label: "Fourier regression".into(),
+                        points: regression,
+                        style: Style::Thin,
+                        color: 0,
+                    },
+                    Series {
+                        label: "identified model".into(),
+                        points: reconstruction,
+                        style: Style::Thick,
+                        color: 1,
+                    },
+                ],
+            }
+        })
+        .collect()
+}
+
+/// Fig. 6.13–6.16's data for one pure run: the mirrored points and the cubic per channel.
+pub fn polynomial_panels(polys: &[crate::polynomial::PolynomialFit]) -> Vec<Panel> {
+    polys
+        .iter()
+        .map(|p| {
+            let (lo, hi) = p
+                .points
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(a, b), &(x, _)| (a.min(x), b.max(x)));
+            let curve = (0..=100)
+                .map(|i| {
+                    let x = lo + (hi - lo) * i as f64 / 100.0;
+                    (
+                        x,
+                        p.coef[0] + p.coef[1] * x + p.coef[2] * x * x + p.coef[3] * x * x * x,
+                    )
+                })
+                .collect();
+            Panel {
+                ylabel: format!("{}′ [−]", p.force.letter()),
+                series: vec![
+                    Series {
+                        label: "mirrored pairs (mean)".into(),
+                        points: p.points.clone(),
+                        style: Style::Points,
+                        color: 2,
+                    },
+                    Series {
+                        label: "cubic a + bx′ + cx′² + dx′³".into(),
+                        points: curve,
+                        style: Style::Thick,
+                        color: 1,
+                    },
+                    Series {
+                        label: "acceleration part (half-difference)".into(),
+                        points: p.acceleration.clone(),
+                        style: Style::Points,
+                        color: 3,
+                    },
+                ],
+            }
+        })
+        .collect()
+}

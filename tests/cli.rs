@@ -741,3 +741,67 @@ fn simulate_osv_hull_plus_thrusters() {
         &["no straight-course equilibrium", "--no-trim"],
     );
 }
+
+#[test]
+fn plot_writes_fit_and_polynomial_plots_for_every_run() {
+    let out = tempfile::tempdir().unwrap();
+    pmm()
+        .args(["plot", "fixtures/osv-bare/campaign.json", "--out"])
+        .arg(out.path())
+        .current_dir(root())
+        .assert()
+        .success();
+    let mut names: Vec<String> = std::fs::read_dir(out.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    // 5 runs × fit (svg + png) + 3 pure runs × polynomial (svg + png).
+    assert_eq!(names.len(), 16, "{names:?}");
+    for n in &names {
+        let bytes = std::fs::read(out.path().join(n)).unwrap();
+        if n.ends_with(".png") {
+            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+            assert_eq!(u32::from_be_bytes(bytes[16..20].try_into().unwrap()), 1000);
+            assert_eq!(
+                u32::from_be_bytes(bytes[20..24].try_into().unwrap()),
+                120 + 3 * 300
+            );
+        } else {
+            let t = String::from_utf8(bytes).unwrap();
+            assert!(t.contains("<svg") && t.contains("identified model") || t.contains("cubic"));
+        }
+    }
+}
+
+#[test]
+fn fit_panel_data_follow_the_record_on_noise_free_runs() {
+    let c = pmm::ingest::read_campaign(&root().join("fixtures/osv-bare/campaign.json")).unwrap();
+    let r =
+        pmm::identify::identify_campaign(&c, &pmm::identify::IdentifyOptions::default()).unwrap();
+    let g = &r.groups[0];
+    let mut model = pmm::coefficients::Model::default();
+    for d in &g.derivatives {
+        model.add(d.term.clone(), d.si);
+    }
+    for fit in &r.runs {
+        let panels = pmm::plot::fit_panels(fit, &model, c.ship.lpp, c.ship.rho);
+        assert_eq!(panels.len(), 3);
+        for p in &panels {
+            let (rec, reg, rek) = (
+                &p.series[0].points,
+                &p.series[1].points,
+                &p.series[2].points,
+            );
+            assert_eq!(rec.len(), 128, "one period of 128 samples");
+            assert!(
+                rec.first().unwrap().0 > 0.0 && (rec.last().unwrap().0 - 1.0).abs() < 1e-9,
+                "t/T in (0, 1]"
+            );
+            let scale = rec.iter().fold(0.0f64, |m, q| m.max(q.1.abs()));
+            for ((a, b), c) in rec.iter().zip(reg).zip(rek) {
+                assert!((a.1 - b.1).abs() < 1e-9 * scale && (a.1 - c.1).abs() < 1e-9 * scale);
+            }
+        }
+    }
+}
