@@ -28,9 +28,21 @@ done
 # Three speeds (Tab. 6.1, with "Coupled 2" at 4 m/s corrected to v = -0.80 m/s,
 # r = 0.92 deg/s) and three sway amplitudes at 2 m/s; the bare hull with surge couplings
 # whose per-speed nondimensional values change with speed by known amounts.
+mkdir -p fixtures/osv-both
 out=fixtures/osv-speeds
 find "$out" -mindepth 1 ! -name plan.csv -delete
 python3 scripts/truth_from_table.py "$ref/osv-derivatives.csv" bare_hull "OSV bare hull, 2-4 m/s, with surge couplings" "$out/truth.coefficients.json" --coupling
 "$pmm" synth "$out/truth.coefficients.json" --plan "$out/plan.csv" --config bare \
   --samples-per-period 96 --periods 2 --out "$out"
+# Both configurations in one campaign (the records of the two noise-free fixtures).
+python3 - <<'PY'
+import json
+out = {"name": "OSV without and with a working tunnel propeller, Fn 0.074", "reference_speed": 2.0, "runs": []}
+for d in ["osv-bare", "osv-tunnel"]:
+    m = json.load(open(f"fixtures/{d}/campaign.json"))
+    out["ship"] = m["ship"]
+    for r in m["runs"]:
+        out["runs"].append(dict(r, file=f"../{d}/" + r["file"]))
+json.dump(out, open("fixtures/osv-both/campaign.json", "w"), indent=2)
+PY
 du -sh fixtures/*

@@ -137,11 +137,18 @@ enum Command {
     /// Compare two coefficient sets (e.g. without and with a working tunnel propeller).
     ///
     /// Example: pmm compare out/bare.coefficients.json out/tunnel.coefficients.json --out cmp/
+    ///
+    /// Or from one campaign holding both configurations (with plots of the record
+    /// differences and the overlaid polynomials):
+    /// pmm compare fixtures/osv-both/campaign.json --out cmp/
     Compare {
-        /// Set A (the reference, e.g. the bare hull).
+        /// Set A (the reference, e.g. the bare hull), or a campaign manifest.
         a: PathBuf,
-        /// Set B.
-        b: PathBuf,
+        /// Set B (omitted when A is a campaign).
+        b: Option<PathBuf>,
+        /// With a campaign: the configurations A,B (default: the first two).
+        #[arg(long)]
+        configs: Option<String>,
         /// Folder for comparison.csv and increment.coefficients.json.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -289,10 +296,18 @@ fn main() -> ExitCode {
         Command::Compare {
             a,
             b,
+            configs,
             out,
             threshold,
             top,
-        } => match compare_cmd(&a, &b, out.as_deref(), threshold, top) {
+        } => match compare_cmd(
+            &a,
+            b.as_deref(),
+            configs.as_deref(),
+            out.as_deref(),
+            threshold,
+            top,
+        ) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("error: {e}");
@@ -800,18 +815,49 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<(
 
 fn compare_cmd(
     a: &Path,
-    b: &Path,
+    b: Option<&Path>,
+    configs: Option<&str>,
     out: Option<&Path>,
     threshold: f64,
     top: usize,
 ) -> Result<(), String> {
     use pmm::compare::{compare, increment, TestAmplitudes};
-    let fa = CoefficientFile::read(a).map_err(|e| e.to_string())?;
-    let fb = CoefficientFile::read(b).map_err(|e| e.to_string())?;
+    let joined = |e: Vec<String>| e.join("\n");
+    // Two coefficient files, or one campaign with two configurations.
+    let (fa, fb, campaign) = match b {
+        Some(b) => (
+            CoefficientFile::read(a).map_err(|e| e.to_string())?,
+            CoefficientFile::read(b).map_err(|e| e.to_string())?,
+            None,
+        ),
+        None => {
+            let c =
+                read_campaign(a).map_err(|e| joined(e.iter().map(|x| x.to_string()).collect()))?;
+            let names: Vec<String> = match configs {
+                Some(s) => s.split(',').map(|x| x.trim().to_string()).collect(),
+                None => c.configs(),
+            };
+            if names.len() < 2 {
+                return Err(format!("{}: compare needs two configurations, the campaign has {:?}; give a second coefficient file or --configs A,B", a.display(), c.configs()));
+            }
+            let report = pmm::identify::identify_campaign(&c, &IdentifyOptions::default())
+                .map_err(|e| joined(e.iter().map(|x| x.to_string()).collect()))?;
+            let mut files = report.coefficient_files(&c);
+            let pick =
+                |n: &str, files: &mut std::collections::BTreeMap<String, CoefficientFile>| {
+                    files
+                        .remove(n)
+                        .ok_or_else(|| format!("no configuration `{n}` in {}", a.display()))
+                };
+            let fa = pick(&names[0], &mut files)?;
+            let fb = pick(&names[1], &mut files)?;
+            (fa, fb, Some((c, report, names)))
+        }
+    };
     if fa.speed_scaling != fb.speed_scaling
         || (fa.reference_speed - fb.reference_speed).abs() > 1e-9 * fa.reference_speed
     {
-        return Err(format!("{} and {} differ in reference_speed or speed_scaling: compare sets of one prime system", a.display(), b.display()));
+        return Err("the two sets differ in reference_speed or speed_scaling: compare sets of one prime system".into());
     }
     let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);
     println!("A = {}\nB = {}", fa.name, fb.name);
@@ -825,6 +871,68 @@ fn compare_cmd(
             .write(&q)
             .map_err(|e| format!("{}: {e}", q.display()))?;
         eprintln!("wrote {} and {}", p.display(), q.display());
+        if let Some((camp, report, names)) = &campaign {
+            let (lpp, rho) = (camp.ship.lpp, camp.ship.rho);
+            let u0 = camp.reference_speed;
+            // The first run of each test at U0 in each configuration.
+            let run_of = |config: &str, test: pmm::motion::TestKind| {
+                report.runs.iter().find(|r| {
+                    r.spec.config == config
+                        && r.spec.motion.kind == test
+                        && (r.spec.motion.speed - u0).abs() < 1e-9 * u0
+                })
+            };
+            for test in [
+                pmm::motion::TestKind::Surge,
+                pmm::motion::TestKind::Sway,
+                pmm::motion::TestKind::Yaw,
+                pmm::motion::TestKind::SwayYaw,
+            ] {
+                let (Some(ra), Some(rb)) = (run_of(&names[0], test), run_of(&names[1], test))
+                else {
+                    continue;
+                };
+                let title = format!(
+                    "{test} test: {} − {} over the last period",
+                    names[1], names[0]
+                );
+                let mut written = pmm::plot::panels_plot(
+                    dir,
+                    &format!("difference-{test}"),
+                    &title,
+                    "t/T [−]",
+                    &pmm::plot::difference_panels(ra, rb, lpp, rho),
+                )
+                .map_err(|e| e.to_string())?;
+                if let (Some(pa), Some(pb)) = (
+                    pmm::polynomial::polynomial_route(ra, lpp, rho),
+                    pmm::polynomial::polynomial_route(rb, lpp, rho),
+                ) {
+                    let x = match test {
+                        pmm::motion::TestKind::Surge => "Δu′ [−]",
+                        pmm::motion::TestKind::Sway => "v′ [−]",
+                        _ => "r′ [−]",
+                    };
+                    let title = format!(
+                        "{test} test: force against velocity, {} and {}",
+                        names[0], names[1]
+                    );
+                    written.extend(
+                        pmm::plot::panels_plot(
+                            dir,
+                            &format!("polynomials-{test}"),
+                            &title,
+                            x,
+                            &pmm::plot::overlay_polynomial_panels(&pa, &pb, &names[0], &names[1]),
+                        )
+                        .map_err(|e| e.to_string())?,
+                    );
+                }
+                for w in written {
+                    eprintln!("wrote {}", w.display());
+                }
+            }
+        }
     }
     Ok(())
 }

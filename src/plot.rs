@@ -498,3 +498,107 @@ pub fn polynomial_panels(polys: &[crate::polynomial::PolynomialFit]) -> Vec<Pane
         })
         .collect()
 }
+
+/// Fig. 6.18's data: the record difference B − A over the last period of one test of two
+/// configurations (same motion), per channel, with the samples where the two differ most
+/// (|B − A| ≥ 80 % of its largest value) as a second series.
+pub fn difference_panels(
+    a: &crate::identify::RunFit,
+    b: &crate::identify::RunFit,
+    lpp: f64,
+    rho: f64,
+) -> Vec<Panel> {
+    let m = &a.spec.motion;
+    let t = &a.window_time;
+    let period = m.period();
+    let t_end = t.last().copied().unwrap_or(0.0);
+    let start = t.partition_point(|&x| x <= t_end - period + 1e-9 * period);
+    let q = 0.5 * rho * m.speed * m.speed * lpp * lpp;
+    // B at A's times (by phase within the last period), linear interpolation.
+    let tb = &b.window_time;
+    let tb_end = tb.last().copied().unwrap_or(0.0);
+    crate::terms::Force::ALL
+        .iter()
+        .map(|&f| {
+            let scale = if f == crate::terms::Force::N {
+                q * lpp
+            } else {
+                q
+            };
+            let (ya, yb) = (&a.window_values[f.index()], &b.window_values[f.index()]);
+            let diff: Vec<(f64, f64)> = (start..t.len())
+                .filter_map(|i| {
+                    let at = tb_end - (t_end - t[i]);
+                    let j = tb.partition_point(|&x| x < at);
+                    let vb = if j < tb.len() && (tb[j] - at).abs() < 1e-9 * period {
+                        yb[j]
+                    } else if j > 0 && j < tb.len() {
+                        let w = (at - tb[j - 1]) / (tb[j] - tb[j - 1]);
+                        yb[j - 1] + w * (yb[j] - yb[j - 1])
+                    } else {
+                        return None;
+                    };
+                    Some(((t[i] - (t_end - period)) / period, (vb - ya[i]) / scale))
+                })
+                .collect();
+            let peak = diff.iter().fold(0.0f64, |m, p| m.max(p.1.abs()));
+            let marked = diff
+                .iter()
+                .copied()
+                .filter(|p| p.1.abs() >= 0.8 * peak)
+                .collect();
+            Panel {
+                ylabel: format!("Δ{}′ [−]", f.letter()),
+                series: vec![
+                    Series {
+                        label: "B − A".into(),
+                        points: diff,
+                        style: Style::Thick,
+                        color: 0,
+                    },
+                    Series {
+                        label: "where they differ most".into(),
+                        points: marked,
+                        style: Style::Points,
+                        color: 1,
+                    },
+                ],
+            }
+        })
+        .collect()
+}
+
+/// Fig. 6.19–6.21's data: both configurations' mirrored points and cubics on one panel
+/// per channel.
+pub fn overlay_polynomial_panels(
+    a: &[crate::polynomial::PolynomialFit],
+    b: &[crate::polynomial::PolynomialFit],
+    label_a: &str,
+    label_b: &str,
+) -> Vec<Panel> {
+    polynomial_panels(a)
+        .into_iter()
+        .zip(polynomial_panels(b))
+        .map(|(pa, pb)| {
+            let mut series = Vec::new();
+            for (p, label, c) in [(&pa, label_a, 0usize), (&pb, label_b, 1usize)] {
+                series.push(Series {
+                    label: format!("{label}: mirrored pairs"),
+                    points: p.series[0].points.clone(),
+                    style: Style::Points,
+                    color: c,
+                });
+                series.push(Series {
+                    label: format!("{label}: cubic"),
+                    points: p.series[1].points.clone(),
+                    style: Style::Thick,
+                    color: c,
+                });
+            }
+            Panel {
+                ylabel: pa.ylabel,
+                series,
+            }
+        })
+        .collect()
+}

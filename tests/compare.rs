@@ -115,3 +115,97 @@ fn force_change_uses_each_test_s_amplitudes() {
     let c = compare(&f, &f, &amp, 0.05);
     assert!(c.rows.iter().all(|r| r.difference == 0.0 && !r.significant));
 }
+
+#[test]
+fn compare_from_one_campaign_writes_the_with_without_plots() {
+    let out = tempfile::tempdir().unwrap();
+    let a = Command::cargo_bin("pmm")
+        .unwrap()
+        .args(["compare", "fixtures/osv-both/campaign.json", "--out"])
+        .arg(out.path())
+        .current_dir(root())
+        .assert()
+        .success();
+    assert!(String::from_utf8(a.get_output().stdout.clone())
+        .unwrap()
+        .contains("N0"));
+    for f in [
+        "comparison.csv",
+        "increment.coefficients.json",
+        "difference-surge.png",
+        "difference-sway.svg",
+        "difference-yaw.png",
+        "difference-sway-yaw.png",
+        "polynomials-surge.png",
+        "polynomials-sway.svg",
+        "polynomials-yaw.png",
+    ] {
+        assert!(out.path().join(f).exists(), "{f}");
+    }
+    assert!(
+        !out.path().join("polynomials-sway-yaw.png").exists(),
+        "no single velocity in a combined run"
+    );
+    // The same ranking as from the two coefficient files.
+    let dir = tempfile::tempdir().unwrap();
+    identified(dir.path());
+    let b = Command::cargo_bin("pmm")
+        .unwrap()
+        .arg("compare")
+        .arg(dir.path().join("bare.coefficients.json"))
+        .arg(dir.path().join("tunnel.coefficients.json"))
+        .assert()
+        .success();
+    let table = |o: &[u8]| {
+        String::from_utf8(o.to_vec())
+            .unwrap()
+            .lines()
+            .skip(2)
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(table(&a.get_output().stdout), table(&b.get_output().stdout));
+}
+
+#[test]
+fn difference_panels_are_the_model_difference_on_noise_free_records() {
+    let c = pmm::ingest::read_campaign(&root().join("fixtures/osv-both/campaign.json")).unwrap();
+    let r =
+        pmm::identify::identify_campaign(&c, &pmm::identify::IdentifyOptions::default()).unwrap();
+    let run = |cfg: &str| {
+        r.runs
+            .iter()
+            .find(|f| f.spec.config == cfg && f.spec.motion.kind == pmm::motion::TestKind::Yaw)
+            .unwrap()
+    };
+    let (a, b) = (run("bare"), run("tunnel"));
+    let panels = pmm::plot::difference_panels(a, b, c.ship.lpp, c.ship.rho);
+    let (ta, tb) = (
+        CoefficientFile::read(&root().join("fixtures/osv-bare/truth.coefficients.json"))
+            .unwrap()
+            .model(),
+        CoefficientFile::read(&root().join("fixtures/osv-tunnel/truth.coefficients.json"))
+            .unwrap()
+            .model(),
+    );
+    let m = &a.spec.motion;
+    let t_end = *a.window_time.last().unwrap();
+    let q = 0.5 * c.ship.rho * m.speed * m.speed * c.ship.lpp * c.ship.lpp;
+    for (f, p) in pmm::terms::Force::ALL.iter().zip(&panels) {
+        let scale = if *f == pmm::terms::Force::N {
+            q * c.ship.lpp
+        } else {
+            q
+        };
+        for &(x, d) in &p.series[0].points {
+            let t = t_end - (1.0 - x) * m.period();
+            let s = m.state(t);
+            let want = (tb.force(*f, &s) - ta.force(*f, &s)) / scale;
+            assert!(
+                (d - want).abs() < 1e-9 * want.abs().max(1e-4),
+                "{f:?} at t/T = {x}: {d} vs {want}"
+            );
+        }
+        assert!(!p.series[1].points.is_empty());
+    }
+}
