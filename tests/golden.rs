@@ -401,3 +401,60 @@ fn polynomial_route_equals_the_fourier_route_on_noise_free_records() {
         assert_eq!(checked, 9);
     }
 }
+
+/// On the realistic records the polynomial route stays within 5 standard errors of the
+/// truth, the standard errors being those of its own least-squares cubic (residual
+/// variance of the pair means × (XᵀX)⁻¹): noise and ripple enter the pair means as
+/// near-white scatter, which the residual measures.
+#[test]
+fn polynomial_route_on_noisy_records_within_its_standard_errors() {
+    for (fixture, column) in [
+        ("osv-bare", "bare_hull"),
+        ("osv-tunnel", "tunnel_propeller"),
+    ] {
+        let table = thesis_table(column);
+        let (c, r) = identify(&root().join(format!("fixtures/{fixture}/realistic/campaign.json")));
+        let mut worst: f64 = 0.0;
+        for fit in &r.runs {
+            let Some(polys) = pmm::polynomial::polynomial_route(fit, c.ship.lpp, c.ship.rho) else {
+                continue;
+            };
+            let x = match fit.spec.motion.kind {
+                pmm::motion::TestKind::Surge => "u",
+                pmm::motion::TestKind::Sway => "v",
+                _ => "r",
+            };
+            for p in polys {
+                let f = p.force.letter();
+                let names = [
+                    format!("{f}0"),
+                    format!("{f}{x}"),
+                    format!("{f}{x}{x}"),
+                    format!("{f}{x}{x}{x}"),
+                ];
+                let mut xtx = nalgebra::Matrix4::<f64>::zeros();
+                let mut rss = 0.0;
+                for &(xv, yv) in &p.points {
+                    let row = nalgebra::Vector4::new(1.0, xv, xv * xv, xv * xv * xv);
+                    xtx += row * row.transpose();
+                    let fit_v =
+                        p.coef[0] + p.coef[1] * xv + p.coef[2] * xv * xv + p.coef[3] * xv * xv * xv;
+                    rss += (yv - fit_v).powi(2);
+                }
+                let cov = xtx.try_inverse().unwrap() * (rss / (p.points.len() - 4) as f64);
+                for (k, name) in names.iter().enumerate() {
+                    let want = table[&name.parse::<Term>().unwrap()] * 1e-5;
+                    let z = (p.coef[k] - want) / cov[(k, k)].sqrt();
+                    worst = worst.max(z.abs());
+                    assert!(
+                        z.abs() <= 5.0,
+                        "{fixture} {} {name}: {} vs {want} ({z:.2} σ)",
+                        fit.spec.id,
+                        p.coef[k]
+                    );
+                }
+            }
+        }
+        println!("{fixture}: largest |error|/σ of the polynomial route {worst:.2}");
+    }
+}
