@@ -83,42 +83,8 @@ enum Command {
         /// Coefficient files; terms of the same name add up.
         #[arg(required = true)]
         models: Vec<PathBuf>,
-        /// turning, zigzag or schedule.
-        #[arg(long, value_enum, default_value = "turning")]
-        maneuver: ManeuverKind,
-        /// Rudder angle [deg] of the turning circle or zig-zag.
-        #[arg(long, default_value_t = 35.0)]
-        rudder: f64,
-        /// Heading change [deg] that reverses the zig-zag rudder.
-        #[arg(long)]
-        heading: Option<f64>,
-        /// Side of the turn (of the first rudder of a zig-zag).
-        #[arg(long, value_enum, default_value = "starboard")]
-        side: Side,
-        /// Schedule CSV with columns t [s], delta [deg] (positive to port).
-        #[arg(long)]
-        commands: Option<PathBuf>,
-        /// Time step [s].
-        #[arg(long, default_value_t = 0.1)]
-        step: f64,
-        /// Duration after execute [s].
-        #[arg(long, default_value_t = 900.0)]
-        duration: f64,
-        /// Integrator.
-        #[arg(long, value_enum, default_value = "rk4")]
-        integrator: IntegratorArg,
-        /// Start at u = U0, v = 0, δ = 0 instead of the straight-course equilibrium.
-        #[arg(long)]
-        no_trim: bool,
-        /// Largest rudder angle [deg] (default: the model's, else 35).
-        #[arg(long)]
-        max_rudder: Option<f64>,
-        /// Largest rudder rate [deg/s] (default: the model's, else 2.32, i.e. 65° in 28 s).
-        #[arg(long)]
-        rudder_rate: Option<f64>,
-        /// Rudder lag time constant [s] (default: the model's, else none).
-        #[arg(long)]
-        rudder_lag: Option<f64>,
+        #[command(flatten)]
+        args: SimArgs,
         /// Folder for trajectory.csv and metrics.json.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -222,6 +188,17 @@ enum Command {
     },
 }
 
+/// Exit status 0, or the error on stderr and status 2 (bad input).
+fn exit_with(r: Result<(), String>) -> ExitCode {
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
 fn pair(s: &str) -> Result<(f64, f64), String> {
     let (a, b) = s
         .split_once(',')
@@ -248,51 +225,10 @@ fn main() -> ExitCode {
             periods,
             partial,
         } => identify(&campaign, out.as_deref(), format, order, periods, partial),
-        Command::Simulate {
-            models,
-            maneuver,
-            rudder,
-            heading,
-            side,
-            commands,
-            step,
-            duration,
-            integrator,
-            no_trim,
-            max_rudder,
-            rudder_rate,
-            rudder_lag,
-            out,
-        } => {
-            let args = SimArgs {
-                maneuver,
-                rudder,
-                heading,
-                side,
-                commands,
-                step,
-                duration,
-                integrator,
-                no_trim,
-                max_rudder,
-                rudder_rate,
-                rudder_lag,
-            };
-            match simulate_cmd(&models, &args, out.as_deref()) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(2)
-                }
-            }
+        Command::Simulate { models, args, out } => {
+            exit_with(simulate_cmd(&models, &args, out.as_deref()))
         }
-        Command::Plot { campaign, out } => match plot_cmd(&campaign, &out) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
-        },
+        Command::Plot { campaign, out } => exit_with(plot_cmd(&campaign, &out)),
         Command::Compare {
             a,
             b,
@@ -578,18 +514,44 @@ fn diagnostics(report: &IdentifyReport, campaign: &Campaign, config: &str) -> se
     })
 }
 
+/// The maneuver and steering options of `pmm simulate`.
+#[derive(clap::Args)]
 struct SimArgs {
+    /// turning, zigzag or schedule.
+    #[arg(long, value_enum, default_value = "turning")]
     maneuver: ManeuverKind,
+    /// Rudder angle [deg] of the turning circle or zig-zag.
+    #[arg(long, default_value_t = 35.0)]
     rudder: f64,
+    /// Heading change [deg] that reverses the zig-zag rudder.
+    #[arg(long)]
     heading: Option<f64>,
+    /// Side of the turn (of the first rudder of a zig-zag).
+    #[arg(long, value_enum, default_value = "starboard")]
     side: Side,
+    /// Schedule CSV with columns t [s], delta [deg] (positive to port).
+    #[arg(long)]
     commands: Option<PathBuf>,
+    /// Time step [s].
+    #[arg(long, default_value_t = 0.1)]
     step: f64,
+    /// Duration after execute [s].
+    #[arg(long, default_value_t = 900.0)]
     duration: f64,
+    /// Integrator.
+    #[arg(long, value_enum, default_value = "rk4")]
     integrator: IntegratorArg,
+    /// Start at u = U0, v = 0, δ = 0 instead of the straight-course equilibrium.
+    #[arg(long)]
     no_trim: bool,
+    /// Largest rudder angle [deg] (default: the model's, else 35).
+    #[arg(long)]
     max_rudder: Option<f64>,
+    /// Largest rudder rate [deg/s] (default: the model's, else 2.32, i.e. 65° in 28 s).
+    #[arg(long)]
     rudder_rate: Option<f64>,
+    /// Rudder lag time constant [s] (default: the model's, else none).
+    #[arg(long)]
     rudder_lag: Option<f64>,
 }
 
