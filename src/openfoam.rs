@@ -79,14 +79,13 @@ fn numbers(s: &str) -> Result<Vec<f64>, String> {
         .collect()
 }
 
-/// Reads `(time, vector triple)` rows of a .com `force.dat` or `moment.dat`: totals are
-/// columns 1–3.
-type Rows = (Vec<f64>, Vec<[f64; 3]>, Option<[f64; 3]>, Vec<usize>);
+/// The data rows of an OpenFOAM `.dat` file: (1-based line, numbers) with the brackets
+/// of the .org groups dropped, and the CofR of the header.
+type DataRows = (Vec<(usize, Vec<f64>)>, Option<[f64; 3]>);
 
-fn read_com_file(path: &Path) -> Result<Rows, OpenFoamError> {
-    let text = read_text(path)?;
+fn data_rows(path: &Path, text: &str) -> Result<DataRows, OpenFoamError> {
     let mut cofr = None;
-    let (mut t, mut v, mut lines) = (Vec::new(), Vec::new(), Vec::new());
+    let mut rows = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let l = line.trim();
         if l.is_empty() {
@@ -105,10 +104,23 @@ fn read_com_file(path: &Path) -> Result<Rows, OpenFoamError> {
                 format!("`{tok}` is not a finite number; fix: repair or remove that row"),
             )
         })?;
+        rows.push((i + 1, nums));
+    }
+    Ok((rows, cofr))
+}
+
+/// Reads `(time, vector triple)` rows of a .com `force.dat` or `moment.dat`: totals are
+/// columns 1–3.
+type Rows = (Vec<f64>, Vec<[f64; 3]>, Option<[f64; 3]>, Vec<usize>);
+
+fn read_com_file(path: &Path) -> Result<Rows, OpenFoamError> {
+    let (rows, cofr) = data_rows(path, &read_text(path)?)?;
+    let (mut t, mut v, mut lines) = (Vec::new(), Vec::new(), Vec::new());
+    for (line, nums) in rows {
         if nums.len() < 4 {
             return Err(err(
                 path,
-                i + 1,
+                line,
                 format!(
                     "{} values, expected time and at least the three totals",
                     nums.len()
@@ -117,7 +129,7 @@ fn read_com_file(path: &Path) -> Result<Rows, OpenFoamError> {
         }
         t.push(nums[0]);
         v.push([nums[1], nums[2], nums[3]]);
-        lines.push(i + 1);
+        lines.push(line);
     }
     Ok((t, v, cofr, lines))
 }
@@ -130,29 +142,12 @@ pub fn read(file: &Path, moment_file: Option<&Path>) -> Result<RawForces, OpenFo
         .lines()
         .any(|l| !l.trim_start().starts_with('#') && l.contains("(("));
     let (time, force, moment, cofr, lines) = if org {
-        let mut cofr = None;
+        let (rows, cofr) = data_rows(file, &text)?;
         let (mut t, mut f, mut m, mut lines) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        for (i, line) in text.lines().enumerate() {
-            let l = line.trim();
-            if l.is_empty() {
-                continue;
-            }
-            if l.starts_with('#') {
-                if cofr.is_none() {
-                    cofr = parse_cofr(l);
-                }
-                continue;
-            }
-            let nums = numbers(l).map_err(|tok| {
-                err(
-                    file,
-                    i + 1,
-                    format!("`{tok}` is not a finite number; fix: repair or remove that row"),
-                )
-            })?;
+        for (line, nums) in rows {
             let triples = nums.len().saturating_sub(1) / 3;
             if nums.len() < 13 || (nums.len() - 1) % 3 != 0 || triples % 2 != 0 {
-                return Err(err(file, i + 1, format!("{} values: expected time then force and moment groups of (pressure viscous [porous]) triples", nums.len())));
+                return Err(err(file, line, format!("{} values: expected time then force and moment groups of (pressure viscous [porous]) triples", nums.len())));
             }
             let half = triples / 2;
             let sum = |from: usize| {
@@ -167,7 +162,7 @@ pub fn read(file: &Path, moment_file: Option<&Path>) -> Result<RawForces, OpenFo
             t.push(nums[0]);
             f.push(sum(0));
             m.push(sum(half));
-            lines.push(i + 1);
+            lines.push(line);
         }
         (t, f, m, cofr, lines)
     } else {
