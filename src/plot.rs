@@ -208,6 +208,24 @@ where
     area.present().map_err(|e| e.to_string())
 }
 
+/// Draws the same plot into `<dir>/<stem>.svg` and `<dir>/<stem>.png` of `size` pixels:
+/// `$draw` is called with the drawing area of each backend in turn.
+macro_rules! svg_and_png {
+    ($dir:expr, $stem:expr, $size:expr, |$area:ident| $draw:expr) => {{
+        let svg = $dir.join(format!("{}.svg", $stem));
+        {
+            let $area = SVGBackend::new(&svg, $size).into_drawing_area();
+            $draw.map_err(|e| perr(&svg, e))?;
+        }
+        let png = $dir.join(format!("{}.png", $stem));
+        {
+            let $area = BitMapBackend::new(&png, $size).into_drawing_area();
+            $draw.map_err(|e| perr(&png, e))?;
+        }
+        vec![svg, png]
+    }};
+}
+
 /// Writes `track.svg`, `track.png`, `histories.svg`, `histories.png` into `dir`.
 pub fn maneuver_plots(
     dir: &Path,
@@ -217,43 +235,12 @@ pub fn maneuver_plots(
     title: &str,
 ) -> Result<Vec<std::path::PathBuf>, PlotError> {
     register();
-    let mut written = Vec::new();
-    let track_svg = dir.join("track.svg");
-    draw_track(
-        &SVGBackend::new(&track_svg, (900, 900)).into_drawing_area(),
-        run,
-        lpp,
-        beam,
-        title,
-    )
-    .map_err(|e| perr(&track_svg, e))?;
-    written.push(track_svg);
-    let track_png = dir.join("track.png");
-    draw_track(
-        &BitMapBackend::new(&track_png, (900, 900)).into_drawing_area(),
-        run,
-        lpp,
-        beam,
-        title,
-    )
-    .map_err(|e| perr(&track_png, e))?;
-    written.push(track_png);
-    let h_svg = dir.join("histories.svg");
-    draw_histories(
-        &SVGBackend::new(&h_svg, (900, 1100)).into_drawing_area(),
-        run,
-        title,
-    )
-    .map_err(|e| perr(&h_svg, e))?;
-    written.push(h_svg);
-    let h_png = dir.join("histories.png");
-    draw_histories(
-        &BitMapBackend::new(&h_png, (900, 1100)).into_drawing_area(),
-        run,
-        title,
-    )
-    .map_err(|e| perr(&h_png, e))?;
-    written.push(h_png);
+    let mut written = svg_and_png!(dir, "track", (900, 900), |area| draw_track(
+        &area, run, lpp, beam, title
+    ));
+    written.extend(svg_and_png!(dir, "histories", (900, 1100), |area| {
+        draw_histories(&area, run, title)
+    }));
     Ok(written)
 }
 
@@ -375,23 +362,9 @@ pub fn panels_plot(
 ) -> Result<Vec<std::path::PathBuf>, PlotError> {
     register();
     let h = 120 + 300 * panels.len() as u32;
-    let svg = dir.join(format!("{stem}.svg"));
-    draw_panels(
-        &SVGBackend::new(&svg, (1000, h)).into_drawing_area(),
-        title,
-        xlabel,
-        panels,
-    )
-    .map_err(|e| perr(&svg, e))?;
-    let png = dir.join(format!("{stem}.png"));
-    draw_panels(
-        &BitMapBackend::new(&png, (1000, h)).into_drawing_area(),
-        title,
-        xlabel,
-        panels,
-    )
-    .map_err(|e| perr(&png, e))?;
-    Ok(vec![svg, png])
+    Ok(svg_and_png!(dir, stem, (1000, h), |area| draw_panels(
+        &area, title, xlabel, panels
+    )))
 }
 
 /// Fig. 6.17's data for one run: per channel, the record, the Fourier regression and
