@@ -373,27 +373,14 @@ pub fn step(
 ) -> Result<State, SimError> {
     let y: Vec7 = [s.x0, s.y0, s.psi, s.u, s.v, s.r, s.delta];
     let t = s.t;
+    let f = |tt: f64, yy: &Vec7| derivative(model, rudder, tt, yy, command, h);
     let next = match integrator {
-        Integrator::Euler => axpy(&y, &derivative(model, rudder, t, &y, command, h)?, h),
+        Integrator::Euler => axpy(&y, &f(t, &y)?, h),
         Integrator::Rk4 => {
-            let k1 = derivative(model, rudder, t, &y, command, h)?;
-            let k2 = derivative(
-                model,
-                rudder,
-                t + h / 2.0,
-                &axpy(&y, &k1, h / 2.0),
-                command,
-                h,
-            )?;
-            let k3 = derivative(
-                model,
-                rudder,
-                t + h / 2.0,
-                &axpy(&y, &k2, h / 2.0),
-                command,
-                h,
-            )?;
-            let k4 = derivative(model, rudder, t + h, &axpy(&y, &k3, h), command, h)?;
+            let k1 = f(t, &y)?;
+            let k2 = f(t + h / 2.0, &axpy(&y, &k1, h / 2.0))?;
+            let k3 = f(t + h / 2.0, &axpy(&y, &k2, h / 2.0))?;
+            let k4 = f(t + h, &axpy(&y, &k3, h))?;
             std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
         }
     };
