@@ -70,6 +70,15 @@ impl Scratch {
         std::fs::write(&p, lines.join("\n") + "\n").unwrap();
     }
 
+    /// Replaces cell `col` of 0-based line `line` of a CSV record.
+    fn set_cell(&self, file: &str, line: usize, col: usize, value: &str) {
+        self.edit_csv(file, |l| {
+            let mut p: Vec<String> = l[line].split(',').map(String::from).collect();
+            p[col] = value.into();
+            l[line] = p.join(",");
+        });
+    }
+
     /// Runs `identify CAMPAIGN --out DIR [extra]`, expects `code`; returns stderr.
     fn identify(&self, extra: &[&str], code: i32) -> String {
         let a = pmm()
@@ -320,11 +329,7 @@ fn missing_column() {
 #[test]
 fn non_numeric_cell() {
     let s = Scratch::new();
-    s.edit_csv("bare-surge-U2.csv", |l| {
-        let mut p: Vec<String> = l[10].split(',').map(String::from).collect();
-        p[2] = "abc".into();
-        l[10] = p.join(",");
-    });
+    s.set_cell("bare-surge-U2.csv", 10, 2, "abc");
     assert_has(
         &s.fails(),
         &[
@@ -338,11 +343,7 @@ fn non_numeric_cell() {
 #[test]
 fn nan_cell() {
     let s = Scratch::new();
-    s.edit_csv("bare-sway-U2.csv", |l| {
-        let mut p: Vec<String> = l[5].split(',').map(String::from).collect();
-        p[3] = "NaN".into();
-        l[5] = p.join(",");
-    });
+    s.set_cell("bare-sway-U2.csv", 5, 3, "NaN");
     assert_has(
         &s.fails(),
         &["bare-sway-U2.csv:6", "column `N`", "NaN", "[N·m]"],
@@ -352,11 +353,7 @@ fn nan_cell() {
 #[test]
 fn empty_cell() {
     let s = Scratch::new();
-    s.edit_csv("bare-sway-U2.csv", |l| {
-        let mut p: Vec<String> = l[7].split(',').map(String::from).collect();
-        p[1] = String::new();
-        l[7] = p.join(",");
-    });
+    s.set_cell("bare-sway-U2.csv", 7, 1, "");
     assert_has(&s.fails(), &["bare-sway-U2.csv:8", "column `X`"]);
 }
 
