@@ -188,6 +188,137 @@ impl CoefficientFile {
     }
 }
 
+/// Two coefficient files that cannot be added up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MergeError {
+    /// No file given.
+    #[error("no coefficient file given")]
+    Empty,
+    /// The files describe different ships or conventions.
+    #[error("`{first}` and `{other}` differ in {what}: sets that add up must share lpp, rho, reference_speed, speed_scaling and rigid_body; fix: re-export one of them at the other's values")]
+    Incompatible {
+        /// Name of the first file.
+        first: String,
+        /// Name of the file that differs.
+        other: String,
+        /// What differs.
+        what: String,
+    },
+    /// A derivative name that does not parse (files built in memory, not read).
+    #[error("`{file}`: {name}: {message}")]
+    Name {
+        /// File name.
+        file: String,
+        /// The name.
+        name: String,
+        /// Why.
+        message: String,
+    },
+}
+
+/// Adds coefficient files up into one: terms of the same derivative (whatever the
+/// spelling) add, with standard errors combined in quadrature where every part has one.
+/// Ship data come from the first file, mass and inertia from the first file that gives
+/// both, the steering gear from the first file that has one. This is the model that
+/// `pmm simulate A B ...` integrates.
+pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
+    let first = files.first().ok_or(MergeError::Empty)?;
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+    for f in &files[1..] {
+        let mut what = Vec::new();
+        if !same(f.ship.lpp, first.ship.lpp) {
+            what.push(format!("lpp ({} vs {} m)", first.ship.lpp, f.ship.lpp));
+        }
+        if !same(f.ship.rho, first.ship.rho) {
+            what.push(format!("rho ({} vs {} kg/m³)", first.ship.rho, f.ship.rho));
+        }
+        if !same(f.reference_speed, first.reference_speed) {
+            what.push(format!(
+                "reference_speed ({} vs {} m/s)",
+                first.reference_speed, f.reference_speed
+            ));
+        }
+        if f.speed_scaling != first.speed_scaling {
+            what.push(format!(
+                "speed_scaling ({} vs {})",
+                first.speed_scaling, f.speed_scaling
+            ));
+        }
+        if f.rigid_body != first.rigid_body {
+            what.push(format!(
+                "rigid_body ({} vs {})",
+                first.rigid_body, f.rigid_body
+            ));
+        }
+        if !what.is_empty() {
+            return Err(MergeError::Incompatible {
+                first: first.name.clone(),
+                other: f.name.clone(),
+                what: what.join(", "),
+            });
+        }
+    }
+    let mut ship = first.ship.clone();
+    if let Some(s) = files
+        .iter()
+        .map(|f| &f.ship)
+        .find(|s| s.mass.is_some() && s.izz.is_some())
+    {
+        ship.mass = s.mass;
+        ship.izz = s.izz;
+        ship.xg = s.xg;
+    }
+    // (nd, Σse², every part has an se)
+    let mut sum: IndexMap<Term, (f64, f64, bool)> = IndexMap::new();
+    for f in files {
+        for (name, d) in &f.derivatives {
+            let t: Term = name
+                .parse()
+                .map_err(|e: crate::terms::TermError| MergeError::Name {
+                    file: f.name.clone(),
+                    name: name.clone(),
+                    message: e.to_string(),
+                })?;
+            let e = sum.entry(t).or_insert((0.0, 0.0, true));
+            e.0 += d.nd;
+            match d.se {
+                Some(se) => e.1 += se * se,
+                None => e.2 = false,
+            }
+        }
+    }
+    let derivatives = sum
+        .into_iter()
+        .map(|(t, (nd, se2, all))| {
+            let si = t.prime_scale(ship.rho, ship.lpp, first.reference_speed) * nd;
+            (
+                t.name(),
+                Derivative {
+                    nd,
+                    si: Some(si),
+                    se: all.then(|| se2.sqrt()),
+                    from: None,
+                    method: None,
+                },
+            )
+        })
+        .collect();
+    Ok(CoefficientFile {
+        format: FORMAT.into(),
+        name: files
+            .iter()
+            .map(|f| f.name.as_str())
+            .collect::<Vec<_>>()
+            .join(" + "),
+        ship,
+        reference_speed: first.reference_speed,
+        speed_scaling: first.speed_scaling.clone(),
+        rigid_body: first.rigid_body.clone(),
+        rudder: files.iter().find_map(|f| f.rudder.clone()),
+        derivatives,
+    })
+}
+
 /// Writes `bytes` to `path` through a temporary file and a rename, so that a reader
 /// never sees a half-written file and a failure leaves none behind.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {

@@ -1246,32 +1246,53 @@ fn reconstruct(g: &Group, r: &GroupResult) -> Vec<Reconstruction> {
     }
     group_runs(g)
         .iter()
-        .map(|run| {
-            let m = &run.spec.motion;
-            let mut ss = [0.0; 3];
-            for (i, &t) in run.window_time.iter().enumerate() {
-                let f = model.forces(&m.state(t));
-                for c in 0..3 {
-                    ss[c] += (run.window_values[c][i] - f[c]).powi(2);
-                }
-            }
-            let mut nrms = [0.0; 3];
-            for c in 0..3 {
-                let y = &run.window_values[c];
-                let (lo, hi) = y
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                        (a.min(v), b.max(v))
-                    });
-                let rms = (ss[c] / y.len() as f64).sqrt();
-                nrms[c] = if hi > lo { rms / (hi - lo) } else { rms };
-            }
-            Reconstruction {
-                run: run.spec.id.clone(),
-                nrms,
-            }
+        .map(|run| Reconstruction {
+            run: run.spec.id.clone(),
+            nrms: record_nrms(&model, run, false),
         })
         .collect()
+}
+
+/// The reconstruction error of Fig. 6.17: the RMS of record − model along the run's
+/// motion over the analysed window, relative to the record's range there (X, Y, N).
+/// A channel that is constant over the window is measured by the plain RMS. With
+/// `about_mean` both record and model lose their window means first (the curves of
+/// Fig. 6.18, which leave out X'0, Y'0, N'0): a model whose X0 is a propulsion balance
+/// rather than the captive resistance is then judged by the shape it gives.
+pub fn record_nrms(model: &Model, run: &RunFit, about_mean: bool) -> [f64; 3] {
+    let m = &run.spec.motion;
+    let n = run.window_time.len().max(1) as f64;
+    let f: Vec<[f64; 3]> = run
+        .window_time
+        .iter()
+        .map(|&t| model.forces(&m.state(t)))
+        .collect();
+    let mut shift = [0.0; 3];
+    if about_mean {
+        for c in 0..3 {
+            let rec: f64 = run.window_values[c].iter().sum::<f64>() / n;
+            let mdl: f64 = f.iter().map(|x| x[c]).sum::<f64>() / n;
+            shift[c] = rec - mdl;
+        }
+    }
+    let mut ss = [0.0; 3];
+    for (i, fi) in f.iter().enumerate() {
+        for c in 0..3 {
+            ss[c] += (run.window_values[c][i] - fi[c] - shift[c]).powi(2);
+        }
+    }
+    let mut nrms = [0.0; 3];
+    for c in 0..3 {
+        let y = &run.window_values[c];
+        let (lo, hi) = y
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        let rms = (ss[c] / n).sqrt();
+        nrms[c] = if hi > lo { rms / (hi - lo) } else { rms };
+    }
+    nrms
 }
 
 impl IdentifyReport {

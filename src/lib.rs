@@ -29,6 +29,8 @@
 //! - [`table`]: Tab. 6.2-style tables;
 //! - [`compare`]: difference analysis of two configurations and the increment set;
 //! - [`simulate`]: the 3-DOF maneuvering simulator and its measures;
+//! - [`reduce`]: reduced coefficient sets (thesis presets, or from a ranking);
+//! - [`sensitivity`]: Mucha's ranking of derivatives and replacement studies;
 //! - [`plot`]: plots (SVG, PNG) with an embedded font;
 //! - [`openfoam`]: OpenFOAM forces output.
 //!
@@ -54,6 +56,8 @@ pub mod motion;
 pub mod openfoam;
 pub mod plot;
 pub mod polynomial;
+pub mod reduce;
+pub mod sensitivity;
 pub mod simulate;
 pub mod synth;
 pub mod table;

@@ -16,6 +16,10 @@ use pmm::synth::{read_plan, synthesize, SynthOptions};
 use pmm::table::{render, TableFormat};
 use pmm::terms::Force;
 
+mod cli {
+    pub mod study;
+}
+
 #[derive(Parser)]
 #[command(name = "pmm", version, about = "Hydrodynamic derivatives from captive PMM tests", long_about = None)]
 struct Cli {
@@ -124,6 +128,95 @@ enum Command {
         /// Rows printed.
         #[arg(long, default_value_t = 25)]
         top: usize,
+    },
+    /// Rank derivatives by Mucha's method (Tab. 6.7): scale each by (1 + p), simulate the
+    /// same turning circle, weigh the change of advance, tactical and turning diameter.
+    ///
+    /// Example (the thesis's turn: bow thruster working, thrusters amidships, 5 minutes):
+    /// pmm sensitivity fixtures/osv-sim/hull.coefficients.json fixtures/osv-sim/azimuth.coefficients.json --terms Y-r --rudder 0 --no-trim --duration 300 --out sens/
+    Sensitivity {
+        /// Coefficient files; terms of the same name add up.
+        #[arg(required = true)]
+        models: Vec<PathBuf>,
+        #[command(flatten)]
+        args: SimArgs,
+        /// Derivatives and groups to perturb, e.g. `Yr,Nrrr` or `Y-r` (every Y term with r
+        /// or ṙ) or `N-vr`; default: all.
+        #[arg(long)]
+        terms: Option<String>,
+        /// Relative perturbation p.
+        #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+        perturbation: f64,
+        /// Also run −p as a second pass.
+        #[arg(long)]
+        both_signs: bool,
+        /// Weights of advance, tactical and turning diameter.
+        #[arg(long, default_value = "0.4,0.4,0.2")]
+        weights: String,
+        /// Error [%] above which a derivative is significant.
+        #[arg(long, default_value_t = 5.0)]
+        threshold: f64,
+        /// Threads (0: all cores). The ranking is the same whatever the count.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// What to print on stdout.
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+        /// Folder for sensitivity.csv, .json, .md and the bar chart (.svg, .png).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Replacement study (Tab. 6.6): take a group of derivatives from another set and
+    /// compare the turning circles.
+    ///
+    /// Example: pmm replace tunnel.json --with bare.json --terms Y-r --rudder 0 --no-trim --duration 300
+    Replace {
+        /// Coefficient files of the model; terms of the same name add up.
+        #[arg(required = true)]
+        models: Vec<PathBuf>,
+        /// The set the values come from (repeat to add files up).
+        #[arg(long = "with", required = true)]
+        with: Vec<PathBuf>,
+        /// Derivatives and groups replaced (as for sensitivity), e.g. `Y-r`.
+        #[arg(long)]
+        terms: String,
+        #[command(flatten)]
+        args: SimArgs,
+        /// Weights of advance, tactical and turning diameter.
+        #[arg(long, default_value = "0.4,0.4,0.2")]
+        weights: String,
+        /// Folder for replacement.json and replacement.csv.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Write a reduced coefficient set: a thesis structure (--preset) or what a
+    /// sensitivity ranking marks significant (--from), and say how far it is from the full model.
+    ///
+    /// Example: pmm reduce fixtures/osv-sim/hull.coefficients.json fixtures/osv-sim/azimuth.coefficients.json --preset integrated --rudder 0 --no-trim --duration 300 --out red/
+    Reduce {
+        /// Coefficient files; terms of the same name add up.
+        #[arg(required = true)]
+        models: Vec<PathBuf>,
+        /// sensitivity.csv of `pmm sensitivity`: keep what is significant.
+        #[arg(long, conflicts_with = "preset")]
+        from: Option<PathBuf>,
+        /// bare-hull (Eq. 6.9–6.11), bow-thruster (Eq. 6.12–6.14) or integrated (Eq. 6.22–6.24).
+        #[arg(long)]
+        preset: Option<String>,
+        /// Derivatives always kept, e.g. `Yvdot,Nrdot`.
+        #[arg(long)]
+        keep: Option<String>,
+        /// A campaign whose records the reduced model reconstructs (NRMS per record).
+        #[arg(long)]
+        campaign: Option<PathBuf>,
+        /// The campaign's configuration of the model (default: its only one).
+        #[arg(long)]
+        config: Option<String>,
+        #[command(flatten)]
+        args: SimArgs,
+        /// Folder for reduced.coefficients.json and reduction.json.
+        #[arg(long)]
+        out: PathBuf,
     },
     /// Virtual PMM: evaluate a coefficient set along a test plan and write a campaign.
     ///
@@ -250,6 +343,67 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Command::Sensitivity {
+            models,
+            args,
+            terms,
+            perturbation,
+            both_signs,
+            weights,
+            threshold,
+            threads,
+            format,
+            out,
+        } => exit_with(cli::study::sensitivity(
+            &models,
+            &args,
+            &cli::study::SensitivityCmd {
+                terms: terms.as_deref(),
+                perturbation,
+                both_signs,
+                weights: &weights,
+                threshold,
+                threads,
+                format,
+                out: out.as_deref(),
+            },
+        )),
+        Command::Replace {
+            models,
+            with,
+            terms,
+            args,
+            weights,
+            out,
+        } => exit_with(cli::study::replace(
+            &models,
+            &with,
+            &terms,
+            &args,
+            &weights,
+            out.as_deref(),
+        )),
+        Command::Reduce {
+            models,
+            from,
+            preset,
+            keep,
+            campaign,
+            config,
+            args,
+            out,
+        } => exit_with(cli::study::reduce_cmd(
+            &models,
+            &args,
+            &cli::study::ReduceCmd {
+                from: from.as_deref(),
+                preset: preset.as_deref(),
+                keep: keep.as_deref(),
+                campaign: campaign.as_deref(),
+                config: config.as_deref(),
+                out: &out,
+            },
+        )),
         Command::Synth {
             coefficients,
             plan,
@@ -595,13 +749,20 @@ fn read_schedule(path: &Path) -> Result<Vec<(f64, f64)>, String> {
     Ok(out)
 }
 
-fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<(), String> {
-    use pmm::simulate::*;
-    let files: Vec<CoefficientFile> = models
+/// Reads coefficient files, naming the file in the error.
+fn read_models(models: &[PathBuf]) -> Result<Vec<CoefficientFile>, String> {
+    models
         .iter()
         .map(|p| CoefficientFile::read(p).map_err(|e| e.to_string()))
-        .collect::<Result<_, _>>()?;
-    let model = ShipModel::from_files(&files).map_err(|e| e.to_string())?;
+        .collect()
+}
+
+/// The maneuver and run options that the simulator flags give for these files.
+fn sim_setup(
+    files: &[CoefficientFile],
+    a: &SimArgs,
+) -> Result<(pmm::simulate::Maneuver, pmm::simulate::RunOptions), String> {
+    use pmm::simulate::*;
     let spec = files.iter().find_map(|f| f.rudder.clone());
     let rudder = Rudder {
         max_angle: a
@@ -619,12 +780,7 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<(
             .or(spec.as_ref().map(|r| r.time_constant_s))
             .unwrap_or(0.0),
     };
-    // Positive δ turns to port.
-    let sign = match a.side {
-        Side::Port => 1.0,
-        Side::Starboard => -1.0,
-    };
-    let angle = sign * a.rudder.to_radians();
+    let angle = a.signed_angle();
     let maneuver = match a.maneuver {
         ManeuverKind::Turning => Maneuver::Turning { angle },
         ManeuverKind::Zigzag => Maneuver::ZigZag {
@@ -649,6 +805,31 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<(
         trim: !a.no_trim,
         rudder,
     };
+    Ok((maneuver, opts))
+}
+
+impl SimArgs {
+    /// Positive δ turns to port.
+    fn side_sign(&self) -> f64 {
+        match self.side {
+            Side::Port => 1.0,
+            Side::Starboard => -1.0,
+        }
+    }
+
+    /// The rudder angle [rad] with the sign of the side.
+    fn signed_angle(&self) -> f64 {
+        self.side_sign() * self.rudder.to_radians()
+    }
+}
+
+fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<(), String> {
+    use pmm::simulate::*;
+    let files = read_models(models)?;
+    let model = ShipModel::from_files(&files).map_err(|e| e.to_string())?;
+    let (maneuver, opts) = sim_setup(&files, a)?;
+    let sign = a.side_sign();
+    let angle = a.signed_angle();
     let run = simulate(&model, &maneuver, &opts).map_err(|e| e.to_string())?;
     let l_over_v = model.lpp / model.u0;
     let mut metrics = serde_json::Map::new();

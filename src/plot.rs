@@ -139,15 +139,30 @@ where
             .draw_series(std::iter::once(PathElement::new(o, BLACK.stroke_width(1))))
             .map_err(|e| e.to_string())?;
     }
+    legend(&mut chart, SeriesLabelPosition::UpperLeft, 15, 0.8)?;
+    area.present().map_err(|e| e.to_string())
+}
+
+/// Draws the legend of a chart's labelled series in a framed, half-transparent box.
+fn legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    size: u32,
+    mix: f64,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    CT: plotters::coord::CoordTranslate,
+{
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .label_font((FONT, 15))
-        .background_style(WHITE.mix(0.8))
+        .position(position)
+        .label_font((FONT, size))
+        .background_style(WHITE.mix(mix))
         .border_style(BLACK)
         .draw()
-        .map_err(|e| e.to_string())?;
-    area.present().map_err(|e| e.to_string())
+        .map_err(|e| e.to_string())
 }
 
 /// One plotted time history: label, unit, (t, value) points.
@@ -340,14 +355,7 @@ where
                 PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
             });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FONT, 13))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 13, 0.85)?;
     }
     area.present().map_err(|e| e.to_string())
 }
@@ -574,4 +582,105 @@ pub fn overlay_polynomial_panels(
             }
         })
         .collect()
+}
+
+/// One bar of a ranking chart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bar {
+    /// Label (derivative and perturbation).
+    pub label: String,
+    /// Length (error [%]).
+    pub value: f64,
+    /// Drawn red (significant) or blue.
+    pub highlight: bool,
+}
+
+fn draw_bars<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    xlabel: &str,
+    bars: &[Bar],
+    threshold: f64,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    let n = bars.len().max(1);
+    let xmax = bars
+        .iter()
+        .map(|b| b.value)
+        .filter(|v| v.is_finite())
+        .fold(threshold, f64::max)
+        * 1.1;
+    let labels: Vec<String> = bars.iter().map(|b| b.label.clone()).collect();
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 20))
+        .margin(20)
+        .margin_right(40)
+        .x_label_area_size(45)
+        .y_label_area_size(120)
+        .build_cartesian_2d(0.0..xmax, (0..n - 1).into_segmented())
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .disable_y_mesh()
+        .x_desc(xlabel)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 16))
+        .y_labels(n)
+        // Largest first at the top: segment i from the top holds bar i.
+        .y_label_formatter(&|v| match v {
+            SegmentValue::CenterOf(i) if *i < labels.len() => labels[labels.len() - 1 - i].clone(),
+            _ => String::new(),
+        })
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let m = bars.len();
+    chart
+        .draw_series(bars.iter().enumerate().map(|(i, b)| {
+            let row = m - 1 - i;
+            let c = if b.highlight { RED } else { BLUE };
+            let len = if b.value.is_finite() { b.value } else { xmax };
+            let mut r = Rectangle::new(
+                [
+                    (0.0, SegmentValue::Exact(row)),
+                    (len, SegmentValue::Exact(row + 1)),
+                ],
+                c.mix(0.7).filled(),
+            );
+            r.set_margin(3, 3, 0, 0);
+            r
+        }))
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            vec![
+                (threshold, SegmentValue::Exact(0)),
+                (threshold, SegmentValue::Exact(n)),
+            ],
+            BLACK.stroke_width(2),
+        )))
+        .map_err(|e| e.to_string())?
+        .label(format!("threshold {threshold} %"))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    legend(&mut chart, SeriesLabelPosition::LowerRight, 15, 0.8)?;
+    area.present().map_err(|e| e.to_string())
+}
+
+/// A horizontal bar chart (a sensitivity ranking, largest first at the top) with a
+/// vertical threshold line: `<dir>/<stem>.svg` and `.png`, 900 × (140 + 28·bars) px.
+pub fn bar_chart(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    xlabel: &str,
+    bars: &[Bar],
+    threshold: f64,
+) -> Result<Vec<std::path::PathBuf>, PlotError> {
+    register();
+    let h = 140 + 28 * bars.len().max(1) as u32;
+    Ok(svg_and_png!(dir, stem, (900, h), |area| draw_bars(
+        &area, title, xlabel, bars, threshold
+    )))
 }

@@ -132,23 +132,14 @@ impl ShipModel {
     /// Assembles a model from coefficient files; ship data from the first file that has
     /// them. All files must share Lpp, ρ, U0, speed scaling and rigid-body convention.
     pub fn from_files(files: &[CoefficientFile]) -> Result<Self, SimError> {
-        let first = files
-            .first()
-            .ok_or_else(|| SimError::Model("no coefficient file given".into()))?;
-        for f in &files[1..] {
-            let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
-            if !same(f.ship.lpp, first.ship.lpp)
-                || !same(f.ship.rho, first.ship.rho)
-                || !same(f.reference_speed, first.reference_speed)
-                || f.speed_scaling != first.speed_scaling
-                || f.rigid_body != first.rigid_body
-            {
-                return Err(SimError::Model(format!(
-                    "`{}` and `{}` differ in lpp, rho, reference_speed, speed_scaling or rigid_body: sets that add up must share them",
-                    first.name, f.name
-                )));
-            }
-        }
+        let merged =
+            crate::coefficients::merge(files).map_err(|e| SimError::Model(e.to_string()))?;
+        Self::from_file(&merged)
+    }
+
+    /// Assembles a model from one coefficient file (see [`crate::coefficients::merge`]
+    /// for several).
+    pub fn from_file(first: &CoefficientFile) -> Result<Self, SimError> {
         let scaling = match first.speed_scaling.as_str() {
             "fixed" => SpeedScaling::Fixed,
             "instantaneous" => SpeedScaling::Instantaneous,
@@ -167,17 +158,15 @@ impl ShipModel {
                 )))
             }
         };
-        let ship = files.iter().map(|f| &f.ship).find(|s| s.mass.is_some() && s.izz.is_some()).ok_or_else(|| {
+        let ship = Some(&first.ship).filter(|s| s.mass.is_some() && s.izz.is_some()).ok_or_else(|| {
             SimError::Model("no file gives ship.mass and ship.izz, which the simulator needs; fix: add them (kg, kg m²) to the hull's coefficient file".into())
         })?;
         let mut sum: indexmap::IndexMap<Term, f64> = indexmap::IndexMap::new();
-        for f in files {
-            for (name, d) in &f.derivatives {
-                let t: Term = name
-                    .parse()
-                    .map_err(|e| SimError::Model(format!("{}: {e}", f.name)))?;
-                *sum.entry(t).or_insert(0.0) += d.nd;
-            }
+        for (name, d) in &first.derivatives {
+            let t: Term = name
+                .parse()
+                .map_err(|e| SimError::Model(format!("{}: {e}", first.name)))?;
+            *sum.entry(t).or_insert(0.0) += d.nd;
         }
         let mut terms = Vec::new();
         for (t, nd) in sum {

@@ -1,0 +1,430 @@
+//! `pmm sensitivity`, `pmm replace` and `pmm reduce`: parse, call the library, print.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use indicatif::{ProgressBar, ProgressStyle};
+use pmm::coefficients::{merge, write_atomic, CoefficientFile};
+use pmm::identify::{fit_run, record_nrms, IdentifyOptions};
+use pmm::ingest::{read_campaign, read_record};
+use pmm::plot::{bar_chart, Bar};
+use pmm::reduce::{self, Preset, Reduction};
+use pmm::sensitivity::{
+    rank, replacement_study, select, Deviation, RankOptions, Scenario, TurningParameters, Weights,
+};
+use pmm::terms::Term;
+
+use crate::{read_models, sim_setup, Format, ManeuverKind, SimArgs};
+
+/// The turning-circle scenario of the simulator flags (zig-zags have no turning circle).
+fn scenario(files: &[CoefficientFile], a: &SimArgs) -> Result<Scenario, String> {
+    if a.maneuver == ManeuverKind::Zigzag {
+        return Err("the study measures a turning circle: use --maneuver turning (or a schedule that turns)".into());
+    }
+    let (maneuver, options) = sim_setup(files, a)?;
+    Ok(Scenario { maneuver, options })
+}
+
+fn weights(s: &str) -> Result<Weights, String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("--weights `{s}`: write three numbers ADVANCE,TACTICAL,TURNING"))?;
+    match v[..] {
+        [advance, tactical, turning] => Ok(Weights {
+            advance,
+            tactical,
+            turning,
+        }),
+        _ => Err(format!(
+            "--weights `{s}`: write three numbers ADVANCE,TACTICAL,TURNING"
+        )),
+    }
+}
+
+fn items(s: Option<&str>) -> Vec<String> {
+    s.map(|s| {
+        s.split(',')
+            .map(|x| x.trim().to_string())
+            .filter(|x| !x.is_empty())
+            .collect()
+    })
+    .unwrap_or_default()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<PathBuf, String> {
+    let p = dir.join(name);
+    write_atomic(&p, text.as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
+    Ok(p)
+}
+
+fn bar(n: u64, what: &str) -> ProgressBar {
+    if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(n);
+        b.set_style(
+            ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({eta})")
+                .expect("template")
+                .progress_chars("=> "),
+        );
+        b.set_message(what.to_string());
+        b
+    } else {
+        ProgressBar::hidden()
+    }
+}
+
+/// Options of `pmm sensitivity` besides the models and maneuver.
+pub struct SensitivityCmd<'a> {
+    pub terms: Option<&'a str>,
+    pub perturbation: f64,
+    pub both_signs: bool,
+    pub weights: &'a str,
+    pub threshold: f64,
+    pub threads: usize,
+    pub format: Format,
+    pub out: Option<&'a Path>,
+}
+
+pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Result<(), String> {
+    let files = read_models(models)?;
+    let sc = scenario(&files, a)?;
+    let model = merge(&files).map_err(|e| e.to_string())?;
+    let terms = select(&model, &items(c.terms)).map_err(|e| e.to_string())?;
+    let mut perturbations = vec![c.perturbation];
+    if c.both_signs {
+        perturbations.push(-c.perturbation);
+    }
+    let opts = RankOptions {
+        perturbations,
+        weights: weights(c.weights)?,
+        threshold: c.threshold,
+        threads: c.threads,
+    };
+    let n = opts.perturbations.len()
+        * if terms.is_empty() {
+            model.derivatives.len()
+        } else {
+            terms.len()
+        };
+    let pb = bar(n as u64, "perturbed turning circles");
+    let ranking = rank(&files, &terms, &sc, &opts, &|done, _| {
+        pb.set_position(done as u64)
+    })
+    .map_err(|e| e.to_string())?;
+    pb.finish_and_clear();
+    match c.format {
+        Format::Table => print!("{}", ranking.to_table()),
+        Format::Csv => print!("{}", ranking.to_csv()),
+        Format::Markdown => print!("{}", ranking.to_markdown()),
+        Format::Json => println!("{}", serde_json::to_string_pretty(&ranking).expect("json")),
+    }
+    let sig = ranking.significant();
+    eprintln!(
+        "{} of {} runs significant (error > {} %): {}",
+        ranking.rows.iter().filter(|r| r.significant).count(),
+        ranking.rows.len(),
+        c.threshold,
+        if sig.is_empty() {
+            "none".into()
+        } else {
+            sig.join(", ")
+        }
+    );
+    if let Some(dir) = c.out {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let mut written = vec![
+            write(dir, "sensitivity.csv", &ranking.to_csv())?,
+            write(
+                dir,
+                "sensitivity.json",
+                &serde_json::to_string_pretty(&ranking).expect("json"),
+            )?,
+            write(dir, "sensitivity.md", &ranking.to_markdown())?,
+        ];
+        let bars: Vec<Bar> = ranking
+            .rows
+            .iter()
+            .map(|r| Bar {
+                label: if opts.perturbations.len() > 1 {
+                    format!("{} {:+}%", r.name, r.perturbation * 100.0)
+                } else {
+                    r.name.clone()
+                },
+                value: r.deviation.map_or(f64::INFINITY, |d| d.error),
+                highlight: r.significant,
+            })
+            .collect();
+        written.extend(
+            bar_chart(
+                dir,
+                "sensitivity",
+                &format!(
+                    "Sensitivity of the turning circle, {:+} % per derivative",
+                    c.perturbation * 100.0
+                ),
+                "error [%] = weighted deviation of advance, tactical and turning diameter",
+                &bars,
+                c.threshold,
+            )
+            .map_err(|e| e.to_string())?,
+        );
+        for p in written {
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+fn params_line(label: &str, p: &TurningParameters) -> String {
+    format!(
+        "{label:<10} advance/L {:.3}  tactical D/L {:.3}  turning D/L {:.3}  β {:.3}°",
+        p.advance_l, p.tactical_l, p.turning_l, p.drift_deg
+    )
+}
+
+fn deviation_line(d: &Deviation) -> String {
+    format!(
+        "weighted deviations: advance {:.3} %, tactical {:.3} %, turning {:.3} %; error {:.3} %",
+        d.advance, d.tactical, d.turning, d.error
+    )
+}
+
+pub fn replace(
+    models: &[PathBuf],
+    donors: &[PathBuf],
+    terms: &str,
+    a: &SimArgs,
+    weights_s: &str,
+    out: Option<&Path>,
+) -> Result<(), String> {
+    let files = read_models(models)?;
+    let donor = read_models(donors)?;
+    let sc = scenario(&files, a)?;
+    let model = merge(&files).map_err(|e| e.to_string())?;
+    let terms = select(&model, &items(Some(terms))).map_err(|e| e.to_string())?;
+    let r = replacement_study(&files, &donor, &terms, &sc, &weights(weights_s)?)
+        .map_err(|e| e.to_string())?;
+    println!("replaced (nd): ");
+    for t in &r.terms {
+        println!("  {:<10} {:>14.6e} -> {:>14.6e}", t.name, t.before, t.after);
+    }
+    println!("{}", params_line("original", &r.original));
+    println!("{}", params_line("replaced", &r.replaced));
+    println!(
+        "{}; drift change {:+.3}°",
+        deviation_line(&r.deviation),
+        r.drift_change_deg
+    );
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let p = write(
+            dir,
+            "replacement.json",
+            &serde_json::to_string_pretty(&r).expect("json"),
+        )?;
+        let csv = format!(
+            "case,advance_over_lpp,tactical_diameter_over_lpp,turning_diameter_over_lpp,drift_deg\noriginal,{},{},{},{}\nreplaced,{},{},{},{}\n",
+            r.original.advance_l, r.original.tactical_l, r.original.turning_l, r.original.drift_deg,
+            r.replaced.advance_l, r.replaced.tactical_l, r.replaced.turning_l, r.replaced.drift_deg
+        );
+        let q = write(dir, "replacement.csv", &csv)?;
+        eprintln!("wrote {} and {}", p.display(), q.display());
+    }
+    Ok(())
+}
+
+/// Options of `pmm reduce` besides the models and maneuver.
+pub struct ReduceCmd<'a> {
+    pub from: Option<&'a Path>,
+    pub preset: Option<&'a str>,
+    pub keep: Option<&'a str>,
+    pub campaign: Option<&'a Path>,
+    pub config: Option<&'a str>,
+    pub out: &'a Path,
+}
+
+pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), String> {
+    let files = read_models(models)?;
+    let full = merge(&files).map_err(|e| e.to_string())?;
+    let keep: Vec<Term> = items(c.keep)
+        .iter()
+        .map(|n| {
+            n.parse::<Term>()
+                .map_err(|e| format!("--keep `{n}`: {e}; use a name of spec §1"))
+        })
+        .collect::<Result<_, _>>()?;
+    let r: Reduction = match (c.from, c.preset) {
+        (Some(p), None) => {
+            let ranking = reduce::read_ranking(p).map_err(|e| e.to_string())?;
+            reduce::from_ranking(&files, &ranking, &keep).map_err(|e| e.to_string())?
+        }
+        (None, Some(name)) => {
+            let preset: Preset = name
+                .parse()
+                .map_err(|e: reduce::ReduceError| e.to_string())?;
+            let mut r = reduce::preset(&files, preset).map_err(|e| e.to_string())?;
+            // An always-keep list adds to a preset too.
+            for t in &keep {
+                let name = t.name();
+                if let Some(d) = full.derivatives.get(&name) {
+                    if !r.kept.contains(&name) {
+                        r.file.derivatives.insert(name.clone(), d.clone());
+                        r.kept.push(name.clone());
+                        r.dropped.retain(|x| x.name != name);
+                    }
+                }
+            }
+            r
+        }
+        _ => return Err("give either --from DIR/sensitivity.csv or --preset NAME".into()),
+    };
+    std::fs::create_dir_all(c.out).map_err(|e| format!("{}: {e}", c.out.display()))?;
+    let path = c.out.join("reduced.coefficients.json");
+    r.file
+        .write(&path)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    println!(
+        "kept {} of {} derivatives: {}",
+        r.kept.len(),
+        full.derivatives.len(),
+        r.kept.join(", ")
+    );
+    if !r.dropped.is_empty() {
+        println!(
+            "dropped: {}",
+            r.dropped
+                .iter()
+                .map(|d| d.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    if !r.absent.is_empty() {
+        println!(
+            "asked for but not in the model (left out): {}",
+            r.absent.join(", ")
+        );
+    }
+    for n in &r.notes {
+        println!("note: {n}");
+    }
+    // How far the reduced model is from the full one: the turn ...
+    let mut report = serde_json::json!({ "reduction": &r });
+    match scenario(&files, a) {
+        Ok(sc) => {
+            let f = sc.turning_parameters(&full);
+            let g = sc.turning_parameters(&r.file);
+            match (f, g) {
+                (Ok(f), Ok(g)) => {
+                    let d = Deviation::between(&g, &f, &Weights::default());
+                    println!("{}", params_line("full", &f));
+                    println!("{}", params_line("reduced", &g));
+                    println!(
+                        "reduced vs full, {}; drift change {:+.3}°",
+                        deviation_line(&d),
+                        g.drift_deg - f.drift_deg
+                    );
+                    report["turning"] =
+                        serde_json::json!({"full": f, "reduced": g, "deviation": d});
+                }
+                (f, g) => {
+                    let why = f
+                        .err()
+                        .map(|e| format!("the full model {e}"))
+                        .or(g.err().map(|e| format!("the reduced model {e}")))
+                        .unwrap_or_default();
+                    println!("turning circle not compared: {why}");
+                    report["turning"] = serde_json::json!({"error": why});
+                }
+            }
+        }
+        Err(e) => return Err(e),
+    }
+    // ... and the reconstruction of every record (Fig. 6.17's red curve).
+    if let Some(cp) = c.campaign {
+        let rows = reconstructions(cp, c.config, &full, &r.file)?;
+        println!("reconstruction NRMS (RMS of record − model, means removed, over the record's range), full → reduced:");
+        for (run, nf, nr) in &rows {
+            println!(
+                "  {run:<22} X {:.4} → {:.4}   Y {:.4} → {:.4}   N {:.4} → {:.4}",
+                nf[0], nr[0], nf[1], nr[1], nf[2], nr[2]
+            );
+        }
+        report["reconstruction"] = serde_json::json!(rows
+            .iter()
+            .map(|(run, f, r)| serde_json::json!({"run": run, "full": f, "reduced": r}))
+            .collect::<Vec<_>>());
+    }
+    let rp = write(
+        c.out,
+        "reduction.json",
+        &serde_json::to_string_pretty(&report).expect("json"),
+    )?;
+    eprintln!("wrote {} and {}", path.display(), rp.display());
+    Ok(())
+}
+
+type Nrms = (String, [f64; 3], [f64; 3]);
+
+/// NRMS of the full and reduced models along every run of one configuration at the
+/// models' reference speed.
+fn reconstructions(
+    campaign: &Path,
+    config: Option<&str>,
+    full: &CoefficientFile,
+    reduced: &CoefficientFile,
+) -> Result<Vec<Nrms>, String> {
+    let campaign = read_campaign(campaign).map_err(|es| {
+        es.iter()
+            .map(|e| e.to_string())
+            .collect::<Vec<_>>()
+            .join("\n")
+    })?;
+    let configs = campaign.configs();
+    let config = match config {
+        Some(c) if configs.iter().any(|x| x == c) => c.to_string(),
+        Some(c) => {
+            return Err(format!(
+                "--config `{c}` is not in the campaign; it has {}",
+                configs.join(", ")
+            ))
+        }
+        None if configs.len() == 1 => configs[0].clone(),
+        None => {
+            return Err(format!(
+                "the campaign holds configurations {}: say which the model is with --config",
+                configs.join(", ")
+            ))
+        }
+    };
+    let (mf, mr) = (full.model(), reduced.model());
+    let u0 = full.reference_speed;
+    let mut out = Vec::new();
+    let mut errors = Vec::new();
+    for run in campaign
+        .runs
+        .iter()
+        .filter(|r| r.config == config && (r.motion.speed - u0).abs() <= 1e-6 * u0)
+    {
+        match read_record(run).map_err(|e| e.to_string()).and_then(|rec| {
+            fit_run(run, &rec, &IdentifyOptions::default()).map_err(|e| e.to_string())
+        }) {
+            Ok(fit) => out.push((
+                run.id.clone(),
+                record_nrms(&mf, &fit, true),
+                record_nrms(&mr, &fit, true),
+            )),
+            Err(e) => errors.push(e),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors.join("\n"));
+    }
+    if out.is_empty() {
+        return Err(format!(
+            "the campaign has no run of `{config}` at the models' reference speed {u0} m/s"
+        ));
+    }
+    Ok(out)
+}
