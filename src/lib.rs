@@ -32,7 +32,9 @@
 //! - [`reduce`]: reduced coefficient sets (thesis presets, or from a ranking);
 //! - [`sensitivity`]: Mucha's ranking of derivatives and replacement studies;
 //! - [`plot`]: plots (SVG, PNG) with an embedded font;
-//! - [`openfoam`]: OpenFOAM forces output.
+//! - [`openfoam`]: OpenFOAM forces output;
+//! - [`network`]: Bayesian-regularized neural networks (thruster forces);
+//! - [`parallel`]: the index-ordered thread pool the studies share.
 //!
 //! ## Example
 //! ```
@@ -53,7 +55,9 @@ pub mod fourier;
 pub mod identify;
 pub mod ingest;
 pub mod motion;
+pub mod network;
 pub mod openfoam;
+pub mod parallel;
 pub mod plot;
 pub mod polynomial;
 pub mod reduce;

@@ -16,8 +16,6 @@
 //! Runs are independent and run on a pool of threads; every run is computed by the same
 //! sequential code, so the result is bit for bit the same whatever the thread count.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use serde::Serialize;
 
 use crate::coefficients::{merge, CoefficientFile, Derivative};
@@ -271,53 +269,6 @@ pub struct Ranking {
     pub rows: Vec<RankRow>,
 }
 
-/// Runs `jobs` closures over indices on `threads` threads; results in index order.
-fn parallel_map<T: Send>(
-    n: usize,
-    threads: usize,
-    job: &(dyn Fn(usize) -> T + Sync),
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Vec<T> {
-    let threads = if threads == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        threads
-    }
-    .clamp(1, n.max(1));
-    let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
-    let mut slots: Vec<Option<T>> = (0..n).map(|_| None).collect();
-    let parts: Vec<Vec<(usize, T)>> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| {
-                    let mut mine = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        if i >= n {
-                            break;
-                        }
-                        mine.push((i, job(i)));
-                        progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
-                    }
-                    mine
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("a sensitivity worker panicked"))
-            .collect()
-    });
-    for (i, v) in parts.into_iter().flatten() {
-        slots[i] = Some(v);
-    }
-    slots
-        .into_iter()
-        .map(|v| v.expect("every index is computed"))
-        .collect()
-}
-
 /// The model with one derivative scaled by `factor`.
 pub fn scaled(model: &CoefficientFile, term: &Term, factor: f64) -> CoefficientFile {
     let mut m = model.clone();
@@ -395,7 +346,7 @@ pub fn rank(
             failure,
         }
     };
-    let mut rows = parallel_map(jobs.len(), opts.threads, &run, progress);
+    let mut rows = crate::parallel::map(jobs.len(), opts.threads, &run, progress);
     // Stable sort: ties keep model order, so the ranking is fully determined.
     rows.sort_by(|a, b| {
         let key = |r: &RankRow| r.deviation.map_or(f64::INFINITY, |d| d.error);
@@ -487,7 +438,16 @@ impl Ranking {
             self.weights.advance, self.weights.tactical, self.weights.turning, self.threshold
         );
         let head = [
-            "derivative", "p", "adv/L", "w·Δ", "tac/L", "w·Δ", "turn/L", "w·Δ", "error %", "β °",
+            "derivative",
+            "p",
+            "adv/L",
+            "w·Δ",
+            "tac/L",
+            "w·Δ",
+            "turn/L",
+            "w·Δ",
+            "error %",
+            "β °",
             "significant",
         ];
         let widths = [10, 6, 9, 7, 9, 7, 9, 7, 9, 8, 0];
@@ -739,19 +699,5 @@ mod tests {
         assert!((d.tactical - 4.0).abs() < 1e-12);
         assert!((d.turning - 2.0).abs() < 1e-12);
         assert!((d.error - 10.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn parallel_map_keeps_order_whatever_the_threads() {
-        let f = |i: usize| (i as f64).sqrt().sin();
-        let one = parallel_map(97, 1, &f, &|_, _| {});
-        for t in [2, 3, 8, 200] {
-            let many = parallel_map(97, t, &f, &|_, _| {});
-            assert_eq!(
-                one.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-                many.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
-            );
-        }
-        assert!(parallel_map(0, 4, &f, &|_, _| {}).is_empty());
     }
 }

@@ -410,7 +410,10 @@ fn cli_bad_input() {
     ] {
         std::fs::write(&bad, text).unwrap();
         let b = bad.to_str().unwrap();
-        fails(&["reduce", h, "--from", b, "--out", "/tmp/pmm-never"], needle);
+        fails(
+            &["reduce", h, "--from", b, "--out", "/tmp/pmm-never"],
+            needle,
+        );
     }
     fails(
         &["replace", h, "--with", "nowhere.json", "--terms", "Yr"],

@@ -1,0 +1,731 @@
+//! Bayesian-regularized multilayer perceptrons (thesis Sec. 4.2.2.2, Eq. 4.10–4.24;
+//! MacKay's evidence framework as used by Foresee and Hagan [77]).
+//!
+//! A network maps inputs normalized to [−1, 1] through tanh hidden layers to one linear
+//! output, also normalized to [−1, 1]. Training minimizes `F(w) = β E_D + α E_W` with
+//! `E_D = Σ eᵢ²`, `E_W = Σ wᵢ²`, `e = t − y` (Eq. 4.10) by Levenberg–Marquardt steps on
+//! the Gauss–Newton Hessian, and after each step re-estimates the hyperparameters from
+//! the evidence:
+//!
+//! - `H = 2β JᵀJ + 2α I` with `J = ∂e/∂w` (Eq. 4.20, 4.21);
+//! - `(H + λI) δw = β Jᵀe + α w`, `w ← w − δw` (Eq. 4.22);
+//! - `γ = l − 2α tr(H⁻¹)`, `α = γ / (2 E_W)`, `β = (N − γ) / (2 E_D)` (Eq. 4.23, 4.24),
+//!
+//! read with `shared/seed/ERRATA.md`: with λ = 20 held constant this reproduces the
+//! 1-1-1 example of Tab. 4.7. For general training λ adapts (Marquardt): a step that
+//! lowers F is taken and λ shrinks tenfold, otherwise λ grows tenfold and the step is
+//! tried again.
+//!
+//! Parameters are ordered layer by layer, each layer's weights (row by row: neuron j's
+//! weights from every input) then its biases; for a 1-1-1 network `[w1, b1, w2, b2]`.
+
+use nalgebra::{DMatrix, DVector};
+use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+
+/// Errors of network training and use.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NetworkError {
+    /// Layer sizes that make no network.
+    #[error("layers {0:?}: give at least one input, one output and no empty layer")]
+    Layers(Vec<usize>),
+    /// Data that do not fit the network.
+    #[error("{0}")]
+    Data(String),
+}
+
+/// Linear map of a variable from [min, max] to [−1, 1] (MATLAB's `mapminmax`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Scaling {
+    /// Value mapped to −1.
+    pub min: f64,
+    /// Value mapped to +1.
+    pub max: f64,
+}
+
+impl Scaling {
+    /// The scaling of the values (a constant maps to 0).
+    pub fn of(values: &[f64]) -> Self {
+        let (min, max) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        Scaling { min, max }
+    }
+
+    /// The identity (no normalization).
+    pub fn identity() -> Self {
+        Scaling {
+            min: -1.0,
+            max: 1.0,
+        }
+    }
+
+    /// Value → [−1, 1].
+    pub fn forward(&self, x: f64) -> f64 {
+        if self.max > self.min {
+            2.0 * (x - self.min) / (self.max - self.min) - 1.0
+        } else {
+            0.0
+        }
+    }
+
+    /// [−1, 1] → value.
+    pub fn inverse(&self, z: f64) -> f64 {
+        if self.max > self.min {
+            self.min + (z + 1.0) * (self.max - self.min) / 2.0
+        } else {
+            self.min
+        }
+    }
+
+    /// d value / d z.
+    pub fn slope(&self) -> f64 {
+        if self.max > self.min {
+            (self.max - self.min) / 2.0
+        } else {
+            0.0
+        }
+    }
+}
+
+/// A multilayer perceptron: tanh hidden layers, a linear output layer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Mlp {
+    /// Sizes from input to output, e.g. `[3, 12, 1]`.
+    pub sizes: Vec<usize>,
+    /// Parameters in the documented order.
+    pub weights: Vec<f64>,
+}
+
+impl Mlp {
+    /// A network of these sizes with all parameters zero.
+    pub fn zeros(sizes: &[usize]) -> Result<Self, NetworkError> {
+        if sizes.len() < 2 || sizes.contains(&0) {
+            return Err(NetworkError::Layers(sizes.to_vec()));
+        }
+        let l = sizes.windows(2).map(|w| w[1] * (w[0] + 1)).sum();
+        Ok(Mlp {
+            sizes: sizes.to_vec(),
+            weights: vec![0.0; l],
+        })
+    }
+
+    /// A network with weights drawn from N(0, 1/fan-in) (biases N(0, 1)), seeded.
+    pub fn random(sizes: &[usize], rng: &mut impl Rng) -> Result<Self, NetworkError> {
+        let mut net = Self::zeros(sizes)?;
+        let mut k = 0;
+        for w in sizes.windows(2) {
+            let (nin, nout) = (w[0], w[1]);
+            let nw = Normal::new(0.0, 1.0 / (nin as f64).sqrt()).expect("positive sd");
+            for _ in 0..nin * nout {
+                net.weights[k] = nw.sample(rng);
+                k += 1;
+            }
+            let nb = Normal::new(0.0, 1.0).expect("positive sd");
+            for _ in 0..nout {
+                net.weights[k] = nb.sample(rng);
+                k += 1;
+            }
+        }
+        Ok(net)
+    }
+
+    /// Number of parameters l.
+    pub fn len(&self) -> usize {
+        self.weights.len()
+    }
+
+    /// True for a network without parameters (never, once built).
+    pub fn is_empty(&self) -> bool {
+        self.weights.is_empty()
+    }
+
+    /// Outputs for one (already normalized) input.
+    pub fn forward(&self, x: &[f64]) -> Vec<f64> {
+        self.forward_grad(x, None)
+    }
+
+    /// Outputs; with `grad`, also ∂y₀/∂w of the first output into it (length l).
+    fn forward_grad(&self, x: &[f64], grad: Option<&mut [f64]>) -> Vec<f64> {
+        let nl = self.sizes.len() - 1;
+        // Activations of every layer (input first).
+        let mut acts: Vec<Vec<f64>> = Vec::with_capacity(nl + 1);
+        acts.push(x.to_vec());
+        let mut offsets = Vec::with_capacity(nl);
+        let mut k = 0;
+        for (li, w) in self.sizes.windows(2).enumerate() {
+            let (nin, nout) = (w[0], w[1]);
+            offsets.push(k);
+            let a = &acts[li];
+            let mut out = vec![0.0; nout];
+            for (j, o) in out.iter_mut().enumerate() {
+                let row = &self.weights[k + j * nin..k + (j + 1) * nin];
+                let mut c = self.weights[k + nin * nout + j];
+                for (wi, ai) in row.iter().zip(a) {
+                    c += wi * ai;
+                }
+                *o = if li + 1 < nl { c.tanh() } else { c };
+            }
+            k += nout * (nin + 1);
+            acts.push(out);
+        }
+        if let Some(g) = grad {
+            // Backward pass for output 0: delta = ∂y₀/∂c of each layer's neurons.
+            let mut delta: Vec<f64> = (0..self.sizes[nl]).map(|j| (j == 0) as u8 as f64).collect();
+            for li in (0..nl).rev() {
+                let (nin, nout) = (self.sizes[li], self.sizes[li + 1]);
+                let k = offsets[li];
+                let a = &acts[li];
+                for j in 0..nout {
+                    for i in 0..nin {
+                        g[k + j * nin + i] = delta[j] * a[i];
+                    }
+                    g[k + nin * nout + j] = delta[j];
+                }
+                if li > 0 {
+                    let mut prev = vec![0.0; nin];
+                    for (i, p) in prev.iter_mut().enumerate() {
+                        let mut s = 0.0;
+                        for (j, dj) in delta.iter().enumerate() {
+                            s += dj * self.weights[k + j * nin + i];
+                        }
+                        // tanh' = 1 − h² of the layer below's output.
+                        *p = s * (1.0 - a[i] * a[i]);
+                    }
+                    delta = prev;
+                }
+            }
+        }
+        acts.pop().expect("output layer")
+    }
+
+    /// ∂y/∂w for one input (first output).
+    pub fn gradient(&self, x: &[f64]) -> Vec<f64> {
+        let mut g = vec![0.0; self.len()];
+        self.forward_grad(x, Some(&mut g));
+        g
+    }
+}
+
+/// The damping of the Levenberg–Marquardt step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Damping {
+    /// λ held constant, every step taken (the Tab. 4.7 example: λ = 20).
+    Constant(f64),
+    /// Marquardt's rule from an initial λ: ×0.1 after a step that lowers F, ×10 and
+    /// retry otherwise, up to `max`.
+    Adaptive {
+        /// Initial λ.
+        initial: f64,
+        /// Largest λ before the training stops.
+        max: f64,
+    },
+}
+
+/// Options of Bayesian-regularized training.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrainOptions {
+    /// Iterations (LM steps with a hyperparameter update each).
+    pub iterations: usize,
+    /// Damping.
+    pub damping: Damping,
+    /// Stop when the relative change of F and of γ over an iteration are both below this
+    /// (0: run all iterations).
+    pub tolerance: f64,
+}
+
+impl Default for TrainOptions {
+    fn default() -> Self {
+        TrainOptions {
+            iterations: 500,
+            damping: Damping::Adaptive {
+                initial: 0.005,
+                max: 1e10,
+            },
+            tolerance: 1e-10,
+        }
+    }
+}
+
+/// The state after an iteration (Tab. 4.7's columns).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Iterate {
+    /// Iteration number (1 = the initial weights, as in Tab. 4.7).
+    pub iteration: usize,
+    /// Parameters.
+    pub weights: Vec<f64>,
+    /// α.
+    pub alpha: f64,
+    /// β.
+    pub beta: f64,
+    /// γ, the effective number of parameters.
+    pub gamma: f64,
+    /// E_D = Σ e².
+    pub ed: f64,
+    /// E_W = Σ w².
+    pub ew: f64,
+}
+
+/// The outcome of training.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Trained {
+    /// The trained network.
+    pub net: Mlp,
+    /// Every iterate (the first is the initial state).
+    pub trace: Vec<Iterate>,
+    /// Why training stopped: `iterations`, `converged` or `damping`.
+    pub stop: &'static str,
+}
+
+fn errors(net: &Mlp, x: &[Vec<f64>], t: &[f64], jac: Option<&mut DMatrix<f64>>) -> DVector<f64> {
+    let mut e = DVector::zeros(t.len());
+    match jac {
+        Some(j) => {
+            let mut g = vec![0.0; net.len()];
+            for (i, (xi, ti)) in x.iter().zip(t).enumerate() {
+                let y = net.forward_grad(xi, Some(&mut g))[0];
+                e[i] = ti - y;
+                // J = ∂e/∂w = −∂y/∂w.
+                for (k, gk) in g.iter().enumerate() {
+                    j[(i, k)] = -gk;
+                }
+            }
+        }
+        None => {
+            for (i, (xi, ti)) in x.iter().zip(t).enumerate() {
+                e[i] = ti - net.forward(xi)[0];
+            }
+        }
+    }
+    e
+}
+
+fn sum_sq(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum()
+}
+
+/// Trains `net` on inputs `x` (each of the network's input size, already normalized)
+/// and targets `t` by Bayesian regularization. The hyperparameters start from γ = l:
+/// α = l/(2E_W), β = (N − l)/(2E_D) as in the thesis's example; where N ≤ l that β
+/// would not be positive and β starts at 1 (as MATLAB's `trainbr` does). With α > 0,
+/// γ = Σ βμᵢ/(βμᵢ + α) over the eigenvalues μᵢ of JᵀJ stays below N, so β stays
+/// positive.
+pub fn train(
+    net: &Mlp,
+    x: &[Vec<f64>],
+    t: &[f64],
+    opts: &TrainOptions,
+) -> Result<Trained, NetworkError> {
+    let n = t.len();
+    let l = net.len();
+    let nin = net.sizes[0];
+    if n == 0 || x.len() != n {
+        return Err(NetworkError::Data(format!(
+            "{} input rows for {n} targets: give one target per row and at least one row",
+            x.len()
+        )));
+    }
+    if let Some((i, r)) = x.iter().enumerate().find(|(_, r)| r.len() != nin) {
+        return Err(NetworkError::Data(format!(
+            "input row {i} has {} values; the network takes {nin}",
+            r.len()
+        )));
+    }
+    if x.iter().flatten().chain(t).any(|v| !v.is_finite()) {
+        return Err(NetworkError::Data(
+            "inputs and targets must be finite".into(),
+        ));
+    }
+    let mut net = net.clone();
+    let mut jac = DMatrix::zeros(n, l);
+    let mut e = errors(&net, x, t, Some(&mut jac));
+    let (mut ed, mut ew) = (e.norm_squared(), sum_sq(&net.weights));
+    let mut gamma = l as f64;
+    let mut alpha = if ew > 0.0 { gamma / (2.0 * ew) } else { 1.0 };
+    let mut beta = if n > l && ed > 0.0 {
+        (n as f64 - gamma) / (2.0 * ed)
+    } else {
+        1.0
+    };
+    let mut trace = vec![Iterate {
+        iteration: 1,
+        weights: net.weights.clone(),
+        alpha,
+        beta,
+        gamma,
+        ed,
+        ew,
+    }];
+    let mut lambda = match opts.damping {
+        Damping::Constant(v) => v,
+        Damping::Adaptive { initial, .. } => initial,
+    };
+    let eye = DMatrix::<f64>::identity(l, l);
+    let mut stop = "iterations";
+    for it in 2..=opts.iterations.max(1) {
+        let jtj = jac.transpose() * &jac;
+        let h = &jtj * (2.0 * beta) + &eye * (2.0 * alpha);
+        let w = DVector::from_column_slice(&net.weights);
+        let rhs = jac.transpose() * &e * beta + &w * alpha;
+        let f_old = beta * ed + alpha * ew;
+        let mut accepted = None;
+        loop {
+            let a = &h + &eye * lambda;
+            let Some(dw) = a
+                .clone()
+                .cholesky()
+                .map(|c| c.solve(&rhs))
+                .or_else(|| a.lu().solve(&rhs))
+            else {
+                lambda *= 10.0;
+                if matches!(opts.damping, Damping::Adaptive { max, .. } if lambda <= max) {
+                    continue;
+                }
+                break;
+            };
+            let mut trial = net.clone();
+            for (wk, d) in trial.weights.iter_mut().zip(dw.iter()) {
+                *wk -= d;
+            }
+            match opts.damping {
+                Damping::Constant(_) => {
+                    accepted = Some(trial);
+                    break;
+                }
+                Damping::Adaptive { max, .. } => {
+                    let et = errors(&trial, x, t, None);
+                    let f_new = beta * et.norm_squared() + alpha * sum_sq(&trial.weights);
+                    if f_new < f_old {
+                        lambda = (lambda * 0.1).max(1e-20);
+                        accepted = Some(trial);
+                        break;
+                    }
+                    lambda *= 10.0;
+                    if lambda > max {
+                        break;
+                    }
+                }
+            }
+        }
+        let Some(next) = accepted else {
+            stop = "damping";
+            break;
+        };
+        net = next;
+        e = errors(&net, x, t, Some(&mut jac));
+        ed = e.norm_squared();
+        ew = sum_sq(&net.weights);
+        let jtj = jac.transpose() * &jac;
+        let h = &jtj * (2.0 * beta) + &eye * (2.0 * alpha);
+        let tr = h
+            .clone()
+            .cholesky()
+            .map(|c| c.inverse().trace())
+            .or_else(|| h.try_inverse().map(|m| m.trace()))
+            .unwrap_or(0.0);
+        let gamma_old = gamma;
+        gamma = (l as f64 - 2.0 * alpha * tr).clamp(0.0, l as f64);
+        let f_prev = f_old;
+        alpha = if ew > 0.0 { gamma / (2.0 * ew) } else { 1.0 };
+        beta = if ed > 0.0 {
+            ((n as f64 - gamma) / (2.0 * ed)).max(1e-300)
+        } else {
+            beta
+        };
+        trace.push(Iterate {
+            iteration: it,
+            weights: net.weights.clone(),
+            alpha,
+            beta,
+            gamma,
+            ed,
+            ew,
+        });
+        let f_now = beta * ed + alpha * ew;
+        if opts.tolerance > 0.0
+            && ((f_now - f_prev).abs() <= opts.tolerance * f_prev.abs().max(1e-300))
+            && (gamma - gamma_old).abs() <= opts.tolerance * (l as f64)
+        {
+            stop = "converged";
+            break;
+        }
+    }
+    Ok(Trained { net, trace, stop })
+}
+
+/// A trained network with its variables' names and normalization, as written to
+/// `network.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Network {
+    /// Format tag `pmm-network/1`.
+    pub format: String,
+    /// Input column names.
+    pub inputs: Vec<String>,
+    /// Output column name.
+    pub output: String,
+    /// Input normalizations.
+    pub input_scaling: Vec<Scaling>,
+    /// Output normalization.
+    pub output_scaling: Scaling,
+    /// The network on normalized variables.
+    pub mlp: Mlp,
+    /// Final α, β, γ.
+    pub alpha: f64,
+    /// β.
+    pub beta: f64,
+    /// γ.
+    pub gamma: f64,
+}
+
+/// The format tag of a network file.
+pub const NETWORK_FORMAT: &str = "pmm-network/1";
+
+impl Network {
+    /// Prediction for one row of raw inputs.
+    pub fn predict(&self, x: &[f64]) -> f64 {
+        let z: Vec<f64> = x
+            .iter()
+            .zip(&self.input_scaling)
+            .map(|(v, s)| s.forward(*v))
+            .collect();
+        self.output_scaling.inverse(self.mlp.forward(&z)[0])
+    }
+}
+
+/// Where each row goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Role {
+    /// Trained on.
+    Train,
+    /// Held out, used to choose among networks.
+    Validation,
+    /// Hidden from training, used to choose among networks and reported.
+    Test,
+}
+
+/// Options of an ensemble (Sec. 4.2.2.2: 1000 groups of 10 networks).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnsembleOptions {
+    /// Layer sizes, input and output included.
+    pub sizes: Vec<usize>,
+    /// Groups.
+    pub groups: usize,
+    /// Networks per group.
+    pub size: usize,
+    /// Seed; network k of the ensemble uses seed + k.
+    pub seed: u64,
+    /// Training options.
+    pub train: TrainOptions,
+    /// Threads (0: all cores). Results do not depend on it.
+    pub threads: usize,
+}
+
+/// Mean squared errors of a network on each role (raw units).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Mse {
+    /// Training rows.
+    pub train: f64,
+    /// Validation rows (NaN-free: None when there are none).
+    pub validation: Option<f64>,
+    /// Test rows.
+    pub test: Option<f64>,
+}
+
+/// One trained member of an ensemble.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Member {
+    /// Index in the ensemble (its seed is seed + index).
+    pub index: usize,
+    /// The network.
+    pub network: Network,
+    /// Its errors.
+    pub mse: Mse,
+    /// Iterations run.
+    pub iterations: usize,
+    /// Why it stopped.
+    pub stop: &'static str,
+}
+
+/// The result of an ensemble: the best of each group and the chosen network.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Ensemble {
+    /// The best of each group (by the mean of validation and test MSE).
+    pub group_best: Vec<Member>,
+    /// Index into `group_best` of the chosen network: the least mean of the validation
+    /// and test MSEs each normalized to [−1, 1] over the group bests.
+    pub chosen: usize,
+}
+
+fn selection_score(m: &Mse) -> f64 {
+    match (m.validation, m.test) {
+        (Some(v), Some(t)) => 0.5 * (v + t),
+        (Some(v), None) => v,
+        (None, Some(t)) => t,
+        (None, None) => m.train,
+    }
+}
+
+/// Trains an ensemble on raw data: `x[i]` the inputs of row i, `t[i]` its target,
+/// `roles[i]` where it goes. Inputs and output are normalized to [−1, 1] over all rows.
+pub fn train_ensemble(
+    inputs: &[String],
+    output: &str,
+    x: &[Vec<f64>],
+    t: &[f64],
+    roles: &[Role],
+    opts: &EnsembleOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Ensemble, NetworkError> {
+    let nin = inputs.len();
+    if opts.sizes.first() != Some(&nin) || opts.sizes.last() != Some(&1) {
+        return Err(NetworkError::Layers(opts.sizes.clone()));
+    }
+    if opts.groups == 0 || opts.size == 0 {
+        return Err(NetworkError::Data(
+            "an ensemble needs at least one group of one network".into(),
+        ));
+    }
+    if x.len() != t.len() || roles.len() != t.len() {
+        return Err(NetworkError::Data(
+            "rows, targets and roles differ in number".into(),
+        ));
+    }
+    let input_scaling: Vec<Scaling> = (0..nin)
+        .map(|c| Scaling::of(&x.iter().map(|r| r[c]).collect::<Vec<_>>()))
+        .collect();
+    let output_scaling = Scaling::of(t);
+    let z: Vec<Vec<f64>> = x
+        .iter()
+        .map(|r| {
+            r.iter()
+                .zip(&input_scaling)
+                .map(|(v, s)| s.forward(*v))
+                .collect()
+        })
+        .collect();
+    let zt: Vec<f64> = t.iter().map(|v| output_scaling.forward(*v)).collect();
+    let pick = |role: Role| -> (Vec<Vec<f64>>, Vec<f64>) {
+        roles
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| **r == role)
+            .map(|(i, _)| (z[i].clone(), zt[i]))
+            .unzip()
+    };
+    let (xtr, ttr) = pick(Role::Train);
+    if xtr.is_empty() {
+        return Err(NetworkError::Data("no training rows".into()));
+    }
+    let total = opts.groups * opts.size;
+    let member = |k: usize| -> Result<Member, NetworkError> {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(opts.seed.wrapping_add(k as u64));
+        let init = Mlp::random(&opts.sizes, &mut rng)?;
+        let tr = train(&init, &xtr, &ttr, &opts.train)?;
+        let last = tr.trace.last().expect("a trace has the initial state");
+        let network = Network {
+            format: NETWORK_FORMAT.into(),
+            inputs: inputs.to_vec(),
+            output: output.into(),
+            input_scaling: input_scaling.clone(),
+            output_scaling,
+            mlp: tr.net.clone(),
+            alpha: last.alpha,
+            beta: last.beta,
+            gamma: last.gamma,
+        };
+        let mse_of = |role: Role| {
+            let rows: Vec<usize> = (0..t.len()).filter(|&i| roles[i] == role).collect();
+            (!rows.is_empty()).then(|| {
+                rows.iter()
+                    .map(|&i| (t[i] - network.predict(&x[i])).powi(2))
+                    .sum::<f64>()
+                    / rows.len() as f64
+            })
+        };
+        let mse = Mse {
+            train: mse_of(Role::Train).expect("training rows exist"),
+            validation: mse_of(Role::Validation),
+            test: mse_of(Role::Test),
+        };
+        Ok(Member {
+            index: k,
+            network,
+            mse,
+            iterations: tr.trace.len(),
+            stop: tr.stop,
+        })
+    };
+    let members: Vec<Result<Member, NetworkError>> =
+        crate::parallel::map(total, opts.threads, &member, progress);
+    let members: Vec<Member> = members.into_iter().collect::<Result<_, _>>()?;
+    let mut group_best = Vec::with_capacity(opts.groups);
+    for g in members.chunks(opts.size) {
+        let best = g
+            .iter()
+            .min_by(|a, b| selection_score(&a.mse).total_cmp(&selection_score(&b.mse)))
+            .expect("groups are not empty");
+        group_best.push(best.clone());
+    }
+    let norm = |vals: Vec<Option<f64>>| -> Vec<f64> {
+        let v: Vec<f64> = vals.iter().map(|x| x.unwrap_or(0.0)).collect();
+        let s = Scaling::of(&v);
+        v.iter().map(|x| s.forward(*x)).collect()
+    };
+    let nv = norm(group_best.iter().map(|m| m.mse.validation).collect());
+    let nt = norm(group_best.iter().map(|m| m.mse.test).collect());
+    let chosen = (0..group_best.len())
+        .min_by(|&a, &b| (nv[a] + nt[a]).total_cmp(&(nv[b] + nt[b])))
+        .expect("at least one group");
+    Ok(Ensemble { group_best, chosen })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Central differences of the output against the analytic gradient.
+    #[test]
+    fn gradient_matches_finite_differences() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        for sizes in [vec![1, 1, 1], vec![3, 5, 1], vec![2, 4, 3, 1]] {
+            let net = Mlp::random(&sizes, &mut rng).unwrap();
+            let x: Vec<f64> = (0..sizes[0]).map(|i| 0.3 - 0.2 * i as f64).collect();
+            let g = net.gradient(&x);
+            for k in 0..net.len() {
+                let h = 1e-6;
+                let (mut a, mut b) = (net.clone(), net.clone());
+                a.weights[k] += h;
+                b.weights[k] -= h;
+                let fd = (a.forward(&x)[0] - b.forward(&x)[0]) / (2.0 * h);
+                assert!((fd - g[k]).abs() < 1e-8, "{sizes:?} {k}: {fd} vs {}", g[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn scaling_round_trips() {
+        let s = Scaling::of(&[-30.0, 0.0, 30.0]);
+        assert_eq!(s.forward(-30.0), -1.0);
+        assert_eq!(s.forward(30.0), 1.0);
+        assert!((s.inverse(s.forward(12.5)) - 12.5).abs() < 1e-12);
+        let c = Scaling::of(&[2.0, 2.0]);
+        assert_eq!(c.forward(2.0), 0.0);
+        assert_eq!(c.inverse(0.3), 2.0);
+    }
+
+    #[test]
+    fn bad_layers_and_data_are_errors() {
+        assert!(Mlp::zeros(&[1]).is_err());
+        assert!(Mlp::zeros(&[2, 0, 1]).is_err());
+        let net = Mlp::zeros(&[2, 3, 1]).unwrap();
+        assert_eq!(net.len(), 3 * 3 + 4);
+        let o = TrainOptions::default();
+        assert!(train(&net, &[vec![0.0]], &[1.0], &o).is_err());
+        assert!(train(&net, &[vec![0.0, f64::NAN]], &[1.0], &o).is_err());
+        assert!(train(&net, &[], &[], &o).is_err());
+    }
+}
