@@ -695,13 +695,13 @@ mod tests {
             let net = Mlp::random(&sizes, &mut rng).unwrap();
             let x: Vec<f64> = (0..sizes[0]).map(|i| 0.3 - 0.2 * i as f64).collect();
             let g = net.gradient(&x);
-            for k in 0..net.len() {
+            for (k, gk) in g.iter().enumerate() {
                 let h = 1e-6;
                 let (mut a, mut b) = (net.clone(), net.clone());
                 a.weights[k] += h;
                 b.weights[k] -= h;
                 let fd = (a.forward(&x)[0] - b.forward(&x)[0]) / (2.0 * h);
-                assert!((fd - g[k]).abs() < 1e-8, "{sizes:?} {k}: {fd} vs {}", g[k]);
+                assert!((fd - gk).abs() < 1e-8, "{sizes:?} {k}: {fd} vs {gk}");
             }
         }
     }
