@@ -33,6 +33,7 @@
 //! - [`sensitivity`]: Mucha's ranking of derivatives and replacement studies;
 //! - [`plot`]: plots (SVG, PNG) with an embedded font;
 //! - [`openfoam`]: OpenFOAM forces output;
+//! - [`thruster`]: azimuth thruster coefficients, propulsion points, regression model;
 //! - [`network`]: Bayesian-regularized neural networks (thruster forces);
 //! - [`parallel`]: the index-ordered thread pool the studies share.
 //!
@@ -66,3 +67,4 @@ pub mod simulate;
 pub mod synth;
 pub mod table;
 pub mod terms;
+pub mod thruster;
