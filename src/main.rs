@@ -18,6 +18,7 @@ use pmm::terms::Force;
 
 mod cli {
     pub mod study;
+    pub mod thruster;
 }
 
 #[derive(Parser)]
@@ -218,6 +219,9 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Azimuth thruster models: propulsion points and Eq. 6.18 terms, Bayesian-regularized networks.
+    #[command(subcommand)]
+    Thruster(ThrusterCommand),
     /// Virtual PMM: evaluate a coefficient set along a test plan and write a campaign.
     ///
     /// Example: pmm synth truth.coefficients.json --plan plan.csv --out campaign/ --noise 0.01
@@ -278,6 +282,32 @@ enum Command {
         /// Keep only plan rows at this speed [m/s].
         #[arg(long)]
         speed: Option<f64>,
+    },
+}
+
+#[derive(Subcommand)]
+enum ThrusterCommand {
+    /// Propulsion points (Eq. 6.15–6.17, Tab. 6.10) and the Eq. 6.18 terms from
+    /// thruster-fixed oblique-flow data (columns delta_deg, J, kFx, kFy, kQz).
+    ///
+    /// Example (Tab. 6.8/6.9, t and w calibrated on Tab. 6.10's δ = 0 row):
+    /// pmm thruster points --data ../shared/reference/osv-azimuth-thruster.csv --resistance 11528 --calibrate 0.23,0.81,0.91 --out thr/
+    Points(cli::thruster::PointsArgs),
+    /// Train a Bayesian-regularized network (ensembles of groups, the best by the
+    /// normalized validation and test MSE); writes network.json, metrics.json, predictions.csv, a plot.
+    ///
+    /// Example: pmm thruster train --data ../shared/reference/osv-azimuth-thruster.csv --inputs delta_deg,J --output kFy --layers 12 --test-rows J=0.6 --ensemble 10x10 --seed 1 --out net/
+    Train(cli::thruster::TrainArgs),
+    /// Predict with a trained network: its input columns of FILE.csv in, predictions out.
+    Predict {
+        /// network.json of `pmm thruster train`.
+        network: PathBuf,
+        /// CSV with the network's input columns (and its output column, for the MSE).
+        #[arg(long)]
+        data: PathBuf,
+        /// Output CSV (default: stdout).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -404,6 +434,13 @@ fn main() -> ExitCode {
                 out: &out,
             },
         )),
+        Command::Thruster(t) => exit_with(match t {
+            ThrusterCommand::Points(a) => cli::thruster::points(&a),
+            ThrusterCommand::Train(a) => cli::thruster::train(&a),
+            ThrusterCommand::Predict { network, data, out } => {
+                cli::thruster::predict(&network, &data, out.as_deref())
+            }
+        }),
         Command::Synth {
             coefficients,
             plan,

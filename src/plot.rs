@@ -351,9 +351,12 @@ where
                     .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(3)))
                     .map_err(|e| e.to_string())?,
             };
-            drawn.label(s.label.as_str()).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
-            });
+            // An empty label keeps a series out of the legend.
+            if !s.label.is_empty() {
+                drawn.label(s.label.as_str()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+                });
+            }
         }
         legend(&mut chart, SeriesLabelPosition::UpperRight, 13, 0.85)?;
     }

@@ -316,8 +316,8 @@ mod tests {
 
     #[test]
     fn induced_advance_inverts_glauert() {
-        for (j, ji) in [(0.0, 0.68), (0.3, 0.8), (1.0, 0.79)] {
-            let k = 0.5 * std::f64::consts::PI * ji * (j * j + ji * ji as f64).sqrt();
+        for (j, ji) in [(0.0f64, 0.68f64), (0.3, 0.8), (1.0, 0.79)] {
+            let k = 0.5 * std::f64::consts::PI * ji * (j * j + ji * ji).sqrt();
             assert!((induced_advance(k, j) - ji).abs() < 1e-12);
         }
     }

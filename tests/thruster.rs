@@ -79,7 +79,7 @@ fn curves() -> Vec<AzimuthCurve> {
     ] {
         let pts: Vec<TablePoint> = t
             .iter()
-            .filter(|(tn, p, _)| tn == turn && (p.delta.to_degrees() - deg as f64).abs() < 1e-9)
+            .filter(|(tn, p, _)| tn == turn && (p.delta.to_degrees() - deg).abs() < 1e-9)
             .map(|(_, p, _)| *p)
             .collect();
         out.push(AzimuthCurve::fit(&pts).unwrap());
@@ -234,4 +234,227 @@ fn glauert_induced_velocity_of_tab_4_6() {
         // Eq. 4.8 is a fit of these j_i.
         assert!((induced_advance_fit(j) - ji).abs() <= 0.02);
     }
+}
+
+fn pmm() -> assert_cmd::Command {
+    assert_cmd::Command::cargo_bin("pmm").unwrap()
+}
+
+const DATA: &str = "../shared/reference/osv-azimuth-thruster.csv";
+
+#[test]
+fn cli_points_write_the_thruster_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = pmm()
+        .current_dir(root())
+        .args([
+            "thruster",
+            "points",
+            "--data",
+            DATA,
+            "--resistance",
+            "11528",
+            "--calibrate",
+            "0.23,0.81,0.91",
+            "--ship",
+            "fixtures/osv-sim/hull.coefficients.json",
+            "--out",
+        ])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let s = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(s.contains("t = 0.1101, wake fraction w = 0.1155"), "{s}");
+    let pts = std::fs::read_to_string(dir.path().join("propulsion-points.csv")).unwrap();
+    assert_eq!(pts.lines().count(), 6);
+    let f = pmm::coefficients::CoefficientFile::read(&dir.path().join("azimuth.coefficients.json"))
+        .unwrap();
+    // Two thrusters: twice Tab. 6.12's port thruster (without the tunnel propeller).
+    for (name, tab) in [
+        ("Yd", 338.57),
+        ("Yddd", 300.93),
+        ("Nd", -158.29),
+        ("Nddd", -138.14),
+        ("X0", 56.91),
+    ] {
+        let v = f.derivatives[name].nd / 2.0 * 1e5;
+        assert!(((v - tab) / tab).abs() < 0.03, "{name}: {v} vs {tab}");
+    }
+    assert_eq!(f.ship.mass, Some(4798242.571395537));
+}
+
+#[test]
+fn cli_train_predict_round_trip_and_thread_independence() {
+    let a = tempfile::tempdir().unwrap();
+    let b = tempfile::tempdir().unwrap();
+    for (dir, threads) in [(&a, "1"), (&b, "2")] {
+        pmm()
+            .current_dir(root())
+            .args([
+                "thruster",
+                "train",
+                "--data",
+                DATA,
+                "--inputs",
+                "delta_deg,J",
+                "--output",
+                "kFy",
+                "--layers",
+                "12",
+                "--test-rows",
+                "J=0.6",
+                "--ensemble",
+                "2x3",
+                "--seed",
+                "1",
+                "--threads",
+                threads,
+                "--out",
+            ])
+            .arg(dir.path())
+            .assert()
+            .success();
+    }
+    let na = std::fs::read_to_string(a.path().join("network.json")).unwrap();
+    let nb = std::fs::read_to_string(b.path().join("network.json")).unwrap();
+    assert_eq!(
+        na, nb,
+        "the chosen network does not depend on the thread count"
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.path().join("metrics.json")).unwrap())
+            .unwrap();
+    for k in [
+        "mse_train",
+        "mse_validation",
+        "mse_test",
+        "gamma",
+        "alpha",
+        "beta",
+    ] {
+        assert!(m[k].as_f64().is_some_and(f64::is_finite), "{k}: {}", m[k]);
+    }
+    // Held-out rows: the five J = 0.6 rows (δ = −30 … 30°), lines 5, 11, 17, 23, 29.
+    assert_eq!(m["lines"]["test"].as_array().unwrap().len(), 5);
+    // Stated bound: the held-out J = 0.6 rows are predicted to an MSE below 2e-4 (kF_y
+    // spans ±0.7; measured 4.4e-5, an RMS of 0.007).
+    assert!(m["mse_test"].as_f64().unwrap() < 2e-4, "{}", m["mse_test"]);
+    assert!(a.path().join("network.png").exists() && a.path().join("network.svg").exists());
+    // predict gives the training run's predictions.
+    let pred = a.path().join("p.csv");
+    pmm()
+        .current_dir(root())
+        .args(["thruster", "predict"])
+        .arg(a.path().join("network.json"))
+        .args(["--data", DATA, "--out"])
+        .arg(&pred)
+        .assert()
+        .success();
+    let p: Vec<f64> = std::fs::read_to_string(&pred)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    let q: Vec<f64> = std::fs::read_to_string(a.path().join("predictions.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(p, q);
+}
+
+fn fails(args: &[&str], needle: &str) {
+    let out = pmm().current_dir(root()).args(args).assert().code(2);
+    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(err.contains(needle), "expected `{needle}` in: {err}");
+}
+
+#[test]
+fn cli_thruster_bad_input() {
+    let t = [
+        "thruster",
+        "train",
+        "--data",
+        DATA,
+        "--seed",
+        "1",
+        "--out",
+        "/tmp/pmm-never",
+    ];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        t.iter().copied().chain(extra.iter().copied()).collect()
+    };
+    for (extra, needle) in [
+        (
+            &["--inputs", "delta_deg,speed", "--output", "kFy"][..],
+            "column `speed`: no such column",
+        ),
+        (
+            &["--inputs", "J", "--output", "kFy", "--test-rows", "J=7"],
+            "matches no row",
+        ),
+        (
+            &["--inputs", "J", "--output", "kFy", "--test-rows", "J"],
+            "COLUMN=VALUE",
+        ),
+        (
+            &["--inputs", "J", "--output", "kFy", "--layers", "12,zero"],
+            "--layers",
+        ),
+        (
+            &["--inputs", "J", "--output", "kFy", "--ensemble", "10"],
+            "GROUPSxSIZE",
+        ),
+        (
+            &["--inputs", "J", "--output", "kFy", "--validation", "1.5"],
+            "--validation",
+        ),
+    ] {
+        fails(&with(extra), needle);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "J,kFy\n0.1,0.2\n0.3,abc\n").unwrap();
+    let b = bad.to_str().unwrap();
+    fails(
+        &[
+            "thruster",
+            "train",
+            "--data",
+            b,
+            "--inputs",
+            "J",
+            "--output",
+            "kFy",
+            "--seed",
+            "1",
+            "--out",
+            "/tmp/pmm-never",
+        ],
+        ":3, column `kFy`, value `abc`",
+    );
+    let net = dir.path().join("net.json");
+    std::fs::write(&net, "{\"format\": \"x\"}").unwrap();
+    fails(
+        &["thruster", "predict", net.to_str().unwrap(), "--data", DATA],
+        "not a network file",
+    );
+    let points = [
+        "thruster",
+        "points",
+        "--data",
+        DATA,
+        "--resistance",
+        "11528",
+    ];
+    for (extra, needle) in [
+        (&[][..], "--calibrate"),
+        (&["--calibrate", "0.23,0.81"], "K_X,J,N"),
+    ] {
+        let args: Vec<&str> = points.iter().chain(extra).copied().collect();
+        fails(&args, needle);
+    }
+    assert!(!std::path::Path::new("/tmp/pmm-never").exists());
 }

@@ -1,0 +1,641 @@
+//! `pmm thruster points|train|predict`: parse, call the library, print.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use indexmap::IndexMap;
+use indicatif::{ProgressBar, ProgressStyle};
+use pmm::coefficients::{write_atomic, CoefficientFile, Derivative, Ship, FORMAT};
+use pmm::ingest::read_table;
+use pmm::network::{
+    train_ensemble, Damping, EnsembleOptions, Network, Role, TrainOptions, NETWORK_FORMAT,
+};
+use pmm::plot::{panels_plot, Panel, Series, Style};
+use pmm::thruster::{
+    azimuth_terms, operating_point, ship_fixed, yaw_coefficient, AzimuthCurve, Propulsion,
+    TablePoint,
+};
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<PathBuf, String> {
+    let p = dir.join(name);
+    write_atomic(&p, text.as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
+    Ok(p)
+}
+
+fn list(s: &str) -> Vec<String> {
+    s.split(',')
+        .map(|x| x.trim().to_string())
+        .filter(|x| !x.is_empty())
+        .collect()
+}
+
+/// Options of `pmm thruster points`.
+#[derive(clap::Args)]
+pub struct PointsArgs {
+    /// CSV with delta_deg, J, kFx, kFy, kQz.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Ship resistance R_t at U0 [N].
+    #[arg(long)]
+    pub resistance: f64,
+    /// A known propulsion point K_X,J,N (k_x, advance ratio, rate [Hz]) that fixes t and w.
+    #[arg(long)]
+    pub calibrate: Option<String>,
+    /// Thrust deduction t (with --wake, instead of --calibrate).
+    #[arg(long)]
+    pub thrust_deduction: Option<f64>,
+    /// Wake fraction w.
+    #[arg(long)]
+    pub wake: Option<f64>,
+    /// Propeller diameter [m].
+    #[arg(long, default_value_t = 2.4)]
+    pub diameter: f64,
+    /// Ship speed U0 [m/s].
+    #[arg(long, default_value_t = 2.0)]
+    pub speed: f64,
+    /// Water density [kg/m³].
+    #[arg(long, default_value_t = 1025.0)]
+    pub rho: f64,
+    /// Ship length Lpp [m] of the prime system.
+    #[arg(long, default_value_t = 74.4)]
+    pub lpp: f64,
+    /// Share of the total thrust one thruster gives.
+    #[arg(long, default_value_t = 0.5)]
+    pub share: f64,
+    /// Longitudinal position of the thruster from G, in diameters (aft negative).
+    #[arg(long, default_value_t = -14.34, allow_negative_numbers = true)]
+    pub lever: f64,
+    /// Thrusters steered together (the coefficient file holds count × the terms).
+    #[arg(long, default_value_t = 2)]
+    pub count: usize,
+    /// A hull coefficient file whose ship data and U0 the thruster file takes.
+    #[arg(long)]
+    pub ship: Option<PathBuf>,
+    /// Folder for propulsion-points.csv and azimuth.coefficients.json.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+pub fn points(c: &PointsArgs) -> Result<(), String> {
+    let cols = list("delta_deg,J,kFx,kFy,kQz");
+    let t = read_table(&c.data, &cols).map_err(|e| e.to_string())?;
+    // Group the rows by azimuth angle (the δ = 0 rows of both tables coincide).
+    let mut groups: Vec<(f64, Vec<TablePoint>)> = Vec::new();
+    for i in 0..t.len() {
+        let r = t.row(i);
+        let delta = r[0].to_radians();
+        let (kx, ky) = ship_fixed(r[2], r[3], delta);
+        let p = TablePoint {
+            delta,
+            j: r[1],
+            kx,
+            ky,
+            kn: yaw_coefficient(kx, ky, r[4], c.lever, 0.0),
+        };
+        match groups.iter_mut().find(|(d, _)| (*d - r[0]).abs() < 1e-9) {
+            Some((_, v)) => {
+                if !v.iter().any(|q| (q.j - p.j).abs() < 1e-12) {
+                    v.push(p);
+                }
+            }
+            None => groups.push((r[0], vec![p])),
+        }
+    }
+    groups.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut curves = Vec::new();
+    for (d, pts) in &groups {
+        curves.push(AzimuthCurve::fit(pts).ok_or_else(|| {
+            format!(
+                "{}: δ = {d}° has {} advance ratios; a cubic k_x(j) needs at least 4",
+                c.data.display(),
+                pts.len()
+            )
+        })?);
+    }
+    let prop = Propulsion {
+        resistance: c.resistance,
+        speed: c.speed,
+        rho: c.rho,
+        diameter: c.diameter,
+        share: c.share,
+    };
+    let (td, w) = match (c.calibrate.as_deref(), c.thrust_deduction, c.wake) {
+        (Some(s), None, None) => {
+            let v: Vec<f64> = s
+                .split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| {
+                    format!("--calibrate `{s}`: write K_X,J,N of a known propulsion point")
+                })?;
+            let [kx, j, n] = v[..] else {
+                return Err(format!(
+                    "--calibrate `{s}`: write K_X,J,N of a known propulsion point"
+                ));
+            };
+            let (td, w) = prop.calibrate(kx, j, n);
+            println!("calibrated on k_x = {kx}, j = {j}, n = {n} Hz: thrust deduction t = {td:.4}, wake fraction w = {w:.4}");
+            (td, w)
+        }
+        (None, Some(td), Some(w)) => (td, w),
+        _ => return Err("give --calibrate K_X,J,N, or both --thrust-deduction and --wake".into()),
+    };
+    if !(0.0..1.0).contains(&td) || !(0.0..1.0).contains(&w) {
+        return Err(format!("t = {td:.4} and w = {w:.4} must lie in [0, 1): check the resistance and the calibration point"));
+    }
+    let demand = prop.demand(td, w);
+    println!(
+        "demand k_t = {:.4} j², v_a = {:.3} m/s",
+        demand.c, demand.va
+    );
+    let mut pts = Vec::new();
+    let mut csv = String::from("delta_deg,k_x,J,n_hz,k_y,k_n\n");
+    println!(
+        "{:>8} {:>7} {:>7} {:>7} {:>8} {:>8}",
+        "δ [°]", "k_x", "j", "n [Hz]", "k_y", "k_n"
+    );
+    for cv in &curves {
+        let p = operating_point(cv, &demand).ok_or_else(|| {
+            format!(
+                "δ = {:.1}°: k_x(j) never meets the demand {:.4} j² for 0 < j ≤ 1.5; the thruster cannot push this resistance",
+                cv.delta.to_degrees(),
+                demand.c
+            )
+        })?;
+        let v = [p.delta.to_degrees(), p.kx, p.j, p.n, p.ky, p.kn];
+        println!(
+            "{:>8.1} {:>7.3} {:>7.3} {:>7.3} {:>8.3} {:>8.3}",
+            v[0], v[1], v[2], v[3], v[4], v[5]
+        );
+        let cells: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+        csv.push_str(&(cells.join(",") + "\n"));
+        pts.push(p);
+    }
+    let a = azimuth_terms(&pts, c.diameter, c.speed, c.lpp)
+        .ok_or("Eq. 6.18 needs propulsion points at three or more azimuth angles")?;
+    println!("Eq. 6.18 per thruster (× 1e5): X0 {:.2}, Y0 {:.2}, Yd {:.2}, Yddd {:.2}, N0 {:.2}, Nd {:.2}, Nddd {:.2}; fit RMS Y' {:.2e}, N' {:.2e}",
+        a.x0 * 1e5, a.y0 * 1e5, a.yd * 1e5, a.yddd * 1e5, a.n0 * 1e5, a.nd * 1e5, a.nddd * 1e5, a.y_rms, a.n_rms);
+    if let Some(dir) = c.out.as_deref() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let p1 = write(dir, "propulsion-points.csv", &csv)?;
+        let (ship, speed, scaling, rigid) = match c.ship.as_deref() {
+            Some(p) => {
+                let h = CoefficientFile::read(p).map_err(|e| e.to_string())?;
+                (h.ship, h.reference_speed, h.speed_scaling, h.rigid_body)
+            }
+            None => (
+                Ship {
+                    lpp: c.lpp,
+                    rho: c.rho,
+                    mass: None,
+                    izz: None,
+                    xg: None,
+                    beam: None,
+                    draft: None,
+                },
+                c.speed,
+                "fixed".into(),
+                "separate".into(),
+            ),
+        };
+        let k = c.count as f64;
+        let d = |nd: f64| Derivative {
+            nd,
+            si: None,
+            se: None,
+            from: Some(c.data.display().to_string()),
+            method: Some("propulsion-points".into()),
+        };
+        // Y0 and N0 of a twin installation cancel (the flow is symmetric, Sec. 6.4.3.2).
+        let mut derivatives = IndexMap::new();
+        derivatives.insert("X0".to_string(), d(k * a.x0));
+        derivatives.insert("Yd".to_string(), d(k * a.yd));
+        derivatives.insert("Yddd".to_string(), d(k * a.yddd));
+        derivatives.insert("Nd".to_string(), d(k * a.nd));
+        derivatives.insert("Nddd".to_string(), d(k * a.nddd));
+        let file = CoefficientFile {
+            format: FORMAT.into(),
+            name: format!(
+                "{} azimuth thruster(s), Eq. 6.18 from {}",
+                c.count,
+                c.data.display()
+            ),
+            ship,
+            reference_speed: speed,
+            speed_scaling: scaling,
+            rigid_body: rigid,
+            rudder: None,
+            derivatives,
+        };
+        let p2 = dir.join("azimuth.coefficients.json");
+        file.write(&p2)
+            .map_err(|e| format!("{}: {e}", p2.display()))?;
+        eprintln!("wrote {} and {}", p1.display(), p2.display());
+        eprintln!("note: X0 is the thrust ({} × X0P); `pmm reduce --preset integrated` balances it against the hull's resistance", c.count);
+    }
+    Ok(())
+}
+
+/// Options of `pmm thruster train`.
+#[derive(clap::Args)]
+pub struct TrainArgs {
+    /// Training data CSV.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Input columns COL,COL,...
+    #[arg(long)]
+    pub inputs: String,
+    /// Output column.
+    #[arg(long)]
+    pub output: String,
+    /// Hidden layer sizes, e.g. 12 or 12,3.
+    #[arg(long, default_value = "12")]
+    pub layers: String,
+    /// Rows hidden from training, reported as the test set: COL=VALUE[,COL=VALUE] (all hold).
+    #[arg(long)]
+    pub test_rows: Option<String>,
+    /// Fraction of the other rows held out for validation (seeded).
+    #[arg(long, default_value_t = 1.0 / 3.0)]
+    pub validation: f64,
+    /// GROUPSxSIZE networks; the best of each group, then the best of the bests.
+    #[arg(long, default_value = "1x1")]
+    pub ensemble: String,
+    /// Levenberg–Marquardt iterations per network.
+    #[arg(long, default_value_t = 500)]
+    pub iterations: usize,
+    /// Seed of the validation split and the initial weights.
+    #[arg(long)]
+    pub seed: u64,
+    /// Threads (0: all cores); the result does not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Rows whose columns equal the given values: `COL=V[,COL=V...]` (all must hold).
+fn conditions(s: &str) -> Result<Vec<(String, f64)>, String> {
+    list(s)
+        .iter()
+        .map(|c| {
+            let (k, v) = c
+                .split_once('=')
+                .ok_or_else(|| format!("--test-rows `{c}`: write COLUMN=VALUE, e.g. J=0.6"))?;
+            let v: f64 = v
+                .trim()
+                .parse()
+                .map_err(|_| format!("--test-rows `{c}`: `{v}` is not a number"))?;
+            Ok((k.trim().to_string(), v))
+        })
+        .collect()
+}
+
+pub fn train(c: &TrainArgs) -> Result<(), String> {
+    let inputs = list(&c.inputs);
+    if inputs.is_empty() {
+        return Err("--inputs: name at least one column".into());
+    }
+    let hidden: Vec<usize> = list(&c.layers)
+        .iter()
+        .map(|x| x.parse::<usize>().ok().filter(|n| *n > 0))
+        .collect::<Option<_>>()
+        .ok_or_else(|| {
+            format!(
+                "--layers `{}`: write hidden layer sizes, e.g. 12 or 12,3",
+                c.layers
+            )
+        })?;
+    let (groups, size) = c
+        .ensemble
+        .split_once('x')
+        .and_then(|(a, b)| {
+            Some((
+                a.trim().parse::<usize>().ok()?,
+                b.trim().parse::<usize>().ok()?,
+            ))
+        })
+        .filter(|(a, b)| *a > 0 && *b > 0)
+        .ok_or_else(|| {
+            format!(
+                "--ensemble `{}`: write GROUPSxSIZE, e.g. 100x10",
+                c.ensemble
+            )
+        })?;
+    if !(0.0..1.0).contains(&c.validation) {
+        return Err(format!(
+            "--validation {}: give a fraction in [0, 1)",
+            c.validation
+        ));
+    }
+    let conds = c
+        .test_rows
+        .as_deref()
+        .map(conditions)
+        .transpose()?
+        .unwrap_or_default();
+    let mut names = inputs.clone();
+    names.push(c.output.clone());
+    for (k, _) in &conds {
+        if !names.contains(k) {
+            names.push(k.clone());
+        }
+    }
+    let t = read_table(&c.data, &names).map_err(|e| e.to_string())?;
+    let idx = |n: &str| names.iter().position(|x| x == n).expect("asked for");
+    let n = t.len();
+    let is_test = |i: usize| {
+        !conds.is_empty()
+            && conds
+                .iter()
+                .all(|(k, v)| (t.columns[idx(k)][i] - v).abs() <= 1e-9 * v.abs().max(1.0))
+    };
+    let mut roles: Vec<Role> = (0..n)
+        .map(|i| if is_test(i) { Role::Test } else { Role::Train })
+        .collect();
+    if !conds.is_empty() && !roles.contains(&Role::Test) {
+        return Err(format!(
+            "--test-rows `{}` matches no row of {}",
+            c.test_rows.as_deref().unwrap_or(""),
+            c.data.display()
+        ));
+    }
+    let mut rest: Vec<usize> = (0..n).filter(|&i| roles[i] == Role::Train).collect();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(c.seed);
+    rest.shuffle(&mut rng);
+    let nv = (c.validation * rest.len() as f64).round() as usize;
+    for &i in &rest[..nv] {
+        roles[i] = Role::Validation;
+    }
+    let ntrain = roles.iter().filter(|r| **r == Role::Train).count();
+    if ntrain == 0 {
+        return Err("no training rows are left: lower --validation or narrow --test-rows".into());
+    }
+    let x: Vec<Vec<f64>> = (0..n)
+        .map(|i| inputs.iter().map(|k| t.columns[idx(k)][i]).collect())
+        .collect();
+    let y: Vec<f64> = t.columns[idx(&c.output)].clone();
+    let mut sizes = vec![inputs.len()];
+    sizes.extend(&hidden);
+    sizes.push(1);
+    let opts = EnsembleOptions {
+        sizes: sizes.clone(),
+        groups,
+        size,
+        seed: c.seed,
+        train: TrainOptions {
+            iterations: c.iterations,
+            damping: Damping::Adaptive {
+                initial: 0.005,
+                max: 1e10,
+            },
+            tolerance: 1e-10,
+        },
+        threads: c.threads,
+    };
+    let pb = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new((groups * size) as u64);
+        b.set_style(
+            ProgressStyle::with_template("training [{bar:30}] {pos}/{len} ({eta})")
+                .expect("template")
+                .progress_chars("=> "),
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let ens = train_ensemble(&inputs, &c.output, &x, &y, &roles, &opts, &|d, _| {
+        pb.set_position(d as u64)
+    })
+    .map_err(|e| e.to_string())?;
+    pb.finish_and_clear();
+    let best = &ens.group_best[ens.chosen];
+    let net = &best.network;
+    let rows_of =
+        |r: Role| -> Vec<usize> { (0..n).filter(|&i| roles[i] == r).map(|i| i + 2).collect() };
+    let metrics = serde_json::json!({
+        "mse_train": best.mse.train,
+        "mse_validation": best.mse.validation,
+        "mse_test": best.mse.test,
+        "gamma": net.gamma,
+        "alpha": net.alpha,
+        "beta": net.beta,
+        "parameters": net.mlp.len(),
+        "layers": sizes,
+        "iterations": best.iterations,
+        "stop": best.stop,
+        "seed": c.seed,
+        "member": best.index,
+        "ensemble": {"groups": groups, "size": size, "group_best": ens.group_best.iter().map(|m| serde_json::json!({"member": m.index, "mse": m.mse, "gamma": m.network.gamma})).collect::<Vec<_>>()},
+        "lines": {"train": rows_of(Role::Train), "validation": rows_of(Role::Validation), "test": rows_of(Role::Test)},
+        "data": c.data.display().to_string(),
+    });
+    println!(
+        "{}-{} network ({} parameters), member {} of {}: γ = {:.3}, α = {:.4}, β = {:.4}",
+        inputs.len(),
+        hidden
+            .iter()
+            .map(|h| h.to_string())
+            .collect::<Vec<_>>()
+            .join("-")
+            + "-1",
+        net.mlp.len(),
+        best.index,
+        groups * size,
+        net.gamma,
+        net.alpha,
+        net.beta
+    );
+    println!(
+        "MSE: train {:.4e} ({} rows), validation {} ({} rows), test {} ({} rows)",
+        best.mse.train,
+        ntrain,
+        best.mse
+            .validation
+            .map_or("-".into(), |v| format!("{v:.4e}")),
+        nv,
+        best.mse.test.map_or("-".into(), |v| format!("{v:.4e}")),
+        roles.iter().filter(|r| **r == Role::Test).count()
+    );
+    std::fs::create_dir_all(&c.out).map_err(|e| format!("{}: {e}", c.out.display()))?;
+    let p1 = write(
+        &c.out,
+        "network.json",
+        &serde_json::to_string_pretty(net).expect("json"),
+    )?;
+    let p2 = write(
+        &c.out,
+        "metrics.json",
+        &serde_json::to_string_pretty(&metrics).expect("json"),
+    )?;
+    let mut csv = format!(
+        "{},{},{}_predicted,role\n",
+        inputs.join(","),
+        c.output,
+        c.output
+    );
+    for i in 0..n {
+        let xs: Vec<String> = x[i].iter().map(|v| v.to_string()).collect();
+        csv.push_str(&format!(
+            "{},{},{},{}\n",
+            xs.join(","),
+            y[i],
+            net.predict(&x[i]),
+            match roles[i] {
+                Role::Train => "train",
+                Role::Validation => "validation",
+                Role::Test => "test",
+            }
+        ));
+    }
+    let p3 = write(&c.out, "predictions.csv", &csv)?;
+    let plots = fit_plot(&c.out, net, &x, &y, &roles).map_err(|e| e.to_string())?;
+    eprintln!("wrote {}, {}, {}", p1.display(), p2.display(), p3.display());
+    for p in plots {
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+/// Fig. 4.20-style: the output against the first input, data by role and the
+/// network's curve through each distinct value of the other inputs.
+fn fit_plot(
+    dir: &Path,
+    net: &Network,
+    x: &[Vec<f64>],
+    y: &[f64],
+    roles: &[Role],
+) -> Result<Vec<PathBuf>, pmm::plot::PlotError> {
+    let pts = |r: Role| -> Vec<(f64, f64)> {
+        (0..y.len())
+            .filter(|&i| roles[i] == r)
+            .map(|i| (x[i][0], y[i]))
+            .collect()
+    };
+    let mut series = Vec::new();
+    // One curve per distinct combination of the other inputs.
+    let mut combos: Vec<Vec<f64>> = Vec::new();
+    for r in x {
+        if !combos
+            .iter()
+            .any(|c| c.iter().zip(&r[1..]).all(|(a, b)| (a - b).abs() < 1e-12))
+        {
+            combos.push(r[1..].to_vec());
+        }
+    }
+    let (lo, hi) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+            (a.min(r[0]), b.max(r[0]))
+        });
+    for (k, combo) in combos.iter().take(12).enumerate() {
+        let curve: Vec<(f64, f64)> = (0..=100)
+            .map(|i| {
+                let v = lo + (hi - lo) * i as f64 / 100.0;
+                let mut row = vec![v];
+                row.extend(combo);
+                (v, net.predict(&row))
+            })
+            .collect();
+        // One legend entry for the family of curves.
+        let label = if k == 0 {
+            if combo.is_empty() {
+                "network".to_string()
+            } else {
+                format!("network, one curve per {}", net.inputs[1..].join(", "))
+            }
+        } else {
+            String::new()
+        };
+        series.push(Series {
+            label,
+            points: curve,
+            style: Style::Thin,
+            color: 0,
+        });
+    }
+    for (r, label, color) in [
+        (Role::Train, "training data", 2),
+        (Role::Validation, "validation data", 3),
+        (Role::Test, "test data (hidden)", 1),
+    ] {
+        let p = pts(r);
+        if !p.is_empty() {
+            series.push(Series {
+                label: label.into(),
+                points: p,
+                style: Style::Points,
+                color,
+            });
+        }
+    }
+    panels_plot(
+        dir,
+        "network",
+        &format!("{} by the Bayesian-regularized network", net.output),
+        &net.inputs[0],
+        &[Panel {
+            ylabel: net.output.clone(),
+            series,
+        }],
+    )
+}
+
+pub fn predict(network: &Path, data: &Path, out: Option<&Path>) -> Result<(), String> {
+    let text = std::fs::read_to_string(network)
+        .map_err(|e| format!("{}: cannot read: {e}", network.display()))?;
+    let net: Network = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not a network file: {e}; fix: give the network.json that `pmm thruster train` wrote", network.display()))?;
+    if net.format != NETWORK_FORMAT
+        || net.inputs.len() != net.input_scaling.len()
+        || net.mlp.sizes.first() != Some(&net.inputs.len())
+    {
+        return Err(format!(
+            "{}: not a {NETWORK_FORMAT} file with consistent inputs and layers",
+            network.display()
+        ));
+    }
+    let t = read_table(data, &net.inputs).map_err(|e| e.to_string())?;
+    let target = read_table(data, std::slice::from_ref(&net.output)).ok();
+    let mut csv = format!(
+        "{},{}_predicted{}\n",
+        net.inputs.join(","),
+        net.output,
+        if target.is_some() {
+            format!(",{}", net.output)
+        } else {
+            String::new()
+        }
+    );
+    let mut se = 0.0;
+    for i in 0..t.len() {
+        let x = t.row(i);
+        let p = net.predict(&x);
+        let xs: Vec<String> = x.iter().map(|v| v.to_string()).collect();
+        match &target {
+            Some(tt) => {
+                se += (tt.columns[0][i] - p).powi(2);
+                csv.push_str(&format!("{},{p},{}\n", xs.join(","), tt.columns[0][i]));
+            }
+            None => csv.push_str(&format!("{},{p}\n", xs.join(","))),
+        }
+    }
+    match out {
+        Some(p) => {
+            write_atomic(p, csv.as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
+            eprintln!("wrote {}", p.display());
+        }
+        None => print!("{csv}"),
+    }
+    if target.is_some() {
+        eprintln!(
+            "MSE against `{}` over {} rows: {:.4e}",
+            net.output,
+            t.len(),
+            se / t.len() as f64
+        );
+    }
+    Ok(())
+}
