@@ -9,6 +9,13 @@ azimuth: two stern azimuth thrusters steered together, each with the Tab. 6.12 t
          twice those values; X0 set so that X = 0 at U0 (the longitudinal balance of
          Eq. 6.22: the thesis's X0P = 2 x 125.57e-5 would leave 26.7e-5 of surplus).
          The steering gear: 35 deg, 18 deg/s (an azimuth speed of 3 rpm), no lag.
+thrusters: the same two thrusters as devices (`azimuth_thrusters`, simulated with the
+         corrector of Eq. 6.25-6.26 and, when asked, the cross-flow of Eq. 6.27-6.28):
+         each with the Tab. 6.12 terms, X0 half the balance, 34.4 m aft of G
+         (k_n = -14.34 k_y with D = 2.4 m), 5.0 m to port/starboard (not published;
+         assumed), n = 1.140 Hz and w = 0.1155 (the delta = 0 propulsion point with the
+         tunnel propeller: `pmm thruster points --resistance 25448 --thrust-deduction
+         0.1101 --wake 0.1155`, t and w calibrated on Tab. 6.10).
 usage: scripts/osv_sim_model.py TABLE.csv THRUSTER.csv OUTDIR
 """
 import csv
@@ -50,8 +57,33 @@ def main():
             "Nddd": {"nd": 2 * th["Ndeltadeltadelta"]},
         },
     }
+    device = lambda name, y: {
+        "name": name,
+        "x_m": -34.4,
+        "y_m": y,
+        "diameter_m": 2.4,
+        "rate_hz": 1.140,
+        "wake": 0.1155,
+        "x0": x0 / 2,
+        "yd": th["Ydelta"],
+        "yddd": th["Ydeltadeltadelta"],
+        "nd": th["Ndelta"],
+        "nddd": th["Ndeltadeltadelta"],
+    }
+    thrusters = {
+        "format": "pmm-coefficients/1",
+        "name": "two azimuth thrusters as devices (Tab. 6.12, tunnel propeller working), balanced at U0",
+        "ship": ship,
+        "reference_speed": 2.0,
+        "speed_scaling": "fixed",
+        "rigid_body": "separate",
+        "rudder": {"max_deg": 35.0, "rate_max_degps": 18.0, "time_constant_s": 0.0},
+        "derivatives": {},
+        "azimuth_thrusters": [device("port", -5.0), device("starboard", 5.0)],
+        "azimuth_options": {"corrector": True},
+    }
     os.makedirs(out, exist_ok=True)
-    for name, doc in [("hull", hull), ("azimuth", azimuth)]:
+    for name, doc in [("hull", hull), ("azimuth", azimuth), ("thrusters", thrusters)]:
         with open(os.path.join(out, f"{name}.coefficients.json"), "w") as f:
             json.dump(doc, f, indent=2)
             f.write("\n")

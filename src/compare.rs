@@ -230,6 +230,8 @@ pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
         rigid_body: a.rigid_body.clone(),
         rudder: None,
         derivatives,
+        azimuth_thrusters: Vec::new(),
+        azimuth_options: None,
     }
 }
 

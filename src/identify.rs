@@ -1344,6 +1344,8 @@ impl IdentifyReport {
                     rigid_body: "separate".into(),
                     rudder: None,
                     derivatives,
+                    azimuth_thrusters: Vec::new(),
+                    azimuth_options: None,
                 },
             );
         }

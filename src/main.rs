@@ -744,6 +744,17 @@ struct SimArgs {
     /// Rudder lag time constant [s] (default: the model's, else none).
     #[arg(long)]
     rudder_lag: Option<f64>,
+    /// Azimuth thrusters: leave out the azimuth-speed corrector of Eq. 6.25–6.26.
+    #[arg(long)]
+    no_corrector: bool,
+    /// Azimuth thrusters: cross-flow reduction C1,C2 of Eq. 6.27 (e.g. 0.45,0.75; 1,1 for
+    /// the full geometric cross-flow).
+    #[arg(long, value_parser = pair)]
+    crossflow: Option<(f64, f64)>,
+    /// Azimuth thruster NAME runs as MODE: off, steered or fixed:DEG (repeatable), e.g.
+    /// `--thruster starboard=off` for one thruster working.
+    #[arg(long = "thruster")]
+    thruster: Vec<String>,
 }
 
 fn read_schedule(path: &Path) -> Result<Vec<(f64, f64)>, String> {
@@ -792,6 +803,63 @@ fn read_models(models: &[PathBuf]) -> Result<Vec<CoefficientFile>, String> {
         .iter()
         .map(|p| CoefficientFile::read(p).map_err(|e| e.to_string()))
         .collect()
+}
+
+/// Reads coefficient files and applies the azimuth thruster flags.
+fn load_models(models: &[PathBuf], a: &SimArgs) -> Result<Vec<CoefficientFile>, String> {
+    use pmm::coefficients::{AzimuthOptions, ThrusterMode};
+    let mut files = read_models(models)?;
+    let names: Vec<String> = files
+        .iter()
+        .flat_map(|f| f.azimuth_thrusters.iter().map(|t| t.name.clone()))
+        .collect();
+    if (a.no_corrector || a.crossflow.is_some() || !a.thruster.is_empty()) && names.is_empty() {
+        return Err("--no-corrector, --crossflow and --thruster act on azimuth thruster devices, and no file has `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json)".into());
+    }
+    for spec in &a.thruster {
+        let (name, mode) = spec.split_once('=').ok_or_else(|| {
+            format!("--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG")
+        })?;
+        let mode = match mode {
+            "off" => ThrusterMode::Off,
+            "steered" => ThrusterMode::Steered,
+            m => match m.strip_prefix("fixed:").map(str::parse::<f64>) {
+                Some(Ok(d)) if d.is_finite() => ThrusterMode::Fixed(d),
+                _ => {
+                    return Err(format!(
+                        "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
+                    ))
+                }
+            },
+        };
+        let mut found = false;
+        for t in files
+            .iter_mut()
+            .flat_map(|f| f.azimuth_thrusters.iter_mut())
+            .filter(|t| t.name == name)
+        {
+            t.mode = mode;
+            found = true;
+        }
+        if !found {
+            return Err(format!(
+                "--thruster `{spec}`: no thruster `{name}`; the model has {}",
+                names.join(", ")
+            ));
+        }
+    }
+    for f in files.iter_mut().filter(|f| !f.azimuth_thrusters.is_empty()) {
+        let o = f
+            .azimuth_options
+            .get_or_insert_with(AzimuthOptions::default);
+        if a.no_corrector {
+            o.corrector = false;
+        }
+        if let Some((c1, c2)) = a.crossflow {
+            o.crossflow = Some([c1, c2]);
+        }
+    }
+    Ok(files)
 }
 
 /// The maneuver and run options that the simulator flags give for these files.
@@ -862,7 +930,7 @@ impl SimArgs {
 
 fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<(), String> {
     use pmm::simulate::*;
-    let files = read_models(models)?;
+    let files = load_models(models, a)?;
     let model = ShipModel::from_files(&files).map_err(|e| e.to_string())?;
     let (maneuver, opts) = sim_setup(&files, a)?;
     let sign = a.side_sign();
@@ -928,6 +996,30 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<(
         );
     }
     metrics.insert("imo".into(), json!(criteria));
+    if !model.thrusters.is_empty() {
+        let last = run.states.last().expect("a run has states");
+        let mut list = Vec::new();
+        for (k, th) in model.thrusters.iter().enumerate() {
+            let t = model.thruster_state(k, last.u, last.v, last.r, last.delta, 0.0);
+            println!(
+                "thruster {} ({:?}) at the end: azimuth {:.2}°, cross-flow {:.3} m/s (sway {:.3}, yaw {:.3}), inflow angle {:.3}°, effective angle {:.3}°, corrector {:.4}, X {:.1} kN, Y {:.1} kN",
+                th.name,
+                th.mode,
+                t.angle.to_degrees(),
+                t.crossflow,
+                t.sway_part,
+                t.yaw_part,
+                t.inflow.to_degrees(),
+                t.effective.to_degrees(),
+                t.corrector,
+                t.force[0] / 1e3,
+                t.force[1] / 1e3
+            );
+            list.push(json!({"name": th.name, "mode": th.mode, "end": t}));
+        }
+        metrics.insert("thrusters".into(), json!(list));
+        metrics.insert("azimuth_options".into(), json!(model.azimuth));
+    }
     if let Some(dir) = out {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let mut csv = String::from("t,x0,y0,psi,u,v,r,delta,beta,U\n");

@@ -398,6 +398,8 @@ mod tests {
                     )
                 })
                 .collect::<IndexMap<_, _>>(),
+            azimuth_thrusters: Vec::new(),
+            azimuth_options: None,
         }
     }
 

@@ -18,7 +18,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
-use crate::coefficients::CoefficientFile;
+use crate::coefficients::{AzimuthOptions, AzimuthThruster, CoefficientFile, ThrusterMode};
 use crate::terms::{Factor, MotionState, Term, Var};
 
 /// Simulation errors.
@@ -92,7 +92,35 @@ pub struct ShipModel {
     pub izz: f64,
     /// x_G [m].
     pub xg: f64,
+    /// Azimuth thrusters simulated as devices.
+    pub thrusters: Vec<AzimuthThruster>,
+    /// How they are simulated.
+    pub azimuth: AzimuthOptions,
     terms: Vec<SimTerm>,
+}
+
+/// What an azimuth thruster sees and gives at a state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ThrusterState {
+    /// Azimuth angle [rad].
+    pub angle: f64,
+    /// Advance speed v_a = (1 − w) u [m/s].
+    pub va: f64,
+    /// Lateral velocity of the thruster through the water with the cross-flow factors,
+    /// `c1 v + c2 r x` [m/s] (Eq. 6.27; without cross-flow, 0).
+    pub crossflow: f64,
+    /// Its sway part c1 v [m/s] (Tab. 6.13 "ship transverse velocity").
+    pub sway_part: f64,
+    /// Its yaw part c2 r x [m/s] (Tab. 6.13 "yaw induced transverse velocity").
+    pub yaw_part: f64,
+    /// Inflow angle β_p = atan(v_q / v_a) [rad] (Eq. 6.28).
+    pub inflow: f64,
+    /// Angle the Eq. 6.18 polynomial is evaluated at: azimuth − β_p [rad].
+    pub effective: f64,
+    /// Azimuth-speed corrector term 2.5 (f + r) [-] (f, r in rev/s).
+    pub corrector: f64,
+    /// Force and moment [X, Y, N] (N, N·m).
+    pub force: [f64; 3],
 }
 
 /// The simulated state.
@@ -215,6 +243,8 @@ impl ShipModel {
             mass: ship.mass.expect("checked"),
             izz: ship.izz.expect("checked"),
             xg: ship.xg.unwrap_or(0.0),
+            thrusters: first.azimuth_thrusters.clone(),
+            azimuth: first.azimuth_options.unwrap_or_default(),
             terms,
         })
     }
@@ -230,8 +260,93 @@ impl ShipModel {
     }
 
     /// Velocity forces F (with the Coriolis terms where they are separate) and the mass
-    /// matrix M at a state: M [u̇ v̇ ṙ]ᵀ = F.
+    /// matrix M at a state: M [u̇ v̇ ṙ]ᵀ = F, the steering at rest.
     pub fn system(&self, u: f64, v: f64, r: f64, delta: f64) -> (Matrix3<f64>, Vector3<f64>) {
+        self.system_at(u, v, r, delta, 0.0)
+    }
+
+    /// What thruster `k` sees and gives at a state, with the steering moving at
+    /// `delta_rate` [rad/s]. Eq. 6.18 at the effective angle, scaled like the hull's
+    /// terms (½ρU²L², N: L³); the corrector of Eq. 6.25–6.26 in ρn²D⁴ with f the
+    /// azimuth rate and r the yaw rate in rev/s; the cross-flow of Eq. 6.27–6.28.
+    pub fn thruster_state(
+        &self,
+        k: usize,
+        u: f64,
+        v: f64,
+        r: f64,
+        delta: f64,
+        delta_rate: f64,
+    ) -> ThrusterState {
+        let th = &self.thrusters[k];
+        let (angle, rate) = match th.mode {
+            ThrusterMode::Steered => (delta, delta_rate),
+            ThrusterMode::Fixed(deg) => (deg.to_radians(), 0.0),
+            ThrusterMode::Off => (0.0, 0.0),
+        };
+        let va = (1.0 - th.wake) * u;
+        let (sway_part, yaw_part) = match self.azimuth.crossflow {
+            Some([c1, c2]) => (c1 * v, c2 * r * th.x_m),
+            None => (0.0, 0.0),
+        };
+        let crossflow = sway_part + yaw_part;
+        let inflow = if self.azimuth.crossflow.is_some() {
+            crossflow.atan2(va)
+        } else {
+            0.0
+        };
+        let effective = angle - inflow;
+        let corrector = if self.azimuth.corrector {
+            2.5 * (rate + r) / std::f64::consts::TAU
+        } else {
+            0.0
+        };
+        let mut state = ThrusterState {
+            angle,
+            va,
+            crossflow,
+            sway_part,
+            yaw_part,
+            inflow,
+            effective,
+            corrector,
+            force: [0.0; 3],
+        };
+        if th.mode == ThrusterMode::Off {
+            state.corrector = 0.0;
+            return state;
+        }
+        let speed = match self.scaling {
+            SpeedScaling::Fixed => self.u0,
+            SpeedScaling::Instantaneous => u.hypot(v),
+        };
+        let q = 0.5 * self.rho * speed * speed * self.lpp * self.lpp;
+        let d3 = effective.powi(3);
+        let mut x = th.x0 * q;
+        let mut y = (th.y0 + th.yd * effective + th.yddd * d3) * q;
+        let mut n = (th.n0 + th.nd * effective + th.nddd * d3) * q * self.lpp;
+        if corrector != 0.0 {
+            let k = self.rho * th.rate_hz * th.rate_hz * th.diameter_m.powi(4);
+            let (s, c) = angle.sin_cos();
+            let (dx, dy) = (-corrector * s * k, corrector * c * k);
+            x += dx;
+            y += dy;
+            n += th.x_m * dy - th.y_m * dx;
+        }
+        state.force = [x, y, n];
+        state
+    }
+
+    /// [`Self::system`] with the steering moving at `delta_rate` [rad/s] (the azimuth
+    /// thrusters' corrector uses it).
+    pub fn system_at(
+        &self,
+        u: f64,
+        v: f64,
+        r: f64,
+        delta: f64,
+        delta_rate: f64,
+    ) -> (Matrix3<f64>, Vector3<f64>) {
         let speed = match self.scaling {
             SpeedScaling::Fixed => self.u0,
             SpeedScaling::Instantaneous => u.hypot(v),
@@ -272,6 +387,12 @@ impl ShipModel {
                 Some(k) => mm[(t.force, k)] -= value,
             }
         }
+        for k in 0..self.thrusters.len() {
+            let t = self.thruster_state(k, u, v, r, delta, delta_rate);
+            for c in 0..3 {
+                f[c] += t.force[c];
+            }
+        }
         if !self.rigid_in_derivatives {
             f[0] += m * (v * r + xg * r * r);
             f[1] -= m * u * r;
@@ -280,7 +401,7 @@ impl ShipModel {
         (mm, f)
     }
 
-    /// Accelerations (u̇, v̇, ṙ).
+    /// Accelerations (u̇, v̇, ṙ), the steering moving at `delta_rate` [rad/s].
     pub fn accelerations(
         &self,
         t: f64,
@@ -288,8 +409,9 @@ impl ShipModel {
         v: f64,
         r: f64,
         delta: f64,
+        delta_rate: f64,
     ) -> Result<Vector3<f64>, SimError> {
-        let (m, f) = self.system(u, v, r, delta);
+        let (m, f) = self.system_at(u, v, r, delta, delta_rate);
         m.lu().solve(&f).ok_or(SimError::SingularMass { t })
     }
 }
@@ -334,17 +456,10 @@ fn derivative(
     h: f64,
 ) -> Result<Vec7, SimError> {
     let [_, _, psi, u, v, r, delta] = *y;
-    let a = model.accelerations(t, u, v, r, delta)?;
+    let rate = rudder.rate(delta, command, h);
+    let a = model.accelerations(t, u, v, r, delta, rate)?;
     let (s, c) = psi.sin_cos();
-    Ok([
-        u * c - v * s,
-        u * s + v * c,
-        r,
-        a[0],
-        a[1],
-        a[2],
-        rudder.rate(delta, command, h),
-    ])
+    Ok([u * c - v * s, u * s + v * c, r, a[0], a[1], a[2], rate])
 }
 
 fn axpy(y: &Vec7, k: &Vec7, h: f64) -> Vec7 {

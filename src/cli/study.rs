@@ -14,7 +14,7 @@ use pmm::sensitivity::{
 };
 use pmm::terms::Term;
 
-use crate::{read_models, sim_setup, Format, ManeuverKind, SimArgs};
+use crate::{load_models, read_models, sim_setup, Format, ManeuverKind, SimArgs};
 
 /// The turning-circle scenario of the simulator flags (zig-zags have no turning circle).
 fn scenario(files: &[CoefficientFile], a: &SimArgs) -> Result<Scenario, String> {
@@ -87,7 +87,7 @@ pub struct SensitivityCmd<'a> {
 }
 
 pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Result<(), String> {
-    let files = read_models(models)?;
+    let files = load_models(models, a)?;
     let sc = scenario(&files, a)?;
     let model = merge(&files).map_err(|e| e.to_string())?;
     let terms = select(&model, &items(c.terms)).map_err(|e| e.to_string())?;
@@ -198,7 +198,7 @@ pub fn replace(
     weights_s: &str,
     out: Option<&Path>,
 ) -> Result<(), String> {
-    let files = read_models(models)?;
+    let files = load_models(models, a)?;
     let donor = read_models(donors)?;
     let sc = scenario(&files, a)?;
     let model = merge(&files).map_err(|e| e.to_string())?;
@@ -245,7 +245,7 @@ pub struct ReduceCmd<'a> {
 }
 
 pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), String> {
-    let files = read_models(models)?;
+    let files = load_models(models, a)?;
     let full = merge(&files).map_err(|e| e.to_string())?;
     let keep: Vec<Term> = items(c.keep)
         .iter()
