@@ -181,13 +181,15 @@ fn has(model: &CoefficientFile, t: &Term) -> bool {
 
 /// Reduces the sum of `files` to a preset structure.
 ///
-/// `integrated` needs the azimuth thruster terms (`Yd`, `Nd`) and sets the total X0 to
-/// zero, the longitudinal balance at U0 of Eq. 6.22 (the thrusters' X0 balances the
-/// resistance); what the inputs' X0 added up to is noted.
+/// `integrated` needs the azimuth thrusters, as terms (`Yd`, `Nd`) or as devices, and
+/// sets X0 so that X = 0 at U0, the longitudinal balance of Eq. 6.22: zero with thruster
+/// terms, minus the devices' thrust with devices; what the inputs' X0 added up to is
+/// noted. Devices are kept as they are.
 pub fn preset(files: &[CoefficientFile], preset: Preset) -> Result<Reduction, ReduceError> {
     let model = merge(files)?;
     let terms = preset.terms();
-    if preset == Preset::Integrated {
+    let device_thrust: f64 = model.azimuth_thrusters.iter().map(|t| t.x0).sum();
+    if preset == Preset::Integrated && model.azimuth_thrusters.is_empty() {
         let missing: Vec<String> = ["Yd", "Nd"]
             .iter()
             .filter(|n| !has(&model, &n.parse().expect("names parse")))
@@ -216,11 +218,14 @@ pub fn preset(files: &[CoefficientFile], preset: Preset) -> Result<Reduction, Re
     if preset == Preset::Integrated {
         let x0: Term = "X0".parse().expect("parses");
         let before = model.derivatives.get(&x0.name()).map_or(0.0, |d| d.nd);
+        // With thruster devices, their thrust is part of the balance.
+        let balance = -device_thrust;
+        let scale = x0.prime_scale(model.ship.rho, model.ship.lpp, model.reference_speed);
         r.file.derivatives.insert(
             x0.name(),
             Derivative {
-                nd: 0.0,
-                si: Some(0.0),
+                nd: balance,
+                si: Some(balance * scale),
                 se: None,
                 from: None,
                 method: Some("balance".into()),
@@ -231,9 +236,9 @@ pub fn preset(files: &[CoefficientFile], preset: Preset) -> Result<Reduction, Re
         }
         r.absent.retain(|n| *n != x0.name());
         r.notes.push(format!(
-            "X0 set to 0, the longitudinal balance at U0 (Eq. 6.22): the inputs' X0 added up to {:.6e} ({:.3} kN)",
+            "X0 set to {balance:.6e} so that X = 0 at U0, the longitudinal balance of Eq. 6.22 (the thruster devices give {device_thrust:.6e}): the inputs' X0 added up to {:.6e} ({:.3} kN)",
             before,
-            before * x0.prime_scale(model.ship.rho, model.ship.lpp, model.reference_speed) / 1e3
+            before * scale / 1e3
         ));
     }
     Ok(r)

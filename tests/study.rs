@@ -428,3 +428,21 @@ fn cli_bad_input() {
         "differ in lpp",
     );
 }
+
+#[test]
+fn integrated_preset_takes_thruster_devices_and_balances_their_thrust() {
+    let files = vec![
+        CoefficientFile::read(&root().join("fixtures/osv-sim/hull.coefficients.json")).unwrap(),
+        CoefficientFile::read(&root().join("fixtures/osv-sim/thrusters.coefficients.json"))
+            .unwrap(),
+    ];
+    let red = reduce::preset(&files, Preset::Integrated).unwrap();
+    assert_eq!(red.file.azimuth_thrusters.len(), 2);
+    let thrust: f64 = red.file.azimuth_thrusters.iter().map(|t| t.x0).sum();
+    assert_eq!(red.file.derivatives["X0"].nd, -thrust);
+    // X = 0 at U0 on a straight course: the reduced model keeps its speed at first.
+    let model = ShipModel::from_file(&red.file).unwrap();
+    let (_, f) = model.system(model.u0, 0.0, 0.0, 0.0);
+    assert!(f[0].abs() < 1e-6, "{f:?}");
+    assert!(thesis_turn().turning_parameters(&red.file).is_ok());
+}
