@@ -46,7 +46,7 @@ fn table_4_7_is_reproduced() {
             "{it:>4}: w {:?} α {:.3} β {:.3} γ {:.3}   table {:?}",
             s.weights
                 .iter()
-                .map(|w| (w * 1000.0).round() / 1000.0)
+                .map(|w| (w * 1e4).round() / 1e4)
                 .collect::<Vec<_>>(),
             s.alpha,
             s.beta,
