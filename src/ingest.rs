@@ -25,6 +25,162 @@ pub enum RecordFormat {
     Parquet,
     /// OpenFOAM `forces` output (`force.dat` + `moment.dat`, or `forces.dat`).
     OpenFoam,
+    /// STAR-CCM+ monitor export: CSV with headers like
+    /// `"Physical Time: Physical Time (s)"`, `"Fy Monitor: Force (N)"`, units in ( ).
+    StarCcm,
+    /// ANSYS CFX `cfx5mondata` export: CSV with quoted headers like
+    /// `"USER POINT,Force Y [ N ]"`, units in [ ].
+    Cfx,
+}
+
+impl RecordFormat {
+    /// The manifest's name of the format.
+    pub fn name(self) -> &'static str {
+        match self {
+            RecordFormat::Csv => "csv",
+            RecordFormat::Parquet => "parquet",
+            RecordFormat::OpenFoam => "openfoam",
+            RecordFormat::StarCcm => "starccm",
+            RecordFormat::Cfx => "cfx",
+        }
+    }
+}
+
+/// Splits a CSV header line into its names; a double-quoted name may hold commas
+/// (`""` is a quote inside one).
+pub fn split_header(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.trim_end_matches(['\r', '\n']).chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' if quoted && chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            '"' => quoted = !quoted,
+            ',' if !quoted => out.push(std::mem::take(&mut cur).trim().to_string()),
+            _ => cur.push(c),
+        }
+    }
+    out.push(cur.trim().to_string());
+    out
+}
+
+/// The unit a CFD export writes at the end of a column header: STAR-CCM+ `Label (unit)`,
+/// CFX `Label [ unit ]`.
+pub fn header_unit(h: &str) -> Option<String> {
+    let h = h.trim();
+    for (open, close) in [('(', ')'), ('[', ']')] {
+        if let Some(rest) = h.strip_suffix(close) {
+            if let Some(i) = rest.rfind(open) {
+                return Some(rest[i + 1..].trim().to_string());
+            }
+        }
+    }
+    None
+}
+
+/// The header without its unit.
+fn strip_unit(h: &str) -> &str {
+    let h = h.trim();
+    for (open, close) in [('(', ')'), ('[', ']')] {
+        if h.ends_with(close) {
+            if let Some(i) = h.rfind(open) {
+                return h[..i].trim();
+            }
+        }
+    }
+    h
+}
+
+/// The names a manifest may give for a CFD header: the header itself, the header
+/// without its unit, and the monitor's own name (STAR-CCM+: before `:`; CFX: after the
+/// category and its `,`).
+pub fn header_aliases(h: &str) -> Vec<String> {
+    let bare = strip_unit(h);
+    let mut out = vec![h.trim().to_string(), bare.to_string()];
+    if let Some((monitor, _)) = bare.split_once(':') {
+        out.push(monitor.trim().to_string());
+    }
+    if let Some((_, name)) = bare.split_once(',') {
+        out.push(name.trim().to_string());
+    }
+    out.dedup();
+    out
+}
+
+/// The header a mapped name means: an exact header, else the one header with that alias.
+fn resolve_header(wanted: &str, headers: &[String]) -> Option<String> {
+    if let Some(h) = headers.iter().find(|h| h.as_str() == wanted) {
+        return Some(h.clone());
+    }
+    let hits: Vec<&String> = headers
+        .iter()
+        .filter(|h| header_aliases(h).iter().any(|a| a == wanted))
+        .collect();
+    (hits.len() == 1).then(|| hits[0].clone())
+}
+
+/// Tells a record's format from its name and first bytes: OpenFOAM (`force.dat`,
+/// `forces.dat`, or `#` comment lines), Parquet (extension or `PAR1`), STAR-CCM+
+/// (`Label: Name (unit)` headers), CFX (quoted `CATEGORY,Name [ unit ]` headers), CSV
+/// (any other header line). Errors say why the file cannot be told.
+pub fn detect_format(path: &Path) -> Result<RecordFormat, String> {
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    if matches!(name, "force.dat" | "forces.dat") {
+        return Ok(RecordFormat::OpenFoam);
+    }
+    if matches!(
+        path.extension().and_then(|e| e.to_str()),
+        Some("parquet" | "pq")
+    ) {
+        return Ok(RecordFormat::Parquet);
+    }
+    let mut head = vec![0u8; 4096];
+    let n = {
+        use std::io::Read;
+        let mut f = File::open(path).map_err(|e| format!("cannot read: {e}"))?;
+        f.read(&mut head).map_err(|e| format!("cannot read: {e}"))?
+    };
+    head.truncate(n);
+    if head.starts_with(b"PAR1") {
+        return Ok(RecordFormat::Parquet);
+    }
+    if head.is_empty() {
+        return Err("the file is empty".into());
+    }
+    if head.contains(&0) {
+        return Err("binary data that is not Parquet".into());
+    }
+    let text = String::from_utf8_lossy(&head);
+    let first = text.lines().next().unwrap_or("");
+    if first.trim_start().starts_with('#') {
+        return Ok(RecordFormat::OpenFoam);
+    }
+    let headers = split_header(first);
+    if headers.len() < 2 {
+        return Err(format!(
+            "the first line `{}` is not a header of comma-separated column names",
+            first.chars().take(60).collect::<String>()
+        ));
+    }
+    if headers.iter().all(|h| h.parse::<f64>().is_ok()) {
+        return Err("the first line holds numbers, not a header line".into());
+    }
+    let quoted_comma = headers.iter().any(|h| strip_unit(h).contains(','));
+    if quoted_comma && headers.iter().any(|h| h.trim_end().ends_with(']')) {
+        return Ok(RecordFormat::Cfx);
+    }
+    if headers
+        .iter()
+        .any(|h| strip_unit(h).contains(": ") && header_unit(h).is_some())
+        || headers.iter().any(|h| h.starts_with("Physical Time"))
+    {
+        return Ok(RecordFormat::StarCcm);
+    }
+    Ok(RecordFormat::Csv)
 }
 
 /// The frame the record's forces are given in.
@@ -58,6 +214,9 @@ pub struct UnitScale {
     pub force: f64,
     /// N·m per moment unit.
     pub moment: f64,
+    /// Whether the manifest gave the time, force and moment units (else SI, or the
+    /// units a CFD header states).
+    pub given: [bool; 3],
 }
 
 /// One run of a campaign, validated.
@@ -322,7 +481,7 @@ impl RunCtx<'_> {
 }
 
 fn unit_factor(kind: &str, s: &str) -> Option<f64> {
-    let s = s.trim().replace(['·', ' ', '.'], "*");
+    let s = s.trim().replace(['·', ' ', '.', '-'], "*");
     match kind {
         "time" => match s.as_str() {
             "s" => Some(1.0),
@@ -698,14 +857,31 @@ fn parse_run(
         Some("csv") => Some(RecordFormat::Csv),
         Some("parquet") => Some(RecordFormat::Parquet),
         Some("openfoam") => Some(RecordFormat::OpenFoam),
+        Some("starccm" | "star-ccm+") => Some(RecordFormat::StarCcm),
+        Some("cfx") => Some(RecordFormat::Cfx),
         Some(other) => {
             ctx.err(
                 "format",
                 obj.get("format"),
                 &format!("format `{other}` is not read by this version"),
-                "write csv, parquet or openfoam",
+                "write csv, parquet, openfoam, starccm or cfx (or leave it out to detect it)",
             );
             None
+        }
+        None if file.as_ref().is_some_and(|f| f.is_file()) => {
+            let f = file.as_ref().expect("checked");
+            match detect_format(f) {
+                Ok(fmt) => Some(fmt),
+                Err(why) => {
+                    ctx.err(
+                        "format",
+                        None,
+                        &format!("not given, and {} cannot be told: {why}", f.display()),
+                        "give \"format\": csv, parquet, openfoam, starccm or cfx",
+                    );
+                    None
+                }
+            }
         }
         None => {
             let ext = file
@@ -834,6 +1010,7 @@ fn parse_run(
             time: time_scale,
             force: force_scale,
             moment: moment_scale,
+            given: ["time", "force", "moment"].map(|k| units.contains_key(k)),
         },
         frame,
         periods,
@@ -993,7 +1170,11 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
             raw.lines,
         ));
     }
+    if matches!(run.format, RecordFormat::StarCcm | RecordFormat::Cfx) {
+        return read_columns(&cfd_as_csv(run)?);
+    }
     let df = match run.format {
+        RecordFormat::StarCcm | RecordFormat::Cfx => unreachable!("read as CSV"),
         RecordFormat::Csv => {
             let parse = |e: PolarsError| IngestError::RecordParse {
                 path: run.file.clone(),
@@ -1077,6 +1258,99 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
     let n = col(&run.columns.n, "N", "N·m", run.units.moment)?;
     let lines = (0..time.len()).map(|i| i + line_offset).collect();
     Ok((time, x, y, n, lines))
+}
+
+/// A STAR-CCM+ or CFX run as a CSV run: the mapped names resolved to the file's
+/// headers, the units taken from them.
+fn cfd_as_csv(run: &RunSpec) -> Result<RunSpec, IngestError> {
+    let format = if run.format == RecordFormat::StarCcm {
+        "STAR-CCM+"
+    } else {
+        "CFX"
+    };
+    let parse = |message: String| IngestError::RecordParse {
+        path: run.file.clone(),
+        run: run.id.clone(),
+        format,
+        message,
+    };
+    let text = {
+        use std::io::{BufRead, BufReader};
+        let f = File::open(&run.file).map_err(|source| IngestError::RecordIo {
+            path: run.file.clone(),
+            run: run.id.clone(),
+            source,
+        })?;
+        let mut line = String::new();
+        BufReader::new(f)
+            .read_line(&mut line)
+            .map_err(|e| parse(e.to_string()))?;
+        line
+    };
+    let headers = split_header(&text);
+    let available = headers
+        .iter()
+        .map(|h| format!("`{h}`"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let time_default = if run.format == RecordFormat::StarCcm {
+        "Physical Time"
+    } else {
+        "Time"
+    };
+    let mut out = run.clone();
+    out.format = RecordFormat::Csv;
+    let roles: [(&str, &str, &str, usize); 4] = [
+        ("time", &run.columns.time, "time", 0),
+        ("X", &run.columns.x, "force", 1),
+        ("Y", &run.columns.y, "force", 1),
+        ("N", &run.columns.n, "moment", 2),
+    ];
+    let mut scales = [run.units.time, run.units.force, run.units.moment];
+    let mut from_header: [Option<(String, f64)>; 3] = [None, None, None];
+    for (role, wanted, kind, k) in roles {
+        let wanted = if role == "time" && wanted == "time" {
+            time_default
+        } else {
+            wanted
+        };
+        let h = resolve_header(wanted, &headers).ok_or_else(|| IngestError::MissingColumn {
+            path: run.file.clone(),
+            run: run.id.clone(),
+            column: wanted.into(),
+            role: role.into(),
+            available: available.clone(),
+        })?;
+        if let Some(u) = header_unit(&h) {
+            let f = unit_factor(kind, &u).ok_or_else(|| {
+                parse(format!("the unit `{u}` of `{h}` is not known; fix: give `units.{kind}` in the manifest"))
+            })?;
+            if run.units.given[k] && (f - scales[k]).abs() > 1e-12 * f {
+                return Err(parse(format!(
+                    "`{h}` is in {u} but the manifest's units.{kind} says otherwise; fix: remove units.{kind} (the header's unit is used)"
+                )));
+            }
+            if let Some((other, g)) = &from_header[k] {
+                if (f - g).abs() > 1e-12 * f {
+                    return Err(parse(format!(
+                        "`{other}` and `{h}` are in different units; fix: export both forces in one unit"
+                    )));
+                }
+            }
+            from_header[k] = Some((h.clone(), f));
+            scales[k] = f;
+        }
+        match role {
+            "time" => out.columns.time = h,
+            "X" => out.columns.x = h,
+            "Y" => out.columns.y = h,
+            _ => out.columns.n = h,
+        }
+    }
+    out.units.time = scales[0];
+    out.units.force = scales[1];
+    out.units.moment = scales[2];
+    Ok(out)
 }
 
 /// Reads one run's record and returns it in ship axes and SI units.

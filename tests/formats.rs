@@ -1,4 +1,5 @@
-//! Parquet and both OpenFOAM layouts identify the same derivatives as the CSV of the
+//! Parquet, both OpenFOAM layouts, STAR-CCM+ and CFX monitor exports identify the same
+//! derivatives as the CSV of the
 //! same data (with adaptive, non-uniform steps and a restart that repeats time stamps).
 
 use std::fmt::Write as _;
@@ -222,4 +223,130 @@ fn openfoam_bad_row_names_its_line() {
     std::fs::write(dir.path().join("force.dat"), "# Force\n0.1 1 2 3\n").unwrap();
     let e = pmm::openfoam::read(&dir.path().join("force.dat"), None).unwrap_err();
     assert!(e.path.ends_with("moment.dat"), "{e:?}");
+}
+
+/// Adaptive steps only (keep two samples of three): what a CFD monitor export holds.
+fn adaptive(rows: &[[f64; 4]]) -> Vec<[f64; 4]> {
+    rows.iter()
+        .enumerate()
+        .filter(|(i, _)| i % 3 != 1 || *i + 1 == rows.len())
+        .map(|(_, r)| *r)
+        .collect()
+}
+
+#[test]
+fn starccm_monitor_export_identifies_like_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = convert(dir.path(), |run, rows, dir| {
+        let id = run["id"].as_str().unwrap().to_string();
+        let mut s = String::from("\"Iteration\",\"Physical Time: Physical Time (s)\",\"Fx Monitor: Force (kN)\",\"Fy Monitor: Force (kN)\",\"Mz Monitor: Moment (kN-m)\"\n");
+        for (i, r) in adaptive(rows).iter().enumerate() {
+            writeln!(
+                s,
+                "{},{},{},{},{}",
+                i + 1,
+                r[0],
+                r[1] / 1e3,
+                r[2] / 1e3,
+                r[3] / 1e3
+            )
+            .unwrap();
+        }
+        let name = format!("{id}-star.csv");
+        std::fs::write(dir.join(&name), s).unwrap();
+        run["file"] = Value::from(name);
+        // No format (detected) and no units (from the headers); monitor names map.
+        run.as_object_mut().unwrap().remove("format");
+        run.as_object_mut().unwrap().remove("units");
+        run["columns"] =
+            serde_json::json!({"X": "Fx Monitor", "Y": "Fy Monitor", "N": "Mz Monitor"});
+    });
+    let c = read_campaign(&manifest).unwrap();
+    assert!(c
+        .runs
+        .iter()
+        .all(|r| r.format == pmm::ingest::RecordFormat::StarCcm));
+    assert_same(
+        &derivatives(&root().join("fixtures/osv-bare/campaign.json")),
+        &derivatives(&manifest),
+        "STAR-CCM+",
+    );
+}
+
+#[test]
+fn cfx_monitor_export_identifies_like_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = convert(dir.path(), |run, rows, dir| {
+        let id = run["id"].as_str().unwrap().to_string();
+        let mut s = String::from("\"Accumulated Time Step\",\"Time [ s ]\",\"USER POINT,Force X [ N ]\",\"USER POINT,Force Y [ N ]\",\"USER POINT,Torque Z [ N m ]\"\n");
+        for (i, r) in adaptive(rows).iter().enumerate() {
+            writeln!(s, "{},{:e},{:e},{:e},{:e}", i + 1, r[0], r[1], r[2], r[3]).unwrap();
+        }
+        let name = format!("{id}-cfx.csv");
+        std::fs::write(dir.join(&name), s).unwrap();
+        run["file"] = Value::from(name);
+        run["format"] = Value::from("cfx");
+        run["columns"] = serde_json::json!({"time": "Time", "X": "Force X", "Y": "Force Y", "N": "USER POINT,Torque Z [ N m ]"});
+    });
+    assert_same(
+        &derivatives(&root().join("fixtures/osv-bare/campaign.json")),
+        &derivatives(&manifest),
+        "CFX",
+    );
+    // Detection tells CFX from the headers too.
+    let c = read_campaign(&manifest).unwrap();
+    assert_eq!(
+        pmm::ingest::detect_format(&c.runs[0].file).unwrap(),
+        pmm::ingest::RecordFormat::Cfx
+    );
+}
+
+#[test]
+fn cfd_header_units_and_detection_errors() {
+    use pmm::ingest::{detect_format, header_unit, split_header};
+    let h =
+        split_header("\"Physical Time: Physical Time (s)\",\"USER POINT,Force Y [ kN ]\",plain");
+    assert_eq!(
+        h,
+        vec![
+            "Physical Time: Physical Time (s)",
+            "USER POINT,Force Y [ kN ]",
+            "plain"
+        ]
+    );
+    assert_eq!(header_unit(&h[0]).as_deref(), Some("s"));
+    assert_eq!(header_unit(&h[1]).as_deref(), Some("kN"));
+    assert_eq!(header_unit(&h[2]), None);
+    let dir = tempfile::tempdir().unwrap();
+    for (name, bytes, needle) in [
+        ("a.csv", &b"0.1,0.2,0.3\n"[..], "numbers, not a header"),
+        ("b.bin", &b"\x00\x01\x02garbage"[..], "binary"),
+        ("c.txt", &b""[..], "empty"),
+        ("d.txt", &b"just one word\n"[..], "not a header"),
+    ] {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        let e = detect_format(&p).unwrap_err();
+        assert!(e.contains(needle), "{name}: {e}");
+    }
+    // In a manifest without `format`, the error names the file and the fix.
+    let mut m: Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("fixtures/osv-bare/campaign.json")).unwrap(),
+    )
+    .unwrap();
+    let run = &mut m["runs"][0];
+    run.as_object_mut().unwrap().remove("format");
+    run["file"] = Value::from(dir.path().join("a.csv").to_str().unwrap());
+    let p = dir.path().join("campaign.json");
+    std::fs::write(&p, serde_json::to_string(&m).unwrap()).unwrap();
+    let errs = read_campaign(&p).unwrap_err();
+    let text = errs
+        .iter()
+        .map(|e| e.to_string())
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(
+        text.contains("cannot be told") && text.contains("starccm or cfx"),
+        "{text}"
+    );
 }
