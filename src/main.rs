@@ -222,6 +222,26 @@ enum Command {
     /// Azimuth thruster models: propulsion points and Eq. 6.18 terms, Bayesian-regularized networks.
     #[command(subcommand)]
     Thruster(ThrusterCommand),
+    /// Show what pmm reads from a record file before writing the manifest: format,
+    /// columns and header units, sampling, duration, and the periods it holds for ω.
+    ///
+    /// Example: pmm inspect fixtures/osv-bare/bare-sway-U2.csv --omega 0.053763
+    Inspect {
+        /// A record file (CSV, Parquet, OpenFOAM force.dat/forces.dat or its folder, STAR-CCM+, CFX).
+        file: PathBuf,
+        /// Oscillation frequency ω [rad/s] of the run, to count whole periods.
+        #[arg(long, conflicts_with = "period")]
+        omega: Option<f64>,
+        /// Or its period [s].
+        #[arg(long)]
+        period: Option<f64>,
+        /// The time column (default: one called time, t, Physical Time or Time, else the first).
+        #[arg(long)]
+        time: Option<String>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
     /// Virtual PMM: evaluate a coefficient set along a test plan and write a campaign.
     ///
     /// Example: pmm synth truth.coefficients.json --plan plan.csv --out campaign/ --noise 0.01
@@ -433,6 +453,18 @@ fn main() -> ExitCode {
                 config: config.as_deref(),
                 out: &out,
             },
+        )),
+        Command::Inspect {
+            file,
+            omega,
+            period,
+            time,
+            json,
+        } => exit_with(inspect_cmd(
+            &file,
+            omega.or(period.map(|p| std::f64::consts::TAU / p)),
+            time.as_deref(),
+            json,
         )),
         Command::Thruster(t) => exit_with(match t {
             ThrusterCommand::Points(a) => cli::thruster::points(&a),
@@ -795,6 +827,70 @@ fn read_schedule(path: &Path) -> Result<Vec<(f64, f64)>, String> {
         ));
     }
     Ok(out)
+}
+
+fn inspect_cmd(
+    file: &Path,
+    omega: Option<f64>,
+    time: Option<&str>,
+    json: bool,
+) -> Result<(), String> {
+    if let Some(w) = omega.filter(|w| !(w.is_finite() && *w > 0.0)) {
+        return Err(format!(
+            "ω = {w}: give a positive --omega [rad/s] or --period [s]"
+        ));
+    }
+    let i = pmm::ingest::inspect(file, time).map_err(|e| e.to_string())?;
+    if json {
+        let mut v = serde_json::to_value(&i).expect("json");
+        if let Some(w) = omega {
+            v["periods"] = json!(i.periods(w));
+        }
+        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+        return Ok(());
+    }
+    println!("{}: format {}", i.path.display(), i.format);
+    println!("columns (name as `columns` may give it, unit from the header, range):");
+    for c in &i.columns {
+        println!(
+            "  {:<40} {:>8}  {}",
+            format!("`{}`", c.name),
+            c.unit
+                .as_deref()
+                .map(|u| format!("[{u}]"))
+                .unwrap_or_default(),
+            match (c.min, c.max) {
+                (Some(a), Some(b)) => format!("{a:.6e} … {b:.6e}"),
+                _ => "(not all numbers)".into(),
+            }
+        );
+    }
+    println!(
+        "time `{}`: {} samples from {} to {} ({} long), step {:.6e} … {:.6e} (mean {:.6e}){}",
+        i.time_column,
+        i.samples,
+        i.span.0,
+        i.span.1,
+        i.span.1 - i.span.0,
+        i.step.0,
+        i.step.1,
+        i.step.2,
+        if i.increasing {
+            ""
+        } else {
+            "; time does not increase everywhere (restarts?)"
+        }
+    );
+    if let Some(w) = omega {
+        let p = i.periods(w);
+        println!(
+            "ω = {w} rad/s (period {:.4} s in file time units): {p:.3} periods recorded, {} whole; {}",
+            std::f64::consts::TAU / w,
+            (p + 1e-3).floor(),
+            if p >= 2.0 { "enough for the convergence check of the last period" } else { "fewer than two: the last period's convergence cannot be checked" }
+        );
+    }
+    Ok(())
 }
 
 /// Reads coefficient files, naming the file in the error.

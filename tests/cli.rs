@@ -802,3 +802,52 @@ fn fit_panel_data_follow_the_record_on_noise_free_runs() {
         }
     }
 }
+
+#[test]
+fn inspect_shows_columns_units_sampling_and_periods() {
+    let out = pmm()
+        .arg("inspect")
+        .arg(root().join("fixtures/osv-bare/realistic/bare-sway-U2.csv"))
+        .args(["--omega", "0.053763"])
+        .assert()
+        .success();
+    let s = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert_has(
+        &s,
+        &[
+            "format csv",
+            "`Fy`",
+            "1754 samples",
+            "3.000 periods recorded, 3 whole",
+        ],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let star = dir.path().join("star.csv");
+    std::fs::write(
+        &star,
+        "\"Physical Time: Physical Time (s)\",\"Fy Monitor: Force (kN)\"\n0,1\n0.5,2\n1.0,3\n",
+    )
+    .unwrap();
+    let out = pmm()
+        .arg("inspect")
+        .arg(&star)
+        .args(["--json"])
+        .assert()
+        .success();
+    let v: Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(v["format"], "starccm");
+    assert_eq!(v["columns"][1]["unit"], "kN");
+    assert_eq!(v["time_column"], "Physical Time: Physical Time (s)");
+    assert_eq!(v["samples"], 3);
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "1,2,3\n4,5,6\n").unwrap();
+    let out = pmm().arg("inspect").arg(&bad).assert().code(2);
+    let e = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(e.contains("numbers, not a header"), "{e}");
+    pmm()
+        .arg("inspect")
+        .arg(&star)
+        .args(["--omega", "-1"])
+        .assert()
+        .code(2);
+}

@@ -1,6 +1,6 @@
 //! Parquet, both OpenFOAM layouts, STAR-CCM+ and CFX monitor exports identify the same
-//! derivatives as the CSV of the
-//! same data (with adaptive, non-uniform steps and a restart that repeats time stamps).
+//! derivatives as the CSV of the same data (with adaptive, non-uniform steps, and for
+//! OpenFOAM a restart that repeats time stamps).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
