@@ -1296,6 +1296,74 @@ pub fn record_nrms(model: &Model, run: &RunFit, about_mean: bool) -> [f64; 3] {
 }
 
 impl IdentifyReport {
+    /// The `<config>.diagnostics.json` of a configuration: each run's fits (series,
+    /// standard errors, residuals, convergence), the groups, the reconstruction, the
+    /// polynomial route and the warnings.
+    pub fn diagnostics(
+        &self,
+        campaign: &crate::ingest::Campaign,
+        config: &str,
+    ) -> serde_json::Value {
+        let report = self;
+        let runs: Vec<serde_json::Value> = report
+        .runs
+        .iter()
+        .filter(|r| r.spec.config == config)
+        .map(|r| {
+            let channels: serde_json::Map<String, serde_json::Value> = Force::ALL
+                .iter()
+                .map(|f| {
+                    let fit = &r.fits[f.index()];
+                    (
+                        f.letter().to_string(),
+                        serde_json::json!({
+                            "series": fit.series,
+                            "standard_errors": fit.standard_errors(),
+                            "residual_rms": fit.residual_rms,
+                            "signal_rms": fit.signal_rms,
+                            "samples": fit.samples,
+                            "convergence": r.convergence[f.index()],
+                        }),
+                    )
+                })
+                .collect();
+            serde_json::json!({
+                "id": r.spec.id,
+                "test": r.spec.motion.kind,
+                "speed": r.spec.motion.speed,
+                "omega": r.spec.motion.omega,
+                "omega_prime": r.spec.motion.omega_prime(campaign.ship.lpp),
+                "amplitude": {"u": r.spec.motion.u_amp, "v": r.spec.motion.v_amp, "r": r.spec.motion.r_amp},
+                "channels": channels,
+            })
+        })
+        .collect();
+        let polynomials: Vec<serde_json::Value> = report
+        .runs
+        .iter()
+        .filter(|r| r.spec.config == config)
+        .filter_map(|r| crate::polynomial::polynomial_route(r, campaign.ship.lpp, campaign.ship.rho))
+        .flatten()
+        .map(|p| serde_json::json!({"run": p.run, "test": p.test, "channel": p.force.letter().to_string(), "a_b_c_d": p.coef}))
+        .collect();
+        let groups: Vec<&crate::identify::GroupResult> = report
+            .groups
+            .iter()
+            .filter(|g| g.config == config)
+            .collect();
+        let warnings: Vec<&crate::identify::Warning> = report.warnings.iter().collect();
+        serde_json::json!({
+            "campaign": campaign.path,
+            "config": config,
+            "reference_speed": campaign.reference_speed,
+            "groups": groups,
+            "runs": runs,
+            "reconstruction": report.reconstruction,
+            "polynomials": polynomials,
+            "warnings": warnings,
+        })
+    }
+
     /// The group of a config at the reference speed (or its lowest speed).
     pub fn reference_group(&self, config: &str, reference_speed: f64) -> Option<&GroupResult> {
         let mine: Vec<&GroupResult> = self.groups.iter().filter(|g| g.config == config).collect();

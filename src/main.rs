@@ -10,11 +10,10 @@ use pmm::coefficients::{write_atomic, CoefficientFile};
 use std::io::IsTerminal;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use pmm::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
-use pmm::ingest::{read_campaign, Campaign};
+use pmm::identify::{identify_campaign_with, IdentifyOptions};
+use pmm::ingest::read_campaign;
 use pmm::synth::{read_plan, synthesize, SynthOptions};
 use pmm::table::{render, TableFormat};
-use pmm::terms::Force;
 
 mod cli {
     pub mod study;
@@ -58,6 +57,38 @@ enum Format {
 #[derive(Subcommand)]
 #[allow(clippy::large_enum_variant)] // parsed once; boxing would only obscure the fields
 enum Command {
+    /// The whole pipeline: identify every configuration, plot, compare, simulate the
+    /// reference turning circle, rank (Mucha), reduce, and write report.html/.md/.tex.
+    ///
+    /// Example (the bundled OSV with and without the tunnel propeller, steered by two
+    /// azimuth thrusters at −30°):
+    /// pmm run fixtures/osv-both/campaign.json --with fixtures/osv-sim/thrusters.coefficients.json --rudder 30 --side starboard --no-trim --duration 300 --out out/
+    Run {
+        /// The campaign manifest.
+        campaign: PathBuf,
+        /// Output folder (stable names per stage; see the crate docs of `pipeline`).
+        #[arg(long)]
+        out: PathBuf,
+        /// Coefficient files added to every configuration's model for the maneuvers
+        /// (azimuth thrusters, ship mass); repeat for several.
+        #[arg(long = "with")]
+        with: Vec<PathBuf>,
+        #[command(flatten)]
+        args: SimArgs,
+        /// Reduced structure: bare-hull, bow-thruster or integrated (default: integrated
+        /// with azimuth thrusters, else bare-hull).
+        #[arg(long)]
+        preset: Option<String>,
+        /// Relative perturbation of the sensitivity ranking.
+        #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+        perturbation: f64,
+        /// Error [%] above which a derivative is significant.
+        #[arg(long, default_value_t = 5.0)]
+        threshold: f64,
+        /// Which report to print the path of and show on stdout for latex: html, markdown or latex.
+        #[arg(long, default_value = "html")]
+        format: String,
+    },
     /// Identify derivatives from a campaign manifest; write one coefficient file per configuration.
     ///
     /// Example: pmm identify fixtures/osv-bare/campaign.json --out out/
@@ -360,6 +391,25 @@ fn pair(s: &str) -> Result<(f64, f64), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Run {
+            campaign,
+            out,
+            with,
+            args,
+            preset,
+            perturbation,
+            threshold,
+            format,
+        } => run_cmd(
+            &campaign,
+            &out,
+            &with,
+            &args,
+            preset.as_deref(),
+            perturbation,
+            threshold,
+            &format,
+        ),
         Command::Identify {
             campaign,
             out,
@@ -657,8 +707,8 @@ fn identify(
                 return ExitCode::from(1);
             }
             let d = dir.join(format!("{config}.diagnostics.json"));
-            let text = serde_json::to_string_pretty(&diagnostics(&report, &campaign, config))
-                .expect("json");
+            let text =
+                serde_json::to_string_pretty(&report.diagnostics(&campaign, config)).expect("json");
             if let Err(e) = write_atomic(&d, text.as_bytes()) {
                 eprintln!("error: {}: cannot write: {e}", d.display());
                 return ExitCode::from(1);
@@ -675,66 +725,6 @@ fn identify(
         );
         ExitCode::from(3)
     }
-}
-
-fn diagnostics(report: &IdentifyReport, campaign: &Campaign, config: &str) -> serde_json::Value {
-    let runs: Vec<serde_json::Value> = report
-        .runs
-        .iter()
-        .filter(|r| r.spec.config == config)
-        .map(|r| {
-            let channels: serde_json::Map<String, serde_json::Value> = Force::ALL
-                .iter()
-                .map(|f| {
-                    let fit = &r.fits[f.index()];
-                    (
-                        f.letter().to_string(),
-                        json!({
-                            "series": fit.series,
-                            "standard_errors": fit.standard_errors(),
-                            "residual_rms": fit.residual_rms,
-                            "signal_rms": fit.signal_rms,
-                            "samples": fit.samples,
-                            "convergence": r.convergence[f.index()],
-                        }),
-                    )
-                })
-                .collect();
-            json!({
-                "id": r.spec.id,
-                "test": r.spec.motion.kind,
-                "speed": r.spec.motion.speed,
-                "omega": r.spec.motion.omega,
-                "omega_prime": r.spec.motion.omega_prime(campaign.ship.lpp),
-                "amplitude": {"u": r.spec.motion.u_amp, "v": r.spec.motion.v_amp, "r": r.spec.motion.r_amp},
-                "channels": channels,
-            })
-        })
-        .collect();
-    let polynomials: Vec<serde_json::Value> = report
-        .runs
-        .iter()
-        .filter(|r| r.spec.config == config)
-        .filter_map(|r| pmm::polynomial::polynomial_route(r, campaign.ship.lpp, campaign.ship.rho))
-        .flatten()
-        .map(|p| json!({"run": p.run, "test": p.test, "channel": p.force.letter().to_string(), "a_b_c_d": p.coef}))
-        .collect();
-    let groups: Vec<&pmm::identify::GroupResult> = report
-        .groups
-        .iter()
-        .filter(|g| g.config == config)
-        .collect();
-    let warnings: Vec<&pmm::identify::Warning> = report.warnings.iter().collect();
-    json!({
-        "campaign": campaign.path,
-        "config": config,
-        "reference_speed": campaign.reference_speed,
-        "groups": groups,
-        "runs": runs,
-        "reconstruction": report.reconstruction,
-        "polynomials": polynomials,
-        "warnings": warnings,
-    })
 }
 
 /// The maneuver and steering options of `pmm simulate`.
@@ -891,6 +881,117 @@ fn inspect_cmd(
         );
     }
     Ok(())
+}
+
+#[allow(clippy::too_many_arguments)] // the flags of one command, passed through once
+fn run_cmd(
+    campaign: &Path,
+    out: &Path,
+    with: &[PathBuf],
+    a: &SimArgs,
+    preset: Option<&str>,
+    perturbation: f64,
+    threshold: f64,
+    format: &str,
+) -> ExitCode {
+    let setup = (|| -> Result<pmm::pipeline::PipelineOptions, String> {
+        if !["html", "markdown", "latex"].contains(&format) {
+            return Err(format!(
+                "--format `{format}`: write html, markdown or latex"
+            ));
+        }
+        let extra = load_models(with, a)?;
+        let (maneuver, options) = sim_setup(&extra, a)?;
+        if a.maneuver == ManeuverKind::Zigzag {
+            return Err(
+                "the pipeline's reference maneuver is a turning circle: use --maneuver turning"
+                    .into(),
+            );
+        }
+        let preset = preset
+            .map(|p| p.parse::<pmm::reduce::Preset>().map_err(|e| e.to_string()))
+            .transpose()?;
+        Ok(pmm::pipeline::PipelineOptions {
+            extra,
+            extra_paths: with.iter().map(|p| p.display().to_string()).collect(),
+            scenario: pmm::sensitivity::Scenario { maneuver, options },
+            scenario_text: format!(
+                "turning circle, δ = {}° to {}, {} s, {}",
+                a.rudder,
+                if a.side_sign() > 0.0 {
+                    "port"
+                } else {
+                    "starboard"
+                },
+                a.duration,
+                if a.no_trim {
+                    "from u = U0, v = 0"
+                } else {
+                    "from the trimmed approach"
+                }
+            ),
+            preset,
+            rank: pmm::sensitivity::RankOptions {
+                perturbations: vec![perturbation],
+                threshold,
+                ..Default::default()
+            },
+            compare_threshold: 0.05,
+            command: std::env::args().skip(1).collect::<Vec<_>>().join(" "),
+        })
+    })();
+    let opts = match setup {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let outcome = pmm::pipeline::run(campaign, out, &opts, &|stage| eprintln!("stage {stage} …"));
+    let outcome = match outcome {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    for s in &outcome.stages {
+        match &s.status {
+            pmm::pipeline::Status::Ok => {
+                eprintln!("  {:<9} ok, {} files", s.stage, s.outputs.len())
+            }
+            pmm::pipeline::Status::Failed(w) => eprintln!("  {:<9} FAILED: {w}", s.stage),
+            pmm::pipeline::Status::Skipped(w) => eprintln!("  {:<9} skipped: {w}", s.stage),
+        }
+    }
+    let file = match format {
+        "markdown" => "report.md",
+        "latex" => "report.tex",
+        _ => "report.html",
+    };
+    let path = out.join(file);
+    if format == "latex" {
+        if let Ok(t) = std::fs::read_to_string(&path) {
+            print!("{t}");
+        }
+    }
+    println!("report: {}", path.display());
+    let identify_failed = outcome
+        .stages
+        .first()
+        .is_some_and(|s| matches!(s.status, pmm::pipeline::Status::Failed(_)));
+    if identify_failed {
+        ExitCode::from(2)
+    } else if outcome.all_ok()
+        || outcome
+            .stages
+            .iter()
+            .all(|s| !matches!(s.status, pmm::pipeline::Status::Failed(_)))
+    {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    }
 }
 
 /// Reads coefficient files, naming the file in the error.
@@ -1320,52 +1421,8 @@ fn plot_cmd(path: &Path, out: &Path) -> Result<(), String> {
                 .join("\n")
         })?;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let (lpp, rho) = (campaign.ship.lpp, campaign.ship.rho);
-    for fit in &report.runs {
-        let Some(g) = report.groups.iter().find(|g| g.runs.contains(&fit.spec.id)) else {
-            continue;
-        };
-        let mut model = pmm::coefficients::Model::default();
-        for d in &g.derivatives {
-            model.add(d.term.clone(), d.si);
-        }
-        let title = format!(
-            "run {} ({}, U = {} m/s): last period",
-            fit.spec.id, fit.spec.motion.kind, fit.spec.motion.speed
-        );
-        let panels = pmm::plot::fit_panels(fit, &model, lpp, rho);
-        let mut written = pmm::plot::panels_plot(
-            out,
-            &format!("{}-fit", fit.spec.id),
-            &title,
-            "t/T [−]",
-            &panels,
-        )
-        .map_err(|e| e.to_string())?;
-        if let Some(polys) = pmm::polynomial::polynomial_route(fit, lpp, rho) {
-            let x = match fit.spec.motion.kind {
-                pmm::motion::TestKind::Surge => "Δu′ [−]",
-                pmm::motion::TestKind::Sway => "v′ [−]",
-                _ => "r′ [−]",
-            };
-            let title = format!(
-                "run {}: force against velocity, mirrored pairs (Sec. 6.4.1)",
-                fit.spec.id
-            );
-            written.extend(
-                pmm::plot::panels_plot(
-                    out,
-                    &format!("{}-polynomial", fit.spec.id),
-                    &title,
-                    x,
-                    &pmm::plot::polynomial_panels(&polys),
-                )
-                .map_err(|e| e.to_string())?,
-            );
-        }
-        for w in written {
-            eprintln!("wrote {}", w.display());
-        }
+    for w in pmm::plot::campaign_plots(out, &report, &campaign).map_err(|e| e.to_string())? {
+        eprintln!("wrote {}", w.display());
     }
     Ok(())
 }

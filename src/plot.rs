@@ -687,3 +687,55 @@ pub fn bar_chart(
         &area, title, xlabel, bars, threshold
     )))
 }
+
+/// The plots of `pmm plot` for a whole identified campaign, into `dir`: per run
+/// `<id>-fit.svg/.png` (record, Fourier regression, identified model; Fig. 6.17) and per
+/// pure run `<id>-polynomial.svg/.png` (Fig. 6.13–6.16).
+pub fn campaign_plots(
+    dir: &Path,
+    report: &crate::identify::IdentifyReport,
+    campaign: &crate::ingest::Campaign,
+) -> Result<Vec<std::path::PathBuf>, PlotError> {
+    let (lpp, rho) = (campaign.ship.lpp, campaign.ship.rho);
+    let mut written = Vec::new();
+    for fit in &report.runs {
+        let Some(g) = report.groups.iter().find(|g| g.runs.contains(&fit.spec.id)) else {
+            continue;
+        };
+        let mut model = crate::coefficients::Model::default();
+        for d in &g.derivatives {
+            model.add(d.term.clone(), d.si);
+        }
+        let title = format!(
+            "run {} ({}, U = {} m/s): last period",
+            fit.spec.id, fit.spec.motion.kind, fit.spec.motion.speed
+        );
+        let panels = fit_panels(fit, &model, lpp, rho);
+        written.extend(panels_plot(
+            dir,
+            &format!("{}-fit", fit.spec.id),
+            &title,
+            "t/T [−]",
+            &panels,
+        )?);
+        if let Some(polys) = crate::polynomial::polynomial_route(fit, lpp, rho) {
+            let x = match fit.spec.motion.kind {
+                crate::motion::TestKind::Surge => "Δu′ [−]",
+                crate::motion::TestKind::Sway => "v′ [−]",
+                _ => "r′ [−]",
+            };
+            let title = format!(
+                "run {}: force against velocity, mirrored pairs (Sec. 6.4.1)",
+                fit.spec.id
+            );
+            written.extend(panels_plot(
+                dir,
+                &format!("{}-polynomial", fit.spec.id),
+                &title,
+                x,
+                &polynomial_panels(&polys),
+            )?);
+        }
+    }
+    Ok(written)
+}

@@ -64,6 +64,23 @@ fn cell(d: Option<&Identified>, with_se: bool) -> (String, String) {
     }
 }
 
+/// The cells of one group's table: per row the (name, value) of X, Y, N, values × 1e5
+/// with "± se" when the group has standard errors (the bool).
+pub fn cells(g: &GroupResult) -> (bool, Vec<[(String, String); 3]>) {
+    let with_se = g.derivatives.iter().any(|d| d.se * 1e5 >= 0.0005);
+    let rows = rows(g)
+        .iter()
+        .map(|r| {
+            [
+                cell(r[0], with_se),
+                cell(r[1], with_se),
+                cell(r[2], with_se),
+            ]
+        })
+        .collect();
+    (with_se, rows)
+}
+
 /// Renders one group's table.
 pub fn render(g: &GroupResult, title: &str, format: TableFormat) -> String {
     let rows = rows(g);

@@ -1,0 +1,328 @@
+//! Reports for people: tables rendered as HTML, Markdown and LaTeX (booktabs), and a
+//! document of sections that becomes one self-contained HTML file (plots inlined as
+//! SVG) or a Markdown file. Output depends only on the inputs, so a re-run on unchanged
+//! input gives identical files.
+
+use std::fmt::Write as _;
+
+/// A table: caption, header, rows of cells (text; numbers already formatted).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Table {
+    /// Caption.
+    pub caption: String,
+    /// Column headings.
+    pub header: Vec<String>,
+    /// Rows.
+    pub rows: Vec<Vec<String>>,
+}
+
+/// Escapes text for HTML.
+pub fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// Escapes text for LaTeX (outside math).
+pub fn latex_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '\\' => out.push_str("\\textbackslash{}"),
+            '&' | '%' | '$' | '#' | '_' | '{' | '}' => {
+                out.push('\\');
+                out.push(c);
+            }
+            '~' => out.push_str("\\textasciitilde{}"),
+            '^' => out.push_str("\\textasciicircum{}"),
+            '±' => out.push_str("$\\pm$"),
+            '×' => out.push_str("$\\times$"),
+            '−' => out.push_str("$-$"),
+            '′' => out.push_str("$'$"),
+            'δ' => out.push_str("$\\delta$"),
+            'β' => out.push_str("$\\beta$"),
+            'ω' => out.push_str("$\\omega$"),
+            'γ' => out.push_str("$\\gamma$"),
+            '°' => out.push_str("$^\\circ$"),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+impl Table {
+    /// GitHub Markdown.
+    pub fn to_markdown(&self) -> String {
+        let esc = |s: &str| s.replace('|', "\\|");
+        let mut s = String::new();
+        if !self.caption.is_empty() {
+            let _ = writeln!(s, "**{}**\n", self.caption);
+        }
+        let _ = writeln!(
+            s,
+            "| {} |",
+            self.header
+                .iter()
+                .map(|h| esc(h))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        );
+        let _ = writeln!(s, "|{}", "---|".repeat(self.header.len()));
+        for r in &self.rows {
+            let _ = writeln!(
+                s,
+                "| {} |",
+                r.iter().map(|c| esc(c)).collect::<Vec<_>>().join(" | ")
+            );
+        }
+        s
+    }
+
+    /// An HTML table (escaped).
+    pub fn to_html(&self) -> String {
+        let mut s = String::from("<table>\n");
+        if !self.caption.is_empty() {
+            let _ = writeln!(s, "<caption>{}</caption>", html_escape(&self.caption));
+        }
+        s.push_str("<thead><tr>");
+        for h in &self.header {
+            let _ = write!(s, "<th>{}</th>", html_escape(h));
+        }
+        s.push_str("</tr></thead>\n<tbody>\n");
+        for r in &self.rows {
+            s.push_str("<tr>");
+            for c in r {
+                let _ = write!(s, "<td>{}</td>", html_escape(c));
+            }
+            s.push_str("</tr>\n");
+        }
+        s.push_str("</tbody>\n</table>\n");
+        s
+    }
+
+    /// A LaTeX table in booktabs style (`\toprule`, `\midrule`, `\bottomrule`).
+    pub fn to_latex(&self) -> String {
+        let mut s = String::from("\\begin{table}[htbp]\n\\centering\n");
+        if !self.caption.is_empty() {
+            let _ = writeln!(s, "\\caption{{{}}}", latex_escape(&self.caption));
+        }
+        let _ = writeln!(s, "\\begin{{tabular}}{{{}}}", "l".repeat(self.header.len()));
+        s.push_str("\\toprule\n");
+        let _ = writeln!(
+            s,
+            "{} \\\\",
+            self.header
+                .iter()
+                .map(|h| latex_escape(h))
+                .collect::<Vec<_>>()
+                .join(" & ")
+        );
+        s.push_str("\\midrule\n");
+        for r in &self.rows {
+            let _ = writeln!(
+                s,
+                "{} \\\\",
+                r.iter()
+                    .map(|c| latex_escape(c))
+                    .collect::<Vec<_>>()
+                    .join(" & ")
+            );
+        }
+        s.push_str("\\bottomrule\n\\end{tabular}\n\\end{table}\n");
+        s
+    }
+}
+
+/// One block of a report.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Block {
+    /// A paragraph of text.
+    Text(String),
+    /// A list of items.
+    List(Vec<String>),
+    /// A table.
+    Table(Table),
+    /// An SVG plot (its file name in the output folder, its caption, its SVG text).
+    Plot {
+        /// Path relative to the report.
+        file: String,
+        /// Caption.
+        caption: String,
+        /// The SVG document, inlined in HTML.
+        svg: String,
+    },
+}
+
+/// A section of a report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Section {
+    /// Heading.
+    pub title: String,
+    /// Content.
+    pub blocks: Vec<Block>,
+}
+
+/// A report document.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Document {
+    /// Title.
+    pub title: String,
+    /// Sections.
+    pub sections: Vec<Section>,
+}
+
+const STYLE: &str = "body{font-family:DejaVu Sans,Helvetica,Arial,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}\
+h1{border-bottom:2px solid #246;padding-bottom:.2em}h2{color:#246;margin-top:2em;border-bottom:1px solid #ccc}\
+table{border-collapse:collapse;margin:1em 0;font-size:.9em}caption{text-align:left;font-weight:bold;padding:.3em 0}\
+th,td{border:1px solid #bbb;padding:.25em .6em;text-align:right}th{background:#eef2f7}td:first-child,th:first-child{text-align:left}\
+figure{margin:1em 0}figure svg{max-width:100%;height:auto;border:1px solid #ddd}figcaption{font-size:.9em;color:#555}\
+.fail{color:#a00;font-weight:bold}.ok{color:#070}";
+
+impl Document {
+    /// One self-contained HTML file: style inline, plots inline as SVG.
+    pub fn to_html(&self) -> String {
+        let mut s = format!(
+            "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>{}</h1>\n",
+            html_escape(&self.title),
+            html_escape(&self.title)
+        );
+        s.push_str("<nav><ol>\n");
+        for (k, sec) in self.sections.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "<li><a href=\"#s{k}\">{}</a></li>",
+                html_escape(&sec.title)
+            );
+        }
+        s.push_str("</ol></nav>\n");
+        for (k, sec) in self.sections.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "<section id=\"s{k}\">\n<h2>{}</h2>",
+                html_escape(&sec.title)
+            );
+            for b in &sec.blocks {
+                match b {
+                    Block::Text(t) => {
+                        let _ = writeln!(s, "<p>{}</p>", html_escape(t));
+                    }
+                    Block::List(items) => {
+                        s.push_str("<ul>\n");
+                        for i in items {
+                            let class = if i.starts_with("failed") {
+                                " class=\"fail\""
+                            } else {
+                                ""
+                            };
+                            let _ = writeln!(s, "<li{class}>{}</li>", html_escape(i));
+                        }
+                        s.push_str("</ul>\n");
+                    }
+                    Block::Table(t) => s.push_str(&t.to_html()),
+                    Block::Plot { caption, svg, .. } => {
+                        // The SVG without its XML prolog, inline.
+                        let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
+                        let _ = writeln!(
+                            s,
+                            "<figure>\n{body}\n<figcaption>{}</figcaption>\n</figure>",
+                            html_escape(caption)
+                        );
+                    }
+                }
+            }
+            s.push_str("</section>\n");
+        }
+        s.push_str("</body>\n</html>\n");
+        s
+    }
+
+    /// Markdown, plots linked by their file names.
+    pub fn to_markdown(&self) -> String {
+        let mut s = format!("# {}\n\n", self.title);
+        for sec in &self.sections {
+            let _ = writeln!(s, "## {}\n", sec.title);
+            for b in &sec.blocks {
+                match b {
+                    Block::Text(t) => {
+                        let _ = writeln!(s, "{t}\n");
+                    }
+                    Block::List(items) => {
+                        for i in items {
+                            let _ = writeln!(s, "- {i}");
+                        }
+                        s.push('\n');
+                    }
+                    Block::Table(t) => {
+                        let _ = writeln!(s, "{}", t.to_markdown());
+                    }
+                    Block::Plot { file, caption, .. } => {
+                        let _ = writeln!(s, "![{caption}]({file})\n");
+                    }
+                }
+            }
+        }
+        s
+    }
+
+    /// The tables only, as LaTeX (booktabs), one after another, for a paper.
+    pub fn to_latex(&self) -> String {
+        let mut s = format!(
+            "% {} — tables (requires \\usepackage{{booktabs}})\n",
+            self.title
+        );
+        for sec in &self.sections {
+            for b in &sec.blocks {
+                if let Block::Table(t) = b {
+                    s.push('\n');
+                    s.push_str(&t.to_latex());
+                }
+            }
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn t() -> Table {
+        Table {
+            caption: "Y_rrv & friends <1%>".into(),
+            header: vec!["name".into(), "value".into()],
+            rows: vec![vec!["Y_rrv".into(), "−1.0 ± 0.5".into()]],
+        }
+    }
+
+    #[test]
+    fn html_escapes_and_latex_is_booktabs() {
+        let h = t().to_html();
+        assert!(h.contains("&amp; friends &lt;1%&gt;"));
+        let l = t().to_latex();
+        assert!(l.contains("\\toprule") && l.contains("\\midrule") && l.contains("\\bottomrule"));
+        assert!(l.contains("Y\\_rrv \\& friends <1\\%>"), "{l}");
+        assert!(l.contains("$-$1.0 $\\pm$ 0.5"), "{l}");
+        let m = t().to_markdown();
+        assert!(m.contains("| Y_rrv | −1.0 ± 0.5 |"));
+    }
+
+    #[test]
+    fn document_inlines_svg_without_prolog() {
+        let d = Document {
+            title: "r".into(),
+            sections: vec![Section {
+                title: "s".into(),
+                blocks: vec![Block::Plot {
+                    file: "a.svg".into(),
+                    caption: "c".into(),
+                    svg: "<?xml version=\"1.0\"?>\n<svg width=\"1\"></svg>".into(),
+                }],
+            }],
+        };
+        let h = d.to_html();
+        assert!(h.contains("<figure>\n<svg width=\"1\"></svg>"));
+        assert!(!h.contains("<?xml"));
+        assert!(d.to_markdown().contains("![c](a.svg)"));
+    }
+}

@@ -1,0 +1,256 @@
+//! `pmm run` end to end: every stage on the bundled campaign, stable names, identical
+//! files on a re-run, a failing stage that keeps the earlier outputs, and the HTML
+//! report rendered by headless Chromium.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn pmm() -> Command {
+    Command::cargo_bin("pmm").unwrap()
+}
+
+const ARGS: [&str; 9] = [
+    "--with",
+    "fixtures/osv-sim/thrusters.coefficients.json",
+    "--rudder",
+    "30",
+    "--side",
+    "starboard",
+    "--no-trim",
+    "--duration",
+    "300",
+];
+
+fn run_into(out: &Path) -> assert_cmd::assert::Assert {
+    pmm()
+        .current_dir(root())
+        .args(["run", "fixtures/osv-both/campaign.json", "--out"])
+        .arg(out)
+        .args(ARGS)
+        .assert()
+}
+
+fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
+                out.insert(rel, std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn run_writes_every_stage_under_stable_names_and_reruns_identically() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let a = run_into(&out).success();
+    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    assert!(
+        stdout.contains("report: ") && stdout.contains("report.html"),
+        "{stdout}"
+    );
+    for name in [
+        "identify/bare.coefficients.json",
+        "identify/tunnel.diagnostics.json",
+        "identify/tunnel.md",
+        "plots/bare-sway-U2-fit.svg",
+        "plots/tunnel-yaw-U2-polynomial.png",
+        "compare/comparison.csv",
+        "compare/increment.coefficients.json",
+        "simulate/tunnel/metrics.json",
+        "simulate/bare/track.svg",
+        "rank/tunnel/sensitivity.csv",
+        "rank/bare/sensitivity.svg",
+        "reduce/tunnel/reduced.coefficients.json",
+        "reduce/bare/reduction.json",
+        "report.html",
+        "report.md",
+        "report.tex",
+        "run.json",
+    ] {
+        assert!(out.join(name).is_file(), "{name} missing");
+    }
+    let stages: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let names: Vec<&str> = stages
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["stage"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        ["identify", "plots", "compare", "simulate", "rank", "reduce", "report"]
+    );
+    assert!(
+        stages
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|s| s["status"] == "ok"),
+        "{stages}"
+    );
+    // The identified coefficients are the fixture's truth.
+    let bare =
+        pmm::coefficients::CoefficientFile::read(&out.join("identify/bare.coefficients.json"))
+            .unwrap();
+    let truth = pmm::coefficients::CoefficientFile::read(
+        &root().join("fixtures/osv-bare/truth.coefficients.json"),
+    )
+    .unwrap();
+    for (n, d) in &truth.derivatives {
+        let got = bare.derivatives[n].nd;
+        assert!(
+            (got - d.nd).abs() <= 1e-8 * d.nd.abs().max(1e-6),
+            "{n}: {got} vs {}",
+            d.nd
+        );
+    }
+    // The report holds the tables and the plots inline.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    for part in [
+        "<table>",
+        "Derivatives — tunnel",
+        "Sensitivity — bare",
+        "Reduced model — tunnel",
+        "<svg",
+        "pmm 0.1.0",
+    ] {
+        assert!(html.contains(part), "report.html lacks {part}");
+    }
+    assert!(
+        !html.contains("src=\"http"),
+        "the report must be self-contained"
+    );
+    let tex = std::fs::read_to_string(out.join("report.tex")).unwrap();
+    assert!(tex.contains("\\toprule") && tex.contains("\\bottomrule"));
+    // Same input, same command: the same bytes.
+    let first = files(&out);
+    run_into(&out).success();
+    let second = files(&out);
+    assert_eq!(
+        first.keys().collect::<Vec<_>>(),
+        second.keys().collect::<Vec<_>>()
+    );
+    for (k, v) in &first {
+        assert!(second[k] == *v, "{k} changed on a re-run");
+    }
+}
+
+#[test]
+fn a_failing_stage_says_why_and_keeps_earlier_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    // No mass anywhere: the maneuver stages cannot run.
+    let a = pmm()
+        .current_dir(root())
+        .args([
+            "run",
+            "fixtures/osv-both/campaign.json",
+            "--rudder",
+            "0",
+            "--no-trim",
+            "--out",
+        ])
+        .arg(dir.path())
+        .assert()
+        .code(3);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(
+        err.contains("simulate  FAILED") && err.contains("ship.mass"),
+        "{err}"
+    );
+    assert!(err.contains("rank      skipped: simulate failed"), "{err}");
+    assert!(dir.path().join("identify/bare.coefficients.json").is_file());
+    assert!(dir.path().join("compare/comparison.csv").is_file());
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(
+        html.contains("failed — simulate"),
+        "the report shows the failure"
+    );
+    // A manifest that does not parse fails identify (exit 2), and still reports.
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, "{ not json").unwrap();
+    let out2 = dir.path().join("out2");
+    pmm()
+        .args(["run"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(&out2)
+        .assert()
+        .code(2);
+    assert!(out2.join("report.html").is_file());
+}
+
+/// Headless Chromium renders the report: the DOM it builds holds the tables, and a
+/// screenshot is written. `.ci/run` installs Chromium (Debian's `chromium`).
+#[test]
+fn report_renders_in_headless_chromium() {
+    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .find(|p| Path::new(p).exists())
+        .expect(
+            "Chromium is needed for this test: `apt-get install -y chromium` (.ci/run does it)",
+        );
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    run_into(&out).success();
+    let url = format!("file://{}", out.join("report.html").display());
+    let profile = dir.path().join("profile");
+    let flags = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+    ];
+    let dom = std::process::Command::new(chromium)
+        .args(flags)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg("--dump-dom")
+        .arg(&url)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&dom.stdout);
+    assert!(
+        text.contains("<table>") && text.contains("Turning circles"),
+        "DOM: {}",
+        &text[..text.len().min(500)]
+    );
+    assert!(
+        text.matches("<svg").count() >= 10,
+        "the plots are in the DOM"
+    );
+    let shot = dir.path().join("report.png");
+    let s = std::process::Command::new(chromium)
+        .args(flags)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg("--window-size=1200,1600")
+        .arg(&url)
+        .output()
+        .unwrap();
+    assert!(s.status.success(), "{}", String::from_utf8_lossy(&s.stderr));
+    let png = std::fs::read(&shot).unwrap();
+    assert!(
+        png.starts_with(b"\x89PNG") && png.len() > 20_000,
+        "{} bytes",
+        png.len()
+    );
+}
