@@ -140,17 +140,22 @@ impl Ctx<'_> {
     }
 }
 
+/// A reduced model of one configuration: its turn against the full model's, and the
+/// NRMS of each record's reconstruction by the full and the reduced model.
+type Reduced = (
+    String,
+    Reduction,
+    TurningParameters,
+    TurningParameters,
+    Vec<(String, [f64; 3], [f64; 3])>,
+);
+
 /// Per configuration results of the maneuver stages.
 #[derive(Default)]
 struct Results {
     simulated: Vec<(String, TurningMetrics)>,
     ranked: Vec<(String, Ranking)>,
-    reduced: Vec<(
-        String,
-        Reduction,
-        TurningParameters,
-        TurningParameters,
-        Vec<(String, [f64; 3], [f64; 3])>,
+    reduced: Vec<Reduced>,
     )>,
     comparison: Option<(String, String, Comparison)>,
 }
