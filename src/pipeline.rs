@@ -156,7 +156,6 @@ struct Results {
     simulated: Vec<(String, TurningMetrics)>,
     ranked: Vec<(String, Ranking)>,
     reduced: Vec<Reduced>,
-    )>,
     comparison: Option<(String, String, Comparison)>,
 }
 
