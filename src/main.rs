@@ -85,7 +85,8 @@ enum Command {
         /// Error [%] above which a derivative is significant.
         #[arg(long, default_value_t = 5.0)]
         threshold: f64,
-        /// Which report to print the path of and show on stdout for latex: html, markdown or latex.
+        /// The report whose path is printed at the end: html, markdown or latex (latex also
+        /// prints the tables on stdout, for a paper). All three are always written.
         #[arg(long, default_value = "html")]
         format: String,
     },
@@ -113,8 +114,12 @@ enum Command {
     },
     /// Simulate a maneuver with the 3-DOF model of one or more coefficient files.
     ///
-    /// Examples: pmm simulate fixtures/mariner/mariner.coefficients.json --maneuver turning --rudder 35 --out out/
-    ///           pmm simulate hull.json increment.json --maneuver zigzag --rudder 20 --heading 20
+    /// Example: pmm simulate fixtures/mariner/mariner.coefficients.json --maneuver turning --rudder 35 --out out/
+    ///
+    /// Example: pmm simulate hull.json increment.json --maneuver zigzag --rudder 20 --heading 20
+    ///
+    /// Example (azimuth thruster devices, one of them off):
+    /// pmm simulate fixtures/osv-sim/hull.coefficients.json fixtures/osv-sim/thrusters.coefficients.json --rudder 60 --max-rudder 60 --side starboard --thruster starboard=off --crossflow 0.45,0.75 --no-trim --duration 300
     Simulate {
         /// Coefficient files; terms of the same name add up.
         #[arg(required = true)]
@@ -350,6 +355,8 @@ enum ThrusterCommand {
     /// Example: pmm thruster train --data ../shared/reference/osv-azimuth-thruster.csv --inputs delta_deg,J --output kFy --layers 12 --test-rows J=0.6 --ensemble 10x10 --seed 1 --out net/
     Train(cli::thruster::TrainArgs),
     /// Predict with a trained network: its input columns of FILE.csv in, predictions out.
+    ///
+    /// Example: pmm thruster predict net/network.json --data ../shared/reference/osv-azimuth-thruster.csv --out predictions.csv
     Predict {
         /// network.json of `pmm thruster train`.
         network: PathBuf,

@@ -285,7 +285,14 @@ pub fn run(
     let mut sim_errors = Vec::new();
     for (config, fs) in &models {
         let r = (|| -> Result<TurningMetrics, String> {
-            let model = ShipModel::from_files(fs).map_err(|e| e.to_string())?;
+            let model = ShipModel::from_files(fs).map_err(|e| {
+                let e = e.to_string();
+                if e.contains("ship.mass") {
+                    format!("{e} (for `pmm run`: in the campaign's `ship`, or in a --with file)")
+                } else {
+                    e
+                }
+            })?;
             let run = simulate(&model, &opts.scenario.maneuver, &opts.scenario.options)
                 .map_err(|e| e.to_string())?;
             let m = turning_metrics(&run, model.lpp, model.u0);

@@ -36,7 +36,10 @@ fn notebooks_are_committed_without_outputs() {
 #[test]
 fn notebooks_execute() {
     let probe = std::process::Command::new("python3")
-        .args(["-c", "import nbclient, nbformat, ipykernel, polars, matplotlib"])
+        .args([
+            "-c",
+            "import nbclient, nbformat, ipykernel, polars, matplotlib",
+        ])
         .output()
         .expect("python3 is needed to run the notebooks");
     assert!(
