@@ -15,23 +15,23 @@ pub const FORMAT: &str = "pmm-coefficients/1";
 /// Ship data of a campaign or coefficient file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Ship {
-    /// Length between perpendiculars [m].
+    /// Length between perpendiculars \[m\].
     pub lpp: f64,
-    /// Water density [kg/m³].
+    /// Water density \[kg/m³\].
     pub rho: f64,
-    /// Mass [kg].
+    /// Mass \[kg\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass: Option<f64>,
-    /// Yaw moment of inertia [kg m²].
+    /// Yaw moment of inertia \[kg m²\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub izz: Option<f64>,
-    /// Longitudinal centre of gravity [m], from the ship-fixed origin.
+    /// Longitudinal centre of gravity \[m\], from the ship-fixed origin.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub xg: Option<f64>,
-    /// Beam [m].
+    /// Beam \[m\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub beam: Option<f64>,
-    /// Draft [m].
+    /// Draft \[m\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub draft: Option<f64>,
 }
@@ -65,7 +65,7 @@ pub struct CoefficientFile {
     pub name: String,
     /// Ship data.
     pub ship: Ship,
-    /// U0 [m/s] of the prime system and of Δu.
+    /// U0 \[m/s\] of the prime system and of Δu.
     pub reference_speed: f64,
     /// `fixed` or `instantaneous`.
     #[serde(default = "default_scaling")]
@@ -92,13 +92,13 @@ pub struct CoefficientFile {
 pub struct AzimuthThruster {
     /// Name (`port`, `starboard`).
     pub name: String,
-    /// Position from G, forward [m] (aft negative).
+    /// Position from G, forward \[m\] (aft negative).
     pub x_m: f64,
-    /// Position from G, to starboard [m].
+    /// Position from G, to starboard \[m\].
     pub y_m: f64,
-    /// Propeller diameter [m].
+    /// Propeller diameter \[m\].
     pub diameter_m: f64,
-    /// Propeller rate n at the propulsion point [rev/s].
+    /// Propeller rate n at the propulsion point \[rev/s\].
     pub rate_hz: f64,
     /// Wake fraction w: the advance speed is (1 − w) u.
     pub wake: f64,
@@ -107,9 +107,9 @@ pub struct AzimuthThruster {
     /// Y'0.
     #[serde(default)]
     pub y0: f64,
-    /// Y'_δ [1/rad].
+    /// Y'_δ \[1/rad\].
     pub yd: f64,
-    /// Y'_δδδ [1/rad³].
+    /// Y'_δδδ \[1/rad³\].
     pub yddd: f64,
     /// N'0.
     #[serde(default)]
@@ -130,7 +130,7 @@ pub enum ThrusterMode {
     /// Follows the steering command (the simulator's δ).
     #[default]
     Steered,
-    /// Held at this azimuth angle [deg], thrusting.
+    /// Held at this azimuth angle \[deg\], thrusting.
     Fixed(f64),
     /// Not working: no force.
     Off,
@@ -164,11 +164,11 @@ impl Default for AzimuthOptions {
 /// Steering gear data of a coefficient file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RudderSpec {
-    /// Largest angle [deg].
+    /// Largest angle \[deg\].
     pub max_deg: f64,
-    /// Largest rate [deg/s].
+    /// Largest rate \[deg/s\].
     pub rate_max_degps: f64,
-    /// First-order lag [s].
+    /// First-order lag \[s\].
     #[serde(default)]
     pub time_constant_s: f64,
 }

@@ -28,7 +28,7 @@ pub struct TestAmplitudes {
     pub sway_yaw: (f64, f64),
     /// ω'.
     pub omega: f64,
-    /// δ amplitude [rad] for rudder or azimuth terms.
+    /// δ amplitude \[rad\] for rudder or azimuth terms.
     pub delta: f64,
 }
 

@@ -9,8 +9,8 @@
 //! - [`fit_least_squares`]: ordinary least squares on any sampling (adaptive CFD steps
 //!   included); also returns the covariance of the coefficients for white residuals;
 //! - [`fit_fft`]: rustfft on a window holding an integer number of samples per period;
-//!   bin `kP` of an `M`-point FFT gives harmonic `k`: `Ak − iBk = (2/M) e^{−ikθ0} X[kP]`,
-//!   `A0 = X[0]/M`;
+//!   bin `kP` of an `M`-point FFT gives harmonic `k`: `Ak − iBk = (2/M) e^{−ikθ0} X\[kP\]`,
+//!   `A0 = X\[0\]/M`;
 //! - [`project_naive`]: the direct sums `Ak = (2/M) Σ y cos kθ`, the oracle of the tests.
 
 use std::f64::consts::PI;
@@ -21,9 +21,9 @@ use rustfft::{num_complex::Complex, FftPlanner};
 /// Coefficients of one fitted series.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FourierSeries {
-    /// Circular frequency ω [rad/s].
+    /// Circular frequency ω \[rad/s\].
     pub omega: f64,
-    /// Time at which θ = 0 [s].
+    /// Time at which θ = 0 \[s\].
     pub phase_time: f64,
     /// Mean A0.
     pub a0: f64,
@@ -93,11 +93,11 @@ pub enum FourierError {
     /// The record ends before P whole periods are covered.
     #[error("the record covers {available:.4} s but {periods} period(s) of {period:.4} s are analysed ({needed:.4} s): record longer, or set `periods` lower")]
     TooShort {
-        /// Record duration [s].
+        /// Record duration \[s\].
         available: f64,
-        /// Needed duration [s].
+        /// Needed duration \[s\].
         needed: f64,
-        /// Period T [s].
+        /// Period T \[s\].
         period: f64,
         /// Periods asked for.
         periods: usize,
@@ -150,7 +150,7 @@ impl LsFit {
 }
 
 /// The sample range of the last `periods` whole periods: indices `i` with
-/// `t[i] > t_end − periods·T` (half-open window). Errors when the record is shorter.
+/// `t\[i\] > t_end − periods·T` (half-open window). Errors when the record is shorter.
 pub fn window(
     t: &[f64],
     omega: f64,

@@ -269,7 +269,7 @@ pub struct Identified {
 pub struct GroupResult {
     /// Configuration.
     pub config: String,
-    /// Speed U [m/s].
+    /// Speed U \[m/s\].
     pub speed: f64,
     /// Derivatives in Tab. 6.2 row order.
     pub derivatives: Vec<Identified>,

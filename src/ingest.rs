@@ -29,7 +29,7 @@ pub enum RecordFormat {
     /// `"Physical Time: Physical Time (s)"`, `"Fy Monitor: Force (N)"`, units in ( ).
     StarCcm,
     /// ANSYS CFX `cfx5mondata` export: CSV with quoted headers like
-    /// `"USER POINT,Force Y [ N ]"`, units in [ ].
+    /// `"USER POINT,Force Y \[ N \]"`, units in \[ \].
     Cfx,
 }
 
@@ -69,7 +69,7 @@ pub fn split_header(line: &str) -> Vec<String> {
 }
 
 /// The unit a CFD export writes at the end of a column header: STAR-CCM+ `Label (unit)`,
-/// CFX `Label [ unit ]`.
+/// CFX `Label \[ unit \]`.
 pub fn header_unit(h: &str) -> Option<String> {
     let h = h.trim();
     for (open, close) in [('(', ')'), ('[', ']')] {
@@ -125,7 +125,7 @@ fn resolve_header(wanted: &str, headers: &[String]) -> Option<String> {
 
 /// Tells a record's format from its name and first bytes: OpenFOAM (`force.dat`,
 /// `forces.dat`, or `#` comment lines), Parquet (extension or `PAR1`), STAR-CCM+
-/// (`Label: Name (unit)` headers), CFX (quoted `CATEGORY,Name [ unit ]` headers), CSV
+/// (`Label: Name (unit)` headers), CFX (quoted `CATEGORY,Name \[ unit \]` headers), CSV
 /// (any other header line). Errors say why the file cannot be told.
 pub fn detect_format(path: &Path) -> Result<RecordFormat, String> {
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
@@ -253,7 +253,7 @@ pub struct Campaign {
     pub name: String,
     /// Ship.
     pub ship: Ship,
-    /// U0 [m/s].
+    /// U0 \[m/s\].
     pub reference_speed: f64,
     /// Runs in manifest order.
     pub runs: Vec<RunSpec>,
@@ -275,13 +275,13 @@ impl Campaign {
 /// A force record in ship axes, SI units, strictly increasing time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Record {
-    /// Time [s].
+    /// Time \[s\].
     pub time: Vec<f64>,
-    /// X [N].
+    /// X \[N\].
     pub x: Vec<f64>,
-    /// Y [N].
+    /// Y \[N\].
     pub y: Vec<f64>,
-    /// N [N·m].
+    /// N \[N·m\].
     pub n: Vec<f64>,
     /// Notes made while reading (e.g. repeated time stamps dropped).
     pub warnings: Vec<String>,
@@ -418,9 +418,9 @@ pub enum IngestError {
         line: usize,
         /// Column.
         column: String,
-        /// This time [s].
+        /// This time \[s\].
         value: f64,
-        /// Previous time [s].
+        /// Previous time \[s\].
         previous: f64,
     },
 }
@@ -1642,9 +1642,9 @@ pub struct Inspection {
     pub time_column: String,
     /// Samples.
     pub samples: usize,
-    /// First and last time [file units].
+    /// First and last time \[file units\].
     pub span: (f64, f64),
-    /// Smallest, largest and mean step [file units].
+    /// Smallest, largest and mean step \[file units\].
     pub step: (f64, f64, f64),
     /// Whether time increases strictly.
     pub increasing: bool,

@@ -74,17 +74,17 @@ const PATH_HARMONICS: usize = 64;
 pub struct Motion {
     /// Test kind.
     pub kind: TestKind,
-    /// Carriage speed U [m/s].
+    /// Carriage speed U \[m/s\].
     pub speed: f64,
-    /// ω [rad/s].
+    /// ω \[rad/s\].
     pub omega: f64,
-    /// Time of θ = 0 [s].
+    /// Time of θ = 0 \[s\].
     pub phase_time: f64,
-    /// û [m/s].
+    /// û \[m/s\].
     pub u_amp: f64,
-    /// v̂ [m/s].
+    /// v̂ \[m/s\].
     pub v_amp: f64,
-    /// r̂ [rad/s].
+    /// r̂ \[rad/s\].
     pub r_amp: f64,
     /// Sine and cosine coefficients of y_s(θ) for yaw and sway-yaw: y_s = Σ p_k sin kθ + q_k cos kθ.
     path: Vec<(f64, f64)>,
@@ -123,7 +123,7 @@ impl Motion {
         m
     }
 
-    /// Period T = 2π/ω [s].
+    /// Period T = 2π/ω \[s\].
     pub fn period(&self) -> f64 {
         2.0 * PI / self.omega
     }
@@ -153,12 +153,12 @@ impl Motion {
         }
     }
 
-    /// Heading ψ = r̂/ω sin θ [rad].
+    /// Heading ψ = r̂/ω sin θ \[rad\].
     pub fn psi(&self, t: f64) -> f64 {
         self.r_amp / self.omega * self.theta(t).sin()
     }
 
-    /// Ship origin in the solver frame (x_s, y_s) [m].
+    /// Ship origin in the solver frame (x_s, y_s) \[m\].
     pub fn origin_in_solver(&self, t: f64) -> (f64, f64) {
         let th = self.theta(t);
         match self.kind {

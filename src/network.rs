@@ -1,8 +1,8 @@
 //! Bayesian-regularized multilayer perceptrons (thesis Sec. 4.2.2.2, Eq. 4.10–4.24;
-//! MacKay's evidence framework as used by Foresee and Hagan [77]).
+//! MacKay's evidence framework as used by Foresee and Hagan \[77\]).
 //!
-//! A network maps inputs normalized to [−1, 1] through tanh hidden layers to one linear
-//! output, also normalized to [−1, 1]. Training minimizes `F(w) = β E_D + α E_W` with
+//! A network maps inputs normalized to \[−1, 1\] through tanh hidden layers to one linear
+//! output, also normalized to \[−1, 1\]. Training minimizes `F(w) = β E_D + α E_W` with
 //! `E_D = Σ eᵢ²`, `E_W = Σ wᵢ²`, `e = t − y` (Eq. 4.10) by Levenberg–Marquardt steps on
 //! the Gauss–Newton Hessian, and after each step re-estimates the hyperparameters from
 //! the evidence:
@@ -35,7 +35,7 @@ pub enum NetworkError {
     Data(String),
 }
 
-/// Linear map of a variable from [min, max] to [−1, 1] (MATLAB's `mapminmax`).
+/// Linear map of a variable from \[min, max\] to \[−1, 1\] (MATLAB's `mapminmax`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Scaling {
     /// Value mapped to −1.
@@ -63,7 +63,7 @@ impl Scaling {
         }
     }
 
-    /// Value → [−1, 1].
+    /// Value → \[−1, 1\].
     pub fn forward(&self, x: f64) -> f64 {
         if self.max > self.min {
             2.0 * (x - self.min) / (self.max - self.min) - 1.0
@@ -72,7 +72,7 @@ impl Scaling {
         }
     }
 
-    /// [−1, 1] → value.
+    /// \[−1, 1\] → value.
     pub fn inverse(&self, z: f64) -> f64 {
         if self.max > self.min {
             self.min + (z + 1.0) * (self.max - self.min) / 2.0
@@ -556,7 +556,7 @@ pub struct Ensemble {
     /// The best of each group (by the mean of validation and test MSE).
     pub group_best: Vec<Member>,
     /// Index into `group_best` of the chosen network: the least mean of the validation
-    /// and test MSEs each normalized to [−1, 1] over the group bests.
+    /// and test MSEs each normalized to \[−1, 1\] over the group bests.
     pub chosen: usize,
 }
 
@@ -569,8 +569,8 @@ fn selection_score(m: &Mse) -> f64 {
     }
 }
 
-/// Trains an ensemble on raw data: `x[i]` the inputs of row i, `t[i]` its target,
-/// `roles[i]` where it goes. Inputs and output are normalized to [−1, 1] over all rows.
+/// Trains an ensemble on raw data: `x\[i\]` the inputs of row i, `t\[i\]` its target,
+/// `roles\[i\]` where it goes. Inputs and output are normalized to \[−1, 1\] over all rows.
 pub fn train_ensemble(
     inputs: &[String],
     output: &str,

@@ -15,15 +15,15 @@ use std::path::{Path, PathBuf};
 /// Forces and moment read from OpenFOAM files, before frame conversion (SI).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RawForces {
-    /// Time [s].
+    /// Time \[s\].
     pub time: Vec<f64>,
-    /// Fx [N].
+    /// Fx \[N\].
     pub x: Vec<f64>,
-    /// Fy [N].
+    /// Fy \[N\].
     pub y: Vec<f64>,
-    /// Mz about the frame origin [N·m].
+    /// Mz about the frame origin \[N·m\].
     pub n: Vec<f64>,
-    /// The CofR of the header (x, y, z) [m].
+    /// The CofR of the header (x, y, z) \[m\].
     pub cofr: [f64; 3],
     /// 1-based line of each row in the (force) file.
     pub lines: Vec<usize>,

@@ -44,7 +44,7 @@ fn perr(path: &Path, e: impl std::fmt::Display) -> PlotError {
 }
 
 /// The ship's outline (a waterline of a pointed bow, parallel body and a transom) in
-/// earth axes at a state: points (east y0, north x0) [m].
+/// earth axes at a state: points (east y0, north x0) \[m\].
 pub fn outline(s: &State, lpp: f64, beam: f64) -> Vec<(f64, f64)> {
     let (l, b) = (lpp / 2.0, beam / 2.0);
     // Body axes (x forward, y starboard), closed polygon.
@@ -592,7 +592,7 @@ pub fn overlay_polynomial_panels(
 pub struct Bar {
     /// Label (derivative and perturbation).
     pub label: String,
-    /// Length (error [%]).
+    /// Length (error \[%\]).
     pub value: f64,
     /// Drawn red (significant) or blue.
     pub highlight: bool,

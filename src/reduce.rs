@@ -126,7 +126,7 @@ impl Preset {
 pub struct Dropped {
     /// Name.
     pub name: String,
-    /// Its value [nd].
+    /// Its value \[nd\].
     pub nd: f64,
 }
 

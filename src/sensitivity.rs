@@ -1,5 +1,5 @@
 //! Which derivatives matter: Mucha's sensitivity ranking and replacement studies
-//! (thesis Sec. 6.4.2, Tab. 6.6 and 6.7; Mucha [13]).
+//! (thesis Sec. 6.4.2, Tab. 6.6 and 6.7; Mucha \[13\]).
 //!
 //! **Ranking.** Each derivative of a model in turn is scaled by (1 + p), all others left
 //! as they are, and the reference maneuver (a turning circle, the same steering for
@@ -69,21 +69,21 @@ pub struct TurningParameters {
     pub tactical_l: f64,
     /// Steady turning diameter / L.
     pub turning_l: f64,
-    /// Drift angle at the end of the run [deg].
+    /// Drift angle at the end of the run \[deg\].
     pub drift_deg: f64,
 }
 
 /// The weighted percentage deviations of Tab. 6.7 (`w · |P − P₀| / P₀ · 100` for
-/// advance, tactical and turning diameter) and their sum, the error [%].
+/// advance, tactical and turning diameter) and their sum, the error \[%\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Deviation {
-    /// Weighted deviation of the advance [%].
+    /// Weighted deviation of the advance \[%\].
     pub advance: f64,
-    /// Weighted deviation of the tactical diameter [%].
+    /// Weighted deviation of the tactical diameter \[%\].
     pub tactical: f64,
-    /// Weighted deviation of the turning diameter [%].
+    /// Weighted deviation of the turning diameter \[%\].
     pub turning: f64,
-    /// The sum of the three [%].
+    /// The sum of the three \[%\].
     pub error: f64,
 }
 
@@ -219,7 +219,7 @@ pub struct RankOptions {
     pub perturbations: Vec<f64>,
     /// Weights of the error.
     pub weights: Weights,
-    /// Error above which a derivative is significant [%] (thesis: 5).
+    /// Error above which a derivative is significant \[%\] (thesis: 5).
     pub threshold: f64,
     /// Threads (0: as many as the machine has).
     pub threads: usize,
@@ -263,7 +263,7 @@ pub struct Ranking {
     pub original: TurningParameters,
     /// Weights used.
     pub weights: Weights,
-    /// Threshold used [%].
+    /// Threshold used \[%\].
     pub threshold: f64,
     /// The rows, ranked.
     pub rows: Vec<RankRow>,
@@ -482,9 +482,9 @@ impl Ranking {
 pub struct Replaced {
     /// Derivative.
     pub name: String,
-    /// Value in the model [nd].
+    /// Value in the model \[nd\].
     pub before: f64,
-    /// Value taken from the donor [nd] (0 where the donor lacks the term).
+    /// Value taken from the donor \[nd\] (0 where the donor lacks the term).
     pub after: f64,
 }
 
@@ -497,7 +497,7 @@ pub struct Replacement {
     pub replaced: TurningParameters,
     /// Deviations of the replaced from the original.
     pub deviation: Deviation,
-    /// Change of the drift angle [deg].
+    /// Change of the drift angle \[deg\].
     pub drift_change_deg: f64,
     /// What was replaced.
     pub terms: Vec<Replaced>,

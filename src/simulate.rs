@@ -30,7 +30,7 @@ pub enum SimError {
     /// The mass matrix became singular.
     #[error("the mass matrix is singular at t = {t:.3} s (added-mass terms cancel the rigid-body mass); check Xudot, Yvdot, Nrdot and the ship's mass and inertia")]
     SingularMass {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
     },
     /// The straight-course equilibrium was not found.
@@ -39,7 +39,7 @@ pub enum SimError {
     /// The motion blew up.
     #[error("the simulation diverged at t = {t:.3} s ({what}); reduce the step or check the derivatives")]
     Diverged {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
         /// Which quantity.
         what: String,
@@ -76,21 +76,21 @@ struct SimTerm {
 /// A ship model assembled from one or more coefficient files (terms of the same name add up).
 #[derive(Debug, Clone)]
 pub struct ShipModel {
-    /// Lpp [m].
+    /// Lpp \[m\].
     pub lpp: f64,
-    /// ρ [kg/m³].
+    /// ρ \[kg/m³\].
     pub rho: f64,
-    /// U0 [m/s].
+    /// U0 \[m/s\].
     pub u0: f64,
     /// Prime-system speed.
     pub scaling: SpeedScaling,
     /// Coriolis terms already in the derivatives.
     pub rigid_in_derivatives: bool,
-    /// m [kg].
+    /// m \[kg\].
     pub mass: f64,
-    /// I_zz [kg m²].
+    /// I_zz \[kg m²\].
     pub izz: f64,
-    /// x_G [m].
+    /// x_G \[m\].
     pub xg: f64,
     /// Azimuth thrusters simulated as devices.
     pub thrusters: Vec<AzimuthThruster>,
@@ -102,45 +102,45 @@ pub struct ShipModel {
 /// What an azimuth thruster sees and gives at a state.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ThrusterState {
-    /// Azimuth angle [rad].
+    /// Azimuth angle \[rad\].
     pub angle: f64,
-    /// Advance speed v_a = (1 − w) u [m/s].
+    /// Advance speed v_a = (1 − w) u \[m/s\].
     pub va: f64,
     /// Lateral velocity of the thruster through the water with the cross-flow factors,
-    /// `c1 v + c2 r x` [m/s] (Eq. 6.27; without cross-flow, 0).
+    /// `c1 v + c2 r x` \[m/s\] (Eq. 6.27; without cross-flow, 0).
     pub crossflow: f64,
-    /// Its sway part c1 v [m/s] (Tab. 6.13 "ship transverse velocity").
+    /// Its sway part c1 v \[m/s\] (Tab. 6.13 "ship transverse velocity").
     pub sway_part: f64,
-    /// Its yaw part c2 r x [m/s] (Tab. 6.13 "yaw induced transverse velocity").
+    /// Its yaw part c2 r x \[m/s\] (Tab. 6.13 "yaw induced transverse velocity").
     pub yaw_part: f64,
-    /// Inflow angle β_p = atan(v_q / v_a) [rad] (Eq. 6.28).
+    /// Inflow angle β_p = atan(v_q / v_a) \[rad\] (Eq. 6.28).
     pub inflow: f64,
-    /// Angle the Eq. 6.18 polynomial is evaluated at: azimuth − β_p [rad].
+    /// Angle the Eq. 6.18 polynomial is evaluated at: azimuth − β_p \[rad\].
     pub effective: f64,
-    /// Azimuth-speed corrector term 2.5 (f + r) [-] (f, r in rev/s).
+    /// Azimuth-speed corrector term 2.5 (f + r) \[-\] (f, r in rev/s).
     pub corrector: f64,
-    /// Force and moment [X, Y, N] (N, N·m).
+    /// Force and moment \[X, Y, N\] (N, N·m).
     pub force: [f64; 3],
 }
 
 /// The simulated state.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct State {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Earth x0 [m].
+    /// Earth x0 \[m\].
     pub x0: f64,
-    /// Earth y0 [m].
+    /// Earth y0 \[m\].
     pub y0: f64,
-    /// Heading ψ [rad].
+    /// Heading ψ \[rad\].
     pub psi: f64,
-    /// Total surge velocity u [m/s].
+    /// Total surge velocity u \[m/s\].
     pub u: f64,
-    /// Sway velocity v [m/s].
+    /// Sway velocity v \[m/s\].
     pub v: f64,
-    /// Yaw rate r [rad/s].
+    /// Yaw rate r \[rad/s\].
     pub r: f64,
-    /// Rudder angle δ [rad].
+    /// Rudder angle δ \[rad\].
     pub delta: f64,
 }
 
@@ -260,13 +260,13 @@ impl ShipModel {
     }
 
     /// Velocity forces F (with the Coriolis terms where they are separate) and the mass
-    /// matrix M at a state: M [u̇ v̇ ṙ]ᵀ = F, the steering at rest.
+    /// matrix M at a state: M \[u̇ v̇ ṙ\]ᵀ = F, the steering at rest.
     pub fn system(&self, u: f64, v: f64, r: f64, delta: f64) -> (Matrix3<f64>, Vector3<f64>) {
         self.system_at(u, v, r, delta, 0.0)
     }
 
     /// What thruster `k` sees and gives at a state, with the steering moving at
-    /// `delta_rate` [rad/s]. Eq. 6.18 at the effective angle, scaled like the hull's
+    /// `delta_rate` \[rad/s\]. Eq. 6.18 at the effective angle, scaled like the hull's
     /// terms (½ρU²L², N: L³); the corrector of Eq. 6.25–6.26 in ρn²D⁴ with f the
     /// azimuth rate and r the yaw rate in rev/s; the cross-flow of Eq. 6.27–6.28.
     pub fn thruster_state(
@@ -337,7 +337,7 @@ impl ShipModel {
         state
     }
 
-    /// [`Self::system`] with the steering moving at `delta_rate` [rad/s] (the azimuth
+    /// [`Self::system`] with the steering moving at `delta_rate` \[rad/s\] (the azimuth
     /// thrusters' corrector uses it).
     pub fn system_at(
         &self,
@@ -401,7 +401,7 @@ impl ShipModel {
         (mm, f)
     }
 
-    /// Accelerations (u̇, v̇, ṙ), the steering moving at `delta_rate` [rad/s].
+    /// Accelerations (u̇, v̇, ṙ), the steering moving at `delta_rate` \[rad/s\].
     pub fn accelerations(
         &self,
         t: f64,
@@ -419,11 +419,11 @@ impl ShipModel {
 /// The steering gear.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Rudder {
-    /// Largest angle [rad].
+    /// Largest angle \[rad\].
     pub max_angle: f64,
-    /// Largest rate [rad/s].
+    /// Largest rate \[rad/s\].
     pub max_rate: f64,
-    /// First-order lag time constant [s] (0: none, the angle moves at the rate limit).
+    /// First-order lag time constant \[s\] (0: none, the angle moves at the rate limit).
     pub lag: f64,
 }
 
@@ -509,11 +509,11 @@ pub fn step(
 /// The straight-course equilibrium: Δu, v, δ with r = 0 that zero X, Y, N.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Trim {
-    /// u [m/s].
+    /// u \[m/s\].
     pub u: f64,
-    /// v [m/s].
+    /// v \[m/s\].
     pub v: f64,
-    /// δ [rad].
+    /// δ \[rad\].
     pub delta: f64,
     /// max |F_i| / (½ρU0²L²) (N: L³) at the solution.
     pub residual: f64,
@@ -579,29 +579,29 @@ pub fn trim(model: &ShipModel) -> Result<Trim, SimError> {
 /// only sets the approach; at execute the rudder goes from the trim angle to the command.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Maneuver {
-    /// Step to `angle` [rad] at t = 0 and hold (sign as the convention: + to port).
+    /// Step to `angle` \[rad\] at t = 0 and hold (sign as the convention: + to port).
     Turning {
-        /// Rudder angle [rad].
+        /// Rudder angle \[rad\].
         angle: f64,
     },
-    /// Zig-zag: `angle` [rad] first, reversed whenever the heading is `heading` [rad] off
+    /// Zig-zag: `angle` \[rad\] first, reversed whenever the heading is `heading` \[rad\] off
     /// the initial course on the side the rudder turns to.
     ZigZag {
-        /// Rudder angle [rad] (sign gives the first side).
+        /// Rudder angle \[rad\] (sign gives the first side).
         angle: f64,
-        /// Heading change that triggers each reversal [rad].
+        /// Heading change that triggers each reversal \[rad\].
         heading: f64,
     },
-    /// Commands (t [s], δ [rad]), each held until the next.
+    /// Commands (t \[s\], δ \[rad\]), each held until the next.
     Schedule(Vec<(f64, f64)>),
 }
 
 /// Options of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunOptions {
-    /// Step [s].
+    /// Step \[s\].
     pub step: f64,
-    /// Duration after execute [s].
+    /// Duration after execute \[s\].
     pub duration: f64,
     /// Integrator.
     pub integrator: Integrator,
@@ -728,25 +728,25 @@ fn lerp(a: f64, b: f64, w: f64) -> f64 {
 /// Turning-circle measures (SI), from the execute point in the original-heading frame.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct TurningMetrics {
-    /// Advance at 90° heading change [m].
+    /// Advance at 90° heading change \[m\].
     pub advance_m: Option<f64>,
-    /// Transfer at 90° [m].
+    /// Transfer at 90° \[m\].
     pub transfer_m: Option<f64>,
-    /// Tactical diameter (transfer at 180°) [m].
+    /// Tactical diameter (transfer at 180°) \[m\].
     pub tactical_diameter_m: Option<f64>,
-    /// Steady turning diameter 2U/|r| at the end [m].
+    /// Steady turning diameter 2U/|r| at the end \[m\].
     pub turning_diameter_m: f64,
-    /// Steady drift angle β [deg].
+    /// Steady drift angle β \[deg\].
     pub drift_deg: f64,
     /// Speed loss U/U0 at the end.
     pub speed_ratio: f64,
-    /// Steady yaw rate [rad/s].
+    /// Steady yaw rate \[rad/s\].
     pub r_steady_rad_s: f64,
     /// Steady r' = rL/U.
     pub r_prime: f64,
-    /// Time to 90° [s].
+    /// Time to 90° \[s\].
     pub time_90_s: Option<f64>,
-    /// Time to 180° [s].
+    /// Time to 180° \[s\].
     pub time_180_s: Option<f64>,
     /// Advance / L.
     pub advance_l: Option<f64>,
@@ -797,19 +797,19 @@ pub fn turning_metrics(run: &Run, lpp: f64, u0: f64) -> TurningMetrics {
 /// Zig-zag measures.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct ZigZagMetrics {
-    /// First overshoot angle [deg].
+    /// First overshoot angle \[deg\].
     pub overshoot1_deg: Option<f64>,
-    /// Second overshoot angle [deg].
+    /// Second overshoot angle \[deg\].
     pub overshoot2_deg: Option<f64>,
-    /// Initial turning time: time to the first heading check [s].
+    /// Initial turning time: time to the first heading check \[s\].
     pub initial_turning_time_s: Option<f64>,
-    /// Track reached along the initial course at the first check [m].
+    /// Track reached along the initial course at the first check \[m\].
     pub track_at_first_check_m: Option<f64>,
     /// Track / L.
     pub track_at_first_check_l: Option<f64>,
 }
 
-/// Measures of a zig-zag with reversal heading `heading` [rad], first rudder `angle`.
+/// Measures of a zig-zag with reversal heading `heading` \[rad\], first rudder `angle`.
 pub fn zigzag_metrics(run: &Run, angle: f64, heading: f64, lpp: f64) -> ZigZagMetrics {
     let st = &run.states;
     let first = -angle.signum();
@@ -861,7 +861,7 @@ pub struct Criterion {
     pub pass: bool,
 }
 
-/// The first-overshoot limit of the 10°/10° zig-zag for L/V [s] (MSC.137(76) 5.4).
+/// The first-overshoot limit of the 10°/10° zig-zag for L/V \[s\] (MSC.137(76) 5.4).
 pub fn imo_overshoot1_10(l_over_v: f64) -> f64 {
     if l_over_v < 10.0 {
         10.0
@@ -872,7 +872,7 @@ pub fn imo_overshoot1_10(l_over_v: f64) -> f64 {
     }
 }
 
-/// The second-overshoot limit of the 10°/10° zig-zag for L/V [s].
+/// The second-overshoot limit of the 10°/10° zig-zag for L/V \[s\].
 pub fn imo_overshoot2_10(l_over_v: f64) -> f64 {
     if l_over_v < 10.0 {
         25.0

@@ -28,22 +28,22 @@ pub struct PlannedRun {
     pub id: String,
     /// Test kind.
     pub kind: TestKind,
-    /// Carriage speed [m/s].
+    /// Carriage speed \[m/s\].
     pub speed: f64,
-    /// û [m/s].
+    /// û \[m/s\].
     pub u_amp: f64,
-    /// v̂ [m/s].
+    /// v̂ \[m/s\].
     pub v_amp: f64,
-    /// r̂ [rad/s].
+    /// r̂ \[rad/s\].
     pub r_amp: f64,
-    /// ω [rad/s], when the plan gives it.
+    /// ω \[rad/s\], when the plan gives it.
     pub omega: Option<f64>,
 }
 
 /// Options of the virtual PMM.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthOptions {
-    /// Sampling step [s]; ignored when `samples_per_period` is set.
+    /// Sampling step \[s\]; ignored when `samples_per_period` is set.
     pub step: f64,
     /// Samples per period (makes the FFT route applicable).
     pub samples_per_period: Option<usize>,
@@ -57,9 +57,9 @@ pub struct SynthOptions {
     pub noise: f64,
     /// Noise seed.
     pub seed: u64,
-    /// Start-up transient (relative amplitude, time constant [s]).
+    /// Start-up transient (relative amplitude, time constant \[s\]).
     pub transient: Option<(f64, f64)>,
-    /// Ripple (frequency [Hz], relative amplitude).
+    /// Ripple (frequency \[Hz\], relative amplitude).
     pub ripple: Option<(f64, f64)>,
     /// Write kN and kN·m.
     pub kilo: bool,

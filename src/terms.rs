@@ -62,19 +62,19 @@ impl Force {
 /// A motion variable of the expansion.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Var {
-    /// Δu = u − U0, surge velocity change [m/s].
+    /// Δu = u − U0, surge velocity change \[m/s\].
     U,
-    /// Sway velocity v [m/s].
+    /// Sway velocity v \[m/s\].
     V,
-    /// Yaw rate r [rad/s].
+    /// Yaw rate r \[rad/s\].
     R,
-    /// Surge acceleration u̇ [m/s²].
+    /// Surge acceleration u̇ \[m/s²\].
     Udot,
-    /// Sway acceleration v̇ [m/s²].
+    /// Sway acceleration v̇ \[m/s²\].
     Vdot,
-    /// Yaw acceleration ṙ [rad/s²].
+    /// Yaw acceleration ṙ \[rad/s²\].
     Rdot,
-    /// Rudder or azimuth angle δ [rad].
+    /// Rudder or azimuth angle δ \[rad\].
     D,
 }
 
@@ -145,19 +145,19 @@ impl Factor {
 /// The instantaneous motion variables a monomial is evaluated at (SI units).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct MotionState {
-    /// Δu = u − U0 [m/s].
+    /// Δu = u − U0 \[m/s\].
     pub du: f64,
-    /// v [m/s].
+    /// v \[m/s\].
     pub v: f64,
-    /// r [rad/s].
+    /// r \[rad/s\].
     pub r: f64,
-    /// u̇ [m/s²].
+    /// u̇ \[m/s²\].
     pub udot: f64,
-    /// v̇ [m/s²].
+    /// v̇ \[m/s²\].
     pub vdot: f64,
-    /// ṙ [rad/s²].
+    /// ṙ \[rad/s²\].
     pub rdot: f64,
-    /// δ [rad].
+    /// δ \[rad\].
     pub d: f64,
 }
 
@@ -297,7 +297,7 @@ impl Term {
         }
     }
 
-    /// A term of plain variables, e.g. `Term::of(Force::Y, &[Var::V, Var::V, Var::R])`.
+    /// A term of plain variables, e.g. `Term::of(Force::Y, &\[Var::V, Var::V, Var::R\])`.
     pub fn of(force: Force, vars: &[Var]) -> Self {
         Term::new(force, vars.iter().map(|&v| Factor::plain(v)).collect())
     }

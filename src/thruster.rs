@@ -5,7 +5,7 @@
 //! and Glauert's momentum bound on kF_x (Eq. 4.4–4.9, Tab. 4.6).
 //!
 //! Coefficients are per thruster: `kF = F / (ρ n² D⁴)`, `kQ = Q / (ρ n² D⁵)`, with n the
-//! propeller rate [rev/s] and D its diameter; `j = v_a / (n D)` (ERRATA: not ρnD). The
+//! propeller rate \[rev/s\] and D its diameter; `j = v_a / (n D)` (ERRATA: not ρnD). The
 //! azimuth angle δ is positive to starboard (the thruster's jet to port, the stern
 //! pushed to port), in radians inside; azimuth rates f and yaw rates r enter the
 //! corrector in rev/s.
@@ -13,14 +13,14 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-/// Thruster-fixed (kF_x, kF_y) to ship-fixed (k_x, k_y) at azimuth δ [rad]:
+/// Thruster-fixed (kF_x, kF_y) to ship-fixed (k_x, k_y) at azimuth δ \[rad\]:
 /// `k_x = kF_x cos δ − kF_y sin δ`, `k_y = kF_x sin δ + kF_y cos δ` (Tab. 6.8/6.9).
 pub fn ship_fixed(kfx: f64, kfy: f64, delta: f64) -> (f64, f64) {
     let (s, c) = delta.sin_cos();
     (kfx * c - kfy * s, kfx * s + kfy * c)
 }
 
-/// Yaw moment coefficient about G of a thruster at (x, y) [in diameters] from G, with
+/// Yaw moment coefficient about G of a thruster at (x, y) \[in diameters\] from G, with
 /// the unit's own torque kQ_z: `k_n = (x k_y − y k_x) / D + kQ_z`. The thesis's OSV:
 /// x = −14.34 D (34.4 m aft for D = 2.4 m), y taken as 0; Tab. 6.8/6.9's k_n then
 /// follows to 0.028 (without kQ_z, to 0.12).
@@ -44,7 +44,7 @@ pub fn polyval(c: &[f64], x: f64) -> f64 {
 /// One row of an open-water/oblique-flow table (Tab. 6.8/6.9).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct TablePoint {
-    /// Azimuth angle [rad].
+    /// Azimuth angle \[rad\].
     pub delta: f64,
     /// Advance ratio j.
     pub j: f64,
@@ -59,7 +59,7 @@ pub struct TablePoint {
 /// The curves k_x(j), k_y(j), k_n(j) of one azimuth angle, cubic least-squares fits.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AzimuthCurve {
-    /// Azimuth angle [rad].
+    /// Azimuth angle \[rad\].
     pub delta: f64,
     /// Coefficients of k_x(j).
     pub kx: Vec<f64>,
@@ -89,13 +89,13 @@ impl AzimuthCurve {
 /// The ship and thruster data that set a propulsion point.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Propulsion {
-    /// Resistance R_t [N] (its magnitude is used).
+    /// Resistance R_t \[N\] (its magnitude is used).
     pub resistance: f64,
-    /// Ship speed U0 [m/s].
+    /// Ship speed U0 \[m/s\].
     pub speed: f64,
-    /// Water density ρ [kg/m³].
+    /// Water density ρ \[kg/m³\].
     pub rho: f64,
-    /// Propeller diameter D [m].
+    /// Propeller diameter D \[m\].
     pub diameter: f64,
     /// Share of the thrust this thruster gives (½ for one of two).
     pub share: f64,
@@ -107,9 +107,9 @@ pub struct Propulsion {
 pub struct Demand {
     /// C of Eq. 6.17.
     pub c: f64,
-    /// Advance speed v_a [m/s].
+    /// Advance speed v_a \[m/s\].
     pub va: f64,
-    /// Propeller diameter D [m].
+    /// Propeller diameter D \[m\].
     pub diameter: f64,
 }
 
@@ -126,7 +126,7 @@ impl Propulsion {
     }
 
     /// The thrust deduction t and wake fraction w that make a known operating point
-    /// (k_x at j, rate n [rev/s]) the propulsion point: `v_a = n j D`,
+    /// (k_x at j, rate n \[rev/s\]) the propulsion point: `v_a = n j D`,
     /// `w = 1 − v_a/U0`, `C = k_x / j²`, `t = 1 − share·R_t/(ρ v_a² D² C)`.
     pub fn calibrate(&self, kx: f64, j: f64, n: f64) -> (f64, f64) {
         let d = self.diameter;
@@ -140,11 +140,11 @@ impl Propulsion {
 /// A propulsion point (Tab. 6.10) with the forces at it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct OperatingPoint {
-    /// Azimuth angle [rad].
+    /// Azimuth angle \[rad\].
     pub delta: f64,
     /// Advance ratio where k_x(j) = C j².
     pub j: f64,
-    /// Propeller rate n = v_a / (j D) [rev/s].
+    /// Propeller rate n = v_a / (j D) \[rev/s\].
     pub n: f64,
     /// k_x there.
     pub kx: f64,
@@ -189,9 +189,9 @@ pub struct AzimuthTerms {
     pub x0: f64,
     /// Y'0.
     pub y0: f64,
-    /// Y'_δ [1/rad].
+    /// Y'_δ \[1/rad\].
     pub yd: f64,
-    /// Y'_δδδ [1/rad³].
+    /// Y'_δδδ \[1/rad³\].
     pub yddd: f64,
     /// N'0.
     pub n0: f64,
@@ -225,7 +225,7 @@ fn odd_cubic(delta: &[f64], v: &[f64]) -> ([f64; 3], f64) {
     )
 }
 
-/// Eq. 6.18 from the propulsion points of a thruster of diameter D [m]: the forces at
+/// Eq. 6.18 from the propulsion points of a thruster of diameter D \[m\]: the forces at
 /// each point in the prime system (`Y' = k_y ρ n² D⁴ / (½ρU0²L²)`,
 /// `N' = k_n ρ n² D⁵ / (½ρU0²L³)`), an odd cubic in δ fitted through them; X'0 is the
 /// thrust of the point nearest δ = 0.
