@@ -9,8 +9,8 @@
 //! - [`fit_least_squares`]: ordinary least squares on any sampling (adaptive CFD steps
 //!   included); also returns the covariance of the coefficients for white residuals;
 //! - [`fit_fft`]: rustfft on a window holding an integer number of samples per period;
-//!   bin `kP` of an `M`-point FFT gives harmonic `k`: `Ak − iBk = (2/M) e^{−ikθ0} X\[kP\]`,
-//!   `A0 = X\[0\]/M`;
+//!   bin `kP` of an `M`-point FFT gives harmonic `k`: `Ak − iBk = (2/M) e^{−ikθ0} X[kP]`,
+//!   `A0 = X[0]/M`;
 //! - [`project_naive`]: the direct sums `Ak = (2/M) Σ y cos kθ`, the oracle of the tests.
 
 use std::f64::consts::PI;
@@ -150,7 +150,7 @@ impl LsFit {
 }
 
 /// The sample range of the last `periods` whole periods: indices `i` with
-/// `t\[i\] > t_end − periods·T` (half-open window). Errors when the record is shorter.
+/// `t[i] > t_end − periods·T` (half-open window). Errors when the record is shorter.
 pub fn window(
     t: &[f64],
     omega: f64,

@@ -29,7 +29,7 @@ pub enum RecordFormat {
     /// `"Physical Time: Physical Time (s)"`, `"Fy Monitor: Force (N)"`, units in ( ).
     StarCcm,
     /// ANSYS CFX `cfx5mondata` export: CSV with quoted headers like
-    /// `"USER POINT,Force Y \[ N \]"`, units in \[ \].
+    /// `"USER POINT,Force Y [ N ]"`, units in \[ \].
     Cfx,
 }
 
@@ -69,7 +69,7 @@ pub fn split_header(line: &str) -> Vec<String> {
 }
 
 /// The unit a CFD export writes at the end of a column header: STAR-CCM+ `Label (unit)`,
-/// CFX `Label \[ unit \]`.
+/// CFX `Label [ unit ]`.
 pub fn header_unit(h: &str) -> Option<String> {
     let h = h.trim();
     for (open, close) in [('(', ')'), ('[', ']')] {
@@ -125,7 +125,7 @@ fn resolve_header(wanted: &str, headers: &[String]) -> Option<String> {
 
 /// Tells a record's format from its name and first bytes: OpenFOAM (`force.dat`,
 /// `forces.dat`, or `#` comment lines), Parquet (extension or `PAR1`), STAR-CCM+
-/// (`Label: Name (unit)` headers), CFX (quoted `CATEGORY,Name \[ unit \]` headers), CSV
+/// (`Label: Name (unit)` headers), CFX (quoted `CATEGORY,Name [ unit ]` headers), CSV
 /// (any other header line). Errors say why the file cannot be told.
 pub fn detect_format(path: &Path) -> Result<RecordFormat, String> {
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");

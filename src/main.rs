@@ -82,7 +82,7 @@ enum Command {
         /// Relative perturbation of the sensitivity ranking.
         #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
         perturbation: f64,
-        /// Error \[%\] above which a derivative is significant.
+        /// Error [%] above which a derivative is significant.
         #[arg(long, default_value_t = 5.0)]
         threshold: f64,
         /// The report whose path is printed at the end: html, markdown or latex (latex also
@@ -190,7 +190,7 @@ enum Command {
         /// Weights of advance, tactical and turning diameter.
         #[arg(long, default_value = "0.4,0.4,0.2")]
         weights: String,
-        /// Error \[%\] above which a derivative is significant.
+        /// Error [%] above which a derivative is significant.
         #[arg(long, default_value_t = 5.0)]
         threshold: f64,
         /// Threads (0: all cores). The ranking is the same whatever the count.
@@ -265,10 +265,10 @@ enum Command {
     Inspect {
         /// A record file (CSV, Parquet, OpenFOAM force.dat/forces.dat or its folder, STAR-CCM+, CFX).
         file: PathBuf,
-        /// Oscillation frequency ω \[rad/s\] of the run, to count whole periods.
+        /// Oscillation frequency ω [rad/s] of the run, to count whole periods.
         #[arg(long, conflicts_with = "period")]
         omega: Option<f64>,
-        /// Or its period \[s\].
+        /// Or its period [s].
         #[arg(long)]
         period: Option<f64>,
         /// The time column (default: one called time, t, Physical Time or Time, else the first).
@@ -290,7 +290,7 @@ enum Command {
         /// Output folder (campaign.json and one CSV per run).
         #[arg(long)]
         out: PathBuf,
-        /// Sampling step \[s\].
+        /// Sampling step [s].
         #[arg(long, default_value_t = 0.1)]
         step: f64,
         /// Samples per period instead of a step (makes the FFT route applicable).
@@ -335,7 +335,7 @@ enum Command {
         /// Significant digits written (default: exact shortest representation).
         #[arg(long)]
         digits: Option<usize>,
-        /// Keep only plan rows at this speed \[m/s\].
+        /// Keep only plan rows at this speed [m/s].
         #[arg(long)]
         speed: Option<f64>,
     },
@@ -740,22 +740,22 @@ struct SimArgs {
     /// turning, zigzag or schedule.
     #[arg(long, value_enum, default_value = "turning")]
     maneuver: ManeuverKind,
-    /// Rudder angle \[deg\] of the turning circle or zig-zag.
+    /// Rudder angle [deg] of the turning circle or zig-zag.
     #[arg(long, default_value_t = 35.0)]
     rudder: f64,
-    /// Heading change \[deg\] that reverses the zig-zag rudder.
+    /// Heading change [deg] that reverses the zig-zag rudder.
     #[arg(long)]
     heading: Option<f64>,
     /// Side of the turn (of the first rudder of a zig-zag).
     #[arg(long, value_enum, default_value = "starboard")]
     side: Side,
-    /// Schedule CSV with columns t \[s\], delta \[deg\] (positive to port).
+    /// Schedule CSV with columns t [s], delta [deg] (positive to port).
     #[arg(long)]
     commands: Option<PathBuf>,
-    /// Time step \[s\].
+    /// Time step [s].
     #[arg(long, default_value_t = 0.1)]
     step: f64,
-    /// Duration after execute \[s\].
+    /// Duration after execute [s].
     #[arg(long, default_value_t = 900.0)]
     duration: f64,
     /// Integrator.
@@ -764,13 +764,13 @@ struct SimArgs {
     /// Start at u = U0, v = 0, δ = 0 instead of the straight-course equilibrium.
     #[arg(long)]
     no_trim: bool,
-    /// Largest rudder angle \[deg\] (default: the model's, else 35).
+    /// Largest rudder angle [deg] (default: the model's, else 35).
     #[arg(long)]
     max_rudder: Option<f64>,
-    /// Largest rudder rate \[deg/s\] (default: the model's, else 2.32, i.e. 65° in 28 s).
+    /// Largest rudder rate [deg/s] (default: the model's, else 2.32, i.e. 65° in 28 s).
     #[arg(long)]
     rudder_rate: Option<f64>,
-    /// Rudder lag time constant \[s\] (default: the model's, else none).
+    /// Rudder lag time constant [s] (default: the model's, else none).
     #[arg(long)]
     rudder_lag: Option<f64>,
     /// Azimuth thrusters: leave out the azimuth-speed corrector of Eq. 6.25–6.26.
@@ -1126,7 +1126,7 @@ impl SimArgs {
         }
     }
 
-    /// The rudder angle \[rad\] with the sign of the side.
+    /// The rudder angle [rad] with the sign of the side.
     fn signed_angle(&self) -> f64 {
         self.side_sign() * self.rudder.to_radians()
     }

@@ -569,8 +569,8 @@ fn selection_score(m: &Mse) -> f64 {
     }
 }
 
-/// Trains an ensemble on raw data: `x\[i\]` the inputs of row i, `t\[i\]` its target,
-/// `roles\[i\]` where it goes. Inputs and output are normalized to \[−1, 1\] over all rows.
+/// Trains an ensemble on raw data: `x[i]` the inputs of row i, `t[i]` its target,
+/// `roles[i]` where it goes. Inputs and output are normalized to \[−1, 1\] over all rows.
 pub fn train_ensemble(
     inputs: &[String],
     output: &str,

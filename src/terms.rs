@@ -297,7 +297,7 @@ impl Term {
         }
     }
 
-    /// A term of plain variables, e.g. `Term::of(Force::Y, &\[Var::V, Var::V, Var::R\])`.
+    /// A term of plain variables, e.g. `Term::of(Force::Y, &[Var::V, Var::V, Var::R])`.
     pub fn of(force: Force, vars: &[Var]) -> Self {
         Term::new(force, vars.iter().map(|&v| Factor::plain(v)).collect())
     }

@@ -37,10 +37,10 @@ pub struct PointsArgs {
     /// CSV with delta_deg, J, kFx, kFy, kQz.
     #[arg(long)]
     pub data: PathBuf,
-    /// Ship resistance R_t at U0 \[N\].
+    /// Ship resistance R_t at U0 [N].
     #[arg(long)]
     pub resistance: f64,
-    /// A known propulsion point K_X,J,N (k_x, advance ratio, rate \[Hz\]) that fixes t and w.
+    /// A known propulsion point K_X,J,N (k_x, advance ratio, rate [Hz]) that fixes t and w.
     #[arg(long)]
     pub calibrate: Option<String>,
     /// Thrust deduction t (with --wake, instead of --calibrate).
@@ -49,16 +49,16 @@ pub struct PointsArgs {
     /// Wake fraction w.
     #[arg(long)]
     pub wake: Option<f64>,
-    /// Propeller diameter \[m\].
+    /// Propeller diameter [m].
     #[arg(long, default_value_t = 2.4)]
     pub diameter: f64,
-    /// Ship speed U0 \[m/s\].
+    /// Ship speed U0 [m/s].
     #[arg(long, default_value_t = 2.0)]
     pub speed: f64,
-    /// Water density \[kg/m³\].
+    /// Water density [kg/m³].
     #[arg(long, default_value_t = 1025.0)]
     pub rho: f64,
-    /// Ship length Lpp \[m\] of the prime system.
+    /// Ship length Lpp [m] of the prime system.
     #[arg(long, default_value_t = 74.4)]
     pub lpp: f64,
     /// Share of the total thrust one thruster gives.
@@ -255,7 +255,7 @@ pub struct TrainArgs {
     /// Hidden layer sizes, e.g. 12 or 12,3.
     #[arg(long, default_value = "12")]
     pub layers: String,
-    /// Rows hidden from training, reported as the test set: COL=VALUE\[,COL=VALUE\] (all hold).
+    /// Rows hidden from training, reported as the test set: COL=VALUE[,COL=VALUE] (all hold).
     #[arg(long)]
     pub test_rows: Option<String>,
     /// Fraction of the other rows held out for validation (seeded).
@@ -278,7 +278,7 @@ pub struct TrainArgs {
     pub out: PathBuf,
 }
 
-/// Rows whose columns equal the given values: `COL=V\[,COL=V...\]` (all must hold).
+/// Rows whose columns equal the given values: `COL=V[,COL=V...]` (all must hold).
 fn conditions(s: &str) -> Result<Vec<(String, f64)>, String> {
     list(s)
         .iter()
