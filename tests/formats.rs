@@ -50,6 +50,15 @@ fn convert(dir: &Path, f: impl Fn(&mut Value, &[[f64; 4]], &Path)) -> PathBuf {
     p
 }
 
+/// The campaign at `manifest` identifies the same derivatives as the bare CSV fixture.
+fn assert_like_csv(manifest: &Path, what: &str) {
+    assert_same(
+        &derivatives(&root().join("fixtures/osv-bare/campaign.json")),
+        &derivatives(manifest),
+        what,
+    );
+}
+
 fn assert_same(a: &[(String, f64)], b: &[(String, f64)], what: &str) {
     assert_eq!(a.len(), b.len());
     for ((na, va), (nb, vb)) in a.iter().zip(b) {
@@ -74,23 +83,14 @@ fn parquet_identifies_like_csv() {
         run.as_object_mut().unwrap().remove("format"); // detected from the extension
         run["columns"] = serde_json::json!({"time": "t", "X": "fx", "Y": "fy", "N": "mz"});
     });
-    assert_same(
-        &derivatives(&root().join("fixtures/osv-bare/campaign.json")),
-        &derivatives(&manifest),
-        "parquet",
-    );
+    assert_like_csv(&manifest, "parquet");
 }
 
 /// Adaptive steps: keep two samples of three; a restart: the last 10 rows before the
 /// restart are written twice, first with garbage (the run that was restarted), then
 /// right (kept, being later).
 fn cfd_rows(rows: &[[f64; 4]]) -> Vec<[f64; 4]> {
-    let kept: Vec<[f64; 4]> = rows
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| i % 3 != 1 || *i + 1 == rows.len())
-        .map(|(_, r)| *r)
-        .collect();
+    let kept = adaptive(rows);
     let cut = kept.len() / 2;
     let mut out: Vec<[f64; 4]> = kept[..cut].to_vec();
     out.extend(
@@ -157,11 +157,7 @@ fn openfoam_com_identifies_like_csv() {
         run.as_object_mut().unwrap().remove("format"); // detected from the file name
         run.as_object_mut().unwrap().remove("columns");
     });
-    assert_same(
-        &derivatives(&root().join("fixtures/osv-bare/campaign.json")),
-        &derivatives(&manifest),
-        "OpenFOAM.com",
-    );
+    assert_like_csv(&manifest, "OpenFOAM.com");
 }
 
 #[test]
@@ -206,11 +202,7 @@ fn openfoam_org_identifies_like_csv() {
         run["format"] = Value::from("openfoam");
         run.as_object_mut().unwrap().remove("columns");
     });
-    assert_same(
-        &derivatives(&root().join("fixtures/osv-bare/campaign.json")),
-        &derivatives(&manifest),
-        "OpenFOAM.org",
-    );
+    assert_like_csv(&manifest, "OpenFOAM.org");
 }
 
 #[test]
@@ -266,11 +258,7 @@ fn starccm_monitor_export_identifies_like_csv() {
         .runs
         .iter()
         .all(|r| r.format == pmm::ingest::RecordFormat::StarCcm));
-    assert_same(
-        &derivatives(&root().join("fixtures/osv-bare/campaign.json")),
-        &derivatives(&manifest),
-        "STAR-CCM+",
-    );
+    assert_like_csv(&manifest, "STAR-CCM+");
 }
 
 #[test]
@@ -288,11 +276,7 @@ fn cfx_monitor_export_identifies_like_csv() {
         run["format"] = Value::from("cfx");
         run["columns"] = serde_json::json!({"time": "Time", "X": "Force X", "Y": "Force Y", "N": "USER POINT,Torque Z [ N m ]"});
     });
-    assert_same(
-        &derivatives(&root().join("fixtures/osv-bare/campaign.json")),
-        &derivatives(&manifest),
-        "CFX",
-    );
+    assert_like_csv(&manifest, "CFX");
     // Detection tells CFX from the headers too.
     let c = read_campaign(&manifest).unwrap();
     assert_eq!(

@@ -246,6 +246,7 @@ pub struct ReduceCmd<'a> {
 
 pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), String> {
     let files = load_models(models, a)?;
+    let sc = scenario(&files, a)?;
     let full = merge(&files).map_err(|e| e.to_string())?;
     let keep: Vec<Term> = items(c.keep)
         .iter()
@@ -311,35 +312,29 @@ pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), 
     }
     // How far the reduced model is from the full one: the turn ...
     let mut report = serde_json::json!({ "reduction": &r });
-    match scenario(&files, a) {
-        Ok(sc) => {
-            let f = sc.turning_parameters(&full);
-            let g = sc.turning_parameters(&r.file);
-            match (f, g) {
-                (Ok(f), Ok(g)) => {
-                    let d = Deviation::between(&g, &f, &Weights::default());
-                    println!("{}", params_line("full", &f));
-                    println!("{}", params_line("reduced", &g));
-                    println!(
-                        "reduced vs full, {}; drift change {:+.3}°",
-                        deviation_line(&d),
-                        g.drift_deg - f.drift_deg
-                    );
-                    report["turning"] =
-                        serde_json::json!({"full": f, "reduced": g, "deviation": d});
-                }
-                (f, g) => {
-                    let why = f
-                        .err()
-                        .map(|e| format!("the full model {e}"))
-                        .or(g.err().map(|e| format!("the reduced model {e}")))
-                        .unwrap_or_default();
-                    println!("turning circle not compared: {why}");
-                    report["turning"] = serde_json::json!({"error": why});
-                }
-            }
+    let f = sc.turning_parameters(&full);
+    let g = sc.turning_parameters(&r.file);
+    match (f, g) {
+        (Ok(f), Ok(g)) => {
+            let d = Deviation::between(&g, &f, &Weights::default());
+            println!("{}", params_line("full", &f));
+            println!("{}", params_line("reduced", &g));
+            println!(
+                "reduced vs full, {}; drift change {:+.3}°",
+                deviation_line(&d),
+                g.drift_deg - f.drift_deg
+            );
+            report["turning"] = serde_json::json!({"full": f, "reduced": g, "deviation": d});
         }
-        Err(e) => return Err(e),
+        (f, g) => {
+            let why = f
+                .err()
+                .map(|e| format!("the full model {e}"))
+                .or(g.err().map(|e| format!("the reduced model {e}")))
+                .unwrap_or_default();
+            println!("turning circle not compared: {why}");
+            report["turning"] = serde_json::json!({"error": why});
+        }
     }
     // ... and the reconstruction of every record (Fig. 6.17's red curve).
     if let Some(cp) = c.campaign {
