@@ -570,7 +570,8 @@ fn selection_score(m: &Mse) -> f64 {
 }
 
 /// Trains an ensemble on raw data: `x[i]` the inputs of row i, `t[i]` its target,
-/// `roles[i]` where it goes. Inputs and output are normalized to \[−1, 1\] over all rows.
+/// `roles[i]` where it goes. Inputs and output are normalized to \[−1, 1\] over the
+/// training rows only (held-out rows do not shape the model).
 pub fn train_ensemble(
     inputs: &[String],
     output: &str,
@@ -594,10 +595,12 @@ pub fn train_ensemble(
             "rows, targets and roles differ in number".into(),
         ));
     }
+    // Normalization from the training rows only: held-out rows must not shape the model.
+    let train_rows: Vec<usize> = (0..t.len()).filter(|&i| roles[i] == Role::Train).collect();
     let input_scaling: Vec<Scaling> = (0..nin)
-        .map(|c| Scaling::of(&x.iter().map(|r| r[c]).collect::<Vec<_>>()))
+        .map(|c| Scaling::of(&train_rows.iter().map(|&i| x[i][c]).collect::<Vec<_>>()))
         .collect();
-    let output_scaling = Scaling::of(t);
+    let output_scaling = Scaling::of(&train_rows.iter().map(|&i| t[i]).collect::<Vec<_>>());
     let z: Vec<Vec<f64>> = x
         .iter()
         .map(|r| {
