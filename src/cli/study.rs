@@ -59,7 +59,8 @@ fn write(dir: &Path, name: &str, text: &str) -> Result<PathBuf, String> {
     Ok(p)
 }
 
-fn bar(n: u64, what: &str) -> ProgressBar {
+/// A progress bar on stderr (hidden when stderr is not a terminal): `what [===>  ] k/n (eta)`.
+pub fn bar(n: u64, what: &str) -> ProgressBar {
     if std::io::stderr().is_terminal() {
         let b = ProgressBar::new(n);
         b.set_style(

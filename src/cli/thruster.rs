@@ -1,10 +1,8 @@
 //! `pmm thruster points|train|predict`: parse, call the library, print.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use indexmap::IndexMap;
-use indicatif::{ProgressBar, ProgressStyle};
 use pmm::coefficients::{write_atomic, CoefficientFile, Derivative, Ship, FORMAT};
 use pmm::ingest::read_table;
 use pmm::network::{
@@ -397,17 +395,7 @@ pub fn train(c: &TrainArgs) -> Result<(), String> {
         },
         threads: c.threads,
     };
-    let pb = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new((groups * size) as u64);
-        b.set_style(
-            ProgressStyle::with_template("training [{bar:30}] {pos}/{len} ({eta})")
-                .expect("template")
-                .progress_chars("=> "),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let pb = super::study::bar((groups * size) as u64, "training");
     let ens = train_ensemble(&inputs, &c.output, &x, &y, &roles, &opts, &|d, _| {
         pb.set_position(d as u64)
     })
