@@ -14,6 +14,7 @@ pub const FORMAT: &str = "pmm-coefficients/1";
 
 /// Ship data of a campaign or coefficient file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Ship {
     /// Length between perpendiculars \[m\].
     pub lpp: f64,
@@ -38,6 +39,7 @@ pub struct Ship {
 
 /// One derivative's entry.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Derivative {
     /// Nondimensional value (prime system, not × 1e5).
     pub nd: f64,
@@ -57,6 +59,7 @@ pub struct Derivative {
 
 /// A coefficient file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CoefficientFile {
     /// Always [`FORMAT`].
     pub format: String,
@@ -84,11 +87,137 @@ pub struct CoefficientFile {
     /// How the devices are simulated (extension of spec §3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub azimuth_options: Option<AzimuthOptions>,
+    /// The envelope of the motion the set was identified from (spec §3 `validity`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub validity: Option<Validity>,
+    /// The joint covariance of the `nd` values (spec §3 `covariance`), checked on read.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub covariance: Option<Covariance>,
+}
+
+/// The joint covariance of a set's nondimensional derivatives (spec §3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Covariance {
+    /// Derivative names, the order of the matrix.
+    pub names: Vec<String>,
+    /// Symmetric matrix, row-major.
+    pub matrix: Vec<Vec<f64>>,
+}
+
+impl Covariance {
+    /// What is wrong with it, if anything: a shape that does not match the names, a
+    /// name that does not parse or is not a derivative of the set, a value that is not
+    /// finite, a matrix that is not symmetric or has a negative variance.
+    pub fn problem(&self, derivatives: &IndexMap<String, Derivative>) -> Option<String> {
+        let n = self.names.len();
+        if self.matrix.len() != n || self.matrix.iter().any(|r| r.len() != n) {
+            return Some(format!(
+                "covariance.matrix must be {n} × {n}, the count of covariance.names"
+            ));
+        }
+        for name in &self.names {
+            if let Err(e) = name.parse::<Term>() {
+                return Some(format!("covariance.names: {e}"));
+            }
+            if !derivatives.contains_key(name) {
+                return Some(format!(
+                    "covariance.names: `{name}` is not one of the set's derivatives"
+                ));
+            }
+        }
+        for i in 0..n {
+            for j in 0..n {
+                let (a, b) = (self.matrix[i][j], self.matrix[j][i]);
+                if !a.is_finite() {
+                    return Some(format!("covariance.matrix[{i}][{j}] is not finite"));
+                }
+                if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
+                    return Some(format!(
+                        "covariance.matrix is not symmetric at [{i}][{j}] ({} against {})",
+                        crate::text::num(a),
+                        crate::text::num(b)
+                    ));
+                }
+            }
+            if self.matrix[i][i] < 0.0 {
+                return Some(format!(
+                    "covariance.matrix[{i}][{i}], the variance of `{}`, is negative",
+                    self.names[i]
+                ));
+            }
+        }
+        None
+    }
+}
+
+/// The envelope of the motion a coefficient set was identified from (spec §3
+/// `validity`): the range of Δu′ = Δu/U0, v′ = v/U0, r′ = rL/U0 and δ \[rad\] the runs
+/// covered. A variable that the tests did not cover is absent (no δ in a PMM campaign);
+/// a variable held at zero has the range \[0, 0\].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Validity {
+    /// Δu′ range \[min, max\].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u: Option<[f64; 2]>,
+    /// v′ range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub v: Option<[f64; 2]>,
+    /// r′ range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub r: Option<[f64; 2]>,
+    /// δ range \[rad\].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d: Option<[f64; 2]>,
+}
+
+impl Validity {
+    /// The ranges as `(key, range)` in the order u, v, r, d.
+    pub fn ranges(&self) -> [(&'static str, Option<[f64; 2]>); 4] {
+        [("u", self.u), ("v", self.v), ("r", self.r), ("d", self.d)]
+    }
+
+    /// The envelope where both sets are valid: each range the overlap of the two (a
+    /// range only one set has is kept). An empty overlap is the point nearest both.
+    pub fn intersect(&self, other: &Validity) -> Validity {
+        let both = |a: Option<[f64; 2]>, b: Option<[f64; 2]>| match (a, b) {
+            (Some(a), Some(b)) => {
+                let lo = a[0].max(b[0]);
+                let hi = a[1].min(b[1]);
+                Some(if lo <= hi { [lo, hi] } else { [hi, hi] })
+            }
+            (a, None) => a,
+            (None, b) => b,
+        };
+        Validity {
+            u: both(self.u, other.u),
+            v: both(self.v, other.v),
+            r: both(self.r, other.r),
+            d: both(self.d, other.d),
+        }
+    }
+
+    /// The smallest envelope holding both (a range only one set has is kept).
+    pub fn union(&self, other: &Validity) -> Validity {
+        let either = |a: Option<[f64; 2]>, b: Option<[f64; 2]>| match (a, b) {
+            (Some(a), Some(b)) => Some([a[0].min(b[0]), a[1].max(b[1])]),
+            (a, None) => a,
+            (None, b) => b,
+        };
+        Validity {
+            u: either(self.u, other.u),
+            v: either(self.v, other.v),
+            r: either(self.r, other.r),
+            d: either(self.d, other.d),
+        }
+    }
 }
 
 /// An azimuth thruster simulated as a device (thesis Sec. 6.4.3, 6.5): its Eq. 6.18
 /// terms (prime system at U0, per thruster), where it sits and how it runs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AzimuthThruster {
     /// Name (`port`, `starboard`).
     pub name: String,
@@ -138,6 +267,7 @@ pub enum ThrusterMode {
 
 /// Options of the azimuth thruster devices.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AzimuthOptions {
     /// The azimuth-speed corrector of Eq. 6.25–6.26, `2.5 (f + r)` in k_y (f and r in
     /// rev/s).
@@ -163,6 +293,7 @@ impl Default for AzimuthOptions {
 
 /// Steering gear data of a coefficient file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RudderSpec {
     /// Largest angle \[deg\].
     pub max_deg: f64,
@@ -185,20 +316,20 @@ fn default_rigid_body() -> String {
 #[derive(Debug, thiserror::Error)]
 pub enum CoefficientError {
     /// I/O.
-    #[error("{path}: cannot read: {source}")]
+    #[error("{path}: cannot read: {}", crate::strict::io_text(source))]
     Io {
         /// File.
         path: PathBuf,
         /// Cause.
         source: std::io::Error,
     },
-    /// JSON syntax or shape.
+    /// JSON syntax or shape, a duplicated or unknown key.
     #[error("{path}: not a coefficient file: {source}")]
     Json {
         /// File.
         path: PathBuf,
-        /// Cause.
-        source: serde_json::Error,
+        /// Where and why.
+        source: crate::strict::JsonProblem,
     },
     /// Something wrong inside.
     #[error("{path}: {what}; fix: {fix}")]
@@ -215,12 +346,12 @@ pub enum CoefficientError {
 impl CoefficientFile {
     /// Reads and validates a file.
     pub fn read(path: &Path) -> Result<Self, CoefficientError> {
-        let text = std::fs::read_to_string(path).map_err(|source| CoefficientError::Io {
+        let text = crate::strict::read_text(path).map_err(|source| CoefficientError::Io {
             path: path.into(),
             source,
         })?;
         let file: CoefficientFile =
-            serde_json::from_str(&text).map_err(|source| CoefficientError::Json {
+            crate::strict::from_str(&text).map_err(|source| CoefficientError::Json {
                 path: path.into(),
                 source,
             })?;
@@ -241,11 +372,87 @@ impl CoefficientFile {
                 "give them in m, kg/m³ and m/s",
             ));
         }
+        let ship = &file.ship;
+        for (what, v) in [
+            ("ship.mass", ship.mass),
+            ("ship.izz", ship.izz),
+            ("ship.beam", ship.beam),
+            ("ship.draft", ship.draft),
+        ] {
+            if let Some(x) = v {
+                if !(x.is_finite() && x > 0.0) {
+                    return Err(invalid(
+                        format!("{what} is {}", crate::text::num(x)),
+                        "give a positive SI value (kg, kg m², m)",
+                    ));
+                }
+            }
+        }
+        if ship.xg.is_some_and(|x| !x.is_finite()) {
+            return Err(invalid("ship.xg is not finite".into(), "give x_G in m"));
+        }
+        if let Some(r) = &file.rudder {
+            for (what, v, positive) in [
+                ("rudder.max_deg", r.max_deg, false),
+                ("rudder.rate_max_degps", r.rate_max_degps, true),
+                ("rudder.time_constant_s", r.time_constant_s, false),
+            ] {
+                if !(v.is_finite() && (v > 0.0 || (!positive && v == 0.0))) {
+                    return Err(invalid(
+                        format!("{what} is {}", crate::text::num(v)),
+                        if positive {
+                            "give a positive value"
+                        } else {
+                            "give a value of zero or more"
+                        },
+                    ));
+                }
+            }
+        }
         for (name, d) in &file.derivatives {
             name.parse::<Term>()
                 .map_err(|e| invalid(e.to_string(), "use a name of spec §1"))?;
-            if !d.nd.is_finite() {
-                return Err(invalid(format!("{name}.nd is not finite"), "give a number"));
+            for (what, v) in [("nd", Some(d.nd)), ("si", d.si), ("se", d.se)] {
+                if v.is_some_and(|x| !x.is_finite()) {
+                    return Err(invalid(format!("{name}.{what} is not finite"), "give a number"));
+                }
+            }
+            if d.se.is_some_and(|x| x < 0.0) {
+                return Err(invalid(format!("{name}.se is negative"), "a standard error is zero or more"));
+            }
+        }
+        for t in &file.azimuth_thrusters {
+            let values = [
+                t.x_m, t.y_m, t.diameter_m, t.rate_hz, t.wake, t.x0, t.y0, t.yd, t.yddd, t.n0,
+                t.nd, t.nddd,
+            ];
+            if values.iter().any(|x| !x.is_finite()) {
+                return Err(invalid(
+                    format!("azimuth thruster `{}` has a value that is not finite", t.name),
+                    "give numbers",
+                ));
+            }
+            if let ThrusterMode::Fixed(a) = t.mode {
+                if !a.is_finite() {
+                    return Err(invalid(format!("azimuth thruster `{}`: its fixed angle is not finite", t.name), "give an angle in degrees"));
+                }
+            }
+        }
+        if let Some(v) = &file.validity {
+            for (k, r) in v.ranges() {
+                if let Some([lo, hi]) = r {
+                    if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                        return Err(invalid(
+                            format!("validity.{k} is not a range [min, max] of finite numbers"),
+                            "write [min, max] with min ≤ max",
+                        ));
+                    }
+                }
+            }
+        }
+        if let Some(c) = &file.covariance {
+            if let Some(p) = c.problem(&file.derivatives) {
+                return Err(invalid(p, "write the covariance as spec §3 describes"));
             }
         }
         Ok(file)
@@ -402,6 +609,13 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
             .flat_map(|f| f.azimuth_thrusters.iter().cloned())
             .collect(),
         azimuth_options: files.iter().find_map(|f| f.azimuth_options),
+        validity: files
+            .iter()
+            .filter_map(|f| f.validity)
+            .reduce(|a, b| a.intersect(&b)),
+        // The joint covariance of a sum needs the cross-covariances of its parts, which
+        // separate files do not carry: the merged set keeps the combined `se` only.
+        covariance: None,
     })
 }
 

@@ -232,6 +232,12 @@ pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
         derivatives,
         azimuth_thrusters: Vec::new(),
         azimuth_options: None,
+        // B − A holds where both parents were identified.
+        validity: match (a.validity, b.validity) {
+            (Some(x), Some(y)) => Some(x.intersect(&y)),
+            (x, y) => x.or(y),
+        },
+        covariance: None,
     }
 }
 

@@ -152,6 +152,18 @@ pub enum IdentifyError {
         /// Condition number (prime system).
         condition: f64,
     },
+    /// A derivative (or its standard error) is not a finite number.
+    #[error("config `{config}`, U = {speed} m/s: {names} came out infinite or not a number (runs {runs}); the records' values overflow or an amplitude is too small for the forces; fix: check the units and amplitudes of those runs")]
+    NonFinite {
+        /// Configuration.
+        config: String,
+        /// Speed \[m/s\].
+        speed: f64,
+        /// Its runs.
+        runs: String,
+        /// The derivatives concerned.
+        names: String,
+    },
     /// Bad option.
     #[error("{0}")]
     Options(String),
@@ -1026,6 +1038,10 @@ pub struct Reconstruction {
     /// RMS of record − model over the window, relative to the record's range there,
     /// for X, Y, N.
     pub nrms: [f64; 3],
+    /// The same with the window means of record and model removed (the shape only, as
+    /// Fig. 6.18): what the consistency check judges, so that a run's own zero offset
+    /// does not count against it.
+    pub nrms_shape: [f64; 3],
 }
 
 /// Everything an identification returns, bad runs included: the groups that the good
@@ -1142,6 +1158,25 @@ pub fn identify_campaign_with(
         }
     }
     couple_speeds(&mut results, campaign, &mut warnings);
+    results.retain(|g| {
+        let bad: Vec<String> = g
+            .derivatives
+            .iter()
+            .filter(|d| !(d.nd.is_finite() && d.si.is_finite() && d.se.is_finite()))
+            .map(|d| d.term.name())
+            .collect();
+        if bad.is_empty() {
+            return true;
+        }
+        errors.push(IdentifyError::NonFinite {
+            config: g.config.clone(),
+            speed: g.speed,
+            runs: g.runs.join(", "),
+            names: bad.join(", "),
+        });
+        false
+    });
+    consistency_warnings(&fits, &reconstruction, &results, &mut warnings);
     IdentifyOutcome {
         report: IdentifyReport {
             groups: results,
@@ -1239,6 +1274,151 @@ fn couple_speeds(results: &mut [GroupResult], campaign: &Campaign, warnings: &mu
     }
 }
 
+/// The window's range and its RMS about the mean, per channel.
+fn window_stats(run: &RunFit) -> [(f64, f64); 3] {
+    std::array::from_fn(|c| {
+        let y = &run.window_values[c];
+        let n = y.len().max(1) as f64;
+        let mean = y.iter().sum::<f64>() / n;
+        let ac = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt();
+        let (lo, hi) = y
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        ((hi - lo).max(0.0), ac)
+    })
+}
+
+/// Consistency of each run with the model identified from its group: a run the model
+/// reproduces far worse than the run's own noise allows contradicts the other runs; a
+/// channel that is constant holds no measured force; a damping derivative of the wrong
+/// sign, or runs of one test whose single-run values disagree in sign, point at a
+/// flipped amplitude or channel.
+fn consistency_warnings(
+    fits: &[RunFit],
+    reconstruction: &[Reconstruction],
+    results: &[GroupResult],
+    warnings: &mut Vec<Warning>,
+) {
+    for rc in reconstruction {
+        let Some(run) = fits.iter().find(|f| f.spec.id == rc.run) else {
+            continue;
+        };
+        let stats = window_stats(run);
+        for f in Force::ALL {
+            let c = f.index();
+            let (range, ac) = stats[c];
+            if range == 0.0 || ac == 0.0 {
+                warnings.push(Warning {
+                    run: Some(rc.run.clone()),
+                    kind: "constant-channel",
+                    message: format!(
+                        "channel {} is constant over the analysed window: the record holds no measured {} response, so every derivative of {} from this run is meaningless; check the column mapping and the record",
+                        f.letter(),
+                        f.letter(),
+                        f.letter()
+                    ),
+                });
+                continue;
+            }
+            let abs = rc.nrms_shape[c] * range;
+            let noise = run.fits[c].residual_rms;
+            if std::env::var_os("PMM_DEBUG_CONSISTENCY").is_some() {
+                eprintln!(
+                    "{} {}: recon/noise {:.3} recon/ac {:.3}",
+                    rc.run,
+                    f.letter(),
+                    abs / noise.max(f64::MIN_POSITIVE),
+                    abs / ac
+                );
+            }
+            if abs > INCONSISTENT_NOISE * noise && abs > INCONSISTENT_SIGNAL * ac {
+                warnings.push(Warning {
+                    run: Some(rc.run.clone()),
+                    kind: "inconsistent",
+                    message: format!(
+                        "channel {}: the model identified from the run's group misses this record by {} % of its oscillation (RMS), {}: the run contradicts the other runs; likely causes: the amplitude's sign or unit, `phase_time`, the channel's sign or unit, or the run's `test`",
+                        f.letter(),
+                        crate::text::num_sig(100.0 * abs / ac, 2),
+                        if abs > 1e6 * noise {
+                            "while the fit itself leaves only round-off".to_string()
+                        } else {
+                            format!("{}× the fit's own residual", crate::text::num_sig(abs / noise, 2))
+                        }
+                    ),
+                });
+            }
+        }
+    }
+    for g in results {
+        for (name, what) in [("Yv", "sway damping Y′v"), ("Nr", "yaw damping N′r")] {
+            let Some(d) = g.derivatives.iter().find(|d| d.term.name() == name) else {
+                continue;
+            };
+            if d.nd > 0.0 && d.nd > 2.0 * d.se {
+                warnings.push(Warning {
+                    run: Some(d.from.clone()),
+                    kind: "sign",
+                    message: format!(
+                        "config `{}`, U = {} m/s: the {what} is positive ({} × 1e5), where every ship's is negative in these axes; likely a flipped amplitude or channel sign in run(s) {}",
+                        g.config,
+                        crate::text::num(g.speed),
+                        crate::text::num_sig(d.nd * 1e5, 4),
+                        d.from
+                    ),
+                });
+            }
+        }
+        let mut names: Vec<&str> = Vec::new();
+        for r in &g.srm_by_run {
+            for (n, _) in &r.values {
+                if !names.contains(&n.as_str()) {
+                    names.push(n);
+                }
+            }
+        }
+        for n in names {
+            let t: Option<Term> = n.parse().ok();
+            // The linear damping terms, whose sign does not depend on the amplitude.
+            if !t.is_some_and(|t| t.factors().len() == 1 && !t.is_constant()) {
+                continue;
+            }
+            let vals: Vec<(&str, f64)> = g
+                .srm_by_run
+                .iter()
+                .filter_map(|r| {
+                    r.values
+                        .iter()
+                        .find(|(m, _)| m == n)
+                        .map(|(_, v)| (r.run.as_str(), *v))
+                })
+                .collect();
+            let pos: Vec<&str> = vals.iter().filter(|(_, v)| *v > 0.0).map(|x| x.0).collect();
+            let neg: Vec<&str> = vals.iter().filter(|(_, v)| *v < 0.0).map(|x| x.0).collect();
+            if !pos.is_empty() && !neg.is_empty() {
+                warnings.push(Warning {
+                    run: None,
+                    kind: "sign",
+                    message: format!(
+                        "config `{}`, U = {} m/s: {n} is positive from run(s) {} and negative from {}: the runs of one test contradict each other; likely a flipped amplitude or channel sign",
+                        g.config,
+                        crate::text::num(g.speed),
+                        pos.join(", "),
+                        neg.join(", ")
+                    ),
+                });
+            }
+        }
+    }
+}
+
+/// A run is called inconsistent when the model of its group misses it by more than
+/// this many times the fit's residual RMS…
+pub const INCONSISTENT_NOISE: f64 = 5.0;
+/// …and by more than this share of the record's oscillation (RMS about the mean).
+pub const INCONSISTENT_SIGNAL: f64 = 0.25;
+
 fn reconstruct(g: &Group, r: &GroupResult) -> Vec<Reconstruction> {
     let mut model = Model::default();
     for d in &r.derivatives {
@@ -1249,6 +1429,7 @@ fn reconstruct(g: &Group, r: &GroupResult) -> Vec<Reconstruction> {
         .map(|run| Reconstruction {
             run: run.spec.id.clone(),
             nrms: record_nrms(&model, run, false),
+            nrms_shape: record_nrms(&model, run, true),
         })
         .collect()
 }
@@ -1373,6 +1554,36 @@ impl IdentifyReport {
             .copied()
     }
 
+    /// The envelope of the motion the runs of `config` covered, in the prime system of
+    /// the reference speed `u0` (spec §3 `validity`): Δu′ from the carriage speeds and
+    /// the surge amplitudes, v′ and r′ from the sway and yaw amplitudes (±, whatever the
+    /// amplitude's sign). PMM runs hold δ at zero, so no δ range is given.
+    pub fn validity(&self, config: &str, lpp: f64, u0: f64) -> crate::coefficients::Validity {
+        let mut u = [0.0f64; 2];
+        let mut v = [0.0f64; 2];
+        let mut r = [0.0f64; 2];
+        let widen = |range: &mut [f64; 2], lo: f64, hi: f64| {
+            range[0] = range[0].min(lo);
+            range[1] = range[1].max(hi);
+        };
+        for run in self.runs.iter().filter(|r| r.spec.config == config) {
+            let m = &run.spec.motion;
+            let du = (m.speed - u0) / u0;
+            let ua = m.u_amp.abs() / u0;
+            widen(&mut u, du - ua, du + ua);
+            let va = m.v_amp.abs() / u0;
+            widen(&mut v, -va, va);
+            let ra = m.r_amp.abs() * lpp / u0;
+            widen(&mut r, -ra, ra);
+        }
+        crate::coefficients::Validity {
+            u: Some(u),
+            v: Some(v),
+            r: Some(r),
+            d: None,
+        }
+    }
+
     /// Coefficient files, one per configuration, at the reference speed.
     pub fn coefficient_files(&self, campaign: &Campaign) -> BTreeMap<String, CoefficientFile> {
         let mut out = BTreeMap::new();
@@ -1414,6 +1625,8 @@ impl IdentifyReport {
                     derivatives,
                     azimuth_thrusters: Vec::new(),
                     azimuth_options: None,
+                    validity: Some(self.validity(&config, campaign.ship.lpp, g.speed)),
+                    covariance: None,
                 },
             );
         }

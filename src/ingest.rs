@@ -46,6 +46,32 @@ impl RecordFormat {
     }
 }
 
+/// Opens a regular file (see [`crate::strict::regular_file`]): a folder, a pipe or a
+/// device is refused before it is opened.
+fn open_file(path: &Path) -> std::io::Result<File> {
+    crate::strict::regular_file(path)?;
+    File::open(path)
+}
+
+/// The first header name that occurs twice, with its two 1-based positions.
+pub fn duplicate_header(headers: &[String]) -> Option<(String, usize, usize)> {
+    for (j, h) in headers.iter().enumerate() {
+        if let Some(i) = headers[..j].iter().position(|g| g == h) {
+            return Some((h.clone(), i + 1, j + 1));
+        }
+    }
+    None
+}
+
+/// The header line of a text file, split into names (bounded: at most 1 MiB is read).
+fn first_line_headers(path: &Path) -> std::io::Result<Vec<String>> {
+    use std::io::{BufRead, BufReader, Read};
+    let f = open_file(path)?;
+    let mut line = Vec::new();
+    BufReader::new(f.take(1 << 20)).read_until(b'\n', &mut line)?;
+    Ok(split_header(&String::from_utf8_lossy(&line)))
+}
+
 /// Splits a CSV header line into its names; a double-quoted name may hold commas
 /// (`""` is a quote inside one).
 pub fn split_header(line: &str) -> Vec<String> {
@@ -141,7 +167,7 @@ pub fn detect_format(path: &Path) -> Result<RecordFormat, String> {
     let mut head = vec![0u8; 4096];
     let n = {
         use std::io::Read;
-        let mut f = File::open(path).map_err(|e| format!("cannot read: {e}"))?;
+        let mut f = open_file(path).map_err(|e| format!("cannot read: {}", crate::strict::io_text(&e)))?;
         f.read(&mut head).map_err(|e| format!("cannot read: {e}"))?
     };
     head.truncate(n);
@@ -302,7 +328,7 @@ impl Record {
 #[derive(Debug, thiserror::Error)]
 pub enum IngestError {
     /// Manifest cannot be read.
-    #[error("{path}: cannot read the campaign manifest: {source}")]
+    #[error("{path}: cannot read the campaign manifest: {}", crate::strict::io_text(source))]
     ManifestIo {
         /// File.
         path: PathBuf,
@@ -339,7 +365,7 @@ pub enum IngestError {
     },
     /// Record file cannot be opened.
     #[error(
-        "{path} (run `{run}`): cannot read the record: {source}; fix: check `file` in the manifest"
+        "{path} (run `{run}`): cannot read the record: {}; fix: check `file` in the manifest", crate::strict::io_text(source)
     )]
     RecordIo {
         /// File.
@@ -406,6 +432,24 @@ pub enum IngestError {
         problem: String,
         /// What to do.
         fix: String,
+    },
+    /// A value no model test can give (it would overflow the fits).
+    #[error("{path}:{line} (run `{run}`), column `{column}`: {value} {unit} is beyond ±{limit} {unit}, more than any ship or model test gives; fix: check the column's unit (`units` in the manifest) or repair the row")]
+    OutOfRange {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// 1-based line.
+        line: usize,
+        /// Column.
+        column: String,
+        /// The value in SI, as text for people.
+        value: String,
+        /// Its SI unit.
+        unit: String,
+        /// The bound, as text.
+        limit: String,
     },
     /// Time goes backwards.
     #[error("{path}:{line} (run `{run}`), column `{column}`: time {value} s follows {previous} s; time must increase; fix: sort the record or remove the out-of-order rows")]
@@ -478,7 +522,97 @@ impl RunCtx<'_> {
             }
         }
     }
+
+
+    /// One error per key of `obj` that is not in `known` (`prefix` names the object).
+    fn unknown_keys(&mut self, obj: &Map<String, Value>, known: &[&str], prefix: &str) {
+        for k in obj.keys() {
+            if known.contains(&k.as_str()) {
+                continue;
+            }
+            let (problem, fix) = if NOT_YET.contains(&k.as_str()) {
+                (
+                    format!("`{k}` (spec §2) is not read by this version of pmm"),
+                    "remove it; pmm would otherwise ignore what it says".to_string(),
+                )
+            } else {
+                let msg = crate::text::unknown_key(k, known);
+                let fix = match crate::text::nearest(k, known) {
+                    Some(n) => format!("rename it `{n}`, or remove it"),
+                    None => "remove it, or correct its spelling".into(),
+                };
+                (msg, fix)
+            };
+            self.errors.push(IngestError::Manifest {
+                path: self.path.into(),
+                run: self.id.clone(),
+                field: format!("{prefix}{k}"),
+                value: None,
+                problem,
+                fix,
+            });
+        }
+    }
 }
+
+/// The keys of a manifest's top level.
+const TOP_KEYS: &[&str] = &[
+    "name",
+    "description",
+    "ship",
+    "reference_speed",
+    "periods",
+    "runs",
+    "allow_outside_paths",
+];
+
+/// The keys of `ship`.
+const SHIP_KEYS: &[&str] = &["lpp", "rho", "mass", "izz", "xg", "beam", "draft"];
+
+/// The keys of a run.
+const RUN_KEYS: &[&str] = &[
+    "id",
+    "config",
+    "test",
+    "speed",
+    "omega",
+    "period",
+    "phase_time",
+    "amplitude",
+    "file",
+    "format",
+    "moment_file",
+    "columns",
+    "units",
+    "frame",
+    "forces",
+    "periods",
+    "description",
+];
+
+/// Keys spec §2 names that this version does not read yet: refused rather than ignored.
+const NOT_YET: &[&str] = &["moment_point", "axes", "model"];
+
+/// The largest carriage speed read \[m/s\] (no towing tank or CFD ship case is faster).
+pub const MAX_SPEED: f64 = 100.0;
+
+/// The largest amplitude ratios read: |û|/U, |v̂|/U (β = 56°) and |r̂|L/U. Beyond them
+/// the motion is not a captive test about forward motion.
+pub const MAX_AMPLITUDE: [f64; 3] = [0.9, 1.5, 3.0];
+
+/// The smallest amplitude ratio read (|û|/U, |v̂|/U or |r̂|L/U): below it the record
+/// holds no measurable response.
+pub const MIN_AMPLITUDE: f64 = 1e-6;
+
+/// The largest force \[N\] or moment \[N·m\] a record may hold (a 400 m ship's yaw
+/// moment is of order 1e10 N·m).
+pub const MAX_ABS_FORCE: f64 = 1e15;
+
+/// The largest time \[s\] a record may hold.
+pub const MAX_ABS_TIME: f64 = 1e9;
+
+/// The most periods a run may ask to analyse.
+pub const MAX_PERIODS: u64 = 10_000;
 
 fn unit_factor(kind: &str, s: &str) -> Option<f64> {
     let s = s.trim().replace(['·', ' ', '.', '-'], "*");
@@ -516,12 +650,20 @@ fn unit_factor(kind: &str, s: &str) -> Option<f64> {
 
 /// Reads and validates a manifest. All problems found are returned together.
 pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
-    let text = std::fs::read_to_string(path).map_err(|source| {
+    let text = crate::strict::read_text(path).map_err(|source| {
         vec![IngestError::ManifestIo {
             path: path.into(),
             source,
         }]
     })?;
+    if let Err(p) = crate::strict::no_duplicate_keys(&text) {
+        return Err(vec![IngestError::ManifestJson {
+            path: path.into(),
+            line: p.line,
+            column: p.column,
+            message: p.message,
+        }]);
+    }
     let root: Value = serde_json::from_str(&text).map_err(|e| {
         vec![IngestError::ManifestJson {
             path: path.into(),
@@ -545,10 +687,38 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
         );
         return Err(top.errors);
     };
+    top.unknown_keys(root, TOP_KEYS, "");
     let name = top.string(root, "name").unwrap_or_default();
     let ship = parse_ship(&mut top, root.get("ship"));
     let reference_speed = top.number(root, "reference_speed", "");
-    let default_periods = root.get("periods").and_then(Value::as_u64);
+    let default_periods = match root.get("periods") {
+        None => None,
+        Some(v) => match v.as_u64() {
+            Some(p) if (1..=MAX_PERIODS).contains(&p) => Some(p),
+            _ => {
+                top.err(
+                    "periods",
+                    Some(v),
+                    &format!("must be a whole number from 1 to {MAX_PERIODS}"),
+                    "give how many final periods to analyse",
+                );
+                None
+            }
+        },
+    };
+    let outside_allowed = match root.get("allow_outside_paths") {
+        None => false,
+        Some(Value::Bool(b)) => *b,
+        Some(v) => {
+            top.err(
+                "allow_outside_paths",
+                Some(v),
+                "not true or false",
+                "write true to read record files outside the manifest's folder",
+            );
+            false
+        }
+    };
     let runs_v = root.get("runs").and_then(Value::as_array);
     let mut runs = Vec::new();
     match runs_v {
@@ -569,7 +739,15 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
                     id: None,
                     errors: Vec::new(),
                 };
-                let run = parse_run(&mut ctx, rv, i, &dir, default_periods, ship.as_ref());
+                let run = parse_run(
+                    &mut ctx,
+                    rv,
+                    i,
+                    &dir,
+                    default_periods,
+                    outside_allowed,
+                    ship.as_ref(),
+                );
                 if let Some(run) = &run {
                     if !ids.insert(run.id.clone()) {
                         ctx.err(
@@ -589,11 +767,11 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
         }
     }
     if let Some(u0) = reference_speed {
-        if u0 <= 0.0 {
+        if !(u0 > 0.0 && u0 <= MAX_SPEED) {
             top.err(
                 "reference_speed",
                 root.get("reference_speed"),
-                "must be positive",
+                &format!("must be positive and at most {MAX_SPEED} m/s"),
                 "give U0 in m/s",
             );
         }
@@ -626,6 +804,7 @@ fn parse_ship(ctx: &mut RunCtx, v: Option<&Value>) -> Option<Ship> {
         );
         return None;
     };
+    ctx.unknown_keys(obj, SHIP_KEYS, "ship.");
     let positive = |ctx: &mut RunCtx, f: &str, required: bool| -> Option<f64> {
         match ctx.number(obj, f, "ship.") {
             Some(x) if x > 0.0 => Some(x),
@@ -653,6 +832,17 @@ fn parse_ship(ctx: &mut RunCtx, v: Option<&Value>) -> Option<Ship> {
     };
     let lpp = positive(ctx, "lpp", true);
     let rho = positive(ctx, "rho", true);
+    if lpp.is_some_and(|l| l > 2000.0) {
+        ctx.err("ship.lpp", obj.get("lpp"), "longer than 2000 m", "give Lpp in m");
+    }
+    if rho.is_some_and(|r| !(500.0..=2000.0).contains(&r)) {
+        ctx.err(
+            "ship.rho",
+            obj.get("rho"),
+            "outside 500–2000 kg/m³, which no water is",
+            "give ρ in kg/m³ (fresh water 998, sea water 1025)",
+        );
+    }
     let mass = positive(ctx, "mass", false);
     let izz = positive(ctx, "izz", false);
     let beam = positive(ctx, "beam", false);
@@ -675,6 +865,7 @@ fn parse_run(
     index: usize,
     dir: &Path,
     default_periods: Option<u64>,
+    outside_allowed: bool,
     ship: Option<&Ship>,
 ) -> Option<RunSpec> {
     let Some(obj) = v.as_object() else {
@@ -700,6 +891,7 @@ fn parse_run(
         }
     };
     ctx.id = Some(id.clone());
+    ctx.unknown_keys(obj, RUN_KEYS, "");
     let config = ctx
         .string(obj, "config")
         .unwrap_or_else(|| "default".into());
@@ -716,12 +908,12 @@ fn parse_run(
         }
     };
     let speed = match ctx.number(obj, "speed", "") {
-        Some(u) if u > 0.0 => Some(u),
+        Some(u) if u > 0.0 && u <= MAX_SPEED => Some(u),
         Some(_) => {
             ctx.err(
                 "speed",
                 obj.get("speed"),
-                "the carriage speed must be positive",
+                &format!("the carriage speed must be positive and at most {MAX_SPEED} m/s"),
                 "give U in m/s",
             );
             None
@@ -830,7 +1022,33 @@ fn parse_run(
     let phase_time = ctx.number(obj, "phase_time", "").unwrap_or(0.0);
     let (u_amp, v_amp, r_amp) = match (test, omega) {
         (Some(t), Some(w)) => {
-            parse_amplitudes(ctx, obj.get("amplitude"), t, w, rate_scale, angle_scale)?
+            let a = parse_amplitudes(ctx, obj.get("amplitude"), t, w, rate_scale, angle_scale)?;
+            if let (Some(u), Some(ship)) = (speed, ship) {
+                let ratios = [a.0.abs() / u, a.1.abs() / u, a.2.abs() * ship.lpp / u];
+                for (k, (key, what)) in [("u", "|û|/U"), ("v", "|v̂|/U"), ("r", "|r̂|L/U")]
+                    .iter()
+                    .enumerate()
+                {
+                    let q = ratios[k];
+                    let given = [a.0, a.1, a.2][k] != 0.0;
+                    if given && !(MIN_AMPLITUDE..=MAX_AMPLITUDE[k]).contains(&q) {
+                        ctx.err(
+                            &format!("amplitude.{key}"),
+                            obj.get("amplitude").and_then(|o| o.get(*key)),
+                            &format!(
+                                "{what} = {} is outside {MIN_AMPLITUDE} to {}, the range of a captive test about forward motion",
+                                crate::text::num(q),
+                                MAX_AMPLITUDE[k]
+                            ),
+                            "check the amplitude and its unit (m/s, rad/s; units.r for deg/s)",
+                        );
+                    }
+                }
+                if !ctx.errors.is_empty() {
+                    return None;
+                }
+            }
+            a
         }
         _ => {
             // Still report amplitude problems that do not need ω.
@@ -842,7 +1060,19 @@ fn parse_run(
         }
     };
     let file = match obj.get("file").and_then(Value::as_str) {
-        Some(f) if !f.is_empty() => Some(dir.join(f)),
+        Some(f) if !f.is_empty() => match crate::strict::inside(dir, f) {
+            Some(p) => Some(p),
+            None if outside_allowed => Some(dir.join(f)),
+            None => {
+                ctx.err(
+                    "file",
+                    obj.get("file"),
+                    "the record lies outside the manifest's folder",
+                    "move it into the folder (or below), or set \"allow_outside_paths\": true at the top of the manifest",
+                );
+                None
+            }
+        },
         _ => {
             ctx.err(
                 "file",
@@ -901,7 +1131,19 @@ fn parse_run(
     };
     let moment_file = match obj.get("moment_file") {
         None => None,
-        Some(Value::String(s)) => Some(dir.join(s)),
+        Some(Value::String(s)) => match crate::strict::inside(dir, s) {
+            Some(p) => Some(p),
+            None if outside_allowed => Some(dir.join(s)),
+            None => {
+                ctx.err(
+                    "moment_file",
+                    obj.get("moment_file"),
+                    "the file lies outside the manifest's folder",
+                    "move it into the folder, or set \"allow_outside_paths\": true",
+                );
+                None
+            }
+        },
         Some(v) => {
             ctx.err(
                 "moment_file",
@@ -983,12 +1225,12 @@ fn parse_run(
     let periods = match obj.get("periods") {
         None => default_periods.unwrap_or(1) as usize,
         Some(v) => match v.as_u64() {
-            Some(p) if p >= 1 => p as usize,
+            Some(p) if (1..=MAX_PERIODS).contains(&p) => p as usize,
             _ => {
                 ctx.err(
                     "periods",
                     Some(v),
-                    "must be a whole number ≥ 1",
+                    &format!("must be a whole number from 1 to {MAX_PERIODS}"),
                     "give how many final periods to analyse",
                 );
                 1
@@ -1182,11 +1424,24 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
                 format: "CSV",
                 message: e.to_string(),
             };
-            if let Err(source) = File::open(&run.file) {
+            if let Err(source) = open_file(&run.file) {
                 return Err(IngestError::RecordIo {
                     path: run.file.clone(),
                     run: run.id.clone(),
                     source,
+                });
+            }
+            let headers = first_line_headers(&run.file).map_err(|source| IngestError::RecordIo {
+                path: run.file.clone(),
+                run: run.id.clone(),
+                source,
+            })?;
+            if let Some((h, i, j)) = duplicate_header(&headers) {
+                return Err(IngestError::RecordParse {
+                    path: run.file.clone(),
+                    run: run.id.clone(),
+                    format: "CSV",
+                    message: format!("the header names column `{h}` twice (columns {i} and {j}), so which one is meant cannot be told; fix: rename one of them"),
                 });
             }
             // The mapped columns are read as numbers straight away (no schema inference
@@ -1217,7 +1472,7 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
         }
         RecordFormat::OpenFoam => unreachable!("handled above"),
         RecordFormat::Parquet => {
-            let f = File::open(&run.file).map_err(|source| IngestError::RecordIo {
+            let f = open_file(&run.file).map_err(|source| IngestError::RecordIo {
                 path: run.file.clone(),
                 run: run.id.clone(),
                 source,
@@ -1276,7 +1531,7 @@ fn cfd_as_csv(run: &RunSpec) -> Result<RunSpec, IngestError> {
     };
     let text = {
         use std::io::{BufRead, BufReader};
-        let f = File::open(&run.file).map_err(|source| IngestError::RecordIo {
+        let f = open_file(&run.file).map_err(|source| IngestError::RecordIo {
             path: run.file.clone(),
             run: run.id.clone(),
             source,
@@ -1356,6 +1611,24 @@ fn cfd_as_csv(run: &RunSpec) -> Result<RunSpec, IngestError> {
 /// Reads one run's record and returns it in ship axes and SI units.
 pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
     let (time, x, y, n, lines) = read_columns(run)?;
+    for (v, column, unit, limit) in [
+        (&time, &run.columns.time, "s", MAX_ABS_TIME),
+        (&x, &run.columns.x, "N", MAX_ABS_FORCE),
+        (&y, &run.columns.y, "N", MAX_ABS_FORCE),
+        (&n, &run.columns.n, "N·m", MAX_ABS_FORCE),
+    ] {
+        if let Some(i) = v.iter().position(|x| x.abs() > limit) {
+            return Err(IngestError::OutOfRange {
+                path: run.file.clone(),
+                run: run.id.clone(),
+                line: lines.get(i).copied().unwrap_or(0),
+                column: column.clone(),
+                value: crate::text::num(v[i]),
+                unit: unit.into(),
+                limit: crate::text::num(limit),
+            });
+        }
+    }
     // CFD restarts write again from an earlier time: in OpenFOAM output a time that
     // goes back starts the restarted part, whose samples replace the earlier ones.
     // Elsewhere time must not decrease; a repeated stamp keeps the later sample.
@@ -1520,14 +1793,25 @@ pub fn read_table(path: &Path, names: &[String]) -> Result<Table, IngestError> {
         problem,
         fix: fix.into(),
     };
-    if let Err(e) = File::open(path) {
+    if let Err(e) = open_file(path) {
         return Err(table_err(
             None,
             None,
             None,
-            format!("cannot read: {e}"),
+            format!("cannot read: {}", crate::strict::io_text(&e)),
             "check the path",
         ));
+    }
+    if let Ok(headers) = first_line_headers(path) {
+        if let Some((h, i, j)) = duplicate_header(&headers) {
+            return Err(table_err(
+                Some(1),
+                Some(&h),
+                None,
+                format!("the header names this column twice (columns {i} and {j})"),
+                "rename one of them",
+            ));
+        }
     }
     let read = |dtype: Option<DataType>| {
         let mut o = CsvReadOptions::default().with_has_header(true);
@@ -1704,7 +1988,7 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
             )
         }
         RecordFormat::Parquet => {
-            let f = File::open(&file)
+            let f = open_file(&file)
                 .map_err(|e| table_err(format!("cannot read: {e}"), "check the path"))?;
             let df = ParquetReader::new(f)
                 .finish()
@@ -1728,7 +2012,7 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
             (names, values)
         }
         _ => {
-            let first = std::fs::read_to_string(&file)
+            let first = crate::strict::read_text(&file)
                 .map_err(|e| table_err(format!("cannot read: {e}"), "check the path"))?;
             let names = split_header(first.lines().next().unwrap_or(""));
             let values = names

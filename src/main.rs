@@ -369,13 +369,39 @@ enum ThrusterCommand {
     },
 }
 
+/// The exit statuses (README, "Exit statuses").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Exit {
+    /// Everything ran and is valid.
+    Ok = 0,
+    /// An I/O or internal error.
+    Internal = 1,
+    /// The input is wrong (nothing written).
+    BadInput = 2,
+    /// Some runs or stages failed; what the others determine was written.
+    Partial = 3,
+    /// A result is not valid (a diverged maneuver): written, flagged, not used.
+    Invalid = 4,
+}
+
+impl From<Exit> for ExitCode {
+    fn from(e: Exit) -> Self {
+        ExitCode::from(e as u8)
+    }
+}
+
 /// Exit status 0, or the error on stderr and status 2 (bad input).
 fn exit_with(r: Result<(), String>) -> ExitCode {
+    exit_status(r.map(|()| Exit::Ok))
+}
+
+/// The command's own status, or the error on stderr and status 2 (bad input).
+fn exit_status(r: Result<Exit, String>) -> ExitCode {
     match r {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(e) => e.into(),
         Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(2)
+            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+            Exit::BadInput.into()
         }
     }
 }
@@ -426,7 +452,7 @@ fn main() -> ExitCode {
             partial,
         } => identify(&campaign, out.as_deref(), format, order, periods, partial),
         Command::Simulate { models, args, out } => {
-            exit_with(simulate_cmd(&models, &args, out.as_deref()))
+            exit_status(simulate_cmd(&models, &args, out.as_deref()))
         }
         Command::Plot { campaign, out } => exit_with(plot_cmd(&campaign, &out)),
         Command::Compare {
@@ -444,10 +470,10 @@ fn main() -> ExitCode {
             threshold,
             top,
         ) {
-            Ok(()) => ExitCode::SUCCESS,
+            Ok(()) => Exit::Ok.into(),
             Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
+                eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+                Exit::BadInput.into()
             }
         },
         Command::Sensitivity {
@@ -554,7 +580,7 @@ fn main() -> ExitCode {
             let cols: Vec<String> = columns.split(',').map(|s| s.trim().to_string()).collect();
             let Ok(columns) = <[String; 4]>::try_from(cols) else {
                 eprintln!("error: --columns takes four names TIME,X,Y,N");
-                return ExitCode::from(2);
+                return Exit::BadInput.into();
             };
             let opts = SynthOptions {
                 step,
@@ -577,25 +603,25 @@ fn main() -> ExitCode {
             let coef = match CoefficientFile::read(&coefficients) {
                 Ok(c) => c,
                 Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
+                    eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+                    return Exit::BadInput.into();
                 }
             };
             let plan = match read_plan(&plan) {
                 Ok(p) => p,
                 Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
+                    eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+                    return Exit::BadInput.into();
                 }
             };
             match synthesize(&coef, &plan, &opts, &out) {
                 Ok(m) => {
                     println!("wrote {}", m.display());
-                    ExitCode::SUCCESS
+                    Exit::Ok.into()
                 }
                 Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(2)
+                    eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+                    Exit::BadInput.into()
                 }
             }
         }
@@ -614,14 +640,14 @@ fn identify(
         Ok(c) => c,
         Err(errors) => {
             for e in &errors {
-                eprintln!("error: {e}");
+                eprintln!("error: {}", pmm::strict::people(&e.to_string()));
             }
             eprintln!(
                 "{} problem(s) in {}; nothing written",
                 errors.len(),
                 path.display()
             );
-            return ExitCode::from(2);
+            return Exit::BadInput.into();
         }
     };
     let opts = IdentifyOptions {
@@ -651,14 +677,14 @@ fn identify(
     }
     let report = outcome.report;
     for e in &outcome.errors {
-        eprintln!("error: {e}");
+        eprintln!("error: {}", pmm::strict::people(&e.to_string()));
     }
     if !outcome.errors.is_empty() && !partial {
         eprintln!(
             "{} problem(s); nothing written (with --partial, what the good runs determine is written)",
             outcome.errors.len()
         );
-        return ExitCode::from(2);
+        return Exit::BadInput.into();
     }
     for w in &report.warnings {
         eprintln!("{w}");
@@ -705,32 +731,32 @@ fn identify(
                 "error: {}: cannot create the output folder: {e}",
                 dir.display()
             );
-            return ExitCode::from(1);
+            return Exit::Internal.into();
         }
         for (config, file) in &files {
             let p = dir.join(format!("{config}.coefficients.json"));
             if let Err(e) = file.write(&p) {
                 eprintln!("error: {}: cannot write: {e}", p.display());
-                return ExitCode::from(1);
+                return Exit::Internal.into();
             }
             let d = dir.join(format!("{config}.diagnostics.json"));
             let text =
                 serde_json::to_string_pretty(&report.diagnostics(&campaign, config)).expect("json");
             if let Err(e) = write_atomic(&d, text.as_bytes()) {
                 eprintln!("error: {}: cannot write: {e}", d.display());
-                return ExitCode::from(1);
+                return Exit::Internal.into();
             }
             eprintln!("wrote {} and {}", p.display(), d.display());
         }
     }
     if outcome.errors.is_empty() {
-        ExitCode::SUCCESS
+        Exit::Ok.into()
     } else {
         eprintln!(
             "{} problem(s): partial results (exit status 3)",
             outcome.errors.len()
         );
-        ExitCode::from(3)
+        Exit::Partial.into()
     }
 }
 
@@ -740,11 +766,12 @@ struct SimArgs {
     /// turning, zigzag or schedule.
     #[arg(long, value_enum, default_value = "turning")]
     maneuver: ManeuverKind,
-    /// Rudder angle [deg] of the turning circle or zig-zag.
-    #[arg(long, default_value_t = 35.0)]
+    /// Rudder angle [deg] of the turning circle or zig-zag, to the side of --side; a
+    /// negative angle turns to the other side (δ > 0 is rudder to port).
+    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true)]
     rudder: f64,
     /// Heading change [deg] that reverses the zig-zag rudder.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     heading: Option<f64>,
     /// Side of the turn (of the first rudder of a zig-zag).
     #[arg(long, value_enum, default_value = "starboard")]
@@ -753,10 +780,10 @@ struct SimArgs {
     #[arg(long)]
     commands: Option<PathBuf>,
     /// Time step [s].
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     step: f64,
-    /// Duration after execute [s].
-    #[arg(long, default_value_t = 900.0)]
+    /// Duration after execute [s] (at most 2,000,000 steps).
+    #[arg(long, default_value_t = 900.0, allow_negative_numbers = true)]
     duration: f64,
     /// Integrator.
     #[arg(long, value_enum, default_value = "rk4")]
@@ -765,13 +792,13 @@ struct SimArgs {
     #[arg(long)]
     no_trim: bool,
     /// Largest rudder angle [deg] (default: the model's, else 35).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     max_rudder: Option<f64>,
     /// Largest rudder rate [deg/s] (default: the model's, else 2.32, i.e. 65° in 28 s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     rudder_rate: Option<f64>,
     /// Rudder lag time constant [s] (default: the model's, else none).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     rudder_lag: Option<f64>,
     /// Azimuth thrusters: leave out the azimuth-speed corrector of Eq. 6.25–6.26.
     #[arg(long)]
@@ -921,16 +948,14 @@ fn run_cmd(
         Ok(pmm::pipeline::PipelineOptions {
             extra,
             extra_paths: with.iter().map(|p| p.display().to_string()).collect(),
-            scenario: pmm::sensitivity::Scenario { maneuver, options },
+            scenario: pmm::sensitivity::Scenario {
+                maneuver: maneuver.clone(),
+                options,
+            },
             scenario_text: format!(
-                "turning circle, δ = {}° to {}, {} s, {}",
-                a.rudder,
-                if a.side_sign() > 0.0 {
-                    "port"
-                } else {
-                    "starboard"
-                },
-                a.duration,
+                "{}, {} s, {}",
+                pmm::simulate::output::describe(&maneuver),
+                pmm::text::num(a.duration),
                 if a.no_trim {
                     "from u = U0, v = 0"
                 } else {
@@ -950,16 +975,16 @@ fn run_cmd(
     let opts = match setup {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
+            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+            return Exit::BadInput.into();
         }
     };
     let outcome = pmm::pipeline::run(campaign, out, &opts, &|stage| eprintln!("stage {stage} …"));
     let outcome = match outcome {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(1);
+            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+            return Exit::Internal.into();
         }
     };
     for s in &outcome.stages {
@@ -969,6 +994,9 @@ fn run_cmd(
             }
             pmm::pipeline::Status::Failed(w) => eprintln!("  {:<9} FAILED: {w}", s.stage),
             pmm::pipeline::Status::Skipped(w) => eprintln!("  {:<9} skipped: {w}", s.stage),
+            pmm::pipeline::Status::Invalid(w) => {
+                eprintln!("  {:<9} ran, NOT VALID: {w}", s.stage)
+            }
         }
     }
     let file = match format {
@@ -987,17 +1015,15 @@ fn run_cmd(
         .stages
         .first()
         .is_some_and(|s| matches!(s.status, pmm::pipeline::Status::Failed(_)));
+    let any = |f: fn(&pmm::pipeline::Status) -> bool| outcome.stages.iter().any(|s| f(&s.status));
     if identify_failed {
-        ExitCode::from(2)
-    } else if outcome.all_ok()
-        || outcome
-            .stages
-            .iter()
-            .all(|s| !matches!(s.status, pmm::pipeline::Status::Failed(_)))
-    {
-        ExitCode::SUCCESS
+        Exit::BadInput.into()
+    } else if any(|s| matches!(s, pmm::pipeline::Status::Failed(_))) {
+        Exit::Partial.into()
+    } else if any(|s| matches!(s, pmm::pipeline::Status::Invalid(_))) {
+        Exit::Invalid.into()
     } else {
-        ExitCode::from(3)
+        Exit::Ok.into()
     }
 }
 
@@ -1132,144 +1158,24 @@ impl SimArgs {
     }
 }
 
-fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<(), String> {
+fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<Exit, String> {
     use pmm::simulate::*;
     let files = load_models(models, a)?;
     let model = ShipModel::from_files(&files).map_err(|e| e.to_string())?;
     let (maneuver, opts) = sim_setup(&files, a)?;
-    let sign = a.side_sign();
-    let angle = a.signed_angle();
     let run = simulate(&model, &maneuver, &opts).map_err(|e| e.to_string())?;
-    let l_over_v = model.lpp / model.u0;
-    let mut metrics = serde_json::Map::new();
-    metrics.insert(
-        "maneuver".into(),
-        json!(match a.maneuver {
-            ManeuverKind::Turning => "turning",
-            ManeuverKind::Zigzag => "zigzag",
-            ManeuverKind::Schedule => "schedule",
-        }),
-    );
-    metrics.insert("step_s".into(), json!(a.step));
-    metrics.insert("integrator".into(), json!(opts.integrator));
-    metrics.insert("trim".into(), json!(run.trim));
-    if let Some(t) = &run.trim {
-        println!("trimmed approach: u = {:.6} m/s, v = {:.6} m/s, δ = {:.4}° (residual {:.1e}, {} Newton steps)", t.u, t.v, t.delta.to_degrees(), t.residual, t.iterations);
-    }
-    let criteria = match a.maneuver {
-        ManeuverKind::Turning | ManeuverKind::Schedule => {
-            let m = turning_metrics(&run, model.lpp, model.u0);
-            for (k, v) in serde_json::to_value(&m)
-                .expect("json")
-                .as_object()
-                .expect("object")
-            {
-                metrics.insert(k.clone(), v.clone());
-            }
-            println!("advance {:?} m, transfer {:?} m, tactical diameter {:?} m, steady turning diameter {:.1} m, drift {:.2}°, U/U0 {:.3}", m.advance_m.map(|x| (x * 10.0).round() / 10.0), m.transfer_m.map(|x| (x * 10.0).round() / 10.0), m.tactical_diameter_m.map(|x| (x * 10.0).round() / 10.0), m.turning_diameter_m, m.drift_deg, m.speed_ratio);
-            if a.maneuver == ManeuverKind::Turning {
-                imo_turning(&m)
-            } else {
-                Vec::new()
-            }
-        }
-        ManeuverKind::Zigzag => {
-            let h = a.heading.unwrap_or(a.rudder);
-            let m = zigzag_metrics(&run, angle, h.to_radians(), model.lpp);
-            for (k, v) in serde_json::to_value(&m)
-                .expect("json")
-                .as_object()
-                .expect("object")
-            {
-                metrics.insert(k.clone(), v.clone());
-            }
-            println!(
-                "first overshoot {:?}°, second overshoot {:?}°, initial turning time {:?} s",
-                m.overshoot1_deg, m.overshoot2_deg, m.initial_turning_time_s
-            );
-            imo_zigzag(&m, a.rudder, h, l_over_v)
-        }
-    };
-    for c in &criteria {
-        println!(
-            "IMO MSC.137(76): {} — {:.3} vs {:.3}: {}",
-            c.name,
-            c.value,
-            c.limit,
-            if c.pass { "pass" } else { "FAIL" }
-        );
-    }
-    metrics.insert("imo".into(), json!(criteria));
-    if !model.thrusters.is_empty() {
-        let last = run.states.last().expect("a run has states");
-        let mut list = Vec::new();
-        for (k, th) in model.thrusters.iter().enumerate() {
-            let t = model.thruster_state(k, last.u, last.v, last.r, last.delta, 0.0);
-            println!(
-                "thruster {} ({:?}) at the end: azimuth {:.2}°, cross-flow {:.3} m/s (sway {:.3}, yaw {:.3}), inflow angle {:.3}°, effective angle {:.3}°, corrector {:.4}, X {:.1} kN, Y {:.1} kN",
-                th.name,
-                th.mode,
-                t.angle.to_degrees(),
-                t.crossflow,
-                t.sway_part,
-                t.yaw_part,
-                t.inflow.to_degrees(),
-                t.effective.to_degrees(),
-                t.corrector,
-                t.force[0] / 1e3,
-                t.force[1] / 1e3
-            );
-            list.push(json!({"name": th.name, "mode": th.mode, "end": t}));
-        }
-        metrics.insert("thrusters".into(), json!(list));
-        metrics.insert("azimuth_options".into(), json!(model.azimuth));
+    let measures = output::measure(&model, &maneuver, &opts, &run);
+    for l in &measures.lines {
+        println!("{l}");
     }
     if let Some(dir) = out {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let mut csv = String::from("t,x0,y0,psi,u,v,r,delta,beta,U\n");
-        for s in &run.states {
-            use std::fmt::Write as _;
-            let _ = writeln!(
-                csv,
-                "{},{},{},{},{},{},{},{},{},{}",
-                s.t,
-                s.x0,
-                s.y0,
-                s.psi,
-                s.u,
-                s.v,
-                s.r,
-                s.delta,
-                s.drift(),
-                s.speed()
-            );
+        for p in output::write(dir, &run, &measures).map_err(|e| format!("{}: {e}", dir.display()))? {
+            eprintln!("wrote {}", p.display());
         }
-        let p = dir.join("trajectory.csv");
-        write_atomic(&p, csv.as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
-        let m = dir.join("metrics.json");
-        write_atomic(
-            &m,
-            serde_json::to_string_pretty(&metrics)
-                .expect("json")
-                .as_bytes(),
-        )
-        .map_err(|e| format!("{}: {e}", m.display()))?;
-        eprintln!("wrote {} and {}", p.display(), m.display());
         let beam = files
             .iter()
             .find_map(|f| f.ship.beam)
             .unwrap_or(model.lpp / 6.5);
-        let what = match a.maneuver {
-            ManeuverKind::Turning => format!(
-                "turning circle, δ = {}° to {}",
-                a.rudder,
-                if sign > 0.0 { "port" } else { "starboard" }
-            ),
-            ManeuverKind::Zigzag => {
-                format!("{}/{} zig-zag", a.rudder, a.heading.unwrap_or(a.rudder))
-            }
-            ManeuverKind::Schedule => "rudder schedule".to_string(),
-        };
         let short: String = files[0]
             .name
             .split(['(', ','])
@@ -1279,14 +1185,19 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<(
             .chars()
             .take(40)
             .collect();
-        let title = format!("{short} — {what}");
+        let title = format!("{short} — {}", output::describe(&maneuver));
         for p in pmm::plot::maneuver_plots(dir, &run, model.lpp, beam, &title)
             .map_err(|e| e.to_string())?
         {
             eprintln!("wrote {}", p.display());
         }
     }
-    Ok(())
+    if measures.valid {
+        Ok(Exit::Ok)
+    } else {
+        eprintln!("error: the run diverged; its measures are not valid (exit status 4)");
+        Ok(Exit::Invalid)
+    }
 }
 
 fn compare_cmd(

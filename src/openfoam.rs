@@ -59,11 +59,14 @@ fn parse_cofr(line: &str) -> Option<[f64; 3]> {
 }
 
 fn read_text(path: &Path) -> Result<String, OpenFoamError> {
-    std::fs::read_to_string(path).map_err(|e| {
+    crate::strict::read_text(path).map_err(|e| {
         err(
             path,
             0,
-            format!("cannot read: {e}; fix: check `file` in the manifest"),
+            format!(
+                "cannot read: {}; fix: check `file` in the manifest",
+                crate::strict::io_text(&e)
+            ),
         )
     })
 }

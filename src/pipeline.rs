@@ -64,6 +64,9 @@ pub enum Status {
     Failed(String),
     /// Not run, with why.
     Skipped(String),
+    /// Ran and wrote its files, but a result is not valid (a diverged maneuver), with
+    /// why; the stages after it do not use that result.
+    Invalid(String),
 }
 
 /// One stage's record.
@@ -131,6 +134,15 @@ impl Ctx<'_> {
         ok
     }
 
+    /// Marks a stage that ran as not valid (unless it failed).
+    fn invalidate(&mut self, stage: &str, why: &str) {
+        if let Some(s) = self.stages.iter_mut().rev().find(|s| s.stage == stage) {
+            if s.status == Status::Ok {
+                s.status = Status::Invalid(why.into());
+            }
+        }
+    }
+
     fn skip(&mut self, stage: &str, why: &str) {
         self.stages.push(StageRecord {
             stage: stage.into(),
@@ -154,6 +166,7 @@ type Reduced = (
 #[derive(Default)]
 struct Results {
     simulated: Vec<(String, TurningMetrics)>,
+    validity: Vec<(String, crate::simulate::RunValidity)>,
     ranked: Vec<(String, Ranking)>,
     reduced: Vec<Reduced>,
     comparison: Option<(String, String, Comparison)>,
@@ -283,41 +296,29 @@ pub fn run(
     progress("simulate");
     let mut sim_outputs = Vec::new();
     let mut sim_errors = Vec::new();
+    // Configurations whose reference turn diverged: not ranked, not reduced.
+    let mut diverged: Vec<(String, String)> = Vec::new();
     for (config, fs) in &models {
-        let r = (|| -> Result<TurningMetrics, String> {
-            let model = ShipModel::from_files(fs).map_err(|e| {
-                let e = e.to_string();
-                if e.contains("ship.mass") {
-                    format!("{e} (for `pmm run`: in the campaign's `ship`, or in a --with file)")
-                } else {
-                    e
-                }
+        let r = (|| -> Result<(TurningMetrics, crate::simulate::RunValidity), String> {
+            let model = ShipModel::from_files(fs).map_err(|e| match e {
+                crate::simulate::SimError::Model(m) if m.contains("ship.mass") => format!(
+                    "{m} (for `pmm run`: in the campaign's `ship`, or in a --with file)"
+                ),
+                e => e.to_string(),
             })?;
-            let run = simulate(&model, &opts.scenario.maneuver, &opts.scenario.options)
-                .map_err(|e| e.to_string())?;
-            let m = turning_metrics(&run, model.lpp, model.u0);
-            let mut csv = String::from("t,x0,y0,psi,u,v,r,delta\n");
-            for s in &run.states {
-                csv.push_str(&format!(
-                    "{},{},{},{},{},{},{},{}\n",
-                    s.t, s.x0, s.y0, s.psi, s.u, s.v, s.r, s.delta
-                ));
+            let (maneuver, options) = (&opts.scenario.maneuver, &opts.scenario.options);
+            let run = simulate(&model, maneuver, options).map_err(|e| e.to_string())?;
+            let measures = crate::simulate::output::measure(&model, maneuver, options, &run);
+            let dir = out.join(format!("simulate/{config}"));
+            for p in crate::simulate::output::write(&dir, &run, &measures)
+                .map_err(|e| format!("{}: {e}", dir.display()))?
+            {
+                sim_outputs.push(cx.rel(&p));
             }
-            cx.write(
-                &format!("simulate/{config}/trajectory.csv"),
-                &csv,
-                &mut sim_outputs,
-            )?;
-            cx.write(
-                &format!("simulate/{config}/metrics.json"),
-                &serde_json::to_string_pretty(&m).expect("json"),
-                &mut sim_outputs,
-            )?;
             let beam = fs
                 .iter()
                 .find_map(|f| f.ship.beam)
                 .unwrap_or(model.lpp / 6.5);
-            let dir = out.join(format!("simulate/{config}"));
             for p in crate::plot::maneuver_plots(
                 &dir,
                 &run,
@@ -329,10 +330,19 @@ pub fn run(
             {
                 sim_outputs.push(cx.rel(&p));
             }
-            Ok(m)
+            let m = measures
+                .turning
+                .unwrap_or_else(|| turning_metrics(&run, model.lpp, model.u0));
+            Ok((m, run.validity))
         })();
         match r {
-            Ok(m) => res.simulated.push((config.clone(), m)),
+            Ok((m, v)) => {
+                if let Some(d) = &v.diverged {
+                    diverged.push((config.clone(), d.message.clone()));
+                }
+                res.validity.push((config.clone(), v));
+                res.simulated.push((config.clone(), m));
+            }
             Err(e) => sim_errors.push(format!("{config}: {e}")),
         }
     }
@@ -350,6 +360,28 @@ pub fn run(
         cx.skip("reduce", "simulate failed");
         return finish(cx, Some((&campaign, &report)), &res, opts, campaign_path);
     }
+    if !diverged.is_empty() {
+        let why = diverged
+            .iter()
+            .map(|(c, m)| format!("{c}: the reference turn diverged ({m})"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        cx.invalidate("simulate", &why);
+    }
+    let not_valid = |config: &str| {
+        diverged
+            .iter()
+            .any(|(c, _)| c == config)
+            .then(|| format!("{config}: not ranked or reduced: its reference turn diverged"))
+    };
+    let models: Vec<(String, Vec<CoefficientFile>)> = models
+        .into_iter()
+        .filter(|(c, _)| not_valid(c).is_none())
+        .collect();
+    let skipped: Vec<String> = diverged
+        .iter()
+        .filter_map(|(c, _)| not_valid(c))
+        .collect();
     progress("rank");
     let mut outs = Vec::new();
     let mut errs = Vec::new();
@@ -414,6 +446,9 @@ pub fn run(
             Err(errs.join("\n"))
         },
     );
+    if !skipped.is_empty() {
+        cx.invalidate("rank", &skipped.join("\n"));
+    }
     progress("reduce");
     let mut outs = Vec::new();
     let mut errs = Vec::new();
@@ -487,6 +522,9 @@ pub fn run(
             Err(errs.join("\n"))
         },
     );
+    if !skipped.is_empty() {
+        cx.invalidate("reduce", &skipped.join("\n"));
+    }
     finish(cx, Some((&campaign, &report)), &res, opts, campaign_path)
 }
 
@@ -521,6 +559,28 @@ fn finish(
         .map(|(c, _)| c.name.clone())
         .filter(|n| !n.is_empty())
         .unwrap_or_else(|| campaign_path.display().to_string());
+    // Validity first: what a reader must know before reading any number.
+    let mut validity = Vec::new();
+    for s in &cx.stages {
+        match &s.status {
+            Status::Invalid(w) => validity.push(format!("{} — NOT VALID: {w}", s.stage)),
+            Status::Failed(w) => validity.push(format!("{} — FAILED: {w}", s.stage)),
+            _ => {}
+        }
+    }
+    for (config, v) in &res.validity {
+        for m in v.messages() {
+            validity.push(format!("{config}: {m}"));
+        }
+    }
+    sections.push(Section {
+        title: "Validity of the results".into(),
+        blocks: vec![if validity.is_empty() {
+            Block::Text("Every stage ran; every simulated maneuver stayed finite, below the divergence bounds and inside the motion the derivatives were identified from.".into())
+        } else {
+            Block::List(validity)
+        }],
+    });
     // Inputs.
     let mut inputs = vec![Block::List(vec![
         format!("campaign manifest: {}", campaign_path.display()),
@@ -598,6 +658,7 @@ fn finish(
             Status::Ok => format!("{}: ok ({} files)", s.stage, s.outputs.len()),
             Status::Failed(w) => format!("failed — {}: {w}", s.stage),
             Status::Skipped(w) => format!("{}: skipped ({w})", s.stage),
+            Status::Invalid(w) => format!("{}: ran, not valid ({w})", s.stage),
         })
         .collect();
     sections.push(Section {

@@ -405,6 +405,8 @@ mod tests {
                 .collect::<IndexMap<_, _>>(),
             azimuth_thrusters: Vec::new(),
             azimuth_options: None,
+            validity: None,
+            covariance: None,
         }
     }
 

@@ -117,6 +117,9 @@ impl Scenario {
     pub fn turning_parameters(&self, model: &CoefficientFile) -> Result<TurningParameters, String> {
         let ship = ShipModel::from_file(model).map_err(|e| e.to_string())?;
         let run = simulate(&ship, &self.maneuver, &self.options).map_err(|e| e.to_string())?;
+        if let Some(d) = &run.validity.diverged {
+            return Err(format!("diverged: {d}"));
+        }
         let m = turning_metrics(&run, ship.lpp, ship.u0);
         let (Some(advance_l), Some(tactical_l)) = (m.advance_l, m.tactical_diameter_l) else {
             return Err(format!(

@@ -228,6 +228,8 @@ pub fn points(c: &PointsArgs) -> Result<(), String> {
             derivatives,
             azimuth_thrusters: Vec::new(),
             azimuth_options: None,
+            validity: None,
+            covariance: None,
         };
         let p2 = dir.join("azimuth.coefficients.json");
         file.write(&p2)

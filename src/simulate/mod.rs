@@ -18,7 +18,9 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
-use crate::coefficients::{AzimuthOptions, AzimuthThruster, CoefficientFile, ThrusterMode};
+use crate::coefficients::{
+    AzimuthOptions, AzimuthThruster, CoefficientFile, ThrusterMode, Validity,
+};
 use crate::terms::{Factor, MotionState, Term, Var};
 
 /// Simulation errors.
@@ -96,6 +98,8 @@ pub struct ShipModel {
     pub thrusters: Vec<AzimuthThruster>,
     /// How they are simulated.
     pub azimuth: AzimuthOptions,
+    /// The envelope the derivatives were identified in (None: not known).
+    pub validity: Option<Validity>,
     terms: Vec<SimTerm>,
 }
 
@@ -245,8 +249,27 @@ impl ShipModel {
             xg: ship.xg.unwrap_or(0.0),
             thrusters: first.azimuth_thrusters.clone(),
             azimuth: first.azimuth_options.unwrap_or_default(),
+            validity: first.validity,
             terms,
         })
+    }
+
+    /// True when a steering command changes a force: a term with δ, or an azimuth
+    /// thruster that follows the steering.
+    pub fn steers(&self) -> bool {
+        self.terms.iter().any(|t| t.rest.iter().any(|f| f.var == Var::D))
+            || self
+                .thrusters
+                .iter()
+                .any(|t| t.mode == ThrusterMode::Steered)
+    }
+
+    /// The speed the prime system is taken with at (u, v).
+    fn prime_speed(&self, u: f64, v: f64) -> f64 {
+        match self.scaling {
+            SpeedScaling::Fixed => self.u0,
+            SpeedScaling::Instantaneous => u.hypot(v),
+        }
     }
 
     /// Number of terms.
@@ -430,9 +453,32 @@ pub struct Rudder {
 impl Rudder {
     /// δ̇ towards the command.
     fn rate(&self, delta: f64, command: f64, h: f64) -> f64 {
-        let target = command.clamp(-self.max_angle, self.max_angle);
+        // max/min rather than clamp: no panic on limits a caller left unchecked.
+        let m = self.max_angle.abs();
+        let target = command.max(-m).min(m);
         let tau = if self.lag > 0.0 { self.lag } else { h };
-        ((target - delta) / tau).clamp(-self.max_rate, self.max_rate)
+        let r = self.max_rate.abs();
+        ((target - delta) / tau).max(-r).min(r)
+    }
+
+    /// Checks the limits: finite, angle and lag not negative, rate positive.
+    pub fn check(&self) -> Result<(), SimError> {
+        let bad = |what: &str, v: f64, unit: &str, need: &str| {
+            Err(SimError::Options(format!(
+                "the steering gear's {what} is {} {unit}; fix: give a finite {need} value",
+                crate::text::num(v),
+            )))
+        };
+        if !(self.max_angle.is_finite() && self.max_angle >= 0.0) {
+            return bad("largest angle", self.max_angle.to_degrees(), "°", "not negative");
+        }
+        if !(self.max_rate.is_finite() && self.max_rate > 0.0) {
+            return bad("largest rate", self.max_rate.to_degrees(), "°/s", "positive");
+        }
+        if !(self.lag.is_finite() && self.lag >= 0.0) {
+            return bad("time constant", self.lag, "s", "not negative");
+        }
+        Ok(())
     }
 }
 
@@ -611,6 +657,106 @@ pub struct RunOptions {
     pub rudder: Rudder,
 }
 
+/// A run is called diverged when U/U0 exceeds this: under constant thrust a ship loses
+/// speed in a turn, and even from an unbalanced approach (`--no-trim`) reaching 1.5 U0
+/// would need the thrust to exceed the resistance at U0 by 125 % (resistance ∝ U²).
+pub const MAX_SPEED_RATIO: f64 = 1.5;
+
+/// A run is called diverged when the drift angle |β| exceeds this \[deg\]: the ship
+/// then moves more sideways than ahead (v′ > 0.87), far outside any captive test and
+/// outside what an Abkowitz expansion about straight-ahead motion describes.
+pub const MAX_DRIFT_DEG: f64 = 60.0;
+
+/// The most steps one run may take (duration / step); the states take 64 bytes each.
+pub const MAX_STEPS: usize = 2_000_000;
+
+/// Why a run stopped as diverged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DivergenceKind {
+    /// A state became infinite or not a number.
+    NonFinite,
+    /// U/U0 exceeded [`MAX_SPEED_RATIO`].
+    Speed,
+    /// |β| exceeded [`MAX_DRIFT_DEG`].
+    Drift,
+}
+
+/// A diverged run: where and why it stopped. Its measures are not valid.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Divergence {
+    /// Why.
+    pub kind: DivergenceKind,
+    /// Time of the state that crossed the bound \[s\].
+    pub t_s: f64,
+    /// The value that crossed it (U/U0, |β| in degrees; not a number for `non-finite`).
+    pub value: Option<f64>,
+    /// The bound.
+    pub bound: Option<f64>,
+    /// What it means, for people.
+    pub message: String,
+}
+
+impl std::fmt::Display for Divergence {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+/// A run's excursion outside the validity envelope of one variable.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Excursion {
+    /// `u` (Δu′), `v` (v′), `r` (r′) or `d` (δ \[rad\]), as in spec §3 `validity`.
+    pub variable: &'static str,
+    /// The range the tests covered.
+    pub tested: [f64; 2],
+    /// First time outside it \[s\].
+    pub from_s: f64,
+    /// The value furthest outside.
+    pub peak: f64,
+    /// |peak| over the tested limit on its side (None when the tests held it at zero).
+    pub ratio: Option<f64>,
+    /// Share of the run's states outside the range (0–1).
+    pub share: f64,
+    /// What it means, for people.
+    pub message: String,
+}
+
+/// What the simulator checks a run against, and what it found.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct RunValidity {
+    /// The run stopped as diverged (None: it did not).
+    pub diverged: Option<Divergence>,
+    /// Excursions outside the identification's envelope, per variable.
+    pub envelope: Vec<Excursion>,
+    /// Share of the run's states outside the envelope in any variable (0–1).
+    pub share_outside: f64,
+    /// Whether the model carried an envelope to check against.
+    pub envelope_known: bool,
+}
+
+impl RunValidity {
+    /// True when the run did not diverge (its measures may be used).
+    pub fn is_valid(&self) -> bool {
+        self.diverged.is_none()
+    }
+
+    /// One line per finding, for people (empty when there is none).
+    pub fn messages(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Some(d) = &self.diverged {
+            out.push(format!("DIVERGED: {d}; the run stops there and its measures are not valid"));
+        }
+        for e in &self.envelope {
+            out.push(format!("outside the tested motion: {}", e.message));
+        }
+        if !self.envelope_known {
+            out.push("no validity envelope in the coefficient files: the run is not checked against the motion the derivatives were identified from".into());
+        }
+        out
+    }
+}
+
 /// A simulated maneuver.
 #[derive(Debug, Clone)]
 pub struct Run {
@@ -620,9 +766,204 @@ pub struct Run {
     pub commands: Vec<f64>,
     /// The trim used (None with --no-trim).
     pub trim: Option<Trim>,
+    /// Divergence and envelope checks.
+    pub validity: RunValidity,
+}
+
+/// Tracks a run against the envelope.
+struct EnvelopeTracker {
+    ranges: Vec<(&'static str, [f64; 2])>,
+    first: Vec<Option<f64>>,
+    peak: Vec<f64>,
+    outside: Vec<usize>,
+    any_outside: usize,
+    states: usize,
+}
+
+impl EnvelopeTracker {
+    fn new(v: Option<&Validity>) -> Self {
+        let ranges: Vec<(&'static str, [f64; 2])> = v
+            .map(|v| {
+                v.ranges()
+                    .into_iter()
+                    .filter_map(|(k, r)| r.map(|r| (k, r)))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let n = ranges.len();
+        EnvelopeTracker {
+            ranges,
+            first: vec![None; n],
+            peak: vec![0.0; n],
+            outside: vec![0; n],
+            any_outside: 0,
+            states: 0,
+        }
+    }
+
+    fn observe(&mut self, model: &ShipModel, s: &State) {
+        self.states += 1;
+        let us = model.prime_speed(s.u, s.v);
+        let mut any = false;
+        for (i, (k, [lo, hi])) in self.ranges.iter().enumerate() {
+            let x = match *k {
+                "u" => (s.u - model.u0) / us,
+                "v" => s.v / us,
+                "r" => s.r * model.lpp / us,
+                _ => s.delta,
+            };
+            let tol = 1e-9 * lo.abs().max(hi.abs()).max(1e-12);
+            if x < lo - tol || x > hi + tol {
+                any = true;
+                self.outside[i] += 1;
+                self.first[i].get_or_insert(s.t);
+                let dist = |y: f64| if y < *lo { lo - y } else { y - hi };
+                if self.outside[i] == 1 || dist(x) > dist(self.peak[i]) {
+                    self.peak[i] = x;
+                }
+            }
+        }
+        if any {
+            self.any_outside += 1;
+        }
+    }
+
+    fn finish(self, diverged: Option<Divergence>) -> RunValidity {
+        let n = self.states.max(1) as f64;
+        let mut envelope = Vec::new();
+        for (i, (k, range)) in self.ranges.iter().enumerate() {
+            let Some(from) = self.first[i] else { continue };
+            let peak = self.peak[i];
+            let limit = if peak < range[0] { range[0] } else { range[1] };
+            let ratio = (limit != 0.0).then(|| (peak / limit).abs());
+            let share = self.outside[i] as f64 / n;
+            let label = match *k {
+                "u" => "Δu′",
+                "v" => "v′",
+                "r" => "r′",
+                _ => "δ [rad]",
+            };
+            let how = match ratio {
+                Some(q) => format!(
+                    "{label} reaches {}, {}× the tested bound {}",
+                    crate::text::num_sig(peak, 3),
+                    crate::text::num_sig(q, 2),
+                    crate::text::num_sig(limit, 3)
+                ),
+                None => format!(
+                    "{label} reaches {}, where the tests held it at 0",
+                    crate::text::num_sig(peak, 3)
+                ),
+            };
+            envelope.push(Excursion {
+                variable: k,
+                tested: *range,
+                from_s: from,
+                peak,
+                ratio,
+                share,
+                message: format!(
+                    "{how} (tested {} to {}), from t = {} s; {} % of the run outside",
+                    crate::text::num_sig(range[0], 3),
+                    crate::text::num_sig(range[1], 3),
+                    crate::text::fixed(from, 1),
+                    crate::text::fixed(share * 100.0, 0)
+                ),
+            });
+        }
+        RunValidity {
+            diverged,
+            share_outside: self.any_outside as f64 / n,
+            envelope_known: !self.ranges.is_empty(),
+            envelope,
+        }
+    }
+}
+
+/// Whether a state crosses a divergence bound.
+fn divergence(model: &ShipModel, s: &State) -> Option<Divergence> {
+    let ratio = s.speed() / model.u0;
+    if ratio > MAX_SPEED_RATIO {
+        return Some(Divergence {
+            kind: DivergenceKind::Speed,
+            t_s: s.t,
+            value: Some(ratio),
+            bound: Some(MAX_SPEED_RATIO),
+            message: format!(
+                "U/U0 reaches {} at t = {} s, above the bound {MAX_SPEED_RATIO}: a ship under constant thrust does not gain speed in a turn; the model's X balance or its derivatives are wrong for this motion",
+                crate::text::num_sig(ratio, 3),
+                crate::text::fixed(s.t, 1)
+            ),
+        });
+    }
+    let drift = s.drift().to_degrees().abs();
+    if drift > MAX_DRIFT_DEG {
+        return Some(Divergence {
+            kind: DivergenceKind::Drift,
+            t_s: s.t,
+            value: Some(drift),
+            bound: Some(MAX_DRIFT_DEG),
+            message: format!(
+                "the drift angle reaches {}° at t = {} s, beyond the bound {MAX_DRIFT_DEG}°: the ship moves more sideways than ahead, which no captive test covered",
+                crate::text::num_sig(drift, 3),
+                crate::text::fixed(s.t, 1)
+            ),
+        });
+    }
+    None
+}
+
+fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(), SimError> {
+    let finite = |x: f64, what: &str| {
+        if x.is_finite() {
+            Ok(())
+        } else {
+            Err(SimError::Options(format!(
+                "{what} is {}; fix: give a finite angle",
+                crate::text::num(x)
+            )))
+        }
+    };
+    let steered = match maneuver {
+        Maneuver::Turning { angle } => {
+            finite(*angle, "the rudder angle")?;
+            *angle != 0.0
+        }
+        Maneuver::ZigZag { angle, heading } => {
+            finite(*angle, "the rudder angle")?;
+            if !(heading.is_finite() && *heading > 0.0) {
+                return Err(SimError::Options(format!(
+                    "the zig-zag heading change is {}°; fix: give a positive angle",
+                    crate::text::num(heading.to_degrees())
+                )));
+            }
+            true
+        }
+        Maneuver::Schedule(cmds) => {
+            for (t, d) in cmds {
+                if !t.is_finite() || !d.is_finite() {
+                    return Err(SimError::Options(format!(
+                        "a command at t = {} s is δ = {}; fix: give finite times and angles",
+                        crate::text::num(*t),
+                        crate::text::num(*d)
+                    )));
+                }
+            }
+            cmds.iter().any(|(_, d)| *d != 0.0)
+        }
+    };
+    if steered && !model.steers() {
+        return Err(SimError::Options("the model has no δ term (Yd, Nd, ...) and no steered azimuth thruster, so a rudder command cannot turn it; fix: add the rudder's or the thrusters' coefficient file (e.g. fixtures/osv-sim/thrusters.coefficients.json), or simulate with --rudder 0".into()));
+    }
+    Ok(())
 }
 
 /// Simulates a maneuver from a straight approach.
+///
+/// Every state is checked: a run whose state becomes non-finite, whose U/U0 passes
+/// [`MAX_SPEED_RATIO`] or whose drift passes [`MAX_DRIFT_DEG`] stops there with
+/// [`RunValidity::diverged`] set (the states up to it are kept); the states are also
+/// compared with the model's validity envelope ([`RunValidity::envelope`]).
 pub fn simulate(
     model: &ShipModel,
     maneuver: &Maneuver,
@@ -630,10 +971,21 @@ pub fn simulate(
 ) -> Result<Run, SimError> {
     let positive = |x: f64| x.is_finite() && x > 0.0;
     if !positive(opts.step) || !positive(opts.duration) {
-        return Err(SimError::Options(
-            "step and duration must be positive".into(),
-        ));
+        return Err(SimError::Options(format!(
+            "step {} s and duration {} s must be positive and finite",
+            crate::text::num(opts.step),
+            crate::text::num(opts.duration)
+        )));
     }
+    let steps = opts.duration / opts.step;
+    if steps > MAX_STEPS as f64 {
+        return Err(SimError::Options(format!(
+            "duration / step = {} steps, more than the {MAX_STEPS} a run may take; fix: a larger --step or a shorter --duration",
+            crate::text::num(steps.round())
+        )));
+    }
+    opts.rudder.check()?;
+    check_maneuver(model, maneuver)?;
     let trim_state = if opts.trim { Some(trim(model)?) } else { None };
     let (u, v, d0) = trim_state.map_or((model.u0, 0.0, 0.0), |t| (t.u, t.v, t.delta));
     let mut s = State {
@@ -646,9 +998,11 @@ pub fn simulate(
         r: 0.0,
         delta: d0,
     };
-    let n = (opts.duration / opts.step).round() as usize;
+    let n = steps.round() as usize;
     let mut states = Vec::with_capacity(n + 1);
     let mut commands = Vec::with_capacity(n + 1);
+    let mut tracker = EnvelopeTracker::new(model.validity.as_ref());
+    let mut diverged = None;
     let mut zz_sign = match maneuver {
         Maneuver::ZigZag { angle, .. } => angle.signum(),
         _ => 0.0,
@@ -673,40 +1027,69 @@ pub fn simulate(
         };
         states.push(s);
         commands.push(command);
+        tracker.observe(model, &s);
+        if let Some(d) = divergence(model, &s) {
+            diverged = Some(d);
+            break;
+        }
         if i == n {
             break;
         }
-        let mut next = adv(&s, command, h)?;
-        // A command that changes inside the step changes there: the step is split, so
-        // that the maneuver does not depend on the step size.
-        match maneuver {
-            Maneuver::ZigZag { angle, heading } => {
-                // Positive δ turns to port (ψ decreases): the rudder is reversed when the
-                // heading has gone `heading` to the side the rudder turns to.
-                let turned = |st: &State| -zz_sign * st.psi;
-                let (a, b) = (turned(&s), turned(&next));
-                if a < *heading && b >= *heading {
-                    let w = (heading - a) / (b - a);
-                    let mid = adv(&s, command, w * h)?;
-                    zz_sign = -zz_sign;
-                    next = adv(&mid, zz_sign * angle.abs(), (1.0 - w) * h)?;
+        let stepped = (|| -> Result<State, SimError> {
+            let mut next = adv(&s, command, h)?;
+            // A command that changes inside the step changes there: the step is split,
+            // so that the maneuver does not depend on the step size.
+            match maneuver {
+                Maneuver::ZigZag { angle, heading } => {
+                    // Positive δ turns to port (ψ decreases): the rudder is reversed when
+                    // the heading has gone `heading` to the side the rudder turns to.
+                    let turned = |st: &State| -zz_sign * st.psi;
+                    let (a, b) = (turned(&s), turned(&next));
+                    if a < *heading && b >= *heading {
+                        let w = (heading - a) / (b - a);
+                        let mid = adv(&s, command, w * h)?;
+                        zz_sign = -zz_sign;
+                        next = adv(&mid, zz_sign * angle.abs(), (1.0 - w) * h)?;
+                    }
                 }
-            }
-            Maneuver::Schedule(cmds) => {
-                if let Some(&(tc, dc)) = cmds.iter().find(|(tc, _)| *tc > s.t && *tc < s.t + h) {
-                    let mid = adv(&s, command, tc - s.t)?;
-                    next = adv(&mid, dc, s.t + h - tc)?;
+                Maneuver::Schedule(cmds) => {
+                    if let Some(&(tc, dc)) =
+                        cmds.iter().find(|(tc, _)| *tc > s.t && *tc < s.t + h)
+                    {
+                        let mid = adv(&s, command, tc - s.t)?;
+                        next = adv(&mid, dc, s.t + h - tc)?;
+                    }
                 }
+                Maneuver::Turning { .. } => {}
             }
-            Maneuver::Turning { .. } => {}
+            Ok(next)
+        })();
+        match stepped {
+            Ok(mut next) => {
+                next.t = (i + 1) as f64 * h;
+                s = next;
+            }
+            Err(SimError::Diverged { t, what }) => {
+                diverged = Some(Divergence {
+                    kind: DivergenceKind::NonFinite,
+                    t_s: t,
+                    value: None,
+                    bound: None,
+                    message: format!(
+                        "{what} is no longer a finite number at t = {} s: the model blew up",
+                        crate::text::fixed(t, 1)
+                    ),
+                });
+                break;
+            }
+            Err(e) => return Err(e),
         }
-        next.t = (i + 1) as f64 * h;
-        s = next;
     }
     Ok(Run {
         states,
         commands,
         trim: trim_state,
+        validity: tracker.finish(diverged),
     })
 }
 
@@ -955,3 +1338,5 @@ pub fn imo_zigzag(
     }
     out
 }
+
+pub mod output;

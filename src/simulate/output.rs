@@ -1,0 +1,270 @@
+//! The one writer of simulation results: the measures of a run (`metrics.json`), its
+//! states (`trajectory.csv`) and the lines printed for people. `pmm simulate`,
+//! `pmm run` and the studies all use it, so every run has the same schema.
+//!
+//! `metrics.json` keys: `maneuver`, `description`, `step_s`, `integrator`, `trim`
+//! (`u_m_s`, `v_m_s`, `delta_rad`, `residual`, `iterations`), `valid`, `diverged`,
+//! `envelope`, `share_outside_envelope`, the measures of the maneuver (SI units in the
+//! key names: `advance_m`, `drift_deg`, ... as [`TurningMetrics`] and [`ZigZagMetrics`]),
+//! `imo` (the criteria, only for a valid run), `thrusters` (state at the end) and
+//! `azimuth_options`. A measure the run does not reach (no 180° turn, say) is left out,
+//! never written as null.
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use serde_json::{json, Map, Value};
+
+use super::{
+    imo_turning, imo_zigzag, turning_metrics, zigzag_metrics, Criterion, Integrator, Maneuver,
+    Run, RunOptions, ShipModel, TurningMetrics, ZigZagMetrics,
+};
+use crate::coefficients::{write_atomic, ThrusterMode};
+use crate::text::{fixed, opt};
+
+/// The measures of a run and how to tell them to people.
+#[derive(Debug, Clone)]
+pub struct Measures {
+    /// `metrics.json` (an object).
+    pub metrics: Value,
+    /// Turning measures (turning circles and schedules).
+    pub turning: Option<TurningMetrics>,
+    /// Zig-zag measures.
+    pub zigzag: Option<ZigZagMetrics>,
+    /// IMO criteria (empty when the run diverged: not judged).
+    pub criteria: Vec<Criterion>,
+    /// Lines for people: validity findings first, then the measures.
+    pub lines: Vec<String>,
+    /// The run did not diverge.
+    pub valid: bool,
+}
+
+/// The maneuver in words, with the sign convention: "turning circle, δ = −30° (to
+/// starboard; δ > 0 is rudder to port)".
+pub fn describe(maneuver: &Maneuver) -> String {
+    let side = |a: f64| if a > 0.0 { "to port" } else { "to starboard" };
+    match maneuver {
+        Maneuver::Turning { angle } => format!(
+            "turning circle, δ = {}° ({}; δ > 0 is rudder to port)",
+            crate::text::num(angle.to_degrees()),
+            side(*angle)
+        ),
+        Maneuver::ZigZag { angle, heading } => format!(
+            "{}°/{}° zig-zag, first rudder {} (δ = {}°; δ > 0 is to port)",
+            crate::text::num(angle.abs().to_degrees()),
+            crate::text::num(heading.to_degrees()),
+            side(*angle),
+            crate::text::num(angle.to_degrees())
+        ),
+        Maneuver::Schedule(c) => format!(
+            "rudder schedule of {} commands (δ > 0 is to port)",
+            c.len()
+        ),
+    }
+}
+
+fn integrator_name(i: Integrator) -> &'static str {
+    match i {
+        Integrator::Euler => "euler",
+        Integrator::Rk4 => "rk4",
+    }
+}
+
+/// How a thruster runs, in words: `steered`, `fixed at 30°`, `off`.
+pub fn mode_text(m: ThrusterMode) -> String {
+    match m {
+        ThrusterMode::Steered => "steered".into(),
+        ThrusterMode::Fixed(d) => format!("fixed at {}°", crate::text::num(d)),
+        ThrusterMode::Off => "off".into(),
+    }
+}
+
+fn insert_all(map: &mut Map<String, Value>, v: impl Serialize) {
+    if let Ok(Value::Object(o)) = serde_json::to_value(v) {
+        for (k, v) in o {
+            map.insert(k, v);
+        }
+    }
+}
+
+/// Drops nulls (measures not reached, non-finite values) from an object, recursively.
+fn no_nulls(v: Value) -> Value {
+    match v {
+        Value::Object(o) => Value::Object(
+            o.into_iter()
+                .filter(|(_, v)| !v.is_null())
+                .map(|(k, v)| (k, no_nulls(v)))
+                .collect(),
+        ),
+        Value::Array(a) => Value::Array(a.into_iter().map(no_nulls).collect()),
+        v => v,
+    }
+}
+
+/// Measures a run of `maneuver` with `opts` on `model`.
+pub fn measure(model: &ShipModel, maneuver: &Maneuver, opts: &RunOptions, run: &Run) -> Measures {
+    let mut m = Map::new();
+    let mut lines = run.validity.messages();
+    let valid = run.validity.is_valid();
+    m.insert(
+        "maneuver".into(),
+        json!(match maneuver {
+            Maneuver::Turning { .. } => "turning",
+            Maneuver::ZigZag { .. } => "zigzag",
+            Maneuver::Schedule(_) => "schedule",
+        }),
+    );
+    m.insert("description".into(), json!(describe(maneuver)));
+    m.insert("step_s".into(), json!(opts.step));
+    m.insert("integrator".into(), json!(integrator_name(opts.integrator)));
+    if let Some(t) = &run.trim {
+        m.insert(
+            "trim".into(),
+            json!({"u_m_s": t.u, "v_m_s": t.v, "delta_rad": t.delta, "residual": t.residual, "iterations": t.iterations}),
+        );
+        lines.insert(
+            0,
+            format!(
+                "trimmed approach: u = {} m/s, v = {} m/s, δ = {}° (residual {}, {} Newton steps)",
+                fixed(t.u, 4),
+                fixed(t.v, 4),
+                fixed(t.delta.to_degrees(), 3),
+                crate::text::num_sig(t.residual, 2),
+                t.iterations
+            ),
+        );
+    }
+    m.insert("valid".into(), json!(valid));
+    m.insert("diverged".into(), json!(run.validity.diverged));
+    m.insert("envelope".into(), json!(run.validity.envelope));
+    m.insert("envelope_known".into(), json!(run.validity.envelope_known));
+    m.insert(
+        "share_outside_envelope".into(),
+        json!(run.validity.share_outside),
+    );
+    let l_over_v = model.lpp / model.u0;
+    let not_valid = if valid { "" } else { " (not valid: the run diverged)" };
+    let (turning, zigzag, mut criteria) = match maneuver {
+        Maneuver::Turning { .. } | Maneuver::Schedule(_) => {
+            let t = turning_metrics(run, model.lpp, model.u0);
+            insert_all(&mut m, &t);
+            lines.push(format!(
+                "advance {} m, transfer {} m, tactical diameter {} m, steady turning diameter {} m, drift {}°, U/U0 {}{not_valid}",
+                opt(t.advance_m, 1),
+                opt(t.transfer_m, 1),
+                opt(t.tactical_diameter_m, 1),
+                opt(Some(t.turning_diameter_m).filter(|x| x.is_finite()), 1),
+                fixed(t.drift_deg, 2),
+                fixed(t.speed_ratio, 3)
+            ));
+            let c = if matches!(maneuver, Maneuver::Turning { .. }) {
+                imo_turning(&t)
+            } else {
+                Vec::new()
+            };
+            (Some(t), None, c)
+        }
+        Maneuver::ZigZag { angle, heading } => {
+            let z = zigzag_metrics(run, *angle, *heading, model.lpp);
+            insert_all(&mut m, &z);
+            lines.push(format!(
+                "first overshoot {}°, second overshoot {}°, initial turning time {} s{not_valid}",
+                opt(z.overshoot1_deg, 2),
+                opt(z.overshoot2_deg, 2),
+                opt(z.initial_turning_time_s, 1)
+            ));
+            let c = imo_zigzag(
+                &z,
+                angle.abs().to_degrees(),
+                heading.to_degrees(),
+                l_over_v,
+            );
+            (None, Some(z), c)
+        }
+    };
+    if valid {
+        for c in &criteria {
+            lines.push(format!(
+                "IMO MSC.137(76): {} — {} vs {}: {}",
+                c.name,
+                fixed(c.value, 3),
+                fixed(c.limit, 3),
+                if c.pass { "pass" } else { "FAIL" }
+            ));
+        }
+    } else {
+        criteria.clear();
+        m.insert(
+            "imo_note".into(),
+            json!("not judged: the run diverged, so its measures are not valid"),
+        );
+    }
+    m.insert("imo".into(), json!(criteria));
+    if !model.thrusters.is_empty() {
+        if let Some(last) = run.states.last() {
+            let mut list = Vec::new();
+            for (k, th) in model.thrusters.iter().enumerate() {
+                let t = model.thruster_state(k, last.u, last.v, last.r, last.delta, 0.0);
+                lines.push(format!(
+                    "thruster {} ({}) at the end: azimuth {}°, cross-flow {} m/s (sway {}, yaw {}), inflow angle {}°, effective angle {}°, corrector {}, X {} kN, Y {} kN",
+                    th.name,
+                    mode_text(th.mode),
+                    fixed(t.angle.to_degrees(), 2),
+                    fixed(t.crossflow, 3),
+                    fixed(t.sway_part, 3),
+                    fixed(t.yaw_part, 3),
+                    fixed(t.inflow.to_degrees(), 3),
+                    fixed(t.effective.to_degrees(), 3),
+                    fixed(t.corrector, 4),
+                    fixed(t.force[0] / 1e3, 1),
+                    fixed(t.force[1] / 1e3, 1)
+                ));
+                list.push(json!({"name": th.name, "mode": th.mode, "end": t}));
+            }
+            m.insert("thrusters".into(), json!(list));
+            m.insert("azimuth_options".into(), json!(model.azimuth));
+        }
+    }
+    Measures {
+        metrics: no_nulls(Value::Object(m)),
+        turning,
+        zigzag,
+        criteria,
+        lines,
+        valid,
+    }
+}
+
+/// `trajectory.csv`: `t,x0,y0,psi,u,v,r,delta,beta,U` (SI, radians), one row per state.
+pub fn trajectory_csv(run: &Run) -> String {
+    use std::fmt::Write as _;
+    let mut csv = String::from("t,x0,y0,psi,u,v,r,delta,beta,U\n");
+    for s in &run.states {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{},{}",
+            s.t,
+            s.x0,
+            s.y0,
+            s.psi,
+            s.u,
+            s.v,
+            s.r,
+            s.delta,
+            s.drift(),
+            s.speed()
+        );
+    }
+    csv
+}
+
+/// Writes `trajectory.csv` and `metrics.json` into `dir` (created), atomically.
+pub fn write(dir: &Path, run: &Run, measures: &Measures) -> std::io::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let p = dir.join("trajectory.csv");
+    write_atomic(&p, trajectory_csv(run).as_bytes())?;
+    let m = dir.join("metrics.json");
+    let text = serde_json::to_string_pretty(&measures.metrics).map_err(std::io::Error::other)?;
+    write_atomic(&m, text.as_bytes())?;
+    Ok(vec![p, m])
+}
