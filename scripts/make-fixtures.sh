@@ -37,7 +37,7 @@ python3 scripts/truth_from_table.py "$ref/osv-derivatives.csv" bare_hull "OSV ba
 # Both configurations in one campaign (the records of the two noise-free fixtures).
 python3 - <<'PY'
 import json
-out = {"name": "OSV without and with a working tunnel propeller, Fn 0.074", "reference_speed": 2.0, "runs": []}
+out = {"name": "OSV without and with a working tunnel propeller, Fn 0.074", "allow_outside_paths": True, "reference_speed": 2.0, "runs": []}
 for d in ["osv-bare", "osv-tunnel"]:
     m = json.load(open(f"fixtures/{d}/campaign.json"))
     out["ship"] = m["ship"]

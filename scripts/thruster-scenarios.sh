@@ -18,7 +18,7 @@ label, d = sys.argv[1], sys.argv[2]
 m = json.load(open(d + "/metrics.json"))
 last = list(csv.DictReader(open(d + "/trajectory.csv")))[-1]
 u0, L = 2.0, 74.4
-th = [t for t in m.get("thrusters", []) if t["mode"] != "Off"][0]["end"]
+th = [t for t in m.get("thrusters", []) if t["mode"] != "off"][0]["end"]
 f = lambda x: "–" if x is None else f"{x:.3f}"
 print(f"| {label} | {f(m['advance_l'])} | {f(m['tactical_diameter_l'])} | {m['turning_diameter_l']:.3f} | {m['drift_deg']:.2f} | "
       f"{float(last['u'])/u0:.3f} | {float(last['v'])/u0:.3f} | {float(last['r'])*L/u0:.3f} | {abs(th['crossflow']):.3f} | {th['effective']*57.29577951308232:.2f} |")

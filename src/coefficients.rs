@@ -66,6 +66,12 @@ pub struct CoefficientFile {
     /// Human-readable name.
     #[serde(default)]
     pub name: String,
+    /// Where the values come from (a reference, a campaign), for people.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
+    /// Remarks for people (free JSON, kept as it is and never read by pmm).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub notes: Option<serde_json::Value>,
     /// Ship data.
     pub ship: Ship,
     /// U0 \[m/s\] of the prime system and of Δu.
@@ -414,27 +420,52 @@ impl CoefficientFile {
                 .map_err(|e| invalid(e.to_string(), "use a name of spec §1"))?;
             for (what, v) in [("nd", Some(d.nd)), ("si", d.si), ("se", d.se)] {
                 if v.is_some_and(|x| !x.is_finite()) {
-                    return Err(invalid(format!("{name}.{what} is not finite"), "give a number"));
+                    return Err(invalid(
+                        format!("{name}.{what} is not finite"),
+                        "give a number",
+                    ));
                 }
             }
             if d.se.is_some_and(|x| x < 0.0) {
-                return Err(invalid(format!("{name}.se is negative"), "a standard error is zero or more"));
+                return Err(invalid(
+                    format!("{name}.se is negative"),
+                    "a standard error is zero or more",
+                ));
             }
         }
         for t in &file.azimuth_thrusters {
             let values = [
-                t.x_m, t.y_m, t.diameter_m, t.rate_hz, t.wake, t.x0, t.y0, t.yd, t.yddd, t.n0,
-                t.nd, t.nddd,
+                t.x_m,
+                t.y_m,
+                t.diameter_m,
+                t.rate_hz,
+                t.wake,
+                t.x0,
+                t.y0,
+                t.yd,
+                t.yddd,
+                t.n0,
+                t.nd,
+                t.nddd,
             ];
             if values.iter().any(|x| !x.is_finite()) {
                 return Err(invalid(
-                    format!("azimuth thruster `{}` has a value that is not finite", t.name),
+                    format!(
+                        "azimuth thruster `{}` has a value that is not finite",
+                        t.name
+                    ),
                     "give numbers",
                 ));
             }
             if let ThrusterMode::Fixed(a) = t.mode {
                 if !a.is_finite() {
-                    return Err(invalid(format!("azimuth thruster `{}`: its fixed angle is not finite", t.name), "give an angle in degrees"));
+                    return Err(invalid(
+                        format!(
+                            "azimuth thruster `{}`: its fixed angle is not finite",
+                            t.name
+                        ),
+                        "give an angle in degrees",
+                    ));
                 }
             }
         }
@@ -598,6 +629,8 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
             .map(|f| f.name.as_str())
             .collect::<Vec<_>>()
             .join(" + "),
+        source: None,
+        notes: None,
         ship,
         reference_speed: first.reference_speed,
         speed_scaling: first.speed_scaling.clone(),

@@ -224,6 +224,8 @@ pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
     CoefficientFile {
         format: a.format.clone(),
         name: format!("increment: {} − {}", b.name, a.name),
+        source: None,
+        notes: None,
         ship: a.ship.clone(),
         reference_speed: a.reference_speed,
         speed_scaling: a.speed_scaling.clone(),

@@ -113,7 +113,7 @@ pub enum FourierError {
         needed: usize,
     },
     /// Order outside 1..=8.
-    #[error("Fourier order {0} is outside 1..=8")]
+    #[error("Fourier order {0} is outside 1 to 8")]
     BadOrder(usize),
     /// The FFT route needs uniform sampling with an integer number of samples per period.
     #[error("the FFT route needs uniform sampling with an integer number of samples per period: {0}; use the least-squares fit")]

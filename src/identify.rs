@@ -1079,7 +1079,7 @@ pub fn identify_campaign_with(
     let mut warnings = Vec::new();
     if !(3..=8).contains(&opts.order) {
         errors.push(IdentifyError::Options(format!(
-            "Fourier order {} is outside 3..=8 (the method needs harmonics up to 3)",
+            "Fourier order {} is outside 3 to 8 (the method needs harmonics up to 3)",
             opts.order
         )));
         return IdentifyOutcome {
@@ -1617,6 +1617,8 @@ impl IdentifyReport {
                 CoefficientFile {
                     format: FORMAT.into(),
                     name,
+                    source: None,
+                    notes: None,
                     ship: campaign.ship.clone(),
                     reference_speed: g.speed,
                     speed_scaling: "fixed".into(),

@@ -63,6 +63,31 @@ pub fn duplicate_header(headers: &[String]) -> Option<(String, usize, usize)> {
     None
 }
 
+/// The column names of a CSV file's header line (a regular file; duplicates refused).
+pub fn read_headers(path: &Path) -> Result<Vec<String>, IngestError> {
+    let table_err = |problem: String, fix: &str| IngestError::Table {
+        path: path.into(),
+        line: Some(1),
+        column: None,
+        value: None,
+        problem,
+        fix: fix.into(),
+    };
+    let h = first_line_headers(path).map_err(|e| {
+        table_err(
+            format!("cannot read: {}", crate::strict::io_text(&e)),
+            "check the path",
+        )
+    })?;
+    if let Some((n, i, j)) = duplicate_header(&h) {
+        return Err(table_err(
+            format!("the header names `{n}` twice (columns {i} and {j})"),
+            "rename one of them",
+        ));
+    }
+    Ok(h)
+}
+
 /// The header line of a text file, split into names (bounded: at most 1 MiB is read).
 fn first_line_headers(path: &Path) -> std::io::Result<Vec<String>> {
     use std::io::{BufRead, BufReader, Read};
@@ -167,7 +192,8 @@ pub fn detect_format(path: &Path) -> Result<RecordFormat, String> {
     let mut head = vec![0u8; 4096];
     let n = {
         use std::io::Read;
-        let mut f = open_file(path).map_err(|e| format!("cannot read: {}", crate::strict::io_text(&e)))?;
+        let mut f =
+            open_file(path).map_err(|e| format!("cannot read: {}", crate::strict::io_text(&e)))?;
         f.read(&mut head).map_err(|e| format!("cannot read: {e}"))?
     };
     head.truncate(n);
@@ -328,7 +354,10 @@ impl Record {
 #[derive(Debug, thiserror::Error)]
 pub enum IngestError {
     /// Manifest cannot be read.
-    #[error("{path}: cannot read the campaign manifest: {}", crate::strict::io_text(source))]
+    #[error(
+        "{path}: cannot read the campaign manifest: {}",
+        crate::strict::io_text(source)
+    )]
     ManifestIo {
         /// File.
         path: PathBuf,
@@ -365,7 +394,8 @@ pub enum IngestError {
     },
     /// Record file cannot be opened.
     #[error(
-        "{path} (run `{run}`): cannot read the record: {}; fix: check `file` in the manifest", crate::strict::io_text(source)
+        "{path} (run `{run}`): cannot read the record: {}; fix: check `file` in the manifest",
+        crate::strict::io_text(source)
     )]
     RecordIo {
         /// File.
@@ -522,7 +552,6 @@ impl RunCtx<'_> {
             }
         }
     }
-
 
     /// One error per key of `obj` that is not in `known` (`prefix` names the object).
     fn unknown_keys(&mut self, obj: &Map<String, Value>, known: &[&str], prefix: &str) {
@@ -833,7 +862,12 @@ fn parse_ship(ctx: &mut RunCtx, v: Option<&Value>) -> Option<Ship> {
     let lpp = positive(ctx, "lpp", true);
     let rho = positive(ctx, "rho", true);
     if lpp.is_some_and(|l| l > 2000.0) {
-        ctx.err("ship.lpp", obj.get("lpp"), "longer than 2000 m", "give Lpp in m");
+        ctx.err(
+            "ship.lpp",
+            obj.get("lpp"),
+            "longer than 2000 m",
+            "give Lpp in m",
+        );
     }
     if rho.is_some_and(|r| !(500.0..=2000.0).contains(&r)) {
         ctx.err(
@@ -1431,11 +1465,12 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
                     source,
                 });
             }
-            let headers = first_line_headers(&run.file).map_err(|source| IngestError::RecordIo {
-                path: run.file.clone(),
-                run: run.id.clone(),
-                source,
-            })?;
+            let headers =
+                first_line_headers(&run.file).map_err(|source| IngestError::RecordIo {
+                    path: run.file.clone(),
+                    run: run.id.clone(),
+                    source,
+                })?;
             if let Some((h, i, j)) = duplicate_header(&headers) {
                 return Err(IngestError::RecordParse {
                     path: run.file.clone(),

@@ -66,6 +66,7 @@ pub mod plot;
 pub mod polynomial;
 pub mod reduce;
 pub mod report;
+pub mod robustness;
 pub mod sensitivity;
 pub mod simulate;
 pub mod strict;

@@ -813,46 +813,6 @@ struct SimArgs {
     thruster: Vec<String>,
 }
 
-fn read_schedule(path: &Path) -> Result<Vec<(f64, f64)>, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate().skip(1) {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let p: Vec<&str> = line.split(',').collect();
-        let num = |k: usize| -> Result<f64, String> {
-            p.get(k)
-                .and_then(|s| s.trim().parse::<f64>().ok())
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| {
-                    format!(
-                        "{}:{}: expected `t,delta_deg` numbers, found `{line}`",
-                        path.display(),
-                        i + 1
-                    )
-                })
-        };
-        let (t, d) = (num(0)?, num(1)?);
-        if out.last().is_some_and(|&(tp, _): &(f64, f64)| t < tp) {
-            return Err(format!(
-                "{}:{}: time {t} s goes back; sort the commands by time",
-                path.display(),
-                i + 1
-            ));
-        }
-        out.push((t, d.to_radians()));
-    }
-    if out.is_empty() {
-        return Err(format!(
-            "{}: no commands; write a header line, then rows t,delta_deg",
-            path.display()
-        ));
-    }
-    Ok(out)
-}
-
 fn inspect_cmd(
     file: &Path,
     omega: Option<f64>,
@@ -1127,7 +1087,7 @@ fn sim_setup(
                 .commands
                 .as_ref()
                 .ok_or("--maneuver schedule needs --commands FILE.csv")?;
-            Maneuver::Schedule(read_schedule(p)?)
+            Maneuver::Schedule(schedule::read_schedule(p).map_err(|e| e.to_string())?)
         }
     };
     let opts = RunOptions {
@@ -1169,7 +1129,9 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<E
         println!("{l}");
     }
     if let Some(dir) = out {
-        for p in output::write(dir, &run, &measures).map_err(|e| format!("{}: {e}", dir.display()))? {
+        for p in
+            output::write(dir, &run, &measures).map_err(|e| format!("{}: {e}", dir.display()))?
+        {
             eprintln!("wrote {}", p.display());
         }
         let beam = files
@@ -1225,7 +1187,7 @@ fn compare_cmd(
                 None => c.configs(),
             };
             if names.len() < 2 {
-                return Err(format!("{}: compare needs two configurations, the campaign has {:?}; give a second coefficient file or --configs A,B", a.display(), c.configs()));
+                return Err(format!("{}: compare needs two configurations, the campaign has {}; give a second coefficient file or --configs A,B", a.display(), c.configs().iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", ")));
             }
             let report = pmm::identify::identify_campaign(&c, &IdentifyOptions::default())
                 .map_err(|e| joined(e.iter().map(|x| x.to_string()).collect()))?;

@@ -301,9 +301,9 @@ pub fn run(
     for (config, fs) in &models {
         let r = (|| -> Result<(TurningMetrics, crate::simulate::RunValidity), String> {
             let model = ShipModel::from_files(fs).map_err(|e| match e {
-                crate::simulate::SimError::Model(m) if m.contains("ship.mass") => format!(
-                    "{m} (for `pmm run`: in the campaign's `ship`, or in a --with file)"
-                ),
+                crate::simulate::SimError::Model(m) if m.contains("ship.mass") => {
+                    format!("{m} (for `pmm run`: in the campaign's `ship`, or in a --with file)")
+                }
                 e => e.to_string(),
             })?;
             let (maneuver, options) = (&opts.scenario.maneuver, &opts.scenario.options);
@@ -378,10 +378,7 @@ pub fn run(
         .into_iter()
         .filter(|(c, _)| not_valid(c).is_none())
         .collect();
-    let skipped: Vec<String> = diverged
-        .iter()
-        .filter_map(|(c, _)| not_valid(c))
-        .collect();
+    let skipped: Vec<String> = diverged.iter().filter_map(|(c, _)| not_valid(c)).collect();
     progress("rank");
     let mut outs = Vec::new();
     let mut errs = Vec::new();
@@ -408,6 +405,7 @@ pub fn run(
                 let bars: Vec<crate::plot::Bar> = r
                     .rows
                     .iter()
+                    .filter(|row| row.deviation.is_some())
                     .take(25)
                     .map(|row| crate::plot::Bar {
                         label: row.name.clone(),
@@ -419,8 +417,8 @@ pub fn run(
                     &out.join(&base),
                     "sensitivity",
                     &format!(
-                        "{config}: the 25 most sensitive derivatives, {:+} %",
-                        opts.rank.perturbations[0] * 100.0
+                        "{config}: the 25 most sensitive derivatives, +{} %",
+                        crate::text::num(opts.rank.perturbations[0] * 100.0)
                     ),
                     "error [%]",
                     &bars,
@@ -783,8 +781,8 @@ fn finish(
         let sig = r.significant();
         let mut blocks = vec![
             Block::Text(format!(
-                "Each derivative scaled by {:+} %, the same turning circle simulated; error = {}·Δadvance + {}·Δtactical + {}·Δturning (% of the unperturbed turn: advance {:.3} L, tactical {:.3} L, turning {:.3} L). Significant above {} %: {}.",
-                r.rows.first().map_or(0.0, |x| x.perturbation * 100.0),
+                "Each derivative scaled by {} %, the same turning circle simulated; error = {}·Δadvance + {}·Δtactical + {}·Δturning (% of the unperturbed turn: advance {:.3} L, tactical {:.3} L, turning {:.3} L). Significant above {} %: {}.",
+                crate::text::num(r.rows.first().map_or(0.0, |x| x.perturbation * 100.0)),
                 r.weights.advance, r.weights.tactical, r.weights.turning,
                 r.original.advance_l, r.original.tactical_l, r.original.turning_l,
                 r.threshold,

@@ -375,6 +375,8 @@ mod tests {
         CoefficientFile {
             format: FORMAT.into(),
             name: "t".into(),
+            source: None,
+            notes: None,
             ship: Ship {
                 lpp: 74.4,
                 rho: 1025.0,

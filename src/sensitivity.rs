@@ -29,7 +29,7 @@ pub enum SensitivityError {
     #[error("model: {0}")]
     Model(String),
     /// The unperturbed (reference) maneuver gives no turning parameters.
-    #[error("the reference maneuver {0}; fix: lengthen --duration, or steer harder")]
+    #[error("the reference maneuver {0}")]
     Reference(String),
     /// A selection names a derivative or group that is not there.
     #[error("{0}")]
@@ -118,14 +118,14 @@ impl Scenario {
         let ship = ShipModel::from_file(model).map_err(|e| e.to_string())?;
         let run = simulate(&ship, &self.maneuver, &self.options).map_err(|e| e.to_string())?;
         if let Some(d) = &run.validity.diverged {
-            return Err(format!("diverged: {d}"));
+            return Err(format!("diverged: {d}; a diverged turn is not a measure and is never ranked; fix: a model valid for this maneuver (see its envelope), or a gentler maneuver"));
         }
         let m = turning_metrics(&run, ship.lpp, ship.u0);
         let (Some(advance_l), Some(tactical_l)) = (m.advance_l, m.tactical_diameter_l) else {
             return Err(format!(
-                "does not turn through {}° in {} s",
+                "does not turn through {}° in {} s; fix: lengthen --duration, or steer harder",
                 if m.advance_l.is_none() { 90 } else { 180 },
-                self.options.duration
+                crate::text::num(self.options.duration)
             ));
         };
         let finite = [advance_l, tactical_l, m.turning_diameter_l, m.drift_deg];
@@ -252,14 +252,15 @@ pub struct RankRow {
     pub parameters: Option<TurningParameters>,
     /// Weighted deviations and error (None with a failed turn).
     pub deviation: Option<Deviation>,
-    /// Error above the threshold, or a perturbation that breaks the turn.
+    /// Error above the threshold (never for a failed turn, which is not ranked).
     pub significant: bool,
     /// Why the perturbed run has no turning parameters.
     pub failure: Option<String>,
 }
 
-/// A ranking: the reference run and the perturbed runs, largest error first (failed
-/// turns first of all), ties in model order.
+/// A ranking: the reference run and the perturbed runs, largest error first, ties in
+/// model order; the perturbed runs whose turn failed (diverged, or did not turn
+/// through 180°) come last, unranked, with why.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Ranking {
     /// The unperturbed run (Tab. 6.6 "original").
@@ -345,14 +346,15 @@ pub fn rank(
             nd,
             parameters,
             deviation,
-            significant: deviation.is_none_or(|d| d.error > opts.threshold),
+            // A perturbed turn that fails (diverges) is named, never ranked.
+            significant: deviation.is_some_and(|d| d.error > opts.threshold),
             failure,
         }
     };
     let mut rows = crate::parallel::map(jobs.len(), opts.threads, &run, progress);
     // Stable sort: ties keep model order, so the ranking is fully determined.
     rows.sort_by(|a, b| {
-        let key = |r: &RankRow| r.deviation.map_or(f64::INFINITY, |d| d.error);
+        let key = |r: &RankRow| r.deviation.map_or(f64::NEG_INFINITY, |d| d.error);
         key(b).total_cmp(&key(a))
     });
     Ok(Ranking {
@@ -364,7 +366,17 @@ pub fn rank(
 }
 
 fn num(x: Option<f64>, digits: usize) -> String {
-    x.map_or(String::new(), |v| format!("{v:.digits$}"))
+    x.map_or(String::new(), |v| crate::text::fixed(v, digits))
+}
+
+/// A perturbation p as people write it: `+10 %`.
+fn percent(p: f64) -> String {
+    let s = crate::text::num(p * 100.0);
+    if p >= 0.0 {
+        format!("+{s}%")
+    } else {
+        format!("{s}%")
+    }
 }
 
 impl Ranking {
@@ -388,7 +400,11 @@ impl Ranking {
                 num(d.map(|d| d.error), 4),
                 r.significant,
                 r.perturbation,
-                k + 1
+                if r.deviation.is_some() {
+                    (k + 1).to_string()
+                } else {
+                    String::new()
+                }
             ));
         }
         s
@@ -416,7 +432,7 @@ impl Ranking {
         let d = r.deviation;
         [
             r.name.clone(),
-            format!("{:+}%", r.perturbation * 100.0),
+            percent(r.perturbation),
             num(p.map(|p| p.advance_l), digits),
             num(d.map(|d| d.advance), 3),
             num(p.map(|p| p.tactical_l), digits),
@@ -425,7 +441,7 @@ impl Ranking {
             num(d.map(|d| d.turning), 3),
             d.map_or_else(
                 || format!("perturbed model {}", r.failure.clone().unwrap_or_default()),
-                |d| format!("{:.3}", d.error),
+                |d| crate::text::fixed(d.error, 3),
             ),
             num(p.map(|p| p.drift_deg), 3),
             if r.significant { "yes" } else { "" }.into(),
@@ -463,9 +479,30 @@ impl Ranking {
         };
         s.push_str(&line("rank", &head.map(String::from)));
         for (k, r) in self.rows.iter().enumerate() {
-            s.push_str(&line(&(k + 1).to_string(), &Self::cells(r, 4)));
+            let rank = if r.deviation.is_some() {
+                (k + 1).to_string()
+            } else {
+                "–".into()
+            };
+            s.push_str(&line(&rank, &Self::cells(r, 4)));
         }
         s
+    }
+
+    /// The perturbed runs whose turn failed: `Yv +10%: diverged: …`.
+    pub fn failed(&self) -> Vec<String> {
+        self.rows
+            .iter()
+            .filter(|r| r.deviation.is_none())
+            .map(|r| {
+                format!(
+                    "{} {}: {}",
+                    r.name,
+                    percent(r.perturbation),
+                    r.failure.clone().unwrap_or_default()
+                )
+            })
+            .collect()
     }
 
     /// The names marked significant (in any pass).

@@ -37,7 +37,7 @@ fn explain(msg: &str) -> String {
     if let Some(rest) = msg.strip_prefix("unknown field `") {
         if let Some((key, tail)) = rest.split_once('`') {
             let known: Vec<&str> = tail.split('`').skip(1).step_by(2).collect();
-            return format!("{}", crate::text::unknown_key(key, &known));
+            return crate::text::unknown_key(key, &known);
         }
     }
     msg.to_string()
@@ -119,7 +119,10 @@ pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, JsonProblem> {
 }
 
 /// Unknown keys of a JSON object: one message per key not in `known`.
-pub fn unknown_keys(obj: &serde_json::Map<String, serde_json::Value>, known: &[&str]) -> Vec<String> {
+pub fn unknown_keys(
+    obj: &serde_json::Map<String, serde_json::Value>,
+    known: &[&str],
+) -> Vec<String> {
     obj.keys()
         .filter(|k| !known.contains(&k.as_str()))
         .map(|k| crate::text::unknown_key(k, known))
@@ -181,6 +184,29 @@ pub fn inside(dir: &Path, rel: &str) -> Option<PathBuf> {
     Some(dir.join(p))
 }
 
+/// A message for people: every " (os error N)" the OS appended removed.
+///
+/// ```
+/// assert_eq!(pmm::strict::people("x: Is a directory (os error 21); fix"), "x: Is a directory; fix");
+/// ```
+pub fn people(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len());
+    let mut rest = msg;
+    while let Some(i) = rest.find(" (os error ") {
+        out.push_str(&rest[..i]);
+        let tail = &rest[i + 11..];
+        match tail.find(')') {
+            Some(j) if tail[..j].chars().all(|c| c.is_ascii_digit()) => rest = &tail[j + 1..],
+            _ => {
+                out.push_str(" (os error ");
+                rest = tail;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,7 +238,10 @@ mod tests {
     fn paths_stay_inside() {
         let d = Path::new("/c");
         assert_eq!(inside(d, "a/b.csv"), Some(PathBuf::from("/c/a/b.csv")));
-        assert_eq!(inside(d, "a/../b.csv"), Some(PathBuf::from("/c/a/../b.csv")));
+        assert_eq!(
+            inside(d, "a/../b.csv"),
+            Some(PathBuf::from("/c/a/../b.csv"))
+        );
         assert_eq!(inside(d, "../../etc/passwd"), None);
         assert_eq!(inside(d, "a/../../x"), None);
         assert_eq!(inside(d, "/etc/passwd"), None);
@@ -223,27 +252,4 @@ mod tests {
         let e = std::io::Error::from_raw_os_error(21);
         assert!(!io_text(&e).contains("os error"));
     }
-}
-
-/// A message for people: every " (os error N)" the OS appended removed.
-///
-/// ```
-/// assert_eq!(pmm::strict::people("x: Is a directory (os error 21); fix"), "x: Is a directory; fix");
-/// ```
-pub fn people(msg: &str) -> String {
-    let mut out = String::with_capacity(msg.len());
-    let mut rest = msg;
-    while let Some(i) = rest.find(" (os error ") {
-        out.push_str(&rest[..i]);
-        let tail = &rest[i + 11..];
-        match tail.find(')') {
-            Some(j) if tail[..j].chars().all(|c| c.is_ascii_digit()) => rest = &tail[j + 1..],
-            _ => {
-                out.push_str(" (os error ");
-                rest = tail;
-            }
-        }
-    }
-    out.push_str(rest);
-    out
 }

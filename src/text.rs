@@ -15,7 +15,11 @@ pub fn num_sig(x: f64, sig: usize) -> String {
         return "not a number".into();
     }
     if x.is_infinite() {
-        return if x > 0.0 { "∞".into() } else { "−∞".into() };
+        return if x > 0.0 {
+            "∞".into()
+        } else {
+            "−∞".into()
+        };
     }
     let sig = sig.max(1);
     if x == 0.0 {
@@ -89,7 +93,8 @@ pub fn nearest<'a>(word: &str, known: &[&'a str]) -> Option<&'a str> {
         .map(|k| (edit_distance(&w, &k.to_lowercase()), *k))
         .filter(|(d, k)| {
             *d <= 2.min(k.chars().count().saturating_sub(1)).max(1)
-                || (w.len() >= 3 && (k.to_lowercase().starts_with(&w) || w.starts_with(&k.to_lowercase())))
+                || (w.len() >= 3
+                    && (k.to_lowercase().starts_with(&w) || w.starts_with(&k.to_lowercase())))
         })
         .min_by_key(|(d, _)| *d)
         .map(|(_, k)| k)

@@ -187,7 +187,7 @@ fn cli_simulate_with_devices_and_flags() {
         .assert()
         .success();
     let s = String::from_utf8(out.get_output().stdout.clone()).unwrap();
-    assert!(s.contains("thruster starboard (Off)"), "{s}");
+    assert!(s.contains("thruster starboard (off)"), "{s}");
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("metrics.json")).unwrap())
             .unwrap();

@@ -320,7 +320,7 @@ fn cfd_header_units_and_detection_errors() {
     .unwrap();
     let run = &mut m["runs"][0];
     run.as_object_mut().unwrap().remove("format");
-    run["file"] = Value::from(dir.path().join("a.csv").to_str().unwrap());
+    run["file"] = Value::from("a.csv");
     let p = dir.path().join("campaign.json");
     std::fs::write(&p, serde_json::to_string(&m).unwrap()).unwrap();
     let errs = read_campaign(&p).unwrap_err();

@@ -3,29 +3,11 @@
 //! report rendered by headless Chromium.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use assert_cmd::Command;
+mod common;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn pmm() -> Command {
-    Command::cargo_bin("pmm").unwrap()
-}
-
-const ARGS: [&str; 9] = [
-    "--with",
-    "fixtures/osv-sim/thrusters.coefficients.json",
-    "--rudder",
-    "30",
-    "--side",
-    "starboard",
-    "--no-trim",
-    "--duration",
-    "300",
-];
+use common::{pmm, root, README_RUN as ARGS};
 
 fn run_into(out: &Path) -> assert_cmd::assert::Assert {
     pmm()
@@ -57,7 +39,9 @@ fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
 fn run_writes_every_stage_under_stable_names_and_reruns_identically() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let a = run_into(&out).success();
+    // The bare hull's turn with these thrusters diverges (issue 12): status 4, the
+    // configuration flagged, and neither ranked nor reduced.
+    let a = run_into(&out).code(4);
     let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
     assert!(
         stdout.contains("report: ") && stdout.contains("report.html"),
@@ -74,9 +58,9 @@ fn run_writes_every_stage_under_stable_names_and_reruns_identically() {
         "simulate/tunnel/metrics.json",
         "simulate/bare/track.svg",
         "rank/tunnel/sensitivity.csv",
-        "rank/bare/sensitivity.svg",
+        "rank/tunnel/sensitivity.svg",
         "reduce/tunnel/reduced.coefficients.json",
-        "reduce/bare/reduction.json",
+        "reduce/tunnel/reduction.json",
         "report.html",
         "report.md",
         "report.tex",
@@ -96,14 +80,20 @@ fn run_writes_every_stage_under_stable_names_and_reruns_identically() {
         names,
         ["identify", "plots", "compare", "simulate", "rank", "reduce", "report"]
     );
-    assert!(
-        stages
-            .as_array()
-            .unwrap()
-            .iter()
-            .all(|s| s["status"] == "ok"),
-        "{stages}"
-    );
+    for s in stages.as_array().unwrap() {
+        let invalid = ["simulate", "rank", "reduce"].contains(&s["stage"].as_str().unwrap());
+        let want = if invalid { "invalid" } else { "ok" };
+        assert_eq!(s["status"], want, "{stages}");
+        if invalid {
+            assert!(s["why"].as_str().unwrap().contains("bare"), "{s}");
+        }
+    }
+    for name in ["rank/bare", "reduce/bare"] {
+        assert!(
+            !out.join(name).exists(),
+            "{name}: a diverged turn is not ranked or reduced"
+        );
+    }
     // The identified coefficients are the fixture's truth.
     let bare =
         pmm::coefficients::CoefficientFile::read(&out.join("identify/bare.coefficients.json"))
@@ -125,7 +115,7 @@ fn run_writes_every_stage_under_stable_names_and_reruns_identically() {
     for part in [
         "<table>",
         "Derivatives — tunnel",
-        "Sensitivity — bare",
+        "Sensitivity — tunnel",
         "Reduced model — tunnel",
         "<svg",
         "pmm 0.1.0",
@@ -140,7 +130,7 @@ fn run_writes_every_stage_under_stable_names_and_reruns_identically() {
     assert!(tex.contains("\\toprule") && tex.contains("\\bottomrule"));
     // Same input, same command: the same bytes.
     let first = files(&out);
-    run_into(&out).success();
+    run_into(&out).code(4);
     let second = files(&out);
     assert_eq!(
         first.keys().collect::<Vec<_>>(),
@@ -207,7 +197,7 @@ fn report_renders_in_headless_chromium() {
         );
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    run_into(&out).success();
+    run_into(&out).code(4);
     let url = format!("file://{}", out.join("report.html").display());
     let profile = dir.path().join("profile");
     let flags = [

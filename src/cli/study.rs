@@ -121,6 +121,16 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
         Format::Json => println!("{}", serde_json::to_string_pretty(&ranking).expect("json")),
     }
     let sig = ranking.significant();
+    let failed = ranking.failed();
+    if !failed.is_empty() {
+        eprintln!(
+            "{} perturbed turn(s) failed and are not ranked:",
+            failed.len()
+        );
+        for f in &failed {
+            eprintln!("  {f}");
+        }
+    }
     eprintln!(
         "{} of {} runs significant (error > {} %): {}",
         ranking.rows.iter().filter(|r| r.significant).count(),
@@ -146,9 +156,10 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
         let bars: Vec<Bar> = ranking
             .rows
             .iter()
+            .filter(|r| r.deviation.is_some())
             .map(|r| Bar {
                 label: if opts.perturbations.len() > 1 {
-                    format!("{} {:+}%", r.name, r.perturbation * 100.0)
+                    format!("{} {}%", r.name, pmm::text::num(r.perturbation * 100.0))
                 } else {
                     r.name.clone()
                 },
@@ -161,8 +172,8 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
                 dir,
                 "sensitivity",
                 &format!(
-                    "Sensitivity of the turning circle, {:+} % per derivative",
-                    c.perturbation * 100.0
+                    "Sensitivity of the turning circle, {} % per derivative",
+                    pmm::text::num(c.perturbation * 100.0)
                 ),
                 "error [%] = weighted deviation of advance, tactical and turning diameter",
                 &bars,

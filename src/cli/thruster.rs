@@ -220,6 +220,8 @@ pub fn points(c: &PointsArgs) -> Result<(), String> {
                 c.count,
                 c.data.display()
             ),
+            source: None,
+            notes: None,
             ship,
             reference_speed: speed,
             speed_scaling: scaling,

@@ -257,7 +257,9 @@ impl ShipModel {
     /// True when a steering command changes a force: a term with δ, or an azimuth
     /// thruster that follows the steering.
     pub fn steers(&self) -> bool {
-        self.terms.iter().any(|t| t.rest.iter().any(|f| f.var == Var::D))
+        self.terms
+            .iter()
+            .any(|t| t.rest.iter().any(|f| f.var == Var::D))
             || self
                 .thrusters
                 .iter()
@@ -470,10 +472,20 @@ impl Rudder {
             )))
         };
         if !(self.max_angle.is_finite() && self.max_angle >= 0.0) {
-            return bad("largest angle", self.max_angle.to_degrees(), "°", "not negative");
+            return bad(
+                "largest angle",
+                self.max_angle.to_degrees(),
+                "°",
+                "not negative",
+            );
         }
         if !(self.max_rate.is_finite() && self.max_rate > 0.0) {
-            return bad("largest rate", self.max_rate.to_degrees(), "°/s", "positive");
+            return bad(
+                "largest rate",
+                self.max_rate.to_degrees(),
+                "°/s",
+                "positive",
+            );
         }
         if !(self.lag.is_finite() && self.lag >= 0.0) {
             return bad("time constant", self.lag, "s", "not negative");
@@ -745,7 +757,9 @@ impl RunValidity {
     pub fn messages(&self) -> Vec<String> {
         let mut out = Vec::new();
         if let Some(d) = &self.diverged {
-            out.push(format!("DIVERGED: {d}; the run stops there and its measures are not valid"));
+            out.push(format!(
+                "DIVERGED: {d}; the run stops there and its measures are not valid"
+            ));
         }
         for e in &self.envelope {
             out.push(format!("outside the tested motion: {}", e.message));
@@ -985,8 +999,8 @@ pub fn simulate(
         )));
     }
     opts.rudder.check()?;
-    check_maneuver(model, maneuver)?;
     let trim_state = if opts.trim { Some(trim(model)?) } else { None };
+    check_maneuver(model, maneuver)?;
     let (u, v, d0) = trim_state.map_or((model.u0, 0.0, 0.0), |t| (t.u, t.v, t.delta));
     let mut s = State {
         t: 0.0,
@@ -1053,8 +1067,7 @@ pub fn simulate(
                     }
                 }
                 Maneuver::Schedule(cmds) => {
-                    if let Some(&(tc, dc)) =
-                        cmds.iter().find(|(tc, _)| *tc > s.t && *tc < s.t + h)
+                    if let Some(&(tc, dc)) = cmds.iter().find(|(tc, _)| *tc > s.t && *tc < s.t + h)
                     {
                         let mid = adv(&s, command, tc - s.t)?;
                         next = adv(&mid, dc, s.t + h - tc)?;
@@ -1340,3 +1353,4 @@ pub fn imo_zigzag(
 }
 
 pub mod output;
+pub mod schedule;

@@ -16,8 +16,8 @@ use serde::Serialize;
 use serde_json::{json, Map, Value};
 
 use super::{
-    imo_turning, imo_zigzag, turning_metrics, zigzag_metrics, Criterion, Integrator, Maneuver,
-    Run, RunOptions, ShipModel, TurningMetrics, ZigZagMetrics,
+    imo_turning, imo_zigzag, turning_metrics, zigzag_metrics, Criterion, Integrator, Maneuver, Run,
+    RunOptions, ShipModel, TurningMetrics, ZigZagMetrics,
 };
 use crate::coefficients::{write_atomic, ThrusterMode};
 use crate::text::{fixed, opt};
@@ -56,10 +56,9 @@ pub fn describe(maneuver: &Maneuver) -> String {
             side(*angle),
             crate::text::num(angle.to_degrees())
         ),
-        Maneuver::Schedule(c) => format!(
-            "rudder schedule of {} commands (δ > 0 is to port)",
-            c.len()
-        ),
+        Maneuver::Schedule(c) => {
+            format!("rudder schedule of {} commands (δ > 0 is to port)", c.len())
+        }
     }
 }
 
@@ -143,7 +142,11 @@ pub fn measure(model: &ShipModel, maneuver: &Maneuver, opts: &RunOptions, run: &
         json!(run.validity.share_outside),
     );
     let l_over_v = model.lpp / model.u0;
-    let not_valid = if valid { "" } else { " (not valid: the run diverged)" };
+    let not_valid = if valid {
+        ""
+    } else {
+        " (not valid: the run diverged)"
+    };
     let (turning, zigzag, mut criteria) = match maneuver {
         Maneuver::Turning { .. } | Maneuver::Schedule(_) => {
             let t = turning_metrics(run, model.lpp, model.u0);
@@ -173,12 +176,7 @@ pub fn measure(model: &ShipModel, maneuver: &Maneuver, opts: &RunOptions, run: &
                 opt(z.overshoot2_deg, 2),
                 opt(z.initial_turning_time_s, 1)
             ));
-            let c = imo_zigzag(
-                &z,
-                angle.abs().to_degrees(),
-                heading.to_degrees(),
-                l_over_v,
-            );
+            let c = imo_zigzag(&z, angle.abs().to_degrees(), heading.to_degrees(), l_over_v);
             (None, Some(z), c)
         }
     };

@@ -1,0 +1,136 @@
+//! Helpers shared by the integration tests: the crate root, the `pmm` binary, a
+//! scratch copy of the bare-hull fixture, and substring assertions.
+#![allow(dead_code)] // each test crate uses its own subset
+
+use std::path::PathBuf;
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+/// The simulator flags of the README's first command (`pmm run` on `osv-both`).
+pub const README_RUN: [&str; 9] = [
+    "--with",
+    "fixtures/osv-sim/thrusters.coefficients.json",
+    "--rudder",
+    "30",
+    "--side",
+    "starboard",
+    "--no-trim",
+    "--duration",
+    "300",
+];
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn pmm() -> Command {
+    Command::cargo_bin("pmm").unwrap()
+}
+
+/// A copy of the noise-free bare-hull fixture in a temporary folder.
+pub struct Scratch {
+    pub dir: tempfile::TempDir,
+}
+
+impl Scratch {
+    pub fn new() -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        for e in std::fs::read_dir(root().join("fixtures/osv-bare")).unwrap() {
+            let e = e.unwrap();
+            if e.file_type().unwrap().is_file() {
+                std::fs::copy(e.path(), dir.path().join(e.file_name())).unwrap();
+            }
+        }
+        Scratch { dir }
+    }
+
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.dir.path().join(name)
+    }
+
+    pub fn manifest(&self) -> Value {
+        serde_json::from_str(&std::fs::read_to_string(self.path("campaign.json")).unwrap()).unwrap()
+    }
+
+    pub fn set_manifest(&self, v: &Value) {
+        std::fs::write(
+            self.path("campaign.json"),
+            serde_json::to_string_pretty(v).unwrap(),
+        )
+        .unwrap();
+    }
+
+    pub fn edit_run(&self, id: &str, f: impl FnOnce(&mut Value)) {
+        let mut m = self.manifest();
+        let run = m["runs"]
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .find(|r| r["id"] == id)
+            .unwrap();
+        f(run);
+        self.set_manifest(&m);
+    }
+
+    pub fn edit_csv(&self, file: &str, f: impl FnOnce(&mut Vec<String>)) {
+        let p = self.path(file);
+        let mut lines: Vec<String> = std::fs::read_to_string(&p)
+            .unwrap()
+            .lines()
+            .map(String::from)
+            .collect();
+        f(&mut lines);
+        std::fs::write(&p, lines.join("\n") + "\n").unwrap();
+    }
+
+    /// Replaces cell `col` of 0-based line `line` of a CSV record.
+    pub fn set_cell(&self, file: &str, line: usize, col: usize, value: &str) {
+        self.edit_csv(file, |l| {
+            let mut p: Vec<String> = l[line].split(',').map(String::from).collect();
+            p[col] = value.into();
+            l[line] = p.join(",");
+        });
+    }
+
+    /// Runs `identify CAMPAIGN --out DIR [extra]`, expects `code`; returns stderr.
+    pub fn identify(&self, extra: &[&str], code: i32) -> String {
+        let a = pmm()
+            .arg("identify")
+            .arg(self.path("campaign.json"))
+            .arg("--out")
+            .arg(self.path("out"))
+            .args(extra)
+            .assert()
+            .code(code);
+        String::from_utf8(a.get_output().stderr.clone()).unwrap()
+    }
+
+    /// Runs `identify --partial`, expects exit 3; returns stderr and the written
+    /// derivatives.
+    pub fn partial(&self) -> (String, serde_json::Map<String, Value>) {
+        let stderr = self.identify(&["--partial"], 3);
+        let file: Value = serde_json::from_str(
+            &std::fs::read_to_string(self.path("out/bare.coefficients.json")).unwrap(),
+        )
+        .unwrap();
+        (stderr, file["derivatives"].as_object().unwrap().clone())
+    }
+
+    /// Runs identify, expects exit 2, no output files; returns stderr.
+    pub fn fails(&self) -> String {
+        let out = self.path("out");
+        let stderr = self.identify(&[], 2);
+        assert!(
+            !out.exists() || std::fs::read_dir(&out).unwrap().next().is_none(),
+            "nothing is written on error"
+        );
+        stderr
+    }
+}
+
+pub fn assert_has(s: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(s.contains(p), "missing `{p}` in:\n{s}");
+    }
+}
