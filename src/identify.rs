@@ -1077,11 +1077,22 @@ pub fn identify_campaign_with(
 ) -> IdentifyOutcome {
     let mut errors = Vec::new();
     let mut warnings = Vec::new();
-    if !(3..=8).contains(&opts.order) {
-        errors.push(IdentifyError::Options(format!(
-            "Fourier order {} is outside 3 to 8 (the method needs harmonics up to 3)",
-            opts.order
-        )));
+    let periods_ok = opts
+        .periods
+        .is_none_or(|p| (1..=crate::ingest::MAX_PERIODS as usize).contains(&p));
+    if !(3..=8).contains(&opts.order) || !periods_ok {
+        errors.push(IdentifyError::Options(if periods_ok {
+            format!(
+                "Fourier order {} is outside 3 to 8 (the method needs harmonics up to 3)",
+                opts.order
+            )
+        } else {
+            format!(
+                "--periods {}: analyse 1 to {} whole periods",
+                opts.periods.unwrap_or(0),
+                crate::ingest::MAX_PERIODS
+            )
+        }));
         return IdentifyOutcome {
             report: IdentifyReport {
                 groups: Vec::new(),

@@ -819,9 +819,10 @@ fn inspect_cmd(
     time: Option<&str>,
     json: bool,
 ) -> Result<(), String> {
-    if let Some(w) = omega.filter(|w| !(w.is_finite() && *w > 0.0)) {
+    if let Some(w) = omega.filter(|w| !(w.is_finite() && *w > 1e-9 && *w < 1e9)) {
         return Err(format!(
-            "ω = {w}: give a positive --omega [rad/s] or --period [s]"
+            "ω = {} rad/s: give --omega between 1e-9 and 1e9 rad/s (or --period in s)",
+            pmm::text::num(w)
         ));
     }
     let i = pmm::ingest::inspect(file, time).map_err(|e| e.to_string())?;
@@ -833,6 +834,7 @@ fn inspect_cmd(
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
         return Ok(());
     }
+    use pmm::text::num_sig;
     println!("{}: format {}", i.path.display(), i.format);
     println!("columns (name as `columns` may give it, unit from the header, range):");
     for c in &i.columns {
@@ -844,21 +846,21 @@ fn inspect_cmd(
                 .map(|u| format!("[{u}]"))
                 .unwrap_or_default(),
             match (c.min, c.max) {
-                (Some(a), Some(b)) => format!("{a:.6e} … {b:.6e}"),
+                (Some(a), Some(b)) => format!("{} … {}", num_sig(a, 6), num_sig(b, 6)),
                 _ => "(not all numbers)".into(),
             }
         );
     }
     println!(
-        "time `{}`: {} samples from {} to {} ({} long), step {:.6e} … {:.6e} (mean {:.6e}){}",
+        "time `{}`: {} samples from {} to {} ({} long), step {} … {} (mean {}){}",
         i.time_column,
         i.samples,
-        i.span.0,
-        i.span.1,
-        i.span.1 - i.span.0,
-        i.step.0,
-        i.step.1,
-        i.step.2,
+        num_sig(i.span.0, 7),
+        num_sig(i.span.1, 7),
+        num_sig(i.span.1 - i.span.0, 7),
+        num_sig(i.step.0, 6),
+        num_sig(i.step.1, 6),
+        num_sig(i.step.2, 6),
         if i.increasing {
             ""
         } else {
@@ -867,11 +869,18 @@ fn inspect_cmd(
     );
     if let Some(w) = omega {
         let p = i.periods(w);
+        let whole = (p + 1e-3).floor();
         println!(
-            "ω = {w} rad/s (period {:.4} s in file time units): {p:.3} periods recorded, {} whole; {}",
-            std::f64::consts::TAU / w,
-            (p + 1e-3).floor(),
-            if p >= 2.0 { "enough for the convergence check of the last period" } else { "fewer than two: the last period's convergence cannot be checked" }
+            "ω = {} rad/s (period {} s in file time units): {} periods recorded, {} whole; {}",
+            num_sig(w, 6),
+            num_sig(std::f64::consts::TAU / w, 6),
+            num_sig(p, 4),
+            num_sig(whole, 12),
+            if whole >= 2.0 {
+                "enough for the convergence check of the last period"
+            } else {
+                "fewer than two: the last period's convergence cannot be checked"
+            }
         );
     }
     Ok(())
@@ -1171,6 +1180,12 @@ fn compare_cmd(
     top: usize,
 ) -> Result<(), String> {
     use pmm::compare::{compare, increment, TestAmplitudes};
+    if !(threshold.is_finite() && threshold >= 0.0) {
+        return Err(format!(
+            "--threshold {}: give a fraction of the channel amplitude, 0 or more",
+            pmm::text::num(threshold)
+        ));
+    }
     let joined = |e: Vec<String>| e.join("\n");
     // Two coefficient files, or one campaign with two configurations.
     let (fa, fb, campaign) = match b {

@@ -66,7 +66,11 @@ fn manifest_for(reader: Reader) -> (&'static str, String) {
             r#"{"time": "time", "X": "X", "Y": "Y", "N": "N"}"#,
         ),
         Reader::OpenFoam => ("forces.dat", "openfoam", "{}"),
-        Reader::StarCcm => ("r.csv", "starccm", r#"{"X": "Fx", "Y": "Fy", "N": "Mz"}"#),
+        Reader::StarCcm => (
+            "r.csv",
+            "starccm",
+            r#"{"X": "Fx Monitor", "Y": "Fy Monitor", "N": "Mz Monitor"}"#,
+        ),
         Reader::Cfx => ("r.csv", "cfx", r#"{"X": "Fx", "Y": "Fy", "N": "Mz"}"#),
     };
     let m = format!(
@@ -104,6 +108,12 @@ fn check_identify(campaign: &crate::ingest::Campaign) -> Result<(), String> {
 /// Feeds `bytes` as a record of `reader` to the reader and, when it reads, to the
 /// identification.
 pub fn record(reader: Reader, bytes: &[u8]) -> Result<(), String> {
+    record_read(reader, bytes).map(|_| ())
+}
+
+/// [`record`], telling whether the bytes were read as a record (`Ok(true)`) or refused
+/// with a typed error (`Ok(false)`).
+pub fn record_read(reader: Reader, bytes: &[u8]) -> Result<bool, String> {
     let s = Scratch::new();
     let (file, manifest) = manifest_for(reader);
     let mp = s.0.join("campaign.json");
@@ -119,8 +129,9 @@ pub fn record(reader: Reader, bytes: &[u8]) -> Result<(), String> {
             return Err("time does not increase".into());
         }
         check_identify(&campaign)?;
+        return Ok(true);
     }
-    Ok(())
+    Ok(false)
 }
 
 /// Feeds `bytes` as a campaign manifest (beside a small valid sway record `r.csv`) to

@@ -303,6 +303,12 @@ pub fn rank(
             "perturbations must be finite, non-zero and above −100 %".into(),
         ));
     }
+    if !(opts.threshold.is_finite() && opts.threshold >= 0.0) {
+        return Err(SensitivityError::Options(format!(
+            "the threshold {} % must be finite and not negative",
+            crate::text::num(opts.threshold)
+        )));
+    }
     let w = &opts.weights;
     if [w.advance, w.tactical, w.turning]
         .iter()

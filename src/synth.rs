@@ -21,6 +21,9 @@ use serde_json::json;
 use crate::coefficients::{write_atomic, CoefficientFile};
 use crate::motion::{Motion, TestKind};
 
+/// The most samples one virtual record may hold (`pmm synth`).
+pub const MAX_SAMPLES: usize = 10_000_000;
+
 /// One planned run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannedRun {
@@ -282,13 +285,31 @@ pub fn synthesize(
             "periods must be ≥ 1 and cover the analysed periods".into(),
         ));
     }
-    if opts.samples_per_period.is_none() && (opts.step.is_nan() || opts.step <= 0.0) {
+    if opts.samples_per_period.is_none() && !(opts.step.is_finite() && opts.step > 0.0) {
         return Err(SynthError::Options(
             "the sampling step must be positive".into(),
         ));
     }
-    if opts.noise.is_nan() || opts.noise < 0.0 {
+    if !(opts.noise.is_finite() && opts.noise >= 0.0) {
         return Err(SynthError::Options("the noise level must be ≥ 0".into()));
+    }
+    // Every run's sample count is checked before anything is written.
+    for p in plan {
+        let omega = p
+            .omega
+            .unwrap_or(opts.omega_prime * p.speed / coefficients.ship.lpp);
+        let period = std::f64::consts::TAU / omega;
+        let samples = match opts.samples_per_period {
+            Some(k) => k as f64 * opts.periods as f64,
+            None => (opts.periods as f64 * period / opts.step).floor(),
+        };
+        if !(samples.is_finite() && (8.0..=MAX_SAMPLES as f64).contains(&samples)) {
+            return Err(SynthError::Options(format!(
+                "run `{}` would hold {} samples; a virtual record holds 8 to {MAX_SAMPLES}; fix: change --step, --samples-per-period, --periods or --omega-prime",
+                p.id,
+                crate::text::num(samples)
+            )));
+        }
     }
     let io = |path: &Path| {
         let path = path.to_path_buf();

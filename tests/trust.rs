@@ -36,8 +36,15 @@ fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
-/// Text meant for people: no Debug formatting, no OS error codes, no `-0`.
+/// Text meant for people: no Debug formatting, no OS error codes, no `-0`, no
+/// 17-digit floats.
 fn assert_for_people(s: &str) {
+    let digits = s
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .filter_map(|w| w.split_once('.').map(|(_, f)| f.len()))
+        .max()
+        .unwrap_or(0);
+    assert!(digits < 12, "a number with {digits} decimals in:\n{s}");
     for bad in [
         "Some(",
         "None",
@@ -504,4 +511,105 @@ fn readme_commands_print_no_rust_formatting() {
         assert_for_people(&text(&o.stdout));
         assert_for_people(&text(&o.stderr));
     }
+}
+
+#[test]
+fn flags_out_of_range_are_errors() {
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "compare",
+                "fixtures/osv-bare/truth.coefficients.json",
+                "fixtures/osv-tunnel/truth.coefficients.json",
+                "--threshold",
+                "NaN",
+            ],
+            "--threshold",
+        ),
+        (
+            vec![
+                "sensitivity",
+                "fixtures/osv-sim/hull.coefficients.json",
+                "fixtures/osv-sim/azimuth.coefficients.json",
+                "--rudder",
+                "0",
+                "--no-trim",
+                "--duration",
+                "300",
+                "--terms",
+                "Yr",
+                "--threshold",
+                "NaN",
+            ],
+            "threshold",
+        ),
+        (
+            vec![
+                "inspect",
+                "fixtures/osv-bare/bare-sway-U2.csv",
+                "--period",
+                "1e-300",
+            ],
+            "--omega between",
+        ),
+        (
+            vec![
+                "identify",
+                "fixtures/osv-bare/campaign.json",
+                "--periods",
+                "0",
+            ],
+            "--periods 0",
+        ),
+        (
+            vec![
+                "simulate",
+                "fixtures/mariner/mariner.coefficients.json",
+                "--rudder",
+                "NaN",
+            ],
+            "not a number",
+        ),
+        (
+            vec![
+                "thruster",
+                "points",
+                "--data",
+                "../shared/reference/osv-azimuth-thruster.csv",
+                "--resistance",
+                "NaN",
+                "--calibrate",
+                "0.23,0.81,0.91",
+            ],
+            "--resistance",
+        ),
+        (
+            vec![
+                "synth",
+                "fixtures/osv-bare/truth.coefficients.json",
+                "--plan",
+                "fixtures/osv-speeds/plan.csv",
+                "--out",
+                "target/synth-never-written",
+                "--step",
+                "1e-9",
+            ],
+            "samples",
+        ),
+    ];
+    for (args, want) in cases {
+        let a = pmm()
+            .args(&args)
+            .current_dir(root())
+            .timeout(Duration::from_secs(60))
+            .assert()
+            .code(2);
+        let err = text(&a.get_output().stderr);
+        assert_has(&err, &[want]);
+        assert_for_people(&err);
+    }
+    assert!(
+        !root().join("target/synth-never-written").exists(),
+        "nothing is written on error"
+    );
 }

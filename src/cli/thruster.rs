@@ -112,6 +112,20 @@ pub fn points(c: &PointsArgs) -> Result<(), String> {
             )
         })?);
     }
+    for (flag, v) in [
+        ("--resistance", c.resistance),
+        ("--speed", c.speed),
+        ("--rho", c.rho),
+        ("--diameter", c.diameter),
+        ("--share", c.share),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(format!(
+                "{flag} {}: give a positive number (SI units)",
+                pmm::text::num(v)
+            ));
+        }
+    }
     let prop = Propulsion {
         resistance: c.resistance,
         speed: c.speed,
@@ -304,11 +318,12 @@ pub fn train(c: &TrainArgs) -> Result<(), String> {
     }
     let hidden: Vec<usize> = list(&c.layers)
         .iter()
-        .map(|x| x.parse::<usize>().ok().filter(|n| *n > 0))
+        .map(|x| x.parse::<usize>().ok().filter(|n| (1..=1000).contains(n)))
         .collect::<Option<_>>()
+        .filter(|h: &Vec<usize>| (1..=8).contains(&h.len()))
         .ok_or_else(|| {
             format!(
-                "--layers `{}`: write hidden layer sizes, e.g. 12 or 12,3",
+                "--layers `{}`: write one to eight hidden layer sizes from 1 to 1000, e.g. 12 or 12,3",
                 c.layers
             )
         })?;
@@ -321,17 +336,20 @@ pub fn train(c: &TrainArgs) -> Result<(), String> {
                 b.trim().parse::<usize>().ok()?,
             ))
         })
-        .filter(|(a, b)| *a > 0 && *b > 0)
+        .filter(|(a, b)| *a > 0 && *b > 0 && a.saturating_mul(*b) <= 100_000)
         .ok_or_else(|| {
             format!(
-                "--ensemble `{}`: write GROUPSxSIZE, e.g. 100x10",
+                "--ensemble `{}`: write GROUPSxSIZE with at most 100000 networks, e.g. 100x10",
                 c.ensemble
             )
         })?;
+    if !(1..=1_000_000).contains(&c.iterations) {
+        return Err(format!("--iterations {}: give 1 to 1000000", c.iterations));
+    }
     if !(0.0..1.0).contains(&c.validation) {
         return Err(format!(
-            "--validation {}: give a fraction in [0, 1)",
-            c.validation
+            "--validation {}: give a fraction from 0 up to (not including) 1",
+            pmm::text::num(c.validation)
         ));
     }
     let conds = c

@@ -1,0 +1,191 @@
+//! The fuzz harness on stable (issue 12): the readers of manifests, CSV, OpenFOAM,
+//! STAR-CCM+ and CFX records and coefficient files get random bytes and mutations of
+//! real files (byte flips, insertions, deletions, truncations, and numbers replaced by
+//! extremes). Each must answer with a typed error or a finite result: no panic, no
+//! hang, no NaN. The same entry points (`pmm::robustness`) drive the cargo-fuzz
+//! targets in `fuzz/` on nightly.
+
+mod common;
+
+use pmm::robustness::{self, Reader};
+use proptest::prelude::*;
+
+/// Cases per property: CI runs 7 properties × this many.
+const CASES: u32 = 1000;
+
+const EXTREMES: [&str; 12] = [
+    "1e308",
+    "-1e308",
+    "1e-320",
+    "NaN",
+    "inf",
+    "-0",
+    "0",
+    "1e103",
+    "-7e199",
+    "",
+    "\"x\"",
+    "9999999999999999999999",
+];
+
+/// One mutation of `seed`: what a mutation fuzzer does, driven by proptest's choices.
+fn mutate(seed: &[u8], ops: &[(u8, usize, u8)]) -> Vec<u8> {
+    let mut b = seed.to_vec();
+    for &(op, pos, byte) in ops {
+        let n = b.len().max(1);
+        let i = pos % n;
+        match op % 6 {
+            0 if !b.is_empty() => b[i] ^= 1 << (byte % 8),
+            1 => b.insert(i.min(b.len()), byte),
+            2 if !b.is_empty() => {
+                b.remove(i);
+            }
+            3 => b.truncate(i),
+            4 => {
+                // Replace the number starting at or after i by an extreme.
+                let s = String::from_utf8_lossy(&b).into_owned();
+                let start = s
+                    .char_indices()
+                    .skip_while(|(k, _)| *k < i)
+                    .find(|(_, c)| c.is_ascii_digit())
+                    .map(|(k, _)| k);
+                if let Some(st) = start {
+                    let end = s[st..]
+                        .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == '-'))
+                        .map_or(s.len(), |e| st + e);
+                    let rep = EXTREMES[byte as usize % EXTREMES.len()];
+                    b = format!("{}{rep}{}", &s[..st], &s[end..]).into_bytes();
+                }
+            }
+            _ => {
+                // Duplicate a line (a repeated key, a repeated row).
+                let s = String::from_utf8_lossy(&b).into_owned();
+                let lines: Vec<&str> = s.lines().collect();
+                if !lines.is_empty() {
+                    let k = i % lines.len();
+                    let mut out: Vec<&str> = lines[..=k].to_vec();
+                    out.push(lines[k]);
+                    out.extend(&lines[k + 1..]);
+                    b = out.join("\n").into_bytes();
+                }
+            }
+        }
+    }
+    b
+}
+
+fn seed(path: &str) -> Vec<u8> {
+    std::fs::read(common::root().join(path)).unwrap()
+}
+
+/// A small sway record in the layout of each CFD export.
+fn cfd_seed(reader: Reader) -> Vec<u8> {
+    let plain = robustness::sway_record();
+    let rows: Vec<&str> = plain.lines().skip(1).collect();
+    match reader {
+        Reader::Csv => plain.clone().into_bytes(),
+        Reader::OpenFoam => {
+            let mut s = String::from("# Forces\n# CofR : (0 0 0)\n# Time forces(pressure viscous) moment(pressure viscous)\n");
+            for r in rows {
+                let v: Vec<&str> = r.split(',').collect();
+                s.push_str(&format!(
+                    "{}\t(({} {} 0) (0 0 0))\t((0 0 {}) (0 0 0))\n",
+                    v[0], v[1], v[2], v[3]
+                ));
+            }
+            s.into_bytes()
+        }
+        Reader::StarCcm => {
+            let mut s = String::from(
+                "\"Physical Time: Physical Time (s)\",\"Fx Monitor: Force (N)\",\"Fy Monitor: Force (N)\",\"Mz Monitor: Moment (N-m)\"\n",
+            );
+            for r in rows {
+                s.push_str(r);
+                s.push('\n');
+            }
+            s.into_bytes()
+        }
+        Reader::Cfx => {
+            let mut s = String::from(
+                "\"Time [ s ]\",\"USER POINT,Fx [ N ]\",\"USER POINT,Fy [ N ]\",\"USER POINT,Mz [ N m ]\"\n",
+            );
+            for r in rows {
+                s.push_str(r);
+                s.push('\n');
+            }
+            s.into_bytes()
+        }
+    }
+}
+
+fn ops() -> impl Strategy<Value = Vec<(u8, usize, u8)>> {
+    prop::collection::vec((any::<u8>(), any::<usize>(), any::<u8>()), 1..6)
+}
+
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        cases: CASES,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
+#[test]
+fn the_seeds_themselves_read_cleanly() {
+    for r in [Reader::Csv, Reader::OpenFoam, Reader::StarCcm, Reader::Cfx] {
+        assert_eq!(robustness::record_read(r, &cfd_seed(r)), Ok(true), "{r:?}");
+    }
+    robustness::manifest(&seed("fixtures/osv-bare/campaign.json")).unwrap();
+    for p in [
+        "fixtures/osv-sim/hull.coefficients.json",
+        "fixtures/mariner/mariner.coefficients.json",
+    ] {
+        robustness::coefficients(&seed(p)).unwrap();
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn manifests(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
+        // The seed manifest names `r.csv` for every run.
+        let m = String::from_utf8(seed("fixtures/osv-bare/campaign.json")).unwrap();
+        let m = m.replace("bare-surge-U2.csv", "r.csv").replace("bare-sway-U2.csv", "r.csv")
+            .replace("bare-yaw-U2.csv", "r.csv").replace("bare-sway-yaw-1-U2.csv", "r.csv")
+            .replace("bare-sway-yaw-2-U2.csv", "r.csv");
+        prop_assert_eq!(robustness::manifest(&mutate(m.as_bytes(), &ops)), Ok(()));
+        prop_assert_eq!(robustness::manifest(&raw), Ok(()));
+    }
+
+    #[test]
+    fn csv_records(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
+        prop_assert_eq!(robustness::record(Reader::Csv, &mutate(&cfd_seed(Reader::Csv), &ops)), Ok(()));
+        prop_assert_eq!(robustness::record(Reader::Csv, &raw), Ok(()));
+    }
+
+    #[test]
+    fn openfoam_records(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
+        prop_assert_eq!(robustness::record(Reader::OpenFoam, &mutate(&cfd_seed(Reader::OpenFoam), &ops)), Ok(()));
+        prop_assert_eq!(robustness::record(Reader::OpenFoam, &raw), Ok(()));
+    }
+
+    #[test]
+    fn starccm_records(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
+        prop_assert_eq!(robustness::record(Reader::StarCcm, &mutate(&cfd_seed(Reader::StarCcm), &ops)), Ok(()));
+        prop_assert_eq!(robustness::record(Reader::StarCcm, &raw), Ok(()));
+    }
+
+    #[test]
+    fn cfx_records(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
+        prop_assert_eq!(robustness::record(Reader::Cfx, &mutate(&cfd_seed(Reader::Cfx), &ops)), Ok(()));
+        prop_assert_eq!(robustness::record(Reader::Cfx, &raw), Ok(()));
+    }
+
+    #[test]
+    fn coefficient_files(ops in ops(), which in 0usize..3, raw in prop::collection::vec(any::<u8>(), 0..200)) {
+        let p = ["fixtures/osv-sim/hull.coefficients.json", "fixtures/mariner/mariner.coefficients.json", "fixtures/osv-sim/thrusters.coefficients.json"][which];
+        prop_assert_eq!(robustness::coefficients(&mutate(&seed(p), &ops)), Ok(()));
+        prop_assert_eq!(robustness::coefficients(&raw), Ok(()));
+    }
+}
