@@ -14,7 +14,7 @@ use pmm::sensitivity::{
 };
 use pmm::terms::Term;
 
-use crate::{load_models, read_models, sim_setup, Format, ManeuverKind, SimArgs};
+use super::{load_models, read_models, sim_setup, Format, ManeuverKind, SimArgs};
 
 /// The turning-circle scenario of the simulator flags (zig-zags have no turning circle).
 fn scenario(files: &[CoefficientFile], a: &SimArgs) -> Result<Scenario, String> {

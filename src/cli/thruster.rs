@@ -1,5 +1,6 @@
 //! `pmm thruster points|train|predict`: parse, call the library, print.
 
+use clap::Subcommand;
 use std::path::{Path, PathBuf};
 
 use indexmap::IndexMap;
@@ -650,4 +651,42 @@ pub fn predict(network: &Path, data: &Path, out: Option<&Path>) -> Result<(), St
         );
     }
     Ok(())
+}
+
+/// `pmm thruster` subcommands.
+#[derive(Subcommand)]
+pub enum Command {
+    /// Propulsion points (Eq. 6.15–6.17, Tab. 6.10) and the Eq. 6.18 terms from
+    /// thruster-fixed oblique-flow data (columns delta_deg, J, kFx, kFy, kQz).
+    ///
+    /// Example (Tab. 6.8/6.9, t and w calibrated on Tab. 6.10's δ = 0 row):
+    /// pmm thruster points --data ../shared/reference/osv-azimuth-thruster.csv --resistance 11528 --calibrate 0.23,0.81,0.91 --out thr/
+    Points(PointsArgs),
+    /// Train a Bayesian-regularized network (ensembles of groups, the best by the
+    /// normalized validation and test MSE); writes network.json, metrics.json, predictions.csv, a plot.
+    ///
+    /// Example: pmm thruster train --data ../shared/reference/osv-azimuth-thruster.csv --inputs delta_deg,J --output kFy --layers 12 --test-rows J=0.6 --ensemble 10x10 --seed 1 --out net/
+    Train(TrainArgs),
+    /// Predict with a trained network: its input columns of FILE.csv in, predictions out.
+    ///
+    /// Example: pmm thruster predict net/network.json --data ../shared/reference/osv-azimuth-thruster.csv --out predictions.csv
+    Predict {
+        /// network.json of `pmm thruster train`.
+        network: PathBuf,
+        /// CSV with the network's input columns (and its output column, for the MSE).
+        #[arg(long)]
+        data: PathBuf,
+        /// Output CSV (default: stdout).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+/// Runs a `pmm thruster` subcommand.
+pub fn run(c: Command) -> std::process::ExitCode {
+    super::exit_with(match c {
+        Command::Points(a) => points(&a),
+        Command::Train(a) => train(&a),
+        Command::Predict { network, data, out } => predict(&network, &data, out.as_deref()),
+    })
 }

@@ -1,0 +1,233 @@
+//! Flags shared by several commands: the simulator's (maneuver, steering gear, azimuth
+//! thruster modes) and the output formats; and the model files they act on.
+
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+use pmm::coefficients::CoefficientFile;
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ManeuverKind {
+    Turning,
+    Zigzag,
+    Schedule,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Side {
+    Port,
+    Starboard,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum IntegratorArg {
+    Rk4,
+    Euler,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Format {
+    Table,
+    Csv,
+    Markdown,
+    Json,
+}
+
+/// The maneuver and steering options of `pmm simulate`.
+#[derive(clap::Args)]
+pub struct SimArgs {
+    /// turning, zigzag or schedule.
+    #[arg(long, value_enum, default_value = "turning")]
+    pub maneuver: ManeuverKind,
+    /// Rudder angle [deg] of the turning circle or zig-zag, to the side of --side; a
+    /// negative angle turns to the other side (δ > 0 is rudder to port).
+    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true)]
+    pub rudder: f64,
+    /// Heading change [deg] that reverses the zig-zag rudder.
+    #[arg(long, allow_negative_numbers = true)]
+    pub heading: Option<f64>,
+    /// Side of the turn (of the first rudder of a zig-zag).
+    #[arg(long, value_enum, default_value = "starboard")]
+    pub side: Side,
+    /// Schedule CSV with columns t [s], delta [deg] (positive to port).
+    #[arg(long)]
+    pub commands: Option<PathBuf>,
+    /// Time step [s].
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub step: f64,
+    /// Duration after execute [s] (at most 2,000,000 steps).
+    #[arg(long, default_value_t = 900.0, allow_negative_numbers = true)]
+    pub duration: f64,
+    /// Integrator.
+    #[arg(long, value_enum, default_value = "rk4")]
+    pub integrator: IntegratorArg,
+    /// Start at u = U0, v = 0, δ = 0 instead of the straight-course equilibrium.
+    #[arg(long)]
+    pub no_trim: bool,
+    /// Largest rudder angle [deg] (default: the model's, else 35).
+    #[arg(long, allow_negative_numbers = true)]
+    pub max_rudder: Option<f64>,
+    /// Largest rudder rate [deg/s] (default: the model's, else 2.32, i.e. 65° in 28 s).
+    #[arg(long, allow_negative_numbers = true)]
+    pub rudder_rate: Option<f64>,
+    /// Rudder lag time constant [s] (default: the model's, else none).
+    #[arg(long, allow_negative_numbers = true)]
+    pub rudder_lag: Option<f64>,
+    /// Azimuth thrusters: leave out the azimuth-speed corrector of Eq. 6.25–6.26.
+    #[arg(long)]
+    pub no_corrector: bool,
+    /// Azimuth thrusters: cross-flow reduction C1,C2 of Eq. 6.27 (e.g. 0.45,0.75; 1,1 for
+    /// the full geometric cross-flow).
+    #[arg(long, value_parser = pair)]
+    pub crossflow: Option<(f64, f64)>,
+    /// Azimuth thruster NAME runs as MODE: off, steered or fixed:DEG (repeatable), e.g.
+    /// `--thruster starboard=off` for one thruster working.
+    #[arg(long = "thruster")]
+    pub thruster: Vec<String>,
+}
+
+impl SimArgs {
+    /// Positive δ turns to port.
+    pub fn side_sign(&self) -> f64 {
+        match self.side {
+            Side::Port => 1.0,
+            Side::Starboard => -1.0,
+        }
+    }
+
+    /// The rudder angle [rad] with the sign of the side.
+    pub fn signed_angle(&self) -> f64 {
+        self.side_sign() * self.rudder.to_radians()
+    }
+}
+
+/// Reads coefficient files, naming the file in the error.
+pub fn read_models(models: &[PathBuf]) -> Result<Vec<CoefficientFile>, String> {
+    models
+        .iter()
+        .map(|p| CoefficientFile::read(p).map_err(|e| e.to_string()))
+        .collect()
+}
+
+/// Reads coefficient files and applies the azimuth thruster flags.
+pub fn load_models(models: &[PathBuf], a: &SimArgs) -> Result<Vec<CoefficientFile>, String> {
+    use pmm::coefficients::{AzimuthOptions, ThrusterMode};
+    let mut files = read_models(models)?;
+    let names: Vec<String> = files
+        .iter()
+        .flat_map(|f| f.azimuth_thrusters.iter().map(|t| t.name.clone()))
+        .collect();
+    if (a.no_corrector || a.crossflow.is_some() || !a.thruster.is_empty()) && names.is_empty() {
+        return Err("--no-corrector, --crossflow and --thruster act on azimuth thruster devices, and no file has `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json)".into());
+    }
+    for spec in &a.thruster {
+        let (name, mode) = spec.split_once('=').ok_or_else(|| {
+            format!("--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG")
+        })?;
+        let mode = match mode {
+            "off" => ThrusterMode::Off,
+            "steered" => ThrusterMode::Steered,
+            m => match m.strip_prefix("fixed:").map(str::parse::<f64>) {
+                Some(Ok(d)) if d.is_finite() => ThrusterMode::Fixed(d),
+                _ => {
+                    return Err(format!(
+                        "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
+                    ))
+                }
+            },
+        };
+        let mut found = false;
+        for t in files
+            .iter_mut()
+            .flat_map(|f| f.azimuth_thrusters.iter_mut())
+            .filter(|t| t.name == name)
+        {
+            t.mode = mode;
+            found = true;
+        }
+        if !found {
+            return Err(format!(
+                "--thruster `{spec}`: no thruster `{name}`; the model has {}",
+                names.join(", ")
+            ));
+        }
+    }
+    for f in files.iter_mut().filter(|f| !f.azimuth_thrusters.is_empty()) {
+        let o = f
+            .azimuth_options
+            .get_or_insert_with(AzimuthOptions::default);
+        if a.no_corrector {
+            o.corrector = false;
+        }
+        if let Some((c1, c2)) = a.crossflow {
+            o.crossflow = Some([c1, c2]);
+        }
+    }
+    Ok(files)
+}
+
+/// The maneuver and run options that the simulator flags give for these files.
+pub fn sim_setup(
+    files: &[CoefficientFile],
+    a: &SimArgs,
+) -> Result<(pmm::simulate::Maneuver, pmm::simulate::RunOptions), String> {
+    use pmm::simulate::*;
+    let spec = files.iter().find_map(|f| f.rudder.clone());
+    let rudder = Rudder {
+        max_angle: a
+            .max_rudder
+            .or(spec.as_ref().map(|r| r.max_deg))
+            .unwrap_or(35.0)
+            .to_radians(),
+        max_rate: a
+            .rudder_rate
+            .or(spec.as_ref().map(|r| r.rate_max_degps))
+            .unwrap_or(65.0 / 28.0)
+            .to_radians(),
+        lag: a
+            .rudder_lag
+            .or(spec.as_ref().map(|r| r.time_constant_s))
+            .unwrap_or(0.0),
+    };
+    let angle = a.signed_angle();
+    let maneuver = match a.maneuver {
+        ManeuverKind::Turning => Maneuver::Turning { angle },
+        ManeuverKind::Zigzag => Maneuver::ZigZag {
+            angle,
+            heading: a.heading.unwrap_or(a.rudder).to_radians(),
+        },
+        ManeuverKind::Schedule => {
+            let p = a
+                .commands
+                .as_ref()
+                .ok_or("--maneuver schedule needs --commands FILE.csv")?;
+            Maneuver::Schedule(schedule::read_schedule(p).map_err(|e| e.to_string())?)
+        }
+    };
+    let opts = RunOptions {
+        step: a.step,
+        duration: a.duration,
+        integrator: match a.integrator {
+            IntegratorArg::Rk4 => Integrator::Rk4,
+            IntegratorArg::Euler => Integrator::Euler,
+        },
+        trim: !a.no_trim,
+        rudder,
+    };
+    Ok((maneuver, opts))
+}
+
+pub fn pair(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(',')
+        .ok_or_else(|| format!("`{s}`: write two numbers A,B"))?;
+    let a: f64 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{a}` is not a number"))?;
+    let b: f64 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{b}` is not a number"))?;
+    Ok((a, b))
+}

@@ -1,0 +1,172 @@
+//! `pmm compare`: two coefficient sets, or two configurations of one campaign.
+
+use pmm::coefficients::{write_atomic, CoefficientFile};
+use pmm::identify::IdentifyOptions;
+use pmm::ingest::read_campaign;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use super::*;
+
+#[derive(clap::Args)]
+/// The flags of `pmm compare`.
+pub struct Args {
+    /// Set A (the reference, e.g. the bare hull), or a campaign manifest.
+    pub a: PathBuf,
+    /// Set B (omitted when A is a campaign).
+    pub b: Option<PathBuf>,
+    /// With a campaign: the configurations A,B (default: the first two).
+    #[arg(long)]
+    pub configs: Option<String>,
+    /// Folder for comparison.csv and increment.coefficients.json.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Force change (fraction of the channel's amplitude) above which a difference is significant.
+    #[arg(long, default_value_t = 0.05)]
+    pub threshold: f64,
+    /// Rows printed.
+    #[arg(long, default_value_t = 25)]
+    pub top: usize,
+}
+
+/// Runs `pmm compare`.
+pub fn run(a: Args) -> ExitCode {
+    exit_with(compare_cmd(
+        &a.a,
+        a.b.as_deref(),
+        a.configs.as_deref(),
+        a.out.as_deref(),
+        a.threshold,
+        a.top,
+    ))
+}
+
+fn compare_cmd(
+    a: &Path,
+    b: Option<&Path>,
+    configs: Option<&str>,
+    out: Option<&Path>,
+    threshold: f64,
+    top: usize,
+) -> Result<(), String> {
+    use pmm::compare::{compare, increment, TestAmplitudes};
+    if !(threshold.is_finite() && threshold >= 0.0) {
+        return Err(format!(
+            "--threshold {}: give a fraction of the channel amplitude, 0 or more",
+            pmm::text::num(threshold)
+        ));
+    }
+    let joined = |e: Vec<String>| e.join("\n");
+    // Two coefficient files, or one campaign with two configurations.
+    let (fa, fb, campaign) = match b {
+        Some(b) => (
+            CoefficientFile::read(a).map_err(|e| e.to_string())?,
+            CoefficientFile::read(b).map_err(|e| e.to_string())?,
+            None,
+        ),
+        None => {
+            let c =
+                read_campaign(a).map_err(|e| joined(e.iter().map(|x| x.to_string()).collect()))?;
+            let names: Vec<String> = match configs {
+                Some(s) => s.split(',').map(|x| x.trim().to_string()).collect(),
+                None => c.configs(),
+            };
+            if names.len() < 2 {
+                return Err(format!("{}: compare needs two configurations, the campaign has {}; give a second coefficient file or --configs A,B", a.display(), c.configs().iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", ")));
+            }
+            let report = pmm::identify::identify_campaign(&c, &IdentifyOptions::default())
+                .map_err(|e| joined(e.iter().map(|x| x.to_string()).collect()))?;
+            let mut files = report.coefficient_files(&c);
+            let pick =
+                |n: &str, files: &mut std::collections::BTreeMap<String, CoefficientFile>| {
+                    files
+                        .remove(n)
+                        .ok_or_else(|| format!("no configuration `{n}` in {}", a.display()))
+                };
+            let fa = pick(&names[0], &mut files)?;
+            let fb = pick(&names[1], &mut files)?;
+            (fa, fb, Some((c, report, names)))
+        }
+    };
+    if fa.speed_scaling != fb.speed_scaling
+        || (fa.reference_speed - fb.reference_speed).abs() > 1e-9 * fa.reference_speed
+    {
+        return Err("the two sets differ in reference_speed or speed_scaling: compare sets of one prime system".into());
+    }
+    let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);
+    println!("A = {}\nB = {}", fa.name, fb.name);
+    print!("{}", c.to_table(top));
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let p = dir.join("comparison.csv");
+        write_atomic(&p, c.to_csv().as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
+        let q = dir.join("increment.coefficients.json");
+        increment(&fa, &fb)
+            .write(&q)
+            .map_err(|e| format!("{}: {e}", q.display()))?;
+        eprintln!("wrote {} and {}", p.display(), q.display());
+        if let Some((camp, report, names)) = &campaign {
+            let (lpp, rho) = (camp.ship.lpp, camp.ship.rho);
+            let u0 = camp.reference_speed;
+            // The first run of each test at U0 in each configuration.
+            let run_of = |config: &str, test: pmm::motion::TestKind| {
+                report.runs.iter().find(|r| {
+                    r.spec.config == config
+                        && r.spec.motion.kind == test
+                        && (r.spec.motion.speed - u0).abs() < 1e-9 * u0
+                })
+            };
+            for test in [
+                pmm::motion::TestKind::Surge,
+                pmm::motion::TestKind::Sway,
+                pmm::motion::TestKind::Yaw,
+                pmm::motion::TestKind::SwayYaw,
+            ] {
+                let (Some(ra), Some(rb)) = (run_of(&names[0], test), run_of(&names[1], test))
+                else {
+                    continue;
+                };
+                let title = format!(
+                    "{test} test: {} − {} over the last period",
+                    names[1], names[0]
+                );
+                let mut written = pmm::plot::panels_plot(
+                    dir,
+                    &format!("difference-{test}"),
+                    &title,
+                    "t/T [−]",
+                    &pmm::plot::difference_panels(ra, rb, lpp, rho),
+                )
+                .map_err(|e| e.to_string())?;
+                if let (Some(pa), Some(pb)) = (
+                    pmm::polynomial::polynomial_route(ra, lpp, rho),
+                    pmm::polynomial::polynomial_route(rb, lpp, rho),
+                ) {
+                    let x = match test {
+                        pmm::motion::TestKind::Surge => "Δu′ [−]",
+                        pmm::motion::TestKind::Sway => "v′ [−]",
+                        _ => "r′ [−]",
+                    };
+                    let title = format!(
+                        "{test} test: force against velocity, {} and {}",
+                        names[0], names[1]
+                    );
+                    written.extend(
+                        pmm::plot::panels_plot(
+                            dir,
+                            &format!("polynomials-{test}"),
+                            &title,
+                            x,
+                            &pmm::plot::overlay_polynomial_panels(&pa, &pb, &names[0], &names[1]),
+                        )
+                        .map_err(|e| e.to_string())?,
+                    );
+                }
+                for w in written {
+                    eprintln!("wrote {}", w.display());
+                }
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,179 @@
+//! `pmm identify`: read a campaign, fit, identify, print the table and write one
+//! coefficient file and one diagnostics file per configuration.
+
+use indicatif::{ProgressBar, ProgressStyle};
+use pmm::coefficients::write_atomic;
+use pmm::identify::{identify_campaign_with, IdentifyOptions};
+use pmm::ingest::read_campaign;
+use pmm::table::{render, TableFormat};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use super::*;
+
+#[derive(clap::Args)]
+/// The flags of `pmm identify`.
+pub struct Args {
+    /// The campaign manifest (campaign.json).
+    pub campaign: PathBuf,
+    /// Folder for `<config>.coefficients.json` and `<config>.diagnostics.json`.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// What to print on stdout.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+    /// Fourier order of the fit (3..=8).
+    #[arg(long, default_value_t = 3)]
+    pub order: usize,
+    /// Whole periods analysed, overriding every run's `periods`.
+    #[arg(long)]
+    pub periods: Option<usize>,
+    /// When runs fail, still write what the good runs determine (exit status 3).
+    #[arg(long)]
+    pub partial: bool,
+}
+
+/// Runs `pmm identify`.
+pub fn run(a: Args) -> ExitCode {
+    identify(
+        &a.campaign,
+        a.out.as_deref(),
+        a.format,
+        a.order,
+        a.periods,
+        a.partial,
+    )
+}
+
+fn identify(
+    path: &Path,
+    out: Option<&Path>,
+    format: Format,
+    order: usize,
+    periods: Option<usize>,
+    partial: bool,
+) -> ExitCode {
+    let campaign = match read_campaign(path) {
+        Ok(c) => c,
+        Err(errors) => {
+            for e in &errors {
+                eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+            }
+            eprintln!(
+                "{} problem(s) in {}; nothing written",
+                errors.len(),
+                path.display()
+            );
+            return Exit::BadInput.into();
+        }
+    };
+    let opts = IdentifyOptions {
+        order,
+        periods,
+        ..IdentifyOptions::default()
+    };
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(campaign.runs.len() as u64);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} reading and fitting runs {pos}/{len} {wide_bar} {elapsed}",
+            )
+            .expect("template"),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let outcome = identify_campaign_with(&campaign, &opts, &|done, _| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let report = outcome.report;
+    for e in &outcome.errors {
+        eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+    }
+    if !outcome.errors.is_empty() && !partial {
+        eprintln!(
+            "{} problem(s); nothing written (with --partial, what the good runs determine is written)",
+            outcome.errors.len()
+        );
+        return Exit::BadInput.into();
+    }
+    for w in &report.warnings {
+        eprintln!("{w}");
+    }
+    let files = report.coefficient_files(&campaign);
+    let fmt = match format {
+        Format::Table => Some(TableFormat::Table),
+        Format::Csv => Some(TableFormat::Csv),
+        Format::Markdown => Some(TableFormat::Markdown),
+        Format::Json => None,
+    };
+    match fmt {
+        Some(f) => {
+            for config in campaign.configs() {
+                if let Some(g) = report.reference_group(&config, campaign.reference_speed) {
+                    let title = if campaign.name.is_empty() {
+                        format!("configuration `{config}`")
+                    } else {
+                        format!("{} — configuration `{config}`", campaign.name)
+                    };
+                    print!("{}", render(g, &title, f));
+                    if f != TableFormat::Csv {
+                        println!();
+                    }
+                    if f == TableFormat::Table {
+                        print!(
+                            "{}",
+                            pmm::table::render_reconstruction(&report.reconstruction, g)
+                        );
+                        println!();
+                        let mrm = pmm::table::render_mrm(g);
+                        if !mrm.is_empty() {
+                            println!("{mrm}");
+                        }
+                    }
+                }
+            }
+        }
+        None => println!("{}", serde_json::to_string_pretty(&files).expect("json")),
+    }
+    if let Some(dir) = out {
+        if let Err(e) = std::fs::create_dir_all(dir) {
+            eprintln!(
+                "error: {}: cannot create the output folder: {e}",
+                dir.display()
+            );
+            return Exit::Internal.into();
+        }
+        for (config, file) in &files {
+            let p = dir.join(format!("{config}.coefficients.json"));
+            if let Err(e) = file.write(&p) {
+                eprintln!("error: {}: cannot write: {e}", p.display());
+                return Exit::Internal.into();
+            }
+            let d = dir.join(format!("{config}.diagnostics.json"));
+            let text =
+                serde_json::to_string_pretty(&report.diagnostics(&campaign, config)).expect("json");
+            if let Err(e) = write_atomic(&d, text.as_bytes()) {
+                eprintln!("error: {}: cannot write: {e}", d.display());
+                return Exit::Internal.into();
+            }
+            eprintln!("wrote {} and {}", p.display(), d.display());
+        }
+    }
+    if outcome.errors.is_empty() {
+        Exit::Ok.into()
+    } else {
+        eprintln!(
+            "{} problem(s): partial results (exit status 3)",
+            outcome.errors.len()
+        );
+        Exit::Partial.into()
+    }
+}

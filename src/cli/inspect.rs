@@ -1,0 +1,109 @@
+//! `pmm inspect`: what pmm reads from a record file.
+
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use super::*;
+
+#[derive(clap::Args)]
+/// The flags of `pmm inspect`.
+pub struct Args {
+    /// A record file (CSV, Parquet, OpenFOAM force.dat/forces.dat or its folder, STAR-CCM+, CFX).
+    pub file: PathBuf,
+    /// Oscillation frequency ω [rad/s] of the run, to count whole periods.
+    #[arg(long, conflicts_with = "period")]
+    pub omega: Option<f64>,
+    /// Or its period [s].
+    #[arg(long)]
+    pub period: Option<f64>,
+    /// The time column (default: one called time, t, Physical Time or Time, else the first).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `pmm inspect`.
+pub fn run(a: Args) -> ExitCode {
+    exit_with(inspect_cmd(
+        &a.file,
+        a.omega.or(a.period.map(|p| std::f64::consts::TAU / p)),
+        a.time.as_deref(),
+        a.json,
+    ))
+}
+
+fn inspect_cmd(
+    file: &Path,
+    omega: Option<f64>,
+    time: Option<&str>,
+    json: bool,
+) -> Result<(), String> {
+    if let Some(w) = omega.filter(|w| !(w.is_finite() && *w > 1e-9 && *w < 1e9)) {
+        return Err(format!(
+            "ω = {} rad/s: give --omega between 1e-9 and 1e9 rad/s (or --period in s)",
+            pmm::text::num(w)
+        ));
+    }
+    let i = pmm::ingest::inspect(file, time).map_err(|e| e.to_string())?;
+    if json {
+        let mut v = serde_json::to_value(&i).expect("json");
+        if let Some(w) = omega {
+            v["periods"] = json!(i.periods(w));
+        }
+        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+        return Ok(());
+    }
+    use pmm::text::num_sig;
+    println!("{}: format {}", i.path.display(), i.format);
+    println!("columns (name as `columns` may give it, unit from the header, range):");
+    for c in &i.columns {
+        println!(
+            "  {:<40} {:>8}  {}",
+            format!("`{}`", c.name),
+            c.unit
+                .as_deref()
+                .map(|u| format!("[{u}]"))
+                .unwrap_or_default(),
+            match (c.min, c.max) {
+                (Some(a), Some(b)) => format!("{} … {}", num_sig(a, 6), num_sig(b, 6)),
+                _ => "(not all numbers)".into(),
+            }
+        );
+    }
+    println!(
+        "time `{}`: {} samples from {} to {} ({} long), step {} … {} (mean {}){}",
+        i.time_column,
+        i.samples,
+        num_sig(i.span.0, 7),
+        num_sig(i.span.1, 7),
+        num_sig(i.span.1 - i.span.0, 7),
+        num_sig(i.step.0, 6),
+        num_sig(i.step.1, 6),
+        num_sig(i.step.2, 6),
+        if i.increasing {
+            ""
+        } else {
+            "; time does not increase everywhere (restarts?)"
+        }
+    );
+    if let Some(w) = omega {
+        let p = i.periods(w);
+        let whole = (p + 1e-3).floor();
+        println!(
+            "ω = {} rad/s (period {} s in file time units): {} periods recorded, {} whole; {}",
+            num_sig(w, 6),
+            num_sig(std::f64::consts::TAU / w, 6),
+            pmm::text::fixed(p, 3),
+            num_sig(whole, 12),
+            if whole >= 2.0 {
+                "enough for the convergence check of the last period"
+            } else {
+                "fewer than two: the last period's convergence cannot be checked"
+            }
+        );
+    }
+    Ok(())
+}

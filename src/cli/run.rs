@@ -1,0 +1,160 @@
+//! `pmm run`: the whole pipeline (`pmm::pipeline`) with its report.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use super::*;
+
+#[derive(clap::Args)]
+/// The flags of `pmm run`.
+pub struct Args {
+    /// The campaign manifest.
+    pub campaign: PathBuf,
+    /// Output folder (stable names per stage; see the crate docs of `pipeline`).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Coefficient files added to every configuration's model for the maneuvers
+    /// (azimuth thrusters, ship mass); repeat for several.
+    #[arg(long = "with")]
+    pub with: Vec<PathBuf>,
+    #[command(flatten)]
+    pub args: SimArgs,
+    /// Reduced structure: bare-hull, bow-thruster or integrated (default: integrated
+    /// with azimuth thrusters, else bare-hull).
+    #[arg(long)]
+    pub preset: Option<String>,
+    /// Relative perturbation of the sensitivity ranking.
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub perturbation: f64,
+    /// Error [%] above which a derivative is significant.
+    #[arg(long, default_value_t = 5.0)]
+    pub threshold: f64,
+    /// The report whose path is printed at the end: html, markdown or latex (latex also
+    /// prints the tables on stdout, for a paper). All three are always written.
+    #[arg(long, default_value = "html")]
+    pub format: String,
+}
+
+/// Runs `pmm run`.
+pub fn run(a: Args) -> ExitCode {
+    run_cmd(
+        &a.campaign,
+        &a.out,
+        &a.with,
+        &a.args,
+        a.preset.as_deref(),
+        a.perturbation,
+        a.threshold,
+        &a.format,
+    )
+}
+
+#[allow(clippy::too_many_arguments)] // the flags of one command, passed through once
+fn run_cmd(
+    campaign: &Path,
+    out: &Path,
+    with: &[PathBuf],
+    a: &SimArgs,
+    preset: Option<&str>,
+    perturbation: f64,
+    threshold: f64,
+    format: &str,
+) -> ExitCode {
+    let setup = (|| -> Result<pmm::pipeline::PipelineOptions, String> {
+        if !["html", "markdown", "latex"].contains(&format) {
+            return Err(format!(
+                "--format `{format}`: write html, markdown or latex"
+            ));
+        }
+        let extra = load_models(with, a)?;
+        let (maneuver, options) = sim_setup(&extra, a)?;
+        if a.maneuver == ManeuverKind::Zigzag {
+            return Err(
+                "the pipeline's reference maneuver is a turning circle: use --maneuver turning"
+                    .into(),
+            );
+        }
+        let preset = preset
+            .map(|p| p.parse::<pmm::reduce::Preset>().map_err(|e| e.to_string()))
+            .transpose()?;
+        Ok(pmm::pipeline::PipelineOptions {
+            extra,
+            extra_paths: with.iter().map(|p| p.display().to_string()).collect(),
+            scenario: pmm::sensitivity::Scenario {
+                maneuver: maneuver.clone(),
+                options,
+            },
+            scenario_text: format!(
+                "{}, {} s, {}",
+                pmm::simulate::output::describe(&maneuver),
+                pmm::text::num(a.duration),
+                if a.no_trim {
+                    "from u = U0, v = 0"
+                } else {
+                    "from the trimmed approach"
+                }
+            ),
+            preset,
+            rank: pmm::sensitivity::RankOptions {
+                perturbations: vec![perturbation],
+                threshold,
+                ..Default::default()
+            },
+            compare_threshold: 0.05,
+            command: std::env::args().skip(1).collect::<Vec<_>>().join(" "),
+        })
+    })();
+    let opts = match setup {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+            return Exit::BadInput.into();
+        }
+    };
+    let outcome = pmm::pipeline::run(campaign, out, &opts, &|stage| eprintln!("stage {stage} …"));
+    let outcome = match outcome {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+            return Exit::Internal.into();
+        }
+    };
+    for s in &outcome.stages {
+        match &s.status {
+            pmm::pipeline::Status::Ok => {
+                eprintln!("  {:<9} ok, {} files", s.stage, s.outputs.len())
+            }
+            pmm::pipeline::Status::Failed(w) => eprintln!("  {:<9} FAILED: {w}", s.stage),
+            pmm::pipeline::Status::Skipped(w) => eprintln!("  {:<9} skipped: {w}", s.stage),
+            pmm::pipeline::Status::Invalid(w) => {
+                eprintln!("  {:<9} ran, NOT VALID: {w}", s.stage)
+            }
+        }
+    }
+    let file = match format {
+        "markdown" => "report.md",
+        "latex" => "report.tex",
+        _ => "report.html",
+    };
+    let path = out.join(file);
+    if format == "latex" {
+        if let Ok(t) = std::fs::read_to_string(&path) {
+            print!("{t}");
+        }
+    }
+    println!("report: {}", path.display());
+    let identify_failed = outcome
+        .stages
+        .first()
+        .is_some_and(|s| matches!(s.status, pmm::pipeline::Status::Failed(_)));
+    let any = |f: fn(&pmm::pipeline::Status) -> bool| outcome.stages.iter().any(|s| f(&s.status));
+    if identify_failed {
+        Exit::BadInput.into()
+    } else if any(|s| matches!(s, pmm::pipeline::Status::Failed(_))) {
+        Exit::Partial.into()
+    } else if any(|s| matches!(s, pmm::pipeline::Status::Invalid(_))) {
+        Exit::Invalid.into()
+    } else {
+        Exit::Ok.into()
+    }
+}

@@ -1,0 +1,59 @@
+//! `pmm sensitivity`: Mucha's ranking (`pmm::sensitivity::rank`).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use super::*;
+
+#[derive(clap::Args)]
+/// The flags of `pmm sensitivity`.
+pub struct Args {
+    /// Coefficient files; terms of the same name add up.
+    #[arg(required = true)]
+    pub models: Vec<PathBuf>,
+    #[command(flatten)]
+    pub args: SimArgs,
+    /// Derivatives and groups to perturb, e.g. `Yr,Nrrr` or `Y-r` (every Y term with r
+    /// or ṙ) or `N-vr`; default: all.
+    #[arg(long)]
+    pub terms: Option<String>,
+    /// Relative perturbation p.
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub perturbation: f64,
+    /// Also run −p as a second pass.
+    #[arg(long)]
+    pub both_signs: bool,
+    /// Weights of advance, tactical and turning diameter.
+    #[arg(long, default_value = "0.4,0.4,0.2")]
+    pub weights: String,
+    /// Error [%] above which a derivative is significant.
+    #[arg(long, default_value_t = 5.0)]
+    pub threshold: f64,
+    /// Threads (0: all cores). The ranking is the same whatever the count.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// What to print on stdout.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+    /// Folder for sensitivity.csv, .json, .md and the bar chart (.svg, .png).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs `pmm sensitivity`.
+pub fn run(a: Args) -> ExitCode {
+    exit_with(study::sensitivity(
+        &a.models,
+        &a.args,
+        &study::SensitivityCmd {
+            terms: a.terms.as_deref(),
+            perturbation: a.perturbation,
+            both_signs: a.both_signs,
+            weights: &a.weights,
+            threshold: a.threshold,
+            threads: a.threads,
+            format: a.format,
+            out: a.out.as_deref(),
+        },
+    ))
+}

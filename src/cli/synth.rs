@@ -1,0 +1,142 @@
+//! `pmm synth`: the virtual PMM (`pmm::synth`).
+
+use pmm::coefficients::CoefficientFile;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use super::*;
+
+use pmm::synth::{read_plan, synthesize, SynthOptions};
+
+#[derive(clap::Args)]
+/// The flags of `pmm synth`.
+pub struct Args {
+    /// The coefficient file to evaluate.
+    pub coefficients: PathBuf,
+    /// Plan CSV (columns of shared/reference/osv-pmm-motions.csv).
+    #[arg(long)]
+    pub plan: PathBuf,
+    /// Output folder (campaign.json and one CSV per run).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Sampling step [s].
+    #[arg(long, default_value_t = 0.1)]
+    pub step: f64,
+    /// Samples per period instead of a step (makes the FFT route applicable).
+    #[arg(long)]
+    pub samples_per_period: Option<usize>,
+    /// Periods recorded.
+    #[arg(long, default_value_t = 3)]
+    pub periods: usize,
+    /// Periods the manifest asks to analyse.
+    #[arg(long, default_value_t = 1)]
+    pub analysed_periods: usize,
+    /// ω' = ωL/U for plan rows that give no ω.
+    #[arg(long, default_value_t = 2.0)]
+    pub omega_prime: f64,
+    /// White-noise standard deviation relative to each channel's RMS.
+    #[arg(long, default_value_t = 0.0)]
+    pub noise: f64,
+    /// Noise seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Start-up transient REL,TAU: REL·rms·exp(−t/TAU).
+    #[arg(long, value_parser = pair)]
+    pub transient: Option<(f64, f64)>,
+    /// Blade-rate ripple HZ,REL: REL·rms·sin(2π·HZ·t + phase).
+    #[arg(long, value_parser = pair)]
+    pub ripple: Option<(f64, f64)>,
+    /// Write kN and kN·m.
+    #[arg(long)]
+    pub kn: bool,
+    /// Write forces in the solver frame and the moment about the solver origin.
+    #[arg(long)]
+    pub solver_frame: bool,
+    /// Configuration label of the runs.
+    #[arg(long, default_value = "default")]
+    pub config: String,
+    /// Campaign name (default: the coefficient set's).
+    #[arg(long, default_value = "")]
+    pub name: String,
+    /// Column names TIME,X,Y,N.
+    #[arg(long, default_value = "time,X,Y,N")]
+    pub columns: String,
+    /// Significant digits written (default: exact shortest representation).
+    #[arg(long)]
+    pub digits: Option<usize>,
+    /// Keep only plan rows at this speed [m/s].
+    #[arg(long)]
+    pub speed: Option<f64>,
+}
+
+/// Runs `pmm synth`.
+pub fn run(a: Args) -> ExitCode {
+    let Args {
+        coefficients,
+        plan,
+        out,
+        step,
+        samples_per_period,
+        periods,
+        analysed_periods,
+        omega_prime,
+        noise,
+        seed,
+        transient,
+        ripple,
+        kn,
+        solver_frame,
+        config,
+        name,
+        columns,
+        digits,
+        speed,
+    } = a;
+    let cols: Vec<String> = columns.split(',').map(|s| s.trim().to_string()).collect();
+    let Ok(columns) = <[String; 4]>::try_from(cols) else {
+        eprintln!("error: --columns takes four names TIME,X,Y,N");
+        return Exit::BadInput.into();
+    };
+    let opts = SynthOptions {
+        step,
+        samples_per_period,
+        periods,
+        analysed_periods,
+        omega_prime,
+        noise,
+        seed,
+        transient,
+        ripple,
+        kilo: kn,
+        solver_frame,
+        config,
+        name,
+        columns,
+        digits,
+        speed,
+    };
+    let coef = match CoefficientFile::read(&coefficients) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+            return Exit::BadInput.into();
+        }
+    };
+    let plan = match read_plan(&plan) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+            return Exit::BadInput.into();
+        }
+    };
+    match synthesize(&coef, &plan, &opts, &out) {
+        Ok(m) => {
+            println!("wrote {}", m.display());
+            Exit::Ok.into()
+        }
+        Err(e) => {
+            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+            Exit::BadInput.into()
+        }
+    }
+}
