@@ -63,7 +63,6 @@ pub mod openfoam;
 pub mod parallel;
 pub mod pipeline;
 pub mod plot;
-pub mod polynomial;
 pub mod reduce;
 pub mod report;
 pub mod robustness;

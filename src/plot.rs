@@ -439,7 +439,7 @@ pub fn fit_panels(
 }
 
 /// Fig. 6.13–6.16's data for one pure run: the mirrored points and the cubic per channel.
-pub fn polynomial_panels(polys: &[crate::polynomial::PolynomialFit]) -> Vec<Panel> {
+pub fn polynomial_panels(polys: &[crate::identify::polynomial::PolynomialFit]) -> Vec<Panel> {
     polys
         .iter()
         .map(|p| {
@@ -555,8 +555,8 @@ pub fn difference_panels(
 /// Fig. 6.19–6.21's data: both configurations' mirrored points and cubics on one panel
 /// per channel.
 pub fn overlay_polynomial_panels(
-    a: &[crate::polynomial::PolynomialFit],
-    b: &[crate::polynomial::PolynomialFit],
+    a: &[crate::identify::polynomial::PolynomialFit],
+    b: &[crate::identify::polynomial::PolynomialFit],
     label_a: &str,
     label_b: &str,
 ) -> Vec<Panel> {
@@ -718,7 +718,7 @@ pub fn campaign_plots(
             "t/T [−]",
             &panels,
         )?);
-        if let Some(polys) = crate::polynomial::polynomial_route(fit, lpp, rho) {
+        if let Some(polys) = crate::identify::polynomial::polynomial_route(fit, lpp, rho) {
             let x = match fit.spec.motion.kind {
                 crate::motion::TestKind::Surge => "Δu′ [−]",
                 crate::motion::TestKind::Sway => "v′ [−]",

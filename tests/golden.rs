@@ -368,7 +368,9 @@ fn polynomial_route_equals_the_fourier_route_on_noise_free_records() {
         };
         let mut checked = 0;
         for fit in &r.runs {
-            let Some(polys) = pmm::polynomial::polynomial_route(fit, c.ship.lpp, c.ship.rho) else {
+            let Some(polys) =
+                pmm::identify::polynomial::polynomial_route(fit, c.ship.lpp, c.ship.rho)
+            else {
                 continue;
             };
             let x = match fit.spec.motion.kind {
@@ -416,7 +418,9 @@ fn polynomial_route_on_noisy_records_within_its_standard_errors() {
         let (c, r) = identify(&root().join(format!("fixtures/{fixture}/realistic/campaign.json")));
         let mut worst: f64 = 0.0;
         for fit in &r.runs {
-            let Some(polys) = pmm::polynomial::polynomial_route(fit, c.ship.lpp, c.ship.rho) else {
+            let Some(polys) =
+                pmm::identify::polynomial::polynomial_route(fit, c.ship.lpp, c.ship.rho)
+            else {
                 continue;
             };
             let x = match fit.spec.motion.kind {

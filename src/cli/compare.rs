@@ -139,8 +139,8 @@ fn compare_cmd(
                 )
                 .map_err(|e| e.to_string())?;
                 if let (Some(pa), Some(pb)) = (
-                    pmm::polynomial::polynomial_route(ra, lpp, rho),
-                    pmm::polynomial::polynomial_route(rb, lpp, rho),
+                    pmm::identify::polynomial::polynomial_route(ra, lpp, rho),
+                    pmm::identify::polynomial::polynomial_route(rb, lpp, rho),
                 ) {
                     let x = match test {
                         pmm::motion::TestKind::Surge => "Δu′ [−]",

@@ -20,6 +20,8 @@
 
 use std::path::{Path, PathBuf};
 
+mod sections;
+
 use serde::Serialize;
 
 use crate::coefficients::{merge, write_atomic, CoefficientFile};
@@ -27,7 +29,7 @@ use crate::compare::{compare, increment, Comparison, TestAmplitudes};
 use crate::identify::{identify_campaign_with, record_nrms, IdentifyOptions, IdentifyReport};
 use crate::ingest::{read_campaign, Campaign};
 use crate::reduce::{preset, Preset, Reduction};
-use crate::report::{Block, Document, Section, Table};
+use crate::report::{Block, Document};
 use crate::sensitivity::{rank, Deviation, RankOptions, Ranking, Scenario, TurningParameters};
 use crate::simulate::{simulate, turning_metrics, ShipModel, TurningMetrics};
 
@@ -172,6 +174,23 @@ struct Results {
     comparison: Option<(String, String, Comparison)>,
 }
 
+/// What stops a pipeline run (every stage's own failure is recorded in its
+/// [`StageRecord`] instead).
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// The output folder cannot be created.
+    #[error("{}: cannot create the output folder: {}", path.display(), crate::strict::io_text(source))]
+    Output {
+        /// The folder.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The report cannot be written.
+    #[error("the report cannot be written: {0}")]
+    Report(String),
+}
+
 /// Runs the pipeline on a campaign manifest into `out`; `progress(stage)` is called as
 /// each stage starts. Errors only when the output folder cannot be written.
 pub fn run(
@@ -179,16 +198,55 @@ pub fn run(
     out: &Path,
     opts: &PipelineOptions,
     progress: &dyn Fn(&str),
-) -> Result<Outcome, String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+) -> Result<Outcome, PipelineError> {
+    std::fs::create_dir_all(out).map_err(|source| PipelineError::Output {
+        path: out.to_path_buf(),
+        source,
+    })?;
     let mut cx = Ctx {
         out,
         stages: Vec::new(),
     };
     let mut res = Results::default();
     progress("identify");
+    let identified = identify_stage(&mut cx, campaign_path);
+    let Some((campaign, report)) = identified else {
+        for s in ["plots", "compare", "simulate", "rank", "reduce"] {
+            cx.skip(s, "identify failed");
+        }
+        return finish(cx, None, &res, opts, campaign_path);
+    };
+    progress("plots");
+    plots_stage(&mut cx, &campaign, &report);
+    let files = report.coefficient_files(&campaign);
+    let configs: Vec<String> = files.keys().cloned().collect();
+    progress("compare");
+    compare_stage(&mut cx, &files, &configs, opts, &mut res);
+    // The maneuver model of each configuration: identified + the extra files.
+    let models: Vec<(String, Vec<CoefficientFile>)> = configs
+        .iter()
+        .map(|c| {
+            let mut v = vec![files[c].clone()];
+            v.extend(opts.extra.iter().cloned());
+            (c.clone(), v)
+        })
+        .collect();
+    progress("simulate");
+    let Some((models, skipped)) = simulate_stage(&mut cx, models, opts, &mut res) else {
+        return finish(cx, Some((&campaign, &report)), &res, opts, campaign_path);
+    };
+    progress("rank");
+    rank_stage(&mut cx, &models, &skipped, opts, &mut res);
+    progress("reduce");
+    reduce_stage(&mut cx, &models, &skipped, &report, opts, &mut res);
+    finish(cx, Some((&campaign, &report)), &res, opts, campaign_path)
+}
+
+/// Reads and identifies the campaign, writing each configuration's coefficient file,
+/// diagnostics and table.
+fn identify_stage(cx: &mut Ctx, campaign_path: &Path) -> Option<(Campaign, IdentifyReport)> {
     let campaign = read_campaign(campaign_path);
-    let identified: Option<(Campaign, IdentifyReport)> = match campaign {
+    match campaign {
         Err(es) => {
             cx.record(
                 "identify",
@@ -245,25 +303,30 @@ pub fn run(
                 cx.record("identify", r).then_some((c, o.report))
             }
         }
-    };
-    let Some((campaign, report)) = identified else {
-        for s in ["plots", "compare", "simulate", "rank", "reduce"] {
-            cx.skip(s, "identify failed");
-        }
-        return finish(cx, None, &res, opts, campaign_path);
-    };
-    progress("plots");
+    }
+}
+
+/// The fit and polynomial plots of every run.
+fn plots_stage(cx: &mut Ctx, campaign: &Campaign, report: &IdentifyReport) {
+    let out = cx.out;
     let plots_dir = out.join("plots");
     let r = std::fs::create_dir_all(&plots_dir)
         .map_err(|e| e.to_string())
         .and_then(|_| {
-            crate::plot::campaign_plots(&plots_dir, &report, &campaign).map_err(|e| e.to_string())
+            crate::plot::campaign_plots(&plots_dir, report, campaign).map_err(|e| e.to_string())
         })
         .map(|v| v.iter().map(|p| cx.rel(p)).collect());
     cx.record("plots", r);
-    let files = report.coefficient_files(&campaign);
-    let configs: Vec<String> = files.keys().cloned().collect();
-    progress("compare");
+}
+
+/// The first two configurations compared, with the increment set.
+fn compare_stage(
+    cx: &mut Ctx,
+    files: &std::collections::BTreeMap<String, CoefficientFile>,
+    configs: &[String],
+    opts: &PipelineOptions,
+    res: &mut Results,
+) {
     if configs.len() >= 2 {
         let (a, b) = (&files[&configs[0]], &files[&configs[1]]);
         let cmp = compare(a, b, &TestAmplitudes::default(), opts.compare_threshold);
@@ -284,16 +347,21 @@ pub fn run(
     } else {
         cx.skip("compare", "the campaign has one configuration");
     }
-    // The maneuver model of each configuration: identified + the extra files.
-    let models: Vec<(String, Vec<CoefficientFile>)> = configs
-        .iter()
-        .map(|c| {
-            let mut v = vec![files[c].clone()];
-            v.extend(opts.extra.iter().cloned());
-            (c.clone(), v)
-        })
-        .collect();
-    progress("simulate");
+}
+
+/// A configuration's maneuver model.
+type Models = Vec<(String, Vec<CoefficientFile>)>;
+
+/// The reference maneuver of every configuration, written with its validity. Returns
+/// the configurations whose turn is valid and why the others are not ranked, or None
+/// when the stage failed.
+fn simulate_stage(
+    cx: &mut Ctx,
+    models: Models,
+    opts: &PipelineOptions,
+    res: &mut Results,
+) -> Option<(Models, Vec<String>)> {
+    let out = cx.out;
     let mut sim_outputs = Vec::new();
     let mut sim_errors = Vec::new();
     // Configurations whose reference turn diverged: not ranked, not reduced.
@@ -358,7 +426,7 @@ pub fn run(
     if !sim_ok {
         cx.skip("rank", "simulate failed");
         cx.skip("reduce", "simulate failed");
-        return finish(cx, Some((&campaign, &report)), &res, opts, campaign_path);
+        return None;
     }
     if !diverged.is_empty() {
         let why = diverged
@@ -379,10 +447,21 @@ pub fn run(
         .filter(|(c, _)| not_valid(c).is_none())
         .collect();
     let skipped: Vec<String> = diverged.iter().filter_map(|(c, _)| not_valid(c)).collect();
-    progress("rank");
+    Some((models, skipped))
+}
+
+/// Mucha's ranking of every valid configuration.
+fn rank_stage(
+    cx: &mut Ctx,
+    models: &Models,
+    skipped: &[String],
+    opts: &PipelineOptions,
+    res: &mut Results,
+) {
+    let out = cx.out;
     let mut outs = Vec::new();
     let mut errs = Vec::new();
-    for (config, fs) in &models {
+    for (config, fs) in models {
         match rank(fs, &[], &opts.scenario, &opts.rank, &|_, _| {}) {
             Ok(r) => {
                 let base = format!("rank/{config}");
@@ -447,10 +526,20 @@ pub fn run(
     if !skipped.is_empty() {
         cx.invalidate("rank", &skipped.join("\n"));
     }
-    progress("reduce");
+}
+
+/// The reduced model of every valid configuration, against the full one.
+fn reduce_stage(
+    cx: &mut Ctx,
+    models: &Models,
+    skipped: &[String],
+    report: &IdentifyReport,
+    opts: &PipelineOptions,
+    res: &mut Results,
+) {
     let mut outs = Vec::new();
     let mut errs = Vec::new();
-    for (config, fs) in &models {
+    for (config, fs) in models {
         let p = opts.preset.unwrap_or_else(|| {
             let thr = fs
                 .iter()
@@ -523,7 +612,6 @@ pub fn run(
     if !skipped.is_empty() {
         cx.invalidate("reduce", &skipped.join("\n"));
     }
-    finish(cx, Some((&campaign, &report)), &res, opts, campaign_path)
 }
 
 fn f3(x: f64) -> String {
@@ -550,370 +638,20 @@ fn finish(
     res: &Results,
     opts: &PipelineOptions,
     campaign_path: &Path,
-) -> Result<Outcome, String> {
+) -> Result<Outcome, PipelineError> {
     let out = cx.out;
-    let mut sections = Vec::new();
     let title = identified
         .map(|(c, _)| c.name.clone())
         .filter(|n| !n.is_empty())
         .unwrap_or_else(|| campaign_path.display().to_string());
-    // Validity first: what a reader must know before reading any number.
-    let mut validity = Vec::new();
-    for s in &cx.stages {
-        match &s.status {
-            Status::Invalid(w) => validity.push(format!("{} — NOT VALID: {w}", s.stage)),
-            Status::Failed(w) => validity.push(format!("{} — FAILED: {w}", s.stage)),
-            _ => {}
-        }
-    }
-    for (config, v) in &res.validity {
-        for m in v.messages() {
-            validity.push(format!("{config}: {m}"));
-        }
-    }
-    sections.push(Section {
-        title: "Validity of the results".into(),
-        blocks: vec![if validity.is_empty() {
-            Block::Text("Every stage ran; every simulated maneuver stayed finite, below the divergence bounds and inside the motion the derivatives were identified from.".into())
-        } else {
-            Block::List(validity)
-        }],
+    let sections = sections::sections(&sections::ReportCtx {
+        out,
+        stages: &cx.stages,
+        identified,
+        res,
+        opts,
+        campaign_path,
     });
-    // Inputs.
-    let mut inputs = vec![Block::List(vec![
-        format!("campaign manifest: {}", campaign_path.display()),
-        format!(
-            "pmm {} — command: {}",
-            env!("CARGO_PKG_VERSION"),
-            opts.command
-        ),
-        format!(
-            "maneuver: {}; models added to each configuration: {}",
-            opts.scenario_text,
-            if opts.extra_paths.is_empty() {
-                "none".into()
-            } else {
-                opts.extra_paths.join(", ")
-            }
-        ),
-    ])];
-    if let Some((c, _)) = identified {
-        inputs.push(Block::Text(format!(
-            "Ship: Lpp {} m, ρ {} kg/m³; reference speed U0 = {} m/s.",
-            c.ship.lpp, c.ship.rho, c.reference_speed
-        )));
-        inputs.push(Block::Table(Table {
-            caption: "Runs".into(),
-            header: [
-                "id",
-                "config",
-                "test",
-                "U [m/s]",
-                "ω [rad/s]",
-                "ω′",
-                "û [m/s]",
-                "v̂ [m/s]",
-                "r̂ [rad/s]",
-                "file",
-                "format",
-            ]
-            .map(String::from)
-            .to_vec(),
-            rows: c
-                .runs
-                .iter()
-                .map(|r| {
-                    let m = &r.motion;
-                    vec![
-                        r.id.clone(),
-                        r.config.clone(),
-                        m.kind.to_string(),
-                        format!("{}", m.speed),
-                        format!("{:.6}", m.omega),
-                        format!("{:.3}", m.omega_prime(c.ship.lpp)),
-                        format!("{:.4}", m.u_amp),
-                        format!("{:.4}", m.v_amp),
-                        format!("{:.5}", m.r_amp),
-                        r.file
-                            .file_name()
-                            .map(|f| f.to_string_lossy().into_owned())
-                            .unwrap_or_default(),
-                        r.format.name().into(),
-                    ]
-                })
-                .collect(),
-        }));
-    }
-    sections.push(Section {
-        title: "Inputs".into(),
-        blocks: inputs,
-    });
-    // Stages so far (the report stage itself is added below).
-    let stage_lines: Vec<String> = cx
-        .stages
-        .iter()
-        .map(|s| match &s.status {
-            Status::Ok => format!("{}: ok ({} files)", s.stage, s.outputs.len()),
-            Status::Failed(w) => format!("failed — {}: {w}", s.stage),
-            Status::Skipped(w) => format!("{}: skipped ({w})", s.stage),
-            Status::Invalid(w) => format!("{}: ran, not valid ({w})", s.stage),
-        })
-        .collect();
-    sections.push(Section {
-        title: "Stages".into(),
-        blocks: vec![Block::List(stage_lines)],
-    });
-    if let Some((c, report)) = identified {
-        let warn: Vec<String> = report.warnings.iter().map(|w| w.to_string()).collect();
-        sections.push(Section {
-            title: "Warnings".into(),
-            blocks: vec![if warn.is_empty() {
-                Block::Text("No physics or data warnings.".into())
-            } else {
-                Block::List(warn)
-            }],
-        });
-        for config in c.configs() {
-            let Some(g) = report.reference_group(&config, c.reference_speed) else {
-                continue;
-            };
-            let (with_se, rows) = crate::table::cells(g);
-            let head = if with_se { "× 1e5 ± se" } else { "× 1e5" };
-            sections.push(Section {
-                title: format!("Derivatives — {config}"),
-                blocks: vec![
-                    Block::Text(format!(
-                        "Nondimensional derivatives (prime system, U = {} m/s) laid out as Tab. 6.2/6.3; X0, Y0, N0 from run `{}`.",
-                        g.speed, g.t0_source
-                    )),
-                    Block::Table(Table {
-                        caption: format!("{config}: hydrodynamic derivatives {head}"),
-                        header: vec!["X".into(), head.into(), "Y".into(), head.into(), "N".into(), head.into()],
-                        rows: rows
-                            .iter()
-                            .map(|r| r.iter().flat_map(|(n, v)| [n.clone(), v.clone()]).collect())
-                            .collect(),
-                    }),
-                ],
-            });
-        }
-        sections.push(Section {
-            title: "Reconstruction".into(),
-            blocks: vec![Block::Table(Table {
-                caption: "RMS of record − identified model over the analysed window, relative to the record's range".into(),
-                header: ["run", "X", "Y", "N"].map(String::from).to_vec(),
-                rows: report
-                    .reconstruction
-                    .iter()
-                    .map(|r| vec![r.run.clone(), format!("{:.2e}", r.nrms[0]), format!("{:.2e}", r.nrms[1]), format!("{:.2e}", r.nrms[2])])
-                    .collect(),
-            })],
-        });
-    }
-    if let Some((a, b, cmp)) = &res.comparison {
-        sections.push(Section {
-            title: format!("Comparison — {a} against {b}"),
-            blocks: vec![Block::Table(Table {
-                caption: format!(
-                    "The 20 largest changes of a force contribution at the tests' amplitudes (significant above {} of the channel's amplitude)",
-                    cmp.threshold
-                ),
-                header: ["derivative", &format!("{a} × 1e5"), &format!("{b} × 1e5"), "ratio", "force change", "significant"].map(String::from).to_vec(),
-                rows: cmp
-                    .rows
-                    .iter()
-                    .take(20)
-                    .map(|r| vec![
-                        r.name.clone(),
-                        format!("{:.3}", r.a * 1e5),
-                        format!("{:.3}", r.b * 1e5),
-                        r.ratio.map_or("–".into(), |x| format!("{x:.3}")),
-                        format!("{:.4}", r.force_change),
-                        if r.significant { "yes" } else { "" }.into(),
-                    ])
-                    .collect(),
-            })],
-        });
-    }
-    if !res.simulated.is_empty() {
-        let mut blocks = vec![Block::Table(Table {
-            caption: format!("Turning circle: {}", opts.scenario_text),
-            header: [
-                "config",
-                "advance/L",
-                "tactical D/L",
-                "turning D/L",
-                "drift [°]",
-                "U/U0",
-                "r′",
-            ]
-            .map(String::from)
-            .to_vec(),
-            rows: res
-                .simulated
-                .iter()
-                .map(|(c, m)| {
-                    vec![
-                        c.clone(),
-                        opt3(m.advance_l),
-                        opt3(m.tactical_diameter_l),
-                        f3(m.turning_diameter_l),
-                        f3(m.drift_deg),
-                        f3(m.speed_ratio),
-                        f3(m.r_prime),
-                    ]
-                })
-                .collect(),
-        })];
-        for (c, _) in &res.simulated {
-            blocks.extend(plot_block(
-                out,
-                &format!("simulate/{c}/track.svg"),
-                &format!("{c}: track"),
-            ));
-        }
-        sections.push(Section {
-            title: "Turning circles".into(),
-            blocks,
-        });
-    }
-    for (c, r) in &res.ranked {
-        let sig = r.significant();
-        let mut blocks = vec![
-            Block::Text(format!(
-                "Each derivative scaled by {} %, the same turning circle simulated; error = {}·Δadvance + {}·Δtactical + {}·Δturning (% of the unperturbed turn: advance {:.3} L, tactical {:.3} L, turning {:.3} L). Significant above {} %: {}.",
-                crate::text::num(r.rows.first().map_or(0.0, |x| x.perturbation * 100.0)),
-                r.weights.advance, r.weights.tactical, r.weights.turning,
-                r.original.advance_l, r.original.tactical_l, r.original.turning_l,
-                r.threshold,
-                if sig.is_empty() { "none".into() } else { sig.join(", ") }
-            )),
-            Block::Table(Table {
-                caption: format!("{c}: the 15 most sensitive derivatives (Tab. 6.7 layout)"),
-                header: ["derivative", "advance/L", "w·Δ", "tactical D/L", "w·Δ", "turning D/L", "w·Δ", "error [%]"].map(String::from).to_vec(),
-                rows: r
-                    .rows
-                    .iter()
-                    .take(15)
-                    .map(|row| {
-                        let p = row.parameters;
-                        let d = row.deviation;
-                        vec![
-                            row.name.clone(),
-                            opt3(p.map(|p| p.advance_l)),
-                            opt3(d.map(|d| d.advance)),
-                            opt3(p.map(|p| p.tactical_l)),
-                            opt3(d.map(|d| d.tactical)),
-                            opt3(p.map(|p| p.turning_l)),
-                            opt3(d.map(|d| d.turning)),
-                            d.map_or_else(|| row.failure.clone().unwrap_or_default(), |d| f3(d.error)),
-                        ]
-                    })
-                    .collect(),
-            }),
-        ];
-        blocks.extend(plot_block(
-            out,
-            &format!("rank/{c}/sensitivity.svg"),
-            &format!("{c}: sensitivity ranking"),
-        ));
-        sections.push(Section {
-            title: format!("Sensitivity — {c}"),
-            blocks,
-        });
-    }
-    for (c, red, f, g, nrms) in &res.reduced {
-        let d = Deviation::between(g, f, &opts.rank.weights);
-        let mut blocks = vec![
-            Block::Text(format!(
-                "{} — kept {} derivatives: {}.",
-                red.file.name,
-                red.kept.len(),
-                red.kept.join(", ")
-            )),
-            Block::Table(Table {
-                caption: format!("{c}: reduced against full model"),
-                header: [
-                    "model",
-                    "advance/L",
-                    "tactical D/L",
-                    "turning D/L",
-                    "drift [°]",
-                ]
-                .map(String::from)
-                .to_vec(),
-                rows: vec![
-                    vec![
-                        "full".into(),
-                        f3(f.advance_l),
-                        f3(f.tactical_l),
-                        f3(f.turning_l),
-                        f3(f.drift_deg),
-                    ],
-                    vec![
-                        "reduced".into(),
-                        f3(g.advance_l),
-                        f3(g.tactical_l),
-                        f3(g.turning_l),
-                        f3(g.drift_deg),
-                    ],
-                ],
-            }),
-            Block::Text(format!(
-                "Weighted error of the reduced turn against the full: {:.3} %.",
-                d.error
-            )),
-        ];
-        for n in &red.notes {
-            blocks.push(Block::Text(n.clone()));
-        }
-        blocks.push(Block::Table(Table {
-            caption: format!(
-                "{c}: reconstruction NRMS of each record, means removed (full → reduced)"
-            ),
-            header: [
-                "run",
-                "X full",
-                "X reduced",
-                "Y full",
-                "Y reduced",
-                "N full",
-                "N reduced",
-            ]
-            .map(String::from)
-            .to_vec(),
-            rows: nrms
-                .iter()
-                .map(|(run, a, b)| {
-                    vec![
-                        run.clone(),
-                        format!("{:.4}", a[0]),
-                        format!("{:.4}", b[0]),
-                        format!("{:.4}", a[1]),
-                        format!("{:.4}", b[1]),
-                        format!("{:.4}", a[2]),
-                        format!("{:.4}", b[2]),
-                    ]
-                })
-                .collect(),
-        }));
-        sections.push(Section {
-            title: format!("Reduced model — {c}"),
-            blocks,
-        });
-    }
-    if let Some((c, report)) = identified {
-        let mut blocks = Vec::new();
-        for r in &c.runs {
-            if report.runs.iter().any(|f| f.spec.id == r.id) {
-                blocks.extend(plot_block(out, &format!("plots/{}-fit.svg", r.id), &format!("run {}: record (black), Fourier regression (blue), identified model (red) over the last period", r.id)));
-            }
-        }
-        sections.push(Section {
-            title: "Fits".into(),
-            blocks,
-        });
-    }
     let doc = Document {
         title: format!("pmm report — {title}"),
         sections,
@@ -927,9 +665,12 @@ fn finish(
     let ok = cx.record("report", r);
     let run_json = serde_json::to_string_pretty(&cx.stages).expect("json");
     let mut o = Vec::new();
-    cx.write("run.json", &run_json, &mut o)?;
+    cx.write("run.json", &run_json, &mut o)
+        .map_err(PipelineError::Report)?;
     if !ok {
-        return Err("the report could not be written".into());
+        return Err(PipelineError::Report(
+            "report.html, report.md or report.tex could not be written".into(),
+        ));
     }
     Ok(Outcome {
         stages: cx.stages,

@@ -1,0 +1,152 @@
+//! A whole campaign: read and fit in parallel, group, solve, couple the speeds, check.
+
+use crate::ingest::{self, Campaign};
+
+use super::*;
+#[allow(unused_imports)]
+use super::{checks::*, fit::*, groups::*, speeds::*, srm::*};
+
+/// Reads, fits and identifies a whole campaign; strict: any error fails the whole.
+pub fn identify_campaign(
+    campaign: &Campaign,
+    opts: &IdentifyOptions,
+) -> Result<IdentifyReport, Vec<IdentifyError>> {
+    let out = identify_campaign_with(campaign, opts, &|_, _| {});
+    if out.errors.is_empty() {
+        Ok(out.report)
+    } else {
+        Err(out.errors)
+    }
+}
+
+/// Reads, fits and identifies a campaign, keeping going past bad runs. Runs are read
+/// and fitted in parallel (one record in memory per thread); `progress(done, total)` is
+/// called as each run finishes. Results are in manifest order whatever the threads.
+pub fn identify_campaign_with(
+    campaign: &Campaign,
+    opts: &IdentifyOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> IdentifyOutcome {
+    let mut errors = Vec::new();
+    let mut warnings = Vec::new();
+    let periods_ok = opts
+        .periods
+        .is_none_or(|p| (1..=crate::ingest::MAX_PERIODS as usize).contains(&p));
+    if !(3..=8).contains(&opts.order) || !periods_ok {
+        errors.push(IdentifyError::Options(if periods_ok {
+            format!(
+                "Fourier order {} is outside 3 to 8 (the method needs harmonics up to 3)",
+                opts.order
+            )
+        } else {
+            format!(
+                "--periods {}: analyse 1 to {} whole periods",
+                opts.periods.unwrap_or(0),
+                crate::ingest::MAX_PERIODS
+            )
+        }));
+        return IdentifyOutcome {
+            report: IdentifyReport {
+                groups: Vec::new(),
+                runs: Vec::new(),
+                warnings,
+                reconstruction: Vec::new(),
+            },
+            errors,
+        };
+    }
+    let total = campaign.runs.len();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let results = std::sync::Mutex::new(Vec::with_capacity(total));
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(total.max(1));
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(spec) = campaign.runs.get(i) else {
+                    break;
+                };
+                let r = ingest::read_record(spec)
+                    .map_err(IdentifyError::from)
+                    .and_then(|rec| {
+                        let fit = fit_run(spec, &rec, opts)?;
+                        let mut w = Vec::new();
+                        run_warnings(&fit, &rec, campaign.ship.lpp, opts, &mut w);
+                        Ok((fit, w))
+                    });
+                results
+                    .lock()
+                    .expect("no thread panics holding the lock")
+                    .push((i, r));
+                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                progress(d, total);
+            });
+        }
+    });
+    let mut results = results.into_inner().expect("threads joined");
+    results.sort_by_key(|(i, _)| *i);
+    let mut fits = Vec::new();
+    let mut failed = Vec::new();
+    for (i, r) in results {
+        match r {
+            Ok((fit, mut w)) => {
+                warnings.append(&mut w);
+                fits.push(fit);
+            }
+            Err(e) => {
+                failed.push(campaign.runs[i].id.clone());
+                errors.push(e);
+            }
+        }
+    }
+    let groups = build_groups(&fits, &failed, &mut errors);
+    let mut results = Vec::new();
+    let mut reconstruction = Vec::new();
+    for g in &groups {
+        match identify_group(
+            g,
+            campaign.ship.lpp,
+            campaign.ship.rho,
+            &opts.thresholds,
+            &mut warnings,
+        ) {
+            Ok(r) => {
+                reconstruction.extend(reconstruct(g, &r));
+                results.push(r);
+            }
+            Err(e) => errors.push(e),
+        }
+    }
+    couple_speeds(&mut results, campaign, &mut warnings);
+    results.retain(|g| {
+        let bad: Vec<String> = g
+            .derivatives
+            .iter()
+            .filter(|d| !(d.nd.is_finite() && d.si.is_finite() && d.se.is_finite()))
+            .map(|d| d.term.name())
+            .collect();
+        if bad.is_empty() {
+            return true;
+        }
+        errors.push(IdentifyError::NonFinite {
+            config: g.config.clone(),
+            speed: g.speed,
+            runs: g.runs.join(", "),
+            names: bad.join(", "),
+        });
+        false
+    });
+    consistency_warnings(&fits, &reconstruction, &results, &mut warnings);
+    IdentifyOutcome {
+        report: IdentifyReport {
+            groups: results,
+            runs: fits,
+            warnings,
+            reconstruction,
+        },
+        errors,
+    }
+}

@@ -1,0 +1,148 @@
+//! The Fourier stage of a run: the fit over the last whole periods, the convergence
+//! check of the last period (Fig. 6.4) and the run's physics warnings.
+
+use crate::fourier::{self, Convergence, FourierError, LsFit};
+use crate::ingest::{Record, RunSpec};
+use crate::terms::Force;
+
+use super::*;
+#[allow(unused_imports)]
+use super::{checks::*, groups::*, speeds::*, srm::*};
+
+/// Fits one record.
+pub fn fit_run(
+    spec: &RunSpec,
+    rec: &Record,
+    opts: &IdentifyOptions,
+) -> Result<RunFit, IdentifyError> {
+    let periods = opts.periods.unwrap_or(spec.periods);
+    let m = &spec.motion;
+    let fit_err = |channel: char, source: FourierError| IdentifyError::Fit {
+        run: spec.id.clone(),
+        file: spec.file.clone(),
+        channel,
+        source,
+    };
+    let w = fourier::window(&rec.time, m.omega, periods).map_err(|e| fit_err('t', e))?;
+    let t = &rec.time[w.clone()];
+    // One basis over the window and the two periods the convergence check compares.
+    let two = fourier::window(&rec.time, m.omega, 2).ok();
+    let span = match &two {
+        Some(two) if two.start < w.start => two.start..w.end,
+        _ => w.clone(),
+    };
+    let basis = fourier::Basis::new(&rec.time[span.clone()], m.omega, m.phase_time, opts.order)
+        .map_err(|e| fit_err('t', e))?;
+    let local = |r: &std::ops::Range<usize>| r.start - span.start..r.end - span.start;
+    let last = fourier::window(&rec.time, m.omega, 1).ok();
+    let fits = basis
+        .fit_channels(
+            local(&w),
+            &[&rec.x[w.clone()], &rec.y[w.clone()], &rec.n[w.clone()]],
+            m.omega,
+            m.phase_time,
+        )
+        .map_err(|e| fit_err('t', e))?;
+    let mut conv = Vec::with_capacity(3);
+    for f in Force::ALL {
+        let y = rec.channel(f);
+        conv.push(match (&two, &last) {
+            (Some(two), Some(last)) => basis.convergence(
+                local(last),
+                local(&(two.start..last.start)),
+                &y[last.clone()],
+                &y[two.start..last.start],
+            ),
+            _ => None,
+        });
+    }
+    let fits: [LsFit; 3] = fits.try_into().expect("three channels");
+    let convergence: [Option<Convergence>; 3] = conv.try_into().expect("three channels");
+    Ok(RunFit {
+        spec: spec.clone(),
+        fits,
+        convergence,
+        window_time: t.to_vec(),
+        window_values: [
+            rec.x[w.clone()].to_vec(),
+            rec.y[w.clone()].to_vec(),
+            rec.n[w.clone()].to_vec(),
+        ],
+    })
+}
+
+pub(super) fn run_warnings(
+    fit: &RunFit,
+    rec: &Record,
+    lpp: f64,
+    opts: &IdentifyOptions,
+    out: &mut Vec<Warning>,
+) {
+    let th = &opts.thresholds;
+    let id = &fit.spec.id;
+    let m = &fit.spec.motion;
+    let wp = m.omega_prime(lpp);
+    if wp < th.omega_prime.0 || wp > th.omega_prime.1 {
+        out.push(Warning {
+            run: Some(id.clone()),
+            kind: "omega-prime",
+            message: format!(
+                "ω' = ωL/U = {wp:.3} is outside the ITTC range {}–{}: memory effects of the wake make the derivatives frequency dependent; choose ω so that ω' lies in the range",
+                th.omega_prime.0, th.omega_prime.1
+            ),
+        });
+    }
+    for w in &rec.warnings {
+        out.push(Warning {
+            run: Some(id.clone()),
+            kind: "record",
+            message: w.clone(),
+        });
+    }
+    let mut unconverged = Vec::new();
+    let mut no_check = false;
+    for f in Force::ALL {
+        match &fit.convergence[f.index()] {
+            Some(c) if c.max_relative_change > th.convergence => unconverged.push(format!(
+                "{} {:.2} %",
+                f.letter(),
+                100.0 * c.max_relative_change
+            )),
+            Some(_) => {}
+            None => no_check = true,
+        }
+        let lf = &fit.fits[f.index()];
+        let rel = lf.residual_rms / lf.signal_rms.max(f64::MIN_POSITIVE);
+        if rel > th.residual {
+            out.push(Warning {
+                run: Some(id.clone()),
+                kind: "residual",
+                message: format!(
+                    "channel {}: the order-{} Fourier fit leaves {:.1} % RMS residual (threshold {:.1} %): the record holds content the series does not (noise, blade-rate ripple, higher harmonics, a transient); check the record or raise the order",
+                    f.letter(),
+                    opts.order,
+                    100.0 * rel,
+                    100.0 * th.residual
+                ),
+            });
+        }
+    }
+    if no_check {
+        out.push(Warning {
+            run: Some(id.clone()),
+            kind: "too-few-periods",
+            message: "the record holds fewer than two whole periods: convergence of the last period cannot be checked (Fig. 6.4); run longer".into(),
+        });
+    }
+    if !unconverged.is_empty() {
+        out.push(Warning {
+            run: Some(id.clone()),
+            kind: "unconverged",
+            message: format!(
+                "harmonics change between the last two periods by more than {:.1} % of the channel RMS ({}): the run has not reached a periodic state; run more periods",
+                100.0 * th.convergence,
+                unconverged.join(", ")
+            ),
+        });
+    }
+}

@@ -1,0 +1,172 @@
+//! What identification writes: the coefficient files (spec §3, with the validity
+//! envelope) and the diagnostics.
+
+use std::collections::BTreeMap;
+
+use crate::coefficients::{CoefficientFile, Derivative, FORMAT};
+use crate::ingest::Campaign;
+use crate::terms::Force;
+
+use super::*;
+#[allow(unused_imports)]
+use super::{checks::*, fit::*, groups::*, speeds::*, srm::*};
+
+impl IdentifyReport {
+    /// The `<config>.diagnostics.json` of a configuration: each run's fits (series,
+    /// standard errors, residuals, convergence), the groups, the reconstruction, the
+    /// polynomial route and the warnings.
+    pub fn diagnostics(
+        &self,
+        campaign: &crate::ingest::Campaign,
+        config: &str,
+    ) -> serde_json::Value {
+        let report = self;
+        let runs: Vec<serde_json::Value> = report
+        .runs
+        .iter()
+        .filter(|r| r.spec.config == config)
+        .map(|r| {
+            let channels: serde_json::Map<String, serde_json::Value> = Force::ALL
+                .iter()
+                .map(|f| {
+                    let fit = &r.fits[f.index()];
+                    (
+                        f.letter().to_string(),
+                        serde_json::json!({
+                            "series": fit.series,
+                            "standard_errors": fit.standard_errors(),
+                            "residual_rms": fit.residual_rms,
+                            "signal_rms": fit.signal_rms,
+                            "samples": fit.samples,
+                            "convergence": r.convergence[f.index()],
+                        }),
+                    )
+                })
+                .collect();
+            serde_json::json!({
+                "id": r.spec.id,
+                "test": r.spec.motion.kind,
+                "speed": r.spec.motion.speed,
+                "omega": r.spec.motion.omega,
+                "omega_prime": r.spec.motion.omega_prime(campaign.ship.lpp),
+                "amplitude": {"u": r.spec.motion.u_amp, "v": r.spec.motion.v_amp, "r": r.spec.motion.r_amp},
+                "channels": channels,
+            })
+        })
+        .collect();
+        let polynomials: Vec<serde_json::Value> = report
+        .runs
+        .iter()
+        .filter(|r| r.spec.config == config)
+        .filter_map(|r| crate::identify::polynomial::polynomial_route(r, campaign.ship.lpp, campaign.ship.rho))
+        .flatten()
+        .map(|p| serde_json::json!({"run": p.run, "test": p.test, "channel": p.force.letter().to_string(), "a_b_c_d": p.coef}))
+        .collect();
+        let groups: Vec<&crate::identify::GroupResult> = report
+            .groups
+            .iter()
+            .filter(|g| g.config == config)
+            .collect();
+        let warnings: Vec<&crate::identify::Warning> = report.warnings.iter().collect();
+        serde_json::json!({
+            "campaign": campaign.path,
+            "config": config,
+            "reference_speed": campaign.reference_speed,
+            "groups": groups,
+            "runs": runs,
+            "reconstruction": report.reconstruction,
+            "polynomials": polynomials,
+            "warnings": warnings,
+        })
+    }
+
+    /// The group of a config at the reference speed (or its lowest speed).
+    pub fn reference_group(&self, config: &str, reference_speed: f64) -> Option<&GroupResult> {
+        let mine: Vec<&GroupResult> = self.groups.iter().filter(|g| g.config == config).collect();
+        mine.iter()
+            .find(|g| same_speed(g.speed, reference_speed))
+            .or_else(|| mine.first())
+            .copied()
+    }
+
+    /// The envelope of the motion the runs of `config` covered, in the prime system of
+    /// the reference speed `u0` (spec §3 `validity`): Δu′ from the carriage speeds and
+    /// the surge amplitudes, v′ and r′ from the sway and yaw amplitudes (±, whatever the
+    /// amplitude's sign). PMM runs hold δ at zero, so no δ range is given.
+    pub fn validity(&self, config: &str, lpp: f64, u0: f64) -> crate::coefficients::Validity {
+        let mut u = [0.0f64; 2];
+        let mut v = [0.0f64; 2];
+        let mut r = [0.0f64; 2];
+        let widen = |range: &mut [f64; 2], lo: f64, hi: f64| {
+            range[0] = range[0].min(lo);
+            range[1] = range[1].max(hi);
+        };
+        for run in self.runs.iter().filter(|r| r.spec.config == config) {
+            let m = &run.spec.motion;
+            let du = (m.speed - u0) / u0;
+            let ua = m.u_amp.abs() / u0;
+            widen(&mut u, du - ua, du + ua);
+            let va = m.v_amp.abs() / u0;
+            widen(&mut v, -va, va);
+            let ra = m.r_amp.abs() * lpp / u0;
+            widen(&mut r, -ra, ra);
+        }
+        crate::coefficients::Validity {
+            u: Some(u),
+            v: Some(v),
+            r: Some(r),
+            d: None,
+        }
+    }
+
+    /// Coefficient files, one per configuration, at the reference speed.
+    pub fn coefficient_files(&self, campaign: &Campaign) -> BTreeMap<String, CoefficientFile> {
+        let mut out = BTreeMap::new();
+        for config in campaign.configs() {
+            let Some(g) = self.reference_group(&config, campaign.reference_speed) else {
+                continue;
+            };
+            let derivatives = g
+                .derivatives
+                .iter()
+                .map(|d| {
+                    (
+                        d.term.name(),
+                        Derivative {
+                            nd: d.nd,
+                            si: Some(d.si),
+                            se: Some(d.se),
+                            from: Some(d.from.clone()),
+                            method: Some(d.method.into()),
+                        },
+                    )
+                })
+                .collect();
+            let name = if campaign.name.is_empty() {
+                config.clone()
+            } else {
+                format!("{} — {config}", campaign.name)
+            };
+            out.insert(
+                config.clone(),
+                CoefficientFile {
+                    format: FORMAT.into(),
+                    name,
+                    source: None,
+                    notes: None,
+                    ship: campaign.ship.clone(),
+                    reference_speed: g.speed,
+                    speed_scaling: "fixed".into(),
+                    rigid_body: "separate".into(),
+                    rudder: None,
+                    derivatives,
+                    azimuth_thrusters: Vec::new(),
+                    azimuth_options: None,
+                    validity: Some(self.validity(&config, campaign.ship.lpp, g.speed)),
+                    covariance: None,
+                },
+            );
+        }
+        out
+    }
+}

@@ -1,0 +1,196 @@
+//! Telling a record's format and reading its header line: format detection, CSV
+//! header splitting, the units and aliases of CFD headers, duplicate names.
+
+use std::fs::File;
+use std::path::Path;
+
+use super::*;
+
+/// Opens a regular file (see [`crate::strict::regular_file`]): a folder, a pipe or a
+/// device is refused before it is opened.
+pub(super) fn open_file(path: &Path) -> std::io::Result<File> {
+    crate::strict::regular_file(path)?;
+    File::open(path)
+}
+
+/// The first header name that occurs twice, with its two 1-based positions.
+pub fn duplicate_header(headers: &[String]) -> Option<(String, usize, usize)> {
+    for (j, h) in headers.iter().enumerate() {
+        if let Some(i) = headers[..j].iter().position(|g| g == h) {
+            return Some((h.clone(), i + 1, j + 1));
+        }
+    }
+    None
+}
+
+/// The column names of a CSV file's header line (a regular file; duplicates refused).
+pub fn read_headers(path: &Path) -> Result<Vec<String>, IngestError> {
+    let table_err = |problem: String, fix: &str| IngestError::Table {
+        path: path.into(),
+        line: Some(1),
+        column: None,
+        value: None,
+        problem,
+        fix: fix.into(),
+    };
+    let h = first_line_headers(path).map_err(|e| {
+        table_err(
+            format!("cannot read: {}", crate::strict::io_text(&e)),
+            "check the path",
+        )
+    })?;
+    if let Some((n, i, j)) = duplicate_header(&h) {
+        return Err(table_err(
+            format!("the header names `{n}` twice (columns {i} and {j})"),
+            "rename one of them",
+        ));
+    }
+    Ok(h)
+}
+
+/// The header line of a text file, split into names (bounded: at most 1 MiB is read).
+pub(super) fn first_line_headers(path: &Path) -> std::io::Result<Vec<String>> {
+    use std::io::{BufRead, BufReader, Read};
+    let f = open_file(path)?;
+    let mut line = Vec::new();
+    BufReader::new(f.take(1 << 20)).read_until(b'\n', &mut line)?;
+    Ok(split_header(&String::from_utf8_lossy(&line)))
+}
+
+/// Splits a CSV header line into its names; a double-quoted name may hold commas
+/// (`""` is a quote inside one).
+pub fn split_header(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.trim_end_matches(['\r', '\n']).chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' if quoted && chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            '"' => quoted = !quoted,
+            ',' if !quoted => out.push(std::mem::take(&mut cur).trim().to_string()),
+            _ => cur.push(c),
+        }
+    }
+    out.push(cur.trim().to_string());
+    out
+}
+
+/// The unit a CFD export writes at the end of a column header: STAR-CCM+ `Label (unit)`,
+/// CFX `Label [ unit ]`.
+pub fn header_unit(h: &str) -> Option<String> {
+    let h = h.trim();
+    for (open, close) in [('(', ')'), ('[', ']')] {
+        if let Some(rest) = h.strip_suffix(close) {
+            if let Some(i) = rest.rfind(open) {
+                return Some(rest[i + 1..].trim().to_string());
+            }
+        }
+    }
+    None
+}
+
+/// The header without its unit.
+pub(super) fn strip_unit(h: &str) -> &str {
+    let h = h.trim();
+    for (open, close) in [('(', ')'), ('[', ']')] {
+        if h.ends_with(close) {
+            if let Some(i) = h.rfind(open) {
+                return h[..i].trim();
+            }
+        }
+    }
+    h
+}
+
+/// The names a manifest may give for a CFD header: the header itself, the header
+/// without its unit, and the monitor's own name (STAR-CCM+: before `:`; CFX: after the
+/// category and its `,`).
+pub fn header_aliases(h: &str) -> Vec<String> {
+    let bare = strip_unit(h);
+    let mut out = vec![h.trim().to_string(), bare.to_string()];
+    if let Some((monitor, _)) = bare.split_once(':') {
+        out.push(monitor.trim().to_string());
+    }
+    if let Some((_, name)) = bare.split_once(',') {
+        out.push(name.trim().to_string());
+    }
+    out.dedup();
+    out
+}
+
+/// The header a mapped name means: an exact header, else the one header with that alias.
+pub(super) fn resolve_header(wanted: &str, headers: &[String]) -> Option<String> {
+    if let Some(h) = headers.iter().find(|h| h.as_str() == wanted) {
+        return Some(h.clone());
+    }
+    let hits: Vec<&String> = headers
+        .iter()
+        .filter(|h| header_aliases(h).iter().any(|a| a == wanted))
+        .collect();
+    (hits.len() == 1).then(|| hits[0].clone())
+}
+
+/// Tells a record's format from its name and first bytes: OpenFOAM (`force.dat`,
+/// `forces.dat`, or `#` comment lines), Parquet (extension or `PAR1`), STAR-CCM+
+/// (`Label: Name (unit)` headers), CFX (quoted `CATEGORY,Name [ unit ]` headers), CSV
+/// (any other header line). Errors say why the file cannot be told.
+pub fn detect_format(path: &Path) -> Result<RecordFormat, String> {
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    if matches!(name, "force.dat" | "forces.dat") {
+        return Ok(RecordFormat::OpenFoam);
+    }
+    if matches!(
+        path.extension().and_then(|e| e.to_str()),
+        Some("parquet" | "pq")
+    ) {
+        return Ok(RecordFormat::Parquet);
+    }
+    let mut head = vec![0u8; 4096];
+    let n = {
+        use std::io::Read;
+        let mut f =
+            open_file(path).map_err(|e| format!("cannot read: {}", crate::strict::io_text(&e)))?;
+        f.read(&mut head).map_err(|e| format!("cannot read: {e}"))?
+    };
+    head.truncate(n);
+    if head.starts_with(b"PAR1") {
+        return Ok(RecordFormat::Parquet);
+    }
+    if head.is_empty() {
+        return Err("the file is empty".into());
+    }
+    if head.contains(&0) {
+        return Err("binary data that is not Parquet".into());
+    }
+    let text = String::from_utf8_lossy(&head);
+    let first = text.lines().next().unwrap_or("");
+    if first.trim_start().starts_with('#') {
+        return Ok(RecordFormat::OpenFoam);
+    }
+    let headers = split_header(first);
+    if headers.len() < 2 {
+        return Err(format!(
+            "the first line `{}` is not a header of comma-separated column names",
+            first.chars().take(60).collect::<String>()
+        ));
+    }
+    if headers.iter().all(|h| h.parse::<f64>().is_ok()) {
+        return Err("the first line holds numbers, not a header line".into());
+    }
+    let quoted_comma = headers.iter().any(|h| strip_unit(h).contains(','));
+    if quoted_comma && headers.iter().any(|h| h.trim_end().ends_with(']')) {
+        return Ok(RecordFormat::Cfx);
+    }
+    if headers
+        .iter()
+        .any(|h| strip_unit(h).contains(": ") && header_unit(h).is_some())
+        || headers.iter().any(|h| h.starts_with("Physical Time"))
+    {
+        return Ok(RecordFormat::StarCcm);
+    }
+    Ok(RecordFormat::Csv)
+}

@@ -1,0 +1,200 @@
+//! `pmm inspect`: what a record file holds before a manifest is written.
+
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+
+use super::detect::*;
+use super::*;
+
+/// One column of an inspected file.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ColumnInfo {
+    /// Name as pmm reads it (what `columns` in the manifest may give).
+    pub name: String,
+    /// Unit stated in the header (STAR-CCM+, CFX), if any.
+    pub unit: Option<String>,
+    /// Smallest value (None for a column that is not all numbers).
+    pub min: Option<f64>,
+    /// Largest value.
+    pub max: Option<f64>,
+}
+
+/// What pmm reads from a record file, before a manifest is written (`pmm inspect`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Inspection {
+    /// File.
+    pub path: PathBuf,
+    /// Detected format.
+    pub format: &'static str,
+    /// The columns.
+    pub columns: Vec<ColumnInfo>,
+    /// The column taken as time.
+    pub time_column: String,
+    /// Samples.
+    pub samples: usize,
+    /// First and last time \[file units\].
+    pub span: (f64, f64),
+    /// Smallest, largest and mean step \[file units\].
+    pub step: (f64, f64, f64),
+    /// Whether time increases strictly.
+    pub increasing: bool,
+}
+
+impl Inspection {
+    /// Whole periods of 2π/ω the record holds (ω in rad per file time unit).
+    pub fn periods(&self, omega: f64) -> f64 {
+        (self.span.1 - self.span.0) * omega / std::f64::consts::TAU
+    }
+}
+
+/// Reads a record file as pmm would and describes it: format, columns and header units,
+/// sampling, duration. `time` names the time column (default: a column called time, t,
+/// `Physical Time…` or `Time…`, else the first).
+pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestError> {
+    let table_err = |problem: String, fix: &str| IngestError::Table {
+        path: path.into(),
+        line: None,
+        column: None,
+        value: None,
+        problem,
+        fix: fix.into(),
+    };
+    let is_dir = path.is_dir();
+    let file = if is_dir {
+        ["force.dat", "forces.dat"]
+            .iter()
+            .map(|n| path.join(n))
+            .find(|p| p.is_file())
+            .ok_or_else(|| {
+                table_err(
+                    "a folder without force.dat or forces.dat".into(),
+                    "give a record file",
+                )
+            })?
+    } else {
+        path.to_path_buf()
+    };
+    let format = detect_format(&file).map_err(|w| {
+        table_err(
+            format!("the format cannot be told: {w}"),
+            "give a CSV, Parquet, OpenFOAM, STAR-CCM+ or CFX file",
+        )
+    })?;
+    let (names, values): (Vec<String>, Vec<Option<Vec<f64>>>) = match format {
+        RecordFormat::OpenFoam => {
+            let raw = crate::openfoam::read(&file, None).map_err(|e| {
+                table_err(
+                    format!("line {}: {}", e.line, e.message),
+                    "check the OpenFOAM forces output",
+                )
+            })?;
+            (
+                vec!["time".into(), "Fx".into(), "Fy".into(), "Mz".into()],
+                vec![Some(raw.time), Some(raw.x), Some(raw.y), Some(raw.n)],
+            )
+        }
+        RecordFormat::Parquet => {
+            let f = open_file(&file)
+                .map_err(|e| table_err(format!("cannot read: {e}"), "check the path"))?;
+            let df = ParquetReader::new(f)
+                .finish()
+                .map_err(|e| table_err(e.to_string(), "give a Parquet file"))?;
+            let names: Vec<String> = df
+                .get_column_names()
+                .iter()
+                .map(|n| n.to_string())
+                .collect();
+            let values = df
+                .columns()
+                .iter()
+                .map(|c| {
+                    c.cast(&DataType::Float64).ok().and_then(|c| {
+                        c.f64()
+                            .ok()
+                            .and_then(|ca| ca.iter().collect::<Option<Vec<f64>>>())
+                    })
+                })
+                .collect();
+            (names, values)
+        }
+        _ => {
+            let first = crate::strict::read_text(&file)
+                .map_err(|e| table_err(format!("cannot read: {e}"), "check the path"))?;
+            let names = split_header(first.lines().next().unwrap_or(""));
+            let values = names
+                .iter()
+                .map(|n| {
+                    read_table(&file, std::slice::from_ref(n))
+                        .ok()
+                        .map(|mut t| t.columns.remove(0))
+                })
+                .collect();
+            (names, values)
+        }
+    };
+    let is_time = |n: &str| {
+        let b = strip_unit(n).to_ascii_lowercase();
+        b == "time" || b == "t" || b.starts_with("physical time") || b.starts_with("time")
+    };
+    let ti = match time {
+        Some(t) => names
+            .iter()
+            .position(|n| n == t || header_aliases(n).iter().any(|a| a == t))
+            .ok_or_else(|| {
+                table_err(
+                    format!("no column `{t}`; the file has {}", names.join(", ")),
+                    "name one of those with --time",
+                )
+            })?,
+        None => names.iter().position(|n| is_time(n)).unwrap_or(0),
+    };
+    let t = values[ti].clone().ok_or_else(|| {
+        table_err(
+            format!("the time column `{}` is not all numbers", names[ti]),
+            "name the time column with --time",
+        )
+    })?;
+    if t.len() < 2 {
+        return Err(table_err(
+            "fewer than two samples".into(),
+            "give a longer record",
+        ));
+    }
+    let steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let (lo, hi) = steps
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &d| {
+            (a.min(d), b.max(d))
+        });
+    let columns = names
+        .iter()
+        .zip(&values)
+        .map(|(n, v)| {
+            let (min, max) = v.as_ref().map_or((None, None), |v| {
+                let (a, b) = v
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                        (a.min(x), b.max(x))
+                    });
+                (Some(a), Some(b))
+            });
+            ColumnInfo {
+                name: n.clone(),
+                unit: header_unit(n),
+                min,
+                max,
+            }
+        })
+        .collect();
+    Ok(Inspection {
+        path: path.into(),
+        format: format.name(),
+        columns,
+        time_column: names[ti].clone(),
+        samples: t.len(),
+        span: (t[0], t[t.len() - 1]),
+        step: (lo, hi, (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64),
+        increasing: lo > 0.0,
+    })
+}

@@ -1,0 +1,388 @@
+//! The campaign manifest (spec §2): every key checked, every number checked for
+//! finiteness and range, all problems of all runs reported together.
+
+use std::path::Path;
+
+use serde_json::{Map, Value};
+
+use super::run::parse_run;
+use super::*;
+use std::collections::HashSet;
+
+pub(super) fn default_columns() -> Columns {
+    Columns {
+        time: "time".into(),
+        x: "X".into(),
+        y: "Y".into(),
+        n: "N".into(),
+    }
+}
+
+pub(super) struct RunCtx<'a> {
+    pub(super) path: &'a Path,
+    pub(super) id: Option<String>,
+    pub(super) errors: Vec<IngestError>,
+}
+
+impl RunCtx<'_> {
+    pub(super) fn err(&mut self, field: &str, value: Option<&Value>, problem: &str, fix: &str) {
+        self.errors.push(IngestError::Manifest {
+            path: self.path.into(),
+            run: self.id.clone(),
+            field: field.into(),
+            value: value.map(|v| v.to_string()),
+            problem: problem.into(),
+            fix: fix.into(),
+        });
+    }
+
+    pub(super) fn number(
+        &mut self,
+        obj: &Map<String, Value>,
+        field: &str,
+        prefix: &str,
+    ) -> Option<f64> {
+        let v = obj.get(field)?;
+        match v.as_f64() {
+            Some(x) if x.is_finite() => Some(x),
+            _ => {
+                self.err(
+                    &format!("{prefix}{field}"),
+                    Some(v),
+                    "not a finite number",
+                    "write a number",
+                );
+                None
+            }
+        }
+    }
+
+    pub(super) fn string(&mut self, obj: &Map<String, Value>, field: &str) -> Option<String> {
+        let v = obj.get(field)?;
+        match v.as_str() {
+            Some(s) => Some(s.to_string()),
+            None => {
+                self.err(field, Some(v), "not a string", "write a string in quotes");
+                None
+            }
+        }
+    }
+
+    /// One error per key of `obj` that is not in `known` (`prefix` names the object).
+    pub(super) fn unknown_keys(&mut self, obj: &Map<String, Value>, known: &[&str], prefix: &str) {
+        for k in obj.keys() {
+            if known.contains(&k.as_str()) {
+                continue;
+            }
+            let (problem, fix) = if NOT_YET.contains(&k.as_str()) {
+                (
+                    format!("`{k}` (spec §2) is not read by this version of pmm"),
+                    "remove it; pmm would otherwise ignore what it says".to_string(),
+                )
+            } else {
+                let msg = crate::text::unknown_key(k, known);
+                let fix = match crate::text::nearest(k, known) {
+                    Some(n) => format!("rename it `{n}`, or remove it"),
+                    None => "remove it, or correct its spelling".into(),
+                };
+                (msg, fix)
+            };
+            self.errors.push(IngestError::Manifest {
+                path: self.path.into(),
+                run: self.id.clone(),
+                field: format!("{prefix}{k}"),
+                value: None,
+                problem,
+                fix,
+            });
+        }
+    }
+}
+
+/// The keys of a manifest's top level.
+const TOP_KEYS: &[&str] = &[
+    "name",
+    "description",
+    "ship",
+    "reference_speed",
+    "periods",
+    "runs",
+    "allow_outside_paths",
+];
+
+/// The keys of `ship`.
+const SHIP_KEYS: &[&str] = &["lpp", "rho", "mass", "izz", "xg", "beam", "draft"];
+
+/// The keys of a run.
+pub(super) const RUN_KEYS: &[&str] = &[
+    "id",
+    "config",
+    "test",
+    "speed",
+    "omega",
+    "period",
+    "phase_time",
+    "amplitude",
+    "file",
+    "format",
+    "moment_file",
+    "columns",
+    "units",
+    "frame",
+    "forces",
+    "periods",
+    "description",
+];
+
+/// Keys spec §2 names that this version does not read yet: refused rather than ignored.
+const NOT_YET: &[&str] = &["moment_point", "axes", "model"];
+
+pub(super) fn unit_factor(kind: &str, s: &str) -> Option<f64> {
+    let s = s.trim().replace(['·', ' ', '.', '-'], "*");
+    match kind {
+        "time" => match s.as_str() {
+            "s" => Some(1.0),
+            "ms" => Some(1e-3),
+            _ => None,
+        },
+        "force" => match s.as_str() {
+            "N" => Some(1.0),
+            "kN" => Some(1e3),
+            "MN" => Some(1e6),
+            _ => None,
+        },
+        "moment" => match s.as_str() {
+            "N*m" | "Nm" => Some(1.0),
+            "kN*m" | "kNm" => Some(1e3),
+            "MN*m" | "MNm" => Some(1e6),
+            _ => None,
+        },
+        "rate" => match s.as_str() {
+            "rad/s" => Some(1.0),
+            "deg/s" => Some(std::f64::consts::PI / 180.0),
+            _ => None,
+        },
+        "angle" => match s.as_str() {
+            "rad" => Some(1.0),
+            "deg" => Some(std::f64::consts::PI / 180.0),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+/// Reads and validates a manifest. All problems found are returned together.
+pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
+    let text = crate::strict::read_text(path).map_err(|source| {
+        vec![IngestError::ManifestIo {
+            path: path.into(),
+            source,
+        }]
+    })?;
+    if let Err(p) = crate::strict::no_duplicate_keys(&text) {
+        return Err(vec![IngestError::ManifestJson {
+            path: path.into(),
+            line: p.line,
+            column: p.column,
+            message: p.message,
+        }]);
+    }
+    let root: Value = serde_json::from_str(&text).map_err(|e| {
+        vec![IngestError::ManifestJson {
+            path: path.into(),
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string(),
+        }]
+    })?;
+    let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    let mut top = RunCtx {
+        path,
+        id: None,
+        errors: Vec::new(),
+    };
+    let Some(root) = root.as_object() else {
+        top.err(
+            "(top level)",
+            None,
+            "the manifest must be a JSON object",
+            "see spec §2",
+        );
+        return Err(top.errors);
+    };
+    top.unknown_keys(root, TOP_KEYS, "");
+    let name = top.string(root, "name").unwrap_or_default();
+    let ship = parse_ship(&mut top, root.get("ship"));
+    let reference_speed = top.number(root, "reference_speed", "");
+    let default_periods = match root.get("periods") {
+        None => None,
+        Some(v) => match v.as_u64() {
+            Some(p) if (1..=MAX_PERIODS).contains(&p) => Some(p),
+            _ => {
+                top.err(
+                    "periods",
+                    Some(v),
+                    &format!("must be a whole number from 1 to {MAX_PERIODS}"),
+                    "give how many final periods to analyse",
+                );
+                None
+            }
+        },
+    };
+    let outside_allowed = match root.get("allow_outside_paths") {
+        None => false,
+        Some(Value::Bool(b)) => *b,
+        Some(v) => {
+            top.err(
+                "allow_outside_paths",
+                Some(v),
+                "not true or false",
+                "write true to read record files outside the manifest's folder",
+            );
+            false
+        }
+    };
+    let runs_v = root.get("runs").and_then(Value::as_array);
+    let mut runs = Vec::new();
+    match runs_v {
+        None => top.err(
+            "runs",
+            root.get("runs"),
+            "missing or not a list",
+            "add \"runs\": [ ... ]",
+        ),
+        Some(list) if list.is_empty() => {
+            top.err("runs", None, "the campaign has no runs", "add runs")
+        }
+        Some(list) => {
+            let mut ids = HashSet::new();
+            for (i, rv) in list.iter().enumerate() {
+                let mut ctx = RunCtx {
+                    path,
+                    id: None,
+                    errors: Vec::new(),
+                };
+                let run = parse_run(
+                    &mut ctx,
+                    rv,
+                    i,
+                    &dir,
+                    default_periods,
+                    outside_allowed,
+                    ship.as_ref(),
+                );
+                if let Some(run) = &run {
+                    if !ids.insert(run.id.clone()) {
+                        ctx.err(
+                            "id",
+                            Some(&Value::String(run.id.clone())),
+                            "duplicate run id",
+                            "give every run its own id",
+                        );
+                    }
+                }
+                if ctx.errors.is_empty() {
+                    runs.push(run.expect("no errors means a run"));
+                } else {
+                    top.errors.append(&mut ctx.errors);
+                }
+            }
+        }
+    }
+    if let Some(u0) = reference_speed {
+        if !(u0 > 0.0 && u0 <= MAX_SPEED) {
+            top.err(
+                "reference_speed",
+                root.get("reference_speed"),
+                &format!("must be positive and at most {MAX_SPEED} m/s"),
+                "give U0 in m/s",
+            );
+        }
+    }
+    if !top.errors.is_empty() {
+        return Err(top.errors);
+    }
+    let ship = ship.expect("no errors means a ship");
+    let reference_speed = reference_speed.unwrap_or_else(|| {
+        runs.iter()
+            .map(|r: &RunSpec| r.motion.speed)
+            .fold(f64::INFINITY, f64::min)
+    });
+    Ok(Campaign {
+        path: path.into(),
+        name,
+        ship,
+        reference_speed,
+        runs,
+    })
+}
+
+fn parse_ship(ctx: &mut RunCtx, v: Option<&Value>) -> Option<Ship> {
+    let Some(obj) = v.and_then(Value::as_object) else {
+        ctx.err(
+            "ship",
+            v,
+            "missing or not an object",
+            "add \"ship\": {\"lpp\": ..., \"rho\": ...}",
+        );
+        return None;
+    };
+    ctx.unknown_keys(obj, SHIP_KEYS, "ship.");
+    let positive = |ctx: &mut RunCtx, f: &str, required: bool| -> Option<f64> {
+        match ctx.number(obj, f, "ship.") {
+            Some(x) if x > 0.0 => Some(x),
+            Some(_) => {
+                ctx.err(
+                    &format!("ship.{f}"),
+                    obj.get(f),
+                    "must be positive",
+                    "give it in SI units",
+                );
+                None
+            }
+            None => {
+                if required && !obj.contains_key(f) {
+                    ctx.err(
+                        &format!("ship.{f}"),
+                        None,
+                        "missing",
+                        "give lpp [m] and rho [kg/m³]",
+                    );
+                }
+                None
+            }
+        }
+    };
+    let lpp = positive(ctx, "lpp", true);
+    let rho = positive(ctx, "rho", true);
+    if lpp.is_some_and(|l| l > 2000.0) {
+        ctx.err(
+            "ship.lpp",
+            obj.get("lpp"),
+            "longer than 2000 m",
+            "give Lpp in m",
+        );
+    }
+    if rho.is_some_and(|r| !(500.0..=2000.0).contains(&r)) {
+        ctx.err(
+            "ship.rho",
+            obj.get("rho"),
+            "outside 500–2000 kg/m³, which no water is",
+            "give ρ in kg/m³ (fresh water 998, sea water 1025)",
+        );
+    }
+    let mass = positive(ctx, "mass", false);
+    let izz = positive(ctx, "izz", false);
+    let beam = positive(ctx, "beam", false);
+    let draft = positive(ctx, "draft", false);
+    let xg = ctx.number(obj, "xg", "ship.");
+    Some(Ship {
+        lpp: lpp?,
+        rho: rho?,
+        mass,
+        izz,
+        xg,
+        beam,
+        draft,
+    })
+}

@@ -1,0 +1,342 @@
+//! Ingest: the campaign manifest (`shared/spec/interfaces.md` §2) and the force records
+//! it names, read through polars and turned, at this edge, into plain typed records in
+//! ship axes and SI units.
+//!
+//! Every problem is an [`IngestError`] naming the file, and where it applies the run,
+//! row (1-based line of the file), column and value, with what to fix. A manifest with
+//! several bad runs reports all of them ([`read_campaign`] returns a list).
+
+use std::path::PathBuf;
+
+use crate::coefficients::Ship;
+use crate::motion::{Motion, TestKind};
+
+/// File formats of force records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RecordFormat {
+    /// Delimited text with a header line.
+    Csv,
+    /// Apache Parquet.
+    Parquet,
+    /// OpenFOAM `forces` output (`force.dat` + `moment.dat`, or `forces.dat`).
+    OpenFoam,
+    /// STAR-CCM+ monitor export: CSV with headers like
+    /// `"Physical Time: Physical Time (s)"`, `"Fy Monitor: Force (N)"`, units in ( ).
+    StarCcm,
+    /// ANSYS CFX `cfx5mondata` export: CSV with quoted headers like
+    /// `"USER POINT,Force Y [ N ]"`, units in \[ \].
+    Cfx,
+}
+
+impl RecordFormat {
+    /// The manifest's name of the format.
+    pub fn name(self) -> &'static str {
+        match self {
+            RecordFormat::Csv => "csv",
+            RecordFormat::Parquet => "parquet",
+            RecordFormat::OpenFoam => "openfoam",
+            RecordFormat::StarCcm => "starccm",
+            RecordFormat::Cfx => "cfx",
+        }
+    }
+}
+
+mod detect;
+mod inspect;
+mod manifest;
+mod records;
+mod run;
+mod table;
+
+pub use detect::{
+    detect_format, duplicate_header, header_aliases, header_unit, read_headers, split_header,
+};
+pub use inspect::{inspect, ColumnInfo, Inspection};
+pub use manifest::read_campaign;
+pub use records::read_record;
+pub use table::{read_table, Table};
+
+/// The largest carriage speed read \[m/s\] (no towing tank or CFD ship case is faster).
+pub const MAX_SPEED: f64 = 100.0;
+
+/// The largest amplitude ratios read: |û|/U, |v̂|/U (β = 56°) and |r̂|L/U. Beyond them
+/// the motion is not a captive test about forward motion.
+pub const MAX_AMPLITUDE: [f64; 3] = [0.9, 1.5, 3.0];
+
+/// The smallest amplitude ratio read (|û|/U, |v̂|/U or |r̂|L/U): below it the record
+/// holds no measurable response.
+pub const MIN_AMPLITUDE: f64 = 1e-6;
+
+/// The largest force \[N\] or moment \[N·m\] a record may hold (a 400 m ship's yaw
+/// moment is of order 1e10 N·m).
+pub const MAX_ABS_FORCE: f64 = 1e15;
+
+/// The largest time \[s\] a record may hold.
+pub const MAX_ABS_TIME: f64 = 1e9;
+
+/// The most periods a run may ask to analyse.
+pub const MAX_PERIODS: u64 = 10_000;
+
+/// The frame the record's forces are given in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Frame {
+    /// Ship axes, moment about the ship-fixed origin.
+    Ship,
+    /// Solver (earth, carriage-following) axes, moment about the solver origin.
+    Solver,
+}
+
+/// Column names of a record file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Columns {
+    /// Time column.
+    pub time: String,
+    /// Surge force column.
+    pub x: String,
+    /// Sway force column.
+    pub y: String,
+    /// Yaw moment column.
+    pub n: String,
+}
+
+/// Factors that turn file values into SI.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnitScale {
+    /// Seconds per time unit.
+    pub time: f64,
+    /// Newton per force unit.
+    pub force: f64,
+    /// N·m per moment unit.
+    pub moment: f64,
+    /// Whether the manifest gave the time, force and moment units (else SI, or the
+    /// units a CFD header states).
+    pub given: [bool; 3],
+}
+
+/// One run of a campaign, validated.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    /// Unique id.
+    pub id: String,
+    /// Configuration label.
+    pub config: String,
+    /// The prescribed motion (SI).
+    pub motion: Motion,
+    /// Record file (resolved against the manifest folder).
+    pub file: PathBuf,
+    /// Its format.
+    pub format: RecordFormat,
+    /// OpenFOAM.com `moment.dat` when not beside `force.dat`.
+    pub moment_file: Option<PathBuf>,
+    /// Its columns.
+    pub columns: Columns,
+    /// Its units.
+    pub units: UnitScale,
+    /// Its frame.
+    pub frame: Frame,
+    /// Whole periods analysed, ending at the record's end.
+    pub periods: usize,
+}
+
+/// A validated campaign.
+#[derive(Debug, Clone)]
+pub struct Campaign {
+    /// Manifest path.
+    pub path: PathBuf,
+    /// Name.
+    pub name: String,
+    /// Ship.
+    pub ship: Ship,
+    /// U0 \[m/s\].
+    pub reference_speed: f64,
+    /// Runs in manifest order.
+    pub runs: Vec<RunSpec>,
+}
+
+impl Campaign {
+    /// The configuration labels in order of first appearance.
+    pub fn configs(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for r in &self.runs {
+            if !out.contains(&r.config) {
+                out.push(r.config.clone());
+            }
+        }
+        out
+    }
+}
+
+/// A force record in ship axes, SI units, strictly increasing time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record {
+    /// Time \[s\].
+    pub time: Vec<f64>,
+    /// X \[N\].
+    pub x: Vec<f64>,
+    /// Y \[N\].
+    pub y: Vec<f64>,
+    /// N \[N·m\].
+    pub n: Vec<f64>,
+    /// Notes made while reading (e.g. repeated time stamps dropped).
+    pub warnings: Vec<String>,
+}
+
+impl Record {
+    /// The channel of a force.
+    pub fn channel(&self, f: crate::terms::Force) -> &[f64] {
+        match f {
+            crate::terms::Force::X => &self.x,
+            crate::terms::Force::Y => &self.y,
+            crate::terms::Force::N => &self.n,
+        }
+    }
+}
+
+/// Ingest errors.
+#[derive(Debug, thiserror::Error)]
+pub enum IngestError {
+    /// Manifest cannot be read.
+    #[error(
+        "{path}: cannot read the campaign manifest: {}",
+        crate::strict::io_text(source)
+    )]
+    ManifestIo {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// Manifest is not JSON.
+    #[error("{path}:{line}:{column}: the manifest is not valid JSON: {message}")]
+    ManifestJson {
+        /// File.
+        path: PathBuf,
+        /// Line.
+        line: usize,
+        /// Column.
+        column: usize,
+        /// Parser message.
+        message: String,
+    },
+    /// A manifest field is missing or wrong.
+    #[error("{path}: {}`{field}`{}: {problem}; fix: {fix}", run.as_ref().map(|r| format!("run `{r}`, ")).unwrap_or_default(), value.as_ref().map(|v| format!(" = {v}")).unwrap_or_default())]
+    Manifest {
+        /// File.
+        path: PathBuf,
+        /// Run id, when the field belongs to a run.
+        run: Option<String>,
+        /// Field path, e.g. `amplitude.v`.
+        field: String,
+        /// Offending value, if any.
+        value: Option<String>,
+        /// What is wrong.
+        problem: String,
+        /// What to do.
+        fix: String,
+    },
+    /// Record file cannot be opened.
+    #[error(
+        "{path} (run `{run}`): cannot read the record: {}; fix: check `file` in the manifest",
+        crate::strict::io_text(source)
+    )]
+    RecordIo {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The reader rejected the file.
+    #[error("{path} (run `{run}`): not a readable {format} file: {message}")]
+    RecordParse {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// Format name.
+        format: &'static str,
+        /// Reader message.
+        message: String,
+    },
+    /// A mapped column is absent.
+    #[error("{path} (run `{run}`): no column `{column}` (for {role}); the file has {available}; fix: set `columns.{role}` in the manifest to one of them")]
+    MissingColumn {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// Column name looked for.
+        column: String,
+        /// `time`, `X`, `Y` or `N`.
+        role: String,
+        /// Columns present.
+        available: String,
+    },
+    /// A cell is not a finite number.
+    #[error("{path}:{line} (run `{run}`), column `{column}`: `{value}` is not a finite number [{unit}]; fix: repair or remove that row")]
+    BadCell {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// 1-based line in the file (header is line 1).
+        line: usize,
+        /// Column.
+        column: String,
+        /// The cell as text.
+        value: String,
+        /// Expected unit.
+        unit: String,
+    },
+    /// A data table (thruster data, training data) that cannot be used.
+    #[error("{path}{}{}{}: {problem}; fix: {fix}", line.map(|l| format!(":{l}")).unwrap_or_default(), column.as_ref().map(|c| format!(", column `{c}`")).unwrap_or_default(), value.as_ref().map(|v| format!(", value `{v}`")).unwrap_or_default())]
+    Table {
+        /// File.
+        path: PathBuf,
+        /// 1-based line (header = 1), where one is concerned.
+        line: Option<usize>,
+        /// Column, where one is concerned.
+        column: Option<String>,
+        /// The offending cell.
+        value: Option<String>,
+        /// What is wrong.
+        problem: String,
+        /// What to do.
+        fix: String,
+    },
+    /// A value no model test can give (it would overflow the fits).
+    #[error("{path}:{line} (run `{run}`), column `{column}`: {value} {unit} is beyond ±{limit} {unit}, more than any ship or model test gives; fix: check the column's unit (`units` in the manifest) or repair the row")]
+    OutOfRange {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// 1-based line.
+        line: usize,
+        /// Column.
+        column: String,
+        /// The value in SI, as text for people.
+        value: String,
+        /// Its SI unit.
+        unit: String,
+        /// The bound, as text.
+        limit: String,
+    },
+    /// Time goes backwards.
+    #[error("{path}:{line} (run `{run}`), column `{column}`: time {value} s follows {previous} s; time must increase; fix: sort the record or remove the out-of-order rows")]
+    TimeNotIncreasing {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// Line.
+        line: usize,
+        /// Column.
+        column: String,
+        /// This time \[s\].
+        value: f64,
+        /// Previous time \[s\].
+        previous: f64,
+    },
+}

@@ -1,0 +1,607 @@
+//! One run of a manifest: its motion (test, speed, ω, amplitudes in range), its files
+//! (inside the manifest's folder), columns, units, frame and periods.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::{Map, Value};
+
+use super::manifest::{default_columns, unit_factor, RunCtx, RUN_KEYS};
+use super::*;
+
+pub(super) fn parse_run(
+    ctx: &mut RunCtx,
+    v: &Value,
+    index: usize,
+    dir: &Path,
+    default_periods: Option<u64>,
+    outside_allowed: bool,
+    ship: Option<&Ship>,
+) -> Option<RunSpec> {
+    let Some(obj) = v.as_object() else {
+        ctx.err(
+            &format!("runs[{index}]"),
+            Some(v),
+            "a run must be an object",
+            "see spec §2",
+        );
+        return None;
+    };
+    let id = match obj.get("id").and_then(Value::as_str) {
+        Some(s) if !s.is_empty() => s.to_string(),
+        _ => {
+            ctx.id = Some(format!("#{}", index + 1));
+            ctx.err(
+                "id",
+                obj.get("id"),
+                "missing or empty",
+                "give each run a unique \"id\"",
+            );
+            return None;
+        }
+    };
+    ctx.id = Some(id.clone());
+    ctx.unknown_keys(obj, RUN_KEYS, "");
+    let config = ctx
+        .string(obj, "config")
+        .unwrap_or_else(|| "default".into());
+    let test = match obj.get("test").and_then(Value::as_str).map(TestKind::parse) {
+        Some(Some(t)) => Some(t),
+        _ => {
+            ctx.err(
+                "test",
+                obj.get("test"),
+                "missing or unknown test",
+                "write one of surge, sway, yaw, sway-yaw",
+            );
+            None
+        }
+    };
+    let speed = parse_speed(ctx, obj);
+    let omega = parse_omega(ctx, obj);
+    let units = parse_units(ctx, obj);
+    let phase_time = ctx.number(obj, "phase_time", "").unwrap_or(0.0);
+    let (u_amp, v_amp, r_amp) =
+        parse_motion_amplitudes(ctx, obj, test, omega, speed, ship, &units)?;
+    let (file, format, moment_file) = parse_files(ctx, obj, dir, outside_allowed);
+    let columns = parse_columns(ctx, obj);
+    let (frame, periods) = parse_frame_and_periods(ctx, obj, default_periods, ship);
+    if !ctx.errors.is_empty() {
+        return None;
+    }
+    Some(RunSpec {
+        id,
+        config,
+        motion: Motion::new(test?, speed?, omega?, phase_time, u_amp, v_amp, r_amp),
+        file: file?,
+        format: format?,
+        moment_file,
+        columns,
+        units: units.scale,
+        frame,
+        periods,
+    })
+}
+
+/// The carriage speed U \[m/s\]: positive and at most [`MAX_SPEED`].
+fn parse_speed(ctx: &mut RunCtx, obj: &Map<String, Value>) -> Option<f64> {
+    match ctx.number(obj, "speed", "") {
+        Some(u) if u > 0.0 && u <= MAX_SPEED => Some(u),
+        Some(_) => {
+            ctx.err(
+                "speed",
+                obj.get("speed"),
+                &format!("the carriage speed must be positive and at most {MAX_SPEED} m/s"),
+                "give U in m/s",
+            );
+            None
+        }
+        None => {
+            if !obj.contains_key("speed") {
+                ctx.err("speed", None, "missing", "give the carriage speed U in m/s");
+            }
+            None
+        }
+    }
+}
+
+/// ω \[rad/s\] from `omega` or `period` (both given: they must agree).
+fn parse_omega(ctx: &mut RunCtx, obj: &Map<String, Value>) -> Option<f64> {
+    let omega_given = ctx.number(obj, "omega", "");
+    let period_given = ctx.number(obj, "period", "");
+    match (omega_given, period_given) {
+        (Some(w), None) if w > 0.0 => Some(w),
+        (None, Some(t)) if t > 0.0 => Some(2.0 * std::f64::consts::PI / t),
+        (Some(w), Some(t)) if w > 0.0 && t > 0.0 => {
+            if ((w * t) / (2.0 * std::f64::consts::PI) - 1.0).abs() > 1e-6 {
+                ctx.err(
+                    "period",
+                    obj.get("period"),
+                    &format!("contradicts omega = {w} rad/s"),
+                    "give omega or period, not both",
+                );
+                None
+            } else {
+                Some(w)
+            }
+        }
+        (None, None) => {
+            if !obj.contains_key("omega") && !obj.contains_key("period") {
+                ctx.err(
+                    "omega",
+                    None,
+                    "missing",
+                    "give \"omega\" [rad/s] or \"period\" [s]",
+                );
+            }
+            None
+        }
+        (w, _) => {
+            let (field, val) = if w.is_some() {
+                ("omega", obj.get("omega"))
+            } else {
+                ("period", obj.get("period"))
+            };
+            ctx.err(
+                field,
+                val,
+                "must be positive (ω > 0)",
+                "give the oscillation frequency in rad/s (or the period in s)",
+            );
+            None
+        }
+    }
+}
+
+/// A run's `units`: the record's scales and those of the amplitudes.
+struct RunUnits {
+    scale: UnitScale,
+    rate: f64,
+    angle: f64,
+}
+
+/// `units`: every key known, every unit known.
+fn parse_units(ctx: &mut RunCtx, obj: &Map<String, Value>) -> RunUnits {
+    let units = obj
+        .get("units")
+        .and_then(Value::as_object)
+        .cloned()
+        .unwrap_or_default();
+    let scale_of = |ctx: &mut RunCtx, keys: &[&str], kind: &str, default: f64| -> f64 {
+        for k in keys {
+            if let Some(v) = units.get(*k) {
+                match v.as_str().and_then(|s| unit_factor(kind, s)) {
+                    Some(f) => return f,
+                    None => {
+                        let allowed = match kind {
+                            "time" => "s, ms",
+                            "force" => "N, kN, MN",
+                            "moment" => "N*m, kN*m, MN*m",
+                            "rate" => "rad/s, deg/s",
+                            _ => "rad, deg",
+                        };
+                        ctx.err(
+                            &format!("units.{k}"),
+                            Some(v),
+                            "unknown unit",
+                            &format!("write one of {allowed}"),
+                        );
+                        return default;
+                    }
+                }
+            }
+        }
+        default
+    };
+    let time_scale = scale_of(ctx, &["time"], "time", 1.0);
+    let force_scale = scale_of(ctx, &["force"], "force", 1.0);
+    let moment_scale = scale_of(ctx, &["moment"], "moment", 1.0);
+    let rate_scale = scale_of(ctx, &["r", "rate", "yaw_rate"], "rate", 1.0);
+    let angle_scale = scale_of(ctx, &["psi", "angle"], "angle", 1.0);
+    for k in units.keys() {
+        if ![
+            "time", "force", "moment", "r", "rate", "yaw_rate", "psi", "angle",
+        ]
+        .contains(&k.as_str())
+        {
+            ctx.err(
+                &format!("units.{k}"),
+                units.get(k),
+                "unknown unit key",
+                "use time, force, moment, r (yaw rate) or psi (angle)",
+            );
+        }
+    }
+    RunUnits {
+        scale: UnitScale {
+            time: time_scale,
+            force: force_scale,
+            moment: moment_scale,
+            given: ["time", "force", "moment"].map(|k| units.contains_key(k)),
+        },
+        rate: rate_scale,
+        angle: angle_scale,
+    }
+}
+
+/// The velocity amplitudes (û, v̂, r̂) of the run's test, each within the ratios of a
+/// captive test ([`MIN_AMPLITUDE`], [`MAX_AMPLITUDE`]). None when they are unusable.
+fn parse_motion_amplitudes(
+    ctx: &mut RunCtx,
+    obj: &Map<String, Value>,
+    test: Option<TestKind>,
+    omega: Option<f64>,
+    speed: Option<f64>,
+    ship: Option<&Ship>,
+    units: &RunUnits,
+) -> Option<(f64, f64, f64)> {
+    let (rate_scale, angle_scale) = (units.rate, units.angle);
+    Some(match (test, omega) {
+        (Some(t), Some(w)) => {
+            let a = parse_amplitudes(ctx, obj.get("amplitude"), t, w, rate_scale, angle_scale)?;
+            if let (Some(u), Some(ship)) = (speed, ship) {
+                let ratios = [a.0.abs() / u, a.1.abs() / u, a.2.abs() * ship.lpp / u];
+                for (k, (key, what)) in [("u", "|û|/U"), ("v", "|v̂|/U"), ("r", "|r̂|L/U")]
+                    .iter()
+                    .enumerate()
+                {
+                    let q = ratios[k];
+                    let given = [a.0, a.1, a.2][k] != 0.0;
+                    if given && !(MIN_AMPLITUDE..=MAX_AMPLITUDE[k]).contains(&q) {
+                        ctx.err(
+                            &format!("amplitude.{key}"),
+                            obj.get("amplitude").and_then(|o| o.get(*key)),
+                            &format!(
+                                "{what} = {} is outside {MIN_AMPLITUDE} to {}, the range of a captive test about forward motion",
+                                crate::text::num(q),
+                                MAX_AMPLITUDE[k]
+                            ),
+                            "check the amplitude and its unit (m/s, rad/s; units.r for deg/s)",
+                        );
+                    }
+                }
+                if !ctx.errors.is_empty() {
+                    return None;
+                }
+            }
+            a
+        }
+        _ => {
+            // Still report amplitude problems that do not need ω.
+            if let Some(t) = test {
+                let _ =
+                    parse_amplitudes(ctx, obj.get("amplitude"), t, 1.0, rate_scale, angle_scale);
+            }
+            (0.0, 0.0, 0.0)
+        }
+    })
+}
+
+/// The record file, its format (given or detected) and an OpenFOAM `moment_file`; the
+/// paths inside the manifest's folder unless `allow_outside_paths`.
+fn parse_files(
+    ctx: &mut RunCtx,
+    obj: &Map<String, Value>,
+    dir: &Path,
+    outside_allowed: bool,
+) -> (Option<PathBuf>, Option<RecordFormat>, Option<PathBuf>) {
+    let file = match obj.get("file").and_then(Value::as_str) {
+        Some(f) if !f.is_empty() => match crate::strict::inside(dir, f) {
+            Some(p) => Some(p),
+            None if outside_allowed => Some(dir.join(f)),
+            None => {
+                ctx.err(
+                    "file",
+                    obj.get("file"),
+                    "the record lies outside the manifest's folder",
+                    "move it into the folder (or below), or set \"allow_outside_paths\": true at the top of the manifest",
+                );
+                None
+            }
+        },
+        _ => {
+            ctx.err(
+                "file",
+                obj.get("file"),
+                "missing",
+                "give the record file, relative to the manifest's folder",
+            );
+            None
+        }
+    };
+    let format = match obj.get("format").and_then(Value::as_str) {
+        Some("csv") => Some(RecordFormat::Csv),
+        Some("parquet") => Some(RecordFormat::Parquet),
+        Some("openfoam") => Some(RecordFormat::OpenFoam),
+        Some("starccm" | "star-ccm+") => Some(RecordFormat::StarCcm),
+        Some("cfx") => Some(RecordFormat::Cfx),
+        Some(other) => {
+            ctx.err(
+                "format",
+                obj.get("format"),
+                &format!("format `{other}` is not read by this version"),
+                "write csv, parquet, openfoam, starccm or cfx (or leave it out to detect it)",
+            );
+            None
+        }
+        None if file.as_ref().is_some_and(|f| f.is_file()) => {
+            let f = file.as_ref().expect("checked");
+            match detect_format(f) {
+                Ok(fmt) => Some(fmt),
+                Err(why) => {
+                    ctx.err(
+                        "format",
+                        None,
+                        &format!("not given, and {} cannot be told: {why}", f.display()),
+                        "give \"format\": csv, parquet, openfoam, starccm or cfx",
+                    );
+                    None
+                }
+            }
+        }
+        None => {
+            let ext = file
+                .as_ref()
+                .and_then(|f| f.extension())
+                .and_then(|e| e.to_str());
+            let name = file
+                .as_ref()
+                .and_then(|f| f.file_name())
+                .and_then(|e| e.to_str());
+            match (ext, name) {
+                (Some("parquet") | Some("pq"), _) => Some(RecordFormat::Parquet),
+                (_, Some("force.dat") | Some("forces.dat")) => Some(RecordFormat::OpenFoam),
+                _ => Some(RecordFormat::Csv),
+            }
+        }
+    };
+    let moment_file = match obj.get("moment_file") {
+        None => None,
+        Some(Value::String(s)) => match crate::strict::inside(dir, s) {
+            Some(p) => Some(p),
+            None if outside_allowed => Some(dir.join(s)),
+            None => {
+                ctx.err(
+                    "moment_file",
+                    obj.get("moment_file"),
+                    "the file lies outside the manifest's folder",
+                    "move it into the folder, or set \"allow_outside_paths\": true",
+                );
+                None
+            }
+        },
+        Some(v) => {
+            ctx.err(
+                "moment_file",
+                Some(v),
+                "not a string",
+                "give the path of moment.dat, relative to the manifest",
+            );
+            None
+        }
+    };
+    (file, format, moment_file)
+}
+
+/// `columns`: time, X, Y, N mapped to the file's names.
+fn parse_columns(ctx: &mut RunCtx, obj: &Map<String, Value>) -> Columns {
+    let mut columns = default_columns();
+    if let Some(c) = obj.get("columns") {
+        match c.as_object() {
+            Some(c) => {
+                for (k, v) in c {
+                    let Some(s) = v.as_str() else {
+                        ctx.err(
+                            &format!("columns.{k}"),
+                            Some(v),
+                            "not a string",
+                            "write the column name in quotes",
+                        );
+                        continue;
+                    };
+                    match k.as_str() {
+                        "time" | "t" => columns.time = s.into(),
+                        "X" => columns.x = s.into(),
+                        "Y" => columns.y = s.into(),
+                        "N" => columns.n = s.into(),
+                        _ => ctx.err(
+                            &format!("columns.{k}"),
+                            Some(v),
+                            "unknown role",
+                            "map time, X, Y and N",
+                        ),
+                    }
+                }
+            }
+            None => ctx.err(
+                "columns",
+                Some(c),
+                "not an object",
+                "write {\"time\": ..., \"X\": ..., \"Y\": ..., \"N\": ...}",
+            ),
+        }
+    }
+    columns
+}
+
+/// `frame`, `forces` and `periods`.
+fn parse_frame_and_periods(
+    ctx: &mut RunCtx,
+    obj: &Map<String, Value>,
+    default_periods: Option<u64>,
+    ship: Option<&Ship>,
+) -> (Frame, usize) {
+    let frame = match obj.get("frame").and_then(Value::as_str) {
+        None => Frame::Ship,
+        Some("ship") => Frame::Ship,
+        Some("solver") => Frame::Solver,
+        Some(_) => {
+            ctx.err(
+                "frame",
+                obj.get("frame"),
+                "unknown frame",
+                "write ship or solver",
+            );
+            Frame::Ship
+        }
+    };
+    match obj.get("forces").and_then(Value::as_str) {
+        None | Some("hydrodynamic") => {}
+        Some("total") => {
+            let _ = ship;
+            ctx.err(
+                "forces",
+                obj.get("forces"),
+                "records with rigid-body inertia (`total`) are not read by this version",
+                "subtract m·a of the prescribed motion and declare \"forces\": \"hydrodynamic\"",
+            );
+        }
+        Some(_) => ctx.err(
+            "forces",
+            obj.get("forces"),
+            "unknown value",
+            "write hydrodynamic or total",
+        ),
+    }
+    let periods = match obj.get("periods") {
+        None => default_periods.unwrap_or(1) as usize,
+        Some(v) => match v.as_u64() {
+            Some(p) if (1..=MAX_PERIODS).contains(&p) => p as usize,
+            _ => {
+                ctx.err(
+                    "periods",
+                    Some(v),
+                    &format!("must be a whole number from 1 to {MAX_PERIODS}"),
+                    "give how many final periods to analyse",
+                );
+                1
+            }
+        },
+    };
+    (frame, periods)
+}
+
+/// Velocity amplitudes (û, v̂, r̂) from `amplitude`: velocities, or displacements
+/// (x̂ = û/ω, ŷ = v̂/ω, ψ̂ = r̂/ω) for the pure tests.
+fn parse_amplitudes(
+    ctx: &mut RunCtx,
+    v: Option<&Value>,
+    test: TestKind,
+    omega: f64,
+    rate_scale: f64,
+    angle_scale: f64,
+) -> Option<(f64, f64, f64)> {
+    let Some(obj) = v.and_then(Value::as_object) else {
+        ctx.err(
+            "amplitude",
+            v,
+            "missing or not an object",
+            "give e.g. \"amplitude\": {\"v\": 0.7} (m/s)",
+        );
+        return None;
+    };
+    let mut ok = true;
+    let mut get = |ctx: &mut RunCtx, key: &str| -> Option<f64> {
+        let x = ctx.number(obj, key, "amplitude.");
+        if x.is_none() && obj.contains_key(key) {
+            ok = false;
+        }
+        x
+    };
+    let u = get(ctx, "u");
+    let vv = get(ctx, "v");
+    let r = get(ctx, "r").map(|x| x * rate_scale);
+    let x = get(ctx, "x");
+    let y = get(ctx, "y");
+    let psi = get(ctx, "psi").map(|x| x * angle_scale);
+    for k in obj.keys() {
+        if !["u", "v", "r", "x", "y", "psi"].contains(&k.as_str()) {
+            ctx.err(
+                &format!("amplitude.{k}"),
+                obj.get(k),
+                "unknown amplitude",
+                "use u, v, r (velocities) or x, y, psi (displacements)",
+            );
+            ok = false;
+        }
+    }
+    let pick = |ctx: &mut RunCtx,
+                vel: Option<f64>,
+                disp: Option<f64>,
+                vname: &str,
+                dname: Option<&str>,
+                unit: &str|
+     -> Option<f64> {
+        let value = match (vel, disp) {
+            (Some(a), _) => a,
+            (None, Some(d)) => d * omega,
+            (None, None) => {
+                let alt = dname.map(|d| format!(" (or `{d}`)")).unwrap_or_default();
+                ctx.err(
+                    &format!("amplitude.{vname}"),
+                    None,
+                    &format!("missing for a {test} test"),
+                    &format!("give `{vname}` [{unit}]{alt}"),
+                );
+                return None;
+            }
+        };
+        if value == 0.0 {
+            ctx.err(
+                &format!("amplitude.{vname}"),
+                Some(&Value::from(value)),
+                "zero amplitude: the test identifies nothing",
+                "give the motion amplitude",
+            );
+            return None;
+        }
+        Some(value)
+    };
+    let unused = |ctx: &mut RunCtx, key: &str, val: Option<f64>| {
+        if let Some(a) = val {
+            if a != 0.0 {
+                ctx.err(
+                    &format!("amplitude.{key}"),
+                    Some(&Value::from(a)),
+                    &format!("a {test} test has no such motion"),
+                    "remove it or correct `test`",
+                );
+            }
+        }
+    };
+    let out = match test {
+        TestKind::Surge => {
+            unused(ctx, "v", vv);
+            unused(ctx, "r", r);
+            (pick(ctx, u, x, "u", Some("x"), "m/s")?, 0.0, 0.0)
+        }
+        TestKind::Sway => {
+            unused(ctx, "u", u);
+            unused(ctx, "r", r);
+            (0.0, pick(ctx, vv, y, "v", Some("y"), "m/s")?, 0.0)
+        }
+        TestKind::Yaw => {
+            unused(ctx, "u", u);
+            unused(ctx, "v", vv);
+            (0.0, 0.0, pick(ctx, r, psi, "r", Some("psi"), "rad/s")?)
+        }
+        TestKind::SwayYaw => {
+            unused(ctx, "u", u);
+            if vv.is_none() && y.is_some() {
+                ctx.err(
+                    "amplitude.y",
+                    obj.get("y"),
+                    "the lateral amplitude of a combined run is not v̂/ω",
+                    "give the sway velocity amplitude `v` [m/s]",
+                );
+                return None;
+            }
+            let v = pick(ctx, vv, None, "v", None, "m/s");
+            let r = pick(ctx, r, psi, "r", Some("psi"), "rad/s");
+            (0.0, v?, r?)
+        }
+    };
+    if !ok {
+        return None;
+    }
+    Some(out)
+}

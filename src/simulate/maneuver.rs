@@ -1,0 +1,233 @@
+//! Maneuvers and their runs: turning circles, zig-zags, command schedules.
+
+use super::*;
+#[allow(unused_imports)]
+use super::{integrate::*, measures::*, model::*, trim::*, validity::*};
+
+/// A rudder command schedule. Commands are absolute angles (from midships): the trim
+/// only sets the approach; at execute the rudder goes from the trim angle to the command.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Maneuver {
+    /// Step to `angle` \[rad\] at t = 0 and hold (sign as the convention: + to port).
+    Turning {
+        /// Rudder angle \[rad\].
+        angle: f64,
+    },
+    /// Zig-zag: `angle` \[rad\] first, reversed whenever the heading is `heading` \[rad\] off
+    /// the initial course on the side the rudder turns to.
+    ZigZag {
+        /// Rudder angle \[rad\] (sign gives the first side).
+        angle: f64,
+        /// Heading change that triggers each reversal \[rad\].
+        heading: f64,
+    },
+    /// Commands (t \[s\], δ \[rad\]), each held until the next.
+    Schedule(Vec<(f64, f64)>),
+}
+
+/// Options of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// Step \[s\].
+    pub step: f64,
+    /// Duration after execute \[s\].
+    pub duration: f64,
+    /// Integrator.
+    pub integrator: Integrator,
+    /// Start from the trimmed approach (else u = U0, v = 0, δ = 0).
+    pub trim: bool,
+    /// Steering gear.
+    pub rudder: Rudder,
+}
+
+/// A simulated maneuver.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The states, from execute (t = 0).
+    pub states: Vec<State>,
+    /// The commanded δ at each state.
+    pub commands: Vec<f64>,
+    /// The trim used (None with --no-trim).
+    pub trim: Option<Trim>,
+    /// Divergence and envelope checks.
+    pub validity: RunValidity,
+}
+
+pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(), SimError> {
+    let finite = |x: f64, what: &str| {
+        if x.is_finite() {
+            Ok(())
+        } else {
+            Err(SimError::Options(format!(
+                "{what} is {}; fix: give a finite angle",
+                crate::text::num(x)
+            )))
+        }
+    };
+    let steered = match maneuver {
+        Maneuver::Turning { angle } => {
+            finite(*angle, "the rudder angle")?;
+            *angle != 0.0
+        }
+        Maneuver::ZigZag { angle, heading } => {
+            finite(*angle, "the rudder angle")?;
+            if !(heading.is_finite() && *heading > 0.0) {
+                return Err(SimError::Options(format!(
+                    "the zig-zag heading change is {}°; fix: give a positive angle",
+                    crate::text::num(heading.to_degrees())
+                )));
+            }
+            true
+        }
+        Maneuver::Schedule(cmds) => {
+            for (t, d) in cmds {
+                if !t.is_finite() || !d.is_finite() {
+                    return Err(SimError::Options(format!(
+                        "a command at t = {} s is δ = {}; fix: give finite times and angles",
+                        crate::text::num(*t),
+                        crate::text::num(*d)
+                    )));
+                }
+            }
+            cmds.iter().any(|(_, d)| *d != 0.0)
+        }
+    };
+    if steered && !model.steers() {
+        return Err(SimError::Options("the model has no δ term (Yd, Nd, ...) and no steered azimuth thruster, so a rudder command cannot turn it; fix: add the rudder's or the thrusters' coefficient file (e.g. fixtures/osv-sim/thrusters.coefficients.json), or simulate with --rudder 0".into()));
+    }
+    Ok(())
+}
+
+/// Simulates a maneuver from a straight approach.
+///
+/// Every state is checked: a run whose state becomes non-finite, whose U/U0 passes
+/// [`MAX_SPEED_RATIO`] or whose drift passes [`MAX_DRIFT_DEG`] stops there with
+/// [`RunValidity::diverged`] set (the states up to it are kept); the states are also
+/// compared with the model's validity envelope ([`RunValidity::envelope`]).
+pub fn simulate(
+    model: &ShipModel,
+    maneuver: &Maneuver,
+    opts: &RunOptions,
+) -> Result<Run, SimError> {
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if !positive(opts.step) || !positive(opts.duration) {
+        return Err(SimError::Options(format!(
+            "step {} s and duration {} s must be positive and finite",
+            crate::text::num(opts.step),
+            crate::text::num(opts.duration)
+        )));
+    }
+    let steps = opts.duration / opts.step;
+    if steps > MAX_STEPS as f64 {
+        return Err(SimError::Options(format!(
+            "duration / step = {} steps, more than the {MAX_STEPS} a run may take; fix: a larger --step or a shorter --duration",
+            crate::text::num(steps.round())
+        )));
+    }
+    opts.rudder.check()?;
+    let trim_state = if opts.trim { Some(trim(model)?) } else { None };
+    check_maneuver(model, maneuver)?;
+    let (u, v, d0) = trim_state.map_or((model.u0, 0.0, 0.0), |t| (t.u, t.v, t.delta));
+    let mut s = State {
+        t: 0.0,
+        x0: 0.0,
+        y0: 0.0,
+        psi: 0.0,
+        u,
+        v,
+        r: 0.0,
+        delta: d0,
+    };
+    let n = steps.round() as usize;
+    let mut states = Vec::with_capacity(n + 1);
+    let mut commands = Vec::with_capacity(n + 1);
+    let mut tracker = EnvelopeTracker::new(model.validity.as_ref());
+    let mut diverged = None;
+    let mut zz_sign = match maneuver {
+        Maneuver::ZigZag { angle, .. } => angle.signum(),
+        _ => 0.0,
+    };
+    let schedule_command = |cmds: &[(f64, f64)], t: f64| {
+        let k = cmds.partition_point(|(tc, _)| *tc <= t);
+        if k == 0 {
+            d0
+        } else {
+            cmds[k - 1].1
+        }
+    };
+    let h = opts.step;
+    let adv = |s: &State, command: f64, dt: f64| {
+        step(model, &opts.rudder, opts.integrator, s, command, dt)
+    };
+    for i in 0..=n {
+        let command = match maneuver {
+            Maneuver::Turning { angle } => *angle,
+            Maneuver::ZigZag { angle, .. } => zz_sign * angle.abs(),
+            Maneuver::Schedule(cmds) => schedule_command(cmds, s.t),
+        };
+        states.push(s);
+        commands.push(command);
+        tracker.observe(model, &s);
+        if let Some(d) = divergence(model, &s) {
+            diverged = Some(d);
+            break;
+        }
+        if i == n {
+            break;
+        }
+        let stepped = (|| -> Result<State, SimError> {
+            let mut next = adv(&s, command, h)?;
+            // A command that changes inside the step changes there: the step is split,
+            // so that the maneuver does not depend on the step size.
+            match maneuver {
+                Maneuver::ZigZag { angle, heading } => {
+                    // Positive δ turns to port (ψ decreases): the rudder is reversed when
+                    // the heading has gone `heading` to the side the rudder turns to.
+                    let turned = |st: &State| -zz_sign * st.psi;
+                    let (a, b) = (turned(&s), turned(&next));
+                    if a < *heading && b >= *heading {
+                        let w = (heading - a) / (b - a);
+                        let mid = adv(&s, command, w * h)?;
+                        zz_sign = -zz_sign;
+                        next = adv(&mid, zz_sign * angle.abs(), (1.0 - w) * h)?;
+                    }
+                }
+                Maneuver::Schedule(cmds) => {
+                    if let Some(&(tc, dc)) = cmds.iter().find(|(tc, _)| *tc > s.t && *tc < s.t + h)
+                    {
+                        let mid = adv(&s, command, tc - s.t)?;
+                        next = adv(&mid, dc, s.t + h - tc)?;
+                    }
+                }
+                Maneuver::Turning { .. } => {}
+            }
+            Ok(next)
+        })();
+        match stepped {
+            Ok(mut next) => {
+                next.t = (i + 1) as f64 * h;
+                s = next;
+            }
+            Err(SimError::Diverged { t, what }) => {
+                diverged = Some(Divergence {
+                    kind: DivergenceKind::NonFinite,
+                    t_s: t,
+                    value: None,
+                    bound: None,
+                    message: format!(
+                        "{what} is no longer a finite number at t = {} s: the model blew up",
+                        crate::text::fixed(t, 1)
+                    ),
+                });
+                break;
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(Run {
+        states,
+        commands,
+        trim: trim_state,
+        validity: tracker.finish(diverged),
+    })
+}

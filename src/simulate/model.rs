@@ -1,0 +1,395 @@
+//! The ship model: the terms of the coefficient files evaluated at a state, the
+//! azimuth thruster devices (Eq. 6.18, 6.25–6.28), the mass matrix (Eq. 5.3, 5.32).
+
+use nalgebra::{Matrix3, Vector3};
+use serde::Serialize;
+
+use crate::coefficients::{
+    AzimuthOptions, AzimuthThruster, CoefficientFile, ThrusterMode, Validity,
+};
+use crate::terms::{Factor, MotionState, Term, Var};
+
+use super::*;
+#[allow(unused_imports)]
+use super::{integrate::*, maneuver::*, measures::*, trim::*, validity::*};
+
+/// A term with its nondimensional value, split for fast evaluation.
+#[derive(Debug, Clone)]
+pub(super) struct SimTerm {
+    force: usize,
+    nd: f64,
+    /// Factors other than the acceleration.
+    rest: Vec<Factor>,
+    /// 0, 1, 2 for u̇, v̇, ṙ; None for a velocity term.
+    accel: Option<usize>,
+    /// ½ρ L^q of the prime divisor (q with N's extra L).
+    l_scale: f64,
+    /// The power p of U in the prime divisor.
+    u_power: i32,
+}
+
+/// A ship model assembled from one or more coefficient files (terms of the same name add up).
+#[derive(Debug, Clone)]
+pub struct ShipModel {
+    /// Lpp \[m\].
+    pub lpp: f64,
+    /// ρ \[kg/m³\].
+    pub rho: f64,
+    /// U0 \[m/s\].
+    pub u0: f64,
+    /// Prime-system speed.
+    pub scaling: SpeedScaling,
+    /// Coriolis terms already in the derivatives.
+    pub rigid_in_derivatives: bool,
+    /// m \[kg\].
+    pub mass: f64,
+    /// I_zz \[kg m²\].
+    pub izz: f64,
+    /// x_G \[m\].
+    pub xg: f64,
+    /// Azimuth thrusters simulated as devices.
+    pub thrusters: Vec<AzimuthThruster>,
+    /// How they are simulated.
+    pub azimuth: AzimuthOptions,
+    /// The envelope the derivatives were identified in (None: not known).
+    pub validity: Option<Validity>,
+    terms: Vec<SimTerm>,
+}
+
+/// What an azimuth thruster sees and gives at a state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ThrusterState {
+    /// Azimuth angle \[rad\].
+    pub angle: f64,
+    /// Advance speed v_a = (1 − w) u \[m/s\].
+    pub va: f64,
+    /// Lateral velocity of the thruster through the water with the cross-flow factors,
+    /// `c1 v + c2 r x` \[m/s\] (Eq. 6.27; without cross-flow, 0).
+    pub crossflow: f64,
+    /// Its sway part c1 v \[m/s\] (Tab. 6.13 "ship transverse velocity").
+    pub sway_part: f64,
+    /// Its yaw part c2 r x \[m/s\] (Tab. 6.13 "yaw induced transverse velocity").
+    pub yaw_part: f64,
+    /// Inflow angle β_p = atan(v_q / v_a) \[rad\] (Eq. 6.28).
+    pub inflow: f64,
+    /// Angle the Eq. 6.18 polynomial is evaluated at: azimuth − β_p \[rad\].
+    pub effective: f64,
+    /// Azimuth-speed corrector term 2.5 (f + r) \[-\] (f, r in rev/s).
+    pub corrector: f64,
+    /// Force and moment \[X, Y, N\] (N, N·m).
+    pub force: [f64; 3],
+}
+
+impl ShipModel {
+    /// Assembles a model from coefficient files; ship data from the first file that has
+    /// them. All files must share Lpp, ρ, U0, speed scaling and rigid-body convention.
+    pub fn from_files(files: &[CoefficientFile]) -> Result<Self, SimError> {
+        let merged =
+            crate::coefficients::merge(files).map_err(|e| SimError::Model(e.to_string()))?;
+        Self::from_file(&merged)
+    }
+
+    /// Assembles a model from one coefficient file (see [`crate::coefficients::merge`]
+    /// for several).
+    pub fn from_file(first: &CoefficientFile) -> Result<Self, SimError> {
+        let scaling = match first.speed_scaling.as_str() {
+            "fixed" => SpeedScaling::Fixed,
+            "instantaneous" => SpeedScaling::Instantaneous,
+            s => {
+                return Err(SimError::Model(format!(
+                    "speed_scaling `{s}`: write fixed or instantaneous"
+                )))
+            }
+        };
+        let rigid_in_derivatives = match first.rigid_body.as_str() {
+            "separate" => false,
+            "in-derivatives" => true,
+            s => {
+                return Err(SimError::Model(format!(
+                    "rigid_body `{s}`: write separate or in-derivatives"
+                )))
+            }
+        };
+        let ship = Some(&first.ship).filter(|s| s.mass.is_some() && s.izz.is_some()).ok_or_else(|| {
+            SimError::Model("no file gives ship.mass and ship.izz, which the simulator needs; fix: add them (kg, kg m²) to the hull's coefficient file".into())
+        })?;
+        let mut sum: indexmap::IndexMap<Term, f64> = indexmap::IndexMap::new();
+        for (name, d) in &first.derivatives {
+            let t: Term = name
+                .parse()
+                .map_err(|e| SimError::Model(format!("{}: {e}", first.name)))?;
+            *sum.entry(t).or_insert(0.0) += d.nd;
+        }
+        let mut terms = Vec::new();
+        for (t, nd) in sum {
+            let accels: Vec<&Factor> = t
+                .factors()
+                .iter()
+                .filter(|f| matches!(f.var, Var::Udot | Var::Vdot | Var::Rdot))
+                .collect();
+            if accels.len() > 1 || accels.iter().any(|f| !f.plain) {
+                return Err(SimError::Model(format!(
+                    "{t}: terms nonlinear in the accelerations are not simulated"
+                )));
+            }
+            let accel = accels.first().map(|f| match f.var {
+                Var::Udot => 0,
+                Var::Vdot => 1,
+                _ => 2,
+            });
+            let mut rest = t.factors().to_vec();
+            if let Some(pos) = rest
+                .iter()
+                .position(|f| matches!(f.var, Var::Udot | Var::Vdot | Var::Rdot))
+            {
+                rest.remove(pos);
+            }
+            let (pa, pb, pc, pd) = t.prime_exponents();
+            let mut q = 2 + pb + pc + 2 * pd;
+            if t.force() == crate::terms::Force::N {
+                q += 1;
+            }
+            terms.push(SimTerm {
+                force: t.force().index(),
+                nd,
+                rest,
+                accel,
+                l_scale: 0.5 * first.ship.rho * first.ship.lpp.powi(q),
+                u_power: 2 - pa - pb - 2 * pc - 2 * pd,
+            });
+        }
+        Ok(ShipModel {
+            lpp: first.ship.lpp,
+            rho: first.ship.rho,
+            u0: first.reference_speed,
+            scaling,
+            rigid_in_derivatives,
+            mass: ship.mass.expect("checked"),
+            izz: ship.izz.expect("checked"),
+            xg: ship.xg.unwrap_or(0.0),
+            thrusters: first.azimuth_thrusters.clone(),
+            azimuth: first.azimuth_options.unwrap_or_default(),
+            validity: first.validity,
+            terms,
+        })
+    }
+
+    /// True when a steering command changes a force: a term with δ, or an azimuth
+    /// thruster that follows the steering.
+    pub fn steers(&self) -> bool {
+        self.terms
+            .iter()
+            .any(|t| t.rest.iter().any(|f| f.var == Var::D))
+            || self
+                .thrusters
+                .iter()
+                .any(|t| t.mode == ThrusterMode::Steered)
+    }
+
+    /// The speed the prime system is taken with at (u, v).
+    pub(super) fn prime_speed(&self, u: f64, v: f64) -> f64 {
+        match self.scaling {
+            SpeedScaling::Fixed => self.u0,
+            SpeedScaling::Instantaneous => u.hypot(v),
+        }
+    }
+
+    /// Number of terms.
+    pub fn len(&self) -> usize {
+        self.terms.len()
+    }
+
+    /// True without terms.
+    pub fn is_empty(&self) -> bool {
+        self.terms.is_empty()
+    }
+
+    /// Velocity forces F (with the Coriolis terms where they are separate) and the mass
+    /// matrix M at a state: M \[u̇ v̇ ṙ\]ᵀ = F, the steering at rest.
+    pub fn system(&self, u: f64, v: f64, r: f64, delta: f64) -> (Matrix3<f64>, Vector3<f64>) {
+        self.system_at(u, v, r, delta, 0.0)
+    }
+
+    /// What thruster `k` sees and gives at a state, with the steering moving at
+    /// `delta_rate` \[rad/s\]. Eq. 6.18 at the effective angle, scaled like the hull's
+    /// terms (½ρU²L², N: L³); the corrector of Eq. 6.25–6.26 in ρn²D⁴ with f the
+    /// azimuth rate and r the yaw rate in rev/s; the cross-flow of Eq. 6.27–6.28.
+    pub fn thruster_state(
+        &self,
+        k: usize,
+        u: f64,
+        v: f64,
+        r: f64,
+        delta: f64,
+        delta_rate: f64,
+    ) -> ThrusterState {
+        let th = &self.thrusters[k];
+        let (angle, rate) = match th.mode {
+            ThrusterMode::Steered => (delta, delta_rate),
+            ThrusterMode::Fixed(deg) => (deg.to_radians(), 0.0),
+            ThrusterMode::Off => (0.0, 0.0),
+        };
+        let va = (1.0 - th.wake) * u;
+        let (sway_part, yaw_part) = match self.azimuth.crossflow {
+            Some([c1, c2]) => (c1 * v, c2 * r * th.x_m),
+            None => (0.0, 0.0),
+        };
+        let crossflow = sway_part + yaw_part;
+        let inflow = if self.azimuth.crossflow.is_some() {
+            crossflow.atan2(va)
+        } else {
+            0.0
+        };
+        let effective = angle - inflow;
+        let corrector = if self.azimuth.corrector {
+            2.5 * (rate + r) / std::f64::consts::TAU
+        } else {
+            0.0
+        };
+        let mut state = ThrusterState {
+            angle,
+            va,
+            crossflow,
+            sway_part,
+            yaw_part,
+            inflow,
+            effective,
+            corrector,
+            force: [0.0; 3],
+        };
+        if th.mode == ThrusterMode::Off {
+            state.corrector = 0.0;
+            return state;
+        }
+        let speed = match self.scaling {
+            SpeedScaling::Fixed => self.u0,
+            SpeedScaling::Instantaneous => u.hypot(v),
+        };
+        let q = 0.5 * self.rho * speed * speed * self.lpp * self.lpp;
+        let d3 = effective.powi(3);
+        let mut x = th.x0 * q;
+        let mut y = (th.y0 + th.yd * effective + th.yddd * d3) * q;
+        let mut n = (th.n0 + th.nd * effective + th.nddd * d3) * q * self.lpp;
+        if corrector != 0.0 {
+            let k = self.rho * th.rate_hz * th.rate_hz * th.diameter_m.powi(4);
+            let (s, c) = angle.sin_cos();
+            let (dx, dy) = (-corrector * s * k, corrector * c * k);
+            x += dx;
+            y += dy;
+            n += th.x_m * dy - th.y_m * dx;
+        }
+        state.force = [x, y, n];
+        state
+    }
+
+    /// [`Self::system`] with the steering moving at `delta_rate` \[rad/s\] (the azimuth
+    /// thrusters' corrector uses it).
+    pub fn system_at(
+        &self,
+        u: f64,
+        v: f64,
+        r: f64,
+        delta: f64,
+        delta_rate: f64,
+    ) -> (Matrix3<f64>, Vector3<f64>) {
+        let speed = match self.scaling {
+            SpeedScaling::Fixed => self.u0,
+            SpeedScaling::Instantaneous => u.hypot(v),
+        };
+        let s = MotionState {
+            du: u - self.u0,
+            v,
+            r,
+            udot: 0.0,
+            vdot: 0.0,
+            rdot: 0.0,
+            d: delta,
+        };
+        let (m, xg) = (self.mass, self.xg);
+        let mut mm = Matrix3::new(m, 0.0, 0.0, 0.0, m, m * xg, 0.0, m * xg, self.izz);
+        let mut f = Vector3::zeros();
+        // U^p for the powers that occur (−8..=2), computed once per evaluation.
+        let mut upow = [0.0; 11];
+        let inv = 1.0 / speed;
+        upow[8] = 1.0;
+        for k in 1..=2 {
+            upow[8 + k] = upow[8 + k - 1] * speed;
+        }
+        for k in 1..=8 {
+            upow[8 - k] = upow[8 - k + 1] * inv;
+        }
+        for t in &self.terms {
+            let scale = t.l_scale
+                * if (-8..=2).contains(&t.u_power) {
+                    upow[(8 + t.u_power) as usize]
+                } else {
+                    speed.powi(t.u_power)
+                };
+            let mono: f64 = t.rest.iter().map(|fa| fa.value(&s)).product();
+            let value = t.nd * scale * mono;
+            match t.accel {
+                None => f[t.force] += value,
+                Some(k) => mm[(t.force, k)] -= value,
+            }
+        }
+        for k in 0..self.thrusters.len() {
+            let t = self.thruster_state(k, u, v, r, delta, delta_rate);
+            for c in 0..3 {
+                f[c] += t.force[c];
+            }
+        }
+        if !self.rigid_in_derivatives {
+            f[0] += m * (v * r + xg * r * r);
+            f[1] -= m * u * r;
+            f[2] -= m * xg * u * r;
+        }
+        (mm, f)
+    }
+
+    /// Accelerations (u̇, v̇, ṙ), the steering moving at `delta_rate` \[rad/s\].
+    pub fn accelerations(
+        &self,
+        t: f64,
+        u: f64,
+        v: f64,
+        r: f64,
+        delta: f64,
+        delta_rate: f64,
+    ) -> Result<Vector3<f64>, SimError> {
+        let (m, f) = self.system_at(u, v, r, delta, delta_rate);
+        m.lu().solve(&f).ok_or(SimError::SingularMass { t })
+    }
+}
+
+/// The simulated state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct State {
+    /// Time \[s\].
+    pub t: f64,
+    /// Earth x0 \[m\].
+    pub x0: f64,
+    /// Earth y0 \[m\].
+    pub y0: f64,
+    /// Heading ψ \[rad\].
+    pub psi: f64,
+    /// Total surge velocity u \[m/s\].
+    pub u: f64,
+    /// Sway velocity v \[m/s\].
+    pub v: f64,
+    /// Yaw rate r \[rad/s\].
+    pub r: f64,
+    /// Rudder angle δ \[rad\].
+    pub delta: f64,
+}
+
+impl State {
+    /// Speed U = √(u² + v²).
+    pub fn speed(&self) -> f64 {
+        self.u.hypot(self.v)
+    }
+
+    /// Drift angle β = atan(−v/u) (Eq. 5.2).
+    pub fn drift(&self) -> f64 {
+        (-self.v).atan2(self.u)
+    }
+}

@@ -1,0 +1,254 @@
+//! What every run is checked against: the divergence bounds and the validity envelope
+//! of the coefficient files (spec §3 `validity`).
+
+use serde::Serialize;
+
+use crate::coefficients::Validity;
+
+#[allow(unused_imports)]
+use super::{integrate::*, maneuver::*, measures::*, model::*, trim::*};
+
+/// A run is called diverged when U/U0 exceeds this: under constant thrust a ship loses
+/// speed in a turn, and even from an unbalanced approach (`--no-trim`) reaching 1.5 U0
+/// would need the thrust to exceed the resistance at U0 by 125 % (resistance ∝ U²).
+pub const MAX_SPEED_RATIO: f64 = 1.5;
+
+/// A run is called diverged when the drift angle |β| exceeds this \[deg\]: the ship
+/// then moves more sideways than ahead (v′ > 0.87), far outside any captive test and
+/// outside what an Abkowitz expansion about straight-ahead motion describes.
+pub const MAX_DRIFT_DEG: f64 = 60.0;
+
+/// The most steps one run may take (duration / step); the states take 64 bytes each.
+pub const MAX_STEPS: usize = 2_000_000;
+
+/// Why a run stopped as diverged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DivergenceKind {
+    /// A state became infinite or not a number.
+    NonFinite,
+    /// U/U0 exceeded [`MAX_SPEED_RATIO`].
+    Speed,
+    /// |β| exceeded [`MAX_DRIFT_DEG`].
+    Drift,
+}
+
+/// A diverged run: where and why it stopped. Its measures are not valid.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Divergence {
+    /// Why.
+    pub kind: DivergenceKind,
+    /// Time of the state that crossed the bound \[s\].
+    pub t_s: f64,
+    /// The value that crossed it (U/U0, |β| in degrees; not a number for `non-finite`).
+    pub value: Option<f64>,
+    /// The bound.
+    pub bound: Option<f64>,
+    /// What it means, for people.
+    pub message: String,
+}
+
+impl std::fmt::Display for Divergence {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+/// A run's excursion outside the validity envelope of one variable.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Excursion {
+    /// `u` (Δu′), `v` (v′), `r` (r′) or `d` (δ \[rad\]), as in spec §3 `validity`.
+    pub variable: &'static str,
+    /// The range the tests covered.
+    pub tested: [f64; 2],
+    /// First time outside it \[s\].
+    pub from_s: f64,
+    /// The value furthest outside.
+    pub peak: f64,
+    /// |peak| over the tested limit on its side (None when the tests held it at zero).
+    pub ratio: Option<f64>,
+    /// Share of the run's states outside the range (0–1).
+    pub share: f64,
+    /// What it means, for people.
+    pub message: String,
+}
+
+/// What the simulator checks a run against, and what it found.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct RunValidity {
+    /// The run stopped as diverged (None: it did not).
+    pub diverged: Option<Divergence>,
+    /// Excursions outside the identification's envelope, per variable.
+    pub envelope: Vec<Excursion>,
+    /// Share of the run's states outside the envelope in any variable (0–1).
+    pub share_outside: f64,
+    /// Whether the model carried an envelope to check against.
+    pub envelope_known: bool,
+}
+
+impl RunValidity {
+    /// True when the run did not diverge (its measures may be used).
+    pub fn is_valid(&self) -> bool {
+        self.diverged.is_none()
+    }
+
+    /// One line per finding, for people (empty when there is none).
+    pub fn messages(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Some(d) = &self.diverged {
+            out.push(format!(
+                "DIVERGED: {d}; the run stops there and its measures are not valid"
+            ));
+        }
+        for e in &self.envelope {
+            out.push(format!("outside the tested motion: {}", e.message));
+        }
+        if !self.envelope_known {
+            out.push("no validity envelope in the coefficient files: the run is not checked against the motion the derivatives were identified from".into());
+        }
+        out
+    }
+}
+
+/// Tracks a run against the envelope.
+pub(super) struct EnvelopeTracker {
+    ranges: Vec<(&'static str, [f64; 2])>,
+    first: Vec<Option<f64>>,
+    peak: Vec<f64>,
+    outside: Vec<usize>,
+    any_outside: usize,
+    states: usize,
+}
+
+impl EnvelopeTracker {
+    pub(super) fn new(v: Option<&Validity>) -> Self {
+        let ranges: Vec<(&'static str, [f64; 2])> = v
+            .map(|v| {
+                v.ranges()
+                    .into_iter()
+                    .filter_map(|(k, r)| r.map(|r| (k, r)))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let n = ranges.len();
+        EnvelopeTracker {
+            ranges,
+            first: vec![None; n],
+            peak: vec![0.0; n],
+            outside: vec![0; n],
+            any_outside: 0,
+            states: 0,
+        }
+    }
+
+    pub(super) fn observe(&mut self, model: &ShipModel, s: &State) {
+        self.states += 1;
+        let us = model.prime_speed(s.u, s.v);
+        let mut any = false;
+        for (i, (k, [lo, hi])) in self.ranges.iter().enumerate() {
+            let x = match *k {
+                "u" => (s.u - model.u0) / us,
+                "v" => s.v / us,
+                "r" => s.r * model.lpp / us,
+                _ => s.delta,
+            };
+            let tol = 1e-9 * lo.abs().max(hi.abs()).max(1e-12);
+            if x < lo - tol || x > hi + tol {
+                any = true;
+                self.outside[i] += 1;
+                self.first[i].get_or_insert(s.t);
+                let dist = |y: f64| if y < *lo { lo - y } else { y - hi };
+                if self.outside[i] == 1 || dist(x) > dist(self.peak[i]) {
+                    self.peak[i] = x;
+                }
+            }
+        }
+        if any {
+            self.any_outside += 1;
+        }
+    }
+
+    pub(super) fn finish(self, diverged: Option<Divergence>) -> RunValidity {
+        let n = self.states.max(1) as f64;
+        let mut envelope = Vec::new();
+        for (i, (k, range)) in self.ranges.iter().enumerate() {
+            let Some(from) = self.first[i] else { continue };
+            let peak = self.peak[i];
+            let limit = if peak < range[0] { range[0] } else { range[1] };
+            let ratio = (limit != 0.0).then(|| (peak / limit).abs());
+            let share = self.outside[i] as f64 / n;
+            let label = match *k {
+                "u" => "Δu′",
+                "v" => "v′",
+                "r" => "r′",
+                _ => "δ [rad]",
+            };
+            let how = match ratio {
+                Some(q) => format!(
+                    "{label} reaches {}, {}× the tested bound {}",
+                    crate::text::num_sig(peak, 3),
+                    crate::text::num_sig(q, 2),
+                    crate::text::num_sig(limit, 3)
+                ),
+                None => format!(
+                    "{label} reaches {}, where the tests held it at 0",
+                    crate::text::num_sig(peak, 3)
+                ),
+            };
+            envelope.push(Excursion {
+                variable: k,
+                tested: *range,
+                from_s: from,
+                peak,
+                ratio,
+                share,
+                message: format!(
+                    "{how} (tested {} to {}), from t = {} s; {} % of the run outside",
+                    crate::text::num_sig(range[0], 3),
+                    crate::text::num_sig(range[1], 3),
+                    crate::text::fixed(from, 1),
+                    crate::text::fixed(share * 100.0, 0)
+                ),
+            });
+        }
+        RunValidity {
+            diverged,
+            share_outside: self.any_outside as f64 / n,
+            envelope_known: !self.ranges.is_empty(),
+            envelope,
+        }
+    }
+}
+
+/// Whether a state crosses a divergence bound.
+pub(super) fn divergence(model: &ShipModel, s: &State) -> Option<Divergence> {
+    let ratio = s.speed() / model.u0;
+    if ratio > MAX_SPEED_RATIO {
+        return Some(Divergence {
+            kind: DivergenceKind::Speed,
+            t_s: s.t,
+            value: Some(ratio),
+            bound: Some(MAX_SPEED_RATIO),
+            message: format!(
+                "U/U0 reaches {} at t = {} s, above the bound {MAX_SPEED_RATIO}: a ship under constant thrust does not gain speed in a turn; the model's X balance or its derivatives are wrong for this motion",
+                crate::text::num_sig(ratio, 3),
+                crate::text::fixed(s.t, 1)
+            ),
+        });
+    }
+    let drift = s.drift().to_degrees().abs();
+    if drift > MAX_DRIFT_DEG {
+        return Some(Divergence {
+            kind: DivergenceKind::Drift,
+            t_s: s.t,
+            value: Some(drift),
+            bound: Some(MAX_DRIFT_DEG),
+            message: format!(
+                "the drift angle reaches {}° at t = {} s, beyond the bound {MAX_DRIFT_DEG}°: the ship moves more sideways than ahead, which no captive test covered",
+                crate::text::num_sig(drift, 3),
+                crate::text::fixed(s.t, 1)
+            ),
+        });
+    }
+    None
+}
