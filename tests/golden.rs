@@ -462,3 +462,56 @@ fn polynomial_route_on_noisy_records_within_its_standard_errors() {
         println!("{fixture}: largest |error|/σ of the polynomial route {worst:.2}");
     }
 }
+
+/// Tab. 6.4 (`../shared/reference/osv-polynomials.csv`, × 1e5) as an oracle for the
+/// polynomial route: the mirrored-pair cubic of each pure run of the bare-hull fixture
+/// against the thesis's own polynomial fits, which it made from its CFD records, not
+/// from Tab. 6.2. The thesis's two routes themselves differ by up to 3 % (N′vvv: −924.5
+/// in Tab. 6.2, −952.5 in Tab. 6.4), so the bound is 4 % of the coefficient plus
+/// 1e-5 (1 in the table's units) for the near-zero ones. The constant is left out:
+/// Tab. 6.4's are each run's own mean force, Tab. 6.2 (and so the fixture) gives one
+/// T0 for all runs (X′0 −137.2 against −103.5, −117.9, −100.1 per run).
+#[test]
+fn polynomial_route_reproduces_table_6_4() {
+    let text =
+        std::fs::read_to_string(root().join("../shared/reference/osv-polynomials.csv")).unwrap();
+    let mut table: HashMap<String, [f64; 3]> = HashMap::new();
+    for l in text.lines().skip(1) {
+        let p: Vec<&str> = l.split(',').collect();
+        let v = |k: usize| p[k].parse::<f64>().unwrap();
+        // Columns: curve, cubic, quadratic, linear, constant.
+        table.insert(p[0].to_string(), [v(3), v(2), v(1)]);
+    }
+    let (c, r) = identify(&root().join("fixtures/osv-bare/campaign.json"));
+    let mut checked = 0;
+    let mut worst = 0.0f64;
+    for fit in &r.runs {
+        let Some(polys) = pmm::identify::polynomial::polynomial_route(fit, c.ship.lpp, c.ship.rho)
+        else {
+            continue;
+        };
+        let x = match fit.spec.motion.kind {
+            pmm::motion::TestKind::Surge => "du",
+            pmm::motion::TestKind::Sway => "v",
+            _ => "r",
+        };
+        for p in polys {
+            let curve = format!("{}({x})", p.force.letter());
+            let want = table[&curve];
+            for (k, name) in ["linear", "quadratic", "cubic"].iter().enumerate() {
+                let got = p.coef[k + 1] * 1e5;
+                let err = (got - want[k]).abs();
+                let bound = 0.04 * want[k].abs() + 1.0;
+                worst = worst.max(err / bound);
+                assert!(
+                    err <= bound,
+                    "{curve} {name}: pmm {got:.3}, Tab. 6.4 {:.3}",
+                    want[k]
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 27, "nine curves, three coefficients each");
+    println!("Tab. 6.4: largest error / bound {worst:.3}");
+}

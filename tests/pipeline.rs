@@ -244,3 +244,40 @@ fn report_renders_in_headless_chromium() {
         png.len()
     );
 }
+
+/// `pmm simulate` and `pmm run` share one writer: the same model and maneuver give the
+/// same trajectory.csv and metrics.json, byte for byte.
+#[test]
+fn simulate_and_run_write_one_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    run_into(&out).code(4);
+    let sim = dir.path().join("sim");
+    pmm()
+        .current_dir(root())
+        .arg("simulate")
+        .arg(out.join("identify/tunnel.coefficients.json"))
+        .args(ARGS[1..].iter())
+        .arg("--out")
+        .arg(&sim)
+        .assert()
+        .success();
+    for f in ["trajectory.csv", "metrics.json"] {
+        let a = std::fs::read_to_string(out.join("simulate/tunnel").join(f)).unwrap();
+        let b = std::fs::read_to_string(sim.join(f)).unwrap();
+        assert!(a == b, "{f} differs between pmm run and pmm simulate");
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(sim.join("metrics.json")).unwrap()).unwrap();
+    for k in [
+        "valid",
+        "envelope",
+        "integrator",
+        "advance_m",
+        "drift_deg",
+        "speed_ratio",
+        "imo",
+    ] {
+        assert!(m.get(k).is_some(), "metrics.json lacks {k}");
+    }
+}
