@@ -77,11 +77,11 @@ pub struct CoefficientFile {
     /// U0 \[m/s\] of the prime system and of Δu.
     pub reference_speed: f64,
     /// `fixed` or `instantaneous`.
-    #[serde(default = "default_scaling")]
-    pub speed_scaling: String,
+    #[serde(default)]
+    pub speed_scaling: SpeedScaling,
     /// `separate` or `in-derivatives`.
-    #[serde(default = "default_rigid_body")]
-    pub rigid_body: String,
+    #[serde(default)]
+    pub rigid_body: RigidBody,
     /// Steering gear, where the set carries it (extension of spec §3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rudder: Option<RudderSpec>,
@@ -310,12 +310,44 @@ pub struct RudderSpec {
     pub time_constant_s: f64,
 }
 
-fn default_scaling() -> String {
-    "fixed".into()
+/// How the prime system's speed is taken (spec §3 `speed_scaling`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpeedScaling {
+    /// U0, the reference speed (the thesis, Eq. 5.4).
+    #[default]
+    Fixed,
+    /// √(u² + v²), the instantaneous speed.
+    Instantaneous,
 }
 
-fn default_rigid_body() -> String {
-    "separate".into()
+impl std::fmt::Display for SpeedScaling {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SpeedScaling::Fixed => "fixed",
+            SpeedScaling::Instantaneous => "instantaneous",
+        })
+    }
+}
+
+/// Whether the rigid-body terms are in the derivatives (spec §3 `rigid_body`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RigidBody {
+    /// The derivatives are hydrodynamic; the simulator adds Eq. 5.3's rigid-body terms.
+    #[default]
+    Separate,
+    /// The set folds them in (Xrv = m′ for the Mariner).
+    InDerivatives,
+}
+
+impl std::fmt::Display for RigidBody {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            RigidBody::Separate => "separate",
+            RigidBody::InDerivatives => "in-derivatives",
+        })
+    }
 }
 
 /// A coefficient file that cannot be read.
@@ -633,8 +665,8 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
         notes: None,
         ship,
         reference_speed: first.reference_speed,
-        speed_scaling: first.speed_scaling.clone(),
-        rigid_body: first.rigid_body.clone(),
+        speed_scaling: first.speed_scaling,
+        rigid_body: first.rigid_body,
         rudder: files.iter().find_map(|f| f.rudder.clone()),
         derivatives,
         azimuth_thrusters: files

@@ -387,8 +387,8 @@ mod tests {
                 draft: None,
             },
             reference_speed: 2.0,
-            speed_scaling: "fixed".into(),
-            rigid_body: "separate".into(),
+            speed_scaling: Default::default(),
+            rigid_body: Default::default(),
             rudder: None,
             derivatives: names
                 .iter()

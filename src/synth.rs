@@ -274,7 +274,7 @@ pub fn synthesize(
     opts: &SynthOptions,
     out: &Path,
 ) -> Result<PathBuf, SynthError> {
-    if coefficients.speed_scaling != "fixed" {
+    if coefficients.speed_scaling != crate::coefficients::SpeedScaling::Fixed {
         return Err(SynthError::Options(format!(
             "the virtual PMM evaluates fixed-speed sets; this one has speed_scaling = `{}`",
             coefficients.speed_scaling

@@ -58,7 +58,7 @@ fn surge_coupled_derivatives_from_three_speeds() {
                 want.nd
             );
             if t.power(Var::U) > 0 && !(t.power(Var::V) == 0 && t.power(Var::R) == 0) {
-                assert_eq!(got.method, "speeds", "{name}");
+                assert_eq!(got.method.name(), "speeds", "{name}");
             }
         }
     }
@@ -139,7 +139,7 @@ fn multiple_run_method_reports_each_run_and_the_spread() {
         .iter()
         .find(|d| d.term.name() == "Yvvv")
         .unwrap();
-    assert_eq!(yv.method, "mrm");
+    assert_eq!(yv.method.name(), "mrm");
     assert_eq!(yv.from, "bare-sway-v035-U2+bare-sway-U2+bare-sway-v105-U2");
     assert!(yv.spread.unwrap() < 1e-12, "noise-free runs agree");
     assert_eq!(g.srm_by_run.len(), 3);

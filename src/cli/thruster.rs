@@ -209,8 +209,8 @@ pub fn points(c: &PointsArgs) -> Result<(), String> {
                     draft: None,
                 },
                 c.speed,
-                "fixed".into(),
-                "separate".into(),
+                Default::default(),
+                Default::default(),
             ),
         };
         let k = c.count as f64;

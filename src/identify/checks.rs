@@ -46,7 +46,7 @@ pub(super) fn consistency_warnings(
             if range == 0.0 || ac == 0.0 {
                 warnings.push(Warning {
                     run: Some(rc.run.clone()),
-                    kind: "constant-channel",
+                    kind: WarningKind::ConstantChannel,
                     message: format!(
                         "channel {} is constant over the analysed window: the record holds no measured {} response, so every derivative of {} from this run is meaningless; check the column mapping and the record",
                         f.letter(),
@@ -70,7 +70,7 @@ pub(super) fn consistency_warnings(
             if abs > INCONSISTENT_NOISE * noise && abs > INCONSISTENT_SIGNAL * ac {
                 warnings.push(Warning {
                     run: Some(rc.run.clone()),
-                    kind: "inconsistent",
+                    kind: WarningKind::Inconsistent,
                     message: format!(
                         "channel {}: the model identified from the run's group misses this record by {} % of its oscillation (RMS), {}: the run contradicts the other runs; likely causes: the amplitude's sign or unit, `phase_time`, the channel's sign or unit, or the run's `test`",
                         f.letter(),
@@ -93,7 +93,7 @@ pub(super) fn consistency_warnings(
             if d.nd > 0.0 && d.nd > 2.0 * d.se {
                 warnings.push(Warning {
                     run: Some(d.from.clone()),
-                    kind: "sign",
+                    kind: WarningKind::Sign,
                     message: format!(
                         "config `{}`, U = {} m/s: the {what} is positive ({} × 1e5), where every ship's is negative in these axes; likely a flipped amplitude or channel sign in run(s) {}",
                         g.config,
@@ -133,7 +133,7 @@ pub(super) fn consistency_warnings(
             if !pos.is_empty() && !neg.is_empty() {
                 warnings.push(Warning {
                     run: None,
-                    kind: "sign",
+                    kind: WarningKind::Sign,
                     message: format!(
                         "config `{}`, U = {} m/s: {n} is positive from run(s) {} and negative from {}: the runs of one test contradict each other; likely a flipped amplitude or channel sign",
                         g.config,

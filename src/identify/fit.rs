@@ -85,7 +85,7 @@ pub(super) fn run_warnings(
     if wp < th.omega_prime.0 || wp > th.omega_prime.1 {
         out.push(Warning {
             run: Some(id.clone()),
-            kind: "omega-prime",
+            kind: WarningKind::OmegaPrime,
             message: format!(
                 "ω' = ωL/U = {wp:.3} is outside the ITTC range {}–{}: memory effects of the wake make the derivatives frequency dependent; choose ω so that ω' lies in the range",
                 th.omega_prime.0, th.omega_prime.1
@@ -95,7 +95,7 @@ pub(super) fn run_warnings(
     for w in &rec.warnings {
         out.push(Warning {
             run: Some(id.clone()),
-            kind: "record",
+            kind: WarningKind::Record,
             message: w.clone(),
         });
     }
@@ -116,7 +116,7 @@ pub(super) fn run_warnings(
         if rel > th.residual {
             out.push(Warning {
                 run: Some(id.clone()),
-                kind: "residual",
+                kind: WarningKind::Residual,
                 message: format!(
                     "channel {}: the order-{} Fourier fit leaves {:.1} % RMS residual (threshold {:.1} %): the record holds content the series does not (noise, blade-rate ripple, higher harmonics, a transient); check the record or raise the order",
                     f.letter(),
@@ -130,14 +130,14 @@ pub(super) fn run_warnings(
     if no_check {
         out.push(Warning {
             run: Some(id.clone()),
-            kind: "too-few-periods",
+            kind: WarningKind::TooFewPeriods,
             message: "the record holds fewer than two whole periods: convergence of the last period cannot be checked (Fig. 6.4); run longer".into(),
         });
     }
     if !unconverged.is_empty() {
         out.push(Warning {
             run: Some(id.clone()),
-            kind: "unconverged",
+            kind: WarningKind::Unconverged,
             message: format!(
                 "harmonics change between the last two periods by more than {:.1} % of the channel RMS ({}): the run has not reached a periodic state; run more periods",
                 100.0 * th.convergence,

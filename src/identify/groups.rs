@@ -29,7 +29,7 @@ pub(super) fn group_runs<'a>(g: &Group<'a>) -> Vec<&'a RunFit> {
 }
 
 pub(super) struct Solved {
-    values: Vec<(Term, f64, String, &'static str)>,
+    values: Vec<(Term, f64, String, Method)>,
     t0_by_run: Vec<(String, [f64; 3])>,
     trv_by_run: Vec<(String, [f64; 3])>,
     t0_source: String,
@@ -64,7 +64,7 @@ pub(super) fn solve_group(g: &Group, h: &[[[f64; NH]; 3]]) -> Solved {
             .expect("run in group");
         h[i][f.index()]
     };
-    let mut values: Vec<(Term, f64, String, &'static str)> = Vec::new();
+    let mut values: Vec<(Term, f64, String, Method)> = Vec::new();
     let mut t0_by_run = Vec::new();
     let mut trv_by_run = Vec::new();
     // The pure-sway and pure-yaw model T_k that the combined runs subtract.
@@ -72,7 +72,11 @@ pub(super) fn solve_group(g: &Group, h: &[[[f64; NH]; 3]]) -> Solved {
     for (kind, rs) in &g.pure {
         let (x, xdot) = test_vars(*kind);
         let from = joined_ids(rs);
-        let method = if rs.len() > 1 { "mrm" } else { "srm" };
+        let method = if rs.len() > 1 {
+            Method::Mrm
+        } else {
+            Method::Srm
+        };
         for force in Force::ALL {
             let input: Vec<(f64, f64, [f64; NH])> = rs
                 .iter()
@@ -110,7 +114,11 @@ pub(super) fn solve_group(g: &Group, h: &[[[f64; NH]; 3]]) -> Solved {
         .unwrap_or_default();
     if let Some(first) = g.sway_yaw.first() {
         let from_all = joined_ids(&g.sway_yaw);
-        let method = if g.sway_yaw.len() > 2 { "mrm" } else { "srm" };
+        let method = if g.sway_yaw.len() > 2 {
+            Method::Mrm
+        } else {
+            Method::Srm
+        };
         for force in Force::ALL {
             let remainders: Vec<(f64, f64, [f64; NH])> = g
                 .sway_yaw
@@ -167,7 +175,7 @@ pub(super) fn solve_group(g: &Group, h: &[[[f64; NH]; 3]]) -> Solved {
             Term::constant(force),
             t0[force.index()],
             t0_source.clone(),
-            "srm",
+            Method::Srm,
         ));
     }
     Solved {
@@ -354,14 +362,14 @@ pub(super) fn identify_group(
         if cond > thresholds.condition_warn {
             warnings.push(Warning {
                 run: Some(ratios.iter().map(|(r, _)| r.as_str()).collect::<Vec<_>>().join("+")),
-                kind: "ill-conditioned",
+                kind: WarningKind::IllConditioned,
                 message: format!("the sway-yaw system has condition number {cond:.1}: Trrv and Tvvr are sensitive to noise; use v̂/r̂ ratios further apart"),
             });
         }
     } else if g.sway_yaw.len() == 1 {
         warnings.push(Warning {
             run: Some(g.sway_yaw[0].spec.id.clone()),
-            kind: "incomplete",
+            kind: WarningKind::Incomplete,
             message: "one sway-yaw run gives T0 and Trv only: Trrv and Tvvr need a second run with another ratio v̂/r̂ (Eq. 5.29)".into(),
         });
     }
@@ -415,7 +423,7 @@ pub(super) fn identify_group(
                 nd: si / scale,
                 se: v.max(0.0).sqrt() / scale,
                 from: from.clone(),
-                method,
+                method: *method,
                 spread: None,
             }
         })

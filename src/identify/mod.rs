@@ -101,14 +101,86 @@ impl Default for IdentifyOptions {
     }
 }
 
+/// How a derivative was identified.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// The single-run method (Tab. 5.5).
+    Srm,
+    /// The multiple-run method (Eq. 5.23–5.25).
+    Mrm,
+    /// The fit across speeds (Sec. 5.5.2).
+    Speeds,
+}
+
+impl Method {
+    /// The name written in coefficient files (`srm`, `mrm`, `speeds`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Srm => "srm",
+            Method::Mrm => "mrm",
+            Method::Speeds => "speeds",
+        }
+    }
+}
+
+/// What a warning is about (its `kind` in files and on stderr).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WarningKind {
+    /// A harmonic changes between the last two periods (Fig. 6.4).
+    Unconverged,
+    /// Fewer than two whole periods: convergence cannot be checked.
+    TooFewPeriods,
+    /// ω′ outside the ITTC range.
+    OmegaPrime,
+    /// The Fourier fit leaves a large residual.
+    Residual,
+    /// The sway-yaw system is ill-conditioned.
+    IllConditioned,
+    /// Some derivatives cannot be identified from the runs given.
+    Incomplete,
+    /// Something noticed while reading the record (a restart).
+    Record,
+    /// A run contradicts its group's model.
+    Inconsistent,
+    /// A damping derivative of the wrong sign, or runs disagreeing in sign.
+    Sign,
+    /// A channel holds no measured force.
+    ConstantChannel,
+}
+
+impl WarningKind {
+    /// The name written in files and on stderr (`omega-prime`).
+    pub fn name(self) -> &'static str {
+        match self {
+            WarningKind::Unconverged => "unconverged",
+            WarningKind::TooFewPeriods => "too-few-periods",
+            WarningKind::OmegaPrime => "omega-prime",
+            WarningKind::Residual => "residual",
+            WarningKind::IllConditioned => "ill-conditioned",
+            WarningKind::Incomplete => "incomplete",
+            WarningKind::Record => "record",
+            WarningKind::Inconsistent => "inconsistent",
+            WarningKind::Sign => "sign",
+            WarningKind::ConstantChannel => "constant-channel",
+        }
+    }
+}
+
+impl std::fmt::Display for WarningKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// A physics or data warning returned with the results.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Warning {
     /// Run concerned, if one.
     pub run: Option<String>,
-    /// Short kind: `unconverged`, `too-few-periods`, `omega-prime`, `residual`,
-    /// `ill-conditioned`, `incomplete`, `record`.
-    pub kind: &'static str,
+    /// What it is about.
+    pub kind: WarningKind,
     /// What it means and what to do.
     pub message: String,
 }
@@ -218,7 +290,7 @@ pub struct Identified {
     /// Run ids it came from, `+`-joined.
     pub from: String,
     /// `srm`, `mrm` or `speeds`.
-    pub method: &'static str,
+    pub method: Method,
     /// Sample standard deviation of the single-run values where the multiple-run
     /// method combined several runs (nondimensional).
     pub spread: Option<f64>,

@@ -137,7 +137,7 @@ impl IdentifyReport {
                             si: Some(d.si),
                             se: Some(d.se),
                             from: Some(d.from.clone()),
-                            method: Some(d.method.into()),
+                            method: Some(d.method.name().into()),
                         },
                     )
                 })
@@ -156,8 +156,8 @@ impl IdentifyReport {
                     notes: None,
                     ship: campaign.ship.clone(),
                     reference_speed: g.speed,
-                    speed_scaling: "fixed".into(),
-                    rigid_body: "separate".into(),
+                    speed_scaling: crate::coefficients::SpeedScaling::Fixed,
+                    rigid_body: crate::coefficients::RigidBody::Separate,
                     rudder: None,
                     derivatives,
                     azimuth_thrusters: Vec::new(),

@@ -39,7 +39,7 @@ pub(super) fn couple_speeds(
         let Some(&ri) = idx.iter().find(|&&i| same_speed(results[i].speed, u0)) else {
             warnings.push(Warning {
                 run: None,
-                kind: "incomplete",
+                kind: WarningKind::Incomplete,
                 message: format!("config `{config}`: no runs at the reference speed {u0} m/s, so the surge-coupled derivatives are not fitted; set `reference_speed` to a speed of the campaign"),
             });
             continue;
@@ -90,7 +90,7 @@ pub(super) fn couple_speeds(
                     nd: c / scale,
                     se: var.sqrt() / scale,
                     from: from.clone(),
-                    method: "speeds",
+                    method: Method::Speeds,
                     spread: None,
                 });
             }

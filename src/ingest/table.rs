@@ -9,7 +9,7 @@ use super::*;
 
 /// Numeric columns of a CSV table (thruster data, network training data).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Table {
+pub struct DataTable {
     /// File.
     pub path: PathBuf,
     /// The columns read, in the order asked.
@@ -20,7 +20,7 @@ pub struct Table {
     pub available: Vec<String>,
 }
 
-impl Table {
+impl DataTable {
     /// Rows.
     pub fn len(&self) -> usize {
         self.columns.first().map_or(0, Vec::len)
@@ -40,7 +40,7 @@ impl Table {
 /// Reads the named columns of a CSV file as finite numbers (polars, no inference over
 /// the other columns). Errors name the file, the line and column of a bad cell, or the
 /// columns the file has.
-pub fn read_table(path: &Path, names: &[String]) -> Result<Table, IngestError> {
+pub fn read_table(path: &Path, names: &[String]) -> Result<DataTable, IngestError> {
     let table_err = |line: Option<usize>,
                      column: Option<&str>,
                      value: Option<String>,
@@ -152,7 +152,7 @@ pub fn read_table(path: &Path, names: &[String]) -> Result<Table, IngestError> {
             "add rows below the header",
         ));
     }
-    Ok(Table {
+    Ok(DataTable {
         path: path.into(),
         names: names.to_vec(),
         columns,

@@ -61,6 +61,7 @@ impl Rudder {
 
 /// Time integrators.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Integrator {
     /// Explicit Euler (thesis Eq. 5.33–5.37).
     Euler,

@@ -15,8 +15,6 @@
 //! already holds the Coriolis terms (m v r, m u r, ...): only the rigid-body mass stays
 //! on the left; `separate` adds them.
 
-use serde::Serialize;
-
 mod integrate;
 mod maneuver;
 mod measures;
@@ -63,11 +61,4 @@ pub enum SimError {
     Options(String),
 }
 
-/// How the prime system's speed is taken.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum SpeedScaling {
-    /// U0.
-    Fixed,
-    /// √(u² + v²).
-    Instantaneous,
-}
+pub use crate::coefficients::SpeedScaling;

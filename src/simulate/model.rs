@@ -92,24 +92,9 @@ impl ShipModel {
     /// Assembles a model from one coefficient file (see [`crate::coefficients::merge`]
     /// for several).
     pub fn from_file(first: &CoefficientFile) -> Result<Self, SimError> {
-        let scaling = match first.speed_scaling.as_str() {
-            "fixed" => SpeedScaling::Fixed,
-            "instantaneous" => SpeedScaling::Instantaneous,
-            s => {
-                return Err(SimError::Model(format!(
-                    "speed_scaling `{s}`: write fixed or instantaneous"
-                )))
-            }
-        };
-        let rigid_in_derivatives = match first.rigid_body.as_str() {
-            "separate" => false,
-            "in-derivatives" => true,
-            s => {
-                return Err(SimError::Model(format!(
-                    "rigid_body `{s}`: write separate or in-derivatives"
-                )))
-            }
-        };
+        let scaling = first.speed_scaling;
+        let rigid_in_derivatives =
+            first.rigid_body == crate::coefficients::RigidBody::InDerivatives;
         let ship = Some(&first.ship).filter(|s| s.mass.is_some() && s.izz.is_some()).ok_or_else(|| {
             SimError::Model("no file gives ship.mass and ship.izz, which the simulator needs; fix: add them (kg, kg m²) to the hull's coefficient file".into())
         })?;
