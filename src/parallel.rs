@@ -39,7 +39,7 @@ pub fn map<T: Send>(
             .collect();
         handles
             .into_iter()
-            .map(|h| h.join().expect("a sensitivity worker panicked"))
+            .map(|h| h.join().expect("a worker thread of parallel::map panicked"))
             .collect()
     });
     for (i, v) in parts.into_iter().flatten() {

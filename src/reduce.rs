@@ -262,20 +262,14 @@ pub fn read_ranking(path: &Path) -> Result<Vec<RankedName>, ReduceError> {
         what,
         fix: fix.into(),
     };
-    let text = std::fs::read_to_string(path).map_err(|e| {
+    let t = crate::ingest::read_text_table(path).map_err(|e| {
         err(
             0,
-            format!("cannot read: {e}"),
+            e.to_string(),
             "give the sensitivity.csv that `pmm sensitivity --out DIR` wrote",
         )
     })?;
-    let mut lines = text.lines().enumerate();
-    let head: Vec<&str> = lines
-        .next()
-        .map(|(_, l)| l.split(',').map(str::trim).collect())
-        .unwrap_or_default();
-    let col = |n: &str| head.iter().position(|h| *h == n);
-    let (Some(ci), Some(cs)) = (col("name"), col("significant")) else {
+    let (Some(names), Some(sig)) = (t.column("name"), t.column("significant")) else {
         return Err(err(
             1,
             "the header has no `name` and `significant` columns".into(),
@@ -283,25 +277,22 @@ pub fn read_ranking(path: &Path) -> Result<Vec<RankedName>, ReduceError> {
         ));
     };
     let mut out: Vec<RankedName> = Vec::new();
-    for (i, line) in lines {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        let name = cells.get(ci).copied().unwrap_or("");
+    for (i, (name, s)) in names.iter().zip(sig).enumerate() {
+        let line = i + 1;
+        let name = name.as_deref().unwrap_or("").trim();
         if name.parse::<Term>().is_err() {
             return Err(err(
-                i + 1,
+                line + 1,
                 format!("`{name}` in column `name` is not a derivative name"),
                 "use a name of spec §1",
             ));
         }
-        let significant = match cells.get(cs).copied() {
+        let significant = match s.as_deref().map(str::trim) {
             Some("true") => true,
             Some("false") => false,
             other => {
                 return Err(err(
-                    i + 1,
+                    line + 1,
                     format!("`{}` in column `significant`", other.unwrap_or("")),
                     "write true or false",
                 ))

@@ -13,7 +13,6 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use polars::prelude::*;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use serde_json::json;
@@ -149,23 +148,9 @@ pub fn read_plan(path: &Path) -> Result<Vec<PlannedRun>, SynthError> {
         path: path.into(),
         message,
     };
-    let df = CsvReadOptions::default()
-        .with_has_header(true)
-        .try_into_reader_with_file_path(Some(path.into()))
-        .map_err(|e| plan_err(e.to_string()))?
-        .finish()
-        .map_err(|e| plan_err(e.to_string()))?;
-    let text = |name: &str| -> Option<Vec<Option<String>>> {
-        let c = df.column(name).ok()?;
-        let c = c.cast(&DataType::String).ok()?;
-        Some(
-            c.str()
-                .ok()?
-                .iter()
-                .map(|v| v.map(str::to_string))
-                .collect(),
-        )
-    };
+    let table = crate::ingest::read_text_table(path).map_err(|e| plan_err(e.to_string()))?;
+    let text =
+        |name: &str| -> Option<Vec<Option<String>>> { table.column(name).map(<[_]>::to_vec) };
     let cell = |line: usize, column: &str, problem: String, fix: &str| SynthError::PlanCell {
         path: path.into(),
         line,
@@ -323,10 +308,10 @@ pub fn synthesize(
     let normal = Normal::new(0.0, 1.0).expect("unit normal");
     let (fscale, mscale) = if opts.kilo { (1e-3, 1e-3) } else { (1.0, 1.0) };
     let mut runs_json = Vec::new();
-    for p in plan
-        .iter()
-        .filter(|p| opts.speed.is_none_or(|u| (p.speed - u).abs() < 1e-9))
-    {
+    for p in plan.iter().filter(|p| {
+        opts.speed
+            .is_none_or(|u| crate::motion::same_speed(p.speed, u))
+    }) {
         let omega = p.omega.unwrap_or(opts.omega_prime * p.speed / lpp);
         let motion = Motion::new(p.kind, p.speed, omega, 0.0, p.u_amp, p.v_amp, p.r_amp);
         let period = motion.period();

@@ -89,7 +89,7 @@ fn compare_cmd(
         }
     };
     if fa.speed_scaling != fb.speed_scaling
-        || (fa.reference_speed - fb.reference_speed).abs() > 1e-9 * fa.reference_speed
+        || !pmm::motion::same_speed(fa.reference_speed, fb.reference_speed)
     {
         return Err("the two sets differ in reference_speed or speed_scaling: compare sets of one prime system".into());
     }
@@ -113,7 +113,7 @@ fn compare_cmd(
                 report.runs.iter().find(|r| {
                     r.spec.config == config
                         && r.spec.motion.kind == test
-                        && (r.spec.motion.speed - u0).abs() < 1e-9 * u0
+                        && pmm::motion::same_speed(r.spec.motion.speed, u0)
                 })
             };
             for test in [

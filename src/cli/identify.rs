@@ -1,12 +1,10 @@
 //! `pmm identify`: read a campaign, fit, identify, print the table and write one
 //! coefficient file and one diagnostics file per configuration.
 
-use indicatif::{ProgressBar, ProgressStyle};
 use pmm::coefficients::write_atomic;
 use pmm::identify::{identify_campaign_with, IdentifyOptions};
 use pmm::ingest::read_campaign;
 use pmm::table::{render, TableFormat};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -73,26 +71,10 @@ fn identify(
         periods,
         ..IdentifyOptions::default()
     };
-    let bar = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(campaign.runs.len() as u64);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} reading and fitting runs {pos}/{len} {wide_bar} {elapsed}",
-            )
-            .expect("template"),
-        );
-        Some(b)
-    } else {
-        None
-    };
-    let outcome = identify_campaign_with(&campaign, &opts, &|done, _| {
-        if let Some(b) = &bar {
-            b.set_position(done as u64);
-        }
-    });
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
+    let bar = super::bar(campaign.runs.len() as u64, "reading and fitting runs");
+    let outcome =
+        identify_campaign_with(&campaign, &opts, &|done, _| bar.set_position(done as u64));
+    bar.finish_and_clear();
     let report = outcome.report;
     for e in &outcome.errors {
         eprintln!("error: {}", pmm::strict::people(&e.to_string()));

@@ -16,7 +16,10 @@ pub mod study;
 pub mod synth;
 pub mod thruster;
 
+use std::io::IsTerminal;
 use std::process::ExitCode;
+
+use indicatif::{ProgressBar, ProgressStyle};
 
 pub use args::*;
 
@@ -54,5 +57,21 @@ pub fn exit_status(r: Result<Exit, String>) -> ExitCode {
             eprintln!("error: {}", pmm::strict::people(&e.to_string()));
             Exit::BadInput.into()
         }
+    }
+}
+
+/// A progress bar on stderr (hidden when stderr is not a terminal): `what [===>  ] k/n (eta)`.
+pub fn bar(n: u64, what: &str) -> ProgressBar {
+    if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(n);
+        b.set_style(
+            ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({eta})")
+                .expect("template")
+                .progress_chars("=> "),
+        );
+        b.set_message(what.to_string());
+        b
+    } else {
+        ProgressBar::hidden()
     }
 }

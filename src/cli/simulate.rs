@@ -40,10 +40,7 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<E
         {
             eprintln!("wrote {}", p.display());
         }
-        let beam = files
-            .iter()
-            .find_map(|f| f.ship.beam)
-            .unwrap_or(model.lpp / 6.5);
+        let beam = output::outline_beam(&files, model.lpp);
         let short: String = files[0]
             .name
             .split(['(', ','])

@@ -1,9 +1,7 @@
 //! `pmm sensitivity`, `pmm replace` and `pmm reduce`: parse, call the library, print.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-use indicatif::{ProgressBar, ProgressStyle};
 use pmm::coefficients::{merge, write_atomic, CoefficientFile};
 use pmm::identify::{fit_run, record_nrms, IdentifyOptions};
 use pmm::ingest::{read_campaign, read_record};
@@ -59,22 +57,6 @@ fn write(dir: &Path, name: &str, text: &str) -> Result<PathBuf, String> {
     Ok(p)
 }
 
-/// A progress bar on stderr (hidden when stderr is not a terminal): `what [===>  ] k/n (eta)`.
-pub fn bar(n: u64, what: &str) -> ProgressBar {
-    if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(n);
-        b.set_style(
-            ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({eta})")
-                .expect("template")
-                .progress_chars("=> "),
-        );
-        b.set_message(what.to_string());
-        b
-    } else {
-        ProgressBar::hidden()
-    }
-}
-
 /// Options of `pmm sensitivity` besides the models and maneuver.
 pub struct SensitivityCmd<'a> {
     pub terms: Option<&'a str>,
@@ -108,7 +90,7 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
         } else {
             terms.len()
         };
-    let pb = bar(n as u64, "perturbed turning circles");
+    let pb = super::bar(n as u64, "perturbed turning circles");
     let ranking = rank(&files, &terms, &sc, &opts, &|done, _| {
         pb.set_position(done as u64)
     })
@@ -412,7 +394,7 @@ fn reconstructions(
     for run in campaign
         .runs
         .iter()
-        .filter(|r| r.config == config && (r.motion.speed - u0).abs() <= 1e-6 * u0)
+        .filter(|r| r.config == config && pmm::motion::same_speed(r.motion.speed, u0))
     {
         match read_record(run).map_err(|e| e.to_string()).and_then(|rec| {
             fit_run(run, &rec, &IdentifyOptions::default()).map_err(|e| e.to_string())

@@ -418,7 +418,7 @@ pub fn train(c: &TrainArgs) -> Result<(), String> {
         },
         threads: c.threads,
     };
-    let pb = super::study::bar((groups * size) as u64, "training");
+    let pb = super::bar((groups * size) as u64, "training");
     let ens = train_ensemble(&inputs, &c.output, &x, &y, &roles, &opts, &|d, _| {
         pb.set_position(d as u64)
     })

@@ -56,41 +56,22 @@ pub fn identify_campaign_with(
         };
     }
     let total = campaign.runs.len();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let results = std::sync::Mutex::new(Vec::with_capacity(total));
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(total.max(1));
-    std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some(spec) = campaign.runs.get(i) else {
-                    break;
-                };
-                let r = ingest::read_record(spec)
-                    .map_err(IdentifyError::from)
-                    .and_then(|rec| {
-                        let fit = fit_run(spec, &rec, opts)?;
-                        let mut w = Vec::new();
-                        run_warnings(&fit, &rec, campaign.ship.lpp, opts, &mut w);
-                        Ok((fit, w))
-                    });
-                results
-                    .lock()
-                    .expect("no thread panics holding the lock")
-                    .push((i, r));
-                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                progress(d, total);
-            });
-        }
-    });
-    let mut results = results.into_inner().expect("threads joined");
-    results.sort_by_key(|(i, _)| *i);
+    // One record in memory per thread: each job reads, fits and drops its record.
+    let job = |i: usize| {
+        let spec = &campaign.runs[i];
+        ingest::read_record(spec)
+            .map_err(IdentifyError::from)
+            .and_then(|rec| {
+                let fit = fit_run(spec, &rec, opts)?;
+                let mut w = Vec::new();
+                run_warnings(&fit, &rec, campaign.ship.lpp, opts, &mut w);
+                Ok((fit, w))
+            })
+    };
+    let results = crate::parallel::map(total, 0, &job, progress);
     let mut fits = Vec::new();
     let mut failed = Vec::new();
-    for (i, r) in results {
+    for (i, r) in results.into_iter().enumerate() {
         match r {
             Ok((fit, mut w)) => {
                 warnings.append(&mut w);

@@ -208,9 +208,7 @@ pub(super) fn monomial_harmonics(term: &Term, motion: &Motion) -> [f64; NH] {
     h
 }
 
-pub(super) fn same_speed(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
-}
+pub(super) use crate::motion::same_speed;
 
 /// Builds groups, checks that sway-yaw runs have their pure runs.
 pub(super) fn build_groups<'a>(

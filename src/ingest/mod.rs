@@ -54,7 +54,7 @@ pub use detect::{
 pub use inspect::{inspect, ColumnInfo, Inspection};
 pub use manifest::read_campaign;
 pub use records::read_record;
-pub use table::{read_table, DataTable};
+pub use table::{read_table, read_text_table, DataTable, TextTable};
 
 /// The largest carriage speed read \[m/s\] (no towing tank or CFD ship case is faster).
 pub const MAX_SPEED: f64 = 100.0;

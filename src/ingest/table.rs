@@ -37,24 +37,67 @@ impl DataTable {
     }
 }
 
-/// Reads the named columns of a CSV file as finite numbers (polars, no inference over
-/// the other columns). Errors name the file, the line and column of a bad cell, or the
-/// columns the file has.
-pub fn read_table(path: &Path, names: &[String]) -> Result<DataTable, IngestError> {
-    let table_err = |line: Option<usize>,
-                     column: Option<&str>,
-                     value: Option<String>,
-                     problem: String,
-                     fix: &str| IngestError::Table {
+/// A CSV file read as text: its header names and each column's cells (None for an
+/// empty cell). The one CSV table reader of pmm: numeric tables ([`read_table`]),
+/// rankings and test plans are read through it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TextTable {
+    /// The file.
+    pub path: PathBuf,
+    /// The header names, in file order.
+    pub names: Vec<String>,
+    /// The cells of each column, in the order of `names`.
+    pub columns: Vec<Vec<Option<String>>>,
+}
+
+impl TextTable {
+    /// The cells of a column (None when the file has no such column).
+    pub fn column(&self, name: &str) -> Option<&[Option<String>]> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.columns[i].as_slice())
+    }
+
+    /// Rows below the header.
+    pub fn rows(&self) -> usize {
+        self.columns.first().map_or(0, Vec::len)
+    }
+
+    /// The header names as `a`, `b`, ... for messages.
+    pub fn names_text(&self) -> String {
+        self.names
+            .iter()
+            .map(|a| format!("`{a}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+fn table_err(
+    path: &Path,
+    line: Option<usize>,
+    column: Option<&str>,
+    value: Option<String>,
+    problem: String,
+    fix: &str,
+) -> IngestError {
+    IngestError::Table {
         path: path.into(),
         line,
         column: column.map(String::from),
         value,
         problem,
         fix: fix.into(),
-    };
+    }
+}
+
+/// Reads a CSV file with a header line, every column as text (a regular file; a name
+/// given twice in the header is an error).
+pub fn read_text_table(path: &Path) -> Result<TextTable, IngestError> {
     if let Err(e) = open_file(path) {
         return Err(table_err(
+            path,
             None,
             None,
             None,
@@ -65,6 +108,7 @@ pub fn read_table(path: &Path, names: &[String]) -> Result<DataTable, IngestErro
     if let Ok(headers) = first_line_headers(path) {
         if let Some((h, i, j)) = duplicate_header(&headers) {
             return Err(table_err(
+                path,
                 Some(1),
                 Some(&h),
                 None,
@@ -73,78 +117,85 @@ pub fn read_table(path: &Path, names: &[String]) -> Result<DataTable, IngestErro
             ));
         }
     }
-    let read = |dtype: Option<DataType>| {
-        let mut o = CsvReadOptions::default().with_has_header(true);
-        if let Some(dtype) = dtype {
-            let schema: Schema = names
-                .iter()
-                .map(|c| Field::new(c.as_str().into(), dtype.clone()))
-                .collect();
-            o = o.with_schema_overwrite(Some(Arc::new(schema)));
-        }
-        o.try_into_reader_with_file_path(Some(path.into()))
-            .and_then(|r| r.finish())
-    };
-    let df = match read(Some(DataType::Float64)) {
-        Ok(df) => df,
-        Err(_) => read(Some(DataType::String)).map_err(|e| {
+    let df = CsvReadOptions::default()
+        .with_has_header(true)
+        .with_infer_schema_length(Some(0))
+        .try_into_reader_with_file_path(Some(path.into()))
+        .and_then(|r| r.finish())
+        .map_err(|e| {
             table_err(
+                path,
                 None,
                 None,
                 None,
                 format!("not a readable CSV file: {e}"),
                 "write a header line, then comma-separated rows",
             )
-        })?,
-    };
-    let available: Vec<String> = df
-        .get_column_names()
-        .iter()
-        .map(|n| n.to_string())
-        .collect();
+        })?;
+    let mut names = Vec::new();
+    let mut columns = Vec::new();
+    for c in df.columns() {
+        names.push(c.name().to_string());
+        let c = c.cast(&DataType::String).map_err(|e| {
+            table_err(
+                path,
+                None,
+                Some(c.name()),
+                None,
+                e.to_string(),
+                "write text cells",
+            )
+        })?;
+        let ca = c
+            .str()
+            .map_err(|e| table_err(path, None, None, None, e.to_string(), "write text cells"))?;
+        columns.push(ca.iter().map(|v| v.map(str::to_string)).collect());
+    }
+    Ok(TextTable {
+        path: path.into(),
+        names,
+        columns,
+    })
+}
+
+/// Reads the named columns of a CSV file as finite numbers. Errors name the file, the
+/// line and column of a bad cell, or the columns the file has.
+pub fn read_table(path: &Path, names: &[String]) -> Result<DataTable, IngestError> {
+    let t = read_text_table(path)?;
     let mut columns = Vec::with_capacity(names.len());
     for name in names {
-        let c = df.column(name).map_err(|_| {
+        let cells = t.column(name).ok_or_else(|| {
             table_err(
+                path,
                 None,
                 Some(name),
                 None,
-                format!(
-                    "no such column; the file has {}",
-                    available
-                        .iter()
-                        .map(|a| format!("`{a}`"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
+                format!("no such column; the file has {}", t.names_text()),
                 "name one of those",
             )
         })?;
-        let bad = |i: usize, v: String| {
-            table_err(
-                Some(i + 2),
-                Some(name),
-                Some(v),
-                "not a finite number".into(),
-                "repair or remove that row",
-            )
-        };
-        let c = c
-            .cast(&DataType::String)
-            .map_err(|e| bad(0, e.to_string()))?;
-        let ca = c.str().map_err(|e| bad(0, e.to_string()))?;
-        let mut out = Vec::with_capacity(ca.len());
-        for (i, v) in ca.iter().enumerate() {
-            let s = v.unwrap_or("");
+        let mut out = Vec::with_capacity(cells.len());
+        for (i, v) in cells.iter().enumerate() {
+            let s = v.as_deref().unwrap_or("");
             match s.trim().parse::<f64>() {
                 Ok(x) if x.is_finite() => out.push(x),
-                _ => return Err(bad(i, s.to_string())),
+                _ => {
+                    return Err(table_err(
+                        path,
+                        Some(i + 2),
+                        Some(name),
+                        Some(s.to_string()),
+                        "not a finite number".into(),
+                        "repair or remove that row",
+                    ))
+                }
             }
         }
         columns.push(out);
     }
-    if columns.first().is_some_and(|c| c.is_empty()) {
+    if t.rows() == 0 {
         return Err(table_err(
+            path,
             None,
             None,
             None,
@@ -156,6 +207,6 @@ pub fn read_table(path: &Path, names: &[String]) -> Result<DataTable, IngestErro
         path: path.into(),
         names: names.to_vec(),
         columns,
-        available,
+        available: t.names,
     })
 }

@@ -383,10 +383,7 @@ fn simulate_stage(
             {
                 sim_outputs.push(cx.rel(&p));
             }
-            let beam = fs
-                .iter()
-                .find_map(|f| f.ship.beam)
-                .unwrap_or(model.lpp / 6.5);
+            let beam = crate::simulate::output::outline_beam(fs, model.lpp);
             for p in crate::plot::maneuver_plots(
                 &dir,
                 &run,
@@ -567,7 +564,7 @@ fn reduce_stage(
                 .iter()
                 .filter(|r| {
                     &r.spec.config == config
-                        && (r.spec.motion.speed - full.reference_speed).abs() < 1e-9
+                        && crate::motion::same_speed(r.spec.motion.speed, full.reference_speed)
                 })
                 .map(|r| {
                     (

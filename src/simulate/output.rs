@@ -266,3 +266,9 @@ pub fn write(dir: &Path, run: &Run, measures: &Measures) -> std::io::Result<Vec<
     write_atomic(&m, text.as_bytes())?;
     Ok(vec![p, m])
 }
+
+/// The beam the track plot draws the ship's outline with: the first file's that gives
+/// one, else L/6.5 (a typical L/B; the outline only, never the physics).
+pub fn outline_beam(files: &[crate::coefficients::CoefficientFile], lpp: f64) -> f64 {
+    files.iter().find_map(|f| f.ship.beam).unwrap_or(lpp / 6.5)
+}

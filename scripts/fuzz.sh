@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Runs every cargo-fuzz target of fuzz/ (nightly toolchain and cargo-fuzz needed:
+# `cargo install cargo-fuzz`) for RUNS executions each, or SECONDS at most, seeded with
+# the bundled fixtures; prints one line per target: executions, seconds, result.
+# Usage: scripts/fuzz.sh [RUNS] [SECONDS] [TARGET...]
+set -euo pipefail
+cd "$(dirname "$0")/../fuzz"
+runs=${1:-1000000}
+secs=${2:-3600}
+shift $(( $# > 2 ? 2 : $# )) || true
+targets=${*:-coefficients manifest openfoam csv starccm cfx}
+mkdir -p corpus/{csv,openfoam,starccm,cfx,manifest,coefficients}
+cp ../fixtures/osv-bare/bare-sway-U2.csv corpus/csv/
+cp ../fixtures/osv-bare/campaign.json ../fixtures/osv-both/campaign.json corpus/manifest/
+cp ../fixtures/osv-sim/*.json ../fixtures/mariner/*.json corpus/coefficients/
+export TMPDIR=${TMPDIR:-/dev/shm}
+for t in $targets; do
+  log=$(mktemp)
+  start=$(date +%s)
+  if cargo +nightly fuzz run "$t" -O -- -runs="$runs" -max_total_time="$secs" \
+      -max_len=4096 -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 >"$log" 2>&1; then
+    result="no panic, hang or non-finite output"
+  else
+    result="FAILED (see fuzz/artifacts/$t and $log)"
+  fi
+  done_line=$(grep -E "^Done [0-9]+ runs" "$log" | tail -1 || true)
+  echo "$t: ${done_line:-no Done line} ($(( $(date +%s) - start )) s): $result"
+done
