@@ -11,7 +11,8 @@ shift $(( $# > 2 ? 2 : $# )) || true
 targets=${*:-coefficients manifest openfoam csv starccm cfx}
 mkdir -p corpus/{csv,openfoam,starccm,cfx,manifest,coefficients}
 cp ../fixtures/osv-bare/bare-sway-U2.csv corpus/csv/
-cp ../fixtures/osv-bare/campaign.json ../fixtures/osv-both/campaign.json corpus/manifest/
+cp ../fixtures/osv-bare/campaign.json corpus/manifest/bare.json
+cp ../fixtures/osv-both/campaign.json corpus/manifest/both.json
 cp ../fixtures/osv-sim/*.json ../fixtures/mariner/*.json corpus/coefficients/
 export TMPDIR=${TMPDIR:-/dev/shm}
 for t in $targets; do

@@ -18,26 +18,29 @@
 //!   (u = û cos θ, v = v̂ cos θ, r = r̂ cos θ, Tab. 5.3); `phase_time` in the manifest
 //!   says when θ = 0 in record time.
 //!
-//! ## Stages
-//! - [`terms`]: derivative names, units, nondimensionalization;
-//! - [`ingest`]: campaign manifest and records (polars at the edge only);
-//! - [`motion`]: prescribed motions and the solver-to-ship frame conversion;
-//! - [`fourier`]: least-squares, FFT and naive Fourier fits, convergence check;
-//! - [`identify`]: the single- and multiple-run methods and sway-yaw subtraction;
-//! - [`coefficients`]: the coefficient file and model evaluation;
-//! - [`synth`]: the virtual PMM that writes campaigns from a coefficient set;
-//! - [`table`]: Tab. 6.2-style tables;
-//! - [`compare`]: difference analysis of two configurations and the increment set;
-//! - [`simulate`]: the 3-DOF maneuvering simulator and its measures;
-//! - [`pipeline`]: the whole run (`pmm run`) and its report;
-//! - [`report`]: tables and documents as HTML, Markdown, LaTeX;
-//! - [`reduce`]: reduced coefficient sets (thesis presets, or from a ranking);
-//! - [`sensitivity`]: Mucha's ranking of derivatives and replacement studies;
-//! - [`plot`]: plots (SVG, PNG) with an embedded font;
-//! - [`openfoam`]: OpenFOAM forces output;
-//! - [`thruster`]: azimuth thruster coefficients, propulsion points, regression model;
-//! - [`network`]: Bayesian-regularized neural networks (thruster forces);
-//! - [`parallel`]: the index-ordered thread pool the studies share.
+//! ## Stages, in pipeline order (`docs/architecture.md` draws the picture)
+//! Foundations every stage uses: [`terms`] (derivative names, units, the prime system),
+//! [`motion`] (Tab. 5.3 motions, the solver frame, the one same-speed rule), [`text`]
+//! (numbers for people, "did you mean"), [`strict`] (duplicate-free JSON, regular files
+//! inside their folder), [`parallel`] (the one index-ordered thread pool).
+//!
+//! 1. [`ingest`]: manifest and records, polars at the edge only ([`openfoam`] reads
+//!    OpenFOAM's forces output) → [`ingest::Campaign`], [`ingest::Record`];
+//! 2. [`fourier`]: least-squares, FFT and naive fits, the convergence check;
+//! 3. [`identify`]: SRM/MRM, the sway-yaw subtraction, the speed fits, consistency
+//!    checks, the polynomial route → [`identify::IdentifyReport`] and the
+//!    [`coefficients`] files (spec §3) with their validity envelope;
+//! 4. [`compare`]: two configurations and the increment set;
+//! 5. [`sensitivity`]: Mucha's ranking and the replacement study; [`reduce`]: reduced
+//!    sets (thesis presets or from a ranking);
+//! 6. [`simulate`]: the 3-DOF simulator with its devices ([`thruster`], [`network`] for
+//!    the azimuth thruster models), divergence and envelope checks, the measures and
+//!    the one writer of `trajectory.csv`/`metrics.json`;
+//! 7. [`plot`], [`table`], [`report`]: figures, Tab. 6.2-style tables, documents;
+//! 8. [`pipeline`]: everything above in one run (`pmm run`).
+//!
+//! Beside the pipeline: [`synth`] (the virtual PMM that writes campaigns from a
+//! coefficient set) and [`robustness`] (the entry points of the fuzz harness).
 //!
 //! ## Example
 //! ```
