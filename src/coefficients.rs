@@ -381,6 +381,15 @@ pub enum CoefficientError {
     },
 }
 
+/// The [`CoefficientError::Invalid`] maker of one file.
+fn invalid_in(path: &Path) -> impl Fn(String, &str) -> CoefficientError + '_ {
+    move |what, fix| CoefficientError::Invalid {
+        path: path.into(),
+        what,
+        fix: fix.into(),
+    }
+}
+
 impl CoefficientFile {
     /// Reads and validates a file.
     pub fn read(path: &Path) -> Result<Self, CoefficientError> {
@@ -393,11 +402,17 @@ impl CoefficientFile {
                 path: path.into(),
                 source,
             })?;
-        let invalid = |what: String, fix: &str| CoefficientError::Invalid {
-            path: path.into(),
-            what,
-            fix: fix.into(),
-        };
+        file.check_format(path)?;
+        file.check_ship(path)?;
+        file.check_derivatives(path)?;
+        file.check_devices(path)?;
+        Ok(file)
+    }
+
+    /// The format tag, the ship's length and density, the reference speed.
+    fn check_format(&self, path: &Path) -> Result<(), CoefficientError> {
+        let file = self;
+        let invalid = invalid_in(path);
         if file.format != FORMAT {
             return Err(invalid(
                 format!("format is `{}`", file.format),
@@ -410,6 +425,13 @@ impl CoefficientFile {
                 "give them in m, kg/m³ and m/s",
             ));
         }
+        Ok(())
+    }
+
+    /// Mass, inertia, beam, draft positive; x_G finite; the steering gear's limits.
+    fn check_ship(&self, path: &Path) -> Result<(), CoefficientError> {
+        let file = self;
+        let invalid = invalid_in(path);
         let ship = &file.ship;
         for (what, v) in [
             ("ship.mass", ship.mass),
@@ -447,6 +469,13 @@ impl CoefficientFile {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Every name parses, every value is finite, every se is not negative, the covariance is consistent.
+    fn check_derivatives(&self, path: &Path) -> Result<(), CoefficientError> {
+        let file = self;
+        let invalid = invalid_in(path);
         for (name, d) in &file.derivatives {
             name.parse::<Term>()
                 .map_err(|e| invalid(e.to_string(), "use a name of spec §1"))?;
@@ -465,6 +494,18 @@ impl CoefficientFile {
                 ));
             }
         }
+        if let Some(c) = &file.covariance {
+            if let Some(p) = c.problem(&file.derivatives) {
+                return Err(invalid(p, "write the covariance as spec §3 describes"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Azimuth thrusters finite, the validity ranges ordered.
+    fn check_devices(&self, path: &Path) -> Result<(), CoefficientError> {
+        let file = self;
+        let invalid = invalid_in(path);
         for t in &file.azimuth_thrusters {
             let values = [
                 t.x_m,
@@ -513,12 +554,7 @@ impl CoefficientFile {
                 }
             }
         }
-        if let Some(c) = &file.covariance {
-            if let Some(p) = c.problem(&file.derivatives) {
-                return Err(invalid(p, "write the covariance as spec §3 describes"));
-            }
-        }
-        Ok(file)
+        Ok(())
     }
 
     /// Writes the file atomically (temporary file in the same folder, then rename).

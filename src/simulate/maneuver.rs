@@ -98,6 +98,48 @@ pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(
     Ok(())
 }
 
+/// One step of the maneuver from `s` with `command`; a command that changes inside the
+/// step (a zig-zag reversal, a scheduled command) changes there: the step is split, so
+/// that the maneuver does not depend on the step size.
+fn advance(
+    model: &ShipModel,
+    opts: &RunOptions,
+    maneuver: &Maneuver,
+    s: &State,
+    command: f64,
+    zz_sign: &mut f64,
+) -> Result<State, SimError> {
+    let h = opts.step;
+    let adv = |s: &State, command: f64, dt: f64| {
+        step(model, &opts.rudder, opts.integrator, s, command, dt)
+    };
+    let mut next = adv(s, command, h)?;
+    // A command that changes inside the step changes there: the step is split,
+    // so that the maneuver does not depend on the step size.
+    match maneuver {
+        Maneuver::ZigZag { angle, heading } => {
+            // Positive δ turns to port (ψ decreases): the rudder is reversed when
+            // the heading has gone `heading` to the side the rudder turns to.
+            let turned = |st: &State| -*zz_sign * st.psi;
+            let (a, b) = (turned(s), turned(&next));
+            if a < *heading && b >= *heading {
+                let w = (heading - a) / (b - a);
+                let mid = adv(s, command, w * h)?;
+                *zz_sign = -*zz_sign;
+                next = adv(&mid, *zz_sign * angle.abs(), (1.0 - w) * h)?;
+            }
+        }
+        Maneuver::Schedule(cmds) => {
+            if let Some(&(tc, dc)) = cmds.iter().find(|(tc, _)| *tc > s.t && *tc < s.t + h) {
+                let mid = adv(s, command, tc - s.t)?;
+                next = adv(&mid, dc, s.t + h - tc)?;
+            }
+        }
+        Maneuver::Turning { .. } => {}
+    }
+    Ok(next)
+}
+
 /// Simulates a maneuver from a straight approach.
 ///
 /// Every state is checked: a run whose state becomes non-finite, whose U/U0 passes
@@ -156,9 +198,6 @@ pub fn simulate(
         }
     };
     let h = opts.step;
-    let adv = |s: &State, command: f64, dt: f64| {
-        step(model, &opts.rudder, opts.integrator, s, command, dt)
-    };
     for i in 0..=n {
         let command = match maneuver {
             Maneuver::Turning { angle } => *angle,
@@ -175,34 +214,7 @@ pub fn simulate(
         if i == n {
             break;
         }
-        let stepped = (|| -> Result<State, SimError> {
-            let mut next = adv(&s, command, h)?;
-            // A command that changes inside the step changes there: the step is split,
-            // so that the maneuver does not depend on the step size.
-            match maneuver {
-                Maneuver::ZigZag { angle, heading } => {
-                    // Positive δ turns to port (ψ decreases): the rudder is reversed when
-                    // the heading has gone `heading` to the side the rudder turns to.
-                    let turned = |st: &State| -zz_sign * st.psi;
-                    let (a, b) = (turned(&s), turned(&next));
-                    if a < *heading && b >= *heading {
-                        let w = (heading - a) / (b - a);
-                        let mid = adv(&s, command, w * h)?;
-                        zz_sign = -zz_sign;
-                        next = adv(&mid, zz_sign * angle.abs(), (1.0 - w) * h)?;
-                    }
-                }
-                Maneuver::Schedule(cmds) => {
-                    if let Some(&(tc, dc)) = cmds.iter().find(|(tc, _)| *tc > s.t && *tc < s.t + h)
-                    {
-                        let mid = adv(&s, command, tc - s.t)?;
-                        next = adv(&mid, dc, s.t + h - tc)?;
-                    }
-                }
-                Maneuver::Turning { .. } => {}
-            }
-            Ok(next)
-        })();
+        let stepped = advance(model, opts, maneuver, &s, command, &mut zz_sign);
         match stepped {
             Ok(mut next) => {
                 next.t = (i + 1) as f64 * h;

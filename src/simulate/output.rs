@@ -198,6 +198,25 @@ pub fn measure(model: &ShipModel, maneuver: &Maneuver, opts: &RunOptions, run: &
         );
     }
     m.insert("imo".into(), json!(criteria));
+    thrusters_at_end(model, run, &mut m, &mut lines);
+    Measures {
+        metrics: no_nulls(Value::Object(m)),
+        turning,
+        zigzag,
+        criteria,
+        lines,
+        valid,
+    }
+}
+
+/// Each azimuth thruster's state at the end of the run: a line for people and the
+/// `thrusters` and `azimuth_options` entries of `metrics.json`.
+fn thrusters_at_end(
+    model: &ShipModel,
+    run: &Run,
+    m: &mut Map<String, Value>,
+    lines: &mut Vec<String>,
+) {
     if !model.thrusters.is_empty() {
         if let Some(last) = run.states.last() {
             let mut list = Vec::new();
@@ -222,14 +241,6 @@ pub fn measure(model: &ShipModel, maneuver: &Maneuver, opts: &RunOptions, run: &
             m.insert("thrusters".into(), json!(list));
             m.insert("azimuth_options".into(), json!(model.azimuth));
         }
-    }
-    Measures {
-        metrics: no_nulls(Value::Object(m)),
-        turning,
-        zigzag,
-        criteria,
-        lines,
-        valid,
     }
 }
 
