@@ -330,6 +330,81 @@ pub(super) fn identify_group(
     warnings: &mut Vec<Warning>,
 ) -> Result<GroupResult, IdentifyError> {
     let runs = group_runs(g);
+    check_conditioning(g, lpp, thresholds, warnings)?;
+    let h: Vec<[[f64; NH]; 3]> = runs
+        .iter()
+        .map(|r| {
+            [
+                r.harmonics(Force::X),
+                r.harmonics(Force::Y),
+                r.harmonics(Force::N),
+            ]
+        })
+        .collect();
+    let base = solve_group(g, &h);
+    let var = propagated_variances(&runs, &h, g, &base);
+    let mut derivatives: Vec<Identified> = base
+        .values
+        .iter()
+        .zip(&var)
+        .map(|((term, si, from, method), v)| {
+            let scale = term.prime_scale(rho, lpp, g.speed);
+            Identified {
+                term: term.clone(),
+                si: *si,
+                nd: si / scale,
+                se: v.max(0.0).sqrt() / scale,
+                from: from.clone(),
+                method: *method,
+                spread: None,
+            }
+        })
+        .collect();
+    derivatives.sort_by_key(|d| row_order(&d.term));
+    let srm_by_run = single_run_spreads(g, lpp, rho, &mut derivatives);
+    let to_nd = |v: [f64; 3]| {
+        let mut o = [0.0; 3];
+        for f in Force::ALL {
+            o[f.index()] = v[f.index()] / Term::constant(f).prime_scale(rho, lpp, g.speed);
+        }
+        o
+    };
+    let trv_nd = |v: [f64; 3]| {
+        let mut o = [0.0; 3];
+        for f in Force::ALL {
+            o[f.index()] =
+                v[f.index()] / Term::of(f, &[Var::R, Var::V]).prime_scale(rho, lpp, g.speed);
+        }
+        o
+    };
+    Ok(GroupResult {
+        config: g.config.clone(),
+        speed: g.speed,
+        derivatives,
+        t0_source: base.t0_source,
+        t0_by_run: base
+            .t0_by_run
+            .into_iter()
+            .map(|(r, v)| (r, to_nd(v)))
+            .collect(),
+        runs: runs.iter().map(|r| r.spec.id.clone()).collect(),
+        srm_by_run,
+        trv_by_run: base
+            .trv_by_run
+            .into_iter()
+            .map(|(r, v)| (r, trv_nd(v)))
+            .collect(),
+    })
+}
+
+/// The sway-yaw system's condition number in the prime system: an error above
+/// `condition_error`, a warning above `condition_warn`; one combined run is incomplete.
+fn check_conditioning(
+    g: &Group,
+    lpp: f64,
+    thresholds: &Thresholds,
+    warnings: &mut Vec<Warning>,
+) -> Result<(), IdentifyError> {
     // Sway-yaw conditioning, in the prime system.
     if g.sway_yaw.len() >= 2 {
         let n = g.sway_yaw.len();
@@ -371,17 +446,17 @@ pub(super) fn identify_group(
             message: "one sway-yaw run gives T0 and Trv only: Trrv and Tvvr need a second run with another ratio v̂/r̂ (Eq. 5.29)".into(),
         });
     }
-    let h: Vec<[[f64; NH]; 3]> = runs
-        .iter()
-        .map(|r| {
-            [
-                r.harmonics(Force::X),
-                r.harmonics(Force::Y),
-                r.harmonics(Force::N),
-            ]
-        })
-        .collect();
-    let base = solve_group(g, &h);
+    Ok(())
+}
+
+/// The variance of every derivative of the (affine) solve: its Jacobian with respect to
+/// every harmonic of every run, through each fit's covariance (white residuals).
+fn propagated_variances(
+    runs: &[&RunFit],
+    h: &[[[f64; NH]; 3]],
+    g: &Group,
+    base: &Solved,
+) -> Vec<f64> {
     // Jacobian of the (affine) solve with respect to every harmonic.
     let nd = base.values.len();
     let mut var = vec![0.0; nd];
@@ -391,7 +466,7 @@ pub(super) fn identify_group(
             let step = fit.signal_rms.max(1.0);
             let mut jac = vec![[0.0; NH]; nd];
             for k in 0..NH {
-                let mut hp = h.clone();
+                let mut hp = h.to_vec();
                 hp[ri][f.index()][k] += step;
                 let p = solve_group(g, &hp);
                 for (d, row) in jac.iter_mut().enumerate() {
@@ -409,24 +484,17 @@ pub(super) fn identify_group(
             }
         }
     }
-    let mut derivatives: Vec<Identified> = base
-        .values
-        .iter()
-        .zip(&var)
-        .map(|((term, si, from, method), v)| {
-            let scale = term.prime_scale(rho, lpp, g.speed);
-            Identified {
-                term: term.clone(),
-                si: *si,
-                nd: si / scale,
-                se: v.max(0.0).sqrt() / scale,
-                from: from.clone(),
-                method: *method,
-                spread: None,
-            }
-        })
-        .collect();
-    derivatives.sort_by_key(|d| row_order(&d.term));
+    var
+}
+
+/// Multiple-run groups: every run's own single-run solution, and their spread (which
+/// bounds the standard error from below where the runs are repeats).
+fn single_run_spreads(
+    g: &Group,
+    lpp: f64,
+    rho: f64,
+    derivatives: &mut [Identified],
+) -> Vec<SrmRun> {
     // Multiple-run groups: every run's own single-run solution, and their spread.
     let mut srm_by_run = Vec::new();
     for (kind, rs) in g.pure.iter().filter(|(_, rs)| rs.len() > 1) {
@@ -469,37 +537,5 @@ pub(super) fn identify_group(
             }
         }
     }
-    let to_nd = |v: [f64; 3]| {
-        let mut o = [0.0; 3];
-        for f in Force::ALL {
-            o[f.index()] = v[f.index()] / Term::constant(f).prime_scale(rho, lpp, g.speed);
-        }
-        o
-    };
-    let trv_nd = |v: [f64; 3]| {
-        let mut o = [0.0; 3];
-        for f in Force::ALL {
-            o[f.index()] =
-                v[f.index()] / Term::of(f, &[Var::R, Var::V]).prime_scale(rho, lpp, g.speed);
-        }
-        o
-    };
-    Ok(GroupResult {
-        config: g.config.clone(),
-        speed: g.speed,
-        derivatives,
-        t0_source: base.t0_source,
-        t0_by_run: base
-            .t0_by_run
-            .into_iter()
-            .map(|(r, v)| (r, to_nd(v)))
-            .collect(),
-        runs: runs.iter().map(|r| r.spec.id.clone()).collect(),
-        srm_by_run,
-        trv_by_run: base
-            .trv_by_run
-            .into_iter()
-            .map(|(r, v)| (r, trv_nd(v)))
-            .collect(),
-    })
+    srm_by_run
 }
