@@ -252,13 +252,15 @@ fn format_value(x: f64, digits: Option<usize>) -> String {
     }
 }
 
-/// Writes a campaign for `plan` from `coefficients` into `out`. Returns the manifest path.
-pub fn synthesize(
+/// The options and the plan a virtual campaign can be made of: fixed speed scaling,
+/// periods covering the analysed ones, a positive step, a finite noise level, and every
+/// run's sample count within 8 to [`MAX_SAMPLES`], all checked before anything is
+/// written.
+fn check_options(
     coefficients: &CoefficientFile,
     plan: &[PlannedRun],
     opts: &SynthOptions,
-    out: &Path,
-) -> Result<PathBuf, SynthError> {
+) -> Result<(), SynthError> {
     if coefficients.speed_scaling != crate::coefficients::SpeedScaling::Fixed {
         return Err(SynthError::Options(format!(
             "the virtual PMM evaluates fixed-speed sets; this one has speed_scaling = `{}`",
@@ -296,6 +298,46 @@ pub fn synthesize(
             )));
         }
     }
+    Ok(())
+}
+
+/// Adds the requested disturbances to the three channels: white noise, a start-up
+/// transient, blade-rate ripple (each relative to the channel's RMS).
+fn disturb(
+    ch: &mut [Vec<f64>; 3],
+    times: &[f64],
+    opts: &SynthOptions,
+    rng: &mut rand::rngs::StdRng,
+) {
+    let normal = Normal::new(0.0, 1.0).expect("unit normal");
+    for (c, series) in ch.iter_mut().enumerate() {
+        let rms = (series.iter().map(|x| x * x).sum::<f64>() / series.len() as f64).sqrt();
+        for (i, x) in series.iter_mut().enumerate() {
+            let t = times[i];
+            if opts.noise > 0.0 {
+                *x += opts.noise * rms * normal.sample(rng);
+            }
+            if let Some((a, tau)) = opts.transient {
+                *x += a * rms * (-t / tau).exp();
+            }
+            if let Some((hz, a)) = opts.ripple {
+                *x += a
+                    * rms
+                    * (2.0 * std::f64::consts::PI * hz * t + c as f64 * std::f64::consts::PI / 3.0)
+                        .sin();
+            }
+        }
+    }
+}
+
+/// Writes a campaign for `plan` from `coefficients` into `out`. Returns the manifest path.
+pub fn synthesize(
+    coefficients: &CoefficientFile,
+    plan: &[PlannedRun],
+    opts: &SynthOptions,
+    out: &Path,
+) -> Result<PathBuf, SynthError> {
+    check_options(coefficients, plan, opts)?;
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| SynthError::Io { path, source }
@@ -305,7 +347,6 @@ pub fn synthesize(
     let lpp = coefficients.ship.lpp;
     let u0 = coefficients.reference_speed;
     let mut rng = rand::rngs::StdRng::seed_from_u64(opts.seed);
-    let normal = Normal::new(0.0, 1.0).expect("unit normal");
     let (fscale, mscale) = if opts.kilo { (1e-3, 1e-3) } else { (1.0, 1.0) };
     let mut runs_json = Vec::new();
     for p in plan.iter().filter(|p| {
@@ -332,25 +373,7 @@ pub fn synthesize(
                 ch[c].push(f[c]);
             }
         }
-        for (c, series) in ch.iter_mut().enumerate() {
-            let rms = (series.iter().map(|x| x * x).sum::<f64>() / series.len() as f64).sqrt();
-            for (i, x) in series.iter_mut().enumerate() {
-                let t = times[i];
-                if opts.noise > 0.0 {
-                    *x += opts.noise * rms * normal.sample(&mut rng);
-                }
-                if let Some((a, tau)) = opts.transient {
-                    *x += a * rms * (-t / tau).exp();
-                }
-                if let Some((hz, a)) = opts.ripple {
-                    *x += a
-                        * rms
-                        * (2.0 * std::f64::consts::PI * hz * t
-                            + c as f64 * std::f64::consts::PI / 3.0)
-                            .sin();
-                }
-            }
-        }
+        disturb(&mut ch, &times, opts, &mut rng);
         let mut csv = String::new();
         let cols = &opts.columns;
         let _ = writeln!(csv, "{},{},{},{}", cols[0], cols[1], cols[2], cols[3]);
