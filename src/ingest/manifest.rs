@@ -214,6 +214,45 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
     let name = top.string(root, "name").unwrap_or_default();
     let ship = parse_ship(&mut top, root.get("ship"));
     let reference_speed = top.number(root, "reference_speed", "");
+    let (default_periods, outside_allowed) = parse_top_options(&mut top, root);
+    let runs = parse_runs(
+        &mut top,
+        root,
+        &dir,
+        default_periods,
+        outside_allowed,
+        ship.as_ref(),
+    );
+    if let Some(u0) = reference_speed {
+        if !(u0 > 0.0 && u0 <= MAX_SPEED) {
+            top.err(
+                "reference_speed",
+                root.get("reference_speed"),
+                &format!("must be positive and at most {MAX_SPEED} m/s"),
+                "give U0 in m/s",
+            );
+        }
+    }
+    if !top.errors.is_empty() {
+        return Err(top.errors);
+    }
+    let ship = ship.expect("no errors means a ship");
+    let reference_speed = reference_speed.unwrap_or_else(|| {
+        runs.iter()
+            .map(|r: &RunSpec| r.motion.speed)
+            .fold(f64::INFINITY, f64::min)
+    });
+    Ok(Campaign {
+        path: path.into(),
+        name,
+        ship,
+        reference_speed,
+        runs,
+    })
+}
+
+/// The top-level `periods` (default for every run) and `allow_outside_paths`.
+fn parse_top_options(top: &mut RunCtx, root: &Map<String, Value>) -> (Option<u64>, bool) {
     let default_periods = match root.get("periods") {
         None => None,
         Some(v) => match v.as_u64() {
@@ -242,6 +281,19 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
             false
         }
     };
+    (default_periods, outside_allowed)
+}
+
+/// Every run of `runs`; the problems of all of them are collected in `top`.
+fn parse_runs(
+    top: &mut RunCtx,
+    root: &Map<String, Value>,
+    dir: &Path,
+    default_periods: Option<u64>,
+    outside_allowed: bool,
+    ship: Option<&Ship>,
+) -> Vec<RunSpec> {
+    let path = top.path;
     let runs_v = root.get("runs").and_then(Value::as_array);
     let mut runs = Vec::new();
     match runs_v {
@@ -262,15 +314,7 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
                     id: None,
                     errors: Vec::new(),
                 };
-                let run = parse_run(
-                    &mut ctx,
-                    rv,
-                    i,
-                    &dir,
-                    default_periods,
-                    outside_allowed,
-                    ship.as_ref(),
-                );
+                let run = parse_run(&mut ctx, rv, i, dir, default_periods, outside_allowed, ship);
                 if let Some(run) = &run {
                     if !ids.insert(run.id.clone()) {
                         ctx.err(
@@ -289,32 +333,7 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
             }
         }
     }
-    if let Some(u0) = reference_speed {
-        if !(u0 > 0.0 && u0 <= MAX_SPEED) {
-            top.err(
-                "reference_speed",
-                root.get("reference_speed"),
-                &format!("must be positive and at most {MAX_SPEED} m/s"),
-                "give U0 in m/s",
-            );
-        }
-    }
-    if !top.errors.is_empty() {
-        return Err(top.errors);
-    }
-    let ship = ship.expect("no errors means a ship");
-    let reference_speed = reference_speed.unwrap_or_else(|| {
-        runs.iter()
-            .map(|r: &RunSpec| r.motion.speed)
-            .fold(f64::INFINITY, f64::min)
-    });
-    Ok(Campaign {
-        path: path.into(),
-        name,
-        ship,
-        reference_speed,
-        runs,
-    })
+    runs
 }
 
 fn parse_ship(ctx: &mut RunCtx, v: Option<&Value>) -> Option<Ship> {
