@@ -287,3 +287,64 @@ impl Comparison {
         s
     }
 }
+
+/// The with/without plots of one campaign (Fig. 6.18–6.21): for each test, the first run
+/// at U0 of configurations `a` and `b` paired, their record difference B − A over the
+/// last period, and for the pure tests both force–velocity polynomials on one plot.
+pub fn campaign_plots(
+    dir: &std::path::Path,
+    camp: &crate::ingest::Campaign,
+    report: &crate::identify::IdentifyReport,
+    a: &str,
+    b: &str,
+) -> Result<Vec<std::path::PathBuf>, crate::plot::PlotError> {
+    let mut out = Vec::new();
+    let (lpp, rho) = (camp.ship.lpp, camp.ship.rho);
+    let u0 = camp.reference_speed;
+    // The first run of each test at U0 in each configuration.
+    let run_of = |config: &str, test: crate::motion::TestKind| {
+        report.runs.iter().find(|r| {
+            r.spec.config == config
+                && r.spec.motion.kind == test
+                && crate::motion::same_speed(r.spec.motion.speed, u0)
+        })
+    };
+    for test in [
+        crate::motion::TestKind::Surge,
+        crate::motion::TestKind::Sway,
+        crate::motion::TestKind::Yaw,
+        crate::motion::TestKind::SwayYaw,
+    ] {
+        let (Some(ra), Some(rb)) = (run_of(a, test), run_of(b, test)) else {
+            continue;
+        };
+        let title = format!("{test} test: {} − {} over the last period", b, a);
+        let mut written = crate::plot::panels_plot(
+            dir,
+            &format!("difference-{test}"),
+            &title,
+            "t/T [−]",
+            &crate::plot::difference_panels(ra, rb, lpp, rho),
+        )?;
+        if let (Some(pa), Some(pb)) = (
+            crate::identify::polynomial::polynomial_route(ra, lpp, rho),
+            crate::identify::polynomial::polynomial_route(rb, lpp, rho),
+        ) {
+            let x = match test {
+                crate::motion::TestKind::Surge => "Δu′ [−]",
+                crate::motion::TestKind::Sway => "v′ [−]",
+                _ => "r′ [−]",
+            };
+            let title = format!("{test} test: force against velocity, {} and {}", a, b);
+            written.extend(crate::plot::panels_plot(
+                dir,
+                &format!("polynomials-{test}"),
+                &title,
+                x,
+                &crate::plot::overlay_polynomial_panels(&pa, &pb, a, b),
+            )?);
+        }
+        out.extend(written);
+    }
+    Ok(out)
+}

@@ -106,65 +106,10 @@ fn compare_cmd(
             .map_err(|e| format!("{}: {e}", q.display()))?;
         eprintln!("wrote {} and {}", p.display(), q.display());
         if let Some((camp, report, names)) = &campaign {
-            let (lpp, rho) = (camp.ship.lpp, camp.ship.rho);
-            let u0 = camp.reference_speed;
-            // The first run of each test at U0 in each configuration.
-            let run_of = |config: &str, test: pmm::motion::TestKind| {
-                report.runs.iter().find(|r| {
-                    r.spec.config == config
-                        && r.spec.motion.kind == test
-                        && pmm::motion::same_speed(r.spec.motion.speed, u0)
-                })
-            };
-            for test in [
-                pmm::motion::TestKind::Surge,
-                pmm::motion::TestKind::Sway,
-                pmm::motion::TestKind::Yaw,
-                pmm::motion::TestKind::SwayYaw,
-            ] {
-                let (Some(ra), Some(rb)) = (run_of(&names[0], test), run_of(&names[1], test))
-                else {
-                    continue;
-                };
-                let title = format!(
-                    "{test} test: {} − {} over the last period",
-                    names[1], names[0]
-                );
-                let mut written = pmm::plot::panels_plot(
-                    dir,
-                    &format!("difference-{test}"),
-                    &title,
-                    "t/T [−]",
-                    &pmm::plot::difference_panels(ra, rb, lpp, rho),
-                )
-                .map_err(|e| e.to_string())?;
-                if let (Some(pa), Some(pb)) = (
-                    pmm::identify::polynomial::polynomial_route(ra, lpp, rho),
-                    pmm::identify::polynomial::polynomial_route(rb, lpp, rho),
-                ) {
-                    let x = match test {
-                        pmm::motion::TestKind::Surge => "Δu′ [−]",
-                        pmm::motion::TestKind::Sway => "v′ [−]",
-                        _ => "r′ [−]",
-                    };
-                    let title = format!(
-                        "{test} test: force against velocity, {} and {}",
-                        names[0], names[1]
-                    );
-                    written.extend(
-                        pmm::plot::panels_plot(
-                            dir,
-                            &format!("polynomials-{test}"),
-                            &title,
-                            x,
-                            &pmm::plot::overlay_polynomial_panels(&pa, &pb, &names[0], &names[1]),
-                        )
-                        .map_err(|e| e.to_string())?,
-                    );
-                }
-                for w in written {
-                    eprintln!("wrote {}", w.display());
-                }
+            for w in pmm::compare::campaign_plots(dir, camp, report, &names[0], &names[1])
+                .map_err(|e| e.to_string())?
+            {
+                eprintln!("wrote {}", w.display());
             }
         }
     }
