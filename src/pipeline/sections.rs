@@ -36,16 +36,8 @@ pub(super) fn sections(r: &ReportCtx) -> Vec<Section> {
 
 /// The validity of the results first: stages not valid or failed, and each
 /// simulated turn's divergence and envelope findings.
-#[allow(unused_variables)]
 fn validity(r: &ReportCtx, sections: &mut Vec<Section>) {
-    let ReportCtx {
-        out,
-        stages,
-        identified,
-        res,
-        opts,
-        campaign_path,
-    } = *r;
+    let ReportCtx { stages, res, .. } = *r;
     // Validity first: what a reader must know before reading any number.
     let mut validity = Vec::new();
     for s in stages {
@@ -71,15 +63,12 @@ fn validity(r: &ReportCtx, sections: &mut Vec<Section>) {
 }
 
 /// The inputs: manifest, command, maneuver, ship and runs.
-#[allow(unused_variables)]
 fn inputs(r: &ReportCtx, sections: &mut Vec<Section>) {
     let ReportCtx {
-        out,
-        stages,
         identified,
-        res,
         opts,
         campaign_path,
+        ..
     } = *r;
     // Inputs.
     let mut inputs = vec![Block::List(vec![
@@ -153,16 +142,8 @@ fn inputs(r: &ReportCtx, sections: &mut Vec<Section>) {
 }
 
 /// How each stage ended.
-#[allow(unused_variables)]
 fn stages(r: &ReportCtx, sections: &mut Vec<Section>) {
-    let ReportCtx {
-        out,
-        stages,
-        identified,
-        res,
-        opts,
-        campaign_path,
-    } = *r;
+    let ReportCtx { stages, .. } = *r;
     // Stages so far (the report stage itself is added below).
     let stage_lines: Vec<String> = stages
         .iter()
@@ -180,16 +161,8 @@ fn stages(r: &ReportCtx, sections: &mut Vec<Section>) {
 }
 
 /// Warnings, derivatives (Tab. 6.2/6.3 layout) and reconstruction.
-#[allow(unused_variables)]
 fn identification(r: &ReportCtx, sections: &mut Vec<Section>) {
-    let ReportCtx {
-        out,
-        stages,
-        identified,
-        res,
-        opts,
-        campaign_path,
-    } = *r;
+    let ReportCtx { identified, .. } = *r;
     if let Some((c, report)) = identified {
         let warn: Vec<String> = report.warnings.iter().map(|w| w.to_string()).collect();
         sections.push(Section {
@@ -240,16 +213,8 @@ fn identification(r: &ReportCtx, sections: &mut Vec<Section>) {
 }
 
 /// The comparison of the first two configurations.
-#[allow(unused_variables)]
 fn comparison(r: &ReportCtx, sections: &mut Vec<Section>) {
-    let ReportCtx {
-        out,
-        stages,
-        identified,
-        res,
-        opts,
-        campaign_path,
-    } = *r;
+    let ReportCtx { res, .. } = *r;
     if let Some((a, b, cmp)) = &res.comparison {
         sections.push(Section {
             title: format!("Comparison — {a} against {b}"),
@@ -278,16 +243,8 @@ fn comparison(r: &ReportCtx, sections: &mut Vec<Section>) {
 }
 
 /// The reference turning circle of every configuration.
-#[allow(unused_variables)]
 fn turning(r: &ReportCtx, sections: &mut Vec<Section>) {
-    let ReportCtx {
-        out,
-        stages,
-        identified,
-        res,
-        opts,
-        campaign_path,
-    } = *r;
+    let ReportCtx { out, res, opts, .. } = *r;
     if !res.simulated.is_empty() {
         let mut blocks = vec![Block::Table(Table {
             caption: format!("Turning circle: {}", opts.scenario_text),
@@ -333,16 +290,8 @@ fn turning(r: &ReportCtx, sections: &mut Vec<Section>) {
 }
 
 /// Mucha's ranking of every valid configuration.
-#[allow(unused_variables)]
 fn ranking(r: &ReportCtx, sections: &mut Vec<Section>) {
-    let ReportCtx {
-        out,
-        stages,
-        identified,
-        res,
-        opts,
-        campaign_path,
-    } = *r;
+    let ReportCtx { out, res, .. } = *r;
     for (c, r) in &res.ranked {
         let sig = r.significant();
         let mut blocks = vec![
@@ -391,16 +340,8 @@ fn ranking(r: &ReportCtx, sections: &mut Vec<Section>) {
 }
 
 /// The reduced models against the full ones.
-#[allow(unused_variables)]
 fn reduction(r: &ReportCtx, sections: &mut Vec<Section>) {
-    let ReportCtx {
-        out,
-        stages,
-        identified,
-        res,
-        opts,
-        campaign_path,
-    } = *r;
+    let ReportCtx { res, opts, .. } = *r;
     for (c, red, f, g, nrms) in &res.reduced {
         let d = Deviation::between(g, f, &opts.rank.weights);
         let mut blocks = vec![
@@ -484,15 +425,9 @@ fn reduction(r: &ReportCtx, sections: &mut Vec<Section>) {
 }
 
 /// The fit plot of every run.
-#[allow(unused_variables)]
 fn fits(r: &ReportCtx, sections: &mut Vec<Section>) {
     let ReportCtx {
-        out,
-        stages,
-        identified,
-        res,
-        opts,
-        campaign_path,
+        out, identified, ..
     } = *r;
     if let Some((c, report)) = identified {
         let mut blocks = Vec::new();
