@@ -2,14 +2,13 @@
 //! Eq. 6.18 terms as derivatives, the corrector and cross-flow against hand
 //! calculation, the working modes, and `pmm simulate` with the flags.
 
+mod common;
+use common::root;
+
 use pmm::coefficients::{CoefficientFile, ThrusterMode};
 use pmm::simulate::{
     simulate, turning_metrics, Integrator, Maneuver, Rudder, RunOptions, ShipModel,
 };
-
-fn root() -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn read(name: &str) -> CoefficientFile {
     CoefficientFile::read(&root().join("fixtures/osv-sim").join(name)).unwrap()

@@ -1,16 +1,13 @@
 //! The with/without-thruster difference analysis on the coefficient files that
 //! `pmm identify` writes from the two fixtures.
 
-use std::path::PathBuf;
+mod common;
+use common::root;
 
 use assert_cmd::Command;
 use pmm::coefficients::CoefficientFile;
 use pmm::compare::{compare, increment, monomial_amplitude, TestAmplitudes};
 use pmm::terms::Term;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn identified(dir: &std::path::Path) -> (CoefficientFile, CoefficientFile) {
     for f in ["osv-bare", "osv-tunnel"] {

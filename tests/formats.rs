@@ -2,6 +2,9 @@
 //! derivatives as the CSV of the same data (with adaptive, non-uniform steps, and for
 //! OpenFOAM a restart that repeats time stamps).
 
+mod common;
+use common::root;
+
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -9,10 +12,6 @@ use pmm::identify::{identify_campaign, IdentifyOptions};
 use pmm::ingest::read_campaign;
 use polars::prelude::*;
 use serde_json::Value;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn read_csv(p: &Path) -> Vec<[f64; 4]> {
     std::fs::read_to_string(p)

@@ -2,8 +2,11 @@
 //! the 66 derivatives of Tab. 6.2 (bare hull) and Tab. 6.3 (tunnel propeller); the
 //! realistic fixtures stay within a bound derived from their noise level.
 
+mod common;
+use common::root;
+
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use pmm::coefficients::CoefficientFile;
 use pmm::fourier::{fit_fft, window};
@@ -11,10 +14,6 @@ use pmm::identify::{identify_campaign, IdentifyOptions, IdentifyReport};
 use pmm::ingest::{read_campaign, read_record, Campaign};
 use pmm::synth::{read_plan, synthesize, SynthOptions};
 use pmm::terms::{Force, Term};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// Tab. 6.2 / 6.3 (× 1e5) by term.
 fn thesis_table(column: &str) -> HashMap<Term, f64> {

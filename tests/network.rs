@@ -2,12 +2,11 @@
 //! (from its initial weights, λ = 20 held constant, shared/seed/ERRATA.md) and the
 //! effective number of parameters of Tab. 4.8.
 
+mod common;
+use common::root;
+
 use pmm::network::{train, Damping, Mlp, TrainOptions};
 use rand::SeedableRng;
-
-fn root() -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// The example's data: j and the propeller's k_t (Tab. 4.2 experiment, and 0.094 at 0.9).
 fn data() -> (Vec<Vec<f64>>, Vec<f64>) {

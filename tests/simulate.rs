@@ -1,14 +1,12 @@
 //! The simulator against analytical cases, its integrators' order of convergence, the
 //! trim, and the Mariner's independence of the step.
 
-use std::path::PathBuf;
+mod common;
+use common::root;
+
 
 use pmm::coefficients::CoefficientFile;
 use pmm::simulate::*;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// A coefficient file from (name, nd) pairs; L = 100 m, ρ = 1025, U0 = 5 m/s,
 /// m' = 0.01, I'zz = 0.0005, x_G = 0.

@@ -1,17 +1,14 @@
 //! Real-campaign identification: several speeds (surge-coupled derivatives), several
 //! amplitudes (multiple-run method), and the coverage of the standard errors.
 
-use std::path::PathBuf;
+mod common;
+use common::root;
 
 use pmm::coefficients::CoefficientFile;
 use pmm::identify::{identify_campaign, IdentifyOptions, IdentifyReport};
 use pmm::ingest::{read_campaign, Campaign};
 use pmm::synth::{read_plan, synthesize, SynthOptions};
 use pmm::terms::{Force, Term, Var};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn identify(path: &std::path::Path) -> (Campaign, IdentifyReport) {
     let c = read_campaign(path).unwrap_or_else(|e| panic!("{e:?}"));

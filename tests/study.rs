@@ -2,9 +2,9 @@
 //! against independent hand-built models, and the `pmm sensitivity|replace|reduce`
 //! commands on the OSV fixtures and on bad input.
 
-use std::path::PathBuf;
+mod common;
+use common::{pmm, root};
 
-use assert_cmd::Command;
 use pmm::coefficients::{merge, CoefficientFile};
 use pmm::reduce::{self, Preset};
 use pmm::sensitivity::{rank, replacement_study, select, RankOptions, Scenario, Weights};
@@ -12,10 +12,6 @@ use pmm::simulate::{
     simulate, turning_metrics, Integrator, Maneuver, Rudder, RunOptions, ShipModel,
 };
 use pmm::terms::Term;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn osv() -> Vec<CoefficientFile> {
     ["hull", "azimuth"]
@@ -204,10 +200,6 @@ fn integrated_preset_stays_near_the_full_model() {
     let better = sc.turning_parameters(&keep.file).unwrap();
     let d2 = pmm::sensitivity::Deviation::between(&better, &full, &Weights::default());
     assert!(d2.error < d.error, "{d2:?} vs {d:?}");
-}
-
-fn pmm() -> Command {
-    Command::cargo_bin("pmm").unwrap()
 }
 
 fn osv_args() -> Vec<String> {

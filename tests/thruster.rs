@@ -2,11 +2,10 @@
 //! Tab. 6.10 (propulsion points), Tab. 6.12 (Eq. 6.18 terms, without and with the
 //! tunnel propeller), Tab. 4.5 (azimuth-speed corrector) and Tab. 4.6 (Glauert).
 
-use pmm::thruster::*;
+mod common;
+use common::root;
 
-fn root() -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use pmm::thruster::*;
 
 fn csv(name: &str) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(root().join("../shared/reference").join(name)).unwrap();
