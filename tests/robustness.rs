@@ -189,3 +189,17 @@ proptest! {
         prop_assert_eq!(robustness::coefficients(&raw), Ok(()));
     }
 }
+
+/// Inputs the fuzzers found, kept as regression cases: each once made a reader panic.
+#[test]
+fn inputs_the_fuzzers_found() {
+    // A CSV with NUL bytes, non-UTF-8 bytes and an unclosed quote made polars 0.55's CSV
+    // reader panic ("slice index starts at 1 but ends at 0"); pmm now refuses such a
+    // file as not being CSV text before polars sees it.
+    let bytes =
+        std::fs::read(common::root().join("tests/data/fuzz/csv-polars-slice-panic")).unwrap();
+    assert_eq!(robustness::record_read(Reader::Csv, &bytes), Ok(false));
+    for r in [Reader::StarCcm, Reader::Cfx] {
+        assert_eq!(robustness::record_read(r, &bytes), Ok(false));
+    }
+}

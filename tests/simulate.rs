@@ -4,7 +4,6 @@
 mod common;
 use common::root;
 
-
 use pmm::coefficients::CoefficientFile;
 use pmm::simulate::*;
 

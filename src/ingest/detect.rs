@@ -194,3 +194,81 @@ pub fn detect_format(path: &Path) -> Result<RecordFormat, String> {
     }
     Ok(RecordFormat::Csv)
 }
+
+/// Checks that a CSV file is text the CSV reader can take: UTF-8, no control
+/// characters but tab, CR and LF, and balanced double quotes. Read in 1 MiB chunks, so
+/// a large record costs one pass. The message says where the first problem is.
+pub(super) fn check_csv_text(path: &Path) -> Result<(), String> {
+    use std::io::Read;
+    let mut f = open_file(path).map_err(|e| crate::strict::io_text(&e))?;
+    let mut buf = vec![0u8; 1 << 20];
+    let (mut line, mut column) = (1usize, 0usize);
+    let mut quotes = 0usize;
+    let mut carry: Vec<u8> = Vec::new();
+    loop {
+        let n = f.read(&mut buf).map_err(|e| crate::strict::io_text(&e))?;
+        if n == 0 {
+            break;
+        }
+        let mut chunk = std::mem::take(&mut carry);
+        chunk.extend_from_slice(&buf[..n]);
+        // A UTF-8 sequence cut at the chunk's end is carried over to the next one.
+        let valid = match std::str::from_utf8(&chunk) {
+            Ok(_) => chunk.len(),
+            Err(e) if e.error_len().is_none() => e.valid_up_to(),
+            Err(e) => {
+                let before = &chunk[..e.valid_up_to()];
+                let (l, c) = advance(line, column, before);
+                return Err(format!(
+                    "line {l}, column {}: byte 0x{:02x} is not UTF-8 text; fix: export the file as UTF-8 text",
+                    c + 1,
+                    chunk[e.valid_up_to()]
+                ));
+            }
+        };
+        let text = std::str::from_utf8(&chunk[..valid]).expect("checked");
+        for ch in text.chars() {
+            match ch {
+                '\n' => {
+                    line += 1;
+                    column = 0;
+                    continue;
+                }
+                '"' => quotes += 1,
+                '\t' | '\r' => {}
+                c if c.is_control() => {
+                    return Err(format!(
+                        "line {line}, column {}: the control character U+{:04X} is not CSV text; fix: export the file as plain text",
+                        column + 1,
+                        c as u32
+                    ))
+                }
+                _ => {}
+            }
+            column += 1;
+        }
+        carry = chunk[valid..].to_vec();
+    }
+    if !carry.is_empty() {
+        return Err(format!("line {line}: the file ends inside a UTF-8 character; fix: export the file as UTF-8 text"));
+    }
+    if quotes % 2 == 1 {
+        return Err(
+            "a double quote is not closed; fix: quote each quoted name or cell on both sides"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
+fn advance(mut line: usize, mut column: usize, bytes: &[u8]) -> (usize, usize) {
+    for ch in String::from_utf8_lossy(bytes).chars() {
+        if ch == '\n' {
+            line += 1;
+            column = 0;
+        } else {
+            column += 1;
+        }
+    }
+    (line, column)
+}

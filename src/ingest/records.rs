@@ -60,6 +60,12 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
                     source,
                 });
             }
+            check_csv_text(&run.file).map_err(|message| IngestError::RecordParse {
+                path: run.file.clone(),
+                run: run.id.clone(),
+                format: "CSV",
+                message,
+            })?;
             let headers =
                 first_line_headers(&run.file).map_err(|source| IngestError::RecordIo {
                     path: run.file.clone(),

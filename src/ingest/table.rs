@@ -105,6 +105,16 @@ pub fn read_text_table(path: &Path) -> Result<TextTable, IngestError> {
             "check the path",
         ));
     }
+    if let Err(problem) = check_csv_text(path) {
+        return Err(table_err(
+            path,
+            None,
+            None,
+            None,
+            problem,
+            "write a CSV text file",
+        ));
+    }
     if let Ok(headers) = first_line_headers(path) {
         if let Some((h, i, j)) = duplicate_header(&headers) {
             return Err(table_err(
