@@ -81,58 +81,7 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
             "give a CSV, Parquet, OpenFOAM, STAR-CCM+ or CFX file",
         )
     })?;
-    let (names, values): (Vec<String>, Vec<Option<Vec<f64>>>) = match format {
-        RecordFormat::OpenFoam => {
-            let raw = crate::openfoam::read(&file, None).map_err(|e| {
-                table_err(
-                    format!("line {}: {}", e.line, e.message),
-                    "check the OpenFOAM forces output",
-                )
-            })?;
-            (
-                vec!["time".into(), "Fx".into(), "Fy".into(), "Mz".into()],
-                vec![Some(raw.time), Some(raw.x), Some(raw.y), Some(raw.n)],
-            )
-        }
-        RecordFormat::Parquet => {
-            let f = open_file(&file)
-                .map_err(|e| table_err(format!("cannot read: {e}"), "check the path"))?;
-            let df = ParquetReader::new(f)
-                .finish()
-                .map_err(|e| table_err(e.to_string(), "give a Parquet file"))?;
-            let names: Vec<String> = df
-                .get_column_names()
-                .iter()
-                .map(|n| n.to_string())
-                .collect();
-            let values = df
-                .columns()
-                .iter()
-                .map(|c| {
-                    c.cast(&DataType::Float64).ok().and_then(|c| {
-                        c.f64()
-                            .ok()
-                            .and_then(|ca| ca.iter().collect::<Option<Vec<f64>>>())
-                    })
-                })
-                .collect();
-            (names, values)
-        }
-        _ => {
-            let first = crate::strict::read_text(&file)
-                .map_err(|e| table_err(format!("cannot read: {e}"), "check the path"))?;
-            let names = split_header(first.lines().next().unwrap_or(""));
-            let values = names
-                .iter()
-                .map(|n| {
-                    read_table(&file, std::slice::from_ref(n))
-                        .ok()
-                        .map(|mut t| t.columns.remove(0))
-                })
-                .collect();
-            (names, values)
-        }
-    };
+    let (names, values) = all_columns(&file, format, &table_err)?;
     let is_time = |n: &str| {
         let b = strip_unit(n).to_ascii_lowercase();
         b == "time" || b == "t" || b.starts_with("physical time") || b.starts_with("time")
@@ -196,5 +145,68 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
         span: (t[0], t[t.len() - 1]),
         step: (lo, hi, (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64),
         increasing: lo > 0.0,
+    })
+}
+
+/// Every column of a record file with its values (None for a column that is not all
+/// finite numbers).
+#[allow(clippy::type_complexity)]
+fn all_columns(
+    file: &Path,
+    format: RecordFormat,
+    table_err: &dyn Fn(String, &str) -> IngestError,
+) -> Result<(Vec<String>, Vec<Option<Vec<f64>>>), IngestError> {
+    Ok(match format {
+        RecordFormat::OpenFoam => {
+            let raw = crate::openfoam::read(file, None).map_err(|e| {
+                table_err(
+                    format!("line {}: {}", e.line, e.message),
+                    "check the OpenFOAM forces output",
+                )
+            })?;
+            (
+                vec!["time".into(), "Fx".into(), "Fy".into(), "Mz".into()],
+                vec![Some(raw.time), Some(raw.x), Some(raw.y), Some(raw.n)],
+            )
+        }
+        RecordFormat::Parquet => {
+            let f = open_file(file)
+                .map_err(|e| table_err(format!("cannot read: {e}"), "check the path"))?;
+            let df = ParquetReader::new(f)
+                .finish()
+                .map_err(|e| table_err(e.to_string(), "give a Parquet file"))?;
+            let names: Vec<String> = df
+                .get_column_names()
+                .iter()
+                .map(|n| n.to_string())
+                .collect();
+            let values = df
+                .columns()
+                .iter()
+                .map(|c| {
+                    c.cast(&DataType::Float64).ok().and_then(|c| {
+                        c.f64()
+                            .ok()
+                            .and_then(|ca| ca.iter().collect::<Option<Vec<f64>>>())
+                    })
+                })
+                .collect();
+            (names, values)
+        }
+        _ => {
+            let t =
+                read_text_table(file).map_err(|e| table_err(e.to_string(), "check the file"))?;
+            let values = t
+                .columns
+                .iter()
+                .map(|c| {
+                    c.iter()
+                        .map(|v| v.as_deref().and_then(|s| s.trim().parse::<f64>().ok()))
+                        .map(|x| x.filter(|x| x.is_finite()))
+                        .collect::<Option<Vec<f64>>>()
+                })
+                .collect();
+            (t.names, values)
+        }
     })
 }
