@@ -312,7 +312,17 @@ fn conditions(s: &str) -> Result<Vec<(String, f64)>, String> {
         .collect()
 }
 
-pub fn train(c: &TrainArgs) -> Result<(), String> {
+/// The network and ensemble the flags ask for, each checked.
+struct TrainShape {
+    inputs: Vec<String>,
+    hidden: Vec<usize>,
+    groups: usize,
+    size: usize,
+}
+
+/// `--inputs`, `--layers` (one to eight layers of 1 to 1000), `--ensemble` (at most
+/// 100000 networks), `--iterations` and `--validation`.
+fn train_shape(c: &TrainArgs) -> Result<TrainShape, String> {
     let inputs = list(&c.inputs);
     if inputs.is_empty() {
         return Err("--inputs: name at least one column".into());
@@ -353,6 +363,21 @@ pub fn train(c: &TrainArgs) -> Result<(), String> {
             pmm::text::num(c.validation)
         ));
     }
+    Ok(TrainShape {
+        inputs,
+        hidden,
+        groups,
+        size,
+    })
+}
+
+pub fn train(c: &TrainArgs) -> Result<(), String> {
+    let TrainShape {
+        inputs,
+        hidden,
+        groups,
+        size,
+    } = train_shape(c)?;
     let conds = c
         .test_rows
         .as_deref()
