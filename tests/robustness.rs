@@ -122,11 +122,19 @@ fn ops() -> impl Strategy<Value = Vec<(u8, usize, u8)>> {
     prop::collection::vec((any::<u8>(), any::<usize>(), any::<u8>()), 1..6)
 }
 
+/// A fixed seed, so that CI runs the same cases every time; `PROPTEST_RNG_SEED=N`
+/// explores others.
 fn config() -> ProptestConfig {
+    let base = ProptestConfig::default();
     ProptestConfig {
         cases: CASES,
         failure_persistence: None,
-        ..ProptestConfig::default()
+        rng_seed: if std::env::var_os("PROPTEST_RNG_SEED").is_some() {
+            base.rng_seed
+        } else {
+            proptest::test_runner::RngSeed::Fixed(20_261_214)
+        },
+        ..base
     }
 }
 

@@ -46,66 +46,7 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
     }
     let df = match run.format {
         RecordFormat::StarCcm | RecordFormat::Cfx => unreachable!("read as CSV"),
-        RecordFormat::Csv => {
-            let parse = |e: PolarsError| IngestError::RecordParse {
-                path: run.file.clone(),
-                run: run.id.clone(),
-                format: "CSV",
-                message: e.to_string(),
-            };
-            if let Err(source) = open_file(&run.file) {
-                return Err(IngestError::RecordIo {
-                    path: run.file.clone(),
-                    run: run.id.clone(),
-                    source,
-                });
-            }
-            check_csv_text(&run.file).map_err(|message| IngestError::RecordParse {
-                path: run.file.clone(),
-                run: run.id.clone(),
-                format: "CSV",
-                message,
-            })?;
-            let headers =
-                first_line_headers(&run.file).map_err(|source| IngestError::RecordIo {
-                    path: run.file.clone(),
-                    run: run.id.clone(),
-                    source,
-                })?;
-            if let Some((h, i, j)) = duplicate_header(&headers) {
-                return Err(IngestError::RecordParse {
-                    path: run.file.clone(),
-                    run: run.id.clone(),
-                    format: "CSV",
-                    message: format!("the header names column `{h}` twice (columns {i} and {j}), so which one is meant cannot be told; fix: rename one of them"),
-                });
-            }
-            // The mapped columns are read as numbers straight away (no schema inference
-            // over the file). A cell that is not a number makes polars fail; the file is
-            // then read again with those columns as text, so that the bad cell can be
-            // named by line and column.
-            let read = |dtype: DataType| {
-                let cols = [
-                    &run.columns.time,
-                    &run.columns.x,
-                    &run.columns.y,
-                    &run.columns.n,
-                ];
-                let schema: Schema = cols
-                    .iter()
-                    .map(|c| Field::new(c.as_str().into(), dtype.clone()))
-                    .collect();
-                CsvReadOptions::default()
-                    .with_has_header(true)
-                    .with_schema_overwrite(Some(Arc::new(schema)))
-                    .try_into_reader_with_file_path(Some(run.file.clone()))
-                    .and_then(|r| r.finish())
-            };
-            match read(DataType::Float64) {
-                Ok(df) => df,
-                Err(_) => read(DataType::String).map_err(parse)?,
-            }
-        }
+        RecordFormat::Csv => read_csv_frame(run)?,
         RecordFormat::OpenFoam => unreachable!("handled above"),
         RecordFormat::Parquet => {
             let f = open_file(&run.file).map_err(|source| IngestError::RecordIo {
@@ -155,6 +96,69 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
         n,
         lines,
     })
+}
+
+/// A CSV record's mapped columns as a frame: the file checked as CSV text with no name
+/// given twice, the four columns read as numbers (or as text, so that a bad cell can
+/// then be named by line and column).
+fn read_csv_frame(run: &RunSpec) -> Result<DataFrame, IngestError> {
+    let parse = |e: PolarsError| IngestError::RecordParse {
+        path: run.file.clone(),
+        run: run.id.clone(),
+        format: "CSV",
+        message: e.to_string(),
+    };
+    if let Err(source) = open_file(&run.file) {
+        return Err(IngestError::RecordIo {
+            path: run.file.clone(),
+            run: run.id.clone(),
+            source,
+        });
+    }
+    check_csv_text(&run.file).map_err(|message| IngestError::RecordParse {
+        path: run.file.clone(),
+        run: run.id.clone(),
+        format: "CSV",
+        message,
+    })?;
+    let headers = first_line_headers(&run.file).map_err(|source| IngestError::RecordIo {
+        path: run.file.clone(),
+        run: run.id.clone(),
+        source,
+    })?;
+    if let Some((h, i, j)) = duplicate_header(&headers) {
+        return Err(IngestError::RecordParse {
+            path: run.file.clone(),
+            run: run.id.clone(),
+            format: "CSV",
+            message: format!("the header names column `{h}` twice (columns {i} and {j}), so which one is meant cannot be told; fix: rename one of them"),
+        });
+    }
+    // The mapped columns are read as numbers straight away (no schema inference
+    // over the file). A cell that is not a number makes polars fail; the file is
+    // then read again with those columns as text, so that the bad cell can be
+    // named by line and column.
+    let read = |dtype: DataType| {
+        let cols = [
+            &run.columns.time,
+            &run.columns.x,
+            &run.columns.y,
+            &run.columns.n,
+        ];
+        let schema: Schema = cols
+            .iter()
+            .map(|c| Field::new(c.as_str().into(), dtype.clone()))
+            .collect();
+        CsvReadOptions::default()
+            .with_has_header(true)
+            .with_schema_overwrite(Some(Arc::new(schema)))
+            .try_into_reader_with_file_path(Some(run.file.clone()))
+            .and_then(|r| r.finish())
+    };
+    match read(DataType::Float64) {
+        Ok(df) => Ok(df),
+        Err(_) => read(DataType::String).map_err(parse),
+    }
 }
 
 /// A STAR-CCM+ or CFX run as a CSV run: the mapped names resolved to the file's

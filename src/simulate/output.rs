@@ -218,10 +218,36 @@ fn thrusters_at_end(
     lines: &mut Vec<String>,
 ) {
     if !model.thrusters.is_empty() {
+        if !run.validity.is_valid() {
+            // The state a diverged run stopped in is no operating point of a thruster.
+            m.insert(
+                "thrusters_note".into(),
+                json!("not reported: the run diverged"),
+            );
+            return;
+        }
         if let Some(last) = run.states.last() {
             let mut list = Vec::new();
             for (k, th) in model.thrusters.iter().enumerate() {
                 let t = model.thruster_state(k, last.u, last.v, last.r, last.delta, 0.0);
+                let values = [
+                    t.angle,
+                    t.va,
+                    t.crossflow,
+                    t.inflow,
+                    t.effective,
+                    t.corrector,
+                    t.force[0],
+                    t.force[1],
+                    t.force[2],
+                ];
+                if values.iter().any(|x| !x.is_finite()) {
+                    lines.push(format!(
+                        "thruster {}: its state at the end is not finite, so it is not reported",
+                        th.name
+                    ));
+                    continue;
+                }
                 lines.push(format!(
                     "thruster {} ({}) at the end: azimuth {}°, cross-flow {} m/s (sway {}, yaw {}), inflow angle {}°, effective angle {}°, corrector {}, X {} kN, Y {} kN",
                     th.name,
