@@ -210,4 +210,13 @@ fn inputs_the_fuzzers_found() {
     for r in [Reader::StarCcm, Reader::Cfx] {
         assert_eq!(robustness::record_read(r, &bytes), Ok(false));
     }
+    // An OpenFOAM record whose header gave `CofR : (NaN 0 0)` was read with every
+    // moment NaN (found by the stable harness's "replace a number by an extreme").
+    let seed = String::from_utf8(cfd_seed(Reader::OpenFoam)).unwrap();
+    assert!(seed.contains("# CofR : (0 0 0)"));
+    let bad = seed.replace("# CofR : (0 0 0)", "# CofR : (NaN 0 0)");
+    assert_eq!(
+        robustness::record_read(Reader::OpenFoam, bad.as_bytes()),
+        Ok(false)
+    );
 }

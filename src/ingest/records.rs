@@ -269,7 +269,18 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
         (&y, &run.columns.y, "N", MAX_ABS_FORCE),
         (&n, &run.columns.n, "N·m", MAX_ABS_FORCE),
     ] {
-        if let Some(i) = v.iter().position(|x| x.abs() > limit) {
+        // `!(|x| <= limit)` also catches NaN, which a reader may have parsed from "nan".
+        if let Some(i) = v.iter().position(|x| !(x.abs() <= limit)) {
+            if !v[i].is_finite() {
+                return Err(IngestError::BadCell {
+                    path: run.file.clone(),
+                    run: run.id.clone(),
+                    line: lines.get(i).copied().unwrap_or(0),
+                    column: column.clone(),
+                    value: v[i].to_string(),
+                    unit: unit.into(),
+                });
+            }
             return Err(IngestError::OutOfRange {
                 path: run.file.clone(),
                 run: run.id.clone(),
