@@ -269,8 +269,8 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
         (&y, &run.columns.y, "N", MAX_ABS_FORCE),
         (&n, &run.columns.n, "N·m", MAX_ABS_FORCE),
     ] {
-        // `!(|x| <= limit)` also catches NaN, which a reader may have parsed from "nan".
-        if let Some(i) = v.iter().position(|x| !(x.abs() <= limit)) {
+        // NaN too, which a reader may have parsed from "nan".
+        if let Some(i) = v.iter().position(|x| !x.is_finite() || x.abs() > limit) {
             if !v[i].is_finite() {
                 return Err(IngestError::BadCell {
                     path: run.file.clone(),
