@@ -203,7 +203,7 @@ pub(super) fn check_csv_text(path: &Path) -> Result<(), String> {
     let mut f = open_file(path).map_err(|e| crate::strict::io_text(&e))?;
     let mut buf = vec![0u8; 1 << 20];
     let (mut line, mut column) = (1usize, 0usize);
-    let mut quotes = 0usize;
+    let mut quoting = Quoting::FieldStart;
     let mut carry: Vec<u8> = Vec::new();
     loop {
         let n = f.read(&mut buf).map_err(|e| crate::strict::io_text(&e))?;
@@ -228,13 +228,55 @@ pub(super) fn check_csv_text(path: &Path) -> Result<(), String> {
         };
         let text = std::str::from_utf8(&chunk[..valid]).expect("checked");
         for ch in text.chars() {
+            // RFC 4180 quoting: a quote opens a field only at its start, closes it right
+            // before a comma or a line end, and is doubled inside it; an unquoted field
+            // holds no quote. polars 0.55 panics on some files that break these rules.
+            let bad_quote = match (quoting, ch) {
+                (Quoting::FieldStart, '"') => {
+                    quoting = Quoting::Quoted;
+                    false
+                }
+                (Quoting::FieldStart | Quoting::Unquoted, ',') => {
+                    quoting = Quoting::FieldStart;
+                    false
+                }
+                (Quoting::FieldStart | Quoting::Unquoted, '\n' | '\r') => {
+                    quoting = Quoting::FieldStart;
+                    false
+                }
+                (Quoting::Unquoted, '"') => true,
+                (Quoting::FieldStart, _) => {
+                    quoting = Quoting::Unquoted;
+                    false
+                }
+                (Quoting::Unquoted, _) => false,
+                (Quoting::Quoted, '"') => {
+                    quoting = Quoting::QuoteInQuoted;
+                    false
+                }
+                (Quoting::Quoted, _) => false,
+                (Quoting::QuoteInQuoted, '"') => {
+                    quoting = Quoting::Quoted;
+                    false
+                }
+                (Quoting::QuoteInQuoted, ',' | '\n' | '\r') => {
+                    quoting = Quoting::FieldStart;
+                    false
+                }
+                (Quoting::QuoteInQuoted, _) => true,
+            };
+            if bad_quote {
+                return Err(format!(
+                    "line {line}, column {}: a double quote inside a field; fix: quote the whole field and double the quotes inside it (RFC 4180)",
+                    column + 1
+                ));
+            }
             match ch {
                 '\n' => {
                     line += 1;
                     column = 0;
                     continue;
                 }
-                '"' => quotes += 1,
                 '\t' | '\r' => {}
                 c if c.is_control() => {
                     return Err(format!(
@@ -252,13 +294,26 @@ pub(super) fn check_csv_text(path: &Path) -> Result<(), String> {
     if !carry.is_empty() {
         return Err(format!("line {line}: the file ends inside a UTF-8 character; fix: export the file as UTF-8 text"));
     }
-    if quotes % 2 == 1 {
+    if quoting == Quoting::Quoted {
         return Err(
             "a double quote is not closed; fix: quote each quoted name or cell on both sides"
                 .into(),
         );
     }
     Ok(())
+}
+
+/// Where the CSV check is inside a field.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Quoting {
+    /// At the start of a field.
+    FieldStart,
+    /// Inside a field that did not start with a quote.
+    Unquoted,
+    /// Inside a quoted field.
+    Quoted,
+    /// Just after a quote inside a quoted field: a doubled quote or the field's end.
+    QuoteInQuoted,
 }
 
 fn advance(mut line: usize, mut column: usize, bytes: &[u8]) -> (usize, usize) {
