@@ -119,7 +119,10 @@ pub fn record_read(reader: Reader, bytes: &[u8]) -> Result<bool, String> {
     let mp = s.0.join("campaign.json");
     std::fs::write(&mp, manifest).map_err(|e| e.to_string())?;
     std::fs::write(s.0.join(file), bytes).map_err(|e| e.to_string())?;
-    let campaign = read_campaign(&mp).map_err(|e| format!("the fixed manifest failed: {e:?}"))?;
+    let campaign = read_campaign(&mp).map_err(|es| {
+        let why: Vec<String> = es.iter().map(|e| e.to_string()).collect();
+        format!("the fixed manifest failed: {}", why.join("; "))
+    })?;
     if let Ok(rec) = read_record(&campaign.runs[0]) {
         finite(&rec.time, "time")?;
         finite(&rec.x, "X")?;

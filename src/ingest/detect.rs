@@ -196,15 +196,18 @@ pub fn detect_format(path: &Path) -> Result<RecordFormat, String> {
 }
 
 /// Checks that a CSV file is text the CSV reader can take: UTF-8, no control
-/// characters but tab, CR and LF, and balanced double quotes. Read in 1 MiB chunks, so
-/// a large record costs one pass. The message says where the first problem is.
-pub(super) fn check_csv_text(path: &Path) -> Result<(), String> {
+/// characters but tab, CR and LF, and RFC 4180 quoting. Read in 1 MiB chunks, so a
+/// large record costs one pass; that pass also returns the header line's names (its
+/// first 1 MiB), so that the file is not opened again for them. The message says where
+/// the first problem is.
+pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
     use std::io::Read;
     let mut f = open_file(path).map_err(|e| crate::strict::io_text(&e))?;
     let mut buf = vec![0u8; 1 << 20];
     let (mut line, mut column) = (1usize, 0usize);
     let mut quoting = Quoting::FieldStart;
     let mut carry: Vec<u8> = Vec::new();
+    let mut header = String::new();
     loop {
         let n = f.read(&mut buf).map_err(|e| crate::strict::io_text(&e))?;
         if n == 0 {
@@ -271,6 +274,9 @@ pub(super) fn check_csv_text(path: &Path) -> Result<(), String> {
                     column + 1
                 ));
             }
+            if line == 1 && ch != '\n' && header.len() < 1 << 20 {
+                header.push(ch);
+            }
             match ch {
                 '\n' => {
                     line += 1;
@@ -300,7 +306,7 @@ pub(super) fn check_csv_text(path: &Path) -> Result<(), String> {
                 .into(),
         );
     }
-    Ok(())
+    Ok(split_header(&header))
 }
 
 /// Where the CSV check is inside a field.

@@ -115,16 +115,11 @@ fn read_csv_frame(run: &RunSpec) -> Result<DataFrame, IngestError> {
             source,
         });
     }
-    check_csv_text(&run.file).map_err(|message| IngestError::RecordParse {
+    let headers = check_csv_text(&run.file).map_err(|message| IngestError::RecordParse {
         path: run.file.clone(),
         run: run.id.clone(),
         format: "CSV",
         message,
-    })?;
-    let headers = first_line_headers(&run.file).map_err(|source| IngestError::RecordIo {
-        path: run.file.clone(),
-        run: run.id.clone(),
-        source,
     })?;
     if let Some((h, i, j)) = duplicate_header(&headers) {
         return Err(IngestError::RecordParse {

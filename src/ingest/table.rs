@@ -105,27 +105,17 @@ pub fn read_text_table(path: &Path) -> Result<TextTable, IngestError> {
             "check the path",
         ));
     }
-    if let Err(problem) = check_csv_text(path) {
+    let headers = check_csv_text(path)
+        .map_err(|problem| table_err(path, None, None, None, problem, "write a CSV text file"))?;
+    if let Some((h, i, j)) = duplicate_header(&headers) {
         return Err(table_err(
             path,
+            Some(1),
+            Some(&h),
             None,
-            None,
-            None,
-            problem,
-            "write a CSV text file",
+            format!("the header names this column twice (columns {i} and {j})"),
+            "rename one of them",
         ));
-    }
-    if let Ok(headers) = first_line_headers(path) {
-        if let Some((h, i, j)) = duplicate_header(&headers) {
-            return Err(table_err(
-                path,
-                Some(1),
-                Some(&h),
-                None,
-                format!("the header names this column twice (columns {i} and {j})"),
-                "rename one of them",
-            ));
-        }
     }
     let df = CsvReadOptions::default()
         .with_has_header(true)
