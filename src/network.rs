@@ -28,11 +28,19 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum NetworkError {
     /// Layer sizes that make no network.
-    #[error("layers {0:?}: give at least one input, one output and no empty layer")]
+    #[error("layers {}: give at least one input, one output and no empty layer", .0.iter().map(|s| s.to_string()).collect::<Vec<_>>().join("-"))]
     Layers(Vec<usize>),
     /// Data that do not fit the network.
     #[error("{0}")]
     Data(String),
+    /// A network file that cannot be read or is not a consistent `pmm-network/1` file.
+    #[error("{path}: {message}; fix: give the network.json that `pmm thruster train` wrote")]
+    File {
+        /// File.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// Linear map of a variable from \[min, max\] to \[−1, 1\] (MATLAB's `mapminmax`).
@@ -319,26 +327,9 @@ pub fn train(
     t: &[f64],
     opts: &TrainOptions,
 ) -> Result<Trained, NetworkError> {
+    check_data(net, x, t)?;
     let n = t.len();
     let l = net.len();
-    let nin = net.sizes[0];
-    if n == 0 || x.len() != n {
-        return Err(NetworkError::Data(format!(
-            "{} input rows for {n} targets: give one target per row and at least one row",
-            x.len()
-        )));
-    }
-    if let Some((i, r)) = x.iter().enumerate().find(|(_, r)| r.len() != nin) {
-        return Err(NetworkError::Data(format!(
-            "input row {i} has {} values; the network takes {nin}",
-            r.len()
-        )));
-    }
-    if x.iter().flatten().chain(t).any(|v| !v.is_finite()) {
-        return Err(NetworkError::Data(
-            "inputs and targets must be finite".into(),
-        ));
-    }
     let mut net = net.clone();
     let mut jac = DMatrix::zeros(n, l);
     let mut e = errors(&net, x, t, Some(&mut jac));
@@ -363,54 +354,11 @@ pub fn train(
         Damping::Constant(v) => v,
         Damping::Adaptive { initial, .. } => initial,
     };
-    let eye = DMatrix::<f64>::identity(l, l);
     let mut stop = "iterations";
     for it in 2..=opts.iterations.max(1) {
-        let jtj = jac.transpose() * &jac;
-        let h = &jtj * (2.0 * beta) + &eye * (2.0 * alpha);
-        let w = DVector::from_column_slice(&net.weights);
-        let rhs = jac.transpose() * &e * beta + &w * alpha;
         let f_old = beta * ed + alpha * ew;
-        let mut accepted = None;
-        loop {
-            let a = &h + &eye * lambda;
-            let Some(dw) = a
-                .clone()
-                .cholesky()
-                .map(|c| c.solve(&rhs))
-                .or_else(|| a.lu().solve(&rhs))
-            else {
-                lambda *= 10.0;
-                if matches!(opts.damping, Damping::Adaptive { max, .. } if lambda <= max) {
-                    continue;
-                }
-                break;
-            };
-            let mut trial = net.clone();
-            for (wk, d) in trial.weights.iter_mut().zip(dw.iter()) {
-                *wk -= d;
-            }
-            match opts.damping {
-                Damping::Constant(_) => {
-                    accepted = Some(trial);
-                    break;
-                }
-                Damping::Adaptive { max, .. } => {
-                    let et = errors(&trial, x, t, None);
-                    let f_new = beta * et.norm_squared() + alpha * sum_sq(&trial.weights);
-                    if f_new < f_old {
-                        lambda = (lambda * 0.1).max(1e-20);
-                        accepted = Some(trial);
-                        break;
-                    }
-                    lambda *= 10.0;
-                    if lambda > max {
-                        break;
-                    }
-                }
-            }
-        }
-        let Some(next) = accepted else {
+        let objective = Objective { x, t, alpha, beta };
+        let Some(next) = objective.step(&net, &jac, &e, &mut lambda, opts.damping) else {
             stop = "damping";
             break;
         };
@@ -418,16 +366,8 @@ pub fn train(
         e = errors(&net, x, t, Some(&mut jac));
         ed = e.norm_squared();
         ew = sum_sq(&net.weights);
-        let jtj = jac.transpose() * &jac;
-        let h = &jtj * (2.0 * beta) + &eye * (2.0 * alpha);
-        let tr = h
-            .clone()
-            .cholesky()
-            .map(|c| c.inverse().trace())
-            .or_else(|| h.try_inverse().map(|m| m.trace()))
-            .unwrap_or(0.0);
         let gamma_old = gamma;
-        gamma = (l as f64 - 2.0 * alpha * tr).clamp(0.0, l as f64);
+        gamma = effective_parameters(&jac, alpha, beta);
         let f_prev = f_old;
         alpha = if ew > 0.0 { gamma / (2.0 * ew) } else { 1.0 };
         beta = if ed > 0.0 {
@@ -456,6 +396,112 @@ pub fn train(
     Ok(Trained { net, trace, stop })
 }
 
+/// One row of inputs per target, each row of the network's input size, all finite.
+fn check_data(net: &Mlp, x: &[Vec<f64>], t: &[f64]) -> Result<(), NetworkError> {
+    let n = t.len();
+    let nin = net.sizes[0];
+    if n == 0 || x.len() != n {
+        return Err(NetworkError::Data(format!(
+            "{} input rows for {n} targets: give one target per row and at least one row",
+            x.len()
+        )));
+    }
+    if let Some((i, r)) = x.iter().enumerate().find(|(_, r)| r.len() != nin) {
+        return Err(NetworkError::Data(format!(
+            "input row {i} has {} values; the network takes {nin}",
+            r.len()
+        )));
+    }
+    if x.iter().flatten().chain(t).any(|v| !v.is_finite()) {
+        return Err(NetworkError::Data(
+            "inputs and targets must be finite".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// The regularized objective F = β E_D + α E_W on the training data.
+struct Objective<'a> {
+    x: &'a [Vec<f64>],
+    t: &'a [f64],
+    alpha: f64,
+    beta: f64,
+}
+
+impl Objective<'_> {
+    /// One Levenberg–Marquardt step from `net` (Jacobian `jac`, errors `e`): the
+    /// Gauss–Newton Hessian 2βJᵀJ + 2αI damped by λ. With constant damping the step is
+    /// taken as it is; with adaptive damping λ grows ×10 until F decreases (then shrinks
+    /// ×0.1 for the next step). `None` when no step is accepted below the largest λ.
+    fn step(
+        &self,
+        net: &Mlp,
+        jac: &DMatrix<f64>,
+        e: &DVector<f64>,
+        lambda: &mut f64,
+        damping: Damping,
+    ) -> Option<Mlp> {
+        let (alpha, beta) = (self.alpha, self.beta);
+        let l = net.len();
+        let eye = DMatrix::<f64>::identity(l, l);
+        let jtj = jac.transpose() * jac;
+        let h = &jtj * (2.0 * beta) + &eye * (2.0 * alpha);
+        let w = DVector::from_column_slice(&net.weights);
+        let rhs = jac.transpose() * e * beta + &w * alpha;
+        let f_old = beta * e.norm_squared() + alpha * sum_sq(&net.weights);
+        loop {
+            let a = &h + &eye * *lambda;
+            let Some(dw) = a
+                .clone()
+                .cholesky()
+                .map(|c| c.solve(&rhs))
+                .or_else(|| a.lu().solve(&rhs))
+            else {
+                *lambda *= 10.0;
+                if matches!(damping, Damping::Adaptive { max, .. } if *lambda <= max) {
+                    continue;
+                }
+                return None;
+            };
+            let mut trial = net.clone();
+            for (wk, d) in trial.weights.iter_mut().zip(dw.iter()) {
+                *wk -= d;
+            }
+            match damping {
+                Damping::Constant(_) => return Some(trial),
+                Damping::Adaptive { max, .. } => {
+                    let et = errors(&trial, self.x, self.t, None);
+                    let f_new = beta * et.norm_squared() + alpha * sum_sq(&trial.weights);
+                    if f_new < f_old {
+                        *lambda = (*lambda * 0.1).max(1e-20);
+                        return Some(trial);
+                    }
+                    *lambda *= 10.0;
+                    if *lambda > max {
+                        return None;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The effective number of parameters γ = l − 2α tr(H⁻¹), H = 2βJᵀJ + 2αI (MacKay),
+/// kept in [0, l].
+fn effective_parameters(jac: &DMatrix<f64>, alpha: f64, beta: f64) -> f64 {
+    let l = jac.ncols();
+    let eye = DMatrix::<f64>::identity(l, l);
+    let jtj = jac.transpose() * jac;
+    let h = &jtj * (2.0 * beta) + &eye * (2.0 * alpha);
+    let tr = h
+        .clone()
+        .cholesky()
+        .map(|c| c.inverse().trace())
+        .or_else(|| h.try_inverse().map(|m| m.trace()))
+        .unwrap_or(0.0);
+    (l as f64 - 2.0 * alpha * tr).clamp(0.0, l as f64)
+}
+
 /// A trained network with its variables' names and normalization, as written to
 /// `network.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -480,10 +526,50 @@ pub struct Network {
     pub gamma: f64,
 }
 
+/// Weights and biases of a network of these layer sizes, Σ (nᵢ + 1) nᵢ₊₁; `None` on
+/// overflow.
+fn parameter_count(sizes: &[usize]) -> Option<usize> {
+    sizes.windows(2).try_fold(0usize, |acc, w| {
+        acc.checked_add(w[0].checked_add(1)?.checked_mul(w[1])?)
+    })
+}
+
 /// The format tag of a network file.
 pub const NETWORK_FORMAT: &str = "pmm-network/1";
 
 impl Network {
+    /// Reads a `network.json` written by `pmm thruster train`: strict JSON (no duplicate
+    /// or unknown keys), the format tag, and inputs, scalings and layers that agree.
+    pub fn read(path: &std::path::Path) -> Result<Self, NetworkError> {
+        let file = |message: String| NetworkError::File {
+            path: path.display().to_string(),
+            message,
+        };
+        let text = crate::strict::read_text(path)
+            .map_err(|e| file(format!("cannot read: {}", crate::strict::io_text(&e))))?;
+        let net: Network =
+            crate::strict::from_str(&text).map_err(|e| file(format!("not a network file: {e}")))?;
+        if net.format != NETWORK_FORMAT
+            || net.inputs.len() != net.input_scaling.len()
+            || net.mlp.sizes.first() != Some(&net.inputs.len())
+            || net.mlp.sizes.last() != Some(&1)
+            || net.mlp.sizes.contains(&0)
+            || Some(net.mlp.weights.len()) != parameter_count(&net.mlp.sizes)
+        {
+            return Err(file(format!(
+                "not a {NETWORK_FORMAT} file with consistent inputs, scalings and layers"
+            )));
+        }
+        let finite = |s: &Scaling| s.min.is_finite() && s.max.is_finite();
+        if net.mlp.weights.iter().any(|w| !w.is_finite())
+            || !net.input_scaling.iter().all(finite)
+            || !finite(&net.output_scaling)
+        {
+            return Err(file("a weight or a scaling is not a finite number".into()));
+        }
+        Ok(net)
+    }
+
     /// Prediction for one row of raw inputs.
     pub fn predict(&self, x: &[f64]) -> f64 {
         let z: Vec<f64> = x

@@ -460,3 +460,32 @@ mod tests {
         assert!(r.notes[0].contains("Nr"));
     }
 }
+
+/// How well the full and the reduced model reconstruct one record (Fig. 6.17):
+/// [`crate::identify::record_nrms`] of X, Y, N, means removed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunNrms {
+    /// Run id.
+    pub run: String,
+    /// NRMS of X, Y, N by the full model.
+    pub full: [f64; 3],
+    /// NRMS of X, Y, N by the reduced model.
+    pub reduced: [f64; 3],
+}
+
+/// The reconstruction of every run in `runs` (already fitted) by the `full` and the
+/// `reduced` set, means removed (so a propulsion-balance X0 does not count).
+pub fn reconstruction<'a>(
+    runs: impl IntoIterator<Item = &'a crate::identify::RunFit>,
+    full: &CoefficientFile,
+    reduced: &CoefficientFile,
+) -> Vec<RunNrms> {
+    let (mf, mr) = (full.model(), reduced.model());
+    runs.into_iter()
+        .map(|r| RunNrms {
+            run: r.spec.id.clone(),
+            full: crate::identify::record_nrms(&mf, r, true),
+            reduced: crate::identify::record_nrms(&mr, r, true),
+        })
+        .collect()
+}

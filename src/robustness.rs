@@ -14,6 +14,24 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use crate::coefficients::CoefficientFile;
 use crate::ingest::{read_campaign, read_record};
 
+/// A broken contract: what the reader did that it must never do (a non-finite value
+/// it returned, an error that is not typed), in words.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct Violation(pub String);
+
+impl From<String> for Violation {
+    fn from(s: String) -> Self {
+        Violation(s)
+    }
+}
+
+impl From<&str> for Violation {
+    fn from(s: &str) -> Self {
+        Violation(s.to_string())
+    }
+}
+
 /// A record format the harness feeds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Reader {
@@ -49,10 +67,10 @@ impl Drop for Scratch {
     }
 }
 
-fn finite(v: &[f64], what: &str) -> Result<(), String> {
+fn finite(v: &[f64], what: &str) -> Result<(), Violation> {
     match v.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
-        Some(i) => Err(format!("{what}[{i}] = {} is not finite", v[i])),
+        Some(i) => Err(Violation(format!("{what}[{i}] = {} is not finite", v[i]))),
     }
 }
 
@@ -84,7 +102,7 @@ fn manifest_for(reader: Reader) -> (&'static str, String) {
     (file, m)
 }
 
-fn check_identify(campaign: &crate::ingest::Campaign) -> Result<(), String> {
+fn check_identify(campaign: &crate::ingest::Campaign) -> Result<(), Violation> {
     let out = crate::identify::identify_campaign_with(
         campaign,
         &crate::identify::IdentifyOptions::default(),
@@ -93,12 +111,12 @@ fn check_identify(campaign: &crate::ingest::Campaign) -> Result<(), String> {
     for g in &out.report.groups {
         for d in &g.derivatives {
             if !(d.nd.is_finite() && d.si.is_finite() && d.se.is_finite()) {
-                return Err(format!(
+                return Err(Violation(format!(
                     "{} is not finite: nd {}, se {}",
                     d.term.name(),
                     d.nd,
                     d.se
-                ));
+                )));
             }
         }
     }
@@ -107,13 +125,13 @@ fn check_identify(campaign: &crate::ingest::Campaign) -> Result<(), String> {
 
 /// Feeds `bytes` as a record of `reader` to the reader and, when it reads, to the
 /// identification.
-pub fn record(reader: Reader, bytes: &[u8]) -> Result<(), String> {
+pub fn record(reader: Reader, bytes: &[u8]) -> Result<(), Violation> {
     record_read(reader, bytes).map(|_| ())
 }
 
 /// [`record`], telling whether the bytes were read as a record (`Ok(true)`) or refused
 /// with a typed error (`Ok(false)`).
-pub fn record_read(reader: Reader, bytes: &[u8]) -> Result<bool, String> {
+pub fn record_read(reader: Reader, bytes: &[u8]) -> Result<bool, Violation> {
     let s = Scratch::new();
     let (file, manifest) = manifest_for(reader);
     let mp = s.0.join("campaign.json");
@@ -139,7 +157,7 @@ pub fn record_read(reader: Reader, bytes: &[u8]) -> Result<bool, String> {
 
 /// Feeds `bytes` as a campaign manifest (beside a small valid sway record `r.csv`) to
 /// the manifest reader and, when it reads, to the identification.
-pub fn manifest(bytes: &[u8]) -> Result<(), String> {
+pub fn manifest(bytes: &[u8]) -> Result<(), Violation> {
     let s = Scratch::new();
     let mp = s.0.join("campaign.json");
     std::fs::write(&mp, bytes).map_err(|e| e.to_string())?;
@@ -149,10 +167,10 @@ pub fn manifest(bytes: &[u8]) -> Result<(), String> {
             let m = &r.motion;
             finite(&[m.speed, m.omega, m.u_amp, m.v_amp, m.r_amp], "motion")?;
             if !r.file.starts_with(&s.0) {
-                return Err(format!(
+                return Err(Violation(format!(
                     "{} is outside the campaign folder",
                     r.file.display()
-                ));
+                )));
             }
         }
         check_identify(&c)?;
@@ -162,7 +180,7 @@ pub fn manifest(bytes: &[u8]) -> Result<(), String> {
 
 /// Feeds `bytes` as a coefficient file to the reader and, when it reads and has mass,
 /// to a short simulated turn.
-pub fn coefficients(bytes: &[u8]) -> Result<(), String> {
+pub fn coefficients(bytes: &[u8]) -> Result<(), Violation> {
     let s = Scratch::new();
     let p = s.0.join("m.coefficients.json");
     std::fs::write(&p, bytes).map_err(|e| e.to_string())?;
@@ -194,7 +212,7 @@ pub fn coefficients(bytes: &[u8]) -> Result<(), String> {
         let m = crate::simulate::output::measure(&model, &maneuver, &opts, &run);
         let text = serde_json::to_string(&m.metrics).map_err(|e| e.to_string())?;
         if text.contains("null") || text.contains("NaN") {
-            return Err(format!("metrics hold a null: {text}"));
+            return Err(Violation(format!("metrics hold a null: {text}")));
         }
     }
     Ok(())

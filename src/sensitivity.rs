@@ -30,13 +30,38 @@ pub enum SensitivityError {
     Model(String),
     /// The unperturbed (reference) maneuver gives no turning parameters.
     #[error("the reference maneuver {0}")]
-    Reference(String),
+    Reference(#[source] TurnFailure),
+    /// The model with a group replaced gives no turning parameters.
+    #[error("model: the model with the group replaced {0}")]
+    Replaced(#[source] TurnFailure),
     /// A selection names a derivative or group that is not there.
     #[error("{0}")]
     Selection(String),
     /// Options out of range.
     #[error("{0}")]
     Options(String),
+}
+
+/// Why a model gives no turning parameters; each message reads after "the model …".
+#[derive(Debug, thiserror::Error)]
+pub enum TurnFailure {
+    /// The model cannot be assembled or simulated.
+    #[error("cannot be simulated: {0}")]
+    Simulation(#[from] crate::simulate::SimError),
+    /// The turn diverged: not a measure, never ranked.
+    #[error("diverged: {0}; a diverged turn is not a measure and is never ranked; fix: a model valid for this maneuver (see its envelope), or a gentler maneuver")]
+    Diverged(crate::simulate::Divergence),
+    /// The heading did not change by 90° (advance) or 180° (tactical diameter).
+    #[error("does not turn through {degrees}° in {} s; fix: lengthen --duration, or steer harder", crate::text::num(*.duration_s))]
+    NoTurn {
+        /// 90 or 180.
+        degrees: u32,
+        /// The simulated time \[s\].
+        duration_s: f64,
+    },
+    /// A turning parameter is not finite.
+    #[error("gives non-finite turning parameters (the ship stopped turning?)")]
+    NonFinite,
 }
 
 /// Weights of the three turning parameters in the error (thesis: 0.4, 0.4, 0.2).
@@ -114,23 +139,25 @@ pub struct Scenario {
 
 impl Scenario {
     /// Simulates a (merged) model and measures its turn.
-    pub fn turning_parameters(&self, model: &CoefficientFile) -> Result<TurningParameters, String> {
-        let ship = ShipModel::from_file(model).map_err(|e| e.to_string())?;
-        let run = simulate(&ship, &self.maneuver, &self.options).map_err(|e| e.to_string())?;
+    pub fn turning_parameters(
+        &self,
+        model: &CoefficientFile,
+    ) -> Result<TurningParameters, TurnFailure> {
+        let ship = ShipModel::from_file(model)?;
+        let run = simulate(&ship, &self.maneuver, &self.options)?;
         if let Some(d) = &run.validity.diverged {
-            return Err(format!("diverged: {d}; a diverged turn is not a measure and is never ranked; fix: a model valid for this maneuver (see its envelope), or a gentler maneuver"));
+            return Err(TurnFailure::Diverged(d.clone()));
         }
         let m = turning_metrics(&run, ship.lpp, ship.u0);
         let (Some(advance_l), Some(tactical_l)) = (m.advance_l, m.tactical_diameter_l) else {
-            return Err(format!(
-                "does not turn through {}° in {} s; fix: lengthen --duration, or steer harder",
-                if m.advance_l.is_none() { 90 } else { 180 },
-                crate::text::num(self.options.duration)
-            ));
+            return Err(TurnFailure::NoTurn {
+                degrees: if m.advance_l.is_none() { 90 } else { 180 },
+                duration_s: self.options.duration,
+            });
         };
         let finite = [advance_l, tactical_l, m.turning_diameter_l, m.drift_deg];
         if finite.iter().any(|x| !x.is_finite()) {
-            return Err("gives non-finite turning parameters (the ship stopped turning?)".into());
+            return Err(TurnFailure::NonFinite);
         }
         Ok(TurningParameters {
             advance_l,
@@ -343,7 +370,7 @@ pub fn rank(
         let result = scenario.turning_parameters(&scaled(&model, t, 1.0 + p));
         let (parameters, failure) = match result {
             Ok(x) => (Some(x), None),
-            Err(e) => (None, Some(e)),
+            Err(e) => (None, Some(e.to_string())),
         };
         let deviation = parameters.map(|x| Deviation::between(&x, &original, w));
         RankRow {
@@ -605,7 +632,7 @@ pub fn replacement_study(
     let (m, log) = replaced(&model, &donor, terms);
     let replaced = scenario
         .turning_parameters(&m)
-        .map_err(|e| SensitivityError::Model(format!("the model with the group replaced {e}")))?;
+        .map_err(SensitivityError::Replaced)?;
     Ok(Replacement {
         original,
         replaced,

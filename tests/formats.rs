@@ -310,7 +310,7 @@ fn cfd_header_units_and_detection_errors() {
         let p = dir.path().join(name);
         std::fs::write(&p, bytes).unwrap();
         let e = detect_format(&p).unwrap_err();
-        assert!(e.contains(needle), "{name}: {e}");
+        assert!(e.to_string().contains(needle), "{name}: {e}");
     }
     // In a manifest without `format`, the error names the file and the fix.
     let mut m: Value = serde_json::from_str(

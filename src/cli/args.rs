@@ -1,6 +1,7 @@
 //! Flags shared by several commands: the simulator's (maneuver, steering gear, azimuth
 //! thruster modes) and the output formats; and the model files they act on.
 
+use crate::cli::{flag, CliError};
 use std::path::PathBuf;
 
 use clap::ValueEnum;
@@ -102,15 +103,15 @@ impl SimArgs {
 }
 
 /// Reads coefficient files, naming the file in the error.
-pub fn read_models(models: &[PathBuf]) -> Result<Vec<CoefficientFile>, String> {
+pub fn read_models(models: &[PathBuf]) -> Result<Vec<CoefficientFile>, CliError> {
     models
         .iter()
-        .map(|p| CoefficientFile::read(p).map_err(|e| e.to_string()))
+        .map(|p| CoefficientFile::read(p).map_err(CliError::from))
         .collect()
 }
 
 /// Reads coefficient files and applies the azimuth thruster flags.
-pub fn load_models(models: &[PathBuf], a: &SimArgs) -> Result<Vec<CoefficientFile>, String> {
+pub fn load_models(models: &[PathBuf], a: &SimArgs) -> Result<Vec<CoefficientFile>, CliError> {
     use pmm::coefficients::{AzimuthOptions, ThrusterMode};
     let mut files = read_models(models)?;
     let names: Vec<String> = files
@@ -118,11 +119,13 @@ pub fn load_models(models: &[PathBuf], a: &SimArgs) -> Result<Vec<CoefficientFil
         .flat_map(|f| f.azimuth_thrusters.iter().map(|t| t.name.clone()))
         .collect();
     if (a.no_corrector || a.crossflow.is_some() || !a.thruster.is_empty()) && names.is_empty() {
-        return Err("--no-corrector, --crossflow and --thruster act on azimuth thruster devices, and no file has `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json)".into());
+        return Err(flag("--no-corrector, --crossflow and --thruster act on azimuth thruster devices, and no file has `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json)"));
     }
     for spec in &a.thruster {
         let (name, mode) = spec.split_once('=').ok_or_else(|| {
-            format!("--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG")
+            flag(format!(
+                "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
+            ))
         })?;
         let mode = match mode {
             "off" => ThrusterMode::Off,
@@ -130,9 +133,9 @@ pub fn load_models(models: &[PathBuf], a: &SimArgs) -> Result<Vec<CoefficientFil
             m => match m.strip_prefix("fixed:").map(str::parse::<f64>) {
                 Some(Ok(d)) if d.is_finite() => ThrusterMode::Fixed(d),
                 _ => {
-                    return Err(format!(
+                    return Err(flag(format!(
                         "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
-                    ))
+                    )))
                 }
             },
         };
@@ -146,10 +149,10 @@ pub fn load_models(models: &[PathBuf], a: &SimArgs) -> Result<Vec<CoefficientFil
             found = true;
         }
         if !found {
-            return Err(format!(
+            return Err(flag(format!(
                 "--thruster `{spec}`: no thruster `{name}`; the model has {}",
                 names.join(", ")
-            ));
+            )));
         }
     }
     for f in files.iter_mut().filter(|f| !f.azimuth_thrusters.is_empty()) {
@@ -170,7 +173,7 @@ pub fn load_models(models: &[PathBuf], a: &SimArgs) -> Result<Vec<CoefficientFil
 pub fn sim_setup(
     files: &[CoefficientFile],
     a: &SimArgs,
-) -> Result<(pmm::simulate::Maneuver, pmm::simulate::RunOptions), String> {
+) -> Result<(pmm::simulate::Maneuver, pmm::simulate::RunOptions), CliError> {
     use pmm::simulate::*;
     let spec = files.iter().find_map(|f| f.rudder.clone());
     let rudder = Rudder {
@@ -200,8 +203,8 @@ pub fn sim_setup(
             let p = a
                 .commands
                 .as_ref()
-                .ok_or("--maneuver schedule needs --commands FILE.csv")?;
-            Maneuver::Schedule(schedule::read_schedule(p).map_err(|e| e.to_string())?)
+                .ok_or_else(|| flag("--maneuver schedule needs --commands FILE.csv"))?;
+            Maneuver::Schedule(schedule::read_schedule(p)?)
         }
     };
     let opts = RunOptions {
@@ -217,17 +220,17 @@ pub fn sim_setup(
     Ok((maneuver, opts))
 }
 
-pub fn pair(s: &str) -> Result<(f64, f64), String> {
+pub fn pair(s: &str) -> Result<(f64, f64), CliError> {
     let (a, b) = s
         .split_once(',')
-        .ok_or_else(|| format!("`{s}`: write two numbers A,B"))?;
+        .ok_or_else(|| flag(format!("`{s}`: write two numbers A,B")))?;
     let a: f64 = a
         .trim()
         .parse()
-        .map_err(|_| format!("`{a}` is not a number"))?;
+        .map_err(|_| flag(format!("`{a}` is not a number")))?;
     let b: f64 = b
         .trim()
         .parse()
-        .map_err(|_| format!("`{b}` is not a number"))?;
+        .map_err(|_| flag(format!("`{b}` is not a number")))?;
     Ok((a, b))
 }

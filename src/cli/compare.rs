@@ -1,5 +1,6 @@
 //! `pmm compare`: two coefficient sets, or two configurations of one campaign.
 
+use crate::cli::{create_dir, flag, write_error, CliError};
 use pmm::coefficients::{write_atomic, CoefficientFile};
 use pmm::identify::IdentifyOptions;
 use pmm::ingest::read_campaign;
@@ -48,40 +49,33 @@ fn compare_cmd(
     out: Option<&Path>,
     threshold: f64,
     top: usize,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     use pmm::compare::{compare, increment, TestAmplitudes};
     if !(threshold.is_finite() && threshold >= 0.0) {
-        return Err(format!(
+        return Err(flag(format!(
             "--threshold {}: give a fraction of the channel amplitude, 0 or more",
             pmm::text::num(threshold)
-        ));
+        )));
     }
-    let joined = |e: Vec<String>| e.join("\n");
     // Two coefficient files, or one campaign with two configurations.
     let (fa, fb, campaign) = match b {
-        Some(b) => (
-            CoefficientFile::read(a).map_err(|e| e.to_string())?,
-            CoefficientFile::read(b).map_err(|e| e.to_string())?,
-            None,
-        ),
+        Some(b) => (CoefficientFile::read(a)?, CoefficientFile::read(b)?, None),
         None => {
-            let c =
-                read_campaign(a).map_err(|e| joined(e.iter().map(|x| x.to_string()).collect()))?;
+            let c = read_campaign(a)?;
             let names: Vec<String> = match configs {
                 Some(s) => s.split(',').map(|x| x.trim().to_string()).collect(),
                 None => c.configs(),
             };
             if names.len() < 2 {
-                return Err(format!("{}: compare needs two configurations, the campaign has {}; give a second coefficient file or --configs A,B", a.display(), c.configs().iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", ")));
+                return Err(flag(format!("{}: compare needs two configurations, the campaign has {}; give a second coefficient file or --configs A,B", a.display(), c.configs().iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", "))));
             }
-            let report = pmm::identify::identify_campaign(&c, &IdentifyOptions::default())
-                .map_err(|e| joined(e.iter().map(|x| x.to_string()).collect()))?;
+            let report = pmm::identify::identify_campaign(&c, &IdentifyOptions::default())?;
             let mut files = report.coefficient_files(&c);
             let pick =
                 |n: &str, files: &mut std::collections::BTreeMap<String, CoefficientFile>| {
                     files
                         .remove(n)
-                        .ok_or_else(|| format!("no configuration `{n}` in {}", a.display()))
+                        .ok_or_else(|| flag(format!("no configuration `{n}` in {}", a.display())))
                 };
             let fa = pick(&names[0], &mut files)?;
             let fb = pick(&names[1], &mut files)?;
@@ -91,24 +85,20 @@ fn compare_cmd(
     if fa.speed_scaling != fb.speed_scaling
         || !pmm::motion::same_speed(fa.reference_speed, fb.reference_speed)
     {
-        return Err("the two sets differ in reference_speed or speed_scaling: compare sets of one prime system".into());
+        return Err(flag("the two sets differ in reference_speed or speed_scaling: compare sets of one prime system"));
     }
     let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);
     println!("A = {}\nB = {}", fa.name, fb.name);
     print!("{}", c.to_table(top));
     if let Some(dir) = out {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        create_dir(dir)?;
         let p = dir.join("comparison.csv");
-        write_atomic(&p, c.to_csv().as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
+        write_atomic(&p, c.to_csv().as_bytes()).map_err(write_error(&p))?;
         let q = dir.join("increment.coefficients.json");
-        increment(&fa, &fb)
-            .write(&q)
-            .map_err(|e| format!("{}: {e}", q.display()))?;
+        increment(&fa, &fb).write(&q).map_err(write_error(&q))?;
         eprintln!("wrote {} and {}", p.display(), q.display());
         if let Some((camp, report, names)) = &campaign {
-            for w in pmm::compare::campaign_plots(dir, camp, report, &names[0], &names[1])
-                .map_err(|e| e.to_string())?
-            {
+            for w in pmm::compare::campaign_plots(dir, camp, report, &names[0], &names[1])? {
                 eprintln!("wrote {}", w.display());
             }
         }

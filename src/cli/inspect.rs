@@ -1,5 +1,6 @@
 //! `pmm inspect`: what pmm reads from a record file.
 
+use crate::cli::{flag, CliError};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -40,14 +41,14 @@ fn inspect_cmd(
     omega: Option<f64>,
     time: Option<&str>,
     json: bool,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     if let Some(w) = omega.filter(|w| !(w.is_finite() && *w > 1e-9 && *w < 1e9)) {
-        return Err(format!(
+        return Err(flag(format!(
             "ω = {} rad/s: give --omega between 1e-9 and 1e9 rad/s (or --period in s)",
             pmm::text::num(w)
-        ));
+        )));
     }
-    let i = pmm::ingest::inspect(file, time).map_err(|e| e.to_string())?;
+    let i = pmm::ingest::inspect(file, time)?;
     if json {
         let mut v = serde_json::to_value(&i).expect("json");
         if let Some(w) = omega {

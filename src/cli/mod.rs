@@ -17,6 +17,7 @@ pub mod synth;
 pub mod thruster;
 
 use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use indicatif::{ProgressBar, ProgressStyle};
@@ -44,18 +45,136 @@ impl From<Exit> for ExitCode {
     }
 }
 
-/// Exit status 0, or the error on stderr and status 2 (bad input).
-pub fn exit_with(r: Result<(), String>) -> ExitCode {
+/// What a command fails with. The library's typed errors pass through unchanged (with
+/// their file, row, value and fix); `Flag` is a flag or flag combination that is wrong;
+/// `Write` an output that could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// A flag's value, or a combination of flags, that cannot be used; says what to write.
+    #[error("{0}")]
+    Flag(String),
+    /// An output file or folder that could not be written.
+    #[error("{}: {source}", path.display())]
+    Write {
+        /// File or folder.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// Several errors (e.g. every bad run of a campaign), one per line.
+    #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
+    Many(Vec<CliError>),
+    #[error(transparent)]
+    Ingest(Box<pmm::ingest::IngestError>),
+    #[error(transparent)]
+    Identify(Box<pmm::identify::IdentifyError>),
+    #[error(transparent)]
+    Coefficients(Box<pmm::coefficients::CoefficientError>),
+    #[error(transparent)]
+    Merge(Box<pmm::coefficients::MergeError>),
+    #[error(transparent)]
+    Simulate(Box<pmm::simulate::SimError>),
+    #[error(transparent)]
+    Sensitivity(Box<pmm::sensitivity::SensitivityError>),
+    #[error(transparent)]
+    Reduce(Box<pmm::reduce::ReduceError>),
+    #[error(transparent)]
+    Synth(Box<pmm::synth::SynthError>),
+    #[error(transparent)]
+    Network(Box<pmm::network::NetworkError>),
+    #[error(transparent)]
+    Plot(Box<pmm::plot::PlotError>),
+    #[error(transparent)]
+    Pipeline(Box<pmm::pipeline::PipelineError>),
+}
+
+/// `From` each library error (boxed: the errors carry file, row and value, and a
+/// command's `Result` stays small).
+macro_rules! boxed_from {
+    ($($variant:ident: $t:ty),* $(,)?) => {
+        $(impl From<$t> for CliError {
+            fn from(e: $t) -> Self {
+                CliError::$variant(Box::new(e))
+            }
+        })*
+    };
+}
+
+boxed_from!(
+    Ingest: pmm::ingest::IngestError,
+    Identify: pmm::identify::IdentifyError,
+    Coefficients: pmm::coefficients::CoefficientError,
+    Merge: pmm::coefficients::MergeError,
+    Simulate: pmm::simulate::SimError,
+    Sensitivity: pmm::sensitivity::SensitivityError,
+    Reduce: pmm::reduce::ReduceError,
+    Synth: pmm::synth::SynthError,
+    Network: pmm::network::NetworkError,
+    Plot: pmm::plot::PlotError,
+    Pipeline: pmm::pipeline::PipelineError,
+);
+
+impl From<Vec<pmm::ingest::IngestError>> for CliError {
+    fn from(v: Vec<pmm::ingest::IngestError>) -> Self {
+        CliError::Many(v.into_iter().map(CliError::from).collect())
+    }
+}
+
+impl From<Vec<pmm::identify::IdentifyError>> for CliError {
+    fn from(v: Vec<pmm::identify::IdentifyError>) -> Self {
+        CliError::Many(v.into_iter().map(CliError::from).collect())
+    }
+}
+
+impl CliError {
+    /// The exit status: 1 when an output could not be written, else 2 (bad input).
+    pub fn exit(&self) -> Exit {
+        match self {
+            CliError::Write { .. } => Exit::Internal,
+            CliError::Many(v) if v.iter().all(|e| matches!(e, CliError::Write { .. })) => {
+                Exit::Internal
+            }
+            _ => Exit::BadInput,
+        }
+    }
+}
+
+/// A flag error: the text says what is wrong and what to write.
+pub fn flag(message: impl Into<String>) -> CliError {
+    CliError::Flag(message.into())
+}
+
+/// The `Write` error of `path`, for `map_err`.
+pub fn write_error<P: AsRef<Path> + ?Sized>(path: &P) -> impl FnOnce(std::io::Error) -> CliError {
+    let path = path.as_ref().to_path_buf();
+    move |source| CliError::Write { path, source }
+}
+
+/// Creates the folder `dir` (and its parents).
+pub fn create_dir(dir: &Path) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).map_err(write_error(&dir))
+}
+
+/// Writes `text` to `dir/name` atomically; returns the path.
+pub fn write_file(dir: &Path, name: &str, text: &str) -> Result<PathBuf, CliError> {
+    let p = dir.join(name);
+    pmm::coefficients::write_atomic(&p, text.as_bytes()).map_err(write_error(&p))?;
+    Ok(p)
+}
+
+/// Exit status 0, or the error on stderr and its status.
+pub fn exit_with(r: Result<(), CliError>) -> ExitCode {
     exit_status(r.map(|()| Exit::Ok))
 }
 
-/// The command's own status, or the error on stderr and status 2 (bad input).
-pub fn exit_status(r: Result<Exit, String>) -> ExitCode {
+/// The command's own status, or the error on stderr and its status (2: bad input; 1: an
+/// output could not be written).
+pub fn exit_status(r: Result<Exit, CliError>) -> ExitCode {
     match r {
         Ok(e) => e.into(),
         Err(e) => {
             eprintln!("error: {}", pmm::strict::people(&e.to_string()));
-            Exit::BadInput.into()
+            e.exit().into()
         }
     }
 }

@@ -1,5 +1,6 @@
 //! `pmm run`: the whole pipeline (`pmm::pipeline`) with its report.
 
+use crate::cli::{flag, CliError};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -60,22 +61,21 @@ fn run_cmd(
     threshold: f64,
     format: &str,
 ) -> ExitCode {
-    let setup = (|| -> Result<pmm::pipeline::PipelineOptions, String> {
+    let setup = (|| -> Result<pmm::pipeline::PipelineOptions, CliError> {
         if !["html", "markdown", "latex"].contains(&format) {
-            return Err(format!(
+            return Err(flag(format!(
                 "--format `{format}`: write html, markdown or latex"
-            ));
+            )));
         }
         let extra = load_models(with, a)?;
         let (maneuver, options) = sim_setup(&extra, a)?;
         if a.maneuver == ManeuverKind::Zigzag {
-            return Err(
-                "the pipeline's reference maneuver is a turning circle: use --maneuver turning"
-                    .into(),
-            );
+            return Err(flag(
+                "the pipeline's reference maneuver is a turning circle: use --maneuver turning",
+            ));
         }
         let preset = preset
-            .map(|p| p.parse::<pmm::reduce::Preset>().map_err(|e| e.to_string()))
+            .map(|p| p.parse::<pmm::reduce::Preset>())
             .transpose()?;
         Ok(pmm::pipeline::PipelineOptions {
             extra,

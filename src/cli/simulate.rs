@@ -1,6 +1,7 @@
 //! `pmm simulate`: one maneuver of a model, measured and written by
 //! `pmm::simulate::output`.
 
+use crate::cli::{write_error, CliError};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -24,20 +25,18 @@ pub fn run(a: Args) -> ExitCode {
     exit_status(simulate_cmd(&a.models, &a.args, a.out.as_deref()))
 }
 
-fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<Exit, String> {
+fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<Exit, CliError> {
     use pmm::simulate::*;
     let files = load_models(models, a)?;
-    let model = ShipModel::from_files(&files).map_err(|e| e.to_string())?;
+    let model = ShipModel::from_files(&files)?;
     let (maneuver, opts) = sim_setup(&files, a)?;
-    let run = simulate(&model, &maneuver, &opts).map_err(|e| e.to_string())?;
+    let run = simulate(&model, &maneuver, &opts)?;
     let measures = output::measure(&model, &maneuver, &opts, &run);
     for l in &measures.lines {
         println!("{l}");
     }
     if let Some(dir) = out {
-        for p in
-            output::write(dir, &run, &measures).map_err(|e| format!("{}: {e}", dir.display()))?
-        {
+        for p in output::write(dir, &run, &measures).map_err(write_error(&dir))? {
             eprintln!("wrote {}", p.display());
         }
         let beam = output::outline_beam(&files, model.lpp);
@@ -51,9 +50,7 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<E
             .take(40)
             .collect();
         let title = format!("{short} — {}", output::describe(&maneuver));
-        for p in pmm::plot::maneuver_plots(dir, &run, model.lpp, beam, &title)
-            .map_err(|e| e.to_string())?
-        {
+        for p in pmm::plot::maneuver_plots(dir, &run, model.lpp, beam, &title)? {
             eprintln!("wrote {}", p.display());
         }
     }

@@ -1,12 +1,13 @@
 //! `pmm sensitivity`, `pmm replace` and `pmm reduce`: parse, call the library, print.
 
+use crate::cli::{create_dir, flag, write_error, write_file, CliError};
 use std::path::{Path, PathBuf};
 
-use pmm::coefficients::{merge, write_atomic, CoefficientFile};
-use pmm::identify::{fit_run, record_nrms, IdentifyOptions};
+use pmm::coefficients::{merge, CoefficientFile};
+use pmm::identify::{fit_run, IdentifyOptions};
 use pmm::ingest::{read_campaign, read_record};
 use pmm::plot::{bar_chart, Bar};
-use pmm::reduce::{self, Preset, Reduction};
+use pmm::reduce::{self, Preset, Reduction, RunNrms};
 use pmm::sensitivity::{
     rank, replacement_study, select, Deviation, RankOptions, Scenario, TurningParameters, Weights,
 };
@@ -15,29 +16,33 @@ use pmm::terms::Term;
 use super::{load_models, read_models, sim_setup, Format, ManeuverKind, SimArgs};
 
 /// The turning-circle scenario of the simulator flags (zig-zags have no turning circle).
-fn scenario(files: &[CoefficientFile], a: &SimArgs) -> Result<Scenario, String> {
+fn scenario(files: &[CoefficientFile], a: &SimArgs) -> Result<Scenario, CliError> {
     if a.maneuver == ManeuverKind::Zigzag {
-        return Err("the study measures a turning circle: use --maneuver turning (or a schedule that turns)".into());
+        return Err(flag("the study measures a turning circle: use --maneuver turning (or a schedule that turns)"));
     }
     let (maneuver, options) = sim_setup(files, a)?;
     Ok(Scenario { maneuver, options })
 }
 
-fn weights(s: &str) -> Result<Weights, String> {
+fn weights(s: &str) -> Result<Weights, CliError> {
     let v: Vec<f64> = s
         .split(',')
         .map(|x| x.trim().parse::<f64>())
         .collect::<Result<_, _>>()
-        .map_err(|_| format!("--weights `{s}`: write three numbers ADVANCE,TACTICAL,TURNING"))?;
+        .map_err(|_| {
+            flag(format!(
+                "--weights `{s}`: write three numbers ADVANCE,TACTICAL,TURNING"
+            ))
+        })?;
     match v[..] {
         [advance, tactical, turning] => Ok(Weights {
             advance,
             tactical,
             turning,
         }),
-        _ => Err(format!(
+        _ => Err(flag(format!(
             "--weights `{s}`: write three numbers ADVANCE,TACTICAL,TURNING"
-        )),
+        ))),
     }
 }
 
@@ -49,12 +54,6 @@ fn items(s: Option<&str>) -> Vec<String> {
             .collect()
     })
     .unwrap_or_default()
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> Result<PathBuf, String> {
-    let p = dir.join(name);
-    write_atomic(&p, text.as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
-    Ok(p)
 }
 
 /// Options of `pmm sensitivity` besides the models and maneuver.
@@ -69,11 +68,11 @@ pub struct SensitivityCmd<'a> {
     pub out: Option<&'a Path>,
 }
 
-pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Result<(), String> {
+pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Result<(), CliError> {
     let files = load_models(models, a)?;
     let sc = scenario(&files, a)?;
-    let model = merge(&files).map_err(|e| e.to_string())?;
-    let terms = select(&model, &items(c.terms)).map_err(|e| e.to_string())?;
+    let model = merge(&files)?;
+    let terms = select(&model, &items(c.terms))?;
     let mut perturbations = vec![c.perturbation];
     if c.both_signs {
         perturbations.push(-c.perturbation);
@@ -93,8 +92,7 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
     let pb = super::bar(n as u64, "perturbed turning circles");
     let ranking = rank(&files, &terms, &sc, &opts, &|done, _| {
         pb.set_position(done as u64)
-    })
-    .map_err(|e| e.to_string())?;
+    })?;
     pb.finish_and_clear();
     match c.format {
         Format::Table => print!("{}", ranking.to_table()),
@@ -125,15 +123,15 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
         }
     );
     if let Some(dir) = c.out {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        create_dir(dir)?;
         let mut written = vec![
-            write(dir, "sensitivity.csv", &ranking.to_csv())?,
-            write(
+            write_file(dir, "sensitivity.csv", &ranking.to_csv())?,
+            write_file(
                 dir,
                 "sensitivity.json",
                 &serde_json::to_string_pretty(&ranking).expect("json"),
             )?,
-            write(dir, "sensitivity.md", &ranking.to_markdown())?,
+            write_file(dir, "sensitivity.md", &ranking.to_markdown())?,
         ];
         let bars: Vec<Bar> = ranking
             .rows
@@ -149,20 +147,17 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
                 highlight: r.significant,
             })
             .collect();
-        written.extend(
-            bar_chart(
-                dir,
-                "sensitivity",
-                &format!(
-                    "Sensitivity of the turning circle, {} % per derivative",
-                    pmm::text::num(c.perturbation * 100.0)
-                ),
-                "error [%] = weighted deviation of advance, tactical and turning diameter",
-                &bars,
-                c.threshold,
-            )
-            .map_err(|e| e.to_string())?,
-        );
+        written.extend(bar_chart(
+            dir,
+            "sensitivity",
+            &format!(
+                "Sensitivity of the turning circle, {} % per derivative",
+                pmm::text::num(c.perturbation * 100.0)
+            ),
+            "error [%] = weighted deviation of advance, tactical and turning diameter",
+            &bars,
+            c.threshold,
+        )?);
         for p in written {
             eprintln!("wrote {}", p.display());
         }
@@ -191,14 +186,13 @@ pub fn replace(
     a: &SimArgs,
     weights_s: &str,
     out: Option<&Path>,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let files = load_models(models, a)?;
     let donor = read_models(donors)?;
     let sc = scenario(&files, a)?;
-    let model = merge(&files).map_err(|e| e.to_string())?;
-    let terms = select(&model, &items(Some(terms))).map_err(|e| e.to_string())?;
-    let r = replacement_study(&files, &donor, &terms, &sc, &weights(weights_s)?)
-        .map_err(|e| e.to_string())?;
+    let model = merge(&files)?;
+    let terms = select(&model, &items(Some(terms)))?;
+    let r = replacement_study(&files, &donor, &terms, &sc, &weights(weights_s)?)?;
     println!("replaced (nd): ");
     for t in &r.terms {
         println!("  {:<10} {:>14.6e} -> {:>14.6e}", t.name, t.before, t.after);
@@ -211,8 +205,8 @@ pub fn replace(
         r.drift_change_deg
     );
     if let Some(dir) = out {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let p = write(
+        create_dir(dir)?;
+        let p = write_file(
             dir,
             "replacement.json",
             &serde_json::to_string_pretty(&r).expect("json"),
@@ -222,7 +216,7 @@ pub fn replace(
             r.original.advance_l, r.original.tactical_l, r.original.turning_l, r.original.drift_deg,
             r.replaced.advance_l, r.replaced.tactical_l, r.replaced.turning_l, r.replaced.drift_deg
         );
-        let q = write(dir, "replacement.csv", &csv)?;
+        let q = write_file(dir, "replacement.csv", &csv)?;
         eprintln!("wrote {} and {}", p.display(), q.display());
     }
     Ok(())
@@ -238,27 +232,25 @@ pub struct ReduceCmd<'a> {
     pub out: &'a Path,
 }
 
-pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), String> {
+pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), CliError> {
     let files = load_models(models, a)?;
     let sc = scenario(&files, a)?;
-    let full = merge(&files).map_err(|e| e.to_string())?;
+    let full = merge(&files)?;
     let keep: Vec<Term> = items(c.keep)
         .iter()
         .map(|n| {
             n.parse::<Term>()
-                .map_err(|e| format!("--keep `{n}`: {e}; use a name of spec §1"))
+                .map_err(|e| flag(format!("--keep `{n}`: {e}; use a name of spec §1")))
         })
         .collect::<Result<_, _>>()?;
     let r: Reduction = match (c.from, c.preset) {
         (Some(p), None) => {
-            let ranking = reduce::read_ranking(p).map_err(|e| e.to_string())?;
-            reduce::from_ranking(&files, &ranking, &keep).map_err(|e| e.to_string())?
+            let ranking = reduce::read_ranking(p)?;
+            reduce::from_ranking(&files, &ranking, &keep)?
         }
         (None, Some(name)) => {
-            let preset: Preset = name
-                .parse()
-                .map_err(|e: reduce::ReduceError| e.to_string())?;
-            let mut r = reduce::preset(&files, preset).map_err(|e| e.to_string())?;
+            let preset: Preset = name.parse()?;
+            let mut r = reduce::preset(&files, preset)?;
             // An always-keep list adds to a preset too.
             for t in &keep {
                 let name = t.name();
@@ -272,13 +264,15 @@ pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), 
             }
             r
         }
-        _ => return Err("give either --from DIR/sensitivity.csv or --preset NAME".into()),
+        _ => {
+            return Err(flag(
+                "give either --from DIR/sensitivity.csv or --preset NAME",
+            ))
+        }
     };
-    std::fs::create_dir_all(c.out).map_err(|e| format!("{}: {e}", c.out.display()))?;
+    create_dir(c.out)?;
     let path = c.out.join("reduced.coefficients.json");
-    r.file
-        .write(&path)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    r.file.write(&path).map_err(write_error(&path))?;
     println!(
         "kept {} of {} derivatives: {}",
         r.kept.len(),
@@ -334,18 +328,16 @@ pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), 
     if let Some(cp) = c.campaign {
         let rows = reconstructions(cp, c.config, &full, &r.file)?;
         println!("reconstruction NRMS (RMS of record − model, means removed, over the record's range), full → reduced:");
-        for (run, nf, nr) in &rows {
+        for n in &rows {
+            let (run, nf, nr) = (&n.run, n.full, n.reduced);
             println!(
                 "  {run:<22} X {:.4} → {:.4}   Y {:.4} → {:.4}   N {:.4} → {:.4}",
                 nf[0], nr[0], nf[1], nr[1], nf[2], nr[2]
             );
         }
-        report["reconstruction"] = serde_json::json!(rows
-            .iter()
-            .map(|(run, f, r)| serde_json::json!({"run": run, "full": f, "reduced": r}))
-            .collect::<Vec<_>>());
+        report["reconstruction"] = serde_json::json!(rows);
     }
-    let rp = write(
+    let rp = write_file(
         c.out,
         "reduction.json",
         &serde_json::to_string_pretty(&report).expect("json"),
@@ -354,8 +346,6 @@ pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), 
     Ok(())
 }
 
-type Nrms = (String, [f64; 3], [f64; 3]);
-
 /// NRMS of the full and reduced models along every run of one configuration at the
 /// models' reference speed.
 fn reconstructions(
@@ -363,57 +353,48 @@ fn reconstructions(
     config: Option<&str>,
     full: &CoefficientFile,
     reduced: &CoefficientFile,
-) -> Result<Vec<Nrms>, String> {
-    let campaign = read_campaign(campaign).map_err(|es| {
-        es.iter()
-            .map(|e| e.to_string())
-            .collect::<Vec<_>>()
-            .join("\n")
-    })?;
+) -> Result<Vec<RunNrms>, CliError> {
+    let campaign = read_campaign(campaign)?;
     let configs = campaign.configs();
     let config = match config {
         Some(c) if configs.iter().any(|x| x == c) => c.to_string(),
         Some(c) => {
-            return Err(format!(
+            return Err(flag(format!(
                 "--config `{c}` is not in the campaign; it has {}",
                 configs.join(", ")
-            ))
+            )))
         }
         None if configs.len() == 1 => configs[0].clone(),
         None => {
-            return Err(format!(
+            return Err(flag(format!(
                 "the campaign holds configurations {}: say which the model is with --config",
                 configs.join(", ")
-            ))
+            )))
         }
     };
-    let (mf, mr) = (full.model(), reduced.model());
     let u0 = full.reference_speed;
-    let mut out = Vec::new();
+    let mut fits = Vec::new();
     let mut errors = Vec::new();
     for run in campaign
         .runs
         .iter()
         .filter(|r| r.config == config && pmm::motion::same_speed(r.motion.speed, u0))
     {
-        match read_record(run).map_err(|e| e.to_string()).and_then(|rec| {
-            fit_run(run, &rec, &IdentifyOptions::default()).map_err(|e| e.to_string())
-        }) {
-            Ok(fit) => out.push((
-                run.id.clone(),
-                record_nrms(&mf, &fit, true),
-                record_nrms(&mr, &fit, true),
-            )),
+        match read_record(run)
+            .map_err(CliError::from)
+            .and_then(|rec| Ok(fit_run(run, &rec, &IdentifyOptions::default())?))
+        {
+            Ok(fit) => fits.push(fit),
             Err(e) => errors.push(e),
         }
     }
     if !errors.is_empty() {
-        return Err(errors.join("\n"));
+        return Err(CliError::Many(errors));
     }
-    if out.is_empty() {
-        return Err(format!(
+    if fits.is_empty() {
+        return Err(flag(format!(
             "the campaign has no run of `{config}` at the models' reference speed {u0} m/s"
-        ));
+        )));
     }
-    Ok(out)
+    Ok(reduce::reconstruction(&fits, full, reduced))
 }

@@ -1,14 +1,13 @@
 //! `pmm thruster points|train|predict`: parse, call the library, print.
 
+use crate::cli::{create_dir, flag, write_error, write_file, CliError};
 use clap::Subcommand;
 use std::path::{Path, PathBuf};
 
 use indexmap::IndexMap;
 use pmm::coefficients::{write_atomic, CoefficientFile, Derivative, Ship, FORMAT};
 use pmm::ingest::read_table;
-use pmm::network::{
-    train_ensemble, Damping, EnsembleOptions, Network, Role, TrainOptions, NETWORK_FORMAT,
-};
+use pmm::network::{train_ensemble, Damping, EnsembleOptions, Network, Role, TrainOptions};
 use pmm::plot::{panels_plot, Panel, Series, Style};
 use pmm::thruster::{
     azimuth_terms, operating_point, ship_fixed, yaw_coefficient, AzimuthCurve, Propulsion,
@@ -16,12 +15,6 @@ use pmm::thruster::{
 };
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
-
-fn write(dir: &Path, name: &str, text: &str) -> Result<PathBuf, String> {
-    let p = dir.join(name);
-    write_atomic(&p, text.as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
-    Ok(p)
-}
 
 fn list(s: &str) -> Vec<String> {
     s.split(',')
@@ -77,10 +70,59 @@ pub struct PointsArgs {
     pub out: Option<PathBuf>,
 }
 
-pub fn points(c: &PointsArgs) -> Result<(), String> {
+pub fn points(c: &PointsArgs) -> Result<(), CliError> {
+    let curves = azimuth_curves(c)?;
+    let (prop, td, w) = propulsion(c)?;
+    let demand = prop.demand(td, w);
+    println!(
+        "demand k_t = {:.4} j², v_a = {:.3} m/s",
+        demand.c, demand.va
+    );
+    let mut pts = Vec::new();
+    let mut csv = String::from("delta_deg,k_x,J,n_hz,k_y,k_n\n");
+    println!(
+        "{:>8} {:>7} {:>7} {:>7} {:>8} {:>8}",
+        "δ [°]", "k_x", "j", "n [Hz]", "k_y", "k_n"
+    );
+    for cv in &curves {
+        let p = operating_point(cv, &demand).ok_or_else(|| {
+            flag(format!(
+                "δ = {:.1}°: k_x(j) never meets the demand {:.4} j² for 0 < j ≤ 1.5; the thruster cannot push this resistance",
+                cv.delta.to_degrees(),
+                demand.c
+            ))
+        })?;
+        let v = [p.delta.to_degrees(), p.kx, p.j, p.n, p.ky, p.kn];
+        println!(
+            "{:>8.1} {:>7.3} {:>7.3} {:>7.3} {:>8.3} {:>8.3}",
+            v[0], v[1], v[2], v[3], v[4], v[5]
+        );
+        let cells: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+        csv.push_str(&(cells.join(",") + "\n"));
+        pts.push(p);
+    }
+    let a = azimuth_terms(&pts, c.diameter, c.speed, c.lpp)
+        .ok_or_else(|| flag("Eq. 6.18 needs propulsion points at three or more azimuth angles"))?;
+    println!("Eq. 6.18 per thruster (× 1e5): X0 {:.2}, Y0 {:.2}, Yd {:.2}, Yddd {:.2}, N0 {:.2}, Nd {:.2}, Nddd {:.2}; fit RMS Y' {:.2e}, N' {:.2e}",
+        a.x0 * 1e5, a.y0 * 1e5, a.yd * 1e5, a.yddd * 1e5, a.n0 * 1e5, a.nd * 1e5, a.nddd * 1e5, a.y_rms, a.n_rms);
+    if let Some(dir) = c.out.as_deref() {
+        create_dir(dir)?;
+        let p1 = write_file(dir, "propulsion-points.csv", &csv)?;
+        let file = azimuth_file(c, &a)?;
+        let p2 = dir.join("azimuth.coefficients.json");
+        file.write(&p2).map_err(write_error(&p2))?;
+        eprintln!("wrote {} and {}", p1.display(), p2.display());
+        eprintln!("note: X0 is the thrust ({} × X0P); `pmm reduce --preset integrated` balances it against the hull's resistance", c.count);
+    }
+    Ok(())
+}
+
+/// The k_x(j) curve of each azimuth angle of `--data`, the forces turned into ship axes
+/// and the moment about G (rows grouped by angle; the δ = 0 rows of both tables
+/// coincide, a repeated advance ratio is kept once).
+fn azimuth_curves(c: &PointsArgs) -> Result<Vec<AzimuthCurve>, CliError> {
     let cols = list("delta_deg,J,kFx,kFy,kQz");
-    let t = read_table(&c.data, &cols).map_err(|e| e.to_string())?;
-    // Group the rows by azimuth angle (the δ = 0 rows of both tables coincide).
+    let t = read_table(&c.data, &cols)?;
     let mut groups: Vec<(f64, Vec<TablePoint>)> = Vec::new();
     for i in 0..t.len() {
         let r = t.row(i);
@@ -103,17 +145,24 @@ pub fn points(c: &PointsArgs) -> Result<(), String> {
         }
     }
     groups.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut curves = Vec::new();
-    for (d, pts) in &groups {
-        curves.push(AzimuthCurve::fit(pts).ok_or_else(|| {
-            format!(
-                "{}: δ = {d}° has {} advance ratios; a cubic k_x(j) needs at least 4",
-                c.data.display(),
-                pts.len()
-            )
-        })?);
-    }
-    for (flag, v) in [
+    groups
+        .iter()
+        .map(|(d, pts)| {
+            AzimuthCurve::fit(pts).ok_or_else(|| {
+                flag(format!(
+                    "{}: δ = {d}° has {} advance ratios; a cubic k_x(j) needs at least 4",
+                    c.data.display(),
+                    pts.len()
+                ))
+            })
+        })
+        .collect()
+}
+
+/// The propulsion data of the flags, each checked, with the thrust deduction t and wake
+/// fraction w: given, or calibrated on a known propulsion point.
+fn propulsion(c: &PointsArgs) -> Result<(Propulsion, f64, f64), CliError> {
+    for (name, v) in [
         ("--resistance", c.resistance),
         ("--speed", c.speed),
         ("--rho", c.rho),
@@ -121,10 +170,10 @@ pub fn points(c: &PointsArgs) -> Result<(), String> {
         ("--share", c.share),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(format!(
-                "{flag} {}: give a positive number (SI units)",
+            return Err(flag(format!(
+                "{name} {}: give a positive number (SI units)",
                 pmm::text::num(v)
-            ));
+            )));
         }
     }
     let prop = Propulsion {
@@ -136,125 +185,101 @@ pub fn points(c: &PointsArgs) -> Result<(), String> {
     };
     let (td, w) = match (c.calibrate.as_deref(), c.thrust_deduction, c.wake) {
         (Some(s), None, None) => {
+            let bad = || {
+                flag(format!(
+                    "--calibrate `{s}`: write K_X,J,N of a known propulsion point"
+                ))
+            };
             let v: Vec<f64> = s
                 .split(',')
                 .map(|x| x.trim().parse::<f64>())
                 .collect::<Result<_, _>>()
-                .map_err(|_| {
-                    format!("--calibrate `{s}`: write K_X,J,N of a known propulsion point")
-                })?;
+                .map_err(|_| bad())?;
             let [kx, j, n] = v[..] else {
-                return Err(format!(
-                    "--calibrate `{s}`: write K_X,J,N of a known propulsion point"
-                ));
+                return Err(bad());
             };
             let (td, w) = prop.calibrate(kx, j, n);
             println!("calibrated on k_x = {kx}, j = {j}, n = {n} Hz: thrust deduction t = {td:.4}, wake fraction w = {w:.4}");
             (td, w)
         }
         (None, Some(td), Some(w)) => (td, w),
-        _ => return Err("give --calibrate K_X,J,N, or both --thrust-deduction and --wake".into()),
+        _ => {
+            return Err(flag(
+                "give --calibrate K_X,J,N, or both --thrust-deduction and --wake",
+            ))
+        }
     };
     if !(0.0..1.0).contains(&td) || !(0.0..1.0).contains(&w) {
-        return Err(format!("t = {td:.4} and w = {w:.4} must lie in [0, 1): check the resistance and the calibration point"));
+        return Err(flag(format!("t = {td:.4} and w = {w:.4} must lie in [0, 1): check the resistance and the calibration point")));
     }
-    let demand = prop.demand(td, w);
-    println!(
-        "demand k_t = {:.4} j², v_a = {:.3} m/s",
-        demand.c, demand.va
-    );
-    let mut pts = Vec::new();
-    let mut csv = String::from("delta_deg,k_x,J,n_hz,k_y,k_n\n");
-    println!(
-        "{:>8} {:>7} {:>7} {:>7} {:>8} {:>8}",
-        "δ [°]", "k_x", "j", "n [Hz]", "k_y", "k_n"
-    );
-    for cv in &curves {
-        let p = operating_point(cv, &demand).ok_or_else(|| {
-            format!(
-                "δ = {:.1}°: k_x(j) never meets the demand {:.4} j² for 0 < j ≤ 1.5; the thruster cannot push this resistance",
-                cv.delta.to_degrees(),
-                demand.c
-            )
-        })?;
-        let v = [p.delta.to_degrees(), p.kx, p.j, p.n, p.ky, p.kn];
-        println!(
-            "{:>8.1} {:>7.3} {:>7.3} {:>7.3} {:>8.3} {:>8.3}",
-            v[0], v[1], v[2], v[3], v[4], v[5]
-        );
-        let cells: Vec<String> = v.iter().map(|x| x.to_string()).collect();
-        csv.push_str(&(cells.join(",") + "\n"));
-        pts.push(p);
+    Ok((prop, td, w))
+}
+
+/// The coefficient file of `--count` thrusters steered together: X0, Yd, Yddd, Nd, Nddd
+/// (Y0 and N0 of a twin installation cancel, the flow being symmetric, Sec. 6.4.3.2);
+/// ship data and U0 from `--ship` or the flags.
+fn azimuth_file(
+    c: &PointsArgs,
+    a: &pmm::thruster::AzimuthTerms,
+) -> Result<CoefficientFile, CliError> {
+    let (ship, speed, scaling, rigid) = match c.ship.as_deref() {
+        Some(p) => {
+            let h = CoefficientFile::read(p)?;
+            (h.ship, h.reference_speed, h.speed_scaling, h.rigid_body)
+        }
+        None => (
+            Ship {
+                lpp: c.lpp,
+                rho: c.rho,
+                mass: None,
+                izz: None,
+                xg: None,
+                beam: None,
+                draft: None,
+            },
+            c.speed,
+            Default::default(),
+            Default::default(),
+        ),
+    };
+    let k = c.count as f64;
+    let d = |nd: f64| Derivative {
+        nd,
+        si: None,
+        se: None,
+        from: Some(c.data.display().to_string()),
+        method: Some("propulsion-points".into()),
+    };
+    let mut derivatives = IndexMap::new();
+    for (name, v) in [
+        ("X0", a.x0),
+        ("Yd", a.yd),
+        ("Yddd", a.yddd),
+        ("Nd", a.nd),
+        ("Nddd", a.nddd),
+    ] {
+        derivatives.insert(name.to_string(), d(k * v));
     }
-    let a = azimuth_terms(&pts, c.diameter, c.speed, c.lpp)
-        .ok_or("Eq. 6.18 needs propulsion points at three or more azimuth angles")?;
-    println!("Eq. 6.18 per thruster (× 1e5): X0 {:.2}, Y0 {:.2}, Yd {:.2}, Yddd {:.2}, N0 {:.2}, Nd {:.2}, Nddd {:.2}; fit RMS Y' {:.2e}, N' {:.2e}",
-        a.x0 * 1e5, a.y0 * 1e5, a.yd * 1e5, a.yddd * 1e5, a.n0 * 1e5, a.nd * 1e5, a.nddd * 1e5, a.y_rms, a.n_rms);
-    if let Some(dir) = c.out.as_deref() {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let p1 = write(dir, "propulsion-points.csv", &csv)?;
-        let (ship, speed, scaling, rigid) = match c.ship.as_deref() {
-            Some(p) => {
-                let h = CoefficientFile::read(p).map_err(|e| e.to_string())?;
-                (h.ship, h.reference_speed, h.speed_scaling, h.rigid_body)
-            }
-            None => (
-                Ship {
-                    lpp: c.lpp,
-                    rho: c.rho,
-                    mass: None,
-                    izz: None,
-                    xg: None,
-                    beam: None,
-                    draft: None,
-                },
-                c.speed,
-                Default::default(),
-                Default::default(),
-            ),
-        };
-        let k = c.count as f64;
-        let d = |nd: f64| Derivative {
-            nd,
-            si: None,
-            se: None,
-            from: Some(c.data.display().to_string()),
-            method: Some("propulsion-points".into()),
-        };
-        // Y0 and N0 of a twin installation cancel (the flow is symmetric, Sec. 6.4.3.2).
-        let mut derivatives = IndexMap::new();
-        derivatives.insert("X0".to_string(), d(k * a.x0));
-        derivatives.insert("Yd".to_string(), d(k * a.yd));
-        derivatives.insert("Yddd".to_string(), d(k * a.yddd));
-        derivatives.insert("Nd".to_string(), d(k * a.nd));
-        derivatives.insert("Nddd".to_string(), d(k * a.nddd));
-        let file = CoefficientFile {
-            format: FORMAT.into(),
-            name: format!(
-                "{} azimuth thruster(s), Eq. 6.18 from {}",
-                c.count,
-                c.data.display()
-            ),
-            source: None,
-            notes: None,
-            ship,
-            reference_speed: speed,
-            speed_scaling: scaling,
-            rigid_body: rigid,
-            rudder: None,
-            derivatives,
-            azimuth_thrusters: Vec::new(),
-            azimuth_options: None,
-            validity: None,
-            covariance: None,
-        };
-        let p2 = dir.join("azimuth.coefficients.json");
-        file.write(&p2)
-            .map_err(|e| format!("{}: {e}", p2.display()))?;
-        eprintln!("wrote {} and {}", p1.display(), p2.display());
-        eprintln!("note: X0 is the thrust ({} × X0P); `pmm reduce --preset integrated` balances it against the hull's resistance", c.count);
-    }
-    Ok(())
+    Ok(CoefficientFile {
+        format: FORMAT.into(),
+        name: format!(
+            "{} azimuth thruster(s), Eq. 6.18 from {}",
+            c.count,
+            c.data.display()
+        ),
+        source: None,
+        notes: None,
+        ship,
+        reference_speed: speed,
+        speed_scaling: scaling,
+        rigid_body: rigid,
+        rudder: None,
+        derivatives,
+        azimuth_thrusters: Vec::new(),
+        azimuth_options: None,
+        validity: None,
+        covariance: None,
+    })
 }
 
 /// Options of `pmm thruster train`.
@@ -296,17 +321,17 @@ pub struct TrainArgs {
 }
 
 /// Rows whose columns equal the given values: `COL=V[,COL=V...]` (all must hold).
-fn conditions(s: &str) -> Result<Vec<(String, f64)>, String> {
+fn conditions(s: &str) -> Result<Vec<(String, f64)>, CliError> {
     list(s)
         .iter()
         .map(|c| {
-            let (k, v) = c
-                .split_once('=')
-                .ok_or_else(|| format!("--test-rows `{c}`: write COLUMN=VALUE, e.g. J=0.6"))?;
+            let (k, v) = c.split_once('=').ok_or_else(|| {
+                flag(format!("--test-rows `{c}`: write COLUMN=VALUE, e.g. J=0.6"))
+            })?;
             let v: f64 = v
                 .trim()
                 .parse()
-                .map_err(|_| format!("--test-rows `{c}`: `{v}` is not a number"))?;
+                .map_err(|_| flag(format!("--test-rows `{c}`: `{v}` is not a number")))?;
             Ok((k.trim().to_string(), v))
         })
         .collect()
@@ -322,10 +347,10 @@ struct TrainShape {
 
 /// `--inputs`, `--layers` (one to eight layers of 1 to 1000), `--ensemble` (at most
 /// 100000 networks), `--iterations` and `--validation`.
-fn train_shape(c: &TrainArgs) -> Result<TrainShape, String> {
+fn train_shape(c: &TrainArgs) -> Result<TrainShape, CliError> {
     let inputs = list(&c.inputs);
     if inputs.is_empty() {
-        return Err("--inputs: name at least one column".into());
+        return Err(flag("--inputs: name at least one column"));
     }
     let hidden: Vec<usize> = list(&c.layers)
         .iter()
@@ -333,10 +358,10 @@ fn train_shape(c: &TrainArgs) -> Result<TrainShape, String> {
         .collect::<Option<_>>()
         .filter(|h: &Vec<usize>| (1..=8).contains(&h.len()))
         .ok_or_else(|| {
-            format!(
+            flag(format!(
                 "--layers `{}`: write one to eight hidden layer sizes from 1 to 1000, e.g. 12 or 12,3",
                 c.layers
-            )
+            ))
         })?;
     let (groups, size) = c
         .ensemble
@@ -349,19 +374,22 @@ fn train_shape(c: &TrainArgs) -> Result<TrainShape, String> {
         })
         .filter(|(a, b)| *a > 0 && *b > 0 && a.saturating_mul(*b) <= 100_000)
         .ok_or_else(|| {
-            format!(
+            flag(format!(
                 "--ensemble `{}`: write GROUPSxSIZE with at most 100000 networks, e.g. 100x10",
                 c.ensemble
-            )
+            ))
         })?;
     if !(1..=1_000_000).contains(&c.iterations) {
-        return Err(format!("--iterations {}: give 1 to 1000000", c.iterations));
+        return Err(flag(format!(
+            "--iterations {}: give 1 to 1000000",
+            c.iterations
+        )));
     }
     if !(0.0..1.0).contains(&c.validation) {
-        return Err(format!(
+        return Err(flag(format!(
             "--validation {}: give a fraction from 0 up to (not including) 1",
             pmm::text::num(c.validation)
-        ));
+        )));
     }
     Ok(TrainShape {
         inputs,
@@ -371,7 +399,7 @@ fn train_shape(c: &TrainArgs) -> Result<TrainShape, String> {
     })
 }
 
-pub fn train(c: &TrainArgs) -> Result<(), String> {
+pub fn train(c: &TrainArgs) -> Result<(), CliError> {
     let TrainShape {
         inputs,
         hidden,
@@ -391,36 +419,10 @@ pub fn train(c: &TrainArgs) -> Result<(), String> {
             names.push(k.clone());
         }
     }
-    let t = read_table(&c.data, &names).map_err(|e| e.to_string())?;
+    let t = read_table(&c.data, &names)?;
     let idx = |n: &str| names.iter().position(|x| x == n).expect("asked for");
     let n = t.len();
-    let is_test = |i: usize| {
-        !conds.is_empty()
-            && conds
-                .iter()
-                .all(|(k, v)| (t.columns[idx(k)][i] - v).abs() <= 1e-9 * v.abs().max(1.0))
-    };
-    let mut roles: Vec<Role> = (0..n)
-        .map(|i| if is_test(i) { Role::Test } else { Role::Train })
-        .collect();
-    if !conds.is_empty() && !roles.contains(&Role::Test) {
-        return Err(format!(
-            "--test-rows `{}` matches no row of {}",
-            c.test_rows.as_deref().unwrap_or(""),
-            c.data.display()
-        ));
-    }
-    let mut rest: Vec<usize> = (0..n).filter(|&i| roles[i] == Role::Train).collect();
-    let mut rng = rand::rngs::StdRng::seed_from_u64(c.seed);
-    rest.shuffle(&mut rng);
-    let nv = (c.validation * rest.len() as f64).round() as usize;
-    for &i in &rest[..nv] {
-        roles[i] = Role::Validation;
-    }
-    let ntrain = roles.iter().filter(|r| **r == Role::Train).count();
-    if ntrain == 0 {
-        return Err("no training rows are left: lower --validation or narrow --test-rows".into());
-    }
+    let roles = split_rows(c, &conds, |i, k| t.columns[idx(k)][i], n)?;
     let x: Vec<Vec<f64>> = (0..n)
         .map(|i| inputs.iter().map(|k| t.columns[idx(k)][i]).collect())
         .collect();
@@ -446,14 +448,51 @@ pub fn train(c: &TrainArgs) -> Result<(), String> {
     let pb = super::bar((groups * size) as u64, "training");
     let ens = train_ensemble(&inputs, &c.output, &x, &y, &roles, &opts, &|d, _| {
         pb.set_position(d as u64)
-    })
-    .map_err(|e| e.to_string())?;
+    })?;
     pb.finish_and_clear();
     let best = &ens.group_best[ens.chosen];
     let net = &best.network;
-    let rows_of =
-        |r: Role| -> Vec<usize> { (0..n).filter(|&i| roles[i] == r).map(|i| i + 2).collect() };
-    let metrics = serde_json::json!({
+    let metrics = train_metrics(c, &ens, (&sizes, groups, size), &roles);
+    print_training(best, &sizes, groups * size, &roles);
+    create_dir(&c.out)?;
+    let p1 = write_file(
+        &c.out,
+        "network.json",
+        &serde_json::to_string_pretty(net).expect("json"),
+    )?;
+    let p2 = write_file(
+        &c.out,
+        "metrics.json",
+        &serde_json::to_string_pretty(&metrics).expect("json"),
+    )?;
+    let csv = predictions_csv(&inputs, &c.output, net, (&x, &y), &roles);
+    let p3 = write_file(&c.out, "predictions.csv", &csv)?;
+    let plots = fit_plot(&c.out, net, &x, &y, &roles)?;
+    eprintln!("wrote {}, {}, {}", p1.display(), p2.display(), p3.display());
+    for p in plots {
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+/// `metrics.json` of a training: the chosen network's errors, hyperparameters and
+/// stop, the ensemble's group bests, and the data lines (1-based, header = line 1) of
+/// each role.
+fn train_metrics(
+    c: &TrainArgs,
+    ens: &pmm::network::Ensemble,
+    (sizes, groups, size): (&[usize], usize, usize),
+    roles: &[Role],
+) -> serde_json::Value {
+    let best = &ens.group_best[ens.chosen];
+    let net = &best.network;
+    let rows_of = |r: Role| -> Vec<usize> {
+        (0..roles.len())
+            .filter(|&i| roles[i] == r)
+            .map(|i| i + 2)
+            .collect()
+    };
+    serde_json::json!({
         "mse_train": best.mse.train,
         "mse_validation": best.mse.validation,
         "mse_test": best.mse.test,
@@ -469,52 +508,85 @@ pub fn train(c: &TrainArgs) -> Result<(), String> {
         "ensemble": {"groups": groups, "size": size, "group_best": ens.group_best.iter().map(|m| serde_json::json!({"member": m.index, "mse": m.mse, "gamma": m.network.gamma})).collect::<Vec<_>>()},
         "lines": {"train": rows_of(Role::Train), "validation": rows_of(Role::Validation), "test": rows_of(Role::Test)},
         "data": c.data.display().to_string(),
-    });
+    })
+}
+
+/// The chosen network and its mean squared errors, one line each.
+fn print_training(best: &pmm::network::Member, sizes: &[usize], members: usize, roles: &[Role]) {
+    let net = &best.network;
+    let count = |r: Role| roles.iter().filter(|x| **x == r).count();
+    let layers: Vec<String> = sizes.iter().map(|h| h.to_string()).collect();
     println!(
-        "{}-{} network ({} parameters), member {} of {}: γ = {:.3}, α = {:.4}, β = {:.4}",
-        inputs.len(),
-        hidden
-            .iter()
-            .map(|h| h.to_string())
-            .collect::<Vec<_>>()
-            .join("-")
-            + "-1",
+        "{} network ({} parameters), member {} of {members}: γ = {:.3}, α = {:.4}, β = {:.4}",
+        layers.join("-"),
         net.mlp.len(),
         best.index,
-        groups * size,
         net.gamma,
         net.alpha,
         net.beta
     );
+    let mse = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.4e}"));
     println!(
         "MSE: train {:.4e} ({} rows), validation {} ({} rows), test {} ({} rows)",
         best.mse.train,
-        ntrain,
-        best.mse
-            .validation
-            .map_or("-".into(), |v| format!("{v:.4e}")),
-        nv,
-        best.mse.test.map_or("-".into(), |v| format!("{v:.4e}")),
-        roles.iter().filter(|r| **r == Role::Test).count()
+        count(Role::Train),
+        mse(best.mse.validation),
+        count(Role::Validation),
+        mse(best.mse.test),
+        count(Role::Test)
     );
-    std::fs::create_dir_all(&c.out).map_err(|e| format!("{}: {e}", c.out.display()))?;
-    let p1 = write(
-        &c.out,
-        "network.json",
-        &serde_json::to_string_pretty(net).expect("json"),
-    )?;
-    let p2 = write(
-        &c.out,
-        "metrics.json",
-        &serde_json::to_string_pretty(&metrics).expect("json"),
-    )?;
-    let mut csv = format!(
-        "{},{},{}_predicted,role\n",
-        inputs.join(","),
-        c.output,
-        c.output
-    );
-    for i in 0..n {
+}
+
+/// Each row's role: test where every `--test-rows` condition holds, then a seeded
+/// `--validation` share of the others held out for validation, the rest trained on.
+/// `value(i, column)` is row i's value of a column.
+fn split_rows(
+    c: &TrainArgs,
+    conds: &[(String, f64)],
+    value: impl Fn(usize, &str) -> f64,
+    n: usize,
+) -> Result<Vec<Role>, CliError> {
+    let is_test = |i: usize| {
+        !conds.is_empty()
+            && conds
+                .iter()
+                .all(|(k, v)| (value(i, k) - v).abs() <= 1e-9 * v.abs().max(1.0))
+    };
+    let mut roles: Vec<Role> = (0..n)
+        .map(|i| if is_test(i) { Role::Test } else { Role::Train })
+        .collect();
+    if !conds.is_empty() && !roles.contains(&Role::Test) {
+        return Err(flag(format!(
+            "--test-rows `{}` matches no row of {}",
+            c.test_rows.as_deref().unwrap_or(""),
+            c.data.display()
+        )));
+    }
+    let mut rest: Vec<usize> = (0..n).filter(|&i| roles[i] == Role::Train).collect();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(c.seed);
+    rest.shuffle(&mut rng);
+    let nv = (c.validation * rest.len() as f64).round() as usize;
+    for &i in &rest[..nv] {
+        roles[i] = Role::Validation;
+    }
+    if !roles.contains(&Role::Train) {
+        return Err(flag(
+            "no training rows are left: lower --validation or narrow --test-rows",
+        ));
+    }
+    Ok(roles)
+}
+
+/// `predictions.csv`: the inputs, the output, the network's prediction and each row's role.
+fn predictions_csv(
+    inputs: &[String],
+    output: &str,
+    net: &Network,
+    (x, y): (&[Vec<f64>], &[f64]),
+    roles: &[Role],
+) -> String {
+    let mut csv = format!("{},{output},{output}_predicted,role\n", inputs.join(","));
+    for i in 0..y.len() {
         let xs: Vec<String> = x[i].iter().map(|v| v.to_string()).collect();
         csv.push_str(&format!(
             "{},{},{},{}\n",
@@ -528,13 +600,7 @@ pub fn train(c: &TrainArgs) -> Result<(), String> {
             }
         ));
     }
-    let p3 = write(&c.out, "predictions.csv", &csv)?;
-    let plots = fit_plot(&c.out, net, &x, &y, &roles).map_err(|e| e.to_string())?;
-    eprintln!("wrote {}, {}, {}", p1.display(), p2.display(), p3.display());
-    for p in plots {
-        eprintln!("wrote {}", p.display());
-    }
-    Ok(())
+    csv
 }
 
 /// Fig. 4.20-style: the output against the first input, data by role and the
@@ -621,21 +687,9 @@ fn fit_plot(
     )
 }
 
-pub fn predict(network: &Path, data: &Path, out: Option<&Path>) -> Result<(), String> {
-    let text = std::fs::read_to_string(network)
-        .map_err(|e| format!("{}: cannot read: {e}", network.display()))?;
-    let net: Network = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not a network file: {e}; fix: give the network.json that `pmm thruster train` wrote", network.display()))?;
-    if net.format != NETWORK_FORMAT
-        || net.inputs.len() != net.input_scaling.len()
-        || net.mlp.sizes.first() != Some(&net.inputs.len())
-    {
-        return Err(format!(
-            "{}: not a {NETWORK_FORMAT} file with consistent inputs and layers",
-            network.display()
-        ));
-    }
-    let t = read_table(data, &net.inputs).map_err(|e| e.to_string())?;
+pub fn predict(network: &Path, data: &Path, out: Option<&Path>) -> Result<(), CliError> {
+    let net = Network::read(network)?;
+    let t = read_table(data, &net.inputs)?;
     let target = read_table(data, std::slice::from_ref(&net.output)).ok();
     let mut csv = format!(
         "{},{}_predicted{}\n",
@@ -662,7 +716,7 @@ pub fn predict(network: &Path, data: &Path, out: Option<&Path>) -> Result<(), St
     }
     match out {
         Some(p) => {
-            write_atomic(p, csv.as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
+            write_atomic(p, csv.as_bytes()).map_err(write_error(&p))?;
             eprintln!("wrote {}", p.display());
         }
         None => print!("{csv}"),

@@ -54,7 +54,12 @@ pub(super) fn joined_ids(rs: &[&RunFit]) -> String {
         .join("+")
 }
 
-/// Solves a group for harmonics `h[run][channel]` (runs in [`group_runs`] order).
+/// The harmonics of one run's channel.
+type Harmonics<'h> = dyn Fn(&RunFit, Force) -> [f64; NH] + 'h;
+
+/// Solves a group for harmonics `h[run][channel]` (runs in [`group_runs`] order): the
+/// pure tests first (SRM or MRM), then the combined runs with that pure model
+/// subtracted (Eq. 5.27–5.29), then each channel's T0.
 pub(super) fn solve_group(g: &Group, h: &[[[f64; NH]; 3]]) -> Solved {
     let runs = group_runs(g);
     let harm = |rf: &RunFit, f: Force| {
@@ -64,10 +69,43 @@ pub(super) fn solve_group(g: &Group, h: &[[[f64; NH]; 3]]) -> Solved {
             .expect("run in group");
         h[i][f.index()]
     };
-    let mut values: Vec<(Term, f64, String, Method)> = Vec::new();
-    let mut t0_by_run = Vec::new();
-    let mut trv_by_run = Vec::new();
-    // The pure-sway and pure-yaw model T_k that the combined runs subtract.
+    // T0 shown: the first sway-yaw run's (as Tab. 6.3), else the first pure run's.
+    let mut s = Solved {
+        values: Vec::new(),
+        t0_by_run: Vec::new(),
+        trv_by_run: Vec::new(),
+        t0_source: g
+            .pure
+            .first()
+            .map(|(_, rs)| rs[0].spec.id.clone())
+            .unwrap_or_default(),
+    };
+    let pure_model = solve_pure_tests(g, &harm, &mut s);
+    let mut t0 = s
+        .t0_by_run
+        .iter()
+        .find(|(i, _)| *i == s.t0_source)
+        .map(|(_, v)| *v)
+        .unwrap_or_default();
+    if let Some(first) = g.sway_yaw.first() {
+        t0 = solve_combined_tests(g, &harm, &pure_model, &mut s);
+        s.t0_source = first.spec.id.clone();
+    }
+    for force in Force::ALL {
+        s.values.push((
+            Term::constant(force),
+            t0[force.index()],
+            s.t0_source.clone(),
+            Method::Srm,
+        ));
+    }
+    s
+}
+
+/// The pure tests of a group, each kind by SRM (one run) or MRM (several); pushes their
+/// derivatives and each run's own T0 = A0 − A2 (Tab. 5.5) into `s`, and returns the
+/// pure-sway and pure-yaw model T_k that the combined runs subtract.
+fn solve_pure_tests(g: &Group, harm: &Harmonics, s: &mut Solved) -> Model {
     let mut pure_model = Model::default();
     for (kind, rs) in &g.pure {
         let (x, xdot) = test_vars(*kind);
@@ -89,101 +127,81 @@ pub(super) fn solve_group(g: &Group, h: &[[[f64; NH]; 3]]) -> Solved {
                 })
                 .collect();
             for (r, (_, _, hr)) in rs.iter().zip(&input) {
-                // Each run's own T0 = A0 − A2 (Tab. 5.5), kept for the diagnostics.
-                set_by_run(&mut t0_by_run, &r.spec.id, force, hr[0] - hr[3]);
+                set_by_run(&mut s.t0_by_run, &r.spec.id, force, hr[0] - hr[3]);
             }
             let sol = solve_pure(&input);
             for (term, value) in pure_terms(force, x, xdot).into_iter().zip(sol).skip(1) {
                 if *kind != TestKind::Surge {
                     pure_model.add(term.clone(), value);
                 }
-                values.push((term, value, from.clone(), method));
+                s.values.push((term, value, from.clone(), method));
             }
         }
     }
-    // T0 shown: the first sway-yaw run's (as Tab. 6.3), else the first pure run's.
-    let mut t0_source = g
-        .pure
-        .first()
-        .map(|(_, rs)| rs[0].spec.id.clone())
-        .unwrap_or_default();
-    let mut t0 = t0_by_run
-        .iter()
-        .find(|(i, _)| *i == t0_source)
-        .map(|(_, v)| *v)
-        .unwrap_or_default();
-    if let Some(first) = g.sway_yaw.first() {
-        let from_all = joined_ids(&g.sway_yaw);
-        let method = if g.sway_yaw.len() > 2 {
-            Method::Mrm
-        } else {
-            Method::Srm
-        };
-        for force in Force::ALL {
-            let remainders: Vec<(f64, f64, [f64; NH])> = g
-                .sway_yaw
-                .iter()
-                .zip(&g.tk_basis)
-                .map(|(r, basis)| {
-                    let mut rem = harm(r, force);
-                    for (term, bh) in basis {
-                        let d = pure_model.get(&term.with_force(force));
-                        for k in 0..NH {
-                            rem[k] -= d * bh[k];
-                        }
-                    }
-                    (r.spec.motion.v_amp, r.spec.motion.r_amp, rem)
-                })
-                .collect();
-            for (i, r) in g.sway_yaw.iter().enumerate() {
-                let own = solve_sway_yaw(&remainders[i..=i]);
-                set_by_run(&mut t0_by_run, &r.spec.id, force, own.t0);
-                set_by_run(&mut trv_by_run, &r.spec.id, force, own.trv);
-            }
-            let sol = solve_sway_yaw(&remainders);
-            t0[force.index()] = sol.t0;
-            let trv_from = if g.sway_yaw.len() > 2 {
-                from_all.clone()
-            } else {
-                first.spec.id.clone()
-            };
-            values.push((
-                Term::of(force, &[Var::R, Var::V]),
-                sol.trv,
-                trv_from,
-                method,
-            ));
-            if let Some((trrv, tvvr)) = sol.trrv_tvvr {
-                values.push((
-                    Term::of(force, &[Var::R, Var::R, Var::V]),
-                    trrv,
-                    from_all.clone(),
-                    method,
-                ));
-                values.push((
-                    Term::of(force, &[Var::V, Var::V, Var::R]),
-                    tvvr,
-                    from_all.clone(),
-                    method,
-                ));
-            }
-        }
-        t0_source = first.spec.id.clone();
-    }
+    pure_model
+}
+
+/// The combined sway-yaw runs of a group with the pure model subtracted (Eq. 5.27–5.29):
+/// pushes T_rv (and T_rrv, T_vvr from three or more runs) and each run's own T0 and
+/// T_rv into `s`; returns the T0 of all combined runs together.
+fn solve_combined_tests(
+    g: &Group,
+    harm: &Harmonics,
+    pure_model: &Model,
+    s: &mut Solved,
+) -> [f64; 3] {
+    let mut t0 = [0.0; 3];
+    let from_all = joined_ids(&g.sway_yaw);
+    let method = if g.sway_yaw.len() > 2 {
+        Method::Mrm
+    } else {
+        Method::Srm
+    };
     for force in Force::ALL {
-        values.push((
-            Term::constant(force),
-            t0[force.index()],
-            t0_source.clone(),
-            Method::Srm,
+        let remainders: Vec<(f64, f64, [f64; NH])> = g
+            .sway_yaw
+            .iter()
+            .zip(&g.tk_basis)
+            .map(|(r, basis)| {
+                let mut rem = harm(r, force);
+                for (term, bh) in basis {
+                    let d = pure_model.get(&term.with_force(force));
+                    for k in 0..NH {
+                        rem[k] -= d * bh[k];
+                    }
+                }
+                (r.spec.motion.v_amp, r.spec.motion.r_amp, rem)
+            })
+            .collect();
+        for (i, r) in g.sway_yaw.iter().enumerate() {
+            let own = solve_sway_yaw(&remainders[i..=i]);
+            set_by_run(&mut s.t0_by_run, &r.spec.id, force, own.t0);
+            set_by_run(&mut s.trv_by_run, &r.spec.id, force, own.trv);
+        }
+        let sol = solve_sway_yaw(&remainders);
+        t0[force.index()] = sol.t0;
+        let trv_from = if g.sway_yaw.len() > 2 {
+            from_all.clone()
+        } else {
+            g.sway_yaw[0].spec.id.clone()
+        };
+        s.values.push((
+            Term::of(force, &[Var::R, Var::V]),
+            sol.trv,
+            trv_from,
+            method,
         ));
+        if let Some((trrv, tvvr)) = sol.trrv_tvvr {
+            for (vars, value) in [
+                ([Var::R, Var::R, Var::V], trrv),
+                ([Var::V, Var::V, Var::R], tvvr),
+            ] {
+                s.values
+                    .push((Term::of(force, &vars), value, from_all.clone(), method));
+            }
+        }
     }
-    Solved {
-        values,
-        t0_by_run,
-        trv_by_run,
-        t0_source,
-    }
+    t0
 }
 
 /// Harmonics of a pure-test monomial (degree ≤ 3 in v, r and their rates) along a

@@ -134,11 +134,31 @@ pub(super) fn resolve_header(wanted: &str, headers: &[String]) -> Option<String>
     (hits.len() == 1).then(|| hits[0].clone())
 }
 
+/// Why a record's format cannot be told.
+#[derive(Debug, thiserror::Error)]
+pub enum FormatProblem {
+    /// The file cannot be opened or read.
+    #[error("cannot read: {}", crate::strict::io_text(.0))]
+    Io(std::io::Error),
+    /// The file has no bytes.
+    #[error("the file is empty")]
+    Empty,
+    /// NUL bytes, and no Parquet magic.
+    #[error("binary data that is not Parquet")]
+    Binary,
+    /// The first line (its first 60 characters) is not a list of column names.
+    #[error("the first line `{0}` is not a header of comma-separated column names")]
+    NoHeader(String),
+    /// The first line holds only numbers.
+    #[error("the first line holds numbers, not a header line")]
+    Numbers,
+}
+
 /// Tells a record's format from its name and first bytes: OpenFOAM (`force.dat`,
 /// `forces.dat`, or `#` comment lines), Parquet (extension or `PAR1`), STAR-CCM+
 /// (`Label: Name (unit)` headers), CFX (quoted `CATEGORY,Name [ unit ]` headers), CSV
 /// (any other header line). Errors say why the file cannot be told.
-pub fn detect_format(path: &Path) -> Result<RecordFormat, String> {
+pub fn detect_format(path: &Path) -> Result<RecordFormat, FormatProblem> {
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
     if matches!(name, "force.dat" | "forces.dat") {
         return Ok(RecordFormat::OpenFoam);
@@ -152,19 +172,18 @@ pub fn detect_format(path: &Path) -> Result<RecordFormat, String> {
     let mut head = vec![0u8; 4096];
     let n = {
         use std::io::Read;
-        let mut f =
-            open_file(path).map_err(|e| format!("cannot read: {}", crate::strict::io_text(&e)))?;
-        f.read(&mut head).map_err(|e| format!("cannot read: {e}"))?
+        let mut f = open_file(path).map_err(FormatProblem::Io)?;
+        f.read(&mut head).map_err(FormatProblem::Io)?
     };
     head.truncate(n);
     if head.starts_with(b"PAR1") {
         return Ok(RecordFormat::Parquet);
     }
     if head.is_empty() {
-        return Err("the file is empty".into());
+        return Err(FormatProblem::Empty);
     }
     if head.contains(&0) {
-        return Err("binary data that is not Parquet".into());
+        return Err(FormatProblem::Binary);
     }
     let text = String::from_utf8_lossy(&head);
     let first = text.lines().next().unwrap_or("");
@@ -173,13 +192,10 @@ pub fn detect_format(path: &Path) -> Result<RecordFormat, String> {
     }
     let headers = split_header(first);
     if headers.len() < 2 {
-        return Err(format!(
-            "the first line `{}` is not a header of comma-separated column names",
-            first.chars().take(60).collect::<String>()
-        ));
+        return Err(FormatProblem::NoHeader(first.chars().take(60).collect()));
     }
     if headers.iter().all(|h| h.parse::<f64>().is_ok()) {
-        return Err("the first line holds numbers, not a header line".into());
+        return Err(FormatProblem::Numbers);
     }
     let quoted_comma = headers.iter().any(|h| strip_unit(h).contains(','));
     if quoted_comma && headers.iter().any(|h| h.trim_end().ends_with(']')) {

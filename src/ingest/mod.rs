@@ -50,6 +50,7 @@ mod table;
 
 pub use detect::{
     detect_format, duplicate_header, header_aliases, header_unit, read_headers, split_header,
+    FormatProblem,
 };
 pub use inspect::{inspect, ColumnInfo, Inspection};
 pub use manifest::read_campaign;

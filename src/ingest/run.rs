@@ -499,94 +499,30 @@ fn parse_amplitudes(
         );
         return None;
     };
-    let mut ok = true;
-    let mut get = |ctx: &mut RunCtx, key: &str| -> Option<f64> {
-        let x = ctx.number(obj, key, "amplitude.");
-        if x.is_none() && obj.contains_key(key) {
-            ok = false;
-        }
-        x
+    let (a, ok) = AmplitudeKeys::read(ctx, obj, rate_scale, angle_scale);
+    let pick = |ctx: &mut RunCtx, vel, disp, vname, dname, unit| {
+        pick_amplitude(ctx, test, omega, vel, disp, (vname, dname, unit))
     };
-    let u = get(ctx, "u");
-    let vv = get(ctx, "v");
-    let r = get(ctx, "r").map(|x| x * rate_scale);
-    let x = get(ctx, "x");
-    let y = get(ctx, "y");
-    let psi = get(ctx, "psi").map(|x| x * angle_scale);
-    for k in obj.keys() {
-        if !["u", "v", "r", "x", "y", "psi"].contains(&k.as_str()) {
-            ctx.err(
-                &format!("amplitude.{k}"),
-                obj.get(k),
-                "unknown amplitude",
-                "use u, v, r (velocities) or x, y, psi (displacements)",
-            );
-            ok = false;
-        }
-    }
-    let pick = |ctx: &mut RunCtx,
-                vel: Option<f64>,
-                disp: Option<f64>,
-                vname: &str,
-                dname: Option<&str>,
-                unit: &str|
-     -> Option<f64> {
-        let value = match (vel, disp) {
-            (Some(a), _) => a,
-            (None, Some(d)) => d * omega,
-            (None, None) => {
-                let alt = dname.map(|d| format!(" (or `{d}`)")).unwrap_or_default();
-                ctx.err(
-                    &format!("amplitude.{vname}"),
-                    None,
-                    &format!("missing for a {test} test"),
-                    &format!("give `{vname}` [{unit}]{alt}"),
-                );
-                return None;
-            }
-        };
-        if value == 0.0 {
-            ctx.err(
-                &format!("amplitude.{vname}"),
-                Some(&Value::from(value)),
-                "zero amplitude: the test identifies nothing",
-                "give the motion amplitude",
-            );
-            return None;
-        }
-        Some(value)
-    };
-    let unused = |ctx: &mut RunCtx, key: &str, val: Option<f64>| {
-        if let Some(a) = val {
-            if a != 0.0 {
-                ctx.err(
-                    &format!("amplitude.{key}"),
-                    Some(&Value::from(a)),
-                    &format!("a {test} test has no such motion"),
-                    "remove it or correct `test`",
-                );
-            }
-        }
-    };
+    let unused = |ctx: &mut RunCtx, key: &str, val: Option<f64>| refuse_unused(ctx, test, key, val);
     let out = match test {
         TestKind::Surge => {
-            unused(ctx, "v", vv);
-            unused(ctx, "r", r);
-            (pick(ctx, u, x, "u", Some("x"), "m/s")?, 0.0, 0.0)
+            unused(ctx, "v", a.v);
+            unused(ctx, "r", a.r);
+            (pick(ctx, a.u, a.x, "u", Some("x"), "m/s")?, 0.0, 0.0)
         }
         TestKind::Sway => {
-            unused(ctx, "u", u);
-            unused(ctx, "r", r);
-            (0.0, pick(ctx, vv, y, "v", Some("y"), "m/s")?, 0.0)
+            unused(ctx, "u", a.u);
+            unused(ctx, "r", a.r);
+            (0.0, pick(ctx, a.v, a.y, "v", Some("y"), "m/s")?, 0.0)
         }
         TestKind::Yaw => {
-            unused(ctx, "u", u);
-            unused(ctx, "v", vv);
-            (0.0, 0.0, pick(ctx, r, psi, "r", Some("psi"), "rad/s")?)
+            unused(ctx, "u", a.u);
+            unused(ctx, "v", a.v);
+            (0.0, 0.0, pick(ctx, a.r, a.psi, "r", Some("psi"), "rad/s")?)
         }
         TestKind::SwayYaw => {
-            unused(ctx, "u", u);
-            if vv.is_none() && y.is_some() {
+            unused(ctx, "u", a.u);
+            if a.v.is_none() && a.y.is_some() {
                 ctx.err(
                     "amplitude.y",
                     obj.get("y"),
@@ -595,8 +531,8 @@ fn parse_amplitudes(
                 );
                 return None;
             }
-            let v = pick(ctx, vv, None, "v", None, "m/s");
-            let r = pick(ctx, r, psi, "r", Some("psi"), "rad/s");
+            let v = pick(ctx, a.v, None, "v", None, "m/s");
+            let r = pick(ctx, a.r, a.psi, "r", Some("psi"), "rad/s");
             (0.0, v?, r?)
         }
     };
@@ -604,4 +540,102 @@ fn parse_amplitudes(
         return None;
     }
     Some(out)
+}
+
+/// The keys of an `amplitude` object, rates and angles already in rad/s and rad.
+struct AmplitudeKeys {
+    u: Option<f64>,
+    v: Option<f64>,
+    r: Option<f64>,
+    x: Option<f64>,
+    y: Option<f64>,
+    psi: Option<f64>,
+}
+
+impl AmplitudeKeys {
+    /// Reads the six keys; `false` beside them when a key is present but not a valid
+    /// number, or an unknown key is there (each reported in `ctx`).
+    fn read(
+        ctx: &mut RunCtx,
+        obj: &serde_json::Map<String, Value>,
+        rate_scale: f64,
+        angle_scale: f64,
+    ) -> (Self, bool) {
+        let mut ok = true;
+        let mut get = |ctx: &mut RunCtx, key: &str| -> Option<f64> {
+            let x = ctx.number(obj, key, "amplitude.");
+            if x.is_none() && obj.contains_key(key) {
+                ok = false;
+            }
+            x
+        };
+        let keys = AmplitudeKeys {
+            u: get(ctx, "u"),
+            v: get(ctx, "v"),
+            r: get(ctx, "r").map(|x| x * rate_scale),
+            x: get(ctx, "x"),
+            y: get(ctx, "y"),
+            psi: get(ctx, "psi").map(|x| x * angle_scale),
+        };
+        for k in obj.keys() {
+            if !["u", "v", "r", "x", "y", "psi"].contains(&k.as_str()) {
+                ctx.err(
+                    &format!("amplitude.{k}"),
+                    obj.get(k),
+                    "unknown amplitude",
+                    "use u, v, r (velocities) or x, y, psi (displacements)",
+                );
+                ok = false;
+            }
+        }
+        (keys, ok)
+    }
+}
+
+/// The velocity amplitude a test needs: given as a velocity, or as a displacement times
+/// ω; missing or zero is reported. `names` = (velocity key, displacement key, unit).
+fn pick_amplitude(
+    ctx: &mut RunCtx,
+    test: TestKind,
+    omega: f64,
+    vel: Option<f64>,
+    disp: Option<f64>,
+    (vname, dname, unit): (&str, Option<&str>, &str),
+) -> Option<f64> {
+    let value = match (vel, disp) {
+        (Some(a), _) => a,
+        (None, Some(d)) => d * omega,
+        (None, None) => {
+            let alt = dname.map(|d| format!(" (or `{d}`)")).unwrap_or_default();
+            ctx.err(
+                &format!("amplitude.{vname}"),
+                None,
+                &format!("missing for a {test} test"),
+                &format!("give `{vname}` [{unit}]{alt}"),
+            );
+            return None;
+        }
+    };
+    if value == 0.0 {
+        ctx.err(
+            &format!("amplitude.{vname}"),
+            Some(&Value::from(value)),
+            "zero amplitude: the test identifies nothing",
+            "give the motion amplitude",
+        );
+        return None;
+    }
+    Some(value)
+}
+
+/// A nonzero amplitude of a motion the test does not have is an error.
+fn refuse_unused(ctx: &mut RunCtx, test: TestKind, key: &str, val: Option<f64>) {
+    if let Some(a) = val.filter(|a| *a != 0.0) {
+        ctx.err(
+            &format!("amplitude.{key}"),
+            Some(&Value::from(a)),
+            &format!("a {test} test has no such motion"),
+            "remove it or correct `test`",
+        );
+    }
 }

@@ -26,7 +26,7 @@ use serde::Serialize;
 
 use crate::coefficients::{merge, write_atomic, CoefficientFile};
 use crate::compare::{compare, increment, Comparison, TestAmplitudes};
-use crate::identify::{identify_campaign_with, record_nrms, IdentifyOptions, IdentifyReport};
+use crate::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
 use crate::ingest::{read_campaign, Campaign};
 use crate::reduce::{preset, Preset, Reduction};
 use crate::report::{Block, Document};
@@ -156,13 +156,15 @@ impl Ctx<'_> {
 
 /// A reduced model of one configuration: its turn against the full model's, and the
 /// NRMS of each record's reconstruction by the full and the reduced model.
-type Reduced = (
-    String,
-    Reduction,
-    TurningParameters,
-    TurningParameters,
-    Vec<(String, [f64; 3], [f64; 3])>,
-);
+struct Reduced {
+    config: String,
+    reduction: Reduction,
+    /// The full model's turn.
+    full_turn: TurningParameters,
+    /// The reduced model's turn.
+    reduced_turn: TurningParameters,
+    nrms: Vec<crate::reduce::RunNrms>,
+}
 
 /// Per configuration results of the maneuver stages.
 #[derive(Default)]
@@ -369,8 +371,8 @@ fn simulate_stage(
     for (config, fs) in &models {
         let r = (|| -> Result<(TurningMetrics, crate::simulate::RunValidity), String> {
             let model = ShipModel::from_files(fs).map_err(|e| match e {
-                crate::simulate::SimError::Model(m) if m.contains("ship.mass") => {
-                    format!("{m} (for `pmm run`: in the campaign's `ship`, or in a --with file)")
+                crate::simulate::SimError::NoMass => {
+                    format!("{e} (for `pmm run`: in the campaign's `ship`, or in a --with file)")
                 }
                 e => e.to_string(),
             })?;
@@ -558,22 +560,11 @@ fn reduce_stage(
                 .scenario
                 .turning_parameters(&red.file)
                 .map_err(|e| format!("the reduced model {e}"))?;
-            let (mf, mr) = (full.model(), red.file.model());
-            let nrms: Vec<(String, [f64; 3], [f64; 3])> = report
-                .runs
-                .iter()
-                .filter(|r| {
-                    &r.spec.config == config
-                        && crate::motion::same_speed(r.spec.motion.speed, full.reference_speed)
-                })
-                .map(|r| {
-                    (
-                        r.spec.id.clone(),
-                        record_nrms(&mf, r, true),
-                        record_nrms(&mr, r, true),
-                    )
-                })
-                .collect();
+            let runs = report.runs.iter().filter(|r| {
+                &r.spec.config == config
+                    && crate::motion::same_speed(r.spec.motion.speed, full.reference_speed)
+            });
+            let nrms = crate::reduce::reconstruction(runs, &full, &red.file);
             let base = format!("reduce/{config}");
             cx.write(
                 &format!("{base}/reduced.coefficients.json"),
@@ -584,17 +575,23 @@ fn reduce_stage(
                 "preset": p,
                 "reduction": &red,
                 "turning": {"full": f, "reduced": g, "deviation": Deviation::between(&g, &f, &opts.rank.weights)},
-                "reconstruction": nrms.iter().map(|(run, a, b)| serde_json::json!({"run": run, "full": a, "reduced": b})).collect::<Vec<_>>(),
+                "reconstruction": nrms,
             });
             cx.write(
                 &format!("{base}/reduction.json"),
                 &serde_json::to_string_pretty(&j).expect("json"),
                 &mut outs,
             )?;
-            Ok((red, f, g, nrms))
+            Ok(Reduced {
+                config: config.clone(),
+                reduction: red,
+                full_turn: f,
+                reduced_turn: g,
+                nrms,
+            })
         })();
         match r {
-            Ok((red, f, g, n)) => res.reduced.push((config.clone(), red, f, g, n)),
+            Ok(x) => res.reduced.push(x),
             Err(e) => errs.push(format!("{config}: {e}")),
         }
     }

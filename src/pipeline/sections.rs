@@ -342,7 +342,8 @@ fn ranking(r: &ReportCtx, sections: &mut Vec<Section>) {
 /// The reduced models against the full ones.
 fn reduction(r: &ReportCtx, sections: &mut Vec<Section>) {
     let ReportCtx { res, opts, .. } = *r;
-    for (c, red, f, g, nrms) in &res.reduced {
+    for x in &res.reduced {
+        let (c, red, f, g) = (&x.config, &x.reduction, &x.full_turn, &x.reduced_turn);
         let d = Deviation::between(g, f, &opts.rank.weights);
         let mut blocks = vec![
             Block::Text(format!(
@@ -402,11 +403,13 @@ fn reduction(r: &ReportCtx, sections: &mut Vec<Section>) {
             ]
             .map(String::from)
             .to_vec(),
-            rows: nrms
+            rows: x
+                .nrms
                 .iter()
-                .map(|(run, a, b)| {
+                .map(|n| {
+                    let (a, b) = (n.full, n.reduced);
                     vec![
-                        run.clone(),
+                        n.run.clone(),
                         format!("{:.4}", a[0]),
                         format!("{:.4}", b[0]),
                         format!("{:.4}", a[1]),

@@ -37,8 +37,22 @@ pub use validity::{
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
     /// Coefficient files that do not belong together.
-    #[error("{0}")]
-    Model(String),
+    #[error(transparent)]
+    Merge(#[from] crate::coefficients::MergeError),
+    /// No file gives the ship's mass and yaw inertia.
+    #[error("no file gives ship.mass and ship.izz, which the simulator needs; fix: add them (kg, kg m²) to the hull's coefficient file")]
+    NoMass,
+    /// A derivative name that is not a term of spec §1.
+    #[error("{file}: {source}")]
+    Term {
+        /// The coefficient set's name.
+        file: String,
+        /// Why the name is not a term.
+        source: crate::terms::TermError,
+    },
+    /// A term the simulator cannot integrate.
+    #[error("{0}: terms nonlinear in the accelerations are not simulated")]
+    NonlinearAcceleration(String),
     /// The mass matrix became singular.
     #[error("the mass matrix is singular at t = {t:.3} s (added-mass terms cancel the rigid-body mass); check Xudot, Yvdot, Nrdot and the ship's mass and inertia")]
     SingularMass {

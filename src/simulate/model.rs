@@ -84,8 +84,7 @@ impl ShipModel {
     /// Assembles a model from coefficient files; ship data from the first file that has
     /// them. All files must share Lpp, ρ, U0, speed scaling and rigid-body convention.
     pub fn from_files(files: &[CoefficientFile]) -> Result<Self, SimError> {
-        let merged =
-            crate::coefficients::merge(files).map_err(|e| SimError::Model(e.to_string()))?;
+        let merged = crate::coefficients::merge(files)?;
         Self::from_file(&merged)
     }
 
@@ -95,14 +94,15 @@ impl ShipModel {
         let scaling = first.speed_scaling;
         let rigid_in_derivatives =
             first.rigid_body == crate::coefficients::RigidBody::InDerivatives;
-        let ship = Some(&first.ship).filter(|s| s.mass.is_some() && s.izz.is_some()).ok_or_else(|| {
-            SimError::Model("no file gives ship.mass and ship.izz, which the simulator needs; fix: add them (kg, kg m²) to the hull's coefficient file".into())
-        })?;
+        let ship = Some(&first.ship)
+            .filter(|s| s.mass.is_some() && s.izz.is_some())
+            .ok_or(SimError::NoMass)?;
         let mut sum: indexmap::IndexMap<Term, f64> = indexmap::IndexMap::new();
         for (name, d) in &first.derivatives {
-            let t: Term = name
-                .parse()
-                .map_err(|e| SimError::Model(format!("{}: {e}", first.name)))?;
+            let t: Term = name.parse().map_err(|source| SimError::Term {
+                file: first.name.clone(),
+                source,
+            })?;
             *sum.entry(t).or_insert(0.0) += d.nd;
         }
         let mut terms = Vec::new();
@@ -113,9 +113,7 @@ impl ShipModel {
                 .filter(|f| matches!(f.var, Var::Udot | Var::Vdot | Var::Rdot))
                 .collect();
             if accels.len() > 1 || accels.iter().any(|f| !f.plain) {
-                return Err(SimError::Model(format!(
-                    "{t}: terms nonlinear in the accelerations are not simulated"
-                )));
+                return Err(SimError::NonlinearAcceleration(t.to_string()));
             }
             let accel = accels.first().map(|f| match f.var {
                 Var::Udot => 0,
