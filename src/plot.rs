@@ -378,6 +378,39 @@ pub fn panels_plot(
     )))
 }
 
+/// The last analysed period of a run, as the fit plots draw it.
+struct LastPeriod {
+    /// Its first sample.
+    start: usize,
+    /// The time it ends \[s\].
+    t_end: f64,
+    /// Its length T \[s\].
+    period: f64,
+    /// The force scale ½ρU²L² of the prime system (the moment scale is this × L).
+    q: f64,
+}
+
+impl LastPeriod {
+    fn of(fit: &crate::identify::RunFit, lpp: f64, rho: f64) -> Self {
+        let m = &fit.spec.motion;
+        let t = &fit.window_time;
+        let period = m.period();
+        let t_end = t.last().copied().unwrap_or(0.0);
+        let start = t.partition_point(|&x| x <= t_end - period + 1e-9 * period);
+        LastPeriod {
+            start,
+            t_end,
+            period,
+            q: 0.5 * rho * m.speed * m.speed * lpp * lpp,
+        }
+    }
+
+    /// t/T from the period's start.
+    fn x(&self, t: f64) -> f64 {
+        (t - (self.t_end - self.period)) / self.period
+    }
+}
+
 /// Fig. 6.17's data for one run: per channel, the record, the Fourier regression and
 /// the reconstruction from the identified model, nondimensional, against t/T over the
 /// last period.
@@ -389,10 +422,8 @@ pub fn fit_panels(
 ) -> Vec<Panel> {
     let m = &fit.spec.motion;
     let t = &fit.window_time;
-    let period = m.period();
-    let t_end = t.last().copied().unwrap_or(0.0);
-    let start = t.partition_point(|&x| x <= t_end - period + 1e-9 * period);
-    let q = 0.5 * rho * m.speed * m.speed * lpp * lpp;
+    let w = LastPeriod::of(fit, lpp, rho);
+    let (start, q) = (w.start, w.q);
     crate::terms::Force::ALL
         .iter()
         .map(|&f| {
@@ -401,7 +432,7 @@ pub fn fit_panels(
             } else {
                 q
             };
-            let x = |ti: f64| (ti - (t_end - period)) / period;
+            let x = |ti: f64| w.x(ti);
             let y = &fit.window_values[f.index()];
             let series = &fit.fits[f.index()].series;
             let record = (start..t.len()).map(|i| (x(t[i]), y[i] / scale)).collect();
@@ -492,12 +523,9 @@ pub fn difference_panels(
     lpp: f64,
     rho: f64,
 ) -> Vec<Panel> {
-    let m = &a.spec.motion;
     let t = &a.window_time;
-    let period = m.period();
-    let t_end = t.last().copied().unwrap_or(0.0);
-    let start = t.partition_point(|&x| x <= t_end - period + 1e-9 * period);
-    let q = 0.5 * rho * m.speed * m.speed * lpp * lpp;
+    let w = LastPeriod::of(a, lpp, rho);
+    let (start, q, period, t_end) = (w.start, w.q, w.period, w.t_end);
     // B at A's times (by phase within the last period), linear interpolation.
     let tb = &b.window_time;
     let tb_end = tb.last().copied().unwrap_or(0.0);
@@ -517,12 +545,12 @@ pub fn difference_panels(
                     let vb = if j < tb.len() && (tb[j] - at).abs() < 1e-9 * period {
                         yb[j]
                     } else if j > 0 && j < tb.len() {
-                        let w = (at - tb[j - 1]) / (tb[j] - tb[j - 1]);
-                        yb[j - 1] + w * (yb[j] - yb[j - 1])
+                        let frac = (at - tb[j - 1]) / (tb[j] - tb[j - 1]);
+                        yb[j - 1] + frac * (yb[j] - yb[j - 1])
                     } else {
                         return None;
                     };
-                    Some(((t[i] - (t_end - period)) / period, (vb - ya[i]) / scale))
+                    Some((w.x(t[i]), (vb - ya[i]) / scale))
                 })
                 .collect();
             let peak = diff.iter().fold(0.0f64, |m, p| m.max(p.1.abs()));

@@ -8,10 +8,17 @@ use common::root;
 use pmm::network::{train, Damping, Mlp, TrainOptions};
 use rand::SeedableRng;
 
-/// The example's data: j and the propeller's k_t (Tab. 4.2 experiment, and 0.094 at 0.9).
+/// The example's data: j and the propeller's measured k_t (Tab. 4.2, the Ka4-70
+/// propeller in the 19A nozzle), read from the reference table.
 fn data() -> (Vec<Vec<f64>>, Vec<f64>) {
-    let x = [0.1, 0.3, 0.5, 0.7, 0.9].iter().map(|v| vec![*v]).collect();
-    (x, vec![0.626, 0.504, 0.388, 0.257, 0.094])
+    let names = ["J".to_string(), "kt_propeller_exp".to_string()];
+    let t = pmm::ingest::read_table(
+        &root().join("../shared/reference/ka470-open-water.csv"),
+        &names,
+    )
+    .unwrap();
+    let x = t.columns[0].iter().map(|v| vec![*v]).collect();
+    (x, t.columns[1].clone())
 }
 
 #[test]

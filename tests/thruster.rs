@@ -263,6 +263,12 @@ fn cli_points_write_the_thruster_file() {
         .assert()
         .success();
     let s = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    // By hand, from Tab. 6.10's δ = 0 propulsion point (k_x 0.23 at J 0.81, n 0.91 Hz)
+    // with D 2.4 m, U0 2 m/s, ρ 1025, one of two thrusters pushing R_t 11528 N:
+    //   v_a = n J D = 0.91 · 0.81 · 2.4 = 1.769 04 m/s, w = 1 − v_a/U0 = 0.115 48;
+    //   C = k_x/J² = 0.23/0.6561 = 0.350 56,
+    //   t = 1 − ½R_t/(ρ v_a² D² C) = 1 − 5764/(1025 · 3.129 50 · 5.76 · 0.350 56)
+    //     = 1 − 5764/6477.1 = 0.110 09.
     assert!(s.contains("t = 0.1101, wake fraction w = 0.1155"), "{s}");
     let pts = std::fs::read_to_string(dir.path().join("propulsion-points.csv")).unwrap();
     assert_eq!(pts.lines().count(), 6);

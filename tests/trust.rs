@@ -613,3 +613,36 @@ fn flags_out_of_range_are_errors() {
         "nothing is written on error"
     );
 }
+
+#[test]
+fn an_output_folder_that_cannot_be_made_is_status_1_and_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let blocker = dir.path().join("a-file");
+    std::fs::write(&blocker, "not a folder").unwrap();
+    let out = blocker.join("out");
+    let out = out.to_str().unwrap();
+    for args in [
+        vec!["identify", "fixtures/osv-bare/campaign.json", "--out", out],
+        vec![
+            "simulate",
+            "fixtures/mariner/mariner.coefficients.json",
+            "--duration",
+            "10",
+            "--out",
+            out,
+        ],
+        vec![
+            "compare",
+            "fixtures/osv-sim/hull.coefficients.json",
+            "fixtures/osv-sim/hull.coefficients.json",
+            "--out",
+            out,
+        ],
+        vec!["plot", "fixtures/osv-bare/campaign.json", "--out", out],
+    ] {
+        let a = pmm().args(&args).current_dir(root()).assert().code(1);
+        let err = text(&a.get_output().stderr);
+        assert_has(&err, &[out, "Not a directory"]);
+        assert_for_people(&err);
+    }
+}

@@ -1,9 +1,9 @@
 //! `pmm identify`: read a campaign, fit, identify, print the table and write one
 //! coefficient file and one diagnostics file per configuration.
 
-use pmm::coefficients::write_atomic;
-use pmm::identify::{identify_campaign_with, IdentifyOptions};
-use pmm::ingest::read_campaign;
+use pmm::coefficients::CoefficientFile;
+use pmm::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
+use pmm::ingest::{read_campaign, Campaign};
 use pmm::table::{render, TableFormat};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -126,27 +126,8 @@ fn identify(
         None => println!("{}", serde_json::to_string_pretty(&files).expect("json")),
     }
     if let Some(dir) = out {
-        if let Err(e) = std::fs::create_dir_all(dir) {
-            eprintln!(
-                "error: {}: cannot create the output folder: {e}",
-                dir.display()
-            );
-            return Exit::Internal.into();
-        }
-        for (config, file) in &files {
-            let p = dir.join(format!("{config}.coefficients.json"));
-            if let Err(e) = file.write(&p) {
-                eprintln!("error: {}: cannot write: {e}", p.display());
-                return Exit::Internal.into();
-            }
-            let d = dir.join(format!("{config}.diagnostics.json"));
-            let text =
-                serde_json::to_string_pretty(&report.diagnostics(&campaign, config)).expect("json");
-            if let Err(e) = write_atomic(&d, text.as_bytes()) {
-                eprintln!("error: {}: cannot write: {e}", d.display());
-                return Exit::Internal.into();
-            }
-            eprintln!("wrote {} and {}", p.display(), d.display());
+        if let Err(e) = write_all(dir, &files, &report, &campaign) {
+            return exit_status(Err(e));
         }
     }
     if outcome.errors.is_empty() {
@@ -158,4 +139,23 @@ fn identify(
         );
         Exit::Partial.into()
     }
+}
+
+/// Each configuration's coefficient file and diagnostics into `dir`.
+fn write_all(
+    dir: &Path,
+    files: &std::collections::BTreeMap<String, CoefficientFile>,
+    report: &IdentifyReport,
+    campaign: &Campaign,
+) -> Result<(), CliError> {
+    create_dir(dir)?;
+    for (config, file) in files {
+        let p = dir.join(format!("{config}.coefficients.json"));
+        file.write(&p).map_err(write_error(&p))?;
+        let text =
+            serde_json::to_string_pretty(&report.diagnostics(campaign, config)).expect("json");
+        let d = write_file(dir, &format!("{config}.diagnostics.json"), &text)?;
+        eprintln!("wrote {} and {}", p.display(), d.display());
+    }
+    Ok(())
 }

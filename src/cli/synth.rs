@@ -71,72 +71,34 @@ pub struct Args {
 
 /// Runs `pmm synth`.
 pub fn run(a: Args) -> ExitCode {
-    let Args {
-        coefficients,
-        plan,
-        out,
-        step,
-        samples_per_period,
-        periods,
-        analysed_periods,
-        omega_prime,
-        noise,
-        seed,
-        transient,
-        ripple,
-        kn,
-        solver_frame,
-        config,
-        name,
-        columns,
-        digits,
-        speed,
-    } = a;
-    let cols: Vec<String> = columns.split(',').map(|s| s.trim().to_string()).collect();
-    let Ok(columns) = <[String; 4]>::try_from(cols) else {
-        eprintln!("error: --columns takes four names TIME,X,Y,N");
-        return Exit::BadInput.into();
-    };
+    exit_with(synth_cmd(a))
+}
+
+fn synth_cmd(a: Args) -> Result<(), CliError> {
+    let cols: Vec<String> = a.columns.split(',').map(|s| s.trim().to_string()).collect();
+    let columns =
+        <[String; 4]>::try_from(cols).map_err(|_| flag("--columns takes four names TIME,X,Y,N"))?;
     let opts = SynthOptions {
-        step,
-        samples_per_period,
-        periods,
-        analysed_periods,
-        omega_prime,
-        noise,
-        seed,
-        transient,
-        ripple,
-        kilo: kn,
-        solver_frame,
-        config,
-        name,
+        step: a.step,
+        samples_per_period: a.samples_per_period,
+        periods: a.periods,
+        analysed_periods: a.analysed_periods,
+        omega_prime: a.omega_prime,
+        noise: a.noise,
+        seed: a.seed,
+        transient: a.transient,
+        ripple: a.ripple,
+        kilo: a.kn,
+        solver_frame: a.solver_frame,
+        config: a.config,
+        name: a.name,
         columns,
-        digits,
-        speed,
+        digits: a.digits,
+        speed: a.speed,
     };
-    let coef = match CoefficientFile::read(&coefficients) {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
-            return Exit::BadInput.into();
-        }
-    };
-    let plan = match read_plan(&plan) {
-        Ok(p) => p,
-        Err(e) => {
-            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
-            return Exit::BadInput.into();
-        }
-    };
-    match synthesize(&coef, &plan, &opts, &out) {
-        Ok(m) => {
-            println!("wrote {}", m.display());
-            Exit::Ok.into()
-        }
-        Err(e) => {
-            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
-            Exit::BadInput.into()
-        }
-    }
+    let coef = CoefficientFile::read(&a.coefficients)?;
+    let plan = read_plan(&a.plan)?;
+    let m = synthesize(&coef, &plan, &opts, &a.out)?;
+    println!("wrote {}", m.display());
+    Ok(())
 }

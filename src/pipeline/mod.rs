@@ -108,9 +108,11 @@ impl Ctx<'_> {
     fn write(&self, rel: &str, text: &str, outputs: &mut Vec<String>) -> Result<(), String> {
         let p = self.out.join(rel);
         if let Some(d) = p.parent() {
-            std::fs::create_dir_all(d).map_err(|e| format!("{}: {e}", d.display()))?;
+            std::fs::create_dir_all(d)
+                .map_err(|e| format!("{}: {}", d.display(), crate::strict::io_text(&e)))?;
         }
-        write_atomic(&p, text.as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
+        write_atomic(&p, text.as_bytes())
+            .map_err(|e| format!("{}: {}", p.display(), crate::strict::io_text(&e)))?;
         outputs.push(rel.to_string());
         Ok(())
     }
@@ -125,7 +127,7 @@ impl Ctx<'_> {
     fn record(&mut self, stage: &str, r: Result<Vec<String>, String>) -> bool {
         let (status, outputs) = match r {
             Ok(o) => (Status::Ok, o),
-            Err(e) => (Status::Failed(e), Vec::new()),
+            Err(e) => (Status::Failed(crate::strict::people(&e)), Vec::new()),
         };
         let ok = status == Status::Ok;
         self.stages.push(StageRecord {
