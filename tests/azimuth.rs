@@ -3,7 +3,7 @@
 //! calculation, the working modes, and `pmm simulate` with the flags.
 
 mod common;
-use common::root;
+use common::{pmm, root, stderr, stdout};
 
 use pmm::coefficients::{CoefficientFile, ThrusterMode};
 use pmm::simulate::{
@@ -154,10 +154,6 @@ fn effective_angles_near_tab_6_14() {
     }
 }
 
-fn pmm() -> assert_cmd::Command {
-    assert_cmd::Command::cargo_bin("pmm").unwrap()
-}
-
 #[test]
 fn cli_simulate_with_devices_and_flags() {
     let dir = tempfile::tempdir().unwrap();
@@ -185,7 +181,7 @@ fn cli_simulate_with_devices_and_flags() {
         .arg(dir.path())
         .assert()
         .success();
-    let s = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let s = stdout(&out);
     assert!(s.contains("thruster starboard (off)"), "{s}");
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("metrics.json")).unwrap())
@@ -195,7 +191,7 @@ fn cli_simulate_with_devices_and_flags() {
     assert!(m["tactical_diameter_l"].as_f64().is_some());
     let fails = |args: &[&str], needle: &str| {
         let o = pmm().current_dir(root()).args(args).assert().code(2);
-        let e = String::from_utf8(o.get_output().stderr.clone()).unwrap();
+        let e = stderr(&o);
         assert!(e.contains(needle), "expected `{needle}` in {e}");
     };
     let base = [

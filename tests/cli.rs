@@ -15,7 +15,7 @@ fn identify_writes_coefficients_and_prints_tab_6_2() {
         .current_dir(root())
         .assert()
         .success();
-    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let stdout = stdout(&a);
     assert_has(
         &stdout,
         &[
@@ -62,7 +62,7 @@ fn identify_formats() {
             .current_dir(root())
             .assert()
             .success();
-        String::from_utf8(a.get_output().stdout.clone()).unwrap()
+        stdout(&a)
     };
     let csv = run("csv");
     assert!(csv.starts_with("X,X_x1e5,X_se_x1e5,Y,"));
@@ -78,12 +78,7 @@ fn identify_formats() {
 
 #[test]
 fn realistic_fixture_prints_uncertainty() {
-    let a = pmm()
-        .args(["identify", "fixtures/osv-bare/realistic/campaign.json"])
-        .current_dir(root())
-        .assert()
-        .success();
-    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let stdout = pmm_ok(["identify", "fixtures/osv-bare/realistic/campaign.json"]);
     assert_has(&stdout, &["±", "one standard error"]);
 }
 
@@ -136,7 +131,7 @@ fn warnings_are_printed() {
         .arg(s.path("campaign.json"))
         .assert()
         .success();
-    let stderr = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    let stderr = stderr(&a);
     assert_has(&stderr, &["warning [too-few-periods]", "bare-sway-U2"]);
 }
 
@@ -155,7 +150,7 @@ fn omega_prime_out_of_range_warns() {
         .assert()
         .success();
     assert_has(
-        &String::from_utf8(a.get_output().stderr.clone()).unwrap(),
+        &stderr(&a),
         &["warning [omega-prime]", "ω' = ωL/U = 8.000", "ITTC"],
     );
 }
@@ -169,7 +164,7 @@ fn missing_manifest() {
         .assert()
         .code(2);
     assert_has(
-        &String::from_utf8(a.get_output().stderr.clone()).unwrap(),
+        &stderr(&a),
         &["no/such/campaign.json", "cannot read the campaign manifest"],
     );
 }
@@ -456,12 +451,7 @@ fn partial_without_a_needed_pure_run_still_identifies_the_pure_tests() {
 
 #[test]
 fn table_prints_the_reconstruction_check() {
-    let a = pmm()
-        .args(["identify", "fixtures/osv-bare/campaign.json"])
-        .current_dir(root())
-        .assert()
-        .success();
-    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let stdout = pmm_ok(["identify", "fixtures/osv-bare/campaign.json"]);
     assert_has(&stdout, &["reconstruction:", "bare-sway-yaw-2-U2"]);
 }
 
@@ -486,7 +476,7 @@ fn simulate_writes_trajectory_and_metrics() {
         .current_dir(root())
         .assert()
         .success();
-    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let stdout = stdout(&a);
     assert_has(
         &stdout,
         &[
@@ -540,10 +530,7 @@ fn simulate_zigzag_and_schedule() {
         .current_dir(root())
         .assert()
         .success();
-    assert_has(
-        &String::from_utf8(a.get_output().stdout.clone()).unwrap(),
-        &["first overshoot", "10/10 second overshoot"],
-    );
+    assert_has(&stdout(&a), &["first overshoot", "10/10 second overshoot"]);
     let dir = tempfile::tempdir().unwrap();
     let cmds = dir.path().join("commands.csv");
     std::fs::write(&cmds, "t,delta_deg\n0,0\n10,-20\n60,0\n").unwrap();
@@ -574,10 +561,7 @@ fn simulate_zigzag_and_schedule() {
         .current_dir(root())
         .assert()
         .code(2);
-    assert_has(
-        &String::from_utf8(a.get_output().stderr.clone()).unwrap(),
-        &["commands.csv:2", "t,delta_deg"],
-    );
+    assert_has(&stderr(&a), &["commands.csv:2", "t,delta_deg"]);
 }
 
 #[test]
@@ -587,10 +571,7 @@ fn simulate_needs_mass() {
         .current_dir(root())
         .assert()
         .code(2);
-    assert_has(
-        &String::from_utf8(a.get_output().stderr.clone()).unwrap(),
-        &["ship.mass and ship.izz"],
-    );
+    assert_has(&stderr(&a), &["ship.mass and ship.izz"]);
 }
 
 #[test]
@@ -608,10 +589,7 @@ fn simulate_osv_hull_plus_thrusters() {
         .current_dir(root())
         .assert()
         .success();
-    assert_has(
-        &String::from_utf8(a.get_output().stdout.clone()).unwrap(),
-        &["tactical diameter"],
-    );
+    assert_has(&stdout(&a), &["tactical diameter"]);
     // The hull alone has its resistance X0 and nothing to balance it.
     let a = pmm()
         .args(["simulate", "fixtures/osv-sim/hull.coefficients.json"])
@@ -619,7 +597,7 @@ fn simulate_osv_hull_plus_thrusters() {
         .assert()
         .code(2);
     assert_has(
-        &String::from_utf8(a.get_output().stderr.clone()).unwrap(),
+        &stderr(&a),
         &["no straight-course equilibrium", "--no-trim"],
     );
 }
@@ -696,7 +674,7 @@ fn inspect_shows_columns_units_sampling_and_periods() {
         .args(["--omega", "0.053763"])
         .assert()
         .success();
-    let s = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let s = stdout(&out);
     assert_has(
         &s,
         &[
@@ -727,7 +705,7 @@ fn inspect_shows_columns_units_sampling_and_periods() {
     let bad = dir.path().join("bad.csv");
     std::fs::write(&bad, "1,2,3\n4,5,6\n").unwrap();
     let out = pmm().arg("inspect").arg(&bad).assert().code(2);
-    let e = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    let e = stderr(&out);
     assert!(e.contains("numbers, not a header"), "{e}");
     pmm()
         .arg("inspect")

@@ -2,7 +2,7 @@
 //! `pmm identify` writes from the two fixtures.
 
 mod common;
-use common::root;
+use common::{root, stdout};
 
 use assert_cmd::Command;
 use pmm::coefficients::CoefficientFile;
@@ -39,7 +39,7 @@ fn compare_ranks_the_thesis_main_differences_on_top_and_writes_the_increment() {
         .arg(&out)
         .assert()
         .success();
-    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let stdout = stdout(&a);
     assert!(stdout.contains("N0") && stdout.contains("significant"));
     let csv = std::fs::read_to_string(out.join("comparison.csv")).unwrap();
     let mut lines = csv.lines();

@@ -351,6 +351,33 @@ fn reconstruction_is_exact_on_noise_free_records_and_sized_by_noise_otherwise() 
     }
 }
 
+/// The mirrored-pair cubics of every pure run of a report, each with its run.
+fn polynomials<'a>(
+    c: &pmm::ingest::Campaign,
+    r: &'a pmm::identify::IdentifyReport,
+) -> Vec<(
+    &'a pmm::identify::RunFit,
+    pmm::identify::polynomial::PolynomialFit,
+)> {
+    r.runs
+        .iter()
+        .filter_map(|fit| {
+            pmm::identify::polynomial::polynomial_route(fit, c.ship.lpp, c.ship.rho)
+                .map(|ps| ps.into_iter().map(move |p| (fit, p)))
+        })
+        .flatten()
+        .collect()
+}
+
+/// The name of a pure run's motion variable in a derivative name: u, v or r.
+fn variable(fit: &pmm::identify::RunFit) -> &'static str {
+    match fit.spec.motion.kind {
+        pmm::motion::TestKind::Surge => "u",
+        pmm::motion::TestKind::Sway => "v",
+        _ => "r",
+    }
+}
+
 /// The polynomial route (Sec. 6.4.1) gives the Fourier route's velocity derivatives:
 /// a, b, c, d of the mirrored-pair cubic are T'_0, T'_x, T'_xx, T'_xxx.
 #[test]
@@ -366,38 +393,26 @@ fn polynomial_route_equals_the_fourier_route_on_noise_free_records() {
                 .nd
         };
         let mut checked = 0;
-        for fit in &r.runs {
-            let Some(polys) =
-                pmm::identify::polynomial::polynomial_route(fit, c.ship.lpp, c.ship.rho)
-            else {
-                continue;
-            };
-            let x = match fit.spec.motion.kind {
-                pmm::motion::TestKind::Surge => "u",
-                pmm::motion::TestKind::Sway => "v",
-                _ => "r",
-            };
-            for p in polys {
-                let f = p.force.letter();
-                let want = [
-                    nd(format!("{f}0")),
-                    nd(format!("{f}{x}")),
-                    nd(format!("{f}{x}{x}")),
-                    nd(format!("{f}{x}{x}{x}")),
-                ];
-                // Each pure run's a is its own T0; one model made every run here, so all agree.
-                let largest = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                for (k, (got, want)) in p.coef.iter().zip(want).enumerate() {
-                    assert!(
-                        (got - want).abs() <= 1e-6 * want.abs().max(1e-3 * largest),
-                        "{} {f} coefficient {k}: {got} vs {want}",
-                        fit.spec.id
-                    );
-                }
-                assert_eq!(p.points.len(), p.acceleration.len());
-                assert!(p.points.len() >= 60);
-                checked += 1;
+        for (fit, p) in polynomials(&c, &r) {
+            let (f, x) = (p.force.letter(), variable(fit));
+            let want = [
+                nd(format!("{f}0")),
+                nd(format!("{f}{x}")),
+                nd(format!("{f}{x}{x}")),
+                nd(format!("{f}{x}{x}{x}")),
+            ];
+            // Each pure run's a is its own T0; one model made every run here, so all agree.
+            let largest = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (k, (got, want)) in p.coef.iter().zip(want).enumerate() {
+                assert!(
+                    (got - want).abs() <= 1e-6 * want.abs().max(1e-3 * largest),
+                    "{} {f} coefficient {k}: {got} vs {want}",
+                    fit.spec.id
+                );
             }
+            assert_eq!(p.points.len(), p.acceleration.len());
+            assert!(p.points.len() >= 60);
+            checked += 1;
         }
         assert_eq!(checked, 9);
     }
@@ -416,46 +431,34 @@ fn polynomial_route_on_noisy_records_within_its_standard_errors() {
         let table = thesis_table(column);
         let (c, r) = identify(&root().join(format!("fixtures/{fixture}/realistic/campaign.json")));
         let mut worst: f64 = 0.0;
-        for fit in &r.runs {
-            let Some(polys) =
-                pmm::identify::polynomial::polynomial_route(fit, c.ship.lpp, c.ship.rho)
-            else {
-                continue;
-            };
-            let x = match fit.spec.motion.kind {
-                pmm::motion::TestKind::Surge => "u",
-                pmm::motion::TestKind::Sway => "v",
-                _ => "r",
-            };
-            for p in polys {
-                let f = p.force.letter();
-                let names = [
-                    format!("{f}0"),
-                    format!("{f}{x}"),
-                    format!("{f}{x}{x}"),
-                    format!("{f}{x}{x}{x}"),
-                ];
-                let mut xtx = nalgebra::Matrix4::<f64>::zeros();
-                let mut rss = 0.0;
-                for &(xv, yv) in &p.points {
-                    let row = nalgebra::Vector4::new(1.0, xv, xv * xv, xv * xv * xv);
-                    xtx += row * row.transpose();
-                    let fit_v =
-                        p.coef[0] + p.coef[1] * xv + p.coef[2] * xv * xv + p.coef[3] * xv * xv * xv;
-                    rss += (yv - fit_v).powi(2);
-                }
-                let cov = xtx.try_inverse().unwrap() * (rss / (p.points.len() - 4) as f64);
-                for (k, name) in names.iter().enumerate() {
-                    let want = table[&name.parse::<Term>().unwrap()] * 1e-5;
-                    let z = (p.coef[k] - want) / cov[(k, k)].sqrt();
-                    worst = worst.max(z.abs());
-                    assert!(
-                        z.abs() <= 5.0,
-                        "{fixture} {} {name}: {} vs {want} ({z:.2} σ)",
-                        fit.spec.id,
-                        p.coef[k]
-                    );
-                }
+        for (fit, p) in polynomials(&c, &r) {
+            let (f, x) = (p.force.letter(), variable(fit));
+            let names = [
+                format!("{f}0"),
+                format!("{f}{x}"),
+                format!("{f}{x}{x}"),
+                format!("{f}{x}{x}{x}"),
+            ];
+            let mut xtx = nalgebra::Matrix4::<f64>::zeros();
+            let mut rss = 0.0;
+            for &(xv, yv) in &p.points {
+                let row = nalgebra::Vector4::new(1.0, xv, xv * xv, xv * xv * xv);
+                xtx += row * row.transpose();
+                let fit_v =
+                    p.coef[0] + p.coef[1] * xv + p.coef[2] * xv * xv + p.coef[3] * xv * xv * xv;
+                rss += (yv - fit_v).powi(2);
+            }
+            let cov = xtx.try_inverse().unwrap() * (rss / (p.points.len() - 4) as f64);
+            for (k, name) in names.iter().enumerate() {
+                let want = table[&name.parse::<Term>().unwrap()] * 1e-5;
+                let z = (p.coef[k] - want) / cov[(k, k)].sqrt();
+                worst = worst.max(z.abs());
+                assert!(
+                    z.abs() <= 5.0,
+                    "{fixture} {} {name}: {} vs {want} ({z:.2} σ)",
+                    fit.spec.id,
+                    p.coef[k]
+                );
             }
         }
         println!("{fixture}: largest |error|/σ of the polynomial route {worst:.2}");

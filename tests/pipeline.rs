@@ -7,7 +7,7 @@ use std::path::Path;
 
 mod common;
 
-use common::{pmm, root, README_RUN as ARGS};
+use common::{pmm, root, stderr, stdout, README_RUN as ARGS};
 
 fn run_into(out: &Path) -> assert_cmd::assert::Assert {
     pmm()
@@ -42,7 +42,7 @@ fn run_writes_every_stage_under_stable_names_and_reruns_identically() {
     // The bare hull's turn with these thrusters diverges (issue 12): status 4, the
     // configuration flagged, and neither ranked nor reduced.
     let a = run_into(&out).code(4);
-    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let stdout = stdout(&a);
     assert!(
         stdout.contains("report: ") && stdout.contains("report.html"),
         "{stdout}"
@@ -158,7 +158,7 @@ fn a_failing_stage_says_why_and_keeps_earlier_outputs() {
         .arg(dir.path())
         .assert()
         .code(3);
-    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    let err = stderr(&a);
     assert!(
         err.contains("simulate  FAILED") && err.contains("ship.mass"),
         "{err}"

@@ -3,7 +3,7 @@
 //! commands on the OSV fixtures and on bad input.
 
 mod common;
-use common::{pmm, root};
+use common::{pmm, root, stderr, stdout};
 
 use pmm::coefficients::{merge, CoefficientFile};
 use pmm::reduce::{self, Preset};
@@ -228,7 +228,7 @@ fn cli_sensitivity_writes_the_reference_columns_ranked() {
         .arg(dir.path())
         .assert()
         .success();
-    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let stdout = stdout(&out);
     assert!(stdout.contains("original: advance/L 1.359"), "{stdout}");
     let csv = std::fs::read_to_string(dir.path().join("sensitivity.csv")).unwrap();
     let reference =
@@ -299,7 +299,7 @@ fn cli_reduce_integrated_runs_in_the_simulator() {
         .arg(dir.path())
         .assert()
         .success();
-    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let stdout = stdout(&out);
     assert!(stdout.contains("kept 30 of 70"), "{stdout}");
     assert!(stdout.contains("reduced vs full"), "{stdout}");
     assert!(stdout.contains("tunnel-sway-yaw-2-U2"), "{stdout}");
@@ -341,7 +341,7 @@ fn cli_replace_prints_both_turns() {
         ])
         .assert()
         .success();
-    let s = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let s = stdout(&out);
     assert!(
         s.contains("original") && s.contains("replaced") && s.contains("drift change"),
         "{s}"
@@ -350,7 +350,7 @@ fn cli_replace_prints_both_turns() {
 
 fn fails(args: &[&str], needle: &str) {
     let out = pmm().current_dir(root()).args(args).assert().code(2);
-    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    let err = stderr(&out);
     assert!(err.contains(needle), "expected `{needle}` in: {err}");
 }
 

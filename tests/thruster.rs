@@ -3,7 +3,7 @@
 //! tunnel propeller), Tab. 4.5 (azimuth-speed corrector) and Tab. 4.6 (Glauert).
 
 mod common;
-use common::root;
+use common::{pmm, root, stderr, stdout};
 
 use pmm::thruster::*;
 
@@ -235,10 +235,6 @@ fn glauert_induced_velocity_of_tab_4_6() {
     }
 }
 
-fn pmm() -> assert_cmd::Command {
-    assert_cmd::Command::cargo_bin("pmm").unwrap()
-}
-
 const DATA: &str = "../shared/reference/osv-azimuth-thruster.csv";
 
 #[test]
@@ -262,7 +258,7 @@ fn cli_points_write_the_thruster_file() {
         .arg(dir.path())
         .assert()
         .success();
-    let s = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let s = stdout(&out);
     // By hand, from Tab. 6.10's δ = 0 propulsion point (k_x 0.23 at J 0.81, n 0.91 Hz)
     // with D 2.4 m, U0 2 m/s, ρ 1025, one of two thrusters pushing R_t 11528 N:
     //   v_a = n J D = 0.91 · 0.81 · 2.4 = 1.769 04 m/s, w = 1 − v_a/U0 = 0.115 48;
@@ -372,7 +368,7 @@ fn cli_train_predict_round_trip_and_thread_independence() {
 
 fn fails(args: &[&str], needle: &str) {
     let out = pmm().current_dir(root()).args(args).assert().code(2);
-    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    let err = stderr(&out);
     assert!(err.contains(needle), "expected `{needle}` in: {err}");
 }
 

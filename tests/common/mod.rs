@@ -28,6 +28,26 @@ pub fn pmm() -> Command {
     Command::cargo_bin("pmm").unwrap()
 }
 
+/// `pmm ARGS` run in the crate root; asserts success and returns its stdout.
+pub fn pmm_ok<I, S>(args: I) -> String
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<std::ffi::OsStr>,
+{
+    let a = pmm().args(args).current_dir(root()).assert().success();
+    stdout(&a)
+}
+
+/// A finished command's stdout as text.
+pub fn stdout(a: &assert_cmd::assert::Assert) -> String {
+    String::from_utf8_lossy(&a.get_output().stdout).into_owned()
+}
+
+/// A finished command's stderr as text.
+pub fn stderr(a: &assert_cmd::assert::Assert) -> String {
+    String::from_utf8_lossy(&a.get_output().stderr).into_owned()
+}
+
 /// A copy of the noise-free bare-hull fixture in a temporary folder.
 pub struct Scratch {
     pub dir: tempfile::TempDir,
