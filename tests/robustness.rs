@@ -201,14 +201,23 @@ proptest! {
 /// Inputs the fuzzers found, kept as regression cases: each once made a reader panic.
 #[test]
 fn inputs_the_fuzzers_found() {
-    // A CSV with NUL bytes, non-UTF-8 bytes and an unclosed quote made polars 0.55's CSV
-    // reader panic ("slice index starts at 1 but ends at 0"); pmm now refuses such a
-    // file as not being CSV text before polars sees it.
-    let bytes =
-        std::fs::read(common::root().join("tests/data/fuzz/csv-polars-slice-panic")).unwrap();
-    assert_eq!(robustness::record_read(Reader::Csv, &bytes), Ok(false));
-    for r in [Reader::StarCcm, Reader::Cfx] {
-        assert_eq!(robustness::record_read(r, &bytes), Ok(false));
+    // Three CSVs made polars 0.55's CSV reader panic ("slice index starts at 1 but ends
+    // at 0"): NUL bytes, non-UTF-8 bytes and an unclosed quote (1); a quote inside an
+    // unquoted field (2); a carriage return not followed by a line feed before a quote
+    // (3). pmm now refuses each as not being CSV text before polars sees it.
+    for name in [
+        "csv-polars-slice-panic",
+        "csv-polars-slice-panic-2",
+        "csv-polars-slice-panic-3",
+    ] {
+        let bytes = std::fs::read(common::root().join("tests/data/fuzz").join(name)).unwrap();
+        for r in [Reader::Csv, Reader::StarCcm, Reader::Cfx] {
+            assert_eq!(
+                robustness::record_read(r, &bytes),
+                Ok(false),
+                "{name} {r:?}"
+            );
+        }
     }
     // An OpenFOAM record whose header gave `CofR : (NaN 0 0)` was read with every
     // moment NaN (found by the stable harness's "replace a number by an extreme").

@@ -212,7 +212,7 @@ pub fn detect_format(path: &Path) -> Result<RecordFormat, FormatProblem> {
 }
 
 /// Checks that a CSV file is text the CSV reader can take: UTF-8, no control
-/// characters but tab, CR and LF, and RFC 4180 quoting. Read in 1 MiB chunks, so a
+/// characters but tab, CR and LF (a CR only before an LF), and RFC 4180 quoting. Read in 1 MiB chunks, so a
 /// large record costs one pass; that pass also returns the header line's names (its
 /// first 1 MiB), so that the file is not opened again for them. The message says where
 /// the first problem is.
@@ -224,6 +224,12 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
     let mut quoting = Quoting::FieldStart;
     let mut carry: Vec<u8> = Vec::new();
     let mut header = String::new();
+    // A carriage return must end a line with the line feed after it: the CSV reader
+    // takes a lone CR as part of a field (polars 0.55 panics on some such fields).
+    let mut after_cr = false;
+    let lone_cr = |line: usize, column: usize| {
+        format!("line {line}, column {column}: a carriage return that is not followed by a line feed; fix: save the file with LF or CRLF line ends")
+    };
     loop {
         let n = f.read(&mut buf).map_err(|e| crate::strict::io_text(&e))?;
         if n == 0 {
@@ -247,6 +253,10 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
         };
         let text = std::str::from_utf8(&chunk[..valid]).expect("checked");
         for ch in text.chars() {
+            if after_cr && ch != '\n' {
+                return Err(lone_cr(line, column));
+            }
+            after_cr = ch == '\r';
             // RFC 4180 quoting: a quote opens a field only at its start, closes it right
             // before a comma or a line end, and is doubled inside it; an unquoted field
             // holds no quote. polars 0.55 panics on some files that break these rules.
@@ -315,6 +325,9 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
     }
     if !carry.is_empty() {
         return Err(format!("line {line}: the file ends inside a UTF-8 character; fix: export the file as UTF-8 text"));
+    }
+    if after_cr {
+        return Err(lone_cr(line, column));
     }
     if quoting == Quoting::Quoted {
         return Err(
