@@ -69,6 +69,7 @@ pub mod plot;
 pub mod reduce;
 pub mod report;
 pub mod robustness;
+pub mod scale;
 pub mod sensitivity;
 pub mod simulate;
 pub mod strict;

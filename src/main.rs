@@ -69,6 +69,12 @@ enum Command {
     /// Azimuth thruster models: propulsion points and Eq. 6.18 terms, Bayesian-regularized networks.
     #[command(subcommand)]
     Thruster(cli::thruster::Command),
+    /// Carry a coefficient set to another ship length: the same nondimensional
+    /// derivatives, the speed Froude-similar (unless --speed), m′, I′z and x′G kept
+    /// (unless given).
+    ///
+    /// Example (a model-scale set to the ship): pmm scale model.coefficients.json --lpp 320 --out ship.coefficients.json
+    Scale(cli::scale::Args),
     /// Show what pmm reads from a record file before writing the manifest: format,
     /// columns and header units, sampling, duration, and the periods it holds for ω.
     ///
@@ -91,6 +97,7 @@ fn main() -> ExitCode {
         Command::Replace(a) => cli::replace::run(a),
         Command::Reduce(a) => cli::reduce::run(a),
         Command::Inspect(a) => cli::inspect::run(a),
+        Command::Scale(a) => cli::scale::run(a),
         Command::Thruster(t) => cli::thruster::run(t),
         Command::Synth(a) => cli::synth::run(a),
     }

@@ -160,6 +160,20 @@ impl Motion {
         }
     }
 
+    /// The rigid-body inertial force of the prescribed motion at t on a body of mass m,
+    /// yaw inertia I_z (about the origin) and centre of gravity x_G (spec §2):
+    /// m(u̇ − v r − x_G r²), m(v̇ + u r + x_G ṙ), I_z ṙ + m x_G (v̇ + u r), with u = U + Δu.
+    /// A dynamometer reports the hydrodynamic force minus this.
+    pub fn rigid_body_force(&self, t: f64, mass: f64, izz: f64, xg: f64) -> [f64; 3] {
+        let s = self.state(t);
+        let u = self.speed + s.du;
+        [
+            mass * (s.udot - s.v * s.r - xg * s.r * s.r),
+            mass * (s.vdot + u * s.r + xg * s.rdot),
+            izz * s.rdot + mass * xg * (s.vdot + u * s.r),
+        ]
+    }
+
     /// Heading ψ = r̂/ω sin θ \[rad\].
     pub fn psi(&self, t: f64) -> f64 {
         self.r_amp / self.omega * self.theta(t).sin()

@@ -7,8 +7,9 @@
 //!   `time ((px py pz) (vx vy vz) [(ox oy oz)]) ((mpx mpy mpz) (mvx mvy mvz) [(...)])`;
 //!   pmm sums the pressure, viscous (and porous) parts of force and moment.
 //!
-//! Moments are about the centre of rotation `CofR` of the header. pmm moves them to the
-//! origin of the record's frame: `N_origin = N_CofR + x_c·Y − y_c·X`.
+//! Moments are about the centre of rotation `CofR` of the header, returned as read with
+//! that point; ingest moves them to the ship origin (`N_origin = N_CofR + x_c·Y − y_c·X`
+//! in ship axes) and warns when a header has no CofR.
 
 use std::path::{Path, PathBuf};
 
@@ -21,10 +22,10 @@ pub struct RawForces {
     pub x: Vec<f64>,
     /// Fy \[N\].
     pub y: Vec<f64>,
-    /// Mz about the frame origin \[N·m\].
+    /// Mz about the CofR (or as written, without one) \[N·m\].
     pub n: Vec<f64>,
-    /// The CofR of the header (x, y, z) \[m\].
-    pub cofr: [f64; 3],
+    /// The CofR of the header (x, y, z) \[m, record axes\], when it has one.
+    pub cofr: Option<[f64; 3]>,
     /// 1-based line of each row in the (force) file.
     pub lines: Vec<usize>,
 }
@@ -192,14 +193,9 @@ pub fn read(file: &Path, moment_file: Option<&Path>) -> Result<RawForces, OpenFo
             "no data rows; fix: point `file` at the function object's output",
         ));
     }
-    let cofr = cofr.unwrap_or([0.0; 3]);
     let x: Vec<f64> = force.iter().map(|f| f[0]).collect();
     let y: Vec<f64> = force.iter().map(|f| f[1]).collect();
-    let n = moment
-        .iter()
-        .zip(&force)
-        .map(|(m, f)| m[2] + cofr[0] * f[1] - cofr[1] * f[0])
-        .collect();
+    let n = moment.iter().map(|m| m[2]).collect();
     Ok(RawForces {
         time,
         x,

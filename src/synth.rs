@@ -77,6 +77,9 @@ pub struct SynthOptions {
     pub digits: Option<usize>,
     /// Keep only plan rows at this speed.
     pub speed: Option<f64>,
+    /// Write dynamometer totals (`forces: total`): the hydrodynamic force minus the
+    /// body's rigid-body inertial force, with the set's ship mass, izz and xg.
+    pub forces_total: bool,
 }
 
 impl Default for SynthOptions {
@@ -98,6 +101,7 @@ impl Default for SynthOptions {
             columns: ["time".into(), "X".into(), "Y".into(), "N".into()],
             digits: None,
             speed: None,
+            forces_total: false,
         }
     }
 }
@@ -267,6 +271,11 @@ fn check_options(
             coefficients.speed_scaling
         )));
     }
+    if opts.forces_total && (coefficients.ship.mass.is_none() || coefficients.ship.izz.is_none()) {
+        return Err(SynthError::Options(
+            "--forces total subtracts the body's rigid-body inertial force: the set's ship needs mass and izz".into(),
+        ));
+    }
     if opts.periods == 0 || opts.analysed_periods == 0 || opts.analysed_periods > opts.periods {
         return Err(SynthError::Options(
             "periods must be ≥ 1 and cover the analysed periods".into(),
@@ -374,6 +383,16 @@ pub fn synthesize(
             }
         }
         disturb(&mut ch, &times, opts, &mut rng);
+        if opts.forces_total {
+            let s = &coefficients.ship;
+            let (m, iz) = (s.mass.unwrap_or(0.0), s.izz.unwrap_or(0.0));
+            for (i, &t) in times.iter().enumerate() {
+                let f = motion.rigid_body_force(t, m, iz, s.xg.unwrap_or(0.0));
+                for c in 0..3 {
+                    ch[c][i] -= f[c];
+                }
+            }
+        }
         let mut csv = String::new();
         let cols = &opts.columns;
         let _ = writeln!(csv, "{},{},{},{}", cols[0], cols[1], cols[2], cols[3]);
@@ -425,6 +444,9 @@ pub fn synthesize(
             "frame": if opts.solver_frame { "solver" } else { "ship" },
             "periods": opts.analysed_periods,
         });
+        if opts.forces_total {
+            run["forces"] = json!("total");
+        }
         if opts.kilo {
             run["units"] = json!({"force": "kN", "moment": "kN*m"});
         }

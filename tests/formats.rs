@@ -3,12 +3,11 @@
 //! OpenFOAM a restart that repeats time stamps).
 
 mod common;
-use common::root;
+use common::{assert_same, derivatives, root};
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use pmm::identify::{identify_campaign, IdentifyOptions};
 use pmm::ingest::read_campaign;
 use polars::prelude::*;
 use serde_json::Value;
@@ -22,16 +21,6 @@ fn read_csv(p: &Path) -> Vec<[f64; 4]> {
             let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
             [v[0], v[1], v[2], v[3]]
         })
-        .collect()
-}
-
-fn derivatives(manifest: &Path) -> Vec<(String, f64)> {
-    let c = read_campaign(manifest).unwrap_or_else(|e| panic!("{e:?}"));
-    let r = identify_campaign(&c, &IdentifyOptions::default()).unwrap_or_else(|e| panic!("{e:?}"));
-    r.groups[0]
-        .derivatives
-        .iter()
-        .map(|d| (d.term.name(), d.nd))
         .collect()
 }
 
@@ -55,18 +44,8 @@ fn assert_like_csv(manifest: &Path, what: &str) {
         &derivatives(&root().join("fixtures/osv-bare/campaign.json")),
         &derivatives(manifest),
         what,
+        1e-9,
     );
-}
-
-fn assert_same(a: &[(String, f64)], b: &[(String, f64)], what: &str) {
-    assert_eq!(a.len(), b.len());
-    for ((na, va), (nb, vb)) in a.iter().zip(b) {
-        assert_eq!(na, nb);
-        assert!(
-            (va - vb).abs() <= 1e-9 * va.abs().max(1e-7),
-            "{what} {na}: {va} vs {vb}"
-        );
-    }
 }
 
 #[test]

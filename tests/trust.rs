@@ -252,15 +252,17 @@ fn unknown_and_duplicated_manifest_keys_are_errors() {
         &s.fails(),
         &["did you mean `reference_speed`", "did you mean `lpp`"],
     );
-    // Keys the spec names that this version does not read are refused, not ignored.
+    // An axis map that turns the frame left-handed, and one with an unknown axis.
     let s = Scratch::new();
     s.edit_run("bare-sway-U2", |r| {
-        r["moment_point"] = serde_json::json!([1, 0, 0])
+        r["axes"] = serde_json::json!({"x": "x", "y": "-y", "z": "z"})
     });
-    assert_has(
-        &s.fails(),
-        &["`moment_point` (spec §2) is not read by this version"],
-    );
+    assert_has(&s.fails(), &["left-handed", "axes"]);
+    let s = Scratch::new();
+    s.edit_run("bare-sway-U2", |r| {
+        r["axes"] = serde_json::json!({"x": "forward"})
+    });
+    assert_has(&s.fails(), &["`axes.x`", "not a record axis"]);
     // A duplicated key: the text is written by hand.
     let s = Scratch::new();
     let t = std::fs::read_to_string(s.path("campaign.json")).unwrap();
@@ -358,7 +360,10 @@ fn record_paths_stay_inside_and_only_regular_files_are_read() {
     std::fs::create_dir(s.path("folder")).unwrap();
     s.edit_run("bare-sway-U2", |r| r["file"] = Value::from("folder"));
     let err = s.fails();
-    assert_has(&err, &["it is a folder"]);
+    assert_has(
+        &err,
+        &["a folder with no force.dat", "OpenFOAM time folders"],
+    );
     assert_for_people(&err);
     #[cfg(unix)]
     {

@@ -85,6 +85,28 @@ pub struct SimArgs {
     /// `--thruster starboard=off` for one thruster working.
     #[arg(long = "thruster")]
     pub thruster: Vec<String>,
+    /// Ship data for the coefficient files given: a JSON object like a coefficient
+    /// file's `ship` (lpp, rho, mass, izz, xg, beam, draft); its lpp and rho must be
+    /// the sets' (`pmm scale` carries a set to another length).
+    #[arg(long)]
+    pub ship: Option<PathBuf>,
+    #[command(flatten)]
+    pub body: BodyArgs,
+}
+
+/// The body's mass, inertia and centre of gravity (`simulate`: where the files lack
+/// them, or to replace them; `scale`: instead of the scaled ones).
+#[derive(clap::Args)]
+pub struct BodyArgs {
+    /// Mass [kg].
+    #[arg(long)]
+    pub mass: Option<f64>,
+    /// Yaw inertia about the origin [kg m²].
+    #[arg(long)]
+    pub izz: Option<f64>,
+    /// x of the centre of gravity [m].
+    #[arg(long, allow_negative_numbers = true)]
+    pub xg: Option<f64>,
 }
 
 impl SimArgs {
@@ -110,10 +132,70 @@ pub fn read_models(models: &[PathBuf]) -> Result<Vec<CoefficientFile>, CliError>
         .collect()
 }
 
-/// Reads coefficient files and applies the azimuth thruster flags.
+/// `--ship`, `--mass`, `--izz`, `--xg` applied to every file.
+fn apply_ship(files: &mut [CoefficientFile], a: &SimArgs) -> Result<(), CliError> {
+    if let Some(p) = &a.ship {
+        let text = pmm::strict::read_text(p).map_err(|e| {
+            flag(format!(
+                "--ship {}: cannot read: {}",
+                p.display(),
+                pmm::strict::io_text(&e)
+            ))
+        })?;
+        let s: pmm::coefficients::Ship = pmm::strict::from_str(&text).map_err(|e| {
+            flag(format!(
+                "--ship {}: {e}; fix: write a JSON object with lpp, rho and any of mass, izz, xg, beam, draft",
+                p.display()
+            ))
+        })?;
+        for f in files.iter_mut() {
+            let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+            if !same(s.lpp, f.ship.lpp) || !same(s.rho, f.ship.rho) {
+                return Err(flag(format!(
+                    "--ship {}: Lpp {} m and ρ {} kg/m³, but `{}` is for Lpp {} m and ρ {} kg/m³; fix: carry the set with `pmm scale --lpp` first",
+                    p.display(),
+                    pmm::text::num(s.lpp),
+                    pmm::text::num(s.rho),
+                    f.name,
+                    pmm::text::num(f.ship.lpp),
+                    pmm::text::num(f.ship.rho)
+                )));
+            }
+            let t = &mut f.ship;
+            t.mass = s.mass.or(t.mass);
+            t.izz = s.izz.or(t.izz);
+            t.xg = s.xg.or(t.xg);
+            t.beam = s.beam.or(t.beam);
+            t.draft = s.draft.or(t.draft);
+        }
+    }
+    let b = &a.body;
+    for (name, v, positive) in [
+        ("--mass", b.mass, true),
+        ("--izz", b.izz, true),
+        ("--xg", b.xg, false),
+    ] {
+        if let Some(v) = v.filter(|v| !v.is_finite() || (positive && *v <= 0.0)) {
+            return Err(flag(format!(
+                "{name} {}: give a {}number in SI units",
+                pmm::text::num(v),
+                if positive { "positive " } else { "finite " }
+            )));
+        }
+    }
+    for f in files.iter_mut() {
+        f.ship.mass = b.mass.or(f.ship.mass);
+        f.ship.izz = b.izz.or(f.ship.izz);
+        f.ship.xg = b.xg.or(f.ship.xg);
+    }
+    Ok(())
+}
+
+/// Reads coefficient files and applies the ship and azimuth thruster flags.
 pub fn load_models(models: &[PathBuf], a: &SimArgs) -> Result<Vec<CoefficientFile>, CliError> {
     use pmm::coefficients::{AzimuthOptions, ThrusterMode};
     let mut files = read_models(models)?;
+    apply_ship(&mut files, a)?;
     let names: Vec<String> = files
         .iter()
         .flat_map(|f| f.azimuth_thrusters.iter().map(|t| t.name.clone()))

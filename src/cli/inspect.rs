@@ -59,6 +59,15 @@ fn inspect_cmd(
     }
     use pmm::text::num_sig;
     println!("{}: format {}", i.path.display(), i.format);
+    if i.files.len() > 1 || i.files.first() != Some(&i.path) {
+        println!("files read, in order:");
+        for f in &i.files {
+            println!("  {}", f.display());
+        }
+    }
+    if let Some(m) = &i.moment_file {
+        println!("moment from {}", m.display());
+    }
     println!("columns (name as `columns` may give it, unit from the header, range):");
     for c in &i.columns {
         println!(
@@ -90,6 +99,9 @@ fn inspect_cmd(
             "; time does not increase everywhere (restarts?)"
         }
     );
+    for n in &i.notes {
+        println!("note: {n}");
+    }
     if let Some(w) = omega {
         let p = i.periods(w);
         let whole = (p + 1e-3).floor();

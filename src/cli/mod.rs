@@ -10,6 +10,7 @@ pub mod plot;
 pub mod reduce;
 pub mod replace;
 pub mod run;
+pub mod scale;
 pub mod sensitivity;
 pub mod simulate;
 pub mod study;
@@ -86,6 +87,8 @@ pub enum CliError {
     Plot(Box<pmm::plot::PlotError>),
     #[error(transparent)]
     Pipeline(Box<pmm::pipeline::PipelineError>),
+    #[error(transparent)]
+    Scale(Box<pmm::scale::ScaleError>),
 }
 
 /// `From` each library error (boxed: the errors carry file, row and value, and a
@@ -112,6 +115,7 @@ boxed_from!(
     Network: pmm::network::NetworkError,
     Plot: pmm::plot::PlotError,
     Pipeline: pmm::pipeline::PipelineError,
+    Scale: pmm::scale::ScaleError,
 );
 
 impl From<Vec<pmm::ingest::IngestError>> for CliError {

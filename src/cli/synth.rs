@@ -67,6 +67,18 @@ pub struct Args {
     /// Keep only plan rows at this speed [m/s].
     #[arg(long)]
     pub speed: Option<f64>,
+    /// What the records hold: hydrodynamic (the force on the hull) or total (what a
+    /// dynamometer reports: minus the body's rigid-body inertial force, with the set's
+    /// ship mass, izz and xg).
+    #[arg(long, value_enum, default_value = "hydrodynamic")]
+    pub forces: ForcesArg,
+}
+
+/// `--forces`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ForcesArg {
+    Hydrodynamic,
+    Total,
 }
 
 /// Runs `pmm synth`.
@@ -95,6 +107,7 @@ fn synth_cmd(a: Args) -> Result<(), CliError> {
         columns,
         digits: a.digits,
         speed: a.speed,
+        forces_total: a.forces == ForcesArg::Total,
     };
     let coef = CoefficientFile::read(&a.coefficients)?;
     let plan = read_plan(&a.plan)?;

@@ -147,17 +147,40 @@ impl IdentifyReport {
             } else {
                 format!("{} — {config}", campaign.name)
             };
+            // Dynamometer totals kept as totals (no mass given): the rigid body is in.
+            let folded = campaign.runs.iter().any(|r| {
+                r.config == config
+                    && matches!(r.forces, crate::ingest::Forces::Total { body: None })
+            });
+            let mut notes = Vec::new();
+            if folded {
+                notes.push("identified from dynamometer totals without the tested body's mass and inertia: the derivatives fold the rigid body in, the acceleration derivatives included (Yvdot holds −m′, Nrdot −I′z); identify again with model (or ship) mass, izz and xg for hydrodynamic derivatives".to_string());
+            }
+            if let Some(fs) = &campaign.full_scale {
+                notes.push(format!(
+                    "identified at model scale 1:{} (model Lpp {} m, U0 {} m/s) for the ship of Lpp {} m; `pmm scale` carries the set to the ship (Froude-similar speed {} m/s)",
+                    crate::text::num_sig(fs.scale, 6),
+                    crate::text::num_sig(campaign.ship.lpp, 6),
+                    crate::text::num_sig(g.speed, 6),
+                    crate::text::num_sig(fs.ship.lpp, 6),
+                    crate::text::num_sig(g.speed * fs.scale.sqrt(), 6)
+                ));
+            }
             out.insert(
                 config.clone(),
                 CoefficientFile {
                     format: FORMAT.into(),
                     name,
                     source: None,
-                    notes: None,
+                    notes: (!notes.is_empty()).then(|| serde_json::json!(notes)),
                     ship: campaign.ship.clone(),
                     reference_speed: g.speed,
                     speed_scaling: crate::coefficients::SpeedScaling::Fixed,
-                    rigid_body: crate::coefficients::RigidBody::Separate,
+                    rigid_body: if folded {
+                        crate::coefficients::RigidBody::InDerivatives
+                    } else {
+                        crate::coefficients::RigidBody::Separate
+                    },
                     rudder: None,
                     derivatives,
                     azimuth_thrusters: Vec::new(),

@@ -122,16 +122,32 @@ pub fn header_aliases(h: &str) -> Vec<String> {
     out
 }
 
-/// The header a mapped name means: an exact header, else the one header with that alias.
-pub(super) fn resolve_header(wanted: &str, headers: &[String]) -> Option<String> {
+/// The header a mapped name means: an exact header, else the one header with that
+/// alias, else the one whose alias starts with the name (`Mz` for `Mz Monitor`).
+/// `Err` holds the candidates when several match (empty when none does).
+pub(super) fn resolve_header(wanted: &str, headers: &[String]) -> Result<String, Vec<String>> {
     if let Some(h) = headers.iter().find(|h| h.as_str() == wanted) {
-        return Some(h.clone());
+        return Ok(h.clone());
     }
-    let hits: Vec<&String> = headers
-        .iter()
-        .filter(|h| header_aliases(h).iter().any(|a| a == wanted))
-        .collect();
-    (hits.len() == 1).then(|| hits[0].clone())
+    for prefix in [false, true] {
+        let matches = |a: &String| {
+            if prefix {
+                a.starts_with(wanted)
+            } else {
+                a == wanted
+            }
+        };
+        let hits: Vec<&String> = headers
+            .iter()
+            .filter(|h| header_aliases(h).iter().any(matches))
+            .collect();
+        match hits.len() {
+            0 => continue,
+            1 => return Ok(hits[0].clone()),
+            _ => return Err(hits.into_iter().cloned().collect()),
+        }
+    }
+    Err(Vec::new())
 }
 
 /// Why a record's format cannot be told.

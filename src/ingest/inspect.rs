@@ -39,6 +39,14 @@ pub struct Inspection {
     pub step: (f64, f64, f64),
     /// Whether time increases strictly.
     pub increasing: bool,
+    /// The files read, in order (several for an OpenFOAM folder with restarts).
+    pub files: Vec<PathBuf>,
+    /// OpenFOAM: the header's CofR \[m, record axes\], the point the moment is about.
+    pub cofr: Option<[f64; 3]>,
+    /// OpenFOAM.com: the `moment.dat` read beside `force.dat`.
+    pub moment_file: Option<PathBuf>,
+    /// What a manifest for this record should say, for people.
+    pub notes: Vec<String>,
 }
 
 impl Inspection {
@@ -60,28 +68,79 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
         problem,
         fix: fix.into(),
     };
-    let is_dir = path.is_dir();
-    let file = if is_dir {
-        ["force.dat", "forces.dat"]
-            .iter()
-            .map(|n| path.join(n))
-            .find(|p| p.is_file())
-            .ok_or_else(|| {
-                table_err(
-                    "a folder without force.dat or forces.dat".into(),
-                    "give a record file",
-                )
-            })?
+    let files = if path.is_dir() {
+        super::run::openfoam_folder(path).map_err(|p| {
+            table_err(
+                p,
+                "give a record file or an OpenFOAM postProcessing/<name>/ folder",
+            )
+        })?
     } else {
-        path.to_path_buf()
+        vec![path.to_path_buf()]
     };
+    let file = files[0].clone();
     let format = detect_format(&file).map_err(|w| {
         table_err(
             format!("the format cannot be told: {w}"),
             "give a CSV, Parquet, OpenFOAM, STAR-CCM+ or CFX file",
         )
     })?;
-    let (names, values) = all_columns(&file, format, &table_err)?;
+    let mut cofr = None;
+    let mut moment_file = None;
+    let mut notes = Vec::new();
+    let (names, values) = if format == RecordFormat::OpenFoam {
+        let mut joined: Vec<Vec<f64>> = vec![Vec::new(); 4];
+        for f in &files {
+            let raw = crate::openfoam::read(f, None).map_err(|e| {
+                table_err(
+                    format!("{}: line {}: {}", e.path.display(), e.line, e.message),
+                    "check the OpenFOAM forces output",
+                )
+            })?;
+            cofr = raw.cofr;
+            let m = f.with_file_name("moment.dat");
+            if m.is_file() {
+                moment_file = Some(m);
+            }
+            for (k, v) in [raw.time, raw.x, raw.y, raw.n].into_iter().enumerate() {
+                joined[k].extend(v);
+            }
+        }
+        notes.push(match cofr {
+            Some(c) => format!(
+                "the moment is about the header's CofR ({}) m; pmm moves it to the ship origin (give moment_point only to confirm it)",
+                c.map(crate::text::num).join(", ")
+            ),
+            None => "no CofR line: give \"moment_point\": [x, y, z] (m, ship axes) of the point the moment is about, else pmm takes the ship origin and warns".into(),
+        });
+        if files.len() > 1 {
+            notes.push(format!(
+                "{} parts (restarts) are joined in time, later samples replacing earlier ones; give the folder as `file`",
+                files.len()
+            ));
+        }
+        let forces = if moment_file.is_some() {
+            "force.dat"
+        } else {
+            "forces.dat"
+        };
+        let moments = if moment_file.is_some() {
+            "moment.dat"
+        } else {
+            "forces.dat"
+        };
+        (
+            vec![
+                "Time [s]".into(),
+                format!("total_x of {forces} [N]"),
+                format!("total_y of {forces} [N]"),
+                format!("total_z of {moments}, about the CofR [N m]"),
+            ],
+            joined.into_iter().map(Some).collect(),
+        )
+    } else {
+        all_columns(&file, format, &table_err)?
+    };
     let is_time = |n: &str| {
         let b = strip_unit(n).to_ascii_lowercase();
         b == "time" || b == "t" || b.starts_with("physical time") || b.starts_with("time")
@@ -145,6 +204,10 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
         span: (t[0], t[t.len() - 1]),
         step: (lo, hi, (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64),
         increasing: lo > 0.0,
+        files,
+        cofr,
+        moment_file,
+        notes,
     })
 }
 
@@ -157,18 +220,7 @@ fn all_columns(
     table_err: &dyn Fn(String, &str) -> IngestError,
 ) -> Result<(Vec<String>, Vec<Option<Vec<f64>>>), IngestError> {
     Ok(match format {
-        RecordFormat::OpenFoam => {
-            let raw = crate::openfoam::read(file, None).map_err(|e| {
-                table_err(
-                    format!("line {}: {}", e.line, e.message),
-                    "check the OpenFOAM forces output",
-                )
-            })?;
-            (
-                vec!["time".into(), "Fx".into(), "Fy".into(), "Mz".into()],
-                vec![Some(raw.time), Some(raw.x), Some(raw.y), Some(raw.n)],
-            )
-        }
+        RecordFormat::OpenFoam => unreachable!("read by inspect"),
         RecordFormat::Parquet => {
             let f = open_file(file)
                 .map_err(|e| table_err(format!("cannot read: {e}"), "check the path"))?;

@@ -15,6 +15,7 @@ pub(super) fn default_columns() -> Columns {
         x: "X".into(),
         y: "Y".into(),
         n: "N".into(),
+        signs: [1.0; 3],
     }
 }
 
@@ -74,18 +75,10 @@ impl RunCtx<'_> {
             if known.contains(&k.as_str()) {
                 continue;
             }
-            let (problem, fix) = if NOT_YET.contains(&k.as_str()) {
-                (
-                    format!("`{k}` (spec §2) is not read by this version of pmm"),
-                    "remove it; pmm would otherwise ignore what it says".to_string(),
-                )
-            } else {
-                let msg = crate::text::unknown_key(k, known);
-                let fix = match crate::text::nearest(k, known) {
-                    Some(n) => format!("rename it `{n}`, or remove it"),
-                    None => "remove it, or correct its spelling".into(),
-                };
-                (msg, fix)
+            let problem = crate::text::unknown_key(k, known);
+            let fix = match crate::text::nearest(k, known) {
+                Some(n) => format!("rename it `{n}`, or remove it"),
+                None => "remove it, or correct its spelling".into(),
             };
             self.errors.push(IngestError::Manifest {
                 path: self.path.into(),
@@ -108,7 +101,12 @@ const TOP_KEYS: &[&str] = &[
     "periods",
     "runs",
     "allow_outside_paths",
+    "model",
+    "rigid_body",
 ];
+
+/// The keys of `model`.
+const MODEL_KEYS: &[&str] = &["lpp", "mass", "izz", "xg", "scale", "rho"];
 
 /// The keys of `ship`.
 const SHIP_KEYS: &[&str] = &["lpp", "rho", "mass", "izz", "xg", "beam", "draft"];
@@ -132,10 +130,9 @@ pub(super) const RUN_KEYS: &[&str] = &[
     "forces",
     "periods",
     "description",
+    "moment_point",
+    "axes",
 ];
-
-/// Keys spec §2 names that this version does not read yet: refused rather than ignored.
-const NOT_YET: &[&str] = &["moment_point", "axes", "model"];
 
 pub(super) fn unit_factor(kind: &str, s: &str) -> Option<f64> {
     let s = s.trim().replace(['·', ' ', '.', '-'], "*");
@@ -213,16 +210,19 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
     top.unknown_keys(root, TOP_KEYS, "");
     let name = top.string(root, "name").unwrap_or_default();
     let ship = parse_ship(&mut top, root.get("ship"));
+    let (tested, full_scale) = parse_model(&mut top, root.get("model"), ship.as_ref());
+    let rigid_body = parse_rigid_body(&mut top, root.get("rigid_body"));
     let reference_speed = top.number(root, "reference_speed", "");
     let (default_periods, outside_allowed) = parse_top_options(&mut top, root);
-    let runs = parse_runs(
+    let mut runs = parse_runs(
         &mut top,
         root,
         &dir,
         default_periods,
         outside_allowed,
-        ship.as_ref(),
+        tested.as_ref(),
     );
+    check_totals(&mut top, &mut runs, rigid_body);
     if let Some(u0) = reference_speed {
         if !(u0 > 0.0 && u0 <= MAX_SPEED) {
             top.err(
@@ -236,7 +236,7 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
     if !top.errors.is_empty() {
         return Err(top.errors);
     }
-    let ship = ship.expect("no errors means a ship");
+    let ship = tested.expect("no errors means a ship");
     let reference_speed = reference_speed.unwrap_or_else(|| {
         runs.iter()
             .map(|r: &RunSpec| r.motion.speed)
@@ -246,9 +246,174 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
         path: path.into(),
         name,
         ship,
+        full_scale,
+        rigid_body,
         reference_speed,
         runs,
     })
+}
+
+/// `model`: the scale model a campaign was run with. Returns the tested body (the
+/// model's Lpp, mass, izz, xg and the tank water's ρ, default the ship's; the ship
+/// itself without `model`) and the full-scale ship.
+fn parse_model(
+    top: &mut RunCtx,
+    v: Option<&Value>,
+    ship: Option<&Ship>,
+) -> (Option<Ship>, Option<FullScale>) {
+    let Some(v) = v else {
+        return (ship.cloned(), None);
+    };
+    let Some(obj) = v.as_object() else {
+        top.err(
+            "model",
+            Some(v),
+            "not an object",
+            "give \"model\": {\"lpp\": ..., \"mass\": ..., \"izz\": ..., \"xg\": ...}",
+        );
+        return (None, None);
+    };
+    top.unknown_keys(obj, MODEL_KEYS, "model.");
+    let positive = |top: &mut RunCtx, k: &str| match top.number(obj, k, "model.") {
+        Some(x) if x > 0.0 => Some(x),
+        Some(_) => {
+            top.err(
+                &format!("model.{k}"),
+                obj.get(k),
+                "must be positive",
+                "give it in SI units",
+            );
+            None
+        }
+        None => None,
+    };
+    let lpp = positive(top, "lpp");
+    let scale = positive(top, "scale");
+    let mass = positive(top, "mass");
+    let izz = positive(top, "izz");
+    let rho = positive(top, "rho");
+    let xg = top.number(obj, "xg", "model.");
+    let Some(ship) = ship else {
+        return (None, None);
+    };
+    let (lpp, scale) = match (lpp, scale) {
+        (Some(l), Some(s)) => {
+            if ((ship.lpp / l) / s - 1.0).abs() > 1e-6 {
+                top.err(
+                    "model.scale",
+                    obj.get("scale"),
+                    &format!(
+                        "contradicts ship.lpp / model.lpp = {}",
+                        crate::text::num_sig(ship.lpp / l, 6)
+                    ),
+                    "give model.lpp or model.scale, not both",
+                );
+                return (None, None);
+            }
+            (l, s)
+        }
+        (Some(l), None) => (l, ship.lpp / l),
+        (None, Some(s)) => (ship.lpp / s, s),
+        (None, None) => {
+            top.err(
+                "model.lpp",
+                None,
+                "missing",
+                "give the model's Lpp [m] (or the scale λ = ship Lpp / model Lpp)",
+            );
+            return (None, None);
+        }
+    };
+    let tested = Ship {
+        lpp,
+        rho: rho.unwrap_or(ship.rho),
+        mass,
+        izz,
+        xg,
+        beam: ship.beam.map(|b| b / scale),
+        draft: ship.draft.map(|d| d / scale),
+    };
+    (
+        Some(tested),
+        Some(FullScale {
+            scale,
+            ship: ship.clone(),
+        }),
+    )
+}
+
+/// `rigid_body`: `separate` or `in-derivatives` (the convention of the identified sets).
+fn parse_rigid_body(top: &mut RunCtx, v: Option<&Value>) -> Option<crate::coefficients::RigidBody> {
+    use crate::coefficients::RigidBody;
+    match v?.as_str() {
+        Some("separate") => Some(RigidBody::Separate),
+        Some("in-derivatives") => Some(RigidBody::InDerivatives),
+        _ => {
+            top.err(
+                "rigid_body",
+                v,
+                "unknown value",
+                "write separate or in-derivatives",
+            );
+            None
+        }
+    }
+}
+
+/// Dynamometer totals against `rigid_body` and the tested body: `separate` needs the
+/// body's mass and inertia; `in-derivatives` keeps the totals as they are and takes no
+/// hydrodynamic record; a configuration does not mix hydrodynamic records with totals
+/// that stay totals.
+fn check_totals(
+    top: &mut RunCtx,
+    runs: &mut [RunSpec],
+    rigid_body: Option<crate::coefficients::RigidBody>,
+) {
+    use crate::coefficients::RigidBody;
+    for r in runs.iter_mut() {
+        let id = Some(r.id.clone());
+        match (r.forces, rigid_body) {
+            (Forces::Total { body: None }, Some(RigidBody::Separate)) => {
+                top.id = id;
+                top.err(
+                    "forces",
+                    Some(&Value::from("total")),
+                    "rigid_body: separate asks for hydrodynamic derivatives, and turning dynamometer totals into hydrodynamic forces needs the tested body's mass and izz",
+                    "give mass, izz and xg in `model` (model scale) or `ship`, or remove rigid_body",
+                );
+            }
+            (Forces::Total { body: Some(_) }, Some(RigidBody::InDerivatives)) => {
+                r.forces = Forces::Total { body: None };
+            }
+            (Forces::Hydrodynamic, Some(RigidBody::InDerivatives)) => {
+                top.id = id;
+                top.err(
+                    "forces",
+                    None,
+                    "a hydrodynamic record identifies hydrodynamic derivatives, not a set with the rigid body folded in",
+                    "remove rigid_body: in-derivatives, or give dynamometer totals (\"forces\": \"total\")",
+                );
+            }
+            _ => {}
+        }
+    }
+    top.id = None;
+    let folds = |r: &RunSpec| matches!(r.forces, Forces::Total { body: None });
+    for r in runs.iter() {
+        let mixed = runs
+            .iter()
+            .any(|o| o.config == r.config && folds(o) != folds(r));
+        if mixed && folds(r) {
+            top.id = Some(r.id.clone());
+            top.err(
+                "forces",
+                Some(&Value::from("total")),
+                &format!("configuration `{}` mixes totals that keep the rigid body (no mass given) with hydrodynamic records", r.config),
+                "give the tested body's mass, izz and xg so that pmm adds the inertial force back",
+            );
+            top.id = None;
+        }
+    }
 }
 
 /// The top-level `periods` (default for every run) and `allow_outside_paths`.

@@ -41,6 +41,7 @@ impl RecordFormat {
     }
 }
 
+mod channels;
 mod detect;
 mod inspect;
 mod manifest;
@@ -48,6 +49,7 @@ mod records;
 mod run;
 mod table;
 
+pub use channels::{AxisMap, Body, Forces};
 pub use detect::{
     detect_format, duplicate_header, header_aliases, header_unit, read_headers, split_header,
     FormatProblem,
@@ -88,7 +90,7 @@ pub enum Frame {
 }
 
 /// Column names of a record file.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Columns {
     /// Time column.
     pub time: String,
@@ -98,6 +100,8 @@ pub struct Columns {
     pub y: String,
     /// Yaw moment column.
     pub n: String,
+    /// The sign each of X, Y, N is read with (−1 where `columns` says `-Fy`).
+    pub signs: [f64; 3],
 }
 
 /// Factors that turn file values into SI.
@@ -127,6 +131,16 @@ pub struct RunSpec {
     pub file: PathBuf,
     /// Its format.
     pub format: RecordFormat,
+    /// Every file of the record in the order read: `file` itself, the files of a
+    /// list, or the time folders of an OpenFOAM `postProcessing/<name>/` folder in
+    /// numeric order.
+    pub parts: Vec<PathBuf>,
+    /// Ship axes from the record's axes (`axes`).
+    pub axes: AxisMap,
+    /// The point the record's moment is about \[m, ship axes\] (`moment_point`).
+    pub moment_point: Option<[f64; 3]>,
+    /// Hydrodynamic forces or dynamometer totals (`forces`).
+    pub forces: Forces,
     /// OpenFOAM.com `moment.dat` when not beside `force.dat`.
     pub moment_file: Option<PathBuf>,
     /// Its columns.
@@ -146,12 +160,26 @@ pub struct Campaign {
     pub path: PathBuf,
     /// Name.
     pub name: String,
-    /// Ship.
+    /// The tested body: the ship, or at model scale (`model`) the model — its Lpp,
+    /// mass, inertia, x_G and the tank water's ρ.
     pub ship: Ship,
+    /// At model scale: the scale λ and the ship the manifest's `ship` describes.
+    pub full_scale: Option<FullScale>,
+    /// `rigid_body`, when the manifest asks for one.
+    pub rigid_body: Option<crate::coefficients::RigidBody>,
     /// U0 \[m/s\].
     pub reference_speed: f64,
     /// Runs in manifest order.
     pub runs: Vec<RunSpec>,
+}
+
+/// The ship a model-scale campaign stands for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FullScale {
+    /// λ = Lpp of the ship / Lpp of the model.
+    pub scale: f64,
+    /// The ship (the manifest's `ship`).
+    pub ship: Ship,
 }
 
 impl Campaign {

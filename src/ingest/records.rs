@@ -14,6 +14,10 @@ struct Columns4 {
     y: Vec<f64>,
     n: Vec<f64>,
     lines: Vec<usize>,
+    /// The record's own moment point (OpenFOAM's CofR, record axes).
+    cofr: Option<[f64; 3]>,
+    /// What reading it noticed (series resampled onto one time base).
+    warnings: Vec<String>,
 }
 
 /// The four columns in SI, with each row's 1-based line in the file.
@@ -39,10 +43,16 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
             y: f(&raw.y, run.units.force),
             n: f(&raw.n, run.units.moment),
             lines: raw.lines,
+            cofr: raw.cofr,
+            warnings: Vec::new(),
         });
     }
     if matches!(run.format, RecordFormat::StarCcm | RecordFormat::Cfx) {
-        return read_columns(&cfd_as_csv(run)?);
+        let (csv, series_time) = cfd_as_csv(run)?;
+        return match series_time {
+            None => read_columns(&csv),
+            Some(times) => per_series(&csv, &times),
+        };
     }
     let df = match run.format {
         RecordFormat::StarCcm | RecordFormat::Cfx => unreachable!("read as CSV"),
@@ -95,6 +105,8 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
         y,
         n,
         lines,
+        cofr: None,
+        warnings: Vec::new(),
     })
 }
 
@@ -156,9 +168,86 @@ fn read_csv_frame(run: &RunSpec) -> Result<DataFrame, IngestError> {
     }
 }
 
+/// A STAR-CCM+ XY-plot export with a time column per series: X, Y and N each read
+/// with its own time; where the three time bases differ, Y and N are interpolated
+/// linearly onto X's (within their common span), with a warning.
+fn per_series(run: &RunSpec, times: &[String; 3]) -> Result<Columns4, IngestError> {
+    let with_time = |t: &str| {
+        let mut r = run.clone();
+        r.columns.time = t.to_string();
+        read_columns(&r)
+    };
+    let mut cx = with_time(&times[0])?;
+    let cy = with_time(&times[1])?;
+    let cn = with_time(&times[2])?;
+    let same = |a: &[f64], b: &[f64]| {
+        a.len() == b.len()
+            && a.iter()
+                .zip(b)
+                .all(|(p, q)| (p - q).abs() <= 1e-9 * p.abs().max(q.abs()).max(1.0))
+    };
+    if same(&cx.time, &cy.time) && same(&cx.time, &cn.time) {
+        cx.y = cy.y;
+        cx.n = cn.n;
+        return Ok(cx);
+    }
+    for (c, what) in [(&cy, &run.columns.y), (&cn, &run.columns.n)] {
+        if c.time.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(IngestError::RecordParse {
+                path: run.file.clone(),
+                run: run.id.clone(),
+                format: "STAR-CCM+",
+                message: format!("the time column of `{what}` does not increase, so it cannot be resampled onto the other series' times; fix: export the series on one time base"),
+            });
+        }
+    }
+    let lo = cy.time[0].max(cn.time[0]);
+    let hi = cy.time[cy.time.len() - 1].min(cn.time[cn.time.len() - 1]);
+    let keep: Vec<usize> = (0..cx.time.len())
+        .filter(|&i| cx.time[i] >= lo && cx.time[i] <= hi)
+        .collect();
+    let interp = |t: &[f64], v: &[f64], at: f64| {
+        let j = t.partition_point(|&s| s < at).clamp(1, t.len() - 1);
+        let w = (at - t[j - 1]) / (t[j] - t[j - 1]);
+        v[j - 1] + w * (v[j] - v[j - 1])
+    };
+    let out = Columns4 {
+        time: keep.iter().map(|&i| cx.time[i]).collect(),
+        x: keep.iter().map(|&i| cx.x[i]).collect(),
+        y: keep.iter().map(|&i| interp(&cy.time, &cy.y, cx.time[i])).collect(),
+        n: keep.iter().map(|&i| interp(&cn.time, &cn.n, cx.time[i])).collect(),
+        lines: keep.iter().map(|&i| cx.lines[i]).collect(),
+        cofr: None,
+        warnings: vec![format!(
+            "{}: the series `{}`, `{}` and `{}` have different time columns; `{}` and `{}` were interpolated linearly onto the times of `{}` ({} of its {} samples lie in their common span)",
+            run.file.display(),
+            run.columns.x, run.columns.y, run.columns.n,
+            run.columns.y, run.columns.n, run.columns.x,
+            keep.len(), cx.time.len()
+        )],
+    };
+    if out.time.len() < 2 {
+        return Err(IngestError::RecordParse {
+            path: run.file.clone(),
+            run: run.id.clone(),
+            format: "STAR-CCM+",
+            message: "the series' time columns do not overlap; fix: export the series over one stretch of time".into(),
+        });
+    }
+    Ok(out)
+}
+
+/// A STAR-CCM+ time header: its name (after the series' `Name:`) is `Physical Time`.
+fn is_star_time(h: &str) -> bool {
+    let bare = strip_unit(h);
+    let name = bare.split_once(':').map_or(bare, |(_, n)| n.trim());
+    name.starts_with("Physical Time")
+}
+
 /// A STAR-CCM+ or CFX run as a CSV run: the mapped names resolved to the file's
-/// headers, the units taken from them.
-fn cfd_as_csv(run: &RunSpec) -> Result<RunSpec, IngestError> {
+/// headers, the units taken from them. For a STAR-CCM+ export with a time column per
+/// series, the time header of each of X, Y, N (the nearest time column to its left).
+fn cfd_as_csv(run: &RunSpec) -> Result<(RunSpec, Option<[String; 3]>), IngestError> {
     let format = if run.format == RecordFormat::StarCcm {
         "STAR-CCM+"
     } else {
@@ -184,6 +273,18 @@ fn cfd_as_csv(run: &RunSpec) -> Result<RunSpec, IngestError> {
         line
     };
     let headers = split_header(&text);
+    let star_times: Vec<usize> = (0..headers.len())
+        .filter(|&i| run.format == RecordFormat::StarCcm && is_star_time(&headers[i]))
+        .collect();
+    let per_series = star_times.len() >= 2;
+    let values: Vec<String> = if per_series {
+        (0..headers.len())
+            .filter(|i| !star_times.contains(i))
+            .map(|i| headers[i].clone())
+            .collect()
+    } else {
+        headers.clone()
+    };
     let available = headers
         .iter()
         .map(|h| format!("`{h}`"))
@@ -204,19 +305,58 @@ fn cfd_as_csv(run: &RunSpec) -> Result<RunSpec, IngestError> {
     ];
     let mut scales = [run.units.time, run.units.force, run.units.moment];
     let mut from_header: [Option<(String, f64)>; 3] = [None, None, None];
+    let mut series_time: [String; 3] = Default::default();
     for (role, wanted, kind, k) in roles {
+        if per_series && role == "time" {
+            continue;
+        }
         let wanted = if role == "time" && wanted == "time" {
             time_default
         } else {
             wanted
         };
-        let h = resolve_header(wanted, &headers).ok_or_else(|| IngestError::MissingColumn {
-            path: run.file.clone(),
-            run: run.id.clone(),
-            column: wanted.into(),
-            role: role.into(),
-            available: available.clone(),
-        })?;
+        let h = match resolve_header(wanted, &values) {
+            Ok(h) => h,
+            Err(several) if !several.is_empty() => {
+                return Err(parse(format!(
+                    "`{wanted}` (for {role}) matches several columns: {}; fix: give the whole header in `columns.{role}`",
+                    several.iter().map(|h| format!("`{h}`")).collect::<Vec<_>>().join(", ")
+                )))
+            }
+            Err(_) => {
+                return Err(IngestError::MissingColumn {
+                    path: run.file.clone(),
+                    run: run.id.clone(),
+                    column: wanted.into(),
+                    role: role.into(),
+                    available: available.clone(),
+                })
+            }
+        };
+        if per_series {
+            let at = headers.iter().position(|x| *x == h).expect("a header");
+            let Some(&t) = star_times.iter().rev().find(|&&t| t < at) else {
+                return Err(parse(format!("`{h}` has no time column before it, as a STAR-CCM+ export with a time column per series has; fix: export the plot with its time columns")));
+            };
+            let channel = match role {
+                "X" => 0,
+                "Y" => 1,
+                _ => 2,
+            };
+            series_time[channel] = headers[t].clone();
+            if let Some(u) = header_unit(&headers[t]) {
+                let f = unit_factor("time", &u).ok_or_else(|| {
+                    parse(format!("the unit `{u}` of `{}` is not known; fix: give `units.time` in the manifest", headers[t]))
+                })?;
+                if let Some((other, g)) = &from_header[0] {
+                    if (f - g).abs() > 1e-12 * f {
+                        return Err(parse(format!("`{other}` and `{}` are in different units; fix: export the times in one unit", headers[t])));
+                    }
+                }
+                from_header[0] = Some((headers[t].clone(), f));
+                scales[0] = f;
+            }
+        }
         if let Some(u) = header_unit(&h) {
             let f = unit_factor(kind, &u).ok_or_else(|| {
                 parse(format!("the unit `{u}` of `{h}` is not known; fix: give `units.{kind}` in the manifest"))
@@ -246,23 +386,120 @@ fn cfd_as_csv(run: &RunSpec) -> Result<RunSpec, IngestError> {
     out.units.time = scales[0];
     out.units.force = scales[1];
     out.units.moment = scales[2];
-    Ok(out)
+    if per_series {
+        out.columns.time = series_time[0].clone();
+        return Ok((out, Some(series_time)));
+    }
+    Ok((out, None))
 }
 
-/// Reads one run's record and returns it in ship axes and SI units.
+/// Reads one run's record and returns it in ship axes, SI units, hydrodynamic: every
+/// part read and checked, the parts joined in time (a part that starts before the
+/// previous one ends is a restart: its samples replace the earlier ones, with a
+/// warning), then signs, axes, moment point, frame and totals applied.
 pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
-    let Columns4 {
+    let parts: Vec<PathBuf> = if run.parts.is_empty() {
+        vec![run.file.clone()]
+    } else {
+        run.parts.clone()
+    };
+    let mut all = Columns4 {
+        time: Vec::new(),
+        x: Vec::new(),
+        y: Vec::new(),
+        n: Vec::new(),
+        lines: Vec::new(),
+        cofr: None,
+        warnings: Vec::new(),
+    };
+    let mut part_of: Vec<usize> = Vec::new();
+    for (k, p) in parts.iter().enumerate() {
+        let mut one = run.clone();
+        one.file = p.clone();
+        one.parts = vec![p.clone()];
+        let c = read_columns(&one)?;
+        check_values(&one, &c)?;
+        if k > 0 && c.cofr != all.cofr {
+            return Err(IngestError::RecordParse {
+                path: p.clone(),
+                run: run.id.clone(),
+                format: "OpenFOAM forces",
+                message: format!(
+                    "its CofR differs from that of {}; fix: list only the parts of one case",
+                    parts[0].display()
+                ),
+            });
+        }
+        if let (Some(&first), Some(&prev_first)) = (c.time.first(), all.time.first()) {
+            let prev_start = all.time[part_of.iter().position(|&q| q == k - 1).unwrap_or(0)];
+            if first <= prev_start {
+                return Err(IngestError::RecordParse {
+                    path: p.clone(),
+                    run: run.id.clone(),
+                    format: run.format.name(),
+                    message: format!(
+                        "it starts at t = {} s, not after the previous part {} (which starts at t = {} s, the record at {}); fix: list the files in the order they were written",
+                        crate::text::num(first),
+                        parts[k - 1].display(),
+                        crate::text::num(prev_start),
+                        crate::text::num(prev_first)
+                    ),
+                });
+            }
+        }
+        all.cofr = c.cofr;
+        all.warnings.extend(c.warnings);
+        part_of.extend(std::iter::repeat_n(k, c.time.len()));
+        all.time.extend(c.time);
+        all.x.extend(c.x);
+        all.y.extend(c.y);
+        all.n.extend(c.n);
+        all.lines.extend(c.lines);
+    }
+    let cofr = all.cofr;
+    let read_warnings = std::mem::take(&mut all.warnings);
+    let (time, mut x, mut y, mut n, mut warnings) = join_parts(run, &parts, all, &part_of)?;
+    warnings.splice(0..0, read_warnings);
+    warnings.extend(super::channels::to_ship(
+        run,
+        cofr,
+        &time,
+        (&mut x, &mut y, &mut n),
+    )?);
+    if run.frame == Frame::Solver {
+        for i in 0..time.len() {
+            (x[i], y[i], n[i]) = run.motion.solver_to_ship(time[i], x[i], y[i], n[i]);
+        }
+    }
+    if let Some(i) =
+        (0..time.len()).find(|&i| !(x[i].is_finite() && y[i].is_finite() && n[i].is_finite()))
+    {
+        return Err(IngestError::RecordParse {
+            path: run.file.clone(),
+            run: run.id.clone(),
+            format: run.format.name(),
+            message: format!(
+                "the forces at t = {} s are not finite once moved to the ship origin and axes; fix: check moment_point (or the CofR) and axes",
+                crate::text::num(time[i])
+            ),
+        });
+    }
+    Ok(Record {
         time,
         x,
         y,
         n,
-        lines,
-    } = read_columns(run)?;
+        warnings,
+    })
+}
+
+/// Every value of a part finite and within range, named by file, line and column.
+fn check_values(run: &RunSpec, c: &Columns4) -> Result<(), IngestError> {
     for (v, column, unit, limit) in [
-        (&time, &run.columns.time, "s", MAX_ABS_TIME),
-        (&x, &run.columns.x, "N", MAX_ABS_FORCE),
-        (&y, &run.columns.y, "N", MAX_ABS_FORCE),
-        (&n, &run.columns.n, "N·m", MAX_ABS_FORCE),
+        (&c.time, &run.columns.time, "s", MAX_ABS_TIME),
+        (&c.x, &run.columns.x, "N", MAX_ABS_FORCE),
+        (&c.y, &run.columns.y, "N", MAX_ABS_FORCE),
+        (&c.n, &run.columns.n, "N·m", MAX_ABS_FORCE),
     ] {
         // NaN too, which a reader may have parsed from "nan".
         if let Some(i) = v.iter().position(|x| !x.is_finite() || x.abs() > limit) {
@@ -270,7 +507,7 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
                 return Err(IngestError::BadCell {
                     path: run.file.clone(),
                     run: run.id.clone(),
-                    line: lines.get(i).copied().unwrap_or(0),
+                    line: c.lines.get(i).copied().unwrap_or(0),
                     column: column.clone(),
                     value: v[i].to_string(),
                     unit: unit.into(),
@@ -279,7 +516,7 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
             return Err(IngestError::OutOfRange {
                 path: run.file.clone(),
                 run: run.id.clone(),
-                line: lines.get(i).copied().unwrap_or(0),
+                line: c.lines.get(i).copied().unwrap_or(0),
                 column: column.clone(),
                 value: crate::text::num(v[i]),
                 unit: unit.into(),
@@ -287,21 +524,56 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
             });
         }
     }
-    // CFD restarts write again from an earlier time: in OpenFOAM output a time that
-    // goes back starts the restarted part, whose samples replace the earlier ones.
-    // Elsewhere time must not decrease; a repeated stamp keeps the later sample.
+    if let Some(p) = c
+        .cofr
+        .filter(|p| p.iter().any(|v| !v.is_finite() || v.abs() > 1e4))
+    {
+        return Err(IngestError::RecordParse {
+            path: run.file.clone(),
+            run: run.id.clone(),
+            format: "OpenFOAM forces",
+            message: format!(
+                "the header's CofR ({}) is not three finite numbers within ±10000 m; fix: correct the header",
+                p.map(|v| v.to_string()).join(" ")
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The joined samples in time order. CFD restarts write again from an earlier time: a
+/// part that starts before the previous one ends, and in OpenFOAM output a time that
+/// goes back, starts the restarted stretch, whose samples replace the earlier ones.
+/// Elsewhere time must not decrease; a repeated stamp keeps the later sample.
+#[allow(clippy::type_complexity)]
+fn join_parts(
+    run: &RunSpec,
+    parts: &[PathBuf],
+    c: Columns4,
+    part_of: &[usize],
+) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<String>), IngestError> {
+    let Columns4 {
+        time,
+        x,
+        y,
+        n,
+        lines,
+        ..
+    } = c;
     let restarts_allowed = run.format == RecordFormat::OpenFoam;
     let mut keep = vec![true; 0];
     let mut repeated = 0usize;
+    let mut warnings = Vec::new();
     if let Some(i) = (1..time.len()).find(|&i| time[i] <= time[i - 1]) {
         // Slow path, from the first sample that does not advance.
         keep = vec![true; time.len()];
         let mut kept: Vec<usize> = (0..i).collect();
         for j in i..time.len() {
             let prev = time[*kept.last().expect("sample 0 is kept")];
-            if time[j] < prev && !restarts_allowed {
+            let part_start = part_of[j] != part_of[j - 1];
+            if time[j] < prev && !restarts_allowed && !part_start {
                 return Err(IngestError::TimeNotIncreasing {
-                    path: run.file.clone(),
+                    path: parts[part_of[j]].clone(),
                     run: run.id.clone(),
                     line: lines[j],
                     column: run.columns.time.clone(),
@@ -309,9 +581,21 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
                     previous: prev,
                 });
             }
+            let mut dropped = 0usize;
             while kept.last().is_some_and(|&k| time[k] >= time[j]) {
                 keep[kept.pop().expect("non-empty")] = false;
-                repeated += 1;
+                dropped += 1;
+            }
+            if part_start && dropped > 0 {
+                warnings.push(format!(
+                    "{}: its last {dropped} sample(s), from t = {} s to {} s, are superseded by {} (a restart): the later samples were kept",
+                    parts[part_of[j - 1]].display(),
+                    crate::text::num(time[j]),
+                    crate::text::num(prev),
+                    parts[part_of[j]].display()
+                ));
+            } else {
+                repeated += dropped;
             }
             kept.push(j);
         }
@@ -327,26 +611,13 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
                 .collect()
         }
     };
-    let (time, mut x, mut y, mut n) = (select(time), select(x), select(y), select(n));
-    if run.frame == Frame::Solver {
-        for i in 0..time.len() {
-            (x[i], y[i], n[i]) = run.motion.solver_to_ship(time[i], x[i], y[i], n[i]);
-        }
-    }
-    let mut rec = Record {
-        time,
-        x,
-        y,
-        n,
-        warnings: Vec::new(),
-    };
     if repeated > 0 {
-        rec.warnings.push(format!(
+        warnings.push(format!(
             "{}: {repeated} sample(s) superseded by later ones with the same or a later-written earlier time (a restart): the later samples were kept",
             run.file.display()
         ));
     }
-    Ok(rec)
+    Ok((select(time), select(x), select(y), select(n), warnings))
 }
 
 fn numeric(

@@ -62,9 +62,19 @@ pub(super) fn parse_run(
     let phase_time = ctx.number(obj, "phase_time", "").unwrap_or(0.0);
     let (u_amp, v_amp, r_amp) =
         parse_motion_amplitudes(ctx, obj, test, omega, speed, ship, &units)?;
-    let (file, format, moment_file) = parse_files(ctx, obj, dir, outside_allowed);
+    let (file, parts, format, moment_file) = parse_files(ctx, obj, dir, outside_allowed);
     let columns = parse_columns(ctx, obj);
-    let (frame, periods) = parse_frame_and_periods(ctx, obj, default_periods, ship);
+    let axes = super::channels::parse_axes(ctx, obj);
+    let moment_point = super::channels::parse_moment_point(ctx, obj);
+    let body = ship.and_then(|s| {
+        Some(Body {
+            mass: s.mass?,
+            izz: s.izz?,
+            xg: s.xg.unwrap_or(0.0),
+        })
+    });
+    let forces = super::channels::parse_forces(ctx, obj, body);
+    let (frame, periods) = parse_frame_and_periods(ctx, obj, default_periods);
     if !ctx.errors.is_empty() {
         return None;
     }
@@ -73,8 +83,12 @@ pub(super) fn parse_run(
         config,
         motion: Motion::new(test?, speed?, omega?, phase_time, u_amp, v_amp, r_amp),
         file: file?,
+        parts,
         format: format?,
         moment_file,
+        axes,
+        moment_point,
+        forces,
         columns,
         units: units.scale,
         frame,
@@ -276,36 +290,159 @@ fn parse_motion_amplitudes(
     })
 }
 
-/// The record file, its format (given or detected) and an OpenFOAM `moment_file`; the
-/// paths inside the manifest's folder unless `allow_outside_paths`.
+/// What `parse_files` finds: `file` as given (a file, a folder, or a list's first),
+/// the files to read in order, the format (given or detected), an OpenFOAM
+/// `moment_file`.
+type Files = (
+    Option<PathBuf>,
+    Vec<PathBuf>,
+    Option<RecordFormat>,
+    Option<PathBuf>,
+);
+
+/// A path of the manifest, inside its folder unless `allow_outside_paths`.
+fn resolve(
+    ctx: &mut RunCtx,
+    key: &str,
+    v: &Value,
+    dir: &Path,
+    outside_allowed: bool,
+) -> Option<PathBuf> {
+    let Some(f) = v.as_str().filter(|f| !f.is_empty()) else {
+        ctx.err(
+            key,
+            Some(v),
+            "not a file name",
+            "give the path relative to the manifest's folder, in quotes",
+        );
+        return None;
+    };
+    match crate::strict::inside(dir, f) {
+        Some(p) => Some(p),
+        None if outside_allowed => Some(dir.join(f)),
+        None => {
+            ctx.err(
+                key,
+                Some(v),
+                "the path lies outside the manifest's folder",
+                "move it into the folder (or below), or set \"allow_outside_paths\": true at the top of the manifest",
+            );
+            None
+        }
+    }
+}
+
+/// The record files of an OpenFOAM `postProcessing/<name>/` folder, reported in `ctx`.
+fn folder_parts(ctx: &mut RunCtx, folder: &Path, v: &Value) -> Vec<PathBuf> {
+    match openfoam_folder(folder) {
+        Ok(p) => p,
+        Err(problem) => {
+            ctx.err(
+                "file",
+                Some(v),
+                &problem,
+                "give a record file, a list of files, or an OpenFOAM postProcessing/<name>/ folder",
+            );
+            Vec::new()
+        }
+    }
+}
+
+/// The record files of an OpenFOAM `postProcessing/<name>/` folder: its own
+/// `force.dat`/`forces.dat`, else that of every time folder (`0/`, `250/`, ...) in
+/// numeric order. `Err` says what is missing.
+pub(super) fn openfoam_folder(folder: &Path) -> Result<Vec<PathBuf>, String> {
+    let record_in = |d: &Path| {
+        ["force.dat", "forces.dat"]
+            .iter()
+            .map(|n| d.join(n))
+            .find(|p| p.is_file())
+    };
+    if let Some(p) = record_in(folder) {
+        return Ok(vec![p]);
+    }
+    let entries = std::fs::read_dir(folder).map_err(|e| {
+        format!(
+            "the folder cannot be listed: {}",
+            crate::strict::io_text(&e)
+        )
+    })?;
+    let mut times: Vec<(f64, PathBuf)> = entries
+        .filter_map(Result::ok)
+        .filter(|e| e.path().is_dir())
+        .filter_map(|e| {
+            let t: f64 = e.file_name().to_str()?.parse().ok()?;
+            t.is_finite().then(|| (t, e.path()))
+        })
+        .collect();
+    if times.is_empty() {
+        return Err(
+            "a folder with no force.dat, forces.dat or OpenFOAM time folders (0/, 250/, ...)"
+                .into(),
+        );
+    }
+    times.sort_by(|a, b| a.0.total_cmp(&b.0));
+    times
+        .iter()
+        .map(|(_, d)| {
+            record_in(d).ok_or_else(|| {
+                format!(
+                    "the time folder {} holds no force.dat or forces.dat",
+                    d.display()
+                )
+            })
+        })
+        .collect()
+}
+
+/// The record file(s), the format (given or detected) and an OpenFOAM `moment_file`;
+/// the paths inside the manifest's folder unless `allow_outside_paths`. `file` is one
+/// file, a list of files (restarts, in the order written) or an OpenFOAM folder.
 fn parse_files(
     ctx: &mut RunCtx,
     obj: &Map<String, Value>,
     dir: &Path,
     outside_allowed: bool,
-) -> (Option<PathBuf>, Option<RecordFormat>, Option<PathBuf>) {
-    let file = match obj.get("file").and_then(Value::as_str) {
-        Some(f) if !f.is_empty() => match crate::strict::inside(dir, f) {
-            Some(p) => Some(p),
-            None if outside_allowed => Some(dir.join(f)),
-            None => {
-                ctx.err(
-                    "file",
-                    obj.get("file"),
-                    "the record lies outside the manifest's folder",
-                    "move it into the folder (or below), or set \"allow_outside_paths\": true at the top of the manifest",
-                );
-                None
+) -> Files {
+    let (file, parts) = match obj.get("file") {
+        Some(v @ Value::String(_)) => match resolve(ctx, "file", v, dir, outside_allowed) {
+            Some(p) if p.is_dir() => {
+                let parts = folder_parts(ctx, &p, v);
+                (Some(p), parts)
             }
+            Some(p) => (Some(p.clone()), vec![p]),
+            None => (None, Vec::new()),
         },
-        _ => {
+        Some(v @ Value::Array(list)) if !list.is_empty() => {
+            let mut parts = Vec::new();
+            for (i, item) in list.iter().enumerate() {
+                let key = format!("file[{i}]");
+                if let Some(p) = resolve(ctx, &key, item, dir, outside_allowed) {
+                    if p.is_dir() {
+                        ctx.err(
+                            &key,
+                            Some(item),
+                            "a folder inside a list",
+                            "list record files, or give the folder alone as `file`",
+                        );
+                    } else if parts.contains(&p) {
+                        ctx.err(&key, Some(item), "listed twice", "list each file once");
+                    } else {
+                        parts.push(p);
+                    }
+                }
+            }
+            let _ = v;
+            (parts.first().cloned(), parts)
+        }
+        v => {
             ctx.err(
                 "file",
-                obj.get("file"),
+                v,
                 "missing",
-                "give the record file, relative to the manifest's folder",
+                "give the record file (or a list of files, or an OpenFOAM folder), relative to the manifest's folder",
             );
-            None
+            (None, Vec::new())
         }
     };
     let format = match obj.get("format").and_then(Value::as_str) {
@@ -323,8 +460,8 @@ fn parse_files(
             );
             None
         }
-        None if file.as_ref().is_some_and(|f| f.is_file()) => {
-            let f = file.as_ref().expect("checked");
+        None if parts.first().is_some_and(|f| f.is_file()) => {
+            let f = &parts[0];
             match detect_format(f) {
                 Ok(fmt) => Some(fmt),
                 Err(why) => {
@@ -339,14 +476,9 @@ fn parse_files(
             }
         }
         None => {
-            let ext = file
-                .as_ref()
-                .and_then(|f| f.extension())
-                .and_then(|e| e.to_str());
-            let name = file
-                .as_ref()
-                .and_then(|f| f.file_name())
-                .and_then(|e| e.to_str());
+            let first = parts.first().or(file.as_ref());
+            let ext = first.and_then(|f| f.extension()).and_then(|e| e.to_str());
+            let name = first.and_then(|f| f.file_name()).and_then(|e| e.to_str());
             match (ext, name) {
                 (Some("parquet") | Some("pq"), _) => Some(RecordFormat::Parquet),
                 (_, Some("force.dat") | Some("forces.dat")) => Some(RecordFormat::OpenFoam),
@@ -356,30 +488,18 @@ fn parse_files(
     };
     let moment_file = match obj.get("moment_file") {
         None => None,
-        Some(Value::String(s)) => match crate::strict::inside(dir, s) {
-            Some(p) => Some(p),
-            None if outside_allowed => Some(dir.join(s)),
-            None => {
-                ctx.err(
-                    "moment_file",
-                    obj.get("moment_file"),
-                    "the file lies outside the manifest's folder",
-                    "move it into the folder, or set \"allow_outside_paths\": true",
-                );
-                None
-            }
-        },
-        Some(v) => {
+        Some(v) if parts.len() > 1 => {
             ctx.err(
                 "moment_file",
                 Some(v),
-                "not a string",
-                "give the path of moment.dat, relative to the manifest",
+                "one moment file for a record of several files",
+                "remove it: each part's moment.dat is read beside its force.dat",
             );
             None
         }
+        Some(v) => resolve(ctx, "moment_file", v, dir, outside_allowed),
     };
-    (file, format, moment_file)
+    (file, parts, format, moment_file)
 }
 
 /// `columns`: time, X, Y, N mapped to the file's names.
@@ -398,11 +518,28 @@ fn parse_columns(ctx: &mut RunCtx, obj: &Map<String, Value>) -> Columns {
                         );
                         continue;
                     };
+                    let (name, sign) = super::channels::signed_name(s);
+                    let channel = match k.as_str() {
+                        "X" => Some(0),
+                        "Y" => Some(1),
+                        "N" => Some(2),
+                        _ => None,
+                    };
+                    if let Some(c) = channel {
+                        columns.signs[c] = sign;
+                    } else if sign < 0.0 && matches!(k.as_str(), "time" | "t") {
+                        ctx.err(
+                            &format!("columns.{k}"),
+                            Some(v),
+                            "time cannot be flipped",
+                            "name the time column without a sign",
+                        );
+                    }
                     match k.as_str() {
-                        "time" | "t" => columns.time = s.into(),
-                        "X" => columns.x = s.into(),
-                        "Y" => columns.y = s.into(),
-                        "N" => columns.n = s.into(),
+                        "time" | "t" => columns.time = name.into(),
+                        "X" => columns.x = name.into(),
+                        "Y" => columns.y = name.into(),
+                        "N" => columns.n = name.into(),
                         _ => ctx.err(
                             &format!("columns.{k}"),
                             Some(v),
@@ -423,12 +560,11 @@ fn parse_columns(ctx: &mut RunCtx, obj: &Map<String, Value>) -> Columns {
     columns
 }
 
-/// `frame`, `forces` and `periods`.
+/// `frame` and `periods`.
 fn parse_frame_and_periods(
     ctx: &mut RunCtx,
     obj: &Map<String, Value>,
     default_periods: Option<u64>,
-    ship: Option<&Ship>,
 ) -> (Frame, usize) {
     let frame = match obj.get("frame").and_then(Value::as_str) {
         None => Frame::Ship,
@@ -444,24 +580,6 @@ fn parse_frame_and_periods(
             Frame::Ship
         }
     };
-    match obj.get("forces").and_then(Value::as_str) {
-        None | Some("hydrodynamic") => {}
-        Some("total") => {
-            let _ = ship;
-            ctx.err(
-                "forces",
-                obj.get("forces"),
-                "records with rigid-body inertia (`total`) are not read by this version",
-                "subtract m·a of the prescribed motion and declare \"forces\": \"hydrodynamic\"",
-            );
-        }
-        Some(_) => ctx.err(
-            "forces",
-            obj.get("forces"),
-            "unknown value",
-            "write hydrodynamic or total",
-        ),
-    }
     let periods = match obj.get("periods") {
         None => default_periods.unwrap_or(1) as usize,
         Some(v) => match v.as_u64() {

@@ -154,3 +154,28 @@ pub fn assert_has(s: &str, parts: &[&str]) {
         assert!(s.contains(p), "missing `{p}` in:\n{s}");
     }
 }
+
+/// The derivatives of the first group of a campaign's identification, by name.
+pub fn derivatives(manifest: &std::path::Path) -> Vec<(String, f64)> {
+    let c = pmm::ingest::read_campaign(manifest).unwrap_or_else(|e| panic!("{e:?}"));
+    let r = pmm::identify::identify_campaign(&c, &pmm::identify::IdentifyOptions::default())
+        .unwrap_or_else(|e| panic!("{e:?}"));
+    r.groups[0]
+        .derivatives
+        .iter()
+        .map(|d| (d.term.name(), d.nd))
+        .collect()
+}
+
+/// Two derivative lists name the same terms with values within `rel` (relative to
+/// the value, or to 1e-7 for values near zero).
+pub fn assert_same(a: &[(String, f64)], b: &[(String, f64)], what: &str, rel: f64) {
+    assert_eq!(a.len(), b.len(), "{what}");
+    for ((na, va), (nb, vb)) in a.iter().zip(b) {
+        assert_eq!(na, nb, "{what}");
+        assert!(
+            (va - vb).abs() <= rel * va.abs().max(1e-7),
+            "{what} {na}: {va} vs {vb}"
+        );
+    }
+}

@@ -1,0 +1,295 @@
+//! How a record's channels become hydrodynamic forces in ship axes (spec §2): sign
+//! flips (`-` before a name in `columns`), the axis map (`axes`), the moment's
+//! reference point (`moment_point`, or OpenFOAM's `CofR`), and dynamometer totals
+//! (`forces: total`), to which the tested body's rigid-body inertial force of the
+//! prescribed motion is added back.
+
+use serde_json::{Map, Value};
+
+use super::manifest::RunCtx;
+use super::*;
+
+/// How ship axes follow from a record's axes: ship axis i is `sign[i]` times record
+/// axis `from[i]` (0 x, 1 y, 2 z). Both frames are right-handed, so a moment turns
+/// like a force; pmm reads Fx, Fy and Mz, so ship z is the record's ±z.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxisMap {
+    /// The record axis of each ship axis.
+    pub from: [usize; 3],
+    /// Its sign.
+    pub sign: [f64; 3],
+}
+
+impl AxisMap {
+    /// The record is in ship axes (x forward, y starboard, z down).
+    pub const SHIP: AxisMap = AxisMap {
+        from: [0, 1, 2],
+        sign: [1.0, 1.0, 1.0],
+    };
+
+    /// A vector (force or position) from record axes to ship axes.
+    pub fn vector(&self, v: [f64; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|i| self.sign[i] * v[self.from[i]])
+    }
+
+    /// `x = x, y = -y, z = -z`.
+    pub fn describe(&self) -> String {
+        ["x", "y", "z"]
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                let s = if self.sign[i] < 0.0 { "-" } else { "" };
+                format!("{a} = {s}{}", ["x", "y", "z"][self.from[i]])
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// The tested body's rigid-body data for dynamometer totals.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Body {
+    /// Mass \[kg\].
+    pub mass: f64,
+    /// Yaw inertia about the origin \[kg m²\].
+    pub izz: f64,
+    /// x of the centre of gravity \[m\].
+    pub xg: f64,
+}
+
+/// What a record's forces are.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Forces {
+    /// The hydrodynamic force on the hull (what CFD reports).
+    Hydrodynamic,
+    /// The force the model exerts on the dynamometer: hydrodynamic minus the body's
+    /// rigid-body inertial force. With `body` pmm adds that force back; without it the
+    /// record stays as it is and the identified set folds the rigid body in.
+    Total {
+        /// Mass, inertia and x_G of the tested body, when the manifest gives them.
+        body: Option<Body>,
+    },
+}
+
+/// `columns` values: a leading `-` flips that channel (`"Y": "-Fy"`); returns the name
+/// without it and the sign.
+pub(super) fn signed_name(s: &str) -> (&str, f64) {
+    match s.strip_prefix('-') {
+        Some(rest) => (rest.trim_start(), -1.0),
+        None => (s.strip_prefix('+').unwrap_or(s).trim_start(), 1.0),
+    }
+}
+
+/// A run's `axes`: `{"x": "x", "y": "-y", "z": "-z"}` (every key optional, each value
+/// `x`, `y` or `z` with an optional sign). Ship z must be the record's ±z and the two
+/// frames right-handed.
+pub(super) fn parse_axes(ctx: &mut RunCtx, obj: &Map<String, Value>) -> AxisMap {
+    let Some(v) = obj.get("axes") else {
+        return AxisMap::SHIP;
+    };
+    let fix =
+        "write e.g. {\"x\": \"x\", \"y\": \"-y\", \"z\": \"-z\"} for a z-up frame with y to port";
+    let Some(a) = v.as_object() else {
+        ctx.err("axes", Some(v), "not an object", fix);
+        return AxisMap::SHIP;
+    };
+    ctx.unknown_keys(a, &["x", "y", "z"], "axes.");
+    let mut map = AxisMap::SHIP;
+    let mut ok = true;
+    for (i, key) in ["x", "y", "z"].iter().enumerate() {
+        let Some(val) = a.get(*key) else { continue };
+        let parsed = val.as_str().and_then(|s| {
+            let (name, sign) = signed_name(s.trim());
+            let from = ["x", "y", "z"].iter().position(|n| *n == name)?;
+            Some((from, sign))
+        });
+        match parsed {
+            Some((from, sign)) => {
+                map.from[i] = from;
+                map.sign[i] = sign;
+            }
+            None => {
+                ctx.err(
+                    &format!("axes.{key}"),
+                    Some(val),
+                    "not a record axis",
+                    "write x, y or z, with - for the opposite direction",
+                );
+                ok = false;
+            }
+        }
+    }
+    if !ok {
+        return AxisMap::SHIP;
+    }
+    let mut seen = map.from;
+    seen.sort_unstable();
+    if seen != [0, 1, 2] {
+        ctx.err(
+            "axes",
+            Some(v),
+            "two ship axes come from the same record axis",
+            fix,
+        );
+        return AxisMap::SHIP;
+    }
+    if map.from[2] != 2 {
+        ctx.err(
+            "axes.z",
+            a.get("z"),
+            "ship z must be the record's z or -z: pmm reads the record's Fx, Fy and Mz",
+            "export the forces and moment in a frame whose vertical axis is z",
+        );
+        return AxisMap::SHIP;
+    }
+    // The determinant: the permutation's parity times the signs' product.
+    let parity = if map.from[0] == 0 { 1.0 } else { -1.0 };
+    if parity * map.sign.iter().product::<f64>() < 0.0 {
+        ctx.err(
+            "axes",
+            Some(v),
+            "the map turns a right-handed frame into a left-handed one",
+            "check the signs: a z-up frame with y to port is {\"y\": \"-y\", \"z\": \"-z\"}",
+        );
+        return AxisMap::SHIP;
+    }
+    map
+}
+
+/// The largest |coordinate| of a moment point \[m\].
+const MAX_POINT: f64 = 1e4;
+
+/// A run's `moment_point` `[x, y, z]` \[m, ship axes\].
+pub(super) fn parse_moment_point(ctx: &mut RunCtx, obj: &Map<String, Value>) -> Option<[f64; 3]> {
+    let v = obj.get("moment_point")?;
+    let p: Option<Vec<f64>> = v
+        .as_array()
+        .filter(|a| a.len() == 3)
+        .and_then(|a| a.iter().map(Value::as_f64).collect());
+    match p {
+        Some(p) if p.iter().all(|x| x.is_finite() && x.abs() <= MAX_POINT) => {
+            Some([p[0], p[1], p[2]])
+        }
+        _ => {
+            ctx.err(
+                "moment_point",
+                Some(v),
+                &format!("not three finite numbers within ±{MAX_POINT} m"),
+                "give [x, y, z] in metres, ship axes, of the point the record's moment is about",
+            );
+            None
+        }
+    }
+}
+
+/// A run's `forces`: `hydrodynamic` (default) or `total`, with the tested body's mass,
+/// inertia and x_G when known.
+pub(super) fn parse_forces(
+    ctx: &mut RunCtx,
+    obj: &Map<String, Value>,
+    body: Option<Body>,
+) -> Forces {
+    let Some(v) = obj.get("forces") else {
+        return Forces::Hydrodynamic;
+    };
+    match v.as_str() {
+        Some("hydrodynamic") => Forces::Hydrodynamic,
+        Some("total") => Forces::Total { body },
+        _ => {
+            ctx.err(
+                "forces",
+                Some(v),
+                "unknown value",
+                "write hydrodynamic or total",
+            );
+            Forces::Hydrodynamic
+        }
+    }
+}
+
+/// The record's channels in ship axes about the ship origin, hydrodynamic: signs,
+/// axis map, moment point, then (for totals with a body) the rigid-body inertial force
+/// of the prescribed motion added back. `cofr` is the record's own reference point
+/// (record axes), if its format states one. Returns the warnings.
+pub(super) fn to_ship(
+    run: &RunSpec,
+    cofr: Option<[f64; 3]>,
+    time: &[f64],
+    (x, y, n): (&mut [f64], &mut [f64], &mut [f64]),
+) -> Result<Vec<String>, IngestError> {
+    let mut warnings = Vec::new();
+    let s = run.columns.signs;
+    let map = run.axes;
+    let cofr_ship = cofr.map(|c| map.vector(c));
+    let point = match (run.moment_point, cofr_ship) {
+        (Some(p), Some(c)) => {
+            let far =
+                (0..3).any(|i| (p[i] - c[i]).abs() > 1e-6 * p[i].abs().max(c[i].abs()).max(1.0));
+            if far {
+                return Err(IngestError::RecordParse {
+                    path: run.file.clone(),
+                    run: run.id.clone(),
+                    format: "OpenFOAM forces",
+                    message: format!(
+                        "the header's CofR is ({}) m in ship axes but the manifest's moment_point is ({}) m; fix: remove moment_point (the CofR is used) or correct it",
+                        fmt_point(c),
+                        fmt_point(p)
+                    ),
+                });
+            }
+            p
+        }
+        (Some(p), None) => p,
+        (None, Some(c)) => c,
+        (None, None) => {
+            if run.format == RecordFormat::OpenFoam {
+                warnings.push(format!(
+                    "{}: the header has no CofR line and the manifest no moment_point: the moment is taken as about the ship origin; give \"moment_point\": [x, y, z] (m, ship axes) if it is about another point",
+                    run.file.display()
+                ));
+            }
+            [0.0; 3]
+        }
+    };
+    for i in 0..time.len() {
+        let f = [s[0] * x[i], s[1] * y[i], 0.0];
+        let fs = map.vector(f);
+        let nz = map.sign[2] * s[2] * n[i];
+        x[i] = fs[0];
+        y[i] = fs[1];
+        // N about the origin = N about the point + x_p Y − y_p X.
+        n[i] = nz + point[0] * fs[1] - point[1] * fs[0];
+    }
+    if let Forces::Total { body } = run.forces {
+        match body {
+            Some(b) => add_rigid_body(run, &b, time, x, y, n),
+            None => warnings.push(format!(
+                "{}: dynamometer totals without the tested body's mass and inertia (model or ship: mass, izz, xg): the rigid-body inertial force is not added back, so the identified set folds it in (rigid_body: in-derivatives; its acceleration derivatives hold −m′, −m′x′G and −I′z too)",
+                run.file.display()
+            )),
+        }
+    }
+    Ok(warnings)
+}
+
+/// Adds the rigid-body inertial force of the prescribed motion back (spec §2,
+/// [`crate::motion::Motion::rigid_body_force`]).
+fn add_rigid_body(
+    run: &RunSpec,
+    b: &Body,
+    time: &[f64],
+    x: &mut [f64],
+    y: &mut [f64],
+    n: &mut [f64],
+) {
+    for i in 0..time.len() {
+        let f = run.motion.rigid_body_force(time[i], b.mass, b.izz, b.xg);
+        x[i] += f[0];
+        y[i] += f[1];
+        n[i] += f[2];
+    }
+}
+
+fn fmt_point(p: [f64; 3]) -> String {
+    p.map(crate::text::num).join(", ")
+}
