@@ -13,6 +13,7 @@ mkdir -p corpus/{csv,openfoam,starccm,cfx,manifest,coefficients}
 cp ../fixtures/osv-bare/bare-sway-U2.csv corpus/csv/
 cp ../fixtures/osv-bare/campaign.json corpus/manifest/bare.json
 cp ../fixtures/osv-both/campaign.json corpus/manifest/both.json
+cp ../fixtures/formats/tank-totals/campaign.json corpus/manifest/tank.json
 cp ../fixtures/osv-sim/*.json ../fixtures/mariner/*.json corpus/coefficients/
 export TMPDIR=${TMPDIR:-/dev/shm}
 for t in $targets; do

@@ -166,6 +166,15 @@ pub fn manifest(bytes: &[u8]) -> Result<(), Violation> {
         for r in &c.runs {
             let m = &r.motion;
             finite(&[m.speed, m.omega, m.u_amp, m.v_amp, m.r_amp], "motion")?;
+            if let Some(p) = r.moment_point {
+                finite(&p, "moment_point")?;
+            }
+            if let Some(p) = r.parts.iter().find(|p| !p.starts_with(&s.0)) {
+                return Err(Violation(format!(
+                    "{} is outside the campaign folder",
+                    p.display()
+                )));
+            }
             if !r.file.starts_with(&s.0) {
                 return Err(Violation(format!(
                     "{} is outside the campaign folder",

@@ -144,6 +144,7 @@ fn the_seeds_themselves_read_cleanly() {
         assert_eq!(robustness::record_read(r, &cfd_seed(r)), Ok(true), "{r:?}");
     }
     robustness::manifest(&seed("fixtures/osv-bare/campaign.json")).unwrap();
+    robustness::manifest(&tank_seed()).unwrap();
     for p in [
         "fixtures/osv-sim/hull.coefficients.json",
         "fixtures/mariner/mariner.coefficients.json",
@@ -152,8 +153,26 @@ fn the_seeds_themselves_read_cleanly() {
     }
 }
 
+/// The tank campaign (model scale, totals, axes, flipped signs, moment point) reading
+/// `r.csv` for every run.
+fn tank_seed() -> Vec<u8> {
+    let mut m: serde_json::Value =
+        serde_json::from_slice(&seed("fixtures/formats/tank-totals/campaign.json")).unwrap();
+    for r in m["runs"].as_array_mut().unwrap() {
+        r["file"] = "r.csv".into();
+        r["columns"] = serde_json::json!({"time": "time", "X": "-X", "Y": "Y", "N": "N"});
+        r["moment_point"] = serde_json::json!([0.1, 0.0, -0.05]);
+    }
+    serde_json::to_vec_pretty(&m).unwrap()
+}
+
 proptest! {
     #![proptest_config(config())]
+
+    #[test]
+    fn tank_manifests(ops in ops()) {
+        prop_assert_eq!(robustness::manifest(&mutate(&tank_seed(), &ops)), Ok(()));
+    }
 
     #[test]
     fn manifests(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
