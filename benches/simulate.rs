@@ -30,6 +30,7 @@ fn bench(c: &mut Criterion) {
         integrator: Integrator::Rk4,
         trim: true,
         rudder,
+        tunnel_commands: Vec::new(),
     };
     let maneuver = Maneuver::Turning {
         angle: -35f64.to_radians(),

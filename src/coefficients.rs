@@ -93,6 +93,9 @@ pub struct CoefficientFile {
     /// How the devices are simulated (extension of spec §3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub azimuth_options: Option<AzimuthOptions>,
+    /// Bow tunnel thrusters simulated as devices (extension of spec §3).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tunnel_thrusters: Vec<crate::tunnel::TunnelThruster>,
     /// The envelope of the motion the set was identified from (spec §3 `validity`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub validity: Option<Validity>,
@@ -502,10 +505,15 @@ impl CoefficientFile {
         Ok(())
     }
 
-    /// Azimuth thrusters finite, the validity ranges ordered.
+    /// Azimuth thrusters finite, tunnel thrusters with an operating point, the validity
+    /// ranges ordered.
     fn check_devices(&self, path: &Path) -> Result<(), CoefficientError> {
         let file = self;
         let invalid = invalid_in(path);
+        for t in &file.tunnel_thrusters {
+            t.check()
+                .map_err(|e| invalid(e.to_string(), "see `tunnel_thrusters` in the README"))?;
+        }
         for t in &file.azimuth_thrusters {
             let values = [
                 t.x_m,
@@ -710,6 +718,10 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
             .flat_map(|f| f.azimuth_thrusters.iter().cloned())
             .collect(),
         azimuth_options: files.iter().find_map(|f| f.azimuth_options),
+        tunnel_thrusters: files
+            .iter()
+            .flat_map(|f| f.tunnel_thrusters.iter().cloned())
+            .collect(),
         validity: files
             .iter()
             .filter_map(|f| f.validity)

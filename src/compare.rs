@@ -234,6 +234,7 @@ pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
         derivatives,
         azimuth_thrusters: Vec::new(),
         azimuth_options: None,
+        tunnel_thrusters: Vec::new(),
         // B − A holds where both parents were identified.
         validity: match (a.validity, b.validity) {
             (Some(x), Some(y)) => Some(x.intersect(&y)),

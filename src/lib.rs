@@ -78,3 +78,4 @@ pub mod table;
 pub mod terms;
 pub mod text;
 pub mod thruster;
+pub mod tunnel;

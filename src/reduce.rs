@@ -398,6 +398,7 @@ mod tests {
                 .collect::<IndexMap<_, _>>(),
             azimuth_thrusters: Vec::new(),
             azimuth_options: None,
+            tunnel_thrusters: Vec::new(),
             validity: None,
             covariance: None,
         }

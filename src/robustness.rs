@@ -212,6 +212,7 @@ pub fn coefficients(bytes: &[u8]) -> Result<(), Violation> {
             max_rate: 5f64.to_radians(),
             lag: 0.0,
         },
+        tunnel_commands: Vec::new(),
     };
     let maneuver = crate::simulate::Maneuver::Turning { angle: 0.3 };
     if let Ok(run) = crate::simulate::simulate(&model, &maneuver, &opts) {

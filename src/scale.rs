@@ -2,7 +2,8 @@
 //! nondimensional derivatives (prime system), the speed Froude-similar by default
 //! (U = U0 √λ, λ = L/L0), and the body's mass, inertia and x_G scaled so that m′, I′z
 //! and x′G stay the same, unless given. Times scale with L/U (Froude: √λ), so the
-//! steering gear's rate and lag, and the azimuth thrusters' rates, follow.
+//! steering gear's rate and lag, and the thrusters' rates, follow; the thrusters'
+//! positions and diameters scale with λ, a tunnel thruster's speed table with U.
 //!
 //! ```
 //! use pmm::coefficients::CoefficientFile;
@@ -114,6 +115,18 @@ pub fn scale(set: &CoefficientFile, o: &ScaleOptions) -> Result<Scaled, ScaleErr
         t.y_m *= lambda;
         t.diameter_m *= lambda;
         t.rate_hz /= time;
+    }
+    // Speeds scale with L / time.
+    let speed_scale = lambda / time;
+    for t in &mut f.tunnel_thrusters {
+        t.x_m *= lambda;
+        t.y_m *= lambda;
+        t.diameter_m *= lambda;
+        t.rate_hz /= time;
+        for p in &mut t.speed_table {
+            p.speed_mps *= speed_scale;
+            p.lever_m = p.lever_m.map(|x| x * lambda);
+        }
     }
     let mut notes = vec![format!(
         "scaled by pmm scale from Lpp {} m, U0 {} m/s (λ = {}): nondimensional values kept",

@@ -25,6 +25,7 @@ fn opts() -> RunOptions {
             max_rate: 18f64.to_radians(),
             lag: 0.0,
         },
+        tunnel_commands: Vec::new(),
     }
 }
 

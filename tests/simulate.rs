@@ -73,6 +73,7 @@ fn linear_steady_turn_solves_the_linear_steady_equations() {
         integrator: Integrator::Rk4,
         trim: false,
         rudder: fast_rudder(),
+        tunnel_commands: Vec::new(),
     };
     let run = simulate(&m, &Maneuver::Turning { angle: delta }, &opts).unwrap();
     let last = run.states.last().unwrap();
@@ -284,6 +285,7 @@ fn mariner_measures_do_not_depend_on_the_step() {
                     integrator: Integrator::Rk4,
                     trim: true,
                     rudder,
+                    tunnel_commands: Vec::new(),
                 },
             )
             .unwrap()
@@ -358,6 +360,7 @@ fn turning_to_port_and_starboard_mirror_each_other_without_bias() {
         integrator: Integrator::Rk4,
         trim: true,
         rudder: fast_rudder(),
+        tunnel_commands: Vec::new(),
     };
     let p = turning_metrics(
         &simulate(&m, &Maneuver::Turning { angle: 0.3 }, &opts).unwrap(),
@@ -419,6 +422,7 @@ fn maneuver_plots_are_valid_svg_and_png_of_the_expected_size() {
             integrator: Integrator::Rk4,
             trim: true,
             rudder,
+            tunnel_commands: Vec::new(),
         },
     )
     .unwrap();

@@ -42,6 +42,7 @@ fn thesis_turn() -> Scenario {
                 max_rate: 18f64.to_radians(),
                 lag: 0.0,
             },
+            tunnel_commands: Vec::new(),
         },
     }
 }

@@ -85,6 +85,11 @@ pub struct SimArgs {
     /// `--thruster starboard=off` for one thruster working.
     #[arg(long = "thruster")]
     pub thruster: Vec<String>,
+    /// Tunnel thruster NAME at SETTING from time T [s]: NAME=SETTING[@T] (repeatable),
+    /// SETTING a fraction of the rate (1 full, -1 reversed, 0 or off), e.g. `--tunnel
+    /// bow=0 --tunnel bow=1@120` switches the bow thruster on at 120 s.
+    #[arg(long = "tunnel", allow_hyphen_values = true)]
+    pub tunnel: Vec<String>,
     /// Ship data for the coefficient files given: a JSON object like a coefficient
     /// file's `ship` (lpp, rho, mass, izz, xg, beam, draft); its lpp and rho must be
     /// the sets' (`pmm scale` carries a set to another length).
@@ -275,6 +280,7 @@ pub fn sim_setup(
             .unwrap_or(0.0),
     };
     let angle = a.signed_angle();
+    let mut tunnel_commands = tunnel_flags(&a.tunnel)?;
     let maneuver = match a.maneuver {
         ManeuverKind::Turning => Maneuver::Turning { angle },
         ManeuverKind::Zigzag => Maneuver::ZigZag {
@@ -286,7 +292,13 @@ pub fn sim_setup(
                 .commands
                 .as_ref()
                 .ok_or_else(|| flag("--maneuver schedule needs --commands FILE.csv"))?;
-            Maneuver::Schedule(schedule::read_schedule(p)?)
+            let devices: Vec<String> = files
+                .iter()
+                .flat_map(|f| f.tunnel_thrusters.iter().map(|t| t.name.clone()))
+                .collect();
+            let (rudder, devices) = schedule::read_schedule_with(p, &devices)?;
+            tunnel_commands.extend(devices);
+            Maneuver::Schedule(rudder)
         }
     };
     let opts = RunOptions {
@@ -298,8 +310,42 @@ pub fn sim_setup(
         },
         trim: !a.no_trim,
         rudder,
+        tunnel_commands,
     };
     Ok((maneuver, opts))
+}
+
+/// `--tunnel NAME=SETTING[@T]` flags, grouped by device, in time order.
+fn tunnel_flags(items: &[String]) -> Result<pmm::simulate::schedule::DeviceCommands, CliError> {
+    let mut out: pmm::simulate::schedule::DeviceCommands = Vec::new();
+    for item in items {
+        let bad = || {
+            flag(format!(
+                "--tunnel `{item}`: write NAME=SETTING or NAME=SETTING@T, e.g. bow=1@120 (SETTING from -1 to 1, or on, off; T in s)"
+            ))
+        };
+        let (name, rest) = item.split_once('=').ok_or_else(bad)?;
+        let (setting, at) = match rest.split_once('@') {
+            Some((s, t)) => (s, t.trim().parse::<f64>().map_err(|_| bad())?),
+            None => (rest, 0.0),
+        };
+        let setting = match setting.trim() {
+            "on" => 1.0,
+            "off" => 0.0,
+            s => s.parse::<f64>().map_err(|_| bad())?,
+        };
+        if !(setting.is_finite() && setting.abs() <= 1.0 && at.is_finite() && at >= 0.0) {
+            return Err(bad());
+        }
+        match out.iter_mut().find(|(n, _)| n == name.trim()) {
+            Some((_, steps)) => steps.push((at, setting)),
+            None => out.push((name.trim().to_string(), vec![(at, setting)])),
+        }
+    }
+    for (_, steps) in &mut out {
+        steps.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    Ok(out)
 }
 
 pub fn pair(s: &str) -> Result<(f64, f64), CliError> {

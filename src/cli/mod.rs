@@ -16,6 +16,7 @@ pub mod simulate;
 pub mod study;
 pub mod synth;
 pub mod thruster;
+pub mod tunnel;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

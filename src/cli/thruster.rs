@@ -277,6 +277,7 @@ fn azimuth_file(
         derivatives,
         azimuth_thrusters: Vec::new(),
         azimuth_options: None,
+        tunnel_thrusters: Vec::new(),
         validity: None,
         covariance: None,
     })
@@ -746,6 +747,11 @@ pub enum Command {
     ///
     /// Example: pmm thruster train --data ../shared/reference/osv-azimuth-thruster.csv --inputs delta_deg,J --output kFy --layers 12 --test-rows J=0.6 --ensemble 10x10 --seed 1 --out net/
     Train(TrainArgs),
+    /// The bow tunnel thruster's bollard operating point (Eq. 4.31–4.34); with --out, a
+    /// coefficient file holding it as a simulator device.
+    ///
+    /// Example (the thesis's thruster, λ = 0.68): pmm thruster tunnel --diameter 1.93 --rate 5.2917 --lambda 0.68 --kt-line -0.6,0.98826 --json
+    Tunnel(super::tunnel::Args),
     /// Predict with a trained network: its input columns of FILE.csv in, predictions out.
     ///
     /// Example: pmm thruster predict net/network.json --data ../shared/reference/osv-azimuth-thruster.csv --out predictions.csv
@@ -766,6 +772,7 @@ pub fn run(c: Command) -> std::process::ExitCode {
     super::exit_with(match c {
         Command::Points(a) => points(&a),
         Command::Train(a) => train(&a),
+        Command::Tunnel(a) => super::tunnel::tunnel(&a),
         Command::Predict { network, data, out } => predict(&network, &data, out.as_deref()),
     })
 }

@@ -185,6 +185,7 @@ impl IdentifyReport {
                     derivatives,
                     azimuth_thrusters: Vec::new(),
                     azimuth_options: None,
+                    tunnel_thrusters: Vec::new(),
                     validity: Some(self.validity(&config, campaign.ship.lpp, g.speed)),
                     covariance: None,
                 },

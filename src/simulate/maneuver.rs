@@ -38,6 +38,9 @@ pub struct RunOptions {
     pub trim: bool,
     /// Steering gear.
     pub rudder: Rudder,
+    /// Tunnel thruster commands by device name: from each time \[s\] on, its setting
+    /// (fraction of the rate, negative to reverse, 0 off).
+    pub tunnel_commands: Vec<(String, Vec<(f64, f64)>)>,
 }
 
 /// A simulated maneuver.
@@ -167,6 +170,17 @@ pub fn simulate(
         )));
     }
     opts.rudder.check()?;
+    let commanded;
+    let model = if opts.tunnel_commands.is_empty() {
+        model
+    } else {
+        let mut m = model.clone();
+        for (name, steps) in &opts.tunnel_commands {
+            m.command_tunnel(name, steps.clone())?;
+        }
+        commanded = m;
+        &commanded
+    };
     let trim_state = if opts.trim { Some(trim(model)?) } else { None };
     check_maneuver(model, maneuver)?;
     let (u, v, d0) = trim_state.map_or((model.u0, 0.0, 0.0), |t| (t.u, t.v, t.delta));
@@ -183,7 +197,7 @@ pub fn simulate(
     let n = steps.round() as usize;
     let mut states = Vec::with_capacity(n + 1);
     let mut commands = Vec::with_capacity(n + 1);
-    let mut tracker = EnvelopeTracker::new(model.validity.as_ref());
+    let mut tracker = EnvelopeTracker::new(model.validity.as_ref(), model);
     let mut diverged = None;
     let mut zz_sign = match maneuver {
         Maneuver::ZigZag { angle, .. } => angle.signum(),

@@ -53,6 +53,11 @@ pub struct ShipModel {
     pub azimuth: AzimuthOptions,
     /// The envelope the derivatives were identified in (None: not known).
     pub validity: Option<Validity>,
+    /// Bow tunnel thrusters as devices, each with its bollard force Y_r(0) \[N\].
+    pub tunnels: Vec<(crate::tunnel::TunnelThruster, f64)>,
+    /// Each tunnel thruster's commands: (from t \[s\], setting), in time order; before
+    /// the first, the device's own setting.
+    pub tunnel_commands: Vec<Vec<(f64, f64)>>,
     terms: Vec<SimTerm>,
 }
 
@@ -153,8 +158,65 @@ impl ShipModel {
             thrusters: first.azimuth_thrusters.clone(),
             azimuth: first.azimuth_options.unwrap_or_default(),
             validity: first.validity,
+            tunnel_commands: vec![Vec::new(); first.tunnel_thrusters.len()],
+            tunnels: first
+                .tunnel_thrusters
+                .iter()
+                .map(|t| {
+                    let (_, _, yr) = t
+                        .bollard(first.ship.rho)
+                        .map_err(|e| SimError::Options(format!("{}: {e}", first.name)))?;
+                    Ok((t.clone(), yr))
+                })
+                .collect::<Result<_, SimError>>()?,
             terms,
         })
+    }
+
+    /// Commands for the tunnel thruster `name`: from each time \[s\] on, its setting
+    /// (fraction of the rate, negative to reverse, 0 off), in time order.
+    pub fn command_tunnel(&mut self, name: &str, steps: Vec<(f64, f64)>) -> Result<(), SimError> {
+        let Some(k) = self.tunnels.iter().position(|(t, _)| t.name == name) else {
+            let have: Vec<String> = self
+                .tunnels
+                .iter()
+                .map(|(t, _)| format!("`{}`", t.name))
+                .collect();
+            return Err(SimError::Options(format!(
+                "no tunnel thruster `{name}`; the model has {}",
+                if have.is_empty() {
+                    "none (add `tunnel_thrusters` to a coefficient file)".into()
+                } else {
+                    have.join(", ")
+                }
+            )));
+        };
+        if let Some((t, s)) = steps
+            .iter()
+            .find(|(t, s)| !(t.is_finite() && s.is_finite() && s.abs() <= 1.0))
+        {
+            return Err(SimError::Options(format!(
+                "tunnel thruster `{name}`: setting {} at t = {} s; fix: a finite time and a setting within ±1 (fraction of the rate)",
+                crate::text::num(*s),
+                crate::text::num(*t)
+            )));
+        }
+        if steps.windows(2).any(|w| w[1].0 < w[0].0) {
+            return Err(SimError::Options(format!(
+                "tunnel thruster `{name}`: the commands' times go back; fix: give them in time order"
+            )));
+        }
+        self.tunnel_commands[k] = steps;
+        Ok(())
+    }
+
+    /// Tunnel thruster `k`'s setting at time t.
+    pub fn tunnel_setting(&self, k: usize, t: f64) -> f64 {
+        let steps = &self.tunnel_commands[k];
+        match steps.iter().rposition(|(from, _)| *from <= t) {
+            Some(i) => steps[i].1,
+            None => self.tunnels[k].0.setting,
+        }
     }
 
     /// True when a steering command changes a force: a term with δ, or an azimuth
@@ -190,7 +252,7 @@ impl ShipModel {
     /// Velocity forces F (with the Coriolis terms where they are separate) and the mass
     /// matrix M at a state: M \[u̇ v̇ ṙ\]ᵀ = F, the steering at rest.
     pub fn system(&self, u: f64, v: f64, r: f64, delta: f64) -> (Matrix3<f64>, Vector3<f64>) {
-        self.system_at(u, v, r, delta, 0.0)
+        self.system_at(0.0, u, v, r, delta, 0.0)
     }
 
     /// What thruster `k` sees and gives at a state, with the steering moving at
@@ -269,6 +331,7 @@ impl ShipModel {
     /// thrusters' corrector uses it).
     pub fn system_at(
         &self,
+        t: f64,
         u: f64,
         v: f64,
         r: f64,
@@ -321,6 +384,15 @@ impl ShipModel {
                 f[c] += t.force[c];
             }
         }
+        for (k, (tunnel, yr0)) in self.tunnels.iter().enumerate() {
+            let s = self.tunnel_setting(k, t);
+            if s != 0.0 {
+                let g = tunnel.force(*yr0, u.hypot(v), s);
+                for c in 0..3 {
+                    f[c] += g[c];
+                }
+            }
+        }
         if !self.rigid_in_derivatives {
             f[0] += m * (v * r + xg * r * r);
             f[1] -= m * u * r;
@@ -339,7 +411,7 @@ impl ShipModel {
         delta: f64,
         delta_rate: f64,
     ) -> Result<Vector3<f64>, SimError> {
-        let (m, f) = self.system_at(u, v, r, delta, delta_rate);
+        let (m, f) = self.system_at(t, u, v, r, delta, delta_rate);
         m.lu().solve(&f).ok_or(SimError::SingularMass { t })
     }
 }

@@ -12,24 +12,64 @@ pub const COLUMNS: [&str; 2] = ["t", "delta_deg"];
 
 /// Reads a schedule: (t \[s\], δ \[rad\]) pairs in time order.
 pub fn read_schedule(path: &Path) -> Result<Vec<(f64, f64)>, SimError> {
-    let names: Vec<String> = COLUMNS.iter().map(|s| s.to_string()).collect();
+    Ok(read_schedule_with(path, &[])?.0)
+}
+
+/// Device commands of a schedule: per device, (from t \[s\], setting).
+pub type DeviceCommands = Vec<(String, Vec<(f64, f64)>)>;
+
+/// Reads a schedule whose further columns, named after the model's tunnel thrusters
+/// (`devices`), give each one's setting from that time on (fraction of the rate within
+/// ±1, negative to reverse, 0 off).
+pub fn read_schedule_with(
+    path: &Path,
+    devices: &[String],
+) -> Result<(Vec<(f64, f64)>, DeviceCommands), SimError> {
     let err = |m: String| SimError::Options(m);
     let headers = crate::ingest::read_headers(path).map_err(|e| err(e.to_string()))?;
+    let mut known: Vec<&str> = COLUMNS.to_vec();
+    known.extend(devices.iter().map(String::as_str));
     for h in &headers {
-        if !COLUMNS.contains(&h.as_str()) {
+        if !known.contains(&h.as_str()) {
             return Err(err(format!(
-                "{}:1: column {}; a schedule has the columns t [s] and delta_deg [deg, positive to port]",
+                "{}:1: column {}; a schedule has the columns t [s], delta_deg [deg, positive to port] and one per tunnel thruster of the model ({})",
                 path.display(),
-                crate::text::unknown_key(h, &COLUMNS)
+                crate::text::unknown_key(h, &known),
+                if devices.is_empty() { "it has none".to_string() } else { devices.join(", ") }
             )));
         }
     }
+    let used: Vec<String> = devices
+        .iter()
+        .filter(|d| headers.contains(d))
+        .cloned()
+        .collect();
+    let mut names: Vec<String> = COLUMNS.iter().map(|s| s.to_string()).collect();
+    names.extend(used.iter().cloned());
     let table = crate::ingest::read_table(path, &names).map_err(|e| {
         err(format!(
             "{}; a schedule has the columns t,delta_deg",
             crate::strict::people(&e.to_string())
         ))
     })?;
+    let mut commands: DeviceCommands = Vec::new();
+    for (k, name) in used.iter().enumerate() {
+        let col = &table.columns[2 + k];
+        if let Some(i) = col.iter().position(|s| s.abs() > 1.0) {
+            return Err(err(format!(
+                "{}:{}: `{name}` = {} is beyond ±1; fix: give the setting as a fraction of the rate (1 full, −1 reversed, 0 off)",
+                path.display(),
+                i + 2,
+                crate::text::num(col[i])
+            )));
+        }
+        let steps = table.columns[0]
+            .iter()
+            .copied()
+            .zip(col.iter().copied())
+            .collect();
+        commands.push((name.clone(), steps));
+    }
     let (t, d) = (&table.columns[0], &table.columns[1]);
     let mut out = Vec::with_capacity(t.len());
     for i in 0..t.len() {
@@ -52,5 +92,5 @@ pub fn read_schedule(path: &Path) -> Result<Vec<(f64, f64)>, SimError> {
         }
         out.push((t[i], d[i].to_radians()));
     }
-    Ok(out)
+    Ok((out, commands))
 }

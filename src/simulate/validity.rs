@@ -57,7 +57,8 @@ impl std::fmt::Display for Divergence {
 /// A run's excursion outside the validity envelope of one variable.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Excursion {
-    /// `u` (Δu′), `v` (v′), `r` (r′) or `d` (δ \[rad\]), as in spec §3 `validity`.
+    /// `u` (Δu′), `v` (v′), `r` (r′) or `d` (δ \[rad\]), as in spec §3 `validity`, or
+    /// `U` (ship speed \[m/s\]) against the tunnel thrusters' speed tables.
     pub variable: &'static str,
     /// The range the tests covered.
     pub tested: [f64; 2],
@@ -121,8 +122,8 @@ pub(super) struct EnvelopeTracker {
 }
 
 impl EnvelopeTracker {
-    pub(super) fn new(v: Option<&Validity>) -> Self {
-        let ranges: Vec<(&'static str, [f64; 2])> = v
+    pub(super) fn new(v: Option<&Validity>, model: &ShipModel) -> Self {
+        let mut ranges: Vec<(&'static str, [f64; 2])> = v
             .map(|v| {
                 v.ranges()
                     .into_iter()
@@ -130,6 +131,11 @@ impl EnvelopeTracker {
                     .collect()
             })
             .unwrap_or_default();
+        // The ship speeds the tunnel thrusters' tables cover (all of them).
+        let tables = model.tunnels.iter().filter_map(|(t, _)| t.speed_range());
+        if let Some(r) = tables.reduce(|a, b| [a[0].max(b[0]), a[1].min(b[1])]) {
+            ranges.push(("U", r));
+        }
         let n = ranges.len();
         EnvelopeTracker {
             ranges,
@@ -150,6 +156,7 @@ impl EnvelopeTracker {
                 "u" => (s.u - model.u0) / us,
                 "v" => s.v / us,
                 "r" => s.r * model.lpp / us,
+                "U" => s.u.hypot(s.v),
                 _ => s.delta,
             };
             let tol = 1e-9 * lo.abs().max(hi.abs()).max(1e-12);
@@ -181,6 +188,7 @@ impl EnvelopeTracker {
                 "u" => "Δu′",
                 "v" => "v′",
                 "r" => "r′",
+                "U" => "U [m/s] (the tunnel thruster's speed table)",
                 _ => "δ [rad]",
             };
             let how = match ratio {
@@ -214,7 +222,7 @@ impl EnvelopeTracker {
         RunValidity {
             diverged,
             share_outside: self.any_outside as f64 / n,
-            envelope_known: !self.ranges.is_empty(),
+            envelope_known: self.ranges.iter().any(|(k, _)| *k != "U"),
             envelope,
         }
     }
