@@ -10,10 +10,13 @@ use plotters::prelude::*;
 
 use crate::simulate::{Run, State};
 
+pub mod style;
+use style::{Axis, Corner};
+
 /// The font family name registered for plots.
 pub const FONT: &str = "pmm-sans";
 
-static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 fn register() {
     static ONCE: Once = Once::new();
@@ -113,19 +116,23 @@ where
         y0 -= extra / 2.0;
         y1 += extra / 2.0;
     }
+    let (ax, ay) = (Axis::for_range(x0, x1, 10), Axis::for_range(y0, y1, 10));
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, 20))
         .margin(25)
         .x_label_area_size(45)
-        .y_label_area_size(70)
+        .y_label_area_size(40 + 9 * tick_chars(&ay, y0, y1, 10) as u32)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
+    let (xfmt, yfmt) = (|v: &f64| ax.tick(*v), |v: &f64| ay.tick(*v));
     chart
         .configure_mesh()
-        .x_desc("y₀ (transfer, to starboard) [m]")
-        .y_desc("x₀ (advance) [m]")
+        .x_desc(ax.label("y₀ (transfer, to starboard) [m]"))
+        .y_desc(ay.label("x₀ (advance) [m]"))
         .label_style((FONT, 15))
         .axis_desc_style((FONT, 17))
+        .x_label_formatter(&xfmt)
+        .y_label_formatter(&yfmt)
         .draw()
         .map_err(|e| e.to_string())?;
     chart
@@ -133,13 +140,69 @@ where
         .map_err(|e| e.to_string())?
         .label("track of the origin")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
-    let every = (run.states.last().map_or(0.0, |s| s.t) / 12.0).max(1.0);
+    // The outline to scale at six instants only.
+    let every = (run.states.last().map_or(0.0, |s| s.t) / 5.0).max(1.0);
     for o in track_outlines(run, lpp, beam, every) {
         chart
             .draw_series(std::iter::once(PathElement::new(o, BLACK.stroke_width(1))))
             .map_err(|e| e.to_string())?;
     }
-    legend(&mut chart, SeriesLabelPosition::UpperLeft, 15, 0.8)?;
+    // Advance and transfer at 90° of heading change, the tactical diameter at 180°:
+    // a mark and its dimension lines from the approach course.
+    let psi0 = run.states.first().map_or(0.0, |s| s.psi);
+    let at = |deg: f64| {
+        run.states
+            .iter()
+            .find(|s| (s.psi - psi0).abs() >= deg.to_radians())
+    };
+    let red = RGBColor(200, 0, 0);
+    for (deg, what) in [(90.0, "advance, transfer"), (180.0, "tactical diameter")] {
+        let Some(s) = at(deg) else { continue };
+        let (px, py) = (s.y0, s.x0);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(0.0, py), (px, py)],
+                6,
+                4,
+                red.stroke_width(1),
+            ))
+            .map_err(|e| e.to_string())?;
+        if deg == 90.0 {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(0.0, 0.0), (0.0, py)],
+                    6,
+                    4,
+                    red.stroke_width(1),
+                ))
+                .map_err(|e| e.to_string())?;
+        }
+        let text = if deg == 90.0 {
+            format!(
+                "{what}: {} m, {} m",
+                crate::text::num_sig(py, 4),
+                crate::text::num_sig(px.abs(), 4)
+            )
+        } else {
+            format!("{what}: {} m", crate::text::num_sig(px.abs(), 4))
+        };
+        chart
+            .draw_series(std::iter::once(Cross::new(
+                (px, py),
+                6,
+                red.stroke_width(2),
+            )))
+            .map_err(|e| e.to_string())?
+            .label(text)
+            .legend(move |(x, y)| Cross::new((x + 10, y), 5, red.stroke_width(2)));
+    }
+    let (corner, _) = style::place_legend(
+        &pts,
+        (x0, x1),
+        (y0, y1),
+        style::legend_size(&["tactical diameter: 1000 m"; 3], 15.0, (800.0, 800.0)),
+    );
+    legend(&mut chart, position(corner), 15, 0.8)?;
     area.present().map_err(|e| e.to_string())
 }
 
@@ -199,21 +262,26 @@ where
         let (lo, hi) = data
             .iter()
             .fold((f64::MAX, f64::MIN), |(a, b), &(_, y)| (a.min(y), b.max(y)));
-        let span = (hi - lo).max(1e-6 * hi.abs().max(1.0));
+        let (lo, hi) = style::padded(lo, hi, 0.08);
+        let (ay, ax) = (Axis::for_range(lo, hi, 4), Axis::for_range(0.0, t1, 10));
         let mut chart = ChartBuilder::on(panel)
             .margin(8)
             .margin_right(30)
             .x_label_area_size(if i + 1 == hs.len() { 40 } else { 20 })
-            .y_label_area_size(80)
-            .build_cartesian_2d(0.0..t1, (lo - 0.08 * span)..(hi + 0.08 * span))
+            .y_label_area_size(40 + 8 * tick_chars(&ay, lo, hi, 4) as u32)
+            .build_cartesian_2d(0.0..t1, lo..hi)
             .map_err(|e| e.to_string())?;
+        let (yfmt, xfmt) = (|v: &f64| ay.tick(*v), |v: &f64| ax.tick(*v));
         let mut mesh = chart.configure_mesh();
-        mesh.y_desc(format!("{name} [{unit}]"))
+        mesh.y_desc(ay.label(&format!("{name} [{unit}]")))
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 15))
-            .y_labels(4);
+            .y_labels(4)
+            .x_labels(10)
+            .y_label_formatter(&yfmt)
+            .x_label_formatter(&xfmt);
         if i + 1 == hs.len() {
-            mesh.x_desc("t [s]");
+            mesh.x_desc(ax.label("t [s]"));
         }
         mesh.draw().map_err(|e| e.to_string())?;
         chart
@@ -268,6 +336,8 @@ pub enum Style {
     Thin,
     /// Thick line.
     Thick,
+    /// Dashed line, stays visible over a solid one.
+    Dashed,
 }
 
 /// One curve of a panel.
@@ -296,6 +366,27 @@ fn color(i: usize) -> RGBColor {
     [BLUE, RED, BLACK, RGBColor(0, 140, 0)][i % 4]
 }
 
+/// The legend position of a corner.
+fn position(c: Corner) -> SeriesLabelPosition {
+    match c {
+        Corner::UpperRight => SeriesLabelPosition::UpperRight,
+        Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
+        Corner::LowerRight => SeriesLabelPosition::LowerRight,
+        Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
+    }
+}
+
+/// The widest tick label of an axis over a range \[characters\].
+fn tick_chars(axis: &Axis, lo: f64, hi: f64, ticks: usize) -> usize {
+    let step = style::nice_step(lo, hi, ticks);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last.min(first + 50))
+        .map(|k| axis.tick(k as f64 * step).chars().count())
+        .max()
+        .unwrap_or(1)
+}
+
 fn draw_panels<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
@@ -310,32 +401,58 @@ where
     top.titled(title, (FONT, 20)).map_err(|e| e.to_string())?;
     let areas = rest.split_evenly((panels.len(), 1));
     for (i, (panel, a)) in panels.iter().zip(&areas).enumerate() {
-        let all = panel.series.iter().flat_map(|s| s.points.iter());
-        let (x0, x1, y0, y1) = all.fold(
+        let pts: Vec<(f64, f64)> = panel
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().copied())
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect();
+        let (x0, x1, y0, y1) = pts.iter().fold(
             (f64::MAX, f64::MIN, f64::MAX, f64::MIN),
             |(a, b, c, d), &(x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
         );
-        let span = (y1 - y0).max(1e-9 * y1.abs().max(1e-12));
-        let xs = (x1 - x0).max(1e-12);
+        let xr = style::padded(x0, x1, 0.02);
+        let yr = style::padded(y0, y1, 0.1);
         let last = i + 1 == panels.len();
+        let labels: Vec<&str> = panel
+            .series
+            .iter()
+            .filter(|s| !s.label.is_empty())
+            .map(|s| s.label.as_str())
+            .collect();
+        let (pw, ph) = a.dim_in_pixel();
+        let x_area = if last { 45 } else { 22 };
+        let plot = (
+            (pw as f64 - 130.0).max(50.0),
+            (ph as f64 - 8.0 - x_area as f64).max(30.0),
+        );
+        let (corner, yr) = if labels.is_empty() {
+            (Corner::UpperRight, yr)
+        } else {
+            style::place_legend(&pts, xr, yr, style::legend_size(&labels, 13.0, plot))
+        };
+        let ay = Axis::for_range(yr.0, yr.1, 5);
+        let ax = Axis::for_range(xr.0, xr.1, 10);
+        let y_area = 40 + 8 * tick_chars(&ay, yr.0, yr.1, 5) as u32;
         let mut chart = ChartBuilder::on(a)
             .margin(8)
             .margin_right(30)
-            .x_label_area_size(if last { 40 } else { 20 })
-            .y_label_area_size(95)
-            .build_cartesian_2d(
-                x0 - 0.02 * xs..x1 + 0.02 * xs,
-                (y0 - 0.1 * span)..(y1 + 0.1 * span),
-            )
+            .x_label_area_size(x_area)
+            .y_label_area_size(y_area)
+            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
             .map_err(|e| e.to_string())?;
+        let (ylabel, xdesc) = (ay.label(&panel.ylabel), ax.label(xlabel));
+        let (yfmt, xfmt) = (|v: &f64| ay.tick(*v), |v: &f64| ax.tick(*v));
         let mut mesh = chart.configure_mesh();
-        mesh.y_desc(panel.ylabel.as_str())
+        mesh.y_desc(ylabel.as_str())
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 15))
             .y_labels(5)
-            .y_label_formatter(&|v| format!("{v:.3e}"));
+            .x_labels(10)
+            .y_label_formatter(&yfmt)
+            .x_label_formatter(&xfmt);
         if last {
-            mesh.x_desc(xlabel);
+            mesh.x_desc(xdesc.as_str());
         }
         mesh.draw().map_err(|e| e.to_string())?;
         for s in &panel.series {
@@ -350,15 +467,44 @@ where
                 Style::Thick => chart
                     .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(3)))
                     .map_err(|e| e.to_string())?,
+                Style::Dashed => chart
+                    .draw_series(DashedLineSeries::new(
+                        s.points.iter().copied(),
+                        8,
+                        5,
+                        c.stroke_width(2),
+                    ))
+                    .map_err(|e| e.to_string())?,
             };
-            // An empty label keeps a series out of the legend.
+            // An empty label keeps a series out of the legend; the legend's sample is
+            // drawn as the series is.
             if !s.label.is_empty() {
-                drawn.label(s.label.as_str()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
-                });
+                let style = s.style;
+                drawn
+                    .label(s.label.as_str())
+                    .legend(move |(x, y)| -> DynElement<'static, _, _> {
+                        match style {
+                            Style::Points => Circle::new((x + 10, y), 3, c.filled()).into_dyn(),
+                            Style::Dashed => PathElement::new(
+                                vec![(x, y), (x + 7, y), (x + 12, y), (x + 20, y)],
+                                c.stroke_width(2),
+                            )
+                            .into_dyn(),
+                            Style::Thin => {
+                                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1))
+                                    .into_dyn()
+                            }
+                            Style::Thick => {
+                                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+                                    .into_dyn()
+                            }
+                        }
+                    });
             }
         }
-        legend(&mut chart, SeriesLabelPosition::UpperRight, 13, 0.85)?;
+        if !labels.is_empty() {
+            legend(&mut chart, position(corner), 13, 0.85)?;
+        }
     }
     area.present().map_err(|e| e.to_string())
 }
@@ -451,17 +597,19 @@ pub fn fit_panels(
                         style: Style::Points,
                         color: 2,
                     },
-                    Series {
-                        label: "Fourier regression".into(),
-                        points: regression,
-                        style: Style::Thin,
-                        color: 0,
-                    },
+                    // The model solid underneath, the regression dashed on top: both
+                    // stay visible where they coincide.
                     Series {
                         label: "identified model".into(),
                         points: reconstruction,
                         style: Style::Thick,
                         color: 1,
+                    },
+                    Series {
+                        label: "Fourier regression".into(),
+                        points: regression,
+                        style: Style::Dashed,
+                        color: 0,
                     },
                 ],
             }
@@ -497,7 +645,14 @@ pub fn polynomial_panels(polys: &[crate::identify::polynomial::PolynomialFit]) -
                         color: 2,
                     },
                     Series {
-                        label: "cubic a + bx′ + cx′² + dx′³".into(),
+                        label: {
+                            let x = match p.test {
+                                crate::motion::TestKind::Surge => "Δu′",
+                                crate::motion::TestKind::Sway => "v′",
+                                _ => "r′",
+                            };
+                            format!("cubic a + b{x} + c{x}² + d{x}³")
+                        },
                         points: curve,
                         style: Style::Thick,
                         color: 1,
@@ -735,8 +890,11 @@ pub fn campaign_plots(
             model.add(d.term.clone(), d.si);
         }
         let title = format!(
-            "run {} ({}, U = {} m/s): last period",
-            fit.spec.id, fit.spec.motion.kind, fit.spec.motion.speed
+            "run {} ({} test, configuration {}, U = {} m/s): last period, ship axes (y to starboard)",
+            fit.spec.id,
+            fit.spec.motion.kind,
+            fit.spec.config,
+            crate::text::num(fit.spec.motion.speed)
         );
         let panels = fit_panels(fit, &model, lpp, rho);
         written.extend(panels_plot(

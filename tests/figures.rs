@@ -1,0 +1,103 @@
+//! Figures a person prefers (issue 19): the README's first command writes no tick label
+//! with an exponent or a negative zero, and the track carries its marks.
+
+mod common;
+
+use std::path::Path;
+
+use common::*;
+
+fn svgs(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            svgs(&p, out);
+        } else if p.extension().is_some_and(|x| x == "svg") {
+            out.push(p);
+        }
+    }
+}
+
+/// The text elements of an SVG, trimmed.
+fn texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = t.split_once('>')?.1;
+            Some(body.split_once("</text>")?.0.trim().to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn no_tick_label_of_the_readme_run_has_an_exponent_or_a_negative_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    pmm()
+        .args(["run", "fixtures/osv-both/campaign.json"])
+        .args(README_RUN)
+        .arg("--out")
+        .arg(&out)
+        .current_dir(root())
+        .assert()
+        .code(4);
+    let mut files = Vec::new();
+    svgs(&out, &mut files);
+    assert!(files.len() > 10, "{} SVGs", files.len());
+    let mut ticks = 0;
+    for f in &files {
+        let svg = std::fs::read_to_string(f).unwrap();
+        for t in texts(&svg) {
+            // A tick label: a number, in any notation.
+            let numeric = !t.is_empty()
+                && t.chars()
+                    .all(|c| c.is_ascii_digit() || ".−-+eE ".contains(c))
+                && t.chars().any(|c| c.is_ascii_digit());
+            if !numeric {
+                continue;
+            }
+            ticks += 1;
+            for bad in ["e0", "e-", "e+", "E"] {
+                assert!(!t.contains(bad), "{}: tick `{t}`", f.display());
+            }
+            let zero = t
+                .trim_start_matches(['-', '−'])
+                .chars()
+                .all(|c| c == '0' || c == '.');
+            assert!(
+                !(zero && t.starts_with(['-', '−'])),
+                "{}: tick `{t}`",
+                f.display()
+            );
+        }
+    }
+    assert!(ticks > 100, "{ticks} tick labels");
+}
+
+#[test]
+fn the_track_marks_advance_transfer_and_tactical_diameter() {
+    let dir = tempfile::tempdir().unwrap();
+    pmm()
+        .args([
+            "simulate",
+            "fixtures/mariner/mariner.coefficients.json",
+            "--rudder",
+            "35",
+            "--duration",
+            "600",
+            "--out",
+        ])
+        .arg(dir.path())
+        .current_dir(root())
+        .assert()
+        .success();
+    let svg = std::fs::read_to_string(dir.path().join("track.svg")).unwrap();
+    let t = texts(&svg).join("\n");
+    assert_has(
+        &t,
+        &[
+            "advance, transfer: 572 m, 420.4 m",
+            "tactical diameter: 1029 m",
+        ],
+    );
+}
