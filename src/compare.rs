@@ -13,7 +13,7 @@ use indexmap::IndexMap;
 use serde::Serialize;
 
 use crate::coefficients::{CoefficientFile, Derivative};
-use crate::terms::{Factor, MotionState, Term, Var};
+use crate::terms::{Factor, Force, MotionState, Term, Var};
 
 /// Prime amplitudes of the tests (defaults: the thesis's Tab. 6.1 at ω' = 2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -346,6 +346,108 @@ pub fn campaign_plots(
             )?);
         }
         out.extend(written);
+    }
+    Ok(out)
+}
+
+/// Figures from two coefficient sets alone (no records): the ranked changes of the
+/// force contributions with the significance threshold (`force-changes`), and the
+/// steady force–velocity curves X′, Y′, N′ of both sets against Δu′, v′ and r′
+/// (`curves-u`, `curves-v`, `curves-r`) over the tested range (the wider of the sets'
+/// validity envelopes, else ± the default test amplitudes).
+pub fn set_plots(
+    dir: &std::path::Path,
+    a: &CoefficientFile,
+    b: &CoefficientFile,
+    cmp: &Comparison,
+    amp: &TestAmplitudes,
+) -> Result<Vec<std::path::PathBuf>, crate::plot::PlotError> {
+    use crate::plot::{Bar, Panel, Series, Style};
+    let bars: Vec<Bar> = cmp
+        .rows
+        .iter()
+        .filter(|r| r.force_change > 0.0)
+        .take(25)
+        .map(|r| Bar {
+            label: r.name.clone(),
+            value: 100.0 * r.force_change,
+            highlight: r.significant,
+        })
+        .collect();
+    let mut out = crate::plot::bar_chart(
+        dir,
+        "force-changes",
+        &format!("{} against {}: the largest changes", b.name, a.name),
+        "change of the force contribution [% of the channel amplitude]",
+        &bars,
+        100.0 * cmp.threshold,
+    )?;
+    let range = |pick: fn(&crate::coefficients::Validity) -> Option<[f64; 2]>, half: f64| {
+        [a, b]
+            .iter()
+            .filter_map(|f| f.validity.as_ref().and_then(pick))
+            .reduce(|p, q| [p[0].min(q[0]), p[1].max(q[1])])
+            .filter(|r| r[1] > r[0])
+            .unwrap_or([-half, half])
+    };
+    let (u0, l) = (a.reference_speed, a.ship.lpp);
+    let q = 0.5 * a.ship.rho * u0 * u0 * l * l;
+    let (ma, mb) = (a.model(), b.model());
+    for (var, xlabel, r) in [
+        ("u", "Δu′ [−]", range(|v| v.u, amp.u)),
+        ("v", "v′ [−]", range(|v| v.v, amp.v)),
+        ("r", "r′ [−]", range(|v| v.r, amp.r)),
+    ] {
+        let state = |x: f64| {
+            let mut s = MotionState::default();
+            match var {
+                "u" => s.du = x * u0,
+                "v" => s.v = x * u0,
+                _ => s.r = x * u0 / l,
+            }
+            s
+        };
+        let panels: Vec<Panel> = Force::ALL
+            .iter()
+            .map(|&f| {
+                let scale = if f == Force::N { q * l } else { q };
+                let curve = |m: &crate::coefficients::Model| -> Vec<(f64, f64)> {
+                    (0..=100)
+                        .map(|i| {
+                            let x = r[0] + (r[1] - r[0]) * i as f64 / 100.0;
+                            (x, m.force(f, &state(x)) / scale)
+                        })
+                        .collect()
+                };
+                Panel {
+                    ylabel: format!("{}′ [−]", f.letter()),
+                    series: vec![
+                        Series {
+                            label: format!("A: {}", a.name),
+                            points: curve(&ma),
+                            style: Style::Thick,
+                            color: 0,
+                        },
+                        Series {
+                            label: format!("B: {}", b.name),
+                            points: curve(&mb),
+                            style: Style::Dashed,
+                            color: 1,
+                        },
+                    ],
+                }
+            })
+            .collect();
+        out.extend(crate::plot::panels_plot(
+            dir,
+            &format!("curves-{var}"),
+            &format!(
+                "steady forces against {}, from the derivatives (other velocities zero)",
+                xlabel.split(" [").next().unwrap_or(xlabel)
+            ),
+            xlabel,
+            &panels,
+        )?);
     }
     Ok(out)
 }

@@ -101,3 +101,35 @@ fn the_track_marks_advance_transfer_and_tactical_diameter() {
         ],
     );
 }
+
+#[test]
+fn compare_of_two_sets_writes_the_bar_chart_and_the_curves() {
+    let dir = tempfile::tempdir().unwrap();
+    let err = stderr(
+        &pmm()
+            .args([
+                "compare",
+                "fixtures/osv-bare/truth.coefficients.json",
+                "fixtures/osv-tunnel/truth.coefficients.json",
+                "--out",
+            ])
+            .arg(dir.path())
+            .current_dir(root())
+            .assert()
+            .success(),
+    );
+    for stem in ["force-changes", "curves-u", "curves-v", "curves-r"] {
+        assert!(err.contains(&format!("{stem}.svg")), "{err}");
+        let svg = std::fs::read_to_string(dir.path().join(format!("{stem}.svg"))).unwrap();
+        let t = texts(&svg).join("\n");
+        if stem == "force-changes" {
+            // The thruster's constant terms lead, and the threshold is drawn.
+            assert_has(&t, &["N0", "Y0", "threshold 5 %"]);
+        } else {
+            assert_has(
+                &t,
+                &["A: OSV bare hull", "B: OSV with working tunnel propeller"],
+            );
+        }
+    }
+}

@@ -97,6 +97,9 @@ fn compare_cmd(
         let q = dir.join("increment.coefficients.json");
         increment(&fa, &fb).write(&q).map_err(write_error(&q))?;
         eprintln!("wrote {} and {}", p.display(), q.display());
+        for w in pmm::compare::set_plots(dir, &fa, &fb, &c, &TestAmplitudes::default())? {
+            eprintln!("wrote {}", w.display());
+        }
         if let Some((camp, report, names)) = &campaign {
             for w in pmm::compare::campaign_plots(dir, camp, report, &names[0], &names[1])? {
                 eprintln!("wrote {}", w.display());

@@ -808,10 +808,14 @@ where
         .y_label_area_size(120)
         .build_cartesian_2d(0.0..xmax, (0..n - 1).into_segmented())
         .map_err(|e| e.to_string())?;
+    let ax = Axis::for_range(0.0, xmax, 10);
+    let xfmt = |v: &f64| ax.tick(*v);
     chart
         .configure_mesh()
         .disable_y_mesh()
         .x_desc(xlabel)
+        .x_labels(10)
+        .x_label_formatter(&xfmt)
         .label_style((FONT, 14))
         .axis_desc_style((FONT, 16))
         .y_labels(n)
