@@ -60,6 +60,7 @@ pub mod compare;
 pub mod fourier;
 pub mod identify;
 pub mod ingest;
+pub mod latex;
 pub mod motion;
 pub mod network;
 pub mod openfoam;

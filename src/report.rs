@@ -24,31 +24,9 @@ pub fn html_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// Escapes text for LaTeX (outside math).
+/// Escapes text for LaTeX (outside math): [`crate::latex::text`].
 pub fn latex_escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '\\' => out.push_str("\\textbackslash{}"),
-            '&' | '%' | '$' | '#' | '_' | '{' | '}' => {
-                out.push('\\');
-                out.push(c);
-            }
-            '~' => out.push_str("\\textasciitilde{}"),
-            '^' => out.push_str("\\textasciicircum{}"),
-            '±' => out.push_str("$\\pm$"),
-            '×' => out.push_str("$\\times$"),
-            '−' => out.push_str("$-$"),
-            '′' => out.push_str("$'$"),
-            'δ' => out.push_str("$\\delta$"),
-            'β' => out.push_str("$\\beta$"),
-            'ω' => out.push_str("$\\omega$"),
-            'γ' => out.push_str("$\\gamma$"),
-            '°' => out.push_str("$^\\circ$"),
-            _ => out.push(c),
-        }
-    }
-    out
+    crate::latex::text(s)
 }
 
 impl Table {
@@ -101,13 +79,29 @@ impl Table {
         s
     }
 
-    /// A LaTeX table in booktabs style (`\toprule`, `\midrule`, `\bottomrule`).
+    /// A LaTeX table in booktabs style (`\toprule`, `\midrule`, `\bottomrule`);
+    /// derivative names typeset (`$Y_{\dot{v}vv}$`), numbers right-aligned.
     pub fn to_latex(&self) -> String {
-        let mut s = String::from("\\begin{table}[htbp]\n\\centering\n");
+        let mut s = String::from("\\begin{table}[H]\n\\centering\n\\small\n");
         if !self.caption.is_empty() {
             let _ = writeln!(s, "\\caption{{{}}}", latex_escape(&self.caption));
         }
-        let _ = writeln!(s, "\\begin{{tabular}}{{{}}}", "l".repeat(self.header.len()));
+        // Columns of numbers right-aligned, others left.
+        let align: String = (0..self.header.len())
+            .map(|k| {
+                let mut col = self
+                    .rows
+                    .iter()
+                    .filter_map(|r| r.get(k))
+                    .filter(|c| !c.is_empty());
+                if col.clone().next().is_some() && col.all(|c| crate::latex::is_number(c)) {
+                    'r'
+                } else {
+                    'l'
+                }
+            })
+            .collect();
+        let _ = writeln!(s, "\\begin{{tabular}}{{{align}}}");
         s.push_str("\\toprule\n");
         let _ = writeln!(
             s,
@@ -124,7 +118,7 @@ impl Table {
                 s,
                 "{} \\\\",
                 r.iter()
-                    .map(|c| latex_escape(c))
+                    .map(|c| crate::latex::cell(c))
                     .collect::<Vec<_>>()
                     .join(" & ")
             );
@@ -265,10 +259,11 @@ impl Document {
         s
     }
 
-    /// The tables only, as LaTeX (booktabs), one after another, for a paper.
-    pub fn to_latex(&self) -> String {
+    /// The tables only, as LaTeX fragments (booktabs) one after another, for `\input`
+    /// into a paper.
+    pub fn to_latex_tables(&self) -> String {
         let mut s = format!(
-            "% {} — tables (requires \\usepackage{{booktabs}})\n",
+            "% {} — tables (needs \\usepackage{{booktabs}} and \\usepackage{{float}})\n",
             self.title
         );
         for sec in &self.sections {
@@ -279,6 +274,41 @@ impl Document {
                 }
             }
         }
+        s
+    }
+
+    /// A complete LaTeX document that pdflatex compiles: every section, its text, lists,
+    /// tables and figures (the PNG twin of each SVG plot).
+    pub fn to_latex(&self) -> String {
+        let mut s = crate::latex::preamble(&self.title);
+        for sec in &self.sections {
+            let _ = writeln!(s, "\n\\section{{{}}}", latex_escape(&sec.title));
+            for b in &sec.blocks {
+                match b {
+                    Block::Text(t) => {
+                        let _ = writeln!(s, "{}\n", latex_escape(t));
+                    }
+                    Block::List(items) if !items.is_empty() => {
+                        s.push_str("\\begin{itemize}\n");
+                        for i in items {
+                            let _ = writeln!(s, "\\item {}", latex_escape(i));
+                        }
+                        s.push_str("\\end{itemize}\n");
+                    }
+                    Block::List(_) => {}
+                    Block::Table(t) => s.push_str(&t.to_latex()),
+                    Block::Plot { file, caption, .. } => {
+                        let png = file.strip_suffix(".svg").unwrap_or(file);
+                        let _ = writeln!(
+                            s,
+                            "\\begin{{figure}}[H]\n\\centering\n\\includegraphics[width=0.85\\linewidth]{{{png}.png}}\n\\caption{{{}}}\n\\end{{figure}}",
+                            latex_escape(caption)
+                        );
+                    }
+                }
+            }
+        }
+        s.push_str("\n\\end{document}\n");
         s
     }
 }
@@ -301,8 +331,9 @@ mod tests {
         assert!(h.contains("&amp; friends &lt;1%&gt;"));
         let l = t().to_latex();
         assert!(l.contains("\\toprule") && l.contains("\\midrule") && l.contains("\\bottomrule"));
-        assert!(l.contains("Y\\_rrv \\& friends <1\\%>"), "{l}");
-        assert!(l.contains("$-$1.0 $\\pm$ 0.5"), "{l}");
+        assert!(l.contains("Y\\_rrv \\& friends $<$1\\%$>$"), "{l}");
+        assert!(l.contains("$-1.0 \\pm  0.5$"), "{l}");
+        assert!(l.contains("\\begin{tabular}{lr}"), "{l}");
         let m = t().to_markdown();
         assert!(m.contains("| Y_rrv | −1.0 ± 0.5 |"));
     }

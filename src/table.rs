@@ -15,6 +15,9 @@ pub enum TableFormat {
     Csv,
     /// GitHub Markdown.
     Markdown,
+    /// A LaTeX table (booktabs, names typeset), for a document with
+    /// [`crate::latex::preamble`].
+    Latex,
 }
 
 /// Rows of the table: each a monomial with the X, Y, N derivatives (None where absent).
@@ -139,6 +142,25 @@ pub fn render(g: &GroupResult, title: &str, format: TableFormat) -> String {
                     .collect();
                 let _ = writeln!(out, "{}", parts.join(","));
             }
+        }
+        TableFormat::Latex => {
+            let (_, cells) = cells(g);
+            let table = crate::report::Table {
+                caption: format!(
+                    "{title}: nondimensional derivatives × 10⁵ (prime system, U = {} m/s){}; T0 from run {}",
+                    crate::text::num(g.speed),
+                    if with_se { ", ± one standard error" } else { "" },
+                    g.t0_source
+                ),
+                header: ["X", "× 10⁵", "Y", "× 10⁵", "N", "× 10⁵"]
+                    .map(String::from)
+                    .to_vec(),
+                rows: cells
+                    .into_iter()
+                    .map(|r| r.into_iter().flat_map(|(n, v)| [n, v]).collect())
+                    .collect(),
+            };
+            out.push_str(&table.to_latex());
         }
         TableFormat::Markdown => {
             let _ = writeln!(

@@ -133,3 +133,69 @@ fn compare_of_two_sets_writes_the_bar_chart_and_the_curves() {
         }
     }
 }
+
+/// Runs pdflatex twice on `tex` in its folder; returns the page count of the PDF.
+fn pdflatex(tex: &Path) -> usize {
+    let dir = tex.parent().unwrap();
+    let mut log = String::new();
+    for _ in 0..2 {
+        let out = std::process::Command::new("pdflatex")
+            .args(["-interaction=nonstopmode", "-halt-on-error"])
+            .arg(tex.file_name().unwrap())
+            .current_dir(dir)
+            .output()
+            .expect("pdflatex (TeX Live's latex-recommended; .ci/run installs it)");
+        log = String::from_utf8_lossy(&out.stdout).into_owned();
+        assert!(
+            out.status.success(),
+            "pdflatex failed on {}:\n{log}",
+            tex.display()
+        );
+    }
+    let pages = log
+        .split("Output written on ")
+        .nth(1)
+        .and_then(|s| s.split_once(" ("))
+        .and_then(|(_, s)| s.split_once(" page"))
+        .and_then(|(n, _)| n.parse().ok())
+        .unwrap_or_else(|| panic!("no page count in:\n{log}"));
+    pages
+}
+
+#[test]
+fn report_tex_and_identify_latex_compile_with_pdflatex() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    pmm()
+        .args(["run", "fixtures/osv-both/campaign.json"])
+        .args(README_RUN)
+        .args(["--format", "latex", "--out"])
+        .arg(&out)
+        .current_dir(root())
+        .assert()
+        .code(4);
+    let report = std::fs::read_to_string(out.join("report.tex")).unwrap();
+    assert!(
+        report.starts_with("\\documentclass") && report.trim_end().ends_with("\\end{document}")
+    );
+    // Derivative names typeset as the thesis does, no raw Unicode.
+    assert!(
+        report.contains("$Y_{\\dot{v}vv}$") || report.contains("$Y_{\\dot{v}}$"),
+        "names"
+    );
+    assert!(report.is_ascii(), "non-ASCII characters in report.tex");
+    let pages = pdflatex(&out.join("report.tex"));
+    assert!(pages >= 5, "{pages} pages");
+    let fragments = std::fs::read_to_string(out.join("report-tables.tex")).unwrap();
+    assert!(fragments.contains("\\toprule") && !fragments.contains("\\documentclass"));
+    let id = pmm_ok([
+        "identify",
+        "fixtures/osv-both/campaign.json",
+        "--format",
+        "latex",
+    ]);
+    let tex = dir.path().join("identify.tex");
+    std::fs::write(&tex, &id).unwrap();
+    assert!(id.is_ascii());
+    assert_eq!(pdflatex(&tex), 2);
+}

@@ -32,6 +32,7 @@ pub enum Format {
     Csv,
     Markdown,
     Json,
+    Latex,
 }
 
 /// The maneuver and steering options of `pmm simulate`.

@@ -94,8 +94,15 @@ fn identify(
         Format::Table => Some(TableFormat::Table),
         Format::Csv => Some(TableFormat::Csv),
         Format::Markdown => Some(TableFormat::Markdown),
+        Format::Latex => Some(TableFormat::Latex),
         Format::Json => None,
     };
+    if fmt == Some(TableFormat::Latex) {
+        print!(
+            "{}",
+            pmm::latex::preamble(&format!("{}: identified derivatives", campaign.name))
+        );
+    }
     match fmt {
         Some(f) => {
             for config in campaign.configs() {
@@ -106,7 +113,7 @@ fn identify(
                         format!("{} — configuration `{config}`", campaign.name)
                     };
                     print!("{}", render(g, &title, f));
-                    if f != TableFormat::Csv {
+                    if !matches!(f, TableFormat::Csv | TableFormat::Latex) {
                         println!();
                     }
                     if f == TableFormat::Table {
@@ -121,6 +128,9 @@ fn identify(
                         }
                     }
                 }
+            }
+            if f == TableFormat::Latex {
+                println!("\\end{{document}}");
             }
         }
         None => println!("{}", serde_json::to_string_pretty(&files).expect("json")),

@@ -99,6 +99,11 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
         Format::Csv => print!("{}", ranking.to_csv()),
         Format::Markdown => print!("{}", ranking.to_markdown()),
         Format::Json => println!("{}", serde_json::to_string_pretty(&ranking).expect("json")),
+        Format::Latex => {
+            return Err(flag(
+                "--format latex writes identification tables (`pmm identify`); a ranking is written as table, csv, markdown or json",
+            ))
+        }
     }
     let sig = ranking.significant();
     let failed = ranking.failed();

@@ -12,7 +12,7 @@
 //! | simulate | `simulate/<config>/trajectory.csv`, `metrics.json`, `track.svg/.png`, `histories.svg/.png` |
 //! | rank | `rank/<config>/sensitivity.csv`, `.json`, `.md`, `.svg/.png` |
 //! | reduce | `reduce/<config>/reduced.coefficients.json`, `reduction.json` |
-//! | report | `report.html`, `report.md`, `report.tex`, `run.json` |
+//! | report | `report.html`, `report.md`, `report.tex`, `report-tables.tex`, `run.json` |
 //!
 //! A stage that fails is reported with why, and the stages that need it are skipped
 //! with that reason; what earlier stages wrote stays. Nothing is cached: every run
@@ -657,6 +657,7 @@ fn finish(
         .write("report.html", &doc.to_html(), &mut outputs)
         .and_then(|_| cx.write("report.md", &doc.to_markdown(), &mut outputs))
         .and_then(|_| cx.write("report.tex", &doc.to_latex(), &mut outputs))
+        .and_then(|_| cx.write("report-tables.tex", &doc.to_latex_tables(), &mut outputs))
         .map(|_| outputs);
     let ok = cx.record("report", r);
     let run_json = serde_json::to_string_pretty(&cx.stages).expect("json");
