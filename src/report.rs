@@ -171,7 +171,7 @@ h1{border-bottom:2px solid #246;padding-bottom:.2em}h2{color:#246;margin-top:2em
 table{border-collapse:collapse;margin:1em 0;font-size:.9em}caption{text-align:left;font-weight:bold;padding:.3em 0}\
 th,td{border:1px solid #bbb;padding:.25em .6em;text-align:right}th{background:#eef2f7}td:first-child,th:first-child{text-align:left}\
 figure{margin:1em 0}figure svg{max-width:100%;height:auto;border:1px solid #ddd}figcaption{font-size:.9em;color:#555}\
-.fail{color:#a00;font-weight:bold}.ok{color:#070}";
+.fail{color:#a00;font-weight:bold}.ok{color:#070}@media print{body{max-width:none;margin:0;font-size:.85em}nav{display:none}section#s1{page-break-after:always}figure,table{page-break-inside:avoid}}";
 
 impl Document {
     /// One self-contained HTML file: style inline, plots inline as SVG.

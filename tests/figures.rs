@@ -199,3 +199,40 @@ fn report_tex_and_identify_latex_compile_with_pdflatex() {
     assert!(id.is_ascii());
     assert_eq!(pdflatex(&tex), 2);
 }
+
+/// `pmm run --pdf` prints the report with headless Chromium; its first page (read back
+/// with mutool) carries the validity verdict and the headline numbers.
+#[test]
+fn run_pdf_has_the_verdict_and_the_headline_numbers_on_its_first_page() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    pmm()
+        .args(["run", "fixtures/osv-both/campaign.json"])
+        .args(README_RUN)
+        .args(["--pdf", "--out"])
+        .arg(&out)
+        .current_dir(root())
+        .assert()
+        .code(4);
+    let pdf = out.join("report.pdf");
+    assert!(std::fs::read(&pdf).unwrap().starts_with(b"%PDF"));
+    let text = std::process::Command::new("mutool")
+        .args(["draw", "-F", "txt", "-o", "-"])
+        .arg(&pdf)
+        .arg("1")
+        .output()
+        .expect("mutool (Debian's mupdf-tools; .ci/run installs it)");
+    let page1 = String::from_utf8_lossy(&text.stdout);
+    assert_has(
+        &page1,
+        &[
+            "Validity of the results",
+            "simulate — NOT VALID: bare",
+            "Headline numbers",
+            "IMO MSC.137(76)",
+            "1.09 pass",
+            "Key derivatives",
+            "-1977.3 ± 0.0",
+        ],
+    );
+}

@@ -31,9 +31,13 @@ pub struct Args {
     #[arg(long, default_value_t = 5.0)]
     pub threshold: f64,
     /// The report whose path is printed at the end: html, markdown or latex (latex also
-    /// prints the tables on stdout, for a paper). All three are always written.
+    /// prints the document on stdout). All three are always written.
     #[arg(long, default_value = "html")]
     pub format: String,
+    /// Also write report.pdf, report.html printed by headless Chromium (`chromium` on
+    /// the PATH): the first page holds the validity verdict and the headline numbers.
+    #[arg(long)]
+    pub pdf: bool,
 }
 
 /// Runs `pmm run`.
@@ -47,7 +51,57 @@ pub fn run(a: Args) -> ExitCode {
         a.perturbation,
         a.threshold,
         &a.format,
+        a.pdf,
     )
+}
+
+/// Prints `dir/report.html` to `dir/report.pdf` with headless Chromium.
+fn print_pdf(dir: &Path) -> Result<PathBuf, CliError> {
+    let browser = ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|b| {
+            std::process::Command::new(b)
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+        .ok_or_else(|| {
+            flag("--pdf prints the report with headless Chromium, and none was found; fix: install it (Debian: apt-get install chromium) or leave out --pdf")
+        })?;
+    let html = std::fs::canonicalize(dir.join("report.html")).map_err(write_error(dir))?;
+    let pdf = dir.join("report.pdf");
+    let profile = dir.join(".chromium-profile");
+    let out = std::process::Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-pdf-header-footer",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--print-to-pdf={}", pdf.display()))
+        .arg(format!("file://{}", html.display()))
+        .output()
+        .map_err(write_error(&pdf))?;
+    let _ = std::fs::remove_dir_all(&profile);
+    let ok = std::fs::read(&pdf).is_ok_and(|b| b.starts_with(b"%PDF"));
+    if !out.status.success() || !ok {
+        return Err(CliError::Write {
+            path: pdf,
+            source: std::io::Error::other(format!(
+                "{browser} did not print the report: {}",
+                String::from_utf8_lossy(&out.stderr)
+                    .lines()
+                    .last()
+                    .unwrap_or("")
+            )),
+        });
+    }
+    Ok(pdf)
 }
 
 #[allow(clippy::too_many_arguments)] // the flags of one command, passed through once
@@ -60,6 +114,7 @@ fn run_cmd(
     perturbation: f64,
     threshold: f64,
     format: &str,
+    pdf: bool,
 ) -> ExitCode {
     let setup = (|| -> Result<pmm::pipeline::PipelineOptions, CliError> {
         if !["html", "markdown", "latex"].contains(&format) {
@@ -143,6 +198,15 @@ fn run_cmd(
         }
     }
     println!("report: {}", path.display());
+    if pdf {
+        match print_pdf(out) {
+            Ok(p) => println!("report: {}", p.display()),
+            Err(e) => {
+                eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+                return e.exit().into();
+            }
+        }
+    }
     let identify_failed = outcome
         .stages
         .first()

@@ -23,6 +23,7 @@ pub(super) fn sections(r: &ReportCtx) -> Vec<Section> {
     let mut sections = Vec::new();
 
     validity(r, &mut sections);
+    headline(r, &mut sections);
     inputs(r, &mut sections);
     stages(r, &mut sections);
     identification(r, &mut sections);
@@ -60,6 +61,90 @@ fn validity(r: &ReportCtx, sections: &mut Vec<Section>) {
             Block::List(validity)
         }],
     });
+}
+
+/// The headline numbers, on the first page with the validity: each configuration's
+/// linear derivatives with their standard errors, and each turn's measures with the
+/// IMO MSC.137(76) verdicts (a diverged turn: not valid, no verdict).
+fn headline(r: &ReportCtx, sections: &mut Vec<Section>) {
+    let ReportCtx {
+        identified, res, ..
+    } = *r;
+    let mut blocks = Vec::new();
+    if !res.simulated.is_empty() {
+        let rows = res
+            .simulated
+            .iter()
+            .map(|(c, m)| {
+                let valid = res
+                    .validity
+                    .iter()
+                    .find(|(v, _)| v == c)
+                    .is_none_or(|(_, v)| v.is_valid());
+                let verdict = |x: Option<f64>, limit: f64| match (valid, x) {
+                    (false, _) => "not valid".to_string(),
+                    (true, None) => "–".to_string(),
+                    (true, Some(x)) => {
+                        format!("{:.2} {}", x, if x <= limit { "pass" } else { "FAIL" })
+                    }
+                };
+                vec![
+                    c.clone(),
+                    verdict(m.advance_l, 4.5),
+                    verdict(m.tactical_diameter_l, 5.0),
+                    if valid {
+                        f3(m.turning_diameter_l)
+                    } else {
+                        "not valid".into()
+                    },
+                ]
+            })
+            .collect();
+        blocks.push(Block::Table(Table {
+            caption: format!(
+                "Turning circle ({}): measures and IMO MSC.137(76) verdicts (advance ≤ 4.5 L, tactical diameter ≤ 5 L)",
+                r.opts.scenario_text
+            ),
+            header: ["config", "advance/L", "tactical D/L", "turning D/L"]
+                .map(String::from)
+                .to_vec(),
+            rows,
+        }));
+    }
+    if let Some((c, report)) = identified {
+        let names = ["Yv", "Yr", "Nv", "Nr", "Yvdot", "Nrdot"];
+        let mut rows = Vec::new();
+        for config in c.configs() {
+            let Some(g) = report.reference_group(&config, c.reference_speed) else {
+                continue;
+            };
+            let mut row = vec![config.clone()];
+            for n in names {
+                row.push(
+                    g.derivatives
+                        .iter()
+                        .find(|d| d.term.name() == n)
+                        .map_or("–".into(), |d| {
+                            format!("{:.1} ± {:.1}", d.nd * 1e5, d.se * 1e5)
+                        }),
+                );
+            }
+            rows.push(row);
+        }
+        let mut header = vec!["config".to_string()];
+        header.extend(names.iter().map(|n| n.to_string()));
+        blocks.push(Block::Table(Table {
+            caption: "Key derivatives × 10⁵ ± one standard error (prime system, U0)".into(),
+            header,
+            rows,
+        }));
+    }
+    if !blocks.is_empty() {
+        sections.push(Section {
+            title: "Headline numbers".into(),
+            blocks,
+        });
+    }
 }
 
 /// The inputs: manifest, command, maneuver, ship and runs.
