@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Regenerates every picture the README shows, from the bundled fixtures, with the
+# current build (cargo build --release first, or set PMM=path/to/pmm). Needs Chromium
+# for the report screenshot. Usage: scripts/make-figures.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PMM=${PMM:-target/release/pmm}
+[ -x "$PMM" ] || cargo build --release --quiet
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+mkdir -p docs/figures
+
+# The report of the README's first command (exit 4: the bare configuration diverges).
+"$PMM" run fixtures/osv-both/campaign.json --with fixtures/osv-sim/thrusters.coefficients.json \
+  --rudder 30 --side starboard --no-trim --duration 300 --out "$tmp/run" >/dev/null 2>&1 || true
+chromium --headless --no-sandbox --disable-gpu --no-first-run --user-data-dir="$tmp/profile" \
+  --screenshot="$PWD/docs/report.png" --window-size=1200,1600 "file://$tmp/run/report.html" >/dev/null 2>&1
+
+# Fit and polynomial plots of the realistic tunnel-propeller campaign.
+"$PMM" plot fixtures/osv-tunnel/realistic/campaign.json --out "$tmp/plots" >/dev/null 2>&1
+cp "$tmp/plots/tunnel-yaw-U2-fit.png" docs/tunnel-yaw-fit-realistic.png
+cp "$tmp/plots/tunnel-sway-U2-polynomial.png" docs/tunnel-sway-polynomial-realistic.png
+
+# The Mariner's 35° turning circle to starboard.
+"$PMM" simulate fixtures/mariner/mariner.coefficients.json --rudder 35 --side starboard \
+  --duration 600 --out "$tmp/mariner" >/dev/null 2>&1
+cp "$tmp/mariner/track.png" docs/mariner-turning-35-starboard.png
+cp "$tmp/mariner/histories.png" docs/mariner-turning-35-starboard-histories.png
+
+# The bow thruster as a device, switched on at 120 s.
+"$PMM" identify fixtures/osv-both/campaign.json --out "$tmp/id" >/dev/null 2>&1
+"$PMM" compare "$tmp/id/bare.coefficients.json" "$tmp/id/tunnel.coefficients.json" --out "$tmp/cmp" >/dev/null 2>&1
+"$PMM" thruster tunnel --diameter 1.93 --rate 5.2917 --lambda 0.68 --kt-line -0.6,0.98826 --x 30 \
+  --ship "$tmp/id/bare.coefficients.json" --increment "$tmp/cmp/increment.coefficients.json" \
+  --out "$tmp/bow.coefficients.json" >/dev/null 2>&1
+"$PMM" simulate "$tmp/id/bare.coefficients.json" "$tmp/bow.coefficients.json" \
+  fixtures/osv-sim/thrusters.coefficients.json --mass 4798242.57 --izz 1.66e9 --rudder 0 --no-trim \
+  --duration 300 --tunnel bow=off --tunnel bow=1@120 --out "$tmp/bow-on" >/dev/null 2>&1
+cp "$tmp/bow-on/histories.png" docs/figures/bow-thruster-on-at-120s-histories.png
+cp "$tmp/bow-on/track.png" docs/figures/bow-thruster-on-at-120s-track.png
+echo "wrote docs/report.png, docs/*.png and docs/figures/*.png"
