@@ -6,45 +6,54 @@
 //! ```
 //! assert_eq!(pmm::latex::name("Yvdotvv").unwrap(), "$Y_{\\dot{v}vv}$");
 //! assert_eq!(pmm::latex::name("N0").unwrap(), "$N_{0}$");
+//! assert_eq!(pmm::latex::html_name("Nrdot").unwrap(), "N<sub>r\u{307}</sub>");
 //! assert_eq!(pmm::latex::text("v̂ = 0.7 m/s → β"), "$\\hat{v}$ = 0.7 m/s $\\rightarrow$ $\\beta$");
 //! ```
 
-/// A derivative name of spec §1 typeset in math: `Y_{\dot{v}vv}`; None when `s` is not
-/// a derivative name.
-pub fn name(s: &str) -> Option<String> {
+/// The subscript tokens of a derivative name with their LaTeX and HTML forms.
+const TOKENS: [(&str, &str, &str); 12] = [
+    ("udot", "\\dot{u}", "u\u{307}"),
+    ("vdot", "\\dot{v}", "v\u{307}"),
+    ("rdot", "\\dot{r}", "r\u{307}"),
+    ("|u|", "|u|", "|u|"),
+    ("|v|", "|v|", "|v|"),
+    ("|r|", "|r|", "|r|"),
+    ("|d|", "|\\delta|", "|δ|"),
+    ("u", "u", "u"),
+    ("v", "v", "v"),
+    ("r", "r", "r"),
+    ("d", "\\delta", "δ"),
+    ("0", "0", "0"),
+];
+
+/// A derivative name's force letter and its subscript in LaTeX and in HTML; None when
+/// `s` is not a derivative name of spec §1.
+fn parts(s: &str) -> Option<(char, String, String)> {
     s.parse::<crate::terms::Term>().ok()?;
     let mut chars = s.chars();
     let force = chars.next()?;
     let mut rest = chars.as_str();
-    let mut sub = String::new();
+    let (mut tex, mut html) = (String::new(), String::new());
     while !rest.is_empty() {
-        let mut matched = false;
-        for (token, tex) in [
-            ("udot", "\\dot{u}"),
-            ("vdot", "\\dot{v}"),
-            ("rdot", "\\dot{r}"),
-            ("|u|", "|u|"),
-            ("|v|", "|v|"),
-            ("|r|", "|r|"),
-            ("|d|", "|\\delta|"),
-            ("u", "u"),
-            ("v", "v"),
-            ("r", "r"),
-            ("d", "\\delta"),
-            ("0", "0"),
-        ] {
-            if let Some(r) = rest.strip_prefix(token) {
-                sub.push_str(tex);
-                rest = r;
-                matched = true;
-                break;
-            }
-        }
-        if !matched {
-            return None;
-        }
+        let (token, t, h) = TOKENS.iter().find(|(k, _, _)| rest.starts_with(k))?;
+        tex.push_str(t);
+        html.push_str(h);
+        rest = &rest[token.len()..];
     }
-    Some(format!("${force}_{{{sub}}}$"))
+    Some((force, tex, html))
+}
+
+/// A derivative name of spec §1 typeset in math: `Y_{\dot{v}vv}`; None when `s` is not
+/// a derivative name.
+pub fn name(s: &str) -> Option<String> {
+    let (force, tex, _) = parts(s)?;
+    Some(format!("${force}_{{{tex}}}$"))
+}
+
+/// A derivative name in HTML with its subscript: `Y<sub>v̇vv</sub>`.
+pub fn html_name(s: &str) -> Option<String> {
+    let (force, _, html) = parts(s)?;
+    Some(format!("{force}<sub>{html}</sub>"))
 }
 
 /// Text for LaTeX (outside math): the special characters escaped, the non-ASCII ones

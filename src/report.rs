@@ -71,7 +71,8 @@ impl Table {
         for r in &self.rows {
             s.push_str("<tr>");
             for c in r {
-                let _ = write!(s, "<td>{}</td>", html_escape(c));
+                let cell = crate::latex::html_name(c).unwrap_or_else(|| html_escape(c));
+                let _ = write!(s, "<td>{cell}</td>");
             }
             s.push_str("</tr>\n");
         }

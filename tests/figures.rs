@@ -98,6 +98,7 @@ fn the_track_marks_advance_transfer_and_tactical_diameter() {
         &[
             "advance, transfer: 572 m, 420.4 m",
             "tactical diameter: 1029 m",
+            "steady circle: diameter 1111 m",
         ],
     );
 }

@@ -196,6 +196,29 @@ where
             .label(text)
             .legend(move |(x, y)| Cross::new((x + 10, y), 5, red.stroke_width(2)));
     }
+    // The steady circle: a least-squares circle (Kåsa) through the track once the
+    // heading has changed by 270°.
+    if let Some((cx, cy, radius)) = steady_circle(run) {
+        let circle: Vec<(f64, f64)> = (0..=180)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 180.0;
+                (cx + radius * a.cos(), cy + radius * a.sin())
+            })
+            .collect();
+        chart
+            .draw_series(DashedLineSeries::new(circle, 10, 6, BLACK.stroke_width(1)))
+            .map_err(|e| e.to_string())?
+            .label(format!(
+                "steady circle: diameter {} m",
+                crate::text::num_sig(2.0 * radius, 4)
+            ))
+            .legend(|(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 7, y), (x + 12, y), (x + 20, y)],
+                    BLACK.stroke_width(1),
+                )
+            });
+    }
     let (corner, _) = style::place_legend(
         &pts,
         (x0, x1),
@@ -204,6 +227,33 @@ where
     );
     legend(&mut chart, position(corner), 15, 0.8)?;
     area.present().map_err(|e| e.to_string())
+}
+
+/// The circle (centre y₀, x₀ and radius \[m\]) the track settles on: a least-squares
+/// fit (Kåsa) of x² + y² + a x + b y + c = 0 to the states after 270° of heading change;
+/// None before that or for a straight track.
+pub fn steady_circle(run: &Run) -> Option<(f64, f64, f64)> {
+    let psi0 = run.states.first()?.psi;
+    let pts: Vec<(f64, f64)> = run
+        .states
+        .iter()
+        .filter(|s| (s.psi - psi0).abs() >= 270f64.to_radians())
+        .map(|s| (s.y0, s.x0))
+        .collect();
+    if pts.len() < 10 {
+        return None;
+    }
+    let mut m = nalgebra::Matrix3::<f64>::zeros();
+    let mut rhs = nalgebra::Vector3::<f64>::zeros();
+    for &(x, y) in &pts {
+        let row = nalgebra::Vector3::new(x, y, 1.0);
+        m += row * row.transpose();
+        rhs += row * -(x * x + y * y);
+    }
+    let sol = m.lu().solve(&rhs)?;
+    let (cx, cy) = (-sol[0] / 2.0, -sol[1] / 2.0);
+    let r2 = cx * cx + cy * cy - sol[2];
+    (r2 > 0.0 && r2.is_finite()).then(|| (cx, cy, r2.sqrt()))
 }
 
 /// Draws the legend of a chart's labelled series in a framed, half-transparent box.
