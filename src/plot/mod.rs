@@ -457,12 +457,18 @@ where
             .flat_map(|s| s.points.iter().copied())
             .filter(|(x, y)| x.is_finite() && y.is_finite())
             .collect();
-        let (x0, x1, y0, y1) = pts.iter().fold(
-            (f64::MAX, f64::MIN, f64::MAX, f64::MIN),
-            |(a, b, c, d), &(x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
-        );
+        let (x0, x1) = pts
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &(x, _)| (a.min(x), b.max(x)));
+        let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
+        let ((y0, y1), beyond) = style::robust_span(&ys);
         let xr = style::padded(x0, x1, 0.02);
         let yr = style::padded(y0, y1, 0.1);
+        // Points beyond a robust span are named on the axis, not drawn.
+        let pts: Vec<(f64, f64)> = pts
+            .into_iter()
+            .filter(|p| p.1 >= yr.0 && p.1 <= yr.1)
+            .collect();
         let last = i + 1 == panels.len();
         let labels: Vec<&str> = panel
             .series
@@ -491,7 +497,11 @@ where
             .y_label_area_size(y_area)
             .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
             .map_err(|e| e.to_string())?;
-        let (ylabel, xdesc) = (ay.label(&panel.ylabel), ax.label(xlabel));
+        let mut ylabel = ay.label(&panel.ylabel);
+        if beyond > 0 {
+            ylabel.push_str(&format!(" ({beyond} beyond)"));
+        }
+        let xdesc = ax.label(xlabel);
         let (yfmt, xfmt) = (|v: &f64| ay.tick(*v), |v: &f64| ax.tick(*v));
         let mut mesh = chart.configure_mesh();
         mesh.y_desc(ylabel.as_str())

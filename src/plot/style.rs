@@ -139,6 +139,26 @@ pub fn padded(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
     (lo - pad * span, hi + pad * span)
 }
 
+/// The y span to show for values with outliers: when the full span is over 4 times that
+/// of the 1st–99th percentiles, the percentile span widened by half of itself on each
+/// side, and how many values then lie outside; else the full span.
+pub fn robust_span(values: &[f64]) -> ((f64, f64), usize) {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return ((-1.0, 1.0), 0);
+    }
+    v.sort_by(f64::total_cmp);
+    let (lo, hi) = (v[0], v[v.len() - 1]);
+    let q = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+    let (a, b) = (q(0.01), q(0.99));
+    if v.len() < 50 || !(hi - lo > 4.0 * (b - a) && b > a) {
+        return ((lo, hi), 0);
+    }
+    let (a, b) = (a - 0.5 * (b - a), b + 0.5 * (b - a));
+    let outside = v.iter().filter(|x| **x < a || **x > b).count();
+    ((a, b), outside)
+}
+
 /// A corner of the plot area.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Corner {
@@ -260,6 +280,17 @@ mod tests {
             .label("u [m/s]"),
             "u [m/s]"
         );
+    }
+
+    #[test]
+    fn a_few_spikes_do_not_squash_the_plot() {
+        let mut v: Vec<f64> = (0..1000).map(|i| (i as f64 * 0.01).sin()).collect();
+        v[10] = 1e6;
+        v[500] = -1e6;
+        let ((a, b), out) = robust_span(&v);
+        assert!(a > -2.5 && b < 2.5 && out == 2, "{a} {b} {out}");
+        let clean: Vec<f64> = (0..1000).map(|i| (i as f64 * 0.01).sin()).collect();
+        assert_eq!(robust_span(&clean).1, 0);
     }
 
     #[test]
