@@ -445,7 +445,7 @@ fn maneuver_plots_are_valid_svg_and_png_of_the_expected_size() {
                 assert!(text.contains("<svg") && text.trim_end().ends_with("</svg>"));
                 assert!(
                     text.contains("Mariner — test") && text.contains("x₀ (advance) [m]")
-                        || text.contains("t [s]")
+                        || text.contains("t after execute (rudder order at t = 0) [s]")
                 );
             }
             "png" => {

@@ -331,7 +331,7 @@ where
             .y_label_formatter(&yfmt)
             .x_label_formatter(&xfmt);
         if i + 1 == hs.len() {
-            mesh.x_desc(ax.label("t [s]"));
+            mesh.x_desc(ax.label("t after execute (rudder order at t = 0) [s]"));
         }
         mesh.draw().map_err(|e| e.to_string())?;
         chart
