@@ -415,41 +415,7 @@ pub fn synthesize(
         let file = format!("{id}.csv");
         let fpath = out.join(&file);
         write_atomic(&fpath, csv.as_bytes()).map_err(io(&fpath))?;
-        let mut amp = serde_json::Map::new();
-        match p.kind {
-            TestKind::Surge => {
-                amp.insert("u".into(), json!(p.u_amp));
-            }
-            TestKind::Sway => {
-                amp.insert("v".into(), json!(p.v_amp));
-            }
-            TestKind::Yaw => {
-                amp.insert("r".into(), json!(p.r_amp));
-            }
-            TestKind::SwayYaw => {
-                amp.insert("v".into(), json!(p.v_amp));
-                amp.insert("r".into(), json!(p.r_amp));
-            }
-        }
-        let mut run = json!({
-            "id": id,
-            "config": opts.config,
-            "test": p.kind.as_str(),
-            "speed": p.speed,
-            "omega": omega,
-            "amplitude": amp,
-            "file": file,
-            "format": "csv",
-            "columns": {"time": cols[0], "X": cols[1], "Y": cols[2], "N": cols[3]},
-            "frame": if opts.solver_frame { "solver" } else { "ship" },
-            "periods": opts.analysed_periods,
-        });
-        if opts.forces_total {
-            run["forces"] = json!("total");
-        }
-        if opts.kilo {
-            run["units"] = json!({"force": "kN", "moment": "kN*m"});
-        }
+        let run = run_entry(p, &id, &file, omega, opts);
         runs_json.push(run);
     }
     if runs_json.is_empty() {
@@ -467,4 +433,51 @@ pub fn synthesize(
     let text = serde_json::to_string_pretty(&manifest).expect("json");
     write_atomic(&mpath, text.as_bytes()).map_err(io(&mpath))?;
     Ok(mpath)
+}
+
+/// The manifest entry of one virtual run.
+fn run_entry(
+    p: &PlannedRun,
+    id: &str,
+    file: &str,
+    omega: f64,
+    opts: &SynthOptions,
+) -> serde_json::Value {
+    let cols = &opts.columns;
+    let mut amp = serde_json::Map::new();
+    match p.kind {
+        TestKind::Surge => {
+            amp.insert("u".into(), json!(p.u_amp));
+        }
+        TestKind::Sway => {
+            amp.insert("v".into(), json!(p.v_amp));
+        }
+        TestKind::Yaw => {
+            amp.insert("r".into(), json!(p.r_amp));
+        }
+        TestKind::SwayYaw => {
+            amp.insert("v".into(), json!(p.v_amp));
+            amp.insert("r".into(), json!(p.r_amp));
+        }
+    }
+    let mut run = json!({
+        "id": id,
+        "config": opts.config,
+        "test": p.kind.as_str(),
+        "speed": p.speed,
+        "omega": omega,
+        "amplitude": amp,
+        "file": file,
+        "format": "csv",
+        "columns": {"time": cols[0], "X": cols[1], "Y": cols[2], "N": cols[3]},
+        "frame": if opts.solver_frame { "solver" } else { "ship" },
+        "periods": opts.analysed_periods,
+    });
+    if opts.forces_total {
+        run["forces"] = json!("total");
+    }
+    if opts.kilo {
+        run["units"] = json!({"force": "kN", "moment": "kN*m"});
+    }
+    run
 }

@@ -273,43 +273,8 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
                 return Err(lone_cr(line, column));
             }
             after_cr = ch == '\r';
-            // RFC 4180 quoting: a quote opens a field only at its start, closes it right
-            // before a comma or a line end, and is doubled inside it; an unquoted field
-            // holds no quote. polars 0.55 panics on some files that break these rules.
-            let bad_quote = match (quoting, ch) {
-                (Quoting::FieldStart, '"') => {
-                    quoting = Quoting::Quoted;
-                    false
-                }
-                (Quoting::FieldStart | Quoting::Unquoted, ',') => {
-                    quoting = Quoting::FieldStart;
-                    false
-                }
-                (Quoting::FieldStart | Quoting::Unquoted, '\n' | '\r') => {
-                    quoting = Quoting::FieldStart;
-                    false
-                }
-                (Quoting::Unquoted, '"') => true,
-                (Quoting::FieldStart, _) => {
-                    quoting = Quoting::Unquoted;
-                    false
-                }
-                (Quoting::Unquoted, _) => false,
-                (Quoting::Quoted, '"') => {
-                    quoting = Quoting::QuoteInQuoted;
-                    false
-                }
-                (Quoting::Quoted, _) => false,
-                (Quoting::QuoteInQuoted, '"') => {
-                    quoting = Quoting::Quoted;
-                    false
-                }
-                (Quoting::QuoteInQuoted, ',' | '\n' | '\r') => {
-                    quoting = Quoting::FieldStart;
-                    false
-                }
-                (Quoting::QuoteInQuoted, _) => true,
-            };
+            let (next, bad_quote) = quoting.next(ch);
+            quoting = next;
             if bad_quote {
                 return Err(format!(
                     "line {line}, column {}: a double quote inside a field; fix: quote the whole field and double the quotes inside it (RFC 4180)",
@@ -377,4 +342,26 @@ fn advance(mut line: usize, mut column: usize, bytes: &[u8]) -> (usize, usize) {
         }
     }
     (line, column)
+}
+
+impl Quoting {
+    /// RFC 4180 quoting: a quote opens a field only at its start, closes it right before
+    /// a comma or a line end, and is doubled inside it; an unquoted field holds no
+    /// quote. The state after `ch`, and whether `ch` breaks these rules (polars 0.55
+    /// panics on some files that do).
+    fn next(self, ch: char) -> (Quoting, bool) {
+        match (self, ch) {
+            (Quoting::FieldStart, '"') => (Quoting::Quoted, false),
+            (Quoting::FieldStart | Quoting::Unquoted, ',') => (Quoting::FieldStart, false),
+            (Quoting::FieldStart | Quoting::Unquoted, '\n' | '\r') => (Quoting::FieldStart, false),
+            (Quoting::Unquoted, '"') => (self, true),
+            (Quoting::FieldStart, _) => (Quoting::Unquoted, false),
+            (Quoting::Unquoted, _) => (self, false),
+            (Quoting::Quoted, '"') => (Quoting::QuoteInQuoted, false),
+            (Quoting::Quoted, _) => (self, false),
+            (Quoting::QuoteInQuoted, '"') => (Quoting::Quoted, false),
+            (Quoting::QuoteInQuoted, ',' | '\n' | '\r') => (Quoting::FieldStart, false),
+            (Quoting::QuoteInQuoted, _) => (self, true),
+        }
+    }
 }

@@ -85,61 +85,11 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
             "give a CSV, Parquet, OpenFOAM, STAR-CCM+ or CFX file",
         )
     })?;
-    let mut cofr = None;
-    let mut moment_file = None;
-    let mut notes = Vec::new();
-    let (names, values) = if format == RecordFormat::OpenFoam {
-        let mut joined: Vec<Vec<f64>> = vec![Vec::new(); 4];
-        for f in &files {
-            let raw = crate::openfoam::read(f, None).map_err(|e| {
-                table_err(
-                    format!("{}: line {}: {}", e.path.display(), e.line, e.message),
-                    "check the OpenFOAM forces output",
-                )
-            })?;
-            cofr = raw.cofr;
-            let m = f.with_file_name("moment.dat");
-            if m.is_file() {
-                moment_file = Some(m);
-            }
-            for (k, v) in [raw.time, raw.x, raw.y, raw.n].into_iter().enumerate() {
-                joined[k].extend(v);
-            }
-        }
-        notes.push(match cofr {
-            Some(c) => format!(
-                "the moment is about the header's CofR ({}) m; pmm moves it to the ship origin (give moment_point only to confirm it)",
-                c.map(crate::text::num).join(", ")
-            ),
-            None => "no CofR line: give \"moment_point\": [x, y, z] (m, ship axes) of the point the moment is about, else pmm takes the ship origin and warns".into(),
-        });
-        if files.len() > 1 {
-            notes.push(format!(
-                "{} parts (restarts) are joined in time, later samples replacing earlier ones; give the folder as `file`",
-                files.len()
-            ));
-        }
-        let forces = if moment_file.is_some() {
-            "force.dat"
-        } else {
-            "forces.dat"
-        };
-        let moments = if moment_file.is_some() {
-            "moment.dat"
-        } else {
-            "forces.dat"
-        };
-        (
-            vec![
-                "Time [s]".into(),
-                format!("total_x of {forces} [N]"),
-                format!("total_y of {forces} [N]"),
-                format!("total_z of {moments}, about the CofR [N m]"),
-            ],
-            joined.into_iter().map(Some).collect(),
-        )
+    let (names, values, cofr, moment_file, notes) = if format == RecordFormat::OpenFoam {
+        openfoam_columns(&files, &table_err)?
     } else {
-        all_columns(&file, format, &table_err)?
+        let (n, v) = all_columns(&file, format, &table_err)?;
+        (n, v, None, None, Vec::new())
     };
     let is_time = |n: &str| {
         let b = strip_unit(n).to_ascii_lowercase();
@@ -261,4 +211,76 @@ fn all_columns(
             (t.names, values)
         }
     })
+}
+
+/// What the OpenFOAM parts of an inspected record hold.
+type OpenFoamColumns = (
+    Vec<String>,
+    Vec<Option<Vec<f64>>>,
+    Option<[f64; 3]>,
+    Option<PathBuf>,
+    Vec<String>,
+);
+
+/// The parts of an OpenFOAM record joined: time, forces and moment with their units
+/// and files, the header's CofR, the `moment.dat` read, and notes for the manifest.
+fn openfoam_columns(
+    files: &[PathBuf],
+    table_err: &dyn Fn(String, &str) -> IngestError,
+) -> Result<OpenFoamColumns, IngestError> {
+    let mut cofr = None;
+    let mut moment_file = None;
+    let mut notes = Vec::new();
+    let mut joined: Vec<Vec<f64>> = vec![Vec::new(); 4];
+    for f in files {
+        let raw = crate::openfoam::read(f, None).map_err(|e| {
+            table_err(
+                format!("{}: line {}: {}", e.path.display(), e.line, e.message),
+                "check the OpenFOAM forces output",
+            )
+        })?;
+        cofr = raw.cofr;
+        let m = f.with_file_name("moment.dat");
+        if m.is_file() {
+            moment_file = Some(m);
+        }
+        for (k, v) in [raw.time, raw.x, raw.y, raw.n].into_iter().enumerate() {
+            joined[k].extend(v);
+        }
+    }
+    notes.push(match cofr {
+        Some(c) => format!(
+            "the moment is about the header's CofR ({}) m; pmm moves it to the ship origin (give moment_point only to confirm it)",
+            c.map(crate::text::num).join(", ")
+        ),
+        None => "no CofR line: give \"moment_point\": [x, y, z] (m, ship axes) of the point the moment is about, else pmm takes the ship origin and warns".into(),
+    });
+    if files.len() > 1 {
+        notes.push(format!(
+            "{} parts (restarts) are joined in time, later samples replacing earlier ones; give the folder as `file`",
+            files.len()
+        ));
+    }
+    let forces = if moment_file.is_some() {
+        "force.dat"
+    } else {
+        "forces.dat"
+    };
+    let moments = if moment_file.is_some() {
+        "moment.dat"
+    } else {
+        "forces.dat"
+    };
+    Ok((
+        vec![
+            "Time [s]".into(),
+            format!("total_x of {forces} [N]"),
+            format!("total_y of {forces} [N]"),
+            format!("total_z of {moments}, about the CofR [N m]"),
+        ],
+        joined.into_iter().map(Some).collect(),
+        cofr,
+        moment_file,
+        notes,
+    ))
 }

@@ -237,6 +237,74 @@ fn per_series(run: &RunSpec, times: &[String; 3]) -> Result<Columns4, IngestErro
     Ok(out)
 }
 
+/// The header a mapped name means (see [`resolve_header`]), or the error: several
+/// columns match (all named), or none does (the available ones named).
+fn resolve_role(
+    run: &RunSpec,
+    wanted: &str,
+    role: &str,
+    values: &[String],
+    available: &str,
+    parse: &dyn Fn(String) -> IngestError,
+) -> Result<String, IngestError> {
+    match resolve_header(wanted, values) {
+        Ok(h) => Ok(h),
+        Err(several) if !several.is_empty() => Err(parse(format!(
+            "`{wanted}` (for {role}) matches several columns: {}; fix: give the whole header in `columns.{role}`",
+            several.iter().map(|h| format!("`{h}`")).collect::<Vec<_>>().join(", ")
+        ))),
+        Err(_) => Err(IngestError::MissingColumn {
+            path: run.file.clone(),
+            run: run.id.clone(),
+            column: wanted.into(),
+            role: role.into(),
+            available: available.to_string(),
+        }),
+    }
+}
+
+/// The first line of a record file (its header).
+fn header_line(
+    run: &RunSpec,
+    parse: &dyn Fn(String) -> IngestError,
+) -> Result<String, IngestError> {
+    use std::io::{BufRead, BufReader};
+    let f = open_file(&run.file).map_err(|source| IngestError::RecordIo {
+        path: run.file.clone(),
+        run: run.id.clone(),
+        source,
+    })?;
+    let mut line = String::new();
+    BufReader::new(f)
+        .read_line(&mut line)
+        .map_err(|e| parse(e.to_string()))?;
+    Ok(line)
+}
+
+/// The time column of the series `h` in a STAR-CCM+ export with a time column per
+/// series (the nearest time column to its left), and its unit's factor to seconds.
+fn series_time_of(
+    headers: &[String],
+    star_times: &[usize],
+    h: &str,
+    parse: &dyn Fn(String) -> IngestError,
+) -> Result<(String, Option<f64>), IngestError> {
+    let at = headers.iter().position(|x| x == h).expect("a header");
+    let Some(&t) = star_times.iter().rev().find(|&&t| t < at) else {
+        return Err(parse(format!("`{h}` has no time column before it, as a STAR-CCM+ export with a time column per series has; fix: export the plot with its time columns")));
+    };
+    let factor = match header_unit(&headers[t]) {
+        Some(u) => Some(unit_factor("time", &u).ok_or_else(|| {
+            parse(format!(
+                "the unit `{u}` of `{}` is not known; fix: give `units.time` in the manifest",
+                headers[t]
+            ))
+        })?),
+        None => None,
+    };
+    Ok((headers[t].clone(), factor))
+}
+
 /// A STAR-CCM+ time header: its name (after the series' `Name:`) is `Physical Time`.
 fn is_star_time(h: &str) -> bool {
     let bare = strip_unit(h);
@@ -259,20 +327,7 @@ fn cfd_as_csv(run: &RunSpec) -> Result<(RunSpec, Option<[String; 3]>), IngestErr
         format,
         message,
     };
-    let text = {
-        use std::io::{BufRead, BufReader};
-        let f = open_file(&run.file).map_err(|source| IngestError::RecordIo {
-            path: run.file.clone(),
-            run: run.id.clone(),
-            source,
-        })?;
-        let mut line = String::new();
-        BufReader::new(f)
-            .read_line(&mut line)
-            .map_err(|e| parse(e.to_string()))?;
-        line
-    };
-    let headers = split_header(&text);
+    let headers = split_header(&header_line(run, &parse)?);
     let star_times: Vec<usize> = (0..headers.len())
         .filter(|&i| run.format == RecordFormat::StarCcm && is_star_time(&headers[i]))
         .collect();
@@ -315,47 +370,24 @@ fn cfd_as_csv(run: &RunSpec) -> Result<(RunSpec, Option<[String; 3]>), IngestErr
         } else {
             wanted
         };
-        let h = match resolve_header(wanted, &values) {
-            Ok(h) => h,
-            Err(several) if !several.is_empty() => {
-                return Err(parse(format!(
-                    "`{wanted}` (for {role}) matches several columns: {}; fix: give the whole header in `columns.{role}`",
-                    several.iter().map(|h| format!("`{h}`")).collect::<Vec<_>>().join(", ")
-                )))
-            }
-            Err(_) => {
-                return Err(IngestError::MissingColumn {
-                    path: run.file.clone(),
-                    run: run.id.clone(),
-                    column: wanted.into(),
-                    role: role.into(),
-                    available: available.clone(),
-                })
-            }
-        };
+        let h = resolve_role(run, wanted, role, &values, &available, &parse)?;
         if per_series {
-            let at = headers.iter().position(|x| *x == h).expect("a header");
-            let Some(&t) = star_times.iter().rev().find(|&&t| t < at) else {
-                return Err(parse(format!("`{h}` has no time column before it, as a STAR-CCM+ export with a time column per series has; fix: export the plot with its time columns")));
-            };
             let channel = match role {
                 "X" => 0,
                 "Y" => 1,
                 _ => 2,
             };
-            series_time[channel] = headers[t].clone();
-            if let Some(u) = header_unit(&headers[t]) {
-                let f = unit_factor("time", &u).ok_or_else(|| {
-                    parse(format!("the unit `{u}` of `{}` is not known; fix: give `units.time` in the manifest", headers[t]))
-                })?;
-                if let Some((other, g)) = &from_header[0] {
-                    if (f - g).abs() > 1e-12 * f {
-                        return Err(parse(format!("`{other}` and `{}` are in different units; fix: export the times in one unit", headers[t])));
-                    }
+            let (t, f) = series_time_of(&headers, &star_times, &h, &parse)?;
+            if let (Some(f), Some((other, g))) = (f, &from_header[0]) {
+                if (f - g).abs() > 1e-12 * f {
+                    return Err(parse(format!("`{other}` and `{t}` are in different units; fix: export the times in one unit")));
                 }
-                from_header[0] = Some((headers[t].clone(), f));
+            }
+            if let Some(f) = f {
+                from_header[0] = Some((t.clone(), f));
                 scales[0] = f;
             }
+            series_time[channel] = t;
         }
         if let Some(u) = header_unit(&h) {
             let f = unit_factor(kind, &u).ok_or_else(|| {
