@@ -318,13 +318,20 @@ fn synth_totals_identify_to_the_hydrodynamic_derivatives() {
     std::fs::write(&with_mass, serde_json::to_string(&set).unwrap()).unwrap();
     let plan = root().join("../shared/reference/osv-pmm-motions.csv");
     let mut got = Vec::new();
-    for forces in ["hydrodynamic", "total"] {
-        let out = dir.path().join(forces);
+    // Totals in ship axes, and in the solver frame (moment about the solver origin): the
+    // inertial force is added back once the record is in ship axes.
+    for (forces, frame) in [
+        ("hydrodynamic", None),
+        ("total", None),
+        ("total", Some("--solver-frame")),
+    ] {
+        let out = dir.path().join(format!("{forces}{}", frame.unwrap_or("")));
         pmm()
             .args(["synth", with_mass.to_str().unwrap(), "--plan"])
             .arg(&plan)
             .args(["--speed", "2", "--forces", forces, "--out"])
             .arg(&out)
+            .args(frame)
             .assert()
             .success();
         let m = std::fs::read_to_string(out.join("campaign.json")).unwrap();
@@ -332,6 +339,7 @@ fn synth_totals_identify_to_the_hydrodynamic_derivatives() {
         got.push(derivatives(&out.join("campaign.json")));
     }
     assert_same(&got[0], &got[1], "totals", 1e-6);
+    assert_same(&got[0], &got[2], "totals in the solver frame", 1e-6);
 }
 
 /// A model-scale set carried to the ship by `pmm scale` turns the same circle in ship

@@ -207,10 +207,9 @@ pub(super) fn parse_forces(
     }
 }
 
-/// The record's channels in ship axes about the ship origin, hydrodynamic: signs,
-/// axis map, moment point, then (for totals with a body) the rigid-body inertial force
-/// of the prescribed motion added back. `cofr` is the record's own reference point
-/// (record axes), if its format states one. Returns the warnings.
+/// The record's channels in the record frame's ship-like axes about its origin: signs,
+/// axis map, moment point (`cofr` is the record's own reference point, record axes, if
+/// its format states one). Returns the warnings.
 pub(super) fn to_ship(
     run: &RunSpec,
     cofr: Option<[f64; 3]>,
@@ -260,16 +259,30 @@ pub(super) fn to_ship(
         // N about the origin = N about the point + x_p Y − y_p X.
         n[i] = nz + point[0] * fs[1] - point[1] * fs[0];
     }
-    if let Forces::Total { body } = run.forces {
-        match body {
-            Some(b) => add_rigid_body(run, &b, time, x, y, n),
-            None => warnings.push(format!(
-                "{}: dynamometer totals without the tested body's mass and inertia (model or ship: mass, izz, xg): the rigid-body inertial force is not added back, so the identified set folds it in (rigid_body: in-derivatives; its acceleration derivatives hold −m′, −m′x′G and −I′z too)",
-                run.file.display()
-            )),
-        }
-    }
     Ok(warnings)
+}
+
+/// Dynamometer totals made hydrodynamic, on forces already in ship axes about the ship
+/// origin (after the solver-frame conversion): the body's rigid-body inertial force of
+/// the prescribed motion added back, or a warning that it stays in.
+pub(super) fn totals_to_hydrodynamic(
+    run: &RunSpec,
+    time: &[f64],
+    (x, y, n): (&mut [f64], &mut [f64], &mut [f64]),
+) -> Option<String> {
+    let Forces::Total { body } = run.forces else {
+        return None;
+    };
+    match body {
+        Some(b) => {
+            add_rigid_body(run, &b, time, x, y, n);
+            None
+        }
+        None => Some(format!(
+            "{}: dynamometer totals without the tested body's mass and inertia (model or ship: mass, izz, xg): the rigid-body inertial force is not added back, so the identified set folds it in (rigid_body: in-derivatives; its acceleration derivatives hold −m′, −m′x′G and −I′z too)",
+            run.file.display()
+        )),
+    }
 }
 
 /// Adds the rigid-body inertial force of the prescribed motion back (spec §2,

@@ -503,6 +503,11 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
             (x[i], y[i], n[i]) = run.motion.solver_to_ship(time[i], x[i], y[i], n[i]);
         }
     }
+    warnings.extend(super::channels::totals_to_hydrodynamic(
+        run,
+        &time,
+        (&mut x, &mut y, &mut n),
+    ));
     if let Some(i) =
         (0..time.len()).find(|&i| !(x[i].is_finite() && y[i].is_finite() && n[i].is_finite()))
     {
