@@ -358,9 +358,16 @@ pub fn train(
         Damping::Adaptive { initial, .. } => initial,
     };
     let mut stop = "iterations";
+    let eye = DMatrix::<f64>::identity(l, l);
     for it in 2..=opts.iterations.max(1) {
         let f_old = beta * ed + alpha * ew;
-        let objective = Objective { x, t, alpha, beta };
+        let objective = Objective {
+            x,
+            t,
+            alpha,
+            beta,
+            eye: &eye,
+        };
         let Some(next) = objective.step(&net, &jac, &e, &mut lambda, opts.damping) else {
             stop = "damping";
             break;
@@ -370,7 +377,7 @@ pub fn train(
         ed = e.norm_squared();
         ew = sum_sq(&net.weights);
         let gamma_old = gamma;
-        gamma = effective_parameters(&jac, alpha, beta);
+        gamma = effective_parameters(&jac, &eye, alpha, beta);
         let f_prev = f_old;
         alpha = if ew > 0.0 { gamma / (2.0 * ew) } else { 1.0 };
         beta = if ed > 0.0 {
@@ -429,6 +436,8 @@ struct Objective<'a> {
     t: &'a [f64],
     alpha: f64,
     beta: f64,
+    /// The l × l identity, made once per training.
+    eye: &'a DMatrix<f64>,
 }
 
 impl Objective<'_> {
@@ -444,16 +453,14 @@ impl Objective<'_> {
         lambda: &mut f64,
         damping: Damping,
     ) -> Option<Mlp> {
-        let (alpha, beta) = (self.alpha, self.beta);
-        let l = net.len();
-        let eye = DMatrix::<f64>::identity(l, l);
+        let (alpha, beta, eye) = (self.alpha, self.beta, self.eye);
         let jtj = jac.transpose() * jac;
-        let h = &jtj * (2.0 * beta) + &eye * (2.0 * alpha);
+        let h = &jtj * (2.0 * beta) + eye * (2.0 * alpha);
         let w = DVector::from_column_slice(&net.weights);
         let rhs = jac.transpose() * e * beta + &w * alpha;
         let f_old = beta * e.norm_squared() + alpha * sum_sq(&net.weights);
         loop {
-            let a = &h + &eye * *lambda;
+            let a = &h + eye * *lambda;
             let Some(dw) = a
                 .clone()
                 .cholesky()
@@ -491,11 +498,10 @@ impl Objective<'_> {
 
 /// The effective number of parameters γ = l − 2α tr(H⁻¹), H = 2βJᵀJ + 2αI (MacKay),
 /// kept in [0, l].
-fn effective_parameters(jac: &DMatrix<f64>, alpha: f64, beta: f64) -> f64 {
+fn effective_parameters(jac: &DMatrix<f64>, eye: &DMatrix<f64>, alpha: f64, beta: f64) -> f64 {
     let l = jac.ncols();
-    let eye = DMatrix::<f64>::identity(l, l);
     let jtj = jac.transpose() * jac;
-    let h = &jtj * (2.0 * beta) + &eye * (2.0 * alpha);
+    let h = &jtj * (2.0 * beta) + eye * (2.0 * alpha);
     let tr = h
         .clone()
         .cholesky()
