@@ -203,6 +203,17 @@ pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
             all.push(t.clone());
         }
     }
+    // A term is known where each parent has a variance for it or does not have it.
+    let known: Vec<Term> = all
+        .iter()
+        .filter(|t| {
+            [&ta, &tb]
+                .iter()
+                .all(|m| m.get(*t).is_none_or(|d| d.se.is_some()))
+        })
+        .cloned()
+        .collect();
+    let covariance = crate::coefficients::increment_covariance(a, b, &known);
     for t in all {
         let va = ta.get(&t).map_or(0.0, |d| d.nd);
         let vb = tb.get(&t).map_or(0.0, |d| d.nd);
@@ -220,6 +231,10 @@ pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
                 method: Some("increment".into()),
             },
         );
+    }
+    // With a joint covariance, se is the square root of its diagonal.
+    if let Some(c) = &covariance {
+        c.set_se(&mut derivatives);
     }
     CoefficientFile {
         format: a.format.clone(),
@@ -240,7 +255,7 @@ pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
             (Some(x), Some(y)) => Some(x.intersect(&y)),
             (x, y) => x.or(y),
         },
-        covariance: None,
+        covariance,
     }
 }
 

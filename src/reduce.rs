@@ -163,6 +163,11 @@ fn keep_only(model: &CoefficientFile, keep: &dyn Fn(&Term) -> bool, label: &str)
             });
         }
     }
+    // The kept terms' joint distribution is the marginal: their rows and columns.
+    file.covariance = model
+        .covariance
+        .as_ref()
+        .and_then(|c| c.restrict(&|n| kept.iter().any(|k| k == n)));
     Reduction {
         file,
         kept,
@@ -234,6 +239,12 @@ pub fn preset(files: &[CoefficientFile], preset: Preset) -> Result<Reduction, Re
         if !r.kept.contains(&x0.name()) {
             r.kept.insert(0, x0.name());
         }
+        // The balanced X0 is set, not estimated: it leaves the covariance.
+        r.file.covariance = r
+            .file
+            .covariance
+            .as_ref()
+            .and_then(|c| c.restrict(&|n| *n != x0.name()));
         r.absent.retain(|n| *n != x0.name());
         r.notes.push(format!(
             "X0 set to {balance:.6e} so that X = 0 at U0, the longitudinal balance of Eq. 6.22 (the thruster devices give {device_thrust:.6e}): the inputs' X0 added up to {:.6e} ({:.3} kN)",

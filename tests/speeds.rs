@@ -193,6 +193,11 @@ fn uncertainty_coverage_over_many_seeds() {
     let plan = read_plan(&root().join("../shared/reference/osv-pmm-motions.csv")).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let (mut inside, mut total) = (0usize, 0usize);
+    // The joint covariance: the Mahalanobis distance of each seed's error, and the
+    // errors of the most strongly correlated pair the propagation predicts.
+    let (mut chi2, mut dof) = (Vec::new(), 0usize);
+    let mut pair: Option<(usize, usize, f64)> = None;
+    let mut pair_errors: Vec<(f64, f64)> = Vec::new();
     for seed in 0..60u64 {
         let opts = SynthOptions {
             noise: 0.02,
@@ -206,16 +211,78 @@ fn uncertainty_coverage_over_many_seeds() {
         let m = synthesize(&truth, &plan, &opts, &out).unwrap();
         let (c, r) = identify(&m);
         let g = r.reference_group("default", c.reference_speed).unwrap();
+        let mut err = Vec::new();
         for d in &g.derivatives {
             let want = truth.derivatives[&d.term.name()].nd;
             total += 1;
             if (d.nd - want).abs() <= 2.0 * d.se {
                 inside += 1;
             }
+            err.push(d.nd - want);
         }
+        let (q, rank) = mahalanobis(&g.covariance, &err);
+        chi2.push(q);
+        dof = rank;
+        let (i, j, _) = *pair.get_or_insert_with(|| strongest_correlation(&g.covariance));
+        pair_errors.push((err[i], err[j]));
         std::fs::remove_dir_all(&out).unwrap();
     }
     let frac = inside as f64 / total as f64;
     println!("coverage ±2σ: {inside}/{total} = {frac:.4}");
     assert!((0.92..=0.98).contains(&frac), "coverage {frac}");
+    // E[χ²] = rank; over 60 seeds the mean has a relative sd of √(2/rank/60) ≈ 2 %;
+    // the σ² of each fit is estimated, which widens it a little: within 15 %.
+    let mean = chi2.iter().sum::<f64>() / chi2.len() as f64;
+    println!("Mahalanobis: mean {mean:.2} for rank {dof}");
+    assert!((mean / dof as f64 - 1.0).abs() < 0.15, "{mean} vs {dof}");
+    // The strongest predicted correlation is seen in the errors: the sample
+    // correlation of 60 pairs has an sd of about (1 − ρ²)/√60.
+    let (_, _, rho) = pair.unwrap();
+    let n = pair_errors.len() as f64;
+    let (ma, mb) = (
+        pair_errors.iter().map(|p| p.0).sum::<f64>() / n,
+        pair_errors.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sab: f64 = pair_errors.iter().map(|p| (p.0 - ma) * (p.1 - mb)).sum();
+    let saa: f64 = pair_errors.iter().map(|p| (p.0 - ma).powi(2)).sum();
+    let sbb: f64 = pair_errors.iter().map(|p| (p.1 - mb).powi(2)).sum();
+    let seen = sab / (saa * sbb).sqrt();
+    println!("strongest correlation: predicted {rho:.4}, seen {seen:.4}");
+    assert!((seen - rho).abs() < 5.0 * (1.0 - rho * rho) / n.sqrt() + 0.02);
+}
+
+/// eᵀ Σ⁺ e over the eigenvectors of Σ above 1e-12 of its largest eigenvalue (in the
+/// correlation scaling), and that rank.
+fn mahalanobis(cov: &[Vec<f64>], e: &[f64]) -> (f64, usize) {
+    let n = e.len();
+    let sd: Vec<f64> = (0..n).map(|i| cov[i][i].sqrt()).collect();
+    let c = nalgebra::DMatrix::from_fn(n, n, |i, j| cov[i][j] / (sd[i] * sd[j]));
+    let z = nalgebra::DVector::from_fn(n, |i, _| e[i] / sd[i]);
+    let eig = c.symmetric_eigen();
+    let top = eig.eigenvalues.max();
+    let mut q = 0.0;
+    let mut rank = 0;
+    for k in 0..n {
+        let l = eig.eigenvalues[k];
+        if l > 1e-12 * top {
+            q += eig.eigenvectors.column(k).dot(&z).powi(2) / l;
+            rank += 1;
+        }
+    }
+    (q, rank)
+}
+
+/// The pair of derivatives with the largest |correlation| and that correlation.
+fn strongest_correlation(cov: &[Vec<f64>]) -> (usize, usize, f64) {
+    let n = cov.len();
+    let mut best = (0, 0, 0.0f64);
+    for i in 0..n {
+        for j in 0..i {
+            let r = cov[i][j] / (cov[i][i] * cov[j][j]).sqrt();
+            if r.abs() > best.2.abs() {
+                best = (i, j, r);
+            }
+        }
+    }
+    best
 }

@@ -9,7 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::terms::{Force, MotionState, Term};
 
+mod covariance;
 mod devices;
+pub use covariance::*;
 pub use devices::*;
 
 /// The format tag written and accepted.
@@ -105,62 +107,6 @@ pub struct CoefficientFile {
     /// The joint covariance of the `nd` values (spec §3 `covariance`), checked on read.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub covariance: Option<Covariance>,
-}
-
-/// The joint covariance of a set's nondimensional derivatives (spec §3).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Covariance {
-    /// Derivative names, the order of the matrix.
-    pub names: Vec<String>,
-    /// Symmetric matrix, row-major.
-    pub matrix: Vec<Vec<f64>>,
-}
-
-impl Covariance {
-    /// What is wrong with it, if anything: a shape that does not match the names, a
-    /// name that does not parse or is not a derivative of the set, a value that is not
-    /// finite, a matrix that is not symmetric or has a negative variance.
-    pub fn problem(&self, derivatives: &IndexMap<String, Derivative>) -> Option<String> {
-        let n = self.names.len();
-        if self.matrix.len() != n || self.matrix.iter().any(|r| r.len() != n) {
-            return Some(format!(
-                "covariance.matrix must be {n} × {n}, the count of covariance.names"
-            ));
-        }
-        for name in &self.names {
-            if let Err(e) = name.parse::<Term>() {
-                return Some(format!("covariance.names: {e}"));
-            }
-            if !derivatives.contains_key(name) {
-                return Some(format!(
-                    "covariance.names: `{name}` is not one of the set's derivatives"
-                ));
-            }
-        }
-        for i in 0..n {
-            for j in 0..n {
-                let (a, b) = (self.matrix[i][j], self.matrix[j][i]);
-                if !a.is_finite() {
-                    return Some(format!("covariance.matrix[{i}][{j}] is not finite"));
-                }
-                if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
-                    return Some(format!(
-                        "covariance.matrix is not symmetric at [{i}][{j}] ({} against {})",
-                        crate::text::num(a),
-                        crate::text::num(b)
-                    ));
-                }
-            }
-            if self.matrix[i][i] < 0.0 {
-                return Some(format!(
-                    "covariance.matrix[{i}][{i}], the variance of `{}`, is negative",
-                    self.names[i]
-                ));
-            }
-        }
-        None
-    }
 }
 
 /// The envelope of the motion a coefficient set was identified from (spec §3
@@ -595,7 +541,13 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
             }
         }
     }
-    let derivatives = sum
+    let known: Vec<Term> = sum
+        .iter()
+        .filter(|(_, (_, _, all))| *all)
+        .map(|(t, _)| t.clone())
+        .collect();
+    let covariance = merged_covariance(files, &known);
+    let mut derivatives: IndexMap<String, Derivative> = sum
         .into_iter()
         .map(|(t, (nd, se2, all))| {
             let si = t.prime_scale(ship.rho, ship.lpp, first.reference_speed) * nd;
@@ -611,6 +563,11 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
             )
         })
         .collect();
+    // With a joint covariance, se is the square root of its diagonal (cross blocks
+    // included: an increment's se alone does not add in quadrature to its parent's).
+    if let Some(c) = &covariance {
+        c.set_se(&mut derivatives);
+    }
     Ok(CoefficientFile {
         format: FORMAT.into(),
         name: files
@@ -639,9 +596,9 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
             .iter()
             .filter_map(|f| f.validity)
             .reduce(|a, b| a.intersect(&b)),
-        // The joint covariance of a sum needs the cross-covariances of its parts, which
-        // separate files do not carry: the merged set keeps the combined `se` only.
-        covariance: None,
+        // Parts are independent unless a cross block says otherwise (an increment and
+        // its parent): see `merged_covariance`.
+        covariance,
     })
 }
 

@@ -106,8 +106,15 @@ pub fn identify_campaign_with(
         let bad: Vec<String> = g
             .derivatives
             .iter()
-            .filter(|d| !(d.nd.is_finite() && d.si.is_finite() && d.se.is_finite()))
-            .map(|d| d.term.name())
+            .enumerate()
+            .filter(|(i, d)| {
+                let row_ok = g
+                    .covariance
+                    .get(*i)
+                    .is_some_and(|row| row.iter().all(|x| x.is_finite()));
+                !(d.nd.is_finite() && d.si.is_finite() && d.se.is_finite() && row_ok)
+            })
+            .map(|(_, d)| d.term.name())
             .collect();
         if bad.is_empty() {
             return true;

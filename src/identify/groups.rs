@@ -360,26 +360,54 @@ pub(super) fn identify_group(
         })
         .collect();
     let base = solve_group(g, &h);
-    let var = propagated_variances(&runs, &h, g, &base);
-    let mut derivatives: Vec<Identified> = base
+    let cov_si = propagated_covariance(&runs, &h, g, &base);
+    let scales: Vec<f64> = base
         .values
         .iter()
-        .zip(&var)
-        .map(|((term, si, from, method), v)| {
-            let scale = term.prime_scale(rho, lpp, g.speed);
+        .map(|(term, ..)| term.prime_scale(rho, lpp, g.speed))
+        .collect();
+    // Tab. 6.2 row order; the covariance follows the same permutation.
+    let mut order: Vec<usize> = (0..base.values.len()).collect();
+    order.sort_by_key(|&i| row_order(&base.values[i].0));
+    let mut derivatives: Vec<Identified> = order
+        .iter()
+        .map(|&i| {
+            let (term, si, from, method) = &base.values[i];
             Identified {
                 term: term.clone(),
                 si: *si,
-                nd: si / scale,
-                se: v.max(0.0).sqrt() / scale,
+                nd: si / scales[i],
+                se: cov_si[(i, i)].max(0.0).sqrt() / scales[i],
                 from: from.clone(),
                 method: *method,
                 spread: None,
             }
         })
         .collect();
-    derivatives.sort_by_key(|d| row_order(&d.term));
+    let mut covariance: Vec<Vec<f64>> = order
+        .iter()
+        .map(|&i| {
+            order
+                .iter()
+                .map(|&j| cov_si[(i, j)] / (scales[i] * scales[j]))
+                .collect()
+        })
+        .collect();
+    let white_se: Vec<f64> = derivatives.iter().map(|d| d.se).collect();
     let srm_by_run = single_run_spreads(g, lpp, rho, &mut derivatives);
+    // Where repeated runs' scatter raised an se, the row and column scale with it,
+    // so the correlations stay those of the white-residual propagation.
+    for (i, d) in derivatives.iter().enumerate() {
+        if d.se > white_se[i] && white_se[i] > 0.0 {
+            let f = d.se / white_se[i];
+            for row in covariance.iter_mut() {
+                row[i] *= f;
+            }
+            for x in covariance[i].iter_mut() {
+                *x *= f;
+            }
+        }
+    }
     let to_nd = |v: [f64; 3]| {
         let mut o = [0.0; 3];
         for f in Force::ALL {
@@ -407,6 +435,7 @@ pub(super) fn identify_group(
             .collect(),
         runs: runs.iter().map(|r| r.spec.id.clone()).collect(),
         srm_by_run,
+        covariance,
         trv_by_run: base
             .trv_by_run
             .into_iter()
@@ -467,42 +496,37 @@ fn check_conditioning(
     Ok(())
 }
 
-/// The variance of every derivative of the (affine) solve: its Jacobian with respect to
-/// every harmonic of every run, through each fit's covariance (white residuals).
-fn propagated_variances(
+/// The joint covariance (SI) of every derivative of the (affine) solve, in `base`
+/// order: J Σ Jᵀ with J its Jacobian with respect to every harmonic of every run and Σ
+/// each fit's covariance σ²(BᵀB)⁻¹ (white residuals; runs and channels independent).
+fn propagated_covariance(
     runs: &[&RunFit],
     h: &[[[f64; NH]; 3]],
     g: &Group,
     base: &Solved,
-) -> Vec<f64> {
-    // Jacobian of the (affine) solve with respect to every harmonic.
+) -> DMatrix<f64> {
     let nd = base.values.len();
-    let mut var = vec![0.0; nd];
+    let mut cov = DMatrix::zeros(nd, nd);
     for (ri, r) in runs.iter().enumerate() {
         for f in Force::ALL {
             let fit = &r.fits[f.index()];
             let step = fit.signal_rms.max(1.0);
-            let mut jac = vec![[0.0; NH]; nd];
+            // The solve is affine in the harmonics: one finite difference is exact.
+            let mut jac = DMatrix::zeros(nd, NH);
             for k in 0..NH {
                 let mut hp = h.to_vec();
                 hp[ri][f.index()][k] += step;
                 let p = solve_group(g, &hp);
-                for (d, row) in jac.iter_mut().enumerate() {
-                    row[k] = (p.values[d].1 - base.values[d].1) / step;
+                for d in 0..nd {
+                    jac[(d, k)] = (p.values[d].1 - base.values[d].1) / step;
                 }
             }
-            for (d, row) in jac.iter().enumerate() {
-                let mut s = 0.0;
-                for i in 0..NH {
-                    for j in 0..NH {
-                        s += row[i] * fit.unscaled_covariance[(i, j)] * row[j];
-                    }
-                }
-                var[d] += fit.sigma2 * s;
-            }
+            let c = fit.unscaled_covariance.view((0, 0), (NH, NH)) * fit.sigma2;
+            cov += &jac * c * jac.transpose();
         }
     }
-    var
+    // Exactly symmetric.
+    (&cov + cov.transpose()) * 0.5
 }
 
 /// Multiple-run groups: every run's own single-run solution, and their spread (which

@@ -315,6 +315,31 @@ pub struct GroupResult {
     pub runs: Vec<String>,
     /// Single-run solutions of the runs that the multiple-run method combined.
     pub srm_by_run: Vec<SrmRun>,
+    /// The joint covariance of the nondimensional derivatives, in the order of
+    /// `derivatives` (its diagonal is their `se`²): the harmonics' covariance through
+    /// the solve's Jacobian, across runs and through the sway-yaw subtraction and the
+    /// speed fits. Written to coefficient files as spec §3 `covariance`.
+    #[serde(skip)]
+    pub covariance: Vec<Vec<f64>>,
+}
+
+impl GroupResult {
+    /// The spec §3 `covariance` block of the group's derivatives (None when the
+    /// propagation gave no matrix of the derivatives' size or a value that is not finite).
+    pub fn covariance_block(&self) -> Option<crate::coefficients::Covariance> {
+        let n = self.derivatives.len();
+        let ok = self.covariance.len() == n
+            && self
+                .covariance
+                .iter()
+                .all(|r| r.len() == n && r.iter().all(|x| x.is_finite()));
+        ok.then(|| {
+            crate::coefficients::Covariance::new(
+                self.derivatives.iter().map(|d| d.term.name()).collect(),
+                self.covariance.clone(),
+            )
+        })
+    }
 }
 
 /// One run's own single-run solution inside a multiple-run group.

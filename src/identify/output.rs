@@ -187,7 +187,7 @@ impl IdentifyReport {
                     azimuth_options: None,
                     tunnel_thrusters: Vec::new(),
                     validity: Some(self.validity(&config, campaign.ship.lpp, g.speed)),
-                    covariance: None,
+                    covariance: g.covariance_block(),
                 },
             );
         }

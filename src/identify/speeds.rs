@@ -58,28 +58,30 @@ pub(super) fn couple_speeds(
                 .collect::<Vec<_>>()
                 .join(", ")
         );
+        // Each added term: c = Σ_i pinv[k, i] T_m(U_i), with the groups' (independent
+        // runs') covariances carried through the same linear map.
         let mut added = Vec::new();
+        // (row of pinv, index of the base term in each group of `idx`).
+        let mut maps: Vec<(usize, Vec<usize>)> = Vec::new();
         for d in &results[ri].derivatives {
             let t = &d.term;
             if t.is_constant() || t.power(Var::U) > 0 || t.power(Var::Udot) > 0 {
                 continue;
             }
-            let mut si = Vec::new();
-            let mut se = Vec::new();
-            for &j in &idx {
-                let g = &results[j];
-                let Some(dj) = g.derivatives.iter().find(|x| x.term == *t) else {
-                    break;
-                };
-                si.push(dj.si);
-                se.push(dj.se * t.prime_scale(rho, lpp, g.speed));
-            }
-            if si.len() != idx.len() {
+            let at: Vec<usize> = idx
+                .iter()
+                .filter_map(|&j| results[j].derivatives.iter().position(|x| x.term == *t))
+                .collect();
+            if at.len() != idx.len() {
                 continue;
             }
+            let si: Vec<f64> = idx
+                .iter()
+                .zip(&at)
+                .map(|(&j, &p)| results[j].derivatives[p].si)
+                .collect();
             for k in 1..=deg {
                 let c: f64 = (0..si.len()).map(|i| pinv[(k, i)] * si[i]).sum();
-                let var: f64 = (0..si.len()).map(|i| (pinv[(k, i)] * se[i]).powi(2)).sum();
                 let mut factors = t.factors().to_vec();
                 factors.extend(std::iter::repeat_n(crate::terms::Factor::plain(Var::U), k));
                 let term = Term::new(t.force(), factors);
@@ -88,13 +90,76 @@ pub(super) fn couple_speeds(
                     term,
                     si: c,
                     nd: c / scale,
-                    se: var.sqrt() / scale,
+                    se: 0.0,
                     from: from.clone(),
                     method: Method::Speeds,
                     spread: None,
                 });
+                maps.push((k, at.clone()));
             }
         }
+        let cov = coupled_covariance(results, &idx, ri, &pinv, &added, &maps, (rho, lpp));
+        for (i, a) in added.iter_mut().enumerate() {
+            let n0 = results[ri].derivatives.len();
+            a.se = cov[n0 + i][n0 + i].max(0.0).sqrt();
+        }
+        results[ri].covariance = cov;
         results[ri].derivatives.extend(added);
     }
+}
+
+/// The covariance (nondimensional, U0 prime system) of the reference group's derivatives
+/// followed by the `added` speed-coupled terms. Groups at different speeds come from
+/// different runs and are independent: Cov(c_k, c_l) = Σ_i pinv[k,i] pinv[l,i] Cov_i,
+/// Cov(c_k, T_ref) = pinv[k, ref] Cov_ref (in SI, then scaled).
+fn coupled_covariance(
+    results: &[GroupResult],
+    idx: &[usize],
+    ri: usize,
+    pinv: &DMatrix<f64>,
+    added: &[Identified],
+    maps: &[(usize, Vec<usize>)],
+    (rho, lpp): (f64, f64),
+) -> Vec<Vec<f64>> {
+    let refg = &results[ri];
+    let n0 = refg.derivatives.len();
+    let n = n0 + added.len();
+    let pos_ref = idx.iter().position(|&j| j == ri).expect("reference in idx");
+    // SI covariance of group `j` between its derivatives p and q.
+    let si_cov = |j: usize, p: usize, q: usize| {
+        let g = &results[j];
+        let (a, b) = (&g.derivatives[p].term, &g.derivatives[q].term);
+        g.covariance[p][q] * a.prime_scale(rho, lpp, g.speed) * b.prime_scale(rho, lpp, g.speed)
+    };
+    let u0 = refg.speed;
+    let scale = |i: usize| {
+        if i < n0 {
+            refg.derivatives[i].term.prime_scale(rho, lpp, u0)
+        } else {
+            added[i - n0].term.prime_scale(rho, lpp, u0)
+        }
+    };
+    let mut cov = vec![vec![0.0; n]; n];
+    for a in 0..n {
+        for b in a..n {
+            // b ≥ a: the pair is ref–ref, ref–added or added–added.
+            let v = if b < n0 {
+                refg.covariance[a][b]
+            } else if a < n0 {
+                let (k, at) = &maps[b - n0];
+                pinv[(*k, pos_ref)] * si_cov(ri, a, at[pos_ref]) / (scale(a) * scale(b))
+            } else {
+                let ((k, ap), (l, bp)) = (&maps[a - n0], &maps[b - n0]);
+                let s: f64 = idx
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &j)| pinv[(*k, i)] * pinv[(*l, i)] * si_cov(j, ap[i], bp[i]))
+                    .sum();
+                s / (scale(a) * scale(b))
+            };
+            cov[a][b] = v;
+            cov[b][a] = v;
+        }
+    }
+    cov
 }

@@ -1,0 +1,336 @@
+//! The joint covariance of a coefficient set (spec §3 `covariance`) and how it follows
+//! a set through the algebra pmm does with sets: the sum of files (hull + increment +
+//! devices), the increment B − A, and the restriction to the terms a reduction keeps.
+//!
+//! A set's covariance covers its own derivatives. Two files are independent unless one
+//! says otherwise: an increment B − A carries, as `cross`, its covariance with its parent
+//! A (−Cov_A, from A and B being identified from different runs), so that A + (B − A)
+//! has exactly B's covariance again. The extension `cross` is optional and named by the
+//! other file's `name`.
+
+use indexmap::IndexMap;
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use super::{CoefficientFile, Derivative};
+use crate::terms::Term;
+
+/// The joint covariance of a set's nondimensional derivatives (spec §3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Covariance {
+    /// Derivative names, the order of the matrix.
+    pub names: Vec<String>,
+    /// Symmetric matrix, row-major.
+    pub matrix: Vec<Vec<f64>>,
+    /// Covariances with the derivatives of other files (extension of spec §3): what an
+    /// increment shares with its parents.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cross: Vec<CrossCovariance>,
+}
+
+/// The covariance of this set's derivatives (rows, in the order of
+/// [`Covariance::names`]) with those of another file (columns, `names`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CrossCovariance {
+    /// The other file's `name`.
+    pub with: String,
+    /// The other file's derivative names, the columns.
+    pub names: Vec<String>,
+    /// Rows: this set's covariance names; columns: `names`.
+    pub matrix: Vec<Vec<f64>>,
+}
+
+/// Relative tolerance of `se` against the square root of the covariance's diagonal.
+const SE_TOLERANCE: f64 = 1e-6;
+
+impl Covariance {
+    /// A covariance over `names` from a square matrix.
+    pub fn new(names: Vec<String>, matrix: Vec<Vec<f64>>) -> Self {
+        Covariance {
+            names,
+            matrix,
+            cross: Vec::new(),
+        }
+    }
+
+    /// What is wrong with it, if anything: a shape that does not match the names, a
+    /// name that does not parse or is not a derivative of the set (or is listed twice),
+    /// a value that is not finite, a matrix that is not symmetric or has a negative
+    /// variance, an `se` that is not the square root of its diagonal.
+    pub fn problem(&self, derivatives: &IndexMap<String, Derivative>) -> Option<String> {
+        let n = self.names.len();
+        if self.matrix.len() != n || self.matrix.iter().any(|r| r.len() != n) {
+            return Some(format!(
+                "covariance.matrix must be {n} × {n}, the count of covariance.names"
+            ));
+        }
+        for (i, name) in self.names.iter().enumerate() {
+            if let Err(e) = name.parse::<Term>() {
+                return Some(format!("covariance.names: {e}"));
+            }
+            if !derivatives.contains_key(name) {
+                return Some(format!(
+                    "covariance.names: `{name}` is not one of the set's derivatives"
+                ));
+            }
+            if self.names[..i].contains(name) {
+                return Some(format!("covariance.names: `{name}` is listed twice"));
+            }
+        }
+        for i in 0..n {
+            for j in 0..n {
+                let (a, b) = (self.matrix[i][j], self.matrix[j][i]);
+                if !a.is_finite() {
+                    return Some(format!("covariance.matrix[{i}][{j}] is not finite"));
+                }
+                if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
+                    return Some(format!(
+                        "covariance.matrix is not symmetric at [{i}][{j}] ({} against {})",
+                        crate::text::num(a),
+                        crate::text::num(b)
+                    ));
+                }
+            }
+            let var = self.matrix[i][i];
+            if var < 0.0 {
+                return Some(format!(
+                    "covariance.matrix[{i}][{i}], the variance of `{}`, is negative",
+                    self.names[i]
+                ));
+            }
+            if let Some(se) = derivatives[&self.names[i]].se {
+                let sd = var.sqrt();
+                if (sd - se).abs() > SE_TOLERANCE * sd.max(se) {
+                    return Some(format!(
+                        "`{}`: se {} is not the square root of its covariance diagonal {}",
+                        self.names[i],
+                        crate::text::num(se),
+                        crate::text::num(var)
+                    ));
+                }
+            }
+        }
+        for c in &self.cross {
+            if c.matrix.len() != n || c.matrix.iter().any(|r| r.len() != c.names.len()) {
+                return Some(format!(
+                    "covariance.cross with `{}`: the matrix must be {n} × {}, covariance.names by its names",
+                    c.with,
+                    c.names.len()
+                ));
+            }
+            if c.matrix.iter().flatten().any(|x| !x.is_finite()) {
+                return Some(format!(
+                    "covariance.cross with `{}` holds a value that is not finite",
+                    c.with
+                ));
+            }
+            if let Some(bad) = c.names.iter().find(|m| m.parse::<Term>().is_err()) {
+                return Some(format!(
+                    "covariance.cross with `{}`: `{bad}` is not a derivative name",
+                    c.with
+                ));
+            }
+        }
+        None
+    }
+
+    /// The covariance of the names `keep` accepts (a marginal of the joint
+    /// distribution: the rows and columns kept; cross blocks keep their rows). None when
+    /// nothing is kept.
+    pub fn restrict(&self, keep: &dyn Fn(&str) -> bool) -> Option<Covariance> {
+        let idx: Vec<usize> = (0..self.names.len())
+            .filter(|&i| keep(&self.names[i]))
+            .collect();
+        if idx.is_empty() {
+            return None;
+        }
+        Some(Covariance {
+            names: idx.iter().map(|&i| self.names[i].clone()).collect(),
+            matrix: idx
+                .iter()
+                .map(|&i| idx.iter().map(|&j| self.matrix[i][j]).collect())
+                .collect(),
+            cross: self
+                .cross
+                .iter()
+                .map(|c| CrossCovariance {
+                    with: c.with.clone(),
+                    names: c.names.clone(),
+                    matrix: idx.iter().map(|&i| c.matrix[i].clone()).collect(),
+                })
+                .collect(),
+        })
+    }
+
+    /// Sets the `se` of every derivative it covers to the square root of its diagonal.
+    pub fn set_se(&self, derivatives: &mut IndexMap<String, Derivative>) {
+        for (k, name) in self.names.iter().enumerate() {
+            if let Some(d) = derivatives.get_mut(name) {
+                d.se = Some(self.matrix[k][k].max(0.0).sqrt());
+            }
+        }
+    }
+
+    /// The matrix as nalgebra's.
+    pub fn to_matrix(&self) -> DMatrix<f64> {
+        let n = self.names.len();
+        DMatrix::from_fn(n, n, |i, j| self.matrix[i][j])
+    }
+}
+
+/// One random quantity of a file: the derivative `name` of file `file`.
+struct Entry {
+    file: usize,
+    term: Term,
+    /// Its index in the file's covariance names (None: only its se is known).
+    at: Option<usize>,
+    se: Option<f64>,
+}
+
+/// The covariance of two entries of `files`.
+fn entry_cov(files: &[CoefficientFile], a: &Entry, b: &Entry) -> f64 {
+    if a.file == b.file {
+        return match (a.at, b.at, &files[a.file].covariance) {
+            (Some(i), Some(j), Some(c)) => c.matrix[i][j],
+            _ if std::ptr::eq(a, b) => a.se.map_or(0.0, |s| s * s),
+            _ => 0.0,
+        };
+    }
+    // A cross block declared by either side.
+    let lookup = |x: &Entry, y: &Entry| -> Option<f64> {
+        let c = files[x.file].covariance.as_ref()?;
+        let i = x.at?;
+        let block = c.cross.iter().find(|k| k.with == files[y.file].name)?;
+        let j = block
+            .names
+            .iter()
+            .position(|n| n.parse::<Term>().ok().as_ref() == Some(&y.term))?;
+        Some(block.matrix[i][j])
+    };
+    lookup(a, b).or_else(|| lookup(b, a)).unwrap_or(0.0)
+}
+
+/// The covariance of the sum of `files` over `terms` (the merged set's terms whose every
+/// part has a variance): Cov(Σ parts of s, Σ parts of t). None when no file carries a
+/// covariance block (the merged set then keeps its combined `se` only, as before).
+pub fn merged_covariance(files: &[CoefficientFile], terms: &[Term]) -> Option<Covariance> {
+    if files.iter().all(|f| f.covariance.is_none()) {
+        return None;
+    }
+    let mut entries: Vec<Entry> = Vec::new();
+    for (fi, f) in files.iter().enumerate() {
+        for (name, d) in &f.derivatives {
+            let Ok(term) = name.parse::<Term>() else {
+                continue;
+            };
+            let at = f
+                .covariance
+                .as_ref()
+                .and_then(|c| c.names.iter().position(|n| n == name));
+            entries.push(Entry {
+                file: fi,
+                term,
+                at,
+                se: d.se,
+            });
+        }
+    }
+    let parts: Vec<Vec<&Entry>> = terms
+        .iter()
+        .map(|t| entries.iter().filter(|e| e.term == *t).collect())
+        .collect();
+    let n = terms.len();
+    let mut m = vec![vec![0.0; n]; n];
+    for a in 0..n {
+        for b in a..n {
+            let mut s = 0.0;
+            for x in &parts[a] {
+                for y in &parts[b] {
+                    s += entry_cov(files, x, y);
+                }
+            }
+            m[a][b] = s;
+            m[b][a] = s;
+        }
+    }
+    Some(Covariance::new(terms.iter().map(|t| t.name()).collect(), m))
+}
+
+/// The covariance of a file's derivatives as (term → index, matrix): its block where it
+/// has one, else its `se` on the diagonal; None when neither.
+fn own_covariance(f: &CoefficientFile) -> Option<(Vec<Term>, DMatrix<f64>)> {
+    if let Some(c) = &f.covariance {
+        let terms = c.names.iter().filter_map(|n| n.parse().ok()).collect();
+        return Some((terms, c.to_matrix()));
+    }
+    let with_se: Vec<(Term, f64)> = f
+        .derivatives
+        .iter()
+        .filter_map(|(n, d)| Some((n.parse().ok()?, d.se?)))
+        .collect();
+    if with_se.is_empty() {
+        return None;
+    }
+    let m = DMatrix::from_fn(with_se.len(), with_se.len(), |i, j| {
+        if i == j {
+            with_se[i].1 * with_se[i].1
+        } else {
+            0.0
+        }
+    });
+    Some((with_se.into_iter().map(|(t, _)| t).collect(), m))
+}
+
+/// The covariance of the increment B − A over `terms` (A and B identified from different
+/// runs, so independent): Cov_A + Cov_B, and the cross block with A, −Cov_A, so that
+/// A + (B − A) carries B's covariance. None unless A or B has a covariance block.
+pub fn increment_covariance(
+    a: &CoefficientFile,
+    b: &CoefficientFile,
+    terms: &[Term],
+) -> Option<Covariance> {
+    if a.covariance.is_none() && b.covariance.is_none() {
+        return None;
+    }
+    let ca = own_covariance(a);
+    let cb = own_covariance(b);
+    let get = |c: &Option<(Vec<Term>, DMatrix<f64>)>, s: &Term, t: &Term| -> Option<f64> {
+        let (ts, m) = c.as_ref()?;
+        let i = ts.iter().position(|x| x == s)?;
+        let j = ts.iter().position(|x| x == t)?;
+        Some(m[(i, j)])
+    };
+    let n = terms.len();
+    let matrix: Vec<Vec<f64>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| {
+                    get(&ca, &terms[i], &terms[j]).unwrap_or(0.0)
+                        + get(&cb, &terms[i], &terms[j]).unwrap_or(0.0)
+                })
+                .collect()
+        })
+        .collect();
+    let mut cov = Covariance::new(terms.iter().map(|t| t.name()).collect(), matrix);
+    if let Some((ta, ma)) = &ca {
+        cov.cross.push(CrossCovariance {
+            with: a.name.clone(),
+            names: ta.iter().map(|t| t.name()).collect(),
+            matrix: terms
+                .iter()
+                .map(|s| {
+                    ta.iter()
+                        .enumerate()
+                        .map(|(j, _)| match ta.iter().position(|x| x == s) {
+                            Some(i) => -ma[(i, j)],
+                            None => 0.0,
+                        })
+                        .collect()
+                })
+                .collect(),
+        });
+    }
+    Some(cov)
+}
