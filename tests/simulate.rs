@@ -463,3 +463,59 @@ fn maneuver_plots_are_valid_svg_and_png_of_the_expected_size() {
         }
     }
 }
+
+/// The compiled evaluation (power tables, premultiplied constants, the constant mass
+/// matrix inverted once) against the term-by-term reference, at random states of the
+/// Mariner (instantaneous prime speed), the OSV hull with its azimuth thrusters and a
+/// model whose acceleration terms vary with the state: 1e-12 relative.
+#[test]
+fn the_compiled_model_evaluates_as_the_term_lists() {
+    use rand::{Rng, SeedableRng};
+    let read = |p: &str| CoefficientFile::read(&root().join(p)).unwrap();
+    let mariner =
+        ShipModel::from_files(&[read("fixtures/mariner/mariner.coefficients.json")]).unwrap();
+    let osv = ShipModel::from_files(&[
+        read("fixtures/osv-sim/hull.coefficients.json"),
+        read("fixtures/osv-sim/azimuth.coefficients.json"),
+    ])
+    .unwrap();
+    let varying = model(
+        &[
+            ("Xudot", -0.0004),
+            ("Yvdot", -0.007),
+            ("Yvdotvv", -0.02),
+            ("Nrdot|r|", -0.001),
+            ("Nrdot", -0.0004),
+            ("Yv|v|", -0.05),
+            ("Nvvr", 0.01),
+            ("Xvvuu", 0.002),
+            ("Yd", 0.003),
+        ],
+        "separate",
+    );
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    for m in [&mariner, &osv, &varying] {
+        let mut worst = 0.0f64;
+        for _ in 0..2000 {
+            let u = m.u0 * rng.random_range(0.3..1.3);
+            let v = m.u0 * rng.random_range(-0.4..0.4);
+            let r = m.u0 / m.lpp * rng.random_range(-0.8..0.8);
+            let d = rng.random_range(-0.6..0.6);
+            let rate = rng.random_range(-0.05..0.05);
+            let (ma, fa) = m.system_at(3.0, u, v, r, d, rate);
+            let (mb, fb) = m.system_by_terms(3.0, u, v, r, d, rate);
+            let a = m.accelerations(3.0, u, v, r, d, rate).unwrap();
+            let b = mb.lu().solve(&fb).unwrap();
+            for (x, y, scale) in [
+                (fa.as_slice(), fb.as_slice(), fb.amax()),
+                (ma.as_slice(), mb.as_slice(), mb.amax()),
+                (a.as_slice(), b.as_slice(), b.amax()),
+            ] {
+                for (p, q) in x.iter().zip(y) {
+                    worst = worst.max((p - q).abs() / scale);
+                }
+            }
+        }
+        assert!(worst < 1e-12, "{}: {worst:e}", m.len());
+    }
+}

@@ -15,6 +15,7 @@
 //! already holds the Coriolis terms (m v r, m u r, ...): only the rigid-body mass stays
 //! on the left; `separate` adds them.
 
+mod compiled;
 mod integrate;
 mod maneuver;
 mod measures;

@@ -9,6 +9,7 @@ use crate::coefficients::{
 };
 use crate::terms::{Factor, MotionState, Term, Var};
 
+use super::compiled::CompiledModel;
 use super::*;
 #[allow(unused_imports)]
 use super::{integrate::*, maneuver::*, measures::*, trim::*, validity::*};
@@ -16,16 +17,16 @@ use super::{integrate::*, maneuver::*, measures::*, trim::*, validity::*};
 /// A term with its nondimensional value, split for fast evaluation.
 #[derive(Debug, Clone)]
 pub(super) struct SimTerm {
-    force: usize,
-    nd: f64,
+    pub(super) force: usize,
+    pub(super) nd: f64,
     /// Factors other than the acceleration.
-    rest: Vec<Factor>,
+    pub(super) rest: Vec<Factor>,
     /// 0, 1, 2 for u̇, v̇, ṙ; None for a velocity term.
-    accel: Option<usize>,
+    pub(super) accel: Option<usize>,
     /// ½ρ L^q of the prime divisor (q with N's extra L).
-    l_scale: f64,
+    pub(super) l_scale: f64,
     /// The power p of U in the prime divisor.
-    u_power: i32,
+    pub(super) u_power: i32,
 }
 
 /// A ship model assembled from one or more coefficient files (terms of the same name add up).
@@ -59,6 +60,11 @@ pub struct ShipModel {
     /// the first, the device's own setting.
     pub tunnel_commands: Vec<Vec<(f64, f64)>>,
     terms: Vec<SimTerm>,
+    compiled: Option<CompiledModel>,
+    /// lpp, ρ, U0, m, I_zz, x_G as compiled: a model whose public fields were changed
+    /// after assembly is evaluated term by term instead.
+    compiled_for: [f64; 6],
+    compiled_scaling: SpeedScaling,
 }
 
 /// What an azimuth thruster sees and gives at a state.
@@ -146,15 +152,32 @@ impl ShipModel {
                 u_power: 2 - pa - pb - 2 * pc - 2 * pd,
             });
         }
+        let (mass, izz, xg) = (
+            ship.mass.expect("checked"),
+            ship.izz.expect("checked"),
+            ship.xg.unwrap_or(0.0),
+        );
+        let rigid = Matrix3::new(mass, 0.0, 0.0, 0.0, mass, mass * xg, 0.0, mass * xg, izz);
+        let compiled = CompiledModel::new(&terms, scaling, first.reference_speed, rigid);
         Ok(ShipModel {
+            compiled,
+            compiled_for: [
+                first.ship.lpp,
+                first.ship.rho,
+                first.reference_speed,
+                mass,
+                izz,
+                xg,
+            ],
+            compiled_scaling: scaling,
             lpp: first.ship.lpp,
             rho: first.ship.rho,
             u0: first.reference_speed,
             scaling,
             rigid_in_derivatives,
-            mass: ship.mass.expect("checked"),
-            izz: ship.izz.expect("checked"),
-            xg: ship.xg.unwrap_or(0.0),
+            mass,
+            izz,
+            xg,
             thrusters: first.azimuth_thrusters.clone(),
             azimuth: first.azimuth_options.unwrap_or_default(),
             validity: first.validity,
@@ -327,8 +350,19 @@ impl ShipModel {
         state
     }
 
+    fn rigid_mass(&self) -> Matrix3<f64> {
+        let (m, xg) = (self.mass, self.xg);
+        Matrix3::new(m, 0.0, 0.0, 0.0, m, m * xg, 0.0, m * xg, self.izz)
+    }
+
+    /// The compiled form still describes this model.
+    fn compiled_is_current(&self) -> bool {
+        self.compiled_for == [self.lpp, self.rho, self.u0, self.mass, self.izz, self.xg]
+            && self.compiled_scaling == self.scaling
+    }
+
     /// [`Self::system`] with the steering moving at `delta_rate` \[rad/s\] (the azimuth
-    /// thrusters' corrector uses it).
+    /// thrusters' corrector uses it), at time `t` (the tunnel thrusters' commands).
     pub fn system_at(
         &self,
         t: f64,
@@ -338,10 +372,33 @@ impl ShipModel {
         delta: f64,
         delta_rate: f64,
     ) -> (Matrix3<f64>, Vector3<f64>) {
-        let speed = match self.scaling {
-            SpeedScaling::Fixed => self.u0,
-            SpeedScaling::Instantaneous => u.hypot(v),
+        let Some(compiled) = self
+            .compiled
+            .as_ref()
+            .filter(|_| self.compiled_is_current())
+        else {
+            return self.system_by_terms(t, u, v, r, delta, delta_rate);
         };
+        let mut f = Vector3::zeros();
+        let m = compiled
+            .evaluate([u - self.u0, v, r, delta], self.prime_speed(u, v), &mut f)
+            .unwrap_or(compiled.mass);
+        self.add_devices_and_coriolis(t, [u, v, r, delta, delta_rate], &mut f);
+        (m, f)
+    }
+
+    /// [`Self::system_at`] evaluated term by term, walking each term's factors: the
+    /// reference the compiled evaluation is tested against (equal to 1e-12 relative).
+    pub fn system_by_terms(
+        &self,
+        t: f64,
+        u: f64,
+        v: f64,
+        r: f64,
+        delta: f64,
+        delta_rate: f64,
+    ) -> (Matrix3<f64>, Vector3<f64>) {
+        let speed = self.prime_speed(u, v);
         let s = MotionState {
             du: u - self.u0,
             v,
@@ -351,26 +408,10 @@ impl ShipModel {
             rdot: 0.0,
             d: delta,
         };
-        let (m, xg) = (self.mass, self.xg);
-        let mut mm = Matrix3::new(m, 0.0, 0.0, 0.0, m, m * xg, 0.0, m * xg, self.izz);
+        let mut mm = self.rigid_mass();
         let mut f = Vector3::zeros();
-        // U^p for the powers that occur (−8..=2), computed once per evaluation.
-        let mut upow = [0.0; 11];
-        let inv = 1.0 / speed;
-        upow[8] = 1.0;
-        for k in 1..=2 {
-            upow[8 + k] = upow[8 + k - 1] * speed;
-        }
-        for k in 1..=8 {
-            upow[8 - k] = upow[8 - k + 1] * inv;
-        }
         for t in &self.terms {
-            let scale = t.l_scale
-                * if (-8..=2).contains(&t.u_power) {
-                    upow[(8 + t.u_power) as usize]
-                } else {
-                    speed.powi(t.u_power)
-                };
+            let scale = t.l_scale * speed.powi(t.u_power);
             let mono: f64 = t.rest.iter().map(|fa| fa.value(&s)).product();
             let value = t.nd * scale * mono;
             match t.accel {
@@ -378,10 +419,18 @@ impl ShipModel {
                 Some(k) => mm[(t.force, k)] -= value,
             }
         }
+        self.add_devices_and_coriolis(t, [u, v, r, delta, delta_rate], &mut f);
+        (mm, f)
+    }
+
+    /// Adds the azimuth and tunnel thrusters' forces and, where they are separate, the
+    /// Coriolis terms at (u, v, r, δ, δ̇).
+    fn add_devices_and_coriolis(&self, t: f64, x: [f64; 5], f: &mut Vector3<f64>) {
+        let [u, v, r, delta, delta_rate] = x;
         for k in 0..self.thrusters.len() {
-            let t = self.thruster_state(k, u, v, r, delta, delta_rate);
+            let th = self.thruster_state(k, u, v, r, delta, delta_rate);
             for c in 0..3 {
-                f[c] += t.force[c];
+                f[c] += th.force[c];
             }
         }
         for (k, (tunnel, yr0)) in self.tunnels.iter().enumerate() {
@@ -394,14 +443,15 @@ impl ShipModel {
             }
         }
         if !self.rigid_in_derivatives {
+            let (m, xg) = (self.mass, self.xg);
             f[0] += m * (v * r + xg * r * r);
             f[1] -= m * u * r;
             f[2] -= m * xg * u * r;
         }
-        (mm, f)
     }
 
-    /// Accelerations (u̇, v̇, ṙ), the steering moving at `delta_rate` \[rad/s\].
+    /// Accelerations (u̇, v̇, ṙ), the steering moving at `delta_rate` \[rad/s\]: with a
+    /// mass matrix that does not change with the state, its inverse computed once.
     pub fn accelerations(
         &self,
         t: f64,
@@ -411,6 +461,18 @@ impl ShipModel {
         delta: f64,
         delta_rate: f64,
     ) -> Result<Vector3<f64>, SimError> {
+        let compiled = self
+            .compiled
+            .as_ref()
+            .filter(|_| self.compiled_is_current());
+        if let Some(c) = compiled {
+            if let Some(inv) = &c.mass_inverse {
+                let mut f = Vector3::zeros();
+                c.evaluate([u - self.u0, v, r, delta], self.prime_speed(u, v), &mut f);
+                self.add_devices_and_coriolis(t, [u, v, r, delta, delta_rate], &mut f);
+                return Ok(inv * f);
+            }
+        }
         let (m, f) = self.system_at(t, u, v, r, delta, delta_rate);
         m.lu().solve(&f).ok_or(SimError::SingularMass { t })
     }

@@ -1,0 +1,223 @@
+//! The model compiled for evaluation: what [`ShipModel::system_at`] walks at every
+//! call, done once. Each monomial becomes a product of entries of a per-state table of
+//! the powers of Δu, v, r, δ and their absolute values; each term's constant
+//! ½ρL^q·nd (·U0^p with a fixed prime speed) is premultiplied; the acceleration terms
+//! that do not depend on the state are gathered into the mass matrix, whose inverse is
+//! then computed once. [`ShipModel::system_by_terms`] keeps the term-by-term
+//! evaluation as the reference it is tested against.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::model::SimTerm;
+use super::SpeedScaling;
+use crate::terms::{Factor, Var};
+
+/// Δu, v, r, δ, |Δu|, |v|, |r|, |δ|.
+const BASES: usize = 8;
+
+fn base(f: &Factor) -> usize {
+    let i = match f.var {
+        Var::U => 0,
+        Var::V => 1,
+        Var::R => 2,
+        // Acceleration factors are taken out of `rest` before compiling.
+        _ => 3,
+    };
+    if f.plain {
+        i
+    } else {
+        i + 4
+    }
+}
+
+/// A distinct monomial (with its power of U): a product of power-table entries.
+#[derive(Debug, Clone, PartialEq)]
+struct Monomial {
+    /// Power-table indices (base × (max power + 1) + power).
+    idx: Vec<u16>,
+    u_power: i32,
+}
+
+/// A model's terms ready for fast evaluation: `F = C · m(state)` with `m` the vector of
+/// the distinct monomials (times U^p) and C a dense 3 × K matrix of ½ρL^q·nd.
+#[derive(Debug, Clone)]
+pub(super) struct CompiledModel {
+    /// Highest power of any base in any monomial.
+    max_power: usize,
+    /// Power-table indices of all monomials, flattened, and each one's end.
+    flat: Vec<u16>,
+    ends: Vec<u32>,
+    /// U powers of the monomials, as offsets into the per-state U-power table.
+    u_offsets: Vec<u8>,
+    /// Lowest U power.
+    u_min: i32,
+    /// Number of U powers from `u_min`.
+    u_count: usize,
+    /// The columns of C: (X, Y, N) coefficients of each monomial.
+    columns: Vec<[f64; 3]>,
+    /// Acceleration terms whose factor depends on the state: (row, column, coefficient,
+    /// monomial).
+    varying: Vec<(usize, usize, f64, Monomial)>,
+    /// Rigid-body mass matrix with the constant acceleration terms.
+    pub(super) mass: Matrix3<f64>,
+    /// Its inverse, when no acceleration term varies.
+    pub(super) mass_inverse: Option<Matrix3<f64>>,
+    fixed_speed: bool,
+}
+
+/// Largest power of one base the compiled form tabulates (higher: term by term).
+const MAX_POWER: usize = 8;
+
+/// Most distinct powers of U the compiled form tabulates (more: term by term).
+const U_POWERS: usize = 16;
+
+impl CompiledModel {
+    /// Compiles `terms` with the rigid-body mass matrix `rigid`; None when a monomial
+    /// has a power above [`MAX_POWER`] or the terms more than [`U_POWERS`] powers of U
+    /// (the model is then evaluated term by term).
+    pub(super) fn new(
+        terms: &[SimTerm],
+        scaling: SpeedScaling,
+        u0: f64,
+        rigid: Matrix3<f64>,
+    ) -> Option<Self> {
+        let fixed_speed = scaling == SpeedScaling::Fixed;
+        let stride = MAX_POWER + 1;
+        let mut monomials: Vec<Monomial> = Vec::new();
+        let mut coefs: Vec<(usize, usize, f64)> = Vec::new();
+        let mut varying = Vec::new();
+        let mut mass = rigid;
+        let mut max_power = 1;
+        for t in terms {
+            // Runs of equal factors (the factors are in canonical order).
+            let mut groups: Vec<(usize, usize)> = Vec::new();
+            for f in &t.rest {
+                let b = base(f);
+                match groups.last_mut() {
+                    Some((last, p)) if *last == b => *p += 1,
+                    _ => groups.push((b, 1)),
+                }
+            }
+            if groups.iter().any(|&(_, p)| p > MAX_POWER) {
+                return None;
+            }
+            max_power = groups.iter().map(|g| g.1).fold(max_power, usize::max);
+            let mut coef = t.nd * t.l_scale;
+            let mut u_power = t.u_power;
+            if fixed_speed || u_power == 0 {
+                coef *= u0.powi(u_power);
+                u_power = 0;
+            }
+            let mono = Monomial {
+                idx: groups
+                    .iter()
+                    .map(|&(b, p)| (b * stride + p) as u16)
+                    .collect(),
+                u_power,
+            };
+            match t.accel {
+                Some(k) if mono.idx.is_empty() && u_power == 0 => mass[(t.force, k)] -= coef,
+                Some(k) => varying.push((t.force, k, coef, mono)),
+                None => {
+                    let k = match monomials.iter().position(|m| *m == mono) {
+                        Some(k) => k,
+                        None => {
+                            monomials.push(mono);
+                            monomials.len() - 1
+                        }
+                    };
+                    coefs.push((t.force, k, coef));
+                }
+            }
+        }
+        let mut columns = vec![[0.0; 3]; monomials.len()];
+        for (f, k, c) in coefs {
+            columns[k][f] += c;
+        }
+        let u_min = monomials.iter().map(|m| m.u_power).min().unwrap_or(0);
+        let u_max = monomials.iter().map(|m| m.u_power).max().unwrap_or(0);
+        if u_max - u_min >= U_POWERS as i32 {
+            return None;
+        }
+        let mut flat = Vec::new();
+        let mut ends = Vec::new();
+        for m in &monomials {
+            flat.extend_from_slice(&m.idx);
+            ends.push(flat.len() as u32);
+        }
+        let mass_inverse = if varying.is_empty() {
+            mass.try_inverse()
+        } else {
+            None
+        };
+        Some(CompiledModel {
+            max_power,
+            u_offsets: monomials
+                .iter()
+                .map(|m| (m.u_power - u_min) as u8)
+                .collect(),
+            flat,
+            ends,
+            u_min,
+            u_count: (u_max - u_min + 1) as usize,
+            columns,
+            varying,
+            mass,
+            mass_inverse,
+            fixed_speed,
+        })
+    }
+
+    /// The hull terms' forces and the mass matrix at a state `x` = (Δu, v, r, δ),
+    /// `speed` the prime-system speed: F added into `f`; M returned when it varies with
+    /// the state (else [`Self::mass`] holds it).
+    pub(super) fn evaluate(
+        &self,
+        x: [f64; 4],
+        speed: f64,
+        f: &mut Vector3<f64>,
+    ) -> Option<Matrix3<f64>> {
+        const STRIDE: usize = MAX_POWER + 1;
+        let mut table = [1.0f64; BASES * STRIDE];
+        for b in 0..BASES {
+            let v = if b < 4 { x[b] } else { x[b - 4].abs() };
+            for p in 1..=self.max_power {
+                table[b * STRIDE + p] = table[b * STRIDE + p - 1] * v;
+            }
+        }
+        // U^p for the powers that occur, by multiplication from the lowest.
+        let mut upow = [1.0f64; U_POWERS];
+        if !self.fixed_speed {
+            upow[0] = speed.powi(self.u_min);
+            for k in 1..self.u_count {
+                upow[k] = upow[k - 1] * speed;
+            }
+        }
+        let product = |idx: &[u16]| idx.iter().fold(1.0, |m, &i| m * table[i as usize]);
+        let mut start = 0;
+        let mut sums = [0.0f64; 3];
+        for ((&end, &off), col) in self.ends.iter().zip(&self.u_offsets).zip(&self.columns) {
+            let m = product(&self.flat[start..end as usize]) * upow[off as usize];
+            start = end as usize;
+            sums[0] += col[0] * m;
+            sums[1] += col[1] * m;
+            sums[2] += col[2] * m;
+        }
+        for c in 0..3 {
+            f[c] += sums[c];
+        }
+        if self.varying.is_empty() {
+            return None;
+        }
+        let mut mm = self.mass;
+        for (row, col, coef, mono) in &self.varying {
+            let up = if mono.u_power == 0 || self.fixed_speed {
+                1.0
+            } else {
+                speed.powi(mono.u_power)
+            };
+            mm[(*row, *col)] -= coef * up * product(&mono.idx);
+        }
+        Some(mm)
+    }
+}
