@@ -395,7 +395,7 @@ pub fn set_plots(
         &format!("{} against {}: the largest changes", b.name, a.name),
         "change of the force contribution [% of the channel amplitude]",
         &bars,
-        100.0 * cmp.threshold,
+        Some(100.0 * cmp.threshold),
     )?;
     let range = |pick: fn(&crate::coefficients::Validity) -> Option<[f64; 2]>, half: f64| {
         [a, b]

@@ -80,3 +80,4 @@ pub mod terms;
 pub mod text;
 pub mod thruster;
 pub mod tunnel;
+pub mod uncertainty;

@@ -80,6 +80,12 @@ enum Command {
     ///
     /// Example: pmm inspect fixtures/osv-bare/bare-sway-U2.csv --omega 0.053763
     Inspect(cli::inspect::Args),
+    /// Maneuver uncertainty: draw derivative sets from the covariance, simulate each,
+    /// and give every measure's mean, spread and 95 % band, with the derivatives whose
+    /// uncertainty matters most.
+    ///
+    /// Example: pmm uncertainty out/tunnel.coefficients.json fixtures/osv-sim/thrusters.coefficients.json --rudder 30 --no-trim --duration 300 --samples 1000 --seed 1 --out unc/
+    Uncertainty(cli::uncertainty::Args),
     /// Virtual PMM: evaluate a coefficient set along a test plan and write a campaign.
     ///
     /// Example: pmm synth truth.coefficients.json --plan plan.csv --out campaign/ --noise 0.01
@@ -100,5 +106,6 @@ fn main() -> ExitCode {
         Command::Scale(a) => cli::scale::run(a),
         Command::Thruster(t) => cli::thruster::run(t),
         Command::Synth(a) => cli::synth::run(a),
+        Command::Uncertainty(a) => cli::uncertainty::run(a),
     }
 }

@@ -17,6 +17,7 @@ pub mod study;
 pub mod synth;
 pub mod thruster;
 pub mod tunnel;
+pub mod uncertainty;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -90,6 +91,8 @@ pub enum CliError {
     Pipeline(Box<pmm::pipeline::PipelineError>),
     #[error(transparent)]
     Scale(Box<pmm::scale::ScaleError>),
+    #[error(transparent)]
+    Uncertainty(Box<pmm::uncertainty::UncertaintyError>),
 }
 
 /// `From` each library error (boxed: the errors carry file, row and value, and a
@@ -117,6 +120,7 @@ boxed_from!(
     Plot: pmm::plot::PlotError,
     Pipeline: pmm::pipeline::PipelineError,
     Scale: pmm::scale::ScaleError,
+    Uncertainty: pmm::uncertainty::UncertaintyError,
 );
 
 impl From<Vec<pmm::ingest::IngestError>> for CliError {
@@ -132,12 +136,23 @@ impl From<Vec<pmm::identify::IdentifyError>> for CliError {
 }
 
 impl CliError {
-    /// The exit status: 1 when an output could not be written, else 2 (bad input).
+    /// The exit status: 1 when an output could not be written, 4 when a study has no
+    /// valid result, else 2 (bad input).
     pub fn exit(&self) -> Exit {
         match self {
             CliError::Write { .. } => Exit::Internal,
             CliError::Many(v) if v.iter().all(|e| matches!(e, CliError::Write { .. })) => {
                 Exit::Internal
+            }
+            // The input was fine; the maneuver it asks for has no valid result.
+            CliError::Uncertainty(e)
+                if matches!(
+                    **e,
+                    pmm::uncertainty::UncertaintyError::NominalDiverged(_)
+                        | pmm::uncertainty::UncertaintyError::NoUsableSample { .. }
+                ) =>
+            {
+                Exit::Invalid
             }
             _ => Exit::BadInput,
         }

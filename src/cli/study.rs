@@ -161,7 +161,7 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
             ),
             "error [%] = weighted deviation of advance, tactical and turning diameter",
             &bars,
-            c.threshold,
+            Some(c.threshold),
         )?);
         for p in written {
             eprintln!("wrote {}", p.display());

@@ -502,7 +502,7 @@ fn rank_stage(
                     ),
                     "error [%]",
                     &bars,
-                    r.threshold,
+                    Some(r.threshold),
                 )
                 .map_err(|e| e.to_string());
                 match w.and(plot) {

@@ -84,23 +84,28 @@ pub fn track_outlines(run: &Run, lpp: f64, beam: f64, every: f64) -> Vec<Vec<(f6
     out
 }
 
-fn draw_track<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    run: &Run,
-    lpp: f64,
-    beam: f64,
+/// An earth-frame chart (y₀ across, x₀ up) with equal scales, around `pts` with a
+/// margin of `pad` \[m\], its mesh drawn.
+fn track_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    pts: &[(f64, f64)],
+    pad: f64,
     title: &str,
-) -> Result<(), String>
+) -> Result<
+    ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    String,
+>
 where
     DB::ErrorType: 'static,
 {
-    area.fill(&WHITE).map_err(|e| e.to_string())?;
-    let pts: Vec<(f64, f64)> = run.states.iter().map(|s| (s.y0, s.x0)).collect();
     let (mut x0, mut x1, mut y0, mut y1) = pts.iter().fold(
         (f64::MAX, f64::MIN, f64::MAX, f64::MIN),
         |(a, b, c, d), &(x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
     );
-    let pad = lpp;
     x0 -= pad;
     x1 += pad;
     y0 -= pad;
@@ -137,6 +142,22 @@ where
         .y_label_formatter(&yfmt)
         .draw()
         .map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
+fn draw_track<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    run: &Run,
+    lpp: f64,
+    beam: f64,
+    title: &str,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    let pts: Vec<(f64, f64)> = run.states.iter().map(|s| (s.y0, s.x0)).collect();
+    let mut chart = track_chart(area, &pts, lpp, title)?;
     chart
         .draw_series(LineSeries::new(pts.iter().copied(), BLUE.stroke_width(2)))
         .map_err(|e| e.to_string())?
@@ -221,10 +242,11 @@ where
                 )
             });
     }
+    let (xr, yr) = (chart.x_range(), chart.y_range());
     let (corner, _) = style::place_legend(
         &pts,
-        (x0, x1),
-        (y0, y1),
+        (xr.start, xr.end),
+        (yr.start, yr.end),
         style::legend_size(&["tactical diameter: 1000 m"; 3], 15.0, (800.0, 800.0)),
     );
     legend(&mut chart, position(corner), 15, 0.8)?;
@@ -296,6 +318,20 @@ pub fn histories(run: &Run) -> Vec<History> {
     ]
 }
 
+/// Fills `area` white, writes `title` in a 40 px band at the top, returns the rest.
+fn white_with_title<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<DrawingArea<DB, Shift>, String>
+where
+    DB::ErrorType: 'static,
+{
+    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (top, rest) = area.split_vertically(40);
+    top.titled(title, (FONT, 20)).map_err(|e| e.to_string())?;
+    Ok(rest)
+}
+
 fn draw_histories<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     run: &Run,
@@ -304,9 +340,7 @@ fn draw_histories<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    area.fill(&WHITE).map_err(|e| e.to_string())?;
-    let (top, rest) = area.split_vertically(40);
-    top.titled(title, (FONT, 20)).map_err(|e| e.to_string())?;
+    let rest = white_with_title(area, title)?;
     let hs = histories(run);
     let panels = rest.split_evenly((hs.len(), 1));
     let t1 = run.states.last().map_or(1.0, |s| s.t).max(1e-9);
@@ -390,6 +424,9 @@ pub enum Style {
     Thick,
     /// Dashed line, stays visible over a solid one.
     Dashed,
+    /// A filled, light region: the points go along its lower edge and back along its
+    /// upper edge (an uncertainty band).
+    Band,
 }
 
 /// One curve of a panel.
@@ -448,9 +485,7 @@ fn draw_panels<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    area.fill(&WHITE).map_err(|e| e.to_string())?;
-    let (top, rest) = area.split_vertically(40);
-    top.titled(title, (FONT, 20)).map_err(|e| e.to_string())?;
+    let rest = white_with_title(area, title)?;
     let areas = rest.split_evenly((panels.len(), 1));
     for (i, (panel, a)) in panels.iter().zip(&areas).enumerate() {
         let pts: Vec<(f64, f64)> = panel
@@ -537,6 +572,12 @@ where
                         c.stroke_width(2),
                     ))
                     .map_err(|e| e.to_string())?,
+                Style::Band => chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        s.points.clone(),
+                        c.mix(0.2).filled(),
+                    )))
+                    .map_err(|e| e.to_string())?,
             };
             // An empty label keeps a series out of the legend; the legend's sample is
             // drawn as the series is.
@@ -558,6 +599,10 @@ where
                             }
                             Style::Thick => {
                                 PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+                                    .into_dyn()
+                            }
+                            Style::Band => {
+                                Rectangle::new([(x, y - 5), (x + 20, y + 5)], c.mix(0.2).filled())
                                     .into_dyn()
                             }
                         }
@@ -602,7 +647,7 @@ fn draw_bars<DB: DrawingBackend>(
     title: &str,
     xlabel: &str,
     bars: &[Bar],
-    threshold: f64,
+    threshold: Option<f64>,
 ) -> Result<(), String>
 where
     DB::ErrorType: 'static,
@@ -613,7 +658,8 @@ where
         .iter()
         .map(|b| b.value)
         .filter(|v| v.is_finite())
-        .fold(threshold, f64::max)
+        .fold(threshold.unwrap_or(0.0), f64::max)
+        .max(f64::MIN_POSITIVE)
         * 1.1;
     let labels: Vec<String> = bars.iter().map(|b| b.label.clone()).collect();
     let mut chart = ChartBuilder::on(area)
@@ -659,30 +705,33 @@ where
             r
         }))
         .map_err(|e| e.to_string())?;
-    chart
-        .draw_series(std::iter::once(PathElement::new(
-            vec![
-                (threshold, SegmentValue::Exact(0)),
-                (threshold, SegmentValue::Exact(n)),
-            ],
-            BLACK.stroke_width(2),
-        )))
-        .map_err(|e| e.to_string())?
-        .label(format!("threshold {threshold} %"))
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
-    legend(&mut chart, SeriesLabelPosition::LowerRight, 15, 0.8)?;
+    if let Some(threshold) = threshold {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![
+                    (threshold, SegmentValue::Exact(0)),
+                    (threshold, SegmentValue::Exact(n)),
+                ],
+                BLACK.stroke_width(2),
+            )))
+            .map_err(|e| e.to_string())?
+            .label(format!("threshold {} %", crate::text::num(threshold)))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+        legend(&mut chart, SeriesLabelPosition::LowerRight, 15, 0.8)?;
+    }
     area.present().map_err(|e| e.to_string())
 }
 
 /// A horizontal bar chart (a sensitivity ranking, largest first at the top) with a
-/// vertical threshold line: `<dir>/<stem>.svg` and `.png`, 900 × (140 + 28·bars) px.
+/// vertical threshold line where one is given: `<dir>/<stem>.svg` and `.png`,
+/// 900 × (140 + 28·bars) px.
 pub fn bar_chart(
     dir: &Path,
     stem: &str,
     title: &str,
     xlabel: &str,
     bars: &[Bar],
-    threshold: f64,
+    threshold: Option<f64>,
 ) -> Result<Vec<std::path::PathBuf>, PlotError> {
     register();
     let h = 140 + 28 * bars.len().max(1) as u32;
@@ -690,3 +739,7 @@ pub fn bar_chart(
         &area, title, xlabel, bars, threshold
     )))
 }
+
+// After `svg_and_png!`, which it uses.
+mod bands;
+pub use bands::*;

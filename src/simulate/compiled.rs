@@ -44,9 +44,8 @@ struct Monomial {
 pub(super) struct CompiledModel {
     /// Highest power of any base in any monomial.
     max_power: usize,
-    /// Power-table indices of all monomials, flattened, and each one's end.
-    flat: Vec<u16>,
-    ends: Vec<u32>,
+    /// Power-table indices of each monomial, padded with the table's 1 (index 0).
+    factors: Vec<[u16; GROUPS]>,
     /// U powers of the monomials, as offsets into the per-state U-power table.
     u_offsets: Vec<u8>,
     /// Lowest U power.
@@ -67,6 +66,9 @@ pub(super) struct CompiledModel {
 
 /// Largest power of one base the compiled form tabulates (higher: term by term).
 const MAX_POWER: usize = 8;
+
+/// Most distinct bases in one monomial the compiled form takes (more: term by term).
+const GROUPS: usize = 4;
 
 /// Most distinct powers of U the compiled form tabulates (more: term by term).
 const U_POWERS: usize = 16;
@@ -98,7 +100,7 @@ impl CompiledModel {
                     _ => groups.push((b, 1)),
                 }
             }
-            if groups.iter().any(|&(_, p)| p > MAX_POWER) {
+            if groups.len() > GROUPS || groups.iter().any(|&(_, p)| p > MAX_POWER) {
                 return None;
             }
             max_power = groups.iter().map(|g| g.1).fold(max_power, usize::max);
@@ -139,12 +141,11 @@ impl CompiledModel {
         if u_max - u_min >= U_POWERS as i32 {
             return None;
         }
-        let mut flat = Vec::new();
-        let mut ends = Vec::new();
-        for m in &monomials {
-            flat.extend_from_slice(&m.idx);
-            ends.push(flat.len() as u32);
-        }
+        // Index 0 is base Δu to the power 0: the table's 1.
+        let factors = monomials
+            .iter()
+            .map(|m| std::array::from_fn(|g| m.idx.get(g).copied().unwrap_or(0)))
+            .collect();
         let mass_inverse = if varying.is_empty() {
             mass.try_inverse()
         } else {
@@ -156,8 +157,7 @@ impl CompiledModel {
                 .iter()
                 .map(|m| (m.u_power - u_min) as u8)
                 .collect(),
-            flat,
-            ends,
+            factors,
             u_min,
             u_count: (u_max - u_min + 1) as usize,
             columns,
@@ -194,11 +194,14 @@ impl CompiledModel {
             }
         }
         let product = |idx: &[u16]| idx.iter().fold(1.0, |m, &i| m * table[i as usize]);
-        let mut start = 0;
         let mut sums = [0.0f64; 3];
-        for ((&end, &off), col) in self.ends.iter().zip(&self.u_offsets).zip(&self.columns) {
-            let m = product(&self.flat[start..end as usize]) * upow[off as usize];
-            start = end as usize;
+        for ((ix, &off), col) in self.factors.iter().zip(&self.u_offsets).zip(&self.columns) {
+            // Branch-free: every monomial is a product of four entries (padded with 1).
+            let m = table[ix[0] as usize]
+                * table[ix[1] as usize]
+                * table[ix[2] as usize]
+                * table[ix[3] as usize]
+                * upow[off as usize];
             sums[0] += col[0] * m;
             sums[1] += col[1] * m;
             sums[2] += col[2] * m;

@@ -1,0 +1,115 @@
+//! `pmm uncertainty`: derivative sets drawn from the identification's covariance,
+//! simulated, and the maneuver's measures summarized (`pmm::uncertainty`).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use super::*;
+
+#[derive(clap::Args)]
+/// The flags of `pmm uncertainty`.
+pub struct Args {
+    /// Coefficient files; terms of the same name add up (covariances too, with the
+    /// cross blocks an increment carries).
+    #[arg(required = true)]
+    pub models: Vec<PathBuf>,
+    #[command(flatten)]
+    pub args: SimArgs,
+    /// Number of derivative sets to draw.
+    #[arg(long, default_value_t = 1000)]
+    pub samples: usize,
+    /// Seed of the draws: the same seed gives the same results, whatever --threads.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Threads (0: all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Use the nearest positive semi-definite covariance where the file's is not.
+    #[arg(long)]
+    pub nearest_psd: bool,
+    /// Relative standard error assumed (independent) for derivatives without one, e.g.
+    /// 0.05 for a published set that gives none; without it they are held fixed.
+    #[arg(long, allow_negative_numbers = true)]
+    pub assume_se: Option<f64>,
+    /// Keep samples that leave the tested motion (by default they are excluded, unless
+    /// the nominal run leaves it too).
+    #[arg(long)]
+    pub keep_outside: bool,
+    /// Leave out the first-order variance split (2 runs per sampled derivative).
+    #[arg(long)]
+    pub no_ranking: bool,
+    /// Derivatives listed in the printed variance ranking.
+    #[arg(long, default_value_t = 10)]
+    pub top: usize,
+    /// Folder for uncertainty.json, samples.csv, variance.csv and the plots.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs `pmm uncertainty`.
+pub fn run(a: Args) -> ExitCode {
+    exit_status(uncertainty_cmd(&a))
+}
+
+fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
+    use pmm::uncertainty::{study, Options};
+    let files = load_models(&a.models, &a.args)?;
+    let (maneuver, run_opts) = sim_setup(&files, &a.args)?;
+    let opts = Options {
+        samples: a.samples,
+        seed: a.seed,
+        threads: a.threads,
+        keep_outside: a.keep_outside,
+        decompose: !a.no_ranking,
+        ..Options::default()
+    };
+    if let Some(dir) = &a.out {
+        create_dir(dir)?;
+    }
+    let pb = bar(a.samples as u64, "samples");
+    let s = study(
+        &files,
+        &maneuver,
+        &run_opts,
+        (a.assume_se, a.nearest_psd),
+        &opts,
+        &|done, _| pb.set_position(done as u64),
+    )?;
+    pb.finish_and_clear();
+    for l in s.lines(a.top) {
+        println!("{l}");
+    }
+    if let Some(dir) = &a.out {
+        write_outputs(dir, &s, &files)?;
+    }
+    Ok(Exit::Ok)
+}
+
+fn write_outputs(
+    dir: &Path,
+    s: &pmm::uncertainty::Study,
+    files: &[pmm::coefficients::CoefficientFile],
+) -> Result<(), CliError> {
+    let json = serde_json::to_string_pretty(&s.to_json()).expect("serializes") + "\n";
+    let mut written = vec![
+        write_file(dir, "uncertainty.json", &json)?,
+        write_file(dir, "samples.csv", &s.samples_csv())?,
+    ];
+    if !s.variance.is_empty() {
+        written.push(write_file(dir, "variance.csv", &s.variance_csv())?);
+    }
+    let lpp = files[0].ship.lpp;
+    let description = s
+        .nominal_measures
+        .metrics
+        .get("description")
+        .and_then(|d| d.as_str())
+        .unwrap_or_default()
+        .to_string();
+    let title = format!("{} samples — {description}", s.samples.len());
+    written.extend(pmm::plot::uncertainty_plots(dir, s, lpp, &title)?);
+    for p in written {
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}
