@@ -38,4 +38,12 @@ cp "$tmp/mariner/histories.png" docs/mariner-turning-35-starboard-histories.png
   --duration 300 --tunnel bow=off --tunnel bow=1@120 --out "$tmp/bow-on" >/dev/null 2>&1
 cp "$tmp/bow-on/histories.png" docs/figures/bow-thruster-on-at-120s-histories.png
 cp "$tmp/bow-on/track.png" docs/figures/bow-thruster-on-at-120s-track.png
+# Maneuver uncertainty of the OSV reference turn, identified from the realistic
+# tunnel-propeller campaign (1 % noise): 1000 derivative sets from its covariance.
+"$PMM" identify fixtures/osv-tunnel/realistic/campaign.json --out "$tmp/real" >/dev/null 2>&1
+"$PMM" uncertainty "$tmp/real/tunnel.coefficients.json" fixtures/osv-sim/thrusters.coefficients.json \
+  --rudder 30 --side starboard --no-trim --duration 300 --samples 1000 --seed 1 --out "$tmp/unc" >/dev/null 2>&1
+for f in track histories histograms variance; do
+  cp "$tmp/unc/uncertainty-$f.png" "docs/figures/osv-uncertainty-$f.png"
+done
 echo "wrote docs/report.png, docs/*.png and docs/figures/*.png"

@@ -61,6 +61,9 @@ fn run_writes_every_stage_under_stable_names_and_reruns_identically() {
         "rank/tunnel/sensitivity.svg",
         "reduce/tunnel/reduced.coefficients.json",
         "reduce/tunnel/reduction.json",
+        "uncertainty/tunnel/uncertainty.json",
+        "uncertainty/tunnel/samples.csv",
+        "uncertainty/tunnel/uncertainty-track.svg",
         "report.html",
         "report.md",
         "report.tex",
@@ -68,6 +71,11 @@ fn run_writes_every_stage_under_stable_names_and_reruns_identically() {
     ] {
         assert!(out.join(name).is_file(), "{name} missing");
     }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("## Maneuver uncertainty — tunnel") && md.contains("Mucha rank"),
+        "the report shows the bands and which uncertainty matters"
+    );
     let stages: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
     let names: Vec<&str> = stages
@@ -78,17 +86,27 @@ fn run_writes_every_stage_under_stable_names_and_reruns_identically() {
         .collect();
     assert_eq!(
         names,
-        ["identify", "plots", "compare", "simulate", "rank", "reduce", "report"]
+        [
+            "identify",
+            "plots",
+            "compare",
+            "simulate",
+            "rank",
+            "uncertainty",
+            "reduce",
+            "report"
+        ]
     );
     for s in stages.as_array().unwrap() {
-        let invalid = ["simulate", "rank", "reduce"].contains(&s["stage"].as_str().unwrap());
+        let invalid =
+            ["simulate", "rank", "uncertainty", "reduce"].contains(&s["stage"].as_str().unwrap());
         let want = if invalid { "invalid" } else { "ok" };
         assert_eq!(s["status"], want, "{stages}");
         if invalid {
             assert!(s["why"].as_str().unwrap().contains("bare"), "{s}");
         }
     }
-    for name in ["rank/bare", "reduce/bare"] {
+    for name in ["rank/bare", "reduce/bare", "uncertainty/bare"] {
         assert!(
             !out.join(name).exists(),
             "{name}: a diverged turn is not ranked or reduced"
@@ -160,10 +178,17 @@ fn a_failing_stage_says_why_and_keeps_earlier_outputs() {
         .code(3);
     let err = stderr(&a);
     assert!(
-        err.contains("simulate  FAILED") && err.contains("ship.mass"),
+        err.contains("simulate    FAILED") && err.contains("ship.mass"),
         "{err}"
     );
-    assert!(err.contains("rank      skipped: simulate failed"), "{err}");
+    assert!(
+        err.contains("rank        skipped: simulate failed"),
+        "{err}"
+    );
+    assert!(
+        err.contains("uncertainty skipped: simulate failed"),
+        "{err}"
+    );
     assert!(dir.path().join("identify/bare.coefficients.json").is_file());
     assert!(dir.path().join("compare/comparison.csv").is_file());
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();

@@ -74,8 +74,9 @@ fn readme_first_command_names_the_diverged_configuration_and_ranks_only_the_vali
     assert_has(
         &err,
         &[
-            "simulate  ran, NOT VALID: bare",
-            "rank      ran, NOT VALID: bare",
+            "simulate    ran, NOT VALID: bare",
+            "rank        ran, NOT VALID: bare",
+            "uncertainty ran, NOT VALID: bare",
             "diverged",
         ],
     );

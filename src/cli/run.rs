@@ -38,21 +38,18 @@ pub struct Args {
     /// the PATH): the first page holds the validity verdict and the headline numbers.
     #[arg(long)]
     pub pdf: bool,
+    /// Samples of the reference turn's uncertainty study (derivative sets drawn from the
+    /// identification's covariance); 0 leaves the study out.
+    #[arg(long, default_value_t = 200)]
+    pub uncertainty_samples: usize,
+    /// Seed of the uncertainty study's draws.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }
 
 /// Runs `pmm run`.
 pub fn run(a: Args) -> ExitCode {
-    run_cmd(
-        &a.campaign,
-        &a.out,
-        &a.with,
-        &a.args,
-        a.preset.as_deref(),
-        a.perturbation,
-        a.threshold,
-        &a.format,
-        a.pdf,
-    )
+    run_cmd(&a)
 }
 
 /// Prints `dir/report.html` to `dir/report.pdf` with headless Chromium.
@@ -104,18 +101,11 @@ fn print_pdf(dir: &Path) -> Result<PathBuf, CliError> {
     Ok(pdf)
 }
 
-#[allow(clippy::too_many_arguments)] // the flags of one command, passed through once
-fn run_cmd(
-    campaign: &Path,
-    out: &Path,
-    with: &[PathBuf],
-    a: &SimArgs,
-    preset: Option<&str>,
-    perturbation: f64,
-    threshold: f64,
-    format: &str,
-    pdf: bool,
-) -> ExitCode {
+fn run_cmd(args: &Args) -> ExitCode {
+    let (campaign, out, with, a) = (&args.campaign, &args.out, &args.with, &args.args);
+    let (preset, perturbation, threshold) =
+        (args.preset.as_deref(), args.perturbation, args.threshold);
+    let (format, pdf) = (args.format.as_str(), args.pdf);
     let setup = (|| -> Result<pmm::pipeline::PipelineOptions, CliError> {
         if !["html", "markdown", "latex"].contains(&format) {
             return Err(flag(format!(
@@ -157,6 +147,11 @@ fn run_cmd(
             },
             compare_threshold: 0.05,
             command: std::env::args().skip(1).collect::<Vec<_>>().join(" "),
+            uncertainty: (args.uncertainty_samples > 0).then(|| pmm::uncertainty::Options {
+                samples: args.uncertainty_samples,
+                seed: args.seed,
+                ..Default::default()
+            }),
         })
     })();
     let opts = match setup {
@@ -177,12 +172,12 @@ fn run_cmd(
     for s in &outcome.stages {
         match &s.status {
             pmm::pipeline::Status::Ok => {
-                eprintln!("  {:<9} ok, {} files", s.stage, s.outputs.len())
+                eprintln!("  {:<11} ok, {} files", s.stage, s.outputs.len())
             }
-            pmm::pipeline::Status::Failed(w) => eprintln!("  {:<9} FAILED: {w}", s.stage),
-            pmm::pipeline::Status::Skipped(w) => eprintln!("  {:<9} skipped: {w}", s.stage),
+            pmm::pipeline::Status::Failed(w) => eprintln!("  {:<11} FAILED: {w}", s.stage),
+            pmm::pipeline::Status::Skipped(w) => eprintln!("  {:<11} skipped: {w}", s.stage),
             pmm::pipeline::Status::Invalid(w) => {
-                eprintln!("  {:<9} ran, NOT VALID: {w}", s.stage)
+                eprintln!("  {:<11} ran, NOT VALID: {w}", s.stage)
             }
         }
     }

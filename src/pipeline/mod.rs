@@ -11,6 +11,7 @@
 //! | compare | `compare/comparison.csv`, `compare/increment.coefficients.json` |
 //! | simulate | `simulate/<config>/trajectory.csv`, `metrics.json`, `track.svg/.png`, `histories.svg/.png` |
 //! | rank | `rank/<config>/sensitivity.csv`, `.json`, `.md`, `.svg/.png` |
+//! | uncertainty | `uncertainty/<config>/uncertainty.json`, `samples.csv`, `variance.csv`, `uncertainty-*.svg/.png` |
 //! | reduce | `reduce/<config>/reduced.coefficients.json`, `reduction.json` |
 //! | report | `report.html`, `report.md`, `report.tex`, `report-tables.tex`, `run.json` |
 //!
@@ -21,6 +22,7 @@
 use std::path::{Path, PathBuf};
 
 mod sections;
+mod uncertainty;
 
 use serde::Serialize;
 
@@ -54,6 +56,8 @@ pub struct PipelineOptions {
     pub compare_threshold: f64,
     /// The command line, for the report.
     pub command: String,
+    /// The reference turn's uncertainty study (None: not run).
+    pub uncertainty: Option<crate::uncertainty::Options>,
 }
 
 /// How a stage ended.
@@ -176,6 +180,7 @@ struct Results {
     ranked: Vec<(String, Ranking)>,
     reduced: Vec<Reduced>,
     comparison: Option<(String, String, Comparison)>,
+    uncertain: Vec<(String, crate::uncertainty::Study)>,
 }
 
 /// What stops a pipeline run (every stage's own failure is recorded in its
@@ -215,7 +220,14 @@ pub fn run(
     progress("identify");
     let identified = identify_stage(&mut cx, campaign_path);
     let Some((campaign, report)) = identified else {
-        for s in ["plots", "compare", "simulate", "rank", "reduce"] {
+        for s in [
+            "plots",
+            "compare",
+            "simulate",
+            "rank",
+            "uncertainty",
+            "reduce",
+        ] {
             cx.skip(s, "identify failed");
         }
         return finish(cx, None, &res, opts, campaign_path);
@@ -241,6 +253,8 @@ pub fn run(
     };
     progress("rank");
     rank_stage(&mut cx, &models, &skipped, opts, &mut res);
+    progress("uncertainty");
+    uncertainty::uncertainty_stage(&mut cx, &models, &skipped, opts, &mut res);
     progress("reduce");
     reduce_stage(&mut cx, &models, &skipped, &report, opts, &mut res);
     finish(cx, Some((&campaign, &report)), &res, opts, campaign_path)
@@ -426,6 +440,7 @@ fn simulate_stage(
     );
     if !sim_ok {
         cx.skip("rank", "simulate failed");
+        cx.skip("uncertainty", "simulate failed");
         cx.skip("reduce", "simulate failed");
         return None;
     }
@@ -441,7 +456,7 @@ fn simulate_stage(
         diverged
             .iter()
             .any(|(c, _)| c == config)
-            .then(|| format!("{config}: not ranked or reduced: its reference turn diverged"))
+            .then(|| format!("{config}: not ranked, studied for uncertainty or reduced: its reference turn diverged"))
     };
     let models: Vec<(String, Vec<CoefficientFile>)> = models
         .into_iter()

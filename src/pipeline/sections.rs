@@ -1,6 +1,6 @@
 //! The report's sections, in reading order: validity first, then the inputs, the
-//! stages, the identification, the comparison, the turns, the rankings, the reduced
-//! models and the fits.
+//! stages, the identification, the comparison, the turns, the rankings, the maneuver
+//! uncertainty, the reduced models and the fits.
 
 use std::path::Path;
 
@@ -30,6 +30,7 @@ pub(super) fn sections(r: &ReportCtx) -> Vec<Section> {
     comparison(r, &mut sections);
     turning(r, &mut sections);
     ranking(r, &mut sections);
+    super::uncertainty::uncertainty_sections(r, &mut sections);
     reduction(r, &mut sections);
     fits(r, &mut sections);
     sections
