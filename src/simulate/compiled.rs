@@ -44,6 +44,8 @@ struct Monomial {
 pub(super) struct CompiledModel {
     /// Highest power of any base in any monomial.
     max_power: usize,
+    /// The bases that occur (the others' table rows stay unfilled).
+    bases: Vec<usize>,
     /// Power-table indices of each monomial, padded with the table's 1 (index 0).
     factors: Vec<[u16; GROUPS]>,
     /// U powers of the monomials, as offsets into the per-state U-power table.
@@ -151,8 +153,16 @@ impl CompiledModel {
         } else {
             None
         };
+        let mut bases: Vec<usize> = monomials
+            .iter()
+            .chain(varying.iter().map(|v| &v.3))
+            .flat_map(|m| m.idx.iter().map(|&i| i as usize / stride))
+            .collect();
+        bases.sort_unstable();
+        bases.dedup();
         Some(CompiledModel {
             max_power,
+            bases,
             u_offsets: monomials
                 .iter()
                 .map(|m| (m.u_power - u_min) as u8)
@@ -179,7 +189,7 @@ impl CompiledModel {
     ) -> Option<Matrix3<f64>> {
         const STRIDE: usize = MAX_POWER + 1;
         let mut table = [1.0f64; BASES * STRIDE];
-        for b in 0..BASES {
+        for &b in &self.bases {
             let v = if b < 4 { x[b] } else { x[b - 4].abs() };
             for p in 1..=self.max_power {
                 table[b * STRIDE + p] = table[b * STRIDE + p - 1] * v;

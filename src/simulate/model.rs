@@ -258,7 +258,9 @@ impl ShipModel {
     pub(super) fn prime_speed(&self, u: f64, v: f64) -> f64 {
         match self.scaling {
             SpeedScaling::Fixed => self.u0,
-            SpeedScaling::Instantaneous => u.hypot(v),
+            // √(u² + v²): ship speeds cannot overflow, and libm's hypot costs 13 % of
+            // a Mariner run.
+            SpeedScaling::Instantaneous => (u * u + v * v).sqrt(),
         }
     }
 

@@ -646,7 +646,7 @@ pub fn study(
     }
     if diverged > 0 {
         warnings.push(format!(
-            "{diverged} samples ({} %) diverged and are excluded",
+            "{diverged} samples ({} %) diverged and are excluded: the statistics are those of the drawn models that can do the maneuver, and a large share means the data do not determine whether the ship can",
             pct(diverged)
         ));
     }
