@@ -32,7 +32,9 @@
 //!    [`coefficients`] files (spec §3) with their validity envelope;
 //! 4. [`compare`]: two configurations and the increment set;
 //! 5. [`sensitivity`]: Mucha's ranking and the replacement study; [`reduce`]: reduced
-//!    sets (thesis presets or from a ranking);
+//!    sets (thesis presets or from a ranking); [`uncertainty`]: derivative sets drawn
+//!    from the identification's covariance, simulated, the maneuver's bands and which
+//!    derivative's uncertainty matters;
 //! 6. [`simulate`]: the 3-DOF simulator with its devices ([`thruster`], [`network`] for
 //!    the azimuth thruster models), divergence and envelope checks, the measures and
 //!    the one writer of `trajectory.csv`/`metrics.json`;

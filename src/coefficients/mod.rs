@@ -470,47 +470,57 @@ pub enum MergeError {
     },
 }
 
+/// Two files can be added up: the same Lpp, ρ, U0, speed scaling and rigid-body
+/// convention.
+fn check_compatible(first: &CoefficientFile, f: &CoefficientFile) -> Result<(), MergeError> {
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+    let mut what = Vec::new();
+    if !same(f.ship.lpp, first.ship.lpp) {
+        what.push(format!("lpp ({} vs {} m)", first.ship.lpp, f.ship.lpp));
+    }
+    if !same(f.ship.rho, first.ship.rho) {
+        what.push(format!("rho ({} vs {} kg/m³)", first.ship.rho, f.ship.rho));
+    }
+    if !same(f.reference_speed, first.reference_speed) {
+        what.push(format!(
+            "reference_speed ({} vs {} m/s)",
+            first.reference_speed, f.reference_speed
+        ));
+    }
+    if f.speed_scaling != first.speed_scaling {
+        what.push(format!(
+            "speed_scaling ({} vs {})",
+            first.speed_scaling, f.speed_scaling
+        ));
+    }
+    if f.rigid_body != first.rigid_body {
+        what.push(format!(
+            "rigid_body ({} vs {})",
+            first.rigid_body, f.rigid_body
+        ));
+    }
+    if !what.is_empty() {
+        return Err(MergeError::Incompatible {
+            first: first.name.clone(),
+            other: f.name.clone(),
+            what: what.join(", "),
+        });
+    }
+    Ok(())
+}
+
 /// Adds coefficient files up into one: terms of the same derivative (whatever the
-/// spelling) add, with standard errors combined in quadrature where every part has one.
+/// spelling) add, with standard errors combined in quadrature where every part has one;
+/// where a part carries a covariance, the sum carries the covariance of the sum
+/// ([`merged_covariance`]: parts independent unless a cross block says otherwise) and
+/// its se is the root of that diagonal.
 /// Ship data come from the first file, mass and inertia from the first file that gives
 /// both, the steering gear from the first file that has one. This is the model that
 /// `pmm simulate A B ...` integrates.
 pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
     let first = files.first().ok_or(MergeError::Empty)?;
-    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
     for f in &files[1..] {
-        let mut what = Vec::new();
-        if !same(f.ship.lpp, first.ship.lpp) {
-            what.push(format!("lpp ({} vs {} m)", first.ship.lpp, f.ship.lpp));
-        }
-        if !same(f.ship.rho, first.ship.rho) {
-            what.push(format!("rho ({} vs {} kg/m³)", first.ship.rho, f.ship.rho));
-        }
-        if !same(f.reference_speed, first.reference_speed) {
-            what.push(format!(
-                "reference_speed ({} vs {} m/s)",
-                first.reference_speed, f.reference_speed
-            ));
-        }
-        if f.speed_scaling != first.speed_scaling {
-            what.push(format!(
-                "speed_scaling ({} vs {})",
-                first.speed_scaling, f.speed_scaling
-            ));
-        }
-        if f.rigid_body != first.rigid_body {
-            what.push(format!(
-                "rigid_body ({} vs {})",
-                first.rigid_body, f.rigid_body
-            ));
-        }
-        if !what.is_empty() {
-            return Err(MergeError::Incompatible {
-                first: first.name.clone(),
-                other: f.name.clone(),
-                what: what.join(", "),
-            });
-        }
+        check_compatible(first, f)?;
     }
     let mut ship = first.ship.clone();
     if let Some(s) = files

@@ -30,17 +30,17 @@
 //! assert_eq!(draw, d.draw(7, 0));
 //! ```
 
-use nalgebra::{DMatrix, DVector};
-use rand::SeedableRng;
-use rand_distr::{Distribution as _, StandardNormal};
 use serde::Serialize;
 
 use crate::coefficients::{merge, CoefficientFile, MergeError};
 use crate::simulate::{output, simulate, Maneuver, Run, RunOptions, ShipModel, SimError};
-use crate::terms::Term;
 
+mod distribution;
 mod report;
+mod variance;
+pub use distribution::*;
 pub use report::*;
+use variance::decompose;
 
 /// Errors of an uncertainty study.
 #[derive(Debug, thiserror::Error)]
@@ -80,232 +80,6 @@ pub enum UncertaintyError {
         /// Failed to simulate (no trim, singular mass).
         failed: usize,
     },
-}
-
-/// The distribution derivative sets are drawn from: N(mean, F Fᵀ) over `names`.
-#[derive(Debug, Clone)]
-pub struct Distribution {
-    /// The merged model the draws replace derivatives of.
-    pub model: CoefficientFile,
-    /// Sampled derivatives (canonical names).
-    pub names: Vec<String>,
-    /// Their nominal values (nondimensional).
-    pub mean: Vec<f64>,
-    /// The covariance over `names`.
-    pub covariance: DMatrix<f64>,
-    /// F with F Fᵀ = covariance (V √Λ of its eigendecomposition).
-    factor: DMatrix<f64>,
-    /// For each derivative of `model` (in its order), its index in `names`.
-    slots: Vec<Option<usize>>,
-    /// What was assumed or corrected, for people.
-    pub notes: Vec<String>,
-}
-
-impl Distribution {
-    /// The distribution of a (merged) model's derivatives: its joint covariance where it
-    /// has one, its `se` (independent) for derivatives it covers only that way, and with
-    /// `assume_se = Some(f)` a relative standard error f·|nd| (independent) for the
-    /// derivatives that have neither; the others are held at their values. With
-    /// `nearest_psd`, a covariance that is not positive semi-definite is replaced by the
-    /// nearest one (negative eigenvalues set to zero) and a note says so.
-    pub fn of(
-        model: &CoefficientFile,
-        assume_se: Option<f64>,
-        nearest_psd: bool,
-    ) -> Result<Self, UncertaintyError> {
-        if let Some(f) = assume_se.filter(|f| !(f.is_finite() && *f > 0.0)) {
-            return Err(UncertaintyError::Options(format!(
-                "--assume-se {}: give a positive fraction, e.g. 0.05 for 5 %",
-                crate::text::num(f)
-            )));
-        }
-        let mut notes = Vec::new();
-        let (mut names, mut blocks): (Vec<String>, Vec<Vec<f64>>) = match &model.covariance {
-            Some(c) => (
-                c.names.iter().map(|n| canonical(n)).collect(),
-                c.matrix.clone(),
-            ),
-            None => (Vec::new(), Vec::new()),
-        };
-        let mut from_se = Vec::new();
-        let mut assumed = Vec::new();
-        let mut fixed = Vec::new();
-        for (name, d) in &model.derivatives {
-            let n = canonical(name);
-            if names.contains(&n) {
-                continue;
-            }
-            let var = match (d.se, assume_se) {
-                (Some(se), _) => {
-                    from_se.push(n.clone());
-                    se * se
-                }
-                (None, Some(f)) => {
-                    assumed.push(n.clone());
-                    (f * d.nd).powi(2)
-                }
-                (None, None) => {
-                    fixed.push(n.clone());
-                    continue;
-                }
-            };
-            for row in blocks.iter_mut() {
-                row.push(0.0);
-            }
-            let mut row = vec![0.0; names.len() + 1];
-            row[names.len()] = var;
-            blocks.push(row);
-            names.push(n);
-        }
-        if names.is_empty() {
-            return Err(UncertaintyError::NothingToSample);
-        }
-        if model.covariance.is_none() && !from_se.is_empty() {
-            notes.push(format!(
-                "the model has no joint covariance: {} derivatives are drawn independently from their se",
-                from_se.len()
-            ));
-        } else if !from_se.is_empty() {
-            notes.push(format!(
-                "{} derivatives outside the covariance are drawn independently from their se: {}",
-                from_se.len(),
-                from_se.join(", ")
-            ));
-        }
-        if let Some(f) = assume_se.filter(|_| !assumed.is_empty()) {
-            notes.push(format!(
-                "assumed: a standard error of {} % of the value, independent, for the {} derivatives without one",
-                crate::text::num_sig(100.0 * f, 3),
-                assumed.len()
-            ));
-        }
-        if !fixed.is_empty() {
-            notes.push(format!(
-                "held at their values (no se; --assume-se samples them): {}",
-                fixed.join(", ")
-            ));
-        }
-        let mean: Vec<f64> = names
-            .iter()
-            .map(|n| nominal(model, n).unwrap_or(0.0))
-            .collect();
-        let n = names.len();
-        let covariance = DMatrix::from_fn(n, n, |i, j| 0.5 * (blocks[i][j] + blocks[j][i]));
-        let factor = psd_factor(&covariance, nearest_psd, &mut notes)?;
-        let slots = model
-            .derivatives
-            .keys()
-            .map(|n| {
-                let c = canonical(n);
-                names.iter().position(|x| *x == c)
-            })
-            .collect();
-        Ok(Distribution {
-            slots,
-            model: model.clone(),
-            names,
-            mean,
-            covariance,
-            factor,
-            notes,
-        })
-    }
-
-    /// Draw `index` of the stream `seed`: θ̂ + F z, z standard normal.
-    pub fn draw(&self, seed: u64, index: usize) -> Vec<f64> {
-        let mut rng = rand::rngs::StdRng::seed_from_u64(stream_seed(seed, index as u64));
-        let z = DVector::from_fn(self.names.len(), |_, _| StandardNormal.sample(&mut rng));
-        let x = &self.factor * z;
-        self.mean.iter().zip(x.iter()).map(|(m, d)| m + d).collect()
-    }
-
-    /// The model with the sampled derivatives set to `values` (nd, and si where the
-    /// file gives one).
-    pub fn with_values(&self, values: &[f64]) -> CoefficientFile {
-        let mut f = self.model.clone();
-        f.covariance = None;
-        let (rho, lpp, u0) = (f.ship.rho, f.ship.lpp, f.reference_speed);
-        for ((name, d), slot) in f.derivatives.iter_mut().zip(&self.slots) {
-            if let Some(k) = *slot {
-                d.nd = values[k];
-                if d.si.is_some() {
-                    d.si = name
-                        .parse::<Term>()
-                        .ok()
-                        .map(|t| values[k] * t.prime_scale(rho, lpp, u0));
-                }
-            }
-        }
-        f
-    }
-
-    /// Standard deviations of the sampled derivatives.
-    pub fn std(&self) -> Vec<f64> {
-        (0..self.names.len())
-            .map(|i| self.covariance[(i, i)].max(0.0).sqrt())
-            .collect()
-    }
-}
-
-fn canonical(name: &str) -> String {
-    name.parse::<Term>()
-        .map(|t| t.name())
-        .unwrap_or_else(|_| name.to_string())
-}
-
-fn nominal(model: &CoefficientFile, canonical_name: &str) -> Option<f64> {
-    model
-        .derivatives
-        .iter()
-        .find(|(n, _)| canonical(n) == canonical_name)
-        .map(|(_, d)| d.nd)
-}
-
-/// SplitMix64 of (seed, index): independent streams for the samples.
-fn stream_seed(seed: u64, index: u64) -> u64 {
-    let mut z = seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// F = V √Λ with Λ the eigenvalues of `c`: negative ones beyond rounding are an error
-/// (or, with `nearest`, set to zero with a note).
-fn psd_factor(
-    c: &DMatrix<f64>,
-    nearest: bool,
-    notes: &mut Vec<String>,
-) -> Result<DMatrix<f64>, UncertaintyError> {
-    // Eigen-decompose the correlation-scaled matrix (entries of very different sizes).
-    let n = c.nrows();
-    let sd: Vec<f64> = (0..n).map(|i| c[(i, i)].max(0.0).sqrt()).collect();
-    let scale = |i: usize| if sd[i] > 0.0 { sd[i] } else { 1.0 };
-    let r = DMatrix::from_fn(n, n, |i, j| c[(i, j)] / (scale(i) * scale(j)));
-    let eig = r.symmetric_eigen();
-    let largest = eig.eigenvalues.max().max(0.0);
-    let smallest = eig.eigenvalues.min();
-    let tol = 1e-10 * largest.max(1.0);
-    if smallest < -tol {
-        if !nearest {
-            return Err(UncertaintyError::NotPositiveSemiDefinite {
-                smallest: crate::text::num_sig(smallest, 3),
-                largest: crate::text::num_sig(largest, 3),
-            });
-        }
-        notes.push(format!(
-            "the covariance was not positive semi-definite (smallest eigenvalue of the correlation matrix {}): the nearest positive semi-definite matrix is used (--nearest-psd)",
-            crate::text::num_sig(smallest, 3)
-        ));
-    }
-    let mut f = eig.eigenvectors.clone();
-    for k in 0..n {
-        let l = eig.eigenvalues[k].max(0.0).sqrt();
-        f.column_mut(k).scale_mut(l);
-    }
-    for i in 0..n {
-        f.row_mut(i).scale_mut(scale(i));
-    }
-    Ok(f)
 }
 
 /// Options of a study.
@@ -495,7 +269,7 @@ fn measures_of(m: &output::Measures) -> Vec<(String, f64)> {
 }
 
 /// Simulates one model: (status, measures, band states).
-fn run_one(
+pub(super) fn run_one(
     file: &CoefficientFile,
     maneuver: &Maneuver,
     opts: &RunOptions,
@@ -624,38 +398,8 @@ pub fn study(
             failed,
         });
     }
-    let mut warnings = Vec::new();
-    let pct = |k: usize| crate::text::num_sig(100.0 * k as f64 / opts.samples as f64, 3);
-    if nominal_outside {
-        warnings.push(format!(
-            "the nominal run itself leaves the tested motion ({}): every statistic is an extrapolation of the identified derivatives beyond the tests; the {kept} samples ({} %) outside it are kept",
-            nominal.validity.messages().first().cloned().unwrap_or_default(),
-            pct(kept)
-        ));
-    } else if kept > 0 {
-        warnings.push(format!(
-            "{kept} samples ({} %) leave the tested motion and are kept (--keep-outside)",
-            pct(kept)
-        ));
-    }
-    if outside > 0 {
-        warnings.push(format!(
-            "{outside} samples ({} %) leave the tested motion and are excluded",
-            pct(outside)
-        ));
-    }
-    if diverged > 0 {
-        warnings.push(format!(
-            "{diverged} samples ({} %) diverged and are excluded: the statistics are those of the drawn models that can do the maneuver, and a large share means the data do not determine whether the ship can",
-            pct(diverged)
-        ));
-    }
-    if failed > 0 {
-        warnings.push(format!(
-            "{failed} samples ({} %) could not be simulated (no straight-course trim or a singular mass matrix) and are excluded",
-            pct(failed)
-        ));
-    }
+    let mut warnings =
+        exclusion_warnings(&nominal, opts.samples, [kept, outside, diverged, failed]);
     let variance = if opts.decompose {
         decompose(
             &distribution,
@@ -698,6 +442,46 @@ pub fn study(
         warnings,
         options: opts.clone(),
     })
+}
+
+/// What the excluded and kept samples mean, for people: `counts` are the samples
+/// outside the tested motion and kept, outside and excluded, diverged, failed.
+fn exclusion_warnings(nominal: &Run, samples: usize, counts: [usize; 4]) -> Vec<String> {
+    let [kept, outside, diverged, failed] = counts;
+    let nominal_outside = !nominal.validity.envelope.is_empty();
+    let mut warnings = Vec::new();
+    let pct = |k: usize| crate::text::num_sig(100.0 * k as f64 / samples as f64, 3);
+    if nominal_outside {
+        warnings.push(format!(
+            "the nominal run itself leaves the tested motion ({}): every statistic is an extrapolation of the identified derivatives beyond the tests; the {kept} samples ({} %) outside it are kept",
+            nominal.validity.messages().first().cloned().unwrap_or_default(),
+            pct(kept)
+        ));
+    } else if kept > 0 {
+        warnings.push(format!(
+            "{kept} samples ({} %) leave the tested motion and are kept (--keep-outside)",
+            pct(kept)
+        ));
+    }
+    if outside > 0 {
+        warnings.push(format!(
+            "{outside} samples ({} %) leave the tested motion and are excluded",
+            pct(outside)
+        ));
+    }
+    if diverged > 0 {
+        warnings.push(format!(
+            "{diverged} samples ({} %) diverged and are excluded: the statistics are those of the drawn models that can do the maneuver, and a large share means the data do not determine whether the ship can",
+            pct(diverged)
+        ));
+    }
+    if failed > 0 {
+        warnings.push(format!(
+            "{failed} samples ({} %) could not be simulated (no straight-course trim or a singular mass matrix) and are excluded",
+            pct(failed)
+        ));
+    }
+    warnings
 }
 
 fn stats_of(samples: &[Sample], k: usize, nominal: f64, linear_std: Option<f64>) -> MeasureStats {
@@ -762,84 +546,4 @@ fn bands(samples: &[Sample], band_t: &[f64]) -> Band {
         b.position.push([mx, my, cxx, cxy, cyy]);
     }
     b
-}
-
-/// Per key: (shares largest first, first-order std).
-type Decomposition = Vec<(String, (Vec<VarianceShare>, f64))>;
-
-/// The first-order variance of every measure split by derivative: g by central
-/// differences of ± one standard deviation of each sampled derivative.
-fn decompose(
-    d: &Distribution,
-    maneuver: &Maneuver,
-    run_opts: &RunOptions,
-    keys: &[String],
-    opts: &Options,
-    warnings: &mut Vec<String>,
-) -> Decomposition {
-    let sd = d.std();
-    let n = d.names.len();
-    let runs: Vec<Vec<Option<f64>>> = crate::parallel::map(
-        2 * n,
-        opts.threads,
-        &|i| {
-            let (j, sign) = (i / 2, if i % 2 == 0 { 1.0 } else { -1.0 });
-            if sd[j] == 0.0 {
-                return vec![None; keys.len()];
-            }
-            let mut values = d.mean.clone();
-            values[j] += sign * sd[j];
-            let (status, m, _, _) = run_one(&d.with_values(&values), maneuver, run_opts, keys, &[]);
-            if status == SampleStatus::Diverged || status == SampleStatus::Failed {
-                vec![None; keys.len()]
-            } else {
-                m
-            }
-        },
-        &|_, _| {},
-    );
-    let mut skipped = Vec::new();
-    let mut out = Vec::new();
-    for (k, key) in keys.iter().enumerate() {
-        let g: Vec<f64> = (0..n)
-            .map(|j| match (runs[2 * j][k], runs[2 * j + 1][k]) {
-                (Some(p), Some(m)) if sd[j] > 0.0 => (p - m) / (2.0 * sd[j]),
-                _ => {
-                    if sd[j] > 0.0 && !skipped.contains(&d.names[j]) {
-                        skipped.push(d.names[j].clone());
-                    }
-                    0.0
-                }
-            })
-            .collect();
-        let gv = DVector::from_vec(g.clone());
-        let sg = &d.covariance * &gv;
-        let total = gv.dot(&sg);
-        let mut shares: Vec<VarianceShare> = (0..n)
-            .map(|j| VarianceShare {
-                name: d.names[j].clone(),
-                sensitivity: g[j],
-                share: if total > 0.0 {
-                    g[j] * sg[j] / total
-                } else {
-                    0.0
-                },
-                alone: if total > 0.0 {
-                    g[j] * g[j] * d.covariance[(j, j)] / total
-                } else {
-                    0.0
-                },
-            })
-            .collect();
-        shares.sort_by(|a, b| b.share.total_cmp(&a.share).then(a.name.cmp(&b.name)));
-        out.push((key.clone(), (shares, total.max(0.0).sqrt())));
-    }
-    if !skipped.is_empty() {
-        warnings.push(format!(
-            "the variance split leaves out {} (a ± one-se change stops the run or loses the measure): {}",
-            if skipped.len() == 1 { "one derivative" } else { "some derivatives" },
-            skipped.join(", ")
-        ));
-    }
-    out
 }
