@@ -29,6 +29,37 @@ fn ellipse(p: &[f64; 5]) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// The convex hull of points (Andrew's monotone chain), counter-clockwise.
+fn convex_hull(mut p: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    p.retain(|q| q.0.is_finite() && q.1.is_finite());
+    p.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    if p.len() < 3 {
+        return p;
+    }
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    let mut hull: Vec<(f64, f64)> = Vec::with_capacity(2 * p.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let pts: Box<dyn Iterator<Item = &(f64, f64)>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
+        for &q in pts {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop();
+    }
+    hull
+}
+
 fn draw_band_track<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     study: &Study,
@@ -71,7 +102,17 @@ where
     // Opaque light fills, so that the union of the ellipses is one even band.
     let light = RGBColor(180, 205, 240);
     let mut first = true;
-    for e in &ellipses {
+    // Consecutive ellipses joined by their convex hull, so that the band has no gaps
+    // where the ship moves further between two band times than the ellipses are wide.
+    let joined: Vec<Vec<(f64, f64)>> = if ellipses.len() < 2 {
+        ellipses.clone()
+    } else {
+        ellipses
+            .windows(2)
+            .map(|w| convex_hull(w[0].iter().chain(&w[1]).copied().collect()))
+            .collect()
+    };
+    for e in &joined {
         let drawn = chart
             .draw_series(std::iter::once(Polygon::new(e.clone(), light.filled())))
             .map_err(|e| e.to_string())?;
@@ -335,4 +376,33 @@ pub fn uncertainty_plots(
         }
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn convex_hull_keeps_the_corners_only() {
+        let mut p = vec![
+            (0.0, 0.0),
+            (2.0, 0.0),
+            (2.0, 2.0),
+            (0.0, 2.0),
+            (1.0, 1.0),
+            (1.0, 0.0),
+        ];
+        p.push((0.5, 1.5));
+        let h = convex_hull(p);
+        assert_eq!(h, vec![(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)]);
+    }
+
+    #[test]
+    fn the_95_ellipse_of_an_isotropic_position_is_a_circle_of_radius_2_45_sigma() {
+        let e = ellipse(&[10.0, 20.0, 4.0, 0.0, 4.0]);
+        for (y, x) in e {
+            let r = ((x - 10.0).powi(2) + (y - 20.0).powi(2)).sqrt();
+            assert!((r - 2.0 * CHI2_2_95.sqrt()).abs() < 1e-9, "{r}");
+        }
+    }
 }
