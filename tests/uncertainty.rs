@@ -145,7 +145,10 @@ fn bands_are_calibrated_against_independent_campaigns() {
             &files,
             &maneuver,
             &run_opts,
-            (None, false),
+            &pmm::uncertainty::Source::Covariance {
+                assume_se: None,
+                nearest_psd: false,
+            },
             &opts,
             &|_, _| {},
         )
@@ -313,4 +316,144 @@ fn bad_inputs_are_errors() {
         .assert()
         .success();
     assert!(common::stdout(&out).contains("nearest positive semi-definite"));
+}
+
+/// The residual bootstrap (each sample identified again from resampled records) agrees
+/// with the covariance's spread where the residuals are white, as the synthetic
+/// campaign's are: the ratio of the two standard deviations within [0.8, 1.25] for
+/// every headline measure (300 samples each: the ratio's sampling sd is about 6 %).
+#[test]
+fn the_bootstrap_agrees_with_the_covariance_on_white_noise() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth =
+        CoefficientFile::read(&root().join("fixtures/osv-tunnel/truth.coefficients.json")).unwrap();
+    let plan = read_plan(&root().join("../shared/reference/osv-pmm-motions.csv")).unwrap();
+    let synth = SynthOptions {
+        noise: 0.005,
+        seed: 42,
+        samples_per_period: Some(200),
+        periods: 1,
+        speed: Some(2.0),
+        ..SynthOptions::default()
+    };
+    let m = synthesize(&truth, &plan, &synth, dir.path()).unwrap();
+    let c = read_campaign(&m).unwrap();
+    let id = IdentifyOptions::default();
+    let r = identify_campaign(&c, &id).unwrap();
+    let config = c.configs()[0].clone();
+    let files = [r.coefficient_files(&c)[&config].clone(), thrusters()];
+    let (maneuver, run_opts) = turn();
+    let opts = Options {
+        samples: 300,
+        seed: 7,
+        decompose: false,
+        ..Options::default()
+    };
+    let cov = pmm::uncertainty::Source::Covariance {
+        assume_se: None,
+        nearest_psd: false,
+    };
+    let boot = pmm::uncertainty::Source::Bootstrap {
+        campaign: &c,
+        report: &r,
+        identify: &id,
+        config: &config,
+        block: 1,
+    };
+    let a = study(&files, &maneuver, &run_opts, &cov, &opts, &|_, _| {}).unwrap();
+    let b = study(&files, &maneuver, &run_opts, &boot, &opts, &|_, _| {}).unwrap();
+    assert_eq!(b.method, "bootstrap");
+    assert_eq!(b.count(pmm::uncertainty::SampleStatus::Failed), 0);
+    for key in [
+        "advance_m",
+        "transfer_m",
+        "tactical_diameter_m",
+        "turning_diameter_m",
+    ] {
+        let sd =
+            |s: &pmm::uncertainty::Study| s.stats.iter().find(|(k, _)| k == key).unwrap().1.std;
+        let ratio = sd(&b) / sd(&a);
+        println!(
+            "{key}: bootstrap sd {:.4}, covariance sd {:.4}, ratio {ratio:.3}",
+            sd(&b),
+            sd(&a)
+        );
+        assert!((0.8..=1.25).contains(&ratio), "{key}: {ratio}");
+    }
+}
+
+/// `--method bootstrap` on the realistic campaign: it runs, says so in its output, and
+/// its flags are checked.
+#[test]
+fn the_bootstrap_runs_from_the_command_line_and_checks_its_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("boot");
+    let base = [
+        "uncertainty",
+        "fixtures/osv-sim/thrusters.coefficients.json",
+        "--rudder",
+        "10",
+        "--no-trim",
+        "--duration",
+        "100",
+        "--step",
+        "0.2",
+        "--samples",
+        "16",
+    ];
+    pmm_ok(base.iter().copied().chain([
+        "--method",
+        "bootstrap",
+        "--campaign",
+        "fixtures/osv-tunnel/realistic/campaign.json",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("uncertainty.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["method"], "bootstrap");
+    assert_eq!(json["samples"], 16);
+    for (extra, says) in [
+        (vec!["--method", "bootstrap"], "needs --campaign"),
+        (
+            vec!["--campaign", "fixtures/osv-tunnel/realistic/campaign.json"],
+            "--campaign is for --method bootstrap",
+        ),
+        (
+            vec!["--block", "4"],
+            "--block and --config are for --method bootstrap",
+        ),
+        (
+            vec![
+                "--method",
+                "bootstrap",
+                "--campaign",
+                "fixtures/osv-tunnel/realistic/campaign.json",
+                "--config",
+                "bare",
+            ],
+            "--config `bare` is not in the campaign; it has tunnel",
+        ),
+        (
+            vec![
+                "--method",
+                "bootstrap",
+                "--campaign",
+                "fixtures/osv-tunnel/realistic/campaign.json",
+                "--assume-se",
+                "0.1",
+            ],
+            "resamples the records instead",
+        ),
+    ] {
+        let a = pmm()
+            .args(base)
+            .args(&extra)
+            .current_dir(root())
+            .assert()
+            .code(2);
+        let e = stderr(&a);
+        assert!(e.contains(says), "{extra:?}: {e}");
+    }
 }

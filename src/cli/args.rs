@@ -349,6 +349,28 @@ fn tunnel_flags(items: &[String]) -> Result<pmm::simulate::schedule::DeviceComma
     Ok(out)
 }
 
+/// The campaign's configuration a command works on: `config` if the campaign has it,
+/// else its only one.
+pub fn pick_config(
+    campaign: &pmm::ingest::Campaign,
+    config: Option<&str>,
+) -> Result<String, CliError> {
+    let configs = campaign.configs();
+    match config {
+        Some(c) if configs.iter().any(|x| x == c) => Ok(c.to_string()),
+        Some(c) => Err(flag(format!(
+            "--config `{c}` is not in the campaign; it has {}",
+            configs.join(", ")
+        ))),
+        None if configs.len() == 1 => Ok(configs[0].clone()),
+        None => Err(flag(format!(
+            "the campaign holds configurations {}: say which the model is with --config",
+            configs.join(", ")
+        ))),
+    }
+}
+
+/// Two numbers `A,B`.
 pub fn pair(s: &str) -> Result<(f64, f64), CliError> {
     let (a, b) = s
         .split_once(',')

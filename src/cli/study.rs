@@ -1,5 +1,6 @@
 //! `pmm sensitivity`, `pmm replace` and `pmm reduce`: parse, call the library, print.
 
+use crate::cli::pick_config;
 use crate::cli::{create_dir, flag, write_error, write_file, CliError};
 use std::path::{Path, PathBuf};
 
@@ -360,23 +361,7 @@ fn reconstructions(
     reduced: &CoefficientFile,
 ) -> Result<Vec<RunNrms>, CliError> {
     let campaign = read_campaign(campaign)?;
-    let configs = campaign.configs();
-    let config = match config {
-        Some(c) if configs.iter().any(|x| x == c) => c.to_string(),
-        Some(c) => {
-            return Err(flag(format!(
-                "--config `{c}` is not in the campaign; it has {}",
-                configs.join(", ")
-            )))
-        }
-        None if configs.len() == 1 => configs[0].clone(),
-        None => {
-            return Err(flag(format!(
-                "the campaign holds configurations {}: say which the model is with --config",
-                configs.join(", ")
-            )))
-        }
-    };
+    let config = pick_config(&campaign, config)?;
     let u0 = full.reference_speed;
     let mut fits = Vec::new();
     let mut errors = Vec::new();

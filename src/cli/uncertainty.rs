@@ -10,9 +10,23 @@ use super::*;
 /// The flags of `pmm uncertainty`.
 pub struct Args {
     /// Coefficient files; terms of the same name add up (covariances too, with the
-    /// cross blocks an increment carries).
-    #[arg(required = true)]
+    /// cross blocks an increment carries). With --method bootstrap, the files added to
+    /// the configuration identified from --campaign (thrusters, mass).
     pub models: Vec<PathBuf>,
+    /// covariance: draw from the files' joint covariance; bootstrap: identify
+    /// --campaign again from each run's resampled residuals for every sample.
+    #[arg(long, value_enum, default_value = "covariance")]
+    pub method: MethodArg,
+    /// The campaign manifest of --method bootstrap.
+    #[arg(long)]
+    pub campaign: Option<PathBuf>,
+    /// Its configuration (needed when it has several).
+    #[arg(long)]
+    pub config: Option<String>,
+    /// --method bootstrap: draw the residuals in circular blocks of this many samples
+    /// (1: one by one, white residuals).
+    #[arg(long, default_value_t = 1)]
+    pub block: usize,
     #[command(flatten)]
     pub args: SimArgs,
     /// Number of derivative sets to draw.
@@ -46,14 +60,73 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
+/// Where the samples come from.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// The multivariate normal of the joint covariance.
+    Covariance,
+    /// The residual bootstrap of the campaign's records.
+    Bootstrap,
+}
+
 /// Runs `pmm uncertainty`.
 pub fn run(a: Args) -> ExitCode {
     exit_status(uncertainty_cmd(&a))
 }
 
 fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
-    use pmm::uncertainty::{study, Options};
-    let files = load_models(&a.models, &a.args)?;
+    use pmm::uncertainty::{study, Options, Source};
+    if a.method == MethodArg::Covariance && (a.block != 1 || a.config.is_some()) {
+        return Err(flag(
+            "--block and --config are for --method bootstrap (with --campaign)",
+        ));
+    }
+    if a.method == MethodArg::Bootstrap && (a.assume_se.is_some() || a.nearest_psd) {
+        return Err(flag(
+            "--assume-se and --nearest-psd shape the covariance's draws; --method bootstrap resamples the records instead",
+        ));
+    }
+    if a.block == 0 {
+        return Err(flag("--block 0: give a block length of 1 sample or more"));
+    }
+    let mut files = load_models(&a.models, &a.args)?;
+    let identified = match (a.method, &a.campaign) {
+        (MethodArg::Covariance, Some(_)) => {
+            return Err(flag(
+                "--campaign is for --method bootstrap; with the covariance, give the coefficient files",
+            ))
+        }
+        (MethodArg::Covariance, None) if files.is_empty() => {
+            return Err(flag("give the model's coefficient files (e.g. out/tunnel.coefficients.json fixtures/osv-sim/thrusters.coefficients.json)"))
+        }
+        (MethodArg::Covariance, None) => None,
+        (MethodArg::Bootstrap, None) => {
+            return Err(flag(
+                "--method bootstrap needs --campaign CAMPAIGN.json (the records it resamples)",
+            ))
+        }
+        (MethodArg::Bootstrap, Some(p)) => Some(bootstrap_base(p, a.config.as_deref())?),
+    };
+    if let Some((campaign, report, config, _)) = &identified {
+        let file = report
+            .coefficient_files(campaign)
+            .remove(config)
+            .ok_or_else(|| flag(format!("configuration `{config}` was not identified")))?;
+        files.insert(0, file);
+    }
+    let source = match &identified {
+        Some((campaign, report, config, opts)) => Source::Bootstrap {
+            campaign,
+            report,
+            identify: opts,
+            config,
+            block: a.block,
+        },
+        None => Source::Covariance {
+            assume_se: a.assume_se,
+            nearest_psd: a.nearest_psd,
+        },
+    };
     let (maneuver, run_opts) = sim_setup(&files, &a.args)?;
     let opts = Options {
         samples: a.samples,
@@ -67,14 +140,9 @@ fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
         create_dir(dir)?;
     }
     let pb = bar(a.samples as u64, "samples");
-    let s = study(
-        &files,
-        &maneuver,
-        &run_opts,
-        (a.assume_se, a.nearest_psd),
-        &opts,
-        &|done, _| pb.set_position(done as u64),
-    )?;
+    let s = study(&files, &maneuver, &run_opts, &source, &opts, &|done, _| {
+        pb.set_position(done as u64)
+    })?;
     pb.finish_and_clear();
     for l in s.lines(a.top) {
         println!("{l}");
@@ -112,4 +180,24 @@ fn write_outputs(
         eprintln!("wrote {}", p.display());
     }
     Ok(())
+}
+
+/// The campaign of a bootstrap, identified, and the configuration it resamples.
+fn bootstrap_base(
+    path: &Path,
+    config: Option<&str>,
+) -> Result<
+    (
+        pmm::ingest::Campaign,
+        pmm::identify::IdentifyReport,
+        String,
+        pmm::identify::IdentifyOptions,
+    ),
+    CliError,
+> {
+    let campaign = pmm::ingest::read_campaign(path)?;
+    let opts = pmm::identify::IdentifyOptions::default();
+    let report = pmm::identify::identify_campaign(&campaign, &opts)?;
+    let config = pick_config(&campaign, config)?;
+    Ok((campaign, report, config, opts))
 }

@@ -83,7 +83,21 @@ pub fn identify_campaign_with(
             }
         }
     }
-    let groups = build_groups(&fits, &failed, &mut errors);
+    identify_fitted(campaign, opts, fits, &failed, errors, warnings)
+}
+
+/// Identifies a campaign from runs already fitted (the records read and fitted, or
+/// resampled as [`bootstrap_fits`] does): groups, solves, couples the speeds, checks.
+/// `failed` names runs that could not be fitted, `errors` and `warnings` are those so far.
+pub fn identify_fitted(
+    campaign: &Campaign,
+    opts: &IdentifyOptions,
+    fits: Vec<RunFit>,
+    failed: &[String],
+    mut errors: Vec<IdentifyError>,
+    mut warnings: Vec<Warning>,
+) -> IdentifyOutcome {
+    let groups = build_groups(&fits, failed, &mut errors);
     let mut results = Vec::new();
     let mut reconstruction = Vec::new();
     for g in &groups {
@@ -137,4 +151,69 @@ pub fn identify_campaign_with(
         },
         errors,
     }
+}
+
+/// One residual-bootstrap replicate of fitted runs: each channel's record over the
+/// analysed window is rebuilt as the fitted series plus the fit's residuals resampled
+/// with replacement, and fitted again with the same basis. With `block` = 1 the
+/// residuals are drawn one by one (the classic residual bootstrap, white residuals as
+/// the covariance assumes); a longer block draws them in circular runs of that many
+/// samples, which keeps a short correlation (ripple) but whose variance estimate scatters
+/// more on short records (one period of 200 samples: ±30 % with blocks of 6). The three
+/// channels share the draws, so their residuals stay paired. Replicate `index` of stream
+/// `seed` is the same on every call.
+pub fn bootstrap_fits(
+    fits: &[RunFit],
+    seed: u64,
+    index: u64,
+    block: usize,
+) -> Result<Vec<RunFit>, IdentifyError> {
+    use rand::{Rng, SeedableRng};
+    fits.iter()
+        .enumerate()
+        .map(|(ri, f)| {
+            let m = &f.spec.motion;
+            let order = f.fits[0].series.order();
+            let fit_err = |source| IdentifyError::Fit {
+                run: f.spec.id.clone(),
+                file: f.spec.file.clone(),
+                channel: 't',
+                source,
+            };
+            let basis = crate::fourier::Basis::new(&f.window_time, m.omega, m.phase_time, order)
+                .map_err(fit_err)?;
+            let n = f.window_time.len();
+            let block = block.clamp(1, n.max(1));
+            let mut rng = rand::rngs::StdRng::seed_from_u64(
+                seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                    ^ (ri as u64).wrapping_mul(0xD1B5_4A32_D192_ED03),
+            );
+            // One set of block starts for the three channels: their residuals stay paired.
+            let mut starts = Vec::with_capacity(n / block + 1);
+            while starts.len() * block < n {
+                starts.push(rng.random_range(0..n));
+            }
+            let resampled: Vec<Vec<f64>> = (0..3)
+                .map(|c| {
+                    let series = &f.fits[c].series;
+                    let y = &f.window_values[c];
+                    let fitted: Vec<f64> = f.window_time.iter().map(|&t| series.eval(t)).collect();
+                    (0..n)
+                        .map(|i| {
+                            let j = (starts[i / block] + i % block) % n;
+                            fitted[i] + (y[j] - fitted[j])
+                        })
+                        .collect()
+                })
+                .collect();
+            let ys: Vec<&[f64]> = resampled.iter().map(|v| v.as_slice()).collect();
+            let new = basis
+                .fit_channels(0..n, &ys, m.omega, m.phase_time)
+                .map_err(fit_err)?;
+            let mut out = f.clone();
+            out.fits = new.try_into().expect("three channels");
+            out.window_values = resampled.try_into().expect("three channels");
+            Ok(out)
+        })
+        .collect()
 }

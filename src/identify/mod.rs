@@ -44,7 +44,7 @@ pub mod polynomial;
 mod speeds;
 mod srm;
 
-pub use campaign::{identify_campaign, identify_campaign_with};
+pub use campaign::{bootstrap_fits, identify_campaign, identify_campaign_with, identify_fitted};
 pub use checks::{record_nrms, INCONSISTENT_NOISE, INCONSISTENT_SIGNAL};
 pub use fit::fit_run;
 pub use srm::{solve_pure, solve_sway_yaw, srm_matrix, SwayYawSolution};

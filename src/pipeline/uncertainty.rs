@@ -5,7 +5,13 @@
 use super::sections::ReportCtx;
 use super::*;
 use crate::report::{Section, Table};
-use crate::uncertainty::{headline, study, Study};
+use crate::uncertainty::{headline, study, Source, Study};
+
+/// The identification's covariance, as it is.
+const COVARIANCE: Source<'static> = Source::Covariance {
+    assume_se: None,
+    nearest_psd: false,
+};
 
 /// Runs the study of every valid configuration's reference turn.
 pub(super) fn uncertainty_stage(
@@ -24,7 +30,7 @@ pub(super) fn uncertainty_stage(
     let mut errs = Vec::new();
     for (config, fs) in models {
         let (maneuver, options) = (&opts.scenario.maneuver, &opts.scenario.options);
-        let s = match study(fs, maneuver, options, (None, false), uopts, &|_, _| {}) {
+        let s = match study(fs, maneuver, options, &COVARIANCE, uopts, &|_, _| {}) {
             Ok(s) => s,
             Err(e) => {
                 errs.push(format!("{config}: {e}"));

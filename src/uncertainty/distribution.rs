@@ -166,6 +166,19 @@ impl Distribution {
         f
     }
 
+    /// The sampled derivatives' values in another set of the same model (a bootstrap
+    /// replicate): its `nd` by name, 0 where it lacks one.
+    pub fn values_of(&self, f: &CoefficientFile) -> Vec<f64> {
+        let mut v = vec![0.0; self.names.len()];
+        for (name, d) in &f.derivatives {
+            let c = canonical(name);
+            if let Some(k) = self.names.iter().position(|x| *x == c) {
+                v[k] = d.nd;
+            }
+        }
+        v
+    }
+
     /// Standard deviations of the sampled derivatives.
     pub fn std(&self) -> Vec<f64> {
         (0..self.names.len())

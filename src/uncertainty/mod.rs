@@ -1,8 +1,9 @@
 //! Maneuver uncertainty: the identification's uncertainty carried into the maneuver.
 //!
 //! Derivative sets are drawn from the multivariate normal N(θ̂, Σ) of the model's joint
-//! covariance (spec §3 `covariance`, see [`crate::coefficients::Covariance`]), each is
-//! simulated, and the maneuver's measures (the keys of `metrics.json`) are summarized:
+//! covariance (spec §3 `covariance`, see [`crate::coefficients::Covariance`]), or made by
+//! the residual bootstrap (each identified again from the campaign's records with their
+//! fit residuals resampled, [`crate::identify::bootstrap_fits`]); each is simulated, and the maneuver's measures (the keys of `metrics.json`) are summarized:
 //! mean, standard deviation, the 2.5, 50 and 97.5 percentiles, the counts. Samples that
 //! diverge are excluded and counted; samples that leave the identification's envelope
 //! are excluded too when the nominal run stays inside it (when the nominal run itself
@@ -82,6 +83,68 @@ pub enum UncertaintyError {
     },
 }
 
+/// Where the derivative sets of a study come from.
+#[derive(Debug, Clone, Copy)]
+pub enum Source<'a> {
+    /// Draws from N(θ̂, Σ), Σ the model's joint covariance; `assume_se` a relative
+    /// standard error for derivatives without one, `nearest_psd` to use the nearest
+    /// positive semi-definite matrix where Σ is not.
+    Covariance {
+        /// Relative standard error assumed where a derivative has none.
+        assume_se: Option<f64>,
+        /// Replace a covariance that is not positive semi-definite.
+        nearest_psd: bool,
+    },
+    /// The residual bootstrap: the first file of the model is identified again from
+    /// resampled records of `config` ([`crate::identify::bootstrap_fits`]) for every
+    /// sample; the other files stay.
+    Bootstrap {
+        /// The campaign.
+        campaign: &'a crate::ingest::Campaign,
+        /// Its identification (the fitted runs are resampled).
+        report: &'a crate::identify::IdentifyReport,
+        /// How it was identified.
+        identify: &'a crate::identify::IdentifyOptions,
+        /// The configuration whose file is the model's first.
+        config: &'a str,
+        /// Residuals drawn in circular blocks of this many samples (1: one by one).
+        block: usize,
+    },
+}
+
+/// Replicate `index` of a bootstrap: the model's files with the first re-identified
+/// (None when the replicate cannot be identified, e.g. an ill-conditioned resample).
+fn replicate(
+    source: &Source,
+    files: &[CoefficientFile],
+    seed: u64,
+    index: usize,
+) -> Option<CoefficientFile> {
+    let Source::Bootstrap {
+        campaign,
+        report,
+        identify,
+        config,
+        block,
+    } = source
+    else {
+        return None;
+    };
+    let fits = crate::identify::bootstrap_fits(&report.runs, seed, index as u64, *block).ok()?;
+    let out =
+        crate::identify::identify_fitted(campaign, identify, fits, &[], Vec::new(), Vec::new());
+    if !out.errors.is_empty() {
+        return None;
+    }
+    let mut first = out.report.coefficient_files(campaign).remove(*config)?;
+    // The nominal file's name and any mass it was given: merge keys on them.
+    first.name = files[0].name.clone();
+    first.ship = files[0].ship.clone();
+    let mut all = vec![first];
+    all.extend(files[1..].iter().cloned());
+    merge(&all).ok()
+}
+
 /// Options of a study.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Options {
@@ -154,6 +217,9 @@ pub struct Sample {
     pub status: SampleStatus,
     /// Values of [`Study::keys`].
     pub measures: Vec<Option<f64>>,
+    /// The sample's values of the sampled derivatives (in the order of
+    /// [`Distribution::names`]; empty where the sample could not be made).
+    pub values: Vec<f64>,
     /// States at the band times (t, x0, y0, ψ, U, r, β), for used samples.
     band: Vec<[f64; 7]>,
 }
@@ -245,6 +311,8 @@ pub struct Study {
     pub warnings: Vec<String>,
     /// Options used.
     pub options: Options,
+    /// `covariance` or `bootstrap`.
+    pub method: &'static str,
 }
 
 /// The numeric measures of a run, keyed as in metrics.json.
@@ -275,16 +343,16 @@ pub(super) fn run_one(
     opts: &RunOptions,
     keys: &[String],
     band_t: &[f64],
-) -> (SampleStatus, Vec<Option<f64>>, Vec<[f64; 7]>, bool) {
+) -> (SampleStatus, Vec<Option<f64>>, Vec<[f64; 7]>) {
     let none = || vec![None; keys.len()];
     let Ok(model) = ShipModel::from_file(file) else {
-        return (SampleStatus::Failed, none(), Vec::new(), false);
+        return (SampleStatus::Failed, none(), Vec::new());
     };
     let Ok(run) = simulate(&model, maneuver, opts) else {
-        return (SampleStatus::Failed, none(), Vec::new(), false);
+        return (SampleStatus::Failed, none(), Vec::new());
     };
     if !run.validity.is_valid() {
-        return (SampleStatus::Diverged, none(), Vec::new(), false);
+        return (SampleStatus::Diverged, none(), Vec::new());
     }
     let m = output::measure(&model, maneuver, opts, &run);
     let got = measures_of(&m);
@@ -298,7 +366,7 @@ pub(super) fn run_one(
     } else {
         SampleStatus::Used
     };
-    (status, values, band_states(&run, band_t), outside)
+    (status, values, band_states(&run, band_t))
 }
 
 /// States at the band times (nearest state at or before each).
@@ -339,7 +407,7 @@ pub fn study(
     files: &[CoefficientFile],
     maneuver: &Maneuver,
     run_opts: &RunOptions,
-    dist_opts: (Option<f64>, bool),
+    source: &Source,
     opts: &Options,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Study, UncertaintyError> {
@@ -349,7 +417,14 @@ pub fn study(
         ));
     }
     let merged = merge(files)?;
-    let distribution = Distribution::of(&merged, dist_opts.0, dist_opts.1)?;
+    let distribution = match source {
+        Source::Covariance {
+            assume_se,
+            nearest_psd,
+        } => Distribution::of(&merged, *assume_se, *nearest_psd)?,
+        // The linearization (variance split) uses the identification's covariance.
+        Source::Bootstrap { .. } => Distribution::of(&merged, None, true)?,
+    };
     let model = ShipModel::from_file(&merged)?;
     let nominal = simulate(&model, maneuver, run_opts)?;
     if let Some(d) = &nominal.validity.diverged {
@@ -363,27 +438,18 @@ pub fn study(
     let band_t: Vec<f64> = (0..nb).map(|i| end * i as f64 / (nb - 1) as f64).collect();
     let nominal_outside = !nominal.validity.envelope.is_empty();
     let keep_outside = opts.keep_outside || nominal_outside;
-    let mut samples: Vec<Sample> = crate::parallel::map(
-        opts.samples,
-        opts.threads,
-        &|i| {
-            let values = distribution.draw(opts.seed, i);
-            let file = distribution.with_values(&values);
-            let (mut status, measures, band, _) =
-                run_one(&file, maneuver, run_opts, &keys, &band_t);
-            if status == SampleStatus::Outside && keep_outside {
-                status = SampleStatus::OutsideKept;
-            }
-            let band = if status.used() { band } else { Vec::new() };
-            Sample {
-                index: i,
-                status,
-                measures,
-                band,
-            }
-        },
-        progress,
-    );
+    let job = Job {
+        source,
+        files,
+        distribution: &distribution,
+        seed: opts.seed,
+        run: (maneuver, run_opts),
+        keys: &keys,
+        band_t: &band_t,
+        keep_outside,
+    };
+    let mut samples: Vec<Sample> =
+        crate::parallel::map(opts.samples, opts.threads, &|i| job.sample(i), progress);
     let count = |s: SampleStatus| samples.iter().filter(|x| x.status == s).count();
     let (diverged, failed) = (count(SampleStatus::Diverged), count(SampleStatus::Failed));
     let (outside, kept) = (
@@ -441,7 +507,62 @@ pub fn study(
         band,
         warnings,
         options: opts.clone(),
+        method: match source {
+            Source::Covariance { .. } => "covariance",
+            Source::Bootstrap { .. } => "bootstrap",
+        },
     })
+}
+
+/// What one sample needs.
+struct Job<'a> {
+    source: &'a Source<'a>,
+    files: &'a [CoefficientFile],
+    distribution: &'a Distribution,
+    seed: u64,
+    run: (&'a Maneuver, &'a RunOptions),
+    keys: &'a [String],
+    band_t: &'a [f64],
+    keep_outside: bool,
+}
+
+impl Job<'_> {
+    /// Sample `i`: its derivative set (drawn, or identified from resampled records),
+    /// simulated and measured.
+    fn sample(&self, i: usize) -> Sample {
+        let drawn = match self.source {
+            Source::Covariance { .. } => {
+                let values = self.distribution.draw(self.seed, i);
+                Some((self.distribution.with_values(&values), values))
+            }
+            Source::Bootstrap { .. } => replicate(self.source, self.files, self.seed, i).map(|f| {
+                let values = self.distribution.values_of(&f);
+                (f, values)
+            }),
+        };
+        let Some((file, values)) = drawn else {
+            return Sample {
+                index: i,
+                status: SampleStatus::Failed,
+                measures: vec![None; self.keys.len()],
+                values: Vec::new(),
+                band: Vec::new(),
+            };
+        };
+        let (mut status, measures, band) =
+            run_one(&file, self.run.0, self.run.1, self.keys, self.band_t);
+        if status == SampleStatus::Outside && self.keep_outside {
+            status = SampleStatus::OutsideKept;
+        }
+        let band = if status.used() { band } else { Vec::new() };
+        Sample {
+            index: i,
+            status,
+            measures,
+            values,
+            band,
+        }
+    }
 }
 
 /// What the excluded and kept samples mean, for people: `counts` are the samples

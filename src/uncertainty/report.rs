@@ -41,7 +41,7 @@ impl Study {
         json!({
             "model": self.distribution.model.name,
             "maneuver": self.nominal_measures.metrics.get("description").cloned().unwrap_or_default(),
-            "method": "covariance",
+            "method": self.method,
             "samples": self.samples.len(),
             "seed": self.options.seed,
             "sampled_derivatives": self.distribution.names,
@@ -89,7 +89,10 @@ impl Study {
                     s.push_str(&v.to_string());
                 }
             }
-            for v in self.distribution.draw(self.options.seed, x.index) {
+            if x.values.is_empty() {
+                s.push_str(&",".repeat(self.distribution.names.len()));
+            }
+            for v in &x.values {
                 s.push(',');
                 s.push_str(&v.to_string());
             }

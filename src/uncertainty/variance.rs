@@ -31,7 +31,7 @@ pub(super) fn decompose(
             }
             let mut values = d.mean.clone();
             values[j] += sign * sd[j];
-            let (status, m, _, _) = run_one(&d.with_values(&values), maneuver, run_opts, keys, &[]);
+            let (status, m, _) = run_one(&d.with_values(&values), maneuver, run_opts, keys, &[]);
             if status == SampleStatus::Diverged || status == SampleStatus::Failed {
                 vec![None; keys.len()]
             } else {
