@@ -102,7 +102,9 @@ pub fn render(g: &GroupResult, title: &str, format: TableFormat) -> String {
                     ""
                 }
             );
-            let _ = writeln!(out, "T0 (X0, Y0, N0) shown from run `{}`", g.t0_source);
+            if !g.t0_source.is_empty() {
+                let _ = writeln!(out, "T0 (X0, Y0, N0) shown from run `{}`", g.t0_source);
+            }
             let cells: Vec<Vec<(String, String)>> = rows
                 .iter()
                 .map(|r| r.iter().map(|d| cell(*d, with_se)).collect())

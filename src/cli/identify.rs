@@ -128,6 +128,16 @@ fn identify(
                         }
                     }
                 }
+                if let Some(st) = report.statics.iter().find(|s| s.config == config) {
+                    let title = format!(
+                        "{} — configuration `{config}`, static captive tests",
+                        campaign.name
+                    );
+                    print!("{}", render(&st.as_group(), &title, f));
+                    if f == TableFormat::Table {
+                        println!("{}\n", st.summary());
+                    }
+                }
             }
             if f == TableFormat::Latex {
                 println!("\\end{{document}}");

@@ -51,6 +51,7 @@ pub fn identify_campaign_with(
                 runs: Vec::new(),
                 warnings,
                 reconstruction: Vec::new(),
+                statics: Vec::new(),
             },
             errors,
         };
@@ -142,12 +143,14 @@ pub fn identify_fitted(
         false
     });
     consistency_warnings(&fits, &reconstruction, &results, &mut warnings);
+    let statics = super::statics::identify_statics(campaign, &mut warnings, &mut errors);
     IdentifyOutcome {
         report: IdentifyReport {
             groups: results,
             runs: fits,
             warnings,
             reconstruction,
+            statics,
         },
         errors,
     }

@@ -43,11 +43,13 @@ mod output;
 pub mod polynomial;
 mod speeds;
 mod srm;
+mod statics;
 
 pub use campaign::{bootstrap_fits, identify_campaign, identify_campaign_with, identify_fitted};
 pub use checks::{record_nrms, INCONSISTENT_NOISE, INCONSISTENT_SIGNAL};
 pub use fit::fit_run;
 pub use srm::{solve_pure, solve_sway_yaw, srm_matrix, SwayYawSolution};
+pub use statics::{static_terms, StaticFit};
 
 /// Harmonics used by the method: `[A0, A1, B1, A2, B2, A3, B3]`.
 pub const NH: usize = 7;
@@ -111,6 +113,8 @@ pub enum Method {
     Mrm,
     /// The fit across speeds (Sec. 5.5.2).
     Speeds,
+    /// The regression of static captive tests.
+    Static,
 }
 
 impl Method {
@@ -120,6 +124,7 @@ impl Method {
             Method::Srm => "srm",
             Method::Mrm => "mrm",
             Method::Speeds => "speeds",
+            Method::Static => "static",
         }
     }
 }
@@ -364,6 +369,8 @@ pub struct IdentifyReport {
     pub warnings: Vec<Warning>,
     /// Reconstruction check of every identified run.
     pub reconstruction: Vec<Reconstruction>,
+    /// The regression of each configuration's static runs.
+    pub statics: Vec<StaticFit>,
 }
 
 /// The reconstruction check of Fig. 6.17: the identified model of the run's

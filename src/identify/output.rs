@@ -123,8 +123,17 @@ impl IdentifyReport {
     pub fn coefficient_files(&self, campaign: &Campaign) -> BTreeMap<String, CoefficientFile> {
         let mut out = BTreeMap::new();
         for config in campaign.configs() {
-            let Some(g) = self.reference_group(&config, campaign.reference_speed) else {
+            let statics = self.statics.iter().find(|s| s.config == config);
+            let Some(g) = self
+                .reference_group(&config, campaign.reference_speed)
+                .cloned()
+                .or_else(|| statics.map(|s| s.as_group()))
+            else {
                 continue;
+            };
+            let (g, static_notes) = match (statics, g.runs.is_empty()) {
+                (Some(s), false) => with_statics(g, s),
+                _ => (g, Vec::new()),
             };
             let derivatives = g
                 .derivatives
@@ -152,7 +161,7 @@ impl IdentifyReport {
                 r.config == config
                     && matches!(r.forces, crate::ingest::Forces::Total { body: None })
             });
-            let mut notes = Vec::new();
+            let mut notes = static_notes;
             if folded {
                 notes.push("identified from dynamometer totals without the tested body's mass and inertia: the derivatives fold the rigid body in, the acceleration derivatives included (Yvdot holds −m′, Nrdot −I′z); identify again with model (or ship) mass, izz and xg for hydrodynamic derivatives".to_string());
             }
@@ -186,11 +195,59 @@ impl IdentifyReport {
                     azimuth_thrusters: Vec::new(),
                     azimuth_options: None,
                     tunnel_thrusters: Vec::new(),
-                    validity: Some(self.validity(&config, campaign.ship.lpp, g.speed)),
+                    validity: Some(match (statics, g.runs.is_empty()) {
+                        (Some(st), true) => st.validity,
+                        (Some(st), false) => self
+                            .validity(&config, campaign.ship.lpp, g.speed)
+                            .union(&st.validity),
+                        (None, _) => self.validity(&config, campaign.ship.lpp, g.speed),
+                    }),
                     covariance: g.covariance_block(),
                 },
             );
         }
         out
     }
+}
+
+/// A PMM group with the static terms it does not give added (independent data: the
+/// covariance is block-diagonal); a term both give keeps the PMM value, and a note says
+/// so with both values.
+fn with_statics(mut g: GroupResult, s: &super::StaticFit) -> (GroupResult, Vec<String>) {
+    let mut notes = Vec::new();
+    let n0 = g.derivatives.len();
+    let mut added: Vec<usize> = Vec::new();
+    for (k, d) in s.derivatives.iter().enumerate() {
+        match g.derivatives.iter().find(|x| x.term == d.term) {
+            Some(p) => notes.push(format!(
+                "{}: PMM {} ± {}, static {} ± {}; the PMM value is kept",
+                d.term.name(),
+                crate::text::num_sig(p.nd, 5),
+                crate::text::num_sig(p.se, 2),
+                crate::text::num_sig(d.nd, 5),
+                crate::text::num_sig(d.se, 2)
+            )),
+            None => {
+                g.derivatives.push(d.clone());
+                added.push(k);
+            }
+        }
+    }
+    let n = g.derivatives.len();
+    if g.covariance.len() != n0 || g.covariance.iter().any(|r| r.len() != n0) {
+        // No joint covariance to extend (the file then carries the se only).
+        g.covariance = Vec::new();
+        return (g, notes);
+    }
+    let mut cov = vec![vec![0.0; n]; n];
+    for (row, old) in cov.iter_mut().zip(&g.covariance) {
+        row[..n0].copy_from_slice(old);
+    }
+    for (a, &i) in added.iter().enumerate() {
+        for (b, &j) in added.iter().enumerate() {
+            cov[n0 + a][n0 + b] = s.covariance[i][j];
+        }
+    }
+    g.covariance = cov;
+    (g, notes)
 }

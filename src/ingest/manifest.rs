@@ -103,6 +103,7 @@ const TOP_KEYS: &[&str] = &[
     "allow_outside_paths",
     "model",
     "rigid_body",
+    "static_table",
 ];
 
 /// The keys of `model`.
@@ -214,14 +215,34 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
     let rigid_body = parse_rigid_body(&mut top, root.get("rigid_body"));
     let reference_speed = top.number(root, "reference_speed", "");
     let (default_periods, outside_allowed) = parse_top_options(&mut top, root);
-    let mut runs = parse_runs(
-        &mut top,
-        root,
-        &dir,
-        default_periods,
-        outside_allowed,
-        tested.as_ref(),
-    );
+    let (static_runs, static_options) = match (root.get("static_table"), tested.as_ref()) {
+        (Some(v), Some(body)) => super::statics::parse_static_table(
+            &mut top,
+            v,
+            &dir,
+            outside_allowed,
+            (body.lpp, body.rho),
+        )
+        .unwrap_or_default(),
+        _ => Default::default(),
+    };
+    let static_only = root.contains_key("static_table")
+        && root
+            .get("runs")
+            .and_then(Value::as_array)
+            .is_none_or(|l| l.is_empty());
+    let mut runs = if static_only {
+        Vec::new()
+    } else {
+        parse_runs(
+            &mut top,
+            root,
+            &dir,
+            default_periods,
+            outside_allowed,
+            tested.as_ref(),
+        )
+    };
     check_totals(&mut top, &mut runs, rigid_body);
     if let Some(u0) = reference_speed {
         if !(u0 > 0.0 && u0 <= MAX_SPEED) {
@@ -240,6 +261,7 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
     let reference_speed = reference_speed.unwrap_or_else(|| {
         runs.iter()
             .map(|r: &RunSpec| r.motion.speed)
+            .chain(static_runs.iter().map(|r| r.speed))
             .fold(f64::INFINITY, f64::min)
     });
     Ok(Campaign {
@@ -250,6 +272,8 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
         rigid_body,
         reference_speed,
         runs,
+        static_runs,
+        static_options,
     })
 }
 

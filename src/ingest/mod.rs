@@ -47,6 +47,7 @@ mod inspect;
 mod manifest;
 mod records;
 mod run;
+mod statics;
 mod table;
 
 pub use channels::{AxisMap, Body, Forces};
@@ -57,6 +58,7 @@ pub use detect::{
 pub use inspect::{inspect, ColumnInfo, Inspection};
 pub use manifest::read_campaign;
 pub use records::read_record;
+pub use statics::{StaticKind, StaticOptions, StaticRun};
 pub use table::{read_table, read_text_table, DataTable, TextTable};
 
 /// The largest carriage speed read \[m/s\] (no towing tank or CFD ship case is faster).
@@ -171,6 +173,10 @@ pub struct Campaign {
     pub reference_speed: f64,
     /// Runs in manifest order.
     pub runs: Vec<RunSpec>,
+    /// Static captive runs (`static_table`), in table order.
+    pub static_runs: Vec<StaticRun>,
+    /// What `static_table` asks of their regression.
+    pub static_options: StaticOptions,
 }
 
 /// The ship a model-scale campaign stands for.
@@ -186,9 +192,10 @@ impl Campaign {
     /// The configuration labels in order of first appearance.
     pub fn configs(&self) -> Vec<String> {
         let mut out: Vec<String> = Vec::new();
-        for r in &self.runs {
-            if !out.contains(&r.config) {
-                out.push(r.config.clone());
+        let all = self.runs.iter().map(|r| &r.config);
+        for c in all.chain(self.static_runs.iter().map(|r| &r.config)) {
+            if !out.contains(c) {
+                out.push(c.clone());
             }
         }
         out

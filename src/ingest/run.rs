@@ -301,7 +301,7 @@ type Files = (
 );
 
 /// A path of the manifest, inside its folder unless `allow_outside_paths`.
-fn resolve(
+pub(super) fn resolve(
     ctx: &mut RunCtx,
     key: &str,
     v: &Value,

@@ -1,0 +1,514 @@
+//! Static captive tests (spec §2 "Static tests"): drift, rudder, drift-and-rudder and
+//! circular-motion runs, each one steady state, read from one run table named by the
+//! manifest's `static_table`.
+//!
+//! ```json
+//! "static_table": {
+//!   "file": "hmri-static-captive.csv",
+//!   "config": "appended",
+//!   "columns": {"run": "Run No.", "beta": "beta(deg)", "delta": "delta(deg)", "r": "r",
+//!               "speed": "Speed(m/s)", "rps": "rps", "X": "X'", "Y": "Y'", "N": "N'",
+//!               "test": "test type"},
+//!   "angles": "deg", "forces": "prime",
+//!   "signs": {"beta": 1, "delta": 1, "X": 1, "Y": 1, "N": 1},
+//!   "terms": {"Y": ["Y0", "Yv", "Yvvv", "Yd"]}
+//! }
+//! ```
+//!
+//! pmm's conventions, which `signs` maps the table's onto: v = −U sin β (so β > 0 is
+//! the flow from port, v < 0), δ > 0 is rudder to port (it turns the ship to port), X, Y,
+//! N in ship axes (x forward, y starboard, z down). `forces`: `prime` — forces /
+//! (½ρU²L²) and moment / (½ρU²L³) with U the run's carriage speed; `si` — N and N·m.
+//! `r` is r′ = rL/U with `prime` forces, rad/s with `si`. `angles`: `deg` (default) or
+//! `rad`. A run listed twice with the same values (under two test types, say) is one
+//! run, with a note; the same id with other values is an error. `terms` optionally
+//! chooses the regression's terms per force (default: see
+//! `crate::identify::static_terms`).
+
+use std::path::Path;
+
+use serde_json::{Map, Value};
+
+use super::manifest::RunCtx;
+use super::*;
+use crate::terms::{Force, Term};
+
+/// The kind of a static run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StaticKind {
+    /// Steady drift β.
+    Drift,
+    /// Rudder angle δ.
+    Rudder,
+    /// Drift and rudder.
+    DriftRudder,
+    /// Steady turn r (β, δ optional).
+    Circular,
+}
+
+impl StaticKind {
+    /// The manifest's word.
+    pub fn name(self) -> &'static str {
+        match self {
+            StaticKind::Drift => "drift",
+            StaticKind::Rudder => "rudder",
+            StaticKind::DriftRudder => "drift-rudder",
+            StaticKind::Circular => "circular",
+        }
+    }
+
+    /// From the manifest's word or the HMRI table's (`drift angle`, `rudder angle`,
+    /// `drift + rudder angle`).
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.trim() {
+            "drift" | "drift angle" => Some(StaticKind::Drift),
+            "rudder" | "rudder angle" => Some(StaticKind::Rudder),
+            "drift-rudder" | "drift + rudder angle" | "drift and rudder angle" => {
+                Some(StaticKind::DriftRudder)
+            }
+            "circular" | "circular motion" => Some(StaticKind::Circular),
+            _ => None,
+        }
+    }
+
+    /// The kind a run's values show.
+    fn of(beta: f64, delta: f64, r: f64) -> Self {
+        match (beta != 0.0, delta != 0.0, r != 0.0) {
+            (_, _, true) => StaticKind::Circular,
+            (true, true, _) => StaticKind::DriftRudder,
+            (false, true, _) => StaticKind::Rudder,
+            _ => StaticKind::Drift,
+        }
+    }
+}
+
+/// One static run, in pmm's conventions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticRun {
+    /// Run id.
+    pub id: String,
+    /// Configuration.
+    pub config: String,
+    /// Kind (as the table says, else as its values show).
+    pub kind: StaticKind,
+    /// Drift angle β \[rad\] (v = −U sin β).
+    pub beta: f64,
+    /// Rudder angle δ \[rad\], + to port.
+    pub delta: f64,
+    /// Yaw rate r \[rad/s\].
+    pub r: f64,
+    /// Carriage speed U \[m/s\].
+    pub speed: f64,
+    /// Propeller rate \[rev/s\], where the table gives it.
+    pub rps: Option<f64>,
+    /// X, Y, N \[N, N, N·m\].
+    pub forces: [f64; 3],
+    /// Its line in the table (header = 1).
+    pub line: usize,
+}
+
+/// What the manifest's `static_table` asks for.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StaticOptions {
+    /// The regression's terms per force (X, Y, N), where the manifest chooses them.
+    pub terms: [Option<Vec<Term>>; 3],
+    /// Notes for people (runs listed twice).
+    pub notes: Vec<String>,
+}
+
+const KEYS: &[&str] = &[
+    "file", "config", "columns", "angles", "forces", "signs", "terms",
+];
+const COLUMN_KEYS: &[&str] = &[
+    "run", "beta", "delta", "r", "speed", "rps", "X", "Y", "N", "test",
+];
+const SIGN_KEYS: &[&str] = &["beta", "delta", "X", "Y", "N"];
+
+/// Parses `static_table` and reads its runs. `lpp` and `rho` are the tested body's.
+pub(super) fn parse_static_table(
+    top: &mut RunCtx,
+    v: &Value,
+    dir: &Path,
+    outside_allowed: bool,
+    (lpp, rho): (f64, f64),
+) -> Option<(Vec<StaticRun>, StaticOptions)> {
+    let Some(obj) = v.as_object() else {
+        top.err(
+            "static_table",
+            Some(v),
+            "not an object",
+            "see the README, \"Static captive tests\"",
+        );
+        return None;
+    };
+    top.unknown_keys(obj, KEYS, "static_table.");
+    let Some(file) = obj.get("file") else {
+        top.err(
+            "static_table.file",
+            None,
+            "missing",
+            "name the run table (CSV)",
+        );
+        return None;
+    };
+    let path = super::run::resolve(top, "static_table.file", file, dir, outside_allowed)?;
+    let config = top
+        .string(obj, "config")
+        .unwrap_or_else(|| "default".into());
+    let words = |top: &mut RunCtx, key: &str, allowed: &[&str], default: &str| -> Option<String> {
+        let s = top.string(obj, key).unwrap_or_else(|| default.into());
+        if allowed.contains(&s.as_str()) {
+            Some(s)
+        } else {
+            top.err(
+                &format!("static_table.{key}"),
+                obj.get(key),
+                "unknown value",
+                &format!("write {}", allowed.join(" or ")),
+            );
+            None
+        }
+    };
+    let angles = words(top, "angles", &["deg", "rad"], "deg")?;
+    let forces = words(top, "forces", &["prime", "si"], "prime")?;
+    let columns = obj.get("columns").and_then(Value::as_object);
+    let Some(columns) = columns else {
+        top.err(
+            "static_table.columns",
+            obj.get("columns"),
+            "missing or not an object",
+            "map run, beta, delta, speed, X, Y, N (and r, rps, test) to the table's column names",
+        );
+        return None;
+    };
+    top.unknown_keys(columns, COLUMN_KEYS, "static_table.columns.");
+    let signs = parse_signs(top, obj.get("signs"))?;
+    let terms = parse_terms(top, obj.get("terms"));
+    if !top.errors.is_empty() {
+        return None;
+    }
+    let table = match super::table::read_text_table(&path) {
+        Ok(t) => t,
+        Err(e) => {
+            top.errors.push(e);
+            return None;
+        }
+    };
+    let spec = TableSpec {
+        columns,
+        config,
+        deg: angles == "deg",
+        prime: forces == "prime",
+        signs,
+        lpp,
+        rho,
+    };
+    let (runs, notes) = spec.runs(top, &table)?;
+    Some((runs, StaticOptions { terms, notes }))
+}
+
+fn parse_signs(top: &mut RunCtx, v: Option<&Value>) -> Option<[f64; 5]> {
+    let mut out = [1.0; 5];
+    let Some(v) = v else { return Some(out) };
+    let Some(obj) = v.as_object() else {
+        top.err(
+            "static_table.signs",
+            Some(v),
+            "not an object",
+            "write e.g. {\"beta\": -1}",
+        );
+        return None;
+    };
+    top.unknown_keys(obj, SIGN_KEYS, "static_table.signs.");
+    for (i, k) in SIGN_KEYS.iter().enumerate() {
+        if let Some(x) = obj.get(*k) {
+            match x.as_f64() {
+                Some(s) if s == 1.0 || s == -1.0 => out[i] = s,
+                _ => top.err(
+                    &format!("static_table.signs.{k}"),
+                    Some(x),
+                    "not 1 or -1",
+                    "write -1 where the table's sign is the opposite of pmm's",
+                ),
+            }
+        }
+    }
+    Some(out)
+}
+
+fn parse_terms(top: &mut RunCtx, v: Option<&Value>) -> [Option<Vec<Term>>; 3] {
+    let mut out: [Option<Vec<Term>>; 3] = [None, None, None];
+    let Some(obj) = v.and_then(Value::as_object) else {
+        if v.is_some() {
+            top.err(
+                "static_table.terms",
+                v,
+                "not an object",
+                "write {\"Y\": [\"Y0\", \"Yv\", ...]}",
+            );
+        }
+        return out;
+    };
+    top.unknown_keys(obj, &["X", "Y", "N"], "static_table.terms.");
+    for f in Force::ALL {
+        let key = ["X", "Y", "N"][f.index()];
+        let Some(list) = obj.get(key) else { continue };
+        let mut terms = Vec::new();
+        for name in list.as_array().into_iter().flatten() {
+            match name.as_str().map(str::parse::<Term>) {
+                Some(Ok(t)) if t.force() == f => terms.push(t),
+                _ => top.err(
+                    &format!("static_table.terms.{key}"),
+                    Some(name),
+                    &format!("not a {key} derivative name of spec §1"),
+                    "write names such as Y0, Yv, Yvvv, Yd",
+                ),
+            }
+        }
+        out[f.index()] = Some(terms);
+    }
+    out
+}
+
+struct TableSpec<'a> {
+    columns: &'a Map<String, Value>,
+    config: String,
+    deg: bool,
+    prime: bool,
+    /// β, δ, X, Y, N.
+    signs: [f64; 5],
+    lpp: f64,
+    rho: f64,
+}
+
+/// A table error at a cell.
+fn cell_err(
+    t: &TextTable,
+    line: usize,
+    col: usize,
+    value: &str,
+    problem: String,
+    fix: &str,
+) -> IngestError {
+    IngestError::Table {
+        path: t.path.clone(),
+        line: Some(line),
+        column: Some(t.names[col].clone()),
+        value: Some(value.to_string()),
+        problem,
+        fix: fix.into(),
+    }
+}
+
+/// The manifest's column keys in the order of [`TableSpec::row`]'s indices, and
+/// whether each is required.
+const COLUMNS: [(&str, bool); 10] = [
+    ("run", true),
+    ("beta", true),
+    ("delta", true),
+    ("r", false),
+    ("speed", true),
+    ("rps", false),
+    ("X", true),
+    ("Y", true),
+    ("N", true),
+    ("test", false),
+];
+
+impl TableSpec<'_> {
+    /// The table's column of each of [`COLUMNS`] (None: not mapped).
+    fn column_indices(&self, top: &mut RunCtx, t: &TextTable) -> Option<Vec<Option<usize>>> {
+        let mut out = Vec::new();
+        for (key, required) in COLUMNS {
+            out.push(match self.columns.get(key) {
+                None if required => {
+                    top.err(
+                        &format!("static_table.columns.{key}"),
+                        None,
+                        "missing",
+                        "name the table's column",
+                    );
+                    None
+                }
+                None => Some(None),
+                Some(v) => match v
+                    .as_str()
+                    .and_then(|n| t.names.iter().position(|x| x.trim() == n.trim()))
+                {
+                    Some(i) => Some(Some(i)),
+                    None => {
+                        top.errors.push(IngestError::Table {
+                            path: t.path.clone(),
+                            line: Some(1),
+                            column: v.as_str().map(String::from),
+                            value: None,
+                            problem: format!("no such column (static_table.columns.{key})"),
+                            fix: format!("the table has {}", t.names_text()),
+                        });
+                        None
+                    }
+                },
+            });
+        }
+        out.into_iter().collect()
+    }
+
+    /// Row `row` as a run in pmm's conventions (None, with the errors in `top`, when a
+    /// cell cannot be used).
+    fn row(
+        &self,
+        top: &mut RunCtx,
+        t: &TextTable,
+        idx: &[Option<usize>],
+        row: usize,
+    ) -> Option<StaticRun> {
+        let line = row + 2;
+        let cell = |i: usize| t.columns[i][row].as_deref().map(str::trim).unwrap_or("");
+        let mut num = |k: usize, name: &str| -> Option<f64> {
+            let i = idx[k]?;
+            match cell(i).parse::<f64>() {
+                Ok(x) if x.is_finite() => Some(x),
+                _ => {
+                    top.errors.push(cell_err(
+                        t,
+                        line,
+                        i,
+                        cell(i),
+                        format!("{name} is not a finite number"),
+                        "repair the cell",
+                    ));
+                    None
+                }
+            }
+        };
+        let id = cell(idx[0].expect("required")).to_string();
+        let (b, d, u) = (num(1, "β"), num(2, "δ"), num(4, "the speed"));
+        let (x, y, n) = (num(6, "X"), num(7, "Y"), num(8, "N"));
+        let r_in = if idx[3].is_some() {
+            num(3, "r")
+        } else {
+            Some(0.0)
+        };
+        let rps = if idx[5].is_some() {
+            num(5, "rps")
+        } else {
+            None
+        };
+        let (b, d, u, x, y, n, r_in) = (b?, d?, u?, x?, y?, n?, r_in?);
+        if !(u > 0.0 && u <= MAX_SPEED) {
+            let i = idx[4].expect("required");
+            top.errors.push(cell_err(
+                t,
+                line,
+                i,
+                cell(i),
+                format!("a carriage speed must be positive and at most {MAX_SPEED} m/s"),
+                "repair the cell",
+            ));
+            return None;
+        }
+        let ang = |a: f64| if self.deg { a.to_radians() } else { a };
+        let (beta, delta) = (self.signs[0] * ang(b), self.signs[1] * ang(d));
+        let q = 0.5 * self.rho * u * u * self.lpp * self.lpp;
+        let scale = if self.prime {
+            [q, q, q * self.lpp]
+        } else {
+            [1.0; 3]
+        };
+        let forces = [
+            self.signs[2] * x * scale[0],
+            self.signs[3] * y * scale[1],
+            self.signs[4] * n * scale[2],
+        ];
+        let r = if self.prime {
+            r_in * u / self.lpp
+        } else {
+            r_in
+        };
+        let kind = match idx[9].map(cell).filter(|w| !w.is_empty()) {
+            None => StaticKind::of(beta, delta, r),
+            Some(w) => match StaticKind::parse(w) {
+                Some(k) => k,
+                None => {
+                    let i = idx[9].expect("some");
+                    top.errors.push(cell_err(
+                        t,
+                        line,
+                        i,
+                        w,
+                        "not a static test type".into(),
+                        "write drift, rudder, drift-rudder or circular",
+                    ));
+                    return None;
+                }
+            },
+        };
+        Some(StaticRun {
+            id,
+            config: self.config.clone(),
+            kind,
+            beta,
+            delta,
+            r,
+            speed: u,
+            rps,
+            forces,
+            line,
+        })
+    }
+
+    /// Every row as a run; rows listed twice with the same values are one run.
+    fn runs(&self, top: &mut RunCtx, t: &TextTable) -> Option<(Vec<StaticRun>, Vec<String>)> {
+        let idx = self.column_indices(top, t)?;
+        let mut runs: Vec<StaticRun> = Vec::new();
+        let mut notes = Vec::new();
+        let mut twice: Vec<String> = Vec::new();
+        for row in 0..t.rows() {
+            let Some(run) = self.row(top, t, &idx, row) else {
+                continue;
+            };
+            let same = |a: &StaticRun| {
+                a.beta == run.beta
+                    && a.delta == run.delta
+                    && a.r == run.r
+                    && a.speed == run.speed
+                    && a.forces == run.forces
+            };
+            match runs.iter().find(|x| x.id == run.id) {
+                Some(first) if same(first) => twice.push(format!(
+                    "{} (lines {} and {})",
+                    run.id, first.line, run.line
+                )),
+                Some(first) => top.errors.push(cell_err(
+                    t,
+                    run.line,
+                    idx[0].expect("required"),
+                    &run.id,
+                    format!(
+                        "run {} is also on line {} with other values",
+                        run.id, first.line
+                    ),
+                    "give every run its own id",
+                )),
+                None => runs.push(run),
+            }
+        }
+        if !twice.is_empty() {
+            notes.push(format!(
+                "{} runs are listed twice with the same values (under two test types): each is one run: {}",
+                twice.len(),
+                twice.join(", ")
+            ));
+        }
+        if runs.is_empty() && top.errors.is_empty() {
+            top.err(
+                "static_table.file",
+                None,
+                "the table has no runs",
+                "add rows below the header",
+            );
+        }
+        top.errors.is_empty().then_some((runs, notes))
+    }
+}

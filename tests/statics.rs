@@ -1,0 +1,240 @@
+//! Static captive tests: the HMRI KVLCC2 table read as it is, and its regression against
+//! an independent least-squares solve written here (hand-built normal equations).
+
+mod common;
+use common::{pmm, root, stderr};
+
+use pmm::identify::{identify_campaign, IdentifyOptions};
+use pmm::ingest::read_campaign;
+
+const TABLE: &str = "../shared/reference/kvlcc2/hmri-static-captive.csv";
+
+/// (β, δ, U, X′, Y′, N′) of every distinct run of the HMRI table, read with `str`.
+fn hmri_runs() -> Vec<[f64; 6]> {
+    let text = std::fs::read_to_string(root().join(TABLE)).unwrap();
+    let mut seen = Vec::new();
+    let mut out = Vec::new();
+    for line in text.lines().skip(1) {
+        let c: Vec<&str> = line.split(',').map(str::trim).collect();
+        if seen.contains(&c[0].to_string()) {
+            continue;
+        }
+        seen.push(c[0].to_string());
+        let f = |i: usize| c[i].parse::<f64>().unwrap();
+        out.push([f(1), f(2), f(4), f(6), f(7), f(8)]);
+    }
+    out
+}
+
+/// Solves A x = b by Gauss–Jordan elimination with partial pivoting; returns x and A⁻¹.
+fn gauss_jordan(a: Vec<Vec<f64>>, b: Vec<f64>) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let n = b.len();
+    let mut m: Vec<Vec<f64>> = a
+        .iter()
+        .zip(&b)
+        .enumerate()
+        .map(|(i, (row, bi))| {
+            let mut r = row.clone();
+            r.push(*bi);
+            r.extend((0..n).map(|j| if i == j { 1.0 } else { 0.0 }));
+            r
+        })
+        .collect();
+    for col in 0..n {
+        let p = (col..n)
+            .max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))
+            .unwrap();
+        m.swap(col, p);
+        let d = m[col][col];
+        for x in m[col].iter_mut() {
+            *x /= d;
+        }
+        for i in 0..n {
+            if i != col {
+                let f = m[i][col];
+                let pivot = m[col].clone();
+                for (x, y) in m[i].iter_mut().zip(pivot) {
+                    *x -= f * y;
+                }
+            }
+        }
+    }
+    (
+        m.iter().map(|r| r[n]).collect(),
+        m.iter().map(|r| r[n + 1..].to_vec()).collect(),
+    )
+}
+
+/// pmm's static regression of the HMRI file equals least squares by the normal
+/// equations, for the default Y and N terms (0, v, vvv, d, ddd, vvd, vdd, u, ud), to
+/// 1e-8 relative, and so do the standard errors.
+#[test]
+fn the_static_regression_is_least_squares_on_the_hmri_table() {
+    let c = read_campaign(&root().join("fixtures/kvlcc2/campaign.json")).unwrap();
+    assert_eq!(c.static_runs.len(), 63, "81 rows, 63 distinct runs");
+    let r = identify_campaign(&c, &IdentifyOptions::default()).unwrap();
+    let fit = &r.statics[0];
+    let u0 = c.reference_speed;
+    let runs = hmri_runs();
+    assert_eq!(runs.len(), 63);
+    for (force, col, names) in [
+        (
+            'Y',
+            4,
+            [
+                "Y0", "Yv", "Yvvv", "Yd", "Yddd", "Yvvd", "Yvdd", "Yu", "Ydu",
+            ],
+        ),
+        (
+            'N',
+            5,
+            [
+                "N0", "Nv", "Nvvv", "Nd", "Nddd", "Nvvd", "Nvdd", "Nu", "Ndu",
+            ],
+        ),
+    ] {
+        // Regressors in the fixed prime system of U0; forces from each run's U to U0.
+        let rows: Vec<(Vec<f64>, f64)> = runs
+            .iter()
+            .map(|x| {
+                let (b, d, u) = (x[0].to_radians(), x[1].to_radians(), x[2]);
+                let v = -u * b.sin() / u0;
+                let du = (u * b.cos() - u0) / u0;
+                let reg = vec![
+                    1.0,
+                    v,
+                    v * v * v,
+                    d,
+                    d * d * d,
+                    v * v * d,
+                    v * d * d,
+                    du,
+                    du * d,
+                ];
+                (reg, x[col] * (u / u0).powi(2))
+            })
+            .collect();
+        let p = names.len();
+        let mut ata = vec![vec![0.0; p]; p];
+        let mut aty = vec![0.0; p];
+        for (reg, y) in &rows {
+            for i in 0..p {
+                aty[i] += reg[i] * y;
+                for j in 0..p {
+                    ata[i][j] += reg[i] * reg[j];
+                }
+            }
+        }
+        let (x, inv) = gauss_jordan(ata, aty);
+        let rss: f64 = rows
+            .iter()
+            .map(|(reg, y)| (y - reg.iter().zip(&x).map(|(a, b)| a * b).sum::<f64>()).powi(2))
+            .sum();
+        let s2 = rss / (rows.len() - p) as f64;
+        for (k, name) in names.iter().enumerate() {
+            let d = fit
+                .derivatives
+                .iter()
+                .find(|d| d.term.name() == *name)
+                .unwrap_or_else(|| panic!("{force}: {name} missing"));
+            assert!(
+                (d.nd - x[k]).abs() <= 1e-8 * x[k].abs().max(1e-6),
+                "{name}: {} vs {}",
+                d.nd,
+                x[k]
+            );
+            let se = (s2 * inv[k][k]).sqrt();
+            assert!(
+                (d.se - se).abs() <= 1e-6 * se,
+                "{name} se: {} vs {se}",
+                d.se
+            );
+            assert_eq!(d.method.name(), "static");
+        }
+    }
+}
+
+/// The command writes a coefficient file of method `static` with its covariance and
+/// the envelope of the runs (δ up to ±25°, β up to ±30°).
+#[test]
+fn pmm_identify_writes_the_static_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = pmm()
+        .args([
+            "identify",
+            "fixtures/kvlcc2/campaign.json",
+            "--out",
+            dir.path().to_str().unwrap(),
+        ])
+        .current_dir(root())
+        .assert()
+        .success();
+    let out = common::stdout(&a);
+    assert!(out.contains("static regression over 63 runs"), "{out}");
+    assert!(stderr(&a).contains("18 runs are listed twice"));
+    let f =
+        pmm::coefficients::CoefficientFile::read(&dir.path().join("appended.coefficients.json"))
+            .unwrap();
+    assert_eq!(f.derivatives["Yv"].method.as_deref(), Some("static"));
+    assert_eq!(
+        f.covariance.as_ref().unwrap().names.len(),
+        f.derivatives.len()
+    );
+    let v = f.validity.unwrap();
+    assert!((v.d.unwrap()[1] - 25f64.to_radians()).abs() < 1e-12);
+    assert!((v.v.unwrap()[1] - 30f64.to_radians().sin()).abs() < 1e-12);
+}
+
+/// A table with a missing column, a cell that is not a number, or terms the runs
+/// cannot determine: an error naming the file, line and column or the terms, exit 2.
+#[test]
+fn bad_static_tables_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root().join(TABLE)).unwrap();
+    let manifest = |table: &str, extra: &str| {
+        format!(
+            r#"{{"name": "t", "ship": {{"lpp": 6.8927, "rho": 1000}}, "reference_speed": 1.1702,
+              "static_table": {{"file": "{table}", "columns": {{"run": "Run No.", "beta": "beta(deg)",
+              "delta": "delta(deg)", "r": "r", "speed": "Speed(m/s)", "X": "X'", "Y": "Y'", "N": "N'",
+              "test": "test type"}}{extra}}}}}"#
+        )
+    };
+    let case = |name: &str, table: String, extra: &str, says: &[&str]| {
+        std::fs::write(dir.path().join(format!("{name}.csv")), table).unwrap();
+        let m = dir.path().join(format!("{name}.json"));
+        std::fs::write(&m, manifest(&format!("{name}.csv"), extra)).unwrap();
+        let a = pmm()
+            .args(["identify", m.to_str().unwrap()])
+            .assert()
+            .code(2);
+        let e = stderr(&a);
+        for s in says {
+            assert!(e.contains(s), "{name}: {e}");
+        }
+    };
+    case(
+        "no-n",
+        text.replace("N',RX'", "Nz,RX'"),
+        "",
+        &["no-n.csv", "N'", "no such column"],
+    );
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    lines[5] = lines[5].replacen("1.1702", "fast", 1);
+    case(
+        "cell",
+        lines.join("\n"),
+        "",
+        &["cell.csv:6", "Speed(m/s)", "fast", "not a finite number"],
+    );
+    // Only rudder runs, but a drift-rudder term asked for.
+    let rudder: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("Run") || l.ends_with("rudder angle") && !l.contains("drift"))
+        .collect();
+    case(
+        "terms",
+        rudder.join("\n"),
+        r#", "terms": {"Y": ["Y0", "Yd", "Yvdd"]}"#,
+        &["do not determine the Y terms Y0, Yd, Yvdd", "Yvdd"],
+    );
+}
