@@ -238,3 +238,38 @@ fn bad_static_tables_are_errors() {
         &["do not determine the Y terms Y0, Yd, Yvdd", "Yvdd"],
     );
 }
+
+/// `fixtures/kvlcc2/full-scale.coefficients.json` is what `scripts/make-kvlcc2.py`
+/// writes with this build, byte for byte; the MMG conversion checked on one term by
+/// hand (Yr = 0.083 in the L·d system, × d/L = 0.46/7 in pmm's L², kept by the Froude
+/// scaling); the ship is the SIMMAN KVLCC2 (Lpp 320 m, 15.5 kn = 7.9736 m/s).
+#[test]
+fn the_kvlcc2_model_is_what_its_script_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("full-scale.json");
+    let bin = assert_cmd::cargo::cargo_bin("pmm");
+    let status = std::process::Command::new("python3")
+        .arg(root().join("scripts/make-kvlcc2.py"))
+        .arg(&bin)
+        .arg(&out)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let committed = root().join("fixtures/kvlcc2/full-scale.coefficients.json");
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        std::fs::read(&committed).unwrap()
+    );
+    let f = pmm::coefficients::CoefficientFile::read(&committed).unwrap();
+    assert_eq!(f.derivatives["Yr"].nd, 0.083 * (0.46 / 7.0));
+    assert_eq!(f.derivatives["Yvdot"].nd, -0.223 * (0.46 / 7.0));
+    assert_eq!(f.ship.lpp, 320.0);
+    assert!((f.reference_speed - 15.5 * 1852.0 / 3600.0).abs() < 2e-3);
+    assert_eq!(f.derivatives["X0"].nd, 0.0);
+    assert_eq!(f.rudder.as_ref().unwrap().rate_max_degps, 2.34);
+}
