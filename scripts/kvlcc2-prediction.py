@@ -27,15 +27,16 @@ MANEUVERS = [
     ("20°/20° zig-zag, first to starboard", ["--maneuver", "zigzag", "--rudder", "20", "--heading", "20", "--side", "starboard", "--duration", "1500"]),
     ("20°/20° zig-zag, first to port", ["--maneuver", "zigzag", "--rudder", "20", "--heading", "20", "--side", "port", "--duration", "1500"]),
 ]
-TURN = [("advance_m", "advance [m]"), ("transfer_m", "transfer [m]"),
-        ("tactical_diameter_m", "tactical diameter [m]"), ("turning_diameter_m", "steady turning diameter [m]")]
-ZIGZAG = [("overshoot1_deg", "first overshoot [°]"), ("overshoot2_deg", "second overshoot [°]")]
+TURN = [("advance_m", "advance", " m"), ("transfer_m", "transfer", " m"),
+        ("tactical_diameter_m", "tactical diameter", " m"),
+        ("turning_diameter_m", "steady turning diameter", " m")]
+ZIGZAG = [("overshoot1_deg", "first overshoot", "°"), ("overshoot2_deg", "second overshoot", "°")]
 
 
-def cell(m):
+def cell(m, unit):
     if m is None:
         return "–"
-    return f"{m['nominal']:.1f} ± {m['std']:.1f}"
+    return f"{m['nominal']:.1f} ± {m['std']:.1f}{unit}"
 
 
 def main():
@@ -49,11 +50,12 @@ def main():
             with open(os.path.join(out, "uncertainty.json")) as f:
                 u = json.load(f)
             keys = TURN if "turning" in what else ZIGZAG
-            rows.append((what, [(label, u["measures"].get(k)) for k, label in keys], u["counts"]))
+            rows.append((what, [(label, unit, u["measures"].get(k)) for k, label, unit in keys],
+                         u["counts"]))
     print(f"| maneuver | measures (nominal ± std over {SAMPLES} draws of the static derivatives) |")
     print("|---|---|")
     for what, cells, counts in rows:
-        text = "; ".join(f"{label} {cell(m)}" for label, m in cells)
+        text = "; ".join(f"{label} {cell(m, unit)}" for label, unit, m in cells)
         extra = "" if counts["diverged"] == 0 else f" ({counts['diverged']} draws diverged)"
         print(f"| {what} | {text}{extra} |")
 
