@@ -31,6 +31,7 @@ fn bench(c: &mut Criterion) {
         trim: true,
         rudder,
         tunnel_commands: Vec::new(),
+        initial: None,
     };
     let maneuver = Maneuver::Turning {
         angle: -35f64.to_radians(),

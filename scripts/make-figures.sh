@@ -46,4 +46,9 @@ cp "$tmp/bow-on/track.png" docs/figures/bow-thruster-on-at-120s-track.png
 for f in track histories histograms variance; do
   cp "$tmp/unc/uncertainty-$f.png" "docs/figures/osv-uncertainty-$f.png"
 done
+# The HSVA 20°/5° zig-zag of the KVLCC2 beside the blind model on the same rudder.
+"$PMM" simulate fixtures/kvlcc2/full-scale.coefficients.json --maneuver zigzag --rudder 20 --heading 5 \
+  --step 0.5 --measured ../shared/reference/kvlcc2/hsva-free-zigzag-20-05.dat --measured-scale 45.714 \
+  --out "$tmp/hsva" >/dev/null 2>&1
+cp "$tmp/hsva/measured-histories.png" docs/figures/kvlcc2-hsva-zigzag-20-05-histories.png
 echo "wrote docs/report.png, docs/*.png and docs/figures/*.png"

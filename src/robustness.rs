@@ -213,6 +213,7 @@ pub fn coefficients(bytes: &[u8]) -> Result<(), Violation> {
             lag: 0.0,
         },
         tunnel_commands: Vec::new(),
+        initial: None,
     };
     let maneuver = crate::simulate::Maneuver::Turning { angle: 0.3 };
     if let Ok(run) = crate::simulate::simulate(&model, &maneuver, &opts) {

@@ -26,6 +26,7 @@ fn opts() -> RunOptions {
             lag: 0.0,
         },
         tunnel_commands: Vec::new(),
+        initial: None,
     }
 }
 

@@ -74,6 +74,7 @@ fn linear_steady_turn_solves_the_linear_steady_equations() {
         trim: false,
         rudder: fast_rudder(),
         tunnel_commands: Vec::new(),
+        initial: None,
     };
     let run = simulate(&m, &Maneuver::Turning { angle: delta }, &opts).unwrap();
     let last = run.states.last().unwrap();
@@ -286,6 +287,7 @@ fn mariner_measures_do_not_depend_on_the_step() {
                     trim: true,
                     rudder,
                     tunnel_commands: Vec::new(),
+                    initial: None,
                 },
             )
             .unwrap()
@@ -361,6 +363,7 @@ fn turning_to_port_and_starboard_mirror_each_other_without_bias() {
         trim: true,
         rudder: fast_rudder(),
         tunnel_commands: Vec::new(),
+        initial: None,
     };
     let p = turning_metrics(
         &simulate(&m, &Maneuver::Turning { angle: 0.3 }, &opts).unwrap(),
@@ -423,6 +426,7 @@ fn maneuver_plots_are_valid_svg_and_png_of_the_expected_size() {
             trim: true,
             rudder,
             tunnel_commands: Vec::new(),
+            initial: None,
         },
     )
     .unwrap();
@@ -518,4 +522,113 @@ fn the_compiled_model_evaluates_as_the_term_lists() {
         }
         assert!(worst < 1e-12, "{}: {worst:e}", m.len());
     }
+}
+
+/// A simulated run written as trajectory.csv and read back as a measured record gives
+/// the same measures: the measured path and the simulator share one code path.
+#[test]
+fn a_simulated_run_read_back_as_measured_gives_the_same_measures() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = ShipModel::from_files(&[CoefficientFile::read(
+        &root().join("fixtures/mariner/mariner.coefficients.json"),
+    )
+    .unwrap()])
+    .unwrap();
+    let maneuver = Maneuver::ZigZag {
+        angle: -20f64.to_radians(),
+        heading: 20f64.to_radians(),
+    };
+    let opts = RunOptions {
+        step: 0.1,
+        duration: 600.0,
+        integrator: Integrator::Rk4,
+        trim: false,
+        rudder: Rudder {
+            max_angle: 0.7,
+            max_rate: 5f64.to_radians(),
+            lag: 0.0,
+        },
+        tunnel_commands: Vec::new(),
+        initial: None,
+    };
+    let run = simulate(&model, &maneuver, &opts).unwrap();
+    // Written as pmm writes a run (trajectory.csv), read back as a record.
+    let csv = output::trajectory_csv(&run);
+    let p = dir.path().join("measured.csv");
+    std::fs::write(&p, csv).unwrap();
+    let m = read_measured(&p, 1.0).unwrap();
+    assert_eq!(m.execute_s, 0.0);
+    assert!(m.first_rudder < 0.0);
+    let a = output::measure(&model, &maneuver, &opts, &run);
+    let b = output::measure(&model, &maneuver, &opts, &m.run);
+    let (za, zb) = (a.zigzag.unwrap(), b.zigzag.unwrap());
+    assert!(za.overshoot1_deg.is_some() && za.overshoot2_deg.is_some());
+    for (x, y) in [
+        (za.overshoot1_deg, zb.overshoot1_deg),
+        (za.overshoot2_deg, zb.overshoot2_deg),
+        (za.initial_turning_time_s, zb.initial_turning_time_s),
+    ] {
+        assert!((x.unwrap() - y.unwrap()).abs() < 1e-9, "{x:?} vs {y:?}");
+    }
+    // Froude scaling: lengths × λ, times × √λ; angles kept.
+    let s = read_measured(&p, 4.0).unwrap();
+    let zs = output::measure(&model, &maneuver, &opts, &s.run)
+        .zigzag
+        .unwrap();
+    assert!((zs.overshoot1_deg.unwrap() - za.overshoot1_deg.unwrap()).abs() < 1e-9);
+    assert!(
+        (zs.initial_turning_time_s.unwrap() - 2.0 * za.initial_turning_time_s.unwrap()).abs()
+            < 1e-6
+    );
+}
+
+/// The HSVA record at full scale beside the KVLCC2 model: both sets of measures, the
+/// `measured` object in metrics.json, the overlaid plots; a record whose δ never moves
+/// is an error.
+#[test]
+fn the_hsva_zigzag_is_measured_beside_the_kvlcc2_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    let args = [
+        "simulate",
+        "fixtures/kvlcc2/full-scale.coefficients.json",
+        "--maneuver",
+        "zigzag",
+        "--rudder",
+        "20",
+        "--heading",
+        "5",
+        "--step",
+        "0.5",
+        "--measured",
+        "../shared/reference/kvlcc2/hsva-free-zigzag-20-05.dat",
+        "--measured-scale",
+        "45.714",
+    ];
+    let text = common::pmm_ok(args.iter().copied().chain(["--out", out.to_str().unwrap()]));
+    assert!(
+        text.contains("measured (") && text.contains("simulated: first overshoot"),
+        "{text}"
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    let o1 = m["measured"]["overshoot1_deg"].as_f64().unwrap();
+    assert!((7.0..9.0).contains(&o1), "{o1}");
+    assert!(m["overshoot1_deg"].is_number());
+    for f in ["measured-histories.svg", "measured-track.png"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let still = dir.path().join("still.csv");
+    std::fs::write(
+        &still,
+        "t,x0,y0,psi,u,v,r,delta\n0,0,0,0,1,0,0,0\n1,1,0,0,1,0,0,0\n2,2,0,0,1,0,0,0\n",
+    )
+    .unwrap();
+    let a = common::pmm()
+        .args(&args[..10])
+        .args(["--measured", still.to_str().unwrap()])
+        .current_dir(root())
+        .assert()
+        .code(2);
+    assert!(common::stderr(&a).contains("δ never moves"));
 }

@@ -43,6 +43,7 @@ fn thesis_turn() -> Scenario {
                 lag: 0.0,
             },
             tunnel_commands: Vec::new(),
+            initial: None,
         },
     }
 }

@@ -57,6 +57,7 @@ fn turn() -> (Maneuver, RunOptions) {
                 lag: 0.0,
             },
             tunnel_commands: Vec::new(),
+            initial: None,
         },
     )
 }

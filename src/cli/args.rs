@@ -312,6 +312,7 @@ pub fn sim_setup(
         trim: !a.no_trim,
         rudder,
         tunnel_commands,
+        initial: None,
     };
     Ok((maneuver, opts))
 }

@@ -18,11 +18,84 @@ pub struct Args {
     /// Folder for trajectory.csv and metrics.json.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// A free-running record (pmm's trajectory.csv columns, or the SIMMAN .dat layout):
+    /// its measures beside those of the model simulated with the record's rudder
+    /// history from its approach; metrics.json gains `measured`, and the plots overlay
+    /// both.
+    #[arg(long)]
+    pub measured: Option<PathBuf>,
+    /// Scale λ of the measured record (ship Lpp / model Lpp): lengths × λ, times and
+    /// speeds × √λ.
+    #[arg(long, default_value_t = 1.0)]
+    pub measured_scale: f64,
 }
 
 /// Runs `pmm simulate`.
 pub fn run(a: Args) -> ExitCode {
-    exit_status(simulate_cmd(&a.models, &a.args, a.out.as_deref()))
+    match &a.measured {
+        Some(m) => exit_status(measured_cmd(&a, m)),
+        None => exit_status(simulate_cmd(&a.models, &a.args, a.out.as_deref())),
+    }
+}
+
+/// `--measured`: the record's measures and the model's on the record's rudder history.
+fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
+    use pmm::simulate::*;
+    let files = load_models(&a.models, &a.args)?;
+    let model = ShipModel::from_files(&files)?;
+    let (maneuver, mut opts) = sim_setup(&files, &a.args)?;
+    let m = read_measured(path, a.measured_scale)?;
+    // Measured by the definitions of the maneuver asked for, on the record's first side.
+    let side = m.first_rudder.signum();
+    let measure_as = match maneuver {
+        Maneuver::ZigZag { angle, heading } => Maneuver::ZigZag {
+            angle: side * angle.abs(),
+            heading,
+        },
+        Maneuver::Turning { angle } => Maneuver::Turning {
+            angle: side * angle.abs(),
+        },
+        s => s,
+    };
+    let s0 = m.run.states[0];
+    let schedule: Vec<(f64, f64)> = m.run.states.iter().map(|s| (s.t, s.delta)).collect();
+    opts.duration = m.run.states.last().map_or(opts.duration, |s| s.t);
+    opts.trim = false;
+    opts.initial = Some([s0.u, s0.v, s0.r]);
+    let sim = simulate(&model, &Maneuver::Schedule(schedule), &opts)?;
+    let simulated = output::measure(&model, &measure_as, &opts, &sim);
+    let measured = output::measure(&model, &measure_as, &opts, &m.run);
+    println!(
+        "measured ({}, execute at t = {} s): {}",
+        path.display(),
+        pmm::text::fixed(m.execute_s, 2),
+        measured.lines.last().cloned().unwrap_or_default()
+    );
+    for l in &simulated.lines {
+        println!("simulated: {l}");
+    }
+    if let Some(dir) = &a.out {
+        let mut metrics = simulated.clone();
+        if let serde_json::Value::Object(o) = &mut metrics.metrics {
+            o.insert("measured".into(), output::measures_only(&measured));
+            o.insert(
+                "measured_file".into(),
+                serde_json::json!(path.display().to_string()),
+            );
+        }
+        for p in output::write(dir, &sim, &metrics).map_err(write_error(&dir))? {
+            eprintln!("wrote {}", p.display());
+        }
+        let title = format!("measured and simulated — {}", output::describe(&measure_as));
+        for p in pmm::plot::measured_plots(dir, &m.run, &sim, &title)? {
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    Ok(if simulated.valid {
+        Exit::Ok
+    } else {
+        Exit::Invalid
+    })
 }
 
 fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<Exit, CliError> {

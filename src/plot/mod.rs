@@ -740,6 +740,8 @@ pub fn bar_chart(
     )))
 }
 
-// After `svg_and_png!`, which it uses.
+// After `svg_and_png!`, which they use.
 mod bands;
+mod measured;
 pub use bands::*;
+pub use measured::*;

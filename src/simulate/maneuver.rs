@@ -41,6 +41,9 @@ pub struct RunOptions {
     /// Tunnel thruster commands by device name: from each time \[s\] on, its setting
     /// (fraction of the rate, negative to reverse, 0 off).
     pub tunnel_commands: Vec<(String, Vec<(f64, f64)>)>,
+    /// The approach (u, v \[m/s\], r \[rad/s\]) to start from instead of the trim or
+    /// u = U0 (a measured record's, say); δ starts at the schedule's first command.
+    pub initial: Option<[f64; 3]>,
 }
 
 /// A simulated maneuver.
@@ -143,6 +146,36 @@ fn advance(
     Ok(next)
 }
 
+/// The state at execute: the trimmed approach (or u = U0), or `opts.initial`.
+fn start(
+    model: &ShipModel,
+    maneuver: &Maneuver,
+    opts: &RunOptions,
+    trim: Option<&Trim>,
+) -> Result<State, SimError> {
+    let (u, v, d0) = trim.map_or((model.u0, 0.0, 0.0), |t| (t.u, t.v, t.delta));
+    let (u, v, r, delta) = match (opts.initial, maneuver) {
+        (Some([u, v, r]), Maneuver::Schedule(c)) => (u, v, r, c.first().map_or(0.0, |x| x.1)),
+        (Some([u, v, r]), _) => (u, v, r, d0),
+        (None, _) => (u, v, 0.0, d0),
+    };
+    if [u, v, r].iter().any(|x| !x.is_finite()) {
+        return Err(SimError::Options(
+            "the initial state is not finite; fix: give finite u, v, r".into(),
+        ));
+    }
+    Ok(State {
+        t: 0.0,
+        x0: 0.0,
+        y0: 0.0,
+        psi: 0.0,
+        u,
+        v,
+        r,
+        delta,
+    })
+}
+
 /// Simulates a maneuver from a straight approach.
 ///
 /// Every state is checked: a run whose state becomes non-finite, whose U/U0 passes
@@ -183,17 +216,8 @@ pub fn simulate(
     };
     let trim_state = if opts.trim { Some(trim(model)?) } else { None };
     check_maneuver(model, maneuver)?;
-    let (u, v, d0) = trim_state.map_or((model.u0, 0.0, 0.0), |t| (t.u, t.v, t.delta));
-    let mut s = State {
-        t: 0.0,
-        x0: 0.0,
-        y0: 0.0,
-        psi: 0.0,
-        u,
-        v,
-        r: 0.0,
-        delta: d0,
-    };
+    let mut s = start(model, maneuver, opts, trim_state.as_ref())?;
+    let d0 = s.delta;
     let n = steps.round() as usize;
     let mut states = Vec::with_capacity(n + 1);
     let mut commands = Vec::with_capacity(n + 1);

@@ -18,6 +18,7 @@
 mod compiled;
 mod integrate;
 mod maneuver;
+mod measured;
 mod measures;
 mod model;
 pub mod output;
@@ -27,6 +28,7 @@ mod validity;
 
 pub use integrate::{step, Integrator, Rudder};
 pub use maneuver::{simulate, Maneuver, Run, RunOptions};
+pub use measured::{read_measured, Measured};
 pub use measures::*;
 pub use model::{ShipModel, State, ThrusterState};
 pub use trim::{trim, Trim};

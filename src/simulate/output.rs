@@ -100,6 +100,19 @@ fn no_nulls(v: Value) -> Value {
     }
 }
 
+/// The maneuver measures of a [`Measures`] alone (the turning or zig-zag keys of
+/// metrics.json): what `metrics.json`'s `measured` object holds.
+pub fn measures_only(m: &Measures) -> Value {
+    let mut o = Map::new();
+    if let Some(t) = &m.turning {
+        insert_all(&mut o, t);
+    }
+    if let Some(z) = &m.zigzag {
+        insert_all(&mut o, z);
+    }
+    no_nulls(Value::Object(o))
+}
+
 /// Measures a run of `maneuver` with `opts` on `model`.
 pub fn measure(model: &ShipModel, maneuver: &Maneuver, opts: &RunOptions, run: &Run) -> Measures {
     let mut m = Map::new();

@@ -1,0 +1,234 @@
+//! Free-running records beside simulated maneuvers (`pmm simulate --measured`): a
+//! measured maneuver read into a [`Run`], so that its measures come from the same code
+//! as the simulator's.
+//!
+//! Two layouts are read:
+//! - pmm's own `trajectory.csv` (`t, x0, y0, psi, u, v, r, delta`: SI, radians, pmm's
+//!   conventions), or any CSV with those columns;
+//! - the SIMMAN/HSVA `.dat` layout (`hsva-free-zigzag-20-05.dat`): four header lines,
+//!   then whitespace-separated time \[s\], x0, y0 \[m\], ψ, u, v \[m/s\], p, r, δ, ...
+//!   In that file ψ and δ are in degrees (ψ reaches 13 and δ ±19.98 in the 20°/5°
+//!   zig-zag), and the first rudder, δ = −20°, turns the ship to starboard (ψ and y0
+//!   grow), as pmm's δ < 0 does; r is taken as dψ/dt (central differences), since the
+//!   file's r column does not match the heading's rate in any unit.
+//!
+//! `scale` λ carries a model-scale record to the ship by Froude similarity: lengths × λ,
+//! times and speeds × √λ, r / √λ. Execute is the last sample before δ starts to move
+//! (the first that leaves its initial value by more than 0.5°, traced back to where it
+//! leaves it by more than 0.05°); the run starts there, at the origin, heading 0.
+
+use std::path::Path;
+
+use super::*;
+
+/// A measured maneuver as a run.
+#[derive(Debug, Clone)]
+pub struct Measured {
+    /// From execute (t = 0), in the approach's frame; `commands` holds the measured δ.
+    pub run: Run,
+    /// Execute in the record's own time \[s\] (scaled).
+    pub execute_s: f64,
+    /// The δ of the first rudder order \[rad\] (sign: its side).
+    pub first_rudder: f64,
+}
+
+/// δ must leave its initial value by this much for execute \[rad\].
+const EXECUTE_DELTA: f64 = 0.5 * std::f64::consts::PI / 180.0;
+
+fn bad(path: &Path, line: usize, what: &str) -> SimError {
+    SimError::Options(format!(
+        "{}:{line}: {what}; fix: give a free-running record as pmm's trajectory.csv (t, x0, y0, psi, u, v, r, delta) or the SIMMAN .dat layout",
+        path.display()
+    ))
+}
+
+/// Reads a free-running record (see the module docs) at scale `scale`.
+pub fn read_measured(path: &Path, scale: f64) -> Result<Measured, SimError> {
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(SimError::Options(format!(
+            "--measured-scale {}: give the scale λ = ship Lpp / model Lpp (> 0)",
+            crate::text::num(scale)
+        )));
+    }
+    let bytes = std::fs::read(path).map_err(|e| {
+        SimError::Options(format!(
+            "{}: cannot read: {}",
+            path.display(),
+            crate::strict::io_text(&e)
+        ))
+    })?;
+    // ISO-8859-1 (the HSVA header) and UTF-8 alike: bytes above 127 only in headers.
+    let text: String = bytes.iter().map(|&b| b as char).collect();
+    let is_csv = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+    let mut states = if is_csv {
+        csv_states(path, &text)?
+    } else {
+        dat_states(path, &text)?
+    };
+    if states.len() < 3 {
+        return Err(bad(path, 1, "fewer than three samples"));
+    }
+    let (ls, ts) = (scale, scale.sqrt());
+    for s in states.iter_mut() {
+        s.t *= ts;
+        s.x0 *= ls;
+        s.y0 *= ls;
+        s.u *= ts;
+        s.v *= ts;
+        s.r /= ts;
+    }
+    from_execute(path, states)
+}
+
+fn numbers(path: &Path, line: usize, l: &str, sep: Option<char>) -> Result<Vec<f64>, SimError> {
+    let cells: Vec<&str> = match sep {
+        Some(c) => l.split(c).collect(),
+        None => l.split_whitespace().collect(),
+    };
+    cells
+        .iter()
+        .map(|c| match c.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            _ => Err(bad(
+                path,
+                line,
+                &format!("`{}` is not a finite number", c.trim()),
+            )),
+        })
+        .collect()
+}
+
+fn dat_states(path: &Path, text: &str) -> Result<Vec<State>, SimError> {
+    let mut out = Vec::new();
+    for (i, l) in text.lines().enumerate().skip(4) {
+        if l.trim().is_empty() {
+            continue;
+        }
+        let v = numbers(path, i + 1, l, None)?;
+        if v.len() < 9 {
+            return Err(bad(
+                path,
+                i + 1,
+                &format!("{} columns, the layout has at least 9", v.len()),
+            ));
+        }
+        out.push(State {
+            t: v[0],
+            x0: v[1],
+            y0: v[2],
+            psi: v[3].to_radians(),
+            u: v[4],
+            v: v[5],
+            r: 0.0,
+            delta: v[8].to_radians(),
+        });
+    }
+    // r = dψ/dt.
+    let n = out.len();
+    for k in 0..n {
+        let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+        if b > a {
+            out[k].r = (out[b].psi - out[a].psi) / (out[b].t - out[a].t);
+        }
+    }
+    Ok(out)
+}
+
+fn csv_states(path: &Path, text: &str) -> Result<Vec<State>, SimError> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(str::trim)
+        .collect();
+    let names = ["t", "x0", "y0", "psi", "u", "v", "r", "delta"];
+    let idx: Vec<usize> = names
+        .iter()
+        .map(|n| {
+            header
+                .iter()
+                .position(|h| h == n)
+                .ok_or_else(|| bad(path, 1, &format!("no column `{n}`")))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut out = Vec::new();
+    for (i, l) in lines.enumerate() {
+        if l.trim().is_empty() {
+            continue;
+        }
+        let v = numbers(path, i + 2, l, Some(','))?;
+        let g = |k: usize| {
+            v.get(idx[k])
+                .copied()
+                .ok_or_else(|| bad(path, i + 2, "too few columns"))
+        };
+        out.push(State {
+            t: g(0)?,
+            x0: g(1)?,
+            y0: g(2)?,
+            psi: g(3)?,
+            u: g(4)?,
+            v: g(5)?,
+            r: g(6)?,
+            delta: g(7)?,
+        });
+    }
+    Ok(out)
+}
+
+/// The run from execute on, in the approach's frame.
+fn from_execute(path: &Path, states: Vec<State>) -> Result<Measured, SimError> {
+    if states.windows(2).any(|w| w[1].t <= w[0].t) {
+        return Err(bad(path, 1, "time does not increase"));
+    }
+    let d0 = states[0].delta;
+    let Some(k) = states
+        .iter()
+        .position(|s| (s.delta - d0).abs() > EXECUTE_DELTA)
+    else {
+        return Err(SimError::Options(format!(
+            "{}: δ never moves from {}° by more than 0.5°: the record holds no maneuver; fix: give the record of a zig-zag or turning circle",
+            path.display(),
+            crate::text::num_sig(d0.to_degrees(), 3)
+        )));
+    };
+    // Back to where δ starts to move (within the record's noise, 0.05°).
+    let mut k = k;
+    while k > 0 && (states[k - 1].delta - d0).abs() > 0.1 * EXECUTE_DELTA {
+        k -= 1;
+    }
+    let e = states[k.saturating_sub(1)];
+    let first_rudder = states[k..]
+        .iter()
+        .map(|s| s.delta - d0)
+        .find(|d| d.abs() > 2.0 * EXECUTE_DELTA)
+        .unwrap_or(states[k].delta - d0);
+    let (sn, cs) = e.psi.sin_cos();
+    let run_states: Vec<State> = states[k.saturating_sub(1)..]
+        .iter()
+        .map(|s| {
+            let (dx, dy) = (s.x0 - e.x0, s.y0 - e.y0);
+            State {
+                t: s.t - e.t,
+                x0: cs * dx + sn * dy,
+                y0: -sn * dx + cs * dy,
+                psi: s.psi - e.psi,
+                ..*s
+            }
+        })
+        .collect();
+    let commands = run_states.iter().map(|s| s.delta).collect();
+    Ok(Measured {
+        run: Run {
+            states: run_states,
+            commands,
+            trim: None,
+            validity: RunValidity::default(),
+        },
+        execute_s: e.t,
+        first_rudder,
+    })
+}
