@@ -306,3 +306,52 @@ fn simulate_and_run_write_one_schema() {
         assert!(m.get(k).is_some(), "metrics.json lacks {k}");
     }
 }
+
+/// `pmm run --measured`: a free-running record (here the OSV's truth simulated and
+/// written as trajectory.csv) beside each valid configuration's identified model on the
+/// same rudder history; the identified tunnel-propeller model reproduces the truth's
+/// turn, the bare configuration (its reference turn diverged) is not used.
+#[test]
+fn pmm_run_sets_a_measured_record_beside_the_models() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("rec");
+    common::pmm_ok([
+        "simulate",
+        "fixtures/osv-sim/hull.coefficients.json",
+        "fixtures/osv-sim/thrusters.coefficients.json",
+        "--rudder",
+        "20",
+        "--no-trim",
+        "--duration",
+        "200",
+        "--out",
+        rec.to_str().unwrap(),
+    ]);
+    let out = dir.path().join("run");
+    let a = pmm()
+        .args(["run", "fixtures/osv-both/campaign.json"])
+        .args(common::README_RUN)
+        .args(["--uncertainty-samples", "0", "--measured"])
+        .arg(rec.join("trajectory.csv"))
+        .arg("--out")
+        .arg(&out)
+        .current_dir(root())
+        .assert()
+        .code(4);
+    assert!(stderr(&a).contains("measured    ok"), "{}", stderr(&a));
+    assert!(!out.join("measured/bare").exists());
+    let m: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("measured/tunnel/metrics.json")).unwrap(),
+    )
+    .unwrap();
+    for k in ["advance_m", "tactical_diameter_m", "turning_diameter_m"] {
+        let (x, y) = (m["measured"][k].as_f64().unwrap(), m[k].as_f64().unwrap());
+        assert!(
+            (x - y).abs() < 0.005 * x,
+            "{k}: measured {x}, simulated {y}"
+        );
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Measured beside simulated — tunnel"));
+    assert!(out.join("measured/tunnel/measured-histories.svg").is_file());
+}

@@ -632,3 +632,29 @@ fn the_hsva_zigzag_is_measured_beside_the_kvlcc2_model() {
         .code(2);
     assert!(common::stderr(&a).contains("δ never moves"));
 }
+
+/// The maneuver a record shows is found from it: the HSVA file is a 20°/5° zig-zag,
+/// first rudder to starboard; a simulated 35° turn is a turning circle.
+#[test]
+fn the_maneuver_of_a_record_is_found_from_it() {
+    let m = read_measured(
+        &root().join("../shared/reference/kvlcc2/hsva-free-zigzag-20-05.dat"),
+        45.714,
+    )
+    .unwrap();
+    match m.maneuver() {
+        Maneuver::ZigZag { angle, heading } => {
+            assert!(
+                (angle.to_degrees() + 20.0).abs() < 0.1,
+                "{}",
+                angle.to_degrees()
+            );
+            assert!(
+                (heading.to_degrees() - 5.0).abs() < 1e-9,
+                "{}",
+                heading.to_degrees()
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -45,6 +45,13 @@ pub struct Args {
     /// Seed of the uncertainty study's draws.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// A free-running record (as `pmm simulate --measured`): each valid configuration's
+    /// model on its rudder history, measured by the maneuver the record shows.
+    #[arg(long)]
+    pub measured: Option<PathBuf>,
+    /// Scale λ of the measured record.
+    #[arg(long, default_value_t = 1.0)]
+    pub measured_scale: f64,
 }
 
 /// Runs `pmm run`.
@@ -101,59 +108,72 @@ fn print_pdf(dir: &Path) -> Result<PathBuf, CliError> {
     Ok(pdf)
 }
 
-fn run_cmd(args: &Args) -> ExitCode {
-    let (campaign, out, with, a) = (&args.campaign, &args.out, &args.with, &args.args);
+/// The pipeline's options from the flags.
+fn setup(args: &Args) -> Result<pmm::pipeline::PipelineOptions, CliError> {
+    let (with, a) = (&args.with, &args.args);
     let (preset, perturbation, threshold) =
         (args.preset.as_deref(), args.perturbation, args.threshold);
-    let (format, pdf) = (args.format.as_str(), args.pdf);
-    let setup = (|| -> Result<pmm::pipeline::PipelineOptions, CliError> {
-        if !["html", "markdown", "latex"].contains(&format) {
-            return Err(flag(format!(
-                "--format `{format}`: write html, markdown or latex"
-            )));
-        }
-        let extra = load_models(with, a)?;
-        let (maneuver, options) = sim_setup(&extra, a)?;
-        if a.maneuver == ManeuverKind::Zigzag {
-            return Err(flag(
-                "the pipeline's reference maneuver is a turning circle: use --maneuver turning",
-            ));
-        }
-        let preset = preset
-            .map(|p| p.parse::<pmm::reduce::Preset>())
-            .transpose()?;
-        Ok(pmm::pipeline::PipelineOptions {
-            extra,
-            extra_paths: with.iter().map(|p| p.display().to_string()).collect(),
-            scenario: pmm::sensitivity::Scenario {
-                maneuver: maneuver.clone(),
-                options,
-            },
-            scenario_text: format!(
-                "{}, {} s, {}",
-                pmm::simulate::output::describe(&maneuver),
-                pmm::text::num(a.duration),
-                if a.no_trim {
-                    "from u = U0, v = 0"
-                } else {
-                    "from the trimmed approach"
-                }
-            ),
-            preset,
-            rank: pmm::sensitivity::RankOptions {
-                perturbations: vec![perturbation],
-                threshold,
-                ..Default::default()
-            },
-            compare_threshold: 0.05,
-            command: std::env::args().skip(1).collect::<Vec<_>>().join(" "),
-            uncertainty: (args.uncertainty_samples > 0).then(|| pmm::uncertainty::Options {
-                samples: args.uncertainty_samples,
-                seed: args.seed,
-                ..Default::default()
+    let format = args.format.as_str();
+
+    if !["html", "markdown", "latex"].contains(&format) {
+        return Err(flag(format!(
+            "--format `{format}`: write html, markdown or latex"
+        )));
+    }
+    let extra = load_models(with, a)?;
+    let (maneuver, options) = sim_setup(&extra, a)?;
+    if a.maneuver == ManeuverKind::Zigzag {
+        return Err(flag(
+            "the pipeline's reference maneuver is a turning circle: use --maneuver turning",
+        ));
+    }
+    let preset = preset
+        .map(|p| p.parse::<pmm::reduce::Preset>())
+        .transpose()?;
+    Ok(pmm::pipeline::PipelineOptions {
+        extra,
+        extra_paths: with.iter().map(|p| p.display().to_string()).collect(),
+        scenario: pmm::sensitivity::Scenario {
+            maneuver: maneuver.clone(),
+            options,
+        },
+        scenario_text: format!(
+            "{}, {} s, {}",
+            pmm::simulate::output::describe(&maneuver),
+            pmm::text::num(a.duration),
+            if a.no_trim {
+                "from u = U0, v = 0"
+            } else {
+                "from the trimmed approach"
+            }
+        ),
+        preset,
+        rank: pmm::sensitivity::RankOptions {
+            perturbations: vec![perturbation],
+            threshold,
+            ..Default::default()
+        },
+        compare_threshold: 0.05,
+        command: std::env::args().skip(1).collect::<Vec<_>>().join(" "),
+        measured: match &args.measured {
+            Some(p) => Some(pmm::pipeline::MeasuredInput {
+                record: pmm::simulate::read_measured(p, args.measured_scale)?,
+                path: p.display().to_string(),
             }),
-        })
-    })();
+            None => None,
+        },
+        uncertainty: (args.uncertainty_samples > 0).then(|| pmm::uncertainty::Options {
+            samples: args.uncertainty_samples,
+            seed: args.seed,
+            ..Default::default()
+        }),
+    })
+}
+
+fn run_cmd(args: &Args) -> ExitCode {
+    let (campaign, out) = (&args.campaign, &args.out);
+    let (format, pdf) = (args.format.as_str(), args.pdf);
+    let setup = setup(args);
     let opts = match setup {
         Ok(o) => o,
         Err(e) => {

@@ -12,6 +12,7 @@
 //! | simulate | `simulate/<config>/trajectory.csv`, `metrics.json`, `track.svg/.png`, `histories.svg/.png` |
 //! | rank | `rank/<config>/sensitivity.csv`, `.json`, `.md`, `.svg/.png` |
 //! | uncertainty | `uncertainty/<config>/uncertainty.json`, `samples.csv`, `variance.csv`, `uncertainty-*.svg/.png` |
+//! | measured (`--measured`) | `measured/<config>/trajectory.csv`, `metrics.json` (with `measured`), `measured-*.svg/.png` |
 //! | reduce | `reduce/<config>/reduced.coefficients.json`, `reduction.json` |
 //! | report | `report.html`, `report.md`, `report.tex`, `report-tables.tex`, `run.json` |
 //!
@@ -21,8 +22,11 @@
 
 use std::path::{Path, PathBuf};
 
+mod measured;
 mod sections;
 mod uncertainty;
+
+pub use measured::MeasuredInput;
 
 use serde::Serialize;
 
@@ -58,6 +62,8 @@ pub struct PipelineOptions {
     pub command: String,
     /// The reference turn's uncertainty study (None: not run).
     pub uncertainty: Option<crate::uncertainty::Options>,
+    /// A free-running record to set beside each configuration's model (None: none).
+    pub measured: Option<MeasuredInput>,
 }
 
 /// How a stage ended.
@@ -181,6 +187,7 @@ struct Results {
     reduced: Vec<Reduced>,
     comparison: Option<(String, String, Comparison)>,
     uncertain: Vec<(String, crate::uncertainty::Study)>,
+    measured: Vec<measured::MeasuredResult>,
 }
 
 /// What stops a pipeline run (every stage's own failure is recorded in its
@@ -255,6 +262,10 @@ pub fn run(
     rank_stage(&mut cx, &models, &skipped, opts, &mut res);
     progress("uncertainty");
     uncertainty::uncertainty_stage(&mut cx, &models, &skipped, opts, &mut res);
+    if opts.measured.is_some() {
+        progress("measured");
+        measured::measured_stage(&mut cx, &models, opts, &mut res);
+    }
     progress("reduce");
     reduce_stage(&mut cx, &models, &skipped, &report, opts, &mut res);
     finish(cx, Some((&campaign, &report)), &res, opts, campaign_path)

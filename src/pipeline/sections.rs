@@ -31,6 +31,7 @@ pub(super) fn sections(r: &ReportCtx) -> Vec<Section> {
     turning(r, &mut sections);
     ranking(r, &mut sections);
     super::uncertainty::uncertainty_sections(r, &mut sections);
+    super::measured::measured_sections(r, &mut sections);
     reduction(r, &mut sections);
     fits(r, &mut sections);
     sections

@@ -32,6 +32,56 @@ pub struct Measured {
     pub first_rudder: f64,
 }
 
+impl Measured {
+    /// The maneuver the record shows: a zig-zag when δ changes side at least twice
+    /// (its angle the largest |δ|, its heading the heading change when the helm first
+    /// moved back: the nearest multiple of 5° within 1°, else to 0.1°), else a turning
+    /// circle at the largest |δ|; the side is the first rudder's.
+    pub fn maneuver(&self) -> Maneuver {
+        let st = &self.run.states;
+        let side = self.first_rudder.signum();
+        let d0 = st.first().map_or(0.0, |s| s.delta);
+        let mut reversals = Vec::new();
+        let mut current = side;
+        for (i, s) in st.iter().enumerate() {
+            let d = s.delta - d0;
+            if d.abs() > 2.0 * EXECUTE_DELTA && d.signum() != current {
+                current = d.signum();
+                reversals.push(i);
+            }
+        }
+        let largest = st.iter().map(|s| (s.delta - d0).abs()).fold(0.0, f64::max);
+        if reversals.len() >= 2 {
+            // The order was given when δ left the first side: where it was last at its
+            // extreme before crossing.
+            let i = reversals[0];
+            let start = st[..i]
+                .iter()
+                .rposition(|s| ((s.delta - d0).abs() - largest).abs() < 0.5f64.to_radians())
+                .unwrap_or(i);
+            // The heading when the helm moved; a steering gear that answers late (the
+            // HSVA record: 5.5° for a 5° check) is read as the standard check, a
+            // multiple of 5° within 1°.
+            let seen = st[start].psi.abs().to_degrees();
+            let standard = (seen / 5.0).round() * 5.0;
+            let heading = if (seen - standard).abs() <= 1.0 && standard > 0.0 {
+                standard
+            } else {
+                (seen * 10.0).round() / 10.0
+            }
+            .to_radians();
+            Maneuver::ZigZag {
+                angle: side * largest,
+                heading,
+            }
+        } else {
+            Maneuver::Turning {
+                angle: side * largest,
+            }
+        }
+    }
+}
+
 /// δ must leave its initial value by this much for execute \[rad\].
 const EXECUTE_DELTA: f64 = 0.5 * std::f64::consts::PI / 180.0;
 
