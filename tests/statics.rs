@@ -273,3 +273,88 @@ fn the_kvlcc2_model_is_what_its_script_writes() {
     assert_eq!(f.derivatives["X0"].nd, 0.0);
     assert_eq!(f.rudder.as_ref().unwrap().rate_max_degps, 2.34);
 }
+
+/// Static runs from time records: each row of the run table names a record whose
+/// steady window is averaged (its standard error from batch means); from records made
+/// with a known linear model and white noise the derivatives come back within 4 se, and
+/// a record that drifts is named as not steady.
+#[test]
+fn static_runs_from_time_records() {
+    use rand::{Rng, SeedableRng};
+    let dir = tempfile::tempdir().unwrap();
+    let (lpp, rho, u) = (5.0f64, 1000.0f64, 1.5f64);
+    let q = 0.5 * rho * u * u * lpp * lpp;
+    // Truth (prime): Y′ = −0.02 v′ + 0.004 δ, N′ = −0.007 v′ − 0.002 δ, X′ = −0.001.
+    let (yv, yd, nv, nd, x0) = (-0.02, 0.004, -0.007, -0.002, -0.001);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(9);
+    let mut table = String::from("run,beta,delta,speed,file\n");
+    let mut k = 0;
+    for beta in [-8.0f64, -4.0, 0.0, 4.0, 8.0] {
+        for delta in [-10.0f64, 0.0, 10.0] {
+            let v = -beta.to_radians().sin();
+            let d = delta.to_radians();
+            let f = [x0 * q, (yv * v + yd * d) * q, (nv * v + nd * d) * q * lpp];
+            let name = format!("r{k}.csv");
+            let mut rec = String::from("t,Fx,Fy,Mz\n");
+            for i in 0..2000 {
+                let t = i as f64 * 0.01;
+                // The run that drifts: Y grows through the window.
+                let drift = if k == 7 {
+                    0.3 * f[1].abs().max(10.0) * t / 20.0
+                } else {
+                    0.0
+                };
+                let noise = |s: f64, rng: &mut rand::rngs::StdRng| s * (rng.random::<f64>() - 0.5);
+                rec.push_str(&format!(
+                    "{t},{},{},{}\n",
+                    f[0] + noise(2.0, &mut rng),
+                    f[1] + drift + noise(5.0, &mut rng),
+                    f[2] + noise(10.0, &mut rng)
+                ));
+            }
+            std::fs::write(dir.path().join(&name), rec).unwrap();
+            table.push_str(&format!("{k},{beta},{delta},{u},{name}\n"));
+            k += 1;
+        }
+    }
+    std::fs::write(dir.path().join("runs.csv"), table).unwrap();
+    let manifest = format!(
+        r#"{{"name": "records", "ship": {{"lpp": {lpp}, "rho": {rho}}}, "reference_speed": {u},
+          "static_table": {{"file": "runs.csv", "columns": {{"run": "run", "beta": "beta",
+            "delta": "delta", "speed": "speed", "file": "file"}},
+            "records": {{"time": "t", "X": "Fx", "Y": "Fy", "N": "Mz"}},
+            "terms": {{"X": ["X0"], "Y": ["Y0", "Yv", "Yd"], "N": ["N0", "Nv", "Nd"]}}}}}}"#
+    );
+    let m = dir.path().join("campaign.json");
+    std::fs::write(&m, manifest).unwrap();
+    let c = read_campaign(&m).unwrap();
+    assert_eq!(c.static_runs.len(), 15);
+    assert!(c.static_runs.iter().all(|r| r.se.is_some()));
+    let unsteady: Vec<&String> = c
+        .static_options
+        .notes
+        .iter()
+        .filter(|n| n.contains("not steady"))
+        .collect();
+    assert!(
+        unsteady.len() == 1
+            && unsteady[0].contains("run 7")
+            && unsteady[0].contains("Y is not steady"),
+        "{unsteady:?}"
+    );
+    let r = identify_campaign(&c, &IdentifyOptions::default()).unwrap();
+    let fit = &r.statics[0];
+    for (name, want) in [("Yd", yd), ("Nv", nv), ("Nd", nd), ("X0", x0)] {
+        let d = fit
+            .derivatives
+            .iter()
+            .find(|d| d.term.name() == name)
+            .unwrap();
+        assert!(
+            (d.nd - want).abs() < 4.0 * d.se,
+            "{name}: {} ± {} vs {want}",
+            d.nd,
+            d.se
+        );
+    }
+}

@@ -234,25 +234,7 @@ fn fit_config(
         };
         residual_rms[f.index()] = (resid.norm_squared() / n as f64).sqrt();
         condition[f.index()] = cond;
-        for (i, r) in runs.iter().enumerate() {
-            let z = resid[i] / s2.sqrt();
-            if z.abs() > OUTLIER {
-                warnings.push(Warning {
-                    run: Some(r.id.clone()),
-                    kind: WarningKind::Residual,
-                    message: format!(
-                        "static run {} (line {}, β = {}°, δ = {}°, U = {} m/s) is {}σ off the {} regression",
-                        r.id,
-                        r.line,
-                        crate::text::num_sig(r.beta.to_degrees(), 4),
-                        crate::text::num_sig(r.delta.to_degrees(), 4),
-                        crate::text::num_sig(r.speed, 5),
-                        crate::text::fixed(z, 1),
-                        ["X", "Y", "N"][f.index()]
-                    ),
-                });
-            }
-        }
+        residual_checks(config, f, runs, (&resid, s2, norm, p), warnings);
         for (k, t) in terms.iter().enumerate() {
             derivatives.push(Identified {
                 term: t.clone(),
@@ -287,6 +269,60 @@ fn fit_config(
         runs: runs.iter().map(|r| r.id.clone()).collect(),
         validity: envelope(runs, u0, lpp),
     })
+}
+
+/// A run more than [`OUTLIER`] σ off the regression is named; where the runs' forces
+/// are record means, a regression whose residuals are far above their noise is too.
+fn residual_checks(
+    config: &str,
+    f: Force,
+    runs: &[&StaticRun],
+    (resid, s2, norm, p): (&DVector<f64>, f64, f64, usize),
+    warnings: &mut Vec<Warning>,
+) {
+    let n = runs.len();
+    for (i, r) in runs.iter().enumerate() {
+        let z = resid[i] / s2.sqrt();
+        if z.abs() > OUTLIER {
+            warnings.push(Warning {
+                run: Some(r.id.clone()),
+                kind: WarningKind::Residual,
+                message: format!(
+                    "static run {} (line {}, β = {}°, δ = {}°, U = {} m/s) is {}σ off the {} regression",
+                    r.id,
+                    r.line,
+                    crate::text::num_sig(r.beta.to_degrees(), 4),
+                    crate::text::num_sig(r.delta.to_degrees(), 4),
+                    crate::text::num_sig(r.speed, 5),
+                    crate::text::fixed(z, 1),
+                    ["X", "Y", "N"][f.index()]
+                ),
+            });
+        }
+    }
+    // Runs whose forces are record means carry their noise: a fit far off it
+    // misses terms.
+    if let Some(se) = runs
+        .iter()
+        .map(|r| r.se.map(|s| s[f.index()] / norm))
+        .collect::<Option<Vec<f64>>>()
+    {
+        let chi = (0..n)
+            .map(|i| (resid[i] / se[i].max(f64::MIN_POSITIVE)).powi(2))
+            .sum::<f64>()
+            / (n - p) as f64;
+        if chi > 9.0 {
+            warnings.push(Warning {
+                run: None,
+                kind: WarningKind::Residual,
+                message: format!(
+                    "config `{config}`: the static {} regression leaves residuals {}× the records' own noise: its terms miss what the runs show; add terms (static_table.terms) or check the runs named above",
+                    ["X", "Y", "N"][f.index()],
+                    crate::text::num_sig(chi.sqrt(), 3)
+                ),
+            });
+        }
+    }
 }
 
 /// The terms that the smallest singular direction weighs most.

@@ -24,6 +24,11 @@
 //! run, with a note; the same id with other values is an error. `terms` optionally
 //! chooses the regression's terms per force (default: see
 //! `crate::identify::static_terms`).
+//!
+//! A row may instead name a time record in a `file` column: with `"records": {"time":
+//! ..., "X": ..., "Y": ..., "N": ..., "window_s": [t0, t1]}` its forces are the record's
+//! means over the steady window (default: its second half), with standard errors from
+//! batch means ([`steady_mean`]); a record that drifts is noted.
 
 use std::path::Path;
 
@@ -104,6 +109,9 @@ pub struct StaticRun {
     pub rps: Option<f64>,
     /// X, Y, N \[N, N, N·m\].
     pub forces: [f64; 3],
+    /// Their standard errors where they are a time record's mean (batch means over the
+    /// steady window) \[N, N, N·m\].
+    pub se: Option<[f64; 3]>,
     /// Its line in the table (header = 1).
     pub line: usize,
 }
@@ -118,11 +126,12 @@ pub struct StaticOptions {
 }
 
 const KEYS: &[&str] = &[
-    "file", "config", "columns", "angles", "forces", "signs", "terms",
+    "file", "config", "columns", "angles", "forces", "signs", "terms", "records",
 ];
 const COLUMN_KEYS: &[&str] = &[
-    "run", "beta", "delta", "r", "speed", "rps", "X", "Y", "N", "test",
+    "run", "beta", "delta", "r", "speed", "rps", "X", "Y", "N", "test", "file",
 ];
+const RECORD_KEYS: &[&str] = &["time", "X", "Y", "N", "window_s"];
 const SIGN_KEYS: &[&str] = &["beta", "delta", "X", "Y", "N"];
 
 /// Parses `static_table` and reads its runs. `lpp` and `rho` are the tested body's.
@@ -183,6 +192,7 @@ pub(super) fn parse_static_table(
         return None;
     };
     top.unknown_keys(columns, COLUMN_KEYS, "static_table.columns.");
+    let records = parse_records(top, obj.get("records"), dir, outside_allowed);
     let signs = parse_signs(top, obj.get("signs"))?;
     let terms = parse_terms(top, obj.get("terms"));
     if !top.errors.is_empty() {
@@ -197,6 +207,7 @@ pub(super) fn parse_static_table(
     };
     let spec = TableSpec {
         columns,
+        records,
         config,
         deg: angles == "deg",
         prime: forces == "prime",
@@ -206,6 +217,106 @@ pub(super) fn parse_static_table(
     };
     let (runs, notes) = spec.runs(top, &table)?;
     Some((runs, StaticOptions { terms, notes }))
+}
+
+/// `records`: the columns of the time records that rows name in their `file` column,
+/// and the steady window (default: the record's second half).
+fn parse_records(
+    top: &mut RunCtx,
+    v: Option<&Value>,
+    dir: &Path,
+    outside_allowed: bool,
+) -> Option<RecordSpec> {
+    let obj = v?.as_object();
+    let Some(obj) = obj else {
+        top.err(
+            "static_table.records",
+            v,
+            "not an object",
+            "write {\"time\": \"t\", \"X\": \"Fx\", \"Y\": \"Fy\", \"N\": \"Mz\"}",
+        );
+        return None;
+    };
+    top.unknown_keys(obj, RECORD_KEYS, "static_table.records.");
+    let name = |top: &mut RunCtx, k: &str, default: &str| {
+        top.string(obj, k).unwrap_or_else(|| default.to_string())
+    };
+    let names = [
+        name(top, "time", "time"),
+        name(top, "X", "X"),
+        name(top, "Y", "Y"),
+        name(top, "N", "N"),
+    ];
+    let window = match obj.get("window_s") {
+        None => None,
+        Some(w) => match w
+            .as_array()
+            .map(|a| a.iter().filter_map(Value::as_f64).collect::<Vec<_>>())
+        {
+            Some(a) if a.len() == 2 && a[0].is_finite() && a[1].is_finite() && a[0] < a[1] => {
+                Some([a[0], a[1]])
+            }
+            _ => {
+                top.err(
+                    "static_table.records.window_s",
+                    Some(w),
+                    "not two increasing times",
+                    "write [t0, t1] in s",
+                );
+                None
+            }
+        },
+    };
+    Some(RecordSpec {
+        names,
+        window,
+        dir: dir.to_path_buf(),
+        outside_allowed,
+    })
+}
+
+/// Mean and standard error of `y` over the samples of `t` in the window, by batch
+/// means (ten batches, so that correlated samples within a batch count once), and how
+/// unsteady it is: the spread of the quarters' means over their own standard error,
+/// that from the scatter of five batches within each quarter (a slow drift, which the
+/// quarters show, hardly enters it).
+pub fn steady_mean(t: &[f64], y: &[f64], window: [f64; 2]) -> Option<(f64, f64, f64)> {
+    let w: Vec<f64> = t
+        .iter()
+        .zip(y)
+        .filter(|(ti, _)| **ti >= window[0] && **ti <= window[1])
+        .map(|(_, yi)| *yi)
+        .collect();
+    if w.len() < 40 {
+        return None;
+    }
+    let n = w.len() as f64;
+    let mean = w.iter().sum::<f64>() / n;
+    let means = |parts: usize| -> Vec<f64> {
+        (0..parts)
+            .map(|b| {
+                let (lo, hi) = (b * w.len() / parts, (b + 1) * w.len() / parts);
+                w[lo..hi].iter().sum::<f64>() / (hi - lo) as f64
+            })
+            .collect()
+    };
+    let batches = means(10);
+    let sd = (batches.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / 9.0).sqrt();
+    let fine = means(20);
+    let quarters: Vec<f64> = fine
+        .chunks(5)
+        .map(|c| c.iter().sum::<f64>() / 5.0)
+        .collect();
+    let within = fine
+        .chunks(5)
+        .zip(&quarters)
+        .map(|(c, q)| c.iter().map(|m| (m - q).powi(2)).sum::<f64>())
+        .sum::<f64>()
+        / 16.0;
+    let se_quarter = (within / 5.0).sqrt().max(f64::MIN_POSITIVE);
+    let spread = quarters.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - quarters.iter().cloned().fold(f64::INFINITY, f64::min);
+    Some((mean, sd / 10f64.sqrt(), spread / se_quarter))
 }
 
 fn parse_signs(top: &mut RunCtx, v: Option<&Value>) -> Option<[f64; 5]> {
@@ -271,8 +382,18 @@ fn parse_terms(top: &mut RunCtx, v: Option<&Value>) -> [Option<Vec<Term>>; 3] {
     out
 }
 
+/// Where a row's forces are a time record's mean: the record's columns and window.
+#[derive(Debug, Clone)]
+struct RecordSpec {
+    names: [String; 4],
+    window: Option<[f64; 2]>,
+    dir: std::path::PathBuf,
+    outside_allowed: bool,
+}
+
 struct TableSpec<'a> {
     columns: &'a Map<String, Value>,
+    records: Option<RecordSpec>,
     config: String,
     deg: bool,
     prime: bool,
@@ -301,9 +422,34 @@ fn cell_err(
     }
 }
 
+/// The row's test type: the table's word, else what its values show.
+fn kind_of(
+    top: &mut RunCtx,
+    t: &TextTable,
+    (line, col): (usize, Option<usize>),
+    word: Option<&str>,
+    (beta, delta, r): (f64, f64, f64),
+) -> Option<StaticKind> {
+    let Some(w) = word else {
+        return Some(StaticKind::of(beta, delta, r));
+    };
+    let k = StaticKind::parse(w);
+    if k.is_none() {
+        top.errors.push(cell_err(
+            t,
+            line,
+            col.expect("a word comes from a column"),
+            w,
+            "not a static test type".into(),
+            "write drift, rudder, drift-rudder or circular",
+        ));
+    }
+    k
+}
+
 /// The manifest's column keys in the order of [`TableSpec::row`]'s indices, and
 /// whether each is required.
-const COLUMNS: [(&str, bool); 10] = [
+const COLUMNS: [(&str, bool); 11] = [
     ("run", true),
     ("beta", true),
     ("delta", true),
@@ -314,6 +460,7 @@ const COLUMNS: [(&str, bool); 10] = [
     ("Y", true),
     ("N", true),
     ("test", false),
+    ("file", false),
 ];
 
 impl TableSpec<'_> {
@@ -321,6 +468,8 @@ impl TableSpec<'_> {
     fn column_indices(&self, top: &mut RunCtx, t: &TextTable) -> Option<Vec<Option<usize>>> {
         let mut out = Vec::new();
         for (key, required) in COLUMNS {
+            // With time records, a row's forces may come from its record instead.
+            let required = required && !(self.records.is_some() && ["X", "Y", "N"].contains(&key));
             out.push(match self.columns.get(key) {
                 None if required => {
                     top.err(
@@ -362,6 +511,7 @@ impl TableSpec<'_> {
         t: &TextTable,
         idx: &[Option<usize>],
         row: usize,
+        notes: &mut Vec<String>,
     ) -> Option<StaticRun> {
         let line = row + 2;
         let cell = |i: usize| t.columns[i][row].as_deref().map(str::trim).unwrap_or("");
@@ -384,7 +534,28 @@ impl TableSpec<'_> {
         };
         let id = cell(idx[0].expect("required")).to_string();
         let (b, d, u) = (num(1, "β"), num(2, "δ"), num(4, "the speed"));
-        let (x, y, n) = (num(6, "X"), num(7, "Y"), num(8, "N"));
+        let file = idx[10]
+            .map(cell)
+            .filter(|f| !f.is_empty())
+            .map(String::from);
+        let from_table = file.is_none() || self.records.is_none();
+        let (x, y, n) = if from_table {
+            (num(6, "X"), num(7, "Y"), num(8, "N"))
+        } else {
+            (Some(0.0), Some(0.0), Some(0.0))
+        };
+        if from_table && (idx[6].is_none() || idx[7].is_none() || idx[8].is_none()) {
+            top.errors.push(IngestError::Table {
+                path: t.path.clone(),
+                line: Some(line),
+                column: None,
+                value: None,
+                problem: "the row names no record file and the table maps no X, Y, N columns"
+                    .into(),
+                fix: "give the row's record in the `file` column, or map X, Y, N".into(),
+            });
+            return None;
+        }
         let r_in = if idx[3].is_some() {
             num(3, "r")
         } else {
@@ -416,34 +587,25 @@ impl TableSpec<'_> {
         } else {
             [1.0; 3]
         };
+        let (raw, se) = match (&file, &self.records) {
+            (Some(f), Some(spec)) => {
+                let (m, se) = record_mean(top, spec, f, &id, notes)?;
+                (m, Some(se))
+            }
+            _ => ([x * scale[0], y * scale[1], n * scale[2]], None),
+        };
         let forces = [
-            self.signs[2] * x * scale[0],
-            self.signs[3] * y * scale[1],
-            self.signs[4] * n * scale[2],
+            self.signs[2] * raw[0],
+            self.signs[3] * raw[1],
+            self.signs[4] * raw[2],
         ];
         let r = if self.prime {
             r_in * u / self.lpp
         } else {
             r_in
         };
-        let kind = match idx[9].map(cell).filter(|w| !w.is_empty()) {
-            None => StaticKind::of(beta, delta, r),
-            Some(w) => match StaticKind::parse(w) {
-                Some(k) => k,
-                None => {
-                    let i = idx[9].expect("some");
-                    top.errors.push(cell_err(
-                        t,
-                        line,
-                        i,
-                        w,
-                        "not a static test type".into(),
-                        "write drift, rudder, drift-rudder or circular",
-                    ));
-                    return None;
-                }
-            },
-        };
+        let word = idx[9].map(cell).filter(|w| !w.is_empty());
+        let kind = kind_of(top, t, (line, idx[9]), word, (beta, delta, r))?;
         Some(StaticRun {
             id,
             config: self.config.clone(),
@@ -454,6 +616,7 @@ impl TableSpec<'_> {
             speed: u,
             rps,
             forces,
+            se,
             line,
         })
     }
@@ -465,7 +628,7 @@ impl TableSpec<'_> {
         let mut notes = Vec::new();
         let mut twice: Vec<String> = Vec::new();
         for row in 0..t.rows() {
-            let Some(run) = self.row(top, t, &idx, row) else {
+            let Some(run) = self.row(top, t, &idx, row, &mut notes) else {
                 continue;
             };
             let same = |a: &StaticRun| {
@@ -511,4 +674,107 @@ impl TableSpec<'_> {
         }
         top.errors.is_empty().then_some((runs, notes))
     }
+}
+
+/// The steady-window means of a run's time record (SI, ship axes) and their standard
+/// errors; a record whose quarters' means spread beyond what its noise explains is
+/// noted as not steady.
+fn record_mean(
+    top: &mut RunCtx,
+    spec: &RecordSpec,
+    file: &str,
+    id: &str,
+    notes: &mut Vec<String>,
+) -> Option<([f64; 3], [f64; 3])> {
+    let key = format!("static_table.file (run {id})");
+    let path = super::run::resolve(
+        top,
+        &key,
+        &Value::String(file.into()),
+        &spec.dir,
+        spec.outside_allowed,
+    )?;
+    let table = match super::table::read_text_table(&path) {
+        Ok(t) => t,
+        Err(e) => {
+            top.errors.push(e);
+            return None;
+        }
+    };
+    let mut cols: Vec<Vec<f64>> = Vec::new();
+    for name in &spec.names {
+        let Some(c) = table.column(name) else {
+            top.errors.push(IngestError::Table {
+                path: path.clone(),
+                line: Some(1),
+                column: Some(name.clone()),
+                value: None,
+                problem: "no such column (static_table.records)".into(),
+                fix: format!("the record has {}", table.names_text()),
+            });
+            return None;
+        };
+        let mut v = Vec::with_capacity(c.len());
+        for (i, cell) in c.iter().enumerate() {
+            let text = cell.as_deref().unwrap_or("").trim();
+            match text.parse::<f64>() {
+                Ok(x) if x.is_finite() => v.push(x),
+                _ => {
+                    top.errors.push(IngestError::Table {
+                        path: path.clone(),
+                        line: Some(i + 2),
+                        column: Some(name.clone()),
+                        value: Some(text.to_string()),
+                        problem: "not a finite number".into(),
+                        fix: "repair the cell".into(),
+                    });
+                    return None;
+                }
+            }
+        }
+        cols.push(v);
+    }
+    let t = &cols[0];
+    if t.windows(2).any(|w| w[1] <= w[0]) || t.len() < 2 {
+        top.err(
+            &key,
+            None,
+            "the record's time does not increase",
+            "give a record sorted in time",
+        );
+        return None;
+    }
+    let window = spec
+        .window
+        .unwrap_or([0.5 * (t[0] + t[t.len() - 1]), t[t.len() - 1]]);
+    let mut mean = [0.0; 3];
+    let mut se = [0.0; 3];
+    for c in 0..3 {
+        let Some((m, e, spread)) = steady_mean(t, &cols[c + 1], window) else {
+            top.err(
+                &key,
+                None,
+                &format!(
+                    "fewer than 40 samples in the steady window {} to {} s",
+                    crate::text::num(window[0]),
+                    crate::text::num(window[1])
+                ),
+                "give a longer record or static_table.records.window_s",
+            );
+            return None;
+        };
+        // The range of four normal values passes 6σ in about 0.1 % of steady records.
+        if spread > 6.0 {
+            notes.push(format!(
+                "run {id} ({file}): {} is not steady over {} to {} s (its quarters' means spread {}× their standard error); the mean is used",
+                ["X", "Y", "N"][c],
+                crate::text::num(window[0]),
+                crate::text::num(window[1]),
+                crate::text::num_sig(spread, 3)
+            ));
+        }
+        mean[c] = m;
+        se[c] = e;
+    }
+    Some((mean, se))
 }
