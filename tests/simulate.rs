@@ -658,3 +658,43 @@ fn the_maneuver_of_a_record_is_found_from_it() {
         other => panic!("{other:?}"),
     }
 }
+
+/// A record with its own column names and angles in degrees reads as pmm's own.
+#[test]
+fn a_measured_csv_maps_its_columns_and_degrees() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("own.csv");
+    let mut text = String::from("time,X,Y,heading,u,v,yaw rate,rudder\n");
+    for k in 0..50 {
+        let t = k as f64;
+        let d = if k >= 10 { -20.0 } else { 0.0 };
+        text.push_str(&format!("{t},{},0,{},5,0,{},{d}\n", 5.0 * t, 0.1 * t, 0.1));
+    }
+    std::fs::write(&p, text).unwrap();
+    let cols = RecordColumns {
+        names: [
+            ("t", "time"),
+            ("x0", "X"),
+            ("y0", "Y"),
+            ("psi", "heading"),
+            ("r", "yaw rate"),
+            ("delta", "rudder"),
+        ]
+        .iter()
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect(),
+        degrees: true,
+    };
+    let m = read_measured_with(&p, 1.0, &cols).unwrap();
+    assert_eq!(m.execute_s, 9.0);
+    assert!((m.first_rudder + 20f64.to_radians()).abs() < 1e-12);
+    assert!((m.run.states[1].psi - 0.1f64.to_radians()).abs() < 1e-12);
+    let bad = RecordColumns {
+        names: vec![("heading".into(), "heading".into())],
+        degrees: false,
+    };
+    assert!(read_measured_with(&p, 1.0, &bad)
+        .unwrap_err()
+        .to_string()
+        .contains("`heading` is not one of"));
+}

@@ -28,6 +28,13 @@ pub struct Args {
     /// speeds × √λ.
     #[arg(long, default_value_t = 1.0)]
     pub measured_scale: f64,
+    /// A CSV record's own column names: NAME=COLUMN,... for t, x0, y0, psi, u, v, r,
+    /// delta (e.g. `t=time,psi=heading`).
+    #[arg(long)]
+    pub measured_columns: Option<String>,
+    /// The CSV record's ψ, δ are in degrees and r in deg/s (else radians).
+    #[arg(long)]
+    pub measured_degrees: bool,
 }
 
 /// Runs `pmm simulate`.
@@ -44,7 +51,21 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
     let files = load_models(&a.models, &a.args)?;
     let model = ShipModel::from_files(&files)?;
     let (maneuver, mut opts) = sim_setup(&files, &a.args)?;
-    let m = read_measured(path, a.measured_scale)?;
+    let mut columns = RecordColumns {
+        degrees: a.measured_degrees,
+        ..Default::default()
+    };
+    for item in a.measured_columns.iter().flat_map(|c| c.split(',')) {
+        let (n, c) = item.split_once('=').ok_or_else(|| {
+            flag(format!(
+                "--measured-columns `{item}`: write NAME=COLUMN, e.g. psi=heading"
+            ))
+        })?;
+        columns
+            .names
+            .push((n.trim().to_string(), c.trim().to_string()));
+    }
+    let m = read_measured_with(path, a.measured_scale, &columns)?;
     // Measured by the definitions of the maneuver asked for, on the record's first side.
     let side = m.first_rudder.signum();
     let measure_as = match maneuver {

@@ -92,8 +92,27 @@ fn bad(path: &Path, line: usize, what: &str) -> SimError {
     ))
 }
 
+/// How a plain CSV record names and measures its columns.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RecordColumns {
+    /// (pmm name, the file's column) for any of `t, x0, y0, psi, u, v, r, delta` whose
+    /// column has another name.
+    pub names: Vec<(String, String)>,
+    /// ψ, δ in degrees and r in degrees per second (else radians).
+    pub degrees: bool,
+}
+
 /// Reads a free-running record (see the module docs) at scale `scale`.
 pub fn read_measured(path: &Path, scale: f64) -> Result<Measured, SimError> {
+    read_measured_with(path, scale, &RecordColumns::default())
+}
+
+/// [`read_measured`] with a CSV record's own column names and angle unit.
+pub fn read_measured_with(
+    path: &Path,
+    scale: f64,
+    columns: &RecordColumns,
+) -> Result<Measured, SimError> {
     if !(scale.is_finite() && scale > 0.0) {
         return Err(SimError::Options(format!(
             "--measured-scale {}: give the scale λ = ship Lpp / model Lpp (> 0)",
@@ -113,7 +132,7 @@ pub fn read_measured(path: &Path, scale: f64) -> Result<Measured, SimError> {
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
     let mut states = if is_csv {
-        csv_states(path, &text)?
+        csv_states(path, &text, columns)?
     } else {
         dat_states(path, &text)?
     };
@@ -186,7 +205,7 @@ fn dat_states(path: &Path, text: &str) -> Result<Vec<State>, SimError> {
     Ok(out)
 }
 
-fn csv_states(path: &Path, text: &str) -> Result<Vec<State>, SimError> {
+fn csv_states(path: &Path, text: &str, columns: &RecordColumns) -> Result<Vec<State>, SimError> {
     let mut lines = text.lines();
     let header: Vec<&str> = lines
         .next()
@@ -195,15 +214,34 @@ fn csv_states(path: &Path, text: &str) -> Result<Vec<State>, SimError> {
         .map(str::trim)
         .collect();
     let names = ["t", "x0", "y0", "psi", "u", "v", "r", "delta"];
+    if let Some((n, _)) = columns
+        .names
+        .iter()
+        .find(|(n, _)| !names.contains(&n.as_str()))
+    {
+        return Err(SimError::Options(format!(
+            "--measured-columns: `{n}` is not one of t, x0, y0, psi, u, v, r, delta"
+        )));
+    }
     let idx: Vec<usize> = names
         .iter()
         .map(|n| {
+            let col = columns
+                .names
+                .iter()
+                .find(|(m, _)| m == n)
+                .map_or(*n, |(_, c)| c.as_str());
             header
                 .iter()
-                .position(|h| h == n)
-                .ok_or_else(|| bad(path, 1, &format!("no column `{n}`")))
+                .position(|h| *h == col)
+                .ok_or_else(|| bad(path, 1, &format!("no column `{col}` (for {n})")))
         })
         .collect::<Result<_, _>>()?;
+    let a = if columns.degrees {
+        std::f64::consts::PI / 180.0
+    } else {
+        1.0
+    };
     let mut out = Vec::new();
     for (i, l) in lines.enumerate() {
         if l.trim().is_empty() {
@@ -219,11 +257,11 @@ fn csv_states(path: &Path, text: &str) -> Result<Vec<State>, SimError> {
             t: g(0)?,
             x0: g(1)?,
             y0: g(2)?,
-            psi: g(3)?,
+            psi: a * g(3)?,
             u: g(4)?,
             v: g(5)?,
-            r: g(6)?,
-            delta: g(7)?,
+            r: a * g(6)?,
+            delta: a * g(7)?,
         });
     }
     Ok(out)
