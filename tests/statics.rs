@@ -344,6 +344,40 @@ fn static_runs_from_time_records() {
     );
     let r = identify_campaign(&c, &IdentifyOptions::default()).unwrap();
     let fit = &r.statics[0];
+    // The same runs as entries of `runs` (spec §2: test drift, rudder, ...; β, δ in
+    // rad) give the same derivatives.
+    let entries: Vec<serde_json::Value> = c
+        .static_runs
+        .iter()
+        .map(|s| {
+            serde_json::json!({"id": format!("e{}", s.id), "test": s.kind.name(), "speed": s.speed,
+                "beta": s.beta, "delta": s.delta, "file": format!("r{}.csv", s.id),
+                "columns": {"time": "t", "X": "Fx", "Y": "Fy", "N": "Mz"}})
+        })
+        .collect();
+    let m2 = dir.path().join("runs.json");
+    std::fs::write(
+        &m2,
+        serde_json::json!({"name": "records", "ship": {"lpp": lpp, "rho": rho}, "reference_speed": u,
+            "runs": entries,
+            "static_table": {"terms": {"X": ["X0"], "Y": ["Y0", "Yv", "Yd"], "N": ["N0", "Nv", "Nd"]}}})
+        .to_string(),
+    )
+    .unwrap();
+    let c2 = read_campaign(&m2).unwrap();
+    assert_eq!(c2.static_runs.len(), 15);
+    assert!(c2.runs.is_empty());
+    let r2 = identify_campaign(&c2, &IdentifyOptions::default()).unwrap();
+    for name in ["Y0", "Yv", "Yd", "N0", "Nv", "Nd"] {
+        let get = |f: &pmm::identify::StaticFit| {
+            f.derivatives
+                .iter()
+                .find(|d| d.term.name() == name)
+                .map(|d| d.nd)
+        };
+        let (a, b) = (get(fit).unwrap(), get(&r2.statics[0]).unwrap());
+        assert!((a - b).abs() <= 1e-12 * a.abs(), "{name}: {a} vs {b}");
+    }
     for (name, want) in [("Yd", yd), ("Nv", nv), ("Nd", nd), ("X0", x0)] {
         let d = fit
             .derivatives

@@ -215,7 +215,7 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
     let rigid_body = parse_rigid_body(&mut top, root.get("rigid_body"));
     let reference_speed = top.number(root, "reference_speed", "");
     let (default_periods, outside_allowed) = parse_top_options(&mut top, root);
-    let (static_runs, static_options) = match (root.get("static_table"), tested.as_ref()) {
+    let (mut static_runs, mut static_options) = match (root.get("static_table"), tested.as_ref()) {
         (Some(v), Some(body)) => super::statics::parse_static_table(
             &mut top,
             v,
@@ -231,6 +231,7 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
             .get("runs")
             .and_then(Value::as_array)
             .is_none_or(|l| l.is_empty());
+    let mut from_runs = (Vec::new(), Vec::new());
     let mut runs = if static_only {
         Vec::new()
     } else {
@@ -241,8 +242,11 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
             default_periods,
             outside_allowed,
             tested.as_ref(),
+            &mut from_runs,
         )
     };
+    static_runs.extend(from_runs.0);
+    static_options.notes.extend(from_runs.1);
     check_totals(&mut top, &mut runs, rigid_body);
     if let Some(u0) = reference_speed {
         if !(u0 > 0.0 && u0 <= MAX_SPEED) {
@@ -481,6 +485,7 @@ fn parse_runs(
     default_periods: Option<u64>,
     outside_allowed: bool,
     ship: Option<&Ship>,
+    statics: &mut (Vec<super::StaticRun>, Vec<String>),
 ) -> Vec<RunSpec> {
     let path = top.path;
     let runs_v = root.get("runs").and_then(Value::as_array);
@@ -503,6 +508,33 @@ fn parse_runs(
                     id: None,
                     errors: Vec::new(),
                 };
+                let kind = rv
+                    .get("test")
+                    .and_then(Value::as_str)
+                    .and_then(super::StaticKind::parse);
+                if kind.is_some() {
+                    let st = super::statics::parse_static_run(
+                        &mut ctx,
+                        rv,
+                        dir,
+                        outside_allowed,
+                        &mut statics.1,
+                    );
+                    match st {
+                        Some(r) if ctx.errors.is_empty() && ids.insert(r.id.clone()) => {
+                            statics.0.push(r)
+                        }
+                        Some(r) if ctx.errors.is_empty() => ctx.err(
+                            "id",
+                            Some(&Value::String(r.id)),
+                            "duplicate run id",
+                            "give every run its own id",
+                        ),
+                        _ => {}
+                    }
+                    top.errors.append(&mut ctx.errors);
+                    continue;
+                }
                 let run = parse_run(&mut ctx, rv, i, dir, default_periods, outside_allowed, ship);
                 if let Some(run) = &run {
                     if !ids.insert(run.id.clone()) {

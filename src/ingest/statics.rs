@@ -153,13 +153,25 @@ pub(super) fn parse_static_table(
     };
     top.unknown_keys(obj, KEYS, "static_table.");
     let Some(file) = obj.get("file") else {
-        top.err(
-            "static_table.file",
-            None,
-            "missing",
-            "name the run table (CSV)",
-        );
-        return None;
+        // Without a table, `static_table` carries the options of the static runs of
+        // `runs` (their terms) only.
+        if obj.keys().any(|k| k != "terms") {
+            top.err(
+                "static_table.file",
+                None,
+                "missing",
+                "name the run table (CSV), or give only `terms` for the static runs of `runs`",
+            );
+            return None;
+        }
+        let terms = parse_terms(top, obj.get("terms"));
+        return Some((
+            Vec::new(),
+            StaticOptions {
+                terms,
+                notes: Vec::new(),
+            },
+        ));
     };
     let path = super::run::resolve(top, "static_table.file", file, dir, outside_allowed)?;
     let config = top
@@ -247,26 +259,7 @@ fn parse_records(
         name(top, "Y", "Y"),
         name(top, "N", "N"),
     ];
-    let window = match obj.get("window_s") {
-        None => None,
-        Some(w) => match w
-            .as_array()
-            .map(|a| a.iter().filter_map(Value::as_f64).collect::<Vec<_>>())
-        {
-            Some(a) if a.len() == 2 && a[0].is_finite() && a[1].is_finite() && a[0] < a[1] => {
-                Some([a[0], a[1]])
-            }
-            _ => {
-                top.err(
-                    "static_table.records.window_s",
-                    Some(w),
-                    "not two increasing times",
-                    "write [t0, t1] in s",
-                );
-                None
-            }
-        },
-    };
+    let window = parse_window(top, obj.get("window_s"), "static_table.records.window_s");
     Some(RecordSpec {
         names,
         window,
@@ -589,7 +582,7 @@ impl TableSpec<'_> {
         };
         let (raw, se) = match (&file, &self.records) {
             (Some(f), Some(spec)) => {
-                let (m, se) = record_mean(top, spec, f, &id, notes)?;
+                let (m, se) = record_mean(top, spec, (f, "static_table.file"), &id, notes)?;
                 (m, Some(se))
             }
             _ => ([x * scale[0], y * scale[1], n * scale[2]], None),
@@ -682,11 +675,11 @@ impl TableSpec<'_> {
 fn record_mean(
     top: &mut RunCtx,
     spec: &RecordSpec,
-    file: &str,
+    (file, field): (&str, &str),
     id: &str,
     notes: &mut Vec<String>,
 ) -> Option<([f64; 3], [f64; 3])> {
-    let key = format!("static_table.file (run {id})");
+    let key = format!("{field} (run {id})");
     let path = super::run::resolve(
         top,
         &key,
@@ -777,4 +770,156 @@ fn record_mean(
         se[c] = e;
     }
     Some((mean, se))
+}
+
+/// `window_s`: two increasing times \[s\] (None where absent or wrong, reported).
+fn parse_window(ctx: &mut RunCtx, v: Option<&Value>, field: &str) -> Option<[f64; 2]> {
+    let w = v?;
+    match w
+        .as_array()
+        .map(|a| a.iter().filter_map(Value::as_f64).collect::<Vec<_>>())
+    {
+        Some(a) if a.len() == 2 && a[0].is_finite() && a[1].is_finite() && a[0] < a[1] => {
+            Some([a[0], a[1]])
+        }
+        _ => {
+            ctx.err(
+                field,
+                Some(w),
+                "not two increasing times",
+                "write [t0, t1] in s",
+            );
+            None
+        }
+    }
+}
+
+/// `units` of a static run's record: the factors to N, N, N·m.
+fn parse_units(ctx: &mut RunCtx, v: Option<&Value>) -> [f64; 3] {
+    let mut factor = [1.0; 3];
+    if let Some(u) = v.and_then(Value::as_object) {
+        ctx.unknown_keys(u, &["force", "moment"], "units.");
+        for (k, idx) in [
+            ("force", [0usize, 1].as_slice()),
+            ("moment", [2usize].as_slice()),
+        ] {
+            if let Some(w) = u.get(k) {
+                match w.as_str().and_then(|s| super::manifest::unit_factor(k, s)) {
+                    Some(f) => idx.iter().for_each(|&i| factor[i] = f),
+                    None => ctx.err(
+                        &format!("units.{k}"),
+                        Some(w),
+                        "unknown unit",
+                        "write N, kN or MN (moment: N*m, kN*m, MN*m)",
+                    ),
+                }
+            }
+        }
+    }
+    factor
+}
+
+/// The keys of a static run of `runs` (a time record).
+const RUN_KEYS: &[&str] = &[
+    "id", "config", "test", "speed", "beta", "delta", "r", "file", "columns", "window_s", "units",
+];
+
+/// A static run given in `runs` (spec §2): `test` drift, rudder, drift-rudder or
+/// circular, `speed` U \[m/s\], `beta`, `delta` \[rad\] and `r` \[rad/s\] (default 0), and
+/// a force record `file` (CSV; `columns` time, X, Y, N; `units` force, moment) whose
+/// steady window (`window_s`, default its second half) gives the forces, as a
+/// run-table row's record does.
+pub(super) fn parse_static_run(
+    ctx: &mut RunCtx,
+    v: &Value,
+    dir: &Path,
+    outside_allowed: bool,
+    notes: &mut Vec<String>,
+) -> Option<StaticRun> {
+    let obj = v.as_object()?;
+    ctx.unknown_keys(obj, RUN_KEYS, "");
+    let id = ctx.string(obj, "id");
+    ctx.id = id.clone();
+    let id = id.or_else(|| {
+        ctx.err("id", None, "missing", "give the run an id");
+        None
+    })?;
+    let config = ctx
+        .string(obj, "config")
+        .unwrap_or_else(|| "default".into());
+    let kind = ctx
+        .string(obj, "test")
+        .and_then(|t| StaticKind::parse(&t))?;
+    let num = |ctx: &mut RunCtx, k: &str| ctx.number(obj, k, "").unwrap_or(0.0);
+    let (beta, delta, r) = (num(ctx, "beta"), num(ctx, "delta"), num(ctx, "r"));
+    let speed = ctx.number(obj, "speed", "");
+    let Some(speed) = speed.filter(|u| *u > 0.0 && *u <= MAX_SPEED) else {
+        ctx.err(
+            "speed",
+            obj.get("speed"),
+            &format!("missing, or not from 0 to {MAX_SPEED} m/s"),
+            "give the carriage speed U in m/s",
+        );
+        return None;
+    };
+    let cols = obj.get("columns").and_then(Value::as_object);
+    let col = |ctx: &mut RunCtx, k: &str| -> String {
+        cols.and_then(|c| {
+            let v = c.get(k)?;
+            let s = v.as_str().map(String::from);
+            if s.is_none() {
+                ctx.err(
+                    &format!("columns.{k}"),
+                    Some(v),
+                    "not a string",
+                    "write the column's name",
+                );
+            }
+            s
+        })
+        .unwrap_or_else(|| k.to_string())
+    };
+    if let Some(c) = cols {
+        ctx.unknown_keys(c, &["time", "X", "Y", "N"], "columns.");
+    }
+    let names = [
+        col(ctx, "time"),
+        col(ctx, "X"),
+        col(ctx, "Y"),
+        col(ctx, "N"),
+    ];
+    let factor = parse_units(ctx, obj.get("units"));
+    let window = parse_window(ctx, obj.get("window_s"), "window_s");
+    let Some(file) = obj.get("file").and_then(Value::as_str) else {
+        ctx.err(
+            "file",
+            obj.get("file"),
+            "missing",
+            "name the run's force record (CSV)",
+        );
+        return None;
+    };
+    if !ctx.errors.is_empty() {
+        return None;
+    }
+    let spec = RecordSpec {
+        names,
+        window,
+        dir: dir.to_path_buf(),
+        outside_allowed,
+    };
+    let (m, se) = record_mean(ctx, &spec, (file, "file"), &id, notes)?;
+    Some(StaticRun {
+        id,
+        config,
+        kind,
+        beta,
+        delta,
+        r,
+        speed,
+        rps: None,
+        forces: [m[0] * factor[0], m[1] * factor[1], m[2] * factor[2]],
+        se: Some([se[0] * factor[0], se[1] * factor[1], se[2] * factor[2]]),
+        line: 0,
+    })
 }
