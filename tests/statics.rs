@@ -392,3 +392,76 @@ fn static_runs_from_time_records() {
         );
     }
 }
+
+/// A configuration with PMM runs and static runs: the terms only the static runs give
+/// are added, a term both give keeps the PMM value and the file's notes give both.
+#[test]
+fn pmm_and_static_runs_of_one_configuration_combine() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = pmm::coefficients::CoefficientFile::read(
+        &root().join("fixtures/osv-bare/truth.coefficients.json"),
+    )
+    .unwrap();
+    let nd = |n: &str| truth.derivatives[n].nd;
+    // Drift and rudder runs at U0 from the truth's Y(v) plus an invented rudder term.
+    let yd = 0.003;
+    let mut table = String::from("run,beta,delta,speed,X,Y,N\n");
+    let mut k = 0;
+    for beta in [-12.0f64, -6.0, 0.0, 6.0, 12.0] {
+        for delta in [-10.0f64, 0.0, 10.0] {
+            let v = -beta.to_radians().sin();
+            let d = delta.to_radians();
+            let y = nd("Y0") + nd("Yv") * v + nd("Yvvv") * v.powi(3) + yd * d;
+            let n = nd("N0") + nd("Nv") * v + nd("Nvvv") * v.powi(3) - 0.5 * yd * d;
+            let x = nd("X0") + nd("Xvv") * v * v;
+            table.push_str(&format!("s{k},{beta},{delta},2.0,{x},{y},{n}\n"));
+            k += 1;
+        }
+    }
+    std::fs::write(dir.path().join("static.csv"), table).unwrap();
+    let mut manifest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("fixtures/osv-bare/campaign.json")).unwrap(),
+    )
+    .unwrap();
+    let bare = root().join("fixtures/osv-bare");
+    for run in manifest["runs"].as_array_mut().unwrap() {
+        let f = run["file"].as_str().unwrap().to_string();
+        run["file"] = serde_json::json!(bare.join(f).to_str().unwrap());
+    }
+    manifest["allow_outside_paths"] = serde_json::json!(true);
+    let config = manifest["runs"][0]["config"]
+        .as_str()
+        .unwrap_or("default")
+        .to_string();
+    manifest["static_table"] = serde_json::json!({
+        "file": "static.csv", "config": config,
+        "columns": {"run": "run", "beta": "beta", "delta": "delta", "speed": "speed", "X": "X", "Y": "Y", "N": "N"},
+        "terms": {"X": ["X0", "Xvv"], "Y": ["Y0", "Yv", "Yvvv", "Yd"], "N": ["N0", "Nv", "Nvvv", "Nd"]}
+    });
+    let m = dir.path().join("campaign.json");
+    std::fs::write(&m, manifest.to_string()).unwrap();
+    let out = dir.path().join("out");
+    common::pmm_ok([
+        "identify",
+        m.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let f =
+        pmm::coefficients::CoefficientFile::read(&out.join(format!("{config}.coefficients.json")))
+            .unwrap();
+    assert_eq!(f.derivatives["Yd"].method.as_deref(), Some("static"));
+    assert!((f.derivatives["Yd"].nd - yd).abs() < 1e-9);
+    assert_ne!(f.derivatives["Yv"].method.as_deref(), Some("static"));
+    let notes = f.notes.as_ref().unwrap().to_string();
+    assert!(
+        notes.contains("Yv: PMM") && notes.contains("the PMM value is kept"),
+        "{notes}"
+    );
+    assert_eq!(
+        f.covariance.as_ref().unwrap().names.len(),
+        f.derivatives.len()
+    );
+    let v = f.validity.unwrap();
+    assert!(v.d.is_some(), "the static runs' δ range joins the envelope");
+}
