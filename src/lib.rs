@@ -28,7 +28,8 @@
 //!    OpenFOAM's forces output) → [`ingest::Campaign`], [`ingest::Record`];
 //! 2. [`fourier`]: least-squares, FFT and naive fits, the convergence check;
 //! 3. [`identify`]: SRM/MRM, the sway-yaw subtraction, the speed fits, consistency
-//!    checks, the polynomial route → [`identify::IdentifyReport`] and the
+//!    checks, the polynomial route, the static-test regression →
+//!    [`identify::IdentifyReport`] and the
 //!    [`coefficients`] files (spec §3) with their validity envelope;
 //! 4. [`compare`]: two configurations and the increment set;
 //! 5. [`sensitivity`]: Mucha's ranking and the replacement study; [`reduce`]: reduced
@@ -36,8 +37,9 @@
 //!    from the identification's covariance, simulated, the maneuver's bands and which
 //!    derivative's uncertainty matters;
 //! 6. [`simulate`]: the 3-DOF simulator with its devices ([`thruster`], [`network`] for
-//!    the azimuth thruster models), divergence and envelope checks, the measures and
-//!    the one writer of `trajectory.csv`/`metrics.json`;
+//!    the azimuth thruster models), divergence and envelope checks, the measures, the
+//!    one writer of `trajectory.csv`/`metrics.json`, and free-running records read to
+//!    be measured beside it;
 //! 7. [`plot`], [`table`], [`report`]: figures, Tab. 6.2-style tables, documents;
 //! 8. [`pipeline`]: everything above in one run (`pmm run`).
 //!
