@@ -63,7 +63,6 @@ pub(super) struct CompiledModel {
     pub(super) mass: Matrix3<f64>,
     /// Its inverse, when no acceleration term varies.
     pub(super) mass_inverse: Option<Matrix3<f64>>,
-    fixed_speed: bool,
 }
 
 /// Largest power of one base the compiled form tabulates (higher: term by term).
@@ -174,7 +173,6 @@ impl CompiledModel {
             varying,
             mass,
             mass_inverse,
-            fixed_speed,
         })
     }
 
@@ -195,13 +193,12 @@ impl CompiledModel {
                 table[b * STRIDE + p] = table[b * STRIDE + p - 1] * v;
             }
         }
-        // U^p for the powers that occur, by multiplication from the lowest.
+        // U^p for the powers that occur, by multiplication from the lowest (with a
+        // fixed prime speed every power was folded into the coefficients: U^0 alone).
         let mut upow = [1.0f64; U_POWERS];
-        if !self.fixed_speed {
-            upow[0] = speed.powi(self.u_min);
-            for k in 1..self.u_count {
-                upow[k] = upow[k - 1] * speed;
-            }
+        upow[0] = speed.powi(self.u_min);
+        for k in 1..self.u_count {
+            upow[k] = upow[k - 1] * speed;
         }
         let product = |idx: &[u16]| idx.iter().fold(1.0, |m, &i| m * table[i as usize]);
         let mut sums = [0.0f64; 3];
@@ -224,7 +221,7 @@ impl CompiledModel {
         }
         let mut mm = self.mass;
         for (row, col, coef, mono) in &self.varying {
-            let up = if mono.u_power == 0 || self.fixed_speed {
+            let up = if mono.u_power == 0 {
                 1.0
             } else {
                 speed.powi(mono.u_power)

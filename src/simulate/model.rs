@@ -157,8 +157,12 @@ impl ShipModel {
             ship.izz.expect("checked"),
             ship.xg.unwrap_or(0.0),
         );
-        let rigid = Matrix3::new(mass, 0.0, 0.0, 0.0, mass, mass * xg, 0.0, mass * xg, izz);
-        let compiled = CompiledModel::new(&terms, scaling, first.reference_speed, rigid);
+        let compiled = CompiledModel::new(
+            &terms,
+            scaling,
+            first.reference_speed,
+            rigid_mass(mass, izz, xg),
+        );
         Ok(ShipModel {
             compiled,
             compiled_for: [
@@ -353,14 +357,30 @@ impl ShipModel {
     }
 
     fn rigid_mass(&self) -> Matrix3<f64> {
-        let (m, xg) = (self.mass, self.xg);
-        Matrix3::new(m, 0.0, 0.0, 0.0, m, m * xg, 0.0, m * xg, self.izz)
+        rigid_mass(self.mass, self.izz, self.xg)
     }
 
-    /// The compiled form still describes this model.
-    fn compiled_is_current(&self) -> bool {
-        self.compiled_for == [self.lpp, self.rho, self.u0, self.mass, self.izz, self.xg]
-            && self.compiled_scaling == self.scaling
+    /// The compiled form, where it still describes this model.
+    fn current_compiled(&self) -> Option<&CompiledModel> {
+        self.compiled.as_ref().filter(|_| {
+            self.compiled_for == [self.lpp, self.rho, self.u0, self.mass, self.izz, self.xg]
+                && self.compiled_scaling == self.scaling
+        })
+    }
+
+    /// The forces by the compiled form, and the mass matrix where it varies with the
+    /// state (else `c.mass`).
+    fn compiled_system(
+        &self,
+        c: &CompiledModel,
+        t: f64,
+        x: [f64; 5],
+    ) -> (Option<Matrix3<f64>>, Vector3<f64>) {
+        let [u, v, r, delta, _] = x;
+        let mut f = Vector3::zeros();
+        let m = c.evaluate([u - self.u0, v, r, delta], self.prime_speed(u, v), &mut f);
+        self.add_devices_and_coriolis(t, x, &mut f);
+        (m, f)
     }
 
     /// [`Self::system`] with the steering moving at `delta_rate` \[rad/s\] (the azimuth
@@ -374,19 +394,13 @@ impl ShipModel {
         delta: f64,
         delta_rate: f64,
     ) -> (Matrix3<f64>, Vector3<f64>) {
-        let Some(compiled) = self
-            .compiled
-            .as_ref()
-            .filter(|_| self.compiled_is_current())
-        else {
-            return self.system_by_terms(t, u, v, r, delta, delta_rate);
-        };
-        let mut f = Vector3::zeros();
-        let m = compiled
-            .evaluate([u - self.u0, v, r, delta], self.prime_speed(u, v), &mut f)
-            .unwrap_or(compiled.mass);
-        self.add_devices_and_coriolis(t, [u, v, r, delta, delta_rate], &mut f);
-        (m, f)
+        match self.current_compiled() {
+            Some(c) => {
+                let (m, f) = self.compiled_system(c, t, [u, v, r, delta, delta_rate]);
+                (m.unwrap_or(c.mass), f)
+            }
+            None => self.system_by_terms(t, u, v, r, delta, delta_rate),
+        }
     }
 
     /// [`Self::system_at`] evaluated term by term, walking each term's factors: the
@@ -463,19 +477,16 @@ impl ShipModel {
         delta: f64,
         delta_rate: f64,
     ) -> Result<Vector3<f64>, SimError> {
-        let compiled = self
-            .compiled
-            .as_ref()
-            .filter(|_| self.compiled_is_current());
-        if let Some(c) = compiled {
-            if let Some(inv) = &c.mass_inverse {
-                let mut f = Vector3::zeros();
-                c.evaluate([u - self.u0, v, r, delta], self.prime_speed(u, v), &mut f);
-                self.add_devices_and_coriolis(t, [u, v, r, delta, delta_rate], &mut f);
-                return Ok(inv * f);
-            }
-        }
-        let (m, f) = self.system_at(t, u, v, r, delta, delta_rate);
+        let (m, f) = match self.current_compiled() {
+            Some(c) => match self.compiled_system(c, t, [u, v, r, delta, delta_rate]) {
+                (None, f) => match &c.mass_inverse {
+                    Some(inv) => return Ok(inv * f),
+                    None => (c.mass, f),
+                },
+                (Some(m), f) => (m, f),
+            },
+            None => self.system_by_terms(t, u, v, r, delta, delta_rate),
+        };
         m.lu().solve(&f).ok_or(SimError::SingularMass { t })
     }
 }
@@ -511,4 +522,9 @@ impl State {
     pub fn drift(&self) -> f64 {
         (-self.v).atan2(self.u)
     }
+}
+
+/// The rigid-body mass matrix of Eq. 5.3: m, m x_G, I_zz.
+fn rigid_mass(m: f64, izz: f64, xg: f64) -> Matrix3<f64> {
+    Matrix3::new(m, 0.0, 0.0, 0.0, m, m * xg, 0.0, m * xg, izz)
 }
