@@ -50,7 +50,7 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
     use pmm::simulate::*;
     let files = load_models(&a.models, &a.args)?;
     let model = ShipModel::from_files(&files)?;
-    let (maneuver, mut opts) = sim_setup(&files, &a.args)?;
+    let (maneuver, opts) = sim_setup(&files, &a.args)?;
     let mut columns = RecordColumns {
         degrees: a.measured_degrees,
         ..Default::default()
@@ -78,41 +78,27 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
         },
         s => s,
     };
-    let s0 = m.run.states[0];
-    let schedule: Vec<(f64, f64)> = m.run.states.iter().map(|s| (s.t, s.delta)).collect();
-    opts.duration = m.run.states.last().map_or(opts.duration, |s| s.t);
-    opts.trim = false;
-    opts.initial = Some([s0.u, s0.v, s0.r]);
-    let sim = simulate(&model, &Maneuver::Schedule(schedule), &opts)?;
-    let simulated = output::measure(&model, &measure_as, &opts, &sim);
-    let measured = output::measure(&model, &measure_as, &opts, &m.run);
+    let b = m.beside(&model, &measure_as, &opts)?;
     println!(
         "measured ({}, execute at t = {} s): {}",
         path.display(),
         pmm::text::fixed(m.execute_s, 2),
-        measured.lines.last().cloned().unwrap_or_default()
+        b.measured.lines.last().cloned().unwrap_or_default()
     );
-    for l in &simulated.lines {
+    for l in &b.simulated.lines {
         println!("simulated: {l}");
     }
     if let Some(dir) = &a.out {
-        let mut metrics = simulated.clone();
-        if let serde_json::Value::Object(o) = &mut metrics.metrics {
-            o.insert("measured".into(), output::measures_only(&measured));
-            o.insert(
-                "measured_file".into(),
-                serde_json::json!(path.display().to_string()),
-            );
-        }
-        for p in output::write(dir, &sim, &metrics).map_err(write_error(&dir))? {
+        let metrics = b.metrics(&path.display().to_string());
+        for p in output::write(dir, &b.run, &metrics).map_err(write_error(&dir))? {
             eprintln!("wrote {}", p.display());
         }
         let title = format!("measured and simulated — {}", output::describe(&measure_as));
-        for p in pmm::plot::measured_plots(dir, &m.run, &sim, &title)? {
+        for p in pmm::plot::measured_plots(dir, &m.run, &b.run, &title)? {
             eprintln!("wrote {}", p.display());
         }
     }
-    Ok(if simulated.valid {
+    Ok(if b.simulated.valid {
         Exit::Ok
     } else {
         Exit::Invalid

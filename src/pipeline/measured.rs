@@ -36,28 +36,16 @@ pub(super) fn measured_stage(
     };
     let m = &input.record;
     let maneuver = m.maneuver();
-    let s0 = m.run.states[0];
-    let schedule: Vec<(f64, f64)> = m.run.states.iter().map(|s| (s.t, s.delta)).collect();
-    let mut run_opts = opts.scenario.options.clone();
-    run_opts.duration = m.run.states.last().map_or(run_opts.duration, |s| s.t);
-    run_opts.trim = false;
-    run_opts.initial = Some([s0.u, s0.v, s0.r]);
     let mut outs = Vec::new();
     let mut errs = Vec::new();
     for (config, fs) in models {
         let r = (|| -> Result<MeasuredResult, String> {
             let model = ShipModel::from_files(fs).map_err(|e| e.to_string())?;
-            let sim = simulate(&model, &Maneuver::Schedule(schedule.clone()), &run_opts)
+            let b = m
+                .beside(&model, &maneuver, &opts.scenario.options)
                 .map_err(|e| e.to_string())?;
-            let simulated = output::measure(&model, &maneuver, &run_opts, &sim);
-            let measured = output::measure(&model, &maneuver, &run_opts, &m.run);
             let dir = cx.out.join(format!("measured/{config}"));
-            let mut metrics = simulated.clone();
-            if let serde_json::Value::Object(o) = &mut metrics.metrics {
-                o.insert("measured".into(), output::measures_only(&measured));
-                o.insert("measured_file".into(), serde_json::json!(input.path));
-            }
-            for p in output::write(&dir, &sim, &metrics)
+            for p in output::write(&dir, &b.run, &b.metrics(&input.path))
                 .map_err(|e| format!("{}: {e}", dir.display()))?
             {
                 outs.push(cx.rel(&p));
@@ -66,7 +54,7 @@ pub(super) fn measured_stage(
                 "{config}: measured and simulated — {}",
                 output::describe(&maneuver)
             );
-            for p in crate::plot::measured_plots(&dir, &m.run, &sim, &title)
+            for p in crate::plot::measured_plots(&dir, &m.run, &b.run, &title)
                 .map_err(|e| e.to_string())?
             {
                 outs.push(cx.rel(&p));
@@ -74,8 +62,8 @@ pub(super) fn measured_stage(
             Ok(MeasuredResult {
                 config: config.clone(),
                 maneuver: maneuver.clone(),
-                simulated,
-                measured,
+                simulated: b.simulated,
+                measured: b.measured,
             })
         })();
         match r {

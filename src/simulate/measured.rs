@@ -82,6 +82,55 @@ impl Measured {
     }
 }
 
+/// A model on a record's rudder history, and both measured the same way.
+#[derive(Debug, Clone)]
+pub struct Beside {
+    /// The model's run on the record's δ(t), from the record's approach.
+    pub run: Run,
+    /// Its measures.
+    pub simulated: output::Measures,
+    /// The record's measures.
+    pub measured: output::Measures,
+}
+
+impl Beside {
+    /// The simulated measures with the record's as `measured` (and its file as
+    /// `measured_file`): what `metrics.json` holds.
+    pub fn metrics(&self, file: &str) -> output::Measures {
+        let mut m = self.simulated.clone();
+        if let serde_json::Value::Object(o) = &mut m.metrics {
+            o.insert("measured".into(), output::measures_only(&self.measured));
+            o.insert("measured_file".into(), serde_json::json!(file));
+        }
+        m
+    }
+}
+
+impl Measured {
+    /// Simulates `model` on the record's rudder history (a schedule of its δ samples)
+    /// from its approach (u, v, r at execute, no trim) for the record's duration, and
+    /// measures both runs as `measure_as` (the maneuver whose definitions apply).
+    pub fn beside(
+        &self,
+        model: &ShipModel,
+        measure_as: &Maneuver,
+        opts: &RunOptions,
+    ) -> Result<Beside, SimError> {
+        let s0 = self.run.states[0];
+        let schedule: Vec<(f64, f64)> = self.run.states.iter().map(|s| (s.t, s.delta)).collect();
+        let mut opts = opts.clone();
+        opts.duration = self.run.states.last().map_or(opts.duration, |s| s.t);
+        opts.trim = false;
+        opts.initial = Some([s0.u, s0.v, s0.r]);
+        let run = simulate(model, &Maneuver::Schedule(schedule), &opts)?;
+        Ok(Beside {
+            simulated: output::measure(model, measure_as, &opts, &run),
+            measured: output::measure(model, measure_as, &opts, &self.run),
+            run,
+        })
+    }
+}
+
 /// δ must leave its initial value by this much for execute \[rad\].
 const EXECUTE_DELTA: f64 = 0.5 * std::f64::consts::PI / 180.0;
 

@@ -28,7 +28,7 @@ mod validity;
 
 pub use integrate::{step, Integrator, Rudder};
 pub use maneuver::{simulate, Maneuver, Run, RunOptions};
-pub use measured::{read_measured, read_measured_with, Measured, RecordColumns};
+pub use measured::{read_measured, read_measured_with, Beside, Measured, RecordColumns};
 pub use measures::*;
 pub use model::{ShipModel, State, ThrusterState};
 pub use trim::{trim, Trim};
