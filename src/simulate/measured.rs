@@ -168,21 +168,24 @@ pub fn read_measured_with(
             crate::text::num(scale)
         )));
     }
-    let bytes = std::fs::read(path).map_err(|e| {
+    let io = |e: std::io::Error| {
         SimError::Options(format!(
             "{}: cannot read: {}",
             path.display(),
             crate::strict::io_text(&e)
         ))
-    })?;
-    // ISO-8859-1 (the HSVA header) and UTF-8 alike: bytes above 127 only in headers.
-    let text: String = bytes.iter().map(|&b| b as char).collect();
+    };
+    // A regular file only: a pipe or a device would block the reader.
+    crate::strict::regular_file(path).map_err(io)?;
     let is_csv = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
     let mut states = if is_csv {
-        csv_states(path, &text, columns)?
+        csv_states(path, columns)?
     } else {
+        // ISO-8859-1 (the HSVA header) and UTF-8 alike: bytes above 127 only in headers.
+        let bytes = std::fs::read(path).map_err(io)?;
+        let text: String = bytes.iter().map(|&b| b as char).collect();
         dat_states(path, &text)?
     };
     if states.len() < 3 {
@@ -200,13 +203,8 @@ pub fn read_measured_with(
     from_execute(path, states)
 }
 
-fn numbers(path: &Path, line: usize, l: &str, sep: Option<char>) -> Result<Vec<f64>, SimError> {
-    let cells: Vec<&str> = match sep {
-        Some(c) => l.split(c).collect(),
-        None => l.split_whitespace().collect(),
-    };
-    cells
-        .iter()
+fn numbers(path: &Path, line: usize, l: &str) -> Result<Vec<f64>, SimError> {
+    l.split_whitespace()
         .map(|c| match c.trim().parse::<f64>() {
             Ok(x) if x.is_finite() => Ok(x),
             _ => Err(bad(
@@ -224,7 +222,7 @@ fn dat_states(path: &Path, text: &str) -> Result<Vec<State>, SimError> {
         if l.trim().is_empty() {
             continue;
         }
-        let v = numbers(path, i + 1, l, None)?;
+        let v = numbers(path, i + 1, l)?;
         if v.len() < 9 {
             return Err(bad(
                 path,
@@ -254,14 +252,8 @@ fn dat_states(path: &Path, text: &str) -> Result<Vec<State>, SimError> {
     Ok(out)
 }
 
-fn csv_states(path: &Path, text: &str, columns: &RecordColumns) -> Result<Vec<State>, SimError> {
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines
-        .next()
-        .unwrap_or("")
-        .split(',')
-        .map(str::trim)
-        .collect();
+/// A CSV record, read by pmm's one CSV table reader (`ingest::read_text_table`).
+fn csv_states(path: &Path, columns: &RecordColumns) -> Result<Vec<State>, SimError> {
     let names = ["t", "x0", "y0", "psi", "u", "v", "r", "delta"];
     if let Some((n, _)) = columns
         .names
@@ -272,7 +264,9 @@ fn csv_states(path: &Path, text: &str, columns: &RecordColumns) -> Result<Vec<St
             "--measured-columns: `{n}` is not one of t, x0, y0, psi, u, v, r, delta"
         )));
     }
-    let idx: Vec<usize> = names
+    let table =
+        crate::ingest::read_text_table(path).map_err(|e| SimError::Options(e.to_string()))?;
+    let cols: Vec<&[Option<String>]> = names
         .iter()
         .map(|n| {
             let col = columns
@@ -280,9 +274,8 @@ fn csv_states(path: &Path, text: &str, columns: &RecordColumns) -> Result<Vec<St
                 .iter()
                 .find(|(m, _)| m == n)
                 .map_or(*n, |(_, c)| c.as_str());
-            header
-                .iter()
-                .position(|h| *h == col)
+            table
+                .column(col)
                 .ok_or_else(|| bad(path, 1, &format!("no column `{col}` (for {n})")))
         })
         .collect::<Result<_, _>>()?;
@@ -291,29 +284,27 @@ fn csv_states(path: &Path, text: &str, columns: &RecordColumns) -> Result<Vec<St
     } else {
         1.0
     };
-    let mut out = Vec::new();
-    for (i, l) in lines.enumerate() {
-        if l.trim().is_empty() {
-            continue;
-        }
-        let v = numbers(path, i + 2, l, Some(','))?;
-        let g = |k: usize| {
-            v.get(idx[k])
-                .copied()
-                .ok_or_else(|| bad(path, i + 2, "too few columns"))
-        };
-        out.push(State {
-            t: g(0)?,
-            x0: g(1)?,
-            y0: g(2)?,
-            psi: a * g(3)?,
-            u: g(4)?,
-            v: g(5)?,
-            r: a * g(6)?,
-            delta: a * g(7)?,
-        });
-    }
-    Ok(out)
+    (0..table.rows())
+        .map(|row| {
+            let g = |k: usize| -> Result<f64, SimError> {
+                let c = cols[k][row].as_deref().unwrap_or("").trim();
+                match c.parse::<f64>() {
+                    Ok(x) if x.is_finite() => Ok(x),
+                    _ => Err(bad(path, row + 2, &format!("`{c}` is not a finite number"))),
+                }
+            };
+            Ok(State {
+                t: g(0)?,
+                x0: g(1)?,
+                y0: g(2)?,
+                psi: a * g(3)?,
+                u: g(4)?,
+                v: g(5)?,
+                r: a * g(6)?,
+                delta: a * g(7)?,
+            })
+        })
+        .collect()
 }
 
 /// The run from execute on, in the approach's frame.
