@@ -698,3 +698,16 @@ fn a_measured_csv_maps_its_columns_and_degrees() {
         .to_string()
         .contains("`heading` is not one of"));
 }
+
+/// A measured record that is a pipe is refused before it is opened (it would block).
+#[test]
+fn a_measured_record_that_is_a_pipe_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("fifo.csv");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        return; // no mkfifo on this machine
+    }
+    let e = read_measured(&fifo, 1.0).unwrap_err().to_string();
+    assert!(e.contains("not a regular file"), "{e}");
+}
