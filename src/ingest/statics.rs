@@ -128,9 +128,6 @@ pub struct StaticOptions {
 const KEYS: &[&str] = &[
     "file", "config", "columns", "angles", "forces", "signs", "terms", "records",
 ];
-const COLUMN_KEYS: &[&str] = &[
-    "run", "beta", "delta", "r", "speed", "rps", "X", "Y", "N", "test", "file",
-];
 const RECORD_KEYS: &[&str] = &["time", "X", "Y", "N", "window_s"];
 const SIGN_KEYS: &[&str] = &["beta", "delta", "X", "Y", "N"];
 
@@ -203,7 +200,8 @@ pub(super) fn parse_static_table(
         );
         return None;
     };
-    top.unknown_keys(columns, COLUMN_KEYS, "static_table.columns.");
+    let keys: Vec<&str> = COLUMNS.iter().map(|(k, _)| *k).collect();
+    top.unknown_keys(columns, &keys, "static_table.columns.");
     let records = parse_records(top, obj.get("records"), dir, outside_allowed);
     let signs = parse_signs(top, obj.get("signs"))?;
     let terms = parse_terms(top, obj.get("terms"));
@@ -250,15 +248,7 @@ fn parse_records(
         return None;
     };
     top.unknown_keys(obj, RECORD_KEYS, "static_table.records.");
-    let name = |top: &mut RunCtx, k: &str, default: &str| {
-        top.string(obj, k).unwrap_or_else(|| default.to_string())
-    };
-    let names = [
-        name(top, "time", "time"),
-        name(top, "X", "X"),
-        name(top, "Y", "Y"),
-        name(top, "N", "N"),
-    ];
+    let names = record_names(top, Some(obj), "static_table.records.");
     let window = parse_window(top, obj.get("window_s"), "static_table.records.window_s");
     Some(RecordSpec {
         names,
@@ -772,6 +762,26 @@ fn record_mean(
     Some((mean, se))
 }
 
+/// The time, X, Y, N column names of a force record in `obj` (each defaults to its
+/// key), a value that is not a string reported under `prefix`.
+fn record_names(ctx: &mut RunCtx, obj: Option<&Map<String, Value>>, prefix: &str) -> [String; 4] {
+    ["time", "X", "Y", "N"].map(|k| match obj.and_then(|o| o.get(k)) {
+        None => k.to_string(),
+        Some(v) => match v.as_str() {
+            Some(s) => s.to_string(),
+            None => {
+                ctx.err(
+                    &format!("{prefix}{k}"),
+                    Some(v),
+                    "not a string",
+                    "write the column's name",
+                );
+                k.to_string()
+            }
+        },
+    })
+}
+
 /// `window_s`: two increasing times \[s\] (None where absent or wrong, reported).
 fn parse_window(ctx: &mut RunCtx, v: Option<&Value>, field: &str) -> Option<[f64; 2]> {
     let w = v?;
@@ -863,31 +873,10 @@ pub(super) fn parse_static_run(
         return None;
     };
     let cols = obj.get("columns").and_then(Value::as_object);
-    let col = |ctx: &mut RunCtx, k: &str| -> String {
-        cols.and_then(|c| {
-            let v = c.get(k)?;
-            let s = v.as_str().map(String::from);
-            if s.is_none() {
-                ctx.err(
-                    &format!("columns.{k}"),
-                    Some(v),
-                    "not a string",
-                    "write the column's name",
-                );
-            }
-            s
-        })
-        .unwrap_or_else(|| k.to_string())
-    };
     if let Some(c) = cols {
         ctx.unknown_keys(c, &["time", "X", "Y", "N"], "columns.");
     }
-    let names = [
-        col(ctx, "time"),
-        col(ctx, "X"),
-        col(ctx, "Y"),
-        col(ctx, "N"),
-    ];
+    let names = record_names(ctx, cols, "columns.");
     let factor = parse_units(ctx, obj.get("units"));
     let window = parse_window(ctx, obj.get("window_s"), "window_s");
     let Some(file) = obj.get("file").and_then(Value::as_str) else {
