@@ -61,6 +61,7 @@
 
 pub mod coefficients;
 pub mod compare;
+pub mod error;
 pub mod fourier;
 pub mod identify;
 pub mod ingest;

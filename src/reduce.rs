@@ -184,6 +184,28 @@ fn has(model: &CoefficientFile, t: &Term) -> bool {
         .any(|n| n.parse::<Term>().ok().as_ref() == Some(t))
 }
 
+/// [`preset`], and then every derivative of `keep` that the model has and the preset
+/// dropped, kept too (the always-keep list of `pmm reduce --keep`).
+pub fn preset_keeping(
+    files: &[CoefficientFile],
+    structure: Preset,
+    keep: &[Term],
+) -> Result<Reduction, ReduceError> {
+    let full = merge(files)?;
+    let mut r = preset(files, structure)?;
+    for t in keep {
+        let name = t.name();
+        if let Some(d) = full.derivatives.get(&name) {
+            if !r.kept.contains(&name) {
+                r.file.derivatives.insert(name.clone(), d.clone());
+                r.kept.push(name.clone());
+                r.dropped.retain(|x| x.name != name);
+            }
+        }
+    }
+    Ok(r)
+}
+
 /// Reduces the sum of `files` to a preset structure.
 ///
 /// `integrated` needs the azimuth thrusters, as terms (`Yd`, `Nd`) or as devices, and

@@ -115,21 +115,6 @@ pub struct BodyArgs {
     pub xg: Option<f64>,
 }
 
-impl SimArgs {
-    /// Positive δ turns to port.
-    pub fn side_sign(&self) -> f64 {
-        match self.side {
-            Side::Port => 1.0,
-            Side::Starboard => -1.0,
-        }
-    }
-
-    /// The rudder angle [rad] with the sign of the side.
-    pub fn signed_angle(&self) -> f64 {
-        self.side_sign() * self.rudder.to_radians()
-    }
-}
-
 /// Reads coefficient files, naming the file in the error.
 pub fn read_models(models: &[PathBuf]) -> Result<Vec<CoefficientFile>, CliError> {
     models
@@ -138,216 +123,58 @@ pub fn read_models(models: &[PathBuf]) -> Result<Vec<CoefficientFile>, CliError>
         .collect()
 }
 
-/// `--ship`, `--mass`, `--izz`, `--xg` applied to every file.
-fn apply_ship(files: &mut [CoefficientFile], a: &SimArgs) -> Result<(), CliError> {
-    if let Some(p) = &a.ship {
-        let text = pmm::strict::read_text(p).map_err(|e| {
-            flag(format!(
-                "--ship {}: cannot read: {}",
-                p.display(),
-                pmm::strict::io_text(&e)
-            ))
-        })?;
-        let s: pmm::coefficients::Ship = pmm::strict::from_str(&text).map_err(|e| {
-            flag(format!(
-                "--ship {}: {e}; fix: write a JSON object with lpp, rho and any of mass, izz, xg, beam, draft",
-                p.display()
-            ))
-        })?;
-        for f in files.iter_mut() {
-            let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
-            if !same(s.lpp, f.ship.lpp) || !same(s.rho, f.ship.rho) {
-                return Err(flag(format!(
-                    "--ship {}: Lpp {} m and ρ {} kg/m³, but `{}` is for Lpp {} m and ρ {} kg/m³; fix: carry the set with `pmm scale --lpp` first",
-                    p.display(),
-                    pmm::text::num(s.lpp),
-                    pmm::text::num(s.rho),
-                    f.name,
-                    pmm::text::num(f.ship.lpp),
-                    pmm::text::num(f.ship.rho)
-                )));
-            }
-            let t = &mut f.ship;
-            t.mass = s.mass.or(t.mass);
-            t.izz = s.izz.or(t.izz);
-            t.xg = s.xg.or(t.xg);
-            t.beam = s.beam.or(t.beam);
-            t.draft = s.draft.or(t.draft);
-        }
-    }
-    let b = &a.body;
-    for (name, v, positive) in [
-        ("--mass", b.mass, true),
-        ("--izz", b.izz, true),
-        ("--xg", b.xg, false),
-    ] {
-        if let Some(v) = v.filter(|v| !v.is_finite() || (positive && *v <= 0.0)) {
-            return Err(flag(format!(
-                "{name} {}: give a {}number in SI units",
-                pmm::text::num(v),
-                if positive { "positive " } else { "finite " }
-            )));
-        }
-    }
-    for f in files.iter_mut() {
-        f.ship.mass = b.mass.or(f.ship.mass);
-        f.ship.izz = b.izz.or(f.ship.izz);
-        f.ship.xg = b.xg.or(f.ship.xg);
-    }
-    Ok(())
-}
-
-/// Reads coefficient files and applies the ship and azimuth thruster flags.
-pub fn load_models(models: &[PathBuf], a: &SimArgs) -> Result<Vec<CoefficientFile>, CliError> {
-    use pmm::coefficients::{AzimuthOptions, ThrusterMode};
-    let mut files = read_models(models)?;
-    apply_ship(&mut files, a)?;
-    let names: Vec<String> = files
-        .iter()
-        .flat_map(|f| f.azimuth_thrusters.iter().map(|t| t.name.clone()))
-        .collect();
-    if (a.no_corrector || a.crossflow.is_some() || !a.thruster.is_empty()) && names.is_empty() {
-        return Err(flag("--no-corrector, --crossflow and --thruster act on azimuth thruster devices, and no file has `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json)"));
-    }
-    for spec in &a.thruster {
-        let (name, mode) = spec.split_once('=').ok_or_else(|| {
-            flag(format!(
-                "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
-            ))
-        })?;
-        let mode = match mode {
-            "off" => ThrusterMode::Off,
-            "steered" => ThrusterMode::Steered,
-            m => match m.strip_prefix("fixed:").map(str::parse::<f64>) {
-                Some(Ok(d)) if d.is_finite() => ThrusterMode::Fixed(d),
-                _ => {
-                    return Err(flag(format!(
-                        "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
-                    )))
-                }
+impl SimArgs {
+    /// The library's set-up of these flags.
+    pub fn setup(&self) -> pmm::simulate::setup::Setup {
+        use pmm::simulate::setup::{ManeuverKind as M, Setup, Side as S};
+        Setup {
+            maneuver: match self.maneuver {
+                ManeuverKind::Turning => M::Turning,
+                ManeuverKind::Zigzag => M::ZigZag,
+                ManeuverKind::Schedule => M::Schedule,
             },
-        };
-        let mut found = false;
-        for t in files
-            .iter_mut()
-            .flat_map(|f| f.azimuth_thrusters.iter_mut())
-            .filter(|t| t.name == name)
-        {
-            t.mode = mode;
-            found = true;
-        }
-        if !found {
-            return Err(flag(format!(
-                "--thruster `{spec}`: no thruster `{name}`; the model has {}",
-                names.join(", ")
-            )));
+            rudder: self.rudder,
+            heading: self.heading,
+            side: match self.side {
+                Side::Port => S::Port,
+                Side::Starboard => S::Starboard,
+            },
+            commands: self.commands.clone(),
+            step: self.step,
+            duration: self.duration,
+            integrator: match self.integrator {
+                IntegratorArg::Rk4 => pmm::simulate::Integrator::Rk4,
+                IntegratorArg::Euler => pmm::simulate::Integrator::Euler,
+            },
+            no_trim: self.no_trim,
+            max_rudder: self.max_rudder,
+            rudder_rate: self.rudder_rate,
+            rudder_lag: self.rudder_lag,
+            no_corrector: self.no_corrector,
+            crossflow: self.crossflow,
+            thruster: self.thruster.clone(),
+            tunnel: self.tunnel.clone(),
+            ship: self.ship.clone(),
+            mass: self.body.mass,
+            izz: self.body.izz,
+            xg: self.body.xg,
         }
     }
-    for f in files.iter_mut().filter(|f| !f.azimuth_thrusters.is_empty()) {
-        let o = f
-            .azimuth_options
-            .get_or_insert_with(AzimuthOptions::default);
-        if a.no_corrector {
-            o.corrector = false;
-        }
-        if let Some((c1, c2)) = a.crossflow {
-            o.crossflow = Some([c1, c2]);
-        }
-    }
-    Ok(files)
 }
 
-/// The maneuver and run options that the simulator flags give for these files.
+/// Reads coefficient files and applies the ship and azimuth thruster flags
+/// ([`pmm::simulate::setup::Setup::load`]).
+pub fn load_models(models: &[PathBuf], a: &SimArgs) -> Result<Vec<CoefficientFile>, CliError> {
+    Ok(a.setup().load(models)?)
+}
+
+/// The maneuver and run options that the simulator flags give for these files
+/// ([`pmm::simulate::setup::Setup::plan`]).
 pub fn sim_setup(
     files: &[CoefficientFile],
     a: &SimArgs,
 ) -> Result<(pmm::simulate::Maneuver, pmm::simulate::RunOptions), CliError> {
-    use pmm::simulate::*;
-    let spec = files.iter().find_map(|f| f.rudder.clone());
-    let rudder = Rudder {
-        max_angle: a
-            .max_rudder
-            .or(spec.as_ref().map(|r| r.max_deg))
-            .unwrap_or(35.0)
-            .to_radians(),
-        max_rate: a
-            .rudder_rate
-            .or(spec.as_ref().map(|r| r.rate_max_degps))
-            .unwrap_or(65.0 / 28.0)
-            .to_radians(),
-        lag: a
-            .rudder_lag
-            .or(spec.as_ref().map(|r| r.time_constant_s))
-            .unwrap_or(0.0),
-    };
-    let angle = a.signed_angle();
-    let mut tunnel_commands = tunnel_flags(&a.tunnel)?;
-    let maneuver = match a.maneuver {
-        ManeuverKind::Turning => Maneuver::Turning { angle },
-        ManeuverKind::Zigzag => Maneuver::ZigZag {
-            angle,
-            heading: a.heading.unwrap_or(a.rudder).to_radians(),
-        },
-        ManeuverKind::Schedule => {
-            let p = a
-                .commands
-                .as_ref()
-                .ok_or_else(|| flag("--maneuver schedule needs --commands FILE.csv"))?;
-            let devices: Vec<String> = files
-                .iter()
-                .flat_map(|f| f.tunnel_thrusters.iter().map(|t| t.name.clone()))
-                .collect();
-            let (rudder, devices) = schedule::read_schedule_with(p, &devices)?;
-            tunnel_commands.extend(devices);
-            Maneuver::Schedule(rudder)
-        }
-    };
-    let opts = RunOptions {
-        step: a.step,
-        duration: a.duration,
-        integrator: match a.integrator {
-            IntegratorArg::Rk4 => Integrator::Rk4,
-            IntegratorArg::Euler => Integrator::Euler,
-        },
-        trim: !a.no_trim,
-        rudder,
-        tunnel_commands,
-        initial: None,
-    };
-    Ok((maneuver, opts))
-}
-
-/// `--tunnel NAME=SETTING[@T]` flags, grouped by device, in time order.
-fn tunnel_flags(items: &[String]) -> Result<pmm::simulate::schedule::DeviceCommands, CliError> {
-    let mut out: pmm::simulate::schedule::DeviceCommands = Vec::new();
-    for item in items {
-        let bad = || {
-            flag(format!(
-                "--tunnel `{item}`: write NAME=SETTING or NAME=SETTING@T, e.g. bow=1@120 (SETTING from -1 to 1, or on, off; T in s)"
-            ))
-        };
-        let (name, rest) = item.split_once('=').ok_or_else(bad)?;
-        let (setting, at) = match rest.split_once('@') {
-            Some((s, t)) => (s, t.trim().parse::<f64>().map_err(|_| bad())?),
-            None => (rest, 0.0),
-        };
-        let setting = match setting.trim() {
-            "on" => 1.0,
-            "off" => 0.0,
-            s => s.parse::<f64>().map_err(|_| bad())?,
-        };
-        if !(setting.is_finite() && setting.abs() <= 1.0 && at.is_finite() && at >= 0.0) {
-            return Err(bad());
-        }
-        match out.iter_mut().find(|(n, _)| n == name.trim()) {
-            Some((_, steps)) => steps.push((at, setting)),
-            None => out.push((name.trim().to_string(), vec![(at, setting)])),
-        }
-    }
-    for (_, steps) in &mut out {
-        steps.sort_by(|a, b| a.0.total_cmp(&b.0));
-    }
-    Ok(out)
+    Ok(a.setup().plan(files)?)
 }
 
 /// The campaign's configuration a command works on: `config` if the campaign has it,

@@ -51,11 +51,8 @@ fn compare_cmd(
     top: usize,
 ) -> Result<(), CliError> {
     use pmm::compare::{compare, increment, TestAmplitudes};
-    if !(threshold.is_finite() && threshold >= 0.0) {
-        return Err(flag(format!(
-            "--threshold {}: give a fraction of the channel amplitude, 0 or more",
-            pmm::text::num(threshold)
-        )));
+    if let Some(why) = pmm::compare::bad_threshold(threshold) {
+        return Err(flag(why));
     }
     // Two coefficient files, or one campaign with two configurations.
     let (fa, fb, campaign) = match b {
@@ -82,10 +79,8 @@ fn compare_cmd(
             (fa, fb, Some((c, report, names)))
         }
     };
-    if fa.speed_scaling != fb.speed_scaling
-        || !pmm::motion::same_speed(fa.reference_speed, fb.reference_speed)
-    {
-        return Err(flag("the two sets differ in reference_speed or speed_scaling: compare sets of one prime system"));
+    if let Some(why) = pmm::compare::incomparable(&fa, &fb, threshold) {
+        return Err(flag(why));
     }
     let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);
     println!("A = {}\nB = {}", fa.name, fb.name);

@@ -1,9 +1,8 @@
 //! `pmm identify`: read a campaign, fit, identify, print the table and write one
 //! coefficient file and one diagnostics file per configuration.
 
-use pmm::coefficients::CoefficientFile;
-use pmm::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
-use pmm::ingest::{read_campaign, Campaign};
+use pmm::identify::{identify_campaign_with, IdentifyOptions};
+use pmm::ingest::read_campaign;
 use pmm::table::{render, TableFormat};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -146,8 +145,14 @@ fn identify(
         None => println!("{}", serde_json::to_string_pretty(&files).expect("json")),
     }
     if let Some(dir) = out {
-        if let Err(e) = write_all(dir, &files, &report, &campaign) {
-            return exit_status(Err(e));
+        match report.write_files(dir, &campaign) {
+            Ok(written) => {
+                for pair in written.chunks(2) {
+                    let [p, d] = pair else { continue };
+                    eprintln!("wrote {} and {}", p.display(), d.display());
+                }
+            }
+            Err(e) => return exit_status(Err(e.into())),
         }
     }
     if outcome.errors.is_empty() {
@@ -159,23 +164,4 @@ fn identify(
         );
         Exit::Partial.into()
     }
-}
-
-/// Each configuration's coefficient file and diagnostics into `dir`.
-fn write_all(
-    dir: &Path,
-    files: &std::collections::BTreeMap<String, CoefficientFile>,
-    report: &IdentifyReport,
-    campaign: &Campaign,
-) -> Result<(), CliError> {
-    create_dir(dir)?;
-    for (config, file) in files {
-        let p = dir.join(format!("{config}.coefficients.json"));
-        file.write(&p).map_err(write_error(&p))?;
-        let text =
-            serde_json::to_string_pretty(&report.diagnostics(campaign, config)).expect("json");
-        let d = write_file(dir, &format!("{config}.diagnostics.json"), &text)?;
-        eprintln!("wrote {} and {}", p.display(), d.display());
-    }
-    Ok(())
 }

@@ -93,6 +93,8 @@ pub enum CliError {
     Scale(Box<pmm::scale::ScaleError>),
     #[error(transparent)]
     Uncertainty(Box<pmm::uncertainty::UncertaintyError>),
+    #[error(transparent)]
+    Setup(Box<pmm::simulate::setup::SetupError>),
 }
 
 /// `From` each library error (boxed: the errors carry file, row and value, and a
@@ -121,7 +123,17 @@ boxed_from!(
     Pipeline: pmm::pipeline::PipelineError,
     Scale: pmm::scale::ScaleError,
     Uncertainty: pmm::uncertainty::UncertaintyError,
+    Setup: pmm::simulate::setup::SetupError,
 );
+
+impl From<pmm::coefficients::WriteError> for CliError {
+    fn from(e: pmm::coefficients::WriteError) -> Self {
+        CliError::Write {
+            path: e.path,
+            source: e.source,
+        }
+    }
+}
 
 impl From<Vec<pmm::ingest::IngestError>> for CliError {
     fn from(v: Vec<pmm::ingest::IngestError>) -> Self {

@@ -14,15 +14,12 @@ use pmm::sensitivity::{
 };
 use pmm::terms::Term;
 
-use super::{load_models, read_models, sim_setup, Format, ManeuverKind, SimArgs};
+use super::{load_models, read_models, sim_setup, Format, SimArgs};
 
 /// The turning-circle scenario of the simulator flags (zig-zags have no turning circle).
 fn scenario(files: &[CoefficientFile], a: &SimArgs) -> Result<Scenario, CliError> {
-    if a.maneuver == ManeuverKind::Zigzag {
-        return Err(flag("the study measures a turning circle: use --maneuver turning (or a schedule that turns)"));
-    }
     let (maneuver, options) = sim_setup(files, a)?;
-    Ok(Scenario { maneuver, options })
+    Ok(Scenario::new(maneuver, options)?)
 }
 
 fn weights(s: &str) -> Result<Weights, CliError> {
@@ -254,22 +251,7 @@ pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), 
             let ranking = reduce::read_ranking(p)?;
             reduce::from_ranking(&files, &ranking, &keep)?
         }
-        (None, Some(name)) => {
-            let preset: Preset = name.parse()?;
-            let mut r = reduce::preset(&files, preset)?;
-            // An always-keep list adds to a preset too.
-            for t in &keep {
-                let name = t.name();
-                if let Some(d) = full.derivatives.get(&name) {
-                    if !r.kept.contains(&name) {
-                        r.file.derivatives.insert(name.clone(), d.clone());
-                        r.kept.push(name.clone());
-                        r.dropped.retain(|x| x.name != name);
-                    }
-                }
-            }
-            r
-        }
+        (None, Some(name)) => reduce::preset_keeping(&files, name.parse::<Preset>()?, &keep)?,
         _ => {
             return Err(flag(
                 "give either --from DIR/sensitivity.csv or --preset NAME",

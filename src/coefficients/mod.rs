@@ -259,8 +259,14 @@ impl CoefficientFile {
             path: path.into(),
             source,
         })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses and validates the text of a coefficient file (as [`CoefficientFile::read`]
+    /// does a file's); `path` names it in the errors.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, CoefficientError> {
         let file: CoefficientFile =
-            crate::strict::from_str(&text).map_err(|source| CoefficientError::Json {
+            crate::strict::from_str(text).map_err(|source| CoefficientError::Json {
                 path: path.into(),
                 source,
             })?;
@@ -610,6 +616,26 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
         // its parent): see `merged_covariance`.
         covariance,
     })
+}
+
+/// An output file or folder that could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: cannot write: {}", path.display(), crate::strict::io_text(source))]
+pub struct WriteError {
+    /// File or folder.
+    pub path: PathBuf,
+    /// Cause.
+    pub source: std::io::Error,
+}
+
+impl WriteError {
+    /// The `map_err` of writing `path`.
+    pub fn at(path: &Path) -> impl FnOnce(std::io::Error) -> WriteError + '_ {
+        move |source| WriteError {
+            path: path.into(),
+            source,
+        }
+    }
 }
 
 /// Writes `bytes` to `path` through a temporary file and a rename, so that a reader

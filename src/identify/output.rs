@@ -80,6 +80,43 @@ impl IdentifyReport {
         })
     }
 
+    /// Writes each configuration's `<config>.coefficients.json` and
+    /// `<config>.diagnostics.json` into `dir` (created), atomically; returns the paths,
+    /// two per configuration.
+    pub fn write_files(
+        &self,
+        dir: &std::path::Path,
+        campaign: &Campaign,
+    ) -> Result<Vec<std::path::PathBuf>, crate::coefficients::WriteError> {
+        use crate::coefficients::{write_atomic, WriteError};
+        std::fs::create_dir_all(dir).map_err(WriteError::at(dir))?;
+        let mut written = Vec::new();
+        for (config, file) in self.coefficient_files(campaign) {
+            let p = dir.join(format!("{config}.coefficients.json"));
+            file.write(&p).map_err(WriteError::at(&p))?;
+            let text = serde_json::to_string_pretty(&self.diagnostics(campaign, &config))
+                .expect("diagnostics serialize");
+            let d = dir.join(format!("{config}.diagnostics.json"));
+            write_atomic(&d, text.as_bytes()).map_err(WriteError::at(&d))?;
+            written.extend([p, d]);
+        }
+        Ok(written)
+    }
+
+    /// The identified model of the group a run belongs to (its configuration and
+    /// speed), in SI: what the reconstruction and the fit plots evaluate along the run.
+    pub fn model_of_run(&self, run: &str) -> Option<crate::coefficients::Model> {
+        let g = self
+            .groups
+            .iter()
+            .find(|g| g.runs.iter().any(|r| r == run))?;
+        let mut model = crate::coefficients::Model::default();
+        for d in &g.derivatives {
+            model.add(d.term.clone(), d.si);
+        }
+        Some(model)
+    }
+
     /// The group of a config at the reference speed (or its lowest speed).
     pub fn reference_group(&self, config: &str, reference_speed: f64) -> Option<&GroupResult> {
         let mine: Vec<&GroupResult> = self.groups.iter().filter(|g| g.config == config).collect();

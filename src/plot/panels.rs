@@ -49,10 +49,10 @@ pub fn fit_panels(
     lpp: f64,
     rho: f64,
 ) -> Vec<Panel> {
-    let m = &fit.spec.motion;
-    let t = &fit.window_time;
     let w = LastPeriod::of(fit, lpp, rho);
     let (start, q) = (w.start, w.q);
+    let c = fit.columns(model);
+    let t = &c.time;
     crate::terms::Force::ALL
         .iter()
         .map(|&f| {
@@ -61,16 +61,15 @@ pub fn fit_panels(
             } else {
                 q
             };
-            let x = |ti: f64| w.x(ti);
-            let y = &fit.window_values[f.index()];
-            let series = &fit.fits[f.index()].series;
-            let record = (start..t.len()).map(|i| (x(t[i]), y[i] / scale)).collect();
-            let regression = (start..t.len())
-                .map(|i| (x(t[i]), series.eval(t[i]) / scale))
-                .collect();
-            let reconstruction = (start..t.len())
-                .map(|i| (x(t[i]), model.force(f, &m.state(t[i])) / scale))
-                .collect();
+            let i = f.index();
+            let last = |y: &[f64]| {
+                (start..t.len())
+                    .map(|k| (w.x(t[k]), y[k] / scale))
+                    .collect::<Vec<_>>()
+            };
+            let record = last(&c.record[i]);
+            let regression = last(&c.regression[i]);
+            let reconstruction = last(&c.model[i]);
             Panel {
                 ylabel: format!("{}′ [−]", f.letter()),
                 series: vec![
@@ -264,13 +263,9 @@ pub fn campaign_plots(
     let (lpp, rho) = (campaign.ship.lpp, campaign.ship.rho);
     let mut written = Vec::new();
     for fit in &report.runs {
-        let Some(g) = report.groups.iter().find(|g| g.runs.contains(&fit.spec.id)) else {
+        let Some(model) = report.model_of_run(&fit.spec.id) else {
             continue;
         };
-        let mut model = crate::coefficients::Model::default();
-        for d in &g.derivatives {
-            model.add(d.term.clone(), d.si);
-        }
         let title = format!(
             "run {} ({} test, configuration {}, U = {} m/s): last period, ship axes (y to starboard)",
             fit.spec.id,

@@ -23,6 +23,7 @@ mod measures;
 mod model;
 pub mod output;
 pub mod schedule;
+pub mod setup;
 mod trim;
 mod validity;
 

@@ -283,25 +283,36 @@ fn thrusters_at_end(
     }
 }
 
-/// `trajectory.csv`: `t,x0,y0,psi,u,v,r,delta,beta,U` (SI, radians), one row per state.
+/// The columns of `trajectory.csv` and of the Python package's `Simulation.trajectory`
+/// (SI, radians): time, earth-fixed position, heading, body velocities, yaw rate,
+/// rudder angle, drift angle and speed.
+pub const TRAJECTORY_COLUMNS: [&str; 10] =
+    ["t", "x0", "y0", "psi", "u", "v", "r", "delta", "beta", "U"];
+
+/// One state as the values of [`TRAJECTORY_COLUMNS`].
+pub fn trajectory_row(s: &super::State) -> [f64; 10] {
+    [
+        s.t,
+        s.x0,
+        s.y0,
+        s.psi,
+        s.u,
+        s.v,
+        s.r,
+        s.delta,
+        s.drift(),
+        s.speed(),
+    ]
+}
+
+/// `trajectory.csv`: the [`TRAJECTORY_COLUMNS`], one row per state, every number in
+/// the shortest form that reads back to the same f64.
 pub fn trajectory_csv(run: &Run) -> String {
     use std::fmt::Write as _;
-    let mut csv = String::from("t,x0,y0,psi,u,v,r,delta,beta,U\n");
+    let mut csv = TRAJECTORY_COLUMNS.join(",") + "\n";
     for s in &run.states {
-        let _ = writeln!(
-            csv,
-            "{},{},{},{},{},{},{},{},{},{}",
-            s.t,
-            s.x0,
-            s.y0,
-            s.psi,
-            s.u,
-            s.v,
-            s.r,
-            s.delta,
-            s.drift(),
-            s.speed()
-        );
+        let row = trajectory_row(s).map(|v| v.to_string());
+        let _ = writeln!(csv, "{}", row.join(","));
     }
     csv
 }

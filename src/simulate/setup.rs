@@ -1,0 +1,364 @@
+//! The simulator's set-up as people give it (the flags of `pmm simulate`, the keywords
+//! of the Python package's `pmm.simulate`): which maneuver, the steering gear, the
+//! thruster modes and commands, the ship data. [`Setup::load`] reads the coefficient
+//! files and applies the ship and thruster options; [`Setup::plan`] turns the rest into
+//! the [`Maneuver`] and [`RunOptions`] the simulator runs. Both front ends call these
+//! two, so a set-up means the same wherever it is written.
+
+use std::path::PathBuf;
+
+use super::{schedule, Integrator, Maneuver, Rudder, RunOptions};
+use crate::coefficients::CoefficientFile;
+
+/// The maneuver asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ManeuverKind {
+    /// A turning circle at the set-up's rudder angle.
+    Turning,
+    /// A zig-zag: rudder reversed at the heading change.
+    ZigZag,
+    /// A rudder (and device) schedule read from `commands`.
+    Schedule,
+}
+
+/// The side of a turn (of the first rudder of a zig-zag).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// To port (δ > 0).
+    Port,
+    /// To starboard (δ < 0).
+    Starboard,
+}
+
+/// The simulator's set-up; [`Default`] is what `pmm simulate` does without flags (a
+/// 35° turning circle to starboard, RK4 at 0.1 s for 900 s from the straight-course
+/// equilibrium, the files' steering gear).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setup {
+    /// Turning circle, zig-zag or schedule.
+    pub maneuver: ManeuverKind,
+    /// Rudder angle [deg] of the turn or zig-zag, to the side of `side`; negative turns
+    /// to the other side.
+    pub rudder: f64,
+    /// Heading change [deg] that reverses the zig-zag rudder (default: `rudder`).
+    pub heading: Option<f64>,
+    /// Side of the turn.
+    pub side: Side,
+    /// Schedule CSV (columns t [s], delta [deg], and one per tunnel thruster).
+    pub commands: Option<PathBuf>,
+    /// Time step [s].
+    pub step: f64,
+    /// Duration after execute [s].
+    pub duration: f64,
+    /// Integrator.
+    pub integrator: Integrator,
+    /// Start at u = U0, v = 0, δ = 0 instead of the straight-course equilibrium.
+    pub no_trim: bool,
+    /// Largest rudder angle [deg] (default: the files', else 35).
+    pub max_rudder: Option<f64>,
+    /// Largest rudder rate [deg/s] (default: the files', else 65° in 28 s).
+    pub rudder_rate: Option<f64>,
+    /// Rudder lag time constant [s] (default: the files', else none).
+    pub rudder_lag: Option<f64>,
+    /// Azimuth thrusters: leave out the azimuth-speed corrector (Eq. 6.25–6.26).
+    pub no_corrector: bool,
+    /// Azimuth thrusters: cross-flow reduction C1, C2 of Eq. 6.27.
+    pub crossflow: Option<(f64, f64)>,
+    /// Azimuth thruster modes, `NAME=off`, `NAME=steered` or `NAME=fixed:DEG`.
+    pub thruster: Vec<String>,
+    /// Tunnel thruster commands, `NAME=SETTING[@T]`.
+    pub tunnel: Vec<String>,
+    /// Ship data (a JSON object like a coefficient file's `ship`) for every file.
+    pub ship: Option<PathBuf>,
+    /// Mass [kg] for every file.
+    pub mass: Option<f64>,
+    /// Yaw inertia about the origin [kg m²] for every file.
+    pub izz: Option<f64>,
+    /// x of the centre of gravity [m] for every file.
+    pub xg: Option<f64>,
+}
+
+impl Default for Setup {
+    fn default() -> Self {
+        Setup {
+            maneuver: ManeuverKind::Turning,
+            rudder: 35.0,
+            heading: None,
+            side: Side::Starboard,
+            commands: None,
+            step: 0.1,
+            duration: 900.0,
+            integrator: Integrator::Rk4,
+            no_trim: false,
+            max_rudder: None,
+            rudder_rate: None,
+            rudder_lag: None,
+            no_corrector: false,
+            crossflow: None,
+            thruster: Vec::new(),
+            tunnel: Vec::new(),
+            ship: None,
+            mass: None,
+            izz: None,
+            xg: None,
+        }
+    }
+}
+
+/// A set-up that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    /// A coefficient file that cannot be read.
+    #[error(transparent)]
+    Coefficients(#[from] crate::coefficients::CoefficientError),
+    /// A schedule that cannot be read.
+    #[error(transparent)]
+    Schedule(#[from] super::SimError),
+    /// An option, or a combination of options, that cannot be used; says what to write.
+    #[error("{0}")]
+    Options(String),
+}
+
+fn flag(message: impl Into<String>) -> SetupError {
+    SetupError::Options(message.into())
+}
+
+impl Setup {
+    /// Positive δ turns to port.
+    pub fn side_sign(&self) -> f64 {
+        match self.side {
+            Side::Port => 1.0,
+            Side::Starboard => -1.0,
+        }
+    }
+
+    /// The rudder angle [rad] with the sign of the side.
+    pub fn signed_angle(&self) -> f64 {
+        self.side_sign() * self.rudder.to_radians()
+    }
+
+    /// Reads the coefficient files and applies the ship, mass and azimuth thruster
+    /// options to them.
+    pub fn load(&self, models: &[PathBuf]) -> Result<Vec<CoefficientFile>, SetupError> {
+        let files = models
+            .iter()
+            .map(|p| CoefficientFile::read(p))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.apply(files)
+    }
+
+    /// Applies the ship, mass and azimuth thruster options to files already read.
+    pub fn apply(&self, files: Vec<CoefficientFile>) -> Result<Vec<CoefficientFile>, SetupError> {
+        apply(files, self)
+    }
+
+    /// The maneuver and run options for these files.
+    pub fn plan(&self, files: &[CoefficientFile]) -> Result<(Maneuver, RunOptions), SetupError> {
+        plan(files, self)
+    }
+}
+
+/// `--ship`, `--mass`, `--izz`, `--xg` applied to every file.
+fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError> {
+    if let Some(p) = &a.ship {
+        let text = crate::strict::read_text(p).map_err(|e| {
+            flag(format!(
+                "--ship {}: cannot read: {}",
+                p.display(),
+                crate::strict::io_text(&e)
+            ))
+        })?;
+        let s: crate::coefficients::Ship = crate::strict::from_str(&text).map_err(|e| {
+            flag(format!(
+                "--ship {}: {e}; fix: write a JSON object with lpp, rho and any of mass, izz, xg, beam, draft",
+                p.display()
+            ))
+        })?;
+        for f in files.iter_mut() {
+            let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+            if !same(s.lpp, f.ship.lpp) || !same(s.rho, f.ship.rho) {
+                return Err(flag(format!(
+                    "--ship {}: Lpp {} m and ρ {} kg/m³, but `{}` is for Lpp {} m and ρ {} kg/m³; fix: carry the set with `pmm scale --lpp` first",
+                    p.display(),
+                    crate::text::num(s.lpp),
+                    crate::text::num(s.rho),
+                    f.name,
+                    crate::text::num(f.ship.lpp),
+                    crate::text::num(f.ship.rho)
+                )));
+            }
+            let t = &mut f.ship;
+            t.mass = s.mass.or(t.mass);
+            t.izz = s.izz.or(t.izz);
+            t.xg = s.xg.or(t.xg);
+            t.beam = s.beam.or(t.beam);
+            t.draft = s.draft.or(t.draft);
+        }
+    }
+    let b = a;
+    for (name, v, positive) in [
+        ("--mass", b.mass, true),
+        ("--izz", b.izz, true),
+        ("--xg", b.xg, false),
+    ] {
+        if let Some(v) = v.filter(|v| !v.is_finite() || (positive && *v <= 0.0)) {
+            return Err(flag(format!(
+                "{name} {}: give a {}number in SI units",
+                crate::text::num(v),
+                if positive { "positive " } else { "finite " }
+            )));
+        }
+    }
+    for f in files.iter_mut() {
+        f.ship.mass = b.mass.or(f.ship.mass);
+        f.ship.izz = b.izz.or(f.ship.izz);
+        f.ship.xg = b.xg.or(f.ship.xg);
+    }
+    Ok(())
+}
+
+/// Reads coefficient files and applies the ship and azimuth thruster options.
+fn apply(mut files: Vec<CoefficientFile>, a: &Setup) -> Result<Vec<CoefficientFile>, SetupError> {
+    use crate::coefficients::{AzimuthOptions, ThrusterMode};
+    apply_ship(&mut files, a)?;
+    let names: Vec<String> = files
+        .iter()
+        .flat_map(|f| f.azimuth_thrusters.iter().map(|t| t.name.clone()))
+        .collect();
+    if (a.no_corrector || a.crossflow.is_some() || !a.thruster.is_empty()) && names.is_empty() {
+        return Err(flag("--no-corrector, --crossflow and --thruster act on azimuth thruster devices, and no file has `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json)"));
+    }
+    for spec in &a.thruster {
+        let (name, mode) = spec.split_once('=').ok_or_else(|| {
+            flag(format!(
+                "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
+            ))
+        })?;
+        let mode = match mode {
+            "off" => ThrusterMode::Off,
+            "steered" => ThrusterMode::Steered,
+            m => match m.strip_prefix("fixed:").map(str::parse::<f64>) {
+                Some(Ok(d)) if d.is_finite() => ThrusterMode::Fixed(d),
+                _ => {
+                    return Err(flag(format!(
+                        "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
+                    )))
+                }
+            },
+        };
+        let mut found = false;
+        for t in files
+            .iter_mut()
+            .flat_map(|f| f.azimuth_thrusters.iter_mut())
+            .filter(|t| t.name == name)
+        {
+            t.mode = mode;
+            found = true;
+        }
+        if !found {
+            return Err(flag(format!(
+                "--thruster `{spec}`: no thruster `{name}`; the model has {}",
+                names.join(", ")
+            )));
+        }
+    }
+    for f in files.iter_mut().filter(|f| !f.azimuth_thrusters.is_empty()) {
+        let o = f
+            .azimuth_options
+            .get_or_insert_with(AzimuthOptions::default);
+        if a.no_corrector {
+            o.corrector = false;
+        }
+        if let Some((c1, c2)) = a.crossflow {
+            o.crossflow = Some([c1, c2]);
+        }
+    }
+    Ok(files)
+}
+
+/// The maneuver and run options that the set-up gives for these files (the steering
+/// gear from the files where the set-up leaves it open).
+fn plan(files: &[CoefficientFile], a: &Setup) -> Result<(Maneuver, RunOptions), SetupError> {
+    let spec = files.iter().find_map(|f| f.rudder.clone());
+    let rudder = Rudder {
+        max_angle: a
+            .max_rudder
+            .or(spec.as_ref().map(|r| r.max_deg))
+            .unwrap_or(35.0)
+            .to_radians(),
+        max_rate: a
+            .rudder_rate
+            .or(spec.as_ref().map(|r| r.rate_max_degps))
+            .unwrap_or(65.0 / 28.0)
+            .to_radians(),
+        lag: a
+            .rudder_lag
+            .or(spec.as_ref().map(|r| r.time_constant_s))
+            .unwrap_or(0.0),
+    };
+    let angle = a.signed_angle();
+    let mut tunnel_commands = tunnel_flags(&a.tunnel)?;
+    let maneuver = match a.maneuver {
+        ManeuverKind::Turning => Maneuver::Turning { angle },
+        ManeuverKind::ZigZag => Maneuver::ZigZag {
+            angle,
+            heading: a.heading.unwrap_or(a.rudder).to_radians(),
+        },
+        ManeuverKind::Schedule => {
+            let p = a
+                .commands
+                .as_ref()
+                .ok_or_else(|| flag("--maneuver schedule needs --commands FILE.csv"))?;
+            let devices: Vec<String> = files
+                .iter()
+                .flat_map(|f| f.tunnel_thrusters.iter().map(|t| t.name.clone()))
+                .collect();
+            let (rudder, devices) = schedule::read_schedule_with(p, &devices)?;
+            tunnel_commands.extend(devices);
+            Maneuver::Schedule(rudder)
+        }
+    };
+    let opts = RunOptions {
+        step: a.step,
+        duration: a.duration,
+        integrator: a.integrator,
+        trim: !a.no_trim,
+        rudder,
+        tunnel_commands,
+        initial: None,
+    };
+    Ok((maneuver, opts))
+}
+
+/// `--tunnel NAME=SETTING[@T]` flags, grouped by device, in time order.
+fn tunnel_flags(items: &[String]) -> Result<super::schedule::DeviceCommands, SetupError> {
+    let mut out: super::schedule::DeviceCommands = Vec::new();
+    for item in items {
+        let bad = || {
+            flag(format!(
+                "--tunnel `{item}`: write NAME=SETTING or NAME=SETTING@T, e.g. bow=1@120 (SETTING from -1 to 1, or on, off; T in s)"
+            ))
+        };
+        let (name, rest) = item.split_once('=').ok_or_else(bad)?;
+        let (setting, at) = match rest.split_once('@') {
+            Some((s, t)) => (s, t.trim().parse::<f64>().map_err(|_| bad())?),
+            None => (rest, 0.0),
+        };
+        let setting = match setting.trim() {
+            "on" => 1.0,
+            "off" => 0.0,
+            s => s.parse::<f64>().map_err(|_| bad())?,
+        };
+        if !(setting.is_finite() && setting.abs() <= 1.0 && at.is_finite() && at >= 0.0) {
+            return Err(bad());
+        }
+        match out.iter_mut().find(|(n, _)| n == name.trim()) {
+            Some((_, steps)) => steps.push((at, setting)),
+            None => out.push((name.trim().to_string(), vec![(at, setting)])),
+        }
+    }
+    for (_, steps) in &mut out {
+        steps.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    Ok(out)
+}
