@@ -1,7 +1,6 @@
 //! `pmm inspect`: what pmm reads from a record file.
 
 use crate::cli::{flag, CliError};
-use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -42,21 +41,15 @@ fn inspect_cmd(
     time: Option<&str>,
     json: bool,
 ) -> Result<(), CliError> {
-    if let Some(w) = omega.filter(|w| !(w.is_finite() && *w > 1e-9 && *w < 1e9)) {
-        return Err(flag(format!(
-            "ω = {} rad/s: give --omega between 1e-9 and 1e9 rad/s (or --period in s)",
-            pmm::text::num(w)
-        )));
+    if let Some(why) = omega.and_then(pmm::ingest::bad_omega) {
+        return Err(flag(why));
     }
-    let i = pmm::ingest::inspect(file, time)?;
     if json {
-        let mut v = serde_json::to_value(&i).expect("json");
-        if let Some(w) = omega {
-            v["periods"] = json!(i.periods(w));
-        }
+        let v = pmm::ingest::inspect_json(file, time, omega)?;
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
         return Ok(());
     }
+    let i = pmm::ingest::inspect(file, time)?;
     use pmm::text::num_sig;
     println!("{}: format {}", i.path.display(), i.format);
     if i.files.len() > 1 || i.files.first() != Some(&i.path) {

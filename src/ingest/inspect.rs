@@ -60,6 +60,35 @@ impl Inspection {
 /// sampling, duration. `time` names the time column (default: a column called time, t,
 /// `Physical Time…` or `Time…`, else the first).
 pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestError> {
+    inspect_file(path, time)
+}
+
+/// Why a run's ω cannot be used to count a record's periods; `None` when it can.
+pub fn bad_omega(omega: f64) -> Option<String> {
+    (!(omega.is_finite() && omega > 1e-9 && omega < 1e9)).then(|| {
+        format!(
+            "ω = {} rad/s: give --omega between 1e-9 and 1e9 rad/s (or --period in s)",
+            crate::text::num(omega)
+        )
+    })
+}
+
+/// What `pmm inspect --json` prints: the [`Inspection`], and with `omega` the number
+/// of whole periods of that ω the record holds (`periods`).
+pub fn inspect_json(
+    path: &Path,
+    time: Option<&str>,
+    omega: Option<f64>,
+) -> Result<serde_json::Value, IngestError> {
+    let i = inspect_file(path, time)?;
+    let mut v = serde_json::to_value(&i).expect("inspections serialize");
+    if let Some(w) = omega {
+        v["periods"] = serde_json::json!(i.periods(w));
+    }
+    Ok(v)
+}
+
+fn inspect_file(path: &Path, time: Option<&str>) -> Result<Inspection, IngestError> {
     let table_err = |problem: String, fix: &str| IngestError::Table {
         path: path.into(),
         line: None,

@@ -55,7 +55,7 @@ pub use detect::{
     detect_format, duplicate_header, header_aliases, header_unit, read_headers, split_header,
     FormatProblem,
 };
-pub use inspect::{inspect, ColumnInfo, Inspection};
+pub use inspect::{bad_omega, inspect, inspect_json, ColumnInfo, Inspection};
 pub use manifest::read_campaign;
 pub use records::read_record;
 pub use statics::{StaticKind, StaticOptions, StaticRun};

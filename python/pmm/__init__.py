@@ -1,0 +1,579 @@
+"""pmm for Python: hydrodynamic derivatives from captive PMM tests, on the pmm Rust library.
+
+Every number comes from the Rust function the ``pmm`` command line calls; this package
+only turns the results into polars DataFrames and Python objects. Conventions are the
+library's: body axes (x forward, y starboard, z down), SI units and radians, the prime
+system of the reference speed, Fourier series ``A0 + Σ Ak cos kωt + Bk sin kωt``.
+
+>>> import pmm
+>>> ident = pmm.identify("fixtures/osv-bare/campaign.json")
+>>> ident.coefficients.filter(name="Yv")["nd"].round(6).to_list()
+[-0.015784]
+
+Errors are :class:`PmmError` (with ``file``, ``row``, ``column``, ``value``, ``unit``,
+``fix``); physics warnings go through Python's :mod:`warnings` as :class:`PmmWarning`
+subclasses.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import warnings as _warnings
+from pathlib import Path
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
+
+import polars as pl
+
+from . import _pmm
+from ._pmm import PmmError, TRAJECTORY_COLUMNS
+
+__version__: str = _pmm.__version__
+
+__all__ = [
+    "PmmError",
+    "PmmWarning",
+    "IdentifyWarning",
+    "SimulationWarning",
+    "UncertaintyWarning",
+    "Coefficients",
+    "Identification",
+    "Simulation",
+    "Comparison",
+    "Ranking",
+    "Reduction",
+    "Uncertainty",
+    "Inspection",
+    "inspect",
+    "identify",
+    "read_coefficients",
+    "simulate",
+    "compare",
+    "sensitivity",
+    "reduce",
+    "uncertainty",
+    "TRAJECTORY_COLUMNS",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+# ------------------------------------------------------------------ warnings
+
+
+class PmmWarning(UserWarning):
+    """A physics or data warning of pmm: ``kind`` (as in diagnostics.json), ``run`` (or
+    None) and ``message`` (what it means and what to do)."""
+
+    def __init__(self, message: str, kind: str = "", run: Optional[str] = None):
+        super().__init__(message)
+        self.message = message
+        self.kind = kind
+        self.run = run
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(kind={self.kind!r}, run={self.run!r}, message={self.message!r})"
+
+
+class IdentifyWarning(PmmWarning):
+    """A warning of the identification (too few periods, unconverged periods, ω′ outside
+    the ITTC range 0.25–4, an ill-conditioned system, a large residual, ...)."""
+
+
+class SimulationWarning(PmmWarning):
+    """A simulated run that diverged or left the tested motion: its measures are not
+    valid (``Simulation.valid`` is False) or are extrapolated."""
+
+
+class UncertaintyWarning(PmmWarning):
+    """A maneuver-uncertainty study's warning (excluded samples, a nominal run outside
+    the tested motion)."""
+
+
+def _identify_warning_class(kind: str) -> type:
+    """One subclass of :class:`IdentifyWarning` per kind (``omega-prime`` →
+    ``OmegaPrimeWarning``), so that ``warnings.simplefilter`` can pick one."""
+    name = "".join(p.capitalize() for p in kind.split("-")) + "Warning"
+    cls = _WARNING_CLASSES.get(name)
+    if cls is None:
+        cls = type(name, (IdentifyWarning,), {"__doc__": f"The identification's `{kind}` warning.", "__module__": __name__})
+        _WARNING_CLASSES[name] = cls
+        globals()[name] = cls
+    return cls
+
+
+_WARNING_CLASSES: Dict[str, type] = {}
+for _kind in ("unconverged", "too-few-periods", "omega-prime", "residual", "ill-conditioned",
+              "incomplete", "record", "inconsistent", "sign", "constant-channel"):
+    _identify_warning_class(_kind)
+
+
+def _warn(w: PmmWarning) -> None:
+    _warnings.warn(w, stacklevel=3)
+
+
+# ------------------------------------------------------------------ coefficient files
+
+
+class Coefficients:
+    """A coefficient file (spec §3): read from disk, identified, reduced or an increment.
+
+    ``data`` is the file as a dict; ``derivatives`` a DataFrame (name, nd, si, se,
+    from, method); ``covariance`` the joint covariance of ``nd`` (or None).
+
+    >>> hull = pmm.read_coefficients("fixtures/osv-sim/hull.coefficients.json")
+    >>> hull.derivatives.columns
+    ['name', 'nd', 'si', 'se', 'from', 'method']
+    """
+
+    def __init__(self, text: str, path: Optional[PathLike] = None, label: Optional[str] = None):
+        self._text = text
+        self.data: Dict[str, Any] = json.loads(text)
+        self.path: Optional[Path] = Path(path) if path is not None else None
+        self._label = label or (str(path) if path is not None else self.data.get("name", "coefficients"))
+
+    @property
+    def name(self) -> str:
+        """The set's human-readable name."""
+        return self.data.get("name", "")
+
+    @property
+    def reference_speed(self) -> float:
+        """U0 [m/s] of the prime system."""
+        return self.data["reference_speed"]
+
+    @property
+    def derivatives(self) -> pl.DataFrame:
+        """One row per derivative: name, nd (prime), si, se (of nd), from (runs), method."""
+        rows = self.data.get("derivatives", {})
+        return pl.DataFrame(
+            {
+                "name": list(rows),
+                "nd": [d["nd"] for d in rows.values()],
+                "si": [d.get("si") for d in rows.values()],
+                "se": [d.get("se") for d in rows.values()],
+                "from": [d.get("from") for d in rows.values()],
+                "method": [d.get("method") for d in rows.values()],
+            },
+            schema={"name": pl.String, "nd": pl.Float64, "si": pl.Float64, "se": pl.Float64,
+                    "from": pl.String, "method": pl.String},
+        )
+
+    @property
+    def covariance(self) -> Optional[pl.DataFrame]:
+        """The covariance of the nd values: a column ``name`` and one column per
+        derivative (None when the file carries none)."""
+        c = self.data.get("covariance")
+        if not c:
+            return None
+        names = c["names"]
+        frame = {"name": names}
+        for j, n in enumerate(names):
+            frame[n] = [row[j] for row in c["matrix"]]
+        return pl.DataFrame(frame)
+
+    def write(self, path: PathLike) -> Path:
+        """Writes the file (validated) to ``path``, as pmm writes coefficient files."""
+        _pmm.write_coefficients(self._arg(), os.fspath(path))
+        return Path(path)
+
+    def _arg(self) -> Union[str, Tuple[str, str]]:
+        """What the extension module takes: the path, or (name, JSON text)."""
+        if self.path is not None:
+            return os.fspath(self.path)
+        return (self._label, self._text)
+
+    def __repr__(self) -> str:
+        where = f", path={str(self.path)!r}" if self.path else ""
+        return f"Coefficients(name={self.name!r}, derivatives={len(self.data.get('derivatives', {}))}{where})"
+
+
+ModelLike = Union[PathLike, Coefficients]
+
+
+def _model_args(models: Union[ModelLike, Sequence[ModelLike]]) -> List[Union[str, Tuple[str, str]]]:
+    if isinstance(models, (str, os.PathLike, Coefficients)):
+        models = [models]
+    out: List[Union[str, Tuple[str, str]]] = []
+    for m in models:
+        out.append(m._arg() if isinstance(m, Coefficients) else os.fspath(m))
+    return out
+
+
+def read_coefficients(path: PathLike) -> Coefficients:
+    """Reads and validates a coefficient file (as every pmm command does).
+
+    >>> mariner = pmm.read_coefficients("fixtures/mariner/mariner.coefficients.json")
+    >>> mariner.reference_speed
+    7.7175
+    """
+    return Coefficients(_pmm.read_coefficients(os.fspath(path)), path=path)
+
+
+# ------------------------------------------------------------------ records
+
+
+class Inspection:
+    """What pmm reads from a record file (``pmm inspect``): ``data`` (the dict of
+    ``pmm inspect --json``: format, files read, time column, samples, span, step,
+    ``periods`` of the ω given) and ``columns`` (name, unit from the header, min, max)."""
+
+    def __init__(self, text: str):
+        self.data: Dict[str, Any] = json.loads(text)
+        cols = self.data.get("columns", [])
+        self.columns: pl.DataFrame = pl.DataFrame(
+            {
+                "name": [c["name"] for c in cols],
+                "unit": [c.get("unit") for c in cols],
+                "min": [c.get("min") for c in cols],
+                "max": [c.get("max") for c in cols],
+            },
+            schema={"name": pl.String, "unit": pl.String, "min": pl.Float64, "max": pl.Float64},
+        )
+
+    @property
+    def format(self) -> str:
+        """The format detected (csv, parquet, openfoam, starccm, cfx, ...)."""
+        return self.data["format"]
+
+    @property
+    def periods(self) -> Optional[float]:
+        """Whole periods of the ω given that the record holds (None without ω)."""
+        return self.data.get("periods")
+
+    def __repr__(self) -> str:
+        return (f"Inspection(format={self.format!r}, samples={self.data.get('samples')}, "
+                f"columns={self.columns['name'].to_list()})")
+
+
+def inspect(file: PathLike, omega: Optional[float] = None, time: Optional[str] = None) -> Inspection:
+    """What pmm reads from a record file before you write the manifest
+    (``pmm inspect``): format, columns with the units a CFD header states, sampling,
+    and with ``omega`` [rad/s] how many periods of the run it holds.
+
+    >>> i = pmm.inspect("fixtures/osv-bare/bare-sway-U2.csv", omega=0.053763)
+    >>> i.format, i.periods >= 1
+    ('csv', True)
+    """
+    return Inspection(_pmm.inspect(os.fspath(file), omega=omega, time=time))
+
+
+# ------------------------------------------------------------------ identification
+
+
+class Identification:
+    """An identified campaign (``pmm identify``).
+
+    - ``coefficients``: every configuration's derivatives, one DataFrame (config, name,
+      nd, si, se, from, method);
+    - ``models``: the coefficient file of each configuration (:class:`Coefficients`);
+    - ``covariance``: each configuration's covariance of nd (DataFrames);
+    - ``warnings``: the warnings (also issued through :mod:`warnings`);
+    - ``fits``: per run, the analysed window: t, and record, regression, model for X, Y, N;
+    - ``write(dir)``: the files ``pmm identify --out dir`` writes.
+    """
+
+    def __init__(self, inner: Any, campaign: PathLike):
+        self._inner = inner
+        self.campaign = Path(campaign)
+        self.models: Dict[str, Coefficients] = {
+            config: Coefficients(text, label=f"{campaign} ({config})")
+            for config, text in _split_files(inner.coefficient_files()).items()
+        }
+        self.warnings: List[PmmWarning] = [
+            _identify_warning_class(w["kind"])(w["message"], kind=w["kind"], run=w.get("run"))
+            for w in json.loads(inner.warnings())
+        ]
+        self.errors: List[Dict[str, Any]] = list(inner.errors())
+        self._fits: Optional[Dict[str, pl.DataFrame]] = None
+
+    @property
+    def configs(self) -> List[str]:
+        """The campaign's configurations, in order of appearance."""
+        return list(self._inner.configs())
+
+    @property
+    def coefficients(self) -> pl.DataFrame:
+        """Every configuration's derivatives: config, name, nd, si, se, from, method."""
+        frames = [m.derivatives.select(pl.lit(c).alias("config"), pl.all()) for c, m in self.models.items()]
+        return pl.concat(frames) if frames else pl.DataFrame()
+
+    @property
+    def covariance(self) -> Dict[str, Optional[pl.DataFrame]]:
+        """Per configuration, the covariance of the nd values (see :attr:`Coefficients.covariance`)."""
+        return {c: m.covariance for c, m in self.models.items()}
+
+    @property
+    def runs(self) -> pl.DataFrame:
+        """The fitted runs: id, config, test, speed_m_s."""
+        rows = self._inner.runs()
+        return pl.DataFrame(
+            {"id": [r[0] for r in rows], "config": [r[1] for r in rows], "test": [r[2] for r in rows],
+             "speed_m_s": [r[3] for r in rows]},
+            schema={"id": pl.String, "config": pl.String, "test": pl.String, "speed_m_s": pl.Float64},
+        )
+
+    @property
+    def fits(self) -> Dict[str, pl.DataFrame]:
+        """Per run id, the analysed window (SI): t, X_record, X_regression, X_model, and
+        the same for Y and N: the record, its Fourier regression and the identified
+        model along the run's motion (Fig. 6.17)."""
+        if self._fits is None:
+            self._fits = {rid: pl.DataFrame(self._inner.fit(rid)) for rid in self.runs["id"]}
+        return self._fits
+
+    def diagnostics(self, config: str) -> Dict[str, Any]:
+        """A configuration's ``<config>.diagnostics.json`` as a dict."""
+        return json.loads(self._inner.diagnostics(config))
+
+    def write(self, dir: PathLike) -> List[Path]:
+        """Writes ``<config>.coefficients.json`` and ``<config>.diagnostics.json`` into
+        ``dir`` (created), byte for byte what ``pmm identify --out dir`` writes."""
+        return [Path(p) for p in self._inner.write(os.fspath(dir))]
+
+    def __repr__(self) -> str:
+        return f"Identification(campaign={str(self.campaign)!r}, configs={self.configs}, warnings={len(self.warnings)})"
+
+
+def _split_files(text: str) -> Dict[str, str]:
+    """``{config: file}`` JSON text into each file's own JSON text (the library's
+    numbers untouched: json re-encodes floats by their shortest repr, which reads back
+    to the same double)."""
+    return {config: json.dumps(f) for config, f in json.loads(text).items()}
+
+
+def identify(campaign: PathLike, order: int = 3, periods: Optional[int] = None, partial: bool = False) -> Identification:
+    """Identifies a campaign (``pmm identify``): reads the manifest and the records, fits
+    Fourier series of ``order`` over the last ``periods`` whole periods (default: each
+    run's), and solves for the derivatives of every configuration.
+
+    Bad runs raise :class:`PmmError` listing every problem (``errors``); with
+    ``partial=True`` what the good runs determine is returned and ``errors`` lists the
+    rest. Warnings are issued as :class:`IdentifyWarning` subclasses.
+
+    >>> ident = pmm.identify("fixtures/osv-bare/campaign.json")
+    >>> ident.configs
+    ['bare']
+    >>> sorted(ident.fits)[:2]
+    ['bare-surge-U2', 'bare-sway-U2']
+    """
+    inner = _pmm.identify(os.fspath(campaign), order=order, periods=periods, partial=partial)
+    ident = Identification(inner, campaign)
+    for w in ident.warnings:
+        _warn(w)
+    return ident
+
+
+# ------------------------------------------------------------------ simulation
+
+
+class Simulation:
+    """A simulated maneuver (``pmm simulate``): ``trajectory`` (DataFrame of
+    :data:`TRAJECTORY_COLUMNS`: t, x0, y0, psi, u, v, r, delta, beta, U; SI, radians),
+    ``metrics`` (the dict of metrics.json), ``lines`` (the measures for people) and
+    ``valid`` (False when the run diverged: its measures are not to be used)."""
+
+    def __init__(self, result: Dict[str, Any]):
+        self.trajectory: pl.DataFrame = pl.DataFrame(result["trajectory"], schema={c: pl.Float64 for c in TRAJECTORY_COLUMNS})
+        self.metrics: Dict[str, Any] = json.loads(result["metrics"])
+        self.lines: List[str] = list(result["lines"])
+        self.valid: bool = bool(result["valid"])
+
+    def __repr__(self) -> str:
+        return f"Simulation({self.metrics.get('description', '')!r}, steps={self.trajectory.height}, valid={self.valid})"
+
+
+def simulate(models: Union[ModelLike, Sequence[ModelLike]], out: Optional[PathLike] = None, **options: Any) -> Simulation:
+    """Simulates a maneuver of the model that the coefficient files add up to
+    (``pmm simulate``).
+
+    ``options`` are ``pmm simulate``'s flags by name: ``maneuver`` ("turning",
+    "zigzag", "schedule"), ``rudder`` [deg], ``heading`` [deg], ``side`` ("port",
+    "starboard"), ``commands`` (schedule CSV), ``step`` [s], ``duration`` [s],
+    ``integrator`` ("rk4", "euler"), ``trim`` (False: start at u = U0 without the
+    straight-course equilibrium), ``max_rudder``, ``rudder_rate``, ``rudder_lag``,
+    ``corrector``, ``crossflow`` (C1, C2), ``thruster`` ({name: "off" | "steered" |
+    "fixed:DEG"}), ``tunnel`` (["bow=1@120", ...]), ``ship`` (JSON file), ``mass``,
+    ``izz``, ``xg``. With ``out``, trajectory.csv and metrics.json are written there.
+
+    A run that diverged is returned with ``valid`` False and a :class:`SimulationWarning`.
+
+    >>> sim = pmm.simulate("fixtures/mariner/mariner.coefficients.json", rudder=20, duration=300)
+    >>> sim.trajectory.columns[:4]
+    ['t', 'x0', 'y0', 'psi']
+    >>> round(sim.metrics["tactical_diameter_m"])
+    1160
+    """
+    r = Simulation(_pmm.simulate(_model_args(models), None if out is None else os.fspath(out), **options))
+    if not r.valid:
+        _warn(SimulationWarning("the run diverged; its measures are not valid: " + "; ".join(r.lines[:2]), kind="diverged"))
+    else:
+        for line in r.lines:
+            if line.startswith("warning"):
+                _warn(SimulationWarning(line, kind="validity"))
+    return r
+
+
+# ------------------------------------------------------------------ comparison, ranking, reduction
+
+
+class Comparison:
+    """Two coefficient sets compared (``pmm compare``): ``table`` (one row per
+    derivative: its values in A and B and the force change it makes), ``increment``
+    (the set B − A, with its covariance) and ``significant`` (the names whose change
+    exceeds the threshold)."""
+
+    def __init__(self, comparison: str, increment: str):
+        self.data: Dict[str, Any] = json.loads(comparison)
+        self.table: pl.DataFrame = pl.DataFrame(self.data["rows"], infer_schema_length=None)
+        self.threshold: float = self.data["threshold"]
+        self.increment = Coefficients(increment, label="increment B − A")
+
+    @property
+    def significant(self) -> List[str]:
+        """The derivatives whose change is significant."""
+        if "significant" not in self.table.columns:
+            return []
+        return self.table.filter(pl.col("significant"))["name"].to_list()
+
+    def __repr__(self) -> str:
+        return f"Comparison(rows={self.table.height}, significant={len(self.significant)})"
+
+
+def compare(a: ModelLike, b: ModelLike, threshold: float = 0.05, out: Optional[PathLike] = None) -> Comparison:
+    """Compares set B with set A (``pmm compare A B``), e.g. the hull with and without
+    the working bow tunnel thruster. With ``out``, comparison.csv and
+    increment.coefficients.json are written there.
+
+    >>> both = pmm.identify("fixtures/osv-both/campaign.json")
+    >>> c = pmm.compare(both.models["bare"], both.models["tunnel"])
+    >>> c.significant[:2]
+    ['N0', 'Y0']
+    """
+    (x,) = _model_args(a)
+    (y,) = _model_args(b)
+    return Comparison(*_pmm.compare(x, y, threshold=threshold, out=None if out is None else os.fspath(out)))
+
+
+class Ranking:
+    """Mucha's ranking (``pmm sensitivity``): ``table`` (one row per perturbed
+    derivative: error [%] and the turning-circle parameters), ``significant``, and the
+    reference turn in ``data``."""
+
+    def __init__(self, text: str):
+        self.data: Dict[str, Any] = json.loads(text)
+        rows = []
+        for r in self.data["rows"]:
+            d = r.get("deviation") or {}
+            rows.append({
+                "name": r["name"],
+                "perturbation": r["perturbation"],
+                "error_percent": d.get("error"),
+                "significant": r["significant"],
+                "failure": r.get("failure"),
+            })
+        self.table: pl.DataFrame = pl.DataFrame(rows, schema={"name": pl.String, "perturbation": pl.Float64,
+                                                              "error_percent": pl.Float64, "significant": pl.Boolean,
+                                                              "failure": pl.String})
+
+    @property
+    def significant(self) -> List[str]:
+        """The significant derivatives, largest error first."""
+        return self.table.filter(pl.col("significant")).sort("error_percent", descending=True)["name"].to_list()
+
+    def __repr__(self) -> str:
+        return f"Ranking(rows={self.table.height}, significant={self.significant})"
+
+
+def sensitivity(models: Union[ModelLike, Sequence[ModelLike]], terms: Iterable[str] = (), perturbation: float = 0.1,
+                both_signs: bool = False, weights: Tuple[float, float, float] = (0.4, 0.4, 0.2),
+                threshold: float = 5.0, threads: int = 0, **options: Any) -> Ranking:
+    """Ranks derivatives by Mucha's method (``pmm sensitivity``): each one perturbed by
+    ``perturbation``, the turning circle simulated again, advance, tactical and turning
+    diameter weighed by ``weights``; significant above ``threshold`` %. ``terms``
+    selects derivatives or groups (``"Y-r"``); ``options`` are :func:`simulate`'s.
+
+    >>> rk = pmm.sensitivity("fixtures/mariner/mariner.coefficients.json", terms=["Yv", "Nr"], duration=600)
+    >>> sorted(rk.table["name"].to_list())
+    ['Nr', 'Yv']
+    """
+    return Ranking(_pmm.sensitivity(_model_args(models), terms=list(terms), perturbation=perturbation,
+                                    both_signs=both_signs, weights=tuple(weights), threshold=threshold,
+                                    threads=threads, **options))
+
+
+class Reduction:
+    """A reduced coefficient set (``pmm reduce``): ``model`` (the reduced
+    :class:`Coefficients`), ``kept``, ``dropped``, ``absent`` and ``notes``."""
+
+    def __init__(self, reduction: str, file: str):
+        self.data: Dict[str, Any] = json.loads(reduction)
+        self.model = Coefficients(file, label="reduced")
+        self.kept: List[str] = list(self.data.get("kept", []))
+        self.dropped: List[str] = [d["name"] for d in self.data.get("dropped", [])]
+        self.absent: List[str] = list(self.data.get("absent", []))
+        self.notes: List[str] = list(self.data.get("notes", []))
+
+    def __repr__(self) -> str:
+        return f"Reduction(kept={len(self.kept)}, dropped={len(self.dropped)})"
+
+
+def reduce(models: Union[ModelLike, Sequence[ModelLike]], preset: Optional[str] = None,
+           ranking: Optional[PathLike] = None, keep: Iterable[str] = ()) -> Reduction:
+    """Reduces the model (``pmm reduce``) to a thesis preset (``"bare-hull"``,
+    Eq. 6.9–6.11; ``"bow-thruster"``, Eq. 6.12–6.14; ``"integrated"``, Eq. 6.22–6.24)
+    or to what a ranking (``sensitivity.csv``) found significant; ``keep`` names
+    derivatives kept whatever.
+
+    >>> r = pmm.reduce(["fixtures/osv-sim/hull.coefficients.json", "fixtures/osv-sim/azimuth.coefficients.json"],
+    ...                preset="bow-thruster")
+    >>> len(r.kept), "Y0" in r.kept
+    (31, True)
+    """
+    return Reduction(*_pmm.reduce(_model_args(models), preset=preset,
+                                  ranking=None if ranking is None else os.fspath(ranking), keep=list(keep)))
+
+
+class Uncertainty:
+    """A maneuver-uncertainty study (``pmm uncertainty``): ``summary`` (the dict of
+    uncertainty.json: nominal measures, statistics and bands), ``samples`` (one row per
+    drawn set: its status and measures), ``variance`` (which derivative's uncertainty
+    matters, per measure) and ``warnings``."""
+
+    def __init__(self, summary: str, samples: str, variance: str):
+        self.summary: Dict[str, Any] = json.loads(summary)
+        self.samples: pl.DataFrame = pl.read_csv(io.StringIO(samples), infer_schema_length=None)
+        self.variance: pl.DataFrame = (pl.read_csv(io.StringIO(variance), infer_schema_length=None)
+                                       if variance.strip() else pl.DataFrame())
+        self.warnings: List[str] = list(self.summary.get("warnings", []))
+
+    @property
+    def stats(self) -> pl.DataFrame:
+        """Per measure: nominal, mean, sd and the 2.5 / 97.5 % quantiles."""
+        rows = []
+        for key, s in self.summary.get("measures", {}).items():
+            rows.append({"measure": key, **{k: v for k, v in s.items() if isinstance(v, (int, float))}})
+        return pl.DataFrame(rows)
+
+    def __repr__(self) -> str:
+        return f"Uncertainty(samples={self.samples.height})"
+
+
+def uncertainty(models: Union[ModelLike, Sequence[ModelLike]], samples: int = 1000, seed: int = 1, threads: int = 0,
+                assume_se: Optional[float] = None, nearest_psd: bool = False, keep_outside: bool = False,
+                ranking: bool = True, **options: Any) -> Uncertainty:
+    """Propagates the derivatives' covariance to a maneuver (``pmm uncertainty``):
+    ``samples`` sets drawn from the multivariate normal (``seed``: the same results
+    for any thread count), each simulated with :func:`simulate`'s ``options``.
+
+    >>> u = pmm.uncertainty("fixtures/mariner/mariner.coefficients.json", samples=20, assume_se=0.05, duration=300, ranking=False)
+    >>> u.samples.height
+    20
+    """
+    u = Uncertainty(*_pmm.uncertainty(_model_args(models), samples=samples, seed=seed, threads=threads,
+                                      assume_se=assume_se, nearest_psd=nearest_psd, keep_outside=keep_outside,
+                                      ranking=ranking, **options))
+    for w in u.warnings:
+        _warn(UncertaintyWarning(w, kind="uncertainty"))
+    return u

@@ -1,0 +1,664 @@
+//! `pmm._pmm`: the Python package's extension module. It holds no logic of its own:
+//! each function converts its arguments, calls the function of the `pmm` library that
+//! the CLI command of the same name calls, and hands the results back as the CLI writes
+//! them (JSON text of the same serializers, columns of f64), so that a number is the
+//! same bit for bit in Python and in the CLI's files. The Python code in `pmm/` turns
+//! them into polars frames and typed objects.
+
+use std::path::PathBuf;
+
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use pmm::coefficients::{merge, CoefficientFile};
+use pmm::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
+use pmm::ingest::Campaign;
+use pmm::simulate::setup::{ManeuverKind, Setup, SetupError, Side};
+use pmm::simulate::Integrator;
+
+create_exception!(
+    _pmm,
+    PmmError,
+    PyValueError,
+    "An error of pmm: the message as the CLI prints it, and the fields `kind`, `file`, `run`, `row`, `column`, `value`, `unit`, `fix` (None where the error does not concern one), and `errors` (every error, as dicts of those fields, when several runs failed)."
+);
+
+/// The Python exception of library errors: the first one's message and fields, and all
+/// of them in `errors`.
+fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr {
+    let all: Vec<pmm::error::ErrorFields> = errors.iter().map(|e| pmm::error::fields(*e)).collect();
+    let first = all.first().cloned().unwrap_or_default();
+    let message = all
+        .iter()
+        .map(|f| pmm::strict::people(&f.message))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let err = PmmError::new_err(message);
+    let set = || -> PyResult<()> {
+        let v = err.value(py);
+        v.setattr("kind", first.kind)?;
+        v.setattr("file", first.file.clone())?;
+        v.setattr("run", first.run.clone())?;
+        v.setattr("row", first.row)?;
+        v.setattr("column", first.column.clone())?;
+        v.setattr("value", first.value.clone())?;
+        v.setattr("unit", first.unit.clone())?;
+        v.setattr("fix", first.fix.clone())?;
+        v.setattr("errors", fields_list(py, &all)?)?;
+        Ok(())
+    };
+    match set() {
+        Ok(()) => err,
+        Err(e) => e,
+    }
+}
+
+fn fields_list<'py>(
+    py: Python<'py>,
+    all: &[pmm::error::ErrorFields],
+) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for f in all {
+        let d = PyDict::new(py);
+        d.set_item("kind", f.kind)?;
+        d.set_item("message", pmm::strict::people(&f.message))?;
+        d.set_item("file", &f.file)?;
+        d.set_item("run", &f.run)?;
+        d.set_item("row", f.row)?;
+        d.set_item("column", &f.column)?;
+        d.set_item("value", &f.value)?;
+        d.set_item("unit", &f.unit)?;
+        d.set_item("fix", &f.fix)?;
+        list.append(d)?;
+    }
+    Ok(list)
+}
+
+/// `map_err` of one library error.
+fn py_err<E: std::error::Error + 'static>(py: Python<'_>) -> impl Fn(E) -> PyErr + '_ {
+    move |e| raise(py, &[&e])
+}
+
+/// A set-up option error.
+fn option_error(py: Python<'_>, message: String) -> PyErr {
+    raise(py, &[&SetupError::Options(message)])
+}
+
+fn json<T: serde::Serialize + ?Sized>(v: &T) -> String {
+    serde_json::to_string(v).expect("pmm's results serialize")
+}
+
+// ---------------------------------------------------------------- identification
+
+/// An identified campaign (`pmm identify`): the report, the campaign it came from, and
+/// the runs that failed (when identified with `partial=True`).
+#[pyclass(module = "pmm._pmm", frozen)]
+struct Identification {
+    campaign: Campaign,
+    report: IdentifyReport,
+    errors: Vec<pmm::error::ErrorFields>,
+}
+
+#[pymethods]
+impl Identification {
+    /// The coefficient files, one per configuration, as JSON text (`{config: file}`,
+    /// each file as `pmm identify --out` writes it).
+    fn coefficient_files(&self) -> String {
+        json(&self.report.coefficient_files(&self.campaign))
+    }
+
+    /// A configuration's diagnostics (`<config>.diagnostics.json`) as JSON text.
+    fn diagnostics(&self, config: &str) -> String {
+        json(&self.report.diagnostics(&self.campaign, config))
+    }
+
+    /// The warnings as JSON text (a list of `{run, kind, message}`).
+    fn warnings(&self) -> String {
+        json(&self.report.warnings)
+    }
+
+    /// The configurations of the campaign, in order of appearance.
+    fn configs(&self) -> Vec<String> {
+        self.campaign.configs()
+    }
+
+    /// The runs that were fitted, with their configuration, test and speed [m/s].
+    fn runs(&self) -> Vec<(String, String, String, f64)> {
+        self.report
+            .runs
+            .iter()
+            .map(|r| {
+                (
+                    r.spec.id.clone(),
+                    r.spec.config.clone(),
+                    r.spec.motion.kind.to_string(),
+                    r.spec.motion.speed,
+                )
+            })
+            .collect()
+    }
+
+    /// A run's analysed window as columns (SI): `t`, and for each of X, Y, N the
+    /// record, the Fourier regression and the identified model.
+    fn fit<'py>(&self, py: Python<'py>, run: &str) -> PyResult<Bound<'py, PyDict>> {
+        let fit = self
+            .report
+            .runs
+            .iter()
+            .find(|r| r.spec.id == run)
+            .ok_or_else(|| {
+                option_error(
+                    py,
+                    format!(
+                        "no fitted run `{run}`; the runs are {}",
+                        self.report
+                            .runs
+                            .iter()
+                            .map(|r| r.spec.id.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                )
+            })?;
+        let model = self.report.model_of_run(run).unwrap_or_default();
+        let c = fit.columns(&model);
+        let d = PyDict::new(py);
+        d.set_item("t", &c.time)?;
+        for f in pmm::terms::Force::ALL {
+            let i = f.index();
+            let l = f.letter();
+            d.set_item(format!("{l}_record"), &c.record[i])?;
+            d.set_item(format!("{l}_regression"), &c.regression[i])?;
+            d.set_item(format!("{l}_model"), &c.model[i])?;
+        }
+        Ok(d)
+    }
+
+    /// The failed runs (of a partial identification), as dicts of error fields.
+    fn errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        fields_list(py, &self.errors)
+    }
+
+    /// Writes `<config>.coefficients.json` and `<config>.diagnostics.json` into `dir`,
+    /// as `pmm identify --out` does; returns the paths.
+    fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<Vec<String>> {
+        let written = self
+            .report
+            .write_files(&dir, &self.campaign)
+            .map_err(py_err(py))?;
+        Ok(written.iter().map(|p| p.display().to_string()).collect())
+    }
+}
+
+/// `pmm identify CAMPAIGN [--order N] [--periods N] [--partial]`.
+#[pyfunction]
+#[pyo3(signature = (campaign, order=3, periods=None, partial=false))]
+fn identify(
+    py: Python<'_>,
+    campaign: PathBuf,
+    order: usize,
+    periods: Option<usize>,
+    partial: bool,
+) -> PyResult<Identification> {
+    let c = pmm::ingest::read_campaign(&campaign).map_err(|errors| {
+        let refs: Vec<&(dyn std::error::Error + 'static)> = errors.iter().map(|e| e as _).collect();
+        raise(py, &refs)
+    })?;
+    let opts = IdentifyOptions {
+        order,
+        periods,
+        ..IdentifyOptions::default()
+    };
+    let outcome = py.detach(|| identify_campaign_with(&c, &opts, &|_, _| {}));
+    if !outcome.errors.is_empty() && !partial {
+        let refs: Vec<&(dyn std::error::Error + 'static)> =
+            outcome.errors.iter().map(|e| e as _).collect();
+        return Err(raise(py, &refs));
+    }
+    Ok(Identification {
+        errors: outcome
+            .errors
+            .iter()
+            .map(|e| pmm::error::fields(e))
+            .collect(),
+        campaign: c,
+        report: outcome.report,
+    })
+}
+
+// ---------------------------------------------------------------- records
+
+/// `pmm inspect FILE [--omega W] [--time COLUMN] --json`: what pmm reads from a record
+/// file (format, files, columns with units and ranges, sampling, periods of ω), as
+/// JSON text.
+#[pyfunction]
+#[pyo3(signature = (file, omega=None, time=None))]
+fn inspect(
+    py: Python<'_>,
+    file: PathBuf,
+    omega: Option<f64>,
+    time: Option<String>,
+) -> PyResult<String> {
+    if let Some(why) = omega.and_then(pmm::ingest::bad_omega) {
+        return Err(option_error(py, why));
+    }
+    let v = pmm::ingest::inspect_json(&file, time.as_deref(), omega).map_err(py_err(py))?;
+    Ok(json(&v))
+}
+
+// ---------------------------------------------------------------- coefficient files
+
+/// A coefficient file, read and validated (`CoefficientFile::read`), as JSON text.
+#[pyfunction]
+fn read_coefficients(py: Python<'_>, path: PathBuf) -> PyResult<String> {
+    let f = CoefficientFile::read(&path).map_err(py_err(py))?;
+    Ok(json(&f))
+}
+
+/// Writes a coefficient file (given as a path or `(name, JSON text)`, validated as on
+/// read) to `path`, as pmm writes every coefficient file.
+#[pyfunction]
+fn write_coefficients(py: Python<'_>, model: ModelArg, path: PathBuf) -> PyResult<()> {
+    let [f]: [CoefficientFile; 1] = read_models(py, &[model])?
+        .try_into()
+        .expect("one file read");
+    f.write(&path)
+        .map_err(pmm::coefficients::WriteError::at(&path))
+        .map_err(py_err(py))
+}
+
+// ---------------------------------------------------------------- set-up
+
+/// The options every simulating function takes, by name, as `pmm simulate`'s flags.
+const SETUP_KEYS: [&str; 20] = [
+    "maneuver",
+    "rudder",
+    "heading",
+    "side",
+    "commands",
+    "step",
+    "duration",
+    "integrator",
+    "trim",
+    "max_rudder",
+    "rudder_rate",
+    "rudder_lag",
+    "corrector",
+    "crossflow",
+    "thruster",
+    "tunnel",
+    "ship",
+    "mass",
+    "izz",
+    "xg",
+];
+
+/// The [`Setup`] of Python keyword arguments (strict: an unknown key is an error).
+fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
+    let mut s = Setup::default();
+    let Some(kw) = kw else { return Ok(s) };
+    for (k, v) in kw.iter() {
+        let key: String = k.extract()?;
+        if v.is_none() {
+            continue;
+        }
+        let bad = |what: &str| {
+            option_error(
+                py,
+                format!(
+                    "{key}={}: {what}",
+                    v.repr().map(|r| r.to_string()).unwrap_or_default()
+                ),
+            )
+        };
+        let word =
+            || -> PyResult<String> { v.extract::<String>().map_err(|_| bad("give a string")) };
+        let num = || -> PyResult<f64> { v.extract::<f64>().map_err(|_| bad("give a number")) };
+        let flag =
+            || -> PyResult<bool> { v.extract::<bool>().map_err(|_| bad("give True or False")) };
+        let path =
+            || -> PyResult<PathBuf> { v.extract::<PathBuf>().map_err(|_| bad("give a path")) };
+        match key.as_str() {
+            "maneuver" => {
+                s.maneuver = match word()?.as_str() {
+                    "turning" => ManeuverKind::Turning,
+                    "zigzag" => ManeuverKind::ZigZag,
+                    "schedule" => ManeuverKind::Schedule,
+                    _ => return Err(bad("write turning, zigzag or schedule")),
+                }
+            }
+            "side" => {
+                s.side = match word()?.as_str() {
+                    "port" => Side::Port,
+                    "starboard" => Side::Starboard,
+                    _ => return Err(bad("write port or starboard")),
+                }
+            }
+            "integrator" => {
+                s.integrator = match word()?.as_str() {
+                    "rk4" => Integrator::Rk4,
+                    "euler" => Integrator::Euler,
+                    _ => return Err(bad("write rk4 or euler")),
+                }
+            }
+            "rudder" => s.rudder = num()?,
+            "heading" => s.heading = Some(num()?),
+            "commands" => s.commands = Some(path()?),
+            "step" => s.step = num()?,
+            "duration" => s.duration = num()?,
+            "trim" => s.no_trim = !flag()?,
+            "max_rudder" => s.max_rudder = Some(num()?),
+            "rudder_rate" => s.rudder_rate = Some(num()?),
+            "rudder_lag" => s.rudder_lag = Some(num()?),
+            "corrector" => s.no_corrector = !flag()?,
+            "crossflow" => {
+                s.crossflow = Some(
+                    v.extract::<(f64, f64)>()
+                        .map_err(|_| bad("give two numbers (C1, C2)"))?,
+                )
+            }
+            "thruster" => {
+                s.thruster = match v.cast::<PyDict>() {
+                    Ok(d) => d
+                        .iter()
+                        .map(|(n, m)| Ok(format!("{}={}", n.str()?, m.str()?)))
+                        .collect::<PyResult<_>>()?,
+                    Err(_) => v.extract::<Vec<String>>().map_err(|_| {
+                        bad("give {NAME: MODE} or [\"NAME=MODE\", ...], MODE off, steered or fixed:DEG")
+                    })?,
+                }
+            }
+            "tunnel" => {
+                s.tunnel = v.extract::<Vec<String>>().map_err(|_| {
+                    bad("give [\"NAME=SETTING\", \"NAME=SETTING@T\", ...], e.g. [\"bow=0\", \"bow=1@120\"]")
+                })?
+            }
+            "ship" => s.ship = Some(path()?),
+            "mass" => s.mass = Some(num()?),
+            "izz" => s.izz = Some(num()?),
+            "xg" => s.xg = Some(num()?),
+            _ => {
+                return Err(option_error(
+                    py,
+                    format!(
+                        "unknown option `{key}`; the simulator's options are {}",
+                        SETUP_KEYS.join(", ")
+                    ),
+                ))
+            }
+        }
+    }
+    Ok(s)
+}
+
+/// A model argument: a coefficient file's path, or a file in memory as
+/// `(name, JSON text)` (a `pmm.Coefficients` that was not read from disk).
+#[derive(FromPyObject)]
+enum ModelArg {
+    Path(PathBuf),
+    Text((String, String)),
+}
+
+/// The coefficient files of the model arguments, read and validated as the CLI reads
+/// its files.
+fn read_models(py: Python<'_>, models: &[ModelArg]) -> PyResult<Vec<CoefficientFile>> {
+    models
+        .iter()
+        .map(|m| match m {
+            ModelArg::Path(p) => CoefficientFile::read(p),
+            ModelArg::Text((name, text)) => {
+                CoefficientFile::parse(text, std::path::Path::new(name))
+            }
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(py_err(py))
+}
+
+/// The loaded files and the maneuver of a set-up.
+fn plan(
+    py: Python<'_>,
+    models: &[ModelArg],
+    kw: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(
+    Vec<CoefficientFile>,
+    pmm::simulate::Maneuver,
+    pmm::simulate::RunOptions,
+)> {
+    let setup = setup_of(py, kw)?;
+    let files = setup.apply(read_models(py, models)?).map_err(py_err(py))?;
+    let (maneuver, opts) = setup.plan(&files).map_err(py_err(py))?;
+    Ok((files, maneuver, opts))
+}
+
+// ---------------------------------------------------------------- simulation
+
+/// `pmm simulate MODELS... [options] [--out DIR]`: the trajectory's columns
+/// (`TRAJECTORY_COLUMNS`), metrics.json as JSON text, the lines for people, and
+/// whether the run is valid.
+#[pyfunction]
+#[pyo3(signature = (models, out=None, **options))]
+fn simulate<'py>(
+    py: Python<'py>,
+    models: Vec<ModelArg>,
+    out: Option<PathBuf>,
+    options: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use pmm::simulate::{output, simulate, ShipModel};
+    let (files, maneuver, opts) = plan(py, &models, options)?;
+    let model = ShipModel::from_files(&files).map_err(py_err(py))?;
+    let run = py
+        .detach(|| simulate(&model, &maneuver, &opts))
+        .map_err(py_err(py))?;
+    let measures = output::measure(&model, &maneuver, &opts, &run);
+    if let Some(dir) = &out {
+        output::write(dir, &run, &measures)
+            .map_err(pmm::coefficients::WriteError::at(dir))
+            .map_err(py_err(py))?;
+    }
+    let d = PyDict::new(py);
+    let columns = PyDict::new(py);
+    for (k, name) in output::TRAJECTORY_COLUMNS.iter().enumerate() {
+        let col: Vec<f64> = run
+            .states
+            .iter()
+            .map(|s| output::trajectory_row(s)[k])
+            .collect();
+        columns.set_item(name, col)?;
+    }
+    d.set_item("trajectory", columns)?;
+    d.set_item("metrics", json(&measures.metrics))?;
+    d.set_item("lines", measures.lines.clone())?;
+    d.set_item("valid", measures.valid)?;
+    Ok(d)
+}
+
+// ---------------------------------------------------------------- comparison
+
+/// `pmm compare A B [--threshold T] [--out DIR]`: the comparison as JSON text and the
+/// increment B − A as coefficient-file JSON text.
+#[pyfunction]
+#[pyo3(signature = (a, b, threshold=0.05, out=None))]
+fn compare(
+    py: Python<'_>,
+    a: ModelArg,
+    b: ModelArg,
+    threshold: f64,
+    out: Option<PathBuf>,
+) -> PyResult<(String, String)> {
+    use pmm::compare::{compare, incomparable, increment, TestAmplitudes};
+    let [fa, fb]: [CoefficientFile; 2] = read_models(py, &[a, b])?
+        .try_into()
+        .expect("two files read");
+    if let Some(why) = incomparable(&fa, &fb, threshold) {
+        return Err(option_error(py, why));
+    }
+    let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);
+    let inc = increment(&fa, &fb);
+    if let Some(dir) = &out {
+        use pmm::coefficients::{write_atomic, WriteError};
+        let w = || -> Result<(), WriteError> {
+            std::fs::create_dir_all(dir).map_err(WriteError::at(dir))?;
+            let p = dir.join("comparison.csv");
+            write_atomic(&p, c.to_csv().as_bytes()).map_err(WriteError::at(&p))?;
+            let q = dir.join("increment.coefficients.json");
+            inc.write(&q).map_err(WriteError::at(&q))
+        };
+        w().map_err(py_err(py))?;
+    }
+    Ok((json(&c), json(&inc)))
+}
+
+// ---------------------------------------------------------------- sensitivity
+
+/// `pmm sensitivity MODELS... [--terms ...] [--perturbation P] ...`: Mucha's ranking as
+/// JSON text (what `sensitivity.json` holds).
+#[pyfunction]
+#[pyo3(signature = (models, terms=Vec::new(), perturbation=0.1, both_signs=false, weights=(0.4, 0.4, 0.2), threshold=5.0, threads=0, **options))]
+#[allow(clippy::too_many_arguments)]
+fn sensitivity(
+    py: Python<'_>,
+    models: Vec<ModelArg>,
+    terms: Vec<String>,
+    perturbation: f64,
+    both_signs: bool,
+    weights: (f64, f64, f64),
+    threshold: f64,
+    threads: usize,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<String> {
+    use pmm::sensitivity::{rank, select, RankOptions, Scenario, Weights};
+    let (files, maneuver, run_opts) = plan(py, &models, options)?;
+    let sc = Scenario::new(maneuver, run_opts).map_err(py_err(py))?;
+    let model = merge(&files).map_err(py_err(py))?;
+    let terms = select(&model, &terms).map_err(py_err(py))?;
+    let mut perturbations = vec![perturbation];
+    if both_signs {
+        perturbations.push(-perturbation);
+    }
+    let opts = RankOptions {
+        perturbations,
+        weights: Weights {
+            advance: weights.0,
+            tactical: weights.1,
+            turning: weights.2,
+        },
+        threshold,
+        threads,
+    };
+    let ranking = py
+        .detach(|| rank(&files, &terms, &sc, &opts, &|_, _| {}))
+        .map_err(py_err(py))?;
+    Ok(json(&ranking))
+}
+
+// ---------------------------------------------------------------- reduction
+
+/// `pmm reduce MODELS... --preset NAME | --from sensitivity.csv [--keep ...]`: the
+/// reduction (kept, dropped, absent, notes) and the reduced coefficient file, as JSON
+/// text.
+#[pyfunction]
+#[pyo3(signature = (models, preset=None, ranking=None, keep=Vec::new()))]
+fn reduce(
+    py: Python<'_>,
+    models: Vec<ModelArg>,
+    preset: Option<String>,
+    ranking: Option<PathBuf>,
+    keep: Vec<String>,
+) -> PyResult<(String, String)> {
+    use pmm::reduce::{from_ranking, preset_keeping, read_ranking, Preset};
+    let files = read_models(py, &models)?;
+    let keep: Vec<pmm::terms::Term> = keep
+        .iter()
+        .map(|n| {
+            n.parse()
+                .map_err(|e| option_error(py, format!("keep `{n}`: {e}; use a name of spec §1")))
+        })
+        .collect::<PyResult<_>>()?;
+    let r = match (ranking, preset) {
+        (Some(p), None) => {
+            let ranking = read_ranking(&p).map_err(py_err(py))?;
+            from_ranking(&files, &ranking, &keep).map_err(py_err(py))?
+        }
+        (None, Some(name)) => {
+            let preset: Preset = name.parse().map_err(py_err(py))?;
+            preset_keeping(&files, preset, &keep).map_err(py_err(py))?
+        }
+        _ => {
+            return Err(option_error(
+                py,
+                "give either ranking=\"DIR/sensitivity.csv\" or preset=NAME (bare-hull, bow-thruster, integrated)".into(),
+            ))
+        }
+    };
+    Ok((json(&r), json(&r.file)))
+}
+
+// ---------------------------------------------------------------- uncertainty
+
+/// `pmm uncertainty MODELS... [--samples N] [--seed S] ...`: the study as
+/// `uncertainty.json`, `samples.csv` and `variance.csv` hold it (JSON text, CSV
+/// text, CSV text).
+#[pyfunction]
+#[pyo3(signature = (models, samples=1000, seed=1, threads=0, assume_se=None, nearest_psd=false, keep_outside=false, ranking=true, **options))]
+#[allow(clippy::too_many_arguments)]
+fn uncertainty(
+    py: Python<'_>,
+    models: Vec<ModelArg>,
+    samples: usize,
+    seed: u64,
+    threads: usize,
+    assume_se: Option<f64>,
+    nearest_psd: bool,
+    keep_outside: bool,
+    ranking: bool,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(String, String, String)> {
+    use pmm::uncertainty::{study, Options, Source};
+    let (files, maneuver, run_opts) = plan(py, &models, options)?;
+    if files.is_empty() {
+        return Err(option_error(
+            py,
+            "give the model's coefficient files".into(),
+        ));
+    }
+    let source = Source::Covariance {
+        assume_se,
+        nearest_psd,
+    };
+    let opts = Options {
+        samples,
+        seed,
+        threads,
+        keep_outside,
+        decompose: ranking,
+        ..Options::default()
+    };
+    let s = py
+        .detach(|| study(&files, &maneuver, &run_opts, &source, &opts, &|_, _| {}))
+        .map_err(py_err(py))?;
+    Ok((json(&s.to_json()), s.samples_csv(), s.variance_csv()))
+}
+
+/// The extension module.
+#[pymodule]
+fn _pmm(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("PmmError", m.py().get_type::<PmmError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "TRAJECTORY_COLUMNS",
+        pmm::simulate::output::TRAJECTORY_COLUMNS.to_vec(),
+    )?;
+    m.add_class::<Identification>()?;
+    m.add_function(wrap_pyfunction!(identify, m)?)?;
+    m.add_function(wrap_pyfunction!(inspect, m)?)?;
+    m.add_function(wrap_pyfunction!(read_coefficients, m)?)?;
+    m.add_function(wrap_pyfunction!(write_coefficients, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
+    m.add_function(wrap_pyfunction!(sensitivity, m)?)?;
+    m.add_function(wrap_pyfunction!(reduce, m)?)?;
+    m.add_function(wrap_pyfunction!(uncertainty, m)?)?;
+    Ok(())
+}

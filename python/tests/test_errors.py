@@ -1,0 +1,131 @@
+"""Bad input raises PmmError carrying the Rust error's fields; physics warnings go
+through Python's warnings module."""
+
+import json
+import warnings
+
+import pytest
+
+import pmm
+
+
+def edit_run(campaign_dir, run_id, change):
+    p = campaign_dir / "campaign.json"
+    m = json.loads(p.read_text())
+    change(next(r for r in m["runs"] if r["id"] == run_id))
+    p.write_text(json.dumps(m))
+
+
+def test_a_bad_cell_names_file_row_column_value_unit_and_fix(bare_copy):
+    f = bare_copy / "bare-sway-U2.csv"
+    lines = f.read_text().splitlines()
+    t = lines[5].split(",")[0]
+    lines[5] = f"{t},-1,abc,3"
+    f.write_text("\n".join(lines) + "\n")
+    with pytest.raises(pmm.PmmError) as e:
+        pmm.identify(bare_copy / "campaign.json")
+    err = e.value
+    assert err.kind == "identify"
+    assert err.file.endswith("bare-sway-U2.csv")
+    assert err.run == "bare-sway-U2"
+    assert err.row == 6  # 1-based, the header is line 1
+    assert err.column == "Y"
+    assert err.value == "abc"
+    assert err.unit == "N"
+    assert err.fix == "repair or remove that row"
+    assert "abc" in str(err) and "Some(" not in str(err)
+
+
+def test_every_bad_run_is_reported_together_and_partial_keeps_the_good_ones(bare_copy):
+    for name in ("bare-sway-U2.csv", "bare-yaw-U2.csv"):
+        f = bare_copy / name
+        lines = f.read_text().splitlines()
+        lines[3] = lines[3].split(",")[0] + ",x,1,2"
+        f.write_text("\n".join(lines) + "\n")
+    with pytest.raises(pmm.PmmError) as e:
+        pmm.identify(bare_copy / "campaign.json")
+    runs = {x["run"] for x in e.value.errors}
+    assert {"bare-sway-U2", "bare-yaw-U2"} <= runs
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ident = pmm.identify(bare_copy / "campaign.json", partial=True)
+    assert {x["run"] for x in ident.errors} >= {"bare-sway-U2", "bare-yaw-U2"}
+    assert "bare-surge-U2" in ident.fits
+
+
+def test_a_manifest_field_is_named(bare_copy):
+    edit_run(bare_copy, "bare-sway-U2", lambda r: r.update(omega=-1.0))
+    with pytest.raises(pmm.PmmError) as e:
+        pmm.identify(bare_copy / "campaign.json")
+    assert e.value.kind == "ingest"
+    assert e.value.file.endswith("campaign.json")
+    assert e.value.run == "bare-sway-U2"
+    assert e.value.column == "omega"
+    assert e.value.fix
+
+
+def test_missing_and_invalid_coefficient_files(tmp_path):
+    with pytest.raises(pmm.PmmError) as e:
+        pmm.read_coefficients(tmp_path / "none.json")
+    assert e.value.kind == "coefficients" and e.value.file.endswith("none.json")
+    bad = json.loads(open("fixtures/mariner/mariner.coefficients.json").read())
+    bad["format"] = "other/9"
+    (tmp_path / "bad.json").write_text(json.dumps(bad))
+    with pytest.raises(pmm.PmmError) as e:
+        pmm.simulate(tmp_path / "bad.json")
+    assert e.value.fix == 'write "format": "pmm-coefficients/1"'
+
+
+@pytest.mark.parametrize(
+    "options, words",
+    [
+        (dict(maneuver="spiral"), "turning, zigzag or schedule"),
+        (dict(rudder="hard"), "give a number"),
+        (dict(rudderangle=10), "unknown option `rudderangle`"),
+        (dict(thruster={"nosuch": "off"}), "azimuth thruster"),
+        (dict(step=-1), "step"),
+        (dict(maneuver="schedule"), "--commands"),
+        (dict(tunnel=["bow=2"]), "SETTING from -1 to 1"),
+    ],
+)
+def test_bad_simulator_options_are_errors(options, words):
+    with pytest.raises(pmm.PmmError) as e:
+        pmm.simulate("fixtures/mariner/mariner.coefficients.json", duration=10, **options)
+    assert words in str(e.value)
+
+
+def test_sensitivity_of_a_zigzag_and_reduce_without_a_structure_are_errors():
+    m = "fixtures/mariner/mariner.coefficients.json"
+    with pytest.raises(pmm.PmmError, match="turning circle"):
+        pmm.sensitivity(m, maneuver="zigzag")
+    with pytest.raises(pmm.PmmError, match="preset"):
+        pmm.reduce(m)
+    with pytest.raises(pmm.PmmError, match="preset `nope`"):
+        pmm.reduce(m, preset="nope")
+
+
+def test_identification_warnings_are_python_warnings(bare_copy):
+    edit_run(bare_copy, "bare-sway-U2", lambda r: r["amplitude"].update(v=-0.7))
+    with pytest.warns(pmm.IdentifyWarning) as record:
+        ident = pmm.identify(bare_copy / "campaign.json")
+    kinds = {w.message.kind for w in record}
+    assert {"inconsistent", "sign"} <= kinds
+    assert any(isinstance(w.message, pmm.SignWarning) and w.message.run == "bare-sway-U2" for w in record)
+    assert {w.kind for w in ident.warnings} == kinds
+
+
+def test_the_clean_fixture_warns_of_nothing():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ident = pmm.identify("fixtures/osv-bare/campaign.json")
+    assert ident.warnings == []
+
+
+def test_a_diverged_run_warns_and_is_not_valid(tmp_path):
+    pmm.identify("fixtures/osv-bare/campaign.json").write(tmp_path)
+    with pytest.warns(pmm.SimulationWarning, match="diverged"):
+        sim = pmm.simulate([tmp_path / "bare.coefficients.json", "fixtures/osv-sim/thrusters.coefficients.json"],
+                           rudder=35, trim=False, duration=300)
+    assert not sim.valid
+    assert sim.metrics["valid"] is False
+    assert sim.trajectory.height > 2  # what was simulated is returned

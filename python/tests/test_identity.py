@@ -1,0 +1,117 @@
+"""The package and the CLI are one library: the same numbers, bit for bit."""
+
+import json
+
+import polars as pl
+import pytest
+
+import pmm
+
+
+def test_identify_is_bit_identical_to_the_cli(cli, tmp_path):
+    status, _, err = cli("identify", "fixtures/osv-tunnel/realistic/campaign.json", "--out", tmp_path / "cli")
+    assert status == 0, err
+    ident = pmm.identify("fixtures/osv-tunnel/realistic/campaign.json")
+    written = ident.write(tmp_path / "py")
+    assert len(written) == 2
+    for p in written:
+        # The files themselves, byte for byte ...
+        assert p.read_bytes() == (tmp_path / "cli" / p.name).read_bytes(), p.name
+    # ... and every number the package returns.
+    file = json.loads((tmp_path / "cli/tunnel.coefficients.json").read_text())
+    frame = ident.coefficients.filter(pl.col("config") == "tunnel")
+    assert frame["name"].to_list() == list(file["derivatives"])
+    for row in frame.iter_rows(named=True):
+        d = file["derivatives"][row["name"]]
+        assert row["nd"] == d["nd"] and row["si"] == d["si"] and row["se"] == d["se"], row["name"]
+    cov = ident.covariance["tunnel"]
+    names = file["covariance"]["names"]
+    assert cov["name"].to_list() == names
+    for j, n in enumerate(names):
+        assert cov[n].to_list() == [r[j] for r in file["covariance"]["matrix"]]
+
+
+def test_simulate_is_bit_identical_to_the_cli(cli, tmp_path):
+    models = ["fixtures/osv-sim/hull.coefficients.json", "fixtures/osv-sim/thrusters.coefficients.json"]
+    args = ["--rudder", "30", "--crossflow", "0.45,0.75", "--no-trim", "--duration", "300"]
+    status, out, err = cli("simulate", *models, *args, "--out", tmp_path / "cli")
+    assert status == 0, err
+    sim = pmm.simulate(models, rudder=30, crossflow=(0.45, 0.75), trim=False, duration=300)
+    csv = pl.read_csv(tmp_path / "cli/trajectory.csv")
+    assert csv.columns == sim.trajectory.columns == pmm.TRAJECTORY_COLUMNS
+    assert sim.trajectory.equals(csv), "trajectory differs from trajectory.csv"
+    for c in csv.columns:  # equals() is value equality; compare the bits as well
+        assert sim.trajectory[c].to_list() == csv[c].to_list()
+    assert sim.metrics == json.loads((tmp_path / "cli/metrics.json").read_text())
+    assert sim.lines == out.splitlines()
+    assert sim.valid
+
+
+def test_a_simulation_written_by_the_package_is_the_cli_s_file(cli, tmp_path):
+    m = "fixtures/mariner/mariner.coefficients.json"
+    status, _, err = cli("simulate", m, "--maneuver", "zigzag", "--rudder", "10", "--duration", "200",
+                         "--out", tmp_path / "cli")
+    assert status == 0, err
+    pmm.simulate(m, maneuver="zigzag", rudder=10, duration=200, out=tmp_path / "py")
+    for name in ("trajectory.csv", "metrics.json"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+
+
+def test_an_identified_model_in_memory_simulates_as_its_file(tmp_path):
+    ident = pmm.identify("fixtures/osv-tunnel/campaign.json")
+    ident.write(tmp_path)
+    extra = "fixtures/osv-sim/thrusters.coefficients.json"
+    opts = dict(rudder=20, trim=False, duration=120)
+    a = pmm.simulate([ident.models["tunnel"], extra], **opts)
+    b = pmm.simulate([tmp_path / "tunnel.coefficients.json", extra], **opts)
+    assert a.trajectory.equals(b.trajectory) and a.metrics == b.metrics
+
+
+def test_sensitivity_and_compare_are_the_cli_s(cli, tmp_path):
+    models = ["fixtures/osv-sim/hull.coefficients.json", "fixtures/osv-sim/azimuth.coefficients.json"]
+    status, _, err = cli("sensitivity", *models, "--terms", "Yr,Yrrr,Yrrv", "--perturbation", "1.0",
+                         "--rudder", "0", "--no-trim", "--duration", "300", "--out", tmp_path / "sens")
+    assert status == 0, err
+    rk = pmm.sensitivity(models, terms=["Yr", "Yrrr", "Yrrv"], perturbation=1.0, rudder=0, trim=False, duration=300)
+    assert rk.data == json.loads((tmp_path / "sens/sensitivity.json").read_text())
+    assert set(rk.significant) == {"Yrrr", "Yrrv"}  # Tab. 6.7
+
+    status, _, err = cli("identify", "fixtures/osv-both/campaign.json", "--out", tmp_path / "both")
+    assert status == 0, err
+    a, b = tmp_path / "both/bare.coefficients.json", tmp_path / "both/tunnel.coefficients.json"
+    status, _, err = cli("compare", a, b, "--out", tmp_path / "cmp")
+    assert status == 0, err
+    c = pmm.compare(a, b, out=tmp_path / "cmp-py")
+    for name in ("comparison.csv", "increment.coefficients.json"):
+        assert (tmp_path / "cmp-py" / name).read_bytes() == (tmp_path / "cmp" / name).read_bytes(), name
+    assert c.table["name"][0] in ("Y0", "N0")
+
+
+def test_reduce_and_uncertainty_are_the_cli_s(cli, tmp_path):
+    models = ["fixtures/osv-sim/hull.coefficients.json", "fixtures/osv-sim/azimuth.coefficients.json"]
+    status, _, err = cli("reduce", *models, "--preset", "bow-thruster", "--keep", "Yvdot", "--out", tmp_path / "red")
+    assert status == 0, err
+    r = pmm.reduce(models, preset="bow-thruster", keep=["Yvdot"])
+    assert r.model.data == json.loads((tmp_path / "red/reduced.coefficients.json").read_text())
+    assert "Yvdot" in r.kept
+
+    m = "fixtures/mariner/mariner.coefficients.json"
+    status, _, err = cli("uncertainty", m, "--assume-se", "0.05", "--samples", "24", "--duration", "300",
+                         "--out", tmp_path / "unc")
+    assert status == 0, err
+    u = pmm.uncertainty(m, assume_se=0.05, samples=24, duration=300)
+    assert u.summary == json.loads((tmp_path / "unc/uncertainty.json").read_text())
+    assert u.samples.equals(pl.read_csv(tmp_path / "unc/samples.csv"))
+    assert u.variance.equals(pl.read_csv(tmp_path / "unc/variance.csv"))
+    # The same seed gives the same draws, whatever the thread count.
+    v = pmm.uncertainty(m, assume_se=0.05, samples=24, duration=300, threads=1)
+    assert v.summary == u.summary
+
+
+def test_inspect_is_the_cli_s_json(cli):
+    f = "fixtures/formats/starccm-xy/bare-sway-U2-xy.csv"
+    status, out, err = cli("inspect", f, "--omega", "0.053763", "--json")
+    assert status == 0, err
+    i = pmm.inspect(f, omega=0.053763)
+    assert i.data == json.loads(out)
+    assert i.format == "starccm"
