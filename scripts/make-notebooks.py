@@ -2,154 +2,297 @@
 """Writes the notebooks in notebooks/ (without outputs) from the cells below.
 
 usage: scripts/make-notebooks.py   (from the repository root)
-The notebooks call the `pmm` binary ($PMM_BIN, else target/release/pmm or
-target/debug/pmm) and read its JSON/CSV outputs with polars; tests/notebooks.rs
-executes them.
+
+The notebooks use the `pmm` Python package (`pip install ./python`) and show their
+figures inline. scripts/render-notebooks.py executes them and renders the executed ones
+to docs/notebooks/*.html; .ci/run runs it.
 """
 import json
 import pathlib
 
-SETUP = '''import json, os, pathlib, subprocess, tempfile
+SETUP = '''import os, pathlib, warnings
 import polars as pl
-import matplotlib
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import pmm
 
-# The repository root (the notebooks run from notebooks/ or from the root).
+# The fixtures' paths start at the repository root; the notebook may run from notebooks/.
 ROOT = pathlib.Path.cwd()
-if not (ROOT / "Cargo.toml").exists():
+while not (ROOT / "Cargo.toml").exists() and ROOT != ROOT.parent:
     ROOT = ROOT.parent
-CANDIDATES = [ROOT / "target/release/pmm", ROOT / "target/debug/pmm"]
-PMM = os.environ.get("PMM_BIN") or next((str(p) for p in CANDIDATES if p.exists()), None)
-assert PMM, "build pmm first: cargo build --release"
-OUT = pathlib.Path(tempfile.mkdtemp(prefix="pmm-notebook-"))
-
-def pmm(*args):
-    """Runs pmm from the repository root; returns stdout, raises with stderr."""
-    r = subprocess.run([PMM, *map(str, args)], cwd=ROOT, capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"pmm {' '.join(map(str, args))} failed ({r.returncode}):\\n{r.stderr}")
-    return r.stdout
-
-print(pmm("--version"))'''
+os.chdir(ROOT)
+SHARED = ROOT.parent / "shared"
+plt.rcParams.update({"figure.dpi": 90, "axes.grid": True, "grid.alpha": 0.3})
+print("pmm", pmm.__version__)'''
 
 NB1 = [
-    ("markdown", """# 1 · Identify derivatives from a PMM campaign
+    ("markdown", """# 1 · Identify derivatives from a PMM campaign, and judge the fits
 
-This notebook walks through the bundled campaign of the offshore supply vessel (OSV) of the thesis: the bare hull at Fn 0.074 (U = 2 m/s), five captive runs (surge, sway, yaw and two combined sway-yaw runs) that `scripts/make-fixtures.sh` wrote from Tab. 6.2.
+The bundled campaign of the thesis's offshore supply vessel (OSV): the bare hull at Fn 0.074 (U = 2 m/s), five captive runs — surge, sway, yaw and two combined sway-yaw runs. `scripts/make-fixtures.sh` wrote them from Tab. 6.2, so the right answer is known.
 
-We call the `pmm` binary and read what it writes with polars."""),
+Everything below calls the `pmm` Python package: the numbers are those of the Rust library, the same as the `pmm` command line's."""),
     ("code", SETUP),
     ("markdown", """## What is in a record file?
 
-`pmm inspect` tells what pmm reads from a file before you write the manifest: format, columns (with the units a CFD header states), sampling and how many periods of the run's ω it holds."""),
-    ("code", 'print(pmm("inspect", "fixtures/osv-bare/realistic/bare-sway-U2.csv", "--omega", "0.053763"))'),
+`pmm.inspect` tells what pmm reads from a file before you write the manifest: the format, the columns (with the units a header states) and their ranges, the sampling, and how many periods of the run's ω the record holds."""),
+    ("code", '''rec = pmm.inspect("fixtures/osv-bare/realistic/bare-sway-U2.csv", omega=0.053763)
+print(rec)
+print(f"{rec.data['samples']} samples, {rec.periods:.2f} periods of ω = 0.053763 rad/s")
+rec.columns'''),
     ("markdown", """## Identify
 
-`pmm identify` fits a third-order Fourier series over the last whole period of each run and solves for the derivatives (single-run method, Tab. 5.5; the combined runs with the pure terms subtracted, Eq. 5.27–5.29). It prints the table in the layout of Tab. 6.2 and writes a coefficient file per configuration."""),
-    ("code", 'print(pmm("identify", "fixtures/osv-bare/campaign.json", "--out", OUT / "bare"))'),
-    ("markdown", "The coefficient file holds every derivative, nondimensional (`nd`), in SI and with its standard error. Against the thesis's Tab. 6.2 (`../shared/reference/osv-derivatives.csv`, × 1e5) the noise-free fixture comes back to rounding:"),
-    ("code", '''coef = json.loads((OUT / "bare/bare.coefficients.json").read_text())
-ident = pl.DataFrame({"name": list(coef["derivatives"]), "pmm_x1e5": [d["nd"] * 1e5 for d in coef["derivatives"].values()]})
-thesis = pl.read_csv(ROOT.parent / "shared/reference/osv-derivatives.csv").select("name", pl.col("bare_hull").alias("thesis_x1e5"))
-table = ident.join(thesis, on="name").with_columns(
-    ((pl.col("pmm_x1e5") - pl.col("thesis_x1e5")) / pl.col("thesis_x1e5")).abs().alias("relative_error"))
-print(table.sort("relative_error", descending=True).head(8))
+`pmm.identify` fits a third-order Fourier series over the last whole period of each run and solves for the derivatives (single-run method, Tab. 5.5; the combined runs with the pure terms subtracted, Eq. 5.27–5.29). `coefficients` is a polars DataFrame, one row per derivative and configuration."""),
+    ("code", '''ident = pmm.identify("fixtures/osv-bare/campaign.json")
+ident.coefficients.head(8)'''),
+    ("markdown", "Against the thesis's Tab. 6.2 (`../shared/reference/osv-derivatives.csv`, × 1e5) the noise-free campaign comes back to rounding:"),
+    ("code", '''thesis = pl.read_csv(SHARED / "reference/osv-derivatives.csv").select("name", pl.col("bare_hull").alias("thesis_x1e5"))
+table = (ident.coefficients.select("name", (pl.col("nd") * 1e5).alias("pmm_x1e5"))
+         .join(thesis, on="name")
+         .with_columns(((pl.col("pmm_x1e5") - pl.col("thesis_x1e5")) / pl.col("thesis_x1e5")).abs().alias("relative_error")))
 assert table["relative_error"].max() < 1e-8
-print(f"{table.height} derivatives, largest relative error {table['relative_error'].max():.1e}")'''),
-    ("markdown", """## With noise: uncertainty
+print(f"{table.height} derivatives, largest relative error {table['relative_error'].max():.1e}")
+table.sort("relative_error", descending=True).head(5)'''),
+    ("markdown", """## With noise: standard errors that mean something
 
-The `realistic/` campaign has 1 % noise, a propeller-blade ripple, a start-up transient, kN units and moments about the solver origin. Every derivative now carries a standard error propagated from the Fourier fit; the errors against the truth stay within a few standard errors."""),
-    ("code", '''pmm("identify", "fixtures/osv-bare/realistic/campaign.json", "--out", OUT / "realistic")
-noisy = json.loads((OUT / "realistic/bare.coefficients.json").read_text())["derivatives"]
-truth = json.loads((ROOT / "fixtures/osv-bare/truth.coefficients.json").read_text())["derivatives"]
-z = pl.DataFrame({"name": list(noisy),
-                  "z": [(noisy[n]["nd"] - truth[n]["nd"]) / noisy[n]["se"] for n in noisy]})
-print(z.sort(pl.col("z").abs(), descending=True).head(5))
-fig, ax = plt.subplots(figsize=(9, 3))
-ax.bar(range(z.height), z["z"])
-ax.axhline(2, color="k", lw=0.8); ax.axhline(-2, color="k", lw=0.8)
-ax.set_xlabel("derivative"); ax.set_ylabel("(identified − truth) / se")
-fig.savefig(OUT / "z.png", dpi=80)
+The `realistic/` campaign has 1 % noise, a propeller-blade ripple, a start-up transient, kN units and moments about the solver origin. Every derivative now carries a standard error propagated from the Fourier fit. If the errors are honest, (identified − truth) / se scatters like a standard normal: within ±2 for about 95 % of the derivatives."""),
+    ("code", '''noisy = pmm.identify("fixtures/osv-bare/realistic/campaign.json")
+truth = pmm.read_coefficients("fixtures/osv-bare/truth.coefficients.json").derivatives.select("name", pl.col("nd").alias("truth"))
+z = (noisy.coefficients.join(truth, on="name")
+     .with_columns(((pl.col("nd") - pl.col("truth")) / pl.col("se")).alias("z")))
+fig, ax = plt.subplots(figsize=(10, 3.2))
+ax.bar(z["name"], z["z"], color=["tab:red" if abs(v) > 2 else "tab:blue" for v in z["z"]])
+for y in (-2, 2):
+    ax.axhline(y, color="k", lw=0.8, ls="--")
+ax.set_ylabel("(identified − truth) / se")
+ax.tick_params(axis="x", rotation=90, labelsize=7)
+ax.set_title("realistic campaign: errors in units of their standard error")
+plt.show()
+share = (z["z"].abs() < 2).mean()
+print(f"{share:.0%} of {z.height} derivatives within ±2 se")
 assert (z["z"].abs() < 5).all()'''),
-    ("markdown", """## Inspect a fit
+    ("markdown", """## Judge the fits
 
-`<config>.diagnostics.json` holds each run's Fourier series (`A0, A1, B1, …` in the form A0 + Σ Ak cos kωt + Bk sin kωt, phase zero where the velocity peaks), its standard errors and the residual. Here the record of the sway run against its fit over the analysed period."""),
-    ("code", '''import math
-diag = json.loads((OUT / "realistic/bare.diagnostics.json").read_text())
-run = next(r for r in diag["runs"] if r["id"] == "bare-sway-U2")
-w = run["omega"]
-rec = pl.read_csv(ROOT / "fixtures/osv-bare/realistic/bare-sway-U2.csv")
-t = rec["time [s]"].to_numpy()
-period = 2 * math.pi / w
-last = rec.filter(pl.col("time [s]") >= t[-1] - period)
-series = run["channels"]["Y"]["series"]
-print("Y series keys:", list(series))'''),
-    ("code", '''def evaluate(series, w, t):
-    a0 = series["a0"]; a = series["a"]; b = series["b"]
-    return [a0 + sum(a[k] * math.cos((k + 1) * w * ti) + b[k] * math.sin((k + 1) * w * ti) for k in range(len(a))) for ti in t]
-tt = last["time [s]"].to_list()
-fit = evaluate(series, w, tt)
-fig, ax = plt.subplots(figsize=(8, 3))
-ax.plot(tt, [y * 1e3 for y in last["Fy"].to_list()], ".", ms=2, label="record (kN → N)")
-ax.plot(tt, fit, label="Fourier fit [N]")
-ax.set_xlabel("t [s]"); ax.legend()
-fig.savefig(OUT / "fit.png", dpi=80)
-rms = math.sqrt(sum((y * 1e3 - f) ** 2 for y, f in zip(last["Fy"].to_list(), fit)) / len(fit))
-print(f"RMS of record − fit: {rms:.0f} N, residual_rms in the diagnostics: {run['channels']['Y']['residual_rms']:.0f} N")'''),
+`fits` holds, for every run, the analysed window: the record, its Fourier regression and the identified model evaluated along the run's motion (Fig. 6.17). A regression that misses the record means the Fourier order or the window is wrong; a model that misses the regression means the derivative structure cannot reproduce the run."""),
+    ("code", '''def plot_fit(ident, run):
+    f = ident.fits[run]
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.2), sharex=True)
+    for ax, force, unit in zip(axes, "XYN", ["kN", "kN", "kN m"]):
+        ax.plot(f["t"], f[f"{force}_record"] / 1e3, ".", ms=2, color="0.55", label="record")
+        ax.plot(f["t"], f[f"{force}_model"] / 1e3, lw=2.5, color="tab:orange", label="identified model")
+        ax.plot(f["t"], f[f"{force}_regression"] / 1e3, "--", color="tab:blue", label="Fourier regression")
+        ax.set_title(force); ax.set_xlabel("t [s]"); ax.set_ylabel(f"{force} [{unit}]")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"run {run}")
+    fig.tight_layout()
+    plt.show()
+
+for run in ["bare-sway-U2", "bare-sway-yaw-1-U2"]:
+    plot_fit(noisy, run)'''),
+    ("markdown", "The reconstruction check puts a number on it: RMS of record − model over the window, relative to the record's range, per channel (means removed: the shape only)."),
+    ("code", '''rows = noisy.diagnostics("bare")["reconstruction"]
+pl.DataFrame({"run": [r["run"] for r in rows],
+              **{f"nrms_{c}": [r["nrms_shape"][i] for r in rows] for i, c in enumerate("XYN")}})'''),
+    ("markdown", "Physics warnings (too few periods, ω′ outside the ITTC range 0.25–4, an ill-conditioned system, ...) come back with the results, and through Python's `warnings`; this campaign raises none:"),
+    ("code", '''print(noisy.warnings or "no warnings")'''),
 ]
 
 NB2 = [
-    ("markdown", """# 2 · Compare, rank, simulate
+    ("markdown", """# 2 · With and without the bow tunnel thruster
 
-The OSV with and without its bow tunnel propeller working: which derivatives the thruster changes, which of them matter for a turning circle (Mucha's method, Tab. 6.7), and the turning circle itself with the two stern azimuth thrusters. Records can also come as Parquet; the last part shows that route."""),
+The OSV was tested twice: bare hull, and with its bow tunnel propeller working (Tab. 6.3). Which derivatives does the thruster change, and what does that do to the forces?"""),
     ("code", SETUP),
-    ("markdown", "## Compare the two configurations\n\n`pmm compare` on a campaign with both configurations ranks every derivative by the change of its force contribution at the tests' amplitudes."),
-    ("code", '''print(pmm("compare", "fixtures/osv-both/campaign.json", "--out", OUT / "cmp", "--top", "8"))
-cmp = pl.read_csv(OUT / "cmp/comparison.csv")
-top = cmp.sort("force_change", descending=True).head(10)
-fig, ax = plt.subplots(figsize=(8, 3))
-ax.barh(top["name"].to_list()[::-1], top["force_change"].to_list()[::-1])
-ax.set_xlabel("force change / channel amplitude")
-fig.savefig(OUT / "compare.png", dpi=80)
-assert top["name"][0] in ("Y0", "N0")  # the working thruster's steady side force comes first'''),
-    ("markdown", "## Rank the Y–r derivatives (Tab. 6.7)\n\nEach derivative is doubled in turn and the thesis's reference turn (bow thruster on, azimuth thrusters amidships, 5 minutes) simulated again; the error weighs the change of advance, tactical and turning diameter 0.4/0.4/0.2."),
-    ("code", '''pmm("sensitivity", "fixtures/osv-sim/hull.coefficients.json", "fixtures/osv-sim/azimuth.coefficients.json",
-    "--terms", "Yr,Yrrr,Yrdot,Yrdotrr,Yrrv,Yvvr", "--perturbation", "1.0",
-    "--rudder", "0", "--no-trim", "--duration", "300", "--out", OUT / "sens")
-sens = pl.read_csv(OUT / "sens/sensitivity.csv")
-print(sens.select("name", "advance_over_lpp", "tactical_diameter_over_lpp", "turning_diameter_over_lpp", "error_percent", "significant"))
-assert set(sens.filter(pl.col("significant"))["name"]) == {"Yrrr", "Yrrv"}  # as in the thesis'''),
-    ("markdown", "## A turning circle with the azimuth thrusters\n\nBoth thrusters steered 30° to port (δ = −30°) with the cross-flow reduction c1 = 0.45, c2 = 0.75 (Eq. 6.27–6.28), 5 minutes."),
-    ("code", '''print(pmm("simulate", "fixtures/osv-sim/hull.coefficients.json", "fixtures/osv-sim/thrusters.coefficients.json",
-          "--rudder", "30", "--side", "starboard", "--crossflow", "0.45,0.75", "--no-trim", "--duration", "300",
-          "--out", OUT / "sim"))
-traj = pl.read_csv(OUT / "sim/trajectory.csv")
-metrics = json.loads((OUT / "sim/metrics.json").read_text())
-fig, ax = plt.subplots(figsize=(5, 5))
-ax.plot(traj["y0"], traj["x0"])
-ax.set_aspect("equal"); ax.set_xlabel("y0 [m]"); ax.set_ylabel("x0 [m]")
-ax.set_title(f"tactical diameter {metrics['tactical_diameter_l']:.2f} L")
-fig.savefig(OUT / "track.png", dpi=80)
-print({k: round(metrics[k], 3) for k in ("advance_l", "tactical_diameter_l", "turning_diameter_l", "drift_deg")})'''),
-    ("markdown", "## Records as Parquet\n\nThe same campaign with its records converted to Parquet by polars identifies the same derivatives."),
-    ("code", '''src = ROOT / "fixtures/osv-tunnel"
+    ("code", '''both = pmm.identify("fixtures/osv-both/campaign.json")
+print(both.configs)
+cmp = pmm.compare(both.models["bare"], both.models["tunnel"])
+cmp.table.head(10)'''),
+    ("markdown", "Each derivative is ranked by the change of its force contribution at the tests' amplitudes, as a fraction of the channel's amplitude. The working thruster's steady side force and yaw moment (Y0, N0) come first:"),
+    ("code", '''top = cmp.table.head(12)
+fig, ax = plt.subplots(figsize=(8, 4))
+ax.barh(top["name"][::-1], top["force_change"][::-1],
+        color=["tab:red" if s else "tab:gray" for s in top["significant"][::-1]])
+ax.axvline(cmp.threshold, color="k", ls="--", lw=0.8, label=f"threshold {cmp.threshold:.0%}")
+ax.set_xlabel("force change / channel amplitude"); ax.legend()
+ax.set_title("tunnel − bare: significant changes in red")
+plt.show()
+assert cmp.table["name"][0] in ("Y0", "N0")
+print("significant:", ", ".join(cmp.significant))'''),
+    ("markdown", """## The records themselves
+
+The pure sway runs of both configurations over their analysed window: the thruster shifts the side force and the yaw moment by a constant (Y0, N0) and changes their shape little."""),
+    ("code", '''fig, axes = plt.subplots(1, 2, figsize=(11, 3.4))
+for config, color in [("bare", "tab:blue"), ("tunnel", "tab:red")]:
+    f = both.fits[f"{config}-sway-U2"]
+    for ax, force, unit in zip(axes, "YN", ["kN", "kN m"]):
+        ax.plot(f["t"] - f["t"][0], f[f"{force}_record"] / 1e3, ".", ms=2, color=color, alpha=0.4)
+        ax.plot(f["t"] - f["t"][0], f[f"{force}_model"] / 1e3, color=color, label=config)
+        ax.set_xlabel("t − t₀ [s]"); ax.set_ylabel(f"{force} [{unit}]"); ax.set_title(f"pure sway: {force}")
+axes[0].legend()
+fig.tight_layout(); plt.show()'''),
+    ("markdown", """## Force–velocity curves
+
+Y′ and N′ of the pure motions, from the identified polynomials (Y′ = Y0 + Yv v′ + Yvvv v′³ and the like), over the tested range only."""),
+    ("code", '''def nd(config, name):
+    d = both.models[config].derivatives.filter(pl.col("name") == name)["nd"]
+    return d[0] if d.len() else 0.0
+
+import numpy as np
+v = np.linspace(-0.35, 0.35, 81)
+r = np.linspace(-0.3, 0.3, 81)
+fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
+for config, ls in [("bare", "-"), ("tunnel", "--")]:
+    axes[0].plot(v, nd(config, "Y0") + nd(config, "Yv") * v + nd(config, "Yvvv") * v**3, ls, label=f"Y′ {config}")
+    axes[0].plot(v, nd(config, "N0") + nd(config, "Nv") * v + nd(config, "Nvvv") * v**3, ls, label=f"N′ {config}")
+    axes[1].plot(r, nd(config, "Y0") + nd(config, "Yr") * r + nd(config, "Yrrr") * r**3, ls, label=f"Y′ {config}")
+    axes[1].plot(r, nd(config, "N0") + nd(config, "Nr") * r + nd(config, "Nrrr") * r**3, ls, label=f"N′ {config}")
+axes[0].set_xlabel("v′"); axes[1].set_xlabel("r′")
+for ax in axes:
+    ax.set_ylabel("force′ [−]"); ax.legend(fontsize=8)
+fig.suptitle("pure sway (left) and pure yaw (right), bare hull solid, thruster working dashed")
+fig.tight_layout(); plt.show()'''),
+    ("markdown", "The increment B − A is itself a coefficient set (with the covariance it shares with its parents): added to the bare hull, it gives the tunnel-propeller hull."),
+    ("code", '''cmp.increment.derivatives.with_columns(pl.col("nd").abs().alias("size")).sort("size", descending=True).drop("size").head(6)'''),
+]
+
+NB3 = [
+    ("markdown", """# 3 · Rank, reduce, and turn with the reduced model
+
+Which derivatives matter for a turning circle? Mucha's method (Tab. 6.7) perturbs one derivative at a time, simulates the turn again and weighs the change of advance, tactical and turning diameter (0.4 / 0.4 / 0.2). A reduced model keeps what matters; its turn should stay close to the full model's."""),
+    ("code", SETUP),
+    ("code", '''HULL = "fixtures/osv-sim/hull.coefficients.json"        # tunnel-propeller hull, Tab. 6.3
+AZIMUTH = "fixtures/osv-sim/azimuth.coefficients.json"  # the azimuth thrusters as terms
+TURN = dict(rudder=0, trim=False, duration=300)          # the thesis's reference turn: bow thruster on, thrusters amidships
+rank = pmm.sensitivity([HULL, AZIMUTH], terms=["Yr", "Yrrr", "Yrdot", "Yrdotrr", "Yrrv", "Yvvr"], perturbation=1.0, **TURN)
+rank.table'''),
+    ("code", '''fig, ax = plt.subplots(figsize=(7, 3))
+t = rank.table.sort("error_percent")
+ax.barh(t["name"], t["error_percent"], color=["tab:red" if s else "tab:gray" for s in t["significant"]])
+ax.axvline(5, color="k", ls="--", lw=0.8, label="5 % threshold")
+ax.set_xlabel("error [%] (derivative doubled)"); ax.legend()
+ax.set_title("Y–r derivatives, Tab. 6.7")
+plt.show()
+assert set(rank.significant) == {"Yrrr", "Yrrv"}  # as in the thesis'''),
+    ("markdown", "## Reduce\n\nThe thesis's reduced structure of the hull with a working bow thruster (Eq. 6.12–6.14):"),
+    ("code", '''red = pmm.reduce([HULL, AZIMUTH], preset="bow-thruster")
+print(f"kept {len(red.kept)}, dropped {len(red.dropped)}")
+print("kept:", ", ".join(red.kept))'''),
+    ("markdown", "## The reduced model's turn\n\nThe reduced set is a coefficient set in memory; `pmm.simulate` takes it as it takes a file."),
+    ("code", '''full = pmm.simulate([HULL, AZIMUTH], **TURN)
+reduced = pmm.simulate(red.model, **TURN)
+fig, ax = plt.subplots(figsize=(5.5, 5.5))
+for sim, label in [(full, "full model"), (reduced, "reduced (Eq. 6.12–6.14)")]:
+    ax.plot(sim.trajectory["y0"], sim.trajectory["x0"], label=label)
+ax.set_aspect("equal"); ax.set_xlabel("y₀ [m] (starboard)"); ax.set_ylabel("x₀ [m]")
+ax.legend(); ax.set_title("reference turn, 300 s")
+plt.show()
+keys = ["advance_l", "tactical_diameter_l", "turning_diameter_l", "drift_deg"]
+pl.DataFrame({"measure": keys, "full": [full.metrics[k] for k in keys], "reduced": [reduced.metrics[k] for k in keys]})'''),
+]
+
+NB4 = [
+    ("markdown", """# 4 · CFD inputs: OpenFOAM, STAR-CCM+ and Parquet
+
+The same OSV campaign as CFD solvers write it: OpenFOAM's `postProcessing/forces` folders (with a restart, and the moment about the solver's CofR) and STAR-CCM+ monitor exports (kN, kN m, one time column per monitor). `pmm.inspect` shows what pmm reads; the identification gives the same derivatives as the plain CSV records."""),
+    ("code", SETUP),
+    ("markdown", "## OpenFOAM\n\nGiven the run's folder, pmm reads every time folder of the restarts in order, joins them, and moves the moment from the header's centre of rotation to the ship origin:"),
+    ("code", '''foam = pmm.inspect("fixtures/formats/openfoam-com/postProcessing/forces/bare-sway-U2/", omega=0.053763)
+print(foam)
+for f in foam.data["files"]:
+    print("read:", f)
+for n in foam.data["notes"]:
+    print("note:", n)
+foam.columns'''),
+    ("markdown", "## STAR-CCM+\n\nThe units come from the column headers (kN, kN-m) and are converted to SI:"),
+    ("code", '''star = pmm.inspect("fixtures/formats/starccm-xy/bare-sway-U2-xy.csv", omega=0.053763)
+print(star)
+star.columns'''),
+    ("markdown", "## Identify each, and compare with the CSV route"),
+    ("code", '''routes = {
+    "csv": "fixtures/osv-bare/campaign.json",
+    "openfoam": "fixtures/formats/openfoam-com/campaign.json",
+    "starccm": "fixtures/formats/starccm-xy/campaign.json",
+    "cfx": "fixtures/formats/cfx/campaign.json",
+}
+ids = {k: pmm.identify(v) for k, v in routes.items()}
+table = ids["csv"].coefficients.select("name", pl.col("nd").alias("csv"))
+for k in ["openfoam", "starccm", "cfx"]:
+    table = table.join(ids[k].coefficients.select("name", pl.col("nd").alias(k)), on="name")
+worst = {k: ((table[k] - table["csv"]).abs() / table["csv"].abs().clip(lower_bound=1e-9)).max() for k in ["openfoam", "starccm", "cfx"]}
+print("largest relative difference against the CSV route:", {k: f"{v:.1e}" for k, v in worst.items()})
+assert max(worst.values()) < 1e-6
+table.head(8)'''),
+    ("code", '''f = ids["openfoam"].fits["bare-sway-U2"]
+fig, ax = plt.subplots(figsize=(9, 3.2))
+ax.plot(f["t"], f["N_record"] / 1e3, ".", ms=2, color="0.5", label="OpenFOAM record, moved to the ship origin")
+ax.plot(f["t"], f["N_regression"] / 1e3, "--", label="Fourier regression")
+ax.plot(f["t"], f["N_model"] / 1e3, label="identified model")
+ax.set_xlabel("t [s]"); ax.set_ylabel("N [kN m]"); ax.legend(fontsize=8)
+ax.set_title("pure sway, yaw moment")
+plt.show()'''),
+    ("markdown", "## Parquet\n\nRecords converted to Parquet by polars identify the same derivatives: the format is detected from the extension."),
+    ("code", '''import json, tempfile
+src = ROOT / "fixtures/osv-tunnel"
 manifest = json.loads((src / "campaign.json").read_text())
-pq = OUT / "parquet"; pq.mkdir()
+pq = pathlib.Path(tempfile.mkdtemp(prefix="pmm-parquet-"))
 for run in manifest["runs"]:
-    df = pl.read_csv(src / run["file"])
     name = run["file"].replace(".csv", ".parquet")
-    df.write_parquet(pq / name)
+    pl.read_csv(src / run["file"]).write_parquet(pq / name)
     run["file"] = name
-    run.pop("format", None)  # detected from the extension
+    run.pop("format", None)
 (pq / "campaign.json").write_text(json.dumps(manifest, indent=2))
-pmm("identify", pq / "campaign.json", "--out", pq / "out")
-a = json.loads((pq / "out/tunnel.coefficients.json").read_text())["derivatives"]
-pmm("identify", src / "campaign.json", "--out", OUT / "csv")
-b = json.loads((OUT / "csv/tunnel.coefficients.json").read_text())["derivatives"]
-worst = max(abs(a[n]["nd"] - b[n]["nd"]) / max(abs(b[n]["nd"]), 1e-9) for n in b)
-print(f"{len(b)} derivatives, largest relative difference Parquet vs CSV: {worst:.1e}")
+a = pmm.identify(pq / "campaign.json").coefficients
+b = pmm.identify(src / "campaign.json").coefficients
+worst = ((a["nd"] - b["nd"]).abs() / b["nd"].abs().clip(lower_bound=1e-9)).max()
+print(f"{b.height} derivatives, largest relative difference Parquet vs CSV: {worst:.1e}")
 assert worst < 1e-9'''),
+]
+
+NB5 = [
+    ("markdown", """# 5 · Maneuver uncertainty
+
+The identification's covariance says how well the records determine each derivative; what does it mean for a turning circle? `pmm.uncertainty` draws derivative sets from the joint covariance, simulates each, and summarizes the measures — with bands on the track and a split of the variance by derivative."""),
+    ("code", SETUP),
+    ("code", '''ident = pmm.identify("fixtures/osv-tunnel/realistic/campaign.json")
+hull = ident.models["tunnel"]
+print(hull, "— covariance of", hull.covariance.height, "derivatives")
+u = pmm.uncertainty([hull, "fixtures/osv-sim/thrusters.coefficients.json"], samples=300, seed=7,
+                    rudder=20, trim=False, duration=300)
+print(u.summary["counts"])
+for w in u.warnings:
+    print("warning:", w)'''),
+    ("markdown", "The warnings matter: the turn slows the ship well below the tested speeds, so every number here extrapolates the derivatives beyond the captive tests, and some drawn models cannot do the maneuver at all. The statistics of the usable samples:"),
+    ("code", '''u.stats.select("measure", "nominal", "mean", "std", "p2.5", "p97.5", "count")'''),
+    ("code", '''band = u.summary["band"]
+i = {v: k for k, v in enumerate(band["variables"])}
+fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+ax = axes[0]
+x, y = i["x₀ [m]"], i["y₀ [m]"]
+ax.plot(band["p50"][y], band["p50"][x], color="tab:blue", label="median track")
+step = max(1, len(band["t_s"]) // 15)
+for k in range(0, len(band["t_s"]), step):
+    y0, y1 = band["p2.5"][y][k], band["p97.5"][y][k]
+    x0, x1 = band["p2.5"][x][k], band["p97.5"][x][k]
+    ax.add_patch(plt.Rectangle((y0, x0), y1 - y0, x1 - x0, fill=False, color="tab:red", lw=0.8,
+                               label="95 % range of x₀ and of y₀" if k == 0 else None))
+ax.set_aspect("equal"); ax.set_xlabel("y₀ [m]"); ax.set_ylabel("x₀ [m]"); ax.legend(fontsize=8)
+ax.set_title(f"track, with the 95 % ranges every {band['t_s'][step] - band['t_s'][0]:.0f} s")
+ax = axes[1]
+t = band["t_s"]
+ax.fill_between(t, band["p2.5"][i["r [deg/s]"]], band["p97.5"][i["r [deg/s]"]], alpha=0.3, label="95 % band")
+ax.plot(t, band["p50"][i["r [deg/s]"]], label="median")
+ax.set_xlabel("t [s]"); ax.set_ylabel("r [deg/s]"); ax.legend(); ax.set_title("yaw rate")
+fig.tight_layout(); plt.show()'''),
+    ("code", '''used = u.samples.filter(pl.col("status").is_in(["used", "outside-kept"]))
+fig, axes = plt.subplots(1, 2, figsize=(11, 3.4))
+for ax, key in zip(axes, ["tactical_diameter_m", "advance_m"]):
+    ax.hist(used[key].drop_nulls(), bins=25, color="tab:blue", alpha=0.8)
+    ax.axvline(u.stats.filter(pl.col("measure") == key)["nominal"][0], color="k", label="nominal model")
+    ax.set_xlabel(key); ax.set_ylabel("samples"); ax.legend()
+fig.tight_layout(); plt.show()'''),
+    ("markdown", "## Which derivative's uncertainty matters?\n\nThe first-order split of each measure's variance (sensitivity × covariance): where better tests would pay."),
+    ("code", '''v = u.variance.filter(pl.col("measure") == "tactical_diameter_m").sort("share", descending=True).head(8)
+fig, ax = plt.subplots(figsize=(7, 3))
+ax.barh(v["name"][::-1], v["share"][::-1])
+ax.set_xlabel("share of the tactical diameter's variance"); plt.show()
+v'''),
 ]
 
 
@@ -158,11 +301,12 @@ def notebook(cells):
         "cells": [
             {
                 "cell_type": kind,
+                "id": f"cell-{k}",
                 "metadata": {},
                 "source": text.splitlines(keepends=True),
                 **({"outputs": [], "execution_count": None} if kind == "code" else {}),
             }
-            for kind, text in cells
+            for k, (kind, text) in enumerate(cells)
         ],
         "metadata": {
             "kernelspec": {"display_name": "Python 3", "language": "python", "name": "python3"},
@@ -173,10 +317,23 @@ def notebook(cells):
     }
 
 
+NOTEBOOKS = [
+    ("01-identify.ipynb", NB1),
+    ("02-with-without-thruster.ipynb", NB2),
+    ("03-rank-reduce-turn.ipynb", NB3),
+    ("04-cfd-inputs.ipynb", NB4),
+    ("05-uncertainty.ipynb", NB5),
+]
+
+
 def main():
     out = pathlib.Path("notebooks")
     out.mkdir(exist_ok=True)
-    for name, cells in [("01-identify.ipynb", NB1), ("02-compare-rank-simulate.ipynb", NB2)]:
+    names = {n for n, _ in NOTEBOOKS}
+    for old in out.glob("*.ipynb"):
+        if old.name not in names:
+            old.unlink()
+    for name, cells in NOTEBOOKS:
         (out / name).write_text(json.dumps(notebook(cells), indent=1, ensure_ascii=False) + "\n")
 
 

@@ -1,5 +1,7 @@
-//! The notebooks execute (nbclient, Python kernel) against this build of `pmm`, and are
-//! committed without outputs. `.ci/run` installs `notebooks/requirements.txt`.
+//! The notebooks are committed without outputs and are written on the Python package.
+//! `.ci/run` installs the package and executes them (scripts/render-notebooks.py, which
+//! fails on an error or a notebook without an inline figure, and renders them to
+//! docs/notebooks/).
 
 use std::path::PathBuf;
 
@@ -33,44 +35,29 @@ fn notebooks_are_committed_without_outputs() {
     }
 }
 
+/// The notebooks run on the Python package and draw inline: no shelling out to the
+/// binary, no Agg back-end, no figures saved to a folder instead of shown.
 #[test]
-fn notebooks_execute() {
-    let probe = std::process::Command::new("python3")
-        .args([
-            "-c",
-            "import nbclient, nbformat, ipykernel, polars, matplotlib",
-        ])
-        .output()
-        .expect("python3 is needed to run the notebooks");
-    assert!(
-        probe.status.success(),
-        "the notebooks need their Python packages: pip install -r notebooks/requirements.txt (.ci/run does it)\n{}",
-        String::from_utf8_lossy(&probe.stderr)
-    );
-    let script = r#"
-import sys, nbformat
-from nbclient import NotebookClient
-path = sys.argv[1]
-nb = nbformat.read(path, as_version=4)
-NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": sys.argv[2]}}).execute()
-print("executed", path, sum(1 for c in nb.cells if c.cell_type == "code"), "code cells")
-"#;
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("notebooks");
+fn notebooks_use_the_package_and_show_their_figures() {
     for nb in notebooks() {
-        let out = std::process::Command::new("python3")
-            .args(["-c", script])
-            .arg(&nb)
-            .arg(&dir)
-            .env("PMM_BIN", env!("CARGO_BIN_EXE_pmm"))
-            .env("MPLBACKEND", "Agg")
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{} failed:\n{}\n{}",
-            nb.display(),
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let text = std::fs::read_to_string(&nb).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let code: String = v["cells"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|c| c["cell_type"] == "code")
+            .flat_map(|c| c["source"].as_array().unwrap().iter())
+            .map(|l| l.as_str().unwrap())
+            .collect();
+        assert!(code.contains("import pmm"), "{}", nb.display());
+        for banned in ["subprocess", "matplotlib.use(", "savefig", "PMM_BIN"] {
+            assert!(
+                !code.contains(banned),
+                "{}: `{banned}`: the notebooks call the pmm package and show figures inline",
+                nb.display()
+            );
+        }
+        assert!(code.contains("plt.show()"), "{}: no figure", nb.display());
     }
 }
