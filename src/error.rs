@@ -218,8 +218,14 @@ pub fn fields(e: &(dyn std::error::Error + 'static)) -> ErrorFields {
     } else if let Some(e) = e.downcast_ref::<SimError>() {
         simulate(e, &mut f);
     } else if let Some(e) = e.downcast_ref::<UncertaintyError>() {
-        if let UncertaintyError::Sim(inner) = e {
-            simulate(inner, &mut f);
+        match e {
+            UncertaintyError::Sim(inner) => simulate(inner, &mut f),
+            UncertaintyError::Campaign(v) => {
+                if let Some(IdentifyError::Ingest(inner)) = v.first() {
+                    ingest(inner, &mut f);
+                }
+            }
+            _ => {}
         }
         f.kind = "uncertainty";
     } else if e.is::<crate::coefficients::MergeError>() {

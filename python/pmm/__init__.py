@@ -560,20 +560,29 @@ class Uncertainty:
         return f"Uncertainty(samples={self.samples.height})"
 
 
-def uncertainty(models: Union[ModelLike, Sequence[ModelLike]], samples: int = 1000, seed: int = 1, threads: int = 0,
-                assume_se: Optional[float] = None, nearest_psd: bool = False, keep_outside: bool = False,
-                ranking: bool = True, **options: Any) -> Uncertainty:
-    """Propagates the derivatives' covariance to a maneuver (``pmm uncertainty``):
-    ``samples`` sets drawn from the multivariate normal (``seed``: the same results
-    for any thread count), each simulated with :func:`simulate`'s ``options``.
+def uncertainty(models: Union[ModelLike, Sequence[ModelLike]] = (), samples: int = 1000, seed: int = 1,
+                threads: int = 0, assume_se: Optional[float] = None, nearest_psd: bool = False,
+                keep_outside: bool = False, ranking: bool = True, method: str = "covariance",
+                campaign: Optional[PathLike] = None, config: Optional[str] = None, block: int = 1,
+                **options: Any) -> Uncertainty:
+    """Propagates the derivatives' uncertainty to a maneuver (``pmm uncertainty``):
+    ``samples`` sets drawn from the multivariate normal of the files' joint covariance
+    (``assume_se``: a relative standard error for derivatives without one;
+    ``nearest_psd``: the nearest positive semi-definite covariance), or with
+    ``method="bootstrap"`` identified again from ``campaign``'s resampled residuals
+    (``config``, ``block``; ``models`` are then added to the identified set). Each set
+    is simulated with :func:`simulate`'s ``options``; ``seed`` gives the same results
+    for any thread count; ``ranking`` adds the first-order variance split.
 
     >>> u = pmm.uncertainty("fixtures/mariner/mariner.coefficients.json", samples=20, assume_se=0.05, duration=300, ranking=False)
     >>> u.samples.height
     20
     """
-    u = Uncertainty(*_pmm.uncertainty(_model_args(models), samples=samples, seed=seed, threads=threads,
-                                      assume_se=assume_se, nearest_psd=nearest_psd, keep_outside=keep_outside,
-                                      ranking=ranking, **options))
+    u = Uncertainty(*_pmm.uncertainty(_model_args(models) if models else [], samples=samples, seed=seed,
+                                      threads=threads, assume_se=assume_se, nearest_psd=nearest_psd,
+                                      keep_outside=keep_outside, ranking=ranking, method=method,
+                                      campaign=None if campaign is None else os.fspath(campaign),
+                                      config=config, block=block, **options))
     for w in u.warnings:
         _warn(UncertaintyWarning(w, kind="uncertainty"))
     return u

@@ -55,7 +55,7 @@ def reduce(
     keep: Sequence[str] = ...,
 ) -> Tuple[str, str]: ...
 def uncertainty(
-    models: Sequence[ModelArg],
+    models: Sequence[ModelArg] = ...,
     samples: int = 1000,
     seed: int = 1,
     threads: int = 0,
@@ -63,5 +63,9 @@ def uncertainty(
     nearest_psd: bool = False,
     keep_outside: bool = False,
     ranking: bool = True,
+    method: str = "covariance",
+    campaign: Optional[str] = None,
+    config: Optional[str] = None,
+    block: int = 1,
     **options: Any,
 ) -> Tuple[str, str, str]: ...

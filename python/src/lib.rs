@@ -597,11 +597,11 @@ fn reduce(
 
 // ---------------------------------------------------------------- uncertainty
 
-/// `pmm uncertainty MODELS... [--samples N] [--seed S] ...`: the study as
-/// `uncertainty.json`, `samples.csv` and `variance.csv` hold it (JSON text, CSV
-/// text, CSV text).
+/// `pmm uncertainty MODELS... [--samples N] [--seed S] [--method bootstrap --campaign
+/// C] ...`: the study as `uncertainty.json`, `samples.csv` and `variance.csv` hold it
+/// (JSON text, CSV text, CSV text).
 #[pyfunction]
-#[pyo3(signature = (models, samples=1000, seed=1, threads=0, assume_se=None, nearest_psd=false, keep_outside=false, ranking=true, **options))]
+#[pyo3(signature = (models=Vec::new(), samples=1000, seed=1, threads=0, assume_se=None, nearest_psd=false, keep_outside=false, ranking=true, method="covariance", campaign=None, config=None, block=1, **options))]
 #[allow(clippy::too_many_arguments)]
 fn uncertainty(
     py: Python<'_>,
@@ -613,19 +613,44 @@ fn uncertainty(
     nearest_psd: bool,
     keep_outside: bool,
     ranking: bool,
+    method: &str,
+    campaign: Option<PathBuf>,
+    config: Option<String>,
+    block: usize,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<(String, String, String)> {
-    use pmm::uncertainty::{study, Options, Source};
-    let (files, maneuver, run_opts) = plan(py, &models, options)?;
-    if files.is_empty() {
-        return Err(option_error(
-            py,
-            "give the model's coefficient files".into(),
-        ));
+    use pmm::uncertainty::{study, BootstrapBase, Options, Source};
+    let bad = |m: &str| Err(option_error(py, m.into()));
+    let base = match (method, &campaign) {
+        ("covariance", Some(_)) => return bad("campaign= is for method=\"bootstrap\"; with the covariance, give the coefficient files"),
+        ("covariance", None) if block != 1 || config.is_some() => {
+            return bad("block= and config= are for method=\"bootstrap\" (with campaign=)")
+        }
+        ("covariance", None) if models.is_empty() => return bad("give the model's coefficient files"),
+        ("covariance", None) => None,
+        ("bootstrap", None) => return bad("method=\"bootstrap\" needs campaign=\"CAMPAIGN.json\" (the records it resamples)"),
+        ("bootstrap", Some(_)) if assume_se.is_some() || nearest_psd => {
+            return bad("assume_se= and nearest_psd= shape the covariance's draws; method=\"bootstrap\" resamples the records instead")
+        }
+        ("bootstrap", Some(p)) if block >= 1 => Some(
+            BootstrapBase::read(p, config.as_deref()).map_err(py_err(py))?,
+        ),
+        ("bootstrap", Some(_)) => return bad("block=0: give a block length of 1 sample or more"),
+        (m, _) => return Err(option_error(py, format!("method=\"{m}\": write \"covariance\" or \"bootstrap\""))),
+    };
+    let setup = setup_of(py, options)?;
+    let mut files = read_models(py, &models)?;
+    if let Some(b) = &base {
+        files.insert(0, b.file().map_err(py_err(py))?);
     }
-    let source = Source::Covariance {
-        assume_se,
-        nearest_psd,
+    let files = setup.apply(files).map_err(py_err(py))?;
+    let (maneuver, run_opts) = setup.plan(&files).map_err(py_err(py))?;
+    let source = match &base {
+        Some(b) => b.source(block),
+        None => Source::Covariance {
+            assume_se,
+            nearest_psd,
+        },
     };
     let opts = Options {
         samples,

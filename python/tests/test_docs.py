@@ -19,3 +19,13 @@ def test_every_public_function_has_an_example():
         obj = getattr(pmm, name)
         if callable(obj) and not isinstance(obj, type):
             assert ">>>" in (obj.__doc__ or ""), f"pmm.{name} has no example"
+
+
+def test_the_stubs_cover_the_extension_module():
+    import pathlib
+    import re
+
+    stub = (pathlib.Path(pmm.__file__).parent / "_pmm.pyi").read_text()
+    declared = set(re.findall(r"^(?:def|class) (\w+)", stub, re.M))
+    public = {n for n in dir(pmm._pmm) if not n.startswith("_") and callable(getattr(pmm._pmm, n))}
+    assert public <= declared, f"not in _pmm.pyi: {sorted(public - declared)}"

@@ -129,3 +129,21 @@ def test_a_diverged_run_warns_and_is_not_valid(tmp_path):
     assert not sim.valid
     assert sim.metrics["valid"] is False
     assert sim.trajectory.height > 2  # what was simulated is returned
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        (dict(method="bootstrap"), "needs campaign="),
+        (dict(campaign="fixtures/osv-tunnel/campaign.json"), "for method=\"bootstrap\""),
+        (dict(method="bootstrap", campaign="fixtures/osv-tunnel/campaign.json", assume_se=0.1), "resamples the records"),
+        (dict(method="bootstrap", campaign="fixtures/osv-tunnel/campaign.json", block=0), "block=0"),
+        (dict(method="jackknife"), "covariance"),
+        (dict(method="bootstrap", campaign="fixtures/osv-both/campaign.json"), "say which the model is"),
+    ],
+)
+def test_bad_uncertainty_options_are_errors(kwargs, words):
+    with pytest.raises(pmm.PmmError) as e:
+        pmm.uncertainty("fixtures/mariner/mariner.coefficients.json" if "campaign" not in kwargs else (),
+                        samples=4, duration=10, **kwargs)
+    assert words in str(e.value)

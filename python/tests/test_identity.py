@@ -115,3 +115,16 @@ def test_inspect_is_the_cli_s_json(cli):
     i = pmm.inspect(f, omega=0.053763)
     assert i.data == json.loads(out)
     assert i.format == "starccm"
+
+
+def test_a_bootstrap_study_is_the_cli_s(cli, tmp_path):
+    camp = "fixtures/osv-tunnel/realistic/campaign.json"
+    thr = "fixtures/osv-sim/thrusters.coefficients.json"
+    status, _, err = cli("uncertainty", thr, "--method", "bootstrap", "--campaign", camp, "--samples", "12",
+                         "--rudder", "20", "--no-trim", "--duration", "200", "--no-ranking", "--out", tmp_path)
+    assert status == 0, err
+    u = pmm.uncertainty(thr, method="bootstrap", campaign=camp, samples=12, rudder=20, trim=False,
+                        duration=200, ranking=False)
+    assert u.summary == json.loads((tmp_path / "uncertainty.json").read_text())
+    assert u.summary["method"] == "bootstrap"
+    assert u.samples.equals(pl.read_csv(tmp_path / "samples.csv"))

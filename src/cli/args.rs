@@ -177,25 +177,12 @@ pub fn sim_setup(
     Ok(a.setup().plan(files)?)
 }
 
-/// The campaign's configuration a command works on: `config` if the campaign has it,
-/// else its only one.
+/// The campaign's configuration a command works on ([`pmm::ingest::Campaign::pick_config`]).
 pub fn pick_config(
     campaign: &pmm::ingest::Campaign,
     config: Option<&str>,
 ) -> Result<String, CliError> {
-    let configs = campaign.configs();
-    match config {
-        Some(c) if configs.iter().any(|x| x == c) => Ok(c.to_string()),
-        Some(c) => Err(flag(format!(
-            "--config `{c}` is not in the campaign; it has {}",
-            configs.join(", ")
-        ))),
-        None if configs.len() == 1 => Ok(configs[0].clone()),
-        None => Err(flag(format!(
-            "the campaign holds configurations {}: say which the model is with --config",
-            configs.join(", ")
-        ))),
-    }
+    campaign.pick_config(config).map_err(flag)
 }
 
 /// Two numbers `A,B`.

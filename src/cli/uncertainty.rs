@@ -75,7 +75,7 @@ pub fn run(a: Args) -> ExitCode {
 }
 
 fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
-    use pmm::uncertainty::{study, Options, Source};
+    use pmm::uncertainty::{study, BootstrapBase, Options, Source};
     if a.method == MethodArg::Covariance && (a.block != 1 || a.config.is_some()) {
         return Err(flag(
             "--block and --config are for --method bootstrap (with --campaign)",
@@ -105,23 +105,13 @@ fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
                 "--method bootstrap needs --campaign CAMPAIGN.json (the records it resamples)",
             ))
         }
-        (MethodArg::Bootstrap, Some(p)) => Some(bootstrap_base(p, a.config.as_deref())?),
+        (MethodArg::Bootstrap, Some(p)) => Some(BootstrapBase::read(p, a.config.as_deref())?),
     };
-    if let Some((campaign, report, config, _)) = &identified {
-        let file = report
-            .coefficient_files(campaign)
-            .remove(config)
-            .ok_or_else(|| flag(format!("configuration `{config}` was not identified")))?;
-        files.insert(0, file);
+    if let Some(base) = &identified {
+        files.insert(0, base.file()?);
     }
     let source = match &identified {
-        Some((campaign, report, config, opts)) => Source::Bootstrap {
-            campaign,
-            report,
-            identify: opts,
-            config,
-            block: a.block,
-        },
+        Some(base) => base.source(a.block),
         None => Source::Covariance {
             assume_se: a.assume_se,
             nearest_psd: a.nearest_psd,
@@ -180,24 +170,4 @@ fn write_outputs(
         eprintln!("wrote {}", p.display());
     }
     Ok(())
-}
-
-/// The campaign of a bootstrap, identified, and the configuration it resamples.
-fn bootstrap_base(
-    path: &Path,
-    config: Option<&str>,
-) -> Result<
-    (
-        pmm::ingest::Campaign,
-        pmm::identify::IdentifyReport,
-        String,
-        pmm::identify::IdentifyOptions,
-    ),
-    CliError,
-> {
-    let campaign = pmm::ingest::read_campaign(path)?;
-    let opts = pmm::identify::IdentifyOptions::default();
-    let report = pmm::identify::identify_campaign(&campaign, &opts)?;
-    let config = pick_config(&campaign, config)?;
-    Ok((campaign, report, config, opts))
 }

@@ -200,6 +200,24 @@ impl Campaign {
         }
         out
     }
+
+    /// The configuration a command works on: `config` if the campaign has it, else its
+    /// only one; the error says which there are and what to give.
+    pub fn pick_config(&self, config: Option<&str>) -> Result<String, String> {
+        let configs = self.configs();
+        match config {
+            Some(c) if configs.iter().any(|x| x == c) => Ok(c.to_string()),
+            Some(c) => Err(format!(
+                "--config `{c}` is not in the campaign; it has {}",
+                configs.join(", ")
+            )),
+            None if configs.len() == 1 => Ok(configs[0].clone()),
+            None => Err(format!(
+                "the campaign holds configurations {}: say which the model is with --config",
+                configs.join(", ")
+            )),
+        }
+    }
 }
 
 /// A force record in ship axes, SI units, strictly increasing time.

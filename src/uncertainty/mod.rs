@@ -66,6 +66,9 @@ pub enum UncertaintyError {
     /// A bad option.
     #[error("{0}")]
     Options(String),
+    /// The campaign of a bootstrap cannot be read or identified (every problem).
+    #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
+    Campaign(Vec<crate::identify::IdentifyError>),
     /// The nominal run diverged: nothing to compare the samples with.
     #[error("the nominal run diverged ({0}): its measures are not valid, so neither are their bands; fix: simulate a maneuver the model can do (see `pmm simulate`)")]
     NominalDiverged(String),
@@ -110,6 +113,67 @@ pub enum Source<'a> {
         /// Residuals drawn in circular blocks of this many samples (1: one by one).
         block: usize,
     },
+}
+
+/// The campaign a bootstrap resamples, identified as `pmm identify` identifies it, and
+/// the configuration whose model is sampled.
+#[derive(Debug)]
+pub struct BootstrapBase {
+    /// The campaign.
+    pub campaign: crate::ingest::Campaign,
+    /// Its identification.
+    pub report: crate::identify::IdentifyReport,
+    /// The configuration sampled.
+    pub config: String,
+    /// How it was identified.
+    pub identify: crate::identify::IdentifyOptions,
+}
+
+impl BootstrapBase {
+    /// Reads and identifies the campaign at `path`; `config` names the configuration
+    /// (needed when the campaign has several).
+    pub fn read(path: &std::path::Path, config: Option<&str>) -> Result<Self, UncertaintyError> {
+        use crate::identify::IdentifyError;
+        let campaign = crate::ingest::read_campaign(path).map_err(|v| {
+            UncertaintyError::Campaign(v.into_iter().map(IdentifyError::Ingest).collect())
+        })?;
+        let identify = crate::identify::IdentifyOptions::default();
+        let report = crate::identify::identify_campaign(&campaign, &identify)
+            .map_err(UncertaintyError::Campaign)?;
+        let config = campaign
+            .pick_config(config)
+            .map_err(UncertaintyError::Options)?;
+        Ok(BootstrapBase {
+            campaign,
+            report,
+            config,
+            identify,
+        })
+    }
+
+    /// The identified coefficient file of the configuration: the model's first file.
+    pub fn file(&self) -> Result<crate::coefficients::CoefficientFile, UncertaintyError> {
+        self.report
+            .coefficient_files(&self.campaign)
+            .remove(&self.config)
+            .ok_or_else(|| {
+                UncertaintyError::Options(format!(
+                    "configuration `{}` was not identified",
+                    self.config
+                ))
+            })
+    }
+
+    /// The [`Source::Bootstrap`] of this campaign, residuals in blocks of `block`.
+    pub fn source(&self, block: usize) -> Source<'_> {
+        Source::Bootstrap {
+            campaign: &self.campaign,
+            report: &self.report,
+            identify: &self.identify,
+            config: &self.config,
+            block,
+        }
+    }
 }
 
 /// Replicate `index` of a bootstrap: the model's files with the first re-identified
