@@ -61,6 +61,24 @@ fn fix_of(message: &str) -> Option<String> {
         .map(|f| f.trim().to_string())
 }
 
+/// The fields of an error about one cell of a record.
+fn cell(
+    f: &mut ErrorFields,
+    p: &Path,
+    run: &str,
+    line: usize,
+    column: &str,
+    value: String,
+    unit: &str,
+) {
+    f.file = path(p);
+    f.run = Some(run.to_string());
+    f.row = Some(line);
+    f.column = Some(column.to_string());
+    f.value = Some(value);
+    f.unit = Some(unit.to_string());
+}
+
 /// The fields of an ingest error.
 fn ingest(e: &IngestError, f: &mut ErrorFields) {
     f.kind = "ingest";
@@ -121,14 +139,7 @@ fn ingest(e: &IngestError, f: &mut ErrorFields) {
             value,
             unit,
             ..
-        } => {
-            f.file = path(p);
-            f.run = Some(run.clone());
-            f.row = Some(*line);
-            f.column = Some(column.clone());
-            f.value = Some(value.clone());
-            f.unit = Some(unit.clone());
-        }
+        } => cell(f, p, run, *line, column, value.clone(), unit),
         IngestError::Table {
             path: p,
             line,
@@ -150,14 +161,7 @@ fn ingest(e: &IngestError, f: &mut ErrorFields) {
             column,
             value,
             ..
-        } => {
-            f.file = path(p);
-            f.run = Some(run.clone());
-            f.row = Some(*line);
-            f.column = Some(column.clone());
-            f.value = Some(crate::text::num(*value));
-            f.unit = Some("s".into());
-        }
+        } => cell(f, p, run, *line, column, crate::text::num(*value), "s"),
         #[allow(unreachable_patterns)]
         _ => {}
     }
