@@ -46,6 +46,12 @@
 //! Beside the pipeline: [`synth`] (the virtual PMM that writes campaigns from a
 //! coefficient set) and [`robustness`] (the entry points of the fuzz harness).
 //!
+//! ## Two front ends, one library
+//! The `pmm` binary (`src/cli/`) and the Python package (`python/`, PyO3) parse their
+//! arguments and call the same functions: [`simulate::setup::Setup`] is the simulator's
+//! set-up of both, [`identify::IdentifyReport::write_files`] what `identify` writes,
+//! [`error::fields`] every error's file, row, column, value, unit and fix as data.
+//!
 //! ## Example
 //! ```
 //! use pmm::terms::{Force, Term, Var};

@@ -128,3 +128,13 @@ def test_a_bootstrap_study_is_the_cli_s(cli, tmp_path):
     assert u.summary == json.loads((tmp_path / "uncertainty.json").read_text())
     assert u.summary["method"] == "bootstrap"
     assert u.samples.equals(pl.read_csv(tmp_path / "samples.csv"))
+
+
+def test_a_coefficient_set_in_memory_writes_the_identified_file(tmp_path):
+    ident = pmm.identify("fixtures/osv-both/campaign.json")
+    ident.write(tmp_path / "cli")
+    for config, model in ident.models.items():
+        p = model.write(tmp_path / f"{config}.json")
+        assert p.read_bytes() == (tmp_path / "cli" / f"{config}.coefficients.json").read_bytes()
+        again = pmm.read_coefficients(p)
+        assert again.data == model.data and again.path == p

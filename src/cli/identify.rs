@@ -144,16 +144,8 @@ fn identify(
         }
         None => println!("{}", serde_json::to_string_pretty(&files).expect("json")),
     }
-    if let Some(dir) = out {
-        match report.write_files(dir, &campaign) {
-            Ok(written) => {
-                for pair in written.chunks(2) {
-                    let [p, d] = pair else { continue };
-                    eprintln!("wrote {} and {}", p.display(), d.display());
-                }
-            }
-            Err(e) => return exit_status(Err(e.into())),
-        }
+    if let Some(Err(e)) = out.map(|dir| write(&report, dir, &campaign)) {
+        return exit_status(Err(e));
     }
     if outcome.errors.is_empty() {
         Exit::Ok.into()
@@ -164,4 +156,18 @@ fn identify(
         );
         Exit::Partial.into()
     }
+}
+
+/// Each configuration's coefficient file and diagnostics into `dir`, named on stderr.
+fn write(
+    report: &pmm::identify::IdentifyReport,
+    dir: &Path,
+    campaign: &pmm::ingest::Campaign,
+) -> Result<(), CliError> {
+    for pair in report.write_files(dir, campaign)?.chunks(2) {
+        if let [p, d] = pair {
+            eprintln!("wrote {} and {}", p.display(), d.display());
+        }
+    }
+    Ok(())
 }
