@@ -147,3 +147,15 @@ def test_bad_uncertainty_options_are_errors(kwargs, words):
         pmm.uncertainty("fixtures/mariner/mariner.coefficients.json" if "campaign" not in kwargs else (),
                         samples=4, duration=10, **kwargs)
     assert words in str(e.value)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [dict(rudder=float("nan")), dict(duration=float("inf")), dict(step=0), dict(heading=float("nan"), maneuver="zigzag"),
+     dict(max_rudder=float("nan")), dict(rudder_rate=0), dict(mass=-1.0), dict(step=1e-9, duration=1e6)],
+)
+def test_numbers_out_of_range_are_errors_for_people(options):
+    with pytest.raises(pmm.PmmError) as e:
+        pmm.simulate("fixtures/mariner/mariner.coefficients.json", **{"duration": 20, **options})
+    text = str(e.value)
+    assert "NaN" not in text and "inf " not in text and "not a number°" not in text and "not a number °" not in text

@@ -31,9 +31,13 @@ impl Rudder {
     /// Checks the limits: finite, angle and lag not negative, rate positive.
     pub fn check(&self) -> Result<(), SimError> {
         let bad = |what: &str, v: f64, unit: &str, need: &str| {
+            let value = if v.is_finite() {
+                format!("{} {unit}", crate::text::num(v))
+            } else {
+                crate::text::num(v)
+            };
             Err(SimError::Options(format!(
-                "the steering gear's {what} is {} {unit}; fix: give a finite {need} value",
-                crate::text::num(v),
+                "the steering gear's {what} is {value}; fix: give a finite {need} value"
             )))
         };
         if !(self.max_angle.is_finite() && self.max_angle >= 0.0) {

@@ -78,9 +78,13 @@ pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(
         Maneuver::ZigZag { angle, heading } => {
             finite(*angle, "the rudder angle")?;
             if !(heading.is_finite() && *heading > 0.0) {
+                let value = if heading.is_finite() {
+                    format!("{}°", crate::text::num(heading.to_degrees()))
+                } else {
+                    crate::text::num(*heading)
+                };
                 return Err(SimError::Options(format!(
-                    "the zig-zag heading change is {}°; fix: give a positive angle",
-                    crate::text::num(heading.to_degrees())
+                    "the zig-zag heading change is {value}; fix: give a positive angle"
                 )));
             }
             true
