@@ -37,28 +37,28 @@ pub enum Side {
 pub struct Setup {
     /// Turning circle, zig-zag or schedule.
     pub maneuver: ManeuverKind,
-    /// Rudder angle [deg] of the turn or zig-zag, to the side of `side`; negative turns
+    /// Rudder angle \[deg\] of the turn or zig-zag, to the side of `side`; negative turns
     /// to the other side.
     pub rudder: f64,
-    /// Heading change [deg] that reverses the zig-zag rudder (default: `rudder`).
+    /// Heading change \[deg\] that reverses the zig-zag rudder (default: `rudder`).
     pub heading: Option<f64>,
     /// Side of the turn.
     pub side: Side,
-    /// Schedule CSV (columns t [s], delta [deg], and one per tunnel thruster).
+    /// Schedule CSV (columns t \[s\], delta \[deg\], and one per tunnel thruster).
     pub commands: Option<PathBuf>,
-    /// Time step [s].
+    /// Time step \[s\].
     pub step: f64,
-    /// Duration after execute [s].
+    /// Duration after execute \[s\].
     pub duration: f64,
     /// Integrator.
     pub integrator: Integrator,
     /// Start at u = U0, v = 0, δ = 0 instead of the straight-course equilibrium.
     pub no_trim: bool,
-    /// Largest rudder angle [deg] (default: the files', else 35).
+    /// Largest rudder angle \[deg\] (default: the files', else 35).
     pub max_rudder: Option<f64>,
-    /// Largest rudder rate [deg/s] (default: the files', else 65° in 28 s).
+    /// Largest rudder rate \[deg/s\] (default: the files', else 65° in 28 s).
     pub rudder_rate: Option<f64>,
-    /// Rudder lag time constant [s] (default: the files', else none).
+    /// Rudder lag time constant \[s\] (default: the files', else none).
     pub rudder_lag: Option<f64>,
     /// Azimuth thrusters: leave out the azimuth-speed corrector (Eq. 6.25–6.26).
     pub no_corrector: bool,
@@ -70,11 +70,11 @@ pub struct Setup {
     pub tunnel: Vec<String>,
     /// Ship data (a JSON object like a coefficient file's `ship`) for every file.
     pub ship: Option<PathBuf>,
-    /// Mass [kg] for every file.
+    /// Mass \[kg\] for every file.
     pub mass: Option<f64>,
-    /// Yaw inertia about the origin [kg m²] for every file.
+    /// Yaw inertia about the origin \[kg m²\] for every file.
     pub izz: Option<f64>,
-    /// x of the centre of gravity [m] for every file.
+    /// x of the centre of gravity \[m\] for every file.
     pub xg: Option<f64>,
 }
 
@@ -132,7 +132,7 @@ impl Setup {
         }
     }
 
-    /// The rudder angle [rad] with the sign of the side.
+    /// The rudder angle \[rad\] with the sign of the side.
     pub fn signed_angle(&self) -> f64 {
         self.side_sign() * self.rudder.to_radians()
     }
