@@ -675,6 +675,13 @@ fn _pmm(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "TRAJECTORY_COLUMNS",
         pmm::simulate::output::TRAJECTORY_COLUMNS.to_vec(),
     )?;
+    m.add(
+        "WARNING_KINDS",
+        pmm::identify::WarningKind::ALL
+            .iter()
+            .map(|k| k.name())
+            .collect::<Vec<_>>(),
+    )?;
     m.add_class::<Identification>()?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(inspect, m)?)?;

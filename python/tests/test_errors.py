@@ -159,3 +159,11 @@ def test_numbers_out_of_range_are_errors_for_people(options):
         pmm.simulate("fixtures/mariner/mariner.coefficients.json", **{"duration": 20, **options})
     text = str(e.value)
     assert "NaN" not in text and "inf " not in text and "not a number°" not in text and "not a number °" not in text
+
+
+def test_every_identification_warning_kind_has_its_class():
+    kinds = set(pmm._pmm.WARNING_KINDS)
+    assert kinds == set(pmm._WARNING_CLASSES)
+    for kind in kinds:
+        cls = pmm._WARNING_CLASSES[kind]
+        assert issubclass(cls, pmm.IdentifyWarning) and cls.__name__ in pmm.__all__

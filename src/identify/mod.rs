@@ -156,6 +156,20 @@ pub enum WarningKind {
 }
 
 impl WarningKind {
+    /// Every kind, in declaration order.
+    pub const ALL: [WarningKind; 10] = [
+        WarningKind::Unconverged,
+        WarningKind::TooFewPeriods,
+        WarningKind::OmegaPrime,
+        WarningKind::Residual,
+        WarningKind::IllConditioned,
+        WarningKind::Incomplete,
+        WarningKind::Record,
+        WarningKind::Inconsistent,
+        WarningKind::Sign,
+        WarningKind::ConstantChannel,
+    ];
+
     /// The name written in files and on stderr (`omega-prime`).
     pub fn name(self) -> &'static str {
         match self {

@@ -35,6 +35,16 @@ __all__ = [
     "PmmError",
     "PmmWarning",
     "IdentifyWarning",
+    "UnconvergedWarning",
+    "TooFewPeriodsWarning",
+    "OmegaPrimeWarning",
+    "ResidualWarning",
+    "IllConditionedWarning",
+    "IncompleteWarning",
+    "RecordWarning",
+    "InconsistentWarning",
+    "SignWarning",
+    "ConstantChannelWarning",
     "SimulationWarning",
     "UncertaintyWarning",
     "Coefficients",
@@ -91,22 +101,64 @@ class UncertaintyWarning(PmmWarning):
     the tested motion)."""
 
 
+class UnconvergedWarning(IdentifyWarning):
+    """`unconverged`: a harmonic changes between the last two periods (Fig. 6.4)."""
+
+
+class TooFewPeriodsWarning(IdentifyWarning):
+    """`too-few-periods`: fewer than two whole periods: convergence cannot be checked."""
+
+
+class OmegaPrimeWarning(IdentifyWarning):
+    """`omega-prime`: ω′ outside the ITTC range 0.25–4 (memory effects)."""
+
+
+class ResidualWarning(IdentifyWarning):
+    """`residual`: the Fourier fit leaves a large residual."""
+
+
+class IllConditionedWarning(IdentifyWarning):
+    """`ill-conditioned`: the sway-yaw system is ill-conditioned."""
+
+
+class IncompleteWarning(IdentifyWarning):
+    """`incomplete`: some derivatives cannot be identified from the runs given."""
+
+
+class RecordWarning(IdentifyWarning):
+    """`record`: something noticed while reading a record (a restart)."""
+
+
+class InconsistentWarning(IdentifyWarning):
+    """`inconsistent`: a run contradicts its group's model."""
+
+
+class SignWarning(IdentifyWarning):
+    """`sign`: a damping derivative of the wrong sign, or runs disagreeing in sign."""
+
+
+class ConstantChannelWarning(IdentifyWarning):
+    """`constant-channel`: a channel holds no measured force."""
+
+
+_WARNING_CLASSES: Dict[str, type] = {
+    "unconverged": UnconvergedWarning,
+    "too-few-periods": TooFewPeriodsWarning,
+    "omega-prime": OmegaPrimeWarning,
+    "residual": ResidualWarning,
+    "ill-conditioned": IllConditionedWarning,
+    "incomplete": IncompleteWarning,
+    "record": RecordWarning,
+    "inconsistent": InconsistentWarning,
+    "sign": SignWarning,
+    "constant-channel": ConstantChannelWarning,
+}
+
+
 def _identify_warning_class(kind: str) -> type:
-    """One subclass of :class:`IdentifyWarning` per kind (``omega-prime`` →
-    ``OmegaPrimeWarning``), so that ``warnings.simplefilter`` can pick one."""
-    name = "".join(p.capitalize() for p in kind.split("-")) + "Warning"
-    cls = _WARNING_CLASSES.get(name)
-    if cls is None:
-        cls = type(name, (IdentifyWarning,), {"__doc__": f"The identification's `{kind}` warning.", "__module__": __name__})
-        _WARNING_CLASSES[name] = cls
-        globals()[name] = cls
-    return cls
-
-
-_WARNING_CLASSES: Dict[str, type] = {}
-for _kind in ("unconverged", "too-few-periods", "omega-prime", "residual", "ill-conditioned",
-              "incomplete", "record", "inconsistent", "sign", "constant-channel"):
-    _identify_warning_class(_kind)
+    """The :class:`IdentifyWarning` subclass of a kind (``omega-prime`` →
+    :class:`OmegaPrimeWarning`), so that ``warnings.simplefilter`` can pick one."""
+    return _WARNING_CLASSES.get(kind, IdentifyWarning)
 
 
 def _warn(w: PmmWarning) -> None:
