@@ -22,6 +22,8 @@ while not (ROOT / "Cargo.toml").exists() and ROOT != ROOT.parent:
 os.chdir(ROOT)
 SHARED = ROOT.parent / "shared"
 plt.rcParams.update({"figure.dpi": 90, "axes.grid": True, "grid.alpha": 0.3})
+# pmm's warnings (pmm.PmmWarning subclasses) one line each: the kind and what it means.
+warnings.formatwarning = lambda message, category, *args, **kwargs: f"{category.__name__}: {message}\\n"
 print("pmm", pmm.__version__)'''
 
 NB1 = [
@@ -255,9 +257,7 @@ hull = ident.models["tunnel"]
 print(hull, "— covariance of", hull.covariance.height, "derivatives")
 u = pmm.uncertainty([hull, "fixtures/osv-sim/thrusters.coefficients.json"], samples=300, seed=7,
                     rudder=20, trim=False, duration=300)
-print(u.summary["counts"])
-for w in u.warnings:
-    print("warning:", w)'''),
+print(u.summary["counts"])  # the warnings below arrive through Python's warnings module'''),
     ("markdown", "The warnings matter: the turn slows the ship well below the tested speeds, so every number here extrapolates the derivatives beyond the captive tests, and some drawn models cannot do the maneuver at all. The statistics of the usable samples:"),
     ("code", '''u.stats.select("measure", "nominal", "mean", "std", "p2.5", "p97.5", "count")'''),
     ("code", '''band = u.summary["band"]
