@@ -149,17 +149,18 @@ impl Identification {
             .iter()
             .find(|r| r.spec.id == run)
             .ok_or_else(|| {
-                option_error(
+                let runs: Vec<&str> = self
+                    .report
+                    .runs
+                    .iter()
+                    .map(|r| r.spec.id.as_str())
+                    .collect();
+                raise(
                     py,
-                    format!(
+                    &[&pmm::identify::IdentifyError::Options(format!(
                         "no fitted run `{run}`; the runs are {}",
-                        self.report
-                            .runs
-                            .iter()
-                            .map(|r| r.spec.id.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
+                        runs.join(", ")
+                    ))],
                 )
             })?;
         let model = self.report.model_of_run(run).unwrap_or_default();

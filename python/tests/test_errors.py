@@ -167,3 +167,12 @@ def test_every_identification_warning_kind_has_its_class():
     for kind in kinds:
         cls = pmm._WARNING_CLASSES[kind]
         assert issubclass(cls, pmm.IdentifyWarning) and cls.__name__ in pmm.__all__
+
+
+def test_an_unknown_run_s_fit_is_an_identify_error():
+    ident = pmm.identify("fixtures/osv-bare/campaign.json")
+    with pytest.raises(pmm.PmmError) as e:
+        ident._inner.fit("nosuch")
+    assert e.value.kind == "identify" and "bare-sway-U2" in str(e.value)
+    with pytest.raises(KeyError):
+        ident.fits["nosuch"]
