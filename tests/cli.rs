@@ -714,3 +714,41 @@ fn inspect_shows_columns_units_sampling_and_periods() {
         .assert()
         .code(2);
 }
+
+#[test]
+fn a_maneuver_starts_from_the_initial_state_given() {
+    let dir = tempfile::tempdir().unwrap();
+    pmm()
+        .args(["simulate", "fixtures/mariner/mariner.coefficients.json"])
+        .args(["--initial", "5,0.25,-0.5", "--duration", "20", "--out"])
+        .arg(dir.path())
+        .current_dir(root())
+        .assert()
+        .success();
+    let csv = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
+    let first: Vec<f64> = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    // t, x0, y0, psi, u, v, r: u and v in m/s, r given in deg/s and written in rad/s.
+    assert_eq!(first[4], 5.0);
+    assert_eq!(first[5], 0.25);
+    assert_eq!(first[6], (-0.5f64).to_radians());
+    for bad in ["5,0", "5,nan,0", "a,b,c", "1,2,3,4"] {
+        let a = pmm()
+            .args([
+                "simulate",
+                "fixtures/mariner/mariner.coefficients.json",
+                "--initial",
+                bad,
+            ])
+            .current_dir(root())
+            .assert()
+            .code(2);
+        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(err.contains("U,V,R"), "{err}");
+    }
+}

@@ -273,7 +273,7 @@ fn write_coefficients(py: Python<'_>, model: ModelArg, path: PathBuf) -> PyResul
 // ---------------------------------------------------------------- set-up
 
 /// The options every simulating function takes, by name, as `pmm simulate`'s flags.
-const SETUP_KEYS: [&str; 20] = [
+const SETUP_KEYS: [&str; 21] = [
     "maneuver",
     "rudder",
     "heading",
@@ -283,6 +283,7 @@ const SETUP_KEYS: [&str; 20] = [
     "duration",
     "integrator",
     "trim",
+    "initial",
     "max_rudder",
     "rudder_rate",
     "rudder_lag",
@@ -350,6 +351,12 @@ fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
             "step" => s.step = num()?,
             "duration" => s.duration = num()?,
             "trim" => s.no_trim = !flag()?,
+            "initial" => {
+                let (u, v0, r) = v
+                    .extract::<(f64, f64, f64)>()
+                    .map_err(|_| bad("give (u, v, r): m/s, m/s, deg/s"))?;
+                s.initial = Some([u, v0, r]);
+            }
             "max_rudder" => s.max_rudder = Some(num()?),
             "rudder_rate" => s.rudder_rate = Some(num()?),
             "rudder_lag" => s.rudder_lag = Some(num()?),

@@ -138,3 +138,12 @@ def test_a_coefficient_set_in_memory_writes_the_identified_file(tmp_path):
         assert p.read_bytes() == (tmp_path / "cli" / f"{config}.coefficients.json").read_bytes()
         again = pmm.read_coefficients(p)
         assert again.data == model.data and again.path == p
+
+
+def test_a_maneuver_from_an_initial_state_is_the_cli_s(cli, tmp_path):
+    m = "fixtures/mariner/mariner.coefficients.json"
+    status, _, err = cli("simulate", m, "--initial", "6,0.3,-0.2", "--duration", "60", "--out", tmp_path)
+    assert status == 0, err
+    sim = pmm.simulate(m, initial=(6, 0.3, -0.2), duration=60)
+    assert sim.trajectory.equals(pl.read_csv(tmp_path / "trajectory.csv"))
+    assert sim.trajectory["u"][0] == 6.0

@@ -66,6 +66,10 @@ pub struct SimArgs {
     /// Start at u = U0, v = 0, δ = 0 instead of the straight-course equilibrium.
     #[arg(long)]
     pub no_trim: bool,
+    /// Start from the state U,V,R instead: u and v [m/s], r [deg/s], e.g. `--initial
+    /// 1.5,0,0` (the rudder starts at the trim's, or at the schedule's first command).
+    #[arg(long, value_parser = triple, allow_hyphen_values = true)]
+    pub initial: Option<[f64; 3]>,
     /// Largest rudder angle [deg] (default: the model's, else 35).
     #[arg(long, allow_negative_numbers = true)]
     pub max_rudder: Option<f64>,
@@ -147,6 +151,7 @@ impl SimArgs {
                 IntegratorArg::Euler => pmm::simulate::Integrator::Euler,
             },
             no_trim: self.no_trim,
+            initial: self.initial,
             max_rudder: self.max_rudder,
             rudder_rate: self.rudder_rate,
             rudder_lag: self.rudder_lag,
@@ -183,6 +188,19 @@ pub fn pick_config(
     config: Option<&str>,
 ) -> Result<String, CliError> {
     campaign.pick_config(config).map_err(flag)
+}
+
+/// Three numbers `A,B,C`, each finite.
+pub fn triple(s: &str) -> Result<[f64; 3], CliError> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| flag(format!("`{s}`: write three numbers U,V,R")))?;
+    match v[..] {
+        [a, b, c] if v.iter().all(|x| x.is_finite()) => Ok([a, b, c]),
+        _ => Err(flag(format!("`{s}`: write three finite numbers U,V,R"))),
+    }
 }
 
 /// Two numbers `A,B`.

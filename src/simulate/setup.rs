@@ -54,6 +54,9 @@ pub struct Setup {
     pub integrator: Integrator,
     /// Start at u = U0, v = 0, δ = 0 instead of the straight-course equilibrium.
     pub no_trim: bool,
+    /// Start from this state instead: u, v \[m/s\] and r \[deg/s\] (the rudder from
+    /// the trim, or the schedule's first command).
+    pub initial: Option<[f64; 3]>,
     /// Largest rudder angle \[deg\] (default: the files', else 35).
     pub max_rudder: Option<f64>,
     /// Largest rudder rate \[deg/s\] (default: the files', else 65° in 28 s).
@@ -90,6 +93,7 @@ impl Default for Setup {
             duration: 900.0,
             integrator: Integrator::Rk4,
             no_trim: false,
+            initial: None,
             max_rudder: None,
             rudder_rate: None,
             rudder_lag: None,
@@ -323,9 +327,9 @@ fn plan(files: &[CoefficientFile], a: &Setup) -> Result<(Maneuver, RunOptions), 
         duration: a.duration,
         integrator: a.integrator,
         trim: !a.no_trim,
+        initial: a.initial.map(|[u, v, r]| [u, v, r.to_radians()]),
         rudder,
         tunnel_commands,
-        initial: None,
     };
     Ok((maneuver, opts))
 }

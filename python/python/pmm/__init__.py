@@ -444,7 +444,8 @@ def simulate(models: Union[ModelLike, Sequence[ModelLike]], out: Optional[PathLi
     "zigzag", "schedule"), ``rudder`` [deg], ``heading`` [deg], ``side`` ("port",
     "starboard"), ``commands`` (schedule CSV), ``step`` [s], ``duration`` [s],
     ``integrator`` ("rk4", "euler"), ``trim`` (False: start at u = U0 without the
-    straight-course equilibrium), ``max_rudder``, ``rudder_rate``, ``rudder_lag``,
+    straight-course equilibrium), ``initial`` ((u, v, r): start from this state, m/s,
+    m/s, deg/s), ``max_rudder``, ``rudder_rate``, ``rudder_lag``,
     ``corrector``, ``crossflow`` (C1, C2), ``thruster`` ({name: "off" | "steered" |
     "fixed:DEG"}), ``tunnel`` (["bow=1@120", ...]), ``ship`` (JSON file), ``mass``,
     ``izz``, ``xg``. With ``out``, trajectory.csv and metrics.json are written there.
