@@ -179,14 +179,20 @@ print("kept:", ", ".join(red.kept))'''),
     ("markdown", "## The reduced model's turn\n\nThe reduced set is a coefficient set in memory; `pmm.simulate` takes it as it takes a file."),
     ("code", '''full = pmm.simulate([HULL, AZIMUTH], **TURN)
 reduced = pmm.simulate(red.model, **TURN)
+kept = pmm.reduce([HULL, AZIMUTH], preset="bow-thruster", keep=["Yrr", "Nrr"])
+reduced_even = pmm.simulate(kept.model, **TURN)
+runs = [(full, "full model"), (reduced, "reduced (Eq. 6.12–6.14)"), (reduced_even, "reduced + Yrr, Nrr")]
 fig, ax = plt.subplots(figsize=(5.5, 5.5))
-for sim, label in [(full, "full model"), (reduced, "reduced (Eq. 6.12–6.14)")]:
+for sim, label in runs:
     ax.plot(sim.trajectory["y0"], sim.trajectory["x0"], label=label)
 ax.set_aspect("equal"); ax.set_xlabel("y₀ [m] (starboard)"); ax.set_ylabel("x₀ [m]")
 ax.legend(); ax.set_title("reference turn, 300 s")
 plt.show()
-keys = ["advance_l", "tactical_diameter_l", "turning_diameter_l", "drift_deg"]
-pl.DataFrame({"measure": keys, "full": [full.metrics[k] for k in keys], "reduced": [reduced.metrics[k] for k in keys]})'''),
+keys = ["advance_l", "tactical_diameter_l", "turning_diameter_l", "drift_deg", "r_prime"]
+pl.DataFrame({"measure": keys, **{label: [sim.metrics[k] for k in keys] for sim, label in runs}})'''),
+    ("markdown", """The reduced turn is wider. The steady yaw rate r′ of these turns is about 1.1–1.2, four times the largest r′ of the yaw tests (0.3). This far out, terms that the reduced structure drops carry real force; keeping the even terms Y_rr and N_rr (large in the tunnel-propeller hull) moves the turn only a little of the way back (the table above). This fixture carries no validity envelope, and the simulator says that it cannot check the runs against the tests; the sets `pmm.identify` writes carry one (notebook 5 shows a run flagged outside it)."""),
+    ("code", '''for sim, label in runs:
+    print(f"{label}: {sim.lines[0]}")'''),
 ]
 
 NB4 = [
