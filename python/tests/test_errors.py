@@ -176,3 +176,14 @@ def test_an_unknown_run_s_fit_is_an_identify_error():
     assert e.value.kind == "identify" and "bare-sway-U2" in str(e.value)
     with pytest.raises(KeyError):
         ident.fits["nosuch"]
+
+
+def test_a_run_outside_the_tested_motion_warns_and_stays_valid():
+    ident = pmm.identify("fixtures/osv-tunnel/realistic/campaign.json")
+    with pytest.warns(pmm.SimulationWarning) as record:
+        sim = pmm.simulate([ident.models["tunnel"], "fixtures/osv-sim/thrusters.coefficients.json"],
+                           rudder=20, trim=False, duration=300)
+    assert sim.valid
+    kinds = [w.message.kind for w in record]
+    assert kinds.count("envelope") == len(sim.metrics["envelope"]) >= 1
+    assert any("Δu′ reaches" in str(w.message) for w in record)

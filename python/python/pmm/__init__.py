@@ -461,10 +461,8 @@ def simulate(models: Union[ModelLike, Sequence[ModelLike]], out: Optional[PathLi
     r = Simulation(_pmm.simulate(_model_args(models), None if out is None else os.fspath(out), **options))
     if not r.valid:
         _warn(SimulationWarning("the run diverged; its measures are not valid: " + "; ".join(r.lines[:2]), kind="diverged"))
-    else:
-        for line in r.lines:
-            if line.startswith("warning"):
-                _warn(SimulationWarning(line, kind="validity"))
+    for e in r.metrics.get("envelope", []):
+        _warn(SimulationWarning(f"outside the tested motion: {e['message']}", kind="envelope"))
     return r
 
 
