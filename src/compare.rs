@@ -285,6 +285,23 @@ pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
 }
 
 impl Comparison {
+    /// Writes `comparison.csv` ([`Comparison::to_csv`]) and
+    /// `increment.coefficients.json` (the set B − A of [`increment`]) into `dir`
+    /// (created), atomically; returns the two paths.
+    pub fn write_files(
+        &self,
+        dir: &std::path::Path,
+        increment: &CoefficientFile,
+    ) -> Result<[std::path::PathBuf; 2], crate::coefficients::WriteError> {
+        use crate::coefficients::{write_atomic, WriteError};
+        std::fs::create_dir_all(dir).map_err(WriteError::at(dir))?;
+        let p = dir.join("comparison.csv");
+        write_atomic(&p, self.to_csv().as_bytes()).map_err(WriteError::at(&p))?;
+        let q = dir.join("increment.coefficients.json");
+        increment.write(&q).map_err(WriteError::at(&q))?;
+        Ok([p, q])
+    }
+
     /// `comparison.csv`: `name, a, b, difference, ratio, force_change, significant`.
     pub fn to_csv(&self) -> String {
         let mut s = String::from("name,a,b,difference,ratio,force_change,significant\n");

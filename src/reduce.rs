@@ -184,6 +184,28 @@ fn has(model: &CoefficientFile, t: &Term) -> bool {
         .any(|n| n.parse::<Term>().ok().as_ref() == Some(t))
 }
 
+/// The structure a set is reduced to.
+#[derive(Debug, Clone, Copy)]
+pub enum Structure<'a> {
+    /// What the ranking in this `sensitivity.csv` marks significant ([`from_ranking`]).
+    Ranking(&'a Path),
+    /// A thesis preset by name ([`preset_keeping`]).
+    Preset(&'a str),
+}
+
+/// Reduces the sum of `files` to `structure`, keeping `keep` as well: what
+/// `pmm reduce --from` / `--preset` with `--keep` does.
+pub fn reduce(
+    files: &[CoefficientFile],
+    structure: Structure<'_>,
+    keep: &[Term],
+) -> Result<Reduction, ReduceError> {
+    match structure {
+        Structure::Ranking(p) => from_ranking(files, &read_ranking(p)?, keep),
+        Structure::Preset(name) => preset_keeping(files, name.parse()?, keep),
+    }
+}
+
 /// [`preset`], and then every derivative of `keep` that the model has and the preset
 /// dropped, kept too (the always-keep list of `pmm reduce --keep`).
 pub fn preset_keeping(

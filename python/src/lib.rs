@@ -29,7 +29,6 @@ create_exception!(
 /// of them in `errors`.
 fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr {
     let all: Vec<pmm::error::ErrorFields> = errors.iter().map(|e| pmm::error::fields(*e)).collect();
-    let first = all.first().cloned().unwrap_or_default();
     let message = all
         .iter()
         .map(|f| pmm::strict::people(&f.message))
@@ -38,14 +37,14 @@ fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr
     let err = PmmError::new_err(message);
     let set = || -> PyResult<()> {
         let v = err.value(py);
-        v.setattr("kind", first.kind)?;
-        v.setattr("file", first.file.clone())?;
-        v.setattr("run", first.run.clone())?;
-        v.setattr("row", first.row)?;
-        v.setattr("column", first.column.clone())?;
-        v.setattr("value", first.value.clone())?;
-        v.setattr("unit", first.unit.clone())?;
-        v.setattr("fix", first.fix.clone())?;
+        let first = field_dict(py, &all.first().cloned().unwrap_or_default())?;
+        for (k, x) in first.iter() {
+            let key: String = k.extract()?;
+            // The exception's own message is every error's; `errors` keeps each one's.
+            if key != "message" {
+                v.setattr(key.as_str(), x)?;
+            }
+        }
         v.setattr("errors", fields_list(py, &all)?)?;
         Ok(())
     };
@@ -55,23 +54,35 @@ fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr
     }
 }
 
+/// [`raise`] of a list of one library error type (every bad run of a campaign).
+fn raise_all<E: std::error::Error + 'static>(py: Python<'_>, errors: &[E]) -> PyErr {
+    let refs: Vec<&(dyn std::error::Error + 'static)> = errors.iter().map(|e| e as _).collect();
+    raise(py, &refs)
+}
+
+/// One error's fields as a dict: kind, message (for people), file, run, row, column,
+/// value, unit, fix.
+fn field_dict<'py>(py: Python<'py>, f: &pmm::error::ErrorFields) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("kind", f.kind)?;
+    d.set_item("message", pmm::strict::people(&f.message))?;
+    d.set_item("file", &f.file)?;
+    d.set_item("run", &f.run)?;
+    d.set_item("row", f.row)?;
+    d.set_item("column", &f.column)?;
+    d.set_item("value", &f.value)?;
+    d.set_item("unit", &f.unit)?;
+    d.set_item("fix", &f.fix)?;
+    Ok(d)
+}
+
 fn fields_list<'py>(
     py: Python<'py>,
     all: &[pmm::error::ErrorFields],
 ) -> PyResult<Bound<'py, PyList>> {
     let list = PyList::empty(py);
     for f in all {
-        let d = PyDict::new(py);
-        d.set_item("kind", f.kind)?;
-        d.set_item("message", pmm::strict::people(&f.message))?;
-        d.set_item("file", &f.file)?;
-        d.set_item("run", &f.run)?;
-        d.set_item("row", f.row)?;
-        d.set_item("column", &f.column)?;
-        d.set_item("value", &f.value)?;
-        d.set_item("unit", &f.unit)?;
-        d.set_item("fix", &f.fix)?;
-        list.append(d)?;
+        list.append(field_dict(py, f)?)?;
     }
     Ok(list)
 }
@@ -103,10 +114,13 @@ struct Identification {
 
 #[pymethods]
 impl Identification {
-    /// The coefficient files, one per configuration, as JSON text (`{config: file}`,
-    /// each file as `pmm identify --out` writes it).
-    fn coefficient_files(&self) -> String {
-        json(&self.report.coefficient_files(&self.campaign))
+    /// The coefficient files, one per configuration: (config, the file as JSON text).
+    fn coefficient_files(&self) -> Vec<(String, String)> {
+        self.report
+            .coefficient_files(&self.campaign)
+            .iter()
+            .map(|(config, file)| (config.clone(), json(file)))
+            .collect()
     }
 
     /// A configuration's diagnostics (`<config>.diagnostics.json`) as JSON text.
@@ -203,10 +217,7 @@ fn identify(
     periods: Option<usize>,
     partial: bool,
 ) -> PyResult<Identification> {
-    let c = pmm::ingest::read_campaign(&campaign).map_err(|errors| {
-        let refs: Vec<&(dyn std::error::Error + 'static)> = errors.iter().map(|e| e as _).collect();
-        raise(py, &refs)
-    })?;
+    let c = pmm::ingest::read_campaign(&campaign).map_err(|errors| raise_all(py, &errors))?;
     let opts = IdentifyOptions {
         order,
         periods,
@@ -214,9 +225,7 @@ fn identify(
     };
     let outcome = py.detach(|| identify_campaign_with(&c, &opts, &|_, _| {}));
     if !outcome.errors.is_empty() && !partial {
-        let refs: Vec<&(dyn std::error::Error + 'static)> =
-            outcome.errors.iter().map(|e| e as _).collect();
-        return Err(raise(py, &refs));
+        return Err(raise_all(py, &outcome.errors));
     }
     Ok(Identification {
         errors: outcome
@@ -466,14 +475,10 @@ fn simulate<'py>(
             .map_err(py_err(py))?;
     }
     let d = PyDict::new(py);
+    let rows: Vec<[f64; 10]> = run.states.iter().map(output::trajectory_row).collect();
     let columns = PyDict::new(py);
     for (k, name) in output::TRAJECTORY_COLUMNS.iter().enumerate() {
-        let col: Vec<f64> = run
-            .states
-            .iter()
-            .map(|s| output::trajectory_row(s)[k])
-            .collect();
-        columns.set_item(name, col)?;
+        columns.set_item(name, rows.iter().map(|r| r[k]).collect::<Vec<f64>>())?;
     }
     d.set_item("trajectory", columns)?;
     d.set_item("metrics", json(&measures.metrics))?;
@@ -505,15 +510,7 @@ fn compare(
     let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);
     let inc = increment(&fa, &fb);
     if let Some(dir) = &out {
-        use pmm::coefficients::{write_atomic, WriteError};
-        let w = || -> Result<(), WriteError> {
-            std::fs::create_dir_all(dir).map_err(WriteError::at(dir))?;
-            let p = dir.join("comparison.csv");
-            write_atomic(&p, c.to_csv().as_bytes()).map_err(WriteError::at(&p))?;
-            let q = dir.join("increment.coefficients.json");
-            inc.write(&q).map_err(WriteError::at(&q))
-        };
-        w().map_err(py_err(py))?;
+        c.write_files(dir, &inc).map_err(py_err(py))?;
     }
     Ok((json(&c), json(&inc)))
 }
@@ -575,7 +572,7 @@ fn reduce(
     ranking: Option<PathBuf>,
     keep: Vec<String>,
 ) -> PyResult<(String, String)> {
-    use pmm::reduce::{from_ranking, preset_keeping, read_ranking, Preset};
+    use pmm::reduce::{reduce, Structure};
     let files = read_models(py, &models)?;
     let keep: Vec<pmm::terms::Term> = keep
         .iter()
@@ -584,15 +581,9 @@ fn reduce(
                 .map_err(|e| option_error(py, format!("keep `{n}`: {e}; use a name of spec §1")))
         })
         .collect::<PyResult<_>>()?;
-    let r = match (ranking, preset) {
-        (Some(p), None) => {
-            let ranking = read_ranking(&p).map_err(py_err(py))?;
-            from_ranking(&files, &ranking, &keep).map_err(py_err(py))?
-        }
-        (None, Some(name)) => {
-            let preset: Preset = name.parse().map_err(py_err(py))?;
-            preset_keeping(&files, preset, &keep).map_err(py_err(py))?
-        }
+    let structure = match (&ranking, &preset) {
+        (Some(p), None) => Structure::Ranking(p),
+        (None, Some(name)) => Structure::Preset(name),
         _ => {
             return Err(option_error(
                 py,
@@ -600,6 +591,7 @@ fn reduce(
             ))
         }
     };
+    let r = reduce(&files, structure, &keep).map_err(py_err(py))?;
     Ok((json(&r), json(&r.file)))
 }
 

@@ -1,7 +1,7 @@
 //! `pmm compare`: two coefficient sets, or two configurations of one campaign.
 
-use crate::cli::{create_dir, flag, write_error, CliError};
-use pmm::coefficients::{write_atomic, CoefficientFile};
+use crate::cli::{flag, CliError};
+use pmm::coefficients::CoefficientFile;
 use pmm::identify::IdentifyOptions;
 use pmm::ingest::read_campaign;
 use std::path::{Path, PathBuf};
@@ -86,11 +86,7 @@ fn compare_cmd(
     println!("A = {}\nB = {}", fa.name, fb.name);
     print!("{}", c.to_table(top));
     if let Some(dir) = out {
-        create_dir(dir)?;
-        let p = dir.join("comparison.csv");
-        write_atomic(&p, c.to_csv().as_bytes()).map_err(write_error(&p))?;
-        let q = dir.join("increment.coefficients.json");
-        increment(&fa, &fb).write(&q).map_err(write_error(&q))?;
+        let [p, q] = c.write_files(dir, &increment(&fa, &fb))?;
         eprintln!("wrote {} and {}", p.display(), q.display());
         for w in pmm::compare::set_plots(dir, &fa, &fb, &c, &TestAmplitudes::default())? {
             eprintln!("wrote {}", w.display());

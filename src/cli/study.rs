@@ -8,7 +8,7 @@ use pmm::coefficients::{merge, CoefficientFile};
 use pmm::identify::{fit_run, IdentifyOptions};
 use pmm::ingest::{read_campaign, read_record};
 use pmm::plot::{bar_chart, Bar};
-use pmm::reduce::{self, Preset, Reduction, RunNrms};
+use pmm::reduce::{self, Reduction, RunNrms};
 use pmm::sensitivity::{
     rank, replacement_study, select, Deviation, RankOptions, Scenario, TurningParameters, Weights,
 };
@@ -246,18 +246,16 @@ pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), 
                 .map_err(|e| flag(format!("--keep `{n}`: {e}; use a name of spec §1")))
         })
         .collect::<Result<_, _>>()?;
-    let r: Reduction = match (c.from, c.preset) {
-        (Some(p), None) => {
-            let ranking = reduce::read_ranking(p)?;
-            reduce::from_ranking(&files, &ranking, &keep)?
-        }
-        (None, Some(name)) => reduce::preset_keeping(&files, name.parse::<Preset>()?, &keep)?,
+    let structure = match (c.from, c.preset) {
+        (Some(p), None) => reduce::Structure::Ranking(p),
+        (None, Some(name)) => reduce::Structure::Preset(name),
         _ => {
             return Err(flag(
                 "give either --from DIR/sensitivity.csv or --preset NAME",
             ))
         }
     };
+    let r: Reduction = reduce::reduce(&files, structure, &keep)?;
     create_dir(c.out)?;
     let path = c.out.join("reduced.coefficients.json");
     r.file.write(&path).map_err(write_error(&path))?;

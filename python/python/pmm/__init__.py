@@ -331,7 +331,7 @@ class Identification:
         self.campaign = Path(campaign)
         self.models: Dict[str, Coefficients] = {
             config: Coefficients(text, label=f"{campaign} ({config})")
-            for config, text in _split_files(inner.coefficient_files()).items()
+            for config, text in inner.coefficient_files()
         }
         self.warnings: List[PmmWarning] = [
             _identify_warning_class(w["kind"])(w["message"], kind=w["kind"], run=w.get("run"))
@@ -386,13 +386,6 @@ class Identification:
 
     def __repr__(self) -> str:
         return f"Identification(campaign={str(self.campaign)!r}, configs={self.configs}, warnings={len(self.warnings)})"
-
-
-def _split_files(text: str) -> Dict[str, str]:
-    """``{config: file}`` JSON text into each file's own JSON text (the library's
-    numbers untouched: json re-encodes floats by their shortest repr, which reads back
-    to the same double)."""
-    return {config: json.dumps(f) for config, f in json.loads(text).items()}
 
 
 def identify(campaign: PathLike, order: int = 3, periods: Optional[int] = None, partial: bool = False) -> Identification:
