@@ -56,13 +56,6 @@ impl Inspection {
     }
 }
 
-/// Reads a record file as pmm would and describes it: format, columns and header units,
-/// sampling, duration. `time` names the time column (default: a column called time, t,
-/// `Physical Time…` or `Time…`, else the first).
-pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestError> {
-    inspect_file(path, time)
-}
-
 /// Why a run's ω cannot be used to count a record's periods; `None` when it can.
 pub fn bad_omega(omega: f64) -> Option<String> {
     (!(omega.is_finite() && omega > 1e-9 && omega < 1e9)).then(|| {
@@ -80,7 +73,7 @@ pub fn inspect_json(
     time: Option<&str>,
     omega: Option<f64>,
 ) -> Result<serde_json::Value, IngestError> {
-    let i = inspect_file(path, time)?;
+    let i = inspect(path, time)?;
     let mut v = serde_json::to_value(&i).expect("inspections serialize");
     if let Some(w) = omega {
         v["periods"] = serde_json::json!(i.periods(w));
@@ -88,7 +81,10 @@ pub fn inspect_json(
     Ok(v)
 }
 
-fn inspect_file(path: &Path, time: Option<&str>) -> Result<Inspection, IngestError> {
+/// Reads a record file as pmm would and describes it: format, columns and header units,
+/// sampling, duration. `time` names the time column (default: a column called time, t,
+/// `Physical Time…` or `Time…`, else the first).
+pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestError> {
     let table_err = |problem: String, fix: &str| IngestError::Table {
         path: path.into(),
         line: None,

@@ -150,16 +150,6 @@ impl Setup {
             .collect::<Result<Vec<_>, _>>()?;
         self.apply(files)
     }
-
-    /// Applies the ship, mass and azimuth thruster options to files already read.
-    pub fn apply(&self, files: Vec<CoefficientFile>) -> Result<Vec<CoefficientFile>, SetupError> {
-        apply(files, self)
-    }
-
-    /// The maneuver and run options for these files.
-    pub fn plan(&self, files: &[CoefficientFile]) -> Result<(Maneuver, RunOptions), SetupError> {
-        plan(files, self)
-    }
 }
 
 /// `--ship`, `--mass`, `--izz`, `--xg` applied to every file.
@@ -199,11 +189,10 @@ fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError
             t.draft = s.draft.or(t.draft);
         }
     }
-    let b = a;
     for (name, v, positive) in [
-        ("--mass", b.mass, true),
-        ("--izz", b.izz, true),
-        ("--xg", b.xg, false),
+        ("--mass", a.mass, true),
+        ("--izz", a.izz, true),
+        ("--xg", a.xg, false),
     ] {
         if let Some(v) = v.filter(|v| !v.is_finite() || (positive && *v <= 0.0)) {
             return Err(flag(format!(
@@ -214,124 +203,133 @@ fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError
         }
     }
     for f in files.iter_mut() {
-        f.ship.mass = b.mass.or(f.ship.mass);
-        f.ship.izz = b.izz.or(f.ship.izz);
-        f.ship.xg = b.xg.or(f.ship.xg);
+        f.ship.mass = a.mass.or(f.ship.mass);
+        f.ship.izz = a.izz.or(f.ship.izz);
+        f.ship.xg = a.xg.or(f.ship.xg);
     }
     Ok(())
 }
 
-/// Reads coefficient files and applies the ship and azimuth thruster options.
-fn apply(mut files: Vec<CoefficientFile>, a: &Setup) -> Result<Vec<CoefficientFile>, SetupError> {
-    use crate::coefficients::{AzimuthOptions, ThrusterMode};
-    apply_ship(&mut files, a)?;
-    let names: Vec<String> = files
-        .iter()
-        .flat_map(|f| f.azimuth_thrusters.iter().map(|t| t.name.clone()))
-        .collect();
-    if (a.no_corrector || a.crossflow.is_some() || !a.thruster.is_empty()) && names.is_empty() {
-        return Err(flag("--no-corrector, --crossflow and --thruster act on azimuth thruster devices, and no file has `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json)"));
-    }
-    for spec in &a.thruster {
-        let (name, mode) = spec.split_once('=').ok_or_else(|| {
-            flag(format!(
-                "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
-            ))
-        })?;
-        let mode = match mode {
-            "off" => ThrusterMode::Off,
-            "steered" => ThrusterMode::Steered,
-            m => match m.strip_prefix("fixed:").map(str::parse::<f64>) {
-                Some(Ok(d)) if d.is_finite() => ThrusterMode::Fixed(d),
-                _ => {
-                    return Err(flag(format!(
-                        "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
-                    )))
-                }
-            },
-        };
-        let mut found = false;
-        for t in files
-            .iter_mut()
-            .flat_map(|f| f.azimuth_thrusters.iter_mut())
-            .filter(|t| t.name == name)
+impl Setup {
+    /// Applies the ship, mass and azimuth thruster options to files already read.
+    pub fn apply(
+        &self,
+        mut files: Vec<CoefficientFile>,
+    ) -> Result<Vec<CoefficientFile>, SetupError> {
+        use crate::coefficients::{AzimuthOptions, ThrusterMode};
+        apply_ship(&mut files, self)?;
+        let names: Vec<String> = files
+            .iter()
+            .flat_map(|f| f.azimuth_thrusters.iter().map(|t| t.name.clone()))
+            .collect();
+        if (self.no_corrector || self.crossflow.is_some() || !self.thruster.is_empty())
+            && names.is_empty()
         {
-            t.mode = mode;
-            found = true;
+            return Err(flag("--no-corrector, --crossflow and --thruster act on azimuth thruster devices, and no file has `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json)"));
         }
-        if !found {
-            return Err(flag(format!(
-                "--thruster `{spec}`: no thruster `{name}`; the model has {}",
-                names.join(", ")
-            )));
+        for spec in &self.thruster {
+            let (name, mode) = spec.split_once('=').ok_or_else(|| {
+                flag(format!(
+                    "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
+                ))
+            })?;
+            let mode = match mode {
+                "off" => ThrusterMode::Off,
+                "steered" => ThrusterMode::Steered,
+                m => match m.strip_prefix("fixed:").map(str::parse::<f64>) {
+                    Some(Ok(d)) if d.is_finite() => ThrusterMode::Fixed(d),
+                    _ => {
+                        return Err(flag(format!(
+                            "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
+                        )))
+                    }
+                },
+            };
+            let mut found = false;
+            for t in files
+                .iter_mut()
+                .flat_map(|f| f.azimuth_thrusters.iter_mut())
+                .filter(|t| t.name == name)
+            {
+                t.mode = mode;
+                found = true;
+            }
+            if !found {
+                return Err(flag(format!(
+                    "--thruster `{spec}`: no thruster `{name}`; the model has {}",
+                    names.join(", ")
+                )));
+            }
         }
+        for f in files.iter_mut().filter(|f| !f.azimuth_thrusters.is_empty()) {
+            let o = f
+                .azimuth_options
+                .get_or_insert_with(AzimuthOptions::default);
+            if self.no_corrector {
+                o.corrector = false;
+            }
+            if let Some((c1, c2)) = self.crossflow {
+                o.crossflow = Some([c1, c2]);
+            }
+        }
+        Ok(files)
     }
-    for f in files.iter_mut().filter(|f| !f.azimuth_thrusters.is_empty()) {
-        let o = f
-            .azimuth_options
-            .get_or_insert_with(AzimuthOptions::default);
-        if a.no_corrector {
-            o.corrector = false;
-        }
-        if let Some((c1, c2)) = a.crossflow {
-            o.crossflow = Some([c1, c2]);
-        }
-    }
-    Ok(files)
 }
 
-/// The maneuver and run options that the set-up gives for these files (the steering
-/// gear from the files where the set-up leaves it open).
-fn plan(files: &[CoefficientFile], a: &Setup) -> Result<(Maneuver, RunOptions), SetupError> {
-    let spec = files.iter().find_map(|f| f.rudder.clone());
-    let rudder = Rudder {
-        max_angle: a
-            .max_rudder
-            .or(spec.as_ref().map(|r| r.max_deg))
-            .unwrap_or(35.0)
-            .to_radians(),
-        max_rate: a
-            .rudder_rate
-            .or(spec.as_ref().map(|r| r.rate_max_degps))
-            .unwrap_or(65.0 / 28.0)
-            .to_radians(),
-        lag: a
-            .rudder_lag
-            .or(spec.as_ref().map(|r| r.time_constant_s))
-            .unwrap_or(0.0),
-    };
-    let angle = a.signed_angle();
-    let mut tunnel_commands = tunnel_flags(&a.tunnel)?;
-    let maneuver = match a.maneuver {
-        ManeuverKind::Turning => Maneuver::Turning { angle },
-        ManeuverKind::ZigZag => Maneuver::ZigZag {
-            angle,
-            heading: a.heading.unwrap_or(a.rudder).to_radians(),
-        },
-        ManeuverKind::Schedule => {
-            let p = a
-                .commands
-                .as_ref()
-                .ok_or_else(|| flag("--maneuver schedule needs --commands FILE.csv"))?;
-            let devices: Vec<String> = files
-                .iter()
-                .flat_map(|f| f.tunnel_thrusters.iter().map(|t| t.name.clone()))
-                .collect();
-            let (rudder, devices) = schedule::read_schedule_with(p, &devices)?;
-            tunnel_commands.extend(devices);
-            Maneuver::Schedule(rudder)
-        }
-    };
-    let opts = RunOptions {
-        step: a.step,
-        duration: a.duration,
-        integrator: a.integrator,
-        trim: !a.no_trim,
-        initial: a.initial.map(|[u, v, r]| [u, v, r.to_radians()]),
-        rudder,
-        tunnel_commands,
-    };
-    Ok((maneuver, opts))
+impl Setup {
+    /// The maneuver and run options that the set-up gives for these files (the steering
+    /// gear from the files where the set-up leaves it open).
+    pub fn plan(&self, files: &[CoefficientFile]) -> Result<(Maneuver, RunOptions), SetupError> {
+        let spec = files.iter().find_map(|f| f.rudder.clone());
+        let rudder = Rudder {
+            max_angle: self
+                .max_rudder
+                .or(spec.as_ref().map(|r| r.max_deg))
+                .unwrap_or(35.0)
+                .to_radians(),
+            max_rate: self
+                .rudder_rate
+                .or(spec.as_ref().map(|r| r.rate_max_degps))
+                .unwrap_or(65.0 / 28.0)
+                .to_radians(),
+            lag: self
+                .rudder_lag
+                .or(spec.as_ref().map(|r| r.time_constant_s))
+                .unwrap_or(0.0),
+        };
+        let angle = self.signed_angle();
+        let mut tunnel_commands = tunnel_flags(&self.tunnel)?;
+        let maneuver = match self.maneuver {
+            ManeuverKind::Turning => Maneuver::Turning { angle },
+            ManeuverKind::ZigZag => Maneuver::ZigZag {
+                angle,
+                heading: self.heading.unwrap_or(self.rudder).to_radians(),
+            },
+            ManeuverKind::Schedule => {
+                let p = self
+                    .commands
+                    .as_ref()
+                    .ok_or_else(|| flag("--maneuver schedule needs --commands FILE.csv"))?;
+                let devices: Vec<String> = files
+                    .iter()
+                    .flat_map(|f| f.tunnel_thrusters.iter().map(|t| t.name.clone()))
+                    .collect();
+                let (rudder, devices) = schedule::read_schedule_with(p, &devices)?;
+                tunnel_commands.extend(devices);
+                Maneuver::Schedule(rudder)
+            }
+        };
+        let opts = RunOptions {
+            step: self.step,
+            duration: self.duration,
+            integrator: self.integrator,
+            trim: !self.no_trim,
+            initial: self.initial.map(|[u, v, r]| [u, v, r.to_radians()]),
+            rudder,
+            tunnel_commands,
+        };
+        Ok((maneuver, opts))
+    }
 }
 
 /// `--tunnel NAME=SETTING[@T]` flags, grouped by device, in time order.
