@@ -154,10 +154,7 @@ pub const INCONSISTENT_NOISE: f64 = 5.0;
 pub const INCONSISTENT_SIGNAL: f64 = 0.25;
 
 pub(super) fn reconstruct(g: &Group, r: &GroupResult) -> Vec<Reconstruction> {
-    let mut model = Model::default();
-    for d in &r.derivatives {
-        model.add(d.term.clone(), d.si);
-    }
+    let model = r.model();
     group_runs(g)
         .iter()
         .map(|run| Reconstruction {

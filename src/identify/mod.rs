@@ -375,6 +375,16 @@ pub struct GroupResult {
 }
 
 impl GroupResult {
+    /// The group's derivatives as a model (SI values at the group's speed): what the
+    /// reconstruction and the fit plots evaluate along a run.
+    pub fn model(&self) -> crate::coefficients::Model {
+        let mut model = crate::coefficients::Model::default();
+        for d in &self.derivatives {
+            model.add(d.term.clone(), d.si);
+        }
+        model
+    }
+
     /// The spec §3 `covariance` block of the group's derivatives (None when the
     /// propagation gave no matrix of the derivatives' size or a value that is not finite).
     pub fn covariance_block(&self) -> Option<crate::coefficients::Covariance> {

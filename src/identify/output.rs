@@ -106,15 +106,10 @@ impl IdentifyReport {
     /// The identified model of the group a run belongs to (its configuration and
     /// speed), in SI: what the reconstruction and the fit plots evaluate along the run.
     pub fn model_of_run(&self, run: &str) -> Option<crate::coefficients::Model> {
-        let g = self
-            .groups
+        self.groups
             .iter()
-            .find(|g| g.runs.iter().any(|r| r == run))?;
-        let mut model = crate::coefficients::Model::default();
-        for d in &g.derivatives {
-            model.add(d.term.clone(), d.si);
-        }
-        Some(model)
+            .find(|g| g.runs.iter().any(|r| r == run))
+            .map(GroupResult::model)
     }
 
     /// The group of a config at the reference speed (or its lowest speed).
