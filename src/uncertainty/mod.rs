@@ -137,12 +137,13 @@ impl BootstrapBase {
         let campaign = crate::ingest::read_campaign(path).map_err(|v| {
             UncertaintyError::Campaign(v.into_iter().map(IdentifyError::Ingest).collect())
         })?;
-        let identify = crate::identify::IdentifyOptions::default();
-        let report = crate::identify::identify_campaign(&campaign, &identify)
-            .map_err(UncertaintyError::Campaign)?;
+        // The configuration first: a wrong name is known before the identification runs.
         let config = campaign
             .pick_config(config)
             .map_err(UncertaintyError::Options)?;
+        let identify = crate::identify::IdentifyOptions::default();
+        let report = crate::identify::identify_campaign(&campaign, &identify)
+            .map_err(UncertaintyError::Campaign)?;
         Ok(BootstrapBase {
             campaign,
             report,
