@@ -71,14 +71,7 @@ pub(super) fn measured_stage(
             Err(e) => errs.push(format!("{config}: {e}")),
         }
     }
-    cx.record(
-        "measured",
-        if errs.is_empty() {
-            Ok(outs)
-        } else {
-            Err(errs.join("\n"))
-        },
-    );
+    cx.record_configs("measured", outs, errs);
 }
 
 /// One section per configuration: the record's measures beside the model's.

@@ -148,6 +148,19 @@ impl Ctx<'_> {
         ok
     }
 
+    /// A stage that ran per configuration: what the good configurations wrote, or every
+    /// bad one's error (`config: error`, one per line).
+    fn record_configs(&mut self, stage: &str, outs: Vec<String>, errs: Vec<String>) -> bool {
+        self.record(
+            stage,
+            if errs.is_empty() {
+                Ok(outs)
+            } else {
+                Err(errs.join("\n"))
+            },
+        )
+    }
+
     /// Marks a stage that ran as not valid (unless it failed).
     fn invalidate(&mut self, stage: &str, why: &str) {
         if let Some(s) = self.stages.iter_mut().rev().find(|s| s.stage == stage) {
@@ -440,16 +453,7 @@ fn simulate_stage(
             Err(e) => sim_errors.push(format!("{config}: {e}")),
         }
     }
-    let sim_ok = sim_errors.is_empty();
-    cx.record(
-        "simulate",
-        if sim_ok {
-            Ok(sim_outputs)
-        } else {
-            Err(sim_errors.join("\n"))
-        },
-    );
-    if !sim_ok {
+    if !cx.record_configs("simulate", sim_outputs, sim_errors) {
         cx.skip("rank", "simulate failed");
         cx.skip("uncertainty", "simulate failed");
         cx.skip("reduce", "simulate failed");
@@ -542,14 +546,7 @@ fn rank_stage(
             Err(e) => errs.push(format!("{config}: {e}")),
         }
     }
-    cx.record(
-        "rank",
-        if errs.is_empty() {
-            Ok(outs)
-        } else {
-            Err(errs.join("\n"))
-        },
-    );
+    cx.record_configs("rank", outs, errs);
     if !skipped.is_empty() {
         cx.invalidate("rank", &skipped.join("\n"));
     }
@@ -623,14 +620,7 @@ fn reduce_stage(
             Err(e) => errs.push(format!("{config}: {e}")),
         }
     }
-    cx.record(
-        "reduce",
-        if errs.is_empty() {
-            Ok(outs)
-        } else {
-            Err(errs.join("\n"))
-        },
-    );
+    cx.record_configs("reduce", outs, errs);
     if !skipped.is_empty() {
         cx.invalidate("reduce", &skipped.join("\n"));
     }

@@ -65,14 +65,7 @@ pub(super) fn uncertainty_stage(
             Err(e) => errs.push(format!("{config}: {e}")),
         }
     }
-    cx.record(
-        "uncertainty",
-        if errs.is_empty() {
-            Ok(outs)
-        } else {
-            Err(errs.join("\n"))
-        },
-    );
+    cx.record_configs("uncertainty", outs, errs);
     if !skipped.is_empty() {
         cx.invalidate("uncertainty", &skipped.join("\n"));
     }
