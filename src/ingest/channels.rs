@@ -89,11 +89,9 @@ pub(super) fn parse_axes(ctx: &mut RunCtx, obj: &Map<String, Value>) -> AxisMap 
     };
     let fix =
         "write e.g. {\"x\": \"x\", \"y\": \"-y\", \"z\": \"-z\"} for a z-up frame with y to port";
-    let Some(a) = v.as_object() else {
-        ctx.err("axes", Some(v), "not an object", fix);
+    let Some(a) = ctx.object("axes", v, &["x", "y", "z"], fix) else {
         return AxisMap::SHIP;
     };
-    ctx.unknown_keys(a, &["x", "y", "z"], "axes.");
     let mut map = AxisMap::SHIP;
     let mut ok = true;
     for (i, key) in ["x", "y", "z"].iter().enumerate() {

@@ -70,6 +70,23 @@ impl RunCtx<'_> {
     }
 
     /// One error per key of `obj` that is not in `known` (`prefix` names the object).
+    /// `v` as an object whose keys are all `known` (others reported as `field.KEY`);
+    /// None, with the error reported, when `v` is not an object.
+    pub(super) fn object<'v>(
+        &mut self,
+        field: &str,
+        v: &'v Value,
+        known: &[&str],
+        fix: &str,
+    ) -> Option<&'v Map<String, Value>> {
+        let Some(obj) = v.as_object() else {
+            self.err(field, Some(v), "not an object", fix);
+            return None;
+        };
+        self.unknown_keys(obj, known, &format!("{field}."));
+        Some(obj)
+    }
+
     pub(super) fn unknown_keys(&mut self, obj: &Map<String, Value>, known: &[&str], prefix: &str) {
         for k in obj.keys() {
             if known.contains(&k.as_str()) {
@@ -292,16 +309,14 @@ fn parse_model(
     let Some(v) = v else {
         return (ship.cloned(), None);
     };
-    let Some(obj) = v.as_object() else {
-        top.err(
-            "model",
-            Some(v),
-            "not an object",
-            "give \"model\": {\"lpp\": ..., \"mass\": ..., \"izz\": ..., \"xg\": ...}",
-        );
+    let Some(obj) = top.object(
+        "model",
+        v,
+        MODEL_KEYS,
+        "give \"model\": {\"lpp\": ..., \"mass\": ..., \"izz\": ..., \"xg\": ...}",
+    ) else {
         return (None, None);
     };
-    top.unknown_keys(obj, MODEL_KEYS, "model.");
     let positive = |top: &mut RunCtx, k: &str| match top.number(obj, k, "model.") {
         Some(x) if x > 0.0 => Some(x),
         Some(_) => {

@@ -139,16 +139,12 @@ pub(super) fn parse_static_table(
     outside_allowed: bool,
     (lpp, rho): (f64, f64),
 ) -> Option<(Vec<StaticRun>, StaticOptions)> {
-    let Some(obj) = v.as_object() else {
-        top.err(
-            "static_table",
-            Some(v),
-            "not an object",
-            "see the README, \"Static captive tests\"",
-        );
-        return None;
-    };
-    top.unknown_keys(obj, KEYS, "static_table.");
+    let obj = top.object(
+        "static_table",
+        v,
+        KEYS,
+        "see the README, \"Static captive tests\"",
+    )?;
     let Some(file) = obj.get("file") else {
         // Without a table, `static_table` carries the options of the static runs of
         // `runs` (their terms) only.
@@ -237,17 +233,12 @@ fn parse_records(
     dir: &Path,
     outside_allowed: bool,
 ) -> Option<RecordSpec> {
-    let obj = v?.as_object();
-    let Some(obj) = obj else {
-        top.err(
-            "static_table.records",
-            v,
-            "not an object",
-            "write {\"time\": \"t\", \"X\": \"Fx\", \"Y\": \"Fy\", \"N\": \"Mz\"}",
-        );
-        return None;
-    };
-    top.unknown_keys(obj, RECORD_KEYS, "static_table.records.");
+    let obj = top.object(
+        "static_table.records",
+        v?,
+        RECORD_KEYS,
+        "write {\"time\": \"t\", \"X\": \"Fx\", \"Y\": \"Fy\", \"N\": \"Mz\"}",
+    )?;
     let names = record_names(top, Some(obj), "static_table.records.");
     let window = parse_window(top, obj.get("window_s"), "static_table.records.window_s");
     Some(RecordSpec {
@@ -305,16 +296,12 @@ pub fn steady_mean(t: &[f64], y: &[f64], window: [f64; 2]) -> Option<(f64, f64, 
 fn parse_signs(top: &mut RunCtx, v: Option<&Value>) -> Option<[f64; 5]> {
     let mut out = [1.0; 5];
     let Some(v) = v else { return Some(out) };
-    let Some(obj) = v.as_object() else {
-        top.err(
-            "static_table.signs",
-            Some(v),
-            "not an object",
-            "write e.g. {\"beta\": -1}",
-        );
-        return None;
-    };
-    top.unknown_keys(obj, SIGN_KEYS, "static_table.signs.");
+    let obj = top.object(
+        "static_table.signs",
+        v,
+        SIGN_KEYS,
+        "write e.g. {\"beta\": -1}",
+    )?;
     for (i, k) in SIGN_KEYS.iter().enumerate() {
         if let Some(x) = obj.get(*k) {
             match x.as_f64() {
@@ -333,18 +320,15 @@ fn parse_signs(top: &mut RunCtx, v: Option<&Value>) -> Option<[f64; 5]> {
 
 fn parse_terms(top: &mut RunCtx, v: Option<&Value>) -> [Option<Vec<Term>>; 3] {
     let mut out: [Option<Vec<Term>>; 3] = [None, None, None];
-    let Some(obj) = v.and_then(Value::as_object) else {
-        if v.is_some() {
-            top.err(
-                "static_table.terms",
-                v,
-                "not an object",
-                "write {\"Y\": [\"Y0\", \"Yv\", ...]}",
-            );
-        }
+    let Some(v) = v else { return out };
+    let Some(obj) = top.object(
+        "static_table.terms",
+        v,
+        &["X", "Y", "N"],
+        "write {\"Y\": [\"Y0\", \"Yv\", ...]}",
+    ) else {
         return out;
     };
-    top.unknown_keys(obj, &["X", "Y", "N"], "static_table.terms.");
     for f in Force::ALL {
         let key = ["X", "Y", "N"][f.index()];
         let Some(list) = obj.get(key) else { continue };
