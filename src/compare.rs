@@ -276,6 +276,7 @@ pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
         azimuth_options: None,
         tunnel_thrusters: Vec::new(),
         // B − A holds where both parents were identified.
+        low_speed: None,
         validity: match (a.validity, b.validity) {
             (Some(x), Some(y)) => Some(x.intersect(&y)),
             (x, y) => x.or(y),

@@ -37,7 +37,9 @@
 //!    from the identification's covariance, simulated, the maneuver's bands and which
 //!    derivative's uncertainty matters;
 //! 6. [`simulate`]: the 3-DOF simulator with its devices ([`thruster`], [`network`] for
-//!    the azimuth thruster models), divergence and envelope checks, the measures, the
+//!    the azimuth thruster models, [`tunnel`] for the bow thruster), the low-speed hull
+//!    it hands over to at rest ([`low_speed`]: cross-flow drag, for the crab),
+//!    divergence and envelope checks, the measures, the
 //!    one writer of `trajectory.csv`/`metrics.json`, and free-running records read to
 //!    be measured beside it;
 //! 7. [`plot`], [`table`], [`report`]: figures, Tab. 6.2-style tables, documents;
@@ -72,6 +74,7 @@ pub mod fourier;
 pub mod identify;
 pub mod ingest;
 pub mod latex;
+pub mod low_speed;
 pub mod motion;
 pub mod network;
 pub mod openfoam;

@@ -454,6 +454,7 @@ mod tests {
             azimuth_thrusters: Vec::new(),
             azimuth_options: None,
             tunnel_thrusters: Vec::new(),
+            low_speed: None,
             validity: None,
             covariance: None,
         }

@@ -497,8 +497,16 @@ fn the_compiled_model_evaluates_as_the_term_lists() {
         ],
         "separate",
     );
+    // With a low-speed hull the states below cover the handover (w from 0 to 1), where
+    // the state-dependent added masses are weighed too.
+    let low = ShipModel::from_files(&[
+        read("fixtures/osv-sim/hull-bare.coefficients.json"),
+        read("fixtures/osv-sim/thrusters.coefficients.json"),
+        read("fixtures/osv-sim/low-speed.coefficients.json"),
+    ])
+    .unwrap();
     let mut rng = rand::rngs::StdRng::seed_from_u64(11);
-    for m in [&mariner, &osv, &varying] {
+    for m in [&mariner, &osv, &varying, &low] {
         let mut worst = 0.0f64;
         for _ in 0..2000 {
             let u = m.u0 * rng.random_range(0.3..1.3);

@@ -282,10 +282,11 @@ fn write_coefficients(py: Python<'_>, model: ModelArg, path: PathBuf) -> PyResul
 // ---------------------------------------------------------------- set-up
 
 /// The options every simulating function takes, by name, as `pmm simulate`'s flags.
-const SETUP_KEYS: [&str; 21] = [
+const SETUP_KEYS: [&str; 22] = [
     "maneuver",
     "rudder",
     "heading",
+    "heading_period",
     "side",
     "commands",
     "step",
@@ -337,7 +338,8 @@ fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
                     "turning" => ManeuverKind::Turning,
                     "zigzag" => ManeuverKind::ZigZag,
                     "schedule" => ManeuverKind::Schedule,
-                    _ => return Err(bad("write turning, zigzag or schedule")),
+                    "crab" => ManeuverKind::Crab,
+                    _ => return Err(bad("write turning, zigzag, schedule or crab")),
                 }
             }
             "side" => {
@@ -356,6 +358,7 @@ fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
             }
             "rudder" => s.rudder = num()?,
             "heading" => s.heading = Some(num()?),
+            "heading_period" => s.heading_period = num()?,
             "commands" => s.commands = Some(path()?),
             "step" => s.step = num()?,
             "duration" => s.duration = num()?,

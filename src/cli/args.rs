@@ -12,6 +12,7 @@ pub enum ManeuverKind {
     Turning,
     Zigzag,
     Schedule,
+    Crab,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -38,7 +39,9 @@ pub enum Format {
 /// The maneuver and steering options of `pmm simulate`.
 #[derive(clap::Args)]
 pub struct SimArgs {
-    /// turning, zigzag or schedule.
+    /// turning, zigzag, schedule, or crab (from rest, sideways to --side: the azimuth
+    /// thrusters abeam, the heading held by the tunnel thruster; needs a `low_speed`
+    /// file, e.g. fixtures/osv-sim/low-speed.coefficients.json).
     #[arg(long, value_enum, default_value = "turning")]
     pub maneuver: ManeuverKind,
     /// Rudder angle [deg] of the turning circle or zig-zag, to the side of --side; a
@@ -48,9 +51,12 @@ pub struct SimArgs {
     /// Heading change [deg] that reverses the zig-zag rudder.
     #[arg(long, allow_negative_numbers = true)]
     pub heading: Option<f64>,
-    /// Side of the turn (of the first rudder of a zig-zag).
+    /// Side of the turn (of the first rudder of a zig-zag, of the crab).
     #[arg(long, value_enum, default_value = "starboard")]
     pub side: Side,
+    /// Period [s] of the crab's heading loop (critically damped).
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
+    pub heading_period: f64,
     /// Schedule CSV with columns t [s], delta [deg] (positive to port).
     #[arg(long)]
     pub commands: Option<PathBuf>,
@@ -136,6 +142,7 @@ impl SimArgs {
                 ManeuverKind::Turning => M::Turning,
                 ManeuverKind::Zigzag => M::ZigZag,
                 ManeuverKind::Schedule => M::Schedule,
+                ManeuverKind::Crab => M::Crab,
             },
             rudder: self.rudder,
             heading: self.heading,
@@ -143,6 +150,7 @@ impl SimArgs {
                 Side::Port => S::Port,
                 Side::Starboard => S::Starboard,
             },
+            heading_period: self.heading_period,
             commands: self.commands.clone(),
             step: self.step,
             duration: self.duration,

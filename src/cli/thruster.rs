@@ -278,6 +278,7 @@ fn azimuth_file(
         azimuth_thrusters: Vec::new(),
         azimuth_options: None,
         tunnel_thrusters: Vec::new(),
+        low_speed: None,
         validity: None,
         covariance: None,
     })

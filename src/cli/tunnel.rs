@@ -153,6 +153,7 @@ pub fn tunnel(a: &Args) -> Result<(), CliError> {
         azimuth_thrusters: Vec::new(),
         azimuth_options: None,
         tunnel_thrusters: vec![device],
+        low_speed: None,
         validity: None,
         covariance: None,
     };

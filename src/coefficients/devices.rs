@@ -39,6 +39,11 @@ pub struct AzimuthThruster {
     /// How it runs.
     #[serde(default)]
     pub mode: ThrusterMode,
+    /// Open-water thrust coefficient rows \[J, K_T\] (thrust / ρn²D⁴ along the azimuth
+    /// angle), J increasing: the thruster's force where a `low_speed` hull takes over
+    /// from Eq. 6.18 (see [`crate::low_speed`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub open_water: Vec<[f64; 2]>,
 }
 
 /// How an azimuth thruster runs.

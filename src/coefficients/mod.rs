@@ -101,6 +101,10 @@ pub struct CoefficientFile {
     /// Bow tunnel thrusters simulated as devices (extension of spec §3).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub tunnel_thrusters: Vec<crate::tunnel::TunnelThruster>,
+    /// The low-speed hull model and its handover (extension of spec §3; see
+    /// [`crate::low_speed`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub low_speed: Option<crate::low_speed::LowSpeed>,
     /// The envelope of the motion the set was identified from (spec §3 `validity`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub validity: Option<Validity>,
@@ -403,6 +407,14 @@ impl CoefficientFile {
                     "give numbers",
                 ));
             }
+            if !t.open_water.is_empty() {
+                crate::low_speed::check_table(
+                    &t.open_water,
+                    &format!("azimuth thruster `{}`: open_water", t.name),
+                    "give rows [J, K_T] of the thruster's open-water thrust, J increasing",
+                )
+                .map_err(|e| invalid(e.what, &e.fix))?;
+            }
             if let ThrusterMode::Fixed(a) = t.mode {
                 if !a.is_finite() {
                     return Err(invalid(
@@ -414,6 +426,10 @@ impl CoefficientFile {
                     ));
                 }
             }
+        }
+        if let Some(l) = &file.low_speed {
+            l.check(file.reference_speed)
+                .map_err(|e| invalid(format!("low_speed: {}", e.what), &e.fix))?;
         }
         if let Some(v) = &file.validity {
             for (k, r) in v.ranges() {
@@ -474,6 +490,14 @@ pub enum MergeError {
         /// Why.
         message: String,
     },
+    /// More than one file describes the low-speed hull.
+    #[error("`{first}` and `{other}` both carry `low_speed`: a ship has one hull; fix: keep the low-speed model in one of the files")]
+    TwoLowSpeed {
+        /// The first file with one.
+        first: String,
+        /// The next.
+        other: String,
+    },
 }
 
 /// Two files can be added up: the same Lpp, ρ, U0, speed scaling and rigid-body
@@ -527,6 +551,13 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
     let first = files.first().ok_or(MergeError::Empty)?;
     for f in &files[1..] {
         check_compatible(first, f)?;
+    }
+    let mut low: Vec<&CoefficientFile> = files.iter().filter(|f| f.low_speed.is_some()).collect();
+    if low.len() > 1 {
+        return Err(MergeError::TwoLowSpeed {
+            first: low[0].name.clone(),
+            other: low[1].name.clone(),
+        });
     }
     let mut ship = first.ship.clone();
     if let Some(s) = files
@@ -608,6 +639,7 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
             .iter()
             .flat_map(|f| f.tunnel_thrusters.iter().cloned())
             .collect(),
+        low_speed: low.pop().and_then(|f| f.low_speed.clone()),
         validity: files
             .iter()
             .filter_map(|f| f.validity)

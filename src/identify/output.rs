@@ -227,6 +227,7 @@ impl IdentifyReport {
                     azimuth_thrusters: Vec::new(),
                     azimuth_options: None,
                     tunnel_thrusters: Vec::new(),
+                    low_speed: None,
                     validity: Some(match (statics, g.runs.is_empty()) {
                         (Some(st), true) => st.validity,
                         (Some(st), false) => self

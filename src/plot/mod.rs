@@ -305,17 +305,26 @@ where
 /// One plotted time history: label, unit, (t, value) points.
 pub type History = (&'static str, &'static str, Vec<(f64, f64)>);
 
-/// The time histories plotted.
+/// The time histories plotted: u, v, r, β, δ; with tunnel thrusters also the heading
+/// ψ and each device's setting.
 pub fn histories(run: &Run) -> Vec<History> {
     let series =
         |f: &dyn Fn(&State) -> f64| run.states.iter().map(|s| (s.t, f(s))).collect::<Vec<_>>();
-    vec![
+    let mut out = vec![
         ("u", "m/s", series(&|s| s.u)),
         ("v", "m/s", series(&|s| s.v)),
         ("r", "deg/s", series(&|s| s.r.to_degrees())),
         ("β", "deg", series(&|s| s.drift().to_degrees())),
         ("δ", "deg", series(&|s| s.delta.to_degrees())),
-    ]
+    ];
+    if !run.tunnel_settings.is_empty() {
+        out.push(("ψ", "deg", series(&|s| s.psi.to_degrees())));
+    }
+    for (_, settings) in &run.tunnel_settings {
+        let points = run.states.iter().zip(settings).map(|(s, x)| (s.t, *x));
+        out.push(("tunnel setting", "-", points.collect()));
+    }
+    out
 }
 
 /// Fills `area` white, writes `title` in a 40 px band at the top, returns the rest.

@@ -178,11 +178,14 @@ impl CompiledModel {
 
     /// The hull terms' forces and the mass matrix at a state `x` = (Δu, v, r, δ),
     /// `speed` the prime-system speed: F added into `f`; M returned when it varies with
-    /// the state (else [`Self::mass`] holds it).
+    /// the state (else [`Self::mass`] holds it), its state-dependent acceleration terms
+    /// weighed by `varying` (the identified terms' share of a low-speed handover; at 0
+    /// they are left out).
     pub(super) fn evaluate(
         &self,
         x: [f64; 4],
         speed: f64,
+        varying: f64,
         f: &mut Vector3<f64>,
     ) -> Option<Matrix3<f64>> {
         const STRIDE: usize = MAX_POWER + 1;
@@ -216,7 +219,7 @@ impl CompiledModel {
         for c in 0..3 {
             f[c] += sums[c];
         }
-        if self.varying.is_empty() {
+        if self.varying.is_empty() || varying == 0.0 {
             return None;
         }
         let mut mm = self.mass;
@@ -226,7 +229,7 @@ impl CompiledModel {
             } else {
                 speed.powi(mono.u_power)
             };
-            mm[(*row, *col)] -= coef * up * product(&mono.idx);
+            mm[(*row, *col)] -= varying * coef * up * product(&mono.idx);
         }
         Some(mm)
     }

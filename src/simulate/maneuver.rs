@@ -23,6 +23,14 @@ pub enum Maneuver {
     },
     /// Commands (t \[s\], δ \[rad\]), each held until the next.
     Schedule(Vec<(f64, f64)>),
+    /// A crab from rest (or `RunOptions::initial`): the azimuth thrusters abeam, a
+    /// tunnel thruster holding the heading (see the `crab` module of the simulator).
+    Crab {
+        /// +1 to starboard, −1 to port.
+        side: f64,
+        /// Period of the heading loop \[s\].
+        heading_period_s: f64,
+    },
 }
 
 /// Options of a run.
@@ -57,6 +65,8 @@ pub struct Run {
     pub trim: Option<Trim>,
     /// Divergence and envelope checks.
     pub validity: RunValidity,
+    /// Each tunnel thruster's setting at each state, by device name.
+    pub tunnel_settings: Vec<(String, Vec<f64>)>,
 }
 
 pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(), SimError> {
@@ -100,6 +110,15 @@ pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(
                 }
             }
             cmds.iter().any(|(_, d)| *d != 0.0)
+        }
+        Maneuver::Crab { side, .. } => {
+            if side.abs() != 1.0 {
+                return Err(SimError::Options(format!(
+                    "the crab's side is {}; fix: +1 to starboard, -1 to port",
+                    crate::text::num(*side)
+                )));
+            }
+            false
         }
     };
     if steered && !model.steers() {
@@ -145,7 +164,7 @@ fn advance(
                 next = adv(&mid, dc, s.t + h - tc)?;
             }
         }
-        Maneuver::Turning { .. } => {}
+        Maneuver::Turning { .. } | Maneuver::Crab { .. } => {}
     }
     Ok(next)
 }
@@ -161,6 +180,7 @@ fn start(
     let (u, v, r, delta) = match (opts.initial, maneuver) {
         (Some([u, v, r]), Maneuver::Schedule(c)) => (u, v, r, c.first().map_or(0.0, |x| x.1)),
         (Some([u, v, r]), _) => (u, v, r, d0),
+        (None, Maneuver::Crab { .. }) => (0.0, 0.0, 0.0, 0.0),
         (None, _) => (u, v, 0.0, d0),
     };
     if [u, v, r].iter().any(|x| !x.is_finite()) {
@@ -180,17 +200,8 @@ fn start(
     })
 }
 
-/// Simulates a maneuver from a straight approach.
-///
-/// Every state is checked: a run whose state becomes non-finite, whose U/U0 passes
-/// [`MAX_SPEED_RATIO`] or whose drift passes [`MAX_DRIFT_DEG`] stops there with
-/// [`RunValidity::diverged`] set (the states up to it are kept); the states are also
-/// compared with the model's validity envelope ([`RunValidity::envelope`]).
-pub fn simulate(
-    model: &ShipModel,
-    maneuver: &Maneuver,
-    opts: &RunOptions,
-) -> Result<Run, SimError> {
+/// The step, duration and steering gear checked; the number of steps.
+fn check_options(opts: &RunOptions) -> Result<usize, SimError> {
     let positive = |x: f64| x.is_finite() && x > 0.0;
     if !positive(opts.step) || !positive(opts.duration) {
         return Err(SimError::Options(format!(
@@ -207,6 +218,22 @@ pub fn simulate(
         )));
     }
     opts.rudder.check()?;
+    Ok(steps.round() as usize)
+}
+
+/// Simulates a maneuver from a straight approach (a crab: from rest).
+///
+/// Every state is checked: a run whose state becomes non-finite, whose U/U0 passes
+/// [`MAX_SPEED_RATIO`] or whose drift passes [`MAX_DRIFT_DEG`] (where the identified
+/// terms carry the force) stops there with
+/// [`RunValidity::diverged`] set (the states up to it are kept); the states are also
+/// compared with the model's validity envelope ([`RunValidity::envelope`]).
+pub fn simulate(
+    model: &ShipModel,
+    maneuver: &Maneuver,
+    opts: &RunOptions,
+) -> Result<Run, SimError> {
+    let n = check_options(opts)?;
     let commanded;
     let model = if opts.tunnel_commands.is_empty() {
         model
@@ -218,14 +245,30 @@ pub fn simulate(
         commanded = m;
         &commanded
     };
-    let trim_state = if opts.trim { Some(trim(model)?) } else { None };
+    // A crab starts at rest, not from the straight course at U0.
+    let mut crab = match maneuver {
+        Maneuver::Crab {
+            side,
+            heading_period_s,
+        } => Some(super::crab::prepare(model, *side, *heading_period_s)?),
+        _ => None,
+    };
+    let trim_state = if opts.trim && crab.is_none() {
+        Some(trim(model)?)
+    } else {
+        None
+    };
     check_maneuver(model, maneuver)?;
     let mut s = start(model, maneuver, opts, trim_state.as_ref())?;
     let d0 = s.delta;
-    let n = steps.round() as usize;
     let mut states = Vec::with_capacity(n + 1);
     let mut commands = Vec::with_capacity(n + 1);
     let mut tracker = EnvelopeTracker::new(model.validity.as_ref(), model);
+    let mut tunnel_settings: Vec<(String, Vec<f64>)> = model
+        .tunnels
+        .iter()
+        .map(|(t, _)| (t.name.clone(), Vec::with_capacity(n + 1)))
+        .collect();
     let mut diverged = None;
     let mut zz_sign = match maneuver {
         Maneuver::ZigZag { angle, .. } => angle.signum(),
@@ -245,9 +288,18 @@ pub fn simulate(
             Maneuver::Turning { angle } => *angle,
             Maneuver::ZigZag { angle, .. } => zz_sign * angle.abs(),
             Maneuver::Schedule(cmds) => schedule_command(cmds, s.t),
+            Maneuver::Crab { .. } => 0.0,
         };
+        if let Some((m, hold)) = &mut crab {
+            let set = super::crab::setting(m, hold, &s);
+            m.tunnel_commands[hold.device].push((s.t, set));
+        }
+        let model = crab.as_ref().map_or(model, |(m, _)| m);
         states.push(s);
         commands.push(command);
+        for (k, (_, settings)) in tunnel_settings.iter_mut().enumerate() {
+            settings.push(model.tunnel_setting(k, s.t));
+        }
         tracker.observe(model, &s);
         if let Some(d) = divergence(model, &s) {
             diverged = Some(d);
@@ -283,5 +335,6 @@ pub fn simulate(
         commands,
         trim: trim_state,
         validity: tracker.finish(diverged),
+        tunnel_settings,
     })
 }

@@ -355,6 +355,7 @@ fn from_execute(path: &Path, states: Vec<State>) -> Result<Measured, SimError> {
             commands,
             trim: None,
             validity: RunValidity::default(),
+            tunnel_settings: Vec::new(),
         },
         execute_s: e.t,
         first_rudder,

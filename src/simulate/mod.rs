@@ -16,6 +16,7 @@
 //! on the left; `separate` adds them.
 
 mod compiled;
+pub mod crab;
 mod integrate;
 mod maneuver;
 mod measured;
@@ -27,6 +28,7 @@ pub mod setup;
 mod trim;
 mod validity;
 
+pub use crab::{crab_metrics, CrabMetrics};
 pub use integrate::{step, Integrator, Rudder};
 pub use maneuver::{simulate, Maneuver, Run, RunOptions};
 pub use measured::{read_measured, read_measured_with, Beside, Measured, RecordColumns};

@@ -59,6 +59,8 @@ pub struct ShipModel {
     /// Each tunnel thruster's commands: (from t \[s\], setting), in time order; before
     /// the first, the device's own setting.
     pub tunnel_commands: Vec<Vec<(f64, f64)>>,
+    /// The low-speed hull and its handover (None: the identified terms at every speed).
+    pub low_speed: Option<crate::low_speed::LowSpeed>,
     terms: Vec<SimTerm>,
     compiled: Option<CompiledModel>,
     /// lpp, ρ, U0, m, I_zz, x_G as compiled: a model whose public fields were changed
@@ -89,6 +91,21 @@ pub struct ThrusterState {
     pub corrector: f64,
     /// Force and moment \[X, Y, N\] (N, N·m).
     pub force: [f64; 3],
+    /// With a low-speed hull: the open-water thrust blended in (None without one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub open_water: Option<OpenWaterState>,
+}
+
+/// An azimuth thruster's open-water part where a low-speed hull hands over
+/// ([`crate::low_speed`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct OpenWaterState {
+    /// Share w of Eq. 6.18 in the force (the rest is the open-water thrust).
+    pub eq_6_18_share: f64,
+    /// Advance ratio J along the thrust.
+    pub advance_ratio: f64,
+    /// Open-water thrust K_T(J) ρ n² D⁴ \[N\].
+    pub thrust_n: f64,
 }
 
 impl ShipModel {
@@ -103,6 +120,18 @@ impl ShipModel {
     /// for several).
     pub fn from_file(first: &CoefficientFile) -> Result<Self, SimError> {
         let scaling = first.speed_scaling;
+        if first.low_speed.is_some() {
+            if let Some(t) = first
+                .azimuth_thrusters
+                .iter()
+                .find(|t| t.open_water.is_empty())
+            {
+                return Err(SimError::Options(format!(
+                    "{}: azimuth thruster `{}` has no `open_water` table, which the low-speed hull needs (Eq. 6.18 holds at U0 only); fix: give it rows [J, K_T] (e.g. kFx at 0° of ../shared/reference/osv-azimuth-thruster.csv), or leave out the `low_speed` file",
+                    first.name, t.name
+                )));
+            }
+        }
         let rigid_in_derivatives =
             first.rigid_body == crate::coefficients::RigidBody::InDerivatives;
         let ship = Some(&first.ship)
@@ -185,6 +214,7 @@ impl ShipModel {
             thrusters: first.azimuth_thrusters.clone(),
             azimuth: first.azimuth_options.unwrap_or_default(),
             validity: first.validity,
+            low_speed: first.low_speed.clone(),
             tunnel_commands: vec![Vec::new(); first.tunnel_thrusters.len()],
             tunnels: first
                 .tunnel_thrusters
@@ -330,6 +360,7 @@ impl ShipModel {
             effective,
             corrector,
             force: [0.0; 3],
+            open_water: None,
         };
         if th.mode == ThrusterMode::Off {
             state.corrector = 0.0;
@@ -353,7 +384,57 @@ impl ShipModel {
             n += th.x_m * dy - th.y_m * dx;
         }
         state.force = [x, y, n];
+        let w = self.hull_weight(u);
+        if w < 1.0 {
+            // The open-water thrust along the azimuth, handed over with the hull.
+            let (sa, ca) = angle.sin_cos();
+            let along = (1.0 - th.wake) * (u - th.y_m * r) * ca + (v + th.x_m * r) * sa;
+            let j = along / (th.rate_hz * th.diameter_m);
+            let thrust = crate::low_speed::open_water_thrust(
+                &th.open_water,
+                j,
+                self.rho,
+                th.rate_hz,
+                th.diameter_m,
+            );
+            let (ox, oy) = (thrust * ca, thrust * sa);
+            let open = [ox, oy, th.x_m * oy - th.y_m * ox];
+            for (f, o) in state.force.iter_mut().zip(open) {
+                *f = w * *f + (1.0 - w) * o;
+            }
+            state.open_water = Some(OpenWaterState {
+                eq_6_18_share: w,
+                advance_ratio: j,
+                thrust_n: thrust,
+            });
+        }
         state
+    }
+
+    /// The identified terms' share of the hull forces at forward speed u: 1 without a
+    /// low-speed hull, else its handover weight ([`crate::low_speed`]).
+    pub fn hull_weight(&self, u: f64) -> f64 {
+        self.low_speed.as_ref().map_or(1.0, |l| l.weight(u))
+    }
+
+    /// Hands the hull's velocity forces `f` over to the low-speed model at (u, v, r),
+    /// `w` the identified terms' share.
+    fn hand_over(&self, u: f64, v: f64, r: f64, w: f64, f: &mut Vector3<f64>) {
+        let Some(l) = &self.low_speed else {
+            return;
+        };
+        if w < 1.0 {
+            let low = l.forces(self.rho, self.u0, u, v, r);
+            for c in 0..3 {
+                // At w = 0 the identified terms are not used (with an instantaneous
+                // prime speed they may not be finite at rest).
+                f[c] = if w == 0.0 {
+                    low[c]
+                } else {
+                    w * f[c] + (1.0 - w) * low[c]
+                };
+            }
+        }
     }
 
     fn rigid_mass(&self) -> Matrix3<f64> {
@@ -378,8 +459,15 @@ impl ShipModel {
     ) -> (Option<Matrix3<f64>>, Vector3<f64>) {
         let [u, v, r, delta, _] = x;
         let mut f = Vector3::zeros();
-        let m = c.evaluate([u - self.u0, v, r, delta], self.prime_speed(u, v), &mut f);
-        self.add_devices_and_coriolis(t, x, &mut f);
+        let w = self.hull_weight(u);
+        let m = c.evaluate(
+            [u - self.u0, v, r, delta],
+            self.prime_speed(u, v),
+            w,
+            &mut f,
+        );
+        self.hand_over(u, v, r, w, &mut f);
+        self.add_devices_and_coriolis(t, x, w, &mut f);
         (m, f)
     }
 
@@ -426,22 +514,35 @@ impl ShipModel {
         };
         let mut mm = self.rigid_mass();
         let mut f = Vector3::zeros();
+        let w = self.hull_weight(u);
         for t in &self.terms {
+            // A low-speed handover weighs the state-dependent acceleration terms (the
+            // plain added masses hold at every speed).
+            let share = if t.accel.is_some() && !t.rest.is_empty() {
+                w
+            } else {
+                1.0
+            };
+            if share == 0.0 {
+                continue;
+            }
             let scale = t.l_scale * speed.powi(t.u_power);
             let mono: f64 = t.rest.iter().map(|fa| fa.value(&s)).product();
             let value = t.nd * scale * mono;
             match t.accel {
                 None => f[t.force] += value,
-                Some(k) => mm[(t.force, k)] -= value,
+                Some(k) => mm[(t.force, k)] -= share * value,
             }
         }
-        self.add_devices_and_coriolis(t, [u, v, r, delta, delta_rate], &mut f);
+        self.hand_over(u, v, r, w, &mut f);
+        self.add_devices_and_coriolis(t, [u, v, r, delta, delta_rate], w, &mut f);
         (mm, f)
     }
 
-    /// Adds the azimuth and tunnel thrusters' forces and, where they are separate, the
-    /// Coriolis terms at (u, v, r, δ, δ̇).
-    fn add_devices_and_coriolis(&self, t: f64, x: [f64; 5], f: &mut Vector3<f64>) {
+    /// Adds the azimuth and tunnel thrusters' forces and the Coriolis terms where the
+    /// identified terms do not hold them (separate, or handed over by the share 1 − w
+    /// to the low-speed hull) at (u, v, r, δ, δ̇).
+    fn add_devices_and_coriolis(&self, t: f64, x: [f64; 5], w: f64, f: &mut Vector3<f64>) {
         let [u, v, r, delta, delta_rate] = x;
         for k in 0..self.thrusters.len() {
             let th = self.thruster_state(k, u, v, r, delta, delta_rate);
@@ -458,8 +559,13 @@ impl ShipModel {
                 }
             }
         }
-        if !self.rigid_in_derivatives {
-            let (m, xg) = (self.mass, self.xg);
+        let share = if self.rigid_in_derivatives {
+            1.0 - w
+        } else {
+            1.0
+        };
+        if share > 0.0 {
+            let (m, xg) = (share * self.mass, self.xg);
             f[0] += m * (v * r + xg * r * r);
             f[1] -= m * u * r;
             f[2] -= m * xg * u * r;

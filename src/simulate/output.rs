@@ -31,6 +31,8 @@ pub struct Measures {
     pub turning: Option<TurningMetrics>,
     /// Zig-zag measures.
     pub zigzag: Option<ZigZagMetrics>,
+    /// Crab measures.
+    pub crab: Option<super::CrabMetrics>,
     /// IMO criteria (empty when the run diverged: not judged).
     pub criteria: Vec<Criterion>,
     /// Lines for people: validity findings first, then the measures.
@@ -59,6 +61,14 @@ pub fn describe(maneuver: &Maneuver) -> String {
         Maneuver::Schedule(c) => {
             format!("rudder schedule of {} commands (δ > 0 is to port)", c.len())
         }
+        Maneuver::Crab {
+            side,
+            heading_period_s,
+        } => format!(
+            "crab to {} from rest, azimuth thrusters abeam, heading held by a tunnel thruster (loop period {} s)",
+            if *side > 0.0 { "starboard" } else { "port" },
+            crate::text::num(*heading_period_s)
+        ),
     }
 }
 
@@ -110,6 +120,9 @@ pub fn measures_only(m: &Measures) -> Value {
     if let Some(z) = &m.zigzag {
         insert_all(&mut o, z);
     }
+    if let Some(c) = &m.crab {
+        insert_all(&mut o, c);
+    }
     no_nulls(Value::Object(o))
 }
 
@@ -118,49 +131,23 @@ pub fn measure(model: &ShipModel, maneuver: &Maneuver, opts: &RunOptions, run: &
     let mut m = Map::new();
     let mut lines = run.validity.messages();
     let valid = run.validity.is_valid();
-    m.insert(
-        "maneuver".into(),
-        json!(match maneuver {
-            Maneuver::Turning { .. } => "turning",
-            Maneuver::ZigZag { .. } => "zigzag",
-            Maneuver::Schedule(_) => "schedule",
-        }),
-    );
-    m.insert("description".into(), json!(describe(maneuver)));
-    m.insert("step_s".into(), json!(opts.step));
-    m.insert("integrator".into(), json!(integrator_name(opts.integrator)));
-    if let Some(t) = &run.trim {
-        m.insert(
-            "trim".into(),
-            json!({"u_m_s": t.u, "v_m_s": t.v, "delta_rad": t.delta, "residual": t.residual, "iterations": t.iterations}),
-        );
-        lines.insert(
-            0,
-            format!(
-                "trimmed approach: u = {} m/s, v = {} m/s, δ = {}° (residual {}, {} Newton steps)",
-                fixed(t.u, 4),
-                fixed(t.v, 4),
-                fixed(t.delta.to_degrees(), 3),
-                crate::text::num_sig(t.residual, 2),
-                t.iterations
-            ),
-        );
-    }
-    m.insert("valid".into(), json!(valid));
-    m.insert("diverged".into(), json!(run.validity.diverged));
-    m.insert("envelope".into(), json!(run.validity.envelope));
-    m.insert("envelope_known".into(), json!(run.validity.envelope_known));
-    m.insert(
-        "share_outside_envelope".into(),
-        json!(run.validity.share_outside),
-    );
+    header(maneuver, opts, run, &mut m, &mut lines);
     let l_over_v = model.lpp / model.u0;
     let not_valid = if valid {
         ""
     } else {
         " (not valid: the run diverged)"
     };
+    let mut crab = None;
     let (turning, zigzag, mut criteria) = match maneuver {
+        Maneuver::Crab { side, .. } => {
+            crab = super::crab_metrics(model, run, *side);
+            if let Some(c) = &crab {
+                insert_all(&mut m, c);
+                lines.push(crab_line(c, valid));
+            }
+            (None, None, Vec::new())
+        }
         Maneuver::Turning { .. } | Maneuver::Schedule(_) => {
             let t = turning_metrics(run, model.lpp, model.u0);
             insert_all(&mut m, &t);
@@ -211,15 +198,95 @@ pub fn measure(model: &ShipModel, maneuver: &Maneuver, opts: &RunOptions, run: &
         );
     }
     m.insert("imo".into(), json!(criteria));
-    thrusters_at_end(model, run, &mut m, &mut lines);
+    match maneuver {
+        Maneuver::Crab { side, .. } => {
+            thrusters_at_end(&super::crab::abeam(model, *side), run, &mut m, &mut lines)
+        }
+        _ => thrusters_at_end(model, run, &mut m, &mut lines),
+    }
     Measures {
         metrics: no_nulls(Value::Object(m)),
         turning,
         zigzag,
+        crab,
         criteria,
         lines,
         valid,
     }
+}
+
+/// The keys and lines every run has: the maneuver, the integration, the trim and the
+/// validity findings.
+fn header(
+    maneuver: &Maneuver,
+    opts: &RunOptions,
+    run: &Run,
+    m: &mut Map<String, Value>,
+    lines: &mut Vec<String>,
+) {
+    let valid = run.validity.is_valid();
+    m.insert(
+        "maneuver".into(),
+        json!(match maneuver {
+            Maneuver::Turning { .. } => "turning",
+            Maneuver::ZigZag { .. } => "zigzag",
+            Maneuver::Schedule(_) => "schedule",
+            Maneuver::Crab { .. } => "crab",
+        }),
+    );
+    m.insert("description".into(), json!(describe(maneuver)));
+    m.insert("step_s".into(), json!(opts.step));
+    m.insert("integrator".into(), json!(integrator_name(opts.integrator)));
+    if let Some(t) = &run.trim {
+        m.insert(
+            "trim".into(),
+            json!({"u_m_s": t.u, "v_m_s": t.v, "delta_rad": t.delta, "residual": t.residual, "iterations": t.iterations}),
+        );
+        lines.insert(
+            0,
+            format!(
+                "trimmed approach: u = {} m/s, v = {} m/s, δ = {}° (residual {}, {} Newton steps)",
+                fixed(t.u, 4),
+                fixed(t.v, 4),
+                fixed(t.delta.to_degrees(), 3),
+                crate::text::num_sig(t.residual, 2),
+                t.iterations
+            ),
+        );
+    }
+    m.insert("valid".into(), json!(valid));
+    m.insert("diverged".into(), json!(run.validity.diverged));
+    m.insert("envelope".into(), json!(run.validity.envelope));
+    m.insert("envelope_known".into(), json!(run.validity.envelope_known));
+    m.insert(
+        "share_outside_envelope".into(),
+        json!(run.validity.share_outside),
+    );
+    if let Some(l) = &run.validity.low_speed {
+        m.insert("low_speed".into(), json!(l));
+    }
+}
+
+/// A crab's measures, for people.
+fn crab_line(c: &super::CrabMetrics, valid: bool) -> String {
+    let mut line = format!(
+        "crab: sway {} m/s at the end{} (90 % of it at {} s), {} m sideways and {} m ahead; heading within {}° ({}° at the end); {} at {} at the end, {} at most, at its limit {} % of the run",
+        fixed(c.crab_speed_m_s, 3),
+        if c.steady { ", steady" } else { ", not yet steady: run longer" },
+        opt(c.rise_time_s, 1),
+        fixed(c.sideways_m, 1),
+        fixed(c.ahead_m, 1),
+        fixed(c.heading_max_deg.abs(), 2),
+        fixed(c.heading_end_deg, 2),
+        c.hold_device,
+        fixed(c.hold_setting_end, 3),
+        fixed(c.hold_setting_max, 3),
+        fixed(c.hold_saturated_share * 100.0, 0)
+    );
+    if !valid {
+        line.push_str(" (not valid: the run diverged)");
+    }
+    line
 }
 
 /// Each azimuth thruster's state at the end of the run: a line for people and the
@@ -275,6 +342,15 @@ fn thrusters_at_end(
                     fixed(t.force[0] / 1e3, 1),
                     fixed(t.force[1] / 1e3, 1)
                 ));
+                if let Some(o) = t.open_water {
+                    let last = lines.last_mut().expect("just pushed");
+                    last.push_str(&format!(
+                        " (low-speed handover: Eq. 6.18 share {}, open-water J {}, thrust {} kN)",
+                        fixed(o.eq_6_18_share, 3),
+                        fixed(o.advance_ratio, 3),
+                        fixed(o.thrust_n / 1e3, 1)
+                    ));
+                }
                 list.push(json!({"name": th.name, "mode": th.mode, "end": t}));
             }
             m.insert("thrusters".into(), json!(list));

@@ -19,6 +19,9 @@ pub enum ManeuverKind {
     ZigZag,
     /// A rudder (and device) schedule read from `commands`.
     Schedule,
+    /// A crab from rest to `side`, the heading held by a tunnel thruster (see
+    /// [`super::crab`]).
+    Crab,
 }
 
 /// The side of a turn (of the first rudder of a zig-zag).
@@ -42,8 +45,10 @@ pub struct Setup {
     pub rudder: f64,
     /// Heading change \[deg\] that reverses the zig-zag rudder (default: `rudder`).
     pub heading: Option<f64>,
-    /// Side of the turn.
+    /// Side of the turn (of the crab).
     pub side: Side,
+    /// Period of the crab's heading loop \[s\].
+    pub heading_period: f64,
     /// Schedule CSV (columns t \[s\], delta \[deg\], and one per tunnel thruster).
     pub commands: Option<PathBuf>,
     /// Time step \[s\].
@@ -88,6 +93,7 @@ impl Default for Setup {
             rudder: 35.0,
             heading: None,
             side: Side::Starboard,
+            heading_period: 60.0,
             commands: None,
             step: 0.1,
             duration: 900.0,
@@ -318,6 +324,13 @@ impl Setup {
                 tunnel_commands.extend(devices);
                 Maneuver::Schedule(rudder)
             }
+            ManeuverKind::Crab => Maneuver::Crab {
+                side: match self.side {
+                    Side::Starboard => 1.0,
+                    Side::Port => -1.0,
+                },
+                heading_period_s: self.heading_period,
+            },
         };
         let opts = RunOptions {
             step: self.step,

@@ -15,7 +15,9 @@ pub const MAX_SPEED_RATIO: f64 = 1.5;
 
 /// A run is called diverged when the drift angle |β| exceeds this \[deg\]: the ship
 /// then moves more sideways than ahead (v′ > 0.87), far outside any captive test and
-/// outside what an Abkowitz expansion about straight-ahead motion describes.
+/// outside what an Abkowitz expansion about straight-ahead motion describes. With a
+/// low-speed hull ([`crate::low_speed`]) the bound holds where the identified terms
+/// carry more than half the force (w > ½).
 pub const MAX_DRIFT_DEG: f64 = 60.0;
 
 /// The most steps one run may take (duration / step); the states take 64 bytes each.
@@ -85,6 +87,24 @@ pub struct RunValidity {
     pub share_outside: f64,
     /// Whether the model carried an envelope to check against.
     pub envelope_known: bool,
+    /// Where a low-speed hull carried the forces (None: the model has none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub low_speed: Option<LowSpeedUse>,
+}
+
+/// How much of a run the low-speed hull carried ([`crate::low_speed`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LowSpeedUse {
+    /// Share of the states on the low-speed model alone (u ≤ u_a) (0–1).
+    pub share_low_speed: f64,
+    /// Share in the handover band (u_a < u < u_b) (0–1).
+    pub share_handover: f64,
+    /// Share of the states with a tunnel thruster working while the ship moves more
+    /// sideways than ahead (|v| > |u|): the sway's inflow into the tunnel is not
+    /// modelled there (0–1).
+    pub share_tunnel_sideways: f64,
+    /// What it means, for people.
+    pub message: String,
 }
 
 impl RunValidity {
@@ -104,6 +124,9 @@ impl RunValidity {
         for e in &self.envelope {
             out.push(format!("outside the tested motion: {}", e.message));
         }
+        if let Some(l) = &self.low_speed {
+            out.push(l.message.clone());
+        }
         if !self.envelope_known {
             out.push("no validity envelope in the coefficient files: the run is not checked against the motion the derivatives were identified from".into());
         }
@@ -119,6 +142,9 @@ pub(super) struct EnvelopeTracker {
     outside: Vec<usize>,
     any_outside: usize,
     states: usize,
+    /// States on the low-speed model alone, in the handover, with a tunnel thruster
+    /// working sideways (None without a low-speed hull).
+    low: Option<[usize; 3]>,
 }
 
 impl EnvelopeTracker {
@@ -136,6 +162,16 @@ impl EnvelopeTracker {
         if let Some(r) = tables.reduce(|a, b| [a[0].max(b[0]), a[1].min(b[1])]) {
             ranges.push(("U", r));
         }
+        // The advance ratios the azimuth thrusters' open-water tables cover.
+        if model.low_speed.is_some() {
+            let tables = model
+                .thrusters
+                .iter()
+                .filter_map(|t| Some([t.open_water.first()?[0], t.open_water.last()?[0]]));
+            if let Some(r) = tables.reduce(|a, b| [a[0].max(b[0]), a[1].min(b[1])]) {
+                ranges.push(("J", r));
+            }
+        }
         let n = ranges.len();
         EnvelopeTracker {
             ranges,
@@ -144,19 +180,38 @@ impl EnvelopeTracker {
             outside: vec![0; n],
             any_outside: 0,
             states: 0,
+            low: model.low_speed.as_ref().map(|_| [0; 3]),
         }
     }
 
     pub(super) fn observe(&mut self, model: &ShipModel, s: &State) {
         self.states += 1;
         let us = model.prime_speed(s.u, s.v);
+        let w = model.hull_weight(s.u);
+        if let Some(low) = &mut self.low {
+            if w == 0.0 {
+                low[0] += 1;
+            } else if w < 1.0 {
+                low[1] += 1;
+            }
+            let working = (0..model.tunnels.len()).any(|k| model.tunnel_setting(k, s.t) != 0.0);
+            if working && s.v.abs() > s.u.abs() {
+                low[2] += 1;
+            }
+        }
         let mut any = false;
         for (i, (k, [lo, hi])) in self.ranges.iter().enumerate() {
             let x = match *k {
+                // The identified terms' envelope, where they carry any force.
+                "u" | "v" | "r" | "d" if w == 0.0 => continue,
                 "u" => (s.u - model.u0) / us,
                 "v" => s.v / us,
                 "r" => s.r * model.lpp / us,
                 "U" => s.u.hypot(s.v),
+                "J" => match open_water_j(model, s, [*lo, *hi]) {
+                    Some(j) => j,
+                    None => continue,
+                },
                 _ => s.delta,
             };
             let tol = 1e-9 * lo.abs().max(hi.abs()).max(1e-12);
@@ -189,6 +244,7 @@ impl EnvelopeTracker {
                 "v" => "v′",
                 "r" => "r′",
                 "U" => "U [m/s] (the tunnel thruster's speed table)",
+                "J" => "J (the azimuth thrusters' open-water table)",
                 _ => "δ [rad]",
             };
             let how = match ratio {
@@ -222,9 +278,46 @@ impl EnvelopeTracker {
         RunValidity {
             diverged,
             share_outside: self.any_outside as f64 / n,
-            envelope_known: self.ranges.iter().any(|(k, _)| *k != "U"),
+            envelope_known: self.ranges.iter().any(|(k, _)| *k != "U" && *k != "J"),
             envelope,
+            low_speed: self
+                .low
+                .map(|[low, band, side]| low_speed_use(low, band, side, n)),
         }
+    }
+}
+
+/// The advance ratio of the working azimuth thruster furthest outside `range` (the
+/// first inside it when none is outside), where the open-water thrust carries force.
+fn open_water_j(model: &ShipModel, s: &State, [lo, hi]: [f64; 2]) -> Option<f64> {
+    let out = |j: f64| (lo - j).max(j - hi);
+    (0..model.thrusters.len())
+        .filter_map(|k| {
+            let st = model.thruster_state(k, s.u, s.v, s.r, s.delta, 0.0);
+            let working = model.thrusters[k].mode != crate::coefficients::ThrusterMode::Off;
+            st.open_water.filter(|_| working).map(|o| o.advance_ratio)
+        })
+        .max_by(|a, b| out(*a).total_cmp(&out(*b)))
+}
+
+fn low_speed_use(low: usize, band: usize, side: usize, n: f64) -> LowSpeedUse {
+    let pct = |k: usize| crate::text::fixed(k as f64 / n * 100.0, 0);
+    let mut message = format!(
+        "low-speed hull: {} % of the run on the cross-flow model alone, {} % in the handover to the identified derivatives; its drag coefficient and resistance are the file's, not identified here",
+        pct(low),
+        pct(band)
+    );
+    if side > 0 {
+        message.push_str(&format!(
+            "; for {} % of the run a tunnel thruster works while the ship moves more sideways than ahead: the sway's inflow into its tunnel is not modelled (its force is the bollard force times its speed table's factor at the ship's speed)",
+            pct(side)
+        ));
+    }
+    LowSpeedUse {
+        share_low_speed: low as f64 / n,
+        share_handover: band as f64 / n,
+        share_tunnel_sideways: side as f64 / n,
+        message,
     }
 }
 
@@ -245,7 +338,9 @@ pub(super) fn divergence(model: &ShipModel, s: &State) -> Option<Divergence> {
         });
     }
     let drift = s.drift().to_degrees().abs();
-    if drift > MAX_DRIFT_DEG {
+    // The bound is the identified terms' (an expansion about straight-ahead motion);
+    // where a low-speed hull carries most of the force, large drift is its domain.
+    if drift > MAX_DRIFT_DEG && model.hull_weight(s.u) > 0.5 {
         return Some(Divergence {
             kind: DivergenceKind::Drift,
             t_s: s.t,

@@ -93,7 +93,9 @@ class IdentifyWarning(PmmWarning):
 
 class SimulationWarning(PmmWarning):
     """A simulated run that diverged or left the tested motion: its measures are not
-    valid (``Simulation.valid`` is False) or are extrapolated."""
+    valid (``Simulation.valid`` is False) or are extrapolated. ``kind`` is
+    ``diverged``, ``envelope`` or ``low-speed`` (the low-speed hull, with its assumed
+    drag, carried part of the run)."""
 
 
 class UncertaintyWarning(PmmWarning):
@@ -434,8 +436,11 @@ def simulate(models: Union[ModelLike, Sequence[ModelLike]], out: Optional[PathLi
     (``pmm simulate``).
 
     ``options`` are ``pmm simulate``'s flags by name: ``maneuver`` ("turning",
-    "zigzag", "schedule"), ``rudder`` [deg], ``heading`` [deg], ``side`` ("port",
-    "starboard"), ``commands`` (schedule CSV), ``step`` [s], ``duration`` [s],
+    "zigzag", "schedule", "crab": from rest sideways to ``side``, the azimuth
+    thrusters abeam and the heading held by the tunnel thruster; it needs a file with
+    ``low_speed``), ``rudder`` [deg], ``heading`` [deg], ``heading_period`` [s] (the
+    crab's heading loop, 60), ``side`` ("port", "starboard"), ``commands`` (schedule
+    CSV), ``step`` [s], ``duration`` [s],
     ``integrator`` ("rk4", "euler"), ``trim`` (False: start at u = U0 without the
     straight-course equilibrium), ``initial`` ((u, v, r): start from this state, m/s,
     m/s, deg/s), ``max_rudder``, ``rudder_rate``, ``rudder_lag``,
@@ -456,6 +461,8 @@ def simulate(models: Union[ModelLike, Sequence[ModelLike]], out: Optional[PathLi
         _warn(SimulationWarning("the run diverged; its measures are not valid: " + "; ".join(r.lines[:2]), kind="diverged"))
     for e in r.metrics.get("envelope", []):
         _warn(SimulationWarning(f"outside the tested motion: {e['message']}", kind="envelope"))
+    if "low_speed" in r.metrics:
+        _warn(SimulationWarning(r.metrics["low_speed"]["message"], kind="low-speed"))
     return r
 
 
