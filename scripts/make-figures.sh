@@ -38,6 +38,15 @@ cp "$tmp/mariner/histories.png" docs/mariner-turning-35-starboard-histories.png
   --duration 300 --tunnel bow=off --tunnel bow=1@120 --out "$tmp/bow-on" >/dev/null 2>&1
 cp "$tmp/bow-on/histories.png" docs/figures/bow-thruster-on-at-120s-histories.png
 cp "$tmp/bow-on/track.png" docs/figures/bow-thruster-on-at-120s-track.png
+# The crab: the OSV at rest pushed to starboard by its azimuth thrusters abeam, the bow
+# thruster (bollard force, 30 m forward) holding the heading, on the low-speed hull.
+"$PMM" thruster tunnel --diameter 1.93 --rate 5.2917 --lambda 0.68 --kt-line -0.6,0.98826 --x 30 \
+  --ship fixtures/osv-sim/hull-bare.coefficients.json --out "$tmp/bow-bollard.coefficients.json" >/dev/null 2>&1
+"$PMM" simulate fixtures/osv-sim/hull-bare.coefficients.json "$tmp/bow-bollard.coefficients.json" \
+  fixtures/osv-sim/thrusters.coefficients.json fixtures/osv-sim/low-speed.coefficients.json \
+  --maneuver crab --side starboard --duration 300 --out "$tmp/crab" >/dev/null 2>&1
+cp "$tmp/crab/histories.png" docs/figures/osv-crab-starboard-histories.png
+cp "$tmp/crab/track.png" docs/figures/osv-crab-starboard-track.png
 # Maneuver uncertainty of the OSV reference turn, identified from the realistic
 # tunnel-propeller campaign (1 % noise): 1000 derivative sets from its covariance.
 "$PMM" identify fixtures/osv-tunnel/realistic/campaign.json --out "$tmp/real" >/dev/null 2>&1

@@ -188,7 +188,8 @@ pub fn manifest(bytes: &[u8]) -> Result<(), Violation> {
 }
 
 /// Feeds `bytes` as a coefficient file to the reader and, when it reads and has mass,
-/// to a short simulated turn.
+/// to a short simulated turn; with a low-speed hull also to a turn from rest and, where
+/// it has the devices, to a crab.
 pub fn coefficients(bytes: &[u8]) -> Result<(), Violation> {
     let s = Scratch::new();
     let p = s.0.join("m.coefficients.json");
@@ -215,18 +216,58 @@ pub fn coefficients(bytes: &[u8]) -> Result<(), Violation> {
         tunnel_commands: Vec::new(),
         initial: None,
     };
-    let maneuver = crate::simulate::Maneuver::Turning { angle: 0.3 };
-    if let Ok(run) = crate::simulate::simulate(&model, &maneuver, &opts) {
-        for st in &run.states {
-            finite(&[st.x0, st.y0, st.psi, st.u, st.v, st.r, st.delta], "state")?;
-        }
-        let m = crate::simulate::output::measure(&model, &maneuver, &opts, &run);
-        let text = serde_json::to_string(&m.metrics).map_err(|e| e.to_string())?;
-        if text.contains("null") || text.contains("NaN") {
-            return Err(Violation(format!("metrics hold a null: {text}")));
+    let turn = crate::simulate::Maneuver::Turning { angle: 0.3 };
+    let mut runs = vec![(turn.clone(), opts.clone())];
+    if model.low_speed.is_some() {
+        let rest = crate::simulate::RunOptions {
+            initial: Some([0.0, 0.0, 0.0]),
+            ..opts.clone()
+        };
+        let crab = crate::simulate::Maneuver::Crab {
+            side: 1.0,
+            heading_period_s: 60.0,
+        };
+        runs.extend([(turn, rest), (crab, opts)]);
+    }
+    for (maneuver, opts) in &runs {
+        if let Ok(run) = crate::simulate::simulate(&model, maneuver, opts) {
+            for st in &run.states {
+                finite(&[st.x0, st.y0, st.psi, st.u, st.v, st.r, st.delta], "state")?;
+            }
+            let m = crate::simulate::output::measure(&model, maneuver, opts, &run);
+            let text = serde_json::to_string(&m.metrics).map_err(|e| e.to_string())?;
+            if text.contains("null") || text.contains("NaN") {
+                return Err(Violation(format!("metrics hold a null: {text}")));
+            }
         }
     }
     Ok(())
+}
+
+/// One coefficient file that can crab: the OSV's bare hull, azimuth thrusters and
+/// low-speed hull of `fixtures/osv-sim/` with a bow tunnel thruster 30 m forward (a
+/// seed of the coefficient file target).
+pub fn crab_seed(root: &Path) -> Result<Vec<u8>, String> {
+    let mut files = Vec::new();
+    for f in ["hull-bare", "thrusters", "low-speed"] {
+        let p = root.join(format!("fixtures/osv-sim/{f}.coefficients.json"));
+        files.push(CoefficientFile::read(&p).map_err(|e| e.to_string())?);
+    }
+    let mut file = crate::coefficients::merge(&files).map_err(|e| e.to_string())?;
+    file.covariance = None;
+    file.tunnel_thrusters.push(crate::tunnel::TunnelThruster {
+        name: "bow".into(),
+        x_m: 30.0,
+        y_m: 0.0,
+        diameter_m: 1.93,
+        rate_hz: 5.2917,
+        thrust_ratio: 0.68,
+        kt_line: [-0.6, 0.98826],
+        direction: crate::tunnel::Direction::Starboard,
+        setting: 1.0,
+        speed_table: Vec::new(),
+    });
+    serde_json::to_vec_pretty(&file).map_err(|e| e.to_string())
 }
 
 /// A valid 3-period sway record for the manifest target (ω = 0.5 rad/s).

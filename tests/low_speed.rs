@@ -301,19 +301,22 @@ fn the_osv_crabs_sideways_holding_its_heading() {
     assert!((get(s, "hold_setting_end") / get(p, "hold_setting_end") + 1.0).abs() < 1e-3);
     let v = get(s, "crab_speed_m_s");
     let bow = 259_007.0 * get(s, "hold_setting_end").powi(2);
-    let azimuth: f64 = s["thrusters"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|t| t["end"]["force"][1].as_f64().unwrap())
-        .sum();
+    let azimuth = |c: usize| -> f64 {
+        s["thrusters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t["end"]["force"][c].as_f64().unwrap())
+            .sum()
+    };
     let drag = 0.5 * 1025.0 * 5.0 * 0.67 * 74.4 * v * v;
     assert!(
-        ((bow + azimuth) / drag - 1.0).abs() < 2e-3,
-        "{bow} + {azimuth} vs {drag}"
+        ((bow + azimuth(1)) / drag - 1.0).abs() < 1e-4,
+        "{bow} + {} vs {drag}",
+        azimuth(1)
     );
-    // The yaw moments balance too: 30 m · bow = 34.4 m · azimuths.
-    assert!(((30.0 * bow) / (34.4 * azimuth) - 1.0).abs() < 2e-2);
+    // The yaw moments balance too: 30 m · bow against the azimuth thrusters'.
+    assert!(((30.0 * bow) / -azimuth(2) - 1.0).abs() < 1e-4);
 }
 
 /// A crab needs a low-speed hull, azimuth thrusters and a tunnel thruster; the bow

@@ -148,9 +148,11 @@ fn the_seeds_themselves_read_cleanly() {
     for p in [
         "fixtures/osv-sim/hull.coefficients.json",
         "fixtures/mariner/mariner.coefficients.json",
+        "fixtures/osv-sim/low-speed.coefficients.json",
     ] {
         robustness::coefficients(&seed(p)).unwrap();
     }
+    robustness::coefficients(&robustness::crab_seed(&common::root()).unwrap()).unwrap();
 }
 
 /// The tank campaign (model scale, totals, axes, flipped signs, moment point) reading
@@ -210,9 +212,12 @@ proptest! {
     }
 
     #[test]
-    fn coefficient_files(ops in ops(), which in 0usize..3, raw in prop::collection::vec(any::<u8>(), 0..200)) {
-        let p = ["fixtures/osv-sim/hull.coefficients.json", "fixtures/mariner/mariner.coefficients.json", "fixtures/osv-sim/thrusters.coefficients.json"][which];
-        prop_assert_eq!(robustness::coefficients(&mutate(&seed(p), &ops)), Ok(()));
+    fn coefficient_files(ops in ops(), which in 0usize..4, raw in prop::collection::vec(any::<u8>(), 0..200)) {
+        let bytes = match which {
+            3 => robustness::crab_seed(&common::root()).unwrap(),
+            k => seed(["fixtures/osv-sim/hull.coefficients.json", "fixtures/mariner/mariner.coefficients.json", "fixtures/osv-sim/thrusters.coefficients.json"][k]),
+        };
+        prop_assert_eq!(robustness::coefficients(&mutate(&bytes, &ops)), Ok(()));
         prop_assert_eq!(robustness::coefficients(&raw), Ok(()));
     }
 }

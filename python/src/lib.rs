@@ -484,6 +484,11 @@ fn simulate<'py>(
         columns.set_item(name, rows.iter().map(|r| r[k]).collect::<Vec<f64>>())?;
     }
     d.set_item("trajectory", columns)?;
+    let devices = PyDict::new(py);
+    for (name, settings) in &run.tunnel_settings {
+        devices.set_item(name, settings.clone())?;
+    }
+    d.set_item("tunnel_settings", devices)?;
     d.set_item("metrics", json(&measures.metrics))?;
     d.set_item("lines", measures.lines.clone())?;
     d.set_item("valid", measures.valid)?;

@@ -79,7 +79,7 @@ def test_missing_and_invalid_coefficient_files(tmp_path):
 @pytest.mark.parametrize(
     "options, words",
     [
-        (dict(maneuver="spiral"), "turning, zigzag or schedule"),
+        (dict(maneuver="spiral"), "turning, zigzag, schedule or crab"),
         (dict(rudder="hard"), "give a number"),
         (dict(rudderangle=10), "unknown option `rudderangle`"),
         (dict(thruster={"nosuch": "off"}), "azimuth thruster"),

@@ -47,6 +47,31 @@ def test_simulate_is_bit_identical_to_the_cli(cli, tmp_path):
     assert sim.valid
 
 
+def test_a_crab_is_bit_identical_to_the_cli_and_warns_of_its_low_speed_hull(cli, tmp_path):
+    bow = tmp_path / "bow.coefficients.json"
+    status, _, err = cli("thruster", "tunnel", "--diameter", "1.93", "--rate", "5.2917", "--lambda", "0.68",
+                         "--kt-line", "-0.6,0.98826", "--x", "30",
+                         "--ship", "fixtures/osv-sim/hull-bare.coefficients.json", "--out", bow)
+    assert status == 0, err
+    models = ["fixtures/osv-sim/hull-bare.coefficients.json", str(bow),
+              "fixtures/osv-sim/thrusters.coefficients.json", "fixtures/osv-sim/low-speed.coefficients.json"]
+    status, out, err = cli("simulate", *models, "--maneuver", "crab", "--side", "port", "--heading-period", "45",
+                           "--duration", "200", "--out", tmp_path / "cli")
+    assert status == 0, err
+    with pytest.warns(pmm.SimulationWarning) as caught:
+        sim = pmm.simulate(models, maneuver="crab", side="port", heading_period=45, duration=200)
+    assert [w.message.kind for w in caught] == ["low-speed"]
+    csv = pl.read_csv(tmp_path / "cli/trajectory.csv")
+    for c in csv.columns:
+        assert sim.trajectory[c].to_list() == csv[c].to_list()
+    assert sim.metrics == json.loads((tmp_path / "cli/metrics.json").read_text())
+    assert sim.lines == out.splitlines()
+    assert sim.metrics["maneuver"] == "crab" and sim.metrics["crab_speed_m_s"] > 0.5
+    assert sim.tunnel_settings.columns == ["t", "bow"]
+    assert sim.tunnel_settings["bow"][-1] == sim.metrics["hold_setting_end"]
+    assert sim.tunnel_settings["bow"][-1] < 0  # to port: the bow thruster reversed
+
+
 def test_a_simulation_written_by_the_package_is_the_cli_s_file(cli, tmp_path):
     m = "fixtures/mariner/mariner.coefficients.json"
     status, _, err = cli("simulate", m, "--maneuver", "zigzag", "--rudder", "10", "--duration", "200",

@@ -65,7 +65,7 @@ pub fn describe(maneuver: &Maneuver) -> String {
             side,
             heading_period_s,
         } => format!(
-            "crab to {} from rest, azimuth thrusters abeam, heading held by a tunnel thruster (loop period {} s)",
+            "crab to {} from rest (heading held by the tunnel thruster, {} s loop)",
             if *side > 0.0 { "starboard" } else { "port" },
             crate::text::num(*heading_period_s)
         ),

@@ -418,11 +418,17 @@ def identify(campaign: PathLike, order: int = 3, periods: Optional[int] = None, 
 class Simulation:
     """A simulated maneuver (``pmm simulate``): ``trajectory`` (DataFrame of
     :data:`TRAJECTORY_COLUMNS`: t, x0, y0, psi, u, v, r, delta, beta, U; SI, radians),
-    ``metrics`` (the dict of metrics.json), ``lines`` (the measures for people) and
-    ``valid`` (False when the run diverged: its measures are not to be used)."""
+    ``metrics`` (the dict of metrics.json), ``lines`` (the measures for people),
+    ``valid`` (False when the run diverged: its measures are not to be used) and
+    ``tunnel_settings`` (DataFrame: t and each tunnel thruster's setting at each state;
+    only t without one)."""
 
     def __init__(self, result: Dict[str, Any]):
         self.trajectory: pl.DataFrame = pl.DataFrame(result["trajectory"], schema={c: pl.Float64 for c in TRAJECTORY_COLUMNS})
+        devices = result.get("tunnel_settings", {})
+        self.tunnel_settings: pl.DataFrame = pl.DataFrame(
+            {"t": self.trajectory["t"], **{name: pl.Series(name, v, dtype=pl.Float64) for name, v in devices.items()}}
+        )
         self.metrics: Dict[str, Any] = json.loads(result["metrics"])
         self.lines: List[str] = list(result["lines"])
         self.valid: bool = bool(result["valid"])
