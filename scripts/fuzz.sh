@@ -15,6 +15,17 @@ cp ../fixtures/osv-bare/campaign.json corpus/manifest/bare.json
 cp ../fixtures/osv-both/campaign.json corpus/manifest/both.json
 cp ../fixtures/formats/tank-totals/campaign.json corpus/manifest/tank.json
 cp ../fixtures/osv-sim/*.json ../fixtures/mariner/*.json corpus/coefficients/
+# One file that can crab (bare hull, azimuth thrusters, low-speed hull, bow thruster).
+python3 - <<'PY'
+import json
+d = "../fixtures/osv-sim/"
+f = json.load(open(d + "hull-bare.coefficients.json"))
+f["azimuth_thrusters"] = json.load(open(d + "thrusters.coefficients.json"))["azimuth_thrusters"]
+f["low_speed"] = json.load(open(d + "low-speed.coefficients.json"))["low_speed"]
+f["tunnel_thrusters"] = [{"name": "bow", "x_m": 30.0, "diameter_m": 1.93, "rate_hz": 5.2917,
+                          "thrust_ratio": 0.68, "kt_line": [-0.6, 0.98826]}]
+json.dump(f, open("corpus/coefficients/crab.json", "w"), indent=1)
+PY
 export TMPDIR=${TMPDIR:-/dev/shm}
 for t in $targets; do
   log=$(mktemp)

@@ -470,3 +470,53 @@ fn a_crab_beyond_the_open_water_table_says_so() {
     );
     assert!(!text.contains("Δu′"), "{text}");
 }
+
+/// The studies that measure a turning circle refuse a crab; the uncertainty of a crab
+/// says that the low-speed hull's values are not drawn.
+#[test]
+fn studies_refuse_a_crab_and_its_uncertainty_names_what_it_leaves_out() {
+    let c = crab_files();
+    let id = c._dir.path().join("id");
+    pmm_ok([
+        "identify",
+        root()
+            .join("fixtures/osv-bare/campaign.json")
+            .to_str()
+            .unwrap(),
+        "--out",
+        id.to_str().unwrap(),
+    ]);
+    let mut args = crab_args(&c, "starboard", &c._dir.path().join("u"));
+    args[1] = id
+        .join("bare.coefficients.json")
+        .to_string_lossy()
+        .into_owned();
+    args.truncate(args.len() - 2); // no --out
+    let mut sensitivity = args.clone();
+    sensitivity[0] = "sensitivity".into();
+    let out = pmm().args(&sensitivity).assert().code(2);
+    assert_has(&stderr(&out), &["the study measures a turning circle"]);
+    let out = pmm()
+        .arg("run")
+        .arg(root().join("fixtures/osv-bare/campaign.json"))
+        .arg("--with")
+        .arg(root().join("fixtures/osv-sim/low-speed.coefficients.json"))
+        .args(["--maneuver", "crab", "--out"])
+        .arg(c._dir.path().join("run"))
+        .assert()
+        .code(2);
+    assert_has(
+        &stderr(&out),
+        &["the pipeline's reference maneuver is a turning circle"],
+    );
+    args[0] = "uncertainty".into();
+    args.extend(["--samples", "8", "--seed", "1"].map(String::from));
+    let text = pmm_ok(args);
+    assert_has(
+        &text,
+        &[
+            "crab_speed_m_s: nominal",
+            "the low-speed hull carries 100 % of the nominal run alone",
+        ],
+    );
+}

@@ -398,6 +398,9 @@ fn measures_of(m: &output::Measures) -> Vec<(String, f64)> {
     if let Some(z) = &m.zigzag {
         add(serde_json::to_value(z).unwrap_or_default());
     }
+    if let Some(c) = &m.crab {
+        add(serde_json::to_value(c).unwrap_or_default());
+    }
     out
 }
 
@@ -665,6 +668,18 @@ fn exclusion_warnings(nominal: &Run, samples: usize, counts: [usize; 4]) -> Vec<
         warnings.push(format!(
             "{failed} samples ({} %) could not be simulated (no straight-course trim or a singular mass matrix) and are excluded",
             pct(failed)
+        ));
+    }
+    if let Some(l) = nominal
+        .validity
+        .low_speed
+        .as_ref()
+        .filter(|l| l.share_low_speed + l.share_handover > 0.0)
+    {
+        warnings.push(format!(
+            "the low-speed hull carries {} % of the nominal run alone and {} % in the handover: its drag coefficient and resistance are the file's, not drawn, so the bands leave their uncertainty out (where it carries the run alone, the bands are those of the added masses only)",
+            crate::text::fixed(l.share_low_speed * 100.0, 0),
+            crate::text::fixed(l.share_handover * 100.0, 0)
         ));
     }
     warnings
