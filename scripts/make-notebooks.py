@@ -152,6 +152,29 @@ fig.suptitle("pure sway (left) and pure yaw (right), bare hull solid, thruster w
 fig.tight_layout(); plt.show()'''),
     ("markdown", "The increment B − A is itself a coefficient set (with the covariance it shares with its parents): added to the bare hull, it gives the tunnel-propeller hull."),
     ("code", '''cmp.increment.derivatives.with_columns(pl.col("nd").abs().alias("size")).sort("size", descending=True).drop("size").head(6)'''),
+    ("markdown", """## At rest: the bow thruster holds the heading of a crab
+
+At zero speed the identified hull does not hold (it is an expansion about U0), so the crab runs on the low-speed hull of `fixtures/osv-sim/low-speed.coefficients.json`: cross-flow drag with an assumed C_D (Hoerner's curve), handed over to the identified terms above 0.9 m/s. The bow thruster is a device at its bollard force (Tab. 4.11, λ = 0.68), 30 m forward of G; the azimuth thrusters turn abeam, and the bow thruster's setting holds the heading."""),
+    ("code", '''import json
+hull = json.load(open("fixtures/osv-sim/hull-bare.coefficients.json"))
+bow = pmm.Coefficients(json.dumps({
+    "format": "pmm-coefficients/1", "name": "bow thruster (Tab. 4.11)", "ship": hull["ship"],
+    "reference_speed": hull["reference_speed"], "derivatives": {},
+    "tunnel_thrusters": [{"name": "bow", "x_m": 30.0, "diameter_m": 1.93, "rate_hz": 5.2917,
+                          "thrust_ratio": 0.68, "kt_line": [-0.6, 0.98826]}]}))
+models = ["fixtures/osv-sim/hull-bare.coefficients.json", bow, "fixtures/osv-sim/thrusters.coefficients.json",
+          "fixtures/osv-sim/low-speed.coefficients.json"]
+crab = pmm.simulate(models, maneuver="crab", side="starboard", duration=300)
+tr, ts = crab.trajectory, crab.tunnel_settings
+fig, axes = plt.subplots(1, 3, figsize=(12, 3.2))
+axes[0].plot(tr["t"], tr["v"]); axes[0].set_ylabel("v [m/s]")
+axes[1].plot(tr["t"], np.degrees(tr["psi"])); axes[1].set_ylabel("ψ [deg]")
+axes[2].plot(ts["t"], ts["bow"]); axes[2].set_ylabel("bow thruster setting [−]")
+for ax in axes:
+    ax.set_xlabel("t [s]")
+fig.suptitle("crab to starboard from rest"); fig.tight_layout(); plt.show()
+print(next(l for l in crab.lines if l.startswith("crab:")))
+assert crab.valid and abs(crab.metrics["heading_max_deg"]) < 1'''),
 ]
 
 NB3 = [
