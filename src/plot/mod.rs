@@ -376,7 +376,13 @@ where
             .y_label_formatter(&yfmt)
             .x_label_formatter(&xfmt);
         if i + 1 == hs.len() {
-            mesh.x_desc(ax.label("t after execute (rudder order at t = 0) [s]"));
+            // A run without a rudder order (a crab, a device switched on) has no execute.
+            let ordered = run.commands.iter().any(|c| *c != 0.0);
+            mesh.x_desc(ax.label(if ordered {
+                "t after execute (rudder order at t = 0) [s]"
+            } else {
+                "t [s]"
+            }));
         }
         mesh.draw().map_err(|e| e.to_string())?;
         chart
