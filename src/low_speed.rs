@@ -16,8 +16,11 @@
 //! sign the integrand is a polynomial of degree ≤ 4, which three-point Gauss–Legendre
 //! integrates exactly. Ahead, the resistance at U0 scaled with u²:
 //! `X = −R0 u|u| / U0²` (a constant resistance coefficient, as at low Froude numbers).
-//! The lift and added-mass couplings, all proportional to u, are left out: the model
-//! holds where u is small against the cross-flow.
+//! The lift: the simulator adds the identified linear terms (Y_v v, Y_r r, N_v v, N_r r,
+//! dimensional at U0) scaled by |u|/U0, as the lift of a slender body and its Munk
+//! moment grow with the speed ahead; at rest they vanish. The identified nonlinear
+//! terms (Y_vvv, ...), which hold the cross-flow drag at U0, are left out: the strips
+//! give it.
 //!
 //! **Handover.** Between the forward speeds u_a < u_b of `handover_u_m_s` the hull
 //! hands over with the weight w(u) = 3s² − 2s³, s = (u − u_a)/(u_b − u_a) clamped to

@@ -309,14 +309,30 @@ fn the_osv_crabs_sideways_holding_its_heading() {
             .map(|t| t["end"]["force"][c].as_f64().unwrap())
             .sum()
     };
+    // The hull's lift at the small speed ahead u: ½ρL²|u| (Y′v v + Y′r L r), N with L³.
+    let csv = std::fs::read_to_string(c._dir.path().join("starboard/trajectory.csv")).unwrap();
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let (u, r) = (last[4], last[6]);
+    let hull = read("fixtures/osv-sim/hull-bare.coefficients.json");
+    let nd = |k: &str| hull.derivatives[k].nd;
+    let q = 0.5 * 1025.0 * 74.4f64.powi(2) * u.abs();
+    let lift = q * (nd("Yv") * v + nd("Yr") * 74.4 * r);
+    let lift_n = q * 74.4 * (nd("Nv") * v + nd("Nr") * 74.4 * r);
     let drag = 0.5 * 1025.0 * 5.0 * 0.67 * 74.4 * v * v;
     assert!(
-        ((bow + azimuth(1)) / drag - 1.0).abs() < 1e-4,
-        "{bow} + {} vs {drag}",
+        ((bow + azimuth(1) + lift) / drag - 1.0).abs() < 1e-4,
+        "{bow} + {} + {lift} vs {drag}",
         azimuth(1)
     );
-    // The yaw moments balance too: 30 m · bow against the azimuth thrusters'.
-    assert!(((30.0 * bow) / -azimuth(2) - 1.0).abs() < 1e-4);
+    // The yaw moments balance too: 30 m · bow against the azimuth thrusters' and the
+    // lift's.
+    assert!(((30.0 * bow + lift_n) / -azimuth(2) - 1.0).abs() < 1e-4);
 }
 
 /// A crab needs a low-speed hull, azimuth thrusters and a tunnel thruster; the bow
@@ -519,4 +535,41 @@ fn studies_refuse_a_crab_and_its_uncertainty_names_what_it_leaves_out() {
             "the low-speed hull carries 100 % of the nominal run alone",
         ],
     );
+}
+
+/// Below the handover the hull is the cross-flow drag, the resistance and the lift of
+/// the identified linear terms scaled by |u|/U0, computed here by hand; the identified
+/// nonlinear and constant terms are left out.
+#[test]
+fn below_the_handover_the_hull_is_cross_flow_resistance_and_scaled_lift() {
+    let text = json!({
+        "format": "pmm-coefficients/1",
+        "name": "lift",
+        "ship": {"lpp": 74.4, "rho": 1025.0, "mass": 4.8e6, "izz": 1.66e9},
+        "reference_speed": 2.0,
+        "derivatives": {
+            "Yv": {"nd": -0.02}, "Yr": {"nd": 0.004}, "Nv": {"nd": -0.006}, "Nr": {"nd": -0.003},
+            "Yvvv": {"nd": -0.1}, "Y0": {"nd": 0.001}, "Xu": {"nd": -0.002}
+        },
+        "low_speed": {
+            "handover_u_m_s": [0.9, 1.8], "draft_m": 5.0, "x_aft_m": -37.2,
+            "x_fore_m": 37.2, "drag_coefficient": 0.67, "resistance_at_u0_n": 15565.9
+        }
+    })
+    .to_string();
+    let file = CoefficientFile::parse(&text, std::path::Path::new("lift.json")).unwrap();
+    let model = ShipModel::from_files(&[file]).unwrap();
+    let (u, v, r) = (-0.6, 0.4, 0.003);
+    let (_, f) = model.system(u, v, r, 0.0);
+    let l = hull(CrossFlowDrag::Uniform(0.67));
+    let [cy, cn] = l.cross_flow(1025.0, v, r);
+    let q = 0.5 * 1025.0 * 74.4f64.powi(2) * u.abs();
+    let y = cy + q * (-0.02 * v + 0.004 * 74.4 * r);
+    let n = cn + q * 74.4 * (-0.006 * v - 0.003 * 74.4 * r);
+    // Rigid-body terms are separate: X = −R0 u|u|/U0² + m v r, Y − m u r.
+    let x = -15565.9 * u * u.abs() / 4.0 + 4.8e6 * v * r;
+    let y = y - 4.8e6 * u * r;
+    for (got, want) in [(f[0], x), (f[1], y), (f[2], n)] {
+        assert!((got - want).abs() < 1e-9 * want.abs(), "{got} {want}");
+    }
 }

@@ -61,6 +61,9 @@ pub struct ShipModel {
     pub tunnel_commands: Vec<Vec<(f64, f64)>>,
     /// The low-speed hull and its handover (None: the identified terms at every speed).
     pub low_speed: Option<crate::low_speed::LowSpeed>,
+    /// The identified linear velocity terms as dimensional coefficients at U0,
+    /// \[X, Y, N\] × \[v, r\]: the low-speed hull's lift, scaled by |u|/U0.
+    lift: [[f64; 2]; 3],
     terms: Vec<SimTerm>,
     compiled: Option<CompiledModel>,
     /// lpp, ρ, U0, m, I_zz, x_G as compiled: a model whose public fields were changed
@@ -215,6 +218,7 @@ impl ShipModel {
             azimuth: first.azimuth_options.unwrap_or_default(),
             validity: first.validity,
             low_speed: first.low_speed.clone(),
+            lift: linear_terms(&terms, first.reference_speed),
             tunnel_commands: vec![Vec::new(); first.tunnel_thrusters.len()],
             tunnels: first
                 .tunnel_thrusters
@@ -424,7 +428,12 @@ impl ShipModel {
             return;
         };
         if w < 1.0 {
-            let low = l.forces(self.rho, self.u0, u, v, r);
+            let mut low = l.forces(self.rho, self.u0, u, v, r);
+            // The lift of the identified linear terms, proportional to the speed ahead.
+            let ahead = u.abs() / self.u0;
+            for (c, [kv, kr]) in self.lift.iter().enumerate() {
+                low[c] += ahead * (kv * v + kr * r);
+            }
             for c in 0..3 {
                 // At w = 0 the identified terms are not used (with an instantaneous
                 // prime speed they may not be finite at rest).
@@ -628,6 +637,21 @@ impl State {
     pub fn drift(&self) -> f64 {
         (-self.v).atan2(self.u)
     }
+}
+
+/// The identified linear velocity terms (X_v, X_r, Y_v, Y_r, N_v, N_r) as dimensional
+/// coefficients at U0: \[force\]\[v, r\].
+fn linear_terms(terms: &[SimTerm], u0: f64) -> [[f64; 2]; 3] {
+    let mut out = [[0.0; 2]; 3];
+    for t in terms {
+        let k = match t.rest.as_slice() {
+            [f] if t.accel.is_none() && f.plain && f.var == Var::V => 0,
+            [f] if t.accel.is_none() && f.plain && f.var == Var::R => 1,
+            _ => continue,
+        };
+        out[t.force][k] += t.nd * t.l_scale * u0.powi(t.u_power);
+    }
+    out
 }
 
 /// The rigid-body mass matrix of Eq. 5.3: m, m x_G, I_zz.
