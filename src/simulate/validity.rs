@@ -307,6 +307,11 @@ fn low_speed_use(low: usize, band: usize, side: usize, n: f64) -> LowSpeedUse {
         pct(low),
         pct(band)
     );
+    if band > 0 {
+        message.push_str(
+            "; in the handover the forces blend two models, neither tested at those speeds",
+        );
+    }
     if side > 0 {
         message.push_str(&format!(
             "; for {} % of the run a tunnel thruster works while the ship moves more sideways than ahead: the sway's inflow into its tunnel is not modelled (its force is the bollard force times its speed table's factor at the ship's speed)",
