@@ -573,3 +573,17 @@ fn below_the_handover_the_hull_is_cross_flow_resistance_and_scaled_lift() {
         assert!((got - want).abs() < 1e-9 * want.abs(), "{got} {want}");
     }
 }
+
+/// A crab started at 1.5 m/s ahead asks more of the bow thruster than it has: the run
+/// says that it was at its limit and could not hold the heading.
+#[test]
+fn a_crab_beyond_the_bow_thruster_says_it_could_not_hold_the_heading() {
+    let c = crab_files();
+    let mut args = crab_args(&c, "starboard", &c._dir.path().join("fast"));
+    args.extend(["--initial".into(), "1.5,0,0".into()]);
+    let text = pmm_ok(args);
+    assert_has(
+        &text,
+        &["at its limit 100 % of the run: there it could not hold the heading"],
+    );
+}

@@ -633,9 +633,9 @@ impl State {
         self.u.hypot(self.v)
     }
 
-    /// Drift angle β = atan(−v/u) (Eq. 5.2).
+    /// Drift angle β = atan(−v/u) (Eq. 5.2); 0, not −0, without sway.
     pub fn drift(&self) -> f64 {
-        (-self.v).atan2(self.u)
+        (-self.v).atan2(self.u) + 0.0
     }
 }
 

@@ -283,6 +283,9 @@ fn crab_line(c: &super::CrabMetrics, valid: bool) -> String {
         fixed(c.hold_setting_max, 3),
         fixed(c.hold_saturated_share * 100.0, 0)
     );
+    if c.hold_saturated_share > 0.0 {
+        line.push_str(": there it could not hold the heading");
+    }
     if !valid {
         line.push_str(" (not valid: the run diverged)");
     }
