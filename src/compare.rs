@@ -130,21 +130,27 @@ fn terms_of(f: &CoefficientFile) -> IndexMap<Term, &Derivative> {
         .collect()
 }
 
-/// Why a significance threshold cannot be used; `None` when it can.
-pub fn bad_threshold(threshold: f64) -> Option<String> {
+/// Why a significance threshold cannot be used, naming the option the `front` way;
+/// `None` when it can.
+pub fn bad_threshold(threshold: f64, front: crate::text::Front) -> Option<String> {
     (!(threshold.is_finite() && threshold >= 0.0)).then(|| {
         format!(
-            "--threshold {}: give a fraction of the channel amplitude, 0 or more",
-            crate::text::num(threshold)
+            "{}: give a fraction of the channel amplitude, 0 or more",
+            front.given("--threshold", crate::text::num(threshold))
         )
     })
 }
 
-/// Why two sets cannot be compared (or the threshold cannot be used), as a sentence
-/// that says what to do; `None` when they can. Sets compare in one prime system: the
+/// Why two sets cannot be compared (or the threshold cannot be used, named the `front`
+/// way), as a sentence that says what to do; `None` when they can. Sets compare in one prime system: the
 /// same reference speed and speed scaling.
-pub fn incomparable(a: &CoefficientFile, b: &CoefficientFile, threshold: f64) -> Option<String> {
-    if let Some(why) = bad_threshold(threshold) {
+pub fn incomparable(
+    a: &CoefficientFile,
+    b: &CoefficientFile,
+    threshold: f64,
+    front: crate::text::Front,
+) -> Option<String> {
+    if let Some(why) = bad_threshold(threshold, front) {
         return Some(why);
     }
     if a.speed_scaling != b.speed_scaling

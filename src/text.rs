@@ -130,6 +130,49 @@ pub fn unknown_key(key: &str, known: &[&str]) -> String {
     }
 }
 
+/// How a front end names its options in messages: `pmm`'s flags or the Python
+/// package's keywords (the same options, spelled each front end's way).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Front {
+    /// `pmm simulate`'s flags: `--mass -1`, `--no-trim`.
+    #[default]
+    Flags,
+    /// The Python package's keywords: `mass=-1`, `trim=False`.
+    Keywords,
+}
+
+impl Front {
+    /// The option of the flag `flag` as this front end names it: `--mass` or `mass`,
+    /// `--heading-period` or `heading_period`, `--no-trim` or `trim=False` (a keyword is
+    /// its flag without the dashes, `-` written `_`).
+    pub fn name(self, flag: &str) -> String {
+        let word = flag.trim_start_matches('-');
+        match self {
+            Front::Flags => flag.to_string(),
+            Front::Keywords => match word.strip_prefix("no-") {
+                Some(w) => format!("{}=False", w.replace('-', "_")),
+                None => word.replace('-', "_"),
+            },
+        }
+    }
+
+    /// The option of `flag` given a number: `--mass -1` or `mass=-1`.
+    pub fn given(self, flag: &str, value: impl std::fmt::Display) -> String {
+        match self {
+            Front::Flags => format!("{flag} {value}"),
+            Front::Keywords => format!("{}={value}", self.name(flag)),
+        }
+    }
+
+    /// The option of `flag` given a text: ``--thruster `bow=x` `` or `thruster='bow=x'`.
+    pub fn given_text(self, flag: &str, value: impl std::fmt::Display) -> String {
+        match self {
+            Front::Flags => format!("{flag} `{value}`"),
+            Front::Keywords => format!("{}='{value}'", self.name(flag)),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

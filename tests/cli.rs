@@ -752,3 +752,20 @@ fn a_maneuver_starts_from_the_initial_state_given() {
         assert!(err.contains("U,V,R"), "{err}");
     }
 }
+
+/// The set-up's option table (what the package's keywords and the messages use) names
+/// `pmm simulate`'s flags as they are: each is in its `--help`.
+#[test]
+fn every_setup_option_is_a_simulate_flag() {
+    let a = pmm().args(["simulate", "--help"]).assert().success();
+    let help = stdout(&a);
+    for (key, flag) in pmm::simulate::setup::OPTIONS {
+        let shown = help
+            .split(|c: char| c.is_whitespace() || c == ',' || c == '=')
+            .any(|w| w == flag);
+        assert!(
+            shown,
+            "`{flag}` (keyword `{key}`) is not in pmm simulate --help"
+        );
+    }
+}

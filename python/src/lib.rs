@@ -15,7 +15,7 @@ use pyo3::types::{PyDict, PyList};
 use pmm::coefficients::{merge, CoefficientFile};
 use pmm::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
 use pmm::ingest::Campaign;
-use pmm::simulate::setup::{ManeuverKind, Setup, SetupError, Side};
+use pmm::simulate::setup::{Front, ManeuverKind, Setup, SetupError, Side, OPTIONS};
 use pmm::simulate::Integrator;
 
 create_exception!(
@@ -281,35 +281,12 @@ fn write_coefficients(py: Python<'_>, model: ModelArg, path: PathBuf) -> PyResul
 
 // ---------------------------------------------------------------- set-up
 
-/// The options every simulating function takes, by name, as `pmm simulate`'s flags.
-const SETUP_KEYS: [&str; 22] = [
-    "maneuver",
-    "rudder",
-    "heading",
-    "heading_period",
-    "side",
-    "commands",
-    "step",
-    "duration",
-    "integrator",
-    "trim",
-    "initial",
-    "max_rudder",
-    "rudder_rate",
-    "rudder_lag",
-    "corrector",
-    "crossflow",
-    "thruster",
-    "tunnel",
-    "ship",
-    "mass",
-    "izz",
-    "xg",
-];
-
 /// The [`Setup`] of Python keyword arguments (strict: an unknown key is an error).
 fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
-    let mut s = Setup::default();
+    let mut s = Setup {
+        front: Front::Keywords,
+        ..Setup::default()
+    };
     let Some(kw) = kw else { return Ok(s) };
     for (k, v) in kw.iter() {
         let key: String = k.extract()?;
@@ -404,7 +381,7 @@ fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
                     py,
                     format!(
                         "unknown option `{key}`; the simulator's options are {}",
-                        SETUP_KEYS.join(", ")
+                        OPTIONS.map(|(key, _)| key).join(", ")
                     ),
                 ))
             }
@@ -512,7 +489,7 @@ fn compare(
     let [fa, fb]: [CoefficientFile; 2] = read_models(py, &[a, b])?
         .try_into()
         .expect("two files read");
-    if let Some(why) = incomparable(&fa, &fb, threshold) {
+    if let Some(why) = incomparable(&fa, &fb, threshold, Front::Keywords) {
         return Err(option_error(py, why));
     }
     let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);
@@ -641,7 +618,7 @@ fn uncertainty(
             return bad("assume_se= and nearest_psd= shape the covariance's draws; method=\"bootstrap\" resamples the records instead")
         }
         ("bootstrap", Some(p)) if block >= 1 => Some(
-            BootstrapBase::read(p, config.as_deref()).map_err(py_err(py))?,
+            BootstrapBase::read(p, config.as_deref(), Front::Keywords).map_err(py_err(py))?,
         ),
         ("bootstrap", Some(_)) => return bad("block=0: give a block length of 1 sample or more"),
         (m, _) => return Err(option_error(py, format!("method=\"{m}\": write \"covariance\" or \"bootstrap\""))),
@@ -666,6 +643,7 @@ fn uncertainty(
         threads,
         keep_outside,
         decompose: ranking,
+        front: Front::Keywords,
         ..Options::default()
     };
     let s = py

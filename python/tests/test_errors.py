@@ -84,7 +84,11 @@ def test_missing_and_invalid_coefficient_files(tmp_path):
         (dict(rudderangle=10), "unknown option `rudderangle`"),
         (dict(thruster={"nosuch": "off"}), "azimuth thruster"),
         (dict(step=-1), "step"),
-        (dict(maneuver="schedule"), "--commands"),
+        (dict(maneuver="schedule"), "maneuver=schedule needs commands=FILE.csv"),
+        (dict(mass=-1), "mass=-1: give a positive number"),
+        (dict(ship="nosuch.json"), "ship='nosuch.json': cannot read"),
+        (dict(tunnel=["bow"]), "tunnel='bow': write NAME=SETTING"),
+        (dict(corrector=False), "corrector=False, crossflow and thruster act on"),
         (dict(tunnel=["bow=2"]), "SETTING from -1 to 1"),
     ],
 )
@@ -92,6 +96,7 @@ def test_bad_simulator_options_are_errors(options, words):
     with pytest.raises(pmm.PmmError) as e:
         pmm.simulate("fixtures/mariner/mariner.coefficients.json", duration=10, **options)
     assert words in str(e.value)
+    assert "--" not in str(e.value), "a keyword option's message names a CLI flag"
 
 
 def test_sensitivity_of_a_zigzag_and_reduce_without_a_structure_are_errors():
@@ -140,13 +145,25 @@ def test_a_diverged_run_warns_and_is_not_valid(tmp_path):
         (dict(method="bootstrap", campaign="fixtures/osv-tunnel/campaign.json", block=0), "block=0"),
         (dict(method="jackknife"), "covariance"),
         (dict(method="bootstrap", campaign="fixtures/osv-both/campaign.json"), "say which the model is"),
+        (dict(assume_se=-1), "assume_se=-1: give a positive fraction"),
+        (dict(method="bootstrap", campaign="fixtures/osv-both/campaign.json", config="nosuch"),
+         "config='nosuch' is not in the campaign"),
+        (dict(samples=0), "samples=0: give the number of derivative sets"),
     ],
 )
 def test_bad_uncertainty_options_are_errors(kwargs, words):
     with pytest.raises(pmm.PmmError) as e:
         pmm.uncertainty("fixtures/mariner/mariner.coefficients.json" if "campaign" not in kwargs else (),
-                        samples=4, duration=10, **kwargs)
+                        **{"samples": 4, "duration": 10, **kwargs})
     assert words in str(e.value)
+    assert "--" not in str(e.value), "a keyword option's message names a CLI flag"
+
+
+def test_a_bad_compare_threshold_is_named_as_a_keyword():
+    m = "fixtures/mariner/mariner.coefficients.json"
+    with pytest.raises(pmm.PmmError) as e:
+        pmm.compare(m, m, threshold=-1)
+    assert "threshold=-1: give a fraction of the channel amplitude" in str(e.value)
 
 
 @pytest.mark.parametrize(

@@ -171,6 +171,7 @@ impl SimArgs {
             mass: self.body.mass,
             izz: self.body.izz,
             xg: self.body.xg,
+            front: pmm::simulate::setup::Front::Flags,
         }
     }
 }
@@ -195,7 +196,9 @@ pub fn pick_config(
     campaign: &pmm::ingest::Campaign,
     config: Option<&str>,
 ) -> Result<String, CliError> {
-    campaign.pick_config(config).map_err(flag)
+    campaign
+        .pick_config(config, pmm::text::Front::Flags)
+        .map_err(flag)
 }
 
 /// Three numbers `A,B,C`, each finite.

@@ -51,7 +51,7 @@ fn compare_cmd(
     top: usize,
 ) -> Result<(), CliError> {
     use pmm::compare::{compare, increment, TestAmplitudes};
-    if let Some(why) = pmm::compare::bad_threshold(threshold) {
+    if let Some(why) = pmm::compare::bad_threshold(threshold, pmm::text::Front::Flags) {
         return Err(flag(why));
     }
     // Two coefficient files, or one campaign with two configurations.
@@ -79,7 +79,7 @@ fn compare_cmd(
             (fa, fb, Some((c, report, names)))
         }
     };
-    if let Some(why) = pmm::compare::incomparable(&fa, &fb, threshold) {
+    if let Some(why) = pmm::compare::incomparable(&fa, &fb, threshold, pmm::text::Front::Flags) {
         return Err(flag(why));
     }
     let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);

@@ -105,7 +105,7 @@ fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
                 "--method bootstrap needs --campaign CAMPAIGN.json (the records it resamples)",
             ))
         }
-        (MethodArg::Bootstrap, Some(p)) => Some(BootstrapBase::read(p, a.config.as_deref())?),
+        (MethodArg::Bootstrap, Some(p)) => Some(BootstrapBase::read(p, a.config.as_deref(), pmm::text::Front::Flags)?),
     };
     if let Some(base) = &identified {
         files.insert(0, base.file()?);

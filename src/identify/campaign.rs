@@ -40,7 +40,7 @@ pub fn identify_campaign_with(
             )
         } else {
             format!(
-                "--periods {}: analyse 1 to {} whole periods",
+                "--periods {} (periods= in Python): analyse 1 to {} whole periods",
                 opts.periods.unwrap_or(0),
                 crate::ingest::MAX_PERIODS
             )

@@ -202,19 +202,26 @@ impl Campaign {
     }
 
     /// The configuration a command works on: `config` if the campaign has it, else its
-    /// only one; the error says which there are and what to give.
-    pub fn pick_config(&self, config: Option<&str>) -> Result<String, String> {
+    /// only one; the error says which there are and what to give (the option named the
+    /// `front` way).
+    pub fn pick_config(
+        &self,
+        config: Option<&str>,
+        front: crate::text::Front,
+    ) -> Result<String, String> {
         let configs = self.configs();
         match config {
             Some(c) if configs.iter().any(|x| x == c) => Ok(c.to_string()),
             Some(c) => Err(format!(
-                "--config `{c}` is not in the campaign; it has {}",
+                "{} is not in the campaign; it has {}",
+                front.given_text("--config", c),
                 configs.join(", ")
             )),
             None if configs.len() == 1 => Ok(configs[0].clone()),
             None => Err(format!(
-                "the campaign holds configurations {}: say which the model is with --config",
-                configs.join(", ")
+                "the campaign holds configurations {}: say which the model is with {}",
+                configs.join(", "),
+                front.name("--config")
             )),
         }
     }

@@ -122,7 +122,7 @@ pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(
         }
     };
     if steered && !model.steers() {
-        return Err(SimError::Options("the model has no δ term (Yd, Nd, ...) and no steered azimuth thruster, so a rudder command cannot turn it; fix: add the rudder's or the thrusters' coefficient file (e.g. fixtures/osv-sim/thrusters.coefficients.json), or simulate with --rudder 0".into()));
+        return Err(SimError::Options("the model has no δ term (Yd, Nd, ...) and no steered azimuth thruster, so a rudder command cannot turn it; fix: add the rudder's or the thrusters' coefficient file (e.g. fixtures/osv-sim/thrusters.coefficients.json), or simulate with a rudder angle of 0 (--rudder 0; rudder=0 in Python)".into()));
     }
     Ok(())
 }
@@ -213,7 +213,7 @@ fn check_options(opts: &RunOptions) -> Result<usize, SimError> {
     let steps = opts.duration / opts.step;
     if steps > MAX_STEPS as f64 {
         return Err(SimError::Options(format!(
-            "duration / step = {} steps, more than the {MAX_STEPS} a run may take; fix: a larger --step or a shorter --duration",
+            "duration / step = {} steps, more than the {MAX_STEPS} a run may take; fix: a larger step or a shorter duration",
             crate::text::num(steps.round())
         )));
     }

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use super::{schedule, Integrator, Maneuver, Rudder, RunOptions};
 use crate::coefficients::CoefficientFile;
+pub use crate::text::Front;
 
 /// The maneuver asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,6 +33,33 @@ pub enum Side {
     /// To starboard (δ < 0).
     Starboard,
 }
+
+/// Every set-up option, as (keyword, flag): the Python package's keyword and
+/// `pmm simulate`'s flag. A `--no-…` flag is the keyword set to `False`.
+pub const OPTIONS: [(&str, &str); 22] = [
+    ("maneuver", "--maneuver"),
+    ("rudder", "--rudder"),
+    ("heading", "--heading"),
+    ("heading_period", "--heading-period"),
+    ("side", "--side"),
+    ("commands", "--commands"),
+    ("step", "--step"),
+    ("duration", "--duration"),
+    ("integrator", "--integrator"),
+    ("trim", "--no-trim"),
+    ("initial", "--initial"),
+    ("max_rudder", "--max-rudder"),
+    ("rudder_rate", "--rudder-rate"),
+    ("rudder_lag", "--rudder-lag"),
+    ("corrector", "--no-corrector"),
+    ("crossflow", "--crossflow"),
+    ("thruster", "--thruster"),
+    ("tunnel", "--tunnel"),
+    ("ship", "--ship"),
+    ("mass", "--mass"),
+    ("izz", "--izz"),
+    ("xg", "--xg"),
+];
 
 /// The simulator's set-up; [`Default`] is what `pmm simulate` does without flags (a
 /// 35° turning circle to starboard, RK4 at 0.1 s for 900 s from the straight-course
@@ -84,6 +112,8 @@ pub struct Setup {
     pub izz: Option<f64>,
     /// x of the centre of gravity \[m\] for every file.
     pub xg: Option<f64>,
+    /// How the messages name the options (not an option itself).
+    pub front: Front,
 }
 
 impl Default for Setup {
@@ -111,6 +141,7 @@ impl Default for Setup {
             mass: None,
             izz: None,
             xg: None,
+            front: Front::Flags,
         }
     }
 }
@@ -158,28 +189,28 @@ impl Setup {
     }
 }
 
-/// `--ship`, `--mass`, `--izz`, `--xg` applied to every file.
+/// The ship, mass, yaw inertia and x_G options applied to every file.
 fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError> {
     if let Some(p) = &a.ship {
         let text = crate::strict::read_text(p).map_err(|e| {
             flag(format!(
-                "--ship {}: cannot read: {}",
-                p.display(),
+                "{}: cannot read: {}",
+                a.front.given_text("--ship", p.display()),
                 crate::strict::io_text(&e)
             ))
         })?;
         let s: crate::coefficients::Ship = crate::strict::from_str(&text).map_err(|e| {
             flag(format!(
-                "--ship {}: {e}; fix: write a JSON object with lpp, rho and any of mass, izz, xg, beam, draft",
-                p.display()
+                "{}: {e}; fix: write a JSON object with lpp, rho and any of mass, izz, xg, beam, draft",
+                a.front.given_text("--ship", p.display())
             ))
         })?;
         for f in files.iter_mut() {
             let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
             if !same(s.lpp, f.ship.lpp) || !same(s.rho, f.ship.rho) {
                 return Err(flag(format!(
-                    "--ship {}: Lpp {} m and ρ {} kg/m³, but `{}` is for Lpp {} m and ρ {} kg/m³; fix: carry the set with `pmm scale --lpp` first",
-                    p.display(),
+                    "{}: Lpp {} m and ρ {} kg/m³, but `{}` is for Lpp {} m and ρ {} kg/m³; fix: carry the set with `pmm scale --lpp` first",
+                    a.front.given_text("--ship", p.display()),
                     crate::text::num(s.lpp),
                     crate::text::num(s.rho),
                     f.name,
@@ -202,8 +233,8 @@ fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError
     ] {
         if let Some(v) = v.filter(|v| !v.is_finite() || (positive && *v <= 0.0)) {
             return Err(flag(format!(
-                "{name} {}: give a {}number in SI units",
-                crate::text::num(v),
+                "{}: give a {}number in SI units",
+                a.front.given(name, crate::text::num(v)),
                 if positive { "positive " } else { "finite " }
             )));
         }
@@ -231,12 +262,15 @@ impl Setup {
         if (self.no_corrector || self.crossflow.is_some() || !self.thruster.is_empty())
             && names.is_empty()
         {
-            return Err(flag("--no-corrector, --crossflow and --thruster act on azimuth thruster devices, and no file has `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json)"));
+            let [a, b, c] =
+                ["--no-corrector", "--crossflow", "--thruster"].map(|f| self.front.name(f));
+            return Err(flag(format!("{a}, {b} and {c} act on azimuth thruster devices, and no file has `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json)")));
         }
         for spec in &self.thruster {
             let (name, mode) = spec.split_once('=').ok_or_else(|| {
                 flag(format!(
-                    "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
+                    "{}: write NAME=off, NAME=steered or NAME=fixed:DEG",
+                    self.front.given_text("--thruster", spec)
                 ))
             })?;
             let mode = match mode {
@@ -246,7 +280,8 @@ impl Setup {
                     Some(Ok(d)) if d.is_finite() => ThrusterMode::Fixed(d),
                     _ => {
                         return Err(flag(format!(
-                            "--thruster `{spec}`: write NAME=off, NAME=steered or NAME=fixed:DEG"
+                            "{}: write NAME=off, NAME=steered or NAME=fixed:DEG",
+                            self.front.given_text("--thruster", spec)
                         )))
                     }
                 },
@@ -262,7 +297,8 @@ impl Setup {
             }
             if !found {
                 return Err(flag(format!(
-                    "--thruster `{spec}`: no thruster `{name}`; the model has {}",
+                    "{}: no thruster `{name}`; the model has {}",
+                    self.front.given_text("--thruster", spec),
                     names.join(", ")
                 )));
             }
@@ -304,7 +340,7 @@ impl Setup {
                 .unwrap_or(0.0),
         };
         let angle = self.signed_angle();
-        let mut tunnel_commands = tunnel_flags(&self.tunnel)?;
+        let mut tunnel_commands = tunnel_flags(&self.tunnel, self.front)?;
         let maneuver = match self.maneuver {
             ManeuverKind::Turning => Maneuver::Turning { angle },
             ManeuverKind::ZigZag => Maneuver::ZigZag {
@@ -312,10 +348,13 @@ impl Setup {
                 heading: self.heading.unwrap_or(self.rudder).to_radians(),
             },
             ManeuverKind::Schedule => {
-                let p = self
-                    .commands
-                    .as_ref()
-                    .ok_or_else(|| flag("--maneuver schedule needs --commands FILE.csv"))?;
+                let p = self.commands.as_ref().ok_or_else(|| {
+                    flag(format!(
+                        "{} needs {}",
+                        self.front.given("--maneuver", "schedule"),
+                        self.front.given("--commands", "FILE.csv")
+                    ))
+                })?;
                 let devices: Vec<String> = files
                     .iter()
                     .flat_map(|f| f.tunnel_thrusters.iter().map(|t| t.name.clone()))
@@ -345,13 +384,17 @@ impl Setup {
     }
 }
 
-/// `--tunnel NAME=SETTING[@T]` flags, grouped by device, in time order.
-fn tunnel_flags(items: &[String]) -> Result<super::schedule::DeviceCommands, SetupError> {
+/// The tunnel commands `NAME=SETTING[@T]`, grouped by device, in time order.
+fn tunnel_flags(
+    items: &[String],
+    front: Front,
+) -> Result<super::schedule::DeviceCommands, SetupError> {
     let mut out: super::schedule::DeviceCommands = Vec::new();
     for item in items {
         let bad = || {
             flag(format!(
-                "--tunnel `{item}`: write NAME=SETTING or NAME=SETTING@T, e.g. bow=1@120 (SETTING from -1 to 1, or on, off; T in s)"
+                "{}: write NAME=SETTING or NAME=SETTING@T, e.g. bow=1@120 (SETTING from -1 to 1, or on, off; T in s)",
+                front.given_text("--tunnel", item)
             ))
         };
         let (name, rest) = item.split_once('=').ok_or_else(bad)?;
@@ -376,4 +419,45 @@ fn tunnel_flags(items: &[String]) -> Result<super::schedule::DeviceCommands, Set
         steps.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_front_names_an_option_its_way() {
+        assert_eq!(Front::Flags.given("--mass", -1), "--mass -1");
+        assert_eq!(Front::Keywords.given("--mass", -1), "mass=-1");
+        assert_eq!(Front::Keywords.name("--no-trim"), "trim=False");
+        assert_eq!(Front::Keywords.name("--heading-period"), "heading_period");
+        assert_eq!(
+            Front::Keywords.given_text("--tunnel", "bow"),
+            "tunnel='bow'"
+        );
+        assert_eq!(Front::Flags.given_text("--tunnel", "bow"), "--tunnel `bow`");
+        // Every keyword is distinct and is what its flag's name says.
+        for (i, (k, f)) in OPTIONS.iter().enumerate() {
+            assert!(OPTIONS[i + 1..].iter().all(|(k2, _)| k2 != k));
+            let named = Front::Keywords.name(f);
+            assert!(named == *k || named == format!("{k}=False"), "{f}: {named}");
+        }
+    }
+
+    #[test]
+    fn a_keyword_set_up_names_no_flag() {
+        let s = Setup {
+            front: Front::Keywords,
+            mass: Some(-1.0),
+            ..Setup::default()
+        };
+        let e = s.apply(Vec::new()).unwrap_err().to_string();
+        assert_eq!(e, "mass=-1: give a positive number in SI units");
+        let s = Setup {
+            tunnel: vec!["bow=2".into()],
+            ..s
+        };
+        let e = s.plan(&[]).unwrap_err().to_string();
+        assert!(e.starts_with("tunnel='bow=2': write NAME=SETTING"), "{e}");
+    }
 }

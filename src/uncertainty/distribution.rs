@@ -42,8 +42,9 @@ impl Distribution {
     ) -> Result<Self, UncertaintyError> {
         if let Some(f) = assume_se.filter(|f| !(f.is_finite() && *f > 0.0)) {
             return Err(UncertaintyError::Options(format!(
-                "--assume-se {}: give a positive fraction, e.g. 0.05 for 5 %",
-                crate::text::num(f)
+                "the assumed standard error {}: {}",
+                crate::text::num(f),
+                super::ASSUME_SE_FIX
             )));
         }
         let mut notes = Vec::new();
@@ -108,7 +109,7 @@ impl Distribution {
         }
         if !fixed.is_empty() {
             notes.push(format!(
-                "held at their values (no se; --assume-se samples them): {}",
+                "held at their values (no se; --assume-se, assume_se= in Python, samples them): {}",
                 fixed.join(", ")
             ));
         }
@@ -233,7 +234,7 @@ fn psd_factor(
             });
         }
         notes.push(format!(
-            "the covariance was not positive semi-definite (smallest eigenvalue of the correlation matrix {}): the nearest positive semi-definite matrix is used (--nearest-psd)",
+            "the covariance was not positive semi-definite (smallest eigenvalue of the correlation matrix {}): the nearest positive semi-definite matrix is used (--nearest-psd, nearest_psd=True in Python)",
             crate::text::num_sig(smallest, 3)
         ));
     }
