@@ -128,18 +128,27 @@ pub fn check_table(table: &[[f64; 2]], what: &str, fix: &str) -> Result<(), LowS
     Ok(())
 }
 
+/// Where x falls among `rows` whose `key` increases (at least one row): the rows
+/// (i, j) around it and the weight w of row j, so that a column y at x is
+/// y_i + w (y_j − y_i); at or beyond an end, i = j and w = 0 (held at the ends). The
+/// open-water and drag tables here and the tunnel thruster's speed table use it.
+pub fn bracket<T>(rows: &[T], key: impl Fn(&T) -> f64, x: f64) -> (usize, usize, f64) {
+    let last = rows.len() - 1;
+    if x <= key(&rows[0]) {
+        return (0, 0, 0.0);
+    }
+    if x >= key(&rows[last]) {
+        return (last, last, 0.0);
+    }
+    let k = rows.partition_point(|r| key(r) <= x);
+    let (x0, x1) = (key(&rows[k - 1]), key(&rows[k]));
+    (k - 1, k, (x - x0) / (x1 - x0))
+}
+
 /// A table of rows \[x, y\] at x: linear between rows, held at the ends.
 pub fn interpolate(table: &[[f64; 2]], x: f64) -> f64 {
-    let (first, last) = (table[0], table[table.len() - 1]);
-    if x <= first[0] {
-        return first[1];
-    }
-    if x >= last[0] {
-        return last[1];
-    }
-    let k = table.partition_point(|p| p[0] <= x);
-    let ([x0, y0], [x1, y1]) = (table[k - 1], table[k]);
-    y0 + (x - x0) / (x1 - x0) * (y1 - y0)
+    let (i, j, w) = bracket(table, |p| p[0], x);
+    table[i][1] + w * (table[j][1] - table[i][1])
 }
 
 /// Three-point Gauss–Legendre nodes and weights on \[−1, 1\]: exact to degree 5.

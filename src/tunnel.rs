@@ -212,24 +212,16 @@ impl TunnelThruster {
     /// the ends.
     pub fn at_speed(&self, u: f64) -> (f64, f64) {
         let t = &self.speed_table;
-        let lever = |p: &SpeedPoint| p.lever_m.unwrap_or(self.x_m);
-        match t.len() {
-            0 => (1.0, self.x_m),
-            _ if u <= t[0].speed_mps => (t[0].force_factor, lever(&t[0])),
-            _ if u >= t[t.len() - 1].speed_mps => {
-                let p = &t[t.len() - 1];
-                (p.force_factor, lever(p))
-            }
-            _ => {
-                let k = t.partition_point(|p| p.speed_mps <= u);
-                let (a, b) = (&t[k - 1], &t[k]);
-                let w = (u - a.speed_mps) / (b.speed_mps - a.speed_mps);
-                (
-                    a.force_factor + w * (b.force_factor - a.force_factor),
-                    lever(a) + w * (lever(b) - lever(a)),
-                )
-            }
+        if t.is_empty() {
+            return (1.0, self.x_m);
         }
+        let lever = |p: &SpeedPoint| p.lever_m.unwrap_or(self.x_m);
+        let (a, b, w) = crate::low_speed::bracket(t, |p| p.speed_mps, u);
+        let (a, b) = (&t[a], &t[b]);
+        (
+            a.force_factor + w * (b.force_factor - a.force_factor),
+            lever(a) + w * (lever(b) - lever(a)),
+        )
     }
 
     /// The speeds its table covers (None without a table).

@@ -158,8 +158,7 @@ impl EnvelopeTracker {
             })
             .unwrap_or_default();
         // The ship speeds the tunnel thrusters' tables cover (all of them).
-        let tables = model.tunnels.iter().filter_map(|(t, _)| t.speed_range());
-        if let Some(r) = tables.reduce(|a, b| [a[0].max(b[0]), a[1].min(b[1])]) {
+        if let Some(r) = common_range(model.tunnels.iter().filter_map(|(t, _)| t.speed_range())) {
             ranges.push(("U", r));
         }
         // The advance ratios the azimuth thrusters' open-water tables cover.
@@ -168,7 +167,7 @@ impl EnvelopeTracker {
                 .thrusters
                 .iter()
                 .filter_map(|t| Some([t.open_water.first()?[0], t.open_water.last()?[0]]));
-            if let Some(r) = tables.reduce(|a, b| [a[0].max(b[0]), a[1].min(b[1])]) {
+            if let Some(r) = common_range(tables) {
                 ranges.push(("J", r));
             }
         }
@@ -285,6 +284,12 @@ impl EnvelopeTracker {
                 .map(|[low, band, side]| low_speed_use(low, band, side, n)),
         }
     }
+}
+
+/// The range that all of `tables`' ranges cover (their intersection; None without a
+/// table).
+fn common_range(tables: impl Iterator<Item = [f64; 2]>) -> Option<[f64; 2]> {
+    tables.reduce(|a, b| [a[0].max(b[0]), a[1].min(b[1])])
 }
 
 /// The advance ratio of the working azimuth thruster furthest outside `range` (the
