@@ -1,9 +1,9 @@
-//! The joint covariance of coefficient sets: written by identification, read back bit
-//! for bit, and carried through the sum of files, the increment and the reduction,
-//! against closed forms on small sets.
+//! The sum of coefficient files: the ship data each file gives, and the joint covariance
+//! of the sets (written by identification, read back bit for bit, and carried through
+//! the sum, the increment and the reduction, against closed forms on small sets).
 
 mod common;
-use common::root;
+use common::{pmm, root, stderr};
 
 use pmm::coefficients::{merge, CoefficientFile, Covariance};
 use pmm::compare::increment;
@@ -203,4 +203,82 @@ fn inconsistent_covariances_are_refused() {
         assert!(e.contains(says), "{e}");
         assert!(e.contains("c.json"), "{e}");
     }
+}
+
+/// Mass, inertia, x_G, beam and draft come from whichever file gives them, and files that
+/// give one must agree: two masses are an error naming both files and the fix, not the
+/// first file's mass taken in silence.
+#[test]
+fn the_files_of_a_sum_agree_on_the_ship() {
+    let dir = tempfile::tempdir().unwrap();
+    let hull =
+        CoefficientFile::read(&root().join("fixtures/osv-sim/hull.coefficients.json")).unwrap();
+    let mut bare = hull.clone();
+    bare.name = "bare".into();
+    bare.ship.mass = None;
+    bare.ship.izz = None;
+    bare.ship.xg = None;
+    bare.ship.beam = None;
+    bare.ship.draft = None;
+    bare.derivatives.clear();
+    let m = merge(&[bare.clone(), hull.clone()]).unwrap();
+    assert_eq!(m.ship, hull.ship, "taken from the file that gives them");
+
+    let mut heavy = hull.clone();
+    heavy.name = "heavy".into();
+    heavy.ship.mass = Some(hull.ship.mass.unwrap() * 1.1);
+    heavy.derivatives.clear();
+    let e = merge(&[hull.clone(), heavy.clone()])
+        .unwrap_err()
+        .to_string();
+    for part in [
+        &format!("`{}`", hull.name),
+        "`heavy`",
+        "gives mass 4.798e6 kg",
+        "gives 5.278e6 kg",
+        "fix:",
+        "--mass",
+    ] {
+        assert!(e.contains(part), "{part}: {e}");
+    }
+    let mut beamy = heavy.clone();
+    beamy.ship.mass = hull.ship.mass;
+    beamy.ship.beam = Some(18.0);
+    let e = merge(&[hull.clone(), beamy]).unwrap_err().to_string();
+    assert!(
+        e.contains("gives beam 17.6 m") && e.contains("gives 18 m"),
+        "{e}"
+    );
+    // Same to 1e-9: not a conflict.
+    let mut close = heavy;
+    close.ship.mass = Some(hull.ship.mass.unwrap() * (1.0 + 1e-12));
+    assert!(merge(&[hull.clone(), close]).is_ok());
+
+    // From the command line: exit 2 with the message; --mass sets it on every file.
+    let p = dir.path().join("heavy.json");
+    let mut h = hull;
+    h.name = "heavy".into();
+    h.ship.mass = Some(5.0e6);
+    h.derivatives.clear();
+    std::fs::write(&p, serde_json::to_string_pretty(&h).unwrap()).unwrap();
+    let args = [
+        "simulate",
+        "fixtures/osv-sim/hull.coefficients.json",
+        "fixtures/osv-sim/azimuth.coefficients.json",
+    ];
+    let a = pmm()
+        .args(args)
+        .arg(&p)
+        .args(["--duration", "5"])
+        .current_dir(root())
+        .assert()
+        .code(2);
+    assert!(stderr(&a).contains("gives 5e6 kg"), "{}", stderr(&a));
+    pmm()
+        .args(args)
+        .arg(&p)
+        .args(["--duration", "5", "--mass", "5000000"])
+        .current_dir(root())
+        .assert()
+        .success();
 }

@@ -7,7 +7,7 @@ use std::path::Path;
 
 mod common;
 
-use common::{pmm, root, stderr, stdout, README_RUN as ARGS};
+use common::{pmm, root, stderr, stdout, Scratch, README_RUN as ARGS, SHORT_TURN};
 
 fn run_into(out: &Path) -> assert_cmd::assert::Assert {
     pmm()
@@ -354,4 +354,52 @@ fn pmm_run_sets_a_measured_record_beside_the_models() {
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Measured beside simulated — tunnel"));
     assert!(out.join("measured/tunnel/measured-histories.svg").is_file());
+}
+
+/// The simulator flags act on the identified file as `pmm simulate` applies them: with a
+/// campaign whose `ship` gives mass and inertia, `pmm run --mass` once left the mass at
+/// the campaign's (the merge took it from the first file, the identified one).
+/// The pipeline's turn must be `pmm simulate`'s on the file it identified, same flags.
+#[test]
+fn run_applies_the_mass_flag_to_the_identified_file() {
+    let s = Scratch::campaign_with_mass();
+    let sim = [&SHORT_TURN[..], &["--mass", "6000000"]].concat();
+    let out = s.path("run");
+    pmm()
+        .current_dir(root())
+        .arg("run")
+        .arg(s.path("campaign.json"))
+        .arg("--out")
+        .arg(&out)
+        .arg("--with")
+        .args(&sim)
+        .args(["--uncertainty-samples", "0"])
+        .assert()
+        .success();
+    let alone = s.path("alone");
+    pmm()
+        .current_dir(root())
+        .arg("simulate")
+        .arg(out.join("identify/tunnel.coefficients.json"))
+        .args(&sim)
+        .arg("--out")
+        .arg(&alone)
+        .assert()
+        .success();
+    let metrics = |p: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p.join("metrics.json")).unwrap()).unwrap()
+    };
+    let (a, b) = (metrics(&out.join("simulate/tunnel")), metrics(&alone));
+    let mut compared = 0;
+    for (k, v) in a.as_object().unwrap() {
+        if let (Some(x), Some(y)) = (v.as_f64(), b[k].as_f64()) {
+            assert!(
+                (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+                "{k}: pmm run {x}, pmm simulate {y}"
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 5, "{a}");
+    assert!(a["tactical_diameter_m"].is_number(), "{a}");
 }

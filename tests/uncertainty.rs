@@ -3,7 +3,7 @@
 //! of independent noisy campaigns.
 
 mod common;
-use common::{pmm, pmm_ok, root, stderr};
+use common::{pmm, pmm_ok, root, stderr, Scratch, SHORT_TURN};
 
 use pmm::coefficients::CoefficientFile;
 use pmm::identify::{identify_campaign, IdentifyOptions};
@@ -456,5 +456,85 @@ fn the_bootstrap_runs_from_the_command_line_and_checks_its_flags() {
             .code(2);
         let e = stderr(&a);
         assert!(e.contains(says), "{extra:?}: {e}");
+    }
+}
+
+/// `--mass` (like `--ship`, `--izz` and `--xg`) acts on the identified file of a bootstrap
+/// too. The identified file comes first in the merge, and with a campaign whose `ship`
+/// gives mass and inertia the flag was once passed over. The nominal turn must change
+/// with it, and be the turn of the covariance route on the identified file with the same
+/// flag.
+#[test]
+fn the_bootstrap_applies_the_mass_flag_to_the_identified_file() {
+    let s = Scratch::campaign_with_mass();
+    let campaign = s.path("campaign.json");
+    let base = [
+        &["uncertainty"][..],
+        &SHORT_TURN,
+        &["--samples", "2", "--no-ranking"],
+    ]
+    .concat();
+    let nominal = |name: &str, extra: &[&str]| -> Vec<(String, f64)> {
+        let out = s.path(name);
+        pmm()
+            .args(&base)
+            .args(extra)
+            .arg("--out")
+            .arg(&out)
+            .current_dir(root())
+            .assert()
+            .success();
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("uncertainty.json")).unwrap())
+                .unwrap();
+        json["measures"]
+            .as_object()
+            .unwrap()
+            .iter()
+            .map(|(k, v)| (k.clone(), v["nominal"].as_f64().unwrap()))
+            .collect()
+    };
+    let boot = [
+        "--method",
+        "bootstrap",
+        "--campaign",
+        campaign.to_str().unwrap(),
+    ];
+    let plain = nominal("plain", &boot);
+    let heavy = nominal("heavy", &[&boot[..], &["--mass", "6000000"]].concat());
+    let tactical = |v: &[(String, f64)]| {
+        v.iter()
+            .find(|(k, _)| k == "tactical_diameter_m")
+            .unwrap()
+            .1
+    };
+    assert!(
+        (tactical(&heavy) / tactical(&plain) - 1.0).abs() > 1e-3,
+        "--mass 6000000 left the tactical diameter at {} m",
+        tactical(&plain)
+    );
+    pmm()
+        .args(["identify", campaign.to_str().unwrap(), "--out"])
+        .arg(s.path("identified"))
+        .current_dir(root())
+        .assert()
+        .success();
+    let identified = s.path("identified/tunnel.coefficients.json");
+    let covariance = nominal(
+        "covariance",
+        &[
+            identified.to_str().unwrap(),
+            "--assume-se",
+            "0.05",
+            "--mass",
+            "6000000",
+        ],
+    );
+    assert_eq!(covariance.len(), heavy.len());
+    for ((k, a), (_, b)) in heavy.iter().zip(&covariance) {
+        assert!(
+            (a - b).abs() <= 1e-9 * a.abs().max(1.0),
+            "{k}: bootstrap nominal {a}, covariance nominal {b}"
+        );
     }
 }

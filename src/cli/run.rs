@@ -133,6 +133,7 @@ fn setup(args: &Args) -> Result<pmm::pipeline::PipelineOptions, CliError> {
     Ok(pmm::pipeline::PipelineOptions {
         extra,
         extra_paths: with.iter().map(|p| p.display().to_string()).collect(),
+        setup: a.setup(),
         scenario: pmm::sensitivity::Scenario {
             maneuver: maneuver.clone(),
             options,

@@ -89,7 +89,11 @@ fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
     if a.block == 0 {
         return Err(flag("--block 0: give a block length of 1 sample or more"));
     }
-    let mut files = load_models(&a.models, &a.args)?;
+    let mut files = a
+        .models
+        .iter()
+        .map(|p| pmm::coefficients::CoefficientFile::read(p))
+        .collect::<Result<Vec<_>, _>>()?;
     let identified = match (a.method, &a.campaign) {
         (MethodArg::Covariance, Some(_)) => {
             return Err(flag(
@@ -110,6 +114,10 @@ fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
     if let Some(base) = &identified {
         files.insert(0, base.file()?);
     }
+    // After the identified file is in: --ship, --mass, --izz and --xg act on it too, as
+    // in the package's uncertainty(). Else a campaign's own mass would stand beside the
+    // flag's (a conflict in the merge), and its missing beam would hide --ship's.
+    let files = a.args.setup().apply(files)?;
     let source = match &identified {
         Some(base) => base.source(a.block),
         None => Source::Covariance {

@@ -47,6 +47,11 @@ pub struct PipelineOptions {
     pub extra: Vec<CoefficientFile>,
     /// Their paths, for the report.
     pub extra_paths: Vec<String>,
+    /// The simulator's set-up (ship data, mass, inertia, x_G, thruster modes), applied
+    /// to each configuration's identified file together with the extra files, as `pmm
+    /// simulate` applies it ([`Setup::apply`](crate::simulate::setup::Setup::apply)):
+    /// the merge takes the ship's data from the identified file, which comes first.
+    pub setup: crate::simulate::setup::Setup,
     /// The reference maneuver (a turning circle).
     pub scenario: Scenario,
     /// How the maneuver was asked for, for the report.
@@ -408,9 +413,11 @@ fn simulate_stage(
     let mut sim_errors = Vec::new();
     // Configurations whose reference turn diverged: not ranked, not reduced.
     let mut diverged: Vec<(String, String)> = Vec::new();
-    for (config, fs) in &models {
+    let mut applied: Models = Vec::new();
+    for (config, fs) in models {
         let r = (|| -> Result<(TurningMetrics, crate::simulate::RunValidity), String> {
-            let model = ShipModel::from_files(fs).map_err(|e| match e {
+            let fs = opts.setup.apply(fs).map_err(|e| e.to_string())?;
+            let model = ShipModel::from_files(&fs).map_err(|e| match e {
                 crate::simulate::SimError::NoMass => {
                     format!("{e} (for `pmm run`: in the campaign's `ship`, or in a --with file)")
                 }
@@ -425,7 +432,7 @@ fn simulate_stage(
             {
                 sim_outputs.push(cx.rel(&p));
             }
-            let beam = crate::simulate::output::outline_beam(fs, model.lpp);
+            let beam = crate::simulate::output::outline_beam(&fs, model.lpp);
             for p in crate::plot::maneuver_plots(
                 &dir,
                 &run,
@@ -440,6 +447,7 @@ fn simulate_stage(
             let m = measures
                 .turning
                 .unwrap_or_else(|| turning_metrics(&run, model.lpp, model.u0));
+            applied.push((config.clone(), fs));
             Ok((m, run.validity))
         })();
         match r {
@@ -473,7 +481,7 @@ fn simulate_stage(
             .any(|(c, _)| c == config)
             .then(|| format!("{config}: not ranked, studied for uncertainty or reduced: its reference turn diverged"))
     };
-    let models: Vec<(String, Vec<CoefficientFile>)> = models
+    let models: Vec<(String, Vec<CoefficientFile>)> = applied
         .into_iter()
         .filter(|(c, _)| not_valid(c).is_none())
         .collect();

@@ -112,8 +112,9 @@ pub struct OpenWaterState {
 }
 
 impl ShipModel {
-    /// Assembles a model from coefficient files; ship data from the first file that has
-    /// them. All files must share Lpp, ρ, U0, speed scaling and rigid-body convention.
+    /// Assembles a model from coefficient files ([`crate::coefficients::merge`]): all
+    /// must share Lpp, ρ, U0, speed scaling and rigid-body convention, and agree on the
+    /// mass, inertia and x_G where they give them.
     pub fn from_files(files: &[CoefficientFile]) -> Result<Self, SimError> {
         let merged = crate::coefficients::merge(files)?;
         Self::from_file(&merged)

@@ -20,6 +20,19 @@ pub const README_RUN: [&str; 9] = [
     "300",
 ];
 
+/// A short 20° turn with the OSV's azimuth thrusters (the thrusters file first), for
+/// tests that add a hull identified from a campaign.
+pub const SHORT_TURN: [&str; 8] = [
+    "fixtures/osv-sim/thrusters.coefficients.json",
+    "--rudder",
+    "20",
+    "--no-trim",
+    "--duration",
+    "150",
+    "--step",
+    "0.2",
+];
+
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -48,21 +61,38 @@ pub fn stderr(a: &assert_cmd::assert::Assert) -> String {
     String::from_utf8_lossy(&a.get_output().stderr).into_owned()
 }
 
-/// A copy of the noise-free bare-hull fixture in a temporary folder.
+/// A copy of a campaign fixture's folder (by default the noise-free bare hull) in a
+/// temporary folder.
 pub struct Scratch {
     pub dir: tempfile::TempDir,
 }
 
 impl Scratch {
     pub fn new() -> Self {
+        Self::of("fixtures/osv-bare")
+    }
+
+    /// A copy of the files of `fixture` (a folder under the crate's root).
+    pub fn of(fixture: &str) -> Self {
         let dir = tempfile::tempdir().unwrap();
-        for e in std::fs::read_dir(root().join("fixtures/osv-bare")).unwrap() {
+        for e in std::fs::read_dir(root().join(fixture)).unwrap() {
             let e = e.unwrap();
             if e.file_type().unwrap().is_file() {
                 std::fs::copy(e.path(), dir.path().join(e.file_name())).unwrap();
             }
         }
         Scratch { dir }
+    }
+
+    /// The realistic tunnel-propeller campaign with the azimuth thrusters' mass and
+    /// inertia in its `ship` (so the identified file gives them too).
+    pub fn campaign_with_mass() -> Self {
+        let s = Self::of("fixtures/osv-tunnel/realistic");
+        let mut m = s.manifest();
+        m["ship"]["mass"] = serde_json::json!(4798242.571395537);
+        m["ship"]["izz"] = serde_json::json!(1.66e9);
+        s.set_manifest(&m);
+        s
     }
 
     pub fn path(&self, name: &str) -> PathBuf {

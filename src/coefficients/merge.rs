@@ -1,0 +1,245 @@
+//! The sum of coefficient files ([`merge`]): the model that `pmm simulate A B ...`
+//! integrates, and the checks that the files describe one ship.
+
+use indexmap::IndexMap;
+
+use super::{merged_covariance, CoefficientFile, Derivative, Ship, FORMAT};
+use crate::terms::Term;
+
+/// Two coefficient files that cannot be added up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MergeError {
+    /// No file given.
+    #[error("no coefficient file given")]
+    Empty,
+    /// The files describe different ships or conventions.
+    #[error("`{first}` and `{other}` differ in {what}: sets that add up must share lpp, rho, reference_speed, speed_scaling and rigid_body; fix: re-export one of them at the other's values")]
+    Incompatible {
+        /// Name of the first file.
+        first: String,
+        /// Name of the file that differs.
+        other: String,
+        /// What differs.
+        what: String,
+    },
+    /// Two files give different values of a ship datum (mass, izz, xg, beam, draft).
+    #[error("`{first}` gives {field} {a} and `{other}` gives {b}: the files describe one ship; fix: make them agree, or set it on every file with --ship SHIP.json or --mass, --izz, --xg (ship=, mass=, izz=, xg= in Python)")]
+    ShipConflict {
+        /// The datum.
+        field: &'static str,
+        /// The first file that gives it.
+        first: String,
+        /// Its value there.
+        a: String,
+        /// The file that differs.
+        other: String,
+        /// Its value there.
+        b: String,
+    },
+    /// A derivative name that does not parse (files built in memory, not read).
+    #[error("`{file}`: {name}: {message}")]
+    Name {
+        /// File name.
+        file: String,
+        /// The name.
+        name: String,
+        /// Why.
+        message: String,
+    },
+    /// More than one file describes the low-speed hull.
+    #[error("`{first}` and `{other}` both carry `low_speed`: a ship has one hull; fix: keep the low-speed model in one of the files")]
+    TwoLowSpeed {
+        /// The first file with one.
+        first: String,
+        /// The next.
+        other: String,
+    },
+}
+
+/// Two files can be added up: the same Lpp, ρ, U0, speed scaling and rigid-body
+/// convention.
+fn check_compatible(first: &CoefficientFile, f: &CoefficientFile) -> Result<(), MergeError> {
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+    let mut what = Vec::new();
+    if !same(f.ship.lpp, first.ship.lpp) {
+        what.push(format!(
+            "lpp ({} vs {} m)",
+            crate::text::num(first.ship.lpp),
+            crate::text::num(f.ship.lpp)
+        ));
+    }
+    if !same(f.ship.rho, first.ship.rho) {
+        what.push(format!(
+            "rho ({} vs {} kg/m³)",
+            crate::text::num(first.ship.rho),
+            crate::text::num(f.ship.rho)
+        ));
+    }
+    if !same(f.reference_speed, first.reference_speed) {
+        what.push(format!(
+            "reference_speed ({} vs {} m/s)",
+            crate::text::num(first.reference_speed),
+            crate::text::num(f.reference_speed)
+        ));
+    }
+    if f.speed_scaling != first.speed_scaling {
+        what.push(format!(
+            "speed_scaling ({} vs {})",
+            first.speed_scaling, f.speed_scaling
+        ));
+    }
+    if f.rigid_body != first.rigid_body {
+        what.push(format!(
+            "rigid_body ({} vs {})",
+            first.rigid_body, f.rigid_body
+        ));
+    }
+    if !what.is_empty() {
+        return Err(MergeError::Incompatible {
+            first: first.name.clone(),
+            other: f.name.clone(),
+            what: what.join(", "),
+        });
+    }
+    Ok(())
+}
+
+/// A ship datum of the files: from any file that gives it, and every file that gives it
+/// must give the same (to 1e-9 of the larger, or of Lpp for x_G near zero).
+fn agreed(
+    files: &[CoefficientFile],
+    field: &'static str,
+    unit: &str,
+    get: fn(&Ship) -> Option<f64>,
+) -> Result<Option<f64>, MergeError> {
+    let mut given = files.iter().filter_map(|f| get(&f.ship).map(|v| (f, v)));
+    let Some((first, a)) = given.next() else {
+        return Ok(None);
+    };
+    for (f, b) in given {
+        if (a - b).abs() > 1e-9 * a.abs().max(b.abs()).max(first.ship.lpp) {
+            // As many digits as tell the two apart.
+            let sig = (4..12)
+                .find(|&n| crate::text::num_sig(a, n) != crate::text::num_sig(b, n))
+                .unwrap_or(12);
+            let show = |v: f64| format!("{} {unit}", crate::text::num_sig(v, sig));
+            return Err(MergeError::ShipConflict {
+                field,
+                first: first.name.clone(),
+                a: show(a),
+                other: f.name.clone(),
+                b: show(b),
+            });
+        }
+    }
+    Ok(Some(a))
+}
+
+/// Adds coefficient files up into one: terms of the same derivative (whatever the
+/// spelling) add, with standard errors combined in quadrature where every part has one;
+/// where a part carries a covariance, the sum carries the covariance of the sum
+/// ([`merged_covariance`]: parts independent unless a cross block says otherwise) and
+/// its se is the root of that diagonal.
+/// Lpp and ρ come from the first file (every file must share them); mass, inertia,
+/// x_G, beam and draft from any file that gives them (the files that give one must
+/// agree: [`MergeError::ShipConflict`]); the steering gear from the first file that has
+/// one. This is the model that
+/// `pmm simulate A B ...` integrates.
+pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
+    let first = files.first().ok_or(MergeError::Empty)?;
+    for f in &files[1..] {
+        check_compatible(first, f)?;
+    }
+    let mut low: Vec<&CoefficientFile> = files.iter().filter(|f| f.low_speed.is_some()).collect();
+    if low.len() > 1 {
+        return Err(MergeError::TwoLowSpeed {
+            first: low[0].name.clone(),
+            other: low[1].name.clone(),
+        });
+    }
+    let mut ship = first.ship.clone();
+    ship.mass = agreed(files, "mass", "kg", |s| s.mass)?;
+    ship.izz = agreed(files, "izz", "kg m²", |s| s.izz)?;
+    ship.xg = agreed(files, "xg", "m", |s| s.xg)?;
+    ship.beam = agreed(files, "beam", "m", |s| s.beam)?;
+    ship.draft = agreed(files, "draft", "m", |s| s.draft)?;
+    // (nd, Σse², every part has an se)
+    let mut sum: IndexMap<Term, (f64, f64, bool)> = IndexMap::new();
+    for f in files {
+        for (name, d) in &f.derivatives {
+            let t: Term = name
+                .parse()
+                .map_err(|e: crate::terms::TermError| MergeError::Name {
+                    file: f.name.clone(),
+                    name: name.clone(),
+                    message: e.to_string(),
+                })?;
+            let e = sum.entry(t).or_insert((0.0, 0.0, true));
+            e.0 += d.nd;
+            match d.se {
+                Some(se) => e.1 += se * se,
+                None => e.2 = false,
+            }
+        }
+    }
+    let known: Vec<Term> = sum
+        .iter()
+        .filter(|(_, (_, _, all))| *all)
+        .map(|(t, _)| t.clone())
+        .collect();
+    let covariance = merged_covariance(files, &known);
+    let mut derivatives: IndexMap<String, Derivative> = sum
+        .into_iter()
+        .map(|(t, (nd, se2, all))| {
+            let si = t.prime_scale(ship.rho, ship.lpp, first.reference_speed) * nd;
+            (
+                t.name(),
+                Derivative {
+                    nd,
+                    si: Some(si),
+                    se: all.then(|| se2.sqrt()),
+                    from: None,
+                    method: None,
+                },
+            )
+        })
+        .collect();
+    // With a joint covariance, se is the square root of its diagonal (cross blocks
+    // included: an increment's se alone does not add in quadrature to its parent's).
+    if let Some(c) = &covariance {
+        c.set_se(&mut derivatives);
+    }
+    Ok(CoefficientFile {
+        format: FORMAT.into(),
+        name: files
+            .iter()
+            .map(|f| f.name.as_str())
+            .collect::<Vec<_>>()
+            .join(" + "),
+        source: None,
+        notes: None,
+        ship,
+        reference_speed: first.reference_speed,
+        speed_scaling: first.speed_scaling,
+        rigid_body: first.rigid_body,
+        rudder: files.iter().find_map(|f| f.rudder.clone()),
+        derivatives,
+        azimuth_thrusters: files
+            .iter()
+            .flat_map(|f| f.azimuth_thrusters.iter().cloned())
+            .collect(),
+        azimuth_options: files.iter().find_map(|f| f.azimuth_options),
+        tunnel_thrusters: files
+            .iter()
+            .flat_map(|f| f.tunnel_thrusters.iter().cloned())
+            .collect(),
+        low_speed: low.pop().and_then(|f| f.low_speed.clone()),
+        validity: files
+            .iter()
+            .filter_map(|f| f.validity)
+            .reduce(|a, b| a.intersect(&b)),
+        // Parts are independent unless a cross block says otherwise (an increment and
+        // its parent): see `merged_covariance`.
+        covariance,
+    })
+}
