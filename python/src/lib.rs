@@ -15,8 +15,7 @@ use pyo3::types::{PyDict, PyList};
 use pmm::coefficients::{merge, CoefficientFile};
 use pmm::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
 use pmm::ingest::Campaign;
-use pmm::simulate::setup::{Front, ManeuverKind, Setup, SetupError, Side, OPTIONS};
-use pmm::simulate::Integrator;
+use pmm::simulate::setup::{Front, Setup, SetupError, Word, OPTIONS};
 
 create_exception!(
     _pmm,
@@ -281,6 +280,12 @@ fn write_coefficients(py: Python<'_>, model: ModelArg, path: PathBuf) -> PyResul
 
 // ---------------------------------------------------------------- set-up
 
+/// The value a word names (`maneuver="zigzag"`), or the error `bad` makes with the
+/// words there are.
+fn one_of<T: Word>(w: &str, bad: &dyn Fn(&str) -> PyErr) -> PyResult<T> {
+    T::from_word(w).ok_or_else(|| bad(&format!("write {}", T::choices())))
+}
+
 /// The [`Setup`] of Python keyword arguments (strict: an unknown key is an error).
 fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
     let mut s = Setup {
@@ -310,29 +315,9 @@ fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
         let path =
             || -> PyResult<PathBuf> { v.extract::<PathBuf>().map_err(|_| bad("give a path")) };
         match key.as_str() {
-            "maneuver" => {
-                s.maneuver = match word()?.as_str() {
-                    "turning" => ManeuverKind::Turning,
-                    "zigzag" => ManeuverKind::ZigZag,
-                    "schedule" => ManeuverKind::Schedule,
-                    "crab" => ManeuverKind::Crab,
-                    _ => return Err(bad("write turning, zigzag, schedule or crab")),
-                }
-            }
-            "side" => {
-                s.side = match word()?.as_str() {
-                    "port" => Side::Port,
-                    "starboard" => Side::Starboard,
-                    _ => return Err(bad("write port or starboard")),
-                }
-            }
-            "integrator" => {
-                s.integrator = match word()?.as_str() {
-                    "rk4" => Integrator::Rk4,
-                    "euler" => Integrator::Euler,
-                    _ => return Err(bad("write rk4 or euler")),
-                }
-            }
+            "maneuver" => s.maneuver = one_of(&word()?, &bad)?,
+            "side" => s.side = one_of(&word()?, &bad)?,
+            "integrator" => s.integrator = one_of(&word()?, &bad)?,
             "rudder" => s.rudder = num()?,
             "heading" => s.heading = Some(num()?),
             "heading_period" => s.heading_period = num()?,
@@ -667,6 +652,12 @@ fn _pmm(m: &Bound<'_, PyModule>) -> PyResult<()> {
             .iter()
             .map(|k| k.name())
             .collect::<Vec<_>>(),
+    )?;
+    // The simulator's keywords (pmm::simulate::setup::OPTIONS): the pytest suite passes
+    // each to check that the parser above has an arm for it.
+    m.add(
+        "SIMULATOR_OPTIONS",
+        OPTIONS.iter().map(|(key, _)| *key).collect::<Vec<_>>(),
     )?;
     m.add_class::<Identification>()?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;

@@ -99,6 +99,18 @@ def test_bad_simulator_options_are_errors(options, words):
     assert "--" not in str(e.value), "a keyword option's message names a CLI flag"
 
 
+@pytest.mark.parametrize("key", pmm._pmm.SIMULATOR_OPTIONS)
+def test_every_simulator_keyword_is_parsed(key):
+    # A value of no type the parser takes: the error must be that value's, naming the
+    # keyword; "unknown option" would mean the keyword is in the table of options
+    # (pmm::simulate::setup::OPTIONS) and the parser has no arm for it.
+    with pytest.raises(pmm.PmmError) as e:
+        pmm.simulate("fixtures/mariner/mariner.coefficients.json", **{"duration": 10, key: object()})
+    assert "unknown option" not in str(e.value)
+    assert f"{key}=<object object" in str(e.value), str(e.value)
+    assert "give" in str(e.value) or "write" in str(e.value), str(e.value)
+
+
 def test_sensitivity_of_a_zigzag_and_reduce_without_a_structure_are_errors():
     m = "fixtures/mariner/mariner.coefficients.json"
     with pytest.raises(pmm.PmmError, match="turning circle"):

@@ -7,24 +7,16 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 use pmm::coefficients::CoefficientFile;
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ManeuverKind {
-    Turning,
-    Zigzag,
-    Schedule,
-    Crab,
-}
+use pmm::simulate::setup::Word;
+pub use pmm::simulate::setup::{ManeuverKind, Side};
+use pmm::simulate::Integrator;
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Side {
-    Port,
-    Starboard,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum IntegratorArg {
-    Rk4,
-    Euler,
+/// The parser of a flag whose value is one of the library's words
+/// ([`pmm::simulate::setup::Word`]): the package reads the same words.
+pub fn word<T: Word + Send + Sync>() -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(T::WORDS.iter().map(|(w, _)| *w))
+        .try_map(|w: String| T::from_word(&w).ok_or(format!("write {}", T::choices())))
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -42,7 +34,7 @@ pub struct SimArgs {
     /// turning, zigzag, schedule, or crab (from rest, sideways to --side: the azimuth
     /// thrusters abeam, the heading held by the tunnel thruster; needs a `low_speed`
     /// file, e.g. fixtures/osv-sim/low-speed.coefficients.json).
-    #[arg(long, value_enum, default_value = "turning")]
+    #[arg(long, value_parser = word::<ManeuverKind>(), default_value = "turning")]
     pub maneuver: ManeuverKind,
     /// Rudder angle [deg] of the turning circle or zig-zag, to the side of --side; a
     /// negative angle turns to the other side (δ > 0 is rudder to port).
@@ -52,7 +44,7 @@ pub struct SimArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub heading: Option<f64>,
     /// Side of the turn (of the first rudder of a zig-zag, of the crab).
-    #[arg(long, value_enum, default_value = "starboard")]
+    #[arg(long, value_parser = word::<Side>(), default_value = "starboard")]
     pub side: Side,
     /// Period [s] of the crab's heading loop (critically damped).
     #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
@@ -67,8 +59,8 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 900.0, allow_negative_numbers = true)]
     pub duration: f64,
     /// Integrator.
-    #[arg(long, value_enum, default_value = "rk4")]
-    pub integrator: IntegratorArg,
+    #[arg(long, value_parser = word::<Integrator>(), default_value = "rk4")]
+    pub integrator: Integrator,
     /// Start at u = U0, v = 0, δ = 0 instead of the straight-course equilibrium.
     #[arg(long)]
     pub no_trim: bool,
@@ -136,28 +128,17 @@ pub fn read_models(models: &[PathBuf]) -> Result<Vec<CoefficientFile>, CliError>
 impl SimArgs {
     /// The library's set-up of these flags.
     pub fn setup(&self) -> pmm::simulate::setup::Setup {
-        use pmm::simulate::setup::{ManeuverKind as M, Setup, Side as S};
+        use pmm::simulate::setup::Setup;
         Setup {
-            maneuver: match self.maneuver {
-                ManeuverKind::Turning => M::Turning,
-                ManeuverKind::Zigzag => M::ZigZag,
-                ManeuverKind::Schedule => M::Schedule,
-                ManeuverKind::Crab => M::Crab,
-            },
+            maneuver: self.maneuver,
             rudder: self.rudder,
             heading: self.heading,
-            side: match self.side {
-                Side::Port => S::Port,
-                Side::Starboard => S::Starboard,
-            },
+            side: self.side,
             heading_period: self.heading_period,
             commands: self.commands.clone(),
             step: self.step,
             duration: self.duration,
-            integrator: match self.integrator {
-                IntegratorArg::Rk4 => pmm::simulate::Integrator::Rk4,
-                IntegratorArg::Euler => pmm::simulate::Integrator::Euler,
-            },
+            integrator: self.integrator,
             no_trim: self.no_trim,
             initial: self.initial,
             max_rudder: self.max_rudder,

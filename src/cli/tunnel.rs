@@ -43,7 +43,7 @@ pub struct Args {
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     pub x: f64,
     /// Direction of a positive setting's force.
-    #[arg(long, value_enum, default_value = "starboard")]
+    #[arg(long, value_parser = word::<Side>(), default_value = "starboard")]
     pub side: Side,
     /// Calibrate the speed table to measured increments (`pmm compare`'s
     /// increment.coefficients.json: ΔY0, ΔN0 at its U0; repeatable, one per speed): a

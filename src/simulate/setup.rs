@@ -34,6 +34,64 @@ pub enum Side {
     Starboard,
 }
 
+/// A set-up value named by a word, the same in both front ends: `--maneuver zigzag` in
+/// the CLI, `maneuver="zigzag"` in the Python package.
+///
+/// ```
+/// use pmm::simulate::setup::{ManeuverKind, Word};
+/// assert_eq!(ManeuverKind::from_word("zigzag"), Some(ManeuverKind::ZigZag));
+/// assert_eq!(ManeuverKind::Crab.word(), "crab");
+/// assert_eq!(ManeuverKind::choices(), "turning, zigzag, schedule or crab");
+/// ```
+pub trait Word: Copy + PartialEq + 'static {
+    /// Every value with its word.
+    const WORDS: &'static [(&'static str, Self)];
+
+    /// The value a word names (None for any other word).
+    fn from_word(word: &str) -> Option<Self> {
+        Self::WORDS
+            .iter()
+            .find(|(w, _)| *w == word)
+            .map(|(_, v)| *v)
+    }
+
+    /// The word of this value.
+    fn word(self) -> &'static str {
+        Self::WORDS
+            .iter()
+            .find(|(_, v)| *v == self)
+            .map_or("", |(w, _)| w)
+    }
+
+    /// The words as a choice for a message: `turning, zigzag, schedule or crab`.
+    fn choices() -> String {
+        let words: Vec<&str> = Self::WORDS.iter().map(|(w, _)| *w).collect();
+        match words.split_last() {
+            Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+            _ => words.join(""),
+        }
+    }
+}
+
+impl Word for ManeuverKind {
+    const WORDS: &'static [(&'static str, Self)] = &[
+        ("turning", ManeuverKind::Turning),
+        ("zigzag", ManeuverKind::ZigZag),
+        ("schedule", ManeuverKind::Schedule),
+        ("crab", ManeuverKind::Crab),
+    ];
+}
+
+impl Word for Side {
+    const WORDS: &'static [(&'static str, Self)] =
+        &[("port", Side::Port), ("starboard", Side::Starboard)];
+}
+
+impl Word for Integrator {
+    const WORDS: &'static [(&'static str, Self)] =
+        &[("rk4", Integrator::Rk4), ("euler", Integrator::Euler)];
+}
+
 /// Every set-up option, as (keyword, flag): the Python package's keyword and
 /// `pmm simulate`'s flag. A `--no-…` flag is the keyword set to `False`.
 pub const OPTIONS: [(&str, &str); 22] = [
@@ -424,6 +482,25 @@ fn tunnel_flags(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_value_has_one_word() {
+        // Each value has one word, and the integrator's is its name in metrics.json.
+        fn one_word_each<T: Word + std::fmt::Debug>() {
+            for (w, v) in T::WORDS {
+                assert_eq!(T::from_word(w), Some(*v));
+                assert_eq!(v.word(), *w, "{v:?}");
+            }
+            assert_eq!(T::from_word("nosuch"), None);
+        }
+        one_word_each::<ManeuverKind>();
+        one_word_each::<Side>();
+        one_word_each::<Integrator>();
+        for (w, v) in Integrator::WORDS {
+            assert_eq!(serde_json::to_value(v).unwrap(), *w);
+        }
+        assert_eq!(Side::choices(), "port or starboard");
+    }
 
     #[test]
     fn each_front_names_an_option_its_way() {

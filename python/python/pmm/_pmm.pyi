@@ -9,6 +9,7 @@ ModelArg = Union[str, Tuple[str, str]]
 __version__: str
 TRAJECTORY_COLUMNS: List[str]
 WARNING_KINDS: List[str]
+SIMULATOR_OPTIONS: List[str]
 
 class PmmError(ValueError):
     """An error of pmm, with the fields of the Rust error (None where it has none)."""
