@@ -89,11 +89,7 @@ fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
     if a.block == 0 {
         return Err(flag("--block 0: give a block length of 1 sample or more"));
     }
-    let mut files = a
-        .models
-        .iter()
-        .map(|p| pmm::coefficients::CoefficientFile::read(p))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut files = read_models(&a.models)?;
     let identified = match (a.method, &a.campaign) {
         (MethodArg::Covariance, Some(_)) => {
             return Err(flag(
@@ -116,7 +112,7 @@ fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
     }
     // After the identified file is in: --ship, --mass, --izz and --xg act on it too, as
     // in the package's uncertainty(). Else a campaign's own mass would stand beside the
-    // flag's (a conflict in the merge), and its missing beam would hide --ship's.
+    // flag's, a conflict in the merge.
     let files = a.args.setup().apply(files)?;
     let source = match &identified {
         Some(base) => base.source(a.block),

@@ -143,8 +143,7 @@ fn agreed(
 /// Lpp and ρ come from the first file (every file must share them); mass, inertia,
 /// x_G, beam and draft from any file that gives them (the files that give one must
 /// agree: [`MergeError::ShipConflict`]); the steering gear from the first file that has
-/// one. This is the model that
-/// `pmm simulate A B ...` integrates.
+/// one. This is the model that `pmm simulate A B ...` integrates.
 pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
     let first = files.first().ok_or(MergeError::Empty)?;
     for f in &files[1..] {

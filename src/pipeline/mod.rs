@@ -50,7 +50,7 @@ pub struct PipelineOptions {
     /// The simulator's set-up (ship data, mass, inertia, x_G, thruster modes), applied
     /// to each configuration's identified file together with the extra files, as `pmm
     /// simulate` applies it ([`Setup::apply`](crate::simulate::setup::Setup::apply)):
-    /// the merge takes the ship's data from the identified file, which comes first.
+    /// else a campaign's own mass would stand beside `--mass`, a conflict in the merge.
     pub setup: crate::simulate::setup::Setup,
     /// The reference maneuver (a turning circle).
     pub scenario: Scenario,
