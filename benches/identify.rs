@@ -11,7 +11,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use pmm::coefficients::CoefficientFile;
 use pmm::identify::{identify_campaign, IdentifyOptions};
 use pmm::ingest::read_campaign;
-use pmm::synth::{read_plan, synthesize, PlannedRun, SynthOptions};
+use pmm::identify::synth::{read_plan, synthesize, PlannedRun, SynthOptions};
 use polars::prelude::*;
 
 const SAMPLES_PER_PERIOD: usize = 11_765;

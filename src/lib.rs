@@ -56,7 +56,7 @@
 //!
 //! ## Example
 //! ```
-//! use pmm::terms::{Force, Term, Var};
+//! use pmm::core::terms::{Force, Term, Var};
 //! let t: Term = "Yvdotvv".parse().unwrap();
 //! assert_eq!(t, Term::of(Force::Y, &[Var::V, Var::V, Var::Vdot]));
 //! // Y'_v̇vv = Y_v̇vv / (½ ρ U⁻² L³)
@@ -67,31 +67,13 @@
 // Errors carry file, run, row, column, value and fix by design; they travel the cold path.
 #![allow(clippy::result_large_err)]
 
+pub mod core;
+pub mod devices;
 pub mod coefficients;
-pub mod compare;
-pub mod error;
-pub mod fourier;
-pub mod identify;
 pub mod ingest;
-pub mod latex;
-pub mod low_speed;
-pub mod motion;
-pub mod network;
-pub mod openfoam;
-pub mod parallel;
-pub mod pipeline;
-pub mod plot;
-pub mod reduce;
-pub mod report;
-pub mod robustness;
-pub mod scale;
-pub mod sensitivity;
+pub mod identify;
 pub mod simulate;
-pub mod strict;
-pub mod synth;
-pub mod table;
-pub mod terms;
-pub mod text;
-pub mod thruster;
-pub mod tunnel;
-pub mod uncertainty;
+pub mod studies;
+pub mod present;
+pub mod pipeline;
+pub mod front;

@@ -645,7 +645,7 @@ fn fit_panel_data_follow_the_record_on_noise_free_runs() {
         model.add(d.term.clone(), d.si);
     }
     for fit in &r.runs {
-        let panels = pmm::plot::fit_panels(fit, &model, c.ship.lpp, c.ship.rho);
+        let panels = pmm::present::plot::fit_panels(fit, &model, c.ship.lpp, c.ship.rho);
         assert_eq!(panels.len(), 3);
         for p in &panels {
             let (rec, reg, rek) = (

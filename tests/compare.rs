@@ -6,8 +6,8 @@ use common::{root, stdout};
 
 use assert_cmd::Command;
 use pmm::coefficients::CoefficientFile;
-use pmm::compare::{compare, increment, monomial_amplitude, TestAmplitudes};
-use pmm::terms::Term;
+use pmm::studies::compare::{compare, increment, monomial_amplitude, TestAmplitudes};
+use pmm::core::terms::Term;
 
 fn identified(dir: &std::path::Path) -> (CoefficientFile, CoefficientFile) {
     for f in ["osv-bare", "osv-tunnel"] {
@@ -172,11 +172,11 @@ fn difference_panels_are_the_model_difference_on_noise_free_records() {
     let run = |cfg: &str| {
         r.runs
             .iter()
-            .find(|f| f.spec.config == cfg && f.spec.motion.kind == pmm::motion::TestKind::Yaw)
+            .find(|f| f.spec.config == cfg && f.spec.motion.kind == pmm::core::motion::TestKind::Yaw)
             .unwrap()
     };
     let (a, b) = (run("bare"), run("tunnel"));
-    let panels = pmm::plot::difference_panels(a, b, c.ship.lpp, c.ship.rho);
+    let panels = pmm::present::plot::difference_panels(a, b, c.ship.lpp, c.ship.rho);
     let (ta, tb) = (
         CoefficientFile::read(&root().join("fixtures/osv-bare/truth.coefficients.json"))
             .unwrap()
@@ -188,8 +188,8 @@ fn difference_panels_are_the_model_difference_on_noise_free_records() {
     let m = &a.spec.motion;
     let t_end = *a.window_time.last().unwrap();
     let q = 0.5 * c.ship.rho * m.speed * m.speed * c.ship.lpp * c.ship.lpp;
-    for (f, p) in pmm::terms::Force::ALL.iter().zip(&panels) {
-        let scale = if *f == pmm::terms::Force::N {
+    for (f, p) in pmm::core::terms::Force::ALL.iter().zip(&panels) {
+        let scale = if *f == pmm::core::terms::Force::N {
             q * c.ship.lpp
         } else {
             q

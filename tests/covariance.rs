@@ -6,8 +6,8 @@ mod common;
 use common::{pmm, root, stderr};
 
 use pmm::coefficients::{merge, CoefficientFile, Covariance};
-use pmm::compare::increment;
-use pmm::reduce::{preset, Preset};
+use pmm::studies::compare::increment;
+use pmm::studies::reduce::{preset, Preset};
 
 /// A two-term set (Yv, Nv) with covariance [[a, c], [c, b]], written and read back.
 fn set(dir: &std::path::Path, name: &str, nd: [f64; 2], cov: [[f64; 2]; 2]) -> CoefficientFile {

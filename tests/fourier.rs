@@ -1,6 +1,6 @@
 //! Fourier routes: least squares = FFT = naive projection, on random series.
 
-use pmm::fourier::{fit_fft, fit_least_squares, project_naive, window, FourierSeries};
+use pmm::identify::fourier::{fit_fft, fit_least_squares, project_naive, window, FourierSeries};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 

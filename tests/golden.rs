@@ -9,11 +9,11 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use pmm::coefficients::CoefficientFile;
-use pmm::fourier::{fit_fft, window};
+use pmm::identify::fourier::{fit_fft, window};
 use pmm::identify::{identify_campaign, IdentifyOptions, IdentifyReport};
 use pmm::ingest::{read_campaign, read_record, Campaign};
-use pmm::synth::{read_plan, synthesize, SynthOptions};
-use pmm::terms::{Force, Term};
+use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
+use pmm::core::terms::{Force, Term};
 
 /// Tab. 6.2 / 6.3 (× 1e5) by term.
 fn thesis_table(column: &str) -> HashMap<Term, f64> {
@@ -259,17 +259,17 @@ fn sway_yaw_subtracts_the_pure_model() {
         CoefficientFile::read(&root().join("fixtures/osv-bare/truth.coefficients.json")).unwrap();
     truth.derivatives.retain(|name, _| {
         let t: Term = name.parse().unwrap();
-        t.power(pmm::terms::Var::U) == 0 && t.power(pmm::terms::Var::Udot) == 0
+        t.power(pmm::core::terms::Var::U) == 0 && t.power(pmm::core::terms::Var::Udot) == 0
     });
     for (name, d) in truth.derivatives.iter_mut() {
         let t: Term = name.parse().unwrap();
-        let coupled = t.power(pmm::terms::Var::V) > 0 && t.power(pmm::terms::Var::R) > 0;
+        let coupled = t.power(pmm::core::terms::Var::V) > 0 && t.power(pmm::core::terms::Var::R) > 0;
         d.nd = if coupled { d.nd * 0.5 } else { d.nd * 3.0 };
     }
     let plan: Vec<_> = read_plan(&root().join("../shared/reference/osv-pmm-motions.csv"))
         .unwrap()
         .into_iter()
-        .filter(|p| p.kind != pmm::motion::TestKind::Surge)
+        .filter(|p| p.kind != pmm::core::motion::TestKind::Surge)
         .collect();
     let dir = tempfile::tempdir().unwrap();
     let opts = SynthOptions {
@@ -372,8 +372,8 @@ fn polynomials<'a>(
 /// The name of a pure run's motion variable in a derivative name: u, v or r.
 fn variable(fit: &pmm::identify::RunFit) -> &'static str {
     match fit.spec.motion.kind {
-        pmm::motion::TestKind::Surge => "u",
-        pmm::motion::TestKind::Sway => "v",
+        pmm::core::motion::TestKind::Surge => "u",
+        pmm::core::motion::TestKind::Sway => "v",
         _ => "r",
     }
 }
@@ -493,8 +493,8 @@ fn polynomial_route_reproduces_table_6_4() {
             continue;
         };
         let x = match fit.spec.motion.kind {
-            pmm::motion::TestKind::Surge => "du",
-            pmm::motion::TestKind::Sway => "v",
+            pmm::core::motion::TestKind::Surge => "du",
+            pmm::core::motion::TestKind::Sway => "v",
             _ => "r",
         };
         for p in polys {

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use common::*;
 use pmm::coefficients::CoefficientFile;
-use pmm::low_speed::{CrossFlowDrag, LowSpeed};
+use pmm::devices::low_speed::{CrossFlowDrag, LowSpeed};
 use pmm::simulate::{simulate, Integrator, Maneuver, Rudder, RunOptions, ShipModel};
 use proptest::prelude::*;
 use serde_json::{json, Value};

@@ -5,7 +5,7 @@
 mod common;
 use common::root;
 
-use pmm::network::{train, Damping, Mlp, TrainOptions};
+use pmm::devices::network::{train, Damping, Mlp, TrainOptions};
 use rand::SeedableRng;
 
 /// The example's data: j and the propeller's measured k_t (Tab. 4.2, the Ka4-70

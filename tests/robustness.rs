@@ -2,12 +2,12 @@
 //! STAR-CCM+ and CFX records and coefficient files get random bytes and mutations of
 //! real files (byte flips, insertions, deletions, truncations, and numbers replaced by
 //! extremes). Each must answer with a typed error or a finite result: no panic, no
-//! hang, no NaN. The same entry points (`pmm::robustness`) drive the cargo-fuzz
+//! hang, no NaN. The same entry points (`pmm::front::robustness`) drive the cargo-fuzz
 //! targets in `fuzz/` on nightly.
 
 mod common;
 
-use pmm::robustness::{self, Reader};
+use pmm::front::robustness::{self, Reader};
 use proptest::prelude::*;
 
 /// Cases per property: CI runs 7 properties × this many.

@@ -402,7 +402,7 @@ fn outline_has_the_ship_s_length_and_beam_at_its_heading() {
         r: 0.0,
         delta: 0.0,
     };
-    let o = pmm::plot::outline(&s, 160.0, 23.0);
+    let o = pmm::present::plot::outline(&s, 160.0, 23.0);
     assert_eq!(o.first(), o.last(), "closed");
     // Bow point: 80 m ahead along the heading (north = x0, east = y0).
     let (e, n) = o[0];
@@ -430,16 +430,16 @@ fn maneuver_plots_are_valid_svg_and_png_of_the_expected_size() {
         },
     )
     .unwrap();
-    let outlines = pmm::plot::track_outlines(&run, m.lpp, 23.0, 50.0);
+    let outlines = pmm::present::plot::track_outlines(&run, m.lpp, 23.0, 50.0);
     assert_eq!(outlines.len(), 13, "one every 50 s from 0 to 600 s");
-    let h = pmm::plot::histories(&run);
+    let h = pmm::present::plot::histories(&run);
     assert_eq!(
         h.iter().map(|x| x.0).collect::<Vec<_>>(),
         ["u", "v", "r", "β", "δ"]
     );
     assert!(h.iter().all(|x| x.2.len() == run.states.len()));
     let dir = tempfile::tempdir().unwrap();
-    let files = pmm::plot::maneuver_plots(dir.path(), &run, m.lpp, 23.0, "Mariner — test").unwrap();
+    let files = pmm::present::plot::maneuver_plots(dir.path(), &run, m.lpp, 23.0, "Mariner — test").unwrap();
     assert_eq!(files.len(), 4);
     for f in &files {
         let bytes = std::fs::read(f).unwrap();

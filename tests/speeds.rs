@@ -7,8 +7,8 @@ use common::root;
 use pmm::coefficients::CoefficientFile;
 use pmm::identify::{identify_campaign, IdentifyOptions, IdentifyReport};
 use pmm::ingest::{read_campaign, Campaign};
-use pmm::synth::{read_plan, synthesize, SynthOptions};
-use pmm::terms::{Force, Term, Var};
+use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
+use pmm::core::terms::{Force, Term, Var};
 
 fn identify(path: &std::path::Path) -> (Campaign, IdentifyReport) {
     let c = read_campaign(path).unwrap_or_else(|e| panic!("{e:?}"));
@@ -84,7 +84,7 @@ fn per_speed_nondimensional_derivatives_change_as_the_couplings_say() {
         }) {
             let with_u = |k: usize| {
                 let mut f = d.term.factors().to_vec();
-                f.extend(std::iter::repeat_n(pmm::terms::Factor::plain(Var::U), k));
+                f.extend(std::iter::repeat_n(pmm::core::terms::Factor::plain(Var::U), k));
                 Term::new(d.term.force(), f)
             };
             let si =
@@ -120,7 +120,7 @@ fn prime_system_coupling_of_a_speed_independent_derivative() {
         let h = 1e-4;
         let slope = (si(u0 + h) - si(u0 - h)) / (2.0 * h);
         let mut f = t.factors().to_vec();
-        f.push(pmm::terms::Factor::plain(Var::U));
+        f.push(pmm::core::terms::Factor::plain(Var::U));
         let tu = Term::new(t.force(), f);
         let nd_u = slope / tu.prime_scale(rho, l, u0);
         assert!((nd_u - p * nd).abs() < 1e-9, "{name}: {nd_u} vs {}", p * nd);
@@ -155,7 +155,7 @@ fn multiple_run_method_on_noisy_runs() {
     let plan: Vec<_> = read_plan(&root().join("fixtures/osv-speeds/plan.csv"))
         .unwrap()
         .into_iter()
-        .filter(|p| p.kind == pmm::motion::TestKind::Sway && p.speed == 2.0)
+        .filter(|p| p.kind == pmm::core::motion::TestKind::Sway && p.speed == 2.0)
         .collect();
     assert_eq!(plan.len(), 3);
     let dir = tempfile::tempdir().unwrap();

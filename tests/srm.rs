@@ -1,7 +1,7 @@
 //! Each column of Tab. 5.5, checked against its closed form on harmonics computed
 //! directly from the expansion (an independent evaluation and naive projection).
 
-use pmm::fourier::project_naive;
+use pmm::identify::fourier::project_naive;
 use pmm::identify::{solve_pure, solve_sway_yaw, srm_matrix, NH};
 use rand::{Rng, SeedableRng};
 

@@ -6,12 +6,12 @@ mod common;
 use common::{pmm, root, stderr, stdout};
 
 use pmm::coefficients::{merge, CoefficientFile};
-use pmm::reduce::{self, Preset};
-use pmm::sensitivity::{rank, replacement_study, select, RankOptions, Scenario, Weights};
+use pmm::studies::reduce::{self, Preset};
+use pmm::studies::sensitivity::{rank, replacement_study, select, RankOptions, Scenario, Weights};
 use pmm::simulate::{
     simulate, turning_metrics, Integrator, Maneuver, Rudder, RunOptions, ShipModel,
 };
-use pmm::terms::Term;
+use pmm::core::terms::Term;
 
 fn osv() -> Vec<CoefficientFile> {
     ["hull", "azimuth"]
@@ -188,7 +188,7 @@ fn integrated_preset_stays_near_the_full_model() {
     let sc = thesis_turn();
     let full = sc.turning_parameters(&merge(&files).unwrap()).unwrap();
     let reduced = sc.turning_parameters(&red.file).unwrap();
-    let d = pmm::sensitivity::Deviation::between(&reduced, &full, &Weights::default());
+    let d = pmm::studies::sensitivity::Deviation::between(&reduced, &full, &Weights::default());
     // Stated bound (README): the 30-term model of Eq. 6.22–6.24 turns within 15 %
     // (weighted error) of the 70-term model; measured 12.2 %, mostly from the dropped
     // even terms Y_rr and N_rr (the turn reaches r' = 1.2, four times the tests' r').
@@ -200,7 +200,7 @@ fn integrated_preset_stays_near_the_full_model() {
             .insert(n.into(), files[0].derivatives[n].clone());
     }
     let better = sc.turning_parameters(&keep.file).unwrap();
-    let d2 = pmm::sensitivity::Deviation::between(&better, &full, &Weights::default());
+    let d2 = pmm::studies::sensitivity::Deviation::between(&better, &full, &Weights::default());
     assert!(d2.error < d.error, "{d2:?} vs {d:?}");
 }
 

@@ -1,6 +1,6 @@
 //! Term algebra: names, units and the prime rule against every entry of App. E.
 
-use pmm::terms::{prime_inertia, prime_mass, Factor, Force, Term, Var};
+use pmm::core::terms::{prime_inertia, prime_mass, Factor, Force, Term, Var};
 use proptest::prelude::*;
 
 fn appendix_e() -> Vec<(String, i32, i32)> {

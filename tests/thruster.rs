@@ -5,7 +5,7 @@
 mod common;
 use common::{pmm, root, stderr, stdout};
 
-use pmm::thruster::*;
+use pmm::devices::thruster::*;
 
 fn csv(name: &str) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(root().join("../shared/reference").join(name)).unwrap();

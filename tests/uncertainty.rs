@@ -9,8 +9,8 @@ use pmm::coefficients::CoefficientFile;
 use pmm::identify::{identify_campaign, IdentifyOptions};
 use pmm::ingest::read_campaign;
 use pmm::simulate::{Integrator, Maneuver, Rudder, RunOptions};
-use pmm::synth::{read_plan, synthesize, SynthOptions};
-use pmm::uncertainty::{study, Distribution, Options};
+use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
+use pmm::studies::uncertainty::{study, Distribution, Options};
 
 /// The tunnel-propeller OSV identified from a campaign with 0.5 % white noise (seed),
 /// with covariance. (With 2 % noise some identified sets lose the X balance and gain
@@ -146,7 +146,7 @@ fn bands_are_calibrated_against_independent_campaigns() {
             &files,
             &maneuver,
             &run_opts,
-            &pmm::uncertainty::Source::Covariance {
+            &pmm::studies::uncertainty::Source::Covariance {
                 assume_se: None,
                 nearest_psd: false,
             },
@@ -350,11 +350,11 @@ fn the_bootstrap_agrees_with_the_covariance_on_white_noise() {
         decompose: false,
         ..Options::default()
     };
-    let cov = pmm::uncertainty::Source::Covariance {
+    let cov = pmm::studies::uncertainty::Source::Covariance {
         assume_se: None,
         nearest_psd: false,
     };
-    let boot = pmm::uncertainty::Source::Bootstrap {
+    let boot = pmm::studies::uncertainty::Source::Bootstrap {
         campaign: &c,
         report: &r,
         identify: &id,
@@ -364,7 +364,7 @@ fn the_bootstrap_agrees_with_the_covariance_on_white_noise() {
     let a = study(&files, &maneuver, &run_opts, &cov, &opts, &|_, _| {}).unwrap();
     let b = study(&files, &maneuver, &run_opts, &boot, &opts, &|_, _| {}).unwrap();
     assert_eq!(b.method, "bootstrap");
-    assert_eq!(b.count(pmm::uncertainty::SampleStatus::Failed), 0);
+    assert_eq!(b.count(pmm::studies::uncertainty::SampleStatus::Failed), 0);
     for key in [
         "advance_m",
         "transfer_m",
@@ -372,7 +372,7 @@ fn the_bootstrap_agrees_with_the_covariance_on_white_noise() {
         "turning_diameter_m",
     ] {
         let sd =
-            |s: &pmm::uncertainty::Study| s.stats.iter().find(|(k, _)| k == key).unwrap().1.std;
+            |s: &pmm::studies::uncertainty::Study| s.stats.iter().find(|(k, _)| k == key).unwrap().1.std;
         let ratio = sd(&b) / sd(&a);
         println!(
             "{key}: bootstrap sd {:.4}, covariance sd {:.4}, ratio {ratio:.3}",

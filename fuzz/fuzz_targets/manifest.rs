@@ -1,10 +1,10 @@
 #![no_main]
 //! The manifest reader on arbitrary bytes: a typed error or a finite result, never a panic
-//! or a hang (see `pmm::robustness`).
+//! or a hang (see `pmm::front::robustness`).
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    if let Err(e) = pmm::robustness::manifest(data) {
+    if let Err(e) = pmm::front::robustness::manifest(data) {
         panic!("{e}");
     }
 });

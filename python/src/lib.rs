@@ -27,10 +27,10 @@ create_exception!(
 /// The Python exception of library errors: the first one's message and fields, and all
 /// of them in `errors`.
 fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr {
-    let all: Vec<pmm::error::ErrorFields> = errors.iter().map(|e| pmm::error::fields(*e)).collect();
+    let all: Vec<pmm::front::error::ErrorFields> = errors.iter().map(|e| pmm::front::error::fields(*e)).collect();
     let message = all
         .iter()
-        .map(|f| pmm::strict::people(&f.message))
+        .map(|f| pmm::core::strict::people(&f.message))
         .collect::<Vec<_>>()
         .join("\n");
     let err = PmmError::new_err(message);
@@ -61,10 +61,10 @@ fn raise_all<E: std::error::Error + 'static>(py: Python<'_>, errors: &[E]) -> Py
 
 /// One error's fields as a dict: kind, message (for people), file, run, row, column,
 /// value, unit, fix.
-fn field_dict<'py>(py: Python<'py>, f: &pmm::error::ErrorFields) -> PyResult<Bound<'py, PyDict>> {
+fn field_dict<'py>(py: Python<'py>, f: &pmm::front::error::ErrorFields) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("kind", f.kind)?;
-    d.set_item("message", pmm::strict::people(&f.message))?;
+    d.set_item("message", pmm::core::strict::people(&f.message))?;
     d.set_item("file", &f.file)?;
     d.set_item("run", &f.run)?;
     d.set_item("row", f.row)?;
@@ -77,7 +77,7 @@ fn field_dict<'py>(py: Python<'py>, f: &pmm::error::ErrorFields) -> PyResult<Bou
 
 fn fields_list<'py>(
     py: Python<'py>,
-    all: &[pmm::error::ErrorFields],
+    all: &[pmm::front::error::ErrorFields],
 ) -> PyResult<Bound<'py, PyList>> {
     let list = PyList::empty(py);
     for f in all {
@@ -108,7 +108,7 @@ fn json<T: serde::Serialize + ?Sized>(v: &T) -> String {
 struct Identification {
     campaign: Campaign,
     report: IdentifyReport,
-    errors: Vec<pmm::error::ErrorFields>,
+    errors: Vec<pmm::front::error::ErrorFields>,
 }
 
 #[pymethods]
@@ -180,7 +180,7 @@ impl Identification {
         let c = fit.columns(&model);
         let d = PyDict::new(py);
         d.set_item("t", &c.time)?;
-        for f in pmm::terms::Force::ALL {
+        for f in pmm::core::terms::Force::ALL {
             let i = f.index();
             let l = f.letter();
             d.set_item(format!("{l}_record"), &c.record[i])?;
@@ -230,7 +230,7 @@ fn identify(
         errors: outcome
             .errors
             .iter()
-            .map(|e| pmm::error::fields(e))
+            .map(|e| pmm::front::error::fields(e))
             .collect(),
         campaign: c,
         report: outcome.report,
@@ -470,7 +470,7 @@ fn compare(
     threshold: f64,
     out: Option<PathBuf>,
 ) -> PyResult<(String, String)> {
-    use pmm::compare::{compare, incomparable, increment, TestAmplitudes};
+    use pmm::studies::compare::{compare, incomparable, increment, TestAmplitudes};
     let [fa, fb]: [CoefficientFile; 2] = read_models(py, &[a, b])?
         .try_into()
         .expect("two files read");
@@ -503,7 +503,7 @@ fn sensitivity(
     threads: usize,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<String> {
-    use pmm::sensitivity::{rank, select, RankOptions, Scenario, Weights};
+    use pmm::studies::sensitivity::{rank, select, RankOptions, Scenario, Weights};
     let (files, maneuver, run_opts) = plan(py, &models, options)?;
     let sc = Scenario::new(maneuver, run_opts).map_err(py_err(py))?;
     let model = merge(&files).map_err(py_err(py))?;
@@ -542,9 +542,9 @@ fn reduce(
     ranking: Option<PathBuf>,
     keep: Vec<String>,
 ) -> PyResult<(String, String)> {
-    use pmm::reduce::{reduce, Structure};
+    use pmm::studies::reduce::{reduce, Structure};
     let files = read_models(py, &models)?;
-    let keep: Vec<pmm::terms::Term> = keep
+    let keep: Vec<pmm::core::terms::Term> = keep
         .iter()
         .map(|n| {
             n.parse()
@@ -589,7 +589,7 @@ fn uncertainty(
     block: usize,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<(String, String, String)> {
-    use pmm::uncertainty::{study, BootstrapBase, Options, Source};
+    use pmm::studies::uncertainty::{study, BootstrapBase, Options, Source};
     let bad = |m: &str| Err(option_error(py, m.into()));
     let base = match (method, &campaign) {
         ("covariance", Some(_)) => return bad("campaign= is for method=\"bootstrap\"; with the covariance, give the coefficient files"),

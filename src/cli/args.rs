@@ -178,7 +178,7 @@ pub fn pick_config(
     config: Option<&str>,
 ) -> Result<String, CliError> {
     campaign
-        .pick_config(config, pmm::text::Front::Flags)
+        .pick_config(config, pmm::core::text::Front::Flags)
         .map_err(flag)
 }
 

@@ -50,8 +50,8 @@ fn compare_cmd(
     threshold: f64,
     top: usize,
 ) -> Result<(), CliError> {
-    use pmm::compare::{compare, increment, TestAmplitudes};
-    if let Some(why) = pmm::compare::bad_threshold(threshold, pmm::text::Front::Flags) {
+    use pmm::studies::compare::{compare, increment, TestAmplitudes};
+    if let Some(why) = pmm::studies::compare::bad_threshold(threshold, pmm::core::text::Front::Flags) {
         return Err(flag(why));
     }
     // Two coefficient files, or one campaign with two configurations.
@@ -79,7 +79,7 @@ fn compare_cmd(
             (fa, fb, Some((c, report, names)))
         }
     };
-    if let Some(why) = pmm::compare::incomparable(&fa, &fb, threshold, pmm::text::Front::Flags) {
+    if let Some(why) = pmm::studies::compare::incomparable(&fa, &fb, threshold, pmm::core::text::Front::Flags) {
         return Err(flag(why));
     }
     let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);
@@ -88,11 +88,11 @@ fn compare_cmd(
     if let Some(dir) = out {
         let [p, q] = c.write_files(dir, &increment(&fa, &fb))?;
         eprintln!("wrote {} and {}", p.display(), q.display());
-        for w in pmm::compare::set_plots(dir, &fa, &fb, &c, &TestAmplitudes::default())? {
+        for w in pmm::present::plot::compare::set_plots(dir, &fa, &fb, &c, &TestAmplitudes::default())? {
             eprintln!("wrote {}", w.display());
         }
         if let Some((camp, report, names)) = &campaign {
-            for w in pmm::compare::campaign_plots(dir, camp, report, &names[0], &names[1])? {
+            for w in pmm::present::plot::compare::campaign_plots(dir, camp, report, &names[0], &names[1])? {
                 eprintln!("wrote {}", w.display());
             }
         }

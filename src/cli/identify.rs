@@ -3,7 +3,7 @@
 
 use pmm::identify::{identify_campaign_with, IdentifyOptions};
 use pmm::ingest::read_campaign;
-use pmm::table::{render, TableFormat};
+use pmm::present::table::{render, TableFormat};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -55,7 +55,7 @@ fn identify(
         Ok(c) => c,
         Err(errors) => {
             for e in &errors {
-                eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+                eprintln!("error: {}", pmm::core::strict::people(&e.to_string()));
             }
             eprintln!(
                 "{} problem(s) in {}; nothing written",
@@ -76,7 +76,7 @@ fn identify(
     bar.finish_and_clear();
     let report = outcome.report;
     for e in &outcome.errors {
-        eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+        eprintln!("error: {}", pmm::core::strict::people(&e.to_string()));
     }
     if !outcome.errors.is_empty() && !partial {
         eprintln!(
@@ -99,7 +99,7 @@ fn identify(
     if fmt == Some(TableFormat::Latex) {
         print!(
             "{}",
-            pmm::latex::preamble(&format!("{}: identified derivatives", campaign.name))
+            pmm::present::latex::preamble(&format!("{}: identified derivatives", campaign.name))
         );
     }
     match fmt {
@@ -118,10 +118,10 @@ fn identify(
                     if f == TableFormat::Table {
                         print!(
                             "{}",
-                            pmm::table::render_reconstruction(&report.reconstruction, g)
+                            pmm::present::table::render_reconstruction(&report.reconstruction, g)
                         );
                         println!();
-                        let mrm = pmm::table::render_mrm(g);
+                        let mrm = pmm::present::table::render_mrm(g);
                         if !mrm.is_empty() {
                             println!("{mrm}");
                         }

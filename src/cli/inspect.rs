@@ -50,7 +50,7 @@ fn inspect_cmd(
         return Ok(());
     }
     let i = pmm::ingest::inspect(file, time)?;
-    use pmm::text::num_sig;
+    use pmm::core::text::num_sig;
     println!("{}: format {}", i.path.display(), i.format);
     if i.files.len() > 1 || i.files.first() != Some(&i.path) {
         println!("files read, in order:");
@@ -102,7 +102,7 @@ fn inspect_cmd(
             "ω = {} rad/s (period {} s in file time units): {} periods recorded, {} whole; {}",
             num_sig(w, 6),
             num_sig(std::f64::consts::TAU / w, 6),
-            pmm::text::fixed(p, 3),
+            pmm::core::text::fixed(p, 3),
             num_sig(whole, 12),
             if whole >= 2.0 {
                 "enough for the convergence check of the last period"

@@ -78,21 +78,21 @@ pub enum CliError {
     #[error(transparent)]
     Simulate(Box<pmm::simulate::SimError>),
     #[error(transparent)]
-    Sensitivity(Box<pmm::sensitivity::SensitivityError>),
+    Sensitivity(Box<pmm::studies::sensitivity::SensitivityError>),
     #[error(transparent)]
-    Reduce(Box<pmm::reduce::ReduceError>),
+    Reduce(Box<pmm::studies::reduce::ReduceError>),
     #[error(transparent)]
-    Synth(Box<pmm::synth::SynthError>),
+    Synth(Box<pmm::identify::synth::SynthError>),
     #[error(transparent)]
-    Network(Box<pmm::network::NetworkError>),
+    Network(Box<pmm::devices::network::NetworkError>),
     #[error(transparent)]
-    Plot(Box<pmm::plot::PlotError>),
+    Plot(Box<pmm::present::plot::PlotError>),
     #[error(transparent)]
     Pipeline(Box<pmm::pipeline::PipelineError>),
     #[error(transparent)]
-    Scale(Box<pmm::scale::ScaleError>),
+    Scale(Box<pmm::studies::scale::ScaleError>),
     #[error(transparent)]
-    Uncertainty(Box<pmm::uncertainty::UncertaintyError>),
+    Uncertainty(Box<pmm::studies::uncertainty::UncertaintyError>),
     #[error(transparent)]
     Setup(Box<pmm::simulate::setup::SetupError>),
 }
@@ -115,14 +115,14 @@ boxed_from!(
     Coefficients: pmm::coefficients::CoefficientError,
     Merge: pmm::coefficients::MergeError,
     Simulate: pmm::simulate::SimError,
-    Sensitivity: pmm::sensitivity::SensitivityError,
-    Reduce: pmm::reduce::ReduceError,
-    Synth: pmm::synth::SynthError,
-    Network: pmm::network::NetworkError,
-    Plot: pmm::plot::PlotError,
+    Sensitivity: pmm::studies::sensitivity::SensitivityError,
+    Reduce: pmm::studies::reduce::ReduceError,
+    Synth: pmm::identify::synth::SynthError,
+    Network: pmm::devices::network::NetworkError,
+    Plot: pmm::present::plot::PlotError,
     Pipeline: pmm::pipeline::PipelineError,
-    Scale: pmm::scale::ScaleError,
-    Uncertainty: pmm::uncertainty::UncertaintyError,
+    Scale: pmm::studies::scale::ScaleError,
+    Uncertainty: pmm::studies::uncertainty::UncertaintyError,
     Setup: pmm::simulate::setup::SetupError,
 );
 
@@ -160,8 +160,8 @@ impl CliError {
             CliError::Uncertainty(e)
                 if matches!(
                     **e,
-                    pmm::uncertainty::UncertaintyError::NominalDiverged(_)
-                        | pmm::uncertainty::UncertaintyError::NoUsableSample { .. }
+                    pmm::studies::uncertainty::UncertaintyError::NominalDiverged(_)
+                        | pmm::studies::uncertainty::UncertaintyError::NoUsableSample { .. }
                 ) =>
             {
                 Exit::Invalid
@@ -205,7 +205,7 @@ pub fn exit_status(r: Result<Exit, CliError>) -> ExitCode {
     match r {
         Ok(e) => e.into(),
         Err(e) => {
-            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+            eprintln!("error: {}", pmm::core::strict::people(&e.to_string()));
             e.exit().into()
         }
     }

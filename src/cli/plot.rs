@@ -27,7 +27,7 @@ fn plot_cmd(path: &Path, out: &Path) -> Result<(), CliError> {
     let campaign = read_campaign(path)?;
     let report = pmm::identify::identify_campaign(&campaign, &IdentifyOptions::default())?;
     create_dir(out)?;
-    for w in pmm::plot::campaign_plots(out, &report, &campaign)? {
+    for w in pmm::present::plot::campaign_plots(out, &report, &campaign)? {
         eprintln!("wrote {}", w.display());
     }
     Ok(())

@@ -1,4 +1,4 @@
-//! `pmm reduce`: reduced coefficient sets (`pmm::reduce`).
+//! `pmm reduce`: reduced coefficient sets (`pmm::studies::reduce`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -128,20 +128,20 @@ fn setup(args: &Args) -> Result<pmm::pipeline::PipelineOptions, CliError> {
         ));
     }
     let preset = preset
-        .map(|p| p.parse::<pmm::reduce::Preset>())
+        .map(|p| p.parse::<pmm::studies::reduce::Preset>())
         .transpose()?;
     Ok(pmm::pipeline::PipelineOptions {
         extra,
         extra_paths: with.iter().map(|p| p.display().to_string()).collect(),
         setup: a.setup(),
-        scenario: pmm::sensitivity::Scenario {
+        scenario: pmm::studies::sensitivity::Scenario {
             maneuver: maneuver.clone(),
             options,
         },
         scenario_text: format!(
             "{}, {} s, {}",
             pmm::simulate::output::describe(&maneuver),
-            pmm::text::num(a.duration),
+            pmm::core::text::num(a.duration),
             if a.no_trim {
                 "from u = U0, v = 0"
             } else {
@@ -149,7 +149,7 @@ fn setup(args: &Args) -> Result<pmm::pipeline::PipelineOptions, CliError> {
             }
         ),
         preset,
-        rank: pmm::sensitivity::RankOptions {
+        rank: pmm::studies::sensitivity::RankOptions {
             perturbations: vec![perturbation],
             threshold,
             ..Default::default()
@@ -163,7 +163,7 @@ fn setup(args: &Args) -> Result<pmm::pipeline::PipelineOptions, CliError> {
             }),
             None => None,
         },
-        uncertainty: (args.uncertainty_samples > 0).then(|| pmm::uncertainty::Options {
+        uncertainty: (args.uncertainty_samples > 0).then(|| pmm::studies::uncertainty::Options {
             samples: args.uncertainty_samples,
             seed: args.seed,
             ..Default::default()
@@ -178,7 +178,7 @@ fn run_cmd(args: &Args) -> ExitCode {
     let opts = match setup {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+            eprintln!("error: {}", pmm::core::strict::people(&e.to_string()));
             return Exit::BadInput.into();
         }
     };
@@ -186,7 +186,7 @@ fn run_cmd(args: &Args) -> ExitCode {
     let outcome = match outcome {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+            eprintln!("error: {}", pmm::core::strict::people(&e.to_string()));
             return Exit::Internal.into();
         }
     };
@@ -218,7 +218,7 @@ fn run_cmd(args: &Args) -> ExitCode {
         match print_pdf(out) {
             Ok(p) => println!("report: {}", p.display()),
             Err(e) => {
-                eprintln!("error: {}", pmm::strict::people(&e.to_string()));
+                eprintln!("error: {}", pmm::core::strict::people(&e.to_string()));
                 return e.exit().into();
             }
         }

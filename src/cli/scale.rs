@@ -1,10 +1,10 @@
-//! `pmm scale`: a coefficient set carried to another ship length (`pmm::scale`).
+//! `pmm scale`: a coefficient set carried to another ship length (`pmm::studies::scale`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use pmm::coefficients::CoefficientFile;
-use pmm::scale::{scale, ScaleOptions};
+use pmm::studies::scale::{scale, ScaleOptions};
 
 use super::*;
 
@@ -57,19 +57,19 @@ fn scale_cmd(a: &Args) -> Result<(), CliError> {
     let f = &s.file;
     println!(
         "Lpp {} m, U0 {} m/s, mass {}, izz {}, xg {}",
-        pmm::text::num_sig(f.ship.lpp, 6),
-        pmm::text::num_sig(f.reference_speed, 6),
+        pmm::core::text::num_sig(f.ship.lpp, 6),
+        pmm::core::text::num_sig(f.reference_speed, 6),
         f.ship.mass.map_or("not given".into(), |m| format!(
             "{} kg",
-            pmm::text::num_sig(m, 6)
+            pmm::core::text::num_sig(m, 6)
         )),
         f.ship.izz.map_or("not given".into(), |m| format!(
             "{} kg m²",
-            pmm::text::num_sig(m, 6)
+            pmm::core::text::num_sig(m, 6)
         )),
         f.ship.xg.map_or("not given".into(), |m| format!(
             "{} m",
-            pmm::text::num_sig(m, 6)
+            pmm::core::text::num_sig(m, 6)
         )),
     );
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {

@@ -1,4 +1,4 @@
-//! `pmm sensitivity`: Mucha's ranking (`pmm::sensitivity::rank`).
+//! `pmm sensitivity`: Mucha's ranking (`pmm::studies::sensitivity::rank`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -82,7 +82,7 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
     println!(
         "measured ({}, execute at t = {} s): {}",
         path.display(),
-        pmm::text::fixed(m.execute_s, 2),
+        pmm::core::text::fixed(m.execute_s, 2),
         b.measured.lines.last().cloned().unwrap_or_default()
     );
     for l in &b.simulated.lines {
@@ -94,7 +94,7 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
             eprintln!("wrote {}", p.display());
         }
         let title = format!("measured and simulated — {}", output::describe(&measure_as));
-        for p in pmm::plot::measured_plots(dir, &m.run, &b.run, &title)? {
+        for p in pmm::present::plot::measured_plots(dir, &m.run, &b.run, &title)? {
             eprintln!("wrote {}", p.display());
         }
     }
@@ -130,7 +130,7 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<E
             .take(40)
             .collect();
         let title = format!("{short} — {}", output::describe(&maneuver));
-        for p in pmm::plot::maneuver_plots(dir, &run, model.lpp, beam, &title)? {
+        for p in pmm::present::plot::maneuver_plots(dir, &run, model.lpp, beam, &title)? {
             eprintln!("wrote {}", p.display());
         }
     }

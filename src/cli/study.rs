@@ -7,12 +7,12 @@ use std::path::{Path, PathBuf};
 use pmm::coefficients::{merge, CoefficientFile};
 use pmm::identify::{fit_run, IdentifyOptions};
 use pmm::ingest::{read_campaign, read_record};
-use pmm::plot::{bar_chart, Bar};
-use pmm::reduce::{self, Reduction, RunNrms};
-use pmm::sensitivity::{
+use pmm::present::plot::{bar_chart, Bar};
+use pmm::studies::reduce::{self, Reduction, RunNrms};
+use pmm::studies::sensitivity::{
     rank, replacement_study, select, Deviation, RankOptions, Scenario, TurningParameters, Weights,
 };
-use pmm::terms::Term;
+use pmm::core::terms::Term;
 
 use super::{load_models, read_models, sim_setup, Format, SimArgs};
 
@@ -142,7 +142,7 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
             .filter(|r| r.deviation.is_some())
             .map(|r| Bar {
                 label: if opts.perturbations.len() > 1 {
-                    format!("{} {}%", r.name, pmm::text::num(r.perturbation * 100.0))
+                    format!("{} {}%", r.name, pmm::core::text::num(r.perturbation * 100.0))
                 } else {
                     r.name.clone()
                 },
@@ -155,7 +155,7 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
             "sensitivity",
             &format!(
                 "Sensitivity of the turning circle, {} % per derivative",
-                pmm::text::num(c.perturbation * 100.0)
+                pmm::core::text::num(c.perturbation * 100.0)
             ),
             "error [%] = weighted deviation of advance, tactical and turning diameter",
             &bars,
@@ -348,7 +348,7 @@ fn reconstructions(
     for run in campaign
         .runs
         .iter()
-        .filter(|r| r.config == config && pmm::motion::same_speed(r.motion.speed, u0))
+        .filter(|r| r.config == config && pmm::core::motion::same_speed(r.motion.speed, u0))
     {
         match read_record(run)
             .map_err(CliError::from)

@@ -1,4 +1,4 @@
-//! `pmm synth`: the virtual PMM (`pmm::synth`).
+//! `pmm synth`: the virtual PMM (`pmm::identify::synth`).
 
 use pmm::coefficients::CoefficientFile;
 use std::path::PathBuf;
@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use super::*;
 
-use pmm::synth::{read_plan, synthesize, SynthOptions};
+use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
 
 #[derive(clap::Args)]
 /// The flags of `pmm synth`.

@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use indexmap::IndexMap;
 use pmm::coefficients::{write_atomic, CoefficientFile, Derivative, Ship, FORMAT};
 use pmm::ingest::read_table;
-use pmm::network::{train_ensemble, Damping, EnsembleOptions, Network, Role, TrainOptions};
-use pmm::plot::{panels_plot, Panel, Series, Style};
-use pmm::thruster::{
+use pmm::devices::network::{train_ensemble, Damping, EnsembleOptions, Network, Role, TrainOptions};
+use pmm::present::plot::{panels_plot, Panel, Series, Style};
+use pmm::devices::thruster::{
     azimuth_terms, operating_point, ship_fixed, yaw_coefficient, AzimuthCurve, Propulsion,
     TablePoint,
 };
@@ -172,7 +172,7 @@ fn propulsion(c: &PointsArgs) -> Result<(Propulsion, f64, f64), CliError> {
         if !(v.is_finite() && v > 0.0) {
             return Err(flag(format!(
                 "{name} {}: give a positive number (SI units)",
-                pmm::text::num(v)
+                pmm::core::text::num(v)
             )));
         }
     }
@@ -220,7 +220,7 @@ fn propulsion(c: &PointsArgs) -> Result<(Propulsion, f64, f64), CliError> {
 /// ship data and U0 from `--ship` or the flags.
 fn azimuth_file(
     c: &PointsArgs,
-    a: &pmm::thruster::AzimuthTerms,
+    a: &pmm::devices::thruster::AzimuthTerms,
 ) -> Result<CoefficientFile, CliError> {
     let (ship, speed, scaling, rigid) = match c.ship.as_deref() {
         Some(p) => {
@@ -390,7 +390,7 @@ fn train_shape(c: &TrainArgs) -> Result<TrainShape, CliError> {
     if !(0.0..1.0).contains(&c.validation) {
         return Err(flag(format!(
             "--validation {}: give a fraction from 0 up to (not including) 1",
-            pmm::text::num(c.validation)
+            pmm::core::text::num(c.validation)
         )));
     }
     Ok(TrainShape {
@@ -482,7 +482,7 @@ pub fn train(c: &TrainArgs) -> Result<(), CliError> {
 /// each role.
 fn train_metrics(
     c: &TrainArgs,
-    ens: &pmm::network::Ensemble,
+    ens: &pmm::devices::network::Ensemble,
     (sizes, groups, size): (&[usize], usize, usize),
     roles: &[Role],
 ) -> serde_json::Value {
@@ -514,7 +514,7 @@ fn train_metrics(
 }
 
 /// The chosen network and its mean squared errors, one line each.
-fn print_training(best: &pmm::network::Member, sizes: &[usize], members: usize, roles: &[Role]) {
+fn print_training(best: &pmm::devices::network::Member, sizes: &[usize], members: usize, roles: &[Role]) {
     let net = &best.network;
     let count = |r: Role| roles.iter().filter(|x| **x == r).count();
     let layers: Vec<String> = sizes.iter().map(|h| h.to_string()).collect();
@@ -613,7 +613,7 @@ fn fit_plot(
     x: &[Vec<f64>],
     y: &[f64],
     roles: &[Role],
-) -> Result<Vec<PathBuf>, pmm::plot::PlotError> {
+) -> Result<Vec<PathBuf>, pmm::present::plot::PlotError> {
     let pts = |r: Role| -> Vec<(f64, f64)> {
         (0..y.len())
             .filter(|&i| roles[i] == r)

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use indexmap::IndexMap;
 use pmm::coefficients::{CoefficientFile, FORMAT};
-use pmm::tunnel::{Direction, SpeedPoint, TunnelThruster};
+use pmm::devices::tunnel::{Direction, SpeedPoint, TunnelThruster};
 
 use super::*;
 
@@ -79,7 +79,7 @@ pub fn tunnel(a: &Args) -> Result<(), CliError> {
     if !(a.rho.is_finite() && a.rho > 0.0) {
         return Err(flag(format!(
             "--rho {}: give a positive density [kg/m³]",
-            pmm::text::num(a.rho)
+            pmm::core::text::num(a.rho)
         )));
     }
     let (p, yp, yr) = device.bollard(a.rho).map_err(|e| flag(e.to_string()))?;
@@ -92,10 +92,10 @@ pub fn tunnel(a: &Args) -> Result<(), CliError> {
     } else {
         println!(
             "operating point j = {}, k_t = {}; propeller force Y_p = {} N, total transverse force Y_r = Y_p/λ = {} N (bollard)",
-            pmm::text::num_sig(p.j, 6),
-            pmm::text::num_sig(p.kt, 6),
-            pmm::text::num_sig(yp, 6),
-            pmm::text::num_sig(yr, 6)
+            pmm::core::text::num_sig(p.j, 6),
+            pmm::core::text::num_sig(p.kt, 6),
+            pmm::core::text::num_sig(yp, 6),
+            pmm::core::text::num_sig(yr, 6)
         );
     }
     let Some(out) = &a.out else {

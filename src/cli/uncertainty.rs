@@ -1,5 +1,5 @@
 //! `pmm uncertainty`: derivative sets drawn from the identification's covariance,
-//! simulated, and the maneuver's measures summarized (`pmm::uncertainty`).
+//! simulated, and the maneuver's measures summarized (`pmm::studies::uncertainty`).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -75,7 +75,7 @@ pub fn run(a: Args) -> ExitCode {
 }
 
 fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
-    use pmm::uncertainty::{study, BootstrapBase, Options, Source};
+    use pmm::studies::uncertainty::{study, BootstrapBase, Options, Source};
     if a.method == MethodArg::Covariance && (a.block != 1 || a.config.is_some()) {
         return Err(flag(
             "--block and --config are for --method bootstrap (with --campaign)",
@@ -105,7 +105,7 @@ fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
                 "--method bootstrap needs --campaign CAMPAIGN.json (the records it resamples)",
             ))
         }
-        (MethodArg::Bootstrap, Some(p)) => Some(BootstrapBase::read(p, a.config.as_deref(), pmm::text::Front::Flags)?),
+        (MethodArg::Bootstrap, Some(p)) => Some(BootstrapBase::read(p, a.config.as_deref(), pmm::core::text::Front::Flags)?),
     };
     if let Some(base) = &identified {
         files.insert(0, base.file()?);
@@ -149,7 +149,7 @@ fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
 
 fn write_outputs(
     dir: &Path,
-    s: &pmm::uncertainty::Study,
+    s: &pmm::studies::uncertainty::Study,
     files: &[pmm::coefficients::CoefficientFile],
 ) -> Result<(), CliError> {
     let json = serde_json::to_string_pretty(&s.to_json()).expect("serializes") + "\n";
@@ -169,7 +169,7 @@ fn write_outputs(
         .unwrap_or_default()
         .to_string();
     let title = format!("{} samples — {description}", s.samples.len());
-    written.extend(pmm::plot::uncertainty_plots(dir, s, lpp, &title)?);
+    written.extend(pmm::present::plot::uncertainty_plots(dir, s, lpp, &title)?);
     for p in written {
         eprintln!("wrote {}", p.display());
     }

@@ -13,7 +13,7 @@ use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use super::{CoefficientFile, Derivative};
-use crate::terms::Term;
+use crate::core::terms::Term;
 
 /// The joint covariance of a set's nondimensional derivatives (spec §3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -88,8 +88,8 @@ impl Covariance {
                 if (a - b).abs() > 1e-9 * a.abs().max(b.abs()) {
                     return Some(format!(
                         "covariance.matrix is not symmetric at [{i}][{j}] ({} against {})",
-                        crate::text::num(a),
-                        crate::text::num(b)
+                        crate::core::text::num(a),
+                        crate::core::text::num(b)
                     ));
                 }
             }
@@ -106,8 +106,8 @@ impl Covariance {
                     return Some(format!(
                         "`{}`: se {} is not the square root of its covariance diagonal {}",
                         self.names[i],
-                        crate::text::num(se),
-                        crate::text::num(var)
+                        crate::core::text::num(se),
+                        crate::core::text::num(var)
                     ));
                 }
             }

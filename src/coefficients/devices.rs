@@ -41,7 +41,7 @@ pub struct AzimuthThruster {
     pub mode: ThrusterMode,
     /// Open-water thrust coefficient rows \[J, K_T\] (thrust / ρn²D⁴ along the azimuth
     /// angle), J increasing: the thruster's force where a `low_speed` hull takes over
-    /// from Eq. 6.18 (see [`crate::low_speed`]).
+    /// from Eq. 6.18 (see [`crate::devices::low_speed`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub open_water: Vec<[f64; 2]>,
 }

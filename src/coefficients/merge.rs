@@ -4,7 +4,7 @@
 use indexmap::IndexMap;
 
 use super::{merged_covariance, CoefficientFile, Derivative, Ship, FORMAT};
-use crate::terms::Term;
+use crate::core::terms::Term;
 
 /// Two coefficient files that cannot be added up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -64,22 +64,22 @@ fn check_compatible(first: &CoefficientFile, f: &CoefficientFile) -> Result<(), 
     if !same(f.ship.lpp, first.ship.lpp) {
         what.push(format!(
             "lpp ({} vs {} m)",
-            crate::text::num(first.ship.lpp),
-            crate::text::num(f.ship.lpp)
+            crate::core::text::num(first.ship.lpp),
+            crate::core::text::num(f.ship.lpp)
         ));
     }
     if !same(f.ship.rho, first.ship.rho) {
         what.push(format!(
             "rho ({} vs {} kg/m³)",
-            crate::text::num(first.ship.rho),
-            crate::text::num(f.ship.rho)
+            crate::core::text::num(first.ship.rho),
+            crate::core::text::num(f.ship.rho)
         ));
     }
     if !same(f.reference_speed, first.reference_speed) {
         what.push(format!(
             "reference_speed ({} vs {} m/s)",
-            crate::text::num(first.reference_speed),
-            crate::text::num(f.reference_speed)
+            crate::core::text::num(first.reference_speed),
+            crate::core::text::num(f.reference_speed)
         ));
     }
     if f.speed_scaling != first.speed_scaling {
@@ -120,9 +120,9 @@ fn agreed(
         if (a - b).abs() > 1e-9 * a.abs().max(b.abs()).max(first.ship.lpp) {
             // As many digits as tell the two apart.
             let sig = (4..12)
-                .find(|&n| crate::text::num_sig(a, n) != crate::text::num_sig(b, n))
+                .find(|&n| crate::core::text::num_sig(a, n) != crate::core::text::num_sig(b, n))
                 .unwrap_or(12);
-            let show = |v: f64| format!("{} {unit}", crate::text::num_sig(v, sig));
+            let show = |v: f64| format!("{} {unit}", crate::core::text::num_sig(v, sig));
             return Err(MergeError::ShipConflict {
                 field,
                 first: first.name.clone(),
@@ -168,7 +168,7 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
         for (name, d) in &f.derivatives {
             let t: Term = name
                 .parse()
-                .map_err(|e: crate::terms::TermError| MergeError::Name {
+                .map_err(|e: crate::core::terms::TermError| MergeError::Name {
                     file: f.name.clone(),
                     name: name.clone(),
                     message: e.to_string(),

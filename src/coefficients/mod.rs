@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use indexmap::IndexMap;
 use serde::{Deserialize, Serialize};
 
-use crate::terms::{Force, MotionState, Term};
+use crate::core::terms::{Force, MotionState, Term};
 
 mod covariance;
 mod devices;
@@ -102,11 +102,11 @@ pub struct CoefficientFile {
     pub azimuth_options: Option<AzimuthOptions>,
     /// Bow tunnel thrusters simulated as devices (extension of spec §3).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub tunnel_thrusters: Vec<crate::tunnel::TunnelThruster>,
+    pub tunnel_thrusters: Vec<crate::devices::tunnel::TunnelThruster>,
     /// The low-speed hull model and its handover (extension of spec §3; see
-    /// [`crate::low_speed`]).
+    /// [`crate::devices::low_speed`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub low_speed: Option<crate::low_speed::LowSpeed>,
+    pub low_speed: Option<crate::devices::low_speed::LowSpeed>,
     /// The envelope of the motion the set was identified from (spec §3 `validity`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub validity: Option<Validity>,
@@ -222,7 +222,7 @@ impl std::fmt::Display for RigidBody {
 #[derive(Debug, thiserror::Error)]
 pub enum CoefficientError {
     /// I/O.
-    #[error("{path}: cannot read: {}", crate::strict::io_text(source))]
+    #[error("{path}: cannot read: {}", crate::core::strict::io_text(source))]
     Io {
         /// File.
         path: PathBuf,
@@ -235,7 +235,7 @@ pub enum CoefficientError {
         /// File.
         path: PathBuf,
         /// Where and why.
-        source: crate::strict::JsonProblem,
+        source: crate::core::strict::JsonProblem,
     },
     /// Something wrong inside.
     #[error("{path}: {what}; fix: {fix}")]
@@ -261,7 +261,7 @@ fn invalid_in(path: &Path) -> impl Fn(String, &str) -> CoefficientError + '_ {
 impl CoefficientFile {
     /// Reads and validates a file.
     pub fn read(path: &Path) -> Result<Self, CoefficientError> {
-        let text = crate::strict::read_text(path).map_err(|source| CoefficientError::Io {
+        let text = crate::core::strict::read_text(path).map_err(|source| CoefficientError::Io {
             path: path.into(),
             source,
         })?;
@@ -272,7 +272,7 @@ impl CoefficientFile {
     /// does a file's); `path` names it in the errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self, CoefficientError> {
         let file: CoefficientFile =
-            crate::strict::from_str(text).map_err(|source| CoefficientError::Json {
+            crate::core::strict::from_str(text).map_err(|source| CoefficientError::Json {
                 path: path.into(),
                 source,
             })?;
@@ -316,7 +316,7 @@ impl CoefficientFile {
             if let Some(x) = v {
                 if !(x.is_finite() && x > 0.0) {
                     return Err(invalid(
-                        format!("{what} is {}", crate::text::num(x)),
+                        format!("{what} is {}", crate::core::text::num(x)),
                         "give a positive SI value (kg, kg m², m)",
                     ));
                 }
@@ -333,7 +333,7 @@ impl CoefficientFile {
             ] {
                 if !(v.is_finite() && (v > 0.0 || (!positive && v == 0.0))) {
                     return Err(invalid(
-                        format!("{what} is {}", crate::text::num(v)),
+                        format!("{what} is {}", crate::core::text::num(v)),
                         if positive {
                             "give a positive value"
                         } else {
@@ -410,7 +410,7 @@ impl CoefficientFile {
                 ));
             }
             if !t.open_water.is_empty() {
-                crate::low_speed::check_table(
+                crate::devices::low_speed::check_table(
                     &t.open_water,
                     &format!("azimuth thruster `{}`: open_water", t.name),
                     "give rows [J, K_T] of the thruster's open-water thrust, J increasing",
@@ -468,7 +468,7 @@ impl CoefficientFile {
 
 /// An output file or folder that could not be written.
 #[derive(Debug, thiserror::Error)]
-#[error("{}: cannot write: {}", path.display(), crate::strict::io_text(source))]
+#[error("{}: cannot write: {}", path.display(), crate::core::strict::io_text(source))]
 pub struct WriteError {
     /// File or folder.
     pub path: PathBuf,

@@ -69,7 +69,7 @@ pub fn identify_campaign_with(
                 Ok((fit, w))
             })
     };
-    let results = crate::parallel::map(total, 0, &job, progress);
+    let results = crate::core::parallel::map(total, 0, &job, progress);
     let mut fits = Vec::new();
     let mut failed = Vec::new();
     for (i, r) in results.into_iter().enumerate() {
@@ -183,7 +183,7 @@ pub fn bootstrap_fits(
                 channel: 't',
                 source,
             };
-            let basis = crate::fourier::Basis::new(&f.window_time, m.omega, m.phase_time, order)
+            let basis = crate::identify::fourier::Basis::new(&f.window_time, m.omega, m.phase_time, order)
                 .map_err(fit_err)?;
             let n = f.window_time.len();
             let block = block.clamp(1, n.max(1));

@@ -2,7 +2,7 @@
 //! group's model.
 
 use crate::coefficients::Model;
-use crate::terms::{Force, Term};
+use crate::core::terms::{Force, Term};
 
 use super::*;
 #[allow(unused_imports)]
@@ -74,11 +74,11 @@ pub(super) fn consistency_warnings(
                     message: format!(
                         "channel {}: the model identified from the run's group misses this record by {} % of its oscillation (RMS), {}: the run contradicts the other runs; likely causes: the amplitude's sign or unit, `phase_time`, the channel's sign or unit, or the run's `test`",
                         f.letter(),
-                        crate::text::num_sig(100.0 * abs / ac, 2),
+                        crate::core::text::num_sig(100.0 * abs / ac, 2),
                         if abs > 1e6 * noise {
                             "while the fit itself leaves only round-off".to_string()
                         } else {
-                            format!("{}× the fit's own residual", crate::text::num_sig(abs / noise, 2))
+                            format!("{}× the fit's own residual", crate::core::text::num_sig(abs / noise, 2))
                         }
                     ),
                 });
@@ -97,8 +97,8 @@ pub(super) fn consistency_warnings(
                     message: format!(
                         "config `{}`, U = {} m/s: the {what} is positive ({} × 1e5), where every ship's is negative in these axes; likely a flipped amplitude or channel sign in run(s) {}",
                         g.config,
-                        crate::text::num(g.speed),
-                        crate::text::num_sig(d.nd * 1e5, 4),
+                        crate::core::text::num(g.speed),
+                        crate::core::text::num_sig(d.nd * 1e5, 4),
                         d.from
                     ),
                 });
@@ -137,7 +137,7 @@ pub(super) fn consistency_warnings(
                     message: format!(
                         "config `{}`, U = {} m/s: {n} is positive from run(s) {} and negative from {}: the runs of one test contradict each other; likely a flipped amplitude or channel sign",
                         g.config,
-                        crate::text::num(g.speed),
+                        crate::core::text::num(g.speed),
                         pos.join(", "),
                         neg.join(", ")
                     ),

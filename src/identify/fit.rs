@@ -1,9 +1,9 @@
 //! The Fourier stage of a run: the fit over the last whole periods, the convergence
 //! check of the last period (Fig. 6.4) and the run's physics warnings.
 
-use crate::fourier::{self, Convergence, FourierError, LsFit};
+use crate::identify::fourier::{self, Convergence, FourierError, LsFit};
 use crate::ingest::{Record, RunSpec};
-use crate::terms::Force;
+use crate::core::terms::Force;
 
 use super::*;
 #[allow(unused_imports)]

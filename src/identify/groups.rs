@@ -4,8 +4,8 @@
 use nalgebra::DMatrix;
 
 use crate::coefficients::Model;
-use crate::motion::{Motion, TestKind};
-use crate::terms::{Force, Term, Var};
+use crate::core::motion::{Motion, TestKind};
+use crate::core::terms::{Force, Term, Var};
 
 use super::*;
 #[allow(unused_imports)]
@@ -226,7 +226,7 @@ pub(super) fn monomial_harmonics(term: &Term, motion: &Motion) -> [f64; NH] {
     h
 }
 
-pub(super) use crate::motion::same_speed;
+pub(super) use crate::core::motion::same_speed;
 
 /// Builds groups, checks that sway-yaw runs have their pure runs.
 pub(super) fn build_groups<'a>(
@@ -332,7 +332,7 @@ pub(super) fn build_groups<'a>(
 }
 
 pub(super) fn row_order(term: &Term) -> (usize, usize) {
-    let monos = crate::terms::table_6_2_monomials();
+    let monos = crate::core::terms::table_6_2_monomials();
     let row = monos
         .iter()
         .position(|m| term.with_force(Force::X) == format!("X{m}").parse::<Term>().expect("parses"))

@@ -31,19 +31,21 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
-use crate::fourier::{Convergence, FourierError, LsFit};
+use crate::identify::fourier::{Convergence, FourierError, LsFit};
 use crate::ingest::{IngestError, RunSpec};
-use crate::terms::{Force, Term};
+use crate::core::terms::{Force, Term};
 
 mod campaign;
 mod checks;
 mod fit;
+pub mod fourier;
 mod groups;
 mod output;
 pub mod polynomial;
 mod speeds;
 mod srm;
 mod statics;
+pub mod synth;
 
 pub use campaign::{bootstrap_fits, identify_campaign, identify_campaign_with, identify_fitted};
 pub use checks::{record_nrms, INCONSISTENT_NOISE, INCONSISTENT_SIGNAL};

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 
 use crate::coefficients::{CoefficientFile, Derivative, FORMAT};
 use crate::ingest::Campaign;
-use crate::terms::Force;
+use crate::core::terms::Force;
 
 use super::*;
 #[allow(unused_imports)]
@@ -200,11 +200,11 @@ impl IdentifyReport {
             if let Some(fs) = &campaign.full_scale {
                 notes.push(format!(
                     "identified at model scale 1:{} (model Lpp {} m, U0 {} m/s) for the ship of Lpp {} m; `pmm scale` carries the set to the ship (Froude-similar speed {} m/s)",
-                    crate::text::num_sig(fs.scale, 6),
-                    crate::text::num_sig(campaign.ship.lpp, 6),
-                    crate::text::num_sig(g.speed, 6),
-                    crate::text::num_sig(fs.ship.lpp, 6),
-                    crate::text::num_sig(g.speed * fs.scale.sqrt(), 6)
+                    crate::core::text::num_sig(fs.scale, 6),
+                    crate::core::text::num_sig(campaign.ship.lpp, 6),
+                    crate::core::text::num_sig(g.speed, 6),
+                    crate::core::text::num_sig(fs.ship.lpp, 6),
+                    crate::core::text::num_sig(g.speed * fs.scale.sqrt(), 6)
                 ));
             }
             out.insert(
@@ -255,10 +255,10 @@ fn with_statics(mut g: GroupResult, s: &super::StaticFit) -> (GroupResult, Vec<S
             Some(p) => notes.push(format!(
                 "{}: PMM {} ± {}, static {} ± {}; the PMM value is kept",
                 d.term.name(),
-                crate::text::num_sig(p.nd, 5),
-                crate::text::num_sig(p.se, 2),
-                crate::text::num_sig(d.nd, 5),
-                crate::text::num_sig(d.se, 2)
+                crate::core::text::num_sig(p.nd, 5),
+                crate::core::text::num_sig(p.se, 2),
+                crate::core::text::num_sig(d.nd, 5),
+                crate::core::text::num_sig(d.se, 2)
             )),
             None => {
                 g.derivatives.push(d.clone());

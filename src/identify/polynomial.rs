@@ -12,8 +12,8 @@ use nalgebra::{Matrix4, Vector4};
 use serde::Serialize;
 
 use crate::identify::RunFit;
-use crate::motion::TestKind;
-use crate::terms::Force;
+use crate::core::motion::TestKind;
+use crate::core::terms::Force;
 
 /// One channel's polynomial.
 #[derive(Debug, Clone, PartialEq, Serialize)]

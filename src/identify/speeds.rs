@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::ingest::Campaign;
-use crate::terms::{Term, Var};
+use crate::core::terms::{Term, Var};
 
 use super::*;
 #[allow(unused_imports)]
@@ -83,7 +83,7 @@ pub(super) fn couple_speeds(
             for k in 1..=deg {
                 let c: f64 = (0..si.len()).map(|i| pinv[(k, i)] * si[i]).sum();
                 let mut factors = t.factors().to_vec();
-                factors.extend(std::iter::repeat_n(crate::terms::Factor::plain(Var::U), k));
+                factors.extend(std::iter::repeat_n(crate::core::terms::Factor::plain(Var::U), k));
                 let term = Term::new(t.force(), factors);
                 let scale = term.prime_scale(rho, lpp, u0);
                 added.push(Identified {

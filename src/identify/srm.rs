@@ -3,8 +3,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::motion::{Motion, TestKind};
-use crate::terms::{Force, Term, Var};
+use crate::core::motion::{Motion, TestKind};
+use crate::core::terms::{Force, Term, Var};
 
 use super::*;
 #[allow(unused_imports)]

@@ -11,7 +11,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::ingest::{Campaign, StaticRun};
-use crate::terms::{Force, MotionState, Term};
+use crate::core::terms::{Force, MotionState, Term};
 
 use super::*;
 
@@ -61,8 +61,8 @@ impl StaticFit {
             format!(
                 "{} residual RMS {}, condition {}",
                 ["X′", "Y′", "N′"][i],
-                crate::text::num_sig(self.residual_rms[i], 3),
-                crate::text::num_sig(self.condition[i], 3)
+                crate::core::text::num_sig(self.residual_rms[i], 3),
+                crate::core::text::num_sig(self.condition[i], 3)
             )
         };
         format!(
@@ -221,7 +221,7 @@ fn fit_config(
                 "config `{config}`: the {n} static runs do not determine the {} terms {} (condition number {}); the least determined are {weak}; fix: add runs that vary what they need (drift-rudder runs for vvd, vdd; circular runs for r terms; runs at several speeds for u terms), or choose fewer terms in static_table.terms",
                 ["X", "Y", "N"][f.index()],
                 terms.iter().map(|t| t.name()).collect::<Vec<_>>().join(", "),
-                crate::text::num_sig(cond, 3)
+                crate::core::text::num_sig(cond, 3)
             )));
         }
         let x = svd.solve(&y, 0.0).expect("u and v computed");
@@ -291,10 +291,10 @@ fn residual_checks(
                     "static run {} (line {}, β = {}°, δ = {}°, U = {} m/s) is {}σ off the {} regression",
                     r.id,
                     r.line,
-                    crate::text::num_sig(r.beta.to_degrees(), 4),
-                    crate::text::num_sig(r.delta.to_degrees(), 4),
-                    crate::text::num_sig(r.speed, 5),
-                    crate::text::fixed(z, 1),
+                    crate::core::text::num_sig(r.beta.to_degrees(), 4),
+                    crate::core::text::num_sig(r.delta.to_degrees(), 4),
+                    crate::core::text::num_sig(r.speed, 5),
+                    crate::core::text::fixed(z, 1),
                     ["X", "Y", "N"][f.index()]
                 ),
             });
@@ -318,7 +318,7 @@ fn residual_checks(
                 message: format!(
                     "config `{config}`: the static {} regression leaves residuals {}× the records' own noise: its terms miss what the runs show; add terms (static_table.terms) or check the runs named above",
                     ["X", "Y", "N"][f.index()],
-                    crate::text::num_sig(chi.sqrt(), 3)
+                    crate::core::text::num_sig(chi.sqrt(), 3)
                 ),
             });
         }

@@ -284,7 +284,7 @@ pub(super) fn totals_to_hydrodynamic(
 }
 
 /// Adds the rigid-body inertial force of the prescribed motion back (spec §2,
-/// [`crate::motion::Motion::rigid_body_force`]).
+/// [`crate::core::motion::Motion::rigid_body_force`]).
 fn add_rigid_body(
     run: &RunSpec,
     b: &Body,
@@ -302,5 +302,5 @@ fn add_rigid_body(
 }
 
 fn fmt_point(p: [f64; 3]) -> String {
-    p.map(crate::text::num).join(", ")
+    p.map(crate::core::text::num).join(", ")
 }

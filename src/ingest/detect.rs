@@ -6,10 +6,10 @@ use std::path::Path;
 
 use super::*;
 
-/// Opens a regular file (see [`crate::strict::regular_file`]): a folder, a pipe or a
+/// Opens a regular file (see [`crate::core::strict::regular_file`]): a folder, a pipe or a
 /// device is refused before it is opened.
 pub(super) fn open_file(path: &Path) -> std::io::Result<File> {
-    crate::strict::regular_file(path)?;
+    crate::core::strict::regular_file(path)?;
     File::open(path)
 }
 
@@ -35,7 +35,7 @@ pub fn read_headers(path: &Path) -> Result<Vec<String>, IngestError> {
     };
     let h = first_line_headers(path).map_err(|e| {
         table_err(
-            format!("cannot read: {}", crate::strict::io_text(&e)),
+            format!("cannot read: {}", crate::core::strict::io_text(&e)),
             "check the path",
         )
     })?;
@@ -154,7 +154,7 @@ pub(super) fn resolve_header(wanted: &str, headers: &[String]) -> Result<String,
 #[derive(Debug, thiserror::Error)]
 pub enum FormatProblem {
     /// The file cannot be opened or read.
-    #[error("cannot read: {}", crate::strict::io_text(.0))]
+    #[error("cannot read: {}", crate::core::strict::io_text(.0))]
     Io(std::io::Error),
     /// The file has no bytes.
     #[error("the file is empty")]
@@ -234,7 +234,7 @@ pub fn detect_format(path: &Path) -> Result<RecordFormat, FormatProblem> {
 /// the first problem is.
 pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
     use std::io::Read;
-    let mut f = open_file(path).map_err(|e| crate::strict::io_text(&e))?;
+    let mut f = open_file(path).map_err(|e| crate::core::strict::io_text(&e))?;
     let mut buf = vec![0u8; 1 << 20];
     let (mut line, mut column) = (1usize, 0usize);
     let mut quoting = Quoting::FieldStart;
@@ -247,7 +247,7 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
         format!("line {line}, column {column}: a carriage return that is not followed by a line feed; fix: save the file with LF or CRLF line ends")
     };
     loop {
-        let n = f.read(&mut buf).map_err(|e| crate::strict::io_text(&e))?;
+        let n = f.read(&mut buf).map_err(|e| crate::core::strict::io_text(&e))?;
         if n == 0 {
             break;
         }

@@ -61,7 +61,7 @@ pub fn bad_omega(omega: f64) -> Option<String> {
     (!(omega.is_finite() && omega > 1e-9 && omega < 1e9)).then(|| {
         format!(
             "ω = {} rad/s: give --omega between 1e-9 and 1e9 rad/s (or --period in s)",
-            crate::text::num(omega)
+            crate::core::text::num(omega)
         )
     })
 }
@@ -258,7 +258,7 @@ fn openfoam_columns(
     let mut notes = Vec::new();
     let mut joined: Vec<Vec<f64>> = vec![Vec::new(); 4];
     for f in files {
-        let raw = crate::openfoam::read(f, None).map_err(|e| {
+        let raw = crate::ingest::openfoam::read(f, None).map_err(|e| {
             table_err(
                 format!("{}: line {}: {}", e.path.display(), e.line, e.message),
                 "check the OpenFOAM forces output",
@@ -276,7 +276,7 @@ fn openfoam_columns(
     notes.push(match cofr {
         Some(c) => format!(
             "the moment is about the header's CofR ({}) m; pmm moves it to the ship origin (give moment_point only to confirm it)",
-            c.map(crate::text::num).join(", ")
+            c.map(crate::core::text::num).join(", ")
         ),
         None => "no CofR line: give \"moment_point\": [x, y, z] (m, ship axes) of the point the moment is about, else pmm takes the ship origin and warns".into(),
     });

@@ -92,8 +92,8 @@ impl RunCtx<'_> {
             if known.contains(&k.as_str()) {
                 continue;
             }
-            let problem = crate::text::unknown_key(k, known);
-            let fix = match crate::text::nearest(k, known) {
+            let problem = crate::core::text::unknown_key(k, known);
+            let fix = match crate::core::text::nearest(k, known) {
                 Some(n) => format!("rename it `{n}`, or remove it"),
                 None => "remove it, or correct its spelling".into(),
             };
@@ -188,13 +188,13 @@ pub(super) fn unit_factor(kind: &str, s: &str) -> Option<f64> {
 
 /// Reads and validates a manifest. All problems found are returned together.
 pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
-    let text = crate::strict::read_text(path).map_err(|source| {
+    let text = crate::core::strict::read_text(path).map_err(|source| {
         vec![IngestError::ManifestIo {
             path: path.into(),
             source,
         }]
     })?;
-    if let Err(p) = crate::strict::no_duplicate_keys(&text) {
+    if let Err(p) = crate::core::strict::no_duplicate_keys(&text) {
         return Err(vec![IngestError::ManifestJson {
             path: path.into(),
             line: p.line,
@@ -347,7 +347,7 @@ fn parse_model(
                     obj.get("scale"),
                     &format!(
                         "contradicts ship.lpp / model.lpp = {}",
-                        crate::text::num_sig(ship.lpp / l, 6)
+                        crate::core::text::num_sig(ship.lpp / l, 6)
                     ),
                     "give model.lpp or model.scale, not both",
                 );

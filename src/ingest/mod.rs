@@ -9,7 +9,7 @@
 use std::path::PathBuf;
 
 use crate::coefficients::Ship;
-use crate::motion::{Motion, TestKind};
+use crate::core::motion::{Motion, TestKind};
 
 /// File formats of force records.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -45,6 +45,7 @@ mod channels;
 mod detect;
 mod inspect;
 mod manifest;
+pub mod openfoam;
 mod records;
 mod run;
 mod statics;
@@ -207,7 +208,7 @@ impl Campaign {
     pub fn pick_config(
         &self,
         config: Option<&str>,
-        front: crate::text::Front,
+        front: crate::core::text::Front,
     ) -> Result<String, String> {
         let configs = self.configs();
         match config {
@@ -244,11 +245,11 @@ pub struct Record {
 
 impl Record {
     /// The channel of a force.
-    pub fn channel(&self, f: crate::terms::Force) -> &[f64] {
+    pub fn channel(&self, f: crate::core::terms::Force) -> &[f64] {
         match f {
-            crate::terms::Force::X => &self.x,
-            crate::terms::Force::Y => &self.y,
-            crate::terms::Force::N => &self.n,
+            crate::core::terms::Force::X => &self.x,
+            crate::core::terms::Force::Y => &self.y,
+            crate::core::terms::Force::N => &self.n,
         }
     }
 }
@@ -259,7 +260,7 @@ pub enum IngestError {
     /// Manifest cannot be read.
     #[error(
         "{path}: cannot read the campaign manifest: {}",
-        crate::strict::io_text(source)
+        crate::core::strict::io_text(source)
     )]
     ManifestIo {
         /// File.
@@ -298,7 +299,7 @@ pub enum IngestError {
     /// Record file cannot be opened.
     #[error(
         "{path} (run `{run}`): cannot read the record: {}; fix: check `file` in the manifest",
-        crate::strict::io_text(source)
+        crate::core::strict::io_text(source)
     )]
     RecordIo {
         /// File.

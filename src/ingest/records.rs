@@ -23,7 +23,7 @@ struct Columns4 {
 /// The four columns in SI, with each row's 1-based line in the file.
 fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
     if run.format == RecordFormat::OpenFoam {
-        let raw = crate::openfoam::read(&run.file, run.moment_file.as_deref()).map_err(|e| {
+        let raw = crate::ingest::openfoam::read(&run.file, run.moment_file.as_deref()).map_err(|e| {
             IngestError::RecordParse {
                 path: e.path.clone(),
                 run: run.id.clone(),
@@ -471,10 +471,10 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
                     format: run.format.name(),
                     message: format!(
                         "it starts at t = {} s, not after the previous part {} (which starts at t = {} s, the record at {}); fix: list the files in the order they were written",
-                        crate::text::num(first),
+                        crate::core::text::num(first),
                         parts[k - 1].display(),
-                        crate::text::num(prev_start),
-                        crate::text::num(prev_first)
+                        crate::core::text::num(prev_start),
+                        crate::core::text::num(prev_first)
                     ),
                 });
             }
@@ -517,7 +517,7 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
             format: run.format.name(),
             message: format!(
                 "the forces at t = {} s are not finite once moved to the ship origin and axes; fix: check moment_point (or the CofR) and axes",
-                crate::text::num(time[i])
+                crate::core::text::num(time[i])
             ),
         });
     }
@@ -555,9 +555,9 @@ fn check_values(run: &RunSpec, c: &Columns4) -> Result<(), IngestError> {
                 run: run.id.clone(),
                 line: c.lines.get(i).copied().unwrap_or(0),
                 column: column.clone(),
-                value: crate::text::num(v[i]),
+                value: crate::core::text::num(v[i]),
                 unit: unit.into(),
-                limit: crate::text::num(limit),
+                limit: crate::core::text::num(limit),
             });
         }
     }
@@ -627,8 +627,8 @@ fn join_parts(
                 warnings.push(format!(
                     "{}: its last {dropped} sample(s), from t = {} s to {} s, are superseded by {} (a restart): the later samples were kept",
                     parts[part_of[j - 1]].display(),
-                    crate::text::num(time[j]),
-                    crate::text::num(prev),
+                    crate::core::text::num(time[j]),
+                    crate::core::text::num(prev),
                     parts[part_of[j]].display()
                 ));
             } else {

@@ -266,7 +266,7 @@ fn parse_motion_amplitudes(
                             obj.get("amplitude").and_then(|o| o.get(*key)),
                             &format!(
                                 "{what} = {} is outside {MIN_AMPLITUDE} to {}, the range of a captive test about forward motion",
-                                crate::text::num(q),
+                                crate::core::text::num(q),
                                 MAX_AMPLITUDE[k]
                             ),
                             "check the amplitude and its unit (m/s, rad/s; units.r for deg/s)",
@@ -317,7 +317,7 @@ pub(super) fn resolve(
         );
         return None;
     };
-    match crate::strict::inside(dir, f) {
+    match crate::core::strict::inside(dir, f) {
         Some(p) => Some(p),
         None if outside_allowed => Some(dir.join(f)),
         None => {
@@ -364,7 +364,7 @@ pub(super) fn openfoam_folder(folder: &Path) -> Result<Vec<PathBuf>, String> {
     let entries = std::fs::read_dir(folder).map_err(|e| {
         format!(
             "the folder cannot be listed: {}",
-            crate::strict::io_text(&e)
+            crate::core::strict::io_text(&e)
         )
     })?;
     let mut times: Vec<(f64, PathBuf)> = entries

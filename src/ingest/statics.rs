@@ -36,7 +36,7 @@ use serde_json::{Map, Value};
 
 use super::manifest::RunCtx;
 use super::*;
-use crate::terms::{Force, Term};
+use crate::core::terms::{Force, Term};
 
 /// The kind of a static run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -723,8 +723,8 @@ fn record_mean(
                 None,
                 &format!(
                     "fewer than 40 samples in the steady window {} to {} s",
-                    crate::text::num(window[0]),
-                    crate::text::num(window[1])
+                    crate::core::text::num(window[0]),
+                    crate::core::text::num(window[1])
                 ),
                 "give a longer record or static_table.records.window_s",
             );
@@ -735,9 +735,9 @@ fn record_mean(
             notes.push(format!(
                 "run {id} ({file}): {} is not steady over {} to {} s (its quarters' means spread {}× their standard error); the mean is used",
                 ["X", "Y", "N"][c],
-                crate::text::num(window[0]),
-                crate::text::num(window[1]),
-                crate::text::num_sig(spread, 3)
+                crate::core::text::num(window[0]),
+                crate::core::text::num(window[1]),
+                crate::core::text::num_sig(spread, 3)
             ));
         }
         mean[c] = m;

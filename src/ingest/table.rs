@@ -101,7 +101,7 @@ pub fn read_text_table(path: &Path) -> Result<TextTable, IngestError> {
             None,
             None,
             None,
-            format!("cannot read: {}", crate::strict::io_text(&e)),
+            format!("cannot read: {}", crate::core::strict::io_text(&e)),
             "check the path",
         ));
     }

@@ -4,7 +4,7 @@
 
 use super::sections::ReportCtx;
 use super::*;
-use crate::report::{Section, Table};
+use crate::present::report::{Section, Table};
 use crate::simulate::{output, Maneuver, Measured};
 
 /// One configuration's model on the record.
@@ -54,7 +54,7 @@ pub(super) fn measured_stage(
                 "{config}: measured and simulated — {}",
                 output::describe(&maneuver)
             );
-            for p in crate::plot::measured_plots(&dir, &m.run, &b.run, &title)
+            for p in crate::present::plot::measured_plots(&dir, &m.run, &b.run, &title)
                 .map_err(|e| e.to_string())?
             {
                 outs.push(cx.rel(&p));
@@ -93,9 +93,9 @@ pub(super) fn measured_sections(r: &ReportCtx, sections: &mut Vec<Section>) {
             .map(|(k, v)| {
                 let f = |v: Option<&serde_json::Value>| {
                     v.and_then(|v| v.as_f64())
-                        .map_or("–".into(), |x| crate::text::num_sig(x, 5))
+                        .map_or("–".into(), |x| crate::core::text::num_sig(x, 5))
                 };
-                vec![crate::plot::measure_label(k), f(Some(v)), f(b.get(k))]
+                vec![crate::present::plot::measure_label(k), f(Some(v)), f(b.get(k))]
             })
             .collect();
         let mut blocks = vec![
@@ -103,7 +103,7 @@ pub(super) fn measured_sections(r: &ReportCtx, sections: &mut Vec<Section>) {
                 "`{}`: {} (execute at t = {} s of the record), simulated on the record's rudder history from its approach.",
                 input.path,
                 output::describe(&x.maneuver),
-                crate::text::fixed(input.record.execute_s, 2)
+                crate::core::text::fixed(input.record.execute_s, 2)
             )),
             Block::Table(Table {
                 caption: format!("{}: measured and simulated", x.config),

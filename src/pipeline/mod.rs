@@ -31,12 +31,12 @@ pub use measured::MeasuredInput;
 use serde::Serialize;
 
 use crate::coefficients::{merge, write_atomic, CoefficientFile};
-use crate::compare::{compare, increment, Comparison, TestAmplitudes};
+use crate::studies::compare::{compare, increment, Comparison, TestAmplitudes};
 use crate::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
 use crate::ingest::{read_campaign, Campaign};
-use crate::reduce::{preset, Preset, Reduction};
-use crate::report::{Block, Document};
-use crate::sensitivity::{rank, Deviation, RankOptions, Ranking, Scenario, TurningParameters};
+use crate::studies::reduce::{preset, Preset, Reduction};
+use crate::present::report::{Block, Document};
+use crate::studies::sensitivity::{rank, Deviation, RankOptions, Ranking, Scenario, TurningParameters};
 use crate::simulate::{simulate, turning_metrics, ShipModel, TurningMetrics};
 
 /// Options of a pipeline run.
@@ -66,7 +66,7 @@ pub struct PipelineOptions {
     /// The command line, for the report.
     pub command: String,
     /// The reference turn's uncertainty study (None: not run).
-    pub uncertainty: Option<crate::uncertainty::Options>,
+    pub uncertainty: Option<crate::studies::uncertainty::Options>,
     /// A free-running record to set beside each configuration's model (None: none).
     pub measured: Option<MeasuredInput>,
 }
@@ -124,10 +124,10 @@ impl Ctx<'_> {
         let p = self.out.join(rel);
         if let Some(d) = p.parent() {
             std::fs::create_dir_all(d)
-                .map_err(|e| format!("{}: {}", d.display(), crate::strict::io_text(&e)))?;
+                .map_err(|e| format!("{}: {}", d.display(), crate::core::strict::io_text(&e)))?;
         }
         write_atomic(&p, text.as_bytes())
-            .map_err(|e| format!("{}: {}", p.display(), crate::strict::io_text(&e)))?;
+            .map_err(|e| format!("{}: {}", p.display(), crate::core::strict::io_text(&e)))?;
         outputs.push(rel.to_string());
         Ok(())
     }
@@ -142,7 +142,7 @@ impl Ctx<'_> {
     fn record(&mut self, stage: &str, r: Result<Vec<String>, String>) -> bool {
         let (status, outputs) = match r {
             Ok(o) => (Status::Ok, o),
-            Err(e) => (Status::Failed(crate::strict::people(&e)), Vec::new()),
+            Err(e) => (Status::Failed(crate::core::strict::people(&e)), Vec::new()),
         };
         let ok = status == Status::Ok;
         self.stages.push(StageRecord {
@@ -193,7 +193,7 @@ struct Reduced {
     full_turn: TurningParameters,
     /// The reduced model's turn.
     reduced_turn: TurningParameters,
-    nrms: Vec<crate::reduce::RunNrms>,
+    nrms: Vec<crate::studies::reduce::RunNrms>,
 }
 
 /// Per configuration results of the maneuver stages.
@@ -204,7 +204,7 @@ struct Results {
     ranked: Vec<(String, Ranking)>,
     reduced: Vec<Reduced>,
     comparison: Option<(String, String, Comparison)>,
-    uncertain: Vec<(String, crate::uncertainty::Study)>,
+    uncertain: Vec<(String, crate::studies::uncertainty::Study)>,
     measured: Vec<measured::MeasuredResult>,
 }
 
@@ -213,7 +213,7 @@ struct Results {
 #[derive(Debug, thiserror::Error)]
 pub enum PipelineError {
     /// The output folder cannot be created.
-    #[error("{}: cannot create the output folder: {}", path.display(), crate::strict::io_text(source))]
+    #[error("{}: cannot create the output folder: {}", path.display(), crate::core::strict::io_text(source))]
     Output {
         /// The folder.
         path: PathBuf,
@@ -336,10 +336,10 @@ fn identify_stage(cx: &mut Ctx, campaign_path: &Path) -> Option<(Campaign, Ident
                         if let Some(g) = o.report.reference_group(&config, c.reference_speed) {
                             cx.write(
                                 &format!("identify/{config}.md"),
-                                &crate::table::render(
+                                &crate::present::table::render(
                                     g,
                                     &config,
-                                    crate::table::TableFormat::Markdown,
+                                    crate::present::table::TableFormat::Markdown,
                                 ),
                                 &mut outputs,
                             )?;
@@ -360,7 +360,7 @@ fn plots_stage(cx: &mut Ctx, campaign: &Campaign, report: &IdentifyReport) {
     let r = std::fs::create_dir_all(&plots_dir)
         .map_err(|e| e.to_string())
         .and_then(|_| {
-            crate::plot::campaign_plots(&plots_dir, report, campaign).map_err(|e| e.to_string())
+            crate::present::plot::campaign_plots(&plots_dir, report, campaign).map_err(|e| e.to_string())
         })
         .map(|v| v.iter().map(|p| cx.rel(p)).collect());
     cx.record("plots", r);
@@ -433,7 +433,7 @@ fn simulate_stage(
                 sim_outputs.push(cx.rel(&p));
             }
             let beam = crate::simulate::output::outline_beam(&fs, model.lpp);
-            for p in crate::plot::maneuver_plots(
+            for p in crate::present::plot::maneuver_plots(
                 &dir,
                 &run,
                 model.lpp,
@@ -520,23 +520,23 @@ fn rank_stage(
                             &mut outs,
                         )
                     });
-                let bars: Vec<crate::plot::Bar> = r
+                let bars: Vec<crate::present::plot::Bar> = r
                     .rows
                     .iter()
                     .filter(|row| row.deviation.is_some())
                     .take(25)
-                    .map(|row| crate::plot::Bar {
+                    .map(|row| crate::present::plot::Bar {
                         label: row.name.clone(),
                         value: row.deviation.map_or(f64::INFINITY, |d| d.error),
                         highlight: row.significant,
                     })
                     .collect();
-                let plot = crate::plot::bar_chart(
+                let plot = crate::present::plot::bar_chart(
                     &out.join(&base),
                     "sensitivity",
                     &format!(
                         "{config}: the 25 most sensitive derivatives, +{} %",
-                        crate::text::num(opts.rank.perturbations[0] * 100.0)
+                        crate::core::text::num(opts.rank.perturbations[0] * 100.0)
                     ),
                     "error [%]",
                     &bars,
@@ -595,9 +595,9 @@ fn reduce_stage(
                 .map_err(|e| format!("the reduced model {e}"))?;
             let runs = report.runs.iter().filter(|r| {
                 &r.spec.config == config
-                    && crate::motion::same_speed(r.spec.motion.speed, full.reference_speed)
+                    && crate::core::motion::same_speed(r.spec.motion.speed, full.reference_speed)
             });
-            let nrms = crate::reduce::reconstruction(runs, &full, &red.file);
+            let nrms = crate::studies::reduce::reconstruction(runs, &full, &red.file);
             let base = format!("reduce/{config}");
             cx.write(
                 &format!("{base}/reduced.coefficients.json"),

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use super::*;
-use crate::report::{Block, Section, Table};
+use crate::present::report::{Block, Section, Table};
 
 /// What every section may draw on.
 #[derive(Clone, Copy)]
@@ -264,7 +264,7 @@ fn identification(r: &ReportCtx, sections: &mut Vec<Section>) {
             let Some(g) = report.reference_group(&config, c.reference_speed) else {
                 continue;
             };
-            let (with_se, rows) = crate::table::cells(g);
+            let (with_se, rows) = crate::present::table::cells(g);
             let head = if with_se { "× 1e5 ± se" } else { "× 1e5" };
             sections.push(Section {
                 title: format!("Derivatives — {config}"),
@@ -384,7 +384,7 @@ fn ranking(r: &ReportCtx, sections: &mut Vec<Section>) {
         let mut blocks = vec![
             Block::Text(format!(
                 "Each derivative scaled by {} %, the same turning circle simulated; error = {}·Δadvance + {}·Δtactical + {}·Δturning (% of the unperturbed turn: advance {:.3} L, tactical {:.3} L, turning {:.3} L). Significant above {} %: {}.",
-                crate::text::num(r.rows.first().map_or(0.0, |x| x.perturbation * 100.0)),
+                crate::core::text::num(r.rows.first().map_or(0.0, |x| x.perturbation * 100.0)),
                 r.weights.advance, r.weights.tactical, r.weights.turning,
                 r.original.advance_l, r.original.tactical_l, r.original.turning_l,
                 r.threshold,

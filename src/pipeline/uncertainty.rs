@@ -1,11 +1,11 @@
 //! The pipeline's uncertainty stage: the reference turn of every valid configuration
-//! with its 95 % bands from the identification's covariance (`crate::uncertainty`),
+//! with its 95 % bands from the identification's covariance (`crate::studies::uncertainty`),
 //! and its report section beside Mucha's ranking.
 
 use super::sections::ReportCtx;
 use super::*;
-use crate::report::{Section, Table};
-use crate::uncertainty::{headline, study, Source, Study};
+use crate::present::report::{Section, Table};
+use crate::studies::uncertainty::{headline, study, Source, Study};
 
 /// The identification's covariance, as it is.
 const COVARIANCE: Source<'static> = Source::Covariance {
@@ -55,7 +55,7 @@ pub(super) fn uncertainty_stage(
             opts.scenario_text
         );
         let lpp = fs.first().map_or(1.0, |f| f.ship.lpp);
-        let plots = crate::plot::uncertainty_plots(&out.join(&base), &s, lpp, &title)
+        let plots = crate::present::plot::uncertainty_plots(&out.join(&base), &s, lpp, &title)
             .map_err(|e| e.to_string());
         match w.and(plots) {
             Ok(ps) => {
@@ -92,11 +92,11 @@ pub(super) fn uncertainty_sections(r: &ReportCtx, sections: &mut Vec<Section>) {
 }
 
 fn section(out: &Path, c: &str, s: &Study, res: &Results) -> Section {
-    let g = |x: f64| crate::text::num_sig(x, 5);
+    let g = |x: f64| crate::core::text::num_sig(x, 5);
     let mut text = s.lines(0)[0].clone();
     text.push('.');
     for n in s.distribution.notes.iter().chain(&s.warnings) {
-        let n = crate::strict::people(n);
+        let n = crate::core::strict::people(n);
         let mut c = n.chars();
         text.push(' ');
         text.extend(c.next().map(|f| f.to_ascii_uppercase()));
@@ -109,14 +109,14 @@ fn section(out: &Path, c: &str, s: &Study, res: &Results) -> Section {
         .filter(|(k, _)| SHOWN.contains(&k.as_str()))
         .map(|(k, st)| {
             vec![
-                crate::plot::measure_label(k),
+                crate::present::plot::measure_label(k),
                 g(st.nominal),
                 g(st.mean),
-                crate::text::num_sig(st.std, 3),
+                crate::core::text::num_sig(st.std, 3),
                 g(st.p2_5),
                 g(st.p97_5),
                 st.linear_std
-                    .map_or("–".into(), |l| crate::text::num_sig(l, 3)),
+                    .map_or("–".into(), |l| crate::core::text::num_sig(l, 3)),
             ]
         })
         .collect();
@@ -149,7 +149,7 @@ fn section(out: &Path, c: &str, s: &Study, res: &Results) -> Section {
             blocks.push(Block::Table(Table {
                 caption: format!(
                     "{c}: which derivative's uncertainty matters for the {} (first-order share of its variance), beside its place in Mucha's ranking",
-                    crate::plot::measure_label(h)
+                    crate::present::plot::measure_label(h)
                 ),
                 header: ["derivative", "share [%]", "alone [%]", "∂/∂nd", "Mucha rank"]
                     .map(String::from)
@@ -160,9 +160,9 @@ fn section(out: &Path, c: &str, s: &Study, res: &Results) -> Section {
                     .map(|v| {
                         vec![
                             v.name.clone(),
-                            crate::text::fixed(100.0 * v.share, 1),
-                            crate::text::fixed(100.0 * v.alone, 1),
-                            crate::text::num_sig(v.sensitivity, 3),
+                            crate::core::text::fixed(100.0 * v.share, 1),
+                            crate::core::text::fixed(100.0 * v.alone, 1),
+                            crate::core::text::num_sig(v.sensitivity, 3),
                             place(&v.name),
                         ]
                     })

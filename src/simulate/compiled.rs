@@ -10,7 +10,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::model::SimTerm;
 use super::SpeedScaling;
-use crate::terms::{Factor, Var};
+use crate::core::terms::{Factor, Var};
 
 /// Δu, v, r, δ, |Δu|, |v|, |r|, |δ|.
 const BASES: usize = 8;

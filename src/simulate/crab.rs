@@ -11,7 +11,7 @@
 //!
 //! which is linear in s|s| (the thruster's force is s|s| Y_r f(U)); s is held over the
 //! step and limited to ±1 (the run reports the share of it at the limit). The hull is
-//! the low-speed model ([`crate::low_speed`]), which a crab needs: the identified
+//! the low-speed model ([`crate::devices::low_speed`]), which a crab needs: the identified
 //! derivatives are an expansion about U0.
 
 use serde::Serialize;
@@ -42,7 +42,7 @@ pub(super) fn prepare(
     if !(period.is_finite() && period > 0.0) {
         return Err(SimError::Options(format!(
             "the crab's heading period is {} s; fix: give a positive period (60 s, say)",
-            crate::text::num(period)
+            crate::core::text::num(period)
         )));
     }
     if model.low_speed.is_none() {

@@ -32,9 +32,9 @@ impl Rudder {
     pub fn check(&self) -> Result<(), SimError> {
         let bad = |what: &str, v: f64, unit: &str, need: &str| {
             let value = if v.is_finite() {
-                format!("{} {unit}", crate::text::num(v))
+                format!("{} {unit}", crate::core::text::num(v))
             } else {
-                crate::text::num(v)
+                crate::core::text::num(v)
             };
             Err(SimError::Options(format!(
                 "the steering gear's {what} is {value}; fix: give a finite {need} value"

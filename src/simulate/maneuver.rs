@@ -76,7 +76,7 @@ pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(
         } else {
             Err(SimError::Options(format!(
                 "{what} is {}; fix: give a finite angle",
-                crate::text::num(x)
+                crate::core::text::num(x)
             )))
         }
     };
@@ -89,9 +89,9 @@ pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(
             finite(*angle, "the rudder angle")?;
             if !(heading.is_finite() && *heading > 0.0) {
                 let value = if heading.is_finite() {
-                    format!("{}°", crate::text::num(heading.to_degrees()))
+                    format!("{}°", crate::core::text::num(heading.to_degrees()))
                 } else {
-                    crate::text::num(*heading)
+                    crate::core::text::num(*heading)
                 };
                 return Err(SimError::Options(format!(
                     "the zig-zag heading change is {value}; fix: give a positive angle"
@@ -104,8 +104,8 @@ pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(
                 if !t.is_finite() || !d.is_finite() {
                     return Err(SimError::Options(format!(
                         "a command at t = {} s is δ = {}; fix: give finite times and angles",
-                        crate::text::num(*t),
-                        crate::text::num(*d)
+                        crate::core::text::num(*t),
+                        crate::core::text::num(*d)
                     )));
                 }
             }
@@ -115,7 +115,7 @@ pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(
             if side.abs() != 1.0 {
                 return Err(SimError::Options(format!(
                     "the crab's side is {}; fix: +1 to starboard, -1 to port",
-                    crate::text::num(*side)
+                    crate::core::text::num(*side)
                 )));
             }
             false
@@ -206,15 +206,15 @@ fn check_options(opts: &RunOptions) -> Result<usize, SimError> {
     if !positive(opts.step) || !positive(opts.duration) {
         return Err(SimError::Options(format!(
             "step {} s and duration {} s must be positive and finite",
-            crate::text::num(opts.step),
-            crate::text::num(opts.duration)
+            crate::core::text::num(opts.step),
+            crate::core::text::num(opts.duration)
         )));
     }
     let steps = opts.duration / opts.step;
     if steps > MAX_STEPS as f64 {
         return Err(SimError::Options(format!(
             "duration / step = {} steps, more than the {MAX_STEPS} a run may take; fix: a larger step or a shorter duration",
-            crate::text::num(steps.round())
+            crate::core::text::num(steps.round())
         )));
     }
     opts.rudder.check()?;
@@ -322,7 +322,7 @@ pub fn simulate(
                     bound: None,
                     message: format!(
                         "{what} is no longer a finite number at t = {} s: the model blew up",
-                        crate::text::fixed(t, 1)
+                        crate::core::text::fixed(t, 1)
                     ),
                 });
                 break;

@@ -165,18 +165,18 @@ pub fn read_measured_with(
     if !(scale.is_finite() && scale > 0.0) {
         return Err(SimError::Options(format!(
             "--measured-scale {}: give the scale λ = ship Lpp / model Lpp (> 0)",
-            crate::text::num(scale)
+            crate::core::text::num(scale)
         )));
     }
     let io = |e: std::io::Error| {
         SimError::Options(format!(
             "{}: cannot read: {}",
             path.display(),
-            crate::strict::io_text(&e)
+            crate::core::strict::io_text(&e)
         ))
     };
     // A regular file only: a pipe or a device would block the reader.
-    crate::strict::regular_file(path).map_err(io)?;
+    crate::core::strict::regular_file(path).map_err(io)?;
     let is_csv = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
@@ -320,7 +320,7 @@ fn from_execute(path: &Path, states: Vec<State>) -> Result<Measured, SimError> {
         return Err(SimError::Options(format!(
             "{}: δ never moves from {}° by more than 0.5°: the record holds no maneuver; fix: give the record of a zig-zag or turning circle",
             path.display(),
-            crate::text::num_sig(d0.to_degrees(), 3)
+            crate::core::text::num_sig(d0.to_degrees(), 3)
         )));
     };
     // Back to where δ starts to move (within the record's noise, 0.05°).

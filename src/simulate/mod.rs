@@ -54,7 +54,7 @@ pub enum SimError {
         /// The coefficient set's name.
         file: String,
         /// Why the name is not a term.
-        source: crate::terms::TermError,
+        source: crate::core::terms::TermError,
     },
     /// A term the simulator cannot integrate.
     #[error("{0}: terms nonlinear in the accelerations are not simulated")]

@@ -7,7 +7,7 @@ use serde::Serialize;
 use crate::coefficients::{
     AzimuthOptions, AzimuthThruster, CoefficientFile, ThrusterMode, Validity,
 };
-use crate::terms::{Factor, MotionState, Term, Var};
+use crate::core::terms::{Factor, MotionState, Term, Var};
 
 use super::compiled::CompiledModel;
 use super::*;
@@ -55,12 +55,12 @@ pub struct ShipModel {
     /// The envelope the derivatives were identified in (None: not known).
     pub validity: Option<Validity>,
     /// Bow tunnel thrusters as devices, each with its bollard force Y_r(0) \[N\].
-    pub tunnels: Vec<(crate::tunnel::TunnelThruster, f64)>,
+    pub tunnels: Vec<(crate::devices::tunnel::TunnelThruster, f64)>,
     /// Each tunnel thruster's commands: (from t \[s\], setting), in time order; before
     /// the first, the device's own setting.
     pub tunnel_commands: Vec<Vec<(f64, f64)>>,
     /// The low-speed hull and its handover (None: the identified terms at every speed).
-    pub low_speed: Option<crate::low_speed::LowSpeed>,
+    pub low_speed: Option<crate::devices::low_speed::LowSpeed>,
     /// The identified linear velocity terms as dimensional coefficients at U0,
     /// \[X, Y, N\] × \[v, r\]: the low-speed hull's lift, scaled by |u|/U0.
     lift: [[f64; 2]; 3],
@@ -100,7 +100,7 @@ pub struct ThrusterState {
 }
 
 /// An azimuth thruster's open-water part where a low-speed hull hands over
-/// ([`crate::low_speed`]).
+/// ([`crate::devices::low_speed`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct OpenWaterState {
     /// Share w of Eq. 6.18 in the force (the rest is the open-water thrust).
@@ -173,7 +173,7 @@ impl ShipModel {
             }
             let (pa, pb, pc, pd) = t.prime_exponents();
             let mut q = 2 + pb + pc + 2 * pd;
-            if t.force() == crate::terms::Force::N {
+            if t.force() == crate::core::terms::Force::N {
                 q += 1;
             }
             terms.push(SimTerm {
@@ -259,8 +259,8 @@ impl ShipModel {
         {
             return Err(SimError::Options(format!(
                 "tunnel thruster `{name}`: setting {} at t = {} s; fix: a finite time and a setting within ±1 (fraction of the rate)",
-                crate::text::num(*s),
-                crate::text::num(*t)
+                crate::core::text::num(*s),
+                crate::core::text::num(*t)
             )));
         }
         if steps.windows(2).any(|w| w[1].0 < w[0].0) {
@@ -395,7 +395,7 @@ impl ShipModel {
             let (sa, ca) = angle.sin_cos();
             let along = (1.0 - th.wake) * (u - th.y_m * r) * ca + (v + th.x_m * r) * sa;
             let j = along / (th.rate_hz * th.diameter_m);
-            let thrust = crate::low_speed::open_water_thrust(
+            let thrust = crate::devices::low_speed::open_water_thrust(
                 &th.open_water,
                 j,
                 self.rho,
@@ -417,7 +417,7 @@ impl ShipModel {
     }
 
     /// The identified terms' share of the hull forces at forward speed u: 1 without a
-    /// low-speed hull, else its handover weight ([`crate::low_speed`]).
+    /// low-speed hull, else its handover weight ([`crate::devices::low_speed`]).
     pub fn hull_weight(&self, u: f64) -> f64 {
         self.low_speed.as_ref().map_or(1.0, |l| l.weight(u))
     }

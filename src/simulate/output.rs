@@ -20,7 +20,7 @@ use super::{
     RunOptions, ShipModel, TurningMetrics, ZigZagMetrics,
 };
 use crate::coefficients::{write_atomic, ThrusterMode};
-use crate::text::{fixed, opt};
+use crate::core::text::{fixed, opt};
 
 /// The measures of a run and how to tell them to people.
 #[derive(Debug, Clone)]
@@ -48,15 +48,15 @@ pub fn describe(maneuver: &Maneuver) -> String {
     match maneuver {
         Maneuver::Turning { angle } => format!(
             "turning circle, δ = {}° ({}; δ > 0 is rudder to port)",
-            crate::text::num(angle.to_degrees()),
+            crate::core::text::num(angle.to_degrees()),
             side(*angle)
         ),
         Maneuver::ZigZag { angle, heading } => format!(
             "{}°/{}° zig-zag, first rudder {} (δ = {}°; δ > 0 is to port)",
-            crate::text::num(angle.abs().to_degrees()),
-            crate::text::num(heading.to_degrees()),
+            crate::core::text::num(angle.abs().to_degrees()),
+            crate::core::text::num(heading.to_degrees()),
             side(*angle),
-            crate::text::num(angle.to_degrees())
+            crate::core::text::num(angle.to_degrees())
         ),
         Maneuver::Schedule(c) => {
             format!("rudder schedule of {} commands (δ > 0 is to port)", c.len())
@@ -67,7 +67,7 @@ pub fn describe(maneuver: &Maneuver) -> String {
         } => format!(
             "crab to {} from rest (heading held by the tunnel thruster, {} s loop)",
             if *side > 0.0 { "starboard" } else { "port" },
-            crate::text::num(*heading_period_s)
+            crate::core::text::num(*heading_period_s)
         ),
     }
 }
@@ -83,7 +83,7 @@ fn integrator_name(i: Integrator) -> &'static str {
 pub fn mode_text(m: ThrusterMode) -> String {
     match m {
         ThrusterMode::Steered => "steered".into(),
-        ThrusterMode::Fixed(d) => format!("fixed at {}°", crate::text::num(d)),
+        ThrusterMode::Fixed(d) => format!("fixed at {}°", crate::core::text::num(d)),
         ThrusterMode::Off => "off".into(),
     }
 }
@@ -249,7 +249,7 @@ fn header(
                 fixed(t.u, 4),
                 fixed(t.v, 4),
                 fixed(t.delta.to_degrees(), 3),
-                crate::text::num_sig(t.residual, 2),
+                crate::core::text::num_sig(t.residual, 2),
                 t.iterations
             ),
         );

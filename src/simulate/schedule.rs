@@ -34,7 +34,7 @@ pub fn read_schedule_with(
             return Err(err(format!(
                 "{}:1: column {}; a schedule has the columns t [s], delta_deg [deg, positive to port] and one per tunnel thruster of the model ({})",
                 path.display(),
-                crate::text::unknown_key(h, &known),
+                crate::core::text::unknown_key(h, &known),
                 if devices.is_empty() { "it has none".to_string() } else { devices.join(", ") }
             )));
         }
@@ -49,7 +49,7 @@ pub fn read_schedule_with(
     let table = crate::ingest::read_table(path, &names).map_err(|e| {
         err(format!(
             "{}; a schedule has the columns t,delta_deg",
-            crate::strict::people(&e.to_string())
+            crate::core::strict::people(&e.to_string())
         ))
     })?;
     let mut commands: DeviceCommands = Vec::new();
@@ -60,7 +60,7 @@ pub fn read_schedule_with(
                 "{}:{}: `{name}` = {} is beyond ±1; fix: give the setting as a fraction of the rate (1 full, −1 reversed, 0 off)",
                 path.display(),
                 i + 2,
-                crate::text::num(col[i])
+                crate::core::text::num(col[i])
             )));
         }
         let steps = table.columns[0]
@@ -78,8 +78,8 @@ pub fn read_schedule_with(
                 "{}:{}: time {} s goes back (after {} s); fix: sort the commands by time",
                 path.display(),
                 i + 2,
-                crate::text::num(t[i]),
-                crate::text::num(t[i - 1])
+                crate::core::text::num(t[i]),
+                crate::core::text::num(t[i - 1])
             )));
         }
         if d[i].abs() > 90.0 {
@@ -87,7 +87,7 @@ pub fn read_schedule_with(
                 "{}:{}: δ = {}° is beyond ±90°; fix: give the rudder angle in degrees",
                 path.display(),
                 i + 2,
-                crate::text::num(d[i])
+                crate::core::text::num(d[i])
             )));
         }
         out.push((t[i], d[i].to_radians()));

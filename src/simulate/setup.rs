@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use super::{schedule, Integrator, Maneuver, Rudder, RunOptions};
 use crate::coefficients::CoefficientFile;
-pub use crate::text::Front;
+pub use crate::core::text::Front;
 
 /// The maneuver asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -250,14 +250,14 @@ impl Setup {
 /// The ship, mass, yaw inertia and x_G options applied to every file.
 fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError> {
     if let Some(p) = &a.ship {
-        let text = crate::strict::read_text(p).map_err(|e| {
+        let text = crate::core::strict::read_text(p).map_err(|e| {
             flag(format!(
                 "{}: cannot read: {}",
                 a.front.given_text("--ship", p.display()),
-                crate::strict::io_text(&e)
+                crate::core::strict::io_text(&e)
             ))
         })?;
-        let s: crate::coefficients::Ship = crate::strict::from_str(&text).map_err(|e| {
+        let s: crate::coefficients::Ship = crate::core::strict::from_str(&text).map_err(|e| {
             flag(format!(
                 "{}: {e}; fix: write a JSON object with lpp, rho and any of mass, izz, xg, beam, draft",
                 a.front.given_text("--ship", p.display())
@@ -269,11 +269,11 @@ fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError
                 return Err(flag(format!(
                     "{}: Lpp {} m and ρ {} kg/m³, but `{}` is for Lpp {} m and ρ {} kg/m³; fix: carry the set with `pmm scale --lpp` first",
                     a.front.given_text("--ship", p.display()),
-                    crate::text::num(s.lpp),
-                    crate::text::num(s.rho),
+                    crate::core::text::num(s.lpp),
+                    crate::core::text::num(s.rho),
                     f.name,
-                    crate::text::num(f.ship.lpp),
-                    crate::text::num(f.ship.rho)
+                    crate::core::text::num(f.ship.lpp),
+                    crate::core::text::num(f.ship.rho)
                 )));
             }
             let t = &mut f.ship;
@@ -292,7 +292,7 @@ fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError
         if let Some(v) = v.filter(|v| !v.is_finite() || (positive && *v <= 0.0)) {
             return Err(flag(format!(
                 "{}: give a {}number in SI units",
-                a.front.given(name, crate::text::num(v)),
+                a.front.given(name, crate::core::text::num(v)),
                 if positive { "positive " } else { "finite " }
             )));
         }

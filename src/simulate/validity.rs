@@ -16,7 +16,7 @@ pub const MAX_SPEED_RATIO: f64 = 1.5;
 /// A run is called diverged when the drift angle |β| exceeds this \[deg\]: the ship
 /// then moves more sideways than ahead (v′ > 0.87), far outside any captive test and
 /// outside what an Abkowitz expansion about straight-ahead motion describes. With a
-/// low-speed hull ([`crate::low_speed`]) the bound holds where the identified terms
+/// low-speed hull ([`crate::devices::low_speed`]) the bound holds where the identified terms
 /// carry more than half the force (w > ½).
 pub const MAX_DRIFT_DEG: f64 = 60.0;
 
@@ -92,7 +92,7 @@ pub struct RunValidity {
     pub low_speed: Option<LowSpeedUse>,
 }
 
-/// How much of a run the low-speed hull carried ([`crate::low_speed`]).
+/// How much of a run the low-speed hull carried ([`crate::devices::low_speed`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LowSpeedUse {
     /// Share of the states on the low-speed model alone (u ≤ u_a) (0–1).
@@ -249,13 +249,13 @@ impl EnvelopeTracker {
             let how = match ratio {
                 Some(q) => format!(
                     "{label} reaches {}, {}× the tested bound {}",
-                    crate::text::num_sig(peak, 3),
-                    crate::text::num_sig(q, 2),
-                    crate::text::num_sig(limit, 3)
+                    crate::core::text::num_sig(peak, 3),
+                    crate::core::text::num_sig(q, 2),
+                    crate::core::text::num_sig(limit, 3)
                 ),
                 None => format!(
                     "{label} reaches {}, where the tests held it at 0",
-                    crate::text::num_sig(peak, 3)
+                    crate::core::text::num_sig(peak, 3)
                 ),
             };
             envelope.push(Excursion {
@@ -267,10 +267,10 @@ impl EnvelopeTracker {
                 share,
                 message: format!(
                     "{how} (tested {} to {}), from t = {} s; {} % of the run outside",
-                    crate::text::num_sig(range[0], 3),
-                    crate::text::num_sig(range[1], 3),
-                    crate::text::fixed(from, 1),
-                    crate::text::fixed(share * 100.0, 0)
+                    crate::core::text::num_sig(range[0], 3),
+                    crate::core::text::num_sig(range[1], 3),
+                    crate::core::text::fixed(from, 1),
+                    crate::core::text::fixed(share * 100.0, 0)
                 ),
             });
         }
@@ -306,7 +306,7 @@ fn open_water_j(model: &ShipModel, s: &State, [lo, hi]: [f64; 2]) -> Option<f64>
 }
 
 fn low_speed_use(low: usize, band: usize, side: usize, n: f64) -> LowSpeedUse {
-    let pct = |k: usize| crate::text::fixed(k as f64 / n * 100.0, 0);
+    let pct = |k: usize| crate::core::text::fixed(k as f64 / n * 100.0, 0);
     let mut message = format!(
         "low-speed hull: {} % of the run on the cross-flow model alone, {} % in the handover to the identified derivatives; its drag coefficient and resistance are the file's, not identified here",
         pct(low),
@@ -342,8 +342,8 @@ pub(super) fn divergence(model: &ShipModel, s: &State) -> Option<Divergence> {
             bound: Some(MAX_SPEED_RATIO),
             message: format!(
                 "U/U0 reaches {} at t = {} s, above the bound {MAX_SPEED_RATIO}: a ship under constant thrust does not gain speed in a turn; the model's X balance or its derivatives are wrong for this motion",
-                crate::text::num_sig(ratio, 3),
-                crate::text::fixed(s.t, 1)
+                crate::core::text::num_sig(ratio, 3),
+                crate::core::text::fixed(s.t, 1)
             ),
         });
     }
@@ -358,8 +358,8 @@ pub(super) fn divergence(model: &ShipModel, s: &State) -> Option<Divergence> {
             bound: Some(MAX_DRIFT_DEG),
             message: format!(
                 "the drift angle reaches {}° at t = {} s, beyond the bound {MAX_DRIFT_DEG}°: the ship moves more sideways than ahead, which no captive test covered",
-                crate::text::num_sig(drift, 3),
-                crate::text::fixed(s.t, 1)
+                crate::core::text::num_sig(drift, 3),
+                crate::core::text::fixed(s.t, 1)
             ),
         });
     }

@@ -1,0 +1,303 @@
+//! Entry points for the fuzz harness (`fuzz/`, cargo-fuzz on nightly) and for the
+//! property tests that feed the same readers random and mutated bytes on stable
+//! (`tests/robustness.rs`).
+//!
+//! Each function writes the bytes it is given where the reader expects a file, runs the
+//! reader (and, where it succeeds, the next stage), and checks the contract every
+//! reader keeps: no panic, no hang, and a result that is either a typed error or
+//! finite. A violation is returned as `Err` with what was found; the harness turns it
+//! into a failure.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use crate::coefficients::CoefficientFile;
+use crate::ingest::{read_campaign, read_record};
+
+/// A broken contract: what the reader did that it must never do (a non-finite value
+/// it returned, an error that is not typed), in words.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct Violation(pub String);
+
+impl From<String> for Violation {
+    fn from(s: String) -> Self {
+        Violation(s)
+    }
+}
+
+impl From<&str> for Violation {
+    fn from(s: &str) -> Self {
+        Violation(s.to_string())
+    }
+}
+
+/// A record format the harness feeds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reader {
+    /// Plain CSV.
+    Csv,
+    /// OpenFOAM `forces.dat`.
+    OpenFoam,
+    /// STAR-CCM+ monitor export.
+    StarCcm,
+    /// ANSYS CFX monitor export.
+    Cfx,
+}
+
+/// A scratch folder, removed when dropped.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new() -> Self {
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let dir = std::env::temp_dir().join(format!(
+            "pmm-robustness-{}-{}",
+            std::process::id(),
+            N.fetch_add(1, Ordering::Relaxed)
+        ));
+        let _ = std::fs::create_dir_all(&dir);
+        Scratch(dir)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn finite(v: &[f64], what: &str) -> Result<(), Violation> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(Violation(format!("{what}[{i}] = {} is not finite", v[i]))),
+    }
+}
+
+/// A manifest of one sway run reading `file` in `format` (the record's contents are the
+/// harness's).
+fn manifest_for(reader: Reader) -> (&'static str, String) {
+    let (file, format, columns) = match reader {
+        Reader::Csv => (
+            "r.csv",
+            "csv",
+            r#"{"time": "time", "X": "X", "Y": "Y", "N": "N"}"#,
+        ),
+        Reader::OpenFoam => ("forces.dat", "openfoam", "{}"),
+        Reader::StarCcm => (
+            "r.csv",
+            "starccm",
+            r#"{"X": "Fx Monitor", "Y": "Fy Monitor", "N": "Mz Monitor"}"#,
+        ),
+        Reader::Cfx => ("r.csv", "cfx", r#"{"X": "Fx", "Y": "Fy", "N": "Mz"}"#),
+    };
+    let m = format!(
+        r#"{{"name": "fuzz", "ship": {{"lpp": 74.4, "rho": 1025}}, "runs": [{{"id": "r", "test": "sway", "speed": 2, "omega": 0.5, "amplitude": {{"v": 0.5}}, "file": "{file}", "format": "{format}"{}}}]}}"#,
+        if columns == "{}" {
+            String::new()
+        } else {
+            format!(r#", "columns": {columns}"#)
+        }
+    );
+    (file, m)
+}
+
+fn check_identify(campaign: &crate::ingest::Campaign) -> Result<(), Violation> {
+    let out = crate::identify::identify_campaign_with(
+        campaign,
+        &crate::identify::IdentifyOptions::default(),
+        &|_, _| {},
+    );
+    for g in &out.report.groups {
+        for d in &g.derivatives {
+            if !(d.nd.is_finite() && d.si.is_finite() && d.se.is_finite()) {
+                return Err(Violation(format!(
+                    "{} is not finite: nd {}, se {}",
+                    d.term.name(),
+                    d.nd,
+                    d.se
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Feeds `bytes` as a record of `reader` to the reader and, when it reads, to the
+/// identification.
+pub fn record(reader: Reader, bytes: &[u8]) -> Result<(), Violation> {
+    record_read(reader, bytes).map(|_| ())
+}
+
+/// [`record`], telling whether the bytes were read as a record (`Ok(true)`) or refused
+/// with a typed error (`Ok(false)`).
+pub fn record_read(reader: Reader, bytes: &[u8]) -> Result<bool, Violation> {
+    let s = Scratch::new();
+    let (file, manifest) = manifest_for(reader);
+    let mp = s.0.join("campaign.json");
+    std::fs::write(&mp, manifest).map_err(|e| e.to_string())?;
+    std::fs::write(s.0.join(file), bytes).map_err(|e| e.to_string())?;
+    let campaign = read_campaign(&mp).map_err(|es| {
+        let why: Vec<String> = es.iter().map(|e| e.to_string()).collect();
+        format!("the fixed manifest failed: {}", why.join("; "))
+    })?;
+    if let Ok(rec) = read_record(&campaign.runs[0]) {
+        finite(&rec.time, "time")?;
+        finite(&rec.x, "X")?;
+        finite(&rec.y, "Y")?;
+        finite(&rec.n, "N")?;
+        if rec.time.windows(2).any(|w| w[1] <= w[0]) {
+            return Err("time does not increase".into());
+        }
+        check_identify(&campaign)?;
+        return Ok(true);
+    }
+    Ok(false)
+}
+
+/// Feeds `bytes` as a campaign manifest (beside a small valid sway record `r.csv`) to
+/// the manifest reader and, when it reads, to the identification.
+pub fn manifest(bytes: &[u8]) -> Result<(), Violation> {
+    let s = Scratch::new();
+    let mp = s.0.join("campaign.json");
+    std::fs::write(&mp, bytes).map_err(|e| e.to_string())?;
+    std::fs::write(s.0.join("r.csv"), sway_record()).map_err(|e| e.to_string())?;
+    if let Ok(c) = read_campaign(&mp) {
+        for r in &c.runs {
+            let m = &r.motion;
+            finite(&[m.speed, m.omega, m.u_amp, m.v_amp, m.r_amp], "motion")?;
+            if let Some(p) = r.moment_point {
+                finite(&p, "moment_point")?;
+            }
+            if let Some(p) = r.parts.iter().find(|p| !p.starts_with(&s.0)) {
+                return Err(Violation(format!(
+                    "{} is outside the campaign folder",
+                    p.display()
+                )));
+            }
+            if !r.file.starts_with(&s.0) {
+                return Err(Violation(format!(
+                    "{} is outside the campaign folder",
+                    r.file.display()
+                )));
+            }
+        }
+        check_identify(&c)?;
+    }
+    Ok(())
+}
+
+/// Feeds `bytes` as a coefficient file to the reader and, when it reads and has mass,
+/// to a short simulated turn; with a low-speed hull also to a turn from rest and, where
+/// it has the devices, to a crab.
+pub fn coefficients(bytes: &[u8]) -> Result<(), Violation> {
+    let s = Scratch::new();
+    let p = s.0.join("m.coefficients.json");
+    std::fs::write(&p, bytes).map_err(|e| e.to_string())?;
+    let Ok(file) = CoefficientFile::read(&p) else {
+        return Ok(());
+    };
+    for (n, d) in &file.derivatives {
+        finite(&[d.nd], n)?;
+    }
+    let Ok(model) = crate::simulate::ShipModel::from_file(&file) else {
+        return Ok(());
+    };
+    let opts = crate::simulate::RunOptions {
+        step: 0.5,
+        duration: 20.0,
+        integrator: crate::simulate::Integrator::Rk4,
+        trim: false,
+        rudder: crate::simulate::Rudder {
+            max_angle: 35f64.to_radians(),
+            max_rate: 5f64.to_radians(),
+            lag: 0.0,
+        },
+        tunnel_commands: Vec::new(),
+        initial: None,
+    };
+    let turn = crate::simulate::Maneuver::Turning { angle: 0.3 };
+    let mut runs = vec![(turn.clone(), opts.clone())];
+    if model.low_speed.is_some() {
+        let rest = crate::simulate::RunOptions {
+            initial: Some([0.0, 0.0, 0.0]),
+            ..opts.clone()
+        };
+        let crab = crate::simulate::Maneuver::Crab {
+            side: 1.0,
+            heading_period_s: 60.0,
+        };
+        runs.extend([(turn, rest), (crab, opts)]);
+    }
+    for (maneuver, opts) in &runs {
+        if let Ok(run) = crate::simulate::simulate(&model, maneuver, opts) {
+            for st in &run.states {
+                finite(&[st.x0, st.y0, st.psi, st.u, st.v, st.r, st.delta], "state")?;
+            }
+            let m = crate::simulate::output::measure(&model, maneuver, opts, &run);
+            let text = serde_json::to_string(&m.metrics).map_err(|e| e.to_string())?;
+            if text.contains("null") || text.contains("NaN") {
+                return Err(Violation(format!("metrics hold a null: {text}")));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One coefficient file that can crab: the OSV's bare hull, azimuth thrusters and
+/// low-speed hull of `fixtures/osv-sim/` with a bow tunnel thruster 30 m forward (a
+/// seed of the coefficient file target).
+pub fn crab_seed(root: &Path) -> Result<Vec<u8>, String> {
+    let mut files = Vec::new();
+    for f in ["hull-bare", "thrusters", "low-speed"] {
+        let p = root.join(format!("fixtures/osv-sim/{f}.coefficients.json"));
+        files.push(CoefficientFile::read(&p).map_err(|e| e.to_string())?);
+    }
+    let mut file = crate::coefficients::merge(&files).map_err(|e| e.to_string())?;
+    file.covariance = None;
+    file.tunnel_thrusters.push(crate::devices::tunnel::TunnelThruster {
+        name: "bow".into(),
+        x_m: 30.0,
+        y_m: 0.0,
+        diameter_m: 1.93,
+        rate_hz: 5.2917,
+        thrust_ratio: 0.68,
+        kt_line: [-0.6, 0.98826],
+        direction: crate::devices::tunnel::Direction::Starboard,
+        setting: 1.0,
+        speed_table: Vec::new(),
+    });
+    serde_json::to_vec_pretty(&file).map_err(|e| e.to_string())
+}
+
+/// A valid 3-period sway record for the manifest target (ω = 0.5 rad/s).
+pub fn sway_record() -> String {
+    let mut s = String::from("time,X,Y,N\n");
+    let n = 120;
+    let period = 2.0 * std::f64::consts::PI / 0.5;
+    for i in 0..=n {
+        let t = 3.0 * period * i as f64 / n as f64;
+        let c = (0.5 * t).cos();
+        s.push_str(&format!(
+            "{t},{},{},{}\n",
+            -1000.0 + 50.0 * c * c,
+            -20000.0 * c,
+            -300000.0 * c
+        ));
+    }
+    s
+}
+
+/// Where the stored seed inputs of a target are (the bundled fixtures).
+pub fn seeds(root: &Path) -> Vec<PathBuf> {
+    [
+        "fixtures/osv-bare/campaign.json",
+        "fixtures/osv-bare/bare-sway-U2.csv",
+        "fixtures/osv-sim/hull.coefficients.json",
+        "fixtures/osv-sim/thrusters.coefficients.json",
+        "fixtures/mariner/mariner.coefficients.json",
+    ]
+    .iter()
+    .map(|p| root.join(p))
+    .collect()
+}

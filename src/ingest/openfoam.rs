@@ -1,0 +1,207 @@
+//! OpenFOAM `forces` function-object output, the two layouts CFD users have:
+//!
+//! - OpenFOAM.com (v1906 and later): `force.dat` and `moment.dat` side by side, each with
+//!   `#` header lines (one of them `# CofR : (x y z)`), then tab-separated rows
+//!   `time total_x total_y total_z pressure_x ... viscous_z`; pmm takes the totals.
+//! - OpenFOAM.org (and older .com): one `forces.dat` whose rows read
+//!   `time ((px py pz) (vx vy vz) [(ox oy oz)]) ((mpx mpy mpz) (mvx mvy mvz) [(...)])`;
+//!   pmm sums the pressure, viscous (and porous) parts of force and moment.
+//!
+//! Moments are about the centre of rotation `CofR` of the header, returned as read with
+//! that point; ingest moves them to the ship origin (`N_origin = N_CofR + x_c·Y − y_c·X`
+//! in ship axes) and warns when a header has no CofR.
+
+use std::path::{Path, PathBuf};
+
+/// Forces and moment read from OpenFOAM files, before frame conversion (SI).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RawForces {
+    /// Time \[s\].
+    pub time: Vec<f64>,
+    /// Fx \[N\].
+    pub x: Vec<f64>,
+    /// Fy \[N\].
+    pub y: Vec<f64>,
+    /// Mz about the CofR (or as written, without one) \[N·m\].
+    pub n: Vec<f64>,
+    /// The CofR of the header (x, y, z) \[m, record axes\], when it has one.
+    pub cofr: Option<[f64; 3]>,
+    /// 1-based line of each row in the (force) file.
+    pub lines: Vec<usize>,
+}
+
+/// A problem in an OpenFOAM file: file, 1-based line, what and how to fix it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OpenFoamError {
+    /// File.
+    pub path: PathBuf,
+    /// Line (0 when the whole file is concerned).
+    pub line: usize,
+    /// What is wrong, with the fix.
+    pub message: String,
+}
+
+fn err(path: &Path, line: usize, message: impl Into<String>) -> OpenFoamError {
+    OpenFoamError {
+        path: path.into(),
+        line,
+        message: message.into(),
+    }
+}
+
+fn parse_cofr(line: &str) -> Option<[f64; 3]> {
+    let (_, rest) = line.split_once("CofR")?;
+    let inner = rest.split_once('(')?.1.split_once(')')?.0;
+    let v: Vec<f64> = inner
+        .split_whitespace()
+        .filter_map(|s| s.parse().ok())
+        .collect();
+    (v.len() == 3).then(|| [v[0], v[1], v[2]])
+}
+
+fn read_text(path: &Path) -> Result<String, OpenFoamError> {
+    crate::core::strict::read_text(path).map_err(|e| {
+        err(
+            path,
+            0,
+            format!(
+                "cannot read: {}; fix: check `file` in the manifest",
+                crate::core::strict::io_text(&e)
+            ),
+        )
+    })
+}
+
+/// Numbers of a data row; `Err` names the first token that is not a finite number.
+fn numbers(s: &str) -> Result<Vec<f64>, String> {
+    s.replace(['(', ')'], " ")
+        .split_whitespace()
+        .map(|t| match t.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            _ => Err(t.to_string()),
+        })
+        .collect()
+}
+
+/// The data rows of an OpenFOAM `.dat` file: (1-based line, numbers) with the brackets
+/// of the .org groups dropped, and the CofR of the header.
+type DataRows = (Vec<(usize, Vec<f64>)>, Option<[f64; 3]>);
+
+fn data_rows(path: &Path, text: &str) -> Result<DataRows, OpenFoamError> {
+    let mut cofr = None;
+    let mut rows = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.is_empty() {
+            continue;
+        }
+        if l.starts_with('#') {
+            if cofr.is_none() {
+                cofr = parse_cofr(l);
+            }
+            continue;
+        }
+        let nums = numbers(l).map_err(|tok| {
+            err(
+                path,
+                i + 1,
+                format!("`{tok}` is not a finite number; fix: repair or remove that row"),
+            )
+        })?;
+        rows.push((i + 1, nums));
+    }
+    Ok((rows, cofr))
+}
+
+/// Reads `(time, vector triple)` rows of a .com `force.dat` or `moment.dat`: totals are
+/// columns 1–3.
+type Rows = (Vec<f64>, Vec<[f64; 3]>, Option<[f64; 3]>, Vec<usize>);
+
+fn read_com_file(path: &Path) -> Result<Rows, OpenFoamError> {
+    let (rows, cofr) = data_rows(path, &read_text(path)?)?;
+    let (mut t, mut v, mut lines) = (Vec::new(), Vec::new(), Vec::new());
+    for (line, nums) in rows {
+        if nums.len() < 4 {
+            return Err(err(
+                path,
+                line,
+                format!(
+                    "{} values, expected time and at least the three totals",
+                    nums.len()
+                ),
+            ));
+        }
+        t.push(nums[0]);
+        v.push([nums[1], nums[2], nums[3]]);
+        lines.push(line);
+    }
+    Ok((t, v, cofr, lines))
+}
+
+/// Reads an OpenFOAM forces record. `file` is `force.dat` (.com; `moment.dat` is read
+/// from `moment_file` or beside it) or `forces.dat` (.org, with `((` groups).
+pub fn read(file: &Path, moment_file: Option<&Path>) -> Result<RawForces, OpenFoamError> {
+    let text = read_text(file)?;
+    let org = text
+        .lines()
+        .any(|l| !l.trim_start().starts_with('#') && l.contains("(("));
+    let (time, force, moment, cofr, lines) = if org {
+        let (rows, cofr) = data_rows(file, &text)?;
+        let (mut t, mut f, mut m, mut lines) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for (line, nums) in rows {
+            let triples = nums.len().saturating_sub(1) / 3;
+            if nums.len() < 13 || (nums.len() - 1) % 3 != 0 || triples % 2 != 0 {
+                return Err(err(file, line, format!("{} values: expected time then force and moment groups of (pressure viscous [porous]) triples", nums.len())));
+            }
+            let half = triples / 2;
+            let sum = |from: usize| {
+                let mut s = [0.0; 3];
+                for k in from..from + half {
+                    for c in 0..3 {
+                        s[c] += nums[1 + 3 * k + c];
+                    }
+                }
+                s
+            };
+            t.push(nums[0]);
+            f.push(sum(0));
+            m.push(sum(half));
+            lines.push(line);
+        }
+        (t, f, m, cofr, lines)
+    } else {
+        let (t, f, cofr_f, lines) = read_com_file(file)?;
+        let mpath = match moment_file {
+            Some(p) => p.to_path_buf(),
+            None => file.with_file_name("moment.dat"),
+        };
+        let (tm, m, cofr_m, _) = read_com_file(&mpath)?;
+        if tm.len() != t.len()
+            || tm
+                .iter()
+                .zip(&t)
+                .any(|(a, b)| (a - b).abs() > 1e-9 * b.abs().max(1.0))
+        {
+            return Err(err(&mpath, 0, format!("its times do not match {}'s ({} vs {} rows); fix: use the moment.dat written with that force.dat", file.display(), tm.len(), t.len())));
+        }
+        (t, f, m, cofr_f.or(cofr_m), lines)
+    };
+    if time.is_empty() {
+        return Err(err(
+            file,
+            0,
+            "no data rows; fix: point `file` at the function object's output",
+        ));
+    }
+    let x: Vec<f64> = force.iter().map(|f| f[0]).collect();
+    let y: Vec<f64> = force.iter().map(|f| f[1]).collect();
+    let n = moment.iter().map(|m| m[2]).collect();
+    Ok(RawForces {
+        time,
+        x,
+        y,
+        n,
+        cofr,
+        lines,
+    })
+}

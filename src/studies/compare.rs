@@ -1,0 +1,354 @@
+//! Difference analysis of two configurations (thesis Sec. 6.4.1–6.4.2): which
+//! derivatives a working bow tunnel propeller changes, and by how much in force.
+//!
+//! For every derivative in either set: A, B, B − A, B/A, and the change of its force
+//! contribution at the tests' amplitudes relative to the channel's amplitude,
+//! `|ΔT'| · |m'(amplitudes)| / F'_c`, where m' is the term's monomial at the amplitudes
+//! of the test it comes from (Δu → u', v → v', r → r', a rate ẋ → ω'x', δ → δ̂) and F'_c
+//! the largest |force'| of configuration A in channel c over the four tests. The
+//! increment B − A is itself a coefficient set (`increment.coefficients.json`), so a
+//! model can be hull + increment.
+
+use indexmap::IndexMap;
+use serde::Serialize;
+
+use crate::coefficients::{CoefficientFile, Derivative};
+use crate::core::terms::{Factor, MotionState, Term, Var};
+
+/// Prime amplitudes of the tests (defaults: the thesis's Tab. 6.1 at ω' = 2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TestAmplitudes {
+    /// u' of the surge test.
+    pub u: f64,
+    /// v' of the sway test.
+    pub v: f64,
+    /// r' of the yaw test.
+    pub r: f64,
+    /// (v', r') of the combined test.
+    pub sway_yaw: (f64, f64),
+    /// ω'.
+    pub omega: f64,
+    /// δ amplitude \[rad\] for rudder or azimuth terms.
+    pub delta: f64,
+}
+
+impl Default for TestAmplitudes {
+    fn default() -> Self {
+        TestAmplitudes {
+            u: 0.1,
+            v: 0.35,
+            r: 0.3,
+            sway_yaw: (-0.35, 0.3),
+            omega: 2.0,
+            delta: 35f64.to_radians(),
+        }
+    }
+}
+
+/// One row of the comparison.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Row {
+    /// Derivative name.
+    pub name: String,
+    /// Value in A (nondimensional; 0 when absent).
+    pub a: f64,
+    /// Value in B.
+    pub b: f64,
+    /// B − A.
+    pub difference: f64,
+    /// B / A (None where A is 0).
+    pub ratio: Option<f64>,
+    /// Change of the force contribution relative to the channel's amplitude.
+    pub force_change: f64,
+    /// Above the threshold and, where both standard errors are known, beyond 2σ.
+    pub significant: bool,
+}
+
+/// A comparison, rows sorted by `force_change`, largest first.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Comparison {
+    /// Rows.
+    pub rows: Vec<Row>,
+    /// The threshold of `significant`.
+    pub threshold: f64,
+    /// The channel amplitudes F'_X, F'_Y, F'_N used.
+    pub channel_amplitude: [f64; 3],
+}
+
+/// The prime state of a test at phase θ.
+fn test_state(kind: usize, amp: &TestAmplitudes, theta: f64) -> MotionState {
+    let (s, c) = theta.sin_cos();
+    let w = amp.omega;
+    let (u, v, r) = match kind {
+        0 => (amp.u, 0.0, 0.0),
+        1 => (0.0, amp.v, 0.0),
+        2 => (0.0, 0.0, amp.r),
+        _ => (0.0, amp.sway_yaw.0, amp.sway_yaw.1),
+    };
+    MotionState {
+        du: u * c,
+        v: v * c,
+        r: r * c,
+        udot: -u * w * s,
+        vdot: -v * w * s,
+        rdot: -r * w * s,
+        d: 0.0,
+    }
+}
+
+/// The magnitude of a term's prime monomial at the amplitudes of its test.
+pub fn monomial_amplitude(t: &Term, amp: &TestAmplitudes) -> f64 {
+    let has = |v: Var| t.power(v) > 0;
+    let (u, v, r) = if has(Var::V) || has(Var::Vdot) {
+        if has(Var::R) || has(Var::Rdot) {
+            (amp.u, amp.sway_yaw.0, amp.sway_yaw.1)
+        } else {
+            (amp.u, amp.v, amp.r)
+        }
+    } else {
+        (amp.u, amp.v, amp.r)
+    };
+    t.factors()
+        .iter()
+        .map(|f: &Factor| match f.var {
+            Var::U => u,
+            Var::V => v,
+            Var::R => r,
+            Var::Udot => amp.omega * u,
+            Var::Vdot => amp.omega * v,
+            Var::Rdot => amp.omega * r,
+            Var::D => amp.delta,
+        })
+        .map(f64::abs)
+        .product()
+}
+
+fn terms_of(f: &CoefficientFile) -> IndexMap<Term, &Derivative> {
+    f.derivatives
+        .iter()
+        .map(|(n, d)| (n.parse().expect("validated on read"), d))
+        .collect()
+}
+
+/// Why a significance threshold cannot be used, naming the option the `front` way;
+/// `None` when it can.
+pub fn bad_threshold(threshold: f64, front: crate::core::text::Front) -> Option<String> {
+    (!(threshold.is_finite() && threshold >= 0.0)).then(|| {
+        format!(
+            "{}: give a fraction of the channel amplitude, 0 or more",
+            front.given("--threshold", crate::core::text::num(threshold))
+        )
+    })
+}
+
+/// Why two sets cannot be compared (or the threshold cannot be used, named the `front`
+/// way), as a sentence that says what to do; `None` when they can. Sets compare in one prime system: the
+/// same reference speed and speed scaling.
+pub fn incomparable(
+    a: &CoefficientFile,
+    b: &CoefficientFile,
+    threshold: f64,
+    front: crate::core::text::Front,
+) -> Option<String> {
+    if let Some(why) = bad_threshold(threshold, front) {
+        return Some(why);
+    }
+    if a.speed_scaling != b.speed_scaling
+        || !crate::core::motion::same_speed(a.reference_speed, b.reference_speed)
+    {
+        return Some("the two sets differ in reference_speed or speed_scaling: compare sets of one prime system".into());
+    }
+    None
+}
+
+/// Compares B with A.
+pub fn compare(
+    a: &CoefficientFile,
+    b: &CoefficientFile,
+    amp: &TestAmplitudes,
+    threshold: f64,
+) -> Comparison {
+    let ta = terms_of(a);
+    let tb = terms_of(b);
+    // Channel amplitudes: A's largest |force'| over the four tests.
+    let mut channel = [0.0f64; 3];
+    for kind in 0..4 {
+        for i in 0..64 {
+            let s = test_state(kind, amp, 2.0 * std::f64::consts::PI * i as f64 / 64.0);
+            let mut f = [0.0; 3];
+            for (t, d) in &ta {
+                f[t.force().index()] += d.nd * t.monomial(&s);
+            }
+            for c in 0..3 {
+                channel[c] = channel[c].max(f[c].abs());
+            }
+        }
+    }
+    let mut names: Vec<Term> = ta.keys().cloned().collect();
+    for t in tb.keys() {
+        if !ta.contains_key(t) {
+            names.push(t.clone());
+        }
+    }
+    let mut rows: Vec<Row> = names
+        .iter()
+        .map(|t| {
+            let da = ta.get(t);
+            let db = tb.get(t);
+            let (va, vb) = (da.map_or(0.0, |d| d.nd), db.map_or(0.0, |d| d.nd));
+            let diff = vb - va;
+            let scale = channel[t.force().index()].max(f64::MIN_POSITIVE);
+            let force_change = (diff * monomial_amplitude(t, amp)).abs() / scale;
+            let beyond_noise = match (da.and_then(|d| d.se), db.and_then(|d| d.se)) {
+                (Some(sa), Some(sb)) => diff.abs() > 2.0 * sa.hypot(sb),
+                _ => true,
+            };
+            Row {
+                name: t.name(),
+                a: va,
+                b: vb,
+                difference: diff,
+                ratio: (va != 0.0).then(|| vb / va),
+                force_change,
+                significant: force_change > threshold && beyond_noise,
+            }
+        })
+        .collect();
+    rows.sort_by(|x, y| y.force_change.total_cmp(&x.force_change));
+    Comparison {
+        rows,
+        threshold,
+        channel_amplitude: channel,
+    }
+}
+
+/// The increment B − A as a coefficient set (A's ship and conventions), so that
+/// A + increment = B term by term.
+pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
+    let ta = terms_of(a);
+    let tb = terms_of(b);
+    let mut derivatives = IndexMap::new();
+    let mut all: Vec<Term> = ta.keys().cloned().collect();
+    for t in tb.keys() {
+        if !ta.contains_key(t) {
+            all.push(t.clone());
+        }
+    }
+    // A term is known where each parent has a variance for it or does not have it.
+    let known: Vec<Term> = all
+        .iter()
+        .filter(|t| {
+            [&ta, &tb]
+                .iter()
+                .all(|m| m.get(*t).is_none_or(|d| d.se.is_some()))
+        })
+        .cloned()
+        .collect();
+    let covariance = crate::coefficients::increment_covariance(a, b, &known);
+    for t in all {
+        let va = ta.get(&t).map_or(0.0, |d| d.nd);
+        let vb = tb.get(&t).map_or(0.0, |d| d.nd);
+        let se = match (ta.get(&t).and_then(|d| d.se), tb.get(&t).and_then(|d| d.se)) {
+            (Some(x), Some(y)) => Some(x.hypot(y)),
+            _ => None,
+        };
+        derivatives.insert(
+            t.name(),
+            Derivative {
+                nd: vb - va,
+                si: None,
+                se,
+                from: Some(format!("{} − {}", b.name, a.name)),
+                method: Some("increment".into()),
+            },
+        );
+    }
+    // With a joint covariance, se is the square root of its diagonal.
+    if let Some(c) = &covariance {
+        c.set_se(&mut derivatives);
+    }
+    CoefficientFile {
+        format: a.format.clone(),
+        name: format!("increment: {} − {}", b.name, a.name),
+        source: None,
+        notes: None,
+        ship: a.ship.clone(),
+        reference_speed: a.reference_speed,
+        speed_scaling: a.speed_scaling,
+        rigid_body: a.rigid_body,
+        rudder: None,
+        derivatives,
+        azimuth_thrusters: Vec::new(),
+        azimuth_options: None,
+        tunnel_thrusters: Vec::new(),
+        // B − A holds where both parents were identified.
+        low_speed: None,
+        validity: match (a.validity, b.validity) {
+            (Some(x), Some(y)) => Some(x.intersect(&y)),
+            (x, y) => x.or(y),
+        },
+        covariance,
+    }
+}
+
+impl Comparison {
+    /// Writes `comparison.csv` ([`Comparison::to_csv`]) and
+    /// `increment.coefficients.json` (the set B − A of [`increment`]) into `dir`
+    /// (created), atomically; returns the two paths.
+    pub fn write_files(
+        &self,
+        dir: &std::path::Path,
+        increment: &CoefficientFile,
+    ) -> Result<[std::path::PathBuf; 2], crate::coefficients::WriteError> {
+        use crate::coefficients::{write_atomic, WriteError};
+        std::fs::create_dir_all(dir).map_err(WriteError::at(dir))?;
+        let p = dir.join("comparison.csv");
+        write_atomic(&p, self.to_csv().as_bytes()).map_err(WriteError::at(&p))?;
+        let q = dir.join("increment.coefficients.json");
+        increment.write(&q).map_err(WriteError::at(&q))?;
+        Ok([p, q])
+    }
+
+    /// `comparison.csv`: `name, a, b, difference, ratio, force_change, significant`.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from("name,a,b,difference,ratio,force_change,significant\n");
+        for r in &self.rows {
+            s.push_str(&format!(
+                "{},{},{},{},{},{},{}\n",
+                r.name,
+                r.a,
+                r.b,
+                r.difference,
+                r.ratio.map_or(String::new(), |x| x.to_string()),
+                r.force_change,
+                r.significant
+            ));
+        }
+        s
+    }
+
+    /// A table for people (× 1e5, force change in %).
+    pub fn to_table(&self, top: usize) -> String {
+        let mut s = format!(
+            "derivatives ranked by the change of their force contribution (× 1e5; significant: > {:.0} % of the channel's amplitude and beyond 2σ where known)\n",
+            100.0 * self.threshold
+        );
+        s.push_str(&format!(
+            "  {:<10} {:>12} {:>12} {:>12} {:>8} {:>9}  \n",
+            "term", "A", "B", "B − A", "B/A", "ΔF [%]"
+        ));
+        for r in self.rows.iter().take(top) {
+            s.push_str(&format!(
+                "  {:<10} {:>12.3} {:>12.3} {:>12.3} {:>8} {:>9.2}  {}\n",
+                r.name,
+                r.a * 1e5,
+                r.b * 1e5,
+                r.difference * 1e5,
+                r.ratio.map_or("—".into(), |x| format!("{x:.3}")),
+                100.0 * r.force_change,
+                if r.significant { "significant" } else { "" }
+            ));
+        }
+        s
+    }
+}

@@ -1,0 +1,548 @@
+//! Reduced coefficient sets (thesis Eq. 6.9–6.14, 6.22–6.24): a maneuvering model that
+//! keeps the derivatives that matter, written as a coefficient file the simulator reads.
+//!
+//! A set is reduced either to one of the thesis's structures ([`Preset`]) or to what a
+//! sensitivity ranking marks significant ([`from_ranking`]), plus a list the user always
+//! keeps. Models given as several files are added up first
+//! ([`crate::coefficients::merge`]), so `hull + increment + thrusters` reduces to one set.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::coefficients::{merge, CoefficientFile, Derivative, MergeError};
+use crate::core::terms::Term;
+
+/// Errors of a reduction.
+#[derive(Debug, thiserror::Error)]
+pub enum ReduceError {
+    /// The files cannot be added up.
+    #[error(transparent)]
+    Merge(#[from] MergeError),
+    /// A preset name that is not known.
+    #[error("preset `{0}`: write bare-hull (Eq. 6.9–6.11), bow-thruster (Eq. 6.12–6.14) or integrated (Eq. 6.22–6.24)")]
+    UnknownPreset(String),
+    /// The model lacks what a preset needs.
+    #[error("{what}; fix: {fix}")]
+    Missing {
+        /// What is missing.
+        what: String,
+        /// How to fix it.
+        fix: String,
+    },
+    /// A ranking file that cannot be used.
+    #[error("{path}:{line}: {what}; fix: {fix}")]
+    Ranking {
+        /// File.
+        path: String,
+        /// Line (1-based; 0 for the file as a whole).
+        line: usize,
+        /// What is wrong.
+        what: String,
+        /// How to fix it.
+        fix: String,
+    },
+}
+
+/// The thesis's reduced structures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preset {
+    /// Bare hull, Eq. 6.9–6.11.
+    BareHull,
+    /// Hull with a working bow tunnel thruster, Eq. 6.12–6.14.
+    BowThruster,
+    /// Hull + bow-thruster increment + azimuth thrusters, balanced in X at U0,
+    /// Eq. 6.22–6.24.
+    Integrated,
+}
+
+impl std::str::FromStr for Preset {
+    type Err = ReduceError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "bare-hull" => Ok(Preset::BareHull),
+            "bow-thruster" => Ok(Preset::BowThruster),
+            "integrated" => Ok(Preset::Integrated),
+            _ => Err(ReduceError::UnknownPreset(s.into())),
+        }
+    }
+}
+
+impl Preset {
+    /// The preset's name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::BareHull => "bare-hull",
+            Preset::BowThruster => "bow-thruster",
+            Preset::Integrated => "integrated",
+        }
+    }
+
+    /// The equations it follows.
+    pub fn equations(self) -> &'static str {
+        match self {
+            Preset::BareHull => "Eq. 6.9–6.11",
+            Preset::BowThruster => "Eq. 6.12–6.14",
+            Preset::Integrated => "Eq. 6.22–6.24",
+        }
+    }
+
+    /// The derivatives kept, read with `shared/seed/ERRATA.md` (e.g. `Y_v̇v v̇v²` is
+    /// `Y_v̇vv`, `N_rrv r²` is `N_rrv r²v`).
+    pub fn terms(self) -> Vec<Term> {
+        let names: &[&str] = match self {
+            Preset::BareHull => &[
+                "X0", "Xu", "Xuuu", "Xudot", "Xvv", "Xrdotr", "Xrrr", "Xrv", //
+                "Y0", "Yv", "Yvvv", "Yvdot", "Yvdotvv", "Yr", "Yrrr", "Yrdot", "Yrdotrr", "Yrrv",
+                "Yvvr", //
+                "N0", "Nv", "Nvvv", "Nvdot", "Nvdotvv", "Nr", "Nrrr", "Nrdot", "Nrdotrr", "Nrrv",
+                "Nvvr",
+            ],
+            Preset::BowThruster => &[
+                "X0", "Xu", "Xudot", "Xvv", "Xrdotr", "Xrrr", "Xrv", //
+                "Y0", "Yu", "Yv", "Yvvv", "Yvdot", "Yvdotvv", "Yr", "Yvvr", "Yrdot", "Yrdotrr",
+                "Yrrr", "Yrrv", //
+                "N0", "Nu", "Nv", "Nvvv", "Nvdot", "Nvdotvv", "Nr", "Nrrr", "Nrdot", "Nrdotrr",
+                "Nrrv", "Nvvr",
+            ],
+            Preset::Integrated => &[
+                "X0", "Xu", "Xudot", "Xvv", "Xrrr", "Xrv", //
+                "Y0", "Yu", "Yv", "Yvvv", "Yvdot", "Yr", "Yvvr", "Yrdot", "Yrrr", "Yrrv", "Yd",
+                "Yddd", //
+                "N0", "Nu", "Nv", "Nvvv", "Nvdot", "Nr", "Nrrr", "Nrdot", "Nrrv", "Nvvr", "Nd",
+                "Nddd",
+            ],
+        };
+        names
+            .iter()
+            .map(|n| n.parse().expect("preset names parse"))
+            .collect()
+    }
+}
+
+/// A derivative left out of a reduced set.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Dropped {
+    /// Name.
+    pub name: String,
+    /// Its value \[nd\].
+    pub nd: f64,
+}
+
+/// A reduced set and what was done to get it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Reduction {
+    /// The reduced coefficient file.
+    pub file: CoefficientFile,
+    /// Kept derivatives, in the model's order.
+    pub kept: Vec<String>,
+    /// Dropped derivatives.
+    pub dropped: Vec<Dropped>,
+    /// Derivatives the structure asks for that the model does not have.
+    pub absent: Vec<String>,
+    /// What else was done (balances, kept-unranked terms).
+    pub notes: Vec<String>,
+}
+
+fn keep_only(model: &CoefficientFile, keep: &dyn Fn(&Term) -> bool, label: &str) -> Reduction {
+    let mut file = model.clone();
+    file.name = format!("{} — reduced ({label})", model.name);
+    file.derivatives.clear();
+    let mut kept = Vec::new();
+    let mut dropped = Vec::new();
+    for (name, d) in &model.derivatives {
+        let t: Term = name.parse().expect("merged files hold valid names");
+        if keep(&t) {
+            file.derivatives.insert(name.clone(), d.clone());
+            kept.push(name.clone());
+        } else {
+            dropped.push(Dropped {
+                name: name.clone(),
+                nd: d.nd,
+            });
+        }
+    }
+    // The kept terms' joint distribution is the marginal: their rows and columns.
+    file.covariance = model
+        .covariance
+        .as_ref()
+        .and_then(|c| c.restrict(&|n| kept.iter().any(|k| k == n)));
+    Reduction {
+        file,
+        kept,
+        dropped,
+        absent: Vec::new(),
+        notes: Vec::new(),
+    }
+}
+
+fn has(model: &CoefficientFile, t: &Term) -> bool {
+    model
+        .derivatives
+        .keys()
+        .any(|n| n.parse::<Term>().ok().as_ref() == Some(t))
+}
+
+/// The structure a set is reduced to.
+#[derive(Debug, Clone, Copy)]
+pub enum Structure<'a> {
+    /// What the ranking in this `sensitivity.csv` marks significant ([`from_ranking`]).
+    Ranking(&'a Path),
+    /// A thesis preset by name ([`preset_keeping`]).
+    Preset(&'a str),
+}
+
+/// Reduces the sum of `files` to `structure`, keeping `keep` as well: what
+/// `pmm reduce --from` / `--preset` with `--keep` does.
+pub fn reduce(
+    files: &[CoefficientFile],
+    structure: Structure<'_>,
+    keep: &[Term],
+) -> Result<Reduction, ReduceError> {
+    match structure {
+        Structure::Ranking(p) => from_ranking(files, &read_ranking(p)?, keep),
+        Structure::Preset(name) => preset_keeping(files, name.parse()?, keep),
+    }
+}
+
+/// [`preset`], and then every derivative of `keep` that the model has and the preset
+/// dropped, kept too (the always-keep list of `pmm reduce --keep`).
+pub fn preset_keeping(
+    files: &[CoefficientFile],
+    structure: Preset,
+    keep: &[Term],
+) -> Result<Reduction, ReduceError> {
+    let full = merge(files)?;
+    let mut r = preset(files, structure)?;
+    for t in keep {
+        let name = t.name();
+        if let Some(d) = full.derivatives.get(&name) {
+            if !r.kept.contains(&name) {
+                r.file.derivatives.insert(name.clone(), d.clone());
+                r.kept.push(name.clone());
+                r.dropped.retain(|x| x.name != name);
+            }
+        }
+    }
+    Ok(r)
+}
+
+/// Reduces the sum of `files` to a preset structure.
+///
+/// `integrated` needs the azimuth thrusters, as terms (`Yd`, `Nd`) or as devices, and
+/// sets X0 so that X = 0 at U0, the longitudinal balance of Eq. 6.22: zero with thruster
+/// terms, minus the devices' thrust with devices; what the inputs' X0 added up to is
+/// noted. Devices are kept as they are.
+pub fn preset(files: &[CoefficientFile], preset: Preset) -> Result<Reduction, ReduceError> {
+    let model = merge(files)?;
+    let terms = preset.terms();
+    let device_thrust: f64 = model.azimuth_thrusters.iter().map(|t| t.x0).sum();
+    if preset == Preset::Integrated && model.azimuth_thrusters.is_empty() {
+        let missing: Vec<String> = ["Yd", "Nd"]
+            .iter()
+            .filter(|n| !has(&model, &n.parse().expect("names parse")))
+            .map(|n| n.to_string())
+            .collect();
+        if !missing.is_empty() {
+            return Err(ReduceError::Missing {
+                what: format!(
+                    "the integrated model (Eq. 6.22–6.24) includes the azimuth thrusters, but the model has no {}",
+                    missing.join(", ")
+                ),
+                fix: "give the thrusters' coefficient file too, e.g. fixtures/osv-sim/azimuth.coefficients.json".into(),
+            });
+        }
+    }
+    let mut r = keep_only(
+        &model,
+        &|t| terms.contains(t),
+        &format!("preset {}, {}", preset.name(), preset.equations()),
+    );
+    r.absent = terms
+        .iter()
+        .filter(|t| !has(&model, t))
+        .map(|t| t.name())
+        .collect();
+    if preset == Preset::Integrated {
+        let x0: Term = "X0".parse().expect("parses");
+        let before = model.derivatives.get(&x0.name()).map_or(0.0, |d| d.nd);
+        // With thruster devices, their thrust is part of the balance.
+        let balance = -device_thrust;
+        let scale = x0.prime_scale(model.ship.rho, model.ship.lpp, model.reference_speed);
+        r.file.derivatives.insert(
+            x0.name(),
+            Derivative {
+                nd: balance,
+                si: Some(balance * scale),
+                se: None,
+                from: None,
+                method: Some("balance".into()),
+            },
+        );
+        if !r.kept.contains(&x0.name()) {
+            r.kept.insert(0, x0.name());
+        }
+        // The balanced X0 is set, not estimated: it leaves the covariance.
+        r.file.covariance = r
+            .file
+            .covariance
+            .as_ref()
+            .and_then(|c| c.restrict(&|n| *n != x0.name()));
+        r.absent.retain(|n| *n != x0.name());
+        r.notes.push(format!(
+            "X0 set to {balance:.6e} so that X = 0 at U0, the longitudinal balance of Eq. 6.22 (the thruster devices give {device_thrust:.6e}): the inputs' X0 added up to {:.6e} ({:.3} kN)",
+            before,
+            before * scale / 1e3
+        ));
+    }
+    Ok(r)
+}
+
+/// One row of a `sensitivity.csv`: name and whether it is significant.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RankedName {
+    /// Derivative.
+    pub name: String,
+    /// The `significant` column.
+    pub significant: bool,
+}
+
+/// Reads the `name` and `significant` columns of a `sensitivity.csv` written by
+/// `pmm sensitivity` (other columns are ignored).
+pub fn read_ranking(path: &Path) -> Result<Vec<RankedName>, ReduceError> {
+    let err = |line: usize, what: String, fix: &str| ReduceError::Ranking {
+        path: path.display().to_string(),
+        line,
+        what,
+        fix: fix.into(),
+    };
+    let t = crate::ingest::read_text_table(path).map_err(|e| {
+        err(
+            0,
+            e.to_string(),
+            "give the sensitivity.csv that `pmm sensitivity --out DIR` wrote",
+        )
+    })?;
+    let (Some(names), Some(sig)) = (t.column("name"), t.column("significant")) else {
+        return Err(err(
+            1,
+            "the header has no `name` and `significant` columns".into(),
+            "give the sensitivity.csv that `pmm sensitivity --out DIR` wrote",
+        ));
+    };
+    let mut out: Vec<RankedName> = Vec::new();
+    for (i, (name, s)) in names.iter().zip(sig).enumerate() {
+        let line = i + 1;
+        let name = name.as_deref().unwrap_or("").trim();
+        if name.parse::<Term>().is_err() {
+            return Err(err(
+                line + 1,
+                format!("`{name}` in column `name` is not a derivative name"),
+                "use a name of spec §1",
+            ));
+        }
+        let significant = match s.as_deref().map(str::trim) {
+            Some("true") => true,
+            Some("false") => false,
+            other => {
+                return Err(err(
+                    line + 1,
+                    format!("`{}` in column `significant`", other.unwrap_or("")),
+                    "write true or false",
+                ))
+            }
+        };
+        // Several passes (±p) give several rows: significant in any pass counts.
+        match out.iter_mut().find(|r| r.name == name) {
+            Some(r) => r.significant |= significant,
+            None => out.push(RankedName {
+                name: name.into(),
+                significant,
+            }),
+        }
+    }
+    if out.is_empty() {
+        return Err(err(0, "no rows".into(), "run `pmm sensitivity` first"));
+    }
+    Ok(out)
+}
+
+/// Reduces the sum of `files` to what a ranking marks significant, plus `always`.
+/// Derivatives the ranking does not list were not studied and are kept (noted).
+pub fn from_ranking(
+    files: &[CoefficientFile],
+    ranking: &[RankedName],
+    always: &[Term],
+) -> Result<Reduction, ReduceError> {
+    let model = merge(files)?;
+    let ranked: Vec<(Term, bool)> = ranking
+        .iter()
+        .map(|r| (r.name.parse().expect("checked on read"), r.significant))
+        .collect();
+    let keep = |t: &Term| {
+        always.contains(t)
+            || ranked
+                .iter()
+                .find(|(rt, _)| rt == t)
+                .is_none_or(|(_, s)| *s)
+    };
+    let mut r = keep_only(&model, &keep, "significant in the sensitivity ranking");
+    let unranked: Vec<String> = r
+        .kept
+        .iter()
+        .filter(|n| {
+            let t: Term = n.parse().expect("valid");
+            !ranked.iter().any(|(rt, _)| *rt == t)
+        })
+        .cloned()
+        .collect();
+    if !unranked.is_empty() {
+        r.notes.push(format!(
+            "kept without a ranking (not in the sensitivity file): {}",
+            unranked.join(", ")
+        ));
+    }
+    r.absent = ranked
+        .iter()
+        .filter(|(t, _)| !has(&model, t))
+        .map(|(t, _)| t.name())
+        .collect();
+    Ok(r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::coefficients::{Ship, FORMAT};
+    use indexmap::IndexMap;
+
+    fn file(names: &[(&str, f64)]) -> CoefficientFile {
+        CoefficientFile {
+            format: FORMAT.into(),
+            name: "t".into(),
+            source: None,
+            notes: None,
+            ship: Ship {
+                lpp: 74.4,
+                rho: 1025.0,
+                mass: Some(4.8e6),
+                izz: Some(1.66e9),
+                xg: Some(0.0),
+                beam: None,
+                draft: None,
+            },
+            reference_speed: 2.0,
+            speed_scaling: Default::default(),
+            rigid_body: Default::default(),
+            rudder: None,
+            derivatives: names
+                .iter()
+                .map(|(n, v)| {
+                    (
+                        n.to_string(),
+                        Derivative {
+                            nd: *v,
+                            si: None,
+                            se: None,
+                            from: None,
+                            method: None,
+                        },
+                    )
+                })
+                .collect::<IndexMap<_, _>>(),
+            azimuth_thrusters: Vec::new(),
+            azimuth_options: None,
+            tunnel_thrusters: Vec::new(),
+            low_speed: None,
+            validity: None,
+            covariance: None,
+        }
+    }
+
+    #[test]
+    fn presets_follow_the_equations() {
+        // Counts of Eq. 6.9–6.11 (8 + 11 + 11), 6.12–6.14 (7 + 12 + 12), 6.22–6.24 (6 + 12 + 12).
+        assert_eq!(Preset::BareHull.terms().len(), 30);
+        assert_eq!(Preset::BowThruster.terms().len(), 31);
+        assert_eq!(Preset::Integrated.terms().len(), 30);
+        // Eq. 6.22–6.24 drop the velocity-acceleration terms of the bow-thruster model.
+        for n in ["Xrdotr", "Yvdotvv", "Yrdotrr", "Nvdotvv", "Nrdotrr"] {
+            let t: Term = n.parse().unwrap();
+            assert!(Preset::BowThruster.terms().contains(&t));
+            assert!(!Preset::Integrated.terms().contains(&t));
+        }
+        assert!("integrated".parse::<Preset>().is_ok());
+        assert!("all".parse::<Preset>().is_err());
+    }
+
+    #[test]
+    fn integrated_balances_x_and_needs_thrusters() {
+        let hull = file(&[("X0", -2e-3), ("Xu", -1e-3), ("Xuu", 5e-4), ("Yv", -2e-2)]);
+        assert!(matches!(
+            preset(std::slice::from_ref(&hull), Preset::Integrated),
+            Err(ReduceError::Missing { .. })
+        ));
+        let thr = file(&[("X0", 1.5e-3), ("Yd", 9e-3), ("Nd", -4e-3), ("Ydd", 1.0)]);
+        let r = preset(&[hull, thr], Preset::Integrated).unwrap();
+        assert_eq!(r.file.derivatives["X0"].nd, 0.0);
+        assert!(r.kept.contains(&"Yd".to_string()));
+        assert!(r.dropped.iter().any(|d| d.name == "Xuu"));
+        assert!(r.dropped.iter().any(|d| d.name == "Ydd"));
+        assert!(r.absent.contains(&"Nr".to_string()));
+        assert!(r.notes[0].contains("-5.000000e-4"), "{}", r.notes[0]);
+    }
+
+    #[test]
+    fn ranking_keeps_significant_always_and_unranked() {
+        let m = file(&[("Yr", 1.0), ("Yrrr", 2.0), ("Yrdot", 3.0), ("Nr", 4.0)]);
+        let ranking = vec![
+            RankedName {
+                name: "Yrrr".into(),
+                significant: true,
+            },
+            RankedName {
+                name: "Yr".into(),
+                significant: false,
+            },
+            RankedName {
+                name: "Yrdot".into(),
+                significant: false,
+            },
+        ];
+        let r = from_ranking(&[m], &ranking, &["Yrdot".parse().unwrap()]).unwrap();
+        assert_eq!(r.kept, vec!["Yrrr", "Yrdot", "Nr"]);
+        assert_eq!(r.dropped.len(), 1);
+        assert_eq!(r.dropped[0].name, "Yr");
+        assert!(r.notes[0].contains("Nr"));
+    }
+}
+
+/// How well the full and the reduced model reconstruct one record (Fig. 6.17):
+/// [`crate::identify::record_nrms`] of X, Y, N, means removed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunNrms {
+    /// Run id.
+    pub run: String,
+    /// NRMS of X, Y, N by the full model.
+    pub full: [f64; 3],
+    /// NRMS of X, Y, N by the reduced model.
+    pub reduced: [f64; 3],
+}
+
+/// The reconstruction of every run in `runs` (already fitted) by the `full` and the
+/// `reduced` set, means removed (so a propulsion-balance X0 does not count).
+pub fn reconstruction<'a>(
+    runs: impl IntoIterator<Item = &'a crate::identify::RunFit>,
+    full: &CoefficientFile,
+    reduced: &CoefficientFile,
+) -> Vec<RunNrms> {
+    let (mf, mr) = (full.model(), reduced.model());
+    runs.into_iter()
+        .map(|r| RunNrms {
+            run: r.spec.id.clone(),
+            full: crate::identify::record_nrms(&mf, r, true),
+            reduced: crate::identify::record_nrms(&mr, r, true),
+        })
+        .collect()
+}

@@ -1,0 +1,785 @@
+//! Which derivatives matter: Mucha's sensitivity ranking and replacement studies
+//! (thesis Sec. 6.4.2, Tab. 6.6 and 6.7; Mucha \[13\]).
+//!
+//! **Ranking.** Each derivative of a model in turn is scaled by (1 + p), all others left
+//! as they are, and the reference maneuver (a turning circle, the same steering for
+//! every run) is simulated again. Each turning parameter P (advance, tactical diameter,
+//! turning diameter, all over L) deviates from the unperturbed run P₀ by the weighted
+//! percentage `w · |P − P₀| / P₀ · 100`, and the error of the derivative is the sum of
+//! the three (weights 0.4, 0.4, 0.2 in the thesis). Derivatives whose error exceeds a
+//! threshold (5 %) are significant. See `shared/seed/ERRATA.md` on Tab. 6.7.
+//!
+//! **Replacement.** A group of derivatives of one set takes the values of another set
+//! (Tab. 6.6: the Y–r terms), and the change of the turning parameters and drift angle
+//! is reported.
+//!
+//! Runs are independent and run on a pool of threads; every run is computed by the same
+//! sequential code, so the result is bit for bit the same whatever the thread count.
+
+use serde::Serialize;
+
+use crate::coefficients::{merge, CoefficientFile, Derivative};
+use crate::simulate::{simulate, turning_metrics, Maneuver, RunOptions, ShipModel};
+use crate::core::terms::{Force, Term, Var};
+
+/// Errors of a sensitivity study.
+#[derive(Debug, thiserror::Error)]
+pub enum SensitivityError {
+    /// The model files cannot be combined or simulated.
+    #[error("model: {0}")]
+    Model(String),
+    /// The unperturbed (reference) maneuver gives no turning parameters.
+    #[error("the reference maneuver {0}")]
+    Reference(#[source] TurnFailure),
+    /// The model with a group replaced gives no turning parameters.
+    #[error("model: the model with the group replaced {0}")]
+    Replaced(#[source] TurnFailure),
+    /// A selection names a derivative or group that is not there.
+    #[error("{0}")]
+    Selection(String),
+    /// Options out of range.
+    #[error("{0}")]
+    Options(String),
+}
+
+/// Why a model gives no turning parameters; each message reads after "the model …".
+#[derive(Debug, thiserror::Error)]
+pub enum TurnFailure {
+    /// The model cannot be assembled or simulated.
+    #[error("cannot be simulated: {0}")]
+    Simulation(#[from] crate::simulate::SimError),
+    /// The turn diverged: not a measure, never ranked.
+    #[error("diverged: {0}; a diverged turn is not a measure and is never ranked; fix: a model valid for this maneuver (see its envelope), or a gentler maneuver")]
+    Diverged(crate::simulate::Divergence),
+    /// The heading did not change by 90° (advance) or 180° (tactical diameter).
+    #[error("does not turn through {degrees}° in {} s; fix: lengthen --duration, or steer harder", crate::core::text::num(*.duration_s))]
+    NoTurn {
+        /// 90 or 180.
+        degrees: u32,
+        /// The simulated time \[s\].
+        duration_s: f64,
+    },
+    /// A turning parameter is not finite.
+    #[error("gives non-finite turning parameters (the ship stopped turning?)")]
+    NonFinite,
+}
+
+/// Weights of the three turning parameters in the error (thesis: 0.4, 0.4, 0.2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Weights {
+    /// Weight of the advance.
+    pub advance: f64,
+    /// Weight of the tactical diameter.
+    pub tactical: f64,
+    /// Weight of the turning diameter.
+    pub turning: f64,
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Weights {
+            advance: 0.4,
+            tactical: 0.4,
+            turning: 0.2,
+        }
+    }
+}
+
+/// The turning parameters compared (Tab. 6.6).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TurningParameters {
+    /// Advance at 90° / L.
+    pub advance_l: f64,
+    /// Tactical diameter (transfer at 180°) / L.
+    pub tactical_l: f64,
+    /// Steady turning diameter / L.
+    pub turning_l: f64,
+    /// Drift angle at the end of the run \[deg\].
+    pub drift_deg: f64,
+}
+
+/// The weighted percentage deviations of Tab. 6.7 (`w · |P − P₀| / P₀ · 100` for
+/// advance, tactical and turning diameter) and their sum, the error \[%\].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Deviation {
+    /// Weighted deviation of the advance \[%\].
+    pub advance: f64,
+    /// Weighted deviation of the tactical diameter \[%\].
+    pub tactical: f64,
+    /// Weighted deviation of the turning diameter \[%\].
+    pub turning: f64,
+    /// The sum of the three \[%\].
+    pub error: f64,
+}
+
+impl Deviation {
+    /// Deviations of `p` from `original`.
+    pub fn between(p: &TurningParameters, original: &TurningParameters, w: &Weights) -> Self {
+        let dev = |a: f64, b: f64, w: f64| w * (a - b).abs() / b.abs() * 100.0;
+        let advance = dev(p.advance_l, original.advance_l, w.advance);
+        let tactical = dev(p.tactical_l, original.tactical_l, w.tactical);
+        let turning = dev(p.turning_l, original.turning_l, w.turning);
+        Deviation {
+            advance,
+            tactical,
+            turning,
+            error: advance + tactical + turning,
+        }
+    }
+}
+
+/// The reference maneuver: what is simulated for every variant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Turning circle (or a schedule measured as one).
+    pub maneuver: Maneuver,
+    /// Step, duration, integrator, trim, steering gear.
+    pub options: RunOptions,
+}
+
+impl Scenario {
+    /// The scenario of a maneuver that turns: a turning circle, or a schedule measured
+    /// as one (a zig-zag has no turning circle to measure).
+    pub fn new(maneuver: Maneuver, options: RunOptions) -> Result<Self, SensitivityError> {
+        if matches!(maneuver, Maneuver::ZigZag { .. } | Maneuver::Crab { .. }) {
+            return Err(SensitivityError::Options("the study measures a turning circle: use --maneuver turning (or a schedule that turns)".into()));
+        }
+        Ok(Scenario { maneuver, options })
+    }
+
+    /// Simulates a (merged) model and measures its turn.
+    pub fn turning_parameters(
+        &self,
+        model: &CoefficientFile,
+    ) -> Result<TurningParameters, TurnFailure> {
+        let ship = ShipModel::from_file(model)?;
+        let run = simulate(&ship, &self.maneuver, &self.options)?;
+        if let Some(d) = &run.validity.diverged {
+            return Err(TurnFailure::Diverged(d.clone()));
+        }
+        let m = turning_metrics(&run, ship.lpp, ship.u0);
+        let (Some(advance_l), Some(tactical_l)) = (m.advance_l, m.tactical_diameter_l) else {
+            return Err(TurnFailure::NoTurn {
+                degrees: if m.advance_l.is_none() { 90 } else { 180 },
+                duration_s: self.options.duration,
+            });
+        };
+        let finite = [advance_l, tactical_l, m.turning_diameter_l, m.drift_deg];
+        if finite.iter().any(|x| !x.is_finite()) {
+            return Err(TurnFailure::NonFinite);
+        }
+        Ok(TurningParameters {
+            advance_l,
+            tactical_l,
+            turning_l: m.turning_diameter_l,
+            drift_deg: m.drift_deg,
+        })
+    }
+}
+
+/// Which derivatives a study takes: names (any spelling) and groups `F-vars`, e.g.
+/// `Y-r` = every Y term with r or ṙ in it, `N-vr` = every N term with v, v̇, r or ṙ.
+pub fn select(model: &CoefficientFile, items: &[String]) -> Result<Vec<Term>, SensitivityError> {
+    let terms: Vec<Term> = model
+        .derivatives
+        .keys()
+        .map(|n| n.parse().expect("merged files hold valid names"))
+        .collect();
+    let mut out: Vec<Term> = Vec::new();
+    let push = |out: &mut Vec<Term>, t: &Term| {
+        if !out.contains(t) {
+            out.push(t.clone());
+        }
+    };
+    for item in items {
+        let item = item.trim();
+        if let Some((f, vars)) = item.split_once('-') {
+            let force = match f {
+                "X" => Force::X,
+                "Y" => Force::Y,
+                "N" => Force::N,
+                _ => {
+                    return Err(SensitivityError::Selection(format!(
+                        "group `{item}`: the force must be X, Y or N, e.g. Y-r"
+                    )))
+                }
+            };
+            let mut want = Vec::new();
+            for c in vars.chars() {
+                match c {
+                    'u' => want.extend([Var::U, Var::Udot]),
+                    'v' => want.extend([Var::V, Var::Vdot]),
+                    'r' => want.extend([Var::R, Var::Rdot]),
+                    'd' => want.push(Var::D),
+                    _ => {
+                        return Err(SensitivityError::Selection(format!(
+                            "group `{item}`: variables are letters of u, v, r, d (δ), e.g. Y-r"
+                        )))
+                    }
+                }
+            }
+            let before = out.len();
+            for t in terms
+                .iter()
+                .filter(|t| t.force() == force && t.factors().iter().any(|f| want.contains(&f.var)))
+            {
+                push(&mut out, t);
+            }
+            if out.len() == before {
+                return Err(SensitivityError::Selection(format!(
+                    "group `{item}` matches no derivative of the model"
+                )));
+            }
+        } else {
+            let t: Term = item.parse().map_err(|e| {
+                SensitivityError::Selection(format!("`{item}`: {e}; use a name of spec §1"))
+            })?;
+            if !terms.contains(&t) {
+                return Err(SensitivityError::Selection(format!(
+                    "`{item}` is not a derivative of the model; the model has {}",
+                    model
+                        .derivatives
+                        .keys()
+                        .cloned()
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+            }
+            push(&mut out, &t);
+        }
+    }
+    Ok(out)
+}
+
+/// Options of a ranking.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RankOptions {
+    /// Relative perturbations, each a pass (thesis: +0.1).
+    pub perturbations: Vec<f64>,
+    /// Weights of the error.
+    pub weights: Weights,
+    /// Error above which a derivative is significant \[%\] (thesis: 5).
+    pub threshold: f64,
+    /// Threads (0: as many as the machine has).
+    pub threads: usize,
+}
+
+impl Default for RankOptions {
+    fn default() -> Self {
+        RankOptions {
+            perturbations: vec![0.1],
+            weights: Weights::default(),
+            threshold: 5.0,
+            threads: 0,
+        }
+    }
+}
+
+/// One perturbed run of a ranking.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RankRow {
+    /// Derivative (thesis spelling).
+    pub name: String,
+    /// Its relative perturbation p (scaled by 1 + p).
+    pub perturbation: f64,
+    /// Its unperturbed nondimensional value.
+    pub nd: f64,
+    /// Turning parameters of the perturbed model (None: the turn failed, see `failure`).
+    pub parameters: Option<TurningParameters>,
+    /// Weighted deviations and error (None with a failed turn).
+    pub deviation: Option<Deviation>,
+    /// Error above the threshold (never for a failed turn, which is not ranked).
+    pub significant: bool,
+    /// Why the perturbed run has no turning parameters.
+    pub failure: Option<String>,
+}
+
+/// A ranking: the reference run and the perturbed runs, largest error first, ties in
+/// model order; the perturbed runs whose turn failed (diverged, or did not turn
+/// through 180°) come last, unranked, with why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Ranking {
+    /// The unperturbed run (Tab. 6.6 "original").
+    pub original: TurningParameters,
+    /// Weights used.
+    pub weights: Weights,
+    /// Threshold used \[%\].
+    pub threshold: f64,
+    /// The rows, ranked.
+    pub rows: Vec<RankRow>,
+}
+
+/// The model with one derivative scaled by `factor`.
+pub fn scaled(model: &CoefficientFile, term: &Term, factor: f64) -> CoefficientFile {
+    let mut m = model.clone();
+    let name = term.name();
+    if let Some(d) = m.derivatives.get_mut(&name) {
+        d.nd *= factor;
+        d.si = d.si.map(|s| s * factor);
+    }
+    m
+}
+
+/// Ranks the derivatives `terms` (all of the model when empty) of the sum of `files` by
+/// Mucha's method. `progress(done, total)` is called after each run.
+pub fn rank(
+    files: &[CoefficientFile],
+    terms: &[Term],
+    scenario: &Scenario,
+    opts: &RankOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Ranking, SensitivityError> {
+    if opts.perturbations.is_empty()
+        || opts
+            .perturbations
+            .iter()
+            .any(|p| !p.is_finite() || *p == 0.0 || *p <= -1.0)
+    {
+        return Err(SensitivityError::Options(
+            "perturbations must be finite, non-zero and above −100 %".into(),
+        ));
+    }
+    if !(opts.threshold.is_finite() && opts.threshold >= 0.0) {
+        return Err(SensitivityError::Options(format!(
+            "the threshold {} % must be finite and not negative",
+            crate::core::text::num(opts.threshold)
+        )));
+    }
+    let w = &opts.weights;
+    if [w.advance, w.tactical, w.turning]
+        .iter()
+        .any(|x| !x.is_finite() || *x < 0.0)
+    {
+        return Err(SensitivityError::Options(
+            "weights must be finite and not negative".into(),
+        ));
+    }
+    let model = merge(files).map_err(|e| SensitivityError::Model(e.to_string()))?;
+    let original = scenario
+        .turning_parameters(&model)
+        .map_err(SensitivityError::Reference)?;
+    let terms: Vec<Term> = if terms.is_empty() {
+        model
+            .derivatives
+            .keys()
+            .map(|n| n.parse().expect("merged files hold valid names"))
+            .collect()
+    } else {
+        terms.to_vec()
+    };
+    let jobs: Vec<(&Term, f64)> = opts
+        .perturbations
+        .iter()
+        .flat_map(|&p| terms.iter().map(move |t| (t, p)))
+        .collect();
+    let run = |i: usize| {
+        let (t, p) = jobs[i];
+        let name = t.name();
+        let nd = model.derivatives.get(&name).map_or(0.0, |d| d.nd);
+        let result = scenario.turning_parameters(&scaled(&model, t, 1.0 + p));
+        let (parameters, failure) = match result {
+            Ok(x) => (Some(x), None),
+            Err(e) => (None, Some(e.to_string())),
+        };
+        let deviation = parameters.map(|x| Deviation::between(&x, &original, w));
+        RankRow {
+            name,
+            perturbation: p,
+            nd,
+            parameters,
+            deviation,
+            // A perturbed turn that fails (diverges) is named, never ranked.
+            significant: deviation.is_some_and(|d| d.error > opts.threshold),
+            failure,
+        }
+    };
+    let mut rows = crate::core::parallel::map(jobs.len(), opts.threads, &run, progress);
+    // Stable sort: ties keep model order, so the ranking is fully determined.
+    rows.sort_by(|a, b| {
+        let key = |r: &RankRow| r.deviation.map_or(f64::NEG_INFINITY, |d| d.error);
+        key(b).total_cmp(&key(a))
+    });
+    Ok(Ranking {
+        original,
+        weights: *w,
+        threshold: opts.threshold,
+        rows,
+    })
+}
+
+fn num(x: Option<f64>, digits: usize) -> String {
+    x.map_or(String::new(), |v| crate::core::text::fixed(v, digits))
+}
+
+/// A perturbation p as people write it: `+10 %`.
+fn percent(p: f64) -> String {
+    let s = crate::core::text::num(p * 100.0);
+    if p >= 0.0 {
+        format!("+{s}%")
+    } else {
+        format!("{s}%")
+    }
+}
+
+impl Ranking {
+    /// `sensitivity.csv`: the columns of `shared/reference/osv-turning-sensitivity.csv`
+    /// with `name` for `case`, then `significant`, `perturbation` and `rank`.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from("name,advance_over_lpp,tactical_diameter_over_lpp,turning_diameter_over_lpp,drift_deg,weighted_advance,weighted_tactical,weighted_turning,error_percent,significant,perturbation,rank\n");
+        for (k, r) in self.rows.iter().enumerate() {
+            let p = r.parameters;
+            let d = r.deviation;
+            s.push_str(&format!(
+                "{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                r.name,
+                num(p.map(|p| p.advance_l), 6),
+                num(p.map(|p| p.tactical_l), 6),
+                num(p.map(|p| p.turning_l), 6),
+                num(p.map(|p| p.drift_deg), 4),
+                num(d.map(|d| d.advance), 4),
+                num(d.map(|d| d.tactical), 4),
+                num(d.map(|d| d.turning), 4),
+                num(d.map(|d| d.error), 4),
+                r.significant,
+                r.perturbation,
+                if r.deviation.is_some() {
+                    (k + 1).to_string()
+                } else {
+                    String::new()
+                }
+            ));
+        }
+        s
+    }
+
+    /// A Markdown table in the layout of Tab. 6.7, with the original row first.
+    pub fn to_markdown(&self) -> String {
+        let w = &self.weights;
+        let o = &self.original;
+        let mut s = format!(
+            "| derivative | p | Advance/L | w={} | Tactical D/L | w={} | Turning D/L | w={} | Error [%] | β [°] | significant |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|\n| original | | {:.3} | | {:.3} | | {:.3} | | | {:.3} | |\n",
+            w.advance, w.tactical, w.turning, o.advance_l, o.tactical_l, o.turning_l, o.drift_deg
+        );
+        for r in &self.rows {
+            s.push_str(&format!("| {} |\n", Self::cells(r, 3).join(" | ")));
+        }
+        s
+    }
+
+    /// The cells of a row: derivative, p, then advance, its weighted deviation,
+    /// tactical, its deviation, turning, its deviation (parameters to `digits`), error
+    /// (or why the turn failed), β, significant.
+    fn cells(r: &RankRow, digits: usize) -> [String; 11] {
+        let p = r.parameters;
+        let d = r.deviation;
+        [
+            r.name.clone(),
+            percent(r.perturbation),
+            num(p.map(|p| p.advance_l), digits),
+            num(d.map(|d| d.advance), 3),
+            num(p.map(|p| p.tactical_l), digits),
+            num(d.map(|d| d.tactical), 3),
+            num(p.map(|p| p.turning_l), digits),
+            num(d.map(|d| d.turning), 3),
+            d.map_or_else(
+                || format!("perturbed model {}", r.failure.clone().unwrap_or_default()),
+                |d| crate::core::text::fixed(d.error, 3),
+            ),
+            num(p.map(|p| p.drift_deg), 3),
+            if r.significant { "yes" } else { "" }.into(),
+        ]
+    }
+
+    /// A plain-text table for the terminal.
+    pub fn to_table(&self) -> String {
+        let o = &self.original;
+        let mut s = format!(
+            "original: advance/L {:.3}, tactical D/L {:.3}, turning D/L {:.3}, β {:.3}°\nerror = {}·Δadvance + {}·Δtactical + {}·Δturning (% of original); significant above {} %\n\n",
+            o.advance_l, o.tactical_l, o.turning_l, o.drift_deg,
+            self.weights.advance, self.weights.tactical, self.weights.turning, self.threshold
+        );
+        let head = [
+            "derivative",
+            "p",
+            "adv/L",
+            "w·Δ",
+            "tac/L",
+            "w·Δ",
+            "turn/L",
+            "w·Δ",
+            "error %",
+            "β °",
+            "significant",
+        ];
+        let widths = [10, 6, 9, 7, 9, 7, 9, 7, 9, 8, 0];
+        let line = |rank: &str, cells: &[String]| {
+            let mut l = format!("{rank:<4} {:<10}", cells[0]);
+            for (c, w) in cells.iter().zip(widths).skip(1) {
+                l.push_str(&format!(" {c:>w$}"));
+            }
+            l.trim_end().to_string() + "\n"
+        };
+        s.push_str(&line("rank", &head.map(String::from)));
+        for (k, r) in self.rows.iter().enumerate() {
+            let rank = if r.deviation.is_some() {
+                (k + 1).to_string()
+            } else {
+                "–".into()
+            };
+            s.push_str(&line(&rank, &Self::cells(r, 4)));
+        }
+        s
+    }
+
+    /// The perturbed runs whose turn failed: `Yv +10%: diverged: …`.
+    pub fn failed(&self) -> Vec<String> {
+        self.rows
+            .iter()
+            .filter(|r| r.deviation.is_none())
+            .map(|r| {
+                format!(
+                    "{} {}: {}",
+                    r.name,
+                    percent(r.perturbation),
+                    r.failure.clone().unwrap_or_default()
+                )
+            })
+            .collect()
+    }
+
+    /// The names marked significant (in any pass).
+    pub fn significant(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for r in self.rows.iter().filter(|r| r.significant) {
+            if !out.contains(&r.name) {
+                out.push(r.name.clone());
+            }
+        }
+        out
+    }
+}
+
+/// One replaced derivative.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Replaced {
+    /// Derivative.
+    pub name: String,
+    /// Value in the model \[nd\].
+    pub before: f64,
+    /// Value taken from the donor \[nd\] (0 where the donor lacks the term).
+    pub after: f64,
+}
+
+/// A replacement study (Tab. 6.6).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Replacement {
+    /// The model as it is.
+    pub original: TurningParameters,
+    /// The model with the group replaced.
+    pub replaced: TurningParameters,
+    /// Deviations of the replaced from the original.
+    pub deviation: Deviation,
+    /// Change of the drift angle \[deg\].
+    pub drift_change_deg: f64,
+    /// What was replaced.
+    pub terms: Vec<Replaced>,
+}
+
+/// The model with `terms` taken from `donor` (absent there: 0).
+pub fn replaced(
+    model: &CoefficientFile,
+    donor: &CoefficientFile,
+    terms: &[Term],
+) -> (CoefficientFile, Vec<Replaced>) {
+    let mut m = model.clone();
+    let donor_value = |t: &Term| {
+        donor
+            .derivatives
+            .iter()
+            .find(|(n, _)| n.parse::<Term>().ok().as_ref() == Some(t))
+            .map_or(0.0, |(_, d)| d.nd)
+    };
+    let mut log = Vec::new();
+    for t in terms {
+        let name = t.name();
+        let after = donor_value(t);
+        let before = m.derivatives.get(&name).map_or(0.0, |d| d.nd);
+        let scale = t.prime_scale(m.ship.rho, m.ship.lpp, m.reference_speed);
+        m.derivatives.insert(
+            name.clone(),
+            Derivative {
+                nd: after,
+                si: Some(after * scale),
+                se: None,
+                from: Some(donor.name.clone()),
+                method: Some("replaced".into()),
+            },
+        );
+        log.push(Replaced {
+            name,
+            before,
+            after,
+        });
+    }
+    (m, log)
+}
+
+/// Replaces `terms` of the sum of `files` by the values of the sum of `donor` and
+/// compares the turns.
+pub fn replacement_study(
+    files: &[CoefficientFile],
+    donor: &[CoefficientFile],
+    terms: &[Term],
+    scenario: &Scenario,
+    weights: &Weights,
+) -> Result<Replacement, SensitivityError> {
+    let model = merge(files).map_err(|e| SensitivityError::Model(e.to_string()))?;
+    let donor = merge(donor).map_err(|e| SensitivityError::Model(e.to_string()))?;
+    let original = scenario
+        .turning_parameters(&model)
+        .map_err(SensitivityError::Reference)?;
+    let (m, log) = replaced(&model, &donor, terms);
+    let replaced = scenario
+        .turning_parameters(&m)
+        .map_err(SensitivityError::Replaced)?;
+    Ok(Replacement {
+        original,
+        replaced,
+        deviation: Deviation::between(&replaced, &original, weights),
+        drift_change_deg: replaced.drift_deg - original.drift_deg,
+        terms: log,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Tab. 6.7 (via `shared/reference/osv-turning-sensitivity.csv`): the error is the
+    /// sum of the weighted columns, and each weighted column follows from the turning
+    /// columns and Tab. 6.6 "original" within what their 3-decimal rounding allows.
+    #[test]
+    fn error_metric_reproduces_table_6_7() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/reference/osv-turning-sensitivity.csv"
+        );
+        let text = std::fs::read_to_string(path).expect("reference table");
+        let mut lines = text.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+        let rows: Vec<Vec<String>> = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        let get = |r: &Vec<String>, n: &str| r[col(n)].parse::<f64>().unwrap();
+        let params = |r: &Vec<String>| TurningParameters {
+            advance_l: get(r, "advance_over_lpp"),
+            tactical_l: get(r, "tactical_diameter_over_lpp"),
+            turning_l: get(r, "turning_diameter_over_lpp"),
+            drift_deg: 0.0,
+        };
+        let original = params(rows.iter().find(|r| r[0] == "original").unwrap());
+        let w = Weights::default();
+        let mut checked = 0;
+        for r in rows.iter().filter(|r| !r[col("error_percent")].is_empty()) {
+            let table = Deviation {
+                advance: get(r, "weighted_advance"),
+                tactical: get(r, "weighted_tactical"),
+                turning: get(r, "weighted_turning"),
+                error: get(r, "error_percent"),
+            };
+            // The error is the sum of the weighted deviations, to 3 decimals.
+            let sum = table.advance + table.tactical + table.turning;
+            assert!(
+                (sum - table.error).abs() <= 0.0015,
+                "{}: {sum} vs {}",
+                r[0],
+                table.error
+            );
+            // Each weighted deviation from the rounded columns: within the bound that
+            // ±0.0005 on the value and on the original give.
+            let d = Deviation::between(&params(r), &original, &w);
+            let bound = |wk: f64, p: f64, p0: f64| {
+                wk * 100.0 * 0.0005 * (2.0 * p0 + (p - p0).abs()) / (p0 * p0) + 0.0005
+            };
+            let p = params(r);
+            for (mine, theirs, wk, v, v0) in [
+                (
+                    d.advance,
+                    table.advance,
+                    w.advance,
+                    p.advance_l,
+                    original.advance_l,
+                ),
+                (
+                    d.tactical,
+                    table.tactical,
+                    w.tactical,
+                    p.tactical_l,
+                    original.tactical_l,
+                ),
+                (
+                    d.turning,
+                    table.turning,
+                    w.turning,
+                    p.turning_l,
+                    original.turning_l,
+                ),
+            ] {
+                assert!(
+                    (mine - theirs).abs() <= bound(wk, v, v0),
+                    "{}: {mine:.4} vs {theirs:.3}",
+                    r[0]
+                );
+            }
+            // And the error from the unrounded parameters that the weighted columns imply
+            // is the table's error to 3 decimals.
+            let implied = |wd: f64, v: f64, v0: f64, wk: f64| {
+                // |v − v0|/v0 = wd/(100 wk); the sign from the rounded values.
+                let s = if v >= v0 { 1.0 } else { -1.0 };
+                v0 * (1.0 + s * wd / (100.0 * wk))
+            };
+            let unrounded = TurningParameters {
+                advance_l: implied(table.advance, p.advance_l, original.advance_l, w.advance),
+                tactical_l: implied(
+                    table.tactical,
+                    p.tactical_l,
+                    original.tactical_l,
+                    w.tactical,
+                ),
+                turning_l: implied(table.turning, p.turning_l, original.turning_l, w.turning),
+                drift_deg: 0.0,
+            };
+            let e = Deviation::between(&unrounded, &original, &w).error;
+            assert!(
+                (e - table.error).abs() <= 0.0015,
+                "{}: {e} vs {}",
+                r[0],
+                table.error
+            );
+            checked += 1;
+        }
+        assert_eq!(checked, 6);
+    }
+
+    #[test]
+    fn weights_scale_the_error() {
+        let o = TurningParameters {
+            advance_l: 1.0,
+            tactical_l: 2.0,
+            turning_l: 4.0,
+            drift_deg: 0.0,
+        };
+        let p = TurningParameters {
+            advance_l: 1.1,
+            tactical_l: 1.8,
+            turning_l: 4.4,
+            drift_deg: 3.0,
+        };
+        let d = Deviation::between(&p, &o, &Weights::default());
+        assert!((d.advance - 4.0).abs() < 1e-12);
+        assert!((d.tactical - 4.0).abs() < 1e-12);
+        assert!((d.turning - 2.0).abs() < 1e-12);
+        assert!((d.error - 10.0).abs() < 1e-12);
+    }
+}

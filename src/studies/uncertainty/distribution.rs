@@ -1,0 +1,250 @@
+//! The distribution derivative sets are drawn from: the model's joint covariance,
+//! factored once, and independent streams per sample.
+
+use nalgebra::{DMatrix, DVector};
+use rand::SeedableRng;
+use rand_distr::{Distribution as _, StandardNormal};
+
+use super::UncertaintyError;
+use crate::coefficients::CoefficientFile;
+use crate::core::terms::Term;
+
+/// The distribution derivative sets are drawn from: N(mean, F Fᵀ) over `names`.
+#[derive(Debug, Clone)]
+pub struct Distribution {
+    /// The merged model the draws replace derivatives of.
+    pub model: CoefficientFile,
+    /// Sampled derivatives (canonical names).
+    pub names: Vec<String>,
+    /// Their nominal values (nondimensional).
+    pub mean: Vec<f64>,
+    /// The covariance over `names`.
+    pub covariance: DMatrix<f64>,
+    /// F with F Fᵀ = covariance (V √Λ of its eigendecomposition).
+    factor: DMatrix<f64>,
+    /// For each derivative of `model` (in its order), its index in `names`.
+    slots: Vec<Option<usize>>,
+    /// What was assumed or corrected, for people.
+    pub notes: Vec<String>,
+}
+
+impl Distribution {
+    /// The distribution of a (merged) model's derivatives: its joint covariance where it
+    /// has one, its `se` (independent) for derivatives it covers only that way, and with
+    /// `assume_se = Some(f)` a relative standard error f·|nd| (independent) for the
+    /// derivatives that have neither; the others are held at their values. With
+    /// `nearest_psd`, a covariance that is not positive semi-definite is replaced by the
+    /// nearest one (negative eigenvalues set to zero) and a note says so.
+    pub fn of(
+        model: &CoefficientFile,
+        assume_se: Option<f64>,
+        nearest_psd: bool,
+    ) -> Result<Self, UncertaintyError> {
+        if let Some(f) = assume_se.filter(|f| !(f.is_finite() && *f > 0.0)) {
+            return Err(UncertaintyError::Options(format!(
+                "the assumed standard error {}: {}",
+                crate::core::text::num(f),
+                super::ASSUME_SE_FIX
+            )));
+        }
+        let mut notes = Vec::new();
+        let (mut names, mut blocks): (Vec<String>, Vec<Vec<f64>>) = match &model.covariance {
+            Some(c) => (
+                c.names.iter().map(|n| canonical(n)).collect(),
+                c.matrix.clone(),
+            ),
+            None => (Vec::new(), Vec::new()),
+        };
+        let mut from_se = Vec::new();
+        let mut assumed = Vec::new();
+        let mut fixed = Vec::new();
+        for (name, d) in &model.derivatives {
+            let n = canonical(name);
+            if names.contains(&n) {
+                continue;
+            }
+            let var = match (d.se, assume_se) {
+                (Some(se), _) => {
+                    from_se.push(n.clone());
+                    se * se
+                }
+                (None, Some(f)) => {
+                    assumed.push(n.clone());
+                    (f * d.nd).powi(2)
+                }
+                (None, None) => {
+                    fixed.push(n.clone());
+                    continue;
+                }
+            };
+            for row in blocks.iter_mut() {
+                row.push(0.0);
+            }
+            let mut row = vec![0.0; names.len() + 1];
+            row[names.len()] = var;
+            blocks.push(row);
+            names.push(n);
+        }
+        if names.is_empty() {
+            return Err(UncertaintyError::NothingToSample);
+        }
+        if model.covariance.is_none() && !from_se.is_empty() {
+            notes.push(format!(
+                "the model has no joint covariance: {} derivatives are drawn independently from their se",
+                from_se.len()
+            ));
+        } else if !from_se.is_empty() {
+            notes.push(format!(
+                "{} derivatives outside the covariance are drawn independently from their se: {}",
+                from_se.len(),
+                from_se.join(", ")
+            ));
+        }
+        if let Some(f) = assume_se.filter(|_| !assumed.is_empty()) {
+            notes.push(format!(
+                "assumed: a standard error of {} % of the value, independent, for the {} derivatives without one",
+                crate::core::text::num_sig(100.0 * f, 3),
+                assumed.len()
+            ));
+        }
+        if !fixed.is_empty() {
+            notes.push(format!(
+                "held at their values (no se; --assume-se, assume_se= in Python, samples them): {}",
+                fixed.join(", ")
+            ));
+        }
+        let mean: Vec<f64> = names
+            .iter()
+            .map(|n| nominal(model, n).unwrap_or(0.0))
+            .collect();
+        let n = names.len();
+        let covariance = DMatrix::from_fn(n, n, |i, j| 0.5 * (blocks[i][j] + blocks[j][i]));
+        let factor = psd_factor(&covariance, nearest_psd, &mut notes)?;
+        let slots = model
+            .derivatives
+            .keys()
+            .map(|n| {
+                let c = canonical(n);
+                names.iter().position(|x| *x == c)
+            })
+            .collect();
+        Ok(Distribution {
+            slots,
+            model: model.clone(),
+            names,
+            mean,
+            covariance,
+            factor,
+            notes,
+        })
+    }
+
+    /// Draw `index` of the stream `seed`: θ̂ + F z, z standard normal.
+    pub fn draw(&self, seed: u64, index: usize) -> Vec<f64> {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(stream_seed(seed, index as u64));
+        let z = DVector::from_fn(self.names.len(), |_, _| StandardNormal.sample(&mut rng));
+        let x = &self.factor * z;
+        self.mean.iter().zip(x.iter()).map(|(m, d)| m + d).collect()
+    }
+
+    /// The model with the sampled derivatives set to `values` (nd, and si where the
+    /// file gives one).
+    pub fn with_values(&self, values: &[f64]) -> CoefficientFile {
+        let mut f = self.model.clone();
+        f.covariance = None;
+        let (rho, lpp, u0) = (f.ship.rho, f.ship.lpp, f.reference_speed);
+        for ((name, d), slot) in f.derivatives.iter_mut().zip(&self.slots) {
+            if let Some(k) = *slot {
+                d.nd = values[k];
+                if d.si.is_some() {
+                    d.si = name
+                        .parse::<Term>()
+                        .ok()
+                        .map(|t| values[k] * t.prime_scale(rho, lpp, u0));
+                }
+            }
+        }
+        f
+    }
+
+    /// The sampled derivatives' values in another set of the same model (a bootstrap
+    /// replicate): its `nd` by name, 0 where it lacks one.
+    pub fn values_of(&self, f: &CoefficientFile) -> Vec<f64> {
+        let mut v = vec![0.0; self.names.len()];
+        for (name, d) in &f.derivatives {
+            let c = canonical(name);
+            if let Some(k) = self.names.iter().position(|x| *x == c) {
+                v[k] = d.nd;
+            }
+        }
+        v
+    }
+
+    /// Standard deviations of the sampled derivatives.
+    pub fn std(&self) -> Vec<f64> {
+        (0..self.names.len())
+            .map(|i| self.covariance[(i, i)].max(0.0).sqrt())
+            .collect()
+    }
+}
+
+fn canonical(name: &str) -> String {
+    name.parse::<Term>()
+        .map(|t| t.name())
+        .unwrap_or_else(|_| name.to_string())
+}
+
+fn nominal(model: &CoefficientFile, canonical_name: &str) -> Option<f64> {
+    model
+        .derivatives
+        .iter()
+        .find(|(n, _)| canonical(n) == canonical_name)
+        .map(|(_, d)| d.nd)
+}
+
+/// SplitMix64 of (seed, index): independent streams for the samples.
+fn stream_seed(seed: u64, index: u64) -> u64 {
+    let mut z = seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// F = V √Λ with Λ the eigenvalues of `c`: negative ones beyond rounding are an error
+/// (or, with `nearest`, set to zero with a note).
+fn psd_factor(
+    c: &DMatrix<f64>,
+    nearest: bool,
+    notes: &mut Vec<String>,
+) -> Result<DMatrix<f64>, UncertaintyError> {
+    // Eigen-decompose the correlation-scaled matrix (entries of very different sizes).
+    let n = c.nrows();
+    let sd: Vec<f64> = (0..n).map(|i| c[(i, i)].max(0.0).sqrt()).collect();
+    let scale = |i: usize| if sd[i] > 0.0 { sd[i] } else { 1.0 };
+    let r = DMatrix::from_fn(n, n, |i, j| c[(i, j)] / (scale(i) * scale(j)));
+    let eig = r.symmetric_eigen();
+    let largest = eig.eigenvalues.max().max(0.0);
+    let smallest = eig.eigenvalues.min();
+    let tol = 1e-10 * largest.max(1.0);
+    if smallest < -tol {
+        if !nearest {
+            return Err(UncertaintyError::NotPositiveSemiDefinite {
+                smallest: crate::core::text::num_sig(smallest, 3),
+                largest: crate::core::text::num_sig(largest, 3),
+            });
+        }
+        notes.push(format!(
+            "the covariance was not positive semi-definite (smallest eigenvalue of the correlation matrix {}): the nearest positive semi-definite matrix is used (--nearest-psd, nearest_psd=True in Python)",
+            crate::core::text::num_sig(smallest, 3)
+        ));
+    }
+    let mut f = eig.eigenvectors.clone();
+    for k in 0..n {
+        let l = eig.eigenvalues[k].max(0.0).sqrt();
+        f.column_mut(k).scale_mut(l);
+    }
+    for i in 0..n {
+        f.row_mut(i).scale_mut(scale(i));
+    }
+    Ok(f)
+}
