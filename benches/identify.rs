@@ -9,9 +9,9 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pmm::coefficients::CoefficientFile;
+use pmm::identify::synth::{read_plan, synthesize, PlannedRun, SynthOptions};
 use pmm::identify::{identify_campaign, IdentifyOptions};
 use pmm::ingest::read_campaign;
-use pmm::identify::synth::{read_plan, synthesize, PlannedRun, SynthOptions};
 use polars::prelude::*;
 
 const SAMPLES_PER_PERIOD: usize = 11_765;

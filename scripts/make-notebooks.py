@@ -5,7 +5,7 @@ usage: scripts/make-notebooks.py   (from the repository root)
 
 The notebooks use the `pmm` Python package (`pip install ./python`) and show their
 figures inline. scripts/render-notebooks.py executes them and renders the executed ones
-to docs/notebooks/*.html; .ci/run runs it.
+to target/notebooks/*.html; .ci/run runs it.
 """
 import json
 import pathlib

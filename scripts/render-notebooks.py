@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Executes the notebooks in notebooks/ on the installed `pmm` package and renders the
-executed ones to docs/notebooks/<name>.html (figures inline), with an index.html.
+executed ones to target/notebooks/<name>.html (figures inline), with an index.html:
+generated files, ignored by git, rebuilt by every run.
 
 usage: scripts/render-notebooks.py [NOTEBOOK...]   (from anywhere; default: all)
 
@@ -18,7 +19,7 @@ from nbclient import NotebookClient
 from nbconvert import HTMLExporter
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-OUT = ROOT / "docs" / "notebooks"
+OUT = ROOT / "target" / "notebooks"
 
 
 def figures(nb):

@@ -12,47 +12,49 @@
 //!   may use kN, kN·m, ms, deg/s, deg, converted at ingest.
 //! - **Prime system**: forces over ½ρU²L², moments over ½ρU²L³, v' = v/U, r' = rL/U,
 //!   u̇' = u̇L/U², ṙ' = ṙL²/U², ω' = ωL/U; derivative scales by the one rule of
-//!   [`terms::Term::prime_scale`]. U is the run's carriage speed, L = Lpp.
+//!   [`core::terms::Term::prime_scale`]. U is the run's carriage speed, L = Lpp.
 //! - **Fourier form**: `A0 + Σ_{k=1..n} (Ak cos kθ + Bk sin kθ)`, θ = ω (t − t_phase).
 //! - **Phase zero**: at θ = 0 every motion velocity is at its positive maximum
 //!   (u = û cos θ, v = v̂ cos θ, r = r̂ cos θ, Tab. 5.3); `phase_time` in the manifest
 //!   says when θ = 0 in record time.
 //!
-//! ## Stages, in pipeline order (`docs/architecture.md` draws the picture)
-//! Foundations every stage uses: [`terms`] (derivative names, units, the prime system),
-//! [`motion`] (Tab. 5.3 motions, the solver frame, the one same-speed rule), [`text`]
-//! (numbers for people, "did you mean"), [`strict`] (duplicate-free JSON, regular files
-//! inside their folder), [`parallel`] (the one index-ordered thread pool).
+//! ## Floors, from the ground up (`docs/architecture.md` draws the picture)
+//! Each floor uses only itself and the floors below it (`tests/architecture.rs`).
 //!
-//! 1. [`ingest`]: manifest and records, polars at the edge only ([`openfoam`] reads
-//!    OpenFOAM's forces output) → [`ingest::Campaign`], [`ingest::Record`];
-//! 2. [`fourier`]: least-squares, FFT and naive fits, the convergence check;
-//! 3. [`identify`]: SRM/MRM, the sway-yaw subtraction, the speed fits, consistency
-//!    checks, the polynomial route, the static-test regression →
-//!    [`identify::IdentifyReport`] and the
-//!    [`coefficients`] files (spec §3) with their validity envelope;
-//! 4. [`compare`]: two configurations and the increment set;
-//! 5. [`sensitivity`]: Mucha's ranking and the replacement study; [`reduce`]: reduced
-//!    sets (thesis presets or from a ranking); [`uncertainty`]: derivative sets drawn
-//!    from the identification's covariance, simulated, the maneuver's bands and which
-//!    derivative's uncertainty matters;
-//! 6. [`simulate`]: the 3-DOF simulator with its devices ([`thruster`], [`network`] for
-//!    the azimuth thruster models, [`tunnel`] for the bow thruster), the low-speed hull
-//!    it hands over to at rest ([`low_speed`]: cross-flow drag, for the crab),
-//!    divergence and envelope checks, the measures, the
-//!    one writer of `trajectory.csv`/`metrics.json`, and free-running records read to
-//!    be measured beside it;
-//! 7. [`plot`], [`table`], [`report`]: figures, Tab. 6.2-style tables, documents;
-//! 8. [`pipeline`]: everything above in one run (`pmm run`).
-//!
-//! Beside the pipeline: [`synth`] (the virtual PMM that writes campaigns from a
-//! coefficient set) and [`robustness`] (the entry points of the fuzz harness).
+//! - [`core`]: [`core::terms`] (derivative names, units, the prime system),
+//!   [`core::motion`] (Tab. 5.3 motions, the solver frame, the one same-speed rule),
+//!   [`core::text`] (numbers for people, "did you mean"), [`core::strict`]
+//!   (duplicate-free JSON, regular files inside their folder), [`core::parallel`] (the
+//!   one index-ordered thread pool);
+//! - [`devices`]: the azimuth thruster ([`devices::thruster`]) and its network models
+//!   ([`devices::network`]), the bow tunnel thruster ([`devices::tunnel`]) and the
+//!   low-speed hull ([`devices::low_speed`]: cross-flow drag, for the crab);
+//! - [`coefficients`]: the coefficient files (spec §3), their validity envelope,
+//!   covariance and sums;
+//! - [`ingest`]: manifest and records, polars at the edge only ([`ingest::openfoam`]
+//!   reads OpenFOAM's forces output) → [`ingest::Campaign`], [`ingest::Record`];
+//! - [`identify`]: the fits ([`identify::fourier`]: least-squares, FFT and naive, the
+//!   convergence check), SRM/MRM, the sway-yaw subtraction, the speed fits, consistency
+//!   checks, the polynomial route, the static-test regression →
+//!   [`identify::IdentifyReport`]; [`identify::synth`] is the virtual PMM that writes
+//!   campaigns from a coefficient set;
+//! - [`simulate`]: the 3-DOF simulator with its devices, divergence and envelope
+//!   checks, the measures, the one writer of `trajectory.csv`/`metrics.json`, and
+//!   free-running records read to be measured beside it;
+//! - [`studies`]: two configurations compared ([`studies::compare`]), Mucha's ranking
+//!   and the replacement study ([`studies::sensitivity`]), reduced sets
+//!   ([`studies::reduce`]), Froude scaling ([`studies::scale`]) and maneuver
+//!   uncertainty ([`studies::uncertainty`]);
+//! - [`present`]: figures, Tab. 6.2-style tables, documents;
+//! - [`pipeline`]: everything above in one run (`pmm run`);
+//! - [`front`]: what the front ends share: every error's fields ([`front::error`]) and
+//!   the fuzz harness's entry points ([`front::robustness`]).
 //!
 //! ## Two front ends, one library
 //! The `pmm` binary (`src/cli/`) and the Python package (`python/`, PyO3) parse their
 //! arguments and call the same functions: [`simulate::setup::Setup`] is the simulator's
 //! set-up of both, [`identify::IdentifyReport::write_files`] what `identify` writes,
-//! [`error::fields`] every error's file, row, column, value, unit and fix as data.
+//! [`front::error::fields`] every error's file, row, column, value, unit and fix as data.
 //!
 //! ## Example
 //! ```
@@ -67,13 +69,13 @@
 // Errors carry file, run, row, column, value and fix by design; they travel the cold path.
 #![allow(clippy::result_large_err)]
 
+pub mod coefficients;
 pub mod core;
 pub mod devices;
-pub mod coefficients;
-pub mod ingest;
+pub mod front;
 pub mod identify;
+pub mod ingest;
+pub mod pipeline;
+pub mod present;
 pub mod simulate;
 pub mod studies;
-pub mod present;
-pub mod pipeline;
-pub mod front;

@@ -1,9 +1,8 @@
 //! The `pmm` command line: the commands and their dispatch. Each command lives in
 //! `cli/<command>.rs`; the work is done by the library (`pmm`).
 
-use std::process::ExitCode;
-
 use clap::{Parser, Subcommand};
+use std::process::ExitCode;
 
 mod cli;
 

@@ -6,8 +6,8 @@ use common::{root, stdout};
 
 use assert_cmd::Command;
 use pmm::coefficients::CoefficientFile;
-use pmm::studies::compare::{compare, increment, monomial_amplitude, TestAmplitudes};
 use pmm::core::terms::Term;
+use pmm::studies::compare::{compare, increment, monomial_amplitude, TestAmplitudes};
 
 fn identified(dir: &std::path::Path) -> (CoefficientFile, CoefficientFile) {
     for f in ["osv-bare", "osv-tunnel"] {
@@ -172,7 +172,9 @@ fn difference_panels_are_the_model_difference_on_noise_free_records() {
     let run = |cfg: &str| {
         r.runs
             .iter()
-            .find(|f| f.spec.config == cfg && f.spec.motion.kind == pmm::core::motion::TestKind::Yaw)
+            .find(|f| {
+                f.spec.config == cfg && f.spec.motion.kind == pmm::core::motion::TestKind::Yaw
+            })
             .unwrap()
     };
     let (a, b) = (run("bare"), run("tunnel"));

@@ -9,11 +9,11 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use pmm::coefficients::CoefficientFile;
+use pmm::core::terms::{Force, Term};
 use pmm::identify::fourier::{fit_fft, window};
+use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
 use pmm::identify::{identify_campaign, IdentifyOptions, IdentifyReport};
 use pmm::ingest::{read_campaign, read_record, Campaign};
-use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
-use pmm::core::terms::{Force, Term};
 
 /// Tab. 6.2 / 6.3 (× 1e5) by term.
 fn thesis_table(column: &str) -> HashMap<Term, f64> {
@@ -263,7 +263,8 @@ fn sway_yaw_subtracts_the_pure_model() {
     });
     for (name, d) in truth.derivatives.iter_mut() {
         let t: Term = name.parse().unwrap();
-        let coupled = t.power(pmm::core::terms::Var::V) > 0 && t.power(pmm::core::terms::Var::R) > 0;
+        let coupled =
+            t.power(pmm::core::terms::Var::V) > 0 && t.power(pmm::core::terms::Var::R) > 0;
         d.nd = if coupled { d.nd * 0.5 } else { d.nd * 3.0 };
     }
     let plan: Vec<_> = read_plan(&root().join("../shared/reference/osv-pmm-motions.csv"))

@@ -1,7 +1,7 @@
 //! The notebooks are committed without outputs and are written on the Python package.
 //! `.ci/run` installs the package and executes them (scripts/render-notebooks.py, which
 //! fails on an error or a notebook without an inline figure, and renders them to
-//! docs/notebooks/).
+//! target/notebooks/, ignored by git).
 
 use std::path::PathBuf;
 

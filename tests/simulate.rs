@@ -439,7 +439,8 @@ fn maneuver_plots_are_valid_svg_and_png_of_the_expected_size() {
     );
     assert!(h.iter().all(|x| x.2.len() == run.states.len()));
     let dir = tempfile::tempdir().unwrap();
-    let files = pmm::present::plot::maneuver_plots(dir.path(), &run, m.lpp, 23.0, "Mariner — test").unwrap();
+    let files = pmm::present::plot::maneuver_plots(dir.path(), &run, m.lpp, 23.0, "Mariner — test")
+        .unwrap();
     assert_eq!(files.len(), 4);
     for f in &files {
         let bytes = std::fs::read(f).unwrap();

@@ -5,10 +5,10 @@ mod common;
 use common::root;
 
 use pmm::coefficients::CoefficientFile;
+use pmm::core::terms::{Force, Term, Var};
+use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
 use pmm::identify::{identify_campaign, IdentifyOptions, IdentifyReport};
 use pmm::ingest::{read_campaign, Campaign};
-use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
-use pmm::core::terms::{Force, Term, Var};
 
 fn identify(path: &std::path::Path) -> (Campaign, IdentifyReport) {
     let c = read_campaign(path).unwrap_or_else(|e| panic!("{e:?}"));
@@ -84,7 +84,10 @@ fn per_speed_nondimensional_derivatives_change_as_the_couplings_say() {
         }) {
             let with_u = |k: usize| {
                 let mut f = d.term.factors().to_vec();
-                f.extend(std::iter::repeat_n(pmm::core::terms::Factor::plain(Var::U), k));
+                f.extend(std::iter::repeat_n(
+                    pmm::core::terms::Factor::plain(Var::U),
+                    k,
+                ));
                 Term::new(d.term.force(), f)
             };
             let si =

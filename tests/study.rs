@@ -6,12 +6,12 @@ mod common;
 use common::{pmm, root, stderr, stdout};
 
 use pmm::coefficients::{merge, CoefficientFile};
-use pmm::studies::reduce::{self, Preset};
-use pmm::studies::sensitivity::{rank, replacement_study, select, RankOptions, Scenario, Weights};
+use pmm::core::terms::Term;
 use pmm::simulate::{
     simulate, turning_metrics, Integrator, Maneuver, Rudder, RunOptions, ShipModel,
 };
-use pmm::core::terms::Term;
+use pmm::studies::reduce::{self, Preset};
+use pmm::studies::sensitivity::{rank, replacement_study, select, RankOptions, Scenario, Weights};
 
 fn osv() -> Vec<CoefficientFile> {
     ["hull", "azimuth"]

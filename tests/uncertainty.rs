@@ -6,10 +6,10 @@ mod common;
 use common::{pmm, pmm_ok, root, stderr, Scratch, SHORT_TURN};
 
 use pmm::coefficients::CoefficientFile;
+use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
 use pmm::identify::{identify_campaign, IdentifyOptions};
 use pmm::ingest::read_campaign;
 use pmm::simulate::{Integrator, Maneuver, Rudder, RunOptions};
-use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
 use pmm::studies::uncertainty::{study, Distribution, Options};
 
 /// The tunnel-propeller OSV identified from a campaign with 0.5 % white noise (seed),
@@ -371,8 +371,9 @@ fn the_bootstrap_agrees_with_the_covariance_on_white_noise() {
         "tactical_diameter_m",
         "turning_diameter_m",
     ] {
-        let sd =
-            |s: &pmm::studies::uncertainty::Study| s.stats.iter().find(|(k, _)| k == key).unwrap().1.std;
+        let sd = |s: &pmm::studies::uncertainty::Study| {
+            s.stats.iter().find(|(k, _)| k == key).unwrap().1.std
+        };
         let ratio = sd(&b) / sd(&a);
         println!(
             "{key}: bootstrap sd {:.4}, covariance sd {:.4}, ratio {ratio:.3}",

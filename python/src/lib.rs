@@ -27,7 +27,10 @@ create_exception!(
 /// The Python exception of library errors: the first one's message and fields, and all
 /// of them in `errors`.
 fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr {
-    let all: Vec<pmm::front::error::ErrorFields> = errors.iter().map(|e| pmm::front::error::fields(*e)).collect();
+    let all: Vec<pmm::front::error::ErrorFields> = errors
+        .iter()
+        .map(|e| pmm::front::error::fields(*e))
+        .collect();
     let message = all
         .iter()
         .map(|f| pmm::core::strict::people(&f.message))
@@ -61,7 +64,10 @@ fn raise_all<E: std::error::Error + 'static>(py: Python<'_>, errors: &[E]) -> Py
 
 /// One error's fields as a dict: kind, message (for people), file, run, row, column,
 /// value, unit, fix.
-fn field_dict<'py>(py: Python<'py>, f: &pmm::front::error::ErrorFields) -> PyResult<Bound<'py, PyDict>> {
+fn field_dict<'py>(
+    py: Python<'py>,
+    f: &pmm::front::error::ErrorFields,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("kind", f.kind)?;
     d.set_item("message", pmm::core::strict::people(&f.message))?;

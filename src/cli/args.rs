@@ -2,14 +2,12 @@
 //! thruster modes) and the output formats; and the model files they act on.
 
 use crate::cli::{flag, CliError};
-use std::path::PathBuf;
-
 use clap::ValueEnum;
 use pmm::coefficients::CoefficientFile;
-
 use pmm::simulate::setup::Word;
 pub use pmm::simulate::setup::{ManeuverKind, Side};
 use pmm::simulate::Integrator;
+use std::path::PathBuf;
 
 /// The parser of a flag whose value is one of the library's words
 /// ([`pmm::simulate::setup::Word`]): the package reads the same words.

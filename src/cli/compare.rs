@@ -1,13 +1,11 @@
 //! `pmm compare`: two coefficient sets, or two configurations of one campaign.
 
-use crate::cli::{flag, CliError};
+use crate::cli::{exit_with, flag, CliError};
 use pmm::coefficients::CoefficientFile;
 use pmm::identify::IdentifyOptions;
 use pmm::ingest::read_campaign;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-
-use super::*;
 
 #[derive(clap::Args)]
 /// The flags of `pmm compare`.
@@ -51,7 +49,9 @@ fn compare_cmd(
     top: usize,
 ) -> Result<(), CliError> {
     use pmm::studies::compare::{compare, increment, TestAmplitudes};
-    if let Some(why) = pmm::studies::compare::bad_threshold(threshold, pmm::core::text::Front::Flags) {
+    if let Some(why) =
+        pmm::studies::compare::bad_threshold(threshold, pmm::core::text::Front::Flags)
+    {
         return Err(flag(why));
     }
     // Two coefficient files, or one campaign with two configurations.
@@ -79,7 +79,9 @@ fn compare_cmd(
             (fa, fb, Some((c, report, names)))
         }
     };
-    if let Some(why) = pmm::studies::compare::incomparable(&fa, &fb, threshold, pmm::core::text::Front::Flags) {
+    if let Some(why) =
+        pmm::studies::compare::incomparable(&fa, &fb, threshold, pmm::core::text::Front::Flags)
+    {
         return Err(flag(why));
     }
     let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);
@@ -88,11 +90,15 @@ fn compare_cmd(
     if let Some(dir) = out {
         let [p, q] = c.write_files(dir, &increment(&fa, &fb))?;
         eprintln!("wrote {} and {}", p.display(), q.display());
-        for w in pmm::present::plot::compare::set_plots(dir, &fa, &fb, &c, &TestAmplitudes::default())? {
+        for w in
+            pmm::present::plot::compare::set_plots(dir, &fa, &fb, &c, &TestAmplitudes::default())?
+        {
             eprintln!("wrote {}", w.display());
         }
         if let Some((camp, report, names)) = &campaign {
-            for w in pmm::present::plot::compare::campaign_plots(dir, camp, report, &names[0], &names[1])? {
+            for w in pmm::present::plot::compare::campaign_plots(
+                dir, camp, report, &names[0], &names[1],
+            )? {
                 eprintln!("wrote {}", w.display());
             }
         }

@@ -1,13 +1,13 @@
 //! `pmm identify`: read a campaign, fit, identify, print the table and write one
 //! coefficient file and one diagnostics file per configuration.
 
+use crate::cli::args::Format;
+use crate::cli::{exit_status, CliError, Exit};
 use pmm::identify::{identify_campaign_with, IdentifyOptions};
 use pmm::ingest::read_campaign;
 use pmm::present::table::{render, TableFormat};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-
-use super::*;
 
 #[derive(clap::Args)]
 /// The flags of `pmm identify`.

@@ -1,10 +1,8 @@
 //! `pmm inspect`: what pmm reads from a record file.
 
-use crate::cli::{flag, CliError};
+use crate::cli::{exit_with, flag, CliError};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-
-use super::*;
 
 #[derive(clap::Args)]
 /// The flags of `pmm inspect`.

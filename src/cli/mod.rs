@@ -19,13 +19,12 @@ pub mod thruster;
 pub mod tunnel;
 pub mod uncertainty;
 
+use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use indicatif::{ProgressBar, ProgressStyle};
-
-pub use args::*;
+pub use args::{load_models, read_models, sim_setup, Format, SimArgs};
 
 /// The exit statuses (README, "Exit statuses").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

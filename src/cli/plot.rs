@@ -1,12 +1,10 @@
 //! `pmm plot`: the fit and polynomial plots of a campaign.
 
-use crate::cli::{create_dir, CliError};
+use crate::cli::{create_dir, exit_with, CliError};
 use pmm::identify::IdentifyOptions;
 use pmm::ingest::read_campaign;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-
-use super::*;
 
 #[derive(clap::Args)]
 /// The flags of `pmm plot`.

@@ -1,9 +1,9 @@
 //! `pmm reduce`: reduced coefficient sets (`pmm::studies::reduce`).
 
+use crate::cli::args::SimArgs;
+use crate::cli::{exit_with, study};
 use std::path::PathBuf;
 use std::process::ExitCode;
-
-use super::*;
 
 #[derive(clap::Args)]
 /// The flags of `pmm reduce`.

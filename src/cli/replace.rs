@@ -1,9 +1,9 @@
 //! `pmm replace`: the replacement study of Tab. 6.6.
 
+use crate::cli::args::SimArgs;
+use crate::cli::{exit_with, study};
 use std::path::PathBuf;
 use std::process::ExitCode;
-
-use super::*;
 
 #[derive(clap::Args)]
 /// The flags of `pmm replace`.

@@ -1,10 +1,10 @@
 //! `pmm run`: the whole pipeline (`pmm::pipeline`) with its report.
 
-use crate::cli::{flag, CliError};
+use crate::cli::args::{load_models, sim_setup, SimArgs};
+use crate::cli::{flag, write_error, CliError, Exit};
+use pmm::simulate::setup::ManeuverKind;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-
-use super::*;
 
 #[derive(clap::Args)]
 /// The flags of `pmm run`.

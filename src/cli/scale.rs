@@ -1,12 +1,11 @@
 //! `pmm scale`: a coefficient set carried to another ship length (`pmm::studies::scale`).
 
-use std::path::PathBuf;
-use std::process::ExitCode;
-
+use crate::cli::args::BodyArgs;
+use crate::cli::{create_dir, exit_with, write_error, CliError};
 use pmm::coefficients::CoefficientFile;
 use pmm::studies::scale::{scale, ScaleOptions};
-
-use super::*;
+use std::path::PathBuf;
+use std::process::ExitCode;
 
 /// The flags of `pmm scale`.
 #[derive(clap::Args)]

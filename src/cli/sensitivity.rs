@@ -1,9 +1,9 @@
 //! `pmm sensitivity`: Mucha's ranking (`pmm::studies::sensitivity::rank`).
 
+use crate::cli::args::{Format, SimArgs};
+use crate::cli::{exit_with, study};
 use std::path::PathBuf;
 use std::process::ExitCode;
-
-use super::*;
 
 #[derive(clap::Args)]
 /// The flags of `pmm sensitivity`.

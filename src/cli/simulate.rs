@@ -1,11 +1,11 @@
 //! `pmm simulate`: one maneuver of a model, measured and written by
 //! `pmm::simulate::output`.
 
-use crate::cli::{write_error, CliError};
+use crate::cli::args::{load_models, sim_setup, SimArgs};
+use crate::cli::{exit_status, flag, write_error, CliError, Exit};
+use pmm::simulate::{output, read_measured_with, simulate, Maneuver, RecordColumns, ShipModel};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-
-use super::*;
 
 #[derive(clap::Args)]
 /// The flags of `pmm simulate`.
@@ -47,7 +47,6 @@ pub fn run(a: Args) -> ExitCode {
 
 /// `--measured`: the record's measures and the model's on the record's rudder history.
 fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
-    use pmm::simulate::*;
     let files = load_models(&a.models, &a.args)?;
     let model = ShipModel::from_files(&files)?;
     let (maneuver, opts) = sim_setup(&files, &a.args)?;
@@ -106,7 +105,6 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
 }
 
 fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<Exit, CliError> {
-    use pmm::simulate::*;
     let files = load_models(models, a)?;
     let model = ShipModel::from_files(&files)?;
     let (maneuver, opts) = sim_setup(&files, a)?;

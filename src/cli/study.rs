@@ -1,10 +1,10 @@
 //! `pmm sensitivity`, `pmm replace` and `pmm reduce`: parse, call the library, print.
 
-use crate::cli::pick_config;
+use super::{load_models, read_models, sim_setup, Format, SimArgs};
+use crate::cli::args::pick_config;
 use crate::cli::{create_dir, flag, write_error, write_file, CliError};
-use std::path::{Path, PathBuf};
-
 use pmm::coefficients::{merge, CoefficientFile};
+use pmm::core::terms::Term;
 use pmm::identify::{fit_run, IdentifyOptions};
 use pmm::ingest::{read_campaign, read_record};
 use pmm::present::plot::{bar_chart, Bar};
@@ -12,9 +12,7 @@ use pmm::studies::reduce::{self, Reduction, RunNrms};
 use pmm::studies::sensitivity::{
     rank, replacement_study, select, Deviation, RankOptions, Scenario, TurningParameters, Weights,
 };
-use pmm::core::terms::Term;
-
-use super::{load_models, read_models, sim_setup, Format, SimArgs};
+use std::path::{Path, PathBuf};
 
 /// The turning-circle scenario of the simulator flags (zig-zags have no turning circle).
 fn scenario(files: &[CoefficientFile], a: &SimArgs) -> Result<Scenario, CliError> {
@@ -142,7 +140,11 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
             .filter(|r| r.deviation.is_some())
             .map(|r| Bar {
                 label: if opts.perturbations.len() > 1 {
-                    format!("{} {}%", r.name, pmm::core::text::num(r.perturbation * 100.0))
+                    format!(
+                        "{} {}%",
+                        r.name,
+                        pmm::core::text::num(r.perturbation * 100.0)
+                    )
                 } else {
                     r.name.clone()
                 },

@@ -1,12 +1,11 @@
 //! `pmm synth`: the virtual PMM (`pmm::identify::synth`).
 
+use crate::cli::args::pair;
+use crate::cli::{exit_with, flag, CliError};
 use pmm::coefficients::CoefficientFile;
+use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
 use std::path::PathBuf;
 use std::process::ExitCode;
-
-use super::*;
-
-use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
 
 #[derive(clap::Args)]
 /// The flags of `pmm synth`.

@@ -2,19 +2,20 @@
 
 use crate::cli::{create_dir, flag, write_error, write_file, CliError};
 use clap::Subcommand;
-use std::path::{Path, PathBuf};
-
 use indexmap::IndexMap;
 use pmm::coefficients::{write_atomic, CoefficientFile, Derivative, Ship, FORMAT};
-use pmm::ingest::read_table;
-use pmm::devices::network::{train_ensemble, Damping, EnsembleOptions, Network, Role, TrainOptions};
-use pmm::present::plot::{panels_plot, Panel, Series, Style};
+use pmm::devices::network::{
+    train_ensemble, Damping, EnsembleOptions, Network, Role, TrainOptions,
+};
 use pmm::devices::thruster::{
     azimuth_terms, operating_point, ship_fixed, yaw_coefficient, AzimuthCurve, Propulsion,
     TablePoint,
 };
+use pmm::ingest::read_table;
+use pmm::present::plot::{panels_plot, Panel, Series, Style};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
+use std::path::{Path, PathBuf};
 
 fn list(s: &str) -> Vec<String> {
     s.split(',')
@@ -514,7 +515,12 @@ fn train_metrics(
 }
 
 /// The chosen network and its mean squared errors, one line each.
-fn print_training(best: &pmm::devices::network::Member, sizes: &[usize], members: usize, roles: &[Role]) {
+fn print_training(
+    best: &pmm::devices::network::Member,
+    sizes: &[usize],
+    members: usize,
+    roles: &[Role],
+) {
     let net = &best.network;
     let count = |r: Role| roles.iter().filter(|x| **x == r).count();
     let layers: Vec<String> = sizes.iter().map(|h| h.to_string()).collect();

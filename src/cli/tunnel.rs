@@ -1,13 +1,13 @@
 //! `pmm thruster tunnel`: the bow tunnel thruster's operating point (Eq. 4.31–4.34),
 //! and a device file calibrated to a measured increment.
 
-use std::path::PathBuf;
-
+use crate::cli::args::{pair, word};
+use crate::cli::{create_dir, flag, write_error, CliError};
 use indexmap::IndexMap;
 use pmm::coefficients::{CoefficientFile, FORMAT};
 use pmm::devices::tunnel::{Direction, SpeedPoint, TunnelThruster};
-
-use super::*;
+use pmm::simulate::setup::Side;
+use std::path::PathBuf;
 
 /// The flags of `pmm thruster tunnel`.
 #[derive(clap::Args)]

@@ -1,10 +1,10 @@
 //! `pmm uncertainty`: derivative sets drawn from the identification's covariance,
 //! simulated, and the maneuver's measures summarized (`pmm::studies::uncertainty`).
 
+use crate::cli::args::{read_models, sim_setup, SimArgs};
+use crate::cli::{bar, create_dir, exit_status, flag, write_file, CliError, Exit};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-
-use super::*;
 
 #[derive(clap::Args)]
 /// The flags of `pmm uncertainty`.

@@ -8,12 +8,11 @@
 //! has exactly B's covariance again. The extension `cross` is optional and named by the
 //! other file's `name`.
 
+use super::{CoefficientFile, Derivative};
+use crate::core::terms::Term;
 use indexmap::IndexMap;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
-
-use super::{CoefficientFile, Derivative};
-use crate::core::terms::Term;
 
 /// The joint covariance of a set's nondimensional derivatives (spec §3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,10 +1,9 @@
 //! The sum of coefficient files ([`merge`]): the model that `pmm simulate A B ...`
 //! integrates, and the checks that the files describe one ship.
 
-use indexmap::IndexMap;
-
 use super::{merged_covariance, CoefficientFile, Derivative, Ship, FORMAT};
 use crate::core::terms::Term;
+use indexmap::IndexMap;
 
 /// Two coefficient files that cannot be added up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -166,13 +165,13 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
     let mut sum: IndexMap<Term, (f64, f64, bool)> = IndexMap::new();
     for f in files {
         for (name, d) in &f.derivatives {
-            let t: Term = name
-                .parse()
-                .map_err(|e: crate::core::terms::TermError| MergeError::Name {
-                    file: f.name.clone(),
-                    name: name.clone(),
-                    message: e.to_string(),
-                })?;
+            let t: Term =
+                name.parse()
+                    .map_err(|e: crate::core::terms::TermError| MergeError::Name {
+                        file: f.name.clone(),
+                        name: name.clone(),
+                        message: e.to_string(),
+                    })?;
             let e = sum.entry(t).or_insert((0.0, 0.0, true));
             e.0 += d.nd;
             match d.se {

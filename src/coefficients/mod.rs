@@ -1,19 +1,17 @@
 //! The coefficient file (`shared/spec/interfaces.md` §3): what identification writes
 //! and the simulator reads, and the evaluation of a coefficient set along a motion.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
-
+use crate::core::terms::{Force, MotionState, Term};
 use indexmap::IndexMap;
 use serde::{Deserialize, Serialize};
-
-use crate::core::terms::{Force, MotionState, Term};
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 mod covariance;
 mod devices;
 mod merge;
-pub use covariance::*;
-pub use devices::*;
+pub use covariance::{increment_covariance, merged_covariance, Covariance, CrossCovariance};
+pub use devices::{AzimuthOptions, AzimuthThruster, RudderSpec, ThrusterMode};
 pub use merge::{merge, MergeError};
 
 /// The format tag written and accepted.

@@ -18,11 +18,9 @@
 //! the yaw angle causes in the yaw tests (u_s = U/cos ψ, Eq. 5.15) is not part of the
 //! motion: Δu = 0 in yaw and sway-yaw tests.
 
-use std::f64::consts::PI;
-
-use serde::{Deserialize, Serialize};
-
 use crate::core::terms::MotionState;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
 
 /// The kind of captive test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -246,8 +244,8 @@ impl Motion {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::core::motion::{Motion, TestKind};
     #[test]
     fn lateral_path_derivative_matches_eq_5_18() {
         let m = Motion::new(

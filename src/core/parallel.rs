@@ -53,8 +53,8 @@ pub fn map<T: Send>(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::core::parallel::map;
     #[test]
     fn parallel_map_keeps_order_whatever_the_threads() {
         let f = |i: usize| (i as f64).sqrt().sin();

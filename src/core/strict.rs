@@ -2,9 +2,8 @@
 //! named with the nearest known one, and only regular files inside the folder they
 //! belong to.
 
-use std::path::{Component, Path, PathBuf};
-
 use serde::de::{DeserializeOwned, Deserializer, MapAccess, SeqAccess, Visitor};
+use std::path::{Component, Path, PathBuf};
 
 /// A JSON text that is not what the reader expects: where and why.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -209,8 +208,8 @@ pub fn people(msg: &str) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::core::strict::{from_str, inside, io_text, no_duplicate_keys, Path, PathBuf};
     #[test]
     fn duplicate_keys_are_found_at_any_depth() {
         assert!(no_duplicate_keys(r#"{"a": 1, "b": {"c": 2, "d": 3}}"#).is_ok());

@@ -18,12 +18,11 @@
 //! `b` of r, `c` of (u̇ or v̇) and `d` of ṙ,
 //! `T' = T / (½ ρ U^(2−a−b−2c−2d) L^(2+b+c+2d))`, with one more power of L for N.
 
+use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::fmt;
 use std::str::FromStr;
 use std::sync::OnceLock;
-
-use serde::{Deserialize, Serialize};
 
 /// The force or moment a derivative belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -517,8 +516,8 @@ pub fn table_6_2_terms() -> Vec<Term> {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::core::terms::{parse_factors, Term, TermError, Var, THESIS_SPELLINGS};
     #[test]
     fn thesis_spellings_are_distinct() {
         let mut seen = std::collections::HashSet::new();

@@ -175,8 +175,8 @@ impl Front {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::core::text::{fixed, nearest, num, opt, unknown_key};
     #[test]
     fn numbers_read_as_people_write_them() {
         assert_eq!(num(103.3), "103.3");

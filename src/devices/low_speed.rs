@@ -197,7 +197,10 @@ impl LowSpeed {
         match &self.drag_coefficient {
             CrossFlowDrag::Uniform(c) if !(c.is_finite() && *c >= 0.0) => {
                 return Err(bad(
-                    format!("drag_coefficient = {} is not ≥ 0", crate::core::text::num(*c)),
+                    format!(
+                        "drag_coefficient = {} is not ≥ 0",
+                        crate::core::text::num(*c)
+                    ),
                     cd_fix,
                 ));
             }
@@ -219,7 +222,10 @@ impl LowSpeed {
         let r0 = self.resistance_at_u0_n;
         if !(r0.is_finite() && r0 >= 0.0) {
             return Err(bad(
-                format!("resistance_at_u0_n = {} is not ≥ 0", crate::core::text::num(r0)),
+                format!(
+                    "resistance_at_u0_n = {} is not ≥ 0",
+                    crate::core::text::num(r0)
+                ),
                 "give the hull's straight-ahead resistance at U0 [N]",
             ));
         }

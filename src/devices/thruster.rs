@@ -301,8 +301,8 @@ pub fn kfx_max(j: f64, reverse: bool) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::devices::thruster::{induced_advance, polyfit, polyval};
     #[test]
     fn polyfit_recovers_a_cubic() {
         let x: Vec<f64> = (0..7).map(|i| i as f64 * 0.2).collect();

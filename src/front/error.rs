@@ -15,14 +15,13 @@
 //! assert_eq!(f.file.as_deref(), Some("no/such.coefficients.json"));
 //! ```
 
-use std::path::Path;
-
 use crate::coefficients::CoefficientError;
 use crate::identify::IdentifyError;
 use crate::ingest::IngestError;
 use crate::simulate::setup::SetupError;
 use crate::simulate::SimError;
 use crate::studies::uncertainty::UncertaintyError;
+use std::path::Path;
 
 /// What an error says, field by field (None where the error does not concern one).
 #[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
@@ -161,7 +160,15 @@ fn ingest(e: &IngestError, f: &mut ErrorFields) {
             column,
             value,
             ..
-        } => cell(f, p, run, *line, column, crate::core::text::num(*value), "s"),
+        } => cell(
+            f,
+            p,
+            run,
+            *line,
+            column,
+            crate::core::text::num(*value),
+            "s",
+        ),
         #[allow(unreachable_patterns)]
         _ => {}
     }
@@ -250,8 +257,8 @@ pub fn fields(e: &(dyn std::error::Error + 'static)) -> ErrorFields {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::front::error::{fields, IdentifyError, IngestError, SetupError, SimError};
     #[test]
     fn a_bad_cell_gives_every_field() {
         let e = IngestError::BadCell {

@@ -8,11 +8,10 @@
 //! finite. A violation is returned as `Err` with what was found; the harness turns it
 //! into a failure.
 
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use crate::coefficients::CoefficientFile;
 use crate::ingest::{read_campaign, read_record};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// A broken contract: what the reader did that it must never do (a non-finite value
 /// it returned, an error that is not typed), in words.
@@ -255,18 +254,19 @@ pub fn crab_seed(root: &Path) -> Result<Vec<u8>, String> {
     }
     let mut file = crate::coefficients::merge(&files).map_err(|e| e.to_string())?;
     file.covariance = None;
-    file.tunnel_thrusters.push(crate::devices::tunnel::TunnelThruster {
-        name: "bow".into(),
-        x_m: 30.0,
-        y_m: 0.0,
-        diameter_m: 1.93,
-        rate_hz: 5.2917,
-        thrust_ratio: 0.68,
-        kt_line: [-0.6, 0.98826],
-        direction: crate::devices::tunnel::Direction::Starboard,
-        setting: 1.0,
-        speed_table: Vec::new(),
-    });
+    file.tunnel_thrusters
+        .push(crate::devices::tunnel::TunnelThruster {
+            name: "bow".into(),
+            x_m: 30.0,
+            y_m: 0.0,
+            diameter_m: 1.93,
+            rate_hz: 5.2917,
+            thrust_ratio: 0.68,
+            kt_line: [-0.6, 0.98826],
+            direction: crate::devices::tunnel::Direction::Starboard,
+            setting: 1.0,
+            speed_table: Vec::new(),
+        });
     serde_json::to_vec_pretty(&file).map_err(|e| e.to_string())
 }
 

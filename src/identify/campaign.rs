@@ -1,10 +1,13 @@
 //! A whole campaign: read and fit in parallel, group, solve, couple the speeds, check.
 
+use crate::identify::checks::{consistency_warnings, reconstruct};
+use crate::identify::fit::{fit_run, run_warnings};
+use crate::identify::groups::{build_groups, identify_group};
+use crate::identify::speeds::couple_speeds;
+use crate::identify::{
+    IdentifyError, IdentifyOptions, IdentifyOutcome, IdentifyReport, RunFit, Warning,
+};
 use crate::ingest::{self, Campaign};
-
-use super::*;
-#[allow(unused_imports)]
-use super::{checks::*, fit::*, groups::*, speeds::*, srm::*};
 
 /// Reads, fits and identifies a whole campaign; strict: any error fails the whole.
 pub fn identify_campaign(
@@ -183,8 +186,9 @@ pub fn bootstrap_fits(
                 channel: 't',
                 source,
             };
-            let basis = crate::identify::fourier::Basis::new(&f.window_time, m.omega, m.phase_time, order)
-                .map_err(fit_err)?;
+            let basis =
+                crate::identify::fourier::Basis::new(&f.window_time, m.omega, m.phase_time, order)
+                    .map_err(fit_err)?;
             let n = f.window_time.len();
             let block = block.clamp(1, n.max(1));
             let mut rng = rand::rngs::StdRng::seed_from_u64(

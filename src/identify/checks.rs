@@ -3,10 +3,8 @@
 
 use crate::coefficients::Model;
 use crate::core::terms::{Force, Term};
-
-use super::*;
-#[allow(unused_imports)]
-use super::{fit::*, groups::*, speeds::*, srm::*};
+use crate::identify::groups::{group_runs, Group};
+use crate::identify::{GroupResult, Reconstruction, RunFit, Warning, WarningKind};
 
 /// The window's range and its RMS about the mean, per channel.
 pub(super) fn window_stats(run: &RunFit) -> [(f64, f64); 3] {

@@ -1,13 +1,10 @@
 //! The Fourier stage of a run: the fit over the last whole periods, the convergence
 //! check of the last period (Fig. 6.4) and the run's physics warnings.
 
-use crate::identify::fourier::{self, Convergence, FourierError, LsFit};
-use crate::ingest::{Record, RunSpec};
 use crate::core::terms::Force;
-
-use super::*;
-#[allow(unused_imports)]
-use super::{checks::*, groups::*, speeds::*, srm::*};
+use crate::identify::fourier::{self, Convergence, FourierError, LsFit};
+use crate::identify::{IdentifyError, IdentifyOptions, RunFit, Warning, WarningKind};
+use crate::ingest::{Record, RunSpec};
 
 /// Fits one record.
 pub fn fit_run(

@@ -13,10 +13,9 @@
 //!   `A0 = X[0]/M`;
 //! - [`project_naive`]: the direct sums `Ak = (2/M) Σ y cos kθ`, the oracle of the tests.
 
-use std::f64::consts::PI;
-
 use nalgebra::{DMatrix, DVector};
 use rustfft::{num_complex::Complex, FftPlanner};
+use std::f64::consts::PI;
 
 /// Coefficients of one fitted series.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -486,8 +485,9 @@ pub fn convergence(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::identify::fourier::{fit_least_squares, window, PI};
+    use crate::identify::FourierError;
     fn signal(t: f64, omega: f64) -> f64 {
         let th = omega * (t - 3.0);
         1.5 + 2.0 * th.cos() - 0.5 * th.sin() + 0.25 * (2.0 * th).cos() + 0.125 * (3.0 * th).sin()

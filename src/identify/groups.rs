@@ -1,15 +1,15 @@
 //! Runs grouped by configuration and speed, each group solved: pure runs first, then
 //! the combined runs with the pure model subtracted.
 
-use nalgebra::DMatrix;
-
 use crate::coefficients::Model;
 use crate::core::motion::{Motion, TestKind};
 use crate::core::terms::{Force, Term, Var};
-
-use super::*;
-#[allow(unused_imports)]
-use super::{checks::*, fit::*, speeds::*, srm::*};
+use crate::identify::srm::{amplitude, pure_terms, solve_pure, solve_sway_yaw, test_vars};
+use crate::identify::{
+    GroupResult, Identified, IdentifyError, Method, RunFit, SrmRun, Thresholds, Warning,
+    WarningKind, NH,
+};
+use nalgebra::DMatrix;
 
 /// The structure of one (config, speed) group: which runs feed which solve.
 pub(super) struct Group<'a> {

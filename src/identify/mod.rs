@@ -27,13 +27,11 @@
 //! derivative follows from the least-squares covariance of the harmonics (white
 //! residuals) through the Jacobian of the solve.
 
-use std::path::PathBuf;
-
-use serde::Serialize;
-
+use crate::core::terms::{Force, Term};
 use crate::identify::fourier::{Convergence, FourierError, LsFit};
 use crate::ingest::{IngestError, RunSpec};
-use crate::core::terms::{Force, Term};
+use serde::Serialize;
+use std::path::PathBuf;
 
 mod campaign;
 mod checks;

@@ -1,15 +1,12 @@
 //! What identification writes: the coefficient files (spec §3, with the validity
 //! envelope) and the diagnostics.
 
-use std::collections::BTreeMap;
-
 use crate::coefficients::{CoefficientFile, Derivative, FORMAT};
-use crate::ingest::Campaign;
 use crate::core::terms::Force;
-
-use super::*;
-#[allow(unused_imports)]
-use super::{checks::*, fit::*, groups::*, speeds::*, srm::*};
+use crate::identify::groups::same_speed;
+use crate::identify::{GroupResult, IdentifyReport};
+use crate::ingest::Campaign;
+use std::collections::BTreeMap;
 
 impl IdentifyReport {
     /// The `<config>.diagnostics.json` of a configuration: each run's fits (series,

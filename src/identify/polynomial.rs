@@ -8,12 +8,11 @@
 //! part. The cubic is fitted by least squares to the pairs of the last period; the
 //! mirrored sample is interpolated linearly where the sampling does not hold it.
 
-use nalgebra::{Matrix4, Vector4};
-use serde::Serialize;
-
-use crate::identify::RunFit;
 use crate::core::motion::TestKind;
 use crate::core::terms::Force;
+use crate::identify::RunFit;
+use nalgebra::{Matrix4, Vector4};
+use serde::Serialize;
 
 /// One channel's polynomial.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -1,13 +1,10 @@
 //! The surge-coupled derivatives from runs at several speeds (Sec. 5.5.2).
 
-use nalgebra::DMatrix;
-
-use crate::ingest::Campaign;
 use crate::core::terms::{Term, Var};
-
-use super::*;
-#[allow(unused_imports)]
-use super::{checks::*, fit::*, groups::*, srm::*};
+use crate::identify::groups::same_speed;
+use crate::identify::{GroupResult, Identified, Method, Warning, WarningKind};
+use crate::ingest::Campaign;
+use nalgebra::DMatrix;
 
 /// Surge-coupled derivatives from runs at several speeds (Sec. 5.5.2, last paragraph).
 ///
@@ -83,7 +80,10 @@ pub(super) fn couple_speeds(
             for k in 1..=deg {
                 let c: f64 = (0..si.len()).map(|i| pinv[(k, i)] * si[i]).sum();
                 let mut factors = t.factors().to_vec();
-                factors.extend(std::iter::repeat_n(crate::core::terms::Factor::plain(Var::U), k));
+                factors.extend(std::iter::repeat_n(
+                    crate::core::terms::Factor::plain(Var::U),
+                    k,
+                ));
                 let term = Term::new(t.force(), factors);
                 let scale = term.prime_scale(rho, lpp, u0);
                 added.push(Identified {

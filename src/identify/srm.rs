@@ -1,14 +1,10 @@
 //! The single-run and multiple-run solves (Tab. 5.5, Eq. 5.21–5.25) and the sway-yaw
 //! system (Eq. 5.27–5.29), as least squares over the harmonics with their covariance.
 
-use nalgebra::{DMatrix, DVector};
-
 use crate::core::motion::{Motion, TestKind};
 use crate::core::terms::{Force, Term, Var};
-
-use super::*;
-#[allow(unused_imports)]
-use super::{checks::*, fit::*, groups::*, speeds::*};
+use crate::identify::NH;
+use nalgebra::{DMatrix, DVector};
 
 /// The pure-test unknowns for variable x: `[T0, Tx, Txdot, Txx, Txdotx, Txxx, Txdotxx]`.
 pub(super) fn pure_terms(force: Force, x: Var, xdot: Var) -> [Term; 7] {

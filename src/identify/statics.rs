@@ -8,12 +8,11 @@
 //! and its X, Y, N are regressed on the monomials of the chosen terms, F = Σ T_k m_k,
 //! so that T_k is the SI derivative and T′_k = T_k / prime scale (Tab. 5.1–5.2).
 
-use nalgebra::{DMatrix, DVector};
-
-use crate::ingest::{Campaign, StaticRun};
 use crate::core::terms::{Force, MotionState, Term};
-
-use super::*;
+use crate::identify::{GroupResult, Identified, IdentifyError, Method, Warning, WarningKind};
+use crate::ingest::{Campaign, StaticRun};
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
 
 /// The regression of one configuration's static runs.
 #[derive(Debug, Clone, Serialize)]

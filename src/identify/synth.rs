@@ -10,15 +10,13 @@
 //! `transient·rms·e^(−t/τ)`, ripple `ripple·rms·sin(2πf t + cπ/3)` for channel c = 0, 1, 2;
 //! then the record is converted to the solver frame and to kN where asked.
 
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
-
+use crate::coefficients::{write_atomic, CoefficientFile};
+use crate::core::motion::{Motion, TestKind};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use serde_json::json;
-
-use crate::coefficients::{write_atomic, CoefficientFile};
-use crate::core::motion::{Motion, TestKind};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 /// The most samples one virtual record may hold (`pmm synth`).
 pub const MAX_SAMPLES: usize = 10_000_000;

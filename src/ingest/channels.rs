@@ -4,10 +4,9 @@
 //! (`forces: total`), to which the tested body's rigid-body inertial force of the
 //! prescribed motion is added back.
 
-use serde_json::{Map, Value};
-
 use super::manifest::RunCtx;
-use super::*;
+use crate::ingest::{IngestError, RecordFormat, RunSpec};
+use serde_json::{Map, Value};
 
 /// How ship axes follow from a record's axes: ship axis i is `sign[i]` times record
 /// axis `from[i]` (0 x, 1 y, 2 z). Both frames are right-handed, so a moment turns

@@ -1,10 +1,10 @@
 //! Telling a record's format and reading its header line: format detection, CSV
 //! header splitting, the units and aliases of CFD headers, duplicate names.
 
+use crate::ingest::{IngestError, RecordFormat};
 use std::fs::File;
+use std::io::Read;
 use std::path::Path;
-
-use super::*;
 
 /// Opens a regular file (see [`crate::core::strict::regular_file`]): a folder, a pipe or a
 /// device is refused before it is opened.
@@ -187,7 +187,6 @@ pub fn detect_format(path: &Path) -> Result<RecordFormat, FormatProblem> {
     }
     let mut head = vec![0u8; 4096];
     let n = {
-        use std::io::Read;
         let mut f = open_file(path).map_err(FormatProblem::Io)?;
         f.read(&mut head).map_err(FormatProblem::Io)?
     };
@@ -233,7 +232,6 @@ pub fn detect_format(path: &Path) -> Result<RecordFormat, FormatProblem> {
 /// first 1 MiB), so that the file is not opened again for them. The message says where
 /// the first problem is.
 pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
-    use std::io::Read;
     let mut f = open_file(path).map_err(|e| crate::core::strict::io_text(&e))?;
     let mut buf = vec![0u8; 1 << 20];
     let (mut line, mut column) = (1usize, 0usize);
@@ -247,7 +245,9 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
         format!("line {line}, column {column}: a carriage return that is not followed by a line feed; fix: save the file with LF or CRLF line ends")
     };
     loop {
-        let n = f.read(&mut buf).map_err(|e| crate::core::strict::io_text(&e))?;
+        let n = f
+            .read(&mut buf)
+            .map_err(|e| crate::core::strict::io_text(&e))?;
         if n == 0 {
             break;
         }

@@ -1,11 +1,10 @@
 //! `pmm inspect`: what a record file holds before a manifest is written.
 
+use crate::ingest::detect::{detect_format, header_aliases, header_unit, open_file, strip_unit};
+use crate::ingest::table::read_text_table;
+use crate::ingest::{IngestError, RecordFormat};
+use polars::prelude::{DataType, ParquetReader, SerReader};
 use std::path::{Path, PathBuf};
-
-use polars::prelude::*;
-
-use super::detect::*;
-use super::*;
 
 /// One column of an inspected file.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

@@ -1,13 +1,15 @@
 //! The campaign manifest (spec §2): every key checked, every number checked for
 //! finiteness and range, all problems of all runs reported together.
 
-use std::path::Path;
-
-use serde_json::{Map, Value};
-
 use super::run::parse_run;
-use super::*;
+use crate::coefficients::RigidBody;
+use crate::ingest::channels::Forces;
+use crate::ingest::{
+    Campaign, Columns, FullScale, IngestError, RunSpec, Ship, MAX_PERIODS, MAX_SPEED,
+};
+use serde_json::{Map, Value};
 use std::collections::HashSet;
+use std::path::Path;
 
 pub(super) fn default_columns() -> Columns {
     Columns {
@@ -387,7 +389,6 @@ fn parse_model(
 
 /// `rigid_body`: `separate` or `in-derivatives` (the convention of the identified sets).
 fn parse_rigid_body(top: &mut RunCtx, v: Option<&Value>) -> Option<crate::coefficients::RigidBody> {
-    use crate::coefficients::RigidBody;
     match v?.as_str() {
         Some("separate") => Some(RigidBody::Separate),
         Some("in-derivatives") => Some(RigidBody::InDerivatives),
@@ -412,7 +413,6 @@ fn check_totals(
     runs: &mut [RunSpec],
     rigid_body: Option<crate::coefficients::RigidBody>,
 ) {
-    use crate::coefficients::RigidBody;
     for r in runs.iter_mut() {
         let id = Some(r.id.clone());
         match (r.forces, rigid_body) {

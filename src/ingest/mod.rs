@@ -6,10 +6,9 @@
 //! row (1-based line of the file), column and value, with what to fix. A manifest with
 //! several bad runs reports all of them ([`read_campaign`] returns a list).
 
-use std::path::PathBuf;
-
 use crate::coefficients::Ship;
 use crate::core::motion::{Motion, TestKind};
+use std::path::PathBuf;
 
 /// File formats of force records.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

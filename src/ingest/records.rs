@@ -1,11 +1,19 @@
 //! Force records: the four mapped columns of a CSV, Parquet, OpenFOAM, STAR-CCM+ or
 //! CFX file, in SI units and ship axes, with their file lines.
 
-use polars::prelude::*;
-
-use super::detect::*;
 use super::manifest::unit_factor;
-use super::*;
+use crate::ingest::detect::{
+    check_csv_text, duplicate_header, header_unit, open_file, resolve_header, split_header,
+    strip_unit,
+};
+use crate::ingest::{
+    Frame, IngestError, PathBuf, Record, RecordFormat, RunSpec, MAX_ABS_FORCE, MAX_ABS_TIME,
+};
+use polars::prelude::{
+    Column, CsvReadOptions, DataFrame, DataType, Field, ParquetReader, PolarsError, Schema,
+    SerReader,
+};
+use std::sync::Arc;
 
 /// The four mapped columns of a record in SI units, with each row's 1-based file line.
 struct Columns4 {
@@ -23,18 +31,19 @@ struct Columns4 {
 /// The four columns in SI, with each row's 1-based line in the file.
 fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
     if run.format == RecordFormat::OpenFoam {
-        let raw = crate::ingest::openfoam::read(&run.file, run.moment_file.as_deref()).map_err(|e| {
-            IngestError::RecordParse {
-                path: e.path.clone(),
-                run: run.id.clone(),
-                format: "OpenFOAM forces",
-                message: if e.line > 0 {
-                    format!("line {}: {}", e.line, e.message)
-                } else {
-                    e.message
-                },
-            }
-        })?;
+        let raw =
+            crate::ingest::openfoam::read(&run.file, run.moment_file.as_deref()).map_err(|e| {
+                IngestError::RecordParse {
+                    path: e.path.clone(),
+                    run: run.id.clone(),
+                    format: "OpenFOAM forces",
+                    message: if e.line > 0 {
+                        format!("line {}: {}", e.line, e.message)
+                    } else {
+                        e.message
+                    },
+                }
+            })?;
         let t = raw.time.iter().map(|v| v * run.units.time).collect();
         let f = |c: &[f64], k: f64| c.iter().map(|v| v * k).collect::<Vec<f64>>();
         return Ok(Columns4 {

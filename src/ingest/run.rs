@@ -1,12 +1,15 @@
 //! One run of a manifest: its motion (test, speed, ω, amplitudes in range), its files
 //! (inside the manifest's folder), columns, units, frame and periods.
 
-use std::path::{Path, PathBuf};
-
-use serde_json::{Map, Value};
-
 use super::manifest::{default_columns, unit_factor, RunCtx, RUN_KEYS};
-use super::*;
+use crate::ingest::channels::Body;
+use crate::ingest::detect::detect_format;
+use crate::ingest::{
+    Columns, Frame, Motion, RecordFormat, RunSpec, Ship, TestKind, UnitScale, MAX_AMPLITUDE,
+    MAX_PERIODS, MAX_SPEED, MIN_AMPLITUDE,
+};
+use serde_json::{Map, Value};
+use std::path::{Path, PathBuf};
 
 pub(super) fn parse_run(
     ctx: &mut RunCtx,

@@ -30,13 +30,12 @@
 //! means over the steady window (default: its second half), with standard errors from
 //! batch means ([`steady_mean`]); a record that drifts is noted.
 
-use std::path::Path;
-
-use serde_json::{Map, Value};
-
 use super::manifest::RunCtx;
-use super::*;
 use crate::core::terms::{Force, Term};
+use crate::ingest::table::TextTable;
+use crate::ingest::{IngestError, MAX_SPEED};
+use serde_json::{Map, Value};
+use std::path::Path;
 
 /// The kind of a static run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]

@@ -1,11 +1,9 @@
 //! Data tables (thruster data, training data, schedules): named numeric columns.
 
+use crate::ingest::detect::{check_csv_text, duplicate_header, open_file};
+use crate::ingest::IngestError;
+use polars::prelude::{CsvReadOptions, DataType, SerReader};
 use std::path::{Path, PathBuf};
-
-use polars::prelude::*;
-
-use super::detect::*;
-use super::*;
 
 /// Numeric columns of a CSV table (thruster data, network training data).
 #[derive(Debug, Clone, PartialEq)]

@@ -3,7 +3,7 @@
 //! the maneuver the record shows, and the report section that sets them side by side.
 
 use super::sections::ReportCtx;
-use super::*;
+use crate::pipeline::{plot_block, Block, Ctx, Models, PipelineOptions, Results, ShipModel};
 use crate::present::report::{Section, Table};
 use crate::simulate::{output, Maneuver, Measured};
 
@@ -95,7 +95,11 @@ pub(super) fn measured_sections(r: &ReportCtx, sections: &mut Vec<Section>) {
                     v.and_then(|v| v.as_f64())
                         .map_or("–".into(), |x| crate::core::text::num_sig(x, 5))
                 };
-                vec![crate::present::plot::measure_label(k), f(Some(v)), f(b.get(k))]
+                vec![
+                    crate::present::plot::measure_label(k),
+                    f(Some(v)),
+                    f(b.get(k)),
+                ]
             })
             .collect();
         let mut blocks = vec![

@@ -28,16 +28,17 @@ mod uncertainty;
 
 pub use measured::MeasuredInput;
 
-use serde::Serialize;
-
 use crate::coefficients::{merge, write_atomic, CoefficientFile};
-use crate::studies::compare::{compare, increment, Comparison, TestAmplitudes};
 use crate::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
 use crate::ingest::{read_campaign, Campaign};
-use crate::studies::reduce::{preset, Preset, Reduction};
 use crate::present::report::{Block, Document};
-use crate::studies::sensitivity::{rank, Deviation, RankOptions, Ranking, Scenario, TurningParameters};
 use crate::simulate::{simulate, turning_metrics, ShipModel, TurningMetrics};
+use crate::studies::compare::{compare, increment, Comparison, TestAmplitudes};
+use crate::studies::reduce::{preset, Preset, Reduction};
+use crate::studies::sensitivity::{
+    rank, Deviation, RankOptions, Ranking, Scenario, TurningParameters,
+};
+use serde::Serialize;
 
 /// Options of a pipeline run.
 #[derive(Debug, Clone)]
@@ -360,7 +361,8 @@ fn plots_stage(cx: &mut Ctx, campaign: &Campaign, report: &IdentifyReport) {
     let r = std::fs::create_dir_all(&plots_dir)
         .map_err(|e| e.to_string())
         .and_then(|_| {
-            crate::present::plot::campaign_plots(&plots_dir, report, campaign).map_err(|e| e.to_string())
+            crate::present::plot::campaign_plots(&plots_dir, report, campaign)
+                .map_err(|e| e.to_string())
         })
         .map(|v| v.iter().map(|p| cx.rel(p)).collect());
     cx.record("plots", r);

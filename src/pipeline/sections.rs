@@ -2,10 +2,12 @@
 //! stages, the identification, the comparison, the turns, the rankings, the maneuver
 //! uncertainty, the reduced models and the fits.
 
-use std::path::Path;
-
-use super::*;
+use crate::pipeline::{
+    f3, opt3, plot_block, Campaign, Deviation, IdentifyReport, PipelineOptions, Results,
+    StageRecord, Status,
+};
 use crate::present::report::{Block, Section, Table};
+use std::path::Path;
 
 /// What every section may draw on.
 #[derive(Clone, Copy)]

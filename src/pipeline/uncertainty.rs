@@ -3,7 +3,7 @@
 //! and its report section beside Mucha's ranking.
 
 use super::sections::ReportCtx;
-use super::*;
+use crate::pipeline::{plot_block, Block, Ctx, Models, Path, PipelineOptions, Results};
 use crate::present::report::{Section, Table};
 use crate::studies::uncertainty::{headline, study, Source, Study};
 

@@ -95,7 +95,8 @@ impl Table {
                     .iter()
                     .filter_map(|r| r.get(k))
                     .filter(|c| !c.is_empty());
-                if col.clone().next().is_some() && col.all(|c| crate::present::latex::is_number(c)) {
+                if col.clone().next().is_some() && col.all(|c| crate::present::latex::is_number(c))
+                {
                     'r'
                 } else {
                     'l'
@@ -316,8 +317,8 @@ impl Document {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::present::report::{Block, Document, Section, Table};
     fn t() -> Table {
         Table {
             caption: "Y_rrv & friends <1%>".into(),

@@ -3,8 +3,8 @@
 
 use std::fmt::Write as _;
 
-use crate::identify::{GroupResult, Identified, Reconstruction};
 use crate::core::terms::{table_6_2_monomials, Force, Term};
+use crate::identify::{GroupResult, Identified, Reconstruction};
 
 /// Output formats of `pmm identify`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

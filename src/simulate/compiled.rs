@@ -6,11 +6,10 @@
 //! then computed once. [`ShipModel::system_by_terms`] keeps the term-by-term
 //! evaluation as the reference it is tested against.
 
-use nalgebra::{Matrix3, Vector3};
-
 use super::model::SimTerm;
 use super::SpeedScaling;
 use crate::core::terms::{Factor, Var};
+use nalgebra::{Matrix3, Vector3};
 
 /// Δu, v, r, δ, |Δu|, |v|, |r|, |δ|.
 const BASES: usize = 8;

@@ -14,11 +14,10 @@
 //! the low-speed model ([`crate::devices::low_speed`]), which a crab needs: the identified
 //! derivatives are an expansion about U0.
 
-use serde::Serialize;
-
 use super::model::ShipModel;
 use super::{SimError, State};
 use crate::coefficients::ThrusterMode;
+use serde::Serialize;
 
 /// A crab's heading hold.
 #[derive(Debug, Clone)]

@@ -1,10 +1,8 @@
 //! Time integration: the steering gear, Euler (Eq. 5.33–5.37) and RK4 steps.
 
+use crate::simulate::model::{ShipModel, State};
+use crate::simulate::SimError;
 use serde::Serialize;
-
-use super::*;
-#[allow(unused_imports)]
-use super::{maneuver::*, measures::*, model::*, trim::*, validity::*};
 
 /// The steering gear.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -1,8 +1,12 @@
 //! Maneuvers and their runs: turning circles, zig-zags, command schedules.
 
-use super::*;
-#[allow(unused_imports)]
-use super::{integrate::*, measures::*, model::*, trim::*, validity::*};
+use crate::simulate::integrate::{step, Integrator, Rudder};
+use crate::simulate::model::{ShipModel, State};
+use crate::simulate::trim::{trim, Trim};
+use crate::simulate::validity::{
+    divergence, Divergence, DivergenceKind, EnvelopeTracker, RunValidity, MAX_STEPS,
+};
+use crate::simulate::SimError;
 
 /// A rudder command schedule. Commands are absolute angles (from midships): the trim
 /// only sets the approach; at execute the rudder goes from the trim angle to the command.

@@ -17,9 +17,11 @@
 //! (the first that leaves its initial value by more than 0.5°, traced back to where it
 //! leaves it by more than 0.05°); the run starts there, at the origin, heading 0.
 
+use crate::simulate::maneuver::{simulate, Maneuver, Run, RunOptions};
+use crate::simulate::model::{ShipModel, State};
+use crate::simulate::validity::RunValidity;
+use crate::simulate::{output, SimError};
 use std::path::Path;
-
-use super::*;
 
 /// A measured maneuver as a run.
 #[derive(Debug, Clone)]

@@ -1,10 +1,9 @@
 //! The measures of a run: turning-circle and zig-zag parameters, the IMO MSC.137(76)
 //! criteria.
 
+use crate::simulate::maneuver::Run;
+use crate::simulate::model::State;
 use serde::Serialize;
-
-#[allow(unused_imports)]
-use super::{integrate::*, maneuver::*, model::*, trim::*, validity::*};
 
 /// Interpolated time at which `f` (monotone near the crossing) reaches `level`.
 pub(super) fn crossing(

@@ -32,7 +32,10 @@ pub use crab::{crab_metrics, CrabMetrics};
 pub use integrate::{step, Integrator, Rudder};
 pub use maneuver::{simulate, Maneuver, Run, RunOptions};
 pub use measured::{read_measured, read_measured_with, Beside, Measured, RecordColumns};
-pub use measures::*;
+pub use measures::{
+    imo_overshoot1_10, imo_overshoot2_10, imo_turning, imo_zigzag, turning_metrics, zigzag_metrics,
+    Criterion, TurningMetrics, ZigZagMetrics,
+};
 pub use model::{ShipModel, State, ThrusterState};
 pub use trim::{trim, Trim};
 pub use validity::{

@@ -1,18 +1,15 @@
 //! The ship model: the terms of the coefficient files evaluated at a state, the
 //! azimuth thruster devices (Eq. 6.18, 6.25–6.28), the mass matrix (Eq. 5.3, 5.32).
 
-use nalgebra::{Matrix3, Vector3};
-use serde::Serialize;
-
+use super::compiled::CompiledModel;
+use crate::coefficients::SpeedScaling;
 use crate::coefficients::{
     AzimuthOptions, AzimuthThruster, CoefficientFile, ThrusterMode, Validity,
 };
 use crate::core::terms::{Factor, MotionState, Term, Var};
-
-use super::compiled::CompiledModel;
-use super::*;
-#[allow(unused_imports)]
-use super::{integrate::*, maneuver::*, measures::*, trim::*, validity::*};
+use crate::simulate::SimError;
+use nalgebra::{Matrix3, Vector3};
+use serde::Serialize;
 
 /// A term with its nondimensional value, split for fast evaluation.
 #[derive(Debug, Clone)]

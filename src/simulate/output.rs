@@ -10,10 +10,9 @@
 //! `azimuth_options`. A measure the run does not reach (no 180° turn, say) is left out,
 //! never written as null.
 
-use std::path::{Path, PathBuf};
-
 use serde::Serialize;
 use serde_json::{json, Map, Value};
+use std::path::{Path, PathBuf};
 
 use super::{
     imo_turning, imo_zigzag, turning_metrics, zigzag_metrics, Criterion, Integrator, Maneuver, Run,

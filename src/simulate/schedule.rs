@@ -3,9 +3,8 @@
 //! [`crate::ingest::read_table`]; any other column is an error, and time must not go
 //! back.
 
-use std::path::Path;
-
 use super::SimError;
+use std::path::Path;
 
 /// The columns of a schedule.
 pub const COLUMNS: [&str; 2] = ["t", "delta_deg"];

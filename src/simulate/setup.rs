@@ -5,11 +5,10 @@
 //! the [`Maneuver`] and [`RunOptions`] the simulator runs. Both front ends call these
 //! two, so a set-up means the same wherever it is written.
 
-use std::path::PathBuf;
-
 use super::{schedule, Integrator, Maneuver, Rudder, RunOptions};
 use crate::coefficients::CoefficientFile;
 pub use crate::core::text::Front;
+use std::path::PathBuf;
 
 /// The maneuver asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -481,8 +480,9 @@ fn tunnel_flags(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::simulate::integrate::Integrator;
+    use crate::simulate::setup::{Front, ManeuverKind, Setup, Side, Word, OPTIONS};
     #[test]
     fn every_value_has_one_word() {
         // Each value has one word, and the integrator's is its name in metrics.json.

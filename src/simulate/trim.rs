@@ -1,11 +1,9 @@
 //! The straight-course equilibrium before execute (IMO MSC.137(76)).
 
+use crate::simulate::model::ShipModel;
+use crate::simulate::SimError;
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
-
-use super::*;
-#[allow(unused_imports)]
-use super::{integrate::*, maneuver::*, measures::*, model::*, validity::*};
 
 /// The straight-course equilibrium: Δu, v, δ with r = 0 that zero X, Y, N.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -1,12 +1,9 @@
 //! What every run is checked against: the divergence bounds and the validity envelope
 //! of the coefficient files (spec §3 `validity`).
 
-use serde::Serialize;
-
 use crate::coefficients::Validity;
-
-#[allow(unused_imports)]
-use super::{integrate::*, maneuver::*, measures::*, model::*, trim::*};
+use crate::simulate::model::{ShipModel, State};
+use serde::Serialize;
 
 /// A run is called diverged when U/U0 exceeds this: under constant thrust a ship loses
 /// speed in a turn, and even from an unbalanced approach (`--no-trim`) reaching 1.5 U0

@@ -9,11 +9,10 @@
 //! increment B − A is itself a coefficient set (`increment.coefficients.json`), so a
 //! model can be hull + increment.
 
-use indexmap::IndexMap;
-use serde::Serialize;
-
 use crate::coefficients::{CoefficientFile, Derivative};
 use crate::core::terms::{Factor, MotionState, Term, Var};
+use indexmap::IndexMap;
+use serde::Serialize;
 
 /// Prime amplitudes of the tests (defaults: the thesis's Tab. 6.1 at ω' = 2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

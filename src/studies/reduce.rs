@@ -6,12 +6,10 @@
 //! keeps. Models given as several files are added up first
 //! ([`crate::coefficients::merge`]), so `hull + increment + thrusters` reduces to one set.
 
-use std::path::Path;
-
-use serde::Serialize;
-
 use crate::coefficients::{merge, CoefficientFile, Derivative, MergeError};
 use crate::core::terms::Term;
+use serde::Serialize;
+use std::path::Path;
 
 /// Errors of a reduction.
 #[derive(Debug, thiserror::Error)]
@@ -413,8 +411,10 @@ pub fn from_ranking(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::coefficients::{Ship, FORMAT};
+    use crate::studies::reduce::{
+        from_ranking, preset, CoefficientFile, Derivative, Preset, RankedName, ReduceError, Term,
+    };
     use indexmap::IndexMap;
 
     fn file(names: &[(&str, f64)]) -> CoefficientFile {

@@ -151,7 +151,11 @@ pub fn scale(set: &CoefficientFile, o: &ScaleOptions) -> Result<Scaled, ScaleErr
     };
     all.extend(notes.iter().cloned().map(serde_json::Value::from));
     f.notes = Some(serde_json::Value::Array(all));
-    f.name = format!("{} at Lpp {} m", set.name, crate::core::text::num_sig(lpp, 6));
+    f.name = format!(
+        "{} at Lpp {} m",
+        set.name,
+        crate::core::text::num_sig(lpp, 6)
+    );
     Ok(Scaled {
         file: f,
         scale: lambda,

@@ -16,11 +16,10 @@
 //! Runs are independent and run on a pool of threads; every run is computed by the same
 //! sequential code, so the result is bit for bit the same whatever the thread count.
 
-use serde::Serialize;
-
 use crate::coefficients::{merge, CoefficientFile, Derivative};
-use crate::simulate::{simulate, turning_metrics, Maneuver, RunOptions, ShipModel};
 use crate::core::terms::{Force, Term, Var};
+use crate::simulate::{simulate, turning_metrics, Maneuver, RunOptions, ShipModel};
+use serde::Serialize;
 
 /// Errors of a sensitivity study.
 #[derive(Debug, thiserror::Error)]
@@ -653,8 +652,8 @@ pub fn replacement_study(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::studies::sensitivity::{Deviation, TurningParameters, Weights};
     /// Tab. 6.7 (via `shared/reference/osv-turning-sensitivity.csv`): the error is the
     /// sum of the weighted columns, and each weighted column follows from the turning
     /// columns and Tab. 6.6 "original" within what their 3-decimal rounding allows.

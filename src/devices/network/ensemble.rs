@@ -1,8 +1,11 @@
 //! Ensembles (Sec. 4.2.2.2): many networks from seeded initial weights, the best of
 //! each group by validation (and test) error, then the best of the bests.
 
-use super::*;
-
+use crate::devices::network::{
+    train, Mlp, Network, NetworkError, Scaling, TrainOptions, NETWORK_FORMAT,
+};
+use rand::SeedableRng;
+use serde::Serialize;
 /// Where each row goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]

@@ -20,7 +20,7 @@
 //! weights from every input) then its biases; for a 1-1-1 network `[w1, b1, w2, b2]`.
 
 use nalgebra::{DMatrix, DVector};
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
@@ -556,8 +556,8 @@ impl Network {
         };
         let text = crate::core::strict::read_text(path)
             .map_err(|e| file(format!("cannot read: {}", crate::core::strict::io_text(&e))))?;
-        let net: Network =
-            crate::core::strict::from_str(&text).map_err(|e| file(format!("not a network file: {e}")))?;
+        let net: Network = crate::core::strict::from_str(&text)
+            .map_err(|e| file(format!("not a network file: {e}")))?;
         if net.format != NETWORK_FORMAT
             || net.inputs.len() != net.input_scaling.len()
             || net.mlp.sizes.first() != Some(&net.inputs.len())
@@ -592,8 +592,9 @@ impl Network {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::devices::network::{train, Mlp, Scaling, TrainOptions};
+    use rand::SeedableRng;
     /// Central differences of the output against the analytic gradient.
     #[test]
     fn gradient_matches_finite_differences() {

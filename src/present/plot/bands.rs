@@ -2,8 +2,17 @@
 //! 95 % band, the histories with their bands, the histograms of the measures, and the
 //! variance ranking.
 
-use super::*;
+use crate::present::plot::{
+    bar_chart, legend, panels_plot, register, style, track_chart, white_with_title, Axis, Bar,
+    Panel, Path, PlotError, Series, Style, FONT,
+};
 use crate::studies::uncertainty::{headline, Study};
+use plotters::coord::Shift;
+use plotters::prelude::{
+    ChartBuilder, DashedLineSeries, DrawingArea, DrawingBackend, LineSeries, PathElement, Polygon,
+    RGBColor, Rectangle, SeriesLabelPosition, BLACK, BLUE, RED, WHITE,
+};
+use plotters::style::Color;
 
 /// χ²₂ 95 % quantile: the 95 % ellipse of a bivariate normal is dᵀC⁻¹d ≤ 5.991.
 const CHI2_2_95: f64 = 5.991_464_547_107_979;
@@ -380,8 +389,8 @@ pub fn uncertainty_plots(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::present::plot::bands::{convex_hull, ellipse, CHI2_2_95};
     #[test]
     fn convex_hull_keeps_the_corners_only() {
         let mut p = vec![

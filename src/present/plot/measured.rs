@@ -1,7 +1,14 @@
 //! A measured maneuver beside the simulated one (`pmm simulate --measured`).
 
-use super::*;
-
+use crate::present::plot::{
+    legend, panels_plot, register, track_chart, Panel, Path, PlotError, Series, State, Style,
+};
+use plotters::coord::Shift;
+use plotters::prelude::{
+    DashedLineSeries, DrawingArea, DrawingBackend, LineSeries, PathElement, SeriesLabelPosition,
+    BLACK, RED, WHITE,
+};
+use plotters::style::Color;
 /// A measured run and a simulated one overlaid: `measured-track` (x₀ against y₀, equal
 /// scales) and `measured-histories` (ψ, r, δ, U against t), .svg and .png.
 pub fn measured_plots(

@@ -2,18 +2,20 @@
 //! (`assets/DejaVuSans.ttf`, Bitstream Vera licence), so plots render on a machine
 //! without system fonts.
 
+use crate::simulate::{Run, State};
+use plotters::coord::Shift;
+use plotters::element::IntoDynElement;
+use plotters::prelude::IntoSegmentedCoord;
+use plotters::style::Color;
 use std::path::Path;
 use std::sync::Once;
 
-use plotters::coord::Shift;
-use plotters::prelude::*;
-
-use crate::simulate::{Run, State};
-
+pub mod compare;
 mod panels;
 pub mod style;
-pub mod compare;
-pub use panels::*;
+pub use panels::{
+    campaign_plots, difference_panels, fit_panels, overlay_polynomial_panels, polynomial_panels,
+};
 use style::{Axis, Corner};
 
 /// The font family name registered for plots.
@@ -399,13 +401,17 @@ macro_rules! svg_and_png {
     ($dir:expr, $stem:expr, $size:expr, |$area:ident| $draw:expr) => {{
         let svg = $dir.join(format!("{}.svg", $stem));
         {
-            let $area = SVGBackend::new(&svg, $size).into_drawing_area();
-            $draw.map_err(|e| perr(&svg, e))?;
+            let $area = plotters::prelude::IntoDrawingArea::into_drawing_area(
+                plotters::prelude::SVGBackend::new(&svg, $size),
+            );
+            $draw.map_err(|e| $crate::present::plot::perr(&svg, e))?;
         }
         let png = $dir.join(format!("{}.png", $stem));
         {
-            let $area = BitMapBackend::new(&png, $size).into_drawing_area();
-            $draw.map_err(|e| perr(&png, e))?;
+            let $area = plotters::prelude::IntoDrawingArea::into_drawing_area(
+                plotters::prelude::BitMapBackend::new(&png, $size),
+            );
+            $draw.map_err(|e| $crate::present::plot::perr(&png, e))?;
         }
         vec![svg, png]
     }};
@@ -759,5 +765,10 @@ pub fn bar_chart(
 // After `svg_and_png!`, which they use.
 mod bands;
 mod measured;
-pub use bands::*;
-pub use measured::*;
+pub use bands::{band_panels, measure_label, uncertainty_plots};
+pub use measured::measured_plots;
+use plotters::prelude::{
+    Cartesian2d, ChartBuilder, ChartContext, Circle, Cross, DashedLineSeries, DrawingArea,
+    DrawingBackend, DynElement, FontStyle, LineSeries, PathElement, Polygon, RGBColor, Rectangle,
+    SegmentValue, SeriesLabelPosition, BLACK, BLUE, RED, WHITE,
+};

@@ -3,9 +3,8 @@
 //! (Fig. 6.13–6.16), the with/without record differences (Fig. 6.18), and the files
 //! they are drawn into.
 
+use crate::present::plot::{panels_plot, Panel, PlotError, Series, Style};
 use std::path::Path;
-
-use super::*;
 
 /// The last analysed period of a run, as the fit plots draw it.
 struct LastPeriod {

@@ -226,8 +226,9 @@ pub fn legend_size(labels: &[&str], font: f64, (pw, ph): (f64, f64)) -> (f64, f6
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
+    use crate::present::plot::style::{padded, place_legend, robust_span};
+    use crate::present::plot::{Axis, Corner};
     #[test]
     fn ticks_have_no_exponent_and_no_negative_zero() {
         for (lo, hi, ticks, exp, samples) in [

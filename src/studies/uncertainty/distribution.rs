@@ -1,13 +1,12 @@
 //! The distribution derivative sets are drawn from: the model's joint covariance,
 //! factored once, and independent streams per sample.
 
-use nalgebra::{DMatrix, DVector};
-use rand::SeedableRng;
-use rand_distr::{Distribution as _, StandardNormal};
-
 use super::UncertaintyError;
 use crate::coefficients::CoefficientFile;
 use crate::core::terms::Term;
+use nalgebra::{DMatrix, DVector};
+use rand::SeedableRng;
+use rand_distr::{Distribution as _, StandardNormal};
 
 /// The distribution derivative sets are drawn from: N(mean, F Fᵀ) over `names`.
 #[derive(Debug, Clone)]

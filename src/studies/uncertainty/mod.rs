@@ -31,16 +31,15 @@
 //! assert_eq!(draw, d.draw(7, 0));
 //! ```
 
-use serde::Serialize;
-
 use crate::coefficients::{merge, CoefficientFile, MergeError};
 use crate::simulate::{output, simulate, Maneuver, Run, RunOptions, ShipModel, SimError};
+use serde::Serialize;
 
 mod distribution;
 mod report;
 mod variance;
-pub use distribution::*;
-pub use report::*;
+pub use distribution::Distribution;
+pub use report::headline;
 use variance::decompose;
 
 /// What to write for a bad `assume_se`.

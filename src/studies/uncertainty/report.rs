@@ -1,10 +1,9 @@
 //! What a study writes: `uncertainty.json`, `samples.csv`, `variance.csv`, and the
 //! lines printed for people.
 
-use serde_json::{json, Map, Value};
-
 use super::{Study, BAND_VARIABLES};
 use crate::core::text::num_sig;
+use serde_json::{json, Map, Value};
 
 /// The measure a ranking is shown for first: the tactical diameter of a turn, the first
 /// overshoot of a zig-zag, else the first key.

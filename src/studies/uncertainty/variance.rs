@@ -1,10 +1,9 @@
 //! Which uncertainty matters: the first-order variance of each measure split by
 //! derivative.
 
-use nalgebra::DVector;
-
 use super::{run_one, Distribution, Options, SampleStatus, VarianceShare};
 use crate::simulate::{Maneuver, RunOptions};
+use nalgebra::DVector;
 
 /// Per key: (shares largest first, first-order std).
 pub(super) type Decomposition = Vec<(String, (Vec<VarianceShare>, f64))>;
