@@ -9,115 +9,96 @@
 //! names: `crate::ingest::records::X` at `ingest/records.rs`, `crate::ingest::X` at
 //! `ingest/mod.rs`.
 
+mod common;
+
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use common::root;
 
 /// The text with comments, string and char literals blanked (newlines kept).
 fn code_only(text: &str) -> String {
-    let b = text.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
+    let mut out = String::with_capacity(text.len());
     let mut i = 0;
-    let blank = |s: &[u8], out: &mut Vec<u8>| {
-        out.extend(s.iter().map(|&c| if c == b'\n' { b'\n' } else { b' ' }))
-    };
-    while i < b.len() {
-        if b[i..].starts_with(b"//") {
-            let j = b[i..]
-                .iter()
-                .position(|&c| c == b'\n')
-                .map_or(b.len(), |k| i + k);
-            blank(&b[i..j], &mut out);
-            i = j;
-        } else if b[i..].starts_with(b"/*") {
-            let (mut depth, mut j) = (1, i + 2);
-            while j < b.len() && depth > 0 {
-                if b[j..].starts_with(b"/*") {
-                    depth += 1;
-                    j += 2;
-                } else if b[j..].starts_with(b"*/") {
-                    depth -= 1;
-                    j += 2;
-                } else {
-                    j += 1;
-                }
+    while i < text.len() {
+        let rest = &text[i..];
+        let after_ident = text[..i]
+            .chars()
+            .next_back()
+            .is_some_and(|c| c.is_alphanumeric() || c == '_');
+        match skipped_len(rest, after_ident) {
+            Some(n) => {
+                out.extend(
+                    rest[..n]
+                        .chars()
+                        .map(|c| if c == '\n' { '\n' } else { ' ' }),
+                );
+                i += n;
             }
-            blank(&b[i..j], &mut out);
-            i = j;
-        } else if b[i] == b'r'
-            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'))
-            && b[i + 1..].iter().take_while(|&&c| c == b'#').count() < 200
-            && b.get(i + 1 + b[i + 1..].iter().take_while(|&&c| c == b'#').count()) == Some(&b'"')
-        {
-            let hashes = b[i + 1..].iter().take_while(|&&c| c == b'#').count();
-            let mut close = vec![b'"'];
-            close.extend(std::iter::repeat_n(b'#', hashes));
-            let start = i + 2 + hashes;
-            let j = b[start..]
-                .windows(close.len())
-                .position(|w| w == close.as_slice())
-                .map_or(b.len(), |k| start + k + close.len());
-            blank(&b[i..j], &mut out);
-            i = j;
-        } else if b[i] == b'"' {
-            let mut j = i + 1;
-            while j < b.len() && b[j] != b'"' {
-                j += if b[j] == b'\\' { 2 } else { 1 };
+            None => {
+                let c = rest.chars().next().unwrap();
+                out.push(c);
+                i += c.len_utf8();
             }
-            let j = (j + 1).min(b.len());
-            blank(&b[i..j], &mut out);
-            i = j;
-        } else if b[i] == b'\'' {
-            // A char literal ('a', '\n', '\u{1F600}', '{'), not a lifetime ('a).
-            let rest = &b[i + 1..];
-            let len = if rest.first() == Some(&b'\\') {
-                rest.iter().position(|&c| c == b'\'').filter(|&k| k <= 10)
-            } else {
-                let ch = std::str::from_utf8(&b[i + 1..(i + 5).min(b.len())])
-                    .ok()
-                    .or_else(|| std::str::from_utf8(&b[i + 1..(i + 4).min(b.len())]).ok())
-                    .or_else(|| std::str::from_utf8(&b[i + 1..(i + 3).min(b.len())]).ok())
-                    .or_else(|| std::str::from_utf8(&b[i + 1..(i + 2).min(b.len())]).ok())
-                    .and_then(|s| s.chars().next());
-                ch.map(|c| c.len_utf8())
-                    .filter(|&n| rest.get(n) == Some(&b'\''))
-            };
-            match len {
-                Some(n) => {
-                    blank(&b[i..i + n + 2], &mut out);
-                    i += n + 2;
-                }
-                None => {
-                    out.push(b[i]);
-                    i += 1;
-                }
-            }
-        } else {
-            out.push(b[i]);
-            i += 1;
         }
     }
-    String::from_utf8(out).expect("blanking keeps UTF-8 boundaries")
+    out
+}
+
+/// The length in bytes of the comment or the string or char literal that starts `s`,
+/// if one does (`after_ident`: `s` follows a letter, so an `r` is no raw string).
+fn skipped_len(s: &str, after_ident: bool) -> Option<usize> {
+    if s.starts_with("//") {
+        return Some(s.find('\n').unwrap_or(s.len()));
+    }
+    if s.starts_with("/*") {
+        let (mut depth, mut j) = (1, 2);
+        while j < s.len() && depth > 0 {
+            if s[j..].starts_with("/*") {
+                (depth, j) = (depth + 1, j + 2);
+            } else if s[j..].starts_with("*/") {
+                (depth, j) = (depth - 1, j + 2);
+            } else {
+                j += s[j..].chars().next().unwrap().len_utf8();
+            }
+        }
+        return Some(j);
+    }
+    if !after_ident && s.starts_with('r') {
+        let hashes = s[1..].bytes().take_while(|&c| c == b'#').count();
+        if s[1 + hashes..].starts_with('"') {
+            let close = format!("\"{}", "#".repeat(hashes));
+            let start = 2 + hashes;
+            return Some(
+                s[start..]
+                    .find(&close)
+                    .map_or(s.len(), |k| start + k + close.len()),
+            );
+        }
+    }
+    if s.starts_with('"') {
+        let b = s.as_bytes();
+        let mut j = 1;
+        while j < b.len() && b[j] != b'"' {
+            j += if b[j] == b'\\' { 2 } else { 1 };
+        }
+        return Some((j + 1).min(b.len()));
+    }
+    // A char literal ('a', '\n', '\'', '\u{1F600}', '{'), not a lifetime ('a).
+    let r = s.strip_prefix('\'')?;
+    let body = if r.starts_with('\\') {
+        r.get(2..)?.find('\'').map(|k| k + 2).filter(|&k| k <= 10)?
+    } else {
+        let n = r.chars().next()?.len_utf8();
+        r[n..].starts_with('\'').then_some(n)?
+    };
+    Some(body + 2)
 }
 
 /// Every source file of `src/` (library only: `main.rs` and `cli/` are the binary) as
 /// its module path (`ingest::records`, `ingest` for `ingest/mod.rs`, `` for lib.rs).
 fn modules(src: &Path) -> BTreeMap<String, PathBuf> {
-    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
-        for e in std::fs::read_dir(dir).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(&p, out);
-            } else if p.extension().is_some_and(|x| x == "rs") {
-                out.push(p);
-            }
-        }
-    }
-    let mut files = Vec::new();
-    walk(src, &mut files);
+    let files = common::files_with_extension(src, "rs");
     let mut out = BTreeMap::new();
     for f in files {
         let rel = f.strip_prefix(src).unwrap().with_extension("");
@@ -250,6 +231,17 @@ fn named_paths(module: &str, code: &str, mods: &BTreeMap<String, PathBuf>) -> Ve
         rest = &rest[pos + len.max(7)..];
     }
     out
+}
+
+/// Whether `w` stands in `s` not followed by a letter, digit or `_`
+/// (`fn merge` is not found in `fn merged`).
+fn has_word(s: &str, w: &str) -> bool {
+    s.match_indices(w).any(|(i, _)| {
+        !s[i + w.len()..]
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_alphanumeric() || c == '_')
+    })
 }
 
 fn find_word(s: &str, w: &str) -> Option<usize> {
@@ -427,12 +419,12 @@ fn cycles(edges: &BTreeMap<String, BTreeSet<String>>) -> Vec<Vec<String>> {
     t.out
 }
 
-/// The folders whose files still import each other in a circle, from the list after
-/// "## Circles left inside folders" in docs/architecture.md (`- `folder``: why).
-fn listed_circles() -> Vec<String> {
+/// The backticked head of each `- ` item under the heading `section` of
+/// docs/architecture.md, up to the next heading.
+fn listed(section: &str) -> Vec<String> {
     let doc = std::fs::read_to_string(root().join("docs/architecture.md")).unwrap();
     doc.lines()
-        .skip_while(|l| !l.starts_with("## Circles left inside folders"))
+        .skip_while(|l| !l.starts_with(section))
         .skip(1)
         .take_while(|l| !l.starts_with("## "))
         .filter_map(|l| l.strip_prefix("- `"))
@@ -447,7 +439,8 @@ fn listed_circles() -> Vec<String> {
 #[test]
 fn no_module_imports_in_a_circle() {
     let g = graph();
-    let listed = listed_circles();
+    // The folders whose files still import each other in a circle.
+    let listed = listed("## Circles left inside folders");
     let mut bad = Vec::new();
     let mut seen = BTreeSet::new();
     for comp in cycles(&g.edges) {
@@ -517,6 +510,12 @@ fn paths_resolve_to_the_module_that_defines_them() {
     // Comments and strings are not arrows.
     let c = code_only("// use crate::x;\nlet s = \"crate::y\"; let c = '\"'; /* crate::z */");
     assert!(!c.contains("crate::"), "{c}");
+    // An escaped quote closes where its literal does; a lifetime is code.
+    let c = code_only("let q = '\\''; let s = \"crate::y\"; fn f<'a>(x: &'a str) {}");
+    assert!(
+        !c.contains("crate::") && c.contains("<'a>") && c.contains("&'a str"),
+        "{c}"
+    );
 }
 
 #[test]
@@ -576,27 +575,28 @@ fn every_path_and_name_the_architecture_page_cites_exists() {
                 .all(|ch| ch.is_alphanumeric() || "_:{}, ".contains(ch))
         {
             for p in expand_use(c) {
+                // The crate's own name, or `crate::`, stands for its root.
+                let p = p
+                    .strip_prefix("pmm::")
+                    .or(p.strip_prefix("crate::"))
+                    .unwrap_or(&p);
+                if p.is_empty() {
+                    continue;
+                }
                 let name = p.rsplit("::").next().unwrap();
-                let defined = all_code.contains(&format!("fn {name}"))
-                    || all_code.contains(&format!("struct {name}"))
-                    || all_code.contains(&format!("enum {name}"))
-                    || all_code.contains(&format!("const {name}"))
-                    || all_code.contains(&format!("static {name}"))
-                    || all_code.contains(&format!("trait {name}"))
-                    || all_code.contains(&format!("type {name}"))
-                    || all_code.contains(&format!("mod {name}"))
-                    || all_code.contains(&format!("    {name}("))
-                    || all_code.contains(&format!("    {name} {{"))
-                    || all_code.contains(&format!("    {name},"));
+                let defined = ["fn", "struct", "enum", "const", "static", "trait", "type", "mod"]
+                    .iter()
+                    .any(|kw| has_word(&all_code, &format!("{kw} {name}")))
+                    // an enum variant or a struct field
+                    || ["(", " {", ","].iter().any(|end| all_code.contains(&format!("    {name}{end}")));
+                // Every segment before the name is a module or a type of the crate.
                 let module = p.rsplit_once("::").map(|(m, _)| m).unwrap_or("");
-                let module_ok = module.is_empty()
-                    || g.mods
-                        .keys()
-                        .any(|k| k == module || k.ends_with(&format!("::{module}")))
-                    || module.chars().next().is_some_and(|ch| ch.is_uppercase())
-                    || module
-                        .split("::")
-                        .all(|s| all_code.contains(&format!(" {s}")));
+                let module_ok = module.split("::").filter(|s| !s.is_empty()).all(|seg| {
+                    g.mods.keys().any(|k| k.rsplit("::").next() == Some(seg))
+                        || ["struct", "enum", "trait"]
+                            .iter()
+                            .any(|kw| has_word(&all_code, &format!("{kw} {seg}")))
+                });
                 if !defined || !module_ok {
                     bad.push(format!("name `{p}`"));
                 }
@@ -640,15 +640,7 @@ fn functions_and_files_stay_within_their_bounds() {
         .output()
         .expect("python3 runs the size script");
     let text = String::from_utf8(out.stdout).unwrap();
-    let doc = std::fs::read_to_string(root().join("docs/architecture.md")).unwrap();
-    let exceptions: Vec<&str> = doc
-        .lines()
-        .skip_while(|l| !l.starts_with("## Sizes"))
-        .skip(1)
-        .take_while(|l| !l.starts_with("## "))
-        .filter_map(|l| l.strip_prefix("- `"))
-        .filter_map(|l| l.split('`').next())
-        .collect();
+    let exceptions = listed("## Sizes");
     let (funcs, files) = text.split_once("\n\n").unwrap();
     let mut bad = Vec::new();
     for l in funcs.lines() {
@@ -663,7 +655,7 @@ fn functions_and_files_stay_within_their_bounds() {
     for l in files.lines() {
         let (n, file) = l.trim().split_once("  ").unwrap();
         let n: usize = n.trim().parse().unwrap();
-        if n > 600 && !exceptions.contains(&file.trim()) {
+        if n > 600 && !exceptions.iter().any(|e| e == file.trim()) {
             bad.push(format!("{n} lines: {file}"));
         }
     }

@@ -7,17 +7,6 @@ use std::path::Path;
 
 use common::*;
 
-fn svgs(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            svgs(&p, out);
-        } else if p.extension().is_some_and(|x| x == "svg") {
-            out.push(p);
-        }
-    }
-}
-
 /// The text elements of an SVG, trimmed.
 fn texts(svg: &str) -> Vec<String> {
     svg.split("<text")
@@ -41,8 +30,7 @@ fn no_tick_label_of_the_readme_run_has_an_exponent_or_a_negative_zero() {
         .current_dir(root())
         .assert()
         .code(4);
-    let mut files = Vec::new();
-    svgs(&out, &mut files);
+    let files = files_with_extension(&out, "svg");
     assert!(files.len() > 10, "{} SVGs", files.len());
     let mut ticks = 0;
     for f in &files {
