@@ -3,7 +3,7 @@
 use crate::cli::{create_dir, flag, write_error, write_file, CliError};
 use clap::Subcommand;
 use indexmap::IndexMap;
-use pmm::coefficients::{write_atomic, CoefficientFile, Derivative, Ship, FORMAT};
+use pmm::coefficients::{write_atomic, CoefficientFile, Derivative, Ship};
 use pmm::devices::network::{
     train_ensemble, Damping, EnsembleOptions, Network, Role, TrainOptions,
 };
@@ -262,26 +262,18 @@ fn azimuth_file(
         derivatives.insert(name.to_string(), d(k * v));
     }
     Ok(CoefficientFile {
-        format: FORMAT.into(),
-        name: format!(
-            "{} azimuth thruster(s), Eq. 6.18 from {}",
-            c.count,
-            c.data.display()
-        ),
-        source: None,
-        notes: None,
-        ship,
-        reference_speed: speed,
         speed_scaling: scaling,
         rigid_body: rigid,
-        rudder: None,
-        derivatives,
-        azimuth_thrusters: Vec::new(),
-        azimuth_options: None,
-        tunnel_thrusters: Vec::new(),
-        low_speed: None,
-        validity: None,
-        covariance: None,
+        ..CoefficientFile::new(
+            format!(
+                "{} azimuth thruster(s), Eq. 6.18 from {}",
+                c.count,
+                c.data.display()
+            ),
+            ship,
+            speed,
+            derivatives,
+        )
     })
 }
 

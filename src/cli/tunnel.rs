@@ -4,7 +4,7 @@
 use crate::cli::args::{pair, word};
 use crate::cli::{create_dir, flag, write_error, CliError};
 use indexmap::IndexMap;
-use pmm::coefficients::{CoefficientFile, FORMAT};
+use pmm::coefficients::CoefficientFile;
 use pmm::devices::tunnel::{Direction, SpeedPoint, TunnelThruster};
 use pmm::simulate::setup::Side;
 use std::path::PathBuf;
@@ -140,22 +140,15 @@ pub fn tunnel(a: &Args) -> Result<(), CliError> {
         .sort_by(|p, q| p.speed_mps.total_cmp(&q.speed_mps));
     device.check().map_err(|e| flag(e.to_string()))?;
     let file = CoefficientFile {
-        format: FORMAT.into(),
-        name: format!("tunnel thruster `{}` (Sec. 4.3.2)", a.name),
-        source: None,
-        notes: None,
-        ship: hull.ship.clone(),
-        reference_speed: hull.reference_speed,
         speed_scaling: hull.speed_scaling,
         rigid_body: hull.rigid_body,
-        rudder: None,
-        derivatives: coupled,
-        azimuth_thrusters: Vec::new(),
-        azimuth_options: None,
         tunnel_thrusters: vec![device],
-        low_speed: None,
-        validity: None,
-        covariance: None,
+        ..CoefficientFile::new(
+            format!("tunnel thruster `{}` (Sec. 4.3.2)", a.name),
+            hull.ship.clone(),
+            hull.reference_speed,
+            coupled,
+        )
     };
     if let Some(d) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         create_dir(d)?;

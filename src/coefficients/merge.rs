@@ -1,7 +1,7 @@
 //! The sum of coefficient files ([`merge`]): the model that `pmm simulate A B ...`
 //! integrates, and the checks that the files describe one ship.
 
-use super::{merged_covariance, CoefficientFile, Derivative, Ship, FORMAT};
+use super::{merged_covariance, CoefficientFile, Derivative, Ship};
 use crate::core::terms::Term;
 use indexmap::IndexMap;
 
@@ -208,20 +208,9 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
         c.set_se(&mut derivatives);
     }
     Ok(CoefficientFile {
-        format: FORMAT.into(),
-        name: files
-            .iter()
-            .map(|f| f.name.as_str())
-            .collect::<Vec<_>>()
-            .join(" + "),
-        source: None,
-        notes: None,
-        ship,
-        reference_speed: first.reference_speed,
         speed_scaling: first.speed_scaling,
         rigid_body: first.rigid_body,
         rudder: files.iter().find_map(|f| f.rudder.clone()),
-        derivatives,
         azimuth_thrusters: files
             .iter()
             .flat_map(|f| f.azimuth_thrusters.iter().cloned())
@@ -239,5 +228,15 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
         // Parts are independent unless a cross block says otherwise (an increment and
         // its parent): see `merged_covariance`.
         covariance,
+        ..CoefficientFile::new(
+            files
+                .iter()
+                .map(|f| f.name.as_str())
+                .collect::<Vec<_>>()
+                .join(" + "),
+            ship,
+            first.reference_speed,
+            derivatives,
+        )
     })
 }

@@ -257,6 +257,36 @@ fn invalid_in(path: &Path) -> impl Fn(String, &str) -> CoefficientError + '_ {
 }
 
 impl CoefficientFile {
+    /// A file of `derivatives` (keyed by name) for `ship` at `reference_speed` \[m/s\],
+    /// in today's format, with the default speed scaling and rigid body and no
+    /// steering gear, devices, validity envelope or covariance: the base that every
+    /// file pmm writes starts from (`CoefficientFile { covariance, ..CoefficientFile::new(…) }`).
+    pub fn new(
+        name: String,
+        ship: Ship,
+        reference_speed: f64,
+        derivatives: IndexMap<String, Derivative>,
+    ) -> Self {
+        CoefficientFile {
+            format: FORMAT.into(),
+            name,
+            source: None,
+            notes: None,
+            ship,
+            reference_speed,
+            speed_scaling: SpeedScaling::default(),
+            rigid_body: RigidBody::default(),
+            rudder: None,
+            derivatives,
+            azimuth_thrusters: Vec::new(),
+            azimuth_options: None,
+            tunnel_thrusters: Vec::new(),
+            low_speed: None,
+            validity: None,
+            covariance: None,
+        }
+    }
+
     /// Reads and validates a file.
     pub fn read(path: &Path) -> Result<Self, CoefficientError> {
         let text = crate::core::strict::read_text(path).map_err(|source| CoefficientError::Io {

@@ -1,7 +1,7 @@
 //! What identification writes: the coefficient files (spec §3, with the validity
 //! envelope) and the diagnostics.
 
-use crate::coefficients::{CoefficientFile, Derivative, FORMAT};
+use crate::coefficients::{CoefficientFile, Derivative};
 use crate::core::terms::Force;
 use crate::identify::groups::same_speed;
 use crate::identify::{GroupResult, IdentifyReport};
@@ -207,24 +207,12 @@ impl IdentifyReport {
             out.insert(
                 config.clone(),
                 CoefficientFile {
-                    format: FORMAT.into(),
-                    name,
-                    source: None,
                     notes: (!notes.is_empty()).then(|| serde_json::json!(notes)),
-                    ship: campaign.ship.clone(),
-                    reference_speed: g.speed,
-                    speed_scaling: crate::coefficients::SpeedScaling::Fixed,
                     rigid_body: if folded {
                         crate::coefficients::RigidBody::InDerivatives
                     } else {
                         crate::coefficients::RigidBody::Separate
                     },
-                    rudder: None,
-                    derivatives,
-                    azimuth_thrusters: Vec::new(),
-                    azimuth_options: None,
-                    tunnel_thrusters: Vec::new(),
-                    low_speed: None,
                     validity: Some(match (statics, g.runs.is_empty()) {
                         (Some(st), true) => st.validity,
                         (Some(st), false) => self
@@ -233,6 +221,7 @@ impl IdentifyReport {
                         (None, _) => self.validity(&config, campaign.ship.lpp, g.speed),
                     }),
                     covariance: g.covariance_block(),
+                    ..CoefficientFile::new(name, campaign.ship.clone(), g.speed, derivatives)
                 },
             );
         }

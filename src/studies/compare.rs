@@ -268,25 +268,20 @@ pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
     }
     CoefficientFile {
         format: a.format.clone(),
-        name: format!("increment: {} − {}", b.name, a.name),
-        source: None,
-        notes: None,
-        ship: a.ship.clone(),
-        reference_speed: a.reference_speed,
         speed_scaling: a.speed_scaling,
         rigid_body: a.rigid_body,
-        rudder: None,
-        derivatives,
-        azimuth_thrusters: Vec::new(),
-        azimuth_options: None,
-        tunnel_thrusters: Vec::new(),
         // B − A holds where both parents were identified.
-        low_speed: None,
         validity: match (a.validity, b.validity) {
             (Some(x), Some(y)) => Some(x.intersect(&y)),
             (x, y) => x.or(y),
         },
         covariance,
+        ..CoefficientFile::new(
+            format!("increment: {} − {}", b.name, a.name),
+            a.ship.clone(),
+            a.reference_speed,
+            derivatives,
+        )
     }
 }
 

@@ -411,53 +411,36 @@ pub fn from_ranking(
 
 #[cfg(test)]
 mod tests {
-    use crate::coefficients::{Ship, FORMAT};
+    use crate::coefficients::Ship;
     use crate::studies::reduce::{
         from_ranking, preset, CoefficientFile, Derivative, Preset, RankedName, ReduceError, Term,
     };
     use indexmap::IndexMap;
 
     fn file(names: &[(&str, f64)]) -> CoefficientFile {
-        CoefficientFile {
-            format: FORMAT.into(),
-            name: "t".into(),
-            source: None,
-            notes: None,
-            ship: Ship {
-                lpp: 74.4,
-                rho: 1025.0,
-                mass: Some(4.8e6),
-                izz: Some(1.66e9),
-                xg: Some(0.0),
-                beam: None,
-                draft: None,
-            },
-            reference_speed: 2.0,
-            speed_scaling: Default::default(),
-            rigid_body: Default::default(),
-            rudder: None,
-            derivatives: names
-                .iter()
-                .map(|(n, v)| {
-                    (
-                        n.to_string(),
-                        Derivative {
-                            nd: *v,
-                            si: None,
-                            se: None,
-                            from: None,
-                            method: None,
-                        },
-                    )
-                })
-                .collect::<IndexMap<_, _>>(),
-            azimuth_thrusters: Vec::new(),
-            azimuth_options: None,
-            tunnel_thrusters: Vec::new(),
-            low_speed: None,
-            validity: None,
-            covariance: None,
-        }
+        let ship = Ship {
+            lpp: 74.4,
+            rho: 1025.0,
+            mass: Some(4.8e6),
+            izz: Some(1.66e9),
+            xg: Some(0.0),
+            beam: None,
+            draft: None,
+        };
+        let derivatives = names
+            .iter()
+            .map(|(n, v)| {
+                let d = Derivative {
+                    nd: *v,
+                    si: None,
+                    se: None,
+                    from: None,
+                    method: None,
+                };
+                (n.to_string(), d)
+            })
+            .collect::<IndexMap<_, _>>();
+        CoefficientFile::new("t".into(), ship, 2.0, derivatives)
     }
 
     #[test]
