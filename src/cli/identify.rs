@@ -137,6 +137,11 @@ fn identify(
                         println!("{}\n", st.summary());
                     }
                 }
+                if let Some(m) = report.mmg.iter().find(|m| m.config == config) {
+                    if f == TableFormat::Table {
+                        println!("{}", pmm::present::table::render_mmg(m));
+                    }
+                }
             }
             if f == TableFormat::Latex {
                 println!("\\end{{document}}");

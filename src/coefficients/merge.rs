@@ -45,6 +45,14 @@ pub enum MergeError {
         /// Why.
         message: String,
     },
+    /// More than one file holds an MMG model.
+    #[error("`{first}` and `{other}` both carry an `mmg` model: a ship has one hull, propeller and rudder; fix: keep the MMG block in one of the files")]
+    TwoMmg {
+        /// The first file with one.
+        first: String,
+        /// The next.
+        other: String,
+    },
     /// More than one file describes the low-speed hull.
     #[error("`{first}` and `{other}` both carry `low_speed`: a ship has one hull; fix: keep the low-speed model in one of the files")]
     TwoLowSpeed {
@@ -155,6 +163,13 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
             other: low[1].name.clone(),
         });
     }
+    let mut mmg: Vec<&CoefficientFile> = files.iter().filter(|f| f.mmg.is_some()).collect();
+    if mmg.len() > 1 {
+        return Err(MergeError::TwoMmg {
+            first: mmg[0].name.clone(),
+            other: mmg[1].name.clone(),
+        });
+    }
     let mut ship = first.ship.clone();
     ship.mass = agreed(files, "mass", "kg", |s| s.mass)?;
     ship.izz = agreed(files, "izz", "kg m²", |s| s.izz)?;
@@ -221,6 +236,7 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
             .flat_map(|f| f.tunnel_thrusters.iter().cloned())
             .collect(),
         low_speed: low.pop().and_then(|f| f.low_speed.clone()),
+        mmg: mmg.pop().and_then(|f| f.mmg.clone()),
         validity: files
             .iter()
             .filter_map(|f| f.validity)

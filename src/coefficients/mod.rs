@@ -105,6 +105,10 @@ pub struct CoefficientFile {
     /// [`crate::devices::low_speed`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub low_speed: Option<crate::devices::low_speed::LowSpeed>,
+    /// An MMG model, hull, propeller and rudder (extension of spec §3; see
+    /// [`crate::devices::mmg`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mmg: Option<crate::devices::mmg::MmgBlock>,
     /// The envelope of the motion the set was identified from (spec §3 `validity`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub validity: Option<Validity>,
@@ -282,6 +286,7 @@ impl CoefficientFile {
             azimuth_options: None,
             tunnel_thrusters: Vec::new(),
             low_speed: None,
+            mmg: None,
             validity: None,
             covariance: None,
         }
@@ -456,6 +461,10 @@ impl CoefficientFile {
                     ));
                 }
             }
+        }
+        if let Some(m) = &file.mmg {
+            m.check(file.ship.draft)
+                .map_err(|e| invalid(format!("mmg.{}", e.what), &e.fix))?;
         }
         if let Some(l) = &file.low_speed {
             l.check(file.reference_speed)

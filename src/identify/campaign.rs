@@ -55,6 +55,7 @@ pub fn identify_campaign_with(
                 warnings,
                 reconstruction: Vec::new(),
                 statics: Vec::new(),
+                mmg: Vec::new(),
             },
             errors,
         };
@@ -147,6 +148,7 @@ pub fn identify_fitted(
     });
     consistency_warnings(&fits, &reconstruction, &results, &mut warnings);
     let statics = super::statics::identify_statics(campaign, &mut warnings, &mut errors);
+    let mmg = identify_mmg_models(campaign, &statics, &mut errors);
     IdentifyOutcome {
         report: IdentifyReport {
             groups: results,
@@ -154,6 +156,7 @@ pub fn identify_fitted(
             warnings,
             reconstruction,
             statics,
+            mmg,
         },
         errors,
     }
@@ -223,4 +226,36 @@ pub fn bootstrap_fits(
             Ok(out)
         })
         .collect()
+}
+
+/// The MMG model of every configuration with static runs, where `static_table.mmg` asks
+/// for one ([`super::mmg`]).
+fn identify_mmg_models(
+    campaign: &Campaign,
+    statics: &[super::StaticFit],
+    errors: &mut Vec<IdentifyError>,
+) -> Vec<super::mmg::MmgFit> {
+    let Some(tests) = &campaign.static_options.mmg else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for fit in statics {
+        let runs: Vec<&crate::ingest::StaticRun> = campaign
+            .static_runs
+            .iter()
+            .filter(|r| r.config == fit.config)
+            .collect();
+        match super::mmg::identify_mmg(
+            &fit.config,
+            &runs,
+            tests,
+            &campaign.ship,
+            campaign.reference_speed,
+            fit.validity,
+        ) {
+            Ok(m) => out.push(m),
+            Err(e) => errors.push(e.into()),
+        }
+    }
+    out
 }

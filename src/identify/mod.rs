@@ -38,6 +38,7 @@ mod checks;
 mod fit;
 pub mod fourier;
 mod groups;
+pub mod mmg;
 mod output;
 pub mod polynomial;
 mod speeds;
@@ -265,6 +266,9 @@ pub enum IdentifyError {
         /// The derivatives concerned.
         names: String,
     },
+    /// The MMG identification failed.
+    #[error(transparent)]
+    Mmg(#[from] mmg::MmgIdentifyError),
     /// Bad option.
     #[error("{0}")]
     Options(String),
@@ -427,6 +431,8 @@ pub struct IdentifyReport {
     pub reconstruction: Vec<Reconstruction>,
     /// The regression of each configuration's static runs.
     pub statics: Vec<StaticFit>,
+    /// The MMG model of each configuration whose static table carries `mmg`.
+    pub mmg: Vec<mmg::MmgFit>,
 }
 
 /// The reconstruction check of Fig. 6.17: the identified model of the run's

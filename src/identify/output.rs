@@ -97,7 +97,48 @@ impl IdentifyReport {
             write_atomic(&d, text.as_bytes()).map_err(WriteError::at(&d))?;
             written.extend([p, d]);
         }
+        for (config, file) in self.mmg_files(campaign) {
+            let p = dir.join(format!("{config}.mmg.coefficients.json"));
+            file.write(&p).map_err(WriteError::at(&p))?;
+            let fit = self
+                .mmg
+                .iter()
+                .find(|m| m.config == config)
+                .expect("listed");
+            let text = serde_json::to_string_pretty(fit).expect("diagnostics serialize");
+            let d = dir.join(format!("{config}.mmg.diagnostics.json"));
+            write_atomic(&d, text.as_bytes()).map_err(WriteError::at(&d))?;
+            written.extend([p, d]);
+        }
         Ok(written)
+    }
+
+    /// The MMG coefficient file of each configuration identified with `static_table.mmg`
+    /// (its `derivatives` empty: the MMG block holds the whole model).
+    pub fn mmg_files(&self, campaign: &Campaign) -> BTreeMap<String, CoefficientFile> {
+        self.mmg
+            .iter()
+            .map(|m| {
+                let name = if campaign.name.is_empty() {
+                    format!("{} (MMG)", m.config)
+                } else {
+                    format!("{} — {} (MMG)", campaign.name, m.config)
+                };
+                let file = CoefficientFile {
+                    source: m.block.source.clone(),
+                    notes: Some(serde_json::json!(m.notes)),
+                    validity: Some(m.validity),
+                    mmg: Some(m.block.clone()),
+                    ..CoefficientFile::new(
+                        name,
+                        campaign.ship.clone(),
+                        campaign.reference_speed,
+                        Default::default(),
+                    )
+                };
+                (m.config.clone(), file)
+            })
+            .collect()
     }
 
     /// The identified model of the group a run belongs to (its configuration and

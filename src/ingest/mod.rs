@@ -44,6 +44,7 @@ mod channels;
 mod detect;
 mod inspect;
 mod manifest;
+mod mmg_tests;
 pub mod openfoam;
 mod records;
 mod run;
@@ -57,6 +58,7 @@ pub use detect::{
 };
 pub use inspect::{bad_omega, inspect, inspect_json, ColumnInfo, Inspection};
 pub use manifest::read_campaign;
+pub use mmg_tests::MmgTests;
 pub use records::read_record;
 pub use statics::{StaticKind, StaticOptions, StaticRun};
 pub use table::{read_table, read_text_table, DataTable, TextTable};

@@ -111,6 +111,11 @@ pub struct StaticRun {
     /// Their standard errors where they are a time record's mean (batch means over the
     /// steady window) \[N, N, N·m\].
     pub se: Option<[f64; 3]>,
+    /// The rudder's own forces X_R0, Y_R0 \[N\] (ship axes, `signs` of X and Y), where the
+    /// table gives them (a rudder dynamometer).
+    pub rudder_forces: Option<[f64; 2]>,
+    /// The propeller's thrust \[N\] (positive ahead), where the table gives it.
+    pub thrust: Option<f64>,
     /// Its line in the table (header = 1).
     pub line: usize,
 }
@@ -122,10 +127,12 @@ pub struct StaticOptions {
     pub terms: [Option<Vec<Term>>; 3],
     /// Notes for people (runs listed twice).
     pub notes: Vec<String>,
+    /// What an MMG identification needs beside the table (`static_table.mmg`).
+    pub mmg: Option<super::mmg_tests::MmgTests>,
 }
 
 const KEYS: &[&str] = &[
-    "file", "config", "columns", "angles", "forces", "signs", "terms", "records",
+    "file", "config", "columns", "angles", "forces", "signs", "terms", "records", "mmg",
 ];
 const RECORD_KEYS: &[&str] = &["time", "X", "Y", "N", "window_s"];
 const SIGN_KEYS: &[&str] = &["beta", "delta", "X", "Y", "N"];
@@ -162,6 +169,7 @@ pub(super) fn parse_static_table(
             StaticOptions {
                 terms,
                 notes: Vec::new(),
+                mmg: None,
             },
         ));
     };
@@ -200,6 +208,9 @@ pub(super) fn parse_static_table(
     let records = parse_records(top, obj.get("records"), dir, outside_allowed);
     let signs = parse_signs(top, obj.get("signs"))?;
     let terms = parse_terms(top, obj.get("terms"));
+    let mmg = obj
+        .get("mmg")
+        .and_then(|m| super::mmg_tests::parse_mmg_tests(top, m, dir, outside_allowed));
     if !top.errors.is_empty() {
         return None;
     }
@@ -221,7 +232,7 @@ pub(super) fn parse_static_table(
         rho,
     };
     let (runs, notes) = spec.runs(top, &table)?;
-    Some((runs, StaticOptions { terms, notes }))
+    Some((runs, StaticOptions { terms, notes, mmg }))
 }
 
 /// `records`: the columns of the time records that rows name in their `file` column,
@@ -388,6 +399,48 @@ fn cell_err(
     }
 }
 
+/// The column `name` of a table as numbers: a missing column (`key` names the manifest
+/// field that asks for it; `what` the file, "record" or "table") or a cell that is not a
+/// finite number is an error in `top`.
+pub(super) fn numeric_column(
+    top: &mut RunCtx,
+    table: &TextTable,
+    name: &str,
+    key: &str,
+    what: &str,
+) -> Option<Vec<f64>> {
+    let Some(c) = table.column(name) else {
+        top.errors.push(IngestError::Table {
+            path: table.path.clone(),
+            line: Some(1),
+            column: Some(name.into()),
+            value: None,
+            problem: format!("no such column ({key})"),
+            fix: format!("the {what} has {}", table.names_text()),
+        });
+        return None;
+    };
+    let mut v = Vec::with_capacity(c.len());
+    for (i, cell) in c.iter().enumerate() {
+        let text = cell.as_deref().unwrap_or("").trim();
+        match text.parse::<f64>() {
+            Ok(x) if x.is_finite() => v.push(x),
+            _ => {
+                top.errors.push(IngestError::Table {
+                    path: table.path.clone(),
+                    line: Some(i + 2),
+                    column: Some(name.into()),
+                    value: Some(text.to_string()),
+                    problem: "not a finite number".into(),
+                    fix: "repair the cell".into(),
+                });
+                return None;
+            }
+        }
+    }
+    Some(v)
+}
+
 /// The row's test type: the table's word, else what its values show.
 fn kind_of(
     top: &mut RunCtx,
@@ -415,7 +468,7 @@ fn kind_of(
 
 /// The manifest's column keys in the order of [`TableSpec::row`]'s indices, and
 /// whether each is required.
-const COLUMNS: [(&str, bool); 11] = [
+const COLUMNS: [(&str, bool); 14] = [
     ("run", true),
     ("beta", true),
     ("delta", true),
@@ -427,6 +480,9 @@ const COLUMNS: [(&str, bool); 11] = [
     ("N", true),
     ("test", false),
     ("file", false),
+    ("RX", false),
+    ("RY", false),
+    ("T", false),
 ];
 
 impl TableSpec<'_> {
@@ -532,6 +588,12 @@ impl TableSpec<'_> {
         } else {
             None
         };
+        let mut optional = |k: usize, name: &str| idx[k].map(|_| num(k, name));
+        let (rx, ry, thrust) = (
+            optional(11, "the rudder's X"),
+            optional(12, "the rudder's Y"),
+            optional(13, "the thrust"),
+        );
         let (b, d, u, x, y, n, r_in) = (b?, d?, u?, x?, y?, n?, r_in?);
         if !(u > 0.0 && u <= MAX_SPEED) {
             let i = idx[4].expect("required");
@@ -572,6 +634,25 @@ impl TableSpec<'_> {
         };
         let word = idx[9].map(cell).filter(|w| !w.is_empty());
         let kind = kind_of(top, t, (line, idx[9]), word, (beta, delta, r))?;
+        let rudder_forces = match (rx, ry) {
+            (Some(x), Some(y)) => {
+                Some([self.signs[2] * x? * scale[0], self.signs[3] * y? * scale[1]])
+            }
+            (None, None) => None,
+            _ => {
+                top.err(
+                    "static_table.columns",
+                    None,
+                    "maps only one of RX and RY",
+                    "map both of the rudder dynamometer's columns, or neither",
+                );
+                return None;
+            }
+        };
+        let thrust = match thrust {
+            Some(x) => Some(x? * scale[0]),
+            None => None,
+        };
         Some(StaticRun {
             id,
             config: self.config.clone(),
@@ -583,6 +664,8 @@ impl TableSpec<'_> {
             rps,
             forces,
             se,
+            rudder_forces,
+            thrust,
             line,
         })
     }
@@ -669,36 +752,7 @@ fn record_mean(
     };
     let mut cols: Vec<Vec<f64>> = Vec::new();
     for name in &spec.names {
-        let Some(c) = table.column(name) else {
-            top.errors.push(IngestError::Table {
-                path: path.clone(),
-                line: Some(1),
-                column: Some(name.clone()),
-                value: None,
-                problem: "no such column (static_table.records)".into(),
-                fix: format!("the record has {}", table.names_text()),
-            });
-            return None;
-        };
-        let mut v = Vec::with_capacity(c.len());
-        for (i, cell) in c.iter().enumerate() {
-            let text = cell.as_deref().unwrap_or("").trim();
-            match text.parse::<f64>() {
-                Ok(x) if x.is_finite() => v.push(x),
-                _ => {
-                    top.errors.push(IngestError::Table {
-                        path: path.clone(),
-                        line: Some(i + 2),
-                        column: Some(name.clone()),
-                        value: Some(text.to_string()),
-                        problem: "not a finite number".into(),
-                        fix: "repair the cell".into(),
-                    });
-                    return None;
-                }
-            }
-        }
-        cols.push(v);
+        cols.push(numeric_column(top, &table, name, "static_table.records", "record")?);
     }
     let t = &cols[0];
     if t.windows(2).any(|w| w[1] <= w[0]) || t.len() < 2 {
@@ -892,6 +946,8 @@ pub(super) fn parse_static_run(
         rps: None,
         forces: [m[0] * factor[0], m[1] * factor[1], m[2] * factor[2]],
         se: Some([se[0] * factor[0], se[1] * factor[1], se[2] * factor[2]]),
+        rudder_forces: None,
+        thrust: None,
         line: 0,
     })
 }

@@ -262,3 +262,36 @@ pub fn render_mrm(g: &GroupResult) -> String {
     }
     out
 }
+
+/// An MMG identification: every parameter with its standard error and origin, the
+/// rates, each step's residual and the notes.
+pub fn render_mmg(m: &crate::identify::mmg::MmgFit) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "MMG model of configuration `{}` (Yasukawa & Yoshimura 2015; hull in the MMG prime system, L·d)",
+        m.config
+    );
+    let _ = writeln!(s, "{:<38} {:>12} {:>10}  from", "parameter", "value", "se");
+    for v in &m.values {
+        let _ = writeln!(
+            s,
+            "{:<38} {:>12} {:>10}  {}",
+            v.name,
+            crate::core::text::num_sig(v.value, 5),
+            v.se.map_or("–".to_string(), |e| crate::core::text::num_sig(e, 2)),
+            v.from
+        );
+    }
+    for (what, r) in &m.residual_rms {
+        let _ = writeln!(
+            s,
+            "residual RMS, {what}: {}",
+            crate::core::text::num_sig(*r, 3)
+        );
+    }
+    for n in &m.notes {
+        let _ = writeln!(s, "note: {n}");
+    }
+    s
+}

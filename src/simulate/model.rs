@@ -58,6 +58,8 @@ pub struct ShipModel {
     pub tunnel_commands: Vec<Vec<(f64, f64)>>,
     /// The low-speed hull and its handover (None: the identified terms at every speed).
     pub low_speed: Option<crate::devices::low_speed::LowSpeed>,
+    /// The MMG hull, propeller and rudder (None: the terms alone).
+    pub mmg: Option<crate::devices::mmg::Mmg>,
     /// The identified linear velocity terms as dimensional coefficients at U0,
     /// \[X, Y, N\] × \[v, r\]: the low-speed hull's lift, scaled by |u|/U0.
     lift: [[f64; 2]; 3],
@@ -187,11 +189,20 @@ impl ShipModel {
             ship.izz.expect("checked"),
             ship.xg.unwrap_or(0.0),
         );
+        let mmg = first
+            .mmg
+            .as_ref()
+            .map(|b| {
+                crate::devices::mmg::Mmg::new(b, first.ship.lpp, first.ship.rho, first.ship.draft)
+            })
+            .transpose()
+            .map_err(|e| SimError::Options(format!("{}: {e}", first.name)))?;
+        let added = mmg.as_ref().map_or([0.0; 3], |m| m.added);
         let compiled = CompiledModel::new(
             &terms,
             scaling,
             first.reference_speed,
-            rigid_mass(mass, izz, xg),
+            base_mass(mass, izz, xg, added),
         );
         Ok(ShipModel {
             compiled,
@@ -216,6 +227,7 @@ impl ShipModel {
             azimuth: first.azimuth_options.unwrap_or_default(),
             validity: first.validity,
             low_speed: first.low_speed.clone(),
+            mmg,
             lift: linear_terms(&terms, first.reference_speed),
             tunnel_commands: vec![Vec::new(); first.tunnel_thrusters.len()],
             tunnels: first
@@ -288,6 +300,7 @@ impl ShipModel {
                 .thrusters
                 .iter()
                 .any(|t| t.mode == ThrusterMode::Steered)
+            || self.mmg.is_some()
     }
 
     /// The speed the prime system is taken with at (u, v).
@@ -444,8 +457,14 @@ impl ShipModel {
         }
     }
 
+    /// The rigid-body mass matrix with the MMG model's added masses.
     fn rigid_mass(&self) -> Matrix3<f64> {
-        rigid_mass(self.mass, self.izz, self.xg)
+        base_mass(
+            self.mass,
+            self.izz,
+            self.xg,
+            self.mmg.as_ref().map_or([0.0; 3], |m| m.added),
+        )
     }
 
     /// The compiled form, where it still describes this model.
@@ -566,6 +585,12 @@ impl ShipModel {
                 }
             }
         }
+        if let Some(m) = &self.mmg {
+            let g = m.state(u, v, r, delta, m.rps(t)).total();
+            for c in 0..3 {
+                f[c] += g[c];
+            }
+        }
         let share = if self.rigid_in_derivatives {
             1.0 - w
         } else {
@@ -652,7 +677,9 @@ fn linear_terms(terms: &[SimTerm], u0: f64) -> [[f64; 2]; 3] {
     out
 }
 
-/// The rigid-body mass matrix of Eq. 5.3: m, m x_G, I_zz.
-fn rigid_mass(m: f64, izz: f64, xg: f64) -> Matrix3<f64> {
-    Matrix3::new(m, 0.0, 0.0, 0.0, m, m * xg, 0.0, m * xg, izz)
+/// The rigid-body mass matrix of Eq. 5.3 (m, m x_G, I_zz) with the MMG model's added
+/// masses m_x, m_y, J_z on its diagonal (Yasukawa & Yoshimura 2015, Eq. 4).
+fn base_mass(m: f64, izz: f64, xg: f64, added: [f64; 3]) -> Matrix3<f64> {
+    let [mx, my, jz] = added;
+    Matrix3::new(m + mx, 0.0, 0.0, 0.0, m + my, m * xg, 0.0, m * xg, izz + jz)
 }

@@ -210,7 +210,9 @@ impl EnvelopeTracker {
                 },
                 _ => s.delta,
             };
-            let tol = 1e-9 * lo.abs().max(hi.abs()).max(1e-12);
+            // A step past a bound by 1e-4 of the range (a rudder's brief push ahead at
+            // execute) is not a motion the tests missed.
+            let tol = 1e-9 * lo.abs().max(hi.abs()).max(1e-12) + 1e-4 * (hi - lo);
             if x < lo - tol || x > hi + tol {
                 any = true;
                 self.outside[i] += 1;

@@ -3,7 +3,8 @@
 //! (U = U0 √λ, λ = L/L0), and the body's mass, inertia and x_G scaled so that m′, I′z
 //! and x′G stay the same, unless given. Times scale with L/U (Froude: √λ), so the
 //! steering gear's rate and lag, and the thrusters' rates, follow; the thrusters'
-//! positions and diameters scale with λ, a tunnel thruster's speed table with U.
+//! positions and diameters scale with λ, a tunnel thruster's speed table with U, and an
+//! MMG block's propeller diameter (λ), rudder span (λ) and area (λ²) and propeller rate.
 //!
 //! ```
 //! use pmm::coefficients::CoefficientFile;
@@ -127,6 +128,19 @@ pub fn scale(set: &CoefficientFile, o: &ScaleOptions) -> Result<Scaled, ScaleErr
             p.speed_mps *= speed_scale;
             p.lever_m = p.lever_m.map(|x| x * lambda);
         }
+    }
+    if let Some(m) = f.mmg.as_mut() {
+        // Lengths × λ, areas × λ², rates / time; the nondimensional parameters kept.
+        let p = &mut m.propeller;
+        p.diameter_m = p.diameter_m.scaled(lambda);
+        p.rps /= time;
+        for c in &mut p.rps_commands {
+            c[0] *= time;
+            c[1] /= time;
+        }
+        let r = &mut m.rudder;
+        r.area_m2 = r.area_m2.scaled(lambda * lambda);
+        r.height_m = r.height_m.scaled(lambda);
     }
     let mut notes = vec![format!(
         "scaled by pmm scale from Lpp {} m, U0 {} m/s (λ = {}): nondimensional values kept",
