@@ -720,3 +720,30 @@ fn a_measured_record_that_is_a_pipe_is_refused() {
     let e = read_measured(&fifo, 1.0).unwrap_err().to_string();
     assert!(e.contains("not a regular file"), "{e}");
 }
+
+/// `pmm simulate --measured` without maneuver flags takes the record's maneuver, as
+/// `pmm run` does: the HSVA record is measured as the 20°/5° zig-zag it is (not as a
+/// turning circle), and the measured record's overshoots are printed.
+#[test]
+fn simulate_measured_takes_the_maneuver_from_the_record() {
+    let text = common::pmm_ok([
+        "simulate",
+        "fixtures/kvlcc2/mmg.coefficients.json",
+        "--step",
+        "0.5",
+        "--measured",
+        "../shared/reference/kvlcc2/hsva-free-zigzag-20-05.dat",
+        "--measured-scale",
+        "45.714",
+    ]);
+    assert!(
+        text.contains("°/5° zig-zag, first rudder to starboard"),
+        "{text}"
+    );
+    assert!(
+        text.contains("measured: first overshoot 8.05°, second overshoot 13.85°"),
+        "{text}"
+    );
+    assert!(!text.contains("turning diameter"), "{text}");
+    assert!(!text.contains("measured: no validity envelope"), "{text}");
+}

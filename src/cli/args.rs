@@ -29,15 +29,16 @@ pub enum Format {
 /// The maneuver and steering options of `pmm simulate`.
 #[derive(clap::Args)]
 pub struct SimArgs {
-    /// turning, zigzag, schedule, or crab (from rest, sideways to --side: the azimuth
-    /// thrusters abeam, the heading held by the tunnel thruster; needs a `low_speed`
-    /// file, e.g. fixtures/osv-sim/low-speed.coefficients.json).
-    #[arg(long, value_parser = word::<ManeuverKind>(), default_value = "turning")]
-    pub maneuver: ManeuverKind,
-    /// Rudder angle [deg] of the turning circle or zig-zag, to the side of --side; a
-    /// negative angle turns to the other side (δ > 0 is rudder to port).
-    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true)]
-    pub rudder: f64,
+    /// turning (default), zigzag, schedule, or crab (from rest, sideways to --side: the
+    /// azimuth thrusters abeam, the heading held by the tunnel thruster; needs a
+    /// `low_speed` file, e.g. fixtures/osv-sim/low-speed.coefficients.json). With
+    /// --measured, the record's maneuver unless this, --rudder or --heading is given.
+    #[arg(long, value_parser = word::<ManeuverKind>())]
+    pub maneuver: Option<ManeuverKind>,
+    /// Rudder angle [deg] of the turning circle or zig-zag (default 35), to the side of
+    /// --side; a negative angle turns to the other side (δ > 0 is rudder to port).
+    #[arg(long, allow_negative_numbers = true)]
+    pub rudder: Option<f64>,
     /// Heading change [deg] that reverses the zig-zag rudder.
     #[arg(long, allow_negative_numbers = true)]
     pub heading: Option<f64>,
@@ -124,12 +125,18 @@ pub fn read_models(models: &[PathBuf]) -> Result<Vec<CoefficientFile>, CliError>
 }
 
 impl SimArgs {
+    /// True when the flags name the maneuver (--maneuver, --rudder or --heading), so
+    /// that a measured record's own maneuver is not taken instead.
+    pub fn names_maneuver(&self) -> bool {
+        self.maneuver.is_some() || self.rudder.is_some() || self.heading.is_some()
+    }
+
     /// The library's set-up of these flags.
     pub fn setup(&self) -> pmm::simulate::setup::Setup {
         use pmm::simulate::setup::Setup;
         Setup {
-            maneuver: self.maneuver,
-            rudder: self.rudder,
+            maneuver: self.maneuver.unwrap_or(ManeuverKind::Turning),
+            rudder: self.rudder.unwrap_or(35.0),
             heading: self.heading,
             side: self.side,
             heading_period: self.heading_period,

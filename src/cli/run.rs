@@ -122,7 +122,7 @@ fn setup(args: &Args) -> Result<pmm::pipeline::PipelineOptions, CliError> {
     }
     let extra = load_models(with, a)?;
     let (maneuver, options) = sim_setup(&extra, a)?;
-    if matches!(a.maneuver, ManeuverKind::ZigZag | ManeuverKind::Crab) {
+    if matches!(a.maneuver, Some(ManeuverKind::ZigZag | ManeuverKind::Crab)) {
         return Err(flag(
             "the pipeline's reference maneuver is a turning circle: use --maneuver turning",
         ));

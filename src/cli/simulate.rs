@@ -65,9 +65,11 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
             .push((n.trim().to_string(), c.trim().to_string()));
     }
     let m = read_measured_with(path, a.measured_scale, &columns)?;
-    // Measured by the definitions of the maneuver asked for, on the record's first side.
+    // Measured as the maneuver the record shows (as `pmm run` does), unless the flags
+    // name one: then by its definitions, on the record's first side.
     let side = m.first_rudder.signum();
     let measure_as = match maneuver {
+        _ if !a.args.names_maneuver() => m.maneuver(),
         Maneuver::ZigZag { angle, heading } => Maneuver::ZigZag {
             angle: side * angle.abs(),
             heading,
@@ -79,11 +81,14 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
     };
     let b = m.beside(&model, &measure_as, &opts)?;
     println!(
-        "measured ({}, execute at t = {} s): {}",
+        "measured ({}, execute at t = {} s), {}:",
         path.display(),
         pmm::core::text::fixed(m.execute_s, 2),
-        b.measured.lines.last().cloned().unwrap_or_default()
+        output::describe(&measure_as)
     );
+    for l in &b.measured.lines {
+        println!("measured: {l}");
+    }
     for l in &b.simulated.lines {
         println!("simulated: {l}");
     }

@@ -752,7 +752,13 @@ fn record_mean(
     };
     let mut cols: Vec<Vec<f64>> = Vec::new();
     for name in &spec.names {
-        cols.push(numeric_column(top, &table, name, "static_table.records", "record")?);
+        cols.push(numeric_column(
+            top,
+            &table,
+            name,
+            "static_table.records",
+            "record",
+        )?);
     }
     let t = &cols[0];
     if t.windows(2).any(|w| w[1] <= w[0]) || t.len() < 2 {

@@ -125,9 +125,13 @@ impl Measured {
         opts.trim = false;
         opts.initial = Some([s0.u, s0.v, s0.r]);
         let run = simulate(model, &Maneuver::Schedule(schedule), &opts)?;
+        let mut measured = output::measure(model, measure_as, &opts, &self.run);
+        // A record is not checked against the model's envelope: its lines are measures.
+        let checks = self.run.validity.messages().len().min(measured.lines.len());
+        measured.lines.drain(..checks);
         Ok(Beside {
             simulated: output::measure(model, measure_as, &opts, &run),
-            measured: output::measure(model, measure_as, &opts, &self.run),
+            measured,
             run,
         })
     }
