@@ -473,3 +473,69 @@ fn bad_mmg_blocks_are_refused_with_the_fix() {
     });
     assert!(e.contains("hull.Yv"), "{e}");
 }
+
+/// Uncertainty samples an MMG block's parameters by their covariance names, each drawn
+/// from its se (the identified file's), and puts the draws back into the block.
+#[test]
+fn uncertainty_draws_the_identified_mmg_parameters() {
+    use pmm::studies::uncertainty::Distribution;
+    let file =
+        CoefficientFile::read(&root().join("fixtures/kvlcc2/mmg.coefficients.json")).unwrap();
+    let d = Distribution::of(&file, None, false).unwrap();
+    let k = d
+        .names
+        .iter()
+        .position(|n| n == "mmg.rudder.epsilon")
+        .expect("ε is sampled");
+    let eps = file.mmg.as_ref().unwrap().rudder.epsilon.clone();
+    assert_eq!(d.mean[k], eps.value());
+    assert!((d.std()[k] - eps.se().unwrap()).abs() < 1e-15);
+    // Borrowed values without se are held.
+    assert!(!d.names.iter().any(|n| n == "mmg.hull.Yr"));
+    let v = d.draw(7, 0);
+    let drawn = d.with_values(&v);
+    assert_eq!(drawn.mmg.as_ref().unwrap().rudder.epsilon.value(), v[k]);
+    assert_eq!(d.values_of(&drawn), v);
+}
+
+/// Mucha's ranking covers an MMG model's parameters: the rudder's inflow ε of the
+/// published KVLCC2 moves its 35° turn most, and the given dimensions are not ranked.
+#[test]
+fn mucha_ranks_the_mmg_parameters() {
+    use pmm::studies::sensitivity::{rank, RankOptions, Scenario};
+    let opts = RunOptions {
+        step: 1.0,
+        duration: 1200.0,
+        integrator: Integrator::Rk4,
+        trim: true,
+        rudder: Rudder {
+            max_angle: 35f64.to_radians(),
+            max_rate: 2.34f64.to_radians(),
+            lag: 0.0,
+        },
+        tunnel_commands: Vec::new(),
+        initial: None,
+    };
+    let scenario = Scenario::new(
+        Maneuver::Turning {
+            angle: -35f64.to_radians(),
+        },
+        opts,
+    )
+    .unwrap();
+    let r = rank(
+        &[published()],
+        &[],
+        &scenario,
+        &RankOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap();
+    assert_eq!(r.rows[0].name, "mmg.rudder.epsilon");
+    assert!(r.rows[0].significant);
+    assert!(r
+        .rows
+        .iter()
+        .all(|row| !row.name.ends_with("_m2") && !row.name.ends_with("_m")));
+    assert!(r.rows.iter().any(|row| row.name == "mmg.hull.Nr"));
+}

@@ -308,6 +308,12 @@ pub struct Ranking {
     pub rows: Vec<RankRow>,
 }
 
+/// What a ranking perturbs: a derivative, or an MMG parameter by its covariance name.
+enum Target {
+    Term(Term),
+    Mmg(String),
+}
+
 /// The model with one derivative scaled by `factor`.
 pub fn scaled(model: &CoefficientFile, term: &Term, factor: f64) -> CoefficientFile {
     let mut m = model.clone();
@@ -357,25 +363,52 @@ pub fn rank(
     let original = scenario
         .turning_parameters(&model)
         .map_err(SensitivityError::Reference)?;
-    let terms: Vec<Term> = if terms.is_empty() {
-        model
+    // All of the model: every derivative, and every MMG parameter but the given
+    // dimensions (a diameter, an area, a span) and those at zero.
+    let targets: Vec<Target> = if terms.is_empty() {
+        let mut t: Vec<Target> = model
             .derivatives
             .keys()
-            .map(|n| n.parse().expect("merged files hold valid names"))
-            .collect()
+            .map(|n| Target::Term(n.parse().expect("merged files hold valid names")))
+            .collect();
+        if let Some(b) = &model.mmg {
+            t.extend(
+                b.parameters()
+                    .into_iter()
+                    .filter(|(n, p)| !(n.ends_with("_m") || n.ends_with("_m2")) && p.value() != 0.0)
+                    .map(|(n, _)| Target::Mmg(n)),
+            );
+        }
+        t
     } else {
-        terms.to_vec()
+        terms.iter().cloned().map(Target::Term).collect()
     };
-    let jobs: Vec<(&Term, f64)> = opts
+    let jobs: Vec<(&Target, f64)> = opts
         .perturbations
         .iter()
-        .flat_map(|&p| terms.iter().map(move |t| (t, p)))
+        .flat_map(|&p| targets.iter().map(move |t| (t, p)))
         .collect();
     let run = |i: usize| {
         let (t, p) = jobs[i];
-        let name = t.name();
-        let nd = model.derivatives.get(&name).map_or(0.0, |d| d.nd);
-        let result = scenario.turning_parameters(&scaled(&model, t, 1.0 + p));
+        let (name, nd, perturbed) = match t {
+            Target::Term(t) => {
+                let name = t.name();
+                let nd = model.derivatives.get(&name).map_or(0.0, |d| d.nd);
+                (name, nd, scaled(&model, t, 1.0 + p))
+            }
+            Target::Mmg(n) => {
+                let mut m = model.clone();
+                let q = m
+                    .mmg
+                    .as_mut()
+                    .and_then(|b| b.parameter_mut(n))
+                    .expect("listed from the block");
+                let nd = q.value();
+                *q = q.with_value(nd * (1.0 + p));
+                (n.clone(), nd, m)
+            }
+        };
+        let result = scenario.turning_parameters(&perturbed);
         let (parameters, failure) = match result {
             Ok(x) => (Some(x), None),
             Err(e) => (None, Some(e.to_string())),
@@ -511,8 +544,16 @@ impl Ranking {
             "significant",
         ];
         let widths = [10, 6, 9, 7, 9, 7, 9, 7, 9, 8, 0];
+        // The names' column as wide as the longest (MMG parameters: `mmg.rudder.kappa`).
+        let first = self
+            .rows
+            .iter()
+            .map(|r| r.name.chars().count())
+            .max()
+            .unwrap_or(0)
+            .max(10);
         let line = |rank: &str, cells: &[String]| {
-            let mut l = format!("{rank:<4} {:<10}", cells[0]);
+            let mut l = format!("{rank:<4} {:<first$}", cells[0]);
             for (c, w) in cells.iter().zip(widths).skip(1) {
                 l.push_str(&format!(" {c:>w$}"));
             }

@@ -84,12 +84,42 @@ impl Distribution {
             blocks.push(row);
             names.push(n);
         }
+        // An MMG block's parameters, by their covariance names (`mmg.rudder.epsilon`): those
+        // with an se, and with an assumed se those without one but the given dimensions.
+        if let Some(b) = &model.mmg {
+            for (n, p) in b.parameters() {
+                if names.contains(&n) {
+                    continue;
+                }
+                let var = match (p.se(), assume_se) {
+                    (Some(se), _) => {
+                        from_se.push(n.clone());
+                        se * se
+                    }
+                    (None, Some(f)) if !is_dimension(&n) => {
+                        assumed.push(n.clone());
+                        (f * p.value()).powi(2)
+                    }
+                    _ => {
+                        fixed.push(n.clone());
+                        continue;
+                    }
+                };
+                for row in blocks.iter_mut() {
+                    row.push(0.0);
+                }
+                let mut row = vec![0.0; names.len() + 1];
+                row[names.len()] = var;
+                blocks.push(row);
+                names.push(n);
+            }
+        }
         if names.is_empty() {
             return Err(UncertaintyError::NothingToSample);
         }
         if model.covariance.is_none() && !from_se.is_empty() {
             notes.push(format!(
-                "the model has no joint covariance: {} derivatives are drawn independently from their se",
+                "the model has no joint covariance: {} derivatives (or MMG parameters) are drawn independently from their se",
                 from_se.len()
             ));
         } else if !from_se.is_empty() {
@@ -163,6 +193,13 @@ impl Distribution {
                 }
             }
         }
+        if let Some(b) = f.mmg.as_mut() {
+            for (k, name) in self.names.iter().enumerate() {
+                if let Some(p) = b.parameter_mut(name) {
+                    *p = p.with_value(values[k]);
+                }
+            }
+        }
         f
     }
 
@@ -170,6 +207,13 @@ impl Distribution {
     /// replicate): its `nd` by name, 0 where it lacks one.
     pub fn values_of(&self, f: &CoefficientFile) -> Vec<f64> {
         let mut v = vec![0.0; self.names.len()];
+        if let Some(b) = &f.mmg {
+            for (name, p) in b.parameters() {
+                if let Some(k) = self.names.iter().position(|x| *x == name) {
+                    v[k] = p.value();
+                }
+            }
+        }
         for (name, d) in &f.derivatives {
             let c = canonical(name);
             if let Some(k) = self.names.iter().position(|x| *x == c) {
@@ -194,11 +238,26 @@ fn canonical(name: &str) -> String {
 }
 
 fn nominal(model: &CoefficientFile, canonical_name: &str) -> Option<f64> {
+    if let Some(b) = &model.mmg {
+        if let Some((_, p)) = b
+            .parameters()
+            .into_iter()
+            .find(|(n, _)| n == canonical_name)
+        {
+            return Some(p.value());
+        }
+    }
     model
         .derivatives
         .iter()
         .find(|(n, _)| canonical(n) == canonical_name)
         .map(|(_, d)| d.nd)
+}
+
+/// An MMG parameter that is a given dimension of the ship (a diameter, an area, a
+/// span): not sampled with an assumed standard error.
+fn is_dimension(name: &str) -> bool {
+    name.ends_with("_m") || name.ends_with("_m2")
 }
 
 /// SplitMix64 of (seed, index): independent streams for the samples.
