@@ -60,6 +60,7 @@ fn one_minus_w(row: &[f64; 10]) -> f64 {
 }
 
 /// Least squares through the normal equations, by hand, for 1 or 2 or 3 columns.
+#[allow(clippy::needless_range_loop)]
 fn lsq(a: &[Vec<f64>], y: &[f64]) -> Vec<f64> {
     let p = a[0].len();
     let mut m = vec![vec![0.0; p + 1]; p];

@@ -156,20 +156,10 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
     for f in &files[1..] {
         check_compatible(first, f)?;
     }
-    let mut low: Vec<&CoefficientFile> = files.iter().filter(|f| f.low_speed.is_some()).collect();
-    if low.len() > 1 {
-        return Err(MergeError::TwoLowSpeed {
-            first: low[0].name.clone(),
-            other: low[1].name.clone(),
-        });
-    }
-    let mut mmg: Vec<&CoefficientFile> = files.iter().filter(|f| f.mmg.is_some()).collect();
-    if mmg.len() > 1 {
-        return Err(MergeError::TwoMmg {
-            first: mmg[0].name.clone(),
-            other: mmg[1].name.clone(),
-        });
-    }
+    let low = at_most_one(files, |f| f.low_speed.is_some())
+        .map_err(|(first, other)| MergeError::TwoLowSpeed { first, other })?;
+    let mmg = at_most_one(files, |f| f.mmg.is_some())
+        .map_err(|(first, other)| MergeError::TwoMmg { first, other })?;
     let mut ship = first.ship.clone();
     ship.mass = agreed(files, "mass", "kg", |s| s.mass)?;
     ship.izz = agreed(files, "izz", "kg m²", |s| s.izz)?;
@@ -235,8 +225,8 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
             .iter()
             .flat_map(|f| f.tunnel_thrusters.iter().cloned())
             .collect(),
-        low_speed: low.pop().and_then(|f| f.low_speed.clone()),
-        mmg: mmg.pop().and_then(|f| f.mmg.clone()),
+        low_speed: low.and_then(|f| f.low_speed.clone()),
+        mmg: mmg.and_then(|f| f.mmg.clone()),
         validity: files
             .iter()
             .filter_map(|f| f.validity)
@@ -255,4 +245,17 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
             derivatives,
         )
     })
+}
+
+/// The one file that `has` something a ship has once (a low-speed hull, an MMG model),
+/// if any; two are an error naming both.
+fn at_most_one(
+    files: &[CoefficientFile],
+    has: impl Fn(&CoefficientFile) -> bool,
+) -> Result<Option<&CoefficientFile>, (String, String)> {
+    let with: Vec<&CoefficientFile> = files.iter().filter(|f| has(f)).collect();
+    match with[..] {
+        [a, b, ..] => Err((a.name.clone(), b.name.clone())),
+        _ => Ok(with.first().copied()),
+    }
 }

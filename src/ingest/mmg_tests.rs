@@ -104,41 +104,7 @@ pub(super) fn parse_mmg_tests(
     let area = positive(top, rud, "area_m2", "static_table.mmg.rudder.");
     let height = positive(top, rud, "height_m", "static_table.mmg.rudder.");
     let ow = open_water(top, prop.get("open_water"), dir, outside_allowed);
-    let borrow = match obj.get("borrow") {
-        Some(b) => {
-            let path =
-                super::run::resolve(top, "static_table.mmg.borrow", b, dir, outside_allowed)?;
-            match CoefficientFile::read(&path) {
-                Ok(f) if f.mmg.is_some() => Some((f, path)),
-                Ok(_) => {
-                    top.err(
-                        "static_table.mmg.borrow",
-                        Some(b),
-                        "the file has no `mmg` block",
-                        "name a coefficient file with an MMG model (the published one, say)",
-                    );
-                    None
-                }
-                Err(e) => {
-                    top.err(
-                        "static_table.mmg.borrow",
-                        Some(b),
-                        &e.to_string(),
-                        "repair or replace the file",
-                    );
-                    None
-                }
-            }
-        }
-        None => {
-            missing(
-                top,
-                "static_table.mmg.borrow",
-                "name a coefficient file with an MMG model for the r terms, added masses, x′P, x′R, l′R and f_α",
-            );
-            None
-        }
-    };
+    let borrow = borrowed(top, obj.get("borrow"), dir, outside_allowed);
     let ((open_water, open_water_file), (borrow, borrow_file)) = (ow?, borrow?);
     Some(MmgTests {
         diameter_m: diameter?,
@@ -149,6 +115,42 @@ pub(super) fn parse_mmg_tests(
         borrow,
         borrow_file,
     })
+}
+
+/// `borrow`: a coefficient file with an `mmg` block, read.
+fn borrowed(
+    top: &mut RunCtx,
+    v: Option<&Value>,
+    dir: &Path,
+    outside_allowed: bool,
+) -> Option<(CoefficientFile, PathBuf)> {
+    let key = "static_table.mmg.borrow";
+    let Some(b) = v else {
+        top.err(
+            key,
+            None,
+            "missing",
+            "name a coefficient file with an MMG model for the r terms, added masses, x′P, x′R, l′R and f_α",
+        );
+        return None;
+    };
+    let path = super::run::resolve(top, key, b, dir, outside_allowed)?;
+    match CoefficientFile::read(&path) {
+        Ok(f) if f.mmg.is_some() => Some((f, path)),
+        Ok(_) => {
+            top.err(
+                key,
+                Some(b),
+                "the file has no `mmg` block",
+                "name a coefficient file with an MMG model (the published one, say)",
+            );
+            None
+        }
+        Err(e) => {
+            top.err(key, Some(b), &e.to_string(), "repair or replace the file");
+            None
+        }
+    }
 }
 
 /// `open_water`: {"file", "J", "KT"} read into rows.

@@ -314,6 +314,52 @@ enum Target {
     Mmg(String),
 }
 
+/// What `rank` perturbs: `terms`, or all of the model when empty (every derivative, and
+/// every MMG parameter but the given dimensions, a diameter, an area, a span, and those
+/// at zero).
+fn targets(model: &CoefficientFile, terms: &[Term]) -> Vec<Target> {
+    if !terms.is_empty() {
+        return terms.iter().cloned().map(Target::Term).collect();
+    }
+    let mut t: Vec<Target> = model
+        .derivatives
+        .keys()
+        .map(|n| Target::Term(n.parse().expect("merged files hold valid names")))
+        .collect();
+    if let Some(b) = &model.mmg {
+        t.extend(
+            b.parameters()
+                .into_iter()
+                .filter(|(n, p)| !(n.ends_with("_m") || n.ends_with("_m2")) && p.value() != 0.0)
+                .map(|(n, _)| Target::Mmg(n)),
+        );
+    }
+    t
+}
+
+/// The model with one target scaled by `factor`: (its name, its unperturbed value, the
+/// model).
+fn perturbed(model: &CoefficientFile, t: &Target, factor: f64) -> (String, f64, CoefficientFile) {
+    match t {
+        Target::Term(t) => {
+            let name = t.name();
+            let nd = model.derivatives.get(&name).map_or(0.0, |d| d.nd);
+            (name, nd, scaled(model, t, factor))
+        }
+        Target::Mmg(n) => {
+            let mut m = model.clone();
+            let q = m
+                .mmg
+                .as_mut()
+                .and_then(|b| b.parameter_mut(n))
+                .expect("listed from the block");
+            let nd = q.value();
+            *q = q.with_value(nd * factor);
+            (n.clone(), nd, m)
+        }
+    }
+}
+
 /// The model with one derivative scaled by `factor`.
 pub fn scaled(model: &CoefficientFile, term: &Term, factor: f64) -> CoefficientFile {
     let mut m = model.clone();
@@ -363,26 +409,7 @@ pub fn rank(
     let original = scenario
         .turning_parameters(&model)
         .map_err(SensitivityError::Reference)?;
-    // All of the model: every derivative, and every MMG parameter but the given
-    // dimensions (a diameter, an area, a span) and those at zero.
-    let targets: Vec<Target> = if terms.is_empty() {
-        let mut t: Vec<Target> = model
-            .derivatives
-            .keys()
-            .map(|n| Target::Term(n.parse().expect("merged files hold valid names")))
-            .collect();
-        if let Some(b) = &model.mmg {
-            t.extend(
-                b.parameters()
-                    .into_iter()
-                    .filter(|(n, p)| !(n.ends_with("_m") || n.ends_with("_m2")) && p.value() != 0.0)
-                    .map(|(n, _)| Target::Mmg(n)),
-            );
-        }
-        t
-    } else {
-        terms.iter().cloned().map(Target::Term).collect()
-    };
+    let targets = targets(&model, terms);
     let jobs: Vec<(&Target, f64)> = opts
         .perturbations
         .iter()
@@ -390,24 +417,7 @@ pub fn rank(
         .collect();
     let run = |i: usize| {
         let (t, p) = jobs[i];
-        let (name, nd, perturbed) = match t {
-            Target::Term(t) => {
-                let name = t.name();
-                let nd = model.derivatives.get(&name).map_or(0.0, |d| d.nd);
-                (name, nd, scaled(&model, t, 1.0 + p))
-            }
-            Target::Mmg(n) => {
-                let mut m = model.clone();
-                let q = m
-                    .mmg
-                    .as_mut()
-                    .and_then(|b| b.parameter_mut(n))
-                    .expect("listed from the block");
-                let nd = q.value();
-                *q = q.with_value(nd * (1.0 + p));
-                (n.clone(), nd, m)
-            }
-        };
+        let (name, nd, perturbed) = perturbed(&model, t, 1.0 + p);
         let result = scenario.turning_parameters(&perturbed);
         let (parameters, failure) = match result {
             Ok(x) => (Some(x), None),
