@@ -1,5 +1,7 @@
-//! A 600 s turning circle at h = 0.05 s (RK4, 12 000 steps) for the Mariner (45 terms)
-//! and the OSV model (66 hull terms + 5 azimuth-thruster terms).
+//! A 600 s turning circle at h = 0.05 s (RK4, 12 000 steps) for the Mariner (45 terms),
+//! the OSV model (66 hull terms + 5 azimuth-thruster terms), and the KVLCC2 twice: its
+//! Abkowitz model (38 terms) and its MMG model (hull, propeller, rudder), the same hull
+//! and the same turn.
 //!
 //! `cargo bench --bench simulate`
 
@@ -49,6 +51,11 @@ fn bench(c: &mut Criterion) {
                 "fixtures/osv-sim/azimuth.coefficients.json",
             ],
         ),
+        (
+            "kvlcc2-abkowitz",
+            vec!["fixtures/kvlcc2/full-scale.coefficients.json"],
+        ),
+        ("kvlcc2-mmg", vec!["fixtures/kvlcc2/mmg.coefficients.json"]),
     ] {
         let model = load(&files);
         g.bench_function(name, |b| {

@@ -1,10 +1,18 @@
 #!/usr/bin/env python3
-"""The KVLCC2 blind prediction: the SIMMAN maneuvers of fixtures/kvlcc2/full-scale.
-coefficients.json (Lpp 320 m, 15.5 kn, steering gear 35° and 2.34 °/s), each with the
-uncertainty of the static derivatives (`pmm uncertainty`, their covariance; the
-published r-terms and added masses are held at their values), printed as a Markdown
-table. No free-running record of these maneuvers is in the repository: the team
-compares them with the model tests.
+"""The KVLCC2 blind prediction: the SIMMAN maneuvers (35° turns both ways, 10°/10° and
+20°/20° zig-zags both ways; Lpp 320 m, 15.5 kn, steering gear 35° and 2.34 °/s) of three
+models, printed as one Markdown table:
+
+- MMG, identified: fixtures/kvlcc2/mmg.coefficients.json (`pmm identify` on the HMRI
+  component tests, scripts/make-kvlcc2-mmg.py), with the 95 % band (2.5 and 97.5
+  percentiles) of `pmm uncertainty` drawing every identified parameter from its se
+  (the borrowed ones held);
+- MMG, published: fixtures/kvlcc2/mmg-published.coefficients.json (Yasukawa & Yoshimura
+  2015), no se: nominal only;
+- Abkowitz: fixtures/kvlcc2/full-scale.coefficients.json (the static totals and the
+  published r terms), with the band of its static derivatives' covariance.
+
+No free-running record of these maneuvers is in the repository.
 
 Usage: python3 scripts/kvlcc2-prediction.py [PMM] [SAMPLES]
 """
@@ -17,47 +25,60 @@ import tempfile
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PMM = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "target", "release", "pmm")
 SAMPLES = sys.argv[2] if len(sys.argv) > 2 else "500"
-MODEL = os.path.join(ROOT, "fixtures/kvlcc2/full-scale.coefficients.json")
-
-MANEUVERS = [
-    ("35° turning circle to starboard", ["--rudder", "35", "--side", "starboard", "--duration", "1800"]),
-    ("35° turning circle to port", ["--rudder", "35", "--side", "port", "--duration", "1800"]),
-    ("10°/10° zig-zag, first to starboard", ["--maneuver", "zigzag", "--rudder", "10", "--heading", "10", "--side", "starboard", "--duration", "1500"]),
-    ("10°/10° zig-zag, first to port", ["--maneuver", "zigzag", "--rudder", "10", "--heading", "10", "--side", "port", "--duration", "1500"]),
-    ("20°/20° zig-zag, first to starboard", ["--maneuver", "zigzag", "--rudder", "20", "--heading", "20", "--side", "starboard", "--duration", "1500"]),
-    ("20°/20° zig-zag, first to port", ["--maneuver", "zigzag", "--rudder", "20", "--heading", "20", "--side", "port", "--duration", "1500"]),
+MODELS = [
+    ("MMG, identified", "fixtures/kvlcc2/mmg.coefficients.json", True),
+    ("MMG, published", "fixtures/kvlcc2/mmg-published.coefficients.json", False),
+    ("Abkowitz", "fixtures/kvlcc2/full-scale.coefficients.json", True),
 ]
-TURN = [("advance_m", "advance", " m"), ("transfer_m", "transfer", " m"),
-        ("tactical_diameter_m", "tactical diameter", " m"),
-        ("turning_diameter_m", "steady turning diameter", " m")]
-ZIGZAG = [("overshoot1_deg", "first overshoot", "°"), ("overshoot2_deg", "second overshoot", "°")]
+MANEUVERS = [
+    ("35° turn to starboard", ["--rudder", "35", "--side", "starboard", "--duration", "2400"]),
+    ("35° turn to port", ["--rudder", "35", "--side", "port", "--duration", "2400"]),
+    ("10°/10° zig-zag, starboard first", ["--maneuver", "zigzag", "--rudder", "10", "--heading", "10", "--side", "starboard", "--duration", "1500"]),
+    ("10°/10° zig-zag, port first", ["--maneuver", "zigzag", "--rudder", "10", "--heading", "10", "--side", "port", "--duration", "1500"]),
+    ("20°/20° zig-zag, starboard first", ["--maneuver", "zigzag", "--rudder", "20", "--heading", "20", "--side", "starboard", "--duration", "1500"]),
+    ("20°/20° zig-zag, port first", ["--maneuver", "zigzag", "--rudder", "20", "--heading", "20", "--side", "port", "--duration", "1500"]),
+]
+TURN = [("advance_m", "AD", " m"), ("tactical_diameter_m", "TD", " m")]
+ZIGZAG = [("overshoot1_deg", "OS1", "°"), ("overshoot2_deg", "OS2", "°")]
 
 
-def cell(m, unit):
+def cell(m, unit, band):
     if m is None:
         return "–"
-    return f"{m['nominal']:.1f} ± {m['std']:.1f}{unit}"
+    text = f"{m['nominal']:.0f}{unit}" if unit == " m" else f"{m['nominal']:.1f}{unit}"
+    if band and m.get("p2.5") is not None:
+        fmt = "{:.0f}" if unit == " m" else "{:.1f}"
+        text += f" ({fmt.format(m['p2.5'])}–{fmt.format(m['p97.5'])})"
+    return text
+
+
+def run(tmp, path, flags, sampled):
+    out = os.path.join(tmp, str(abs(hash((path, tuple(flags))))))
+    if sampled:
+        subprocess.run([PMM, "uncertainty", os.path.join(ROOT, path), *flags, "--step", "0.5",
+                        "--samples", SAMPLES, "--seed", "1", "--no-ranking", "--out", out],
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        with open(os.path.join(out, "uncertainty.json")) as f:
+            return json.load(f)["measures"]
+    subprocess.run([PMM, "simulate", os.path.join(ROOT, path), *flags, "--step", "0.5",
+                    "--out", out], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    with open(os.path.join(out, "metrics.json")) as f:
+        m = json.load(f)
+    return {k: {"nominal": v} for k, v in m.items() if isinstance(v, (int, float))}
 
 
 def main():
-    rows = []
+    print("| maneuver | " + " | ".join(name for name, _, _ in MODELS) + " |")
+    print("|---|" + "---|" * len(MODELS))
     with tempfile.TemporaryDirectory() as tmp:
-        for i, (what, flags) in enumerate(MANEUVERS):
-            out = os.path.join(tmp, str(i))
-            subprocess.run([PMM, "uncertainty", MODEL, *flags, "--step", "0.5", "--samples", SAMPLES,
-                            "--seed", "1", "--no-ranking", "--out", out],
-                           check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            with open(os.path.join(out, "uncertainty.json")) as f:
-                u = json.load(f)
-            keys = TURN if "turning" in what else ZIGZAG
-            rows.append((what, [(label, unit, u["measures"].get(k)) for k, label, unit in keys],
-                         u["counts"]))
-    print(f"| maneuver | measures (nominal ± std over {SAMPLES} draws of the static derivatives) |")
-    print("|---|---|")
-    for what, cells, counts in rows:
-        text = "; ".join(f"{label} {cell(m, unit)}" for label, unit, m in cells)
-        extra = "" if counts["diverged"] == 0 else f" ({counts['diverged']} draws diverged)"
-        print(f"| {what} | {text}{extra} |")
+        for what, flags in MANEUVERS:
+            keys = TURN if "turn" in what else ZIGZAG
+            cells = []
+            for _, path, sampled in MODELS:
+                m = run(tmp, path, flags, sampled)
+                cells.append("; ".join(f"{label} {cell(m.get(k), unit, sampled)}"
+                                       for k, label, unit in keys))
+            print(f"| {what} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

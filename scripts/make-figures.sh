@@ -60,4 +60,9 @@ done
   --step 0.5 --measured ../shared/reference/kvlcc2/hsva-free-zigzag-20-05.dat --measured-scale 45.714 \
   --out "$tmp/hsva" >/dev/null 2>&1
 cp "$tmp/hsva/measured-histories.png" docs/figures/kvlcc2-hsva-zigzag-20-05-histories.png
+# The same record beside the identified MMG model (the maneuver taken from the record).
+"$PMM" simulate fixtures/kvlcc2/mmg.coefficients.json --step 0.5 \
+  --measured ../shared/reference/kvlcc2/hsva-free-zigzag-20-05.dat --measured-scale 45.714 \
+  --out "$tmp/hsva-mmg" >/dev/null 2>&1
+cp "$tmp/hsva-mmg/measured-histories.png" docs/figures/kvlcc2-mmg-hsva-zigzag-20-05-histories.png
 echo "wrote docs/report.png, docs/*.png and docs/figures/*.png"

@@ -412,7 +412,7 @@ fn positive_rudder_turns_to_port() {
     let m = model.mmg.as_ref().unwrap();
     let s = m.state(model.u0, 0.0, 0.0, 0.2, m.rps(0.0));
     assert!(s.rudder[1] > 0.0 && s.rudder[2] < 0.0, "{:?}", s.rudder);
-    assert!(s.alpha_r < 0.0);
+    assert!(s.sin_alpha_r < 0.0);
 }
 
 /// Writes the published file with an edit and runs `pmm simulate` on it.
@@ -538,4 +538,26 @@ fn mucha_ranks_the_mmg_parameters() {
         .iter()
         .all(|row| !row.name.ends_with("_m2") && !row.name.ends_with("_m")));
     assert!(r.rows.iter().any(|row| row.name == "mmg.hull.Nr"));
+}
+
+/// The open-water table's index finds the segment the search finds, on a table with
+/// an uneven last row (the HMRI one) and on an uneven one.
+#[test]
+fn the_indexed_open_water_lookup_is_the_search() {
+    use pmm::devices::mmg::KtCurve;
+    let file =
+        CoefficientFile::read(&root().join("fixtures/kvlcc2/mmg.coefficients.json")).unwrap();
+    let hmri = KtCurve::from_block(&file.mmg.unwrap().propeller).unwrap();
+    let uneven = KtCurve::Table(vec![[0.0, 0.3], [0.1, 0.28], [0.3, 0.2], [0.9, -0.05]]);
+    for curve in [hmri, uneven] {
+        let index = curve.index().expect("a table");
+        for i in -200..1500 {
+            let j = i as f64 * 0.000713;
+            let (a, b) = (curve.kt(j), curve.kt_indexed(j, &index));
+            assert!((a - b).abs() <= 1e-15, "J = {j}: {a} vs {b}");
+        }
+        for j in [0.0, 0.05, 0.1, 0.3, 0.777, 0.9] {
+            assert!((curve.kt(j) - curve.kt_indexed(j, &index)).abs() <= 1e-15);
+        }
+    }
 }

@@ -188,6 +188,10 @@ impl CompiledModel {
         f: &mut Vector3<f64>,
     ) -> Option<Matrix3<f64>> {
         const STRIDE: usize = MAX_POWER + 1;
+        if self.factors.is_empty() && self.varying.is_empty() {
+            // No term (a model of devices alone, an MMG block): nothing to add.
+            return None;
+        }
         let mut table = [1.0f64; BASES * STRIDE];
         for &b in &self.bases {
             let v = if b < 4 { x[b] } else { x[b - 4].abs() };

@@ -128,6 +128,25 @@ impl MmgBlock {
     }
 }
 
+/// K_T at J on the table's segment `i` (rows i and i + 1), the last one extended.
+fn segment(t: &[[f64; 2]], i: usize, j: f64) -> f64 {
+    let i = i.min(t.len() - 2);
+    let ([j0, k0], [j1, k1]) = (t[i], t[i + 1]);
+    k0 + (j - j0) * (k1 - k0) / (j1 - j0)
+}
+
+/// The segment index of an open-water table ([`KtCurve::index`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct KtIndex {
+    first: f64,
+    /// 1 / the cells' width.
+    per_step: f64,
+    /// The segment at each cell's left edge.
+    start: Vec<usize>,
+    /// Each segment's slope dK_T/dJ.
+    slopes: Vec<f64>,
+}
+
 /// The open-water curve K_T(J).
 #[derive(Debug, Clone, PartialEq)]
 pub enum KtCurve {
@@ -182,14 +201,58 @@ impl KtCurve {
         match self {
             KtCurve::Polynomial(k) => k.iter().rev().fold(0.0, |acc, c| acc * j + c),
             KtCurve::Table(t) => {
-                let i = t
-                    .windows(2)
-                    .position(|w| j <= w[1][0])
-                    .unwrap_or(t.len() - 2);
-                let ([j0, k0], [j1, k1]) = (t[i], t[i + 1]);
-                k0 + (j - j0) * (k1 - k0) / (j1 - j0)
+                // The segment holding j (the end segments extended): a binary search.
+                let i = t[1..t.len() - 1].partition_point(|row| row[0] < j);
+                segment(t, i, j)
             }
         }
+    }
+
+    /// An index of the table's segments on a regular grid of J (half its smallest row
+    /// spacing), so that the simulator finds a J's segment by one division and at most
+    /// a step or two; None for a polynomial.
+    pub fn index(&self) -> Option<KtIndex> {
+        let KtCurve::Table(t) = self else { return None };
+        let (first, last) = (t[0][0], t[t.len() - 1][0]);
+        let smallest = t
+            .windows(2)
+            .map(|w| w[1][0] - w[0][0])
+            .fold(f64::INFINITY, f64::min);
+        let cells = (((last - first) / (0.5 * smallest)).ceil() as usize).clamp(1, 100_000);
+        let step = (last - first) / cells as f64;
+        let start = (0..=cells)
+            .map(|c| t[1..t.len() - 1].partition_point(|row| row[0] < first + c as f64 * step))
+            .collect();
+        let slopes = t
+            .windows(2)
+            .map(|w| (w[1][1] - w[0][1]) / (w[1][0] - w[0][0]))
+            .collect();
+        Some(KtIndex {
+            first,
+            per_step: 1.0 / step,
+            start,
+            slopes,
+        })
+    }
+
+    /// K_T at J by the table's [`KtIndex`], exactly as [`KtCurve::kt`] gives it.
+    #[inline]
+    pub fn kt_indexed(&self, j: f64, index: &KtIndex) -> f64 {
+        let KtCurve::Table(t) = self else {
+            return self.kt(j);
+        };
+        // Truncation is the floor here (not below zero): no libm call on the hot path.
+        let c = (((j - index.first) * index.per_step).max(0.0) as usize).min(index.start.len() - 1);
+        // From the segment at the cell's edge to the one holding j: the count of the
+        // interior rows below j, as the search counts them.
+        let mut i = index.start[c].min(t.len() - 2);
+        while i + 1 < t.len() - 1 && t[i + 1][0] < j {
+            i += 1;
+        }
+        while i > 0 && t[i][0] >= j {
+            i -= 1;
+        }
+        t[i][1] + (j - t[i][0]) * index.slopes[i]
     }
 
     /// The first J > 0 (up to 3) where K_T reaches zero.

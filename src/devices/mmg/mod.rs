@@ -33,5 +33,5 @@ mod check;
 mod model;
 
 pub use block::{AddedMass, Hull, MmgBlock, Param, ParamEntry, Prime, Propeller, Rudder};
-pub use check::{KtCurve, MmgProblem};
+pub use check::{KtCurve, KtIndex, MmgProblem};
 pub use model::{Mmg, MmgState};

@@ -16,6 +16,8 @@ pub struct Mmg {
     /// Added masses m_x, m_y \[kg\], J_z \[kg m²\].
     pub added: [f64; 3],
     kt: KtCurve,
+    /// The open-water table's segment index.
+    kt_index: Option<super::check::KtIndex>,
     d: f64,
     xp: f64,
     tp: f64,
@@ -33,7 +35,8 @@ pub struct Mmg {
     kappa: f64,
     gamma: [f64; 2],
     lr: f64,
-    neutral: f64,
+    neutral_sin: f64,
+    neutral_cos: f64,
 }
 
 /// What the MMG model sees and gives at a state (forces \[N\], moment \[N m\]).
@@ -63,8 +66,8 @@ pub struct MmgState {
     pub v_r: f64,
     /// β_R \[rad\].
     pub beta_r: f64,
-    /// α_R \[rad\] (MMG sign).
-    pub alpha_r: f64,
+    /// sin α_R, the rudder's effective angle of attack (MMG sign).
+    pub sin_alpha_r: f64,
     /// Rudder normal force F_N \[N\].
     pub normal_force_n: f64,
 }
@@ -99,6 +102,10 @@ impl Mmg {
         let p = &block.propeller;
         let r = &block.rudder;
         let d = p.diameter_m.value();
+        let neutral = r
+            .neutral_deg
+            .as_ref()
+            .map_or(0.0, |p| p.value().to_radians());
         Ok(Mmg {
             rho,
             lpp,
@@ -108,6 +115,7 @@ impl Mmg {
                 a.my.value() * q3,
                 a.Jz.value() * q3 * lpp * lpp,
             ],
+            kt_index: KtCurve::from_block(p)?.index(),
             kt: KtCurve::from_block(p)?,
             d,
             xp: p.xp_over_lpp.value(),
@@ -126,10 +134,8 @@ impl Mmg {
             kappa: r.kappa.value(),
             gamma: [r.gammaR_minus.value(), r.gammaR_plus.value()],
             lr: r.lR_over_lpp.value(),
-            neutral: r
-                .neutral_deg
-                .as_ref()
-                .map_or(0.0, |p| p.value().to_radians()),
+            neutral_sin: neutral.sin(),
+            neutral_cos: neutral.cos(),
             block: block.clone(),
         })
     }
@@ -155,7 +161,14 @@ impl Mmg {
             ..MmgState::default()
         };
         let (vp, rp, beta) = if speed > 1e-9 {
-            (v / speed, r * l / speed, (-v).atan2(u))
+            // β = atan(−v/u) (Yasukawa's form; atan2 where the ship goes astern).
+            let beta = if u > 0.0 {
+                (-v / u).atan()
+            } else {
+                (-v).atan2(u)
+            };
+            let inv = 1.0 / speed;
+            (v * inv, r * l * inv, beta)
         } else {
             (0.0, 0.0, 0.0)
         };
@@ -184,7 +197,10 @@ impl Mmg {
             (1.0 - self.wp0) * (1.0 + (1.0 - (-self.c1 * beta_p.abs()).exp()) * (c2 - 1.0));
         let ua = u * one_minus_w;
         let j = ua / (n * self.d);
-        let kt = self.kt.kt(j);
+        let kt = match &self.kt_index {
+            Some(index) => self.kt.kt_indexed(j, index),
+            None => self.kt.kt(j),
+        };
         let thrust = rho * n * n * self.d.powi(4) * kt;
         s.propeller = [(1.0 - self.tp) * thrust, 0.0, 0.0];
         // Rudder: u(1 − w_P)·√(1 + 8K_T/(πJ²)) written as √(u_a² + 8K_T n²D²/π), finite at J = 0.
@@ -203,10 +219,22 @@ impl Mmg {
             self.gamma[1]
         };
         let v_r = speed * gamma * beta_r;
-        let delta_mmg = -delta;
-        let alpha_r = delta_mmg - self.neutral - v_r.atan2(u_r);
-        let f_n = 0.5 * rho * self.area * (u_r * u_r + v_r * v_r) * self.f_alpha * alpha_r.sin();
-        let (sd, cd) = delta_mmg.sin_cos();
+        // sin α_R = sin(δ − δ_0) cos φ − cos(δ − δ_0) sin φ with tan φ = v_R/u_R: no
+        // atan2 on the simulator's path (it cost a sixth of a turn).
+        let (sd, cd) = (-delta).sin_cos();
+        let (sa, ca) = (
+            sd * self.neutral_cos - cd * self.neutral_sin,
+            cd * self.neutral_cos + sd * self.neutral_sin,
+        );
+        let big_ur = (u_r * u_r + v_r * v_r).sqrt();
+        // U_R² sin α_R = U_R (sin(δ − δ_0) u_R − cos(δ − δ_0) v_R).
+        let ur2_sin = big_ur * (sa * u_r - ca * v_r);
+        let sin_alpha = if big_ur > 0.0 {
+            ur2_sin / (big_ur * big_ur)
+        } else {
+            sa
+        };
+        let f_n = 0.5 * rho * self.area * self.f_alpha * ur2_sin;
         s.rudder = [
             -(1.0 - self.tr) * f_n * sd,
             -(1.0 + self.ah) * f_n * cd,
@@ -220,7 +248,7 @@ impl Mmg {
         s.u_r = u_r;
         s.v_r = v_r;
         s.beta_r = beta_r;
-        s.alpha_r = alpha_r;
+        s.sin_alpha_r = sin_alpha;
         s.normal_force_n = f_n;
         s
     }
