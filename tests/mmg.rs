@@ -561,3 +561,34 @@ fn the_indexed_open_water_lookup_is_the_search() {
         }
     }
 }
+
+/// A turn of the identified model that takes the rudder's β_R past the drift angles its
+/// γ_R was identified over says so (the published model, without that range, does not).
+#[test]
+fn a_turn_beyond_the_tested_beta_r_says_so() {
+    let text = common::pmm_ok([
+        "simulate",
+        "fixtures/kvlcc2/mmg.coefficients.json",
+        "--rudder",
+        "35",
+        "--duration",
+        "600",
+        "--step",
+        "0.5",
+    ]);
+    assert!(
+        text.contains("outside the tested motion: β_R [deg]") && text.contains("tested -30 to 30"),
+        "{text}"
+    );
+    let text = common::pmm_ok([
+        "simulate",
+        "fixtures/kvlcc2/mmg-published.coefficients.json",
+        "--rudder",
+        "35",
+        "--duration",
+        "600",
+        "--step",
+        "0.5",
+    ]);
+    assert!(!text.contains("β_R"), "{text}");
+}

@@ -168,6 +168,14 @@ impl EnvelopeTracker {
                 ranges.push(("J", r));
             }
         }
+        // The β_R the MMG rudder's flow straightening was identified over.
+        if let Some(r) = model
+            .mmg
+            .as_ref()
+            .and_then(|m| m.block.rudder.beta_r_range_deg)
+        {
+            ranges.push(("bR", r));
+        }
         let n = ranges.len();
         EnvelopeTracker {
             ranges,
@@ -208,6 +216,13 @@ impl EnvelopeTracker {
                     Some(j) => j,
                     None => continue,
                 },
+                "bR" => match &model.mmg {
+                    Some(m) => m
+                        .state(s.u, s.v, s.r, s.delta, m.rps(s.t))
+                        .beta_r
+                        .to_degrees(),
+                    None => continue,
+                },
                 _ => s.delta,
             };
             // A step past a bound by 1e-4 of the range (a rudder's brief push ahead at
@@ -243,6 +258,7 @@ impl EnvelopeTracker {
                 "r" => "r′",
                 "U" => "U [m/s] (the tunnel thruster's speed table)",
                 "J" => "J (the azimuth thrusters' open-water table)",
+                "bR" => "β_R [deg] (the MMG rudder's flow straightening, γ_R)",
                 _ => "δ [rad]",
             };
             let how = match ratio {
