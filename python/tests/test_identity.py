@@ -172,3 +172,19 @@ def test_a_maneuver_from_an_initial_state_is_the_cli_s(cli, tmp_path):
     sim = pmm.simulate(m, initial=(6, 0.3, -0.2), duration=60)
     assert sim.trajectory.equals(pl.read_csv(tmp_path / "trajectory.csv"))
     assert sim.trajectory["u"][0] == 6.0
+
+
+def test_an_mmg_model_simulates_as_the_cli_does(cli, tmp_path):
+    """The MMG model family through Python: the published KVLCC2 (an `mmg` block, no
+    derivatives) turns as the CLI turns it, bit for bit, at AD and TD ≈ 3.1 L."""
+    models = ["fixtures/kvlcc2/mmg-published.coefficients.json"]
+    args = ["--rudder", "35", "--duration", "1500", "--step", "0.5"]
+    status, out, err = cli("simulate", *models, *args, "--out", tmp_path / "cli")
+    assert status == 0, err
+    sim = pmm.simulate(models, rudder=35, duration=1500, step=0.5)
+    csv = pl.read_csv(tmp_path / "cli/trajectory.csv")
+    for c in csv.columns:
+        assert sim.trajectory[c].to_list() == csv[c].to_list()
+    assert sim.metrics == json.loads((tmp_path / "cli/metrics.json").read_text())
+    assert 2.8 < sim.metrics["tactical_diameter_l"] < 3.4
+    assert sim.valid

@@ -694,7 +694,7 @@ fn exclusion_warnings(nominal: &Run, samples: usize, counts: [usize; 4]) -> Vec<
     }
     if failed > 0 {
         warnings.push(format!(
-            "{failed} samples ({} %) could not be simulated (no straight-course trim or a singular mass matrix) and are excluded",
+            "{failed} samples ({} %) could not be simulated (no straight-course trim, a singular mass matrix, or a drawn MMG parameter outside its physical range) and are excluded",
             pct(failed)
         ));
     }
