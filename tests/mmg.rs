@@ -472,6 +472,14 @@ fn bad_mmg_blocks_are_refused_with_the_fix() {
         v["mmg"]["hull"]["Yv"] = serde_json::json!({"value": -0.3, "se": -1.0});
     });
     assert!(e.contains("hull.Yv"), "{e}");
+    let (e, _) = simulate_edited(|v| {
+        v["mmg"]["covariance"] = serde_json::json!([{"names": ["mmg.hull.Yv", "mmg.hull.Yq"], "matrix": [[1.0, 0.0], [0.0, 1.0]]}]);
+    });
+    assert!(e.contains("mmg.hull.Yq"), "{e}");
+    let (e, _) = simulate_edited(|v| {
+        v["mmg"]["covariance"] = serde_json::json!([{"names": ["mmg.hull.Yv", "mmg.hull.Nv"], "matrix": [[1.0, 0.5], [0.2, 1.0]]}]);
+    });
+    assert!(e.contains("symmetric"), "{e}");
 }
 
 /// Uncertainty samples an MMG block's parameters by their covariance names, each drawn
@@ -492,6 +500,31 @@ fn uncertainty_draws_the_identified_mmg_parameters() {
     assert!((d.std()[k] - eps.se().unwrap()).abs() < 1e-15);
     // Borrowed values without se are held.
     assert!(!d.names.iter().any(|n| n == "mmg.hull.Yr"));
+    // ε and κ, fitted together, are drawn with their joint covariance.
+    let b = file.mmg.as_ref().unwrap();
+    let c = b
+        .covariance
+        .iter()
+        .find(|c| c.names.iter().any(|n| n == "mmg.rudder.kappa"))
+        .expect("the inflow step's block");
+    let (i, j) = (
+        c.names
+            .iter()
+            .position(|n| n == "mmg.rudder.epsilon")
+            .unwrap(),
+        c.names
+            .iter()
+            .position(|n| n == "mmg.rudder.kappa")
+            .unwrap(),
+    );
+    let kk = d
+        .names
+        .iter()
+        .position(|n| n == "mmg.rudder.kappa")
+        .unwrap();
+    assert!(c.matrix[i][j] != 0.0);
+    assert_eq!(d.covariance[(k, kk)], c.matrix[i][j]);
+    assert!((c.matrix[i][i].sqrt() - eps.se().unwrap()).abs() < 1e-12);
     let v = d.draw(7, 0);
     let drawn = d.with_values(&v);
     assert_eq!(drawn.mmg.as_ref().unwrap().rudder.epsilon.value(), v[k]);

@@ -247,6 +247,21 @@ pub struct MmgBlock {
     pub propeller: Propeller,
     /// Rudder.
     pub rudder: Rudder,
+    /// Joint covariances of parameters fitted together (one block per identification
+    /// step; parameters in different blocks, or in none, are independent).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub covariance: Vec<MmgCovariance>,
+}
+
+/// The joint covariance of some of a block's parameters, by their covariance names
+/// (`mmg.rudder.epsilon`), the matrix in the order of `names` (symmetric).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MmgCovariance {
+    /// The parameters' covariance names.
+    pub names: Vec<String>,
+    /// The covariance, in the parameters' units.
+    pub matrix: Vec<Vec<f64>>,
 }
 
 impl Hull {
@@ -417,6 +432,22 @@ impl MmgBlock {
         let a = &mut out.added_mass;
         for p in [&mut a.mx, &mut a.my, &mut a.Jz] {
             *p = p.scaled(k);
+        }
+        // The covariance of the scaled values scales with both factors.
+        let factor = |n: &str| {
+            if n.starts_with("mmg.hull.") || n.starts_with("mmg.added_mass.") {
+                k
+            } else {
+                1.0
+            }
+        };
+        for c in &mut out.covariance {
+            let f: Vec<f64> = c.names.iter().map(|n| factor(n)).collect();
+            for (i, row) in c.matrix.iter_mut().enumerate() {
+                for (j, x) in row.iter_mut().enumerate() {
+                    *x *= f[i] * f[j];
+                }
+            }
         }
         out
     }

@@ -90,6 +90,7 @@ impl MmgBlock {
             }
         }
         self.check_rate()?;
+        self.check_covariance()?;
         KtCurve::from_block(p)?;
         if let Some([lo, hi]) = r.beta_r_range_deg {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
@@ -97,6 +98,41 @@ impl MmgBlock {
                     "rudder.beta_r_range_deg is not a range [low, high] in degrees".into(),
                     "give two finite angles, the lower first",
                 ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Each covariance block: known names, each once, a finite symmetric square matrix
+    /// with a non-negative diagonal.
+    fn check_covariance(&self) -> Result<(), MmgProblem> {
+        let known: Vec<String> = self.parameters().into_iter().map(|(n, _)| n).collect();
+        let fix = "give `names` (covariance names of the block's parameters, each once) and a symmetric n × n `matrix`";
+        for (b, c) in self.covariance.iter().enumerate() {
+            let n = c.names.len();
+            if let Some(bad) = c.names.iter().find(|x| !known.contains(x)) {
+                return Err(problem(
+                    format!("covariance[{b}] names `{bad}`, not a parameter of the block"),
+                    fix,
+                ));
+            }
+            if (1..n).any(|i| c.names[..i].contains(&c.names[i])) {
+                return Err(problem(
+                    format!("covariance[{b}] names a parameter twice"),
+                    fix,
+                ));
+            }
+            let square = c.matrix.len() == n && c.matrix.iter().all(|r| r.len() == n);
+            let sound = square
+                && (0..n).all(|i| {
+                    c.matrix[i][i] >= 0.0
+                        && (0..n).all(|j| {
+                            let (a, d) = (c.matrix[i][j], c.matrix[j][i]);
+                            a.is_finite() && (a - d).abs() <= 1e-9 * a.abs().max(d.abs())
+                        })
+                });
+            if !sound {
+                return Err(problem(format!("covariance[{b}] is not a finite symmetric {n} × {n} matrix with a diagonal of zero or more"), fix));
             }
         }
         Ok(())

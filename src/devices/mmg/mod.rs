@@ -32,6 +32,8 @@ mod block;
 mod check;
 mod model;
 
-pub use block::{AddedMass, Hull, MmgBlock, Param, ParamEntry, Prime, Propeller, Rudder};
+pub use block::{
+    AddedMass, Hull, MmgBlock, MmgCovariance, Param, ParamEntry, Prime, Propeller, Rudder,
+};
 pub use check::{KtCurve, KtIndex, MmgProblem};
 pub use model::{Mmg, MmgState};

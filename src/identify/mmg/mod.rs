@@ -27,7 +27,8 @@
 //!
 //! The r terms, added masses, x′_P, x′_R, l′_R and f_α come from the borrowed model and
 //! say so. Standard errors come from each step's least squares (residual variance ×
-//! (JᵀJ)⁻¹); the steps are treated as independent, so the file's se are per parameter.
+//! (JᵀJ)⁻¹); each step's parameters carry their joint covariance (the block's
+//! `covariance`), the steps treated as independent.
 
 mod data;
 mod solve;
@@ -84,13 +85,22 @@ pub fn identify_mmg(
     let points = points(&ctx, runs, ship.rho)?;
     let mut values = Vec::new();
     let mut rms = Vec::new();
-    wake(&ctx, &points, &mut values, &mut rms)?;
+    let mut covs = Vec::new();
+    wake(&ctx, &points, &mut values, &mut rms, &mut covs)?;
     let tp = thrust_deduction(&ctx, &points, &mut values, &mut rms)?;
-    let inflow = inflow(&ctx, &points, &mut values, &mut rms)?;
+    let inflow = inflow(&ctx, &points, &mut values, &mut rms, &mut covs)?;
     let beta_range = straightening(&ctx, &points, inflow, &mut values, &mut rms)?;
     let (tr, ah, xh) = interaction(&ctx, &points, tp, &mut values, &mut rms)?;
-    hull(&ctx, &points, (tp, tr, ah, xh), &mut values, &mut rms)?;
-    let block = assemble(&ctx, &values, beta_range);
+    hull(
+        &ctx,
+        &points,
+        (tp, tr, ah, xh),
+        &mut values,
+        &mut rms,
+        &mut covs,
+    )?;
+    let mut block = assemble(&ctx, &values, beta_range);
+    block.covariance = covs;
     let model = crate::devices::mmg::Mmg::new(&block, ship.lpp, ship.rho, Some(draft))
         .map_err(|e| ctx.err("assembly", e.to_string(), "check the tests' values"))?;
     let tested = runs.iter().find_map(|r| r.rps).unwrap_or(f64::NAN);
@@ -101,7 +111,6 @@ pub fn identify_mmg(
             "check the thrust and X columns (their signs)",
         )
     })?;
-    let mut block = block;
     block.propeller.rps = rate;
     let mut notes = vec![format!(
         "propeller rate {} rev/s: the self-propulsion point of the identified model at U0 = {} m/s (the tests ran at {} rev/s)",

@@ -2,6 +2,7 @@
 
 use super::data::{ids, push, Ctx, MmgIdentifyError, MmgValue, Point};
 use super::solve::{linear, nonlinear};
+use crate::devices::mmg::MmgCovariance;
 use nalgebra::{DMatrix, DVector};
 
 /// Step 1: w_P0, C1, C2±.
@@ -10,6 +11,7 @@ pub(super) fn wake(
     points: &[Point],
     values: &mut Vec<MmgValue>,
     rms: &mut Vec<(String, f64)>,
+    covs: &mut Vec<MmgCovariance>,
 ) -> Result<(), MmgIdentifyError> {
     let straight: Vec<&Point> = points
         .iter()
@@ -86,6 +88,15 @@ pub(super) fn wake(
         from,
     );
     rms.push(("wake (1 − w_P)/(1 − w_P0)".into(), r));
+    covs.push(block(
+        &[
+            "mmg.propeller.c1",
+            "mmg.propeller.c2_plus",
+            "mmg.propeller.c2_minus",
+        ],
+        &cov,
+        &[1.0; 3],
+    ));
     Ok(())
 }
 
@@ -143,6 +154,7 @@ pub(super) fn inflow(
     points: &[Point],
     values: &mut Vec<MmgValue>,
     rms: &mut Vec<(String, f64)>,
+    covs: &mut Vec<MmgCovariance>,
 ) -> Result<(f64, f64, f64), MmgIdentifyError> {
     let runs: Vec<&Point> = points.iter().filter(|p| p.run.beta == 0.0).collect();
     let f_alpha = ctx.borrowed.rudder.f_alpha.value();
@@ -185,6 +197,15 @@ pub(super) fn inflow(
         from,
     );
     rms.push(("F′N, straight rudder runs".into(), r));
+    covs.push(block(
+        &[
+            "mmg.rudder.epsilon",
+            "mmg.rudder.kappa",
+            "mmg.rudder.neutral_deg",
+        ],
+        &cov,
+        &[1.0, 1.0, 180.0 / std::f64::consts::PI],
+    ));
     Ok((x[0], x[1], x[2]))
 }
 
@@ -335,6 +356,7 @@ pub(super) fn hull(
     (tp, tr, ah, xh): (f64, f64, f64, f64),
     values: &mut Vec<MmgValue>,
     rms: &mut Vec<(String, f64)>,
+    covs: &mut Vec<MmgCovariance>,
 ) -> Result<(), MmgIdentifyError> {
     let runs: Vec<&Point> = points.iter().filter(|p| ctx.at_u0(p)).collect();
     let to_mmg = ctx.lpp / ctx.draft;
@@ -380,6 +402,20 @@ pub(super) fn hull(
             );
         }
         rms.push((format!("hull {} (MMG prime)", ["X", "Y", "N"][c]), r));
+        let names: Vec<String> = terms.iter().map(|(n, _)| format!("mmg.hull.{n}")).collect();
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        covs.push(block(&names, &cov, &vec![1.0; names.len()]));
     }
     Ok(())
+}
+
+/// A step's covariance block, each parameter's row and column scaled by its unit factor.
+fn block(names: &[&str], cov: &DMatrix<f64>, unit: &[f64]) -> MmgCovariance {
+    let n = names.len();
+    MmgCovariance {
+        names: names.iter().map(|s| s.to_string()).collect(),
+        matrix: (0..n)
+            .map(|i| (0..n).map(|j| cov[(i, j)] * unit[i] * unit[j]).collect())
+            .collect(),
+    }
 }

@@ -87,6 +87,31 @@ impl Distribution {
         // An MMG block's parameters, by their covariance names (`mmg.rudder.epsilon`): those
         // with an se, and with an assumed se those without one but the given dimensions.
         if let Some(b) = &model.mmg {
+            // The block's joint covariances (one per identification step) first.
+            let mut joint = 0;
+            for c in &b.covariance {
+                let fresh: Vec<usize> = (0..c.names.len())
+                    .filter(|&i| !names.contains(&c.names[i]))
+                    .collect();
+                let base = names.len();
+                for row in blocks.iter_mut() {
+                    row.extend(std::iter::repeat_n(0.0, fresh.len()));
+                }
+                for &i in &fresh {
+                    let mut row = vec![0.0; base + fresh.len()];
+                    for (k, &j) in fresh.iter().enumerate() {
+                        row[base + k] = c.matrix[i][j];
+                    }
+                    blocks.push(row);
+                    names.push(c.names[i].clone());
+                    joint += 1;
+                }
+            }
+            if joint > 0 {
+                notes.push(format!(
+                    "{joint} MMG parameters are drawn jointly within their identification steps (the block's covariance), the steps independent"
+                ));
+            }
             for (n, p) in b.parameters() {
                 if names.contains(&n) {
                     continue;
