@@ -72,6 +72,17 @@ impl RunCtx<'_> {
     }
 
     /// One error per key of `obj` that is not in `known` (`prefix` names the object).
+    /// The text table at `path` (None, with the error reported, when it cannot be read).
+    pub(super) fn text_table(&mut self, path: &Path) -> Option<super::table::TextTable> {
+        match super::table::read_text_table(path) {
+            Ok(t) => Some(t),
+            Err(e) => {
+                self.errors.push(e);
+                None
+            }
+        }
+    }
+
     /// `v` as an object whose keys are all `known` (others reported as `field.KEY`);
     /// None, with the error reported, when `v` is not an object.
     pub(super) fn object<'v>(

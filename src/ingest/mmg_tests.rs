@@ -183,13 +183,7 @@ fn open_water(
         dir,
         outside_allowed,
     )?;
-    let table = match super::table::read_text_table(&path) {
-        Ok(t) => t,
-        Err(e) => {
-            top.errors.push(e);
-            return None;
-        }
-    };
+    let table = top.text_table(&path)?;
     let col = |top: &mut RunCtx, name: &str| {
         let want = obj.get(name).and_then(Value::as_str).unwrap_or(name);
         super::statics::numeric_column(top, &table, want, &format!("{key}.{name}"), "table")

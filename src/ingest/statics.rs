@@ -214,13 +214,7 @@ pub(super) fn parse_static_table(
     if !top.errors.is_empty() {
         return None;
     }
-    let table = match super::table::read_text_table(&path) {
-        Ok(t) => t,
-        Err(e) => {
-            top.errors.push(e);
-            return None;
-        }
-    };
+    let table = top.text_table(&path)?;
     let spec = TableSpec {
         columns,
         records,
@@ -743,13 +737,7 @@ fn record_mean(
         &spec.dir,
         spec.outside_allowed,
     )?;
-    let table = match super::table::read_text_table(&path) {
-        Ok(t) => t,
-        Err(e) => {
-            top.errors.push(e);
-            return None;
-        }
-    };
+    let table = top.text_table(&path)?;
     let mut cols: Vec<Vec<f64>> = Vec::new();
     for name in &spec.names {
         cols.push(numeric_column(

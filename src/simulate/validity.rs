@@ -217,10 +217,7 @@ impl EnvelopeTracker {
                     None => continue,
                 },
                 "bR" => match &model.mmg {
-                    Some(m) => m
-                        .state(s.u, s.v, s.r, s.delta, m.rps(s.t))
-                        .beta_r
-                        .to_degrees(),
+                    Some(m) => m.beta_r(s.u, s.v, s.r).to_degrees(),
                     None => continue,
                 },
                 _ => s.delta,

@@ -330,7 +330,7 @@ fn targets(model: &CoefficientFile, terms: &[Term]) -> Vec<Target> {
         t.extend(
             b.parameters()
                 .into_iter()
-                .filter(|(n, p)| !(n.ends_with("_m") || n.ends_with("_m2")) && p.value() != 0.0)
+                .filter(|(n, p)| !crate::devices::mmg::is_dimension(n) && p.value() != 0.0)
                 .map(|(n, _)| Target::Mmg(n)),
         );
     }

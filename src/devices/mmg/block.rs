@@ -264,6 +264,13 @@ pub struct MmgCovariance {
     pub matrix: Vec<Vec<f64>>,
 }
 
+/// True for an MMG parameter that is a given dimension of the ship (a diameter, an
+/// area, a span, by its covariance name `…_m`, `…_m2`): not identified, so neither
+/// sampled with an assumed standard error nor ranked.
+pub fn is_dimension(name: &str) -> bool {
+    name.ends_with("_m") || name.ends_with("_m2")
+}
+
 impl Hull {
     /// The parameters by name, in the paper's order.
     pub fn named(&self) -> [(&'static str, &Param); 17] {

@@ -33,7 +33,8 @@ mod check;
 mod model;
 
 pub use block::{
-    AddedMass, Hull, MmgBlock, MmgCovariance, Param, ParamEntry, Prime, Propeller, Rudder,
+    is_dimension, AddedMass, Hull, MmgBlock, MmgCovariance, Param, ParamEntry, Prime, Propeller,
+    Rudder,
 };
 pub use check::{KtCurve, KtIndex, MmgProblem};
 pub use model::{Mmg, MmgState};

@@ -102,6 +102,7 @@ impl Mmg {
         let p = &block.propeller;
         let r = &block.rudder;
         let d = p.diameter_m.value();
+        let kt = KtCurve::from_block(p)?;
         let neutral = r
             .neutral_deg
             .as_ref()
@@ -115,8 +116,8 @@ impl Mmg {
                 a.my.value() * q3,
                 a.Jz.value() * q3 * lpp * lpp,
             ],
-            kt_index: KtCurve::from_block(p)?.index(),
-            kt: KtCurve::from_block(p)?,
+            kt_index: kt.index(),
+            kt,
             d,
             xp: p.xp_over_lpp.value(),
             tp: p.thrust_deduction.value(),
@@ -150,6 +151,29 @@ impl Mmg {
             .map_or(p.rps, |[_, n]| *n)
     }
 
+    /// v′, r′ and β at (u, v, r) with the speed U = √(u² + v²) (all 0 at rest).
+    fn motion(&self, u: f64, v: f64, r: f64, speed: f64) -> (f64, f64, f64) {
+        if speed > 1e-9 {
+            // β = atan(−v/u) (Yasukawa's form; atan2 where the ship goes astern).
+            let beta = if u > 0.0 {
+                (-v / u).atan()
+            } else {
+                (-v).atan2(u)
+            };
+            let inv = 1.0 / speed;
+            (v * inv, r * self.lpp * inv, beta)
+        } else {
+            (0.0, 0.0, 0.0)
+        }
+    }
+
+    /// The rudder's inflow angle β_R = β − l′_R r′ \[rad\] at (u, v, r), as
+    /// [`Mmg::state`] takes it.
+    pub fn beta_r(&self, u: f64, v: f64, r: f64) -> f64 {
+        let (_, rp, beta) = self.motion(u, v, r, (u * u + v * v).sqrt());
+        beta - self.lr * rp
+    }
+
     /// The forces at body velocities (u, v, r) \[m/s, rad/s\], pmm's rudder angle δ
     /// \[rad\] (positive to port) and the rate n \[rev/s\].
     pub fn state(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> MmgState {
@@ -160,18 +184,7 @@ impl Mmg {
             added_coriolis: [self.added[1] * v * r, -self.added[0] * u * r, 0.0],
             ..MmgState::default()
         };
-        let (vp, rp, beta) = if speed > 1e-9 {
-            // β = atan(−v/u) (Yasukawa's form; atan2 where the ship goes astern).
-            let beta = if u > 0.0 {
-                (-v / u).atan()
-            } else {
-                (-v).atan2(u)
-            };
-            let inv = 1.0 / speed;
-            (v * inv, r * l * inv, beta)
-        } else {
-            (0.0, 0.0, 0.0)
-        };
+        let (vp, rp, beta) = self.motion(u, v, r, speed);
         let h = &self.hull;
         let q = 0.5 * rho * l * l * speed2;
         s.hull = [

@@ -4,6 +4,7 @@
 use super::UncertaintyError;
 use crate::coefficients::CoefficientFile;
 use crate::core::terms::Term;
+use crate::devices::mmg::is_dimension;
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
 use rand_distr::{Distribution as _, StandardNormal};
@@ -54,35 +55,15 @@ impl Distribution {
             ),
             None => (Vec::new(), Vec::new()),
         };
-        let mut from_se = Vec::new();
-        let mut assumed = Vec::new();
-        let mut fixed = Vec::new();
+        let mut sources = Sources::default();
         for (name, d) in &model.derivatives {
             let n = canonical(name);
             if names.contains(&n) {
                 continue;
             }
-            let var = match (d.se, assume_se) {
-                (Some(se), _) => {
-                    from_se.push(n.clone());
-                    se * se
-                }
-                (None, Some(f)) => {
-                    assumed.push(n.clone());
-                    (f * d.nd).powi(2)
-                }
-                (None, None) => {
-                    fixed.push(n.clone());
-                    continue;
-                }
-            };
-            for row in blocks.iter_mut() {
-                row.push(0.0);
+            if let Some(var) = sources.variance(&n, d.se, d.nd, assume_se) {
+                append_block(&mut names, &mut blocks, vec![n], &[vec![var]]);
             }
-            let mut row = vec![0.0; names.len() + 1];
-            row[names.len()] = var;
-            blocks.push(row);
-            names.push(n);
         }
         // An MMG block's parameters, by their covariance names (`mmg.rudder.epsilon`): those
         // with an se, and with an assumed se those without one but the given dimensions.
@@ -93,19 +74,13 @@ impl Distribution {
                 let fresh: Vec<usize> = (0..c.names.len())
                     .filter(|&i| !names.contains(&c.names[i]))
                     .collect();
-                let base = names.len();
-                for row in blocks.iter_mut() {
-                    row.extend(std::iter::repeat_n(0.0, fresh.len()));
-                }
-                for &i in &fresh {
-                    let mut row = vec![0.0; base + fresh.len()];
-                    for (k, &j) in fresh.iter().enumerate() {
-                        row[base + k] = c.matrix[i][j];
-                    }
-                    blocks.push(row);
-                    names.push(c.names[i].clone());
-                    joint += 1;
-                }
+                let matrix: Vec<Vec<f64>> = fresh
+                    .iter()
+                    .map(|&i| fresh.iter().map(|&j| c.matrix[i][j]).collect())
+                    .collect();
+                let new = fresh.iter().map(|&i| c.names[i].clone()).collect();
+                append_block(&mut names, &mut blocks, new, &matrix);
+                joint += fresh.len();
             }
             if joint > 0 {
                 notes.push(format!(
@@ -116,32 +91,20 @@ impl Distribution {
                 if names.contains(&n) {
                     continue;
                 }
-                let var = match (p.se(), assume_se) {
-                    (Some(se), _) => {
-                        from_se.push(n.clone());
-                        se * se
-                    }
-                    (None, Some(f)) if !is_dimension(&n) => {
-                        assumed.push(n.clone());
-                        (f * p.value()).powi(2)
-                    }
-                    _ => {
-                        fixed.push(n.clone());
-                        continue;
-                    }
-                };
-                for row in blocks.iter_mut() {
-                    row.push(0.0);
+                let assume = assume_se.filter(|_| !is_dimension(&n));
+                if let Some(var) = sources.variance(&n, p.se(), p.value(), assume) {
+                    append_block(&mut names, &mut blocks, vec![n], &[vec![var]]);
                 }
-                let mut row = vec![0.0; names.len() + 1];
-                row[names.len()] = var;
-                blocks.push(row);
-                names.push(n);
             }
         }
         if names.is_empty() {
             return Err(UncertaintyError::NothingToSample);
         }
+        let Sources {
+            from_se,
+            assumed,
+            fixed,
+        } = sources;
         if model.covariance.is_none() && !from_se.is_empty() {
             notes.push(format!(
                 "the model has no joint covariance: {} derivatives (or MMG parameters) are drawn independently from their se",
@@ -279,10 +242,59 @@ fn nominal(model: &CoefficientFile, canonical_name: &str) -> Option<f64> {
         .map(|(_, d)| d.nd)
 }
 
-/// An MMG parameter that is a given dimension of the ship (a diameter, an area, a
-/// span): not sampled with an assumed standard error.
-fn is_dimension(name: &str) -> bool {
-    name.ends_with("_m") || name.ends_with("_m2")
+/// Where each sampled value's variance comes from, by name, for the notes.
+#[derive(Default)]
+struct Sources {
+    from_se: Vec<String>,
+    assumed: Vec<String>,
+    fixed: Vec<String>,
+}
+
+impl Sources {
+    /// The variance of `name` (value `value`): its se squared, else (with an assumed
+    /// relative se) (f · value)², else None (held at its value); the source is noted.
+    fn variance(
+        &mut self,
+        name: &str,
+        se: Option<f64>,
+        value: f64,
+        assume: Option<f64>,
+    ) -> Option<f64> {
+        match (se, assume) {
+            (Some(se), _) => {
+                self.from_se.push(name.into());
+                Some(se * se)
+            }
+            (None, Some(f)) => {
+                self.assumed.push(name.into());
+                Some((f * value).powi(2))
+            }
+            (None, None) => {
+                self.fixed.push(name.into());
+                None
+            }
+        }
+    }
+}
+
+/// Appends the covariance `m` of `new` (square, in their order) block-diagonally to
+/// the growing `names` and `blocks`: independent of what is there.
+fn append_block(
+    names: &mut Vec<String>,
+    blocks: &mut Vec<Vec<f64>>,
+    new: Vec<String>,
+    m: &[Vec<f64>],
+) {
+    let (base, k) = (names.len(), new.len());
+    for row in blocks.iter_mut() {
+        row.extend(std::iter::repeat_n(0.0, k));
+    }
+    for r in m {
+        let mut row = vec![0.0; base + k];
+        row[base..].copy_from_slice(r);
+        blocks.push(row);
+    }
+    names.extend(new);
 }
 
 /// SplitMix64 of (seed, index): independent streams for the samples.
