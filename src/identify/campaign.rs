@@ -190,7 +190,7 @@ pub fn bootstrap_fits(
                 source,
             };
             let basis =
-                crate::identify::fourier::Basis::new(&f.window_time, m.omega, m.phase_time, order)
+                crate::core::fourier::Basis::new(&f.window_time, m.omega, m.phase_time, order)
                     .map_err(fit_err)?;
             let n = f.window_time.len();
             let block = block.clamp(1, n.max(1));

@@ -1,8 +1,8 @@
 //! The Fourier stage of a run: the fit over the last whole periods, the convergence
 //! check of the last period (Fig. 6.4) and the run's physics warnings.
 
+use crate::core::fourier::{self, Convergence, FourierError, LsFit};
 use crate::core::terms::Force;
-use crate::identify::fourier::{self, Convergence, FourierError, LsFit};
 use crate::identify::{IdentifyError, IdentifyOptions, RunFit, Warning, WarningKind};
 use crate::ingest::{Record, RunSpec};
 
@@ -13,6 +13,18 @@ pub fn fit_run(
     opts: &IdentifyOptions,
 ) -> Result<RunFit, IdentifyError> {
     let periods = opts.periods.unwrap_or(spec.periods);
+    // A run whose channels measured its motion is fitted with that motion.
+    let measured_spec;
+    let spec = match rec.measured.as_ref().filter(|m| m.used) {
+        Some(mm) => {
+            measured_spec = RunSpec {
+                motion: mm.motion.clone(),
+                ..spec.clone()
+            };
+            &measured_spec
+        }
+        None => spec,
+    };
     let m = &spec.motion;
     let fit_err = |channel: char, source: FourierError| IdentifyError::Fit {
         run: spec.id.clone(),
@@ -65,6 +77,7 @@ pub fn fit_run(
             rec.y[w.clone()].to_vec(),
             rec.n[w.clone()].to_vec(),
         ],
+        measured: rec.measured.clone(),
     })
 }
 
@@ -93,6 +106,13 @@ pub(super) fn run_warnings(
         out.push(Warning {
             run: Some(id.clone()),
             kind: WarningKind::Record,
+            message: w.clone(),
+        });
+    }
+    for w in rec.measured.iter().flat_map(|m| &m.warnings) {
+        out.push(Warning {
+            run: Some(id.clone()),
+            kind: WarningKind::Motion,
             message: w.clone(),
         });
     }

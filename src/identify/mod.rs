@@ -27,8 +27,8 @@
 //! derivative follows from the least-squares covariance of the harmonics (white
 //! residuals) through the Jacobian of the solve.
 
+use crate::core::fourier::{Convergence, FourierError, LsFit};
 use crate::core::terms::{Force, Term};
-use crate::identify::fourier::{Convergence, FourierError, LsFit};
 use crate::ingest::{IngestError, RunSpec};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -36,7 +36,9 @@ use std::path::PathBuf;
 mod campaign;
 mod checks;
 mod fit;
-pub mod fourier;
+/// The Fourier stage's series and fits (they live in [`crate::core::fourier`], shared
+/// with ingest's measured motion).
+pub use crate::core::fourier;
 mod groups;
 pub mod mmg;
 mod output;
@@ -154,11 +156,13 @@ pub enum WarningKind {
     Sign,
     /// A channel holds no measured force.
     ConstantChannel,
+    /// The measured motion differs from the manifest's, or is not harmonic.
+    Motion,
 }
 
 impl WarningKind {
     /// Every kind, in declaration order.
-    pub const ALL: [WarningKind; 10] = [
+    pub const ALL: [WarningKind; 11] = [
         WarningKind::Unconverged,
         WarningKind::TooFewPeriods,
         WarningKind::OmegaPrime,
@@ -169,6 +173,7 @@ impl WarningKind {
         WarningKind::Inconsistent,
         WarningKind::Sign,
         WarningKind::ConstantChannel,
+        WarningKind::Motion,
     ];
 
     /// The name written in files and on stderr (`omega-prime`).
@@ -184,6 +189,7 @@ impl WarningKind {
             WarningKind::Inconsistent => "inconsistent",
             WarningKind::Sign => "sign",
             WarningKind::ConstantChannel => "constant-channel",
+            WarningKind::Motion => "motion",
         }
     }
 }
@@ -287,6 +293,9 @@ pub struct RunFit {
     pub window_time: Vec<f64>,
     /// The record's X, Y, N over the window (for the reconstruction check).
     pub window_values: [Vec<f64>; 3],
+    /// The motion the run's channels measured, when it logs them; `spec.motion` is
+    /// this motion when `motion_source` is measured.
+    pub measured: Option<crate::ingest::tank::MeasuredMotion>,
 }
 
 /// A run's analysed window as columns, SI (N, N m): the record, its Fourier regression

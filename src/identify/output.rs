@@ -47,6 +47,8 @@ impl IdentifyReport {
                 "omega": r.spec.motion.omega,
                 "omega_prime": r.spec.motion.omega_prime(campaign.ship.lpp),
                 "amplitude": {"u": r.spec.motion.u_amp, "v": r.spec.motion.v_amp, "r": r.spec.motion.r_amp},
+                "phase_time": r.spec.motion.phase_time,
+                "measured_motion": r.measured.as_ref().map(|m| m.to_json()),
                 "channels": channels,
             })
         })

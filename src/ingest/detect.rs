@@ -194,6 +194,12 @@ pub fn detect_format(path: &Path) -> Result<RecordFormat, FormatProblem> {
     if head.starts_with(b"PAR1") {
         return Ok(RecordFormat::Parquet);
     }
+    if head.starts_with(b"TDSm") {
+        return Ok(RecordFormat::Tdms);
+    }
+    if head.starts_with(b"MATLAB ") && head.len() >= 128 {
+        return Ok(RecordFormat::Mat);
+    }
     if head.is_empty() {
         return Err(FormatProblem::Empty);
     }

@@ -106,11 +106,14 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
     let format = detect_format(&file).map_err(|w| {
         table_err(
             format!("the format cannot be told: {w}"),
-            "give a CSV, Parquet, OpenFOAM, STAR-CCM+ or CFX file",
+            "give a CSV, Parquet, OpenFOAM, STAR-CCM+, CFX, TDMS or MAT file",
         )
     })?;
     let (names, values, cofr, moment_file, notes) = if format == RecordFormat::OpenFoam {
         openfoam_columns(&files, &table_err)?
+    } else if matches!(format, RecordFormat::Tdms | RecordFormat::Mat) {
+        let (n, v, notes) = binary_columns(&file, format, &table_err)?;
+        (n, v, None, None, notes)
     } else {
         let (n, v) = all_columns(&file, format, &table_err)?;
         (n, v, None, None, Vec::new())
@@ -235,6 +238,58 @@ fn all_columns(
             (t.names, values)
         }
     })
+}
+
+/// The channels of a TDMS or MAT file, a TDMS file's waveform timing as a first
+/// column `time (waveform)` when its channels share one, and notes for the manifest.
+#[allow(clippy::type_complexity)]
+fn binary_columns(
+    file: &Path,
+    format: RecordFormat,
+    table_err: &dyn Fn(String, &str) -> IngestError,
+) -> Result<(Vec<String>, Vec<Option<Vec<f64>>>, Vec<String>), IngestError> {
+    let t = crate::ingest::tank::read_channels(file, format, &[])
+        .map_err(|e| table_err(e, "check the file"))?;
+    let mut names = Vec::new();
+    let mut values = Vec::new();
+    let mut notes = Vec::new();
+    let timings: Vec<_> = t.waveform.iter().flatten().collect();
+    if let Some(w) = timings.first().filter(|w| timings.iter().all(|x| x == *w)) {
+        let len = t.columns[t.waveform.iter().position(Option::is_some).unwrap_or(0)].len();
+        names.push("time (waveform)".to_string());
+        values.push(Some(
+            (0..len).map(|i| w.start + i as f64 * w.increment).collect(),
+        ));
+        notes.push(format!(
+            "the channels carry waveform timing (start {} s, step {} s): leave `columns.time` out and pmm takes the time from it",
+            crate::core::text::num(w.start),
+            crate::core::text::num(w.increment)
+        ));
+    } else if !timings.is_empty() {
+        notes.push("the channels carry different waveform timings: map channels of one acquisition, or a time channel in `columns.time`".into());
+    }
+    if format == RecordFormat::Tdms {
+        notes.push("name channels as `group/channel` in `columns`, `motion` and `channels`".into());
+    } else {
+        notes.push("name variables as they are, struct fields as `struct.field`; a matrix's columns get names in `mat_columns`".into());
+    }
+    if !t.other.is_empty() {
+        notes.push(format!(
+            "also in the file, not read as channels: {}",
+            t.other.join(", ")
+        ));
+    }
+    names.extend(t.names);
+    values.extend(t.columns.into_iter().map(Some));
+    if names.is_empty() {
+        let held = if t.other.is_empty() {
+            String::new()
+        } else {
+            format!(" (it holds {})", t.other.join(", "))
+        };
+        return Err(table_err(format!("the file holds no numeric channel{held}"), "give a file with the record's channels (a matrix's columns are named in the manifest's `mat_columns`)"));
+    }
+    Ok((names, values, notes))
 }
 
 /// What the OpenFOAM parts of an inspected record hold.

@@ -134,6 +134,8 @@ const TOP_KEYS: &[&str] = &[
     "model",
     "rigid_body",
     "static_table",
+    "channels",
+    "mat_columns",
 ];
 
 /// The keys of `model`.
@@ -163,6 +165,11 @@ pub(super) const RUN_KEYS: &[&str] = &[
     "description",
     "moment_point",
     "axes",
+    "channels",
+    "motion",
+    "tare",
+    "motion_source",
+    "mat_columns",
 ];
 
 pub(super) fn unit_factor(kind: &str, s: &str) -> Option<f64> {
@@ -193,6 +200,18 @@ pub(super) fn unit_factor(kind: &str, s: &str) -> Option<f64> {
         "angle" => match s.as_str() {
             "rad" => Some(1.0),
             "deg" => Some(std::f64::consts::PI / 180.0),
+            _ => None,
+        },
+        "length" => match s.as_str() {
+            "m" => Some(1.0),
+            "cm" => Some(1e-2),
+            "mm" => Some(1e-3),
+            _ => None,
+        },
+        "speed" => match s.as_str() {
+            "m/s" => Some(1.0),
+            "cm/s" => Some(1e-2),
+            "mm/s" => Some(1e-3),
             _ => None,
         },
         _ => None,
@@ -561,7 +580,11 @@ fn parse_runs(
                     top.errors.append(&mut ctx.errors);
                     continue;
                 }
-                let run = parse_run(&mut ctx, rv, i, dir, default_periods, outside_allowed, ship);
+                let mut run =
+                    parse_run(&mut ctx, rv, i, dir, default_periods, outside_allowed, ship);
+                if let (Some(r), Some(obj)) = (run.as_mut(), rv.as_object()) {
+                    r.tank = super::tank::parse_tank(&mut ctx, obj, root, r, dir, outside_allowed);
+                }
                 if let Some(run) = &run {
                     if !ids.insert(run.id.clone()) {
                         ctx.err(

@@ -25,6 +25,11 @@ pub enum RecordFormat {
     /// ANSYS CFX `cfx5mondata` export: CSV with quoted headers like
     /// `"USER POINT,Force Y [ N ]"`, units in \[ \].
     Cfx,
+    /// NI TDMS (LabVIEW): channels named `group/channel`.
+    Tdms,
+    /// MATLAB `.mat`, versions 5, 6 and 7 (compressed): variables, struct fields
+    /// (`data.Fy`) and the named columns of matrices.
+    Mat,
 }
 
 impl RecordFormat {
@@ -36,6 +41,8 @@ impl RecordFormat {
             RecordFormat::OpenFoam => "openfoam",
             RecordFormat::StarCcm => "starccm",
             RecordFormat::Cfx => "cfx",
+            RecordFormat::Tdms => "tdms",
+            RecordFormat::Mat => "mat",
         }
     }
 }
@@ -50,6 +57,7 @@ mod records;
 mod run;
 mod statics;
 mod table;
+pub mod tank;
 
 pub use channels::{AxisMap, Body, Forces};
 pub use detect::{
@@ -155,6 +163,9 @@ pub struct RunSpec {
     pub frame: Frame,
     /// Whole periods analysed, ending at the record's end.
     pub periods: usize,
+    /// A towing tank's channels, measured motion and zero reading (spec §2
+    /// extensions), when the run has them or its file is TDMS or MAT.
+    pub tank: Option<tank::TankSpec>,
 }
 
 /// A validated campaign.
@@ -242,6 +253,8 @@ pub struct Record {
     pub n: Vec<f64>,
     /// Notes made while reading (e.g. repeated time stamps dropped).
     pub warnings: Vec<String>,
+    /// The motion the run's motion channels measured (`motion`), with its checks.
+    pub measured: Option<tank::MeasuredMotion>,
 }
 
 impl Record {
@@ -367,6 +380,32 @@ pub enum IngestError {
         problem: String,
         /// What to do.
         fix: String,
+    },
+    /// A name in `columns`, `motion` or `channels` that the file does not hold.
+    #[error("{path} (run `{run}`): no channel `{name}` (in `{role}`){nearest}; the file has {available}; fix: name one of them (a name with spaces or operators in backticks), or define `{name}` in `channels`")]
+    UnknownChannel {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// The name looked for.
+        name: String,
+        /// The manifest field that uses it (`columns.Y`, `motion.psi`).
+        role: String,
+        /// The file's channels.
+        available: String,
+        /// `; the nearest is `ch2``, when one is near.
+        nearest: String,
+    },
+    /// The motion channels do not give a usable motion.
+    #[error("{path} (run `{run}`): the measured motion cannot be used: {message}")]
+    Motion {
+        /// File.
+        path: PathBuf,
+        /// Run.
+        run: String,
+        /// What is wrong, and the fix.
+        message: String,
     },
     /// A value no model test can give (it would overflow the fits).
     #[error("{path}:{line} (run `{run}`), column `{column}`: {value} {unit} is beyond ±{limit} {unit}, more than any ship or model test gives; fix: check the column's unit (`units` in the manifest) or repair the row")]

@@ -6,6 +6,7 @@ use crate::ingest::detect::{
     check_csv_text, duplicate_header, header_unit, open_file, resolve_header, split_header,
     strip_unit,
 };
+use crate::ingest::tank::ChannelTable;
 use crate::ingest::{
     Frame, IngestError, PathBuf, Record, RecordFormat, RunSpec, MAX_ABS_FORCE, MAX_ABS_TIME,
 };
@@ -13,6 +14,7 @@ use polars::prelude::{
     Column, CsvReadOptions, DataFrame, DataType, Field, ParquetReader, PolarsError, Schema,
     SerReader,
 };
+use std::path::Path;
 use std::sync::Arc;
 
 /// The four mapped columns of a record in SI units, with each row's 1-based file line.
@@ -65,8 +67,19 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
     }
     let df = match run.format {
         RecordFormat::StarCcm | RecordFormat::Cfx => unreachable!("read as CSV"),
-        RecordFormat::Csv => read_csv_frame(run)?,
-        RecordFormat::OpenFoam => unreachable!("handled above"),
+        RecordFormat::Csv => read_csv_frame(
+            run,
+            &run.file,
+            &[
+                &run.columns.time,
+                &run.columns.x,
+                &run.columns.y,
+                &run.columns.n,
+            ],
+        )?,
+        RecordFormat::OpenFoam | RecordFormat::Tdms | RecordFormat::Mat => {
+            unreachable!("read by their own readers")
+        }
         RecordFormat::Parquet => {
             let f = open_file(&run.file).map_err(|source| IngestError::RecordIo {
                 path: run.file.clone(),
@@ -119,32 +132,32 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
     })
 }
 
-/// A CSV record's mapped columns as a frame: the file checked as CSV text with no name
-/// given twice, the four columns read as numbers (or as text, so that a bad cell can
+/// A CSV record's columns `cols` as a frame: the file checked as CSV text with no name
+/// given twice, those columns read as numbers (or as text, so that a bad cell can
 /// then be named by line and column).
-fn read_csv_frame(run: &RunSpec) -> Result<DataFrame, IngestError> {
+fn read_csv_frame(run: &RunSpec, path: &Path, cols: &[&str]) -> Result<DataFrame, IngestError> {
     let parse = |e: PolarsError| IngestError::RecordParse {
-        path: run.file.clone(),
+        path: path.to_path_buf(),
         run: run.id.clone(),
         format: "CSV",
         message: e.to_string(),
     };
-    if let Err(source) = open_file(&run.file) {
+    if let Err(source) = open_file(path) {
         return Err(IngestError::RecordIo {
-            path: run.file.clone(),
+            path: path.to_path_buf(),
             run: run.id.clone(),
             source,
         });
     }
-    let headers = check_csv_text(&run.file).map_err(|message| IngestError::RecordParse {
-        path: run.file.clone(),
+    let headers = check_csv_text(path).map_err(|message| IngestError::RecordParse {
+        path: path.to_path_buf(),
         run: run.id.clone(),
         format: "CSV",
         message,
     })?;
     if let Some((h, i, j)) = duplicate_header(&headers) {
         return Err(IngestError::RecordParse {
-            path: run.file.clone(),
+            path: path.to_path_buf(),
             run: run.id.clone(),
             format: "CSV",
             message: format!("the header names column `{h}` twice (columns {i} and {j}), so which one is meant cannot be told; fix: rename one of them"),
@@ -155,26 +168,99 @@ fn read_csv_frame(run: &RunSpec) -> Result<DataFrame, IngestError> {
     // then read again with those columns as text, so that the bad cell can be
     // named by line and column.
     let read = |dtype: DataType| {
-        let cols = [
-            &run.columns.time,
-            &run.columns.x,
-            &run.columns.y,
-            &run.columns.n,
-        ];
+        let mut seen: Vec<&str> = Vec::new();
         let schema: Schema = cols
             .iter()
-            .map(|c| Field::new(c.as_str().into(), dtype.clone()))
+            .filter(|c| {
+                !seen.contains(c) && {
+                    seen.push(c);
+                    true
+                }
+            })
+            .map(|c| Field::new((*c).into(), dtype.clone()))
             .collect();
         CsvReadOptions::default()
             .with_has_header(true)
             .with_schema_overwrite(Some(Arc::new(schema)))
-            .try_into_reader_with_file_path(Some(run.file.clone()))
+            .try_into_reader_with_file_path(Some(path.to_path_buf()))
             .and_then(|r| r.finish())
     };
     match read(DataType::Float64) {
         Ok(df) => Ok(df),
         Err(_) => read(DataType::String).map_err(parse),
     }
+}
+
+/// The channels `wanted` of a tank run's file at `path` (a record or a zero reading)
+/// in file units: CSV and Parquet columns by header, TDMS and MAT channels by name.
+/// Names the file does not have are left out (the caller names them); the file's
+/// other columns are listed in `other`.
+pub(super) fn channel_table(
+    run: &RunSpec,
+    path: &Path,
+    format: RecordFormat,
+    mat_columns: &[(String, Vec<String>)],
+    wanted: &[&str],
+) -> Result<ChannelTable, IngestError> {
+    let err = |message: String| IngestError::RecordParse {
+        path: path.to_path_buf(),
+        run: run.id.clone(),
+        format: format.name(),
+        message,
+    };
+    let (df, first_line) = match format {
+        RecordFormat::Tdms | RecordFormat::Mat => {
+            return crate::ingest::tank::read_channels(path, format, mat_columns).map_err(err)
+        }
+        RecordFormat::Csv => {
+            let headers =
+                crate::ingest::detect::read_headers(path).map_err(|e| err(e.to_string()))?;
+            let present: Vec<&str> = wanted
+                .iter()
+                .copied()
+                .filter(|w| headers.iter().any(|h| h == w))
+                .collect();
+            (read_csv_frame(run, path, &present)?, 2)
+        }
+        RecordFormat::Parquet => {
+            let f = open_file(path).map_err(|source| IngestError::RecordIo {
+                path: path.to_path_buf(),
+                run: run.id.clone(),
+                source,
+            })?;
+            (
+                ParquetReader::new(f)
+                    .finish()
+                    .map_err(|e| err(e.to_string()))?,
+                1,
+            )
+        }
+        other => {
+            return Err(err(format!(
+                "{} records have no tank channels",
+                other.name()
+            )))
+        }
+    };
+    let mut one = run.clone();
+    one.file = path.to_path_buf();
+    let mut table = ChannelTable {
+        first_line: Some(first_line),
+        ..ChannelTable::default()
+    };
+    for c in df.columns() {
+        let name = c.name().to_string();
+        if wanted.contains(&name.as_str()) && table.get(&name).is_none() {
+            table.push(
+                name.clone(),
+                numeric(c, &one, &name, "file units", first_line, 1.0)?,
+                None,
+            );
+        } else {
+            table.other.push(name);
+        }
+    }
+    Ok(table)
 }
 
 /// A STAR-CCM+ XY-plot export with a time column per series: X, Y and N each read
@@ -439,11 +525,46 @@ fn cfd_as_csv(run: &RunSpec) -> Result<(RunSpec, Option<[String; 3]>), IngestErr
 /// previous one ends is a restart: its samples replace the earlier ones, with a
 /// warning), then signs, axes, moment point, frame and totals applied.
 pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
+    if let Some(tank) = &run.tank {
+        let t = crate::ingest::tank::read_tank(run, tank)?;
+        let [x, y, n] = t.forces;
+        let c = Columns4 {
+            time: t.time,
+            x,
+            y,
+            n,
+            lines: t.lines,
+            cofr: None,
+            warnings: t.warnings,
+        };
+        check_values(run, &c)?;
+        // The combinations carry the signs of `columns`; the conversions below use
+        // the motion the channels measured.
+        let mut eff = run.clone();
+        eff.columns.signs = [1.0; 3];
+        if let Some(m) = t.measured.as_ref().filter(|m| m.used) {
+            eff.motion = m.motion.clone();
+        }
+        let mut rec = to_hydrodynamic(&eff, None, c.time, [c.x, c.y, c.n], c.warnings)?;
+        rec.measured = t.measured;
+        return Ok(rec);
+    }
     let parts: Vec<PathBuf> = if run.parts.is_empty() {
         vec![run.file.clone()]
     } else {
         run.parts.clone()
     };
+    let (mut all, part_of) = read_parts(run, &parts)?;
+    let cofr = all.cofr;
+    let read_warnings = std::mem::take(&mut all.warnings);
+    let (time, x, y, n, mut warnings) = join_parts(run, &parts, all, &part_of)?;
+    warnings.splice(0..0, read_warnings);
+    to_hydrodynamic(run, cofr, time, [x, y, n], warnings)
+}
+
+/// Every part of a record read and checked, joined in file order, with the part each
+/// sample comes from.
+fn read_parts(run: &RunSpec, parts: &[PathBuf]) -> Result<(Columns4, Vec<usize>), IngestError> {
     let mut all = Columns4 {
         time: Vec::new(),
         x: Vec::new(),
@@ -497,10 +618,18 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
         all.n.extend(c.n);
         all.lines.extend(c.lines);
     }
-    let cofr = all.cofr;
-    let read_warnings = std::mem::take(&mut all.warnings);
-    let (time, mut x, mut y, mut n, mut warnings) = join_parts(run, &parts, all, &part_of)?;
-    warnings.splice(0..0, read_warnings);
+    Ok((all, part_of))
+}
+
+/// The joined record in ship axes about the ship origin, hydrodynamic: signs, axes,
+/// moment point, frame and totals applied; every value checked finite.
+fn to_hydrodynamic(
+    run: &RunSpec,
+    cofr: Option<[f64; 3]>,
+    time: Vec<f64>,
+    [mut x, mut y, mut n]: [Vec<f64>; 3],
+    mut warnings: Vec<String>,
+) -> Result<Record, IngestError> {
     warnings.extend(super::channels::to_ship(
         run,
         cofr,
@@ -536,6 +665,7 @@ pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
         y,
         n,
         warnings,
+        measured: None,
     })
 }
 

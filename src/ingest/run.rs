@@ -96,6 +96,7 @@ pub(super) fn parse_run(
         units: units.scale,
         frame,
         periods,
+        tank: None,
     })
 }
 
@@ -216,7 +217,7 @@ fn parse_units(ctx: &mut RunCtx, obj: &Map<String, Value>) -> RunUnits {
     let angle_scale = scale_of(ctx, &["psi", "angle"], "angle", 1.0);
     for k in units.keys() {
         if ![
-            "time", "force", "moment", "r", "rate", "yaw_rate", "psi", "angle",
+            "time", "force", "moment", "r", "rate", "yaw_rate", "psi", "angle", "y", "u", "v",
         ]
         .contains(&k.as_str())
         {
@@ -224,7 +225,7 @@ fn parse_units(ctx: &mut RunCtx, obj: &Map<String, Value>) -> RunUnits {
                 &format!("units.{k}"),
                 units.get(k),
                 "unknown unit key",
-                "use time, force, moment, r (yaw rate) or psi (angle)",
+                "use time, force, moment, r (yaw rate), psi (angle), or y, u, v (measured motion)",
             );
         }
     }
@@ -454,12 +455,14 @@ fn parse_files(
         Some("openfoam") => Some(RecordFormat::OpenFoam),
         Some("starccm" | "star-ccm+") => Some(RecordFormat::StarCcm),
         Some("cfx") => Some(RecordFormat::Cfx),
+        Some("tdms") => Some(RecordFormat::Tdms),
+        Some("mat") => Some(RecordFormat::Mat),
         Some(other) => {
             ctx.err(
                 "format",
                 obj.get("format"),
                 &format!("format `{other}` is not read by this version"),
-                "write csv, parquet, openfoam, starccm or cfx (or leave it out to detect it)",
+                "write csv, parquet, openfoam, starccm, cfx, tdms or mat (or leave it out to detect it)",
             );
             None
         }
@@ -472,7 +475,7 @@ fn parse_files(
                         "format",
                         None,
                         &format!("not given, and {} cannot be told: {why}", f.display()),
-                        "give \"format\": csv, parquet, openfoam, starccm or cfx",
+                        "give \"format\": csv, parquet, openfoam, starccm, cfx, tdms or mat",
                     );
                     None
                 }
@@ -484,6 +487,8 @@ fn parse_files(
             let name = first.and_then(|f| f.file_name()).and_then(|e| e.to_str());
             match (ext, name) {
                 (Some("parquet") | Some("pq"), _) => Some(RecordFormat::Parquet),
+                (Some("tdms"), _) => Some(RecordFormat::Tdms),
+                (Some("mat"), _) => Some(RecordFormat::Mat),
                 (_, Some("force.dat") | Some("forces.dat")) => Some(RecordFormat::OpenFoam),
                 _ => Some(RecordFormat::Csv),
             }

@@ -486,8 +486,7 @@ pub fn convergence(
 #[cfg(test)]
 mod tests {
 
-    use crate::identify::fourier::{fit_least_squares, window, PI};
-    use crate::identify::FourierError;
+    use crate::core::fourier::{fit_least_squares, window, FourierError, PI};
     fn signal(t: f64, omega: f64) -> f64 {
         let th = omega * (t - 3.0);
         1.5 + 2.0 * th.cos() - 0.5 * th.sin() + 0.25 * (2.0 * th).cos() + 0.125 * (3.0 * th).sin()
