@@ -385,13 +385,24 @@ fn fit_all(
     let win = fourier::window(time, w, periods).map_err(|e| e.to_string())?;
     let t = &time[win.clone()];
     let basis = Basis::new(t, w, 0.0, ORDER).map_err(|e| e.to_string())?;
+    // One oscillation is checked over the last two periods, or the whole record when
+    // shorter (a pure oscillation fits any stretch): over one period a series of
+    // order 3 absorbs much of a second tone.
+    let end = time[time.len() - 1];
+    let span = (2.0f64.max(periods as f64) * 2.0 * PI / w).min(end - time[0]);
+    let long = time.partition_point(|&x| x < end - span * (1.0 + 1e-9))..time.len();
+    let long_basis = Basis::new(&time[long.clone()], w, 0.0, ORDER).map_err(|e| e.to_string())?;
     let mut series = Vec::new();
     for (k, y) in channels {
         let fit = basis
             .fit(0..t.len(), &y[win.clone()], w, 0.0)
             .map_err(|e| e.to_string())?;
         let amp = fit.series.cos_coef(1).hypot(fit.series.sin_coef(1));
-        let rel = fit.residual_rms / (amp / 2f64.sqrt()).max(f64::MIN_POSITIVE);
+        let wide = long_basis
+            .fit(0..long.len(), &y[long.clone()], w, 0.0)
+            .map_err(|e| e.to_string())?;
+        let rel =
+            fit.residual_rms.max(wide.residual_rms) / (amp / 2f64.sqrt()).max(f64::MIN_POSITIVE);
         // The carriage speed of a run that does not surge is only its mean.
         let oscillates = *k != MotionKey::U || primary.0 == MotionKey::U;
         if oscillates && rel > MAX_RESIDUAL {

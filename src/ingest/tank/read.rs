@@ -98,7 +98,9 @@ pub fn read_tank(run: &RunSpec, tank: &TankSpec) -> Result<TankRecord, IngestErr
         Some(l) => i + l,
         None => i + 1,
     };
-    if let Some(i) = (1..time.len()).find(|&i| time[i].partial_cmp(&time[i - 1]) != Some(std::cmp::Ordering::Greater)) {
+    if let Some(i) = (1..time.len())
+        .find(|&i| time[i].partial_cmp(&time[i - 1]) != Some(std::cmp::Ordering::Greater))
+    {
         return Err(IngestError::TimeNotIncreasing {
             path: run.file.clone(),
             run: run.id.clone(),
