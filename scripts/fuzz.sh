@@ -8,8 +8,10 @@ cd "$(dirname "$0")/../fuzz"
 runs=${1:-1000000}
 secs=${2:-3600}
 shift $(( $# > 2 ? 2 : $# )) || true
-targets=${*:-coefficients manifest openfoam csv starccm cfx}
-mkdir -p corpus/{csv,openfoam,starccm,cfx,manifest,coefficients}
+targets=${*:-coefficients manifest openfoam csv starccm cfx tdms mat}
+mkdir -p corpus/{csv,openfoam,starccm,cfx,manifest,coefficients,tdms,mat}
+cp ../fixtures/tank-pmm/*.tdms ../fixtures/tank-pmm/bad/*.tdms corpus/tdms/
+cp ../fixtures/tank-pmm/*.mat corpus/mat/
 cp ../fixtures/osv-bare/bare-sway-U2.csv corpus/csv/
 cp ../fixtures/osv-bare/campaign.json corpus/manifest/bare.json
 cp ../fixtures/osv-both/campaign.json corpus/manifest/both.json

@@ -172,6 +172,23 @@ proptest! {
     #![proptest_config(config())]
 
     #[test]
+    fn tdms_files(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
+        prop_assert_eq!(robustness::tank_file(false, &mutate(&seed("fixtures/tank-pmm/bare-sway-U2.tdms"), &ops)), Ok(()));
+        prop_assert_eq!(robustness::tank_file(false, &raw), Ok(()));
+    }
+
+    #[test]
+    fn mat_files(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200), compressed in any::<bool>()) {
+        let f = if compressed { "fixtures/tank-pmm/bare-sway-yaw-1-U2.mat" } else { "fixtures/tank-pmm/bare-sway-yaw-2-U2.mat" };
+        prop_assert_eq!(robustness::tank_file(true, &mutate(&seed(f), &ops)), Ok(()));
+        prop_assert_eq!(robustness::tank_file(true, &raw), Ok(()));
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
     fn tank_manifests(ops in ops()) {
         prop_assert_eq!(robustness::manifest(&mutate(&tank_seed(), &ops)), Ok(()));
     }

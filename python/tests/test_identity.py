@@ -188,3 +188,20 @@ def test_an_mmg_model_simulates_as_the_cli_does(cli, tmp_path):
     assert sim.metrics == json.loads((tmp_path / "cli/metrics.json").read_text())
     assert 2.8 < sim.metrics["tactical_diameter_l"] < 3.4
     assert sim.valid
+
+
+def test_tank_records_identify_and_inspect_as_the_cli_does(cli, tmp_path):
+    # TDMS and MAT records, strut channels, zero readings, measured motion.
+    status, _, err = cli("identify", "fixtures/tank-pmm/campaign.json", "--out", tmp_path / "cli")
+    assert status == 0, err
+    ident = pmm.identify("fixtures/tank-pmm/campaign.json")
+    for p in ident.write(tmp_path / "py"):
+        assert p.read_bytes() == (tmp_path / "cli" / p.name).read_bytes(), p.name
+    diag = json.loads((tmp_path / "py/bare.diagnostics.json").read_text())
+    assert all(r["measured_motion"]["used"] for r in diag["runs"])
+    for f, fmt in [("fixtures/tank-pmm/bare-yaw-U2.tdms", "tdms"), ("fixtures/tank-pmm/bare-sway-yaw-1-U2.mat", "mat")]:
+        status, out, err = cli("inspect", f, "--json")
+        assert status == 0, err
+        i = pmm.inspect(f)
+        assert i.data == json.loads(out)
+        assert i.format == fmt

@@ -107,8 +107,16 @@ fn ingest(e: &IngestError, f: &mut ErrorFields) {
             f.value.clone_from(value);
             f.fix = Some(fix.clone());
         }
+        _ => record(e, f),
+    }
+}
+
+/// The fields of an ingest error about a record.
+fn record(e: &IngestError, f: &mut ErrorFields) {
+    match e {
         IngestError::RecordIo { path: p, run, .. }
-        | IngestError::RecordParse { path: p, run, .. } => {
+        | IngestError::RecordParse { path: p, run, .. }
+        | IngestError::Motion { path: p, run, .. } => {
             f.file = path(p);
             f.run = Some(run.clone());
         }
@@ -116,6 +124,12 @@ fn ingest(e: &IngestError, f: &mut ErrorFields) {
             path: p,
             run,
             column,
+            ..
+        }
+        | IngestError::UnknownChannel {
+            path: p,
+            run,
+            name: column,
             ..
         } => {
             f.file = path(p);

@@ -154,6 +154,33 @@ pub fn record_read(reader: Reader, bytes: &[u8]) -> Result<bool, Violation> {
     Ok(false)
 }
 
+/// Feeds `bytes` to the TDMS reader (`mat = false`) or the MAT reader: a typed error
+/// or a table whose every channel has a name, values and a timing entry, its waveform
+/// timing finite where given.
+pub fn tank_file(mat: bool, bytes: &[u8]) -> Result<(), Violation> {
+    use crate::ingest::tank::{mat, tdms};
+    let named = [("raw".to_string(), vec!["a".to_string(), "b".to_string()])];
+    let read = if mat {
+        mat::read_mat(bytes, &named)
+    } else {
+        tdms::read_tdms(bytes)
+    };
+    let Ok(t) = read else { return Ok(()) };
+    if t.names.len() != t.columns.len() || t.names.len() != t.waveform.len() {
+        return Err(format!(
+            "{} names, {} channels and {} timings",
+            t.names.len(),
+            t.columns.len(),
+            t.waveform.len()
+        )
+        .into());
+    }
+    if t.columns.iter().map(Vec::len).sum::<usize>() > bytes.len() {
+        return Err("more values than the file has bytes".into());
+    }
+    Ok(())
+}
+
 /// Feeds `bytes` as a campaign manifest (beside a small valid sway record `r.csv`) to
 /// the manifest reader and, when it reads, to the identification.
 pub fn manifest(bytes: &[u8]) -> Result<(), Violation> {

@@ -75,41 +75,11 @@ pub fn read_tank(run: &RunSpec, tank: &TankSpec) -> Result<TankRecord, IngestErr
     for (role, c) in roles(tank) {
         check_names(run, &table, &role, c)?;
     }
-    let used: Vec<&str> = tank
-        .forces
-        .iter()
-        .chain(tank.motion.iter().map(|m| &m.combination))
-        .flat_map(|c| c.names())
-        .collect();
-    let time = match &tank.time {
-        Some(t) => column(&table, t, run.units.time),
-        None => waveform_time(&table, &used).map_err(parse)?,
-    };
-    for n in &used {
-        let len = table.get(n).map_or(0, <[f64]>::len);
-        if len != time.len() {
-            return Err(parse(format!("channel `{n}` holds {len} samples but the time has {}; fix: map channels of one acquisition", time.len())));
-        }
-    }
-    if time.len() < 2 {
-        return Err(parse("the record holds fewer than two samples".into()));
-    }
+    let time = record_time(run, tank, &table)?;
     let place = |i: usize| match table.first_line {
         Some(l) => i + l,
         None => i + 1,
     };
-    if let Some(i) = (1..time.len())
-        .find(|&i| time[i].partial_cmp(&time[i - 1]) != Some(std::cmp::Ordering::Greater))
-    {
-        return Err(IngestError::TimeNotIncreasing {
-            path: run.file.clone(),
-            run: run.id.clone(),
-            line: place(i),
-            column: tank.texts[0].clone(),
-            value: time[i],
-            previous: time[i - 1],
-        });
-    }
     let scales = [run.units.force, run.units.force, run.units.moment];
     let mut forces = [0, 1, 2].map(|k| column(&table, &tank.forces[k], scales[k]));
     let mut warnings = Vec::new();
@@ -154,6 +124,57 @@ pub fn read_tank(run: &RunSpec, tank: &TankSpec) -> Result<TankRecord, IngestErr
         warnings,
         measured,
     })
+}
+
+/// The record's time (a column, or the TDMS waveform timing), as long as every used
+/// channel and strictly increasing.
+fn record_time(
+    run: &RunSpec,
+    tank: &TankSpec,
+    table: &ChannelTable,
+) -> Result<Vec<f64>, IngestError> {
+    let parse = |message: String| IngestError::RecordParse {
+        path: run.file.clone(),
+        run: run.id.clone(),
+        format: run.format.name(),
+        message,
+    };
+    let used: Vec<&str> = tank
+        .forces
+        .iter()
+        .chain(tank.motion.iter().map(|m| &m.combination))
+        .flat_map(|c| c.names())
+        .collect();
+    let time = match &tank.time {
+        Some(t) => column(table, t, run.units.time),
+        None => waveform_time(table, &used).map_err(parse)?,
+    };
+    for n in &used {
+        let len = table.get(n).map_or(0, <[f64]>::len);
+        if len != time.len() {
+            return Err(parse(format!("channel `{n}` holds {len} samples but the time has {}; fix: map channels of one acquisition", time.len())));
+        }
+    }
+    if time.len() < 2 {
+        return Err(parse("the record holds fewer than two samples".into()));
+    }
+    let place = |i: usize| match table.first_line {
+        Some(l) => i + l,
+        None => i + 1,
+    };
+    if let Some(i) = (1..time.len())
+        .find(|&i| time[i].partial_cmp(&time[i - 1]) != Some(std::cmp::Ordering::Greater))
+    {
+        return Err(IngestError::TimeNotIncreasing {
+            path: run.file.clone(),
+            run: run.id.clone(),
+            line: place(i),
+            column: tank.texts[0].clone(),
+            value: time[i],
+            previous: time[i - 1],
+        });
+    }
+    Ok(time)
 }
 
 /// Every combination of the run by the field that gives it.

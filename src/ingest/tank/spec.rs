@@ -190,28 +190,7 @@ pub(in crate::ingest) fn parse_tank(
         [("X", &texts[1]), ("Y", &texts[2]), ("N", &texts[3])].map(|(k, t)| role(ctx, k, t));
     let motion = parse_motion(ctx, obj, run.motion.kind, &defs);
     let tare = parse_tare(ctx, obj.get("tare"), dir, outside_allowed);
-    let source = match obj.get("motion_source").map(|v| (v, v.as_str())) {
-        None => MotionSource::Measured,
-        Some((_, Some("measured"))) => MotionSource::Measured,
-        Some((_, Some("nominal"))) => MotionSource::Nominal,
-        Some((v, _)) => {
-            ctx.err(
-                "motion_source",
-                Some(v),
-                "unknown motion source",
-                "write measured or nominal",
-            );
-            MotionSource::Measured
-        }
-    };
-    if obj.contains_key("motion_source") && motion.is_empty() {
-        ctx.err(
-            "motion_source",
-            obj.get("motion_source"),
-            "there are no motion channels to measure the motion by",
-            "map the measured motion in `motion`, or remove motion_source",
-        );
-    }
+    let source = parse_source(ctx, obj, motion.is_empty());
     let mat_columns = parse_mat_columns(ctx, obj.get("mat_columns").or(top.get("mat_columns")));
     if time
         .as_ref()
@@ -237,6 +216,33 @@ pub(in crate::ingest) fn parse_tank(
         phase_given: obj.contains_key("phase_time"),
         mat_columns,
     })
+}
+
+/// `motion_source`: measured (the default) or nominal; it needs motion channels.
+fn parse_source(ctx: &mut RunCtx, obj: &Map<String, Value>, no_motion: bool) -> MotionSource {
+    let source = match obj.get("motion_source").map(|v| (v, v.as_str())) {
+        None => MotionSource::Measured,
+        Some((_, Some("measured"))) => MotionSource::Measured,
+        Some((_, Some("nominal"))) => MotionSource::Nominal,
+        Some((v, _)) => {
+            ctx.err(
+                "motion_source",
+                Some(v),
+                "unknown motion source",
+                "write measured or nominal",
+            );
+            MotionSource::Measured
+        }
+    };
+    if obj.contains_key("motion_source") && no_motion {
+        ctx.err(
+            "motion_source",
+            obj.get("motion_source"),
+            "there are no motion channels to measure the motion by",
+            "map the measured motion in `motion`, or remove motion_source",
+        );
+    }
+    source
 }
 
 /// `channels` of the run and of the top level, by name; a name defined in both, or a
@@ -371,6 +377,12 @@ fn parse_motion(
             });
         }
     }
+    check_motion(ctx, v, m.is_empty(), test, &out);
+    out
+}
+
+/// The motion channels a test needs, and none it does not have.
+fn check_motion(ctx: &mut RunCtx, v: &Value, empty: bool, test: TestKind, out: &[MotionChannel]) {
     let has = |k: MotionKey| out.iter().any(|c| c.key == k);
     let pairs = [(MotionKey::Y, MotionKey::V), (MotionKey::Psi, MotionKey::R)];
     for (a, b) in pairs {
@@ -392,7 +404,7 @@ fn parse_motion(
         TestKind::SwayYaw if !(lateral && yaw) => Some("`y` or `v`, and `psi` or `r`"),
         _ => None,
     };
-    if let Some(what) = missing.filter(|_| !out.is_empty() || m.is_empty()) {
+    if let Some(what) = missing.filter(|_| !out.is_empty() || empty) {
         ctx.err(
             "motion",
             Some(v),
@@ -411,7 +423,6 @@ fn parse_motion(
             "map only the channels of the test's motion (and `u`)",
         );
     }
-    out
 }
 
 /// `tare`: zero files (before, and optionally after) or a window of the record.

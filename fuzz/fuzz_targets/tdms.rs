@@ -1,0 +1,10 @@
+#![no_main]
+//! The TDMS reader on arbitrary bytes: a typed error or a consistent table, never a
+//! panic, a hang or an allocation beyond the file (see `pmm::front::robustness`).
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    if let Err(e) = pmm::front::robustness::tank_file(false, data) {
+        panic!("{e}");
+    }
+});
