@@ -308,7 +308,7 @@ fn cfd_header_units_and_detection_errors() {
         .collect::<Vec<_>>()
         .join("\n");
     assert!(
-        text.contains("cannot be told") && text.contains("starccm or cfx"),
+        text.contains("cannot be told") && text.contains("starccm, cfx, tdms or mat"),
         "{text}"
     );
 }

@@ -247,9 +247,6 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
     // A carriage return must end a line with the line feed after it: the CSV reader
     // takes a lone CR as part of a field (polars 0.55 panics on some such fields).
     let mut after_cr = false;
-    let lone_cr = |line: usize, column: usize| {
-        format!("line {line}, column {column}: a carriage return that is not followed by a line feed; fix: save the file with LF or CRLF line ends")
-    };
     loop {
         let n = f
             .read(&mut buf)
@@ -274,40 +271,24 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
             }
         };
         let text = std::str::from_utf8(&chunk[..valid]).expect("checked");
-        for ch in text.chars() {
-            if after_cr && ch != '\n' {
-                return Err(lone_cr(line, column));
-            }
-            after_cr = ch == '\r';
-            let (next, bad_quote) = quoting.next(ch);
-            quoting = next;
-            if bad_quote {
-                return Err(format!(
-                    "line {line}, column {}: a double quote inside a field; fix: quote the whole field and double the quotes inside it (RFC 4180)",
-                    column + 1
-                ));
-            }
-            if line == 1 && ch != '\n' && header.len() < 1 << 20 {
-                header.push(ch);
-            }
-            match ch {
-                '\n' => {
-                    line += 1;
-                    column = 0;
-                    continue;
-                }
-                '\t' | '\r' => {}
-                c if c.is_control() => {
-                    return Err(format!(
-                        "line {line}, column {}: the control character U+{:04X} is not CSV text; fix: export the file as plain text",
-                        column + 1,
-                        c as u32
-                    ))
-                }
-                _ => {}
-            }
-            column += 1;
+        // The header line char by char; the rest of the chunk by bytes when it is
+        // plain ASCII without quotes (what numeric records are), else char by char.
+        let cut = if line == 1 {
+            text.find('\n').map_or(text.len(), |p| p + 1)
+        } else {
+            0
+        };
+        let mut scan = Scan {
+            line,
+            column,
+            quoting,
+            after_cr,
+        };
+        scan.chars(&text[..cut], &mut header)?;
+        if !scan.plain(&text.as_bytes()[cut..]) {
+            scan.chars(&text[cut..], &mut header)?;
         }
+        (line, column, quoting, after_cr) = (scan.line, scan.column, scan.quoting, scan.after_cr);
         carry = chunk[valid..].to_vec();
     }
     if !carry.is_empty() {
@@ -323,6 +304,92 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
         );
     }
     Ok(split_header(&header))
+}
+
+/// Where the CSV check is: line, column, quoting, and a carriage return just read.
+struct Scan {
+    line: usize,
+    column: usize,
+    quoting: Quoting,
+    after_cr: bool,
+}
+
+fn lone_cr(line: usize, column: usize) -> String {
+    format!("line {line}, column {column}: a carriage return that is not followed by a line feed; fix: save the file with LF or CRLF line ends")
+}
+
+impl Scan {
+    /// Checks `text` char by char (RFC 4180 quoting, no control characters, no lone
+    /// CR), keeping the first line in `header`.
+    fn chars(&mut self, text: &str, header: &mut String) -> Result<(), String> {
+        for ch in text.chars() {
+            if self.after_cr && ch != '\n' {
+                return Err(lone_cr(self.line, self.column));
+            }
+            self.after_cr = ch == '\r';
+            let (next, bad_quote) = self.quoting.next(ch);
+            self.quoting = next;
+            if bad_quote {
+                return Err(format!(
+                        "line {}, column {}: a double quote inside a field; fix: quote the whole field and double the quotes inside it (RFC 4180)",
+                        self.line,
+                        self.column + 1
+                    ));
+            }
+            if self.line == 1 && ch != '\n' && header.len() < 1 << 20 {
+                header.push(ch);
+            }
+            match ch {
+                    '\n' => {
+                        self.line += 1;
+                        self.column = 0;
+                        continue;
+                    }
+                    '\t' | '\r' => {}
+                    c if c.is_control() => {
+                        return Err(format!(
+                            "line {}, column {}: the control character U+{:04X} is not CSV text; fix: export the file as plain text",
+                            self.line,
+                            self.column + 1,
+                            c as u32
+                        ))
+                    }
+                    _ => {}
+                }
+            self.column += 1;
+        }
+        Ok(())
+    }
+
+    /// The fast path: `bytes` that are printable ASCII without quotes, tabs, line feeds
+    /// and CRLF pairs, outside a quoted field, break no rule; the position advances
+    /// as `chars` would. False (nothing done) otherwise.
+    fn plain(&mut self, bytes: &[u8]) -> bool {
+        if self.after_cr || !matches!(self.quoting, Quoting::FieldStart | Quoting::Unquoted) {
+            return false;
+        }
+        let ok = bytes.iter().enumerate().all(|(i, &b)| {
+            (0x20..=0x7e).contains(&b) && b != b'"'
+                || b == b'\n'
+                || b == b'\t'
+                || (b == b'\r' && bytes.get(i + 1) == Some(&b'\n'))
+        });
+        if !ok || bytes.is_empty() {
+            return ok;
+        }
+        match bytes.iter().rposition(|&b| b == b'\n') {
+            Some(last) => {
+                self.line += bytes.iter().filter(|&&b| b == b'\n').count();
+                self.column = bytes.len() - last - 1;
+            }
+            None => self.column += bytes.len(),
+        }
+        self.quoting = match bytes[bytes.len() - 1] {
+            b',' | b'\n' | b'\r' => Quoting::FieldStart,
+            _ => Quoting::Unquoted,
+        };
+        true
+    }
 }
 
 /// Where the CSV check is inside a field.

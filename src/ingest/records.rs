@@ -78,7 +78,7 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
             ],
         )?,
         RecordFormat::OpenFoam | RecordFormat::Tdms | RecordFormat::Mat => {
-            unreachable!("read by their own readers")
+            return Err(without_tank(run))
         }
         RecordFormat::Parquet => {
             let f = open_file(&run.file).map_err(|source| IngestError::RecordIo {
@@ -130,6 +130,16 @@ fn read_columns(run: &RunSpec) -> Result<Columns4, IngestError> {
         cofr: None,
         warnings: Vec::new(),
     })
+}
+
+/// A TDMS or MAT run without its tank part (a `RunSpec` made by hand).
+fn without_tank(run: &RunSpec) -> IngestError {
+    IngestError::RecordParse {
+        path: run.file.clone(),
+        run: run.id.clone(),
+        format: run.format.name(),
+        message: "a TDMS or MAT record is read through its run's tank part (`RunSpec::tank`, which the manifest reader sets)".into(),
+    }
 }
 
 /// A CSV record's columns `cols` as a frame: the file checked as CSV text with no name
