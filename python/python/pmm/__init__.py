@@ -45,6 +45,7 @@ __all__ = [
     "InconsistentWarning",
     "SignWarning",
     "ConstantChannelWarning",
+    "MotionWarning",
     "SimulationWarning",
     "UncertaintyWarning",
     "Coefficients",
@@ -143,6 +144,11 @@ class ConstantChannelWarning(IdentifyWarning):
     """`constant-channel`: a channel holds no measured force."""
 
 
+class MotionWarning(IdentifyWarning):
+    """`motion`: the motion a tank run's channels measured differs from the manifest's
+    (ω, amplitude, phase), or is not harmonic."""
+
+
 _WARNING_CLASSES: Dict[str, type] = {
     "unconverged": UnconvergedWarning,
     "too-few-periods": TooFewPeriodsWarning,
@@ -154,6 +160,7 @@ _WARNING_CLASSES: Dict[str, type] = {
     "inconsistent": InconsistentWarning,
     "sign": SignWarning,
     "constant-channel": ConstantChannelWarning,
+    "motion": MotionWarning,
 }
 
 
