@@ -413,3 +413,14 @@ fn inspect_reads_tdms_and_mat() {
         &["raw (257×7 matrix: name its columns in mat_columns)"],
     );
 }
+
+#[test]
+fn a_tank_run_reads_one_file() {
+    fails_with(
+        |m, _| {
+            let r = run_mut(m, "bare-sway-U2");
+            r["file"] = json!(["bare-sway-U2.tdms", "bare-yaw-U2.tdms"]);
+        },
+        &["`file`", "read from one file"],
+    );
+}

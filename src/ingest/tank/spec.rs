@@ -162,6 +162,14 @@ pub(in crate::ingest) fn parse_tank(
         }
         return None;
     }
+    if run.parts.len() > 1 {
+        ctx.err(
+            "file",
+            obj.get("file"),
+            "a run with channels, motion or a zero reading is read from one file",
+            "give the record as one file",
+        );
+    }
     let defs = parse_channels(ctx, obj.get("channels"), top.get("channels"));
     let role = |ctx: &mut RunCtx, key: &str, text: &str| -> Option<Combination> {
         let c = expr::parse(text)
