@@ -134,10 +134,18 @@ fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
         create_dir(dir)?;
     }
     let pb = bar(a.samples as u64, "samples");
+    let started = std::time::Instant::now();
     let s = study(&files, &maneuver, &run_opts, &source, &opts, &|done, _| {
         pb.set_position(done as u64)
     })?;
+    let seconds = started.elapsed().as_secs_f64().max(1e-9);
     pb.finish_and_clear();
+    eprintln!(
+        "{} samples in {} s: {} samples per second",
+        a.samples,
+        pmm::core::text::num(seconds),
+        pmm::core::text::num(a.samples as f64 / seconds)
+    );
     for l in s.lines(a.top) {
         println!("{l}");
     }
