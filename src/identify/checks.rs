@@ -153,13 +153,27 @@ pub const INCONSISTENT_SIGNAL: f64 = 0.25;
 
 pub(super) fn reconstruct(g: &Group, r: &GroupResult) -> Vec<Reconstruction> {
     let model = r.model();
-    group_runs(g)
-        .iter()
-        .map(|run| Reconstruction {
+    let runs = group_runs(g);
+    // The model along each run's motion once for both measures, the runs in parallel
+    // (results in run order).
+    let job = |i: usize| {
+        let run = &runs[i];
+        let f = model_forces(&model, run);
+        Reconstruction {
             run: run.spec.id.clone(),
-            nrms: record_nrms(&model, run, false),
-            nrms_shape: record_nrms(&model, run, true),
-        })
+            nrms: nrms_of(run, &f, false),
+            nrms_shape: nrms_of(run, &f, true),
+        }
+    };
+    crate::core::parallel::map(runs.len(), 0, &job, &|_, _| {})
+}
+
+/// The model's X, Y, N along the run's motion at the window's samples.
+fn model_forces(model: &Model, run: &RunFit) -> Vec<[f64; 3]> {
+    let m = &run.spec.motion;
+    run.window_time
+        .iter()
+        .map(|&t| model.forces(&m.state(t)))
         .collect()
 }
 
@@ -170,13 +184,12 @@ pub(super) fn reconstruct(g: &Group, r: &GroupResult) -> Vec<Reconstruction> {
 /// Fig. 6.18, which leave out X'0, Y'0, N'0): a model whose X0 is a propulsion balance
 /// rather than the captive resistance is then judged by the shape it gives.
 pub fn record_nrms(model: &Model, run: &RunFit, about_mean: bool) -> [f64; 3] {
-    let m = &run.spec.motion;
+    nrms_of(run, &model_forces(model, run), about_mean)
+}
+
+/// [`record_nrms`] of the model's forces `f` at the window's samples.
+fn nrms_of(run: &RunFit, f: &[[f64; 3]], about_mean: bool) -> [f64; 3] {
     let n = run.window_time.len().max(1) as f64;
-    let f: Vec<[f64; 3]> = run
-        .window_time
-        .iter()
-        .map(|&t| model.forces(&m.state(t)))
-        .collect();
     let mut shift = [0.0; 3];
     if about_mean {
         for c in 0..3 {
