@@ -162,14 +162,7 @@ pub(in crate::ingest) fn parse_tank(
         }
         return None;
     }
-    if run.parts.len() > 1 {
-        ctx.err(
-            "file",
-            obj.get("file"),
-            "a run with channels, motion or a zero reading is read from one file",
-            "give the record as one file",
-        );
-    }
+    one_file(ctx, obj, run);
     let defs = parse_channels(ctx, obj.get("channels"), top.get("channels"));
     let role = |ctx: &mut RunCtx, key: &str, text: &str| -> Option<Combination> {
         let c = expr::parse(text)
@@ -224,6 +217,18 @@ pub(in crate::ingest) fn parse_tank(
         phase_given: obj.contains_key("phase_time"),
         mat_columns,
     })
+}
+
+/// A tank run reads one file (its channels, zero and motion belong to one acquisition).
+fn one_file(ctx: &mut RunCtx, obj: &Map<String, Value>, run: &RunSpec) {
+    if run.parts.len() > 1 {
+        ctx.err(
+            "file",
+            obj.get("file"),
+            "a run with channels, motion or a zero reading is read from one file",
+            "give the record as one file",
+        );
+    }
 }
 
 /// `motion_source`: measured (the default) or nominal; it needs motion channels.
