@@ -331,31 +331,31 @@ impl Scan {
             self.quoting = next;
             if bad_quote {
                 return Err(format!(
-                        "line {}, column {}: a double quote inside a field; fix: quote the whole field and double the quotes inside it (RFC 4180)",
-                        self.line,
-                        self.column + 1
-                    ));
+                    "line {}, column {}: a double quote inside a field; fix: quote the whole field and double the quotes inside it (RFC 4180)",
+                    self.line,
+                    self.column + 1
+                ));
             }
             if self.line == 1 && ch != '\n' && header.len() < 1 << 20 {
                 header.push(ch);
             }
             match ch {
-                    '\n' => {
-                        self.line += 1;
-                        self.column = 0;
-                        continue;
-                    }
-                    '\t' | '\r' => {}
-                    c if c.is_control() => {
-                        return Err(format!(
-                            "line {}, column {}: the control character U+{:04X} is not CSV text; fix: export the file as plain text",
-                            self.line,
-                            self.column + 1,
-                            c as u32
-                        ))
-                    }
-                    _ => {}
+                '\n' => {
+                    self.line += 1;
+                    self.column = 0;
+                    continue;
                 }
+                '\t' | '\r' => {}
+                c if c.is_control() => {
+                    return Err(format!(
+                        "line {}, column {}: the control character U+{:04X} is not CSV text; fix: export the file as plain text",
+                        self.line,
+                        self.column + 1,
+                        c as u32
+                    ))
+                }
+                _ => {}
+            }
             self.column += 1;
         }
         Ok(())

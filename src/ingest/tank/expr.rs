@@ -35,17 +35,6 @@ impl Combination {
             None => self.terms.push((c, name.to_string())),
         }
     }
-
-    /// Its value at sample `i` of the named columns (`column(name)` gives each one).
-    pub fn eval_with<'a>(&self, column: &dyn Fn(&str) -> &'a [f64], out: &mut Vec<f64>, n: usize) {
-        out.clear();
-        out.resize(n, 0.0);
-        for (c, name) in &self.terms {
-            for (o, v) in out.iter_mut().zip(column(name)) {
-                *o += c * v;
-            }
-        }
-    }
 }
 
 /// Whether a `columns` value outside a tank run is meant as a combination: it holds a

@@ -119,7 +119,8 @@ struct Fitted {
     omega: f64,
     se_omega: f64,
     t_end: f64,
-    series: Vec<(MotionKey, FourierSeries, f64, f64)>,
+    /// Per channel: its series and the standard error of its fundamental's amplitude.
+    series: Vec<(MotionKey, FourierSeries, f64)>,
 }
 
 /// Measures the motion of a run from its motion channels (SI, sampled at `time`).
@@ -196,7 +197,7 @@ pub fn measure(
     let phi = h[0].1.atan2(h[0].0) + if nominal_amp < 0.0 { PI } else { 0.0 };
     let signed = amp * nominal_amp.signum();
     let t0 = nominal.phase_time + wrap(phi / w - nominal.phase_time, period);
-    let key_se = reference_se(&fitted, primary.0, w);
+    let key_se = reference_se(&fitted, primary.0);
     let mut out = Assembly {
         kind,
         w,
@@ -227,66 +228,57 @@ impl Assembly<'_> {
         fitted: &Fitted,
         signed: f64,
         amp: f64,
-        (se_coef, se_ratio): (f64, f64),
+        (se_coef, position): (f64, bool),
         (v, r, du): (&[f64], &[f64], &[f64]),
         source: MotionSource,
     ) -> Result<MeasuredMotion, String> {
         let (w, t0, n) = (self.w, self.t0, self.nominal);
         // q̂ = ω·(position amplitude) for a position channel, so ω's error adds.
-        let position = se_ratio != 1.0;
-        let se_amp = if position {
-            (se_coef * w).hypot(amp / w * fitted.se_omega)
+        let (se_amp, se_ratio) = if position {
+            ((se_coef * w).hypot(amp / w * fitted.se_omega), w)
         } else {
-            se_coef
+            (se_coef, 1.0)
         };
         let se_phase = se_coef * se_ratio / amp.max(f64::MIN_POSITIVE) / w;
-        let mut amplitudes = Vec::new();
-        let mut harm = Vec::new();
-        let mut rel = None;
-        let (mut ua, mut va, mut ra) = (0.0, 0.0, 0.0);
         let est = |value, se| Estimate { value, se };
-        match self.kind {
-            TestKind::Surge => {
-                ua = signed;
-                amplitudes.push(("u", est(ua, se_amp)));
-                harm.push(("u", ratios(self.ts, du, w)));
-            }
-            TestKind::Sway => {
-                va = signed;
-                amplitudes.push(("v", est(va, se_amp)));
-                harm.push(("v", ratios(self.ts, v, w)));
-            }
-            TestKind::Yaw => {
-                ra = signed;
-                amplitudes.push(("r", est(ra, se_amp)));
-                harm.push(("r", ratios(self.ts, r, w)));
-            }
-            TestKind::SwayYaw => {
-                ra = signed;
-                let (cin, sin) = project(self.ts, v, w, t0);
-                let lateral = fitted
-                    .series
-                    .iter()
-                    .find(|s| matches!(s.0, MotionKey::Y | MotionKey::V))
-                    .expect("a sway-yaw run maps y or v");
-                let scale = if lateral.0 == MotionKey::Y { w } else { 1.0 };
-                va = cin.signum() * cin.hypot(sin);
-                let expected = if n.v_amp < 0.0 { PI } else { 0.0 };
-                let off = wrap(sin.atan2(cin) - expected, 2.0 * PI).to_degrees();
-                rel = Some(off);
-                amplitudes.push(("v", est(va, lateral.2 * scale)));
-                amplitudes.push(("r", est(ra, se_amp)));
-                harm.push(("v", ratios(self.ts, v, w)));
-                harm.push(("r", ratios(self.ts, r, w)));
-                if off.abs() > LIMITS.relative_phase_deg {
-                    self.warnings.push(format!(
-                        "the measured sway velocity leads the yaw rate by {}° where Tab. 5.3 has them in phase (more than {}°): the combined motion is not the one the sway-yaw analysis assumes",
-                        sig3(off),
-                        LIMITS.relative_phase_deg
-                    ));
-                }
+        let mut rel = None;
+        let (mut amplitudes, mut harm) = (Vec::new(), Vec::new());
+        if self.kind == TestKind::SwayYaw {
+            let (cin, sin) = project(self.ts, v, w, t0);
+            let lateral = fitted
+                .series
+                .iter()
+                .find(|s| matches!(s.0, MotionKey::Y | MotionKey::V))
+                .expect("a sway-yaw run maps y or v");
+            let scale = if lateral.0 == MotionKey::Y { w } else { 1.0 };
+            let expected = if n.v_amp < 0.0 { PI } else { 0.0 };
+            let off = wrap(sin.atan2(cin) - expected, 2.0 * PI).to_degrees();
+            rel = Some(off);
+            amplitudes.push(("v", est(cin.signum() * cin.hypot(sin), lateral.2 * scale)));
+            harm.push(("v", ratios(self.ts, v, w)));
+            if off.abs() > LIMITS.relative_phase_deg {
+                self.warnings.push(format!(
+                    "the measured sway velocity leads the yaw rate by {}° where Tab. 5.3 has them in phase (more than {}°): the combined motion is not the one the sway-yaw analysis assumes",
+                    sig3(off),
+                    LIMITS.relative_phase_deg
+                ));
             }
         }
+        // The reference velocity: Δu in surge, v in sway, r in yaw and sway-yaw.
+        let (name, q) = match self.kind {
+            TestKind::Surge => ("u", du),
+            TestKind::Sway => ("v", v),
+            _ => ("r", r),
+        };
+        amplitudes.push((name, est(signed, se_amp)));
+        harm.push((name, ratios(self.ts, q, w)));
+        let amplitude = |k: &str| {
+            amplitudes
+                .iter()
+                .find(|a| a.0 == k)
+                .map_or(0.0, |a| a.1.value)
+        };
+        let (ua, va, ra) = (amplitude("u"), amplitude("v"), amplitude("r"));
         self.check(&amplitudes, &harm);
         let speed = fitted
             .series
@@ -415,7 +407,7 @@ fn fit_all(
             ));
         }
         let se = fit.standard_errors();
-        series.push((*k, fit.series, se[1].hypot(se[2]) / 2f64.sqrt(), rel));
+        series.push((*k, fit.series, se[1].hypot(se[2]) / 2f64.sqrt()));
     }
     Ok(Fitted {
         omega: w,
@@ -481,22 +473,15 @@ fn frequency(time: &[f64], y: &[f64], omega0: f64, periods: usize) -> Result<(f6
     Err("the frequency fit does not settle (the channel holds more than one oscillation)".into())
 }
 
-/// The standard error of the reference's fundamental coefficient and the factor that
-/// makes it a velocity (ω for a position channel, 1 for a velocity).
-fn reference_se(f: &Fitted, key: MotionKey, w: f64) -> (f64, f64) {
+/// The standard error of the reference's fundamental coefficient, and whether the
+/// channel is a position (its velocity amplitude is then ω times its own).
+fn reference_se(f: &Fitted, key: MotionKey) -> (f64, bool) {
     let s = f
         .series
         .iter()
         .find(|s| s.0 == key)
         .expect("the reference is fitted");
-    (
-        s.2,
-        if matches!(key, MotionKey::Y | MotionKey::Psi) {
-            w
-        } else {
-            1.0
-        },
-    )
+    (s.2, matches!(key, MotionKey::Y | MotionKey::Psi))
 }
 
 /// dS/dt of a series.

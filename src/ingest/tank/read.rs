@@ -52,19 +52,12 @@ pub fn read_tank(run: &RunSpec, tank: &TankSpec) -> Result<TankRecord, IngestErr
         format: run.format.name(),
         message,
     };
-    let mut wanted: Vec<&str> = Vec::new();
-    let combos = tank
-        .forces
-        .iter()
-        .chain(tank.time.iter())
-        .chain(tank.motion.iter().map(|m| &m.combination));
-    for c in combos {
-        for n in c.names() {
-            if !wanted.contains(&n) {
-                wanted.push(n);
-            }
-        }
-    }
+    let wanted = names(
+        tank.forces
+            .iter()
+            .chain(tank.time.iter())
+            .chain(tank.motion.iter().map(|m| &m.combination)),
+    );
     let table = super::super::records::channel_table(
         run,
         &run.file,
@@ -139,12 +132,11 @@ fn record_time(
         format: run.format.name(),
         message,
     };
-    let used: Vec<&str> = tank
-        .forces
-        .iter()
-        .chain(tank.motion.iter().map(|m| &m.combination))
-        .flat_map(|c| c.names())
-        .collect();
+    let used = names(
+        tank.forces
+            .iter()
+            .chain(tank.motion.iter().map(|m| &m.combination)),
+    );
     let time = match &tank.time {
         Some(t) => column(table, t, run.units.time),
         None => waveform_time(table, &used).map_err(parse)?,
@@ -175,6 +167,17 @@ fn record_time(
         });
     }
     Ok(time)
+}
+
+/// The names the combinations read, each once, in first use.
+fn names<'a>(combos: impl Iterator<Item = &'a Combination>) -> Vec<&'a str> {
+    let mut out: Vec<&str> = Vec::new();
+    for n in combos.flat_map(Combination::names) {
+        if !out.contains(&n) {
+            out.push(n);
+        }
+    }
+    out
 }
 
 /// Every combination of the run by the field that gives it.
@@ -370,18 +373,8 @@ fn zero_file(
     };
     let format = crate::ingest::detect_format(path)
         .map_err(|w| err(format!("the format cannot be told: {w}")))?;
-    let mapped: Vec<Combination> = tank.texts[1..]
-        .iter()
-        .map(|t| super::expr::parse(t).expect("parsed on read"))
-        .collect();
-    let mut wanted: Vec<&str> = tank
-        .forces
-        .iter()
-        .chain(&mapped)
-        .chain(tank.time.iter())
-        .flat_map(|c| c.names())
-        .collect();
-    wanted.dedup();
+    let mapped = &tank.mapped;
+    let wanted = names(tank.forces.iter().chain(mapped).chain(tank.time.iter()));
     let table = super::super::records::channel_table(run, path, format, &tank.mat_columns, &wanted)
         .map_err(|e| err(e.to_string()))?;
     let has = |c: &Combination| c.names().all(|n| table.get(n).is_some());

@@ -105,6 +105,9 @@ pub struct TankSpec {
     pub time: Option<Combination>,
     /// X, Y, N as combinations of file columns (the signs of `columns` included).
     pub forces: [Combination; 3],
+    /// X, Y, N as `columns` writes them, before `channels` are expanded: the names a
+    /// zero file may hold instead of the run's columns.
+    pub mapped: [Combination; 3],
     /// time, X, Y, N as the manifest writes them.
     pub texts: [String; 4],
     /// Measured motion channels.
@@ -164,22 +167,24 @@ pub(in crate::ingest) fn parse_tank(
     }
     one_file(ctx, obj, run);
     let defs = parse_channels(ctx, obj.get("channels"), top.get("channels"));
-    let role = |ctx: &mut RunCtx, key: &str, text: &str| -> Option<Combination> {
+    // A role as written, and expanded over `channels`.
+    let role = |ctx: &mut RunCtx, key: &str, text: &str| -> Option<(Combination, Combination)> {
         let c = expr::parse(text)
             .map_err(|why| ctx.err(&format!("columns.{key}"), Some(&Value::from(text)), &format!("cannot be read: {why}"), "write terms `[+|-] [number *] name`, names with spaces or operators in backticks"))
             .ok()?;
-        expr::expand(&c, &defs)
+        let e = expr::expand(&c, &defs)
             .map_err(|why| ctx.err(&format!("columns.{key}"), Some(&Value::from(text)), &why, "define each channel in terms of the file's columns or of other channels, without a circle"))
-            .ok()
+            .ok()?;
+        Some((c, e))
     };
     let given = |keys: &[&str]| {
         columns.and_then(|c| keys.iter().find_map(|k| c.get(*k).and_then(Value::as_str)))
     };
     let time_text = given(&["time", "t"]);
     let time = match time_text {
-        Some(t) => role(ctx, "time", t),
+        Some(t) => role(ctx, "time", t).map(|(_, e)| e),
         None if run.format == RecordFormat::Tdms => None,
-        None => role(ctx, "time", "time"),
+        None => role(ctx, "time", "time").map(|(_, e)| e),
     };
     let texts = [
         time_text.unwrap_or("waveform timing").to_string(),
@@ -204,12 +209,13 @@ pub(in crate::ingest) fn parse_tank(
             "name the time column alone",
         );
     }
-    let [Some(x), Some(y), Some(n)] = forces else {
+    let [Some((mx, x)), Some((my, y)), Some((mn, n))] = forces else {
         return None;
     };
     Some(TankSpec {
         time,
         forces: [x, y, n],
+        mapped: [mx, my, mn],
         texts,
         motion,
         tare,
