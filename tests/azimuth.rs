@@ -19,6 +19,7 @@ fn opts() -> RunOptions {
         step: 0.1,
         duration: 300.0,
         integrator: Integrator::Rk4,
+        tolerance: pmm::simulate::Tolerance::default(),
         trim: false,
         rudder: Rudder {
             max_angle: 35f64.to_radians(),

@@ -126,6 +126,7 @@ fn from_rest(duration: f64) -> RunOptions {
         step: 0.2,
         duration,
         integrator: Integrator::Rk4,
+        tolerance: pmm::simulate::Tolerance::default(),
         trim: false,
         rudder: Rudder {
             max_angle: 0.6,
@@ -226,28 +227,7 @@ struct Crab {
 /// The thesis's bow thruster (Tab. 4.11, λ = 0.68) 30 m forward of G, as a device.
 fn crab_files() -> Crab {
     let dir = tempfile::tempdir().unwrap();
-    let bow = dir.path().join("bow.coefficients.json");
-    pmm_ok([
-        "thruster",
-        "tunnel",
-        "--diameter",
-        "1.93",
-        "--rate",
-        "5.2917",
-        "--lambda",
-        "0.68",
-        "--kt-line",
-        "-0.6,0.98826",
-        "--x",
-        "30",
-        "--ship",
-        root()
-            .join("fixtures/osv-sim/hull-bare.coefficients.json")
-            .to_str()
-            .unwrap(),
-        "--out",
-        bow.to_str().unwrap(),
-    ]);
+    let bow = common::bow_thruster(dir.path());
     Crab { _dir: dir, bow }
 }
 

@@ -222,6 +222,7 @@ fn the_published_35_degree_turn_is_reproduced_by_an_independent_integration() {
             step: 0.5,
             duration: 1200.0,
             integrator: Integrator::Rk4,
+            tolerance: pmm::simulate::Tolerance::default(),
             trim: false,
             rudder: Rudder {
                 max_angle: 35f64.to_radians(),
@@ -333,6 +334,7 @@ fn port_and_starboard_differ_through_gamma_r() {
             step: 1.0,
             duration: 900.0,
             integrator: Integrator::Rk4,
+            tolerance: pmm::simulate::Tolerance::default(),
             trim: true,
             rudder: Rudder {
                 max_angle: 35f64.to_radians(),
@@ -540,6 +542,7 @@ fn mucha_ranks_the_mmg_parameters() {
         step: 1.0,
         duration: 1200.0,
         integrator: Integrator::Rk4,
+        tolerance: pmm::simulate::Tolerance::default(),
         trim: true,
         rudder: Rudder {
             max_angle: 35f64.to_radians(),

@@ -36,6 +36,7 @@ fn thesis_turn() -> Scenario {
             step: 0.1,
             duration: 300.0,
             integrator: Integrator::Rk4,
+            tolerance: pmm::simulate::Tolerance::default(),
             trim: false,
             rudder: Rudder {
                 max_angle: 35f64.to_radians(),

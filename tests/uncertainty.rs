@@ -50,6 +50,7 @@ fn turn() -> (Maneuver, RunOptions) {
             step: 0.2,
             duration: 200.0,
             integrator: Integrator::Rk4,
+            tolerance: pmm::simulate::Tolerance::default(),
             trim: false,
             rudder: Rudder {
                 max_angle: 35f64.to_radians(),

@@ -329,6 +329,9 @@ fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
             "heading_period" => s.heading_period = num()?,
             "commands" => s.commands = Some(path()?),
             "step" => s.step = num()?,
+            "output_step" => s.output_step = Some(num()?),
+            "rtol" => s.tolerance.rtol = num()?,
+            "atol" => s.tolerance.atol = num()?,
             "duration" => s.duration = num()?,
             "trim" => s.no_trim = !flag()?,
             "initial" => {

@@ -10,12 +10,13 @@ from hypothesis import strategies as st
 
 import pmm
 
-KEYS = ["maneuver", "rudder", "heading", "side", "step", "duration", "integrator", "trim", "max_rudder",
+KEYS = ["maneuver", "rudder", "heading", "side", "step", "output_step", "duration", "integrator", "rtol",
+        "atol", "trim", "max_rudder",
         "rudder_rate", "rudder_lag", "corrector", "crossflow", "thruster", "tunnel", "mass", "izz", "xg", "nosuch"]
 VALUES = st.one_of(
     st.none(), st.booleans(), st.integers(-10**6, 10**6),
     st.floats(allow_nan=True, allow_infinity=True),
-    st.sampled_from(["turning", "zigzag", "schedule", "port", "starboard", "rk4", "euler", "", "x"]),
+    st.sampled_from(["turning", "zigzag", "schedule", "port", "starboard", "adaptive", "rk4", "euler", "", "x"]),
     st.tuples(st.floats(-3, 3), st.floats(-3, 3)),
     st.lists(st.sampled_from(["bow=1", "bow=0@10", "port=off", "starboard=fixed:30", "x=y", "=", "bow=nan"]), max_size=3),
     st.dictionaries(st.sampled_from(["port", "starboard", "x"]), st.sampled_from(["off", "steered", "fixed:10", "fixed:nan", "?"]), max_size=2),
@@ -32,10 +33,11 @@ def test_simulate_takes_any_options_without_panicking(models, options):
     options = {**options, "duration": min(abs(options.get("duration") or 20), 60)
                if isinstance(options.get("duration"), (int, float)) and not isinstance(options.get("duration"), bool)
                else options.get("duration", 20)}
-    if isinstance(options.get("step"), (int, float)) and not isinstance(options.get("step"), bool):
-        step = options["step"]
-        if math.isfinite(step) and 0 < step < 0.01:
-            options["step"] = 0.01
+    for key in ("step", "output_step"):
+        if isinstance(options.get(key), (int, float)) and not isinstance(options.get(key), bool):
+            step = options[key]
+            if math.isfinite(step) and 0 < step < 0.01:
+                options[key] = 0.01
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:

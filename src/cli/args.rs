@@ -51,15 +51,28 @@ pub struct SimArgs {
     /// Schedule CSV with columns t [s], delta [deg] (positive to port).
     #[arg(long)]
     pub commands: Option<PathBuf>,
-    /// Time step [s].
+    /// Time step [s] of rk4 or euler; with the adaptive integrator, the output step
+    /// unless --output-step is given.
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub step: f64,
+    /// The adaptive integrator's output step [s]: trajectory.csv holds the states at
+    /// its multiples, sampled from the dense output (default: --step).
+    #[arg(long, allow_negative_numbers = true)]
+    pub output_step: Option<f64>,
     /// Duration after execute [s] (at most 2,000,000 steps).
     #[arg(long, default_value_t = 900.0, allow_negative_numbers = true)]
     pub duration: f64,
-    /// Integrator.
-    #[arg(long, value_parser = word::<Integrator>(), default_value = "rk4")]
+    /// Integrator: adaptive (Dormand–Prince 5(4) with error control and events), rk4 or
+    /// euler (fixed steps of --step).
+    #[arg(long, value_parser = word::<Integrator>(), default_value = "adaptive")]
     pub integrator: Integrator,
+    /// The adaptive integrator's relative tolerance.
+    #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
+    pub rtol: f64,
+    /// The adaptive integrator's absolute tolerance, dimensionless (× L for positions,
+    /// × U0 for velocities, × U0/L for the yaw rate, × 1 for angles).
+    #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
+    pub atol: f64,
     /// Start at u = U0, v = 0, δ = 0 instead of the straight-course equilibrium.
     #[arg(long)]
     pub no_trim: bool,
@@ -142,8 +155,14 @@ impl SimArgs {
             heading_period: self.heading_period,
             commands: self.commands.clone(),
             step: self.step,
+            output_step: self.output_step,
             duration: self.duration,
             integrator: self.integrator,
+            tolerance: pmm::simulate::Tolerance {
+                rtol: self.rtol,
+                atol: self.atol,
+                ..Default::default()
+            },
             no_trim: self.no_trim,
             initial: self.initial,
             max_rudder: self.max_rudder,

@@ -233,6 +233,7 @@ pub fn coefficients(bytes: &[u8]) -> Result<(), Violation> {
         step: 0.5,
         duration: 20.0,
         integrator: crate::simulate::Integrator::Rk4,
+        tolerance: crate::simulate::Tolerance::default(),
         trim: false,
         rudder: crate::simulate::Rudder {
             max_angle: 35f64.to_radians(),

@@ -128,12 +128,15 @@ pub fn crab_metrics(model: &ShipModel, run: &super::Run, side: f64) -> Option<Cr
     let k = holding_device(model)?;
     let (name, settings) = run.tunnel_settings.get(k)?;
     let speed = side * last.v;
-    let rise = run
-        .states
-        .iter()
-        .find(|s| side * s.v >= 0.9 * speed)
-        .map(|s| s.t)
-        .filter(|_| speed > 0.0);
+    let rise = match &run.dense {
+        Some(d) => d.crossing(|y| side * y[4], 0.9 * speed, 0.0).map(|c| c.0),
+        None => run
+            .states
+            .iter()
+            .find(|s| side * s.v >= 0.9 * speed)
+            .map(|s| s.t),
+    }
+    .filter(|_| speed > 0.0);
     let tail = &run.states[run.states.len() * 9 / 10..];
     let change = tail
         .iter()
@@ -177,4 +180,43 @@ pub(super) fn setting(model: &ShipModel, hold: &CrabHold, s: &State) -> f64 {
     } else {
         0.0
     }
+}
+
+/// The crab's model for the adaptive integrator: the holding device's own commands set
+/// to 0, because its setting follows the state continuously
+/// ([`held_accelerations`]), the limit of the hold of [`setting`] as the step goes to 0.
+pub(super) fn continuous(model: &ShipModel, hold: &CrabHold) -> ShipModel {
+    let mut m = model.clone();
+    m.tunnel_commands[hold.device] = vec![(f64::NEG_INFINITY, 0.0)];
+    m
+}
+
+/// The accelerations (u̇, v̇, ṙ) at (ψ, u, v, r, δ) with the steering moving at
+/// `delta_rate`, the holding device at the setting of [`setting`] for this state, on a
+/// model from [`continuous`]; and that setting.
+pub(super) fn held_accelerations(
+    model: &ShipModel,
+    hold: &CrabHold,
+    t: f64,
+    x: [f64; 6],
+) -> Result<(nalgebra::Vector3<f64>, f64), SimError> {
+    let [psi, u, v, r, delta, delta_rate] = x;
+    let (tunnel, yr0) = &model.tunnels[hold.device];
+    let speed = u.hypot(v);
+    let (mass, mut f) = model.system_at(t, u, v, r, delta, delta_rate);
+    let full = tunnel.force(*yr0, speed, 1.0)[2];
+    let mut set = 0.0;
+    if full != 0.0 {
+        let target = -hold.inertia * hold.omega * (hold.omega * psi + 2.0 * r);
+        let q = ((target - f[2]) / full).clamp(-1.0, 1.0);
+        if q.is_finite() {
+            set = q.signum() * q.abs().sqrt();
+            let g = tunnel.force(*yr0, speed, set);
+            for c in 0..3 {
+                f[c] += g[c];
+            }
+        }
+    }
+    let a = mass.lu().solve(&f).ok_or(SimError::SingularMass { t })?;
+    Ok((a, set))
 }

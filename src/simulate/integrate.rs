@@ -69,6 +69,21 @@ pub enum Integrator {
     Euler,
     /// Classical fourth-order Runge–Kutta.
     Rk4,
+    /// Dormand–Prince 5(4) with error control, dense output and events (the default;
+    /// see [`crate::simulate::Tolerance`]).
+    Adaptive,
+}
+
+impl Integrator {
+    /// Right-hand-side evaluations of one fixed step (0 for the adaptive integrator,
+    /// which counts its own).
+    pub fn stages(self) -> usize {
+        match self {
+            Integrator::Euler => 1,
+            Integrator::Rk4 => 4,
+            Integrator::Adaptive => 0,
+        }
+    }
 }
 
 pub(super) type Vec7 = [f64; 7];
@@ -106,6 +121,14 @@ pub fn step(
     let f = |tt: f64, yy: &Vec7| derivative(model, rudder, tt, yy, command, h);
     let next = match integrator {
         Integrator::Euler => axpy(&y, &f(t, &y)?, h),
+        // One Dormand–Prince step of size h, without error control (`simulate`
+        // controls the adaptive runs' steps itself).
+        Integrator::Adaptive => {
+            let k1 = f(t, &y)?;
+            let mut g = |tt: f64, yy: &Vec7| f(tt, yy);
+            let tol = crate::simulate::adaptive::Tolerance::default();
+            crate::simulate::adaptive::attempt(&mut g, t, &y, &k1, h, &tol, &[1.0; 7])?.y1
+        }
         Integrator::Rk4 => {
             let k1 = f(t, &y)?;
             let k2 = f(t + h / 2.0, &axpy(&y, &k1, h / 2.0))?;

@@ -1,7 +1,10 @@
 //! Maneuvers and their runs: turning circles, zig-zags, command schedules.
 
+use crate::simulate::adaptive::{Dense, Tolerance};
+use crate::simulate::crab::CrabHold;
 use crate::simulate::integrate::{step, Integrator, Rudder};
 use crate::simulate::model::{ShipModel, State};
+use crate::simulate::run_adaptive::simulate_adaptive;
 use crate::simulate::trim::{trim, Trim};
 use crate::simulate::validity::{
     divergence, Divergence, DivergenceKind, EnvelopeTracker, RunValidity, MAX_STEPS,
@@ -44,8 +47,11 @@ pub struct RunOptions {
     pub step: f64,
     /// Duration after execute \[s\].
     pub duration: f64,
-    /// Integrator.
+    /// Integrator. With [`Integrator::Adaptive`], `step` is the output step: the
+    /// states are sampled from the dense output at its multiples.
     pub integrator: Integrator,
+    /// The adaptive integrator's tolerances (unused by the fixed-step ones).
+    pub tolerance: Tolerance,
     /// Start from the trimmed approach (else u = U0, v = 0, δ = 0).
     pub trim: bool,
     /// Steering gear.
@@ -71,6 +77,11 @@ pub struct Run {
     pub validity: RunValidity,
     /// Each tunnel thruster's setting at each state, by device name.
     pub tunnel_settings: Vec<(String, Vec<f64>)>,
+    /// The adaptive integrator's continuous output (None for the fixed-step ones): the
+    /// measures locate their events on it.
+    pub dense: Option<Dense>,
+    /// Right-hand-side evaluations the run took.
+    pub evaluations: usize,
 }
 
 pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(), SimError> {
@@ -141,9 +152,11 @@ fn advance(
     s: &State,
     command: f64,
     zz_sign: &mut f64,
+    evaluations: &mut usize,
 ) -> Result<State, SimError> {
     let h = opts.step;
-    let adv = |s: &State, command: f64, dt: f64| {
+    let mut adv = |s: &State, command: f64, dt: f64| {
+        *evaluations += opts.integrator.stages();
         step(model, &opts.rudder, opts.integrator, s, command, dt)
     };
     let mut next = adv(s, command, h)?;
@@ -250,7 +263,7 @@ pub fn simulate(
         &commanded
     };
     // A crab starts at rest, not from the straight course at U0.
-    let mut crab = match maneuver {
+    let crab = match maneuver {
         Maneuver::Crab {
             side,
             heading_period_s,
@@ -263,8 +276,26 @@ pub fn simulate(
         None
     };
     check_maneuver(model, maneuver)?;
-    let mut s = start(model, maneuver, opts, trim_state.as_ref())?;
+    let s = start(model, maneuver, opts, trim_state.as_ref())?;
+    if opts.integrator == Integrator::Adaptive {
+        return simulate_adaptive(model, crab.as_ref(), maneuver, opts, trim_state, s, n);
+    }
+    simulate_fixed(model, crab, maneuver, opts, trim_state, s, n)
+}
+
+/// [`simulate`] with a fixed-step integrator: a state at every step, a command that
+/// changes inside a step splitting it there.
+fn simulate_fixed(
+    model: &ShipModel,
+    mut crab: Option<(ShipModel, CrabHold)>,
+    maneuver: &Maneuver,
+    opts: &RunOptions,
+    trim_state: Option<Trim>,
+    mut s: State,
+    n: usize,
+) -> Result<Run, SimError> {
     let d0 = s.delta;
+    let mut evaluations = 0;
     let mut states = Vec::with_capacity(n + 1);
     let mut commands = Vec::with_capacity(n + 1);
     let mut tracker = EnvelopeTracker::new(model.validity.as_ref(), model);
@@ -312,7 +343,15 @@ pub fn simulate(
         if i == n {
             break;
         }
-        let stepped = advance(model, opts, maneuver, &s, command, &mut zz_sign);
+        let stepped = advance(
+            model,
+            opts,
+            maneuver,
+            &s,
+            command,
+            &mut zz_sign,
+            &mut evaluations,
+        );
         match stepped {
             Ok(mut next) => {
                 next.t = (i + 1) as f64 * h;
@@ -340,5 +379,7 @@ pub fn simulate(
         trim: trim_state,
         validity: tracker.finish(diverged),
         tunnel_settings,
+        dense: None,
+        evaluations,
     })
 }

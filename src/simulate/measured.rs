@@ -362,6 +362,8 @@ fn from_execute(path: &Path, states: Vec<State>) -> Result<Measured, SimError> {
             trim: None,
             validity: RunValidity::default(),
             tunnel_settings: Vec::new(),
+            dense: None,
+            evaluations: 0,
         },
         execute_s: e.t,
         first_rudder,

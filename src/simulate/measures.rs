@@ -1,6 +1,8 @@
 //! The measures of a run: turning-circle and zig-zag parameters, the IMO MSC.137(76)
 //! criteria.
 
+use crate::simulate::adaptive::Dense;
+use crate::simulate::integrate::Vec7;
 use crate::simulate::maneuver::Run;
 use crate::simulate::model::State;
 use serde::Serialize;
@@ -63,6 +65,11 @@ pub fn turning_metrics(run: &Run, lpp: f64, u0: f64) -> TurningMetrics {
     let side = if last.psi < 0.0 { -1.0 } else { 1.0 };
     let turned = |s: &State| side * s.psi;
     let at = |deg: f64| {
+        if let Some(d) = &run.dense {
+            return d
+                .crossing(|y| side * y[2], deg.to_radians(), 0.0)
+                .map(|(t, y)| (t, y[0], side * y[1]));
+        }
         crossing(st, turned, deg.to_radians()).map(|(i, w)| {
             let (a, b) = (&st[i - 1], &st[i]);
             (
@@ -108,8 +115,13 @@ pub struct ZigZagMetrics {
     pub track_at_first_check_l: Option<f64>,
 }
 
-/// Measures of a zig-zag with reversal heading `heading` \[rad\], first rudder `angle`.
+/// Measures of a zig-zag with reversal heading `heading` \[rad\], first rudder `angle`:
+/// on the dense output where the run has one (the checks as roots of the heading, the
+/// overshoots at the roots of r), else from the states.
 pub fn zigzag_metrics(run: &Run, angle: f64, heading: f64, lpp: f64) -> ZigZagMetrics {
+    if let Some(d) = &run.dense {
+        return dense_zigzag(d, angle, heading, lpp);
+    }
     let st = &run.states;
     let first = -angle.signum();
     let turned = |s: &State| first * s.psi; // positive towards the first turn
@@ -138,12 +150,20 @@ pub fn zigzag_metrics(run: &Run, angle: f64, heading: f64, lpp: f64) -> ZigZagMe
             i = j;
         }
     }
-    ZigZagMetrics {
-        overshoot1_deg: overshoots.first().copied(),
-        overshoot2_deg: overshoots.get(1).copied(),
-        initial_turning_time_s: first_check.map(|c| c.1),
-        track_at_first_check_m: first_check.map(|c| c.2),
-        track_at_first_check_l: first_check.map(|c| c.2 / lpp),
+    ZigZagMetrics::of(&overshoots, first_check.map(|c| (c.1, c.2)), lpp)
+}
+
+impl ZigZagMetrics {
+    /// The measures from the overshoots \[deg\] found and the first check's time \[s\]
+    /// and track \[m\].
+    fn of(overshoots: &[f64], first_check: Option<(f64, f64)>, lpp: f64) -> Self {
+        ZigZagMetrics {
+            overshoot1_deg: overshoots.first().copied(),
+            overshoot2_deg: overshoots.get(1).copied(),
+            initial_turning_time_s: first_check.map(|c| c.0),
+            track_at_first_check_m: first_check.map(|c| c.1),
+            track_at_first_check_l: first_check.map(|c| c.1 / lpp),
+        }
     }
 }
 
@@ -253,4 +273,30 @@ pub fn imo_zigzag(
         }
     }
     out
+}
+
+/// [`zigzag_metrics`] on the dense output.
+fn dense_zigzag(d: &Dense, angle: f64, heading: f64, lpp: f64) -> ZigZagMetrics {
+    let first = -angle.signum();
+    let first_check = d.crossing(|y| first * y[2], heading, 0.0);
+    let mut overshoots = Vec::new();
+    if let Some((t0, _)) = first_check {
+        let (mut sign, mut from) = (1.0, t0);
+        while overshoots.len() < 2 {
+            let turned = |y: &Vec7| sign * first * y[2];
+            // The heading comes back through the check value on the other side.
+            let Some((next, _)) = d.crossing(turned, -heading, from) else {
+                break;
+            };
+            let peak = d
+                .roots(|y| y[5], from, next)
+                .iter()
+                .map(|(_, y)| turned(y))
+                .fold(heading, f64::max);
+            overshoots.push((peak - heading).to_degrees());
+            sign = -sign;
+            from = next;
+        }
+    }
+    ZigZagMetrics::of(&overshoots, first_check.map(|c| (c.0, c.1[0])), lpp)
 }

@@ -15,6 +15,7 @@
 //! already holds the Coriolis terms (m v r, m u r, ...): only the rigid-body mass stays
 //! on the left; `separate` adds them.
 
+pub mod adaptive;
 mod compiled;
 pub mod crab;
 mod integrate;
@@ -23,11 +24,13 @@ mod measured;
 mod measures;
 mod model;
 pub mod output;
+mod run_adaptive;
 pub mod schedule;
 pub mod setup;
 mod trim;
 mod validity;
 
+pub use adaptive::{Dense, Tolerance};
 pub use crab::{crab_metrics, CrabMetrics};
 pub use integrate::{step, Integrator, Rudder};
 pub use maneuver::{simulate, Maneuver, Run, RunOptions};

@@ -290,6 +290,21 @@ impl ShipModel {
         }
     }
 
+    /// The times \[s\] where a command of the model changes: the tunnel thrusters'
+    /// and the propeller rate's (unsorted; the adaptive integrator steps to each).
+    pub fn command_times(&self) -> Vec<f64> {
+        let mut out: Vec<f64> = self
+            .tunnel_commands
+            .iter()
+            .flat_map(|c| c.iter().map(|(t, _)| *t))
+            .collect();
+        if let Some(m) = &self.mmg {
+            out.extend(m.block.propeller.rps_commands.iter().map(|c| c[0]));
+        }
+        out.retain(|t| t.is_finite());
+        out
+    }
+
     /// True when a steering command changes a force: a term with δ, or an azimuth
     /// thruster that follows the steering.
     pub fn steers(&self) -> bool {

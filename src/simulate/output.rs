@@ -2,7 +2,9 @@
 //! states (`trajectory.csv`) and the lines printed for people. `pmm simulate`,
 //! `pmm run` and the studies all use it, so every run has the same schema.
 //!
-//! `metrics.json` keys: `maneuver`, `description`, `step_s`, `integrator`, `trim`
+//! `metrics.json` keys: `maneuver`, `description`, `step_s` (the integration step, or
+//! the adaptive integrator's output step), `integrator`, `tolerance` (adaptive only:
+//! `rtol`, `atol`, `max_step_lengths`), `rhs_evaluations`, `trim`
 //! (`u_m_s`, `v_m_s`, `delta_rad`, `residual`, `iterations`), `valid`, `diverged`,
 //! `envelope`, `share_outside_envelope`, the measures of the maneuver (SI units in the
 //! key names: `advance_m`, `drift_deg`, ... as [`TurningMetrics`] and [`ZigZagMetrics`]),
@@ -75,6 +77,7 @@ fn integrator_name(i: Integrator) -> &'static str {
     match i {
         Integrator::Euler => "euler",
         Integrator::Rk4 => "rk4",
+        Integrator::Adaptive => "adaptive",
     }
 }
 
@@ -236,6 +239,14 @@ fn header(
     m.insert("description".into(), json!(describe(maneuver)));
     m.insert("step_s".into(), json!(opts.step));
     m.insert("integrator".into(), json!(integrator_name(opts.integrator)));
+    if opts.integrator == Integrator::Adaptive {
+        let t = &opts.tolerance;
+        m.insert(
+            "tolerance".into(),
+            json!({"rtol": t.rtol, "atol": t.atol, "max_step_lengths": t.max_step}),
+        );
+    }
+    m.insert("rhs_evaluations".into(), json!(run.evaluations));
     if let Some(t) = &run.trim {
         m.insert(
             "trim".into(),

@@ -5,7 +5,7 @@
 //! the [`Maneuver`] and [`RunOptions`] the simulator runs. Both front ends call these
 //! two, so a set-up means the same wherever it is written.
 
-use super::{schedule, Integrator, Maneuver, Rudder, RunOptions};
+use super::{schedule, Integrator, Maneuver, Rudder, RunOptions, Tolerance};
 use crate::coefficients::CoefficientFile;
 pub use crate::core::text::Front;
 use std::path::PathBuf;
@@ -87,13 +87,16 @@ impl Word for Side {
 }
 
 impl Word for Integrator {
-    const WORDS: &'static [(&'static str, Self)] =
-        &[("rk4", Integrator::Rk4), ("euler", Integrator::Euler)];
+    const WORDS: &'static [(&'static str, Self)] = &[
+        ("adaptive", Integrator::Adaptive),
+        ("rk4", Integrator::Rk4),
+        ("euler", Integrator::Euler),
+    ];
 }
 
 /// Every set-up option, as (keyword, flag): the Python package's keyword and
 /// `pmm simulate`'s flag. A `--no-…` flag is the keyword set to `False`.
-pub const OPTIONS: [(&str, &str); 22] = [
+pub const OPTIONS: [(&str, &str); 25] = [
     ("maneuver", "--maneuver"),
     ("rudder", "--rudder"),
     ("heading", "--heading"),
@@ -101,8 +104,11 @@ pub const OPTIONS: [(&str, &str); 22] = [
     ("side", "--side"),
     ("commands", "--commands"),
     ("step", "--step"),
+    ("output_step", "--output-step"),
     ("duration", "--duration"),
     ("integrator", "--integrator"),
+    ("rtol", "--rtol"),
+    ("atol", "--atol"),
     ("trim", "--no-trim"),
     ("initial", "--initial"),
     ("max_rudder", "--max-rudder"),
@@ -119,8 +125,8 @@ pub const OPTIONS: [(&str, &str); 22] = [
 ];
 
 /// The simulator's set-up; [`Default`] is what `pmm simulate` does without flags (a
-/// 35° turning circle to starboard, RK4 at 0.1 s for 900 s from the straight-course
-/// equilibrium, the files' steering gear).
+/// 35° turning circle to starboard, the adaptive integrator sampled at 0.1 s, for 900 s
+/// from the straight-course equilibrium, the files' steering gear).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Setup {
     /// Turning circle, zig-zag or schedule.
@@ -136,12 +142,18 @@ pub struct Setup {
     pub heading_period: f64,
     /// Schedule CSV (columns t \[s\], delta \[deg\], and one per tunnel thruster).
     pub commands: Option<PathBuf>,
-    /// Time step \[s\].
+    /// Time step \[s\] of RK4 or Euler; the output step of the adaptive integrator
+    /// unless `output_step` is given.
     pub step: f64,
+    /// The adaptive integrator's output step \[s\]: the states are sampled from its
+    /// dense output at the multiples of it (default: `step`).
+    pub output_step: Option<f64>,
     /// Duration after execute \[s\].
     pub duration: f64,
     /// Integrator.
     pub integrator: Integrator,
+    /// The adaptive integrator's tolerances.
+    pub tolerance: Tolerance,
     /// Start at u = U0, v = 0, δ = 0 instead of the straight-course equilibrium.
     pub no_trim: bool,
     /// Start from this state instead: u, v \[m/s\] and r \[deg/s\] (the rudder from
@@ -183,8 +195,10 @@ impl Default for Setup {
             heading_period: 60.0,
             commands: None,
             step: 0.1,
+            output_step: None,
             duration: 900.0,
-            integrator: Integrator::Rk4,
+            integrator: Integrator::Adaptive,
+            tolerance: Tolerance::default(),
             no_trim: false,
             initial: None,
             max_rudder: None,
@@ -428,10 +442,22 @@ impl Setup {
                 heading_period_s: self.heading_period,
             },
         };
+        let step = match (self.integrator, self.output_step) {
+            (_, None) => self.step,
+            (Integrator::Adaptive, Some(h)) => h,
+            (_, Some(_)) => {
+                return Err(flag(format!(
+                    "{} applies to the adaptive integrator; RK4 and Euler give a state at every step; fix: give {} alone",
+                    self.front.name("--output-step"),
+                    self.front.name("--step")
+                )))
+            }
+        };
         let opts = RunOptions {
-            step: self.step,
+            step,
             duration: self.duration,
             integrator: self.integrator,
+            tolerance: self.tolerance,
             trim: !self.no_trim,
             initial: self.initial.map(|[u, v, r]| [u, v, r.to_radians()]),
             rudder,

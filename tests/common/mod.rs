@@ -223,3 +223,31 @@ pub fn assert_same(a: &[(String, f64)], b: &[(String, f64)], what: &str, rel: f6
         );
     }
 }
+
+/// The thesis's bow thruster (Tab. 4.11, λ = 0.68) 30 m forward of G on the bare OSV
+/// hull, written by `pmm thruster tunnel` into `dir`; its path.
+pub fn bow_thruster(dir: &Path) -> PathBuf {
+    let bow = dir.join("bow.coefficients.json");
+    pmm_ok([
+        "thruster",
+        "tunnel",
+        "--diameter",
+        "1.93",
+        "--rate",
+        "5.2917",
+        "--lambda",
+        "0.68",
+        "--kt-line",
+        "-0.6,0.98826",
+        "--x",
+        "30",
+        "--ship",
+        root()
+            .join("fixtures/osv-sim/hull-bare.coefficients.json")
+            .to_str()
+            .unwrap(),
+        "--out",
+        bow.to_str().unwrap(),
+    ]);
+    bow
+}

@@ -453,8 +453,11 @@ def simulate(models: Union[ModelLike, Sequence[ModelLike]], out: Optional[PathLi
     thrusters abeam and the heading held by the tunnel thruster; it needs a file with
     ``low_speed``), ``rudder`` [deg], ``heading`` [deg], ``heading_period`` [s] (the
     crab's heading loop, 60), ``side`` ("port", "starboard"), ``commands`` (schedule
-    CSV), ``step`` [s], ``duration`` [s],
-    ``integrator`` ("rk4", "euler"), ``trim`` (False: start at u = U0 without the
+    CSV), ``step`` [s] (RK4's or Euler's step; the adaptive integrator's output step),
+    ``output_step`` [s] (the adaptive integrator's, default ``step``), ``duration`` [s],
+    ``integrator`` ("adaptive", the default: Dormand–Prince 5(4) with error control and
+    events; "rk4", "euler": fixed steps), ``rtol``, ``atol`` (the adaptive integrator's
+    tolerances, 1e-6; ``atol`` is dimensionless, × L, U0, U0/L), ``trim`` (False: start at u = U0 without the
     straight-course equilibrium), ``initial`` ((u, v, r): start from this state, m/s,
     m/s, deg/s), ``max_rudder``, ``rudder_rate``, ``rudder_lag``,
     ``corrector``, ``crossflow`` (C1, C2), ``thruster`` ({name: "off" | "steered" |
