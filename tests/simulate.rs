@@ -752,3 +752,38 @@ fn simulate_measured_takes_the_maneuver_from_the_record() {
     assert!(!text.contains("turning diameter"), "{text}");
     assert!(!text.contains("measured: no validity envelope"), "{text}");
 }
+
+/// A surge mass that vanishes along the motion (m′ − X′u̇ − X′u̇u Δu′ = 0 at
+/// Δu′ = −0.104, the surge unstable so that the ship slows into it): the adaptive
+/// integrator stops there with the singular mass matrix, at the time the exact solution
+/// of Δu̇′ ∝ Δu′ reaches it, instead of stepping through the infinite acceleration.
+#[test]
+fn the_adaptive_integrator_stops_where_the_mass_matrix_vanishes() {
+    let m = model(
+        &[
+            ("Xudot", -0.0004),
+            ("Xudotu", -0.1),
+            ("Xu", 0.002),
+            ("Yvdot", -0.007),
+            ("Nrdot", -0.0004),
+            ("Yv", -0.012),
+            ("Nr", -0.003),
+        ],
+        "in-derivatives",
+    );
+    let opts = RunOptions {
+        step: 0.1,
+        duration: 2000.0,
+        integrator: Integrator::Adaptive,
+        tolerance: Tolerance::default(),
+        trim: false,
+        rudder: fast_rudder(),
+        tunnel_commands: Vec::new(),
+        initial: Some([4.95, 0.0, 0.0]),
+    };
+    match simulate(&m, &Maneuver::Turning { angle: 0.0 }, &opts) {
+        // (0.0104/x + 0.1) dx = 0.002 (U0/L) dt from x = −0.01 to −0.104: t = 149.5 s.
+        Err(SimError::SingularMass { t }) => assert!((t - 149.5).abs() < 0.5, "{t}"),
+        other => panic!("expected the singular mass matrix, got {other:?}"),
+    }
+}

@@ -204,17 +204,34 @@ impl Course<'_> {
     }
 }
 
-/// A run that stopped because its values were no longer finite at time t.
-fn blew_up(t: f64) -> Divergence {
+/// The smallest step, in ship lengths travelled at U0 (× L/U0 \[s\]): a step the error
+/// control asks to be shorter means the right-hand side is not smooth at that state.
+pub const MIN_STEP: f64 = 1e-6;
+
+/// [`SimError::Diverged`]'s `what` when the step fell below [`MIN_STEP`].
+const STEP_COLLAPSE: &str = "step";
+
+/// A run that stopped at time t: its values were no longer finite, or (`what` =
+/// [`STEP_COLLAPSE`]) the error control could not follow it.
+fn blew_up(t: f64, what: &str) -> Divergence {
+    let at = crate::core::text::fixed(t, 1);
+    if what == STEP_COLLAPSE {
+        return Divergence {
+            kind: DivergenceKind::StepCollapse,
+            t_s: t,
+            value: None,
+            bound: None,
+            message: format!(
+                "the adaptive step fell below {MIN_STEP} ship lengths at t = {at} s: the forces jump with the state there (the accelerations change sign between states a millionth of a ship length apart), which no maneuver does; the model's terms are wrong for this motion (a fixed step steps over such a point without resolving it)"
+            ),
+        };
+    }
     Divergence {
         kind: DivergenceKind::NonFinite,
         t_s: t,
         value: None,
         bound: None,
-        message: format!(
-            "the state is no longer a finite number at t = {} s: the model blew up",
-            crate::core::text::fixed(t, 1)
-        ),
+        message: format!("the state is no longer a finite number at t = {at} s: the model blew up"),
     }
 }
 
@@ -269,7 +286,7 @@ pub(super) fn simulate_adaptive(
     run.evaluations = sys.evaluations.get();
     match out {
         Ok(()) => {}
-        Err(SimError::Diverged { t, .. }) => run.validity.diverged = Some(blew_up(t)),
+        Err(SimError::Diverged { t, what }) => run.validity.diverged = Some(blew_up(t, &what)),
         Err(e) => return Err(e),
     }
     let diverged = run.validity.diverged.take();
@@ -307,10 +324,34 @@ impl Stepper<'_> {
         self.sys.rhs(self.t, y, &self.gear).map(|r| r.0)
     }
 
+    /// Why the step fell below [`MIN_STEP`]: a mass matrix that has become (nearly)
+    /// singular, a state that is no longer finite, or a right-hand side that jumps.
+    fn collapse(&self, error: f64) -> SimError {
+        let [_, _, _, u, v, r, delta] = self.y;
+        let model = self.sys.model;
+        let det = |u: f64, v: f64, r: f64, d: f64| {
+            model.system_at(self.t, u, v, r, d, 0.0).0.determinant()
+        };
+        let (now, start) = (det(u, v, r, delta), det(model.u0, 0.0, 0.0, 0.0));
+        let ratio = now / start;
+        if ratio.is_nan() || ratio < 1e-2 {
+            return SimError::SingularMass { t: self.t };
+        }
+        SimError::Diverged {
+            t: self.t,
+            what: if error.is_finite() {
+                STEP_COLLAPSE
+            } else {
+                "state"
+            }
+            .into(),
+        }
+    }
+
     /// Steps from t towards `stop` (never past it), rejecting until the error is within
     /// the tolerance; a zig-zag reversal inside the step ends it there.
     fn accept(&mut self, stop: f64, course: &Course) -> Result<Accepted, SimError> {
-        let h_min = 1e-9 * self.max_step;
+        let h_min = MIN_STEP * self.scale[0] / self.scale[3];
         loop {
             let mut hh = self.h.min(self.max_step);
             let at_stop = self.t + hh >= stop || stop - (self.t + hh) < 0.01 * hh;
@@ -331,10 +372,7 @@ impl Stepper<'_> {
                 self.h = hh * factor(a.error, true);
                 self.rejected = true;
                 if self.h < h_min {
-                    return Err(SimError::Diverged {
-                        t,
-                        what: "state".into(),
-                    });
+                    return Err(self.collapse(a.error));
                 }
                 continue;
             }

@@ -17,6 +17,10 @@ pub const MAX_SPEED_RATIO: f64 = 1.5;
 /// carry more than half the force (w > ½).
 pub const MAX_DRIFT_DEG: f64 = 60.0;
 
+/// tan² of [`MAX_DRIFT_DEG`] (a unit test holds the two together): |β| is below the
+/// bound where u > 0 and v² < tan²·u².
+const TAN2_MAX_DRIFT: f64 = 3.0;
+
 /// The most steps one run may take (duration / step); the states take 64 bytes each.
 pub const MAX_STEPS: usize = 2_000_000;
 
@@ -30,6 +34,9 @@ pub enum DivergenceKind {
     Speed,
     /// |β| exceeded [`MAX_DRIFT_DEG`].
     Drift,
+    /// The adaptive integrator's step fell below its floor: the forces jump with the
+    /// state (`step-collapse`).
+    StepCollapse,
 }
 
 /// A diverged run: where and why it stopped. Its measures are not valid.
@@ -345,6 +352,13 @@ fn low_speed_use(low: usize, band: usize, side: usize, n: f64) -> LowSpeedUse {
 
 /// Whether a state crosses a divergence bound.
 pub(super) fn divergence(model: &ShipModel, s: &State) -> Option<Divergence> {
+    // Most states are far inside both bounds: U/U0 well below 1.5 and |β| below 60°
+    // (u > 0 and v² < tan² u²), which needs no root or arctangent to tell.
+    let (u2, v2) = (s.u * s.u, s.v * s.v);
+    let bound = MAX_SPEED_RATIO * model.u0;
+    if u2 + v2 < 0.99 * bound * bound && s.u > 0.0 && TAN2_MAX_DRIFT * u2 > 1.01 * v2 {
+        return None;
+    }
     let ratio = s.speed() / model.u0;
     if ratio > MAX_SPEED_RATIO {
         return Some(Divergence {
@@ -376,4 +390,15 @@ pub(super) fn divergence(model: &ShipModel, s: &State) -> Option<Divergence> {
         });
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{MAX_DRIFT_DEG, TAN2_MAX_DRIFT};
+
+    #[test]
+    fn the_drift_prefilter_is_the_bound() {
+        let t = MAX_DRIFT_DEG.to_radians().tan();
+        assert!((t * t - TAN2_MAX_DRIFT).abs() < 1e-12);
+    }
 }
