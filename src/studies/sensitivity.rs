@@ -685,13 +685,18 @@ pub fn replacement_study(
 ) -> Result<Replacement, SensitivityError> {
     let model = merge(files).map_err(|e| SensitivityError::Model(e.to_string()))?;
     let donor = merge(donor).map_err(|e| SensitivityError::Model(e.to_string()))?;
-    let original = scenario
-        .turning_parameters(&model)
-        .map_err(SensitivityError::Reference)?;
     let (m, log) = replaced(&model, &donor, terms);
-    let replaced = scenario
-        .turning_parameters(&m)
-        .map_err(SensitivityError::Replaced)?;
+    // The two turns side by side.
+    let (original, replaced) = std::thread::scope(|s| {
+        let other = s.spawn(|| scenario.turning_parameters(&m));
+        let original = scenario.turning_parameters(&model);
+        let replaced = other
+            .join()
+            .unwrap_or_else(|e| std::panic::resume_unwind(e));
+        (original, replaced)
+    });
+    let original = original.map_err(SensitivityError::Reference)?;
+    let replaced = replaced.map_err(SensitivityError::Replaced)?;
     Ok(Replacement {
         original,
         replaced,
