@@ -13,7 +13,7 @@ echo "|---|---|---|---|---|---|---|---|---|"
 for rudder in 35 20; do
   for side in starboard port; do
     for h in 0.1 0.01; do
-      "$pmm" simulate "$model" --maneuver turning --rudder "$rudder" --side "$side" --step "$h" --duration 1200 --out "$tmp" >/dev/null 2>&1
+      "$pmm" simulate "$model" --maneuver turning --rudder "$rudder" --side "$side" --integrator rk4 --step "$h" --duration 1200 --out "$tmp" >/dev/null 2>&1
       python3 - "$tmp/metrics.json" "$rudder° $side" "$h" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))
@@ -28,7 +28,7 @@ echo "| zig-zag | h [s] | first overshoot [deg] | second overshoot [deg] | initi
 echo "|---|---|---|---|---|---|"
 for zz in 10 20; do
   for h in 0.1 0.01; do
-    "$pmm" simulate "$model" --maneuver zigzag --rudder "$zz" --heading "$zz" --step "$h" --duration 600 --out "$tmp" >/dev/null 2>&1
+    "$pmm" simulate "$model" --maneuver zigzag --rudder "$zz" --heading "$zz" --integrator rk4 --step "$h" --duration 600 --out "$tmp" >/dev/null 2>&1
     python3 - "$tmp/metrics.json" "$zz/$zz" "$h" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))
