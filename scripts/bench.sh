@@ -22,13 +22,14 @@ cargo build --release --locked --quiet
 
 # median of the wall times (s) of RUNS runs of a command; the last run's peak memory.
 median() {
-  local times=() i out
+  local f i
+  f=$(mktemp)
   "$@" >/dev/null 2>&1 || { echo "FAILED: $*" >&2; exit 1; }
   for ((i = 0; i < RUNS; i++)); do
-    out=$( { /usr/bin/time -f "%e %M" "$@" >/dev/null 2>/dev/null; } 2>&1 | tail -1)
-    times+=("$out")
+    /usr/bin/time -f "%e %M" -a -o "$f" "$@" >/dev/null 2>&1
   done
-  printf '%s\n' "${times[@]}" | sort -n | awk -v n="$RUNS" '{t[NR]=$1; m[NR]=$2} END {k=int((n+1)/2); printf "%.2f s (peak %d MB)", t[k], m[k]/1024}'
+  sort -n "$f" | awk -v n="$RUNS" '{t[NR]=$1; m[NR]=$2} END {k=int((n+1)/2); printf "%.2f s (peak %d MB)", t[k], m[k]/1024}'
+  rm -f "$f"
 }
 
 # The identify campaign: the OSV truth at 4 speeds, surge, sway at 3 amplitudes, yaw at
@@ -66,9 +67,9 @@ echo
 echo "## uncertainty (whole process)"
 echo "Mariner, 10,000 samples of a 600 s 35° turn:"
 echo "  default integrator   $(median $PMM uncertainty fixtures/mariner/mariner.coefficients.json --assume-se 0.05 --rudder 35 --duration 600 --samples 10000 --no-ranking --out "$WORK/u-mariner")  (target <= 5 s)"
-$PMM identify fixtures/osv-tunnel/campaign.json --out "$WORK/osv-tunnel" >/dev/null
+$PMM identify fixtures/osv-tunnel/realistic/campaign.json --out "$WORK/osv-tunnel" >/dev/null 2>&1
 TUNNEL=$(ls "$WORK"/osv-tunnel/*.coefficients.json | head -1)
-echo "OSV identified tunnel hull + azimuth thrusters, 2,000 samples of a 600 s 20° turn:"
+echo "OSV tunnel hull identified from fixtures/osv-tunnel/realistic + azimuth thrusters, 2,000 samples of a 600 s 20° turn:"
 echo "  default integrator   $(median $PMM uncertainty "$TUNNEL" fixtures/osv-sim/azimuth.coefficients.json --rudder 20 --duration 600 --samples 2000 --no-ranking --out "$WORK/u-osv")  (target <= 3 s)"
 
 if [ -z "${SKIP_CRITERION:-}" ]; then

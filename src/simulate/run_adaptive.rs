@@ -23,51 +23,77 @@ use crate::simulate::validity::{
 };
 use crate::simulate::SimError;
 
-/// The steering gear's regime over a stretch of time.
+/// The steering gear's regime over a stretch of time, in closed form: δ and δ̇ are
+/// functions of time from the regime's start (t0, d0), so δ is not integrated (the lag
+/// would otherwise bound the step by the stability of an explicit method, about 3τ).
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Gear {
     /// At the rate limit (signed \[rad/s\]) until `until` \[s\], where δ reaches `at`.
-    Moving { rate: f64, until: f64, at: f64 },
-    /// Following the command with the lag.
-    Lag { target: f64, tau: f64 },
+    Moving {
+        t0: f64,
+        d0: f64,
+        rate: f64,
+        until: f64,
+        at: f64,
+    },
+    /// Following the command with the lag: δ = target + (d0 − target) e^(−(t − t0)/τ).
+    Lag {
+        t0: f64,
+        d0: f64,
+        target: f64,
+        tau: f64,
+    },
     /// At rest on the command.
-    Held,
+    Held { at: f64 },
 }
 
 impl Gear {
     fn new(rudder: &Rudder, delta: f64, command: f64, t: f64) -> Gear {
-        let m = rudder.max_angle.abs();
-        let target = command.max(-m).min(m);
+        let target = clamp_command(rudder, command);
         let rate = rudder.max_rate.abs();
         let band = rate * rudder.lag;
         let d = target - delta;
         if d.abs() > band && d != 0.0 {
             Gear::Moving {
+                t0: t,
+                d0: delta,
                 rate: rate * d.signum(),
                 until: t + (d.abs() - band) / rate,
                 at: target - band * d.signum(),
             }
         } else {
-            Gear::settled(rudder, target)
+            Gear::settled(rudder, t, delta, target)
         }
     }
 
-    fn settled(rudder: &Rudder, target: f64) -> Gear {
+    /// The regime after the rate limit: from δ = `d0` at `t0` towards `target`.
+    fn settled(rudder: &Rudder, t0: f64, d0: f64, target: f64) -> Gear {
         if rudder.lag > 0.0 {
             Gear::Lag {
+                t0,
+                d0,
                 target,
                 tau: rudder.lag,
             }
         } else {
-            Gear::Held
+            Gear::Held { at: target }
         }
     }
 
-    fn rate(&self, delta: f64) -> f64 {
+    /// (δ, δ̇) at time t.
+    fn at(&self, t: f64) -> (f64, f64) {
         match *self {
-            Gear::Moving { rate, .. } => rate,
-            Gear::Lag { target, tau } => (target - delta) / tau,
-            Gear::Held => 0.0,
+            Gear::Moving { t0, d0, rate, .. } => (d0 + rate * (t - t0), rate),
+            Gear::Lag {
+                t0,
+                d0,
+                target,
+                tau,
+            } => {
+                let e = (d0 - target) * (-(t - t0) / tau).exp();
+                (target + e, -e / tau)
+            }
+            Gear::Held { at } => (at, 0.0),
         }
     }
 }
@@ -81,12 +107,13 @@ struct System<'a> {
 }
 
 impl System<'_> {
-    /// ẏ at y, the commands looked up at `t_cmd` (the step's start: they are constant
-    /// over a step), and the holding device's setting.
-    fn rhs(&self, t_cmd: f64, y: &Vec7, gear: &Gear) -> Result<(Vec7, f64), SimError> {
+    /// ẏ at (t, y), δ and δ̇ from the gear at t, the commands looked up at `t_cmd`
+    /// (the step's start: they are constant over a step), and the holding device's
+    /// setting.
+    fn rhs(&self, t_cmd: f64, t: f64, y: &Vec7, gear: &Gear) -> Result<(Vec7, f64), SimError> {
         self.evaluations.set(self.evaluations.get() + 1);
-        let [_, _, psi, u, v, r, delta] = *y;
-        let rate = gear.rate(delta);
+        let [_, _, psi, u, v, r, _] = *y;
+        let (delta, rate) = gear.at(t);
         let (a, set) = match self.hold {
             Some(h) => held_accelerations(self.model, h, t_cmd, [psi, u, v, r, delta, rate])?,
             None => (self.model.accelerations(t_cmd, u, v, r, delta, rate)?, 0.0),
@@ -109,13 +136,16 @@ struct Record<'a> {
 impl Record<'_> {
     /// Records the state at sample time t (returns the divergence, if it diverged).
     fn sample(&mut self, sys: &System, t: f64, y: &Vec7, command: f64, gear: &Gear) -> bool {
+        let mut y = *y;
+        y[6] = gear.at(t).0;
+        let y = &y;
         let s = state(t, y);
         self.run.states.push(s);
         self.run.commands.push(command);
         // The holding device's setting at the sample (the crab's only: its evaluation
         // is not counted as the integration's).
         let held = sys.hold.and_then(|h| {
-            let set = sys.rhs(t, y, gear).ok()?.1;
+            let set = sys.rhs(t, t, y, gear).ok()?.1;
             sys.evaluations.set(sys.evaluations.get() - 1);
             Some((h.device, set))
         });
@@ -321,7 +351,7 @@ struct Accepted {
 
 impl Stepper<'_> {
     fn f(&self, y: &Vec7) -> Result<Vec7, SimError> {
-        self.sys.rhs(self.t, y, &self.gear).map(|r| r.0)
+        self.sys.rhs(self.t, self.t, y, &self.gear).map(|r| r.0)
     }
 
     /// Why the step fell below [`MIN_STEP`]: a mass matrix that has become (nearly)
@@ -366,7 +396,7 @@ impl Stepper<'_> {
                 )));
             }
             let (t, y, k1, sys, gear) = (self.t, self.y, self.k1, self.sys, self.gear);
-            let mut g = |_: f64, yy: &Vec7| sys.rhs(t, yy, &gear).map(|r| r.0);
+            let mut g = |ts: f64, yy: &Vec7| sys.rhs(t, ts, yy, &gear).map(|r| r.0);
             let mut a = attempt(&mut g, t, &y, &k1, hh, &self.tol, &self.scale)?;
             if a.error > 1.0 {
                 self.h = hh * factor(a.error, true);
@@ -376,6 +406,8 @@ impl Stepper<'_> {
                 }
                 continue;
             }
+            // δ is the gear's, not the integral of its rate.
+            a.y1[6] = gear.at(t + hh).0;
             let mut reversal = false;
             if let Some(check) = course.check() {
                 if check(&y) < 0.0 && check(&a.y1) >= 0.0 {
@@ -383,6 +415,7 @@ impl Stepper<'_> {
                     if theta < 1.0 {
                         hh = (theta * hh).max(1e-12 * hh);
                         a = attempt(&mut g, t, &y, &k1, hh, &self.tol, &self.scale)?;
+                        a.y1[6] = gear.at(t + hh).0;
                     }
                     reversal = true;
                 }
@@ -420,7 +453,8 @@ fn integrate(
     let mut st = Stepper {
         sys,
         tol: opts.tolerance,
-        scale: [l, l, 1.0, u0, u0, u0 / l, 1.0],
+        // δ is the gear's closed form (its integral is overwritten): no error to control.
+        scale: [l, l, 1.0, u0, u0, u0 / l, f64::INFINITY],
         max_step: opts.tolerance.max_step * l / u0,
         t: 0.0,
         y,
@@ -433,7 +467,7 @@ fn integrate(
     };
     st.k1 = st.f(&y)?;
     let (k1, gear) = (st.k1, st.gear);
-    let mut g = |_: f64, yy: &Vec7| sys.rhs(0.0, yy, &gear).map(|r| r.0);
+    let mut g = |ts: f64, yy: &Vec7| sys.rhs(0.0, ts, yy, &gear).map(|r| r.0);
     st.h = first_step(&mut g, 0.0, &y, &k1, &st.tol, &st.scale, st.max_step)?;
     let mut next_out = 0usize;
     let sample_at = |k: usize| k as f64 * h_out;
@@ -475,7 +509,8 @@ fn integrate(
             if let Gear::Moving { at, .. } = st.gear {
                 st.y[6] = at;
             }
-            st.gear = Gear::settled(&opts.rudder, clamp_command(&opts.rudder, st.command));
+            let target = clamp_command(&opts.rudder, st.command);
+            st.gear = Gear::settled(&opts.rudder, st.t, st.y[6], target);
         }
         if step.reversal {
             course.zz_sign = -course.zz_sign;
