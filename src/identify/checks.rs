@@ -171,10 +171,95 @@ pub(super) fn reconstruct(g: &Group, r: &GroupResult) -> Vec<Reconstruction> {
 /// The model's X, Y, N along the run's motion at the window's samples.
 fn model_forces(model: &Model, run: &RunFit) -> Vec<[f64; 3]> {
     let m = &run.spec.motion;
+    let along = AlongMotion::new(model, m);
     run.window_time
         .iter()
-        .map(|&t| model.forces(&m.state(t)))
+        .map(|&t| along.forces(m.theta(t)))
         .collect()
+}
+
+/// A model on one harmonic motion. Every variable there is an amplitude times cos θ
+/// (Δu, v, r) or sin θ (u̇, v̇, ṙ), and δ is 0, so each term is a coefficient times
+/// cosᵃ θ sinᵇ θ |cos θ|ᶜ |sin θ|ᵈ: the terms that share the powers are summed once, the
+/// terms that vanish on the motion are left out, and a sample costs one sincos and a
+/// few products (the same forces as [`Model::forces`] at [`Motion::state`], to
+/// rounding).
+///
+/// [`Motion::state`]: crate::core::motion::Motion::state
+struct AlongMotion {
+    /// (powers a, b, c, d; the coefficients of X, Y, N).
+    shapes: Vec<([usize; 4], [f64; 3])>,
+    top: usize,
+}
+
+impl AlongMotion {
+    fn new(model: &Model, m: &crate::core::motion::Motion) -> Self {
+        use crate::core::terms::Var;
+        let mut shapes: Vec<([usize; 4], [f64; 3])> = Vec::new();
+        for (term, value) in model.iter() {
+            let mut coef = value;
+            let mut powers = [0usize; 4];
+            for f in term.factors() {
+                let (amp, sine) = match f.var {
+                    Var::U => (m.u_amp, false),
+                    Var::V => (m.v_amp, false),
+                    Var::R => (m.r_amp, false),
+                    Var::Udot => (-m.u_amp * m.omega, true),
+                    Var::Vdot => (-m.v_amp * m.omega, true),
+                    Var::Rdot => (-m.r_amp * m.omega, true),
+                    Var::D => (0.0, false),
+                };
+                coef *= if f.plain { amp } else { amp.abs() };
+                powers[usize::from(sine) + if f.plain { 0 } else { 2 }] += 1;
+            }
+            if coef == 0.0 {
+                continue;
+            }
+            let k = term.force().index();
+            match shapes.iter_mut().find(|(p, _)| *p == powers) {
+                Some((_, c)) => c[k] += coef,
+                None => {
+                    let mut c = [0.0; 3];
+                    c[k] = coef;
+                    shapes.push((powers, c));
+                }
+            }
+        }
+        let top = shapes
+            .iter()
+            .flat_map(|(p, _)| p.iter().copied())
+            .max()
+            .unwrap_or(0);
+        AlongMotion { shapes, top }
+    }
+
+    /// X, Y, N at phase θ.
+    fn forces(&self, theta: f64) -> [f64; 3] {
+        let (s, c) = theta.sin_cos();
+        let mut pow = [[1.0f64; 4]; 8];
+        let base = [c, s, c.abs(), s.abs()];
+        let top = self.top.min(7);
+        for k in 1..=top {
+            for j in 0..4 {
+                pow[k][j] = pow[k - 1][j] * base[j];
+            }
+        }
+        let mut f = [0.0; 3];
+        for (p, coef) in &self.shapes {
+            let g = if p.iter().all(|&e| e <= top) {
+                pow[p[0]][0] * pow[p[1]][1] * pow[p[2]][2] * pow[p[3]][3]
+            } else {
+                c.powi(p[0] as i32)
+                    * s.powi(p[1] as i32)
+                    * c.abs().powi(p[2] as i32)
+                    * s.abs().powi(p[3] as i32)
+            };
+            for k in 0..3 {
+                f[k] += coef[k] * g;
+            }
+        }
+        f
+    }
 }
 
 /// The reconstruction error of Fig. 6.17: the RMS of record − model along the run's
@@ -216,4 +301,65 @@ fn nrms_of(run: &RunFit, f: &[[f64; 3]], about_mean: bool) -> [f64; 3] {
         nrms[c] = if hi > lo { rms / (hi - lo) } else { rms };
     }
     nrms
+}
+
+#[cfg(test)]
+mod along_tests {
+    use super::AlongMotion;
+    use crate::coefficients::Model;
+    use crate::core::motion::{Motion, TestKind};
+    use crate::core::terms::{Factor, Force, Term, Var};
+    use proptest::prelude::*;
+
+    const VARS: [Var; 7] = [
+        Var::U,
+        Var::V,
+        Var::R,
+        Var::Udot,
+        Var::Vdot,
+        Var::Rdot,
+        Var::D,
+    ];
+
+    proptest! {
+        /// The oracle: the collapsed form gives Model::forces at Motion::state, term by
+        /// term, for any model of up to 12 terms of up to 9 factors (plain or absolute,
+        /// δ among them) on any kind of motion.
+        #[test]
+        fn the_collapsed_model_gives_the_forces_term_by_term(
+            terms in prop::collection::vec(
+                (0usize..3, prop::collection::vec((0usize..7, any::<bool>()), 0..10), -1e4f64..1e4),
+                0..12,
+            ),
+            kind in 0usize..4,
+            amps in (-2.0f64..2.0, -2.0f64..2.0, -0.5f64..0.5),
+            omega in 0.05f64..3.0,
+            phase in -5.0f64..5.0,
+            times in prop::collection::vec(-50.0f64..50.0, 1..20),
+        ) {
+            let kind = [TestKind::Surge, TestKind::Sway, TestKind::Yaw, TestKind::SwayYaw][kind];
+            let m = Motion::new(kind, 2.0, omega, phase, amps.0, amps.1, amps.2);
+            let mut model = Model::default();
+            for (force, factors, value) in &terms {
+                let factors = factors
+                    .iter()
+                    .map(|&(v, plain)| if plain { Factor::plain(VARS[v]) } else { Factor::abs(VARS[v]) })
+                    .collect();
+                model.add(Term::new([Force::X, Force::Y, Force::N][*force], factors), *value);
+            }
+            let along = AlongMotion::new(&model, &m);
+            for t in times {
+                let a = along.forces(m.theta(t));
+                let b = model.forces(&m.state(t));
+                let scale: f64 = model
+                    .iter()
+                    .map(|(term, v)| (v * term.monomial(&m.state(t))).abs())
+                    .sum::<f64>()
+                    .max(1e-300);
+                for k in 0..3 {
+                    prop_assert!((a[k] - b[k]).abs() <= 1e-12 * scale, "{k}: {} vs {}", a[k], b[k]);
+                }
+            }
+        }
+    }
 }
