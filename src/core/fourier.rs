@@ -325,19 +325,7 @@ impl Basis {
     ) -> Option<Convergence> {
         let f_last = self.fit(last, y_last, 1.0, 0.0).ok()?;
         let f_prev = self.fit(prev, y_prev, 1.0, 0.0).ok()?;
-        let scale = f_last.signal_rms.max(f64::MIN_POSITIVE);
-        let relative_change: Vec<f64> = f_last
-            .series
-            .to_vector()
-            .iter()
-            .zip(f_prev.series.to_vector())
-            .map(|(a, b)| (a - b).abs() / scale)
-            .collect();
-        let max_relative_change = relative_change.iter().cloned().fold(0.0, f64::max);
-        Some(Convergence {
-            relative_change,
-            max_relative_change,
-        })
+        Some(Convergence::between(&f_last, &f_prev))
     }
 }
 
@@ -460,6 +448,26 @@ pub struct Convergence {
     pub relative_change: Vec<f64>,
     /// The largest of them.
     pub max_relative_change: f64,
+}
+
+impl Convergence {
+    /// The change from the previous period's fit to the last one's, relative to the
+    /// last period's signal RMS.
+    pub fn between(last: &LsFit, prev: &LsFit) -> Self {
+        let scale = last.signal_rms.max(f64::MIN_POSITIVE);
+        let relative_change: Vec<f64> = last
+            .series
+            .to_vector()
+            .iter()
+            .zip(prev.series.to_vector())
+            .map(|(a, b)| (a - b).abs() / scale)
+            .collect();
+        let max_relative_change = relative_change.iter().cloned().fold(0.0, f64::max);
+        Convergence {
+            relative_change,
+            max_relative_change,
+        }
+    }
 }
 
 /// Compares the fits of the last and the previous period. `None` when the record holds

@@ -309,7 +309,7 @@ mod along_tests {
     use crate::coefficients::Model;
     use crate::core::motion::{Motion, TestKind};
     use crate::core::terms::{Factor, Force, Term, Var};
-    use proptest::prelude::*;
+    use proptest::prelude::{any, prop, prop_assert, proptest};
 
     const VARS: [Var; 7] = [
         Var::U,

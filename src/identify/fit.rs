@@ -52,21 +52,25 @@ pub fn fit_run(
             m.phase_time,
         )
         .map_err(|e| fit_err('t', e))?;
-    let mut conv = Vec::with_capacity(3);
-    for f in Force::ALL {
-        let y = rec.channel(f);
-        conv.push(match (&two, &last) {
-            (Some(two), Some(last)) => basis.convergence(
-                local(last),
-                local(&(two.start..last.start)),
-                &y[last.clone()],
-                &y[two.start..last.start],
-            ),
-            _ => None,
-        });
+    // The convergence check: the last period's fit (the window's own when the window is
+    // that period) against the previous period's, the three channels at once.
+    let mut convergence: [Option<Convergence>; 3] = [None, None, None];
+    if let (Some(two), Some(last)) = (&two, &last) {
+        let channels = |r: &std::ops::Range<usize>| Force::ALL.map(|f| &rec.channel(f)[r.clone()]);
+        let prev = two.start..last.start;
+        let f_last = if *last == w {
+            Ok(fits.clone())
+        } else {
+            basis.fit_channels(local(last), &channels(last), m.omega, m.phase_time)
+        };
+        let f_prev = basis.fit_channels(local(&prev), &channels(&prev), m.omega, m.phase_time);
+        if let (Ok(a), Ok(b)) = (f_last, f_prev) {
+            for (k, (a, b)) in a.iter().zip(&b).enumerate() {
+                convergence[k] = Some(Convergence::between(a, b));
+            }
+        }
     }
     let fits: [LsFit; 3] = fits.try_into().expect("three channels");
-    let convergence: [Option<Convergence>; 3] = conv.try_into().expect("three channels");
     Ok(RunFit {
         spec: spec.clone(),
         fits,

@@ -368,12 +368,30 @@ impl Scan {
         if self.after_cr || !matches!(self.quoting, Quoting::FieldStart | Quoting::Unquoted) {
             return false;
         }
-        let ok = bytes.iter().enumerate().all(|(i, &b)| {
-            (0x20..=0x7e).contains(&b) && b != b'"'
-                || b == b'\n'
-                || b == b'\t'
-                || (b == b'\r' && bytes.get(i + 1) == Some(&b'\n'))
-        });
+        // Branch-free over blocks, so that the compiler vectorizes it: a byte is plain
+        // when printable ASCII but the quote, or a line feed or tab; a carriage return
+        // is plain only before a line feed, which the (rare) second pass checks.
+        let mut bad = false;
+        let mut cr = false;
+        for block in bytes.chunks(64) {
+            let (mut b_bad, mut b_cr) = (false, false);
+            for &b in block {
+                let printable = b.wrapping_sub(0x20) < 0x5f && b != b'"';
+                b_bad |= !(printable | (b == b'\n') | (b == b'\t') | (b == b'\r'));
+                b_cr |= b == b'\r';
+            }
+            bad |= b_bad;
+            cr |= b_cr;
+            if bad {
+                break;
+            }
+        }
+        let ok = !bad
+            && (!cr
+                || bytes
+                    .iter()
+                    .enumerate()
+                    .all(|(i, &b)| b != b'\r' || bytes.get(i + 1) == Some(&b'\n')));
         if !ok || bytes.is_empty() {
             return ok;
         }
