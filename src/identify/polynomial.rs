@@ -31,16 +31,17 @@ pub struct PolynomialFit {
     pub acceleration: Vec<(f64, f64)>,
 }
 
-fn interpolate(t: &[f64], y: &[f64], at: f64) -> Option<f64> {
+/// Where `at` falls in `t`: (lo, hi, w) with the value y[lo] + w (y[hi] − y[lo]) (lo =
+/// hi on a sample, to 1e-9 of the record's span); None outside.
+fn bracket(t: &[f64], at: f64) -> Option<(usize, usize, f64)> {
     let i = t.partition_point(|&x| x < at);
     if i < t.len() && (t[i] - at).abs() <= 1e-9 * (t[t.len() - 1] - t[0]).abs().max(1.0) {
-        return Some(y[i]);
+        return Some((i, i, 0.0));
     }
     if i == 0 || i >= t.len() {
         return None;
     }
-    let w = (at - t[i - 1]) / (t[i] - t[i - 1]);
-    Some(y[i - 1] + w * (y[i] - y[i - 1]))
+    Some((i - 1, i, (at - t[i - 1]) / (t[i] - t[i - 1])))
 }
 
 /// The polynomial route for the three channels of a pure surge, sway or yaw run
@@ -59,28 +60,34 @@ pub fn polynomial_route(fit: &RunFit, lpp: f64, rho: f64) -> Option<Vec<Polynomi
     let start = t.partition_point(|&x| x <= t_end - period + 1e-9 * period);
     let two_pi = 2.0 * std::f64::consts::PI;
     let q = 0.5 * rho * m.speed * m.speed * lpp * lpp;
+    // Each sample of the first half period and its mirror, once for the three channels:
+    // (i, x′, where the mirror falls).
+    let mut pairs = Vec::new();
+    for i in start..t.len() {
+        let phi = m.theta(t[i]).rem_euclid(two_pi);
+        if phi > std::f64::consts::PI + 1e-12 {
+            continue;
+        }
+        let mut tm = t[i] + (two_pi - 2.0 * phi) / m.omega;
+        while tm > t_end + 1e-9 * period {
+            tm -= period;
+        }
+        while tm <= t_end - period - 1e-9 * period {
+            tm += period;
+        }
+        let Some(at) = bracket(t, tm) else {
+            continue;
+        };
+        pairs.push((i, amp_prime * phi.cos(), at));
+    }
     let mut out = Vec::new();
     for force in Force::ALL {
         let y = &fit.window_values[force.index()];
         let scale = if force == Force::N { q * lpp } else { q };
-        let mut points = Vec::new();
-        let mut acceleration = Vec::new();
-        for i in start..t.len() {
-            let phi = m.theta(t[i]).rem_euclid(two_pi);
-            if phi > std::f64::consts::PI + 1e-12 {
-                continue;
-            }
-            let mut tm = t[i] + (two_pi - 2.0 * phi) / m.omega;
-            while tm > t_end + 1e-9 * period {
-                tm -= period;
-            }
-            while tm <= t_end - period - 1e-9 * period {
-                tm += period;
-            }
-            let Some(ym) = interpolate(t, y, tm) else {
-                continue;
-            };
-            let x = amp_prime * phi.cos();
+        let mut points = Vec::with_capacity(pairs.len());
+        let mut acceleration = Vec::with_capacity(pairs.len());
+        for &(i, x, (lo, hi, w)) in &pairs {
+            let ym = y[lo] + w * (y[hi] - y[lo]);
             points.push((x, 0.5 * (y[i] + ym) / scale));
             acceleration.push((x, 0.5 * (y[i] - ym) / scale));
         }

@@ -256,6 +256,21 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
         }
         let mut chunk = std::mem::take(&mut carry);
         chunk.extend_from_slice(&buf[..n]);
+        // Past the header, a chunk of plain ASCII (what numeric records are) needs no
+        // UTF-8 check and cuts no character.
+        if line > 1 {
+            let mut scan = Scan {
+                line,
+                column,
+                quoting,
+                after_cr,
+            };
+            if scan.plain(&chunk) {
+                (line, column, quoting, after_cr) =
+                    (scan.line, scan.column, scan.quoting, scan.after_cr);
+                continue;
+            }
+        }
         // A UTF-8 sequence cut at the chunk's end is carried over to the next one.
         let valid = match std::str::from_utf8(&chunk) {
             Ok(_) => chunk.len(),
@@ -371,17 +386,21 @@ impl Scan {
         // Branch-free over blocks, so that the compiler vectorizes it: a byte is plain
         // when printable ASCII but the quote, or a line feed or tab; a carriage return
         // is plain only before a line feed, which the (rare) second pass checks.
+        // The line feeds are counted in the same pass, by bytes within a block.
         let mut bad = false;
         let mut cr = false;
+        let mut lines = 0usize;
         for block in bytes.chunks(64) {
-            let (mut b_bad, mut b_cr) = (false, false);
+            let (mut b_bad, mut b_cr, mut b_nl) = (false, false, 0u8);
             for &b in block {
                 let printable = b.wrapping_sub(0x20) < 0x5f && b != b'"';
                 b_bad |= !(printable | (b == b'\n') | (b == b'\t') | (b == b'\r'));
                 b_cr |= b == b'\r';
+                b_nl += u8::from(b == b'\n');
             }
             bad |= b_bad;
             cr |= b_cr;
+            lines += usize::from(b_nl);
             if bad {
                 break;
             }
@@ -397,7 +416,7 @@ impl Scan {
         }
         match bytes.iter().rposition(|&b| b == b'\n') {
             Some(last) => {
-                self.line += bytes.iter().filter(|&&b| b == b'\n').count();
+                self.line += lines;
                 self.column = bytes.len() - last - 1;
             }
             None => self.column += bytes.len(),
@@ -453,6 +472,60 @@ impl Quoting {
             (Quoting::QuoteInQuoted, '"') => (Quoting::Quoted, false),
             (Quoting::QuoteInQuoted, ',' | '\n' | '\r') => (Quoting::FieldStart, false),
             (Quoting::QuoteInQuoted, _) => (self, true),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{check_csv_text, split_header, Quoting, Scan};
+    use proptest::prelude::{prop, prop_assert_eq, proptest, ProptestConfig};
+
+    /// The check done the naive way: the whole text char by char, in one piece.
+    fn naive(text: &str) -> Result<Vec<String>, String> {
+        let mut scan = Scan {
+            line: 1,
+            column: 0,
+            quoting: Quoting::FieldStart,
+            after_cr: false,
+        };
+        let mut header = String::new();
+        scan.chars(text, &mut header)?;
+        if scan.after_cr {
+            return Err(super::lone_cr(scan.line, scan.column));
+        }
+        if scan.quoting == Quoting::Quoted {
+            return Err(
+                "a double quote is not closed; fix: quote each quoted name or cell on both sides"
+                    .into(),
+            );
+        }
+        Ok(split_header(&header))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        /// The chunked check with its byte fast path gives the naive check's answer,
+        /// message and all, for a file of several 1 MiB chunks with a flaw (or none) at
+        /// any place: a lone CR, a control character, a stray quote, a CRLF, a
+        /// non-ASCII letter (whose bytes may straddle a chunk's end).
+        #[test]
+        fn the_chunked_check_is_the_naive_one(
+            at in 0usize..2_300_000,
+            flaw in prop::sample::select(vec!["", "\r", "\u{1}", "\"", "\r\n", "é", "ü\"x\"", "\"a,b\""]),
+        ) {
+            let mut text = String::from("time,X,Y,N\n");
+            let mut i = 0u64;
+            while text.len() < 2_400_000 {
+                text.push_str(&format!("{}.25,{},-{}.5,7\n", i, i * 3, i % 97));
+                i += 1;
+            }
+            let at = (at..).find(|k| text.is_char_boundary(*k)).unwrap();
+            text.insert_str(at, flaw);
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("run.csv");
+            std::fs::write(&path, &text).unwrap();
+            prop_assert_eq!(check_csv_text(&path), naive(&text));
         }
     }
 }
