@@ -2,7 +2,8 @@
 # Honest figures (issue 27): prints, for the machine it runs on, the whole-process
 # timings of the work users wait for (medians of RUNS runs of /usr/bin/time, after one
 # warm-up), `pmm identify` as a ratio against a bare python-polars read_csv of the same
-# files in the same run, and then the criterion benchmarks.
+# files in the same run (the two alternating, 2 x RUNS each), and then the criterion
+# benchmarks.
 #
 #   scripts/bench.sh            # everything (about 15 minutes on 2 cores)
 #   RUNS=3 SKIP_CRITERION=1 scripts/bench.sh
@@ -57,9 +58,22 @@ ROWS=$(cat "$CAMPAIGN"/*.csv | wc -l)
 BYTES=$(du -cb "$CAMPAIGN"/*.csv | tail -1 | cut -f1)
 echo
 echo "## identify: $(ls "$CAMPAIGN"/*.csv | wc -l) runs, $ROWS rows, $((BYTES / 1000000)) MB of CSV"
-T_ID=$(median $PMM identify "$CAMPAIGN/campaign.json" --out "$WORK/identify-out")
-T_PL=$(median python3 -c "import glob, polars as pl; [pl.read_csv(f) for f in sorted(glob.glob('$CAMPAIGN/*.csv'))]")
-echo "pmm identify                          $T_ID"
+# The two alternate, run by run, so that a change of the machine's load between them
+# does not enter the ratio.
+READ="import glob, polars as pl; [pl.read_csv(f) for f in sorted(glob.glob('$CAMPAIGN/*.csv'))]"
+F_ID=$(mktemp)
+F_PL=$(mktemp)
+$PMM identify "$CAMPAIGN/campaign.json" --out "$WORK/identify-out" >/dev/null 2>&1
+python3 -c "$READ"
+for ((i = 0; i < 2 * RUNS; i++)); do
+  /usr/bin/time -f "%e %M" -a -o "$F_ID" $PMM identify "$CAMPAIGN/campaign.json" --out "$WORK/identify-out" >/dev/null 2>&1
+  /usr/bin/time -f "%e %M" -a -o "$F_PL" python3 -c "$READ"
+done
+med() { sort -n "$1" | awk '{t[NR]=$1; m[NR]=$2} END {k=int((NR+1)/2); printf "%.2f s (peak %d MB)", t[k], m[k]/1024}'; }
+T_ID=$(med "$F_ID")
+T_PL=$(med "$F_PL")
+rm -f "$F_ID" "$F_PL"
+echo "pmm identify (median of $((2 * RUNS)))                $T_ID"
 echo "python3 -c polars read_csv, same files  $T_PL"
 awk -v a="${T_ID%% *}" -v b="${T_PL%% *}" 'BEGIN {printf "ratio                                 %.2f x (target <= 1.1)\n", a / b}'
 
