@@ -203,7 +203,7 @@ pub fn pick_config(
 ) -> Result<String, CliError> {
     campaign
         .pick_config(config, pmm::core::text::Front::Flags)
-        .map_err(flag)
+        .map_err(|e| flag(e.to_string()))
 }
 
 /// Three numbers `A,B,C`, each finite.

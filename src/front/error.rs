@@ -245,6 +245,9 @@ pub fn fields(e: &(dyn std::error::Error + 'static)) -> ErrorFields {
     } else if let Some(e) = e.downcast_ref::<UncertaintyError>() {
         match e {
             UncertaintyError::Sim(inner) => simulate(inner, &mut f),
+            UncertaintyError::Config(crate::ingest::ConfigError::Unknown { config, .. }) => {
+                f.value = Some(config.clone());
+            }
             UncertaintyError::Campaign(v) => {
                 if let Some(IdentifyError::Ingest(inner)) = v.first() {
                     ingest(inner, &mut f);

@@ -221,23 +221,45 @@ impl Campaign {
         &self,
         config: Option<&str>,
         front: crate::core::text::Front,
-    ) -> Result<String, String> {
+    ) -> Result<String, ConfigError> {
         let configs = self.configs();
         match config {
             Some(c) if configs.iter().any(|x| x == c) => Ok(c.to_string()),
-            Some(c) => Err(format!(
-                "{} is not in the campaign; it has {}",
-                front.given_text("--config", c),
-                configs.join(", ")
-            )),
+            Some(c) => Err(ConfigError::Unknown {
+                config: c.to_string(),
+                given: front.given_text("--config", c),
+                configs,
+            }),
             None if configs.len() == 1 => Ok(configs[0].clone()),
-            None => Err(format!(
-                "the campaign holds configurations {}: say which the model is with {}",
-                configs.join(", "),
-                front.name("--config")
-            )),
+            None => Err(ConfigError::Unnamed {
+                configs,
+                option: front.name("--config"),
+            }),
         }
     }
+}
+
+/// Why [`Campaign::pick_config`] could not choose a configuration.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ConfigError {
+    /// A configuration the campaign does not hold.
+    #[error("{given} is not in the campaign; it has {}", .configs.join(", "))]
+    Unknown {
+        /// The name given.
+        config: String,
+        /// The option as the front end writes it (`--config NAME`, `config="NAME"`).
+        given: String,
+        /// The campaign's configurations.
+        configs: Vec<String>,
+    },
+    /// The campaign holds several configurations and none was named.
+    #[error("the campaign holds configurations {}: say which the model is with {option}", .configs.join(", "))]
+    Unnamed {
+        /// The campaign's configurations.
+        configs: Vec<String>,
+        /// The option that names one, as the front end writes it.
+        option: String,
+    },
 }
 
 /// A force record in ship axes, SI units, strictly increasing time.

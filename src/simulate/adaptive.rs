@@ -43,19 +43,19 @@ impl Default for Tolerance {
 impl Tolerance {
     /// Checks the tolerances: within \[1e-12, 0.1\] (below 1e-12 the rounding of the
     /// state's own digits exceeds them), the largest step positive and finite.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), crate::simulate::SimError> {
         for (name, v, range) in [
             ("relative tolerance", self.rtol, (1e-12, 0.1)),
             ("absolute tolerance", self.atol, (1e-12, 0.1)),
             ("largest step (ship lengths)", self.max_step, (1e-6, 1e3)),
         ] {
             if !(v.is_finite() && v >= range.0 && v <= range.1) {
-                return Err(format!(
+                return Err(crate::simulate::SimError::Options(format!(
                     "the adaptive integrator's {name} is {}; fix: give a value from {} to {}",
                     crate::core::text::num(v),
                     crate::core::text::num(range.0),
                     crate::core::text::num(range.1)
-                ));
+                )));
             }
         }
         Ok(())

@@ -275,7 +275,7 @@ pub(super) fn simulate_adaptive(
     start: State,
     n: usize,
 ) -> Result<Run, SimError> {
-    opts.tolerance.check().map_err(SimError::Options)?;
+    opts.tolerance.check()?;
     let crab_model = crab.map(|(m, hold)| (continuous(m, hold), hold));
     let (model, hold) = match &crab_model {
         Some((m, h)) => (m, Some(*h)),

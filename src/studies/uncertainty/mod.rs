@@ -68,6 +68,9 @@ pub enum UncertaintyError {
     /// A bad option.
     #[error("{0}")]
     Options(String),
+    /// The bootstrap's configuration is not the campaign's, or not named.
+    #[error(transparent)]
+    Config(#[from] crate::ingest::ConfigError),
     /// The campaign of a bootstrap cannot be read or identified (every problem).
     #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
     Campaign(Vec<crate::identify::IdentifyError>),
@@ -145,9 +148,7 @@ impl BootstrapBase {
             UncertaintyError::Campaign(v.into_iter().map(IdentifyError::Ingest).collect())
         })?;
         // The configuration first: a wrong name is known before the identification runs.
-        let config = campaign
-            .pick_config(config, front)
-            .map_err(UncertaintyError::Options)?;
+        let config = campaign.pick_config(config, front)?;
         let identify = crate::identify::IdentifyOptions::default();
         let report = crate::identify::identify_campaign(&campaign, &identify)
             .map_err(UncertaintyError::Campaign)?;
