@@ -258,7 +258,8 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
         chunk.extend_from_slice(&buf[..n]);
         // Past the header, a chunk of plain ASCII (what numeric records are) needs no
         // UTF-8 check and cuts no character.
-        if line > 1 {
+        let past_header = line > 1;
+        if past_header {
             let mut scan = Scan {
                 line,
                 column,
@@ -300,7 +301,8 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
             after_cr,
         };
         scan.chars(&text[..cut], &mut header)?;
-        if !scan.plain(&text.as_bytes()[cut..]) {
+        // (A chunk past the header was found not plain above: no second look.)
+        if past_header || !scan.plain(&text.as_bytes()[cut..]) {
             scan.chars(&text[cut..], &mut header)?;
         }
         (line, column, quoting, after_cr) = (scan.line, scan.column, scan.quoting, scan.after_cr);

@@ -17,10 +17,15 @@ pub struct Rudder {
 
 impl Rudder {
     /// δ̇ towards the command.
-    fn rate(&self, delta: f64, command: f64, h: f64) -> f64 {
+    /// The angle the gear moves to for `command` \[rad\]: the command within ±max.
+    pub(super) fn target(&self, command: f64) -> f64 {
         // max/min rather than clamp: no panic on limits a caller left unchecked.
         let m = self.max_angle.abs();
-        let target = command.max(-m).min(m);
+        command.max(-m).min(m)
+    }
+
+    fn rate(&self, delta: f64, command: f64, h: f64) -> f64 {
+        let target = self.target(command);
         let tau = if self.lag > 0.0 { self.lag } else { h };
         let r = self.max_rate.abs();
         ((target - delta) / tau).max(-r).min(r)

@@ -2,7 +2,7 @@
 
 use crate::simulate::adaptive::{Dense, Tolerance};
 use crate::simulate::crab::CrabHold;
-use crate::simulate::integrate::{step, Integrator, Rudder};
+use crate::simulate::integrate::{step, Integrator, Rudder, Vec7};
 use crate::simulate::model::{ShipModel, State};
 use crate::simulate::run_adaptive::simulate_adaptive;
 use crate::simulate::trim::{trim, Trim};
@@ -140,6 +140,58 @@ pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(
         return Err(SimError::Options("the model has no δ term (Yd, Nd, ...) and no steered azimuth thruster, so a rudder command cannot turn it; fix: add the rudder's or the thrusters' coefficient file (e.g. fixtures/osv-sim/thrusters.coefficients.json), or simulate with a rudder angle of 0 (--rudder 0; rudder=0 in Python)".into()));
     }
     Ok(())
+}
+
+/// The maneuver's command logic, shared by the fixed-step and the adaptive runs.
+pub(super) struct Course<'a> {
+    pub(super) maneuver: &'a Maneuver,
+    /// The rudder angle at execute: a schedule's command before its first time.
+    d0: f64,
+    /// The side of the zig-zag's current rudder (+1, −1; 0 for other maneuvers).
+    pub(super) zz_sign: f64,
+}
+
+impl<'a> Course<'a> {
+    pub(super) fn new(maneuver: &'a Maneuver, d0: f64) -> Self {
+        let zz_sign = match maneuver {
+            Maneuver::ZigZag { angle, .. } => angle.signum(),
+            _ => 0.0,
+        };
+        Course {
+            maneuver,
+            d0,
+            zz_sign,
+        }
+    }
+
+    /// The command that holds from time t on.
+    pub(super) fn command(&self, t: f64) -> f64 {
+        match self.maneuver {
+            Maneuver::Turning { angle } => *angle,
+            Maneuver::ZigZag { angle, .. } => self.zz_sign * angle.abs(),
+            Maneuver::Schedule(cmds) => {
+                let k = cmds.partition_point(|(tc, _)| *tc <= t);
+                if k == 0 {
+                    self.d0
+                } else {
+                    cmds[k - 1].1
+                }
+            }
+            Maneuver::Crab { .. } => 0.0,
+        }
+    }
+
+    /// The zig-zag's check g = heading turned − reversal heading (the rudder reverses
+    /// where it rises through 0); None for other maneuvers.
+    pub(super) fn check(&self) -> Option<impl Fn(&Vec7) -> f64> {
+        match self.maneuver {
+            Maneuver::ZigZag { heading, .. } => {
+                let (sign, heading) = (self.zz_sign, *heading);
+                Some(move |y: &Vec7| -sign * y[2] - heading)
+            }
+            _ => None,
+        }
+    }
 }
 
 /// One step of the maneuver from `s` with `command`; a command that changes inside the
@@ -294,7 +346,6 @@ fn simulate_fixed(
     mut s: State,
     n: usize,
 ) -> Result<Run, SimError> {
-    let d0 = s.delta;
     let mut evaluations = 0;
     let mut states = Vec::with_capacity(n + 1);
     let mut commands = Vec::with_capacity(n + 1);
@@ -305,26 +356,10 @@ fn simulate_fixed(
         .map(|(t, _)| (t.name.clone(), Vec::with_capacity(n + 1)))
         .collect();
     let mut diverged = None;
-    let mut zz_sign = match maneuver {
-        Maneuver::ZigZag { angle, .. } => angle.signum(),
-        _ => 0.0,
-    };
-    let schedule_command = |cmds: &[(f64, f64)], t: f64| {
-        let k = cmds.partition_point(|(tc, _)| *tc <= t);
-        if k == 0 {
-            d0
-        } else {
-            cmds[k - 1].1
-        }
-    };
+    let mut course = Course::new(maneuver, s.delta);
     let h = opts.step;
     for i in 0..=n {
-        let command = match maneuver {
-            Maneuver::Turning { angle } => *angle,
-            Maneuver::ZigZag { angle, .. } => zz_sign * angle.abs(),
-            Maneuver::Schedule(cmds) => schedule_command(cmds, s.t),
-            Maneuver::Crab { .. } => 0.0,
-        };
+        let command = course.command(s.t);
         if let Some((m, hold)) = &mut crab {
             let set = super::crab::setting(m, hold, &s);
             m.tunnel_commands[hold.device].push((s.t, set));
@@ -349,7 +384,7 @@ fn simulate_fixed(
             maneuver,
             &s,
             command,
-            &mut zz_sign,
+            &mut course.zz_sign,
             &mut evaluations,
         );
         match stepped {

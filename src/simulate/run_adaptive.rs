@@ -15,7 +15,7 @@
 use crate::simulate::adaptive::{attempt, factor, first_step, root_on, Dense, Segment, Tolerance};
 use crate::simulate::crab::{continuous, held_accelerations, CrabHold};
 use crate::simulate::integrate::{Rudder, Vec7};
-use crate::simulate::maneuver::{Maneuver, Run, RunOptions};
+use crate::simulate::maneuver::{Course, Maneuver, Run, RunOptions};
 use crate::simulate::model::{ShipModel, State};
 use crate::simulate::trim::Trim;
 use crate::simulate::validity::{
@@ -49,7 +49,7 @@ enum Gear {
 
 impl Gear {
     fn new(rudder: &Rudder, delta: f64, command: f64, t: f64) -> Gear {
-        let target = clamp_command(rudder, command);
+        let target = rudder.target(command);
         let rate = rudder.max_rate.abs();
         let band = rate * rudder.lag;
         let d = target - delta;
@@ -107,11 +107,16 @@ struct System<'a> {
 }
 
 impl System<'_> {
+    /// ẏ at (t, y) for the integrator, counted as one evaluation.
+    fn f(&self, t_cmd: f64, t: f64, y: &Vec7, gear: &Gear) -> Result<Vec7, SimError> {
+        self.evaluations.set(self.evaluations.get() + 1);
+        self.rhs(t_cmd, t, y, gear).map(|r| r.0)
+    }
+
     /// ẏ at (t, y), δ and δ̇ from the gear at t, the commands looked up at `t_cmd`
     /// (the step's start: they are constant over a step), and the holding device's
     /// setting.
     fn rhs(&self, t_cmd: f64, t: f64, y: &Vec7, gear: &Gear) -> Result<(Vec7, f64), SimError> {
-        self.evaluations.set(self.evaluations.get() + 1);
         let [_, _, psi, u, v, r, _] = *y;
         let (delta, rate) = gear.at(t);
         let (a, set) = match self.hold {
@@ -142,13 +147,11 @@ impl Record<'_> {
         let s = state(t, y);
         self.run.states.push(s);
         self.run.commands.push(command);
-        // The holding device's setting at the sample (the crab's only: its evaluation
-        // is not counted as the integration's).
-        let held = sys.hold.and_then(|h| {
-            let set = sys.rhs(t, t, y, gear).ok()?.1;
-            sys.evaluations.set(sys.evaluations.get() - 1);
-            Some((h.device, set))
-        });
+        // The holding device's setting at the sample (the crab's only; not counted as
+        // an evaluation of the integration).
+        let held = sys
+            .hold
+            .and_then(|h| Some((h.device, sys.rhs(t, t, y, gear).ok()?.1)));
         for (k, (_, settings)) in self.run.tunnel_settings.iter_mut().enumerate() {
             let set = match held {
                 Some((d, set)) if d == k => set,
@@ -195,43 +198,6 @@ fn breakpoints(model: &ShipModel, maneuver: &Maneuver, end: f64) -> Vec<f64> {
     out.sort_by(f64::total_cmp);
     out.dedup();
     out
-}
-
-/// The state the run is at and the maneuver's logic.
-struct Course<'a> {
-    maneuver: &'a Maneuver,
-    d0: f64,
-    zz_sign: f64,
-}
-
-impl Course<'_> {
-    fn command(&self, t: f64) -> f64 {
-        match self.maneuver {
-            Maneuver::Turning { angle } => *angle,
-            Maneuver::ZigZag { angle, .. } => self.zz_sign * angle.abs(),
-            Maneuver::Schedule(cmds) => {
-                let k = cmds.partition_point(|(tc, _)| *tc <= t);
-                if k == 0 {
-                    self.d0
-                } else {
-                    cmds[k - 1].1
-                }
-            }
-            Maneuver::Crab { .. } => 0.0,
-        }
-    }
-
-    /// The zig-zag's check g = heading turned − reversal heading (the rudder reverses
-    /// where it rises through 0); None for other maneuvers.
-    fn check(&self) -> Option<impl Fn(&Vec7) -> f64> {
-        match self.maneuver {
-            Maneuver::ZigZag { heading, .. } => {
-                let (sign, heading) = (self.zz_sign, *heading);
-                Some(move |y: &Vec7| -sign * y[2] - heading)
-            }
-            _ => None,
-        }
-    }
 }
 
 /// The smallest step, in ship lengths travelled at U0 (× L/U0 \[s\]): a step the error
@@ -303,14 +269,7 @@ pub(super) fn simulate_adaptive(
         tracker: EnvelopeTracker::new(model.validity.as_ref(), model),
         model,
     };
-    let mut course = Course {
-        maneuver,
-        d0: start.delta,
-        zz_sign: match maneuver {
-            Maneuver::ZigZag { angle, .. } => angle.signum(),
-            _ => 0.0,
-        },
-    };
+    let mut course = Course::new(maneuver, start.delta);
     let out = integrate(&sys, &mut rec, &mut course, opts, &start, n);
     let mut run = rec.run;
     run.evaluations = sys.evaluations.get();
@@ -351,7 +310,7 @@ struct Accepted {
 
 impl Stepper<'_> {
     fn f(&self, y: &Vec7) -> Result<Vec7, SimError> {
-        self.sys.rhs(self.t, self.t, y, &self.gear).map(|r| r.0)
+        self.sys.f(self.t, self.t, y, &self.gear)
     }
 
     /// Why the step fell below [`MIN_STEP`]: a mass matrix that has become (nearly)
@@ -396,7 +355,7 @@ impl Stepper<'_> {
                 )));
             }
             let (t, y, k1, sys, gear) = (self.t, self.y, self.k1, self.sys, self.gear);
-            let mut g = |ts: f64, yy: &Vec7| sys.rhs(t, ts, yy, &gear).map(|r| r.0);
+            let mut g = |ts: f64, yy: &Vec7| sys.f(t, ts, yy, &gear);
             let mut a = attempt(&mut g, t, &y, &k1, hh, &self.tol, &self.scale)?;
             if a.error > 1.0 {
                 self.h = hh * factor(a.error, true);
@@ -467,7 +426,7 @@ fn integrate(
     };
     st.k1 = st.f(&y)?;
     let (k1, gear) = (st.k1, st.gear);
-    let mut g = |ts: f64, yy: &Vec7| sys.rhs(0.0, ts, yy, &gear).map(|r| r.0);
+    let mut g = |ts: f64, yy: &Vec7| sys.f(0.0, ts, yy, &gear);
     st.h = first_step(&mut g, 0.0, &y, &k1, &st.tol, &st.scale, st.max_step)?;
     let mut next_out = 0usize;
     let sample_at = |k: usize| k as f64 * h_out;
@@ -488,12 +447,12 @@ fn integrate(
         };
         let next_break = breaks.iter().find(|b| **b > st.t).copied().unwrap_or(end);
         let stop = next_break.min(end).min(gear_end);
-        let (command, gear) = (st.command, st.gear);
+        // The step leaves the command and the gear as they were over it.
         let step = st.accept(stop, course)?;
         let seg = step.segment;
         while next_out <= n && sample_at(next_out) < step.t1 - 1e-9 * h_out {
             let ts = sample_at(next_out);
-            if rec.sample(sys, ts, &seg.at(ts), command, &gear) {
+            if rec.sample(sys, ts, &seg.at(ts), st.command, &st.gear) {
                 rec.push(seg);
                 return Ok(());
             }
@@ -509,7 +468,7 @@ fn integrate(
             if let Gear::Moving { at, .. } = st.gear {
                 st.y[6] = at;
             }
-            let target = clamp_command(&opts.rudder, st.command);
+            let target = opts.rudder.target(st.command);
             st.gear = Gear::settled(&opts.rudder, st.t, st.y[6], target);
         }
         if step.reversal {
@@ -526,9 +485,4 @@ fn integrate(
             st.k1 = st.f(&st.y)?;
         }
     }
-}
-
-fn clamp_command(rudder: &Rudder, command: f64) -> f64 {
-    let m = rudder.max_angle.abs();
-    command.max(-m).min(m)
 }
