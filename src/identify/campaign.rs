@@ -148,7 +148,7 @@ pub fn identify_fitted(
     });
     consistency_warnings(&fits, &reconstruction, &results, &mut warnings);
     let statics = super::statics::identify_statics(campaign, &mut warnings, &mut errors);
-    let mmg = identify_mmg_models(campaign, &statics, &mut errors);
+    let mmg = identify_mmg_models(campaign, &statics, &fits, &mut errors);
     IdentifyOutcome {
         report: IdentifyReport {
             groups: results,
@@ -229,10 +229,11 @@ pub fn bootstrap_fits(
 }
 
 /// The MMG model of every configuration with static runs, where `static_table.mmg` asks
-/// for one ([`super::mmg`]).
+/// for one ([`super::mmg`]), with the configuration's PMM runs where it has them.
 fn identify_mmg_models(
     campaign: &Campaign,
     statics: &[super::StaticFit],
+    fits: &[RunFit],
     errors: &mut Vec<IdentifyError>,
 ) -> Vec<super::mmg::MmgFit> {
     let Some(tests) = &campaign.static_options.mmg else {
@@ -245,9 +246,14 @@ fn identify_mmg_models(
             .iter()
             .filter(|r| r.config == fit.config)
             .collect();
+        let pmm: Vec<&RunFit> = fits
+            .iter()
+            .filter(|f| f.spec.config == fit.config)
+            .collect();
         match super::mmg::identify_mmg(
             &fit.config,
             &runs,
+            &pmm,
             tests,
             &campaign.ship,
             campaign.reference_speed,

@@ -4,7 +4,9 @@
 //! solver-frame moments.
 //!
 //! Forces are hydrodynamic (what CFD reports): `F = Σ T_si · monomial(Δu, v, r, u̇, v̇, ṙ)`
-//! with `Δu = (U − U0) + û cos θ` (the set's fixed-speed expansion about U0).
+//! with `Δu = (U − U0) + û cos θ` (the set's fixed-speed expansion about U0). A set with
+//! an `mmg` block is evaluated as the MMG model instead: hull, propeller at the block's
+//! rate, rudder at 0°, less the added masses' inertia ([`crate::devices::mmg::Mmg`]).
 //! Imperfections are added to the ship-frame forces, per channel, scaled by that
 //! channel's RMS over the record: noise `N(0, (noise·rms)²)`, transient
 //! `transient·rms·e^(−t/τ)`, ripple `ripple·rms·sin(2πf t + cπ/3)` for channel c = 0, 1, 2;
@@ -132,6 +134,14 @@ pub enum SynthError {
     /// Bad option.
     #[error("{0}")]
     Options(String),
+    /// The set's MMG block cannot be evaluated.
+    #[error("{name}: {source}")]
+    Mmg {
+        /// The set's name.
+        name: String,
+        /// What is wrong with the block.
+        source: crate::devices::mmg::MmgProblem,
+    },
     /// Output.
     #[error("{path}: cannot write: {source}")]
     Io {
@@ -351,6 +361,18 @@ pub fn synthesize(
     };
     std::fs::create_dir_all(out).map_err(io(out))?;
     let model = coefficients.model();
+    let mmg = coefficients
+        .mmg
+        .as_ref()
+        .map(|b| {
+            let s = &coefficients.ship;
+            crate::devices::mmg::Mmg::new(b, s.lpp, s.rho, s.draft)
+        })
+        .transpose()
+        .map_err(|source| SynthError::Mmg {
+            name: coefficients.name.clone(),
+            source,
+        })?;
     let lpp = coefficients.ship.lpp;
     let u0 = coefficients.reference_speed;
     let mut rng = rand::rngs::StdRng::seed_from_u64(opts.seed);
@@ -374,8 +396,13 @@ pub fn synthesize(
         let mut ch: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
         for &t in &times {
             let mut s = motion.state(t);
-            s.du += p.speed - u0;
-            let f = model.forces(&s);
+            let f = match &mmg {
+                Some(m) => mmg_forces(m, p.speed, &s, t),
+                None => {
+                    s.du += p.speed - u0;
+                    model.forces(&s)
+                }
+            };
             for c in 0..3 {
                 ch[c].push(f[c]);
             }
@@ -391,24 +418,7 @@ pub fn synthesize(
                 }
             }
         }
-        let mut csv = String::new();
-        let cols = &opts.columns;
-        let _ = writeln!(csv, "{},{},{},{}", cols[0], cols[1], cols[2], cols[3]);
-        for (i, &t) in times.iter().enumerate() {
-            let (x, y, nn) = if opts.solver_frame {
-                motion.ship_to_solver(t, ch[0][i], ch[1][i], ch[2][i])
-            } else {
-                (ch[0][i], ch[1][i], ch[2][i])
-            };
-            let _ = writeln!(
-                csv,
-                "{},{},{},{}",
-                t,
-                format_value(x * fscale, opts.digits),
-                format_value(y * fscale, opts.digits),
-                format_value(nn * mscale, opts.digits)
-            );
-        }
+        let csv = record_csv(&motion, &times, &ch, opts, (fscale, mscale));
         let id = format!("{}-{}", opts.config, p.id);
         let file = format!("{id}.csv");
         let fpath = out.join(&file);
@@ -431,6 +441,54 @@ pub fn synthesize(
     let text = serde_json::to_string_pretty(&manifest).expect("json");
     write_atomic(&mpath, text.as_bytes()).map_err(io(&mpath))?;
     Ok(mpath)
+}
+
+/// One virtual record as CSV text: time and the three channels, in the solver frame
+/// and scaled to kN where asked.
+fn record_csv(
+    motion: &Motion,
+    times: &[f64],
+    ch: &[Vec<f64>; 3],
+    opts: &SynthOptions,
+    (fscale, mscale): (f64, f64),
+) -> String {
+    let mut csv = String::new();
+    let cols = &opts.columns;
+    let _ = writeln!(csv, "{},{},{},{}", cols[0], cols[1], cols[2], cols[3]);
+    for (i, &t) in times.iter().enumerate() {
+        let (x, y, nn) = if opts.solver_frame {
+            motion.ship_to_solver(t, ch[0][i], ch[1][i], ch[2][i])
+        } else {
+            (ch[0][i], ch[1][i], ch[2][i])
+        };
+        let _ = writeln!(
+            csv,
+            "{},{},{},{}",
+            t,
+            format_value(x * fscale, opts.digits),
+            format_value(y * fscale, opts.digits),
+            format_value(nn * mscale, opts.digits)
+        );
+    }
+    csv
+}
+
+/// The MMG model's hydrodynamic force on the captive body at a motion state: hull,
+/// propeller (at the block's rate at t) and rudder (δ = 0), the added masses' Coriolis
+/// terms, less the added masses' inertia `m_x u̇, m_y v̇, J_z ṙ`.
+fn mmg_forces(
+    m: &crate::devices::mmg::Mmg,
+    speed: f64,
+    s: &crate::core::terms::MotionState,
+    t: f64,
+) -> [f64; 3] {
+    let total = m.state(speed + s.du, s.v, s.r, 0.0, m.rps(t)).total();
+    let [mx, my, jz] = m.added;
+    [
+        total[0] - mx * s.udot,
+        total[1] - my * s.vdot,
+        total[2] - jz * s.rdot,
+    ]
 }
 
 /// The manifest entry of one virtual run.

@@ -11,7 +11,8 @@
 //! }
 //! ```
 //!
-//! `borrow` names a coefficient file with an `mmg` block: what captive tests without
+//! `propeller.pmm_rps` (optional) is the rate of the configuration's PMM runs \[rev/s\],
+//! by default the static runs' rate. `borrow` names a coefficient file with an `mmg` block: what captive tests without
 //! circular motion cannot determine (the r-dependent hull terms, the added masses, x′_P,
 //! x′_R, l′_R, and f_α, which only multiplies ε² in the rudder's force) is taken from
 //! it, and says so in its `from`.
@@ -30,6 +31,9 @@ pub struct MmgTests {
     pub open_water: Vec<[f64; 2]>,
     /// The open-water file.
     pub open_water_file: PathBuf,
+    /// The propeller rate of the configuration's PMM runs \[rev/s\]
+    /// (`propeller.pmm_rps`; None: the static runs' rate).
+    pub pmm_rps: Option<f64>,
     /// Rudder movable area \[m²\].
     pub rudder_area_m2: f64,
     /// Rudder span \[m\].
@@ -85,7 +89,7 @@ pub(super) fn parse_mmg_tests(
         top.object(
             "static_table.mmg.propeller",
             p,
-            &["diameter_m", "open_water"],
+            &["diameter_m", "open_water", "pmm_rps"],
             fix,
         )
     });
@@ -101,13 +105,21 @@ pub(super) fn parse_mmg_tests(
         return None;
     };
     let diameter = positive(top, prop, "diameter_m", "static_table.mmg.propeller.");
+    let pmm_rps = prop
+        .contains_key("pmm_rps")
+        .then(|| positive(top, prop, "pmm_rps", "static_table.mmg.propeller."));
     let area = positive(top, rud, "area_m2", "static_table.mmg.rudder.");
     let height = positive(top, rud, "height_m", "static_table.mmg.rudder.");
     let ow = open_water(top, prop.get("open_water"), dir, outside_allowed);
     let borrow = borrowed(top, obj.get("borrow"), dir, outside_allowed);
     let ((open_water, open_water_file), (borrow, borrow_file)) = (ow?, borrow?);
+    let pmm_rps = match pmm_rps {
+        Some(x) => Some(x?),
+        None => None,
+    };
     Some(MmgTests {
         diameter_m: diameter?,
+        pmm_rps,
         open_water,
         open_water_file,
         rudder_area_m2: area?,

@@ -198,6 +198,14 @@ impl EnvelopeTracker {
     pub(super) fn observe(&mut self, model: &ShipModel, s: &State) {
         self.states += 1;
         let us = model.prime_speed(s.u, s.v);
+        // The MMG hull's v′ and r′ (and so its tested ranges) use the instantaneous
+        // speed U = √(u² + v²), whatever the file's speed scaling says of its (empty)
+        // Abkowitz part; Δu′ stays the tested speeds' range, (U − U0)/U0.
+        let us_vr = if model.mmg.is_some() {
+            (s.u * s.u + s.v * s.v).sqrt()
+        } else {
+            us
+        };
         let w = model.hull_weight(s.u);
         if let Some(low) = &mut self.low {
             if w == 0.0 {
@@ -216,8 +224,8 @@ impl EnvelopeTracker {
                 // The identified terms' envelope, where they carry any force.
                 "u" | "v" | "r" | "d" if w == 0.0 => continue,
                 "u" => (s.u - model.u0) / us,
-                "v" => s.v / us,
-                "r" => s.r * model.lpp / us,
+                "v" => s.v / us_vr,
+                "r" => s.r * model.lpp / us_vr,
                 "U" => s.u.hypot(s.v),
                 "J" => match open_water_j(model, s, [*lo, *hi]) {
                     Some(j) => j,

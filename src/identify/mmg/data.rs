@@ -18,6 +18,8 @@ pub struct MmgValue {
     pub se: Option<f64>,
     /// Which runs, or which source.
     pub from: String,
+    /// How it was found: `static` (the static steps) or `pmm` (the PMM runs).
+    pub method: &'static str,
 }
 
 /// The MMG model of one configuration from its static runs.
@@ -166,11 +168,24 @@ pub(super) fn push(
     se: Option<f64>,
     from: String,
 ) {
+    push_with(values, name, value, se, from, "static");
+}
+
+/// [`push`] with the method named.
+pub(super) fn push_with(
+    values: &mut Vec<MmgValue>,
+    name: &str,
+    value: f64,
+    se: Option<f64>,
+    from: String,
+    method: &'static str,
+) {
     values.push(MmgValue {
         name: name.into(),
         value,
         se,
         from,
+        method,
     });
 }
 

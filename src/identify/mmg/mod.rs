@@ -25,12 +25,17 @@
 //!    (`X_H = X − (1 − t_P)T − X_R`, X_R, Y_R, N_R from the measured F_N): R′0, X′vv,
 //!    X′vvvv, Y′v, Y′vvv, N′v, N′vvv by least squares in v′ = −sin β.
 //!
-//! The r terms, added masses, x′_P, x′_R, l′_R and f_α come from the borrowed model and
-//! say so. Standard errors come from each step's least squares (residual variance ×
+//! 7. **PMM runs** of the same configuration, where the campaign has them ([`pmm`]):
+//!    the r terms and the added masses m_y, J_z from the harmonics of sway, yaw and
+//!    sway-yaw runs, the propeller and rudder of steps 1–5 removed.
+//!
+//! What the tests do not determine (without PMM runs: the r terms and added masses;
+//! always x′_P, x′_R, l′_R, f_α and m_x) comes from the borrowed model and says so. Standard errors come from each step's least squares (residual variance ×
 //! (JᵀJ)⁻¹); each step's parameters carry their joint covariance (the block's
 //! `covariance`), the steps treated as independent.
 
 mod data;
+mod pmm;
 mod solve;
 mod steps;
 
@@ -38,14 +43,17 @@ pub use data::{MmgFit, MmgIdentifyError, MmgValue};
 
 use crate::coefficients::{Ship, Validity};
 use crate::devices::mmg::{MmgBlock, Param, Prime};
+use crate::identify::RunFit;
 use crate::ingest::{MmgTests, StaticRun};
 use data::{points, Ctx};
 use steps::{hull, inflow, interaction, straightening, thrust_deduction, wake};
 
-/// Identifies the MMG model of `config` from its static runs.
+/// Identifies the MMG model of `config` from its static runs, and from its PMM runs
+/// (`pmm`: sway, yaw, sway-yaw fits of the same configuration) where it has them.
 pub fn identify_mmg(
     config: &str,
     runs: &[&StaticRun],
+    pmm: &[&RunFit],
     tests: &MmgTests,
     ship: &Ship,
     u0: f64,
@@ -101,9 +109,21 @@ pub fn identify_mmg(
     )?;
     let mut block = assemble(&ctx, &values, beta_range);
     block.covariance = covs;
+    let tested = runs.iter().find_map(|r| r.rps).unwrap_or(f64::NAN);
+    let mut validity = validity;
+    let (pmm_note, r_max) = pmm_step(
+        &ctx,
+        &mut block,
+        pmm,
+        ship.rho,
+        tested,
+        (&mut values, &mut rms),
+    )?;
+    if let Some(r_max) = r_max {
+        validity.r = Some([-r_max, r_max]);
+    }
     let model = crate::devices::mmg::Mmg::new(&block, ship.lpp, ship.rho, Some(draft))
         .map_err(|e| ctx.err("assembly", e.to_string(), "check the tests' values"))?;
-    let tested = runs.iter().find_map(|r| r.rps).unwrap_or(f64::NAN);
     let rate = model.self_propulsion_rps(u0).ok_or_else(|| {
         ctx.err(
             "assembly",
@@ -118,10 +138,7 @@ pub fn identify_mmg(
         crate::core::text::num_sig(u0, 5),
         crate::core::text::num_sig(tested, 4)
     )];
-    notes.push(format!(
-        "borrowed from `{}` (no circular-motion tests, and f_α only scales ε² in the rudder's force): the r terms, added masses, x′P, x′R, l′R and f_α",
-        ctx.borrow_name
-    ));
+    notes.push(pmm_note);
     Ok(MmgFit {
         config: config.into(),
         block,
@@ -131,6 +148,84 @@ pub fn identify_mmg(
         notes,
         validity,
     })
+}
+
+/// Step 7 on the assembled block ([`pmm`]): the PMM runs' r terms and added masses
+/// replace the borrowed ones. Returns the note for people on what is borrowed, and the
+/// runs' |r′|max (None when the configuration has no sway, yaw or sway-yaw run).
+fn pmm_step(
+    ctx: &Ctx,
+    block: &mut MmgBlock,
+    fits: &[&RunFit],
+    rho: f64,
+    tested_rps: f64,
+    (values, rms): (&mut Vec<MmgValue>, &mut Vec<(String, f64)>),
+) -> Result<(String, Option<f64>), MmgIdentifyError> {
+    let none = || {
+        format!(
+            "borrowed from `{}` (no circular-motion tests, and f_α only scales ε² in the rudder's force): the r terms, added masses, x′P, x′R, l′R and f_α",
+            ctx.borrow_name
+        )
+    };
+    if fits
+        .iter()
+        .all(|f| f.spec.motion.kind == crate::core::motion::TestKind::Surge)
+    {
+        return Ok((none(), None));
+    }
+    let step = "PMM r terms";
+    if let Some(f) = fits
+        .iter()
+        .find(|f| matches!(f.spec.forces, crate::ingest::Forces::Total { body: None }))
+    {
+        return Err(ctx.err(
+            step,
+            format!(
+                "run {} holds dynamometer totals without the tested body's mass and inertia, so its hydrodynamic forces are unknown",
+                f.spec.id
+            ),
+            "give mass, izz and xg of the tested body (model or ship)",
+        ));
+    }
+    let rps = ctx.tests.pmm_rps.unwrap_or(tested_rps);
+    if !(rps.is_finite() && rps > 0.0) {
+        return Err(ctx.err(
+            step,
+            "the PMM runs' propeller rate is unknown (the static runs give none)".into(),
+            "give static_table.mmg.propeller.pmm_rps in rev/s",
+        ));
+    }
+    let mut covs = Vec::new();
+    let Some(found) = pmm::pmm_terms(ctx, block, fits, rho, rps, (values, rms, &mut covs))? else {
+        return Ok((none(), None));
+    };
+    for v in values.iter().filter(|v| v.method == "pmm") {
+        if let Some(p) = block.parameter_mut(&v.name) {
+            *p = Param::full(v.value, v.se, &v.from, "pmm");
+        }
+    }
+    block.covariance.extend(covs);
+    let from = values
+        .iter()
+        .find(|v| v.method == "pmm")
+        .map_or(String::new(), |v| v.from.clone());
+    let names: Vec<&str> = found
+        .values
+        .iter()
+        .map(|(n, _)| n.rsplit('.').next().unwrap_or(n))
+        .collect();
+    let mut borrowed: Vec<&str> = found.borrowed.clone();
+    borrowed.extend(["mx", "x′P", "x′R", "l′R", "f_α"]);
+    Ok((
+        format!(
+            "from the {from}, the propeller at {} rev/s and the rudder at 0°: {}; borrowed from `{}`: {}",
+            crate::core::text::num_sig(rps, 4),
+            names.join(", "),
+            ctx.borrow_name,
+            borrowed.join(", ")
+        ),
+        Some(found.r_max),
+    ))
 }
 
 /// The block: identified values where the steps gave them, the borrowed model's
@@ -150,7 +245,7 @@ fn assemble(ctx: &Ctx, values: &[MmgValue], beta_range: [f64; 2]) -> MmgBlock {
             continue;
         }
         if let Some(p) = block.parameter_mut(&v.name) {
-            *p = Param::full(v.value, v.se, &v.from, "static");
+            *p = Param::full(v.value, v.se, &v.from, v.method);
         }
     }
     let t = &ctx.tests;
