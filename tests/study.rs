@@ -11,7 +11,9 @@ use pmm::simulate::{
     simulate, turning_metrics, Integrator, Maneuver, Rudder, RunOptions, ShipModel,
 };
 use pmm::studies::reduce::{self, Preset};
-use pmm::studies::sensitivity::{rank, replacement_study, select, RankOptions, Scenario, Weights};
+use pmm::studies::sensitivity::{
+    rank, replacement_study, select, RankOptions, Scenario, Target, Weights,
+};
 
 fn osv() -> Vec<CoefficientFile> {
     ["hull", "azimuth"]
@@ -49,8 +51,10 @@ fn thesis_turn() -> Scenario {
     }
 }
 
-fn names(v: &[&str]) -> Vec<Term> {
-    v.iter().map(|n| n.parse().unwrap()).collect()
+fn names(v: &[&str]) -> Vec<Target> {
+    v.iter()
+        .map(|n| Target::Term(n.parse::<Term>().unwrap()))
+        .collect()
 }
 
 const TAB_6_7: [&str; 6] = ["Yr", "Yrrr", "Yrdot", "Yrdotrr", "Yrrv", "Yvvr"];

@@ -88,6 +88,16 @@ fn compare_cmd(
     println!("A = {}\nB = {}", fa.name, fb.name);
     print!("{}", c.to_table(top));
     if let Some(dir) = out {
+        if fa.derivatives.is_empty() && fb.derivatives.is_empty() {
+            // Two MMG models: no increment (the MMG model is not a sum of terms) and no
+            // force–velocity polynomials to overlay.
+            let p = c.write_csv(dir)?;
+            eprintln!(
+                "wrote {} (two MMG models: no increment file, and no polynomial plots)",
+                p.display()
+            );
+            return Ok(());
+        }
         let [p, q] = c.write_files(dir, &increment(&fa, &fb))?;
         eprintln!("wrote {} and {}", p.display(), q.display());
         for w in

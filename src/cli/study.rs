@@ -237,6 +237,50 @@ pub struct ReduceCmd<'a> {
     pub out: &'a Path,
 }
 
+/// What a reduction kept, dropped and noted, for people.
+fn print_reduction(r: &Reduction, full: &CoefficientFile) {
+    if !full.derivatives.is_empty() || full.mmg.is_none() {
+        println!(
+            "kept {} of {} derivatives: {}",
+            r.kept.len(),
+            full.derivatives.len(),
+            r.kept.join(", ")
+        );
+    }
+    if let Some(b) = &full.mmg {
+        let all = b
+            .parameters()
+            .into_iter()
+            .filter(|(n, _)| !pmm::devices::mmg::is_dimension(n))
+            .count();
+        let zeroed = r
+            .dropped
+            .iter()
+            .filter(|d| d.name.starts_with("mmg."))
+            .count();
+        println!("kept {} of {all} MMG parameters", all - zeroed);
+    }
+    if !r.dropped.is_empty() {
+        println!(
+            "dropped: {}",
+            r.dropped
+                .iter()
+                .map(|d| d.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    if !r.absent.is_empty() {
+        println!(
+            "asked for but not in the model (left out): {}",
+            r.absent.join(", ")
+        );
+    }
+    for n in &r.notes {
+        println!("note: {n}");
+    }
+}
+
 pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), CliError> {
     let files = load_models(models, a)?;
     let sc = scenario(&files, a)?;
@@ -261,31 +305,7 @@ pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), 
     create_dir(c.out)?;
     let path = c.out.join("reduced.coefficients.json");
     r.file.write(&path).map_err(write_error(&path))?;
-    println!(
-        "kept {} of {} derivatives: {}",
-        r.kept.len(),
-        full.derivatives.len(),
-        r.kept.join(", ")
-    );
-    if !r.dropped.is_empty() {
-        println!(
-            "dropped: {}",
-            r.dropped
-                .iter()
-                .map(|d| d.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-    }
-    if !r.absent.is_empty() {
-        println!(
-            "asked for but not in the model (left out): {}",
-            r.absent.join(", ")
-        );
-    }
-    for n in &r.notes {
-        println!("note: {n}");
-    }
+    print_reduction(&r, &full);
     // How far the reduced model is from the full one: the turn ...
     let mut report = serde_json::json!({ "reduction": &r });
     let f = sc.turning_parameters(&full);

@@ -8,6 +8,12 @@
 //! the largest |force'| of configuration A in channel c over the four tests. The
 //! increment B − A is itself a coefficient set (`increment.coefficients.json`), so a
 //! model can be hull + increment.
+//!
+//! Sets with an `mmg` block add a row for each MMG parameter (B's block in A's prime
+//! system): its force change is the largest change of A's MMG force over the four
+//! tests' states and a rudder sweep when that parameter alone takes B's value, relative
+//! to A's channel amplitude over the same states (one parameter at a time, since the
+//! MMG model is not a sum of terms; there is no MMG increment).
 
 use crate::coefficients::{CoefficientFile, Derivative};
 use crate::core::terms::{Factor, MotionState, Term, Var};
@@ -72,6 +78,8 @@ pub struct Comparison {
     pub threshold: f64,
     /// The channel amplitudes F'_X, F'_Y, F'_N used.
     pub channel_amplitude: [f64; 3],
+    /// The channel amplitudes of A's MMG model (when A has an `mmg` block).
+    pub mmg_channel_amplitude: Option<[f64; 3]>,
 }
 
 /// The prime state of a test at phase θ.
@@ -152,8 +160,11 @@ pub fn incomparable(
     if let Some(why) = bad_threshold(threshold, front) {
         return Some(why);
     }
-    if a.speed_scaling != b.speed_scaling
-        || !crate::core::motion::same_speed(a.reference_speed, b.reference_speed)
+    // MMG-only sets are nondimensional with the instantaneous speed: any U0 compares.
+    let abkowitz = !a.derivatives.is_empty() || !b.derivatives.is_empty();
+    if abkowitz
+        && (a.speed_scaling != b.speed_scaling
+            || !crate::core::motion::same_speed(a.reference_speed, b.reference_speed))
     {
         return Some("the two sets differ in reference_speed or speed_scaling: compare sets of one prime system".into());
     }
@@ -213,12 +224,127 @@ pub fn compare(
             }
         })
         .collect();
+    let mmg = mmg_rows(a, b, amp, threshold);
+    let mmg_channel_amplitude = mmg.as_ref().map(|(c, _)| *c);
+    rows.extend(mmg.into_iter().flat_map(|(_, r)| r));
     rows.sort_by(|x, y| y.force_change.total_cmp(&x.force_change));
     Comparison {
         rows,
         threshold,
         channel_amplitude: channel,
+        mmg_channel_amplitude,
     }
+}
+
+/// A's MMG force `[X′, Y′, N′]` (pmm's prime at U0: ½ρL²U0², × L for N; hull,
+/// propeller, rudder, less the added masses' inertia) at the five tests' states: the
+/// four of [`test_state`] at δ = 0 and a rudder sweep δ = δ̂ cos θ straight ahead.
+fn mmg_forces(
+    model: &crate::devices::mmg::Mmg,
+    file: &CoefficientFile,
+    amp: &TestAmplitudes,
+) -> Vec<[f64; 3]> {
+    let (l, u0) = (file.ship.lpp, file.reference_speed);
+    let q = 0.5 * file.ship.rho * l * l * u0 * u0;
+    let n = model.rps(0.0);
+    let [mx, my, jz] = model.added;
+    let mut out = Vec::with_capacity(5 * 64);
+    for kind in 0..5 {
+        for i in 0..64 {
+            let theta = std::f64::consts::TAU * i as f64 / 64.0;
+            let (s, delta) = if kind < 4 {
+                (test_state(kind, amp, theta), 0.0)
+            } else {
+                (
+                    test_state(0, &TestAmplitudes { u: 0.0, ..*amp }, theta),
+                    amp.delta * theta.cos(),
+                )
+            };
+            let (u, v, r) = (u0 * (1.0 + s.du), s.v * u0, s.r * u0 / l);
+            let acc = u0 * u0 / l;
+            let f = model.state(u, v, r, delta, n).total();
+            out.push([
+                (f[0] - mx * s.udot * acc) / q,
+                (f[1] - my * s.vdot * acc) / q,
+                (f[2] - jz * s.rdot * acc / l) / (q * l),
+            ]);
+        }
+    }
+    out
+}
+
+/// The MMG rows (when A has an `mmg` block): each parameter of A's block (but the
+/// given dimensions), B's value in A's prime system, and as its force change the
+/// largest change of A's MMG force over the five tests' states when that one parameter
+/// takes B's value, relative to the channel's amplitude (A's largest |force′| over the
+/// same states). Returns (the channel amplitudes, the rows).
+fn mmg_rows(
+    a: &CoefficientFile,
+    b: &CoefficientFile,
+    amp: &TestAmplitudes,
+    threshold: f64,
+) -> Option<([f64; 3], Vec<Row>)> {
+    use crate::devices::mmg::{is_dimension, Mmg};
+    let ba = a.mmg.as_ref()?;
+    let prepare = |block: &crate::devices::mmg::MmgBlock| {
+        Mmg::new(block, a.ship.lpp, a.ship.rho, a.ship.draft).ok()
+    };
+    let base = mmg_forces(&prepare(ba)?, a, amp);
+    let mut channel = [0.0f64; 3];
+    for f in &base {
+        for c in 0..3 {
+            channel[c] = channel[c].max(f[c].abs());
+        }
+    }
+    let bb = b
+        .mmg
+        .as_ref()
+        .map(|bb| bb.in_prime(ba.prime, b.ship.lpp, b.ship.draft.unwrap_or(b.ship.lpp)));
+    let in_b: Vec<(String, crate::devices::mmg::Param)> = bb.as_ref().map_or(Vec::new(), |bb| {
+        bb.parameters()
+            .into_iter()
+            .map(|(n, p)| (n, p.clone()))
+            .collect()
+    });
+    let rows = ba
+        .parameters()
+        .into_iter()
+        .filter(|(n, _)| !is_dimension(n))
+        .map(|(name, pa)| {
+            let pb = in_b.iter().find(|(n, _)| *n == name).map(|(_, p)| p);
+            let (va, vb) = (pa.value(), pb.map_or(0.0, |p| p.value()));
+            let mut changed = ba.clone();
+            if let Some(p) = changed.parameter_mut(&name) {
+                *p = p.with_value(vb);
+            }
+            // A value B's model cannot take (a rate, a K_T that no longer crosses
+            // zero) changes the force without bound.
+            let force_change = match prepare(&changed) {
+                Some(m) => mmg_forces(&m, a, amp)
+                    .iter()
+                    .zip(&base)
+                    .flat_map(|(x, y)| {
+                        (0..3).map(move |c| (x[c] - y[c]).abs() / channel[c].max(f64::MIN_POSITIVE))
+                    })
+                    .fold(0.0, f64::max),
+                None => f64::INFINITY,
+            };
+            let beyond_noise = match (pa.se(), pb.and_then(|p| p.se())) {
+                (Some(sa), Some(sb)) => (vb - va).abs() > 2.0 * sa.hypot(sb),
+                _ => true,
+            };
+            Row {
+                name,
+                a: va,
+                b: vb,
+                difference: vb - va,
+                ratio: (va != 0.0).then(|| vb / va),
+                force_change,
+                significant: force_change > threshold && beyond_noise && va != vb,
+            }
+        })
+        .collect();
+    Some((channel, rows))
 }
 
 /// The increment B − A as a coefficient set (A's ship and conventions), so that
@@ -294,13 +420,23 @@ impl Comparison {
         dir: &std::path::Path,
         increment: &CoefficientFile,
     ) -> Result<[std::path::PathBuf; 2], crate::coefficients::WriteError> {
+        use crate::coefficients::WriteError;
+        let p = self.write_csv(dir)?;
+        let q = dir.join("increment.coefficients.json");
+        increment.write(&q).map_err(WriteError::at(&q))?;
+        Ok([p, q])
+    }
+
+    /// Writes `comparison.csv` alone into `dir` (created), atomically; returns its path.
+    pub fn write_csv(
+        &self,
+        dir: &std::path::Path,
+    ) -> Result<std::path::PathBuf, crate::coefficients::WriteError> {
         use crate::coefficients::{write_atomic, WriteError};
         std::fs::create_dir_all(dir).map_err(WriteError::at(dir))?;
         let p = dir.join("comparison.csv");
         write_atomic(&p, self.to_csv().as_bytes()).map_err(WriteError::at(&p))?;
-        let q = dir.join("increment.coefficients.json");
-        increment.write(&q).map_err(WriteError::at(&q))?;
-        Ok([p, q])
+        Ok(p)
     }
 
     /// `comparison.csv`: `name, a, b, difference, ratio, force_change, significant`.
@@ -321,28 +457,63 @@ impl Comparison {
         s
     }
 
-    /// A table for people (× 1e5, force change in %).
+    /// A table for people: the derivatives (× 1e5) and the MMG parameters (as they
+    /// are), each ranked by force change (in %).
     pub fn to_table(&self, top: usize) -> String {
-        let mut s = format!(
-            "derivatives ranked by the change of their force contribution (× 1e5; significant: > {:.0} % of the channel's amplitude and beyond 2σ where known)\n",
+        let (mmg, terms): (Vec<&Row>, Vec<&Row>) =
+            self.rows.iter().partition(|r| r.name.starts_with("mmg."));
+        let mut s = String::new();
+        let sig = format!(
+            "significant: > {:.0} % of the channel's amplitude and beyond 2σ where known",
             100.0 * self.threshold
         );
-        s.push_str(&format!(
-            "  {:<10} {:>12} {:>12} {:>12} {:>8} {:>9}  \n",
-            "term", "A", "B", "B − A", "B/A", "ΔF [%]"
-        ));
-        for r in self.rows.iter().take(top) {
+        if !terms.is_empty() {
             s.push_str(&format!(
-                "  {:<10} {:>12.3} {:>12.3} {:>12.3} {:>8} {:>9.2}  {}\n",
-                r.name,
-                r.a * 1e5,
-                r.b * 1e5,
-                r.difference * 1e5,
-                r.ratio.map_or("—".into(), |x| format!("{x:.3}")),
-                100.0 * r.force_change,
-                if r.significant { "significant" } else { "" }
+                "derivatives ranked by the change of their force contribution (× 1e5; {sig})\n"
             ));
+            table(&mut s, &terms[..terms.len().min(top)], &|x| {
+                format!("{:.3}", x * 1e5)
+            });
+        }
+        if !mmg.is_empty() {
+            s.push_str(&format!(
+                "MMG parameters ranked by the change of A's force when each alone takes B's value ({sig})\n"
+            ));
+            table(&mut s, &mmg[..mmg.len().min(top)], &|x| {
+                crate::core::text::num_sig(x, 4)
+            });
         }
         s
+    }
+}
+
+/// Rows of [`Comparison::to_table`], values written by `value`.
+fn table(s: &mut String, rows: &[&Row], value: &dyn Fn(f64) -> String) {
+    let w = rows
+        .iter()
+        .map(|r| r.name.chars().count())
+        .max()
+        .unwrap_or(4)
+        .max(10);
+    s.push_str(&format!(
+        "  {:<w$} {:>12} {:>12} {:>12} {:>8} {:>9}  \n",
+        "term", "A", "B", "B − A", "B/A", "ΔF [%]"
+    ));
+    for r in rows {
+        let change = if r.force_change.is_finite() {
+            format!("{:.2}", 100.0 * r.force_change)
+        } else {
+            "no model".into()
+        };
+        s.push_str(&format!(
+            "  {:<w$} {:>12} {:>12} {:>12} {:>8} {:>9}  {}\n",
+            r.name,
+            value(r.a),
+            value(r.b),
+            value(r.difference),
+            r.ratio.map_or("—".into(), |x| format!("{x:.3}")),
+            change,
+            if r.significant { "significant" } else { "" }
+        ));
     }
 }

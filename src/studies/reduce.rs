@@ -234,6 +234,15 @@ pub fn preset_keeping(
 /// noted. Devices are kept as they are.
 pub fn preset(files: &[CoefficientFile], preset: Preset) -> Result<Reduction, ReduceError> {
     let model = merge(files)?;
+    if model.derivatives.is_empty() && model.mmg.is_some() {
+        return Err(ReduceError::Missing {
+            what: format!(
+                "the model is an MMG model without derivatives, and the {} preset is an Abkowitz structure",
+                preset.name()
+            ),
+            fix: "reduce an MMG model by its sensitivity ranking (--from DIR/sensitivity.csv of pmm sensitivity)".into(),
+        });
+    }
     let terms = preset.terms();
     let device_thrust: f64 = model.azimuth_thrusters.iter().map(|t| t.x0).sum();
     if preset == Preset::Integrated && model.azimuth_thrusters.is_empty() {
@@ -333,11 +342,13 @@ pub fn read_ranking(path: &Path) -> Result<Vec<RankedName>, ReduceError> {
     for (i, (name, s)) in names.iter().zip(sig).enumerate() {
         let line = i + 1;
         let name = name.as_deref().unwrap_or("").trim();
-        if name.parse::<Term>().is_err() {
+        if name.parse::<Term>().is_err() && !name.starts_with("mmg.") {
             return Err(err(
                 line + 1,
-                format!("`{name}` in column `name` is not a derivative name"),
-                "use a name of spec §1",
+                format!(
+                    "`{name}` in column `name` is neither a derivative nor an MMG parameter name"
+                ),
+                "use a name of spec §1, or an MMG parameter such as mmg.hull.Yr",
             ));
         }
         let significant = match s.as_deref().map(str::trim) {
@@ -376,7 +387,7 @@ pub fn from_ranking(
     let model = merge(files)?;
     let ranked: Vec<(Term, bool)> = ranking
         .iter()
-        .map(|r| (r.name.parse().expect("checked on read"), r.significant))
+        .filter_map(|r| Some((r.name.parse().ok()?, r.significant)))
         .collect();
     let keep = |t: &Term| {
         always.contains(t)
@@ -406,7 +417,65 @@ pub fn from_ranking(
         .filter(|(t, _)| !has(&model, t))
         .map(|(t, _)| t.name())
         .collect();
+    reduce_mmg(&mut r, ranking);
     Ok(r)
+}
+
+/// The MMG part of a reduction by ranking: each hull term the ranking finds not
+/// significant is set to zero (and leaves the block's covariance). R′0, the linear
+/// terms Y′v, Y′r, N′v, N′r, the added masses, the propeller's and the rudder's
+/// parameters stay whatever their rank: the self-propulsion balance, the course
+/// stability and the rudder's force have no structure without them (a one-at-a-time
+/// ranking at ±10 % finds Y′v insignificant, yet the KVLCC2 without it diverges).
+fn reduce_mmg(r: &mut Reduction, ranking: &[RankedName]) {
+    let Some(block) = r.file.mmg.as_mut() else {
+        return;
+    };
+    let mut zeroed = Vec::new();
+    let mut held = Vec::new();
+    for rn in ranking
+        .iter()
+        .filter(|rn| rn.name.starts_with("mmg.") && !rn.significant)
+    {
+        let structural = ["R0", "Yv", "Yr", "Nv", "Nr"].map(|k| format!("mmg.hull.{k}"));
+        let droppable = rn.name.starts_with("mmg.hull.") && !structural.contains(&rn.name);
+        let Some(p) = block.parameter_mut(&rn.name) else {
+            r.absent.push(rn.name.clone());
+            continue;
+        };
+        if !droppable {
+            held.push(rn.name.clone());
+        } else if p.value() != 0.0 {
+            r.dropped.push(Dropped {
+                name: rn.name.clone(),
+                nd: p.value(),
+            });
+            *p = crate::devices::mmg::Param::full(
+                0.0,
+                None,
+                "not significant in the sensitivity ranking",
+                "dropped",
+            );
+            zeroed.push(rn.name.clone());
+        }
+    }
+    for c in &mut block.covariance {
+        let keep: Vec<usize> = (0..c.names.len())
+            .filter(|&i| !zeroed.contains(&c.names[i]))
+            .collect();
+        c.matrix = keep
+            .iter()
+            .map(|&i| keep.iter().map(|&j| c.matrix[i][j]).collect())
+            .collect();
+        c.names = keep.iter().map(|&i| c.names[i].clone()).collect();
+    }
+    block.covariance.retain(|c| !c.names.is_empty());
+    if !held.is_empty() {
+        r.notes.push(format!(
+            "kept although not significant (an MMG model has no structure without them): {}",
+            held.join(", ")
+        ));
+    }
 }
 
 #[cfg(test)]

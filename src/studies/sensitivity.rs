@@ -178,51 +178,58 @@ impl Scenario {
 
 /// Which derivatives a study takes: names (any spelling) and groups `F-vars`, e.g.
 /// `Y-r` = every Y term with r or ṙ in it, `N-vr` = every N term with v, v̇, r or ṙ.
-pub fn select(model: &CoefficientFile, items: &[String]) -> Result<Vec<Term>, SensitivityError> {
+pub fn select(model: &CoefficientFile, items: &[String]) -> Result<Vec<Target>, SensitivityError> {
     let terms: Vec<Term> = model
         .derivatives
         .keys()
         .map(|n| n.parse().expect("merged files hold valid names"))
         .collect();
-    let mut out: Vec<Term> = Vec::new();
-    let push = |out: &mut Vec<Term>, t: &Term| {
-        if !out.contains(t) {
-            out.push(t.clone());
+    let mmg: Vec<String> = model.mmg.as_ref().map_or(Vec::new(), |b| {
+        b.parameters()
+            .into_iter()
+            .map(|(n, _)| n)
+            .filter(|n| !crate::devices::mmg::is_dimension(n))
+            .collect()
+    });
+    let mut out: Vec<Target> = Vec::new();
+    let push = |out: &mut Vec<Target>, t: Target| {
+        if !out.contains(&t) {
+            out.push(t);
         }
     };
     for item in items {
         let item = item.trim();
-        if let Some((f, vars)) = item.split_once('-') {
-            let force = match f {
-                "X" => Force::X,
-                "Y" => Force::Y,
-                "N" => Force::N,
-                _ => {
-                    return Err(SensitivityError::Selection(format!(
-                        "group `{item}`: the force must be X, Y or N, e.g. Y-r"
-                    )))
-                }
-            };
-            let mut want = Vec::new();
-            for c in vars.chars() {
-                match c {
-                    'u' => want.extend([Var::U, Var::Udot]),
-                    'v' => want.extend([Var::V, Var::Vdot]),
-                    'r' => want.extend([Var::R, Var::Rdot]),
-                    'd' => want.push(Var::D),
-                    _ => {
-                        return Err(SensitivityError::Selection(format!(
-                            "group `{item}`: variables are letters of u, v, r, d (δ), e.g. Y-r"
-                        )))
-                    }
-                }
-            }
-            let before = out.len();
-            for t in terms
+        if item.starts_with("mmg.") {
+            let group = format!("{item}.");
+            let found: Vec<&String> = mmg
                 .iter()
-                .filter(|t| t.force() == force && t.factors().iter().any(|f| want.contains(&f.var)))
-            {
-                push(&mut out, t);
+                .filter(|n| *n == item || n.starts_with(&group))
+                .collect();
+            if found.is_empty() {
+                return Err(SensitivityError::Selection(if mmg.is_empty() {
+                    format!("`{item}`: the model has no MMG block")
+                } else {
+                    format!(
+                        "`{item}` is neither an MMG parameter of the model nor a group of them (mmg.hull, mmg.added_mass, mmg.propeller, mmg.rudder); the model has {}",
+                        mmg.join(", ")
+                    )
+                }));
+            }
+            for n in found {
+                push(&mut out, Target::Mmg(n.clone()));
+            }
+        } else if let Some((f, vars)) = item.split_once('-') {
+            let before = out.len();
+            for t in group(&terms, item, f, vars)? {
+                push(&mut out, Target::Term(t));
+            }
+            // The MMG hull's terms of that force in those variables (Y-r: Y′r, Y′vvr, …).
+            for n in mmg.iter().filter(|n| {
+                n.strip_prefix("mmg.hull.")
+                    .and_then(|k| k.strip_prefix(f))
+                    .is_some_and(|rest| rest.chars().any(|c| vars.contains(c)))
+            }) {
+                push(&mut out, Target::Mmg(n.clone()));
             }
             if out.len() == before {
                 return Err(SensitivityError::Selection(format!(
@@ -231,7 +238,14 @@ pub fn select(model: &CoefficientFile, items: &[String]) -> Result<Vec<Term>, Se
             }
         } else {
             let t: Term = item.parse().map_err(|e| {
-                SensitivityError::Selection(format!("`{item}`: {e}; use a name of spec §1"))
+                SensitivityError::Selection(format!(
+                    "`{item}`: {e}; use a name of spec §1{}",
+                    if mmg.is_empty() {
+                        ""
+                    } else {
+                        ", or an MMG parameter such as mmg.hull.Yr"
+                    }
+                ))
             })?;
             if !terms.contains(&t) {
                 return Err(SensitivityError::Selection(format!(
@@ -244,10 +258,43 @@ pub fn select(model: &CoefficientFile, items: &[String]) -> Result<Vec<Term>, Se
                         .join(", ")
                 )));
             }
-            push(&mut out, &t);
+            push(&mut out, Target::Term(t));
         }
     }
     Ok(out)
+}
+
+/// The derivatives of a group `F-vars` (`Y-r`: Y's derivatives in r and ṙ).
+fn group(terms: &[Term], item: &str, f: &str, vars: &str) -> Result<Vec<Term>, SensitivityError> {
+    let force = match f {
+        "X" => Force::X,
+        "Y" => Force::Y,
+        "N" => Force::N,
+        _ => {
+            return Err(SensitivityError::Selection(format!(
+                "group `{item}`: the force must be X, Y or N, e.g. Y-r"
+            )))
+        }
+    };
+    let mut want = Vec::new();
+    for c in vars.chars() {
+        match c {
+            'u' => want.extend([Var::U, Var::Udot]),
+            'v' => want.extend([Var::V, Var::Vdot]),
+            'r' => want.extend([Var::R, Var::Rdot]),
+            'd' => want.push(Var::D),
+            _ => {
+                return Err(SensitivityError::Selection(format!(
+                    "group `{item}`: variables are letters of u, v, r, d (δ), e.g. Y-r"
+                )))
+            }
+        }
+    }
+    Ok(terms
+        .iter()
+        .filter(|t| t.force() == force && t.factors().iter().any(|f| want.contains(&f.var)))
+        .cloned()
+        .collect())
 }
 
 /// Options of a ranking.
@@ -308,18 +355,56 @@ pub struct Ranking {
     pub rows: Vec<RankRow>,
 }
 
-/// What a ranking perturbs: a derivative, or an MMG parameter by its covariance name.
-enum Target {
+/// What a ranking perturbs or a replacement takes: a derivative, or an MMG parameter by
+/// its covariance name (`mmg.hull.Yr`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Target {
+    /// A derivative of the Abkowitz family.
     Term(Term),
+    /// An MMG parameter.
     Mmg(String),
+}
+
+impl Target {
+    /// Its name as files write it.
+    pub fn name(&self) -> String {
+        match self {
+            Target::Term(t) => t.name(),
+            Target::Mmg(n) => n.clone(),
+        }
+    }
+
+    /// Its value in `model` (0 where the model lacks it).
+    pub fn value_in(&self, model: &CoefficientFile) -> f64 {
+        match self {
+            Target::Term(t) => model.derivatives.get(&t.name()).map_or(0.0, |d| d.nd),
+            Target::Mmg(n) => model
+                .mmg
+                .as_ref()
+                .and_then(|b| b.parameters().into_iter().find(|(m, _)| m == n))
+                .map_or(0.0, |(_, p)| p.value()),
+        }
+    }
+}
+
+impl std::fmt::Display for Target {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
+impl From<Term> for Target {
+    fn from(t: Term) -> Self {
+        Target::Term(t)
+    }
 }
 
 /// What `rank` perturbs: `terms`, or all of the model when empty (every derivative, and
 /// every MMG parameter but the given dimensions, a diameter, an area, a span, and those
 /// at zero).
-fn targets(model: &CoefficientFile, terms: &[Term]) -> Vec<Target> {
+fn targets(model: &CoefficientFile, terms: &[Target]) -> Vec<Target> {
     if !terms.is_empty() {
-        return terms.iter().cloned().map(Target::Term).collect();
+        return terms.to_vec();
     }
     let mut t: Vec<Target> = model
         .derivatives
@@ -375,7 +460,7 @@ pub fn scaled(model: &CoefficientFile, term: &Term, factor: f64) -> CoefficientF
 /// Mucha's method. `progress(done, total)` is called after each run.
 pub fn rank(
     files: &[CoefficientFile],
-    terms: &[Term],
+    terms: &[Target],
     scenario: &Scenario,
     opts: &RankOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
@@ -635,36 +720,59 @@ pub struct Replacement {
     pub terms: Vec<Replaced>,
 }
 
-/// The model with `terms` taken from `donor` (absent there: 0).
+/// The model with `terms` taken from `donor` (absent there: 0; an MMG parameter the
+/// donor lacks keeps the model's value).
 pub fn replaced(
     model: &CoefficientFile,
     donor: &CoefficientFile,
-    terms: &[Term],
+    terms: &[Target],
 ) -> (CoefficientFile, Vec<Replaced>) {
     let mut m = model.clone();
-    let donor_value = |t: &Term| {
-        donor
-            .derivatives
-            .iter()
-            .find(|(n, _)| n.parse::<Term>().ok().as_ref() == Some(t))
-            .map_or(0.0, |(_, d)| d.nd)
-    };
     let mut log = Vec::new();
+    // The donor's MMG block in the model's prime system (MMG's L·d or pmm's L²).
+    let donor_block = donor.mmg.as_ref().map(|b| match &m.mmg {
+        Some(own) => b.in_prime(
+            own.prime,
+            donor.ship.lpp,
+            donor.ship.draft.unwrap_or(donor.ship.lpp),
+        ),
+        None => b.clone(),
+    });
     for t in terms {
         let name = t.name();
-        let after = donor_value(t);
-        let before = m.derivatives.get(&name).map_or(0.0, |d| d.nd);
-        let scale = t.prime_scale(m.ship.rho, m.ship.lpp, m.reference_speed);
-        m.derivatives.insert(
-            name.clone(),
-            Derivative {
-                nd: after,
-                si: Some(after * scale),
-                se: None,
-                from: Some(donor.name.clone()),
-                method: Some("replaced".into()),
-            },
-        );
+        let before = t.value_in(&m);
+        let after = match t {
+            Target::Term(term) => {
+                let after = t.value_in(donor);
+                let scale = term.prime_scale(m.ship.rho, m.ship.lpp, m.reference_speed);
+                m.derivatives.insert(
+                    name.clone(),
+                    Derivative {
+                        nd: after,
+                        si: Some(after * scale),
+                        se: None,
+                        from: Some(donor.name.clone()),
+                        method: Some("replaced".into()),
+                    },
+                );
+                after
+            }
+            Target::Mmg(n) => {
+                let from_donor = donor_block
+                    .as_ref()
+                    .and_then(|b| b.parameters().into_iter().find(|(k, _)| k == n))
+                    .map(|(_, p)| p.clone());
+                let own = m.mmg.as_mut().and_then(|b| b.parameter_mut(n));
+                match (own, from_donor) {
+                    (Some(p), Some(d)) => {
+                        let v = d.value();
+                        *p = crate::devices::mmg::Param::full(v, d.se(), &donor.name, "replaced");
+                        v
+                    }
+                    _ => before,
+                }
+            }
+        };
         log.push(Replaced {
             name,
             before,
@@ -679,7 +787,7 @@ pub fn replaced(
 pub fn replacement_study(
     files: &[CoefficientFile],
     donor: &[CoefficientFile],
-    terms: &[Term],
+    terms: &[Target],
     scenario: &Scenario,
     weights: &Weights,
 ) -> Result<Replacement, SensitivityError> {
