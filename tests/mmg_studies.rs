@@ -227,3 +227,51 @@ fn reduce_zeroes_the_insignificant_hull_terms_and_keeps_the_structure() {
     );
     assert!(!dir.path().join("preset").exists());
 }
+
+#[test]
+fn pmm_run_carries_the_mmg_model_through_every_stage() {
+    let dir = tempfile::tempdir().unwrap();
+    // The campaign gives the model's mass but not its yaw inertia: a --with file does.
+    let (m, l) = (3123.0, 6.8927);
+    let mass = json!({
+        "format": "pmm-coefficients/1",
+        "name": "KVLCC2 model, mass and inertia (hmri-model.json)",
+        "ship": {"lpp": l, "rho": 1000.0, "mass": m, "izz": m * (0.253f64 * l).powi(2) + m * (0.035f64 * l).powi(2), "xg": 0.035 * l},
+        "reference_speed": 1.1702,
+        "derivatives": {}
+    });
+    let with = write(dir.path(), "mass.json", &mass);
+    let out = dir.path().join("run");
+    let a = pmm()
+        .args(["run", "fixtures/kvlcc2/campaign.json", "--with"])
+        .arg(&with)
+        .arg("--out")
+        .arg(&out)
+        .current_dir(root())
+        .assert();
+    let said = stdout(&a) + &stderr(&a);
+    // The Abkowitz set's turn diverges, so the run is not valid (exit 3); the MMG model
+    // is simulated, ranked and studied beside it.
+    assert_eq!(a.get_output().status.code(), Some(3), "{said}");
+    let identified = read(&out.join("identify/appended.mmg.coefficients.json"));
+    assert!(
+        identified["mmg"]["rudder"]["epsilon"]["se"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    assert!(out.join("identify/appended.mmg.diagnostics.json").exists());
+    assert!(
+        out.join("simulate/appended.mmg/metrics.json").exists(),
+        "{said}"
+    );
+    let run = read(&out.join("run.json"));
+    let text = serde_json::to_string(&run).unwrap();
+    assert!(text.contains("appended.mmg"), "{text}");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("appended.mmg: sensitivity ranking"),
+        "{report}"
+    );
+    assert!(report.contains("mmg.rudder.epsilon"), "{report}");
+}

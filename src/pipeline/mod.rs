@@ -264,15 +264,20 @@ pub fn run(
     let configs: Vec<String> = files.keys().cloned().collect();
     progress("compare");
     compare_stage(&mut cx, &files, &configs, opts, &mut res);
-    // The maneuver model of each configuration: identified + the extra files.
-    let models: Vec<(String, Vec<CoefficientFile>)> = configs
+    // The maneuver model of each configuration: identified + the extra files; the MMG
+    // model of a configuration with `static_table.mmg` is one more, `<config>.mmg`.
+    let with_extra = |f: &CoefficientFile| {
+        let mut v = vec![f.clone()];
+        v.extend(opts.extra.iter().cloned());
+        v
+    };
+    let mut models: Vec<(String, Vec<CoefficientFile>)> = configs
         .iter()
-        .map(|c| {
-            let mut v = vec![files[c].clone()];
-            v.extend(opts.extra.iter().cloned());
-            (c.clone(), v)
-        })
+        .map(|c| (c.clone(), with_extra(&files[c])))
         .collect();
+    for (c, f) in report.mmg_files(&campaign) {
+        models.push((format!("{c}.mmg"), with_extra(&f)));
+    }
     progress("simulate");
     let Some((models, skipped)) = simulate_stage(&mut cx, models, opts, &mut res) else {
         return finish(cx, Some((&campaign, &report)), &res, opts, campaign_path);
@@ -342,6 +347,21 @@ fn identify_stage(cx: &mut Ctx, campaign_path: &Path) -> Option<(Campaign, Ident
                                     &config,
                                     crate::present::table::TableFormat::Markdown,
                                 ),
+                                &mut outputs,
+                            )?;
+                        }
+                    }
+                    // The MMG model of each configuration with `static_table.mmg`.
+                    for (config, file) in o.report.mmg_files(&c) {
+                        cx.write(
+                            &format!("identify/{config}.mmg.coefficients.json"),
+                            &serde_json::to_string_pretty(&file).expect("json"),
+                            &mut outputs,
+                        )?;
+                        if let Some(fit) = o.report.mmg.iter().find(|m| m.config == config) {
+                            cx.write(
+                                &format!("identify/{config}.mmg.diagnostics.json"),
+                                &serde_json::to_string_pretty(fit).expect("json"),
                                 &mut outputs,
                             )?;
                         }
@@ -584,9 +604,34 @@ fn reduce_stage(
                 Preset::BareHull
             }
         });
+        let full = merge(fs).map_err(|e| e.to_string());
+        let mmg_only = full
+            .as_ref()
+            .is_ok_and(|f| f.derivatives.is_empty() && f.mmg.is_some());
         let r = (|| -> Result<_, String> {
-            let red = preset(fs, p).map_err(|e| e.to_string())?;
-            let full = merge(fs).map_err(|e| e.to_string())?;
+            // An MMG model has no thesis preset: its ranking says what to drop.
+            let red = if mmg_only {
+                let ranking = res
+                    .ranked
+                    .iter()
+                    .find(|(c, _)| c == config)
+                    .ok_or("an MMG model is reduced by its ranking, and it has none")?;
+                // Several passes (±p) give several rows: significant in any counts.
+                let mut names: Vec<crate::studies::reduce::RankedName> = Vec::new();
+                for r in &ranking.1.rows {
+                    match names.iter_mut().find(|n| n.name == r.name) {
+                        Some(n) => n.significant |= r.significant,
+                        None => names.push(crate::studies::reduce::RankedName {
+                            name: r.name.clone(),
+                            significant: r.significant,
+                        }),
+                    }
+                }
+                crate::studies::reduce::from_ranking(fs, &names, &[]).map_err(|e| e.to_string())?
+            } else {
+                preset(fs, p).map_err(|e| e.to_string())?
+            };
+            let full = full?;
             let f = opts
                 .scenario
                 .turning_parameters(&full)
@@ -607,7 +652,7 @@ fn reduce_stage(
                 &mut outs,
             )?;
             let j = serde_json::json!({
-                "preset": p,
+                "preset": if mmg_only { None } else { Some(p) },
                 "reduction": &red,
                 "turning": {"full": f, "reduced": g, "deviation": Deviation::between(&g, &f, &opts.rank.weights)},
                 "reconstruction": nrms,
