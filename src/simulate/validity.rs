@@ -138,9 +138,42 @@ impl RunValidity {
     }
 }
 
+/// What an envelope range bounds, decided once from its key (the per-sample check
+/// then compares no strings).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Bound {
+    /// Δu′, v′, r′, δ: the identified terms' envelope.
+    U,
+    V,
+    R,
+    D,
+    /// The tunnel thrusters' ship speed.
+    Speed,
+    /// The azimuth thrusters' advance ratio.
+    J,
+    /// The MMG rudder's β_R.
+    BetaR,
+}
+
+impl Bound {
+    fn of(key: &str) -> Bound {
+        match key {
+            "u" => Bound::U,
+            "v" => Bound::V,
+            "r" => Bound::R,
+            "U" => Bound::Speed,
+            "J" => Bound::J,
+            "bR" => Bound::BetaR,
+            _ => Bound::D,
+        }
+    }
+}
+
 /// Tracks a run against the envelope.
 pub(super) struct EnvelopeTracker {
     ranges: Vec<(&'static str, [f64; 2])>,
+    /// Each range's [`Bound`], in the order of `ranges`.
+    bounds: Vec<Bound>,
     first: Vec<Option<f64>>,
     peak: Vec<f64>,
     outside: Vec<usize>,
@@ -185,6 +218,7 @@ impl EnvelopeTracker {
         }
         let n = ranges.len();
         EnvelopeTracker {
+            bounds: ranges.iter().map(|(k, _)| Bound::of(k)).collect(),
             ranges,
             first: vec![None; n],
             peak: vec![0.0; n],
@@ -219,23 +253,23 @@ impl EnvelopeTracker {
             }
         }
         let mut any = false;
-        for (i, (k, [lo, hi])) in self.ranges.iter().enumerate() {
-            let x = match *k {
+        for (i, ((_, [lo, hi]), b)) in self.ranges.iter().zip(&self.bounds).enumerate() {
+            let x = match *b {
                 // The identified terms' envelope, where they carry any force.
-                "u" | "v" | "r" | "d" if w == 0.0 => continue,
-                "u" => (s.u - model.u0) / us,
-                "v" => s.v / us_vr,
-                "r" => s.r * model.lpp / us_vr,
-                "U" => s.u.hypot(s.v),
-                "J" => match open_water_j(model, s, [*lo, *hi]) {
+                Bound::U | Bound::V | Bound::R | Bound::D if w == 0.0 => continue,
+                Bound::U => (s.u - model.u0) / us,
+                Bound::V => s.v / us_vr,
+                Bound::R => s.r * model.lpp / us_vr,
+                Bound::Speed => s.u.hypot(s.v),
+                Bound::J => match open_water_j(model, s, [*lo, *hi]) {
                     Some(j) => j,
                     None => continue,
                 },
-                "bR" => match &model.mmg {
+                Bound::BetaR => match &model.mmg {
                     Some(m) => m.beta_r(s.u, s.v, s.r).to_degrees(),
                     None => continue,
                 },
-                _ => s.delta,
+                Bound::D => s.delta,
             };
             // A step past a bound by 1e-4 of the range (a rudder's brief push ahead at
             // execute) is not a motion the tests missed.
