@@ -249,7 +249,7 @@ fn binary_columns(
     table_err: &dyn Fn(String, &str) -> IngestError,
 ) -> Result<(Vec<String>, Vec<Option<Vec<f64>>>, Vec<String>), IngestError> {
     let t = crate::ingest::tank::read_channels(file, format, &[])
-        .map_err(|e| table_err(e, "check the file"))?;
+        .map_err(|e| table_err(e.problem, "check the file"))?;
     let mut names = Vec::new();
     let mut values = Vec::new();
     let mut notes = Vec::new();

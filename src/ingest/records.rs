@@ -220,7 +220,8 @@ pub(super) fn channel_table(
     };
     let (df, first_line) = match format {
         RecordFormat::Tdms | RecordFormat::Mat => {
-            return crate::ingest::tank::read_channels(path, format, mat_columns).map_err(err)
+            return crate::ingest::tank::read_channels(path, format, mat_columns)
+                .map_err(|e| err(e.problem))
         }
         RecordFormat::Csv => {
             let headers =

@@ -44,8 +44,21 @@ pub fn looks_combined(s: &str) -> bool {
     s.contains('*') || s.contains('`') || s.contains(" + ") || s.contains(" - ")
 }
 
+/// Why a channel combination cannot be read or expanded.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{problem}")]
+pub struct ExprError {
+    /// What is wrong and where (the character, the circle, the unknown name).
+    pub problem: String,
+}
+
 /// Parses `[+|-] [number *] name (± [number *] name)*`. The error says where and what.
-pub fn parse(text: &str) -> Result<Combination, String> {
+pub fn parse(text: &str) -> Result<Combination, ExprError> {
+    parse_text(text).map_err(|problem| ExprError { problem })
+}
+
+/// [`parse`], its error a message.
+fn parse_text(text: &str) -> Result<Combination, String> {
     let b: Vec<char> = text.chars().collect();
     let mut i = 0;
     let mut out = Combination { terms: Vec::new() };
@@ -149,6 +162,14 @@ fn read_name(b: &[char], i: &mut usize) -> Result<String, String> {
 pub fn expand(
     c: &Combination,
     defs: &BTreeMap<String, Combination>,
+) -> Result<Combination, ExprError> {
+    expand_text(c, defs).map_err(|problem| ExprError { problem })
+}
+
+/// [`expand`], its error a message.
+fn expand_text(
+    c: &Combination,
+    defs: &BTreeMap<String, Combination>,
 ) -> Result<Combination, String> {
     let mut out = Combination { terms: Vec::new() };
     let mut stack = Vec::new();
@@ -201,7 +222,10 @@ mod tests {
             vec![(-2.0, "Fy aft [N]".into()), (1.0 - 1e-3, "x".into())]
         );
         assert_eq!(parse("-Fy").unwrap().terms, vec![(-1.0, "Fy".into())]);
-        assert!(parse("g/ch 1").unwrap_err().contains("expected + or -"));
+        assert!(parse("g/ch 1")
+            .unwrap_err()
+            .problem
+            .contains("expected + or -"));
         for bad in ["", "a +", "2 ch", "`a", "a * b", "1e*a", "``"] {
             assert!(parse(bad).is_err(), "{bad}");
         }
@@ -217,6 +241,6 @@ mod tests {
         assert_eq!(e.terms, vec![(3.0, "a".into()), (0.5, "b".into())]);
         defs.insert("a".to_string(), Combination::single("g"));
         let err = expand(&Combination::single("g"), &defs).unwrap_err();
-        assert!(err.contains("g → f → a → g"), "{err}");
+        assert!(err.problem.contains("g → f → a → g"), "{err}");
     }
 }

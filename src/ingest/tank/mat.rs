@@ -13,7 +13,7 @@
 //! Written here rather than taken from a crate: `matfile` reads numeric arrays only,
 //! so the struct fields tanks save (`data.Fy`) would be lost.
 
-use super::table::ChannelTable;
+use super::table::{ChannelTable, TankFileError};
 use std::io::Read;
 
 /// The most bytes one compressed variable may inflate to (1 GiB).
@@ -160,7 +160,18 @@ fn numbers(kind: u32, d: &[u8], big: bool) -> Result<Vec<f64>, String> {
 }
 
 /// Reads a MAT file's channels; `columns` names the columns of 2-D matrices.
-pub fn read_mat(b: &[u8], columns: &[(String, Vec<String>)]) -> Result<ChannelTable, String> {
+pub fn read_mat(
+    b: &[u8],
+    columns: &[(String, Vec<String>)],
+) -> Result<ChannelTable, TankFileError> {
+    read(b, columns).map_err(|problem| TankFileError {
+        format: "MAT",
+        problem,
+    })
+}
+
+/// [`read_mat`], its error a message.
+fn read(b: &[u8], columns: &[(String, Vec<String>)]) -> Result<ChannelTable, String> {
     if b.len() < 128 || !b.starts_with(b"MATLAB ") {
         return Err(
             "not a MATLAB 5 to 7 MAT-file (it does not start with a 128-byte `MATLAB` header)"
@@ -431,6 +442,6 @@ mod tests {
         }
         let mut h = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, HDF5 schema".to_vec();
         h.resize(128, b' ');
-        assert!(read_mat(&h, &[]).unwrap_err().contains("-v7"));
+        assert!(read_mat(&h, &[]).unwrap_err().problem.contains("-v7"));
     }
 }

@@ -19,8 +19,9 @@ pub mod table;
 pub mod tdms;
 
 pub use expr::Combination;
+pub use expr::ExprError;
 pub use measured::{Estimate, MeasuredMotion};
 pub use read::{read_channels, read_tank, TankRecord};
 pub(in crate::ingest) use spec::parse_tank;
 pub use spec::{MotionChannel, MotionKey, MotionSource, TankSpec, Tare};
-pub use table::{ChannelTable, Waveform};
+pub use table::{ChannelTable, TankFileError, Waveform};

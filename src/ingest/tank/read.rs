@@ -4,7 +4,7 @@
 use super::expr::Combination;
 use super::measured::{measure, MeasuredMotion};
 use super::spec::{MotionKey, TankSpec, Tare};
-use super::table::ChannelTable;
+use super::table::{ChannelTable, TankFileError};
 use crate::ingest::{IngestError, RecordFormat, RunSpec};
 use std::path::Path;
 
@@ -22,25 +22,27 @@ pub struct TankRecord {
     pub measured: Option<MeasuredMotion>,
 }
 
-/// The numeric channels of a record file of `format` (CSV and Parquet: only `names`,
-/// when given; all otherwise). The error is for people.
+/// The numeric channels of a record file of a tank `format` (TDMS or MAT).
 pub fn read_channels(
     path: &Path,
     format: RecordFormat,
     mat_columns: &[(String, Vec<String>)],
-) -> Result<ChannelTable, String> {
+) -> Result<ChannelTable, TankFileError> {
     let bytes = || {
         crate::core::strict::regular_file(path)
             .and_then(|_| std::fs::read(path))
-            .map_err(|e| format!("cannot read: {}", crate::core::strict::io_text(&e)))
+            .map_err(|e| TankFileError {
+                format: format.name(),
+                problem: format!("cannot read: {}", crate::core::strict::io_text(&e)),
+            })
     };
     match format {
         RecordFormat::Tdms => super::tdms::read_tdms(&bytes()?),
         RecordFormat::Mat => super::mat::read_mat(&bytes()?, mat_columns),
-        _ => Err(format!(
-            "{} files are read by the record reader",
-            format.name()
-        )),
+        _ => Err(TankFileError {
+            format: format.name(),
+            problem: format!("{} files are read by the record reader", format.name()),
+        }),
     }
 }
 

@@ -173,7 +173,7 @@ pub(in crate::ingest) fn parse_tank(
             .map_err(|why| ctx.err(&format!("columns.{key}"), Some(&Value::from(text)), &format!("cannot be read: {why}"), "write terms `[+|-] [number *] name`, names with spaces or operators in backticks"))
             .ok()?;
         let e = expr::expand(&c, &defs)
-            .map_err(|why| ctx.err(&format!("columns.{key}"), Some(&Value::from(text)), &why, "define each channel in terms of the file's columns or of other channels, without a circle"))
+            .map_err(|why| ctx.err(&format!("columns.{key}"), Some(&Value::from(text)), &why.problem, "define each channel in terms of the file's columns or of other channels, without a circle"))
             .ok()?;
         Some((c, e))
     };
@@ -320,7 +320,7 @@ fn parse_channels(
     }
     for name in defs.keys() {
         if let Err(why) = expr::expand(&Combination::single(name), &defs) {
-            ctx.err(&format!("channels.{name}"), None, &why, "define each channel in terms of the file's columns or of other channels, without a circle");
+            ctx.err(&format!("channels.{name}"), None, &why.problem, "define each channel in terms of the file's columns or of other channels, without a circle");
             break;
         }
     }

@@ -54,3 +54,14 @@ impl ChannelTable {
         }
     }
 }
+
+/// Why a record file of a tank format (TDMS, MAT) cannot be read.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{problem}")]
+pub struct TankFileError {
+    /// The format's name (`TDMS`, `MAT`, or the record's format when it is not one).
+    pub format: &'static str,
+    /// What is wrong and where (byte offsets, variable and channel names), and the fix
+    /// where there is one.
+    pub problem: String,
+}

@@ -13,7 +13,7 @@
 //! Written here rather than taken from a crate: `tdms-rs` reads from a path only and
 //! sizes buffers by the file's counts; `tdms` returns raw bytes for most types.
 
-use super::table::{ChannelTable, Waveform};
+use super::table::{ChannelTable, TankFileError, Waveform};
 
 const TOC_META: u32 = 1 << 1;
 const TOC_NEW_LIST: u32 = 1 << 2;
@@ -154,7 +154,15 @@ fn split_path(p: &str) -> Vec<String> {
 }
 
 /// Reads a TDMS file's numeric channels as `group/channel`, with their waveform timing.
-pub fn read_tdms(b: &[u8]) -> Result<ChannelTable, String> {
+pub fn read_tdms(b: &[u8]) -> Result<ChannelTable, TankFileError> {
+    read(b).map_err(|problem| TankFileError {
+        format: "TDMS",
+        problem,
+    })
+}
+
+/// [`read_tdms`], its error a message.
+fn read(b: &[u8]) -> Result<ChannelTable, String> {
     let mut objects: Vec<Object> = Vec::new();
     let mut list: Vec<usize> = Vec::new();
     let mut at = 0usize;
@@ -481,6 +489,7 @@ mod tests {
         }
         assert!(read_tdms(b"PAR1....")
             .unwrap_err()
+            .problem
             .contains("not a TDMS file"));
     }
 }
