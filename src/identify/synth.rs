@@ -6,7 +6,8 @@
 //! Forces are hydrodynamic (what CFD reports): `F = Σ T_si · monomial(Δu, v, r, u̇, v̇, ṙ)`
 //! with `Δu = (U − U0) + û cos θ` (the set's fixed-speed expansion about U0). A set with
 //! an `mmg` block is evaluated as the MMG model instead: hull, propeller at the block's
-//! rate, rudder at 0°, less the added masses' inertia ([`crate::devices::mmg::Mmg`]).
+//! rate, rudder at 0°, less the added masses' inertia
+//! ([`crate::devices::mmg::Mmg::hydrodynamic`]).
 //! Imperfections are added to the ship-frame forces, per channel, scaled by that
 //! channel's RMS over the record: noise `N(0, (noise·rms)²)`, transient
 //! `transient·rms·e^(−t/τ)`, ripple `ripple·rms·sin(2πf t + cπ/3)` for channel c = 0, 1, 2;
@@ -397,7 +398,12 @@ pub fn synthesize(
         for &t in &times {
             let mut s = motion.state(t);
             let f = match &mmg {
-                Some(m) => mmg_forces(m, p.speed, &s, t),
+                Some(m) => m.hydrodynamic(
+                    (p.speed + s.du, s.v, s.r),
+                    0.0,
+                    m.rps(t),
+                    [s.udot, s.vdot, s.rdot],
+                ),
                 None => {
                     s.du += p.speed - u0;
                     model.forces(&s)
@@ -471,24 +477,6 @@ fn record_csv(
         );
     }
     csv
-}
-
-/// The MMG model's hydrodynamic force on the captive body at a motion state: hull,
-/// propeller (at the block's rate at t) and rudder (δ = 0), the added masses' Coriolis
-/// terms, less the added masses' inertia `m_x u̇, m_y v̇, J_z ṙ`.
-fn mmg_forces(
-    m: &crate::devices::mmg::Mmg,
-    speed: f64,
-    s: &crate::core::terms::MotionState,
-    t: f64,
-) -> [f64; 3] {
-    let total = m.state(speed + s.du, s.v, s.r, 0.0, m.rps(t)).total();
-    let [mx, my, jz] = m.added;
-    [
-        total[0] - mx * s.udot,
-        total[1] - my * s.vdot,
-        total[2] - jz * s.rdot,
-    ]
 }
 
 /// The manifest entry of one virtual run.

@@ -616,16 +616,9 @@ fn reduce_stage(
                     .iter()
                     .find(|(c, _)| c == config)
                     .ok_or("an MMG model is reduced by its ranking, and it has none")?;
-                // Several passes (±p) give several rows: significant in any counts.
-                let mut names: Vec<crate::studies::reduce::RankedName> = Vec::new();
+                let mut names = Vec::new();
                 for r in &ranking.1.rows {
-                    match names.iter_mut().find(|n| n.name == r.name) {
-                        Some(n) => n.significant |= r.significant,
-                        None => names.push(crate::studies::reduce::RankedName {
-                            name: r.name.clone(),
-                            significant: r.significant,
-                        }),
-                    }
+                    crate::studies::reduce::RankedName::add(&mut names, &r.name, r.significant);
                 }
                 crate::studies::reduce::from_ranking(fs, &names, &[]).map_err(|e| e.to_string())?
             } else {

@@ -234,7 +234,8 @@ impl EnvelopeTracker {
         let us = model.prime_speed(s.u, s.v);
         // The MMG hull's v′ and r′ (and so its tested ranges) use the instantaneous
         // speed U = √(u² + v²), whatever the file's speed scaling says of its (empty)
-        // Abkowitz part; Δu′ stays the tested speeds' range, (U − U0)/U0.
+        // Abkowitz part, and so does its β_R; Δu′ stays the tested speeds' range,
+        // (U − U0)/U0.
         let us_vr = if model.mmg.is_some() {
             (s.u * s.u + s.v * s.v).sqrt()
         } else {
@@ -266,7 +267,7 @@ impl EnvelopeTracker {
                     None => continue,
                 },
                 Bound::BetaR => match &model.mmg {
-                    Some(m) => m.beta_r(s.u, s.v, s.r).to_degrees(),
+                    Some(m) => m.beta_r(s.u, s.v, s.r, us_vr).to_degrees(),
                     None => continue,
                 },
                 Bound::D => s.delta,

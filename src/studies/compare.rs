@@ -247,7 +247,6 @@ fn mmg_forces(
     let (l, u0) = (file.ship.lpp, file.reference_speed);
     let q = 0.5 * file.ship.rho * l * l * u0 * u0;
     let n = model.rps(0.0);
-    let [mx, my, jz] = model.added;
     let mut out = Vec::with_capacity(5 * 64);
     for kind in 0..5 {
         for i in 0..64 {
@@ -262,12 +261,13 @@ fn mmg_forces(
             };
             let (u, v, r) = (u0 * (1.0 + s.du), s.v * u0, s.r * u0 / l);
             let acc = u0 * u0 / l;
-            let f = model.state(u, v, r, delta, n).total();
-            out.push([
-                (f[0] - mx * s.udot * acc) / q,
-                (f[1] - my * s.vdot * acc) / q,
-                (f[2] - jz * s.rdot * acc / l) / (q * l),
-            ]);
+            let f = model.hydrodynamic(
+                (u, v, r),
+                delta,
+                n,
+                [s.udot * acc, s.vdot * acc, s.rdot * acc / l],
+            );
+            out.push([f[0] / q, f[1] / q, f[2] / (q * l)]);
         }
     }
     out
@@ -300,18 +300,12 @@ fn mmg_rows(
         .mmg
         .as_ref()
         .map(|bb| bb.in_prime(ba.prime, b.ship.lpp, b.ship.draft.unwrap_or(b.ship.lpp)));
-    let in_b: Vec<(String, crate::devices::mmg::Param)> = bb.as_ref().map_or(Vec::new(), |bb| {
-        bb.parameters()
-            .into_iter()
-            .map(|(n, p)| (n, p.clone()))
-            .collect()
-    });
     let rows = ba
         .parameters()
         .into_iter()
         .filter(|(n, _)| !is_dimension(n))
         .map(|(name, pa)| {
-            let pb = in_b.iter().find(|(n, _)| *n == name).map(|(_, p)| p);
+            let pb = bb.as_ref().and_then(|bb| bb.parameter(&name));
             let (va, vb) = (pa.value(), pb.map_or(0.0, |p| p.value()));
             let mut changed = ba.clone();
             if let Some(p) = changed.parameter_mut(&name) {

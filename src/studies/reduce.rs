@@ -315,6 +315,19 @@ pub struct RankedName {
     pub significant: bool,
 }
 
+impl RankedName {
+    /// Adds a ranking's row to `out`; of several passes (±p), significant in any counts.
+    pub fn add(out: &mut Vec<RankedName>, name: &str, significant: bool) {
+        match out.iter_mut().find(|r| r.name == name) {
+            Some(r) => r.significant |= significant,
+            None => out.push(RankedName {
+                name: name.into(),
+                significant,
+            }),
+        }
+    }
+}
+
 /// Reads the `name` and `significant` columns of a `sensitivity.csv` written by
 /// `pmm sensitivity` (other columns are ignored).
 pub fn read_ranking(path: &Path) -> Result<Vec<RankedName>, ReduceError> {
@@ -362,14 +375,7 @@ pub fn read_ranking(path: &Path) -> Result<Vec<RankedName>, ReduceError> {
                 ))
             }
         };
-        // Several passes (±p) give several rows: significant in any pass counts.
-        match out.iter_mut().find(|r| r.name == name) {
-            Some(r) => r.significant |= significant,
-            None => out.push(RankedName {
-                name: name.into(),
-                significant,
-            }),
-        }
+        RankedName::add(&mut out, name, significant);
     }
     if out.is_empty() {
         return Err(err(0, "no rows".into(), "run `pmm sensitivity` first"));
@@ -421,23 +427,22 @@ pub fn from_ranking(
     Ok(r)
 }
 
-/// The MMG part of a reduction by ranking: each hull term the ranking finds not
-/// significant is set to zero (and leaves the block's covariance). R′0, the linear
-/// terms Y′v, Y′r, N′v, N′r, the added masses, the propeller's and the rudder's
-/// parameters stay whatever their rank: the self-propulsion balance, the course
-/// stability and the rudder's force have no structure without them (a one-at-a-time
-/// ranking at ±10 % finds Y′v insignificant, yet the KVLCC2 without it diverges).
+/// The MMG part of a reduction by ranking: each hull term ranked not significant is set
+/// to zero (and leaves the block's covariance). R′0, Y′v, Y′r, N′v, N′r, the added
+/// masses, the propeller and the rudder stay whatever their rank: without them there is
+/// no self-propulsion balance, course stability or rudder force (a ±10 % ranking finds
+/// Y′v insignificant, yet the KVLCC2 without it diverges).
 fn reduce_mmg(r: &mut Reduction, ranking: &[RankedName]) {
     let Some(block) = r.file.mmg.as_mut() else {
         return;
     };
     let mut zeroed = Vec::new();
     let mut held = Vec::new();
+    let structural = ["R0", "Yv", "Yr", "Nv", "Nr"].map(|k| format!("mmg.hull.{k}"));
     for rn in ranking
         .iter()
         .filter(|rn| rn.name.starts_with("mmg.") && !rn.significant)
     {
-        let structural = ["R0", "Yv", "Yr", "Nv", "Nr"].map(|k| format!("mmg.hull.{k}"));
         let droppable = rn.name.starts_with("mmg.hull.") && !structural.contains(&rn.name);
         let Some(p) = block.parameter_mut(&rn.name) else {
             r.absent.push(rn.name.clone());
@@ -459,17 +464,12 @@ fn reduce_mmg(r: &mut Reduction, ranking: &[RankedName]) {
             zeroed.push(rn.name.clone());
         }
     }
-    for c in &mut block.covariance {
-        let keep: Vec<usize> = (0..c.names.len())
-            .filter(|&i| !zeroed.contains(&c.names[i]))
-            .collect();
-        c.matrix = keep
-            .iter()
-            .map(|&i| keep.iter().map(|&j| c.matrix[i][j]).collect())
-            .collect();
-        c.names = keep.iter().map(|&i| c.names[i].clone()).collect();
-    }
-    block.covariance.retain(|c| !c.names.is_empty());
+    block.covariance = block
+        .covariance
+        .iter()
+        .map(|c| c.without(&zeroed))
+        .filter(|c| !c.names.is_empty())
+        .collect();
     if !held.is_empty() {
         r.notes.push(format!(
             "kept although not significant (an MMG model has no structure without them): {}",

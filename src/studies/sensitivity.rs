@@ -381,8 +381,8 @@ impl Target {
             Target::Mmg(n) => model
                 .mmg
                 .as_ref()
-                .and_then(|b| b.parameters().into_iter().find(|(m, _)| m == n))
-                .map_or(0.0, |(_, p)| p.value()),
+                .and_then(|b| b.parameter(n))
+                .map_or(0.0, |p| p.value()),
         }
     }
 }
@@ -758,10 +758,7 @@ pub fn replaced(
                 after
             }
             Target::Mmg(n) => {
-                let from_donor = donor_block
-                    .as_ref()
-                    .and_then(|b| b.parameters().into_iter().find(|(k, _)| k == n))
-                    .map(|(_, p)| p.clone());
+                let from_donor = donor_block.as_ref().and_then(|b| b.parameter(n)).cloned();
                 let own = m.mmg.as_mut().and_then(|b| b.parameter_mut(n));
                 match (own, from_donor) {
                     (Some(p), Some(d)) => {

@@ -264,6 +264,23 @@ pub struct MmgCovariance {
     pub matrix: Vec<Vec<f64>>,
 }
 
+impl MmgCovariance {
+    /// The block without the parameters `gone` (their rows and columns): the marginal
+    /// of the others.
+    pub fn without(&self, gone: &[String]) -> MmgCovariance {
+        let keep: Vec<usize> = (0..self.names.len())
+            .filter(|&i| !gone.contains(&self.names[i]))
+            .collect();
+        MmgCovariance {
+            names: keep.iter().map(|&i| self.names[i].clone()).collect(),
+            matrix: keep
+                .iter()
+                .map(|&i| keep.iter().map(|&j| self.matrix[i][j]).collect())
+                .collect(),
+        }
+    }
+}
+
 /// True for an MMG parameter that is a given dimension of the ship (a diameter, an
 /// area, a span, by its covariance name `…_m`, `…_m2`): not identified, so neither
 /// sampled with an assumed standard error nor ranked.
@@ -365,6 +382,15 @@ impl MmgBlock {
             out.push(("mmg.rudder.neutral_deg".into(), q));
         }
         out
+    }
+
+    /// The parameter of a covariance name (`mmg.hull.Yv`), as [`MmgBlock::parameters`]
+    /// lists it.
+    pub fn parameter(&self, name: &str) -> Option<&Param> {
+        self.parameters()
+            .into_iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, p)| p)
     }
 
     /// The parameter of a covariance name, to change it.

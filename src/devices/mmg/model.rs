@@ -168,9 +168,9 @@ impl Mmg {
     }
 
     /// The rudder's inflow angle β_R = β − l′_R r′ \[rad\] at (u, v, r), as
-    /// [`Mmg::state`] takes it.
-    pub fn beta_r(&self, u: f64, v: f64, r: f64) -> f64 {
-        let (_, rp, beta) = self.motion(u, v, r, (u * u + v * v).sqrt());
+    /// [`Mmg::state`] takes it; `speed` is U = √(u² + v²), which the caller has.
+    pub fn beta_r(&self, u: f64, v: f64, r: f64, speed: f64) -> f64 {
+        let (_, rp, beta) = self.motion(u, v, r, speed);
         beta - self.lr * rp
     }
 
@@ -264,6 +264,20 @@ impl Mmg {
         s.sin_alpha_r = sin_alpha;
         s.normal_force_n = f_n;
         s
+    }
+
+    /// The hydrodynamic force \[N, N, N m\] on a body held to a motion: the total of
+    /// [`Mmg::state`] (with the added masses' Coriolis terms) less the added masses'
+    /// inertia m_x u̇, m_y v̇, J_z ṙ, `acc` = (u̇, v̇, ṙ) \[m/s², m/s², rad/s²\].
+    pub fn hydrodynamic(
+        &self,
+        (u, v, r): (f64, f64, f64),
+        delta: f64,
+        n: f64,
+        acc: [f64; 3],
+    ) -> [f64; 3] {
+        let total = self.state(u, v, r, delta, n).total();
+        std::array::from_fn(|c| total[c] - self.added[c] * acc[c])
     }
 
     /// The self-propulsion rate \[rev/s\]: where the propeller's X balances the hull's

@@ -205,10 +205,6 @@ fn pmm_step(
         }
     }
     block.covariance.extend(covs);
-    let from = values
-        .iter()
-        .find(|v| v.method == "pmm")
-        .map_or(String::new(), |v| v.from.clone());
     let names: Vec<&str> = found
         .values
         .iter()
@@ -218,7 +214,8 @@ fn pmm_step(
     borrowed.extend(["mx", "x′P", "x′R", "l′R", "f_α"]);
     Ok((
         format!(
-            "from the {from}, the propeller at {} rev/s and the rudder at 0°: {}; borrowed from `{}`: {}",
+            "from the {}, the propeller at {} rev/s and the rudder at 0°: {}; borrowed from `{}`: {}",
+            found.from,
             crate::core::text::num_sig(rps, 4),
             names.join(", "),
             ctx.borrow_name,

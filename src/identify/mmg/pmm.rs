@@ -28,6 +28,7 @@
 //! residual variance.
 
 use super::data::{push_with, Ctx, MmgIdentifyError, MmgValue};
+use super::steps::block;
 use crate::core::motion::TestKind;
 use crate::devices::mmg::{Mmg, MmgBlock, MmgCovariance};
 use crate::identify::RunFit;
@@ -46,6 +47,8 @@ pub(super) struct PmmTerms {
     pub(super) r_max: f64,
     /// What stayed borrowed, for the notes.
     pub(super) borrowed: Vec<&'static str>,
+    /// The runs the values come from, as their `from` says.
+    pub(super) from: String,
 }
 
 /// One grid point of a run: the motion and the known forces.
@@ -174,6 +177,7 @@ pub(super) fn pmm_terms(
         values: found,
         r_max,
         borrowed,
+        from,
     }))
 }
 
@@ -342,13 +346,8 @@ impl ChannelFit {
             found.push((name.clone(), self.x[i]));
         }
         rms.push((format!("hull {channel}, PMM runs' harmonics"), self.rms));
-        let n = full.len();
-        covs.push(MmgCovariance {
-            names: full,
-            matrix: (0..n)
-                .map(|i| (0..n).map(|j| self.cov[(i, j)] * to_mmg * to_mmg).collect())
-                .collect(),
-        });
+        let names: Vec<&str> = full.iter().map(String::as_str).collect();
+        covs.push(block(&names, &self.cov, &vec![to_mmg; names.len()]));
     }
 }
 

@@ -410,7 +410,7 @@ pub(super) fn hull(
 }
 
 /// A step's covariance block, each parameter's row and column scaled by its unit factor.
-fn block(names: &[&str], cov: &DMatrix<f64>, unit: &[f64]) -> MmgCovariance {
+pub(super) fn block(names: &[&str], cov: &DMatrix<f64>, unit: &[f64]) -> MmgCovariance {
     let n = names.len();
     MmgCovariance {
         names: names.iter().map(|s| s.to_string()).collect(),
