@@ -18,6 +18,24 @@ fn published_json() -> Value {
     serde_json::from_str(&text).unwrap()
 }
 
+/// A run's options with the ship's steering gear (35°, 2.34 °/s, no lag).
+fn ship_options(step: f64, duration: f64, integrator: Integrator, trim: bool) -> RunOptions {
+    RunOptions {
+        step,
+        duration,
+        integrator,
+        tolerance: pmm::simulate::Tolerance::default(),
+        trim,
+        rudder: Rudder {
+            max_angle: 35f64.to_radians(),
+            max_rate: 2.34f64.to_radians(),
+            lag: 0.0,
+        },
+        tunnel_commands: Vec::new(),
+        initial: None,
+    }
+}
+
 fn published() -> CoefficientFile {
     CoefficientFile::read(&root().join("fixtures/kvlcc2/mmg-published.coefficients.json")).unwrap()
 }
@@ -218,20 +236,7 @@ fn the_published_35_degree_turn_is_reproduced_by_an_independent_integration() {
     for side in [1.0f64, -1.0] {
         // pmm: δ > 0 to port. The paper's δ (to starboard) is −δ.
         let target = -side * 35f64.to_radians();
-        let opts = RunOptions {
-            step: 0.5,
-            duration: 1200.0,
-            integrator: Integrator::Rk4,
-            tolerance: pmm::simulate::Tolerance::default(),
-            trim: false,
-            rudder: Rudder {
-                max_angle: 35f64.to_radians(),
-                max_rate: 2.34f64.to_radians(),
-                lag: 0.0,
-            },
-            tunnel_commands: Vec::new(),
-            initial: None,
-        };
+        let opts = ship_options(0.5, 1200.0, Integrator::Rk4, false);
         let run = simulate(&model, &Maneuver::Turning { angle: target }, &opts).unwrap();
         let ours = turning_metrics(&run, l, u0);
         // The independent integration: RK4 at 0.5 s on (x, y, ψ, u, v, r), the gear
@@ -330,20 +335,7 @@ fn the_published_rate_holds_the_approach_speed() {
 fn port_and_starboard_differ_through_gamma_r() {
     let tactical = |file: &CoefficientFile, side: f64| {
         let model = ShipModel::from_files(std::slice::from_ref(file)).unwrap();
-        let opts = RunOptions {
-            step: 1.0,
-            duration: 900.0,
-            integrator: Integrator::Rk4,
-            tolerance: pmm::simulate::Tolerance::default(),
-            trim: true,
-            rudder: Rudder {
-                max_angle: 35f64.to_radians(),
-                max_rate: 2.34f64.to_radians(),
-                lag: 0.0,
-            },
-            tunnel_commands: Vec::new(),
-            initial: None,
-        };
+        let opts = ship_options(1.0, 900.0, Integrator::Rk4, true);
         let run = simulate(
             &model,
             &Maneuver::Turning {
@@ -538,20 +530,7 @@ fn uncertainty_draws_the_identified_mmg_parameters() {
 #[test]
 fn mucha_ranks_the_mmg_parameters() {
     use pmm::studies::sensitivity::{rank, RankOptions, Scenario};
-    let opts = RunOptions {
-        step: 1.0,
-        duration: 1200.0,
-        integrator: Integrator::Rk4,
-        tolerance: pmm::simulate::Tolerance::default(),
-        trim: true,
-        rudder: Rudder {
-            max_angle: 35f64.to_radians(),
-            max_rate: 2.34f64.to_radians(),
-            lag: 0.0,
-        },
-        tunnel_commands: Vec::new(),
-        initial: None,
-    };
+    let opts = ship_options(1.0, 1200.0, Integrator::Rk4, true);
     let scenario = Scenario::new(
         Maneuver::Turning {
             angle: -35f64.to_radians(),
@@ -627,4 +606,87 @@ fn a_turn_beyond_the_tested_beta_r_says_so() {
         "0.5",
     ]);
     assert!(!text.contains("β_R"), "{text}");
+}
+
+proptest::proptest! {
+    /// The envelope's cheap bounds on β_R hold the exact β_R wherever they are given
+    /// (ahead, |v| ≤ u), and are tight to 2.5e-4 rad for drift angles below 26°.
+    #[test]
+    fn beta_r_bounds_hold_the_exact_value(
+        u in 0.01f64..10.0,
+        ratio in -1.0f64..1.0,
+        r in -0.05f64..0.05,
+    ) {
+        let file = published();
+        let block: &MmgBlock = file.mmg.as_ref().unwrap();
+        let (l, rho, d) = (file.ship.lpp, file.ship.rho, file.ship.draft.unwrap());
+        let m = Mmg::new(block, l, rho, Some(d)).unwrap();
+        let v = ratio * u;
+        let speed = (u * u + v * v).sqrt();
+        let exact = m.beta_r(u, v, r, speed);
+        let [lo, hi] = m.beta_r_bounds(u, v, r, speed).unwrap();
+        proptest::prop_assert!(lo <= exact && exact <= hi, "{lo} {exact} {hi}");
+        if ratio.abs() < 0.5 {
+            proptest::prop_assert!(hi - lo < 2.5e-4, "{lo} {hi}");
+        }
+        // Astern, or more sideways than ahead: no bounds, the exact value is used.
+        proptest::prop_assert!(m.beta_r_bounds(-u, v, r, speed).is_none());
+        proptest::prop_assert!(m.beta_r_bounds(u, 1.01 * u, r, speed).is_none());
+    }
+}
+
+/// The envelope's β_R line, which skips the arc tangent where its bracket decides, is the
+/// line of the exact β_R at every sample: the same peak to the bit and the same share,
+/// on the identified model's turns both ways and a zig-zag, on the adaptive integrator.
+#[test]
+fn the_beta_r_envelope_is_the_exact_one() {
+    let file =
+        CoefficientFile::read(&root().join("fixtures/kvlcc2/mmg.coefficients.json")).unwrap();
+    let block: &MmgBlock = file.mmg.as_ref().unwrap();
+    let [lo, hi] = block.rudder.beta_r_range_deg.unwrap();
+    let mmg = Mmg::new(block, file.ship.lpp, file.ship.rho, file.ship.draft).unwrap();
+    let model = ShipModel::from_files(std::slice::from_ref(&file)).unwrap();
+    let opts = ship_options(0.1, 900.0, Integrator::Adaptive, true);
+    let maneuvers = [
+        Maneuver::Turning {
+            angle: -35f64.to_radians(),
+        },
+        Maneuver::Turning {
+            angle: 35f64.to_radians(),
+        },
+        Maneuver::ZigZag {
+            angle: 20f64.to_radians(),
+            heading: 20f64.to_radians(),
+        },
+    ];
+    let tol = 1e-9 * lo.abs().max(hi.abs()) + 1e-4 * (hi - lo);
+    let mut lines = 0;
+    for m in &maneuvers {
+        let run = simulate(&model, m, &opts).unwrap();
+        let (mut outside, mut peak) = (0usize, None::<f64>);
+        let dist = |y: f64| if y < lo { lo - y } else { y - hi };
+        for s in &run.states {
+            let b = mmg
+                .beta_r(s.u, s.v, s.r, (s.u * s.u + s.v * s.v).sqrt())
+                .to_degrees();
+            if b < lo - tol || b > hi + tol {
+                outside += 1;
+                if peak.is_none_or(|p| dist(b) > dist(p)) {
+                    peak = Some(b);
+                }
+            }
+        }
+        let line = run.validity.envelope.iter().find(|e| e.variable == "bR");
+        match (line, peak) {
+            (Some(e), Some(p)) => {
+                lines += 1;
+                assert_eq!(e.peak.to_bits(), p.to_bits(), "{m:?}");
+                assert_eq!(e.share, outside as f64 / run.states.len() as f64);
+            }
+            (None, None) => {}
+            (e, p) => panic!("{m:?}: envelope {e:?}, exact peak {p:?}"),
+        }
+    }
+    // The 35° turns leave the tested β_R (the case the bracket must get right).
+    assert!(lines >= 2, "{lines}");
 }

@@ -64,7 +64,9 @@ impl std::fmt::Display for Divergence {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Excursion {
     /// `u` (Δu′), `v` (v′), `r` (r′) or `d` (δ \[rad\]), as in spec §3 `validity`, or
-    /// `U` (ship speed \[m/s\]) against the tunnel thrusters' speed tables.
+    /// `U` (ship speed \[m/s\]) against the tunnel thrusters' speed tables, `J` against
+    /// the azimuth thrusters' open-water tables, `bR` (β_R \[deg\]) against the MMG
+    /// rudder's flow-straightening tests.
     pub variable: &'static str,
     /// The range the tests covered.
     pub tested: [f64; 2],
@@ -169,11 +171,22 @@ impl Bound {
     }
 }
 
+/// How far y lies outside [lo, hi] (where it is outside; the side it lies on).
+fn dist(y: f64, [lo, hi]: [f64; 2]) -> f64 {
+    if y < lo {
+        lo - y
+    } else {
+        y - hi
+    }
+}
+
 /// Tracks a run against the envelope.
 pub(super) struct EnvelopeTracker {
     ranges: Vec<(&'static str, [f64; 2])>,
     /// Each range's [`Bound`], in the order of `ranges`.
     bounds: Vec<Bound>,
+    /// Each range widened by its tolerance: a value inside is inside the envelope.
+    accept: Vec<[f64; 2]>,
     first: Vec<Option<f64>>,
     peak: Vec<f64>,
     outside: Vec<usize>,
@@ -219,6 +232,15 @@ impl EnvelopeTracker {
         let n = ranges.len();
         EnvelopeTracker {
             bounds: ranges.iter().map(|(k, _)| Bound::of(k)).collect(),
+            // A step past a bound by 1e-4 of the range (a rudder's brief push ahead at
+            // execute) is not a motion the tests missed.
+            accept: ranges
+                .iter()
+                .map(|(_, [lo, hi])| {
+                    let tol = 1e-9 * lo.abs().max(hi.abs()).max(1e-12) + 1e-4 * (hi - lo);
+                    [lo - tol, hi + tol]
+                })
+                .collect(),
             ranges,
             first: vec![None; n],
             peak: vec![0.0; n],
@@ -254,7 +276,8 @@ impl EnvelopeTracker {
             }
         }
         let mut any = false;
-        for (i, ((_, [lo, hi]), b)) in self.ranges.iter().zip(&self.bounds).enumerate() {
+        let ranges = self.ranges.iter().zip(&self.bounds).zip(&self.accept);
+        for (i, (((_, [lo, hi]), b), [a_lo, a_hi])) in ranges.enumerate() {
             let x = match *b {
                 // The identified terms' envelope, where they carry any force.
                 Bound::U | Bound::V | Bound::R | Bound::D if w == 0.0 => continue,
@@ -267,20 +290,34 @@ impl EnvelopeTracker {
                     None => continue,
                 },
                 Bound::BetaR => match &model.mmg {
-                    Some(m) => m.beta_r(s.u, s.v, s.r, us_vr).to_degrees(),
+                    Some(m) => {
+                        let bounds = m.beta_r_bounds(s.u, s.v, s.r, us_vr);
+                        match bounds.map(|b| b.map(f64::to_degrees)) {
+                            // Inside for certain, without the arc tangent.
+                            Some([l, h]) if l >= *a_lo && h <= *a_hi => continue,
+                            // Outside for certain, and not past the peak so far.
+                            Some([l, h])
+                                if (l > *a_hi || h < *a_lo)
+                                    && self.outside[i] > 0
+                                    && dist(l, [*lo, *hi]).max(dist(h, [*lo, *hi]))
+                                        <= dist(self.peak[i], [*lo, *hi]) =>
+                            {
+                                any = true;
+                                self.outside[i] += 1;
+                                continue;
+                            }
+                            _ => m.beta_r(s.u, s.v, s.r, us_vr).to_degrees(),
+                        }
+                    }
                     None => continue,
                 },
                 Bound::D => s.delta,
             };
-            // A step past a bound by 1e-4 of the range (a rudder's brief push ahead at
-            // execute) is not a motion the tests missed.
-            let tol = 1e-9 * lo.abs().max(hi.abs()).max(1e-12) + 1e-4 * (hi - lo);
-            if x < lo - tol || x > hi + tol {
+            if x < *a_lo || x > *a_hi {
                 any = true;
                 self.outside[i] += 1;
                 self.first[i].get_or_insert(s.t);
-                let dist = |y: f64| if y < *lo { lo - y } else { y - hi };
-                if self.outside[i] == 1 || dist(x) > dist(self.peak[i]) {
+                if self.outside[i] == 1 || dist(x, [*lo, *hi]) > dist(self.peak[i], [*lo, *hi]) {
                     self.peak[i] = x;
                 }
             }

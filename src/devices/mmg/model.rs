@@ -174,6 +174,25 @@ impl Mmg {
         beta - self.lr * rp
     }
 
+    /// Bounds \[rad\] that hold [`Mmg::beta_r`] at the same arguments, without its
+    /// arc tangent, where the ship goes ahead and |v| ≤ u (else None): for |x| ≤ 1,
+    /// atan x lies between the partial sums x − x³/3 + x⁵/5 − x⁷/7 and that + x⁹/9
+    /// (an alternating series whose terms fall), widened by 1e-12 rad for the rounding
+    /// of both sides. The envelope check computes β_R exactly only where these bounds
+    /// straddle a tested bound or the peak so far.
+    pub fn beta_r_bounds(&self, u: f64, v: f64, r: f64, speed: f64) -> Option<[f64; 2]> {
+        if !(u > 0.0 && speed > 1e-9 && v.abs() <= u) {
+            return None;
+        }
+        let x = -v / u;
+        let x2 = x * x;
+        let p = x * (1.0 - x2 * (1.0 / 3.0 - x2 * (0.2 - x2 / 7.0)));
+        let q = p + x * (x2 * x2) * (x2 * x2) / 9.0;
+        let shift = self.lr * (r * self.lpp * (1.0 / speed));
+        const ROUNDING: f64 = 1e-12;
+        Some([p.min(q) - shift - ROUNDING, p.max(q) - shift + ROUNDING])
+    }
+
     /// The forces at body velocities (u, v, r) \[m/s, rad/s\], pmm's rudder angle δ
     /// \[rad\] (positive to port) and the rate n \[rev/s\].
     pub fn state(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> MmgState {
