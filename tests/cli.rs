@@ -769,3 +769,52 @@ fn every_setup_option_is_a_simulate_flag() {
         );
     }
 }
+
+/// A coefficient file's derivative names are read once, where they stand: a name that
+/// is not one of spec §1, or two spellings of one derivative (`Yvr` and `Yrv`), is
+/// refused with the line, the column and the fix (exit 2, nothing written).
+#[test]
+fn derivative_names_are_checked_where_they_stand() {
+    let dir = tempfile::tempdir().unwrap();
+    let text =
+        std::fs::read_to_string(root().join("fixtures/mariner/mariner.coefficients.json")).unwrap();
+    let json: Value = serde_json::from_str(&text).unwrap();
+    let entry = json["derivatives"]["Yv"].clone();
+    for (label, key, want) in [
+        (
+            "bad",
+            "Qv",
+            &["must start with X, Y or N", "fix: use a name of spec §1"][..],
+        ),
+        (
+            "twice",
+            "Yuv",
+            &["`Yvu` and `Yuv` name one derivative", "fix: keep one"][..],
+        ),
+    ] {
+        let mut j = json.clone();
+        let m = j["derivatives"].as_object_mut().unwrap();
+        if label == "twice" {
+            // The Mariner's file spells it `Yuv`; add the other spelling first.
+            let v = m.remove("Yuv").unwrap();
+            m.insert("Yvu".into(), v);
+        }
+        m.insert(key.into(), entry.clone());
+        let file = dir.path().join(format!("{label}.coefficients.json"));
+        std::fs::write(&file, serde_json::to_string_pretty(&j).unwrap()).unwrap();
+        let out = dir.path().join(format!("{label}-out"));
+        let a = pmm()
+            .arg("simulate")
+            .arg(&file)
+            .args(["--rudder", "35", "--duration", "60", "--out"])
+            .arg(&out)
+            .assert()
+            .code(2);
+        let err = stderr(&a);
+        for w in want {
+            assert!(err.contains(w), "{label}: {err}");
+        }
+        assert!(err.contains("line "), "{label}: {err}");
+        assert!(!out.exists(), "{label}: nothing written");
+    }
+}

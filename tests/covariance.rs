@@ -144,7 +144,7 @@ fn identification_writes_the_covariance_and_it_reads_back_bit_for_bit() {
     let c = f.covariance.as_ref().unwrap();
     assert_eq!(c.names.len(), f.derivatives.len());
     for (i, n) in c.names.iter().enumerate() {
-        let se = f.derivatives[n].se.unwrap();
+        let se = f.derivatives[n.as_str()].se.unwrap();
         assert!(
             (c.matrix[i][i].sqrt() - se).abs() <= 1e-12 * se.max(1e-300),
             "{n}"

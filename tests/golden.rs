@@ -80,7 +80,7 @@ fn check_noise_free(fixture: &str, config: &str, column: &str) {
     let files = report.coefficient_files(&c);
     let file = &files[config];
     for (term, want) in &table {
-        let d = &file.derivatives[&term.name()];
+        let d = &file.derivatives[term];
         assert!((d.nd * 1e5 - want).abs() <= 1e-6 * want.abs().max(1.0));
         assert!(d.si.is_some() && d.se.is_some() && d.from.is_some() && d.method.is_some());
     }
@@ -257,12 +257,10 @@ fn solver_frame_and_kn_records_identify_like_ship_frame_ones() {
 fn sway_yaw_subtracts_the_pure_model() {
     let mut truth =
         CoefficientFile::read(&root().join("fixtures/osv-bare/truth.coefficients.json")).unwrap();
-    truth.derivatives.retain(|name, _| {
-        let t: Term = name.parse().unwrap();
+    truth.derivatives.retain(|t, _| {
         t.power(pmm::core::terms::Var::U) == 0 && t.power(pmm::core::terms::Var::Udot) == 0
     });
-    for (name, d) in truth.derivatives.iter_mut() {
-        let t: Term = name.parse().unwrap();
+    for (t, d) in truth.derivatives.iter_mut() {
         let coupled =
             t.power(pmm::core::terms::Var::V) > 0 && t.power(pmm::core::terms::Var::R) > 0;
         d.nd = if coupled { d.nd * 0.5 } else { d.nd * 3.0 };
@@ -283,12 +281,7 @@ fn sway_yaw_subtracts_the_pure_model() {
     let (c, r) = identify(&m);
     let g = r.reference_group("default", c.reference_speed).unwrap();
     for (name, d) in &truth.derivatives {
-        let got = g
-            .derivatives
-            .iter()
-            .find(|x| x.term.name() == *name)
-            .unwrap()
-            .nd;
+        let got = g.derivatives.iter().find(|x| x.term == *name).unwrap().nd;
         assert!(
             (got - d.nd).abs() <= 1e-9 * d.nd.abs().max(1e-6),
             "{name}: {got} vs {}",

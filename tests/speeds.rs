@@ -33,15 +33,11 @@ fn surge_coupled_derivatives_from_three_speeds() {
         let largest = truth
             .derivatives
             .iter()
-            .filter(|(n, _)| n.parse::<Term>().unwrap().force() == force)
+            .filter(|(t, _)| t.force() == force)
             .map(|(_, d)| d.nd.abs())
             .fold(0.0, f64::max);
-        for (name, want) in truth
-            .derivatives
-            .iter()
-            .filter(|(n, _)| n.parse::<Term>().unwrap().force() == force)
-        {
-            let t: Term = name.parse().unwrap();
+        for (name, want) in truth.derivatives.iter().filter(|(t, _)| t.force() == force) {
+            let t: Term = name.clone();
             let got = g
                 .derivatives
                 .iter()
@@ -175,7 +171,7 @@ fn multiple_run_method_on_noisy_runs() {
     let g = r.reference_group("default", c.reference_speed).unwrap();
     for d in g.derivatives.iter().filter(|d| !d.term.is_constant()) {
         assert!(d.spread.unwrap() > 0.0);
-        let want = truth.derivatives[&d.term.name()].nd;
+        let want = truth.derivatives[&d.term].nd;
         assert!(
             (d.nd - want).abs() < 5.0 * d.se,
             "{}: {} ± {} vs {want}",
@@ -216,7 +212,7 @@ fn uncertainty_coverage_over_many_seeds() {
         let g = r.reference_group("default", c.reference_speed).unwrap();
         let mut err = Vec::new();
         for d in &g.derivatives {
-            let want = truth.derivatives[&d.term.name()].nd;
+            let want = truth.derivatives[&d.term].nd;
             total += 1;
             if (d.nd - want).abs() <= 2.0 * d.se {
                 inside += 1;

@@ -84,7 +84,7 @@ fn a_row_is_the_turn_of_the_hand_scaled_model() {
     )
     .unwrap();
     let mut edited = files.clone();
-    edited[0].derivatives.get_mut("Yrrr").unwrap().nd *= 1.1;
+    edited[0].derivatives.by_name_mut("Yrrr").unwrap().nd *= 1.1;
     let model = ShipModel::from_files(&edited).unwrap();
     let run = simulate(&model, &sc.maneuver, &sc.options).unwrap();
     let m = turning_metrics(&run, model.lpp, model.u0);
@@ -175,7 +175,7 @@ fn replacing_with_own_values_changes_nothing_and_bare_values_match_by_hand() {
     let b = bare();
     for n in TAB_6_7 {
         // The azimuth file has no Y–r terms: the hull's value is the model's.
-        edited[0].derivatives.get_mut(n).unwrap().nd = b.derivatives[n].nd;
+        edited[0].derivatives.by_name_mut(n).unwrap().nd = b.derivatives[n].nd;
     }
     let by_hand = sc.turning_parameters(&merge(&edited).unwrap()).unwrap();
     assert_eq!(r.replaced, by_hand);
@@ -202,7 +202,7 @@ fn integrated_preset_stays_near_the_full_model() {
     for n in ["Yrr", "Nrr"] {
         keep.file
             .derivatives
-            .insert(n.into(), files[0].derivatives[n].clone());
+            .insert(n.parse().unwrap(), files[0].derivatives[n].clone());
     }
     let better = sc.turning_parameters(&keep.file).unwrap();
     let d2 = pmm::studies::sensitivity::Deviation::between(&better, &full, &Weights::default());
@@ -282,10 +282,10 @@ fn cli_sensitivity_writes_the_reference_columns_ranked() {
         .success();
     let f = CoefficientFile::read(&red.path().join("reduced.coefficients.json")).unwrap();
     for n in ["Yrrr", "Yrrv", "Yr", "Nr", "Yd"] {
-        assert!(f.derivatives.contains_key(n), "{n} kept");
+        assert!(f.derivatives.by_name(n).is_some(), "{n} kept");
     }
     for n in ["Yrdot", "Yrv", "Yvvr"] {
-        assert!(!f.derivatives.contains_key(n), "{n} dropped");
+        assert!(f.derivatives.by_name(n).is_none(), "{n} dropped");
     }
 }
 

@@ -285,7 +285,7 @@ fn bad_inputs_are_errors() {
     let names: Vec<String> = ["Yv", "Nv"].iter().map(|s| s.to_string()).collect();
     let (a, b) = (1e-8, 1e-8);
     for (n, v) in names.iter().zip([a, b]) {
-        f.derivatives.get_mut(n).unwrap().se = Some(f64::sqrt(v));
+        f.derivatives.by_name_mut(n).unwrap().se = Some(f64::sqrt(v));
     }
     f.covariance = Some(pmm::coefficients::Covariance::new(
         names,

@@ -2,8 +2,8 @@
 
 use crate::cli::{create_dir, flag, write_error, write_file, CliError};
 use clap::Subcommand;
-use indexmap::IndexMap;
-use pmm::coefficients::{write_atomic, CoefficientFile, Derivative, Ship};
+use pmm::coefficients::{write_atomic, CoefficientFile, Derivative, Derivatives, Ship};
+use pmm::core::terms::{Force, Term, Var};
 use pmm::devices::network::{
     train_ensemble, Damping, EnsembleOptions, Network, Role, TrainOptions,
 };
@@ -251,15 +251,15 @@ fn azimuth_file(
         from: Some(c.data.display().to_string()),
         method: Some("propulsion-points".into()),
     };
-    let mut derivatives = IndexMap::new();
-    for (name, v) in [
-        ("X0", a.x0),
-        ("Yd", a.yd),
-        ("Yddd", a.yddd),
-        ("Nd", a.nd),
-        ("Nddd", a.nddd),
+    let mut derivatives = Derivatives::default();
+    for (force, vars, v) in [
+        (Force::X, &[][..], a.x0),
+        (Force::Y, &[Var::D][..], a.yd),
+        (Force::Y, &[Var::D; 3][..], a.yddd),
+        (Force::N, &[Var::D][..], a.nd),
+        (Force::N, &[Var::D; 3][..], a.nddd),
     ] {
-        derivatives.insert(name.to_string(), d(k * v));
+        derivatives.insert(Term::of(force, vars), d(k * v));
     }
     Ok(CoefficientFile {
         speed_scaling: scaling,

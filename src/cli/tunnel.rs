@@ -3,8 +3,8 @@
 
 use crate::cli::args::{pair, word};
 use crate::cli::{create_dir, flag, write_error, CliError};
-use indexmap::IndexMap;
-use pmm::coefficients::CoefficientFile;
+use pmm::coefficients::{CoefficientFile, Derivatives};
+use pmm::core::terms::Force;
 use pmm::devices::tunnel::{Direction, SpeedPoint, TunnelThruster};
 use pmm::simulate::setup::Side;
 use std::path::PathBuf;
@@ -112,14 +112,14 @@ pub fn tunnel(a: &Args) -> Result<(), CliError> {
     // The increment measured at the hull's U0 also changes the hull's other terms
     // (ΔYv, ΔNr, ...): they stay in the device's file as terms, so that hull + file is
     // hull + increment with Y0 and N0 given by the device.
-    let mut coupled = IndexMap::new();
+    let mut coupled = Derivatives::default();
     for inc in &a.increment {
         let inc_file = CoefficientFile::read(inc)?;
         if (inc_file.reference_speed - hull.reference_speed).abs() <= 1e-9 * hull.reference_speed {
             coupled = inc_file
                 .derivatives
                 .iter()
-                .filter(|(n, _)| !matches!(n.as_str(), "Y0" | "N0"))
+                .filter(|(t, _)| !(t.is_constant() && t.force() != Force::X))
                 .map(|(n, d)| (n.clone(), d.clone()))
                 .collect();
         }
@@ -165,7 +165,7 @@ fn calibrated(
     hull: &CoefficientFile,
     yr0: f64,
 ) -> Result<(SpeedPoint, f64), CliError> {
-    let nd = |n: &str| inc.derivatives.get(n).map(|d| d.nd);
+    let nd = |n: &str| inc.derivatives.by_name(n).map(|d| d.nd);
     let (Some(dy), Some(dn)) = (nd("Y0"), nd("N0")) else {
         return Err(flag(format!(
             "{}: the increment has no Y0 and N0 to calibrate the device to",

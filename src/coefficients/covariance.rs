@@ -8,9 +8,8 @@
 //! has exactly B's covariance again. The extension `cross` is optional and named by the
 //! other file's `name`.
 
-use super::{CoefficientFile, Derivative};
+use super::{CoefficientFile, Derivatives};
 use crate::core::terms::Term;
-use indexmap::IndexMap;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
@@ -58,7 +57,7 @@ impl Covariance {
     /// name that does not parse or is not a derivative of the set (or is listed twice),
     /// a value that is not finite, a matrix that is not symmetric or has a negative
     /// variance, an `se` that is not the square root of its diagonal.
-    pub fn problem(&self, derivatives: &IndexMap<String, Derivative>) -> Option<String> {
+    pub fn problem(&self, derivatives: &Derivatives) -> Option<String> {
         let n = self.names.len();
         if self.matrix.len() != n || self.matrix.iter().any(|r| r.len() != n) {
             return Some(format!(
@@ -69,7 +68,7 @@ impl Covariance {
             if let Err(e) = name.parse::<Term>() {
                 return Some(format!("covariance.names: {e}"));
             }
-            if !derivatives.contains_key(name) {
+            if derivatives.by_name(name).is_none() {
                 return Some(format!(
                     "covariance.names: `{name}` is not one of the set's derivatives"
                 ));
@@ -99,7 +98,7 @@ impl Covariance {
                     self.names[i]
                 ));
             }
-            if let Some(se) = derivatives[&self.names[i]].se {
+            if let Some(se) = derivatives[self.names[i].as_str()].se {
                 let sd = var.sqrt();
                 if (sd - se).abs() > SE_TOLERANCE * sd.max(se) {
                     return Some(format!(
@@ -164,12 +163,22 @@ impl Covariance {
     }
 
     /// Sets the `se` of every derivative it covers to the square root of its diagonal.
-    pub fn set_se(&self, derivatives: &mut IndexMap<String, Derivative>) {
+    pub fn set_se(&self, derivatives: &mut Derivatives) {
         for (k, name) in self.names.iter().enumerate() {
-            if let Some(d) = derivatives.get_mut(name) {
+            let Ok(term) = name.parse::<Term>() else {
+                continue;
+            };
+            if let Some(d) = derivatives.get_mut(&term) {
                 d.se = Some(self.matrix[k][k].max(0.0).sqrt());
             }
         }
+    }
+
+    /// Where `term` stands in the names (a name in any order of its factors).
+    pub fn position(&self, term: &Term) -> Option<usize> {
+        self.names
+            .iter()
+            .position(|n| n.parse::<Term>().is_ok_and(|t| t == *term))
     }
 
     /// The matrix as nalgebra's.
@@ -220,14 +229,9 @@ pub fn merged_covariance(files: &[CoefficientFile], terms: &[Term]) -> Option<Co
     }
     let mut entries: Vec<Entry> = Vec::new();
     for (fi, f) in files.iter().enumerate() {
-        for (name, d) in &f.derivatives {
-            let Ok(term) = name.parse::<Term>() else {
-                continue;
-            };
-            let at = f
-                .covariance
-                .as_ref()
-                .and_then(|c| c.names.iter().position(|n| n == name));
+        for (term, d) in &f.derivatives {
+            let term = term.clone();
+            let at = f.covariance.as_ref().and_then(|c| c.position(&term));
             entries.push(Entry {
                 file: fi,
                 term,
@@ -267,7 +271,7 @@ fn own_covariance(f: &CoefficientFile) -> Option<(Vec<Term>, DMatrix<f64>)> {
     let with_se: Vec<(Term, f64)> = f
         .derivatives
         .iter()
-        .filter_map(|(n, d)| Some((n.parse().ok()?, d.se?)))
+        .filter_map(|(t, d)| Some((t.clone(), d.se?)))
         .collect();
     if with_se.is_empty() {
         return None;

@@ -1,7 +1,7 @@
 //! The sum of coefficient files ([`merge`]): the model that `pmm simulate A B ...`
 //! integrates, and the checks that the files describe one ship.
 
-use super::{merged_covariance, CoefficientFile, Derivative, Ship};
+use super::{merged_covariance, CoefficientFile, Derivative, Derivatives, Ship};
 use crate::core::terms::Term;
 use indexmap::IndexMap;
 
@@ -34,16 +34,6 @@ pub enum MergeError {
         other: String,
         /// Its value there.
         b: String,
-    },
-    /// A derivative name that does not parse (files built in memory, not read).
-    #[error("`{file}`: {name}: {message}")]
-    Name {
-        /// File name.
-        file: String,
-        /// The name.
-        name: String,
-        /// Why.
-        message: String,
     },
     /// More than one file holds an MMG model.
     #[error("`{first}` and `{other}` both carry an `mmg` model: a ship has one hull, propeller and rudder; fix: keep the MMG block in one of the files")]
@@ -169,15 +159,8 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
     // (nd, Σse², every part has an se)
     let mut sum: IndexMap<Term, (f64, f64, bool)> = IndexMap::new();
     for f in files {
-        for (name, d) in &f.derivatives {
-            let t: Term =
-                name.parse()
-                    .map_err(|e: crate::core::terms::TermError| MergeError::Name {
-                        file: f.name.clone(),
-                        name: name.clone(),
-                        message: e.to_string(),
-                    })?;
-            let e = sum.entry(t).or_insert((0.0, 0.0, true));
+        for (t, d) in &f.derivatives {
+            let e = sum.entry(t.clone()).or_insert((0.0, 0.0, true));
             e.0 += d.nd;
             match d.se {
                 Some(se) => e.1 += se * se,
@@ -191,12 +174,12 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
         .map(|(t, _)| t.clone())
         .collect();
     let covariance = merged_covariance(files, &known);
-    let mut derivatives: IndexMap<String, Derivative> = sum
+    let mut derivatives: Derivatives = sum
         .into_iter()
         .map(|(t, (nd, se2, all))| {
             let si = t.prime_scale(ship.rho, ship.lpp, first.reference_speed) * nd;
             (
-                t.name(),
+                t,
                 Derivative {
                     nd,
                     si: Some(si),

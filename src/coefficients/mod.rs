@@ -8,9 +8,11 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 mod covariance;
+mod derivatives;
 mod devices;
 mod merge;
 pub use covariance::{increment_covariance, merged_covariance, Covariance, CrossCovariance};
+pub use derivatives::{Derivative, Derivatives};
 pub use devices::{AzimuthOptions, AzimuthThruster, RudderSpec, ThrusterMode};
 pub use merge::{merge, MergeError};
 
@@ -42,26 +44,6 @@ pub struct Ship {
     pub draft: Option<f64>,
 }
 
-/// One derivative's entry.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Derivative {
-    /// Nondimensional value (prime system, not × 1e5).
-    pub nd: f64,
-    /// SI value.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub si: Option<f64>,
-    /// Standard error of `nd`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub se: Option<f64>,
-    /// Run id(s) it came from.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub from: Option<String>,
-    /// `srm`, `mrm`, ...
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub method: Option<String>,
-}
-
 /// A coefficient file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -90,8 +72,8 @@ pub struct CoefficientFile {
     /// Steering gear, where the set carries it (extension of spec §3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rudder: Option<RudderSpec>,
-    /// Derivatives by name, in table order.
-    pub derivatives: IndexMap<String, Derivative>,
+    /// Derivatives by term, in table order.
+    pub derivatives: Derivatives,
     /// Azimuth thrusters simulated as devices (extension of spec §3).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub azimuth_thrusters: Vec<AzimuthThruster>,
@@ -261,16 +243,11 @@ fn invalid_in(path: &Path) -> impl Fn(String, &str) -> CoefficientError + '_ {
 }
 
 impl CoefficientFile {
-    /// A file of `derivatives` (keyed by name) for `ship` at `reference_speed` \[m/s\],
+    /// A file of `derivatives` (keyed by term) for `ship` at `reference_speed` \[m/s\],
     /// in today's format, with the default speed scaling and rigid body and no
     /// steering gear, devices, validity envelope or covariance: the base that every
     /// file pmm writes starts from (`CoefficientFile { covariance, ..CoefficientFile::new(…) }`).
-    pub fn new(
-        name: String,
-        ship: Ship,
-        reference_speed: f64,
-        derivatives: IndexMap<String, Derivative>,
-    ) -> Self {
+    pub fn new(name: String, ship: Ship, reference_speed: f64, derivatives: Derivatives) -> Self {
         CoefficientFile {
             format: FORMAT.into(),
             name,
@@ -384,8 +361,6 @@ impl CoefficientFile {
         let file = self;
         let invalid = invalid_in(path);
         for (name, d) in &file.derivatives {
-            name.parse::<Term>()
-                .map_err(|e| invalid(e.to_string(), "use a name of spec §1"))?;
             for (what, v) in [("nd", Some(d.nd)), ("si", d.si), ("se", d.se)] {
                 if v.is_some_and(|x| !x.is_finite()) {
                     return Err(invalid(
@@ -494,10 +469,9 @@ impl CoefficientFile {
     /// The derivatives as a model: terms with SI values at the reference speed.
     pub fn model(&self) -> Model {
         let mut model = Model::default();
-        for (name, d) in &self.derivatives {
-            let term: Term = name.parse().expect("validated on read");
+        for (term, d) in &self.derivatives {
             let si = term.prime_scale(self.ship.rho, self.ship.lpp, self.reference_speed) * d.nd;
-            model.add(term, si);
+            model.add(term.clone(), si);
         }
         model
     }

@@ -201,11 +201,8 @@ fn coefficients(e: &CoefficientError, f: &mut ErrorFields) {
     }
 }
 
-fn simulate(e: &SimError, f: &mut ErrorFields) {
+fn simulate(_: &SimError, f: &mut ErrorFields) {
     f.kind = "simulate";
-    if let SimError::Term { file, .. } = e {
-        f.file = Some(file.clone());
-    }
 }
 
 /// The fields of any error pmm's library returns; other errors give their message

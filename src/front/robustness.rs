@@ -224,7 +224,7 @@ pub fn coefficients(bytes: &[u8]) -> Result<(), Violation> {
         return Ok(());
     };
     for (n, d) in &file.derivatives {
-        finite(&[d.nd], n)?;
+        finite(&[d.nd], &n.name())?;
     }
     let Ok(model) = crate::simulate::ShipModel::from_file(&file) else {
         return Ok(());

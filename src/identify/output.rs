@@ -212,7 +212,7 @@ impl IdentifyReport {
                 .iter()
                 .map(|d| {
                     (
-                        d.term.name(),
+                        d.term.clone(),
                         Derivative {
                             nd: d.nd,
                             si: Some(d.si),

@@ -597,7 +597,7 @@ fn reduce_stage(
         let p = opts.preset.unwrap_or_else(|| {
             let thr = fs
                 .iter()
-                .any(|f| !f.azimuth_thrusters.is_empty() || f.derivatives.contains_key("Yd"));
+                .any(|f| !f.azimuth_thrusters.is_empty() || f.derivatives.by_name("Yd").is_some());
             if thr {
                 Preset::Integrated
             } else {

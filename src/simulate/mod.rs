@@ -54,14 +54,6 @@ pub enum SimError {
     /// No file gives the ship's mass and yaw inertia.
     #[error("no file gives ship.mass and ship.izz, which the simulator needs; fix: add them (kg, kg m²) to the hull's coefficient file")]
     NoMass,
-    /// A derivative name that is not a term of spec §1.
-    #[error("{file}: {source}")]
-    Term {
-        /// The coefficient set's name.
-        file: String,
-        /// Why the name is not a term.
-        source: crate::core::terms::TermError,
-    },
     /// A term the simulator cannot integrate.
     #[error("{0}: terms nonlinear in the accelerations are not simulated")]
     NonlinearAcceleration(String),

@@ -141,12 +141,8 @@ impl ShipModel {
             .filter(|s| s.mass.is_some() && s.izz.is_some())
             .ok_or(SimError::NoMass)?;
         let mut sum: indexmap::IndexMap<Term, f64> = indexmap::IndexMap::new();
-        for (name, d) in &first.derivatives {
-            let t: Term = name.parse().map_err(|source| SimError::Term {
-                file: first.name.clone(),
-                source,
-            })?;
-            *sum.entry(t).or_insert(0.0) += d.nd;
+        for (t, d) in &first.derivatives {
+            *sum.entry(t.clone()).or_insert(0.0) += d.nd;
         }
         let mut terms = Vec::new();
         for (t, nd) in sum {

@@ -17,7 +17,6 @@
 
 use crate::coefficients::{CoefficientFile, Derivative};
 use crate::core::terms::{Factor, MotionState, Term, Var};
-use indexmap::IndexMap;
 use serde::Serialize;
 
 /// Prime amplitudes of the tests (defaults: the thesis's Tab. 6.1 at ω' = 2).
@@ -130,13 +129,6 @@ pub fn monomial_amplitude(t: &Term, amp: &TestAmplitudes) -> f64 {
         .product()
 }
 
-fn terms_of(f: &CoefficientFile) -> IndexMap<Term, &Derivative> {
-    f.derivatives
-        .iter()
-        .map(|(n, d)| (n.parse().expect("validated on read"), d))
-        .collect()
-}
-
 /// Why a significance threshold cannot be used, naming the option the `front` way;
 /// `None` when it can.
 pub fn bad_threshold(threshold: f64, front: crate::core::text::Front) -> Option<String> {
@@ -178,15 +170,14 @@ pub fn compare(
     amp: &TestAmplitudes,
     threshold: f64,
 ) -> Comparison {
-    let ta = terms_of(a);
-    let tb = terms_of(b);
+    let (ta, tb) = (&a.derivatives, &b.derivatives);
     // Channel amplitudes: A's largest |force'| over the four tests.
     let mut channel = [0.0f64; 3];
     for kind in 0..4 {
         for i in 0..64 {
             let s = test_state(kind, amp, 2.0 * std::f64::consts::PI * i as f64 / 64.0);
             let mut f = [0.0; 3];
-            for (t, d) in &ta {
+            for (t, d) in ta {
                 f[t.force().index()] += d.nd * t.monomial(&s);
             }
             for c in 0..3 {
@@ -344,9 +335,8 @@ fn mmg_rows(
 /// The increment B − A as a coefficient set (A's ship and conventions), so that
 /// A + increment = B term by term.
 pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
-    let ta = terms_of(a);
-    let tb = terms_of(b);
-    let mut derivatives = IndexMap::new();
+    let (ta, tb) = (&a.derivatives, &b.derivatives);
+    let mut derivatives = crate::coefficients::Derivatives::default();
     let mut all: Vec<Term> = ta.keys().cloned().collect();
     for t in tb.keys() {
         if !ta.contains_key(t) {
@@ -372,7 +362,7 @@ pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
             _ => None,
         };
         derivatives.insert(
-            t.name(),
+            t.clone(),
             Derivative {
                 nd: vb - va,
                 si: None,

@@ -7,7 +7,7 @@
 //! ([`crate::coefficients::merge`]), so `hull + increment + thrusters` reduces to one set.
 
 use crate::coefficients::{merge, CoefficientFile, Derivative, MergeError};
-use crate::core::terms::Term;
+use crate::core::terms::{Force, Term, Var};
 use serde::Serialize;
 use std::path::Path;
 
@@ -112,10 +112,8 @@ impl Preset {
                 "Nddd",
             ],
         };
-        names
-            .iter()
-            .map(|n| n.parse().expect("preset names parse"))
-            .collect()
+        // Every name is one of spec §1 (a unit test holds each preset's count).
+        names.iter().filter_map(|n| n.parse().ok()).collect()
     }
 }
 
@@ -149,14 +147,13 @@ fn keep_only(model: &CoefficientFile, keep: &dyn Fn(&Term) -> bool, label: &str)
     file.derivatives.clear();
     let mut kept = Vec::new();
     let mut dropped = Vec::new();
-    for (name, d) in &model.derivatives {
-        let t: Term = name.parse().expect("merged files hold valid names");
-        if keep(&t) {
-            file.derivatives.insert(name.clone(), d.clone());
-            kept.push(name.clone());
+    for (t, d) in &model.derivatives {
+        if keep(t) {
+            file.derivatives.insert(t.clone(), d.clone());
+            kept.push(t.name());
         } else {
             dropped.push(Dropped {
-                name: name.clone(),
+                name: t.name(),
                 nd: d.nd,
             });
         }
@@ -176,10 +173,7 @@ fn keep_only(model: &CoefficientFile, keep: &dyn Fn(&Term) -> bool, label: &str)
 }
 
 fn has(model: &CoefficientFile, t: &Term) -> bool {
-    model
-        .derivatives
-        .keys()
-        .any(|n| n.parse::<Term>().ok().as_ref() == Some(t))
+    model.derivatives.contains_key(t)
 }
 
 /// The structure a set is reduced to.
@@ -215,9 +209,9 @@ pub fn preset_keeping(
     let mut r = preset(files, structure)?;
     for t in keep {
         let name = t.name();
-        if let Some(d) = full.derivatives.get(&name) {
+        if let Some(d) = full.derivatives.get(t) {
             if !r.kept.contains(&name) {
-                r.file.derivatives.insert(name.clone(), d.clone());
+                r.file.derivatives.insert(t.clone(), d.clone());
                 r.kept.push(name.clone());
                 r.dropped.retain(|x| x.name != name);
             }
@@ -246,10 +240,11 @@ pub fn preset(files: &[CoefficientFile], preset: Preset) -> Result<Reduction, Re
     let terms = preset.terms();
     let device_thrust: f64 = model.azimuth_thrusters.iter().map(|t| t.x0).sum();
     if preset == Preset::Integrated && model.azimuth_thrusters.is_empty() {
-        let missing: Vec<String> = ["Yd", "Nd"]
+        let missing: Vec<String> = [Force::Y, Force::N]
+            .map(|f| Term::of(f, &[Var::D]))
             .iter()
-            .filter(|n| !has(&model, &n.parse().expect("names parse")))
-            .map(|n| n.to_string())
+            .filter(|t| !has(&model, t))
+            .map(Term::name)
             .collect();
         if !missing.is_empty() {
             return Err(ReduceError::Missing {
@@ -272,13 +267,13 @@ pub fn preset(files: &[CoefficientFile], preset: Preset) -> Result<Reduction, Re
         .map(|t| t.name())
         .collect();
     if preset == Preset::Integrated {
-        let x0: Term = "X0".parse().expect("parses");
-        let before = model.derivatives.get(&x0.name()).map_or(0.0, |d| d.nd);
+        let x0 = Term::constant(Force::X);
+        let before = model.derivatives.nd_or_zero(&x0);
         // With thruster devices, their thrust is part of the balance.
         let balance = -device_thrust;
         let scale = x0.prime_scale(model.ship.rho, model.ship.lpp, model.reference_speed);
         r.file.derivatives.insert(
-            x0.name(),
+            x0.clone(),
             Derivative {
                 nd: balance,
                 si: Some(balance * scale),
@@ -484,7 +479,6 @@ mod tests {
     use crate::studies::reduce::{
         from_ranking, preset, CoefficientFile, Derivative, Preset, RankedName, ReduceError, Term,
     };
-    use indexmap::IndexMap;
 
     fn file(names: &[(&str, f64)]) -> CoefficientFile {
         let ship = Ship {
@@ -498,23 +492,15 @@ mod tests {
         };
         let derivatives = names
             .iter()
-            .map(|(n, v)| {
-                let d = Derivative {
-                    nd: *v,
-                    si: None,
-                    se: None,
-                    from: None,
-                    method: None,
-                };
-                (n.to_string(), d)
-            })
-            .collect::<IndexMap<_, _>>();
+            .map(|(n, v)| (n.parse::<Term>().unwrap(), Derivative::value(*v)))
+            .collect();
         CoefficientFile::new("t".into(), ship, 2.0, derivatives)
     }
 
     #[test]
     fn presets_follow_the_equations() {
-        // Counts of Eq. 6.9–6.11 (8 + 11 + 11), 6.12–6.14 (7 + 12 + 12), 6.22–6.24 (6 + 12 + 12).
+        // Counts of Eq. 6.9–6.11 (8 + 11 + 11), 6.12–6.14 (7 + 12 + 12), 6.22–6.24 (6 + 12 + 12):
+        // every name of the presets' lists parses.
         assert_eq!(Preset::BareHull.terms().len(), 30);
         assert_eq!(Preset::BowThruster.terms().len(), 31);
         assert_eq!(Preset::Integrated.terms().len(), 30);

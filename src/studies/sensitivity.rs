@@ -179,11 +179,7 @@ impl Scenario {
 /// Which derivatives a study takes: names (any spelling) and groups `F-vars`, e.g.
 /// `Y-r` = every Y term with r or ṙ in it, `N-vr` = every N term with v, v̇, r or ṙ.
 pub fn select(model: &CoefficientFile, items: &[String]) -> Result<Vec<Target>, SensitivityError> {
-    let terms: Vec<Term> = model
-        .derivatives
-        .keys()
-        .map(|n| n.parse().expect("merged files hold valid names"))
-        .collect();
+    let terms: Vec<Term> = model.derivatives.terms().cloned().collect();
     let mmg: Vec<String> = model.mmg.as_ref().map_or(Vec::new(), |b| {
         b.parameters()
             .into_iter()
@@ -252,8 +248,8 @@ pub fn select(model: &CoefficientFile, items: &[String]) -> Result<Vec<Target>, 
                     "`{item}` is not a derivative of the model; the model has {}",
                     model
                         .derivatives
-                        .keys()
-                        .cloned()
+                        .terms()
+                        .map(Term::name)
                         .collect::<Vec<_>>()
                         .join(", ")
                 )));
@@ -377,7 +373,7 @@ impl Target {
     /// Its value in `model` (0 where the model lacks it).
     pub fn value_in(&self, model: &CoefficientFile) -> f64 {
         match self {
-            Target::Term(t) => model.derivatives.get(&t.name()).map_or(0.0, |d| d.nd),
+            Target::Term(t) => model.derivatives.nd_or_zero(t),
             Target::Mmg(n) => model
                 .mmg
                 .as_ref()
@@ -408,8 +404,9 @@ fn targets(model: &CoefficientFile, terms: &[Target]) -> Vec<Target> {
     }
     let mut t: Vec<Target> = model
         .derivatives
-        .keys()
-        .map(|n| Target::Term(n.parse().expect("merged files hold valid names")))
+        .terms()
+        .cloned()
+        .map(Target::Term)
         .collect();
     if let Some(b) = &model.mmg {
         t.extend(
@@ -427,9 +424,8 @@ fn targets(model: &CoefficientFile, terms: &[Target]) -> Vec<Target> {
 fn perturbed(model: &CoefficientFile, t: &Target, factor: f64) -> (String, f64, CoefficientFile) {
     match t {
         Target::Term(t) => {
-            let name = t.name();
-            let nd = model.derivatives.get(&name).map_or(0.0, |d| d.nd);
-            (name, nd, scaled(model, t, factor))
+            let nd = model.derivatives.nd_or_zero(t);
+            (t.name(), nd, scaled(model, t, factor))
         }
         Target::Mmg(n) => {
             let mut m = model.clone();
@@ -448,8 +444,7 @@ fn perturbed(model: &CoefficientFile, t: &Target, factor: f64) -> (String, f64, 
 /// The model with one derivative scaled by `factor`.
 pub fn scaled(model: &CoefficientFile, term: &Term, factor: f64) -> CoefficientFile {
     let mut m = model.clone();
-    let name = term.name();
-    if let Some(d) = m.derivatives.get_mut(&name) {
+    if let Some(d) = m.derivatives.get_mut(term) {
         d.nd *= factor;
         d.si = d.si.map(|s| s * factor);
     }
@@ -746,7 +741,7 @@ pub fn replaced(
                 let after = t.value_in(donor);
                 let scale = term.prime_scale(m.ship.rho, m.ship.lpp, m.reference_speed);
                 m.derivatives.insert(
-                    name.clone(),
+                    term.clone(),
                     Derivative {
                         nd: after,
                         si: Some(after * scale),

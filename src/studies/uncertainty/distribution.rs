@@ -56,8 +56,8 @@ impl Distribution {
             None => (Vec::new(), Vec::new()),
         };
         let mut sources = Sources::default();
-        for (name, d) in &model.derivatives {
-            let n = canonical(name);
+        for (term, d) in &model.derivatives {
+            let n = term.name();
             if names.contains(&n) {
                 continue;
             }
@@ -139,9 +139,9 @@ impl Distribution {
         let factor = psd_factor(&covariance, nearest_psd, &mut notes)?;
         let slots = model
             .derivatives
-            .keys()
-            .map(|n| {
-                let c = canonical(n);
+            .terms()
+            .map(|t| {
+                let c = t.name();
                 names.iter().position(|x| *x == c)
             })
             .collect();
@@ -170,14 +170,11 @@ impl Distribution {
         let mut f = self.model.clone();
         f.covariance = None;
         let (rho, lpp, u0) = (f.ship.rho, f.ship.lpp, f.reference_speed);
-        for ((name, d), slot) in f.derivatives.iter_mut().zip(&self.slots) {
+        for ((term, d), slot) in f.derivatives.iter_mut().zip(&self.slots) {
             if let Some(k) = *slot {
                 d.nd = values[k];
                 if d.si.is_some() {
-                    d.si = name
-                        .parse::<Term>()
-                        .ok()
-                        .map(|t| values[k] * t.prime_scale(rho, lpp, u0));
+                    d.si = Some(values[k] * term.prime_scale(rho, lpp, u0));
                 }
             }
         }
@@ -202,8 +199,8 @@ impl Distribution {
                 }
             }
         }
-        for (name, d) in &f.derivatives {
-            let c = canonical(name);
+        for (term, d) in &f.derivatives {
+            let c = term.name();
             if let Some(k) = self.names.iter().position(|x| *x == c) {
                 v[k] = d.nd;
             }
@@ -238,7 +235,7 @@ fn nominal(model: &CoefficientFile, canonical_name: &str) -> Option<f64> {
     model
         .derivatives
         .iter()
-        .find(|(n, _)| canonical(n) == canonical_name)
+        .find(|(t, _)| t.name() == canonical_name)
         .map(|(_, d)| d.nd)
 }
 
