@@ -237,12 +237,10 @@ pub const THESIS_SPELLINGS: [&str; 38] = [
 fn thesis_spelling(factors: &[Factor]) -> Option<&'static str> {
     static MAP: OnceLock<HashMap<Vec<Factor>, &'static str>> = OnceLock::new();
     let map = MAP.get_or_init(|| {
+        // Every spelling parses (a unit test holds them to it).
         THESIS_SPELLINGS
             .iter()
-            .map(|s| {
-                let f = parse_factors(s, s).expect("thesis spellings parse");
-                (f, *s)
-            })
+            .filter_map(|s| Some((parse_factors(s, s).ok()?, *s)))
             .collect()
     });
     map.get(factors).copied()
@@ -491,12 +489,35 @@ pub fn prime_inertia(izz: f64, rho: f64, lpp: f64) -> f64 {
 }
 
 /// The 22 monomials per channel that the single-run method identifies from surge, sway,
-/// yaw and combined sway-yaw tests, in the row order of Tab. 6.2.
-pub fn table_6_2_monomials() -> Vec<&'static str> {
-    vec![
-        "0", "u", "uu", "uuu", "udot", "udotu", "udotuu", "v", "vv", "vvv", "vdot", "vdotv",
-        "vdotvv", "r", "rr", "rrr", "rdot", "rdotr", "rdotrr", "rv", "rrv", "vvr",
-    ]
+/// yaw and combined sway-yaw tests, in the row order of Tab. 6.2, as the X terms of the
+/// rows (`X0`, `Xu`, …, `Xvvr`; [`Term::with_force`] gives the Y and N terms).
+pub fn table_6_2_monomials() -> Vec<Term> {
+    use Var::{Rdot, Udot, Vdot, R, U, V};
+    let rows: [&[Var]; 22] = [
+        &[],
+        &[U],
+        &[U, U],
+        &[U, U, U],
+        &[Udot],
+        &[Udot, U],
+        &[Udot, U, U],
+        &[V],
+        &[V, V],
+        &[V, V, V],
+        &[Vdot],
+        &[Vdot, V],
+        &[Vdot, V, V],
+        &[R],
+        &[R, R],
+        &[R, R, R],
+        &[Rdot],
+        &[Rdot, R],
+        &[Rdot, R, R],
+        &[R, V],
+        &[R, R, V],
+        &[V, V, R],
+    ];
+    rows.iter().map(|vars| Term::of(Force::X, vars)).collect()
 }
 
 /// The 66 terms of Tab. 6.2 (22 monomials × X, Y, N), in row order, X then Y then N.
@@ -504,11 +525,7 @@ pub fn table_6_2_terms() -> Vec<Term> {
     let mut out = Vec::new();
     for m in table_6_2_monomials() {
         for force in Force::ALL {
-            out.push(
-                format!("{}{}", force.letter(), m)
-                    .parse()
-                    .expect("table names parse"),
-            );
+            out.push(m.with_force(force));
         }
     }
     out
@@ -517,9 +534,24 @@ pub fn table_6_2_terms() -> Vec<Term> {
 #[cfg(test)]
 mod tests {
 
-    use crate::core::terms::{parse_factors, Term, TermError, Var, THESIS_SPELLINGS};
+    use crate::core::terms::{
+        parse_factors, table_6_2_monomials, Term, TermError, Var, THESIS_SPELLINGS,
+    };
+
+    /// Tab. 6.2's rows, spelled as the thesis prints them.
     #[test]
-    fn thesis_spellings_are_distinct() {
+    fn table_6_2_rows_are_the_thesis_rows() {
+        let names: Vec<String> = table_6_2_monomials().iter().map(Term::name).collect();
+        let want = [
+            "X0", "Xu", "Xuu", "Xuuu", "Xudot", "Xudotu", "Xudotuu", "Xv", "Xvv", "Xvvv", "Xvdot",
+            "Xvdotv", "Xvdotvv", "Xr", "Xrr", "Xrrr", "Xrdot", "Xrdotr", "Xrdotrr", "Xrv", "Xrrv",
+            "Xvvr",
+        ];
+        assert_eq!(names, want);
+    }
+
+    #[test]
+    fn thesis_spellings_parse_and_are_distinct() {
         let mut seen = std::collections::HashSet::new();
         for s in THESIS_SPELLINGS {
             let f = parse_factors(s, s).unwrap();

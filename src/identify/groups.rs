@@ -335,7 +335,7 @@ pub(super) fn row_order(term: &Term) -> (usize, usize) {
     let monos = crate::core::terms::table_6_2_monomials();
     let row = monos
         .iter()
-        .position(|m| term.with_force(Force::X) == format!("X{m}").parse::<Term>().expect("parses"))
+        .position(|m| term.with_force(Force::X) == *m)
         .unwrap_or(usize::MAX);
     (row, term.force().index())
 }

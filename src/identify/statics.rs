@@ -8,7 +8,7 @@
 //! and its X, Y, N are regressed on the monomials of the chosen terms, F = Σ T_k m_k,
 //! so that T_k is the SI derivative and T′_k = T_k / prime scale (Tab. 5.1–5.2).
 
-use crate::core::terms::{Force, MotionState, Term};
+use crate::core::terms::{Force, MotionState, Term, Var};
 use crate::identify::{GroupResult, Identified, IdentifyError, Method, Warning, WarningKind};
 use crate::ingest::{Campaign, StaticRun};
 use nalgebra::{DMatrix, DVector};
@@ -90,39 +90,49 @@ pub fn static_terms(runs: &[&StaticRun], u0: f64, force: Force) -> Vec<Term> {
             speeds.push(r.speed);
         }
     }
-    let mut names: Vec<&str> = vec!["0"];
+    use Var::{D, R, U, V};
+    let mut monos: Vec<&[Var]> = vec![&[]];
     let (lateral, x) = (force != Force::X, force == Force::X);
     if drift {
-        names.extend(if x { vec!["vv"] } else { vec!["v", "vvv"] });
+        monos.extend(if x {
+            vec![&[V, V][..]]
+        } else {
+            vec![&[V][..], &[V, V, V]]
+        });
     }
     if rudder {
-        names.extend(if x { vec!["dd"] } else { vec!["d", "ddd"] });
+        monos.extend(if x {
+            vec![&[D, D][..]]
+        } else {
+            vec![&[D][..], &[D, D, D]]
+        });
     }
     if both {
-        names.extend(if x { vec!["vd"] } else { vec!["vvd", "vdd"] });
+        monos.extend(if x {
+            vec![&[V, D][..]]
+        } else {
+            vec![&[V, V, D][..], &[V, D, D]]
+        });
     }
     if turn {
-        names.extend(if x {
-            vec!["rr", "vr"]
+        monos.extend(if x {
+            vec![&[R, R][..], &[V, R]]
         } else {
-            vec!["r", "rrr", "vvr", "vrr"]
+            vec![&[R][..], &[R, R, R], &[V, V, R], &[V, R, R]]
         });
     }
     if speeds.len() >= 2 {
         if x {
-            names.extend(["u", "uu", "uuu"].into_iter().take(speeds.len() - 1));
+            let us: [&[Var]; 3] = [&[U], &[U, U], &[U, U, U]];
+            monos.extend(us.into_iter().take(speeds.len() - 1));
         } else if lateral {
-            names.push("u");
+            monos.push(&[U]);
             if rudder {
-                names.push("ud");
+                monos.push(&[U, D]);
             }
         }
     }
-    let f = ["X", "Y", "N"][force.index()];
-    names
-        .into_iter()
-        .map(|n| format!("{f}{n}").parse().expect("valid names"))
-        .collect()
+    monos.into_iter().map(|m| Term::of(force, m)).collect()
 }
 
 /// The motion state of a static run (SI).

@@ -26,8 +26,7 @@ pub fn rows(g: &GroupResult) -> Vec<[Option<&Identified>; 3]> {
     let find = |t: &Term| g.derivatives.iter().find(|d| d.term == *t);
     let mut rows = Vec::new();
     let mut used: Vec<Term> = Vec::new();
-    for m in table_6_2_monomials() {
-        let x: Term = format!("X{m}").parse().expect("table names parse");
+    for x in table_6_2_monomials() {
         let row = [
             find(&x),
             find(&x.with_force(Force::Y)),

@@ -399,13 +399,11 @@ pub fn from_ranking(
     };
     let mut r = keep_only(&model, &keep, "significant in the sensitivity ranking");
     let unranked: Vec<String> = r
-        .kept
-        .iter()
-        .filter(|n| {
-            let t: Term = n.parse().expect("valid");
-            !ranked.iter().any(|(rt, _)| *rt == t)
-        })
-        .cloned()
+        .file
+        .derivatives
+        .terms()
+        .filter(|t| !ranked.iter().any(|(rt, _)| rt == *t))
+        .map(Term::name)
         .collect();
     if !unranked.is_empty() {
         r.notes.push(format!(
