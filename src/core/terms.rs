@@ -493,29 +493,12 @@ pub fn prime_inertia(izz: f64, rho: f64, lpp: f64) -> f64 {
 /// rows (`X0`, `Xu`, …, `Xvvr`; [`Term::with_force`] gives the Y and N terms).
 pub fn table_6_2_monomials() -> Vec<Term> {
     use Var::{Rdot, Udot, Vdot, R, U, V};
+    #[rustfmt::skip]
     let rows: [&[Var]; 22] = [
-        &[],
-        &[U],
-        &[U, U],
-        &[U, U, U],
-        &[Udot],
-        &[Udot, U],
-        &[Udot, U, U],
-        &[V],
-        &[V, V],
-        &[V, V, V],
-        &[Vdot],
-        &[Vdot, V],
-        &[Vdot, V, V],
-        &[R],
-        &[R, R],
-        &[R, R, R],
-        &[Rdot],
-        &[Rdot, R],
-        &[Rdot, R, R],
-        &[R, V],
-        &[R, R, V],
-        &[V, V, R],
+        &[], &[U], &[U, U], &[U, U, U], &[Udot], &[Udot, U], &[Udot, U, U],
+        &[V], &[V, V], &[V, V, V], &[Vdot], &[Vdot, V], &[Vdot, V, V],
+        &[R], &[R, R], &[R, R, R], &[Rdot], &[Rdot, R], &[Rdot, R, R],
+        &[R, V], &[R, R, V], &[V, V, R],
     ];
     rows.iter().map(|vars| Term::of(Force::X, vars)).collect()
 }

@@ -237,7 +237,19 @@ pub fn detect_format(path: &Path) -> Result<RecordFormat, FormatProblem> {
 /// large record costs one pass; that pass also returns the header line's names (its
 /// first 1 MiB), so that the file is not opened again for them. The message says where
 /// the first problem is.
-pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, String> {
+pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, CsvTextProblem> {
+    csv_text(path).map_err(|problem| CsvTextProblem { problem })
+}
+
+/// Why a file is not a CSV text pmm reads: where the first problem is, and what it is.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{problem}")]
+pub struct CsvTextProblem {
+    /// The line and column, and what is wrong there.
+    pub problem: String,
+}
+
+fn csv_text(path: &Path) -> Result<Vec<String>, String> {
     let mut f = open_file(path).map_err(|e| crate::core::strict::io_text(&e))?;
     let mut buf = vec![0u8; 1 << 20];
     let (mut line, mut column) = (1usize, 0usize);
@@ -527,7 +539,7 @@ mod tests {
             let dir = tempfile::tempdir().unwrap();
             let path = dir.path().join("run.csv");
             std::fs::write(&path, &text).unwrap();
-            prop_assert_eq!(check_csv_text(&path), naive(&text));
+            prop_assert_eq!(check_csv_text(&path).map_err(|e| e.problem), naive(&text));
         }
     }
 }

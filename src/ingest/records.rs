@@ -159,11 +159,11 @@ fn read_csv_frame(run: &RunSpec, path: &Path, cols: &[&str]) -> Result<DataFrame
             source,
         });
     }
-    let headers = check_csv_text(path).map_err(|message| IngestError::RecordParse {
+    let headers = check_csv_text(path).map_err(|e| IngestError::RecordParse {
         path: path.to_path_buf(),
         run: run.id.clone(),
         format: "CSV",
-        message,
+        message: e.problem,
     })?;
     if let Some((h, i, j)) = duplicate_header(&headers) {
         return Err(IngestError::RecordParse {

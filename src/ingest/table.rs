@@ -104,7 +104,7 @@ pub fn read_text_table(path: &Path) -> Result<TextTable, IngestError> {
         ));
     }
     let headers = check_csv_text(path)
-        .map_err(|problem| table_err(path, None, None, None, problem, "write a CSV text file"))?;
+        .map_err(|e| table_err(path, None, None, None, e.problem, "write a CSV text file"))?;
     if let Some((h, i, j)) = duplicate_header(&headers) {
         return Err(table_err(
             path,

@@ -123,8 +123,28 @@ struct Fitted {
     series: Vec<(MotionKey, FourierSeries, f64)>,
 }
 
+/// Why a run's motion cannot be measured from its motion channels.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{problem}")]
+pub struct MotionProblem {
+    /// What is wrong (the channel, and why its fit fails).
+    pub problem: String,
+}
+
 /// Measures the motion of a run from its motion channels (SI, sampled at `time`).
 pub fn measure(
+    time: &[f64],
+    channels: &[(MotionKey, Vec<f64>)],
+    nominal: &Motion,
+    periods: usize,
+    phase_given: bool,
+    source: MotionSource,
+) -> Result<MeasuredMotion, MotionProblem> {
+    measure_text(time, channels, nominal, periods, phase_given, source)
+        .map_err(|problem| MotionProblem { problem })
+}
+
+fn measure_text(
     time: &[f64],
     channels: &[(MotionKey, Vec<f64>)],
     nominal: &Motion,

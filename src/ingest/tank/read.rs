@@ -106,10 +106,10 @@ pub fn read_tank(run: &RunSpec, tank: &TankSpec) -> Result<TankRecord, IngestErr
             tank.phase_given,
             tank.source,
         );
-        Some(m.map_err(|message| IngestError::Motion {
+        Some(m.map_err(|e| IngestError::Motion {
             path: run.file.clone(),
             run: run.id.clone(),
-            message,
+            message: e.problem,
         })?)
     };
     Ok(TankRecord {

@@ -4,7 +4,7 @@
 
 use crate::present::plot::{
     bar_chart, legend, panels_plot, register, style, track_chart, white_with_title, Axis, Bar,
-    Panel, Path, PlotError, Series, Style, FONT,
+    DrawError, Panel, Path, PlotError, Series, Style, FONT,
 };
 use crate::studies::uncertainty::{headline, Study};
 use plotters::coord::Shift;
@@ -74,11 +74,11 @@ fn draw_band_track<DB: DrawingBackend>(
     study: &Study,
     lpp: f64,
     title: &str,
-) -> Result<(), String>
+) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
 {
-    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    area.fill(&WHITE)?;
     let nominal: Vec<(f64, f64)> = study.nominal.states.iter().map(|s| (s.y0, s.x0)).collect();
     // Over the first full turn only: later, the samples' phase along the circle spreads
     // them around it and their mean and covariance no longer describe a region.
@@ -122,9 +122,7 @@ where
             .collect()
     };
     for e in &joined {
-        let drawn = chart
-            .draw_series(std::iter::once(Polygon::new(e.clone(), light.filled())))
-            .map_err(|e| e.to_string())?;
+        let drawn = chart.draw_series(std::iter::once(Polygon::new(e.clone(), light.filled())))?;
         if first {
             drawn.label(region).legend(move |(x, y)| {
                 Rectangle::new([(x, y - 5), (x + 20, y + 5)], light.filled())
@@ -138,17 +136,16 @@ where
         .map(|(&y, &x)| (y, x))
         .collect();
     chart
-        .draw_series(DashedLineSeries::new(median, 8, 5, RED.stroke_width(2)))
-        .map_err(|e| e.to_string())?
+        .draw_series(DashedLineSeries::new(median, 8, 5, RED.stroke_width(2)))?
         .label("median of the samples")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
     chart
-        .draw_series(LineSeries::new(nominal, BLACK.stroke_width(2)))
-        .map_err(|e| e.to_string())?
+        .draw_series(LineSeries::new(nominal, BLACK.stroke_width(2)))?
         .label("nominal model")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     legend(&mut chart, SeriesLabelPosition::UpperLeft, 14, 0.85)?;
-    area.present().map_err(|e| e.to_string())
+    area.present()?;
+    Ok(())
 }
 
 /// The history panels: U, r, ψ and β with their 95 % bands, medians and the nominal run.
@@ -215,7 +212,7 @@ fn draw_histograms<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     study: &Study,
     title: &str,
-) -> Result<(), String>
+) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
 {
@@ -258,8 +255,7 @@ where
             .margin_right(20)
             .x_label_area_size(40)
             .y_label_area_size(50)
-            .build_cartesian_2d(lo..hi, 0.0..cmax)
-            .map_err(|e| e.to_string())?;
+            .build_cartesian_2d(lo..hi, 0.0..cmax)?;
         let (xfmt, yfmt) = (|v: &f64| ax.tick(*v), |v: &f64| ay.tick(*v));
         chart
             .configure_mesh()
@@ -272,28 +268,24 @@ where
             .y_label_formatter(&yfmt)
             .label_style((FONT, 12))
             .axis_desc_style((FONT, 14))
-            .draw()
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(counts.iter().enumerate().map(|(i, &c)| {
-                let x = lo + i as f64 * width;
-                Rectangle::new([(x, 0.0), (x + width, c as f64)], BLUE.mix(0.5).filled())
-            }))
-            .map_err(|e| e.to_string())?;
+            .draw()?;
+        chart.draw_series(counts.iter().enumerate().map(|(i, &c)| {
+            let x = lo + i as f64 * width;
+            Rectangle::new([(x, 0.0), (x + width, c as f64)], BLUE.mix(0.5).filled())
+        }))?;
         for (x, c, w) in [
             (st.nominal, BLACK, 2),
             (st.p2_5, RED, 1),
             (st.p97_5, RED, 1),
         ] {
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(x, 0.0), (x, cmax)],
-                    c.stroke_width(w),
-                )))
-                .map_err(|e| e.to_string())?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(x, 0.0), (x, cmax)],
+                c.stroke_width(w),
+            )))?;
         }
     }
-    area.present().map_err(|e| e.to_string())
+    area.present()?;
+    Ok(())
 }
 
 /// The measures with a histogram: the SI ones a user decides on (not the /L copies).

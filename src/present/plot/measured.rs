@@ -1,7 +1,8 @@
 //! A measured maneuver beside the simulated one (`pmm simulate --measured`).
 
 use crate::present::plot::{
-    legend, panels_plot, register, track_chart, Panel, Path, PlotError, Series, State, Style,
+    legend, panels_plot, register, track_chart, DrawError, Panel, Path, PlotError, Series, State,
+    Style,
 };
 use plotters::coord::Shift;
 use plotters::prelude::{
@@ -62,11 +63,11 @@ fn draw_overlay_track<DB: DrawingBackend>(
     measured: &crate::simulate::Run,
     simulated: &crate::simulate::Run,
     title: &str,
-) -> Result<(), String>
+) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
 {
-    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    area.fill(&WHITE)?;
     let pts = |r: &crate::simulate::Run| -> Vec<(f64, f64)> {
         r.states.iter().map(|s| (s.y0, s.x0)).collect()
     };
@@ -78,15 +79,14 @@ where
         .fold(1.0, f64::max);
     let mut chart = track_chart(area, &all, 0.05 * span, title)?;
     chart
-        .draw_series(LineSeries::new(m, BLACK.stroke_width(2)))
-        .map_err(|e| e.to_string())?
+        .draw_series(LineSeries::new(m, BLACK.stroke_width(2)))?
         .label("measured")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     chart
-        .draw_series(DashedLineSeries::new(s, 8, 5, RED.stroke_width(2)))
-        .map_err(|e| e.to_string())?
+        .draw_series(DashedLineSeries::new(s, 8, 5, RED.stroke_width(2)))?
         .label("simulated (the measured rudder)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
     legend(&mut chart, SeriesLabelPosition::UpperLeft, 14, 0.85)?;
-    area.present().map_err(|e| e.to_string())
+    area.present()?;
+    Ok(())
 }

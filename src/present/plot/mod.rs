@@ -44,6 +44,25 @@ pub struct PlotError {
     pub message: String,
 }
 
+/// Why plotters could not draw into a backend (its message, which names the cause: a
+/// file that cannot be written, a coordinate the backend refuses).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{message}")]
+pub struct DrawError {
+    /// The backend's message.
+    pub message: String,
+}
+
+impl<E: std::error::Error + Send + Sync> From<plotters::drawing::DrawingAreaErrorKind<E>>
+    for DrawError
+{
+    fn from(e: plotters::drawing::DrawingAreaErrorKind<E>) -> Self {
+        DrawError {
+            message: e.to_string(),
+        }
+    }
+}
+
 fn perr(path: &Path, e: impl std::fmt::Display) -> PlotError {
     PlotError {
         path: path.display().to_string(),
@@ -100,7 +119,7 @@ fn track_chart<'a, DB: DrawingBackend>(
         DB,
         Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
     >,
-    String,
+    DrawError,
 >
 where
     DB::ErrorType: 'static,
@@ -132,8 +151,7 @@ where
         .margin(25)
         .x_label_area_size(45)
         .y_label_area_size(40 + 9 * tick_chars(&ay, y0, y1, 10) as u32)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d(x0..x1, y0..y1)?;
     let (xfmt, yfmt) = (|v: &f64| ax.tick(*v), |v: &f64| ay.tick(*v));
     chart
         .configure_mesh()
@@ -143,8 +161,7 @@ where
         .axis_desc_style((FONT, 17))
         .x_label_formatter(&xfmt)
         .y_label_formatter(&yfmt)
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     Ok(chart)
 }
 
@@ -154,24 +171,21 @@ fn draw_track<DB: DrawingBackend>(
     lpp: f64,
     beam: f64,
     title: &str,
-) -> Result<(), String>
+) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
 {
-    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    area.fill(&WHITE)?;
     let pts: Vec<(f64, f64)> = run.states.iter().map(|s| (s.y0, s.x0)).collect();
     let mut chart = track_chart(area, &pts, lpp, title)?;
     chart
-        .draw_series(LineSeries::new(pts.iter().copied(), BLUE.stroke_width(2)))
-        .map_err(|e| e.to_string())?
+        .draw_series(LineSeries::new(pts.iter().copied(), BLUE.stroke_width(2)))?
         .label("track of the origin")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
     // The outline to scale at six instants only.
     let every = (run.states.last().map_or(0.0, |s| s.t) / 5.0).max(1.0);
     for o in track_outlines(run, lpp, beam, every) {
-        chart
-            .draw_series(std::iter::once(PathElement::new(o, BLACK.stroke_width(1))))
-            .map_err(|e| e.to_string())?;
+        chart.draw_series(std::iter::once(PathElement::new(o, BLACK.stroke_width(1))))?;
     }
     // Advance and transfer at 90° of heading change, the tactical diameter at 180°:
     // a mark and its dimension lines from the approach course.
@@ -185,23 +199,19 @@ where
     for (deg, what) in [(90.0, "advance, transfer"), (180.0, "tactical diameter")] {
         let Some(s) = at(deg) else { continue };
         let (px, py) = (s.y0, s.x0);
-        chart
-            .draw_series(DashedLineSeries::new(
-                [(0.0, py), (px, py)],
+        chart.draw_series(DashedLineSeries::new(
+            [(0.0, py), (px, py)],
+            6,
+            4,
+            red.stroke_width(1),
+        ))?;
+        if deg == 90.0 {
+            chart.draw_series(DashedLineSeries::new(
+                [(0.0, 0.0), (0.0, py)],
                 6,
                 4,
                 red.stroke_width(1),
-            ))
-            .map_err(|e| e.to_string())?;
-        if deg == 90.0 {
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(0.0, 0.0), (0.0, py)],
-                    6,
-                    4,
-                    red.stroke_width(1),
-                ))
-                .map_err(|e| e.to_string())?;
+            ))?;
         }
         let text = if deg == 90.0 {
             format!(
@@ -217,8 +227,7 @@ where
                 (px, py),
                 6,
                 red.stroke_width(2),
-            )))
-            .map_err(|e| e.to_string())?
+            )))?
             .label(text)
             .legend(move |(x, y)| Cross::new((x + 10, y), 5, red.stroke_width(2)));
     }
@@ -232,8 +241,7 @@ where
             })
             .collect();
         chart
-            .draw_series(DashedLineSeries::new(circle, 10, 6, BLACK.stroke_width(1)))
-            .map_err(|e| e.to_string())?
+            .draw_series(DashedLineSeries::new(circle, 10, 6, BLACK.stroke_width(1)))?
             .label(format!(
                 "steady circle: diameter {} m",
                 crate::core::text::num_sig(2.0 * radius, 4)
@@ -253,7 +261,8 @@ where
         style::legend_size(&["tactical diameter: 1000 m"; 3], 15.0, (800.0, 800.0)),
     );
     legend(&mut chart, position(corner), 15, 0.8)?;
-    area.present().map_err(|e| e.to_string())
+    area.present()?;
+    Ok(())
 }
 
 /// The circle (centre y₀, x₀ and radius \[m\]) the track settles on: a least-squares
@@ -289,7 +298,7 @@ fn legend<'a, DB, CT>(
     position: SeriesLabelPosition,
     size: u32,
     mix: f64,
-) -> Result<(), String>
+) -> Result<(), DrawError>
 where
     DB: DrawingBackend + 'a,
     DB::ErrorType: 'static,
@@ -301,8 +310,8 @@ where
         .label_font((FONT, size))
         .background_style(WHITE.mix(mix))
         .border_style(BLACK)
-        .draw()
-        .map_err(|e| e.to_string())
+        .draw()?;
+    Ok(())
 }
 
 /// One plotted time history: label, unit, (t, value) points.
@@ -334,13 +343,13 @@ pub fn histories(run: &Run) -> Vec<History> {
 fn white_with_title<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
-) -> Result<DrawingArea<DB, Shift>, String>
+) -> Result<DrawingArea<DB, Shift>, DrawError>
 where
     DB::ErrorType: 'static,
 {
-    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    area.fill(&WHITE)?;
     let (top, rest) = area.split_vertically(40);
-    top.titled(title, (FONT, 20)).map_err(|e| e.to_string())?;
+    top.titled(title, (FONT, 20))?;
     Ok(rest)
 }
 
@@ -348,7 +357,7 @@ fn draw_histories<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     run: &Run,
     title: &str,
-) -> Result<(), String>
+) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
 {
@@ -367,8 +376,7 @@ where
             .margin_right(30)
             .x_label_area_size(if i + 1 == hs.len() { 40 } else { 20 })
             .y_label_area_size(40 + 8 * tick_chars(&ay, lo, hi, 4) as u32)
-            .build_cartesian_2d(0.0..t1, lo..hi)
-            .map_err(|e| e.to_string())?;
+            .build_cartesian_2d(0.0..t1, lo..hi)?;
         let (yfmt, xfmt) = (|v: &f64| ay.tick(*v), |v: &f64| ax.tick(*v));
         let mut mesh = chart.configure_mesh();
         mesh.y_desc(ay.label(&format!("{name} [{unit}]")))
@@ -387,12 +395,11 @@ where
                 "t [s]"
             }));
         }
-        mesh.draw().map_err(|e| e.to_string())?;
-        chart
-            .draw_series(LineSeries::new(data.iter().copied(), BLUE.stroke_width(2)))
-            .map_err(|e| e.to_string())?;
+        mesh.draw()?;
+        chart.draw_series(LineSeries::new(data.iter().copied(), BLUE.stroke_width(2)))?;
     }
-    area.present().map_err(|e| e.to_string())
+    area.present()?;
+    Ok(())
 }
 
 /// Draws the same plot into `<dir>/<stem>.svg` and `<dir>/<stem>.png` of `size` pixels:
@@ -503,7 +510,7 @@ fn draw_panels<DB: DrawingBackend>(
     title: &str,
     xlabel: &str,
     panels: &[Panel],
-) -> Result<(), String>
+) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
 {
@@ -554,8 +561,7 @@ where
             .margin_right(30)
             .x_label_area_size(x_area)
             .y_label_area_size(y_area)
-            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-            .map_err(|e| e.to_string())?;
+            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)?;
         let mut ylabel = ay.label(&panel.ylabel);
         if beyond > 0 {
             ylabel.push_str(&format!(" ({beyond} beyond)"));
@@ -573,33 +579,27 @@ where
         if last {
             mesh.x_desc(xdesc.as_str());
         }
-        mesh.draw().map_err(|e| e.to_string())?;
+        mesh.draw()?;
         for s in &panel.series {
             let c = color(s.color);
             let drawn = match s.style {
-                Style::Points => chart
-                    .draw_series(s.points.iter().map(|&p| Circle::new(p, 2, c.filled())))
-                    .map_err(|e| e.to_string())?,
+                Style::Points => {
+                    chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 2, c.filled())))?
+                }
                 Style::Thin => chart
-                    .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(1)))
-                    .map_err(|e| e.to_string())?,
+                    .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(1)))?,
                 Style::Thick => chart
-                    .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(3)))
-                    .map_err(|e| e.to_string())?,
-                Style::Dashed => chart
-                    .draw_series(DashedLineSeries::new(
-                        s.points.iter().copied(),
-                        8,
-                        5,
-                        c.stroke_width(2),
-                    ))
-                    .map_err(|e| e.to_string())?,
-                Style::Band => chart
-                    .draw_series(std::iter::once(Polygon::new(
-                        s.points.clone(),
-                        c.mix(0.2).filled(),
-                    )))
-                    .map_err(|e| e.to_string())?,
+                    .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(3)))?,
+                Style::Dashed => chart.draw_series(DashedLineSeries::new(
+                    s.points.iter().copied(),
+                    8,
+                    5,
+                    c.stroke_width(2),
+                ))?,
+                Style::Band => chart.draw_series(std::iter::once(Polygon::new(
+                    s.points.clone(),
+                    c.mix(0.2).filled(),
+                )))?,
             };
             // An empty label keeps a series out of the legend; the legend's sample is
             // drawn as the series is.
@@ -635,7 +635,8 @@ where
             legend(&mut chart, position(corner), 13, 0.85)?;
         }
     }
-    area.present().map_err(|e| e.to_string())
+    area.present()?;
+    Ok(())
 }
 
 /// Writes `<stem>.svg` and `<stem>.png` of stacked panels.
@@ -670,11 +671,11 @@ fn draw_bars<DB: DrawingBackend>(
     xlabel: &str,
     bars: &[Bar],
     threshold: Option<f64>,
-) -> Result<(), String>
+) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
 {
-    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    area.fill(&WHITE)?;
     let n = bars.len().max(1);
     let xmax = bars
         .iter()
@@ -690,8 +691,7 @@ where
         .margin_right(40)
         .x_label_area_size(45)
         .y_label_area_size(120)
-        .build_cartesian_2d(0.0..xmax, (0..n - 1).into_segmented())
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d(0.0..xmax, (0..n - 1).into_segmented())?;
     let ax = Axis::for_range(0.0, xmax, 10);
     let xfmt = |v: &f64| ax.tick(*v);
     chart
@@ -708,25 +708,22 @@ where
             SegmentValue::CenterOf(i) if *i < labels.len() => labels[labels.len() - 1 - i].clone(),
             _ => String::new(),
         })
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     let m = bars.len();
-    chart
-        .draw_series(bars.iter().enumerate().map(|(i, b)| {
-            let row = m - 1 - i;
-            let c = if b.highlight { RED } else { BLUE };
-            let len = if b.value.is_finite() { b.value } else { xmax };
-            let mut r = Rectangle::new(
-                [
-                    (0.0, SegmentValue::Exact(row)),
-                    (len, SegmentValue::Exact(row + 1)),
-                ],
-                c.mix(0.7).filled(),
-            );
-            r.set_margin(3, 3, 0, 0);
-            r
-        }))
-        .map_err(|e| e.to_string())?;
+    chart.draw_series(bars.iter().enumerate().map(|(i, b)| {
+        let row = m - 1 - i;
+        let c = if b.highlight { RED } else { BLUE };
+        let len = if b.value.is_finite() { b.value } else { xmax };
+        let mut r = Rectangle::new(
+            [
+                (0.0, SegmentValue::Exact(row)),
+                (len, SegmentValue::Exact(row + 1)),
+            ],
+            c.mix(0.7).filled(),
+        );
+        r.set_margin(3, 3, 0, 0);
+        r
+    }))?;
     if let Some(threshold) = threshold {
         chart
             .draw_series(std::iter::once(PathElement::new(
@@ -735,13 +732,13 @@ where
                     (threshold, SegmentValue::Exact(n)),
                 ],
                 BLACK.stroke_width(2),
-            )))
-            .map_err(|e| e.to_string())?
+            )))?
             .label(format!("threshold {} %", crate::core::text::num(threshold)))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
         legend(&mut chart, SeriesLabelPosition::LowerRight, 15, 0.8)?;
     }
-    area.present().map_err(|e| e.to_string())
+    area.present()?;
+    Ok(())
 }
 
 /// A horizontal bar chart (a sensitivity ranking, largest first at the top) with a
