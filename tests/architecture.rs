@@ -643,13 +643,19 @@ fn functions_and_files_stay_within_their_bounds() {
     let exceptions = listed("## Sizes");
     let (funcs, files) = text.split_once("\n\n").unwrap();
     let mut bad = Vec::new();
+    // The exceptions still over their bound: the list only shrinks.
+    let mut over: Vec<String> = Vec::new();
     for l in funcs.lines() {
         let (n, what) = l.trim().split_once("  ").unwrap();
         let n: usize = n.trim().parse().unwrap();
         let name = what.split_whitespace().last().unwrap();
         let file = what.split(':').next().unwrap();
-        if n > 100 && !exceptions.iter().any(|e| *e == format!("{file} {name}")) {
+        let key = format!("{file} {name}");
+        if n > 100 && !exceptions.iter().any(|e| *e == key) {
             bad.push(format!("{n} lines: {what}"));
+        }
+        if n > 100 {
+            over.push(key);
         }
     }
     for l in files.lines() {
@@ -657,6 +663,16 @@ fn functions_and_files_stay_within_their_bounds() {
         let n: usize = n.trim().parse().unwrap();
         if n > 600 && !exceptions.iter().any(|e| e == file.trim()) {
             bad.push(format!("{n} lines: {file}"));
+        }
+        if n > 600 {
+            over.push(file.trim().to_string());
+        }
+    }
+    for e in &exceptions {
+        if !over.contains(e) {
+            bad.push(format!(
+                "{e} is within its bound now: take it off the list in docs/architecture.md"
+            ));
         }
     }
     assert!(

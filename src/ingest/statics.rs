@@ -375,6 +375,18 @@ struct TableSpec<'a> {
 }
 
 /// A table error at a cell.
+/// A row without a record file in a table that maps no X, Y, N columns.
+fn no_forces(t: &TextTable, line: usize) -> IngestError {
+    IngestError::Table {
+        path: t.path.clone(),
+        line: Some(line),
+        column: None,
+        value: None,
+        problem: "the row names no record file and the table maps no X, Y, N columns".into(),
+        fix: "give the row's record in the `file` column, or map X, Y, N".into(),
+    }
+}
+
 fn cell_err(
     t: &TextTable,
     line: usize,
@@ -561,27 +573,11 @@ impl TableSpec<'_> {
             (Some(0.0), Some(0.0), Some(0.0))
         };
         if from_table && (idx[6].is_none() || idx[7].is_none() || idx[8].is_none()) {
-            top.errors.push(IngestError::Table {
-                path: t.path.clone(),
-                line: Some(line),
-                column: None,
-                value: None,
-                problem: "the row names no record file and the table maps no X, Y, N columns"
-                    .into(),
-                fix: "give the row's record in the `file` column, or map X, Y, N".into(),
-            });
+            top.errors.push(no_forces(t, line));
             return None;
         }
-        let r_in = if idx[3].is_some() {
-            num(3, "r")
-        } else {
-            Some(0.0)
-        };
-        let rps = if idx[5].is_some() {
-            num(5, "rps")
-        } else {
-            None
-        };
+        let r_in = idx[3].map_or(Some(0.0), |_| num(3, "r"));
+        let rps = idx[5].and_then(|_| num(5, "rps"));
         let mut optional = |k: usize, name: &str| idx[k].map(|_| num(k, name));
         let (rx, ry, thrust) = (
             optional(11, "the rudder's X"),
@@ -591,14 +587,9 @@ impl TableSpec<'_> {
         let (b, d, u, x, y, n, r_in) = (b?, d?, u?, x?, y?, n?, r_in?);
         if !(u > 0.0 && u <= MAX_SPEED) {
             let i = idx[4].expect("required");
-            top.errors.push(cell_err(
-                t,
-                line,
-                i,
-                cell(i),
-                format!("a carriage speed must be positive and at most {MAX_SPEED} m/s"),
-                "repair the cell",
-            ));
+            let problem = format!("a carriage speed must be positive and at most {MAX_SPEED} m/s");
+            top.errors
+                .push(cell_err(t, line, i, cell(i), problem, "repair the cell"));
             return None;
         }
         let ang = |a: f64| if self.deg { a.to_radians() } else { a };
@@ -616,11 +607,7 @@ impl TableSpec<'_> {
             }
             _ => ([x * scale[0], y * scale[1], n * scale[2]], None),
         };
-        let forces = [
-            self.signs[2] * raw[0],
-            self.signs[3] * raw[1],
-            self.signs[4] * raw[2],
-        ];
+        let forces = std::array::from_fn(|c| self.signs[2 + c] * raw[c]);
         let r = if self.prime {
             r_in * u / self.lpp
         } else {
@@ -628,6 +615,34 @@ impl TableSpec<'_> {
         };
         let word = idx[9].map(cell).filter(|w| !w.is_empty());
         let kind = kind_of(top, t, (line, idx[9]), word, (beta, delta, r))?;
+        let (rudder_forces, thrust) = self.components(top, [rx, ry, thrust], scale)?;
+        Some(StaticRun {
+            id,
+            config: self.config.clone(),
+            kind,
+            beta,
+            delta,
+            r,
+            speed: u,
+            rps,
+            forces,
+            se,
+            rudder_forces,
+            thrust,
+            line,
+        })
+    }
+
+    /// The rudder dynamometer's (RX, RY) and the thrust TX of a row, read (None: the
+    /// cell was not a number, reported) and scaled as the totals (`scale`), with the
+    /// totals' signs; RX without RY (or the other way round) is refused.
+    #[allow(clippy::type_complexity)]
+    fn components(
+        &self,
+        top: &mut RunCtx,
+        [rx, ry, thrust]: [Option<Option<f64>>; 3],
+        scale: [f64; 3],
+    ) -> Option<(Option<[f64; 2]>, Option<f64>)> {
         let rudder_forces = match (rx, ry) {
             (Some(x), Some(y)) => {
                 Some([self.signs[2] * x? * scale[0], self.signs[3] * y? * scale[1]])
@@ -647,21 +662,7 @@ impl TableSpec<'_> {
             Some(x) => Some(x? * scale[0]),
             None => None,
         };
-        Some(StaticRun {
-            id,
-            config: self.config.clone(),
-            kind,
-            beta,
-            delta,
-            r,
-            speed: u,
-            rps,
-            forces,
-            se,
-            rudder_forces,
-            thrust,
-            line,
-        })
+        Some((rudder_forces, thrust))
     }
 
     /// Every row as a run; rows listed twice with the same values are one run.
