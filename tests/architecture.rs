@@ -651,7 +651,7 @@ fn functions_and_files_stay_within_their_bounds() {
         let name = what.split_whitespace().last().unwrap();
         let file = what.split(':').next().unwrap();
         let key = format!("{file} {name}");
-        if n > 100 && !exceptions.iter().any(|e| *e == key) {
+        if n > 100 && !exceptions.contains(&key) {
             bad.push(format!("{n} lines: {what}"));
         }
         if n > 100 {
