@@ -180,13 +180,32 @@ fn dist(y: f64, [lo, hi]: [f64; 2]) -> f64 {
     }
 }
 
+/// One range of the envelope: its key, the tested range, what it bounds, and the range
+/// widened by its tolerance (a value inside is inside the envelope).
+struct Range {
+    key: &'static str,
+    tested: [f64; 2],
+    bound: Bound,
+    accept: [f64; 2],
+}
+
+impl Range {
+    fn new((key, [lo, hi]): (&'static str, [f64; 2])) -> Range {
+        // A step past a bound by 1e-4 of the range (a rudder's brief push ahead at
+        // execute) is not a motion the tests missed.
+        let tol = 1e-9 * lo.abs().max(hi.abs()).max(1e-12) + 1e-4 * (hi - lo);
+        Range {
+            key,
+            tested: [lo, hi],
+            bound: Bound::of(key),
+            accept: [lo - tol, hi + tol],
+        }
+    }
+}
+
 /// Tracks a run against the envelope.
 pub(super) struct EnvelopeTracker {
-    ranges: Vec<(&'static str, [f64; 2])>,
-    /// Each range's [`Bound`], in the order of `ranges`.
-    bounds: Vec<Bound>,
-    /// Each range widened by its tolerance: a value inside is inside the envelope.
-    accept: Vec<[f64; 2]>,
+    ranges: Vec<Range>,
     first: Vec<Option<f64>>,
     peak: Vec<f64>,
     outside: Vec<usize>,
@@ -231,17 +250,7 @@ impl EnvelopeTracker {
         }
         let n = ranges.len();
         EnvelopeTracker {
-            bounds: ranges.iter().map(|(k, _)| Bound::of(k)).collect(),
-            // A step past a bound by 1e-4 of the range (a rudder's brief push ahead at
-            // execute) is not a motion the tests missed.
-            accept: ranges
-                .iter()
-                .map(|(_, [lo, hi])| {
-                    let tol = 1e-9 * lo.abs().max(hi.abs()).max(1e-12) + 1e-4 * (hi - lo);
-                    [lo - tol, hi + tol]
-                })
-                .collect(),
-            ranges,
+            ranges: ranges.into_iter().map(Range::new).collect(),
             first: vec![None; n],
             peak: vec![0.0; n],
             outside: vec![0; n],
@@ -276,16 +285,16 @@ impl EnvelopeTracker {
             }
         }
         let mut any = false;
-        let ranges = self.ranges.iter().zip(&self.bounds).zip(&self.accept);
-        for (i, (((_, [lo, hi]), b), [a_lo, a_hi])) in ranges.enumerate() {
-            let x = match *b {
+        for (i, range) in self.ranges.iter().enumerate() {
+            let (tested, [a_lo, a_hi]) = (range.tested, range.accept);
+            let x = match range.bound {
                 // The identified terms' envelope, where they carry any force.
                 Bound::U | Bound::V | Bound::R | Bound::D if w == 0.0 => continue,
                 Bound::U => (s.u - model.u0) / us,
                 Bound::V => s.v / us_vr,
                 Bound::R => s.r * model.lpp / us_vr,
                 Bound::Speed => s.u.hypot(s.v),
-                Bound::J => match open_water_j(model, s, [*lo, *hi]) {
+                Bound::J => match open_water_j(model, s, tested) {
                     Some(j) => j,
                     None => continue,
                 },
@@ -294,17 +303,17 @@ impl EnvelopeTracker {
                         let bounds = m.beta_r_bounds(s.u, s.v, s.r, us_vr);
                         match bounds.map(|b| b.map(f64::to_degrees)) {
                             // Inside for certain, without the arc tangent.
-                            Some([l, h]) if l >= *a_lo && h <= *a_hi => continue,
-                            // Outside for certain, and not past the peak so far.
+                            Some([l, h]) if l >= a_lo && h <= a_hi => continue,
+                            // Outside for certain, and not past the peak so far: either
+                            // end of the bracket is counted as the exact value would be
+                            // (outside, the peak unmoved).
                             Some([l, h])
-                                if (l > *a_hi || h < *a_lo)
+                                if (l > a_hi || h < a_lo)
                                     && self.outside[i] > 0
-                                    && dist(l, [*lo, *hi]).max(dist(h, [*lo, *hi]))
-                                        <= dist(self.peak[i], [*lo, *hi]) =>
+                                    && dist(l, tested).max(dist(h, tested))
+                                        <= dist(self.peak[i], tested) =>
                             {
-                                any = true;
-                                self.outside[i] += 1;
-                                continue;
+                                h
                             }
                             _ => m.beta_r(s.u, s.v, s.r, us_vr).to_degrees(),
                         }
@@ -313,11 +322,11 @@ impl EnvelopeTracker {
                 },
                 Bound::D => s.delta,
             };
-            if x < *a_lo || x > *a_hi {
+            if x < a_lo || x > a_hi {
                 any = true;
                 self.outside[i] += 1;
                 self.first[i].get_or_insert(s.t);
-                if self.outside[i] == 1 || dist(x, [*lo, *hi]) > dist(self.peak[i], [*lo, *hi]) {
+                if self.outside[i] == 1 || dist(x, tested) > dist(self.peak[i], tested) {
                     self.peak[i] = x;
                 }
             }
@@ -330,7 +339,15 @@ impl EnvelopeTracker {
     pub(super) fn finish(self, diverged: Option<Divergence>) -> RunValidity {
         let n = self.states.max(1) as f64;
         let mut envelope = Vec::new();
-        for (i, (k, range)) in self.ranges.iter().enumerate() {
+        for (
+            i,
+            Range {
+                key: k,
+                tested: range,
+                ..
+            },
+        ) in self.ranges.iter().enumerate()
+        {
             let Some(from) = self.first[i] else { continue };
             let peak = self.peak[i];
             let limit = if peak < range[0] { range[0] } else { range[1] };
@@ -376,7 +393,7 @@ impl EnvelopeTracker {
         RunValidity {
             diverged,
             share_outside: self.any_outside as f64 / n,
-            envelope_known: self.ranges.iter().any(|(k, _)| *k != "U" && *k != "J"),
+            envelope_known: self.ranges.iter().any(|r| r.key != "U" && r.key != "J"),
             envelope,
             low_speed: self
                 .low
