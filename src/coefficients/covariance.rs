@@ -174,11 +174,10 @@ impl Covariance {
         }
     }
 
-    /// Where `term` stands in the names (a name in any order of its factors).
-    pub fn position(&self, term: &Term) -> Option<usize> {
-        self.names
-            .iter()
-            .position(|n| n.parse::<Term>().is_ok_and(|t| t == *term))
+    /// The names as terms, in their order (None for a name that is not one; a file
+    /// read is checked to have none).
+    pub fn terms(&self) -> Vec<Option<Term>> {
+        self.names.iter().map(|n| n.parse().ok()).collect()
     }
 
     /// The matrix as nalgebra's.
@@ -229,9 +228,10 @@ pub fn merged_covariance(files: &[CoefficientFile], terms: &[Term]) -> Option<Co
     }
     let mut entries: Vec<Entry> = Vec::new();
     for (fi, f) in files.iter().enumerate() {
+        let named = f.covariance.as_ref().map_or(Vec::new(), Covariance::terms);
         for (term, d) in &f.derivatives {
             let term = term.clone();
-            let at = f.covariance.as_ref().and_then(|c| c.position(&term));
+            let at = named.iter().position(|n| n.as_ref() == Some(&term));
             entries.push(Entry {
                 file: fi,
                 term,
@@ -265,7 +265,7 @@ pub fn merged_covariance(files: &[CoefficientFile], terms: &[Term]) -> Option<Co
 /// has one, else its `se` on the diagonal; None when neither.
 fn own_covariance(f: &CoefficientFile) -> Option<(Vec<Term>, DMatrix<f64>)> {
     if let Some(c) = &f.covariance {
-        let terms = c.names.iter().filter_map(|n| n.parse().ok()).collect();
+        let terms = c.terms().into_iter().flatten().collect();
         return Some((terms, c.to_matrix()));
     }
     let with_se: Vec<(Term, f64)> = f

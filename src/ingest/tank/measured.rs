@@ -131,6 +131,13 @@ pub struct MotionProblem {
     pub problem: String,
 }
 
+/// The readers' helpers say what is wrong as text.
+impl From<String> for MotionProblem {
+    fn from(problem: String) -> Self {
+        MotionProblem { problem }
+    }
+}
+
 /// Measures the motion of a run from its motion channels (SI, sampled at `time`).
 pub fn measure(
     time: &[f64],
@@ -140,18 +147,6 @@ pub fn measure(
     phase_given: bool,
     source: MotionSource,
 ) -> Result<MeasuredMotion, MotionProblem> {
-    measure_text(time, channels, nominal, periods, phase_given, source)
-        .map_err(|problem| MotionProblem { problem })
-}
-
-fn measure_text(
-    time: &[f64],
-    channels: &[(MotionKey, Vec<f64>)],
-    nominal: &Motion,
-    periods: usize,
-    phase_given: bool,
-    source: MotionSource,
-) -> Result<MeasuredMotion, String> {
     let kind = nominal.kind;
     let reference = match kind {
         TestKind::Surge => [MotionKey::U, MotionKey::U],
@@ -161,7 +156,7 @@ fn measure_text(
     let primary = channels
         .iter()
         .find(|(k, _)| reference.contains(k))
-        .ok_or("the test's reference motion channel is not mapped")?;
+        .ok_or_else(|| String::from("the test's reference motion channel is not mapped"))?;
     let fitted = fit_all(time, channels, primary, nominal.omega, periods)?;
     let w = fitted.omega;
     let grid = 256usize;
@@ -227,7 +222,7 @@ fn measure_text(
         phase_given,
         warnings: Vec::new(),
     };
-    out.finish(&fitted, signed, amp, key_se, (&v, &r, &du), source)
+    Ok(out.finish(&fitted, signed, amp, key_se, (&v, &r, &du), source)?)
 }
 
 /// The checks and the measured motion, once ω, phase zero and the reference
