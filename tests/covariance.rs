@@ -231,6 +231,7 @@ fn the_files_of_a_sum_agree_on_the_ship() {
     let e = merge(&[hull.clone(), heavy.clone()])
         .unwrap_err()
         .to_string();
+    let e = pmm::front::options::render(&e, pmm::front::options::Front::Flags);
     for part in [
         &format!("`{}`", hull.name),
         "`heavy`",

@@ -440,7 +440,7 @@ fn simulate_takes_mass_inertia_and_ship_data_from_flags() {
         .arg(&ship_file)
         .assert()
         .code(2);
-    assert_has(&stderr(&a), &["Lpp 100 m", "pmm scale --lpp"]);
+    assert_has(&stderr(&a), &["Lpp 100 m", "pmm scale"]);
 }
 
 #[test]

@@ -33,7 +33,7 @@ fn identified_bare() -> tempfile::TempDir {
 }
 
 fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
+    common::rendered(String::from_utf8_lossy(b).into_owned())
 }
 
 /// Text meant for people: no Debug formatting, no OS error codes, no `-0`, no

@@ -13,9 +13,10 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use pmm::coefficients::{merge, CoefficientFile};
+use pmm::front::options::{render, Front, OPTIONS};
 use pmm::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
 use pmm::ingest::Campaign;
-use pmm::simulate::setup::{Front, Setup, SetupError, Word, OPTIONS};
+use pmm::simulate::setup::{Setup, SetupError, Word};
 
 create_exception!(
     _pmm,
@@ -33,7 +34,7 @@ fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr
         .collect();
     let message = all
         .iter()
-        .map(|f| pmm::core::strict::people(&f.message))
+        .map(|f| keywords(&pmm::core::strict::people(&f.message)))
         .collect::<Vec<_>>()
         .join("\n");
     let err = PmmError::new_err(message);
@@ -70,14 +71,14 @@ fn field_dict<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("kind", f.kind)?;
-    d.set_item("message", pmm::core::strict::people(&f.message))?;
+    d.set_item("message", keywords(&pmm::core::strict::people(&f.message)))?;
     d.set_item("file", &f.file)?;
     d.set_item("run", &f.run)?;
     d.set_item("row", f.row)?;
     d.set_item("column", &f.column)?;
     d.set_item("value", &f.value)?;
     d.set_item("unit", &f.unit)?;
-    d.set_item("fix", &f.fix)?;
+    d.set_item("fix", f.fix.as_deref().map(keywords))?;
     Ok(d)
 }
 
@@ -102,8 +103,15 @@ fn option_error(py: Python<'_>, message: String) -> PyErr {
     raise(py, &[&SetupError::Options(message)])
 }
 
+/// `text` with the options that library messages name spelled as this package's
+/// keywords (`⟨trim=False⟩` as `trim=False`).
+fn keywords(text: &str) -> String {
+    render(text, Front::Keywords)
+}
+
+/// The JSON text of a result, its messages' options spelled as keywords.
 fn json<T: serde::Serialize + ?Sized>(v: &T) -> String {
-    serde_json::to_string(v).expect("pmm's results serialize")
+    keywords(&serde_json::to_string(v).expect("pmm's results serialize"))
 }
 
 // ---------------------------------------------------------------- identification
@@ -294,10 +302,7 @@ fn one_of<T: Word>(w: &str, bad: &dyn Fn(&str) -> PyErr) -> PyResult<T> {
 
 /// The [`Setup`] of Python keyword arguments (strict: an unknown key is an error).
 fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
-    let mut s = Setup {
-        front: Front::Keywords,
-        ..Setup::default()
-    };
+    let mut s = Setup::default();
     let Some(kw) = kw else { return Ok(s) };
     for (k, v) in kw.iter() {
         let key: String = k.extract()?;
@@ -483,7 +488,7 @@ fn compare(
     let [fa, fb]: [CoefficientFile; 2] = read_models(py, &[a, b])?
         .try_into()
         .expect("two files read");
-    if let Some(why) = incomparable(&fa, &fb, threshold, Front::Keywords) {
+    if let Some(why) = incomparable(&fa, &fb, threshold) {
         return Err(option_error(py, why));
     }
     let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);
@@ -612,7 +617,7 @@ fn uncertainty(
             return bad("assume_se= and nearest_psd= shape the covariance's draws; method=\"bootstrap\" resamples the records instead")
         }
         ("bootstrap", Some(p)) if block >= 1 => Some(
-            BootstrapBase::read(p, config.as_deref(), Front::Keywords).map_err(py_err(py))?,
+            BootstrapBase::read(p, config.as_deref()).map_err(py_err(py))?,
         ),
         ("bootstrap", Some(_)) => return bad("block=0: give a block length of 1 sample or more"),
         (m, _) => return Err(option_error(py, format!("method=\"{m}\": write \"covariance\" or \"bootstrap\""))),
@@ -637,7 +642,6 @@ fn uncertainty(
         threads,
         keep_outside,
         decompose: ranking,
-        front: Front::Keywords,
         ..Options::default()
     };
     let s = py
@@ -662,7 +666,7 @@ fn _pmm(m: &Bound<'_, PyModule>) -> PyResult<()> {
             .map(|k| k.name())
             .collect::<Vec<_>>(),
     )?;
-    // The simulator's keywords (pmm::simulate::setup::OPTIONS): the pytest suite passes
+    // The simulator's keywords (pmm::front::options::OPTIONS): the pytest suite passes
     // each to check that the parser above has an arm for it.
     m.add(
         "SIMULATOR_OPTIONS",

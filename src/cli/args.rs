@@ -176,7 +176,6 @@ impl SimArgs {
             mass: self.body.mass,
             izz: self.body.izz,
             xg: self.body.xg,
-            front: pmm::simulate::setup::Front::Flags,
         }
     }
 }
@@ -202,7 +201,7 @@ pub fn pick_config(
     config: Option<&str>,
 ) -> Result<String, CliError> {
     campaign
-        .pick_config(config, pmm::core::text::Front::Flags)
+        .pick_config(config)
         .map_err(|e| flag(e.to_string()))
 }
 

@@ -49,9 +49,7 @@ fn compare_cmd(
     top: usize,
 ) -> Result<(), CliError> {
     use pmm::studies::compare::{compare, increment, TestAmplitudes};
-    if let Some(why) =
-        pmm::studies::compare::bad_threshold(threshold, pmm::core::text::Front::Flags)
-    {
+    if let Some(why) = pmm::studies::compare::bad_threshold(threshold) {
         return Err(flag(why));
     }
     // Two coefficient files, or one campaign with two configurations.
@@ -79,9 +77,7 @@ fn compare_cmd(
             (fa, fb, Some((c, report, names)))
         }
     };
-    if let Some(why) =
-        pmm::studies::compare::incomparable(&fa, &fb, threshold, pmm::core::text::Front::Flags)
-    {
+    if let Some(why) = pmm::studies::compare::incomparable(&fa, &fb, threshold) {
         return Err(flag(why));
     }
     let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);

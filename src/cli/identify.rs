@@ -55,7 +55,7 @@ fn identify(
         Ok(c) => c,
         Err(errors) => {
             for e in &errors {
-                eprintln!("error: {}", pmm::core::strict::people(&e.to_string()));
+                eprintln!("error: {}", crate::cli::people(&e.to_string()));
             }
             eprintln!(
                 "{} problem(s) in {}; nothing written",
@@ -76,7 +76,7 @@ fn identify(
     bar.finish_and_clear();
     let report = outcome.report;
     for e in &outcome.errors {
-        eprintln!("error: {}", pmm::core::strict::people(&e.to_string()));
+        eprintln!("error: {}", crate::cli::people(&e.to_string()));
     }
     if !outcome.errors.is_empty() && !partial {
         eprintln!(
@@ -86,7 +86,7 @@ fn identify(
         return Exit::BadInput.into();
     }
     for w in &report.warnings {
-        eprintln!("{w}");
+        eprintln!("{}", crate::cli::people(&w.to_string()));
     }
     let files = report.coefficient_files(&campaign);
     let fmt = match format {

@@ -91,7 +91,7 @@ fn inspect_cmd(
         }
     );
     for n in &i.notes {
-        println!("note: {n}");
+        println!("note: {}", crate::cli::people(n));
     }
     if let Some(w) = omega {
         let p = i.periods(w);

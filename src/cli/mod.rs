@@ -3,6 +3,7 @@
 //! lives here.
 
 pub mod args;
+pub mod command;
 pub mod compare;
 pub mod identify;
 pub mod inspect;
@@ -189,7 +190,7 @@ pub fn create_dir(dir: &Path) -> Result<(), CliError> {
 /// Writes `text` to `dir/name` atomically; returns the path.
 pub fn write_file(dir: &Path, name: &str, text: &str) -> Result<PathBuf, CliError> {
     let p = dir.join(name);
-    pmm::coefficients::write_atomic(&p, text.as_bytes()).map_err(write_error(&p))?;
+    pmm::coefficients::write_atomic(&p, flags(text).as_bytes()).map_err(write_error(&p))?;
     Ok(p)
 }
 
@@ -204,7 +205,7 @@ pub fn exit_status(r: Result<Exit, CliError>) -> ExitCode {
     match r {
         Ok(e) => e.into(),
         Err(e) => {
-            eprintln!("error: {}", pmm::core::strict::people(&e.to_string()));
+            eprintln!("error: {}", crate::cli::people(&e.to_string()));
             e.exit().into()
         }
     }
@@ -224,4 +225,15 @@ pub fn bar(n: u64, what: &str) -> ProgressBar {
     } else {
         ProgressBar::hidden()
     }
+}
+
+/// A library message for the command line's reader: the options it names spelled as
+/// flags (`⟨trim=False⟩` as `--no-trim`), no OS error codes.
+pub fn people(message: &str) -> String {
+    flags(&pmm::core::strict::people(message))
+}
+
+/// `text` with the options that library messages name spelled as flags.
+pub fn flags(text: &str) -> String {
+    pmm::front::options::render(text, pmm::front::options::Front::Flags)
 }

@@ -178,7 +178,7 @@ fn run_cmd(args: &Args) -> ExitCode {
     let opts = match setup {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("error: {}", pmm::core::strict::people(&e.to_string()));
+            eprintln!("error: {}", crate::cli::people(&e.to_string()));
             return Exit::BadInput.into();
         }
     };
@@ -186,7 +186,7 @@ fn run_cmd(args: &Args) -> ExitCode {
     let outcome = match outcome {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("error: {}", pmm::core::strict::people(&e.to_string()));
+            eprintln!("error: {}", crate::cli::people(&e.to_string()));
             return Exit::Internal.into();
         }
     };
@@ -218,7 +218,7 @@ fn run_cmd(args: &Args) -> ExitCode {
         match print_pdf(out) {
             Ok(p) => println!("report: {}", p.display()),
             Err(e) => {
-                eprintln!("error: {}", pmm::core::strict::people(&e.to_string()));
+                eprintln!("error: {}", crate::cli::people(&e.to_string()));
                 return e.exit().into();
             }
         }

@@ -51,7 +51,7 @@ fn scale_cmd(a: &Args) -> Result<(), CliError> {
         },
     )?;
     for n in &s.notes {
-        println!("{n}");
+        println!("{}", crate::cli::people(n));
     }
     let f = &s.file;
     println!(

@@ -87,10 +87,10 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
         output::describe(&measure_as)
     );
     for l in &b.measured.lines {
-        println!("measured: {l}");
+        println!("measured: {}", crate::cli::people(l));
     }
     for l in &b.simulated.lines {
-        println!("simulated: {l}");
+        println!("simulated: {}", crate::cli::people(l));
     }
     if let Some(dir) = &a.out {
         let metrics = b.metrics(&path.display().to_string());
@@ -116,7 +116,7 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<E
     let run = simulate(&model, &maneuver, &opts)?;
     let measures = output::measure(&model, &maneuver, &opts, &run);
     for l in &measures.lines {
-        println!("{l}");
+        println!("{}", crate::cli::people(l));
     }
     if let Some(dir) = out {
         for p in output::write(dir, &run, &measures).map_err(write_error(&dir))? {

@@ -109,7 +109,7 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
             failed.len()
         );
         for f in &failed {
-            eprintln!("  {f}");
+            eprintln!("  {}", crate::cli::people(f));
         }
     }
     eprintln!(
@@ -277,7 +277,7 @@ fn print_reduction(r: &Reduction, full: &CoefficientFile) {
         );
     }
     for n in &r.notes {
-        println!("note: {n}");
+        println!("note: {}", crate::cli::people(n));
     }
 }
 
@@ -328,7 +328,7 @@ pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), 
                 .map(|e| format!("the full model {e}"))
                 .or(g.err().map(|e| format!("the reduced model {e}")))
                 .unwrap_or_default();
-            println!("turning circle not compared: {why}");
+            println!("turning circle not compared: {}", crate::cli::people(&why));
             report["turning"] = serde_json::json!({"error": why});
         }
     }

@@ -105,7 +105,7 @@ fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
                 "--method bootstrap needs --campaign CAMPAIGN.json (the records it resamples)",
             ))
         }
-        (MethodArg::Bootstrap, Some(p)) => Some(BootstrapBase::read(p, a.config.as_deref(), pmm::core::text::Front::Flags)?),
+        (MethodArg::Bootstrap, Some(p)) => Some(BootstrapBase::read(p, a.config.as_deref())?),
     };
     if let Some(base) = &identified {
         files.insert(0, base.file()?);
@@ -147,7 +147,7 @@ fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
         pmm::core::text::num(a.samples as f64 / seconds)
     );
     for l in s.lines(a.top) {
-        println!("{l}");
+        println!("{}", crate::cli::people(&l));
     }
     if let Some(dir) = &a.out {
         write_outputs(dir, &s, &files)?;

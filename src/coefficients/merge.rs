@@ -22,7 +22,7 @@ pub enum MergeError {
         what: String,
     },
     /// Two files give different values of a ship datum (mass, izz, xg, beam, draft).
-    #[error("`{first}` gives {field} {a} and `{other}` gives {b}: the files describe one ship; fix: make them agree, or set it on every file with --ship SHIP.json or --mass, --izz, --xg (ship=, mass=, izz=, xg= in Python)")]
+    #[error("`{first}` gives {field} {a} and `{other}` gives {b}: the files describe one ship; fix: make them agree, or set it on every file with ⟨ship='SHIP.json'⟩ or ⟨mass⟩, ⟨izz⟩, ⟨xg⟩")]
     ShipConflict {
         /// The datum.
         field: &'static str,

@@ -68,7 +68,7 @@ impl std::fmt::Display for TestKind {
 const PATH_HARMONICS: usize = 64;
 
 /// The one rule for "the same speed" (runs of one group, the reference speed, a
-/// `--speed` filter): equal to 1e-9 relative, so that 2 and 2.0000000001 m/s are one
+/// speed filter): equal to 1e-9 relative, so that 2 and 2.0000000001 m/s are one
 /// speed and decimal round trips cannot split a group.
 pub fn same_speed(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs())

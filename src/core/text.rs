@@ -130,47 +130,38 @@ pub fn unknown_key(key: &str, known: &[&str]) -> String {
     }
 }
 
-/// How a front end names its options in messages: `pmm`'s flags or the Python
-/// package's keywords (the same options, spelled each front end's way).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Front {
-    /// `pmm simulate`'s flags: `--mass -1`, `--no-trim`.
-    #[default]
-    Flags,
-    /// The Python package's keywords: `mass=-1`, `trim=False`.
-    Keywords,
+/// An option of a front end, by its keyword (the Python package's name, `_` between
+/// words: `mass`, `heading_period`), for a message. The library never spells a flag or
+/// a keyword itself: it writes `⟨mass⟩`, and the front end that shows the message
+/// renders it its own way, a flag or a keyword (`pmm::front::options::render`).
+///
+/// ```
+/// assert_eq!(pmm::core::text::option("heading_period"), "⟨heading_period⟩");
+/// ```
+pub fn option(keyword: &str) -> String {
+    debug_assert!(is_keyword(keyword), "{keyword}");
+    format!("⟨{keyword}⟩")
 }
 
-impl Front {
-    /// The option of the flag `flag` as this front end names it: `--mass` or `mass`,
-    /// `--heading-period` or `heading_period`, `--no-trim` or `trim=False` (a keyword is
-    /// its flag without the dashes, `-` written `_`).
-    pub fn name(self, flag: &str) -> String {
-        let word = flag.trim_start_matches('-');
-        match self {
-            Front::Flags => flag.to_string(),
-            Front::Keywords => match word.strip_prefix("no-") {
-                Some(w) => format!("{}=False", w.replace('-', "_")),
-                None => word.replace('-', "_"),
-            },
-        }
-    }
+/// An option given a number or a word: `⟨mass=-1⟩`. A switch is given `True` or
+/// `False`: `⟨trim=False⟩`.
+pub fn option_is(keyword: &str, value: impl std::fmt::Display) -> String {
+    debug_assert!(is_keyword(keyword), "{keyword}");
+    format!("⟨{keyword}={value}⟩")
+}
 
-    /// The option of `flag` given a number: `--mass -1` or `mass=-1`.
-    pub fn given(self, flag: &str, value: impl std::fmt::Display) -> String {
-        match self {
-            Front::Flags => format!("{flag} {value}"),
-            Front::Keywords => format!("{}={value}", self.name(flag)),
-        }
-    }
+/// An option given a text: `⟨thruster='bow=x'⟩`.
+pub fn option_text(keyword: &str, value: impl std::fmt::Display) -> String {
+    debug_assert!(is_keyword(keyword), "{keyword}");
+    format!("⟨{keyword}='{value}'⟩")
+}
 
-    /// The option of `flag` given a text: ``--thruster `bow=x` `` or `thruster='bow=x'`.
-    pub fn given_text(self, flag: &str, value: impl std::fmt::Display) -> String {
-        match self {
-            Front::Flags => format!("{flag} `{value}`"),
-            Front::Keywords => format!("{}='{value}'", self.name(flag)),
-        }
-    }
+/// A keyword of [`option`]: lower-case letters, digits and `_`.
+pub fn is_keyword(word: &str) -> bool {
+    !word.is_empty()
+        && word
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
 }
 
 #[cfg(test)]

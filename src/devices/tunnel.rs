@@ -108,7 +108,7 @@ pub struct SpeedPoint {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TunnelThruster {
-    /// Name, used by commands (`--tunnel bow=1@120`, a schedule column `bow`).
+    /// Name, used by commands (the tunnel command `bow=1@120`, a schedule column `bow`).
     pub name: String,
     /// Position x from the origin \[m\] (forward positive).
     pub x_m: f64,

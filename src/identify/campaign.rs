@@ -43,8 +43,8 @@ pub fn identify_campaign_with(
             )
         } else {
             format!(
-                "--periods {} (periods= in Python): analyse 1 to {} whole periods",
-                opts.periods.unwrap_or(0),
+                "{}: analyse 1 to {} whole periods",
+                crate::core::text::option_is("periods", opts.periods.unwrap_or(0)),
                 crate::ingest::MAX_PERIODS
             )
         }));

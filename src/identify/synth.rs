@@ -282,7 +282,7 @@ fn check_options(
     }
     if opts.forces_total && (coefficients.ship.mass.is_none() || coefficients.ship.izz.is_none()) {
         return Err(SynthError::Options(
-            "--forces total subtracts the body's rigid-body inertial force: the set's ship needs mass and izz".into(),
+            "⟨forces=total⟩ subtracts the body's rigid-body inertial force: the set's ship needs mass and izz".into(),
         ));
     }
     if opts.periods == 0 || opts.analysed_periods == 0 || opts.analysed_periods > opts.periods {
@@ -310,7 +310,7 @@ fn check_options(
         };
         if !(samples.is_finite() && (8.0..=MAX_SAMPLES as f64).contains(&samples)) {
             return Err(SynthError::Options(format!(
-                "run `{}` would hold {} samples; a virtual record holds 8 to {MAX_SAMPLES}; fix: change --step, --samples-per-period, --periods or --omega-prime",
+                "run `{}` would hold {} samples; a virtual record holds 8 to {MAX_SAMPLES}; fix: change ⟨step⟩, ⟨samples_per_period⟩, ⟨periods⟩ or ⟨omega_prime⟩",
                 p.id,
                 crate::core::text::num(samples)
             )));

@@ -59,13 +59,13 @@ impl Inspection {
 pub fn bad_omega(omega: f64) -> Option<String> {
     (!(omega.is_finite() && omega > 1e-9 && omega < 1e9)).then(|| {
         format!(
-            "ω = {} rad/s: give --omega between 1e-9 and 1e9 rad/s (or --period in s)",
+            "ω = {} rad/s: give ⟨omega⟩ between 1e-9 and 1e9 rad/s (or ⟨period⟩ in s)",
             crate::core::text::num(omega)
         )
     })
 }
 
-/// What `pmm inspect --json` prints: the [`Inspection`], and with `omega` the number
+/// What `pmm inspect` prints as JSON: the [`Inspection`], and with `omega` the number
 /// of whole periods of that ω the record holds (`periods`).
 pub fn inspect_json(
     path: &Path,
@@ -129,7 +129,7 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
             .ok_or_else(|| {
                 table_err(
                     format!("no column `{t}`; the file has {}", names.join(", ")),
-                    "name one of those with --time",
+                    "name one of those with ⟨time⟩",
                 )
             })?,
         None => names.iter().position(|n| is_time(n)).unwrap_or(0),
@@ -137,7 +137,7 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
     let t = values[ti].clone().ok_or_else(|| {
         table_err(
             format!("the time column `{}` is not all numbers", names[ti]),
-            "name the time column with --time",
+            "name the time column with ⟨time⟩",
         )
     })?;
     if t.len() < 2 {

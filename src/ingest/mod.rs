@@ -215,25 +215,20 @@ impl Campaign {
     }
 
     /// The configuration a command works on: `config` if the campaign has it, else its
-    /// only one; the error says which there are and what to give (the option named the
-    /// `front` way).
-    pub fn pick_config(
-        &self,
-        config: Option<&str>,
-        front: crate::core::text::Front,
-    ) -> Result<String, ConfigError> {
+    /// only one; the error says which there are and what to give.
+    pub fn pick_config(&self, config: Option<&str>) -> Result<String, ConfigError> {
         let configs = self.configs();
         match config {
             Some(c) if configs.iter().any(|x| x == c) => Ok(c.to_string()),
             Some(c) => Err(ConfigError::Unknown {
                 config: c.to_string(),
-                given: front.given_text("--config", c),
+                given: crate::core::text::option_text("config", c),
                 configs,
             }),
             None if configs.len() == 1 => Ok(configs[0].clone()),
             None => Err(ConfigError::Unnamed {
                 configs,
-                option: front.name("--config"),
+                option: crate::core::text::option("config"),
             }),
         }
     }
@@ -247,7 +242,7 @@ pub enum ConfigError {
     Unknown {
         /// The name given.
         config: String,
-        /// The option as the front end writes it (`--config NAME`, `config="NAME"`).
+        /// The option as the front end writes it (`⟨config='NAME'⟩`, rendered by the front end).
         given: String,
         /// The campaign's configurations.
         configs: Vec<String>,

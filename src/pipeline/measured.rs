@@ -1,4 +1,4 @@
-//! The pipeline's measured stage (`pmm run --measured`): every valid configuration's
+//! The pipeline's measured stage (`pmm run` given measured records): every valid configuration's
 //! model on a free-running record's rudder history from its approach, both measured by
 //! the maneuver the record shows, and the report section that sets them side by side.
 

@@ -12,7 +12,7 @@
 //! | simulate | `simulate/<config>/trajectory.csv`, `metrics.json`, `track.svg/.png`, `histories.svg/.png` |
 //! | rank | `rank/<config>/sensitivity.csv`, `.json`, `.md`, `.svg/.png` |
 //! | uncertainty | `uncertainty/<config>/uncertainty.json`, `samples.csv`, `variance.csv`, `uncertainty-*.svg/.png` |
-//! | measured (`--measured`) | `measured/<config>/trajectory.csv`, `metrics.json` (with `measured`), `measured-*.svg/.png` |
+//! | measured (given measured records) | `measured/<config>/trajectory.csv`, `metrics.json` (with `measured`), `measured-*.svg/.png` |
 //! | reduce | `reduce/<config>/reduced.coefficients.json`, `reduction.json` |
 //! | report | `report.html`, `report.md`, `report.tex`, `report-tables.tex`, `run.json` |
 //!
@@ -51,7 +51,7 @@ pub struct PipelineOptions {
     /// The simulator's set-up (ship data, mass, inertia, x_G, thruster modes), applied
     /// to each configuration's identified file together with the extra files, as `pmm
     /// simulate` applies it ([`Setup::apply`](crate::simulate::setup::Setup::apply)):
-    /// else a campaign's own mass would stand beside `--mass`, a conflict in the merge.
+    /// else a campaign's own mass would stand beside the set-up's `mass`, a conflict in the merge.
     pub setup: crate::simulate::setup::Setup,
     /// The reference maneuver (a turning circle).
     pub scenario: Scenario,
@@ -115,6 +115,11 @@ impl Outcome {
     }
 }
 
+/// `pmm run`'s text with the options that library messages name spelled as its flags.
+fn flags(text: &str) -> String {
+    crate::front::options::render(text, crate::front::options::Front::Flags)
+}
+
 struct Ctx<'a> {
     out: &'a Path,
     stages: Vec<StageRecord>,
@@ -127,7 +132,7 @@ impl Ctx<'_> {
             std::fs::create_dir_all(d)
                 .map_err(|e| format!("{}: {}", d.display(), crate::core::strict::io_text(&e)))?;
         }
-        write_atomic(&p, text.as_bytes())
+        write_atomic(&p, flags(text).as_bytes())
             .map_err(|e| format!("{}: {}", p.display(), crate::core::strict::io_text(&e)))?;
         outputs.push(rel.to_string());
         Ok(())
@@ -143,7 +148,10 @@ impl Ctx<'_> {
     fn record(&mut self, stage: &str, r: Result<Vec<String>, String>) -> bool {
         let (status, outputs) = match r {
             Ok(o) => (Status::Ok, o),
-            Err(e) => (Status::Failed(crate::core::strict::people(&e)), Vec::new()),
+            Err(e) => (
+                Status::Failed(flags(&crate::core::strict::people(&e))),
+                Vec::new(),
+            ),
         };
         let ok = status == Status::Ok;
         self.stages.push(StageRecord {
@@ -171,7 +179,7 @@ impl Ctx<'_> {
     fn invalidate(&mut self, stage: &str, why: &str) {
         if let Some(s) = self.stages.iter_mut().rev().find(|s| s.stage == stage) {
             if s.status == Status::Ok {
-                s.status = Status::Invalid(why.into());
+                s.status = Status::Invalid(flags(why));
             }
         }
     }
@@ -179,7 +187,7 @@ impl Ctx<'_> {
     fn skip(&mut self, stage: &str, why: &str) {
         self.stages.push(StageRecord {
             stage: stage.into(),
-            status: Status::Skipped(why.into()),
+            status: Status::Skipped(flags(why)),
             outputs: Vec::new(),
         });
     }
@@ -441,7 +449,9 @@ fn simulate_stage(
             let fs = opts.setup.apply(fs).map_err(|e| e.to_string())?;
             let model = ShipModel::from_files(&fs).map_err(|e| match e {
                 crate::simulate::SimError::NoMass => {
-                    format!("{e} (for `pmm run`: in the campaign's `ship`, or in a --with file)")
+                    format!(
+                        "{e} (for `pmm run`: in the campaign's `ship`, or in a file it runs with)"
+                    )
                 }
                 e => e.to_string(),
             })?;

@@ -22,7 +22,7 @@ pub(super) fn uncertainty_stage(
     res: &mut Results,
 ) {
     let Some(uopts) = &opts.uncertainty else {
-        cx.skip("uncertainty", "not asked for (--uncertainty-samples 0)");
+        cx.skip("uncertainty", "not asked for (0 uncertainty samples)");
         return;
     };
     let out = cx.out;

@@ -50,7 +50,7 @@ pub(super) fn prepare(
     if !model.thrusters.iter().any(|t| t.mode != ThrusterMode::Off) {
         return Err(need("a working azimuth thruster to push the ship sideways; fix: add `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json) and leave at least one on"));
     }
-    let device = holding_device(model).ok_or_else(|| need("a tunnel thruster away from the origin to hold the heading; fix: add `tunnel_thrusters` (pmm thruster tunnel ... --out)"))?;
+    let device = holding_device(model).ok_or_else(|| need("a tunnel thruster away from the origin to hold the heading; fix: add `tunnel_thrusters` (`pmm thruster tunnel` writes them)"))?;
     if !model.tunnel_commands[device].is_empty() {
         return Err(SimError::Options(format!(
             "the crab sets tunnel thruster `{}` itself to hold the heading; fix: leave out its commands",

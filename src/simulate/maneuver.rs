@@ -71,7 +71,7 @@ pub struct Run {
     pub states: Vec<State>,
     /// The commanded δ at each state.
     pub commands: Vec<f64>,
-    /// The trim used (None with --no-trim).
+    /// The trim used (None when the run starts untrimmed, `trim: false`).
     pub trim: Option<Trim>,
     /// Divergence and envelope checks.
     pub validity: RunValidity,
@@ -137,7 +137,7 @@ pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(
         }
     };
     if steered && !model.steers() {
-        return Err(SimError::Options("the model has no δ term (Yd, Nd, ...) and no steered azimuth thruster, so a rudder command cannot turn it; fix: add the rudder's or the thrusters' coefficient file (e.g. fixtures/osv-sim/thrusters.coefficients.json), or simulate with a rudder angle of 0 (--rudder 0; rudder=0 in Python)".into()));
+        return Err(SimError::Options("the model has no δ term (Yd, Nd, ...) and no steered azimuth thruster, so a rudder command cannot turn it; fix: add the rudder's or the thrusters' coefficient file (e.g. fixtures/osv-sim/thrusters.coefficients.json), or simulate with a rudder angle of 0 (⟨rudder=0⟩)".into()));
     }
     Ok(())
 }

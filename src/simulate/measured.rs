@@ -1,4 +1,4 @@
-//! Free-running records beside simulated maneuvers (`pmm simulate --measured`): a
+//! Free-running records beside simulated maneuvers (`pmm simulate` given a measured record): a
 //! measured maneuver read into a [`Run`], so that its measures come from the same code
 //! as the simulator's.
 //!
@@ -170,8 +170,8 @@ pub fn read_measured_with(
 ) -> Result<Measured, SimError> {
     if !(scale.is_finite() && scale > 0.0) {
         return Err(SimError::Options(format!(
-            "--measured-scale {}: give the scale λ = ship Lpp / model Lpp (> 0)",
-            crate::core::text::num(scale)
+            "{}: give the scale λ = ship Lpp / model Lpp (> 0)",
+            crate::core::text::option_is("measured_scale", crate::core::text::num(scale))
         )));
     }
     let io = |e: std::io::Error| {
@@ -267,7 +267,7 @@ fn csv_states(path: &Path, columns: &RecordColumns) -> Result<Vec<State>, SimErr
         .find(|(n, _)| !names.contains(&n.as_str()))
     {
         return Err(SimError::Options(format!(
-            "--measured-columns: `{n}` is not one of t, x0, y0, psi, u, v, r, delta"
+            "⟨measured_columns⟩: `{n}` is not one of t, x0, y0, psi, u, v, r, delta"
         )));
     }
     let table =

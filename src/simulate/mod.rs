@@ -64,7 +64,7 @@ pub enum SimError {
         t: f64,
     },
     /// The straight-course equilibrium was not found.
-    #[error("no straight-course equilibrium found: {0}; fix: give the set the thrust that balances its resistance (an X0 or thruster term), or start without it, at u = U0, v = 0 (--no-trim; trim=False in Python)")]
+    #[error("no straight-course equilibrium found: {0}; fix: give the set the thrust that balances its resistance (an X0 or thruster term), or start without it, at u = U0, v = 0 (⟨trim=False⟩)")]
     NoTrim(String),
     /// The motion blew up.
     #[error("the simulation diverged at t = {t:.3} s ({what}); reduce the step or check the derivatives")]

@@ -1,4 +1,4 @@
-//! Rudder command schedules (`--maneuver schedule --commands FILE.csv`): a CSV with the
+//! Rudder command schedules (the `schedule` maneuver's `commands` file): a CSV with the
 //! columns `t` \[s\] and `delta_deg` \[deg, positive to port\], read through
 //! [`crate::ingest::read_table`]; any other column is an error, and time must not go
 //! back.

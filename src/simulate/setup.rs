@@ -7,7 +7,6 @@
 
 use super::{schedule, Integrator, Maneuver, Rudder, RunOptions, Tolerance};
 use crate::coefficients::CoefficientFile;
-pub use crate::core::text::Front;
 use std::path::PathBuf;
 
 /// The maneuver asked for.
@@ -33,8 +32,8 @@ pub enum Side {
     Starboard,
 }
 
-/// A set-up value named by a word, the same in both front ends: `--maneuver zigzag` in
-/// the CLI, `maneuver="zigzag"` in the Python package.
+/// A set-up value named by a word, the same in both front ends: the option `maneuver`
+/// given `zigzag`, on the command line or in the Python package.
 ///
 /// ```
 /// use pmm::simulate::setup::{ManeuverKind, Word};
@@ -94,36 +93,6 @@ impl Word for Integrator {
     ];
 }
 
-/// Every set-up option, as (keyword, flag): the Python package's keyword and
-/// `pmm simulate`'s flag. A `--no-…` flag is the keyword set to `False`.
-pub const OPTIONS: [(&str, &str); 25] = [
-    ("maneuver", "--maneuver"),
-    ("rudder", "--rudder"),
-    ("heading", "--heading"),
-    ("heading_period", "--heading-period"),
-    ("side", "--side"),
-    ("commands", "--commands"),
-    ("step", "--step"),
-    ("output_step", "--output-step"),
-    ("duration", "--duration"),
-    ("integrator", "--integrator"),
-    ("rtol", "--rtol"),
-    ("atol", "--atol"),
-    ("trim", "--no-trim"),
-    ("initial", "--initial"),
-    ("max_rudder", "--max-rudder"),
-    ("rudder_rate", "--rudder-rate"),
-    ("rudder_lag", "--rudder-lag"),
-    ("corrector", "--no-corrector"),
-    ("crossflow", "--crossflow"),
-    ("thruster", "--thruster"),
-    ("tunnel", "--tunnel"),
-    ("ship", "--ship"),
-    ("mass", "--mass"),
-    ("izz", "--izz"),
-    ("xg", "--xg"),
-];
-
 /// The simulator's set-up; [`Default`] is what `pmm simulate` does without flags (a
 /// 35° turning circle to starboard, the adaptive integrator sampled at 0.1 s, for 900 s
 /// from the straight-course equilibrium, the files' steering gear).
@@ -181,8 +150,6 @@ pub struct Setup {
     pub izz: Option<f64>,
     /// x of the centre of gravity \[m\] for every file.
     pub xg: Option<f64>,
-    /// How the messages name the options (not an option itself).
-    pub front: Front,
 }
 
 impl Default for Setup {
@@ -212,7 +179,6 @@ impl Default for Setup {
             mass: None,
             izz: None,
             xg: None,
-            front: Front::Flags,
         }
     }
 }
@@ -266,22 +232,22 @@ fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError
         let text = crate::core::strict::read_text(p).map_err(|e| {
             flag(format!(
                 "{}: cannot read: {}",
-                a.front.given_text("--ship", p.display()),
+                crate::core::text::option_text("ship", p.display()),
                 crate::core::strict::io_text(&e)
             ))
         })?;
         let s: crate::coefficients::Ship = crate::core::strict::from_str(&text).map_err(|e| {
             flag(format!(
                 "{}: {e}; fix: write a JSON object with lpp, rho and any of mass, izz, xg, beam, draft",
-                a.front.given_text("--ship", p.display())
+                crate::core::text::option_text("ship", p.display())
             ))
         })?;
         for f in files.iter_mut() {
             let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
             if !same(s.lpp, f.ship.lpp) || !same(s.rho, f.ship.rho) {
                 return Err(flag(format!(
-                    "{}: Lpp {} m and ρ {} kg/m³, but `{}` is for Lpp {} m and ρ {} kg/m³; fix: carry the set with `pmm scale --lpp` first",
-                    a.front.given_text("--ship", p.display()),
+                    "{}: Lpp {} m and ρ {} kg/m³, but `{}` is for Lpp {} m and ρ {} kg/m³; fix: carry the set with `pmm scale` to its Lpp first",
+                    crate::core::text::option_text("ship", p.display()),
                     crate::core::text::num(s.lpp),
                     crate::core::text::num(s.rho),
                     f.name,
@@ -298,14 +264,14 @@ fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError
         }
     }
     for (name, v, positive) in [
-        ("--mass", a.mass, true),
-        ("--izz", a.izz, true),
-        ("--xg", a.xg, false),
+        ("mass", a.mass, true),
+        ("izz", a.izz, true),
+        ("xg", a.xg, false),
     ] {
         if let Some(v) = v.filter(|v| !v.is_finite() || (positive && *v <= 0.0)) {
             return Err(flag(format!(
                 "{}: give a {}number in SI units",
-                a.front.given(name, crate::core::text::num(v)),
+                crate::core::text::option_is(name, crate::core::text::num(v)),
                 if positive { "positive " } else { "finite " }
             )));
         }
@@ -333,15 +299,18 @@ impl Setup {
         if (self.no_corrector || self.crossflow.is_some() || !self.thruster.is_empty())
             && names.is_empty()
         {
-            let [a, b, c] =
-                ["--no-corrector", "--crossflow", "--thruster"].map(|f| self.front.name(f));
+            let [a, b, c] = [
+                crate::core::text::option_is("corrector", "False"),
+                crate::core::text::option("crossflow"),
+                crate::core::text::option("thruster"),
+            ];
             return Err(flag(format!("{a}, {b} and {c} act on azimuth thruster devices, and no file has `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json)")));
         }
         for spec in &self.thruster {
             let (name, mode) = spec.split_once('=').ok_or_else(|| {
                 flag(format!(
                     "{}: write NAME=off, NAME=steered or NAME=fixed:DEG",
-                    self.front.given_text("--thruster", spec)
+                    crate::core::text::option_text("thruster", spec)
                 ))
             })?;
             let mode = match mode {
@@ -352,7 +321,7 @@ impl Setup {
                     _ => {
                         return Err(flag(format!(
                             "{}: write NAME=off, NAME=steered or NAME=fixed:DEG",
-                            self.front.given_text("--thruster", spec)
+                            crate::core::text::option_text("thruster", spec)
                         )))
                     }
                 },
@@ -369,7 +338,7 @@ impl Setup {
             if !found {
                 return Err(flag(format!(
                     "{}: no thruster `{name}`; the model has {}",
-                    self.front.given_text("--thruster", spec),
+                    crate::core::text::option_text("thruster", spec),
                     names.join(", ")
                 )));
             }
@@ -411,7 +380,7 @@ impl Setup {
                 .unwrap_or(0.0),
         };
         let angle = self.signed_angle();
-        let mut tunnel_commands = tunnel_flags(&self.tunnel, self.front)?;
+        let mut tunnel_commands = tunnel_flags(&self.tunnel)?;
         let maneuver = match self.maneuver {
             ManeuverKind::Turning => Maneuver::Turning { angle },
             ManeuverKind::ZigZag => Maneuver::ZigZag {
@@ -422,8 +391,8 @@ impl Setup {
                 let p = self.commands.as_ref().ok_or_else(|| {
                     flag(format!(
                         "{} needs {}",
-                        self.front.given("--maneuver", "schedule"),
-                        self.front.given("--commands", "FILE.csv")
+                        crate::core::text::option_is("maneuver", "schedule"),
+                        crate::core::text::option_is("commands", "FILE.csv")
                     ))
                 })?;
                 let devices: Vec<String> = files
@@ -448,8 +417,8 @@ impl Setup {
             (_, Some(_)) => {
                 return Err(flag(format!(
                     "{} applies to the adaptive integrator; RK4 and Euler give a state at every step; fix: give {} alone",
-                    self.front.name("--output-step"),
-                    self.front.name("--step")
+                    crate::core::text::option("output_step"),
+                    crate::core::text::option("step")
                 )))
             }
         };
@@ -468,16 +437,13 @@ impl Setup {
 }
 
 /// The tunnel commands `NAME=SETTING[@T]`, grouped by device, in time order.
-fn tunnel_flags(
-    items: &[String],
-    front: Front,
-) -> Result<super::schedule::DeviceCommands, SetupError> {
+fn tunnel_flags(items: &[String]) -> Result<super::schedule::DeviceCommands, SetupError> {
     let mut out: super::schedule::DeviceCommands = Vec::new();
     for item in items {
         let bad = || {
             flag(format!(
                 "{}: write NAME=SETTING or NAME=SETTING@T, e.g. bow=1@120 (SETTING from -1 to 1, or on, off; T in s)",
-                front.given_text("--tunnel", item)
+                crate::core::text::option_text("tunnel", item)
             ))
         };
         let (name, rest) = item.split_once('=').ok_or_else(bad)?;
@@ -508,7 +474,7 @@ fn tunnel_flags(
 mod tests {
 
     use crate::simulate::integrate::Integrator;
-    use crate::simulate::setup::{Front, ManeuverKind, Setup, Side, Word, OPTIONS};
+    use crate::simulate::setup::{ManeuverKind, Side, Word};
     #[test]
     fn every_value_has_one_word() {
         // Each value has one word, and the integrator's is its name in metrics.json.
@@ -526,41 +492,5 @@ mod tests {
             assert_eq!(serde_json::to_value(v).unwrap(), *w);
         }
         assert_eq!(Side::choices(), "port or starboard");
-    }
-
-    #[test]
-    fn each_front_names_an_option_its_way() {
-        assert_eq!(Front::Flags.given("--mass", -1), "--mass -1");
-        assert_eq!(Front::Keywords.given("--mass", -1), "mass=-1");
-        assert_eq!(Front::Keywords.name("--no-trim"), "trim=False");
-        assert_eq!(Front::Keywords.name("--heading-period"), "heading_period");
-        assert_eq!(
-            Front::Keywords.given_text("--tunnel", "bow"),
-            "tunnel='bow'"
-        );
-        assert_eq!(Front::Flags.given_text("--tunnel", "bow"), "--tunnel `bow`");
-        // Every keyword is distinct and is what its flag's name says.
-        for (i, (k, f)) in OPTIONS.iter().enumerate() {
-            assert!(OPTIONS[i + 1..].iter().all(|(k2, _)| k2 != k));
-            let named = Front::Keywords.name(f);
-            assert!(named == *k || named == format!("{k}=False"), "{f}: {named}");
-        }
-    }
-
-    #[test]
-    fn a_keyword_set_up_names_no_flag() {
-        let s = Setup {
-            front: Front::Keywords,
-            mass: Some(-1.0),
-            ..Setup::default()
-        };
-        let e = s.apply(Vec::new()).unwrap_err().to_string();
-        assert_eq!(e, "mass=-1: give a positive number in SI units");
-        let s = Setup {
-            tunnel: vec!["bow=2".into()],
-            ..s
-        };
-        let e = s.plan(&[]).unwrap_err().to_string();
-        assert!(e.starts_with("tunnel='bow=2': write NAME=SETTING"), "{e}");
     }
 }

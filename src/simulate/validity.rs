@@ -6,7 +6,7 @@ use crate::simulate::model::{ShipModel, State};
 use serde::Serialize;
 
 /// A run is called diverged when U/U0 exceeds this: under constant thrust a ship loses
-/// speed in a turn, and even from an unbalanced approach (`--no-trim`) reaching 1.5 U0
+/// speed in a turn, and even from an unbalanced approach (an untrimmed start) reaching 1.5 U0
 /// would need the thrust to exceed the resistance at U0 by 125 % (resistance ∝ U²).
 pub const MAX_SPEED_RATIO: f64 = 1.5;
 

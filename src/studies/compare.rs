@@ -129,27 +129,20 @@ pub fn monomial_amplitude(t: &Term, amp: &TestAmplitudes) -> f64 {
         .product()
 }
 
-/// Why a significance threshold cannot be used, naming the option the `front` way;
-/// `None` when it can.
-pub fn bad_threshold(threshold: f64, front: crate::core::text::Front) -> Option<String> {
+/// Why a significance threshold cannot be used; `None` when it can.
+pub fn bad_threshold(threshold: f64) -> Option<String> {
     (!(threshold.is_finite() && threshold >= 0.0)).then(|| {
         format!(
             "{}: give a fraction of the channel amplitude, 0 or more",
-            front.given("--threshold", crate::core::text::num(threshold))
+            crate::core::text::option_is("threshold", crate::core::text::num(threshold))
         )
     })
 }
 
-/// Why two sets cannot be compared (or the threshold cannot be used, named the `front`
-/// way), as a sentence that says what to do; `None` when they can. Sets compare in one prime system: the
+/// Why two sets cannot be compared (or the threshold cannot be used), as a sentence that says what to do; `None` when they can. Sets compare in one prime system: the
 /// same reference speed and speed scaling.
-pub fn incomparable(
-    a: &CoefficientFile,
-    b: &CoefficientFile,
-    threshold: f64,
-    front: crate::core::text::Front,
-) -> Option<String> {
-    if let Some(why) = bad_threshold(threshold, front) {
+pub fn incomparable(a: &CoefficientFile, b: &CoefficientFile, threshold: f64) -> Option<String> {
+    if let Some(why) = bad_threshold(threshold) {
         return Some(why);
     }
     // MMG-only sets are nondimensional with the instantaneous speed: any U0 compares.

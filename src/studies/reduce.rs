@@ -186,7 +186,7 @@ pub enum Structure<'a> {
 }
 
 /// Reduces the sum of `files` to `structure`, keeping `keep` as well: what
-/// `pmm reduce --from` / `--preset` with `--keep` does.
+/// `pmm reduce` does with a ranking or a preset and a list to keep.
 pub fn reduce(
     files: &[CoefficientFile],
     structure: Structure<'_>,
@@ -199,7 +199,7 @@ pub fn reduce(
 }
 
 /// [`preset`], and then every derivative of `keep` that the model has and the preset
-/// dropped, kept too (the always-keep list of `pmm reduce --keep`).
+/// dropped, kept too (the always-keep list of `pmm reduce`).
 pub fn preset_keeping(
     files: &[CoefficientFile],
     structure: Preset,
@@ -234,7 +234,7 @@ pub fn preset(files: &[CoefficientFile], preset: Preset) -> Result<Reduction, Re
                 "the model is an MMG model without derivatives, and the {} preset is an Abkowitz structure",
                 preset.name()
             ),
-            fix: "reduce an MMG model by its sensitivity ranking (--from DIR/sensitivity.csv of pmm sensitivity)".into(),
+            fix: "reduce an MMG model by its sensitivity ranking (⟨from='DIR/sensitivity.csv'⟩ of `pmm sensitivity`)".into(),
         });
     }
     let terms = preset.terms();
@@ -336,14 +336,14 @@ pub fn read_ranking(path: &Path) -> Result<Vec<RankedName>, ReduceError> {
         err(
             0,
             e.to_string(),
-            "give the sensitivity.csv that `pmm sensitivity --out DIR` wrote",
+            "give the sensitivity.csv that `pmm sensitivity` writes",
         )
     })?;
     let (Some(names), Some(sig)) = (t.column("name"), t.column("significant")) else {
         return Err(err(
             1,
             "the header has no `name` and `significant` columns".into(),
-            "give the sensitivity.csv that `pmm sensitivity --out DIR` wrote",
+            "give the sensitivity.csv that `pmm sensitivity` writes",
         ));
     };
     let mut out: Vec<RankedName> = Vec::new();

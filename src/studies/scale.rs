@@ -74,19 +74,19 @@ pub fn scale(set: &CoefficientFile, o: &ScaleOptions) -> Result<Scaled, ScaleErr
             })
         }
     };
-    let lpp = check("--lpp", o.lpp, "m")?;
+    let lpp = check("⟨lpp⟩", o.lpp, "m")?;
     let lambda = lpp / set.ship.lpp;
     let froude = set.reference_speed * lambda.sqrt();
-    let speed = check("--speed", o.speed.unwrap_or(froude), "m/s")?;
-    let rho = check("--rho", o.rho.unwrap_or(set.ship.rho), "kg/m³")?;
-    for (what, v, unit) in [("--mass", o.mass, "kg"), ("--izz", o.izz, "kg m²")] {
+    let speed = check("⟨speed⟩", o.speed.unwrap_or(froude), "m/s")?;
+    let rho = check("⟨rho⟩", o.rho.unwrap_or(set.ship.rho), "kg/m³")?;
+    for (what, v, unit) in [("⟨mass⟩", o.mass, "kg"), ("⟨izz⟩", o.izz, "kg m²")] {
         if let Some(v) = v {
             check(what, v, unit)?;
         }
     }
     if let Some(x) = o.xg.filter(|x| !x.is_finite()) {
         return Err(ScaleError::NotPositive {
-            what: "--xg",
+            what: "⟨xg⟩",
             value: crate::core::text::num(x),
             unit: "m, finite",
         });

@@ -51,7 +51,7 @@ pub enum TurnFailure {
     #[error("diverged: {0}; a diverged turn is not a measure and is never ranked; fix: a model valid for this maneuver (see its envelope), or a gentler maneuver")]
     Diverged(crate::simulate::Divergence),
     /// The heading did not change by 90° (advance) or 180° (tactical diameter).
-    #[error("does not turn through {degrees}° in {} s; fix: lengthen --duration, or steer harder", crate::core::text::num(*.duration_s))]
+    #[error("does not turn through {degrees}° in {} s; fix: lengthen ⟨duration⟩, or steer harder", crate::core::text::num(*.duration_s))]
     NoTurn {
         /// 90 or 180.
         degrees: u32,
@@ -141,7 +141,7 @@ impl Scenario {
     /// as one (a zig-zag has no turning circle to measure).
     pub fn new(maneuver: Maneuver, options: RunOptions) -> Result<Self, SensitivityError> {
         if matches!(maneuver, Maneuver::ZigZag { .. } | Maneuver::Crab { .. }) {
-            return Err(SensitivityError::Options("the study measures a turning circle: use --maneuver turning (or a schedule that turns)".into()));
+            return Err(SensitivityError::Options("the study measures a turning circle: use ⟨maneuver=turning⟩ (or a schedule that turns)".into()));
         }
         Ok(Scenario { maneuver, options })
     }

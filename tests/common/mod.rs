@@ -67,12 +67,22 @@ where
 
 /// A finished command's stdout as text.
 pub fn stdout(a: &assert_cmd::assert::Assert) -> String {
-    String::from_utf8_lossy(&a.get_output().stdout).into_owned()
+    rendered(String::from_utf8_lossy(&a.get_output().stdout).into_owned())
 }
 
 /// A finished command's stderr as text.
 pub fn stderr(a: &assert_cmd::assert::Assert) -> String {
-    String::from_utf8_lossy(&a.get_output().stderr).into_owned()
+    rendered(String::from_utf8_lossy(&a.get_output().stderr).into_owned())
+}
+
+/// `text`, asserted to hold no option reference that the command line left unspelled
+/// (`⟨mass⟩` instead of `--mass`): every test that reads an output checks it.
+pub fn rendered(text: String) -> String {
+    assert!(
+        !text.contains('⟨'),
+        "an option reference reached the reader unrendered:\n{text}"
+    );
+    text
 }
 
 /// A copy of a campaign fixture's folder (by default the noise-free bare hull) in a

@@ -1,4 +1,4 @@
-//! A measured maneuver beside the simulated one (`pmm simulate --measured`).
+//! A measured maneuver beside the simulated one (`pmm simulate` given a measured record).
 
 use crate::present::plot::{
     legend, panels_plot, register, track_chart, DrawError, Panel, Path, PlotError, Series, State,

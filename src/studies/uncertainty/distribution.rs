@@ -126,7 +126,7 @@ impl Distribution {
         }
         if !fixed.is_empty() {
             notes.push(format!(
-                "held at their values (no se; --assume-se, assume_se= in Python, samples them): {}",
+                "held at their values (no se; ⟨assume_se⟩ samples them): {}",
                 fixed.join(", ")
             ));
         }
@@ -326,7 +326,7 @@ fn psd_factor(
             });
         }
         notes.push(format!(
-            "the covariance was not positive semi-definite (smallest eigenvalue of the correlation matrix {}): the nearest positive semi-definite matrix is used (--nearest-psd, nearest_psd=True in Python)",
+            "the covariance was not positive semi-definite (smallest eigenvalue of the correlation matrix {}): the nearest positive semi-definite matrix is used (⟨nearest_psd=True⟩)",
             crate::core::text::num_sig(smallest, 3)
         ));
     }

@@ -55,10 +55,10 @@ pub enum UncertaintyError {
     #[error(transparent)]
     Sim(#[from] SimError),
     /// Nothing to sample.
-    #[error("the model carries no covariance and no standard error (se), so there is nothing to sample; fix: use coefficient files written by `pmm identify` (they carry the covariance), or assume a relative standard error with --assume-se (assume_se= in Python), e.g. 0.05")]
+    #[error("the model carries no covariance and no standard error (se), so there is nothing to sample; fix: use coefficient files written by `pmm identify` (they carry the covariance), or assume a relative standard error with ⟨assume_se=0.05⟩, for instance")]
     NothingToSample,
     /// The covariance is not positive semi-definite.
-    #[error("the covariance is not positive semi-definite: its smallest eigenvalue is {smallest} (largest {largest}); fix: correct the file's covariance, or run with --nearest-psd (nearest_psd=True in Python) to use the nearest positive semi-definite matrix (negative eigenvalues set to zero)")]
+    #[error("the covariance is not positive semi-definite: its smallest eigenvalue is {smallest} (largest {largest}); fix: correct the file's covariance, or run with ⟨nearest_psd=True⟩ to use the nearest positive semi-definite matrix (negative eigenvalues set to zero)")]
     NotPositiveSemiDefinite {
         /// Smallest eigenvalue.
         smallest: String,
@@ -78,7 +78,7 @@ pub enum UncertaintyError {
     #[error("the nominal run diverged ({0}): its measures are not valid, so neither are their bands; fix: simulate a maneuver the model can do (see `pmm simulate`)")]
     NominalDiverged(String),
     /// Every sample was excluded.
-    #[error("no sample is usable: {diverged} diverged, {outside} left the tested motion, {failed} could not be simulated, of {samples}; fix: check the covariance (a huge one draws models that cannot turn), or keep the samples outside the tested motion with --keep-outside (keep_outside=True in Python)")]
+    #[error("no sample is usable: {diverged} diverged, {outside} left the tested motion, {failed} could not be simulated, of {samples}; fix: check the covariance (a huge one draws models that cannot turn), or keep the samples outside the tested motion with ⟨keep_outside=True⟩")]
     NoUsableSample {
         /// Samples drawn.
         samples: usize,
@@ -136,19 +136,14 @@ pub struct BootstrapBase {
 
 impl BootstrapBase {
     /// Reads and identifies the campaign at `path`; `config` names the configuration
-    /// (needed when the campaign has several; a message names the option the `front`
-    /// way).
-    pub fn read(
-        path: &std::path::Path,
-        config: Option<&str>,
-        front: crate::core::text::Front,
-    ) -> Result<Self, UncertaintyError> {
+    /// (needed when the campaign has several).
+    pub fn read(path: &std::path::Path, config: Option<&str>) -> Result<Self, UncertaintyError> {
         use crate::identify::IdentifyError;
         let campaign = crate::ingest::read_campaign(path).map_err(|v| {
             UncertaintyError::Campaign(v.into_iter().map(IdentifyError::Ingest).collect())
         })?;
         // The configuration first: a wrong name is known before the identification runs.
-        let config = campaign.pick_config(config, front)?;
+        let config = campaign.pick_config(config)?;
         let identify = crate::identify::IdentifyOptions::default();
         let report = crate::identify::identify_campaign(&campaign, &identify)
             .map_err(UncertaintyError::Campaign)?;
@@ -233,8 +228,6 @@ pub struct Options {
     pub band_points: usize,
     /// Compute the first-order variance decomposition (2 runs per sampled derivative).
     pub decompose: bool,
-    /// How the messages name the options.
-    pub front: crate::core::text::Front,
 }
 
 impl Default for Options {
@@ -246,7 +239,6 @@ impl Default for Options {
             keep_outside: false,
             band_points: 150,
             decompose: true,
-            front: crate::core::text::Front::Flags,
         }
     }
 }
@@ -480,12 +472,12 @@ pub fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i] + w * (sorted[j] - sorted[i])
 }
 
-/// The study's own options, named the `opts.front` way.
+/// The study's own options.
 fn check_options(opts: &Options, source: &Source) -> Result<(), UncertaintyError> {
     if opts.samples == 0 {
         return Err(UncertaintyError::Options(format!(
             "{}: give the number of derivative sets to draw, e.g. 1000",
-            opts.front.given("--samples", 0)
+            crate::core::text::option_is("samples", 0)
         )));
     }
     if let Source::Covariance {
@@ -495,7 +487,7 @@ fn check_options(opts: &Options, source: &Source) -> Result<(), UncertaintyError
         if !(f.is_finite() && *f > 0.0) {
             return Err(UncertaintyError::Options(format!(
                 "{}: {ASSUME_SE_FIX}",
-                opts.front.given("--assume-se", crate::core::text::num(*f))
+                crate::core::text::option_is("assume_se", crate::core::text::num(*f))
             )));
         }
     }
@@ -677,7 +669,7 @@ fn exclusion_warnings(nominal: &Run, samples: usize, counts: [usize; 4]) -> Vec<
         ));
     } else if kept > 0 {
         warnings.push(format!(
-            "{kept} samples ({} %) leave the tested motion and are kept (--keep-outside, keep_outside=True in Python)",
+            "{kept} samples ({} %) leave the tested motion and are kept (⟨keep_outside=True⟩)",
             pct(kept)
         ));
     }
