@@ -433,6 +433,22 @@ fn listed(section: &str) -> Vec<String> {
         .collect()
 }
 
+/// The listed exceptions of `section` with the line count each names, `(948 lines)`.
+fn listed_counts(section: &str) -> Vec<(String, usize)> {
+    let doc = std::fs::read_to_string(root().join("docs/architecture.md")).unwrap();
+    doc.lines()
+        .skip_while(|l| !l.starts_with(section))
+        .skip(1)
+        .take_while(|l| !l.starts_with("## "))
+        .filter_map(|l| l.strip_prefix("- `"))
+        .filter_map(|l| {
+            let (name, rest) = l.split_once('`')?;
+            let n = rest.trim().strip_prefix('(')?.split_once(" lines)")?.0;
+            Some((name.to_string(), n.parse().ok()?))
+        })
+        .collect()
+}
+
 /// No cycle crosses a folder, and inside folders only the circles that the
 /// architecture page lists are left; a listed one that is gone must leave the list, so
 /// the list only shrinks.
@@ -658,11 +674,19 @@ fn functions_and_files_stay_within_their_bounds() {
             over.push(key);
         }
     }
+    let counts = listed_counts("## Sizes");
     for l in files.lines() {
         let (n, file) = l.trim().split_once("  ").unwrap();
         let n: usize = n.trim().parse().unwrap();
         if n > 600 && !exceptions.iter().any(|e| e == file.trim()) {
             bad.push(format!("{n} lines: {file}"));
+        }
+        if let Some((_, listed)) = counts.iter().find(|(e, _)| e == file.trim()) {
+            if n > *listed {
+                bad.push(format!(
+                    "{file} has grown to {n} lines, past the {listed} listed: split it, or move code out"
+                ));
+            }
         }
         if n > 600 {
             over.push(file.trim().to_string());

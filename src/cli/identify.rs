@@ -105,43 +105,7 @@ fn identify(
     match fmt {
         Some(f) => {
             for config in campaign.configs() {
-                if let Some(g) = report.reference_group(&config, campaign.reference_speed) {
-                    let title = if campaign.name.is_empty() {
-                        format!("configuration `{config}`")
-                    } else {
-                        format!("{} — configuration `{config}`", campaign.name)
-                    };
-                    print!("{}", render(g, &title, f));
-                    if !matches!(f, TableFormat::Csv | TableFormat::Latex) {
-                        println!();
-                    }
-                    if f == TableFormat::Table {
-                        print!(
-                            "{}",
-                            pmm::present::table::render_reconstruction(&report.reconstruction, g)
-                        );
-                        println!();
-                        let mrm = pmm::present::table::render_mrm(g);
-                        if !mrm.is_empty() {
-                            println!("{mrm}");
-                        }
-                    }
-                }
-                if let Some(st) = report.statics.iter().find(|s| s.config == config) {
-                    let title = format!(
-                        "{} — configuration `{config}`, static captive tests",
-                        campaign.name
-                    );
-                    print!("{}", render(&st.as_group(), &title, f));
-                    if f == TableFormat::Table {
-                        println!("{}\n", st.summary());
-                    }
-                }
-                if let Some(m) = report.mmg.iter().find(|m| m.config == config) {
-                    if f == TableFormat::Table {
-                        println!("{}", pmm::present::table::render_mmg(m));
-                    }
-                }
+                print_config(&report, &campaign, &config, f);
             }
             if f == TableFormat::Latex {
                 println!("\\end{{document}}");
@@ -160,6 +124,54 @@ fn identify(
             outcome.errors.len()
         );
         Exit::Partial.into()
+    }
+}
+
+/// One configuration's tables in format `f`: the reference group's derivatives (with the
+/// reconstruction and the MRM tables in the plain table), the static tests' and the MMG
+/// block's.
+fn print_config(
+    report: &pmm::identify::IdentifyReport,
+    campaign: &pmm::ingest::Campaign,
+    config: &str,
+    f: TableFormat,
+) {
+    if let Some(g) = report.reference_group(config, campaign.reference_speed) {
+        let title = if campaign.name.is_empty() {
+            format!("configuration `{config}`")
+        } else {
+            format!("{} — configuration `{config}`", campaign.name)
+        };
+        print!("{}", render(g, &title, f));
+        if !matches!(f, TableFormat::Csv | TableFormat::Latex) {
+            println!();
+        }
+        if f == TableFormat::Table {
+            print!(
+                "{}",
+                pmm::present::table::render_reconstruction(&report.reconstruction, g)
+            );
+            println!();
+            let mrm = pmm::present::table::render_mrm(g);
+            if !mrm.is_empty() {
+                println!("{mrm}");
+            }
+        }
+    }
+    if let Some(st) = report.statics.iter().find(|s| s.config == config) {
+        let title = format!(
+            "{} — configuration `{config}`, static captive tests",
+            campaign.name
+        );
+        print!("{}", render(&st.as_group(), &title, f));
+        if f == TableFormat::Table {
+            println!("{}\n", st.summary());
+        }
+    }
+    if let Some(m) = report.mmg.iter().find(|m| m.config == config) {
+        if f == TableFormat::Table {
+            println!("{}", pmm::present::table::render_mmg(m));
+        }
     }
 }
 

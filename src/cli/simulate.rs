@@ -3,7 +3,7 @@
 
 use crate::cli::args::{load_models, sim_setup, SimArgs};
 use crate::cli::{exit_status, flag, write_error, CliError, Exit};
-use pmm::simulate::{output, read_measured_with, simulate, Maneuver, RecordColumns, ShipModel};
+use pmm::simulate::{output, read_measured_with, simulate, RecordColumns, ShipModel};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -66,19 +66,8 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
     }
     let m = read_measured_with(path, a.measured_scale, &columns)?;
     // Measured as the maneuver the record shows (as `pmm run` does), unless the flags
-    // name one: then by its definitions, on the record's first side.
-    let side = m.first_rudder.signum();
-    let measure_as = match maneuver {
-        _ if !a.args.names_maneuver() => m.maneuver(),
-        Maneuver::ZigZag { angle, heading } => Maneuver::ZigZag {
-            angle: side * angle.abs(),
-            heading,
-        },
-        Maneuver::Turning { angle } => Maneuver::Turning {
-            angle: side * angle.abs(),
-        },
-        s => s,
-    };
+    // name one.
+    let measure_as = m.measured_as(a.args.names_maneuver().then_some(maneuver));
     let b = m.beside(&model, &measure_as, &opts)?;
     println!(
         "measured ({}, execute at t = {} s), {}:",

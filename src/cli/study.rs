@@ -10,7 +10,8 @@ use pmm::ingest::{read_campaign, read_record};
 use pmm::present::plot::{bar_chart, Bar};
 use pmm::studies::reduce::{self, Reduction, RunNrms};
 use pmm::studies::sensitivity::{
-    rank, replacement_study, select, Deviation, RankOptions, Scenario, TurningParameters, Weights,
+    rank, replacement_study, select, Deviation, RankOptions, Ranking, Scenario, TurningParameters,
+    Weights,
 };
 use std::path::{Path, PathBuf};
 
@@ -124,48 +125,59 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
         }
     );
     if let Some(dir) = c.out {
-        create_dir(dir)?;
-        let mut written = vec![
-            write_file(dir, "sensitivity.csv", &ranking.to_csv())?,
-            write_file(
-                dir,
-                "sensitivity.json",
-                &serde_json::to_string_pretty(&ranking).expect("json"),
-            )?,
-            write_file(dir, "sensitivity.md", &ranking.to_markdown())?,
-        ];
-        let bars: Vec<Bar> = ranking
-            .rows
-            .iter()
-            .filter(|r| r.deviation.is_some())
-            .map(|r| Bar {
-                label: if opts.perturbations.len() > 1 {
-                    format!(
-                        "{} {}%",
-                        r.name,
-                        pmm::core::text::num(r.perturbation * 100.0)
-                    )
-                } else {
-                    r.name.clone()
-                },
-                value: r.deviation.map_or(f64::INFINITY, |d| d.error),
-                highlight: r.significant,
-            })
-            .collect();
-        written.extend(bar_chart(
+        write_ranking(dir, &ranking, &opts, c)?;
+    }
+    Ok(())
+}
+
+/// The ranking's files in `dir`: CSV, JSON, Markdown and the bar chart, named on stderr.
+fn write_ranking(
+    dir: &Path,
+    ranking: &Ranking,
+    opts: &RankOptions,
+    c: &SensitivityCmd,
+) -> Result<(), CliError> {
+    create_dir(dir)?;
+    let mut written = vec![
+        write_file(dir, "sensitivity.csv", &ranking.to_csv())?,
+        write_file(
             dir,
-            "sensitivity",
-            &format!(
-                "Sensitivity of the turning circle, {} % per derivative",
-                pmm::core::text::num(c.perturbation * 100.0)
-            ),
-            "error [%] = weighted deviation of advance, tactical and turning diameter",
-            &bars,
-            Some(c.threshold),
-        )?);
-        for p in written {
-            eprintln!("wrote {}", p.display());
-        }
+            "sensitivity.json",
+            &serde_json::to_string_pretty(&ranking).expect("json"),
+        )?,
+        write_file(dir, "sensitivity.md", &ranking.to_markdown())?,
+    ];
+    let bars: Vec<Bar> = ranking
+        .rows
+        .iter()
+        .filter(|r| r.deviation.is_some())
+        .map(|r| Bar {
+            label: if opts.perturbations.len() > 1 {
+                format!(
+                    "{} {}%",
+                    r.name,
+                    pmm::core::text::num(r.perturbation * 100.0)
+                )
+            } else {
+                r.name.clone()
+            },
+            value: r.deviation.map_or(f64::INFINITY, |d| d.error),
+            highlight: r.significant,
+        })
+        .collect();
+    written.extend(bar_chart(
+        dir,
+        "sensitivity",
+        &format!(
+            "Sensitivity of the turning circle, {} % per derivative",
+            pmm::core::text::num(c.perturbation * 100.0)
+        ),
+        "error [%] = weighted deviation of advance, tactical and turning diameter",
+        &bars,
+        Some(c.threshold),
+    )?);
+    for p in written {
+        eprintln!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -2,19 +2,15 @@
 
 use crate::cli::{create_dir, flag, write_error, write_file, CliError};
 use clap::Subcommand;
-use pmm::coefficients::{write_atomic, CoefficientFile, Derivative, Derivatives, Ship};
-use pmm::core::terms::{Force, Term, Var};
+use pmm::coefficients::{azimuth_set, write_atomic, CoefficientFile, Derivatives, Ship};
 use pmm::devices::network::{
-    train_ensemble, Damping, EnsembleOptions, Network, Role, TrainOptions,
+    split_rows, train_ensemble, Damping, EnsembleOptions, Network, Role, SplitProblem, TrainOptions,
 };
 use pmm::devices::thruster::{
     azimuth_terms, operating_point, ship_fixed, yaw_coefficient, AzimuthCurve, Propulsion,
     TablePoint,
 };
 use pmm::ingest::read_table;
-use pmm::present::plot::{panels_plot, Panel, Series, Style};
-use rand::seq::SliceRandom;
-use rand::SeedableRng;
 use std::path::{Path, PathBuf};
 
 fn list(s: &str) -> Vec<String> {
@@ -216,19 +212,16 @@ fn propulsion(c: &PointsArgs) -> Result<(Propulsion, f64, f64), CliError> {
     Ok((prop, td, w))
 }
 
-/// The coefficient file of `--count` thrusters steered together: X0, Yd, Yddd, Nd, Nddd
-/// (Y0 and N0 of a twin installation cancel, the flow being symmetric, Sec. 6.4.3.2);
-/// ship data and U0 from `--ship` or the flags.
+/// The coefficient file of `--count` thrusters ([`azimuth_set`]), on the hull of
+/// `--ship` or the flags' ship and speed.
 fn azimuth_file(
     c: &PointsArgs,
     a: &pmm::devices::thruster::AzimuthTerms,
 ) -> Result<CoefficientFile, CliError> {
-    let (ship, speed, scaling, rigid) = match c.ship.as_deref() {
-        Some(p) => {
-            let h = CoefficientFile::read(p)?;
-            (h.ship, h.reference_speed, h.speed_scaling, h.rigid_body)
-        }
-        None => (
+    let like = match c.ship.as_deref() {
+        Some(p) => CoefficientFile::read(p)?,
+        None => CoefficientFile::new(
+            String::new(),
             Ship {
                 lpp: c.lpp,
                 rho: c.rho,
@@ -239,42 +232,15 @@ fn azimuth_file(
                 draft: None,
             },
             c.speed,
-            Default::default(),
-            Default::default(),
+            Derivatives::default(),
         ),
     };
-    let k = c.count as f64;
-    let d = |nd: f64| Derivative {
-        nd,
-        si: None,
-        se: None,
-        from: Some(c.data.display().to_string()),
-        method: Some("propulsion-points".into()),
-    };
-    let mut derivatives = Derivatives::default();
-    for (force, vars, v) in [
-        (Force::X, &[][..], a.x0),
-        (Force::Y, &[Var::D][..], a.yd),
-        (Force::Y, &[Var::D; 3][..], a.yddd),
-        (Force::N, &[Var::D][..], a.nd),
-        (Force::N, &[Var::D; 3][..], a.nddd),
-    ] {
-        derivatives.insert(Term::of(force, vars), d(k * v));
-    }
-    Ok(CoefficientFile {
-        speed_scaling: scaling,
-        rigid_body: rigid,
-        ..CoefficientFile::new(
-            format!(
-                "{} azimuth thruster(s), Eq. 6.18 from {}",
-                c.count,
-                c.data.display()
-            ),
-            ship,
-            speed,
-            derivatives,
-        )
-    })
+    Ok(azimuth_set(
+        a,
+        c.count,
+        &like,
+        &c.data.display().to_string(),
+    ))
 }
 
 /// Options of `pmm thruster train`.
@@ -417,7 +383,7 @@ pub fn train(c: &TrainArgs) -> Result<(), CliError> {
     let t = read_table(&c.data, &names)?;
     let idx = |n: &str| names.iter().position(|x| x == n).expect("asked for");
     let n = t.len();
-    let roles = split_rows(c, &conds, |i, k| t.columns[idx(k)][i], n)?;
+    let roles = roles_of(c, &conds, |i, k| t.columns[idx(k)][i], n)?;
     let x: Vec<Vec<f64>> = (0..n)
         .map(|i| inputs.iter().map(|k| t.columns[idx(k)][i]).collect())
         .collect();
@@ -462,7 +428,7 @@ pub fn train(c: &TrainArgs) -> Result<(), CliError> {
     )?;
     let csv = predictions_csv(&inputs, &c.output, net, (&x, &y), &roles);
     let p3 = write_file(&c.out, "predictions.csv", &csv)?;
-    let plots = fit_plot(&c.out, net, &x, &y, &roles)?;
+    let plots = pmm::present::plot::network_plot(&c.out, net, &x, &y, &roles)?;
     eprintln!("wrote {}, {}, {}", p1.display(), p2.display(), p3.display());
     for p in plots {
         eprintln!("wrote {}", p.display());
@@ -537,44 +503,23 @@ fn print_training(
     );
 }
 
-/// Each row's role: test where every `--test-rows` condition holds, then a seeded
-/// `--validation` share of the others held out for validation, the rest trained on.
-/// `value(i, column)` is row i's value of a column.
-fn split_rows(
+/// Each row's role ([`split_rows`]), the problems named with the flags.
+fn roles_of(
     c: &TrainArgs,
     conds: &[(String, f64)],
     value: impl Fn(usize, &str) -> f64,
     n: usize,
 ) -> Result<Vec<Role>, CliError> {
-    let is_test = |i: usize| {
-        !conds.is_empty()
-            && conds
-                .iter()
-                .all(|(k, v)| (value(i, k) - v).abs() <= 1e-9 * v.abs().max(1.0))
-    };
-    let mut roles: Vec<Role> = (0..n)
-        .map(|i| if is_test(i) { Role::Test } else { Role::Train })
-        .collect();
-    if !conds.is_empty() && !roles.contains(&Role::Test) {
-        return Err(flag(format!(
+    split_rows(conds, value, n, c.validation, c.seed).map_err(|e| match e {
+        SplitProblem::NoTestRow => flag(format!(
             "--test-rows `{}` matches no row of {}",
             c.test_rows.as_deref().unwrap_or(""),
             c.data.display()
-        )));
-    }
-    let mut rest: Vec<usize> = (0..n).filter(|&i| roles[i] == Role::Train).collect();
-    let mut rng = rand::rngs::StdRng::seed_from_u64(c.seed);
-    rest.shuffle(&mut rng);
-    let nv = (c.validation * rest.len() as f64).round() as usize;
-    for &i in &rest[..nv] {
-        roles[i] = Role::Validation;
-    }
-    if !roles.contains(&Role::Train) {
-        return Err(flag(
-            "no training rows are left: lower --validation or narrow --test-rows",
-        ));
-    }
-    Ok(roles)
+        )),
+        SplitProblem::NoTrainingRow => {
+            flag("no training rows are left: lower --validation or narrow --test-rows")
+        }
+    })
 }
 
 /// `predictions.csv`: the inputs, the output, the network's prediction and each row's role.
@@ -601,90 +546,6 @@ fn predictions_csv(
         ));
     }
     csv
-}
-
-/// Fig. 4.20-style: the output against the first input, data by role and the
-/// network's curve through each distinct value of the other inputs.
-fn fit_plot(
-    dir: &Path,
-    net: &Network,
-    x: &[Vec<f64>],
-    y: &[f64],
-    roles: &[Role],
-) -> Result<Vec<PathBuf>, pmm::present::plot::PlotError> {
-    let pts = |r: Role| -> Vec<(f64, f64)> {
-        (0..y.len())
-            .filter(|&i| roles[i] == r)
-            .map(|i| (x[i][0], y[i]))
-            .collect()
-    };
-    let mut series = Vec::new();
-    // One curve per distinct combination of the other inputs.
-    let mut combos: Vec<Vec<f64>> = Vec::new();
-    for r in x {
-        if !combos
-            .iter()
-            .any(|c| c.iter().zip(&r[1..]).all(|(a, b)| (a - b).abs() < 1e-12))
-        {
-            combos.push(r[1..].to_vec());
-        }
-    }
-    let (lo, hi) = x
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
-            (a.min(r[0]), b.max(r[0]))
-        });
-    for (k, combo) in combos.iter().take(12).enumerate() {
-        let curve: Vec<(f64, f64)> = (0..=100)
-            .map(|i| {
-                let v = lo + (hi - lo) * i as f64 / 100.0;
-                let mut row = vec![v];
-                row.extend(combo);
-                (v, net.predict(&row))
-            })
-            .collect();
-        // One legend entry for the family of curves.
-        let label = if k == 0 {
-            if combo.is_empty() {
-                "network".to_string()
-            } else {
-                format!("network, one curve per {}", net.inputs[1..].join(", "))
-            }
-        } else {
-            String::new()
-        };
-        series.push(Series {
-            label,
-            points: curve,
-            style: Style::Thin,
-            color: 0,
-        });
-    }
-    for (r, label, color) in [
-        (Role::Train, "training data", 2),
-        (Role::Validation, "validation data", 3),
-        (Role::Test, "test data (hidden)", 1),
-    ] {
-        let p = pts(r);
-        if !p.is_empty() {
-            series.push(Series {
-                label: label.into(),
-                points: p,
-                style: Style::Points,
-                color,
-            });
-        }
-    }
-    panels_plot(
-        dir,
-        "network",
-        &format!("{} by the Bayesian-regularized network", net.output),
-        &net.inputs[0],
-        &[Panel {
-            ylabel: net.output.clone(),
-            series,
-        }],
-    )
 }
 
 pub fn predict(network: &Path, data: &Path, out: Option<&Path>) -> Result<(), CliError> {

@@ -123,7 +123,8 @@ pub fn tunnel(a: &Args) -> Result<(), CliError> {
                 .map(|(n, d)| (n.clone(), d.clone()))
                 .collect();
         }
-        let (row, dy) = calibrated(&inc_file, &hull, yr)?;
+        let (row, dy) = pmm::coefficients::tunnel_row(&inc_file, &hull, yr)
+            .map_err(|e| flag(crate::cli::people(&e.to_string())))?;
         let starboard = device.direction == Direction::Starboard;
         if (dy > 0.0) != starboard {
             return Err(flag(format!(
@@ -156,41 +157,4 @@ pub fn tunnel(a: &Args) -> Result<(), CliError> {
     file.write(out).map_err(write_error(out))?;
     eprintln!("wrote {}", out.display());
     Ok(())
-}
-
-/// The speed-table row that makes the device give an increment's ΔY0 and ΔN0 at its
-/// U0, and that ΔY0 \[N\].
-fn calibrated(
-    inc: &CoefficientFile,
-    hull: &CoefficientFile,
-    yr0: f64,
-) -> Result<(SpeedPoint, f64), CliError> {
-    let nd = |n: &str| inc.derivatives.by_name(n).map(|d| d.nd);
-    let (Some(dy), Some(dn)) = (nd("Y0"), nd("N0")) else {
-        return Err(flag(format!(
-            "{}: the increment has no Y0 and N0 to calibrate the device to",
-            inc.name
-        )));
-    };
-    let (u0, l, rho) = (inc.reference_speed, inc.ship.lpp, inc.ship.rho);
-    if (l - hull.ship.lpp).abs() > 1e-9 * l || (rho - hull.ship.rho).abs() > 1e-9 * rho {
-        return Err(flag(
-            "the increment and --ship are of different lengths or densities: give the hull the increment was measured on",
-        ));
-    }
-    let q = 0.5 * rho * u0 * u0 * l * l;
-    let (dy, dn) = (dy * q, dn * q * l);
-    if dy == 0.0 {
-        return Err(flag(
-            "the increment's ΔY0 is zero: the thruster did nothing measurable",
-        ));
-    }
-    Ok((
-        SpeedPoint {
-            speed_mps: u0,
-            force_factor: dy.abs() / yr0,
-            lever_m: Some(dn / dy),
-        },
-        dy,
-    ))
 }

@@ -10,10 +10,12 @@ use std::path::{Path, PathBuf};
 mod covariance;
 mod derivatives;
 mod devices;
+mod installation;
 mod merge;
 pub use covariance::{increment_covariance, merged_covariance, Covariance, CrossCovariance};
 pub use derivatives::{Derivative, Derivatives};
 pub use devices::{AzimuthOptions, AzimuthThruster, RudderSpec, ThrusterMode};
+pub use installation::{azimuth_set, tunnel_row, CalibrationError};
 pub use merge::{merge, MergeError};
 
 /// The format tag written and accepted.

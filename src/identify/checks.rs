@@ -33,6 +33,17 @@ pub(super) fn consistency_warnings(
     results: &[GroupResult],
     warnings: &mut Vec<Warning>,
 ) {
+    reconstruction_warnings(fits, reconstruction, warnings);
+    sign_warnings(results, warnings);
+}
+
+/// The constant channels, and the runs the model of their group misses far beyond
+/// their own noise.
+fn reconstruction_warnings(
+    fits: &[RunFit],
+    reconstruction: &[Reconstruction],
+    warnings: &mut Vec<Warning>,
+) {
     for rc in reconstruction {
         let Some(run) = fits.iter().find(|f| f.spec.id == rc.run) else {
             continue;
@@ -83,6 +94,11 @@ pub(super) fn consistency_warnings(
             }
         }
     }
+}
+
+/// Damping derivatives of the wrong sign, and single-run values of one test that
+/// disagree in sign.
+fn sign_warnings(results: &[GroupResult], warnings: &mut Vec<Warning>) {
     for g in results {
         for (name, what) in [("Yv", "sway damping Y′v"), ("Nr", "yaw damping N′r")] {
             let Some(d) = g.derivatives.iter().find(|d| d.term.name() == name) else {

@@ -228,12 +228,9 @@ pub(super) fn monomial_harmonics(term: &Term, motion: &Motion) -> [f64; NH] {
 
 pub(super) use crate::core::motion::same_speed;
 
-/// Builds groups, checks that sway-yaw runs have their pure runs.
-pub(super) fn build_groups<'a>(
-    fits: &'a [RunFit],
-    failed: &[String],
-    errors: &mut Vec<IdentifyError>,
-) -> Vec<Group<'a>> {
+/// The (configuration, speed) of each group: configurations in the order they appear,
+/// speeds ascending within each, one speed by [`same_speed`].
+fn group_keys(fits: &[RunFit]) -> Vec<(String, f64)> {
     let mut keys: Vec<(String, f64)> = Vec::new();
     for f in fits {
         let k = (f.spec.config.clone(), f.spec.motion.speed);
@@ -241,23 +238,28 @@ pub(super) fn build_groups<'a>(
             keys.push(k);
         }
     }
-    // Configs in order of appearance, speeds ascending within each.
-    let order: Vec<String> = {
-        let mut o: Vec<String> = Vec::new();
-        for (c, _) in &keys {
-            if !o.contains(c) {
-                o.push(c.clone());
-            }
+    let mut order: Vec<String> = Vec::new();
+    for (c, _) in &keys {
+        if !order.contains(c) {
+            order.push(c.clone());
         }
-        o
-    };
+    }
     keys.sort_by(|a, b| {
         let ia = order.iter().position(|c| *c == a.0);
         let ib = order.iter().position(|c| *c == b.0);
         ia.cmp(&ib).then(a.1.total_cmp(&b.1))
     });
+    keys
+}
+
+/// Builds groups, checks that sway-yaw runs have their pure runs.
+pub(super) fn build_groups<'a>(
+    fits: &'a [RunFit],
+    failed: &[String],
+    errors: &mut Vec<IdentifyError>,
+) -> Vec<Group<'a>> {
     let mut groups = Vec::new();
-    for (config, speed) in keys {
+    for (config, speed) in group_keys(fits) {
         let members: Vec<&RunFit> = fits
             .iter()
             .filter(|f| f.spec.config == config && same_speed(f.spec.motion.speed, speed))
@@ -395,19 +397,7 @@ pub(super) fn identify_group(
         .collect();
     let white_se: Vec<f64> = derivatives.iter().map(|d| d.se).collect();
     let srm_by_run = single_run_spreads(g, lpp, rho, &mut derivatives);
-    // Where repeated runs' scatter raised an se, the row and column scale with it,
-    // so the correlations stay those of the white-residual propagation.
-    for (i, d) in derivatives.iter().enumerate() {
-        if d.se > white_se[i] && white_se[i] > 0.0 {
-            let f = d.se / white_se[i];
-            for row in covariance.iter_mut() {
-                row[i] *= f;
-            }
-            for x in covariance[i].iter_mut() {
-                *x *= f;
-            }
-        }
-    }
+    scale_to_spread(&mut covariance, &derivatives, &white_se);
     let to_nd = |v: [f64; 3]| {
         let mut o = [0.0; 3];
         for f in Force::ALL {
@@ -442,6 +432,23 @@ pub(super) fn identify_group(
             .map(|(r, v)| (r, trv_nd(v)))
             .collect(),
     })
+}
+
+/// Where repeated runs' scatter raised an se above its white-residual value, the
+/// covariance's row and column scale with it, so the correlations stay those of the
+/// white-residual propagation.
+fn scale_to_spread(covariance: &mut [Vec<f64>], derivatives: &[Identified], white_se: &[f64]) {
+    for (i, d) in derivatives.iter().enumerate() {
+        if d.se > white_se[i] && white_se[i] > 0.0 {
+            let f = d.se / white_se[i];
+            for row in covariance.iter_mut() {
+                row[i] *= f;
+            }
+            for x in covariance[i].iter_mut() {
+                *x *= f;
+            }
+        }
+    }
 }
 
 /// The sway-yaw system's condition number in the prime system: an error above

@@ -80,6 +80,30 @@ pub fn inspect_json(
     Ok(v)
 }
 
+/// Each column's name, header unit and range (None for a column that is not all numbers).
+fn column_infos(names: &[String], values: &[Option<Vec<f64>>]) -> Vec<ColumnInfo> {
+    names
+        .iter()
+        .zip(values)
+        .map(|(n, v)| {
+            let (min, max) = v.as_ref().map_or((None, None), |v| {
+                let (a, b) = v
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                        (a.min(x), b.max(x))
+                    });
+                (Some(a), Some(b))
+            });
+            ColumnInfo {
+                name: n.clone(),
+                unit: header_unit(n),
+                min,
+                max,
+            }
+        })
+        .collect()
+}
+
 /// Reads a record file as pmm would and describes it: format, columns and header units,
 /// sampling, duration. `time` names the time column (default: a column called time, t,
 /// `Physical Time…` or `Time…`, else the first).
@@ -152,26 +176,7 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &d| {
             (a.min(d), b.max(d))
         });
-    let columns = names
-        .iter()
-        .zip(&values)
-        .map(|(n, v)| {
-            let (min, max) = v.as_ref().map_or((None, None), |v| {
-                let (a, b) = v
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                        (a.min(x), b.max(x))
-                    });
-                (Some(a), Some(b))
-            });
-            ColumnInfo {
-                name: n.clone(),
-                unit: header_unit(n),
-                min,
-                max,
-            }
-        })
-        .collect();
+    let columns = column_infos(&names, &values);
     Ok(Inspection {
         path: path.into(),
         format: format.name(),

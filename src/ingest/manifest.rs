@@ -218,8 +218,8 @@ pub(super) fn unit_factor(kind: &str, s: &str) -> Option<f64> {
     }
 }
 
-/// Reads and validates a manifest. All problems found are returned together.
-pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
+/// The manifest's JSON text, read and parsed strictly (a key given twice is an error).
+fn manifest_json(path: &Path) -> Result<Value, Vec<IngestError>> {
     let text = crate::core::strict::read_text(path).map_err(|source| {
         vec![IngestError::ManifestIo {
             path: path.into(),
@@ -234,14 +234,19 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
             message: p.message,
         }]);
     }
-    let root: Value = serde_json::from_str(&text).map_err(|e| {
+    serde_json::from_str(&text).map_err(|e| {
         vec![IngestError::ManifestJson {
             path: path.into(),
             line: e.line(),
             column: e.column(),
             message: e.to_string(),
         }]
-    })?;
+    })
+}
+
+/// Reads and validates a manifest. All problems found are returned together.
+pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
+    let root = manifest_json(path)?;
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
     let mut top = RunCtx {
         path,

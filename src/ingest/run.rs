@@ -449,7 +449,32 @@ fn parse_files(
             (None, Vec::new())
         }
     };
-    let format = match obj.get("format").and_then(Value::as_str) {
+    let format = parse_format(ctx, obj, file.as_ref(), &parts);
+    let moment_file = match obj.get("moment_file") {
+        None => None,
+        Some(v) if parts.len() > 1 => {
+            ctx.err(
+                "moment_file",
+                Some(v),
+                "one moment file for a record of several files",
+                "remove it: each part's moment.dat is read beside its force.dat",
+            );
+            None
+        }
+        Some(v) => resolve(ctx, "moment_file", v, dir, outside_allowed),
+    };
+    (file, parts, format, moment_file)
+}
+
+/// `format`: given, else detected from the first file's content, else told by its name
+/// (a folder or a missing file).
+fn parse_format(
+    ctx: &mut RunCtx,
+    obj: &Map<String, Value>,
+    file: Option<&PathBuf>,
+    parts: &[PathBuf],
+) -> Option<RecordFormat> {
+    match obj.get("format").and_then(Value::as_str) {
         Some("csv") => Some(RecordFormat::Csv),
         Some("parquet") => Some(RecordFormat::Parquet),
         Some("openfoam") => Some(RecordFormat::OpenFoam),
@@ -482,7 +507,7 @@ fn parse_files(
             }
         }
         None => {
-            let first = parts.first().or(file.as_ref());
+            let first = parts.first().or(file);
             let ext = first.and_then(|f| f.extension()).and_then(|e| e.to_str());
             let name = first.and_then(|f| f.file_name()).and_then(|e| e.to_str());
             match (ext, name) {
@@ -493,21 +518,7 @@ fn parse_files(
                 _ => Some(RecordFormat::Csv),
             }
         }
-    };
-    let moment_file = match obj.get("moment_file") {
-        None => None,
-        Some(v) if parts.len() > 1 => {
-            ctx.err(
-                "moment_file",
-                Some(v),
-                "one moment file for a record of several files",
-                "remove it: each part's moment.dat is read beside its force.dat",
-            );
-            None
-        }
-        Some(v) => resolve(ctx, "moment_file", v, dir, outside_allowed),
-    };
-    (file, parts, format, moment_file)
+    }
 }
 
 /// `columns`: time, X, Y, N mapped to the file's names.

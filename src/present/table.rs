@@ -83,51 +83,61 @@ pub fn cells(g: &GroupResult) -> (bool, Vec<[(String, String); 3]>) {
     (with_se, rows)
 }
 
+/// The plain-text table: title, units, the T0 run, and the derivatives in three
+/// aligned columns (X, Y, N).
+fn plain(
+    out: &mut String,
+    g: &GroupResult,
+    title: &str,
+    rows: &[[Option<&Identified>; 3]],
+    with_se: bool,
+) {
+    let _ = writeln!(out, "{title}");
+    let _ = writeln!(
+        out,
+        "nondimensional derivatives × 1e5 (prime system, U = {} m/s){}",
+        g.speed,
+        if with_se {
+            ", ± one standard error"
+        } else {
+            ""
+        }
+    );
+    if !g.t0_source.is_empty() {
+        let _ = writeln!(out, "T0 (X0, Y0, N0) shown from run `{}`", g.t0_source);
+    }
+    let cells: Vec<Vec<(String, String)>> = rows
+        .iter()
+        .map(|r| r.iter().map(|d| cell(*d, with_se)).collect())
+        .collect();
+    let wn = cells
+        .iter()
+        .flatten()
+        .map(|c| c.0.chars().count())
+        .max()
+        .unwrap_or(0);
+    let wv = cells
+        .iter()
+        .flatten()
+        .map(|c| c.1.chars().count())
+        .max()
+        .unwrap_or(0);
+    for r in &cells {
+        let line: Vec<String> = r
+            .iter()
+            .map(|(n, v)| format!("{n:<wn$} {v:>wv$}"))
+            .collect();
+        let _ = writeln!(out, "  {}", line.join("   |   ").trim_end());
+    }
+}
+
 /// Renders one group's table.
 pub fn render(g: &GroupResult, title: &str, format: TableFormat) -> String {
     let rows = rows(g);
     let with_se = g.derivatives.iter().any(|d| d.se * 1e5 >= 0.0005);
     let mut out = String::new();
     match format {
-        TableFormat::Table => {
-            let _ = writeln!(out, "{title}");
-            let _ = writeln!(
-                out,
-                "nondimensional derivatives × 1e5 (prime system, U = {} m/s){}",
-                g.speed,
-                if with_se {
-                    ", ± one standard error"
-                } else {
-                    ""
-                }
-            );
-            if !g.t0_source.is_empty() {
-                let _ = writeln!(out, "T0 (X0, Y0, N0) shown from run `{}`", g.t0_source);
-            }
-            let cells: Vec<Vec<(String, String)>> = rows
-                .iter()
-                .map(|r| r.iter().map(|d| cell(*d, with_se)).collect())
-                .collect();
-            let wn = cells
-                .iter()
-                .flatten()
-                .map(|c| c.0.chars().count())
-                .max()
-                .unwrap_or(0);
-            let wv = cells
-                .iter()
-                .flatten()
-                .map(|c| c.1.chars().count())
-                .max()
-                .unwrap_or(0);
-            for r in &cells {
-                let line: Vec<String> = r
-                    .iter()
-                    .map(|(n, v)| format!("{n:<wn$} {v:>wv$}"))
-                    .collect();
-                let _ = writeln!(out, "  {}", line.join("   |   ").trim_end());
-            }
-        }
+        TableFormat::Table => plain(&mut out, g, title, &rows, with_se),
         TableFormat::Csv => {
             let _ = writeln!(
                 out,

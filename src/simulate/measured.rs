@@ -35,6 +35,24 @@ pub struct Measured {
 }
 
 impl Measured {
+    /// The maneuver the record is measured as: the one it shows ([`Measured::maneuver`]),
+    /// or the `named` one by its definitions, a turn or a zig-zag on the record's first
+    /// side.
+    pub fn measured_as(&self, named: Option<Maneuver>) -> Maneuver {
+        let side = self.first_rudder.signum();
+        match named {
+            None => self.maneuver(),
+            Some(Maneuver::ZigZag { angle, heading }) => Maneuver::ZigZag {
+                angle: side * angle.abs(),
+                heading,
+            },
+            Some(Maneuver::Turning { angle }) => Maneuver::Turning {
+                angle: side * angle.abs(),
+            },
+            Some(s) => s,
+        }
+    }
+
     /// The maneuver the record shows: a zig-zag when δ changes side at least twice
     /// (its angle the largest |δ|, its heading the heading change when the helm first
     /// moved back: the nearest multiple of 5° within 1°, else to 0.1°), else a turning

@@ -110,6 +110,52 @@ pub struct OpenWaterState {
     pub thrust_n: f64,
 }
 
+/// The hull terms of a file, summed by term and compiled for the simulator: each one's
+/// acceleration factor apart and its prime-system scaling (ρ/2 L^q U^p).
+fn sim_terms(first: &CoefficientFile) -> Result<Vec<SimTerm>, SimError> {
+    let mut sum: indexmap::IndexMap<Term, f64> = indexmap::IndexMap::new();
+    for (t, d) in &first.derivatives {
+        *sum.entry(t.clone()).or_insert(0.0) += d.nd;
+    }
+    let mut terms = Vec::new();
+    for (t, nd) in sum {
+        let accels: Vec<&Factor> = t
+            .factors()
+            .iter()
+            .filter(|f| matches!(f.var, Var::Udot | Var::Vdot | Var::Rdot))
+            .collect();
+        if accels.len() > 1 || accels.iter().any(|f| !f.plain) {
+            return Err(SimError::NonlinearAcceleration(t.to_string()));
+        }
+        let accel = accels.first().map(|f| match f.var {
+            Var::Udot => 0,
+            Var::Vdot => 1,
+            _ => 2,
+        });
+        let mut rest = t.factors().to_vec();
+        if let Some(pos) = rest
+            .iter()
+            .position(|f| matches!(f.var, Var::Udot | Var::Vdot | Var::Rdot))
+        {
+            rest.remove(pos);
+        }
+        let (pa, pb, pc, pd) = t.prime_exponents();
+        let mut q = 2 + pb + pc + 2 * pd;
+        if t.force() == crate::core::terms::Force::N {
+            q += 1;
+        }
+        terms.push(SimTerm {
+            force: t.force().index(),
+            nd,
+            rest,
+            accel,
+            l_scale: 0.5 * first.ship.rho * first.ship.lpp.powi(q),
+            u_power: 2 - pa - pb - 2 * pc - 2 * pd,
+        });
+    }
+    Ok(terms)
+}
+
 impl ShipModel {
     /// Assembles a model from coefficient files ([`crate::coefficients::merge`]): all
     /// must share Lpp, ρ, U0, speed scaling and rigid-body convention, and agree on the
@@ -140,46 +186,7 @@ impl ShipModel {
         let ship = Some(&first.ship)
             .filter(|s| s.mass.is_some() && s.izz.is_some())
             .ok_or(SimError::NoMass)?;
-        let mut sum: indexmap::IndexMap<Term, f64> = indexmap::IndexMap::new();
-        for (t, d) in &first.derivatives {
-            *sum.entry(t.clone()).or_insert(0.0) += d.nd;
-        }
-        let mut terms = Vec::new();
-        for (t, nd) in sum {
-            let accels: Vec<&Factor> = t
-                .factors()
-                .iter()
-                .filter(|f| matches!(f.var, Var::Udot | Var::Vdot | Var::Rdot))
-                .collect();
-            if accels.len() > 1 || accels.iter().any(|f| !f.plain) {
-                return Err(SimError::NonlinearAcceleration(t.to_string()));
-            }
-            let accel = accels.first().map(|f| match f.var {
-                Var::Udot => 0,
-                Var::Vdot => 1,
-                _ => 2,
-            });
-            let mut rest = t.factors().to_vec();
-            if let Some(pos) = rest
-                .iter()
-                .position(|f| matches!(f.var, Var::Udot | Var::Vdot | Var::Rdot))
-            {
-                rest.remove(pos);
-            }
-            let (pa, pb, pc, pd) = t.prime_exponents();
-            let mut q = 2 + pb + pc + 2 * pd;
-            if t.force() == crate::core::terms::Force::N {
-                q += 1;
-            }
-            terms.push(SimTerm {
-                force: t.force().index(),
-                nd,
-                rest,
-                accel,
-                l_scale: 0.5 * first.ship.rho * first.ship.lpp.powi(q),
-                u_power: 2 - pa - pb - 2 * pc - 2 * pd,
-            });
-        }
+        let terms = sim_terms(first)?;
         let (mass, izz, xg) = (
             ship.mass.expect("checked"),
             ship.izz.expect("checked"),

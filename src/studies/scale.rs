@@ -107,6 +107,46 @@ pub fn scale(set: &CoefficientFile, o: &ScaleOptions) -> Result<Scaled, ScaleErr
     for d in f.derivatives.values_mut() {
         d.si = None;
     }
+    scale_devices(&mut f, lambda, time);
+    let mut notes = vec![format!(
+        "scaled by pmm scale from Lpp {} m, U0 {} m/s (λ = {}): nondimensional values kept",
+        crate::core::text::num_sig(set.ship.lpp, 6),
+        crate::core::text::num_sig(set.reference_speed, 6),
+        crate::core::text::num_sig(lambda, 6)
+    )];
+    if (speed / froude - 1.0).abs() > 1e-9 {
+        notes.push(format!(
+            "U0 {} m/s is not Froude-similar ({} m/s): the derivatives were measured at another Froude number",
+            crate::core::text::num_sig(speed, 6),
+            crate::core::text::num_sig(froude, 6)
+        ));
+    }
+    if o.mass.is_some() || o.izz.is_some() || o.xg.is_some() {
+        notes.push("mass, izz or xg given: m′, I′z or x′G differ from the set's".into());
+    }
+    let mut all: Vec<serde_json::Value> = match f.notes.take() {
+        Some(serde_json::Value::Array(v)) => v,
+        Some(other) => vec![other],
+        None => Vec::new(),
+    };
+    all.extend(notes.iter().cloned().map(serde_json::Value::from));
+    f.notes = Some(serde_json::Value::Array(all));
+    f.name = format!(
+        "{} at Lpp {} m",
+        set.name,
+        crate::core::text::num_sig(lpp, 6)
+    );
+    Ok(Scaled {
+        file: f,
+        scale: lambda,
+        notes,
+    })
+}
+
+/// The steering gear, the thrusters and the MMG block of `f` at scale `lambda` with time
+/// scaled by `time`: lengths × λ, areas × λ², rates / time, speeds × λ / time; the
+/// nondimensional parameters kept.
+fn scale_devices(f: &mut CoefficientFile, lambda: f64, time: f64) {
     if let Some(r) = f.rudder.as_mut() {
         r.rate_max_degps /= time;
         r.time_constant_s *= time;
@@ -142,37 +182,4 @@ pub fn scale(set: &CoefficientFile, o: &ScaleOptions) -> Result<Scaled, ScaleErr
         r.area_m2 = r.area_m2.scaled(lambda * lambda);
         r.height_m = r.height_m.scaled(lambda);
     }
-    let mut notes = vec![format!(
-        "scaled by pmm scale from Lpp {} m, U0 {} m/s (λ = {}): nondimensional values kept",
-        crate::core::text::num_sig(set.ship.lpp, 6),
-        crate::core::text::num_sig(set.reference_speed, 6),
-        crate::core::text::num_sig(lambda, 6)
-    )];
-    if (speed / froude - 1.0).abs() > 1e-9 {
-        notes.push(format!(
-            "U0 {} m/s is not Froude-similar ({} m/s): the derivatives were measured at another Froude number",
-            crate::core::text::num_sig(speed, 6),
-            crate::core::text::num_sig(froude, 6)
-        ));
-    }
-    if o.mass.is_some() || o.izz.is_some() || o.xg.is_some() {
-        notes.push("mass, izz or xg given: m′, I′z or x′G differ from the set's".into());
-    }
-    let mut all: Vec<serde_json::Value> = match f.notes.take() {
-        Some(serde_json::Value::Array(v)) => v,
-        Some(other) => vec![other],
-        None => Vec::new(),
-    };
-    all.extend(notes.iter().cloned().map(serde_json::Value::from));
-    f.notes = Some(serde_json::Value::Array(all));
-    f.name = format!(
-        "{} at Lpp {} m",
-        set.name,
-        crate::core::text::num_sig(lpp, 6)
-    );
-    Ok(Scaled {
-        file: f,
-        scale: lambda,
-        notes,
-    })
 }

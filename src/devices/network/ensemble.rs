@@ -80,19 +80,40 @@ fn selection_score(m: &Mse) -> f64 {
     }
 }
 
-/// Trains an ensemble on raw data: `x[i]` the inputs of row i, `t[i]` its target,
-/// `roles[i]` where it goes. Inputs and output are normalized to \[−1, 1\] over the
-/// training rows only (held-out rows do not shape the model).
-pub fn train_ensemble(
-    inputs: &[String],
-    output: &str,
+/// The ensemble of trained `members` (in groups of `opts.size`): each group's best by
+/// its selection score, and of those the one with the least normalized validation plus
+/// test error.
+fn best_of_groups(members: &[Member], opts: &EnsembleOptions) -> Ensemble {
+    let mut group_best = Vec::with_capacity(opts.groups);
+    for g in members.chunks(opts.size) {
+        let best = g
+            .iter()
+            .min_by(|a, b| selection_score(&a.mse).total_cmp(&selection_score(&b.mse)))
+            .expect("groups are not empty");
+        group_best.push(best.clone());
+    }
+    let norm = |vals: Vec<Option<f64>>| -> Vec<f64> {
+        let v: Vec<f64> = vals.iter().map(|x| x.unwrap_or(0.0)).collect();
+        let s = Scaling::of(&v);
+        v.iter().map(|x| s.forward(*x)).collect()
+    };
+    let nv = norm(group_best.iter().map(|m| m.mse.validation).collect());
+    let nt = norm(group_best.iter().map(|m| m.mse.test).collect());
+    let chosen = (0..group_best.len())
+        .min_by(|&a, &b| (nv[a] + nt[a]).total_cmp(&(nv[b] + nt[b])))
+        .expect("at least one group");
+    Ensemble { group_best, chosen }
+}
+
+/// The layer sizes against `nin` inputs and one output, the ensemble's size, and the
+/// rows, targets and roles against each other.
+fn check_shape(
+    nin: usize,
     x: &[Vec<f64>],
     t: &[f64],
     roles: &[Role],
     opts: &EnsembleOptions,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Ensemble, NetworkError> {
-    let nin = inputs.len();
+) -> Result<(), NetworkError> {
     if opts.sizes.first() != Some(&nin) || opts.sizes.last() != Some(&1) {
         return Err(NetworkError::Layers(opts.sizes.clone()));
     }
@@ -106,6 +127,23 @@ pub fn train_ensemble(
             "rows, targets and roles differ in number".into(),
         ));
     }
+    Ok(())
+}
+
+/// Trains an ensemble on raw data: `x[i]` the inputs of row i, `t[i]` its target,
+/// `roles[i]` where it goes. Inputs and output are normalized to \[−1, 1\] over the
+/// training rows only (held-out rows do not shape the model).
+pub fn train_ensemble(
+    inputs: &[String],
+    output: &str,
+    x: &[Vec<f64>],
+    t: &[f64],
+    roles: &[Role],
+    opts: &EnsembleOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Ensemble, NetworkError> {
+    let nin = inputs.len();
+    check_shape(nin, x, t, roles, opts)?;
     // Normalization from the training rows only: held-out rows must not shape the model.
     let train_rows: Vec<usize> = (0..t.len()).filter(|&i| roles[i] == Role::Train).collect();
     let input_scaling: Vec<Scaling> = (0..nin)
@@ -176,23 +214,53 @@ pub fn train_ensemble(
     let members: Vec<Result<Member, NetworkError>> =
         crate::core::parallel::map(total, opts.threads, &member, progress);
     let members: Vec<Member> = members.into_iter().collect::<Result<_, _>>()?;
-    let mut group_best = Vec::with_capacity(opts.groups);
-    for g in members.chunks(opts.size) {
-        let best = g
-            .iter()
-            .min_by(|a, b| selection_score(&a.mse).total_cmp(&selection_score(&b.mse)))
-            .expect("groups are not empty");
-        group_best.push(best.clone());
-    }
-    let norm = |vals: Vec<Option<f64>>| -> Vec<f64> {
-        let v: Vec<f64> = vals.iter().map(|x| x.unwrap_or(0.0)).collect();
-        let s = Scaling::of(&v);
-        v.iter().map(|x| s.forward(*x)).collect()
+    Ok(best_of_groups(&members, opts))
+}
+
+/// Why rows cannot be split ([`split_rows`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum SplitProblem {
+    /// Test conditions were given and no row meets them all.
+    #[error("the test conditions match no row")]
+    NoTestRow,
+    /// The test rows and the validation share leave no row to train on.
+    #[error("no training rows are left")]
+    NoTrainingRow,
+}
+
+/// Each of `n` rows' role: test where every condition `(column, value)` holds
+/// (`value(i, column)` is row i's value, equal to 1e-9 relative), then a seeded share
+/// `validation` of the others held out for validation (shuffled with `seed`, the share
+/// rounded to whole rows), the rest trained on.
+pub fn split_rows(
+    conditions: &[(String, f64)],
+    value: impl Fn(usize, &str) -> f64,
+    n: usize,
+    validation: f64,
+    seed: u64,
+) -> Result<Vec<Role>, SplitProblem> {
+    use rand::seq::SliceRandom;
+    let is_test = |i: usize| {
+        !conditions.is_empty()
+            && conditions
+                .iter()
+                .all(|(k, v)| (value(i, k) - v).abs() <= 1e-9 * v.abs().max(1.0))
     };
-    let nv = norm(group_best.iter().map(|m| m.mse.validation).collect());
-    let nt = norm(group_best.iter().map(|m| m.mse.test).collect());
-    let chosen = (0..group_best.len())
-        .min_by(|&a, &b| (nv[a] + nt[a]).total_cmp(&(nv[b] + nt[b])))
-        .expect("at least one group");
-    Ok(Ensemble { group_best, chosen })
+    let mut roles: Vec<Role> = (0..n)
+        .map(|i| if is_test(i) { Role::Test } else { Role::Train })
+        .collect();
+    if !conditions.is_empty() && !roles.contains(&Role::Test) {
+        return Err(SplitProblem::NoTestRow);
+    }
+    let mut rest: Vec<usize> = (0..n).filter(|&i| roles[i] == Role::Train).collect();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    rest.shuffle(&mut rng);
+    let nv = ((validation * rest.len() as f64).round() as usize).min(rest.len());
+    for &i in &rest[..nv] {
+        roles[i] = Role::Validation;
+    }
+    if !roles.contains(&Role::Train) {
+        return Err(SplitProblem::NoTrainingRow);
+    }
+    Ok(roles)
 }

@@ -25,7 +25,9 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
 mod ensemble;
-pub use ensemble::{train_ensemble, Ensemble, EnsembleOptions, Member, Mse, Role};
+pub use ensemble::{
+    split_rows, train_ensemble, Ensemble, EnsembleOptions, Member, Mse, Role, SplitProblem,
+};
 
 /// Errors of network training and use.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -505,6 +505,63 @@ fn tick_chars(axis: &Axis, lo: f64, hi: f64, ticks: usize) -> usize {
         .unwrap_or(1)
 }
 
+/// A panel's finite points within its robust y span, its padded x and y ranges, and
+/// the number of points beyond the span (named on the axis, not drawn).
+struct PanelRanges {
+    pts: Vec<(f64, f64)>,
+    xr: (f64, f64),
+    yr: (f64, f64),
+    beyond: usize,
+}
+
+fn panel_ranges(panel: &Panel) -> PanelRanges {
+    let pts: Vec<(f64, f64)> = panel
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().copied())
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .collect();
+    let (x0, x1) = pts
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &(x, _)| (a.min(x), b.max(x)));
+    let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
+    let ((y0, y1), beyond) = style::robust_span(&ys);
+    let xr = style::padded(x0, x1, 0.02);
+    let yr = style::padded(y0, y1, 0.1);
+    let pts = pts
+        .into_iter()
+        .filter(|p| p.1 >= yr.0 && p.1 <= yr.1)
+        .collect();
+    PanelRanges {
+        pts,
+        xr,
+        yr,
+        beyond,
+    }
+}
+
+/// A series' sample in the legend at (x, y), drawn as the series is.
+fn legend_sample<DB: DrawingBackend>(
+    style: Style,
+    c: RGBColor,
+    x: i32,
+    y: i32,
+) -> DynElement<'static, DB, (i32, i32)> {
+    match style {
+        Style::Points => Circle::new((x + 10, y), 3, c.filled()).into_dyn(),
+        Style::Dashed => PathElement::new(
+            vec![(x, y), (x + 7, y), (x + 12, y), (x + 20, y)],
+            c.stroke_width(2),
+        )
+        .into_dyn(),
+        Style::Thin => PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1)).into_dyn(),
+        Style::Thick => PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)).into_dyn(),
+        Style::Band => {
+            Rectangle::new([(x, y - 5), (x + 20, y + 5)], c.mix(0.2).filled()).into_dyn()
+        }
+    }
+}
+
 fn draw_panels<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
@@ -517,24 +574,12 @@ where
     let rest = white_with_title(area, title)?;
     let areas = rest.split_evenly((panels.len(), 1));
     for (i, (panel, a)) in panels.iter().zip(&areas).enumerate() {
-        let pts: Vec<(f64, f64)> = panel
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().copied())
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-            .collect();
-        let (x0, x1) = pts
-            .iter()
-            .fold((f64::MAX, f64::MIN), |(a, b), &(x, _)| (a.min(x), b.max(x)));
-        let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
-        let ((y0, y1), beyond) = style::robust_span(&ys);
-        let xr = style::padded(x0, x1, 0.02);
-        let yr = style::padded(y0, y1, 0.1);
-        // Points beyond a robust span are named on the axis, not drawn.
-        let pts: Vec<(f64, f64)> = pts
-            .into_iter()
-            .filter(|p| p.1 >= yr.0 && p.1 <= yr.1)
-            .collect();
+        let PanelRanges {
+            pts,
+            xr,
+            yr,
+            beyond,
+        } = panel_ranges(panel);
         let last = i + 1 == panels.len();
         let labels: Vec<&str> = panel
             .series
@@ -607,28 +652,7 @@ where
                 let style = s.style;
                 drawn
                     .label(s.label.as_str())
-                    .legend(move |(x, y)| -> DynElement<'static, _, _> {
-                        match style {
-                            Style::Points => Circle::new((x + 10, y), 3, c.filled()).into_dyn(),
-                            Style::Dashed => PathElement::new(
-                                vec![(x, y), (x + 7, y), (x + 12, y), (x + 20, y)],
-                                c.stroke_width(2),
-                            )
-                            .into_dyn(),
-                            Style::Thin => {
-                                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1))
-                                    .into_dyn()
-                            }
-                            Style::Thick => {
-                                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
-                                    .into_dyn()
-                            }
-                            Style::Band => {
-                                Rectangle::new([(x, y - 5), (x + 20, y + 5)], c.mix(0.2).filled())
-                                    .into_dyn()
-                            }
-                        }
-                    });
+                    .legend(move |(x, y)| legend_sample(style, c, x, y));
             }
         }
         if !labels.is_empty() {
@@ -762,8 +786,10 @@ pub fn bar_chart(
 // After `svg_and_png!`, which they use.
 mod bands;
 mod measured;
+mod network;
 pub use bands::{band_panels, measure_label, uncertainty_plots};
 pub use measured::measured_plots;
+pub use network::network_plot;
 use plotters::prelude::{
     Cartesian2d, ChartBuilder, ChartContext, Circle, Cross, DashedLineSeries, DrawingArea,
     DrawingBackend, DynElement, FontStyle, LineSeries, PathElement, Polygon, RGBColor, Rectangle,

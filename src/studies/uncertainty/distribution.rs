@@ -28,6 +28,43 @@ pub struct Distribution {
     pub notes: Vec<String>,
 }
 
+impl Sources {
+    /// The notes that say where the drawn variances come from: the se outside a joint
+    /// covariance (`joint`: the model has one), the assumed se, and what is held.
+    fn describe(self, joint: bool, assume_se: Option<f64>, notes: &mut Vec<String>) {
+        let Sources {
+            from_se,
+            assumed,
+            fixed,
+        } = self;
+        if !joint && !from_se.is_empty() {
+            notes.push(format!(
+            "the model has no joint covariance: {} derivatives (or MMG parameters) are drawn independently from their se",
+            from_se.len()
+        ));
+        } else if !from_se.is_empty() {
+            notes.push(format!(
+                "{} derivatives outside the covariance are drawn independently from their se: {}",
+                from_se.len(),
+                from_se.join(", ")
+            ));
+        }
+        if let Some(f) = assume_se.filter(|_| !assumed.is_empty()) {
+            notes.push(format!(
+            "assumed: a standard error of {} % of the value, independent, for the {} derivatives without one",
+            crate::core::text::num_sig(100.0 * f, 3),
+            assumed.len()
+        ));
+        }
+        if !fixed.is_empty() {
+            notes.push(format!(
+                "held at their values (no se; ⟨assume_se⟩ samples them): {}",
+                fixed.join(", ")
+            ));
+        }
+    }
+}
+
 impl Distribution {
     /// The distribution of a (merged) model's derivatives: its joint covariance where it
     /// has one, its `se` (independent) for derivatives it covers only that way, and with
@@ -100,36 +137,7 @@ impl Distribution {
         if names.is_empty() {
             return Err(UncertaintyError::NothingToSample);
         }
-        let Sources {
-            from_se,
-            assumed,
-            fixed,
-        } = sources;
-        if model.covariance.is_none() && !from_se.is_empty() {
-            notes.push(format!(
-                "the model has no joint covariance: {} derivatives (or MMG parameters) are drawn independently from their se",
-                from_se.len()
-            ));
-        } else if !from_se.is_empty() {
-            notes.push(format!(
-                "{} derivatives outside the covariance are drawn independently from their se: {}",
-                from_se.len(),
-                from_se.join(", ")
-            ));
-        }
-        if let Some(f) = assume_se.filter(|_| !assumed.is_empty()) {
-            notes.push(format!(
-                "assumed: a standard error of {} % of the value, independent, for the {} derivatives without one",
-                crate::core::text::num_sig(100.0 * f, 3),
-                assumed.len()
-            ));
-        }
-        if !fixed.is_empty() {
-            notes.push(format!(
-                "held at their values (no se; ⟨assume_se⟩ samples them): {}",
-                fixed.join(", ")
-            ));
-        }
+        sources.describe(model.covariance.is_some(), assume_se, &mut notes);
         let mean: Vec<f64> = names
             .iter()
             .map(|n| nominal(model, n).unwrap_or(0.0))

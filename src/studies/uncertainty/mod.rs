@@ -567,20 +567,7 @@ pub fn study(
     } else {
         Vec::new()
     };
-    let stats = keys
-        .iter()
-        .enumerate()
-        .map(|(k, key)| {
-            let linear = variance
-                .iter()
-                .find(|(n, _)| n == key)
-                .map(|(_, (_, s))| *s);
-            (
-                key.clone(),
-                stats_of(&samples, k, nominal_values[k].1, linear),
-            )
-        })
-        .collect();
+    let stats = stats_by_key(&samples, &nominal_values, &variance);
     let band = bands(&samples, &band_t);
     for s in samples.iter_mut() {
         s.band = Vec::new();
@@ -704,6 +691,26 @@ fn exclusion_warnings(nominal: &Run, samples: usize, counts: [usize; 4]) -> Vec<
         ));
     }
     warnings
+}
+
+/// Each measure's statistics over the used samples, beside its nominal value and (where
+/// the variance was split) its first-order standard deviation.
+fn stats_by_key(
+    samples: &[Sample],
+    nominal_values: &[(String, f64)],
+    variance: &[(String, (Vec<VarianceShare>, f64))],
+) -> Vec<(String, MeasureStats)> {
+    nominal_values
+        .iter()
+        .enumerate()
+        .map(|(k, (key, nominal))| {
+            let linear = variance
+                .iter()
+                .find(|(n, _)| n == key)
+                .map(|(_, (_, s))| *s);
+            (key.clone(), stats_of(samples, k, *nominal, linear))
+        })
+        .collect()
 }
 
 fn stats_of(samples: &[Sample], k: usize, nominal: f64, linear_std: Option<f64>) -> MeasureStats {
