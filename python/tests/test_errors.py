@@ -216,3 +216,19 @@ def test_a_run_outside_the_tested_motion_warns_and_stays_valid():
     kinds = [w.message.kind for w in record]
     assert kinds.count("envelope") == len(sim.metrics["envelope"]) >= 1
     assert any("Δu′ reaches" in str(w.message) for w in record)
+
+
+def test_options_in_messages_fixes_and_warnings_are_keywords():
+    # The library names options neutrally; the package spells them as keywords in the
+    # message, the fix and the warnings, and never leaves a reference unspelled.
+    with pytest.raises(pmm.PmmError) as e:
+        pmm.uncertainty("fixtures/mariner/mariner.coefficients.json", samples=4, duration=10)
+    for text in (str(e.value), e.value.fix):
+        assert "assume_se=0.05" in text, text
+        assert "⟨" not in text and "--" not in text, text
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        pmm.uncertainty("fixtures/mariner/mariner.coefficients.json", samples=4, duration=10,
+                        assume_se=0.01, keep_outside=True, ranking=False)
+    for w in caught:
+        assert "⟨" not in str(w.message) and "--" not in str(w.message), str(w.message)
