@@ -539,9 +539,8 @@ fn no_glob_import_is_left_in_src() {
     let mut bad = Vec::new();
     let src = root().join("src");
     let mut all = modules(&src).into_values().collect::<Vec<_>>();
-    for e in std::fs::read_dir(src.join("cli")).unwrap() {
-        all.push(e.unwrap().path());
-    }
+    // The binary's files, at any depth of `cli/`.
+    all.extend(common::files_with_extension(&src.join("cli"), "rs"));
     all.push(src.join("main.rs"));
     for f in all {
         let code = code_only(&std::fs::read_to_string(&f).unwrap());
