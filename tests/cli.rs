@@ -819,3 +819,29 @@ fn derivative_names_are_checked_where_they_stand() {
         assert!(!out.exists(), "{label}: nothing written");
     }
 }
+
+/// `pmm … | head`: a reader that closes the pipe early ends pmm quietly (by SIGPIPE, as
+/// other Unix tools end), never with a panic on stderr.
+#[test]
+fn a_closed_pipe_ends_pmm_without_a_panic() {
+    use std::io::Read;
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("pmm"))
+        .current_dir(root())
+        .args([
+            "identify",
+            "fixtures/osv-both/campaign.json",
+            "--format",
+            "json",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // The read end is closed here; pmm has far more than a pipe's buffer (64 KiB) to
+    // print, so its next write meets the closed pipe.
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+}
