@@ -34,9 +34,11 @@ def main():
     with open(os.path.join(REF, "hmri-model.json")) as f:
         hmri = json.load(f)
     with tempfile.TemporaryDirectory() as tmp:
-        subprocess.run([PMM, "identify", os.path.join(ROOT, "fixtures/kvlcc2/campaign.json"),
-                        "--out", tmp], check=True, stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL)
+        # From the checkout's root, with the manifest's path relative to it: the file's
+        # `source` then names the open-water table as the manifest does, on any machine.
+        subprocess.run([PMM, "identify", "fixtures/kvlcc2/campaign.json", "--out", tmp],
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                       cwd=ROOT)
         with open(os.path.join(tmp, "appended.mmg.coefficients.json")) as f:
             model = json.load(f)
         lpp = model["ship"]["lpp"]
