@@ -160,7 +160,7 @@ fn replace_takes_mmg_parameters_and_groups_from_the_donor_in_its_prime_system() 
 fn reduce_zeroes_the_insignificant_hull_terms_and_keeps_the_structure() {
     let dir = tempfile::tempdir().unwrap();
     let sens = dir.path().join("sens");
-    pmm()
+    let a_sens = pmm()
         .args([
             "sensitivity",
             IDENTIFIED,
@@ -174,6 +174,11 @@ fn reduce_zeroes_the_insignificant_hull_terms_and_keeps_the_structure() {
         .current_dir(root())
         .assert()
         .success();
+    // The tables name what they rank: MMG parameters, not derivatives.
+    let table = stdout(&a_sens);
+    assert!(table.contains("rank MMG parameter"), "{table}");
+    let md = std::fs::read_to_string(sens.join("sensitivity.md")).unwrap();
+    assert!(md.starts_with("| MMG parameter | p |"), "{md}");
     let ranking = std::fs::read_to_string(sens.join("sensitivity.csv")).unwrap();
     let significant = |name: &str| {
         ranking
@@ -274,4 +279,8 @@ fn pmm_run_carries_the_mmg_model_through_every_stage() {
         "{report}"
     );
     assert!(report.contains("mmg.rudder.epsilon"), "{report}");
+    assert!(
+        report.contains("appended.mmg: the 15 most sensitive MMG parameters"),
+        "{report}"
+    );
 }

@@ -385,7 +385,8 @@ fn ranking(r: &ReportCtx, sections: &mut Vec<Section>) {
         let sig = r.significant();
         let mut blocks = vec![
             Block::Text(format!(
-                "Each derivative scaled by {} %, the same turning circle simulated; error = {}·Δadvance + {}·Δtactical + {}·Δturning (% of the unperturbed turn: advance {:.3} L, tactical {:.3} L, turning {:.3} L). Significant above {} %: {}.",
+                "Each {} scaled by {} %, the same turning circle simulated; error = {}·Δadvance + {}·Δtactical + {}·Δturning (% of the unperturbed turn: advance {:.3} L, tactical {:.3} L, turning {:.3} L). Significant above {} %: {}.",
+                r.subject(),
                 crate::core::text::num(r.rows.first().map_or(0.0, |x| x.perturbation * 100.0)),
                 r.weights.advance, r.weights.tactical, r.weights.turning,
                 r.original.advance_l, r.original.tactical_l, r.original.turning_l,
@@ -393,8 +394,8 @@ fn ranking(r: &ReportCtx, sections: &mut Vec<Section>) {
                 if sig.is_empty() { "none".into() } else { sig.join(", ") }
             )),
             Block::Table(Table {
-                caption: format!("{c}: the 15 most sensitive derivatives (Tab. 6.7 layout)"),
-                header: ["derivative", "advance/L", "w·Δ", "tactical D/L", "w·Δ", "turning D/L", "w·Δ", "error [%]"].map(String::from).to_vec(),
+                caption: format!("{c}: the 15 most sensitive {}s (Tab. 6.7 layout)", r.subject()),
+                header: [r.subject(), "advance/L", "w·Δ", "tactical D/L", "w·Δ", "turning D/L", "w·Δ", "error [%]"].map(String::from).to_vec(),
                 rows: r
                     .rows
                     .iter()
