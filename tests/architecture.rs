@@ -422,25 +422,30 @@ fn cycles(edges: &BTreeMap<String, BTreeSet<String>>) -> Vec<Vec<String>> {
 /// The backticked head of each `- ` item under the heading `section` of
 /// docs/architecture.md, up to the next heading.
 fn listed(section: &str) -> Vec<String> {
+    list_items(section)
+        .iter()
+        .filter_map(|l| l.split('`').next())
+        .map(String::from)
+        .collect()
+}
+
+/// The list items (`- `…) of `section` of docs/architecture.md, each after its
+/// opening backtick.
+fn list_items(section: &str) -> Vec<String> {
     let doc = std::fs::read_to_string(root().join("docs/architecture.md")).unwrap();
     doc.lines()
         .skip_while(|l| !l.starts_with(section))
         .skip(1)
         .take_while(|l| !l.starts_with("## "))
         .filter_map(|l| l.strip_prefix("- `"))
-        .filter_map(|l| l.split('`').next())
         .map(String::from)
         .collect()
 }
 
 /// The listed exceptions of `section` with the line count each names, `(948 lines)`.
 fn listed_counts(section: &str) -> Vec<(String, usize)> {
-    let doc = std::fs::read_to_string(root().join("docs/architecture.md")).unwrap();
-    doc.lines()
-        .skip_while(|l| !l.starts_with(section))
-        .skip(1)
-        .take_while(|l| !l.starts_with("## "))
-        .filter_map(|l| l.strip_prefix("- `"))
+    list_items(section)
+        .iter()
         .filter_map(|l| {
             let (name, rest) = l.split_once('`')?;
             let n = rest.trim().strip_prefix('(')?.split_once(" lines)")?.0;

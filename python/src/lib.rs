@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use pmm::coefficients::{merge, CoefficientFile};
-use pmm::front::options::{render, Front, OPTIONS};
+use pmm::front::options::{for_people, render, Front, OPTIONS};
 use pmm::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
 use pmm::ingest::Campaign;
 use pmm::simulate::setup::{Setup, SetupError, Word};
@@ -34,7 +34,7 @@ fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr
         .collect();
     let message = all
         .iter()
-        .map(|f| keywords(&pmm::core::strict::people(&f.message)))
+        .map(|f| for_people(&f.message, Front::Keywords))
         .collect::<Vec<_>>()
         .join("\n");
     let err = PmmError::new_err(message);
@@ -71,7 +71,7 @@ fn field_dict<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("kind", f.kind)?;
-    d.set_item("message", keywords(&pmm::core::strict::people(&f.message)))?;
+    d.set_item("message", for_people(&f.message, Front::Keywords))?;
     d.set_item("file", &f.file)?;
     d.set_item("run", &f.run)?;
     d.set_item("row", f.row)?;

@@ -95,6 +95,8 @@ pub enum CliError {
     Uncertainty(Box<pmm::studies::uncertainty::UncertaintyError>),
     #[error(transparent)]
     Setup(Box<pmm::simulate::setup::SetupError>),
+    #[error(transparent)]
+    Calibration(Box<pmm::coefficients::CalibrationError>),
 }
 
 /// `From` each library error (boxed: the errors carry file, row and value, and a
@@ -124,6 +126,7 @@ boxed_from!(
     Scale: pmm::studies::scale::ScaleError,
     Uncertainty: pmm::studies::uncertainty::UncertaintyError,
     Setup: pmm::simulate::setup::SetupError,
+    Calibration: pmm::coefficients::CalibrationError,
 );
 
 impl From<pmm::coefficients::WriteError> for CliError {
@@ -230,7 +233,7 @@ pub fn bar(n: u64, what: &str) -> ProgressBar {
 /// A library message for the command line's reader: the options it names spelled as
 /// flags (`⟨trim=False⟩` as `--no-trim`), no OS error codes.
 pub fn people(message: &str) -> String {
-    flags(&pmm::core::strict::people(message))
+    pmm::front::options::for_people(message, pmm::front::options::Front::Flags)
 }
 
 /// `text` with the options that library messages name spelled as flags.

@@ -123,8 +123,7 @@ pub fn tunnel(a: &Args) -> Result<(), CliError> {
                 .map(|(n, d)| (n.clone(), d.clone()))
                 .collect();
         }
-        let (row, dy) = pmm::coefficients::tunnel_row(&inc_file, &hull, yr)
-            .map_err(|e| flag(crate::cli::people(&e.to_string())))?;
+        let (row, dy) = pmm::coefficients::tunnel_row(&inc_file, &hull, yr)?;
         let starboard = device.direction == Direction::Starboard;
         if (dy > 0.0) != starboard {
             return Err(flag(format!(

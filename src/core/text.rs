@@ -158,10 +158,12 @@ pub fn option_text(keyword: &str, value: impl std::fmt::Display) -> String {
 
 /// A keyword of [`option`]: lower-case letters, digits and `_`.
 pub fn is_keyword(word: &str) -> bool {
-    !word.is_empty()
-        && word
-            .chars()
-            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+    !word.is_empty() && word.chars().all(is_keyword_char)
+}
+
+/// A character of a keyword ([`is_keyword`]).
+pub fn is_keyword_char(c: char) -> bool {
+    c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_'
 }
 
 #[cfg(test)]

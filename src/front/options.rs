@@ -13,7 +13,7 @@
 //! assert_eq!(render(m, Front::Keywords), "no equilibrium; fix: start at u = U0 (trim=False), or give mass=-1");
 //! ```
 
-use crate::core::text::is_keyword;
+use crate::core::text::is_keyword_char;
 
 /// How a front end names its options in messages: `pmm`'s flags or the Python
 /// package's keywords (the same options, spelled each front end's way).
@@ -80,11 +80,9 @@ enum Reference<'a> {
 /// The reference at the start of `s` (just after `⟨`) and the length it takes up to
 /// and with its `⟩`; None when `s` does not start with one.
 fn reference(s: &str) -> Option<(Reference<'_>, usize)> {
-    let end_kw = s
-        .find(|c: char| !(c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_'))
-        .unwrap_or(s.len());
+    let end_kw = s.find(|c| !is_keyword_char(c)).unwrap_or(s.len());
     let kw = &s[..end_kw];
-    if !is_keyword(kw) {
+    if kw.is_empty() {
         return None;
     }
     let rest = &s[end_kw..];
@@ -115,6 +113,12 @@ fn spell(r: &Reference<'_>, front: Front) -> String {
         (Front::Keywords, Reference::Value(k, v)) => format!("{k}={v}"),
         (Front::Keywords, Reference::Text(k, v)) => format!("{k}='{v}'"),
     }
+}
+
+/// A library message for a reader of `front`: its options spelled that front end's way
+/// ([`render`]) and no OS error codes ([`crate::core::strict::people`]).
+pub fn for_people(message: &str, front: Front) -> String {
+    render(&crate::core::strict::people(message), front)
 }
 
 /// `text` with each option reference spelled the `front` way; text that is no

@@ -29,6 +29,7 @@ mod uncertainty;
 pub use measured::MeasuredInput;
 
 use crate::coefficients::{merge, write_atomic, CoefficientFile};
+use crate::front::options::{for_people, Front};
 use crate::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
 use crate::ingest::{read_campaign, Campaign};
 use crate::present::report::{Block, Document};
@@ -117,7 +118,7 @@ impl Outcome {
 
 /// `pmm run`'s text with the options that library messages name spelled as its flags.
 fn flags(text: &str) -> String {
-    crate::front::options::render(text, crate::front::options::Front::Flags)
+    crate::front::options::render(text, Front::Flags)
 }
 
 struct Ctx<'a> {
@@ -148,10 +149,7 @@ impl Ctx<'_> {
     fn record(&mut self, stage: &str, r: Result<Vec<String>, String>) -> bool {
         let (status, outputs) = match r {
             Ok(o) => (Status::Ok, o),
-            Err(e) => (
-                Status::Failed(flags(&crate::core::strict::people(&e))),
-                Vec::new(),
-            ),
+            Err(e) => (Status::Failed(for_people(&e, Front::Flags)), Vec::new()),
         };
         let ok = status == Status::Ok;
         self.stages.push(StageRecord {
