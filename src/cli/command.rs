@@ -34,6 +34,12 @@ enum Command {
     /// Example (azimuth thruster devices, one of them off):
     /// pmm simulate fixtures/osv-sim/hull.coefficients.json fixtures/osv-sim/thrusters.coefficients.json --rudder 60 --max-rudder 60 --side starboard --thruster starboard=off --crossflow 0.45,0.75 --no-trim --duration 300
     Simulate(crate::cli::simulate::Args),
+    /// Score models on a set of free-running records: each record simulated on its own
+    /// rudder and propeller history from its approach, the ITTC measures measured and
+    /// predicted, RMS heading and yaw-rate errors, the end position error.
+    ///
+    /// Example: pmm validate fixtures/kvlcc2/mmg.coefficients.json fixtures/kvlcc2/mmg-published.coefficients.json --free fixtures/kvlcc2/free-running.json --out out/validate
+    Validate(crate::cli::validate::Args),
     /// Plot a campaign: per run the record, Fourier regression and identified model
     /// (Fig. 6.17), and per pure run the force–velocity polynomial (Fig. 6.13–6.16).
     ///
@@ -95,6 +101,7 @@ pub fn main() -> ExitCode {
         Command::Run(a) => crate::cli::run::run(a),
         Command::Identify(a) => crate::cli::identify::run(a),
         Command::Simulate(a) => crate::cli::simulate::run(a),
+        Command::Validate(a) => crate::cli::validate::run(a),
         Command::Plot(a) => crate::cli::plot::run(a),
         Command::Compare(a) => crate::cli::compare::run(a),
         Command::Sensitivity(a) => crate::cli::sensitivity::run(a),

@@ -19,6 +19,7 @@ pub mod synth;
 pub mod thruster;
 pub mod tunnel;
 pub mod uncertainty;
+pub mod validate;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;

@@ -26,12 +26,26 @@ pub struct Derivative {
     /// `srm`, `mrm`, ...
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub method: Option<String>,
+    /// The value and se it was updated from (`method: free-running`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prior: Option<Prior>,
+}
+
+/// The value and standard error a parameter was updated from (spec §3, `free-running`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Prior {
+    /// The prior value.
+    pub value: f64,
+    /// The prior standard error.
+    pub se: f64,
 }
 
 impl Derivative {
     /// An entry of value `nd` alone (no SI value, standard error, source or method).
     pub fn value(nd: f64) -> Self {
         Derivative {
+            prior: None,
             nd,
             si: None,
             se: None,

@@ -31,6 +31,7 @@ pub fn azimuth_set(
 ) -> CoefficientFile {
     let k = count as f64;
     let d = |nd: f64| Derivative {
+        prior: None,
         nd,
         si: None,
         se: None,

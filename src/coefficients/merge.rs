@@ -181,6 +181,7 @@ pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
             (
                 t,
                 Derivative {
+                    prior: None,
                     nd,
                     si: Some(si),
                     se: all.then(|| se2.sqrt()),

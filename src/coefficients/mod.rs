@@ -13,7 +13,7 @@ mod devices;
 mod installation;
 mod merge;
 pub use covariance::{increment_covariance, merged_covariance, Covariance, CrossCovariance};
-pub use derivatives::{Derivative, Derivatives};
+pub use derivatives::{Derivative, Derivatives, Prior};
 pub use devices::{AzimuthOptions, AzimuthThruster, RudderSpec, ThrusterMode};
 pub use installation::{azimuth_set, tunnel_row, CalibrationError};
 pub use merge::{merge, MergeError};

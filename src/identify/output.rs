@@ -214,6 +214,7 @@ impl IdentifyReport {
                     (
                         d.term.clone(),
                         Derivative {
+                            prior: None,
                             nd: d.nd,
                             si: Some(d.si),
                             se: Some(d.se),

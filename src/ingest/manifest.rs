@@ -136,6 +136,9 @@ const TOP_KEYS: &[&str] = &[
     "static_table",
     "channels",
     "mat_columns",
+    "free_running",
+    "prior",
+    "estimate",
 ];
 
 /// The keys of `model`.
@@ -332,6 +335,70 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
         runs,
         static_runs,
         static_options,
+    })
+}
+
+/// Reads a manifest's free-running records (spec §2 `free_running`), with its `prior`
+/// and `estimate`: every key checked, every record read, all problems together.
+///
+/// # Errors
+/// Every problem of the manifest and of its records, together.
+pub fn read_free_campaign(path: &Path) -> Result<super::free::FreeCampaign, Vec<IngestError>> {
+    let root = manifest_json(path)?;
+    let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    let mut top = RunCtx {
+        path,
+        id: None,
+        errors: Vec::new(),
+    };
+    let Some(root) = root.as_object() else {
+        top.err(
+            "(top level)",
+            None,
+            "the manifest must be a JSON object",
+            "see spec §2",
+        );
+        return Err(top.errors);
+    };
+    top.unknown_keys(root, TOP_KEYS, "");
+    let name = top.string(root, "name").unwrap_or_default();
+    let ship = parse_ship(&mut top, root.get("ship"));
+    let (tested, full_scale) = parse_model(&mut top, root.get("model"), ship.as_ref());
+    let (_, outside_allowed) = parse_top_options(&mut top, root);
+    if !root.contains_key("free_running") {
+        top.err(
+            "free_running",
+            None,
+            "missing: the manifest lists no free-running record",
+            "list the records in `free_running` (spec §2)",
+        );
+    }
+    let (records, prior, estimate) = super::free::parse_free(
+        &mut top,
+        root,
+        &dir,
+        outside_allowed,
+        tested.as_ref().map(|s| s.lpp),
+    );
+    if top.errors.is_empty() && records.is_empty() {
+        top.err(
+            "free_running",
+            root.get("free_running"),
+            "empty",
+            "list at least one record",
+        );
+    }
+    if !top.errors.is_empty() {
+        return Err(top.errors);
+    }
+    Ok(super::free::FreeCampaign {
+        path: path.into(),
+        name,
+        tested: tested.expect("no errors means a ship"),
+        full_scale,
+        records,
+        prior,
+        estimate,
     })
 }
 

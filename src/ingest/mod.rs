@@ -49,6 +49,7 @@ impl RecordFormat {
 
 mod channels;
 mod detect;
+pub mod free;
 mod inspect;
 mod manifest;
 mod mmg_tests;
@@ -65,7 +66,7 @@ pub use detect::{
     FormatProblem,
 };
 pub use inspect::{bad_omega, inspect, inspect_json, ColumnInfo, Inspection};
-pub use manifest::read_campaign;
+pub use manifest::{read_campaign, read_free_campaign};
 pub use mmg_tests::MmgTests;
 pub use records::read_record;
 pub use statics::{StaticKind, StaticOptions, StaticRun};

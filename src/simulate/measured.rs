@@ -35,6 +35,19 @@ pub struct Measured {
 }
 
 impl Measured {
+    /// A measured maneuver from a record's states (SI, radians, pmm's signs; `path`
+    /// names it in messages): from execute on, in the approach's frame, as
+    /// [`read_measured`] makes it.
+    ///
+    /// # Errors
+    /// Time that does not increase, or a rudder that never moves.
+    pub fn from_states(path: &Path, states: Vec<State>) -> Result<Measured, SimError> {
+        if states.len() < 3 {
+            return Err(bad(path, 1, "fewer than three samples"));
+        }
+        from_execute(path, states)
+    }
+
     /// The maneuver the record is measured as: the one it shows ([`Measured::maneuver`]),
     /// or the `named` one by its definitions, a turn or a zig-zag on the record's first
     /// side.
@@ -55,7 +68,8 @@ impl Measured {
 
     /// The maneuver the record shows: a zig-zag when δ changes side at least twice
     /// (its angle the largest |δ|, its heading the heading change when the helm first
-    /// moved back: the nearest multiple of 5° within 1°, else to 0.1°), else a turning
+    /// moved back: the nearest multiple of 5° within 1°, else the nearest whole degree
+    /// within 0.35°, else to 0.1°), else a turning
     /// circle at the largest |δ|; the side is the first rudder's.
     pub fn maneuver(&self) -> Maneuver {
         let st = &self.run.states;
@@ -84,8 +98,13 @@ impl Measured {
             // multiple of 5° within 1°.
             let seen = st[start].psi.abs().to_degrees();
             let standard = (seen / 5.0).round() * 5.0;
+            // A small check (the 1° of a 5°/1° test) as the nearest whole degree within
+            // 0.35°.
+            let whole = seen.round();
             let heading = if (seen - standard).abs() <= 1.0 && standard > 0.0 {
                 standard
+            } else if (seen - whole).abs() <= 0.35 && whole > 0.0 {
+                whole
             } else {
                 (seen * 10.0).round() / 10.0
             }

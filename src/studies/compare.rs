@@ -357,6 +357,7 @@ pub fn increment(a: &CoefficientFile, b: &CoefficientFile) -> CoefficientFile {
         derivatives.insert(
             t.clone(),
             Derivative {
+                prior: None,
                 nd: vb - va,
                 si: None,
                 se,

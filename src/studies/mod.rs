@@ -4,6 +4,7 @@
 //! 6.22–6.24), Froude scaling ([`scale`]) and maneuver uncertainty ([`uncertainty`]).
 
 pub mod compare;
+pub mod free;
 pub mod reduce;
 pub mod scale;
 pub mod sensitivity;

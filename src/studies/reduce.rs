@@ -275,6 +275,7 @@ pub fn preset(files: &[CoefficientFile], preset: Preset) -> Result<Reduction, Re
         r.file.derivatives.insert(
             x0.clone(),
             Derivative {
+                prior: None,
                 nd: balance,
                 si: Some(balance * scale),
                 se: None,

@@ -27,6 +27,9 @@ pub struct ParamEntry {
     /// `static`, `published`, `fit`, ...
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub method: Option<String>,
+    /// The value and se it was updated from (`method: free-running`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prior: Option<crate::coefficients::Prior>,
 }
 
 impl<'de> Deserialize<'de> for Param {
@@ -67,6 +70,7 @@ impl Param {
     /// A parameter with a value, se, origin and method.
     pub fn full(value: f64, se: Option<f64>, from: &str, method: &str) -> Param {
         Param::Full(ParamEntry {
+            prior: None,
             value,
             se,
             from: Some(from.into()),

@@ -788,7 +788,7 @@ mod bands;
 mod measured;
 mod network;
 pub use bands::{band_panels, measure_label, uncertainty_plots};
-pub use measured::measured_plots;
+pub use measured::{measured_plots, parity_plot, validation_plots, ParityPoint};
 pub use network::network_plot;
 use plotters::prelude::{
     Cartesian2d, ChartBuilder, ChartContext, Circle, Cross, DashedLineSeries, DrawingArea,

@@ -585,6 +585,7 @@ pub fn replaced(
                 m.derivatives.insert(
                     term.clone(),
                     Derivative {
+                        prior: None,
                         nd: after,
                         si: Some(after * scale),
                         se: None,
