@@ -6,6 +6,7 @@
 
 pub mod smoother;
 mod summary;
+pub mod update;
 mod validate;
 
 pub use summary::maneuver_text;

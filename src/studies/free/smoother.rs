@@ -6,7 +6,8 @@
 //!
 //! State x = \[x0, y0, ψ, u, v, r\]; dynamics ẋ = \[u cos ψ − v sin ψ, u sin ψ + v cos ψ,
 //! r, M⁻¹F(u, v, r, δ)\] with δ the record's (linear between samples), one RK4 step per
-//! sample interval, its Jacobian by central differences. The model's error enters as
+//! sample interval, its Jacobian by central differences. The rates are the central
+//! differences of the smoothed velocities. The model's error enters as
 //! white noise on the accelerations; the measurements' noise is estimated from the
 //! record itself (the third differences of each channel, which remove the motion up to
 //! its quadratic part: var(Δ³e) = 20 σ² for white noise e), so a noise-free record is
@@ -36,7 +37,7 @@ pub struct SmootherOptions {
 impl Default for SmootherOptions {
     fn default() -> Self {
         SmootherOptions {
-            model_error: 0.05,
+            model_error: 0.001,
             sigma_position: None,
             sigma_heading: None,
         }
@@ -283,26 +284,26 @@ pub fn smooth(
         delta_rate,
         sigma: [sp, sh],
     };
+    // The rates: central differences of the smoothed velocities (second order in the
+    // step; the model enters only through the smoothing), with their spread from the
+    // smoothed covariances and the lag covariances cov(x_b, x_a) = P_b|N Cᵀ_{b−1}⋯Cᵀ_a.
     for k in 0..n {
-        let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
-        let h = rec.t[b] - rec.t[a];
-        let (xa, pa) = smoothed[a];
-        let (xb, pb) = smoothed[b];
-        // cov(x_b, x_a) = P_b|N Cᵀ_{b-1} ⋯ Cᵀ_a.
+        let (ka, kb) = (k.saturating_sub(1), (k + 1).min(n - 1));
+        let h = rec.t[kb] - rec.t[ka];
+        let ((xa, pa), (xb, pb)) = (smoothed[ka], smoothed[kb]);
         let mut cross = pb;
-        for g in gains.iter().take(b).skip(a).rev() {
+        for g in gains.iter().take(kb).skip(ka).rev() {
             cross *= g.transpose();
         }
-        let mut rate = [0.0; 3];
-        let mut sd = [0.0; 3];
-        for i in 0..3 {
+        out.rates
+            .push(std::array::from_fn(|i| (xb[3 + i] - xa[3 + i]) / h));
+        out.rates_sd.push(std::array::from_fn(|i| {
             let j = 3 + i;
-            rate[i] = (xb[j] - xa[j]) / h;
-            let var = pb[(j, j)] + pa[(j, j)] - 2.0 * cross[(j, j)];
-            sd[i] = var.max(0.0).sqrt() / h;
-        }
-        out.rates.push(rate);
-        out.rates_sd.push(sd);
+            (pb[(j, j)] + pa[(j, j)] - 2.0 * cross[(j, j)])
+                .max(0.0)
+                .sqrt()
+                / h
+        }));
     }
     Ok(out)
 }

@@ -177,6 +177,11 @@ pub(crate) fn overshoots(states: &[State], maneuver: &Maneuver) -> Vec<(f64, f64
     out
 }
 
+/// The RMS heading error \[deg\] of a simulated run against a measured one.
+pub(crate) fn rms_psi(states: &[State], sim: &[State]) -> f64 {
+    rms(states, sim, |s| s.psi).to_degrees()
+}
+
 fn rms(states: &[State], sim: &[State], f: impl Fn(&State) -> f64 + Copy) -> f64 {
     let n = states.len().max(1) as f64;
     (states

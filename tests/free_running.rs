@@ -1,0 +1,259 @@
+//! Free-running records as data: the synthetic twin (records simulated from a known
+//! model, with noise, a prior a few σ off), the smoother against the truth, the update
+//! recovering the truth, and validation on the HSVA records.
+
+mod common;
+
+use pmm::coefficients::CoefficientFile;
+use pmm::devices::mmg::Param;
+use pmm::ingest::free::{FreeFormat, FreeRecord, FreeUse};
+use pmm::simulate::setup::{ManeuverKind, Setup, Side};
+use pmm::simulate::{simulate, ShipModel};
+use pmm::studies::free::update::{update, UpdateOptions};
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+
+/// The KVLCC2's identified MMG model at the HSVA model's scale (7 m, fresh water).
+fn truth() -> CoefficientFile {
+    let full = CoefficientFile::read(&common::root().join("fixtures/kvlcc2/mmg.coefficients.json"))
+        .expect("the fixture reads");
+    let mut f = pmm::studies::scale::scale(
+        &full,
+        &pmm::studies::scale::ScaleOptions {
+            lpp: 7.0,
+            rho: Some(1000.0),
+            mass: Some(3272.0),
+            izz: Some(9909.2),
+            ..Default::default()
+        },
+    )
+    .expect("it scales")
+    .file;
+    // A small neutral angle of the other sign than the captive tests' −2.9°.
+    set(&mut f, "mmg.rudder.neutral_deg", -0.5, None);
+    f
+}
+
+fn set(f: &mut CoefficientFile, name: &str, value: f64, se: Option<f64>) {
+    let p = f
+        .mmg
+        .as_mut()
+        .and_then(|b| b.parameter_mut(name))
+        .unwrap_or_else(|| panic!("{name}"));
+    *p = Param::full(value, se, "test", "test");
+}
+
+fn value(f: &CoefficientFile, name: &str) -> f64 {
+    f.mmg.as_ref().unwrap().parameter(name).unwrap().value()
+}
+
+/// The maneuvers of the twin: (kind, rudder, heading, side, duration).
+const MANEUVERS: [(ManeuverKind, f64, f64, Side, f64); 4] = [
+    (ManeuverKind::ZigZag, 20.0, 5.0, Side::Starboard, 120.0),
+    (ManeuverKind::ZigZag, 10.0, 10.0, Side::Port, 150.0),
+    (ManeuverKind::Turning, 35.0, 0.0, Side::Starboard, 80.0),
+    (ManeuverKind::Turning, 35.0, 0.0, Side::Port, 80.0),
+];
+
+/// The truth's records at 20 Hz: noise on x0, y0 (2 cm), ψ (0.1°) and δ (0.1°) where
+/// `seed` is given; an approach of 10 s before execute.
+fn records(
+    truth: &CoefficientFile,
+    seed: Option<u64>,
+) -> (Vec<FreeRecord>, Vec<pmm::simulate::Run>) {
+    let model = ShipModel::from_file(truth).unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed.unwrap_or(0));
+    let pos = Normal::new(0.0, 0.02).unwrap();
+    let ang = Normal::new(0.0, 0.1f64.to_radians()).unwrap();
+    let mut recs = Vec::new();
+    let mut runs = Vec::new();
+    for (i, (kind, rudder, heading, side, duration)) in MANEUVERS.into_iter().enumerate() {
+        let setup = Setup {
+            maneuver: kind,
+            rudder,
+            heading: Some(heading),
+            side,
+            step: 0.05,
+            duration,
+            ..Setup::default()
+        };
+        let (maneuver, mut opts) = setup.plan(std::slice::from_ref(truth)).unwrap();
+        opts.integrator = pmm::simulate::Integrator::Rk4;
+        let run = simulate(&model, &maneuver, &opts).unwrap();
+        let mut noise = |d: &Normal<f64>| {
+            if seed.is_some() {
+                d.sample(&mut rng)
+            } else {
+                0.0
+            }
+        };
+        let s0 = run.states[0];
+        let mut r = FreeRecord {
+            id: format!("twin-{i}"),
+            path: format!("twin-{i}").into(),
+            format: FreeFormat::Table,
+            use_: FreeUse::Train,
+            lpp: 7.0,
+            t: Vec::new(),
+            x0: Vec::new(),
+            y0: Vec::new(),
+            psi: Vec::new(),
+            delta: Vec::new(),
+            u: None,
+            v: None,
+            r: None,
+            n: None,
+        };
+        // The approach: 10 s straight at the trim, before execute.
+        for k in (1..=200).rev() {
+            let t = -0.05 * k as f64;
+            r.t.push(t + 10.0);
+            r.x0.push(s0.x0 + s0.u * t + noise(&pos));
+            r.y0.push(s0.y0 + s0.v * t + noise(&pos));
+            r.psi.push(s0.psi + noise(&ang));
+            r.delta.push(s0.delta + noise(&ang));
+        }
+        for s in &run.states {
+            r.t.push(s.t + 10.0);
+            r.x0.push(s.x0 + noise(&pos));
+            r.y0.push(s.y0 + noise(&pos));
+            r.psi.push(s.psi + noise(&ang));
+            r.delta.push(s.delta + noise(&ang));
+        }
+        recs.push(r);
+        runs.push(run);
+    }
+    (recs, runs)
+}
+
+/// The prior: the truth with its se, and the chosen parameters 2–3 prior σ off (the
+/// neutral angle with the wrong sign).
+const OFF: [(&str, f64, f64); 4] = [
+    ("mmg.rudder.neutral_deg", 2.5, 0.4),
+    ("mmg.hull.Nr", -2.5, 0.006),
+    ("mmg.hull.Yr", 2.0, 0.02),
+    ("mmg.rudder.gammaR_plus", -2.0, 0.05),
+];
+
+fn prior(truth: &CoefficientFile) -> CoefficientFile {
+    let mut p = truth.clone();
+    for (name, sigmas, se) in OFF {
+        let v = value(truth, name) + sigmas * se;
+        set(&mut p, name, v, Some(se));
+    }
+    // Their se alone weighs them: out of the captive steps' joint covariances.
+    let names: Vec<String> = OFF.iter().map(|o| o.0.to_string()).collect();
+    let b = p.mmg.as_mut().unwrap();
+    b.covariance = b
+        .covariance
+        .iter()
+        .map(|c| c.without(&names))
+        .filter(|c| !c.names.is_empty())
+        .collect();
+    p
+}
+
+/// Noise-free records: the update's smoothed rates (its last smoothing, with the
+/// updated model) match the truth's accelerations to 1e-3 of their range.
+#[test]
+fn noise_free_smoothed_rates_match_the_truth() {
+    let t = truth();
+    let p = prior(&t);
+    let (recs, runs) = records(&t, None);
+    let truth_model = ShipModel::from_file(&t).unwrap();
+    let opts = UpdateOptions {
+        estimate: Some(OFF.iter().map(|o| o.0.to_string()).collect()),
+        leave_one_out: false,
+        ..Default::default()
+    };
+    let up = update(&p, &p.ship, &recs, &opts).unwrap();
+    for ((rec, run), s) in recs.iter().zip(&runs).zip(&up.smoothed) {
+        // The true rates at the run's states (after the approach).
+        let n = run.states.len();
+        for c in 0..3 {
+            let mut worst: f64 = 0.0;
+            let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+            for (k, st) in run.states.iter().enumerate().take(n - 5).skip(5) {
+                // Not within two samples of a corner of δ(t) (the gear starting or
+                // reaching its stop inside a step: 20 Hz samples do not place it).
+                let d = |j: usize| run.states[j + 1].delta - run.states[j].delta;
+                if (k.saturating_sub(3)..(k + 3).min(n - 2)).any(|j| (d(j + 1) - d(j)).abs() > 1e-9)
+                {
+                    continue;
+                }
+                // Nor of a change of sign of the rudder's inflow angle β_R, where the
+                // MMG rudder switches from γ_R− to γ_R+: the true accelerations jump.
+                let mmg = truth_model.mmg.as_ref().unwrap();
+                let b = |j: usize| {
+                    let s = &run.states[j];
+                    mmg.beta_r(s.u, s.v, s.r, s.speed()).signum()
+                };
+                if (k.saturating_sub(3)..(k + 3).min(n - 1)).any(|j| b(j) != b(j + 1)) {
+                    continue;
+                }
+                let a = truth_model
+                    .accelerations(st.t, st.u, st.v, st.r, st.delta, 0.0)
+                    .unwrap();
+                lo = lo.min(a[c]);
+                hi = hi.max(a[c]);
+                worst = worst.max((s.rates[200 + k][c] - a[c]).abs());
+            }
+            assert!(
+                worst <= 1e-3 * (hi - lo),
+                "{}: rate {c}: worst error {worst:e} over a range {:e}",
+                rec.id,
+                hi - lo
+            );
+        }
+    }
+}
+
+/// Ten noisy twins (seeds 100–109): the posterior of each chosen parameter within 2
+/// posterior σ of the truth in at least 8 of the 10 (a Gaussian posterior misses 2 σ in
+/// one of twenty), its mean within half a σ of the truth (no bias), the records
+/// informing it (posterior se under half the prior's), and its mean se within a factor
+/// 2 of the estimates' spread over the seeds.
+#[test]
+fn the_update_recovers_the_truth_and_its_se_matches_the_spread_over_ten_seeds() {
+    let t = truth();
+    let p = prior(&t);
+    let opts = UpdateOptions {
+        estimate: Some(OFF.iter().map(|o| o.0.to_string()).collect()),
+        leave_one_out: false,
+        ..Default::default()
+    };
+    let mut est: Vec<Vec<f64>> = vec![Vec::new(); OFF.len()];
+    let mut se: Vec<Vec<f64>> = vec![Vec::new(); OFF.len()];
+    let mut prior_se = vec![0.0; OFF.len()];
+    for seed in 0..10 {
+        let (recs, _) = records(&t, Some(100 + seed));
+        let up = update(&p, &p.ship, &recs, &opts).unwrap();
+        for (k, (name, _, _)) in OFF.iter().enumerate() {
+            let q = up.parameters.iter().find(|q| q.name == *name).unwrap();
+            est[k].push(q.posterior);
+            se[k].push(q.posterior_se);
+            prior_se[k] = q.prior_se;
+        }
+    }
+    for (k, (name, _, _)) in OFF.iter().enumerate() {
+        let n = est[k].len() as f64;
+        let mean = est[k].iter().sum::<f64>() / n;
+        let spread = (est[k].iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let se_mean = se[k].iter().sum::<f64>() / n;
+        eprintln!(
+            "{name}: se/spread {}, truth {}, mean {mean}, spread {spread}, mean se {se_mean}, bias/se {}",
+            se_mean / spread,
+            value(&t, name),
+            (mean - value(&t, name)) / se_mean
+        );
+        let ratio = se_mean / spread;
+        assert!((0.5..=2.0).contains(&ratio), "{name}: se/spread {ratio}");
+        let truth = value(&t, name);
+        let within = (0..est[k].len())
+            .filter(|&i| ((est[k][i] - truth) / se[k][i]).abs() <= 2.0)
+            .count();
+        assert!(within >= 8, "{name}: within 2 σ in {within} of 10");
+        assert!(((mean - truth) / se_mean).abs() < 0.5, "{name}: biased");
+        assert!(se_mean < 0.5 * prior_se[k], "{name}: barely informed");
+    }
+}
