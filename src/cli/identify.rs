@@ -51,6 +51,9 @@ fn identify(
     periods: Option<usize>,
     partial: bool,
 ) -> ExitCode {
+    if pmm::ingest::free::lists_free_running(path) {
+        return crate::cli::exit_status(crate::cli::free::identify_free(path, out));
+    }
     let campaign = match read_campaign(path) {
         Ok(c) => c,
         Err(errors) => {

@@ -5,6 +5,7 @@
 pub mod args;
 pub mod command;
 pub mod compare;
+pub mod free;
 pub mod identify;
 pub mod inspect;
 pub mod plot;

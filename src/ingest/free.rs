@@ -203,6 +203,22 @@ pub struct FreeCampaign {
     pub prior: Option<PathBuf>,
     /// The parameter names to update (`estimate`; None: those the records inform).
     pub estimate: Option<Vec<String>>,
+    /// The relative se assumed for the prior's parameters without one (`assume_se`).
+    pub assume_se: Option<f64>,
+    /// (name, se) replacing the prior's se of those parameters (`prior_se`): where
+    /// the captive se holds only the statistics of one set of tests, not the doubt
+    /// about the set-up.
+    pub prior_se: Vec<(String, f64)>,
+}
+
+/// True when the manifest at `path` lists free-running records (a top-level
+/// `free_running`): `pmm identify` then updates its `prior` from them. False for a
+/// file that cannot be read or parsed (the captive reader reports why).
+pub fn lists_free_running(path: &Path) -> bool {
+    crate::core::strict::read_text(path)
+        .ok()
+        .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+        .is_some_and(|v| v.get("free_running").is_some())
 }
 
 const FREE_KEYS: &[&str] = &["id", "file", "format", "columns", "units", "scale", "use"];

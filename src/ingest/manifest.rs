@@ -139,6 +139,8 @@ const TOP_KEYS: &[&str] = &[
     "free_running",
     "prior",
     "estimate",
+    "assume_se",
+    "prior_se",
 ];
 
 /// The keys of `model`.
@@ -391,9 +393,51 @@ pub fn read_free_campaign(path: &Path) -> Result<super::free::FreeCampaign, Vec<
     if !top.errors.is_empty() {
         return Err(top.errors);
     }
+    let assume_se = match top.number(root, "assume_se", "") {
+        Some(f) if f > 0.0 && f <= 10.0 => Some(f),
+        Some(_) => {
+            top.err(
+                "assume_se",
+                root.get("assume_se"),
+                "must be a relative se above 0 and at most 10",
+                "give the relative se assumed for the prior's parameters without one (0.3 for 30 %)",
+            );
+            None
+        }
+        None => None,
+    };
+    let mut prior_se = Vec::new();
+    if let Some(v) = root.get("prior_se") {
+        match v.as_object() {
+            Some(o) => {
+                for (k, x) in o {
+                    match x.as_f64() {
+                        Some(se) if se.is_finite() && se > 0.0 => prior_se.push((k.clone(), se)),
+                        _ => top.err(
+                            &format!("prior_se.{k}"),
+                            Some(x),
+                            "not a positive number",
+                            "give the se (in the parameter's unit) that replaces the prior's",
+                        ),
+                    }
+                }
+            }
+            None => top.err(
+                "prior_se",
+                Some(v),
+                "not an object",
+                "give {\"mmg.rudder.neutral_deg\": 1.5, ...}: the se that replace the prior's",
+            ),
+        }
+    }
+    if !top.errors.is_empty() {
+        return Err(top.errors);
+    }
     Ok(super::free::FreeCampaign {
         path: path.into(),
         name,
+        assume_se,
+        prior_se,
         tested: tested.expect("no errors means a ship"),
         full_scale,
         records,

@@ -4,11 +4,13 @@
 //! inverse dynamics, and a maximum a posteriori Gauss–Newton fit; ITTC 7.5-02-06-03,
 //! Åström & Källström 1976, Alexandersson, Mao & Ringsberg 2022).
 
+mod report;
 pub mod smoother;
 mod summary;
 pub mod update;
 mod validate;
 
+pub use report::smoothed_csv;
 pub use summary::maneuver_text;
 
 pub use validate::{

@@ -36,6 +36,9 @@ pub struct UpdateOptions {
     pub estimate: Option<Vec<String>>,
     /// A relative se assumed for prior parameters without one (None: they are held).
     pub assume_se: Option<f64>,
+    /// (name, se) replacing the prior's se of those parameters (and taking them out
+    /// of the prior's joint covariances).
+    pub prior_se: Vec<(String, f64)>,
     /// The smoother's options.
     pub smoother: SmootherOptions,
     /// Use every `stride`-th sample (None: about twenty per L/U).
@@ -57,6 +60,7 @@ impl Default for UpdateOptions {
         UpdateOptions {
             estimate: None,
             assume_se: None,
+            prior_se: Vec::new(),
             smoother: SmootherOptions::default(),
             stride: None,
             max_iterations: 40,
@@ -142,7 +146,7 @@ pub struct Update {
 }
 
 /// Smoothing and fitting alternate at most this many times.
-const MAX_PASSES: usize = 30;
+const MAX_PASSES: usize = 10;
 
 /// A sample of the inverse dynamics: the smoothed motion and the rudder.
 #[derive(Debug, Clone, Copy)]
@@ -218,10 +222,17 @@ impl Problem<'_> {
             p,
             self.threads,
             &|j| -> Result<Vec<f64>, FreeError> {
+                // Forward, or backward where the forward step leaves the parameter's range.
                 let mut th = theta.clone();
                 th[j] += steps[j];
-                let e = self.residuals(&th, keep)?;
-                Ok(e.iter().zip(e0).map(|(a, b)| (a - b) / steps[j]).collect())
+                let (e, h) = match self.residuals(&th, keep) {
+                    Ok(e) => (e, steps[j]),
+                    Err(_) => {
+                        th[j] = theta[j] - steps[j];
+                        (self.residuals(&th, keep)?, -steps[j])
+                    }
+                };
+                Ok(e.iter().zip(e0).map(|(a, b)| (a - b) / h).collect())
             },
             &|_, _| {},
         );
@@ -435,7 +446,12 @@ fn solve(
                     continue;
                 };
                 let trial = &theta + &step;
-                let et = pb.residuals(&trial, keep)?;
+                // A step to a model the simulator refuses (a parameter out of its
+                // range) is refused like one that raises the cost.
+                let Ok(et) = pb.residuals(&trial, keep) else {
+                    lambda *= 10.0;
+                    continue;
+                };
                 let ct = cost(&et, &trial, &w);
                 if ct.is_finite() && ct < c0 {
                     let small = (0..p).all(|i| step[i].abs() < 1e-4 * prior_sd[i]);
@@ -495,6 +511,8 @@ pub fn update(
     opts: &UpdateOptions,
 ) -> Result<Update, FreeError> {
     super::check_particulars(tested, &prior.ship, "the prior")?;
+    let widened = with_prior_se(prior, &opts.prior_se)?;
+    let prior = &widened;
     let dist = Distribution::of(prior, opts.assume_se, false).map_err(|e| {
         use crate::studies::uncertainty::UncertaintyError as U;
         match e {
@@ -602,7 +620,7 @@ pub fn update(
     }
     // The smoother's process model pulls the rates towards it: smooth again with the
     // updated model and fit again (the prior term stays the captive model's), until θ
-    // moves by less than a tenth of its posterior σ.
+    // moves by less than a twentieth of its posterior σ.
     let mut fit = solve(&pb, &keep, &pb.theta0.clone(), opts.max_iterations)?;
     let mut passes = 1;
     while passes < MAX_PASSES {
@@ -622,13 +640,13 @@ pub fn update(
                 .fold(0.0, f64::max)
         });
         fit = next;
-        if moved < 0.01 {
+        if moved < 0.05 {
             break;
         }
     }
     if passes == MAX_PASSES {
         notes.push(format!(
-            "the smoothing and the fit were alternated {MAX_PASSES} times and θ still moved by more than a tenth of its σ in the last"
+            "the smoothing and the fit were alternated {MAX_PASSES} times and θ still moved by more than a twentieth of its σ in the last: the model cannot follow the records closely (a structural difference), and the posterior is where it stopped"
         ));
     }
     let cov = fit.hessian.clone().try_inverse().ok_or_else(|| {
@@ -710,6 +728,52 @@ pub fn update(
         notes,
         warnings,
     })
+}
+
+/// The prior with the se of `replaced` (name, se), those parameters out of its joint
+/// covariances.
+fn with_prior_se(
+    prior: &CoefficientFile,
+    replaced: &[(String, f64)],
+) -> Result<CoefficientFile, FreeError> {
+    let mut f = prior.clone();
+    let names: Vec<String> = replaced.iter().map(|(n, _)| canonical(n)).collect();
+    for ((given, se), name) in replaced.iter().zip(&names) {
+        if let Some((_, d)) = f.derivatives.iter_mut().find(|(t, _)| t.name() == *name) {
+            d.se = Some(*se);
+        } else if let Some(p) = f.mmg.as_mut().and_then(|b| b.parameter_mut(name)) {
+            *p = crate::devices::mmg::Param::Full(crate::devices::mmg::ParamEntry {
+                value: p.value(),
+                se: Some(*se),
+                from: match p {
+                    crate::devices::mmg::Param::Full(e) => e.from.clone(),
+                    _ => None,
+                },
+                method: match p {
+                    crate::devices::mmg::Param::Full(e) => e.method.clone(),
+                    _ => None,
+                },
+                prior: None,
+            });
+        } else {
+            return Err(FreeError::input(
+                format!("`prior_se` names `{given}`, which the prior lacks"),
+                "name the prior's parameters: derivatives as in spec §1, MMG parameters by their covariance names (mmg.rudder.neutral_deg)",
+            ));
+        }
+    }
+    if let Some(c) = &f.covariance {
+        f.covariance = c.restrict(&|n: &str| !names.contains(&canonical(n)));
+    }
+    if let Some(b) = f.mmg.as_mut() {
+        b.covariance = b
+            .covariance
+            .iter()
+            .map(|c| c.without(&names))
+            .filter(|c| !c.names.is_empty())
+            .collect();
+    }
+    Ok(f)
 }
 
 /// The condition number of the correlation matrix and the pairs beyond ±0.9.
