@@ -34,7 +34,14 @@ fn truth() -> CoefficientFile {
     f
 }
 
+/// Sets a derivative (`nd`) or an MMG parameter, with its se.
 fn set(f: &mut CoefficientFile, name: &str, value: f64, se: Option<f64>) {
+    if let Some((_, d)) = f.derivatives.iter_mut().find(|(t, _)| t.name() == name) {
+        d.nd = value;
+        d.si = None;
+        d.se = se;
+        return;
+    }
     let p = f
         .mmg
         .as_mut()
@@ -44,6 +51,9 @@ fn set(f: &mut CoefficientFile, name: &str, value: f64, se: Option<f64>) {
 }
 
 fn value(f: &CoefficientFile, name: &str) -> f64 {
+    if let Some((_, d)) = f.derivatives.iter().find(|(t, _)| t.name() == name) {
+        return d.nd;
+    }
     f.mmg.as_ref().unwrap().parameter(name).unwrap().value()
 }
 
@@ -136,20 +146,26 @@ const OFF: [(&str, f64, f64); 4] = [
 ];
 
 fn prior(truth: &CoefficientFile) -> CoefficientFile {
+    prior_of(truth, &OFF)
+}
+
+fn prior_of(truth: &CoefficientFile, off: &[(&str, f64, f64)]) -> CoefficientFile {
     let mut p = truth.clone();
-    for (name, sigmas, se) in OFF {
+    for &(name, sigmas, se) in off {
         let v = value(truth, name) + sigmas * se;
         set(&mut p, name, v, Some(se));
     }
     // Their se alone weighs them: out of the captive steps' joint covariances.
-    let names: Vec<String> = OFF.iter().map(|o| o.0.to_string()).collect();
-    let b = p.mmg.as_mut().unwrap();
-    b.covariance = b
-        .covariance
-        .iter()
-        .map(|c| c.without(&names))
-        .filter(|c| !c.names.is_empty())
-        .collect();
+    let names: Vec<String> = off.iter().map(|o| o.0.to_string()).collect();
+    if let Some(b) = p.mmg.as_mut() {
+        b.covariance = b
+            .covariance
+            .iter()
+            .map(|c| c.without(&names))
+            .filter(|c| !c.names.is_empty())
+            .collect();
+    }
+    p.covariance = None;
     p
 }
 
@@ -208,52 +224,82 @@ fn noise_free_smoothed_rates_match_the_truth() {
     }
 }
 
-/// Ten noisy twins (seeds 100–109): the posterior of each chosen parameter within 2
-/// posterior σ of the truth in at least 8 of the 10 (a Gaussian posterior misses 2 σ in
-/// one of twenty), its mean within half a σ of the truth (no bias), the records
-/// informing it (posterior se under half the prior's), and its mean se within a factor
-/// 2 of the estimates' spread over the seeds.
-#[test]
-fn the_update_recovers_the_truth_and_its_se_matches_the_spread_over_ten_seeds() {
-    let t = truth();
-    let p = prior(&t);
+/// Ten noisy twins (seeds 100–109) of `truth` with the prior `off`: the posterior of
+/// each chosen parameter within 2 posterior σ of the truth in at least 8 of the 10 (a
+/// Gaussian posterior misses 2 σ in one of twenty), its mean within a tenth of a prior
+/// σ of the truth (the prior's offset gone), the records informing it (posterior se under half the prior's),
+/// and its mean se within a factor 2 of the estimates' spread over the seeds.
+fn ten_seeds(t: &CoefficientFile, off: &[(&str, f64, f64)]) {
+    let p = prior_of(t, off);
     let opts = UpdateOptions {
-        estimate: Some(OFF.iter().map(|o| o.0.to_string()).collect()),
+        estimate: Some(off.iter().map(|o| o.0.to_string()).collect()),
         leave_one_out: false,
         ..Default::default()
     };
-    let mut est: Vec<Vec<f64>> = vec![Vec::new(); OFF.len()];
-    let mut se: Vec<Vec<f64>> = vec![Vec::new(); OFF.len()];
-    let mut prior_se = vec![0.0; OFF.len()];
+    let mut est: Vec<Vec<f64>> = vec![Vec::new(); off.len()];
+    let mut se: Vec<Vec<f64>> = vec![Vec::new(); off.len()];
+    let mut prior_se = vec![0.0; off.len()];
     for seed in 0..10 {
-        let (recs, _) = records(&t, Some(100 + seed));
+        let (recs, _) = records(t, Some(100 + seed));
         let up = update(&p, &p.ship, &recs, &opts).unwrap();
-        for (k, (name, _, _)) in OFF.iter().enumerate() {
+        for (k, (name, _, _)) in off.iter().enumerate() {
             let q = up.parameters.iter().find(|q| q.name == *name).unwrap();
             est[k].push(q.posterior);
             se[k].push(q.posterior_se);
             prior_se[k] = q.prior_se;
         }
     }
-    for (k, (name, _, _)) in OFF.iter().enumerate() {
+    for (k, (name, _, _)) in off.iter().enumerate() {
         let n = est[k].len() as f64;
+        let truth = value(t, name);
         let mean = est[k].iter().sum::<f64>() / n;
         let spread = (est[k].iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
         let se_mean = se[k].iter().sum::<f64>() / n;
-        eprintln!(
-            "{name}: se/spread {}, truth {}, mean {mean}, spread {spread}, mean se {se_mean}, bias/se {}",
-            se_mean / spread,
-            value(&t, name),
-            (mean - value(&t, name)) / se_mean
-        );
         let ratio = se_mean / spread;
+        eprintln!(
+            "{name}: truth {truth}, mean {mean}, spread {spread}, mean se {se_mean} (se/spread {ratio}), bias {} σ",
+            (mean - truth) / se_mean
+        );
         assert!((0.5..=2.0).contains(&ratio), "{name}: se/spread {ratio}");
-        let truth = value(&t, name);
         let within = (0..est[k].len())
             .filter(|&i| ((est[k][i] - truth) / se[k][i]).abs() <= 2.0)
             .count();
         assert!(within >= 8, "{name}: within 2 σ in {within} of 10");
-        assert!(((mean - truth) / se_mean).abs() < 0.5, "{name}: biased");
+        assert!(((mean - truth) / prior_se[k]).abs() < 0.1, "{name}: biased");
         assert!(se_mean < 0.5 * prior_se[k], "{name}: barely informed");
     }
+}
+
+#[test]
+fn the_mmg_update_recovers_the_truth_over_ten_seeds() {
+    ten_seeds(&truth(), &OFF);
+}
+
+/// The Mariner (Abkowitz, Chislett & Strøm-Tejsen) at 7 m: the asymmetric constant N0
+/// with the wrong sign, Nr, Yr and Nδ off.
+const MARINER_OFF: [(&str, f64, f64); 4] = [
+    ("N0", -2.5, 2.4e-5),
+    ("Nr", 2.5, 8e-5),
+    ("Yr", 2.0, 2.5e-4),
+    ("Nd", -2.0, 7e-5),
+];
+
+fn mariner() -> CoefficientFile {
+    let full = CoefficientFile::read(&common::root().join("fixtures/mariner/mariner.coefficients.json"))
+        .expect("the fixture reads");
+    pmm::studies::scale::scale(
+        &full,
+        &pmm::studies::scale::ScaleOptions {
+            lpp: 7.0,
+            rho: Some(1000.0),
+            ..Default::default()
+        },
+    )
+    .expect("it scales")
+    .file
+}
+
+#[test]
+fn the_abkowitz_update_recovers_the_mariner_over_ten_seeds() {
+    ten_seeds(&mariner(), &MARINER_OFF);
 }
