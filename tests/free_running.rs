@@ -285,8 +285,9 @@ const MARINER_OFF: [(&str, f64, f64); 4] = [
 ];
 
 fn mariner() -> CoefficientFile {
-    let full = CoefficientFile::read(&common::root().join("fixtures/mariner/mariner.coefficients.json"))
-        .expect("the fixture reads");
+    let full =
+        CoefficientFile::read(&common::root().join("fixtures/mariner/mariner.coefficients.json"))
+            .expect("the fixture reads");
     pmm::studies::scale::scale(
         &full,
         &pmm::studies::scale::ScaleOptions {
@@ -302,4 +303,311 @@ fn mariner() -> CoefficientFile {
 #[test]
 fn the_abkowitz_update_recovers_the_mariner_over_ten_seeds() {
     ten_seeds(&mariner(), &MARINER_OFF);
+}
+
+// ---- The command line on the HSVA records, and every kind of bad input ----
+
+use serde_json::{json, Value};
+
+const MODELS: [&str; 2] = [
+    "fixtures/kvlcc2/mmg.coefficients.json",
+    "fixtures/kvlcc2/mmg-published.coefficients.json",
+];
+
+/// A scratch folder with a CSV record (the HSVA 20°/5° record, its first 60 s, as
+/// time, x, y, heading [deg], rudder [deg]) edited by `edit`, and a manifest for it.
+fn scratch_record(edit: impl Fn(&mut Vec<Vec<f64>>)) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let src = common::root().join("../shared/reference/kvlcc2/hsva-free-zigzag-20-05.dat");
+    let bytes = std::fs::read(src).unwrap();
+    let text: String = bytes.iter().map(|&b| b as char).collect();
+    let mut rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(4)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            l.split_whitespace()
+                .map(|c| c.parse().unwrap())
+                .collect::<Vec<f64>>()
+        })
+        .map(|v| vec![v[0], v[1], v[2], v[3], v[8]])
+        .filter(|v| v[0] <= 60.0)
+        .collect();
+    edit(&mut rows);
+    let mut csv = String::from("time,x,y,heading,rudder\n");
+    for r in &rows {
+        csv += &r
+            .iter()
+            .map(|v| v.to_string())
+            .collect::<Vec<_>>()
+            .join(",");
+        csv.push('\n');
+    }
+    std::fs::write(dir.path().join("rec.csv"), csv).unwrap();
+    let manifest = json!({
+        "name": "scratch",
+        "ship": {"lpp": 320.0, "rho": 1025.0},
+        "model": {"lpp": 7.0, "rho": 1000.0, "mass": 3272.0, "izz": 9908.6},
+        "free_running": [{
+            "id": "rec", "file": "rec.csv", "format": "csv",
+            "columns": {"t": "time", "x0": "x", "y0": "y", "psi": "heading", "delta": "rudder"},
+            "units": {"psi": "deg", "delta": "deg"}
+        }]
+    });
+    let m = dir.path().join("free.json");
+    std::fs::write(&m, serde_json::to_string_pretty(&manifest).unwrap()).unwrap();
+    (dir, m)
+}
+
+fn edit_manifest(path: &std::path::Path, f: impl FnOnce(&mut Value)) {
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    f(&mut v);
+    std::fs::write(path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+}
+
+/// `pmm validate` on `manifest` into a fresh `out` under its folder: exit 2, the
+/// message holds `expect`, nothing written.
+fn validate_refuses(manifest: &std::path::Path, expect: &str) {
+    let out = manifest.parent().unwrap().join("out");
+    let a = common::pmm()
+        .current_dir(common::root())
+        .arg("validate")
+        .args(MODELS)
+        .arg("--free")
+        .arg(manifest)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(2);
+    let err = common::stderr(&a);
+    assert!(err.contains(expect), "expected `{expect}` in: {err}");
+    assert!(!out.exists(), "something was written for: {err}");
+}
+
+#[test]
+fn validate_writes_the_table_and_figures_for_the_nine_hsva_records() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v");
+    let a = common::pmm()
+        .current_dir(common::root())
+        .arg("validate")
+        .args(MODELS)
+        .args(["--free", "fixtures/kvlcc2/free-running.json", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let text = common::stdout(&a);
+    assert!(text.contains("20°/5° zig-zag, starboard first"), "{text}");
+    assert!(text.contains("(measured / predicted)"), "{text}");
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let recs = summary["records"].as_array().unwrap();
+    assert_eq!(recs.len(), 9);
+    // The record's own first overshoot of the 20°/5° zig-zag: 8.05° (the heading's
+    // extreme past the 5° check, read off the file).
+    let r = recs
+        .iter()
+        .find(|r| r["id"] == "hsva-zigzag-20-05")
+        .unwrap();
+    let os1 = r["measured"]["overshoot1_deg"].as_f64().unwrap();
+    assert!((os1 - 8.05).abs() < 0.01, "{os1}");
+    assert_eq!(r["models"].as_array().unwrap().len(), 2);
+    for f in [
+        "summary.csv",
+        "summary.md",
+        "overshoots-parity.png",
+        "hsva-zigzag-20-05-histories.png",
+        "hsva-zigzag-20-05-track.svg",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 18);
+    assert!(
+        !csv.contains("NaN")
+            && !std::fs::read_to_string(out.join("summary.json"))
+                .unwrap()
+                .contains("null")
+    );
+}
+
+#[test]
+fn validate_refuses_a_record_without_the_rudder_or_time() {
+    let (_d, m) = scratch_record(|_| {});
+    edit_manifest(&m, |v| {
+        v["free_running"][0]["columns"]["delta"] = json!("helm")
+    });
+    validate_refuses(&m, "no column `helm` for the rudder angle δ");
+    let (_d, m) = scratch_record(|_| {});
+    edit_manifest(&m, |v| {
+        v["free_running"][0]["columns"]["t"] = json!("clock")
+    });
+    validate_refuses(&m, "no column `clock` for time");
+}
+
+#[test]
+fn validate_refuses_time_that_does_not_increase_and_gaps() {
+    let (_d, m) = scratch_record(|rows| rows[100][0] = rows[99][0]);
+    validate_refuses(&m, "time does not increase");
+    let (_d, m) = scratch_record(|rows| {
+        rows.drain(200..207);
+    });
+    validate_refuses(&m, "a gap of 0.4 s");
+}
+
+#[test]
+fn validate_refuses_a_record_too_short_for_its_first_overshoot() {
+    // The first 16 s of the 20°/5° zig-zag (model scale): the rudder has been reversed
+    // once, the heading has not come back through the other check.
+    let (_d, m) = scratch_record(|rows| rows.retain(|r| r[0] <= 16.0));
+    validate_refuses(&m, "ends before its first overshoot");
+}
+
+#[test]
+fn validate_refuses_ship_particulars_that_disagree() {
+    let (_d, m) = scratch_record(|_| {});
+    edit_manifest(&m, |v| v["model"]["mass"] = json!(4000.0));
+    validate_refuses(&m, "disagree by more than 5 %");
+}
+
+#[test]
+fn validate_warns_of_an_approach_speed_off_u0() {
+    // The record at a scale that makes its approach 20 % faster than the model's U0.
+    let (_d, m) = scratch_record(|rows| {
+        for r in rows.iter_mut() {
+            r[0] /= 1.2;
+        }
+    });
+    let out = m.parent().unwrap().join("out");
+    let a = common::pmm()
+        .current_dir(common::root())
+        .arg("validate")
+        .arg(MODELS[1])
+        .arg("--free")
+        .arg(&m)
+        .arg("--out")
+        .arg(&out)
+        .assert();
+    let err = common::stderr(&a);
+    assert!(
+        err.contains("approach speed") && err.contains("% off the U0"),
+        "{err}"
+    );
+}
+
+/// `pmm identify` on `manifest`: exit 2, the message holds `expect`, nothing written.
+fn identify_refuses(manifest: &std::path::Path, expect: &str) {
+    let out = manifest.parent().unwrap().join("out");
+    let a = common::pmm()
+        .current_dir(common::root())
+        .arg("identify")
+        .arg(manifest)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(2);
+    let err = common::stderr(&a);
+    assert!(err.contains(expect), "expected `{expect}` in: {err}");
+    assert!(!out.exists(), "something was written for: {err}");
+}
+
+fn with_prior(m: &std::path::Path, edit: impl FnOnce(&mut Value)) {
+    let mut prior: Value = serde_json::from_str(
+        &std::fs::read_to_string(common::root().join("fixtures/kvlcc2/mmg-hsva.coefficients.json"))
+            .unwrap(),
+    )
+    .unwrap();
+    edit(&mut prior);
+    std::fs::write(
+        m.parent().unwrap().join("prior.json"),
+        serde_json::to_string_pretty(&prior).unwrap(),
+    )
+    .unwrap();
+    edit_manifest(m, |v| {
+        v["prior"] = json!("prior.json");
+        v["estimate"] = json!(["mmg.rudder.neutral_deg", "mmg.hull.Nr"]);
+        v["prior_se"] = json!({"mmg.hull.Nr": 0.015});
+    });
+}
+
+#[test]
+fn identify_refuses_an_estimate_the_prior_lacks() {
+    let (_d, m) = scratch_record(|_| {});
+    with_prior(&m, |_| {});
+    edit_manifest(&m, |v| v["estimate"] = json!(["mmg.rudder.neutral_dg"]));
+    identify_refuses(
+        &m,
+        "which the prior lacks (did you mean `mmg.rudder.neutral_deg`?)",
+    );
+}
+
+#[test]
+fn identify_refuses_a_prior_without_se() {
+    let (_d, m) = scratch_record(|_| {});
+    with_prior(&m, |_| {});
+    edit_manifest(&m, |v| {
+        v["estimate"] = json!(["mmg.hull.Yr"]);
+        v["prior_se"] = json!({});
+    });
+    identify_refuses(&m, "which the prior gives without an se");
+}
+
+#[test]
+fn identify_refuses_a_prior_covariance_that_is_not_positive_definite() {
+    let (_d, m) = scratch_record(|_| {});
+    with_prior(&m, |p| {
+        let blocks = p["mmg"]["covariance"].as_array_mut().unwrap();
+        let b = blocks
+            .iter_mut()
+            .find(|b| {
+                b["names"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .any(|n| n == "mmg.rudder.neutral_deg")
+            })
+            .unwrap();
+        // Correlations beyond ±1 between the block's first two parameters.
+        let m = b["matrix"].as_array_mut().unwrap();
+        let (a, c) = (m[0][0].as_f64().unwrap(), m[1][1].as_f64().unwrap());
+        let r = 3.0 * (a * c).sqrt();
+        m[0][1] = json!(r);
+        m[1][0] = json!(r);
+    });
+    edit_manifest(&m, |v| v["prior_se"] = json!({"mmg.hull.Nr": 0.015}));
+    identify_refuses(&m, "not positive");
+}
+
+#[test]
+fn identify_refuses_free_running_records_without_a_prior() {
+    let (_d, m) = scratch_record(|_| {});
+    identify_refuses(&m, "no `prior`");
+}
+
+#[test]
+fn identify_updates_the_prior_and_writes_its_files() {
+    let (d, m) = scratch_record(|_| {});
+    with_prior(&m, |_| {});
+    let out = d.path().join("out");
+    let a = common::pmm()
+        .current_dir(common::root())
+        .arg("identify")
+        .arg(&m)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    let text = common::stdout(&a);
+    assert!(text.contains("mmg.rudder.neutral_deg"), "{text}");
+    let f: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("free.coefficients.json")).unwrap())
+            .unwrap();
+    let p = &f["mmg"]["rudder"]["neutral_deg"];
+    assert_eq!(p["method"], "free-running");
+    assert!(p["prior"]["se"].as_f64().unwrap() > 0.0);
+    assert!(p["se"].as_f64().unwrap() < p["prior"]["se"].as_f64().unwrap());
+    // The file is a coefficient file the simulator takes.
+    CoefficientFile::read(&out.join("free.coefficients.json")).unwrap();
+    assert!(out.join("free.diagnostics.json").is_file());
+    assert!(out.join("smoothed/rec.csv").is_file());
 }

@@ -66,7 +66,8 @@ impl Measured {
         }
     }
 
-    /// The maneuver the record shows: a zig-zag when δ changes side at least twice
+    /// The maneuver the record shows: a zig-zag when δ changes side at least once (a
+    /// turning circle never reverses its rudder)
     /// (its angle the largest |δ|, its heading the heading change when the helm first
     /// moved back: the nearest multiple of 5° within 1°, else the nearest whole degree
     /// within 0.35°, else to 0.1°), else a turning
@@ -85,7 +86,7 @@ impl Measured {
             }
         }
         let largest = st.iter().map(|s| (s.delta - d0).abs()).fold(0.0, f64::max);
-        if reversals.len() >= 2 {
+        if !reversals.is_empty() {
             // The order was given when δ left the first side: where it was last at its
             // extreme before crossing.
             let i = reversals[0];
