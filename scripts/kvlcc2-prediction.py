@@ -9,10 +9,14 @@ models, printed as one Markdown table:
   (the borrowed ones held);
 - MMG, published: fixtures/kvlcc2/mmg-published.coefficients.json (Yasukawa & Yoshimura
   2015), no se: nominal only;
+- MMG, free-running: fixtures/kvlcc2/mmg-free.coefficients.json (the identified model
+  updated from the nine HSVA zig-zags, scripts/make-kvlcc2-free.sh), with the band of
+  its posterior covariance;
 - Abkowitz: fixtures/kvlcc2/full-scale.coefficients.json (the static totals and the
   published r terms), with the band of its static derivatives' covariance.
 
-No free-running record of these maneuvers is in the repository.
+No free-running record of these maneuvers is in the repository (the HSVA records are
+other zig-zags, all to starboard first).
 
 Usage: python3 scripts/kvlcc2-prediction.py [PMM] [SAMPLES]
 """
@@ -28,6 +32,7 @@ SAMPLES = sys.argv[2] if len(sys.argv) > 2 else "500"
 MODELS = [
     ("MMG, identified", "fixtures/kvlcc2/mmg.coefficients.json", True),
     ("MMG, published", "fixtures/kvlcc2/mmg-published.coefficients.json", False),
+    ("MMG, free-running", "fixtures/kvlcc2/mmg-free.coefficients.json", True),
     ("Abkowitz", "fixtures/kvlcc2/full-scale.coefficients.json", True),
 ]
 MANEUVERS = [

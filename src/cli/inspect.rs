@@ -7,7 +7,8 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 /// The flags of `pmm inspect`.
 pub struct Args {
-    /// A record file (CSV, Parquet, OpenFOAM force.dat/forces.dat or its folder, STAR-CCM+, CFX).
+    /// A record file (CSV, Parquet, OpenFOAM force.dat/forces.dat or its folder, STAR-CCM+, CFX),
+    /// or a manifest with `free_running` records (each record's maneuver and measures).
     pub file: PathBuf,
     /// Oscillation frequency ω [rad/s] of the run, to count whole periods.
     #[arg(long, conflicts_with = "period")]
@@ -25,12 +26,27 @@ pub struct Args {
 
 /// Runs `pmm inspect`.
 pub fn run(a: Args) -> ExitCode {
+    if pmm::ingest::free::lists_free_running(&a.file) {
+        return crate::cli::exit_status(inspect_free(&a.file));
+    }
     exit_with(inspect_cmd(
         &a.file,
         a.omega.or(a.period.map(|p| std::f64::consts::TAU / p)),
         a.time.as_deref(),
         a.json,
     ))
+}
+
+/// A manifest with `free_running` records: what each record shows.
+fn inspect_free(path: &Path) -> Result<crate::cli::Exit, CliError> {
+    let c = pmm::ingest::read_free_campaign(path)?;
+    for r in &c.records {
+        let lines = pmm::studies::free::describe(r).map_err(|e| crate::cli::flag(e.to_string()))?;
+        for l in lines {
+            println!("{}", crate::cli::people(&l));
+        }
+    }
+    Ok(crate::cli::Exit::Ok)
 }
 
 fn inspect_cmd(

@@ -14,7 +14,7 @@ pub use report::smoothed_csv;
 pub use summary::maneuver_text;
 
 pub use validate::{
-    record_states, validate, FreeModel, RecordValidation, Score, Validation, ValidationOptions,
+    describe, record_states, validate, FreeModel, RecordValidation, Score, Validation, ValidationOptions,
 };
 
 use crate::ingest::free::FreeRecord;

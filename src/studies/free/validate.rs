@@ -125,6 +125,76 @@ pub fn record_states(rec: &FreeRecord) -> Vec<State> {
         .collect()
 }
 
+/// What a record shows, for people (`pmm inspect` on a free-running manifest): its
+/// duration and rate, the maneuver it is read as (turn or zig-zag, angles, first side),
+/// its approach speed and rudder, and its overshoots or turning measures, at its own
+/// scale.
+///
+/// # Errors
+/// A record without a maneuver (the rudder never moves).
+pub fn describe(rec: &FreeRecord) -> Result<Vec<String>, FreeError> {
+    use crate::core::text::{fixed, num_sig};
+    let m = Measured::from_states(&rec.path, record_states(rec))?;
+    let maneuver = m.maneuver();
+    let st = &m.run.states;
+    let s0 = st[0];
+    let mut out = vec![
+        format!(
+            "{} ({}, {}): {} samples over {} s, every {} s ({} Hz); Lpp {} m",
+            rec.id,
+            rec.path.display(),
+            rec.format.word(),
+            rec.len(),
+            fixed(rec.t[rec.len() - 1] - rec.t[0], 2),
+            num_sig(rec.step(), 3),
+            num_sig(1.0 / rec.step(), 3),
+            num_sig(rec.lpp, 4)
+        ),
+        format!(
+            "  {}; execute at t = {} s",
+            super::maneuver_text(&maneuver),
+            fixed(m.execute_s, 2)
+        ),
+        format!(
+            "  approach: U = {} m/s (u {} m/s, v {} m/s, r {} deg/s), δ = {} deg",
+            num_sig(s0.speed(), 4),
+            num_sig(s0.u, 4),
+            num_sig(s0.v, 3),
+            num_sig(s0.r.to_degrees(), 3),
+            fixed(s0.delta.to_degrees(), 2)
+        ),
+    ];
+    match maneuver {
+        Maneuver::ZigZag { .. } => {
+            let os = overshoots(st, &maneuver);
+            if os.is_empty() {
+                out.push("  no overshoot: the record ends before the heading is back through the other check".into());
+            }
+            for (k, (a, t)) in os.iter().enumerate() {
+                out.push(format!(
+                    "  overshoot {}: {} deg at t = {} s",
+                    k + 1,
+                    fixed(*a, 2),
+                    fixed(*t, 1)
+                ));
+            }
+        }
+        _ => {
+            let t = crate::simulate::turning_metrics(&m.run, rec.lpp, s0.speed());
+            let m_or = |x: Option<f64>| x.map_or_else(|| "–".to_string(), |v| fixed(v, 2));
+            out.push(format!(
+                "  advance {} m, transfer {} m, tactical diameter {} m, steady diameter {} m, U/U0 {}",
+                m_or(t.advance_m),
+                m_or(t.transfer_m),
+                m_or(t.tactical_diameter_m),
+                fixed(t.turning_diameter_m, 2),
+                fixed(t.speed_ratio, 3)
+            ));
+        }
+    }
+    Ok(out)
+}
+
 /// The value of a run's channel at time t (linear between states; the ends held).
 pub(crate) fn at(states: &[State], t: f64, f: impl Fn(&State) -> f64) -> f64 {
     let k = states.partition_point(|s| s.t < t);
