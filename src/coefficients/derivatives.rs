@@ -31,15 +31,7 @@ pub struct Derivative {
     pub prior: Option<Prior>,
 }
 
-/// The value and standard error a parameter was updated from (spec §3, `free-running`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Prior {
-    /// The prior value.
-    pub value: f64,
-    /// The prior standard error.
-    pub se: f64,
-}
+pub use crate::devices::mmg::Prior;
 
 impl Derivative {
     /// An entry of value `nd` alone (no SI value, standard error, source or method).

@@ -65,8 +65,9 @@ pub use detect::{
     detect_format, duplicate_header, header_aliases, header_unit, read_headers, split_header,
     FormatProblem,
 };
+pub use free::read_free_campaign;
 pub use inspect::{bad_omega, inspect, inspect_json, ColumnInfo, Inspection};
-pub use manifest::{read_campaign, read_free_campaign};
+pub use manifest::read_campaign;
 pub use mmg_tests::MmgTests;
 pub use records::read_record;
 pub use statics::{StaticKind, StaticOptions, StaticRun};

@@ -29,7 +29,18 @@ pub struct ParamEntry {
     pub method: Option<String>,
     /// The value and se it was updated from (`method: free-running`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub prior: Option<crate::coefficients::Prior>,
+    pub prior: Option<Prior>,
+}
+
+/// The value and standard error a parameter was updated from (spec §3, `free-running`):
+/// a derivative's or an MMG parameter's `prior`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Prior {
+    /// The prior value.
+    pub value: f64,
+    /// The prior standard error.
+    pub se: f64,
 }
 
 impl<'de> Deserialize<'de> for Param {

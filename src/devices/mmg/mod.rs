@@ -33,8 +33,8 @@ mod check;
 mod model;
 
 pub use block::{
-    is_dimension, AddedMass, Hull, MmgBlock, MmgCovariance, Param, ParamEntry, Prime, Propeller,
-    Rudder,
+    is_dimension, AddedMass, Hull, MmgBlock, MmgCovariance, Param, ParamEntry, Prime, Prior,
+    Propeller, Rudder,
 };
 pub use check::{KtCurve, KtIndex, MmgProblem};
 pub use model::{Mmg, MmgState};

@@ -13,7 +13,7 @@
 //! its quadratic part: var(Δ³e) = 20 σ² for white noise e), so a noise-free record is
 //! followed to its last digit and a noisy one is smoothed by its own noise.
 
-use super::FreeError;
+use super::error::FreeError;
 use crate::ingest::free::FreeRecord;
 use crate::simulate::ShipModel;
 use nalgebra::{SMatrix, SVector};
@@ -154,7 +154,6 @@ pub fn smooth(
     let n = rec.len();
     let lpp = model.lpp;
     let u_scale = rec.approach_speed().max(1e-3);
-    let states0 = super::record_states(rec);
     let delta_rate: Vec<f64> = (0..n)
         .map(|k| {
             let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
@@ -167,7 +166,49 @@ pub fn smooth(
         delta: &rec.delta,
         delta_rate: delta_rate.clone(),
     };
-    // Measurement noise: given, or the record's own, floored at 1e-6 L and 1e-6 rad.
+    let (channels, sigma) = measurements(rec, opts, lpp, u_scale);
+    // Process noise: white accelerations of density 2 (f a)² L/U.
+    let tl = lpp / u_scale;
+    let a_lin = u_scale * u_scale / lpp;
+    let f = opts.model_error;
+    let q = [
+        2.0 * (f * a_lin).powi(2) * tl,
+        2.0 * (f * a_lin).powi(2) * tl,
+        2.0 * (f * a_lin / lpp).powi(2) * tl,
+    ];
+    let pass = filter(&process, rec, &channels, q, sigma, (lpp, u_scale))?;
+    let (smoothed, gains) = backward(rec, &pass)?;
+    let (rates, rates_sd) = rates(rec, &smoothed, &gains);
+    Ok(Smoothed {
+        id: rec.id.clone(),
+        t: rec.t.clone(),
+        state: smoothed
+            .iter()
+            .map(|(x, _)| [x[0], x[1], x[2], x[3], x[4], x[5]])
+            .collect(),
+        state_sd: smoothed
+            .iter()
+            .map(|(_, p)| std::array::from_fn(|i| p[(i, i)].max(0.0).sqrt()))
+            .collect(),
+        rates,
+        rates_sd,
+        delta: rec.delta.clone(),
+        delta_rate,
+        sigma,
+    })
+}
+
+/// One measured channel: the state component, its samples, its noise sd.
+type Channel = (usize, Vec<f64>, f64);
+
+/// The measured channels and the noise of x0, y0 \[m\] and ψ \[rad\]: given, or the
+/// record's own, floored at 1e-6 L and 1e-6 rad.
+fn measurements(
+    rec: &FreeRecord,
+    opts: &SmootherOptions,
+    lpp: f64,
+    u_scale: f64,
+) -> (Vec<Channel>, [f64; 2]) {
     let sp = opts
         .sigma_position
         .unwrap_or_else(|| noise_sd(&rec.x0).max(noise_sd(&rec.y0)))
@@ -176,7 +217,7 @@ pub fn smooth(
         .sigma_heading
         .unwrap_or_else(|| noise_sd(&rec.psi))
         .max(1e-6);
-    let mut channels: Vec<(usize, Vec<f64>, f64)> = vec![
+    let mut channels: Vec<Channel> = vec![
         (0, rec.x0.clone(), sp),
         (1, rec.y0.clone(), sp),
         (2, rec.psi.clone(), sh),
@@ -187,17 +228,29 @@ pub fn smooth(
             channels.push((k, m.clone(), s));
         }
     }
-    // Process noise: white accelerations of density 2 (f a)² L/U.
-    let tl = lpp / u_scale;
-    let a_lin = u_scale * u_scale / lpp;
-    let q = [
-        2.0 * (opts.model_error * a_lin).powi(2) * tl,
-        2.0 * (opts.model_error * a_lin).powi(2) * tl,
-        2.0 * (opts.model_error * a_lin / lpp).powi(2) * tl,
-    ];
+    (channels, [sp, sh])
+}
+
+/// The forward pass: filtered and predicted states and the step Jacobians.
+struct Pass {
+    filtered: Vec<(V6, M6)>,
+    predicted: Vec<(V6, M6)>,
+    jacobians: Vec<M6>,
+}
+
+/// The extended Kalman filter over the record, from its first state (the rates from
+/// the track) with the measurement noise as its spread.
+fn filter(
+    process: &Process,
+    rec: &FreeRecord,
+    channels: &[Channel],
+    q: [f64; 3],
+    [sp, sh]: [f64; 2],
+    (lpp, u_scale): (f64, f64),
+) -> Result<Pass, FreeError> {
+    let n = rec.len();
     let scale = V6::new(lpp, lpp, 1.0, u_scale, u_scale, u_scale / lpp);
-    // Start: the record's first state, its rates from the track.
-    let s0 = states0[0];
+    let s0 = super::validate::record_states(rec)[0];
     let mut x = V6::new(s0.x0, s0.y0, s0.psi, s0.u, s0.v, s0.r);
     let mut p = M6::from_diagonal(&V6::new(
         sp * sp,
@@ -207,9 +260,11 @@ pub fn smooth(
         (0.05 * u_scale).powi(2),
         (0.05 * u_scale / lpp).powi(2),
     ));
-    let mut filtered = Vec::with_capacity(n);
-    let mut predicted: Vec<(V6, M6)> = Vec::with_capacity(n);
-    let mut jacobians: Vec<M6> = Vec::with_capacity(n);
+    let mut pass = Pass {
+        filtered: Vec::with_capacity(n),
+        predicted: Vec::with_capacity(n),
+        jacobians: Vec::with_capacity(n),
+    };
     for k in 0..n {
         if k > 0 {
             let h = rec.t[k] - rec.t[k - 1];
@@ -225,11 +280,11 @@ pub fn smooth(
             p = f * p * f.transpose() + qd;
             p = 0.5 * (p + p.transpose());
             x = xp;
-            jacobians.push(f);
-            predicted.push((x, p));
+            pass.jacobians.push(f);
+            pass.predicted.push((x, p));
         }
         // Sequential scalar updates (the measurements' noise is independent).
-        for (i, z, s) in &channels {
+        for (i, z, s) in channels {
             let innovation = z[k] - x[*i];
             let si = p[(*i, *i)] + s * s;
             if !(si.is_finite() && si > 0.0) {
@@ -248,15 +303,22 @@ pub fn smooth(
         if !x.iter().all(|v| v.is_finite()) {
             return Err(diverged(rec, k));
         }
-        filtered.push((x, p));
+        pass.filtered.push((x, p));
     }
-    // Rauch–Tung–Striebel, backwards; the lag-one covariances for the rates.
-    let mut smoothed = filtered.clone();
+    Ok(pass)
+}
+
+/// Rauch–Tung–Striebel, backwards: the smoothed states and the smoother gains C_k (for
+/// the lag covariances of the rates).
+#[allow(clippy::type_complexity)]
+fn backward(rec: &FreeRecord, pass: &Pass) -> Result<(Vec<(V6, M6)>, Vec<M6>), FreeError> {
+    let n = pass.filtered.len();
+    let mut smoothed = pass.filtered.clone();
     let mut gains: Vec<M6> = vec![M6::zeros(); n];
     for k in (0..n.saturating_sub(1)).rev() {
-        let (xf, pf) = filtered[k];
-        let (xp, pp) = predicted[k];
-        let f = jacobians[k];
+        let (xf, pf) = pass.filtered[k];
+        let (xp, pp) = pass.predicted[k];
+        let f = pass.jacobians[k];
         let Some(pp_inv) = pp.try_inverse() else {
             return Err(diverged(rec, k));
         };
@@ -267,26 +329,17 @@ pub fn smooth(
         smoothed[k] = (xs, 0.5 * (ps + ps.transpose()));
         gains[k] = c;
     }
-    let mut out = Smoothed {
-        id: rec.id.clone(),
-        t: rec.t.clone(),
-        state: smoothed
-            .iter()
-            .map(|(x, _)| [x[0], x[1], x[2], x[3], x[4], x[5]])
-            .collect(),
-        state_sd: smoothed
-            .iter()
-            .map(|(_, p)| std::array::from_fn(|i| p[(i, i)].max(0.0).sqrt()))
-            .collect(),
-        rates: Vec::with_capacity(n),
-        rates_sd: Vec::with_capacity(n),
-        delta: rec.delta.clone(),
-        delta_rate,
-        sigma: [sp, sh],
-    };
-    // The rates: central differences of the smoothed velocities (second order in the
-    // step; the model enters only through the smoothing), with their spread from the
-    // smoothed covariances and the lag covariances cov(x_b, x_a) = P_b|N Cᵀ_{b−1}⋯Cᵀ_a.
+    Ok((smoothed, gains))
+}
+
+/// The rates: central differences of the smoothed velocities (second order in the
+/// step; the model enters only through the smoothing), with their spread from the
+/// smoothed covariances and the lag covariances cov(x_b, x_a) = P_b|N Cᵀ_{b−1}⋯Cᵀ_a.
+#[allow(clippy::type_complexity)]
+fn rates(rec: &FreeRecord, smoothed: &[(V6, M6)], gains: &[M6]) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let n = smoothed.len();
+    let mut rates = Vec::with_capacity(n);
+    let mut sds = Vec::with_capacity(n);
     for k in 0..n {
         let (ka, kb) = (k.saturating_sub(1), (k + 1).min(n - 1));
         let h = rec.t[kb] - rec.t[ka];
@@ -295,9 +348,8 @@ pub fn smooth(
         for g in gains.iter().take(kb).skip(ka).rev() {
             cross *= g.transpose();
         }
-        out.rates
-            .push(std::array::from_fn(|i| (xb[3 + i] - xa[3 + i]) / h));
-        out.rates_sd.push(std::array::from_fn(|i| {
+        rates.push(std::array::from_fn(|i| (xb[3 + i] - xa[3 + i]) / h));
+        sds.push(std::array::from_fn(|i| {
             let j = 3 + i;
             (pb[(j, j)] + pa[(j, j)] - 2.0 * cross[(j, j)])
                 .max(0.0)
@@ -305,7 +357,7 @@ pub fn smooth(
                 / h
         }));
     }
-    Ok(out)
+    (rates, sds)
 }
 
 fn diverged(rec: &FreeRecord, k: usize) -> FreeError {
@@ -321,7 +373,7 @@ fn diverged(rec: &FreeRecord, k: usize) -> FreeError {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use super::noise_sd;
 
     #[test]
     fn noise_sd_recovers_white_noise_on_a_cubic() {

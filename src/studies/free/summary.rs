@@ -1,7 +1,7 @@
 //! The validation's summary: one row per record and model, as text, Markdown, CSV and
 //! JSON (`summary.json`), with the measured value beside each predicted one.
 
-use super::validate::{RecordValidation, Score, Validation};
+use super::validate::{maneuver_text, RecordValidation, Score, Validation};
 use crate::simulate::output::Measures;
 use crate::simulate::Maneuver;
 use serde_json::{json, Value};
@@ -110,32 +110,6 @@ fn columns(m: &Maneuver) -> &'static [Column] {
     match m {
         Maneuver::ZigZag { .. } => ZIGZAG,
         _ => TURN,
-    }
-}
-
-/// The maneuver as people name it: "20°/5° zig-zag, starboard first".
-pub fn maneuver_text(m: &Maneuver) -> String {
-    let side = |a: f64| if a < 0.0 { "starboard" } else { "port" };
-    match *m {
-        Maneuver::ZigZag { angle, heading } => format!(
-            "{}°/{}° zig-zag, {} first",
-            degrees(angle),
-            degrees(heading),
-            side(angle)
-        ),
-        Maneuver::Turning { angle } => format!("{}° turn to {}", degrees(angle), side(angle)),
-        _ => "a rudder schedule".into(),
-    }
-}
-
-/// An angle in whole degrees where it is within 0.1° of one (a gear's 19.98° for the
-/// ordered 20°), else to 0.1°.
-fn degrees(a: f64) -> String {
-    let d = a.abs().to_degrees();
-    if (d - d.round()).abs() <= 0.1 {
-        crate::core::text::num(d.round())
-    } else {
-        crate::core::text::fixed(d, 1)
     }
 }
 

@@ -2,7 +2,7 @@
 //! own rudder and propeller history from its own approach, at the model's scale, and
 //! measured the same way as the record.
 
-use super::{check_particulars, FreeError};
+use super::error::{approach_warning, check_particulars, FreeError};
 use crate::coefficients::CoefficientFile;
 use crate::ingest::free::{FreeCampaign, FreeRecord, FreeUse};
 use crate::simulate::output::Measures;
@@ -125,6 +125,32 @@ pub fn record_states(rec: &FreeRecord) -> Vec<State> {
         .collect()
 }
 
+/// The maneuver as people name it: "20°/5° zig-zag, starboard first".
+pub fn maneuver_text(m: &Maneuver) -> String {
+    let side = |a: f64| if a < 0.0 { "starboard" } else { "port" };
+    match *m {
+        Maneuver::ZigZag { angle, heading } => format!(
+            "{}°/{}° zig-zag, {} first",
+            degrees(angle),
+            degrees(heading),
+            side(angle)
+        ),
+        Maneuver::Turning { angle } => format!("{}° turn to {}", degrees(angle), side(angle)),
+        _ => "a rudder schedule".into(),
+    }
+}
+
+/// An angle in whole degrees where it is within 0.1° of one (a gear's 19.98° for the
+/// ordered 20°), else to 0.1°.
+fn degrees(a: f64) -> String {
+    let d = a.abs().to_degrees();
+    if (d - d.round()).abs() <= 0.1 {
+        crate::core::text::num(d.round())
+    } else {
+        crate::core::text::fixed(d, 1)
+    }
+}
+
 /// What a record shows, for people (`pmm inspect` on a free-running manifest): its
 /// duration and rate, the maneuver it is read as (turn or zig-zag, angles, first side),
 /// its approach speed and rudder, and its overshoots or turning measures, at its own
@@ -152,7 +178,7 @@ pub fn describe(rec: &FreeRecord) -> Result<Vec<String>, FreeError> {
         ),
         format!(
             "  {}; execute at t = {} s",
-            super::maneuver_text(&maneuver),
+            maneuver_text(&maneuver),
             fixed(m.execute_s, 2)
         ),
         format!(
@@ -363,7 +389,7 @@ fn validate_record(
     let mut scores = Vec::new();
     let mut measured_measures = None;
     for (m, ship) in models.iter().zip(ships) {
-        if let Some(w) = super::approach_warning(rec, lambda, ship.u0, &m.label) {
+        if let Some(w) = approach_warning(rec, lambda, ship.u0, &m.label) {
             warnings.push(w);
         }
         let ship = with_rate_history(ship, &scaled, measured.execute_s);
@@ -409,7 +435,7 @@ fn validate_record(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use super::{at, overshoots, Maneuver, State};
 
     fn state(t: f64, psi: f64) -> State {
         State {

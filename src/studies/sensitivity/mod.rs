@@ -585,12 +585,10 @@ pub fn replaced(
                 m.derivatives.insert(
                     term.clone(),
                     Derivative {
-                        prior: None,
-                        nd: after,
                         si: Some(after * scale),
-                        se: None,
                         from: Some(donor.name.clone()),
                         method: Some("replaced".into()),
+                        ..Derivative::value(after)
                     },
                 );
                 after
