@@ -8,7 +8,7 @@ cd "$(dirname "$0")/../fuzz"
 runs=${1:-1000000}
 secs=${2:-3600}
 shift $(( $# > 2 ? 2 : $# )) || true
-targets=${*:-coefficients manifest openfoam csv starccm cfx tdms mat}
+targets=${*:-coefficients manifest openfoam csv starccm cfx tdms mat free_running}
 mkdir -p corpus/{csv,openfoam,starccm,cfx,manifest,coefficients,tdms,mat}
 cp ../fixtures/tank-pmm/*.tdms ../fixtures/tank-pmm/bad/*.tdms corpus/tdms/
 cp ../fixtures/tank-pmm/*.mat corpus/mat/

@@ -325,6 +325,53 @@ v'''),
 ]
 
 
+NB6 = [
+    ("markdown", """# 6 · From the captive model to the free-running update: the KVLCC2
+
+The MMG model identified from the HMRI component captive tests (`fixtures/kvlcc2/mmg.coefficients.json`) against nine HSVA free-running zig-zags of the model (`fixtures/kvlcc2/free-running.json`, SIMMAN 2008 public data), then the same model updated from those records with the captive model as the prior. Method: `docs/free-running.md`."""),
+    ("code", SETUP),
+    ("markdown", """## The captive, the published and the updated models on the records
+
+Each record is carried to the models' scale (λ = 45.7) and simulated on its own rudder history from its own approach; the overshoots are read off the record and off each model by one rule. The updated model learnt from these same records: its row is in-sample (the leave-one-out below is not)."""),
+    ("code", '''models = ["fixtures/kvlcc2/mmg.coefficients.json", "fixtures/kvlcc2/mmg-published.coefficients.json",
+          "fixtures/kvlcc2/mmg-free.coefficients.json"]
+v = pmm.validate(models, "fixtures/kvlcc2/free-running.json")
+v.summary.select("record", "model", "overshoot1_deg_measured", "overshoot1_deg_predicted",
+                 "overshoot2_deg_measured", "overshoot2_deg_predicted", "rms_psi_deg", "position_error_l")'''),
+    ("code", '''names = ["mmg", "mmg-published", "mmg-free"]
+fig, ax = plt.subplots(figsize=(5.5, 5))
+for i, (model, marker) in enumerate(zip(names, ["o", "s", "^"])):
+    rows = v.summary.filter(pl.col("model") == model)
+    for k, fill in [(1, True), (2, False)]:
+        ax.scatter(rows[f"overshoot{k}_deg_measured"], rows[f"overshoot{k}_deg_predicted"], marker=marker,
+                   color=f"C{i}" if fill else "none", edgecolors=f"C{i}", label=f"{model}, overshoot {k}")
+ax.plot([0, 25], [0, 25], "k-", lw=0.8)
+ax.set(xlabel="measured [deg]", ylabel="predicted [deg]", xlim=(0, 25), ylim=(0, 25),
+       title="HSVA zig-zags: overshoots")
+ax.legend(fontsize=7)
+plt.show()'''),
+    ("markdown", """## The update
+
+An extended Kalman filter with the prior as the process model and the track as the measurements, a Rauch–Tung–Striebel smoother, the force residual of the equations of motion at every sample, and a maximum a posteriori fit. The manifest names what to estimate (the asymmetric terms, the borrowed r terms, R′0) and widens the captive neutral angle's se to 1.5°."""),
+    ("code", '''up = pmm.update_free("fixtures/kvlcc2/free-running.json")
+up.parameters.filter(pl.col("estimated")).select("name", "prior", "prior_se", "posterior", "posterior_se",
+                                                 "shift_prior_sigma", "posterior_over_prior_se")'''),
+    ("markdown", "Each record predicted by the model updated without it, against the captive prior (RMS heading error over the record):"),
+    ("code", '''up.left_out'''),
+    ("markdown", "The smoothed yaw rate and its rate on the 20°/5° zig-zag (model scale), with the smoother's ±2 σ:"),
+    ("code", '''import math
+s = up.smoothed["hsva-zigzag-20-05"]
+deg = 180 / math.pi
+fig, axes = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
+for ax, (col, label) in zip(axes, [("r", "r [deg/s]"), ("rdot", "ṙ [deg/s²]")]):
+    ax.plot(s["t"], s[col] * deg, lw=1)
+    ax.fill_between(s["t"], (s[col] - 2 * s[col + "_sd"]) * deg, (s[col] + 2 * s[col + "_sd"]) * deg, alpha=0.3)
+    ax.set_ylabel(label)
+axes[-1].set_xlabel("t [s]")
+plt.show()'''),
+]
+
+
 def notebook(cells):
     return {
         "cells": [
@@ -352,6 +399,7 @@ NOTEBOOKS = [
     ("03-rank-reduce-turn.ipynb", NB3),
     ("04-cfd-inputs.ipynb", NB4),
     ("05-uncertainty.ipynb", NB5),
+    ("06-free-running.ipynb", NB6),
 ]
 
 

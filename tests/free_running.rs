@@ -611,3 +611,45 @@ fn identify_updates_the_prior_and_writes_its_files() {
     assert!(out.join("free.diagnostics.json").is_file());
     assert!(out.join("smoothed/rec.csv").is_file());
 }
+
+mod robustness {
+    use proptest::prelude::*;
+
+    /// The first 300 lines of the HSVA 20°/5° record.
+    fn seed() -> Vec<u8> {
+        let p = super::common::root().join("../shared/reference/kvlcc2/hsva-free-zigzag-20-05.dat");
+        let bytes = std::fs::read(p).unwrap();
+        let end = bytes
+            .iter()
+            .enumerate()
+            .filter(|(_, &b)| b == b'\n')
+            .nth(300)
+            .map_or(bytes.len(), |(i, _)| i + 1);
+        bytes[..end].to_vec()
+    }
+
+    #[test]
+    fn the_seed_reads() {
+        pmm::front::robustness::free_record(&seed()).unwrap();
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+        /// Bytes overwritten, cut or repeated: an error or a finite record, never a panic.
+        #[test]
+        fn mutated_records_give_an_error_or_finite_channels(
+            ops in proptest::collection::vec((0usize..40_000, any::<u8>(), 0u8..3), 1..12)
+        ) {
+            let mut b = seed();
+            for (at, byte, kind) in ops {
+                let i = at % b.len().max(1);
+                match kind {
+                    0 => b[i] = byte,
+                    1 => b.truncate(i.max(1)),
+                    _ => { let c = b[i]; b.insert(i, c); }
+                }
+            }
+            prop_assert_eq!(pmm::front::robustness::free_record(&b), Ok(()));
+        }
+    }
+}

@@ -650,6 +650,110 @@ fn uncertainty(
     Ok((json(&s.to_json()), s.samples_csv(), s.variance_csv()))
 }
 
+// ---------------------------------------------------------------- free-running
+
+/// A model argument's label: a path's file stem, or the given name.
+fn model_label(m: &ModelArg) -> String {
+    match m {
+        ModelArg::Path(p) => p
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or("model")
+            .trim_end_matches(".json")
+            .trim_end_matches(".coefficients")
+            .to_string(),
+        ModelArg::Text((name, _)) => name.clone(),
+    }
+}
+
+/// `pmm validate MODEL... --free MANIFEST [--out DIR]`: every model (one file each) on
+/// every record; returns (summary.json text, summary.csv text, the warnings).
+#[pyfunction]
+#[pyo3(signature = (models, free, out=None, **options))]
+fn validate(
+    py: Python<'_>,
+    models: Vec<ModelArg>,
+    free: PathBuf,
+    out: Option<PathBuf>,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(String, String, Vec<String>)> {
+    use pmm::studies::free::{FreeModel, ValidationOptions};
+    let campaign = pmm::ingest::read_free_campaign(&free).map_err(|e| raise_all(py, &e))?;
+    let setup = setup_of(py, options)?;
+    let mut list = Vec::new();
+    for m in &models {
+        let files = setup
+            .apply(read_models(py, std::slice::from_ref(m))?)
+            .map_err(py_err(py))?;
+        list.push(FreeModel {
+            label: model_label(m),
+            files,
+        });
+    }
+    let Some(first) = list.first() else {
+        return Err(option_error(py, "give at least one model".into()));
+    };
+    let (_, run) = setup.plan(&first.files).map_err(py_err(py))?;
+    let v = py
+        .detach(|| pmm::studies::free::validate(&list, &campaign, &ValidationOptions { run }))
+        .map_err(py_err(py))?;
+    if let Some(dir) = &out {
+        pmm::present::validation::write(dir, &v, &free, &keywords).map_err(py_err(py))?;
+    }
+    let warnings = v.warnings.iter().map(|w| keywords(w)).collect();
+    Ok((json(&v.to_json()), v.to_csv(), warnings))
+}
+
+/// `pmm identify MANIFEST` on free-running records: the prior updated from them;
+/// returns (the updated coefficient file, the diagnostics, [(record, smoothed CSV)],
+/// the table's lines, the warnings).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn update_free(
+    py: Python<'_>,
+    manifest: PathBuf,
+) -> PyResult<(
+    String,
+    String,
+    Vec<(String, String)>,
+    Vec<String>,
+    Vec<String>,
+)> {
+    use pmm::studies::free::update::{update, UpdateOptions};
+    let c = pmm::ingest::read_free_campaign(&manifest).map_err(|e| raise_all(py, &e))?;
+    let Some(prior_path) = &c.prior else {
+        return Err(option_error(
+            py,
+            format!(
+                "{}: the manifest names no `prior` to update",
+                manifest.display()
+            ),
+        ));
+    };
+    let prior = CoefficientFile::read(prior_path).map_err(py_err(py))?;
+    let opts = UpdateOptions {
+        estimate: c.estimate.clone(),
+        assume_se: c.assume_se,
+        prior_se: c.prior_se.clone(),
+        ..UpdateOptions::default()
+    };
+    let up = py
+        .detach(|| update(&prior, &c.tested, &c.records, &opts))
+        .map_err(py_err(py))?;
+    let smoothed = up
+        .smoothed
+        .iter()
+        .map(|s| (s.id.clone(), pmm::studies::free::smoothed_csv(s)))
+        .collect();
+    Ok((
+        json(&up.file),
+        json(&up.diagnostics()),
+        smoothed,
+        up.lines().iter().map(|l| keywords(l)).collect(),
+        up.warnings.iter().map(|w| keywords(w)).collect(),
+    ))
+}
+
 /// The extension module.
 #[pymodule]
 fn _pmm(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -682,5 +786,7 @@ fn _pmm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sensitivity, m)?)?;
     m.add_function(wrap_pyfunction!(reduce, m)?)?;
     m.add_function(wrap_pyfunction!(uncertainty, m)?)?;
+    m.add_function(wrap_pyfunction!(validate, m)?)?;
+    m.add_function(wrap_pyfunction!(update_free, m)?)?;
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! `pmm validate`: models scored on a set of free-running records.
 
-use crate::cli::{create_dir, exit_status, flag, people, write_file, CliError, Exit, SimArgs};
+use crate::cli::{exit_status, flag, people, CliError, Exit, SimArgs};
 use pmm::studies::free::{validate, FreeModel, ValidationOptions};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -88,60 +88,16 @@ fn write_outputs(
     v: &pmm::studies::free::Validation,
     manifest: &Path,
 ) -> Result<(), CliError> {
-    create_dir(dir)?;
-    let mut json = v.to_json();
-    json["manifest"] = serde_json::json!(manifest.display().to_string());
-    let text = serde_json::to_string_pretty(&json).map_err(|e| flag(e.to_string()))? + "\n";
-    for (name, body) in [
-        ("summary.json", text),
-        ("summary.csv", v.to_csv()),
-        ("summary.md", v.to_markdown()),
-    ] {
-        eprintln!("wrote {}", write_file(dir, name, &body)?.display());
-    }
-    let mut parity = Vec::new();
-    for r in &v.records {
-        let runs: Vec<(&str, &pmm::simulate::Run)> = r
-            .scores
-            .iter()
-            .map(|s| (s.model.as_str(), &s.run))
-            .collect();
-        let title = format!(
-            "{} — {}",
-            r.id,
-            pmm::studies::free::maneuver_text(&r.maneuver)
-        );
-        for p in pmm::present::plot::validation_plots(dir, &r.id, &r.measured, &runs, &title)? {
-            eprintln!("wrote {}", p.display());
-        }
-        for s in &r.scores {
-            for (k, group) in ["first overshoot", "second overshoot"]
-                .into_iter()
-                .enumerate()
-            {
-                let m = r.measured_overshoots.get(k).map(|o| o.0);
-                let p = s.overshoots.get(k).map(|o| o.0);
-                if let (Some(m), Some(p)) = (m, p) {
-                    parity.push(pmm::present::plot::ParityPoint {
-                        model: s.model.clone(),
-                        group: group.into(),
-                        measured: m,
-                        predicted: p,
-                    });
-                }
+    let written = pmm::present::validation::write(dir, v, manifest, &crate::cli::flags).map_err(
+        |e| match e {
+            pmm::present::validation::WriteError::Io { path, source } => {
+                CliError::Write { path, source }
             }
-        }
-    }
-    if !parity.is_empty() {
-        for p in pmm::present::plot::parity_plot(
-            dir,
-            "overshoots-parity",
-            "zig-zag overshoots: measured and predicted",
-            "deg",
-            &parity,
-        )? {
-            eprintln!("wrote {}", p.display());
-        }
+            pmm::present::validation::WriteError::Plot(p) => CliError::from(p),
+        },
+    )?;
+    for p in written {
+        eprintln!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -213,6 +213,36 @@ pub fn manifest(bytes: &[u8]) -> Result<(), Violation> {
     Ok(())
 }
 
+/// Feeds `bytes` as a free-running record of each layout (`hsva`, `csv`, `table`, the
+/// channels in pmm's names, ψ and δ in degrees) to the reader and, when it reads, to
+/// the validation of a small MMG model on it (no write): every channel finite, time
+/// increasing, and the validation an error or finite scores.
+pub fn free_record(bytes: &[u8]) -> Result<(), Violation> {
+    use crate::ingest::free::{read_free_record, FreeFormat, FreeLayout};
+    let s = Scratch::new();
+    let p = s.0.join("r.dat");
+    std::fs::write(&p, bytes).map_err(|e| e.to_string())?;
+    let degrees = FreeLayout {
+        columns: Vec::new(),
+        units: vec![("psi".into(), "deg".into()), ("delta".into(), "deg".into())],
+    };
+    for f in [FreeFormat::Hsva, FreeFormat::Csv, FreeFormat::Table] {
+        let Ok(r) = read_free_record(&p, f, &degrees, "fuzz", 7.0) else {
+            continue;
+        };
+        for c in [&r.t, &r.x0, &r.y0, &r.psi, &r.delta] {
+            finite(c, "free-running channel")?;
+        }
+        if r.t.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(Violation(
+                "the free-running record's time does not increase".into(),
+            ));
+        }
+        let _ = crate::studies::free::describe(&r);
+    }
+    Ok(())
+}
+
 /// Feeds `bytes` as a coefficient file to the reader and, when it reads and has mass,
 /// to a short simulated turn; with a low-speed hull also to a turn from rest and, where
 /// it has the devices, to a crab.

@@ -48,6 +48,11 @@ __all__ = [
     "MotionWarning",
     "SimulationWarning",
     "UncertaintyWarning",
+    "FreeRunningWarning",
+    "Validation",
+    "FreeRunningUpdate",
+    "validate",
+    "update_free",
     "Coefficients",
     "Identification",
     "Simulation",
@@ -97,6 +102,12 @@ class SimulationWarning(PmmWarning):
     valid (``Simulation.valid`` is False) or are extrapolated. ``kind`` is
     ``diverged``, ``envelope`` or ``low-speed`` (the low-speed hull, with its assumed
     drag, carried part of the run)."""
+
+
+class FreeRunningWarning(PmmWarning):
+    """A free-running study's warning: an approach speed off the model's U0, a model
+    not valid on a record, a parameter moved beyond 3 prior σ, an ill-conditioned
+    update."""
 
 
 class UncertaintyWarning(PmmWarning):
@@ -653,3 +664,107 @@ def uncertainty(models: Union[ModelLike, Sequence[ModelLike]] = (), samples: int
     for w in u.warnings:
         _warn(UncertaintyWarning(w, kind="uncertainty"))
     return u
+
+
+# ------------------------------------------------------------------ free-running records
+
+
+class Validation:
+    """Models scored on free-running records (``pmm validate``).
+
+    - ``summary``: one row per record and model: the measured and predicted overshoots
+      (and their times) or turning measures, the RMS heading and yaw-rate errors, the
+      end position error in ship lengths, and whether the run is valid;
+    - ``data``: ``summary.json`` as a dict;
+    - ``warnings``: the warnings (also issued as :class:`FreeRunningWarning`).
+    """
+
+    def __init__(self, text: str, csv: str, warnings: List[str]):
+        self.data: Dict[str, Any] = json.loads(text)
+        self.summary: pl.DataFrame = pl.read_csv(io.StringIO(csv))
+        self.warnings: List[str] = list(warnings)
+        for w in self.warnings:
+            _warn(FreeRunningWarning(w))
+
+    def __repr__(self) -> str:
+        return f"Validation(records={len(self.data['records'])}, models={self.data['models']})"
+
+
+def validate(models: Union[ModelLike, Sequence[ModelLike]], free: PathLike, out: Optional[PathLike] = None,
+             **options: Any) -> Validation:
+    """Scores models (one coefficient file each) on the free-running records of the
+    manifest ``free`` (``pmm validate``): each record simulated on its own rudder
+    history from its approach; with ``out``, the files and figures of
+    ``pmm validate --out``. Simulator keywords as for :func:`simulate`.
+
+    >>> v = pmm.validate("fixtures/kvlcc2/mmg.coefficients.json", "fixtures/kvlcc2/free-running.json")
+    >>> v.summary.height
+    9
+    """
+    text, csv, warnings = _pmm.validate(_model_args(models), os.fspath(free),
+                                        out=None if out is None else os.fspath(out), **options)
+    return Validation(text, csv, warnings)
+
+
+class FreeRunningUpdate:
+    """A model updated from free-running records, the manifest's ``prior`` weighing it
+    (``pmm identify`` on a manifest with ``free_running``).
+
+    - ``model``: the updated coefficient file (:class:`Coefficients`; ``method``
+      ``free-running``, each parameter's ``prior``);
+    - ``parameters``: name, estimated, prior, prior_se, posterior, posterior_se,
+      shift_prior_sigma, posterior_over_prior_se;
+    - ``left_out``: each record predicted by the model updated without it;
+    - ``smoothed``: per record the smoothed states, rates and their sd (a DataFrame);
+    - ``diagnostics``: the diagnostics file as a dict; ``lines``: the printed table.
+    """
+
+    def __init__(self, model: str, diagnostics: str, smoothed: List[Tuple[str, str]], lines: List[str],
+                 warnings: List[str]):
+        self.model = Coefficients(model, label="free-running update")
+        self.diagnostics: Dict[str, Any] = json.loads(diagnostics)
+        rows = self.diagnostics["parameters"]
+        self.parameters: pl.DataFrame = pl.DataFrame(
+            {
+                "name": [r["name"] for r in rows],
+                "estimated": [r["estimated"] for r in rows],
+                "prior": [r["prior"] for r in rows],
+                "prior_se": [r["prior_se"] for r in rows],
+                "posterior": [r["posterior"] for r in rows],
+                "posterior_se": [r["posterior_se"] for r in rows],
+                "shift_prior_sigma": [r.get("shift_prior_sigma") for r in rows],
+                "posterior_over_prior_se": [r.get("posterior_over_prior_se") for r in rows],
+            },
+            schema={"name": pl.String, "estimated": pl.Boolean, "prior": pl.Float64, "prior_se": pl.Float64,
+                    "posterior": pl.Float64, "posterior_se": pl.Float64, "shift_prior_sigma": pl.Float64,
+                    "posterior_over_prior_se": pl.Float64},
+        )
+        loo = self.diagnostics.get("leave_one_out", [])
+        self.left_out: pl.DataFrame = pl.DataFrame(
+            {
+                "record": [r["record"] for r in loo],
+                "prior_rms_psi_deg": [r["prior_rms_psi_deg"] for r in loo],
+                "updated_rms_psi_deg": [r["updated_rms_psi_deg"] for r in loo],
+            },
+            schema={"record": pl.String, "prior_rms_psi_deg": pl.Float64, "updated_rms_psi_deg": pl.Float64},
+        )
+        self.smoothed: Dict[str, pl.DataFrame] = {k: pl.read_csv(io.StringIO(v)) for k, v in smoothed}
+        self.lines: List[str] = list(lines)
+        self.warnings: List[str] = list(warnings)
+        for w in self.warnings:
+            _warn(FreeRunningWarning(w))
+
+    def __repr__(self) -> str:
+        n = int(self.parameters["estimated"].sum())
+        return f"FreeRunningUpdate(estimated={n}, records={len(self.smoothed)})"
+
+
+def update_free(manifest: PathLike) -> FreeRunningUpdate:
+    """Updates the manifest's ``prior`` from its free-running records (an EKF and RTS
+    smoother per record, inverse dynamics, a maximum a posteriori fit).
+
+    >>> up = pmm.update_free("fixtures/kvlcc2/free-running.json")
+    >>> int(up.parameters["estimated"].sum())
+    8
+    """
+    return FreeRunningUpdate(*_pmm.update_free(os.fspath(manifest)))

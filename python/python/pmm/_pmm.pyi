@@ -71,3 +71,12 @@ def uncertainty(
     block: int = 1,
     **options: Any,
 ) -> Tuple[str, str, str]: ...
+def validate(
+    models: Sequence[ModelArg],
+    free: str,
+    out: Optional[str] = None,
+    **options: Any,
+) -> Tuple[str, str, List[str]]: ...
+def update_free(
+    manifest: str,
+) -> Tuple[str, str, List[Tuple[str, str]], List[str], List[str]]: ...

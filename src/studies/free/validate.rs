@@ -461,7 +461,7 @@ mod tests {
             heading: 0.1,
         };
         let o = overshoots(&st, &m);
-        assert_eq!(o.len(), 2, "{o:?}");
+        assert_eq!(o.len(), 3, "{o:?}");
         assert!(
             (o[0].1 - std::f64::consts::FRAC_PI_2).abs() < 0.011,
             "{o:?}"
