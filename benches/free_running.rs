@@ -28,6 +28,7 @@ fn bench(c: &mut Criterion) {
         estimate: campaign.estimate.clone(),
         assume_se: campaign.assume_se,
         prior_se: campaign.prior_se.clone(),
+        output_error: campaign.output_error,
         leave_one_out: false,
         ..UpdateOptions::default()
     };

@@ -173,12 +173,20 @@ fn prior_of(truth: &CoefficientFile, off: &[(&str, f64, f64)]) -> CoefficientFil
 /// updated model) match the truth's accelerations to 1e-3 of their range.
 #[test]
 fn noise_free_smoothed_rates_match_the_truth() {
-    let t = truth();
-    let p = prior(&t);
-    let (recs, runs) = records(&t, None);
-    let truth_model = ShipModel::from_file(&t).unwrap();
+    noise_free(&truth(), &OFF);
+}
+
+#[test]
+fn noise_free_smoothed_rates_match_the_mariner() {
+    noise_free(&mariner(), &MARINER_OFF);
+}
+
+fn noise_free(t: &CoefficientFile, off: &[(&str, f64, f64)]) {
+    let p = prior_of(t, off);
+    let (recs, runs) = records(t, None);
+    let truth_model = ShipModel::from_file(t).unwrap();
     let opts = UpdateOptions {
-        estimate: Some(OFF.iter().map(|o| o.0.to_string()).collect()),
+        estimate: Some(off.iter().map(|o| o.0.to_string()).collect()),
         leave_one_out: false,
         ..Default::default()
     };
@@ -199,10 +207,12 @@ fn noise_free_smoothed_rates_match_the_truth() {
                 }
                 // Nor of a change of sign of the rudder's inflow angle β_R, where the
                 // MMG rudder switches from γ_R− to γ_R+: the true accelerations jump.
-                let mmg = truth_model.mmg.as_ref().unwrap();
                 let b = |j: usize| {
                     let s = &run.states[j];
-                    mmg.beta_r(s.u, s.v, s.r, s.speed()).signum()
+                    truth_model
+                        .mmg
+                        .as_ref()
+                        .map_or(1.0, |m| m.beta_r(s.u, s.v, s.r, s.speed()).signum())
                 };
                 if (k.saturating_sub(3)..(k + 3).min(n - 1)).any(|j| b(j) != b(j + 1)) {
                     continue;
@@ -651,5 +661,43 @@ mod robustness {
             }
             prop_assert_eq!(pmm::front::robustness::free_record(&b), Ok(()));
         }
+    }
+}
+
+/// The output-error refinement on a noisy twin: from the equation-error posterior, the
+/// misfit of the simulated ψ, r, u, v; each chosen parameter within 2 posterior σ of
+/// the truth and much nearer the truth than the prior.
+#[test]
+fn the_output_error_refinement_keeps_the_truth() {
+    let t = truth();
+    let p = prior(&t);
+    let (recs, _) = records(&t, Some(7));
+    let opts = UpdateOptions {
+        estimate: Some(OFF.iter().map(|o| o.0.to_string()).collect()),
+        leave_one_out: false,
+        output_error: true,
+        ..Default::default()
+    };
+    let up = update(&p, &p.ship, &recs, &opts).unwrap();
+    assert!(
+        up.notes
+            .iter()
+            .any(|n| n.contains("refined by output error")),
+        "{:?}",
+        up.notes
+    );
+    for (name, _, _) in OFF {
+        let q = up.parameters.iter().find(|q| q.name == name).unwrap();
+        let truth = value(&t, name);
+        let z = (q.posterior - truth) / q.posterior_se;
+        eprintln!(
+            "{name}: truth {truth}, posterior {} ± {} ({z:.2} σ)",
+            q.posterior, q.posterior_se
+        );
+        assert!(z.abs() <= 2.0, "{name}: {z} posterior σ off");
+        assert!(
+            (q.posterior - truth).abs() < 0.25 * (q.prior - truth).abs(),
+            "{name}"
+        );
     }
 }

@@ -83,7 +83,17 @@ fn every_command_of_the_readme_runs_as_it_says() {
             // The first command: every stage valid.
             (0, "run") => (0, &["report: "]),
             (_, "run") => (4, &["NOT VALID", "report: "]),
+            // On free-running records: the prior updated, the table, leave-one-out.
+            (_, "identify") if args[1].contains("free-running") => (
+                0,
+                &[
+                    "posterior ± se",
+                    "mmg.rudder.neutral_deg",
+                    "leave one record out",
+                ],
+            ),
             (_, "identify") => (0, &["nondimensional derivatives × 1e5", "Yvdot"]),
+            (_, "validate") => (0, &["(measured / predicted)", "hsva-zigzag-20-05"]),
             (_, "inspect") => (0, &["format csv", "periods recorded"]),
             (_, "simulate") => (0, &["tactical diameter", "IMO MSC.137(76)"]),
             (_, "compare") => (

@@ -735,6 +735,7 @@ fn update_free(
         estimate: c.estimate.clone(),
         assume_se: c.assume_se,
         prior_se: c.prior_se.clone(),
+        output_error: c.output_error,
         ..UpdateOptions::default()
     };
     let up = py

@@ -21,6 +21,7 @@ pub fn identify_free(path: &Path, out: Option<&Path>) -> Result<Exit, CliError> 
         estimate: campaign.estimate.clone(),
         assume_se: campaign.assume_se,
         prior_se: campaign.prior_se.clone(),
+        output_error: campaign.output_error,
         ..UpdateOptions::default()
     };
     let up = update(&prior, &campaign.tested, &campaign.records, &opts)

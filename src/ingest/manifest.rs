@@ -128,7 +128,7 @@ pub(super) const TOP_KEYS: &[&str] = &[
     "name", "description", "ship", "reference_speed", "periods", "runs",
     "allow_outside_paths", "model", "rigid_body", "static_table", "channels", "mat_columns",
     // Free-running records and the update's keys (`ingest::free`).
-    "free_running", "prior", "estimate", "assume_se", "prior_se",
+    "free_running", "prior", "estimate", "assume_se", "prior_se", "refine",
 ];
 
 /// The keys of `model`.

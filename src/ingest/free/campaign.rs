@@ -60,6 +60,29 @@ pub fn read_free_campaign(path: &Path) -> Result<super::FreeCampaign, Vec<Ingest
     if !top.errors.is_empty() {
         return Err(top.errors);
     }
+    let (assume_se, prior_se, output_error) = update_keys(&mut top, root);
+    if !top.errors.is_empty() {
+        return Err(top.errors);
+    }
+    Ok(super::FreeCampaign {
+        output_error,
+        path: path.into(),
+        name,
+        assume_se,
+        prior_se,
+        tested: tested.expect("no errors means a ship"),
+        full_scale,
+        records,
+        prior,
+        estimate,
+    })
+}
+
+/// The update's keys: `assume_se`, `prior_se`, `refine` (as output error).
+fn update_keys(
+    top: &mut RunCtx,
+    root: &serde_json::Map<String, serde_json::Value>,
+) -> (Option<f64>, Vec<(String, f64)>, bool) {
     let assume_se = match top.number(root, "assume_se", "") {
         Some(f) if f > 0.0 && f <= 10.0 => Some(f),
         Some(_) => {
@@ -97,18 +120,19 @@ pub fn read_free_campaign(path: &Path) -> Result<super::FreeCampaign, Vec<Ingest
             ),
         }
     }
-    if !top.errors.is_empty() {
-        return Err(top.errors);
-    }
-    Ok(super::FreeCampaign {
-        path: path.into(),
-        name,
-        assume_se,
-        prior_se,
-        tested: tested.expect("no errors means a ship"),
-        full_scale,
-        records,
-        prior,
-        estimate,
-    })
+    let output_error = match root.get("refine") {
+        None => false,
+        Some(v) if v.as_str() == Some("output-error") => true,
+        Some(v) if v.as_str() == Some("equation-error") => false,
+        Some(v) => {
+            top.err(
+                "refine",
+                Some(v),
+                "neither `output-error` nor `equation-error`",
+                "give \"output-error\" to refine the update by the misfit of the simulated records, or leave it out",
+            );
+            false
+        }
+    };
+    (assume_se, prior_se, output_error)
 }

@@ -215,6 +215,8 @@ pub struct FreeCampaign {
     /// the captive se holds only the statistics of one set of tests, not the doubt
     /// about the set-up.
     pub prior_se: Vec<(String, f64)>,
+    /// `refine: "output-error"`: the update refined by output error.
+    pub output_error: bool,
 }
 
 /// True when the manifest at `path` lists free-running records (a top-level

@@ -115,19 +115,31 @@ impl Problem<'_> {
 /// The residuals' weight per axis: 1/σ² reduced by the integrated autocorrelation time
 /// of each axis's residual sequence (per record), and the effective sample numbers.
 pub(super) fn weights(e: &[f64], keep: &[usize], samples: &[Sample]) -> ([f64; 3], [f64; 3]) {
-    let n = keep.len();
-    let mut w = [0.0; 3];
-    let mut eff = [0.0; 3];
-    for c in 0..3 {
-        let x: Vec<f64> = (0..n).map(|i| e[3 * i + c]).collect();
+    let (w, eff) = channel_weights(e, 3, &|i| samples[keep[i]].record);
+    ([w[0], w[1], w[2]], [eff[0], eff[1], eff[2]])
+}
+
+/// The weight of each of `channels` interleaved residual channels (`e[channels·i + c]`,
+/// sample i of record `record_of(i)`): 1/σ² over the integrated autocorrelation time
+/// τ = 1 + 2 Σ ρ_k (within records, summed to the first non-positive lag), and the
+/// effective number of independent samples N/τ.
+pub(super) fn channel_weights(
+    e: &[f64],
+    channels: usize,
+    record_of: &dyn Fn(usize) -> usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let n = e.len() / channels.max(1);
+    let mut w = vec![0.0; channels];
+    let mut eff = vec![0.0; channels];
+    for c in 0..channels {
+        let x: Vec<f64> = (0..n).map(|i| e[channels * i + c]).collect();
         let var = x.iter().map(|v| v * v).sum::<f64>() / n.max(1) as f64;
-        // Autocorrelation within records, summed up to its first non-positive lag.
         let mut tau = 1.0;
         for lag in 1..n.min(400) {
             let mut num = 0.0;
             let mut cnt = 0usize;
             for i in lag..n {
-                if samples[keep[i]].record == samples[keep[i - lag]].record {
+                if record_of(i) == record_of(i - lag) {
                     num += x[i] * x[i - lag];
                     cnt += 1;
                 }

@@ -6,6 +6,7 @@
 
 mod error;
 mod fit;
+mod output_error;
 mod posterior;
 mod report;
 pub mod smoother;

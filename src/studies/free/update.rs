@@ -54,6 +54,9 @@ pub struct UpdateOptions {
     /// Leave-one-record-out validation: each train record predicted by the model
     /// updated without it.
     pub leave_one_out: bool,
+    /// Refine the equation-error posterior by output error (the simulated ψ, r, u, v
+    /// against the measured, over every train record; the same prior).
+    pub output_error: bool,
     /// Threads (0: every core).
     pub threads: usize,
 }
@@ -69,6 +72,7 @@ impl Default for UpdateOptions {
             max_iterations: 40,
             informed: 0.9,
             leave_one_out: true,
+            output_error: false,
             threads: 0,
         }
     }
@@ -408,13 +412,36 @@ pub fn update(
         let chosen = informed(&pb, &keep, &all, opts, &mut notes)?;
         set_free(&mut pb, chosen)?;
     }
-    let (fit, smoothed) = alternate(&mut pb, &keep, &train, stride, opts, &mut notes)?;
-    let cov = fit.hessian.clone().try_inverse().ok_or_else(|| {
+    let (mut fit, smoothed) = alternate(&mut pb, &keep, &train, stride, opts, &mut notes)?;
+    let mut cov = fit.hessian.clone().try_inverse().ok_or_else(|| {
         FreeError::input(
             "the posterior's information matrix is singular",
             "estimate fewer parameters (`estimate`)",
         )
     })?;
+    if opts.output_error {
+        let (_, run) = crate::simulate::setup::Setup::default()
+            .plan(std::slice::from_ref(prior))
+            .map_err(|e| FreeError::input(e.to_string(), "check the prior's steering gear"))?;
+        let initial: Vec<[f64; 3]> = smoothed
+            .iter()
+            .map(|s| [s.state[0][3], s.state[0][4], s.state[0][5]])
+            .collect();
+        let r = super::output_error::refine(
+            &pb,
+            &train,
+            &initial,
+            &run,
+            (stride, opts.max_iterations),
+            &fit.theta,
+        )?;
+        notes.push(format!(
+            "refined by output error (the simulated ψ, r, u, v against the measured, {} iterations): the posterior is the refinement's",
+            r.iterations
+        ));
+        fit.theta = r.theta;
+        cov = r.covariance;
+    }
     let names: Vec<String> = pb.free.iter().map(|&i| dist.names[i].clone()).collect();
     let (condition, correlated) = conditioning(&cov, &names);
     let parameters = table(&pb, &fit.theta, &cov);
