@@ -36,6 +36,17 @@ impl ParameterUpdate {
     }
 }
 
+/// The MMG block's joint covariances without the parameters `names` (blocks left
+/// empty dropped).
+fn without_in_blocks(b: &mut crate::devices::mmg::MmgBlock, names: &[String]) {
+    b.covariance = b
+        .covariance
+        .iter()
+        .map(|c| c.without(names))
+        .filter(|c| !c.names.is_empty())
+        .collect();
+}
+
 pub(super) fn canonical(name: &str) -> String {
     name.parse::<crate::core::terms::Term>()
         .map(|t| t.name())
@@ -78,12 +89,7 @@ pub(super) fn with_prior_se(
         f.covariance = c.restrict(&|n: &str| !names.contains(&canonical(n)));
     }
     if let Some(b) = f.mmg.as_mut() {
-        b.covariance = b
-            .covariance
-            .iter()
-            .map(|c| c.without(&names))
-            .filter(|c| !c.names.is_empty())
-            .collect();
+        without_in_blocks(b, &names);
     }
     Ok(f)
 }
@@ -155,12 +161,7 @@ pub(super) fn updated_file(
         .filter(|&i| !names[i].starts_with("mmg."))
         .collect();
     if let Some(b) = f.mmg.as_mut() {
-        b.covariance = b
-            .covariance
-            .iter()
-            .map(|c| c.without(&names))
-            .filter(|c| !c.names.is_empty())
-            .collect();
+        without_in_blocks(b, &names);
         let mmg: Vec<usize> = (0..names.len())
             .filter(|&i| names[i].starts_with("mmg."))
             .collect();

@@ -366,6 +366,39 @@ fn findings(condition: f64, parameters: &[ParameterUpdate], warnings: &mut Vec<S
     }
 }
 
+/// The output-error refinement of `theta` (from each record's smoothed first state,
+/// the prior's steering gear): the refined θ and covariance, and a note.
+fn by_output_error(
+    pb: &Problem,
+    train: &[FreeRecord],
+    smoothed: &[Smoothed],
+    prior: &CoefficientFile,
+    (stride, opts): (usize, &UpdateOptions),
+    theta: &DVector<f64>,
+    notes: &mut Vec<String>,
+) -> Result<(DVector<f64>, DMatrix<f64>), FreeError> {
+    let (_, run) = crate::simulate::setup::Setup::default()
+        .plan(std::slice::from_ref(prior))
+        .map_err(|e| FreeError::input(e.to_string(), "check the prior's steering gear"))?;
+    let initial: Vec<[f64; 3]> = smoothed
+        .iter()
+        .map(|s| [s.state[0][3], s.state[0][4], s.state[0][5]])
+        .collect();
+    let r = super::output_error::refine(
+        pb,
+        train,
+        &initial,
+        &run,
+        (stride, opts.max_iterations),
+        theta,
+    )?;
+    notes.push(format!(
+        "refined by output error (the simulated ψ, r, u, v against the measured, {} iterations): the posterior is the refinement's",
+        r.iterations
+    ));
+    Ok((r.theta, r.covariance))
+}
+
 /// Updates `prior` from the train records of `records` (carried to the prior's scale).
 ///
 /// # Errors
@@ -420,27 +453,15 @@ pub fn update(
         )
     })?;
     if opts.output_error {
-        let (_, run) = crate::simulate::setup::Setup::default()
-            .plan(std::slice::from_ref(prior))
-            .map_err(|e| FreeError::input(e.to_string(), "check the prior's steering gear"))?;
-        let initial: Vec<[f64; 3]> = smoothed
-            .iter()
-            .map(|s| [s.state[0][3], s.state[0][4], s.state[0][5]])
-            .collect();
-        let r = super::output_error::refine(
+        (fit.theta, cov) = by_output_error(
             &pb,
             &train,
-            &initial,
-            &run,
-            (stride, opts.max_iterations),
+            &smoothed,
+            prior,
+            (stride, opts),
             &fit.theta,
+            &mut notes,
         )?;
-        notes.push(format!(
-            "refined by output error (the simulated ψ, r, u, v against the measured, {} iterations): the posterior is the refinement's",
-            r.iterations
-        ));
-        fit.theta = r.theta;
-        cov = r.covariance;
     }
     let names: Vec<String> = pb.free.iter().map(|&i| dist.names[i].clone()).collect();
     let (condition, correlated) = conditioning(&cov, &names);
