@@ -165,7 +165,9 @@ pub(super) fn prior_block(dist: &Distribution, free: &[usize]) -> Result<DMatrix
     let p = free.len();
     let c = DMatrix::from_fn(p, p, |i, j| dist.covariance[(free[i], free[j])]);
     let sd: Vec<f64> = (0..p).map(|i| c[(i, i)].max(0.0).sqrt()).collect();
-    if let Some(i) = (0..p).find(|&i| !(sd[i] > 0.0)) {
+    // `<= 0.0 || NaN`: a zero, negative or undefined se.
+    if let Some(i) = (0..p).find(|&i| sd[i].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater))
+    {
         return Err(FreeError::input(
             format!("the prior's se of `{}` is zero", dist.names[free[i]]),
             "give every estimated parameter a positive se in the prior (or leave it out of `estimate`)",
@@ -174,7 +176,8 @@ pub(super) fn prior_block(dist: &Distribution, free: &[usize]) -> Result<DMatrix
     let r = DMatrix::from_fn(p, p, |i, j| c[(i, j)] / (sd[i] * sd[j]));
     let eig = r.clone().symmetric_eigen();
     let smallest = eig.eigenvalues.min();
-    if !(smallest > 1e-12 * eig.eigenvalues.max().max(1.0)) {
+    let floor = 1e-12 * eig.eigenvalues.max().max(1.0);
+    if smallest.partial_cmp(&floor) != Some(std::cmp::Ordering::Greater) {
         return Err(FreeError::input(
             format!(
                 "the prior covariance of the estimated parameters is not positive definite (smallest eigenvalue of its correlation matrix {})",

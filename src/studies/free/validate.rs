@@ -96,9 +96,9 @@ pub fn record_states(rec: &FreeRecord) -> Vec<State> {
         let tm = rec.t[a..=b].iter().sum::<f64>() / m;
         let xm = x[a..=b].iter().sum::<f64>() / m;
         let (mut sxy, mut sxx) = (0.0, 0.0);
-        for i in a..=b {
-            sxy += (rec.t[i] - tm) * (x[i] - xm);
-            sxx += (rec.t[i] - tm).powi(2);
+        for (t, xi) in rec.t[a..=b].iter().zip(&x[a..=b]) {
+            sxy += (t - tm) * (xi - xm);
+            sxx += (t - tm).powi(2);
         }
         if sxx > 0.0 {
             sxy / sxx
