@@ -211,8 +211,19 @@ pub(super) fn unit_factor(kind: &str, s: &str) -> Option<f64> {
     }
 }
 
-/// The manifest's JSON text, read and parsed strictly (a key given twice is an error).
-pub(super) fn manifest_json(path: &Path) -> Result<Value, Vec<IngestError>> {
+/// A manifest's top-level object, read and parsed strictly (a key given twice is an
+/// error), and the context its problems go to, every top-level key already checked.
+pub(super) fn manifest_top(
+    path: &Path,
+) -> Result<(Map<String, Value>, RunCtx<'_>), Vec<IngestError>> {
+    let json = |line, column, message| {
+        vec![IngestError::ManifestJson {
+            path: path.into(),
+            line,
+            column,
+            message,
+        }]
+    };
     let text = crate::core::strict::read_text(path).map_err(|source| {
         vec![IngestError::ManifestIo {
             path: path.into(),
@@ -220,33 +231,16 @@ pub(super) fn manifest_json(path: &Path) -> Result<Value, Vec<IngestError>> {
         }]
     })?;
     if let Err(p) = crate::core::strict::no_duplicate_keys(&text) {
-        return Err(vec![IngestError::ManifestJson {
-            path: path.into(),
-            line: p.line,
-            column: p.column,
-            message: p.message,
-        }]);
+        return Err(json(p.line, p.column, p.message));
     }
-    serde_json::from_str(&text).map_err(|e| {
-        vec![IngestError::ManifestJson {
-            path: path.into(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        }]
-    })
-}
-
-/// Reads and validates a manifest. All problems found are returned together.
-pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
-    let root = manifest_json(path)?;
-    let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    let root: Value =
+        serde_json::from_str(&text).map_err(|e| json(e.line(), e.column(), e.to_string()))?;
     let mut top = RunCtx {
         path,
         id: None,
         errors: Vec::new(),
     };
-    let Some(root) = root.as_object() else {
+    let Value::Object(root) = root else {
         top.err(
             "(top level)",
             None,
@@ -255,7 +249,15 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
         );
         return Err(top.errors);
     };
-    top.unknown_keys(root, TOP_KEYS, "");
+    top.unknown_keys(&root, TOP_KEYS, "");
+    Ok((root, top))
+}
+
+/// Reads and validates a manifest. All problems found are returned together.
+pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
+    let (root, mut top) = manifest_top(path)?;
+    let root = &root;
+    let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
     let name = top.string(root, "name").unwrap_or_default();
     let ship = parse_ship(&mut top, root.get("ship"));
     let (tested, full_scale) = parse_model(&mut top, root.get("model"), ship.as_ref());

@@ -1,9 +1,7 @@
 //! A manifest's free-running part read whole: its ship (and `model`), its records, the
 //! `prior` they update and the update's keys (`estimate`, `assume_se`, `prior_se`).
 
-use crate::ingest::manifest::{
-    manifest_json, parse_model, parse_ship, parse_top_options, RunCtx, TOP_KEYS,
-};
+use crate::ingest::manifest::{manifest_top, parse_model, parse_ship, parse_top_options, RunCtx};
 use crate::ingest::IngestError;
 use std::path::Path;
 
@@ -13,23 +11,9 @@ use std::path::Path;
 /// # Errors
 /// Every problem of the manifest and of its records, together.
 pub fn read_free_campaign(path: &Path) -> Result<super::FreeCampaign, Vec<IngestError>> {
-    let root = manifest_json(path)?;
+    let (root, mut top) = manifest_top(path)?;
+    let root = &root;
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
-    let mut top = RunCtx {
-        path,
-        id: None,
-        errors: Vec::new(),
-    };
-    let Some(root) = root.as_object() else {
-        top.err(
-            "(top level)",
-            None,
-            "the manifest must be a JSON object",
-            "see spec §2",
-        );
-        return Err(top.errors);
-    };
-    top.unknown_keys(root, TOP_KEYS, "");
     let name = top.string(root, "name").unwrap_or_default();
     let ship = parse_ship(&mut top, root.get("ship"));
     let (tested, full_scale) = parse_model(&mut top, root.get("model"), ship.as_ref());
