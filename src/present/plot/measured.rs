@@ -7,7 +7,7 @@ use crate::present::plot::{
 use plotters::coord::Shift;
 use plotters::prelude::{
     DashedLineSeries, DrawingArea, DrawingBackend, LineSeries, PathElement, SeriesLabelPosition,
-    BLACK, RED, WHITE,
+    BLACK, WHITE,
 };
 use plotters::style::Color;
 /// A measured run and a simulated one overlaid: `measured-track` (x₀ against y₀, equal
@@ -52,43 +52,11 @@ pub fn measured_plots(
         "t after execute [s]",
         &panels,
     )?;
+    let model = [("simulated (the measured rudder)", simulated)];
     written.extend(svg_and_png!(dir, "measured-track", (900, 900), |area| {
-        draw_overlay_track(&area, measured, simulated, title)
+        draw_models_track(&area, measured, &model, title)
     }));
     Ok(written)
-}
-
-fn draw_overlay_track<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    measured: &crate::simulate::Run,
-    simulated: &crate::simulate::Run,
-    title: &str,
-) -> Result<(), DrawError>
-where
-    DB::ErrorType: 'static,
-{
-    area.fill(&WHITE)?;
-    let pts = |r: &crate::simulate::Run| -> Vec<(f64, f64)> {
-        r.states.iter().map(|s| (s.y0, s.x0)).collect()
-    };
-    let (m, s) = (pts(measured), pts(simulated));
-    let all: Vec<(f64, f64)> = m.iter().chain(&s).copied().collect();
-    let span = all
-        .iter()
-        .map(|p| p.0.abs().max(p.1.abs()))
-        .fold(1.0, f64::max);
-    let mut chart = track_chart(area, &all, 0.05 * span, title)?;
-    chart
-        .draw_series(LineSeries::new(m, BLACK.stroke_width(2)))?
-        .label("measured")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
-    chart
-        .draw_series(DashedLineSeries::new(s, 8, 5, RED.stroke_width(2)))?
-        .label("simulated (the measured rudder)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
-    legend(&mut chart, SeriesLabelPosition::UpperLeft, 14, 0.85)?;
-    area.present()?;
-    Ok(())
 }
 
 /// A measured run beside several models' runs on its rudder history (`pmm validate`):

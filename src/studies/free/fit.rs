@@ -219,6 +219,46 @@ pub(super) fn samples_of(smoothed: &[Smoothed], stride: usize) -> Vec<Sample> {
     out
 }
 
+/// The MAP cost Σ w_c e² + (θ − θ0)ᵀ Σ0⁻¹ (θ − θ0), the residuals' channels
+/// interleaved (`w.len()` of them) and each weighted by its channel's weight.
+pub(super) fn map_cost(pb: &Problem, e: &[f64], theta: &DVector<f64>, w: &[f64]) -> f64 {
+    let data: f64 = e
+        .iter()
+        .enumerate()
+        .map(|(i, v)| w[i % w.len()] * v * v)
+        .sum();
+    let d = theta - &pb.theta0;
+    data + (d.transpose() * &pb.prior_precision * &d)[(0, 0)]
+}
+
+/// The Gauss–Newton normal matrix JᵀWJ + Σ0⁻¹ and gradient JᵀWe + Σ0⁻¹(θ − θ0) of
+/// [`map_cost`] (half of them), W the channels' weights.
+pub(super) fn normal_equations(
+    pb: &Problem,
+    jac: &DMatrix<f64>,
+    e: &[f64],
+    theta: &DVector<f64>,
+    w: &[f64],
+) -> (DMatrix<f64>, DVector<f64>) {
+    let mut jtw = jac.transpose();
+    for i in 0..jtw.ncols() {
+        jtw.column_mut(i).scale_mut(w[i % w.len()]);
+    }
+    let h = &jtw * jac + &pb.prior_precision;
+    let g = &jtw * DVector::from_column_slice(e) + &pb.prior_precision * (theta - &pb.theta0);
+    (h, g)
+}
+
+/// The Levenberg–Marquardt step (Marquardt 1963): (H + λ diag H) δ = −g, None where
+/// that matrix is not positive definite.
+pub(super) fn damped_step(h: &DMatrix<f64>, g: &DVector<f64>, lambda: f64) -> Option<DVector<f64>> {
+    let mut a = h.clone();
+    for i in 0..a.nrows() {
+        a[(i, i)] *= 1.0 + lambda;
+    }
+    a.cholesky().map(|c| c.solve(&(-g)))
+}
+
 pub(super) struct Fit {
     pub(super) theta: DVector<f64>,
     pub(super) hessian: DMatrix<f64>,
@@ -242,34 +282,18 @@ pub(super) fn solve(
     let mut theta = start.clone();
     let mut e = pb.residuals(&theta, keep)?;
     let (mut w, mut eff) = weights(&e, keep, &pb.samples);
-    let cost = |e: &[f64], th: &DVector<f64>, w: &[f64; 3]| -> f64 {
-        let data: f64 = e.iter().enumerate().map(|(i, v)| w[i % 3] * v * v).sum();
-        let d = th - &pb.theta0;
-        data + (d.transpose() * &pb.prior_precision * &d)[(0, 0)]
-    };
+    let cost = |e: &[f64], th: &DVector<f64>, w: &[f64; 3]| map_cost(pb, e, th, w);
     let mut lambda = 1e-3;
     let mut iterations = 0;
-    let mut hessian = pb.prior_precision.clone();
     for outer in 0..3 {
         let mut c0 = cost(&e, &theta, &w);
         for _ in 0..max_iterations {
             iterations += 1;
             let jac = pb.jacobian(&theta, &e, keep, &steps)?;
-            let mut jtw = jac.transpose();
-            for i in 0..jtw.ncols() {
-                jtw.column_mut(i).scale_mut(w[i % 3]);
-            }
-            let h = &jtw * &jac + &pb.prior_precision;
-            let g =
-                &jtw * DVector::from_column_slice(&e) + &pb.prior_precision * (&theta - &pb.theta0);
-            hessian = h.clone();
+            let (h, g) = normal_equations(pb, &jac, &e, &theta, &w);
             let mut improved = false;
             for _ in 0..12 {
-                let mut a = h.clone();
-                for i in 0..p {
-                    a[(i, i)] *= 1.0 + lambda;
-                }
-                let Some(step) = a.cholesky().map(|c| c.solve(&(-&g))) else {
+                let Some(step) = damped_step(&h, &g, lambda) else {
                     lambda *= 10.0;
                     continue;
                 };
@@ -308,11 +332,7 @@ pub(super) fn solve(
     }
     // The Hessian at the final weights.
     let jac = pb.jacobian(&theta, &e, keep, &steps)?;
-    let mut jtw = jac.transpose();
-    for i in 0..jtw.ncols() {
-        jtw.column_mut(i).scale_mut(w[i % 3]);
-    }
-    hessian = &jtw * &jac + &pb.prior_precision + 0.0 * hessian;
+    let (hessian, _) = normal_equations(pb, &jac, &e, &theta, &w);
     let n = keep.len().max(1) as f64;
     let residual_sd = std::array::from_fn(|c| {
         ((0..keep.len()).map(|i| e[3 * i + c].powi(2)).sum::<f64>() / n).sqrt()

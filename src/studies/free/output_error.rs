@@ -8,7 +8,7 @@
 //! fit weighs its forces. A simulation that diverges refuses the step.
 
 use super::error::FreeError;
-use super::fit::{channel_weights, Problem};
+use super::fit::{channel_weights, damped_step, map_cost, normal_equations, Problem};
 use super::validate::{record_states, with_rate_history};
 use crate::ingest::free::FreeRecord;
 use crate::simulate::{simulate, Maneuver, RunOptions, ShipModel, State};
@@ -104,16 +104,6 @@ impl Misfit<'_> {
         channel_weights(e, CHANNELS, &|i| self.record_of[i]).0
     }
 
-    fn cost(&self, e: &[f64], th: &DVector<f64>, w: &[f64]) -> f64 {
-        let data: f64 = e
-            .iter()
-            .enumerate()
-            .map(|(i, v)| w[i % CHANNELS] * v * v)
-            .sum();
-        let d = th - &self.pb.theta0;
-        data + (d.transpose() * &self.pb.prior_precision * &d)[(0, 0)]
-    }
-
     /// Forward differences of 1 % of each prior σ (backward where forward fails).
     fn jacobian(&self, theta: &DVector<f64>, e0: &[f64]) -> DMatrix<f64> {
         let p = theta.len();
@@ -138,16 +128,6 @@ impl Misfit<'_> {
             &|_, _| {},
         );
         DMatrix::from_fn(e0.len(), p, |i, j| cols[j][i])
-    }
-
-    /// JᵀW (the weights per channel) and JᵀWJ + Σ0⁻¹.
-    fn normal(&self, jac: &DMatrix<f64>, w: &[f64]) -> (DMatrix<f64>, DMatrix<f64>) {
-        let mut jtw = jac.transpose();
-        for i in 0..jtw.ncols() {
-            jtw.column_mut(i).scale_mut(w[i % CHANNELS]);
-        }
-        let h = &jtw * jac + &self.pb.prior_precision;
-        (jtw, h)
     }
 }
 
@@ -190,24 +170,23 @@ pub(super) fn refine(
     let mut iterations = 0;
     for _ in 0..max_iterations {
         iterations += 1;
-        let c0 = m.cost(&e, &theta, &w);
-        let (jtw, h) = m.normal(&m.jacobian(&theta, &e), &w);
-        let g = &jtw * DVector::from_column_slice(&e) + &pb.prior_precision * (&theta - &pb.theta0);
+        let c0 = map_cost(pb, &e, &theta, &w);
+        let (h, g) = normal_equations(pb, &m.jacobian(&theta, &e), &e, &theta, &w);
         let mut improved = false;
         for _ in 0..10 {
-            let mut a = h.clone();
-            for i in 0..p {
-                a[(i, i)] *= 1.0 + lambda;
-            }
-            let Some(step) = a.cholesky().map(|c| c.solve(&(-&g))) else {
+            let Some(step) = damped_step(&h, &g, lambda) else {
                 lambda *= 10.0;
                 continue;
             };
             let trial = &theta + &step;
-            match m.residuals(&trial) {
-                Some(et) if m.cost(&et, &trial, &w) < c0 => {
+            let tried = m.residuals(&trial).map(|et| {
+                let ct = map_cost(pb, &et, &trial, &w);
+                (et, ct)
+            });
+            match tried {
+                Some((et, ct)) if ct < c0 => {
                     let small = (0..p).all(|i| step[i].abs() < 1e-3 * m.prior_sd[i]);
-                    improved = !small && (c0 - m.cost(&et, &trial, &w)) / c0 > 1e-8;
+                    improved = !small && (c0 - ct) / c0 > 1e-8;
                     theta = trial;
                     e = et;
                     lambda = (lambda / 3.0).max(1e-9);
@@ -221,7 +200,7 @@ pub(super) fn refine(
         }
         w = m.weights(&e);
     }
-    let (_, h) = m.normal(&m.jacobian(&theta, &e), &w);
+    let (h, _) = normal_equations(pb, &m.jacobian(&theta, &e), &e, &theta, &w);
     let covariance = h.try_inverse().ok_or_else(|| {
         FreeError::input(
             "the output-error refinement's information matrix is singular",
