@@ -375,16 +375,13 @@ fn edit_manifest(path: &std::path::Path, f: impl FnOnce(&mut Value)) {
     std::fs::write(path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
 }
 
-/// `pmm validate` on `manifest` into a fresh `out` under its folder: exit 2, the
-/// message holds `expect`, nothing written.
-fn validate_refuses(manifest: &std::path::Path, expect: &str) {
+/// `pmm ARGS` with `--out` a fresh folder beside `manifest`: exit 2, the message holds
+/// `expect`, nothing written.
+fn refuses(args: &[&std::ffi::OsStr], manifest: &std::path::Path, expect: &str) {
     let out = manifest.parent().unwrap().join("out");
     let a = common::pmm()
         .current_dir(common::root())
-        .arg("validate")
-        .args(MODELS)
-        .arg("--free")
-        .arg(manifest)
+        .args(args)
         .arg("--out")
         .arg(&out)
         .assert()
@@ -392,6 +389,14 @@ fn validate_refuses(manifest: &std::path::Path, expect: &str) {
     let err = common::stderr(&a);
     assert!(err.contains(expect), "expected `{expect}` in: {err}");
     assert!(!out.exists(), "something was written for: {err}");
+}
+
+/// `pmm validate MODELS --free manifest`: refused (see [`refuses`]).
+fn validate_refuses(manifest: &std::path::Path, expect: &str) {
+    let mut args: Vec<&std::ffi::OsStr> = vec!["validate".as_ref()];
+    args.extend(MODELS.iter().map(|m| std::ffi::OsStr::new(m)));
+    args.extend(["--free".as_ref(), manifest.as_os_str()]);
+    refuses(&args, manifest, expect);
 }
 
 #[test]
@@ -505,20 +510,13 @@ fn validate_warns_of_an_approach_speed_off_u0() {
     );
 }
 
-/// `pmm identify` on `manifest`: exit 2, the message holds `expect`, nothing written.
+/// `pmm identify manifest`: refused (see [`refuses`]).
 fn identify_refuses(manifest: &std::path::Path, expect: &str) {
-    let out = manifest.parent().unwrap().join("out");
-    let a = common::pmm()
-        .current_dir(common::root())
-        .arg("identify")
-        .arg(manifest)
-        .arg("--out")
-        .arg(&out)
-        .assert()
-        .code(2);
-    let err = common::stderr(&a);
-    assert!(err.contains(expect), "expected `{expect}` in: {err}");
-    assert!(!out.exists(), "something was written for: {err}");
+    refuses(
+        &["identify".as_ref(), manifest.as_os_str()],
+        manifest,
+        expect,
+    );
 }
 
 fn with_prior(m: &std::path::Path, edit: impl FnOnce(&mut Value)) {
