@@ -394,7 +394,7 @@ fn refuses(args: &[&std::ffi::OsStr], manifest: &std::path::Path, expect: &str) 
 /// `pmm validate MODELS --free manifest`: refused (see [`refuses`]).
 fn validate_refuses(manifest: &std::path::Path, expect: &str) {
     let mut args: Vec<&std::ffi::OsStr> = vec!["validate".as_ref()];
-    args.extend(MODELS.iter().map(|m| std::ffi::OsStr::new(m)));
+    args.extend(MODELS.iter().map(std::ffi::OsStr::new));
     args.extend(["--free".as_ref(), manifest.as_os_str()]);
     refuses(&args, manifest, expect);
 }

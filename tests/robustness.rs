@@ -270,3 +270,189 @@ fn inputs_the_fuzzers_found() {
         Ok(false)
     );
 }
+
+/// Every JSON object in `v` with the key `pmm_unplanned` planted in it, one at a time,
+/// with the object's path for the message.
+fn planted(v: &serde_json::Value) -> Vec<(String, serde_json::Value)> {
+    fn walk(
+        v: &serde_json::Value,
+        path: &str,
+        root: &serde_json::Value,
+        out: &mut Vec<(String, serde_json::Value)>,
+        at: &mut Vec<PathStep>,
+    ) {
+        match v {
+            serde_json::Value::Object(o) => {
+                let mut copy = root.clone();
+                let mut target = &mut copy;
+                for s in at.iter() {
+                    target = match s {
+                        PathStep::Key(k) => &mut target[k.as_str()],
+                        PathStep::Index(i) => &mut target[*i],
+                    };
+                }
+                target
+                    .as_object_mut()
+                    .unwrap()
+                    .insert("pmm_unplanned".into(), serde_json::json!(1));
+                out.push((path.to_string(), copy));
+                for (k, x) in o {
+                    at.push(PathStep::Key(k.clone()));
+                    walk(x, &format!("{path}.{k}"), root, out, at);
+                    at.pop();
+                }
+            }
+            serde_json::Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    at.push(PathStep::Index(i));
+                    walk(x, &format!("{path}[{i}]"), root, out, at);
+                    at.pop();
+                }
+            }
+            _ => {}
+        }
+    }
+    enum PathStep {
+        Key(String),
+        Index(usize),
+    }
+    let mut out = Vec::new();
+    walk(v, "$", v, &mut out, &mut Vec::new());
+    out
+}
+
+/// Every reader of a JSON file refuses a key it does not know, wherever in the file it
+/// is planted (issue 39: `deny_unknown_fields` everywhere a file is read): coefficient
+/// files (hull, MMG, thrusters, tunnel, low-speed, covariance), captive and
+/// free-running manifests, and a network file.
+#[test]
+fn every_json_reader_refuses_an_unknown_key_anywhere() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    // A network file as `pmm thruster train` writes it (a small one, trained briefly).
+    let net = pmm::devices::network::Network {
+        format: pmm::devices::network::NETWORK_FORMAT.into(),
+        inputs: vec!["a".into()],
+        output: "b".into(),
+        input_scaling: vec![pmm::devices::network::Scaling { min: 0.0, max: 1.0 }],
+        output_scaling: pmm::devices::network::Scaling { min: 0.0, max: 1.0 },
+        mlp: pmm::devices::network::Mlp::zeros(&[1, 2, 1]).unwrap(),
+        alpha: 0.1,
+        beta: 1.0,
+        gamma: 1.0,
+    };
+    let net_path = dir.path().join("network.json");
+    std::fs::write(&net_path, serde_json::to_string(&net).unwrap()).unwrap();
+    type Check = fn(&std::path::Path) -> Result<(), String>;
+    let coefficients: Check = |p| {
+        pmm::coefficients::CoefficientFile::read(p)
+            .map(drop)
+            .map_err(|e| e.to_string())
+    };
+    let manifest: Check = |p| {
+        pmm::ingest::read_campaign(p).map(drop).map_err(|v| {
+            v.iter()
+                .map(|e| e.to_string())
+                .collect::<Vec<_>>()
+                .join("\n")
+        })
+    };
+    let free: Check = |p| {
+        pmm::ingest::free::read_free_campaign(p)
+            .map(drop)
+            .map_err(|v| {
+                v.iter()
+                    .map(|e| e.to_string())
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            })
+    };
+    let network: Check = |p| {
+        pmm::devices::network::Network::read(p)
+            .map(drop)
+            .map_err(|e| e.to_string())
+    };
+    let mut files: Vec<(std::path::PathBuf, Check)> = Vec::new();
+    for entry in walk_json(&root.join("fixtures")) {
+        let name = entry.file_name().unwrap().to_string_lossy().to_string();
+        let check = if name.ends_with(".coefficients.json") {
+            coefficients
+        } else if name == "free-running.json" {
+            free
+        } else if name == "campaign.json" {
+            manifest
+        } else {
+            continue;
+        };
+        files.push((entry, check));
+    }
+    files.push((net_path, network));
+    assert!(
+        files.len() >= 20,
+        "the fixtures' JSON files: {}",
+        files.len()
+    );
+    let mut accepted = Vec::new();
+    let mut planted_count = 0;
+    for (path, check) in &files {
+        let text = std::fs::read_to_string(path).unwrap();
+        let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+        // Written beside the original, so that its relative paths still resolve.
+        let folder = path.parent().unwrap();
+        for (at, v) in planted(&value) {
+            planted_count += 1;
+            let copy = tempfile::Builder::new()
+                .prefix(".planted-")
+                .suffix(path.file_name().unwrap().to_str().unwrap())
+                .tempfile_in(if path.starts_with(dir.path()) {
+                    dir.path()
+                } else {
+                    folder
+                })
+                .unwrap();
+            std::fs::write(copy.path(), serde_json::to_string_pretty(&v).unwrap()).unwrap();
+            match check(copy.path()) {
+                Err(message) if message.contains("pmm_unplanned") => {}
+                other => accepted.push(format!(
+                    "{} at {at}: {}",
+                    path.strip_prefix(root).unwrap_or(path).display(),
+                    match other {
+                        Ok(()) => "read as if it were not there".to_string(),
+                        Err(m) => format!("refused without naming the key: {m}"),
+                    }
+                )),
+            }
+        }
+    }
+    assert!(planted_count > 200, "planted {planted_count}");
+    // The two objects whose keys are data, not a schema: a coefficient file's `notes`
+    // (free JSON for people, never read by pmm) and a free-running manifest's
+    // `prior_se` (parameter names, checked against the prior when the update runs:
+    // tests/free_running.rs refuses a name the prior lacks).
+    let by_design = [
+        "fixtures/kvlcc2/free-running.json at $.prior_se: read as if it were not there",
+        "fixtures/mariner/mariner.coefficients.json at $.notes: read as if it were not there",
+        "fixtures/mariner/mariner.coefficients.json at $.notes.ship_nondimensional: read as if it were not there",
+    ];
+    accepted.retain(|a| !by_design.contains(&a.as_str()));
+    assert!(
+        accepted.is_empty(),
+        "{} of {planted_count} planted keys not refused:\n{}",
+        accepted.len(),
+        accepted.join("\n")
+    );
+}
+
+fn walk_json(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(walk_json(&p));
+        } else if p.extension().is_some_and(|x| x == "json") {
+            out.push(p);
+        }
+    }
+    out.sort();
+    out
+}

@@ -19,6 +19,7 @@ use std::f64::consts::PI;
 
 /// Coefficients of one fitted series.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FourierSeries {
     /// Circular frequency ω \[rad/s\].
     pub omega: f64,

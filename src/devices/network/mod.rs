@@ -50,6 +50,7 @@ pub enum NetworkError {
 
 /// Linear map of a variable from \[min, max\] to \[−1, 1\] (MATLAB's `mapminmax`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Scaling {
     /// Value mapped to −1.
     pub min: f64,
@@ -106,6 +107,7 @@ impl Scaling {
 
 /// A multilayer perceptron: tanh hidden layers, a linear output layer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Mlp {
     /// Sizes from input to output, e.g. `[3, 12, 1]`.
     pub sizes: Vec<usize>,
@@ -225,6 +227,7 @@ impl Mlp {
 
 /// The damping of the Levenberg–Marquardt step.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Damping {
     /// λ held constant, every step taken (the Tab. 4.7 example: λ = 20).
     Constant(f64),
@@ -240,6 +243,7 @@ pub enum Damping {
 
 /// Options of Bayesian-regularized training.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TrainOptions {
     /// Iterations (LM steps with a hyperparameter update each).
     pub iterations: usize,
@@ -516,6 +520,7 @@ fn effective_parameters(jac: &DMatrix<f64>, eye: &DMatrix<f64>, alpha: f64, beta
 /// A trained network with its variables' names and normalization, as written to
 /// `network.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Network {
     /// Format tag `pmm-network/1`.
     pub format: String,
