@@ -43,9 +43,9 @@ fn bench(c: &mut Criterion) {
         integrator: Integrator::Adaptive,
         ..rk4.clone()
     };
-    let maneuver = Maneuver::Turning {
+    let maneuver = Maneuver::Turning(pmm::simulate::Turning {
         angle: -35f64.to_radians(),
-    };
+    });
     let models = [
         (
             "mariner",

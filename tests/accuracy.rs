@@ -217,7 +217,9 @@ fn a_scheduled_command_acts_at_its_time_whatever_the_output_step() {
     let files = [root().join("fixtures/mariner/mariner.coefficients.json")];
     let loaded = Setup::default().load(&files).unwrap();
     let model = ShipModel::from_files(&loaded).unwrap();
-    let schedule = Maneuver::Schedule(vec![(0.0, 0.0), (13.37, -0.3), (91.1, 0.2)]);
+    let schedule = Maneuver::Schedule(pmm::simulate::Schedule {
+        commands: vec![(0.0, 0.0), (13.37, -0.3), (91.1, 0.2)],
+    });
     let (_, opts) = Setup::default().plan(&loaded).unwrap();
     let at = |step: f64| {
         let run = simulate(

@@ -33,9 +33,9 @@ fn opts() -> RunOptions {
 
 /// The end of a turning circle at a steady command of `deg` degrees.
 fn turn_end(model: &ShipModel, deg: f64) -> pmm::simulate::Run {
-    let m = Maneuver::Turning {
+    let m = Maneuver::Turning(pmm::simulate::Turning {
         angle: deg.to_radians(),
-    };
+    });
     simulate(model, &m, &opts()).unwrap()
 }
 
@@ -58,9 +58,9 @@ fn devices_without_correctors_are_the_eq_6_18_terms() {
     .unwrap();
     let dev = ShipModel::from_files(&devices(false, None)).unwrap();
     for angle in [0.0f64, -15.0, -30.0] {
-        let m = Maneuver::Turning {
+        let m = Maneuver::Turning(pmm::simulate::Turning {
             angle: angle.to_radians(),
-        };
+        });
         let a = simulate(&terms, &m, &opts()).unwrap();
         let b = simulate(&dev, &m, &opts()).unwrap();
         let (sa, sb) = (a.states.last().unwrap(), b.states.last().unwrap());

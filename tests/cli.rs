@@ -759,7 +759,7 @@ fn a_maneuver_starts_from_the_initial_state_given() {
 fn every_setup_option_is_a_simulate_flag() {
     let a = pmm().args(["simulate", "--help"]).assert().success();
     let help = stdout(&a);
-    for (key, negated) in pmm::front::options::OPTIONS {
+    for &(key, negated) in pmm::front::options::OPTIONS {
         let flag = pmm::front::options::flag_of(key, negated);
         let shown = help
             .split(|c: char| c.is_whitespace() || c == ',' || c == '=')

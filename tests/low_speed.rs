@@ -147,7 +147,7 @@ fn a_side_force_gives_the_steady_crab_speed_of_the_closed_form() {
         let force = setting * f64::abs(setting) * yr;
         let run = simulate(
             &model,
-            &Maneuver::Turning { angle: 0.0 },
+            &Maneuver::Turning(pmm::simulate::Turning { angle: 0.0 }),
             &from_rest(2000.0),
         )
         .unwrap();
@@ -192,7 +192,7 @@ fn above_the_handover_a_low_speed_hull_changes_nothing() {
         trim: true,
         ..from_rest(600.0)
     };
-    let turn = Maneuver::Turning { angle: -0.6 };
+    let turn = Maneuver::Turning(pmm::simulate::Turning { angle: -0.6 });
     let a = simulate(&plain, &turn, &opts).unwrap();
     let b = simulate(&with, &turn, &opts).unwrap();
     assert!(b.states.iter().all(|s| s.u > 3.0));
@@ -214,7 +214,12 @@ fn the_drift_bound_holds_where_the_identified_terms_carry_the_force() {
         initial: Some([1.4, 2.52, 0.0]),
         ..from_rest(10.0)
     };
-    let run = simulate(&model, &Maneuver::Turning { angle: 0.0 }, &opts).unwrap();
+    let run = simulate(
+        &model,
+        &Maneuver::Turning(pmm::simulate::Turning { angle: 0.0 }),
+        &opts,
+    )
+    .unwrap();
     let d = run.validity.diverged.expect("drift beyond 60° at U0");
     assert_eq!(d.kind, pmm::simulate::DivergenceKind::Drift);
 }

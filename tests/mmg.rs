@@ -237,7 +237,12 @@ fn the_published_35_degree_turn_is_reproduced_by_an_independent_integration() {
         // pmm: δ > 0 to port. The paper's δ (to starboard) is −δ.
         let target = -side * 35f64.to_radians();
         let opts = ship_options(0.5, 1200.0, Integrator::Rk4, false);
-        let run = simulate(&model, &Maneuver::Turning { angle: target }, &opts).unwrap();
+        let run = simulate(
+            &model,
+            &Maneuver::Turning(pmm::simulate::Turning { angle: target }),
+            &opts,
+        )
+        .unwrap();
         let ours = turning_metrics(&run, l, u0);
         // The independent integration: RK4 at 0.5 s on (x, y, ψ, u, v, r), the gear
         // moving at 2.34 °/s, the tactical diameter where ψ passes 180°.
@@ -338,9 +343,9 @@ fn port_and_starboard_differ_through_gamma_r() {
         let opts = ship_options(1.0, 900.0, Integrator::Rk4, true);
         let run = simulate(
             &model,
-            &Maneuver::Turning {
+            &Maneuver::Turning(pmm::simulate::Turning {
                 angle: -side * 35f64.to_radians(),
-            },
+            }),
             &opts,
         )
         .unwrap();
@@ -532,9 +537,9 @@ fn mucha_ranks_the_mmg_parameters() {
     use pmm::studies::sensitivity::{rank, RankOptions, Scenario};
     let opts = ship_options(1.0, 1200.0, Integrator::Rk4, true);
     let scenario = Scenario::new(
-        Maneuver::Turning {
+        Maneuver::Turning(pmm::simulate::Turning {
             angle: -35f64.to_radians(),
-        },
+        }),
         opts,
     )
     .unwrap();
@@ -648,16 +653,16 @@ fn the_beta_r_envelope_is_the_exact_one() {
     let model = ShipModel::from_files(std::slice::from_ref(&file)).unwrap();
     let opts = ship_options(0.1, 900.0, Integrator::Adaptive, true);
     let maneuvers = [
-        Maneuver::Turning {
+        Maneuver::Turning(pmm::simulate::Turning {
             angle: -35f64.to_radians(),
-        },
-        Maneuver::Turning {
+        }),
+        Maneuver::Turning(pmm::simulate::Turning {
             angle: 35f64.to_radians(),
-        },
-        Maneuver::ZigZag {
+        }),
+        Maneuver::ZigZag(pmm::simulate::ZigZag {
             angle: 20f64.to_radians(),
             heading: 20f64.to_radians(),
-        },
+        }),
     ];
     let tol = 1e-9 * lo.abs().max(hi.abs()) + 1e-4 * (hi - lo);
     let mut lines = 0;

@@ -77,7 +77,12 @@ fn linear_steady_turn_solves_the_linear_steady_equations() {
         tunnel_commands: Vec::new(),
         initial: None,
     };
-    let run = simulate(&m, &Maneuver::Turning { angle: delta }, &opts).unwrap();
+    let run = simulate(
+        &m,
+        &Maneuver::Turning(pmm::simulate::Turning { angle: delta }),
+        &opts,
+    )
+    .unwrap();
     let last = run.states.last().unwrap();
     assert!(
         (last.v / 5.0 - v_p).abs() < 1e-9 * v_p.abs().max(1e-6),
@@ -302,9 +307,9 @@ fn mariner_measures_do_not_depend_on_the_step() {
         )
     };
     let [a, b] = runs(
-        Maneuver::Turning {
+        Maneuver::Turning(pmm::simulate::Turning {
             angle: -35f64.to_radians(),
-        },
+        }),
         900.0,
     );
     let (ta, tb) = (
@@ -327,10 +332,10 @@ fn mariner_measures_do_not_depend_on_the_step() {
     close(ta.time_90_s.unwrap(), tb.time_90_s.unwrap(), "time to 90°");
     assert!(tb.r_steady_rad_s > 0.0, "negative δ turns to starboard");
     let [a, b] = runs(
-        Maneuver::ZigZag {
+        Maneuver::ZigZag(pmm::simulate::ZigZag {
             angle: -10f64.to_radians(),
             heading: 10f64.to_radians(),
-        },
+        }),
         400.0,
     );
     let (za, zb) = (
@@ -369,12 +374,22 @@ fn turning_to_port_and_starboard_mirror_each_other_without_bias() {
         initial: None,
     };
     let p = turning_metrics(
-        &simulate(&m, &Maneuver::Turning { angle: 0.3 }, &opts).unwrap(),
+        &simulate(
+            &m,
+            &Maneuver::Turning(pmm::simulate::Turning { angle: 0.3 }),
+            &opts,
+        )
+        .unwrap(),
         100.0,
         5.0,
     );
     let s = turning_metrics(
-        &simulate(&m, &Maneuver::Turning { angle: -0.3 }, &opts).unwrap(),
+        &simulate(
+            &m,
+            &Maneuver::Turning(pmm::simulate::Turning { angle: -0.3 }),
+            &opts,
+        )
+        .unwrap(),
         100.0,
         5.0,
     );
@@ -421,7 +436,7 @@ fn maneuver_plots_are_valid_svg_and_png_of_the_expected_size() {
     let (m, rudder) = mariner();
     let run = simulate(
         &m,
-        &Maneuver::Turning { angle: -0.6 },
+        &Maneuver::Turning(pmm::simulate::Turning { angle: -0.6 }),
         &RunOptions {
             step: 0.5,
             duration: 600.0,
@@ -547,10 +562,10 @@ fn a_simulated_run_read_back_as_measured_gives_the_same_measures() {
     )
     .unwrap()])
     .unwrap();
-    let maneuver = Maneuver::ZigZag {
+    let maneuver = Maneuver::ZigZag(pmm::simulate::ZigZag {
         angle: -20f64.to_radians(),
         heading: 20f64.to_radians(),
-    };
+    });
     let opts = RunOptions {
         step: 0.1,
         duration: 600.0,
@@ -575,7 +590,7 @@ fn a_simulated_run_read_back_as_measured_gives_the_same_measures() {
     assert!(m.first_rudder < 0.0);
     let a = output::measure(&model, &maneuver, &opts, &run);
     let b = output::measure(&model, &maneuver, &opts, &m.run);
-    let (za, zb) = (a.zigzag.unwrap(), b.zigzag.unwrap());
+    let (za, zb) = (a.zigzag().unwrap(), b.zigzag().unwrap());
     assert!(za.overshoot1_deg.is_some() && za.overshoot2_deg.is_some());
     for (x, y) in [
         (za.overshoot1_deg, zb.overshoot1_deg),
@@ -586,9 +601,8 @@ fn a_simulated_run_read_back_as_measured_gives_the_same_measures() {
     }
     // Froude scaling: lengths × λ, times × √λ; angles kept.
     let s = read_measured(&p, 4.0).unwrap();
-    let zs = output::measure(&model, &maneuver, &opts, &s.run)
-        .zigzag
-        .unwrap();
+    let zs = output::measure(&model, &maneuver, &opts, &s.run);
+    let zs = zs.zigzag().unwrap();
     assert!((zs.overshoot1_deg.unwrap() - za.overshoot1_deg.unwrap()).abs() < 1e-9);
     assert!(
         (zs.initial_turning_time_s.unwrap() - 2.0 * za.initial_turning_time_s.unwrap()).abs()
@@ -657,7 +671,7 @@ fn the_maneuver_of_a_record_is_found_from_it() {
     )
     .unwrap();
     match m.maneuver() {
-        Maneuver::ZigZag { angle, heading } => {
+        Maneuver::ZigZag(pmm::simulate::ZigZag { angle, heading }) => {
             assert!(
                 (angle.to_degrees() + 20.0).abs() < 0.1,
                 "{}",
@@ -781,9 +795,270 @@ fn the_adaptive_integrator_stops_where_the_mass_matrix_vanishes() {
         tunnel_commands: Vec::new(),
         initial: Some([4.95, 0.0, 0.0]),
     };
-    match simulate(&m, &Maneuver::Turning { angle: 0.0 }, &opts) {
+    match simulate(
+        &m,
+        &Maneuver::Turning(pmm::simulate::Turning { angle: 0.0 }),
+        &opts,
+    ) {
         // (0.0104/x + 0.1) dx = 0.002 (U0/L) dt from x = −0.01 to −0.104: t = 149.5 s.
         Err(SimError::SingularMass { t }) => assert!((t - 149.5).abs() < 0.5, "{t}"),
         other => panic!("expected the singular mass matrix, got {other:?}"),
+    }
+}
+
+/// A naive fixed-step RK4 of M(u, v, r, δ)·(u̇, v̇, ṙ) = F with the rudder at `delta(t)`
+/// (changed instantly), from (u, v, r); returns r at each `at` time. Independent of the
+/// simulator's integrators, its steering gear and its command laws.
+fn naive_r(
+    model: &pmm::simulate::ShipModel,
+    start: [f64; 3],
+    delta: impl Fn(f64) -> f64,
+    at: &[f64],
+    dt: f64,
+) -> Vec<f64> {
+    // The command of the step's start over all its stages: steps land on the command
+    // times, so that none straddles a change.
+    let f = |t: f64, x: [f64; 3]| -> [f64; 3] {
+        let (m, rhs) = model.system(x[0], x[1], x[2], delta(t));
+        let a = m.lu().solve(&rhs).unwrap();
+        [a[0], a[1], a[2]]
+    };
+    let add =
+        |x: [f64; 3], k: [f64; 3], h: f64| [x[0] + h * k[0], x[1] + h * k[1], x[2] + h * k[2]];
+    let (mut t, mut x) = (0.0, start);
+    let mut out = Vec::new();
+    for &end in at {
+        while t < end - 1e-9 {
+            // Never step across a command change: land on the whole multiples of dt.
+            let h = dt.min(end - t);
+            let k1 = f(t, x);
+            let k2 = f(t, add(x, k1, h / 2.0));
+            let k3 = f(t, add(x, k2, h / 2.0));
+            let k4 = f(t, add(x, k3, h));
+            for i in 0..3 {
+                x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+            t += h;
+        }
+        out.push(x[2]);
+    }
+    out
+}
+
+/// Options with an instant steering gear (the naive integration has none).
+fn instant_gear(duration: f64) -> RunOptions {
+    RunOptions {
+        step: 0.5,
+        duration,
+        integrator: Integrator::Adaptive,
+        tolerance: pmm::simulate::Tolerance::default(),
+        trim: true,
+        rudder: Rudder {
+            max_angle: 0.7,
+            max_rate: 1e6,
+            lag: 0.0,
+        },
+        tunnel_commands: Vec::new(),
+        initial: None,
+    }
+}
+
+/// The spiral of the Mariner and of the KVLCC2 (published MMG set and the one
+/// identified from HMRI's captive tests): every settled step away from the neutral
+/// rudder lands on the turn a hand-written RK4 reaches holding that rudder from the
+/// straight course, every reverse-spiral point zeroes X, Y and N, and the loop is where
+/// the models put it (none for the Mariner; a fraction of a degree for the KVLCC2s).
+#[test]
+fn the_spiral_matches_hand_integrated_steady_turns() {
+    use pmm::simulate::{
+        output, simulate, trim, Maneuver, Maneuvering, MeasureSet, ShipModel, Spiral,
+    };
+    for (file, looped) in [
+        ("fixtures/mariner/mariner.coefficients.json", false),
+        ("fixtures/kvlcc2/mmg-published.coefficients.json", true),
+        ("fixtures/kvlcc2/mmg.coefficients.json", true),
+    ] {
+        let f = pmm::coefficients::CoefficientFile::read(&root().join(file)).unwrap();
+        let model = ShipModel::from_file(&f).unwrap();
+        let lu = model.lpp / model.u0;
+        let spiral =
+            Spiral::dieudonne((-20f64).to_radians(), 5f64.to_radians(), 40.0 * lu).unwrap();
+        let o = instant_gear(spiral.duration().unwrap());
+        let maneuver = Maneuver::Spiral(spiral);
+        let run = simulate(&model, &maneuver, &o).unwrap();
+        let m = output::measure(&model, &maneuver, &o, &run);
+        let Some(MeasureSet::Spiral(s)) = &m.set else {
+            panic!("{file}: no spiral measures")
+        };
+        let t = trim(&model).unwrap();
+        let neutral = t.delta.to_degrees();
+        assert_eq!(s.unstable, looped, "{file}: loop {} deg", s.loop_width_deg);
+        assert_eq!(s.loop_width_deg > 0.0, looped, "{file}");
+        if looped {
+            assert!(
+                s.loop_width_deg < 2.0 && s.loop_height_deg_s > 0.0,
+                "{file}: {s:?}"
+            );
+        }
+        let mut checked = 0;
+        for p in s.descending.iter().chain(&s.ascending) {
+            if !p.steady || (p.delta_deg - neutral).abs() < 3.0 {
+                continue;
+            }
+            let d = p.delta_deg.to_radians();
+            let r = naive_r(&model, [t.u, t.v, 0.0], |_| d, &[60.0 * lu], 0.05 * lu)[0];
+            assert!(
+                (r.to_degrees() - p.r_deg_s).abs() <= 2e-3 * p.r_deg_s.abs() + 1e-5,
+                "{file}: δ = {}°: spiral r {} deg/s, hand-integrated {} deg/s",
+                p.delta_deg,
+                p.r_deg_s,
+                r.to_degrees()
+            );
+            checked += 1;
+        }
+        assert!(checked >= 12, "{file}: {checked} steps checked");
+        let q = 0.5 * model.rho * model.u0.powi(2) * model.lpp.powi(2);
+        for p in &s.reverse {
+            let (r, d) = (p.r_deg_s.to_radians(), p.delta_deg.to_radians());
+            let beta = p.drift_deg.to_radians();
+            let speed = p.speed_ratio * model.u0;
+            let (u, v) = (speed * beta.cos(), -speed * beta.sin());
+            let (_, force) = model.system(u, v, r, d);
+            let worst = (force[0] / q)
+                .abs()
+                .max((force[1] / q).abs())
+                .max((force[2] / (q * model.lpp)).abs());
+            assert!(
+                worst < 1e-8,
+                "{file}: steady turn r = {} deg/s leaves {worst}",
+                p.r_deg_s
+            );
+        }
+        // The steady curve spans the r the steps reached, and the figure is written.
+        assert!(s.reverse.len() > 100, "{file}");
+        assert_eq!(m.figures.len(), 1);
+        assert_eq!(m.figures[0].stem, "spiral");
+    }
+}
+
+/// Inside a course-unstable ship's loop the direct spiral keeps the turn it came with:
+/// the same rudder angle turns the ship one way on the way down and the other on the
+/// way back (the KVLCC2's published MMG set, a loop about half a degree wide).
+#[test]
+fn the_spiral_keeps_two_turns_inside_the_loop() {
+    use pmm::simulate::{output, simulate, Maneuver, Maneuvering, MeasureSet, ShipModel, Spiral};
+    let f = pmm::coefficients::CoefficientFile::read(
+        &root().join("fixtures/kvlcc2/mmg-published.coefficients.json"),
+    )
+    .unwrap();
+    let model = ShipModel::from_file(&f).unwrap();
+    let lu = model.lpp / model.u0;
+    let first = output::measure(
+        &model,
+        &Maneuver::Spiral(
+            Spiral::dieudonne((-20f64).to_radians(), 5f64.to_radians(), 40.0 * lu).unwrap(),
+        ),
+        &instant_gear(1.0),
+        &simulate(
+            &model,
+            &Maneuver::Spiral(
+                Spiral::dieudonne((-20f64).to_radians(), 5f64.to_radians(), 40.0 * lu).unwrap(),
+            ),
+            &instant_gear(37.0 * 40.0 * lu),
+        )
+        .unwrap(),
+    );
+    let Some(MeasureSet::Spiral(s)) = &first.set else {
+        panic!()
+    };
+    let inside = s.neutral_deg;
+    let angles: Vec<f64> = [-10.0, -5.0, inside, 5.0, 10.0, 5.0, inside, -5.0, -10.0]
+        .iter()
+        .map(|d: &f64| d.to_radians())
+        .collect();
+    let spiral = Spiral::new(angles, 80.0 * lu);
+    let o = instant_gear(spiral.duration().unwrap());
+    let maneuver = Maneuver::Spiral(spiral);
+    let m = output::measure(
+        &model,
+        &maneuver,
+        &o,
+        &simulate(&model, &maneuver, &o).unwrap(),
+    );
+    let Some(MeasureSet::Spiral(t)) = &m.set else {
+        panic!()
+    };
+    let (down, up) = (t.descending[2], t.ascending[1]);
+    assert_eq!(down.delta_deg, up.delta_deg);
+    assert!(down.steady && up.steady, "{down:?} {up:?}");
+    assert!(
+        down.r_deg_s * up.r_deg_s < 0.0,
+        "one rudder, two turns: {down:?} {up:?}"
+    );
+    assert!(
+        ((down.r_deg_s - up.r_deg_s).abs() - t.loop_height_deg_s).abs() < 0.2 * t.loop_height_deg_s,
+        "the jump {} vs the loop's height {}",
+        (down.r_deg_s - up.r_deg_s).abs(),
+        t.loop_height_deg_s
+    );
+}
+
+/// The pull-out's turn and residual r equal a hand-written RK4 of the same commands
+/// (turn, midships, the other turn, midships), for a course-stable set (the Mariner:
+/// one equilibrium, the same residual both ways) and a course-unstable one (the KVLCC2's
+/// published MMG set: a residual turn kept to one side).
+#[test]
+fn the_pull_out_matches_an_independent_integration() {
+    use pmm::simulate::{output, simulate, Maneuver, MeasureSet, PullOut, ShipModel};
+    for (file, stable) in [
+        ("fixtures/mariner/mariner.coefficients.json", true),
+        ("fixtures/kvlcc2/mmg-published.coefficients.json", false),
+    ] {
+        let f = pmm::coefficients::CoefficientFile::read(&root().join(file)).unwrap();
+        let model = ShipModel::from_file(&f).unwrap();
+        let lu = model.lpp / model.u0;
+        let h = 150.0 * lu;
+        let a = (-20f64).to_radians();
+        let maneuver = Maneuver::PullOut(PullOut::new(a, h));
+        let o = instant_gear(4.0 * h);
+        let run = simulate(&model, &maneuver, &o).unwrap();
+        let m = output::measure(&model, &maneuver, &o, &run);
+        let Some(MeasureSet::PullOut(p)) = &m.set else {
+            panic!("{file}")
+        };
+        assert_eq!(p.stable, stable, "{file}: {p:?}");
+        let t = pmm::simulate::trim(&model).unwrap();
+        let delta = |s: f64| match s {
+            s if s < h => a,
+            s if s < 2.0 * h => 0.0,
+            s if s < 3.0 * h => -a,
+            _ => 0.0,
+        };
+        let r = naive_r(
+            &model,
+            [t.u, t.v, 0.0],
+            delta,
+            &[h, 2.0 * h, 3.0 * h, 4.0 * h],
+            0.02 * lu,
+        );
+        let got = [
+            p.first.r_turn_deg_s,
+            p.first.r_residual_deg_s,
+            p.second.r_turn_deg_s,
+            p.second.r_residual_deg_s,
+        ];
+        for (g, want) in got.iter().zip(&r) {
+            assert!(
+                (g - want.to_degrees()).abs() <= 1e-3 * want.to_degrees().abs() + 1e-5,
+                "{file}: pull-out r {g} deg/s, hand-integrated {} deg/s",
+                want.to_degrees()
+            );
+        }
+        assert!(p.first.settled && p.second.settled, "{file}: {p:?}");
+        if stable {
+            assert_eq!(p.residual_gap_deg_s, 0.0);
+        } else {
+            assert!(p.residual_gap_deg_s > 0.1, "{file}: {p:?}");
+        }
     }
 }

@@ -33,7 +33,7 @@ fn bare() -> CoefficientFile {
 /// azimuth thrusters amidships, 5 minutes from a straight run at U0.
 fn thesis_turn() -> Scenario {
     Scenario {
-        maneuver: Maneuver::Turning { angle: 0.0 },
+        maneuver: Maneuver::Turning(pmm::simulate::Turning { angle: 0.0 }),
         options: RunOptions {
             step: 0.1,
             duration: 300.0,

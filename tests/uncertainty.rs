@@ -43,9 +43,9 @@ fn thrusters() -> CoefficientFile {
 /// A gentle turn (10° of thruster angle, 200 s) that the identified models can do.
 fn turn() -> (Maneuver, RunOptions) {
     (
-        Maneuver::Turning {
+        Maneuver::Turning(pmm::simulate::Turning {
             angle: -10f64.to_radians(),
-        },
+        }),
         RunOptions {
             step: 0.2,
             duration: 200.0,

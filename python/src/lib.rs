@@ -304,6 +304,7 @@ fn one_of<T: Word>(w: &str, bad: &dyn Fn(&str) -> PyErr) -> PyResult<T> {
 fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
     let mut s = Setup::default();
     let Some(kw) = kw else { return Ok(s) };
+    let mut rudder_given = false;
     for (k, v) in kw.iter() {
         let key: String = k.extract()?;
         if v.is_none() {
@@ -329,9 +330,14 @@ fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
             "maneuver" => s.maneuver = one_of(&word()?, &bad)?,
             "side" => s.side = one_of(&word()?, &bad)?,
             "integrator" => s.integrator = one_of(&word()?, &bad)?,
-            "rudder" => s.rudder = num()?,
+            "rudder" => {
+                s.rudder = num()?;
+                rudder_given = true;
+            }
             "heading" => s.heading = Some(num()?),
             "heading_period" => s.heading_period = num()?,
+            "rudder_step" => s.rudder_step = num()?,
+            "hold" => s.hold = Some(num()?),
             "commands" => s.commands = Some(path()?),
             "step" => s.step = num()?,
             "output_step" => s.output_step = Some(num()?),
@@ -380,11 +386,14 @@ fn setup_of(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<Setup> {
                     py,
                     format!(
                         "unknown option `{key}`; the simulator's options are {}",
-                        OPTIONS.map(|(key, _)| key).join(", ")
+                        OPTIONS.iter().map(|(key, _)| *key).collect::<Vec<_>>().join(", ")
                     ),
                 ))
             }
         }
+    }
+    if !rudder_given {
+        s.rudder = s.maneuver.default_rudder();
     }
     Ok(s)
 }

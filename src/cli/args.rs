@@ -29,13 +29,15 @@ pub enum Format {
 /// The maneuver and steering options of `pmm simulate`.
 #[derive(clap::Args)]
 pub struct SimArgs {
-    /// turning (default), zigzag, schedule, or crab (from rest, sideways to --side: the
+    /// turning (default), zigzag, schedule, crab (from rest, sideways to --side: the
     /// azimuth thrusters abeam, the heading held by the tunnel thruster; needs a
-    /// `low_speed` file, e.g. fixtures/osv-sim/low-speed.coefficients.json). With
+    /// `low_speed` file, e.g. fixtures/osv-sim/low-speed.coefficients.json), spiral
+    /// (Dieudonné's steps of δ and the reverse spiral's steady turns) or pullout. With
     /// --measured, the record's maneuver unless this, --rudder or --heading is given.
     #[arg(long, value_parser = word::<ManeuverKind>())]
     pub maneuver: Option<ManeuverKind>,
-    /// Rudder angle [deg] of the turning circle or zig-zag (default 35), to the side of
+    /// Rudder angle [deg] of the turning circle or zig-zag (default 35), the spiral's
+    /// largest step (default 25) or the pull-out's turn (default 20), to the side of
     /// --side; a negative angle turns to the other side (δ > 0 is rudder to port).
     #[arg(long, allow_negative_numbers = true)]
     pub rudder: Option<f64>,
@@ -48,6 +50,13 @@ pub struct SimArgs {
     /// Period [s] of the crab's heading loop (critically damped).
     #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
     pub heading_period: f64,
+    /// The spiral's rudder step [deg]; inside ±step it steps every degree.
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    pub rudder_step: f64,
+    /// How long the spiral holds each angle and the pull-out each phase [s] (default:
+    /// 25 L/U0); the run lasts its steps × this, not --duration.
+    #[arg(long, allow_negative_numbers = true)]
+    pub hold: Option<f64>,
     /// Schedule CSV with columns t [s], delta [deg] (positive to port).
     #[arg(long)]
     pub commands: Option<PathBuf>,
@@ -149,10 +158,16 @@ impl SimArgs {
         use pmm::simulate::setup::Setup;
         Setup {
             maneuver: self.maneuver.unwrap_or(ManeuverKind::Turning),
-            rudder: self.rudder.unwrap_or(35.0),
+            rudder: self.rudder.unwrap_or(
+                self.maneuver
+                    .unwrap_or(ManeuverKind::Turning)
+                    .default_rudder(),
+            ),
             heading: self.heading,
             side: self.side,
             heading_period: self.heading_period,
+            rudder_step: self.rudder_step,
+            hold: self.hold,
             commands: self.commands.clone(),
             step: self.step,
             output_step: self.output_step,

@@ -2,7 +2,6 @@
 
 use crate::cli::args::{load_models, sim_setup, SimArgs};
 use crate::cli::{flag, write_error, CliError, Exit};
-use pmm::simulate::setup::ManeuverKind;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -122,7 +121,7 @@ fn setup(args: &Args) -> Result<pmm::pipeline::PipelineOptions, CliError> {
     }
     let extra = load_models(with, a)?;
     let (maneuver, options) = sim_setup(&extra, a)?;
-    if matches!(a.maneuver, Some(ManeuverKind::ZigZag | ManeuverKind::Crab)) {
+    if !maneuver.logic().measured_as_turn() {
         return Err(flag(
             "the pipeline's reference maneuver is a turning circle: use --maneuver turning",
         ));

@@ -125,6 +125,9 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<E
         for p in pmm::present::plot::maneuver_plots(dir, &run, model.lpp, beam, &title)? {
             eprintln!("wrote {}", p.display());
         }
+        for p in pmm::present::plot::maneuver_figures(dir, &measures.figures, &title)? {
+            eprintln!("wrote {}", p.display());
+        }
     }
     if measures.valid {
         Ok(Exit::Ok)

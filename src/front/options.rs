@@ -29,12 +29,14 @@ pub enum Front {
 /// The simulator's options (`pmm.simulate`'s keywords, `pmm simulate`'s flags), in the
 /// order `pmm simulate --help` lists them: each keyword and whether its flag is the
 /// switch `--no-…` (the keyword set to `False`).
-pub const OPTIONS: [(&str, bool); 25] = [
+pub const OPTIONS: &[(&str, bool)] = &[
     ("maneuver", false),
     ("rudder", false),
     ("heading", false),
     ("heading_period", false),
     ("side", false),
+    ("rudder_step", false),
+    ("hold", false),
     ("commands", false),
     ("step", false),
     ("output_step", false),

@@ -273,17 +273,17 @@ pub fn coefficients(bytes: &[u8]) -> Result<(), Violation> {
         tunnel_commands: Vec::new(),
         initial: None,
     };
-    let turn = crate::simulate::Maneuver::Turning { angle: 0.3 };
+    let turn = crate::simulate::Maneuver::Turning(crate::simulate::Turning { angle: 0.3 });
     let mut runs = vec![(turn.clone(), opts.clone())];
     if model.low_speed.is_some() {
         let rest = crate::simulate::RunOptions {
             initial: Some([0.0, 0.0, 0.0]),
             ..opts.clone()
         };
-        let crab = crate::simulate::Maneuver::Crab {
+        let crab = crate::simulate::Maneuver::Crab(crate::simulate::Crab {
             side: 1.0,
             heading_period_s: 60.0,
-        };
+        });
         runs.extend([(turn, rest), (crab, opts)]);
     }
     for (maneuver, opts) in &runs {

@@ -474,8 +474,7 @@ fn simulate_stage(
             {
                 sim_outputs.push(cx.rel(&p));
             }
-            let m = measures
-                .turning
+            let m = (measures.turning().cloned())
                 .unwrap_or_else(|| turning_metrics(&run, model.lpp, model.u0));
             applied.push((config.clone(), fs));
             Ok((m, run.validity))

@@ -123,7 +123,11 @@ pub struct CrabMetrics {
 }
 
 /// The measures of a crab run toward `side` (+1 starboard).
-pub fn crab_metrics(model: &ShipModel, run: &super::Run, side: f64) -> Option<CrabMetrics> {
+pub fn crab_metrics(
+    model: &ShipModel,
+    run: &crate::simulate::run::Run,
+    side: f64,
+) -> Option<CrabMetrics> {
     let last = run.states.last()?;
     let k = holding_device(model)?;
     let (name, settings) = run.tunnel_settings.get(k)?;

@@ -1,141 +1,20 @@
-//! Maneuvers and their runs: turning circles, zig-zags, command schedules.
+//! Running a maneuver: its command law ([`Steering`]) stepped by the fixed-step
+//! integrators here or the adaptive one (`run_adaptive`), from the trimmed approach.
 
-use crate::simulate::adaptive::{Dense, Tolerance};
 use crate::simulate::crab::CrabHold;
-use crate::simulate::integrate::{step, Integrator, Rudder, Vec7};
+use crate::simulate::integrate::{step, Integrator, Vec7};
+use crate::simulate::maneuvers::{Maneuver, Steering};
 use crate::simulate::model::{ShipModel, State};
+use crate::simulate::run::{Run, RunOptions};
 use crate::simulate::run_adaptive::simulate_adaptive;
 use crate::simulate::trim::{trim, Trim};
 use crate::simulate::validity::{
-    divergence, Divergence, DivergenceKind, EnvelopeTracker, RunValidity, MAX_STEPS,
+    divergence, Divergence, DivergenceKind, EnvelopeTracker, MAX_STEPS,
 };
 use crate::simulate::SimError;
 
-/// A rudder command schedule. Commands are absolute angles (from midships): the trim
-/// only sets the approach; at execute the rudder goes from the trim angle to the command.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Maneuver {
-    /// Step to `angle` \[rad\] at t = 0 and hold (sign as the convention: + to port).
-    Turning {
-        /// Rudder angle \[rad\].
-        angle: f64,
-    },
-    /// Zig-zag: `angle` \[rad\] first, reversed whenever the heading is `heading` \[rad\] off
-    /// the initial course on the side the rudder turns to.
-    ZigZag {
-        /// Rudder angle \[rad\] (sign gives the first side).
-        angle: f64,
-        /// Heading change that triggers each reversal \[rad\].
-        heading: f64,
-    },
-    /// Commands (t \[s\], δ \[rad\]), each held until the next.
-    Schedule(Vec<(f64, f64)>),
-    /// A crab from rest (or `RunOptions::initial`): the azimuth thrusters abeam, a
-    /// tunnel thruster holding the heading (see the `crab` module of the simulator).
-    Crab {
-        /// +1 to starboard, −1 to port.
-        side: f64,
-        /// Period of the heading loop \[s\].
-        heading_period_s: f64,
-    },
-}
-
-/// Options of a run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunOptions {
-    /// Step \[s\].
-    pub step: f64,
-    /// Duration after execute \[s\].
-    pub duration: f64,
-    /// Integrator. With [`Integrator::Adaptive`], `step` is the output step: the
-    /// states are sampled from the dense output at its multiples.
-    pub integrator: Integrator,
-    /// The adaptive integrator's tolerances (unused by the fixed-step ones).
-    pub tolerance: Tolerance,
-    /// Start from the trimmed approach (else u = U0, v = 0, δ = 0).
-    pub trim: bool,
-    /// Steering gear.
-    pub rudder: Rudder,
-    /// Tunnel thruster commands by device name: from each time \[s\] on, its setting
-    /// (fraction of the rate, negative to reverse, 0 off).
-    pub tunnel_commands: Vec<(String, Vec<(f64, f64)>)>,
-    /// The approach (u, v \[m/s\], r \[rad/s\]) to start from instead of the trim or
-    /// u = U0 (a measured record's, say); δ starts at the schedule's first command.
-    pub initial: Option<[f64; 3]>,
-}
-
-/// A simulated maneuver.
-#[derive(Debug, Clone)]
-pub struct Run {
-    /// The states, from execute (t = 0).
-    pub states: Vec<State>,
-    /// The commanded δ at each state.
-    pub commands: Vec<f64>,
-    /// The trim used (None when the run starts untrimmed, `trim: false`).
-    pub trim: Option<Trim>,
-    /// Divergence and envelope checks.
-    pub validity: RunValidity,
-    /// Each tunnel thruster's setting at each state, by device name.
-    pub tunnel_settings: Vec<(String, Vec<f64>)>,
-    /// The adaptive integrator's continuous output (None for the fixed-step ones): the
-    /// measures locate their events on it.
-    pub dense: Option<Dense>,
-    /// Right-hand-side evaluations the run took.
-    pub evaluations: usize,
-}
-
 pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(), SimError> {
-    let finite = |x: f64, what: &str| {
-        if x.is_finite() {
-            Ok(())
-        } else {
-            Err(SimError::Options(format!(
-                "{what} is {}; fix: give a finite angle",
-                crate::core::text::num(x)
-            )))
-        }
-    };
-    let steered = match maneuver {
-        Maneuver::Turning { angle } => {
-            finite(*angle, "the rudder angle")?;
-            *angle != 0.0
-        }
-        Maneuver::ZigZag { angle, heading } => {
-            finite(*angle, "the rudder angle")?;
-            if !(heading.is_finite() && *heading > 0.0) {
-                let value = if heading.is_finite() {
-                    format!("{}°", crate::core::text::num(heading.to_degrees()))
-                } else {
-                    crate::core::text::num(*heading)
-                };
-                return Err(SimError::Options(format!(
-                    "the zig-zag heading change is {value}; fix: give a positive angle"
-                )));
-            }
-            true
-        }
-        Maneuver::Schedule(cmds) => {
-            for (t, d) in cmds {
-                if !t.is_finite() || !d.is_finite() {
-                    return Err(SimError::Options(format!(
-                        "a command at t = {} s is δ = {}; fix: give finite times and angles",
-                        crate::core::text::num(*t),
-                        crate::core::text::num(*d)
-                    )));
-                }
-            }
-            cmds.iter().any(|(_, d)| *d != 0.0)
-        }
-        Maneuver::Crab { side, .. } => {
-            if side.abs() != 1.0 {
-                return Err(SimError::Options(format!(
-                    "the crab's side is {}; fix: +1 to starboard, -1 to port",
-                    crate::core::text::num(*side)
-                )));
-            }
-            false
-        }
-    };
+    let steered = maneuver.logic().check()?;
     if steered && !model.steers() {
         return Err(SimError::Options("the model has no δ term (Yd, Nd, ...) and no steered azimuth thruster, so a rudder command cannot turn it; fix: add the rudder's or the thrusters' coefficient file (e.g. fixtures/osv-sim/thrusters.coefficients.json), or simulate with a rudder angle of 0 (⟨rudder=0⟩)".into()));
     }
@@ -144,7 +23,7 @@ pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(
 
 /// The maneuver's command logic, shared by the fixed-step and the adaptive runs.
 pub(super) struct Course<'a> {
-    pub(super) maneuver: &'a Maneuver,
+    pub(super) steering: Steering<'a>,
     /// The rudder angle at execute: a schedule's command before its first time.
     d0: f64,
     /// The side of the zig-zag's current rudder (+1, −1; 0 for other maneuvers).
@@ -153,12 +32,13 @@ pub(super) struct Course<'a> {
 
 impl<'a> Course<'a> {
     pub(super) fn new(maneuver: &'a Maneuver, d0: f64) -> Self {
-        let zz_sign = match maneuver {
-            Maneuver::ZigZag { angle, .. } => angle.signum(),
+        let steering = maneuver.logic().steering();
+        let zz_sign = match steering {
+            Steering::Reversing { angle, .. } => angle.signum(),
             _ => 0.0,
         };
         Course {
-            maneuver,
+            steering,
             d0,
             zz_sign,
         }
@@ -166,10 +46,10 @@ impl<'a> Course<'a> {
 
     /// The command that holds from time t on.
     pub(super) fn command(&self, t: f64) -> f64 {
-        match self.maneuver {
-            Maneuver::Turning { angle } => *angle,
-            Maneuver::ZigZag { angle, .. } => self.zz_sign * angle.abs(),
-            Maneuver::Schedule(cmds) => {
+        match self.steering {
+            Steering::Hold(angle) => angle,
+            Steering::Reversing { angle, .. } => self.zz_sign * angle.abs(),
+            Steering::Table(cmds) => {
                 let k = cmds.partition_point(|(tc, _)| *tc <= t);
                 if k == 0 {
                     self.d0
@@ -177,16 +57,16 @@ impl<'a> Course<'a> {
                     cmds[k - 1].1
                 }
             }
-            Maneuver::Crab { .. } => 0.0,
+            Steering::Crab { .. } => 0.0,
         }
     }
 
     /// The zig-zag's check g = heading turned − reversal heading (the rudder reverses
     /// where it rises through 0); None for other maneuvers.
     pub(super) fn check(&self) -> Option<impl Fn(&Vec7) -> f64> {
-        match self.maneuver {
-            Maneuver::ZigZag { heading, .. } => {
-                let (sign, heading) = (self.zz_sign, *heading);
+        match self.steering {
+            Steering::Reversing { heading, .. } => {
+                let sign = self.zz_sign;
                 Some(move |y: &Vec7| -sign * y[2] - heading)
             }
             _ => None,
@@ -200,7 +80,7 @@ impl<'a> Course<'a> {
 fn advance(
     model: &ShipModel,
     opts: &RunOptions,
-    maneuver: &Maneuver,
+    steering: Steering,
     s: &State,
     command: f64,
     zz_sign: &mut f64,
@@ -214,26 +94,26 @@ fn advance(
     let mut next = adv(s, command, h)?;
     // A command that changes inside the step changes there: the step is split,
     // so that the maneuver does not depend on the step size.
-    match maneuver {
-        Maneuver::ZigZag { angle, heading } => {
+    match steering {
+        Steering::Reversing { angle, heading } => {
             // Positive δ turns to port (ψ decreases): the rudder is reversed when
             // the heading has gone `heading` to the side the rudder turns to.
             let turned = |st: &State| -*zz_sign * st.psi;
             let (a, b) = (turned(s), turned(&next));
-            if a < *heading && b >= *heading {
+            if a < heading && b >= heading {
                 let w = (heading - a) / (b - a);
                 let mid = adv(s, command, w * h)?;
                 *zz_sign = -*zz_sign;
                 next = adv(&mid, *zz_sign * angle.abs(), (1.0 - w) * h)?;
             }
         }
-        Maneuver::Schedule(cmds) => {
+        Steering::Table(cmds) => {
             if let Some(&(tc, dc)) = cmds.iter().find(|(tc, _)| *tc > s.t && *tc < s.t + h) {
                 let mid = adv(s, command, tc - s.t)?;
                 next = adv(&mid, dc, s.t + h - tc)?;
             }
         }
-        Maneuver::Turning { .. } | Maneuver::Crab { .. } => {}
+        Steering::Hold(_) | Steering::Crab { .. } => {}
     }
     Ok(next)
 }
@@ -241,15 +121,15 @@ fn advance(
 /// The state at execute: the trimmed approach (or u = U0), or `opts.initial`.
 fn start(
     model: &ShipModel,
-    maneuver: &Maneuver,
+    steering: Steering,
     opts: &RunOptions,
     trim: Option<&Trim>,
 ) -> Result<State, SimError> {
     let (u, v, d0) = trim.map_or((model.u0, 0.0, 0.0), |t| (t.u, t.v, t.delta));
-    let (u, v, r, delta) = match (opts.initial, maneuver) {
-        (Some([u, v, r]), Maneuver::Schedule(c)) => (u, v, r, c.first().map_or(0.0, |x| x.1)),
+    let (u, v, r, delta) = match (opts.initial, steering) {
+        (Some([u, v, r]), Steering::Table(c)) => (u, v, r, c.first().map_or(0.0, |x| x.1)),
         (Some([u, v, r]), _) => (u, v, r, d0),
-        (None, Maneuver::Crab { .. }) => (0.0, 0.0, 0.0, 0.0),
+        (None, Steering::Crab { .. }) => (0.0, 0.0, 0.0, 0.0),
         (None, _) => (u, v, 0.0, d0),
     };
     if [u, v, r].iter().any(|x| !x.is_finite()) {
@@ -315,11 +195,12 @@ pub fn simulate(
         &commanded
     };
     // A crab starts at rest, not from the straight course at U0.
-    let crab = match maneuver {
-        Maneuver::Crab {
+    let steering = maneuver.logic().steering();
+    let crab = match steering {
+        Steering::Crab {
             side,
             heading_period_s,
-        } => Some(super::crab::prepare(model, *side, *heading_period_s)?),
+        } => Some(super::crab::prepare(model, side, heading_period_s)?),
         _ => None,
     };
     let trim_state = if opts.trim && crab.is_none() {
@@ -328,7 +209,7 @@ pub fn simulate(
         None
     };
     check_maneuver(model, maneuver)?;
-    let s = start(model, maneuver, opts, trim_state.as_ref())?;
+    let s = start(model, steering, opts, trim_state.as_ref())?;
     if opts.integrator == Integrator::Adaptive {
         return simulate_adaptive(model, crab.as_ref(), maneuver, opts, trim_state, s, n);
     }
@@ -381,7 +262,7 @@ fn simulate_fixed(
         let stepped = advance(
             model,
             opts,
-            maneuver,
+            course.steering,
             &s,
             command,
             &mut course.zz_sign,

@@ -17,8 +17,10 @@
 //! (the first that leaves its initial value by more than 0.5°, traced back to where it
 //! leaves it by more than 0.05°); the run starts there, at the origin, heading 0.
 
-use crate::simulate::maneuver::{simulate, Maneuver, Run, RunOptions};
+use crate::simulate::maneuver::simulate;
+use crate::simulate::maneuvers::Maneuver;
 use crate::simulate::model::{ShipModel, State};
+use crate::simulate::run::{Run, RunOptions};
 use crate::simulate::validity::RunValidity;
 use crate::simulate::{output, SimError};
 use std::path::Path;
@@ -55,13 +57,17 @@ impl Measured {
         let side = self.first_rudder.signum();
         match named {
             None => self.maneuver(),
-            Some(Maneuver::ZigZag { angle, heading }) => Maneuver::ZigZag {
-                angle: side * angle.abs(),
-                heading,
-            },
-            Some(Maneuver::Turning { angle }) => Maneuver::Turning {
-                angle: side * angle.abs(),
-            },
+            Some(Maneuver::ZigZag(crate::simulate::ZigZag { angle, heading })) => {
+                Maneuver::ZigZag(crate::simulate::ZigZag {
+                    angle: side * angle.abs(),
+                    heading,
+                })
+            }
+            Some(Maneuver::Turning(crate::simulate::Turning { angle })) => {
+                Maneuver::Turning(crate::simulate::Turning {
+                    angle: side * angle.abs(),
+                })
+            }
             Some(s) => s,
         }
     }
@@ -110,14 +116,14 @@ impl Measured {
                 (seen * 10.0).round() / 10.0
             }
             .to_radians();
-            Maneuver::ZigZag {
+            Maneuver::ZigZag(crate::simulate::ZigZag {
                 angle: side * largest,
                 heading,
-            }
+            })
         } else {
-            Maneuver::Turning {
+            Maneuver::Turning(crate::simulate::Turning {
                 angle: side * largest,
-            }
+            })
         }
     }
 }
@@ -162,7 +168,11 @@ impl Measured {
         opts.duration = self.run.states.last().map_or(opts.duration, |s| s.t);
         opts.trim = false;
         opts.initial = Some([s0.u, s0.v, s0.r]);
-        let run = simulate(model, &Maneuver::Schedule(schedule), &opts)?;
+        let run = simulate(
+            model,
+            &Maneuver::Schedule(crate::simulate::Schedule { commands: schedule }),
+            &opts,
+        )?;
         let mut measured = output::measure(model, measure_as, &opts, &self.run);
         // A record is not checked against the model's envelope: its lines are measures.
         let checks = self.run.validity.messages().len().min(measured.lines.len());

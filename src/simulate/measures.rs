@@ -3,8 +3,8 @@
 
 use crate::simulate::adaptive::Dense;
 use crate::simulate::integrate::Vec7;
-use crate::simulate::maneuver::Run;
 use crate::simulate::model::State;
+use crate::simulate::run::Run;
 use serde::Serialize;
 
 /// Interpolated time at which `f` (monotone near the crossing) reaches `level`.

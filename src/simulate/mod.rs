@@ -20,10 +20,12 @@ mod compiled;
 pub mod crab;
 mod integrate;
 mod maneuver;
+pub mod maneuvers;
 mod measured;
 mod measures;
 mod model;
 pub mod output;
+mod run;
 mod run_adaptive;
 pub mod schedule;
 pub mod setup;
@@ -33,14 +35,18 @@ mod validity;
 pub use adaptive::{Dense, Tolerance};
 pub use crab::{crab_metrics, CrabMetrics};
 pub use integrate::{step, Integrator, Rudder};
-pub use maneuver::{simulate, Maneuver, Run, RunOptions};
+pub use maneuver::simulate;
+pub use maneuvers::{
+    Crab, Maneuver, Maneuvering, MeasureSet, PullOut, Schedule, Spiral, Turning, ZigZag,
+};
 pub use measured::{read_measured, read_measured_with, Beside, Measured, RecordColumns};
 pub use measures::{
     imo_overshoot1_10, imo_overshoot2_10, imo_turning, imo_zigzag, turning_metrics, zigzag_metrics,
     Criterion, TurningMetrics, ZigZagMetrics,
 };
 pub use model::{ShipModel, State, ThrusterState};
-pub use trim::{trim, Trim};
+pub use run::{Run, RunOptions};
+pub use trim::{steady, trim, Trim};
 pub use validity::{
     Divergence, DivergenceKind, Excursion, RunValidity, MAX_DRIFT_DEG, MAX_SPEED_RATIO, MAX_STEPS,
 };

@@ -16,24 +16,23 @@ use serde::Serialize;
 use serde_json::{json, Map, Value};
 use std::path::{Path, PathBuf};
 
+use super::maneuvers::{Figure, MeasureSet, Steering};
 use super::{
-    imo_turning, imo_zigzag, turning_metrics, zigzag_metrics, Criterion, Integrator, Maneuver, Run,
-    RunOptions, ShipModel, TurningMetrics, ZigZagMetrics,
+    CrabMetrics, Criterion, Integrator, Maneuver, Run, RunOptions, ShipModel, TurningMetrics,
+    ZigZagMetrics,
 };
 use crate::coefficients::{write_atomic, ThrusterMode};
-use crate::core::text::{fixed, opt};
+use crate::core::text::fixed;
 
 /// The measures of a run and how to tell them to people.
 #[derive(Debug, Clone)]
 pub struct Measures {
     /// `metrics.json` (an object).
     pub metrics: Value,
-    /// Turning measures (turning circles and schedules).
-    pub turning: Option<TurningMetrics>,
-    /// Zig-zag measures.
-    pub zigzag: Option<ZigZagMetrics>,
-    /// Crab measures.
-    pub crab: Option<super::CrabMetrics>,
+    /// The maneuver's measures (None when the run gives none).
+    pub set: Option<MeasureSet>,
+    /// The figures the maneuver is read by, beyond the track and the histories.
+    pub figures: Vec<Figure>,
     /// IMO criteria (empty when the run diverged: not judged).
     pub criteria: Vec<Criterion>,
     /// Lines for people: validity findings first, then the measures.
@@ -45,31 +44,32 @@ pub struct Measures {
 /// The maneuver in words, with the sign convention: "turning circle, δ = −30° (to
 /// starboard; δ > 0 is rudder to port)".
 pub fn describe(maneuver: &Maneuver) -> String {
-    let side = |a: f64| if a > 0.0 { "to port" } else { "to starboard" };
-    match maneuver {
-        Maneuver::Turning { angle } => format!(
-            "turning circle, δ = {}° ({}; δ > 0 is rudder to port)",
-            crate::core::text::num(angle.to_degrees()),
-            side(*angle)
-        ),
-        Maneuver::ZigZag { angle, heading } => format!(
-            "{}°/{}° zig-zag, first rudder {} (δ = {}°; δ > 0 is to port)",
-            crate::core::text::num(angle.abs().to_degrees()),
-            crate::core::text::num(heading.to_degrees()),
-            side(*angle),
-            crate::core::text::num(angle.to_degrees())
-        ),
-        Maneuver::Schedule(c) => {
-            format!("rudder schedule of {} commands (δ > 0 is to port)", c.len())
+    maneuver.logic().describe()
+}
+
+impl Measures {
+    /// The turning measures (turning circles and schedules).
+    pub fn turning(&self) -> Option<&TurningMetrics> {
+        match &self.set {
+            Some(MeasureSet::Turning(t)) => Some(t),
+            _ => None,
         }
-        Maneuver::Crab {
-            side,
-            heading_period_s,
-        } => format!(
-            "crab to {} from rest (heading held by the tunnel thruster, {} s loop)",
-            if *side > 0.0 { "starboard" } else { "port" },
-            crate::core::text::num(*heading_period_s)
-        ),
+    }
+
+    /// The zig-zag measures.
+    pub fn zigzag(&self) -> Option<&ZigZagMetrics> {
+        match &self.set {
+            Some(MeasureSet::ZigZag(z)) => Some(z),
+            _ => None,
+        }
+    }
+
+    /// The crab measures.
+    pub fn crab(&self) -> Option<&CrabMetrics> {
+        match &self.set {
+            Some(MeasureSet::Crab(c)) => Some(c),
+            _ => None,
+        }
     }
 }
 
@@ -116,14 +116,8 @@ fn no_nulls(v: Value) -> Value {
 /// metrics.json): what `metrics.json`'s `measured` object holds.
 pub fn measures_only(m: &Measures) -> Value {
     let mut o = Map::new();
-    if let Some(t) = &m.turning {
-        insert_all(&mut o, t);
-    }
-    if let Some(z) = &m.zigzag {
-        insert_all(&mut o, z);
-    }
-    if let Some(c) = &m.crab {
-        insert_all(&mut o, c);
+    if let Some(set) = &m.set {
+        insert_all(&mut o, set);
     }
     no_nulls(Value::Object(o))
 }
@@ -134,54 +128,17 @@ pub fn measure(model: &ShipModel, maneuver: &Maneuver, opts: &RunOptions, run: &
     let mut lines = run.validity.messages();
     let valid = run.validity.is_valid();
     header(maneuver, opts, run, &mut m, &mut lines);
-    let l_over_v = model.lpp / model.u0;
-    let not_valid = if valid {
-        ""
-    } else {
-        " (not valid: the run diverged)"
-    };
-    let mut crab = None;
-    let (turning, zigzag, mut criteria) = match maneuver {
-        Maneuver::Crab { side, .. } => {
-            crab = super::crab_metrics(model, run, *side);
-            if let Some(c) = &crab {
-                insert_all(&mut m, c);
-                lines.push(crab_line(c, valid));
-            }
-            (None, None, Vec::new())
-        }
-        Maneuver::Turning { .. } | Maneuver::Schedule(_) => {
-            let t = turning_metrics(run, model.lpp, model.u0);
-            insert_all(&mut m, &t);
-            lines.push(format!(
-                "advance {} m, transfer {} m, tactical diameter {} m, steady turning diameter {} m, drift {}°, U/U0 {}{not_valid}",
-                opt(t.advance_m, 1),
-                opt(t.transfer_m, 1),
-                opt(t.tactical_diameter_m, 1),
-                opt(Some(t.turning_diameter_m).filter(|x| x.is_finite()), 1),
-                fixed(t.drift_deg, 2),
-                fixed(t.speed_ratio, 3)
-            ));
-            let c = if matches!(maneuver, Maneuver::Turning { .. }) {
-                imo_turning(&t)
-            } else {
-                Vec::new()
-            };
-            (Some(t), None, c)
-        }
-        Maneuver::ZigZag { angle, heading } => {
-            let z = zigzag_metrics(run, *angle, *heading, model.lpp);
-            insert_all(&mut m, &z);
-            lines.push(format!(
-                "first overshoot {}°, second overshoot {}°, initial turning time {} s{not_valid}",
-                opt(z.overshoot1_deg, 2),
-                opt(z.overshoot2_deg, 2),
-                opt(z.initial_turning_time_s, 1)
-            ));
-            let c = imo_zigzag(&z, angle.abs().to_degrees(), heading.to_degrees(), l_over_v);
-            (None, Some(z), c)
-        }
-    };
+    let logic = maneuver.logic();
+    let measured = logic.measure(model, run);
+    if let Some(set) = &measured.set {
+        insert_all(&mut m, set);
+    }
+    lines.extend(measured.lines);
+    if !measured.warnings.is_empty() {
+        m.insert("warnings".into(), json!(measured.warnings));
+        lines.extend(measured.warnings);
+    }
+    let mut criteria: Vec<Criterion> = measured.criteria;
     if valid {
         for c in &criteria {
             lines.push(format!(
@@ -200,17 +157,20 @@ pub fn measure(model: &ShipModel, maneuver: &Maneuver, opts: &RunOptions, run: &
         );
     }
     m.insert("imo".into(), json!(criteria));
-    match maneuver {
-        Maneuver::Crab { side, .. } => {
-            thrusters_at_end(&super::crab::abeam(model, *side), run, &mut m, &mut lines)
+    match logic.steering() {
+        Steering::Crab { side, .. } => {
+            thrusters_at_end(&super::crab::abeam(model, side), run, &mut m, &mut lines)
         }
         _ => thrusters_at_end(model, run, &mut m, &mut lines),
     }
+    let figures = measured
+        .set
+        .as_ref()
+        .map_or_else(Vec::new, |set| logic.figures(set, run));
     Measures {
         metrics: no_nulls(Value::Object(m)),
-        turning,
-        zigzag,
-        crab,
+        set: measured.set,
+        figures,
         criteria,
         lines,
         valid,
@@ -227,15 +187,7 @@ fn header(
     lines: &mut Vec<String>,
 ) {
     let valid = run.validity.is_valid();
-    m.insert(
-        "maneuver".into(),
-        json!(match maneuver {
-            Maneuver::Turning { .. } => "turning",
-            Maneuver::ZigZag { .. } => "zigzag",
-            Maneuver::Schedule(_) => "schedule",
-            Maneuver::Crab { .. } => "crab",
-        }),
-    );
+    m.insert("maneuver".into(), json!(maneuver.logic().word()));
     m.insert("description".into(), json!(describe(maneuver)));
     m.insert("step_s".into(), json!(opts.step));
     m.insert("integrator".into(), json!(integrator_name(opts.integrator)));
@@ -275,31 +227,6 @@ fn header(
     if let Some(l) = &run.validity.low_speed {
         m.insert("low_speed".into(), json!(l));
     }
-}
-
-/// A crab's measures, for people.
-fn crab_line(c: &super::CrabMetrics, valid: bool) -> String {
-    let mut line = format!(
-        "crab: sway {} m/s at the end{} (90 % of it at {} s), {} m sideways and {} m ahead; heading within {}° ({}° at the end); {} at {} at the end, {} at most, at its limit {} % of the run",
-        fixed(c.crab_speed_m_s, 3),
-        if c.steady { ", steady" } else { ", not yet steady: run longer" },
-        opt(c.rise_time_s, 1),
-        fixed(c.sideways_m, 1),
-        fixed(c.ahead_m, 1),
-        fixed(c.heading_max_deg.abs(), 2),
-        fixed(c.heading_end_deg, 2),
-        c.hold_device,
-        fixed(c.hold_setting_end, 3),
-        fixed(c.hold_setting_max, 3),
-        fixed(c.hold_saturated_share * 100.0, 0)
-    );
-    if c.hold_saturated_share > 0.0 {
-        line.push_str(": there it could not hold the heading");
-    }
-    if !valid {
-        line.push_str(" (not valid: the run diverged)");
-    }
-    line
 }
 
 /// Each azimuth thruster's state at the end of the run: a line for people and the

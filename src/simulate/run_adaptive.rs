@@ -15,8 +15,10 @@
 use crate::simulate::adaptive::{attempt, factor, first_step, root_on, Dense, Segment, Tolerance};
 use crate::simulate::crab::{continuous, held_accelerations, CrabHold};
 use crate::simulate::integrate::{Rudder, Vec7};
-use crate::simulate::maneuver::{Course, Maneuver, Run, RunOptions};
+use crate::simulate::maneuver::Course;
+use crate::simulate::maneuvers::{Maneuver, Steering};
 use crate::simulate::model::{ShipModel, State};
+use crate::simulate::run::{Run, RunOptions};
 use crate::simulate::trim::Trim;
 use crate::simulate::validity::{
     divergence, Divergence, DivergenceKind, EnvelopeTracker, MAX_STEPS,
@@ -189,10 +191,11 @@ fn state(t: f64, y: &Vec7) -> State {
 
 /// The times, after 0 and before `end`, where a command changes (the schedule's
 /// rudder, the tunnel thrusters', the propeller's), sorted.
-fn breakpoints(model: &ShipModel, maneuver: &Maneuver, end: f64) -> Vec<f64> {
+fn breakpoints(model: &ShipModel, steering: Steering, end: f64) -> Vec<f64> {
     let mut out = model.command_times();
-    if let Maneuver::Schedule(cmds) = maneuver {
-        out.extend(cmds.iter().map(|c| c.0));
+    match steering {
+        Steering::Table(cmds) => out.extend(cmds.iter().map(|c| c.0)),
+        Steering::Hold(_) | Steering::Reversing { .. } | Steering::Crab { .. } => {}
     }
     out.retain(|t| *t > 0.0 && *t < end);
     out.sort_by(f64::total_cmp);
@@ -406,7 +409,7 @@ fn integrate(
     let (l, u0) = (model.lpp, model.u0.abs().max(1e-9));
     let h_out = opts.step;
     let end = n as f64 * h_out;
-    let breaks = breakpoints(model, course.maneuver, end);
+    let breaks = breakpoints(model, course.steering, end);
     let y: Vec7 = [0.0, 0.0, 0.0, start.u, start.v, start.r, start.delta];
     let command = course.command(0.0);
     let mut st = Stepper {

@@ -21,6 +21,29 @@ pub enum ManeuverKind {
     /// A crab from rest to `side`, the heading held by a tunnel thruster (see
     /// [`super::crab`]).
     Crab,
+    /// A spiral: Dieudonné's steps of δ from `rudder` on `side` to the other side and
+    /// back, every `rudder_step`, each held `hold`; with the reverse spiral's steady
+    /// turns.
+    Spiral,
+    /// A pull-out: the turn at `rudder` to `side`, then midships, then the same to the
+    /// other side, each phase `hold` long.
+    PullOut,
+}
+
+impl ManeuverKind {
+    /// The rudder angle \[deg\] a set-up without one uses: 35° (the IMO turning
+    /// circle's largest rudder), 25° for the spiral's largest step, 20° for the pull-out
+    /// (MSC/Circ.1053's "about 20°").
+    pub fn default_rudder(self) -> f64 {
+        match self {
+            ManeuverKind::Spiral => 25.0,
+            ManeuverKind::PullOut => 20.0,
+            ManeuverKind::Turning
+            | ManeuverKind::ZigZag
+            | ManeuverKind::Schedule
+            | ManeuverKind::Crab => 35.0,
+        }
+    }
 }
 
 /// The side of a turn (of the first rudder of a zig-zag).
@@ -39,7 +62,7 @@ pub enum Side {
 /// use pmm::simulate::setup::{ManeuverKind, Word};
 /// assert_eq!(ManeuverKind::from_word("zigzag"), Some(ManeuverKind::ZigZag));
 /// assert_eq!(ManeuverKind::Crab.word(), "crab");
-/// assert_eq!(ManeuverKind::choices(), "turning, zigzag, schedule or crab");
+/// assert_eq!(ManeuverKind::choices(), "turning, zigzag, schedule, crab, spiral or pullout");
 /// ```
 pub trait Word: Copy + PartialEq + 'static {
     /// Every value with its word.
@@ -77,6 +100,8 @@ impl Word for ManeuverKind {
         ("zigzag", ManeuverKind::ZigZag),
         ("schedule", ManeuverKind::Schedule),
         ("crab", ManeuverKind::Crab),
+        ("spiral", ManeuverKind::Spiral),
+        ("pullout", ManeuverKind::PullOut),
     ];
 }
 
@@ -109,6 +134,11 @@ pub struct Setup {
     pub side: Side,
     /// Period of the crab's heading loop \[s\].
     pub heading_period: f64,
+    /// The spiral's rudder step \[deg\] (default 5; every degree inside ±step).
+    pub rudder_step: f64,
+    /// How long the spiral holds each rudder angle and the pull-out each phase \[s\]
+    /// (default: 25 L/U0, the time a ship takes to sail 25 of its lengths).
+    pub hold: Option<f64>,
     /// Schedule CSV (columns t \[s\], delta \[deg\], and one per tunnel thruster).
     pub commands: Option<PathBuf>,
     /// Time step \[s\] of RK4 or Euler; the output step of the adaptive integrator
@@ -160,6 +190,8 @@ impl Default for Setup {
             heading: None,
             side: Side::Starboard,
             heading_period: 60.0,
+            rudder_step: 5.0,
+            hold: None,
             commands: None,
             step: 0.1,
             output_step: None,
@@ -359,6 +391,23 @@ impl Setup {
 }
 
 impl Setup {
+    /// The spiral's and the pull-out's hold \[s\]: the set-up's, else 25 L/U0 of the
+    /// first file.
+    fn hold_s(&self, files: &[CoefficientFile]) -> Result<f64, SetupError> {
+        let hold = match (self.hold, files.first()) {
+            (Some(h), _) => h,
+            (None, Some(f)) => 25.0 * f.ship.lpp / f.reference_speed,
+            (None, None) => 300.0,
+        };
+        if !(hold.is_finite() && hold > 0.0) {
+            return Err(flag(format!(
+                "{}: give a positive time in seconds",
+                crate::core::text::option_is("hold", crate::core::text::num(hold))
+            )));
+        }
+        Ok(hold)
+    }
+
     /// The maneuver and run options that the set-up gives for these files (the steering
     /// gear from the files where the set-up leaves it open).
     pub fn plan(&self, files: &[CoefficientFile]) -> Result<(Maneuver, RunOptions), SetupError> {
@@ -382,11 +431,11 @@ impl Setup {
         let angle = self.signed_angle();
         let mut tunnel_commands = tunnel_flags(&self.tunnel)?;
         let maneuver = match self.maneuver {
-            ManeuverKind::Turning => Maneuver::Turning { angle },
-            ManeuverKind::ZigZag => Maneuver::ZigZag {
+            ManeuverKind::Turning => Maneuver::Turning(crate::simulate::Turning { angle }),
+            ManeuverKind::ZigZag => Maneuver::ZigZag(crate::simulate::ZigZag {
                 angle,
                 heading: self.heading.unwrap_or(self.rudder).to_radians(),
-            },
+            }),
             ManeuverKind::Schedule => {
                 let p = self.commands.as_ref().ok_or_else(|| {
                     flag(format!(
@@ -401,15 +450,23 @@ impl Setup {
                     .collect();
                 let (rudder, devices) = schedule::read_schedule_with(p, &devices)?;
                 tunnel_commands.extend(devices);
-                Maneuver::Schedule(rudder)
+                Maneuver::Schedule(super::Schedule { commands: rudder })
             }
-            ManeuverKind::Crab => Maneuver::Crab {
+            ManeuverKind::Spiral => Maneuver::Spiral(super::Spiral::dieudonne(
+                angle,
+                self.rudder_step.to_radians(),
+                self.hold_s(files)?,
+            )?),
+            ManeuverKind::PullOut => {
+                Maneuver::PullOut(super::PullOut::new(angle, self.hold_s(files)?))
+            }
+            ManeuverKind::Crab => Maneuver::Crab(crate::simulate::Crab {
                 side: match self.side {
                     Side::Starboard => 1.0,
                     Side::Port => -1.0,
                 },
                 heading_period_s: self.heading_period,
-            },
+            }),
         };
         let step = match (self.integrator, self.output_step) {
             (_, None) => self.step,
@@ -424,7 +481,8 @@ impl Setup {
         };
         let opts = RunOptions {
             step,
-            duration: self.duration,
+            // The spiral's steps and the pull-out's phases fix its length.
+            duration: maneuver.logic().duration().unwrap_or(self.duration),
             integrator: self.integrator,
             tolerance: self.tolerance,
             trim: !self.no_trim,

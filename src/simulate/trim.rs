@@ -22,14 +22,28 @@ pub struct Trim {
 
 /// Newton on the 3×3 system F(u, v, δ) = 0 at r = 0 (IMO MSC.137(76): a steady approach
 /// with zero yaw rate), from u = U0, v = 0, δ = 0.
+///
+/// # Errors
+/// [`SimError::NoTrim`] when Newton meets a singular Jacobian, leaves the physical
+/// range (u ≤ 0, |δ| > 1 rad) or does not converge in 50 iterations.
 pub fn trim(model: &ShipModel) -> Result<Trim, SimError> {
+    steady(model, 0.0, [model.u0, 0.0, 0.0])
+}
+
+/// The steady turn at yaw rate `r` \[rad/s\]: Newton on F(u, v, δ) = 0 (every
+/// acceleration zero) from `start` (u, v \[m/s\], δ \[rad\]); r = 0 is the
+/// straight-course [`trim`]. The reverse spiral (Bech) is this at a ladder of r.
+///
+/// # Errors
+/// As [`trim`].
+pub fn steady(model: &ShipModel, r: f64, start: [f64; 3]) -> Result<Trim, SimError> {
     let q = 0.5 * model.rho * model.u0 * model.u0 * model.lpp * model.lpp;
     let norm = [q, q, q * model.lpp];
     let resid = |x: &Vector3<f64>| -> Vector3<f64> {
-        let (_, f) = model.system(x[0], x[1], 0.0, x[2]);
+        let (_, f) = model.system(x[0], x[1], r, x[2]);
         Vector3::new(f[0] / norm[0], f[1] / norm[1], f[2] / norm[2])
     };
-    let mut x = Vector3::new(model.u0, 0.0, 0.0);
+    let mut x = Vector3::from(start);
     let scales = [model.u0, model.u0, 1.0];
     for it in 0..50 {
         let f0 = resid(&x);

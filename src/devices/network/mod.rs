@@ -25,9 +25,11 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
 mod ensemble;
+mod file;
 pub use ensemble::{
     split_rows, train_ensemble, Ensemble, EnsembleOptions, Member, Mse, Role, SplitProblem,
 };
+pub use file::{Network, NETWORK_FORMAT};
 
 /// Errors of network training and use.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -515,86 +517,6 @@ fn effective_parameters(jac: &DMatrix<f64>, eye: &DMatrix<f64>, alpha: f64, beta
         .or_else(|| h.try_inverse().map(|m| m.trace()))
         .unwrap_or(0.0);
     (l as f64 - 2.0 * alpha * tr).clamp(0.0, l as f64)
-}
-
-/// A trained network with its variables' names and normalization, as written to
-/// `network.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Network {
-    /// Format tag `pmm-network/1`.
-    pub format: String,
-    /// Input column names.
-    pub inputs: Vec<String>,
-    /// Output column name.
-    pub output: String,
-    /// Input normalizations.
-    pub input_scaling: Vec<Scaling>,
-    /// Output normalization.
-    pub output_scaling: Scaling,
-    /// The network on normalized variables.
-    pub mlp: Mlp,
-    /// Final α, β, γ.
-    pub alpha: f64,
-    /// β.
-    pub beta: f64,
-    /// γ.
-    pub gamma: f64,
-}
-
-/// Weights and biases of a network of these layer sizes, Σ (nᵢ + 1) nᵢ₊₁; `None` on
-/// overflow.
-fn parameter_count(sizes: &[usize]) -> Option<usize> {
-    sizes.windows(2).try_fold(0usize, |acc, w| {
-        acc.checked_add(w[0].checked_add(1)?.checked_mul(w[1])?)
-    })
-}
-
-/// The format tag of a network file.
-pub const NETWORK_FORMAT: &str = "pmm-network/1";
-
-impl Network {
-    /// Reads a `network.json` written by `pmm thruster train`: strict JSON (no duplicate
-    /// or unknown keys), the format tag, and inputs, scalings and layers that agree.
-    pub fn read(path: &std::path::Path) -> Result<Self, NetworkError> {
-        let file = |message: String| NetworkError::File {
-            path: path.display().to_string(),
-            message,
-        };
-        let text = crate::core::strict::read_text(path)
-            .map_err(|e| file(format!("cannot read: {}", crate::core::strict::io_text(&e))))?;
-        let net: Network = crate::core::strict::from_str(&text)
-            .map_err(|e| file(format!("not a network file: {e}")))?;
-        if net.format != NETWORK_FORMAT
-            || net.inputs.len() != net.input_scaling.len()
-            || net.mlp.sizes.first() != Some(&net.inputs.len())
-            || net.mlp.sizes.last() != Some(&1)
-            || net.mlp.sizes.contains(&0)
-            || Some(net.mlp.weights.len()) != parameter_count(&net.mlp.sizes)
-        {
-            return Err(file(format!(
-                "not a {NETWORK_FORMAT} file with consistent inputs, scalings and layers"
-            )));
-        }
-        let finite = |s: &Scaling| s.min.is_finite() && s.max.is_finite();
-        if net.mlp.weights.iter().any(|w| !w.is_finite())
-            || !net.input_scaling.iter().all(finite)
-            || !finite(&net.output_scaling)
-        {
-            return Err(file("a weight or a scaling is not a finite number".into()));
-        }
-        Ok(net)
-    }
-
-    /// Prediction for one row of raw inputs.
-    pub fn predict(&self, x: &[f64]) -> f64 {
-        let z: Vec<f64> = x
-            .iter()
-            .zip(&self.input_scaling)
-            .map(|(v, s)| s.forward(*v))
-            .collect();
-        self.output_scaling.inverse(self.mlp.forward(&z)[0])
-    }
 }
 
 #[cfg(test)]

@@ -260,7 +260,7 @@ where
         (yr.start, yr.end),
         style::legend_size(&["tactical diameter: 1000 m"; 3], 15.0, (800.0, 800.0)),
     );
-    legend(&mut chart, position(corner), 15, 0.8)?;
+    legend(&mut chart, style::position(corner), 15, 0.8)?;
     area.present()?;
     Ok(())
 }
@@ -484,16 +484,6 @@ fn color(i: usize) -> RGBColor {
     [BLUE, RED, BLACK, RGBColor(0, 140, 0)][i % 4]
 }
 
-/// The legend position of a corner.
-fn position(c: Corner) -> SeriesLabelPosition {
-    match c {
-        Corner::UpperRight => SeriesLabelPosition::UpperRight,
-        Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
-        Corner::LowerRight => SeriesLabelPosition::LowerRight,
-        Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
-    }
-}
-
 /// The widest tick label of an axis over a range \[characters\].
 fn tick_chars(axis: &Axis, lo: f64, hi: f64, ticks: usize) -> usize {
     let step = style::nice_step(lo, hi, ticks);
@@ -656,7 +646,7 @@ where
             }
         }
         if !labels.is_empty() {
-            legend(&mut chart, position(corner), 13, 0.85)?;
+            legend(&mut chart, style::position(corner), 13, 0.85)?;
         }
     }
     area.present()?;
@@ -785,13 +775,14 @@ pub fn bar_chart(
 
 // After `svg_and_png!`, which they use.
 mod bands;
+mod figures;
 mod measured;
 mod network;
 pub use bands::{band_panels, measure_label, uncertainty_plots};
 pub use measured::{measured_plots, parity_plot, validation_plots, ParityPoint};
-pub use network::network_plot;
 use plotters::prelude::{
     Cartesian2d, ChartBuilder, ChartContext, Circle, Cross, DashedLineSeries, DrawingArea,
     DrawingBackend, DynElement, FontStyle, LineSeries, PathElement, Polygon, RGBColor, Rectangle,
     SegmentValue, SeriesLabelPosition, BLACK, BLUE, RED, WHITE,
 };
+pub use {figures::maneuver_figures, network::network_plot};

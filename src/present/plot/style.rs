@@ -224,6 +224,17 @@ pub fn legend_size(labels: &[&str], font: f64, (pw, ph): (f64, f64)) -> (f64, f6
     ((w / pw).min(1.0), (h / ph).min(1.0))
 }
 
+/// The legend position of a corner.
+pub(super) fn position(c: Corner) -> plotters::prelude::SeriesLabelPosition {
+    use plotters::prelude::SeriesLabelPosition;
+    match c {
+        Corner::UpperRight => SeriesLabelPosition::UpperRight,
+        Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
+        Corner::LowerRight => SeriesLabelPosition::LowerRight,
+        Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
+    }
+}
+
 #[cfg(test)]
 mod tests {
 

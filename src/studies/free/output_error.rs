@@ -70,7 +70,14 @@ fn residuals(pb: &Problem, cases: &[Case], theta: &DVector<f64>) -> Option<Vec<f
     let mut out = Vec::new();
     for c in cases {
         let model = with_rate_history(&base, &pb.records[c.record], pb.records[c.record].t[0]);
-        let run = simulate(&model, &Maneuver::Schedule(c.schedule.clone()), &c.opts).ok()?;
+        let run = simulate(
+            &model,
+            &Maneuver::Schedule(crate::simulate::Schedule {
+                commands: c.schedule.clone(),
+            }),
+            &c.opts,
+        )
+        .ok()?;
         if run.validity.diverged.is_some() {
             return None;
         }

@@ -88,11 +88,11 @@ fn measure(m: &Measures, os: &[(f64, f64)], key: &str) -> Option<f64> {
         "overshoot1_time_s" => os.first().map(|o| o.1),
         "overshoot2_deg" => os.get(1).map(|o| o.0),
         "overshoot2_time_s" => os.get(1).map(|o| o.1),
-        "advance_m" => m.turning.as_ref()?.advance_m,
-        "transfer_m" => m.turning.as_ref()?.transfer_m,
-        "tactical_diameter_m" => m.turning.as_ref()?.tactical_diameter_m,
-        "turning_diameter_m" => m.turning.as_ref().map(|t| t.turning_diameter_m),
-        "speed_ratio" => m.turning.as_ref().map(|t| t.speed_ratio),
+        "advance_m" => m.turning()?.advance_m,
+        "transfer_m" => m.turning()?.transfer_m,
+        "tactical_diameter_m" => m.turning()?.tactical_diameter_m,
+        "turning_diameter_m" => m.turning().map(|t| t.turning_diameter_m),
+        "speed_ratio" => m.turning().map(|t| t.speed_ratio),
         _ => None,
     }
     .filter(|x| x.is_finite())
@@ -108,7 +108,7 @@ fn error(s: &Score, key: &str) -> f64 {
 
 fn columns(m: &Maneuver) -> &'static [Column] {
     match m {
-        Maneuver::ZigZag { .. } => ZIGZAG,
+        Maneuver::ZigZag(_) => ZIGZAG,
         _ => TURN,
     }
 }
@@ -268,7 +268,7 @@ impl Validation {
             let recs: Vec<&RecordValidation> = self
                 .records
                 .iter()
-                .filter(|r| matches!(r.maneuver, Maneuver::ZigZag { .. }) == zigzag)
+                .filter(|r| matches!(r.maneuver, Maneuver::ZigZag(_)) == zigzag)
                 .collect();
             if recs.is_empty() {
                 continue;

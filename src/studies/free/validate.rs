@@ -129,13 +129,15 @@ pub fn record_states(rec: &FreeRecord) -> Vec<State> {
 pub fn maneuver_text(m: &Maneuver) -> String {
     let side = |a: f64| if a < 0.0 { "starboard" } else { "port" };
     match *m {
-        Maneuver::ZigZag { angle, heading } => format!(
+        Maneuver::ZigZag(crate::simulate::ZigZag { angle, heading }) => format!(
             "{}°/{}° zig-zag, {} first",
             degrees(angle),
             degrees(heading),
             side(angle)
         ),
-        Maneuver::Turning { angle } => format!("{}° turn to {}", degrees(angle), side(angle)),
+        Maneuver::Turning(crate::simulate::Turning { angle }) => {
+            format!("{}° turn to {}", degrees(angle), side(angle))
+        }
         _ => "a rudder schedule".into(),
     }
 }
@@ -191,7 +193,7 @@ pub fn describe(rec: &FreeRecord) -> Result<Vec<String>, FreeError> {
         ),
     ];
     match maneuver {
-        Maneuver::ZigZag { .. } => {
+        Maneuver::ZigZag(_) => {
             let os = overshoots(st, &maneuver);
             if os.is_empty() {
                 out.push("  no overshoot: the record ends before the heading is back through the other check".into());
@@ -240,7 +242,7 @@ pub(crate) fn at(states: &[State], t: f64, f: impl Fn(&State) -> f64) -> f64 {
 /// check on the other side (the definitions of [`crate::simulate::zigzag_metrics`]),
 /// on the states; the record and every model are measured by this one rule.
 pub(crate) fn overshoots(states: &[State], maneuver: &Maneuver) -> Vec<(f64, f64)> {
-    let Maneuver::ZigZag { angle, heading } = *maneuver else {
+    let Maneuver::ZigZag(crate::simulate::ZigZag { angle, heading }) = *maneuver else {
         return Vec::new();
     };
     let mut side = -angle.signum();
@@ -376,7 +378,7 @@ fn validate_record(
     let measured = Measured::from_states(&rec.path, record_states(&scaled))?;
     let maneuver = measured.maneuver();
     let measured_overshoots = overshoots(&measured.run.states, &maneuver);
-    if matches!(maneuver, Maneuver::ZigZag { .. }) && measured_overshoots.is_empty() {
+    if matches!(maneuver, Maneuver::ZigZag(_)) && measured_overshoots.is_empty() {
         return Err(FreeError::input(
             format!(
                 "record `{}` ({}): the zig-zag record ends before its first overshoot",
@@ -456,10 +458,10 @@ mod tests {
         let st: Vec<State> = (0..1000)
             .map(|k| state(k as f64 * 0.01, 0.3 * (k as f64 * 0.01).sin()))
             .collect();
-        let m = Maneuver::ZigZag {
+        let m = Maneuver::ZigZag(crate::simulate::ZigZag {
             angle: -0.1,
             heading: 0.1,
-        };
+        });
         let o = overshoots(&st, &m);
         assert_eq!(o.len(), 3, "{o:?}");
         assert!(

@@ -142,7 +142,7 @@ impl Scenario {
     /// The scenario of a maneuver that turns: a turning circle, or a schedule measured
     /// as one (a zig-zag has no turning circle to measure).
     pub fn new(maneuver: Maneuver, options: RunOptions) -> Result<Self, SensitivityError> {
-        if matches!(maneuver, Maneuver::ZigZag { .. } | Maneuver::Crab { .. }) {
+        if !maneuver.logic().measured_as_turn() {
             return Err(SensitivityError::Options("the study measures a turning circle: use ⟨maneuver=turning⟩ (or a schedule that turns)".into()));
         }
         Ok(Scenario { maneuver, options })

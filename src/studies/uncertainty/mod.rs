@@ -383,27 +383,24 @@ pub struct Study {
     pub method: &'static str,
 }
 
-/// The numeric measures of a run, keyed as in metrics.json.
+/// The numeric measures of a run, keyed as in metrics.json (whatever the maneuver:
+/// its [`crate::simulate::MeasureSet`]'s scalar keys; a nested object's as
+/// `object.key`, a pull-out's `first.r_residual_deg_s`; arrays are curves, not
+/// measures).
 fn measures_of(m: &output::Measures) -> Vec<(String, f64)> {
-    let mut out = Vec::new();
-    let mut add = |v: serde_json::Value| {
+    fn scalars(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, f64)>) {
         if let serde_json::Value::Object(o) = v {
             for (k, v) in o {
-                if let Some(x) = v.as_f64().filter(|x| x.is_finite()) {
-                    out.push((k, x));
+                let key = [prefix, k].join(if prefix.is_empty() { "" } else { "." });
+                match v.as_f64().filter(|x| x.is_finite()) {
+                    Some(x) => out.push((key, x)),
+                    None => scalars(&key, v, out),
                 }
             }
         }
-    };
-    if let Some(t) = &m.turning {
-        add(serde_json::to_value(t).unwrap_or_default());
     }
-    if let Some(z) = &m.zigzag {
-        add(serde_json::to_value(z).unwrap_or_default());
-    }
-    if let Some(c) = &m.crab {
-        add(serde_json::to_value(c).unwrap_or_default());
-    }
+    let mut out = Vec::new();
+    scalars("", &output::measures_only(m), &mut out);
     out
 }
 

@@ -1,0 +1,21 @@
+//! The maneuvers, one module each: what it commands ([`Steering`], the few command
+//! laws the integrators run), its events, its measures ([`MeasureSet`]), its figures.
+//! [`list`] is the one list of them.
+
+mod crab;
+mod law;
+mod list;
+mod pullout;
+mod schedule;
+mod spiral;
+mod turning;
+mod zigzag;
+
+pub use crab::Crab;
+pub use law::{Curve, Figure, Maneuvering, MeasureSet, Measured, Steering, Stroke};
+pub use list::Maneuver;
+pub use pullout::{PullOut, PullOutMetrics, PullOutSide};
+pub use schedule::Schedule;
+pub use spiral::{Spiral, SpiralMetrics, SpiralPoint, SteadyPoint};
+pub use turning::Turning;
+pub use zigzag::ZigZag;

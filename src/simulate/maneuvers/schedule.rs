@@ -1,0 +1,57 @@
+//! A rudder schedule: commands at times, each held until the next, measured as a turn
+//! (not judged by the IMO turning criteria: it is not their maneuver).
+
+use super::law::{Maneuvering, Measured, Steering};
+use crate::core::text::num;
+use crate::simulate::model::ShipModel;
+use crate::simulate::run::Run;
+use crate::simulate::SimError;
+
+/// Commands (t \[s\], δ \[rad\]), each held until the next.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Schedule {
+    /// The commands, in time order.
+    pub commands: Vec<(f64, f64)>,
+}
+
+impl Maneuvering for Schedule {
+    fn word(&self) -> &'static str {
+        "schedule"
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "rudder schedule of {} commands (δ > 0 is to port)",
+            self.commands.len()
+        )
+    }
+
+    fn check(&self) -> Result<bool, SimError> {
+        for (t, d) in &self.commands {
+            if !t.is_finite() || !d.is_finite() {
+                return Err(SimError::Options(format!(
+                    "a command at t = {} s is δ = {}; fix: give finite times and angles",
+                    num(*t),
+                    num(*d)
+                )));
+            }
+        }
+        Ok(self.commands.iter().any(|(_, d)| *d != 0.0))
+    }
+
+    fn steering(&self) -> Steering<'_> {
+        Steering::Table(&self.commands)
+    }
+
+    fn duration(&self) -> Option<f64> {
+        None
+    }
+
+    fn measured_as_turn(&self) -> bool {
+        true
+    }
+
+    fn measure(&self, model: &ShipModel, run: &Run) -> Measured {
+        super::turning::measured_as_turn(model, run, false)
+    }
+}

@@ -1,0 +1,413 @@
+//! The spiral: Dieudonné's direct spiral (steps of δ from one side to the other and
+//! back, the steady r at each) and Bech's reverse spiral (steps of r, the δ that holds
+//! each: here the model's steady turns, solved directly, the unstable branch with
+//! them). Read as the r–δ curve: a course-unstable ship has a loop, a range of δ with
+//! two stable turns (explanatory notes to IMO MSC.137(76), MSC/Circ.1053, 4.2).
+
+use super::law::{
+    not_valid, settled_r, state_at, Curve, Figure, Maneuvering, MeasureSet, Measured, Steering,
+    Stroke,
+};
+use crate::core::text::{fixed, num};
+use crate::simulate::model::ShipModel;
+use crate::simulate::run::Run;
+use crate::simulate::trim::{steady, trim};
+use crate::simulate::SimError;
+use serde::Serialize;
+
+/// A spiral: the rudder held at each angle of `angles` for `hold_s`, in turn.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spiral {
+    angles: Vec<f64>,
+    hold_s: f64,
+    commands: Vec<(f64, f64)>,
+}
+
+impl Spiral {
+    /// The spiral through these rudder angles \[rad\], each held `hold_s` \[s\].
+    pub fn new(angles: Vec<f64>, hold_s: f64) -> Self {
+        let commands = angles
+            .iter()
+            .enumerate()
+            .map(|(i, a)| (i as f64 * hold_s, *a))
+            .collect();
+        Spiral {
+            angles,
+            hold_s,
+            commands,
+        }
+    }
+
+    /// Dieudonné's ladder: from `first` \[rad\] (its sign the first side, δ > 0 to
+    /// port) to the other side and back, every `step` \[rad\] and within ±`step` every
+    /// degree (the loop of a course-unstable ship is a few degrees wide), each angle
+    /// held `hold_s` \[s\].
+    ///
+    /// # Errors
+    /// [`SimError::Options`] when `first` is zero or above 45°, or `step` is not
+    /// positive and at most |`first`|.
+    pub fn dieudonne(first: f64, step: f64, hold_s: f64) -> Result<Self, SimError> {
+        let max = first.abs();
+        if !(max > 0.0 && max <= 45f64.to_radians()) {
+            return Err(SimError::Options(format!(
+                "the spiral's largest rudder angle is {}°; fix: give one between 0 and 45° (⟨rudder=25⟩)",
+                num(max.to_degrees())
+            )));
+        }
+        if !(step.is_finite() && step > 0.0 && step <= max * (1.0 + 1e-12)) {
+            return Err(SimError::Options(format!(
+                "the spiral's rudder step is {}°; fix: give a positive step no larger than the largest angle, {}° (⟨rudder_step=5⟩)",
+                num(step.to_degrees()),
+                num(max.to_degrees())
+            )));
+        }
+        // In degrees, so that the steps are the round angles a trial uses: the coarse
+        // steps from the largest angle, then every degree inside ±step.
+        let (max_deg, step_deg) = (max.to_degrees(), step.to_degrees());
+        let mut down = Vec::new();
+        let mut k = 0;
+        while max_deg - k as f64 * step_deg >= step_deg * (1.0 - 1e-9) {
+            down.push(max_deg - k as f64 * step_deg);
+            k += 1;
+        }
+        let fine = step_deg.ceil() as i64 - 1;
+        down.extend((-fine..=fine).rev().map(|k| k as f64));
+        let coarse: Vec<f64> = down
+            .iter()
+            .filter(|x| **x >= step_deg * (1.0 - 1e-9))
+            .map(|x| -x)
+            .rev()
+            .collect();
+        down.extend(coarse);
+        let sign = first.signum();
+        let mut angles: Vec<f64> = down.iter().map(|x| (sign * x).to_radians()).collect();
+        let back: Vec<f64> = angles.iter().rev().skip(1).copied().collect();
+        angles.extend(back);
+        Ok(Spiral::new(angles, hold_s))
+    }
+
+    /// The rudder angles \[rad\], in the order held.
+    pub fn angles(&self) -> &[f64] {
+        &self.angles
+    }
+
+    /// The time each angle is held \[s\].
+    pub fn hold_s(&self) -> f64 {
+        self.hold_s
+    }
+}
+
+/// One step of the direct spiral: the rudder and the turn it settled to.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SpiralPoint {
+    /// Rudder angle \[deg\] (δ > 0 to port).
+    pub delta_deg: f64,
+    /// Yaw rate at the end of the hold \[deg/s\] (r > 0 to starboard).
+    pub r_deg_s: f64,
+    /// r L/U at the step's own speed U.
+    pub r_prime: f64,
+    /// U/U0 at the end of the hold.
+    pub speed_ratio: f64,
+    /// r changed by at most 2 % (plus 0.002 U0/L) over the last quarter of the hold.
+    pub steady: bool,
+}
+
+/// One steady turn of the reverse spiral: the δ that holds the yaw rate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SteadyPoint {
+    /// Yaw rate \[deg/s\].
+    pub r_deg_s: f64,
+    /// r L/U at the turn's speed U.
+    pub r_prime: f64,
+    /// The rudder angle that holds it \[deg\].
+    pub delta_deg: f64,
+    /// U/U0 of the turn.
+    pub speed_ratio: f64,
+    /// Drift angle β \[deg\].
+    pub drift_deg: f64,
+    /// The turn is stable (dδ/dr < 0): a direct spiral can reach it.
+    pub stable: bool,
+}
+
+/// A spiral's measures.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpiralMetrics {
+    /// The direct spiral's steps on the way from the first side to the other.
+    pub descending: Vec<SpiralPoint>,
+    /// Its steps on the way back.
+    pub ascending: Vec<SpiralPoint>,
+    /// The reverse spiral: the model's steady turns over the yaw rates the steps reach,
+    /// in increasing r.
+    pub reverse: Vec<SteadyPoint>,
+    /// The steady turns have a loop (dδ/dr > 0 somewhere): the ship is course-unstable.
+    pub unstable: bool,
+    /// Width of the loop \[deg\]: the δ range with two stable turns (0: none).
+    pub loop_width_deg: f64,
+    /// Height of the loop \[deg/s\]: the jump of r between the two stable turns at the
+    /// loop's centre angle (0: none).
+    pub loop_height_deg_s: f64,
+    /// The centre of the loop \[deg\] (the neutral rudder angle of a stable ship: the
+    /// δ of the straight course).
+    pub neutral_deg: f64,
+    /// Steps whose r had not settled by the end of its hold.
+    pub unsteady_steps: usize,
+}
+
+/// The model's steady turns from r = 0 out to ±`r_max` \[rad/s\], continued from the
+/// straight course; each side stops where Newton fails or |δ| passes `delta_max`.
+pub(crate) fn steady_curve(model: &ShipModel, r_max: f64, delta_max: f64) -> Vec<SteadyPoint> {
+    let Ok(t0) = trim(model) else {
+        return Vec::new();
+    };
+    let n = 120;
+    let mut sides: [Vec<(f64, [f64; 3])>; 2] = [Vec::new(), Vec::new()];
+    for (side, out) in [-1.0, 1.0].iter().zip(sides.iter_mut()) {
+        let mut x = [t0.u, t0.v, t0.delta];
+        for k in 1..=n {
+            let r = side * r_max * k as f64 / n as f64;
+            match steady(model, r, x) {
+                Ok(s) if s.delta.abs() <= delta_max => {
+                    x = [s.u, s.v, s.delta];
+                    out.push((r, x));
+                }
+                _ => break,
+            }
+        }
+    }
+    let [port, starboard] = sides;
+    let mut all: Vec<(f64, [f64; 3])> = port.into_iter().rev().collect();
+    all.push((0.0, [t0.u, t0.v, t0.delta]));
+    all.extend(starboard);
+    let slope = |i: usize| {
+        let (a, b) = (i.saturating_sub(1), (i + 1).min(all.len() - 1));
+        (all[b].1[2] - all[a].1[2]) / (all[b].0 - all[a].0)
+    };
+    (0..all.len())
+        .map(|i| {
+            let (r, [u, v, d]) = all[i];
+            let speed = u.hypot(v);
+            SteadyPoint {
+                r_deg_s: r.to_degrees(),
+                r_prime: r * model.lpp / speed,
+                delta_deg: d.to_degrees(),
+                speed_ratio: speed / model.u0,
+                drift_deg: (-v).atan2(u).to_degrees(),
+                stable: all.len() < 2 || slope(i) < 0.0,
+            }
+        })
+        .collect()
+}
+
+/// The loop of the steady curve: (width \[deg\], height \[deg/s\], centre \[deg\]); zeros
+/// and the straight course's δ when δ falls with r everywhere.
+fn loop_of(curve: &[SteadyPoint], neutral: f64) -> (f64, f64, f64) {
+    let unstable: Vec<&SteadyPoint> = curve.iter().filter(|p| !p.stable).collect();
+    if unstable.is_empty() {
+        return (0.0, 0.0, neutral);
+    }
+    let lo = unstable
+        .iter()
+        .map(|p| p.delta_deg)
+        .fold(f64::INFINITY, f64::min);
+    let hi = unstable
+        .iter()
+        .map(|p| p.delta_deg)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let centre = 0.5 * (lo + hi);
+    // r on each outer stable branch where δ crosses the centre.
+    let cross = |pts: &mut dyn Iterator<Item = (&SteadyPoint, &SteadyPoint)>| {
+        pts.filter(|(a, b)| a.stable && b.stable)
+            .find(|(a, b)| {
+                (a.delta_deg - centre) * (b.delta_deg - centre) <= 0.0 && a.delta_deg != b.delta_deg
+            })
+            .map(|(a, b)| {
+                let w = (centre - a.delta_deg) / (b.delta_deg - a.delta_deg);
+                a.r_deg_s + w * (b.r_deg_s - a.r_deg_s)
+            })
+    };
+    let first_unstable = curve.iter().position(|p| !p.stable).unwrap_or(0);
+    let last_unstable = curve.iter().rposition(|p| !p.stable).unwrap_or(0);
+    let left = cross(&mut curve[..=first_unstable].windows(2).map(|w| (&w[0], &w[1])));
+    let right = cross(&mut curve[last_unstable..].windows(2).map(|w| (&w[0], &w[1])));
+    let height = match (left, right) {
+        (Some(a), Some(b)) => (b - a).abs(),
+        _ => 0.0,
+    };
+    (hi - lo, height, centre)
+}
+
+impl Maneuvering for Spiral {
+    fn word(&self) -> &'static str {
+        "spiral"
+    }
+
+    fn describe(&self) -> String {
+        let max = self.angles.iter().fold(0.0, |a: f64, b| a.max(b.abs()));
+        format!(
+            "spiral, δ from {}° to {}° and back in {} steps of {} s (δ > 0 is rudder to port)",
+            num(self.angles.first().copied().unwrap_or(0.0).to_degrees()),
+            num(-max
+                .copysign(self.angles.first().copied().unwrap_or(1.0))
+                .to_degrees()),
+            self.angles.len(),
+            num(self.hold_s)
+        )
+    }
+
+    fn check(&self) -> Result<bool, SimError> {
+        if !(self.hold_s.is_finite() && self.hold_s > 0.0) {
+            return Err(SimError::Options(format!(
+                "the spiral's hold is {} s; fix: give a positive time for each step (⟨hold=300⟩)",
+                num(self.hold_s)
+            )));
+        }
+        if self.angles.is_empty() || self.angles.iter().any(|a| !a.is_finite()) {
+            return Err(SimError::Options(
+                "the spiral has no finite rudder angles; fix: give its largest angle and step (⟨rudder=25⟩, ⟨rudder_step=5⟩)".into(),
+            ));
+        }
+        Ok(self.angles.iter().any(|a| *a != 0.0))
+    }
+
+    fn steering(&self) -> Steering<'_> {
+        Steering::Table(&self.commands)
+    }
+
+    fn duration(&self) -> Option<f64> {
+        Some(self.angles.len() as f64 * self.hold_s)
+    }
+
+    fn measured_as_turn(&self) -> bool {
+        false
+    }
+
+    fn measure(&self, model: &ShipModel, run: &Run) -> Measured {
+        let mut points = Vec::new();
+        for (i, a) in self.angles.iter().enumerate() {
+            let end = (i + 1) as f64 * self.hold_s;
+            let (Some((r, settled)), Some(y)) =
+                (settled_r(run, model, end, self.hold_s), state_at(run, end))
+            else {
+                break;
+            };
+            let speed = y[3].hypot(y[4]);
+            points.push(SpiralPoint {
+                // The step's round angle, not its round trip through radians.
+                delta_deg: (a.to_degrees() * 1e9).round() / 1e9,
+                r_deg_s: r.to_degrees(),
+                r_prime: r * model.lpp / speed,
+                speed_ratio: speed / model.u0,
+                steady: settled,
+            });
+        }
+        let turn_at = self.angles.len() / 2 + 1;
+        let ascending = points.split_off(turn_at.min(points.len()));
+        let descending = points;
+        let reached = descending
+            .iter()
+            .chain(&ascending)
+            .fold(0.0, |m: f64, p| m.max(p.r_deg_s.abs()))
+            .to_radians();
+        let delta_max = self.angles.iter().fold(0.0, |a: f64, b| a.max(b.abs()));
+        let r_max = if reached > 0.0 {
+            reached
+        } else {
+            0.5 * model.u0 / model.lpp
+        };
+        let reverse = steady_curve(model, r_max, delta_max);
+        let neutral = trim(model).map_or(0.0, |t| t.delta.to_degrees());
+        let (width, height, centre) = loop_of(&reverse, neutral);
+        let unsteady: Vec<String> = descending
+            .iter()
+            .chain(&ascending)
+            .filter(|p| !p.steady)
+            .map(|p| format!("{}°", num(p.delta_deg)))
+            .collect();
+        let mut warnings = Vec::new();
+        if !unsteady.is_empty() {
+            warnings.push(format!(
+                "the spiral's r had not settled by the end of the hold at {} of its {} steps (δ = {}): those points are not steady turns; fix: hold each step longer (⟨hold={}⟩)",
+                unsteady.len(),
+                self.angles.len(),
+                unsteady.join(", "),
+                num((2.0 * self.hold_s).round())
+            ));
+        }
+        let line = if width > 0.0 {
+            format!(
+                "spiral: course-unstable, loop {}° wide (δ {}° to {}°) and {}°/s high; {} steps, r from {}°/s to {}°/s{}",
+                fixed(width, 2),
+                fixed(centre - 0.5 * width, 2),
+                fixed(centre + 0.5 * width, 2),
+                fixed(height, 3),
+                self.angles.len(),
+                fixed(-reached.to_degrees(), 3),
+                fixed(reached.to_degrees(), 3),
+                not_valid(run)
+            )
+        } else {
+            format!(
+                "spiral: course-stable, no loop (neutral rudder {}°); {} steps, r from {}°/s to {}°/s{}",
+                fixed(neutral, 2),
+                self.angles.len(),
+                fixed(-reached.to_degrees(), 3),
+                fixed(reached.to_degrees(), 3),
+                not_valid(run)
+            )
+        };
+        let metrics = SpiralMetrics {
+            unstable: width > 0.0,
+            loop_width_deg: width,
+            loop_height_deg_s: height,
+            neutral_deg: centre,
+            unsteady_steps: unsteady.len(),
+            descending,
+            ascending,
+            reverse,
+        };
+        Measured {
+            set: Some(MeasureSet::Spiral(metrics)),
+            lines: vec![line],
+            criteria: Vec::new(),
+            warnings,
+        }
+    }
+
+    fn figures(&self, set: &MeasureSet, _run: &Run) -> Vec<Figure> {
+        let MeasureSet::Spiral(m) = set else {
+            return Vec::new();
+        };
+        let pts = |p: &[SpiralPoint]| p.iter().map(|p| (p.delta_deg, p.r_deg_s)).collect();
+        let mut curves = vec![
+            Curve {
+                label: "direct spiral, δ decreasing".into(),
+                points: pts(&m.descending),
+                stroke: Stroke::Points,
+            },
+            Curve {
+                label: "direct spiral, δ increasing".into(),
+                points: pts(&m.ascending),
+                stroke: Stroke::Points,
+            },
+        ];
+        // The steady curve in runs of one stability, each run its own curve (a line
+        // never joins the two stable branches across the loop) under its label.
+        for run in m.reverse.chunk_by(|a, b| a.stable == b.stable) {
+            let stable = run[0].stable;
+            curves.push(Curve {
+                label: if stable {
+                    "steady turns (reverse spiral)".into()
+                } else {
+                    "unstable steady turns (the loop)".into()
+                },
+                points: run.iter().map(|p| (p.delta_deg, p.r_deg_s)).collect(),
+                stroke: if stable { Stroke::Line } else { Stroke::Dashed },
+            });
+        }
+        vec![Figure {
+            stem: "spiral",
+            xlabel: "rudder angle δ [deg] (δ > 0 to port)".into(),
+            panels: vec![("yaw rate r [deg/s] (r > 0 to starboard)".into(), curves)],
+        }]
+    }
+}

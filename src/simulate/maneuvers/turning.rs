@@ -1,0 +1,81 @@
+//! The turning circle: the rudder to one angle at execute and held (IMO MSC.137(76)
+//! 5.3.1: advance, tactical diameter).
+
+use super::law::{finite_angle, not_valid, Maneuvering, MeasureSet, Measured, Steering};
+use crate::core::text::{fixed, num, opt};
+use crate::simulate::measures::{imo_turning, turning_metrics};
+use crate::simulate::model::ShipModel;
+use crate::simulate::run::Run;
+use crate::simulate::SimError;
+
+/// Step to `angle` \[rad\] at t = 0 and hold (sign as the convention: + to port).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Turning {
+    /// Rudder angle \[rad\].
+    pub angle: f64,
+}
+
+/// "to port" for δ > 0, else "to starboard".
+pub(crate) fn side(angle: f64) -> &'static str {
+    if angle > 0.0 {
+        "to port"
+    } else {
+        "to starboard"
+    }
+}
+
+/// A run measured as a turning circle, judged by the IMO turning criteria or not.
+pub(super) fn measured_as_turn(model: &ShipModel, run: &Run, judged: bool) -> Measured {
+    let t = turning_metrics(run, model.lpp, model.u0);
+    let line = format!(
+        "advance {} m, transfer {} m, tactical diameter {} m, steady turning diameter {} m, drift {}°, U/U0 {}{}",
+        opt(t.advance_m, 1),
+        opt(t.transfer_m, 1),
+        opt(t.tactical_diameter_m, 1),
+        opt(Some(t.turning_diameter_m).filter(|x| x.is_finite()), 1),
+        fixed(t.drift_deg, 2),
+        fixed(t.speed_ratio, 3),
+        not_valid(run)
+    );
+    Measured {
+        criteria: if judged { imo_turning(&t) } else { Vec::new() },
+        set: Some(MeasureSet::Turning(t)),
+        lines: vec![line],
+        warnings: Vec::new(),
+    }
+}
+
+impl Maneuvering for Turning {
+    fn word(&self) -> &'static str {
+        "turning"
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "turning circle, δ = {}° ({}; δ > 0 is rudder to port)",
+            num(self.angle.to_degrees()),
+            side(self.angle)
+        )
+    }
+
+    fn check(&self) -> Result<bool, SimError> {
+        finite_angle(self.angle, "the rudder angle")?;
+        Ok(self.angle != 0.0)
+    }
+
+    fn steering(&self) -> Steering<'_> {
+        Steering::Hold(self.angle)
+    }
+
+    fn duration(&self) -> Option<f64> {
+        None
+    }
+
+    fn measured_as_turn(&self) -> bool {
+        true
+    }
+
+    fn measure(&self, model: &ShipModel, run: &Run) -> Measured {
+        measured_as_turn(model, run, true)
+    }
+}
