@@ -845,3 +845,83 @@ fn a_closed_pipe_ends_pmm_without_a_panic() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// The spiral and the pull-out on the command line: their measures and figures, and
+/// every value they cannot use refused with the flag to give (exit 2, nothing
+/// written); `pmm run` refuses them as its reference turn.
+#[test]
+fn simulate_spiral_and_pull_out() {
+    let out = tempfile::tempdir().unwrap();
+    let mariner = "fixtures/mariner/mariner.coefficients.json";
+    let a = pmm()
+        .args(["simulate", mariner, "--maneuver", "spiral", "--out"])
+        .arg(out.path().join("spiral"))
+        .current_dir(root())
+        .assert()
+        .success();
+    assert_has(
+        &stdout(&a),
+        &["spiral: course-stable, no loop (neutral rudder 1.11°); 37 steps"],
+    );
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.path().join("spiral/metrics.json")).unwrap())
+            .unwrap();
+    assert_eq!(m["maneuver"], "spiral");
+    assert_eq!(m["descending"].as_array().unwrap().len(), 19);
+    assert!(out.path().join("spiral/spiral.png").exists());
+    let a = pmm()
+        .args([
+            "simulate",
+            mariner,
+            "--maneuver",
+            "pullout",
+            "--hold",
+            "3000",
+            "--out",
+        ])
+        .arg(out.path().join("pullout"))
+        .current_dir(root())
+        .assert()
+        .success();
+    assert_has(
+        &stdout(&a),
+        &["pull-out: course-stable (r decays to the same value both ways)"],
+    );
+    assert!(out.path().join("pullout/pull-out.svg").exists());
+    for (args, words) in [
+        (&["--maneuver", "spiral", "--rudder-step", "0"][..], "the spiral's rudder step is 0°; fix: give a positive step no larger than the largest angle, 25° (--rudder-step 5)"),
+        (&["--maneuver", "spiral", "--rudder", "60"][..], "the spiral's largest rudder angle is 60°; fix: give one between 0 and 45° (--rudder 25)"),
+        (&["--maneuver", "pullout", "--hold", "-5"][..], "--hold -5: give a positive time in seconds"),
+        (&["--maneuver", "pullout", "--rudder", "0"][..], "the pull-out's rudder angle is 0°: there is no turn to pull out of; fix: give the turn's angle (--rudder 20)"),
+    ] {
+        let dir = out.path().join("bad");
+        let a = pmm()
+            .args(["simulate", mariner])
+            .args(args)
+            .arg("--out")
+            .arg(&dir)
+            .current_dir(root())
+            .assert()
+            .code(2);
+        assert_has(&stderr(&a), &[words]);
+        assert!(!dir.exists(), "{args:?} wrote {}", dir.display());
+    }
+    let a = pmm()
+        .args([
+            "run",
+            "fixtures/osv-tunnel/campaign.json",
+            "--with",
+            "fixtures/osv-sim/thrusters.coefficients.json",
+            "--maneuver",
+            "spiral",
+            "--out",
+        ])
+        .arg(out.path().join("run"))
+        .current_dir(root())
+        .assert()
+        .code(2);
+    assert_has(
+        &stderr(&a),
+        &["the pipeline's reference maneuver is a turning circle"],
+    );
+}

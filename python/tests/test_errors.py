@@ -79,7 +79,9 @@ def test_missing_and_invalid_coefficient_files(tmp_path):
 @pytest.mark.parametrize(
     "options, words",
     [
-        (dict(maneuver="spiral"), "turning, zigzag, schedule or crab"),
+        (dict(maneuver="circle"), "turning, zigzag, schedule, crab, spiral or pullout"),
+        (dict(maneuver="spiral", rudder_step=0), "rudder_step=5"),
+        (dict(maneuver="pullout", hold=-1), "hold=-1: give a positive time"),
         (dict(rudder="hard"), "give a number"),
         (dict(rudderangle=10), "unknown option `rudderangle`"),
         (dict(thruster={"nosuch": "off"}), "azimuth thruster"),

@@ -205,3 +205,28 @@ def test_tank_records_identify_and_inspect_as_the_cli_does(cli, tmp_path):
         i = pmm.inspect(f)
         assert i.data == json.loads(out)
         assert i.format == fmt
+
+
+@pytest.mark.parametrize("maneuver", ["spiral", "pullout"])
+def test_a_spiral_and_a_pull_out_are_the_cli_s(cli, tmp_path, maneuver):
+    model = "fixtures/kvlcc2/mmg-published.coefficients.json"
+    status, out, err = cli("simulate", model, "--maneuver", maneuver, "--out", tmp_path / "cli")
+    assert status == 0, err
+    with pytest.warns(pmm.SimulationWarning) as caught:
+        sim = pmm.simulate(model, maneuver=maneuver)
+    file = json.loads((tmp_path / "cli/metrics.json").read_text())
+    # The same numbers; the warnings name the option each front end's way.
+    warnings = sim.metrics.pop("warnings")
+    assert [w.replace("hold=", "--hold ") for w in warnings] == file.pop("warnings")
+    assert [str(w.message) for w in caught if w.message.kind == "unsettled"] == warnings
+    assert sim.metrics == file
+    csv = pl.read_csv(tmp_path / "cli/trajectory.csv")
+    for c in csv.columns:
+        assert sim.trajectory[c].to_list() == csv[c].to_list()
+    assert (tmp_path / "cli" / ("spiral.svg" if maneuver == "spiral" else "pull-out.svg")).exists()
+    if maneuver == "spiral":
+        # The published set is course-unstable: a loop of about half a degree.
+        assert sim.metrics["unstable"] and 0.2 < sim.metrics["loop_width_deg"] < 1.0
+        assert len(sim.metrics["reverse"]) > 100
+    else:
+        assert not sim.metrics["stable"] and sim.metrics["residual_gap_deg_s"] > 0.1

@@ -108,7 +108,11 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<E
         println!("{}", crate::cli::people(l));
     }
     if let Some(dir) = out {
-        for p in output::write(dir, &run, &measures).map_err(write_error(&dir))? {
+        // The file names options as the command line spells them (`--hold 600`).
+        let mut shown = measures.clone();
+        shown.metrics = serde_json::from_str(&crate::cli::flags(&measures.metrics.to_string()))
+            .unwrap_or_else(|_| measures.metrics.clone());
+        for p in output::write(dir, &run, &shown).map_err(write_error(&dir))? {
             eprintln!("wrote {}", p.display());
         }
         let beam = output::outline_beam(&files, model.lpp);

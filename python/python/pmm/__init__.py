@@ -462,7 +462,11 @@ def simulate(models: Union[ModelLike, Sequence[ModelLike]], out: Optional[PathLi
     ``options`` are ``pmm simulate``'s flags by name: ``maneuver`` ("turning",
     "zigzag", "schedule", "crab": from rest sideways to ``side``, the azimuth
     thrusters abeam and the heading held by the tunnel thruster; it needs a file with
-    ``low_speed``), ``rudder`` [deg], ``heading`` [deg], ``heading_period`` [s] (the
+    ``low_speed``; "spiral": Dieudonné's steps of δ and the reverse spiral's steady
+    turns, the loop's ``loop_width_deg`` and ``loop_height_deg_s``; "pullout": the
+    residual r after a turn each way), ``rudder`` [deg] (35; the spiral's largest step
+    25, the pull-out's turn 20), ``rudder_step`` [deg] (the spiral's, 5), ``hold`` [s]
+    (each spiral step and pull-out phase, 25 L/U0), ``heading`` [deg], ``heading_period`` [s] (the
     crab's heading loop, 60), ``side`` ("port", "starboard"), ``commands`` (schedule
     CSV), ``step`` [s] (RK4's or Euler's step; the adaptive integrator's output step),
     ``output_step`` [s] (the adaptive integrator's, default ``step``), ``duration`` [s],
@@ -488,6 +492,8 @@ def simulate(models: Union[ModelLike, Sequence[ModelLike]], out: Optional[PathLi
         _warn(SimulationWarning("the run diverged; its measures are not valid: " + "; ".join(r.lines[:2]), kind="diverged"))
     for e in r.metrics.get("envelope", []):
         _warn(SimulationWarning(f"outside the tested motion: {e['message']}", kind="envelope"))
+    for w in r.metrics.get("warnings", []):
+        _warn(SimulationWarning(w, kind="unsettled"))
     if "low_speed" in r.metrics:
         _warn(SimulationWarning(r.metrics["low_speed"]["message"], kind="low-speed"))
     return r
