@@ -5,7 +5,7 @@
 //!
 //! An arrow is a path of the crate that a file names in code (comments and strings
 //! excluded): a `use` line (`crate::`, `super::`, `self::`, or a child module), or a
-//! `crate::…` path written inline. It points at the deepest module file that the path
+//! `crate::…`, `super::…` or `self::…` path written inline. It points at the deepest module file that the path
 //! names: `crate::ingest::records::X` at `ingest/records.rs`, `crate::ingest::X` at
 //! `ingest/mod.rs`.
 
@@ -212,23 +212,28 @@ fn named_paths(module: &str, code: &str, mods: &BTreeMap<String, PathBuf>) -> Ve
         }
         rest = &after[end..];
     }
-    // Inline `crate::` paths.
-    let mut rest = code;
-    while let Some(pos) = rest.find("crate::") {
-        let before_ok = pos == 0
-            || !rest.as_bytes()[pos - 1].is_ascii_alphanumeric()
-                && rest.as_bytes()[pos - 1] != b'_'
-                && rest.as_bytes()[pos - 1] != b'$';
-        let tail = &rest[pos..];
-        let len = tail
-            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == ':'))
-            .unwrap_or(tail.len());
-        if before_ok {
-            if let Some(r) = resolve(tail[..len].trim_end_matches(':')) {
-                out.push(r);
+    // Inline `crate::`, `super::` and `self::` paths (`super::statics::X` in an
+    // expression names `statics` as surely as a `use` line does).
+    for start in ["crate::", "super::", "self::"] {
+        let mut rest = code;
+        while let Some(pos) = rest.find(start) {
+            let b = rest.as_bytes();
+            let before_ok = pos == 0
+                || !(b[pos - 1].is_ascii_alphanumeric()
+                    || b[pos - 1] == b'_'
+                    || b[pos - 1] == b'$'
+                    || b[pos - 1] == b':');
+            let tail = &rest[pos..];
+            let len = tail
+                .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == ':'))
+                .unwrap_or(tail.len());
+            if before_ok {
+                if let Some(r) = resolve(tail[..len].trim_end_matches(':')) {
+                    out.push(r);
+                }
             }
+            rest = &rest[pos + len.max(start.len())..];
         }
-        rest = &rest[pos + len.max(7)..];
     }
     out
 }
@@ -708,4 +713,42 @@ fn functions_and_files_stay_within_their_bounds() {
         "over the bounds (functions 100, files 600):\n{}",
         bad.join("\n")
     );
+}
+
+/// A planted upward import and a planted circle, written only as inline paths (no
+/// `use` line), are both found: the rules hold for every way a file names a module.
+#[test]
+fn inline_paths_are_arrows_a_planted_upward_one_and_a_circle_caught() {
+    let mut mods = BTreeMap::new();
+    for m in ["", "core", "core::text", "ingest", "ingest::statics", "ingest::mmg_tests", "pipeline"] {
+        mods.insert(m.to_string(), PathBuf::from(m));
+    }
+    // Upward: the ground floor names the top floor in an expression.
+    let up = code_only("pub fn f() -> u8 { crate::pipeline::run(); 1 }");
+    let to: Vec<String> = named_paths("core::text", &up, &mods)
+        .iter()
+        .map(|p| target(p, &mods))
+        .collect();
+    assert_eq!(to, ["pipeline"]);
+    let rank = |m: &str| ["core", "ingest", "pipeline"].iter().position(|f| *f == floor_of(m));
+    assert!(rank(&to[0]) > rank("core::text"), "the planted arrow points up");
+    // A circle: statics → mmg_tests by `super::`, mmg_tests → statics by `self::`'s parent.
+    let a = code_only("fn g() { let t = super::mmg_tests::MmgTests::default(); }");
+    let b = code_only("fn h() { super::super::ingest::statics::read(); }");
+    let mut edges = BTreeMap::new();
+    for (m, code) in [("ingest::statics", &a), ("ingest::mmg_tests", &b)] {
+        let to: BTreeSet<String> = named_paths(m, code, &mods)
+            .iter()
+            .map(|p| target(p, &mods))
+            .filter(|t| t != m)
+            .collect();
+        edges.insert(m.to_string(), to);
+    }
+    assert_eq!(
+        cycles(&edges),
+        vec![vec!["ingest::mmg_tests".to_string(), "ingest::statics".into()]]
+    );
+    // `pub(super)` is a visibility, not a path; `a::super::b` is not this crate's.
+    let vis = code_only("pub(super) fn k() {} fn m() { x::super::y(); }");
+    assert!(named_paths("ingest::statics", &vis, &mods).is_empty());
 }
