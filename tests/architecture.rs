@@ -720,7 +720,15 @@ fn functions_and_files_stay_within_their_bounds() {
 #[test]
 fn inline_paths_are_arrows_a_planted_upward_one_and_a_circle_caught() {
     let mut mods = BTreeMap::new();
-    for m in ["", "core", "core::text", "ingest", "ingest::statics", "ingest::mmg_tests", "pipeline"] {
+    for m in [
+        "",
+        "core",
+        "core::text",
+        "ingest",
+        "ingest::statics",
+        "ingest::mmg_tests",
+        "pipeline",
+    ] {
         mods.insert(m.to_string(), PathBuf::from(m));
     }
     // Upward: the ground floor names the top floor in an expression.
@@ -730,8 +738,15 @@ fn inline_paths_are_arrows_a_planted_upward_one_and_a_circle_caught() {
         .map(|p| target(p, &mods))
         .collect();
     assert_eq!(to, ["pipeline"]);
-    let rank = |m: &str| ["core", "ingest", "pipeline"].iter().position(|f| *f == floor_of(m));
-    assert!(rank(&to[0]) > rank("core::text"), "the planted arrow points up");
+    let rank = |m: &str| {
+        ["core", "ingest", "pipeline"]
+            .iter()
+            .position(|f| *f == floor_of(m))
+    };
+    assert!(
+        rank(&to[0]) > rank("core::text"),
+        "the planted arrow points up"
+    );
     // A circle: statics → mmg_tests by `super::`, mmg_tests → statics by `self::`'s parent.
     let a = code_only("fn g() { let t = super::mmg_tests::MmgTests::default(); }");
     let b = code_only("fn h() { super::super::ingest::statics::read(); }");
@@ -746,7 +761,10 @@ fn inline_paths_are_arrows_a_planted_upward_one_and_a_circle_caught() {
     }
     assert_eq!(
         cycles(&edges),
-        vec![vec!["ingest::mmg_tests".to_string(), "ingest::statics".into()]]
+        vec![vec![
+            "ingest::mmg_tests".to_string(),
+            "ingest::statics".into()
+        ]]
     );
     // `pub(super)` is a visibility, not a path; `a::super::b` is not this crate's.
     let vis = code_only("pub(super) fn k() {} fn m() { x::super::y(); }");

@@ -304,13 +304,16 @@ pub fn coefficients(bytes: &[u8]) -> Result<(), Violation> {
 /// One coefficient file that can crab: the OSV's bare hull, azimuth thrusters and
 /// low-speed hull of `fixtures/osv-sim/` with a bow tunnel thruster 30 m forward (a
 /// seed of the coefficient file target).
-pub fn crab_seed(root: &Path) -> Result<Vec<u8>, String> {
+///
+/// # Errors
+/// [`SeedError`]: a fixture that cannot be read, or files that do not merge.
+pub fn crab_seed(root: &Path) -> Result<Vec<u8>, SeedError> {
     let mut files = Vec::new();
     for f in ["hull-bare", "thrusters", "low-speed"] {
         let p = root.join(format!("fixtures/osv-sim/{f}.coefficients.json"));
-        files.push(CoefficientFile::read(&p).map_err(|e| e.to_string())?);
+        files.push(CoefficientFile::read(&p)?);
     }
-    let mut file = crate::coefficients::merge(&files).map_err(|e| e.to_string())?;
+    let mut file = crate::coefficients::merge(&files)?;
     file.covariance = None;
     file.tunnel_thrusters
         .push(crate::devices::tunnel::TunnelThruster {
@@ -325,7 +328,21 @@ pub fn crab_seed(root: &Path) -> Result<Vec<u8>, String> {
             setting: 1.0,
             speed_table: Vec::new(),
         });
-    serde_json::to_vec_pretty(&file).map_err(|e| e.to_string())
+    Ok(serde_json::to_vec_pretty(&file)?)
+}
+
+/// Why [`crab_seed`] could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum SeedError {
+    /// A fixture that cannot be read.
+    #[error(transparent)]
+    Read(#[from] crate::coefficients::CoefficientError),
+    /// Fixtures that do not merge.
+    #[error(transparent)]
+    Merge(#[from] crate::coefficients::MergeError),
+    /// The merged file does not serialize.
+    #[error("the merged file does not serialize: {0}")]
+    Json(#[from] serde_json::Error),
 }
 
 /// A valid 3-period sway record for the manifest target (ω = 0.5 rad/s).

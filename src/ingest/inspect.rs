@@ -117,9 +117,9 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
         fix: fix.into(),
     };
     let files = if path.is_dir() {
-        super::run::openfoam_folder(path).map_err(|p| {
+        super::openfoam::openfoam_folder(path).map_err(|p| {
             table_err(
-                p,
+                p.to_string(),
                 "give a record file or an OpenFOAM postProcessing/<name>/ folder",
             )
         })?

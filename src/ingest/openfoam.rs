@@ -205,3 +205,53 @@ pub fn read(file: &Path, moment_file: Option<&Path>) -> Result<RawForces, OpenFo
         lines,
     })
 }
+
+/// Why an OpenFOAM `postProcessing/<name>/` folder gives no record files.
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum FolderProblem {
+    /// The folder cannot be listed.
+    #[error("the folder cannot be listed: {}", crate::core::strict::io_text(.0))]
+    Unlistable(std::io::Error),
+    /// No record and no time folder.
+    #[error("a folder with no force.dat, forces.dat or OpenFOAM time folders (0/, 250/, ...)")]
+    Empty,
+    /// A time folder without a record.
+    #[error("the time folder {} holds no force.dat or forces.dat", .0.display())]
+    EmptyTime(PathBuf),
+}
+
+/// The record files of an OpenFOAM `postProcessing/<name>/` folder: its own
+/// `force.dat`/`forces.dat`, else that of every time folder (`0/`, `250/`, ...) in
+/// numeric order.
+///
+/// # Errors
+/// [`FolderProblem`]: the folder cannot be listed, has no record and no time folder,
+/// or a time folder holds no record.
+pub(crate) fn openfoam_folder(folder: &Path) -> Result<Vec<PathBuf>, FolderProblem> {
+    let record_in = |d: &Path| {
+        ["force.dat", "forces.dat"]
+            .iter()
+            .map(|n| d.join(n))
+            .find(|p| p.is_file())
+    };
+    if let Some(p) = record_in(folder) {
+        return Ok(vec![p]);
+    }
+    let entries = std::fs::read_dir(folder).map_err(FolderProblem::Unlistable)?;
+    let mut times: Vec<(f64, PathBuf)> = entries
+        .filter_map(Result::ok)
+        .filter(|e| e.path().is_dir())
+        .filter_map(|e| {
+            let t: f64 = e.file_name().to_str()?.parse().ok()?;
+            t.is_finite().then(|| (t, e.path()))
+        })
+        .collect();
+    if times.is_empty() {
+        return Err(FolderProblem::Empty);
+    }
+    times.sort_by(|a, b| a.0.total_cmp(&b.0));
+    times
+        .iter()
+        .map(|(_, d)| record_in(d).ok_or_else(|| FolderProblem::EmptyTime(d.clone())))
+        .collect()
+}

@@ -338,65 +338,18 @@ pub(super) fn resolve(
 
 /// The record files of an OpenFOAM `postProcessing/<name>/` folder, reported in `ctx`.
 fn folder_parts(ctx: &mut RunCtx, folder: &Path, v: &Value) -> Vec<PathBuf> {
-    match openfoam_folder(folder) {
+    match super::openfoam::openfoam_folder(folder) {
         Ok(p) => p,
         Err(problem) => {
             ctx.err(
                 "file",
                 Some(v),
-                &problem,
+                &problem.to_string(),
                 "give a record file, a list of files, or an OpenFOAM postProcessing/<name>/ folder",
             );
             Vec::new()
         }
     }
-}
-
-/// The record files of an OpenFOAM `postProcessing/<name>/` folder: its own
-/// `force.dat`/`forces.dat`, else that of every time folder (`0/`, `250/`, ...) in
-/// numeric order. `Err` says what is missing.
-pub(super) fn openfoam_folder(folder: &Path) -> Result<Vec<PathBuf>, String> {
-    let record_in = |d: &Path| {
-        ["force.dat", "forces.dat"]
-            .iter()
-            .map(|n| d.join(n))
-            .find(|p| p.is_file())
-    };
-    if let Some(p) = record_in(folder) {
-        return Ok(vec![p]);
-    }
-    let entries = std::fs::read_dir(folder).map_err(|e| {
-        format!(
-            "the folder cannot be listed: {}",
-            crate::core::strict::io_text(&e)
-        )
-    })?;
-    let mut times: Vec<(f64, PathBuf)> = entries
-        .filter_map(Result::ok)
-        .filter(|e| e.path().is_dir())
-        .filter_map(|e| {
-            let t: f64 = e.file_name().to_str()?.parse().ok()?;
-            t.is_finite().then(|| (t, e.path()))
-        })
-        .collect();
-    if times.is_empty() {
-        return Err(
-            "a folder with no force.dat, forces.dat or OpenFOAM time folders (0/, 250/, ...)"
-                .into(),
-        );
-    }
-    times.sort_by(|a, b| a.0.total_cmp(&b.0));
-    times
-        .iter()
-        .map(|(_, d)| {
-            record_in(d).ok_or_else(|| {
-                format!(
-                    "the time folder {} holds no force.dat or forces.dat",
-                    d.display()
-                )
-            })
-        })
-        .collect()
 }
 
 /// The record file(s), the format (given or detected) and an OpenFOAM `moment_file`;
