@@ -8,7 +8,7 @@
 A function's extent comes from counting braces outside comments, strings and character
 literals, so a signature over many lines, a `where` clause, generics and nested items all
 count. Test modules (`#[cfg(test)]` and everything after it) are left out of src/'s
-list; `--file` lists them too. tests/architecture.rs checks this script against a known
+list; `--file` lists them too. tests/front/architecture.rs checks this script against a known
 file."""
 import pathlib
 import re

@@ -19,7 +19,7 @@
 //!   says when θ = 0 in record time.
 //!
 //! ## Floors, from the ground up (`docs/architecture.md` draws the picture)
-//! Each floor uses only itself and the floors below it (`tests/architecture.rs`).
+//! Each floor uses only itself and the floors below it (`tests/front/architecture.rs`).
 //!
 //! - [`core`]: [`core::terms`] (derivative names, units, the prime system),
 //!   [`core::motion`] (Tab. 5.3 motions, the solver frame, the one same-speed rule),

@@ -1,6 +1,6 @@
 //! Entry points for the fuzz harness (`fuzz/`, cargo-fuzz on nightly) and for the
 //! property tests that feed the same readers random and mutated bytes on stable
-//! (`tests/robustness.rs`).
+//! (`tests/ingest/robustness.rs`).
 //!
 //! Each function writes the bytes it is given where the reader expects a file, runs the
 //! reader (and, where it succeeds, the next stage), and checks the contract every

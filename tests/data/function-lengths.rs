@@ -1,4 +1,4 @@
-// Sizes counted by hand for tests/architecture.rs (the script's --file output):
+// Sizes counted by hand for tests/front/architecture.rs (the script's --file output):
 // length, first line, name.
 fn plain(x: f64) -> f64 {
     let y = x * 2.0;
