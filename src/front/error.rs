@@ -201,7 +201,30 @@ fn coefficients(e: &CoefficientError, f: &mut ErrorFields) {
     }
 }
 
-fn simulate(_: &SimError, f: &mut ErrorFields) {
+/// The fields of a simulation error: its fix a field of the variant, not a part of the
+/// text.
+fn simulate(e: &SimError, f: &mut ErrorFields) {
+    f.kind = "simulate";
+    match e {
+        SimError::Options { fix, .. } => f.fix = Some(fix.clone()),
+        SimError::Table(inner) => ingest(inner, f),
+        SimError::Mmg { file, source } => {
+            f.file = Some(file.clone());
+            f.fix = Some(source.fix.clone());
+        }
+        SimError::Tunnel { file, source } => {
+            f.file = Some(file.clone());
+            if let crate::devices::tunnel::TunnelError::Value { fix, .. } = source {
+                f.fix = Some(fix.clone());
+            }
+        }
+        SimError::Merge(_)
+        | SimError::NoMass
+        | SimError::NonlinearAcceleration(_)
+        | SimError::SingularMass { .. }
+        | SimError::NoTrim(_)
+        | SimError::Diverged { .. } => {}
+    }
     f.kind = "simulate";
 }
 

@@ -50,12 +50,17 @@ impl Tolerance {
             ("largest step (ship lengths)", self.max_step, (1e-6, 1e3)),
         ] {
             if !(v.is_finite() && v >= range.0 && v <= range.1) {
-                return Err(crate::simulate::SimError::Options(format!(
-                    "the adaptive integrator's {name} is {}; fix: give a value from {} to {}",
-                    crate::core::text::num(v),
-                    crate::core::text::num(range.0),
-                    crate::core::text::num(range.1)
-                )));
+                return Err(crate::simulate::SimError::options(
+                    format!(
+                        "the adaptive integrator's {name} is {}",
+                        crate::core::text::num(v)
+                    ),
+                    format!(
+                        "give a value from {} to {}",
+                        crate::core::text::num(range.0),
+                        crate::core::text::num(range.1)
+                    ),
+                ));
             }
         }
         Ok(())

@@ -37,25 +37,36 @@ pub(super) fn prepare(
     side: f64,
     period: f64,
 ) -> Result<(ShipModel, CrabHold), SimError> {
-    let need = |what: &str| SimError::Options(format!("a crab needs {what}"));
+    let need = |what: &str, fix: &str| SimError::options(format!("a crab needs {what}"), fix);
     if !(period.is_finite() && period > 0.0) {
-        return Err(SimError::Options(format!(
-            "the crab's heading period is {} s; fix: give a positive period (60 s, say)",
-            crate::core::text::num(period)
-        )));
+        return Err(SimError::options(
+            format!(
+                "the crab's heading period is {} s",
+                crate::core::text::num(period)
+            ),
+            "give a positive period (60 s, say)",
+        ));
     }
     if model.low_speed.is_none() {
-        return Err(need("a low-speed hull (`low_speed`): the identified derivatives are an expansion about U0 and do not hold at rest; fix: add a file with one, e.g. fixtures/osv-sim/low-speed.coefficients.json"));
+        return Err(need("a low-speed hull (`low_speed`): the identified derivatives are an expansion about U0 and do not hold at rest", "add a file with one, e.g. fixtures/osv-sim/low-speed.coefficients.json"));
     }
     if !model.thrusters.iter().any(|t| t.mode != ThrusterMode::Off) {
-        return Err(need("a working azimuth thruster to push the ship sideways; fix: add `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json) and leave at least one on"));
+        return Err(need("a working azimuth thruster to push the ship sideways", "add `azimuth_thrusters` (e.g. fixtures/osv-sim/thrusters.coefficients.json) and leave at least one on"));
     }
-    let device = holding_device(model).ok_or_else(|| need("a tunnel thruster away from the origin to hold the heading; fix: add `tunnel_thrusters` (`pmm thruster tunnel` writes them)"))?;
+    let device = holding_device(model).ok_or_else(|| {
+        need(
+            "a tunnel thruster away from the origin to hold the heading",
+            "add `tunnel_thrusters` (`pmm thruster tunnel` writes them)",
+        )
+    })?;
     if !model.tunnel_commands[device].is_empty() {
-        return Err(SimError::Options(format!(
-            "the crab sets tunnel thruster `{}` itself to hold the heading; fix: leave out its commands",
-            model.tunnels[device].0.name
-        )));
+        return Err(SimError::options(
+            format!(
+                "the crab sets tunnel thruster `{}` itself to hold the heading",
+                model.tunnels[device].0.name
+            ),
+            "leave out its commands",
+        ));
     }
     let m = abeam(model, side);
     let (mass, _) = m.system(0.0, 0.0, 0.0, 0.0);

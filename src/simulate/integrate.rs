@@ -39,9 +39,10 @@ impl Rudder {
             } else {
                 crate::core::text::num(v)
             };
-            Err(SimError::Options(format!(
-                "the steering gear's {what} is {value}; fix: give a finite {need} value"
-            )))
+            Err(SimError::options(
+                format!("the steering gear's {what} is {value}"),
+                format!("give a finite {need} value"),
+            ))
         };
         if !(self.max_angle.is_finite() && self.max_angle >= 0.0) {
             return bad(

@@ -16,7 +16,10 @@ use crate::simulate::SimError;
 pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(), SimError> {
     let steered = maneuver.logic().check()?;
     if steered && !model.steers() {
-        return Err(SimError::Options("the model has no δ term (Yd, Nd, ...) and no steered azimuth thruster, so a rudder command cannot turn it; fix: add the rudder's or the thrusters' coefficient file (e.g. fixtures/osv-sim/thrusters.coefficients.json), or simulate with a rudder angle of 0 (⟨rudder=0⟩)".into()));
+        return Err(SimError::options(
+"the model has no δ term (Yd, Nd, ...) and no steered azimuth thruster, so a rudder command cannot turn it",
+"add the rudder's or the thrusters' coefficient file (e.g. fixtures/osv-sim/thrusters.coefficients.json), or simulate with a rudder angle of 0 (⟨rudder=0⟩)",
+));
     }
     Ok(())
 }
@@ -133,8 +136,9 @@ fn start(
         (None, _) => (u, v, 0.0, d0),
     };
     if [u, v, r].iter().any(|x| !x.is_finite()) {
-        return Err(SimError::Options(
-            "the initial state is not finite; fix: give finite u, v, r".into(),
+        return Err(SimError::options(
+            "the initial state is not finite",
+            "give finite u, v, r",
         ));
     }
     Ok(State {
@@ -153,18 +157,24 @@ fn start(
 fn check_options(opts: &RunOptions) -> Result<usize, SimError> {
     let positive = |x: f64| x.is_finite() && x > 0.0;
     if !positive(opts.step) || !positive(opts.duration) {
-        return Err(SimError::Options(format!(
-            "step {} s and duration {} s must be positive and finite",
-            crate::core::text::num(opts.step),
-            crate::core::text::num(opts.duration)
-        )));
+        return Err(SimError::options(
+            format!(
+                "step {} s and duration {} s must be positive and finite",
+                crate::core::text::num(opts.step),
+                crate::core::text::num(opts.duration)
+            ),
+            "give a positive, finite step and duration in seconds",
+        ));
     }
     let steps = opts.duration / opts.step;
     if steps > MAX_STEPS as f64 {
-        return Err(SimError::Options(format!(
-            "duration / step = {} steps, more than the {MAX_STEPS} a run may take; fix: a larger step or a shorter duration",
-            crate::core::text::num(steps.round())
-        )));
+        return Err(SimError::options(
+            format!(
+                "duration / step = {} steps, more than the {MAX_STEPS} a run may take",
+                crate::core::text::num(steps.round())
+            ),
+            "a larger step or a shorter duration",
+        ));
     }
     opts.rudder.check()?;
     Ok(steps.round() as usize)

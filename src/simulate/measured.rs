@@ -189,10 +189,10 @@ impl Measured {
 const EXECUTE_DELTA: f64 = 0.5 * std::f64::consts::PI / 180.0;
 
 fn bad(path: &Path, line: usize, what: &str) -> SimError {
-    SimError::Options(format!(
-        "{}:{line}: {what}; fix: give a free-running record as pmm's trajectory.csv (t, x0, y0, psi, u, v, r, delta) or the SIMMAN .dat layout",
-        path.display()
-    ))
+    SimError::options(
+format!("{}:{line}: {what}", path.display()),
+"give a free-running record as pmm's trajectory.csv (t, x0, y0, psi, u, v, r, delta) or the SIMMAN .dat layout",
+)
 }
 
 /// How a plain CSV record names and measures its columns.
@@ -217,17 +217,20 @@ pub fn read_measured_with(
     columns: &RecordColumns,
 ) -> Result<Measured, SimError> {
     if !(scale.is_finite() && scale > 0.0) {
-        return Err(SimError::Options(format!(
-            "{}: give the scale λ = ship Lpp / model Lpp (> 0)",
-            crate::core::text::option_is("measured_scale", crate::core::text::num(scale))
-        )));
+        return Err(SimError::options(
+            crate::core::text::option_is("measured_scale", crate::core::text::num(scale)),
+            "give the scale λ = ship Lpp / model Lpp (> 0)",
+        ));
     }
     let io = |e: std::io::Error| {
-        SimError::Options(format!(
-            "{}: cannot read: {}",
-            path.display(),
-            crate::core::strict::io_text(&e)
-        ))
+        SimError::options(
+            format!(
+                "{}: cannot read: {}",
+                path.display(),
+                crate::core::strict::io_text(&e)
+            ),
+            "give the path of a free-running record that exists and can be read",
+        )
     };
     // A regular file only: a pipe or a device would block the reader.
     crate::core::strict::regular_file(path).map_err(io)?;
@@ -314,12 +317,12 @@ fn csv_states(path: &Path, columns: &RecordColumns) -> Result<Vec<State>, SimErr
         .iter()
         .find(|(n, _)| !names.contains(&n.as_str()))
     {
-        return Err(SimError::Options(format!(
-            "⟨measured_columns⟩: `{n}` is not one of t, x0, y0, psi, u, v, r, delta"
-        )));
+        return Err(SimError::options(
+            format!("⟨measured_columns⟩: `{n}` is not one of t, x0, y0, psi, u, v, r, delta"),
+            "name each column by one of those channels",
+        ));
     }
-    let table =
-        crate::ingest::read_text_table(path).map_err(|e| SimError::Options(e.to_string()))?;
+    let table = crate::ingest::read_text_table(path)?;
     let cols: Vec<&[Option<String>]> = names
         .iter()
         .map(|n| {
@@ -371,11 +374,14 @@ fn from_execute(path: &Path, states: Vec<State>) -> Result<Measured, SimError> {
         .iter()
         .position(|s| (s.delta - d0).abs() > EXECUTE_DELTA)
     else {
-        return Err(SimError::Options(format!(
-            "{}: δ never moves from {}° by more than 0.5°: the record holds no maneuver; fix: give the record of a zig-zag or turning circle",
-            path.display(),
-            crate::core::text::num_sig(d0.to_degrees(), 3)
-        )));
+        return Err(SimError::options(
+            format!(
+                "{}: δ never moves from {}° by more than 0.5°: the record holds no maneuver",
+                path.display(),
+                crate::core::text::num_sig(d0.to_degrees(), 3)
+            ),
+            "give the record of a zig-zag or turning circle",
+        ));
     };
     // Back to where δ starts to move (within the record's noise, 0.05°).
     let mut k = k;

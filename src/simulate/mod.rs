@@ -16,6 +16,7 @@
 //! on the left; `separate` adds them.
 
 pub mod adaptive;
+mod commands;
 mod compiled;
 pub mod crab;
 mod integrate;
@@ -80,9 +81,49 @@ pub enum SimError {
         /// Which quantity.
         what: String,
     },
-    /// Bad option.
-    #[error("{0}")]
-    Options(String),
+    /// An option or a value the simulator cannot run, and what to do.
+    #[error("{problem}; fix: {fix}")]
+    Options {
+        /// What is wrong (names the value).
+        problem: String,
+        /// What to do.
+        fix: String,
+    },
+    /// A record or schedule file that cannot be read as a table.
+    #[error(transparent)]
+    Table(Box<crate::ingest::IngestError>),
+    /// A coefficient file's MMG block that cannot be simulated.
+    #[error("{file}: {source}")]
+    Mmg {
+        /// The coefficient file's name.
+        file: String,
+        /// The problem, with its fix.
+        source: crate::devices::mmg::MmgProblem,
+    },
+    /// A coefficient file's tunnel thruster that cannot be simulated.
+    #[error("{file}: {source}")]
+    Tunnel {
+        /// The coefficient file's name.
+        file: String,
+        /// The problem, with its fix.
+        source: crate::devices::tunnel::TunnelError,
+    },
+}
+
+impl From<crate::ingest::IngestError> for SimError {
+    fn from(e: crate::ingest::IngestError) -> Self {
+        SimError::Table(Box::new(e))
+    }
+}
+
+impl SimError {
+    /// [`SimError::Options`]: what is wrong and what to do.
+    pub fn options(problem: impl Into<String>, fix: impl Into<String>) -> Self {
+        SimError::Options {
+            problem: problem.into(),
+            fix: fix.into(),
+        }
+    }
 }
 
 pub use crate::coefficients::SpeedScaling;

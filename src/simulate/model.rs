@@ -175,10 +175,10 @@ impl ShipModel {
                 .iter()
                 .find(|t| t.open_water.is_empty())
             {
-                return Err(SimError::Options(format!(
-                    "{}: azimuth thruster `{}` has no `open_water` table, which the low-speed hull needs (Eq. 6.18 holds at U0 only); fix: give it rows [J, K_T] (e.g. kFx at 0° of ../shared/reference/osv-azimuth-thruster.csv), or leave out the `low_speed` file",
-                    first.name, t.name
-                )));
+                return Err(SimError::options(
+format!("{}: azimuth thruster `{}` has no `open_water` table, which the low-speed hull needs (Eq. 6.18 holds at U0 only)", first.name, t.name),
+"give it rows [J, K_T] (e.g. kFx at 0° of ../shared/reference/osv-azimuth-thruster.csv), or leave out the `low_speed` file",
+));
             }
         }
         let rigid_in_derivatives =
@@ -199,7 +199,10 @@ impl ShipModel {
                 crate::devices::mmg::Mmg::new(b, first.ship.lpp, first.ship.rho, first.ship.draft)
             })
             .transpose()
-            .map_err(|e| SimError::Options(format!("{}: {e}", first.name)))?;
+            .map_err(|source| SimError::Mmg {
+                file: first.name.clone(),
+                source,
+            })?;
         let added = mmg.as_ref().map_or([0.0; 3], |m| m.added);
         let compiled = CompiledModel::new(
             &terms,
@@ -237,51 +240,17 @@ impl ShipModel {
                 .tunnel_thrusters
                 .iter()
                 .map(|t| {
-                    let (_, _, yr) = t
-                        .bollard(first.ship.rho)
-                        .map_err(|e| SimError::Options(format!("{}: {e}", first.name)))?;
+                    let (_, _, yr) =
+                        t.bollard(first.ship.rho)
+                            .map_err(|source| SimError::Tunnel {
+                                file: first.name.clone(),
+                                source,
+                            })?;
                     Ok((t.clone(), yr))
                 })
                 .collect::<Result<_, SimError>>()?,
             terms,
         })
-    }
-
-    /// Commands for the tunnel thruster `name`: from each time \[s\] on, its setting
-    /// (fraction of the rate, negative to reverse, 0 off), in time order.
-    pub fn command_tunnel(&mut self, name: &str, steps: Vec<(f64, f64)>) -> Result<(), SimError> {
-        let Some(k) = self.tunnels.iter().position(|(t, _)| t.name == name) else {
-            let have: Vec<String> = self
-                .tunnels
-                .iter()
-                .map(|(t, _)| format!("`{}`", t.name))
-                .collect();
-            return Err(SimError::Options(format!(
-                "no tunnel thruster `{name}`; the model has {}",
-                if have.is_empty() {
-                    "none (add `tunnel_thrusters` to a coefficient file)".into()
-                } else {
-                    have.join(", ")
-                }
-            )));
-        };
-        if let Some((t, s)) = steps
-            .iter()
-            .find(|(t, s)| !(t.is_finite() && s.is_finite() && s.abs() <= 1.0))
-        {
-            return Err(SimError::Options(format!(
-                "tunnel thruster `{name}`: setting {} at t = {} s; fix: a finite time and a setting within ±1 (fraction of the rate)",
-                crate::core::text::num(*s),
-                crate::core::text::num(*t)
-            )));
-        }
-        if steps.windows(2).any(|w| w[1].0 < w[0].0) {
-            return Err(SimError::Options(format!(
-                "tunnel thruster `{name}`: the commands' times go back; fix: give them in time order"
-            )));
-        }
-        self.tunnel_commands[k] = steps;
-        Ok(())
     }
 
     /// Tunnel thruster `k`'s setting at time t.

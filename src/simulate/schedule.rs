@@ -24,18 +24,18 @@ pub fn read_schedule_with(
     path: &Path,
     devices: &[String],
 ) -> Result<(Vec<(f64, f64)>, DeviceCommands), SimError> {
-    let err = |m: String| SimError::Options(m);
-    let headers = crate::ingest::read_headers(path).map_err(|e| err(e.to_string()))?;
+    let headers = crate::ingest::read_headers(path)?;
     let mut known: Vec<&str> = COLUMNS.to_vec();
     known.extend(devices.iter().map(String::as_str));
     for h in &headers {
         if !known.contains(&h.as_str()) {
-            return Err(err(format!(
-                "{}:1: column {}; a schedule has the columns t [s], delta_deg [deg, positive to port] and one per tunnel thruster of the model ({})",
-                path.display(),
-                crate::core::text::unknown_key(h, &known),
-                if devices.is_empty() { "it has none".to_string() } else { devices.join(", ") }
-            )));
+            return Err(SimError::options(
+                format!("{}:1: column {}", path.display(), crate::core::text::unknown_key(h, &known)),
+                format!(
+                    "a schedule has the columns t [s], delta_deg [deg, positive to port] and one per tunnel thruster of the model ({})",
+                    if devices.is_empty() { "it has none".to_string() } else { devices.join(", ") }
+                ),
+            ));
         }
     }
     let used: Vec<String> = devices
@@ -46,21 +46,24 @@ pub fn read_schedule_with(
     let mut names: Vec<String> = COLUMNS.iter().map(|s| s.to_string()).collect();
     names.extend(used.iter().cloned());
     let table = crate::ingest::read_table(path, &names).map_err(|e| {
-        err(format!(
-            "{}; a schedule has the columns t,delta_deg",
-            crate::core::strict::people(&e.to_string())
-        ))
+        SimError::options(
+            crate::core::strict::people(&e.to_string()),
+            "a schedule has the columns t,delta_deg (s, deg) and a number in every cell",
+        )
     })?;
     let mut commands: DeviceCommands = Vec::new();
     for (k, name) in used.iter().enumerate() {
         let col = &table.columns[2 + k];
         if let Some(i) = col.iter().position(|s| s.abs() > 1.0) {
-            return Err(err(format!(
-                "{}:{}: `{name}` = {} is beyond ±1; fix: give the setting as a fraction of the rate (1 full, −1 reversed, 0 off)",
-                path.display(),
-                i + 2,
-                crate::core::text::num(col[i])
-            )));
+            return Err(SimError::options(
+                format!(
+                    "{}:{}: `{name}` = {} is beyond ±1",
+                    path.display(),
+                    i + 2,
+                    crate::core::text::num(col[i])
+                ),
+                "give the setting as a fraction of the rate (1 full, −1 reversed, 0 off)",
+            ));
         }
         let steps = table.columns[0]
             .iter()
@@ -73,21 +76,27 @@ pub fn read_schedule_with(
     let mut out = Vec::with_capacity(t.len());
     for i in 0..t.len() {
         if i > 0 && t[i] < t[i - 1] {
-            return Err(err(format!(
-                "{}:{}: time {} s goes back (after {} s); fix: sort the commands by time",
-                path.display(),
-                i + 2,
-                crate::core::text::num(t[i]),
-                crate::core::text::num(t[i - 1])
-            )));
+            return Err(SimError::options(
+                format!(
+                    "{}:{}: time {} s goes back (after {} s)",
+                    path.display(),
+                    i + 2,
+                    crate::core::text::num(t[i]),
+                    crate::core::text::num(t[i - 1])
+                ),
+                "sort the commands by time",
+            ));
         }
         if d[i].abs() > 90.0 {
-            return Err(err(format!(
-                "{}:{}: δ = {}° is beyond ±90°; fix: give the rudder angle in degrees",
-                path.display(),
-                i + 2,
-                crate::core::text::num(d[i])
-            )));
+            return Err(SimError::options(
+                format!(
+                    "{}:{}: δ = {}° is beyond ±90°",
+                    path.display(),
+                    i + 2,
+                    crate::core::text::num(d[i])
+                ),
+                "give the rudder angle in degrees",
+            ));
         }
         out.push((t[i], d[i].to_radians()));
     }

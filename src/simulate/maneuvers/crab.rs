@@ -33,10 +33,10 @@ impl Maneuvering for Crab {
 
     fn check(&self) -> Result<bool, SimError> {
         if self.side.abs() != 1.0 {
-            return Err(SimError::Options(format!(
-                "the crab's side is {}; fix: +1 to starboard, -1 to port",
-                num(self.side)
-            )));
+            return Err(SimError::options(
+                format!("the crab's side is {}", num(self.side)),
+                "+1 to starboard, -1 to port",
+            ));
         }
         Ok(false)
     }

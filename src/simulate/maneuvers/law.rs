@@ -150,10 +150,10 @@ pub(crate) fn finite_angle(x: f64, what: &str) -> Result<(), SimError> {
     if x.is_finite() {
         Ok(())
     } else {
-        Err(SimError::Options(format!(
-            "{what} is {}; fix: give a finite angle",
-            crate::core::text::num(x)
-        )))
+        Err(SimError::options(
+            format!("{what} is {}", crate::core::text::num(x)),
+            "give a finite angle",
+        ))
     }
 }
 

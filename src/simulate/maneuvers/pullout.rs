@@ -123,15 +123,16 @@ impl Maneuvering for PullOut {
     fn check(&self) -> Result<bool, SimError> {
         super::law::finite_angle(self.angle, "the pull-out's rudder angle")?;
         if self.angle == 0.0 {
-            return Err(SimError::Options(
-                "the pull-out's rudder angle is 0°: there is no turn to pull out of; fix: give the turn's angle (⟨rudder=20⟩)".into(),
+            return Err(SimError::options(
+                "the pull-out's rudder angle is 0°: there is no turn to pull out of",
+                "give the turn's angle (⟨rudder=20⟩)",
             ));
         }
         if !(self.hold_s.is_finite() && self.hold_s > 0.0) {
-            return Err(SimError::Options(format!(
-                "the pull-out's hold is {} s; fix: give a positive time for each turn and release (⟨hold=300⟩)",
-                num(self.hold_s)
-            )));
+            return Err(SimError::options(
+                format!("the pull-out's hold is {} s", num(self.hold_s)),
+                "give a positive time for each turn and release (⟨hold=300⟩)",
+            ));
         }
         Ok(true)
     }

@@ -29,11 +29,10 @@ impl Maneuvering for Schedule {
     fn check(&self) -> Result<bool, SimError> {
         for (t, d) in &self.commands {
             if !t.is_finite() || !d.is_finite() {
-                return Err(SimError::Options(format!(
-                    "a command at t = {} s is δ = {}; fix: give finite times and angles",
-                    num(*t),
-                    num(*d)
-                )));
+                return Err(SimError::options(
+                    format!("a command at t = {} s is δ = {}", num(*t), num(*d)),
+                    "give finite times and angles",
+                ));
             }
         }
         Ok(self.commands.iter().any(|(_, d)| *d != 0.0))

@@ -49,17 +49,22 @@ impl Spiral {
     pub fn dieudonne(first: f64, step: f64, hold_s: f64) -> Result<Self, SimError> {
         let max = first.abs();
         if !(max > 0.0 && max <= 45f64.to_radians()) {
-            return Err(SimError::Options(format!(
-                "the spiral's largest rudder angle is {}°; fix: give one between 0 and 45° (⟨rudder=25⟩)",
-                num(max.to_degrees())
-            )));
+            return Err(SimError::options(
+                format!(
+                    "the spiral's largest rudder angle is {}°",
+                    num(max.to_degrees())
+                ),
+                "give one between 0 and 45° (⟨rudder=25⟩)",
+            ));
         }
         if !(step.is_finite() && step > 0.0 && step <= max * (1.0 + 1e-12)) {
-            return Err(SimError::Options(format!(
-                "the spiral's rudder step is {}°; fix: give a positive step no larger than the largest angle, {}° (⟨rudder_step=5⟩)",
-                num(step.to_degrees()),
-                num(max.to_degrees())
-            )));
+            return Err(SimError::options(
+                format!("the spiral's rudder step is {}°", num(step.to_degrees())),
+                format!(
+                    "give a positive step no larger than the largest angle, {}° (⟨rudder_step=5⟩)",
+                    num(max.to_degrees())
+                ),
+            ));
         }
         // In degrees, so that the steps are the round angles a trial uses: the coarse
         // steps from the largest angle, then every degree inside ±step.
@@ -256,14 +261,15 @@ impl Maneuvering for Spiral {
 
     fn check(&self) -> Result<bool, SimError> {
         if !(self.hold_s.is_finite() && self.hold_s > 0.0) {
-            return Err(SimError::Options(format!(
-                "the spiral's hold is {} s; fix: give a positive time for each step (⟨hold=300⟩)",
-                num(self.hold_s)
-            )));
+            return Err(SimError::options(
+                format!("the spiral's hold is {} s", num(self.hold_s)),
+                "give a positive time for each step (⟨hold=300⟩)",
+            ));
         }
         if self.angles.is_empty() || self.angles.iter().any(|a| !a.is_finite()) {
-            return Err(SimError::Options(
-                "the spiral has no finite rudder angles; fix: give its largest angle and step (⟨rudder=25⟩, ⟨rudder_step=5⟩)".into(),
+            return Err(SimError::options(
+                "the spiral has no finite rudder angles",
+                "give its largest angle and step (⟨rudder=25⟩, ⟨rudder_step=5⟩)",
             ));
         }
         Ok(self.angles.iter().any(|a| *a != 0.0))

@@ -43,9 +43,10 @@ impl Maneuvering for ZigZag {
             } else {
                 num(heading)
             };
-            return Err(SimError::Options(format!(
-                "the zig-zag heading change is {value}; fix: give a positive angle"
-            )));
+            return Err(SimError::options(
+                format!("the zig-zag heading change is {value}"),
+                "give a positive angle",
+            ));
         }
         Ok(true)
     }
