@@ -39,16 +39,20 @@
 //!   [`identify::IdentifyReport`]; [`identify::synth`] is the virtual PMM that writes
 //!   campaigns from a coefficient set;
 //! - [`simulate`]: the 3-DOF simulator with its devices, divergence and envelope
-//!   checks, the measures, the one writer of `trajectory.csv`/`metrics.json`, and
-//!   free-running records read to be measured beside it;
+//!   checks, the maneuvers ([`simulate::maneuvers`], one module each: turning circle,
+//!   zig-zag, schedule, crab, spiral, pull-out) and their measures, the one writer of
+//!   `trajectory.csv`/`metrics.json`, and free-running records read to be measured
+//!   beside it;
 //! - [`studies`]: two configurations compared ([`studies::compare`]), Mucha's ranking
 //!   and the replacement study ([`studies::sensitivity`]), reduced sets
 //!   ([`studies::reduce`]), Froude scaling ([`studies::scale`]) and maneuver
 //!   uncertainty ([`studies::uncertainty`]);
 //! - [`present`]: figures, Tab. 6.2-style tables, documents;
-//! - [`pipeline`]: everything above in one run (`pmm run`);
-//! - [`front`]: what the front ends share: every error's fields ([`front::error`]) and
-//!   the fuzz harness's entry points ([`front::robustness`]).
+//! - [`front`]: what the front ends share: every error's fields ([`front::error`]),
+//!   the options as flags or keywords ([`front::options`]) and the fuzz harness's
+//!   entry points ([`front::robustness`]);
+//! - [`pipeline`]: everything above in one run (`pmm run`, the command line's own job,
+//!   so it renders its files with [`front::options`]).
 //!
 //! ## Two front ends, one library
 //! The `pmm` binary (`src/cli/`) and the Python package (`python/`, PyO3) parse their
