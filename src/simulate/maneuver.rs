@@ -183,10 +183,17 @@ fn check_options(opts: &RunOptions) -> Result<usize, SimError> {
 /// Simulates a maneuver from a straight approach (a crab: from rest).
 ///
 /// Every state is checked: a run whose state becomes non-finite, whose U/U0 passes
-/// [`MAX_SPEED_RATIO`] or whose drift passes [`MAX_DRIFT_DEG`] (where the identified
-/// terms carry the force) stops there with
-/// [`RunValidity::diverged`] set (the states up to it are kept); the states are also
-/// compared with the model's validity envelope ([`RunValidity::envelope`]).
+/// [`MAX_SPEED_RATIO`](crate::simulate::MAX_SPEED_RATIO) or whose drift passes
+/// [`MAX_DRIFT_DEG`](crate::simulate::MAX_DRIFT_DEG) (where the identified terms carry
+/// the force) stops there with
+/// [`RunValidity::diverged`](crate::simulate::RunValidity::diverged) set (the states up
+/// to it are kept); the states are also compared with the model's validity envelope
+/// ([`RunValidity::envelope`](crate::simulate::RunValidity::envelope)).
+///
+/// # Errors
+/// [`SimError`] for options or a maneuver that cannot be run, a model without mass or
+/// with a term it cannot integrate, or no straight-course trim; a run that diverges is
+/// returned, flagged, not an error.
 pub fn simulate(
     model: &ShipModel,
     maneuver: &Maneuver,
