@@ -17,9 +17,9 @@ pub(super) fn check_maneuver(model: &ShipModel, maneuver: &Maneuver) -> Result<(
     let steered = maneuver.logic().check()?;
     if steered && !model.steers() {
         return Err(SimError::options(
-"the model has no δ term (Yd, Nd, ...) and no steered azimuth thruster, so a rudder command cannot turn it",
-"add the rudder's or the thrusters' coefficient file (e.g. fixtures/osv-sim/thrusters.coefficients.json), or simulate with a rudder angle of 0 (⟨rudder=0⟩)",
-));
+            "the model has no δ term (Yd, Nd, ...) and no steered azimuth thruster, so a rudder command cannot turn it",
+            "add the rudder's or the thrusters' coefficient file (e.g. fixtures/osv-sim/thrusters.coefficients.json), or simulate with a rudder angle of 0 (⟨rudder=0⟩)",
+        ));
     }
     Ok(())
 }

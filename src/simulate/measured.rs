@@ -190,9 +190,9 @@ const EXECUTE_DELTA: f64 = 0.5 * std::f64::consts::PI / 180.0;
 
 fn bad(path: &Path, line: usize, what: &str) -> SimError {
     SimError::options(
-format!("{}:{line}: {what}", path.display()),
-"give a free-running record as pmm's trajectory.csv (t, x0, y0, psi, u, v, r, delta) or the SIMMAN .dat layout",
-)
+        format!("{}:{line}: {what}", path.display()),
+        "give a free-running record as pmm's trajectory.csv (t, x0, y0, psi, u, v, r, delta) or the SIMMAN .dat layout",
+    )
 }
 
 /// How a plain CSV record names and measures its columns.

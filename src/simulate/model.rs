@@ -176,9 +176,9 @@ impl ShipModel {
                 .find(|t| t.open_water.is_empty())
             {
                 return Err(SimError::options(
-format!("{}: azimuth thruster `{}` has no `open_water` table, which the low-speed hull needs (Eq. 6.18 holds at U0 only)", first.name, t.name),
-"give it rows [J, K_T] (e.g. kFx at 0° of ../shared/reference/osv-azimuth-thruster.csv), or leave out the `low_speed` file",
-));
+                    format!("{}: azimuth thruster `{}` has no `open_water` table, which the low-speed hull needs (Eq. 6.18 holds at U0 only)", first.name, t.name),
+                    "give it rows [J, K_T] (e.g. kFx at 0° of ../shared/reference/osv-azimuth-thruster.csv), or leave out the `low_speed` file",
+                ));
             }
         }
         let rigid_in_derivatives =

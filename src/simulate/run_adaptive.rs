@@ -353,9 +353,9 @@ impl Stepper<'_> {
             self.attempts += 1;
             if self.attempts > MAX_STEPS {
                 return Err(SimError::options(
-format!("the adaptive integrator took more than {MAX_STEPS} steps by t = {} s: the model is stiff or blows up there", crate::core::text::fixed(self.t, 1)),
-"check the derivatives, or integrate with RK4 at a small step",
-));
+                    format!("the adaptive integrator took more than {MAX_STEPS} steps by t = {} s: the model is stiff or blows up there", crate::core::text::fixed(self.t, 1)),
+                    "check the derivatives, or integrate with RK4 at a small step",
+                ));
             }
             let (t, y, k1, sys, gear) = (self.t, self.y, self.k1, self.sys, self.gear);
             let mut g = |ts: f64, yy: &Vec7| sys.f(t, ts, yy, &gear);
