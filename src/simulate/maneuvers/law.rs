@@ -184,12 +184,18 @@ pub(crate) fn state_at(run: &Run, t: f64) -> Option<[f64; 7]> {
     }
 }
 
-/// Whether r has settled over the last quarter of a hold that ends at `end` \[s\]: it
-/// changed by at most 2 % of itself plus 0.002 U0/L. Returns (r at the end, settled).
-pub(crate) fn settled_r(run: &Run, model: &ShipModel, end: f64, hold: f64) -> Option<(f64, bool)> {
+/// The state at the end `end` \[s\] of a hold of `hold` \[s\] and whether r had
+/// settled by then: it changed by at most 2 % of itself plus 0.002 U0/L over the
+/// hold's last quarter.
+pub(crate) fn settled_at(
+    run: &Run,
+    model: &ShipModel,
+    end: f64,
+    hold: f64,
+) -> Option<([f64; 7], bool)> {
     let at_end = state_at(run, end)?;
     let before = state_at(run, end - 0.25 * hold)?;
     let (r, r0) = (at_end[5], before[5]);
     let floor = 0.002 * model.u0 / model.lpp;
-    Some((r, (r - r0).abs() <= 0.02 * r.abs() + floor))
+    Some((at_end, (r - r0).abs() <= 0.02 * r.abs() + floor))
 }

@@ -5,7 +5,7 @@
 //! MSC/Circ.1053, 4.3).
 
 use super::law::{
-    not_valid, settled_r, state_at, Curve, Figure, Maneuvering, MeasureSet, Measured, Steering,
+    not_valid, settled_at, state_at, Curve, Figure, Maneuvering, MeasureSet, Measured, Steering,
     Stroke,
 };
 use crate::core::text::{fixed, num};
@@ -88,7 +88,8 @@ pub struct PullOutMetrics {
 /// One side: the turn from `t0` to `t0 + hold`, the release to `t0 + 2 hold`.
 fn side(model: &ShipModel, run: &Run, angle: f64, t0: f64, hold: f64) -> Option<PullOutSide> {
     let r_turn = state_at(run, t0 + hold)?[5];
-    let (r_res, settled) = settled_r(run, model, t0 + 2.0 * hold, hold)?;
+    let (end, settled) = settled_at(run, model, t0 + 2.0 * hold, hold)?;
+    let r_res = end[5];
     // The first time after the release that |r| is half the turn's, on the samples.
     let half = run
         .states

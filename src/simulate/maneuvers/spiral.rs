@@ -5,8 +5,7 @@
 //! two stable turns (explanatory notes to IMO MSC.137(76), MSC/Circ.1053, 4.2).
 
 use super::law::{
-    not_valid, settled_r, state_at, Curve, Figure, Maneuvering, MeasureSet, Measured, Steering,
-    Stroke,
+    not_valid, settled_at, Curve, Figure, Maneuvering, MeasureSet, Measured, Steering, Stroke,
 };
 use crate::core::text::{fixed, num};
 use crate::simulate::model::ShipModel;
@@ -94,6 +93,11 @@ impl Spiral {
     /// The rudder angles \[rad\], in the order held.
     pub fn angles(&self) -> &[f64] {
         &self.angles
+    }
+
+    /// The largest |δ| of the steps \[rad\].
+    pub fn largest_angle(&self) -> f64 {
+        self.angles.iter().fold(0.0, |a: f64, b| a.max(b.abs()))
     }
 
     /// The time each angle is held \[s\].
@@ -220,20 +224,24 @@ fn loop_of(curve: &[SteadyPoint], neutral: f64) -> (f64, f64, f64) {
         .fold(f64::NEG_INFINITY, f64::max);
     let centre = 0.5 * (lo + hi);
     // r on each outer stable branch where δ crosses the centre.
-    let cross = |pts: &mut dyn Iterator<Item = (&SteadyPoint, &SteadyPoint)>| {
-        pts.filter(|(a, b)| a.stable && b.stable)
-            .find(|(a, b)| {
-                (a.delta_deg - centre) * (b.delta_deg - centre) <= 0.0 && a.delta_deg != b.delta_deg
+    let cross = |branch: &[SteadyPoint]| {
+        branch
+            .windows(2)
+            .filter(|w| w[0].stable && w[1].stable)
+            .find(|w| {
+                (w[0].delta_deg - centre) * (w[1].delta_deg - centre) <= 0.0
+                    && w[0].delta_deg != w[1].delta_deg
             })
-            .map(|(a, b)| {
-                let w = (centre - a.delta_deg) / (b.delta_deg - a.delta_deg);
-                a.r_deg_s + w * (b.r_deg_s - a.r_deg_s)
+            .map(|w| {
+                let (a, b) = (&w[0], &w[1]);
+                let t = (centre - a.delta_deg) / (b.delta_deg - a.delta_deg);
+                a.r_deg_s + t * (b.r_deg_s - a.r_deg_s)
             })
     };
     let first_unstable = curve.iter().position(|p| !p.stable).unwrap_or(0);
     let last_unstable = curve.iter().rposition(|p| !p.stable).unwrap_or(0);
-    let left = cross(&mut curve[..=first_unstable].windows(2).map(|w| (&w[0], &w[1])));
-    let right = cross(&mut curve[last_unstable..].windows(2).map(|w| (&w[0], &w[1])));
+    let left = cross(&curve[..=first_unstable]);
+    let right = cross(&curve[last_unstable..]);
     let height = match (left, right) {
         (Some(a), Some(b)) => (b - a).abs(),
         _ => 0.0,
@@ -247,7 +255,7 @@ impl Maneuvering for Spiral {
     }
 
     fn describe(&self) -> String {
-        let max = self.angles.iter().fold(0.0, |a: f64, b| a.max(b.abs()));
+        let max = self.largest_angle();
         format!(
             "spiral, δ from {}° to {}° and back in {} steps of {} s (δ > 0 is rudder to port)",
             num(self.angles.first().copied().unwrap_or(0.0).to_degrees()),
@@ -291,12 +299,10 @@ impl Maneuvering for Spiral {
         let mut points = Vec::new();
         for (i, a) in self.angles.iter().enumerate() {
             let end = (i + 1) as f64 * self.hold_s;
-            let (Some((r, settled)), Some(y)) =
-                (settled_r(run, model, end, self.hold_s), state_at(run, end))
-            else {
+            let Some((y, settled)) = settled_at(run, model, end, self.hold_s) else {
                 break;
             };
-            let speed = y[3].hypot(y[4]);
+            let (r, speed) = (y[5], y[3].hypot(y[4]));
             points.push(SpiralPoint {
                 // The step's round angle, not its round trip through radians.
                 delta_deg: (a.to_degrees() * 1e9).round() / 1e9,
@@ -314,14 +320,19 @@ impl Maneuvering for Spiral {
             .chain(&ascending)
             .fold(0.0, |m: f64, p| m.max(p.r_deg_s.abs()))
             .to_radians();
-        let delta_max = self.angles.iter().fold(0.0, |a: f64, b| a.max(b.abs()));
+        let delta_max = self.largest_angle();
         let r_max = if reached > 0.0 {
             reached
         } else {
             0.5 * model.u0 / model.lpp
         };
         let reverse = steady_curve(model, r_max, delta_max);
-        let neutral = trim(model).map_or(0.0, |t| t.delta.to_degrees());
+        // The straight course's δ: the steady curve's point at r = 0 (none when there
+        // is no trim).
+        let neutral = reverse
+            .iter()
+            .find(|p| p.r_deg_s == 0.0)
+            .map_or(0.0, |p| p.delta_deg);
         let (width, height, centre) = loop_of(&reverse, neutral);
         let unsteady: Vec<String> = descending
             .iter()
