@@ -458,7 +458,7 @@ fn simulate<'py>(
         .map_err(py_err(py))?;
     let measures = output::measure(&model, &maneuver, &opts, &run);
     if let Some(dir) = &out {
-        output::write(dir, &run, &measures)
+        output::write(dir, &run, &measures, keywords)
             .map_err(pmm::coefficients::WriteError::at(dir))
             .map_err(py_err(py))?;
     }

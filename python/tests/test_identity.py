@@ -213,8 +213,10 @@ def test_a_spiral_and_a_pull_out_are_the_cli_s(cli, tmp_path, maneuver):
     status, out, err = cli("simulate", model, "--maneuver", maneuver, "--out", tmp_path / "cli")
     assert status == 0, err
     with pytest.warns(pmm.SimulationWarning) as caught:
-        sim = pmm.simulate(model, maneuver=maneuver)
+        sim = pmm.simulate(model, maneuver=maneuver, out=tmp_path / "py")
     file = json.loads((tmp_path / "cli/metrics.json").read_text())
+    # The package's file names the options as its keywords, as its metrics do.
+    assert json.loads((tmp_path / "py/metrics.json").read_text()) == sim.metrics
     # The same numbers; the warnings name the option each front end's way.
     warnings = sim.metrics.pop("warnings")
     assert [w.replace("hold=", "--hold ") for w in warnings] == file.pop("warnings")

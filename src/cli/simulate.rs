@@ -83,7 +83,9 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
     }
     if let Some(dir) = &a.out {
         let metrics = b.metrics(&path.display().to_string());
-        for p in output::write(dir, &b.run, &metrics).map_err(write_error(&dir))? {
+        for p in
+            output::write(dir, &b.run, &metrics, crate::cli::flags).map_err(write_error(&dir))?
+        {
             eprintln!("wrote {}", p.display());
         }
         let title = format!("measured and simulated — {}", output::describe(&measure_as));
@@ -108,11 +110,9 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<E
         println!("{}", crate::cli::people(l));
     }
     if let Some(dir) = out {
-        // The file names options as the command line spells them (`--hold 600`).
-        let mut shown = measures.clone();
-        shown.metrics = serde_json::from_str(&crate::cli::flags(&measures.metrics.to_string()))
-            .unwrap_or_else(|_| measures.metrics.clone());
-        for p in output::write(dir, &run, &shown).map_err(write_error(&dir))? {
+        for p in
+            output::write(dir, &run, &measures, crate::cli::flags).map_err(write_error(&dir))?
+        {
             eprintln!("wrote {}", p.display());
         }
         let beam = output::outline_beam(&files, model.lpp);

@@ -45,7 +45,7 @@ pub(super) fn measured_stage(
                 .beside(&model, &maneuver, &opts.scenario.options)
                 .map_err(|e| e.to_string())?;
             let dir = cx.out.join(format!("measured/{config}"));
-            for p in output::write(&dir, &b.run, &b.metrics(&input.path))
+            for p in output::write(&dir, &b.run, &b.metrics(&input.path), super::flags)
                 .map_err(|e| format!("{}: {e}", dir.display()))?
             {
                 outs.push(cx.rel(&p));

@@ -457,7 +457,7 @@ fn simulate_stage(
             let run = simulate(&model, maneuver, options).map_err(|e| e.to_string())?;
             let measures = crate::simulate::output::measure(&model, maneuver, options, &run);
             let dir = out.join(format!("simulate/{config}"));
-            for p in crate::simulate::output::write(&dir, &run, &measures)
+            for p in crate::simulate::output::write(&dir, &run, &measures, flags)
                 .map_err(|e| format!("{}: {e}", dir.display()))?
             {
                 sim_outputs.push(cx.rel(&p));

@@ -333,14 +333,21 @@ pub fn trajectory_csv(run: &Run) -> String {
     csv
 }
 
-/// Writes `trajectory.csv` and `metrics.json` into `dir` (created), atomically.
-pub fn write(dir: &Path, run: &Run, measures: &Measures) -> std::io::Result<Vec<PathBuf>> {
+/// Writes `trajectory.csv` and `metrics.json` into `dir` (created), atomically;
+/// `render` spells the options the texts of `metrics.json` name (a warning's
+/// `⟨hold=600⟩`) as the front end that writes it does (`front::options::render`).
+pub fn write(
+    dir: &Path,
+    run: &Run,
+    measures: &Measures,
+    render: impl Fn(&str) -> String,
+) -> std::io::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir)?;
     let p = dir.join("trajectory.csv");
     write_atomic(&p, trajectory_csv(run).as_bytes())?;
     let m = dir.join("metrics.json");
     let text = serde_json::to_string_pretty(&measures.metrics).map_err(std::io::Error::other)?;
-    write_atomic(&m, text.as_bytes())?;
+    write_atomic(&m, render(&text).as_bytes())?;
     Ok(vec![p, m])
 }
 
