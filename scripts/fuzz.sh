@@ -8,11 +8,23 @@ cd "$(dirname "$0")/../fuzz"
 runs=${1:-1000000}
 secs=${2:-3600}
 shift $(( $# > 2 ? 2 : $# )) || true
-targets=${*:-coefficients manifest openfoam csv starccm cfx tdms mat free_running}
-mkdir -p corpus/{csv,openfoam,starccm,cfx,manifest,coefficients,tdms,mat}
-cp ../fixtures/tank-pmm/*.tdms ../fixtures/tank-pmm/bad/*.tdms corpus/tdms/
-cp ../fixtures/tank-pmm/*.mat corpus/mat/
-cp ../fixtures/osv-bare/bare-sway-U2.csv corpus/csv/
+targets=${*:-coefficients manifest record free_running}
+mkdir -p corpus/{record,manifest,coefficients}
+# The record target's first byte picks the format of pmm's list (modulo its length): every
+# record file of the fixtures, behind each of the first 16 bytes, whatever format it is.
+python3 - <<'PY'
+import glob, os
+files = sorted(set(glob.glob("../fixtures/osv-bare/*.csv") + glob.glob("../fixtures/formats/**/*.*", recursive=True)
+                   + glob.glob("../fixtures/tank-pmm/*.tdms") + glob.glob("../fixtures/tank-pmm/bad/*.tdms")
+                   + glob.glob("../fixtures/tank-pmm/*.mat")))
+for f in files:
+    if f.endswith(".json") or os.path.getsize(f) > 1 << 20:
+        continue
+    data = open(f, "rb").read()
+    for k in range(16):
+        name = f.replace("../fixtures/", "").replace("/", "_")
+        open(f"corpus/record/{k:02d}-{name}", "wb").write(bytes([k]) + data)
+PY
 cp ../fixtures/osv-bare/campaign.json corpus/manifest/bare.json
 cp ../fixtures/osv-both/campaign.json corpus/manifest/both.json
 cp ../fixtures/formats/tank-totals/campaign.json corpus/manifest/tank.json

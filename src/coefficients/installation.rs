@@ -2,7 +2,9 @@
 //! Eq. 6.18 terms of azimuth thrusters steered together, and the speed-table row that
 //! makes a tunnel thruster give a measured increment.
 
-use super::{CoefficientFile, Derivative, Derivatives};
+use crate::coefficients::derivatives::Derivative;
+use crate::coefficients::derivatives::Derivatives;
+use crate::coefficients::file::CoefficientFile;
 use crate::core::terms::{Force, Term, Var};
 use crate::devices::thruster::AzimuthTerms;
 use crate::devices::tunnel::SpeedPoint;

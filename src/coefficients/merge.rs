@@ -1,7 +1,11 @@
 //! The sum of coefficient files ([`merge`]): the model that `pmm simulate A B ...`
 //! integrates, and the checks that the files describe one ship.
 
-use super::{merged_covariance, CoefficientFile, Derivative, Derivatives, Ship};
+use crate::coefficients::derivatives::Derivative;
+use crate::coefficients::derivatives::Derivatives;
+use crate::coefficients::file::CoefficientFile;
+use crate::coefficients::file::Ship;
+use crate::coefficients::joint::merged_covariance;
 use crate::core::terms::Term;
 use indexmap::IndexMap;
 

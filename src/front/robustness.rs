@@ -9,6 +9,7 @@
 //! into a failure.
 
 use crate::coefficients::CoefficientFile;
+use crate::ingest::formats::{RecordFormat, Source, TankChannels, Wanted};
 use crate::ingest::{read_campaign, read_record};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -29,19 +30,6 @@ impl From<&str> for Violation {
     fn from(s: &str) -> Self {
         Violation(s.to_string())
     }
-}
-
-/// A record format the harness feeds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Reader {
-    /// Plain CSV.
-    Csv,
-    /// OpenFOAM `forces.dat`.
-    OpenFoam,
-    /// STAR-CCM+ monitor export.
-    StarCcm,
-    /// ANSYS CFX monitor export.
-    Cfx,
 }
 
 /// A scratch folder, removed when dropped.
@@ -73,29 +61,17 @@ fn finite(v: &[f64], what: &str) -> Result<(), Violation> {
     }
 }
 
-/// A manifest of one sway run reading `file` in `format` (the record's contents are the
-/// harness's).
-fn manifest_for(reader: Reader) -> (&'static str, String) {
-    let (file, format, columns) = match reader {
-        Reader::Csv => (
-            "r.csv",
-            "csv",
-            r#"{"time": "time", "X": "X", "Y": "Y", "N": "N"}"#,
-        ),
-        Reader::OpenFoam => ("forces.dat", "openfoam", "{}"),
-        Reader::StarCcm => (
-            "r.csv",
-            "starccm",
-            r#"{"X": "Fx Monitor", "Y": "Fy Monitor", "N": "Mz Monitor"}"#,
-        ),
-        Reader::Cfx => ("r.csv", "cfx", r#"{"X": "Fx", "Y": "Fy", "N": "Mz"}"#),
-    };
+/// A manifest of one sway run reading the record in `format` (the record's contents
+/// are the harness's), and the record's file name: the format's own fuzz entry.
+fn manifest_for(format: RecordFormat) -> (&'static str, String) {
+    let (file, keys) = format.fuzz();
     let m = format!(
-        r#"{{"name": "fuzz", "ship": {{"lpp": 74.4, "rho": 1025}}, "runs": [{{"id": "r", "test": "sway", "speed": 2, "omega": 0.5, "amplitude": {{"v": 0.5}}, "file": "{file}", "format": "{format}"{}}}]}}"#,
-        if columns == "{}" {
+        r#"{{"name": "fuzz", "ship": {{"lpp": 74.4, "rho": 1025}}, "runs": [{{"id": "r", "test": "sway", "speed": 2, "omega": 0.5, "amplitude": {{"v": 0.5}}, "file": "{file}", "format": "{}"{}}}]}}"#,
+        format.name(),
+        if keys.is_empty() {
             String::new()
         } else {
-            format!(r#", "columns": {columns}"#)
+            format!(", {keys}")
         }
     );
     (file, m)
@@ -122,20 +98,40 @@ fn check_identify(campaign: &crate::ingest::Campaign) -> Result<(), Violation> {
     Ok(())
 }
 
-/// Feeds `bytes` as a record of `reader` to the reader and, when it reads, to the
+/// Feeds `bytes` as a record of `format` to its reader and, when it reads, to the
 /// identification.
-pub fn record(reader: Reader, bytes: &[u8]) -> Result<(), Violation> {
-    record_read(reader, bytes).map(|_| ())
+pub fn record(format: RecordFormat, bytes: &[u8]) -> Result<(), Violation> {
+    record_read(format, bytes).map(|_| ())
+}
+
+/// [`record`] for the one fuzz target of every format: the first byte picks the format
+/// of the list (modulo its length), the rest is the record.
+pub fn any_record(bytes: &[u8]) -> Result<(), Violation> {
+    let Some((&pick, rest)) = bytes.split_first() else {
+        return Ok(());
+    };
+    let all = RecordFormat::ALL;
+    record(all[pick as usize % all.len()], rest)
+}
+
+/// A valid record of `format` to start mutating from, when the format has one
+/// (`root`: the repository).
+pub fn record_seed(root: &Path, format: RecordFormat) -> Option<Vec<u8>> {
+    format.fuzz_seed(root, &sway_record())
 }
 
 /// [`record`], telling whether the bytes were read as a record (`Ok(true)`) or refused
 /// with a typed error (`Ok(false)`).
-pub fn record_read(reader: Reader, bytes: &[u8]) -> Result<bool, Violation> {
+pub fn record_read(format: RecordFormat, bytes: &[u8]) -> Result<bool, Violation> {
     let s = Scratch::new();
-    let (file, manifest) = manifest_for(reader);
+    let (file, manifest) = manifest_for(format);
     let mp = s.0.join("campaign.json");
     std::fs::write(&mp, manifest).map_err(|e| e.to_string())?;
-    std::fs::write(s.0.join(file), bytes).map_err(|e| e.to_string())?;
+    let path = s.0.join(file);
+    std::fs::write(&path, bytes).map_err(|e| e.to_string())?;
+    if format.tank() == TankChannels::Only {
+        channel_table(format, &path, bytes.len())?;
+    }
     let campaign = read_campaign(&mp).map_err(|es| {
         let why: Vec<String> = es.iter().map(|e| e.to_string()).collect();
         format!("the fixed manifest failed: {}", why.join("; "))
@@ -154,18 +150,36 @@ pub fn record_read(reader: Reader, bytes: &[u8]) -> Result<bool, Violation> {
     Ok(false)
 }
 
-/// Feeds `bytes` to the TDMS reader (`mat = false`) or the MAT reader: a typed error
-/// or a table whose every channel has a name, values and a timing entry, its waveform
-/// timing finite where given.
-pub fn tank_file(mat: bool, bytes: &[u8]) -> Result<(), Violation> {
-    use crate::ingest::tank::{mat, tdms};
-    let named = [("raw".to_string(), vec!["a".to_string(), "b".to_string()])];
-    let read = if mat {
-        mat::read_mat(bytes, &named)
-    } else {
-        tdms::read_tdms(bytes)
+/// A file of channels (`bytes` long) read whole: a typed error, or a table whose every
+/// channel has a name, values and a timing entry, and no more values than the file
+/// has bytes.
+fn channel_table(format: RecordFormat, path: &Path, bytes: usize) -> Result<(), Violation> {
+    let source = Source {
+        id: "r".into(),
+        file: path.to_path_buf(),
+        moment_file: None,
+        columns: crate::ingest::Columns {
+            time: "time".into(),
+            x: "X".into(),
+            y: "Y".into(),
+            n: "N".into(),
+            signs: [1.0; 3],
+        },
+        units: crate::ingest::UnitScale {
+            time: 1.0,
+            force: 1.0,
+            moment: 1.0,
+            given: [false; 3],
+        },
     };
-    let Ok(t) = read else { return Ok(()) };
+    let wanted = Wanted {
+        path,
+        mat_columns: &[],
+        names: &[],
+    };
+    let Ok(t) = format.channels(&source, wanted) else {
+        return Ok(());
+    };
     if t.names.len() != t.columns.len() || t.names.len() != t.waveform.len() {
         return Err(format!(
             "{} names, {} channels and {} timings",
@@ -175,7 +189,7 @@ pub fn tank_file(mat: bool, bytes: &[u8]) -> Result<(), Violation> {
         )
         .into());
     }
-    if t.columns.iter().map(Vec::len).sum::<usize>() > bytes.len() {
+    if t.columns.iter().map(Vec::len).sum::<usize>() > bytes {
         return Err("more values than the file has bytes".into());
     }
     Ok(())

@@ -3,10 +3,13 @@
 use crate::identify::checks::{consistency_warnings, reconstruct};
 use crate::identify::fit::{fit_run, run_warnings};
 use crate::identify::groups::{build_groups, identify_group};
+use crate::identify::report::IdentifyError;
+use crate::identify::report::IdentifyOptions;
+use crate::identify::report::IdentifyOutcome;
+use crate::identify::report::IdentifyReport;
+use crate::identify::report::Warning;
+use crate::identify::run_fit::RunFit;
 use crate::identify::speeds::couple_speeds;
-use crate::identify::{
-    IdentifyError, IdentifyOptions, IdentifyOutcome, IdentifyReport, RunFit, Warning,
-};
 use crate::ingest::{self, Campaign};
 
 /// Reads, fits and identifies a whole campaign; strict: any error fails the whole.
@@ -147,7 +150,7 @@ pub fn identify_fitted(
         false
     });
     consistency_warnings(&fits, &reconstruction, &results, &mut warnings);
-    let statics = super::statics::identify_statics(campaign, &mut warnings, &mut errors);
+    let statics = crate::identify::statics::identify_statics(campaign, &mut warnings, &mut errors);
     let mmg = identify_mmg_models(campaign, &statics, &fits, &mut errors);
     IdentifyOutcome {
         report: IdentifyReport {
@@ -229,13 +232,13 @@ pub fn bootstrap_fits(
 }
 
 /// The MMG model of every configuration with static runs, where `static_table.mmg` asks
-/// for one ([`super::mmg`]), with the configuration's PMM runs where it has them.
+/// for one ([`crate::identify::mmg`]), with the configuration's PMM runs where it has them.
 fn identify_mmg_models(
     campaign: &Campaign,
-    statics: &[super::StaticFit],
+    statics: &[crate::identify::report::StaticFit],
     fits: &[RunFit],
     errors: &mut Vec<IdentifyError>,
-) -> Vec<super::mmg::MmgFit> {
+) -> Vec<crate::identify::mmg::MmgFit> {
     let Some(tests) = &campaign.static_options.mmg else {
         return Vec::new();
     };
@@ -250,7 +253,7 @@ fn identify_mmg_models(
             .iter()
             .filter(|f| f.spec.config == fit.config)
             .collect();
-        match super::mmg::identify_mmg(
+        match crate::identify::mmg::identify_mmg(
             &fit.config,
             &runs,
             &pmm,

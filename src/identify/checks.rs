@@ -4,7 +4,11 @@
 use crate::coefficients::Model;
 use crate::core::terms::{Force, Term};
 use crate::identify::groups::{group_runs, Group};
-use crate::identify::{GroupResult, Reconstruction, RunFit, Warning, WarningKind};
+use crate::identify::report::GroupResult;
+use crate::identify::report::Reconstruction;
+use crate::identify::report::Warning;
+use crate::identify::report::WarningKind;
+use crate::identify::run_fit::RunFit;
 
 /// The window's range and its RMS about the mean, per channel.
 pub(super) fn window_stats(run: &RunFit) -> [(f64, f64); 3] {

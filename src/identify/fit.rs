@@ -3,7 +3,11 @@
 
 use crate::core::fourier::{self, Convergence, FourierError, LsFit};
 use crate::core::terms::Force;
-use crate::identify::{IdentifyError, IdentifyOptions, RunFit, Warning, WarningKind};
+use crate::identify::report::IdentifyError;
+use crate::identify::report::IdentifyOptions;
+use crate::identify::report::Warning;
+use crate::identify::report::WarningKind;
+use crate::identify::run_fit::RunFit;
 use crate::ingest::{Record, RunSpec};
 
 /// Fits one record.

@@ -4,11 +4,17 @@
 use crate::coefficients::Model;
 use crate::core::motion::{Motion, TestKind};
 use crate::core::terms::{Force, Term, Var};
+use crate::identify::report::GroupResult;
+use crate::identify::report::Identified;
+use crate::identify::report::IdentifyError;
+use crate::identify::report::Method;
+use crate::identify::report::SrmRun;
+use crate::identify::report::Thresholds;
+use crate::identify::report::Warning;
+use crate::identify::report::WarningKind;
+use crate::identify::run_fit::RunFit;
+use crate::identify::run_fit::NH;
 use crate::identify::srm::{amplitude, pure_terms, solve_pure, solve_sway_yaw, test_vars};
-use crate::identify::{
-    GroupResult, Identified, IdentifyError, Method, RunFit, SrmRun, Thresholds, Warning,
-    WarningKind, NH,
-};
 use nalgebra::DMatrix;
 
 /// The structure of one (config, speed) group: which runs feed which solve.

@@ -4,7 +4,8 @@
 use crate::coefficients::{CoefficientFile, Derivative};
 use crate::core::terms::Force;
 use crate::identify::groups::same_speed;
-use crate::identify::{GroupResult, IdentifyReport};
+use crate::identify::report::GroupResult;
+use crate::identify::report::IdentifyReport;
 use crate::ingest::Campaign;
 use std::collections::BTreeMap;
 
@@ -61,12 +62,12 @@ impl IdentifyReport {
         .flatten()
         .map(|p| serde_json::json!({"run": p.run, "test": p.test, "channel": p.force.letter().to_string(), "a_b_c_d": p.coef}))
         .collect();
-        let groups: Vec<&crate::identify::GroupResult> = report
+        let groups: Vec<&crate::identify::report::GroupResult> = report
             .groups
             .iter()
             .filter(|g| g.config == config)
             .collect();
-        let warnings: Vec<&crate::identify::Warning> = report.warnings.iter().collect();
+        let warnings: Vec<&crate::identify::report::Warning> = report.warnings.iter().collect();
         serde_json::json!({
             "campaign": campaign.path,
             "config": config,
@@ -276,7 +277,10 @@ impl IdentifyReport {
 /// A PMM group with the static terms it does not give added (independent data: the
 /// covariance is block-diagonal); a term both give keeps the PMM value, and a note says
 /// so with both values.
-fn with_statics(mut g: GroupResult, s: &super::StaticFit) -> (GroupResult, Vec<String>) {
+fn with_statics(
+    mut g: GroupResult,
+    s: &crate::identify::report::StaticFit,
+) -> (GroupResult, Vec<String>) {
     let mut notes = Vec::new();
     let n0 = g.derivatives.len();
     let mut added: Vec<usize> = Vec::new();

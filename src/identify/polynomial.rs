@@ -10,7 +10,7 @@
 
 use crate::core::motion::TestKind;
 use crate::core::terms::Force;
-use crate::identify::RunFit;
+use crate::identify::run_fit::RunFit;
 use nalgebra::{Matrix4, Vector4};
 use serde::Serialize;
 

@@ -2,7 +2,11 @@
 
 use crate::core::terms::{Term, Var};
 use crate::identify::groups::same_speed;
-use crate::identify::{GroupResult, Identified, Method, Warning, WarningKind};
+use crate::identify::report::GroupResult;
+use crate::identify::report::Identified;
+use crate::identify::report::Method;
+use crate::identify::report::Warning;
+use crate::identify::report::WarningKind;
 use crate::ingest::Campaign;
 use nalgebra::DMatrix;
 

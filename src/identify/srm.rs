@@ -3,7 +3,7 @@
 
 use crate::core::motion::{Motion, TestKind};
 use crate::core::terms::{Force, Term, Var};
-use crate::identify::NH;
+use crate::identify::run_fit::NH;
 use nalgebra::{DMatrix, DVector};
 
 /// The pure-test unknowns for variable x: `[T0, Tx, Txdot, Txx, Txdotx, Txxx, Txdotxx]`.

@@ -9,33 +9,15 @@
 //! so that T_k is the SI derivative and T′_k = T_k / prime scale (Tab. 5.1–5.2).
 
 use crate::core::terms::{Force, MotionState, Term, Var};
-use crate::identify::{GroupResult, Identified, IdentifyError, Method, Warning, WarningKind};
+use crate::identify::report::GroupResult;
+use crate::identify::report::Identified;
+use crate::identify::report::IdentifyError;
+use crate::identify::report::Method;
+use crate::identify::report::StaticFit;
+use crate::identify::report::Warning;
+use crate::identify::report::WarningKind;
 use crate::ingest::{Campaign, StaticRun};
 use nalgebra::{DMatrix, DVector};
-use serde::Serialize;
-
-/// The regression of one configuration's static runs.
-#[derive(Debug, Clone, Serialize)]
-pub struct StaticFit {
-    /// Configuration.
-    pub config: String,
-    /// The reference speed U0 of the prime system \[m/s\].
-    pub speed: f64,
-    /// Derivatives (method `static`), X terms, then Y, then N.
-    pub derivatives: Vec<Identified>,
-    /// Joint covariance of the nondimensional derivatives, in the order of
-    /// `derivatives` (block-diagonal by force: the channels are regressed separately).
-    #[serde(skip)]
-    pub covariance: Vec<Vec<f64>>,
-    /// RMS of the residual per force, nondimensional (½ρU0²L², N: L³).
-    pub residual_rms: [f64; 3],
-    /// Condition number of each force's (column-equilibrated) regression.
-    pub condition: [f64; 3],
-    /// The runs.
-    pub runs: Vec<String>,
-    /// The ranges of Δu′, v′, r′ and δ the runs covered.
-    pub validity: crate::coefficients::Validity,
-}
 
 impl StaticFit {
     /// The regression as a group of its own (for the tables and the coefficient file of

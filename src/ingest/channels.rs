@@ -4,71 +4,11 @@
 //! (`forces: total`), to which the tested body's rigid-body inertial force of the
 //! prescribed motion is added back.
 
-use super::manifest::RunCtx;
-use crate::ingest::{IngestError, RecordFormat, RunSpec};
+use crate::ingest::campaign::RunSpec;
+use crate::ingest::context::RunCtx;
+use crate::ingest::error::IngestError;
+use crate::ingest::layout::{AxisMap, Body, Forces};
 use serde_json::{Map, Value};
-
-/// How ship axes follow from a record's axes: ship axis i is `sign[i]` times record
-/// axis `from[i]` (0 x, 1 y, 2 z). Both frames are right-handed, so a moment turns
-/// like a force; pmm reads Fx, Fy and Mz, so ship z is the record's ±z.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AxisMap {
-    /// The record axis of each ship axis.
-    pub from: [usize; 3],
-    /// Its sign.
-    pub sign: [f64; 3],
-}
-
-impl AxisMap {
-    /// The record is in ship axes (x forward, y starboard, z down).
-    pub const SHIP: AxisMap = AxisMap {
-        from: [0, 1, 2],
-        sign: [1.0, 1.0, 1.0],
-    };
-
-    /// A vector (force or position) from record axes to ship axes.
-    pub fn vector(&self, v: [f64; 3]) -> [f64; 3] {
-        [0, 1, 2].map(|i| self.sign[i] * v[self.from[i]])
-    }
-
-    /// `x = x, y = -y, z = -z`.
-    pub fn describe(&self) -> String {
-        ["x", "y", "z"]
-            .iter()
-            .enumerate()
-            .map(|(i, a)| {
-                let s = if self.sign[i] < 0.0 { "-" } else { "" };
-                format!("{a} = {s}{}", ["x", "y", "z"][self.from[i]])
-            })
-            .collect::<Vec<_>>()
-            .join(", ")
-    }
-}
-
-/// The tested body's rigid-body data for dynamometer totals.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Body {
-    /// Mass \[kg\].
-    pub mass: f64,
-    /// Yaw inertia about the origin \[kg m²\].
-    pub izz: f64,
-    /// x of the centre of gravity \[m\].
-    pub xg: f64,
-}
-
-/// What a record's forces are.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Forces {
-    /// The hydrodynamic force on the hull (what CFD reports).
-    Hydrodynamic,
-    /// The force the model exerts on the dynamometer: hydrodynamic minus the body's
-    /// rigid-body inertial force. With `body` pmm adds that force back; without it the
-    /// record stays as it is and the identified set folds the rigid body in.
-    Total {
-        /// Mass, inertia and x_G of the tested body, when the manifest gives them.
-        body: Option<Body>,
-    },
-}
 
 /// `columns` values: a leading `-` flips that channel (`"Y": "-Fy"`); returns the name
 /// without it and the sign.
@@ -238,7 +178,7 @@ pub(super) fn to_ship(
         (Some(p), None) => p,
         (None, Some(c)) => c,
         (None, None) => {
-            if run.format == RecordFormat::OpenFoam {
+            if run.format.states_moment_point() {
                 warnings.push(format!(
                     "{}: the header has no CofR line and the manifest no moment_point: the moment is taken as about the ship origin; give \"moment_point\": [x, y, z] (m, ship axes) if it is about another point",
                     run.file.display()

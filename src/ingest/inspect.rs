@@ -1,9 +1,10 @@
 //! `pmm inspect`: what a record file holds before a manifest is written.
 
-use crate::ingest::detect::{detect_format, header_aliases, header_unit, open_file, strip_unit};
-use crate::ingest::table::read_text_table;
-use crate::ingest::{IngestError, RecordFormat};
-use polars::prelude::{DataType, ParquetReader, SerReader};
+use crate::ingest::error::IngestError;
+use crate::ingest::formats::detection::detect_format;
+use crate::ingest::formats::list::RecordFormat;
+use crate::ingest::formats::reader::View;
+use crate::ingest::headers::{header_aliases, header_unit, strip_unit};
 use std::path::{Path, PathBuf};
 
 /// One column of an inspected file.
@@ -117,7 +118,7 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
         fix: fix.into(),
     };
     let files = if path.is_dir() {
-        super::openfoam::openfoam_folder(path).map_err(|p| {
+        crate::ingest::formats::openfoam::openfoam_folder(path).map_err(|p| {
             table_err(
                 p.to_string(),
                 "give a record file or an OpenFOAM postProcessing/<name>/ folder",
@@ -130,18 +131,16 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
     let format = detect_format(&file).map_err(|w| {
         table_err(
             format!("the format cannot be told: {w}"),
-            "give a CSV, Parquet, OpenFOAM, STAR-CCM+, CFX, TDMS or MAT file",
+            &format!("give a {} file", RecordFormat::list(true, "or", &|_| true)),
         )
     })?;
-    let (names, values, cofr, moment_file, notes) = if format == RecordFormat::OpenFoam {
-        openfoam_columns(&files, &table_err)?
-    } else if matches!(format, RecordFormat::Tdms | RecordFormat::Mat) {
-        let (n, v, notes) = binary_columns(&file, format, &table_err)?;
-        (n, v, None, None, notes)
-    } else {
-        let (n, v) = all_columns(&file, format, &table_err)?;
-        (n, v, None, None, Vec::new())
-    };
+    let View {
+        names,
+        values,
+        cofr,
+        moment_file,
+        notes,
+    } = format.view(&files, &table_err)?;
     let is_time = |n: &str| {
         let b = strip_unit(n).to_ascii_lowercase();
         b == "time" || b == "t" || b.starts_with("physical time") || b.starts_with("time")
@@ -191,180 +190,4 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
         moment_file,
         notes,
     })
-}
-
-/// Every column of a record file with its values (None for a column that is not all
-/// finite numbers).
-#[allow(clippy::type_complexity)]
-fn all_columns(
-    file: &Path,
-    format: RecordFormat,
-    table_err: &dyn Fn(String, &str) -> IngestError,
-) -> Result<(Vec<String>, Vec<Option<Vec<f64>>>), IngestError> {
-    Ok(match format {
-        RecordFormat::OpenFoam => unreachable!("read by inspect"),
-        RecordFormat::Parquet => {
-            let f = open_file(file)
-                .map_err(|e| table_err(format!("cannot read: {e}"), "check the path"))?;
-            let df = ParquetReader::new(f)
-                .finish()
-                .map_err(|e| table_err(e.to_string(), "give a Parquet file"))?;
-            let names: Vec<String> = df
-                .get_column_names()
-                .iter()
-                .map(|n| n.to_string())
-                .collect();
-            let values = df
-                .columns()
-                .iter()
-                .map(|c| {
-                    c.cast(&DataType::Float64).ok().and_then(|c| {
-                        c.f64()
-                            .ok()
-                            .and_then(|ca| ca.iter().collect::<Option<Vec<f64>>>())
-                    })
-                })
-                .collect();
-            (names, values)
-        }
-        _ => {
-            let t =
-                read_text_table(file).map_err(|e| table_err(e.to_string(), "check the file"))?;
-            let values = t
-                .columns
-                .iter()
-                .map(|c| {
-                    c.iter()
-                        .map(|v| v.as_deref().and_then(|s| s.trim().parse::<f64>().ok()))
-                        .map(|x| x.filter(|x| x.is_finite()))
-                        .collect::<Option<Vec<f64>>>()
-                })
-                .collect();
-            (t.names, values)
-        }
-    })
-}
-
-/// The channels of a TDMS or MAT file, a TDMS file's waveform timing as a first
-/// column `time (waveform)` when its channels share one, and notes for the manifest.
-#[allow(clippy::type_complexity)]
-fn binary_columns(
-    file: &Path,
-    format: RecordFormat,
-    table_err: &dyn Fn(String, &str) -> IngestError,
-) -> Result<(Vec<String>, Vec<Option<Vec<f64>>>, Vec<String>), IngestError> {
-    let t = crate::ingest::tank::read_channels(file, format, &[])
-        .map_err(|e| table_err(e.problem, "check the file"))?;
-    let mut names = Vec::new();
-    let mut values = Vec::new();
-    let mut notes = Vec::new();
-    let timings: Vec<_> = t.waveform.iter().flatten().collect();
-    if let Some(w) = timings.first().filter(|w| timings.iter().all(|x| x == *w)) {
-        let len = t.columns[t.waveform.iter().position(Option::is_some).unwrap_or(0)].len();
-        names.push("time (waveform)".to_string());
-        values.push(Some(
-            (0..len).map(|i| w.start + i as f64 * w.increment).collect(),
-        ));
-        notes.push(format!(
-            "the channels carry waveform timing (start {} s, step {} s): leave `columns.time` out and pmm takes the time from it",
-            crate::core::text::num(w.start),
-            crate::core::text::num(w.increment)
-        ));
-    } else if !timings.is_empty() {
-        notes.push("the channels carry different waveform timings: map channels of one acquisition, or a time channel in `columns.time`".into());
-    }
-    if format == RecordFormat::Tdms {
-        notes.push("name channels as `group/channel` in `columns`, `motion` and `channels`".into());
-    } else {
-        notes.push("name variables as they are, struct fields as `struct.field`; a matrix's columns get names in `mat_columns`".into());
-    }
-    if !t.other.is_empty() {
-        notes.push(format!(
-            "also in the file, not read as channels: {}",
-            t.other.join(", ")
-        ));
-    }
-    names.extend(t.names);
-    values.extend(t.columns.into_iter().map(Some));
-    if names.is_empty() {
-        let held = if t.other.is_empty() {
-            String::new()
-        } else {
-            format!(" (it holds {})", t.other.join(", "))
-        };
-        return Err(table_err(format!("the file holds no numeric channel{held}"), "give a file with the record's channels (a matrix's columns are named in the manifest's `mat_columns`)"));
-    }
-    Ok((names, values, notes))
-}
-
-/// What the OpenFOAM parts of an inspected record hold.
-type OpenFoamColumns = (
-    Vec<String>,
-    Vec<Option<Vec<f64>>>,
-    Option<[f64; 3]>,
-    Option<PathBuf>,
-    Vec<String>,
-);
-
-/// The parts of an OpenFOAM record joined: time, forces and moment with their units
-/// and files, the header's CofR, the `moment.dat` read, and notes for the manifest.
-fn openfoam_columns(
-    files: &[PathBuf],
-    table_err: &dyn Fn(String, &str) -> IngestError,
-) -> Result<OpenFoamColumns, IngestError> {
-    let mut cofr = None;
-    let mut moment_file = None;
-    let mut notes = Vec::new();
-    let mut joined: Vec<Vec<f64>> = vec![Vec::new(); 4];
-    for f in files {
-        let raw = crate::ingest::openfoam::read(f, None).map_err(|e| {
-            table_err(
-                format!("{}: line {}: {}", e.path.display(), e.line, e.message),
-                "check the OpenFOAM forces output",
-            )
-        })?;
-        cofr = raw.cofr;
-        let m = f.with_file_name("moment.dat");
-        if m.is_file() {
-            moment_file = Some(m);
-        }
-        for (k, v) in [raw.time, raw.x, raw.y, raw.n].into_iter().enumerate() {
-            joined[k].extend(v);
-        }
-    }
-    notes.push(match cofr {
-        Some(c) => format!(
-            "the moment is about the header's CofR ({}) m; pmm moves it to the ship origin (give moment_point only to confirm it)",
-            c.map(crate::core::text::num).join(", ")
-        ),
-        None => "no CofR line: give \"moment_point\": [x, y, z] (m, ship axes) of the point the moment is about, else pmm takes the ship origin and warns".into(),
-    });
-    if files.len() > 1 {
-        notes.push(format!(
-            "{} parts (restarts) are joined in time, later samples replacing earlier ones; give the folder as `file`",
-            files.len()
-        ));
-    }
-    let forces = if moment_file.is_some() {
-        "force.dat"
-    } else {
-        "forces.dat"
-    };
-    let moments = if moment_file.is_some() {
-        "moment.dat"
-    } else {
-        "forces.dat"
-    };
-    Ok((
-        vec![
-            "Time [s]".into(),
-            format!("total_x of {forces} [N]"),
-            format!("total_y of {forces} [N]"),
-            format!("total_z of {moments}, about the CofR [N m]"),
-        ],
-        joined.into_iter().map(Some).collect(),
-        cofr,
-        moment_file,
-        notes,
-    ))
 }

@@ -1,215 +1,23 @@
 //! The campaign manifest (spec §2): every key checked, every number checked for
 //! finiteness and range, all problems of all runs reported together.
 
-use super::run::parse_run;
 use crate::coefficients::RigidBody;
-use crate::ingest::channels::Forces;
-use crate::ingest::{
-    Campaign, Columns, FullScale, IngestError, RunSpec, Ship, MAX_PERIODS, MAX_SPEED,
-};
+use crate::coefficients::Ship;
+use crate::ingest::campaign::{Campaign, FullScale, RunSpec};
+use crate::ingest::context::{RunCtx, TOP_KEYS};
+use crate::ingest::error::IngestError;
+use crate::ingest::layout::Forces;
+use crate::ingest::limits::{MAX_PERIODS, MAX_SPEED};
+use crate::ingest::run::parse_run;
 use serde_json::{Map, Value};
 use std::collections::HashSet;
 use std::path::Path;
-
-pub(super) fn default_columns() -> Columns {
-    Columns {
-        time: "time".into(),
-        x: "X".into(),
-        y: "Y".into(),
-        n: "N".into(),
-        signs: [1.0; 3],
-    }
-}
-
-pub(super) struct RunCtx<'a> {
-    pub(super) path: &'a Path,
-    pub(super) id: Option<String>,
-    pub(super) errors: Vec<IngestError>,
-}
-
-impl RunCtx<'_> {
-    pub(super) fn err(&mut self, field: &str, value: Option<&Value>, problem: &str, fix: &str) {
-        self.errors.push(IngestError::Manifest {
-            path: self.path.into(),
-            run: self.id.clone(),
-            field: field.into(),
-            value: value.map(|v| v.to_string()),
-            problem: problem.into(),
-            fix: fix.into(),
-        });
-    }
-
-    pub(super) fn number(
-        &mut self,
-        obj: &Map<String, Value>,
-        field: &str,
-        prefix: &str,
-    ) -> Option<f64> {
-        let v = obj.get(field)?;
-        match v.as_f64() {
-            Some(x) if x.is_finite() => Some(x),
-            _ => {
-                self.err(
-                    &format!("{prefix}{field}"),
-                    Some(v),
-                    "not a finite number",
-                    "write a number",
-                );
-                None
-            }
-        }
-    }
-
-    pub(super) fn string(&mut self, obj: &Map<String, Value>, field: &str) -> Option<String> {
-        let v = obj.get(field)?;
-        match v.as_str() {
-            Some(s) => Some(s.to_string()),
-            None => {
-                self.err(field, Some(v), "not a string", "write a string in quotes");
-                None
-            }
-        }
-    }
-
-    /// One error per key of `obj` that is not in `known` (`prefix` names the object).
-    /// The text table at `path` (None, with the error reported, when it cannot be read).
-    pub(super) fn text_table(&mut self, path: &Path) -> Option<super::table::TextTable> {
-        match super::table::read_text_table(path) {
-            Ok(t) => Some(t),
-            Err(e) => {
-                self.errors.push(e);
-                None
-            }
-        }
-    }
-
-    /// `v` as an object whose keys are all `known` (others reported as `field.KEY`);
-    /// None, with the error reported, when `v` is not an object.
-    pub(super) fn object<'v>(
-        &mut self,
-        field: &str,
-        v: &'v Value,
-        known: &[&str],
-        fix: &str,
-    ) -> Option<&'v Map<String, Value>> {
-        let Some(obj) = v.as_object() else {
-            self.err(field, Some(v), "not an object", fix);
-            return None;
-        };
-        self.unknown_keys(obj, known, &format!("{field}."));
-        Some(obj)
-    }
-
-    pub(super) fn unknown_keys(&mut self, obj: &Map<String, Value>, known: &[&str], prefix: &str) {
-        for k in obj.keys() {
-            if known.contains(&k.as_str()) {
-                continue;
-            }
-            let problem = crate::core::text::unknown_key(k, known);
-            let fix = match crate::core::text::nearest(k, known) {
-                Some(n) => format!("rename it `{n}`, or remove it"),
-                None => "remove it, or correct its spelling".into(),
-            };
-            self.errors.push(IngestError::Manifest {
-                path: self.path.into(),
-                run: self.id.clone(),
-                field: format!("{prefix}{k}"),
-                value: None,
-                problem,
-                fix,
-            });
-        }
-    }
-}
-
-/// The keys of a manifest's top level.
-#[rustfmt::skip]
-pub(super) const TOP_KEYS: &[&str] = &[
-    "name", "description", "ship", "reference_speed", "periods", "runs",
-    "allow_outside_paths", "model", "rigid_body", "static_table", "channels", "mat_columns",
-    // Free-running records and the update's keys (`ingest::free`).
-    "free_running", "prior", "estimate", "assume_se", "prior_se", "refine",
-];
 
 /// The keys of `model`.
 const MODEL_KEYS: &[&str] = &["lpp", "mass", "izz", "xg", "scale", "rho"];
 
 /// The keys of `ship`.
 const SHIP_KEYS: &[&str] = &["lpp", "rho", "mass", "izz", "xg", "beam", "draft"];
-
-/// The keys of a run.
-pub(super) const RUN_KEYS: &[&str] = &[
-    "id",
-    "config",
-    "test",
-    "speed",
-    "omega",
-    "period",
-    "phase_time",
-    "amplitude",
-    "file",
-    "format",
-    "moment_file",
-    "columns",
-    "units",
-    "frame",
-    "forces",
-    "periods",
-    "description",
-    "moment_point",
-    "axes",
-    "channels",
-    "motion",
-    "tare",
-    "motion_source",
-    "mat_columns",
-];
-
-pub(super) fn unit_factor(kind: &str, s: &str) -> Option<f64> {
-    let s = s.trim().replace(['·', ' ', '.', '-'], "*");
-    match kind {
-        "time" => match s.as_str() {
-            "s" => Some(1.0),
-            "ms" => Some(1e-3),
-            _ => None,
-        },
-        "force" => match s.as_str() {
-            "N" => Some(1.0),
-            "kN" => Some(1e3),
-            "MN" => Some(1e6),
-            _ => None,
-        },
-        "moment" => match s.as_str() {
-            "N*m" | "Nm" => Some(1.0),
-            "kN*m" | "kNm" => Some(1e3),
-            "MN*m" | "MNm" => Some(1e6),
-            _ => None,
-        },
-        "rate" => match s.as_str() {
-            "rad/s" => Some(1.0),
-            "deg/s" => Some(std::f64::consts::PI / 180.0),
-            _ => None,
-        },
-        "angle" => match s.as_str() {
-            "rad" => Some(1.0),
-            "deg" => Some(std::f64::consts::PI / 180.0),
-            _ => None,
-        },
-        "length" => match s.as_str() {
-            "m" => Some(1.0),
-            "cm" => Some(1e-2),
-            "mm" => Some(1e-3),
-            _ => None,
-        },
-        "speed" => match s.as_str() {
-            "m/s" => Some(1.0),
-            "cm/s" => Some(1e-2),
-            "mm/s" => Some(1e-3),
-            _ => None,
-        },
-        _ => None,
-    }
-}
 
 /// A manifest's top-level object, read and parsed strictly (a key given twice is an
 /// error), and the context its problems go to, every top-level key already checked.
@@ -265,7 +73,7 @@ pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
     let reference_speed = top.number(root, "reference_speed", "");
     let (default_periods, outside_allowed) = parse_top_options(&mut top, root);
     let (mut static_runs, mut static_options) = match (root.get("static_table"), tested.as_ref()) {
-        (Some(v), Some(body)) => super::statics::parse_static_table(
+        (Some(v), Some(body)) => crate::ingest::statics::parse_static_table(
             &mut top,
             v,
             &dir,
@@ -533,7 +341,7 @@ fn parse_runs(
     default_periods: Option<u64>,
     outside_allowed: bool,
     ship: Option<&Ship>,
-    statics: &mut (Vec<super::StaticRun>, Vec<String>),
+    statics: &mut (Vec<crate::ingest::statics::StaticRun>, Vec<String>),
 ) -> Vec<RunSpec> {
     let path = top.path;
     let runs_v = root.get("runs").and_then(Value::as_array);
@@ -559,9 +367,9 @@ fn parse_runs(
                 let kind = rv
                     .get("test")
                     .and_then(Value::as_str)
-                    .and_then(super::StaticKind::parse);
+                    .and_then(crate::ingest::statics::StaticKind::parse);
                 if kind.is_some() {
-                    let st = super::statics::parse_static_run(
+                    let st = crate::ingest::statics::parse_static_run(
                         &mut ctx,
                         rv,
                         dir,
@@ -586,7 +394,14 @@ fn parse_runs(
                 let mut run =
                     parse_run(&mut ctx, rv, i, dir, default_periods, outside_allowed, ship);
                 if let (Some(r), Some(obj)) = (run.as_mut(), rv.as_object()) {
-                    r.tank = super::tank::parse_tank(&mut ctx, obj, root, r, dir, outside_allowed);
+                    r.tank = crate::ingest::tank::parse_tank(
+                        &mut ctx,
+                        obj,
+                        root,
+                        r,
+                        dir,
+                        outside_allowed,
+                    );
                 }
                 if let Some(run) = &run {
                     if !ids.insert(run.id.clone()) {

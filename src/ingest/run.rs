@@ -1,13 +1,14 @@
 //! One run of a manifest: its motion (test, speed, ω, amplitudes in range), its files
 //! (inside the manifest's folder), columns, units, frame and periods.
 
-use super::manifest::{default_columns, unit_factor, RunCtx, RUN_KEYS};
-use crate::ingest::channels::Body;
-use crate::ingest::detect::detect_format;
-use crate::ingest::{
-    Columns, Frame, Motion, RecordFormat, RunSpec, Ship, TestKind, UnitScale, MAX_AMPLITUDE,
-    MAX_PERIODS, MAX_SPEED, MIN_AMPLITUDE,
-};
+use crate::coefficients::Ship;
+use crate::core::motion::{Motion, TestKind};
+use crate::ingest::campaign::RunSpec;
+use crate::ingest::context::{default_columns, resolve, unit_factor, RunCtx, RUN_KEYS};
+use crate::ingest::formats::detection::detect_format;
+use crate::ingest::formats::list::RecordFormat;
+use crate::ingest::layout::{Body, Columns, Frame, UnitScale};
+use crate::ingest::limits::{MAX_AMPLITUDE, MAX_PERIODS, MAX_SPEED, MIN_AMPLITUDE};
 use serde_json::{Map, Value};
 use std::path::{Path, PathBuf};
 
@@ -67,8 +68,8 @@ pub(super) fn parse_run(
         parse_motion_amplitudes(ctx, obj, test, omega, speed, ship, &units)?;
     let (file, parts, format, moment_file) = parse_files(ctx, obj, dir, outside_allowed);
     let columns = parse_columns(ctx, obj);
-    let axes = super::channels::parse_axes(ctx, obj);
-    let moment_point = super::channels::parse_moment_point(ctx, obj);
+    let axes = crate::ingest::channels::parse_axes(ctx, obj);
+    let moment_point = crate::ingest::channels::parse_moment_point(ctx, obj);
     let body = ship.and_then(|s| {
         Some(Body {
             mass: s.mass?,
@@ -76,7 +77,7 @@ pub(super) fn parse_run(
             xg: s.xg.unwrap_or(0.0),
         })
     });
-    let forces = super::channels::parse_forces(ctx, obj, body);
+    let forces = crate::ingest::channels::parse_forces(ctx, obj, body);
     let (frame, periods) = parse_frame_and_periods(ctx, obj, default_periods);
     if !ctx.errors.is_empty() {
         return None;
@@ -304,41 +305,9 @@ type Files = (
     Option<PathBuf>,
 );
 
-/// A path of the manifest, inside its folder unless `allow_outside_paths`.
-pub(super) fn resolve(
-    ctx: &mut RunCtx,
-    key: &str,
-    v: &Value,
-    dir: &Path,
-    outside_allowed: bool,
-) -> Option<PathBuf> {
-    let Some(f) = v.as_str().filter(|f| !f.is_empty()) else {
-        ctx.err(
-            key,
-            Some(v),
-            "not a file name",
-            "give the path relative to the manifest's folder, in quotes",
-        );
-        return None;
-    };
-    match crate::core::strict::inside(dir, f) {
-        Some(p) => Some(p),
-        None if outside_allowed => Some(dir.join(f)),
-        None => {
-            ctx.err(
-                key,
-                Some(v),
-                "the path lies outside the manifest's folder",
-                "move it into the folder (or below), or set \"allow_outside_paths\": true at the top of the manifest",
-            );
-            None
-        }
-    }
-}
-
 /// The record files of an OpenFOAM `postProcessing/<name>/` folder, reported in `ctx`.
 fn folder_parts(ctx: &mut RunCtx, folder: &Path, v: &Value) -> Vec<PathBuf> {
-    match super::openfoam::openfoam_folder(folder) {
+    match crate::ingest::formats::openfoam::openfoam_folder(folder) {
         Ok(p) => p,
         Err(problem) => {
             ctx.err(
@@ -427,20 +396,15 @@ fn parse_format(
     file: Option<&PathBuf>,
     parts: &[PathBuf],
 ) -> Option<RecordFormat> {
+    let all = || RecordFormat::list(false, "or", &|_| true);
     match obj.get("format").and_then(Value::as_str) {
-        Some("csv") => Some(RecordFormat::Csv),
-        Some("parquet") => Some(RecordFormat::Parquet),
-        Some("openfoam") => Some(RecordFormat::OpenFoam),
-        Some("starccm" | "star-ccm+") => Some(RecordFormat::StarCcm),
-        Some("cfx") => Some(RecordFormat::Cfx),
-        Some("tdms") => Some(RecordFormat::Tdms),
-        Some("mat") => Some(RecordFormat::Mat),
+        Some(word) if RecordFormat::from_word(word).is_some() => RecordFormat::from_word(word),
         Some(other) => {
             ctx.err(
                 "format",
                 obj.get("format"),
                 &format!("format `{other}` is not read by this version"),
-                "write csv, parquet, openfoam, starccm, cfx, tdms or mat (or leave it out to detect it)",
+                &format!("write {} (or leave it out to detect it)", all()),
             );
             None
         }
@@ -453,7 +417,7 @@ fn parse_format(
                         "format",
                         None,
                         &format!("not given, and {} cannot be told: {why}", f.display()),
-                        "give \"format\": csv, parquet, openfoam, starccm, cfx, tdms or mat",
+                        &format!("give \"format\": {}", all()),
                     );
                     None
                 }
@@ -463,13 +427,7 @@ fn parse_format(
             let first = parts.first().or(file);
             let ext = first.and_then(|f| f.extension()).and_then(|e| e.to_str());
             let name = first.and_then(|f| f.file_name()).and_then(|e| e.to_str());
-            match (ext, name) {
-                (Some("parquet") | Some("pq"), _) => Some(RecordFormat::Parquet),
-                (Some("tdms"), _) => Some(RecordFormat::Tdms),
-                (Some("mat"), _) => Some(RecordFormat::Mat),
-                (_, Some("force.dat") | Some("forces.dat")) => Some(RecordFormat::OpenFoam),
-                _ => Some(RecordFormat::Csv),
-            }
+            Some(RecordFormat::by_name(name, ext).unwrap_or(RecordFormat::FALLBACK))
         }
     }
 }
@@ -490,7 +448,7 @@ fn parse_columns(ctx: &mut RunCtx, obj: &Map<String, Value>) -> Columns {
                         );
                         continue;
                     };
-                    let (name, sign) = super::channels::signed_name(s);
+                    let (name, sign) = crate::ingest::channels::signed_name(s);
                     let channel = match k.as_str() {
                         "X" => Some(0),
                         "Y" => Some(1),

@@ -30,10 +30,11 @@
 //! means over the steady window (default: its second half), with standard errors from
 //! batch means ([`steady_mean`]); a record that drifts is noted.
 
-use super::manifest::RunCtx;
 use crate::core::terms::{Force, Term};
+use crate::ingest::context::{numeric_column, RunCtx};
+use crate::ingest::error::IngestError;
+use crate::ingest::limits::MAX_SPEED;
 use crate::ingest::table::TextTable;
-use crate::ingest::{IngestError, MAX_SPEED};
 use serde_json::{Map, Value};
 use std::path::Path;
 
@@ -128,7 +129,7 @@ pub struct StaticOptions {
     /// Notes for people (runs listed twice).
     pub notes: Vec<String>,
     /// What an MMG identification needs beside the table (`static_table.mmg`).
-    pub mmg: Option<super::mmg_tests::MmgTests>,
+    pub mmg: Option<crate::ingest::static_mmg::MmgTests>,
 }
 
 const KEYS: &[&str] = &[
@@ -173,7 +174,8 @@ pub(super) fn parse_static_table(
             },
         ));
     };
-    let path = super::run::resolve(top, "static_table.file", file, dir, outside_allowed)?;
+    let path =
+        crate::ingest::context::resolve(top, "static_table.file", file, dir, outside_allowed)?;
     let config = top
         .string(obj, "config")
         .unwrap_or_else(|| "default".into());
@@ -210,7 +212,7 @@ pub(super) fn parse_static_table(
     let terms = parse_terms(top, obj.get("terms"));
     let mmg = obj
         .get("mmg")
-        .and_then(|m| super::mmg_tests::parse_mmg_tests(top, m, dir, outside_allowed));
+        .and_then(|m| crate::ingest::static_mmg::parse_mmg_tests(top, m, dir, outside_allowed));
     if !top.errors.is_empty() {
         return None;
     }
@@ -403,48 +405,6 @@ fn cell_err(
         problem,
         fix: fix.into(),
     }
-}
-
-/// The column `name` of a table as numbers: a missing column (`key` names the manifest
-/// field that asks for it; `what` the file, "record" or "table") or a cell that is not a
-/// finite number is an error in `top`.
-pub(super) fn numeric_column(
-    top: &mut RunCtx,
-    table: &TextTable,
-    name: &str,
-    key: &str,
-    what: &str,
-) -> Option<Vec<f64>> {
-    let Some(c) = table.column(name) else {
-        top.errors.push(IngestError::Table {
-            path: table.path.clone(),
-            line: Some(1),
-            column: Some(name.into()),
-            value: None,
-            problem: format!("no such column ({key})"),
-            fix: format!("the {what} has {}", table.names_text()),
-        });
-        return None;
-    };
-    let mut v = Vec::with_capacity(c.len());
-    for (i, cell) in c.iter().enumerate() {
-        let text = cell.as_deref().unwrap_or("").trim();
-        match text.parse::<f64>() {
-            Ok(x) if x.is_finite() => v.push(x),
-            _ => {
-                top.errors.push(IngestError::Table {
-                    path: table.path.clone(),
-                    line: Some(i + 2),
-                    column: Some(name.into()),
-                    value: Some(text.to_string()),
-                    problem: "not a finite number".into(),
-                    fix: "repair the cell".into(),
-                });
-                return None;
-            }
-        }
-    }
-    Some(v)
 }
 
 /// The row's test type: the table's word, else what its values show.
@@ -731,7 +691,7 @@ fn record_mean(
     notes: &mut Vec<String>,
 ) -> Option<([f64; 3], [f64; 3])> {
     let key = format!("{field} (run {id})");
-    let path = super::run::resolve(
+    let path = crate::ingest::context::resolve(
         top,
         &key,
         &Value::String(file.into()),
@@ -846,7 +806,10 @@ fn parse_units(ctx: &mut RunCtx, v: Option<&Value>) -> [f64; 3] {
             ("moment", [2usize].as_slice()),
         ] {
             if let Some(w) = u.get(k) {
-                match w.as_str().and_then(|s| super::manifest::unit_factor(k, s)) {
+                match w
+                    .as_str()
+                    .and_then(|s| crate::ingest::context::unit_factor(k, s))
+                {
                     Some(f) => idx.iter().for_each(|&i| factor[i] = f),
                     None => ctx.err(
                         &format!("units.{k}"),

@@ -1,7 +1,7 @@
 //! Data tables (thruster data, training data, schedules): named numeric columns.
 
-use crate::ingest::detect::{check_csv_text, duplicate_header, open_file};
-use crate::ingest::IngestError;
+use crate::ingest::error::IngestError;
+use crate::ingest::headers::{check_csv_text, duplicate_header, open_file};
 use polars::prelude::{CsvReadOptions, DataType, SerReader};
 use std::path::{Path, PathBuf};
 

@@ -43,6 +43,28 @@ fn code_only(text: &str) -> String {
     out
 }
 
+/// `code` with every `pub(in PATH)` made `pub`: a visibility names where an item may
+/// be seen, not what the file uses.
+fn without_visibility_paths(code: &str) -> String {
+    let mut out = String::with_capacity(code.len());
+    let mut rest = code;
+    while let Some(i) = rest.find("pub(in ") {
+        out.push_str(&rest[..i + 3]);
+        rest = &rest[i..];
+        rest = &rest[rest.find(')').map_or(rest.len(), |j| j + 1)..];
+    }
+    out.push_str(rest);
+    out
+}
+
+#[test]
+fn a_visibility_path_is_no_arrow() {
+    assert_eq!(
+        without_visibility_paths("pub(in crate::ingest) fn f() { crate::a::b(); }"),
+        "pub fn f() { crate::a::b(); }"
+    );
+}
+
 /// The length in bytes of the comment or the string or char literal that starts `s`,
 /// if one does (`after_ident`: `s` follows a letter, so an `r` is no raw string).
 fn skipped_len(s: &str, after_ident: bool) -> Option<usize> {
@@ -305,7 +327,7 @@ fn graph() -> Graph {
         let text = std::fs::read_to_string(f).unwrap();
         // Test modules may use anything of their own file; they are not arrows.
         let text = text.split("\n#[cfg(test)]").next().unwrap();
-        let code = code_only(text);
+        let code = without_visibility_paths(&code_only(text));
         let mut to = BTreeSet::new();
         for p in named_paths(m, &code, &mods) {
             let t = target(&p, &mods);

@@ -5,7 +5,8 @@
 //! hang, no NaN. The same entry points (`pmm::front::robustness`) drive the cargo-fuzz
 //! targets in `fuzz/` on nightly.
 
-use pmm::front::robustness::{self, Reader};
+use pmm::front::robustness;
+use pmm::ingest::RecordFormat;
 use proptest::prelude::*;
 
 /// Cases per property: CI runs 7 properties × this many.
@@ -77,43 +78,10 @@ fn seed(path: &str) -> Vec<u8> {
 }
 
 /// A small sway record in the layout of each CFD export.
-fn cfd_seed(reader: Reader) -> Vec<u8> {
-    let plain = robustness::sway_record();
-    let rows: Vec<&str> = plain.lines().skip(1).collect();
-    match reader {
-        Reader::Csv => plain.clone().into_bytes(),
-        Reader::OpenFoam => {
-            let mut s = String::from("# Forces\n# CofR : (0 0 0)\n# Time forces(pressure viscous) moment(pressure viscous)\n");
-            for r in rows {
-                let v: Vec<&str> = r.split(',').collect();
-                s.push_str(&format!(
-                    "{}\t(({} {} 0) (0 0 0))\t((0 0 {}) (0 0 0))\n",
-                    v[0], v[1], v[2], v[3]
-                ));
-            }
-            s.into_bytes()
-        }
-        Reader::StarCcm => {
-            let mut s = String::from(
-                "\"Physical Time: Physical Time (s)\",\"Fx Monitor: Force (N)\",\"Fy Monitor: Force (N)\",\"Mz Monitor: Moment (N-m)\"\n",
-            );
-            for r in rows {
-                s.push_str(r);
-                s.push('\n');
-            }
-            s.into_bytes()
-        }
-        Reader::Cfx => {
-            let mut s = String::from(
-                "\"Time [ s ]\",\"USER POINT,Fx [ N ]\",\"USER POINT,Fy [ N ]\",\"USER POINT,Mz [ N m ]\"\n",
-            );
-            for r in rows {
-                s.push_str(r);
-                s.push('\n');
-            }
-            s.into_bytes()
-        }
-    }
+/// The fuzz harness's seed of a format (every format has one).
+fn format_seed(format: RecordFormat) -> Vec<u8> {
+    robustness::record_seed(&crate::common::root(), format)
+        .unwrap_or_else(|| panic!("{} has no fuzz seed", format.name()))
 }
 
 fn ops() -> impl Strategy<Value = Vec<(u8, usize, u8)>> {
@@ -138,8 +106,13 @@ fn config() -> ProptestConfig {
 
 #[test]
 fn the_seeds_themselves_read_cleanly() {
-    for r in [Reader::Csv, Reader::OpenFoam, Reader::StarCcm, Reader::Cfx] {
-        assert_eq!(robustness::record_read(r, &cfd_seed(r)), Ok(true), "{r:?}");
+    for &f in RecordFormat::ALL {
+        assert_eq!(
+            robustness::record_read(f, &format_seed(f)),
+            Ok(true),
+            "{}",
+            f.name()
+        );
     }
     robustness::manifest(&seed("fixtures/osv-bare/campaign.json")).unwrap();
     robustness::manifest(&tank_seed()).unwrap();
@@ -169,17 +142,26 @@ fn tank_seed() -> Vec<u8> {
 proptest! {
     #![proptest_config(config())]
 
+    /// Every format of the list, its seed mutated and random bytes.
     #[test]
-    fn tdms_files(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
-        prop_assert_eq!(robustness::tank_file(false, &mutate(&seed("fixtures/tank-pmm/bare-sway-U2.tdms"), &ops)), Ok(()));
-        prop_assert_eq!(robustness::tank_file(false, &raw), Ok(()));
+    fn records_of_every_format(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
+        for &f in RecordFormat::ALL {
+            prop_assert_eq!(robustness::record(f, &mutate(&format_seed(f), &ops)), Ok(()), "{}", f.name());
+            prop_assert_eq!(robustness::record(f, &raw), Ok(()), "{}", f.name());
+        }
     }
 
+    /// A compressed (v7) MAT file beside the seed's uncompressed one.
     #[test]
-    fn mat_files(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200), compressed in any::<bool>()) {
-        let f = if compressed { "fixtures/tank-pmm/bare-sway-yaw-1-U2.mat" } else { "fixtures/tank-pmm/bare-sway-yaw-2-U2.mat" };
-        prop_assert_eq!(robustness::tank_file(true, &mutate(&seed(f), &ops)), Ok(()));
-        prop_assert_eq!(robustness::tank_file(true, &raw), Ok(()));
+    fn compressed_mat_files(ops in ops()) {
+        let f = seed("fixtures/tank-pmm/bare-sway-yaw-1-U2.mat");
+        prop_assert_eq!(robustness::record(RecordFormat::Mat, &mutate(&f, &ops)), Ok(()));
+    }
+
+    /// The one fuzz target's entry: the first byte picks the format.
+    #[test]
+    fn any_record(raw in prop::collection::vec(any::<u8>(), 0..200)) {
+        prop_assert_eq!(robustness::any_record(&raw), Ok(()));
     }
 }
 
@@ -200,30 +182,6 @@ proptest! {
             .replace("bare-sway-yaw-2-U2.csv", "r.csv");
         prop_assert_eq!(robustness::manifest(&mutate(m.as_bytes(), &ops)), Ok(()));
         prop_assert_eq!(robustness::manifest(&raw), Ok(()));
-    }
-
-    #[test]
-    fn csv_records(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
-        prop_assert_eq!(robustness::record(Reader::Csv, &mutate(&cfd_seed(Reader::Csv), &ops)), Ok(()));
-        prop_assert_eq!(robustness::record(Reader::Csv, &raw), Ok(()));
-    }
-
-    #[test]
-    fn openfoam_records(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
-        prop_assert_eq!(robustness::record(Reader::OpenFoam, &mutate(&cfd_seed(Reader::OpenFoam), &ops)), Ok(()));
-        prop_assert_eq!(robustness::record(Reader::OpenFoam, &raw), Ok(()));
-    }
-
-    #[test]
-    fn starccm_records(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
-        prop_assert_eq!(robustness::record(Reader::StarCcm, &mutate(&cfd_seed(Reader::StarCcm), &ops)), Ok(()));
-        prop_assert_eq!(robustness::record(Reader::StarCcm, &raw), Ok(()));
-    }
-
-    #[test]
-    fn cfx_records(ops in ops(), raw in prop::collection::vec(any::<u8>(), 0..200)) {
-        prop_assert_eq!(robustness::record(Reader::Cfx, &mutate(&cfd_seed(Reader::Cfx), &ops)), Ok(()));
-        prop_assert_eq!(robustness::record(Reader::Cfx, &raw), Ok(()));
     }
 
     #[test]
@@ -251,23 +209,32 @@ fn inputs_the_fuzzers_found() {
     ] {
         let bytes =
             std::fs::read(crate::common::root().join("tests/data/fuzz").join(name)).unwrap();
-        for r in [Reader::Csv, Reader::StarCcm, Reader::Cfx] {
+        for r in [RecordFormat::Csv, RecordFormat::StarCcm, RecordFormat::Cfx] {
             assert_eq!(
                 robustness::record_read(r, &bytes),
                 Ok(false),
-                "{name} {r:?}"
+                "{name} {}",
+                r.name()
             );
         }
     }
     // An OpenFOAM record whose header gave `CofR : (NaN 0 0)` was read with every
     // moment NaN (found by the stable harness's "replace a number by an extreme").
-    let seed = String::from_utf8(cfd_seed(Reader::OpenFoam)).unwrap();
+    let seed = String::from_utf8(format_seed(RecordFormat::OpenFoam)).unwrap();
     assert!(seed.contains("# CofR : (0 0 0)"));
     let bad = seed.replace("# CofR : (0 0 0)", "# CofR : (NaN 0 0)");
     assert_eq!(
-        robustness::record_read(Reader::OpenFoam, bad.as_bytes()),
+        robustness::record_read(RecordFormat::OpenFoam, bad.as_bytes()),
         Ok(false)
     );
+    // The Parquet seed with bit 4 of byte 60 flipped (a column chunk's offset, so that
+    // the footer places it beyond the file's end) made polars 0.55's Parquet reader
+    // panic ("range end index 5119 out of range for slice of length 2915"), found by
+    // the stable harness once every format of the list was fed: pmm checks the footer
+    // first. (The byte depends on polars's writer; the harness's cases cover the rest.)
+    let mut flipped = format_seed(RecordFormat::Parquet);
+    flipped[60] ^= 0x10;
+    assert!(robustness::record_read(RecordFormat::Parquet, &flipped).is_ok());
 }
 
 /// Every JSON object in `v` with the key `pmm_unplanned` planted in it, one at a time,

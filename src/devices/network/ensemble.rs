@@ -1,9 +1,13 @@
 //! Ensembles (Sec. 4.2.2.2): many networks from seeded initial weights, the best of
 //! each group by validation (and test) error, then the best of the bests.
 
-use crate::devices::network::{
-    train, Mlp, Network, NetworkError, Scaling, TrainOptions, NETWORK_FORMAT,
-};
+use crate::devices::network::file::Network;
+use crate::devices::network::file::NETWORK_FORMAT;
+use crate::devices::network::model::train;
+use crate::devices::network::model::Mlp;
+use crate::devices::network::model::NetworkError;
+use crate::devices::network::model::Scaling;
+use crate::devices::network::model::TrainOptions;
 use rand::SeedableRng;
 use serde::Serialize;
 /// Where each row goes.

@@ -1,7 +1,9 @@
 //! The network file (`network.json`, written by `pmm thruster train`): the trained
 //! perceptron with its variables' names and normalization, read strictly.
 
-use super::{Mlp, NetworkError, Scaling};
+use crate::devices::network::model::Mlp;
+use crate::devices::network::model::NetworkError;
+use crate::devices::network::model::Scaling;
 use serde::{Deserialize, Serialize};
 
 /// A trained network with its variables' names and normalization, as written to

@@ -43,7 +43,7 @@ pub use data::{MmgFit, MmgIdentifyError, MmgValue};
 
 use crate::coefficients::{Ship, Validity};
 use crate::devices::mmg::{MmgBlock, Param, Prime};
-use crate::identify::RunFit;
+use crate::identify::run_fit::RunFit;
 use crate::ingest::{MmgTests, StaticRun};
 use data::{points, Ctx};
 use steps::{hull, inflow, interaction, straightening, thrust_deduction, wake};

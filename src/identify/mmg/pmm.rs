@@ -31,7 +31,7 @@ use super::data::{push_with, Ctx, MmgIdentifyError, MmgValue};
 use super::steps::block;
 use crate::core::motion::TestKind;
 use crate::devices::mmg::{Mmg, MmgBlock, MmgCovariance};
-use crate::identify::RunFit;
+use crate::identify::run_fit::RunFit;
 use nalgebra::{DMatrix, DVector};
 
 /// Grid points per period for the projections.

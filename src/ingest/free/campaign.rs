@@ -1,8 +1,9 @@
 //! A manifest's free-running part read whole: its ship (and `model`), its records, the
 //! `prior` they update and the update's keys (`estimate`, `assume_se`, `prior_se`).
 
-use crate::ingest::manifest::{manifest_top, parse_model, parse_ship, parse_top_options, RunCtx};
-use crate::ingest::IngestError;
+use crate::ingest::context::RunCtx;
+use crate::ingest::error::IngestError;
+use crate::ingest::manifest::{manifest_top, parse_model, parse_ship, parse_top_options};
 use std::path::Path;
 
 /// Reads a manifest's free-running records (spec §2 `free_running`), with its `prior`
@@ -10,7 +11,9 @@ use std::path::Path;
 ///
 /// # Errors
 /// Every problem of the manifest and of its records, together.
-pub fn read_free_campaign(path: &Path) -> Result<super::FreeCampaign, Vec<IngestError>> {
+pub fn read_free_campaign(
+    path: &Path,
+) -> Result<crate::ingest::free::record::FreeCampaign, Vec<IngestError>> {
     let (root, mut top) = manifest_top(path)?;
     let root = &root;
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
@@ -26,7 +29,7 @@ pub fn read_free_campaign(path: &Path) -> Result<super::FreeCampaign, Vec<Ingest
             "list the records in `free_running` (spec §2)",
         );
     }
-    let (records, prior, estimate) = super::parse_free(
+    let (records, prior, estimate) = crate::ingest::free::parse::parse_free(
         &mut top,
         root,
         &dir,
@@ -48,7 +51,7 @@ pub fn read_free_campaign(path: &Path) -> Result<super::FreeCampaign, Vec<Ingest
     if !top.errors.is_empty() {
         return Err(top.errors);
     }
-    Ok(super::FreeCampaign {
+    Ok(crate::ingest::free::record::FreeCampaign {
         output_error,
         path: path.into(),
         name,

@@ -1,9 +1,11 @@
 //! The record layouts (`hsva`, `csv`, `table`) read into channels, and the checks
 //! every record passes (time, gaps, length).
 
-use super::parse::{unit_factor, unit_kind};
-use super::{median_step, FreeFormat, FreeLayout, FreeRecord, FreeUse, MAX_GAP_STEPS};
-use crate::ingest::IngestError;
+use crate::ingest::error::IngestError;
+use crate::ingest::free::record::{
+    median_step, FreeFormat, FreeLayout, FreeRecord, FreeUse, MAX_GAP_STEPS,
+};
+use crate::ingest::free::record::{unit_factor, unit_kind};
 use std::path::Path;
 
 /// Reads one free-running record of Lpp `lpp` (the id names it in messages).
@@ -333,12 +335,13 @@ fn hsva_columns(path: &Path, id: &str) -> Result<Columns, IngestError> {
 }
 
 fn csv_columns(path: &Path, id: &str) -> Result<Columns, IngestError> {
-    let table = crate::ingest::read_text_table(path).map_err(|e| IngestError::RecordParse {
-        path: path.into(),
-        run: id.into(),
-        format: "CSV",
-        message: e.to_string(),
-    })?;
+    let table =
+        crate::ingest::table::read_text_table(path).map_err(|e| IngestError::RecordParse {
+            path: path.into(),
+            run: id.into(),
+            format: "CSV",
+            message: e.to_string(),
+        })?;
     let cells = table
         .columns
         .iter()

@@ -1,33 +1,14 @@
 //! The manifest's `free_running` entries, `prior` and `estimate`: every key checked.
 
-use super::{read_free_record, FreeFormat, FreeLayout, FreeRecord, FreeUse, CHANNELS};
-use crate::ingest::manifest::RunCtx;
+use crate::ingest::context::RunCtx;
+use crate::ingest::free::layouts::read_free_record;
+use crate::ingest::free::record::{
+    unit_factor, unit_kind, FreeFormat, FreeLayout, FreeRecord, FreeUse, CHANNELS,
+};
 use serde_json::{Map, Value};
 use std::path::{Path, PathBuf};
 
 const FREE_KEYS: &[&str] = &["id", "file", "format", "columns", "units", "scale", "use"];
-
-pub(super) fn unit_kind(channel: &str) -> &'static str {
-    match channel {
-        "t" => "time",
-        "x0" | "y0" => "length",
-        "psi" | "delta" => "angle",
-        "u" | "v" => "speed",
-        "r" => "rate",
-        _ => "rps",
-    }
-}
-
-pub(super) fn unit_factor(channel: &str, unit: &str) -> Option<f64> {
-    match unit_kind(channel) {
-        "rps" => match unit.trim() {
-            "rps" | "1/s" | "Hz" => Some(1.0),
-            "rpm" => Some(1.0 / 60.0),
-            _ => None,
-        },
-        kind => crate::ingest::manifest::unit_factor(kind, unit),
-    }
-}
 
 /// The units a channel may be given in, for messages.
 fn unit_words(channel: &str) -> &'static str {
@@ -159,7 +140,7 @@ fn record_id(
     ids: &mut Vec<String>,
 ) -> Option<String> {
     let id = match obj.get("id").and_then(Value::as_str) {
-        Some(s) if super::id_ok(s) => s.to_string(),
+        Some(s) if crate::ingest::free::record::id_ok(s) => s.to_string(),
         other => {
             ctx.err(
                 &format!("{field}.id"),
@@ -206,7 +187,7 @@ fn parse_record(
     let mut records = Vec::new();
     let before = ctx.errors.len();
     let path = match obj.get("file") {
-        Some(v) => crate::ingest::run::resolve(ctx, "file", v, dir, outside_allowed),
+        Some(v) => crate::ingest::context::resolve(ctx, "file", v, dir, outside_allowed),
         None => {
             ctx.err(
                 "file",
@@ -287,7 +268,7 @@ fn parse_prior(
 ) -> (Option<PathBuf>, Option<Vec<String>>) {
     let prior = root
         .get("prior")
-        .and_then(|v| crate::ingest::run::resolve(ctx, "prior", v, dir, outside_allowed));
+        .and_then(|v| crate::ingest::context::resolve(ctx, "prior", v, dir, outside_allowed));
     let estimate = match root.get("estimate") {
         None => None,
         Some(Value::Array(l)) if l.iter().all(Value::is_string) && !l.is_empty() => Some(

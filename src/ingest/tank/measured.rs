@@ -14,9 +14,9 @@
 //! Standard errors are linearized for white residuals: ω's from the Gauss–Newton
 //! normal equation, the amplitudes' and phase's from the fundamental's coefficients.
 
-use super::spec::{MotionKey, MotionSource};
 use crate::core::fourier::{self, Basis, FourierSeries};
 use crate::core::motion::{Motion, TestKind};
+use crate::ingest::tank::spec::{MotionKey, MotionSource};
 use std::f64::consts::PI;
 
 /// The order of the series the motion channels are fitted with.

@@ -5,23 +5,23 @@
 //! anything else, and the NI TDMS and MATLAB MAT formats.
 //!
 //! - [`expr`]: the grammar of combinations and their expansion over `channels`;
-//! - [`spec`]: the manifest keys, checked once ([`TankSpec`]);
-//! - [`tdms`], [`mat`]: the readers, into a [`ChannelTable`];
+//! - [`spec`]: what the tank keys say, as checked data ([`TankSpec`]); `keys`: the
+//!   manifest keys, read and checked once;
+//! - the TDMS and MAT readers are record formats (`ingest::formats`), into a
+//!   [`ChannelTable`];
 //! - [`measured`]: the motion fit ([`MeasuredMotion`]);
 //! - [`read`]: a tank run's record, zero subtracted, motion measured.
 
 pub mod expr;
-pub mod mat;
+mod keys;
 pub mod measured;
 pub mod read;
 pub mod spec;
-pub mod table;
-pub mod tdms;
 
+pub use crate::ingest::formats::channel_table::{ChannelTable, TankFileError, Waveform};
 pub use expr::Combination;
 pub use expr::ExprError;
+pub(in crate::ingest) use keys::parse_tank;
 pub use measured::{Estimate, MeasuredMotion};
-pub use read::{read_channels, read_tank, TankRecord};
-pub(in crate::ingest) use spec::parse_tank;
+pub use read::{read_tank, TankRecord};
 pub use spec::{MotionChannel, MotionKey, MotionSource, TankSpec, Tare};
-pub use table::{ChannelTable, TankFileError, Waveform};

@@ -1,11 +1,13 @@
 //! Reading a tank run: the file's channels, the combinations of `columns` and
 //! `motion`, the zero subtracted from every force channel, the measured motion.
 
-use super::expr::Combination;
-use super::measured::{measure, MeasuredMotion};
-use super::spec::{MotionKey, TankSpec, Tare};
-use super::table::{ChannelTable, TankFileError};
-use crate::ingest::{IngestError, RecordFormat, RunSpec};
+use crate::ingest::campaign::RunSpec;
+use crate::ingest::error::IngestError;
+use crate::ingest::formats::channel_table::ChannelTable;
+use crate::ingest::formats::reader::Wanted;
+use crate::ingest::tank::expr::Combination;
+use crate::ingest::tank::measured::{measure, MeasuredMotion};
+use crate::ingest::tank::spec::{MotionKey, TankSpec, Tare};
 use std::path::Path;
 
 /// A tank run's record before the frame and totals conversions: SI, file axes.
@@ -22,30 +24,6 @@ pub struct TankRecord {
     pub measured: Option<MeasuredMotion>,
 }
 
-/// The numeric channels of a record file of a tank `format` (TDMS or MAT).
-pub fn read_channels(
-    path: &Path,
-    format: RecordFormat,
-    mat_columns: &[(String, Vec<String>)],
-) -> Result<ChannelTable, TankFileError> {
-    let bytes = || {
-        crate::core::strict::regular_file(path)
-            .and_then(|_| std::fs::read(path))
-            .map_err(|e| TankFileError {
-                format: format.name(),
-                problem: format!("cannot read: {}", crate::core::strict::io_text(&e)),
-            })
-    };
-    match format {
-        RecordFormat::Tdms => super::tdms::read_tdms(&bytes()?),
-        RecordFormat::Mat => super::mat::read_mat(&bytes()?, mat_columns),
-        _ => Err(TankFileError {
-            format: format.name(),
-            problem: format!("{} files are read by the record reader", format.name()),
-        }),
-    }
-}
-
 /// Reads a tank run's record (see the module).
 pub fn read_tank(run: &RunSpec, tank: &TankSpec) -> Result<TankRecord, IngestError> {
     let parse = |message: String| IngestError::RecordParse {
@@ -60,12 +38,13 @@ pub fn read_tank(run: &RunSpec, tank: &TankSpec) -> Result<TankRecord, IngestErr
             .chain(tank.time.iter())
             .chain(tank.motion.iter().map(|m| &m.combination)),
     );
-    let table = super::super::records::channel_table(
-        run,
-        &run.file,
-        run.format,
-        &tank.mat_columns,
-        &wanted,
+    let table = run.format.channels(
+        &run.source(),
+        Wanted {
+            path: &run.file,
+            mat_columns: &tank.mat_columns,
+            names: &wanted,
+        },
     )?;
     for (role, c) in roles(tank) {
         check_names(run, &table, &role, c)?;
@@ -254,7 +233,7 @@ fn column(table: &ChannelTable, c: &Combination, scale: f64) -> Vec<f64> {
 /// The time of a TDMS record from its channels' waveform properties: every used
 /// channel must have them, and the same ones.
 fn waveform_time(table: &ChannelTable, used: &[&str]) -> Result<Vec<f64>, String> {
-    let mut first: Option<(&str, super::table::Waveform, usize)> = None;
+    let mut first: Option<(&str, crate::ingest::formats::channel_table::Waveform, usize)> = None;
     let mut differ = Vec::new();
     for n in used {
         let i = table.index(n).expect("names checked");
@@ -373,11 +352,17 @@ fn zero_file(
         format: "zero reading",
         message,
     };
-    let format = crate::ingest::detect_format(path)
+    let format = crate::ingest::formats::detection::detect_format(path)
         .map_err(|w| err(format!("the format cannot be told: {w}")))?;
     let mapped = &tank.mapped;
     let wanted = names(tank.forces.iter().chain(mapped).chain(tank.time.iter()));
-    let table = super::super::records::channel_table(run, path, format, &tank.mat_columns, &wanted)
+    let wanted = Wanted {
+        path,
+        mat_columns: &tank.mat_columns,
+        names: &wanted,
+    };
+    let table = format
+        .channels(&run.source(), wanted)
         .map_err(|e| err(e.to_string()))?;
     let has = |c: &Combination| c.names().all(|n| table.get(n).is_some());
     let scales = [run.units.force, run.units.force, run.units.moment];

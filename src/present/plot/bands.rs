@@ -2,10 +2,22 @@
 //! 95 % band, the histories with their bands, the histograms of the measures, and the
 //! variance ranking.
 
-use crate::present::plot::{
-    bar_chart, legend, panels_plot, register, style, track_chart, white_with_title, Axis, Bar,
-    DrawError, Panel, Path, PlotError, Series, Style, FONT,
-};
+use crate::present::plot::draw::bar_chart;
+use crate::present::plot::draw::legend;
+use crate::present::plot::draw::panels_plot;
+use crate::present::plot::draw::register;
+use crate::present::plot::draw::svg_and_png;
+use crate::present::plot::draw::track_chart;
+use crate::present::plot::draw::white_with_title;
+use crate::present::plot::draw::Bar;
+use crate::present::plot::draw::DrawError;
+use crate::present::plot::draw::Panel;
+use crate::present::plot::draw::PlotError;
+use crate::present::plot::draw::Series;
+use crate::present::plot::draw::Style;
+use crate::present::plot::draw::FONT;
+use crate::present::plot::style;
+use crate::present::plot::style::Axis;
 use crate::studies::uncertainty::{headline, Study};
 use plotters::coord::Shift;
 use plotters::prelude::{
@@ -13,6 +25,7 @@ use plotters::prelude::{
     RGBColor, Rectangle, SeriesLabelPosition, BLACK, BLUE, RED, WHITE,
 };
 use plotters::style::Color;
+use std::path::Path;
 
 /// χ²₂ 95 % quantile: the 95 % ellipse of a bivariate normal is dᵀC⁻¹d ≤ 5.991.
 const CHI2_2_95: f64 = 5.991_464_547_107_979;

@@ -15,7 +15,7 @@ pub fn campaign_plots(
     report: &crate::identify::IdentifyReport,
     a: &str,
     b: &str,
-) -> Result<Vec<std::path::PathBuf>, super::PlotError> {
+) -> Result<Vec<std::path::PathBuf>, crate::present::plot::draw::PlotError> {
     let mut out = Vec::new();
     let (lpp, rho) = (camp.ship.lpp, camp.ship.rho);
     let u0 = camp.reference_speed;
@@ -37,12 +37,12 @@ pub fn campaign_plots(
             continue;
         };
         let title = format!("{test} test: {} − {} over the last period", b, a);
-        let mut written = super::panels_plot(
+        let mut written = crate::present::plot::draw::panels_plot(
             dir,
             &format!("difference-{test}"),
             &title,
             "t/T [−]",
-            &super::difference_panels(ra, rb, lpp, rho),
+            &crate::present::plot::panels::difference_panels(ra, rb, lpp, rho),
         )?;
         if let (Some(pa), Some(pb)) = (
             crate::identify::polynomial::polynomial_route(ra, lpp, rho),
@@ -54,12 +54,12 @@ pub fn campaign_plots(
                 _ => "r′ [−]",
             };
             let title = format!("{test} test: force against velocity, {} and {}", a, b);
-            written.extend(super::panels_plot(
+            written.extend(crate::present::plot::draw::panels_plot(
                 dir,
                 &format!("polynomials-{test}"),
                 &title,
                 x,
-                &super::overlay_polynomial_panels(&pa, &pb, a, b),
+                &crate::present::plot::panels::overlay_polynomial_panels(&pa, &pb, a, b),
             )?);
         }
         out.extend(written);
@@ -78,8 +78,11 @@ pub fn set_plots(
     b: &CoefficientFile,
     cmp: &Comparison,
     amp: &TestAmplitudes,
-) -> Result<Vec<std::path::PathBuf>, super::PlotError> {
-    use super::{Bar, Panel, Series, Style};
+) -> Result<Vec<std::path::PathBuf>, crate::present::plot::draw::PlotError> {
+    use crate::present::plot::draw::Bar;
+    use crate::present::plot::draw::Panel;
+    use crate::present::plot::draw::Series;
+    use crate::present::plot::draw::Style;
     let bars: Vec<Bar> = cmp
         .rows
         .iter()
@@ -91,7 +94,7 @@ pub fn set_plots(
             highlight: r.significant,
         })
         .collect();
-    let mut out = super::bar_chart(
+    let mut out = crate::present::plot::draw::bar_chart(
         dir,
         "force-changes",
         &format!("{} against {}: the largest changes", b.name, a.name),
@@ -155,7 +158,7 @@ pub fn set_plots(
                 }
             })
             .collect();
-        out.extend(super::panels_plot(
+        out.extend(crate::present::plot::draw::panels_plot(
             dir,
             &format!("curves-{var}"),
             &format!(

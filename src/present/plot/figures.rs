@@ -1,7 +1,11 @@
 //! The figures a maneuver names beyond the track and the histories (its
 //! [`crate::simulate::maneuvers::Figure`]s), drawn as stacked panels.
 
-use super::{panels_plot, Panel, PlotError, Series, Style};
+use crate::present::plot::draw::panels_plot;
+use crate::present::plot::draw::Panel;
+use crate::present::plot::draw::PlotError;
+use crate::present::plot::draw::Series;
+use crate::present::plot::draw::Style;
 use std::path::Path;
 
 /// Writes the figures a maneuver is read by (the spiral's r–δ curve, the pull-out's

@@ -1,15 +1,23 @@
 //! A measured maneuver beside the simulated one (`pmm simulate` given a measured record).
 
-use crate::present::plot::{
-    legend, panels_plot, register, track_chart, DrawError, Panel, Path, PlotError, Series, State,
-    Style,
-};
+use crate::present::plot::draw::legend;
+use crate::present::plot::draw::panels_plot;
+use crate::present::plot::draw::register;
+use crate::present::plot::draw::svg_and_png;
+use crate::present::plot::draw::track_chart;
+use crate::present::plot::draw::DrawError;
+use crate::present::plot::draw::Panel;
+use crate::present::plot::draw::PlotError;
+use crate::present::plot::draw::Series;
+use crate::present::plot::draw::Style;
+use crate::simulate::State;
 use plotters::coord::Shift;
 use plotters::prelude::{
     DashedLineSeries, DrawingArea, DrawingBackend, LineSeries, PathElement, SeriesLabelPosition,
     BLACK, WHITE,
 };
 use plotters::style::Color;
+use std::path::Path;
 /// A measured run and a simulated one overlaid: `measured-track` (x₀ against y₀, equal
 /// scales) and `measured-histories` (ψ, r, δ, U against t), .svg and .png.
 pub fn measured_plots(
@@ -146,7 +154,7 @@ where
         .label("measured")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     for (k, ((name, _), p)) in models.iter().zip(runs).enumerate() {
-        let c = super::color(model_color(k));
+        let c = crate::present::plot::draw::color(model_color(k));
         chart
             .draw_series(DashedLineSeries::new(p, 8, 5, c.stroke_width(2)))?
             .label(*name)
@@ -202,10 +210,10 @@ where
         .filter(|v| v.is_finite())
         .fold(1.0, f64::max)
         * 1.1;
-    let ax = super::style::Axis::for_range(0.0, hi, 10);
+    let ax = crate::present::plot::style::Axis::for_range(0.0, hi, 10);
     let fmt = |v: &f64| ax.tick(*v);
     let mut chart = ChartBuilder::on(area)
-        .caption(title, (super::FONT, 20))
+        .caption(title, (crate::present::plot::draw::FONT, 20))
         .margin(25)
         .x_label_area_size(50)
         .y_label_area_size(60)
@@ -216,8 +224,8 @@ where
         .y_desc(format!("predicted [{unit}]"))
         .x_label_formatter(&fmt)
         .y_label_formatter(&fmt)
-        .label_style((super::FONT, 14))
-        .axis_desc_style((super::FONT, 16))
+        .label_style((crate::present::plot::draw::FONT, 14))
+        .axis_desc_style((crate::present::plot::draw::FONT, 16))
         .draw()?;
     chart
         .draw_series(LineSeries::new(
@@ -238,7 +246,7 @@ where
     }
     for (k, m) in models.iter().enumerate() {
         for (g, group) in groups.iter().enumerate() {
-            let c = super::color(model_color(k));
+            let c = crate::present::plot::draw::color(model_color(k));
             let pts: Vec<(f64, f64)> = points
                 .iter()
                 .filter(|p| p.model == *m && p.group == *group)

@@ -1,7 +1,11 @@
 //! The thruster network's fit: its data by role and its curves (`pmm thruster train`).
 
 use crate::devices::network::{Network, Role};
-use crate::present::plot::{panels_plot, Panel, PlotError, Series, Style};
+use crate::present::plot::draw::panels_plot;
+use crate::present::plot::draw::Panel;
+use crate::present::plot::draw::PlotError;
+use crate::present::plot::draw::Series;
+use crate::present::plot::draw::Style;
 use std::path::{Path, PathBuf};
 
 /// `network.svg`/`.png` in `dir`, Fig. 4.20-style: the output against the first input,

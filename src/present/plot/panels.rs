@@ -3,7 +3,11 @@
 //! (Fig. 6.13–6.16), the with/without record differences (Fig. 6.18), and the files
 //! they are drawn into.
 
-use crate::present::plot::{panels_plot, Panel, PlotError, Series, Style};
+use crate::present::plot::draw::panels_plot;
+use crate::present::plot::draw::Panel;
+use crate::present::plot::draw::PlotError;
+use crate::present::plot::draw::Series;
+use crate::present::plot::draw::Style;
 use std::path::Path;
 
 /// The last analysed period of a run, as the fit plots draw it.

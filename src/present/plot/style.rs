@@ -239,7 +239,7 @@ pub(super) fn position(c: Corner) -> plotters::prelude::SeriesLabelPosition {
 mod tests {
 
     use crate::present::plot::style::{padded, place_legend, robust_span};
-    use crate::present::plot::{Axis, Corner};
+    use crate::present::plot::style::{Axis, Corner};
     #[test]
     fn ticks_have_no_exponent_and_no_negative_zero() {
         for (lo, hi, ticks, exp, samples) in [

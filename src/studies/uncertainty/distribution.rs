@@ -1,10 +1,10 @@
 //! The distribution derivative sets are drawn from: the model's joint covariance,
 //! factored once, and independent streams per sample.
 
-use super::UncertaintyError;
 use crate::coefficients::CoefficientFile;
 use crate::core::terms::Term;
 use crate::devices::mmg::is_dimension;
+use crate::studies::uncertainty::error::UncertaintyError;
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
 use rand_distr::{Distribution as _, StandardNormal};
@@ -81,7 +81,7 @@ impl Distribution {
             return Err(UncertaintyError::Options(format!(
                 "the assumed standard error {}: {}",
                 crate::core::text::num(f),
-                super::ASSUME_SE_FIX
+                crate::studies::uncertainty::error::ASSUME_SE_FIX
             )));
         }
         let mut notes = Vec::new();

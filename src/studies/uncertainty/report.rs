@@ -1,8 +1,9 @@
 //! What a study writes: `uncertainty.json`, `samples.csv`, `variance.csv`, and the
 //! lines printed for people.
 
-use super::{Study, BAND_VARIABLES};
 use crate::core::text::num_sig;
+use crate::studies::uncertainty::types::Study;
+use crate::studies::uncertainty::types::BAND_VARIABLES;
 use serde_json::{json, Map, Value};
 
 /// The measure a ranking is shown for first: the tactical diameter of a turn, the first
@@ -20,13 +21,13 @@ pub fn headline(keys: &[String]) -> Option<&str> {
 
 impl Study {
     /// Count of samples with a status.
-    pub fn count(&self, status: super::SampleStatus) -> usize {
+    pub fn count(&self, status: crate::studies::uncertainty::types::SampleStatus) -> usize {
         self.samples.iter().filter(|s| s.status == status).count()
     }
 
     /// `uncertainty.json`.
     pub fn to_json(&self) -> Value {
-        use super::SampleStatus as S;
+        use crate::studies::uncertainty::types::SampleStatus as S;
         let n = self.samples.len() as f64;
         let mut measures = Map::new();
         for (k, s) in &self.stats {
@@ -118,7 +119,7 @@ impl Study {
     /// Lines for people: the counts, warnings, each measure's band, the headline
     /// measure's largest variance shares.
     pub fn lines(&self, top: usize) -> Vec<String> {
-        use super::SampleStatus as S;
+        use crate::studies::uncertainty::types::SampleStatus as S;
         let mut out = vec![format!(
             "{} samples of {} derivatives (seed {}): {} used, {} diverged, {} outside the tested motion ({} excluded), {} failed",
             self.samples.len(),

@@ -1,8 +1,12 @@
 //! Which uncertainty matters: the first-order variance of each measure split by
 //! derivative.
 
-use super::{run_one, Distribution, Options, SampleStatus, VarianceShare};
 use crate::simulate::{Maneuver, RunOptions};
+use crate::studies::uncertainty::distribution::Distribution;
+use crate::studies::uncertainty::sample::run_one;
+use crate::studies::uncertainty::types::Options;
+use crate::studies::uncertainty::types::SampleStatus;
+use crate::studies::uncertainty::types::VarianceShare;
 use nalgebra::DVector;
 
 /// Per key: (shares largest first, first-order std).

@@ -13,7 +13,48 @@
 //! Written here rather than taken from a crate: `matfile` reads numeric arrays only,
 //! so the struct fields tanks save (`data.Fy`) would be lost.
 
-use super::table::{ChannelTable, TankFileError};
+use crate::ingest::error::IngestError;
+use crate::ingest::formats::binary;
+use crate::ingest::formats::channel_table::{ChannelTable, TankFileError};
+use crate::ingest::formats::reader::{
+    Columns4, RecordReader, Source, TankChannels, View, ViewError, Wanted,
+};
+use std::path::{Path, PathBuf};
+
+/// MAT records (always a tank run).
+pub struct Mat;
+
+impl RecordReader for Mat {
+    const WORDS: &'static [&'static str] = &["mat"];
+    const LABEL: &'static str = "MAT";
+    const EXTENSIONS: &'static [&'static str] = &["mat"];
+    const TANK: TankChannels = TankChannels::Only;
+    const FUZZ: (&'static str, &'static str) = (
+        "r.mat",
+        r#""columns": {"time": "t", "X": "ch1", "Y": "ch2", "N": "ch3"}, "mat_columns": {"raw": ["t", "ch1", "ch2", "ch3", "sway_mm", "yaw_deg", "carriage_mps"]}"#,
+    );
+
+    fn fuzz_seed(root: &Path, _sway: &str) -> Option<Vec<u8>> {
+        std::fs::read(root.join("fixtures/tank-pmm/bare-sway-yaw-2-U2.mat")).ok()
+    }
+
+    fn by_magic(head: &[u8]) -> bool {
+        head.starts_with(b"MATLAB ") && head.len() >= 128
+    }
+
+    fn forces(run: &Source) -> Result<Columns4, IngestError> {
+        Err(binary::without_tank(run, Self::WORDS[0]))
+    }
+
+    fn channels(run: &Source, wanted: Wanted) -> Result<ChannelTable, IngestError> {
+        binary::channels(run, wanted, Self::WORDS[0], read_mat)
+    }
+
+    fn view(files: &[PathBuf], err: ViewError) -> Result<View, IngestError> {
+        let naming = "name variables as they are, struct fields as `struct.field`; a matrix's columns get names in `mat_columns`";
+        binary::view(&files[0], Self::WORDS[0], read_mat, naming, err)
+    }
+}
 use std::io::Read;
 
 /// The most bytes one compressed variable may inflate to (1 GiB).

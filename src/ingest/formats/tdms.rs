@@ -13,7 +13,49 @@
 //! Written here rather than taken from a crate: `tdms-rs` reads from a path only and
 //! sizes buffers by the file's counts; `tdms` returns raw bytes for most types.
 
-use super::table::{ChannelTable, TankFileError, Waveform};
+use crate::ingest::error::IngestError;
+use crate::ingest::formats::binary;
+use crate::ingest::formats::channel_table::{ChannelTable, TankFileError, Waveform};
+use crate::ingest::formats::reader::{
+    Columns4, RecordReader, Source, TankChannels, View, ViewError, Wanted,
+};
+use std::path::{Path, PathBuf};
+
+/// TDMS records (always a tank run).
+pub struct Tdms;
+
+impl RecordReader for Tdms {
+    const WORDS: &'static [&'static str] = &["tdms"];
+    const LABEL: &'static str = "TDMS";
+    const EXTENSIONS: &'static [&'static str] = &["tdms"];
+    const TANK: TankChannels = TankChannels::Only;
+    const OWN_TIMING: bool = true;
+    const FUZZ: (&'static str, &'static str) = (
+        "r.tdms",
+        r#""columns": {"X": "pmm/ch1", "Y": "pmm/ch2", "N": "pmm/ch3"}"#,
+    );
+
+    fn fuzz_seed(root: &Path, _sway: &str) -> Option<Vec<u8>> {
+        std::fs::read(root.join("fixtures/tank-pmm/bare-sway-U2.tdms")).ok()
+    }
+
+    fn by_magic(head: &[u8]) -> bool {
+        head.starts_with(b"TDSm")
+    }
+
+    fn forces(run: &Source) -> Result<Columns4, IngestError> {
+        Err(binary::without_tank(run, Self::WORDS[0]))
+    }
+
+    fn channels(run: &Source, wanted: Wanted) -> Result<ChannelTable, IngestError> {
+        binary::channels(run, wanted, Self::WORDS[0], |b, _| read_tdms(b))
+    }
+
+    fn view(files: &[PathBuf], err: ViewError) -> Result<View, IngestError> {
+        let naming = "name channels as `group/channel` in `columns`, `motion` and `channels`";
+        binary::view(&files[0], Self::WORDS[0], |b, _| read_tdms(b), naming, err)
+    }
+}
 
 const TOC_META: u32 = 1 << 1;
 const TOC_NEW_LIST: u32 = 1 << 2;

@@ -11,7 +11,117 @@
 //! that point; ingest moves them to the ship origin (`N_origin = N_CofR + x_c·Y − y_c·X`
 //! in ship axes) and warns when a header has no CofR.
 
+use crate::ingest::error::IngestError;
+use crate::ingest::formats::reader::{Columns4, RecordReader, Source, View, ViewError};
 use std::path::{Path, PathBuf};
+
+/// OpenFOAM `forces` records.
+pub struct OpenFoam;
+
+impl RecordReader for OpenFoam {
+    const WORDS: &'static [&'static str] = &["openfoam"];
+    const LABEL: &'static str = "OpenFOAM";
+    const FILE_NAMES: &'static [&'static str] = &["force.dat", "forces.dat"];
+    const RESTARTS: bool = true;
+    const STATES_MOMENT_POINT: bool = true;
+    const FUZZ: (&'static str, &'static str) = ("forces.dat", "");
+
+    fn fuzz_seed(_root: &Path, sway: &str) -> Option<Vec<u8>> {
+        let mut s = String::from("# Forces\n# CofR : (0 0 0)\n# Time forces(pressure viscous) moment(pressure viscous)\n");
+        for r in sway.lines().skip(1) {
+            let v: Vec<&str> = r.split(',').collect();
+            s.push_str(&format!(
+                "{}\t(({} {} 0) (0 0 0))\t((0 0 {}) (0 0 0))\n",
+                v[0], v[1], v[2], v[3]
+            ));
+        }
+        Some(s.into_bytes())
+    }
+
+    /// `#` header lines.
+    fn by_first_line(first: &str) -> bool {
+        first.trim_start().starts_with('#')
+    }
+
+    fn forces(run: &Source) -> Result<Columns4, IngestError> {
+        let raw =
+            read(&run.file, run.moment_file.as_deref()).map_err(|e| IngestError::RecordParse {
+                path: e.path.clone(),
+                run: run.id.clone(),
+                format: "OpenFOAM forces",
+                message: if e.line > 0 {
+                    format!("line {}: {}", e.line, e.message)
+                } else {
+                    e.message
+                },
+            })?;
+        let t = raw.time.iter().map(|v| v * run.units.time).collect();
+        let f = |c: &[f64], k: f64| c.iter().map(|v| v * k).collect::<Vec<f64>>();
+        Ok(Columns4 {
+            time: t,
+            x: f(&raw.x, run.units.force),
+            y: f(&raw.y, run.units.force),
+            n: f(&raw.n, run.units.moment),
+            lines: raw.lines,
+            cofr: raw.cofr,
+            warnings: Vec::new(),
+        })
+    }
+
+    /// The parts joined: time, forces and moment with their units and files, the
+    /// header's CofR, the `moment.dat` read, and notes for the manifest.
+    fn view(files: &[PathBuf], err: ViewError) -> Result<View, IngestError> {
+        let mut cofr = None;
+        let mut moment_file = None;
+        let mut joined: Vec<Vec<f64>> = vec![Vec::new(); 4];
+        for f in files {
+            let raw = read(f, None).map_err(|e| {
+                err(
+                    format!("{}: line {}: {}", e.path.display(), e.line, e.message),
+                    "check the OpenFOAM forces output",
+                )
+            })?;
+            cofr = raw.cofr;
+            let m = f.with_file_name("moment.dat");
+            if m.is_file() {
+                moment_file = Some(m);
+            }
+            for (k, v) in [raw.time, raw.x, raw.y, raw.n].into_iter().enumerate() {
+                joined[k].extend(v);
+            }
+        }
+        let mut notes = vec![match cofr {
+            Some(c) => format!(
+                "the moment is about the header's CofR ({}) m; pmm moves it to the ship origin (give moment_point only to confirm it)",
+                c.map(crate::core::text::num).join(", ")
+            ),
+            None => "no CofR line: give \"moment_point\": [x, y, z] (m, ship axes) of the point the moment is about, else pmm takes the ship origin and warns".into(),
+        }];
+        if files.len() > 1 {
+            notes.push(format!(
+                "{} parts (restarts) are joined in time, later samples replacing earlier ones; give the folder as `file`",
+                files.len()
+            ));
+        }
+        let (forces, moments) = if moment_file.is_some() {
+            ("force.dat", "moment.dat")
+        } else {
+            ("forces.dat", "forces.dat")
+        };
+        Ok(View {
+            names: vec![
+                "Time [s]".into(),
+                format!("total_x of {forces} [N]"),
+                format!("total_y of {forces} [N]"),
+                format!("total_z of {moments}, about the CofR [N m]"),
+            ],
+            values: joined.into_iter().map(Some).collect(),
+            cofr,
+            moment_file,
+            notes,
+        })
+    }
+}
 
 /// Forces and moment read from OpenFOAM files, before frame conversion (SI).
 #[derive(Debug, Clone, PartialEq)]

@@ -1,7 +1,7 @@
-//! Telling a record's format and reading its header line: format detection, CSV
-//! header splitting, the units and aliases of CFD headers, duplicate names.
+//! A record's header line and text: CSV header splitting, the units and aliases of
+//! CFD headers, duplicate names, and the check that a CSV file is text the reader takes.
 
-use crate::ingest::{IngestError, RecordFormat};
+use crate::ingest::error::IngestError;
 use std::fs::File;
 use std::io::Read;
 use std::path::Path;
@@ -148,88 +148,6 @@ pub(super) fn resolve_header(wanted: &str, headers: &[String]) -> Result<String,
         }
     }
     Err(Vec::new())
-}
-
-/// Why a record's format cannot be told.
-#[derive(Debug, thiserror::Error)]
-pub enum FormatProblem {
-    /// The file cannot be opened or read.
-    #[error("cannot read: {}", crate::core::strict::io_text(.0))]
-    Io(std::io::Error),
-    /// The file has no bytes.
-    #[error("the file is empty")]
-    Empty,
-    /// NUL bytes, and no Parquet magic.
-    #[error("binary data that is not Parquet")]
-    Binary,
-    /// The first line (its first 60 characters) is not a list of column names.
-    #[error("the first line `{0}` is not a header of comma-separated column names")]
-    NoHeader(String),
-    /// The first line holds only numbers.
-    #[error("the first line holds numbers, not a header line")]
-    Numbers,
-}
-
-/// Tells a record's format from its name and first bytes: OpenFOAM (`force.dat`,
-/// `forces.dat`, or `#` comment lines), Parquet (extension or `PAR1`), STAR-CCM+
-/// (`Label: Name (unit)` headers), CFX (quoted `CATEGORY,Name [ unit ]` headers), CSV
-/// (any other header line). Errors say why the file cannot be told.
-pub fn detect_format(path: &Path) -> Result<RecordFormat, FormatProblem> {
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-    if matches!(name, "force.dat" | "forces.dat") {
-        return Ok(RecordFormat::OpenFoam);
-    }
-    if matches!(
-        path.extension().and_then(|e| e.to_str()),
-        Some("parquet" | "pq")
-    ) {
-        return Ok(RecordFormat::Parquet);
-    }
-    let mut head = vec![0u8; 4096];
-    let n = {
-        let mut f = open_file(path).map_err(FormatProblem::Io)?;
-        f.read(&mut head).map_err(FormatProblem::Io)?
-    };
-    head.truncate(n);
-    if head.starts_with(b"PAR1") {
-        return Ok(RecordFormat::Parquet);
-    }
-    if head.starts_with(b"TDSm") {
-        return Ok(RecordFormat::Tdms);
-    }
-    if head.starts_with(b"MATLAB ") && head.len() >= 128 {
-        return Ok(RecordFormat::Mat);
-    }
-    if head.is_empty() {
-        return Err(FormatProblem::Empty);
-    }
-    if head.contains(&0) {
-        return Err(FormatProblem::Binary);
-    }
-    let text = String::from_utf8_lossy(&head);
-    let first = text.lines().next().unwrap_or("");
-    if first.trim_start().starts_with('#') {
-        return Ok(RecordFormat::OpenFoam);
-    }
-    let headers = split_header(first);
-    if headers.len() < 2 {
-        return Err(FormatProblem::NoHeader(first.chars().take(60).collect()));
-    }
-    if headers.iter().all(|h| h.parse::<f64>().is_ok()) {
-        return Err(FormatProblem::Numbers);
-    }
-    let quoted_comma = headers.iter().any(|h| strip_unit(h).contains(','));
-    if quoted_comma && headers.iter().any(|h| h.trim_end().ends_with(']')) {
-        return Ok(RecordFormat::Cfx);
-    }
-    if headers
-        .iter()
-        .any(|h| strip_unit(h).contains(": ") && header_unit(h).is_some())
-        || headers.iter().any(|h| h.starts_with("Physical Time"))
-    {
-        return Ok(RecordFormat::StarCcm);
-    }
-    Ok(RecordFormat::Csv)
 }
 
 /// Checks that a CSV file is text the CSV reader can take: UTF-8, no control

@@ -17,8 +17,8 @@
 //! x′_R, l′_R, and f_α, which only multiplies ε² in the rudder's force) is taken from
 //! it, and says so in its `from`.
 
-use super::manifest::RunCtx;
 use crate::coefficients::CoefficientFile;
+use crate::ingest::context::RunCtx;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -146,7 +146,7 @@ fn borrowed(
         );
         return None;
     };
-    let path = super::run::resolve(top, key, b, dir, outside_allowed)?;
+    let path = crate::ingest::context::resolve(top, key, b, dir, outside_allowed)?;
     match CoefficientFile::read(&path) {
         Ok(f) if f.mmg.is_some() => Some((f, path)),
         Ok(_) => {
@@ -188,7 +188,7 @@ fn open_water(
         &["file", "J", "KT"],
         "give {\"file\", \"J\", \"KT\"}",
     )?;
-    let path = super::run::resolve(
+    let path = crate::ingest::context::resolve(
         top,
         &format!("{key}.file"),
         obj.get("file")?,
@@ -198,12 +198,12 @@ fn open_water(
     let table = top.text_table(&path)?;
     let col = |top: &mut RunCtx, name: &str| {
         let want = obj.get(name).and_then(Value::as_str).unwrap_or(name);
-        super::statics::numeric_column(top, &table, want, &format!("{key}.{name}"), "table")
+        crate::ingest::context::numeric_column(top, &table, want, &format!("{key}.{name}"), "table")
     };
     let (j, kt) = (col(top, "J")?, col(top, "KT")?);
     let rows: Vec<[f64; 2]> = j.into_iter().zip(kt).map(|(a, b)| [a, b]).collect();
     if rows.len() < 2 || rows.windows(2).any(|w| w[1][0] <= w[0][0]) {
-        top.errors.push(super::IngestError::Table {
+        top.errors.push(crate::ingest::error::IngestError::Table {
             path: table.path.clone(),
             line: None,
             column: None,
