@@ -162,6 +162,39 @@ pub fn io_text(e: &std::io::Error) -> String {
     }
 }
 
+/// A label from the data (a configuration, a run id) as one file name: letters, digits,
+/// `-` and `_` are kept, a `.` is kept except at the start, and every other character
+/// (a `/`, a `\\`, a space, an `=`, a `.` that would start the name) is written as `=`
+/// and the two hex digits of each of its UTF-8 bytes. Different labels give different
+/// names, none climbs out of its folder or names another one (`..` is `=2E.`), an empty
+/// label is `=`, and the name needs no quoting in a Markdown link or a LaTeX
+/// `\includegraphics` (where `%` would start a comment).
+///
+/// ```
+/// use pmm::core::strict::file_stem;
+/// assert_eq!(file_stem("tunnel-prop"), "tunnel-prop");
+/// assert_eq!(file_stem("../escaped"), "=2E.=2Fescaped");
+/// assert_eq!(file_stem("deg/s"), "deg=2Fs");
+/// ```
+pub fn file_stem(label: &str) -> String {
+    if label.is_empty() {
+        return "=".into();
+    }
+    let mut out = String::with_capacity(label.len());
+    for (i, c) in label.chars().enumerate() {
+        let kept = c.is_ascii_alphanumeric() || c == '-' || c == '_' || (c == '.' && i > 0);
+        if kept {
+            out.push(c);
+        } else {
+            let mut buf = [0u8; 4];
+            for b in c.encode_utf8(&mut buf).bytes() {
+                out.push_str(&format!("={b:02X}"));
+            }
+        }
+    }
+    out
+}
+
 /// `rel` joined to `dir`, or None when `rel` is absolute or climbs out of `dir` with
 /// `..` (judged on the names, before any link is followed).
 pub fn inside(dir: &Path, rel: &str) -> Option<PathBuf> {

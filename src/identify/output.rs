@@ -92,16 +92,18 @@ impl IdentifyReport {
         std::fs::create_dir_all(dir).map_err(WriteError::at(dir))?;
         let mut written = Vec::new();
         for (config, file) in self.coefficient_files(campaign) {
-            let p = dir.join(format!("{config}.coefficients.json"));
+            let stem = crate::core::strict::file_stem(&config);
+            let p = dir.join(format!("{stem}.coefficients.json"));
             file.write(&p).map_err(WriteError::at(&p))?;
             let text = serde_json::to_string_pretty(&self.diagnostics(campaign, &config))
                 .expect("diagnostics serialize");
-            let d = dir.join(format!("{config}.diagnostics.json"));
+            let d = dir.join(format!("{stem}.diagnostics.json"));
             write_atomic(&d, text.as_bytes()).map_err(WriteError::at(&d))?;
             written.extend([p, d]);
         }
         for (config, file) in self.mmg_files(campaign) {
-            let p = dir.join(format!("{config}.mmg.coefficients.json"));
+            let stem = crate::core::strict::file_stem(&config);
+            let p = dir.join(format!("{stem}.mmg.coefficients.json"));
             file.write(&p).map_err(WriteError::at(&p))?;
             let fit = self
                 .mmg
@@ -109,7 +111,7 @@ impl IdentifyReport {
                 .find(|m| m.config == config)
                 .expect("listed");
             let text = serde_json::to_string_pretty(fit).expect("diagnostics serialize");
-            let d = dir.join(format!("{config}.mmg.diagnostics.json"));
+            let d = dir.join(format!("{stem}.mmg.diagnostics.json"));
             write_atomic(&d, text.as_bytes()).map_err(WriteError::at(&d))?;
             written.extend([p, d]);
         }

@@ -426,7 +426,7 @@ pub fn synthesize(
         }
         let csv = record_csv(&motion, &times, &ch, opts, (fscale, mscale));
         let id = format!("{}-{}", opts.config, p.id);
-        let file = format!("{id}.csv");
+        let file = format!("{}.csv", crate::core::strict::file_stem(&id));
         let fpath = out.join(&file);
         write_atomic(&fpath, csv.as_bytes()).map_err(io(&fpath))?;
         let run = run_entry(p, &id, &file, omega, opts);

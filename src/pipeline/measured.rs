@@ -3,6 +3,7 @@
 //! the maneuver the record shows, and the report section that sets them side by side.
 
 use super::sections::ReportCtx;
+use crate::core::strict::file_stem;
 use crate::pipeline::{plot_block, Block, Ctx, Models, PipelineOptions, Results, ShipModel};
 use crate::present::report::{Section, Table};
 use crate::simulate::{output, Maneuver, Measured};
@@ -44,7 +45,7 @@ pub(super) fn measured_stage(
             let b = m
                 .beside(&model, &maneuver, &opts.scenario.options)
                 .map_err(|e| e.to_string())?;
-            let dir = cx.out.join(format!("measured/{config}"));
+            let dir = cx.out.join(format!("measured/{}", file_stem(config)));
             for p in output::write(&dir, &b.run, &b.metrics(&input.path), super::flags)
                 .map_err(|e| format!("{}: {e}", dir.display()))?
             {
@@ -117,7 +118,7 @@ pub(super) fn measured_sections(r: &ReportCtx, sections: &mut Vec<Section>) {
         ];
         blocks.extend(plot_block(
             out,
-            &format!("measured/{}/measured-histories.svg", x.config),
+            &format!("measured/{}/measured-histories.svg", file_stem(&x.config)),
             &format!("{}: measured and simulated histories", x.config),
         ));
         sections.push(Section {

@@ -20,6 +20,7 @@
 //! with that reason; what earlier stages wrote stays. Nothing is cached: every run
 //! recomputes everything, and the same input gives the same files.
 
+use crate::core::strict::file_stem;
 use std::path::{Path, PathBuf};
 
 mod measured;
@@ -270,8 +271,7 @@ pub fn run(
     let configs: Vec<String> = files.keys().cloned().collect();
     progress("compare");
     compare_stage(&mut cx, &files, &configs, opts, &mut res);
-    // The maneuver model of each configuration: identified + the extra files; the MMG
-    // model of a configuration with `static_table.mmg` is one more, `<config>.mmg`.
+    // Each configuration's model: identified + the extra files (+ `<config>.mmg`).
     let with_extra = |f: &CoefficientFile| {
         let mut v = vec![f.clone()];
         v.extend(opts.extra.iter().cloned());
@@ -335,19 +335,19 @@ fn identify_stage(cx: &mut Ctx, campaign_path: &Path) -> Option<(Campaign, Ident
                 let r = (|| {
                     for (config, file) in o.report.coefficient_files(&c) {
                         cx.write(
-                            &format!("identify/{config}.coefficients.json"),
+                            &format!("identify/{}.coefficients.json", file_stem(&config)),
                             &serde_json::to_string_pretty(&file).expect("json"),
                             &mut outputs,
                         )?;
                         cx.write(
-                            &format!("identify/{config}.diagnostics.json"),
+                            &format!("identify/{}.diagnostics.json", file_stem(&config)),
                             &serde_json::to_string_pretty(&o.report.diagnostics(&c, &config))
                                 .expect("json"),
                             &mut outputs,
                         )?;
                         if let Some(g) = o.report.reference_group(&config, c.reference_speed) {
                             cx.write(
-                                &format!("identify/{config}.md"),
+                                &format!("identify/{}.md", file_stem(&config)),
                                 &crate::present::table::render(
                                     g,
                                     &config,
@@ -360,13 +360,13 @@ fn identify_stage(cx: &mut Ctx, campaign_path: &Path) -> Option<(Campaign, Ident
                     // The MMG model of each configuration with `static_table.mmg`.
                     for (config, file) in o.report.mmg_files(&c) {
                         cx.write(
-                            &format!("identify/{config}.mmg.coefficients.json"),
+                            &format!("identify/{}.mmg.coefficients.json", file_stem(&config)),
                             &serde_json::to_string_pretty(&file).expect("json"),
                             &mut outputs,
                         )?;
                         if let Some(fit) = o.report.mmg.iter().find(|m| m.config == config) {
                             cx.write(
-                                &format!("identify/{config}.mmg.diagnostics.json"),
+                                &format!("identify/{}.mmg.diagnostics.json", file_stem(&config)),
                                 &serde_json::to_string_pretty(fit).expect("json"),
                                 &mut outputs,
                             )?;
@@ -456,7 +456,7 @@ fn simulate_stage(
             let (maneuver, options) = (&opts.scenario.maneuver, &opts.scenario.options);
             let run = simulate(&model, maneuver, options).map_err(|e| e.to_string())?;
             let measures = crate::simulate::output::measure(&model, maneuver, options, &run);
-            let dir = out.join(format!("simulate/{config}"));
+            let dir = out.join(format!("simulate/{}", file_stem(&config)));
             for p in crate::simulate::output::write(&dir, &run, &measures, flags)
                 .map_err(|e| format!("{}: {e}", dir.display()))?
             {
@@ -532,7 +532,7 @@ fn rank_stage(
     for (config, fs) in models {
         match rank(fs, &[], &opts.scenario, &opts.rank, &|_, _| {}) {
             Ok(r) => {
-                let base = format!("rank/{config}");
+                let base = format!("rank/{}", file_stem(config));
                 let w = cx
                     .write(&format!("{base}/sensitivity.csv"), &r.to_csv(), &mut outs)
                     .and_then(|_| {
@@ -645,7 +645,7 @@ fn reduce_stage(
                     && crate::core::motion::same_speed(r.spec.motion.speed, full.reference_speed)
             });
             let nrms = crate::studies::reduce::reconstruction(runs, &full, &red.file);
-            let base = format!("reduce/{config}");
+            let base = format!("reduce/{}", file_stem(config));
             cx.write(
                 &format!("{base}/reduced.coefficients.json"),
                 &serde_json::to_string_pretty(&red.file).expect("json"),

@@ -2,6 +2,7 @@
 //! stages, the identification, the comparison, the turns, the rankings, the maneuver
 //! uncertainty, the reduced models and the fits.
 
+use crate::core::strict::file_stem;
 use crate::pipeline::{
     f3, opt3, plot_block, Campaign, Deviation, IdentifyReport, PipelineOptions, Results,
     StageRecord, Status,
@@ -367,7 +368,7 @@ fn turning(r: &ReportCtx, sections: &mut Vec<Section>) {
         for (c, _) in &res.simulated {
             blocks.extend(plot_block(
                 out,
-                &format!("simulate/{c}/track.svg"),
+                &format!("simulate/{}/track.svg", file_stem(c)),
                 &format!("{c}: track"),
             ));
         }
@@ -419,7 +420,7 @@ fn ranking(r: &ReportCtx, sections: &mut Vec<Section>) {
         ];
         blocks.extend(plot_block(
             out,
-            &format!("rank/{c}/sensitivity.svg"),
+            &format!("rank/{}/sensitivity.svg", file_stem(c)),
             &format!("{c}: sensitivity ranking"),
         ));
         sections.push(Section {
@@ -526,7 +527,7 @@ fn fits(r: &ReportCtx, sections: &mut Vec<Section>) {
         let mut blocks = Vec::new();
         for r in &c.runs {
             if report.runs.iter().any(|f| f.spec.id == r.id) {
-                blocks.extend(plot_block(out, &format!("plots/{}-fit.svg", r.id), &format!("run {}: record (black), Fourier regression (blue), identified model (red) over the last period", r.id)));
+                blocks.extend(plot_block(out, &format!("plots/{}-fit.svg", file_stem(&r.id)), &format!("run {}: record (black), Fourier regression (blue), identified model (red) over the last period", r.id)));
             }
         }
         sections.push(Section {

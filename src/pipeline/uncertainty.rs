@@ -3,6 +3,7 @@
 //! and its report section beside Mucha's ranking.
 
 use super::sections::ReportCtx;
+use crate::core::strict::file_stem;
 use crate::pipeline::{plot_block, Block, Ctx, Models, Path, PipelineOptions, Results};
 use crate::present::report::{Section, Table};
 use crate::studies::uncertainty::{headline, study, Source, Study};
@@ -37,7 +38,7 @@ pub(super) fn uncertainty_stage(
                 continue;
             }
         };
-        let base = format!("uncertainty/{config}");
+        let base = format!("uncertainty/{}", file_stem(config));
         let json = serde_json::to_string_pretty(&s.to_json()).expect("json") + "\n";
         let w = cx
             .write(&format!("{base}/uncertainty.json"), &json, &mut outs)
@@ -180,7 +181,7 @@ fn section(out: &Path, c: &str, s: &Study, res: &Results) -> Section {
     ] {
         blocks.extend(plot_block(
             out,
-            &format!("uncertainty/{c}/{stem}.svg"),
+            &format!("uncertainty/{}/{stem}.svg", file_stem(c)),
             &format!("{c}: {caption}"),
         ));
     }

@@ -422,3 +422,116 @@ fn walk_json(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     out.sort();
     out
 }
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// A label from the data becomes one file name inside its folder, and different
+    /// labels different names.
+    #[test]
+    fn labels_become_one_file_name_each(a in any::<String>(), b in any::<String>()) {
+        use pmm::core::strict::{file_stem, inside};
+        let (sa, sb) = (file_stem(&a), file_stem(&b));
+        for s in [&sa, &sb] {
+            prop_assert!(!s.is_empty() && !s.starts_with('.'));
+            prop_assert!(!s.contains('/') && !s.contains('\\') && !s.contains('\0'));
+            let dir = std::path::Path::new("out");
+            prop_assert_eq!(inside(dir, s), Some(dir.join(s)));
+            prop_assert_eq!(std::path::Path::new(s).components().count(), 1);
+        }
+        prop_assert_eq!(a == b, sa == sb);
+    }
+}
+
+/// Configurations and run ids that are paths (`../escaped`, `deg/s`, an absolute name)
+/// give files inside the output folder, each under its own name.
+#[test]
+fn names_from_a_manifest_stay_inside_the_output_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = crate::common::root().join("fixtures/osv-tunnel");
+    for e in std::fs::read_dir(&src).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "csv") {
+            std::fs::copy(&p, dir.path().join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    let mut m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(src.join("campaign.json")).unwrap()).unwrap();
+    let runs = m["runs"].as_array_mut().unwrap();
+    let base = runs.clone();
+    for r in runs.iter_mut() {
+        r["config"] = "../escaped".into();
+    }
+    for r in base {
+        let mut r = r.clone();
+        r["config"] = "deg/s".into();
+        r["id"] = format!("/abs/../../pwned-{}", r["id"].as_str().unwrap()).into();
+        m["runs"].as_array_mut().unwrap().push(r);
+    }
+    let manifest = dir.path().join("campaign.json");
+    std::fs::write(&manifest, serde_json::to_vec_pretty(&m).unwrap()).unwrap();
+    let out = dir.path().join("nest/out");
+    crate::common::pmm()
+        .args(["run"])
+        .arg(&manifest)
+        .arg("--out")
+        .arg(&out)
+        .arg("--with")
+        .arg(crate::common::root().join("fixtures/osv-sim/thrusters.coefficients.json"))
+        .args(["--uncertainty-samples", "0"])
+        .assert()
+        .success();
+    crate::common::pmm()
+        .args(["identify"])
+        .arg(&manifest)
+        .arg("--out")
+        .arg(out.join("identify-cli"))
+        .assert()
+        .success();
+    let inside: Vec<String> = walk(&out);
+    for f in [
+        "identify/=2E.=2Fescaped.coefficients.json",
+        "identify/deg=2Fs.coefficients.json",
+        "identify-cli/=2E.=2Fescaped.coefficients.json",
+        "identify-cli/deg=2Fs.diagnostics.json",
+    ] {
+        assert!(inside.iter().any(|p| p == f), "{f} not in {inside:?}");
+    }
+    assert!(
+        inside
+            .iter()
+            .any(|p| p.starts_with("plots/=2Fabs=2F..=2F..=2Fpwned-")),
+        "{inside:?}"
+    );
+    // Nothing beside the output folder, nor above it.
+    let beside: Vec<String> = walk(dir.path())
+        .into_iter()
+        .filter(|p| !p.starts_with("nest/out/") && !p.ends_with(".csv") && p != "campaign.json")
+        .collect();
+    assert!(
+        beside.is_empty(),
+        "written outside the output folder: {beside:?}"
+    );
+}
+
+/// Every file below `dir`, relative to it, with `/` between names.
+fn walk(dir: &std::path::Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push(
+                    p.strip_prefix(dir)
+                        .unwrap()
+                        .to_string_lossy()
+                        .replace('\\', "/"),
+                );
+            }
+        }
+    }
+    out
+}

@@ -279,7 +279,7 @@ pub fn campaign_plots(
         let panels = fit_panels(fit, &model, lpp, rho);
         written.extend(panels_plot(
             dir,
-            &format!("{}-fit", fit.spec.id),
+            &format!("{}-fit", crate::core::strict::file_stem(&fit.spec.id)),
             &title,
             "t/T [−]",
             &panels,
@@ -296,7 +296,10 @@ pub fn campaign_plots(
             );
             written.extend(panels_plot(
                 dir,
-                &format!("{}-polynomial", fit.spec.id),
+                &format!(
+                    "{}-polynomial",
+                    crate::core::strict::file_stem(&fit.spec.id)
+                ),
                 &title,
                 x,
                 &polynomial_panels(&polys),
