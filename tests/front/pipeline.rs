@@ -2,7 +2,6 @@
 //! files on a re-run, a failing stage that keeps the earlier outputs, and the HTML
 //! report rendered by headless Chromium.
 
-use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::common::{pmm, root, stderr, stdout, Scratch, README_RUN as ARGS, SHORT_TURN};
@@ -14,23 +13,6 @@ fn run_into(out: &Path) -> assert_cmd::assert::Assert {
         .arg(out)
         .args(ARGS)
         .assert()
-}
-
-fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
-                out.insert(rel, std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    out
 }
 
 #[test]
@@ -145,9 +127,9 @@ fn run_writes_every_stage_under_stable_names_and_reruns_identically() {
     let tex = std::fs::read_to_string(out.join("report.tex")).unwrap();
     assert!(tex.contains("\\toprule") && tex.contains("\\bottomrule"));
     // Same input, same command: the same bytes.
-    let first = files(&out);
+    let first = crate::common::files_below(&out);
     run_into(&out).code(4);
-    let second = files(&out);
+    let second = crate::common::files_below(&out);
     assert_eq!(
         first.keys().collect::<Vec<_>>(),
         second.keys().collect::<Vec<_>>()

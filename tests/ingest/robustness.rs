@@ -488,7 +488,7 @@ fn names_from_a_manifest_stay_inside_the_output_folder() {
         .arg(out.join("identify-cli"))
         .assert()
         .success();
-    let inside: Vec<String> = walk(&out);
+    let inside: Vec<String> = crate::common::files_below(&out).into_keys().collect();
     for f in [
         "identify/=2E.=2Fescaped.coefficients.json",
         "identify/deg=2Fs.coefficients.json",
@@ -504,34 +504,12 @@ fn names_from_a_manifest_stay_inside_the_output_folder() {
         "{inside:?}"
     );
     // Nothing beside the output folder, nor above it.
-    let beside: Vec<String> = walk(dir.path())
-        .into_iter()
+    let beside: Vec<String> = crate::common::files_below(dir.path())
+        .into_keys()
         .filter(|p| !p.starts_with("nest/out/") && !p.ends_with(".csv") && p != "campaign.json")
         .collect();
     assert!(
         beside.is_empty(),
         "written outside the output folder: {beside:?}"
     );
-}
-
-/// Every file below `dir`, relative to it, with `/` between names.
-fn walk(dir: &std::path::Path) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                out.push(
-                    p.strip_prefix(dir)
-                        .unwrap()
-                        .to_string_lossy()
-                        .replace('\\', "/"),
-                );
-            }
-        }
-    }
-    out
 }
