@@ -15,7 +15,8 @@ struct Cli {
 #[allow(clippy::large_enum_variant)] // parsed once; boxing would only obscure the fields
 enum Command {
     /// The whole pipeline: identify every configuration, plot, compare, simulate the
-    /// reference turning circle, rank (Mucha), reduce, and write report.html/.md/.tex.
+    /// reference turning circle, rank (Mucha), study its uncertainty, reduce, and write
+    /// report.html/.md/.tex.
     ///
     /// Example (the bundled OSV with and without the tunnel propeller, steered by two
     /// azimuth thrusters at −30°):

@@ -20,7 +20,7 @@ pub struct Args {
     /// What to print on stdout.
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
-    /// Fourier order of the fit (3..=8).
+    /// Fourier order of the fit, 3 to 8.
     #[arg(long, default_value_t = 3)]
     pub order: usize,
     /// Whole periods analysed, overriding every run's `periods`.

@@ -4,11 +4,16 @@ use crate::cli::{exit_with, flag, CliError};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-#[derive(clap::Args)]
+/// The help of `pmm inspect FILE`, naming every record format pmm reads.
+fn file_help() -> String {
+    let formats = pmm::ingest::RecordFormat::list(true, "or", &|_| true);
+    format!("A record file ({formats}; an OpenFOAM record as force.dat, forces.dat or its postProcessing folder), or a manifest with `free_running` records (each record's maneuver and measures)")
+}
+
 /// The flags of `pmm inspect`.
+#[derive(clap::Args)]
 pub struct Args {
-    /// A record file (CSV, Parquet, OpenFOAM force.dat/forces.dat or its folder, STAR-CCM+, CFX),
-    /// or a manifest with `free_running` records (each record's maneuver and measures).
+    #[arg(help = file_help())]
     pub file: PathBuf,
     /// Oscillation frequency ω [rad/s] of the run, to count whole periods.
     #[arg(long, conflicts_with = "period")]

@@ -280,6 +280,14 @@ impl CoefficientFile {
     /// Parses and validates the text of a coefficient file (as [`CoefficientFile::read`]
     /// does a file's); `path` names it in the errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self, CoefficientError> {
+        if let Ok(serde_json::Value::Object(o)) = serde_json::from_str::<serde_json::Value>(text) {
+            if o.contains_key("runs") && !o.contains_key("derivatives") {
+                return Err(invalid_in(path)(
+                    "this is a campaign manifest (spec §2), not a coefficient file".into(),
+                    "identify its runs first and give the coefficient file that writes, or run the whole pipeline on it",
+                ));
+            }
+        }
         let file: CoefficientFile =
             crate::core::strict::from_str(text).map_err(|source| CoefficientError::Json {
                 path: path.into(),

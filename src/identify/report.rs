@@ -192,7 +192,7 @@ pub enum IdentifyError {
         source: FourierError,
     },
     /// Sway-yaw runs without the pure runs they need.
-    #[error("sway-yaw run `{run}` (config `{config}`, U = {speed} m/s) needs a pure {missing} run of the same configuration and speed, which the campaign lacks{note}; fix: add (or repair) the {missing} run, or remove the sway-yaw runs")]
+    #[error("sway-yaw run `{run}` (config `{config}`, U = {} m/s) needs a pure {missing} run of the same configuration and speed, which the campaign lacks{note}; fix: add (or repair) the {missing} run, or remove the sway-yaw runs", crate::core::text::num(*.speed))]
     MissingPureRuns {
         /// The sway-yaw run.
         run: String,
@@ -214,7 +214,7 @@ pub enum IdentifyError {
         condition: f64,
     },
     /// A derivative (or its standard error) is not a finite number.
-    #[error("config `{config}`, U = {speed} m/s: {names} came out infinite or not a number (runs {runs}); the records' values overflow or an amplitude is too small for the forces; fix: check the units and amplitudes of those runs")]
+    #[error("config `{config}`, U = {} m/s: {names} came out infinite or not a number (runs {runs}); the records' values overflow or an amplitude is too small for the forces; fix: check the units and amplitudes of those runs", crate::core::text::num(*.speed))]
     NonFinite {
         /// Configuration.
         config: String,

@@ -6,6 +6,7 @@ use crate::coefficients::Ship;
 use crate::ingest::campaign::{Campaign, FullScale, RunSpec};
 use crate::ingest::context::{RunCtx, TOP_KEYS};
 use crate::ingest::error::IngestError;
+use crate::ingest::formats::list::RecordFormat;
 use crate::ingest::layout::Forces;
 use crate::ingest::limits::{MAX_PERIODS, MAX_SPEED};
 use crate::ingest::run::parse_run;
@@ -32,22 +33,33 @@ pub(super) fn manifest_top(
             message,
         }]
     };
-    let text = crate::core::strict::read_text(path).map_err(|source| {
-        vec![IngestError::ManifestIo {
-            path: path.into(),
-            source,
-        }]
-    })?;
-    if let Err(p) = crate::core::strict::no_duplicate_keys(&text) {
-        return Err(json(p.line, p.column, p.message));
-    }
-    let root: Value =
-        serde_json::from_str(&text).map_err(|e| json(e.line(), e.column(), e.to_string()))?;
     let mut top = RunCtx {
         path,
         id: None,
         errors: Vec::new(),
     };
+    let text = match crate::core::strict::read_text(path) {
+        Ok(t) => t,
+        Err(source) => {
+            if let Some((problem, fix)) = another_kind(path, "", None) {
+                top.err("(top level)", None, &problem, fix);
+                return Err(top.errors);
+            }
+            return Err(vec![IngestError::ManifestIo {
+                path: path.into(),
+                source,
+            }]);
+        }
+    };
+    let parsed = serde_json::from_str::<Value>(&text);
+    if let Some((problem, fix)) = another_kind(path, &text, parsed.as_ref().ok()) {
+        top.err("(top level)", None, &problem, fix);
+        return Err(top.errors);
+    }
+    if let Err(p) = crate::core::strict::no_duplicate_keys(&text) {
+        return Err(json(p.line, p.column, p.message));
+    }
+    let root = parsed.map_err(|e| json(e.line(), e.column(), e.to_string()))?;
     let Value::Object(root) = root else {
         top.err(
             "(top level)",
@@ -59,6 +71,37 @@ pub(super) fn manifest_top(
     };
     top.unknown_keys(&root, TOP_KEYS, "");
     Ok((root, top))
+}
+
+/// What a file given as a manifest is instead, when it is another kind of file pmm
+/// reads (a coefficient file, a record), with what to give: the problem and the fix.
+/// A text whose first line alone would name a record format (a `#` line) is not
+/// called a record: a Markdown file starts so too.
+fn another_kind(path: &Path, text: &str, json: Option<&Value>) -> Option<(String, &'static str)> {
+    match json {
+        Some(Value::Object(o)) => {
+            let format = o.get("format").and_then(Value::as_str).unwrap_or("");
+            (format.starts_with("pmm-coefficients") || o.contains_key("derivatives")).then(|| {
+                (
+                    "this is a coefficient file (spec §3), not a campaign manifest".into(),
+                    "give the campaign manifest, the JSON file that lists the runs (docs/manifest.md); a coefficient file goes to simulate, compare, sensitivity or uncertainty",
+                )
+            })
+        }
+        Some(_) => None,
+        None => {
+            let f = crate::ingest::formats::detection::detect_format(path).ok()?;
+            let name = path.file_name().and_then(|n| n.to_str());
+            let named = RecordFormat::by_name(name, path.extension().and_then(|e| e.to_str()));
+            if named != Some(f) && f.by_first_line(text.lines().next().unwrap_or("")) {
+                return None;
+            }
+            Some((
+                format!("this is a record file ({}), not a campaign manifest (JSON)", f.label()),
+                "give the campaign manifest that lists this record's run (docs/manifest.md); inspecting the record shows its columns",
+            ))
+        }
+    }
 }
 
 /// Reads and validates a manifest. All problems found are returned together.

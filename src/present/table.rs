@@ -96,7 +96,7 @@ fn plain(
     let _ = writeln!(
         out,
         "nondimensional derivatives × 1e5 (prime system, U = {} m/s){}",
-        g.speed,
+        crate::core::text::num(g.speed),
         if with_se {
             ", ± one standard error"
         } else {
@@ -177,7 +177,8 @@ pub fn render(g: &GroupResult, title: &str, format: TableFormat) -> String {
             let _ = writeln!(
                 out,
                 "**{title}** — nondimensional × 10⁵, U = {} m/s; T0 from run `{}`\n",
-                g.speed, g.t0_source
+                crate::core::text::num(g.speed),
+                g.t0_source
             );
             let _ = writeln!(out, "| X | × 10⁵ | Y | × 10⁵ | N | × 10⁵ |");
             let _ = writeln!(out, "|---|---:|---|---:|---|---:|");

@@ -174,6 +174,40 @@ fn manifest_not_json() {
     assert_has(&s.fails(), &["campaign.json:1:", "not valid JSON"]);
 }
 
+/// A file of another kind given where a manifest or a coefficient file is expected
+/// says what it is and what to give instead (exit 2).
+#[test]
+fn a_file_of_another_kind_says_what_it_is() {
+    for (args, words) in [
+        (
+            vec!["identify", "fixtures/osv-sim/hull.coefficients.json"],
+            "this is a coefficient file (spec §3), not a campaign manifest",
+        ),
+        (
+            vec!["identify", "fixtures/osv-bare/bare-sway-U2.csv"],
+            "this is a record file (CSV), not a campaign manifest (JSON)",
+        ),
+        (
+            vec!["identify", "fixtures/tank-pmm/bare-sway-U2.tdms"],
+            "this is a record file (TDMS), not a campaign manifest (JSON)",
+        ),
+        (
+            vec!["simulate", "fixtures/osv-bare/campaign.json"],
+            "this is a campaign manifest (spec §2), not a coefficient file",
+        ),
+    ] {
+        let a = pmm().args(&args).current_dir(root()).assert().code(2);
+        assert_has(&stderr(&a), &[words, "fix: "]);
+    }
+    // A Markdown file starts with `#` as an OpenFOAM record does: it is not called one.
+    let a = pmm()
+        .args(["identify", "README.md"])
+        .current_dir(root())
+        .assert()
+        .code(2);
+    assert_has(&stderr(&a), &["not valid JSON"]);
+}
+
 #[test]
 fn missing_record_file() {
     let s = Scratch::new();
