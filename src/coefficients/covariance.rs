@@ -17,8 +17,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Covariance {
-    /// Derivative names, the order of the matrix.
-    pub names: Vec<String>,
+    /// The derivatives, the order of the matrix (read and written by their names).
+    pub names: Vec<Term>,
     /// Symmetric matrix, row-major.
     pub matrix: Vec<Vec<f64>>,
     /// Covariances with the derivatives of other files (extension of spec §3): what an
@@ -34,8 +34,8 @@ pub struct Covariance {
 pub struct CrossCovariance {
     /// The other file's `name`.
     pub with: String,
-    /// The other file's derivative names, the columns.
-    pub names: Vec<String>,
+    /// The other file's derivatives, the columns (by their names).
+    pub names: Vec<Term>,
     /// Rows: this set's covariance names; columns: `names`.
     pub matrix: Vec<Vec<f64>>,
 }
@@ -45,7 +45,7 @@ const SE_TOLERANCE: f64 = 1e-6;
 
 impl Covariance {
     /// A covariance over `names` from a square matrix.
-    pub fn new(names: Vec<String>, matrix: Vec<Vec<f64>>) -> Self {
+    pub fn new(names: Vec<Term>, matrix: Vec<Vec<f64>>) -> Self {
         Covariance {
             names,
             matrix,
@@ -54,7 +54,7 @@ impl Covariance {
     }
 
     /// What is wrong with it, if anything: a shape that does not match the names, a
-    /// name that does not parse or is not a derivative of the set (or is listed twice),
+    /// name that is not a derivative of the set (or is listed twice),
     /// a value that is not finite, a matrix that is not symmetric or has a negative
     /// variance, an `se` that is not the square root of its diagonal.
     pub fn problem(&self, derivatives: &Derivatives) -> Option<String> {
@@ -65,10 +65,7 @@ impl Covariance {
             ));
         }
         for (i, name) in self.names.iter().enumerate() {
-            if let Err(e) = name.parse::<Term>() {
-                return Some(format!("covariance.names: {e}"));
-            }
-            if derivatives.by_name(name).is_none() {
+            if derivatives.get(name).is_none() {
                 return Some(format!(
                     "covariance.names: `{name}` is not one of the set's derivatives"
                 ));
@@ -98,7 +95,7 @@ impl Covariance {
                     self.names[i]
                 ));
             }
-            if let Some(se) = derivatives[self.names[i].as_str()].se {
+            if let Some(se) = derivatives.get(&self.names[i]).and_then(|d| d.se) {
                 let sd = var.sqrt();
                 if (sd - se).abs() > SE_TOLERANCE * sd.max(se) {
                     return Some(format!(
@@ -124,12 +121,6 @@ impl Covariance {
                     c.with
                 ));
             }
-            if let Some(bad) = c.names.iter().find(|m| m.parse::<Term>().is_err()) {
-                return Some(format!(
-                    "covariance.cross with `{}`: `{bad}` is not a derivative name",
-                    c.with
-                ));
-            }
         }
         None
     }
@@ -137,7 +128,7 @@ impl Covariance {
     /// The covariance of the names `keep` accepts (a marginal of the joint
     /// distribution: the rows and columns kept; cross blocks keep their rows). None when
     /// nothing is kept.
-    pub fn restrict(&self, keep: &dyn Fn(&str) -> bool) -> Option<Covariance> {
+    pub fn restrict(&self, keep: &dyn Fn(&Term) -> bool) -> Option<Covariance> {
         let idx: Vec<usize> = (0..self.names.len())
             .filter(|&i| keep(&self.names[i]))
             .collect();
@@ -164,20 +155,11 @@ impl Covariance {
 
     /// Sets the `se` of every derivative it covers to the square root of its diagonal.
     pub fn set_se(&self, derivatives: &mut Derivatives) {
-        for (k, name) in self.names.iter().enumerate() {
-            let Ok(term) = name.parse::<Term>() else {
-                continue;
-            };
-            if let Some(d) = derivatives.get_mut(&term) {
+        for (k, term) in self.names.iter().enumerate() {
+            if let Some(d) = derivatives.get_mut(term) {
                 d.se = Some(self.matrix[k][k].max(0.0).sqrt());
             }
         }
-    }
-
-    /// The names as terms, in their order (None for a name that is not one; a file
-    /// read is checked to have none).
-    pub fn terms(&self) -> Vec<Option<Term>> {
-        self.names.iter().map(|n| n.parse().ok()).collect()
     }
 
     /// The matrix as nalgebra's.

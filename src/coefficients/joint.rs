@@ -30,10 +30,7 @@ fn entry_cov(files: &[CoefficientFile], a: &Entry, b: &Entry) -> f64 {
         let c = files[x.file].covariance.as_ref()?;
         let i = x.at?;
         let block = c.cross.iter().find(|k| k.with == files[y.file].name)?;
-        let j = block
-            .names
-            .iter()
-            .position(|n| n.parse::<Term>().ok().as_ref() == Some(&y.term))?;
+        let j = block.names.iter().position(|n| *n == y.term)?;
         Some(block.matrix[i][j])
     };
     lookup(a, b).or_else(|| lookup(b, a)).unwrap_or(0.0)
@@ -48,10 +45,10 @@ pub fn merged_covariance(files: &[CoefficientFile], terms: &[Term]) -> Option<Co
     }
     let mut entries: Vec<Entry> = Vec::new();
     for (fi, f) in files.iter().enumerate() {
-        let named = f.covariance.as_ref().map_or(Vec::new(), Covariance::terms);
+        let named: &[Term] = f.covariance.as_ref().map_or(&[], |c| &c.names);
         for (term, d) in &f.derivatives {
             let term = term.clone();
-            let at = named.iter().position(|n| n.as_ref() == Some(&term));
+            let at = named.iter().position(|n| *n == term);
             entries.push(Entry {
                 file: fi,
                 term,
@@ -78,15 +75,14 @@ pub fn merged_covariance(files: &[CoefficientFile], terms: &[Term]) -> Option<Co
             m[b][a] = s;
         }
     }
-    Some(Covariance::new(terms.iter().map(|t| t.name()).collect(), m))
+    Some(Covariance::new(terms.to_vec(), m))
 }
 
 /// The covariance of a file's derivatives as (term → index, matrix): its block where it
 /// has one, else its `se` on the diagonal; None when neither.
 fn own_covariance(f: &CoefficientFile) -> Option<(Vec<Term>, DMatrix<f64>)> {
     if let Some(c) = &f.covariance {
-        let terms = c.terms().into_iter().flatten().collect();
-        return Some((terms, c.to_matrix()));
+        return Some((c.names.clone(), c.to_matrix()));
     }
     let with_se: Vec<(Term, f64)> = f
         .derivatives
@@ -136,11 +132,11 @@ pub fn increment_covariance(
                 .collect()
         })
         .collect();
-    let mut cov = Covariance::new(terms.iter().map(|t| t.name()).collect(), matrix);
+    let mut cov = Covariance::new(terms.to_vec(), matrix);
     if let Some((ta, ma)) = &ca {
         cov.cross.push(CrossCovariance {
             with: a.name.clone(),
-            names: ta.iter().map(|t| t.name()).collect(),
+            names: ta.clone(),
             matrix: terms
                 .iter()
                 .map(|s| {

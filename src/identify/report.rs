@@ -302,7 +302,7 @@ impl GroupResult {
                 .all(|r| r.len() == n && r.iter().all(|x| x.is_finite()));
         ok.then(|| {
             crate::coefficients::Covariance::new(
-                self.derivatives.iter().map(|d| d.term.name()).collect(),
+                self.derivatives.iter().map(|d| d.term.clone()).collect(),
                 self.covariance.clone(),
             )
         })

@@ -162,7 +162,7 @@ fn keep_only(model: &CoefficientFile, keep: &dyn Fn(&Term) -> bool, label: &str)
     file.covariance = model
         .covariance
         .as_ref()
-        .and_then(|c| c.restrict(&|n| kept.iter().any(|k| k == n)));
+        .and_then(|c| c.restrict(&|n| kept.iter().any(|k| *k == n.name())));
     Reduction {
         file,
         kept,
@@ -291,7 +291,7 @@ pub fn preset(files: &[CoefficientFile], preset: Preset) -> Result<Reduction, Re
             .file
             .covariance
             .as_ref()
-            .and_then(|c| c.restrict(&|n| *n != x0.name()));
+            .and_then(|c| c.restrict(&|n| *n != x0));
         r.absent.retain(|n| *n != x0.name());
         r.notes.push(format!(
             "X0 set to {balance:.6e} so that X = 0 at U0, the longitudinal balance of Eq. 6.22 (the thruster devices give {device_thrust:.6e}): the inputs' X0 added up to {:.6e} ({:.3} kN)",

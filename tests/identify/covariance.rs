@@ -27,8 +27,8 @@ fn set(dir: &std::path::Path, name: &str, nd: [f64; 2], cov: [[f64; 2]; 2]) -> C
 }
 
 fn entry(c: &Covariance, a: &str, b: &str) -> f64 {
-    let i = c.names.iter().position(|n| n == a).unwrap();
-    let j = c.names.iter().position(|n| n == b).unwrap();
+    let i = c.names.iter().position(|n| n.name() == a).unwrap();
+    let j = c.names.iter().position(|n| n.name() == b).unwrap();
     c.matrix[i][j]
 }
 
@@ -114,7 +114,8 @@ fn a_reduction_keeps_the_kept_terms_rows_and_columns() {
     assert!(c.names.len() < full.names.len());
     for a in &c.names {
         for b in &c.names {
-            assert_eq!(entry(c, a, b).to_bits(), entry(&full, a, b).to_bits());
+            let (a, b) = (a.name(), b.name());
+            assert_eq!(entry(c, &a, &b).to_bits(), entry(&full, &a, &b).to_bits());
         }
     }
     let azimuth =
@@ -122,7 +123,7 @@ fn a_reduction_keeps_the_kept_terms_rows_and_columns() {
     let r = preset(&[bare, azimuth], Preset::Integrated).unwrap();
     let c = r.file.covariance.as_ref().unwrap();
     assert!(
-        !c.names.iter().any(|n| n == "X0"),
+        !c.names.iter().any(|n| n.name() == "X0"),
         "the balanced X0 is not estimated"
     );
 }
@@ -143,7 +144,7 @@ fn identification_writes_the_covariance_and_it_reads_back_bit_for_bit() {
     let c = f.covariance.as_ref().unwrap();
     assert_eq!(c.names.len(), f.derivatives.len());
     for (i, n) in c.names.iter().enumerate() {
-        let se = f.derivatives[n.as_str()].se.unwrap();
+        let se = f.derivatives.get(n).unwrap().se.unwrap();
         assert!(
             (c.matrix[i][i].sqrt() - se).abs() <= 1e-12 * se.max(1e-300),
             "{n}"

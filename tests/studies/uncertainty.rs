@@ -287,7 +287,7 @@ fn bad_inputs_are_errors() {
         f.derivatives.by_name_mut(n).unwrap().se = Some(f64::sqrt(v));
     }
     f.covariance = Some(pmm::coefficients::Covariance::new(
-        names,
+        names.iter().map(|n| n.parse().unwrap()).collect(),
         vec![vec![a, 2e-8], vec![2e-8, b]],
     ));
     let p = dir.path().join("bad.json");

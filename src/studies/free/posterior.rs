@@ -4,6 +4,7 @@
 use super::error::FreeError;
 use super::fit::Problem;
 use crate::coefficients::{CoefficientFile, Prior};
+use crate::core::terms::Term;
 use crate::studies::uncertainty::Distribution;
 use nalgebra::{DMatrix, DVector};
 
@@ -86,7 +87,7 @@ pub(super) fn with_prior_se(
         }
     }
     if let Some(c) = &f.covariance {
-        f.covariance = c.restrict(&|n: &str| !names.contains(&canonical(n)));
+        f.covariance = c.restrict(&|n: &Term| !names.contains(&n.name()));
     }
     if let Some(b) = f.mmg.as_mut() {
         without_in_blocks(b, &names);
@@ -181,12 +182,12 @@ pub(super) fn updated_file(
         let kept = prior
             .covariance
             .as_ref()
-            .and_then(|c| c.restrict(&|n: &str| !names.contains(&canonical(n))));
+            .and_then(|c| c.restrict(&|n: &Term| !names.contains(&n.name())));
         let mut all_names: Vec<String> =
             derivative_names.iter().map(|&i| names[i].clone()).collect();
         let k = all_names.len();
         let (other_names, other) = kept.map_or((Vec::new(), Vec::new()), |c| (c.names, c.matrix));
-        all_names.extend(other_names);
+        all_names.extend(other_names.iter().map(Term::name));
         let n = all_names.len();
         let m: Vec<Vec<f64>> = (0..n)
             .map(|i| {
@@ -199,7 +200,9 @@ pub(super) fn updated_file(
                     .collect()
             })
             .collect();
-        f.covariance = Some(crate::coefficients::Covariance::new(all_names, m));
+        // Every name is a derivative's here (the MMG parameters went to the block).
+        let terms: Option<Vec<Term>> = all_names.iter().map(|n| n.parse().ok()).collect();
+        f.covariance = terms.map(|t| crate::coefficients::Covariance::new(t, m));
     }
     f.name = format!("{} (updated from free-running records)", prior.name);
     f

@@ -86,10 +86,7 @@ impl Distribution {
         }
         let mut notes = Vec::new();
         let (mut names, mut blocks): (Vec<String>, Vec<Vec<f64>>) = match &model.covariance {
-            Some(c) => (
-                c.names.iter().map(|n| canonical(n)).collect(),
-                c.matrix.clone(),
-            ),
+            Some(c) => (c.names.iter().map(Term::name).collect(), c.matrix.clone()),
             None => (Vec::new(), Vec::new()),
         };
         let mut sources = Sources::default();
@@ -222,12 +219,6 @@ impl Distribution {
             .map(|i| self.covariance[(i, i)].max(0.0).sqrt())
             .collect()
     }
-}
-
-fn canonical(name: &str) -> String {
-    name.parse::<Term>()
-        .map(|t| t.name())
-        .unwrap_or_else(|_| name.to_string())
 }
 
 fn nominal(model: &CoefficientFile, canonical_name: &str) -> Option<f64> {
