@@ -16,6 +16,7 @@
 //! on the left; `separate` adds them.
 
 pub mod adaptive;
+mod body;
 mod commands;
 mod compiled;
 pub mod crab;

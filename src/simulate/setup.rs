@@ -312,6 +312,20 @@ fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError
         f.ship.mass = a.mass.or(f.ship.mass);
         f.ship.izz = a.izz.or(f.ship.izz);
         f.ship.xg = a.xg.or(f.ship.xg);
+        if let Some((key, why)) = crate::simulate::body::implausible_body(&f.ship) {
+            let (given, unit) = match key {
+                "mass" => (a.mass, "the mass in kg"),
+                _ => (a.izz, "the yaw inertia in kg·m²"),
+            };
+            let source = match given {
+                Some(v) => crate::core::text::option_is(key, crate::core::text::num(v)),
+                None => format!("`{}`'s ship.{key}", f.name),
+            };
+            return Err(flag(format!(
+                "{source}, for Lpp {} m: {why}; fix: give {unit} (in tonnes it is 1000 times too small)",
+                crate::core::text::num(f.ship.lpp)
+            )));
+        }
     }
     Ok(())
 }

@@ -1061,3 +1061,61 @@ fn the_pull_out_matches_an_independent_integration() {
         }
     }
 }
+
+/// A mass or yaw inertia in tonnes (1000 times too small) is refused with its m′ or
+/// (k_zz/L)² and the fix, by flag and by file; the fixtures' bodies pass.
+#[test]
+fn a_mass_or_inertia_in_tonnes_is_refused() {
+    let base = [
+        "simulate",
+        "fixtures/osv-sim/hull.coefficients.json",
+        "fixtures/osv-sim/thrusters.coefficients.json",
+        "--duration",
+        "1",
+    ];
+    for (flag, value, words) in [
+        ("--mass", "4800", "m′ = m / (½ρL³) = 2.27e-5"),
+        ("--izz", "1e6", "(k_zz/L)² = I_z / (m L²) = 3.77e-5"),
+    ] {
+        let a = crate::common::pmm()
+            .args(base)
+            .args([flag, value])
+            .current_dir(crate::common::root())
+            .assert()
+            .code(2);
+        crate::common::assert_has(
+            &crate::common::stderr(&a),
+            &[
+                &format!("{flag} {value}, for Lpp 74.4 m"),
+                words,
+                "fix: give",
+            ],
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mut f: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(crate::common::root().join("fixtures/osv-sim/hull.coefficients.json"))
+            .unwrap(),
+    )
+    .unwrap();
+    let m = f["ship"]["mass"].as_f64().unwrap();
+    f["ship"]["mass"] = (m / 1000.0).into();
+    let p = dir.path().join("tonnes.coefficients.json");
+    std::fs::write(&p, serde_json::to_vec_pretty(&f).unwrap()).unwrap();
+    let a = crate::common::pmm()
+        .arg("simulate")
+        .arg(&p)
+        .args([
+            "fixtures/osv-sim/thrusters.coefficients.json",
+            "--duration",
+            "1",
+        ])
+        .current_dir(crate::common::root())
+        .assert()
+        .code(2);
+    crate::common::assert_has(
+        &crate::common::stderr(&a),
+        &["'s ship.mass, for Lpp 74.4 m"],
+    );
+    crate::common::pmm_ok(base);
+}
