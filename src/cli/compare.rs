@@ -18,7 +18,7 @@ pub struct Args {
     #[arg(long)]
     pub configs: Option<String>,
     /// Folder for comparison.csv and increment.coefficients.json.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
     /// Force change (fraction of the channel's amplitude) above which a difference is significant.
     #[arg(long, default_value_t = 0.05)]

@@ -15,7 +15,7 @@ pub struct Args {
     /// The campaign manifest (campaign.json).
     pub campaign: PathBuf,
     /// Folder for `<config>.coefficients.json` and `<config>.diagnostics.json`.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
     /// What to print on stdout.
     #[arg(long, value_enum, default_value = "table")]

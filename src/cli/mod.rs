@@ -192,6 +192,18 @@ pub fn create_dir(dir: &Path) -> Result<(), CliError> {
     std::fs::create_dir_all(dir).map_err(write_error(&dir))
 }
 
+/// The value of an `--out` that names a folder: refused when it names a file, so that
+/// nothing is computed for results that could not be written (clap exits with 2).
+pub fn out_folder(s: &str) -> Result<PathBuf, String> {
+    let p = PathBuf::from(s);
+    if p.exists() && !p.is_dir() {
+        return Err(format!(
+            "{s} is a file, and the results are a folder of files; give a folder (a new one, or one pmm wrote)"
+        ));
+    }
+    Ok(p)
+}
+
 /// Writes `text` to `dir/name` atomically; returns the path.
 pub fn write_file(dir: &Path, name: &str, text: &str) -> Result<PathBuf, CliError> {
     let p = dir.join(name);

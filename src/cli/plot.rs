@@ -12,7 +12,7 @@ pub struct Args {
     /// The campaign manifest.
     pub campaign: PathBuf,
     /// Output folder.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: PathBuf,
 }
 

@@ -29,7 +29,7 @@ pub struct Args {
     #[command(flatten)]
     pub args: SimArgs,
     /// Folder for reduced.coefficients.json and reduction.json.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: PathBuf,
 }
 

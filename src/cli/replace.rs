@@ -23,7 +23,7 @@ pub struct Args {
     #[arg(long, default_value = "0.4,0.4,0.2")]
     pub weights: String,
     /// Folder for replacement.json and replacement.csv.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
 }
 

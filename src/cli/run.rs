@@ -11,7 +11,7 @@ pub struct Args {
     /// The campaign manifest.
     pub campaign: PathBuf,
     /// Output folder (stable names per stage; see the crate docs of `pipeline`).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: PathBuf,
     /// Coefficient files added to every configuration's model for the maneuvers
     /// (azimuth thrusters, ship mass); repeat for several.

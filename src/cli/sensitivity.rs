@@ -36,7 +36,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
     /// Folder for sensitivity.csv, .json, .md and the bar chart (.svg, .png).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
 }
 

@@ -16,7 +16,7 @@ pub struct Args {
     #[command(flatten)]
     pub args: SimArgs,
     /// Folder for trajectory.csv and metrics.json.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
     /// A free-running record (pmm's trajectory.csv columns, or the SIMMAN .dat layout):
     /// its measures beside those of the model simulated with the record's rudder

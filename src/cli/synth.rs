@@ -16,7 +16,7 @@ pub struct Args {
     #[arg(long)]
     pub plan: PathBuf,
     /// Output folder (campaign.json and one CSV per run).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: PathBuf,
     /// Sampling step [s].
     #[arg(long, default_value_t = 0.1)]

@@ -56,7 +56,7 @@ pub struct Args {
     #[arg(long, default_value_t = 10)]
     pub top: usize,
     /// Folder for uncertainty.json, samples.csv, variance.csv and the plots.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
 }
 

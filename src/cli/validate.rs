@@ -15,7 +15,7 @@ pub struct Args {
     #[arg(long)]
     pub free: PathBuf,
     /// Folder for summary.json, summary.csv, summary.md and the figures.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
     #[command(flatten)]
     pub args: SimArgs,

@@ -174,6 +174,37 @@ fn manifest_not_json() {
     assert_has(&s.fails(), &["campaign.json:1:", "not valid JSON"]);
 }
 
+/// An `--out` that names a file is refused before anything is computed (exit 2), for
+/// every command whose results are a folder.
+#[test]
+fn an_out_that_names_a_file_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("results.txt");
+    std::fs::write(&file, "mine").unwrap();
+    let m = "fixtures/osv-tunnel/campaign.json";
+    let c = "fixtures/osv-sim/hull.coefficients.json";
+    for args in [
+        vec!["identify", m],
+        vec!["run", m],
+        vec!["plot", m],
+        vec!["simulate", c],
+        vec!["sensitivity", c],
+        vec!["uncertainty", c],
+        vec!["reduce", c, "--preset", "bare-hull"],
+        vec!["synth", c],
+    ] {
+        let a = pmm()
+            .args(&args)
+            .arg("--out")
+            .arg(&file)
+            .current_dir(root())
+            .assert()
+            .code(2);
+        assert_has(&stderr(&a), &["is a file", "give a folder"]);
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine", "{args:?}");
+    }
+}
+
 /// A file of another kind given where a manifest or a coefficient file is expected
 /// says what it is and what to give instead (exit 2).
 #[test]

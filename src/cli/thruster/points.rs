@@ -53,7 +53,7 @@ pub struct PointsArgs {
     #[arg(long)]
     pub ship: Option<PathBuf>,
     /// Folder for propulsion-points.csv and azimuth.coefficients.json.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
 }
 
