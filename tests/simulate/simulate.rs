@@ -1119,3 +1119,33 @@ fn a_mass_or_inertia_in_tonnes_is_refused() {
     );
     crate::common::pmm_ok(base);
 }
+
+/// A turn too short for its measures says why they are missing, and a rudder angle
+/// below 1° says the angle is in degrees (a slip for radians); both reach metrics.json.
+#[test]
+fn a_short_turn_and_a_rudder_in_radians_say_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = crate::common::pmm()
+        .args([
+            "simulate",
+            "fixtures/mariner/mariner.coefficients.json",
+            "--rudder",
+            "0.61",
+            "--duration",
+            "200",
+            "--out",
+        ])
+        .arg(dir.path())
+        .current_dir(crate::common::root())
+        .assert()
+        .success();
+    let out = crate::common::stdout(&a) + &crate::common::stderr(&a);
+    let words = [
+        "less than the 90° that the advance, the transfer and the tactical diameter need",
+        "simulate longer (--duration)",
+        "a rudder angle of 0.61° is below 1°: the angle is in degrees (a 0.61 meant in radians is 34.95°)",
+    ];
+    crate::common::assert_has(&out, &words);
+    let metrics = std::fs::read_to_string(dir.path().join("metrics.json")).unwrap();
+    crate::common::assert_has(&metrics, &["less than the 90°", "below 1°"]);
+}

@@ -37,11 +37,28 @@ pub(super) fn measured_as_turn(model: &ShipModel, run: &Run, judged: bool) -> Me
         fixed(t.speed_ratio, 3),
         not_valid(run)
     );
+    let mut warnings = Vec::new();
+    if t.tactical_diameter_m.is_none() {
+        let psi = |s: Option<&crate::simulate::State>| s.map_or(0.0, |s| s.psi);
+        let turned = (psi(run.states.last()) - psi(run.states.first()))
+            .abs()
+            .to_degrees();
+        let (needed, what) = if t.advance_m.is_none() {
+            (90, "the advance, the transfer and the tactical diameter")
+        } else {
+            (180, "the tactical diameter")
+        };
+        warnings.push(format!(
+            "the heading changed by {}° over the run, less than the {needed}° that {what} need: no value for them; simulate longer ({})",
+            fixed(turned, 1),
+            crate::core::text::option("duration")
+        ));
+    }
     Measured {
         criteria: if judged { imo_turning(&t) } else { Vec::new() },
         set: Some(MeasureSet::Turning(t)),
         lines: vec![line],
-        warnings: Vec::new(),
+        warnings,
     }
 }
 
@@ -76,6 +93,16 @@ impl Maneuvering for Turning {
     }
 
     fn measure(&self, model: &ShipModel, run: &Run) -> Measured {
-        measured_as_turn(model, run, true)
+        let mut m = measured_as_turn(model, run, true);
+        let deg = self.angle.abs().to_degrees();
+        if deg < 1.0 {
+            m.warnings.push(format!(
+                "a rudder angle of {}° is below 1°: the angle is in degrees (a {} meant in radians is {}°)",
+                num(deg),
+                num(deg),
+                num(deg.to_degrees())
+            ));
+        }
+        m
     }
 }
