@@ -232,3 +232,13 @@ def test_a_spiral_and_a_pull_out_are_the_cli_s(cli, tmp_path, maneuver):
         assert len(sim.metrics["reverse"]) > 100
     else:
         assert not sim.metrics["stable"] and sim.metrics["residual_gap_deg_s"] > 0.1
+
+
+def test_a_short_turn_and_a_rudder_in_radians_warn_as_measures():
+    import warnings as w
+    with w.catch_warnings(record=True) as caught:
+        w.simplefilter("always")
+        pmm.simulate(["fixtures/mariner/mariner.coefficients.json"], rudder=0.61, duration=200)
+    kinds = {x.message.kind for x in caught if isinstance(x.message, pmm.SimulationWarning)}
+    assert kinds == {"measures"}
+    assert any("below 1°" in str(x.message) for x in caught)

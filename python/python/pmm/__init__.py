@@ -100,8 +100,10 @@ class IdentifyWarning(PmmWarning):
 class SimulationWarning(PmmWarning):
     """A simulated run that diverged or left the tested motion: its measures are not
     valid (``Simulation.valid`` is False) or are extrapolated. ``kind`` is
-    ``diverged``, ``envelope`` or ``low-speed`` (the low-speed hull, with its assumed
-    drag, carried part of the run)."""
+    ``diverged``, ``envelope``, ``low-speed`` (the low-speed hull, with its assumed
+    drag, carried part of the run), ``unsettled`` (a spiral step or a pull-out that did
+    not settle) or ``measures`` (a measure the run cannot give, such as a tactical
+    diameter of a turn too short, or a rudder angle below 1° that looks like radians)."""
 
 
 class FreeRunningWarning(PmmWarning):
@@ -492,8 +494,11 @@ def simulate(models: Union[ModelLike, Sequence[ModelLike]], out: Optional[PathLi
         _warn(SimulationWarning("the run diverged; its measures are not valid: " + "; ".join(r.lines[:2]), kind="diverged"))
     for e in r.metrics.get("envelope", []):
         _warn(SimulationWarning(f"outside the tested motion: {e['message']}", kind="envelope"))
+    # The measures' warnings: a spiral's step or a pull-out's release that did not
+    # settle, or a measure a turn cannot give (too short, a rudder angle in radians).
+    settling = options.get("maneuver") in ("spiral", "pullout")
     for w in r.metrics.get("warnings", []):
-        _warn(SimulationWarning(w, kind="unsettled"))
+        _warn(SimulationWarning(w, kind="unsettled" if settling else "measures"))
     if "low_speed" in r.metrics:
         _warn(SimulationWarning(r.metrics["low_speed"]["message"], kind="low-speed"))
     return r
