@@ -57,28 +57,32 @@ pub struct TurningMetrics {
     pub turning_diameter_l: f64,
 }
 
+/// Where the ship is when its heading has changed by `deg` degrees towards the turn
+/// (the side its last heading lies on): (t, x0, y0), located on the adaptive run's
+/// continuous output, else between the two states around it. None when the heading
+/// never changes that much. The measures and the track's marks both read it.
+pub fn turn_point(run: &Run, deg: f64) -> Option<(f64, f64, f64)> {
+    let st = &run.states;
+    let last = st.last()?;
+    let side = if last.psi < 0.0 { -1.0 } else { 1.0 };
+    if let Some(d) = &run.dense {
+        return d
+            .crossing(|y| side * y[2], deg.to_radians(), 0.0)
+            .map(|(t, y)| (t, y[0], y[1]));
+    }
+    crossing(st, |s: &State| side * s.psi, deg.to_radians()).map(|(i, w)| {
+        let (a, b) = (&st[i - 1], &st[i]);
+        (lerp(a.t, b.t, w), lerp(a.x0, b.x0, w), lerp(a.y0, b.y0, w))
+    })
+}
+
 /// Measures of a turning circle.
 pub fn turning_metrics(run: &Run, lpp: f64, u0: f64) -> TurningMetrics {
     let st = &run.states;
     let last = st.last().expect("a run has states");
     // Heading change towards the turn, positive.
     let side = if last.psi < 0.0 { -1.0 } else { 1.0 };
-    let turned = |s: &State| side * s.psi;
-    let at = |deg: f64| {
-        if let Some(d) = &run.dense {
-            return d
-                .crossing(|y| side * y[2], deg.to_radians(), 0.0)
-                .map(|(t, y)| (t, y[0], side * y[1]));
-        }
-        crossing(st, turned, deg.to_radians()).map(|(i, w)| {
-            let (a, b) = (&st[i - 1], &st[i]);
-            (
-                lerp(a.t, b.t, w),
-                lerp(a.x0, b.x0, w),
-                side * lerp(a.y0, b.y0, w),
-            )
-        })
-    };
+    let at = |deg: f64| turn_point(run, deg).map(|(t, x0, y0)| (t, x0, side * y0));
     let p90 = at(90.0);
     let p180 = at(180.0);
     let u = last.speed();

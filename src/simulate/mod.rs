@@ -43,8 +43,8 @@ pub use maneuvers::{
 };
 pub use measured::{read_measured, read_measured_with, Beside, Measured, RecordColumns};
 pub use measures::{
-    imo_overshoot1_10, imo_overshoot2_10, imo_turning, imo_zigzag, turning_metrics, zigzag_metrics,
-    Criterion, TurningMetrics, ZigZagMetrics,
+    imo_overshoot1_10, imo_overshoot2_10, imo_turning, imo_zigzag, turn_point, turning_metrics,
+    zigzag_metrics, Criterion, TurningMetrics, ZigZagMetrics,
 };
 pub use model::{ShipModel, State, ThrusterState};
 pub use run::{Run, RunOptions};

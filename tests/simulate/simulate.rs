@@ -1149,3 +1149,38 @@ fn a_short_turn_and_a_rudder_in_radians_say_so() {
     let metrics = std::fs::read_to_string(dir.path().join("metrics.json")).unwrap();
     crate::common::assert_has(&metrics, &["less than the 90°", "below 1°"]);
 }
+
+/// The track's legend gives the advance, transfer and tactical diameter that
+/// metrics.json gives (located on the same continuous output), to its 4 digits.
+#[test]
+fn the_track_legend_gives_the_measures_of_metrics_json() {
+    let dir = tempfile::tempdir().unwrap();
+    crate::common::pmm()
+        .args(["simulate", "fixtures/osv-sim/hull.coefficients.json"])
+        .args(&crate::common::README_RUN[1..])
+        .arg("--out")
+        .arg(dir.path())
+        .current_dir(crate::common::root())
+        .assert()
+        .success();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("metrics.json")).unwrap())
+            .unwrap();
+    let svg = std::fs::read_to_string(dir.path().join("track.svg")).unwrap();
+    let v = |k: &str| {
+        m.get("turning")
+            .and_then(|t| t.get(k))
+            .or_else(|| m.get(k))
+            .and_then(serde_json::Value::as_f64)
+            .map(|x| pmm::core::text::num_sig(x, 4))
+            .unwrap_or_else(|| panic!("no {k} in {m}"))
+    };
+    let (a, t, d) = (v("advance_m"), v("transfer_m"), v("tactical_diameter_m"));
+    crate::common::assert_has(
+        &svg,
+        &[
+            &format!("advance, transfer: {a} m, {t} m"),
+            &format!("tactical diameter: {d} m"),
+        ],
+    );
+}

@@ -82,7 +82,7 @@ fn the_track_marks_advance_transfer_and_tactical_diameter() {
     assert_has(
         &t,
         &[
-            "advance, transfer: 572 m, 420.4 m",
+            "advance, transfer: 572 m, 420.3 m", // metrics.json: 420.3 m
             "tactical diameter: 1029 m",
             "steady circle: diameter 1111 m",
         ],

@@ -183,16 +183,13 @@ where
     }
     // Advance and transfer at 90° of heading change, the tactical diameter at 180°:
     // a mark and its dimension lines from the approach course.
-    let psi0 = run.states.first().map_or(0.0, |s| s.psi);
-    let at = |deg: f64| {
-        run.states
-            .iter()
-            .find(|s| (s.psi - psi0).abs() >= deg.to_radians())
-    };
+    // Located as the measures locate them, so that the legend gives metrics.json's values.
     let red = RGBColor(200, 0, 0);
     for (deg, what) in [(90.0, "advance, transfer"), (180.0, "tactical diameter")] {
-        let Some(s) = at(deg) else { continue };
-        let (px, py) = (s.y0, s.x0);
+        let Some((_, x0, y0)) = crate::simulate::turn_point(run, deg) else {
+            continue;
+        };
+        let (px, py) = (y0, x0);
         chart.draw_series(DashedLineSeries::new(
             [(0.0, py), (px, py)],
             6,
