@@ -33,14 +33,8 @@ pub(super) fn channels(
     word: &'static str,
     parse: Parse,
 ) -> Result<ChannelTable, IngestError> {
-    read_channels(wanted.path, word, parse, wanted.mat_columns).map_err(|e| {
-        IngestError::RecordParse {
-            path: wanted.path.to_path_buf(),
-            run: run.id.clone(),
-            format: word,
-            message: e.problem,
-        }
-    })
+    read_channels(wanted.path, word, parse, wanted.mat_columns)
+        .map_err(|e| run.parse_error_at(wanted.path, word, e.problem))
 }
 
 /// A record of a binary format outside a tank run (a `RunSpec` made by hand).

@@ -47,12 +47,7 @@ fn cfd_as_csv(run: &Source, export: Export) -> Result<(Source, Option<[String; 3
     } else {
         "CFX"
     };
-    let parse = |message: String| IngestError::RecordParse {
-        path: run.file.clone(),
-        run: run.id.clone(),
-        format,
-        message,
-    };
+    let parse = |message: String| run.parse_error(format, message);
     let headers = split_header(&header_line(run, &parse)?);
     let star_times: Vec<usize> = (0..headers.len())
         .filter(|&i| export == Export::StarCcm && is_star_time(&headers[i]))
@@ -175,12 +170,7 @@ fn per_series(run: &Source, times: &[String; 3]) -> Result<Columns4, IngestError
     }
     for (c, what) in [(&cy, &run.columns.y), (&cn, &run.columns.n)] {
         if c.time.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(IngestError::RecordParse {
-                path: run.file.clone(),
-                run: run.id.clone(),
-                format: "STAR-CCM+",
-                message: format!("the time column of `{what}` does not increase, so it cannot be resampled onto the other series' times; fix: export the series on one time base"),
-            });
+            return Err(run.parse_error("STAR-CCM+", format!("the time column of `{what}` does not increase, so it cannot be resampled onto the other series' times; fix: export the series on one time base")));
         }
     }
     let lo = cy.time[0].max(cn.time[0]);
@@ -209,12 +199,7 @@ fn per_series(run: &Source, times: &[String; 3]) -> Result<Columns4, IngestError
         )],
     };
     if out.time.len() < 2 {
-        return Err(IngestError::RecordParse {
-            path: run.file.clone(),
-            run: run.id.clone(),
-            format: "STAR-CCM+",
-            message: "the series' time columns do not overlap; fix: export the series over one stretch of time".into(),
-        });
+        return Err(run.parse_error("STAR-CCM+", "the series' time columns do not overlap; fix: export the series over one stretch of time".into()));
     }
     Ok(out)
 }

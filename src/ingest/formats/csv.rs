@@ -36,14 +36,8 @@ impl RecordReader for Csv {
     }
 
     fn channels(run: &Source, wanted: Wanted) -> Result<ChannelTable, IngestError> {
-        let headers = crate::ingest::headers::read_headers(wanted.path).map_err(|e| {
-            IngestError::RecordParse {
-                path: wanted.path.to_path_buf(),
-                run: run.id.clone(),
-                format: Self::WORDS[0],
-                message: e.to_string(),
-            }
-        })?;
+        let headers = crate::ingest::headers::read_headers(wanted.path)
+            .map_err(|e| run.parse_error_at(wanted.path, Self::WORDS[0], e.to_string()))?;
         let present: Vec<&str> = wanted
             .names
             .iter()

@@ -19,11 +19,7 @@ fn frame(
     path: &Path,
     err: &dyn Fn(String) -> IngestError,
 ) -> Result<DataFrame, IngestError> {
-    let f = open_file(path).map_err(|source| IngestError::RecordIo {
-        path: path.to_path_buf(),
-        run: run.id.clone(),
-        source,
-    })?;
+    let f = open_file(path).map_err(|source| run.io_error_at(path, source))?;
     checked_frame(f).map_err(err)
 }
 
@@ -98,12 +94,7 @@ impl RecordReader for Parquet {
     }
 
     fn channels(run: &Source, wanted: Wanted) -> Result<ChannelTable, IngestError> {
-        let err = |message: String| IngestError::RecordParse {
-            path: wanted.path.to_path_buf(),
-            run: run.id.clone(),
-            format: Self::WORDS[0],
-            message,
-        };
+        let err = |message: String| run.parse_error_at(wanted.path, Self::WORDS[0], message);
         let df = frame(run, wanted.path, &err)?;
         frame_channels(run, wanted.path, &df, 1, wanted.names)
     }

@@ -25,20 +25,36 @@ pub struct Source {
 }
 
 impl Source {
-    /// The error of a reader that refuses the file (`format` names it for people).
+    /// The error of a reader that refuses the record (`format` names it for people).
     pub fn parse_error(&self, format: &'static str, message: String) -> IngestError {
+        self.parse_error_at(&self.file, format, message)
+    }
+
+    /// The error of a reader that refuses the run's file at `path` (the record, or a
+    /// tank run's zero reading).
+    pub fn parse_error_at(
+        &self,
+        path: &Path,
+        format: &'static str,
+        message: String,
+    ) -> IngestError {
         IngestError::RecordParse {
-            path: self.file.clone(),
+            path: path.to_path_buf(),
             run: self.id.clone(),
             format,
             message,
         }
     }
 
-    /// The error of a file that cannot be opened or read.
+    /// The error of a record that cannot be opened or read.
     pub fn io_error(&self, source: std::io::Error) -> IngestError {
+        self.io_error_at(&self.file, source)
+    }
+
+    /// The error of the run's file at `path` that cannot be opened or read.
+    pub fn io_error_at(&self, path: &Path, source: std::io::Error) -> IngestError {
         IngestError::RecordIo {
-            path: self.file.clone(),
+            path: path.to_path_buf(),
             run: self.id.clone(),
             source,
         }

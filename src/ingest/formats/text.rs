@@ -21,32 +21,13 @@ pub(super) fn read_csv_frame(
     path: &Path,
     cols: &[&str],
 ) -> Result<DataFrame, IngestError> {
-    let parse = |e: PolarsError| IngestError::RecordParse {
-        path: path.to_path_buf(),
-        run: run.id.clone(),
-        format: "CSV",
-        message: e.to_string(),
-    };
+    let parse = |e: PolarsError| run.parse_error_at(path, "CSV", e.to_string());
     if let Err(source) = open_file(path) {
-        return Err(IngestError::RecordIo {
-            path: path.to_path_buf(),
-            run: run.id.clone(),
-            source,
-        });
+        return Err(run.io_error_at(path, source));
     }
-    let headers = check_csv_text(path).map_err(|e| IngestError::RecordParse {
-        path: path.to_path_buf(),
-        run: run.id.clone(),
-        format: "CSV",
-        message: e.problem,
-    })?;
+    let headers = check_csv_text(path).map_err(|e| run.parse_error_at(path, "CSV", e.problem))?;
     if let Some((h, i, j)) = duplicate_header(&headers) {
-        return Err(IngestError::RecordParse {
-            path: path.to_path_buf(),
-            run: run.id.clone(),
-            format: "CSV",
-            message: format!("the header names column `{h}` twice (columns {i} and {j}), so which one is meant cannot be told; fix: rename one of them"),
-        });
+        return Err(run.parse_error_at(path, "CSV", format!("the header names column `{h}` twice (columns {i} and {j}), so which one is meant cannot be told; fix: rename one of them")));
     }
     // The mapped columns are read as numbers straight away (no schema inference
     // over the file). A cell that is not a number makes polars fail; the file is
