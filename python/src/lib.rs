@@ -5,7 +5,9 @@
 //! same bit for bit in Python and in the CLI's files. The Python code in `pmm/` turns
 //! them into polars frames and typed objects.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+use pmm::front::folder::Staging;
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
@@ -96,6 +98,44 @@ fn fields_list<'py>(
 /// `map_err` of one library error.
 fn py_err<E: std::error::Error + 'static>(py: Python<'_>) -> impl Fn(E) -> PyErr + '_ {
     move |e| raise(py, &[&e])
+}
+
+/// The output folder `out` staged (`pmm::front::folder`): refused, before any
+/// computation, when it is a file or holds files pmm did not write (unless `force`).
+fn stage(py: Python<'_>, out: Option<&Path>, force: bool) -> PyResult<Option<Staging>> {
+    out.map(|o| Staging::begin(o, force))
+        .transpose()
+        .map_err(py_err(py))
+}
+
+/// Publishes a staged folder whole, with `outputs.json` naming the call `function`
+/// and the files it read (`inputs`, with every record a manifest among them names).
+fn publish(
+    py: Python<'_>,
+    staging: Option<Staging>,
+    function: &str,
+    inputs: &[PathBuf],
+) -> PyResult<()> {
+    let Some(staging) = staging else {
+        return Ok(());
+    };
+    let mut call = vec![format!("pmm.{function}")];
+    call.extend(inputs.iter().map(|p| p.display().to_string()));
+    call.push(format!("out={}", staging.target().display()));
+    let read = pmm::front::folder::inputs_of(inputs, staging.target());
+    staging.publish(&call, &read).map_err(py_err(py))?;
+    Ok(())
+}
+
+/// The model arguments that are files.
+fn model_paths<'a>(models: impl IntoIterator<Item = &'a ModelArg>) -> Vec<PathBuf> {
+    models
+        .into_iter()
+        .filter_map(|m| match m {
+            ModelArg::Path(p) => Some(p.clone()),
+            ModelArg::Text(_) => None,
+        })
+        .collect()
 }
 
 /// A set-up option error.
@@ -210,13 +250,26 @@ impl Identification {
     }
 
     /// Writes `<config>.coefficients.json` and `<config>.diagnostics.json` into `dir`,
-    /// as `pmm identify --out` does; returns the paths.
-    fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<Vec<String>> {
+    /// as `pmm identify --out` does (published whole, with `outputs.json`); returns the
+    /// paths.
+    #[pyo3(signature = (dir, force=false))]
+    fn write(&self, py: Python<'_>, dir: PathBuf, force: bool) -> PyResult<Vec<String>> {
+        let staging = stage(py, Some(&dir), force)?.expect("staged");
         let written = self
             .report
-            .write_files(&dir, &self.campaign)
+            .write_files(staging.dir(), &self.campaign)
             .map_err(py_err(py))?;
-        Ok(written.iter().map(|p| p.display().to_string()).collect())
+        let shown = written
+            .iter()
+            .map(|p| staging.shown(p).display().to_string())
+            .collect();
+        publish(
+            py,
+            Some(staging),
+            "Identification.write",
+            std::slice::from_ref(&self.campaign.path),
+        )?;
+        Ok(shown)
     }
 }
 
@@ -443,25 +496,29 @@ fn plan(
 /// (`TRAJECTORY_COLUMNS`), metrics.json as JSON text, the lines for people, and
 /// whether the run is valid.
 #[pyfunction]
-#[pyo3(signature = (models, out=None, **options))]
+#[pyo3(signature = (models, out=None, force=false, **options))]
 fn simulate<'py>(
     py: Python<'py>,
     models: Vec<ModelArg>,
     out: Option<PathBuf>,
+    force: bool,
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use pmm::simulate::{output, simulate, ShipModel};
+    let staging = stage(py, out.as_deref(), force)?;
     let (files, maneuver, opts) = plan(py, &models, options)?;
     let model = ShipModel::from_files(&files).map_err(py_err(py))?;
     let run = py
         .detach(|| simulate(&model, &maneuver, &opts))
         .map_err(py_err(py))?;
     let measures = output::measure(&model, &maneuver, &opts, &run);
-    if let Some(dir) = &out {
+    if let Some(st) = &staging {
+        let dir = st.dir();
         output::write(dir, &run, &measures, keywords)
             .map_err(pmm::coefficients::WriteError::at(dir))
             .map_err(py_err(py))?;
     }
+    publish(py, staging, "simulate", &model_paths(&models))?;
     let d = PyDict::new(py);
     let rows: Vec<[f64; 10]> = run.states.iter().map(output::trajectory_row).collect();
     let columns = PyDict::new(py);
@@ -485,15 +542,18 @@ fn simulate<'py>(
 /// `pmm compare A B [--threshold T] [--out DIR]`: the comparison as JSON text and the
 /// increment B − A as coefficient-file JSON text.
 #[pyfunction]
-#[pyo3(signature = (a, b, threshold=0.05, out=None))]
+#[pyo3(signature = (a, b, threshold=0.05, out=None, force=false))]
 fn compare(
     py: Python<'_>,
     a: ModelArg,
     b: ModelArg,
     threshold: f64,
     out: Option<PathBuf>,
+    force: bool,
 ) -> PyResult<(String, String)> {
     use pmm::studies::compare::{compare, incomparable, increment, TestAmplitudes};
+    let staging = stage(py, out.as_deref(), force)?;
+    let inputs = model_paths([&a, &b]);
     let [fa, fb]: [CoefficientFile; 2] = read_models(py, &[a, b])?
         .try_into()
         .expect("two files read");
@@ -502,9 +562,10 @@ fn compare(
     }
     let c = compare(&fa, &fb, &TestAmplitudes::default(), threshold);
     let inc = increment(&fa, &fb);
-    if let Some(dir) = &out {
-        c.write_files(dir, &inc).map_err(py_err(py))?;
+    if let Some(st) = &staging {
+        c.write_files(st.dir(), &inc).map_err(py_err(py))?;
     }
+    publish(py, staging, "compare", &inputs)?;
     Ok((json(&c), json(&inc)))
 }
 
@@ -678,15 +739,17 @@ fn model_label(m: &ModelArg) -> String {
 /// `pmm validate MODEL... --free MANIFEST [--out DIR]`: every model (one file each) on
 /// every record; returns (summary.json text, summary.csv text, the warnings).
 #[pyfunction]
-#[pyo3(signature = (models, free, out=None, **options))]
+#[pyo3(signature = (models, free, out=None, force=false, **options))]
 fn validate(
     py: Python<'_>,
     models: Vec<ModelArg>,
     free: PathBuf,
     out: Option<PathBuf>,
+    force: bool,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<(String, String, Vec<String>)> {
     use pmm::studies::free::{FreeModel, ValidationOptions};
+    let staging = stage(py, out.as_deref(), force)?;
     let campaign = pmm::ingest::read_free_campaign(&free).map_err(|e| raise_all(py, &e))?;
     let setup = setup_of(py, options)?;
     let mut list = Vec::new();
@@ -706,11 +769,27 @@ fn validate(
     let v = py
         .detach(|| pmm::studies::free::validate(&list, &campaign, &ValidationOptions { run }))
         .map_err(py_err(py))?;
-    if let Some(dir) = &out {
-        pmm::present::validation::write(dir, &v, &free, &keywords).map_err(py_err(py))?;
+    if let Some(st) = &staging {
+        pmm::present::validation::write(st.dir(), &v, &free, &keywords).map_err(py_err(py))?;
     }
+    let mut inputs = model_paths(&models);
+    inputs.push(free.clone());
+    publish(py, staging, "validate", &inputs)?;
     let warnings = v.warnings.iter().map(|w| keywords(w)).collect();
     Ok((json(&v.to_json()), v.to_csv(), warnings))
+}
+
+/// `pmm verify DIR`: the folder's `outputs.json` as JSON text and the differences
+/// between the folder and it (empty: the folder is as published).
+#[pyfunction]
+fn verify(py: Python<'_>, dir: PathBuf) -> PyResult<(String, Vec<String>, Vec<String>)> {
+    let v = pmm::front::folder::verify(&dir).map_err(py_err(py))?;
+    let text = serde_json::to_string_pretty(&v.record).expect("a record serializes");
+    Ok((
+        text,
+        v.differences.iter().map(|d| d.to_string()).collect(),
+        v.inputs_changed,
+    ))
 }
 
 /// `pmm identify MANIFEST` on free-running records: the prior updated from them;
@@ -797,6 +876,7 @@ fn _pmm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reduce, m)?)?;
     m.add_function(wrap_pyfunction!(uncertainty, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
+    m.add_function(wrap_pyfunction!(verify, m)?)?;
     m.add_function(wrap_pyfunction!(update_free, m)?)?;
     Ok(())
 }

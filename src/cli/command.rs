@@ -90,6 +90,11 @@ enum Command {
     ///
     /// Example: pmm uncertainty out/tunnel.coefficients.json fixtures/osv-sim/thrusters.coefficients.json --rudder 30 --no-trim --duration 300 --samples 1000 --seed 1 --out unc/
     Uncertainty(crate::cli::uncertainty::Args),
+    /// Check an output folder against its outputs.json: every file a command wrote
+    /// there, unchanged, and no other (exit 0, or 2 naming each difference).
+    ///
+    /// Example: pmm verify out/
+    Verify(crate::cli::verify::Args),
     /// Virtual PMM: evaluate a coefficient set along a test plan and write a campaign.
     ///
     /// Example: pmm synth truth.coefficients.json --plan plan.csv --out campaign/ --noise 0.01
@@ -113,5 +118,6 @@ pub fn main() -> ExitCode {
         Command::Thruster(t) => crate::cli::thruster::run(t),
         Command::Synth(a) => crate::cli::synth::run(a),
         Command::Uncertainty(a) => crate::cli::uncertainty::run(a),
+        Command::Verify(a) => crate::cli::verify::run(a),
     }
 }

@@ -1,6 +1,6 @@
 //! `pmm compare`: two coefficient sets, or two configurations of one campaign.
 
-use crate::cli::{exit_with, flag, CliError};
+use crate::cli::{exit_status, flag, CliError, Exit};
 use pmm::coefficients::CoefficientFile;
 use pmm::identify::IdentifyOptions;
 use pmm::ingest::read_campaign;
@@ -20,6 +20,9 @@ pub struct Args {
     /// Folder for comparison.csv and increment.coefficients.json.
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
     /// Force change (fraction of the channel's amplitude) above which a difference is significant.
     #[arg(long, default_value_t = 0.05)]
     pub threshold: f64,
@@ -30,13 +33,20 @@ pub struct Args {
 
 /// Runs `pmm compare`.
 pub fn run(a: Args) -> ExitCode {
-    exit_with(compare_cmd(
-        &a.a,
-        a.b.as_deref(),
-        a.configs.as_deref(),
+    exit_status(crate::cli::folder::with_out(
         a.out.as_deref(),
-        a.threshold,
-        a.top,
+        a.force,
+        |dir| {
+            compare_cmd(
+                &a.a,
+                a.b.as_deref(),
+                a.configs.as_deref(),
+                dir,
+                a.threshold,
+                a.top,
+            )
+            .map(|()| Exit::Ok)
+        },
     ))
 }
 
@@ -90,22 +100,26 @@ fn compare_cmd(
             let p = c.write_csv(dir)?;
             eprintln!(
                 "wrote {} (two MMG models: no increment file, and no polynomial plots)",
-                p.display()
+                crate::cli::folder::shown(&p).display()
             );
             return Ok(());
         }
         let [p, q] = c.write_files(dir, &increment(&fa, &fb))?;
-        eprintln!("wrote {} and {}", p.display(), q.display());
+        eprintln!(
+            "wrote {} and {}",
+            crate::cli::folder::shown(&p).display(),
+            crate::cli::folder::shown(&q).display()
+        );
         for w in
             pmm::present::plot::compare::set_plots(dir, &fa, &fb, &c, &TestAmplitudes::default())?
         {
-            eprintln!("wrote {}", w.display());
+            eprintln!("wrote {}", crate::cli::folder::shown(&w).display());
         }
         if let Some((camp, report, names)) = &campaign {
             for w in pmm::present::plot::compare::campaign_plots(
                 dir, camp, report, &names[0], &names[1],
             )? {
-                eprintln!("wrote {}", w.display());
+                eprintln!("wrote {}", crate::cli::folder::shown(&w).display());
             }
         }
     }

@@ -42,14 +42,24 @@ pub fn identify_free(path: &Path, out: Option<&Path>) -> Result<Exit, CliError> 
         let text = serde_json::to_string_pretty(&up.file).map_err(|e| flag(e.to_string()))? + "\n";
         eprintln!(
             "wrote {}",
-            write_file(dir, &format!("{stem}.coefficients.json"), &text)?.display()
+            crate::cli::folder::shown(&write_file(
+                dir,
+                &format!("{stem}.coefficients.json"),
+                &text
+            )?)
+            .display()
         );
         let diag = serde_json::to_string_pretty(&up.diagnostics())
             .map_err(|e| flag(e.to_string()))?
             + "\n";
         eprintln!(
             "wrote {}",
-            write_file(dir, &format!("{stem}.diagnostics.json"), &diag)?.display()
+            crate::cli::folder::shown(&write_file(
+                dir,
+                &format!("{stem}.diagnostics.json"),
+                &diag
+            )?)
+            .display()
         );
         let smoothed = dir.join("smoothed");
         create_dir(&smoothed)?;
@@ -59,7 +69,7 @@ pub fn identify_free(path: &Path, out: Option<&Path>) -> Result<Exit, CliError> 
                 &format!("{}.csv", s.id),
                 &pmm::studies::free::smoothed_csv(s),
             )?;
-            eprintln!("wrote {}", p.display());
+            eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
         }
     }
     Ok(Exit::Ok)

@@ -17,6 +17,9 @@ pub struct Args {
     /// Folder for `<config>.coefficients.json` and `<config>.diagnostics.json`.
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
     /// What to print on stdout.
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
@@ -33,14 +36,11 @@ pub struct Args {
 
 /// Runs `pmm identify`.
 pub fn run(a: Args) -> ExitCode {
-    identify(
-        &a.campaign,
+    exit_status(crate::cli::folder::with_out(
         a.out.as_deref(),
-        a.format,
-        a.order,
-        a.periods,
-        a.partial,
-    )
+        a.force,
+        |out| identify(&a.campaign, out, a.format, a.order, a.periods, a.partial),
+    ))
 }
 
 fn identify(
@@ -50,9 +50,9 @@ fn identify(
     order: usize,
     periods: Option<usize>,
     partial: bool,
-) -> ExitCode {
+) -> Result<Exit, CliError> {
     if pmm::ingest::free::lists_free_running(path) {
-        return crate::cli::exit_status(crate::cli::free::identify_free(path, out));
+        return crate::cli::free::identify_free(path, out);
     }
     let campaign = match read_campaign(path) {
         Ok(c) => c,
@@ -65,7 +65,7 @@ fn identify(
                 errors.len(),
                 path.display()
             );
-            return Exit::BadInput.into();
+            return Ok(Exit::BadInput);
         }
     };
     let opts = IdentifyOptions {
@@ -86,7 +86,7 @@ fn identify(
             "{} problem(s); nothing written (with --partial, what the good runs determine is written)",
             outcome.errors.len()
         );
-        return Exit::BadInput.into();
+        return Ok(Exit::BadInput);
     }
     for w in &report.warnings {
         eprintln!("{}", crate::cli::people(&w.to_string()));
@@ -116,17 +116,17 @@ fn identify(
         }
         None => println!("{}", serde_json::to_string_pretty(&files).expect("json")),
     }
-    if let Some(Err(e)) = out.map(|dir| write(&report, dir, &campaign)) {
-        return exit_status(Err(e));
+    if let Some(dir) = out {
+        write(&report, dir, &campaign)?;
     }
     if outcome.errors.is_empty() {
-        Exit::Ok.into()
+        Ok(Exit::Ok)
     } else {
         eprintln!(
             "{} problem(s): partial results (exit status 3)",
             outcome.errors.len()
         );
-        Exit::Partial.into()
+        Ok(Exit::Partial)
     }
 }
 
@@ -186,7 +186,11 @@ fn write(
 ) -> Result<(), CliError> {
     for pair in report.write_files(dir, campaign)?.chunks(2) {
         if let [p, d] = pair {
-            eprintln!("wrote {} and {}", p.display(), d.display());
+            eprintln!(
+                "wrote {} and {}",
+                crate::cli::folder::shown(p).display(),
+                crate::cli::folder::shown(d).display()
+            );
         }
     }
     Ok(())

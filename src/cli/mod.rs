@@ -5,6 +5,7 @@
 pub mod args;
 pub mod command;
 pub mod compare;
+pub mod folder;
 pub mod free;
 pub mod identify;
 pub mod inspect;
@@ -21,6 +22,7 @@ pub mod thruster;
 pub mod tunnel;
 pub mod uncertainty;
 pub mod validate;
+pub mod verify;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -42,6 +44,8 @@ pub enum Exit {
     Partial = 3,
     /// A result is not valid (a diverged maneuver): written, flagged, not used.
     Invalid = 4,
+    /// Interrupted (Ctrl-C): nothing written.
+    Interrupted = 130,
 }
 
 impl From<Exit> for ExitCode {
@@ -99,6 +103,8 @@ pub enum CliError {
     Setup(Box<pmm::simulate::setup::SetupError>),
     #[error(transparent)]
     Calibration(Box<pmm::coefficients::CalibrationError>),
+    #[error(transparent)]
+    Folder(Box<pmm::front::folder::FolderError>),
 }
 
 /// `From` each library error (boxed: the errors carry file, row and value, and a
@@ -129,6 +135,7 @@ boxed_from!(
     Uncertainty: pmm::studies::uncertainty::UncertaintyError,
     Setup: pmm::simulate::setup::SetupError,
     Calibration: pmm::coefficients::CalibrationError,
+    Folder: pmm::front::folder::FolderError,
 );
 
 impl From<pmm::coefficients::WriteError> for CliError {
@@ -154,10 +161,16 @@ impl From<Vec<pmm::identify::IdentifyError>> for CliError {
 
 impl CliError {
     /// The exit status: 1 when an output could not be written, 4 when a study has no
-    /// valid result, else 2 (bad input).
+    /// valid result, 130 when interrupted, else 2 (bad input).
     pub fn exit(&self) -> Exit {
         match self {
             CliError::Write { .. } => Exit::Internal,
+            CliError::Folder(e) => match **e {
+                pmm::front::folder::FolderError::Io { .. }
+                | pmm::front::folder::FolderError::Incomplete { .. } => Exit::Internal,
+                pmm::front::folder::FolderError::Interrupted { .. } => Exit::Interrupted,
+                _ => Exit::BadInput,
+            },
             CliError::Many(v) if v.iter().all(|e| matches!(e, CliError::Write { .. })) => {
                 Exit::Internal
             }
@@ -247,7 +260,8 @@ pub fn bar(n: u64, what: &str) -> ProgressBar {
 /// A library message for the command line's reader: the options it names spelled as
 /// flags (`⟨trim=False⟩` as `--no-trim`), no OS error codes.
 pub fn people(message: &str) -> String {
-    pmm::front::options::for_people(message, pmm::front::options::Front::Flags)
+    let message = folder::shown_text(message);
+    pmm::front::options::for_people(&message, pmm::front::options::Front::Flags)
 }
 
 /// `text` with the options that library messages name spelled as flags.

@@ -1,6 +1,6 @@
 //! `pmm plot`: the fit and polynomial plots of a campaign.
 
-use crate::cli::{create_dir, exit_with, CliError};
+use crate::cli::{create_dir, exit_status, CliError, Exit};
 use pmm::identify::IdentifyOptions;
 use pmm::ingest::read_campaign;
 use std::path::{Path, PathBuf};
@@ -14,11 +14,16 @@ pub struct Args {
     /// Output folder.
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: PathBuf,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs `pmm plot`.
 pub fn run(a: Args) -> ExitCode {
-    exit_with(plot_cmd(&a.campaign, &a.out))
+    exit_status(crate::cli::folder::with_dir(&a.out, a.force, |dir| {
+        plot_cmd(&a.campaign, dir).map(|()| Exit::Ok)
+    }))
 }
 
 fn plot_cmd(path: &Path, out: &Path) -> Result<(), CliError> {
@@ -26,7 +31,7 @@ fn plot_cmd(path: &Path, out: &Path) -> Result<(), CliError> {
     let report = pmm::identify::identify_campaign(&campaign, &IdentifyOptions::default())?;
     create_dir(out)?;
     for w in pmm::present::plot::campaign_plots(out, &report, &campaign)? {
-        eprintln!("wrote {}", w.display());
+        eprintln!("wrote {}", crate::cli::folder::shown(&w).display());
     }
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! `pmm reduce`: reduced coefficient sets (`pmm::studies::reduce`).
 
 use crate::cli::args::SimArgs;
-use crate::cli::{exit_with, study};
+use crate::cli::{exit_status, study, Exit};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -31,20 +31,26 @@ pub struct Args {
     /// Folder for reduced.coefficients.json and reduction.json.
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: PathBuf,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs `pmm reduce`.
 pub fn run(a: Args) -> ExitCode {
-    exit_with(study::reduce_cmd(
-        &a.models,
-        &a.args,
-        &study::ReduceCmd {
-            from: a.from.as_deref(),
-            preset: a.preset.as_deref(),
-            keep: a.keep.as_deref(),
-            campaign: a.campaign.as_deref(),
-            config: a.config.as_deref(),
-            out: &a.out,
-        },
-    ))
+    exit_status(crate::cli::folder::with_dir(&a.out, a.force, |dir| {
+        study::reduce_cmd(
+            &a.models,
+            &a.args,
+            &study::ReduceCmd {
+                from: a.from.as_deref(),
+                preset: a.preset.as_deref(),
+                keep: a.keep.as_deref(),
+                campaign: a.campaign.as_deref(),
+                config: a.config.as_deref(),
+                out: dir,
+            },
+        )
+        .map(|()| Exit::Ok)
+    }))
 }

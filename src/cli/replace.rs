@@ -1,7 +1,7 @@
 //! `pmm replace`: the replacement study of Tab. 6.6.
 
 use crate::cli::args::SimArgs;
-use crate::cli::{exit_with, study};
+use crate::cli::{exit_status, study, Exit};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -25,16 +25,19 @@ pub struct Args {
     /// Folder for replacement.json and replacement.csv.
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs `pmm replace`.
 pub fn run(a: Args) -> ExitCode {
-    exit_with(study::replace(
-        &a.models,
-        &a.with,
-        &a.terms,
-        &a.args,
-        &a.weights,
+    exit_status(crate::cli::folder::with_out(
         a.out.as_deref(),
+        a.force,
+        |dir| {
+            study::replace(&a.models, &a.with, &a.terms, &a.args, &a.weights, dir)
+                .map(|()| Exit::Ok)
+        },
     ))
 }

@@ -13,6 +13,9 @@ pub struct Args {
     /// Output folder (stable names per stage; see the crate docs of `pipeline`).
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: PathBuf,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
     /// Coefficient files added to every configuration's model for the maneuvers
     /// (azimuth thrusters, ship mass); repeat for several.
     #[arg(long = "with")]
@@ -55,7 +58,9 @@ pub struct Args {
 
 /// Runs `pmm run`.
 pub fn run(a: Args) -> ExitCode {
-    run_cmd(&a)
+    crate::cli::exit_status(crate::cli::folder::with_dir(&a.out, a.force, |dir| {
+        run_cmd(&a, dir)
+    }))
 }
 
 /// Prints `dir/report.html` to `dir/report.pdf` with headless Chromium.
@@ -170,15 +175,15 @@ fn setup(args: &Args) -> Result<pmm::pipeline::PipelineOptions, CliError> {
     })
 }
 
-fn run_cmd(args: &Args) -> ExitCode {
-    let (campaign, out) = (&args.campaign, &args.out);
+fn run_cmd(args: &Args, out: &Path) -> Result<Exit, CliError> {
+    let campaign = &args.campaign;
     let (format, pdf) = (args.format.as_str(), args.pdf);
     let setup = setup(args);
     let opts = match setup {
         Ok(o) => o,
         Err(e) => {
             eprintln!("error: {}", crate::cli::people(&e.to_string()));
-            return Exit::BadInput.into();
+            return Ok(Exit::BadInput);
         }
     };
     let outcome = pmm::pipeline::run(campaign, out, &opts, &|stage| eprintln!("stage {stage} …"));
@@ -186,7 +191,7 @@ fn run_cmd(args: &Args) -> ExitCode {
         Ok(o) => o,
         Err(e) => {
             eprintln!("error: {}", crate::cli::people(&e.to_string()));
-            return Exit::Internal.into();
+            return Ok(Exit::Internal);
         }
     };
     for s in &outcome.stages {
@@ -194,10 +199,26 @@ fn run_cmd(args: &Args) -> ExitCode {
             pmm::pipeline::Status::Ok => {
                 eprintln!("  {:<11} ok, {} files", s.stage, s.outputs.len())
             }
-            pmm::pipeline::Status::Failed(w) => eprintln!("  {:<11} FAILED: {w}", s.stage),
-            pmm::pipeline::Status::Skipped(w) => eprintln!("  {:<11} skipped: {w}", s.stage),
+            pmm::pipeline::Status::Failed(w) => {
+                eprintln!(
+                    "  {:<11} FAILED: {}",
+                    s.stage,
+                    crate::cli::folder::shown_text(w)
+                )
+            }
+            pmm::pipeline::Status::Skipped(w) => {
+                eprintln!(
+                    "  {:<11} skipped: {}",
+                    s.stage,
+                    crate::cli::folder::shown_text(w)
+                )
+            }
             pmm::pipeline::Status::Invalid(w) => {
-                eprintln!("  {:<11} ran, NOT VALID: {w}", s.stage)
+                eprintln!(
+                    "  {:<11} ran, NOT VALID: {}",
+                    s.stage,
+                    crate::cli::folder::shown_text(w)
+                )
             }
         }
     }
@@ -212,14 +233,11 @@ fn run_cmd(args: &Args) -> ExitCode {
             print!("{t}");
         }
     }
-    println!("report: {}", path.display());
+    println!("report: {}", crate::cli::folder::shown(&path).display());
     if pdf {
         match print_pdf(out) {
-            Ok(p) => println!("report: {}", p.display()),
-            Err(e) => {
-                eprintln!("error: {}", crate::cli::people(&e.to_string()));
-                return e.exit().into();
-            }
+            Ok(p) => println!("report: {}", crate::cli::folder::shown(&p).display()),
+            Err(e) => return Err(e),
         }
     }
     let identify_failed = outcome
@@ -227,13 +245,13 @@ fn run_cmd(args: &Args) -> ExitCode {
         .first()
         .is_some_and(|s| matches!(s.status, pmm::pipeline::Status::Failed(_)));
     let any = |f: fn(&pmm::pipeline::Status) -> bool| outcome.stages.iter().any(|s| f(&s.status));
-    if identify_failed {
-        Exit::BadInput.into()
+    Ok(if identify_failed {
+        Exit::BadInput
     } else if any(|s| matches!(s, pmm::pipeline::Status::Failed(_))) {
-        Exit::Partial.into()
+        Exit::Partial
     } else if any(|s| matches!(s, pmm::pipeline::Status::Invalid(_))) {
-        Exit::Invalid.into()
+        Exit::Invalid
     } else {
-        Exit::Ok.into()
-    }
+        Exit::Ok
+    })
 }

@@ -75,6 +75,6 @@ fn scale_cmd(a: &Args) -> Result<(), CliError> {
         create_dir(dir)?;
     }
     f.write(&a.out).map_err(write_error(&a.out))?;
-    eprintln!("wrote {}", a.out.display());
+    eprintln!("wrote {}", crate::cli::folder::shown(&a.out).display());
     Ok(())
 }

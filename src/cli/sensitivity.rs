@@ -1,7 +1,7 @@
 //! `pmm sensitivity`: Mucha's ranking (`pmm::studies::sensitivity::rank`).
 
 use crate::cli::args::{Format, SimArgs};
-use crate::cli::{exit_with, study};
+use crate::cli::{exit_status, study, Exit};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -38,22 +38,29 @@ pub struct Args {
     /// Folder for sensitivity.csv, .json, .md and the bar chart (.svg, .png).
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs `pmm sensitivity`.
 pub fn run(a: Args) -> ExitCode {
-    exit_with(study::sensitivity(
-        &a.models,
-        &a.args,
-        &study::SensitivityCmd {
-            terms: a.terms.as_deref(),
-            perturbation: a.perturbation,
-            both_signs: a.both_signs,
-            weights: &a.weights,
-            threshold: a.threshold,
-            threads: a.threads,
-            format: a.format,
-            out: a.out.as_deref(),
-        },
-    ))
+    let out = a.out.as_deref();
+    exit_status(crate::cli::folder::with_out(out, a.force, |dir| {
+        study::sensitivity(
+            &a.models,
+            &a.args,
+            &study::SensitivityCmd {
+                terms: a.terms.as_deref(),
+                perturbation: a.perturbation,
+                both_signs: a.both_signs,
+                weights: &a.weights,
+                threshold: a.threshold,
+                threads: a.threads,
+                format: a.format,
+                out: dir,
+            },
+        )
+        .map(|()| Exit::Ok)
+    }))
 }

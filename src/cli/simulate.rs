@@ -18,6 +18,9 @@ pub struct Args {
     /// Folder for trajectory.csv and metrics.json.
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
     /// A free-running record (pmm's trajectory.csv columns, or the SIMMAN .dat layout):
     /// its measures beside those of the model simulated with the record's rudder
     /// history from its approach; metrics.json gains `measured`, and the plots overlay
@@ -38,11 +41,17 @@ pub struct Args {
 }
 
 /// Runs `pmm simulate`.
-pub fn run(a: Args) -> ExitCode {
-    match &a.measured {
-        Some(m) => exit_status(measured_cmd(&a, m)),
-        None => exit_status(simulate_cmd(&a.models, &a.args, a.out.as_deref())),
-    }
+pub fn run(mut a: Args) -> ExitCode {
+    let force = a.force;
+    exit_status(crate::cli::folder::staged(
+        &mut a,
+        |a| &mut a.out,
+        force,
+        |a| match &a.measured {
+            Some(m) => measured_cmd(a, m),
+            None => simulate_cmd(&a.models, &a.args, a.out.as_deref()),
+        },
+    ))
 }
 
 /// `--measured`: the record's measures and the model's on the record's rudder history.
@@ -86,11 +95,11 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
         for p in
             output::write(dir, &b.run, &metrics, crate::cli::flags).map_err(write_error(&dir))?
         {
-            eprintln!("wrote {}", p.display());
+            eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
         }
         let title = format!("measured and simulated — {}", output::describe(&measure_as));
         for p in pmm::present::plot::measured_plots(dir, &m.run, &b.run, &title)? {
-            eprintln!("wrote {}", p.display());
+            eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
         }
     }
     Ok(if b.simulated.valid {
@@ -113,7 +122,7 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<E
         for p in
             output::write(dir, &run, &measures, crate::cli::flags).map_err(write_error(&dir))?
         {
-            eprintln!("wrote {}", p.display());
+            eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
         }
         let beam = output::outline_beam(&files, model.lpp);
         let short: String = files[0]
@@ -127,10 +136,10 @@ fn simulate_cmd(models: &[PathBuf], a: &SimArgs, out: Option<&Path>) -> Result<E
             .collect();
         let title = format!("{short} — {}", output::describe(&maneuver));
         for p in pmm::present::plot::maneuver_plots(dir, &run, model.lpp, beam, &title)? {
-            eprintln!("wrote {}", p.display());
+            eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
         }
         for p in pmm::present::plot::maneuver_figures(dir, &measures.figures, &title)? {
-            eprintln!("wrote {}", p.display());
+            eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
         }
     }
     if measures.valid {

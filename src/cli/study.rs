@@ -177,7 +177,7 @@ fn write_ranking(
         Some(c.threshold),
     )?);
     for p in written {
-        eprintln!("wrote {}", p.display());
+        eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
     }
     Ok(())
 }
@@ -234,7 +234,11 @@ pub fn replace(
             r.replaced.advance_l, r.replaced.tactical_l, r.replaced.turning_l, r.replaced.drift_deg
         );
         let q = write_file(dir, "replacement.csv", &csv)?;
-        eprintln!("wrote {} and {}", p.display(), q.display());
+        eprintln!(
+            "wrote {} and {}",
+            crate::cli::folder::shown(&p).display(),
+            crate::cli::folder::shown(&q).display()
+        );
     }
     Ok(())
 }
@@ -362,7 +366,11 @@ pub fn reduce_cmd(models: &[PathBuf], a: &SimArgs, c: &ReduceCmd) -> Result<(), 
         "reduction.json",
         &serde_json::to_string_pretty(&report).expect("json"),
     )?;
-    eprintln!("wrote {} and {}", path.display(), rp.display());
+    eprintln!(
+        "wrote {} and {}",
+        crate::cli::folder::shown(&path).display(),
+        crate::cli::folder::shown(&rp).display()
+    );
     Ok(())
 }
 

@@ -1,7 +1,7 @@
 //! `pmm synth`: the virtual PMM (`pmm::identify::synth`).
 
 use crate::cli::args::pair;
-use crate::cli::{exit_with, flag, CliError};
+use crate::cli::{exit_status, flag, CliError, Exit};
 use pmm::coefficients::CoefficientFile;
 use pmm::identify::synth::{read_plan, synthesize, SynthOptions};
 use std::path::PathBuf;
@@ -18,6 +18,9 @@ pub struct Args {
     /// Output folder (campaign.json and one CSV per run).
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: PathBuf,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
     /// Sampling step [s].
     #[arg(long, default_value_t = 0.1)]
     pub step: f64,
@@ -81,8 +84,12 @@ pub enum ForcesArg {
 }
 
 /// Runs `pmm synth`.
-pub fn run(a: Args) -> ExitCode {
-    exit_with(synth_cmd(a))
+pub fn run(mut a: Args) -> ExitCode {
+    let out = a.out.clone();
+    exit_status(crate::cli::folder::with_dir(&out, a.force, |dir| {
+        a.out = dir.to_path_buf();
+        synth_cmd(a).map(|()| Exit::Ok)
+    }))
 }
 
 fn synth_cmd(a: Args) -> Result<(), CliError> {
@@ -111,6 +118,6 @@ fn synth_cmd(a: Args) -> Result<(), CliError> {
     let coef = CoefficientFile::read(&a.coefficients)?;
     let plan = read_plan(&a.plan)?;
     let m = synthesize(&coef, &plan, &opts, &a.out)?;
-    println!("wrote {}", m.display());
+    println!("wrote {}", crate::cli::folder::shown(&m).display());
     Ok(())
 }

@@ -154,6 +154,6 @@ pub fn tunnel(a: &Args) -> Result<(), CliError> {
         create_dir(d)?;
     }
     file.write(out).map_err(write_error(out))?;
-    eprintln!("wrote {}", out.display());
+    eprintln!("wrote {}", crate::cli::folder::shown(out).display());
     Ok(())
 }

@@ -58,6 +58,9 @@ pub struct Args {
     /// Folder for uncertainty.json, samples.csv, variance.csv and the plots.
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Where the samples come from.
@@ -70,8 +73,14 @@ pub enum MethodArg {
 }
 
 /// Runs `pmm uncertainty`.
-pub fn run(a: Args) -> ExitCode {
-    exit_status(uncertainty_cmd(&a))
+pub fn run(mut a: Args) -> ExitCode {
+    let force = a.force;
+    exit_status(crate::cli::folder::staged(
+        &mut a,
+        |a| &mut a.out,
+        force,
+        uncertainty_cmd,
+    ))
 }
 
 fn uncertainty_cmd(a: &Args) -> Result<Exit, CliError> {
@@ -179,7 +188,7 @@ fn write_outputs(
     let title = format!("{} samples — {description}", s.samples.len());
     written.extend(pmm::present::plot::uncertainty_plots(dir, s, lpp, &title)?);
     for p in written {
-        eprintln!("wrote {}", p.display());
+        eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
     }
     Ok(())
 }

@@ -17,13 +17,22 @@ pub struct Args {
     /// Folder for summary.json, summary.csv, summary.md and the figures.
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub args: SimArgs,
 }
 
 /// Runs `pmm validate`.
-pub fn run(a: Args) -> ExitCode {
-    exit_status(validate_cmd(&a))
+pub fn run(mut a: Args) -> ExitCode {
+    let force = a.force;
+    exit_status(crate::cli::folder::staged(
+        &mut a,
+        |a| &mut a.out,
+        force,
+        validate_cmd,
+    ))
 }
 
 /// A model's label: its file's stem (several files joined by `+`).
@@ -97,7 +106,7 @@ fn write_outputs(
         },
     )?;
     for p in written {
-        eprintln!("wrote {}", p.display());
+        eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
     }
     Ok(())
 }

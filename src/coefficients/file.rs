@@ -506,7 +506,12 @@ impl WriteError {
 
 /// Writes `bytes` to `path` through a temporary file and a rename, so that a reader
 /// never sees a half-written file and a failure leaves none behind.
+///
+/// # Errors
+/// The file system's, and [`crate::core::output::claim`]'s refusal of a path outside
+/// the output folder being staged.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    crate::core::output::claim(path)?;
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -522,8 +527,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         f.sync_all()?;
         std::fs::rename(&tmp, path)
     })();
-    if result.is_err() {
+    if let Err(e) = &result {
         let _ = std::fs::remove_file(&tmp);
+        crate::core::output::failed(path, &crate::core::strict::io_text(e));
     }
     result
 }

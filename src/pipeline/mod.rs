@@ -730,15 +730,14 @@ fn finish(
         .and_then(|_| cx.write("report.tex", &doc.to_latex(), &mut outputs))
         .and_then(|_| cx.write("report-tables.tex", &doc.to_latex_tables(), &mut outputs))
         .map(|_| outputs);
-    let ok = cx.record("report", r);
+    let failed = r.as_ref().err().cloned();
+    cx.record("report", r);
     let run_json = serde_json::to_string_pretty(&cx.stages).expect("json");
     let mut o = Vec::new();
     cx.write("run.json", &run_json, &mut o)
         .map_err(PipelineError::Report)?;
-    if !ok {
-        return Err(PipelineError::Report(
-            "report.html, report.md or report.tex could not be written".into(),
-        ));
+    if let Some(why) = failed {
+        return Err(PipelineError::Report(why));
     }
     Ok(Outcome {
         stages: cx.stages,

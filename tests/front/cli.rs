@@ -679,7 +679,9 @@ fn plot_writes_fit_and_polynomial_plots_for_every_run() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     names.sort();
-    // 5 runs × fit (svg + png) + 3 pure runs × polynomial (svg + png).
+    // 5 runs × fit (svg + png) + 3 pure runs × polynomial (svg + png), and the record.
+    assert!(names.contains(&"outputs.json".to_string()));
+    names.retain(|n| n != "outputs.json");
     assert_eq!(names.len(), 16, "{names:?}");
     for n in &names {
         let bytes = std::fs::read(out.path().join(n)).unwrap();

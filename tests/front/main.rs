@@ -7,6 +7,8 @@ mod common;
 
 mod architecture;
 mod cli;
+#[cfg(unix)]
+mod folders;
 mod notebooks;
 mod pipeline;
 mod readme;

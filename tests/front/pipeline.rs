@@ -126,10 +126,11 @@ fn run_writes_every_stage_under_stable_names_and_reruns_identically() {
     );
     let tex = std::fs::read_to_string(out.join("report.tex")).unwrap();
     assert!(tex.contains("\\toprule") && tex.contains("\\bottomrule"));
-    // Same input, same command: the same bytes.
-    let first = crate::common::files_below(&out);
+    // Same input, same command: the same bytes (but outputs.json's times).
+    let mut first = crate::common::files_below(&out);
     run_into(&out).code(4);
-    let second = crate::common::files_below(&out);
+    let mut second = crate::common::files_below(&out);
+    assert!(first.remove("outputs.json").is_some() && second.remove("outputs.json").is_some());
     assert_eq!(
         first.keys().collect::<Vec<_>>(),
         second.keys().collect::<Vec<_>>()

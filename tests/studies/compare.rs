@@ -9,14 +9,19 @@ use pmm::core::terms::Term;
 use pmm::studies::compare::{compare, increment, monomial_amplitude, TestAmplitudes};
 
 fn identified(dir: &std::path::Path) -> (CoefficientFile, CoefficientFile) {
-    for f in ["osv-bare", "osv-tunnel"] {
+    // Each campaign into its own folder (a second identify into one folder replaces
+    // the first's result whole), the coefficient files then side by side in `dir`.
+    for (f, config) in [("osv-bare", "bare"), ("osv-tunnel", "tunnel")] {
+        let out = dir.join(f);
         Command::cargo_bin("pmm")
             .unwrap()
             .args(["identify", &format!("fixtures/{f}/campaign.json"), "--out"])
-            .arg(dir)
+            .arg(&out)
             .current_dir(root())
             .assert()
             .success();
+        let name = format!("{config}.coefficients.json");
+        std::fs::copy(out.join(&name), dir.join(&name)).unwrap();
     }
     (
         CoefficientFile::read(&dir.join("bare.coefficients.json")).unwrap(),

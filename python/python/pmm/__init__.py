@@ -52,6 +52,8 @@ __all__ = [
     "Validation",
     "FreeRunningUpdate",
     "validate",
+    "verify",
+    "Verification",
     "update_free",
     "Coefficients",
     "Identification",
@@ -401,10 +403,12 @@ class Identification:
         """A configuration's ``<config>.diagnostics.json`` as a dict."""
         return json.loads(self._inner.diagnostics(config))
 
-    def write(self, dir: PathLike) -> List[Path]:
+    def write(self, dir: PathLike, force: bool = False) -> List[Path]:
         """Writes ``<config>.coefficients.json`` and ``<config>.diagnostics.json`` into
-        ``dir`` (created), byte for byte what ``pmm identify --out dir`` writes."""
-        return [Path(p) for p in self._inner.write(os.fspath(dir))]
+        ``dir``, byte for byte what ``pmm identify --out dir`` writes, published whole
+        with its ``outputs.json`` (see :func:`verify`). A ``dir`` holding files pmm did
+        not write is refused unless ``force=True``, which replaces it."""
+        return [Path(p) for p in self._inner.write(os.fspath(dir), force=force)]
 
     def __repr__(self) -> str:
         return f"Identification(campaign={str(self.campaign)!r}, configs={self.configs}, warnings={len(self.warnings)})"
@@ -457,7 +461,8 @@ class Simulation:
         return f"Simulation({self.metrics.get('description', '')!r}, steps={self.trajectory.height}, valid={self.valid})"
 
 
-def simulate(models: Union[ModelLike, Sequence[ModelLike]], out: Optional[PathLike] = None, **options: Any) -> Simulation:
+def simulate(models: Union[ModelLike, Sequence[ModelLike]], out: Optional[PathLike] = None, force: bool = False,
+             **options: Any) -> Simulation:
     """Simulates a maneuver of the model that the coefficient files add up to
     (``pmm simulate``).
 
@@ -489,7 +494,8 @@ def simulate(models: Union[ModelLike, Sequence[ModelLike]], out: Optional[PathLi
     >>> round(sim.metrics["tactical_diameter_m"])
     1160
     """
-    r = Simulation(_pmm.simulate(_model_args(models), None if out is None else os.fspath(out), **options))
+    r = Simulation(_pmm.simulate(_model_args(models), None if out is None else os.fspath(out), force=force,
+                                 **options))
     if not r.valid:
         _warn(SimulationWarning("the run diverged; its measures are not valid: " + "; ".join(r.lines[:2]), kind="diverged"))
     for e in r.metrics.get("envelope", []):
@@ -530,7 +536,8 @@ class Comparison:
         return f"Comparison(rows={self.table.height}, significant={len(self.significant)})"
 
 
-def compare(a: ModelLike, b: ModelLike, threshold: float = 0.05, out: Optional[PathLike] = None) -> Comparison:
+def compare(a: ModelLike, b: ModelLike, threshold: float = 0.05, out: Optional[PathLike] = None,
+            force: bool = False) -> Comparison:
     """Compares set B with set A (``pmm compare A B``), e.g. the hull with and without
     the working bow tunnel thruster. With ``out``, comparison.csv and
     increment.coefficients.json are written there.
@@ -542,7 +549,8 @@ def compare(a: ModelLike, b: ModelLike, threshold: float = 0.05, out: Optional[P
     """
     (x,) = _model_args(a)
     (y,) = _model_args(b)
-    return Comparison(*_pmm.compare(x, y, threshold=threshold, out=None if out is None else os.fspath(out)))
+    return Comparison(*_pmm.compare(x, y, threshold=threshold, out=None if out is None else os.fspath(out),
+                                   force=force))
 
 
 class Ranking:
@@ -702,7 +710,7 @@ class Validation:
 
 
 def validate(models: Union[ModelLike, Sequence[ModelLike]], free: PathLike, out: Optional[PathLike] = None,
-             **options: Any) -> Validation:
+             force: bool = False, **options: Any) -> Validation:
     """Scores models (one coefficient file each) on the free-running records of the
     manifest ``free`` (``pmm validate``): each record simulated on its own rudder
     history from its approach; with ``out``, the files and figures of
@@ -713,7 +721,7 @@ def validate(models: Union[ModelLike, Sequence[ModelLike]], free: PathLike, out:
     9
     """
     text, csv, warnings = _pmm.validate(_model_args(models), os.fspath(free),
-                                        out=None if out is None else os.fspath(out), **options)
+                                        out=None if out is None else os.fspath(out), force=force, **options)
     return Validation(text, csv, warnings)
 
 
@@ -779,3 +787,35 @@ def update_free(manifest: PathLike) -> FreeRunningUpdate:
     8
     """
     return FreeRunningUpdate(*_pmm.update_free(os.fspath(manifest)))
+
+
+# ------------------------------------------------------------------ output folders
+
+
+class Verification:
+    """An output folder checked against its ``outputs.json`` (:func:`verify`)."""
+
+    def __init__(self, record: str, differences: List[str], inputs_changed: List[str]) -> None:
+        #: ``outputs.json``: the command, pmm's version and commit, the inputs and outputs
+        #: with their SHA-256 and size, start and end (UTC).
+        self.record: Dict[str, Any] = json.loads(record)
+        #: Each file that is missing, changed or not written by that command.
+        self.differences: List[str] = differences
+        #: Inputs that changed or are gone since (for information).
+        self.inputs_changed: List[str] = inputs_changed
+
+    @property
+    def ok(self) -> bool:
+        """True when the folder is exactly as published."""
+        return not self.differences
+
+    def __repr__(self) -> str:
+        return f"Verification(ok={self.ok}, outputs={len(self.record['outputs'])}, differences={len(self.differences)})"
+
+
+def verify(dir: PathLike) -> Verification:
+    """Checks a folder a pmm command or function wrote against its ``outputs.json``
+    (``pmm verify DIR``): every listed file present with its size and SHA-256, no
+    other file.
+    """
+    return Verification(*_pmm.verify(os.fspath(dir)))

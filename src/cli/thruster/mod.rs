@@ -53,7 +53,7 @@ pub fn predict(network: &Path, data: &Path, out: Option<&Path>) -> Result<(), Cl
     match out {
         Some(p) => {
             write_atomic(p, csv.as_bytes()).map_err(write_error(&p))?;
-            eprintln!("wrote {}", p.display());
+            eprintln!("wrote {}", crate::cli::folder::shown(p).display());
         }
         None => print!("{csv}"),
     }
@@ -105,8 +105,22 @@ pub enum Command {
 /// Runs a `pmm thruster` subcommand.
 pub fn run(c: Command) -> std::process::ExitCode {
     super::exit_with(match c {
-        Command::Points(a) => points(&a),
-        Command::Train(a) => train(&a),
+        Command::Points(mut a) => {
+            let force = a.force;
+            return super::exit_status(super::folder::staged(
+                &mut a,
+                |a| &mut a.out,
+                force,
+                |a| points(a).map(|()| super::Exit::Ok),
+            ));
+        }
+        Command::Train(mut a) => {
+            let out = a.out.clone();
+            return super::exit_status(super::folder::with_dir(&out, a.force, |dir| {
+                a.out = dir.to_path_buf();
+                train(&a).map(|()| super::Exit::Ok)
+            }));
+        }
         Command::Tunnel(a) => super::tunnel::tunnel(&a),
         Command::Predict { network, data, out } => predict(&network, &data, out.as_deref()),
     })

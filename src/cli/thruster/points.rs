@@ -55,6 +55,9 @@ pub struct PointsArgs {
     /// Folder for propulsion-points.csv and azimuth.coefficients.json.
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: Option<PathBuf>,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn points(c: &PointsArgs) -> Result<(), CliError> {
@@ -98,7 +101,11 @@ pub fn points(c: &PointsArgs) -> Result<(), CliError> {
         let file = azimuth_file(c, &a)?;
         let p2 = dir.join("azimuth.coefficients.json");
         file.write(&p2).map_err(write_error(&p2))?;
-        eprintln!("wrote {} and {}", p1.display(), p2.display());
+        eprintln!(
+            "wrote {} and {}",
+            crate::cli::folder::shown(&p1).display(),
+            crate::cli::folder::shown(&p2).display()
+        );
         eprintln!("note: X0 is the thrust ({} × X0P); `pmm reduce --preset integrated` balances it against the hull's resistance", c.count);
     }
     Ok(())

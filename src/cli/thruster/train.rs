@@ -44,6 +44,9 @@ pub struct TrainArgs {
     /// Output folder.
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: PathBuf,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Rows whose columns equal the given values: `COL=V[,COL=V...]` (all must hold).
@@ -194,9 +197,14 @@ pub fn train(c: &TrainArgs) -> Result<(), CliError> {
     let csv = predictions_csv(&inputs, &c.output, net, (&x, &y), &roles);
     let p3 = write_file(&c.out, "predictions.csv", &csv)?;
     let plots = pmm::present::plot::network_plot(&c.out, net, &x, &y, &roles)?;
-    eprintln!("wrote {}, {}, {}", p1.display(), p2.display(), p3.display());
+    eprintln!(
+        "wrote {}, {}, {}",
+        crate::cli::folder::shown(&p1).display(),
+        crate::cli::folder::shown(&p2).display(),
+        crate::cli::folder::shown(&p3).display()
+    );
     for p in plots {
-        eprintln!("wrote {}", p.display());
+        eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
     }
     Ok(())
 }

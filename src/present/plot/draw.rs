@@ -28,41 +28,7 @@ pub(in crate::present::plot) fn register() {
     });
 }
 
-/// Plot errors.
-#[derive(Debug, thiserror::Error)]
-#[error("{path}: cannot draw the plot: {message}")]
-pub struct PlotError {
-    /// File.
-    pub path: String,
-    /// Cause.
-    pub message: String,
-}
-
-/// Why plotters could not draw into a backend (its message, which names the cause: a
-/// file that cannot be written, a coordinate the backend refuses).
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{message}")]
-pub struct DrawError {
-    /// The backend's message.
-    pub message: String,
-}
-
-impl<E: std::error::Error + Send + Sync> From<plotters::drawing::DrawingAreaErrorKind<E>>
-    for DrawError
-{
-    fn from(e: plotters::drawing::DrawingAreaErrorKind<E>) -> Self {
-        DrawError {
-            message: e.to_string(),
-        }
-    }
-}
-
-pub(in crate::present::plot) fn perr(path: &Path, e: impl std::fmt::Display) -> PlotError {
-    PlotError {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
+pub use crate::present::plot::files::{DrawError, PlotError};
 
 /// The ship's outline (a waterline of a pointed bow, parallel body and a transom) in
 /// earth axes at a state: points (east y0, north x0) \[m\].
@@ -400,16 +366,16 @@ macro_rules! svg_and_png {
         let svg = $dir.join(format!("{}.svg", $stem));
         {
             let $area = plotters::prelude::IntoDrawingArea::into_drawing_area(
-                plotters::prelude::SVGBackend::new(&svg, $size),
+                $crate::present::plot::files::svg_at(&svg, $size)?,
             );
-            $draw.map_err(|e| $crate::present::plot::draw::perr(&svg, e))?;
+            $draw.map_err(|e| $crate::present::plot::files::not_drawn(&svg, e))?;
         }
         let png = $dir.join(format!("{}.png", $stem));
         {
             let $area = plotters::prelude::IntoDrawingArea::into_drawing_area(
-                plotters::prelude::BitMapBackend::new(&png, $size),
+                $crate::present::plot::files::png_at(&png, $size)?,
             );
-            $draw.map_err(|e| $crate::present::plot::draw::perr(&png, e))?;
+            $draw.map_err(|e| $crate::present::plot::files::not_drawn(&png, e))?;
         }
         vec![svg, png]
     }};

@@ -4,6 +4,7 @@
 
 pub mod compare;
 mod draw;
+mod files;
 mod panels;
 pub mod style;
 pub use panels::{
