@@ -127,8 +127,15 @@ pub fn with_out(
         }
         let args: Vec<String> = std::env::args().collect();
         let inputs = pmm::front::folder::inputs_of(&command_paths(&args), target);
-        staging.publish(&args, &inputs)?;
-        Ok(status)
+        match staging.publish(&args, &inputs) {
+            // The interrupt handler abandoned the folder and is ending the process with
+            // its own message: leave it the last word.
+            Err(pmm::front::folder::FolderError::Interrupted { .. }) => {
+                std::thread::sleep(std::time::Duration::from_secs(5));
+                Ok(Exit::Interrupted)
+            }
+            r => r.map(|_| status).map_err(CliError::from),
+        }
     })
 }
 

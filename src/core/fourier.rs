@@ -367,6 +367,32 @@ pub fn samples_per_period(t: &[f64], omega: f64) -> Result<usize, FourierError> 
     Ok(nr as usize)
 }
 
+/// The period of the strongest oscillation of `y(t)` (its mean removed): the peak of
+/// its discrete spectrum over the whole record, sampled as if uniform at the mean step.
+/// The resolution is the record's length over the peak's bin; None for fewer than 8
+/// samples, a constant record or a record of no duration.
+///
+/// ```
+/// let t: Vec<f64> = (0..400).map(|i| i as f64 * 0.5).collect();
+/// let y: Vec<f64> = t.iter().map(|t| (std::f64::consts::TAU * t / 50.0).sin()).collect();
+/// let p = pmm::core::fourier::dominant_period(&t, &y).unwrap();
+/// assert!((p - 50.0).abs() < 1.0);
+/// ```
+pub fn dominant_period(t: &[f64], y: &[f64]) -> Option<f64> {
+    let n = t.len().min(y.len());
+    let span = t.get(n.checked_sub(1)?)? - t.first()?;
+    if n < 8 || span.is_nan() || span <= 0.0 {
+        return None;
+    }
+    let mean = y[..n].iter().sum::<f64>() / n as f64;
+    let mut buf: Vec<Complex<f64>> = y[..n].iter().map(|v| Complex::new(v - mean, 0.0)).collect();
+    FftPlanner::new().plan_fft_forward(n).process(&mut buf);
+    let (k, peak) = (1..n / 2)
+        .map(|k| (k, buf[k].norm_sqr()))
+        .fold((0, 0.0), |best, x| if x.1 > best.1 { x } else { best });
+    (k > 0 && peak > 0.0).then(|| span * n as f64 / (n - 1) as f64 / k as f64)
+}
+
 /// FFT route: `t`, `y` hold exactly `P·N` uniform samples, N per period.
 pub fn fit_fft(
     t: &[f64],

@@ -150,6 +150,13 @@ pub fn identify_fitted(
         false
     });
     consistency_warnings(&fits, &reconstruction, &results, &mut warnings);
+    crate::identify::slips::slip_warnings(
+        &fits,
+        campaign.ship.lpp,
+        campaign.ship.rho,
+        opts,
+        &mut warnings,
+    );
     let statics = crate::identify::statics::identify_statics(campaign, &mut warnings, &mut errors);
     let mmg = identify_mmg_models(campaign, &statics, &fits, &mut errors);
     IdentifyOutcome {

@@ -69,18 +69,8 @@ fn reconstruction_warnings(
                 });
                 continue;
             }
-            let abs = rc.nrms_shape[c] * range;
-            let noise = run.fits[c].residual_rms;
-            if std::env::var_os("PMM_DEBUG_CONSISTENCY").is_some() {
-                eprintln!(
-                    "{} {}: recon/noise {:.3} recon/ac {:.3}",
-                    rc.run,
-                    f.letter(),
-                    abs / noise.max(f64::MIN_POSITIVE),
-                    abs / ac
-                );
-            }
-            if abs > INCONSISTENT_NOISE * noise && abs > INCONSISTENT_SIGNAL * ac {
+            let (abs, noise) = (rc.nrms_shape[c] * range, run.fits[c].residual_rms);
+            if misses(run, rc, c) {
                 warnings.push(Warning {
                     run: Some(rc.run.clone()),
                     kind: WarningKind::Inconsistent,
@@ -98,6 +88,29 @@ fn reconstruction_warnings(
             }
         }
     }
+}
+
+/// Whether the group's model misses channel `c` of `run` (its reconstruction `rc`) far
+/// beyond the run's own noise: by more than [`INCONSISTENT_NOISE`] times the fit's
+/// residual and [`INCONSISTENT_SIGNAL`] of the record's oscillation.
+fn misses(run: &RunFit, rc: &Reconstruction, c: usize) -> bool {
+    let (range, ac) = window_stats(run)[c];
+    let abs = rc.nrms_shape[c] * range;
+    let noise = run.fits[c].residual_rms;
+    range > 0.0 && ac > 0.0 && abs > INCONSISTENT_NOISE * noise && abs > INCONSISTENT_SIGNAL * ac
+}
+
+/// The runs of group `g` that its model `r` misses in some channel (`fits`: the runs).
+pub(super) fn inconsistent_runs(g: &Group, r: &GroupResult, fits: &[RunFit]) -> Vec<String> {
+    reconstruct(g, r)
+        .into_iter()
+        .filter(|rc| {
+            fits.iter()
+                .find(|f| f.spec.id == rc.run)
+                .is_some_and(|run| (0..3).any(|c| misses(run, rc, c)))
+        })
+        .map(|rc| rc.run)
+        .collect()
 }
 
 /// Damping derivatives of the wrong sign, and single-run values of one test that

@@ -36,7 +36,17 @@ pub fn fit_run(
         channel,
         source,
     };
-    let w = fourier::window(&rec.time, m.omega, periods).map_err(|e| fit_err('t', e))?;
+    let w = fourier::window(&rec.time, m.omega, periods).map_err(|e| {
+        match omega_factor(m.omega, rec) {
+            Some((why, fix)) => IdentifyError::OmegaFactor {
+                run: spec.id.clone(),
+                file: spec.file.clone(),
+                why: format!("{e}, and {why}"),
+                fix,
+            },
+            None => fit_err('t', e),
+        }
+    })?;
     let t = &rec.time[w.clone()];
     // One basis over the window and the two periods the convergence check compares.
     let two = fourier::window(&rec.time, m.omega, 2).ok();
@@ -89,6 +99,55 @@ pub fn fit_run(
     })
 }
 
+/// When `omega` matches the record's strongest oscillation only with a factor 2π: what
+/// the record and ω say, and the ω to give (ω in Hz, or 2π applied twice).
+pub(super) fn omega_factor(omega: f64, rec: &Record) -> Option<(String, String)> {
+    use crate::core::text::{num, num_sig};
+    let channel = Force::ALL
+        .into_iter()
+        .map(|f| rec.channel(f))
+        .max_by(|a, b| spread(a).total_cmp(&spread(b)))?;
+    let seen = fourier::dominant_period(&rec.time, channel)?;
+    let stated = std::f64::consts::TAU / omega;
+    let tau = std::f64::consts::TAU;
+    let near = |r: f64| (r - 1.0).abs() < 0.15;
+    let (how, meant) = if near(seen * tau / stated) {
+        (
+            "2π times shorter than 2π/ω",
+            "ω looks given in Hz (cycles per second)",
+        )
+    } else if near(stated * tau / seen) {
+        (
+            "2π times longer than 2π/ω",
+            "ω looks multiplied by 2π twice",
+        )
+    } else {
+        return None;
+    };
+    Some((
+        format!(
+            "the record's forces repeat every {} s, {how} = {} s: {meant}",
+            num_sig(seen, 4),
+            num_sig(stated, 4)
+        ),
+        format!(
+            "give the run's `omega` in rad/s: {} rad/s for a period of {} s (or its `period` in s)",
+            num_sig(tau / seen, 4),
+            num(seen)
+        ),
+    ))
+}
+
+/// The spread (max − min) of a channel.
+fn spread(y: &[f64]) -> f64 {
+    let (lo, hi) = y
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    hi - lo
+}
+
 pub(super) fn run_warnings(
     fit: &RunFit,
     rec: &Record,
@@ -108,6 +167,13 @@ pub(super) fn run_warnings(
                 "ω' = ωL/U = {wp:.3} is outside the ITTC range {}–{}: memory effects of the wake make the derivatives frequency dependent; choose ω so that ω' lies in the range",
                 th.omega_prime.0, th.omega_prime.1
             ),
+        });
+    }
+    if let Some((why, fix)) = omega_factor(m.omega, rec) {
+        out.push(Warning {
+            run: Some(id.clone()),
+            kind: WarningKind::OmegaPrime,
+            message: format!("{why}; fix: {fix}"),
         });
     }
     for w in &rec.warnings {

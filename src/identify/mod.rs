@@ -32,6 +32,7 @@ mod checks;
 mod fit;
 mod report;
 mod run_fit;
+mod slips;
 /// The Fourier stage's series and fits (they live in [`crate::core::fourier`], shared
 /// with ingest's measured motion).
 pub use crate::core::fourier;

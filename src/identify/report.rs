@@ -191,6 +191,18 @@ pub enum IdentifyError {
         /// Cause.
         source: FourierError,
     },
+    /// A run whose ω matches the period of its record only with a factor 2π.
+    #[error("{} (run `{run}`): {why}; fix: {fix}", file.display())]
+    OmegaFactor {
+        /// Run.
+        run: String,
+        /// Its file.
+        file: PathBuf,
+        /// What the record and ω say.
+        why: String,
+        /// The ω to give.
+        fix: String,
+    },
     /// Sway-yaw runs without the pure runs they need.
     #[error("sway-yaw run `{run}` (config `{config}`, U = {} m/s) needs a pure {missing} run of the same configuration and speed, which the campaign lacks{note}; fix: add (or repair) the {missing} run, or remove the sway-yaw runs", crate::core::text::num(*.speed))]
     MissingPureRuns {

@@ -48,3 +48,29 @@ pub(crate) fn implausible_body(s: &crate::coefficients::Ship) -> Option<(&'stati
         ))
     })
 }
+
+/// What is unusual, though possible, in a ship's mass distribution, for the warnings of
+/// a simulation: the yaw radius of gyration k_zz = √(I_z/m) outside 0.15 L to 0.35 L
+/// (ships lie near 0.25 L), the centre of gravity more than 0.1 L from amidships.
+pub(crate) fn unusual_body(mass: f64, izz: f64, xg: f64, lpp: f64) -> Vec<String> {
+    use crate::core::text::num_sig;
+    let mut w = Vec::new();
+    if !(mass > 0.0 && izz > 0.0 && lpp > 0.0) {
+        return w;
+    }
+    let k = (izz / mass).sqrt() / lpp;
+    if !(0.15..=0.35).contains(&k) {
+        w.push(format!(
+            "the yaw radius of gyration is {} L (k_zz = √(I_z/m)), where ships lie between 0.15 L and 0.35 L: check ⟨izz⟩ (kg·m², about the centre of gravity) against ⟨mass⟩",
+            num_sig(k, 3)
+        ));
+    }
+    if (xg / lpp).abs() > 0.1 {
+        w.push(format!(
+            "the centre of gravity is {} L {} amidships, where ships' lie within 0.1 L: check ⟨xg⟩ (metres from amidships, forward positive)",
+            num_sig((xg / lpp).abs(), 3),
+            if xg > 0.0 { "forward of" } else { "aft of" }
+        ));
+    }
+    w
+}

@@ -129,7 +129,12 @@ pub fn measure(model: &ShipModel, maneuver: &Maneuver, opts: &RunOptions, run: &
     let valid = run.validity.is_valid();
     header(maneuver, opts, run, &mut m, &mut lines);
     let logic = maneuver.logic();
-    let measured = logic.measure(model, run);
+    let mut measured = logic.measure(model, run);
+    if !model.rigid_in_derivatives {
+        let unusual =
+            crate::simulate::body::unusual_body(model.mass, model.izz, model.xg, model.lpp);
+        measured.warnings.extend(unusual);
+    }
     if let Some(set) = &measured.set {
         insert_all(&mut m, set);
     }

@@ -11,6 +11,7 @@ mod golden;
 mod mmg_identify;
 mod mmg_pmm;
 mod network;
+mod slips;
 mod speeds;
 mod srm;
 mod terms;

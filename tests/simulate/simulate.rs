@@ -1150,6 +1150,41 @@ fn a_short_turn_and_a_rudder_in_radians_say_so() {
     crate::common::assert_has(&metrics, &["less than the 90°", "below 1°"]);
 }
 
+/// A yaw inertia or a centre of gravity a ship seldom has is a warning that names the
+/// option to check (the values still simulate: a ship can be unusual).
+#[test]
+fn an_unusual_mass_distribution_says_which_option_to_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = crate::common::pmm()
+        .args([
+            "simulate",
+            "fixtures/osv-sim/hull.coefficients.json",
+            "fixtures/osv-sim/thrusters.coefficients.json",
+            "--no-trim",
+            "--duration",
+            "60",
+            "--izz",
+            "3.63e9",
+            "--xg",
+            "-9",
+            "--out",
+        ])
+        .arg(dir.path().join("sim"))
+        .current_dir(crate::common::root())
+        .assert()
+        .success();
+    let out = crate::common::stdout(&a);
+    crate::common::assert_has(
+        &out,
+        &[
+            "the yaw radius of gyration is 0.37 L (k_zz = √(I_z/m)), where ships lie between 0.15 L and 0.35 L: check --izz",
+            "the centre of gravity is 0.121 L aft of amidships, where ships' lie within 0.1 L: check --xg",
+        ],
+    );
+    let metrics = std::fs::read_to_string(dir.path().join("sim/metrics.json")).unwrap();
+    crate::common::assert_has(&metrics, &["radius of gyration is 0.37 L", "check --xg"]);
+}
+
 /// The track's legend gives the advance, transfer and tactical diameter that
 /// metrics.json gives (located on the same continuous output), to its 4 digits.
 #[test]

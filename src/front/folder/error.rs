@@ -47,7 +47,7 @@ pub enum FolderError {
         why: String,
     },
     /// The command was interrupted before the folder was published.
-    #[error("{}: interrupted, nothing written", path.display())]
+    #[error("interrupted: nothing written to {}", path.display())]
     Interrupted {
         /// The target.
         path: PathBuf,
