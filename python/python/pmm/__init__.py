@@ -817,5 +817,11 @@ def verify(dir: PathLike) -> Verification:
     """Checks a folder a pmm command or function wrote against its ``outputs.json``
     (``pmm verify DIR``): every listed file present with its size and SHA-256, no
     other file.
+
+    >>> import pathlib, tempfile
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "compare"
+    >>> c = pmm.compare("fixtures/osv-tunnel/truth.coefficients.json", "fixtures/osv-bare/truth.coefficients.json", out=out)
+    >>> pmm.verify(out).ok
+    True
     """
     return Verification(*_pmm.verify(os.fspath(dir)))
