@@ -86,3 +86,100 @@ fn every_inline_command_of_the_docs_runs() {
         common::rendered(String::from_utf8_lossy(&out.stderr).into_owned());
     }
 }
+
+/// The `$ pmm …` commands of the pages' `console` blocks, page by page in file order,
+/// then the README's.
+fn console_commands() -> Vec<(String, Vec<String>)> {
+    let mut pages: Vec<std::path::PathBuf> = std::fs::read_dir(root().join("docs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "md"))
+        .collect();
+    pages.sort();
+    let mut out = Vec::new();
+    for p in pages {
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        let mut inside = false;
+        for line in std::fs::read_to_string(&p).unwrap().lines() {
+            if line.starts_with("```") {
+                inside = line.trim() == "```console";
+                continue;
+            }
+            if let Some(cmd) = line.strip_prefix("$ pmm ").filter(|_| inside) {
+                out.push((
+                    name.clone(),
+                    cmd.split_whitespace().map(String::from).collect(),
+                ));
+            }
+        }
+    }
+    // And the README's, which it writes as `cargo run --release -- …`.
+    for line in std::fs::read_to_string(root().join("README.md"))
+        .unwrap()
+        .lines()
+    {
+        if let Some(cmd) = line.strip_prefix("cargo run --release -- ") {
+            out.push((
+                "../README.md".into(),
+                cmd.split_whitespace().map(String::from).collect(),
+            ));
+        }
+    }
+    out
+}
+
+/// Runs of `min` or more digits in `text` (a number printed with more digits than a
+/// measured quantity carries), outside hex digests and commit hashes.
+fn long_digit_runs(text: &str, min: usize) -> Vec<String> {
+    text.split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|w| {
+            let hex = w.len() >= 12
+                && w.chars().all(|c| c.is_ascii_hexdigit())
+                && w.chars().any(|c| c.is_ascii_alphabetic());
+            !hex
+        })
+        .flat_map(|w| w.split(|c: char| !c.is_ascii_digit()))
+        .filter(|d| d.len() >= min)
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn text_for_people_never_prints_eight_digits_or_more() {
+    // Issue 40: every command the pages show, run as they show it; output meant for
+    // machines (`--json`, `--format json|csv|latex`) is exact on purpose and left out.
+    let (_dir, work) = scratch();
+    let mut found = Vec::new();
+    let commands = console_commands();
+    assert!(commands.len() >= 25, "{} commands", commands.len());
+    for (page, args) in commands {
+        let machine = args
+            .windows(2)
+            .any(|w| w[0] == "--format" && matches!(w[1].as_str(), "json" | "csv" | "latex"))
+            || args.iter().any(|a| a == "--json");
+        let o = pmm().current_dir(&work).args(&args).output().unwrap();
+        if machine {
+            continue;
+        }
+        for stream in [&o.stdout, &o.stderr] {
+            for line in String::from_utf8_lossy(stream).lines() {
+                let runs = long_digit_runs(line, 8);
+                if !runs.is_empty() {
+                    found.push(format!("docs/{page}: pmm {}: {line}", args.join(" ")));
+                }
+            }
+        }
+    }
+    assert!(found.is_empty(), "{}", found.join("\n"));
+}
+
+#[test]
+fn long_digit_runs_are_found_and_digests_are_not() {
+    assert_eq!(
+        long_digit_runs("U = 0.5163977794943222 m/s", 8),
+        ["5163977794943222"]
+    );
+    assert!(long_digit_runs("U = 0.5164 m/s, 1200 samples, 2026-12-23", 8).is_empty());
+    let sha = "c836c5ddb0754849cfc2bd0c50d65bc8f1b7f1d57c42bc5cfd20cd737dea123b";
+    assert!(long_digit_runs(&format!("commit {sha}"), 8).is_empty());
+}
