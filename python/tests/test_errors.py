@@ -217,7 +217,7 @@ def test_a_run_outside_the_tested_motion_warns_and_stays_valid():
     assert sim.valid
     kinds = [w.message.kind for w in record]
     assert kinds.count("envelope") == len(sim.metrics["envelope"]) >= 1
-    assert any("Δu′ reaches" in str(w.message) for w in record)
+    assert any("Δu′ = (u − U0)/U" in str(w.message) for w in record)
 
 
 def test_options_in_messages_fixes_and_warnings_are_keywords():

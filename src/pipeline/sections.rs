@@ -345,7 +345,7 @@ fn turning(r: &ReportCtx, sections: &mut Vec<Section>) {
                 "turning D/L",
                 "drift [°]",
                 "U/U0",
-                "r′",
+                "r′ = rL/U",
             ]
             .map(String::from)
             .to_vec(),

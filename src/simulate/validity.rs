@@ -214,6 +214,9 @@ pub(super) struct EnvelopeTracker {
     /// States on the low-speed model alone, in the handover, with a tunnel thruster
     /// working sideways (None without a low-speed hull).
     low: Option<[usize; 3]>,
+    /// The speed the primes are made with: "U0" (the file's fixed speed) or "U" (the
+    /// instantaneous √(u² + v²)), for Δu′ and for v′ and r′.
+    basis: [&'static str; 2],
 }
 
 impl EnvelopeTracker {
@@ -257,6 +260,13 @@ impl EnvelopeTracker {
             any_outside: 0,
             states: 0,
             low: model.low_speed.as_ref().map(|_| [0; 3]),
+            basis: {
+                let du = match model.scaling {
+                    crate::coefficients::SpeedScaling::Fixed => "U0",
+                    crate::coefficients::SpeedScaling::Instantaneous => "U",
+                };
+                [du, if model.mmg.is_some() { "U" } else { du }]
+            },
         }
     }
 
@@ -353,10 +363,16 @@ impl EnvelopeTracker {
             let limit = if peak < range[0] { range[0] } else { range[1] };
             let ratio = (limit != 0.0).then(|| (peak / limit).abs());
             let share = self.outside[i] as f64 / n;
+            let [du, vr] = self.basis;
+            let primes = [
+                format!("Δu′ = (u − U0)/{du}"),
+                format!("v′ = v/{vr}"),
+                format!("r′ = rL/{vr}"),
+            ];
             let label = match *k {
-                "u" => "Δu′",
-                "v" => "v′",
-                "r" => "r′",
+                "u" => primes[0].as_str(),
+                "v" => primes[1].as_str(),
+                "r" => primes[2].as_str(),
                 "U" => "U [m/s] (the tunnel thruster's speed table)",
                 "J" => "J (the azimuth thrusters' open-water table)",
                 "bR" => "β_R [deg] (the MMG rudder's flow straightening, γ_R)",

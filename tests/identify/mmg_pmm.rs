@@ -222,7 +222,7 @@ fn the_pmm_runs_give_the_r_terms_and_added_masses_back() {
     let said = stdout(&a) + &stderr(&a);
     assert!(matches!(code, Some(0) | Some(4)), "{code:?}: {said}");
     assert!(dir.path().join("sim/metrics.json").exists(), "{said}");
-    assert!(said.contains("r′ reaches"), "{said}");
+    assert!(said.contains("r′ = rL/U reaches"), "{said}");
 }
 
 #[test]

@@ -133,7 +133,7 @@ fn an_identified_bare_hull_with_thrusters_at_35_degrees_diverges_with_status_4()
         &[
             "DIVERGED",
             "not valid",
-            "outside the tested motion: r′ reaches",
+            "outside the tested motion: r′ = rL/U0 reaches",
         ],
     );
     assert!(!out.contains("pass"), "no IMO verdict: {out}");
