@@ -1219,3 +1219,41 @@ fn the_track_legend_gives_the_measures_of_metrics_json() {
         ],
     );
 }
+
+/// A zig-zag's figure is the one it is read by: heading and rudder with the check
+/// angles and the overshoot peaks, named with metrics.json's overshoots.
+#[test]
+fn a_zigzag_writes_its_heading_figure_with_checks_and_overshoots() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("zz");
+    crate::common::pmm()
+        .args([
+            "simulate",
+            "fixtures/mariner/mariner.coefficients.json",
+            "--maneuver",
+            "zigzag",
+            "--rudder",
+            "20",
+            "--heading",
+            "20",
+            "--out",
+        ])
+        .arg(&out)
+        .current_dir(crate::common::root())
+        .assert()
+        .success();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    let o1 = pmm::core::text::num(m["overshoot1_deg"].as_f64().unwrap());
+    let svg = std::fs::read_to_string(out.join("zigzag.svg")).unwrap();
+    crate::common::assert_has(
+        &svg,
+        &[
+            "heading ψ (&gt; 0 to starboard)",
+            "rudder δ (&gt; 0 to port)",
+            "check angles ±20°",
+            &format!("overshoot peaks (1st {o1}°"),
+        ],
+    );
+    assert!(out.join("zigzag.png").is_file());
+}

@@ -11,8 +11,7 @@ use std::sync::Once;
 use crate::present::plot::style;
 use crate::present::plot::style::{Axis, Corner};
 
-/// The font family name registered for plots.
-pub const FONT: &str = "pmm-sans";
+pub use crate::present::plot::style::FONT;
 
 pub(in crate::present::plot) static FONT_BYTES: &[u8] =
     include_bytes!("../../../assets/DejaVuSans.ttf");
@@ -107,7 +106,7 @@ where
     }
     let (ax, ay) = (Axis::for_range(x0, x1, 10), Axis::for_range(y0, y1, 10));
     let mut chart = ChartBuilder::on(area)
-        .caption(title, (FONT, 20))
+        .caption(title, style::title_font(area, title))
         .margin(25)
         .x_label_area_size(45)
         .y_label_area_size(40 + 9 * tick_chars(&ay, y0, y1, 10) as u32)
@@ -306,7 +305,7 @@ where
 {
     area.fill(&WHITE)?;
     let (top, rest) = area.split_vertically(40);
-    top.titled(title, (FONT, 20))?;
+    top.titled(title, style::title_font(&top, title))?;
     Ok(rest)
 }
 
@@ -658,7 +657,7 @@ where
         * 1.1;
     let labels: Vec<String> = bars.iter().map(|b| b.label.clone()).collect();
     let mut chart = ChartBuilder::on(area)
-        .caption(title, (FONT, 20))
+        .caption(title, style::title_font(area, title))
         .margin(20)
         .margin_right(40)
         .x_label_area_size(45)

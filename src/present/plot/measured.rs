@@ -213,7 +213,7 @@ where
     let ax = crate::present::plot::style::Axis::for_range(0.0, hi, 10);
     let fmt = |v: &f64| ax.tick(*v);
     let mut chart = ChartBuilder::on(area)
-        .caption(title, (crate::present::plot::draw::FONT, 20))
+        .caption(title, crate::present::plot::style::title_font(area, title))
         .margin(25)
         .x_label_area_size(50)
         .y_label_area_size(60)

@@ -2,6 +2,25 @@
 //! label carries the power of ten, `Y′ [×10⁻³]`; no `e0`, no `-0`), axis ranges that
 //! survive near-constant channels, and legends placed where they cover no data.
 
+/// The font family name registered for plots.
+pub const FONT: &str = "pmm-sans";
+
+/// The font of a figure's title: 20 px, or the largest size down to 11 px at which
+/// `title` fits the width of `area` with 10 px to spare on each side (a long title is
+/// never clipped at the canvas's edges).
+pub fn title_font<DB: plotters::prelude::DrawingBackend>(
+    area: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+) -> (&'static str, u32) {
+    use plotters::style::IntoFont;
+    let room = area.dim_in_pixel().0.saturating_sub(20);
+    let fits = |size: u32| {
+        area.estimate_text_size(title, &(FONT, size).into_font().into())
+            .is_ok_and(|(w, _)| w <= room)
+    };
+    (FONT, (11..=20).rev().find(|&s| fits(s)).unwrap_or(11))
+}
+
 /// How an axis writes its ticks: values divided by 10^`exp` (a multiple of 3, or 0),
 /// with `decimals` digits after the point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -240,6 +259,24 @@ mod tests {
 
     use crate::present::plot::style::{padded, place_legend, robust_span};
     use crate::present::plot::style::{Axis, Corner};
+
+    /// The title of a figure never leaves the canvas: a long one is set smaller until
+    /// its measured extent fits, a short one keeps 20 px.
+    #[test]
+    fn a_long_title_is_set_small_enough_to_fit_the_canvas() {
+        use plotters::prelude::{IntoDrawingArea, SVGBackend};
+        use plotters::style::IntoFont;
+        crate::present::plot::draw::register();
+        let mut svg = String::new();
+        let area = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
+        let long = "OSV with working tunnel propeller, Fn 0.074 — 30° turning circle to starboard: 95 % band of 1000 samples";
+        let (font, size) = super::title_font(&area, long);
+        let (w, _) = area
+            .estimate_text_size(long, &(font, size).into_font().into())
+            .unwrap();
+        assert!(size < 20 && w <= 880, "{size} px, {w} px wide");
+        assert_eq!(super::title_font(&area, "Mariner — 35° turn").1, 20);
+    }
     #[test]
     fn ticks_have_no_exponent_and_no_negative_zero() {
         for (lo, hi, ticks, exp, samples) in [

@@ -1,7 +1,9 @@
 //! The zig-zag: the rudder reversed whenever the heading has turned the check angle
 //! (IMO MSC.137(76) 5.3.3: overshoots, initial turning time).
 
-use super::law::{finite_angle, not_valid, Maneuvering, MeasureSet, Measured, Steering};
+use super::law::{
+    finite_angle, not_valid, Curve, Figure, Maneuvering, MeasureSet, Measured, Steering, Stroke,
+};
 use super::turning::side;
 use crate::core::text::{num, opt};
 use crate::simulate::measures::{imo_zigzag, zigzag_metrics};
@@ -88,5 +90,75 @@ impl Maneuvering for ZigZag {
             criteria,
             warnings: Vec::new(),
         }
+    }
+
+    /// The curves a zig-zag is read by: the heading and the rudder against time, the
+    /// check angles ±ψ_c, and each overshoot marked at its peak (the heading's extreme
+    /// between two checks, where r changes sign).
+    fn figures(&self, set: &MeasureSet, run: &Run) -> Vec<Figure> {
+        let MeasureSet::ZigZag(z) = set else {
+            return Vec::new();
+        };
+        let series = |f: &dyn Fn(&crate::simulate::model::State) -> f64| {
+            run.states.iter().map(|s| (s.t, f(s))).collect::<Vec<_>>()
+        };
+        let t1 = run.states.last().map_or(0.0, |s| s.t);
+        let check = self.heading.to_degrees();
+        let peaks: Vec<(f64, f64)> = run
+            .states
+            .windows(2)
+            .filter(|w| w[0].r.signum() != w[1].r.signum() && w[0].r != 0.0)
+            .map(|w| (w[1].t, w[1].psi.to_degrees()))
+            .filter(|(_, psi)| psi.abs() > check)
+            .collect();
+        let over = |o: Option<f64>| o.map_or("–".to_string(), |o| format!("{}°", num(o)));
+        vec![Figure {
+            stem: "zigzag",
+            xlabel: "t after execute [s]".into(),
+            panels: vec![
+                (
+                    "ψ, δ [deg]".into(),
+                    vec![
+                        Curve {
+                            label: "heading ψ (> 0 to starboard)".into(),
+                            points: series(&|s| s.psi.to_degrees()),
+                            stroke: Stroke::Line,
+                        },
+                        Curve {
+                            label: "rudder δ (> 0 to port)".into(),
+                            points: series(&|s| s.delta.to_degrees()),
+                            stroke: Stroke::Dashed,
+                        },
+                        Curve {
+                            label: format!("check angles ±{}°", num(check)),
+                            points: vec![(0.0, check), (t1, check)],
+                            stroke: Stroke::Dashed,
+                        },
+                        Curve {
+                            label: format!("check angles ±{}°", num(check)),
+                            points: vec![(0.0, -check), (t1, -check)],
+                            stroke: Stroke::Dashed,
+                        },
+                        Curve {
+                            label: format!(
+                                "overshoot peaks (1st {}, 2nd {})",
+                                over(z.overshoot1_deg),
+                                over(z.overshoot2_deg)
+                            ),
+                            points: peaks,
+                            stroke: Stroke::Points,
+                        },
+                    ],
+                ),
+                (
+                    "r [deg/s]".into(),
+                    vec![Curve {
+                        label: "yaw rate r".into(),
+                        points: series(&|s| s.r.to_degrees()),
+                        stroke: Stroke::Line,
+                    }],
+                ),
+            ],
+        }]
     }
 }
