@@ -310,17 +310,20 @@ fn identify(
 /// file (format, files, columns with units and ranges, sampling, periods of ω), as
 /// JSON text.
 #[pyfunction]
-#[pyo3(signature = (file, omega=None, time=None))]
+#[pyo3(signature = (file, omega=None, time=None, mat_columns=None))]
 fn inspect(
     py: Python<'_>,
     file: PathBuf,
     omega: Option<f64>,
     time: Option<String>,
+    mat_columns: Option<Vec<(String, Vec<String>)>>,
 ) -> PyResult<String> {
     if let Some(why) = omega.and_then(pmm::ingest::bad_omega) {
         return Err(option_error(py, why));
     }
-    let v = pmm::ingest::inspect_json(&file, time.as_deref(), omega).map_err(py_err(py))?;
+    let matrices = mat_columns.unwrap_or_default();
+    let v = pmm::ingest::inspect_json_with(&file, time.as_deref(), omega, &matrices)
+        .map_err(py_err(py))?;
     Ok(json(&v))
 }
 

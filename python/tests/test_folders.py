@@ -72,3 +72,12 @@ def test_a_failed_call_leaves_the_previous_result(tmp_path):
     assert pmm.verify(out).ok
     assert names(tmp_path) == ["sim"]
     assert json.loads(before)["pmm"]["version"] == pmm.__version__
+
+
+def test_inspect_names_a_mat_matrix_s_columns():
+    cols = ["t", "ch1", "ch2", "ch3", "sway_mm", "yaw_deg", "carriage_mps"]
+    i = pmm.inspect("fixtures/tank-pmm/bare-sway-yaw-2-U2.mat", mat_columns={"raw": cols})
+    assert i.data["time_column"] == "t" and i.data["samples"] == 257
+    with pytest.raises(pmm.PmmError) as e:
+        pmm.inspect("fixtures/tank-pmm/bare-sway-yaw-2-U2.mat")
+    assert "mat_columns" in str(e.value)

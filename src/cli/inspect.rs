@@ -24,9 +24,34 @@ pub struct Args {
     /// The time column (default: one called time, t, Physical Time or Time, else the first).
     #[arg(long)]
     pub time: Option<String>,
+    /// Names for a MAT file's matrix columns, as a run's `mat_columns` gives them:
+    /// NAME=COL,COL,… (e.g. raw=t,ch1,ch2,ch3); repeat for more matrices.
+    #[arg(long, value_name = "NAME=COL,...")]
+    pub mat_columns: Vec<String>,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `--mat-columns` as (matrix, column names).
+fn matrices(given: &[String]) -> Result<Vec<(String, Vec<String>)>, CliError> {
+    given
+        .iter()
+        .map(|g| {
+            let (name, cols) = g.split_once('=').ok_or_else(|| {
+                flag(format!(
+                    "--mat-columns `{g}`: write the matrix's name, `=`, and one name per column, e.g. raw=t,ch1,ch2,ch3"
+                ))
+            })?;
+            let cols: Vec<String> = cols.split(',').map(|c| c.trim().to_string()).collect();
+            if name.trim().is_empty() || cols.iter().any(String::is_empty) {
+                return Err(flag(format!(
+                    "--mat-columns `{g}`: a matrix name and a name for every column, none empty (e.g. raw=t,ch1,ch2,ch3)"
+                )));
+            }
+            Ok((name.trim().to_string(), cols))
+        })
+        .collect()
 }
 
 /// Runs `pmm inspect`.
@@ -34,12 +59,15 @@ pub fn run(a: Args) -> ExitCode {
     if pmm::ingest::free::lists_free_running(&a.file) {
         return crate::cli::exit_status(inspect_free(&a.file));
     }
-    exit_with(inspect_cmd(
-        &a.file,
-        a.omega.or(a.period.map(|p| std::f64::consts::TAU / p)),
-        a.time.as_deref(),
-        a.json,
-    ))
+    exit_with(matrices(&a.mat_columns).and_then(|m| {
+        inspect_cmd(
+            &a.file,
+            a.omega.or(a.period.map(|p| std::f64::consts::TAU / p)),
+            a.time.as_deref(),
+            &m,
+            a.json,
+        )
+    }))
 }
 
 /// A manifest with `free_running` records: what each record shows.
@@ -58,17 +86,18 @@ fn inspect_cmd(
     file: &Path,
     omega: Option<f64>,
     time: Option<&str>,
+    matrices: &[(String, Vec<String>)],
     json: bool,
 ) -> Result<(), CliError> {
     if let Some(why) = omega.and_then(pmm::ingest::bad_omega) {
         return Err(flag(why));
     }
     if json {
-        let v = pmm::ingest::inspect_json(file, time, omega)?;
+        let v = pmm::ingest::inspect_json_with(file, time, omega, matrices)?;
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
         return Ok(());
     }
-    let i = pmm::ingest::inspect(file, time)?;
+    let i = pmm::ingest::inspect_with(file, time, matrices)?;
     use pmm::core::text::num_sig;
     println!("{}: format {}", i.path.display(), i.format);
     if i.files.len() > 1 || i.files.first() != Some(&i.path) {

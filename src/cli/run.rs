@@ -10,7 +10,9 @@ use std::process::ExitCode;
 pub struct Args {
     /// The campaign manifest.
     pub campaign: PathBuf,
-    /// Output folder (stable names per stage; see the crate docs of `pipeline`).
+    /// Output folder, published whole: identify/, plots/, compare/, simulate/<config>/,
+    /// rank/<config>/, uncertainty/<config>/, reduce/<config>/, report.html, .md, .tex,
+    /// report-tables.tex, run.json and outputs.json (docs/pipeline.md lists each file).
     #[arg(long, value_parser = crate::cli::out_folder)]
     pub out: PathBuf,
     /// Replace --out even when it holds files pmm did not write (they are deleted).

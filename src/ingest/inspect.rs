@@ -73,7 +73,20 @@ pub fn inspect_json(
     time: Option<&str>,
     omega: Option<f64>,
 ) -> Result<serde_json::Value, IngestError> {
-    let i = inspect(path, time)?;
+    inspect_json_with(path, time, omega, &[])
+}
+
+/// [`inspect_json`] with a MAT file's matrix columns named ([`inspect_with`]).
+///
+/// # Errors
+/// As [`inspect_with`].
+pub fn inspect_json_with(
+    path: &Path,
+    time: Option<&str>,
+    omega: Option<f64>,
+    matrices: &[(String, Vec<String>)],
+) -> Result<serde_json::Value, IngestError> {
+    let i = inspect_with(path, time, matrices)?;
     let mut v = serde_json::to_value(&i).expect("inspections serialize");
     if let Some(w) = omega {
         v["periods"] = serde_json::json!(i.periods(w));
@@ -109,6 +122,19 @@ fn column_infos(names: &[String], values: &[Option<Vec<f64>>]) -> Vec<ColumnInfo
 /// sampling, duration. `time` names the time column (default: a column called time, t,
 /// `Physical Time…` or `Time…`, else the first).
 pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestError> {
+    inspect_with(path, time, &[])
+}
+
+/// [`inspect`] with the names of a MAT file's matrix columns (`pmm inspect
+/// --mat-columns`, a run's `mat_columns`).
+///
+/// # Errors
+/// As [`inspect`]; a name list whose length is not its matrix's column count.
+pub fn inspect_with(
+    path: &Path,
+    time: Option<&str>,
+    matrices: &[(String, Vec<String>)],
+) -> Result<Inspection, IngestError> {
     let table_err = |problem: String, fix: &str| IngestError::Table {
         path: path.into(),
         line: None,
@@ -140,7 +166,7 @@ pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestErro
         cofr,
         moment_file,
         notes,
-    } = format.view(&files, &table_err)?;
+    } = format.view(&files, matrices, &table_err)?;
     let is_time = |n: &str| {
         let b = strip_unit(n).to_ascii_lowercase();
         b == "time" || b == "t" || b.starts_with("physical time") || b.starts_with("time")

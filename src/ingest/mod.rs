@@ -30,7 +30,9 @@ pub use formats::openfoam;
 pub use formats::{detect_format, FormatProblem, RecordFormat};
 pub use free::read_free_campaign;
 pub use headers::{duplicate_header, header_aliases, header_unit, read_headers, split_header};
-pub use inspect::{bad_omega, inspect, inspect_json, ColumnInfo, Inspection};
+pub use inspect::{
+    bad_omega, inspect, inspect_json, inspect_json_with, inspect_with, ColumnInfo, Inspection,
+};
 pub use layout::{AxisMap, Body, Columns, Forces, Frame, UnitScale};
 pub use limits::{
     MAX_ABS_FORCE, MAX_ABS_TIME, MAX_AMPLITUDE, MAX_PERIODS, MAX_SPEED, MIN_AMPLITUDE,

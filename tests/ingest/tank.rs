@@ -409,7 +409,55 @@ fn inspect_reads_tdms_and_mat() {
         .code(2);
     assert_has(
         &stderr(&a),
-        &["raw (257×7 matrix: name its columns in mat_columns)"],
+        &[
+            "raw (257×7 matrix: name its columns in mat_columns)",
+            "--mat-columns NAME=COL,COL,",
+        ],
+    );
+    // Named as the manifest names them, the matrix's columns read.
+    let cols = "raw=t,ch1,ch2,ch3,sway_mm,yaw_deg,carriage_mps";
+    let a = pmm()
+        .args([
+            "inspect",
+            "fixtures/tank-pmm/bare-sway-yaw-2-U2.mat",
+            "--mat-columns",
+            cols,
+        ])
+        .current_dir(root())
+        .assert()
+        .success();
+    assert_has(
+        &stdout(&a),
+        &["`ch2`", "`yaw_deg`", "time `t`: 257 samples"],
+    );
+    // A list of the wrong length says how many columns the matrix has.
+    let a = pmm()
+        .args([
+            "inspect",
+            "fixtures/tank-pmm/bare-sway-yaw-2-U2.mat",
+            "--mat-columns",
+            "raw=t,ch1",
+        ])
+        .current_dir(root())
+        .assert()
+        .code(2);
+    assert_has(
+        &stderr(&a),
+        &["mat_columns names 2 columns of `raw`, which is 257×7; fix: name each of its 7 columns"],
+    );
+    let a = pmm()
+        .args([
+            "inspect",
+            "fixtures/tank-pmm/bare-sway-yaw-2-U2.mat",
+            "--mat-columns",
+            "raw",
+        ])
+        .current_dir(root())
+        .assert()
+        .code(2);
+    assert_has(
+        &stderr(&a),
+        &["--mat-columns `raw`: write the matrix's name, `=`"],
     );
 }
 

@@ -323,16 +323,20 @@ class Inspection:
                 f"columns={self.columns['name'].to_list()})")
 
 
-def inspect(file: PathLike, omega: Optional[float] = None, time: Optional[str] = None) -> Inspection:
+def inspect(file: PathLike, omega: Optional[float] = None, time: Optional[str] = None,
+            mat_columns: Optional[Dict[str, Sequence[str]]] = None) -> Inspection:
     """What pmm reads from a record file before you write the manifest
     (``pmm inspect``): format, columns with the units a CFD header states, sampling,
-    and with ``omega`` [rad/s] how many periods of the run it holds.
+    and with ``omega`` [rad/s] how many periods of the run it holds. ``mat_columns``
+    names a MAT file's matrix columns as a run's ``mat_columns`` does
+    (``{"raw": ["t", "ch1", ...]}``).
 
     >>> i = pmm.inspect("fixtures/osv-bare/bare-sway-U2.csv", omega=0.053763)
     >>> i.format, i.periods >= 1
     ('csv', True)
     """
-    return Inspection(_pmm.inspect(os.fspath(file), omega=omega, time=time))
+    matrices = None if mat_columns is None else [(k, list(v)) for k, v in mat_columns.items()]
+    return Inspection(_pmm.inspect(os.fspath(file), omega=omega, time=time, mat_columns=matrices))
 
 
 # ------------------------------------------------------------------ identification

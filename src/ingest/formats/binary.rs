@@ -52,10 +52,17 @@ pub(super) fn view(
     file: &Path,
     word: &'static str,
     parse: Parse,
+    matrices: &[(String, Vec<String>)],
     naming: &str,
     err: ViewError,
 ) -> Result<View, IngestError> {
-    let t = read_channels(file, word, parse, &[]).map_err(|e| err(e.problem, "check the file"))?;
+    let t = read_channels(file, word, parse, matrices).map_err(|e| {
+        // A reader's problem that already says what to do keeps its own fix.
+        match e.problem.split_once("; fix: ") {
+            Some((problem, fix)) => err(problem.to_string(), fix),
+            None => err(e.problem, "check the file"),
+        }
+    })?;
     let mut names = Vec::new();
     let mut values = Vec::new();
     let mut notes = Vec::new();
@@ -89,7 +96,7 @@ pub(super) fn view(
         } else {
             format!(" (it holds {})", t.other.join(", "))
         };
-        return Err(err(format!("the file holds no numeric channel{held}"), "give a file with the record's channels (a matrix's columns are named in the manifest's `mat_columns`)"));
+        return Err(err(format!("the file holds no numeric channel{held}"), "give a file with the record's channels (a matrix's columns are named in the manifest's `mat_columns`; for pmm inspect, --mat-columns NAME=COL,COL,…)"));
     }
     Ok(View {
         names,

@@ -35,7 +35,11 @@ impl RecordReader for Cfx {
         forces(run, Export::Cfx)
     }
 
-    fn view(files: &[PathBuf], err: ViewError) -> Result<View, IngestError> {
+    fn view(
+        files: &[PathBuf],
+        _matrices: &[(String, Vec<String>)],
+        err: ViewError,
+    ) -> Result<View, IngestError> {
         text_view(&files[0], err)
     }
 }

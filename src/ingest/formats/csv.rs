@@ -48,7 +48,11 @@ impl RecordReader for Csv {
         frame_channels(run, wanted.path, &df, 2, wanted.names)
     }
 
-    fn view(files: &[PathBuf], err: ViewError) -> Result<View, IngestError> {
+    fn view(
+        files: &[PathBuf],
+        _matrices: &[(String, Vec<String>)],
+        err: ViewError,
+    ) -> Result<View, IngestError> {
         text_view(&files[0], err)
     }
 }

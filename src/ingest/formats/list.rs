@@ -141,9 +141,14 @@ macro_rules! formats {
             ///
             /// # Errors
             /// [`IngestError`] made by `err`: see [`RecordReader::view`].
-            pub fn view(self, files: &[PathBuf], err: ViewError) -> Result<View, IngestError> {
+            pub fn view(
+                self,
+                files: &[PathBuf],
+                matrices: &[(String, Vec<String>)],
+                err: ViewError,
+            ) -> Result<View, IngestError> {
                 match self {
-                    $(RecordFormat::$variant => <$kind>::view(files, err),)*
+                    $(RecordFormat::$variant => <$kind>::view(files, matrices, err),)*
                 }
             }
         }

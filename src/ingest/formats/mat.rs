@@ -50,9 +50,13 @@ impl RecordReader for Mat {
         binary::channels(run, wanted, Self::WORDS[0], read_mat)
     }
 
-    fn view(files: &[PathBuf], err: ViewError) -> Result<View, IngestError> {
-        let naming = "name variables as they are, struct fields as `struct.field`; a matrix's columns get names in `mat_columns`";
-        binary::view(&files[0], Self::WORDS[0], read_mat, naming, err)
+    fn view(
+        files: &[PathBuf],
+        matrices: &[(String, Vec<String>)],
+        err: ViewError,
+    ) -> Result<View, IngestError> {
+        let naming = "name variables as they are, struct fields as `struct.field`; a matrix's columns get names in `mat_columns` (for pmm inspect: --mat-columns)";
+        binary::view(&files[0], Self::WORDS[0], read_mat, matrices, naming, err)
     }
 }
 use std::io::Read;

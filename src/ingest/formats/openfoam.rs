@@ -70,7 +70,11 @@ impl RecordReader for OpenFoam {
 
     /// The parts joined: time, forces and moment with their units and files, the
     /// header's CofR, the `moment.dat` read, and notes for the manifest.
-    fn view(files: &[PathBuf], err: ViewError) -> Result<View, IngestError> {
+    fn view(
+        files: &[PathBuf],
+        _matrices: &[(String, Vec<String>)],
+        err: ViewError,
+    ) -> Result<View, IngestError> {
         let mut cofr = None;
         let mut moment_file = None;
         let mut joined: Vec<Vec<f64>> = vec![Vec::new(); 4];

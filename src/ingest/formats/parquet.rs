@@ -99,7 +99,11 @@ impl RecordReader for Parquet {
         frame_channels(run, wanted.path, &df, 1, wanted.names)
     }
 
-    fn view(files: &[PathBuf], err: ViewError) -> Result<View, IngestError> {
+    fn view(
+        files: &[PathBuf],
+        _matrices: &[(String, Vec<String>)],
+        err: ViewError,
+    ) -> Result<View, IngestError> {
         let f =
             open_file(&files[0]).map_err(|e| err(format!("cannot read: {e}"), "check the path"))?;
         let df = checked_frame(f).map_err(|e| err(e, "give a Parquet file"))?;

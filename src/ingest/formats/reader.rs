@@ -191,5 +191,10 @@ pub trait RecordReader {
     ///
     /// # Errors
     /// [`IngestError`] made by `err`: the file cannot be read as this format.
-    fn view(files: &[PathBuf], err: ViewError) -> Result<View, IngestError>;
+    /// `matrices` names a MAT file's matrix columns, as a run's `mat_columns` does.
+    fn view(
+        files: &[PathBuf],
+        matrices: &[(String, Vec<String>)],
+        err: ViewError,
+    ) -> Result<View, IngestError>;
 }

@@ -38,7 +38,11 @@ impl RecordReader for StarCcm {
         forces(run, Export::StarCcm)
     }
 
-    fn view(files: &[PathBuf], err: ViewError) -> Result<View, IngestError> {
+    fn view(
+        files: &[PathBuf],
+        _matrices: &[(String, Vec<String>)],
+        err: ViewError,
+    ) -> Result<View, IngestError> {
         text_view(&files[0], err)
     }
 }

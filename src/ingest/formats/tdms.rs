@@ -51,9 +51,20 @@ impl RecordReader for Tdms {
         binary::channels(run, wanted, Self::WORDS[0], |b, _| read_tdms(b))
     }
 
-    fn view(files: &[PathBuf], err: ViewError) -> Result<View, IngestError> {
+    fn view(
+        files: &[PathBuf],
+        _matrices: &[(String, Vec<String>)],
+        err: ViewError,
+    ) -> Result<View, IngestError> {
         let naming = "name channels as `group/channel` in `columns`, `motion` and `channels`";
-        binary::view(&files[0], Self::WORDS[0], |b, _| read_tdms(b), naming, err)
+        binary::view(
+            &files[0],
+            Self::WORDS[0],
+            |b, _| read_tdms(b),
+            &[],
+            naming,
+            err,
+        )
     }
 }
 

@@ -202,12 +202,7 @@ where
                 "steady circle: diameter {} m",
                 crate::core::text::num_sig(2.0 * radius, 4)
             ))
-            .legend(|(x, y)| {
-                PathElement::new(
-                    vec![(x, y), (x + 7, y), (x + 12, y), (x + 20, y)],
-                    BLACK.stroke_width(1),
-                )
-            });
+            .legend(|(x, y)| style::dashed_sample(x, y, BLACK.stroke_width(1)));
     }
     let (xr, yr) = (chart.x_range(), chart.y_range());
     let (corner, _) = style::place_legend(
@@ -496,11 +491,7 @@ pub(in crate::present::plot) fn legend_sample<DB: DrawingBackend>(
 ) -> DynElement<'static, DB, (i32, i32)> {
     match style {
         Style::Points => Circle::new((x + 10, y), 3, c.filled()).into_dyn(),
-        Style::Dashed => PathElement::new(
-            vec![(x, y), (x + 7, y), (x + 12, y), (x + 20, y)],
-            c.stroke_width(2),
-        )
-        .into_dyn(),
+        Style::Dashed => style::dashed_sample(x, y, c.stroke_width(2)).into_dyn(),
         Style::Thin => PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1)).into_dyn(),
         Style::Thick => PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)).into_dyn(),
         Style::Band => {

@@ -21,6 +21,15 @@ pub fn title_font<DB: plotters::prelude::DrawingBackend>(
     (FONT, (11..=20).rev().find(|&s| fits(s)).unwrap_or(11))
 }
 
+/// A dashed line's sample in a legend at (x, y): three dashes, as the curve is drawn.
+pub fn dashed_sample(
+    x: i32,
+    y: i32,
+    style: plotters::style::ShapeStyle,
+) -> plotters::element::DashedPathElement<std::vec::IntoIter<(i32, i32)>, i32> {
+    plotters::element::DashedPathElement::new(vec![(x, y), (x + 22, y)], 6, 4, style)
+}
+
 /// How an axis writes its ticks: values divided by 10^`exp` (a multiple of 3, or 0),
 /// with `decimals` digits after the point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
