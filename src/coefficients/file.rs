@@ -281,6 +281,12 @@ impl CoefficientFile {
     /// does a file's); `path` names it in the errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self, CoefficientError> {
         if let Ok(serde_json::Value::Object(o)) = serde_json::from_str::<serde_json::Value>(text) {
+            if o.contains_key("cells") && o.contains_key("nbformat") {
+                return Err(invalid_in(path)(
+                    "this is a Jupyter notebook, not a coefficient file".into(),
+                    "give a coefficient file (spec §3: pmm identify writes one per configuration); a notebook runs in Jupyter",
+                ));
+            }
             if o.contains_key("runs") && !o.contains_key("derivatives") {
                 return Err(invalid_in(path)(
                     "this is a campaign manifest (spec §2), not a coefficient file".into(),

@@ -74,11 +74,15 @@ pub(super) fn manifest_top(
 }
 
 /// What a file given as a manifest is instead, when it is another kind of file pmm
-/// reads (a coefficient file, a record), with what to give: the problem and the fix.
+/// reads (a coefficient file, a record) or a notebook, with what to give: the problem and the fix.
 /// A text whose first line alone would name a record format (a `#` line) is not
 /// called a record: a Markdown file starts so too.
 fn another_kind(path: &Path, text: &str, json: Option<&Value>) -> Option<(String, &'static str)> {
     match json {
+        Some(Value::Object(o)) if o.contains_key("cells") && o.contains_key("nbformat") => Some((
+            "this is a Jupyter notebook, not a campaign manifest".into(),
+            "give the campaign manifest, the JSON file that lists the runs (docs/manifest.md); a notebook runs in Jupyter (notebooks/, docs/python.md)",
+        )),
         Some(Value::Object(o)) => {
             let format = o.get("format").and_then(Value::as_str).unwrap_or("");
             (format.starts_with("pmm-coefficients") || o.contains_key("derivatives")).then(|| {

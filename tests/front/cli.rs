@@ -226,6 +226,14 @@ fn a_file_of_another_kind_says_what_it_is() {
             vec!["simulate", "fixtures/osv-bare/campaign.json"],
             "this is a campaign manifest (spec §2), not a coefficient file",
         ),
+        (
+            vec!["identify", "notebooks/01-identify.ipynb"],
+            "this is a Jupyter notebook, not a campaign manifest",
+        ),
+        (
+            vec!["simulate", "notebooks/01-identify.ipynb"],
+            "this is a Jupyter notebook, not a coefficient file",
+        ),
     ] {
         let a = pmm().args(&args).current_dir(root()).assert().code(2);
         assert_has(&stderr(&a), &[words, "fix: "]);

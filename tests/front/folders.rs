@@ -466,3 +466,52 @@ fn an_interrupt_says_nothing_was_written_and_exits_130() {
     assert!(!out.exists());
     assert!(staging_left(&out).is_empty());
 }
+
+/// A small tmpfs, unmounted when dropped (None unless this is Linux, as root, and the
+/// mount works: in a container without the capability it does not).
+struct Tmpfs(PathBuf);
+
+impl Tmpfs {
+    fn mount(at: &Path, size: &str) -> Option<Tmpfs> {
+        // SAFETY: geteuid has no preconditions.
+        if !cfg!(target_os = "linux") || unsafe { libc::geteuid() } != 0 {
+            return None;
+        }
+        std::fs::create_dir_all(at).ok()?;
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(at)
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then(|| Tmpfs(at.to_path_buf()))
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+#[test]
+fn a_full_disk_leaves_the_previous_result() {
+    let t = tempfile::tempdir().unwrap();
+    // Room for one configuration's files (about 125 kB), not for two beside them.
+    let Some(fs) = Tmpfs::mount(&t.path().join("small"), "200k") else {
+        eprintln!("skipped: mounting a tmpfs needs Linux and root");
+        return;
+    };
+    let out = fs.0.join("out");
+    assert!(identify("fixtures/osv-bare/campaign.json", &out)
+        .status
+        .success());
+    let before = std::fs::read(out.join("outputs.json")).unwrap();
+    let o = identify("fixtures/osv-both/campaign.json", &out);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let e = text(&o.stderr);
+    assert!(!e.contains(".pmm-"), "messages name the target: {e}");
+    assert_eq!(std::fs::read(out.join("outputs.json")).unwrap(), before);
+    verified(&out);
+    assert!(staging_left(&out).is_empty());
+    drop(fs);
+}

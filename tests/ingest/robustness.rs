@@ -513,3 +513,108 @@ fn names_from_a_manifest_stay_inside_the_output_folder() {
         "written outside the output folder: {beside:?}"
     );
 }
+
+/// The names of issue 40's traversal test, as run ids and configurations.
+const HOSTILE: [&str; 7] = [
+    "../x",
+    "../../x",
+    "/tmp/x",
+    "a/b",
+    "..\\x",
+    ".hidden",
+    "nul\u{0}x",
+];
+
+/// Every hostile name as a configuration and as run ids, for `identify` and `run`, and
+/// as plan ids for `synth`: every file lands inside the output folder, each under its
+/// own name (no two names give one file).
+#[test]
+fn hostile_names_write_nothing_outside_the_output_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = crate::common::root().join("fixtures/osv-tunnel");
+    for e in std::fs::read_dir(&src).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "csv") {
+            std::fs::copy(&p, dir.path().join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(src.join("campaign.json")).unwrap()).unwrap();
+    let base = m["runs"].as_array().unwrap().clone();
+    let mut runs = Vec::new();
+    for (k, name) in HOSTILE.iter().enumerate() {
+        for r in &base {
+            let mut r = r.clone();
+            r["config"] = (*name).into();
+            r["id"] = format!("{name}{k}-{}", r["id"].as_str().unwrap()).into();
+            runs.push(r);
+        }
+    }
+    let mut m = m.clone();
+    m["runs"] = runs.into();
+    let manifest = dir.path().join("campaign.json");
+    std::fs::write(&manifest, serde_json::to_vec_pretty(&m).unwrap()).unwrap();
+    let out = dir.path().join("nest/out");
+    crate::common::pmm()
+        .args(["identify"])
+        .arg(&manifest)
+        .arg("--out")
+        .arg(out.join("identify"))
+        .assert()
+        .success();
+    crate::common::pmm()
+        .args(["run"])
+        .arg(&manifest)
+        .arg("--out")
+        .arg(out.join("run"))
+        .arg("--with")
+        .arg(crate::common::root().join("fixtures/osv-sim/thrusters.coefficients.json"))
+        .args(["--uncertainty-samples", "0", "--duration", "60"])
+        .output()
+        .unwrap()
+        .status
+        .code()
+        // 3: a 60 s turn is too short to rank; what the other stages write is written.
+        .filter(|c| matches!(c, 0 | 3 | 4))
+        .expect("pmm run writes its result");
+    // synth: plan ids that are paths.
+    let mut plan = String::from("id,test,speed_ms,u_amp_ms,v_amp_ms,r_amp_degps\n");
+    for (k, name) in HOSTILE.iter().enumerate() {
+        let id = name.replace('\u{0}', "\\0");
+        plan += &format!("\"{id}{k}\",surge,2,0.2,0,0\n");
+    }
+    std::fs::write(dir.path().join("plan.csv"), plan).unwrap();
+    crate::common::pmm()
+        .args(["synth"])
+        .arg(crate::common::root().join("fixtures/osv-tunnel/truth.coefficients.json"))
+        .arg("--plan")
+        .arg(dir.path().join("plan.csv"))
+        .arg("--out")
+        .arg(out.join("synth"))
+        .assert()
+        .success();
+    let identified: Vec<String> = crate::common::files_below(&out.join("identify"))
+        .into_keys()
+        .filter(|p| p.ends_with(".coefficients.json"))
+        .collect();
+    assert_eq!(identified.len(), HOSTILE.len(), "{identified:?}");
+    let synthesized = crate::common::files_below(&out.join("synth"))
+        .into_keys()
+        .filter(|p| p.ends_with(".csv"))
+        .count();
+    assert_eq!(synthesized, HOSTILE.len());
+    let beside: Vec<String> = crate::common::files_below(dir.path())
+        .into_keys()
+        .filter(|p| {
+            !p.starts_with("nest/out/")
+                && !p.ends_with(".csv")
+                && p != "campaign.json"
+                && p != "plan.csv"
+        })
+        .collect();
+    assert!(
+        beside.is_empty(),
+        "written outside the output folder: {beside:?}"
+    );
+    assert!(!std::path::Path::new("/tmp/x.coefficients.json").exists());
+}
