@@ -132,8 +132,6 @@ pub fn set_plots(
             .map(|&f| {
                 let scale = if f == Force::N { q * l } else { q };
                 let curve = |m: &crate::coefficients::Model| -> Vec<(f64, f64)> {
-                    // One point about every two pixels of the 880 px plot width, so
-                    // that the curve is smooth, not a chain of chords.
                     (0..=CURVE_POINTS)
                         .map(|i| {
                             let x = r[0] + (r[1] - r[0]) * i as f64 / CURVE_POINTS as f64;
@@ -174,5 +172,7 @@ pub fn set_plots(
     Ok(out)
 }
 
-/// Intervals each force–velocity curve of the comparison is sampled at.
+/// Intervals each force–velocity curve of the comparison is sampled at: one point
+/// about every two pixels of the 880 px plot width, so that a curve is smooth, not a
+/// chain of chords.
 const CURVE_POINTS: usize = 400;
