@@ -162,6 +162,51 @@ pub fn io_text(e: &std::io::Error) -> String {
     }
 }
 
+/// Why `label` (a run id, a configuration) cannot name files, or None when it can:
+/// pmm names files after these labels, so a `/` or `\\`, a `..`, a leading `.`, a
+/// control character or an absolute form is refused where the label is read.
+///
+/// ```
+/// use pmm::core::strict::name_problem;
+/// assert_eq!(name_problem("sway-yaw-1-U2"), None);
+/// assert_eq!(name_problem("U=2 m/s"), Some("holds a `/`"));
+/// assert_eq!(name_problem(".hidden"), Some("starts with a `.`"));
+/// ```
+pub fn name_problem(label: &str) -> Option<&'static str> {
+    if label.chars().any(char::is_control) {
+        Some("holds a control character")
+    } else if label.contains('/') {
+        Some("holds a `/`")
+    } else if label.contains('\\') {
+        Some("holds a `\\`")
+    } else if label.contains("..") {
+        Some("holds `..`")
+    } else if label.starts_with('.') {
+        Some("starts with a `.`")
+    } else if label.len() >= 2 && label.as_bytes()[1] == b':' {
+        Some("is a drive path")
+    } else {
+        None
+    }
+}
+
+/// `label` for a message: its control characters written as `\u{0}`.
+pub fn visible(label: &str) -> String {
+    label
+        .chars()
+        .map(|c| {
+            if c.is_control() {
+                format!("\\u{{{:x}}}", c as u32)
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+/// The fix for a label [`name_problem`] refuses.
+pub const NAME_FIX: &str = "use letters, digits, spaces, `-`, `_`, `=` and inner dots (e.g. sway-yaw-1-U2); pmm names files after it";
+
 /// A label from the data (a configuration, a run id) as one file name: letters, digits,
 /// `-` and `_` are kept, a `.` is kept except at the start, and every other character
 /// (a `/`, a `\\`, a space, an `=`, a `.` that would start the name) is written as `=`

@@ -153,6 +153,12 @@ pub enum SynthError {
     },
 }
 
+/// Why a plan's run id cannot name the run's record file, for its error.
+fn id_problem(id: &str) -> Option<String> {
+    crate::core::strict::name_problem(id)
+        .map(|why| format!("`{}` {why}", crate::core::strict::visible(id)))
+}
+
 /// Reads a plan CSV with the columns of `shared/reference/osv-pmm-motions.csv`
 /// (`test, speed_ms, u_amp_ms, v_amp_ms, r_amp_degps`; optional `id`, `omega_rads`,
 /// `period_s`; `test` may carry a suffix such as `sway-yaw-1`).
@@ -240,6 +246,9 @@ pub fn read_plan(path: &Path) -> Result<Vec<PlannedRun>, SynthError> {
             .as_ref()
             .and_then(|c| c[i].clone())
             .unwrap_or_else(|| format!("{label}-U{}", fmt_speed(speed[i])));
+        if let Some(why) = id_problem(&id) {
+            return Err(cell(i + 2, "id", why, crate::core::strict::NAME_FIX));
+        }
         out.push(PlannedRun {
             id,
             kind,

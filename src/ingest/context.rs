@@ -295,3 +295,16 @@ pub(in crate::ingest) fn numeric_column(
     }
     Some(v)
 }
+
+/// Checks a run object's keys: each one of `known`, and its `id` and `config` usable as
+/// file names ([`crate::core::strict::name_problem`]; a refusal names the key).
+pub(in crate::ingest) fn run_keys(ctx: &mut RunCtx, obj: &Map<String, Value>, known: &[&str]) {
+    ctx.unknown_keys(obj, known, "");
+    for key in ["id", "config"] {
+        let Some(v) = obj.get(key) else { continue };
+        let Some(why) = v.as_str().and_then(crate::core::strict::name_problem) else {
+            continue;
+        };
+        ctx.err(key, Some(v), why, crate::core::strict::NAME_FIX);
+    }
+}

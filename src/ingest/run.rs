@@ -43,8 +43,8 @@ pub(super) fn parse_run(
             return None;
         }
     };
-    ctx.id = Some(id.clone());
-    ctx.unknown_keys(obj, RUN_KEYS, "");
+    ctx.id = Some(crate::core::strict::visible(&id));
+    crate::ingest::context::run_keys(ctx, obj, RUN_KEYS);
     let config = ctx
         .string(obj, "config")
         .unwrap_or_else(|| "default".into());

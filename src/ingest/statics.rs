@@ -842,7 +842,7 @@ pub(super) fn parse_static_run(
     notes: &mut Vec<String>,
 ) -> Option<StaticRun> {
     let obj = v.as_object()?;
-    ctx.unknown_keys(obj, RUN_KEYS, "");
+    crate::ingest::context::run_keys(ctx, obj, RUN_KEYS);
     let id = ctx.string(obj, "id");
     ctx.id = id.clone();
     let id = id.or_else(|| {

@@ -103,8 +103,14 @@ pub fn read_text_table(path: &Path) -> Result<TextTable, IngestError> {
             "check the path",
         ));
     }
-    let headers = check_csv_text(path)
-        .map_err(|e| table_err(path, None, None, None, e.problem, "write a CSV text file"))?;
+    let headers = check_csv_text(path).map_err(|e| {
+        // A problem that already says what to do keeps its own fix.
+        let (problem, fix) = match e.problem.split_once("; fix: ") {
+            Some((p, f)) => (p.to_string(), f.to_string()),
+            None => (e.problem, "write a CSV text file".to_string()),
+        };
+        table_err(path, None, None, None, problem, &fix)
+    })?;
     if let Some((h, i, j)) = duplicate_header(&headers) {
         return Err(table_err(
             path,

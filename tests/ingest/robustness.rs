@@ -443,10 +443,11 @@ proptest! {
     }
 }
 
-/// Configurations and run ids that are paths (`../escaped`, `deg/s`, an absolute name)
-/// give files inside the output folder, each under its own name.
+/// Configurations and run ids that are allowed but no file name as they stand (spaces,
+/// `=`, `%`, non-ASCII) give files inside the output folder, each under its own name.
 #[test]
-fn names_from_a_manifest_stay_inside_the_output_folder() {
+fn unusual_names_from_a_manifest_stay_inside_the_output_folder() {
+    use pmm::core::strict::file_stem;
     let dir = tempfile::tempdir().unwrap();
     let src = crate::common::root().join("fixtures/osv-tunnel");
     for e in std::fs::read_dir(&src).unwrap() {
@@ -459,13 +460,14 @@ fn names_from_a_manifest_stay_inside_the_output_folder() {
         serde_json::from_slice(&std::fs::read(src.join("campaign.json")).unwrap()).unwrap();
     let runs = m["runs"].as_array_mut().unwrap();
     let base = runs.clone();
+    let (a, b) = ("U = 2 m per s", "Schlepp 100 % ü");
     for r in runs.iter_mut() {
-        r["config"] = "../escaped".into();
+        r["config"] = a.into();
     }
     for r in base {
         let mut r = r.clone();
-        r["config"] = "deg/s".into();
-        r["id"] = format!("/abs/../../pwned-{}", r["id"].as_str().unwrap()).into();
+        r["config"] = b.into();
+        r["id"] = format!("run {} %", r["id"].as_str().unwrap()).into();
         m["runs"].as_array_mut().unwrap().push(r);
     }
     let manifest = dir.path().join("campaign.json");
@@ -490,17 +492,17 @@ fn names_from_a_manifest_stay_inside_the_output_folder() {
         .success();
     let inside: Vec<String> = crate::common::files_below(&out).into_keys().collect();
     for f in [
-        "identify/=2E.=2Fescaped.coefficients.json",
-        "identify/deg=2Fs.coefficients.json",
-        "identify-cli/=2E.=2Fescaped.coefficients.json",
-        "identify-cli/deg=2Fs.diagnostics.json",
+        format!("identify/{}.coefficients.json", file_stem(a)),
+        format!("identify/{}.coefficients.json", file_stem(b)),
+        format!("identify-cli/{}.coefficients.json", file_stem(a)),
+        format!("identify-cli/{}.diagnostics.json", file_stem(b)),
     ] {
-        assert!(inside.iter().any(|p| p == f), "{f} not in {inside:?}");
+        assert!(inside.contains(&f), "{f} not in {inside:?}");
     }
     assert!(
         inside
             .iter()
-            .any(|p| p.starts_with("plots/=2Fabs=2F..=2F..=2Fpwned-")),
+            .any(|p| p.starts_with(&format!("plots/{}", file_stem("run tunnel-")))),
         "{inside:?}"
     );
     // Nothing beside the output folder, nor above it.
@@ -525,11 +527,11 @@ const HOSTILE: [&str; 7] = [
     "nul\u{0}x",
 ];
 
-/// Every hostile name as a configuration and as run ids, for `identify` and `run`, and
-/// as plan ids for `synth`: every file lands inside the output folder, each under its
-/// own name (no two names give one file).
+/// Every hostile name is refused where it is read: as a configuration or a run id by
+/// `identify` and `run`, as a plan id by `synth` (exit 2, the key named, nothing
+/// written: not even the output folder).
 #[test]
-fn hostile_names_write_nothing_outside_the_output_folder() {
+fn hostile_names_are_refused_where_they_are_read() {
     let dir = tempfile::tempdir().unwrap();
     let src = crate::common::root().join("fixtures/osv-tunnel");
     for e in std::fs::read_dir(&src).unwrap() {
@@ -540,81 +542,69 @@ fn hostile_names_write_nothing_outside_the_output_folder() {
     }
     let m: serde_json::Value =
         serde_json::from_slice(&std::fs::read(src.join("campaign.json")).unwrap()).unwrap();
-    let base = m["runs"].as_array().unwrap().clone();
-    let mut runs = Vec::new();
-    for (k, name) in HOSTILE.iter().enumerate() {
-        for r in &base {
-            let mut r = r.clone();
-            r["config"] = (*name).into();
-            r["id"] = format!("{name}{k}-{}", r["id"].as_str().unwrap()).into();
-            runs.push(r);
+    let out = dir.path().join("out");
+    let truth = crate::common::root().join("fixtures/osv-tunnel/truth.coefficients.json");
+    for name in HOSTILE {
+        for key in ["config", "id"] {
+            let mut m = m.clone();
+            m["runs"][0][key] = name.into();
+            let manifest = dir.path().join("campaign.json");
+            std::fs::write(&manifest, serde_json::to_vec_pretty(&m).unwrap()).unwrap();
+            for cmd in ["identify", "run"] {
+                let a = crate::common::pmm()
+                    .arg(cmd)
+                    .arg(&manifest)
+                    .arg("--out")
+                    .arg(&out)
+                    .assert()
+                    .code(2);
+                let e = crate::common::stderr(&a);
+                assert!(
+                    e.contains(&format!("`{key}` = ")) && e.contains("fix: use letters, digits"),
+                    "{cmd} {key} {name:?}: {e}"
+                );
+                assert!(
+                    !e.contains('\u{0}'),
+                    "a control character is shown escaped: {e}"
+                );
+                if cmd == "run" {
+                    // `pmm run` publishes the report of why, inside its folder only.
+                    assert!(out.join("report.html").is_file(), "{cmd} {key} {name:?}");
+                    std::fs::remove_dir_all(&out).unwrap();
+                }
+                assert!(
+                    !out.exists(),
+                    "{cmd} {key} {name:?} wrote {}",
+                    out.display()
+                );
+                let names: Vec<String> = std::fs::read_dir(dir.path())
+                    .unwrap()
+                    .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                    .filter(|n| !n.ends_with(".csv") && n != "campaign.json" && n != "plan.csv")
+                    .collect();
+                assert!(names.is_empty(), "{cmd} {key} {name:?} wrote {names:?}");
+            }
         }
+        let plan =
+            format!("id,test,speed_ms,u_amp_ms,v_amp_ms,r_amp_degps\n\"{name}\",surge,2,0.2,0,0\n");
+        std::fs::write(dir.path().join("plan.csv"), plan).unwrap();
+        let a = crate::common::pmm()
+            .args(["synth"])
+            .arg(&truth)
+            .arg("--plan")
+            .arg(dir.path().join("plan.csv"))
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .code(2);
+        // A control character is refused by the CSV reader itself, earlier.
+        let e = crate::common::stderr(&a);
+        assert!(
+            e.contains("fix: use letters, digits") || e.contains("the control character U+0000"),
+            "synth {name:?}: {e}"
+        );
+        assert_eq!(e.matches("fix: ").count(), 1, "one fix: {e}");
+        assert!(!out.exists());
     }
-    let mut m = m.clone();
-    m["runs"] = runs.into();
-    let manifest = dir.path().join("campaign.json");
-    std::fs::write(&manifest, serde_json::to_vec_pretty(&m).unwrap()).unwrap();
-    let out = dir.path().join("nest/out");
-    crate::common::pmm()
-        .args(["identify"])
-        .arg(&manifest)
-        .arg("--out")
-        .arg(out.join("identify"))
-        .assert()
-        .success();
-    crate::common::pmm()
-        .args(["run"])
-        .arg(&manifest)
-        .arg("--out")
-        .arg(out.join("run"))
-        .arg("--with")
-        .arg(crate::common::root().join("fixtures/osv-sim/thrusters.coefficients.json"))
-        .args(["--uncertainty-samples", "0", "--duration", "60"])
-        .output()
-        .unwrap()
-        .status
-        .code()
-        // 3: a 60 s turn is too short to rank; what the other stages write is written.
-        .filter(|c| matches!(c, 0 | 3 | 4))
-        .expect("pmm run writes its result");
-    // synth: plan ids that are paths.
-    let mut plan = String::from("id,test,speed_ms,u_amp_ms,v_amp_ms,r_amp_degps\n");
-    for (k, name) in HOSTILE.iter().enumerate() {
-        let id = name.replace('\u{0}', "\\0");
-        plan += &format!("\"{id}{k}\",surge,2,0.2,0,0\n");
-    }
-    std::fs::write(dir.path().join("plan.csv"), plan).unwrap();
-    crate::common::pmm()
-        .args(["synth"])
-        .arg(crate::common::root().join("fixtures/osv-tunnel/truth.coefficients.json"))
-        .arg("--plan")
-        .arg(dir.path().join("plan.csv"))
-        .arg("--out")
-        .arg(out.join("synth"))
-        .assert()
-        .success();
-    let identified: Vec<String> = crate::common::files_below(&out.join("identify"))
-        .into_keys()
-        .filter(|p| p.ends_with(".coefficients.json"))
-        .collect();
-    assert_eq!(identified.len(), HOSTILE.len(), "{identified:?}");
-    let synthesized = crate::common::files_below(&out.join("synth"))
-        .into_keys()
-        .filter(|p| p.ends_with(".csv"))
-        .count();
-    assert_eq!(synthesized, HOSTILE.len());
-    let beside: Vec<String> = crate::common::files_below(dir.path())
-        .into_keys()
-        .filter(|p| {
-            !p.starts_with("nest/out/")
-                && !p.ends_with(".csv")
-                && p != "campaign.json"
-                && p != "plan.csv"
-        })
-        .collect();
-    assert!(
-        beside.is_empty(),
-        "written outside the output folder: {beside:?}"
-    );
     assert!(!std::path::Path::new("/tmp/x.coefficients.json").exists());
 }
