@@ -30,9 +30,21 @@ create_exception!(
 /// The Python exception of library errors: the first one's message and fields, and all
 /// of them in `errors`.
 fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr {
+    // An error while a folder is staged names the folder it was to be (the call ends
+    // here, and the staging folder is removed).
+    let staged = STAGED.with(|s| s.borrow_mut().take());
+    let shown = |text: &str| match &staged {
+        Some((dir, target)) => text.replace(dir.as_str(), target),
+        None => text.to_string(),
+    };
     let all: Vec<pmm::front::error::ErrorFields> = errors
         .iter()
-        .map(|e| pmm::front::error::fields(*e))
+        .map(|e| {
+            let mut f = pmm::front::error::fields(*e);
+            f.message = shown(&f.message);
+            f.file = f.file.as_deref().map(shown);
+            f
+        })
         .collect();
     let message = all
         .iter()
@@ -103,9 +115,23 @@ fn py_err<E: std::error::Error + 'static>(py: Python<'_>) -> impl Fn(E) -> PyErr
 /// The output folder `out` staged (`pmm::front::folder`): refused, before any
 /// computation, when it is a file or holds files pmm did not write (unless `force`).
 fn stage(py: Python<'_>, out: Option<&Path>, force: bool) -> PyResult<Option<Staging>> {
-    out.map(|o| Staging::begin(o, force))
+    let staging = out
+        .map(|o| Staging::begin(o, force))
         .transpose()
-        .map_err(py_err(py))
+        .map_err(py_err(py))?;
+    let names = staging.as_ref().map(|s| {
+        (
+            s.dir().display().to_string(),
+            s.target().display().to_string(),
+        )
+    });
+    STAGED.with(|s| *s.borrow_mut() = names);
+    Ok(staging)
+}
+
+thread_local! {
+    /// The folder this thread stages now (staging path, target), for [`raise`].
+    static STAGED: std::cell::RefCell<Option<(String, String)>> = const { std::cell::RefCell::new(None) };
 }
 
 /// Publishes a staged folder whole, with `outputs.json` naming the call `function`
@@ -123,8 +149,9 @@ fn publish(
     call.extend(inputs.iter().map(|p| p.display().to_string()));
     call.push(format!("out={}", staging.target().display()));
     let read = pmm::front::folder::inputs_of(inputs, staging.target());
-    staging.publish(&call, &read).map_err(py_err(py))?;
-    Ok(())
+    let published = staging.publish(&call, &read).map_err(py_err(py));
+    STAGED.with(|s| s.borrow_mut().take());
+    published.map(|_| ())
 }
 
 /// The model arguments that are files.

@@ -81,3 +81,22 @@ def test_inspect_names_a_mat_matrix_s_columns():
     with pytest.raises(pmm.PmmError) as e:
         pmm.inspect("fixtures/tank-pmm/bare-sway-yaw-2-U2.mat")
     assert "mat_columns" in str(e.value)
+
+
+def test_a_failed_write_names_the_folder_not_its_staging(tmp_path):
+    # The fault hook is read once per process: a fresh interpreter.
+    import os
+    import subprocess
+    import sys
+    out = tmp_path / "sim"
+    code = ("import pmm\n"
+            "try:\n"
+            f"    pmm.simulate('fixtures/mariner/mariner.coefficients.json', duration=60, out={str(out)!r})\n"
+            "except pmm.PmmError as e:\n"
+            "    print(e)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       env={**os.environ, "PMM_FAIL_AT_WRITE": "2"})
+    assert "injected fault" in r.stdout, r.stdout + r.stderr
+    assert str(out) in r.stdout and ".pmm-" not in r.stdout, r.stdout
+    assert not out.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
