@@ -101,6 +101,9 @@ fn measured_cmd(a: &Args, path: &Path) -> Result<Exit, CliError> {
         for p in pmm::present::plot::measured_plots(dir, &m.run, &b.run, &title)? {
             eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
         }
+        for p in pmm::present::plot::maneuver_figures(dir, &b.figures(), &title)? {
+            eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
+        }
     }
     Ok(if b.simulated.valid {
         Exit::Ok

@@ -150,6 +150,52 @@ impl Beside {
         }
         m
     }
+
+    /// The maneuver's figures with the record's curves beside the model's: in each
+    /// panel the model's curves (`simulated: …`) and the record's (`measured: …`), so
+    /// that a zig-zag's overshoots are read on both; a curve the two share (the check
+    /// angles, the rudder the model was steered by: one label, the same ends) is drawn
+    /// once.
+    pub fn figures(&self) -> Vec<crate::simulate::maneuvers::Figure> {
+        use crate::simulate::maneuvers::Curve;
+        let same = |a: &Curve, b: &Curve| {
+            let ends = |c: &Curve| {
+                c.points
+                    .first()
+                    .zip(c.points.last())
+                    .map(|(p, q)| (p.1, q.1))
+            };
+            a.label == b.label
+                && ends(a).zip(ends(b)).is_some_and(|(x, y)| {
+                    (x.0 - y.0).abs() <= 1e-9 * (1.0 + x.0.abs())
+                        && (x.1 - y.1).abs() <= 1e-9 * (1.0 + x.1.abs())
+                })
+        };
+        let mut out = self.simulated.figures.clone();
+        for f in &mut out {
+            let theirs = self.measured.figures.iter().find(|m| m.stem == f.stem);
+            for (k, (_, curves)) in f.panels.iter_mut().enumerate() {
+                let shared: Vec<_> = theirs
+                    .and_then(|m| m.panels.get(k))
+                    .map(|(_, m)| m.clone())
+                    .unwrap_or_default();
+                for c in curves.iter_mut() {
+                    if !shared.iter().any(|m| same(m, c)) {
+                        c.label = format!("simulated: {}", c.label);
+                    }
+                }
+                for m in shared {
+                    if !curves.iter().any(|c| same(c, &m)) {
+                        curves.push(Curve {
+                            label: format!("measured: {}", m.label),
+                            ..m
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
 }
 
 impl Measured {

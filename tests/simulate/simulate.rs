@@ -642,9 +642,19 @@ fn the_hsva_zigzag_is_measured_beside_the_kvlcc2_model() {
     let o1 = m["measured"]["overshoot1_deg"].as_f64().unwrap();
     assert!((7.0..9.0).contains(&o1), "{o1}");
     assert!(m["overshoot1_deg"].is_number());
-    for f in ["measured-histories.svg", "measured-track.png"] {
+    for f in ["measured-histories.svg", "measured-track.png", "zigzag.png"] {
         assert!(out.join(f).is_file(), "{f}");
     }
+    // The zig-zag figure reads the overshoots on both: the model's and the record's.
+    let svg = std::fs::read_to_string(out.join("zigzag.svg")).unwrap();
+    crate::common::assert_has(
+        &svg,
+        &[
+            "simulated: overshoot peaks (1st",
+            &format!("measured: overshoot peaks (1st {}°", pmm::core::text::num(o1)),
+            "check angles ±5°",
+        ],
+    );
     let still = dir.path().join("still.csv");
     std::fs::write(
         &still,

@@ -432,10 +432,6 @@ pub struct Panel {
     pub series: Vec<Series>,
 }
 
-pub(in crate::present::plot) fn color(i: usize) -> RGBColor {
-    [BLUE, RED, BLACK, RGBColor(0, 140, 0)][i % 4]
-}
-
 /// The widest tick label of an axis over a range \[characters\].
 pub(in crate::present::plot) fn tick_chars(axis: &Axis, lo: f64, hi: f64, ticks: usize) -> usize {
     let step = style::nice_step(lo, hi, ticks);
@@ -564,7 +560,7 @@ where
         }
         mesh.draw()?;
         for s in &panel.series {
-            let c = color(s.color);
+            let c = style::color(s.color);
             let drawn = match s.style {
                 Style::Points => {
                     chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 2, c.filled())))?

@@ -154,7 +154,7 @@ where
         .label("measured")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     for (k, ((name, _), p)) in models.iter().zip(runs).enumerate() {
-        let c = crate::present::plot::draw::color(model_color(k));
+        let c = crate::present::plot::style::color(model_color(k));
         chart
             .draw_series(DashedLineSeries::new(p, 8, 5, c.stroke_width(2)))?
             .label(*name)
@@ -246,7 +246,7 @@ where
     }
     for (k, m) in models.iter().enumerate() {
         for (g, group) in groups.iter().enumerate() {
-            let c = crate::present::plot::draw::color(model_color(k));
+            let c = crate::present::plot::style::color(model_color(k));
             let pts: Vec<(f64, f64)> = points
                 .iter()
                 .filter(|p| p.model == *m && p.group == *group)

@@ -30,6 +30,21 @@ pub fn dashed_sample(
     plotters::element::DashedPathElement::new(vec![(x, y), (x + 22, y)], 6, 4, style)
 }
 
+/// The colour of a figure's i-th curve (blue, red, black, green, orange, purple; then
+/// again).
+pub fn color(i: usize) -> plotters::style::RGBColor {
+    use plotters::style::RGBColor;
+    const PALETTE: [RGBColor; 6] = [
+        RGBColor(0, 0, 255),
+        RGBColor(255, 0, 0),
+        RGBColor(0, 0, 0),
+        RGBColor(0, 140, 0),
+        RGBColor(230, 120, 0),
+        RGBColor(140, 0, 160),
+    ];
+    PALETTE[i % PALETTE.len()]
+}
+
 /// How an axis writes its ticks: values divided by 10^`exp` (a multiple of 3, or 0),
 /// with `decimals` digits after the point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
