@@ -515,3 +515,30 @@ fn a_full_disk_leaves_the_previous_result() {
     assert!(staging_left(&out).is_empty());
     drop(fs);
 }
+
+#[test]
+fn outputs_json_lists_every_file_a_manifest_names() {
+    // A tank campaign: the records, and the zero readings before and after each run.
+    let t = tempfile::tempdir().unwrap();
+    let out = t.path().join("out");
+    assert!(identify("fixtures/tank-pmm/campaign.json", &out)
+        .status
+        .success());
+    let rec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("outputs.json")).unwrap()).unwrap();
+    let inputs: Vec<&str> = rec["inputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["path"].as_str().unwrap())
+        .collect();
+    for f in [
+        "fixtures/tank-pmm/campaign.json",
+        "fixtures/tank-pmm/bare-sway-yaw-1-U2.mat",
+        "fixtures/tank-pmm/bare-sway-U2-zero-before.tdms",
+        "fixtures/tank-pmm/bare-sway-yaw-2-U2-zero-after.mat",
+    ] {
+        assert!(inputs.contains(&f), "{f} not in {inputs:?}");
+    }
+    assert_eq!(inputs.len(), 16, "{inputs:?}");
+}

@@ -651,7 +651,10 @@ fn the_hsva_zigzag_is_measured_beside_the_kvlcc2_model() {
         &svg,
         &[
             "simulated: overshoot peaks (1st",
-            &format!("measured: overshoot peaks (1st {}°", pmm::core::text::num(o1)),
+            &format!(
+                "measured: overshoot peaks (1st {}°",
+                pmm::core::text::num(o1)
+            ),
             "check angles ±5°",
         ],
     );

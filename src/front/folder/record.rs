@@ -149,7 +149,8 @@ pub(in crate::front::folder) fn input_entries(p: &Path) -> Result<Vec<Entry>, Fo
 }
 
 /// The files a command read, for `outputs.json`: each of `paths` that exists, and for
-/// a campaign manifest or a free-running manifest among them every record it names.
+/// a campaign manifest or a free-running manifest among them every record it names
+/// (and every other file it names: tare readings, a static table).
 /// Paths inside `target` (the output folder itself) are left out.
 pub fn inputs_of(paths: &[PathBuf], target: &Path) -> Vec<PathBuf> {
     let mut out: Vec<PathBuf> = Vec::new();
@@ -185,6 +186,48 @@ pub fn inputs_of(paths: &[PathBuf], target: &Path) -> Vec<PathBuf> {
                 }
             }
         }
+        // And every other file the manifest names: tare readings, a static table.
+        let dir = p.parent().unwrap_or(Path::new(""));
+        for f in named_files(p) {
+            let f = dir.join(f);
+            if f.is_file() {
+                push(f, &mut out);
+            }
+        }
+    }
+    out
+}
+
+/// The strings of a JSON file's `file`, `after` and `moment_file` keys, at any depth
+/// (a `file` may be a list): the files a manifest names.
+fn named_files(path: &Path) -> Vec<String> {
+    fn walk(v: &serde_json::Value, out: &mut Vec<String>) {
+        match v {
+            serde_json::Value::Object(o) => {
+                for (k, x) in o {
+                    if matches!(k.as_str(), "file" | "after" | "moment_file") {
+                        match x {
+                            serde_json::Value::String(s) => out.push(s.clone()),
+                            serde_json::Value::Array(a) => {
+                                out.extend(a.iter().filter_map(|s| s.as_str().map(String::from)))
+                            }
+                            _ => walk(x, out),
+                        }
+                    } else {
+                        walk(x, out);
+                    }
+                }
+            }
+            serde_json::Value::Array(a) => a.iter().for_each(|x| walk(x, out)),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    if let Some(v) = std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+    {
+        walk(&v, &mut out);
     }
     out
 }
