@@ -76,6 +76,19 @@ fn identify(campaign: &str, out: &Path) -> Output {
     )
 }
 
+/// A folder's `outputs.json` and the paths of its inputs.
+fn record(out: &Path) -> (serde_json::Value, Vec<String>) {
+    let rec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("outputs.json")).unwrap()).unwrap();
+    let inputs = rec["inputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["path"].as_str().unwrap().to_string())
+        .collect();
+    (rec, inputs)
+}
+
 #[test]
 fn a_new_result_replaces_the_old_one_whole_and_verifies() {
     let t = tempfile::tempdir().unwrap();
@@ -100,19 +113,16 @@ fn a_new_result_replaces_the_old_one_whole_and_verifies() {
     verified(&out);
     assert!(staging_left(&out).is_empty());
     // outputs.json names the command, the build, every input and every output.
-    let rec: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("outputs.json")).unwrap()).unwrap();
+    let (rec, inputs) = record(&out);
     assert_eq!(rec["command"][1], "identify");
     assert_eq!(rec["pmm"]["version"], env!("CARGO_PKG_VERSION"));
-    let inputs: Vec<&str> = rec["inputs"]
-        .as_array()
-        .unwrap()
+    assert!(inputs
         .iter()
-        .map(|i| i["path"].as_str().unwrap())
-        .collect();
-    assert!(inputs.contains(&"fixtures/osv-bare/campaign.json"));
+        .any(|i| i == "fixtures/osv-bare/campaign.json"));
     assert!(
-        inputs.contains(&"fixtures/osv-bare/bare-sway-U2.csv"),
+        inputs
+            .iter()
+            .any(|i| i == "fixtures/osv-bare/bare-sway-U2.csv"),
         "{inputs:?}"
     );
     let sha = &rec["outputs"][0]["sha256"];
@@ -524,21 +534,14 @@ fn outputs_json_lists_every_file_a_manifest_names() {
     assert!(identify("fixtures/tank-pmm/campaign.json", &out)
         .status
         .success());
-    let rec: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("outputs.json")).unwrap()).unwrap();
-    let inputs: Vec<&str> = rec["inputs"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|i| i["path"].as_str().unwrap())
-        .collect();
+    let (_, inputs) = record(&out);
     for f in [
         "fixtures/tank-pmm/campaign.json",
         "fixtures/tank-pmm/bare-sway-yaw-1-U2.mat",
         "fixtures/tank-pmm/bare-sway-U2-zero-before.tdms",
         "fixtures/tank-pmm/bare-sway-yaw-2-U2-zero-after.mat",
     ] {
-        assert!(inputs.contains(&f), "{f} not in {inputs:?}");
+        assert!(inputs.iter().any(|i| i == f), "{f} not in {inputs:?}");
     }
     assert_eq!(inputs.len(), 16, "{inputs:?}");
 }
