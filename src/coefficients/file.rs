@@ -269,6 +269,9 @@ impl CoefficientFile {
     }
 
     /// Reads and validates a file.
+    ///
+    /// # Errors
+    /// [`CoefficientError::Io`], or as [`CoefficientFile::parse`].
     pub fn read(path: &Path) -> Result<Self, CoefficientError> {
         let text = crate::core::strict::read_text(path).map_err(|source| CoefficientError::Io {
             path: path.into(),
@@ -279,6 +282,9 @@ impl CoefficientFile {
 
     /// Parses and validates the text of a coefficient file (as [`CoefficientFile::read`]
     /// does a file's); `path` names it in the errors.
+    ///
+    /// # Errors
+    /// [`CoefficientError`]: not JSON of this shape, or a value the checks refuse.
     pub fn parse(text: &str, path: &Path) -> Result<Self, CoefficientError> {
         if let Ok(serde_json::Value::Object(o)) = serde_json::from_str::<serde_json::Value>(text) {
             if o.contains_key("cells") && o.contains_key("nbformat") {
@@ -474,6 +480,8 @@ impl CoefficientFile {
     }
 
     /// Writes the file atomically (temporary file in the same folder, then rename).
+    /// # Errors
+    /// As [`write_atomic`].
     pub fn write(&self, path: &Path) -> std::io::Result<()> {
         let text = serde_json::to_string_pretty(self).expect("coefficient files serialize");
         write_atomic(path, text.as_bytes())

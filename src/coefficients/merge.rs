@@ -145,6 +145,12 @@ fn agreed(
 /// x_G, beam and draft from any file that gives them (the files that give one must
 /// agree: [`MergeError::ShipConflict`]); the steering gear from the first file that has
 /// one. This is the model that `pmm simulate A B ...` integrates.
+///
+/// # Errors
+/// [`MergeError::Empty`] for no file; [`MergeError::Incompatible`] for files of another
+/// Lpp or ρ; [`MergeError::ShipConflict`] for two files that give different masses (or
+/// inertias, x_G, beams, drafts); [`MergeError::TwoMmg`] and [`MergeError::TwoLowSpeed`]
+/// for two files that each carry an MMG block or a low-speed hull.
 pub fn merge(files: &[CoefficientFile]) -> Result<CoefficientFile, MergeError> {
     let first = files.first().ok_or(MergeError::Empty)?;
     for f in &files[1..] {

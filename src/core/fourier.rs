@@ -150,7 +150,10 @@ impl LsFit {
 }
 
 /// The sample range of the last `periods` whole periods: indices `i` with
-/// `t[i] > t_end − periods·T` (half-open window). Errors when the record is shorter.
+/// `t[i] > t_end − periods·T` (half-open window).
+///
+/// # Errors
+/// [`FourierError::TooShort`] when the record is shorter than `periods` periods.
 pub fn window(
     t: &[f64],
     omega: f64,
@@ -213,6 +216,9 @@ pub struct Basis {
 
 impl Basis {
     /// The basis at times `t` for frequency ω, phase zero at `phase_time`.
+    ///
+    /// # Errors
+    /// [`FourierError::BadOrder`] for an order outside 1–8.
     pub fn new(t: &[f64], omega: f64, phase_time: f64, order: usize) -> Result<Self, FourierError> {
         check_order(order)?;
         let p = 2 * order + 1;
@@ -236,6 +242,9 @@ impl Basis {
     /// Least-squares fit of `y` (the samples `range` of the basis) by the normal
     /// equations (the basis is near-orthogonal over whole periods, so they are well
     /// conditioned).
+    ///
+    /// # Errors
+    /// As [`Basis::fit_channels`].
     pub fn fit(
         &self,
         range: std::ops::Range<usize>,
@@ -249,6 +258,10 @@ impl Basis {
 
     /// Least-squares fits of several channels sampled at the same times (the normal
     /// matrix is formed once).
+    ///
+    /// # Errors
+    /// [`FourierError::TooFewSamples`] when the range holds fewer samples than
+    /// coefficients; [`FourierError::Singular`] when the normal matrix cannot be solved.
     pub fn fit_channels(
         &self,
         range: std::ops::Range<usize>,
@@ -332,6 +345,9 @@ impl Basis {
 
 /// Least-squares fit of order `order` to samples `(t, y)` (any sampling). `t` and `y`
 /// are the window's samples.
+///
+/// # Errors
+/// As [`Basis::new`] and [`Basis::fit_channels`].
 pub fn fit_least_squares(
     t: &[f64],
     y: &[f64],
@@ -343,6 +359,10 @@ pub fn fit_least_squares(
 }
 
 /// Samples per period when `t` is uniform with an integer number of samples per period.
+///
+/// # Errors
+/// [`FourierError::NotFftable`] for fewer than three samples, a sampling that is not
+/// uniform, or a period that holds no whole number of samples.
 pub fn samples_per_period(t: &[f64], omega: f64) -> Result<usize, FourierError> {
     if t.len() < 3 {
         return Err(FourierError::NotFftable("fewer than 3 samples".into()));
@@ -394,6 +414,11 @@ pub fn dominant_period(t: &[f64], y: &[f64]) -> Option<f64> {
 }
 
 /// FFT route: `t`, `y` hold exactly `P·N` uniform samples, N per period.
+///
+/// # Errors
+/// [`FourierError::BadOrder`] for an order outside 1–8; [`FourierError::NotFftable`]
+/// when the samples are not whole uniform periods; [`FourierError::TooFewSamples`] when
+/// a period holds too few samples for the order.
 pub fn fit_fft(
     t: &[f64],
     y: &[f64],

@@ -103,6 +103,10 @@ impl<'de> serde::de::DeserializeSeed<'de> for Seed {
 
 /// Checks that no JSON object in `text` has a key twice (nesting depth is bounded by
 /// serde_json's recursion limit).
+///
+/// # Errors
+/// [`JsonProblem`] with the line and column of the repeated key, or of the text that
+/// is not JSON.
 pub fn no_duplicate_keys(text: &str) -> Result<(), JsonProblem> {
     let mut de = serde_json::Deserializer::from_str(text);
     de.deserialize_any(NoDuplicates)
@@ -112,6 +116,10 @@ pub fn no_duplicate_keys(text: &str) -> Result<(), JsonProblem> {
 
 /// Parses `text` as a `T` after [`no_duplicate_keys`]; an unknown field (with
 /// `deny_unknown_fields`) is named with the nearest known one.
+///
+/// # Errors
+/// [`JsonProblem`]: a repeated key, text that is not JSON, or JSON that is not a `T`
+/// (a missing or unknown field, a value of the wrong type), with its line and column.
 pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, JsonProblem> {
     no_duplicate_keys(text)?;
     serde_json::from_str(text).map_err(|e| JsonProblem::from_serde(&e))
@@ -130,6 +138,10 @@ pub fn unknown_keys(
 
 /// Refuses what is not a regular file (a folder, a FIFO, a device) before it is opened,
 /// so that reading never blocks on a pipe.
+///
+/// # Errors
+/// The file system's (a missing file), and `InvalidInput` for what is not a regular
+/// file.
 pub fn regular_file(path: &Path) -> std::io::Result<()> {
     let meta = std::fs::metadata(path)?;
     if meta.is_file() {
@@ -148,6 +160,9 @@ pub fn regular_file(path: &Path) -> std::io::Result<()> {
 }
 
 /// Reads a regular file to text (see [`regular_file`]).
+///
+/// # Errors
+/// As [`regular_file`], and `InvalidData` for text that is not UTF-8.
 pub fn read_text(path: &Path) -> std::io::Result<String> {
     regular_file(path)?;
     std::fs::read_to_string(path)

@@ -40,7 +40,7 @@ pub struct FitColumns {
 
 impl RunFit {
     /// The analysed window's record, regression and `model` (e.g.
-    /// [`IdentifyReport::model_of_run`]) as columns.
+    /// [`crate::identify::IdentifyReport::model_of_run`]) as columns.
     pub fn columns(&self, model: &crate::coefficients::Model) -> FitColumns {
         let t = &self.window_time;
         let m = &self.spec.motion;

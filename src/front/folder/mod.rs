@@ -10,7 +10,7 @@
 //!
 //! A target holding files pmm did not write (no `outputs.json`) is refused before any
 //! computation unless `⟨force=True⟩`; a staging folder left by a killed run is removed
-//! by the next run into that target ([`Staging::stale_removed`]). [`verify`] checks a
+//! by the next run into that target ([`Staging::stale_removed`]). [`verify()`] checks a
 //! folder against its `outputs.json`, as `pmm verify` does.
 //!
 //! This is the guard the readers of a result rely on (cargo's target directory and

@@ -25,7 +25,7 @@
 //!    (`X_H = X − (1 − t_P)T − X_R`, X_R, Y_R, N_R from the measured F_N): R′0, X′vv,
 //!    X′vvvv, Y′v, Y′vvv, N′v, N′vvv by least squares in v′ = −sin β.
 //!
-//! 7. **PMM runs** of the same configuration, where the campaign has them ([`pmm`]):
+//! 7. **PMM runs** of the same configuration, where the campaign has them (`pmm`):
 //!    the r terms and the added masses m_y, J_z from the harmonics of sway, yaw and
 //!    sway-yaw runs, the propeller and rudder of steps 1–5 removed.
 //!

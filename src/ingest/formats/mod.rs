@@ -5,7 +5,7 @@
 //!   `pmm inspect` view, its fuzz entry);
 //! - [`list`]: the one list; [`detection`]: a file's format, the list asked in order;
 //! - [`csv`], [`parquet`], [`openfoam`], [`starccm`], [`cfx`], [`tdms`], [`mat`]: the
-//!   formats; [`text`], [`cfd`], [`binary`]: what groups of them share;
+//!   formats; `text`, `cfd`, `binary`: what groups of them share;
 //!   [`channel_table`]: a file's channels by name.
 //!
 //! Adding a format is a module implementing [`RecordReader`] and one line in

@@ -1,6 +1,6 @@
 //! The maneuvers, one module each: what it commands ([`Steering`], the few command
 //! laws the integrators run), its events, its measures ([`MeasureSet`]), its figures.
-//! [`list`] is the one list of them.
+//! `list.rs` is the one list of them.
 
 mod crab;
 mod law;
