@@ -34,7 +34,7 @@ fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr
     // here, and the staging folder is removed).
     let staged = STAGED.with(|s| s.borrow_mut().take());
     let shown = |text: &str| match &staged {
-        Some((dir, target)) => text.replace(dir.as_str(), target),
+        Some(names) => names.text(text),
         None => text.to_string(),
     };
     let all: Vec<pmm::front::error::ErrorFields> = errors
@@ -119,19 +119,13 @@ fn stage(py: Python<'_>, out: Option<&Path>, force: bool) -> PyResult<Option<Sta
         .map(|o| Staging::begin(o, force))
         .transpose()
         .map_err(py_err(py))?;
-    let names = staging.as_ref().map(|s| {
-        (
-            s.dir().display().to_string(),
-            s.target().display().to_string(),
-        )
-    });
-    STAGED.with(|s| *s.borrow_mut() = names);
+    STAGED.with(|s| *s.borrow_mut() = staging.as_ref().map(Staging::names));
     Ok(staging)
 }
 
 thread_local! {
-    /// The folder this thread stages now (staging path, target), for [`raise`].
-    static STAGED: std::cell::RefCell<Option<(String, String)>> = const { std::cell::RefCell::new(None) };
+    /// How the folder this thread stages now is named in messages, for [`raise`].
+    static STAGED: std::cell::RefCell<Option<pmm::front::folder::Shown>> = const { std::cell::RefCell::new(None) };
 }
 
 /// Publishes a staged folder whole, with `outputs.json` naming the call `function`
@@ -286,9 +280,10 @@ impl Identification {
             .report
             .write_files(staging.dir(), &self.campaign)
             .map_err(py_err(py))?;
+        let names = staging.names();
         let shown = written
             .iter()
-            .map(|p| staging.shown(p).display().to_string())
+            .map(|p| names.path(p).display().to_string())
             .collect();
         publish(
             py,

@@ -4,15 +4,15 @@
 //! the command ends with a status (not an error).
 
 use crate::cli::{CliError, Exit};
-use pmm::front::folder::{Interrupt, Staging};
+use pmm::front::folder::{Interrupt, Shown, Staging};
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, Once};
 
 /// The folder being staged now: for messages (staging path → target) and for the
 /// interrupt handler.
-static CURRENT: Mutex<Option<(PathBuf, PathBuf, Interrupt)>> = Mutex::new(None);
+static CURRENT: Mutex<Option<(Shown, Interrupt)>> = Mutex::new(None);
 
-fn current() -> std::sync::MutexGuard<'static, Option<(PathBuf, PathBuf, Interrupt)>> {
+fn current() -> std::sync::MutexGuard<'static, Option<(Shown, Interrupt)>> {
     CURRENT.lock().unwrap_or_else(|e| e.into_inner())
 }
 
@@ -20,11 +20,7 @@ fn current() -> std::sync::MutexGuard<'static, Option<(PathBuf, PathBuf, Interru
 /// under the target.
 pub fn shown(path: &Path) -> PathBuf {
     match &*current() {
-        Some((dir, target, _)) => match path.strip_prefix(dir) {
-            Ok(rest) if rest.as_os_str().is_empty() => target.clone(),
-            Ok(rest) => target.join(rest),
-            Err(_) => path.to_path_buf(),
-        },
+        Some((names, _)) => names.path(path),
         None => path.to_path_buf(),
     }
 }
@@ -32,9 +28,7 @@ pub fn shown(path: &Path) -> PathBuf {
 /// `text` with the staging folder written as the target.
 pub fn shown_text(text: &str) -> String {
     match &*current() {
-        Some((dir, target, _)) => {
-            text.replace(&dir.display().to_string(), &target.display().to_string())
-        }
+        Some((names, _)) => names.text(text),
         None => text.to_string(),
     }
 }
@@ -52,7 +46,7 @@ fn install_interrupt() {
             };
             std::thread::spawn(move || {
                 if let Some(sig) = signals.forever().next() {
-                    let handle = current().as_ref().map(|(_, _, i)| i.clone());
+                    let handle = current().as_ref().map(|(_, i)| i.clone());
                     match handle {
                         Some(i) if i.abandon() => {
                             eprintln!("interrupted: nothing written to {}", i.target().display())
@@ -109,11 +103,7 @@ pub fn with_out(
         );
     }
     install_interrupt();
-    *current() = Some((
-        staging.dir().to_path_buf(),
-        target.to_path_buf(),
-        staging.interrupt(),
-    ));
+    *current() = Some((staging.names(), staging.interrupt()));
     // The folder stays current after this returns: the error message printed next
     // names the target, not the staging folder that is then gone. Status 1 says that
     // nothing was written, and so does 2 unless the command wrote a report of why

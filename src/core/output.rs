@@ -106,8 +106,3 @@ pub fn claim(path: &Path) -> std::io::Result<()> {
     }
     Ok(())
 }
-
-/// How many files this process has claimed (the fault tests count a command's writes).
-pub fn claims() -> usize {
-    CLAIMS.load(Ordering::SeqCst)
-}

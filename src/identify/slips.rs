@@ -69,24 +69,21 @@ pub(super) fn slip_warnings(
         .filter(|w| w.kind == WarningKind::Inconsistent)
         .filter_map(|w| w.run.clone())
         .collect();
-    let mut done: Vec<(String, u64)> = Vec::new();
+    // One search per group (configuration and speed, as the groups are formed).
+    let same_group = |a: &RunFit, b: &RunFit| {
+        a.spec.config == b.spec.config
+            && crate::core::motion::same_speed(a.spec.motion.speed, b.spec.motion.speed)
+    };
+    let mut done: Vec<&RunFit> = Vec::new();
     for run in &flagged {
         let Some(at) = fits.iter().find(|f| &f.spec.id == run) else {
             continue;
         };
-        let key = (at.spec.config.clone(), at.spec.motion.speed.to_bits());
-        if done.contains(&key) {
+        if done.iter().any(|d| same_group(d, at)) {
             continue;
         }
-        done.push(key);
-        let group: Vec<RunFit> = fits
-            .iter()
-            .filter(|f| {
-                f.spec.config == at.spec.config
-                    && crate::core::motion::same_speed(f.spec.motion.speed, at.spec.motion.speed)
-            })
-            .cloned()
-            .collect();
+        done.push(at);
+        let group: Vec<RunFit> = fits.iter().filter(|f| same_group(f, at)).cloned().collect();
         let mut found = Vec::new();
         for (i, suspect) in group.iter().enumerate() {
             for (k, slip) in SLIPS {

@@ -104,11 +104,7 @@ pub fn read_text_table(path: &Path) -> Result<TextTable, IngestError> {
         ));
     }
     let headers = check_csv_text(path).map_err(|e| {
-        // A problem that already says what to do keeps its own fix.
-        let (problem, fix) = match e.problem.split_once("; fix: ") {
-            Some((p, f)) => (p.to_string(), f.to_string()),
-            None => (e.problem, "write a CSV text file".to_string()),
-        };
+        let (problem, fix) = crate::core::text::with_fix(&e.problem, "write a CSV text file");
         table_err(path, None, None, None, problem, &fix)
     })?;
     if let Some((h, i, j)) = duplicate_header(&headers) {

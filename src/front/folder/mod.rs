@@ -23,5 +23,5 @@ pub mod verify;
 
 pub use error::FolderError;
 pub use record::{inputs_of, utc, Build, Entry, Outputs, COMMIT, RECORD};
-pub use stage::{Interrupt, Staging};
+pub use stage::{Interrupt, Shown, Staging};
 pub use verify::{verify, Difference, Verified};

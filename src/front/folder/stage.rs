@@ -204,22 +204,12 @@ impl Staging {
         &self.removed
     }
 
-    /// `path` under the staging folder as it will be once published (under the
-    /// target); any other path unchanged. For messages that name written files.
-    pub fn shown(&self, path: &Path) -> PathBuf {
-        match path.strip_prefix(&self.dir) {
-            Ok(rest) if rest.as_os_str().is_empty() => self.target.clone(),
-            Ok(rest) => self.target.join(rest),
-            Err(_) => path.to_path_buf(),
+    /// How messages name the staging folder's paths: as the target's ([`Shown`]).
+    pub fn names(&self) -> Shown {
+        Shown {
+            dir: self.dir.clone(),
+            target: self.target.clone(),
         }
-    }
-
-    /// `text` with the staging folder's path written as the target's.
-    pub fn shown_text(&self, text: &str) -> String {
-        text.replace(
-            &self.dir.display().to_string(),
-            &self.target.display().to_string(),
-        )
     }
 
     /// A handle an interrupt handler can call from another thread.
@@ -247,7 +237,7 @@ impl Staging {
         {
             return Err(FolderError::Incomplete {
                 path: self.target.clone(),
-                file: self.shown(&file),
+                file: self.names().path(&file),
                 why,
             });
         }
@@ -305,6 +295,35 @@ impl Drop for Staging {
             *phase = Phase::Abandoned;
             let _ = std::fs::remove_dir_all(&self.dir);
         }
+    }
+}
+
+/// A staging folder's paths as messages name them: under the target they will be
+/// published as. The one mapping the command line, the Python package and
+/// [`Staging::publish`]'s errors use.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Shown {
+    dir: PathBuf,
+    target: PathBuf,
+}
+
+impl Shown {
+    /// `path` under the staging folder as it will be once published (under the
+    /// target); any other path unchanged. For messages that name written files.
+    pub fn path(&self, path: &Path) -> PathBuf {
+        match path.strip_prefix(&self.dir) {
+            Ok(rest) if rest.as_os_str().is_empty() => self.target.clone(),
+            Ok(rest) => self.target.join(rest),
+            Err(_) => path.to_path_buf(),
+        }
+    }
+
+    /// `text` with the staging folder's path written as the target's.
+    pub fn text(&self, text: &str) -> String {
+        text.replace(
+            &self.dir.display().to_string(),
+            &self.target.display().to_string(),
+        )
     }
 }
 

@@ -57,11 +57,8 @@ pub(super) fn view(
     err: ViewError,
 ) -> Result<View, IngestError> {
     let t = read_channels(file, word, parse, matrices).map_err(|e| {
-        // A reader's problem that already says what to do keeps its own fix.
-        match e.problem.split_once("; fix: ") {
-            Some((problem, fix)) => err(problem.to_string(), fix),
-            None => err(e.problem, "check the file"),
-        }
+        let (problem, fix) = crate::core::text::with_fix(&e.problem, "check the file");
+        err(problem, &fix)
     })?;
     let mut names = Vec::new();
     let mut values = Vec::new();
