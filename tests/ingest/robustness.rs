@@ -443,21 +443,26 @@ proptest! {
     }
 }
 
+/// The OSV tunnel campaign's records copied into `dir`, and its manifest (to edit and
+/// write beside them).
+fn osv_tunnel_records(dir: &std::path::Path) -> serde_json::Value {
+    let src = crate::common::root().join("fixtures/osv-tunnel");
+    for e in std::fs::read_dir(&src).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "csv") {
+            std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    serde_json::from_slice(&std::fs::read(src.join("campaign.json")).unwrap()).unwrap()
+}
+
 /// Configurations and run ids that are allowed but no file name as they stand (spaces,
 /// `=`, `%`, non-ASCII) give files inside the output folder, each under its own name.
 #[test]
 fn unusual_names_from_a_manifest_stay_inside_the_output_folder() {
     use pmm::core::strict::file_stem;
     let dir = tempfile::tempdir().unwrap();
-    let src = crate::common::root().join("fixtures/osv-tunnel");
-    for e in std::fs::read_dir(&src).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().is_some_and(|x| x == "csv") {
-            std::fs::copy(&p, dir.path().join(p.file_name().unwrap())).unwrap();
-        }
-    }
-    let mut m: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(src.join("campaign.json")).unwrap()).unwrap();
+    let mut m = osv_tunnel_records(dir.path());
     let runs = m["runs"].as_array_mut().unwrap();
     let base = runs.clone();
     let (a, b) = ("U = 2 m per s", "Schlepp 100 % ü");
@@ -533,15 +538,7 @@ const HOSTILE: [&str; 7] = [
 #[test]
 fn hostile_names_are_refused_where_they_are_read() {
     let dir = tempfile::tempdir().unwrap();
-    let src = crate::common::root().join("fixtures/osv-tunnel");
-    for e in std::fs::read_dir(&src).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().is_some_and(|x| x == "csv") {
-            std::fs::copy(&p, dir.path().join(p.file_name().unwrap())).unwrap();
-        }
-    }
-    let m: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(src.join("campaign.json")).unwrap()).unwrap();
+    let m = osv_tunnel_records(dir.path());
     let out = dir.path().join("out");
     let truth = crate::common::root().join("fixtures/osv-tunnel/truth.coefficients.json");
     for name in HOSTILE {
