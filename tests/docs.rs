@@ -3,7 +3,9 @@
 //! trycmd cases (`$ pmm …` lines, `? 4` for an exit status other than 0, `...` and `[..]`
 //! for what varies), run in order in a scratch folder that sees the bundled `fixtures/`.
 //! Commands written inline in the prose with real files (`pmm identify
-//! fixtures/kvlcc2/campaign.json`) run too, and must end with exit 0.
+//! fixtures/kvlcc2/campaign.json`) run too, and must end with exit 0; with the pages'
+//! `<!-- figures: pmm … -->` commands they back the figures the prose quotes
+//! (`docs_figures/`).
 
 mod common;
 
@@ -62,29 +64,6 @@ fn inline_commands() -> Vec<(String, Vec<String>)> {
         }
     }
     out
-}
-
-#[test]
-fn every_inline_command_of_the_docs_runs() {
-    let (_dir, work) = scratch();
-    let commands = inline_commands();
-    assert!(
-        commands.len() >= 5,
-        "the pages name {} runnable commands inline",
-        commands.len()
-    );
-    for (page, args) in &commands {
-        let a = pmm().current_dir(&work).args(args).assert();
-        let out = a.get_output();
-        assert!(
-            out.status.success(),
-            "docs/{page}: `pmm {}` exited with {:?}:\n{}",
-            args.join(" "),
-            out.status.code(),
-            String::from_utf8_lossy(&out.stderr)
-        );
-        common::rendered(String::from_utf8_lossy(&out.stderr).into_owned());
-    }
 }
 
 /// The `$ pmm …` commands of the pages' `console` blocks, page by page in file order,
@@ -182,4 +161,127 @@ fn long_digit_runs_are_found_and_digests_are_not() {
     assert!(long_digit_runs("U = 0.5164 m/s, 1200 samples, 2026-12-23", 8).is_empty());
     let sha = "c836c5ddb0754849cfc2bd0c50d65bc8f1b7f1d57c42bc5cfd20cd737dea123b";
     assert!(long_digit_runs(&format!("commit {sha}"), 8).is_empty());
+}
+
+#[path = "docs_figures/mod.rs"]
+mod docs_figures;
+
+/// Every page of docs/, then the README.
+fn figure_pages() -> Vec<docs_figures::Page> {
+    let mut paths: Vec<(std::path::PathBuf, String)> = std::fs::read_dir(root().join("docs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "md"))
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (p, name)
+        })
+        .collect();
+    paths.sort();
+    paths.push((root().join("README.md"), "../README.md".into()));
+    paths
+        .iter()
+        .map(|(p, n)| docs_figures::Page::read(p, n))
+        .collect()
+}
+
+#[test]
+fn every_figure_a_page_quotes_is_backed_by_a_command_a_test_or_the_thesis() {
+    let published = docs_figures::published(&root().join("../shared"));
+    let inline = inline_commands();
+    let console = console_commands();
+    assert!(
+        inline.len() >= 5,
+        "the pages name {} runnable commands inline",
+        inline.len()
+    );
+    let mut unbacked = Vec::new();
+    let mut sources = 0;
+    for page in figure_pages() {
+        let (_dir, work) = scratch();
+        let mut outputs = String::new();
+        // The commands written inline must end with exit 0; a figure command may also end
+        // with a result's status (3: not valid, 4: warnings).
+        // The page's console commands (the README's `cargo run --release -- …` lines),
+        // again, for the files they write: trycmd checks their status and output.
+        let shown: Vec<(String, Vec<String>)> = console
+            .iter()
+            .filter(|(p, _)| *p == page.name)
+            .cloned()
+            .collect();
+        let written = inline.iter().filter(|(p, _)| *p == page.name);
+        let runs = written
+            .map(|(_, a)| (a, "inline", &[0][..]))
+            .chain(
+                shown
+                    .iter()
+                    .map(|(_, a)| (a, "console", &[0, 1, 2, 3, 4][..])),
+            )
+            .chain(
+                page.sources
+                    .iter()
+                    .map(|a| (a, "<!-- figures: -->", &[0, 3, 4][..])),
+            );
+        for (args, kind, allowed) in runs {
+            sources += 1;
+            let o = pmm().current_dir(&work).args(args).output().unwrap();
+            assert!(
+                o.status.code().is_some_and(|c| allowed.contains(&c)),
+                "docs/{}: {kind} `pmm {}` exited with {:?}:\n{}",
+                page.name,
+                args.join(" "),
+                o.status.code(),
+                String::from_utf8_lossy(&o.stderr)
+            );
+            common::rendered(String::from_utf8_lossy(&o.stderr).into_owned());
+            outputs.push_str(&String::from_utf8_lossy(&o.stdout));
+            outputs.push_str(&String::from_utf8_lossy(&o.stderr));
+        }
+        outputs.push_str(&docs_figures::texts_below(&work));
+        for f in &page.files {
+            let p = root().join(f);
+            if p.is_file() && p.metadata().is_ok_and(|m| m.len() < 2_000_000) {
+                outputs.push_str(&std::fs::read_to_string(&p).unwrap_or_default());
+            }
+        }
+        let mut tests = String::new();
+        for (bin, filter) in &page.tests {
+            let Some(text) = docs_figures::test_source(&root(), bin, filter.as_deref()) else {
+                unbacked.push(format!(
+                    "docs/{}: `cargo test --test {bin} {}` names no test",
+                    page.name,
+                    filter.as_deref().unwrap_or("")
+                ));
+                continue;
+            };
+            tests.push_str(&text);
+        }
+        // speed.md's figures are timings (see docs_figures/); its commands still run.
+        if page.name != "speed.md" {
+            unbacked.extend(docs_figures::unbacked(&page, &outputs, &published, &tests));
+        }
+    }
+    assert!(sources >= 5, "{sources} figure commands");
+    assert!(
+        unbacked.is_empty(),
+        "{} figure(s) that no console block, figure command, named test or published table \
+         backs:\n{}",
+        unbacked.len(),
+        unbacked.join("\n")
+    );
+}
+
+#[test]
+fn figures_are_read_as_a_person_reads_them() {
+    let f: Vec<String> = docs_figures::figures(
+        "advance 594.9 m, Tab. 6.12, drift −6.86°, 2.5 %, v2, 0.0400 and 1.2.3, x1.234",
+    )
+    .into_iter()
+    .map(|(f, _)| f)
+    .collect();
+    assert_eq!(f, ["594.9", "6.12", "6.86", "0.0400"]);
+    let v = docs_figures::numbers("{\"drift_deg\": -6.8612, \"x\": 1.5e-3} 2026-12-24");
+    assert!(docs_figures::rounds_to(&v, "6.86"));
+    assert!(docs_figures::rounds_to(&v, "0.0015"));
+    assert!(!docs_figures::rounds_to(&v, "6.87"));
 }

@@ -43,6 +43,26 @@ fn table_4_7_is_reproduced() {
     };
     let tr = train(&net, &x, &t, &opts).unwrap();
     assert_eq!(tr.trace.len(), 200);
+    // docs/devices.md's figures, as it shows them: iterations 1, 100 and 200.
+    let w = |it: usize| -> Vec<String> {
+        let s = &tr.trace[it - 1];
+        let mut v: Vec<String> = s.weights.iter().map(|w| format!("{w:.4}")).collect();
+        v.extend([
+            format!("{:.3}", s.alpha),
+            format!("{:.2}", s.beta),
+            format!("{:.3}", s.gamma),
+        ]);
+        v
+    };
+    assert_eq!(w(1)[4], "7.076");
+    assert_eq!(
+        w(100),
+        ["-0.7432", "0.7279", "1.0143", "0.0400", "0.721", "4625.53", "3.048"]
+    );
+    assert_eq!(
+        w(200)[..5],
+        ["-0.7424", "0.7280", "1.0156", "0.0391", "0.721"]
+    );
     for row in &rows {
         let it = row[0] as usize;
         let s = &tr.trace[it - 1];
@@ -84,13 +104,18 @@ fn table_4_7_is_reproduced() {
 fn effective_parameters_stay_near_three() {
     // Tab. 4.8: γ = 3.047 (1 node), 3.106 (5), 3.112 (10), 3.117 (50), 3.118 (100).
     let (x, t) = data();
-    for (nodes, table) in [
+    // docs/devices.md shows pmm's γ: 3.047, 3.106, 3.112, 3.118 and 3.118.
+    let shown = ["3.047", "3.106", "3.112", "3.118", "3.118"];
+    for ((nodes, table), shown) in [
         (1usize, 3.047),
         (5, 3.106),
         (10, 3.112),
         (50, 3.117),
         (100, 3.118),
-    ] {
+    ]
+    .into_iter()
+    .zip(shown)
+    {
         let mut rng = rand::rngs::StdRng::seed_from_u64(11);
         let net = Mlp::random(&[1, nodes, 1], &mut rng).unwrap();
         let tr = train(
@@ -110,6 +135,7 @@ fn effective_parameters_stay_near_three() {
             tr.trace.len(),
             tr.stop
         );
+        assert_eq!(format!("{g:.3}"), shown, "{nodes} nodes");
         assert!(
             (g - table).abs() <= 0.002,
             "{nodes} nodes: γ = {g}, Tab. 4.8 {table}"

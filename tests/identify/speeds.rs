@@ -246,6 +246,17 @@ fn uncertainty_coverage_over_many_seeds() {
     let sbb: f64 = pair_errors.iter().map(|p| (p.1 - mb).powi(2)).sum();
     let seen = sab / (saa * sbb).sqrt();
     println!("strongest correlation: predicted {rho:.4}, seen {seen:.4}");
+    // docs/identification.md's figures, as it shows them (the seeds are fixed).
+    assert_eq!(
+        [
+            format!("{inside} of {total}"),
+            format!("{:.1}", 100.0 * frac),
+            format!("{mean:.1}"),
+            format!("{rho:.3}"),
+            format!("{seen:.3}"),
+        ],
+        ["3802 of 3960", "96.0", "64.4", "-0.949", "-0.958"]
+    );
     assert!((seen - rho).abs() < 5.0 * (1.0 - rho * rho) / n.sqrt() + 0.02);
 }
 

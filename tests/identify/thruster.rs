@@ -149,10 +149,18 @@ fn eq_6_18_terms_of_tab_6_12() {
     let get =
         |name: &str, c: &str| num(&rows.iter().find(|r| r[0] == name).unwrap()[col(&h, c)]) * 1e-5;
     let (t, w) = propulsion(RT_BARE).calibrate(0.23, 0.81, 0.91);
-    for (rt, column) in [
+    // docs/devices.md's two pmm rows (× 1e5, as the page shows them).
+    let shown = [
+        ["57.08", "334.30", "293.43", "-156.25", "-134.96"],
+        ["126.00", "457.55", "297.00", "-213.48", "-136.09"],
+    ];
+    for ((rt, column), shown) in [
         (RT_BARE, "without_tunnel_propeller"),
         (RT_TUNNEL, "with_tunnel_propeller"),
-    ] {
+    ]
+    .into_iter()
+    .zip(shown)
+    {
         let demand = propulsion(rt).demand(t, w);
         let pts: Vec<OperatingPoint> = curves()
             .iter()
@@ -166,7 +174,8 @@ fn eq_6_18_terms_of_tab_6_12() {
             ("Ndelta", a.nd),
             ("Ndeltadeltadelta", a.nddd),
         ];
-        for (name, mine) in pairs {
+        for ((name, mine), shown) in pairs.into_iter().zip(shown) {
+            assert_eq!(format!("{:.2}", mine * 1e5), shown, "{column} {name}");
             let theirs = get(name, column);
             let rel = (mine - theirs) / theirs;
             println!(
@@ -207,6 +216,16 @@ fn azimuth_speed_corrector_of_tab_4_5() {
     }
     println!("largest |difference| {worst:.4}");
     assert!(worst <= 0.0065, "{worst}");
+    // docs/devices.md: the largest difference, at j = 0.6 and 6 rpm (0.2559 against
+    // 2.5 f = 0.25), and Eq. 4.3's static part at δ = 30°, j = 0.6 (0.378 in the table).
+    assert_eq!(format!("{worst:.4}"), "0.0059");
+    let j06 = rows.iter().find(|r| num(&r[0]) == 0.6).unwrap();
+    let corr = num(&j06[col(&h, "f6rpm")]) - num(&j06[col(&h, "f0_rps")]);
+    assert_eq!(format!("{corr:.4}"), "0.2559");
+    assert_eq!(
+        format!("{:.3}", kfy_regression(30f64.to_radians(), 0.6, 0.0)),
+        "0.422"
+    );
 }
 
 #[test]
@@ -218,8 +237,11 @@ fn glauert_induced_velocity_of_tab_4_6() {
         (0.6, 1.370, 5.292, 7.435, 0.84),
         (1.0, 1.595, 8.820, 7.011, 0.79),
     ];
-    for (j, kfx, vinf, vix, ji) in rows {
+    // docs/devices.md's j_i, as it shows them.
+    let shown = ["0.680", "0.736", "0.843", "0.795"];
+    for ((j, kfx, vinf, vix, ji), shown) in rows.into_iter().zip(shown) {
         let mine = induced_advance(kfx, j);
+        assert_eq!(format!("{mine:.3}"), shown);
         let nd = 8.82;
         println!(
             "j {j}: j_i {mine:.4} ({ji}), v_ix {:.3} ({vix}), v∞ {:.3} ({vinf}), Eq. 4.8 {:.3}",

@@ -86,7 +86,7 @@ fn an_openfoam_restart_folder_is_read_with_the_overlap_named() {
     assert_has(
         restart[0],
         &[
-            "its last 10 sample(s)",
+            "its last 10 sample(s), from t = 156.1 s to 164.3 s",
             "superseded by",
             "156.127/force.dat",
         ],

@@ -162,6 +162,7 @@ fn bands_are_calibrated_against_independent_campaigns() {
             }
         }
     }
+    let mut shown = Vec::new();
     for (i, key) in keys.iter().enumerate() {
         let mean = found.iter().map(|f| f[i]).sum::<f64>() / k as f64;
         let sd = (found.iter().map(|f| (f[i] - mean).powi(2)).sum::<f64>() / (k - 1) as f64).sqrt();
@@ -172,7 +173,17 @@ fn bands_are_calibrated_against_independent_campaigns() {
         );
         assert!((0.7..=1.4).contains(&ratio), "{key}: ratio {ratio}");
         assert!(inside[i] >= 17, "{key}: {}/{k}", inside[i]);
+        shown.push(format!("{key} {ratio:.3}, {}/{k}", inside[i]));
     }
+    // docs/uncertainty.md's figures, as it shows them (the seeds are fixed).
+    assert_eq!(
+        shown,
+        [
+            "advance_m 0.994, 20/20",
+            "transfer_m 0.974, 19/20",
+            "turning_diameter_m 0.832, 19/20"
+        ]
+    );
 }
 
 /// The same seed gives the same bytes whatever the thread count; another seed differs.
