@@ -256,6 +256,13 @@ fn every_figure_a_page_quotes_is_backed_by_a_command_a_test_or_the_thesis() {
             };
             tests.push_str(&text);
         }
+        if page.undated > 0 {
+            unbacked.push(format!(
+                "docs/{}: a table marked `dated study` follows a paragraph that does not \
+                 name its script, date, commit and cores",
+                page.name
+            ));
+        }
         // speed.md's figures are timings (see docs_figures/); its commands still run.
         if page.name != "speed.md" {
             unbacked.extend(docs_figures::unbacked(&page, &outputs, &published, &tests));
@@ -280,6 +287,12 @@ fn figures_are_read_as_a_person_reads_them() {
     .map(|(f, _)| f)
     .collect();
     assert_eq!(f, ["594.9", "6.12", "6.86", "0.0400"]);
+    assert!(docs_figures::names_its_run(
+        "`python3 scripts/x.py` (run on 2026-12-23, 2 cores AMD EPYC, commit bea55ac)"
+    ));
+    assert!(!docs_figures::names_its_run(
+        "`python3 scripts/x.py`, 2 cores, commit bea55ac"
+    ));
     let v = docs_figures::numbers("{\"drift_deg\": -6.8612, \"x\": 1.5e-3} 2026-12-24");
     assert!(docs_figures::rounds_to(&v, "6.86"));
     assert!(docs_figures::rounds_to(&v, "0.0015"));

@@ -40,6 +40,9 @@ pub struct Page {
     pub files: Vec<String>,
     /// How many tables are marked `<!-- figures: dated study -->`.
     pub dated: usize,
+    /// How many of those follow a paragraph that does not name the script, the date
+    /// (YYYY-MM-DD), the commit and the machine.
+    pub undated: usize,
 }
 
 impl Page {
@@ -53,16 +56,21 @@ impl Page {
             tests: Vec::new(),
             files: Vec::new(),
             dated: 0,
+            undated: 0,
         };
         let mut fence: Option<bool> = None;
         let mut paragraph = String::new();
         let (mut dated, mut skipped) = (false, 0);
+        let mut previous = String::new();
         for line in text.lines() {
             // A table after `<!-- figures: dated study -->` is a study's output that names
             // its script, date, commit and machine (too long for a test): left out.
             if line.contains("<!-- figures: dated study -->") {
                 dated = true;
                 page.dated += 1;
+                if !names_its_run(&format!("{previous}{paragraph}")) {
+                    page.undated += 1;
+                }
             }
             if dated && line.starts_with('|') {
                 skipped += 1;
@@ -86,7 +94,10 @@ impl Page {
                 }
                 Some(false) => {}
                 None if line.trim().is_empty() => {
-                    page.read_paragraph(&std::mem::take(&mut paragraph));
+                    if !paragraph.is_empty() {
+                        previous = std::mem::take(&mut paragraph);
+                        page.read_paragraph(&previous);
+                    }
                 }
                 None => {
                     paragraph.push_str(line);
@@ -179,6 +190,19 @@ pub fn figures(text: &str) -> Vec<(String, String)> {
         i = j;
     }
     out
+}
+
+/// Whether `text` names a script (`scripts/`), a date (YYYY-MM-DD), a commit and the
+/// machine's cores.
+pub fn names_its_run(text: &str) -> bool {
+    let b = text.as_bytes();
+    let date = b.windows(10).any(|w| {
+        w.iter().enumerate().all(|(i, c)| match i {
+            4 | 7 => *c == b'-',
+            _ => c.is_ascii_digit(),
+        })
+    });
+    date && text.contains("scripts/") && text.contains("commit") && text.contains("cores")
 }
 
 fn significant(word: &str) -> usize {
