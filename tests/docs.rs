@@ -197,7 +197,16 @@ fn every_figure_a_page_quotes_is_backed_by_a_command_a_test_or_the_thesis() {
     );
     let mut unbacked = Vec::new();
     let mut sources = 0;
-    for page in figure_pages() {
+    let pages = figure_pages();
+    // The scripts' tables first: once checked, any page may quote them.
+    let mut published = published;
+    for page in &pages {
+        for (cmd, rows) in &page.scripted {
+            unbacked.extend(scripted_table(&page.name, cmd, rows));
+            published.push_str(&rows.join("\n"));
+        }
+    }
+    for page in pages {
         let (_dir, work) = scratch();
         let mut outputs = String::new();
         // The commands written inline must end with exit 0; a figure command may also end
@@ -256,15 +265,9 @@ fn every_figure_a_page_quotes_is_backed_by_a_command_a_test_or_the_thesis() {
             };
             tests.push_str(&text);
         }
-        if page.undated > 0 {
-            unbacked.push(format!(
-                "docs/{}: a table marked `dated study` follows a paragraph that does not \
-                 name its script, date, commit and cores",
-                page.name
-            ));
-        }
-        // speed.md's figures are timings (see docs_figures/); its commands still run.
-        if page.name != "speed.md" {
+        // speed.md's and robustness.md's figures are timings and fuzzing counts (see
+        // docs_figures/); their commands still run.
+        if !["speed.md", "robustness.md"].contains(&page.name.as_str()) {
             unbacked.extend(docs_figures::unbacked(&page, &outputs, &published, &tests));
         }
     }
@@ -287,14 +290,52 @@ fn figures_are_read_as_a_person_reads_them() {
     .map(|(f, _)| f)
     .collect();
     assert_eq!(f, ["594.9", "6.12", "6.86", "0.0400"]);
-    assert!(docs_figures::names_its_run(
-        "`python3 scripts/x.py` (run on 2026-12-23, 2 cores AMD EPYC, commit bea55ac)"
-    ));
-    assert!(!docs_figures::names_its_run(
-        "`python3 scripts/x.py`, 2 cores, commit bea55ac"
-    ));
     let v = docs_figures::numbers("{\"drift_deg\": -6.8612, \"x\": 1.5e-3} 2026-12-24");
     assert!(docs_figures::rounds_to(&v, "6.86"));
     assert!(docs_figures::rounds_to(&v, "0.0015"));
     assert!(!docs_figures::rounds_to(&v, "6.87"));
+    let v = docs_figures::numbers("254 failed, 254.7 m, 1039.4 m");
+    assert!(docs_figures::rounds_to(&v, "254"));
+    assert!(!docs_figures::rounds_to(&v, "255"));
+    assert!(docs_figures::rounds_to(&v, "1039"));
+    assert!(docs_figures::has_token("Tab. 6.12, 255 s", "255"));
+    assert!(!docs_figures::has_token("12550 and 2.255", "255"));
+    assert!(docs_figures::quotes("0,1.024,4.613,18.614", "18.6"));
+    assert!(docs_figures::quotes("drift 5.410 deg", "5.41"));
+    assert!(!docs_figures::quotes("118.614 and 2555", "18.6"));
+    assert!(!docs_figures::quotes("2555", "255"));
+}
+
+/// Runs a page's `<!-- table from: … -->` command from the crate root (`PMM` is the
+/// binary under test) and compares its output with the table the page shows.
+fn scripted_table(page: &str, cmd: &[String], rows: &[String]) -> Vec<String> {
+    let bin = trycmd::cargo::cargo_bin("pmm");
+    let args: Vec<std::ffi::OsString> = cmd[1..]
+        .iter()
+        .map(|a| {
+            if a == "PMM" {
+                bin.clone().into_os_string()
+            } else {
+                a.into()
+            }
+        })
+        .collect();
+    let o = std::process::Command::new(&cmd[0])
+        .args(&args)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let printed = String::from_utf8_lossy(&o.stdout);
+    let printed: Vec<&str> = printed.lines().filter(|l| l.starts_with('|')).collect();
+    if !o.status.success() || printed != rows {
+        vec![format!(
+            "docs/{page}: the table from `{}` is stale (exit {:?}); it prints:\n{}\n{}",
+            cmd.join(" "),
+            o.status.code(),
+            printed.join("\n"),
+            String::from_utf8_lossy(&o.stderr)
+        )]
+    } else {
+        Vec::new()
+    }
 }

@@ -1,11 +1,12 @@
 //! The figures a page quotes in its prose (issue 40: "every figure a docs page quotes is
 //! produced by a command that a test runs, and the page shows that command's output").
 //!
-//! A figure is a decimal number of three or more significant digits outside code (`6.51°`,
-//! `37.4 s`, `1029.3 m`). Each one must be backed by one of:
+//! A figure is a number of three or more significant digits outside code (`6.51°`,
+//! `37.4 s`, `1029.3 m`, `254 samples`; not a date, a year or a hash). Each one must be backed by one of:
 //!
 //! 1. the page's `console` blocks, which trycmd checks against what the command prints
-//!    (the figure rounded to its decimals, as it stands, in thousands or in percent);
+//!    (the figure rounded to its decimals, as it stands, in thousands, in percent or
+//!    × 1e5);
 //! 2. the commands the page names in `<!-- figures: pmm … -->` comments: the test runs
 //!    them, and the figure must be one of the numbers they print or write (`metrics.json`,
 //!    a CSV), rounded to the figure's decimals;
@@ -16,11 +17,13 @@
 //! 5. the thesis, its ERRATA or a reference table of `../shared/reference`: a quoted
 //!    published value, which cannot go stale.
 //!
-//! docs/speed.md is left out: its figures are timings, each with the command, the date and
-//! the machine that gave it, and no second run prints the same digits. So is a table
-//! marked `<!-- figures: dated study -->`: the output of a study too long for a test
-//! (docs/mmg.md's blind prediction, 500 draws per maneuver and model), whose text names
-//! the script, the date, the commit and the machine.
+//! docs/speed.md and docs/robustness.md are left out: their figures are timings and
+//! fuzzing counts, each with the command, the date and the machine that gave it, and no
+//! second run prints the same digits.
+//!
+//! A table after `<!-- table from: python3 scripts/x.py PMM -->` is a script's output
+//! (PMM: the `pmm` binary under test): the test runs the script and the table must be
+//! its output, line for line.
 
 use std::path::{Path, PathBuf};
 
@@ -38,11 +41,9 @@ pub struct Page {
     /// The files named in inline code (`fixtures/kvlcc2/mmg.coefficients.json`), as
     /// written.
     pub files: Vec<String>,
-    /// How many tables are marked `<!-- figures: dated study -->`.
-    pub dated: usize,
-    /// How many of those follow a paragraph that does not name the script, the date
-    /// (YYYY-MM-DD), the commit and the machine.
-    pub undated: usize,
+    /// The tables after `<!-- table from: … -->`: the command's words and the table's
+    /// lines.
+    pub scripted: Vec<(Vec<String>, Vec<String>)>,
 }
 
 impl Page {
@@ -55,29 +56,29 @@ impl Page {
             sources: Vec::new(),
             tests: Vec::new(),
             files: Vec::new(),
-            dated: 0,
-            undated: 0,
+            scripted: Vec::new(),
         };
         let mut fence: Option<bool> = None;
         let mut paragraph = String::new();
-        let (mut dated, mut skipped) = (false, 0);
-        let mut previous = String::new();
+        let mut table: Option<(Vec<String>, Vec<String>)> = None;
         for line in text.lines() {
-            // A table after `<!-- figures: dated study -->` is a study's output that names
-            // its script, date, commit and machine (too long for a test): left out.
-            if line.contains("<!-- figures: dated study -->") {
-                dated = true;
-                page.dated += 1;
-                if !names_its_run(&format!("{previous}{paragraph}")) {
-                    page.undated += 1;
-                }
-            }
-            if dated && line.starts_with('|') {
-                skipped += 1;
+            if let Some(cmd) = line
+                .trim()
+                .strip_prefix("<!-- table from: ")
+                .and_then(|c| c.strip_suffix("-->"))
+            {
+                table = Some((
+                    cmd.split_whitespace().map(String::from).collect(),
+                    Vec::new(),
+                ));
                 continue;
             }
-            if skipped > 0 {
-                (dated, skipped) = (false, 0);
+            if let Some((_, rows)) = table.as_mut().filter(|_| line.starts_with('|')) {
+                rows.push(line.to_string());
+                continue;
+            }
+            if let Some(done) = table.take_if(|(_, rows)| !rows.is_empty()) {
+                page.scripted.push(done);
             }
             if line.starts_with("```") {
                 page.read_paragraph(&std::mem::take(&mut paragraph));
@@ -94,10 +95,7 @@ impl Page {
                 }
                 Some(false) => {}
                 None if line.trim().is_empty() => {
-                    if !paragraph.is_empty() {
-                        previous = std::mem::take(&mut paragraph);
-                        page.read_paragraph(&previous);
-                    }
+                    page.read_paragraph(&std::mem::take(&mut paragraph));
                 }
                 None => {
                     paragraph.push_str(line);
@@ -106,6 +104,8 @@ impl Page {
             }
         }
         page.read_paragraph(&paragraph);
+        page.scripted
+            .extend(table.filter(|(_, rows)| !rows.is_empty()));
         page
     }
 
@@ -124,9 +124,9 @@ impl Page {
         }
         for (i, part) in rest.split('`').enumerate() {
             if i % 2 == 1 {
-                if !part.contains(char::is_whitespace) && part.contains('/') {
+                for word in part.split_whitespace().filter(|w| w.contains('/')) {
                     self.files
-                        .push(part.trim_end_matches(['.', ',']).to_string());
+                        .push(word.trim_end_matches(['.', ',']).to_string());
                 }
                 let words: Vec<&str> = part.split_whitespace().collect();
                 let at = words.iter().position(|w| *w == "--test");
@@ -158,8 +158,8 @@ impl Page {
     }
 }
 
-/// Decimal numbers of three or more significant digits in `text`, unsigned, with their
-/// context.
+/// Numbers of three or more significant digits in `text` (`1,000,000` read as one),
+/// unsigned, with their context; dates, years, hashes and standards' numbers left out.
 pub fn figures(text: &str) -> Vec<(String, String)> {
     let chars: Vec<char> = text.chars().collect();
     let mut out = Vec::new();
@@ -172,15 +172,42 @@ pub fn figures(text: &str) -> Vec<(String, String)> {
             continue;
         }
         let mut j = i;
-        while j < chars.len() && (chars[j].is_ascii_digit() || chars[j] == '.') {
-            j += 1;
+        loop {
+            let at = chars.get(j).copied();
+            let group = at == Some(',')
+                && chars.len() >= j + 4
+                && chars[j + 1..j + 4].iter().all(char::is_ascii_digit)
+                && !chars.get(j + 4).is_some_and(char::is_ascii_digit);
+            if at.is_some_and(|c| c.is_ascii_digit() || c == '.') || group {
+                j += 1;
+            } else {
+                break;
+            }
         }
-        let mut word: String = chars[i..j].iter().collect();
+        let mut word: String = chars[i..j].iter().filter(|c| **c != ',').collect();
         while word.ends_with('.') {
             word.pop();
+            j -= 1;
         }
-        let followed = chars.get(i + word.chars().count()).copied();
-        let plain = word.matches('.').count() == 1 && !followed.is_some_and(char::is_alphanumeric);
+        let followed = chars.get(j).copied();
+        let after = chars.get(j + 1).copied();
+        let before = (i >= 2).then(|| (chars[i - 2], chars[i - 1]));
+        // Parts of a date or a standard's number (2026-12-23, 7.5-02-06-02), words (2nd,
+        // a hash), commit hashes with a leading zero and years are not figures.
+        let joined = (followed == Some('-') && after.is_some_and(|c| c.is_ascii_digit()))
+            || before.is_some_and(|(d, h)| h == '-' && d.is_ascii_digit());
+        let integer = !word.contains('.');
+        // `(672 lines)`: docs/architecture.md's size bounds, which the architecture test
+        // reads and enforces.
+        let bound = chars[j..].iter().take(7).collect::<String>() == " lines)";
+        let year = integer && word.len() == 4 && ("1900".."2100").contains(&word.as_str());
+        let hash = integer && word.len() > 1 && word.starts_with('0');
+        let plain = word.matches('.').count() <= 1
+            && !followed.is_some_and(char::is_alphanumeric)
+            && !joined
+            && !year
+            && !hash
+            && !bound;
         if plain && significant(&word) >= 3 {
             let a = i.saturating_sub(40);
             let b = (j + 15).min(chars.len());
@@ -190,19 +217,6 @@ pub fn figures(text: &str) -> Vec<(String, String)> {
         i = j;
     }
     out
-}
-
-/// Whether `text` names a script (`scripts/`), a date (YYYY-MM-DD), a commit and the
-/// machine's cores.
-pub fn names_its_run(text: &str) -> bool {
-    let b = text.as_bytes();
-    let date = b.windows(10).any(|w| {
-        w.iter().enumerate().all(|(i, c)| match i {
-            4 | 7 => *c == b'-',
-            _ => c.is_ascii_digit(),
-        })
-    });
-    date && text.contains("scripts/") && text.contains("commit") && text.contains("cores")
 }
 
 fn significant(word: &str) -> usize {
@@ -223,14 +237,20 @@ pub fn numbers(text: &str) -> Vec<f64> {
         .collect()
 }
 
-/// Whether one of `values` shows as `figure` when rounded to its decimals, as it stands,
-/// in thousands (a force in N quoted in kN) or as a percentage.
+/// Whether one of `values` shows as `figure` when rounded to its decimals (a whole-number
+/// figure under 1000 only as a whole number), as it stands,
+/// in thousands (a force in N quoted in kN), as a percentage or × 1e5 (a derivative in
+/// the thesis's units).
 pub fn rounds_to(values: &[f64], figure: &str) -> bool {
     let decimals = figure.split('.').nth(1).map_or(0, str::len);
     values.iter().any(|x| {
-        [1.0, 1e-3, 1e2]
-            .iter()
-            .any(|scale| format!("{:.decimals$}", x * scale) == figure)
+        [1.0, 1e-3, 1e2, 1e5].iter().any(|scale| {
+            let v = x * scale;
+            // A whole number (a count, 254 samples) must be one in the output; only a large
+            // measure (1039 m) is quoted rounded to a whole number.
+            let whole = decimals > 0 || *scale != 1.0 || v.fract() == 0.0 || v.abs() >= 1000.0;
+            whole && format!("{v:.decimals$}") == figure
+        })
     })
 }
 
@@ -325,14 +345,34 @@ pub fn test_source(root: &Path, bin: &str, filter: Option<&str>) -> Option<Strin
     Some(text)
 }
 
+/// Whether `text` holds `figure` as a number of its own (not inside a longer one).
+pub fn has_token(text: &str, figure: &str) -> bool {
+    let edge = |c: Option<char>| !c.is_some_and(|c| c.is_ascii_digit() || c == '.');
+    text.match_indices(figure).any(|(at, _)| {
+        edge(text[..at].chars().next_back()) && edge(text[at + figure.len()..].chars().next())
+    })
+}
+
+/// Whether `text` holds a number that `figure` quotes to fewer digits (`18.6` of
+/// `18.614`, `5.41` of `5.410`), or `figure` itself.
+pub fn quotes(text: &str, figure: &str) -> bool {
+    let edge = |c: Option<char>| !c.is_some_and(|c| c.is_ascii_digit() || c == '.');
+    text.match_indices(figure).any(|(at, _)| {
+        let rest = &text[at + figure.len()..];
+        let more: String = rest.chars().take_while(char::is_ascii_digit).collect();
+        let tail = rest[more.len()..].chars().next();
+        edge(text[..at].chars().next_back())
+            && edge(tail)
+            && (more.is_empty() || figure.contains('.'))
+    })
+}
+
 /// The figures of `page` that nothing backs.
 pub fn unbacked(page: &Page, outputs: &str, published: &str, tests: &str) -> Vec<String> {
     let values = numbers(&format!("{outputs}\n{}", page.console));
     page.figures()
         .into_iter()
-        .filter(|(f, _)| {
-            !(rounds_to(&values, f) || tests.contains(f.as_str()) || published.contains(f.as_str()))
-        })
+        .filter(|(f, _)| !(rounds_to(&values, f) || has_token(tests, f) || quotes(published, f)))
         .map(|(f, ctx)| format!("docs/{}: {f} in “…{ctx}…”", page.name))
         .collect()
 }

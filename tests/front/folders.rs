@@ -442,6 +442,17 @@ fn sigkill_and_sigint_leave_run_whole() {
 
 #[test]
 fn an_interrupt_says_nothing_was_written_and_exits_130() {
+    interrupted_with(libc::SIGINT, 130);
+}
+
+#[test]
+fn a_sigterm_says_nothing_was_written_and_exits_143() {
+    interrupted_with(libc::SIGTERM, 143);
+}
+
+/// Sends `signal` to an uncertainty study while it computes: `status`, the message, no
+/// folder and no staging left.
+fn interrupted_with(signal: libc::c_int, status: i32) {
     // The uncertainty study of 4000 samples takes seconds: an interrupt at 0.5 s
     // lands while it computes.
     let t = tempfile::tempdir().unwrap();
@@ -465,10 +476,10 @@ fn an_interrupt_says_nothing_was_written_and_exits_130() {
     std::thread::sleep(Duration::from_millis(500));
     // SAFETY: the child's pid.
     unsafe {
-        libc::kill(child.id() as libc::pid_t, libc::SIGINT);
+        libc::kill(child.id() as libc::pid_t, signal);
     }
     let o = child.wait_with_output().unwrap();
-    assert_eq!(o.status.code(), Some(130), "{}", text(&o.stderr));
+    assert_eq!(o.status.code(), Some(status), "{}", text(&o.stderr));
     assert!(text(&o.stderr).contains(&format!(
         "interrupted: nothing written to {}",
         out.display()

@@ -232,6 +232,9 @@ fn the_published_35_degree_turn_is_reproduced_by_an_independent_integration() {
     let u0 = json["reference_speed"].as_f64().unwrap();
     let l = json["ship"]["lpp"].as_f64().unwrap();
     let model = ShipModel::from_files(&[published()]).unwrap();
+    // docs/mmg.md quotes the paper's rate and the turns, as it shows them.
+    assert_eq!(format!("{n:.4}"), "1.7502");
+    let mut shown = Vec::new();
     for side in [1.0f64, -1.0] {
         // pmm: δ > 0 to port. The paper's δ (to starboard) is −δ.
         let target = -side * 35f64.to_radians();
@@ -299,6 +302,7 @@ fn the_published_35_degree_turn_is_reproduced_by_an_independent_integration() {
         let (a, td) = (advance.unwrap(), tactical.unwrap());
         let pa = ours.advance_m.unwrap();
         let ptd = ours.tactical_diameter_m.unwrap();
+        shown.push(format!("AD {:.2} L, TD {:.2} L", pa / l, ptd / l));
         assert!(
             (pa - a).abs() < 0.005 * a,
             "side {side}: advance {pa} vs {a}"
@@ -313,6 +317,8 @@ fn the_published_35_degree_turn_is_reproduced_by_an_independent_integration() {
             "{a} {td}"
         );
     }
+    // δ > 0 (to port) first.
+    assert_eq!(shown, ["AD 3.08 L, TD 3.11 L", "AD 3.09 L, TD 3.10 L"]);
 }
 
 #[test]
