@@ -99,6 +99,12 @@ enum Command {
     ///
     /// Example: pmm synth truth.coefficients.json --plan plan.csv --out campaign/ --noise 0.01
     Synth(crate::cli::synth::Args),
+    /// Plan a campaign before it runs: the runs that cover the maneuvers a prior model
+    /// reaches, their motions for CFD and the carriage, and each derivative's predicted
+    /// standard error.
+    ///
+    /// Example: pmm plan fixtures/plan/osv-tunnel.plan.json --out plan/
+    Plan(crate::cli::plan::Args),
 }
 
 /// Parses the command line and runs the command.
@@ -117,6 +123,7 @@ pub fn main() -> ExitCode {
         Command::Scale(a) => crate::cli::scale::run(a),
         Command::Thruster(t) => crate::cli::thruster::run(t),
         Command::Synth(a) => crate::cli::synth::run(a),
+        Command::Plan(a) => crate::cli::plan::run(a),
         Command::Uncertainty(a) => crate::cli::uncertainty::run(a),
         Command::Verify(a) => crate::cli::verify::run(a),
     }

@@ -9,6 +9,7 @@ pub mod folder;
 pub mod free;
 pub mod identify;
 pub mod inspect;
+pub mod plan;
 pub mod plot;
 pub mod reduce;
 pub mod replace;
@@ -105,6 +106,8 @@ pub enum CliError {
     Calibration(Box<pmm::coefficients::CalibrationError>),
     #[error(transparent)]
     Folder(Box<pmm::front::folder::FolderError>),
+    #[error(transparent)]
+    Plan(Box<pmm::studies::plan::PlanError>),
 }
 
 /// `From` each library error (boxed: the errors carry file, row and value, and a
@@ -136,6 +139,7 @@ boxed_from!(
     Setup: pmm::simulate::setup::SetupError,
     Calibration: pmm::coefficients::CalibrationError,
     Folder: pmm::front::folder::FolderError,
+    Plan: pmm::studies::plan::PlanError,
 );
 
 impl From<pmm::coefficients::WriteError> for CliError {

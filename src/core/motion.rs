@@ -74,6 +74,9 @@ pub fn same_speed(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
+/// Harmonics of θ: `(k, a_k, b_k)` of Σ a_k sin kθ + b_k cos kθ.
+pub type Harmonics = Vec<(usize, f64, f64)>;
+
 /// One prescribed motion.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Motion {
@@ -191,6 +194,26 @@ impl Motion {
                 }
                 (0.0, y)
             }
+        }
+    }
+
+    /// The ship origin's path in the solver frame as harmonics of θ: `(k, a_k, b_k)` with
+    /// x_s = Σ a_k sin kθ + b_k cos kθ for `x`, y_s likewise for `y` (what
+    /// [`Motion::origin_in_solver`] sums): one term for surge and sway, the spectral
+    /// series of the yaw path otherwise.
+    pub fn path_harmonics(&self) -> (Harmonics, Harmonics) {
+        let one = |amp: f64| vec![(1, amp / self.omega, 0.0)];
+        match self.kind {
+            TestKind::Surge => (one(self.u_amp), Vec::new()),
+            TestKind::Sway => (Vec::new(), one(self.v_amp)),
+            TestKind::Yaw | TestKind::SwayYaw => (
+                Vec::new(),
+                self.path
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &(p, q))| (k + 1, p, q))
+                    .collect(),
+            ),
         }
     }
 

@@ -1,0 +1,65 @@
+//! `pmm plan`: a campaign designed before it runs (`pmm::studies::plan`).
+
+use crate::cli::{exit_status, CliError, Exit};
+use pmm::coefficients::CoefficientFile;
+use pmm::studies::plan::{make_plan, write::write, PlanSpec};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+/// The flags of `pmm plan`.
+pub struct Args {
+    /// The plan file (JSON: ship, prior, maneuvers, facility, noise; docs/plan.md).
+    pub plan: PathBuf,
+    /// Output folder: campaign.json, runs.csv, motions/, plan.json, plan.md.
+    #[arg(long, value_parser = crate::cli::out_folder)]
+    pub out: PathBuf,
+    /// Replace --out even when it holds files pmm did not write (they are deleted).
+    #[arg(long)]
+    pub force: bool,
+    /// Virtual campaigns of the Monte Carlo that predicts each derivative's se (0: none).
+    #[arg(long, default_value_t = 20)]
+    pub campaigns: usize,
+    /// Seed of the first virtual campaign.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Threads of the Monte Carlo (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+/// Runs `pmm plan`.
+pub fn run(a: Args) -> ExitCode {
+    let out = a.out.clone();
+    exit_status(crate::cli::folder::with_dir(&out, a.force, |dir| {
+        plan_cmd(&a, dir).map(|valid| if valid { Exit::Ok } else { Exit::Invalid })
+    }))
+}
+
+/// Designs and writes the plan; false when a maneuver of the prior diverged (its
+/// envelope is then only what the run reached).
+fn plan_cmd(a: &Args, dir: &std::path::Path) -> Result<bool, CliError> {
+    let spec = PlanSpec::read(&a.plan)?;
+    let prior = CoefficientFile::read(&spec.prior)?;
+    let plan = make_plan(&spec, &prior, a.campaigns, a.seed, a.threads)?;
+    for r in &plan.reach {
+        for m in &r.messages {
+            eprintln!("{}: {m}", r.maneuver);
+        }
+    }
+    println!("{}", plan.cost_line());
+    for w in &plan.warnings {
+        eprintln!("warning: {w}");
+    }
+    let written = write(&plan, dir)?;
+    let is_motion = |p: &&PathBuf| p.components().any(|c| c.as_os_str() == "motions");
+    for p in written.iter().filter(|p| !is_motion(p)) {
+        println!("wrote {}", crate::cli::folder::shown(p).display());
+    }
+    println!(
+        "wrote {} motion files under {}",
+        written.iter().filter(is_motion).count(),
+        crate::cli::folder::shown(&dir.join("motions")).display()
+    );
+    Ok(plan.reach.iter().all(|r| r.valid))
+}

@@ -1,0 +1,129 @@
+//! What each maneuver asks of the campaign: the prior simulated through it, and the
+//! range of Δu′, v′, r′, β and δ its states reach (prime system of the prior's U0, as
+//! the validity envelope of spec §3 is).
+
+use super::error::PlanError;
+use super::spec::{ManeuverSpec, PlanSpec};
+use crate::coefficients::CoefficientFile;
+use crate::simulate::setup::{ManeuverKind, Setup, Side};
+use crate::simulate::{simulate, ShipModel};
+use serde::Serialize;
+
+/// The motion one maneuver reaches.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Reach {
+    /// The maneuver's name.
+    pub maneuver: String,
+    /// Δu′ = (u − U0)/U0, lowest and highest.
+    pub du: [f64; 2],
+    /// Largest |v′| = |v|/U0.
+    pub v: f64,
+    /// Largest |r′| = |r|L/U0.
+    pub r: f64,
+    /// v′ at the state of largest |r′| (the sway that comes with the yaw in this turn).
+    pub v_at_r: f64,
+    /// Largest |β| \[deg\].
+    pub beta_deg: f64,
+    /// Largest |δ| \[deg\].
+    pub delta_deg: f64,
+    /// Whether the prior's run stayed valid (did not diverge).
+    pub valid: bool,
+    /// What the simulator said of the run.
+    pub messages: Vec<String>,
+    /// The v′–r′ path, every tenth state (for the envelope figure).
+    pub path: Vec<[f64; 2]>,
+}
+
+/// The simulator set-up of a planned maneuver.
+pub fn setup(m: &ManeuverSpec) -> Result<Setup, PlanError> {
+    let bad = |message: String| PlanError::Maneuver {
+        maneuver: m.name.clone(),
+        message,
+    };
+    let maneuver = match m.maneuver.as_str() {
+        "turning" => ManeuverKind::Turning,
+        "zigzag" => ManeuverKind::ZigZag,
+        other => {
+            return Err(bad(format!(
+                "`maneuver` is `{other}`; a plan predicts `turning` or `zigzag`"
+            )))
+        }
+    };
+    let side = match m.side.as_str() {
+        "starboard" => Side::Starboard,
+        "port" => Side::Port,
+        other => {
+            return Err(bad(format!(
+                "`side` is `{other}`; write `starboard` or `port`"
+            )))
+        }
+    };
+    if !(m.rudder.is_finite() && (1.0..=90.0).contains(&m.rudder)) {
+        return Err(bad(format!(
+            "`rudder` is {}; give the angle in degrees, 1 to 90",
+            m.rudder
+        )));
+    }
+    Ok(Setup {
+        maneuver,
+        rudder: m.rudder,
+        heading: m.heading,
+        side,
+        duration: m.duration,
+        no_trim: m.no_trim,
+        ..Setup::default()
+    })
+}
+
+/// Simulates the prior through one maneuver and measures what it reaches.
+///
+/// # Errors
+/// [`PlanError::Maneuver`] when a file cannot be read or the prior cannot be simulated.
+pub fn reach(
+    spec: &PlanSpec,
+    prior: &CoefficientFile,
+    m: &ManeuverSpec,
+) -> Result<Reach, PlanError> {
+    let bad = |message: String| PlanError::Maneuver {
+        maneuver: m.name.clone(),
+        message,
+    };
+    let set = setup(m)?;
+    let mut files = vec![prior.clone()];
+    for w in &m.with {
+        files.push(CoefficientFile::read(w).map_err(|e| bad(e.to_string()))?);
+    }
+    let files = set.apply(files).map_err(|e| bad(e.to_string()))?;
+    let (maneuver, opts) = set.plan(&files).map_err(|e| bad(e.to_string()))?;
+    let model = ShipModel::from_files(&files).map_err(|e| bad(e.to_string()))?;
+    let run = simulate(&model, &maneuver, &opts).map_err(|e| bad(e.to_string()))?;
+    let u0 = prior.reference_speed;
+    let l = spec.lpp();
+    let mut r = Reach {
+        maneuver: m.name.clone(),
+        du: [0.0, 0.0],
+        v: 0.0,
+        r: 0.0,
+        v_at_r: 0.0,
+        beta_deg: 0.0,
+        delta_deg: 0.0,
+        valid: run.validity.is_valid(),
+        messages: run.validity.messages(),
+        path: Vec::new(),
+    };
+    for (k, s) in run.states.iter().enumerate() {
+        let (du, v, rp) = ((s.u - u0) / u0, s.v / u0, s.r * l / u0);
+        r.du = [r.du[0].min(du), r.du[1].max(du)];
+        r.v = r.v.max(v.abs());
+        if rp.abs() > r.r {
+            r.r = rp.abs();
+            r.v_at_r = v * rp.signum();
+        }
+        r.beta_deg = r.beta_deg.max(s.drift().to_degrees().abs());
+        r.delta_deg = r.delta_deg.max(s.delta.to_degrees().abs());
+        if k % 10 == 0 {
+            r.path.push([v, rp]);
+        }
+    }
+    Ok(r)
+}

@@ -1,0 +1,294 @@
+//! The plan file (`pmm plan PLAN.json`): the ship, the prior model, the maneuvers to
+//! predict, the facility and the expected noise. Every key is known; every number is
+//! finite and in range where it is read.
+
+use super::error::PlanError;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// A maneuver to predict, as `pmm simulate` takes it.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ManeuverSpec {
+    /// A name for the tables (`turn-30-starboard`).
+    pub name: String,
+    /// `turning` or `zigzag`.
+    #[serde(default = "turning")]
+    pub maneuver: String,
+    /// Rudder angle \[deg\].
+    pub rudder: f64,
+    /// `starboard` or `port`.
+    #[serde(default = "starboard")]
+    pub side: String,
+    /// Zig-zag heading check angle \[deg\] (default: the rudder angle).
+    #[serde(default)]
+    pub heading: Option<f64>,
+    /// Simulated time \[s\].
+    #[serde(default = "duration")]
+    pub duration: f64,
+    /// Start from a straight run at U0 instead of the trimmed approach.
+    #[serde(default)]
+    pub no_trim: bool,
+    /// Further coefficient files added to the prior (thrusters), relative to the plan.
+    #[serde(default)]
+    pub with: Vec<PathBuf>,
+}
+
+fn turning() -> String {
+    "turning".into()
+}
+fn starboard() -> String {
+    "starboard".into()
+}
+fn duration() -> f64 {
+    900.0
+}
+
+/// The planar motion mechanism of a towing tank, and the tank.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tank {
+    /// Tank length \[m\].
+    pub length_m: f64,
+    /// Tank width \[m\].
+    pub width_m: f64,
+    /// Water depth \[m\].
+    pub depth_m: f64,
+    /// Largest carriage speed \[m/s\].
+    pub carriage_speed_max_ms: f64,
+    /// Largest lateral (sway) amplitude of the PMM \[m\].
+    pub sway_amplitude_max_m: f64,
+    /// Largest yaw amplitude of the PMM \[deg\].
+    pub yaw_amplitude_max_deg: f64,
+    /// Largest surge amplitude of the PMM \[m\] (0: no surge oscillator).
+    #[serde(default)]
+    pub surge_amplitude_max_m: f64,
+    /// Largest PMM frequency \[Hz\].
+    pub frequency_max_hz: f64,
+    /// Length the carriage needs to reach its speed \[m\].
+    pub acceleration_length_m: f64,
+    /// Length the carriage needs to stop \[m\].
+    pub stopping_length_m: f64,
+}
+
+/// A CFD campaign: the time step rule and the cost.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cfd {
+    /// Time steps per motion period.
+    pub steps_per_period: usize,
+    /// Cost of one simulated second \[core-hours\].
+    pub core_hours_per_simulated_s: f64,
+    /// Budget \[core-hours\] (None: no budget).
+    #[serde(default)]
+    pub budget_core_hours: Option<f64>,
+}
+
+/// Where the runs happen.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "lowercase")]
+pub enum Facility {
+    /// A towing tank with a PMM.
+    Tank(Tank),
+    /// A CFD solver.
+    Cfd(Cfd),
+}
+
+/// The plan file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanSpec {
+    /// Campaign name.
+    pub name: String,
+    /// The ship, as a manifest gives it (spec §2 `ship`).
+    pub ship: serde_json::Map<String, serde_json::Value>,
+    /// The prior coefficient file, relative to the plan.
+    pub prior: PathBuf,
+    /// Configuration label of the runs.
+    #[serde(default = "config")]
+    pub config: String,
+    /// The maneuvers the model must predict.
+    pub maneuvers: Vec<ManeuverSpec>,
+    /// Where the runs happen.
+    pub facility: Facility,
+    /// Expected white noise on X, Y and N, a fraction of each channel's RMS.
+    pub noise_fraction: f64,
+    /// Carriage speeds \[m/s\] (default: from the prior's U0 down to what the maneuvers'
+    /// speed loss needs).
+    #[serde(default)]
+    pub speeds_ms: Vec<f64>,
+    /// Margin on the envelope (0.1: 10 % beyond what the maneuvers reach).
+    #[serde(default = "margin")]
+    pub margin: f64,
+    /// Amplitudes per test and speed (≥ 2 for the multiple-run method).
+    #[serde(default = "amplitudes")]
+    pub amplitudes: usize,
+    /// Target ω′ = ωL/U (raised where a PMM limit asks, inside 0.25–4).
+    #[serde(default = "omega_prime")]
+    pub omega_prime: f64,
+    /// Whole periods: smooth start, transient, analysed.
+    #[serde(default = "periods")]
+    pub periods: [usize; 3],
+}
+
+fn config() -> String {
+    "default".into()
+}
+fn margin() -> f64 {
+    0.1
+}
+fn amplitudes() -> usize {
+    2
+}
+fn omega_prime() -> f64 {
+    2.0
+}
+fn periods() -> [usize; 3] {
+    [1, 1, 1]
+}
+
+/// The ITTC range of ω′ (7.5-02-06-02): outside it memory effects or too few periods.
+pub const OMEGA_PRIME_RANGE: (f64, f64) = (0.25, 4.0);
+
+impl PlanSpec {
+    /// Reads and checks a plan file; paths in it become relative to its folder.
+    ///
+    /// # Errors
+    /// [`PlanError::Read`] for an unreadable file or a key or value the plan does not
+    /// take; [`PlanError::Value`] for a number out of range.
+    pub fn read(path: &Path) -> Result<PlanSpec, PlanError> {
+        let read = |message: String| PlanError::Read {
+            path: path.into(),
+            message,
+        };
+        let text = crate::core::strict::read_text(path)
+            .map_err(|e| read(crate::core::strict::io_text(&e)))?;
+        let mut spec: PlanSpec =
+            crate::core::strict::from_str(&text).map_err(|e| read(e.to_string()))?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        spec.prior = base.join(&spec.prior);
+        for m in &mut spec.maneuvers {
+            m.with = m.with.iter().map(|w| base.join(w)).collect();
+        }
+        spec.check(path)?;
+        Ok(spec)
+    }
+
+    /// The ship's length \[m\] (spec §2: required).
+    pub fn lpp(&self) -> f64 {
+        self.ship
+            .get("lpp")
+            .and_then(|v| v.as_f64())
+            .unwrap_or(f64::NAN)
+    }
+
+    fn check(&self, path: &Path) -> Result<(), PlanError> {
+        let bad = |key: &str, value: String, fix: &str| PlanError::Value {
+            path: path.into(),
+            key: key.into(),
+            value,
+            fix: fix.into(),
+        };
+        let positive = |key: &str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(key, x.to_string(), "give a positive number"))
+            }
+        };
+        positive("ship.lpp", self.lpp())?;
+        for (k, s) in self.speeds_ms.iter().enumerate() {
+            positive(&format!("speeds_ms[{k}]"), *s)?;
+        }
+        if !(0.0..0.5).contains(&self.noise_fraction) {
+            return Err(bad(
+                "noise_fraction",
+                self.noise_fraction.to_string(),
+                "give the noise as a fraction of the force level, 0 to 0.5 (0.01 is 1 %)",
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.margin) {
+            return Err(bad(
+                "margin",
+                self.margin.to_string(),
+                "give 0 to 1 (0.1 is 10 %)",
+            ));
+        }
+        if !(2..=6).contains(&self.amplitudes) {
+            return Err(bad(
+                "amplitudes",
+                self.amplitudes.to_string(),
+                "give 2 to 6 amplitudes per test (the multiple-run method needs 2)",
+            ));
+        }
+        let (lo, hi) = OMEGA_PRIME_RANGE;
+        if !(lo..=hi).contains(&self.omega_prime) {
+            return Err(bad(
+                "omega_prime",
+                self.omega_prime.to_string(),
+                "give ω′ = ωL/U inside the ITTC range 0.25 to 4",
+            ));
+        }
+        if self.periods[2] == 0 {
+            return Err(bad(
+                "periods",
+                "0 analysed".into(),
+                "analyse at least 1 period",
+            ));
+        }
+        if self.maneuvers.is_empty() {
+            return Err(bad("maneuvers", "[]".into(), "name at least one maneuver"));
+        }
+        for (k, m) in self.maneuvers.iter().enumerate() {
+            crate::core::strict::name_problem(&m.name).map_or(Ok(()), |why| {
+                Err(bad(&format!("maneuvers[{k}].name"), m.name.clone(), why))
+            })?;
+            positive(&format!("maneuvers[{k}].duration"), m.duration)?;
+        }
+        match &self.facility {
+            Facility::Tank(t) => {
+                for (key, x) in [
+                    ("length_m", t.length_m),
+                    ("width_m", t.width_m),
+                    ("depth_m", t.depth_m),
+                    ("carriage_speed_max_ms", t.carriage_speed_max_ms),
+                    ("sway_amplitude_max_m", t.sway_amplitude_max_m),
+                    ("yaw_amplitude_max_deg", t.yaw_amplitude_max_deg),
+                    ("frequency_max_hz", t.frequency_max_hz),
+                ] {
+                    positive(&format!("facility.tank.{key}"), x)?;
+                }
+                for (key, x) in [
+                    ("surge_amplitude_max_m", t.surge_amplitude_max_m),
+                    ("acceleration_length_m", t.acceleration_length_m),
+                    ("stopping_length_m", t.stopping_length_m),
+                ] {
+                    if !(x.is_finite() && x >= 0.0) {
+                        return Err(bad(
+                            &format!("facility.tank.{key}"),
+                            x.to_string(),
+                            "give 0 or more",
+                        ));
+                    }
+                }
+            }
+            Facility::Cfd(c) => {
+                if c.steps_per_period < 20 {
+                    return Err(bad(
+                        "facility.cfd.steps_per_period",
+                        c.steps_per_period.to_string(),
+                        "give at least 20 time steps per period",
+                    ));
+                }
+                positive(
+                    "facility.cfd.core_hours_per_simulated_s",
+                    c.core_hours_per_simulated_s,
+                )?;
+                if let Some(b) = c.budget_core_hours {
+                    positive("facility.cfd.budget_core_hours", b)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,202 @@
+//! What `pmm plan` writes: `campaign.json` (the manifest of the planned runs, ready for
+//! `pmm identify` once the records exist), `runs.csv` (the layout `pmm synth --plan`
+//! reads), `motions/{openfoam,starccm,cfx,carriage}/<run>.*`, `plan.json` and `plan.md`.
+
+use super::design::PlannedRun;
+use super::error::PlanError;
+use super::motions::{self, Sampling};
+use super::spec::{Facility, PlanSpec};
+use super::Plan;
+use crate::core::text::num_sig;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+fn put(path: &Path, text: &str) -> Result<(), PlanError> {
+    let err = |e: std::io::Error| PlanError::Write {
+        path: path.into(),
+        message: crate::core::strict::io_text(&e),
+    };
+    crate::core::output::claim(path).map_err(err)?;
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(err)?;
+    }
+    std::fs::write(path, text).map_err(|e| {
+        crate::core::output::failed(path, &e.to_string());
+        err(e)
+    })
+}
+
+/// The manifest of the planned runs (spec §2): CSV records `records/<run>.csv` with the
+/// columns time, X, Y, N in ship axes, phase zero at t = 0, the analysed periods last.
+pub fn campaign(spec: &PlanSpec, u0: f64, runs: &[PlannedRun]) -> serde_json::Value {
+    let runs: Vec<serde_json::Value> = runs
+        .iter()
+        .map(|r| {
+            let mut amp = serde_json::Map::new();
+            for (k, name) in ["u", "v", "r"].iter().enumerate() {
+                if r.amplitude[k] != 0.0 {
+                    amp.insert((*name).into(), json!(r.amplitude[k]));
+                }
+            }
+            json!({
+                "id": r.id,
+                "config": spec.config,
+                "test": r.test.as_str(),
+                "speed": r.speed_ms,
+                "omega": r.omega_rads,
+                "amplitude": amp,
+                "file": format!("records/{}.csv", r.id),
+                "format": "csv",
+                "columns": {"time": "time", "X": "X", "Y": "Y", "N": "N"},
+                "frame": "ship",
+                "periods": r.periods[2],
+            })
+        })
+        .collect();
+    json!({
+        "name": spec.name,
+        "ship": spec.ship,
+        "reference_speed": u0,
+        "runs": runs,
+    })
+}
+
+/// The plan as `pmm synth --plan` reads it.
+pub fn runs_csv(runs: &[PlannedRun]) -> String {
+    let mut out = String::from("id,test,speed_ms,u_amp_ms,v_amp_ms,r_amp_degps,omega_rads\n");
+    for r in runs {
+        let _ = writeln!(
+            out,
+            "{},{},{:?},{:?},{:?},{:?},{:?}",
+            r.id,
+            r.test,
+            r.speed_ms,
+            r.amplitude[0],
+            r.amplitude[1],
+            r.amplitude[2].to_degrees(),
+            r.omega_rads
+        );
+    }
+    out
+}
+
+/// The motion tables' sampling of a run: the facility's steps per period for CFD, 200
+/// otherwise.
+pub fn sampling(spec: &PlanSpec, r: &PlannedRun) -> Sampling {
+    let per_period = match &spec.facility {
+        Facility::Cfd(c) => c.steps_per_period,
+        Facility::Tank(_) => 200,
+    };
+    Sampling {
+        per_period,
+        periods: r.periods.iter().sum(),
+        ramp_periods: r.periods[0],
+    }
+}
+
+/// The plan's summary for people (Markdown).
+pub fn markdown(plan: &Plan) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Plan: {}\n", plan.spec.name);
+    let t = &plan.target;
+    let _ = writeln!(
+        s,
+        "The envelope to cover (prime system of U0 = {} m/s, with a {} % margin): Δu′ {} to {}, |v′| ≤ {}, |r′| = |r|L/U0 ≤ {}.\n",
+        num_sig(plan.u0, 4),
+        num_sig(100.0 * plan.spec.margin, 3),
+        num_sig(t.du[0], 3),
+        num_sig(t.du[1], 3),
+        num_sig(t.v, 3),
+        num_sig(t.r, 3)
+    );
+    s.push_str("| maneuver | Δu′ | v′ | r′ = rL/U0 | β [deg] | δ [deg] | prior's run |\n|---|---:|---:|---:|---:|---:|---|\n");
+    for r in &plan.reach {
+        let _ = writeln!(
+            s,
+            "| {} | {} to {} | {} | {} | {} | {} | {} |",
+            r.maneuver,
+            num_sig(r.du[0], 3),
+            num_sig(r.du[1], 3),
+            num_sig(r.v, 3),
+            num_sig(r.r, 3),
+            num_sig(r.beta_deg, 3),
+            num_sig(r.delta_deg, 3),
+            if r.valid { "valid" } else { "diverged" }
+        );
+    }
+    s.push_str("\n| run | test | U [m/s] | ω′ | û [m/s] | v̂ [m/s] | r̂ [deg/s] | ŷ [m] | ψ̂ [deg] | periods | duration [s] | note |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---|\n");
+    for r in &plan.runs {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {}+{}+{} | {} | {} |",
+            r.id,
+            r.test,
+            num_sig(r.speed_ms, 3),
+            num_sig(r.omega_prime, 3),
+            num_sig(r.amplitude[0], 3),
+            num_sig(r.amplitude[1], 3),
+            num_sig(r.amplitude[2].to_degrees(), 3),
+            num_sig(r.displacement[1], 3),
+            num_sig(r.displacement[2], 3),
+            r.periods[0],
+            r.periods[1],
+            r.periods[2],
+            num_sig(r.duration_s, 4),
+            r.compromises.join("; ")
+        );
+    }
+    let _ = writeln!(s, "\n{}", plan.cost_line());
+    if let Some(q) = &plan.quality {
+        let _ = writeln!(
+            s,
+            "\nPredicted quality ({} virtual campaigns, seeds {} to {}, noise {} % of each channel's RMS):\n",
+            q.campaigns,
+            q.seed,
+            q.seed + q.campaigns.saturating_sub(1) as u64,
+            num_sig(100.0 * plan.spec.noise_fraction, 3)
+        );
+        s.push_str("| derivative | prior | predicted se | spread over the campaigns |\n|---|---:|---:|---:|\n");
+        for d in &q.derivatives {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} |",
+                d.term,
+                num_sig(d.prior, 4),
+                num_sig(d.se, 3),
+                num_sig(d.spread, 3)
+            );
+        }
+    }
+    for w in &plan.warnings {
+        let _ = writeln!(s, "\nwarning: {w}");
+    }
+    s
+}
+
+/// Writes every file of the plan into `dir`; returns the paths written.
+///
+/// # Errors
+/// [`PlanError::Write`] for a file that cannot be written.
+pub fn write(plan: &Plan, dir: &Path) -> Result<Vec<PathBuf>, PlanError> {
+    let mut written = Vec::new();
+    let mut emit = |rel: String, text: String| -> Result<(), PlanError> {
+        let path = dir.join(rel);
+        put(&path, &text)?;
+        written.push(path);
+        Ok(())
+    };
+    let c = campaign(&plan.spec, plan.u0, &plan.runs);
+    emit("campaign.json".into(), format!("{:#}\n", c))?;
+    emit("runs.csv".into(), runs_csv(&plan.runs))?;
+    for r in &plan.runs {
+        let m = r.motion();
+        for (folder, ext, text) in motions::all(&m, &sampling(&plan.spec, r), &r.id) {
+            emit(format!("motions/{folder}/{}.{ext}", r.id), text)?;
+        }
+    }
+    let json = serde_json::to_string_pretty(plan).unwrap_or_default();
+    emit("plan.json".into(), json + "\n")?;
+    emit("plan.md".into(), markdown(plan))?;
+    Ok(written)
+}
