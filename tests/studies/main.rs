@@ -9,6 +9,7 @@ mod compare;
 mod figures;
 mod free_running;
 mod mmg_studies;
+mod plan;
 mod study;
 mod trust;
 mod uncertainty;

@@ -131,13 +131,18 @@ pub fn carriage(m: &Motion, s: &Sampling) -> String {
 }
 
 /// One harmonic sum as a CEL expression of `pmmTheta`: `a*sin(k*pmmTheta) + b*cos(…)`.
+/// Terms below 1e-13 of the largest are rounding of the spectral path and left out.
 fn cel_sum(terms: &[(usize, f64, f64)], scale: f64) -> String {
+    let big = terms
+        .iter()
+        .map(|&(_, a, b)| a.abs().max(b.abs()))
+        .fold(0.0, f64::max);
     let mut parts = Vec::new();
     for &(k, a, b) in terms {
-        if a != 0.0 {
+        if a.abs() > 1e-13 * big {
             parts.push(format!("{}*sin({k}*pmmTheta)", exact(scale * a)));
         }
-        if b != 0.0 {
+        if b.abs() > 1e-13 * big {
             parts.push(format!("{}*cos({k}*pmmTheta)", exact(scale * b)));
         }
     }
@@ -176,9 +181,9 @@ pub fn cfx(m: &Motion, s: &Sampling, run: &str) -> String {
          \x20     pmmOmega = {} [s^-1]\n\
          \x20     pmmTheta = pmmOmega*t\n\
          \x20     pmmRamp = {ramp}\n\
-         \x20     pmmX = pmmRamp*({}) [m]\n\
-         \x20     pmmY = pmmRamp*({}) [m]\n\
-         \x20     pmmPsi = pmmRamp*({}) [rad]\n\
+         \x20     pmmX = pmmRamp*({})*1 [m]\n\
+         \x20     pmmY = pmmRamp*({})*1 [m]\n\
+         \x20     pmmPsi = pmmRamp*({})*1 [rad]\n\
          \x20   END\n  END\nEND\n",
         m.kind,
         exact(m.speed),

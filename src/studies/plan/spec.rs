@@ -245,6 +245,20 @@ impl PlanSpec {
             })?;
             positive(&format!("maneuvers[{k}].duration"), m.duration)?;
         }
+        self.check_facility(&bad)
+    }
+
+    fn check_facility(
+        &self,
+        bad: &dyn Fn(&str, String, &str) -> PlanError,
+    ) -> Result<(), PlanError> {
+        let positive = |key: &str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(key, x.to_string(), "give a positive number"))
+            }
+        };
         match &self.facility {
             Facility::Tank(t) => {
                 for (key, x) in [

@@ -1,0 +1,470 @@
+//! `pmm plan` (issue 41): the motion files read back against the manifest's motion, the
+//! OSV worked example closed through synth, identify and simulate, the facility's
+//! limits as errors that name what stops them, and the command line.
+
+use crate::common::{pmm, root};
+use pmm::coefficients::CoefficientFile;
+use pmm::core::motion::{Motion, TestKind};
+use pmm::studies::plan::motions::{self, Sampling};
+use pmm::studies::plan::{make_plan, Facility, PlanError, PlanSpec};
+
+fn motions_under_test() -> Vec<Motion> {
+    vec![
+        Motion::new(TestKind::Surge, 2.0, 0.0538, 0.0, 0.2, 0.0, 0.0),
+        Motion::new(TestKind::Sway, 2.0, 0.0538, 0.0, 0.0, 0.7, 0.0),
+        Motion::new(TestKind::Yaw, 2.0, 0.0538, 0.0, 0.0, 0.0, 0.008),
+        Motion::new(TestKind::SwayYaw, 1.5, 0.07, 0.0, 0.0, -0.4, 0.012),
+    ]
+}
+
+const SAMPLING: Sampling = Sampling {
+    per_period: 64,
+    periods: 3,
+    ramp_periods: 1,
+};
+
+/// The pose the manifest's motion gives at t, after the smooth start, in z-up axes.
+fn expected(m: &Motion, t: f64) -> (f64, f64, f64) {
+    let (x, y) = m.origin_in_solver(t);
+    (x, -y, -m.psi(t))
+}
+
+fn close(a: f64, b: f64, what: &str) {
+    assert!(
+        (a - b).abs() <= 1e-9 * (1.0 + b.abs()),
+        "{what}: {a} vs {b}"
+    );
+}
+
+fn after_ramp(m: &Motion, t: f64) -> bool {
+    t >= SAMPLING.ramp_periods as f64 * m.period() * (1.0 - 1e-12)
+}
+
+#[test]
+fn the_openfoam_table_reads_back_to_the_motion() {
+    for m in motions_under_test() {
+        let text = motions::openfoam(&m, &SAMPLING, "run");
+        let body: Vec<&str> = text.lines().filter(|l| !l.starts_with("//")).collect();
+        let n: usize = body[0].parse().unwrap();
+        assert_eq!(body[1], "(");
+        assert_eq!(body.last(), Some(&")"));
+        let rows = &body[2..body.len() - 1];
+        assert_eq!(rows.len(), n);
+        for row in rows {
+            // (t ((x y z) (rx ry rz)))
+            let nums: Vec<f64> = row
+                .replace(['(', ')'], " ")
+                .split_whitespace()
+                .map(|w| w.parse().unwrap())
+                .collect();
+            let [t, x, y, z, rx, ry, rz] = nums[..] else {
+                panic!("{row}")
+            };
+            assert_eq!((z, rx, ry), (0.0, 0.0, 0.0));
+            if after_ramp(&m, t) {
+                let (ex, ey, epsi) = expected(&m, t);
+                close(x, ex, "x");
+                close(y, ey, "y");
+                close(rz.to_radians(), epsi, "rotation z");
+            }
+        }
+        let first = rows[0];
+        assert_eq!(
+            first, "(0.0 ((0.0 0.0 0) (0 0 0.0)))",
+            "the smooth start begins at rest"
+        );
+    }
+}
+
+#[test]
+fn the_starccm_and_carriage_tables_read_back_to_the_motion() {
+    for m in motions_under_test() {
+        let star = motions::starccm(&m, &SAMPLING);
+        let carriage = motions::carriage(&m, &SAMPLING);
+        assert!(star.starts_with("Time [s],Translation X [m],Translation Y [m]"));
+        assert!(carriage.starts_with("t_s,x_m,y_m,psi_deg\n"));
+        for (s, c) in star.lines().skip(1).zip(carriage.lines().skip(1)) {
+            let s: Vec<f64> = s.split(',').map(|w| w.parse().unwrap()).collect();
+            let c: Vec<f64> = c.split(',').map(|w| w.parse().unwrap()).collect();
+            assert_eq!(s[0], c[0]);
+            let t = s[0];
+            if !after_ramp(&m, t) {
+                continue;
+            }
+            let (ex, ey, epsi) = expected(&m, t);
+            close(s[1], ex, "star x");
+            close(s[2], ey, "star y");
+            close(s[6], epsi, "star rotation z");
+            // The carriage in pmm's axes: y to starboard, ψ to starboard positive.
+            close(c[1], ex, "carriage x");
+            close(c[2], -ey, "carriage y");
+            close(c[3].to_radians(), -epsi, "carriage ψ");
+        }
+    }
+}
+
+/// Evaluates `pmmRamp*(a*sin(k*pmmTheta) + b*cos(k*pmmTheta) + …)*1 [unit]` after the
+/// ramp (pmmRamp = 1) at θ.
+fn cel(expression: &str, theta: f64) -> f64 {
+    let inner = expression
+        .strip_prefix("pmmRamp*(")
+        .and_then(|e| e.rsplit_once(")*1 ["))
+        .map(|(e, _)| e)
+        .unwrap_or_else(|| panic!("{expression}"));
+    if inner == "0" {
+        return 0.0;
+    }
+    inner
+        .split(" + ")
+        .map(|term| {
+            let (coef, rest) = term.split_once('*').unwrap();
+            let coef: f64 = coef.parse().unwrap();
+            let (f, arg) = rest.split_once('(').unwrap();
+            let k: f64 = arg
+                .trim_end_matches(')')
+                .strip_suffix("pmmTheta")
+                .map(|k| k.trim_end_matches('*'))
+                .map_or(1.0, |k| {
+                    if k.is_empty() {
+                        1.0
+                    } else {
+                        k.parse().unwrap()
+                    }
+                });
+            match f {
+                "sin" => coef * (k * theta).sin(),
+                "cos" => coef * (k * theta).cos(),
+                _ => panic!("{term}"),
+            }
+        })
+        .sum()
+}
+
+#[test]
+fn the_cfx_expressions_evaluate_to_the_motion() {
+    for m in motions_under_test() {
+        let text = motions::cfx(&m, &SAMPLING, "run");
+        let get = |name: &str| {
+            text.lines()
+                .find_map(|l| l.trim().strip_prefix(&format!("{name} = ")))
+                .unwrap_or_else(|| panic!("{name} in {text}"))
+                .to_string()
+        };
+        let omega: f64 = get("pmmOmega").trim_end_matches(" [s^-1]").parse().unwrap();
+        assert_eq!(omega, m.omega);
+        assert_eq!(get("pmmTheta"), "pmmOmega*t");
+        assert!(get("pmmRamp").starts_with("if(t < "));
+        for i in 0..50 {
+            let t = m.period() * (1.0 + 2.0 * i as f64 / 50.0);
+            let theta = omega * t;
+            let (ex, ey, epsi) = expected(&m, t);
+            close(cel(&get("pmmX"), theta), ex, "pmmX");
+            close(cel(&get("pmmY"), theta), ey, "pmmY");
+            close(cel(&get("pmmPsi"), theta), epsi, "pmmPsi");
+        }
+    }
+}
+
+fn osv_spec() -> PlanSpec {
+    PlanSpec::read(&root().join("fixtures/plan/osv-tunnel.plan.json")).unwrap()
+}
+
+fn prior(spec: &PlanSpec) -> CoefficientFile {
+    CoefficientFile::read(&spec.prior).unwrap()
+}
+
+/// The worked example closes: `pmm synth` fills the plan's runs.csv from the thesis's
+/// derivatives, `pmm identify` recovers them, and the 30° turn on the result stays
+/// inside the envelope the plan covered.
+#[test]
+fn the_osv_plan_covers_the_30_degree_turn() {
+    let t = tempfile::tempdir().unwrap();
+    let plan = t.path().join("plan");
+    let out = pmm()
+        .current_dir(root())
+        .args([
+            "plan",
+            "fixtures/plan/osv-tunnel.plan.json",
+            "--campaigns",
+            "0",
+            "--out",
+        ])
+        .arg(&plan)
+        .assert()
+        .success();
+    let text = String::from_utf8_lossy(&out.get_output().stdout).into_owned();
+    assert!(text.contains("24 runs"), "{text}");
+    for f in [
+        "campaign.json",
+        "runs.csv",
+        "plan.json",
+        "plan.md",
+        "outputs.json",
+    ] {
+        assert!(plan.join(f).is_file(), "{f}");
+    }
+    for folder in ["openfoam", "starccm", "cfx", "carriage"] {
+        assert_eq!(
+            std::fs::read_dir(plan.join("motions").join(folder))
+                .unwrap()
+                .count(),
+            24
+        );
+    }
+    let campaign = t.path().join("virtual");
+    pmm()
+        .current_dir(root())
+        .args([
+            "synth",
+            "fixtures/osv-tunnel/truth.coefficients.json",
+            "--config",
+            "tunnel",
+        ])
+        .args(["--samples-per-period", "200", "--periods", "2", "--plan"])
+        .arg(plan.join("runs.csv"))
+        .arg("--out")
+        .arg(&campaign)
+        .assert()
+        .success();
+    let id = t.path().join("id");
+    pmm()
+        .args(["identify"])
+        .arg(campaign.join("campaign.json"))
+        .arg("--out")
+        .arg(&id)
+        .assert()
+        .success();
+    let truth =
+        CoefficientFile::read(&root().join("fixtures/osv-tunnel/truth.coefficients.json")).unwrap();
+    let found = CoefficientFile::read(&id.join("tunnel.coefficients.json")).unwrap();
+    for (term, d) in &truth.derivatives {
+        let got = found.derivatives[term].nd;
+        assert!(
+            (got - d.nd).abs() <= 1e-9 * d.nd.abs().max(1e-6),
+            "{term}: {got} vs {}",
+            d.nd
+        );
+    }
+    let sim = t.path().join("turn");
+    let o = pmm()
+        .current_dir(root())
+        .arg("simulate")
+        .arg(id.join("tunnel.coefficients.json"))
+        .args([
+            "fixtures/osv-sim/thrusters.coefficients.json",
+            "--rudder",
+            "30",
+        ])
+        .args([
+            "--side",
+            "starboard",
+            "--no-trim",
+            "--duration",
+            "300",
+            "--out",
+        ])
+        .arg(&sim)
+        .assert()
+        .success();
+    let err = String::from_utf8_lossy(&o.get_output().stderr).into_owned();
+    assert!(!err.contains("outside the tested motion"), "{err}");
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(sim.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(metrics["envelope_known"], true);
+    assert_eq!(metrics["share_outside_envelope"], 0.0);
+}
+
+/// The Monte Carlo's predicted se (the mean se the identifications report) against the
+/// spread of 20 other noisy campaigns of the plan: within a factor of 1.5.
+#[test]
+fn the_predicted_se_matches_the_spread_of_independent_campaigns() {
+    let spec = osv_spec();
+    let prior = prior(&spec);
+    let plan = make_plan(&spec, &prior, 20, 1, 0).unwrap();
+    let predicted = plan.quality.as_ref().unwrap();
+    let other = make_plan(&spec, &prior, 20, 1001, 0).unwrap();
+    let spread = other.quality.unwrap();
+    let mut off = Vec::new();
+    for (p, s) in predicted.derivatives.iter().zip(&spread.derivatives) {
+        assert_eq!(p.term, s.term);
+        let ratio = p.se / s.spread;
+        if !(1.0 / 1.5..=1.5).contains(&ratio) {
+            off.push(format!("{} {ratio:.2}", p.term));
+        }
+    }
+    // A standard deviation of 20 values has a relative sd of 1/√38 = 16 %: over the 156
+    // derivatives (66 and the 90 surge-coupled ones) about 1 % lie beyond a factor 1.5 by
+    // chance alone (2.5 sd). Measured here: 3 of 156, from 1.51 to 1.62, all on the
+    // conservative side. None may lie beyond 2, and at most 5 % beyond 1.5.
+    let n = predicted.derivatives.len();
+    assert_eq!(n, 156);
+    assert!(
+        off.len() * 20 <= n,
+        "predicted se / spread beyond 1.5: {}",
+        off.join(", ")
+    );
+    for (p, s) in predicted.derivatives.iter().zip(&spread.derivatives) {
+        let ratio = p.se / s.spread;
+        assert!(
+            (0.5..=2.0).contains(&ratio),
+            "{}: predicted se / spread {ratio}",
+            p.term
+        );
+    }
+}
+
+/// A change to the roomy test tank.
+type TankEdit = Box<dyn FnOnce(&mut pmm::studies::plan::spec::Tank)>;
+
+fn with_tank(f: impl FnOnce(&mut pmm::studies::plan::spec::Tank)) -> PlanSpec {
+    let mut spec = osv_spec();
+    let mut tank = pmm::studies::plan::spec::Tank {
+        length_m: 20_000.0,
+        width_m: 400.0,
+        depth_m: 40.0,
+        carriage_speed_max_ms: 5.0,
+        sway_amplitude_max_m: 100.0,
+        yaw_amplitude_max_deg: 60.0,
+        surge_amplitude_max_m: 50.0,
+        frequency_max_hz: 1.0,
+        acceleration_length_m: 200.0,
+        stopping_length_m: 200.0,
+    };
+    f(&mut tank);
+    spec.facility = Facility::Tank(tank);
+    spec
+}
+
+fn plan_error(spec: &PlanSpec) -> String {
+    match make_plan(spec, &prior(spec), 0, 1, 1) {
+        Err(e @ PlanError::Unreachable { .. }) => e.to_string(),
+        Err(e) => panic!("another error: {e}"),
+        Ok(_) => panic!("the plan was made"),
+    }
+}
+
+#[test]
+fn a_tank_that_fits_plans_inside_its_limits() {
+    let spec = with_tank(|t| t.yaw_amplitude_max_deg = 25.0);
+    let plan = make_plan(&spec, &prior(&spec), 0, 1, 1).unwrap();
+    for r in &plan.runs {
+        assert!(
+            r.displacement[2] <= 25.0 + 1e-9,
+            "{}: ψ̂ {}",
+            r.id,
+            r.displacement[2]
+        );
+        assert!(
+            (0.25..=4.0).contains(&r.omega_prime),
+            "{}: ω′ {}",
+            r.id,
+            r.omega_prime
+        );
+        assert!(r.run_length_m.unwrap() <= 20_000.0);
+    }
+    // The yaw runs at the largest r′ had to go faster than the target ω′ 2.
+    assert!(plan.runs.iter().any(|r| r.omega_prime > 2.0 + 1e-9));
+}
+
+#[test]
+fn every_tank_limit_is_an_error_that_names_what_stops_it() {
+    let cases: Vec<(TankEdit, &[&str])> = vec![
+        (
+            Box::new(|t| t.sway_amplitude_max_m = 0.5),
+            &[
+                "turn-30-starboard",
+                "v′ = 0.141",
+                "no sway run",
+                "beyond the ITTC bound 4",
+            ],
+        ),
+        (
+            Box::new(|t| t.frequency_max_hz = 0.005),
+            &["turn-30-starboard", "Hz beyond the PMM's 0.005 Hz"],
+        ),
+        (
+            Box::new(|t| t.length_m = 600.0),
+            &["turn-30-starboard", "m of tank", "more than its 600 m"],
+        ),
+        (
+            Box::new(|t| t.width_m = 20.0),
+            &["off the centreline, beyond the tank's half width 10 m"],
+        ),
+        (
+            Box::new(|t| t.carriage_speed_max_ms = 1.8),
+            &["the carriage speed 2 m/s is beyond the carriage's 1.8 m/s"],
+        ),
+        (
+            Box::new(|t| t.surge_amplitude_max_m = 0.0),
+            &["Δu′", "no surge oscillator"],
+        ),
+    ];
+    for (edit, parts) in cases {
+        let msg = plan_error(&with_tank(edit));
+        for p in parts {
+            assert!(msg.contains(p), "`{p}` not in: {msg}");
+        }
+    }
+}
+
+#[test]
+fn a_run_too_long_for_the_tank_first_gives_up_its_transient() {
+    // A run of 3 periods needs about 700 m of travel and 400 m to accelerate and stop.
+    let spec = with_tank(|t| t.length_m = 1000.0);
+    let plan = make_plan(&spec, &prior(&spec), 0, 1, 1).unwrap();
+    let given_up: Vec<&str> = plan
+        .runs
+        .iter()
+        .filter(|r| !r.compromises.is_empty())
+        .map(|r| r.id.as_str())
+        .collect();
+    assert!(!given_up.is_empty());
+    assert!(plan
+        .warnings
+        .iter()
+        .any(|w| w.contains("the transient period dropped")));
+}
+
+#[test]
+fn bad_plan_files_are_refused_with_the_key() {
+    let t = tempfile::tempdir().unwrap();
+    let base: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("fixtures/plan/osv-tunnel.plan.json")).unwrap(),
+    )
+    .unwrap();
+    let cases: Vec<(&str, serde_json::Value, &str)> = vec![
+        (
+            "noise_fraction",
+            serde_json::json!(5),
+            "`noise_fraction` = 5",
+        ),
+        (
+            "omega_prime",
+            serde_json::json!(9),
+            "inside the ITTC range 0.25 to 4",
+        ),
+        (
+            "amplitudes",
+            serde_json::json!(1),
+            "the multiple-run method needs 2",
+        ),
+        ("colour", serde_json::json!("red"), "`colour`: unknown key"),
+    ];
+    for (key, value, message) in cases {
+        let mut v = base.clone();
+        v[key] = value;
+        let path = t.path().join("bad.plan.json");
+        std::fs::write(&path, v.to_string()).unwrap();
+        let o = pmm()
+            .arg("plan")
+            .arg(&path)
+            .arg("--out")
+            .arg(t.path().join("out"))
+            .assert();
+        let out = o.get_output();
+        assert_eq!(out.status.code(), Some(2), "{key}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(message), "{key}: {err}");
+        assert!(!t.path().join("out").exists());
+    }
+}
