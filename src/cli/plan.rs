@@ -2,7 +2,8 @@
 
 use crate::cli::{exit_status, CliError, Exit};
 use pmm::coefficients::CoefficientFile;
-use pmm::studies::plan::{make_plan, write::write, PlanSpec};
+use pmm::studies::plan::write::{write, write_check};
+use pmm::studies::plan::{check, make_plan, PlanSpec};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -26,6 +27,10 @@ pub struct Args {
     /// Threads of the Monte Carlo (0: one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// An existing campaign manifest to check against the plan: which maneuvers it
+    /// covers and which runs to add (check.md, check.json, add.csv).
+    #[arg(long)]
+    pub check: Option<PathBuf>,
 }
 
 /// Runs `pmm plan`.
@@ -51,7 +56,16 @@ fn plan_cmd(a: &Args, dir: &std::path::Path) -> Result<bool, CliError> {
     for w in &plan.warnings {
         eprintln!("warning: {w}");
     }
-    let written = write(&plan, dir)?;
+    let mut written = write(&plan, dir)?;
+    if let Some(path) = &a.check {
+        let campaign = pmm::ingest::read_campaign(path)?;
+        let c = check(&plan, &campaign);
+        for m in &c.maneuvers {
+            println!("{}", m.line());
+        }
+        println!("{} planned runs to add (add.csv)", c.add.len());
+        written.extend(write_check(&c, dir)?);
+    }
     let is_motion = |p: &&PathBuf| p.components().any(|c| c.as_os_str() == "motions");
     for p in written.iter().filter(|p| !is_motion(p)) {
         println!("wrote {}", crate::cli::folder::shown(p).display());

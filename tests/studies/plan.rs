@@ -226,6 +226,24 @@ fn the_osv_plan_covers_the_30_degree_turn() {
         .arg(&campaign)
         .assert()
         .success();
+    // The virtual campaign of the plan covers the turn and lacks no planned run.
+    let o = pmm()
+        .current_dir(root())
+        .args([
+            "plan",
+            "fixtures/plan/osv-tunnel.plan.json",
+            "--campaigns",
+            "0",
+            "--check",
+        ])
+        .arg(campaign.join("campaign.json"))
+        .arg("--out")
+        .arg(t.path().join("check"))
+        .assert()
+        .success();
+    let text = String::from_utf8_lossy(&o.get_output().stdout).into_owned();
+    assert!(text.contains("turn-30-starboard: covered\n"), "{text}");
+    assert!(text.contains("0 planned runs to add"), "{text}");
     let id = t.path().join("id");
     pmm()
         .args(["identify"])
@@ -467,4 +485,37 @@ fn bad_plan_files_are_refused_with_the_key() {
         assert!(err.contains(message), "{key}: {err}");
         assert!(!t.path().join("out").exists());
     }
+}
+
+/// The README's first campaign lacks what the OSV's 30° turn needs, and says so.
+#[test]
+fn the_check_says_what_the_bundled_campaign_lacks() {
+    let t = tempfile::tempdir().unwrap();
+    let out = t.path().join("check");
+    let o = pmm()
+        .current_dir(root())
+        .args([
+            "plan",
+            "fixtures/plan/osv-tunnel.plan.json",
+            "--campaigns",
+            "0",
+        ])
+        .args(["--check", "fixtures/osv-tunnel/campaign.json", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let text = String::from_utf8_lossy(&o.get_output().stdout).into_owned();
+    assert!(
+        text.contains(
+            "turn-30-starboard: not covered: Δu′ reaches -0.295, 3× the tested -0.1; \
+             r′ = rL/U0 reaches 1.18, 3.9× the tested 0.299"
+        ),
+        "{text}"
+    );
+    let add = std::fs::read_to_string(out.join("add.csv")).unwrap();
+    // Of the 24 planned runs the campaign holds the surge and sway runs at U0 (their
+    // amplitudes are below its own): 20 to add, the first the smaller yaw run at U0.
+    assert_eq!(add.lines().count(), 21, "{add}");
+    assert!(add.lines().nth(1).unwrap().starts_with("yaw-1-U2,yaw,2.0,"));
+    assert!(out.join("check.md").is_file() && out.join("check.json").is_file());
 }

@@ -11,8 +11,11 @@
 //! 3. predicts the quality ([`quality`]): a seeded Monte Carlo of the virtual PMM on
 //!    the prior with the stated noise, each virtual campaign identified;
 //! 4. writes the campaign, the virtual PMM's plan and the prescribed motions for
-//!    OpenFOAM, STAR-CCM+, CFX and the carriage ([`write`], [`motions`]).
+//!    OpenFOAM, STAR-CCM+, CFX and the carriage ([`write`], [`motions`]);
+//! 5. checks an existing campaign against the plan: which maneuvers it covers, which
+//!    runs it lacks ([`check`]).
 
+pub mod check;
 pub mod design;
 pub mod error;
 pub mod motions;
@@ -21,6 +24,7 @@ pub mod reach;
 pub mod spec;
 pub mod write;
 
+pub use check::{check, Check, ManeuverCoverage};
 pub use design::{PlannedRun, Target};
 pub use error::PlanError;
 pub use quality::{Predicted, Quality};

@@ -200,3 +200,57 @@ pub fn write(plan: &Plan, dir: &Path) -> Result<Vec<PathBuf>, PlanError> {
     emit("plan.md".into(), markdown(plan))?;
     Ok(written)
 }
+
+/// The check of a campaign for people (Markdown), and its runs to add.
+pub fn check_markdown(c: &super::Check) -> String {
+    let mut s = format!("# Campaign `{}` against the plan\n\n", c.campaign);
+    for m in &c.maneuvers {
+        let _ = writeln!(s, "- {}", m.line());
+    }
+    if c.add.is_empty() {
+        s.push_str("\nNo run to add: the campaign holds every planned amplitude.\n");
+    } else {
+        let _ = writeln!(
+            s,
+            "\n{} runs to add (`add.csv`, the layout `pmm synth --plan` reads):\n",
+            c.add.len()
+        );
+        s.push_str("| run | test | U [m/s] | û [m/s] | v̂ [m/s] | r̂ [deg/s] | ω′ |\n|---|---|---:|---:|---:|---:|---:|\n");
+        for r in &c.add {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} | {} |",
+                r.id,
+                r.test,
+                num_sig(r.speed_ms, 3),
+                num_sig(r.amplitude[0], 3),
+                num_sig(r.amplitude[1], 3),
+                num_sig(r.amplitude[2].to_degrees(), 3),
+                num_sig(r.omega_prime, 3)
+            );
+        }
+    }
+    s
+}
+
+/// Writes the check (`check.json`, `check.md`, `add.csv`) into `dir`.
+///
+/// # Errors
+/// [`PlanError::Write`] for a file that cannot be written.
+pub fn write_check(c: &super::Check, dir: &Path) -> Result<Vec<PathBuf>, PlanError> {
+    let files = [
+        (
+            "check.json",
+            serde_json::to_string_pretty(c).unwrap_or_default() + "\n",
+        ),
+        ("check.md", check_markdown(c)),
+        ("add.csv", runs_csv(&c.add)),
+    ];
+    let mut out = Vec::new();
+    for (name, text) in files {
+        let path = dir.join(name);
+        put(&path, &text)?;
+        out.push(path);
+    }
+    Ok(out)
+}
