@@ -2,7 +2,7 @@
 //! covers, variable by variable, and which of the planned runs it lacks.
 
 use super::design::PlannedRun;
-use super::Plan;
+use super::make::Plan;
 use crate::core::motion::{same_speed, TestKind};
 use crate::core::text::num_sig;
 use crate::ingest::Campaign;

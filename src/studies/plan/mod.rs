@@ -18,6 +18,7 @@
 pub mod check;
 pub mod design;
 pub mod error;
+pub mod make;
 pub mod motions;
 pub mod quality;
 pub mod reach;
@@ -27,122 +28,7 @@ pub mod write;
 pub use check::{check, Check, ManeuverCoverage};
 pub use design::{PlannedRun, Target};
 pub use error::PlanError;
+pub use make::{make_plan, Plan};
 pub use quality::{Predicted, Quality};
 pub use reach::Reach;
 pub use spec::{Facility, ManeuverSpec, PlanSpec};
-
-use crate::coefficients::CoefficientFile;
-use crate::core::text::num_sig;
-use serde::Serialize;
-
-/// A designed plan.
-#[derive(Debug, Clone, Serialize)]
-pub struct Plan {
-    /// The plan file as read.
-    #[serde(skip)]
-    pub spec: PlanSpec,
-    /// The prior's reference speed U0 \[m/s\].
-    pub u0: f64,
-    /// What each maneuver reaches.
-    pub reach: Vec<Reach>,
-    /// The envelope the runs cover.
-    pub target: Target,
-    /// The runs.
-    pub runs: Vec<PlannedRun>,
-    /// Tank: the carriage's total run length \[m\]; CFD: the simulated time \[s\].
-    pub total: f64,
-    /// CFD: the core-hours of all runs.
-    pub core_hours: Option<f64>,
-    /// The predicted quality (None when not asked, or noise-free).
-    pub quality: Option<Quality>,
-    /// What the plan could not do as asked, for people.
-    pub warnings: Vec<String>,
-}
-
-impl Plan {
-    /// One line on what the campaign costs.
-    pub fn cost_line(&self) -> String {
-        let n = self.runs.len();
-        match (&self.spec.facility, self.core_hours) {
-            (Facility::Cfd(c), Some(h)) => {
-                let budget = c.budget_core_hours.map_or(String::new(), |b| {
-                    format!(" (budget {} core-hours)", num_sig(b, 4))
-                });
-                format!(
-                    "{n} runs, {} s simulated, {} core-hours{budget}",
-                    num_sig(self.total, 4),
-                    num_sig(h, 4)
-                )
-            }
-            _ => format!("{n} runs, {} m of carriage travel", num_sig(self.total, 4)),
-        }
-    }
-}
-
-/// Designs the plan of `spec` with the `prior`; `campaigns` virtual campaigns (0: none)
-/// from `seed` predict its quality on `threads` threads.
-///
-/// # Errors
-/// [`PlanError`] for a maneuver that cannot be simulated, a target no allowed run
-/// reaches, or a virtual campaign that cannot be identified.
-pub fn make_plan(
-    spec: &PlanSpec,
-    prior: &CoefficientFile,
-    campaigns: usize,
-    seed: u64,
-    threads: usize,
-) -> Result<Plan, PlanError> {
-    let reach = spec
-        .maneuvers
-        .iter()
-        .map(|m| reach::reach(spec, prior, m))
-        .collect::<Result<Vec<_>, _>>()?;
-    let mut warnings: Vec<String> = reach
-        .iter()
-        .filter(|r| !r.valid)
-        .map(|r| {
-            format!(
-                "the prior's {} diverges: its envelope is what the run reached before it stopped",
-                r.maneuver
-            )
-        })
-        .collect();
-    let target = design::target(&reach, spec.margin);
-    let u0 = prior.reference_speed;
-    let runs = design::design(spec, u0, &target)?;
-    let (total, core_hours) = match &spec.facility {
-        Facility::Tank(_) => (runs.iter().filter_map(|r| r.run_length_m).sum(), None),
-        Facility::Cfd(c) => {
-            let h: f64 = runs.iter().filter_map(|r| r.core_hours).sum();
-            if let Some(b) = c.budget_core_hours.filter(|b| h > *b) {
-                warnings.push(format!(
-                    "the runs need {} core-hours, {} more than the budget: plan fewer amplitudes or speeds",
-                    num_sig(h, 4),
-                    num_sig(h - b, 3)
-                ));
-            }
-            (runs.iter().map(|r| r.duration_s).sum(), Some(h))
-        }
-    };
-    for r in runs.iter().filter(|r| !r.compromises.is_empty()) {
-        warnings.push(format!("{}: {}", r.id, r.compromises.join("; ")));
-    }
-    let quality = if campaigns > 0 && spec.noise_fraction > 0.0 {
-        Some(quality::quality(
-            spec, prior, &runs, campaigns, seed, threads,
-        )?)
-    } else {
-        None
-    };
-    Ok(Plan {
-        spec: spec.clone(),
-        u0,
-        reach,
-        target,
-        runs,
-        total,
-        core_hours,
-        quality,
-        warnings,
-    })
-}

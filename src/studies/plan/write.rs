@@ -4,9 +4,9 @@
 
 use super::design::PlannedRun;
 use super::error::PlanError;
+use super::make::Plan;
 use super::motions::{self, Sampling};
 use super::spec::{Facility, PlanSpec};
-use super::Plan;
 use crate::core::text::num_sig;
 use serde_json::json;
 use std::fmt::Write as _;
@@ -202,7 +202,7 @@ pub fn write(plan: &Plan, dir: &Path) -> Result<Vec<PathBuf>, PlanError> {
 }
 
 /// The check of a campaign for people (Markdown), and its runs to add.
-pub fn check_markdown(c: &super::Check) -> String {
+pub fn check_markdown(c: &super::check::Check) -> String {
     let mut s = format!("# Campaign `{}` against the plan\n\n", c.campaign);
     for m in &c.maneuvers {
         let _ = writeln!(s, "- {}", m.line());
@@ -237,7 +237,7 @@ pub fn check_markdown(c: &super::Check) -> String {
 ///
 /// # Errors
 /// [`PlanError::Write`] for a file that cannot be written.
-pub fn write_check(c: &super::Check, dir: &Path) -> Result<Vec<PathBuf>, PlanError> {
+pub fn write_check(c: &super::check::Check, dir: &Path) -> Result<Vec<PathBuf>, PlanError> {
     let files = [
         (
             "check.json",
