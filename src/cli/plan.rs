@@ -3,7 +3,7 @@
 use crate::cli::{exit_status, CliError, Exit};
 use pmm::coefficients::CoefficientFile;
 use pmm::studies::plan::write::{write, write_check};
-use pmm::studies::plan::{check, make_plan, PlanSpec};
+use pmm::studies::plan::{check, make_plan, PlanSpec, Prediction};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -24,6 +24,9 @@ pub struct Args {
     /// Seed of the first virtual campaign.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Draws of each maneuver's predicted band (0: none).
+    #[arg(long, default_value_t = 200)]
+    pub band_samples: usize,
     /// Threads of the Monte Carlo (0: one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -46,13 +49,31 @@ pub fn run(a: Args) -> ExitCode {
 fn plan_cmd(a: &Args, dir: &std::path::Path) -> Result<bool, CliError> {
     let spec = PlanSpec::read(&a.plan)?;
     let prior = CoefficientFile::read(&spec.prior)?;
-    let plan = make_plan(&spec, &prior, a.campaigns, a.seed, a.threads)?;
+    let prediction = Prediction {
+        campaigns: a.campaigns,
+        seed: a.seed,
+        band_samples: a.band_samples,
+        threads: a.threads,
+    };
+    let plan = make_plan(&spec, &prior, &prediction)?;
     for r in &plan.reach {
         for m in &r.messages {
             eprintln!("{}: {m}", r.maneuver);
         }
     }
     println!("{}", plan.cost_line());
+    for b in &plan.bands {
+        for m in &b.measures {
+            println!(
+                "{}: {} {} predicted 95 % band {} to {}",
+                b.maneuver,
+                m.measure,
+                pmm::core::text::num_sig(m.nominal, 4),
+                pmm::core::text::num_sig(m.band[0], 4),
+                pmm::core::text::num_sig(m.band[1], 4)
+            );
+        }
+    }
     for w in &plan.warnings {
         eprintln!("warning: {w}");
     }

@@ -6,7 +6,7 @@ use crate::common::{pmm, root};
 use pmm::coefficients::CoefficientFile;
 use pmm::core::motion::{Motion, TestKind};
 use pmm::studies::plan::motions::{self, Sampling};
-use pmm::studies::plan::{make_plan, Facility, PlanError, PlanSpec};
+use pmm::studies::plan::{make_plan, Facility, PlanError, PlanSpec, Prediction};
 
 fn motions_under_test() -> Vec<Motion> {
     vec![
@@ -165,6 +165,16 @@ fn the_cfx_expressions_evaluate_to_the_motion() {
     }
 }
 
+/// `campaigns` virtual campaigns from `seed`, no bands.
+fn mc(campaigns: usize, seed: u64) -> Prediction {
+    Prediction {
+        campaigns,
+        seed,
+        band_samples: 0,
+        threads: 0,
+    }
+}
+
 fn osv_spec() -> PlanSpec {
     PlanSpec::read(&root().join("fixtures/plan/osv-tunnel.plan.json")).unwrap()
 }
@@ -298,9 +308,9 @@ fn the_osv_plan_covers_the_30_degree_turn() {
 fn the_predicted_se_matches_the_spread_of_independent_campaigns() {
     let spec = osv_spec();
     let prior = prior(&spec);
-    let plan = make_plan(&spec, &prior, 20, 1, 0).unwrap();
+    let plan = make_plan(&spec, &prior, &mc(20, 1)).unwrap();
     let predicted = plan.quality.as_ref().unwrap();
-    let other = make_plan(&spec, &prior, 20, 1001, 0).unwrap();
+    let other = make_plan(&spec, &prior, &mc(20, 1001)).unwrap();
     let spread = other.quality.unwrap();
     let mut off = Vec::new();
     for (p, s) in predicted.derivatives.iter().zip(&spread.derivatives) {
@@ -354,7 +364,7 @@ fn with_tank(f: impl FnOnce(&mut pmm::studies::plan::spec::Tank)) -> PlanSpec {
 }
 
 fn plan_error(spec: &PlanSpec) -> String {
-    match make_plan(spec, &prior(spec), 0, 1, 1) {
+    match make_plan(spec, &prior(spec), &mc(0, 1)) {
         Err(e @ PlanError::Unreachable { .. }) => e.to_string(),
         Err(e) => panic!("another error: {e}"),
         Ok(_) => panic!("the plan was made"),
@@ -364,7 +374,7 @@ fn plan_error(spec: &PlanSpec) -> String {
 #[test]
 fn a_tank_that_fits_plans_inside_its_limits() {
     let spec = with_tank(|t| t.yaw_amplitude_max_deg = 25.0);
-    let plan = make_plan(&spec, &prior(&spec), 0, 1, 1).unwrap();
+    let plan = make_plan(&spec, &prior(&spec), &mc(0, 1)).unwrap();
     for r in &plan.runs {
         assert!(
             r.displacement[2] <= 25.0 + 1e-9,
@@ -429,7 +439,7 @@ fn every_tank_limit_is_an_error_that_names_what_stops_it() {
 fn a_run_too_long_for_the_tank_first_gives_up_its_transient() {
     // A run of 3 periods needs about 700 m of travel and 400 m to accelerate and stop.
     let spec = with_tank(|t| t.length_m = 1000.0);
-    let plan = make_plan(&spec, &prior(&spec), 0, 1, 1).unwrap();
+    let plan = make_plan(&spec, &prior(&spec), &mc(0, 1)).unwrap();
     let given_up: Vec<&str> = plan
         .runs
         .iter()
@@ -518,4 +528,40 @@ fn the_check_says_what_the_bundled_campaign_lacks() {
     assert_eq!(add.lines().count(), 21, "{add}");
     assert!(add.lines().nth(1).unwrap().starts_with("yaw-1-U2,yaw,2.0,"));
     assert!(out.join("check.md").is_file() && out.join("check.json").is_file());
+}
+
+/// The predicted bands: the campaign's covariance carried into the 30° turn. The
+/// planned campaign pins the tactical diameter far tighter than the bundled campaign
+/// with the same noise does (docs/uncertainty.md: 95.4 to 113.2 m at 1 % noise).
+#[test]
+fn the_plan_predicts_each_measures_band_and_ranks_the_derivatives() {
+    let spec = osv_spec();
+    let prior = prior(&spec);
+    let p = Prediction {
+        campaigns: 10,
+        seed: 1,
+        band_samples: 100,
+        threads: 0,
+    };
+    let plan = make_plan(&spec, &prior, &p).unwrap();
+    let b = &plan.bands[0];
+    assert_eq!(b.maneuver, "turn-30-starboard");
+    assert_eq!(b.headline, "tactical_diameter_m");
+    let td = b.of("tactical_diameter_m").unwrap();
+    assert!(td.band[0] < td.nominal && td.nominal < td.band[1], "{td:?}");
+    assert!(td.band[1] - td.band[0] < 0.5 * (113.2 - 95.4), "{td:?}");
+    // The shares of the ranking are first-order variance shares: they add up to about
+    // 1 over all derivatives, and the largest comes first.
+    assert!(b.ranking.len() >= 5);
+    assert!(b.ranking[0].1.abs() >= b.ranking[1].1.abs());
+    let t = tempfile::tempdir().unwrap();
+    pmm::studies::plan::write::write(&plan, t.path()).unwrap();
+    let md = std::fs::read_to_string(t.path().join("plan.md")).unwrap();
+    assert!(
+        md.contains("| turn-30-starboard | tactical_diameter_m |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("the derivatives with the largest share of the tactical_diameter_m variance")
+    );
 }

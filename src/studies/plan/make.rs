@@ -1,6 +1,7 @@
 //! The plan made: the maneuvers' reach, the target, the runs, their cost and the
 //! predicted quality ([`make_plan`]).
 
+use super::bands::{self, ManeuverBand};
 use super::design::{self, PlannedRun, Target};
 use super::error::PlanError;
 use super::quality::{self, Quality};
@@ -30,6 +31,8 @@ pub struct Plan {
     pub core_hours: Option<f64>,
     /// The predicted quality (None when not asked, or noise-free).
     pub quality: Option<Quality>,
+    /// Each maneuver's predicted bands (empty without the quality).
+    pub bands: Vec<ManeuverBand>,
     /// What the plan could not do as asked, for people.
     pub warnings: Vec<String>,
 }
@@ -54,8 +57,31 @@ impl Plan {
     }
 }
 
-/// Designs the plan of `spec` with the `prior`; `campaigns` virtual campaigns (0: none)
-/// from `seed` predict its quality on `threads` threads.
+/// How the plan's quality is predicted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Prediction {
+    /// Virtual campaigns of the Monte Carlo (0: no prediction).
+    pub campaigns: usize,
+    /// Seed of the first (campaign i has seed + i; the bands' draws use the seed).
+    pub seed: u64,
+    /// Draws of each maneuver's band (0: no bands).
+    pub band_samples: usize,
+    /// Threads (0: one per core); the numbers do not depend on it.
+    pub threads: usize,
+}
+
+impl Default for Prediction {
+    fn default() -> Self {
+        Prediction {
+            campaigns: 20,
+            seed: 1,
+            band_samples: 200,
+            threads: 0,
+        }
+    }
+}
+
+/// Designs the plan of `spec` with the `prior` and predicts its quality.
 ///
 /// # Errors
 /// [`PlanError`] for a maneuver that cannot be simulated, a target no allowed run
@@ -63,10 +89,14 @@ impl Plan {
 pub fn make_plan(
     spec: &PlanSpec,
     prior: &CoefficientFile,
-    campaigns: usize,
-    seed: u64,
-    threads: usize,
+    prediction: &Prediction,
 ) -> Result<Plan, PlanError> {
+    let Prediction {
+        campaigns,
+        seed,
+        band_samples,
+        threads,
+    } = *prediction;
     let reach = spec
         .maneuvers
         .iter()
@@ -102,12 +132,18 @@ pub fn make_plan(
     for r in runs.iter().filter(|r| !r.compromises.is_empty()) {
         warnings.push(format!("{}: {}", r.id, r.compromises.join("; ")));
     }
-    let quality = if campaigns > 0 && spec.noise_fraction > 0.0 {
+    let quality = if campaigns > 1 && spec.noise_fraction > 0.0 {
         Some(quality::quality(
             spec, prior, &runs, campaigns, seed, threads,
         )?)
     } else {
         None
+    };
+    let bands = match &quality {
+        Some(q) if band_samples > 0 => {
+            bands::bands(spec, prior, q, &target, band_samples, seed, threads)?
+        }
+        _ => Vec::new(),
     };
     Ok(Plan {
         spec: spec.clone(),
@@ -118,6 +154,7 @@ pub fn make_plan(
         total,
         core_hours,
         quality,
+        bands,
         warnings,
     })
 }

@@ -9,12 +9,15 @@
 //!    terms), ω′ inside the ITTC range (0.25–4, ITTC 7.5-02-06-02) and every facility
 //!    limit enforced with an error or a named compromise;
 //! 3. predicts the quality ([`quality`]): a seeded Monte Carlo of the virtual PMM on
-//!    the prior with the stated noise, each virtual campaign identified;
+//!    the prior with the stated noise, each virtual campaign identified, and the 95 %
+//!    band of each maneuver's measures with the derivatives ranked by their share
+//!    ([`bands`]);
 //! 4. writes the campaign, the virtual PMM's plan and the prescribed motions for
 //!    OpenFOAM, STAR-CCM+, CFX and the carriage ([`write`], [`motions`]);
 //! 5. checks an existing campaign against the plan: which maneuvers it covers, which
 //!    runs it lacks ([`check`]).
 
+pub mod bands;
 pub mod check;
 pub mod design;
 pub mod error;
@@ -25,10 +28,11 @@ pub mod reach;
 pub mod spec;
 pub mod write;
 
+pub use bands::{ManeuverBand, MeasureBand};
 pub use check::{check, Check, ManeuverCoverage};
 pub use design::{PlannedRun, Target};
 pub use error::PlanError;
-pub use make::{make_plan, Plan};
+pub use make::{make_plan, Plan, Prediction};
 pub use quality::{Predicted, Quality};
 pub use reach::Reach;
 pub use spec::{Facility, ManeuverSpec, PlanSpec};

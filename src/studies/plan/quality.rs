@@ -36,6 +36,9 @@ pub struct Quality {
     pub seed: u64,
     /// Per derivative, in the identification's order.
     pub derivatives: Vec<Predicted>,
+    /// The mean of the campaigns' joint covariances (what the maneuver bands draw from).
+    #[serde(skip)]
+    pub covariance: Option<crate::coefficients::Covariance>,
 }
 
 /// The planned runs as the virtual PMM takes them.
@@ -67,7 +70,7 @@ pub fn synth_options(spec: &PlanSpec, seed: u64) -> SynthOptions {
     }
 }
 
-/// The derivatives (term, nd, se) of one virtual campaign of the plan.
+/// The derivatives of one virtual campaign of the plan.
 ///
 /// # Errors
 /// [`PlanError::Virtual`] when the campaign cannot be written, read or identified.
@@ -76,7 +79,7 @@ pub fn one_campaign(
     prior: &CoefficientFile,
     runs: &[PlannedRun],
     seed: u64,
-) -> Result<Vec<(String, f64, f64)>, PlanError> {
+) -> Result<Campaign, PlanError> {
     let fail = |message: String| PlanError::Virtual { seed, message };
     let dir = tempfile::tempdir().map_err(|e| fail(e.to_string()))?;
     let manifest = synthesize(
@@ -105,11 +108,25 @@ pub fn one_campaign(
     let group = report
         .reference_group(&spec.config, campaign.reference_speed)
         .ok_or_else(|| fail("no group at the reference speed".into()))?;
-    Ok(group
-        .derivatives
-        .iter()
-        .map(|d| (d.term.to_string(), d.nd, d.se))
-        .collect())
+    Ok(Campaign {
+        terms: group.derivatives.iter().map(|d| d.term.clone()).collect(),
+        nd: group.derivatives.iter().map(|d| d.nd).collect(),
+        se: group.derivatives.iter().map(|d| d.se).collect(),
+        covariance: group.covariance.clone(),
+    })
+}
+
+/// What one virtual campaign identified.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Campaign {
+    /// The derivatives, in the identification's order.
+    pub terms: Vec<crate::core::terms::Term>,
+    /// Their nd values.
+    pub nd: Vec<f64>,
+    /// Their standard errors.
+    pub se: Vec<f64>,
+    /// Their joint covariance.
+    pub covariance: Vec<Vec<f64>>,
 }
 
 /// The Monte Carlo over `campaigns` seeded campaigns, on `threads` threads.
@@ -130,35 +147,87 @@ pub fn quality(
         &|i| one_campaign(spec, prior, runs, seed + i as u64),
         &|_, _| {},
     );
-    let results: Vec<Vec<(String, f64, f64)>> = results.into_iter().collect::<Result<_, _>>()?;
+    let results: Vec<Campaign> = results.into_iter().collect::<Result<_, _>>()?;
     let Some(first) = results.first() else {
         return Ok(Quality {
             campaigns: 0,
             seed,
             derivatives: Vec::new(),
+            covariance: None,
         });
     };
     let n = results.len() as f64;
     let derivatives = first
+        .terms
         .iter()
         .enumerate()
-        .map(|(k, (term, _, _))| {
-            let nd: Vec<f64> = results.iter().map(|r| r[k].1).collect();
+        .map(|(k, term)| {
+            let nd: Vec<f64> = results.iter().map(|r| r.nd[k]).collect();
             let mean = nd.iter().sum::<f64>() / n;
             let var = nd.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-            let prior_nd = prior.derivatives.by_name(term).map_or(0.0, |d| d.nd);
+            let prior_nd = prior.derivatives.nd_or_zero(term);
             Predicted {
-                term: term.clone(),
+                term: term.to_string(),
                 prior: prior_nd,
-                se: results.iter().map(|r| r[k].2).sum::<f64>() / n,
+                se: results.iter().map(|r| r.se[k]).sum::<f64>() / n,
                 spread: var.sqrt(),
                 bias: mean - prior_nd,
             }
+        })
+        .collect();
+    let size = first.terms.len();
+    let matrix = (0..size)
+        .map(|i| {
+            (0..size)
+                .map(|j| results.iter().map(|r| r.covariance[i][j]).sum::<f64>() / n)
+                .collect()
         })
         .collect();
     Ok(Quality {
         campaigns: results.len(),
         seed,
         derivatives,
+        covariance: Some(crate::coefficients::Covariance {
+            names: first.terms.clone(),
+            matrix,
+            cross: Vec::new(),
+        }),
     })
+}
+
+/// The prior as the plan's campaign would identify it: its values, the mean covariance
+/// of the virtual campaigns (every identified term, the ones the prior lacks at 0) and
+/// the plan's envelope as its validity.
+pub fn predicted_model(
+    prior: &CoefficientFile,
+    q: &Quality,
+    target: &super::design::Target,
+) -> Option<CoefficientFile> {
+    let cov = q.covariance.clone()?;
+    let mut file = prior.clone();
+    let mut all: Vec<(crate::core::terms::Term, crate::coefficients::Derivative)> = file
+        .derivatives
+        .into_iter()
+        .map(|(t, d)| (t.clone(), d.clone()))
+        .collect();
+    for (k, term) in cov.names.iter().enumerate() {
+        let se = cov.matrix[k][k].max(0.0).sqrt();
+        match all.iter_mut().find(|(t, _)| t == term) {
+            Some((_, d)) => d.se = Some(se),
+            None => {
+                let mut d = crate::coefficients::Derivative::value(0.0);
+                d.se = Some(se);
+                all.push((term.clone(), d));
+            }
+        }
+    }
+    file.derivatives = all.into_iter().collect();
+    file.covariance = Some(cov);
+    file.validity = Some(crate::coefficients::Validity {
+        u: Some(target.du),
+        v: Some([-target.v, target.v]),
+        r: Some([-target.r, target.r]),
+        d: None,
+    });
+    Some(file)
 }

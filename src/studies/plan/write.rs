@@ -168,10 +168,46 @@ pub fn markdown(plan: &Plan) -> String {
             );
         }
     }
+    bands_markdown(&mut s, plan);
     for w in &plan.warnings {
         let _ = writeln!(s, "\nwarning: {w}");
     }
     s
+}
+
+fn bands_markdown(s: &mut String, plan: &Plan) {
+    if plan.bands.is_empty() {
+        return;
+    }
+    s.push_str("\nPredicted 95 % bands after the campaign (the prior drawn from the virtual campaigns' covariance):\n\n| maneuver | measure | nominal | 95 % band |\n|---|---|---:|---|\n");
+    for b in &plan.bands {
+        for m in &b.measures {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} to {} |",
+                b.maneuver,
+                m.measure,
+                num_sig(m.nominal, 4),
+                num_sig(m.band[0], 4),
+                num_sig(m.band[1], 4)
+            );
+        }
+    }
+    for b in &plan.bands {
+        let top: Vec<String> = b
+            .ranking
+            .iter()
+            .take(5)
+            .map(|(name, share)| format!("{name} {} %", num_sig(100.0 * share, 2)))
+            .collect();
+        let _ = writeln!(
+            s,
+            "\n{}: the derivatives with the largest share of the {} variance: {}.",
+            b.maneuver,
+            b.headline,
+            top.join(", ")
+        );
+    }
 }
 
 /// Writes every file of the plan into `dir`; returns the paths written.
