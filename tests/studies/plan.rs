@@ -403,6 +403,7 @@ fn every_tank_limit_is_an_error_that_names_what_stops_it() {
                 "turn-30-starboard",
                 "v′ = 0.141",
                 "no sway run",
+                "ω′ 10.5",
                 "beyond the ITTC bound 4",
             ],
         ),

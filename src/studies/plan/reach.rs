@@ -28,7 +28,7 @@ pub struct Reach {
     pub delta_deg: f64,
     /// Whether the prior's run stayed valid (did not diverge).
     pub valid: bool,
-    /// What the simulator said of the run.
+    /// Why the prior's run stopped, when it diverged.
     pub messages: Vec<String>,
     /// The v′–r′ path, every tenth state (for the envelope figure).
     pub path: Vec<[f64; 2]>,
@@ -108,7 +108,14 @@ pub fn reach(
         beta_deg: 0.0,
         delta_deg: 0.0,
         valid: run.validity.is_valid(),
-        messages: run.validity.messages(),
+        // Only the divergence matters here: the prior's own envelope is what the plan
+        // replaces.
+        messages: run
+            .validity
+            .diverged
+            .iter()
+            .map(|d| format!("DIVERGED: {d}"))
+            .collect(),
         path: Vec::new(),
     };
     for (k, s) in run.states.iter().enumerate() {
