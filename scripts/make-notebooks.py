@@ -393,6 +393,50 @@ def notebook(cells):
     }
 
 
+NB7 = [
+    ("markdown", """# 7 · Plan a campaign before the tank or the CFD runs
+
+The README's first campaign leaves the OSV's 30° turn far outside what it tested: the turn reaches r′ 3.9× the largest r′ of its yaw runs. `pmm.plan` designs, before any run, the campaign that covers the turn: from a prior model (here the thesis's tunnel-propeller derivatives), the maneuver, the facility (a CFD solver) and the noise expected. Then it predicts what the campaign will buy: each derivative's standard error (a Monte Carlo of virtual campaigns, each identified) and the turn's 95 % bands."""),
+    ("code", SETUP),
+    ("code", '''plan = pmm.plan("fixtures/plan/osv-tunnel.plan.json", campaigns=20, band_samples=200)
+print(plan)
+plan.runs.head(8)'''),
+    ("markdown", """## The envelope: what the turn reaches, what the runs cover
+
+The prior's 30° turn is simulated; its v′–r′ path (prime system of U0) is the motion the identified model must hold. The planned sway, yaw and combined runs reach the dashed box (the envelope with a 10 % margin); the bundled campaign's runs reach the dotted one."""),
+    ("code", '''reach = plan.data["reach"][0]
+path = reach["path"]
+t = plan.data["target"]
+check = pmm.plan("fixtures/plan/osv-tunnel.plan.json", campaigns=0, check="fixtures/osv-tunnel/campaign.json").check
+tested = {v["variable"]: v["tested"] for v in check["maneuvers"][0]["variables"]}
+fig, ax = plt.subplots(figsize=(6, 4.5))
+ax.plot([p[0] for p in path], [p[1] for p in path], label="the prior's 30° turn")
+ax.add_patch(plt.Rectangle((-t["v"], -t["r"]), 2 * t["v"], 2 * t["r"], fill=False, ls="--", label="the plan covers"))
+v0, r0 = tested["v′"][1], tested["r′ = rL/U0"][1]
+ax.add_patch(plt.Rectangle((-v0, -r0), 2 * v0, 2 * r0, fill=False, ls=":", color="C3", label="the bundled campaign tested"))
+ax.set_xlabel("v′ = v/U0"); ax.set_ylabel("r′ = rL/U0"); ax.legend(loc="lower left"); ax.autoscale_view()
+for m in check["maneuvers"]:
+    print(m["maneuver"], "covered by the bundled campaign:", all(v["covered"] for v in m["variables"]))
+print(len(check["add"]), "planned runs it lacks")'''),
+    ("markdown", """## The predicted standard errors
+
+Per derivative, the mean se the identifications of the virtual campaigns report, against the spread of their estimates: the two agree (within the sampling error of 20 campaigns), which is what makes the prediction worth reading. Below, the 66 derivatives of the prior, relative to their values."""),
+    ("code", '''q = plan.quality.filter(pl.col("prior") != 0).with_columns((pl.col("se") / pl.col("prior").abs()).alias("relative_se")).sort("relative_se", descending=True)
+fig, ax = plt.subplots(figsize=(9, 3.5))
+ax.bar(q["term"].head(25).to_list(), q["relative_se"].head(25).to_list())
+ax.set_ylabel("predicted se / |value|"); ax.set_yscale("log"); plt.xticks(rotation=90); plt.tight_layout()
+fig, ax = plt.subplots(figsize=(4.5, 4))
+ax.loglog(plan.quality["spread"], plan.quality["se"], ".")
+lim = [plan.quality["spread"].min(), plan.quality["spread"].max()]
+ax.plot(lim, lim, "k--", lw=0.8); ax.set_xlabel("spread over the campaigns"); ax.set_ylabel("predicted se")'''),
+    ("markdown", """## The bands on the turn
+
+The prior drawn from the virtual campaigns' covariance, through the same 30° turn: each measure's 95 % band after the planned campaign, and the derivatives whose uncertainty matters most."""),
+    ("code", '''print(plan.bands)
+for b in plan.data["bands"]:
+    print(b["maneuver"], b["headline"], [(name, round(share, 3)) for name, share in b["ranking"][:5]])'''),
+]
+
 NOTEBOOKS = [
     ("01-identify.ipynb", NB1),
     ("02-with-without-thruster.ipynb", NB2),
@@ -400,6 +444,7 @@ NOTEBOOKS = [
     ("04-cfd-inputs.ipynb", NB4),
     ("05-uncertainty.ipynb", NB5),
     ("06-free-running.ipynb", NB6),
+    ("07-plan.ipynb", NB7),
 ]
 
 

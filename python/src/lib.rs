@@ -804,6 +804,63 @@ fn validate(
     Ok((json(&v.to_json()), v.to_csv(), warnings))
 }
 
+/// `pmm plan PLAN.json`: the plan as JSON text (`plan.json`), `plan.md`, `runs.csv`,
+/// the manifest of the planned runs, the check of `check` (JSON text, or None) and the
+/// warnings; with `out`, every file `pmm plan --out` writes.
+#[pyfunction]
+#[pyo3(signature = (plan, out=None, force=false, campaigns=20, band_samples=200, seed=1, threads=0, check=None))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn plan(
+    py: Python<'_>,
+    plan: PathBuf,
+    out: Option<PathBuf>,
+    force: bool,
+    campaigns: usize,
+    band_samples: usize,
+    seed: u64,
+    threads: usize,
+    check: Option<PathBuf>,
+) -> PyResult<(String, String, String, String, Option<String>, Vec<String>)> {
+    use pmm::studies::plan::{make_plan, write, PlanSpec, Prediction};
+    let staging = stage(py, out.as_deref(), force)?;
+    let spec = PlanSpec::read(&plan).map_err(py_err(py))?;
+    let prior = CoefficientFile::read(&spec.prior).map_err(py_err(py))?;
+    let prediction = Prediction {
+        campaigns,
+        seed,
+        band_samples,
+        threads,
+    };
+    let made = py
+        .detach(|| make_plan(&spec, &prior, &prediction))
+        .map_err(py_err(py))?;
+    let checked = match &check {
+        Some(path) => {
+            let c = pmm::ingest::read_campaign(path).map_err(|e| raise_all(py, &e))?;
+            Some(pmm::studies::plan::check(&made, &c))
+        }
+        None => None,
+    };
+    if let Some(st) = &staging {
+        write::write(&made, st.dir()).map_err(py_err(py))?;
+        if let Some(c) = &checked {
+            write::write_check(c, st.dir()).map_err(py_err(py))?;
+        }
+    }
+    let mut inputs = vec![plan.clone(), spec.prior.clone()];
+    inputs.extend(check.iter().cloned());
+    publish(py, staging, "plan", &inputs)?;
+    let manifest = write::campaign(&spec, made.u0, &made.runs);
+    Ok((
+        serde_json::to_string_pretty(&made).expect("a plan serializes"),
+        write::markdown(&made),
+        write::runs_csv(&made.runs),
+        serde_json::to_string_pretty(&manifest).expect("a manifest serializes"),
+        checked.map(|c| serde_json::to_string_pretty(&c).expect("a check serializes")),
+        made.warnings.iter().map(|w| keywords(w)).collect(),
+    ))
+}
+
 /// `pmm verify DIR`: the folder's `outputs.json` as JSON text and the differences
 /// between the folder and it (empty: the folder is as published).
 #[pyfunction]
@@ -902,6 +959,7 @@ fn _pmm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(uncertainty, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(verify, m)?)?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(update_free, m)?)?;
     Ok(())
 }

@@ -242,3 +242,18 @@ def test_a_short_turn_and_a_rudder_in_radians_warn_as_measures():
     kinds = {x.message.kind for x in caught if isinstance(x.message, pmm.SimulationWarning)}
     assert kinds == {"measures"}
     assert any("below 1°" in str(x.message) for x in caught)
+
+
+def test_a_plan_is_the_cli_s(cli, tmp_path):
+    args = ("fixtures/plan/osv-tunnel.plan.json", "--campaigns", "4", "--band-samples", "20",
+            "--check", "fixtures/osv-tunnel/campaign.json")
+    status, _, err = cli("plan", *args, "--out", tmp_path / "cli")
+    assert status == 0, err
+    p = pmm.plan("fixtures/plan/osv-tunnel.plan.json", campaigns=4, band_samples=20,
+                 check="fixtures/osv-tunnel/campaign.json", out=tmp_path / "py")
+    for name in ("campaign.json", "runs.csv", "plan.json", "plan.md", "check.json", "add.csv",
+                 "motions/openfoam/yaw-1-U2.dat", "motions/cfx/sway-yaw-2-U1.55.ccl"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert p.runs.height == 24 and p.quality.height == 156
+    assert set(p.bands["measure"]) == {"advance_m", "tactical_diameter_m", "turning_diameter_m"}
+    assert len(p.check["add"]) == 20

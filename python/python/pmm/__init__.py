@@ -32,6 +32,8 @@ from ._pmm import PmmError, TRAJECTORY_COLUMNS
 __version__: str = _pmm.__version__
 
 __all__ = [
+    "Plan",
+    "plan",
     "PmmError",
     "PmmWarning",
     "IdentifyWarning",
@@ -727,6 +729,75 @@ def validate(models: Union[ModelLike, Sequence[ModelLike]], free: PathLike, out:
     text, csv, warnings = _pmm.validate(_model_args(models), os.fspath(free),
                                         out=None if out is None else os.fspath(out), force=force, **options)
     return Validation(text, csv, warnings)
+
+
+class Plan:
+    """A campaign designed before it runs (``pmm plan``).
+
+    - ``data``: ``plan.json`` as a dict: what each maneuver reaches (``reach``), the
+      envelope (``target``), the runs, the cost, the predicted quality and bands;
+    - ``runs``: the planned runs (the layout ``pmm synth --plan`` reads) as a DataFrame;
+    - ``campaign``: the manifest of the planned runs as a dict;
+    - ``quality``: per derivative the prior's value, the predicted se and the spread
+      over the virtual campaigns (a DataFrame; empty without a Monte Carlo);
+    - ``bands``: per maneuver and measure the nominal value and the 95 % band;
+    - ``check``: with ``check=``, which maneuvers the campaign covers and the runs it
+      lacks, as a dict; ``markdown``: ``plan.md``; ``warnings``: the compromises.
+    """
+
+    def __init__(self, text: str, markdown: str, runs: str, campaign: str, check: Optional[str],
+                 warnings: List[str]):
+        self.data: Dict[str, Any] = json.loads(text)
+        self.markdown = markdown
+        self.runs: pl.DataFrame = pl.read_csv(io.StringIO(runs))
+        self.campaign: Dict[str, Any] = json.loads(campaign)
+        q = (self.data.get("quality") or {}).get("derivatives", [])
+        self.quality: pl.DataFrame = pl.DataFrame(
+            {
+                "term": [d["term"] for d in q],
+                "prior": [float(d["prior"]) for d in q],
+                "se": [float(d["se"]) for d in q],
+                "spread": [float(d["spread"]) for d in q],
+            },
+            schema={"term": pl.Utf8, "prior": pl.Float64, "se": pl.Float64, "spread": pl.Float64},
+        )
+        rows = [(b["maneuver"], m["measure"], m["nominal"], m["band"][0], m["band"][1])
+                for b in self.data.get("bands", []) for m in b["measures"]]
+        self.bands: pl.DataFrame = pl.DataFrame(
+            {
+                "maneuver": [r[0] for r in rows],
+                "measure": [r[1] for r in rows],
+                "nominal": [float(r[2]) for r in rows],
+                "p2_5": [float(r[3]) for r in rows],
+                "p97_5": [float(r[4]) for r in rows],
+            },
+            schema={"maneuver": pl.Utf8, "measure": pl.Utf8, "nominal": pl.Float64,
+                    "p2_5": pl.Float64, "p97_5": pl.Float64},
+        )
+        self.check: Optional[Dict[str, Any]] = None if check is None else json.loads(check)
+        self.warnings: List[str] = list(warnings)
+        for w in self.warnings:
+            _warn(PmmWarning(w))
+
+    def __repr__(self) -> str:
+        return f"Plan(runs={self.runs.height}, maneuvers={len(self.data['reach'])})"
+
+
+def plan(plan_file: PathLike, out: Optional[PathLike] = None, force: bool = False, campaigns: int = 20,
+         band_samples: int = 200, seed: int = 1, threads: int = 0, check: Optional[PathLike] = None) -> Plan:
+    """Designs a campaign before it runs (``pmm plan``): the runs that cover what the
+    prior reaches in each maneuver, the predicted se of each derivative from
+    ``campaigns`` virtual campaigns, and each measure's 95 % band; ``check=`` compares
+    an existing campaign with it; with ``out``, every file of ``pmm plan --out``.
+
+    >>> p = pmm.plan("fixtures/plan/osv-tunnel.plan.json", campaigns=0)
+    >>> p.runs.height
+    24
+    """
+    r = _pmm.plan(os.fspath(plan_file), out=None if out is None else os.fspath(out), force=force,
+                  campaigns=campaigns, band_samples=band_samples, seed=seed, threads=threads,
+                  check=None if check is None else os.fspath(check))
+    return Plan(*r)
 
 
 class FreeRunningUpdate:

@@ -42,6 +42,16 @@ def write_coefficients(model: ModelArg, path: str) -> None: ...
 def simulate(models: Sequence[ModelArg], out: Optional[str] = None, force: bool = False, **options: Any) -> Dict[str, Any]: ...
 def compare(a: ModelArg, b: ModelArg, threshold: float = 0.05, out: Optional[str] = None, force: bool = False) -> Tuple[str, str]: ...
 def verify(dir: str) -> Tuple[str, List[str], List[str]]: ...
+def plan(
+    plan: str,
+    out: Optional[str] = None,
+    force: bool = False,
+    campaigns: int = 20,
+    band_samples: int = 200,
+    seed: int = 1,
+    threads: int = 0,
+    check: Optional[str] = None,
+) -> Tuple[str, str, str, str, Optional[str], List[str]]: ...
 def sensitivity(
     models: Sequence[ModelArg],
     terms: Sequence[str] = ...,
