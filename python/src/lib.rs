@@ -808,9 +808,9 @@ fn validate(
 /// the manifest of the planned runs, the check of `check` (JSON text, or None) and the
 /// warnings; with `out`, every file `pmm plan --out` writes.
 #[pyfunction]
-#[pyo3(signature = (plan, out=None, force=false, campaigns=20, band_samples=200, seed=1, threads=0, check=None))]
+#[pyo3(name = "plan", signature = (plan, out=None, force=false, campaigns=20, band_samples=200, seed=1, threads=0, check=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
-fn plan(
+fn plan_campaign(
     py: Python<'_>,
     plan: PathBuf,
     out: Option<PathBuf>,
@@ -959,7 +959,7 @@ fn _pmm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(uncertainty, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(verify, m)?)?;
-    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(plan_campaign, m)?)?;
     m.add_function(wrap_pyfunction!(update_free, m)?)?;
     Ok(())
 }
