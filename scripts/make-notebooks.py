@@ -417,7 +417,8 @@ ax.add_patch(plt.Rectangle((-v0, -r0), 2 * v0, 2 * r0, fill=False, ls=":", color
 ax.set_xlabel("v′ = v/U0"); ax.set_ylabel("r′ = rL/U0"); ax.legend(loc="lower left"); ax.autoscale_view()
 for m in check["maneuvers"]:
     print(m["maneuver"], "covered by the bundled campaign:", all(v["covered"] for v in m["variables"]))
-print(len(check["add"]), "planned runs it lacks")'''),
+print(len(check["add"]), "planned runs it lacks")
+plt.show()'''),
     ("markdown", """## The predicted standard errors
 
 Per derivative, the mean se the identifications of the virtual campaigns report, against the spread of their estimates: the two agree (within the sampling error of 20 campaigns), which is what makes the prediction worth reading. Below, the 66 derivatives of the prior, relative to their values."""),
@@ -428,7 +429,8 @@ ax.set_ylabel("predicted se / |value|"); ax.set_yscale("log"); plt.xticks(rotati
 fig, ax = plt.subplots(figsize=(4.5, 4))
 ax.loglog(plan.quality["spread"], plan.quality["se"], ".")
 lim = [plan.quality["spread"].min(), plan.quality["spread"].max()]
-ax.plot(lim, lim, "k--", lw=0.8); ax.set_xlabel("spread over the campaigns"); ax.set_ylabel("predicted se")'''),
+ax.plot(lim, lim, "k--", lw=0.8); ax.set_xlabel("spread over the campaigns"); ax.set_ylabel("predicted se")
+plt.show()'''),
     ("markdown", """## The bands on the turn
 
 The prior drawn from the virtual campaigns' covariance, through the same 30° turn: each measure's 95 % band after the planned campaign, and the derivatives whose uncertainty matters most."""),
