@@ -65,4 +65,8 @@ cp "$tmp/hsva/measured-histories.png" docs/figures/kvlcc2-hsva-zigzag-20-05-hist
   --measured ../shared/reference/kvlcc2/hsva-free-zigzag-20-05.dat --measured-scale 45.714 \
   --out "$tmp/hsva-mmg" >/dev/null 2>&1
 cp "$tmp/hsva-mmg/measured-histories.png" docs/figures/kvlcc2-mmg-hsva-zigzag-20-05-histories.png
+# The plan of a campaign that covers the OSV's 30° turn, checked against the bundled one.
+"$PMM" plan fixtures/plan/osv-tunnel.plan.json --check fixtures/osv-tunnel/campaign.json \
+  --out "$tmp/plan" >/dev/null 2>&1
+cp "$tmp/plan/plan-envelope.png" docs/figures/plan-osv-envelope.png
 echo "wrote docs/report.png, docs/*.png and docs/figures/*.png"

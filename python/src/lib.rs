@@ -846,6 +846,8 @@ fn plan_campaign(
         if let Some(c) = &checked {
             write::write_check(c, st.dir()).map_err(py_err(py))?;
         }
+        let tested = checked.as_ref().and_then(|c| c.tested_box());
+        pmm::present::plot::plan_plots(st.dir(), &made, tested).map_err(py_err(py))?;
     }
     let mut inputs = vec![plan.clone(), spec.prior.clone()];
     inputs.extend(check.iter().cloned());

@@ -252,7 +252,8 @@ def test_a_plan_is_the_cli_s(cli, tmp_path):
     p = pmm.plan("fixtures/plan/osv-tunnel.plan.json", campaigns=4, band_samples=20,
                  check="fixtures/osv-tunnel/campaign.json", out=tmp_path / "py")
     for name in ("campaign.json", "runs.csv", "plan.json", "plan.md", "check.json", "add.csv",
-                 "motions/openfoam/yaw-1-U2.dat", "motions/cfx/sway-yaw-2-U1.55.ccl"):
+                 "motions/openfoam/yaw-1-U2.dat", "motions/cfx/sway-yaw-2-U1.55.ccl",
+                 "plan-envelope.svg", "plan-se.svg"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     assert p.runs.height == 24 and p.quality.height == 156
     assert set(p.bands["measure"]) == {"advance_m", "tactical_diameter_m", "turning_diameter_m"}

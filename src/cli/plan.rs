@@ -78,6 +78,7 @@ fn plan_cmd(a: &Args, dir: &std::path::Path) -> Result<bool, CliError> {
         eprintln!("warning: {w}");
     }
     let mut written = write(&plan, dir)?;
+    let mut tested = None;
     if let Some(path) = &a.check {
         let campaign = pmm::ingest::read_campaign(path)?;
         let c = check(&plan, &campaign);
@@ -86,7 +87,9 @@ fn plan_cmd(a: &Args, dir: &std::path::Path) -> Result<bool, CliError> {
         }
         println!("{} planned runs to add (add.csv)", c.add.len());
         written.extend(write_check(&c, dir)?);
+        tested = c.tested_box();
     }
+    written.extend(pmm::present::plot::plan_plots(dir, &plan, tested)?);
     let is_motion = |p: &&PathBuf| p.components().any(|c| c.as_os_str() == "motions");
     for p in written.iter().filter(|p| !is_motion(p)) {
         println!("wrote {}", crate::cli::folder::shown(p).display());

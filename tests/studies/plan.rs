@@ -529,6 +529,19 @@ fn the_check_says_what_the_bundled_campaign_lacks() {
     assert_eq!(add.lines().count(), 21, "{add}");
     assert!(add.lines().nth(1).unwrap().starts_with("yaw-1-U2,yaw,2.0,"));
     assert!(out.join("check.md").is_file() && out.join("check.json").is_file());
+    // The envelope figure; without a Monte Carlo (--campaigns 0) neither se nor ranking.
+    for f in ["plan-envelope.svg", "plan-envelope.png"] {
+        assert!(std::fs::metadata(out.join(f)).unwrap().len() > 1000, "{f}");
+    }
+    assert!(!out.join("plan-se.svg").exists());
+    let svg = std::fs::read_to_string(out.join("plan-envelope.svg")).unwrap();
+    for label in [
+        "turn-30-starboard",
+        "the plan covers",
+        "the checked campaign tested",
+    ] {
+        assert!(svg.contains(label), "{label}");
+    }
 }
 
 /// The predicted bands: the campaign's covariance carried into the 30° turn. The

@@ -14,10 +14,12 @@ mod bands;
 mod figures;
 mod measured;
 mod network;
+mod plan;
 pub use bands::{band_panels, measure_label, uncertainty_plots};
 pub use draw::{
     bar_chart, histories, maneuver_plots, outline, panels_plot, steady_circle, track_outlines, Bar,
     DrawError, History, Panel, PlotError, Series, Style, FONT,
 };
 pub use measured::{measured_plots, parity_plot, validation_plots, ParityPoint};
+pub use plan::plan_plots;
 pub use {figures::maneuver_figures, network::network_plot};

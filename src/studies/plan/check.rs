@@ -79,6 +79,19 @@ pub struct Check {
     pub add: Vec<PlannedRun>,
 }
 
+impl Check {
+    /// The largest v′ and r′ the campaign tested (the box of the envelope figure).
+    pub fn tested_box(&self) -> Option<(f64, f64)> {
+        let vars = &self.maneuvers.first()?.variables;
+        let edge = |name: &str| {
+            vars.iter()
+                .find(|v| v.variable == name)
+                .map(|v| v.tested[1])
+        };
+        Some((edge("v′")?, edge("r′ = rL/U0")?))
+    }
+}
+
 /// The runs of `campaign` that `plan` speaks of: its configuration's, or all.
 fn runs_of<'a>(plan: &Plan, campaign: &'a Campaign) -> Vec<&'a crate::ingest::RunSpec> {
     let mine: Vec<_> = campaign
