@@ -579,3 +579,87 @@ fn the_plan_predicts_each_measures_band_and_ranks_the_derivatives() {
         md.contains("the derivatives with the largest share of the tactical_diameter_m variance")
     );
 }
+
+/// A CFD run's record as the plan's manifest names it: the solver's forces in the z-up
+/// axes of the motion files, the moment about the solver origin. The virtual PMM's
+/// solver-frame records (z down) with Y and N negated are such records, and the plan's
+/// own campaign.json identifies them back to the thesis's derivatives.
+#[test]
+fn the_plans_cfd_manifest_reads_solver_records_in_z_up_axes() {
+    let t = tempfile::tempdir().unwrap();
+    let plan = t.path().join("plan");
+    pmm()
+        .current_dir(root())
+        .args([
+            "plan",
+            "fixtures/plan/osv-tunnel.plan.json",
+            "--campaigns",
+            "0",
+            "--out",
+        ])
+        .arg(&plan)
+        .assert()
+        .success();
+    let virt = t.path().join("virtual");
+    pmm()
+        .current_dir(root())
+        .args([
+            "synth",
+            "fixtures/osv-tunnel/truth.coefficients.json",
+            "--config",
+            "tunnel",
+        ])
+        .args([
+            "--samples-per-period",
+            "200",
+            "--periods",
+            "2",
+            "--solver-frame",
+            "--plan",
+        ])
+        .arg(plan.join("runs.csv"))
+        .arg("--out")
+        .arg(&virt)
+        .assert()
+        .success();
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(plan.join("campaign.json")).unwrap())
+            .unwrap();
+    std::fs::create_dir(plan.join("records")).unwrap();
+    for run in manifest["runs"].as_array().unwrap() {
+        assert_eq!(run["frame"], "solver");
+        assert_eq!(run["axes"]["y"], "-y");
+        let id = run["id"].as_str().unwrap();
+        let text = std::fs::read_to_string(virt.join(format!("tunnel-{id}.csv"))).unwrap();
+        let mut out = String::new();
+        for (k, line) in text.lines().enumerate() {
+            if k == 0 {
+                out.push_str(line);
+            } else {
+                let c: Vec<f64> = line.split(',').map(|w| w.parse().unwrap()).collect();
+                out.push_str(&format!("{:?},{:?},{:?},{:?}", c[0], c[1], -c[2], -c[3]));
+            }
+            out.push('\n');
+        }
+        std::fs::write(plan.join(run["file"].as_str().unwrap()), out).unwrap();
+    }
+    let id = t.path().join("id");
+    pmm()
+        .arg("identify")
+        .arg(plan.join("campaign.json"))
+        .arg("--out")
+        .arg(&id)
+        .assert()
+        .success();
+    let truth =
+        CoefficientFile::read(&root().join("fixtures/osv-tunnel/truth.coefficients.json")).unwrap();
+    let found = CoefficientFile::read(&id.join("tunnel.coefficients.json")).unwrap();
+    for (term, d) in &truth.derivatives {
+        let got = found.derivatives[term].nd;
+        assert!(
+            (got - d.nd).abs() <= 1e-8 * d.nd.abs().max(1e-6),
+            "{term}: {got} vs {}",
+            d.nd
+        );
+    }
+}

@@ -28,8 +28,12 @@ fn put(path: &Path, text: &str) -> Result<(), PlanError> {
 }
 
 /// The manifest of the planned runs (spec §2): CSV records `records/<run>.csv` with the
-/// columns time, X, Y, N in ship axes, phase zero at t = 0, the analysed periods last.
+/// columns time, X, Y, N, phase zero at t = 0, the analysed periods last. A tank's
+/// records are in ship axes; a CFD run's are the solver's forces in the z-up axes of its
+/// motion file (x forward, y to port) with the moment about the solver origin, which
+/// `frame: solver` and `axes` convert (spec §2).
 pub fn campaign(spec: &PlanSpec, u0: f64, runs: &[PlannedRun]) -> serde_json::Value {
+    let cfd = matches!(spec.facility, Facility::Cfd(_));
     let runs: Vec<serde_json::Value> = runs
         .iter()
         .map(|r| {
@@ -39,7 +43,7 @@ pub fn campaign(spec: &PlanSpec, u0: f64, runs: &[PlannedRun]) -> serde_json::Va
                     amp.insert((*name).into(), json!(r.amplitude[k]));
                 }
             }
-            json!({
+            let mut run = json!({
                 "id": r.id,
                 "config": spec.config,
                 "test": r.test.as_str(),
@@ -49,9 +53,13 @@ pub fn campaign(spec: &PlanSpec, u0: f64, runs: &[PlannedRun]) -> serde_json::Va
                 "file": format!("records/{}.csv", r.id),
                 "format": "csv",
                 "columns": {"time": "time", "X": "X", "Y": "Y", "N": "N"},
-                "frame": "ship",
+                "frame": if cfd { "solver" } else { "ship" },
                 "periods": r.periods[2],
-            })
+            });
+            if cfd {
+                run["axes"] = json!({"x": "x", "y": "-y", "z": "-z"});
+            }
+            run
         })
         .collect();
     json!({
