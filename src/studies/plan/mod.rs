@@ -13,9 +13,9 @@
 //!    band of each maneuver's measures with the derivatives ranked by their share
 //!    ([`bands`]);
 //! 4. writes the campaign, the virtual PMM's plan and the prescribed motions for
-//!    OpenFOAM, STAR-CCM+, CFX and the carriage ([`write`], [`motions`]);
+//!    OpenFOAM, STAR-CCM+, CFX and the carriage ([`mod@write`], [`motions`]);
 //! 5. checks an existing campaign against the plan: which maneuvers it covers, which
-//!    runs it lacks ([`check`]).
+//!    runs it lacks ([`mod@check`]).
 
 pub mod bands;
 pub mod check;
