@@ -1163,6 +1163,32 @@ fn a_short_turn_and_a_rudder_in_radians_say_so() {
     crate::common::assert_has(&metrics, &["less than the 90°", "below 1°"]);
 }
 
+/// A turn at 0° (the azimuth thrusters at 0°, a straight run) is not taken for a
+/// radians slip.
+#[test]
+fn a_turn_at_zero_degrees_is_no_slip() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = crate::common::pmm()
+        .args([
+            "simulate",
+            "fixtures/osv-sim/hull.coefficients.json",
+            "fixtures/osv-sim/thrusters.coefficients.json",
+            "--rudder",
+            "0",
+            "--no-trim",
+            "--duration",
+            "300",
+            "--out",
+        ])
+        .arg(dir.path())
+        .current_dir(crate::common::root())
+        .assert()
+        .success();
+    let out = crate::common::stdout(&a) + &crate::common::stderr(&a);
+    assert!(!out.contains("below 1°"), "{out}");
+    assert!(out.contains("tactical diameter"), "{out}");
+}
+
 /// A yaw inertia or a centre of gravity a ship seldom has is a warning that names the
 /// option to check (the values still simulate: a ship can be unusual).
 #[test]

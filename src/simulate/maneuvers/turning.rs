@@ -94,8 +94,10 @@ impl Maneuvering for Turning {
 
     fn measure(&self, model: &ShipModel, run: &Run) -> Measured {
         let mut m = measured_as_turn(model, run, true);
+        // 0° is no slip (it is 0 in radians too): a turn made by steered azimuth
+        // thrusters holds the rudder at 0.
         let deg = self.angle.abs().to_degrees();
-        if deg < 1.0 {
+        if deg > 0.0 && deg < 1.0 {
             m.warnings.push(format!(
                 "a rudder angle of {}° is below 1°: the angle is in degrees (a {} meant in radians is {}°)",
                 num(deg),
