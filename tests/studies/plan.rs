@@ -183,13 +183,8 @@ fn prior(spec: &PlanSpec) -> CoefficientFile {
     CoefficientFile::read(&spec.prior).unwrap()
 }
 
-/// The worked example closes: `pmm synth` fills the plan's runs.csv from the thesis's
-/// derivatives, `pmm identify` recovers them, and the 30° turn on the result stays
-/// inside the envelope the plan covered.
-#[test]
-fn the_osv_plan_covers_the_30_degree_turn() {
-    let t = tempfile::tempdir().unwrap();
-    let plan = t.path().join("plan");
+/// Runs `pmm plan` on the OSV example without a Monte Carlo into `dir`; its stdout.
+fn plan_osv(dir: &std::path::Path) -> String {
     let out = pmm()
         .current_dir(root())
         .args([
@@ -199,10 +194,63 @@ fn the_osv_plan_covers_the_30_degree_turn() {
             "0",
             "--out",
         ])
-        .arg(&plan)
+        .arg(dir)
         .assert()
         .success();
-    let text = String::from_utf8_lossy(&out.get_output().stdout).into_owned();
+    String::from_utf8_lossy(&out.get_output().stdout).into_owned()
+}
+
+/// `pmm synth` of the thesis's tunnel derivatives on the plan's runs.csv into `out`.
+fn synth_plan(plan: &std::path::Path, out: &std::path::Path, extra: &[&str]) {
+    pmm()
+        .current_dir(root())
+        .args([
+            "synth",
+            "fixtures/osv-tunnel/truth.coefficients.json",
+            "--config",
+            "tunnel",
+        ])
+        .args(["--samples-per-period", "200", "--periods", "2"])
+        .args(extra)
+        .arg("--plan")
+        .arg(plan.join("runs.csv"))
+        .arg("--out")
+        .arg(out)
+        .assert()
+        .success();
+}
+
+/// `pmm identify` of `manifest` into `id` gives every derivative of the thesis's
+/// tunnel set to `rel` (relative; 1e-6 absolute floor × rel).
+fn identifies_the_truth(manifest: &std::path::Path, id: &std::path::Path, rel: f64) {
+    pmm()
+        .arg("identify")
+        .arg(manifest)
+        .arg("--out")
+        .arg(id)
+        .assert()
+        .success();
+    let truth =
+        CoefficientFile::read(&root().join("fixtures/osv-tunnel/truth.coefficients.json")).unwrap();
+    let found = CoefficientFile::read(&id.join("tunnel.coefficients.json")).unwrap();
+    for (term, d) in &truth.derivatives {
+        let got = found.derivatives[term].nd;
+        assert!(
+            (got - d.nd).abs() <= rel * d.nd.abs().max(1e-6),
+            "{term}: {got} vs {}",
+            d.nd
+        );
+    }
+}
+
+/// The worked example closes: `pmm synth` fills the plan's runs.csv from the thesis's
+/// derivatives, `pmm identify` recovers them, and the 30° turn on the result stays
+/// inside the envelope the plan covered.
+#[test]
+fn the_osv_plan_covers_the_30_degree_turn() {
+    let t = tempfile::tempdir().unwrap();
+    let plan = t.path().join("plan");
+    let text = plan_osv(&plan);
     assert!(text.contains("24 runs"), "{text}");
     for f in [
         "campaign.json",
@@ -222,20 +270,7 @@ fn the_osv_plan_covers_the_30_degree_turn() {
         );
     }
     let campaign = t.path().join("virtual");
-    pmm()
-        .current_dir(root())
-        .args([
-            "synth",
-            "fixtures/osv-tunnel/truth.coefficients.json",
-            "--config",
-            "tunnel",
-        ])
-        .args(["--samples-per-period", "200", "--periods", "2", "--plan"])
-        .arg(plan.join("runs.csv"))
-        .arg("--out")
-        .arg(&campaign)
-        .assert()
-        .success();
+    synth_plan(&plan, &campaign, &[]);
     // The virtual campaign of the plan covers the turn and lacks no planned run.
     let o = pmm()
         .current_dir(root())
@@ -255,24 +290,7 @@ fn the_osv_plan_covers_the_30_degree_turn() {
     assert!(text.contains("turn-30-starboard: covered\n"), "{text}");
     assert!(text.contains("0 planned runs to add"), "{text}");
     let id = t.path().join("id");
-    pmm()
-        .args(["identify"])
-        .arg(campaign.join("campaign.json"))
-        .arg("--out")
-        .arg(&id)
-        .assert()
-        .success();
-    let truth =
-        CoefficientFile::read(&root().join("fixtures/osv-tunnel/truth.coefficients.json")).unwrap();
-    let found = CoefficientFile::read(&id.join("tunnel.coefficients.json")).unwrap();
-    for (term, d) in &truth.derivatives {
-        let got = found.derivatives[term].nd;
-        assert!(
-            (got - d.nd).abs() <= 1e-9 * d.nd.abs().max(1e-6),
-            "{term}: {got} vs {}",
-            d.nd
-        );
-    }
+    identifies_the_truth(&campaign.join("campaign.json"), &id, 1e-9);
     let sim = t.path().join("turn");
     let o = pmm()
         .current_dir(root())
@@ -588,40 +606,9 @@ fn the_plan_predicts_each_measures_band_and_ranks_the_derivatives() {
 fn the_plans_cfd_manifest_reads_solver_records_in_z_up_axes() {
     let t = tempfile::tempdir().unwrap();
     let plan = t.path().join("plan");
-    pmm()
-        .current_dir(root())
-        .args([
-            "plan",
-            "fixtures/plan/osv-tunnel.plan.json",
-            "--campaigns",
-            "0",
-            "--out",
-        ])
-        .arg(&plan)
-        .assert()
-        .success();
+    plan_osv(&plan);
     let virt = t.path().join("virtual");
-    pmm()
-        .current_dir(root())
-        .args([
-            "synth",
-            "fixtures/osv-tunnel/truth.coefficients.json",
-            "--config",
-            "tunnel",
-        ])
-        .args([
-            "--samples-per-period",
-            "200",
-            "--periods",
-            "2",
-            "--solver-frame",
-            "--plan",
-        ])
-        .arg(plan.join("runs.csv"))
-        .arg("--out")
-        .arg(&virt)
-        .assert()
-        .success();
+    synth_plan(&plan, &virt, &["--solver-frame"]);
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(plan.join("campaign.json")).unwrap())
             .unwrap();
@@ -643,23 +630,5 @@ fn the_plans_cfd_manifest_reads_solver_records_in_z_up_axes() {
         }
         std::fs::write(plan.join(run["file"].as_str().unwrap()), out).unwrap();
     }
-    let id = t.path().join("id");
-    pmm()
-        .arg("identify")
-        .arg(plan.join("campaign.json"))
-        .arg("--out")
-        .arg(&id)
-        .assert()
-        .success();
-    let truth =
-        CoefficientFile::read(&root().join("fixtures/osv-tunnel/truth.coefficients.json")).unwrap();
-    let found = CoefficientFile::read(&id.join("tunnel.coefficients.json")).unwrap();
-    for (term, d) in &truth.derivatives {
-        let got = found.derivatives[term].nd;
-        assert!(
-            (got - d.nd).abs() <= 1e-8 * d.nd.abs().max(1e-6),
-            "{term}: {got} vs {}",
-            d.nd
-        );
-    }
+    identifies_the_truth(&plan.join("campaign.json"), &t.path().join("id"), 1e-8);
 }

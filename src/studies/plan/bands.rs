@@ -6,7 +6,7 @@
 
 use super::error::PlanError;
 use super::quality::{predicted_model, Quality};
-use super::reach::setup;
+use super::reach::{maneuver_error, maneuver_files};
 use super::spec::PlanSpec;
 use crate::coefficients::CoefficientFile;
 use crate::studies::uncertainty::{study, Options, Source};
@@ -65,17 +65,8 @@ pub fn bands(
     spec.maneuvers
         .iter()
         .map(|m| {
-            let bad = |message: String| PlanError::Maneuver {
-                maneuver: m.name.clone(),
-                message,
-            };
-            let set = setup(m)?;
-            let mut files = vec![model.clone()];
-            for w in &m.with {
-                files.push(CoefficientFile::read(w).map_err(|e| bad(e.to_string()))?);
-            }
-            let files = set.apply(files).map_err(|e| bad(e.to_string()))?;
-            let (maneuver, opts) = set.plan(&files).map_err(|e| bad(e.to_string()))?;
+            let bad = maneuver_error(m);
+            let (files, maneuver, opts) = maneuver_files(m, &model)?;
             let s = study(
                 &files,
                 &maneuver,

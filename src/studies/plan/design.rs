@@ -190,26 +190,15 @@ fn plan_run(
         omega = pmm_omega(spec, tank, t, test, speed, amp, omega)?;
     }
     let motion = Motion::new(test, speed, omega, 0.0, amp[0], amp[1], amp[2]);
-    let mut periods = spec.periods;
     let period = motion.period();
-    let mut run = PlannedRun {
-        id,
-        test,
-        speed_ms: speed,
-        omega_rads: omega,
-        omega_prime: omega * l / speed,
-        amplitude: amp,
-        displacement: displacement(&motion),
-        periods,
-        duration_s: period * periods.iter().sum::<usize>() as f64,
-        run_length_m: None,
-        core_hours: None,
-        compromises: Vec::new(),
-    };
+    let displacement = displacement(&motion);
+    let duration = |p: &[usize; 3]| period * p.iter().sum::<usize>() as f64;
+    let mut periods = spec.periods;
+    let (mut run_length_m, mut core_hours) = (None, None);
     match &spec.facility {
         Facility::Tank(tank) => {
             let fixed = tank.acceleration_length_m + tank.stopping_length_m;
-            let length = |p: &[usize; 3]| fixed + speed * period * p.iter().sum::<usize>() as f64;
+            let length = |p: &[usize; 3]| fixed + speed * duration(p);
             for (k, what) in [(1, "the transient period"), (0, "the smooth start")] {
                 if length(&periods) > tank.length_m && periods[k] > 0 {
                     periods[k] = 0;
@@ -232,7 +221,7 @@ fn plan_run(
                 .get("beam")
                 .and_then(|b| b.as_f64())
                 .unwrap_or(0.0);
-            let lateral = run.displacement[1] + 0.5 * beam;
+            let lateral = displacement[1] + 0.5 * beam;
             if lateral > 0.5 * tank.width_m {
                 return Err(unreachable(t, test, format!(
                     "the ship's side moves {} m off the centreline, beyond the tank's half width {} m",
@@ -240,16 +229,26 @@ fn plan_run(
                     num_sig(0.5 * tank.width_m, 3)
                 )));
             }
-            run.run_length_m = Some(length(&periods));
+            run_length_m = Some(length(&periods));
         }
         Facility::Cfd(c) => {
-            run.core_hours = Some(run.duration_s * c.core_hours_per_simulated_s);
+            core_hours = Some(duration(&periods) * c.core_hours_per_simulated_s);
         }
     }
-    run.periods = periods;
-    run.duration_s = period * periods.iter().sum::<usize>() as f64;
-    run.compromises = compromises;
-    Ok(run)
+    Ok(PlannedRun {
+        id,
+        test,
+        speed_ms: speed,
+        omega_rads: omega,
+        omega_prime: omega * l / speed,
+        amplitude: amp,
+        displacement,
+        periods,
+        duration_s: duration(&periods),
+        run_length_m,
+        core_hours,
+        compromises,
+    })
 }
 
 /// ω of a PMM run: the target, raised where a displacement would exceed the PMM's

@@ -20,6 +20,7 @@
 //! transient.
 
 use crate::core::motion::Motion;
+use crate::core::text::num_sig;
 use std::fmt::Write as _;
 
 /// Where the motion is sampled and how it starts.
@@ -56,7 +57,8 @@ pub fn times(m: &Motion, s: &Sampling) -> Vec<f64> {
     (0..=n).map(|i| i as f64 * dt).collect()
 }
 
-/// A number as the tables write it: the shortest text that reads back to the same f64.
+/// A number as the tables and expressions give it to the solver: the shortest text
+/// that reads back to the same f64 (the comment lines for people are rounded).
 fn exact(x: f64) -> String {
     let x = if x == 0.0 { 0.0 } else { x };
     format!("{x:?}")
@@ -73,8 +75,8 @@ pub fn openfoam(m: &Motion, s: &Sampling, run: &str) -> String {
          // Solver frame moving with the carriage, axes x forward, y to port, z up;\n\
          // translation [m] of the ship origin, rotation [deg] (tabulated6DoFMotion).",
         m.kind,
-        exact(m.speed),
-        exact(m.omega)
+        num_sig(m.speed, 4),
+        num_sig(m.omega, 6)
     );
     let _ = writeln!(out, "{}\n(", t.len());
     for &ti in &t {
@@ -186,7 +188,7 @@ pub fn cfx(m: &Motion, s: &Sampling, run: &str) -> String {
          \x20     pmmPsi = pmmRamp*({})*1 [rad]\n\
          \x20   END\n  END\nEND\n",
         m.kind,
-        exact(m.speed),
+        num_sig(m.speed, 4),
         exact(m.omega),
         cel_sum(&xh, 1.0),
         cel_sum(&yh, -1.0),

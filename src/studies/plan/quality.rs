@@ -89,22 +89,9 @@ pub fn one_campaign(
         dir.path(),
     )
     .map_err(|e| fail(e.to_string()))?;
-    let campaign = crate::ingest::read_campaign(&manifest).map_err(|e| {
-        fail(
-            e.iter()
-                .map(ToString::to_string)
-                .collect::<Vec<_>>()
-                .join("; "),
-        )
-    })?;
-    let report = identify_campaign(&campaign, &IdentifyOptions::default()).map_err(|e| {
-        fail(
-            e.iter()
-                .map(ToString::to_string)
-                .collect::<Vec<_>>()
-                .join("; "),
-        )
-    })?;
+    let campaign = crate::ingest::read_campaign(&manifest).map_err(|e| fail(joined(&e)))?;
+    let report =
+        identify_campaign(&campaign, &IdentifyOptions::default()).map_err(|e| fail(joined(&e)))?;
     let group = report
         .reference_group(&spec.config, campaign.reference_speed)
         .ok_or_else(|| fail("no group at the reference speed".into()))?;
@@ -114,6 +101,15 @@ pub fn one_campaign(
         se: group.derivatives.iter().map(|d| d.se).collect(),
         covariance: group.covariance.clone(),
     })
+}
+
+/// A batch of errors as one message.
+fn joined<E: std::fmt::Display>(errors: &[E]) -> String {
+    errors
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// What one virtual campaign identified.

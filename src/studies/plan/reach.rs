@@ -6,7 +6,7 @@ use super::error::PlanError;
 use super::spec::{ManeuverSpec, PlanSpec};
 use crate::coefficients::CoefficientFile;
 use crate::simulate::setup::{ManeuverKind, Setup, Side};
-use crate::simulate::{simulate, ShipModel};
+use crate::simulate::{simulate, Maneuver, RunOptions, ShipModel};
 use serde::Serialize;
 
 /// The motion one maneuver reaches.
@@ -36,10 +36,7 @@ pub struct Reach {
 
 /// The simulator set-up of a planned maneuver.
 pub fn setup(m: &ManeuverSpec) -> Result<Setup, PlanError> {
-    let bad = |message: String| PlanError::Maneuver {
-        maneuver: m.name.clone(),
-        message,
-    };
+    let bad = maneuver_error(m);
     let maneuver = match m.maneuver.as_str() {
         "turning" => ManeuverKind::Turning,
         "zigzag" => ManeuverKind::ZigZag,
@@ -75,6 +72,34 @@ pub fn setup(m: &ManeuverSpec) -> Result<Setup, PlanError> {
     })
 }
 
+/// An error of maneuver `m`.
+pub fn maneuver_error(m: &ManeuverSpec) -> impl Fn(String) -> PlanError + '_ {
+    move |message| PlanError::Maneuver {
+        maneuver: m.name.clone(),
+        message,
+    }
+}
+
+/// The files of a planned maneuver (`model`, then its `with` files) with the set-up
+/// applied, and the maneuver and run options they give.
+///
+/// # Errors
+/// [`PlanError::Maneuver`] when a file cannot be read or the set-up does not apply.
+pub fn maneuver_files(
+    m: &ManeuverSpec,
+    model: &CoefficientFile,
+) -> Result<(Vec<CoefficientFile>, Maneuver, RunOptions), PlanError> {
+    let bad = maneuver_error(m);
+    let set = setup(m)?;
+    let mut files = vec![model.clone()];
+    for w in &m.with {
+        files.push(CoefficientFile::read(w).map_err(|e| bad(e.to_string()))?);
+    }
+    let files = set.apply(files).map_err(|e| bad(e.to_string()))?;
+    let (maneuver, opts) = set.plan(&files).map_err(|e| bad(e.to_string()))?;
+    Ok((files, maneuver, opts))
+}
+
 /// Simulates the prior through one maneuver and measures what it reaches.
 ///
 /// # Errors
@@ -84,17 +109,8 @@ pub fn reach(
     prior: &CoefficientFile,
     m: &ManeuverSpec,
 ) -> Result<Reach, PlanError> {
-    let bad = |message: String| PlanError::Maneuver {
-        maneuver: m.name.clone(),
-        message,
-    };
-    let set = setup(m)?;
-    let mut files = vec![prior.clone()];
-    for w in &m.with {
-        files.push(CoefficientFile::read(w).map_err(|e| bad(e.to_string()))?);
-    }
-    let files = set.apply(files).map_err(|e| bad(e.to_string()))?;
-    let (maneuver, opts) = set.plan(&files).map_err(|e| bad(e.to_string()))?;
+    let bad = maneuver_error(m);
+    let (files, maneuver, opts) = maneuver_files(m, prior)?;
     let model = ShipModel::from_files(&files).map_err(|e| bad(e.to_string()))?;
     let run = simulate(&model, &maneuver, &opts).map_err(|e| bad(e.to_string()))?;
     let u0 = prior.reference_speed;
