@@ -825,6 +825,12 @@ fn plan_campaign(
     let staging = stage(py, out.as_deref(), force)?;
     let spec = PlanSpec::read(&plan).map_err(py_err(py))?;
     let prior = CoefficientFile::read(&spec.prior).map_err(py_err(py))?;
+    // The campaign to check is read before the Monte Carlo: a bad one fails at once.
+    let campaign = check
+        .as_deref()
+        .map(pmm::ingest::read_campaign)
+        .transpose()
+        .map_err(|e| raise_all(py, &e))?;
     let prediction = Prediction {
         campaigns,
         seed,
@@ -834,13 +840,9 @@ fn plan_campaign(
     let made = py
         .detach(|| make_plan(&spec, &prior, &prediction))
         .map_err(py_err(py))?;
-    let checked = match &check {
-        Some(path) => {
-            let c = pmm::ingest::read_campaign(path).map_err(|e| raise_all(py, &e))?;
-            Some(pmm::studies::plan::check(&made, &c))
-        }
-        None => None,
-    };
+    let checked = campaign
+        .as_ref()
+        .map(|c| pmm::studies::plan::check(&made, c));
     if let Some(st) = &staging {
         write::write(&made, st.dir()).map_err(py_err(py))?;
         if let Some(c) = &checked {

@@ -49,6 +49,12 @@ pub fn run(a: Args) -> ExitCode {
 fn plan_cmd(a: &Args, dir: &std::path::Path) -> Result<bool, CliError> {
     let spec = PlanSpec::read(&a.plan)?;
     let prior = CoefficientFile::read(&spec.prior)?;
+    // The campaign to check is read before the Monte Carlo: a bad one fails at once.
+    let checked = a
+        .check
+        .as_deref()
+        .map(pmm::ingest::read_campaign)
+        .transpose()?;
     let prediction = Prediction {
         campaigns: a.campaigns,
         seed: a.seed,
@@ -79,9 +85,8 @@ fn plan_cmd(a: &Args, dir: &std::path::Path) -> Result<bool, CliError> {
     }
     let mut written = write(&plan, dir)?;
     let mut tested = None;
-    if let Some(path) = &a.check {
-        let campaign = pmm::ingest::read_campaign(path)?;
-        let c = check(&plan, &campaign);
+    if let Some(campaign) = &checked {
+        let c = check(&plan, campaign);
         for m in &c.maneuvers {
             println!("{}", m.line());
         }

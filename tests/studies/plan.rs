@@ -632,3 +632,21 @@ fn the_plans_cfd_manifest_reads_solver_records_in_z_up_axes() {
     }
     identifies_the_truth(&plan.join("campaign.json"), &t.path().join("id"), 1e-8);
 }
+
+/// A campaign to check that cannot be read is refused (exit 2, nothing written).
+#[test]
+fn a_bad_campaign_to_check_is_refused_and_nothing_written() {
+    let t = tempfile::tempdir().unwrap();
+    let out = t.path().join("out");
+    let a = pmm()
+        .current_dir(root())
+        .args(["plan", "fixtures/plan/osv-tunnel.plan.json", "--check"])
+        .arg(t.path().join("missing.json"))
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+    assert!(err.contains("missing.json"), "{err}");
+    assert!(!out.exists());
+}
