@@ -183,33 +183,37 @@ fn prior(spec: &PlanSpec) -> CoefficientFile {
     CoefficientFile::read(&spec.prior).unwrap()
 }
 
-/// Runs `pmm plan` on the OSV example without a Monte Carlo into `dir`; its stdout.
+/// Runs `pmm plan` on the OSV example (the tank at 1:15) without a Monte Carlo into
+/// `dir`; its stdout.
 fn plan_osv(dir: &std::path::Path) -> String {
+    plan_fixture("fixtures/plan/osv-tunnel.plan.json", dir)
+}
+
+/// Runs `pmm plan` on `plan` without a Monte Carlo into `dir`; its stdout.
+fn plan_fixture(plan: &str, dir: &std::path::Path) -> String {
     let out = pmm()
         .current_dir(root())
-        .args([
-            "plan",
-            "fixtures/plan/osv-tunnel.plan.json",
-            "--campaigns",
-            "0",
-            "--out",
-        ])
+        .args(["plan", plan, "--campaigns", "0", "--out"])
         .arg(dir)
         .assert()
         .success();
     String::from_utf8_lossy(&out.get_output().stdout).into_owned()
 }
 
-/// `pmm synth` of the thesis's tunnel derivatives on the plan's runs.csv into `out`.
+/// `pmm synth` of the thesis's tunnel derivatives on the plan's runs.csv into `out`: the
+/// prior the plan carried to the model's scale when it wrote one, else the thesis's set.
 fn synth_plan(plan: &std::path::Path, out: &std::path::Path, extra: &[&str]) {
+    let scaled = plan.join("prior-model.coefficients.json");
+    let prior = if scaled.is_file() {
+        scaled
+    } else {
+        root().join("fixtures/osv-tunnel/truth.coefficients.json")
+    };
     pmm()
         .current_dir(root())
-        .args([
-            "synth",
-            "fixtures/osv-tunnel/truth.coefficients.json",
-            "--config",
-            "tunnel",
-        ])
+        .arg("synth")
+        .arg(prior)
+        .args(["--config", "tunnel"])
         .args(["--samples-per-period", "200", "--periods", "2"])
         .args(extra)
         .arg("--plan")
@@ -243,18 +247,51 @@ fn identifies_the_truth(manifest: &std::path::Path, id: &std::path::Path, rel: f
     }
 }
 
-/// The worked example closes: `pmm synth` fills the plan's runs.csv from the thesis's
-/// derivatives, `pmm identify` recovers them, and the 30° turn on the result stays
-/// inside the envelope the plan covered.
+/// Copies the virtual PMM's records of `virt` to the files the plan's campaign.json
+/// names; `negate` flips Y and N (z-up axes).
+fn fill_records(plan: &std::path::Path, virt: &std::path::Path, negate: bool) -> serde_json::Value {
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(plan.join("campaign.json")).unwrap())
+            .unwrap();
+    std::fs::create_dir(plan.join("records")).unwrap();
+    let sign = if negate { -1.0 } else { 1.0 };
+    for run in manifest["runs"].as_array().unwrap() {
+        let id = run["id"].as_str().unwrap();
+        let text = std::fs::read_to_string(virt.join(format!("tunnel-{id}.csv"))).unwrap();
+        let mut out = String::new();
+        for (k, line) in text.lines().enumerate() {
+            if k == 0 {
+                out.push_str(line);
+            } else {
+                let c: Vec<f64> = line.split(',').map(|w| w.parse().unwrap()).collect();
+                let (y, n) = (sign * c[2], sign * c[3]);
+                out.push_str(&format!("{:?},{:?},{:?},{:?}", c[0], c[1], y, n));
+            }
+            out.push('\n');
+        }
+        std::fs::write(plan.join(run["file"].as_str().unwrap()), out).unwrap();
+    }
+    manifest
+}
+
+/// The worked example closes: the plan designs a 1:15 tank campaign and carries the
+/// prior to the model; `pmm synth` fills the plan's runs.csv from it, `pmm identify`
+/// recovers the thesis's derivatives, `pmm scale` carries them to the ship, and the
+/// 30° turn on the result stays inside the envelope the plan covered. The plan's own
+/// campaign.json, its records filled, identifies the same set at model scale.
 #[test]
 fn the_osv_plan_covers_the_30_degree_turn() {
     let t = tempfile::tempdir().unwrap();
     let plan = t.path().join("plan");
     let text = plan_osv(&plan);
-    assert!(text.contains("24 runs"), "{text}");
+    assert!(
+        text.contains("24 runs, 1945 m of carriage travel"),
+        "{text}"
+    );
     for f in [
         "campaign.json",
         "runs.csv",
+        "prior-model.coefficients.json",
         "plan.json",
         "plan.md",
         "outputs.json",
@@ -291,11 +328,19 @@ fn the_osv_plan_covers_the_30_degree_turn() {
     assert!(text.contains("0 planned runs to add"), "{text}");
     let id = t.path().join("id");
     identifies_the_truth(&campaign.join("campaign.json"), &id, 1e-9);
+    let ship = t.path().join("ship.coefficients.json");
+    pmm()
+        .arg("scale")
+        .arg(id.join("tunnel.coefficients.json"))
+        .args(["--lpp", "74.4", "--rho", "1025", "--out"])
+        .arg(&ship)
+        .assert()
+        .success();
     let sim = t.path().join("turn");
     let o = pmm()
         .current_dir(root())
         .arg("simulate")
-        .arg(id.join("tunnel.coefficients.json"))
+        .arg(&ship)
         .args([
             "fixtures/osv-sim/thrusters.coefficients.json",
             "--rudder",
@@ -318,6 +363,17 @@ fn the_osv_plan_covers_the_30_degree_turn() {
         serde_json::from_str(&std::fs::read_to_string(sim.join("metrics.json")).unwrap()).unwrap();
     assert_eq!(metrics["envelope_known"], true);
     assert_eq!(metrics["share_outside_envelope"], 0.0);
+    // The plan's manifest: the ship, the model at 1:15 in fresh water, records in ship
+    // axes; identified, the set is the model's with the note that says how to scale it.
+    let manifest = fill_records(&plan, &campaign, false);
+    assert_eq!(manifest["model"]["lpp"], 4.96);
+    assert_eq!(manifest["model"]["rho"], 1000.0);
+    assert_eq!(manifest["ship"]["lpp"], 74.4);
+    assert_eq!(manifest["runs"][0]["frame"], "ship");
+    let own = t.path().join("own");
+    identifies_the_truth(&plan.join("campaign.json"), &own, 1e-8);
+    let set = std::fs::read_to_string(own.join("tunnel.coefficients.json")).unwrap();
+    assert!(set.contains("identified at model scale 1:15"), "{set}");
 }
 
 /// The Monte Carlo's predicted se (the mean se the identifications report) against the
@@ -363,7 +419,9 @@ fn the_predicted_se_matches_the_spread_of_independent_campaigns() {
 type TankEdit = Box<dyn FnOnce(&mut pmm::studies::plan::spec::Tank)>;
 
 fn with_tank(f: impl FnOnce(&mut pmm::studies::plan::spec::Tank)) -> PlanSpec {
+    // The ship itself in a (very large) tank: the limits' messages in its numbers.
     let mut spec = osv_spec();
+    spec.model = None;
     let mut tank = pmm::studies::plan::spec::Tank {
         length_m: 20_000.0,
         width_m: 400.0,
@@ -375,6 +433,7 @@ fn with_tank(f: impl FnOnce(&mut pmm::studies::plan::spec::Tank)) -> PlanSpec {
         frequency_max_hz: 1.0,
         acceleration_length_m: 200.0,
         stopping_length_m: 200.0,
+        wait_s: 600.0,
     };
     f(&mut tank);
     spec.facility = Facility::Tank(tank);
@@ -454,6 +513,24 @@ fn every_tank_limit_is_an_error_that_names_what_stops_it() {
     }
 }
 
+/// The model in a tank too shallow for its draft: planned, with a warning that says why
+/// the forces will not be the deep-water ones.
+#[test]
+fn a_shallow_tank_is_warned_of() {
+    let mut spec = with_tank(|t| t.depth_m = 1.0);
+    spec.model = osv_spec().model;
+    let plan = make_plan(&spec, &prior(&spec), &mc(0, 1)).unwrap();
+    assert!(
+        plan.warnings
+            .iter()
+            .any(|w| w.contains("the tank's depth is 3 times the tested draft 0.333 m: below 4")),
+        "{:?}",
+        plan.warnings
+    );
+    let deep = make_plan(&osv_spec(), &prior(&spec), &mc(0, 1)).unwrap();
+    assert!(deep.warnings.is_empty(), "{:?}", deep.warnings);
+}
+
 #[test]
 fn a_run_too_long_for_the_tank_first_gives_up_its_transient() {
     // A run of 3 periods needs about 700 m of travel and 400 m to accelerate and stop.
@@ -496,6 +573,21 @@ fn bad_plan_files_are_refused_with_the_key() {
             "the multiple-run method needs 2",
         ),
         ("colour", serde_json::json!("red"), "`colour`: unknown key"),
+        (
+            "model",
+            serde_json::json!({"rho": 1000}),
+            "give the model's \"lpp\" [m] or its \"scale\"",
+        ),
+        (
+            "model",
+            serde_json::json!({"lpp": 4.96, "scale": 12}),
+            "`model.scale` = 12",
+        ),
+        (
+            "model",
+            serde_json::json!({"scale": 15, "beam": 1}),
+            "`beam`: unknown key",
+        ),
     ];
     for (key, value, message) in cases {
         let mut v = base.clone();
@@ -542,10 +634,15 @@ fn the_check_says_what_the_bundled_campaign_lacks() {
         "{text}"
     );
     let add = std::fs::read_to_string(out.join("add.csv")).unwrap();
-    // Of the 24 planned runs the campaign holds the surge and sway runs at U0 (their
-    // amplitudes are below its own): 20 to add, the first the smaller yaw run at U0.
+    // Of the 24 planned runs (the model's, 1:15) the campaign (the ship's) holds the
+    // surge and sway runs at U0 (their prime amplitudes are below its own): 20 to add,
+    // the first the smaller yaw run at the model's U0 = 2/√15 m/s.
     assert_eq!(add.lines().count(), 21, "{add}");
-    assert!(add.lines().nth(1).unwrap().starts_with("yaw-1-U2,yaw,2.0,"));
+    assert!(add
+        .lines()
+        .nth(1)
+        .unwrap()
+        .starts_with("yaw-1-U0.52,yaw,0.5163977794943222,"));
     assert!(out.join("check.md").is_file() && out.join("check.json").is_file());
     // The envelope figure; without a Monte Carlo (--campaigns 0) neither se nor ranking.
     for f in ["plan-envelope.svg", "plan-envelope.png"] {
@@ -606,30 +703,17 @@ fn the_plan_predicts_each_measures_band_and_ranks_the_derivatives() {
 fn the_plans_cfd_manifest_reads_solver_records_in_z_up_axes() {
     let t = tempfile::tempdir().unwrap();
     let plan = t.path().join("plan");
-    plan_osv(&plan);
+    let text = plan_fixture("fixtures/plan/osv-tunnel-cfd.plan.json", &plan);
+    assert!(text.contains("24 runs, 9575 s simulated"), "{text}");
+    assert!(!plan.join("prior-model.coefficients.json").exists());
     let virt = t.path().join("virtual");
     synth_plan(&plan, &virt, &["--solver-frame"]);
-    let manifest: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(plan.join("campaign.json")).unwrap())
-            .unwrap();
-    std::fs::create_dir(plan.join("records")).unwrap();
+    let manifest = fill_records(&plan, &virt, true);
     for run in manifest["runs"].as_array().unwrap() {
         assert_eq!(run["frame"], "solver");
         assert_eq!(run["axes"]["y"], "-y");
-        let id = run["id"].as_str().unwrap();
-        let text = std::fs::read_to_string(virt.join(format!("tunnel-{id}.csv"))).unwrap();
-        let mut out = String::new();
-        for (k, line) in text.lines().enumerate() {
-            if k == 0 {
-                out.push_str(line);
-            } else {
-                let c: Vec<f64> = line.split(',').map(|w| w.parse().unwrap()).collect();
-                out.push_str(&format!("{:?},{:?},{:?},{:?}", c[0], c[1], -c[2], -c[3]));
-            }
-            out.push('\n');
-        }
-        std::fs::write(plan.join(run["file"].as_str().unwrap()), out).unwrap();
     }
+    assert!(manifest.get("model").is_none());
     identifies_the_truth(&plan.join("campaign.json"), &t.path().join("id"), 1e-8);
 }
 

@@ -118,8 +118,10 @@ fn prime_amplitude(test: TestKind, amp: [f64; 3], u0: f64, l: f64) -> f64 {
 
 /// Checks `campaign` against `plan`.
 pub fn check(plan: &Plan, campaign: &Campaign) -> Check {
+    // The campaign in its own prime system (its tested body and U0), the plan in its.
     let u0 = campaign.reference_speed;
-    let l = plan.spec.lpp();
+    let l = campaign.ship.lpp;
+    let (pu0, pl) = (plan.u0, plan.spec.tested_lpp());
     let runs = runs_of(plan, campaign);
     let (mut du, mut v, mut r) = ([0.0f64; 2], 0.0f64, 0.0f64);
     for run in &runs {
@@ -161,11 +163,11 @@ pub fn check(plan: &Plan, campaign: &Campaign) -> Check {
         .runs
         .iter()
         .filter(|p| {
-            let want = prime_amplitude(p.test, p.amplitude, u0, l);
+            let want = prime_amplitude(p.test, p.amplitude, pu0, pl);
             !runs.iter().any(|c| {
                 let m = &c.motion;
                 m.kind == p.test
-                    && same_speed(m.speed, p.speed_ms)
+                    && same_speed(m.speed / u0, p.speed_ms / pu0)
                     && prime_amplitude(m.kind, [m.u_amp, m.v_amp, m.r_amp], u0, l)
                         >= want * (1.0 - 1e-9)
             })

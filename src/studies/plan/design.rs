@@ -61,6 +61,9 @@ pub struct PlannedRun {
     pub duration_s: f64,
     /// Tank: the carriage's run, acceleration and stop included \[m\].
     pub run_length_m: Option<f64>,
+    /// Tank: the run's time, accelerating and stopping at an even rate included, and
+    /// the wait before the next \[s\].
+    pub tank_time_s: Option<f64>,
     /// CFD: core-hours of the run.
     pub core_hours: Option<f64>,
     /// What was given up to fit the facility.
@@ -123,7 +126,7 @@ pub fn speeds(spec: &PlanSpec, u0: f64, t: &Target) -> Vec<f64> {
 /// # Errors
 /// [`PlanError::Unreachable`] where no run the facility allows covers the target.
 pub fn design(spec: &PlanSpec, u0: f64, t: &Target) -> Result<Vec<PlannedRun>, PlanError> {
-    let l = spec.lpp();
+    let l = spec.tested_lpp();
     let n = spec.amplitudes;
     let mut runs = Vec::new();
     for &speed in &speeds(spec, u0, t) {
@@ -172,7 +175,7 @@ fn plan_run(
     speed: f64,
     amp: [f64; 3],
 ) -> Result<PlannedRun, PlanError> {
-    let l = spec.lpp();
+    let l = spec.tested_lpp();
     let mut omega = spec.omega_prime * speed / l;
     let mut compromises = Vec::new();
     if let Facility::Tank(tank) = &spec.facility {
@@ -194,7 +197,7 @@ fn plan_run(
     let displacement = displacement(&motion);
     let duration = |p: &[usize; 3]| period * p.iter().sum::<usize>() as f64;
     let mut periods = spec.periods;
-    let (mut run_length_m, mut core_hours) = (None, None);
+    let (mut run_length_m, mut core_hours, mut tank_time_s) = (None, None, None);
     match &spec.facility {
         Facility::Tank(tank) => {
             let fixed = tank.acceleration_length_m + tank.stopping_length_m;
@@ -216,12 +219,7 @@ fn plan_run(
                     num_sig(tank.length_m, 4)
                 )));
             }
-            let beam = spec
-                .ship
-                .get("beam")
-                .and_then(|b| b.as_f64())
-                .unwrap_or(0.0);
-            let lateral = displacement[1] + 0.5 * beam;
+            let lateral = displacement[1] + 0.5 * spec.tested_beam();
             if lateral > 0.5 * tank.width_m {
                 return Err(unreachable(t, test, format!(
                     "the ship's side moves {} m off the centreline, beyond the tank's half width {} m",
@@ -230,6 +228,11 @@ fn plan_run(
                 )));
             }
             run_length_m = Some(length(&periods));
+            tank_time_s = Some(
+                2.0 * (tank.acceleration_length_m + tank.stopping_length_m) / speed
+                    + duration(&periods)
+                    + tank.wait_s,
+            );
         }
         Facility::Cfd(c) => {
             core_hours = Some(duration(&periods) * c.core_hours_per_simulated_s);
@@ -246,6 +249,7 @@ fn plan_run(
         periods,
         duration_s: duration(&periods),
         run_length_m,
+        tank_time_s,
         core_hours,
         compromises,
     })
@@ -262,7 +266,7 @@ fn pmm_omega(
     amp: [f64; 3],
     target: f64,
 ) -> Result<f64, PlanError> {
-    let l = spec.lpp();
+    let l = spec.tested_lpp();
     let psi_max = tank.yaw_amplitude_max_deg.to_radians();
     let mut omega = target;
     if amp[0] > 0.0 {

@@ -17,8 +17,12 @@ pub struct Plan {
     /// The plan file as read.
     #[serde(skip)]
     pub spec: PlanSpec,
-    /// The prior's reference speed U0 \[m/s\].
+    /// The prior's reference speed U0 at the tested scale \[m/s\].
     pub u0: f64,
+    /// The prior at the tested scale (the model's length, Froude-similar U0, the tank's
+    /// density): what the virtual campaigns synthesize.
+    #[serde(skip)]
+    pub tested_prior: CoefficientFile,
     /// What each maneuver reaches.
     pub reach: Vec<Reach>,
     /// The envelope the runs cover.
@@ -52,7 +56,17 @@ impl Plan {
                     num_sig(h, 4)
                 )
             }
-            _ => format!("{n} runs, {} m of carriage travel", num_sig(self.total, 4)),
+            (Facility::Tank(t), _) => {
+                let hours: f64 =
+                    self.runs.iter().filter_map(|r| r.tank_time_s).sum::<f64>() / 3600.0;
+                format!(
+                    "{n} runs, {} m of carriage travel, {} h of tank time ({} min between runs)",
+                    num_sig(self.total, 4),
+                    num_sig(hours, 3),
+                    num_sig(t.wait_s / 60.0, 3)
+                )
+            }
+            (Facility::Cfd(_), None) => format!("{n} runs"),
         }
     }
 }
@@ -100,7 +114,7 @@ pub fn make_plan(
     let reach = spec
         .maneuvers
         .iter()
-        .map(|m| reach::reach(spec, prior, m))
+        .map(|m| reach::reach(prior, m))
         .collect::<Result<Vec<_>, _>>()?;
     let mut warnings: Vec<String> = reach
         .iter()
@@ -113,7 +127,8 @@ pub fn make_plan(
         })
         .collect();
     let target = design::target(&reach, spec.margin);
-    let u0 = prior.reference_speed;
+    let tested_prior = tested(spec, prior)?;
+    let u0 = tested_prior.reference_speed;
     let runs = design::design(spec, u0, &target)?;
     let (total, core_hours) = match &spec.facility {
         Facility::Tank(_) => (runs.iter().filter_map(|r| r.run_length_m).sum(), None),
@@ -129,12 +144,20 @@ pub fn make_plan(
             (runs.iter().map(|r| r.duration_s).sum(), Some(h))
         }
     };
+    if let Some(w) = shallow_water(spec) {
+        warnings.push(w);
+    }
     for r in runs.iter().filter(|r| !r.compromises.is_empty()) {
         warnings.push(format!("{}: {}", r.id, r.compromises.join("; ")));
     }
     let quality = if campaigns > 1 && spec.noise_fraction > 0.0 {
         Some(quality::quality(
-            spec, prior, &runs, campaigns, seed, threads,
+            spec,
+            &tested_prior,
+            &runs,
+            campaigns,
+            seed,
+            threads,
         )?)
     } else {
         None
@@ -148,6 +171,7 @@ pub fn make_plan(
     Ok(Plan {
         spec: spec.clone(),
         u0,
+        tested_prior,
         reach,
         target,
         runs,
@@ -156,5 +180,48 @@ pub fn make_plan(
         quality,
         bands,
         warnings,
+    })
+}
+
+/// The prior carried to the tested scale (`pmm scale`: the nondimensional values kept).
+///
+/// # Errors
+/// [`PlanError::Value`] when the model's values cannot scale the prior.
+pub fn tested(spec: &PlanSpec, prior: &CoefficientFile) -> Result<CoefficientFile, PlanError> {
+    let Some(m) = &spec.model else {
+        return Ok(prior.clone());
+    };
+    let options = crate::studies::scale::ScaleOptions {
+        lpp: prior.ship.lpp / spec.scale(),
+        rho: m.rho,
+        mass: m.mass,
+        izz: m.izz,
+        xg: m.xg,
+        ..Default::default()
+    };
+    crate::studies::scale::scale(prior, &options)
+        .map(|s| s.file)
+        .map_err(|e| PlanError::Value {
+            path: spec.prior.clone(),
+            key: "model".into(),
+            value: num_sig(spec.scale(), 6),
+            fix: e.to_string(),
+        })
+}
+
+/// A warning when the tank's water is shallow for the tested draft: below h/T = 4 the
+/// forces carry the bottom's effect, which the deep-water model does not have.
+fn shallow_water(spec: &PlanSpec) -> Option<String> {
+    let Facility::Tank(t) = &spec.facility else {
+        return None;
+    };
+    let draft = spec.ship.get("draft").and_then(|d| d.as_f64())? / spec.scale();
+    let ratio = t.depth_m / draft;
+    (ratio < 4.0).then(|| {
+        format!(
+            "the tank's depth is {} times the tested draft {} m: below 4 the forces carry shallow-water effects the model will hold; test a smaller model or a deeper tank",
+            num_sig(ratio, 3),
+            num_sig(draft, 3)
+        )
     })
 }

@@ -3,7 +3,7 @@
 //! the validity envelope of spec §3 is).
 
 use super::error::PlanError;
-use super::spec::{ManeuverSpec, PlanSpec};
+use super::spec::ManeuverSpec;
 use crate::coefficients::CoefficientFile;
 use crate::simulate::setup::{ManeuverKind, Setup, Side};
 use crate::simulate::{simulate, Maneuver, RunOptions, ShipModel};
@@ -104,17 +104,13 @@ pub fn maneuver_files(
 ///
 /// # Errors
 /// [`PlanError::Maneuver`] when a file cannot be read or the prior cannot be simulated.
-pub fn reach(
-    spec: &PlanSpec,
-    prior: &CoefficientFile,
-    m: &ManeuverSpec,
-) -> Result<Reach, PlanError> {
+pub fn reach(prior: &CoefficientFile, m: &ManeuverSpec) -> Result<Reach, PlanError> {
     let bad = maneuver_error(m);
     let (files, maneuver, opts) = maneuver_files(m, prior)?;
     let model = ShipModel::from_files(&files).map_err(|e| bad(e.to_string()))?;
     let run = simulate(&model, &maneuver, &opts).map_err(|e| bad(e.to_string()))?;
     let u0 = prior.reference_speed;
-    let l = spec.lpp();
+    let l = prior.ship.lpp;
     let mut r = Reach {
         maneuver: m.name.clone(),
         du: [0.0, 0.0],

@@ -69,6 +69,13 @@ pub struct Tank {
     pub acceleration_length_m: f64,
     /// Length the carriage needs to stop \[m\].
     pub stopping_length_m: f64,
+    /// Time between two runs: the carriage's return and the water settling \[s\].
+    #[serde(default = "wait")]
+    pub wait_s: f64,
+}
+
+fn wait() -> f64 {
+    600.0
 }
 
 /// A CFD campaign: the time step rule and the cost.
@@ -94,6 +101,31 @@ pub enum Facility {
     Cfd(Cfd),
 }
 
+/// The scale model a towing tank tests (spec §2 `model`): the campaign is planned,
+/// synthesized and written at its length, Froude-similar speeds and density.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// Model length \[m\] (or `scale`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lpp: Option<f64>,
+    /// λ = ship Lpp / model Lpp (or `lpp`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale: Option<f64>,
+    /// The tank's water density \[kg/m³\] (default: the ship's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rho: Option<f64>,
+    /// Model mass \[kg\] (default: the prior's m′ kept).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// Model yaw inertia \[kg m²\] (default: I′z kept).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub izz: Option<f64>,
+    /// Model x_G \[m\] (default: x′G kept).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub xg: Option<f64>,
+}
+
 /// The plan file.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -104,6 +136,9 @@ pub struct PlanSpec {
     pub ship: serde_json::Map<String, serde_json::Value>,
     /// The prior coefficient file, relative to the plan.
     pub prior: PathBuf,
+    /// The scale model a towing tank tests (None: the ship itself, as CFD runs it).
+    #[serde(default)]
+    pub model: Option<ModelSpec>,
     /// Configuration label of the runs.
     #[serde(default = "config")]
     pub config: String,
@@ -182,6 +217,29 @@ impl PlanSpec {
             .unwrap_or(f64::NAN)
     }
 
+    /// λ = ship Lpp / tested Lpp (1 without a `model`).
+    pub fn scale(&self) -> f64 {
+        match &self.model {
+            Some(ModelSpec { scale: Some(s), .. }) => *s,
+            Some(ModelSpec { lpp: Some(l), .. }) => self.lpp() / l,
+            _ => 1.0,
+        }
+    }
+
+    /// The tested body's length \[m\]: the model's, or the ship's.
+    pub fn tested_lpp(&self) -> f64 {
+        self.lpp() / self.scale()
+    }
+
+    /// The tested body's beam \[m\] (0 when the ship gives none).
+    pub fn tested_beam(&self) -> f64 {
+        self.ship
+            .get("beam")
+            .and_then(|b| b.as_f64())
+            .unwrap_or(0.0)
+            / self.scale()
+    }
+
     fn check(&self, path: &Path) -> Result<(), PlanError> {
         let bad = |key: &str, value: String, fix: &str| PlanError::Value {
             path: path.into(),
@@ -189,14 +247,41 @@ impl PlanSpec {
             value,
             fix: fix.into(),
         };
-        let positive = |key: &str, x: f64| {
-            if x.is_finite() && x > 0.0 {
-                Ok(())
-            } else {
-                Err(bad(key, x.to_string(), "give a positive number"))
-            }
-        };
+        let positive = |key: &str, x: f64| positive(&bad, key, x);
         positive("ship.lpp", self.lpp())?;
+        if let Some(m) = &self.model {
+            for (key, x) in [
+                ("lpp", m.lpp),
+                ("scale", m.scale),
+                ("rho", m.rho),
+                ("mass", m.mass),
+                ("izz", m.izz),
+            ] {
+                if let Some(x) = x {
+                    positive(&format!("model.{key}"), x)?;
+                }
+            }
+            if let Some(x) = m.xg.filter(|x| !x.is_finite()) {
+                return Err(bad("model.xg", x.to_string(), "give x_G in metres"));
+            }
+            match (m.lpp, m.scale) {
+                (None, None) => {
+                    return Err(bad(
+                        "model",
+                        "no lpp or scale".into(),
+                        "give the model's \"lpp\" [m] or its \"scale\" (15 for 1:15)",
+                    ))
+                }
+                (Some(l), Some(s)) if ((self.lpp() / l) / s - 1.0).abs() > 1e-6 => {
+                    return Err(bad(
+                        "model.scale",
+                        s.to_string(),
+                        "give model.lpp or model.scale, not both that disagree with ship.lpp",
+                    ))
+                }
+                _ => {}
+            }
+        }
         for (k, s) in self.speeds_ms.iter().enumerate() {
             positive(&format!("speeds_ms[{k}]"), *s)?;
         }
@@ -252,13 +337,7 @@ impl PlanSpec {
         &self,
         bad: &dyn Fn(&str, String, &str) -> PlanError,
     ) -> Result<(), PlanError> {
-        let positive = |key: &str, x: f64| {
-            if x.is_finite() && x > 0.0 {
-                Ok(())
-            } else {
-                Err(bad(key, x.to_string(), "give a positive number"))
-            }
-        };
+        let positive = |key: &str, x: f64| positive(bad, key, x);
         match &self.facility {
             Facility::Tank(t) => {
                 for (key, x) in [
@@ -276,6 +355,7 @@ impl PlanSpec {
                     ("surge_amplitude_max_m", t.surge_amplitude_max_m),
                     ("acceleration_length_m", t.acceleration_length_m),
                     ("stopping_length_m", t.stopping_length_m),
+                    ("wait_s", t.wait_s),
                 ] {
                     if !(x.is_finite() && x >= 0.0) {
                         return Err(bad(
@@ -304,5 +384,18 @@ impl PlanSpec {
             }
         }
         Ok(())
+    }
+}
+
+/// A positive finite number, or the error of `key`.
+fn positive(
+    bad: &dyn Fn(&str, String, &str) -> PlanError,
+    key: &str,
+    x: f64,
+) -> Result<(), PlanError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(key, x.to_string(), "give a positive number"))
     }
 }

@@ -62,12 +62,21 @@ pub fn campaign(spec: &PlanSpec, u0: f64, runs: &[PlannedRun]) -> serde_json::Va
             run
         })
         .collect();
-    json!({
+    let mut manifest = json!({
         "name": spec.name,
         "ship": spec.ship,
         "reference_speed": u0,
         "runs": runs,
-    })
+    });
+    if let Some(m) = &spec.model {
+        let mut model = serde_json::to_value(m).unwrap_or_default();
+        model["lpp"] = json!(spec.tested_lpp());
+        if let Some(o) = model.as_object_mut() {
+            o.remove("scale");
+        }
+        manifest["model"] = model;
+    }
+    manifest
 }
 
 /// The plan as `pmm synth --plan` reads it.
@@ -233,6 +242,10 @@ pub fn write(plan: &Plan, dir: &Path) -> Result<Vec<PathBuf>, PlanError> {
     let c = campaign(&plan.spec, plan.u0, &plan.runs);
     emit("campaign.json".into(), format!("{:#}\n", c))?;
     emit("runs.csv".into(), runs_csv(&plan.runs))?;
+    if plan.spec.model.is_some() {
+        let prior = serde_json::to_string_pretty(&plan.tested_prior).unwrap_or_default();
+        emit("prior-model.coefficients.json".into(), prior + "\n")?;
+    }
     for r in &plan.runs {
         let m = r.motion();
         for (folder, ext, text) in motions::all(&m, &sampling(&plan.spec, r), &r.id) {
