@@ -68,6 +68,11 @@ fn plan_cmd(a: &Args, dir: &std::path::Path) -> Result<bool, CliError> {
         }
     }
     println!("{}", plan.cost_line());
+    if let Some(o) = &plan.optimised {
+        for line in o.lines(a.campaigns) {
+            println!("{line}");
+        }
+    }
     for b in &plan.bands {
         for m in &b.measures {
             println!(

@@ -573,6 +573,12 @@ fn bad_plan_files_are_refused_with_the_key() {
             "the multiple-run method needs 2",
         ),
         ("colour", serde_json::json!("red"), "`colour`: unknown key"),
+        ("run_budget", serde_json::json!(4), "`run_budget` = 4"),
+        (
+            "max_amplitude_factor",
+            serde_json::json!(0.5),
+            "give 1 to 3",
+        ),
         (
             "model",
             serde_json::json!({"rho": 1000}),
@@ -733,4 +739,43 @@ fn a_bad_campaign_to_check_is_refused_and_nothing_written() {
     let err = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
     assert!(err.contains("missing.json"), "{err}");
     assert!(!out.exists());
+}
+
+/// A run budget: the search's design of 20 runs against the naive grid of 20 (one
+/// amplitude per test at the tank's limits at four speeds). The chosen design's
+/// predicted band on the tactical diameter is narrower, and a Monte Carlo of campaigns
+/// of seeds the search did not use, each identified set simulated through the turn,
+/// confirms it; the linear prediction agrees with the Monte Carlo for both designs.
+#[test]
+fn the_design_for_a_run_budget_beats_the_naive_grid_and_the_monte_carlo_confirms_it() {
+    let spec = PlanSpec::read(&root().join("fixtures/plan/osv-tunnel-budget.plan.json")).unwrap();
+    assert_eq!(spec.run_budget, Some(20));
+    let prior = prior(&spec);
+    let plan = make_plan(&spec, &prior, &mc(20, 1)).unwrap();
+    let o = plan.optimised.as_ref().unwrap();
+    assert_eq!((o.budget, o.runs, plan.runs.len()), (20, 20, 20));
+    // The naive grid: the PMM's sway amplitude at the plan's ω′ = 2, v′ = 2 · 1 m / 4.96 m.
+    assert!((o.naive.layout.sway - 2.0 / 4.96).abs() < 1e-12);
+    assert_eq!((o.naive.layout.amplitudes, o.naive.layout.combined), (1, 2));
+    assert_eq!(o.naive.layout.speeds_ms.len(), 4);
+    let (n, c) = (&o.naive.measures[0], &o.chosen.measures[0]);
+    assert_eq!(c.measure, "tactical_diameter_m");
+    assert!(c.predicted_se < 0.5 * n.predicted_se, "{c:?} {n:?}");
+    assert!(c.rms_error < 0.5 * n.rms_error, "{c:?} {n:?}");
+    assert!(c.band[1] - c.band[0] < 0.5 * (n.band[1] - n.band[0]));
+    for m in [n, c] {
+        let ratio = m.predicted_se / m.rms_error;
+        assert!((1.0 / 1.5..=1.5).contains(&ratio), "{m:?}");
+        assert_eq!(m.failed, 0);
+    }
+    // The chosen runs are the plan's, each inside the tank's limits and the ITTC range.
+    for r in &plan.runs {
+        assert!(r.displacement[2] <= 30.0 + 1e-9 && r.displacement[1] <= 1.0 + 1e-9);
+        assert!((0.25..=4.0).contains(&r.omega_prime), "{}", r.id);
+    }
+    let t = tempfile::tempdir().unwrap();
+    pmm::studies::plan::write::write(&plan, t.path()).unwrap();
+    let md = std::fs::read_to_string(t.path().join("plan.md")).unwrap();
+    assert!(md.contains("## The design for a budget of 20 runs"), "{md}");
+    assert!(md.contains("| naive grid | 4 speeds"), "{md}");
 }

@@ -102,9 +102,53 @@ pub fn target(reach: &[Reach], margin: f64) -> Target {
     }
 }
 
+/// The shape of a campaign: how many speeds, amplitudes and combined runs, the largest
+/// amplitude of each test in the prime system of U0, and ω′. The plan's standard design
+/// is [`Layout::standard`]; the run budget's search ([`super::optimise`]) varies it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Layout {
+    /// Carriage speeds \[m/s\], U0 first.
+    pub speeds_ms: Vec<f64>,
+    /// Amplitudes of each surge, sway and yaw test per speed (1: the single-run method).
+    pub amplitudes: usize,
+    /// Sway-yaw runs per speed, each its own v̂/r̂ (at least 2 to separate T_rrv from
+    /// T_vvr).
+    pub combined: usize,
+    /// û′ = û/U0 of the largest surge run.
+    pub surge: f64,
+    /// v′ of the largest sway run.
+    pub sway: f64,
+    /// r′ = r̂L/U0 of the largest yaw run and of every sway-yaw run.
+    pub yaw: f64,
+    /// Target ω′ (raised where a PMM limit asks).
+    pub omega_prime: f64,
+}
+
+impl Layout {
+    /// The plan's own design: `amplitudes` amplitudes of every test up to the envelope's
+    /// edge, û′ = [`SURGE_AMPLITUDE`], at the plan's speeds.
+    pub fn standard(spec: &PlanSpec, u0: f64, t: &Target) -> Layout {
+        Layout {
+            speeds_ms: speeds(spec, u0, t, SURGE_AMPLITUDE, 3),
+            amplitudes: spec.amplitudes,
+            combined: spec.amplitudes,
+            surge: SURGE_AMPLITUDE,
+            sway: t.v,
+            yaw: t.r,
+            omega_prime: spec.omega_prime,
+        }
+    }
+
+    /// The runs of the layout.
+    pub fn runs(&self) -> usize {
+        self.speeds_ms.len() * (3 * self.amplitudes + self.combined)
+    }
+}
+
 /// The carriage speeds: the plan's, or U0 and, where the maneuvers slow the ship
-/// beyond what the surge runs cover, two more down to the lowest speed they reach.
-pub fn speeds(spec: &PlanSpec, u0: f64, t: &Target) -> Vec<f64> {
+/// beyond what surge runs of û′ = `surge` cover, `count − 1` more evenly down to the
+/// lowest speed they reach (rounded to 0.01 m/s).
+pub fn speeds(spec: &PlanSpec, u0: f64, t: &Target, surge: f64, count: usize) -> Vec<f64> {
     if !spec.speeds_ms.is_empty() {
         let mut s = spec.speeds_ms.clone();
         if !s.iter().any(|&x| crate::core::motion::same_speed(x, u0)) {
@@ -113,40 +157,67 @@ pub fn speeds(spec: &PlanSpec, u0: f64, t: &Target) -> Vec<f64> {
         s.sort_by(|a, b| b.total_cmp(a));
         return s;
     }
-    let low = 1.0 + t.du[0] + SURGE_AMPLITUDE;
-    if low >= 1.0 - 1e-9 {
+    let low = 1.0 + t.du[0] + surge;
+    if low >= 1.0 - 1e-9 || count < 2 {
         return vec![u0];
     }
     let round = |x: f64| (x * 100.0).round() / 100.0;
-    vec![u0, round(u0 * (1.0 + low) / 2.0), round(u0 * low)]
+    let mut s = vec![u0];
+    for i in 1..count {
+        let x = round(u0 * (1.0 - (1.0 - low) * i as f64 / (count - 1) as f64));
+        if !s.iter().any(|&y| crate::core::motion::same_speed(x, y)) {
+            s.push(x);
+        }
+    }
+    s
 }
 
-/// The runs of the plan.
+/// The runs of the plan's standard design ([`Layout::standard`]).
 ///
 /// # Errors
 /// [`PlanError::Unreachable`] where no run the facility allows covers the target.
 pub fn design(spec: &PlanSpec, u0: f64, t: &Target) -> Result<Vec<PlannedRun>, PlanError> {
+    design_layout(spec, u0, t, &Layout::standard(spec, u0, t))
+}
+
+/// The runs of `layout`: at each speed, the surge, sway and yaw tests at `amplitudes`
+/// even steps up to their largest amplitude, and `combined` sway-yaw runs.
+///
+/// # Errors
+/// [`PlanError::Unreachable`] where no run the facility allows gets there.
+pub fn design_layout(
+    spec: &PlanSpec,
+    u0: f64,
+    t: &Target,
+    layout: &Layout,
+) -> Result<Vec<PlannedRun>, PlanError> {
     let l = spec.tested_lpp();
-    let n = spec.amplitudes;
+    let (n, c) = (layout.amplitudes, layout.combined);
+    let r_top = layout.yaw * u0 / l;
+    // The combined runs hold the largest r′ and step v′ along the turn's own v′/r′ (at
+    // least the largest v′): each a different ratio v̂/r̂, which the sway-yaw
+    // subtraction needs to separate T_rrv from T_vvr (Tab. 6.1).
+    let combined = t.v_per_r.signum() * (t.v_per_r.abs() * layout.yaw).max(layout.sway);
     let mut runs = Vec::new();
-    for &speed in &speeds(spec, u0, t) {
-        for k in 1..=n {
+    for &speed in &layout.speeds_ms {
+        for k in 1..=n.max(c) {
             let f = k as f64 / n as f64;
-            // The combined runs hold the largest r′ and step v′ along the turn's own
-            // v′/r′ (at least the largest v′): each a different ratio v̂/r̂, which the
-            // sway-yaw subtraction needs to separate T_rrv from T_vvr (Tab. 6.1).
-            let combined = t.v_per_r.signum() * (t.v_per_r.abs() * t.r).max(t.v);
-            for (test, amp) in [
-                (TestKind::Surge, [f * SURGE_AMPLITUDE * u0, 0.0, 0.0]),
-                (TestKind::Sway, [0.0, f * t.v * u0, 0.0]),
-                (TestKind::Yaw, [0.0, 0.0, f * t.r * u0 / l]),
-                (TestKind::SwayYaw, [0.0, f * combined * u0, t.r * u0 / l]),
+            let g = k as f64 / c as f64;
+            for (test, amp, planned) in [
+                (TestKind::Surge, [f * layout.surge * u0, 0.0, 0.0], k <= n),
+                (TestKind::Sway, [0.0, f * layout.sway * u0, 0.0], k <= n),
+                (TestKind::Yaw, [0.0, 0.0, f * r_top], k <= n),
+                (
+                    TestKind::SwayYaw,
+                    [0.0, g * combined * u0, r_top],
+                    k <= c && t.v_per_r != 0.0,
+                ),
             ] {
-                if test == TestKind::SwayYaw && t.v_per_r == 0.0 {
+                if !planned {
                     continue;
                 }
                 let id = format!("{test}-{k}-U{}", fmt_speed(speed));
-                runs.push(plan_run(spec, t, id, test, speed, amp)?);
+                runs.push(plan_run(spec, t, id, test, speed, amp, layout.omega_prime)?);
             }
         }
     }
@@ -174,9 +245,10 @@ fn plan_run(
     test: TestKind,
     speed: f64,
     amp: [f64; 3],
+    omega_prime: f64,
 ) -> Result<PlannedRun, PlanError> {
     let l = spec.tested_lpp();
-    let mut omega = spec.omega_prime * speed / l;
+    let mut omega = omega_prime * speed / l;
     let mut compromises = Vec::new();
     if let Facility::Tank(tank) = &spec.facility {
         if speed > tank.carriage_speed_max_ms {

@@ -29,6 +29,9 @@ pub struct Plan {
     pub target: Target,
     /// The runs.
     pub runs: Vec<PlannedRun>,
+    /// With a run budget: the naive grid against the chosen design (whose runs these
+    /// are).
+    pub optimised: Option<super::optimise::Optimised>,
     /// Tank: the carriage's total run length \[m\]; CFD: the simulated time \[s\].
     pub total: f64,
     /// CFD: the core-hours of all runs.
@@ -129,7 +132,30 @@ pub fn make_plan(
     let target = design::target(&reach, spec.margin);
     let tested_prior = tested(spec, prior)?;
     let u0 = tested_prior.reference_speed;
-    let runs = design::design(spec, u0, &target)?;
+    let (runs, optimised) = match spec.run_budget {
+        Some(budget) if campaigns > 1 && spec.noise_fraction > 0.0 => {
+            let (o, runs) = super::optimise::optimise(
+                spec,
+                prior,
+                &tested_prior,
+                u0,
+                &target,
+                budget,
+                campaigns,
+                seed,
+                threads,
+            )?;
+            (runs, Some(o))
+        }
+        Some(_) => {
+            warnings.push(
+                "the run budget is searched only with a Monte Carlo and noise: the standard design is planned"
+                    .into(),
+            );
+            (design::design(spec, u0, &target)?, None)
+        }
+        None => (design::design(spec, u0, &target)?, None),
+    };
     let (total, core_hours) = match &spec.facility {
         Facility::Tank(_) => (runs.iter().filter_map(|r| r.run_length_m).sum(), None),
         Facility::Cfd(c) => {
@@ -175,6 +201,7 @@ pub fn make_plan(
         reach,
         target,
         runs,
+        optimised,
         total,
         core_hours,
         quality,

@@ -171,24 +171,38 @@ pub fn quality(
             }
         })
         .collect();
-    let size = first.terms.len();
-    let matrix = (0..size)
-        .map(|i| {
-            (0..size)
-                .map(|j| results.iter().map(|r| r.covariance[i][j]).sum::<f64>() / n)
-                .collect()
-        })
-        .collect();
+    let (names, matrix) = mean_covariance(&results);
     Ok(Quality {
         campaigns: results.len(),
         seed,
         derivatives,
         covariance: Some(crate::coefficients::Covariance {
-            names: first.terms.clone(),
+            names,
             matrix,
             cross: Vec::new(),
         }),
     })
+}
+
+/// Terms and their covariance.
+pub type Covariance = (Vec<crate::core::terms::Term>, Vec<Vec<f64>>);
+
+/// The mean covariance of campaigns that identified the same terms.
+///
+/// # Panics
+/// On no campaign.
+pub fn mean_covariance(c: &[Campaign]) -> Covariance {
+    let terms = c[0].terms.clone();
+    let n = terms.len();
+    let m = c.len() as f64;
+    let cov = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| c.iter().map(|x| x.covariance[i][j]).sum::<f64>() / m)
+                .collect()
+        })
+        .collect();
+    (terms, cov)
 }
 
 /// The prior as the plan's campaign would identify it: its values, the mean covariance

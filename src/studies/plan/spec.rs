@@ -164,6 +164,18 @@ pub struct PlanSpec {
     /// Whole periods: smooth start, transient, analysed.
     #[serde(default = "periods")]
     pub periods: [usize; 3],
+    /// A run budget: the plan searches the design of the naive grid's number of runs
+    /// within it that makes the maneuvers' measures most certain (None: the standard
+    /// design of `amplitudes` amplitudes).
+    #[serde(default)]
+    pub run_budget: Option<usize>,
+    /// How far beyond the envelope the search may take v′ and r′ (1.5: 50 %).
+    #[serde(default = "max_amplitude_factor")]
+    pub max_amplitude_factor: f64,
+}
+
+fn max_amplitude_factor() -> f64 {
+    1.5
 }
 
 fn config() -> String {
@@ -312,6 +324,20 @@ impl PlanSpec {
                 "omega_prime",
                 self.omega_prime.to_string(),
                 "give ω′ = ωL/U inside the ITTC range 0.25 to 4",
+            ));
+        }
+        if !(1.0..=3.0).contains(&self.max_amplitude_factor) {
+            return Err(bad(
+                "max_amplitude_factor",
+                self.max_amplitude_factor.to_string(),
+                "give 1 to 3 (1.5: the runs may reach 50 % beyond the envelope)",
+            ));
+        }
+        if let Some(b) = self.run_budget.filter(|b| !(5..=200).contains(b)) {
+            return Err(bad(
+                "run_budget",
+                b.to_string(),
+                "give 5 to 200 runs (5: one surge, sway and yaw run and two sway-yaw runs)",
             ));
         }
         if self.periods[2] == 0 {

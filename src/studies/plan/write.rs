@@ -164,6 +164,9 @@ pub fn markdown(plan: &Plan) -> String {
         );
     }
     let _ = writeln!(s, "\n{}", plan.cost_line());
+    if let (Some(o), Some(q)) = (&plan.optimised, &plan.quality) {
+        s.push_str(&o.markdown(q.campaigns));
+    }
     if let Some(q) = &plan.quality {
         let _ = writeln!(
             s,

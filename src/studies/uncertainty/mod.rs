@@ -41,6 +41,7 @@ mod variance;
 pub use distribution::Distribution;
 pub use error::UncertaintyError;
 pub use report::headline;
+pub(crate) use sample::measures_of;
 pub use study::{percentile, study};
 pub use types::{
     Band, BootstrapBase, MeasureStats, Options, Sample, SampleStatus, Source, Study, VarianceShare,

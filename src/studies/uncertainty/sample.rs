@@ -8,7 +8,7 @@ use crate::studies::uncertainty::types::SampleStatus;
 /// its [`crate::simulate::MeasureSet`]'s scalar keys; a nested object's as
 /// `object.key`, a pull-out's `first.r_residual_deg_s`; arrays are curves, not
 /// measures).
-pub(in crate::studies::uncertainty) fn measures_of(m: &output::Measures) -> Vec<(String, f64)> {
+pub(crate) fn measures_of(m: &output::Measures) -> Vec<(String, f64)> {
     fn scalars(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, f64)>) {
         if let serde_json::Value::Object(o) = v {
             for (k, v) in o {
