@@ -68,6 +68,9 @@ fn plan_cmd(a: &Args, dir: &std::path::Path) -> Result<bool, CliError> {
         }
     }
     println!("{}", plan.cost_line());
+    if let Some(st) = &plan.statics {
+        println!("{}", st.line());
+    }
     if let Some(o) = &plan.optimised {
         for line in o.lines(a.campaigns) {
             println!("{line}");

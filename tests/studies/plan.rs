@@ -255,9 +255,21 @@ fn fill_records(plan: &std::path::Path, virt: &std::path::Path, negate: bool) ->
             .unwrap();
     std::fs::create_dir(plan.join("records")).unwrap();
     let sign = if negate { -1.0 } else { 1.0 };
+    let synth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(virt.join("campaign.json")).unwrap())
+            .unwrap();
     for run in manifest["runs"].as_array().unwrap() {
         let id = run["id"].as_str().unwrap();
-        let text = std::fs::read_to_string(virt.join(format!("tunnel-{id}.csv"))).unwrap();
+        let Some(virtual_run) = synth["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["id"].as_str().unwrap().ends_with(id))
+        else {
+            continue;
+        };
+        let file = virt.join(virtual_run["file"].as_str().unwrap());
+        let text = std::fs::read_to_string(file).unwrap();
         let mut out = String::new();
         for (k, line) in text.lines().enumerate() {
             if k == 0 {
@@ -778,4 +790,118 @@ fn the_design_for_a_run_budget_beats_the_naive_grid_and_the_monte_carlo_confirms
     let md = std::fs::read_to_string(t.path().join("plan.md")).unwrap();
     assert!(md.contains("## The design for a budget of 20 runs"), "{md}");
     assert!(md.contains("| naive grid | 4 speeds"), "{md}");
+}
+
+/// The KVLCC2 as an MMG plan: the static tests the component identification needs over
+/// what its 35° turns and 20° zig-zag reach, which of them the HMRI table holds, and
+/// the PMM runs it lacks. Their records, written by the virtual PMM from the prior at
+/// the model's scale and the table's propeller rate, complete the plan's campaign.json
+/// (the HMRI table plus the runs), which `pmm identify` turns back into the prior's r
+/// terms and added masses.
+#[test]
+fn the_kvlcc2_plan_adds_the_pmm_runs_the_hmri_static_tests_lack() {
+    let t = tempfile::tempdir().unwrap();
+    let plan = t.path().join("plan");
+    let text = plan_fixture("fixtures/plan/kvlcc2-mmg.plan.json", &plan);
+    assert!(text.contains("6 runs, "), "{text}");
+    assert!(
+        text.contains("60 static tests (β to ±22°, δ to ±40°); `KVLCC2, HMRI static captive tests (model T530, 1:46.426)` holds 21 of them (β -30 to 30°, δ -25 to 25° tested): 39 to add"),
+        "{text}"
+    );
+    let add = std::fs::read_to_string(plan.join("static-add.csv")).unwrap();
+    assert_eq!(add.lines().count(), 40, "{add}");
+    assert!(add.contains(",rudder angle,0,35,0,1.1702,9.9\n"), "{add}");
+    let runs = std::fs::read_to_string(plan.join("runs.csv")).unwrap();
+    assert!(!runs.contains("surge"), "{runs}");
+    for test in ["sway", "yaw", "sway-yaw"] {
+        assert!(runs.contains(&format!(",{test},1.1702,")), "{runs}");
+    }
+    let virt = t.path().join("virtual");
+    pmm()
+        .arg("synth")
+        .arg(plan.join("prior-model.coefficients.json"))
+        .args([
+            "--config",
+            "appended",
+            "--samples-per-period",
+            "400",
+            "--periods",
+            "3",
+        ])
+        .arg("--plan")
+        .arg(plan.join("runs.csv"))
+        .arg("--out")
+        .arg(&virt)
+        .assert()
+        .success();
+    let manifest = fill_records(&plan, &virt, false);
+    assert!(manifest["static_table"]["file"]
+        .as_str()
+        .unwrap()
+        .ends_with("hmri-static-captive.csv"));
+    let id = t.path().join("id");
+    pmm()
+        .arg("identify")
+        .arg(plan.join("campaign.json"))
+        .arg("--out")
+        .arg(&id)
+        .assert()
+        .success();
+    let got: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(id.join("appended.mmg.coefficients.json")).unwrap(),
+    )
+    .unwrap();
+    let prior: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(plan.join("prior-model.coefficients.json")).unwrap(),
+    )
+    .unwrap();
+    let value = |p: &serde_json::Value| p.as_f64().or_else(|| p["value"].as_f64()).unwrap();
+    for (group, key) in [
+        ("hull", "Yr"),
+        ("hull", "Nr"),
+        ("hull", "Yvvr"),
+        ("hull", "Nvrr"),
+        ("hull", "Xrr"),
+        ("added_mass", "my"),
+        ("added_mass", "Jz"),
+    ] {
+        let (a, b) = (
+            value(&got["mmg"][group][key]),
+            value(&prior["mmg"][group][key]),
+        );
+        assert!((a - b).abs() <= 2e-3 * b.abs(), "{group}.{key}: {a} vs {b}");
+        assert_eq!(got["mmg"][group][key]["method"], "pmm", "{group}.{key}");
+    }
+}
+
+/// The MMG plan's Monte Carlo: the PMM runs' noise gives the r terms a spread; the
+/// static steps fit the measured table, the same in every campaign.
+#[test]
+fn the_kvlcc2_plan_predicts_the_pmm_terms_quality_on_the_measured_table() {
+    let spec = PlanSpec::read(&root().join("fixtures/plan/kvlcc2-mmg.plan.json")).unwrap();
+    let p = Prediction {
+        band_samples: 10,
+        ..mc(6, 1)
+    };
+    let plan = make_plan(&spec, &prior(&spec), &p).unwrap();
+    let q = plan.quality.as_ref().unwrap();
+    let get = |n: &str| q.derivatives.iter().find(|d| d.term == n).unwrap();
+    for n in [
+        "mmg.hull.Yr",
+        "mmg.hull.Nr",
+        "mmg.hull.Nvvr",
+        "mmg.added_mass.Jz",
+    ] {
+        let d = get(n);
+        assert!(d.se > 0.0 && d.spread > 0.0, "{d:?}");
+        assert!(d.se < 0.2 * d.prior.abs(), "{d:?}");
+    }
+    let w = get("mmg.propeller.wake_fraction_straight");
+    assert_eq!(w.spread, 0.0);
+    assert!(w.se > 0.0);
+    assert!(plan.bands.is_empty());
+    assert!(plan
+        .warnings
+        .iter()
+        .any(|w| w.contains("not predicted for an MMG prior")));
 }

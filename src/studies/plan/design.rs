@@ -204,7 +204,11 @@ pub fn design_layout(
             let f = k as f64 / n as f64;
             let g = k as f64 / c as f64;
             for (test, amp, planned) in [
-                (TestKind::Surge, [f * layout.surge * u0, 0.0, 0.0], k <= n),
+                (
+                    TestKind::Surge,
+                    [f * layout.surge * u0, 0.0, 0.0],
+                    k <= n && layout.surge > 0.0,
+                ),
                 (TestKind::Sway, [0.0, f * layout.sway * u0, 0.0], k <= n),
                 (TestKind::Yaw, [0.0, 0.0, f * r_top], k <= n),
                 (

@@ -36,6 +36,9 @@ pub struct Plan {
     pub total: f64,
     /// CFD: the core-hours of all runs.
     pub core_hours: Option<f64>,
+    /// An MMG prior: the static tests its identification needs, and what the static
+    /// campaign holds.
+    pub statics: Option<super::mmg::StaticPlan>,
     /// The predicted quality (None when not asked, or noise-free).
     pub quality: Option<Quality>,
     /// Each maneuver's predicted bands (empty without the quality).
@@ -132,6 +135,12 @@ pub fn make_plan(
     let target = design::target(&reach, spec.margin);
     let tested_prior = tested(spec, prior)?;
     let u0 = tested_prior.reference_speed;
+    if super::mmg::is_mmg(prior) {
+        return make_mmg_plan(spec, prior, prediction, reach, warnings);
+    }
+    if spec.static_campaign.is_some() {
+        warnings.push("`static_campaign` is read for an MMG prior only; this prior has no `mmg` block, so it is not used".into());
+    }
     let (runs, optimised) = match spec.run_budget {
         Some(budget) if campaigns > 1 && spec.noise_fraction > 0.0 => {
             let (o, runs) = super::optimise::optimise(
@@ -156,25 +165,9 @@ pub fn make_plan(
         }
         None => (design::design(spec, u0, &target)?, None),
     };
-    let (total, core_hours) = match &spec.facility {
-        Facility::Tank(_) => (runs.iter().filter_map(|r| r.run_length_m).sum(), None),
-        Facility::Cfd(c) => {
-            let h: f64 = runs.iter().filter_map(|r| r.core_hours).sum();
-            if let Some(b) = c.budget_core_hours.filter(|b| h > *b) {
-                warnings.push(format!(
-                    "the runs need {} core-hours, {} more than the budget: plan fewer amplitudes or speeds",
-                    num_sig(h, 4),
-                    num_sig(h - b, 3)
-                ));
-            }
-            (runs.iter().map(|r| r.duration_s).sum(), Some(h))
-        }
-    };
+    let (total, core_hours) = totals(spec, &runs, &mut warnings);
     if let Some(w) = shallow_water(spec) {
         warnings.push(w);
-    }
-    for r in runs.iter().filter(|r| !r.compromises.is_empty()) {
-        warnings.push(format!("{}: {}", r.id, r.compromises.join("; ")));
     }
     let quality = if campaigns > 1 && spec.noise_fraction > 0.0 {
         Some(quality::quality(
@@ -202,6 +195,7 @@ pub fn make_plan(
         target,
         runs,
         optimised,
+        statics: None,
         total,
         core_hours,
         quality,
@@ -250,5 +244,115 @@ fn shallow_water(spec: &PlanSpec) -> Option<String> {
             num_sig(ratio, 3),
             num_sig(draft, 3)
         )
+    })
+}
+
+/// The facility's totals of `runs`: (travel \[m\] or simulated time \[s\], core-hours),
+/// with a warning when a CFD budget is exceeded and one per run that gave something up.
+fn totals(spec: &PlanSpec, runs: &[PlannedRun], warnings: &mut Vec<String>) -> (f64, Option<f64>) {
+    for r in runs.iter().filter(|r| !r.compromises.is_empty()) {
+        warnings.push(format!("{}: {}", r.id, r.compromises.join("; ")));
+    }
+    match &spec.facility {
+        Facility::Tank(_) => (runs.iter().filter_map(|r| r.run_length_m).sum(), None),
+        Facility::Cfd(c) => {
+            let h: f64 = runs.iter().filter_map(|r| r.core_hours).sum();
+            if let Some(b) = c.budget_core_hours.filter(|b| h > *b) {
+                warnings.push(format!(
+                    "the runs need {} core-hours, {} more than the budget: plan fewer amplitudes or speeds",
+                    num_sig(h, 4),
+                    num_sig(h - b, 3)
+                ));
+            }
+            (runs.iter().map(|r| r.duration_s).sum(), Some(h))
+        }
+    }
+}
+
+/// The plan of an MMG prior ([`super::mmg`]): the static tests and the PMM runs at U0;
+/// with a static campaign, what it holds and the PMM runs' predicted quality on it.
+fn make_mmg_plan(
+    spec: &PlanSpec,
+    prior: &CoefficientFile,
+    prediction: &Prediction,
+    reach: Vec<Reach>,
+    mut warnings: Vec<String>,
+) -> Result<Plan, PlanError> {
+    use super::mmg;
+    let target = design::target(&reach, spec.margin);
+    let mut tested_prior = tested(spec, prior)?;
+    let u0 = tested_prior.reference_speed;
+    let runs = design::design_layout(spec, u0, &target, &mmg::layout(spec, u0, &target))?;
+    let (total, core_hours) = totals(spec, &runs, &mut warnings);
+    let mut statics = mmg::static_plan(spec, u0, &reach, &target);
+    if let Some(path) = &spec.static_campaign {
+        let campaign = crate::ingest::read_campaign(path).map_err(|e| PlanError::Read {
+            path: path.clone(),
+            message: e
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("; "),
+        })?;
+        mmg::hold(&mut statics, &campaign, u0);
+    }
+    // The PMM runs are identified at the static tests' propeller rate.
+    if let (Some(rate), Some(block)) = (
+        statics.campaign.as_ref().and_then(|c| c.rps),
+        tested_prior.mmg.as_mut(),
+    ) {
+        block.propeller.rps = rate;
+        block.propeller.rps_commands.clear();
+    }
+    if spec.run_budget.is_some() {
+        warnings.push("the run budget is searched for Abkowitz priors only: an MMG prior gets the standard PMM runs".into());
+    }
+    let Prediction {
+        campaigns,
+        seed,
+        threads,
+        ..
+    } = *prediction;
+    let quality = match &spec.static_campaign {
+        Some(path) if campaigns > 1 && spec.noise_fraction > 0.0 => Some(Quality {
+            campaigns,
+            seed,
+            derivatives: mmg::mmg_quality(
+                spec,
+                &tested_prior,
+                path,
+                &runs,
+                campaigns,
+                seed,
+                threads,
+            )?,
+            covariance: None,
+        }),
+        None if campaigns > 1 => {
+            warnings.push(
+                "an MMG prior's quality is predicted on its static tests: give `static_campaign`"
+                    .into(),
+            );
+            None
+        }
+        _ => None,
+    };
+    if quality.is_some() && prediction.band_samples > 0 {
+        warnings.push("the maneuvers' bands are not predicted for an MMG prior yet: its parameters' covariance is per fitting step".into());
+    }
+    Ok(Plan {
+        spec: spec.clone(),
+        u0,
+        tested_prior,
+        reach,
+        target,
+        runs,
+        optimised: None,
+        statics: Some(statics),
+        total,
+        core_hours,
+        quality,
+        bands: Vec::new(),
+        warnings,
     })
 }

@@ -22,6 +22,7 @@ pub mod check;
 pub mod design;
 pub mod error;
 pub mod make;
+pub mod mmg;
 pub mod motions;
 pub mod optimise;
 pub mod quality;

@@ -29,10 +29,8 @@ use super::reach::{maneuver_error, maneuver_files};
 use super::spec::{Facility, PlanSpec, OMEGA_PRIME_RANGE};
 use crate::coefficients::{CoefficientFile, Derivative};
 use crate::core::terms::Term;
-use crate::core::text::num_sig;
 use crate::simulate::{output, simulate, ShipModel};
 use serde::Serialize;
-use std::fmt::Write as _;
 
 /// Virtual campaigns behind each design's score in the search.
 pub const SEARCH_CAMPAIGNS: usize = 4;
@@ -563,77 +561,4 @@ fn confirmed(
 
 fn score_parts(search: &Search, terms: &[Term], cov: &[Vec<f64>]) -> Vec<(f64, f64)> {
     score(&search.sens, search.prior, terms, cov).per
-}
-
-impl Layout {
-    /// The layout for people: speeds, amplitudes, combined runs, the largest amplitudes
-    /// and ω′.
-    pub fn describe(&self) -> String {
-        let speeds: Vec<String> = self.speeds_ms.iter().map(|u| num_sig(*u, 3)).collect();
-        format!(
-            "{} speed{} ({} m/s), {} amplitude{} per test, {} sway-yaw runs per speed, û′ {}, v′ {}, r′ {}, ω′ {}",
-            speeds.len(),
-            if speeds.len() == 1 { "" } else { "s" },
-            speeds.join(", "),
-            self.amplitudes,
-            if self.amplitudes == 1 { "" } else { "s" },
-            self.combined,
-            num_sig(self.surge, 3),
-            num_sig(self.sway, 3),
-            num_sig(self.yaw, 3),
-            num_sig(self.omega_prime, 3)
-        )
-    }
-}
-
-impl Optimised {
-    /// What the search found, for people: one line on the search, one per maneuver.
-    pub fn lines(&self, campaigns: usize) -> Vec<String> {
-        let mut out = vec![format!(
-            "run budget {}: the chosen design of {} runs ({} designs scored): {}",
-            self.budget,
-            self.runs,
-            self.tried,
-            self.chosen.layout.describe()
-        )];
-        for (c, n) in self.chosen.measures.iter().zip(&self.naive.measures) {
-            out.push(format!(
-                "{}: {} RMS error {} (95 % range {} to {}) against the naive grid's {} ({} to {}), over {campaigns} campaigns",
-                c.maneuver,
-                c.measure,
-                num_sig(c.rms_error, 3),
-                num_sig(c.band[0], 4),
-                num_sig(c.band[1], 4),
-                num_sig(n.rms_error, 3),
-                num_sig(n.band[0], 4),
-                num_sig(n.band[1], 4)
-            ));
-        }
-        out
-    }
-
-    /// The comparison as a Markdown section.
-    pub fn markdown(&self, campaigns: usize) -> String {
-        let mut s = format!(
-            "\n## The design for a budget of {} runs\n\nBoth designs have {} runs; the chosen one is the best of {} scored (its runs are the plan's). The predicted se is linear (the design's covariance and the prior's sensitivities, the bias of terms it cannot identify included); the Monte Carlo identifies {campaigns} virtual campaigns of other seeds and simulates each set through the maneuver.\n\n| design | shape | maneuver | measure | predicted se | of it bias | RMS error | 95 % range |\n|---|---|---|---|---:|---:|---:|---|\n",
-            self.budget, self.runs, self.tried
-        );
-        for (name, d) in [("naive grid", &self.naive), ("chosen", &self.chosen)] {
-            for m in &d.measures {
-                let _ = writeln!(
-                    s,
-                    "| {name} | {} | {} | {} | {} | {} | {} | {} to {} |",
-                    d.layout.describe(),
-                    m.maneuver,
-                    m.measure,
-                    num_sig(m.predicted_se, 3),
-                    num_sig(m.predicted_bias.abs(), 3),
-                    num_sig(m.rms_error, 3),
-                    num_sig(m.band[0], 4),
-                    num_sig(m.band[1], 4)
-                );
-            }
-        }
-        s
-    }
 }

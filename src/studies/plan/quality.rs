@@ -104,7 +104,7 @@ pub fn one_campaign(
 }
 
 /// A batch of errors as one message.
-fn joined<E: std::fmt::Display>(errors: &[E]) -> String {
+pub(super) fn joined<E: std::fmt::Display>(errors: &[E]) -> String {
     errors
         .iter()
         .map(ToString::to_string)

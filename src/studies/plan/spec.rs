@@ -139,6 +139,11 @@ pub struct PlanSpec {
     /// The scale model a towing tank tests (None: the ship itself, as CFD runs it).
     #[serde(default)]
     pub model: Option<ModelSpec>,
+    /// An MMG prior's static captive campaign (a manifest with a `static_table`, relative
+    /// to the plan): the plan says which static tests it holds and adds the PMM runs to
+    /// it.
+    #[serde(default)]
+    pub static_campaign: Option<PathBuf>,
     /// Configuration label of the runs.
     #[serde(default = "config")]
     pub config: String,
@@ -214,6 +219,7 @@ impl PlanSpec {
             crate::core::strict::from_str(&text).map_err(|e| read(e.to_string()))?;
         let base = path.parent().unwrap_or(Path::new("."));
         spec.prior = base.join(&spec.prior);
+        spec.static_campaign = spec.static_campaign.map(|c| base.join(c));
         for m in &mut spec.maneuvers {
             m.with = m.with.iter().map(|w| base.join(w)).collect();
         }
@@ -261,39 +267,7 @@ impl PlanSpec {
         };
         let positive = |key: &str, x: f64| positive(&bad, key, x);
         positive("ship.lpp", self.lpp())?;
-        if let Some(m) = &self.model {
-            for (key, x) in [
-                ("lpp", m.lpp),
-                ("scale", m.scale),
-                ("rho", m.rho),
-                ("mass", m.mass),
-                ("izz", m.izz),
-            ] {
-                if let Some(x) = x {
-                    positive(&format!("model.{key}"), x)?;
-                }
-            }
-            if let Some(x) = m.xg.filter(|x| !x.is_finite()) {
-                return Err(bad("model.xg", x.to_string(), "give x_G in metres"));
-            }
-            match (m.lpp, m.scale) {
-                (None, None) => {
-                    return Err(bad(
-                        "model",
-                        "no lpp or scale".into(),
-                        "give the model's \"lpp\" [m] or its \"scale\" (15 for 1:15)",
-                    ))
-                }
-                (Some(l), Some(s)) if ((self.lpp() / l) / s - 1.0).abs() > 1e-6 => {
-                    return Err(bad(
-                        "model.scale",
-                        s.to_string(),
-                        "give model.lpp or model.scale, not both that disagree with ship.lpp",
-                    ))
-                }
-                _ => {}
-            }
-        }
+        self.check_model(&bad)?;
         for (k, s) in self.speeds_ms.iter().enumerate() {
             positive(&format!("speeds_ms[{k}]"), *s)?;
         }
@@ -357,6 +331,45 @@ impl PlanSpec {
             positive(&format!("maneuvers[{k}].duration"), m.duration)?;
         }
         self.check_facility(&bad)
+    }
+
+    fn check_model(&self, bad: &dyn Fn(&str, String, &str) -> PlanError) -> Result<(), PlanError> {
+        let Some(m) = &self.model else {
+            return Ok(());
+        };
+        let positive = |key: &str, x: f64| positive(bad, key, x);
+        for (key, x) in [
+            ("lpp", m.lpp),
+            ("scale", m.scale),
+            ("rho", m.rho),
+            ("mass", m.mass),
+            ("izz", m.izz),
+        ] {
+            if let Some(x) = x {
+                positive(&format!("model.{key}"), x)?;
+            }
+        }
+        if let Some(x) = m.xg.filter(|x| !x.is_finite()) {
+            return Err(bad("model.xg", x.to_string(), "give x_G in metres"));
+        }
+        match (m.lpp, m.scale) {
+            (None, None) => {
+                return Err(bad(
+                    "model",
+                    "no lpp or scale".into(),
+                    "give the model's \"lpp\" [m] or its \"scale\" (15 for 1:15)",
+                ))
+            }
+            (Some(l), Some(s)) if ((self.lpp() / l) / s - 1.0).abs() > 1e-6 => {
+                return Err(bad(
+                    "model.scale",
+                    s.to_string(),
+                    "give model.lpp or model.scale, not both that disagree with ship.lpp",
+                ))
+            }
+            _ => {}
+        }
+        Ok(())
     }
 
     fn check_facility(

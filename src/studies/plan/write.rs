@@ -33,9 +33,28 @@ fn put(path: &Path, text: &str) -> Result<(), PlanError> {
 /// motion file (x forward, y to port) with the moment about the solver origin, which
 /// `frame: solver` and `axes` convert (spec §2).
 pub fn campaign(spec: &PlanSpec, u0: f64, runs: &[PlannedRun]) -> serde_json::Value {
+    let runs = run_entries(spec, runs);
+    let mut manifest = json!({
+        "name": spec.name,
+        "ship": spec.ship,
+        "reference_speed": u0,
+        "runs": runs,
+    });
+    if let Some(m) = &spec.model {
+        let mut model = serde_json::to_value(m).unwrap_or_default();
+        model["lpp"] = json!(spec.tested_lpp());
+        if let Some(o) = model.as_object_mut() {
+            o.remove("scale");
+        }
+        manifest["model"] = model;
+    }
+    manifest
+}
+
+/// The manifest's entries of the planned runs (spec §2).
+pub fn run_entries(spec: &PlanSpec, runs: &[PlannedRun]) -> Vec<serde_json::Value> {
     let cfd = matches!(spec.facility, Facility::Cfd(_));
-    let runs: Vec<serde_json::Value> = runs
-        .iter()
+    runs.iter()
         .map(|r| {
             let mut amp = serde_json::Map::new();
             for (k, name) in ["u", "v", "r"].iter().enumerate() {
@@ -61,22 +80,7 @@ pub fn campaign(spec: &PlanSpec, u0: f64, runs: &[PlannedRun]) -> serde_json::Va
             }
             run
         })
-        .collect();
-    let mut manifest = json!({
-        "name": spec.name,
-        "ship": spec.ship,
-        "reference_speed": u0,
-        "runs": runs,
-    });
-    if let Some(m) = &spec.model {
-        let mut model = serde_json::to_value(m).unwrap_or_default();
-        model["lpp"] = json!(spec.tested_lpp());
-        if let Some(o) = model.as_object_mut() {
-            o.remove("scale");
-        }
-        manifest["model"] = model;
-    }
-    manifest
+        .collect()
 }
 
 /// The plan as `pmm synth --plan` reads it.
@@ -164,6 +168,9 @@ pub fn markdown(plan: &Plan) -> String {
         );
     }
     let _ = writeln!(s, "\n{}", plan.cost_line());
+    if let Some(st) = &plan.statics {
+        static_markdown(&mut s, st);
+    }
     if let (Some(o), Some(q)) = (&plan.optimised, &plan.quality) {
         s.push_str(&o.markdown(q.campaigns));
     }
@@ -242,8 +249,23 @@ pub fn write(plan: &Plan, dir: &Path) -> Result<Vec<PathBuf>, PlanError> {
         written.push(path);
         Ok(())
     };
-    let c = campaign(&plan.spec, plan.u0, &plan.runs);
+    let c = match (&plan.statics, &plan.spec.static_campaign) {
+        (Some(_), Some(path)) => super::mmg::with_runs(path, run_entries(&plan.spec, &plan.runs))?,
+        _ => campaign(&plan.spec, plan.u0, &plan.runs),
+    };
     emit("campaign.json".into(), format!("{:#}\n", c))?;
+    if let Some(st) = &plan.statics {
+        let rps = st
+            .campaign
+            .as_ref()
+            .and_then(|c| c.rps)
+            .or(plan.tested_prior.mmg.as_ref().map(|m| m.propeller.rps))
+            .unwrap_or(0.0);
+        emit("static-runs.csv".into(), st.csv(rps, false))?;
+        if st.campaign.is_some() {
+            emit("static-add.csv".into(), st.csv(rps, true))?;
+        }
+    }
     emit("runs.csv".into(), runs_csv(&plan.runs))?;
     if plan.spec.model.is_some() {
         let prior = serde_json::to_string_pretty(&plan.tested_prior).unwrap_or_default();
@@ -313,4 +335,98 @@ pub fn write_check(c: &super::check::Check, dir: &Path) -> Result<Vec<PathBuf>, 
         out.push(path);
     }
     Ok(out)
+}
+
+/// The static tests of an MMG plan: the line, and the tests to add (or all of them).
+fn static_markdown(s: &mut String, st: &super::mmg::StaticPlan) {
+    let _ = writeln!(
+        s,
+        "\n## Static captive tests\n\n{}.\n\n| run | test | β [deg] | δ [deg] | U [m/s] | held |\n|---|---|---:|---:|---:|---|",
+        st.line()
+    );
+    for t in &st.tests {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} |",
+            t.id,
+            t.kind,
+            num_sig(t.beta_deg, 3),
+            num_sig(t.delta_deg, 3),
+            num_sig(t.speed_ms, 4),
+            if t.held { "yes" } else { "to add" }
+        );
+    }
+}
+
+impl super::design::Layout {
+    /// The layout for people: speeds, amplitudes, combined runs, the largest amplitudes
+    /// and ω′.
+    pub fn describe(&self) -> String {
+        let speeds: Vec<String> = self.speeds_ms.iter().map(|u| num_sig(*u, 3)).collect();
+        format!(
+            "{} speed{} ({} m/s), {} amplitude{} per test, {} sway-yaw runs per speed, û′ {}, v′ {}, r′ {}, ω′ {}",
+            speeds.len(),
+            if speeds.len() == 1 { "" } else { "s" },
+            speeds.join(", "),
+            self.amplitudes,
+            if self.amplitudes == 1 { "" } else { "s" },
+            self.combined,
+            num_sig(self.surge, 3),
+            num_sig(self.sway, 3),
+            num_sig(self.yaw, 3),
+            num_sig(self.omega_prime, 3)
+        )
+    }
+}
+
+impl super::optimise::Optimised {
+    /// What the search found, for people: one line on the search, one per maneuver.
+    pub fn lines(&self, campaigns: usize) -> Vec<String> {
+        let mut out = vec![format!(
+            "run budget {}: the chosen design of {} runs ({} designs scored): {}",
+            self.budget,
+            self.runs,
+            self.tried,
+            self.chosen.layout.describe()
+        )];
+        for (c, n) in self.chosen.measures.iter().zip(&self.naive.measures) {
+            out.push(format!(
+                "{}: {} RMS error {} (95 % range {} to {}) against the naive grid's {} ({} to {}), over {campaigns} campaigns",
+                c.maneuver,
+                c.measure,
+                num_sig(c.rms_error, 3),
+                num_sig(c.band[0], 4),
+                num_sig(c.band[1], 4),
+                num_sig(n.rms_error, 3),
+                num_sig(n.band[0], 4),
+                num_sig(n.band[1], 4)
+            ));
+        }
+        out
+    }
+
+    /// The comparison as a Markdown section.
+    pub fn markdown(&self, campaigns: usize) -> String {
+        let mut s = format!(
+            "\n## The design for a budget of {} runs\n\nBoth designs have {} runs; the chosen one is the best of {} scored (its runs are the plan's). The predicted se is linear (the design's covariance and the prior's sensitivities, the bias of terms it cannot identify included); the Monte Carlo identifies {campaigns} virtual campaigns of other seeds and simulates each set through the maneuver.\n\n| design | shape | maneuver | measure | predicted se | of it bias | RMS error | 95 % range |\n|---|---|---|---|---:|---:|---:|---|\n",
+            self.budget, self.runs, self.tried
+        );
+        for (name, d) in [("naive grid", &self.naive), ("chosen", &self.chosen)] {
+            for m in &d.measures {
+                let _ = writeln!(
+                    s,
+                    "| {name} | {} | {} | {} | {} | {} | {} | {} to {} |",
+                    d.layout.describe(),
+                    m.maneuver,
+                    m.measure,
+                    num_sig(m.predicted_se, 3),
+                    num_sig(m.predicted_bias.abs(), 3),
+                    num_sig(m.rms_error, 3),
+                    num_sig(m.band[0], 4),
+                    num_sig(m.band[1], 4)
+                );
+            }
+        }
+        s
+    }
 }
