@@ -805,11 +805,11 @@ fn the_kvlcc2_plan_adds_the_pmm_runs_the_hmri_static_tests_lack() {
     let text = plan_fixture("fixtures/plan/kvlcc2-mmg.plan.json", &plan);
     assert!(text.contains("6 runs, "), "{text}");
     assert!(
-        text.contains("60 static tests (β to ±22°, δ to ±40°); `KVLCC2, HMRI static captive tests (model T530, 1:46.426)` holds 21 of them (β -30 to 30°, δ -25 to 25° tested): 39 to add"),
+        text.contains("60 static tests (β to ±22°, δ to ±40°); `KVLCC2, HMRI static captive tests (model T530, 1:46.426)` holds 35 of them (β -30 to 30°, δ -25 to 25° tested): 25 to add"),
         "{text}"
     );
     let add = std::fs::read_to_string(plan.join("static-add.csv")).unwrap();
-    assert_eq!(add.lines().count(), 40, "{add}");
+    assert_eq!(add.lines().count(), 26, "{add}");
     assert!(add.contains(",rudder angle,0,35,0,1.1702,9.9\n"), "{add}");
     let runs = std::fs::read_to_string(plan.join("runs.csv")).unwrap();
     assert!(!runs.contains("surge"), "{runs}");

@@ -150,27 +150,68 @@ pub fn static_plan(spec: &PlanSpec, u0: f64, reach: &[Reach], t: &Target) -> Sta
     }
 }
 
-/// Marks the tests `campaign`'s static table holds (the same kind, β and δ within 1°,
-/// the speed within 3 % in its own prime system) and records what it tested.
+/// The plan's word for a static run's kind.
+fn kind_word(k: StaticKind) -> &'static str {
+    match k {
+        StaticKind::Drift => "drift",
+        StaticKind::Rudder => "rudder",
+        StaticKind::DriftRudder => "drift-rudder",
+        StaticKind::Circular => "circular",
+    }
+}
+
+/// Marks the tests `campaign`'s static table holds and records what it tested. A test
+/// is held when a run of the same kind and speed (within 3 % in its own prime system)
+/// lies within half the plan's step of it (β/12 of drift, 2.5° of rudder, δ/8 of
+/// drift-rudder runs, at least 1°), or when two such runs bracket it along the swept
+/// angle (β of drift and drift-rudder runs, δ of rudder runs) no further apart than
+/// twice the plan's step: the table samples the curve at least as densely.
 pub fn hold(plan: &mut StaticPlan, campaign: &Campaign, u0: f64) {
     let runs = &campaign.static_runs;
     let u0c = campaign.reference_speed;
+    let tol_beta = (plan.beta_deg / 12.0).max(1.0);
     for t in &mut plan.tests {
-        t.held = runs.iter().any(|r| {
-            let kind = match r.kind {
-                StaticKind::Drift => "drift",
-                StaticKind::Rudder => "rudder",
-                StaticKind::DriftRudder => "drift-rudder",
-                StaticKind::Circular => "circular",
-            };
-            // A straight run is a rudder run at 0° and a drift run at 0°.
-            let same_kind = kind == t.kind
-                || (t.kind == "rudder" && t.delta_deg == 0.0 && r.beta == 0.0 && r.delta == 0.0);
-            same_kind
-                && (r.beta.to_degrees() - t.beta_deg).abs() <= 1.0
-                && (r.delta.to_degrees() - t.delta_deg).abs() <= 1.0
-                && (r.speed / u0c - t.speed_ms / u0).abs() <= 0.03
+        let tol_delta = match t.kind {
+            "drift-rudder" => (plan.delta_deg / 8.0).max(1.0),
+            _ => 2.5,
+        };
+        // A straight run is a rudder run at 0° and a drift run at 0°.
+        let like: Vec<(f64, f64)> = runs
+            .iter()
+            .filter(|r| {
+                (kind_word(r.kind) == t.kind
+                    || (t.kind == "rudder"
+                        && t.delta_deg == 0.0
+                        && r.beta == 0.0
+                        && r.delta == 0.0))
+                    && (r.speed / u0c - t.speed_ms / u0).abs() <= 0.03
+            })
+            .map(|r| (r.beta.to_degrees(), r.delta.to_degrees()))
+            .collect();
+        let near = like.iter().any(|(b, d)| {
+            (b - t.beta_deg).abs() <= tol_beta && (d - t.delta_deg).abs() <= tol_delta
         });
+        // Along the swept angle: (swept, fixed) of the runs and of the test.
+        let (swept, fixed, tol_fixed, gap) = if t.kind == "rudder" {
+            (t.delta_deg, t.beta_deg, tol_beta, 2.0 * 2.0 * tol_delta)
+        } else {
+            (t.beta_deg, t.delta_deg, tol_delta, 2.0 * 2.0 * tol_beta)
+        };
+        let along: Vec<f64> = like
+            .iter()
+            .map(|&(b, d)| if t.kind == "rudder" { (d, b) } else { (b, d) })
+            .filter(|(_, f)| (f - fixed).abs() <= tol_fixed)
+            .map(|(s, _)| s)
+            .collect();
+        let below = along
+            .iter()
+            .filter(|s| **s <= swept)
+            .fold(f64::NEG_INFINITY, |a, s| a.max(*s));
+        let above = along
+            .iter()
+            .filter(|s| **s >= swept)
+            .fold(f64::INFINITY, |a, s| a.min(*s));
+        t.held = near || above - below <= gap;
     }
     let range = |f: &dyn Fn(&crate::ingest::StaticRun) -> f64| {
         runs.iter()
