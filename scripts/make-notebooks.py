@@ -396,7 +396,7 @@ def notebook(cells):
 NB7 = [
     ("markdown", """# 7 · Plan a campaign before the tank or the CFD runs
 
-The README's first campaign leaves the OSV's 30° turn far outside what it tested: the turn reaches r′ 3.9× the largest r′ of its yaw runs. `pmm.plan` designs, before any run, the campaign that covers the turn: from a prior model (here the thesis's tunnel-propeller derivatives), the maneuver, the facility (a CFD solver) and the noise expected. Then it predicts what the campaign will buy: each derivative's standard error (a Monte Carlo of virtual campaigns, each identified) and the turn's 95 % bands."""),
+The README's first campaign leaves the OSV's 30° turn far outside what it tested: the turn reaches r′ 3.9× the largest r′ of its yaw runs. `pmm.plan` designs, before any run, the campaign that covers the turn: from a prior model (here the thesis's tunnel-propeller derivatives), the maneuver, the facility (a 250 m towing tank with a 1:15 model; the prior is carried to the model's scale) and the noise expected. Then it predicts what the campaign will buy: each derivative's standard error (a Monte Carlo of virtual campaigns, each identified) and the turn's 95 % bands."""),
     ("code", SETUP),
     ("code", '''plan = pmm.plan("fixtures/plan/osv-tunnel.plan.json", campaigns=20, band_samples=200)
 print(plan)
@@ -437,6 +437,25 @@ The prior drawn from the virtual campaigns' covariance, through the same 30° tu
     ("code", '''print(plan.bands)
 for b in plan.data["bands"]:
     print(b["maneuver"], b["headline"], [(name, round(share, 3)) for name, share in b["ranking"][:5]])'''),
+    ("markdown", """## A design for a run budget
+
+With `run_budget` in the plan, `pmm.plan` searches the design of that many runs that makes the tactical diameter most certain, against the naive grid of the same number of runs (one amplitude per test at the PMM's limits). Both are then confirmed by virtual campaigns the search did not use, each identified set simulated through the turn."""),
+    ("code", '''budget = pmm.plan("fixtures/plan/osv-tunnel-budget.plan.json", campaigns=20, band_samples=0)
+o = budget.optimised
+for name in ("naive", "chosen"):
+    d = o[name]
+    m = d["measures"][0]
+    print(f"{name:7s} {m['measure']}: predicted se {m['predicted_se']:.3f}, RMS error {m['rms_error']:.3f} over 20 campaigns")
+fig, ax = plt.subplots(figsize=(5, 3))
+ax.bar(["naive grid", "chosen design"], [o["naive"]["measures"][0]["rms_error"], o["chosen"]["measures"][0]["rms_error"]])
+ax.set_ylabel("tactical diameter RMS error [m]")
+plt.show()'''),
+    ("markdown", """## An MMG prior: the KVLCC2
+
+For a prior with an `mmg` block the plan lists the static captive tests the component identification needs over what the maneuvers reach, says which of them the HMRI table already holds, and adds the yaw and sway-yaw runs it lacks."""),
+    ("code", '''kv = pmm.plan("fixtures/plan/kvlcc2-mmg.plan.json", campaigns=0)
+print(kv.statics.group_by("kind", "held").len().sort("kind", "held"))
+kv.runs'''),
 ]
 
 NOTEBOOKS = [

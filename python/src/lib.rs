@@ -854,7 +854,7 @@ fn plan_campaign(
     let mut inputs = vec![plan.clone(), spec.prior.clone()];
     inputs.extend(check.iter().cloned());
     publish(py, staging, "plan", &inputs)?;
-    let manifest = write::campaign(&spec, made.u0, &made.runs);
+    let manifest = write::manifest(&made).map_err(py_err(py))?;
     Ok((
         serde_json::to_string_pretty(&made).expect("a plan serializes"),
         write::markdown(&made),

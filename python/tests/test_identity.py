@@ -252,9 +252,20 @@ def test_a_plan_is_the_cli_s(cli, tmp_path):
     p = pmm.plan("fixtures/plan/osv-tunnel.plan.json", campaigns=4, band_samples=20,
                  check="fixtures/osv-tunnel/campaign.json", out=tmp_path / "py")
     for name in ("campaign.json", "runs.csv", "plan.json", "plan.md", "check.json", "add.csv",
-                 "motions/openfoam/yaw-1-U2.dat", "motions/cfx/sway-yaw-2-U1.55.ccl",
-                 "plan-envelope.svg", "plan-se.svg"):
+                 "prior-model.coefficients.json", "motions/openfoam/yaw-1-U0.52.dat",
+                 "motions/cfx/sway-yaw-2-U0.4.ccl", "plan-envelope.svg", "plan-se.svg"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     assert p.runs.height == 24 and p.quality.height == 156
     assert set(p.bands["measure"]) == {"advance_m", "tactical_diameter_m", "turning_diameter_m"}
     assert len(p.check["add"]) == 20
+    assert p.campaign["model"]["lpp"] == 4.96 and p.optimised is None and p.statics.height == 0
+
+
+def test_an_mmg_plan_lists_its_static_tests_and_what_the_table_holds():
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", pmm.PmmWarning)
+        p = pmm.plan("fixtures/plan/kvlcc2-mmg.plan.json", campaigns=0)
+    assert p.statics.height == 60 and p.statics["held"].sum() == 35
+    assert set(p.runs["test"]) == {"sway", "yaw", "sway-yaw"}
+    assert p.campaign["static_table"]["file"].endswith("hmri-static-captive.csv")

@@ -741,6 +741,12 @@ class Plan:
     - ``quality``: per derivative the prior's value, the predicted se and the spread
       over the virtual campaigns (a DataFrame; empty without a Monte Carlo);
     - ``bands``: per maneuver and measure the nominal value and the 95 % band;
+    - ``optimised``: with a ``run_budget`` in the plan, the naive grid against the
+      chosen design (their shapes, predicted se, Monte Carlo RMS error and 95 % range),
+      as a dict, else None;
+    - ``statics``: for an MMG prior, the static tests (kind, beta_deg, delta_deg,
+      speed_ms, held: whether the static campaign holds it), a DataFrame (empty
+      otherwise);
     - ``check``: with ``check=``, which maneuvers the campaign covers and the runs it
       lacks, as a dict; ``markdown``: ``plan.md``; ``warnings``: the compromises.
     """
@@ -773,6 +779,20 @@ class Plan:
             },
             schema={"maneuver": pl.Utf8, "measure": pl.Utf8, "nominal": pl.Float64,
                     "p2_5": pl.Float64, "p97_5": pl.Float64},
+        )
+        self.optimised: Optional[Dict[str, Any]] = self.data.get("optimised")
+        tests = (self.data.get("statics") or {}).get("tests", [])
+        self.statics: pl.DataFrame = pl.DataFrame(
+            {
+                "id": [t["id"] for t in tests],
+                "kind": [t["kind"] for t in tests],
+                "beta_deg": [float(t["beta_deg"]) for t in tests],
+                "delta_deg": [float(t["delta_deg"]) for t in tests],
+                "speed_ms": [float(t["speed_ms"]) for t in tests],
+                "held": [bool(t["held"]) for t in tests],
+            },
+            schema={"id": pl.Utf8, "kind": pl.Utf8, "beta_deg": pl.Float64, "delta_deg": pl.Float64,
+                    "speed_ms": pl.Float64, "held": pl.Boolean},
         )
         self.check: Optional[Dict[str, Any]] = None if check is None else json.loads(check)
         self.warnings: List[str] = list(warnings)

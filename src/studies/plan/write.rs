@@ -51,6 +51,18 @@ pub fn campaign(spec: &PlanSpec, u0: f64, runs: &[PlannedRun]) -> serde_json::Va
     manifest
 }
 
+/// The plan's `campaign.json`: [`campaign`], or for an MMG prior with a static campaign
+/// that campaign's table with the planned runs added.
+///
+/// # Errors
+/// [`PlanError::Read`] when the static campaign cannot be read.
+pub fn manifest(plan: &Plan) -> Result<serde_json::Value, PlanError> {
+    match (&plan.statics, &plan.spec.static_campaign) {
+        (Some(_), Some(path)) => super::mmg::with_runs(path, run_entries(&plan.spec, &plan.runs)),
+        _ => Ok(campaign(&plan.spec, plan.u0, &plan.runs)),
+    }
+}
+
 /// The manifest's entries of the planned runs (spec §2).
 pub fn run_entries(spec: &PlanSpec, runs: &[PlannedRun]) -> Vec<serde_json::Value> {
     let cfd = matches!(spec.facility, Facility::Cfd(_));
