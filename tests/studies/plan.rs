@@ -905,3 +905,82 @@ fn the_kvlcc2_plan_predicts_the_pmm_terms_quality_on_the_measured_table() {
         .iter()
         .any(|w| w.contains("not predicted for an MMG prior")));
 }
+
+/// A CFD plan names the solver's own force output (`solver`): OpenFOAM's
+/// `postProcessing/forces/<run>/`, STAR-CCM+ monitor exports, CFX `cfx5mondata` CSV. The
+/// virtual PMM's solver-frame records, written in each solver's layout in the z-up axes
+/// of the motion files, are identified from the plan's own manifest back to the
+/// thesis's derivatives.
+#[test]
+fn a_cfd_plan_names_each_solvers_own_force_output() {
+    let base: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("fixtures/plan/osv-tunnel-cfd.plan.json")).unwrap(),
+    )
+    .unwrap();
+    for solver in ["openfoam", "starccm", "cfx"] {
+        let t = tempfile::tempdir().unwrap();
+        let mut p = base.clone();
+        p["facility"]["cfd"]["solver"] = serde_json::json!(solver);
+        let fixtures = root().join("fixtures/plan");
+        p["prior"] = serde_json::json!(fixtures.join("../osv-tunnel/truth.coefficients.json"));
+        p["maneuvers"][0]["with"] =
+            serde_json::json!([fixtures.join("../osv-sim/thrusters.coefficients.json")]);
+        let file = t.path().join("cfd.plan.json");
+        std::fs::write(&file, p.to_string()).unwrap();
+        let plan = t.path().join("plan");
+        plan_fixture(file.to_str().unwrap(), &plan);
+        let virt = t.path().join("virtual");
+        synth_plan(&plan, &virt, &["--solver-frame"]);
+        let manifest: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(plan.join("campaign.json")).unwrap())
+                .unwrap();
+        for run in manifest["runs"].as_array().unwrap() {
+            assert_eq!(run["format"], solver);
+            let id = run["id"].as_str().unwrap();
+            let text = std::fs::read_to_string(virt.join(format!("tunnel-{id}.csv"))).unwrap();
+            let rows: Vec<Vec<f64>> = text
+                .lines()
+                .skip(1)
+                .map(|l| l.split(',').map(|w| w.parse().unwrap()).collect())
+                .collect();
+            // z up, y to port: Y and N change sign.
+            let (path, out) = match solver {
+                "openfoam" => {
+                    let mut s = String::from("# Forces\n# Time  forces(pressure viscous porous) moment(pressure viscous porous)\n");
+                    for c in &rows {
+                        s.push_str(&format!(
+                            "{:?}\t(({:?} {:?} 0) (0 0 0) (0 0 0)) ((0 0 {:?}) (0 0 0) (0 0 0))\n",
+                            c[0], c[1], -c[2], -c[3]
+                        ));
+                    }
+                    (format!("postProcessing/forces/{id}/0/forces.dat"), s)
+                }
+                "starccm" => {
+                    let mut s = String::from("\"Physical Time: Physical Time (s)\",\"Fx Monitor: Fx Monitor (N)\",\"Fy Monitor: Fy Monitor (N)\",\"Mz Monitor: Mz Monitor (N-m)\"\n");
+                    for c in &rows {
+                        s.push_str(&format!("{:?},{:?},{:?},{:?}\n", c[0], c[1], -c[2], -c[3]));
+                    }
+                    (run["file"].as_str().unwrap().to_string(), s)
+                }
+                _ => {
+                    let mut s = String::from("\"Accumulated Time Step\",\"Time [ s ]\",\"USER POINT,Force X [ N ]\",\"USER POINT,Force Y [ N ]\",\"USER POINT,Torque Z [ N m ]\"\n");
+                    for (k, c) in rows.iter().enumerate() {
+                        s.push_str(&format!(
+                            "{},{:?},{:?},{:?},{:?}\n",
+                            k + 1,
+                            c[0],
+                            c[1],
+                            -c[2],
+                            -c[3]
+                        ));
+                    }
+                    (run["file"].as_str().unwrap().to_string(), s)
+                }
+            };
+            let path = plan.join(path);
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(path, out).unwrap();
+        }
+        identifies_the_truth(&plan.join("campaign.json"), &t.path().join("id"), 1e-8);
+    }
+}

@@ -89,6 +89,23 @@ pub struct Cfd {
     /// Budget \[core-hours\] (None: no budget).
     #[serde(default)]
     pub budget_core_hours: Option<f64>,
+    /// The solver whose own force output the manifest names (None: CSV records of
+    /// time, X, Y, N).
+    #[serde(default)]
+    pub solver: Option<Solver>,
+}
+
+/// A CFD solver and the force output of it that pmm reads (spec §2 `format`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Solver {
+    /// OpenFOAM's `forces` function object: `postProcessing/forces/<run>/` (every time
+    /// folder, restarts in order).
+    OpenFoam,
+    /// STAR-CCM+ monitors exported as CSV: `Fx Monitor`, `Fy Monitor`, `Mz Monitor`.
+    StarCcm,
+    /// ANSYS CFX `cfx5mondata` CSV of a user point's `Force X`, `Force Y`, `Torque Z`.
+    Cfx,
 }
 
 /// Where the runs happen.

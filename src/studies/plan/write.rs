@@ -6,7 +6,7 @@ use super::design::PlannedRun;
 use super::error::PlanError;
 use super::make::Plan;
 use super::motions::{self, Sampling};
-use super::spec::{Facility, PlanSpec};
+use super::spec::{Facility, PlanSpec, Solver};
 use crate::core::text::num_sig;
 use serde_json::json;
 use std::fmt::Write as _;
@@ -66,6 +66,10 @@ pub fn manifest(plan: &Plan) -> Result<serde_json::Value, PlanError> {
 /// The manifest's entries of the planned runs (spec §2).
 pub fn run_entries(spec: &PlanSpec, runs: &[PlannedRun]) -> Vec<serde_json::Value> {
     let cfd = matches!(spec.facility, Facility::Cfd(_));
+    let solver = match &spec.facility {
+        Facility::Cfd(c) => c.solver,
+        Facility::Tank(_) => None,
+    };
     runs.iter()
         .map(|r| {
             let mut amp = serde_json::Map::new();
@@ -87,6 +91,27 @@ pub fn run_entries(spec: &PlanSpec, runs: &[PlannedRun]) -> Vec<serde_json::Valu
                 "frame": if cfd { "solver" } else { "ship" },
                 "periods": r.periods[2],
             });
+            match solver {
+                Some(Solver::OpenFoam) => {
+                    run["file"] = json!(format!("postProcessing/forces/{}", r.id));
+                    run["format"] = json!("openfoam");
+                    if let Some(o) = run.as_object_mut() {
+                        o.remove("columns");
+                    }
+                }
+                Some(Solver::StarCcm) => {
+                    run["format"] = json!("starccm");
+                    run["columns"] =
+                        json!({"X": "Fx Monitor", "Y": "Fy Monitor", "N": "Mz Monitor"});
+                }
+                Some(Solver::Cfx) => {
+                    run["file"] = json!(format!("records/{}-mon.csv", r.id));
+                    run["format"] = json!("cfx");
+                    run["columns"] =
+                        json!({"time": "Time", "X": "Force X", "Y": "Force Y", "N": "Torque Z"});
+                }
+                None => {}
+            }
             if cfd {
                 run["axes"] = json!({"x": "x", "y": "-y", "z": "-z"});
             }
