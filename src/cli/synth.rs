@@ -39,6 +39,9 @@ pub struct Args {
     /// White-noise standard deviation relative to each channel's RMS.
     #[arg(long, default_value_t = 0.0)]
     pub noise: f64,
+    /// Absolute white-noise standard deviations X,Y,N [N, N, N·m] (adds to --noise).
+    #[arg(long, value_parser = noise_abs)]
+    pub noise_abs: Option<[f64; 3]>,
     /// Noise seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -103,6 +106,7 @@ fn synth_cmd(a: Args) -> Result<(), CliError> {
         analysed_periods: a.analysed_periods,
         omega_prime: a.omega_prime,
         noise: a.noise,
+        noise_abs: a.noise_abs.unwrap_or([0.0; 3]),
         seed: a.seed,
         transient: a.transient,
         ripple: a.ripple,
@@ -120,4 +124,19 @@ fn synth_cmd(a: Args) -> Result<(), CliError> {
     let m = synthesize(&coef, &plan, &opts, &a.out)?;
     println!("wrote {}", crate::cli::folder::shown(&m).display());
     Ok(())
+}
+
+/// `--noise-abs X,Y,N`: three standard deviations, each ≥ 0.
+fn noise_abs(s: &str) -> Result<[f64; 3], CliError> {
+    let bad = || {
+        crate::cli::flag(format!(
+            "`{s}`: write three standard deviations X,Y,N, each ≥ 0, in N, N and N·m"
+        ))
+    };
+    let v = crate::cli::args::triple(s).map_err(|_| bad())?;
+    if v.iter().all(|x| *x >= 0.0) {
+        Ok(v)
+    } else {
+        Err(bad())
+    }
 }

@@ -58,6 +58,9 @@ pub struct SynthOptions {
     pub omega_prime: f64,
     /// Relative white-noise standard deviation.
     pub noise: f64,
+    /// Absolute white-noise standard deviation of X, Y, N \[N, N, N·m\] (adds to
+    /// `noise`).
+    pub noise_abs: [f64; 3],
     /// Noise seed.
     pub seed: u64,
     /// Start-up transient (relative amplitude, time constant \[s\]).
@@ -92,6 +95,7 @@ impl Default for SynthOptions {
             analysed_periods: 1,
             omega_prime: 2.0,
             noise: 0.0,
+            noise_abs: [0.0; 3],
             seed: 1,
             transient: None,
             ripple: None,
@@ -307,6 +311,11 @@ fn check_options(
     if !(opts.noise.is_finite() && opts.noise >= 0.0) {
         return Err(SynthError::Options("the noise level must be ≥ 0".into()));
     }
+    if !opts.noise_abs.iter().all(|x| x.is_finite() && *x >= 0.0) {
+        return Err(SynthError::Options(
+            "the absolute noise of X, Y and N must each be ≥ 0 (N, N, N·m)".into(),
+        ));
+    }
     // Every run's sample count is checked before anything is written.
     for p in plan {
         let omega = p
@@ -328,8 +337,9 @@ fn check_options(
     Ok(())
 }
 
-/// Adds the requested disturbances to the three channels: white noise, a start-up
-/// transient, blade-rate ripple (each relative to the channel's RMS).
+/// Adds the requested disturbances to the three channels: white noise (relative to the
+/// channel's RMS, and absolute), a start-up transient, blade-rate ripple (each relative
+/// to the channel's RMS).
 fn disturb(
     ch: &mut [Vec<f64>; 3],
     times: &[f64],
@@ -343,6 +353,9 @@ fn disturb(
             let t = times[i];
             if opts.noise > 0.0 {
                 *x += opts.noise * rms * normal.sample(rng);
+            }
+            if opts.noise_abs[c] > 0.0 {
+                *x += opts.noise_abs[c] * normal.sample(rng);
             }
             if let Some((a, tau)) = opts.transient {
                 *x += a * rms * (-t / tau).exp();

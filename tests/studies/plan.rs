@@ -2,7 +2,7 @@
 //! OSV worked example closed through synth, identify and simulate, the facility's
 //! limits as errors that name what stops them, and the command line.
 
-use crate::common::{pmm, root};
+use crate::common::{pmm, root, stderr};
 use pmm::coefficients::CoefficientFile;
 use pmm::core::motion::{Motion, TestKind};
 use pmm::studies::plan::motions::{self, Sampling};
@@ -982,5 +982,87 @@ fn a_cfd_plan_names_each_solvers_own_force_output() {
             std::fs::write(path, out).unwrap();
         }
         identifies_the_truth(&plan.join("campaign.json"), &t.path().join("id"), 1e-8);
+    }
+}
+
+/// Absolute noise (`noise`: σ of X, Y, N at the tested scale): the virtual PMM adds
+/// exactly that white noise, and as the whole identification is linear in the records,
+/// twice the σ (the same seeds) gives twice every predicted se and spread.
+#[test]
+fn absolute_noise_is_what_the_virtual_pmm_adds_and_scales_the_prediction() {
+    let t = tempfile::tempdir().unwrap();
+    let plan = t.path().join("plan");
+    plan_osv(&plan);
+    let write = |dir: &std::path::Path, noise: &[&str]| {
+        pmm()
+            .arg("synth")
+            .arg(plan.join("prior-model.coefficients.json"))
+            .args(["--config", "tunnel", "--samples-per-period", "200"])
+            .args(noise)
+            .arg("--plan")
+            .arg(plan.join("runs.csv"))
+            .arg("--out")
+            .arg(dir)
+            .assert()
+            .success();
+        std::fs::read_to_string(dir.join("tunnel-sway-2-U0.52.csv")).unwrap()
+    };
+    let clean = write(&t.path().join("clean"), &[]);
+    let noisy = write(
+        &t.path().join("noisy"),
+        &["--noise-abs", "0.5,2,3", "--seed", "7"],
+    );
+    let rows = |s: &str| -> Vec<Vec<f64>> {
+        s.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|w| w.parse().unwrap()).collect())
+            .collect()
+    };
+    let (a, b) = (rows(&clean), rows(&noisy));
+    for (c, sigma) in [(1, 0.5), (2, 2.0), (3, 3.0)] {
+        let d: Vec<f64> = a.iter().zip(&b).map(|(x, y)| y[c] - x[c]).collect();
+        let n = d.len() as f64;
+        let sd = (d.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
+        // n ≈ 600 samples: the sd of a sample sd is σ/√(2n) ≈ 3 %.
+        assert!(
+            (sd / sigma - 1.0).abs() < 0.12,
+            "channel {c}: sd {sd} for σ {sigma}"
+        );
+    }
+    let bad = pmm()
+        .arg("synth")
+        .arg(plan.join("prior-model.coefficients.json"))
+        .args(["--noise-abs", "1,-2,3", "--plan"])
+        .arg(plan.join("runs.csv"))
+        .arg("--out")
+        .arg(t.path().join("bad"))
+        .assert()
+        .code(2);
+    assert!(stderr(&bad).contains("each ≥ 0, in N, N and N·m"));
+    // The plan with absolute noise only: twice the σ, twice the se and spread.
+    let mut spec = osv_spec();
+    spec.noise_fraction = 0.0;
+    let quality = |k: f64| {
+        let mut s = spec.clone();
+        s.noise = Some(pmm::studies::plan::spec::Noise {
+            x_n: 0.5 * k,
+            y_n: 2.0 * k,
+            n_nm: 3.0 * k,
+        });
+        make_plan(&s, &prior(&s), &mc(3, 1))
+            .unwrap()
+            .quality
+            .unwrap()
+    };
+    let (one, two) = (quality(1.0), quality(2.0));
+    for (p, q) in one.derivatives.iter().zip(&two.derivatives) {
+        assert!(
+            (q.se / p.se - 2.0).abs() < 1e-6,
+            "{}: {} {}",
+            p.term,
+            p.se,
+            q.se
+        );
+        assert!((q.spread / p.spread - 2.0).abs() < 1e-6, "{}", p.term);
     }
 }

@@ -142,7 +142,7 @@ pub fn make_plan(
         warnings.push("`static_campaign` is read for an MMG prior only; this prior has no `mmg` block, so it is not used".into());
     }
     let (runs, optimised) = match spec.run_budget {
-        Some(budget) if campaigns > 1 && spec.noise_fraction > 0.0 => {
+        Some(budget) if campaigns > 1 && spec.has_noise() => {
             let (o, runs) = super::optimise::optimise(
                 spec,
                 prior,
@@ -169,7 +169,7 @@ pub fn make_plan(
     if let Some(w) = shallow_water(spec) {
         warnings.push(w);
     }
-    let quality = if campaigns > 1 && spec.noise_fraction > 0.0 {
+    let quality = if campaigns > 1 && spec.has_noise() {
         Some(quality::quality(
             spec,
             &tested_prior,
@@ -314,7 +314,7 @@ fn make_mmg_plan(
         ..
     } = *prediction;
     let quality = match &spec.static_campaign {
-        Some(path) if campaigns > 1 && spec.noise_fraction > 0.0 => Some(Quality {
+        Some(path) if campaigns > 1 && spec.has_noise() => Some(Quality {
             campaigns,
             seed,
             derivatives: mmg::mmg_quality(

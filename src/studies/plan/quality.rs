@@ -60,6 +60,7 @@ pub fn synth_runs(runs: &[PlannedRun]) -> Vec<SynthRun> {
 pub fn synth_options(spec: &PlanSpec, seed: u64) -> SynthOptions {
     SynthOptions {
         noise: spec.noise_fraction,
+        noise_abs: spec.noise_abs(),
         seed,
         samples_per_period: Some(200),
         periods: spec.periods[1] + spec.periods[2],

@@ -143,6 +143,21 @@ pub struct ModelSpec {
     pub xg: Option<f64>,
 }
 
+/// Absolute white noise of the force channels, at the tested body's scale.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Noise {
+    /// Standard deviation of X \[N\].
+    #[serde(default, rename = "X_N")]
+    pub x_n: f64,
+    /// Standard deviation of Y \[N\].
+    #[serde(default, rename = "Y_N")]
+    pub y_n: f64,
+    /// Standard deviation of N \[N·m\].
+    #[serde(default, rename = "N_Nm")]
+    pub n_nm: f64,
+}
+
 /// The plan file.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -169,7 +184,12 @@ pub struct PlanSpec {
     /// Where the runs happen.
     pub facility: Facility,
     /// Expected white noise on X, Y and N, a fraction of each channel's RMS.
+    #[serde(default)]
     pub noise_fraction: f64,
+    /// Expected white noise on X, Y and N as standard deviations at the tested scale
+    /// (adds to `noise_fraction`).
+    #[serde(default)]
+    pub noise: Option<Noise>,
     /// Carriage speeds \[m/s\] (default: from the prior's U0 down to what the maneuvers'
     /// speed loss needs).
     #[serde(default)]
@@ -244,6 +264,43 @@ impl PlanSpec {
         Ok(spec)
     }
 
+    /// Whether the plan expects any noise (relative or absolute).
+    pub fn has_noise(&self) -> bool {
+        self.noise_fraction > 0.0 || self.noise_abs().iter().any(|x| *x > 0.0)
+    }
+
+    /// The absolute noise of X, Y, N \[N, N, N·m\] (0 when not given).
+    pub fn noise_abs(&self) -> [f64; 3] {
+        self.noise.map_or([0.0; 3], |n| [n.x_n, n.y_n, n.n_nm])
+    }
+
+    /// The expected noise for people.
+    pub fn noise_text(&self) -> String {
+        let mut parts = Vec::new();
+        if self.noise_fraction > 0.0 {
+            parts.push(format!(
+                "{} % of each channel's RMS",
+                crate::core::text::num_sig(100.0 * self.noise_fraction, 3)
+            ));
+        }
+        if let Some(n) = self
+            .noise
+            .filter(|_| self.noise_abs().iter().any(|x| *x > 0.0))
+        {
+            parts.push(format!(
+                "σ = {} N, {} N, {} N·m on X, Y, N",
+                crate::core::text::num_sig(n.x_n, 3),
+                crate::core::text::num_sig(n.y_n, 3),
+                crate::core::text::num_sig(n.n_nm, 3)
+            ));
+        }
+        if parts.is_empty() {
+            "none".into()
+        } else {
+            parts.join(" and ")
+        }
+    }
+
     /// The ship's length \[m\] (spec §2: required).
     pub fn lpp(&self) -> f64 {
         self.ship
@@ -316,6 +373,14 @@ impl PlanSpec {
                 self.omega_prime.to_string(),
                 "give ω′ = ωL/U inside the ITTC range 0.25 to 4",
             ));
+        }
+        for (key, x) in ["noise.X_N", "noise.Y_N", "noise.N_Nm"]
+            .iter()
+            .zip(self.noise_abs())
+        {
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(bad(key, x.to_string(), "give a standard deviation ≥ 0"));
+            }
         }
         if !(1.0..=3.0).contains(&self.max_amplitude_factor) {
             return Err(bad(

@@ -214,11 +214,11 @@ pub fn markdown(plan: &Plan) -> String {
     if let Some(q) = &plan.quality {
         let _ = writeln!(
             s,
-            "\nPredicted quality ({} virtual campaigns, seeds {} to {}, noise {} % of each channel's RMS):\n",
+            "\nPredicted quality ({} virtual campaigns, seeds {} to {}, noise {}):\n",
             q.campaigns,
             q.seed,
             q.seed + q.campaigns.saturating_sub(1) as u64,
-            num_sig(100.0 * plan.spec.noise_fraction, 3)
+            plan.spec.noise_text()
         );
         s.push_str("| derivative | prior | predicted se | spread over the campaigns |\n|---|---:|---:|---:|\n");
         for d in &q.derivatives {
