@@ -880,7 +880,7 @@ fn the_kvlcc2_plan_adds_the_pmm_runs_the_hmri_static_tests_lack() {
 fn the_kvlcc2_plan_predicts_the_pmm_terms_quality_on_the_measured_table() {
     let spec = PlanSpec::read(&root().join("fixtures/plan/kvlcc2-mmg.plan.json")).unwrap();
     let p = Prediction {
-        band_samples: 10,
+        band_samples: 40,
         ..mc(6, 1)
     };
     let plan = make_plan(&spec, &prior(&spec), &p).unwrap();
@@ -899,11 +899,20 @@ fn the_kvlcc2_plan_predicts_the_pmm_terms_quality_on_the_measured_table() {
     let w = get("mmg.propeller.wake_fraction_straight");
     assert_eq!(w.spread, 0.0);
     assert!(w.se > 0.0);
-    assert!(plan.bands.is_empty());
-    assert!(plan
-        .warnings
-        .iter()
-        .any(|w| w.contains("not predicted for an MMG prior")));
+    // The bands: the prior's MMG block with the predicted se and the campaigns' joint
+    // covariances, through each maneuver.
+    assert_eq!(plan.bands.len(), 3);
+    for b in &plan.bands[..2] {
+        let td = b.of("tactical_diameter_m").unwrap();
+        assert!(td.band[0] < td.nominal && td.nominal < td.band[1], "{td:?}");
+        assert!(!b.ranking.is_empty());
+        assert!(
+            b.ranking.iter().all(|(n, _)| n.starts_with("mmg.")),
+            "{:?}",
+            b.ranking
+        );
+    }
+    assert!(plan.bands[2].of("overshoot1_deg").is_some());
 }
 
 /// A CFD plan names the solver's own force output (`solver`): OpenFOAM's

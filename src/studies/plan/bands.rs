@@ -62,11 +62,25 @@ pub fn bands(
     let Some(model) = predicted_model(prior, quality, target) else {
         return Ok(Vec::new());
     };
+    bands_of(spec, &model, samples, seed, threads)
+}
+
+/// The bands of every maneuver of `model` (the prior with its predicted covariance).
+///
+/// # Errors
+/// [`PlanError::Maneuver`] when a maneuver's study cannot run.
+pub fn bands_of(
+    spec: &PlanSpec,
+    model: &CoefficientFile,
+    samples: usize,
+    seed: u64,
+    threads: usize,
+) -> Result<Vec<ManeuverBand>, PlanError> {
     spec.maneuvers
         .iter()
         .map(|m| {
             let bad = maneuver_error(m);
-            let (files, maneuver, opts) = maneuver_files(m, &model)?;
+            let (files, maneuver, opts) = maneuver_files(m, model)?;
             let s = study(
                 &files,
                 &maneuver,

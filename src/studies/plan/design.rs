@@ -37,6 +37,18 @@ pub struct Target {
     pub set_by: [String; 3],
 }
 
+impl Target {
+    /// The envelope as a coefficient file's validity (spec §3): Δu′, ±v′, ±r′.
+    pub fn validity(&self) -> crate::coefficients::Validity {
+        crate::coefficients::Validity {
+            u: Some(self.du),
+            v: Some([-self.v, self.v]),
+            r: Some([-self.r, self.r]),
+            d: None,
+        }
+    }
+}
+
 /// One planned run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlannedRun {

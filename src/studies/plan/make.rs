@@ -313,33 +313,33 @@ fn make_mmg_plan(
         threads,
         ..
     } = *prediction;
-    let quality = match &spec.static_campaign {
-        Some(path) if campaigns > 1 && spec.has_noise() => Some(Quality {
-            campaigns,
-            seed,
-            derivatives: mmg::mmg_quality(
-                spec,
-                &tested_prior,
-                path,
-                &runs,
+    let (quality, bands) = match &spec.static_campaign {
+        Some(path) if campaigns > 1 && spec.has_noise() => {
+            let (derivatives, covariance) =
+                mmg::mmg_quality(spec, &tested_prior, path, &runs, campaigns, seed, threads)?;
+            let bands = match mmg::predicted_mmg(prior, &derivatives, covariance, &target) {
+                Some(model) if prediction.band_samples > 0 => {
+                    super::bands::bands_of(spec, &model, prediction.band_samples, seed, threads)?
+                }
+                _ => Vec::new(),
+            };
+            let q = Quality {
                 campaigns,
                 seed,
-                threads,
-            )?,
-            covariance: None,
-        }),
+                derivatives,
+                covariance: None,
+            };
+            (Some(q), bands)
+        }
         None if campaigns > 1 => {
             warnings.push(
                 "an MMG prior's quality is predicted on its static tests: give `static_campaign`"
                     .into(),
             );
-            None
+            (None, Vec::new())
         }
-        _ => None,
+        _ => (None, Vec::new()),
     };
-    if quality.is_some() && prediction.band_samples > 0 {
-        warnings.push("the maneuvers' bands are not predicted for an MMG prior yet: its parameters' covariance is per fitting step".into());
-    }
     Ok(Plan {
         spec: spec.clone(),
         u0,
@@ -352,7 +352,7 @@ fn make_mmg_plan(
         total,
         core_hours,
         quality,
-        bands: Vec::new(),
+        bands,
         warnings,
     })
 }

@@ -15,6 +15,7 @@ use super::reach::Reach;
 use super::spec::PlanSpec;
 use crate::coefficients::CoefficientFile;
 use crate::core::text::num_sig;
+use crate::devices::mmg::MmgCovariance;
 use crate::ingest::{Campaign, StaticKind};
 use serde::Serialize;
 use std::path::Path;
@@ -321,7 +322,8 @@ pub fn with_runs(
 
 /// One virtual MMG campaign: the planned PMM runs of the `tested` prior (its propeller at
 /// the static campaign's rate) with the stated noise, added to the static table, and
-/// identified; per MMG parameter its value and se.
+/// identified; per MMG parameter its value and se, and the identification's joint
+/// covariances (one block per step).
 ///
 /// # Errors
 /// [`PlanError::Virtual`] when the campaign cannot be written, read or identified.
@@ -331,7 +333,7 @@ pub fn one_mmg_campaign(
     static_campaign: &Path,
     runs: &[PlannedRun],
     seed: u64,
-) -> Result<Vec<(String, f64, f64)>, PlanError> {
+) -> Result<MmgCampaign, PlanError> {
     let fail = |message: String| PlanError::Virtual { seed, message };
     let dir = tempfile::tempdir().map_err(|e| fail(e.to_string()))?;
     let manifest = crate::identify::synth::synthesize(
@@ -362,15 +364,91 @@ pub fn one_mmg_campaign(
         .iter()
         .find(|m| m.config == spec.config)
         .ok_or_else(|| fail(format!("no MMG model of config `{}`", spec.config)))?;
-    Ok(fit
-        .values
+    Ok(MmgCampaign {
+        values: fit
+            .values
+            .iter()
+            .filter_map(|v| v.se.map(|se| (v.name.clone(), v.value, se)))
+            .collect(),
+        covariance: fit.block.covariance.clone(),
+    })
+}
+
+/// What one virtual MMG campaign identified.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MmgCampaign {
+    /// (covariance name, value, se) of every parameter with an se.
+    pub values: Vec<(String, f64, f64)>,
+    /// The joint covariances, one block per identification step.
+    pub covariance: Vec<MmgCovariance>,
+}
+
+/// The mean of the campaigns' covariance blocks (the same steps in every campaign).
+fn mean_blocks(results: &[MmgCampaign]) -> Vec<MmgCovariance> {
+    let n = results.len() as f64;
+    let Some(first) = results.first() else {
+        return Vec::new();
+    };
+    first
+        .covariance
         .iter()
-        .filter_map(|v| v.se.map(|se| (v.name.clone(), v.value, se)))
-        .collect())
+        .enumerate()
+        .map(|(b, block)| {
+            let size = block.names.len();
+            MmgCovariance {
+                names: block.names.clone(),
+                matrix: (0..size)
+                    .map(|i| {
+                        (0..size)
+                            .map(|j| {
+                                results
+                                    .iter()
+                                    .filter_map(|r| r.covariance.get(b))
+                                    .map(|c| c.matrix[i][j])
+                                    .sum::<f64>()
+                                    / n
+                            })
+                            .collect()
+                    })
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+/// The prior as the plan's campaign would identify it: its MMG block in MMG's prime
+/// system with each identified parameter's predicted se and the campaigns' mean joint
+/// covariances, the plan's envelope as its validity.
+pub fn predicted_mmg(
+    prior: &CoefficientFile,
+    predicted: &[Predicted],
+    covariance: Vec<MmgCovariance>,
+    target: &Target,
+) -> Option<CoefficientFile> {
+    let mut file = prior.clone();
+    let draft = prior.ship.draft?;
+    let mut block =
+        file.mmg
+            .as_ref()?
+            .in_prime(crate::devices::mmg::Prime::Mmg, prior.ship.lpp, draft);
+    for d in predicted {
+        if let Some(p) = block.parameter_mut(&d.term) {
+            *p = crate::devices::mmg::Param::full(
+                p.value(),
+                Some(d.se),
+                "the plan's virtual campaigns",
+                "plan",
+            );
+        }
+    }
+    block.covariance = covariance;
+    file.mmg = Some(block);
+    file.validity = Some(target.validity());
+    Some(file)
 }
 
 /// The Monte Carlo of an MMG plan: per identified parameter its mean se, spread and
-/// bias against the prior's value.
+/// bias against the prior's value, and the campaigns' mean joint covariances.
 ///
 /// # Errors
 /// The first campaign's [`PlanError::Virtual`] that failed.
@@ -382,8 +460,8 @@ pub fn mmg_quality(
     campaigns: usize,
     seed: u64,
     threads: usize,
-) -> Result<Vec<Predicted>, PlanError> {
-    let results: Vec<Vec<(String, f64, f64)>> = crate::core::parallel::map(
+) -> Result<(Vec<Predicted>, Vec<MmgCovariance>), PlanError> {
+    let results: Vec<MmgCampaign> = crate::core::parallel::map(
         campaigns,
         threads,
         &|i| one_mmg_campaign(spec, tested, static_campaign, runs, seed + i as u64),
@@ -392,7 +470,7 @@ pub fn mmg_quality(
     .into_iter()
     .collect::<Result<_, _>>()?;
     let Some(first) = results.first() else {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), Vec::new()));
     };
     let n = results.len() as f64;
     // The identification reports the MMG prime system; the prior's block in it.
@@ -403,7 +481,8 @@ pub fn mmg_quality(
             tested.ship.draft.unwrap_or(f64::NAN),
         )
     });
-    Ok(first
+    let predicted = first
+        .values
         .iter()
         .enumerate()
         .filter_map(|(k, (name, _, _))| {
@@ -412,7 +491,7 @@ pub fn mmg_quality(
                 .and_then(|b| b.parameter(name))
                 .map(|p| p.value())
                 .filter(|v| v.is_finite())?;
-            let values: Vec<f64> = results.iter().map(|r| r[k].1).collect();
+            let values: Vec<f64> = results.iter().map(|r| r.values[k].1).collect();
             let mean = values.iter().sum::<f64>() / n;
             let var = values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
             // The static steps fit the measured table, the same in every campaign: their
@@ -426,10 +505,11 @@ pub fn mmg_quality(
             Some(Predicted {
                 term: name.clone(),
                 prior,
-                se: results.iter().map(|r| r[k].2).sum::<f64>() / n,
+                se: results.iter().map(|r| r.values[k].2).sum::<f64>() / n,
                 spread,
                 bias: mean - prior,
             })
         })
-        .collect())
+        .collect();
+    Ok((predicted, mean_blocks(&results)))
 }

@@ -234,11 +234,6 @@ pub fn predicted_model(
     }
     file.derivatives = all.into_iter().collect();
     file.covariance = Some(cov);
-    file.validity = Some(crate::coefficients::Validity {
-        u: Some(target.du),
-        v: Some([-target.v, target.v]),
-        r: Some([-target.r, target.r]),
-        d: None,
-    });
+    file.validity = Some(target.validity());
     Some(file)
 }
