@@ -2,28 +2,14 @@
 //! model on a free-running record's rudder history from its approach, both measured by
 //! the maneuver the record shows, and the report section that sets them side by side.
 
-use super::sections::ReportCtx;
+use super::stage::{
+    flags, plot_block, Ctx, MeasuredResult, Models, PipelineOptions, ReportCtx, Results,
+};
 use crate::core::strict::file_stem;
-use crate::pipeline::{plot_block, Block, Ctx, Models, PipelineOptions, Results, ShipModel};
+use crate::present::report::Block;
 use crate::present::report::{Section, Table};
-use crate::simulate::{output, Maneuver, Measured};
-
-/// One configuration's model on the record.
-pub(super) struct MeasuredResult {
-    config: String,
-    maneuver: Maneuver,
-    simulated: output::Measures,
-    measured: output::Measures,
-}
-
-/// A free-running record for `pmm run`.
-#[derive(Debug, Clone)]
-pub struct MeasuredInput {
-    /// The record, read and scaled.
-    pub record: Measured,
-    /// Its path, for the report.
-    pub path: String,
-}
+use crate::simulate::output;
+use crate::simulate::ShipModel;
 
 /// Runs every valid configuration's model on the record.
 pub(super) fn measured_stage(
@@ -46,7 +32,7 @@ pub(super) fn measured_stage(
                 .beside(&model, &maneuver, &opts.scenario.options)
                 .map_err(|e| e.to_string())?;
             let dir = cx.out.join(format!("measured/{}", file_stem(config)));
-            for p in output::write(&dir, &b.run, &b.metrics(&input.path), super::flags)
+            for p in output::write(&dir, &b.run, &b.metrics(&input.path), flags)
                 .map_err(|e| format!("{}: {e}", dir.display()))?
             {
                 outs.push(cx.rel(&p));

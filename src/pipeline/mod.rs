@@ -25,196 +25,20 @@ use std::path::{Path, PathBuf};
 
 mod measured;
 mod sections;
+mod stage;
 mod uncertainty;
 
-pub use measured::MeasuredInput;
+use stage::{flags, Ctx, Models, Reduced, Results};
+pub use stage::{MeasuredInput, Outcome, PipelineOptions, StageRecord, Status};
 
-use crate::coefficients::{merge, write_atomic, CoefficientFile};
-use crate::front::options::{for_people, Front};
+use crate::coefficients::{merge, CoefficientFile};
 use crate::identify::{identify_campaign_with, IdentifyOptions, IdentifyReport};
 use crate::ingest::{read_campaign, Campaign};
-use crate::present::report::{Block, Document};
+use crate::present::report::Document;
 use crate::simulate::{simulate, turning_metrics, ShipModel, TurningMetrics};
-use crate::studies::compare::{compare, increment, Comparison, TestAmplitudes};
-use crate::studies::reduce::{preset, Preset, Reduction};
-use crate::studies::sensitivity::{
-    rank, Deviation, RankOptions, Ranking, Scenario, TurningParameters,
-};
-use serde::Serialize;
-
-/// Options of a pipeline run.
-#[derive(Debug, Clone)]
-pub struct PipelineOptions {
-    /// Coefficient files added to every configuration's identified model for the
-    /// maneuvers (azimuth thrusters, a rudder, ship mass and inertia).
-    pub extra: Vec<CoefficientFile>,
-    /// Their paths, for the report.
-    pub extra_paths: Vec<String>,
-    /// The simulator's set-up (ship data, mass, inertia, x_G, thruster modes), applied
-    /// to each configuration's identified file together with the extra files, as `pmm
-    /// simulate` applies it ([`Setup::apply`](crate::simulate::setup::Setup::apply)):
-    /// else a campaign's own mass would stand beside the set-up's `mass`, a conflict in the merge.
-    pub setup: crate::simulate::setup::Setup,
-    /// The reference maneuver (a turning circle).
-    pub scenario: Scenario,
-    /// How the maneuver was asked for, for the report.
-    pub scenario_text: String,
-    /// Reduced structure (default: integrated when the model has azimuth thrusters,
-    /// else bare-hull).
-    pub preset: Option<Preset>,
-    /// Sensitivity ranking.
-    pub rank: RankOptions,
-    /// Significance threshold of the comparison (fraction of the channel amplitude).
-    pub compare_threshold: f64,
-    /// The command line, for the report.
-    pub command: String,
-    /// The reference turn's uncertainty study (None: not run).
-    pub uncertainty: Option<crate::studies::uncertainty::Options>,
-    /// A free-running record to set beside each configuration's model (None: none).
-    pub measured: Option<MeasuredInput>,
-}
-
-/// How a stage ended.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(rename_all = "lowercase", tag = "status", content = "why")]
-pub enum Status {
-    /// Done.
-    Ok,
-    /// Failed, with why.
-    Failed(String),
-    /// Not run, with why.
-    Skipped(String),
-    /// Ran and wrote its files, but a result is not valid (a diverged maneuver), with
-    /// why; the stages after it do not use that result.
-    Invalid(String),
-}
-
-/// One stage's record.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StageRecord {
-    /// Stage name.
-    pub stage: String,
-    /// How it ended.
-    #[serde(flatten)]
-    pub status: Status,
-    /// Files written, relative to the output folder.
-    pub outputs: Vec<String>,
-}
-
-/// What a pipeline run did.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Outcome {
-    /// The stages in order.
-    pub stages: Vec<StageRecord>,
-    /// The HTML report.
-    pub report: PathBuf,
-}
-
-impl Outcome {
-    /// True when every stage ran and none failed.
-    pub fn all_ok(&self) -> bool {
-        self.stages.iter().all(|s| s.status == Status::Ok)
-    }
-}
-
-/// `pmm run`'s text with the options that library messages name spelled as its flags.
-fn flags(text: &str) -> String {
-    crate::front::options::render(text, Front::Flags)
-}
-
-struct Ctx<'a> {
-    out: &'a Path,
-    stages: Vec<StageRecord>,
-}
-
-impl Ctx<'_> {
-    fn write(&self, rel: &str, text: &str, outputs: &mut Vec<String>) -> Result<(), String> {
-        let p = self.out.join(rel);
-        if let Some(d) = p.parent() {
-            std::fs::create_dir_all(d)
-                .map_err(|e| format!("{}: {}", d.display(), crate::core::strict::io_text(&e)))?;
-        }
-        write_atomic(&p, flags(text).as_bytes())
-            .map_err(|e| format!("{}: {}", p.display(), crate::core::strict::io_text(&e)))?;
-        outputs.push(rel.to_string());
-        Ok(())
-    }
-
-    fn rel(&self, p: &Path) -> String {
-        p.strip_prefix(self.out)
-            .unwrap_or(p)
-            .to_string_lossy()
-            .into_owned()
-    }
-
-    fn record(&mut self, stage: &str, r: Result<Vec<String>, String>) -> bool {
-        let (status, outputs) = match r {
-            Ok(o) => (Status::Ok, o),
-            Err(e) => (Status::Failed(for_people(&e, Front::Flags)), Vec::new()),
-        };
-        let ok = status == Status::Ok;
-        self.stages.push(StageRecord {
-            stage: stage.into(),
-            status,
-            outputs,
-        });
-        ok
-    }
-
-    /// A stage that ran per configuration: what the good configurations wrote, or every
-    /// bad one's error (`config: error`, one per line).
-    fn record_configs(&mut self, stage: &str, outs: Vec<String>, errs: Vec<String>) -> bool {
-        self.record(
-            stage,
-            if errs.is_empty() {
-                Ok(outs)
-            } else {
-                Err(errs.join("\n"))
-            },
-        )
-    }
-
-    /// Marks a stage that ran as not valid (unless it failed).
-    fn invalidate(&mut self, stage: &str, why: &str) {
-        if let Some(s) = self.stages.iter_mut().rev().find(|s| s.stage == stage) {
-            if s.status == Status::Ok {
-                s.status = Status::Invalid(flags(why));
-            }
-        }
-    }
-
-    fn skip(&mut self, stage: &str, why: &str) {
-        self.stages.push(StageRecord {
-            stage: stage.into(),
-            status: Status::Skipped(flags(why)),
-            outputs: Vec::new(),
-        });
-    }
-}
-
-/// A reduced model of one configuration: its turn against the full model's, and the
-/// NRMS of each record's reconstruction by the full and the reduced model.
-struct Reduced {
-    config: String,
-    reduction: Reduction,
-    /// The full model's turn.
-    full_turn: TurningParameters,
-    /// The reduced model's turn.
-    reduced_turn: TurningParameters,
-    nrms: Vec<crate::studies::reduce::RunNrms>,
-}
-
-/// Per configuration results of the maneuver stages.
-#[derive(Default)]
-struct Results {
-    simulated: Vec<(String, TurningMetrics)>,
-    validity: Vec<(String, crate::simulate::RunValidity)>,
-    ranked: Vec<(String, Ranking)>,
-    reduced: Vec<Reduced>,
-    comparison: Option<(String, String, Comparison)>,
-    uncertain: Vec<(String, crate::studies::uncertainty::Study)>,
-    measured: Vec<measured::MeasuredResult>,
-}
+use crate::studies::compare::{compare, increment, TestAmplitudes};
+use crate::studies::reduce::{preset, Preset};
+use crate::studies::sensitivity::{rank, Deviation};
 
 /// What stops a pipeline run (every stage's own failure is recorded in its
 /// [`StageRecord`] instead).
@@ -423,9 +247,6 @@ fn compare_stage(
         cx.skip("compare", "the campaign has one configuration");
     }
 }
-
-/// A configuration's maneuver model.
-type Models = Vec<(String, Vec<CoefficientFile>)>;
 
 /// The reference maneuver of every configuration, written with its validity. Returns
 /// the configurations whose turn is valid and why the others are not ranked, or None
@@ -681,24 +502,6 @@ fn reduce_stage(
     }
 }
 
-fn f3(x: f64) -> String {
-    format!("{x:.3}")
-}
-
-fn opt3(x: Option<f64>) -> String {
-    x.map_or("–".into(), f3)
-}
-
-fn plot_block(out: &Path, rel: &str, caption: &str) -> Option<Block> {
-    std::fs::read_to_string(out.join(rel))
-        .ok()
-        .map(|svg| Block::Plot {
-            file: rel.into(),
-            caption: caption.into(),
-            svg,
-        })
-}
-
 fn finish(
     mut cx: Ctx,
     identified: Option<(&Campaign, &IdentifyReport)>,
@@ -711,7 +514,7 @@ fn finish(
         .map(|(c, _)| c.name.clone())
         .filter(|n| !n.is_empty())
         .unwrap_or_else(|| campaign_path.display().to_string());
-    let sections = sections::sections(&sections::ReportCtx {
+    let sections = sections::sections(&stage::ReportCtx {
         out,
         stages: &cx.stages,
         identified,

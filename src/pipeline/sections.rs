@@ -2,24 +2,10 @@
 //! stages, the identification, the comparison, the turns, the rankings, the maneuver
 //! uncertainty, the reduced models and the fits.
 
+use super::stage::{f3, opt3, plot_block, ReportCtx, Status};
 use crate::core::strict::file_stem;
-use crate::pipeline::{
-    f3, opt3, plot_block, Campaign, Deviation, IdentifyReport, PipelineOptions, Results,
-    StageRecord, Status,
-};
 use crate::present::report::{Block, Section, Table};
-use std::path::Path;
-
-/// What every section may draw on.
-#[derive(Clone, Copy)]
-pub(super) struct ReportCtx<'a> {
-    pub out: &'a Path,
-    pub stages: &'a [StageRecord],
-    pub identified: Option<(&'a Campaign, &'a IdentifyReport)>,
-    pub res: &'a Results,
-    pub opts: &'a PipelineOptions,
-    pub campaign_path: &'a Path,
-}
+use crate::studies::sensitivity::Deviation;
 
 /// Every section of the report, in order.
 pub(super) fn sections(r: &ReportCtx) -> Vec<Section> {

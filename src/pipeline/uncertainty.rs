@@ -2,11 +2,12 @@
 //! with its 95 % bands from the identification's covariance (`crate::studies::uncertainty`),
 //! and its report section beside Mucha's ranking.
 
-use super::sections::ReportCtx;
+use super::stage::{plot_block, Ctx, Models, PipelineOptions, ReportCtx, Results};
 use crate::core::strict::file_stem;
-use crate::pipeline::{plot_block, Block, Ctx, Models, Path, PipelineOptions, Results};
+use crate::present::report::Block;
 use crate::present::report::{Section, Table};
 use crate::studies::uncertainty::{headline, study, Source, Study};
+use std::path::Path;
 
 /// The identification's covariance, as it is.
 const COVARIANCE: Source<'static> = Source::Covariance {
