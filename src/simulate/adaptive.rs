@@ -12,7 +12,8 @@
 //! step is accepted when it is at most 1. The absolute tolerances are scaled by the ship
 //! ([`Tolerance`]): lengths by L, velocities by U0, the yaw rate by U0/L, angles by 1.
 
-use crate::simulate::integrate::Vec7;
+/// The integrated state: u, v, r, ψ, x, y, δ.
+pub(super) type Vec7 = [f64; 7];
 use serde::Serialize;
 
 /// The adaptive integrator's accuracy: a step is accepted when its estimated error is
@@ -43,14 +44,14 @@ impl Default for Tolerance {
 impl Tolerance {
     /// Checks the tolerances: within \[1e-12, 0.1\] (below 1e-12 the rounding of the
     /// state's own digits exceeds them), the largest step positive and finite.
-    pub fn check(&self) -> Result<(), crate::simulate::SimError> {
+    pub fn check(&self) -> Result<(), crate::simulate::error::SimError> {
         for (name, v, range) in [
             ("relative tolerance", self.rtol, (1e-12, 0.1)),
             ("absolute tolerance", self.atol, (1e-12, 0.1)),
             ("largest step (ship lengths)", self.max_step, (1e-6, 1e3)),
         ] {
             if !(v.is_finite() && v >= range.0 && v <= range.1) {
-                return Err(crate::simulate::SimError::options(
+                return Err(crate::simulate::error::SimError::options(
                     format!(
                         "the adaptive integrator's {name} is {}",
                         crate::core::text::num(v)
@@ -368,8 +369,8 @@ impl Dense {
 
 #[cfg(test)]
 mod tests {
+    use super::Vec7;
     use super::{attempt, factor, first_step, Dense, Tolerance};
-    use crate::simulate::integrate::Vec7;
 
     /// y' = A y for a rotation plus decay, solved exactly: the pair's steps and its
     /// dense output agree with the exact solution to the tolerance.

@@ -1,7 +1,7 @@
 //! The tunnel thrusters' commands of a model: each device's setting from each time on.
 
+use crate::simulate::error::SimError;
 use crate::simulate::model::ShipModel;
-use crate::simulate::SimError;
 
 impl ShipModel {
     /// Commands for the tunnel thruster `name`: from each time \[s\] on, its setting

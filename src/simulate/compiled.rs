@@ -6,10 +6,24 @@
 //! then computed once. [`ShipModel::system_by_terms`] keeps the term-by-term
 //! evaluation as the reference it is tested against.
 
-use super::model::SimTerm;
-use super::SpeedScaling;
+use crate::coefficients::SpeedScaling;
 use crate::core::terms::{Factor, Var};
 use nalgebra::{Matrix3, Vector3};
+
+/// A term with its nondimensional value, split for fast evaluation.
+#[derive(Debug, Clone)]
+pub(super) struct SimTerm {
+    pub(super) force: usize,
+    pub(super) nd: f64,
+    /// Factors other than the acceleration.
+    pub(super) rest: Vec<Factor>,
+    /// 0, 1, 2 for u̇, v̇, ṙ; None for a velocity term.
+    pub(super) accel: Option<usize>,
+    /// ½ρ L^q of the prime divisor (q with N's extra L).
+    pub(super) l_scale: f64,
+    /// The power p of U in the prime divisor.
+    pub(super) u_power: i32,
+}
 
 /// Δu, v, r, δ, |Δu|, |v|, |r|, |δ|.
 const BASES: usize = 8;

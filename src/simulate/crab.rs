@@ -14,8 +14,9 @@
 //! the low-speed model ([`crate::devices::low_speed`]), which a crab needs: the identified
 //! derivatives are an expansion about U0.
 
+use super::error::SimError;
 use super::model::ShipModel;
-use super::{SimError, State};
+use super::model::State;
 use crate::coefficients::ThrusterMode;
 use serde::Serialize;
 

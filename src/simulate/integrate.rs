@@ -1,7 +1,7 @@
 //! Time integration: the steering gear, Euler (Eq. 5.33–5.37) and RK4 steps.
 
+use crate::simulate::error::SimError;
 use crate::simulate::model::{ShipModel, State};
-use crate::simulate::SimError;
 use serde::Serialize;
 
 /// The steering gear.
@@ -92,7 +92,7 @@ impl Integrator {
     }
 }
 
-pub(super) type Vec7 = [f64; 7];
+pub(super) use super::adaptive::Vec7;
 
 pub(super) fn derivative(
     model: &ShipModel,

@@ -17,12 +17,13 @@
 //! (the first that leaves its initial value by more than 0.5°, traced back to where it
 //! leaves it by more than 0.05°); the run starts there, at the origin, heading 0.
 
+use crate::simulate::error::SimError;
 use crate::simulate::maneuver::simulate;
 use crate::simulate::maneuvers::Maneuver;
 use crate::simulate::model::{ShipModel, State};
+use crate::simulate::output;
 use crate::simulate::run::{Run, RunOptions};
 use crate::simulate::validity::RunValidity;
-use crate::simulate::{output, SimError};
 use std::path::Path;
 
 /// A measured maneuver as a run.
@@ -57,14 +58,14 @@ impl Measured {
         let side = self.first_rudder.signum();
         match named {
             None => self.maneuver(),
-            Some(Maneuver::ZigZag(crate::simulate::ZigZag { angle, heading })) => {
-                Maneuver::ZigZag(crate::simulate::ZigZag {
+            Some(Maneuver::ZigZag(crate::simulate::maneuvers::ZigZag { angle, heading })) => {
+                Maneuver::ZigZag(crate::simulate::maneuvers::ZigZag {
                     angle: side * angle.abs(),
                     heading,
                 })
             }
-            Some(Maneuver::Turning(crate::simulate::Turning { angle })) => {
-                Maneuver::Turning(crate::simulate::Turning {
+            Some(Maneuver::Turning(crate::simulate::maneuvers::Turning { angle })) => {
+                Maneuver::Turning(crate::simulate::maneuvers::Turning {
                     angle: side * angle.abs(),
                 })
             }
@@ -116,12 +117,12 @@ impl Measured {
                 (seen * 10.0).round() / 10.0
             }
             .to_radians();
-            Maneuver::ZigZag(crate::simulate::ZigZag {
+            Maneuver::ZigZag(crate::simulate::maneuvers::ZigZag {
                 angle: side * largest,
                 heading,
             })
         } else {
-            Maneuver::Turning(crate::simulate::Turning {
+            Maneuver::Turning(crate::simulate::maneuvers::Turning {
                 angle: side * largest,
             })
         }
@@ -216,7 +217,7 @@ impl Measured {
         opts.initial = Some([s0.u, s0.v, s0.r]);
         let run = simulate(
             model,
-            &Maneuver::Schedule(crate::simulate::Schedule { commands: schedule }),
+            &Maneuver::Schedule(crate::simulate::maneuvers::Schedule { commands: schedule }),
             &opts,
         )?;
         let mut measured = output::measure(model, measure_as, &opts, &self.run);

@@ -1,30 +1,15 @@
 //! The ship model: the terms of the coefficient files evaluated at a state, the
 //! azimuth thruster devices (Eq. 6.18, 6.25–6.28), the mass matrix (Eq. 5.3, 5.32).
 
-use super::compiled::CompiledModel;
+use super::compiled::{CompiledModel, SimTerm};
 use crate::coefficients::SpeedScaling;
 use crate::coefficients::{
     AzimuthOptions, AzimuthThruster, CoefficientFile, ThrusterMode, Validity,
 };
 use crate::core::terms::{Factor, MotionState, Term, Var};
-use crate::simulate::SimError;
+use crate::simulate::error::SimError;
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
-
-/// A term with its nondimensional value, split for fast evaluation.
-#[derive(Debug, Clone)]
-pub(super) struct SimTerm {
-    pub(super) force: usize,
-    pub(super) nd: f64,
-    /// Factors other than the acceleration.
-    pub(super) rest: Vec<Factor>,
-    /// 0, 1, 2 for u̇, v̇, ṙ; None for a velocity term.
-    pub(super) accel: Option<usize>,
-    /// ½ρ L^q of the prime divisor (q with N's extra L).
-    pub(super) l_scale: f64,
-    /// The power p of U in the prime divisor.
-    pub(super) u_power: i32,
-}
 
 /// A ship model assembled from one or more coefficient files (terms of the same name add up).
 #[derive(Debug, Clone)]

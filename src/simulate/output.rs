@@ -16,11 +16,13 @@ use serde::Serialize;
 use serde_json::{json, Map, Value};
 use std::path::{Path, PathBuf};
 
+use super::crab::CrabMetrics;
+use super::integrate::Integrator;
+use super::maneuvers::Maneuver;
 use super::maneuvers::{Figure, MeasureSet, Steering};
-use super::{
-    CrabMetrics, Criterion, Integrator, Maneuver, Run, RunOptions, ShipModel, TurningMetrics,
-    ZigZagMetrics,
-};
+use super::measures::{Criterion, TurningMetrics, ZigZagMetrics};
+use super::model::ShipModel;
+use super::run::{Run, RunOptions};
 use crate::coefficients::{write_atomic, ThrusterMode};
 use crate::core::text::fixed;
 
@@ -311,7 +313,7 @@ pub const TRAJECTORY_COLUMNS: [&str; 10] =
     ["t", "x0", "y0", "psi", "u", "v", "r", "delta", "beta", "U"];
 
 /// One state as the values of [`TRAJECTORY_COLUMNS`].
-pub fn trajectory_row(s: &super::State) -> [f64; 10] {
+pub fn trajectory_row(s: &super::model::State) -> [f64; 10] {
     [
         s.t,
         s.x0,

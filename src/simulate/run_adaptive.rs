@@ -13,9 +13,10 @@
 //! command). The fixed-step integrators approach it as their step goes to 0.
 
 use crate::simulate::adaptive::{attempt, factor, first_step, root_on, Dense, Segment, Tolerance};
+use crate::simulate::course::Course;
 use crate::simulate::crab::{continuous, held_accelerations, CrabHold};
+use crate::simulate::error::SimError;
 use crate::simulate::integrate::{Rudder, Vec7};
-use crate::simulate::maneuver::Course;
 use crate::simulate::maneuvers::{Maneuver, Steering};
 use crate::simulate::model::{ShipModel, State};
 use crate::simulate::run::{Run, RunOptions};
@@ -23,7 +24,6 @@ use crate::simulate::trim::Trim;
 use crate::simulate::validity::{
     divergence, Divergence, DivergenceKind, EnvelopeTracker, MAX_STEPS,
 };
-use crate::simulate::SimError;
 
 /// The steering gear's regime over a stretch of time, in closed form: δ and δ̇ are
 /// functions of time from the regime's start (t0, d0), so δ is not integrated (the lag

@@ -3,7 +3,7 @@
 //! [`crate::ingest::read_table`]; any other column is an error, and time must not go
 //! back.
 
-use super::SimError;
+use super::error::SimError;
 use std::path::Path;
 
 /// The columns of a schedule.

@@ -5,7 +5,11 @@
 //! the [`Maneuver`] and [`RunOptions`] the simulator runs. Both front ends call these
 //! two, so a set-up means the same wherever it is written.
 
-use super::{schedule, Integrator, Maneuver, Rudder, RunOptions, Tolerance};
+use super::adaptive::Tolerance;
+use super::integrate::{Integrator, Rudder};
+use super::maneuvers::Maneuver;
+use super::run::RunOptions;
+use super::schedule;
 use crate::coefficients::CoefficientFile;
 use std::path::PathBuf;
 
@@ -223,7 +227,7 @@ pub enum SetupError {
     Coefficients(#[from] crate::coefficients::CoefficientError),
     /// A schedule that cannot be read.
     #[error(transparent)]
-    Schedule(#[from] super::SimError),
+    Schedule(#[from] super::error::SimError),
     /// An option, or a combination of options, that cannot be used; says what to write.
     #[error("{0}")]
     Options(String),
@@ -445,8 +449,10 @@ impl Setup {
         let angle = self.signed_angle();
         let mut tunnel_commands = tunnel_flags(&self.tunnel)?;
         let maneuver = match self.maneuver {
-            ManeuverKind::Turning => Maneuver::Turning(crate::simulate::Turning { angle }),
-            ManeuverKind::ZigZag => Maneuver::ZigZag(crate::simulate::ZigZag {
+            ManeuverKind::Turning => {
+                Maneuver::Turning(crate::simulate::maneuvers::Turning { angle })
+            }
+            ManeuverKind::ZigZag => Maneuver::ZigZag(crate::simulate::maneuvers::ZigZag {
                 angle,
                 heading: self.heading.unwrap_or(self.rudder).to_radians(),
             }),
@@ -464,17 +470,17 @@ impl Setup {
                     .collect();
                 let (rudder, devices) = schedule::read_schedule_with(p, &devices)?;
                 tunnel_commands.extend(devices);
-                Maneuver::Schedule(super::Schedule { commands: rudder })
+                Maneuver::Schedule(super::maneuvers::Schedule { commands: rudder })
             }
-            ManeuverKind::Spiral => Maneuver::Spiral(super::Spiral::dieudonne(
+            ManeuverKind::Spiral => Maneuver::Spiral(super::maneuvers::Spiral::dieudonne(
                 angle,
                 self.rudder_step.to_radians(),
                 self.hold_s(files)?,
             )?),
             ManeuverKind::PullOut => {
-                Maneuver::PullOut(super::PullOut::new(angle, self.hold_s(files)?))
+                Maneuver::PullOut(super::maneuvers::PullOut::new(angle, self.hold_s(files)?))
             }
-            ManeuverKind::Crab => Maneuver::Crab(crate::simulate::Crab {
+            ManeuverKind::Crab => Maneuver::Crab(crate::simulate::maneuvers::Crab {
                 side: match self.side {
                     Side::Starboard => 1.0,
                     Side::Port => -1.0,

@@ -1,7 +1,7 @@
 //! The straight-course equilibrium before execute (IMO MSC.137(76)).
 
+use crate::simulate::error::SimError;
 use crate::simulate::model::ShipModel;
-use crate::simulate::SimError;
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 

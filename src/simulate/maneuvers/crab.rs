@@ -4,9 +4,9 @@
 use super::law::{Maneuvering, MeasureSet, Measured, Steering};
 use crate::core::text::{fixed, num, opt};
 use crate::simulate::crab::{crab_metrics, CrabMetrics};
+use crate::simulate::error::SimError;
 use crate::simulate::model::ShipModel;
 use crate::simulate::run::Run;
-use crate::simulate::SimError;
 
 /// A crab from rest (or `RunOptions::initial`): the azimuth thrusters abeam, a tunnel
 /// thruster holding the heading (see the `crab` module of the simulator).

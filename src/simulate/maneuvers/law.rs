@@ -4,10 +4,10 @@
 //! maneuver is one of them plus its measures, so a new maneuver that steers by time
 //! (the spiral, the pull-out) adds no line to the integrators.
 
+use crate::simulate::error::SimError;
 use crate::simulate::measures::Criterion;
 use crate::simulate::model::ShipModel;
 use crate::simulate::run::Run;
-use crate::simulate::SimError;
 use serde::Serialize;
 
 /// The command laws the integrators run.
@@ -48,9 +48,9 @@ pub enum MeasureSet {
     /// A crab's.
     Crab(crate::simulate::crab::CrabMetrics),
     /// A spiral's.
-    Spiral(super::spiral::SpiralMetrics),
+    Spiral(super::metrics::SpiralMetrics),
     /// A pull-out's.
-    PullOut(super::pullout::PullOutMetrics),
+    PullOut(super::metrics::PullOutMetrics),
 }
 
 /// What a maneuver measures on a run.

@@ -8,11 +8,11 @@ use super::law::{
     not_valid, settled_at, state_at, Curve, Figure, Maneuvering, MeasureSet, Measured, Steering,
     Stroke,
 };
+use super::metrics::{PullOutMetrics, PullOutSide};
 use crate::core::text::{fixed, num};
+use crate::simulate::error::SimError;
 use crate::simulate::model::ShipModel;
 use crate::simulate::run::Run;
-use crate::simulate::SimError;
-use serde::Serialize;
 
 /// The pull-out: `angle` \[rad\] held `hold_s`, midships for `hold_s`, then −`angle`
 /// held and midships again: four holds.
@@ -49,40 +49,6 @@ impl PullOut {
     pub fn hold_s(&self) -> f64 {
         self.hold_s
     }
-}
-
-/// One side of a pull-out.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PullOutSide {
-    /// The turn's rudder angle \[deg\].
-    pub delta_deg: f64,
-    /// Yaw rate of the turn when the rudder is released \[deg/s\].
-    pub r_turn_deg_s: f64,
-    /// Yaw rate at the end of the release \[deg/s\]: the residual.
-    pub r_residual_deg_s: f64,
-    /// The residual as r L/U0.
-    pub r_residual_prime: f64,
-    /// Time from the release until r is half the turn's \[s\] (absent: it never is).
-    pub half_time_s: Option<f64>,
-    /// r had settled by the end of the release (it changed by at most 2 % plus
-    /// 0.002 U0/L over its last quarter).
-    pub settled: bool,
-}
-
-/// A pull-out's measures.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PullOutMetrics {
-    /// Both sides decay to the same r (within 0.002 U0/L): one equilibrium at
-    /// midships, course-stable (zero r, or a steady turn where the neutral rudder is
-    /// not midships).
-    pub stable: bool,
-    /// The gap between the residuals of the two sides \[deg/s\]: the spiral loop's
-    /// height (0 for a stable ship).
-    pub residual_gap_deg_s: f64,
-    /// The first side.
-    pub first: PullOutSide,
-    /// The second side.
-    pub second: PullOutSide,
 }
 
 /// One side: the turn from `t0` to `t0 + hold`, the release to `t0 + 2 hold`.

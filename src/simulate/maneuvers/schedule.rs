@@ -3,9 +3,9 @@
 
 use super::law::{Maneuvering, Measured, Steering};
 use crate::core::text::num;
+use crate::simulate::error::SimError;
 use crate::simulate::model::ShipModel;
 use crate::simulate::run::Run;
-use crate::simulate::SimError;
 
 /// Commands (t \[s\], δ \[rad\]), each held until the next.
 #[derive(Debug, Clone, PartialEq)]

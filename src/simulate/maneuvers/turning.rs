@@ -3,10 +3,10 @@
 
 use super::law::{finite_angle, not_valid, Maneuvering, MeasureSet, Measured, Steering};
 use crate::core::text::{fixed, num, opt};
+use crate::simulate::error::SimError;
 use crate::simulate::measures::{imo_turning, turning_metrics};
 use crate::simulate::model::ShipModel;
 use crate::simulate::run::Run;
-use crate::simulate::SimError;
 
 /// Step to `angle` \[rad\] at t = 0 and hold (sign as the convention: + to port).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,7 +39,7 @@ pub(super) fn measured_as_turn(model: &ShipModel, run: &Run, judged: bool) -> Me
     );
     let mut warnings = Vec::new();
     if t.tactical_diameter_m.is_none() {
-        let psi = |s: Option<&crate::simulate::State>| s.map_or(0.0, |s| s.psi);
+        let psi = |s: Option<&crate::simulate::model::State>| s.map_or(0.0, |s| s.psi);
         let turned = (psi(run.states.last()) - psi(run.states.first()))
             .abs()
             .to_degrees();

@@ -6,10 +6,10 @@ use super::law::{
 };
 use super::turning::side;
 use crate::core::text::{num, opt};
+use crate::simulate::error::SimError;
 use crate::simulate::measures::{imo_zigzag, zigzag_metrics};
 use crate::simulate::model::ShipModel;
 use crate::simulate::run::Run;
-use crate::simulate::SimError;
 
 /// Zig-zag: `angle` \[rad\] first, reversed whenever the heading is `heading` \[rad\] off
 /// the initial course on the side the rudder turns to.

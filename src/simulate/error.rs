@@ -1,0 +1,77 @@
+//! What stops a simulation: files that do not belong together, no mass, a term the
+//! simulator cannot integrate, a singular mass matrix, no trim, a divergence, an option
+//! it cannot run.
+
+/// Simulation errors.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// Coefficient files that do not belong together.
+    #[error(transparent)]
+    Merge(#[from] crate::coefficients::MergeError),
+    /// No file gives the ship's mass and yaw inertia.
+    #[error("no file gives ship.mass and ship.izz, which the simulator needs; fix: add them (kg, kg m²) to the hull's coefficient file")]
+    NoMass,
+    /// A term the simulator cannot integrate.
+    #[error("{0}: terms nonlinear in the accelerations are not simulated")]
+    NonlinearAcceleration(String),
+    /// The mass matrix became singular.
+    #[error("the mass matrix is singular at t = {t:.3} s (added-mass terms cancel the rigid-body mass); check Xudot, Yvdot, Nrdot and the ship's mass and inertia")]
+    SingularMass {
+        /// Time \[s\].
+        t: f64,
+    },
+    /// The straight-course equilibrium was not found.
+    #[error("no straight-course equilibrium found: {0}; fix: give the set the thrust that balances its resistance (an X0 or thruster term), or start without it, at u = U0, v = 0 (⟨trim=False⟩)")]
+    NoTrim(String),
+    /// The motion blew up.
+    #[error("the simulation diverged at t = {t:.3} s ({what}); reduce the step or check the derivatives")]
+    Diverged {
+        /// Time \[s\].
+        t: f64,
+        /// Which quantity.
+        what: String,
+    },
+    /// An option or a value the simulator cannot run, and what to do.
+    #[error("{problem}; fix: {fix}")]
+    Options {
+        /// What is wrong (names the value).
+        problem: String,
+        /// What to do.
+        fix: String,
+    },
+    /// A record or schedule file that cannot be read as a table.
+    #[error(transparent)]
+    Table(Box<crate::ingest::IngestError>),
+    /// A coefficient file's MMG block that cannot be simulated.
+    #[error("{file}: {source}")]
+    Mmg {
+        /// The coefficient file's name.
+        file: String,
+        /// The problem, with its fix.
+        source: crate::devices::mmg::MmgProblem,
+    },
+    /// A coefficient file's tunnel thruster that cannot be simulated.
+    #[error("{file}: {source}")]
+    Tunnel {
+        /// The coefficient file's name.
+        file: String,
+        /// The problem, with its fix.
+        source: crate::devices::tunnel::TunnelError,
+    },
+}
+
+impl From<crate::ingest::IngestError> for SimError {
+    fn from(e: crate::ingest::IngestError) -> Self {
+        SimError::Table(Box::new(e))
+    }
+}
+
+impl SimError {
+    /// [`SimError::Options`]: what is wrong and what to do.
+    pub fn options(problem: impl Into<String>, fix: impl Into<String>) -> Self {
+        SimError::Options {
+            problem: problem.into(),
+            fix: fix.into(),
+        }
+    }
+}
