@@ -80,6 +80,9 @@ pub enum CalibrationError {
 /// increment's ΔY0 and ΔN0 at its U0 (f = |ΔY0| / Y_r, lever ΔN0 / ΔY0, from
 /// ½ρU0²L² and ½ρU0²L³), and that ΔY0 \[N\]; `hull` must be the ship the increment
 /// was measured on.
+///
+/// # Errors
+/// [`CalibrationError`] when the increment has no Y0 and N0, is of another ship than the hull, or its ΔY0 is zero.
 pub fn tunnel_row(
     inc: &CoefficientFile,
     hull: &CoefficientFile,

@@ -59,6 +59,9 @@ pub enum PipelineError {
 
 /// Runs the pipeline on a campaign manifest into `out`; `progress(stage)` is called as
 /// each stage starts. Errors only when the output folder cannot be written.
+///
+/// # Errors
+/// [`PipelineError::Output`] when the output folder cannot be created, [`PipelineError::Report`] when the report cannot be written; a stage's own failure is recorded in its [`StageRecord`] instead.
 pub fn run(
     campaign_path: &Path,
     out: &Path,

@@ -393,6 +393,9 @@ impl Comparison {
     /// Writes `comparison.csv` ([`Comparison::to_csv`]) and
     /// `increment.coefficients.json` (the set B − A of [`increment`]) into `dir`
     /// (created), atomically; returns the two paths.
+    ///
+    /// # Errors
+    /// [`crate::coefficients::WriteError`] when a file cannot be written into `dir`.
     pub fn write_files(
         &self,
         dir: &std::path::Path,
@@ -406,6 +409,9 @@ impl Comparison {
     }
 
     /// Writes `comparison.csv` alone into `dir` (created), atomically; returns its path.
+    ///
+    /// # Errors
+    /// [`crate::coefficients::WriteError`] when the file cannot be written into `dir`.
     pub fn write_csv(
         &self,
         dir: &std::path::Path,

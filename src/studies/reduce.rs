@@ -187,6 +187,9 @@ pub enum Structure<'a> {
 
 /// Reduces the sum of `files` to `structure`, keeping `keep` as well: what
 /// `pmm reduce` does with a ranking or a preset and a list to keep.
+///
+/// # Errors
+/// [`ReduceError`] when the files do not merge or a term the structure needs is missing.
 pub fn reduce(
     files: &[CoefficientFile],
     structure: Structure<'_>,
@@ -200,6 +203,9 @@ pub fn reduce(
 
 /// [`preset`], and then every derivative of `keep` that the model has and the preset
 /// dropped, kept too (the always-keep list of `pmm reduce`).
+///
+/// # Errors
+/// [`ReduceError`] when the files do not merge or a term the preset needs is missing.
 pub fn preset_keeping(
     files: &[CoefficientFile],
     structure: Preset,
@@ -226,6 +232,9 @@ pub fn preset_keeping(
 /// sets X0 so that X = 0 at U0, the longitudinal balance of Eq. 6.22: zero with thruster
 /// terms, minus the devices' thrust with devices; what the inputs' X0 added up to is
 /// noted. Devices are kept as they are.
+///
+/// # Errors
+/// [`ReduceError`] when the files do not merge or a term the preset needs is missing.
 pub fn preset(files: &[CoefficientFile], preset: Preset) -> Result<Reduction, ReduceError> {
     let model = merge(files)?;
     if model.derivatives.is_empty() && model.mmg.is_some() {
@@ -326,6 +335,9 @@ impl RankedName {
 
 /// Reads the `name` and `significant` columns of a `sensitivity.csv` written by
 /// `pmm sensitivity` (other columns are ignored).
+///
+/// # Errors
+/// [`ReduceError::Ranking`] for a file that cannot be read or a row that is not a ranking's (with its line and the fix).
 pub fn read_ranking(path: &Path) -> Result<Vec<RankedName>, ReduceError> {
     let err = |line: usize, what: String, fix: &str| ReduceError::Ranking {
         path: path.display().to_string(),
@@ -381,6 +393,9 @@ pub fn read_ranking(path: &Path) -> Result<Vec<RankedName>, ReduceError> {
 
 /// Reduces the sum of `files` to what a ranking marks significant, plus `always`.
 /// Derivatives the ranking does not list were not studied and are kept (noted).
+///
+/// # Errors
+/// [`ReduceError`] when the files do not merge or a ranked term is missing from them.
 pub fn from_ranking(
     files: &[CoefficientFile],
     ranking: &[RankedName],

@@ -62,6 +62,9 @@ pub struct Scaled {
 }
 
 /// The set at another length; see the module docs.
+///
+/// # Errors
+/// [`ScaleError::NotPositive`] for a length, speed, density, mass or inertia that is not a positive finite number, or an x_G that is not finite.
 pub fn scale(set: &CoefficientFile, o: &ScaleOptions) -> Result<Scaled, ScaleError> {
     let check = |what: &'static str, v: f64, unit: &'static str| {
         if v.is_finite() && v > 0.0 {

@@ -790,3 +790,100 @@ fn inline_paths_are_arrows_a_planted_upward_one_and_a_circle_caught() {
     let vis = code_only("pub(super) fn k() {} fn m() { x::super::y(); }");
     assert!(named_paths("ingest::statics", &vis, &mods).is_empty());
 }
+
+/// Public fallible functions (`pub fn … -> Result<…>`) of the library, per top folder of
+/// `src/`, whose doc comment has no `# Errors` section.
+fn undocumented_errors() -> BTreeMap<String, Vec<String>> {
+    let src = root().join("src");
+    let mut out: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for f in crate::common::files_with_extension(&src, "rs") {
+        let rel = f
+            .strip_prefix(&src)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        let top = rel
+            .split('/')
+            .next()
+            .unwrap()
+            .trim_end_matches(".rs")
+            .to_string();
+        if top == "cli" || top == "main" {
+            continue;
+        }
+        let text = std::fs::read_to_string(&f).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let Some(rest) = line.trim_start().strip_prefix("pub fn ") else {
+                continue;
+            };
+            let name: String = rest
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_')
+                .collect();
+            let mut sig = String::new();
+            for l in &lines[i..(i + 15).min(lines.len())] {
+                sig.push_str(l);
+                if l.contains('{') || l.trim_end().ends_with(';') {
+                    break;
+                }
+            }
+            let head = sig.split('{').next().unwrap_or("");
+            if !head.contains("Result<") {
+                continue;
+            }
+            let documented = lines[..i]
+                .iter()
+                .rev()
+                .take_while(|l| {
+                    let t = l.trim_start();
+                    t.starts_with("///") || t.starts_with("#[")
+                })
+                .any(|l| l.contains("# Errors"));
+            if !documented {
+                out.entry(top.clone())
+                    .or_default()
+                    .push(format!("{rel}:{} {name}", i + 1));
+            }
+        }
+    }
+    out
+}
+
+/// Every public fallible function says in `# Errors` when it fails. The folders not yet
+/// done have an allowance that may only shrink: a new undocumented one fails, and so
+/// does an allowance larger than what is left.
+#[test]
+fn public_fallible_functions_say_when_they_fail() {
+    let allowed: BTreeMap<&str, usize> = [
+        ("devices", 14),
+        ("front", 6),
+        ("identify", 7),
+        ("ingest", 15),
+        ("present", 12),
+        ("simulate", 16),
+    ]
+    .into_iter()
+    .collect();
+    let found = undocumented_errors();
+    let mut bad = Vec::new();
+    for (top, fns) in &found {
+        let may = allowed.get(top.as_str()).copied().unwrap_or(0);
+        if fns.len() > may {
+            bad.push(format!(
+                "{top}: {} public fallible functions without `# Errors` (allowed {may}):\n  {}",
+                fns.len(),
+                fns.join("\n  ")
+            ));
+        }
+    }
+    for (top, may) in &allowed {
+        let n = found.get(*top).map_or(0, Vec::len);
+        if n < *may {
+            bad.push(format!(
+                "{top}: {n} left without `# Errors`: lower its allowance from {may} to {n}"
+            ));
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}

@@ -35,6 +35,10 @@ fn volume(mass: Option<f64>, rho: f64) -> Option<f64> {
 
 /// Checks that a record's body and a model's are one ship at two scales: ∇ within 5 %
 /// after λ³ (and beam and draught within 5 % after λ, where both give them).
+///
+/// # Errors
+/// [`FreeError::Input`] when ∇, the beam or the draught differ by more than 5 % after
+/// scaling, with the fix.
 pub fn check_particulars(
     record_body: &crate::coefficients::Ship,
     model: &crate::coefficients::Ship,

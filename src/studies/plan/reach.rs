@@ -35,6 +35,9 @@ pub struct Reach {
 }
 
 /// The simulator set-up of a planned maneuver.
+///
+/// # Errors
+/// [`PlanError::Maneuver`] for a maneuver other than a turn or a zig-zag, a side other than starboard or port, or a rudder angle outside 1° to 90°.
 pub fn setup(m: &ManeuverSpec) -> Result<Setup, PlanError> {
     let bad = maneuver_error(m);
     let maneuver = match m.maneuver.as_str() {

@@ -72,6 +72,9 @@ impl Distribution {
     /// derivatives that have neither; the others are held at their values. With
     /// `nearest_psd`, a covariance that is not positive semi-definite is replaced by the
     /// nearest one (negative eigenvalues set to zero) and a note says so.
+    ///
+    /// # Errors
+    /// [`UncertaintyError::NothingToSample`] when the model carries neither covariance nor se (and none is assumed), [`UncertaintyError::NotPositiveSemiDefinite`] for a covariance that is not (unless `nearest_psd`).
     pub fn of(
         model: &CoefficientFile,
         assume_se: Option<f64>,

@@ -58,6 +58,9 @@ pub(in crate::studies::uncertainty) fn check_options(
 
 /// Runs a study of `files` (added up) for one maneuver. `progress(done, total)` is
 /// called as samples finish.
+///
+/// # Errors
+/// [`UncertaintyError`] for options out of range, files that do not merge, a model that cannot be simulated, a nominal run that diverges, nothing to sample, or no usable sample.
 pub fn study(
     files: &[CoefficientFile],
     maneuver: &Maneuver,

@@ -52,6 +52,9 @@ pub struct BootstrapBase {
 impl BootstrapBase {
     /// Reads and identifies the campaign at `path`; `config` names the configuration
     /// (needed when the campaign has several).
+    ///
+    /// # Errors
+    /// [`UncertaintyError`] when the campaign cannot be read or identified, or names no such configuration.
     pub fn read(path: &std::path::Path, config: Option<&str>) -> Result<Self, UncertaintyError> {
         use crate::identify::IdentifyError;
         let campaign = crate::ingest::read_campaign(path).map_err(|v| {
@@ -71,6 +74,9 @@ impl BootstrapBase {
     }
 
     /// The identified coefficient file of the configuration: the model's first file.
+    ///
+    /// # Errors
+    /// [`UncertaintyError::Options`] when the base's configuration was not identified.
     pub fn file(&self) -> Result<crate::coefficients::CoefficientFile, UncertaintyError> {
         self.report
             .coefficient_files(&self.campaign)
