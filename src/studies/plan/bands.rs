@@ -99,12 +99,7 @@ pub fn bands_of(
                 &|_, _| {},
             )
             .map_err(|e| bad(e.to_string()))?;
-            let keys: &[&str] = if m.maneuver == "zigzag" {
-                &["overshoot1_deg", "overshoot2_deg"]
-            } else {
-                &["advance_m", "tactical_diameter_m", "turning_diameter_m"]
-            };
-            let measures = keys
+            let measures = super::reach::measures(m)
                 .iter()
                 .filter_map(|k| {
                     s.stats
@@ -117,7 +112,7 @@ pub fn bands_of(
                         })
                 })
                 .collect();
-            let headline = keys[usize::from(m.maneuver != "zigzag")].to_string();
+            let headline = super::reach::headline(m).to_string();
             let mut ranking: Vec<(String, f64)> = s
                 .variance
                 .iter()

@@ -122,21 +122,20 @@ pub fn make_plan(
         .iter()
         .map(|m| reach::reach(prior, m))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut warnings: Vec<String> = reach
-        .iter()
-        .filter(|r| !r.valid)
-        .map(|r| {
-            format!(
-                "the prior's {} diverges: its envelope is what the run reached before it stopped",
-                r.maneuver
-            )
-        })
-        .collect();
+    let mut warnings = diverged(&reach);
     let target = design::target(&reach, spec.margin);
     let tested_prior = tested(spec, prior)?;
     let u0 = tested_prior.reference_speed;
     if super::mmg::is_mmg(prior) {
-        return make_mmg_plan(spec, prior, prediction, reach, warnings);
+        return make_mmg_plan(
+            spec,
+            prior,
+            prediction,
+            reach,
+            target,
+            tested_prior,
+            warnings,
+        );
     }
     if spec.static_campaign.is_some() {
         warnings.push("`static_campaign` is read for an MMG prior only; this prior has no `mmg` block, so it is not used".into());
@@ -166,9 +165,6 @@ pub fn make_plan(
         None => (design::design(spec, u0, &target)?, None),
     };
     let (total, core_hours) = totals(spec, &runs, &mut warnings);
-    if let Some(w) = shallow_water(spec) {
-        warnings.push(w);
-    }
     let quality = if campaigns > 1 && spec.has_noise() {
         Some(quality::quality(
             spec,
@@ -202,6 +198,20 @@ pub fn make_plan(
         bands,
         warnings,
     })
+}
+
+/// A warning per maneuver the prior's run diverged in.
+fn diverged(reach: &[Reach]) -> Vec<String> {
+    reach
+        .iter()
+        .filter(|r| !r.valid)
+        .map(|r| {
+            format!(
+                "the prior's {} diverges: its envelope is what the run reached before it stopped",
+                r.maneuver
+            )
+        })
+        .collect()
 }
 
 /// The prior carried to the tested scale (`pmm scale`: the nondimensional values kept).
@@ -248,13 +258,17 @@ fn shallow_water(spec: &PlanSpec) -> Option<String> {
 }
 
 /// The facility's totals of `runs`: (travel \[m\] or simulated time \[s\], core-hours),
-/// with a warning when a CFD budget is exceeded and one per run that gave something up.
+/// with a warning per run that gave something up, and one when a CFD budget is exceeded
+/// or a tank is shallow for the tested draft.
 fn totals(spec: &PlanSpec, runs: &[PlannedRun], warnings: &mut Vec<String>) -> (f64, Option<f64>) {
     for r in runs.iter().filter(|r| !r.compromises.is_empty()) {
         warnings.push(format!("{}: {}", r.id, r.compromises.join("; ")));
     }
     match &spec.facility {
-        Facility::Tank(_) => (runs.iter().filter_map(|r| r.run_length_m).sum(), None),
+        Facility::Tank(_) => {
+            warnings.extend(shallow_water(spec));
+            (runs.iter().filter_map(|r| r.run_length_m).sum(), None)
+        }
         Facility::Cfd(c) => {
             let h: f64 = runs.iter().filter_map(|r| r.core_hours).sum();
             if let Some(b) = c.budget_core_hours.filter(|b| h > *b) {
@@ -276,11 +290,11 @@ fn make_mmg_plan(
     prior: &CoefficientFile,
     prediction: &Prediction,
     reach: Vec<Reach>,
+    target: Target,
+    mut tested_prior: CoefficientFile,
     mut warnings: Vec<String>,
 ) -> Result<Plan, PlanError> {
     use super::mmg;
-    let target = design::target(&reach, spec.margin);
-    let mut tested_prior = tested(spec, prior)?;
     let u0 = tested_prior.reference_speed;
     let runs = design::design_layout(spec, u0, &target, &mmg::layout(spec, u0, &target))?;
     let (total, core_hours) = totals(spec, &runs, &mut warnings);

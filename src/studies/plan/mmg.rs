@@ -16,7 +16,7 @@ use super::spec::PlanSpec;
 use crate::coefficients::CoefficientFile;
 use crate::core::text::num_sig;
 use crate::devices::mmg::MmgCovariance;
-use crate::ingest::{Campaign, StaticKind};
+use crate::ingest::Campaign;
 use serde::Serialize;
 use std::path::Path;
 
@@ -151,16 +151,6 @@ pub fn static_plan(spec: &PlanSpec, u0: f64, reach: &[Reach], t: &Target) -> Sta
     }
 }
 
-/// The plan's word for a static run's kind.
-fn kind_word(k: StaticKind) -> &'static str {
-    match k {
-        StaticKind::Drift => "drift",
-        StaticKind::Rudder => "rudder",
-        StaticKind::DriftRudder => "drift-rudder",
-        StaticKind::Circular => "circular",
-    }
-}
-
 /// Marks the tests `campaign`'s static table holds and records what it tested. A test
 /// is held when a run of the same kind and speed (within 3 % in its own prime system)
 /// lies within half the plan's step of it (β/12 of drift, 2.5° of rudder, δ/8 of
@@ -180,7 +170,7 @@ pub fn hold(plan: &mut StaticPlan, campaign: &Campaign, u0: f64) {
         let like: Vec<(f64, f64)> = runs
             .iter()
             .filter(|r| {
-                (kind_word(r.kind) == t.kind
+                (r.kind.name() == t.kind
                     || (t.kind == "rudder"
                         && t.delta_deg == 0.0
                         && r.beta == 0.0
@@ -321,7 +311,8 @@ pub fn with_runs(
 }
 
 /// One virtual MMG campaign: the planned PMM runs of the `tested` prior (its propeller at
-/// the static campaign's rate) with the stated noise, added to the static table, and
+/// the static campaign's rate) with the stated noise, added to the static table
+/// (`base`, the static campaign as [`with_runs`] gives it), and
 /// identified; per MMG parameter its value and se, and the identification's joint
 /// covariances (one block per step).
 ///
@@ -330,7 +321,7 @@ pub fn with_runs(
 pub fn one_mmg_campaign(
     spec: &PlanSpec,
     tested: &CoefficientFile,
-    static_campaign: &Path,
+    base: &serde_json::Value,
     runs: &[PlannedRun],
     seed: u64,
 ) -> Result<MmgCampaign, PlanError> {
@@ -351,7 +342,8 @@ pub fn one_mmg_campaign(
         let file = r["file"].as_str().unwrap_or_default().to_string();
         r["file"] = serde_json::json!(dir.path().join(file));
     }
-    let c = with_runs(static_campaign, pmm_runs)?;
+    let mut c = base.clone();
+    c["runs"] = serde_json::Value::Array(pmm_runs);
     let path = dir.path().join("with-static.json");
     std::fs::write(&path, c.to_string()).map_err(|e| fail(e.to_string()))?;
     let campaign =
@@ -461,10 +453,12 @@ pub fn mmg_quality(
     seed: u64,
     threads: usize,
 ) -> Result<(Vec<Predicted>, Vec<MmgCovariance>), PlanError> {
+    // The static campaign is read once; each campaign adds its own runs to it.
+    let base = with_runs(static_campaign, Vec::new())?;
     let results: Vec<MmgCampaign> = crate::core::parallel::map(
         campaigns,
         threads,
-        &|i| one_mmg_campaign(spec, tested, static_campaign, runs, seed + i as u64),
+        &|i| one_mmg_campaign(spec, tested, &base, runs, seed + i as u64),
         &|_, _| {},
     )
     .into_iter()

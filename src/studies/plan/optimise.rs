@@ -93,15 +93,6 @@ struct Sensitivity {
     g: Vec<(Term, f64)>,
 }
 
-/// The headline measure of a maneuver kind.
-fn headline(maneuver: &str) -> &'static str {
-    if maneuver == "zigzag" {
-        "overshoot1_deg"
-    } else {
-        "tactical_diameter_m"
-    }
-}
-
 /// The headline measure of `files` (the hull first) through a planned maneuver, or
 /// None when the run diverges or does not reach it.
 fn measure_of(
@@ -135,7 +126,7 @@ fn sensitivities(
         .iter()
         .map(|m| {
             let bad = maneuver_error(m);
-            let key = headline(&m.maneuver);
+            let key = super::reach::headline(m);
             let (files, maneuver, opts) = maneuver_files(m, prior)?;
             let nominal = measure_of(&files, &maneuver, &opts, key)
                 .ok_or_else(|| bad(format!("the prior's run gives no {key}")))?;

@@ -75,6 +75,28 @@ pub fn setup(m: &ManeuverSpec) -> Result<Setup, PlanError> {
     })
 }
 
+/// The measures of a planned maneuver in `metrics.json`, as the plan reports them: a
+/// zig-zag's first and second overshoot, a turn's advance, tactical and turning
+/// diameter.
+pub fn measures(m: &ManeuverSpec) -> &'static [&'static str] {
+    if m.maneuver == "zigzag" {
+        &["overshoot1_deg", "overshoot2_deg"]
+    } else {
+        &["advance_m", "tactical_diameter_m", "turning_diameter_m"]
+    }
+}
+
+/// The headline measure of a planned maneuver: the one whose variance the ranking
+/// splits and the run-budget search scores (a zig-zag's first overshoot, a turn's
+/// tactical diameter).
+pub fn headline(m: &ManeuverSpec) -> &'static str {
+    if m.maneuver == "zigzag" {
+        "overshoot1_deg"
+    } else {
+        "tactical_diameter_m"
+    }
+}
+
 /// An error of maneuver `m`.
 pub fn maneuver_error(m: &ManeuverSpec) -> impl Fn(String) -> PlanError + '_ {
     move |message| PlanError::Maneuver {

@@ -374,7 +374,7 @@ pub fn write_check(c: &super::check::Check, dir: &Path) -> Result<Vec<PathBuf>, 
     Ok(out)
 }
 
-/// The static tests of an MMG plan: the line, and the tests to add (or all of them).
+/// The static tests of an MMG plan: the line, and every test, held or to add.
 fn static_markdown(s: &mut String, st: &super::mmg::StaticPlan) {
     let _ = writeln!(
         s,
