@@ -596,10 +596,11 @@ fn compare(
 
 // ---------------------------------------------------------------- sensitivity
 
-/// `pmm sensitivity MODELS... [--terms ...] [--perturbation P] ...`: Mucha's ranking as
-/// JSON text (what `sensitivity.json` holds).
+/// `pmm sensitivity MODELS... [--terms ...] [--perturbation P] [--measure KEY] ...`:
+/// Mucha's ranking, or the ranking by one measure of any other maneuver (or by the
+/// measure named), as JSON text (what `sensitivity.json` holds).
 #[pyfunction]
-#[pyo3(signature = (models, terms=Vec::new(), perturbation=0.1, both_signs=false, weights=(0.4, 0.4, 0.2), threshold=5.0, threads=0, **options))]
+#[pyo3(signature = (models, terms=Vec::new(), perturbation=0.1, both_signs=false, weights=(0.4, 0.4, 0.2), threshold=5.0, threads=0, measure=None, **options))]
 #[allow(clippy::too_many_arguments)]
 fn sensitivity(
     py: Python<'_>,
@@ -610,11 +611,14 @@ fn sensitivity(
     weights: (f64, f64, f64),
     threshold: f64,
     threads: usize,
+    measure: Option<String>,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<String> {
-    use pmm::studies::sensitivity::{rank, select, RankOptions, Scenario, Weights};
+    use pmm::studies::sensitivity::{
+        rank, rank_by_measure, select, MeasureScenario, RankOptions, Scenario, Weights,
+    };
     let (files, maneuver, run_opts) = plan(py, &models, options)?;
-    let sc = Scenario::new(maneuver, run_opts).map_err(py_err(py))?;
+    let by_measure = measure.is_some() || !maneuver.logic().measured_as_turn();
     let model = merge(&files).map_err(py_err(py))?;
     let terms = select(&model, &terms).map_err(py_err(py))?;
     let mut perturbations = vec![perturbation];
@@ -631,6 +635,18 @@ fn sensitivity(
         threshold,
         threads,
     };
+    if by_measure {
+        let sc = MeasureScenario {
+            maneuver,
+            options: run_opts,
+            measure,
+        };
+        let ranking = py
+            .detach(|| rank_by_measure(&files, &terms, &sc, &opts, &|_, _| {}))
+            .map_err(py_err(py))?;
+        return Ok(json(&ranking));
+    }
+    let sc = Scenario::new(maneuver, run_opts).map_err(py_err(py))?;
     let ranking = py
         .detach(|| rank(&files, &terms, &sc, &opts, &|_, _| {}))
         .map_err(py_err(py))?;

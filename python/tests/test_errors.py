@@ -113,10 +113,10 @@ def test_every_simulator_keyword_is_parsed(key):
     assert "give" in str(e.value) or "write" in str(e.value), str(e.value)
 
 
-def test_sensitivity_of_a_zigzag_and_reduce_without_a_structure_are_errors():
+def test_sensitivity_of_a_loopless_spiral_and_reduce_without_a_structure_are_errors():
     m = "fixtures/mariner/mariner.coefficients.json"
-    with pytest.raises(pmm.PmmError, match="turning circle"):
-        pmm.sensitivity(m, maneuver="zigzag")
+    with pytest.raises(pmm.PmmError, match="pull-out's half time"):
+        pmm.sensitivity(m, maneuver="spiral")
     with pytest.raises(pmm.PmmError, match="preset"):
         pmm.reduce(m)
     with pytest.raises(pmm.PmmError, match="preset `nope`"):

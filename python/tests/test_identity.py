@@ -101,6 +101,14 @@ def test_sensitivity_and_compare_are_the_cli_s(cli, tmp_path):
     assert rk.data == json.loads((tmp_path / "sens/sensitivity.json").read_text())
     assert set(rk.significant) == {"Yrrr", "Yrrv"}  # Tab. 6.7
 
+    k = "fixtures/kvlcc2/mmg-published.coefficients.json"
+    status, _, err = cli("sensitivity", k, "--maneuver", "spiral", "--terms", "mmg.hull.Nv,mmg.hull.Nr",
+                         "--out", tmp_path / "spiral")
+    assert status == 0, err
+    rk = pmm.sensitivity(k, terms=["mmg.hull.Nv", "mmg.hull.Nr"], maneuver="spiral")
+    assert rk.data == json.loads((tmp_path / "spiral/sensitivity.json").read_text())
+    assert rk.measure == "loop_width_deg" and rk.significant[0] == "mmg.hull.Nv"
+
     status, _, err = cli("identify", "fixtures/osv-both/campaign.json", "--out", tmp_path / "both")
     assert status == 0, err
     a, b = tmp_path / "both/bare.coefficients.json", tmp_path / "both/tunnel.coefficients.json"

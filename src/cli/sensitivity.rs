@@ -1,4 +1,5 @@
-//! `pmm sensitivity`: Mucha's ranking (`pmm::studies::sensitivity::rank`).
+//! `pmm sensitivity`: Mucha's ranking (`pmm::studies::sensitivity::rank`), or the
+//! ranking by one measure of any maneuver (`rank_by_measure`).
 
 use crate::cli::args::{Format, SimArgs};
 use crate::cli::{exit_status, study, Exit};
@@ -26,6 +27,13 @@ pub struct Args {
     /// Weights of advance, tactical and turning diameter.
     #[arg(long, default_value = "0.4,0.4,0.2")]
     pub weights: String,
+    /// Rank by this measure of the maneuver (a key of its metrics.json, e.g.
+    /// loop_width_deg, first.half_time_s): the relative change of that one measure
+    /// instead of Mucha's turning parameters. Default: Mucha's for a turn, the
+    /// maneuver's own measure (the spiral's loop width, the pull-out's residual gap or
+    /// half time, the zig-zag's first overshoot) for any other.
+    #[arg(long)]
+    pub measure: Option<String>,
     /// Error [%] above which a derivative is significant.
     #[arg(long, default_value_t = 5.0)]
     pub threshold: f64,
@@ -56,6 +64,7 @@ pub fn run(a: Args) -> ExitCode {
                 both_signs: a.both_signs,
                 weights: &a.weights,
                 threshold: a.threshold,
+                measure: a.measure.as_deref(),
                 threads: a.threads,
                 format: a.format,
                 out: dir,

@@ -10,8 +10,8 @@ use pmm::ingest::{read_campaign, read_record};
 use pmm::present::plot::{bar_chart, Bar};
 use pmm::studies::reduce::{self, Reduction, RunNrms};
 use pmm::studies::sensitivity::{
-    rank, replacement_study, select, Deviation, RankOptions, Ranking, Scenario, TurningParameters,
-    Weights,
+    rank, rank_by_measure, replacement_study, select, Deviation, MeasureScenario, RankOptions,
+    Ranking, Scenario, TurningParameters, Weights,
 };
 use std::path::{Path, PathBuf};
 
@@ -60,6 +60,7 @@ pub struct SensitivityCmd<'a> {
     pub both_signs: bool,
     pub weights: &'a str,
     pub threshold: f64,
+    pub measure: Option<&'a str>,
     pub threads: usize,
     pub format: Format,
     pub out: Option<&'a Path>,
@@ -67,19 +68,19 @@ pub struct SensitivityCmd<'a> {
 
 pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Result<(), CliError> {
     let files = load_models(models, a)?;
-    let sc = scenario(&files, a)?;
+    let (maneuver, options) = sim_setup(&files, a)?;
+    if c.measure.is_some() || !maneuver.logic().measured_as_turn() {
+        let sc = MeasureScenario {
+            maneuver,
+            options,
+            measure: c.measure.map(str::to_string),
+        };
+        return by_measure(&files, &sc, c);
+    }
+    let sc = Scenario::new(maneuver, options)?;
     let model = merge(&files)?;
     let terms = select(&model, &items(c.terms))?;
-    let mut perturbations = vec![c.perturbation];
-    if c.both_signs {
-        perturbations.push(-c.perturbation);
-    }
-    let opts = RankOptions {
-        perturbations,
-        weights: weights(c.weights)?,
-        threshold: c.threshold,
-        threads: c.threads,
-    };
+    let opts = rank_options(c, weights(c.weights)?);
     let n = opts.perturbations.len()
         * if terms.is_empty() {
             model.derivatives.len()
@@ -102,32 +103,149 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
             ))
         }
     }
-    let sig = ranking.significant();
-    let failed = ranking.failed();
+    let n_sig = ranking.rows.iter().filter(|r| r.significant).count();
+    report_rows(
+        "turn",
+        &ranking.failed(),
+        &ranking.significant(),
+        n_sig,
+        ranking.rows.len(),
+        c.threshold,
+    );
+    if let Some(dir) = c.out {
+        write_ranking(dir, &ranking, &opts, c)?;
+    }
+    Ok(())
+}
+
+/// The options of a ranking from the flags.
+fn rank_options(c: &SensitivityCmd, weights: Weights) -> RankOptions {
+    let mut perturbations = vec![c.perturbation];
+    if c.both_signs {
+        perturbations.push(-c.perturbation);
+    }
+    RankOptions {
+        perturbations,
+        weights,
+        threshold: c.threshold,
+        threads: c.threads,
+    }
+}
+
+/// `pmm sensitivity` ranking by one measure of the maneuver.
+fn by_measure(
+    files: &[CoefficientFile],
+    sc: &MeasureScenario,
+    c: &SensitivityCmd,
+) -> Result<(), CliError> {
+    let model = merge(files)?;
+    let terms = select(&model, &items(c.terms))?;
+    let opts = rank_options(c, Weights::default());
+    let n = opts.perturbations.len()
+        * if terms.is_empty() {
+            model.derivatives.len()
+        } else {
+            terms.len()
+        };
+    let pb = super::bar(
+        n as u64,
+        &format!("perturbed {}s", sc.maneuver.logic().word()),
+    );
+    let ranking = rank_by_measure(files, &terms, sc, &opts, &|done, _| {
+        pb.set_position(done as u64)
+    })?;
+    pb.finish_and_clear();
+    match c.format {
+        Format::Table => print!("{}", ranking.to_table()),
+        Format::Csv => print!("{}", ranking.to_csv()),
+        Format::Markdown => print!("{}", ranking.to_markdown()),
+        Format::Json => println!("{}", serde_json::to_string_pretty(&ranking).expect("json")),
+        Format::Latex => return Err(flag("--format latex writes identification tables (`pmm identify`); a ranking is written as table, csv, markdown or json")),
+    }
+    report_rows(
+        "run",
+        &ranking.failed(),
+        &ranking.significant(),
+        ranking.rows.iter().filter(|r| r.significant).count(),
+        ranking.rows.len(),
+        c.threshold,
+    );
+    let Some(dir) = c.out else { return Ok(()) };
+    create_dir(dir)?;
+    let mut written = vec![
+        write_file(dir, "sensitivity.csv", &ranking.to_csv())?,
+        write_file(
+            dir,
+            "sensitivity.json",
+            &serde_json::to_string_pretty(&ranking).expect("json"),
+        )?,
+        write_file(dir, "sensitivity.md", &ranking.to_markdown())?,
+    ];
+    let bars: Vec<Bar> = ranking
+        .rows
+        .iter()
+        .filter_map(|r| {
+            Some(Bar {
+                label: bar_label(&r.name, r.perturbation, opts.perturbations.len()),
+                value: r.error_percent?,
+                highlight: r.significant,
+            })
+        })
+        .collect();
+    written.extend(bar_chart(
+        dir,
+        "sensitivity",
+        &format!(
+            "Sensitivity of the {}'s {}, {} % per derivative",
+            ranking.maneuver,
+            ranking.measure,
+            pmm::core::text::num(c.perturbation * 100.0)
+        ),
+        &format!("error [%] = relative change of {}", ranking.measure),
+        &bars,
+        Some(c.threshold),
+    )?);
+    for p in written {
+        eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
+    }
+    Ok(())
+}
+
+/// The bar's label: the name, with its perturbation when the study runs both signs.
+fn bar_label(name: &str, p: f64, passes: usize) -> String {
+    if passes > 1 {
+        format!("{name} {}%", pmm::core::text::num(p * 100.0))
+    } else {
+        name.to_string()
+    }
+}
+
+/// The failed runs and the significant names, on stderr.
+fn report_rows(
+    noun: &str,
+    failed: &[String],
+    sig: &[String],
+    n_sig: usize,
+    n: usize,
+    threshold: f64,
+) {
     if !failed.is_empty() {
         eprintln!(
-            "{} perturbed turn(s) failed and are not ranked:",
+            "{} perturbed {noun}(s) failed and are not ranked:",
             failed.len()
         );
-        for f in &failed {
+        for f in failed {
             eprintln!("  {}", crate::cli::people(f));
         }
     }
     eprintln!(
-        "{} of {} runs significant (error > {} %): {}",
-        ranking.rows.iter().filter(|r| r.significant).count(),
-        ranking.rows.len(),
-        c.threshold,
+        "{n_sig} of {n} runs significant (error > {threshold} %): {}",
         if sig.is_empty() {
             "none".into()
         } else {
             sig.join(", ")
         }
     );
-    if let Some(dir) = c.out {
-        write_ranking(dir, &ranking, &opts, c)?;
-    }
-    Ok(())
 }
 
 /// The ranking's files in `dir`: CSV, JSON, Markdown and the bar chart, named on stderr.
@@ -152,15 +270,7 @@ fn write_ranking(
         .iter()
         .filter(|r| r.deviation.is_some())
         .map(|r| Bar {
-            label: if opts.perturbations.len() > 1 {
-                format!(
-                    "{} {}%",
-                    r.name,
-                    pmm::core::text::num(r.perturbation * 100.0)
-                )
-            } else {
-                r.name.clone()
-            },
+            label: bar_label(&r.name, r.perturbation, opts.perturbations.len()),
             value: r.deviation.map_or(f64::INFINITY, |d| d.error),
             highlight: r.significant,
         })

@@ -6,6 +6,7 @@
 mod common;
 
 mod compare;
+mod course;
 mod figures;
 mod free_running;
 mod mmg_studies;

@@ -366,8 +366,8 @@ fn cli_bad_input() {
     fails(&["sensitivity", h, "--terms", "Yqq"], "Yqq");
     fails(&["sensitivity", h, "--terms", "Q-r"], "X, Y or N");
     fails(
-        &["sensitivity", h, "--maneuver", "zigzag"],
-        "turning circle",
+        &["sensitivity", h, "--maneuver", "crab"],
+        "needs a low-speed hull",
     );
     fails(&["sensitivity", h, "--weights", "0.4,0.4"], "three numbers");
     fails(&["sensitivity", h, "--perturbation", "-1.5"], "−100 %");

@@ -560,19 +560,23 @@ def compare(a: ModelLike, b: ModelLike, threshold: float = 0.05, out: Optional[P
 
 
 class Ranking:
-    """Mucha's ranking (``pmm sensitivity``): ``table`` (one row per perturbed
-    derivative: error [%] and the turning-circle parameters), ``significant``, and the
-    reference turn in ``data``."""
+    """A sensitivity ranking (``pmm sensitivity``): ``table`` (one row per perturbed
+    derivative: its error [%]), ``significant``, and the whole ranking in ``data``.
+    Mucha's ranking of a turn holds the turning-circle parameters; a ranking by one
+    measure (a spiral, a pull-out, or ``measure=``) names it in ``measure`` and holds
+    each row's ``value`` and ``change``."""
 
     def __init__(self, text: str):
         self.data: Dict[str, Any] = json.loads(text)
+        #: The measure ranked by (None: Mucha's turning parameters).
+        self.measure: Optional[str] = self.data.get("measure")
         rows = []
         for r in self.data["rows"]:
             d = r.get("deviation") or {}
             rows.append({
                 "name": r["name"],
                 "perturbation": r["perturbation"],
-                "error_percent": d.get("error"),
+                "error_percent": d.get("error") if self.measure is None else r.get("error_percent"),
                 "significant": r["significant"],
                 "failure": r.get("failure"),
             })
@@ -591,19 +595,25 @@ class Ranking:
 
 def sensitivity(models: Union[ModelLike, Sequence[ModelLike]], terms: Iterable[str] = (), perturbation: float = 0.1,
                 both_signs: bool = False, weights: Tuple[float, float, float] = (0.4, 0.4, 0.2),
-                threshold: float = 5.0, threads: int = 0, **options: Any) -> Ranking:
+                threshold: float = 5.0, threads: int = 0, measure: Optional[str] = None,
+                **options: Any) -> Ranking:
     """Ranks derivatives by Mucha's method (``pmm sensitivity``): each one perturbed by
     ``perturbation``, the turning circle simulated again, advance, tactical and turning
     diameter weighed by ``weights``; significant above ``threshold`` %. ``terms``
     selects derivatives or groups (``"Y-r"``); ``options`` are :func:`simulate`'s.
+    Any other maneuver (``maneuver="spiral"``, ``"pullout"``) is ranked by the relative
+    change of its own measure (the loop width; the residual gap, or a stable ship's half
+    time), or of ``measure`` (a key of its metrics) when given.
 
     >>> rk = pmm.sensitivity("fixtures/mariner/mariner.coefficients.json", terms=["Yv", "Nr"], duration=600)
     >>> sorted(rk.table["name"].to_list())
     ['Nr', 'Yv']
+    >>> pmm.sensitivity("fixtures/mariner/mariner.coefficients.json", terms=["Nv"], maneuver="pullout").measure
+    'first.half_time_s'
     """
     return Ranking(_pmm.sensitivity(_model_args(models), terms=list(terms), perturbation=perturbation,
                                     both_signs=both_signs, weights=tuple(weights), threshold=threshold,
-                                    threads=threads, **options))
+                                    threads=threads, measure=measure, **options))
 
 
 class Reduction:

@@ -60,6 +60,7 @@ def sensitivity(
     weights: Tuple[float, float, float] = (0.4, 0.4, 0.2),
     threshold: float = 5.0,
     threads: int = 0,
+    measure: Optional[str] = None,
     **options: Any,
 ) -> str: ...
 def reduce(

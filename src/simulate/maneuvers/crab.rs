@@ -67,6 +67,11 @@ impl Maneuvering for Crab {
             None => Measured::default(),
         }
     }
+
+    /// The crab speed.
+    fn ranked_by(&self, set: &MeasureSet) -> Option<&'static str> {
+        matches!(set, MeasureSet::Crab(_)).then_some("crab_speed_m_s")
+    }
 }
 
 /// A crab's measures, for people.

@@ -129,6 +129,14 @@ pub trait Maneuvering {
     /// Its measures of a run.
     fn measure(&self, model: &ShipModel, run: &Run) -> Measured;
 
+    /// The measure (its `metrics.json` key) a sensitivity study ranks this maneuver's
+    /// runs by when none is named, given the reference run's measures; None: it has
+    /// none of its own (a turn is ranked by Mucha's three turning parameters, a
+    /// course-stable spiral has no loop to measure).
+    fn ranked_by(&self, _set: &MeasureSet) -> Option<&'static str> {
+        None
+    }
+
     /// The figures it is read by, from its measures (none beyond the track and the
     /// histories for most maneuvers).
     fn figures(&self, _set: &MeasureSet, _run: &Run) -> Vec<Figure> {

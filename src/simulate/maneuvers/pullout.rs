@@ -56,12 +56,26 @@ fn side(model: &ShipModel, run: &Run, angle: f64, t0: f64, hold: f64) -> Option<
     let r_turn = state_at(run, t0 + hold)?[5];
     let (end, settled) = settled_at(run, model, t0 + 2.0 * hold, hold)?;
     let r_res = end[5];
-    // The first time after the release that |r| is half the turn's, on the samples.
-    let half = run
+    // The first time after the release that |r| is half the turn's, interpolated
+    // linearly between the samples that bracket it (a sensitivity study divides its
+    // changes, so it must not move in whole output steps).
+    let release = t0 + hold;
+    let target = 0.5 * r_turn.abs();
+    let k = run
         .states
         .iter()
-        .find(|s| s.t > t0 + hold && s.r.abs() <= 0.5 * r_turn.abs())
-        .map(|s| s.t - (t0 + hold))
+        .position(|s| s.t > release && s.r.abs() <= target);
+    let half = k
+        .map(|k| {
+            let b = &run.states[k];
+            match k.checked_sub(1).map(|j| &run.states[j]) {
+                Some(a) if a.t >= release && a.r.abs() > target => {
+                    let w = (a.r.abs() - target) / (a.r.abs() - b.r.abs());
+                    a.t + w * (b.t - a.t) - release
+                }
+                _ => b.t - release,
+            }
+        })
         .filter(|t| *t <= hold);
     Some(PullOutSide {
         delta_deg: angle.to_degrees(),
@@ -184,6 +198,16 @@ impl Maneuvering for PullOut {
             lines: vec![line],
             criteria: Vec::new(),
             warnings,
+        }
+    }
+
+    /// The gap between the residuals of an unstable ship; the first side's half time
+    /// of a stable one (how fast the turn dies out).
+    fn ranked_by(&self, set: &MeasureSet) -> Option<&'static str> {
+        match set {
+            MeasureSet::PullOut(m) if !m.stable => Some("residual_gap_deg_s"),
+            MeasureSet::PullOut(m) if m.first.half_time_s.is_some() => Some("first.half_time_s"),
+            _ => None,
         }
     }
 

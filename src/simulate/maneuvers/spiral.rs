@@ -334,6 +334,12 @@ impl Maneuvering for Spiral {
         }
     }
 
+    /// The loop's width when there is one (a course-stable spiral has none).
+    fn ranked_by(&self, set: &MeasureSet) -> Option<&'static str> {
+        matches!(set, MeasureSet::Spiral(m) if m.unstable && m.loop_width_deg > 0.0)
+            .then_some("loop_width_deg")
+    }
+
     fn figures(&self, set: &MeasureSet, _run: &Run) -> Vec<Figure> {
         let MeasureSet::Spiral(m) = set else {
             return Vec::new();

@@ -95,6 +95,12 @@ impl Maneuvering for ZigZag {
     /// The curves a zig-zag is read by: the heading and the rudder against time, the
     /// check angles ±ψ_c, and each overshoot marked at its peak (the heading's extreme
     /// between two checks, where r changes sign).
+    /// The first overshoot.
+    fn ranked_by(&self, set: &MeasureSet) -> Option<&'static str> {
+        matches!(set, MeasureSet::ZigZag(z) if z.overshoot1_deg.is_some())
+            .then_some("overshoot1_deg")
+    }
+
     fn figures(&self, set: &MeasureSet, run: &Run) -> Vec<Figure> {
         let MeasureSet::ZigZag(z) = set else {
             return Vec::new();

@@ -21,7 +21,10 @@ use crate::core::terms::{Force, Term, Var};
 use crate::simulate::{simulate, turning_metrics, Maneuver, RunOptions, ShipModel};
 use serde::Serialize;
 
+mod measured;
 mod tables;
+
+pub use measured::{rank_by_measure, MeasureRanking, MeasureRow, MeasureScenario};
 
 /// Errors of a sensitivity study.
 #[derive(Debug, thiserror::Error)]
@@ -328,6 +331,36 @@ impl Default for RankOptions {
     }
 }
 
+/// The options' perturbations, threshold and weights checked.
+fn check_rank_options(opts: &RankOptions) -> Result<(), SensitivityError> {
+    if opts.perturbations.is_empty()
+        || opts
+            .perturbations
+            .iter()
+            .any(|p| !p.is_finite() || *p == 0.0 || *p <= -1.0)
+    {
+        return Err(SensitivityError::Options(
+            "perturbations must be finite, non-zero and above −100 %".into(),
+        ));
+    }
+    if !(opts.threshold.is_finite() && opts.threshold >= 0.0) {
+        return Err(SensitivityError::Options(format!(
+            "the threshold {} % must be finite and not negative",
+            crate::core::text::num(opts.threshold)
+        )));
+    }
+    let w = &opts.weights;
+    if [w.advance, w.tactical, w.turning]
+        .iter()
+        .any(|x| !x.is_finite() || *x < 0.0)
+    {
+        return Err(SensitivityError::Options(
+            "weights must be finite and not negative".into(),
+        ));
+    }
+    Ok(())
+}
+
 /// One perturbed run of a ranking.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RankRow {
@@ -474,31 +507,8 @@ pub fn rank(
     opts: &RankOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Ranking, SensitivityError> {
-    if opts.perturbations.is_empty()
-        || opts
-            .perturbations
-            .iter()
-            .any(|p| !p.is_finite() || *p == 0.0 || *p <= -1.0)
-    {
-        return Err(SensitivityError::Options(
-            "perturbations must be finite, non-zero and above −100 %".into(),
-        ));
-    }
-    if !(opts.threshold.is_finite() && opts.threshold >= 0.0) {
-        return Err(SensitivityError::Options(format!(
-            "the threshold {} % must be finite and not negative",
-            crate::core::text::num(opts.threshold)
-        )));
-    }
+    check_rank_options(opts)?;
     let w = &opts.weights;
-    if [w.advance, w.tactical, w.turning]
-        .iter()
-        .any(|x| !x.is_finite() || *x < 0.0)
-    {
-        return Err(SensitivityError::Options(
-            "weights must be finite and not negative".into(),
-        ));
-    }
     let model = merge(files).map_err(|e| SensitivityError::Model(e.to_string()))?;
     let original = scenario
         .turning_parameters(&model)

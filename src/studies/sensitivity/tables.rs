@@ -3,12 +3,12 @@
 
 use super::{RankRow, Ranking};
 
-fn num(x: Option<f64>, digits: usize) -> String {
+pub(super) fn cell(x: Option<f64>, digits: usize) -> String {
     x.map_or(String::new(), |v| crate::core::text::fixed(v, digits))
 }
 
 /// A perturbation p as people write it: `+10 %`.
-fn percent(p: f64) -> String {
+pub(super) fn percent(p: f64) -> String {
     let s = crate::core::text::num(p * 100.0);
     if p >= 0.0 {
         format!("+{s}%")
@@ -28,14 +28,14 @@ impl Ranking {
             s.push_str(&format!(
                 "{},{},{},{},{},{},{},{},{},{},{},{}\n",
                 r.name,
-                num(p.map(|p| p.advance_l), 6),
-                num(p.map(|p| p.tactical_l), 6),
-                num(p.map(|p| p.turning_l), 6),
-                num(p.map(|p| p.drift_deg), 4),
-                num(d.map(|d| d.advance), 4),
-                num(d.map(|d| d.tactical), 4),
-                num(d.map(|d| d.turning), 4),
-                num(d.map(|d| d.error), 4),
+                cell(p.map(|p| p.advance_l), 6),
+                cell(p.map(|p| p.tactical_l), 6),
+                cell(p.map(|p| p.turning_l), 6),
+                cell(p.map(|p| p.drift_deg), 4),
+                cell(d.map(|d| d.advance), 4),
+                cell(d.map(|d| d.tactical), 4),
+                cell(d.map(|d| d.turning), 4),
+                cell(d.map(|d| d.error), 4),
                 r.significant,
                 r.perturbation,
                 if r.deviation.is_some() {
@@ -86,17 +86,17 @@ impl Ranking {
         [
             r.name.clone(),
             percent(r.perturbation),
-            num(p.map(|p| p.advance_l), digits),
-            num(d.map(|d| d.advance), 3),
-            num(p.map(|p| p.tactical_l), digits),
-            num(d.map(|d| d.tactical), 3),
-            num(p.map(|p| p.turning_l), digits),
-            num(d.map(|d| d.turning), 3),
+            cell(p.map(|p| p.advance_l), digits),
+            cell(d.map(|d| d.advance), 3),
+            cell(p.map(|p| p.tactical_l), digits),
+            cell(d.map(|d| d.tactical), 3),
+            cell(p.map(|p| p.turning_l), digits),
+            cell(d.map(|d| d.turning), 3),
             d.map_or_else(
                 || format!("perturbed model {}", r.failure.clone().unwrap_or_default()),
                 |d| crate::core::text::fixed(d.error, 3),
             ),
-            num(p.map(|p| p.drift_deg), 3),
+            cell(p.map(|p| p.drift_deg), 3),
             if r.significant { "yes" } else { "" }.into(),
         ]
     }
