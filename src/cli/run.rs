@@ -53,6 +53,12 @@ pub struct Args {
     /// model on its rudder history, measured by the maneuver the record shows.
     #[arg(long)]
     pub measured: Option<PathBuf>,
+    /// Also run each valid configuration's spiral and pull-out (course stability, IMO
+    /// MSC.137(76)): stability/<config>/spiral/ and pullout/, and a report section. Each
+    /// takes its own default rudder (25° largest spiral step, 20° pull-out), --hold and
+    /// --rudder-step.
+    #[arg(long)]
+    pub stability: bool,
     /// Scale λ of the measured record.
     #[arg(long, default_value_t = 1.0)]
     pub measured_scale: f64,
@@ -114,6 +120,8 @@ fn print_pdf(dir: &Path) -> Result<PathBuf, CliError> {
     Ok(pdf)
 }
 
+use pmm::simulate::setup::ManeuverKind;
+
 /// The pipeline's options from the flags.
 fn setup(args: &Args) -> Result<pmm::pipeline::PipelineOptions, CliError> {
     let (with, a) = (&args.with, &args.args);
@@ -168,6 +176,18 @@ fn setup(args: &Args) -> Result<pmm::pipeline::PipelineOptions, CliError> {
                 path: p.display().to_string(),
             }),
             None => None,
+        },
+        stability: if args.stability {
+            [ManeuverKind::Spiral, ManeuverKind::PullOut]
+                .into_iter()
+                .map(|kind| pmm::simulate::setup::Setup {
+                    maneuver: kind,
+                    rudder: kind.default_rudder(),
+                    ..a.setup()
+                })
+                .collect()
+        } else {
+            Vec::new()
         },
         uncertainty: (args.uncertainty_samples > 0).then(|| pmm::studies::uncertainty::Options {
             samples: args.uncertainty_samples,

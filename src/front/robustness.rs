@@ -287,18 +287,18 @@ pub fn coefficients(bytes: &[u8]) -> Result<(), Violation> {
         tunnel_commands: Vec::new(),
         initial: None,
     };
-    let turn = crate::simulate::Maneuver::Turning(crate::simulate::Turning { angle: 0.3 });
-    let mut runs = vec![(turn.clone(), opts.clone())];
+    // Every maneuver of the list, and with a low-speed hull the turn from rest too.
+    let mut runs: Vec<_> = crate::simulate::Maneuver::examples()
+        .into_iter()
+        .map(|m| (m, opts.clone()))
+        .collect();
     if model.low_speed.is_some() {
         let rest = crate::simulate::RunOptions {
             initial: Some([0.0, 0.0, 0.0]),
             ..opts.clone()
         };
-        let crab = crate::simulate::Maneuver::Crab(crate::simulate::Crab {
-            side: 1.0,
-            heading_period_s: 60.0,
-        });
-        runs.extend([(turn, rest), (crab, opts)]);
+        let turn = crate::simulate::Maneuver::Turning(crate::simulate::Turning { angle: 0.3 });
+        runs.push((turn, rest));
     }
     for (maneuver, opts) in &runs {
         if let Ok(run) = crate::simulate::simulate(&model, maneuver, opts) {

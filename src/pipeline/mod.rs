@@ -13,6 +13,7 @@
 //! | rank | `rank/<config>/sensitivity.csv`, `.json`, `.md`, `.svg/.png` |
 //! | uncertainty | `uncertainty/<config>/uncertainty.json`, `samples.csv`, `variance.csv`, `uncertainty-*.svg/.png` |
 //! | measured (given measured records) | `measured/<config>/trajectory.csv`, `metrics.json` (with `measured`), `measured-*.svg/.png` |
+//! | stability (asked for) | `stability/<config>/spiral/`, `stability/<config>/pullout/`: `trajectory.csv`, `metrics.json`, `spiral.svg/.png`, `pull-out.svg/.png` |
 //! | reduce | `reduce/<config>/reduced.coefficients.json`, `reduction.json` |
 //! | report | `report.html`, `report.md`, `report.tex`, `report-tables.tex`, `run.json` |
 //!
@@ -25,6 +26,7 @@ use std::path::{Path, PathBuf};
 
 mod measured;
 mod sections;
+mod stability;
 mod stage;
 mod uncertainty;
 
@@ -122,6 +124,10 @@ pub fn run(
     if opts.measured.is_some() {
         progress("measured");
         measured::measured_stage(&mut cx, &models, opts, &mut res);
+    }
+    if !opts.stability.is_empty() {
+        progress("stability");
+        stability::stability_stage(&mut cx, &models, &skipped, opts, &mut res);
     }
     progress("reduce");
     reduce_stage(&mut cx, &models, &skipped, &report, opts, &mut res);

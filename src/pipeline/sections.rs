@@ -21,6 +21,7 @@ pub(super) fn sections(r: &ReportCtx) -> Vec<Section> {
     ranking(r, &mut sections);
     super::uncertainty::uncertainty_sections(r, &mut sections);
     super::measured::measured_sections(r, &mut sections);
+    super::stability::stability_sections(r, &mut sections);
     reduction(r, &mut sections);
     fits(r, &mut sections);
     sections

@@ -45,6 +45,9 @@ pub struct PipelineOptions {
     pub uncertainty: Option<crate::studies::uncertainty::Options>,
     /// A free-running record to set beside each configuration's model (None: none).
     pub measured: Option<MeasuredInput>,
+    /// The course-stability maneuvers run on every valid configuration (the spiral and
+    /// the pull-out; empty: none, and no stage is recorded).
+    pub stability: Vec<crate::simulate::setup::Setup>,
 }
 
 /// How a stage ended.
@@ -197,6 +200,7 @@ pub(super) struct Results {
     pub(super) comparison: Option<(String, String, Comparison)>,
     pub(super) uncertain: Vec<(String, crate::studies::uncertainty::Study)>,
     pub(super) measured: Vec<MeasuredResult>,
+    pub(super) stability: Vec<StabilityRun>,
 }
 
 /// A configuration's maneuver model.
@@ -218,6 +222,17 @@ pub(super) fn plot_block(out: &Path, rel: &str, caption: &str) -> Option<Block> 
             caption: caption.into(),
             svg,
         })
+}
+
+/// One configuration's course-stability run.
+pub(super) struct StabilityRun {
+    pub(super) config: String,
+    /// The maneuver's word (`spiral`, `pullout`).
+    pub(super) word: &'static str,
+    /// The maneuver in words.
+    pub(super) description: String,
+    /// Its measures, lines and figures.
+    pub(super) measures: crate::simulate::output::Measures,
 }
 
 /// One configuration's model on the record.

@@ -384,3 +384,73 @@ fn run_applies_the_mass_flag_to_the_identified_file() {
     assert!(compared >= 5, "{a}");
     assert!(a["tactical_diameter_m"].is_number(), "{a}");
 }
+
+/// `--stability` adds each configuration's spiral and pull-out: their files under
+/// stability/, a stage in run.json, and a report section that shows each run's lines
+/// (the envelope findings first) and figures.
+#[test]
+fn run_with_stability_adds_the_spiral_and_the_pull_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    pmm()
+        .current_dir(root())
+        .args([
+            "run",
+            "fixtures/osv-tunnel/campaign.json",
+            "--stability",
+            "--out",
+        ])
+        .arg(&out)
+        .args(ARGS)
+        .assert()
+        .success();
+    for name in [
+        "stability/tunnel/spiral/metrics.json",
+        "stability/tunnel/spiral/spiral.svg",
+        "stability/tunnel/spiral/trajectory.csv",
+        "stability/tunnel/pullout/metrics.json",
+        "stability/tunnel/pullout/pull-out.png",
+    ] {
+        assert!(out.join(name).is_file(), "{name} missing");
+    }
+    let runs: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let st = runs
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["stage"] == "stability")
+        .expect("a stability stage");
+    assert_eq!(st["status"], "ok", "{st}");
+    let read = |p: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join(p)).unwrap()).unwrap()
+    };
+    let spiral = read("stability/tunnel/spiral/metrics.json");
+    let pull = read("stability/tunnel/pullout/metrics.json");
+    assert_eq!(spiral["maneuver"], "spiral");
+    assert_eq!(pull["maneuver"], "pullout");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let section = &md[md.find("## Course stability").expect("the section")..];
+    assert!(
+        section.contains("](stability/tunnel/spiral/spiral.svg)"),
+        "{section}"
+    );
+    assert!(section.contains("](stability/tunnel/pullout/pull-out.svg)"));
+    // The section says what the measures say, and an open loop is named as one.
+    let closed = spiral["loop_closed"].as_bool().unwrap();
+    assert_eq!(
+        !closed,
+        section.contains("lower bounds, not measures"),
+        "{section}"
+    );
+    let stable = pull["stable"].as_bool().unwrap();
+    assert!(section.contains(if stable {
+        "pull-out: course-stable"
+    } else {
+        "pull-out: course-unstable"
+    }));
+    assert!(
+        !section.contains('⟨'),
+        "options rendered as flags: {section}"
+    );
+}

@@ -470,10 +470,11 @@ fn a_crab_beyond_the_open_water_table_says_so() {
     assert!(!text.contains("Δu′"), "{text}");
 }
 
-/// The studies that measure a turning circle refuse a crab; the uncertainty of a crab
-/// says that the low-speed hull's values are not drawn.
+/// The pipeline, whose reference maneuver is a turning circle, refuses a crab; the
+/// sensitivity study ranks a crab by its speed; the uncertainty of a crab says that the
+/// low-speed hull's values are not drawn.
 #[test]
-fn studies_refuse_a_crab_and_its_uncertainty_names_what_it_leaves_out() {
+fn the_pipeline_refuses_a_crab_sensitivity_ranks_it_by_its_speed() {
     let c = crab_files();
     let id = c._dir.path().join("id");
     pmm_ok([
@@ -493,8 +494,9 @@ fn studies_refuse_a_crab_and_its_uncertainty_names_what_it_leaves_out() {
     args.truncate(args.len() - 2); // no --out
     let mut sensitivity = args.clone();
     sensitivity[0] = "sensitivity".into();
-    let out = pmm().args(&sensitivity).assert().code(2);
-    assert_has(&stderr(&out), &["the study measures a turning circle"]);
+    sensitivity.extend(["--terms".into(), "Yv,Nr".into()]);
+    let out = pmm().args(&sensitivity).assert().success();
+    assert_has(&stdout(&out), &["ranked by crab_speed_m_s"]);
     let out = pmm()
         .arg("run")
         .arg(root().join("fixtures/osv-bare/campaign.json"))

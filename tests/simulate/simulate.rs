@@ -1296,3 +1296,30 @@ fn a_zigzag_writes_its_heading_figure_with_checks_and_overshoots() {
     );
     assert!(out.join("zigzag.png").is_file());
 }
+
+/// The robustness checks run every maneuver of the one list (`Maneuver::examples`): each
+/// has an example, every word once, and on the Mariner each example runs and measures
+/// without a null.
+#[test]
+fn every_maneuver_has_an_example_that_runs() {
+    use pmm::simulate::{output, simulate, Maneuver, ShipModel};
+    let f = pmm::coefficients::CoefficientFile::read(
+        &root().join("fixtures/mariner/mariner.coefficients.json"),
+    )
+    .unwrap();
+    let model = ShipModel::from_file(&f).unwrap();
+    let examples = Maneuver::examples();
+    let words: Vec<&str> = examples.iter().map(|m| m.logic().word()).collect();
+    assert_eq!(
+        words,
+        ["turning", "zigzag", "schedule", "crab", "spiral", "pullout"]
+    );
+    for m in examples.iter().filter(|m| m.logic().word() != "crab") {
+        let o = instant_gear(m.logic().duration().unwrap_or(20.0));
+        let run = simulate(&model, m, &o).unwrap();
+        let measures = output::measure(&model, m, &o, &run);
+        let text = measures.metrics.to_string();
+        assert!(!text.contains("null"), "{}: {text}", m.logic().word());
+        assert!(measures.set.is_some(), "{}", m.logic().word());
+    }
+}

@@ -46,7 +46,7 @@ fn the_kvlcc2_spiral_ranks_by_its_loop_and_each_row_is_the_hand_scaled_spiral() 
         Target::Mmg("mmg.hull.Nrrr".into()),
     ];
     let r = rank_by_measure(
-        &[f.clone()],
+        std::slice::from_ref(&f),
         &targets,
         &sc,
         &RankOptions::default(),
@@ -120,7 +120,7 @@ fn a_stable_ship_ranks_by_the_pull_outs_half_time_and_its_spiral_says_why_not() 
         .map(|n| Target::Term(n.parse().unwrap()))
         .collect();
     let r = rank_by_measure(
-        &[f.clone()],
+        std::slice::from_ref(&f),
         &targets,
         &pull,
         &RankOptions::default(),
@@ -160,7 +160,7 @@ fn a_stable_ship_ranks_by_the_pull_outs_half_time_and_its_spiral_says_why_not() 
         None,
     );
     let e = rank_by_measure(
-        &[f.clone()],
+        std::slice::from_ref(&f),
         &targets,
         &sp,
         &RankOptions::default(),

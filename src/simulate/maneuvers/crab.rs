@@ -19,6 +19,13 @@ pub struct Crab {
 }
 
 impl Maneuvering for Crab {
+    fn example() -> Self {
+        Crab {
+            side: 1.0,
+            heading_period_s: 60.0,
+        }
+    }
+
     fn word(&self) -> &'static str {
         "crab"
     }

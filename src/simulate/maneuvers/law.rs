@@ -105,6 +105,13 @@ pub trait Maneuvering {
     /// Its word in `metrics.json` (`maneuver`) and in the options (`turning`).
     fn word(&self) -> &'static str;
 
+    /// A short run of it, for the robustness checks that run every maneuver on every
+    /// model they are fed (each phase a few seconds: a fuzzed ship's L/U0 can be
+    /// anything).
+    fn example() -> Self
+    where
+        Self: Sized;
+
     /// The maneuver in words, with the sign convention.
     fn describe(&self) -> String;
 

@@ -19,6 +19,11 @@ macro_rules! maneuvers {
                     $(Maneuver::$variant(m) => m,)*
                 }
             }
+
+            /// A short run of every maneuver ([`Maneuvering::example`]), in list order.
+            pub fn examples() -> Vec<Maneuver> {
+                vec![$(Maneuver::$variant(<$kind as Maneuvering>::example()),)*]
+            }
         }
 
         $(impl From<$kind> for Maneuver {

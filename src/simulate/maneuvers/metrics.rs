@@ -81,6 +81,9 @@ pub struct SpiralMetrics {
     pub reverse: Vec<SteadyPoint>,
     /// The steady turns have a loop (dδ/dr > 0 somewhere): the ship is course-unstable.
     pub unstable: bool,
+    /// A stable turn closes the loop on each side within the turns reached (true with
+    /// no loop); false: the width and height are lower bounds.
+    pub loop_closed: bool,
     /// Width of the loop \[deg\]: the δ range with two stable turns (0: none).
     pub loop_width_deg: f64,
     /// Height of the loop \[deg/s\]: the jump of r between the two stable turns at the

@@ -88,6 +88,10 @@ fn side(model: &ShipModel, run: &Run, angle: f64, t0: f64, hold: f64) -> Option<
 }
 
 impl Maneuvering for PullOut {
+    fn example() -> Self {
+        PullOut::new(0.3, 5.0)
+    }
+
     fn word(&self) -> &'static str {
         "pullout"
     }

@@ -15,6 +15,12 @@ pub struct Schedule {
 }
 
 impl Maneuvering for Schedule {
+    fn example() -> Self {
+        Schedule {
+            commands: vec![(0.0, 0.3), (5.0, -0.3), (10.0, 0.0)],
+        }
+    }
+
     fn word(&self) -> &'static str {
         "schedule"
     }

@@ -95,6 +95,38 @@ impl Spiral {
         &self.angles
     }
 
+    /// The warnings of a spiral: a loop no stable turn closes, steps that did not settle.
+    fn warnings(
+        &self,
+        reverse: &[SteadyPoint],
+        closed: bool,
+        reached: f64,
+        unsteady: &[String],
+    ) -> Vec<String> {
+        let delta_max = self.largest_angle();
+        let mut warnings = Vec::new();
+        if !closed {
+            let straight = reverse.iter().find(|p| p.r_deg_s == 0.0);
+            warnings.push(format!(
+                "the model's steady turns are unstable out to the end of the curve (r to ±{}°/s, |δ| to {}°), so no stable turn closes the loop: its width and height are lower bounds, not measures (the straight course it was continued from drifts {}° at U/U0 {}: check that the model holds the motion the spiral reaches)",
+                fixed(reached.to_degrees(), 3),
+                num(delta_max.to_degrees()),
+                fixed(straight.map_or(0.0, |p| p.drift_deg), 2),
+                fixed(straight.map_or(1.0, |p| p.speed_ratio), 3),
+            ));
+        }
+        if !unsteady.is_empty() {
+            warnings.push(format!(
+                "the spiral's r had not settled by the end of the hold at {} of its {} steps (δ = {}): those points are not steady turns; fix: hold each step longer (⟨hold={}⟩)",
+                unsteady.len(),
+                self.angles.len(),
+                unsteady.join(", "),
+                num((2.0 * self.hold_s).round())
+            ));
+        }
+        warnings
+    }
+
     /// The largest |δ| of the steps \[rad\].
     pub fn largest_angle(&self) -> f64 {
         self.angles.iter().fold(0.0, |a: f64, b| a.max(b.abs()))
@@ -194,6 +226,10 @@ fn loop_of(curve: &[SteadyPoint], neutral: f64) -> (f64, f64, f64) {
 }
 
 impl Maneuvering for Spiral {
+    fn example() -> Self {
+        Spiral::new(vec![0.3, 0.0, -0.3, 0.0, 0.3], 5.0)
+    }
+
     fn word(&self) -> &'static str {
         "spiral"
     }
@@ -284,16 +320,10 @@ impl Maneuvering for Spiral {
             .filter(|p| !p.steady)
             .map(|p| format!("{}°", num(p.delta_deg)))
             .collect();
-        let mut warnings = Vec::new();
-        if !unsteady.is_empty() {
-            warnings.push(format!(
-                "the spiral's r had not settled by the end of the hold at {} of its {} steps (δ = {}): those points are not steady turns; fix: hold each step longer (⟨hold={}⟩)",
-                unsteady.len(),
-                self.angles.len(),
-                unsteady.join(", "),
-                num((2.0 * self.hold_s).round())
-            ));
-        }
+        let closed = width == 0.0
+            || (reverse.first().is_some_and(|p| p.stable)
+                && reverse.last().is_some_and(|p| p.stable));
+        let warnings = self.warnings(&reverse, closed, reached, &unsteady);
         let line = if width > 0.0 {
             format!(
                 "spiral: course-unstable, loop {}° wide (δ {}° to {}°) and {}°/s high; {} steps, r from {}°/s to {}°/s{}",
@@ -318,6 +348,7 @@ impl Maneuvering for Spiral {
         };
         let metrics = SpiralMetrics {
             unstable: width > 0.0,
+            loop_closed: closed,
             loop_width_deg: width,
             loop_height_deg_s: height,
             neutral_deg: centre,
@@ -336,7 +367,7 @@ impl Maneuvering for Spiral {
 
     /// The loop's width when there is one (a course-stable spiral has none).
     fn ranked_by(&self, set: &MeasureSet) -> Option<&'static str> {
-        matches!(set, MeasureSet::Spiral(m) if m.unstable && m.loop_width_deg > 0.0)
+        matches!(set, MeasureSet::Spiral(m) if m.unstable && m.loop_closed && m.loop_width_deg > 0.0)
             .then_some("loop_width_deg")
     }
 

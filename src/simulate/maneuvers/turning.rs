@@ -63,6 +63,10 @@ pub(super) fn measured_as_turn(model: &ShipModel, run: &Run, judged: bool) -> Me
 }
 
 impl Maneuvering for Turning {
+    fn example() -> Self {
+        Turning { angle: 0.3 }
+    }
+
     fn word(&self) -> &'static str {
         "turning"
     }

@@ -22,6 +22,13 @@ pub struct ZigZag {
 }
 
 impl Maneuvering for ZigZag {
+    fn example() -> Self {
+        ZigZag {
+            angle: 0.3,
+            heading: 0.3,
+        }
+    }
+
     fn word(&self) -> &'static str {
         "zigzag"
     }

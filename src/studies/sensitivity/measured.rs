@@ -9,7 +9,10 @@
 //! width of a course-stable ship) has no relative change, and is refused with the
 //! measures that can rank instead.
 
-use super::{perturbed, targets, SensitivityError, Target};
+use super::error::SensitivityError;
+use super::format::{cell, percent};
+use super::options::{check_rank_options, RankOptions};
+use super::targets::{ranked_rows, Target};
 use crate::coefficients::{merge, CoefficientFile};
 use crate::core::text::num;
 use crate::simulate::{output, simulate, Maneuver, RunOptions, ShipModel};
@@ -19,6 +22,9 @@ use serde::Serialize;
 /// A measure smaller than this (in its own unit) counts as 0 in the reference run: the
 /// residuals of a stable ship are rounding, not a scale to divide by.
 const ZERO: f64 = 1e-9;
+
+/// A run's measures (key, value) and the measure the maneuver itself ranks by.
+type Read = (Vec<(String, f64)>, Option<&'static str>);
 
 /// The maneuver and its measure that a [`rank_by_measure`] study simulates.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,10 +42,7 @@ pub struct MeasureScenario {
 impl MeasureScenario {
     /// The measures of one model's run (key, value) and the measure the maneuver
     /// itself ranks by, or why the run has none.
-    fn measures(
-        &self,
-        model: &CoefficientFile,
-    ) -> Result<(Vec<(String, f64)>, Option<&'static str>), String> {
+    fn measures(&self, model: &CoefficientFile) -> Result<Read, String> {
         let ship = ShipModel::from_file(model).map_err(|e| format!("cannot be simulated: {e}"))?;
         let run = simulate(&ship, &self.maneuver, &self.options)
             .map_err(|e| format!("cannot be simulated: {e}"))?;
@@ -110,10 +113,10 @@ pub fn rank_by_measure(
     files: &[CoefficientFile],
     terms: &[Target],
     scenario: &MeasureScenario,
-    opts: &super::RankOptions,
+    opts: &RankOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<MeasureRanking, SensitivityError> {
-    super::check_rank_options(opts)?;
+    check_rank_options(opts)?;
     let model = merge(files).map_err(|e| SensitivityError::Model(e.to_string()))?;
     let reference = scenario.measures(&model).map_err(|e| {
         SensitivityError::Options(format!(
@@ -122,16 +125,8 @@ pub fn rank_by_measure(
         ))
     })?;
     let (key, original) = chosen(scenario, &reference)?;
-    let targets = targets(&model, terms);
-    let jobs: Vec<(&Target, f64)> = opts
-        .perturbations
-        .iter()
-        .flat_map(|&p| targets.iter().map(move |t| (t, p)))
-        .collect();
-    let run = |i: usize| {
-        let (t, p) = jobs[i];
-        let (name, nd, perturbed) = perturbed(&model, t, 1.0 + p);
-        let value = scenario.measures(&perturbed).and_then(|(m, _)| {
+    let row = |name: String, p: f64, nd: f64, perturbed: &CoefficientFile| {
+        let value = scenario.measures(perturbed).and_then(|(m, _)| {
             m.into_iter()
                 .find(|(k, _)| *k == key)
                 .map(|(_, v)| v)
@@ -154,11 +149,14 @@ pub fn rank_by_measure(
             failure,
         }
     };
-    let mut rows = crate::core::parallel::map(jobs.len(), opts.threads, &run, progress);
-    rows.sort_by(|a, b| {
-        let key = |r: &MeasureRow| r.error_percent.unwrap_or(f64::NEG_INFINITY);
-        key(b).total_cmp(&key(a))
-    });
+    let rows = ranked_rows(
+        &model,
+        terms,
+        (&opts.perturbations, opts.threads),
+        progress,
+        &row,
+        |r| r.error_percent,
+    );
     Ok(MeasureRanking {
         maneuver: scenario.maneuver.logic().word().to_string(),
         description: scenario.maneuver.logic().describe(),
@@ -172,7 +170,7 @@ pub fn rank_by_measure(
 /// The measure to rank by and its reference value.
 fn chosen(
     scenario: &MeasureScenario,
-    (named, own): &(Vec<(String, f64)>, Option<&'static str>),
+    (named, own): &Read,
 ) -> Result<(String, f64), SensitivityError> {
     let word = scenario.maneuver.logic().word();
     let can_rank = || {
@@ -228,7 +226,7 @@ impl MeasureRanking {
                 r.name,
                 c[2],
                 c[3],
-                super::tables::cell(r.error_percent, 4),
+                cell(r.error_percent, 4),
                 r.significant,
                 r.perturbation,
                 if r.error_percent.is_some() {
@@ -248,7 +246,7 @@ impl MeasureRanking {
             |x: Option<f64>| x.map_or(String::new(), |v| crate::core::text::num_sig(v, digits));
         [
             r.name.clone(),
-            super::tables::percent(r.perturbation),
+            percent(r.perturbation),
             sig(r.value),
             sig(r.change),
             r.error_percent.map_or_else(
@@ -322,7 +320,7 @@ impl MeasureRanking {
                 format!(
                     "{} {}: {}",
                     r.name,
-                    super::tables::percent(r.perturbation),
+                    percent(r.perturbation),
                     r.failure.clone().unwrap_or_default()
                 )
             })

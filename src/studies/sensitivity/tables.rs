@@ -1,21 +1,8 @@
 //! The ranking as tables: `sensitivity.csv`, the Markdown of Tab. 6.7's layout and the
 //! terminal's table.
 
-use super::{RankRow, Ranking};
-
-pub(super) fn cell(x: Option<f64>, digits: usize) -> String {
-    x.map_or(String::new(), |v| crate::core::text::fixed(v, digits))
-}
-
-/// A perturbation p as people write it: `+10 %`.
-pub(super) fn percent(p: f64) -> String {
-    let s = crate::core::text::num(p * 100.0);
-    if p >= 0.0 {
-        format!("+{s}%")
-    } else {
-        format!("{s}%")
-    }
-}
+use super::format::{cell, percent};
+use super::ranking::{RankRow, Ranking};
 
 impl Ranking {
     /// `sensitivity.csv`: the columns of `shared/reference/osv-turning-sensitivity.csv`
