@@ -29,7 +29,7 @@ create_exception!(
 
 /// The Python exception of library errors: the first one's message and fields, and all
 /// of them in `errors`.
-fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr {
+fn raise(py: Python<'_>, errors: &[&dyn pmm::core::problem::Explain]) -> PyErr {
     // An error while a folder is staged names the folder it was to be (the call ends
     // here, and the staging folder is removed).
     let staged = STAGED.with(|s| s.borrow_mut().take());
@@ -42,7 +42,7 @@ fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr
         .map(|e| {
             let mut f = pmm::front::error::fields(*e);
             f.message = shown(&f.message);
-            f.file = f.file.as_deref().map(shown);
+            f.facts.file = f.facts.file.as_deref().map(shown);
             f
         })
         .collect();
@@ -72,8 +72,8 @@ fn raise(py: Python<'_>, errors: &[&(dyn std::error::Error + 'static)]) -> PyErr
 }
 
 /// [`raise`] of a list of one library error type (every bad run of a campaign).
-fn raise_all<E: std::error::Error + 'static>(py: Python<'_>, errors: &[E]) -> PyErr {
-    let refs: Vec<&(dyn std::error::Error + 'static)> = errors.iter().map(|e| e as _).collect();
+fn raise_all<E: pmm::core::problem::Explain + 'static>(py: Python<'_>, errors: &[E]) -> PyErr {
+    let refs: Vec<&dyn pmm::core::problem::Explain> = errors.iter().map(|e| e as _).collect();
     raise(py, &refs)
 }
 
@@ -86,13 +86,14 @@ fn field_dict<'py>(
     let d = PyDict::new(py);
     d.set_item("kind", f.kind)?;
     d.set_item("message", for_people(&f.message, Front::Keywords))?;
-    d.set_item("file", &f.file)?;
-    d.set_item("run", &f.run)?;
-    d.set_item("row", f.row)?;
-    d.set_item("column", &f.column)?;
-    d.set_item("value", &f.value)?;
-    d.set_item("unit", &f.unit)?;
-    d.set_item("fix", f.fix.as_deref().map(keywords))?;
+    let x = &f.facts;
+    d.set_item("file", &x.file)?;
+    d.set_item("run", &x.run)?;
+    d.set_item("row", x.row)?;
+    d.set_item("column", &x.column)?;
+    d.set_item("value", &x.value)?;
+    d.set_item("unit", &x.unit)?;
+    d.set_item("fix", x.fix.as_deref().map(keywords))?;
     Ok(d)
 }
 
@@ -108,7 +109,7 @@ fn fields_list<'py>(
 }
 
 /// `map_err` of one library error.
-fn py_err<E: std::error::Error + 'static>(py: Python<'_>) -> impl Fn(E) -> PyErr + '_ {
+fn py_err<E: pmm::core::problem::Explain + 'static>(py: Python<'_>) -> impl Fn(E) -> PyErr + '_ {
     move |e| raise(py, &[&e])
 }
 
@@ -161,7 +162,7 @@ fn model_paths<'a>(models: impl IntoIterator<Item = &'a ModelArg>) -> Vec<PathBu
 
 /// A set-up option error.
 fn option_error(py: Python<'_>, message: String) -> PyErr {
-    raise(py, &[&SetupError::Options(message)])
+    raise(py, &[&SetupError::Options(message.into())])
 }
 
 /// `text` with the options that library messages name spelled as this package's
@@ -245,10 +246,9 @@ impl Identification {
                     .collect();
                 raise(
                     py,
-                    &[&pmm::identify::IdentifyError::Options(format!(
-                        "no fitted run `{run}`; the runs are {}",
-                        runs.join(", ")
-                    ))],
+                    &[&pmm::identify::IdentifyError::Options(
+                        format!("no fitted run `{run}`; the runs are {}", runs.join(", ")).into(),
+                    )],
                 )
             })?;
         let model = self.report.model_of_run(run).unwrap_or_default();

@@ -11,10 +11,9 @@ use std::path::Path;
 pub fn identify_free(path: &Path, out: Option<&Path>) -> Result<Exit, CliError> {
     let campaign = pmm::ingest::read_free_campaign(path)?;
     let Some(prior_path) = &campaign.prior else {
-        return Err(flag(format!(
-            "{}: `free_running` records to identify from, but no `prior`; fix: name the coefficient file the records update in `prior` (the captive model), or score models on the records with pmm validate",
+        return Err(flag(pmm::core::problem::Problem::new(format!("{}: `free_running` records to identify from, but no `prior`",
             path.display()
-        )));
+        ), "name the coefficient file the records update in `prior` (the captive model), or score models on the records with pmm validate")));
     };
     let prior = CoefficientFile::read(prior_path)?;
     let opts = UpdateOptions {

@@ -62,7 +62,7 @@ impl From<Exit> for ExitCode {
 pub enum CliError {
     /// A flag's value, or a combination of flags, that cannot be used; says what to write.
     #[error("{0}")]
-    Flag(String),
+    Flag(pmm::core::problem::Problem),
     /// An output file or folder that could not be written.
     #[error("{}: {source}", path.display())]
     Write {
@@ -194,7 +194,7 @@ impl CliError {
 }
 
 /// A flag error: the text says what is wrong and what to write.
-pub fn flag(message: impl Into<String>) -> CliError {
+pub fn flag(message: impl Into<pmm::core::problem::Problem>) -> CliError {
     CliError::Flag(message.into())
 }
 

@@ -82,7 +82,10 @@ fn print_pdf(dir: &Path) -> Result<PathBuf, CliError> {
                 .is_ok_and(|o| o.status.success())
         })
         .ok_or_else(|| {
-            flag("--pdf prints the report with headless Chromium, and none was found; fix: install it (Debian: apt-get install chromium) or leave out --pdf")
+            flag(pmm::core::problem::Problem::new(
+                "--pdf prints the report with headless Chromium, and none was found",
+                "install it (Debian: apt-get install chromium) or leave out --pdf",
+            ))
         })?;
     let html = std::fs::canonicalize(dir.join("report.html")).map_err(write_error(dir))?;
     let pdf = dir.join("report.pdf");

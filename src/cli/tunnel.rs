@@ -126,11 +126,14 @@ pub fn tunnel(a: &Args) -> Result<(), CliError> {
         let (row, dy) = pmm::coefficients::tunnel_row(&inc_file, &hull, yr)?;
         let starboard = device.direction == Direction::Starboard;
         if (dy > 0.0) != starboard {
-            return Err(flag(format!(
-                "{}: the increment's ΔY0 pushes to {}, the device (--side) to {}; fix: give the side the thruster pushes to",
-                inc.display(),
-                if dy > 0.0 { "starboard" } else { "port" },
-                if starboard { "starboard" } else { "port" }
+            return Err(flag(pmm::core::problem::Problem::new(
+                format!(
+                    "{}: the increment's ΔY0 pushes to {}, the device (--side) to {}",
+                    inc.display(),
+                    if dy > 0.0 { "starboard" } else { "port" },
+                    if starboard { "starboard" } else { "port" }
+                ),
+                "give the side the thruster pushes to",
             )));
         }
         device.speed_table.push(row);

@@ -173,14 +173,16 @@ impl<'de> Visitor<'de> for ByName {
         let mut out: IndexMap<Term, Derivative> = IndexMap::new();
         let mut written: IndexMap<Term, String> = IndexMap::new();
         while let Some(name) = map.next_key::<String>()? {
-            let term: Term = name
-                .parse()
-                .map_err(|e| A::Error::custom(format!("{e}; fix: use a name of spec §1")))?;
+            let term: Term = name.parse().map_err(|e| {
+                A::Error::custom(crate::core::problem::Problem::new(
+                    format!("{e}"),
+                    "use a name of spec §1",
+                ))
+            })?;
             let value: Derivative = map.next_value()?;
             if let Some(first) = written.get(&term) {
-                return Err(A::Error::custom(format!(
-                    "`{first}` and `{name}` name one derivative, {term} (the order of the factors does not matter); fix: keep one of them"
-                )));
+                return Err(A::Error::custom(crate::core::problem::Problem::new(format!("`{first}` and `{name}` name one derivative, {term} (the order of the factors does not matter)"
+                ), "keep one of them")));
             }
             written.insert(term.clone(), name);
             out.insert(term, value);

@@ -16,7 +16,7 @@ pub enum MergeError {
     #[error("no coefficient file given")]
     Empty,
     /// The files describe different ships or conventions.
-    #[error("`{first}` and `{other}` differ in {what}: sets that add up must share lpp, rho, reference_speed, speed_scaling and rigid_body; fix: re-export one of them at the other's values")]
+    #[error("`{first}` and `{other}` differ in {what}: sets that add up must share lpp, rho, reference_speed, speed_scaling and rigid_body; fix: {fix}", fix = self.fix_text())]
     Incompatible {
         /// Name of the first file.
         first: String,
@@ -26,7 +26,7 @@ pub enum MergeError {
         what: String,
     },
     /// Two files give different values of a ship datum (mass, izz, xg, beam, draft).
-    #[error("`{first}` gives {field} {a} and `{other}` gives {b}: the files describe one ship; fix: make them agree, or set it on every file with ⟨ship='SHIP.json'⟩ or ⟨mass⟩, ⟨izz⟩, ⟨xg⟩")]
+    #[error("`{first}` gives {field} {a} and `{other}` gives {b}: the files describe one ship; fix: {fix}", fix = self.fix_text())]
     ShipConflict {
         /// The datum.
         field: &'static str,
@@ -40,7 +40,7 @@ pub enum MergeError {
         b: String,
     },
     /// More than one file holds an MMG model.
-    #[error("`{first}` and `{other}` both carry an `mmg` model: a ship has one hull, propeller and rudder; fix: keep the MMG block in one of the files")]
+    #[error("`{first}` and `{other}` both carry an `mmg` model: a ship has one hull, propeller and rudder; fix: {fix}", fix = self.fix_text())]
     TwoMmg {
         /// The first file with one.
         first: String,
@@ -48,7 +48,7 @@ pub enum MergeError {
         other: String,
     },
     /// More than one file describes the low-speed hull.
-    #[error("`{first}` and `{other}` both carry `low_speed`: a ship has one hull; fix: keep the low-speed model in one of the files")]
+    #[error("`{first}` and `{other}` both carry `low_speed`: a ship has one hull; fix: {fix}", fix = self.fix_text())]
     TwoLowSpeed {
         /// The first file with one.
         first: String,
@@ -251,5 +251,36 @@ fn at_most_one(
     match with[..] {
         [a, b, ..] => Err((a.name.clone(), b.name.clone())),
         _ => Ok(with.first().copied()),
+    }
+}
+
+impl MergeError {
+    /// What to do, as data (None: no file was given, there is nothing to fix in one).
+    pub fn fix(&self) -> Option<String> {
+        let fix = match self {
+            MergeError::Empty => return None,
+            MergeError::Incompatible { .. } => "re-export one of them at the other's values",
+            MergeError::ShipConflict { .. } => {
+                "make them agree, or set it on every file with ⟨ship='SHIP.json'⟩ or ⟨mass⟩, ⟨izz⟩, ⟨xg⟩"
+            }
+            MergeError::TwoMmg { .. } => "keep the MMG block in one of the files",
+            MergeError::TwoLowSpeed { .. } => "keep the low-speed model in one of the files",
+        };
+        Some(fix.into())
+    }
+
+    /// The fix of a variant that has one, for its message.
+    fn fix_text(&self) -> String {
+        self.fix().unwrap_or_default()
+    }
+}
+
+impl crate::core::problem::Explain for MergeError {
+    fn kind(&self) -> &'static str {
+        "merge"
+    }
+
+    fn facts(&self) -> crate::core::problem::Facts {
+        crate::core::problem::Facts::fix(self.fix().as_deref())
     }
 }

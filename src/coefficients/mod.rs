@@ -4,6 +4,7 @@
 mod covariance;
 mod derivatives;
 mod devices;
+mod error;
 mod file;
 mod installation;
 mod joint;
@@ -11,10 +12,8 @@ mod merge;
 pub use covariance::{Covariance, CrossCovariance};
 pub use derivatives::{Derivative, Derivatives, Prior};
 pub use devices::{AzimuthOptions, AzimuthThruster, RudderSpec, ThrusterMode};
-pub use file::{
-    write_atomic, CoefficientError, CoefficientFile, Model, RigidBody, Ship, SpeedScaling,
-    Validity, WriteError, FORMAT,
-};
+pub use error::{write_atomic, CoefficientError, WriteError};
+pub use file::{CoefficientFile, Model, RigidBody, Ship, SpeedScaling, Validity, FORMAT};
 pub use installation::{azimuth_set, tunnel_row, CalibrationError};
 pub use joint::{increment_covariance, merged_covariance};
 pub use merge::{merge, MergeError};

@@ -82,9 +82,12 @@ impl<'de> Visitor<'de> for NoDuplicates {
         let mut seen = std::collections::HashSet::new();
         while let Some(key) = map.next_key::<String>()? {
             if !seen.insert(key.clone()) {
-                return Err(serde::de::Error::custom(format!(
-                    "`{key}` is given twice in one object; fix: keep one (a reader would silently take either)"
-                )));
+                return Err(serde::de::Error::custom(
+                    crate::core::problem::Problem::new(
+                        format!("`{key}` is given twice in one object"),
+                        "keep one (a reader would silently take either)",
+                    ),
+                ));
             }
             map.next_value_seed(Seed)?;
         }

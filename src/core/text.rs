@@ -166,22 +166,6 @@ pub fn is_keyword_char(c: char) -> bool {
     c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_'
 }
 
-/// A problem and what to do about it: the fix its text already gives after `; fix: `,
-/// else `default` (for a reader's problem passed on by a caller that has a fix of its
-/// own to offer).
-///
-/// ```
-/// use pmm::core::text::with_fix;
-/// assert_eq!(with_fix("3 columns; fix: name 7", "check the file"), ("3 columns".into(), "name 7".into()));
-/// assert_eq!(with_fix("unreadable", "check the file"), ("unreadable".into(), "check the file".into()));
-/// ```
-pub fn with_fix(problem: &str, default: &str) -> (String, String) {
-    match problem.split_once("; fix: ") {
-        Some((p, f)) => (p.to_string(), f.to_string()),
-        None => (problem.to_string(), default.to_string()),
-    }
-}
-
 #[cfg(test)]
 mod tests {
 

@@ -38,7 +38,7 @@ pub enum TunnelError {
         fix: String,
     },
     /// The k_t line never meets λπj²/4 at a positive j.
-    #[error("the k_t line k_t = {line} never meets λπj²/4 (λ = {lambda}) at j > 0; fix: check the line's slope and intercept (k_t falls with j: m < 0, n₀ > 0)")]
+    #[error("the k_t line k_t = {line} never meets λπj²/4 (λ = {lambda}) at j > 0; fix: {fix}", fix = self.fix_text())]
     NoOperatingPoint {
         /// The line, for people: `-0.6 j + 0.988`.
         line: String,
@@ -242,5 +242,22 @@ impl TunnelThruster {
         };
         let y = sign * setting * setting.abs() * yr0 * f;
         [0.0, y, lever * y]
+    }
+}
+
+impl TunnelError {
+    /// What to do, as data.
+    pub fn fix(&self) -> Option<String> {
+        match self {
+            TunnelError::Value { fix, .. } => Some(fix.clone()),
+            TunnelError::NoOperatingPoint { .. } => Some(
+                "check the line's slope and intercept (k_t falls with j: m < 0, n₀ > 0)".into(),
+            ),
+        }
+    }
+
+    /// The fix, for its message.
+    fn fix_text(&self) -> String {
+        self.fix().unwrap_or_default()
     }
 }

@@ -44,12 +44,14 @@ pub fn identify_campaign_with(
                 "Fourier order {} is outside 3 to 8 (the method needs harmonics up to 3)",
                 opts.order
             )
+            .into()
         } else {
             format!(
                 "{}: analyse 1 to {} whole periods",
                 crate::core::text::option_is("periods", opts.periods.unwrap_or(0)),
                 crate::ingest::MAX_PERIODS
             )
+            .into()
         }));
         return IdentifyOutcome {
             report: IdentifyReport {

@@ -204,7 +204,7 @@ pub enum IdentifyError {
         fix: String,
     },
     /// Sway-yaw runs without the pure runs they need.
-    #[error("sway-yaw run `{run}` (config `{config}`, U = {} m/s) needs a pure {missing} run of the same configuration and speed, which the campaign lacks{note}; fix: add (or repair) the {missing} run, or remove the sway-yaw runs", crate::core::text::num(*.speed))]
+    #[error("sway-yaw run `{run}` (config `{config}`, U = {} m/s) needs a pure {missing} run of the same configuration and speed, which the campaign lacks{note}; fix: {fix}", crate::core::text::num(*.speed), fix = self.fix_text())]
     MissingPureRuns {
         /// The sway-yaw run.
         run: String,
@@ -218,7 +218,7 @@ pub enum IdentifyError {
         note: String,
     },
     /// Sway-yaw system singular or ill-conditioned.
-    #[error("sway-yaw runs {} do not separate Trrv from Tvvr (condition number {condition:.3e}): their ratios v̂/r̂ are {}; fix: run the second combined test with a different ratio v̂/r̂ (Tab. 6.1 uses v' = −0.35 and −0.2 at r' = 0.3)", runs.iter().map(|(r, _)| format!("`{r}`")).collect::<Vec<_>>().join(" and "), runs.iter().map(|(r, q)| format!("{q:.6} m/rad ({r})")).collect::<Vec<_>>().join(", "))]
+    #[error("sway-yaw runs {} do not separate Trrv from Tvvr (condition number {condition:.3e}): their ratios v̂/r̂ are {}; fix: {fix}", runs.iter().map(|(r, _)| format!("`{r}`")).collect::<Vec<_>>().join(" and "), runs.iter().map(|(r, q)| format!("{q:.6} m/rad ({r})")).collect::<Vec<_>>().join(", "), fix = self.fix_text())]
     SingularSwayYaw {
         /// (run, v̂/r̂) of each run.
         runs: Vec<(String, f64)>,
@@ -226,7 +226,7 @@ pub enum IdentifyError {
         condition: f64,
     },
     /// A derivative (or its standard error) is not a finite number.
-    #[error("config `{config}`, U = {} m/s: {names} came out infinite or not a number (runs {runs}); the records' values overflow or an amplitude is too small for the forces; fix: check the units and amplitudes of those runs", crate::core::text::num(*.speed))]
+    #[error("config `{config}`, U = {} m/s: {names} came out infinite or not a number (runs {runs}); the records' values overflow or an amplitude is too small for the forces; fix: {fix}", crate::core::text::num(*.speed), fix = self.fix_text())]
     NonFinite {
         /// Configuration.
         config: String,
@@ -242,7 +242,7 @@ pub enum IdentifyError {
     Mmg(#[from] mmg::MmgIdentifyError),
     /// Bad option.
     #[error("{0}")]
-    Options(String),
+    Options(crate::core::problem::Problem),
 }
 
 /// One identified derivative.
@@ -395,4 +395,59 @@ pub struct StaticFit {
     pub runs: Vec<String>,
     /// The ranges of Δu′, v′, r′ and δ the runs covered.
     pub validity: crate::coefficients::Validity,
+}
+
+impl IdentifyError {
+    /// What to do, as data (None: the error has no fix of its own to offer).
+    pub fn fix(&self) -> Option<String> {
+        match self {
+            IdentifyError::Ingest(e) => e.fix(),
+            IdentifyError::Fit { .. } => None,
+            IdentifyError::OmegaFactor { fix, .. } => Some(fix.clone()),
+            IdentifyError::MissingPureRuns { missing, .. } => Some(format!(
+                "add (or repair) the {missing} run, or remove the sway-yaw runs"
+            )),
+            IdentifyError::SingularSwayYaw { .. } => Some(
+                "run the second combined test with a different ratio v̂/r̂ (Tab. 6.1 uses v' = −0.35 and −0.2 at r' = 0.3)".into(),
+            ),
+            IdentifyError::NonFinite { .. } => {
+                Some("check the units and amplitudes of those runs".into())
+            }
+            IdentifyError::Mmg(e) => Some(e.fix.clone()),
+            IdentifyError::Options(p) => p.fix.clone(),
+        }
+    }
+
+    /// The fix of a variant that always has one, for its message.
+    fn fix_text(&self) -> String {
+        self.fix().unwrap_or_default()
+    }
+}
+
+impl crate::core::problem::Explain for IdentifyError {
+    fn kind(&self) -> &'static str {
+        "identify"
+    }
+
+    fn facts(&self) -> crate::core::problem::Facts {
+        use crate::core::problem::Facts;
+        let run = |r: &str| Some(r.to_string());
+        let f = match self {
+            IdentifyError::Ingest(e) => crate::core::problem::Explain::facts(e),
+            IdentifyError::Fit { run: r, file, .. }
+            | IdentifyError::OmegaFactor { run: r, file, .. } => Facts {
+                run: run(r),
+                ..Facts::file(file)
+            },
+            IdentifyError::MissingPureRuns { run: r, .. } => Facts {
+                run: run(r),
+                ..Facts::default()
+            },
+            IdentifyError::SingularSwayYaw { .. }
+            | IdentifyError::NonFinite { .. }
+            | IdentifyError::Mmg(_)
+            | IdentifyError::Options(_) => Facts::default(),
+        };
+        f.with_fix(self.fix().as_deref())
+    }
 }

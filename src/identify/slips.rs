@@ -105,12 +105,11 @@ pub(super) fn slip_warnings(
         warnings.push(Warning {
             run: Some(id.clone()),
             kind: WarningKind::Inconsistent,
-            message: format!(
-                "its forces are {}× what the other runs of config `{}` at U = {} m/s imply: divided by that factor, every run of the group agrees with the model, and without it the runs that share its terms look wrong; likely {slip}; fix: correct the run's `units` (or the record) and identify again",
+            message: crate::core::problem::Problem::new(format!("its forces are {}× what the other runs of config `{}` at U = {} m/s imply: divided by that factor, every run of the group agrees with the model, and without it the runs that share its terms look wrong; likely {slip}",
                 crate::core::text::num_sig(*k, 4),
                 at.spec.config,
                 crate::core::text::num(at.spec.motion.speed)
-            ),
+            ), "correct the run's `units` (or the record) and identify again").to_string(),
         });
     }
 }

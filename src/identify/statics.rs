@@ -208,12 +208,11 @@ fn fit_config(
         };
         if n <= p || cond.is_nan() || cond >= SINGULAR {
             let weak = weakest(&svd, &terms);
-            return Err(IdentifyError::Options(format!(
-                "config `{config}`: the {n} static runs do not determine the {} terms {} (condition number {}); the least determined are {weak}; fix: add runs that vary what they need (drift-rudder runs for vvd, vdd; circular runs for r terms; runs at several speeds for u terms), or choose fewer terms in static_table.terms",
+            return Err(IdentifyError::Options(crate::core::problem::Problem::new(format!("config `{config}`: the {n} static runs do not determine the {} terms {} (condition number {}); the least determined are {weak}",
                 ["X", "Y", "N"][f.index()],
                 terms.iter().map(|t| t.name()).collect::<Vec<_>>().join(", "),
                 crate::core::text::num_sig(cond, 3)
-            )));
+            ), "add runs that vary what they need (drift-rudder runs for vvd, vdd; circular runs for r terms; runs at several speeds for u terms), or choose fewer terms in static_table.terms")));
         }
         let x = svd.solve(&y, 0.0).expect("u and v computed");
         let resid = &y - &a * &x;

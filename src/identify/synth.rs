@@ -138,7 +138,7 @@ pub enum SynthError {
     },
     /// Bad option.
     #[error("{0}")]
-    Options(String),
+    Options(crate::core::problem::Problem),
     /// The set's MMG block cannot be evaluated.
     #[error("{name}: {source}")]
     Mmg {
@@ -288,10 +288,13 @@ fn check_options(
     opts: &SynthOptions,
 ) -> Result<(), SynthError> {
     if coefficients.speed_scaling != crate::coefficients::SpeedScaling::Fixed {
-        return Err(SynthError::Options(format!(
-            "the virtual PMM evaluates fixed-speed sets; this one has speed_scaling = `{}`",
-            coefficients.speed_scaling
-        )));
+        return Err(SynthError::Options(
+            format!(
+                "the virtual PMM evaluates fixed-speed sets; this one has speed_scaling = `{}`",
+                coefficients.speed_scaling
+            )
+            .into(),
+        ));
     }
     if opts.forces_total && (coefficients.ship.mass.is_none() || coefficients.ship.izz.is_none()) {
         return Err(SynthError::Options(
@@ -327,10 +330,13 @@ fn check_options(
             None => (opts.periods as f64 * period / opts.step).floor(),
         };
         if !(samples.is_finite() && (8.0..=MAX_SAMPLES as f64).contains(&samples)) {
-            return Err(SynthError::Options(format!(
-                "run `{}` would hold {} samples; a virtual record holds 8 to {MAX_SAMPLES}; fix: change ⟨step⟩, ⟨samples_per_period⟩, ⟨periods⟩ or ⟨omega_prime⟩",
-                p.id,
-                crate::core::text::num(samples)
+            return Err(SynthError::Options(crate::core::problem::Problem::new(
+                format!(
+                    "run `{}` would hold {} samples; a virtual record holds 8 to {MAX_SAMPLES}",
+                    p.id,
+                    crate::core::text::num(samples)
+                ),
+                "change ⟨step⟩, ⟨samples_per_period⟩, ⟨periods⟩ or ⟨omega_prime⟩",
             )));
         }
     }

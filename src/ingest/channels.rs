@@ -166,11 +166,10 @@ pub(super) fn to_ship(
                     path: run.file.clone(),
                     run: run.id.clone(),
                     format: "OpenFOAM forces",
-                    message: format!(
-                        "the header's CofR is ({}) m in ship axes but the manifest's moment_point is ({}) m; fix: remove moment_point (the CofR is used) or correct it",
+                    message: crate::core::problem::Problem::new(format!("the header's CofR is ({}) m in ship axes but the manifest's moment_point is ({}) m",
                         fmt_point(c),
                         fmt_point(p)
-                    ),
+                    ), "remove moment_point (the CofR is used) or correct it"),
                 });
             }
             p

@@ -1,6 +1,7 @@
 //! The errors of ingest: every one names the file and, where it applies, the run, the
 //! line, the column and the value, with what to fix.
 
+use crate::core::problem::{Explain, Facts, Problem};
 use std::path::PathBuf;
 
 /// Ingest errors.
@@ -47,8 +48,9 @@ pub enum IngestError {
     },
     /// Record file cannot be opened.
     #[error(
-        "{path} (run `{run}`): cannot read the record: {}; fix: check `file` in the manifest",
-        crate::core::strict::io_text(source)
+        "{path} (run `{run}`): cannot read the record: {}; fix: {fix}",
+        crate::core::strict::io_text(source),
+        fix = self.fix_text()
     )]
     RecordIo {
         /// File.
@@ -67,11 +69,11 @@ pub enum IngestError {
         run: String,
         /// Format name.
         format: &'static str,
-        /// Reader message.
-        message: String,
+        /// What the reader found, and its fix where it has one.
+        message: Problem,
     },
     /// A mapped column is absent.
-    #[error("{path} (run `{run}`): no column `{column}` (for {role}); the file has {available}; fix: set `columns.{role}` in the manifest to one of them")]
+    #[error("{path} (run `{run}`): no column `{column}` (for {role}); the file has {available}; fix: {fix}", fix = self.fix_text())]
     MissingColumn {
         /// File.
         path: PathBuf,
@@ -85,7 +87,7 @@ pub enum IngestError {
         available: String,
     },
     /// A cell is not a finite number.
-    #[error("{path}:{line} (run `{run}`), column `{column}`: `{value}` is not a finite number [{unit}]; fix: repair or remove that row")]
+    #[error("{path}:{line} (run `{run}`), column `{column}`: `{value}` is not a finite number [{unit}]; fix: {fix}", fix = self.fix_text())]
     BadCell {
         /// File.
         path: PathBuf,
@@ -117,7 +119,7 @@ pub enum IngestError {
         fix: String,
     },
     /// A name in `columns`, `motion` or `channels` that the file does not hold.
-    #[error("{path} (run `{run}`): no channel `{name}` (in `{role}`){nearest}; the file has {available}; fix: name one of them (a name with spaces or operators in backticks), or define `{name}` in `channels`")]
+    #[error("{path} (run `{run}`): no channel `{name}` (in `{role}`){nearest}; the file has {available}; fix: {fix}", fix = self.fix_text())]
     UnknownChannel {
         /// File.
         path: PathBuf,
@@ -140,10 +142,10 @@ pub enum IngestError {
         /// Run.
         run: String,
         /// What is wrong, and the fix.
-        message: String,
+        message: Problem,
     },
     /// A value no model test can give (it would overflow the fits).
-    #[error("{path}:{line} (run `{run}`), column `{column}`: {value} {unit} is beyond ±{limit} {unit}, more than any ship or model test gives; fix: check the column's unit (`units` in the manifest) or repair the row")]
+    #[error("{path}:{line} (run `{run}`), column `{column}`: {value} {unit} is beyond ±{limit} {unit}, more than any ship or model test gives; fix: {fix}", fix = self.fix_text())]
     OutOfRange {
         /// File.
         path: PathBuf,
@@ -161,7 +163,7 @@ pub enum IngestError {
         limit: String,
     },
     /// Time goes backwards.
-    #[error("{path}:{line} (run `{run}`), column `{column}`: time {value} s follows {previous} s; time must increase; fix: sort the record or remove the out-of-order rows")]
+    #[error("{path}:{line} (run `{run}`), column `{column}`: time {value} s follows {previous} s; time must increase; fix: {fix}", fix = self.fix_text())]
     TimeNotIncreasing {
         /// File.
         path: PathBuf,
@@ -176,4 +178,151 @@ pub enum IngestError {
         /// Previous time \[s\].
         previous: f64,
     },
+}
+
+impl IngestError {
+    /// What to do, as data (None: the error has no fix to offer, an unreadable or
+    /// malformed manifest says where it failed and the cause).
+    pub fn fix(&self) -> Option<String> {
+        match self {
+            IngestError::ManifestIo { .. } | IngestError::ManifestJson { .. } => None,
+            IngestError::Manifest { fix, .. } | IngestError::Table { fix, .. } => Some(fix.clone()),
+            IngestError::RecordIo { .. } => Some("check `file` in the manifest".into()),
+            IngestError::RecordParse { message, .. } | IngestError::Motion { message, .. } => {
+                message.fix.clone()
+            }
+            IngestError::MissingColumn { role, .. } => {
+                Some(format!("set `columns.{role}` in the manifest to one of them"))
+            }
+            IngestError::BadCell { .. } => Some("repair or remove that row".into()),
+            IngestError::UnknownChannel { name, .. } => Some(format!(
+                "name one of them (a name with spaces or operators in backticks), or define `{name}` in `channels`"
+            )),
+            IngestError::OutOfRange { .. } => Some(
+                "check the column's unit (`units` in the manifest) or repair the row".into(),
+            ),
+            IngestError::TimeNotIncreasing { .. } => {
+                Some("sort the record or remove the out-of-order rows".into())
+            }
+        }
+    }
+
+    /// The fix of a variant that always has one, for its message.
+    fn fix_text(&self) -> String {
+        self.fix().unwrap_or_default()
+    }
+}
+
+impl Explain for IngestError {
+    fn kind(&self) -> &'static str {
+        "ingest"
+    }
+
+    fn facts(&self) -> Facts {
+        let file = |p: &std::path::Path| Some(p.display().to_string());
+        let mut f = Facts {
+            fix: self.fix(),
+            ..Facts::default()
+        };
+        match self {
+            IngestError::ManifestIo { path, .. } => f.file = file(path),
+            IngestError::ManifestJson {
+                path, line, column, ..
+            } => {
+                f.file = file(path);
+                f.row = Some(*line);
+                f.column = Some(column.to_string());
+            }
+            IngestError::Manifest {
+                path,
+                run,
+                field,
+                value,
+                ..
+            } => {
+                f.file = file(path);
+                f.run.clone_from(run);
+                f.column = Some(field.clone());
+                f.value.clone_from(value);
+            }
+            IngestError::RecordIo { path, run, .. }
+            | IngestError::RecordParse { path, run, .. }
+            | IngestError::Motion { path, run, .. } => {
+                f.file = file(path);
+                f.run = Some(run.clone());
+            }
+            IngestError::MissingColumn {
+                path, run, column, ..
+            }
+            | IngestError::UnknownChannel {
+                path,
+                run,
+                name: column,
+                ..
+            } => {
+                f.file = file(path);
+                f.run = Some(run.clone());
+                f.column = Some(column.clone());
+            }
+            IngestError::BadCell {
+                path,
+                run,
+                line,
+                column,
+                value,
+                unit,
+            }
+            | IngestError::OutOfRange {
+                path,
+                run,
+                line,
+                column,
+                value,
+                unit,
+                ..
+            } => cell(&mut f, path, run, *line, column, value.clone(), unit),
+            IngestError::Table {
+                path,
+                line,
+                column,
+                value,
+                ..
+            } => {
+                f.file = file(path);
+                f.row = *line;
+                f.column.clone_from(column);
+                f.value.clone_from(value);
+            }
+            IngestError::TimeNotIncreasing {
+                path,
+                run,
+                line,
+                column,
+                value,
+                ..
+            } => {
+                let v = crate::core::text::num(*value);
+                cell(&mut f, path, run, *line, column, v, "s");
+            }
+        }
+        f
+    }
+}
+
+/// The facts of an error about one cell of a record.
+fn cell(
+    f: &mut Facts,
+    path: &std::path::Path,
+    run: &str,
+    line: usize,
+    column: &str,
+    value: String,
+    unit: &str,
+) {
+    f.file = Some(path.display().to_string());
+    f.run = Some(run.to_string());
+    f.row = Some(line);
+    f.column = Some(column.to_string());
+    f.value = Some(value);
+    f.unit = Some(unit.to_string());
 }

@@ -163,11 +163,11 @@ pub(super) fn check_csv_text(path: &Path) -> Result<Vec<String>, CsvTextProblem>
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{problem}")]
 pub struct CsvTextProblem {
-    /// The line and column, and what is wrong there.
-    pub problem: String,
+    /// The line and column, and what is wrong there, with the fix.
+    pub problem: crate::core::problem::Problem,
 }
 
-fn csv_text(path: &Path) -> Result<Vec<String>, String> {
+fn csv_text(path: &Path) -> Result<Vec<String>, crate::core::problem::Problem> {
     let mut f = open_file(path).map_err(|e| crate::core::strict::io_text(&e))?;
     let mut buf = vec![0u8; 1 << 20];
     let (mut line, mut column) = (1usize, 0usize);
@@ -209,10 +209,13 @@ fn csv_text(path: &Path) -> Result<Vec<String>, String> {
             Err(e) => {
                 let before = &chunk[..e.valid_up_to()];
                 let (l, c) = advance(line, column, before);
-                return Err(format!(
-                    "line {l}, column {}: byte 0x{:02x} is not UTF-8 text; fix: export the file as UTF-8 text",
-                    c + 1,
-                    chunk[e.valid_up_to()]
+                return Err(crate::core::problem::Problem::new(
+                    format!(
+                        "line {l}, column {}: byte 0x{:02x} is not UTF-8 text",
+                        c + 1,
+                        chunk[e.valid_up_to()]
+                    ),
+                    "export the file as UTF-8 text",
                 ));
             }
         };
@@ -239,16 +242,19 @@ fn csv_text(path: &Path) -> Result<Vec<String>, String> {
         carry = chunk[valid..].to_vec();
     }
     if !carry.is_empty() {
-        return Err(format!("line {line}: the file ends inside a UTF-8 character; fix: export the file as UTF-8 text"));
+        return Err(crate::core::problem::Problem::new(
+            format!("line {line}: the file ends inside a UTF-8 character"),
+            "export the file as UTF-8 text",
+        ));
     }
     if after_cr {
         return Err(lone_cr(line, column));
     }
     if quoting == Quoting::Quoted {
-        return Err(
-            "a double quote is not closed; fix: quote each quoted name or cell on both sides"
-                .into(),
-        );
+        return Err(crate::core::problem::Problem::new(
+            "a double quote is not closed",
+            "quote each quoted name or cell on both sides",
+        ));
     }
     Ok(split_header(&header))
 }
@@ -261,14 +267,23 @@ struct Scan {
     after_cr: bool,
 }
 
-fn lone_cr(line: usize, column: usize) -> String {
-    format!("line {line}, column {column}: a carriage return that is not followed by a line feed; fix: save the file with LF or CRLF line ends")
+fn lone_cr(line: usize, column: usize) -> crate::core::problem::Problem {
+    crate::core::problem::Problem::new(
+        format!(
+            "line {line}, column {column}: a carriage return that is not followed by a line feed"
+        ),
+        "save the file with LF or CRLF line ends",
+    )
 }
 
 impl Scan {
     /// Checks `text` char by char (RFC 4180 quoting, no control characters, no lone
     /// CR), keeping the first line in `header`.
-    fn chars(&mut self, text: &str, header: &mut String) -> Result<(), String> {
+    fn chars(
+        &mut self,
+        text: &str,
+        header: &mut String,
+    ) -> Result<(), crate::core::problem::Problem> {
         for ch in text.chars() {
             if self.after_cr && ch != '\n' {
                 return Err(lone_cr(self.line, self.column));
@@ -277,10 +292,13 @@ impl Scan {
             let (next, bad_quote) = self.quoting.next(ch);
             self.quoting = next;
             if bad_quote {
-                return Err(format!(
-                    "line {}, column {}: a double quote inside a field; fix: quote the whole field and double the quotes inside it (RFC 4180)",
-                    self.line,
-                    self.column + 1
+                return Err(crate::core::problem::Problem::new(
+                    format!(
+                        "line {}, column {}: a double quote inside a field",
+                        self.line,
+                        self.column + 1
+                    ),
+                    "quote the whole field and double the quotes inside it (RFC 4180)",
                 ));
             }
             if self.line == 1 && ch != '\n' && header.len() < 1 << 20 {
@@ -294,11 +312,14 @@ impl Scan {
                 }
                 '\t' | '\r' => {}
                 c if c.is_control() => {
-                    return Err(format!(
-                        "line {}, column {}: the control character U+{:04X} is not CSV text; fix: export the file as plain text",
-                        self.line,
-                        self.column + 1,
-                        c as u32
+                    return Err(crate::core::problem::Problem::new(
+                        format!(
+                            "line {}, column {}: the control character U+{:04X} is not CSV text",
+                            self.line,
+                            self.column + 1,
+                            c as u32
+                        ),
+                        "export the file as plain text",
                     ))
                 }
                 _ => {}
@@ -414,7 +435,7 @@ mod tests {
     use proptest::prelude::{prop, prop_assert_eq, proptest, ProptestConfig};
 
     /// The check done the naive way: the whole text char by char, in one piece.
-    fn naive(text: &str) -> Result<Vec<String>, String> {
+    fn naive(text: &str) -> Result<Vec<String>, crate::core::problem::Problem> {
         let mut scan = Scan {
             line: 1,
             column: 0,
@@ -427,10 +448,10 @@ mod tests {
             return Err(super::lone_cr(scan.line, scan.column));
         }
         if scan.quoting == Quoting::Quoted {
-            return Err(
-                "a double quote is not closed; fix: quote each quoted name or cell on both sides"
-                    .into(),
-            );
+            return Err(crate::core::problem::Problem::new(
+                "a double quote is not closed",
+                "quote each quoted name or cell on both sides",
+            ));
         }
         Ok(split_header(&header))
     }

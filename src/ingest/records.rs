@@ -66,9 +66,9 @@ fn read_parts(run: &RunSpec, parts: &[PathBuf]) -> Result<(Columns4, Vec<usize>)
                 path: p.clone(),
                 run: run.id.clone(),
                 format: "OpenFOAM forces",
-                message: format!(
-                    "its CofR differs from that of {}; fix: list only the parts of one case",
-                    parts[0].display()
+                message: crate::core::problem::Problem::new(
+                    format!("its CofR differs from that of {}", parts[0].display()),
+                    "list only the parts of one case",
                 ),
             });
         }
@@ -79,13 +79,12 @@ fn read_parts(run: &RunSpec, parts: &[PathBuf]) -> Result<(Columns4, Vec<usize>)
                     path: p.clone(),
                     run: run.id.clone(),
                     format: run.format.name(),
-                    message: format!(
-                        "it starts at t = {} s, not after the previous part {} (which starts at t = {} s, the record at {}); fix: list the files in the order they were written",
+                    message: crate::core::problem::Problem::new(format!("it starts at t = {} s, not after the previous part {} (which starts at t = {} s, the record at {})",
                         crate::core::text::num(first),
                         parts[k - 1].display(),
                         crate::core::text::num(prev_start),
                         crate::core::text::num(prev_first)
-                    ),
+                    ), "list the files in the order they were written"),
                 });
             }
         }
@@ -133,9 +132,12 @@ fn to_hydrodynamic(
             path: run.file.clone(),
             run: run.id.clone(),
             format: run.format.name(),
-            message: format!(
-                "the forces at t = {} s are not finite once moved to the ship origin and axes; fix: check moment_point (or the CofR) and axes",
-                crate::core::text::num(time[i])
+            message: crate::core::problem::Problem::new(
+                format!(
+                    "the forces at t = {} s are not finite once moved to the ship origin and axes",
+                    crate::core::text::num(time[i])
+                ),
+                "check moment_point (or the CofR) and axes",
             ),
         });
     }
@@ -188,9 +190,12 @@ fn check_values(run: &RunSpec, c: &Columns4) -> Result<(), IngestError> {
             path: run.file.clone(),
             run: run.id.clone(),
             format: "OpenFOAM forces",
-            message: format!(
-                "the header's CofR ({}) is not three finite numbers within ±10000 m; fix: correct the header",
-                p.map(|v| v.to_string()).join(" ")
+            message: crate::core::problem::Problem::new(
+                format!(
+                    "the header's CofR ({}) is not three finite numbers within ±10000 m",
+                    p.map(|v| v.to_string()).join(" ")
+                ),
+                "correct the header",
             ),
         });
     }

@@ -104,7 +104,7 @@ pub fn read_text_table(path: &Path) -> Result<TextTable, IngestError> {
         ));
     }
     let headers = check_csv_text(path).map_err(|e| {
-        let (problem, fix) = crate::core::text::with_fix(&e.problem, "write a CSV text file");
+        let (problem, fix) = e.problem.split("write a CSV text file");
         table_err(path, None, None, None, problem, &fix)
     })?;
     if let Some((h, i, j)) = duplicate_header(&headers) {

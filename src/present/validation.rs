@@ -90,3 +90,16 @@ pub fn write(
     }
     Ok(written)
 }
+
+impl crate::core::problem::Explain for WriteError {
+    fn kind(&self) -> &'static str {
+        "write"
+    }
+
+    fn facts(&self) -> crate::core::problem::Facts {
+        match self {
+            WriteError::Io { path, .. } => crate::core::problem::Facts::file(path),
+            WriteError::Plot(e) => crate::core::problem::Explain::facts(e),
+        }
+    }
+}

@@ -9,7 +9,7 @@ pub enum SimError {
     #[error(transparent)]
     Merge(#[from] crate::coefficients::MergeError),
     /// No file gives the ship's mass and yaw inertia.
-    #[error("no file gives ship.mass and ship.izz, which the simulator needs; fix: add them (kg, kg m²) to the hull's coefficient file")]
+    #[error("no file gives ship.mass and ship.izz, which the simulator needs; fix: {fix}", fix = self.fix_text())]
     NoMass,
     /// A term the simulator cannot integrate.
     #[error("{0}: terms nonlinear in the accelerations are not simulated")]
@@ -21,7 +21,7 @@ pub enum SimError {
         t: f64,
     },
     /// The straight-course equilibrium was not found.
-    #[error("no straight-course equilibrium found: {0}; fix: give the set the thrust that balances its resistance (an X0 or thruster term), or start without it, at u = U0, v = 0 (⟨trim=False⟩)")]
+    #[error("no straight-course equilibrium found: {0}; fix: {fix}", fix = self.fix_text())]
     NoTrim(String),
     /// The motion blew up.
     #[error("the simulation diverged at t = {t:.3} s ({what}); reduce the step or check the derivatives")]
@@ -73,5 +73,50 @@ impl SimError {
             problem: problem.into(),
             fix: fix.into(),
         }
+    }
+}
+
+impl SimError {
+    /// What to do, as data (None: the error has no fix of its own to offer).
+    pub fn fix(&self) -> Option<String> {
+        match self {
+            SimError::Merge(e) => e.fix(),
+            SimError::NoMass => Some("add them (kg, kg m²) to the hull's coefficient file".into()),
+            SimError::NoTrim(_) => Some(
+                "give the set the thrust that balances its resistance (an X0 or thruster term), or start without it, at u = U0, v = 0 (⟨trim=False⟩)".into(),
+            ),
+            SimError::NonlinearAcceleration(_)
+            | SimError::SingularMass { .. }
+            | SimError::Diverged { .. } => None,
+            SimError::Options { fix, .. } => Some(fix.clone()),
+            SimError::Table(e) => e.fix(),
+            SimError::Mmg { source, .. } => Some(source.fix.clone()),
+            SimError::Tunnel { source, .. } => source.fix(),
+        }
+    }
+
+    /// The fix of a variant that always has one, for its message.
+    fn fix_text(&self) -> String {
+        self.fix().unwrap_or_default()
+    }
+}
+
+impl crate::core::problem::Explain for SimError {
+    fn kind(&self) -> &'static str {
+        "simulate"
+    }
+
+    fn facts(&self) -> crate::core::problem::Facts {
+        let f = match self {
+            SimError::Table(e) => crate::core::problem::Explain::facts(e.as_ref()),
+            SimError::Mmg { file, .. } | SimError::Tunnel { file, .. } => {
+                crate::core::problem::Facts {
+                    file: Some(file.clone()),
+                    ..crate::core::problem::Facts::default()
+                }
+            }
+            _ => crate::core::problem::Facts::default(),
+        };
+        f.with_fix(self.fix().as_deref())
     }
 }

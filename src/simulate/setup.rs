@@ -230,10 +230,10 @@ pub enum SetupError {
     Schedule(#[from] super::error::SimError),
     /// An option, or a combination of options, that cannot be used; says what to write.
     #[error("{0}")]
-    Options(String),
+    Options(crate::core::problem::Problem),
 }
 
-fn flag(message: impl Into<String>) -> SetupError {
+fn flag(message: impl Into<crate::core::problem::Problem>) -> SetupError {
     SetupError::Options(message.into())
 }
 
@@ -273,22 +273,28 @@ fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError
             ))
         })?;
         let s: crate::coefficients::Ship = crate::core::strict::from_str(&text).map_err(|e| {
-            flag(format!(
-                "{}: {e}; fix: write a JSON object with lpp, rho and any of mass, izz, xg, beam, draft",
-                crate::core::text::option_text("ship", p.display())
+            flag(crate::core::problem::Problem::new(
+                format!(
+                    "{}: {e}",
+                    crate::core::text::option_text("ship", p.display())
+                ),
+                "write a JSON object with lpp, rho and any of mass, izz, xg, beam, draft",
             ))
         })?;
         for f in files.iter_mut() {
             let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
             if !same(s.lpp, f.ship.lpp) || !same(s.rho, f.ship.rho) {
-                return Err(flag(format!(
-                    "{}: Lpp {} m and ρ {} kg/m³, but `{}` is for Lpp {} m and ρ {} kg/m³; fix: carry the set with `pmm scale` to its Lpp first",
-                    crate::core::text::option_text("ship", p.display()),
-                    crate::core::text::num(s.lpp),
-                    crate::core::text::num(s.rho),
-                    f.name,
-                    crate::core::text::num(f.ship.lpp),
-                    crate::core::text::num(f.ship.rho)
+                return Err(flag(crate::core::problem::Problem::new(
+                    format!(
+                        "{}: Lpp {} m and ρ {} kg/m³, but `{}` is for Lpp {} m and ρ {} kg/m³",
+                        crate::core::text::option_text("ship", p.display()),
+                        crate::core::text::num(s.lpp),
+                        crate::core::text::num(s.rho),
+                        f.name,
+                        crate::core::text::num(f.ship.lpp),
+                        crate::core::text::num(f.ship.rho)
+                    ),
+                    "carry the set with `pmm scale` to its Lpp first",
                 )));
             }
             let t = &mut f.ship;
@@ -325,9 +331,12 @@ fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError
                 Some(v) => crate::core::text::option_is(key, crate::core::text::num(v)),
                 None => format!("`{}`'s ship.{key}", f.name),
             };
-            return Err(flag(format!(
-                "{source}, for Lpp {} m: {why}; fix: give {unit} (in tonnes it is 1000 times too small)",
-                crate::core::text::num(f.ship.lpp)
+            return Err(flag(crate::core::problem::Problem::new(
+                format!(
+                    "{source}, for Lpp {} m: {why}",
+                    crate::core::text::num(f.ship.lpp)
+                ),
+                format!("give {unit} (in tonnes it is 1000 times too small)"),
             )));
         }
     }
@@ -492,10 +501,12 @@ impl Setup {
             (_, None) => self.step,
             (Integrator::Adaptive, Some(h)) => h,
             (_, Some(_)) => {
-                return Err(flag(format!(
-                    "{} applies to the adaptive integrator; RK4 and Euler give a state at every step; fix: give {} alone",
-                    crate::core::text::option("output_step"),
-                    crate::core::text::option("step")
+                return Err(flag(crate::core::problem::Problem::new(
+                    format!(
+                        "{} applies to the adaptive integrator; RK4 and Euler give a state at every step",
+                        crate::core::text::option("output_step")
+                    ),
+                    format!("give {} alone", crate::core::text::option("step")),
                 )))
             }
         };
@@ -546,6 +557,20 @@ fn tunnel_flags(items: &[String]) -> Result<super::schedule::DeviceCommands, Set
         steps.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
     Ok(out)
+}
+
+impl crate::core::problem::Explain for SetupError {
+    fn kind(&self) -> &'static str {
+        "setup"
+    }
+
+    fn facts(&self) -> crate::core::problem::Facts {
+        match self {
+            SetupError::Coefficients(e) => crate::core::problem::Explain::facts(e),
+            SetupError::Schedule(e) => crate::core::problem::Explain::facts(e),
+            SetupError::Options(p) => crate::core::problem::Facts::fix(p.fix.as_deref()),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -887,3 +887,51 @@ fn public_fallible_functions_say_when_they_fail() {
     }
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
+
+/// The `; fix: ` texts of `src` outside doc comments that are not the structured
+/// `fix: {fix}` of a message (file:line and the line).
+fn hand_written_fixes(src: &Path) -> Vec<String> {
+    let mut found = Vec::new();
+    for (_, path) in modules(src) {
+        let text = std::fs::read_to_string(&path).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            let code = line.trim_start();
+            if code.starts_with("//") {
+                continue;
+            }
+            let mut rest = line;
+            while let Some(k) = rest.find("; fix: ") {
+                let after = &rest[k + "; fix: ".len()..];
+                if !after.starts_with("{fix}") {
+                    found.push(format!("{}:{}: {}", path.display(), i + 1, line.trim()));
+                    break;
+                }
+                rest = after;
+            }
+        }
+    }
+    found
+}
+
+/// Errors carry their fix as data (issue 39): a `fix` field, a `Problem { what, fix }`
+/// or the error's own `fix()`, written into the message only as `fix: {fix}`. A planted
+/// message with its fix in the text is found.
+#[test]
+fn every_fix_is_data_not_text() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let found = hand_written_fixes(&src);
+    assert!(
+        found.is_empty(),
+        "fixes written into a message's text:\n{}",
+        found.join("\n")
+    );
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("lib.rs"),
+        "/// a doc line may show one; fix: do this\nfn f() -> String { format!(\"bad; fix: do this\") }\n#[error(\"{x}; fix: {fix}\", fix = self.fix_text())]\n",
+    )
+    .unwrap();
+    let planted = hand_written_fixes(dir.path());
+    assert_eq!(planted.len(), 1, "{planted:?}");
+    assert!(planted[0].contains("lib.rs:2"), "{planted:?}");
+}

@@ -188,7 +188,7 @@ fn openfoam_bad_row_names_its_line() {
     std::fs::write(dir.path().join("forces.dat"), "# Forces\n0.1 ((1 2 3) (4 5 6)) ((7 8 9) (1 2 3))\n0.2 ((1 2 x) (4 5 6)) ((7 8 9) (1 2 3))\n").unwrap();
     let e = pmm::ingest::openfoam::read(&dir.path().join("forces.dat"), None).unwrap_err();
     assert_eq!(e.line, 3);
-    assert!(e.message.contains("`x`"));
+    assert!(e.message.what.contains("`x`"));
     std::fs::write(dir.path().join("force.dat"), "# Force\n0.1 1 2 3\n").unwrap();
     let e = pmm::ingest::openfoam::read(&dir.path().join("force.dat"), None).unwrap_err();
     assert!(e.path.ends_with("moment.dat"), "{e:?}");

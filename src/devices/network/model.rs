@@ -15,7 +15,7 @@ pub enum NetworkError {
     #[error("{0}")]
     Data(String),
     /// A network file that cannot be read or is not a consistent `pmm-network/1` file.
-    #[error("{path}: {message}; fix: give the network.json that `pmm thruster train` wrote")]
+    #[error("{path}: {message}; fix: {fix}", fix = self.fix_text())]
     File {
         /// File.
         path: String,
@@ -505,6 +505,26 @@ pub(in crate::devices::network) fn effective_parameters(
         .or_else(|| h.try_inverse().map(|m| m.trace()))
         .unwrap_or(0.0);
     (l as f64 - 2.0 * alpha * tr).clamp(0.0, l as f64)
+}
+
+impl NetworkError {
+    /// What to do, as data.
+    pub fn fix(&self) -> Option<String> {
+        match self {
+            NetworkError::Layers(_) => {
+                Some("give at least one input, one output and no empty layer".into())
+            }
+            NetworkError::Data(_) => None,
+            NetworkError::File { .. } => {
+                Some("give the network.json that `pmm thruster train` wrote".into())
+            }
+        }
+    }
+
+    /// The fix of a variant that has one, for its message.
+    fn fix_text(&self) -> String {
+        self.fix().unwrap_or_default()
+    }
 }
 
 #[cfg(test)]

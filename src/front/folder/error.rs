@@ -37,7 +37,7 @@ pub enum FolderError {
         source: std::io::Error,
     },
     /// A file of the folder could not be written.
-    #[error("{}: not written, because {} could not be written: {why}; fix: free space or permissions there and run the command again (the folder is as it was)", path.display(), file.display())]
+    #[error("{}: not written, because {} could not be written: {why}; fix: {fix}", path.display(), file.display(), fix = self.fix_text())]
     Incomplete {
         /// The target.
         path: PathBuf,
@@ -72,5 +72,46 @@ pub(in crate::front::folder) fn io_at<'a>(
         path: path.to_path_buf(),
         action,
         source,
+    }
+}
+
+impl FolderError {
+    /// What to do, as data (None: an error of the file system, or an interruption).
+    pub fn fix(&self) -> Option<String> {
+        match self {
+            FolderError::NotAFolder { fix, .. }
+            | FolderError::Foreign { fix, .. }
+            | FolderError::Record { fix, .. } => Some(fix.clone()),
+            FolderError::Incomplete { .. } => Some(
+                "free space or permissions there and run the command again (the folder is as it was)".into(),
+            ),
+            FolderError::Io { .. } | FolderError::Interrupted { .. } => None,
+        }
+    }
+
+    /// The fix of a variant that has one, for its message.
+    fn fix_text(&self) -> String {
+        self.fix().unwrap_or_default()
+    }
+}
+
+impl crate::core::problem::Explain for FolderError {
+    fn kind(&self) -> &'static str {
+        "folder"
+    }
+
+    fn facts(&self) -> crate::core::problem::Facts {
+        let path = match self {
+            FolderError::NotAFolder { path, .. }
+            | FolderError::Foreign { path, .. }
+            | FolderError::Io { path, .. }
+            | FolderError::Incomplete { path, .. }
+            | FolderError::Interrupted { path }
+            | FolderError::Record { path, .. } => path,
+        };
+        crate::core::problem::Facts {
+            fix: self.fix(),
+            ..crate::core::problem::Facts::file(path)
+        }
     }
 }

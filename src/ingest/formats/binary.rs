@@ -21,7 +21,7 @@ pub(super) fn read_channels(
         .and_then(|_| std::fs::read(path))
         .map_err(|e| TankFileError {
             format: word,
-            problem: format!("cannot read: {}", crate::core::strict::io_text(&e)),
+            problem: format!("cannot read: {}", crate::core::strict::io_text(&e)).into(),
         })?;
     parse(&bytes, mat_columns)
 }
@@ -41,7 +41,7 @@ pub(super) fn channels(
 pub(super) fn without_tank(run: &Source, word: &'static str) -> IngestError {
     run.parse_error(
         word,
-        "a TDMS or MAT record is read through its run's tank part (`RunSpec::tank`, which the manifest reader sets)".into(),
+        "a TDMS or MAT record is read through its run's tank part (`RunSpec::tank`, which the manifest reader sets)",
     )
 }
 
@@ -57,7 +57,7 @@ pub(super) fn view(
     err: ViewError,
 ) -> Result<View, IngestError> {
     let t = read_channels(file, word, parse, matrices).map_err(|e| {
-        let (problem, fix) = crate::core::text::with_fix(&e.problem, "check the file");
+        let (problem, fix) = e.problem.split("check the file");
         err(problem, &fix)
     })?;
     let mut names = Vec::new();

@@ -47,7 +47,7 @@ fn cfd_as_csv(run: &Source, export: Export) -> Result<(Source, Option<[String; 3
     } else {
         "CFX"
     };
-    let parse = |message: String| run.parse_error(format, message);
+    let parse = |message: crate::core::problem::Problem| run.parse_error(format, message);
     let headers = split_header(&header_line(run, &parse)?);
     let star_times: Vec<usize> = (0..headers.len())
         .filter(|&i| export == Export::StarCcm && is_star_time(&headers[i]))
@@ -100,7 +100,10 @@ fn cfd_as_csv(run: &Source, export: Export) -> Result<(Source, Option<[String; 3
             let (t, f) = series_time_of(&headers, &star_times, &h, &parse)?;
             if let (Some(f), Some((other, g))) = (f, &from_header[0]) {
                 if (f - g).abs() > 1e-12 * f {
-                    return Err(parse(format!("`{other}` and `{t}` are in different units; fix: export the times in one unit")));
+                    return Err(parse(crate::core::problem::Problem::new(
+                        format!("`{other}` and `{t}` are in different units"),
+                        "export the times in one unit",
+                    )));
                 }
             }
             if let Some(f) = f {
@@ -111,17 +114,22 @@ fn cfd_as_csv(run: &Source, export: Export) -> Result<(Source, Option<[String; 3
         }
         if let Some(u) = header_unit(&h) {
             let f = unit_factor(kind, &u).ok_or_else(|| {
-                parse(format!("the unit `{u}` of `{h}` is not known; fix: give `units.{kind}` in the manifest"))
+                parse(crate::core::problem::Problem::new(
+                    format!("the unit `{u}` of `{h}` is not known"),
+                    format!("give `units.{kind}` in the manifest"),
+                ))
             })?;
             if run.units.given[k] && (f - scales[k]).abs() > 1e-12 * f {
-                return Err(parse(format!(
-                    "`{h}` is in {u} but the manifest's units.{kind} says otherwise; fix: remove units.{kind} (the header's unit is used)"
+                return Err(parse(crate::core::problem::Problem::new(
+                    format!("`{h}` is in {u} but the manifest's units.{kind} says otherwise"),
+                    format!("remove units.{kind} (the header's unit is used)"),
                 )));
             }
             if let Some((other, g)) = &from_header[k] {
                 if (f - g).abs() > 1e-12 * f {
-                    return Err(parse(format!(
-                        "`{other}` and `{h}` are in different units; fix: export both forces in one unit"
+                    return Err(parse(crate::core::problem::Problem::new(
+                        format!("`{other}` and `{h}` are in different units"),
+                        "export both forces in one unit",
                     )));
                 }
             }
@@ -170,7 +178,7 @@ fn per_series(run: &Source, times: &[String; 3]) -> Result<Columns4, IngestError
     }
     for (c, what) in [(&cy, &run.columns.y), (&cn, &run.columns.n)] {
         if c.time.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(run.parse_error("STAR-CCM+", format!("the time column of `{what}` does not increase, so it cannot be resampled onto the other series' times; fix: export the series on one time base")));
+            return Err(run.parse_error("STAR-CCM+", crate::core::problem::Problem::new(format!("the time column of `{what}` does not increase, so it cannot be resampled onto the other series' times"), "export the series on one time base")));
         }
     }
     let lo = cy.time[0].max(cn.time[0]);
@@ -199,7 +207,13 @@ fn per_series(run: &Source, times: &[String; 3]) -> Result<Columns4, IngestError
         )],
     };
     if out.time.len() < 2 {
-        return Err(run.parse_error("STAR-CCM+", "the series' time columns do not overlap; fix: export the series over one stretch of time".into()));
+        return Err(run.parse_error(
+            "STAR-CCM+",
+            crate::core::problem::Problem::new(
+                "the series' time columns do not overlap",
+                "export the series over one stretch of time",
+            ),
+        ));
     }
     Ok(out)
 }
@@ -212,13 +226,20 @@ fn resolve_role(
     role: &str,
     values: &[String],
     available: &str,
-    parse: &dyn Fn(String) -> IngestError,
+    parse: &dyn Fn(crate::core::problem::Problem) -> IngestError,
 ) -> Result<String, IngestError> {
     match resolve_header(wanted, values) {
         Ok(h) => Ok(h),
-        Err(several) if !several.is_empty() => Err(parse(format!(
-            "`{wanted}` (for {role}) matches several columns: {}; fix: give the whole header in `columns.{role}`",
-            several.iter().map(|h| format!("`{h}`")).collect::<Vec<_>>().join(", ")
+        Err(several) if !several.is_empty() => Err(parse(crate::core::problem::Problem::new(
+            format!(
+                "`{wanted}` (for {role}) matches several columns: {}",
+                several
+                    .iter()
+                    .map(|h| format!("`{h}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            format!("give the whole header in `columns.{role}`"),
         ))),
         Err(_) => Err(IngestError::MissingColumn {
             path: run.file.clone(),
@@ -236,17 +257,17 @@ fn series_time_of(
     headers: &[String],
     star_times: &[usize],
     h: &str,
-    parse: &dyn Fn(String) -> IngestError,
+    parse: &dyn Fn(crate::core::problem::Problem) -> IngestError,
 ) -> Result<(String, Option<f64>), IngestError> {
     let at = headers.iter().position(|x| x == h).expect("a header");
     let Some(&t) = star_times.iter().rev().find(|&&t| t < at) else {
-        return Err(parse(format!("`{h}` has no time column before it, as a STAR-CCM+ export with a time column per series has; fix: export the plot with its time columns")));
+        return Err(parse(crate::core::problem::Problem::new(format!("`{h}` has no time column before it, as a STAR-CCM+ export with a time column per series has"), "export the plot with its time columns")));
     };
     let factor = match header_unit(&headers[t]) {
         Some(u) => Some(unit_factor("time", &u).ok_or_else(|| {
-            parse(format!(
-                "the unit `{u}` of `{}` is not known; fix: give `units.time` in the manifest",
-                headers[t]
+            parse(crate::core::problem::Problem::new(
+                format!("the unit `{u}` of `{}` is not known", headers[t]),
+                "give `units.time` in the manifest",
             ))
         })?),
         None => None,

@@ -63,5 +63,5 @@ pub struct TankFileError {
     pub format: &'static str,
     /// What is wrong and where (byte offsets, variable and channel names), and the fix
     /// where there is one.
-    pub problem: String,
+    pub problem: crate::core::problem::Problem,
 }

@@ -216,7 +216,10 @@ pub fn read_mat(
 }
 
 /// [`read_mat`], its error a message.
-fn read(b: &[u8], columns: &[(String, Vec<String>)]) -> Result<ChannelTable, String> {
+fn read(
+    b: &[u8],
+    columns: &[(String, Vec<String>)],
+) -> Result<ChannelTable, crate::core::problem::Problem> {
     if b.len() < 128 || !b.starts_with(b"MATLAB ") {
         return Err(
             "not a MATLAB 5 to 7 MAT-file (it does not start with a 128-byte `MATLAB` header)"
@@ -225,9 +228,10 @@ fn read(b: &[u8], columns: &[(String, Vec<String>)]) -> Result<ChannelTable, Str
     }
     let text = String::from_utf8_lossy(&b[..116]);
     if text.starts_with("MATLAB 7.3") || b.get(512..516) == Some(b"\x89HDF") {
-        return Err(
-            "a MATLAB 7.3 (HDF5) file; fix: save it with `save(file, '-v7')` (or -v6)".into(),
-        );
+        return Err(crate::core::problem::Problem::new(
+            "a MATLAB 7.3 (HDF5) file",
+            "save it with `save(file, '-v7')` (or -v6)",
+        ));
     }
     let big = match &b[126..128] {
         b"IM" => false,
@@ -236,7 +240,8 @@ fn read(b: &[u8], columns: &[(String, Vec<String>)]) -> Result<ChannelTable, Str
             return Err(format!(
                 "the byte-order mark is `{}`, not IM or MI",
                 String::from_utf8_lossy(m)
-            ))
+            )
+            .into())
         }
     };
     let mut table = ChannelTable::default();
@@ -256,7 +261,7 @@ fn matrix(
     prefix: &str,
     columns: &[(String, Vec<String>)],
     table: &mut ChannelTable,
-) -> Result<(), String> {
+) -> Result<(), crate::core::problem::Problem> {
     if d.is_empty() {
         return Ok(());
     }
@@ -312,23 +317,32 @@ fn matrix(
         .try_fold(1usize, |a, &d| a.checked_mul(d))
         .ok_or("dimensions that overflow")?;
     if values.len() != count {
-        return Err(format!(
-            "`{var}` is {shape} but holds {} values",
-            values.len()
-        ));
+        return Err(format!("`{var}` is {shape} but holds {} values", values.len()).into());
     }
     let named = columns.iter().find(|(v, _)| *v == var);
     if dims.len() == 2 && dims[0] > 1 && dims[1] > 1 {
         match named {
             Some((_, names)) if names.len() == dims[1] => {
                 for (j, n) in names.iter().enumerate() {
-                    table.push(n.clone(), values[j * dims[0]..(j + 1) * dims[0]].to_vec(), None);
+                    table.push(
+                        n.clone(),
+                        values[j * dims[0]..(j + 1) * dims[0]].to_vec(),
+                        None,
+                    );
                 }
             }
             Some((_, names)) => {
-                return Err(format!("mat_columns names {} columns of `{var}`, which is {shape}; fix: name each of its {} columns", names.len(), dims[1]))
+                return Err(crate::core::problem::Problem::new(
+                    format!(
+                        "mat_columns names {} columns of `{var}`, which is {shape}",
+                        names.len()
+                    ),
+                    format!("name each of its {} columns", dims[1]),
+                ))
             }
-            None => table.other.push(format!("{var} ({shape} matrix: name its columns in mat_columns)")),
+            None => table.other.push(format!(
+                "{var} ({shape} matrix: name its columns in mat_columns)"
+            )),
         }
     } else if dims.iter().filter(|&&d| d != 1).count() <= 1 {
         table.push(var, values, None);
@@ -347,9 +361,9 @@ fn fields(
     shape: &str,
     columns: &[(String, Vec<String>)],
     table: &mut ChannelTable,
-) -> Result<(), String> {
+) -> Result<(), crate::core::problem::Problem> {
     let [len, names, values @ ..] = rest else {
-        return Err(format!("struct `{var}` without field names"));
+        return Err(format!("struct `{var}` without field names").into());
     };
     if dims.iter().product::<usize>() != 1 {
         table.other.push(format!("{var} ({shape} struct array)"));
@@ -361,7 +375,7 @@ fn fields(
         0
     };
     if width == 0 || names.data.len() % width != 0 {
-        return Err(format!("struct `{var}` has malformed field names"));
+        return Err(format!("struct `{var}` has malformed field names").into());
     }
     let field_names: Vec<String> = names
         .data
@@ -377,11 +391,12 @@ fn fields(
             "struct `{var}` names {} fields but holds {}",
             field_names.len(),
             values.len()
-        ));
+        )
+        .into());
     }
     for (fname, v) in field_names.iter().zip(values) {
         if v.kind != MI_MATRIX {
-            return Err(format!("field `{var}.{fname}` is not a variable"));
+            return Err(format!("field `{var}.{fname}` is not a variable").into());
         }
         // A field's own name element is empty: it is named by the struct.
         matrix(&v.data, big, &format!("{var}.{fname}"), columns, table)?;
@@ -487,6 +502,10 @@ mod tests {
         }
         let mut h = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, HDF5 schema".to_vec();
         h.resize(128, b' ');
-        assert!(read_mat(&h, &[]).unwrap_err().problem.contains("-v7"));
+        assert!(read_mat(&h, &[])
+            .unwrap_err()
+            .problem
+            .to_string()
+            .contains("-v7"));
     }
 }

@@ -50,7 +50,7 @@ impl RecordReader for OpenFoam {
                 run: run.id.clone(),
                 format: "OpenFOAM forces",
                 message: if e.line > 0 {
-                    format!("line {}: {}", e.line, e.message)
+                    e.message.map(|m| format!("line {}: {m}", e.line))
                 } else {
                     e.message
                 },
@@ -152,10 +152,14 @@ pub struct OpenFoamError {
     /// Line (0 when the whole file is concerned).
     pub line: usize,
     /// What is wrong, with the fix.
-    pub message: String,
+    pub message: crate::core::problem::Problem,
 }
 
-fn err(path: &Path, line: usize, message: impl Into<String>) -> OpenFoamError {
+fn err(
+    path: &Path,
+    line: usize,
+    message: impl Into<crate::core::problem::Problem>,
+) -> OpenFoamError {
     OpenFoamError {
         path: path.into(),
         line,
@@ -178,9 +182,9 @@ fn read_text(path: &Path) -> Result<String, OpenFoamError> {
         err(
             path,
             0,
-            format!(
-                "cannot read: {}; fix: check `file` in the manifest",
-                crate::core::strict::io_text(&e)
+            crate::core::problem::Problem::new(
+                format!("cannot read: {}", crate::core::strict::io_text(&e)),
+                "check `file` in the manifest",
             ),
         )
     })
@@ -219,7 +223,10 @@ fn data_rows(path: &Path, text: &str) -> Result<DataRows, OpenFoamError> {
             err(
                 path,
                 i + 1,
-                format!("`{tok}` is not a finite number; fix: repair or remove that row"),
+                crate::core::problem::Problem::new(
+                    format!("`{tok}` is not a finite number"),
+                    "repair or remove that row",
+                ),
             )
         })?;
         rows.push((i + 1, nums));
@@ -296,7 +303,19 @@ pub fn read(file: &Path, moment_file: Option<&Path>) -> Result<RawForces, OpenFo
                 .zip(&t)
                 .any(|(a, b)| (a - b).abs() > 1e-9 * b.abs().max(1.0))
         {
-            return Err(err(&mpath, 0, format!("its times do not match {}'s ({} vs {} rows); fix: use the moment.dat written with that force.dat", file.display(), tm.len(), t.len())));
+            return Err(err(
+                &mpath,
+                0,
+                crate::core::problem::Problem::new(
+                    format!(
+                        "its times do not match {}'s ({} vs {} rows)",
+                        file.display(),
+                        tm.len(),
+                        t.len()
+                    ),
+                    "use the moment.dat written with that force.dat",
+                ),
+            ));
         }
         (t, f, m, cofr_f.or(cofr_m), lines)
     };
@@ -304,7 +323,10 @@ pub fn read(file: &Path, moment_file: Option<&Path>) -> Result<RawForces, OpenFo
         return Err(err(
             file,
             0,
-            "no data rows; fix: point `file` at the function object's output",
+            crate::core::problem::Problem::new(
+                "no data rows",
+                "point `file` at the function object's output",
+            ),
         ));
     }
     let x: Vec<f64> = force.iter().map(|f| f[0]).collect();

@@ -17,7 +17,7 @@ pub struct Parquet;
 fn frame(
     run: &Source,
     path: &Path,
-    err: &dyn Fn(String) -> IngestError,
+    err: &dyn Fn(crate::core::problem::Problem) -> IngestError,
 ) -> Result<DataFrame, IngestError> {
     let f = open_file(path).map_err(|source| run.io_error_at(path, source))?;
     checked_frame(f).map_err(err)
@@ -27,7 +27,7 @@ fn frame(
 /// where the footer says they are and panics on a chunk that lies beyond the file (a
 /// truncated or damaged file, found by the fuzz harness), so such a file is refused
 /// here with where its footer points; a page polars cannot decode is an error too.
-fn checked_frame(f: std::fs::File) -> Result<DataFrame, String> {
+fn checked_frame(f: std::fs::File) -> Result<DataFrame, crate::core::problem::Problem> {
     let len = f.metadata().map_err(|e| e.to_string())?.len();
     let mut reader = ParquetReader::new(f);
     let metadata = reader.get_metadata().map_err(|e| e.to_string())?;
@@ -35,12 +35,11 @@ fn checked_frame(f: std::fs::File) -> Result<DataFrame, String> {
         let whole = group.full_byte_range();
         for r in group.byte_ranges_iter().chain(std::iter::once(whole)) {
             if r.start > r.end || r.end > len {
-                return Err(format!(
-                    "its footer places row group {} at bytes {} to {}, but the file has {len} bytes (a truncated or damaged file); fix: write the file again",
+                return Err(crate::core::problem::Problem::new(format!("its footer places row group {} at bytes {} to {}, but the file has {len} bytes (a truncated or damaged file)",
                     g + 1,
                     r.start,
                     r.end
-                ));
+                ), "write the file again"));
             }
         }
     }
@@ -49,14 +48,14 @@ fn checked_frame(f: std::fs::File) -> Result<DataFrame, String> {
     // thread by its pool, is this file's error. The default panic hook still prints
     // polars's message on its thread before it.
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| reader.finish())) {
-        Ok(read) => read.map_err(|e| e.to_string()),
+        Ok(read) => read.map_err(|e| e.to_string().into()),
         Err(panic) => {
             let why = panic
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "no message".into());
-            Err(format!("the Parquet decoder cannot read its pages ({why}): a damaged or truncated file; fix: write the file again"))
+            Err(crate::core::problem::Problem::new(format!("the Parquet decoder cannot read its pages ({why}): a damaged or truncated file"), "write the file again"))
         }
     }
 }
@@ -94,7 +93,9 @@ impl RecordReader for Parquet {
     }
 
     fn channels(run: &Source, wanted: Wanted) -> Result<ChannelTable, IngestError> {
-        let err = |message: String| run.parse_error_at(wanted.path, Self::WORDS[0], message);
+        let err = |message: crate::core::problem::Problem| {
+            run.parse_error_at(wanted.path, Self::WORDS[0], message)
+        };
         let df = frame(run, wanted.path, &err)?;
         frame_channels(run, wanted.path, &df, 1, wanted.names)
     }
@@ -106,7 +107,10 @@ impl RecordReader for Parquet {
     ) -> Result<View, IngestError> {
         let f =
             open_file(&files[0]).map_err(|e| err(format!("cannot read: {e}"), "check the path"))?;
-        let df = checked_frame(f).map_err(|e| err(e, "give a Parquet file"))?;
+        let df = checked_frame(f).map_err(|e| {
+            let (problem, fix) = e.split("give a Parquet file");
+            err(problem, &fix)
+        })?;
         let names = df
             .get_column_names()
             .iter()

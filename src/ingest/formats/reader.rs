@@ -26,7 +26,11 @@ pub struct Source {
 
 impl Source {
     /// The error of a reader that refuses the record (`format` names it for people).
-    pub fn parse_error(&self, format: &'static str, message: String) -> IngestError {
+    pub fn parse_error(
+        &self,
+        format: &'static str,
+        message: impl Into<crate::core::problem::Problem>,
+    ) -> IngestError {
         self.parse_error_at(&self.file, format, message)
     }
 
@@ -36,13 +40,13 @@ impl Source {
         &self,
         path: &Path,
         format: &'static str,
-        message: String,
+        message: impl Into<crate::core::problem::Problem>,
     ) -> IngestError {
         IngestError::RecordParse {
             path: path.to_path_buf(),
             run: self.id.clone(),
             format,
-            message,
+            message: message.into(),
         }
     }
 

@@ -215,7 +215,7 @@ pub fn read_tdms(b: &[u8]) -> Result<ChannelTable, TankFileError> {
 }
 
 /// [`read_tdms`], its error a message.
-fn read(b: &[u8]) -> Result<ChannelTable, String> {
+fn read(b: &[u8]) -> Result<ChannelTable, crate::core::problem::Problem> {
     let mut objects: Vec<Object> = Vec::new();
     let mut list: Vec<usize> = Vec::new();
     let mut at = 0usize;
@@ -261,7 +261,7 @@ fn read_segment(
     objects: &mut Vec<Object>,
     list: &mut Vec<usize>,
     segment: usize,
-) -> Result<usize, String> {
+) -> Result<usize, crate::core::problem::Problem> {
     if lead.take(4)? != b"TDSm" {
         return Err(if segment == 1 {
             "not a TDMS file (it does not start with TDSm)".into()
@@ -279,21 +279,21 @@ fn read_segment(
         if next != u64::MAX && next > remaining {
             return Err(format!(
                 "the segment claims {next} bytes but the file holds {remaining} more (truncated)"
-            ));
+            )
+            .into());
         }
         remaining
     } else {
         next
     };
     if raw_offset > next {
-        return Err(format!(
-            "its raw data starts at {raw_offset}, after its end {next}"
-        ));
+        return Err(format!("its raw data starts at {raw_offset}, after its end {next}").into());
     }
     if toc & TOC_DAQMX != 0 {
-        return Err(
-            "DAQmx raw data is not read; fix: export the channels as plain TDMS (or CSV)".into(),
-        );
+        return Err(crate::core::problem::Problem::new(
+            "DAQmx raw data is not read",
+            "export the channels as plain TDMS (or CSV)",
+        ));
     }
     let big = toc & TOC_BIG_ENDIAN != 0;
     if toc & TOC_NEW_LIST != 0 {
@@ -318,7 +318,7 @@ fn read_metadata(
     c: &mut Cursor,
     objects: &mut Vec<Object>,
     list: &mut Vec<usize>,
-) -> Result<(), String> {
+) -> Result<(), crate::core::problem::Problem> {
     let n = c.u32()?;
     for _ in 0..n {
         let path = c.string()?;
@@ -337,26 +337,26 @@ fn read_metadata(
             u32::MAX => list.retain(|&j| j != k),
             0 => {
                 if objects[k].count == 0 && objects[k].bytes == 0 {
-                    return Err(format!("`{path}` repeats a raw-data index it never had"));
+                    return Err(format!("`{path}` repeats a raw-data index it never had").into());
                 }
                 if !list.contains(&k) {
                     list.push(k);
                 }
             }
             0x6912_0000 | 0x6913_0000 => {
-                return Err(
-                    "DAQmx raw data is not read; fix: export the channels as plain TDMS (or CSV)"
-                        .into(),
-                )
+                return Err(crate::core::problem::Problem::new(
+                    "DAQmx raw data is not read",
+                    "export the channels as plain TDMS (or CSV)",
+                ))
             }
             _ => {
                 let t = c.u32()?;
                 let dim = c.u32()?;
                 let count = c.u64()?;
                 if dim != 1 {
-                    return Err(format!(
-                        "`{path}` has array dimension {dim} (TDMS allows 1)"
-                    ));
+                    return Err(
+                        format!("`{path}` has array dimension {dim} (TDMS allows 1)").into(),
+                    );
                 }
                 let bytes = if t == 0x20 {
                     c.u64()?
@@ -543,6 +543,7 @@ mod tests {
         assert!(read_tdms(b"PAR1....")
             .unwrap_err()
             .problem
+            .to_string()
             .contains("not a TDMS file"));
     }
 }

@@ -27,7 +27,7 @@ pub(super) fn read_csv_frame(
     }
     let headers = check_csv_text(path).map_err(|e| run.parse_error_at(path, "CSV", e.problem))?;
     if let Some((h, i, j)) = duplicate_header(&headers) {
-        return Err(run.parse_error_at(path, "CSV", format!("the header names column `{h}` twice (columns {i} and {j}), so which one is meant cannot be told; fix: rename one of them")));
+        return Err(run.parse_error_at(path, "CSV", crate::core::problem::Problem::new(format!("the header names column `{h}` twice (columns {i} and {j}), so which one is meant cannot be told"), "rename one of them")));
     }
     // The mapped columns are read as numbers straight away (no schema inference
     // over the file). A cell that is not a number makes polars fail; the file is
@@ -148,14 +148,14 @@ pub(super) fn text_view(file: &Path, err: ViewError) -> Result<View, IngestError
 /// The first line of a record file (its header).
 pub(super) fn header_line(
     run: &Source,
-    parse: &dyn Fn(String) -> IngestError,
+    parse: &dyn Fn(crate::core::problem::Problem) -> IngestError,
 ) -> Result<String, IngestError> {
     use std::io::{BufRead, BufReader};
     let f = open_file(&run.file).map_err(|source| run.io_error(source))?;
     let mut line = String::new();
     BufReader::new(f)
         .read_line(&mut line)
-        .map_err(|e| parse(e.to_string()))?;
+        .map_err(|e| parse(e.to_string().into()))?;
     Ok(line)
 }
 

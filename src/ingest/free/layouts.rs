@@ -288,7 +288,10 @@ fn read_bytes_text(path: &Path, id: &str) -> Result<String, IngestError> {
             path: path.into(),
             run: id.into(),
             format: "free-running text",
-            message: "the file holds NUL bytes: it is binary, not a text record; fix: give the record as text (hsva, csv or table)".into(),
+            message: crate::core::problem::Problem::new(
+                "the file holds NUL bytes: it is binary, not a text record",
+                "give the record as text (hsva, csv or table)",
+            ),
         });
     }
     Ok(match String::from_utf8(bytes) {
@@ -340,7 +343,7 @@ fn csv_columns(path: &Path, id: &str) -> Result<Columns, IngestError> {
             path: path.into(),
             run: id.into(),
             format: "CSV",
-            message: e.to_string(),
+            message: e.to_string().into(),
         })?;
     let cells = table
         .columns

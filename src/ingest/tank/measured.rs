@@ -127,14 +127,23 @@ struct Fitted {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{problem}")]
 pub struct MotionProblem {
-    /// What is wrong (the channel, and why its fit fails).
-    pub problem: String,
+    /// What is wrong (the channel, and why its fit fails), with the fix.
+    pub problem: crate::core::problem::Problem,
+}
+
+/// A problem found on the way, its fix kept.
+impl From<crate::core::problem::Problem> for MotionProblem {
+    fn from(problem: crate::core::problem::Problem) -> Self {
+        MotionProblem { problem }
+    }
 }
 
 /// The readers' helpers say what is wrong as text.
 impl From<String> for MotionProblem {
     fn from(problem: String) -> Self {
-        MotionProblem { problem }
+        MotionProblem {
+            problem: problem.into(),
+        }
     }
 }
 
@@ -386,9 +395,9 @@ fn fit_all(
     primary: &(MotionKey, Vec<f64>),
     omega0: f64,
     periods: usize,
-) -> Result<Fitted, String> {
+) -> Result<Fitted, crate::core::problem::Problem> {
     let (w, se_omega) = frequency(time, &primary.1, omega0, periods)
-        .map_err(|e| format!("motion channel `{}`: {e}", primary.0.name()))?;
+        .map_err(|e| e.map(|what| format!("motion channel `{}`: {what}", primary.0.name())))?;
     let win = fourier::window(time, w, periods).map_err(|e| e.to_string())?;
     let t = &time[win.clone()];
     let basis = Basis::new(t, w, 0.0, ORDER).map_err(|e| e.to_string())?;
@@ -413,13 +422,12 @@ fn fit_all(
         // The carriage speed of a run that does not surge is only its mean.
         let oscillates = *k != MotionKey::U || primary.0 == MotionKey::U;
         if oscillates && rel > MAX_RESIDUAL {
-            return Err(format!(
-                "motion channel `{}` does not oscillate at one frequency: at the best ω = {} rad/s an order-{ORDER} series leaves {} % of its oscillation (more than {} %); fix: check the channel and its mapping in `motion`",
+            return Err(crate::core::problem::Problem::new(format!("motion channel `{}` does not oscillate at one frequency: at the best ω = {} rad/s an order-{ORDER} series leaves {} % of its oscillation (more than {} %)",
                 k.name(),
                 sig6(w),
                 sig3(100.0 * rel),
                 100.0 * MAX_RESIDUAL
-            ));
+            ), "check the channel and its mapping in `motion`"));
         }
         let se = fit.standard_errors();
         series.push((*k, fit.series, se[1].hypot(se[2]) / 2f64.sqrt()));
@@ -433,7 +441,12 @@ fn fit_all(
 }
 
 /// The least-squares frequency of `y` near `omega0` and its standard error.
-fn frequency(time: &[f64], y: &[f64], omega0: f64, periods: usize) -> Result<(f64, f64), String> {
+fn frequency(
+    time: &[f64],
+    y: &[f64],
+    omega0: f64,
+    periods: usize,
+) -> Result<(f64, f64), crate::core::problem::Problem> {
     let mut w = omega0;
     let mut last_window = None;
     for _ in 0..60 {
@@ -474,9 +487,12 @@ fn frequency(time: &[f64], y: &[f64], omega0: f64, periods: usize) -> Result<(f6
         let step = num / den;
         w += step;
         if !(w.is_finite() && (w / omega0 - 1.0).abs() < 0.25) {
-            return Err(format!(
-                "it does not oscillate near the manifest's ω = {} rad/s (the fit leaves ±25 %); fix: check the channel, or ω",
-                crate::core::text::num(omega0)
+            return Err(crate::core::problem::Problem::new(
+                format!(
+                    "it does not oscillate near the manifest's ω = {} rad/s (the fit leaves ±25 %)",
+                    crate::core::text::num(omega0)
+                ),
+                "check the channel, or ω",
             ));
         }
         let same = last_window.as_ref() == Some(&win);

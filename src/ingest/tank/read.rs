@@ -26,7 +26,7 @@ pub struct TankRecord {
 
 /// Reads a tank run's record (see the module).
 pub fn read_tank(run: &RunSpec, tank: &TankSpec) -> Result<TankRecord, IngestError> {
-    let parse = |message: String| IngestError::RecordParse {
+    let parse = |message: crate::core::problem::Problem| IngestError::RecordParse {
         path: run.file.clone(),
         run: run.id.clone(),
         format: run.format.name(),
@@ -67,10 +67,13 @@ pub fn read_tank(run: &RunSpec, tank: &TankSpec) -> Result<TankRecord, IngestErr
         .collect();
     for (k, v) in &motion {
         if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-            return Err(parse(format!(
-                "motion channel `{}` is not finite at {}; fix: repair or remove that sample",
-                k.name(),
-                table.place(i)
+            return Err(parse(crate::core::problem::Problem::new(
+                format!(
+                    "motion channel `{}` is not finite at {}",
+                    k.name(),
+                    table.place(i)
+                ),
+                "repair or remove that sample",
             )));
         }
     }
@@ -107,7 +110,7 @@ fn record_time(
     tank: &TankSpec,
     table: &ChannelTable,
 ) -> Result<Vec<f64>, IngestError> {
-    let parse = |message: String| IngestError::RecordParse {
+    let parse = |message: crate::core::problem::Problem| IngestError::RecordParse {
         path: run.file.clone(),
         run: run.id.clone(),
         format: run.format.name(),
@@ -125,7 +128,13 @@ fn record_time(
     for n in &used {
         let len = table.get(n).map_or(0, <[f64]>::len);
         if len != time.len() {
-            return Err(parse(format!("channel `{n}` holds {len} samples but the time has {}; fix: map channels of one acquisition", time.len())));
+            return Err(parse(crate::core::problem::Problem::new(
+                format!(
+                    "channel `{n}` holds {len} samples but the time has {}",
+                    time.len()
+                ),
+                "map channels of one acquisition",
+            )));
         }
     }
     if time.len() < 2 {
@@ -232,13 +241,16 @@ fn column(table: &ChannelTable, c: &Combination, scale: f64) -> Vec<f64> {
 
 /// The time of a TDMS record from its channels' waveform properties: every used
 /// channel must have them, and the same ones.
-fn waveform_time(table: &ChannelTable, used: &[&str]) -> Result<Vec<f64>, String> {
+fn waveform_time(
+    table: &ChannelTable,
+    used: &[&str],
+) -> Result<Vec<f64>, crate::core::problem::Problem> {
     let mut first: Option<(&str, crate::ingest::formats::channel_table::Waveform, usize)> = None;
     let mut differ = Vec::new();
     for n in used {
         let i = table.index(n).expect("names checked");
         let Some(w) = table.waveform[i] else {
-            return Err(format!("channel `{n}` has no waveform timing (wf_increment) and `columns.time` names no time channel; fix: map the time channel in `columns.time`"));
+            return Err(crate::core::problem::Problem::new(format!("channel `{n}` has no waveform timing (wf_increment) and `columns.time` names no time channel"), "map the time channel in `columns.time`"));
         };
         match first {
             None => first = Some((n, w, table.columns[i].len())),
@@ -253,16 +265,16 @@ fn waveform_time(table: &ChannelTable, used: &[&str]) -> Result<Vec<f64>, String
     }
     let (name, w, len) = first.ok_or("no channel is mapped")?;
     if !differ.is_empty() {
-        return Err(format!(
-            "the channels do not share one waveform timing: `{name}` starts at {} s with step {} s over {len} samples, but {}; fix: map channels of one acquisition, or map a time channel in `columns.time`",
+        return Err(crate::core::problem::Problem::new(format!("the channels do not share one waveform timing: `{name}` starts at {} s with step {} s over {len} samples, but {}",
             w.start, w.increment, differ.join(", ")
-        ));
+        ), "map channels of one acquisition, or map a time channel in `columns.time`"));
     }
     if !(w.increment > 0.0 && w.increment.is_finite() && w.start.is_finite()) {
         return Err(format!(
             "the waveform step of `{name}` is {} s; it must be a positive number",
             w.increment
-        ));
+        )
+        .into());
     }
     Ok((0..len).map(|i| w.start + i as f64 * w.increment).collect())
 }
@@ -283,7 +295,18 @@ fn subtract_zero(
                 .filter(|&i| time[i] >= *a && time[i] <= *b)
                 .collect();
             if idx.len() < 2 {
-                return Err(IngestError::RecordParse { path: run.file.clone(), run: run.id.clone(), format: run.format.name(), message: format!("the tare window [{a}, {b}] s holds {} samples of the record; fix: give a stretch at rest inside the record", idx.len()) });
+                return Err(IngestError::RecordParse {
+                    path: run.file.clone(),
+                    run: run.id.clone(),
+                    format: run.format.name(),
+                    message: crate::core::problem::Problem::new(
+                        format!(
+                            "the tare window [{a}, {b}] s holds {} samples of the record",
+                            idx.len()
+                        ),
+                        "give a stretch at rest inside the record",
+                    ),
+                });
             }
             let z =
                 [0, 1, 2].map(|k| stats(&idx.iter().map(|&i| forces[k][i]).collect::<Vec<_>>()));
@@ -346,14 +369,14 @@ fn zero_file(
     tank: &TankSpec,
     path: &Path,
 ) -> Result<(f64, [(f64, f64); 3]), IngestError> {
-    let err = |message: String| IngestError::RecordParse {
+    let err = |message: crate::core::problem::Problem| IngestError::RecordParse {
         path: path.to_path_buf(),
         run: run.id.clone(),
         format: "zero reading",
         message,
     };
     let format = crate::ingest::formats::detection::detect_format(path)
-        .map_err(|w| err(format!("the format cannot be told: {w}")))?;
+        .map_err(|w| err(format!("the format cannot be told: {w}").into()))?;
     let mapped = &tank.mapped;
     let wanted = names(tank.forces.iter().chain(mapped).chain(tank.time.iter()));
     let wanted = Wanted {
@@ -363,7 +386,7 @@ fn zero_file(
     };
     let table = format
         .channels(&run.source(), wanted)
-        .map_err(|e| err(e.to_string()))?;
+        .map_err(|e| err(e.to_string().into()))?;
     let has = |c: &Combination| c.names().all(|n| table.get(n).is_some());
     let scales = [run.units.force, run.units.force, run.units.moment];
     let mut z = [(0.0, 0.0); 3];
@@ -379,18 +402,18 @@ fn zero_file(
                     .collect::<Vec<_>>()
                     .join(", ")
             };
-            return Err(err(format!(
-                "it has neither the run's columns for {} ({}) nor the names `columns` maps ({}); it has {}; fix: give a zero file with the same columns as the run",
+            return Err(err(crate::core::problem::Problem::new(format!("it has neither the run's columns for {} ({}) nor the names `columns` maps ({}); it has {}",
                 ["X", "Y", "N"][k], list(&tank.forces[k]), list(&mapped[k]),
                 table.names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
-            )));
+            ), "give a zero file with the same columns as the run")));
         };
         let v = column(&table, c, scales[k]);
         if v.is_empty() || v.iter().any(|x| !x.is_finite()) {
             return Err(err(format!(
                 "its {} values are missing or not finite",
                 ["X", "Y", "N"][k]
-            )));
+            )
+            .into()));
         }
         z[k] = stats(&v);
     }
@@ -401,7 +424,7 @@ fn zero_file(
         }
         _ if matches!(tank.tare, Some(Tare::Files { after: Some(_), .. })) => {
             let names: Vec<&str> = tank.forces.iter().flat_map(|c| c.names()).collect();
-            let t = waveform_time(&table, &names).map_err(|e| err(format!("its time cannot be told ({e}), and a zero after the run is interpolated in time")))?;
+            let t = waveform_time(&table, &names).map_err(|e| err(format!("its time cannot be told ({e}), and a zero after the run is interpolated in time").into()))?;
             0.5 * (t[0] + t[t.len() - 1])
         }
         _ => 0.0,

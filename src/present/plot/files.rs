@@ -70,3 +70,16 @@ pub fn png_at(
     crate::core::output::claim(path).map_err(|e| perr(path, crate::core::strict::io_text(&e)))?;
     Ok(plotters::prelude::BitMapBackend::new(path, size))
 }
+
+impl crate::core::problem::Explain for PlotError {
+    fn kind(&self) -> &'static str {
+        "write"
+    }
+
+    fn facts(&self) -> crate::core::problem::Facts {
+        crate::core::problem::Facts {
+            file: Some(self.path.clone()),
+            ..crate::core::problem::Facts::default()
+        }
+    }
+}

@@ -157,12 +157,13 @@ impl Maneuvering for PullOut {
         let gap = if stable { 0.0 } else { gap };
         let mut warnings = Vec::new();
         for s in [&first, &second].into_iter().filter(|s| !s.settled) {
-            warnings.push(format!(
-                "the pull-out from δ = {}°: r was still changing at the end of the release ({}°/s), so its residual is not final; fix: hold longer (⟨hold={}⟩)",
+            let what = format!(
+                "the pull-out from δ = {}°: r was still changing at the end of the release ({}°/s), so its residual is not final",
                 num(s.delta_deg),
                 fixed(s.r_residual_deg_s, 4),
-                num((2.0 * h).round())
-            ));
+            );
+            let fix = format!("hold longer (⟨hold={}⟩)", num((2.0 * h).round()));
+            warnings.push(crate::core::problem::Problem::new(what, fix).to_string());
         }
         // The loop sits around the neutral rudder (the straight course's); midships far
         // from it tests the equilibrium of a steady turn instead.

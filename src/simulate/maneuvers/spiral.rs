@@ -116,13 +116,17 @@ impl Spiral {
             ));
         }
         if !unsteady.is_empty() {
-            warnings.push(format!(
-                "the spiral's r had not settled by the end of the hold at {} of its {} steps (δ = {}): those points are not steady turns; fix: hold each step longer (⟨hold={}⟩)",
+            let what = format!(
+                "the spiral's r had not settled by the end of the hold at {} of its {} steps (δ = {}): those points are not steady turns",
                 unsteady.len(),
                 self.angles.len(),
                 unsteady.join(", "),
+            );
+            let fix = format!(
+                "hold each step longer (⟨hold={}⟩)",
                 num((2.0 * self.hold_s).round())
-            ));
+            );
+            warnings.push(crate::core::problem::Problem::new(what, fix).to_string());
         }
         warnings
     }

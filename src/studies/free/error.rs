@@ -103,3 +103,16 @@ pub fn approach_warning(rec: &FreeRecord, lambda: f64, u0: f64, label: &str) -> 
         )
     })
 }
+
+impl crate::core::problem::Explain for FreeError {
+    fn kind(&self) -> &'static str {
+        "free"
+    }
+
+    fn facts(&self) -> crate::core::problem::Facts {
+        match self {
+            FreeError::Sim(e) => crate::core::problem::Explain::facts(e),
+            FreeError::Input { fix, .. } => crate::core::problem::Facts::fix(Some(fix)),
+        }
+    }
+}

@@ -65,3 +65,31 @@ pub enum PlanError {
         message: String,
     },
 }
+
+impl crate::core::problem::Explain for PlanError {
+    fn kind(&self) -> &'static str {
+        "plan"
+    }
+
+    fn facts(&self) -> crate::core::problem::Facts {
+        match self {
+            PlanError::Read { path, .. } | PlanError::Write { path, .. } => {
+                crate::core::problem::Facts::file(path)
+            }
+            PlanError::Value {
+                path,
+                key,
+                value,
+                fix,
+            } => crate::core::problem::Facts {
+                column: Some(key.clone()),
+                value: Some(value.clone()),
+                fix: Some(fix.clone()),
+                ..crate::core::problem::Facts::file(path)
+            },
+            PlanError::Maneuver { .. }
+            | PlanError::Unreachable { .. }
+            | PlanError::Virtual { .. } => crate::core::problem::Facts::default(),
+        }
+    }
+}

@@ -14,10 +14,10 @@ pub enum SensitivityError {
     Replaced(#[source] TurnFailure),
     /// A selection names a derivative or group that is not there.
     #[error("{0}")]
-    Selection(String),
+    Selection(crate::core::problem::Problem),
     /// Options out of range.
     #[error("{0}")]
-    Options(String),
+    Options(crate::core::problem::Problem),
 }
 
 /// Why a model gives no turning parameters; each message reads after "the model …".
@@ -27,10 +27,10 @@ pub enum TurnFailure {
     #[error("cannot be simulated: {0}")]
     Simulation(#[from] crate::simulate::SimError),
     /// The turn diverged: not a measure, never ranked.
-    #[error("diverged: {0}; a diverged turn is not a measure and is never ranked; fix: a model valid for this maneuver (see its envelope), or a gentler maneuver")]
+    #[error("diverged: {0}; a diverged turn is not a measure and is never ranked; fix: {fix}", fix = self.fix_text())]
     Diverged(crate::simulate::Divergence),
     /// The heading did not change by 90° (advance) or 180° (tactical diameter).
-    #[error("does not turn through {degrees}° in {} s; fix: lengthen ⟨duration⟩, or steer harder", crate::core::text::num(*.duration_s))]
+    #[error("does not turn through {degrees}° in {} s; fix: {fix}", crate::core::text::num(*.duration_s), fix = self.fix_text())]
     NoTurn {
         /// 90 or 180.
         degrees: u32,
@@ -40,4 +40,38 @@ pub enum TurnFailure {
     /// A turning parameter is not finite.
     #[error("gives non-finite turning parameters (the ship stopped turning?)")]
     NonFinite,
+}
+
+impl TurnFailure {
+    /// What to do, as data.
+    pub fn fix(&self) -> Option<String> {
+        match self {
+            TurnFailure::Simulation(e) => e.fix(),
+            TurnFailure::Diverged(_) => Some(
+                "a model valid for this maneuver (see its envelope), or a gentler maneuver".into(),
+            ),
+            TurnFailure::NoTurn { .. } => Some("lengthen ⟨duration⟩, or steer harder".into()),
+            TurnFailure::NonFinite => None,
+        }
+    }
+
+    /// The fix of a variant that has one, for its message.
+    fn fix_text(&self) -> String {
+        self.fix().unwrap_or_default()
+    }
+}
+
+impl crate::core::problem::Explain for SensitivityError {
+    fn kind(&self) -> &'static str {
+        "sensitivity"
+    }
+
+    fn facts(&self) -> crate::core::problem::Facts {
+        let fix = match self {
+            SensitivityError::Model(_) => None,
+            SensitivityError::Reference(t) | SensitivityError::Replaced(t) => t.fix(),
+            SensitivityError::Selection(p) | SensitivityError::Options(p) => p.fix.clone(),
+        };
+        crate::core::problem::Facts::fix(fix.as_deref())
+    }
 }

@@ -119,10 +119,9 @@ pub fn rank_by_measure(
     check_rank_options(opts)?;
     let model = merge(files).map_err(|e| SensitivityError::Model(e.to_string()))?;
     let reference = scenario.measures(&model).map_err(|e| {
-        SensitivityError::Options(format!(
-            "the reference {} {e}",
-            scenario.maneuver.logic().word()
-        ))
+        SensitivityError::Options(
+            format!("the reference {} {e}", scenario.maneuver.logic().word()).into(),
+        )
     })?;
     let (key, original) = chosen(scenario, &reference)?;
     let row = |name: String, p: f64, nd: f64, perturbed: &CoefficientFile| {
@@ -189,26 +188,29 @@ fn chosen(
                     return Err(SensitivityError::Selection(format!(
                         "the {word} has no measure of its own to rank by for this model (a course-stable spiral has no loop; its course stability is the pull-out's half time, ⟨maneuver=pullout⟩); or name a measure with ⟨measure=KEY⟩: {}",
                         can_rank()
-                    )))
+                    ).into()))
                 }
             },
     };
     let Some((_, v)) = named.iter().find(|(k, _)| *k == key) else {
-        return Err(SensitivityError::Selection(format!(
-            "the {word} reports no measure `{key}`; it reports {}",
-            named
-                .iter()
-                .map(|(k, _)| k.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        )));
+        return Err(SensitivityError::Selection(
+            format!(
+                "the {word} reports no measure `{key}`; it reports {}",
+                named
+                    .iter()
+                    .map(|(k, _)| k.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+            .into(),
+        ));
     };
     if v.abs() <= ZERO {
         return Err(SensitivityError::Selection(format!(
             "`{key}` is {} in the reference {word}, so it has no relative change (a course-stable ship has no loop and no residual); rank by a measure that is not 0: {}",
             num(*v),
             can_rank()
-        )));
+        ).into()));
     }
     Ok((key, *v))
 }

@@ -61,10 +61,13 @@ pub(super) fn check_rank_options(opts: &RankOptions) -> Result<(), SensitivityEr
         ));
     }
     if !(opts.threshold.is_finite() && opts.threshold >= 0.0) {
-        return Err(SensitivityError::Options(format!(
-            "the threshold {} % must be finite and not negative",
-            crate::core::text::num(opts.threshold)
-        )));
+        return Err(SensitivityError::Options(
+            format!(
+                "the threshold {} % must be finite and not negative",
+                crate::core::text::num(opts.threshold)
+            )
+            .into(),
+        ));
     }
     let w = &opts.weights;
     if [w.advance, w.tactical, w.turning]

@@ -35,12 +35,12 @@ pub fn select(model: &CoefficientFile, items: &[String]) -> Result<Vec<Target>, 
                 .collect();
             if found.is_empty() {
                 return Err(SensitivityError::Selection(if mmg.is_empty() {
-                    format!("`{item}`: the model has no MMG block")
+                    format!("`{item}`: the model has no MMG block").into()
                 } else {
                     format!(
                         "`{item}` is neither an MMG parameter of the model nor a group of them (mmg.hull, mmg.added_mass, mmg.propeller, mmg.rudder); the model has {}",
                         mmg.join(", ")
-                    )
+                    ).into()
                 }));
             }
             for n in found {
@@ -60,31 +60,37 @@ pub fn select(model: &CoefficientFile, items: &[String]) -> Result<Vec<Target>, 
                 push(&mut out, Target::Mmg(n.clone()));
             }
             if out.len() == before {
-                return Err(SensitivityError::Selection(format!(
-                    "group `{item}` matches no derivative of the model"
-                )));
+                return Err(SensitivityError::Selection(
+                    format!("group `{item}` matches no derivative of the model").into(),
+                ));
             }
         } else {
             let t: Term = item.parse().map_err(|e| {
-                SensitivityError::Selection(format!(
-                    "`{item}`: {e}; use a name of spec §1{}",
-                    if mmg.is_empty() {
-                        ""
-                    } else {
-                        ", or an MMG parameter such as mmg.hull.Yr"
-                    }
-                ))
+                SensitivityError::Selection(
+                    format!(
+                        "`{item}`: {e}; use a name of spec §1{}",
+                        if mmg.is_empty() {
+                            ""
+                        } else {
+                            ", or an MMG parameter such as mmg.hull.Yr"
+                        }
+                    )
+                    .into(),
+                )
             })?;
             if !terms.contains(&t) {
-                return Err(SensitivityError::Selection(format!(
-                    "`{item}` is not a derivative of the model; the model has {}",
-                    model
-                        .derivatives
-                        .terms()
-                        .map(Term::name)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )));
+                return Err(SensitivityError::Selection(
+                    format!(
+                        "`{item}` is not a derivative of the model; the model has {}",
+                        model
+                            .derivatives
+                            .terms()
+                            .map(Term::name)
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                    .into(),
+                ));
             }
             push(&mut out, Target::Term(t));
         }
@@ -99,9 +105,9 @@ fn group(terms: &[Term], item: &str, f: &str, vars: &str) -> Result<Vec<Term>, S
         "Y" => Force::Y,
         "N" => Force::N,
         _ => {
-            return Err(SensitivityError::Selection(format!(
-                "group `{item}`: the force must be X, Y or N, e.g. Y-r"
-            )))
+            return Err(SensitivityError::Selection(
+                format!("group `{item}`: the force must be X, Y or N, e.g. Y-r").into(),
+            ))
         }
     };
     let mut want = Vec::new();
@@ -112,9 +118,10 @@ fn group(terms: &[Term], item: &str, f: &str, vars: &str) -> Result<Vec<Term>, S
             'r' => want.extend([Var::R, Var::Rdot]),
             'd' => want.push(Var::D),
             _ => {
-                return Err(SensitivityError::Selection(format!(
-                    "group `{item}`: variables are letters of u, v, r, d (δ), e.g. Y-r"
-                )))
+                return Err(SensitivityError::Selection(
+                    format!("group `{item}`: variables are letters of u, v, r, d (δ), e.g. Y-r")
+                        .into(),
+                ))
             }
         }
     }

@@ -81,11 +81,14 @@ impl Distribution {
         nearest_psd: bool,
     ) -> Result<Self, UncertaintyError> {
         if let Some(f) = assume_se.filter(|f| !(f.is_finite() && *f > 0.0)) {
-            return Err(UncertaintyError::Options(format!(
-                "the assumed standard error {}: {}",
-                crate::core::text::num(f),
-                crate::studies::uncertainty::error::ASSUME_SE_FIX
-            )));
+            return Err(UncertaintyError::Options(
+                format!(
+                    "the assumed standard error {}: {}",
+                    crate::core::text::num(f),
+                    crate::studies::uncertainty::error::ASSUME_SE_FIX
+                )
+                .into(),
+            ));
         }
         let mut notes = Vec::new();
         let (mut names, mut blocks): (Vec<String>, Vec<Vec<f64>>) = match &model.covariance {

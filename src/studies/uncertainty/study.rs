@@ -37,20 +37,26 @@ pub(in crate::studies::uncertainty) fn check_options(
     source: &Source,
 ) -> Result<(), UncertaintyError> {
     if opts.samples == 0 {
-        return Err(UncertaintyError::Options(format!(
-            "{}: give the number of derivative sets to draw, e.g. 1000",
-            crate::core::text::option_is("samples", 0)
-        )));
+        return Err(UncertaintyError::Options(
+            format!(
+                "{}: give the number of derivative sets to draw, e.g. 1000",
+                crate::core::text::option_is("samples", 0)
+            )
+            .into(),
+        ));
     }
     if let Source::Covariance {
         assume_se: Some(f), ..
     } = source
     {
         if !(f.is_finite() && *f > 0.0) {
-            return Err(UncertaintyError::Options(format!(
-                "{}: {ASSUME_SE_FIX}",
-                crate::core::text::option_is("assume_se", crate::core::text::num(*f))
-            )));
+            return Err(UncertaintyError::Options(
+                format!(
+                    "{}: {ASSUME_SE_FIX}",
+                    crate::core::text::option_is("assume_se", crate::core::text::num(*f))
+                )
+                .into(),
+            ));
         }
     }
     Ok(())

@@ -82,10 +82,9 @@ impl BootstrapBase {
             .coefficient_files(&self.campaign)
             .remove(&self.config)
             .ok_or_else(|| {
-                UncertaintyError::Options(format!(
-                    "configuration `{}` was not identified",
-                    self.config
-                ))
+                UncertaintyError::Options(
+                    format!("configuration `{}` was not identified", self.config).into(),
+                )
             })
     }
 

@@ -1,46 +1,10 @@
-//! Reduced coefficient sets (thesis Eq. 6.9–6.14, 6.22–6.24): a maneuvering model that
-//! keeps the derivatives that matter, written as a coefficient file the simulator reads.
-//!
-//! A set is reduced either to one of the thesis's structures ([`Preset`]) or to what a
-//! sensitivity ranking marks significant ([`from_ranking`]), plus a list the user always
-//! keeps. Models given as several files are added up first
-//! ([`crate::coefficients::merge`]), so `hull + increment + thrusters` reduces to one set.
+//! The reduced structures and the reduction itself.
 
-use crate::coefficients::{merge, CoefficientFile, Derivative, MergeError};
+use super::error::ReduceError;
+use crate::coefficients::{merge, CoefficientFile, Derivative};
 use crate::core::terms::{Force, Term, Var};
 use serde::Serialize;
 use std::path::Path;
-
-/// Errors of a reduction.
-#[derive(Debug, thiserror::Error)]
-pub enum ReduceError {
-    /// The files cannot be added up.
-    #[error(transparent)]
-    Merge(#[from] MergeError),
-    /// A preset name that is not known.
-    #[error("preset `{0}`: write bare-hull (Eq. 6.9–6.11), bow-thruster (Eq. 6.12–6.14) or integrated (Eq. 6.22–6.24)")]
-    UnknownPreset(String),
-    /// The model lacks what a preset needs.
-    #[error("{what}; fix: {fix}")]
-    Missing {
-        /// What is missing.
-        what: String,
-        /// How to fix it.
-        fix: String,
-    },
-    /// A ranking file that cannot be used.
-    #[error("{path}:{line}: {what}; fix: {fix}")]
-    Ranking {
-        /// File.
-        path: String,
-        /// Line (1-based; 0 for the file as a whole).
-        line: usize,
-        /// What is wrong.
-        what: String,
-        /// How to fix it.
-        fix: String,
-    },
-}
 
 /// The thesis's reduced structures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -484,89 +448,6 @@ fn reduce_mmg(r: &mut Reduction, ranking: &[RankedName]) {
             "kept although not significant (an MMG model has no structure without them): {}",
             held.join(", ")
         ));
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::coefficients::Ship;
-    use crate::studies::reduce::{
-        from_ranking, preset, CoefficientFile, Derivative, Preset, RankedName, ReduceError, Term,
-    };
-
-    fn file(names: &[(&str, f64)]) -> CoefficientFile {
-        let ship = Ship {
-            lpp: 74.4,
-            rho: 1025.0,
-            mass: Some(4.8e6),
-            izz: Some(1.66e9),
-            xg: Some(0.0),
-            beam: None,
-            draft: None,
-        };
-        let derivatives = names
-            .iter()
-            .map(|(n, v)| (n.parse::<Term>().unwrap(), Derivative::value(*v)))
-            .collect();
-        CoefficientFile::new("t".into(), ship, 2.0, derivatives)
-    }
-
-    #[test]
-    fn presets_follow_the_equations() {
-        // Counts of Eq. 6.9–6.11 (8 + 11 + 11), 6.12–6.14 (7 + 12 + 12), 6.22–6.24 (6 + 12 + 12):
-        // every name of the presets' lists parses.
-        assert_eq!(Preset::BareHull.terms().len(), 30);
-        assert_eq!(Preset::BowThruster.terms().len(), 31);
-        assert_eq!(Preset::Integrated.terms().len(), 30);
-        // Eq. 6.22–6.24 drop the velocity-acceleration terms of the bow-thruster model.
-        for n in ["Xrdotr", "Yvdotvv", "Yrdotrr", "Nvdotvv", "Nrdotrr"] {
-            let t: Term = n.parse().unwrap();
-            assert!(Preset::BowThruster.terms().contains(&t));
-            assert!(!Preset::Integrated.terms().contains(&t));
-        }
-        assert!("integrated".parse::<Preset>().is_ok());
-        assert!("all".parse::<Preset>().is_err());
-    }
-
-    #[test]
-    fn integrated_balances_x_and_needs_thrusters() {
-        let hull = file(&[("X0", -2e-3), ("Xu", -1e-3), ("Xuu", 5e-4), ("Yv", -2e-2)]);
-        assert!(matches!(
-            preset(std::slice::from_ref(&hull), Preset::Integrated),
-            Err(ReduceError::Missing { .. })
-        ));
-        let thr = file(&[("X0", 1.5e-3), ("Yd", 9e-3), ("Nd", -4e-3), ("Ydd", 1.0)]);
-        let r = preset(&[hull, thr], Preset::Integrated).unwrap();
-        assert_eq!(r.file.derivatives["X0"].nd, 0.0);
-        assert!(r.kept.contains(&"Yd".to_string()));
-        assert!(r.dropped.iter().any(|d| d.name == "Xuu"));
-        assert!(r.dropped.iter().any(|d| d.name == "Ydd"));
-        assert!(r.absent.contains(&"Nr".to_string()));
-        assert!(r.notes[0].contains("-5.000000e-4"), "{}", r.notes[0]);
-    }
-
-    #[test]
-    fn ranking_keeps_significant_always_and_unranked() {
-        let m = file(&[("Yr", 1.0), ("Yrrr", 2.0), ("Yrdot", 3.0), ("Nr", 4.0)]);
-        let ranking = vec![
-            RankedName {
-                name: "Yrrr".into(),
-                significant: true,
-            },
-            RankedName {
-                name: "Yr".into(),
-                significant: false,
-            },
-            RankedName {
-                name: "Yrdot".into(),
-                significant: false,
-            },
-        ];
-        let r = from_ranking(&[m], &ranking, &["Yrdot".parse().unwrap()]).unwrap();
-        assert_eq!(r.kept, vec!["Yrrr", "Yrdot", "Nr"]);
-        assert_eq!(r.dropped.len(), 1);
-        assert_eq!(r.dropped[0].name, "Yr");
-        assert!(r.notes[0].contains("Nr"));
     }
 }
 
