@@ -104,6 +104,9 @@ fn bad(what: String, fix: &str) -> LowSpeedError {
 }
 
 /// Checks a table of rows \[x, y\]: finite, at least one row, x increasing.
+///
+/// # Errors
+/// [`LowSpeedError`] for a table that is empty, not finite, or not in increasing angle, with `fix`.
 pub fn check_table(table: &[[f64; 2]], what: &str, fix: &str) -> Result<(), LowSpeedError> {
     if table.is_empty() {
         return Err(bad(format!("{what} has no rows"), fix));
@@ -160,6 +163,9 @@ const GAUSS3: [(f64, f64); 3] = [
 
 impl LowSpeed {
     /// Checks every value; `u0` is the file's reference speed \[m/s\].
+    ///
+    /// # Errors
+    /// [`LowSpeedError`] for a table or value out of range, with the fix.
     pub fn check(&self, u0: f64) -> Result<(), LowSpeedError> {
         let [ua, ub] = self.handover_u_m_s;
         if !(ua.is_finite() && ub.is_finite() && 0.0 <= ua && ua < ub && ub <= u0) {

@@ -57,6 +57,9 @@ pub struct TunnelPoint {
 }
 
 /// The operating point j > 0 where λπj²/4 = m j + n₀.
+///
+/// # Errors
+/// [`TunnelError::NoOperatingPoint`] when the k_t line never meets λπj²/4 at j > 0.
 pub fn operating_point(lambda: f64, m: f64, n0: f64) -> Result<TunnelPoint, TunnelError> {
     let none = || TunnelError::NoOperatingPoint {
         line: format!(
@@ -140,6 +143,9 @@ fn one() -> f64 {
 
 impl TunnelThruster {
     /// Checks every value; the operating point must exist.
+    ///
+    /// # Errors
+    /// [`TunnelError`] for a value out of range, or no operating point.
     pub fn check(&self) -> Result<TunnelPoint, TunnelError> {
         let bad = |what: String, fix: &str| TunnelError::Value {
             name: self.name.clone(),
@@ -202,6 +208,9 @@ impl TunnelThruster {
     }
 
     /// The bollard forces at full setting: (point, Y_p \[N\], Y_r \[N\]).
+    ///
+    /// # Errors
+    /// [`TunnelError`] for a value out of range, or no operating point.
     pub fn bollard(&self, rho: f64) -> Result<(TunnelPoint, f64, f64), TunnelError> {
         let p = self.check()?;
         let yp = p.kt * rho * self.rate_hz.powi(2) * self.diameter_m.powi(4);

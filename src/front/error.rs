@@ -3,7 +3,7 @@
 //!
 //! Every stage's error is a typed enum that answers [`Explain`]: its stage, and the
 //! file, row, column, value, unit and fix it concerns, each a field of a variant (a
-//! wrapping error such as [`IdentifyError::Ingest`] answers with the one it wraps).
+//! wrapping error such as [`crate::identify::IdentifyError::Ingest`] answers with the one it wraps).
 //! [`fields`] reads them through that one trait: no message is parsed, no type is
 //! guessed.
 //!

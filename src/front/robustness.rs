@@ -100,12 +100,18 @@ fn check_identify(campaign: &crate::ingest::Campaign) -> Result<(), Violation> {
 
 /// Feeds `bytes` as a record of `format` to its reader and, when it reads, to the
 /// identification.
+///
+/// # Errors
+/// [`Violation`] when the reader panics, returns a non-finite value or an untyped error.
 pub fn record(format: RecordFormat, bytes: &[u8]) -> Result<(), Violation> {
     record_read(format, bytes).map(|_| ())
 }
 
 /// [`record`] for the one fuzz target of every format: the first byte picks the format
 /// of the list (modulo its length), the rest is the record.
+///
+/// # Errors
+/// [`Violation`] when a reader panics, returns a non-finite value or an untyped error.
 pub fn any_record(bytes: &[u8]) -> Result<(), Violation> {
     let Some((&pick, rest)) = bytes.split_first() else {
         return Ok(());
@@ -122,6 +128,9 @@ pub fn record_seed(root: &Path, format: RecordFormat) -> Option<Vec<u8>> {
 
 /// [`record`], telling whether the bytes were read as a record (`Ok(true)`) or refused
 /// with a typed error (`Ok(false)`).
+///
+/// # Errors
+/// [`Violation`] when the reader panics, returns a non-finite value or an untyped error.
 pub fn record_read(format: RecordFormat, bytes: &[u8]) -> Result<bool, Violation> {
     let s = Scratch::new();
     let (file, manifest) = manifest_for(format);
@@ -197,6 +206,9 @@ fn channel_table(format: RecordFormat, path: &Path, bytes: usize) -> Result<(), 
 
 /// Feeds `bytes` as a campaign manifest (beside a small valid sway record `r.csv`) to
 /// the manifest reader and, when it reads, to the identification.
+///
+/// # Errors
+/// [`Violation`] when the manifest reader or the identification panics or returns a non-finite value.
 pub fn manifest(bytes: &[u8]) -> Result<(), Violation> {
     let s = Scratch::new();
     let mp = s.0.join("campaign.json");
@@ -231,6 +243,9 @@ pub fn manifest(bytes: &[u8]) -> Result<(), Violation> {
 /// channels in pmm's names, ψ and δ in degrees) to the reader and, when it reads, to
 /// the validation of a small MMG model on it (no write): every channel finite, time
 /// increasing, and the validation an error or finite scores.
+///
+/// # Errors
+/// [`Violation`] when the free-running reader panics or returns a non-finite value.
 pub fn free_record(bytes: &[u8]) -> Result<(), Violation> {
     use crate::ingest::free::{read_free_record, FreeFormat, FreeLayout};
     let s = Scratch::new();
@@ -260,6 +275,9 @@ pub fn free_record(bytes: &[u8]) -> Result<(), Violation> {
 /// Feeds `bytes` as a coefficient file to the reader and, when it reads and has mass,
 /// to a short simulated turn; with a low-speed hull also to a turn from rest and, where
 /// it has the devices, to a crab.
+///
+/// # Errors
+/// [`Violation`] when the reader or a maneuver panics, or metrics hold a null.
 pub fn coefficients(bytes: &[u8]) -> Result<(), Violation> {
     let s = Scratch::new();
     let p = s.0.join("m.coefficients.json");

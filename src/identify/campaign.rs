@@ -13,6 +13,9 @@ use crate::identify::speeds::couple_speeds;
 use crate::ingest::{self, Campaign};
 
 /// Reads, fits and identifies a whole campaign; strict: any error fails the whole.
+///
+/// # Errors
+/// Every run that cannot be fitted or identified, each an [`IdentifyError`] (the good runs are still fitted: see [`identify_campaign_with`] for the partial result).
 pub fn identify_campaign(
     campaign: &Campaign,
     opts: &IdentifyOptions,
@@ -183,6 +186,10 @@ pub fn identify_fitted(
 /// more on short records (one period of 200 samples: ±30 % with blocks of 6). The three
 /// channels share the draws, so their residuals stay paired. Replicate `index` of stream
 /// `seed` is the same on every call.
+///
+/// # Errors
+/// [`IdentifyError::Fit`] when a resampled record cannot be fitted again (its window
+/// too short for the series).
 pub fn bootstrap_fits(
     fits: &[RunFit],
     seed: u64,

@@ -11,6 +11,9 @@ use crate::identify::run_fit::RunFit;
 use crate::ingest::{Record, RunSpec};
 
 /// Fits one record.
+///
+/// # Errors
+/// [`IdentifyError::Fit`] when the record holds too few whole periods or samples for the series, [`IdentifyError::OmegaFactor`] when its motion is not at the manifest's ω.
 pub fn fit_run(
     spec: &RunSpec,
     rec: &Record,

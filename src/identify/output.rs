@@ -83,6 +83,9 @@ impl IdentifyReport {
     /// Writes each configuration's `<config>.coefficients.json` and
     /// `<config>.diagnostics.json` into `dir` (created), atomically; returns the paths,
     /// two per configuration.
+    ///
+    /// # Errors
+    /// [`crate::coefficients::WriteError`] when a file cannot be written in `dir`.
     pub fn write_files(
         &self,
         dir: &std::path::Path,

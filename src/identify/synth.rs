@@ -166,6 +166,9 @@ fn id_problem(id: &str) -> Option<String> {
 /// Reads a plan CSV with the columns of `shared/reference/osv-pmm-motions.csv`
 /// (`test, speed_ms, u_amp_ms, v_amp_ms, r_amp_degps`; optional `id`, `omega_rads`,
 /// `period_s`; `test` may carry a suffix such as `sway-yaw-1`).
+///
+/// # Errors
+/// [`SynthError`] for a plan that cannot be read, or a row out of range (with its line and fix).
 pub fn read_plan(path: &Path) -> Result<Vec<PlannedRun>, SynthError> {
     let plan_err = |message: String| SynthError::Plan {
         path: path.into(),
@@ -377,6 +380,9 @@ fn disturb(
 }
 
 /// Writes a campaign for `plan` from `coefficients` into `out`. Returns the manifest path.
+///
+/// # Errors
+/// [`SynthError`] for options out of range, a run that would hold too many samples, or a record that cannot be written.
 pub fn synthesize(
     coefficients: &CoefficientFile,
     plan: &[PlannedRun],

@@ -110,6 +110,9 @@ impl Campaign {
 
     /// The configuration a command works on: `config` if the campaign has it, else its
     /// only one; the error says which there are and what to give.
+    ///
+    /// # Errors
+    /// [`ConfigError`] when `config` names no configuration of the campaign, or none is named and it has several.
     pub fn pick_config(&self, config: Option<&str>) -> Result<String, ConfigError> {
         let configs = self.configs();
         match config {

@@ -24,6 +24,9 @@ pub fn duplicate_header(headers: &[String]) -> Option<(String, usize, usize)> {
 }
 
 /// The column names of a CSV file's header line (a regular file; duplicates refused).
+///
+/// # Errors
+/// [`IngestError::Table`] for a file that cannot be read or is not CSV text, with the line and fix.
 pub fn read_headers(path: &Path) -> Result<Vec<String>, IngestError> {
     let table_err = |problem: String, fix: &str| IngestError::Table {
         path: path.into(),

@@ -68,6 +68,9 @@ pub fn bad_omega(omega: f64) -> Option<String> {
 
 /// What `pmm inspect` prints as JSON: the [`Inspection`], and with `omega` the number
 /// of whole periods of that ω the record holds (`periods`).
+///
+/// # Errors
+/// As [`inspect`].
 pub fn inspect_json(
     path: &Path,
     time: Option<&str>,
@@ -121,6 +124,9 @@ fn column_infos(names: &[String], values: &[Option<Vec<f64>>]) -> Vec<ColumnInfo
 /// Reads a record file as pmm would and describes it: format, columns and header units,
 /// sampling, duration. `time` names the time column (default: a column called time, t,
 /// `Physical Time…` or `Time…`, else the first).
+///
+/// # Errors
+/// [`IngestError`] for a file whose format cannot be told or that cannot be read.
 pub fn inspect(path: &Path, time: Option<&str>) -> Result<Inspection, IngestError> {
     inspect_with(path, time, &[])
 }

@@ -109,6 +109,9 @@ fn another_kind(path: &Path, text: &str, json: Option<&Value>) -> Option<(String
 }
 
 /// Reads and validates a manifest. All problems found are returned together.
+///
+/// # Errors
+/// Every problem of the manifest and its runs, each an [`IngestError`] with the field, the value and the fix.
 pub fn read_campaign(path: &Path) -> Result<Campaign, Vec<IngestError>> {
     let (root, mut top) = manifest_top(path)?;
     let root = &root;

@@ -12,6 +12,9 @@ use std::path::PathBuf;
 /// part read and checked, the parts joined in time (a part that starts before the
 /// previous one ends is a restart: its samples replace the earlier ones, with a
 /// warning), then signs, axes, moment point, frame and totals applied.
+///
+/// # Errors
+/// [`IngestError`] for a record that cannot be read: a missing column, a cell that is not a finite number, time that does not increase, or a format's own problem, each with its file, line and fix.
 pub fn read_record(run: &RunSpec) -> Result<Record, IngestError> {
     if let Some(tank) = &run.tank {
         let t = crate::ingest::tank::read_tank(run, tank)?;

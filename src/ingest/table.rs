@@ -92,6 +92,9 @@ fn table_err(
 
 /// Reads a CSV file with a header line, every column as text (a regular file; a name
 /// given twice in the header is an error).
+///
+/// # Errors
+/// [`IngestError::Table`] for a file that cannot be read or is not CSV text, with the line and fix.
 pub fn read_text_table(path: &Path) -> Result<TextTable, IngestError> {
     if let Err(e) = open_file(path) {
         return Err(table_err(
@@ -160,6 +163,9 @@ pub fn read_text_table(path: &Path) -> Result<TextTable, IngestError> {
 
 /// Reads the named columns of a CSV file as finite numbers. Errors name the file, the
 /// line and column of a bad cell, or the columns the file has.
+///
+/// # Errors
+/// [`IngestError::Table`] for a missing column or a cell that is not a finite number, with the line and fix.
 pub fn read_table(path: &Path, names: &[String]) -> Result<DataTable, IngestError> {
     let t = read_text_table(path)?;
     let mut columns = Vec::with_capacity(names.len());

@@ -44,6 +44,9 @@ impl Default for Tolerance {
 impl Tolerance {
     /// Checks the tolerances: within \[1e-12, 0.1\] (below 1e-12 the rounding of the
     /// state's own digits exceeds them), the largest step positive and finite.
+    ///
+    /// # Errors
+    /// [`crate::simulate::SimError::Options`] for a tolerance that is not positive and finite, with the fix.
     pub fn check(&self) -> Result<(), crate::simulate::error::SimError> {
         for (name, v, range) in [
             ("relative tolerance", self.rtol, (1e-12, 0.1)),

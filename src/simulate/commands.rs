@@ -6,6 +6,9 @@ use crate::simulate::model::ShipModel;
 impl ShipModel {
     /// Commands for the tunnel thruster `name`: from each time \[s\] on, its setting
     /// (fraction of the rate, negative to reverse, 0 off), in time order.
+    ///
+    /// # Errors
+    /// [`SimError::Options`] for a device the model lacks or a setting out of range.
     pub fn command_tunnel(&mut self, name: &str, steps: Vec<(f64, f64)>) -> Result<(), SimError> {
         let Some(k) = self.tunnels.iter().position(|(t, _)| t.name == name) else {
             let have: Vec<String> = self

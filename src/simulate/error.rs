@@ -120,3 +120,56 @@ impl crate::core::problem::Explain for SimError {
         f.with_fix(self.fix().as_deref())
     }
 }
+
+/// A set-up that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    /// A coefficient file that cannot be read.
+    #[error(transparent)]
+    Coefficients(#[from] crate::coefficients::CoefficientError),
+    /// A schedule that cannot be read.
+    #[error(transparent)]
+    Schedule(#[from] SimError),
+    /// An option, or a combination of options, that cannot be used; says what to write.
+    #[error("{0}")]
+    Options(crate::core::problem::Problem),
+}
+
+impl crate::core::problem::Explain for SetupError {
+    fn kind(&self) -> &'static str {
+        "setup"
+    }
+
+    fn facts(&self) -> crate::core::problem::Facts {
+        match self {
+            SetupError::Coefficients(e) => crate::core::problem::Explain::facts(e),
+            SetupError::Schedule(e) => crate::core::problem::Explain::facts(e),
+            SetupError::Options(p) => crate::core::problem::Facts::fix(p.fix.as_deref()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+
+    use crate::simulate::integrate::Integrator;
+    use crate::simulate::setup::{ManeuverKind, Side, Word};
+    #[test]
+    fn every_value_has_one_word() {
+        // Each value has one word, and the integrator's is its name in metrics.json.
+        fn one_word_each<T: Word + std::fmt::Debug>() {
+            for (w, v) in T::WORDS {
+                assert_eq!(T::from_word(w), Some(*v));
+                assert_eq!(v.word(), *w, "{v:?}");
+            }
+            assert_eq!(T::from_word("nosuch"), None);
+        }
+        one_word_each::<ManeuverKind>();
+        one_word_each::<Side>();
+        one_word_each::<Integrator>();
+        for (w, v) in Integrator::WORDS {
+            assert_eq!(serde_json::to_value(v).unwrap(), *w);
+        }
+        assert_eq!(Side::choices(), "port or starboard");
+    }
+}

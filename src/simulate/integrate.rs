@@ -32,6 +32,10 @@ impl Rudder {
     }
 
     /// Checks the limits: finite, angle and lag not negative, rate positive.
+    ///
+    /// # Errors
+    /// [`SimError::Options`] for a limit that is not finite, an angle or lag below 0, or a
+    /// rate that is not positive, with the fix.
     pub fn check(&self) -> Result<(), SimError> {
         let bad = |what: &str, v: f64, unit: &str, need: &str| {
             let value = if v.is_finite() {
@@ -114,6 +118,9 @@ pub(super) fn axpy(y: &Vec7, k: &Vec7, h: f64) -> Vec7 {
 }
 
 /// One step of size h, the command held over the step.
+///
+/// # Errors
+/// [`SimError::SingularMass`] when the mass matrix is singular at a stage of the step.
 pub fn step(
     model: &ShipModel,
     rudder: &Rudder,

@@ -203,6 +203,9 @@ impl Measured {
     /// Simulates `model` on the record's rudder history (a schedule of its δ samples)
     /// from its approach (u, v, r at execute, no trim) for the record's duration, and
     /// measures both runs as `measure_as` (the maneuver whose definitions apply).
+    ///
+    /// # Errors
+    /// [`SimError`] when the model cannot be simulated on the record's rudder history.
     pub fn beside(
         &self,
         model: &ShipModel,
@@ -253,11 +256,19 @@ pub struct RecordColumns {
 }
 
 /// Reads a free-running record (see the module docs) at scale `scale`.
+///
+/// # Errors
+/// [`SimError::Options`] for a scale that is not positive and finite, or a record that
+/// cannot be read (a missing column, a bad cell, time that does not increase), with the
+/// line and fix.
 pub fn read_measured(path: &Path, scale: f64) -> Result<Measured, SimError> {
     read_measured_with(path, scale, &RecordColumns::default())
 }
 
 /// [`read_measured`] with a CSV record's own column names and angle unit.
+///
+/// # Errors
+/// As [`read_measured`], and for a column `columns` names that the file lacks.
 pub fn read_measured_with(
     path: &Path,
     scale: f64,

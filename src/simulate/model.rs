@@ -145,6 +145,9 @@ impl ShipModel {
     /// Assembles a model from coefficient files ([`crate::coefficients::merge`]): all
     /// must share Lpp, ρ, U0, speed scaling and rigid-body convention, and agree on the
     /// mass, inertia and x_G where they give them.
+    ///
+    /// # Errors
+    /// [`SimError`] when the files do not merge, lack the ship's mass and inertia, or hold a device that cannot be built (an MMG block, a tunnel thruster out of range).
     pub fn from_files(files: &[CoefficientFile]) -> Result<Self, SimError> {
         let merged = crate::coefficients::merge(files)?;
         Self::from_file(&merged)
@@ -152,6 +155,9 @@ impl ShipModel {
 
     /// Assembles a model from one coefficient file (see [`crate::coefficients::merge`]
     /// for several).
+    ///
+    /// # Errors
+    /// [`SimError`] when the file lacks the ship's mass and inertia, or holds a device that cannot be built.
     pub fn from_file(first: &CoefficientFile) -> Result<Self, SimError> {
         let scaling = first.speed_scaling;
         if first.low_speed.is_some() {
@@ -578,6 +584,9 @@ impl ShipModel {
 
     /// Accelerations (u̇, v̇, ṙ), the steering moving at `delta_rate` \[rad/s\]: with a
     /// mass matrix that does not change with the state, its inverse computed once.
+    ///
+    /// # Errors
+    /// [`SimError::SingularMass`] when the added masses cancel the rigid-body mass at this state.
     pub fn accelerations(
         &self,
         t: f64,

@@ -343,6 +343,9 @@ pub fn trajectory_csv(run: &Run) -> String {
 /// Writes `trajectory.csv` and `metrics.json` into `dir` (created), atomically;
 /// `render` spells the options the texts of `metrics.json` name (a warning's
 /// `⟨hold=600⟩`) as the front end that writes it does (`front::options::render`).
+///
+/// # Errors
+/// The file system's, when `dir` cannot be created or a file written.
 pub fn write(
     dir: &Path,
     run: &Run,

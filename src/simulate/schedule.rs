@@ -10,6 +10,10 @@ use std::path::Path;
 pub const COLUMNS: [&str; 2] = ["t", "delta_deg"];
 
 /// Reads a schedule: (t \[s\], δ \[rad\]) pairs in time order.
+///
+/// # Errors
+/// [`SimError::Options`] for a schedule that cannot be read: an unknown column, a cell
+/// that is not a number, a setting out of range, with the line and fix.
 pub fn read_schedule(path: &Path) -> Result<Vec<(f64, f64)>, SimError> {
     Ok(read_schedule_with(path, &[])?.0)
 }
@@ -20,6 +24,9 @@ pub type DeviceCommands = Vec<(String, Vec<(f64, f64)>)>;
 /// Reads a schedule whose further columns, named after the model's tunnel thrusters
 /// (`devices`), give each one's setting from that time on (fraction of the rate within
 /// ±1, negative to reverse, 0 off).
+///
+/// # Errors
+/// As [`read_schedule`], and for a device column that names no device.
 pub fn read_schedule_with(
     path: &Path,
     devices: &[String],

@@ -6,6 +6,7 @@
 //! two, so a set-up means the same wherever it is written.
 
 use super::adaptive::Tolerance;
+pub use super::error::SetupError;
 use super::integrate::{Integrator, Rudder};
 use super::maneuvers::Maneuver;
 use super::run::RunOptions;
@@ -219,20 +220,6 @@ impl Default for Setup {
     }
 }
 
-/// A set-up that cannot be used.
-#[derive(Debug, thiserror::Error)]
-pub enum SetupError {
-    /// A coefficient file that cannot be read.
-    #[error(transparent)]
-    Coefficients(#[from] crate::coefficients::CoefficientError),
-    /// A schedule that cannot be read.
-    #[error(transparent)]
-    Schedule(#[from] super::error::SimError),
-    /// An option, or a combination of options, that cannot be used; says what to write.
-    #[error("{0}")]
-    Options(crate::core::problem::Problem),
-}
-
 fn flag(message: impl Into<crate::core::problem::Problem>) -> SetupError {
     SetupError::Options(message.into())
 }
@@ -253,6 +240,9 @@ impl Setup {
 
     /// Reads the coefficient files and applies the ship, mass and azimuth thruster
     /// options to them.
+    ///
+    /// # Errors
+    /// [`SetupError::Coefficients`] for a file that cannot be read, [`SetupError::Options`] for ship data that cannot be applied.
     pub fn load(&self, models: &[PathBuf]) -> Result<Vec<CoefficientFile>, SetupError> {
         let files = models
             .iter()
@@ -345,6 +335,9 @@ fn apply_ship(files: &mut [CoefficientFile], a: &Setup) -> Result<(), SetupError
 
 impl Setup {
     /// Applies the ship, mass and azimuth thruster options to files already read.
+    ///
+    /// # Errors
+    /// [`SetupError::Options`] for a mass, inertia, centre of gravity or ship file that cannot be applied, with the fix.
     pub fn apply(
         &self,
         mut files: Vec<CoefficientFile>,
@@ -437,6 +430,9 @@ impl Setup {
 
     /// The maneuver and run options that the set-up gives for these files (the steering
     /// gear from the files where the set-up leaves it open).
+    ///
+    /// # Errors
+    /// [`SetupError`] for options that cannot be combined or are out of range, or a schedule that cannot be read.
     pub fn plan(&self, files: &[CoefficientFile]) -> Result<(Maneuver, RunOptions), SetupError> {
         let spec = files.iter().find_map(|f| f.rudder.clone());
         let rudder = Rudder {
@@ -557,43 +553,4 @@ fn tunnel_flags(items: &[String]) -> Result<super::schedule::DeviceCommands, Set
         steps.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
     Ok(out)
-}
-
-impl crate::core::problem::Explain for SetupError {
-    fn kind(&self) -> &'static str {
-        "setup"
-    }
-
-    fn facts(&self) -> crate::core::problem::Facts {
-        match self {
-            SetupError::Coefficients(e) => crate::core::problem::Explain::facts(e),
-            SetupError::Schedule(e) => crate::core::problem::Explain::facts(e),
-            SetupError::Options(p) => crate::core::problem::Facts::fix(p.fix.as_deref()),
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-
-    use crate::simulate::integrate::Integrator;
-    use crate::simulate::setup::{ManeuverKind, Side, Word};
-    #[test]
-    fn every_value_has_one_word() {
-        // Each value has one word, and the integrator's is its name in metrics.json.
-        fn one_word_each<T: Word + std::fmt::Debug>() {
-            for (w, v) in T::WORDS {
-                assert_eq!(T::from_word(w), Some(*v));
-                assert_eq!(v.word(), *w, "{v:?}");
-            }
-            assert_eq!(T::from_word("nosuch"), None);
-        }
-        one_word_each::<ManeuverKind>();
-        one_word_each::<Side>();
-        one_word_each::<Integrator>();
-        for (w, v) in Integrator::WORDS {
-            assert_eq!(serde_json::to_value(v).unwrap(), *w);
-        }
-        assert_eq!(Side::choices(), "port or starboard");
-    }
 }

@@ -850,41 +850,21 @@ fn undocumented_errors() -> BTreeMap<String, Vec<String>> {
     out
 }
 
-/// Every public fallible function says in `# Errors` when it fails. The folders not yet
-/// done have an allowance that may only shrink: a new undocumented one fails, and so
-/// does an allowance larger than what is left.
+/// Every public fallible function says in `# Errors` when it fails (every folder is
+/// done: the allowances that shrank to this are gone).
 #[test]
 fn public_fallible_functions_say_when_they_fail() {
-    let allowed: BTreeMap<&str, usize> = [
-        ("devices", 14),
-        ("front", 6),
-        ("identify", 7),
-        ("ingest", 15),
-        ("present", 12),
-        ("simulate", 16),
-    ]
-    .into_iter()
-    .collect();
     let found = undocumented_errors();
-    let mut bad = Vec::new();
-    for (top, fns) in &found {
-        let may = allowed.get(top.as_str()).copied().unwrap_or(0);
-        if fns.len() > may {
-            bad.push(format!(
-                "{top}: {} public fallible functions without `# Errors` (allowed {may}):\n  {}",
+    let bad: Vec<String> = found
+        .iter()
+        .map(|(top, fns)| {
+            format!(
+                "{top}: {} public fallible functions without `# Errors`:\n  {}",
                 fns.len(),
                 fns.join("\n  ")
-            ));
-        }
-    }
-    for (top, may) in &allowed {
-        let n = found.get(*top).map_or(0, Vec::len);
-        if n < *may {
-            bad.push(format!(
-                "{top}: {n} left without `# Errors`: lower its allowance from {may} to {n}"
-            ));
-        }
-    }
+            )
+        })
+        .collect();
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
 

@@ -22,6 +22,9 @@ fn problem(what: String, fix: &str) -> MmgProblem {
 impl MmgBlock {
     /// Checks every value: finite, in its physical range; the K_T curve reaching zero
     /// thrust at some J > 0; a positive rate; the draft where the prime system needs it.
+    ///
+    /// # Errors
+    /// [`MmgProblem`] for a parameter out of its physical range, with the fix.
     pub fn check(&self, draft: Option<f64>) -> Result<(), MmgProblem> {
         for (name, p) in self.parameters() {
             let v = p.value();
@@ -195,6 +198,10 @@ pub enum KtCurve {
 impl KtCurve {
     /// The block's curve, checked: exactly one of the two forms, K_T(0) > 0, and a J > 0
     /// where the thrust reaches zero.
+    ///
+    /// # Errors
+    /// [`MmgProblem`] for a propeller without exactly one finite open-water curve
+    /// (`kt_polynomial` or `kt_table` with J increasing).
     pub fn from_block(p: &Propeller) -> Result<KtCurve, MmgProblem> {
         let curve = match (&p.kt_polynomial, &p.kt_table) {
             (Some(k), None) if !k.is_empty() && k.iter().all(|c| c.is_finite()) => {

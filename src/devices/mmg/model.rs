@@ -88,6 +88,9 @@ impl MmgState {
 impl Mmg {
     /// Prepares a checked block for a ship of length `lpp` \[m\], density ρ, draft d \[m\]
     /// (needed for the MMG prime system).
+    ///
+    /// # Errors
+    /// [`MmgProblem`] for a parameter out of its physical range, with the fix.
     pub fn new(
         block: &MmgBlock,
         lpp: f64,

@@ -137,6 +137,9 @@ fn check_shape(
 /// Trains an ensemble on raw data: `x[i]` the inputs of row i, `t[i]` its target,
 /// `roles[i]` where it goes. Inputs and output are normalized to \[−1, 1\] over the
 /// training rows only (held-out rows do not shape the model).
+///
+/// # Errors
+/// [`NetworkError`] for no training rows, or data of the wrong shape.
 pub fn train_ensemble(
     inputs: &[String],
     output: &str,
@@ -236,6 +239,9 @@ pub enum SplitProblem {
 /// (`value(i, column)` is row i's value, equal to 1e-9 relative), then a seeded share
 /// `validation` of the others held out for validation (shuffled with `seed`, the share
 /// rounded to whole rows), the rest trained on.
+///
+/// # Errors
+/// [`SplitProblem`] when the rows cannot be split into training and validation sets.
 pub fn split_rows(
     conditions: &[(String, f64)],
     value: impl Fn(usize, &str) -> f64,

@@ -45,6 +45,9 @@ pub const NETWORK_FORMAT: &str = "pmm-network/1";
 impl Network {
     /// Reads a `network.json` written by `pmm thruster train`: strict JSON (no duplicate
     /// or unknown keys), the format tag, and inputs, scalings and layers that agree.
+    ///
+    /// # Errors
+    /// [`NetworkError::File`] for a file that cannot be read or is not a network pmm wrote.
     pub fn read(path: &std::path::Path) -> Result<Self, NetworkError> {
         let file = |message: String| NetworkError::File {
             path: path.display().to_string(),

@@ -93,6 +93,9 @@ pub struct Mlp {
 
 impl Mlp {
     /// A network of these sizes with all parameters zero.
+    ///
+    /// # Errors
+    /// [`NetworkError::Layers`] for a layer list without an input, an output, or with an empty layer.
     pub fn zeros(sizes: &[usize]) -> Result<Self, NetworkError> {
         if sizes.len() < 2 || sizes.contains(&0) {
             return Err(NetworkError::Layers(sizes.to_vec()));
@@ -105,6 +108,9 @@ impl Mlp {
     }
 
     /// A network with weights drawn from N(0, 1/fan-in) (biases N(0, 1)), seeded.
+    ///
+    /// # Errors
+    /// [`NetworkError::Layers`] for a layer list without an input, an output, or with an empty layer.
     pub fn random(sizes: &[usize], rng: &mut impl Rng) -> Result<Self, NetworkError> {
         let mut net = Self::zeros(sizes)?;
         let mut k = 0;
@@ -311,6 +317,9 @@ pub(in crate::devices::network) fn sum_sq(v: &[f64]) -> f64 {
 /// would not be positive and β starts at 1 (as MATLAB's `trainbr` does). With α > 0,
 /// γ = Σ βμᵢ/(βμᵢ + α) over the eigenvalues μᵢ of JᵀJ stays below N, so β stays
 /// positive.
+///
+/// # Errors
+/// [`NetworkError::Data`] for inputs and targets of different lengths or the wrong width.
 pub fn train(
     net: &Mlp,
     x: &[Vec<f64>],

@@ -50,6 +50,10 @@ use steps::{hull, inflow, interaction, straightening, thrust_deduction, wake};
 
 /// Identifies the MMG model of `config` from its static runs, and from its PMM runs
 /// (`pmm`: sway, yaw, sway-yaw fits of the same configuration) where it has them.
+///
+/// # Errors
+/// [`MmgIdentifyError`] when a step of the MMG identification (resistance, wake, rudder
+/// inflow, hull) has too few or ill-conditioned runs, with the fix.
 pub fn identify_mmg(
     config: &str,
     runs: &[&StaticRun],

@@ -205,6 +205,9 @@ fn numbers(kind: u32, d: &[u8], big: bool) -> Result<Vec<f64>, String> {
 }
 
 /// Reads a MAT file's channels; `columns` names the columns of 2-D matrices.
+///
+/// # Errors
+/// [`TankFileError`] for bytes that are not a MAT file pmm reads (version 7.3, a compressed element that does not inflate), with where and the fix.
 pub fn read_mat(
     b: &[u8],
     columns: &[(String, Vec<String>)],

@@ -261,6 +261,9 @@ fn read_com_file(path: &Path) -> Result<Rows, OpenFoamError> {
 
 /// Reads an OpenFOAM forces record. `file` is `force.dat` (.com; `moment.dat` is read
 /// from `moment_file` or beside it) or `forces.dat` (.org, with `((` groups).
+///
+/// # Errors
+/// [`OpenFoamError`] for a file that cannot be read, a row that is not numbers, or moment times that do not match the forces', with the line and fix.
 pub fn read(file: &Path, moment_file: Option<&Path>) -> Result<RawForces, OpenFoamError> {
     let text = read_text(file)?;
     let org = text

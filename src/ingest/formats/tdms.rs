@@ -207,6 +207,9 @@ fn split_path(p: &str) -> Vec<String> {
 }
 
 /// Reads a TDMS file's numeric channels as `group/channel`, with their waveform timing.
+///
+/// # Errors
+/// [`TankFileError`] for bytes that are not a TDMS file pmm reads (DAQmx raw data, a truncated segment), with where and the fix.
 pub fn read_tdms(b: &[u8]) -> Result<ChannelTable, TankFileError> {
     read(b).map_err(|problem| TankFileError {
         format: "TDMS",

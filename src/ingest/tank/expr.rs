@@ -53,6 +53,9 @@ pub struct ExprError {
 }
 
 /// Parses `[+|-] [number *] name (± [number *] name)*`. The error says where and what.
+///
+/// # Errors
+/// [`ExprError`] for text that is not a channel combination (where, and what was expected).
 pub fn parse(text: &str) -> Result<Combination, ExprError> {
     parse_text(text).map_err(|problem| ExprError { problem })
 }
@@ -159,6 +162,9 @@ fn read_name(b: &[char], i: &mut usize) -> Result<String, String> {
 /// `c` with every name that `defs` defines replaced by its definition, recursively,
 /// so that only the file's own columns remain. A circle is an error that names it
 /// (`a → b → a`).
+///
+/// # Errors
+/// [`ExprError`] for a channel defined in terms of itself (the circle of names).
 pub fn expand(
     c: &Combination,
     defs: &BTreeMap<String, Combination>,

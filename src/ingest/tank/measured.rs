@@ -148,6 +148,9 @@ impl From<String> for MotionProblem {
 }
 
 /// Measures the motion of a run from its motion channels (SI, sampled at `time`).
+///
+/// # Errors
+/// [`MotionProblem`] when a motion channel does not oscillate at one frequency near the manifest's ω, or is too short for the periods.
 pub fn measure(
     time: &[f64],
     channels: &[(MotionKey, Vec<f64>)],

@@ -25,6 +25,9 @@ pub struct TankRecord {
 }
 
 /// Reads a tank run's record (see the module).
+///
+/// # Errors
+/// [`IngestError`] for a channel the file lacks, channels of different lengths or timings, a tare window without samples, or a motion that cannot be measured.
 pub fn read_tank(run: &RunSpec, tank: &TankSpec) -> Result<TankRecord, IngestError> {
     let parse = |message: crate::core::problem::Problem| IngestError::RecordParse {
         path: run.file.clone(),

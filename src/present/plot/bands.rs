@@ -2,14 +2,14 @@
 //! 95 % band, the histories with their bands, the histograms of the measures, and the
 //! variance ranking.
 
-use crate::present::plot::draw::bar_chart;
+use crate::present::plot::bars::bar_chart;
+use crate::present::plot::bars::Bar;
 use crate::present::plot::draw::legend;
 use crate::present::plot::draw::panels_plot;
 use crate::present::plot::draw::register;
 use crate::present::plot::draw::svg_and_png;
 use crate::present::plot::draw::track_chart;
 use crate::present::plot::draw::white_with_title;
-use crate::present::plot::draw::Bar;
 use crate::present::plot::draw::DrawError;
 use crate::present::plot::draw::Panel;
 use crate::present::plot::draw::PlotError;
@@ -341,6 +341,9 @@ pub fn measure_label(key: &str) -> String {
 /// `uncertainty-histograms` and (where decomposed) `uncertainty-variance`, each as
 /// .svg and .png. The histogram marks the nominal value (black) and the 2.5 and 97.5 %
 /// percentiles (red).
+///
+/// # Errors
+/// [`PlotError`] when a figure cannot be drawn or written.
 pub fn uncertainty_plots(
     dir: &Path,
     study: &Study,

@@ -9,6 +9,9 @@ use crate::studies::compare::{Comparison, TestAmplitudes};
 /// The with/without plots of one campaign (Fig. 6.18–6.21): for each test, the first run
 /// at U0 of configurations `a` and `b` paired, their record difference B − A over the
 /// last period, and for the pure tests both force–velocity polynomials on one plot.
+///
+/// # Errors
+/// [`crate::present::plot::PlotError`] when a figure cannot be drawn or written.
 pub fn campaign_plots(
     dir: &std::path::Path,
     camp: &crate::ingest::Campaign,
@@ -72,6 +75,9 @@ pub fn campaign_plots(
 /// steady force–velocity curves X′, Y′, N′ of both sets against Δu′, v′ and r′
 /// (`curves-u`, `curves-v`, `curves-r`) over the tested range (the wider of the sets'
 /// validity envelopes, else ± the default test amplitudes).
+///
+/// # Errors
+/// [`crate::present::plot::PlotError`] when a figure cannot be drawn or written.
 pub fn set_plots(
     dir: &std::path::Path,
     a: &CoefficientFile,
@@ -79,7 +85,7 @@ pub fn set_plots(
     cmp: &Comparison,
     amp: &TestAmplitudes,
 ) -> Result<Vec<std::path::PathBuf>, crate::present::plot::draw::PlotError> {
-    use crate::present::plot::draw::Bar;
+    use crate::present::plot::bars::Bar;
     use crate::present::plot::draw::Panel;
     use crate::present::plot::draw::Series;
     use crate::present::plot::draw::Style;
@@ -94,7 +100,7 @@ pub fn set_plots(
             highlight: r.significant,
         })
         .collect();
-    let mut out = crate::present::plot::draw::bar_chart(
+    let mut out = crate::present::plot::bars::bar_chart(
         dir,
         "force-changes",
         &format!("{} against {}: the largest changes", b.name, a.name),

@@ -11,6 +11,9 @@ use std::path::Path;
 /// Writes the figures a maneuver is read by (the spiral's r–δ curve, the pull-out's
 /// decay of r), each as `<stem>.svg` and `<stem>.png` in `dir`; curves that share a
 /// label share a colour and one legend entry.
+///
+/// # Errors
+/// [`PlotError`] when a figure cannot be drawn or written.
 pub fn maneuver_figures(
     dir: &Path,
     figures: &[crate::simulate::maneuvers::Figure],

@@ -20,6 +20,9 @@ use plotters::style::Color;
 use std::path::Path;
 /// A measured run and a simulated one overlaid: `measured-track` (x₀ against y₀, equal
 /// scales) and `measured-histories` (ψ, r, δ, U against t), .svg and .png.
+///
+/// # Errors
+/// [`PlotError`] when a figure cannot be drawn or written.
 pub fn measured_plots(
     dir: &Path,
     measured: &crate::simulate::Run,
@@ -70,6 +73,9 @@ pub fn measured_plots(
 /// A measured run beside several models' runs on its rudder history (`pmm validate`):
 /// `<stem>-histories` (ψ, r, U, δ against t: the record in black, each model in its
 /// colour) and `<stem>-track` (x₀ against y₀, equal scales), .svg and .png.
+///
+/// # Errors
+/// [`PlotError`] when a figure cannot be drawn or written.
 pub fn validation_plots(
     dir: &Path,
     stem: &str,
@@ -180,6 +186,9 @@ pub struct ParityPoint {
 
 /// Measured against predicted (`<stem>.svg`, `.png`): one marker shape per group, one
 /// colour per model, the line of equality.
+///
+/// # Errors
+/// [`PlotError`] when a figure cannot be drawn or written.
 pub fn parity_plot(
     dir: &Path,
     stem: &str,

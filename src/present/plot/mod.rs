@@ -2,6 +2,7 @@
 //! (`assets/DejaVuSans.ttf`, Bitstream Vera licence), so plots render on a machine
 //! without system fonts.
 
+mod bars;
 pub mod compare;
 mod draw;
 mod files;
@@ -16,9 +17,10 @@ mod measured;
 mod network;
 mod plan;
 pub use bands::{band_panels, measure_label, uncertainty_plots};
+pub use bars::{bar_chart, Bar};
 pub use draw::{
-    bar_chart, histories, maneuver_plots, outline, panels_plot, steady_circle, track_outlines, Bar,
-    DrawError, History, Panel, PlotError, Series, Style, FONT,
+    histories, maneuver_plots, outline, panels_plot, steady_circle, track_outlines, DrawError,
+    History, Panel, PlotError, Series, Style, FONT,
 };
 pub use measured::{measured_plots, parity_plot, validation_plots, ParityPoint};
 pub use plan::plan_plots;

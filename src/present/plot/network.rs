@@ -11,6 +11,9 @@ use std::path::{Path, PathBuf};
 /// `network.svg`/`.png` in `dir`, Fig. 4.20-style: the output against the first input,
 /// data by role and the network's curve through each distinct combination of the
 /// other inputs (at most 12 curves).
+///
+/// # Errors
+/// [`PlotError`] when a figure cannot be drawn or written.
 pub fn network_plot(
     dir: &Path,
     net: &Network,

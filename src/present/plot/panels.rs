@@ -258,6 +258,9 @@ pub fn overlay_polynomial_panels(
 /// The plots of `pmm plot` for a whole identified campaign, into `dir`: per run
 /// `<id>-fit.svg/.png` (record, Fourier regression, identified model; Fig. 6.17) and per
 /// pure run `<id>-polynomial.svg/.png` (Fig. 6.13–6.16).
+///
+/// # Errors
+/// [`PlotError`] when a figure cannot be drawn or written.
 pub fn campaign_plots(
     dir: &Path,
     report: &crate::identify::IdentifyReport,

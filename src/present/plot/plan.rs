@@ -2,7 +2,8 @@
 //! plane against what the plan covers, each derivative's predicted se relative to its
 //! value, and per maneuver the derivatives' shares of the headline measure's variance.
 
-use super::draw::{bar_chart, panels_plot, Bar, Panel, PlotError, Series, Style};
+use super::bars::{bar_chart, Bar};
+use super::draw::{panels_plot, Panel, PlotError, Series, Style};
 use crate::studies::plan::Plan;
 use std::path::{Path, PathBuf};
 
