@@ -239,6 +239,24 @@ fn cli_sensitivity_of_a_spiral_and_a_pull_out() {
     let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(j["measure"], "first.half_time_s");
     assert_eq!(j["maneuver"], "pullout");
+    // A zig-zag ranks by its first overshoot, and a turn by a measure when one is named.
+    for (args, measure) in [
+        (vec!["--maneuver", "zigzag"], "overshoot1_deg"),
+        (
+            vec!["--measure", "tactical_diameter_m"],
+            "tactical_diameter_m",
+        ),
+    ] {
+        let o = pmm()
+            .current_dir(root())
+            .args(["sensitivity", m, "--terms", "Nr", "--format", "json"])
+            .args(args)
+            .assert()
+            .success();
+        let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        assert_eq!(j["measure"], measure);
+        assert!(j["rows"][0]["error_percent"].as_f64().unwrap() > 0.0, "{j}");
+    }
     for (args, needle) in [
         (vec!["--maneuver", "spiral"], "--maneuver pullout"),
         (
