@@ -11,7 +11,7 @@ use pmm::present::plot::{bar_chart, Bar};
 use pmm::studies::reduce::{self, Reduction, RunNrms};
 use pmm::studies::sensitivity::{
     rank, rank_by_measure, replacement_study, select, Deviation, MeasureScenario, RankOptions,
-    Ranking, Scenario, TurningParameters, Weights,
+    Ranked, Scenario, TurningParameters, Weights,
 };
 use std::path::{Path, PathBuf};
 
@@ -92,30 +92,16 @@ pub fn sensitivity(models: &[PathBuf], a: &SimArgs, c: &SensitivityCmd) -> Resul
         pb.set_position(done as u64)
     })?;
     pb.finish_and_clear();
-    match c.format {
-        Format::Table => print!("{}", ranking.to_table()),
-        Format::Csv => print!("{}", ranking.to_csv()),
-        Format::Markdown => print!("{}", ranking.to_markdown()),
-        Format::Json => println!("{}", serde_json::to_string_pretty(&ranking).expect("json")),
-        Format::Latex => {
-            return Err(flag(
-                "--format latex writes identification tables (`pmm identify`); a ranking is written as table, csv, markdown or json",
-            ))
-        }
-    }
-    let n_sig = ranking.rows.iter().filter(|r| r.significant).count();
-    report_rows(
+    show(
+        &ranking,
+        c,
         "turn",
-        &ranking.failed(),
-        &ranking.significant(),
-        n_sig,
-        ranking.rows.len(),
-        c.threshold,
-    );
-    if let Some(dir) = c.out {
-        write_ranking(dir, &ranking, &opts, c)?;
-    }
-    Ok(())
+        &format!(
+            "Sensitivity of the turning circle, {} % per derivative",
+            pmm::core::text::num(c.perturbation * 100.0)
+        ),
+        "error [%] = weighted deviation of advance, tactical and turning diameter",
+    )
 }
 
 /// The options of a ranking from the flags.
@@ -155,46 +141,10 @@ fn by_measure(
         pb.set_position(done as u64)
     })?;
     pb.finish_and_clear();
-    match c.format {
-        Format::Table => print!("{}", ranking.to_table()),
-        Format::Csv => print!("{}", ranking.to_csv()),
-        Format::Markdown => print!("{}", ranking.to_markdown()),
-        Format::Json => println!("{}", serde_json::to_string_pretty(&ranking).expect("json")),
-        Format::Latex => return Err(flag("--format latex writes identification tables (`pmm identify`); a ranking is written as table, csv, markdown or json")),
-    }
-    report_rows(
+    show(
+        &ranking,
+        c,
         "run",
-        &ranking.failed(),
-        &ranking.significant(),
-        ranking.rows.iter().filter(|r| r.significant).count(),
-        ranking.rows.len(),
-        c.threshold,
-    );
-    let Some(dir) = c.out else { return Ok(()) };
-    create_dir(dir)?;
-    let mut written = vec![
-        write_file(dir, "sensitivity.csv", &ranking.to_csv())?,
-        write_file(
-            dir,
-            "sensitivity.json",
-            &serde_json::to_string_pretty(&ranking).expect("json"),
-        )?,
-        write_file(dir, "sensitivity.md", &ranking.to_markdown())?,
-    ];
-    let bars: Vec<Bar> = ranking
-        .rows
-        .iter()
-        .filter_map(|r| {
-            Some(Bar {
-                label: bar_label(&r.name, r.perturbation, opts.perturbations.len()),
-                value: r.error_percent?,
-                highlight: r.significant,
-            })
-        })
-        .collect();
-    written.extend(bar_chart(
-        dir,
-        "sensitivity",
         &format!(
             "Sensitivity of the {}'s {}, {} % per derivative",
             ranking.maneuver,
@@ -202,87 +152,85 @@ fn by_measure(
             pmm::core::text::num(c.perturbation * 100.0)
         ),
         &format!("error [%] = relative change of {}", ranking.measure),
-        &bars,
-        Some(c.threshold),
-    )?);
-    for p in written {
-        eprintln!("wrote {}", crate::cli::folder::shown(&p).display());
-    }
-    Ok(())
+    )
 }
 
-/// The bar's label: the name, with its perturbation when the study runs both signs.
-fn bar_label(name: &str, p: f64, passes: usize) -> String {
-    if passes > 1 {
-        format!("{name} {}%", pmm::core::text::num(p * 100.0))
-    } else {
-        name.to_string()
-    }
-}
-
-/// The failed runs and the significant names, on stderr.
-fn report_rows(
+/// Either ranking on stdout in `--format`, its failed runs (each a perturbed `noun`) and
+/// significant names on stderr, and with `--out` its CSV, JSON, Markdown and bar chart
+/// (`title`, `xlabel`), each named on stderr.
+fn show(
+    ranking: &impl Ranked,
+    c: &SensitivityCmd,
     noun: &str,
-    failed: &[String],
-    sig: &[String],
-    n_sig: usize,
-    n: usize,
-    threshold: f64,
-) {
+    title: &str,
+    xlabel: &str,
+) -> Result<(), CliError> {
+    let json = || serde_json::to_string_pretty(ranking).expect("json");
+    match c.format {
+        Format::Table => print!("{}", ranking.to_table()),
+        Format::Csv => print!("{}", ranking.to_csv()),
+        Format::Markdown => print!("{}", ranking.to_markdown()),
+        Format::Json => println!("{}", json()),
+        Format::Latex => {
+            return Err(flag(
+                "--format latex writes identification tables (`pmm identify`); a ranking is written as table, csv, markdown or json",
+            ))
+        }
+    }
+    let entries = ranking.entries();
+    let failed = ranking.failed();
     if !failed.is_empty() {
         eprintln!(
             "{} perturbed {noun}(s) failed and are not ranked:",
             failed.len()
         );
-        for f in failed {
+        for f in &failed {
             eprintln!("  {}", crate::cli::people(f));
         }
     }
+    let sig = ranking.significant();
     eprintln!(
-        "{n_sig} of {n} runs significant (error > {threshold} %): {}",
+        "{} of {} runs significant (error > {} %): {}",
+        entries.iter().filter(|r| r.significant).count(),
+        entries.len(),
+        c.threshold,
         if sig.is_empty() {
             "none".into()
         } else {
             sig.join(", ")
         }
     );
-}
-
-/// The ranking's files in `dir`: CSV, JSON, Markdown and the bar chart, named on stderr.
-fn write_ranking(
-    dir: &Path,
-    ranking: &Ranking,
-    opts: &RankOptions,
-    c: &SensitivityCmd,
-) -> Result<(), CliError> {
+    let Some(dir) = c.out else { return Ok(()) };
     create_dir(dir)?;
     let mut written = vec![
         write_file(dir, "sensitivity.csv", &ranking.to_csv())?,
-        write_file(
-            dir,
-            "sensitivity.json",
-            &serde_json::to_string_pretty(&ranking).expect("json"),
-        )?,
+        write_file(dir, "sensitivity.json", &json())?,
         write_file(dir, "sensitivity.md", &ranking.to_markdown())?,
     ];
-    let bars: Vec<Bar> = ranking
-        .rows
+    let bars: Vec<Bar> = entries
         .iter()
-        .filter(|r| r.deviation.is_some())
-        .map(|r| Bar {
-            label: bar_label(&r.name, r.perturbation, opts.perturbations.len()),
-            value: r.deviation.map_or(f64::INFINITY, |d| d.error),
-            highlight: r.significant,
+        .filter_map(|r| {
+            Some(Bar {
+                // With both signs, each bar names its perturbation.
+                label: if c.both_signs {
+                    format!(
+                        "{} {}%",
+                        r.name,
+                        pmm::core::text::num(r.perturbation * 100.0)
+                    )
+                } else {
+                    r.name.to_string()
+                },
+                value: r.error?,
+                highlight: r.significant,
+            })
         })
         .collect();
     written.extend(bar_chart(
         dir,
         "sensitivity",
-        &format!(
-            "Sensitivity of the turning circle, {} % per derivative",
-            pmm::core::text::num(c.perturbation * 100.0)
-        ),
-        "error [%] = weighted deviation of advance, tactical and turning diameter",
+        title,
+        xlabel,
         &bars,
         Some(c.threshold),
     )?);

@@ -5,7 +5,7 @@
 use super::stage::{f3, opt3, plot_block, ReportCtx, Status};
 use crate::core::strict::file_stem;
 use crate::present::report::{Block, Section, Table};
-use crate::studies::sensitivity::Deviation;
+use crate::studies::sensitivity::{Deviation, Ranked};
 
 /// Every section of the report, in order.
 pub(super) fn sections(r: &ReportCtx) -> Vec<Section> {

@@ -29,10 +29,17 @@ pub(super) fn stability_stage(
     let mut outs = Vec::new();
     let mut errs = Vec::new();
     for (config, fs) in models {
+        // One model per configuration, whichever maneuvers it runs.
+        let model = match ShipModel::from_files(fs) {
+            Ok(m) => m,
+            Err(e) => {
+                errs.push(format!("{config}: {e}"));
+                continue;
+            }
+        };
         for setup in &opts.stability {
             let r = (|| -> Result<StabilityRun, String> {
                 let (maneuver, options) = setup.plan(fs).map_err(|e| e.to_string())?;
-                let model = ShipModel::from_files(fs).map_err(|e| e.to_string())?;
                 let run = simulate(&model, &maneuver, &options).map_err(|e| e.to_string())?;
                 let measures = output::measure(&model, &maneuver, &options, &run);
                 let word = maneuver.logic().word();

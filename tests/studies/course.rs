@@ -34,6 +34,13 @@ fn scenario(model: &ShipModel, maneuver: Maneuver, measure: Option<&str>) -> Mea
     }
 }
 
+/// The scenario's maneuver simulated on `f` and measured, independently of the study.
+fn measured(f: &CoefficientFile, sc: &MeasureScenario) -> Option<MeasureSet> {
+    let m = ShipModel::from_file(f).unwrap();
+    let run = simulate(&m, &sc.maneuver, &sc.options).unwrap();
+    output::measure(&m, &sc.maneuver, &sc.options, &run).set
+}
+
 #[test]
 fn the_kvlcc2_spiral_ranks_by_its_loop_and_each_row_is_the_hand_scaled_spiral() {
     let f = file("fixtures/kvlcc2/mmg-published.coefficients.json");
@@ -54,13 +61,9 @@ fn the_kvlcc2_spiral_ranks_by_its_loop_and_each_row_is_the_hand_scaled_spiral() 
     )
     .unwrap();
     assert_eq!(r.measure, "loop_width_deg");
-    let loop_of = |f: &CoefficientFile| {
-        let m = ShipModel::from_file(f).unwrap();
-        let run = simulate(&m, &sc.maneuver, &sc.options).unwrap();
-        match output::measure(&m, &sc.maneuver, &sc.options, &run).set {
-            Some(MeasureSet::Spiral(s)) => s.loop_width_deg,
-            other => panic!("{other:?}"),
-        }
+    let loop_of = |f: &CoefficientFile| match measured(f, &sc) {
+        Some(MeasureSet::Spiral(s)) => s.loop_width_deg,
+        other => panic!("{other:?}"),
     };
     assert_eq!(r.original, loop_of(&f));
     assert!(
@@ -128,13 +131,9 @@ fn a_stable_ship_ranks_by_the_pull_outs_half_time_and_its_spiral_says_why_not() 
     )
     .unwrap();
     assert_eq!(r.measure, "first.half_time_s");
-    let half = |f: &CoefficientFile| {
-        let m = ShipModel::from_file(f).unwrap();
-        let run = simulate(&m, &pull.maneuver, &pull.options).unwrap();
-        match output::measure(&m, &pull.maneuver, &pull.options, &run).set {
-            Some(MeasureSet::PullOut(p)) => (p.stable, p.first.half_time_s.unwrap()),
-            other => panic!("{other:?}"),
-        }
+    let half = |f: &CoefficientFile| match measured(f, &pull) {
+        Some(MeasureSet::PullOut(p)) => (p.stable, p.first.half_time_s.unwrap()),
+        other => panic!("{other:?}"),
     };
     let (stable, t0) = half(&f);
     assert!(stable);

@@ -11,7 +11,7 @@ use pmm::simulate::{
 };
 use pmm::studies::reduce::{self, Preset};
 use pmm::studies::sensitivity::{
-    rank, replacement_study, select, RankOptions, Scenario, Target, Weights,
+    rank, replacement_study, select, RankOptions, Ranked, Scenario, Target, Weights,
 };
 
 fn osv() -> Vec<CoefficientFile> {

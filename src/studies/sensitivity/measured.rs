@@ -10,7 +10,7 @@
 //! measures that can rank instead.
 
 use super::error::SensitivityError;
-use super::format::{cell, percent};
+use super::format::{cell, percent, Entry, Ranked};
 use super::options::{check_rank_options, RankOptions};
 use super::targets::{ranked_rows, Target};
 use crate::coefficients::{merge, CoefficientFile};
@@ -312,31 +312,31 @@ impl MeasureRanking {
         }
         s
     }
+}
 
-    /// The perturbed runs that failed, each with why (not ranked).
-    pub fn failed(&self) -> Vec<String> {
-        self.rows
-            .iter()
-            .filter(|r| r.error_percent.is_none())
-            .map(|r| {
-                format!(
-                    "{} {}: {}",
-                    r.name,
-                    percent(r.perturbation),
-                    r.failure.clone().unwrap_or_default()
-                )
-            })
-            .collect()
+impl Ranked for MeasureRanking {
+    fn to_table(&self) -> String {
+        MeasureRanking::to_table(self)
     }
 
-    /// The significant names, each once, in rank order.
-    pub fn significant(&self) -> Vec<String> {
-        let mut out: Vec<String> = Vec::new();
-        for r in self.rows.iter().filter(|r| r.significant) {
-            if !out.contains(&r.name) {
-                out.push(r.name.clone());
-            }
-        }
-        out
+    fn to_csv(&self) -> String {
+        MeasureRanking::to_csv(self)
+    }
+
+    fn to_markdown(&self) -> String {
+        MeasureRanking::to_markdown(self)
+    }
+
+    fn entries(&self) -> Vec<Entry<'_>> {
+        self.rows
+            .iter()
+            .map(|r| Entry {
+                name: &r.name,
+                perturbation: r.perturbation,
+                error: r.error_percent,
+                significant: r.significant,
+                failure: r.failure.as_deref(),
+            })
+            .collect()
     }
 }

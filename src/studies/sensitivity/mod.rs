@@ -32,6 +32,7 @@ mod tables;
 mod targets;
 
 pub use error::{SensitivityError, TurnFailure};
+pub use format::{Entry, Ranked};
 pub use measured::{rank_by_measure, MeasureRanking, MeasureRow, MeasureScenario};
 pub use options::{RankOptions, Weights};
 pub use ranking::{rank, Deviation, RankRow, Ranking, Scenario, TurningParameters};

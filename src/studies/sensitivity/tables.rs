@@ -1,7 +1,7 @@
 //! The ranking as tables: `sensitivity.csv`, the Markdown of Tab. 6.7's layout and the
 //! terminal's table.
 
-use super::format::{cell, percent};
+use super::format::{cell, percent, Entry, Ranked};
 use super::ranking::{RankRow, Ranking};
 
 impl Ranking {
@@ -136,31 +136,31 @@ impl Ranking {
         }
         s
     }
+}
 
-    /// The perturbed runs whose turn failed: `Yv +10%: diverged: …`.
-    pub fn failed(&self) -> Vec<String> {
-        self.rows
-            .iter()
-            .filter(|r| r.deviation.is_none())
-            .map(|r| {
-                format!(
-                    "{} {}: {}",
-                    r.name,
-                    percent(r.perturbation),
-                    r.failure.clone().unwrap_or_default()
-                )
-            })
-            .collect()
+impl Ranked for Ranking {
+    fn to_table(&self) -> String {
+        Ranking::to_table(self)
     }
 
-    /// The names marked significant (in any pass).
-    pub fn significant(&self) -> Vec<String> {
-        let mut out: Vec<String> = Vec::new();
-        for r in self.rows.iter().filter(|r| r.significant) {
-            if !out.contains(&r.name) {
-                out.push(r.name.clone());
-            }
-        }
-        out
+    fn to_csv(&self) -> String {
+        Ranking::to_csv(self)
+    }
+
+    fn to_markdown(&self) -> String {
+        Ranking::to_markdown(self)
+    }
+
+    fn entries(&self) -> Vec<Entry<'_>> {
+        self.rows
+            .iter()
+            .map(|r| Entry {
+                name: &r.name,
+                perturbation: r.perturbation,
+                error: r.deviation.map(|d| d.error),
+                significant: r.significant,
+                failure: r.failure.as_deref(),
+            })
+            .collect()
     }
 }
